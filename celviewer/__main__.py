@@ -1,0 +1,3 @@
+from celviewer.cli import main
+
+raise SystemExit(main())
