@@ -155,10 +155,15 @@ class ShadingSettings:
 class RampSettings:
     """The sharp lighting map: ``texels`` as RGB triples in [0, 1]."""
 
-    texels: list[Color3] = field(default_factory=lambda: [
-        (0.2, 0.2, 0.2)] * 4 + [(0.5, 0.5, 0.5)] * 6 + [(1.0, 1.0, 1.0)] * 6)
+    texels: list[Color3] = field(default_factory=lambda: _preset_texels("article"))
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE",
                       help="a ramp preset name, or a .png, .txt or .json ramp file")
+
+
+def _preset_texels(name: str) -> list[Color3]:
+    from celviewer.core.ramp import PRESETS  # the ramp module imports nothing from here
+
+    return PRESETS[name].to_settings()
 
 
 @dataclass
@@ -191,7 +196,7 @@ class CameraSettings:
 
     azimuth: float = 0.0
     elevation: float = 0.0
-    distance: float = 3.2
+    distance: float = 3.6
     target: Vec3 = (0.0, 0.0, 0.0)
     fov: float = opt(38.0, cli="--fov", metavar="DEG", help="vertical field of view")
     projection: Projection = opt("perspective", cli="--projection", help="camera projection")
@@ -305,7 +310,8 @@ def _convert(value: Any, hint: Any, where: str) -> Any:
     if origin is tuple:
         if not isinstance(value, list) or len(value) != len(args):
             raise SessionError(f"{where} must be a list of {len(args)} values, got {value!r}")
-        return tuple(_convert(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+        pairs = enumerate(zip(value, args, strict=True))
+        return tuple(_convert(v, a, f"{where}[{i}]") for i, (v, a) in pairs)
     if origin is list:
         if not isinstance(value, list):
             raise SessionError(f"{where} must be a list, got {type(value).__name__}")
@@ -319,7 +325,8 @@ def _convert(value: Any, hint: Any, where: str) -> Any:
             raise SessionError(f"{where} must be an integer, got {value!r}")
         return value
     if hint is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
             raise SessionError(f"{where} must be a finite number, got {value!r}")
         return float(value)
     if hint is str:
@@ -396,9 +403,11 @@ def load_session(path: str | Path) -> Settings:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as error:
-        raise SessionError(f"{name}: is not valid JSON (line {error.lineno}: {error.msg}).") from None
+        raise SessionError(f"{name}: is not valid JSON (line {error.lineno}: {error.msg}).") \
+            from None
     if not isinstance(data, dict) or data.get("format") != SESSION_FORMAT:
-        raise SessionError(f"{name}: is not a celviewer session (no \"format\": \"{SESSION_FORMAT}\").")
+        raise SessionError(f"{name}: is not a celviewer session "
+                           f"(no \"format\": \"{SESSION_FORMAT}\").")
     version = data.pop("version", None)
     data.pop("format")
     if not isinstance(version, int) or isinstance(version, bool):

@@ -92,7 +92,8 @@ def camera_matrices(camera: CameraSettings, aspect: float) -> CameraMatrices:
     eye = target + camera.distance * orbit_direction(camera.azimuth, camera.elevation)
     view = look_at(eye, target, np.array([0.0, 1.0, 0.0]))
     reach = float(np.linalg.norm(eye)) + SCENE_RADIUS * 1.5
-    near = max(camera.distance - np.linalg.norm(target) - SCENE_RADIUS * 1.5, camera.distance * 0.01)
+    near = max(camera.distance - np.linalg.norm(target) - SCENE_RADIUS * 1.5,
+               camera.distance * 0.01)
     far = max(reach, near * 2.0)
     if camera.projection == "orthographic":
         half_height = camera.distance * math.tan(math.radians(camera.fov) / 2.0)
@@ -131,7 +132,8 @@ def frame(camera: CameraSettings, aspect: float) -> None:
 
 def reset(camera: CameraSettings, aspect: float) -> None:
     defaults = CameraSettings(projection=camera.projection, fov=camera.fov)
-    camera.azimuth, camera.elevation, camera.target = defaults.azimuth, defaults.elevation, (0, 0, 0)
+    camera.azimuth, camera.elevation = defaults.azimuth, defaults.elevation
+    camera.target = (0.0, 0.0, 0.0)
     frame(camera, aspect)
 
 

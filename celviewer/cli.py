@@ -1,0 +1,188 @@
+"""Command line: ``celviewer [MESH]`` opens the window, ``celviewer render`` exports.
+
+The flags come from the settings tree (``celviewer.settings.cli_options``), so
+the CLI, the session files and the window share one list of options.
+Precedence: defaults < session file < flags.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn, get_args, get_origin
+
+from celviewer import ASSETS_DIR, __version__
+from celviewer.core.errors import CelviewerError
+from celviewer.settings import (
+    CliOption,
+    Settings,
+    cli_options,
+    load_session,
+    parse_light,
+    parse_view,
+    set_path,
+)
+
+DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad flag in one line, without the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see celviewer --help)\n")
+
+
+def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
+    for option in cli_options():
+        kwargs: dict[str, Any] = {"dest": "opt_" + "_".join(option.path), "default": None,
+                                  "help": option.help}
+        if option.type is bool:
+            kwargs["action"] = argparse.BooleanOptionalAction
+        else:
+            kwargs["metavar"] = option.metavar
+            if option.parse is not None:
+                kwargs["type"] = _checked(option.parse)
+            elif get_origin(option.type) is not None and get_args(option.type) and all(
+                    isinstance(a, str) for a in get_args(option.type)):
+                kwargs["choices"] = list(get_args(option.type))
+                kwargs.pop("metavar")
+            else:
+                kwargs["type"] = option.type
+            if option.default is not None and not isinstance(option.default, tuple):
+                kwargs["help"] += f" (default: {option.default})"
+        parser.add_argument(option.flag, **kwargs)
+    parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
+                        help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
+                             "radius, unit-sphere space); repeat for several lights")
+    parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
+                        help="orbit the default camera, in degrees")
+    parser.add_argument("--session", metavar="FILE", help="start from a saved session")
+
+
+def _checked(parse: Any) -> Any:
+    """Turn a parser's ValueError into argparse's one-line error."""
+
+    def wrapper(text: str) -> Any:
+        try:
+            return parse(text)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+
+    wrapper.__name__ = getattr(parse, "__name__", "value")
+    return wrapper
+
+
+def build_viewer_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="celviewer",
+        description="Cel-shading viewer. Opens a window on MESH (or the default scene). "
+                    "Use 'celviewer render MESH -o out.png' to export without a window.",
+    )
+    parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
+    parser.add_argument("--version", action="version", version=f"celviewer {__version__}")
+    _add_settings_flags(parser)
+    return parser
+
+
+def build_render_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="celviewer render",
+                     description="Render MESH (or the default scene) to a PNG, without a display.")
+    parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG to write")
+    parser.add_argument("--force", action="store_true", help="overwrite OUT.png if it exists")
+    _add_settings_flags(parser)
+    return parser
+
+
+def resolve_settings(args: argparse.Namespace) -> Settings:
+    """Defaults < session file < flags. No mesh and no session means the default scene."""
+    session = args.session or (None if args.mesh else str(DEFAULT_SCENE))
+    settings = load_session(session) if session else Settings()
+    if args.mesh:
+        if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
+                Path(args.mesh).resolve():
+            settings.mesh.texture = None  # the session's texture belonged to its own mesh
+        settings.mesh.path = args.mesh
+    for option in cli_options():
+        value = getattr(args, "opt_" + "_".join(option.path))
+        if value is not None:
+            _apply_option(settings, option, value)
+    if args.light:
+        settings.lights = list(args.light)
+    if args.view:
+        settings.camera.azimuth, settings.camera.elevation = args.view
+    return settings
+
+
+def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
+    if option.path == ("ramp", "source"):
+        from celviewer.core.ramp import ramp_from_spec
+
+        settings.ramp.texels = ramp_from_spec(value).to_settings()
+    elif option.path == ("outline", "width"):
+        if value < 0 or value > 64:
+            raise CelviewerError(f"--outline must be between 0 and 64 pixels, got {value:g}.")
+        settings.outline.enabled = value > 0
+        if value == 0:
+            return
+    elif option.path == ("view", "msaa") and value not in (0, 1, 2, 4):
+        raise CelviewerError(f"--msaa must be 0, 2 or 4 (llvmpipe offers at most 4), got {value}.")
+    set_path(settings, option.path, value)
+
+
+def run_render(argv: Sequence[str]) -> int:
+    args = build_render_parser().parse_args(argv)
+    output = Path(args.output)
+    if output.suffix.lower() != ".png":
+        raise CelviewerError(f"{output.name}: the output must be a .png file.")
+    if output.exists() and not args.force:
+        raise CelviewerError(f"{output.name}: already exists; use --force to overwrite it.")
+    settings = resolve_settings(args)
+    if settings.mesh.path is None:
+        raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
+
+    from celviewer.core.image import save_png
+    from celviewer.core.mesh import load_mesh
+    from celviewer.core.offscreen import render_image
+
+    mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,
+                     crease_angle=settings.mesh.crease_angle)
+    if settings.shading.mode == "textured" and mesh.texture is None:
+        raise CelviewerError(f"{mesh.name}: has no texture for --mode textured; "
+                             "name one with --texture FILE.")
+    for warning in mesh.source.warnings:
+        print(f"celviewer: {warning}", file=sys.stderr)
+    image = render_image(settings, mesh, settings.export.size)
+    save_png(output, image, overwrite=args.force, keep_alpha=settings.view.transparent)
+    print(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "
+          f"{mesh.triangle_count} triangles)")
+    return 0
+
+
+def run_viewer(argv: Sequence[str]) -> int:
+    args = build_viewer_parser().parse_args(argv)
+    settings = resolve_settings(args)
+    from celviewer.app.window import run_viewer as open_window
+
+    return open_window(settings, session_path=args.session)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        if argv and argv[0] == "render":
+            return run_render(argv[1:])
+        return run_viewer(argv)
+    except CelviewerError as error:
+        print(f"celviewer: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

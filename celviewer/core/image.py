@@ -1,0 +1,59 @@
+"""PNG export that never overwrites silently and never leaves half a file."""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from celviewer.core.errors import CelviewerError
+from celviewer.core.files import atomic_write_bytes
+
+
+class ExistsError(CelviewerError):
+    """The export target exists and overwriting was not asked for."""
+
+
+def encode_png(rgba: np.ndarray, *, keep_alpha: bool = True) -> bytes:
+    image = Image.fromarray(np.ascontiguousarray(rgba), "RGBA")
+    if not keep_alpha:
+        image = image.convert("RGB")
+    buffer = io.BytesIO()
+    image.save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def save_png(path: str | os.PathLike[str], rgba: np.ndarray, *, overwrite: bool = False,
+             keep_alpha: bool = True) -> Path:
+    """Write ``rgba`` (H, W, 4 uint8, rows top-first) as a PNG, atomically.
+
+    Without ``overwrite`` an existing file is never replaced, even if it appears
+    while encoding: the finished file is linked into place, which fails if the
+    name is taken.
+    """
+    target = Path(path)
+    data = encode_png(rgba, keep_alpha=keep_alpha)
+    if overwrite:
+        atomic_write_bytes(target, data)
+        return target
+    if target.exists():
+        raise ExistsError(f"{target.name}: already exists; not overwritten.")
+    staging = target.with_name(f".{target.name}.partial")
+    atomic_write_bytes(staging, data)
+    try:
+        os.link(staging, target)
+    except FileExistsError:
+        raise ExistsError(f"{target.name}: already exists; not overwritten.") from None
+    except OSError:
+        # Filesystems without hard links: fall back to a checked rename.
+        if target.exists():
+            raise ExistsError(f"{target.name}: already exists; not overwritten.") from None
+        os.replace(staging, target)
+        return target
+    finally:
+        if staging.exists():
+            staging.unlink()
+    return target

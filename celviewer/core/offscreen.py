@@ -1,0 +1,84 @@
+"""Offscreen rendering: a standalone EGL context and images from the renderer.
+
+Used by headless export (``celviewer render``), by the window's "screenshot at
+a chosen size", and by the tests.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import moderngl
+import numpy as np
+
+from celviewer.core.errors import RenderError
+from celviewer.core.renderer import Renderer, park_framebuffer
+from celviewer.settings import Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.mesh import RenderMesh
+
+#: Geometry shaders and texelFetch need OpenGL 3.3 core.
+REQUIRED_GL = 330
+
+
+def create_context() -> moderngl.Context:
+    """A standalone OpenGL context without any display (EGL, e.g. Mesa llvmpipe)."""
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
+    except Exception as error:  # glcontext raises plain Exceptions with driver text
+        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise RenderError(f"no offscreen OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10} "
+                          f"context could be created through EGL ({reason}); install Mesa's EGL "
+                          "driver (Debian: libegl1 libgl1-mesa-dri).") from None
+    return ctx
+
+
+class OffscreenTarget:
+    """A colour + depth framebuffer of one size, read back as RGBA rows top-first."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]) -> None:
+        self.ctx = ctx
+        self.size = size
+        self._color = ctx.renderbuffer(size, 4)
+        self._depth = ctx.depth_renderbuffer(size)
+        self.framebuffer = ctx.framebuffer(color_attachments=[self._color],
+                                           depth_attachment=self._depth)
+
+    def read(self) -> np.ndarray:
+        data = self.framebuffer.read(components=4, alignment=1)
+        image = np.frombuffer(data, dtype=np.uint8).reshape(self.size[1], self.size[0], 4)
+        return np.ascontiguousarray(np.flipud(image))
+
+    def release(self) -> None:
+        park_framebuffer(self.ctx)
+        self.framebuffer.release()
+        self._color.release()
+        self._depth.release()
+
+
+def render_image(settings: Settings, mesh: RenderMesh | None, size: tuple[int, int],
+                 ctx: moderngl.Context | None = None,
+                 renderer: Renderer | None = None) -> np.ndarray:
+    """Render ``mesh`` as ``settings`` describe it into an (H, W, 4) uint8 image.
+
+    Pass a ``renderer`` that already holds ``mesh`` to avoid uploading it again
+    (the window does this for screenshots at a chosen size).
+    """
+    if renderer is None:
+        ctx = ctx or create_context()
+        owned = Renderer(ctx)
+        owned.set_mesh(mesh)
+    else:
+        owned = None
+        ctx = renderer.ctx
+    active = renderer or owned
+    assert active is not None
+    target = OffscreenTarget(ctx, size)
+    try:
+        active.render(target.framebuffer, settings, size)
+        return target.read()
+    finally:
+        target.release()
+        if owned is not None:
+            owned.release()

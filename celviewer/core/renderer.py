@@ -1,0 +1,388 @@
+"""The moderngl renderer: draws a mesh, cel-shaded, into any framebuffer.
+
+It reads everything from the settings tree on each call and uploads only what
+changed since the last frame: a ramp edit writes N texels, a light move writes
+uniforms (per-pixel path) or one float per vertex (per-vertex path). Mesh
+buffers are uploaded once, in :meth:`Renderer.set_mesh`.
+
+Passes: clear, the filled mesh (2.1 flat, 2.2-2.3 cel, 3.1 textured), then the
+outline (2.4) in one of three methods. With MSAA the passes draw into an
+internal multisampled framebuffer that is resolved into the target.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import moderngl
+import numpy as np
+
+from celviewer.core.camera import camera_matrices, gl_bytes
+from celviewer.core.errors import RenderError
+from celviewer.core.lights import PackedLights, pack_lights, vertex_shade
+from celviewer.settings import MAX_LIGHTS, Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.mesh import RenderMesh
+
+SHADER_DIR = Path(__file__).resolve().parent / "shaders"
+MODE_CODES = {"flat": 0, "cel": 1, "textured": 2}
+#: Depth pull of the outline toward the camera, in NDC units.
+OUTLINE_DEPTH_BIAS = 2e-5
+
+
+@cache
+def shader_source(name: str) -> str:
+    """A shader file with its ``#include "file"`` lines expanded."""
+
+    def expand(match: re.Match[str]) -> str:
+        return shader_source(match.group(1))
+
+    try:
+        text = (SHADER_DIR / name).read_text(encoding="utf-8")
+    except OSError as error:
+        raise RenderError(f"{name}: shader file missing from the installation ({error}).") from None
+    return re.sub(r'^\s*#include\s+"([^"]+)"\s*$', expand, text, flags=re.MULTILINE)
+
+
+#: Program name -> (vertex, geometry, fragment) shader files. The outline
+#: method picks its program here.
+PROGRAMS: dict[str, tuple[str, str | None, str]] = {
+    "mesh": ("mesh.vert", None, "mesh.frag"),
+    "backface": ("outline.vert", "outline_backface.geom", "outline.frag"),
+    "silhouette": ("outline.vert", "outline_silhouette.geom", "outline.frag"),
+    "hull": ("hull.vert", None, "outline.frag"),
+}
+
+
+def build_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
+    vertex, geometry, fragment = PROGRAMS[name]
+    try:
+        return ctx.program(
+            vertex_shader=shader_source(vertex),
+            geometry_shader=shader_source(geometry) if geometry else None,
+            fragment_shader=shader_source(fragment),
+        )
+    except moderngl.Error as error:
+        first_line = str(error).strip().splitlines()[0] if str(error).strip() else "unknown error"
+        raise RenderError(f"{name} shader failed to compile on this OpenGL driver: {first_line}") \
+            from None
+
+
+def park_framebuffer(ctx: moderngl.Context) -> None:
+    """Bind a framebuffer that outlives the one about to be released.
+
+    moderngl rebinds the last used framebuffer after creating a new one; if that
+    one was released meanwhile, GL reports GL_INVALID_OPERATION. Standalone
+    contexts have no screen to fall back to, so they get a 1x1 one of their own.
+    """
+    if ctx.screen is not None:
+        ctx.screen.use()
+        return
+    if not isinstance(ctx.extra, dict):
+        ctx.extra = {}
+    parked = ctx.extra.get("celviewer_parking_framebuffer")
+    if parked is None:
+        parked = ctx.framebuffer(color_attachments=[ctx.renderbuffer((1, 1), 4)])
+        ctx.extra["celviewer_parking_framebuffer"] = parked
+    parked.use()
+
+
+def _set(program: moderngl.Program, name: str, value: object) -> None:
+    """Set a uniform if the driver kept it (unused uniforms are optimised away)."""
+    if name in program:
+        program[name].value = value
+
+
+@dataclass
+class _MeshBuffers:
+    mesh: RenderMesh
+    vao_mesh: moderngl.VertexArray
+    vao_backface: moderngl.VertexArray
+    vao_silhouette: moderngl.VertexArray
+    vao_hull: moderngl.VertexArray
+    shade_buffer: moderngl.Buffer
+    texture: moderngl.Texture | None
+    buffers: list[moderngl.Buffer]
+
+
+class Renderer:
+    """Draws one mesh with the settings it is given; owns its GL objects."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
+        self.max_samples = int(ctx.max_samples)
+        self.max_texture_size = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192))
+        self._buffers: _MeshBuffers | None = None
+        self._ramp_texture: moderngl.Texture | None = None
+        self._ramp_uploaded: np.ndarray | None = None
+        self._lights_key: tuple | None = None
+        self._packed_lights = pack_lights([])
+        self._shade_key: tuple | None = None
+        self._msaa: tuple[tuple[int, int], int, moderngl.Framebuffer] | None = None
+        self.warnings: list[str] = []
+        self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
+
+    # --- resources --------------------------------------------------------------------------
+
+    @property
+    def mesh(self) -> RenderMesh | None:
+        return self._buffers.mesh if self._buffers else None
+
+    def set_mesh(self, mesh: RenderMesh | None) -> None:
+        """Upload a mesh once; replaces (and frees) the previous one."""
+        self._release_mesh()
+        self._shade_key = None
+        if mesh is None:
+            return
+        ctx = self.ctx
+        count = len(mesh.positions)
+        position = ctx.buffer(np.ascontiguousarray(mesh.positions, dtype="f4"))
+        normal = ctx.buffer(np.ascontiguousarray(mesh.normals, dtype="f4"))
+        smooth_normal = ctx.buffer(np.ascontiguousarray(mesh.smooth_normals, dtype="f4"))
+        shade = ctx.buffer(reserve=max(count, 1) * 4, dynamic=True)
+        buffers = [position, normal, smooth_normal, shade]
+        content = [(position, "3f", "in_position"), (normal, "3f", "in_normal"),
+                   (shade, "f", "in_shade")]
+        if mesh.uvs is not None:
+            uv = ctx.buffer(np.ascontiguousarray(mesh.uvs, dtype="f4"))
+            buffers.append(uv)
+            content.append((uv, "2f", "in_uv"))
+        if mesh.colors is not None:
+            color = ctx.buffer(np.ascontiguousarray(mesh.colors, dtype="f4"))
+            buffers.append(color)
+            content.append((color, "4f", "in_color"))
+        faces = ctx.buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
+        adjacency = ctx.buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
+        buffers += [faces, adjacency]
+        programs = self.programs
+
+        def vao(program: str, attributes: list, index: moderngl.Buffer) -> moderngl.VertexArray:
+            members = programs[program]
+            used = [entry for entry in attributes if entry[2] in members]
+            return ctx.vertex_array(members, used, index_buffer=index, index_element_size=4)
+
+        self._buffers = _MeshBuffers(
+            mesh=mesh,
+            vao_mesh=vao("mesh", content, faces),
+            vao_backface=vao("backface", [(position, "3f", "in_position")], faces),
+            vao_silhouette=vao("silhouette", [(position, "3f", "in_position")], adjacency),
+            vao_hull=vao("hull", [(position, "3f", "in_position"),
+                                  (smooth_normal, "3f", "in_smooth_normal")], faces),
+            shade_buffer=shade,
+            texture=self._upload_texture(mesh),
+            buffers=buffers,
+        )
+
+    def _upload_texture(self, mesh: RenderMesh) -> moderngl.Texture | None:
+        if mesh.texture is None:
+            return None
+        image = np.ascontiguousarray(np.flipud(mesh.texture))  # GL rows start at v = 0, the bottom
+        height, width = image.shape[:2]
+        limit = self.max_texture_size
+        if max(width, height) > limit:
+            from PIL import Image
+
+            scale = limit / max(width, height)
+            size = (max(1, int(width * scale)), max(1, int(height * scale)))
+            image = np.asarray(Image.fromarray(image).resize(size, Image.Resampling.LANCZOS))
+            self.warnings.append(f"{mesh.name}: texture {width}x{height} is larger than this "
+                                 f"GPU allows ({limit}); it was reduced to {size[0]}x{size[1]}.")
+            height, width = image.shape[:2]
+        texture = self.ctx.texture((width, height), 4, np.ascontiguousarray(image).tobytes())
+        texture.build_mipmaps()
+        texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        return texture
+
+    def set_ramp_texels(self, texels: np.ndarray) -> None:
+        """Upload the ramp: N texels; the texture is only recreated when N changes."""
+        texels = np.ascontiguousarray(texels, dtype="f4").reshape(-1, 3)
+        if self._ramp_uploaded is not None and np.array_equal(texels, self._ramp_uploaded):
+            return
+        count = len(texels)
+        if self._ramp_texture is None or self._ramp_texture.width != count:
+            if self._ramp_texture is not None:
+                self._ramp_texture.release()
+            self._ramp_texture = self.ctx.texture((count, 1), 3, dtype="f4")
+            # texelFetch ignores these, but nothing else should ever filter or wrap the ramp.
+            self._ramp_texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._ramp_texture.repeat_x = False
+            self._ramp_texture.repeat_y = False
+        self._ramp_texture.write(texels.tobytes())
+        self._ramp_uploaded = texels.copy()
+
+    def _release_mesh(self) -> None:
+        if self._buffers is None:
+            return
+        b = self._buffers
+        for vao in (b.vao_mesh, b.vao_backface, b.vao_silhouette, b.vao_hull):
+            vao.release()
+        for buffer in b.buffers:
+            buffer.release()
+        if b.texture is not None:
+            b.texture.release()
+        self._buffers = None
+
+    def release(self) -> None:
+        self._release_mesh()
+        if self._ramp_texture is not None:
+            self._ramp_texture.release()
+            self._ramp_texture = None
+        if self._msaa is not None:
+            self._release_msaa()
+        for program in self.programs.values():
+            program.release()
+
+    def _release_msaa(self) -> None:
+        assert self._msaa is not None
+        framebuffer = self._msaa[2]
+        park_framebuffer(self.ctx)
+        for attachment in (*framebuffer.color_attachments, framebuffer.depth_attachment):
+            if attachment is not None:
+                attachment.release()
+        framebuffer.release()
+        self._msaa = None
+
+    def _msaa_framebuffer(self, size: tuple[int, int], samples: int) -> moderngl.Framebuffer:
+        if self._msaa is not None and self._msaa[:2] == (size, samples):
+            return self._msaa[2]
+        if self._msaa is not None:
+            self._release_msaa()
+        framebuffer = self.ctx.framebuffer(
+            color_attachments=[self.ctx.renderbuffer(size, 4, samples=samples)],
+            depth_attachment=self.ctx.depth_renderbuffer(size, samples=samples),
+        )
+        self._msaa = (size, samples, framebuffer)
+        return framebuffer
+
+    # --- per-frame state --------------------------------------------------------------------
+
+    def _sync_lights(self, settings: Settings) -> PackedLights:
+        key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled)
+                    for light in settings.lights)
+        if key != self._lights_key:
+            self._lights_key = key
+            self._packed_lights = pack_lights(settings.lights)
+            packed = self._packed_lights
+            vectors = np.zeros((MAX_LIGHTS, 4), dtype="f4")
+            params = np.zeros((MAX_LIGHTS, 4), dtype="f4")
+            vectors[: packed.count] = packed.vectors
+            params[: packed.count] = packed.params
+            program = self.programs["mesh"]
+            if "u_light_vector" in program:
+                program["u_light_vector"].write(vectors.tobytes())
+                program["u_light_params"].write(params.tobytes())
+            _set(program, "u_light_count", packed.count)
+        return self._packed_lights
+
+    def _sync_vertex_shade(self, settings: Settings, packed: PackedLights) -> None:
+        """Per-vertex path: one float per vertex, recomputed only when lights change."""
+        assert self._buffers is not None
+        key = (id(self._buffers.mesh), self._lights_key, settings.shading.combine)
+        if key == self._shade_key:
+            return
+        mesh = self._buffers.mesh
+        shade = vertex_shade(mesh.positions, mesh.normals, packed, settings.shading.combine)
+        self._buffers.shade_buffer.write(shade.tobytes())
+        self._shade_key = key
+
+    # --- drawing ----------------------------------------------------------------------------
+
+    def render(self, target: moderngl.Framebuffer, settings: Settings,
+               size: tuple[int, int]) -> None:
+        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it."""
+        ctx = self.ctx
+        width, height = max(int(size[0]), 1), max(int(size[1]), 1)
+        samples = min(int(settings.view.msaa), self.max_samples)
+        samples = samples if samples >= 2 else 0
+        draw_target = self._msaa_framebuffer((width, height), samples) if samples else target
+        draw_target.use()
+        draw_target.viewport = (0, 0, width, height)
+        ctx.disable(moderngl.BLEND)
+        background = settings.view.background
+        alpha = 0.0 if settings.view.transparent else background[3]
+        draw_target.clear(background[0], background[1], background[2], alpha, depth=1.0)
+        if self._buffers is not None:
+            self._draw_mesh(draw_target, settings, width, height)
+        if samples:
+            ctx.copy_framebuffer(target, draw_target)
+            target.use()
+
+    def _draw_mesh(self, target: moderngl.Framebuffer, settings: Settings, width: int,
+                   height: int) -> None:
+        ctx = self.ctx
+        buffers = self._buffers
+        assert buffers is not None
+        mesh = buffers.mesh
+        matrices = camera_matrices(settings.camera, width / height)
+        view_projection = gl_bytes(matrices.view_projection)
+        shading = settings.shading
+        mode = shading.mode
+        if mode == "textured" and buffers.texture is None:
+            mode = "cel"  # nothing to modulate; the app and CLI say so before this point
+
+        program = self.programs["mesh"]
+        self.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
+        packed = self._sync_lights(settings)
+        per_vertex = shading.lighting == "vertex"
+        if per_vertex and mode != "flat":
+            self._sync_vertex_shade(settings, packed)
+        program["u_view_projection"].write(view_projection)
+        _set(program, "u_mode", MODE_CODES[mode])
+        _set(program, "u_per_vertex", per_vertex)
+        _set(program, "u_combine_sum", shading.combine == "sum")
+        _set(program, "u_has_vertex_color", mesh.colors is not None)
+        _set(program, "u_base_color", tuple(shading.base_color))
+        _set(program, "u_ramp_size", int(self._ramp_texture.width))
+        _set(program, "u_ramp", 0)
+        _set(program, "u_texture", 1)
+        self._ramp_texture.use(0)
+        if buffers.texture is not None:
+            buffers.texture.use(1)
+
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.CULL_FACE)
+        buffers.vao_mesh.render(moderngl.TRIANGLES)
+
+        outline = settings.outline
+        if outline.enabled and outline.width > 0:
+            self._draw_outline(target, settings, view_projection, width, height)
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+
+    def _draw_outline(self, target: moderngl.Framebuffer, settings: Settings,
+                      view_projection: bytes, width: int, height: int) -> None:
+        ctx = self.ctx
+        buffers = self._buffers
+        assert buffers is not None
+        outline = settings.outline
+        program = self.programs[outline.method]
+        program["u_view_projection"].write(view_projection)
+        _set(program, "u_outline_color", tuple(outline.color))
+        _set(program, "u_viewport", (float(width), float(height)))
+        _set(program, "u_width", float(outline.width))
+        _set(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
+        if outline.method == "hull":
+            _set(program, "u_screen_units", outline.hull_units == "screen")
+            _set(program, "u_world_width", float(outline.hull_world_width))
+            ctx.enable(moderngl.CULL_FACE)
+            ctx.cull_face = "front"
+            ctx.depth_func = "<"
+            buffers.vao_hull.render(moderngl.TRIANGLES)
+            ctx.cull_face = "back"
+            return
+        # The quads are built in screen space with either winding: never cull them.
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.depth_func = "<="
+        target.depth_mask = False
+        if outline.method == "silhouette":
+            buffers.vao_silhouette.render(moderngl.TRIANGLES_ADJACENCY)
+        else:
+            buffers.vao_backface.render(moderngl.TRIANGLES)
+        target.depth_mask = True
