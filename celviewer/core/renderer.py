@@ -98,6 +98,18 @@ def _set(program: moderngl.Program, name: str, value: object) -> None:
         program[name].value = value
 
 
+def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> None:
+    """Fill the uniforms of ``shaders/lighting.glsl``."""
+    vectors = np.zeros((MAX_LIGHTS, 4), dtype="f4")
+    params = np.zeros((MAX_LIGHTS, 4), dtype="f4")
+    vectors[: packed.count] = packed.vectors
+    params[: packed.count] = packed.params
+    if "u_light_vector" in program:
+        program["u_light_vector"].write(vectors.tobytes())
+        program["u_light_params"].write(params.tobytes())
+    _set(program, "u_light_count", packed.count)
+
+
 @dataclass
 class _MeshBuffers:
     mesh: RenderMesh
@@ -268,16 +280,7 @@ class Renderer:
         if key != self._lights_key:
             self._lights_key = key
             self._packed_lights = pack_lights(settings.lights)
-            packed = self._packed_lights
-            vectors = np.zeros((MAX_LIGHTS, 4), dtype="f4")
-            params = np.zeros((MAX_LIGHTS, 4), dtype="f4")
-            vectors[: packed.count] = packed.vectors
-            params[: packed.count] = packed.params
-            program = self.programs["mesh"]
-            if "u_light_vector" in program:
-                program["u_light_vector"].write(vectors.tobytes())
-                program["u_light_params"].write(params.tobytes())
-            _set(program, "u_light_count", packed.count)
+            write_light_uniforms(self.programs["mesh"], self._packed_lights)
         return self._packed_lights
 
     def _sync_vertex_shade(self, settings: Settings, packed: PackedLights) -> None:

@@ -1,0 +1,53 @@
+"""Shared fixtures: test data, one standalone OpenGL context for the session.
+
+As in moderngl's own tests, one context serves every test and ``ctx.error`` is
+checked after each test that used it, so a GL error fails the test that caused it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+DATA_DIR = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def data_dir() -> Path:
+    return DATA_DIR
+
+
+@pytest.fixture(scope="session")
+def gl_context():
+    from celviewer.core.offscreen import create_context
+
+    ctx = create_context()
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def ctx(gl_context) -> Iterator:
+    """The shared context; fails the test if it leaves a GL error behind."""
+    assert gl_context.error == "GL_NO_ERROR", "a previous test left a GL error"
+    yield gl_context
+    error = gl_context.error
+    assert error == "GL_NO_ERROR", f"OpenGL reported {error}"
+
+
+@pytest.fixture(scope="session")
+def shared_renderer(gl_context):
+    from celviewer.core.renderer import Renderer
+
+    renderer = Renderer(gl_context)
+    yield renderer
+    renderer.release()
+
+
+@pytest.fixture
+def renderer(ctx, shared_renderer):
+    """The session's renderer, compiled once; each test sets its own mesh."""
+    yield shared_renderer
+    shared_renderer.set_mesh(None)
