@@ -11,7 +11,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn, get_args, get_origin
+from types import UnionType
+from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
@@ -36,22 +37,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see celviewer --help)\n")
 
 
+def _scalar_type(hint: Any) -> Any:
+    """``str | None`` -> ``str``: the CLI never sets an option to None."""
+    if get_origin(hint) in (Union, UnionType):
+        return next(arg for arg in get_args(hint) if arg is not type(None))
+    return hint
+
+
 def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
     for option in cli_options():
+        hint = _scalar_type(option.type)
         kwargs: dict[str, Any] = {"dest": "opt_" + "_".join(option.path), "default": None,
                                   "help": option.help}
-        if option.type is bool:
+        if hint is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
         else:
             kwargs["metavar"] = option.metavar
             if option.parse is not None:
                 kwargs["type"] = _checked(option.parse)
-            elif get_origin(option.type) is not None and get_args(option.type) and all(
-                    isinstance(a, str) for a in get_args(option.type)):
-                kwargs["choices"] = list(get_args(option.type))
+            elif get_origin(hint) is Literal:
+                kwargs["choices"] = list(get_args(hint))
                 kwargs.pop("metavar")
             else:
-                kwargs["type"] = option.type
+                kwargs["type"] = hint
             if option.default is not None and not isinstance(option.default, tuple):
                 kwargs["help"] += f" (default: {option.default})"
         parser.add_argument(option.flag, **kwargs)
@@ -182,6 +190,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
+    except SystemExit as exit_request:  # argparse: --help, --version, bad flags
+        code = exit_request.code
+        return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
 
 
 if __name__ == "__main__":

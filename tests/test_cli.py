@@ -1,0 +1,134 @@
+"""``celviewer render``: headless export, flags, precedence, and bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from celviewer.cli import main
+from celviewer.settings import Settings, save_session
+
+
+@pytest.fixture
+def spot(data_dir):
+    return data_dir / "meshes" / "spot.obj", data_dir / "meshes" / "spot_texture.png"
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_render_the_textured_cow_with_outlines(capsys, tmp_path, spot):
+    """The issue's acceptance command."""
+    out = tmp_path / "cow.png"
+    code, stdout, _ = run(capsys, "render", str(spot[0]), "--texture", str(spot[1]),
+                          "--mode", "textured", "-o", str(out), "--size", "320x240",
+                          "--msaa", "0")
+    assert code == 0 and "wrote" in stdout
+    image = np.asarray(Image.open(out).convert("RGB"))
+    assert image.shape == (240, 320, 3)
+    background = np.all(np.abs(image.astype(int) - 178) <= 1, axis=2)  # 0.7 grey
+    black = np.all(image < 10, axis=2)
+    assert 0.3 < background.mean() < 0.95
+    assert black.sum() > 500  # outlines (and the texture's eyes)
+    # The texture shows: more than the ramp's three tones of one colour.
+    foreground = image[~background & ~black]
+    assert len(np.unique(foreground // 16, axis=0)) > 20
+
+
+def test_default_scene_renders_without_a_mesh_argument(capsys, tmp_path):
+    out = tmp_path / "default.png"
+    code, stdout, _ = run(capsys, "render", "-o", str(out), "--size", "160x120", "--msaa", "0")
+    assert code == 0
+    assert "5856 triangles" in stdout
+
+
+def test_existing_output_is_not_overwritten_without_force(capsys, tmp_path, data_dir):
+    out = tmp_path / "out.png"
+    out.write_bytes(b"precious")
+    mesh = str(data_dir / "meshes" / "suzanne.obj")
+    code, _, err = run(capsys, "render", mesh, "-o", str(out), "--size", "64x48")
+    assert code == 2
+    assert err.strip() == "celviewer: out.png: already exists; use --force to overwrite it."
+    assert out.read_bytes() == b"precious"
+    code, _, _ = run(capsys, "render", mesh, "-o", str(out), "--size", "64x48", "--force")
+    assert code == 0 and out.read_bytes().startswith(b"\x89PNG")
+
+
+def test_flags_override_the_session(capsys, tmp_path, data_dir):
+    session = Settings()
+    session.mesh.path = str(data_dir / "meshes" / "suzanne.obj")
+    session.view.background = (1.0, 0.0, 0.0, 1.0)
+    session.outline.enabled = False
+    save_session(session, tmp_path / "s.json")
+    from_session = tmp_path / "a.png"
+    overridden = tmp_path / "b.png"
+    run(capsys, "render", "--session", str(tmp_path / "s.json"), "-o", str(from_session),
+        "--size", "64x48")
+    run(capsys, "render", "--session", str(tmp_path / "s.json"), "-o", str(overridden),
+        "--size", "64x48", "--background", "#0000ff")
+    assert tuple(np.asarray(Image.open(from_session))[0, 0][:3]) == (255, 0, 0)
+    assert tuple(np.asarray(Image.open(overridden))[0, 0][:3]) == (0, 0, 255)
+
+
+def test_outline_zero_turns_it_off_and_lights_and_view_apply(capsys, tmp_path, data_dir):
+    mesh = str(data_dir / "meshes" / "suzanne.obj")
+    images = {}
+    for name, extra in {"plain": [], "no-outline": ["--outline", "0"],
+                        "point": ["--light", "point:0,0,1.5,0.8"],
+                        "turned": ["--view", "90,0"]}.items():
+        out = tmp_path / f"{name}.png"
+        assert run(capsys, "render", mesh, "-o", str(out), "--size", "96x72", "--msaa", "0",
+                   "--outline-color", "#ff0000", *extra)[0] == 0
+        images[name] = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    red = lambda image: np.sum((image[..., 0] > 200) & (image[..., 1] < 50))  # noqa: E731
+    assert red(images["plain"]) > 50 and red(images["no-outline"]) == 0
+    assert np.any(images["point"] != images["plain"])
+    assert np.any(images["turned"] != images["plain"])
+
+
+def test_transparent_background_writes_alpha(capsys, tmp_path, data_dir):
+    out = tmp_path / "t.png"
+    run(capsys, "render", str(data_dir / "meshes" / "suzanne.obj"), "-o", str(out),
+        "--size", "64x48", "--transparent")
+    image = np.asarray(Image.open(out))
+    assert image.shape[2] == 4 and image[0, 0, 3] == 0 and image[24, 32, 3] == 255
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["render", "missing.obj", "-o", "{out}"], "missing.obj: no such file"),
+    (["render", "{suzanne}", "-o", "{out}", "--mode", "textured"], "has no texture"),
+    (["render", "{suzanne}", "-o", "{out}", "--ramp", "nonsense"], "nonsense"),
+    (["render", "{suzanne}", "-o", "{out}", "--light", "spot:1,2,3"], "a light must look like"),
+    (["render", "{suzanne}", "-o", "{out}", "--size", "big"], "size must look like"),
+    (["render", "{suzanne}", "-o", "{out}", "--msaa", "3"], "--msaa must be 0, 2 or 4"),
+    (["render", "{suzanne}", "-o", "{tmp}/out.jpg"], "out.jpg: the output must be a .png"),
+    (["render", "--session", "{tmp}/nope.json", "-o", "{out}"], "nope.json: no such session"),
+    (["render", "{suzanne}", "-o", "{out}", "--mode", "neon"], "invalid choice: 'neon'"),
+])
+def test_bad_input_is_one_sentence_and_exit_code_2(capsys, tmp_path, data_dir, argv, message):
+    values = {"out": str(tmp_path / "out.png"), "tmp": str(tmp_path),
+              "suzanne": str(data_dir / "meshes" / "suzanne.obj")}
+    argv = [a.format(**values) for a in argv]
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert message in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_console_script_runs_as_a_process(tmp_path, data_dir):
+    """The real entry point, as a user runs it: no traceback on a broken file."""
+    broken = tmp_path / "broken.obj"
+    broken.write_bytes(b"v 1 2\nf 1 2 9\n\xff\xfe garbage")
+    result = subprocess.run([sys.executable, "-m", "celviewer", "render", str(broken), "-o",
+                             str(tmp_path / "o.png")], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.startswith("celviewer: broken.obj: ")
+    assert "Traceback" not in result.stderr
