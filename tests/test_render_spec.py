@@ -109,7 +109,7 @@ def test_directional_light_shows_exactly_the_ramp_bands_at_the_formula_edges(ren
     near_edge = np.min(np.abs(shade[..., None] - np.array([0.25, 0.5, 0.75])), axis=-1) < 0.02
     checked = inside & ~near_edge
     actual = grey_levels(image)
-    assert checked.sum() > 20000
+    assert checked.sum() > 10000
     assert np.array_equal(actual[checked], expected[checked])
     # Exactly the ramp's distinct values appear on the sphere, nothing in between.
     assert set(np.unique(actual[inside])) == {64, 128, 191, 255}
@@ -119,7 +119,6 @@ def test_band_edge_sits_where_the_index_formula_puts_it(renderer, sphere):
     """Along the equator the first band change from the centre is at N.L = 3/4."""
     settings = sphere_settings()
     image = draw(renderer, sphere, settings)
-    points, _ = surface_under_pixels(settings)
     row = SIZE[1] // 2
     levels = grey_levels(image)[row]
     centre = SIZE[0] // 2

@@ -81,7 +81,7 @@ def test_bad_session_files_name_the_file_and_the_problem(tmp_path, content, mess
 
 
 def test_missing_session_file():
-    with pytest.raises(SessionError, match="nowhere.json: no such session file"):
+    with pytest.raises(SessionError, match=r"nowhere\.json: no such session file"):
         load_session("nowhere.json")
 
 
