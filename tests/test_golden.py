@@ -10,12 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import pytest
-from imagecompare import compare_to_baseline
 
 from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import PRESETS
 from celviewer.settings import Light, Settings
+
+from imagecompare import compare_to_baseline
 
 SIZE = (160, 120)
 FANDISK_VIEW = {"camera.azimuth": -50.0, "camera.elevation": 30.0}

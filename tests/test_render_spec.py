@@ -11,12 +11,12 @@ import math
 
 import numpy as np
 import pytest
-from celviewer.core.mesh import load_mesh
 from hypothesis import HealthCheck, given
 from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
 from celviewer.core.lights import pack_lights, vertex_shade
+from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import Ramp, ramp_index
 from celviewer.core.renderer import shader_source, write_light_uniforms
