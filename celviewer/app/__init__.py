@@ -1,0 +1,5 @@
+"""The interactive viewer: a moderngl-window + Dear ImGui shell around the core.
+
+Thin by design: the panels and the input logic edit the settings tree, and the
+core renderer draws it. ``celviewer.app.window.run_viewer`` is the entry point.
+"""

@@ -1,0 +1,185 @@
+"""Light gizmos drawn over the scene: positional lights with their radius sphere,
+directional lights as handles on a trackball.
+
+Shapes are built each frame in viewport pixels from the same handle positions
+that picking uses (``input.light_handles``), so what you see is what you grab.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from celviewer.app.input import ViewportView, light_handles, radius_handle_point
+from celviewer.settings import Light
+
+SHADER_DIR = Path(__file__).resolve().parent / "shaders"
+
+POINT_COLOUR = (1.0, 0.85, 0.25)
+SUN_COLOUR = (1.0, 0.62, 0.15)
+SELECTED_COLOUR = (1.0, 1.0, 1.0)
+DISABLED_COLOUR = (0.55, 0.55, 0.55)
+HANDLE_RADIUS = 6.0
+CIRCLE_SEGMENTS = 96
+
+# position (2), shape (4), colour (4)
+_FLOATS_PER_VERTEX = 10
+
+
+class ShapeBatch:
+    """Triangles for anti-aliased lines, discs and rings, in viewport pixels."""
+
+    def __init__(self) -> None:
+        self._rows: list[np.ndarray] = []
+
+    def _quad(self, corners: np.ndarray, shapes: np.ndarray, colour: tuple[float, ...]) -> None:
+        order = [0, 1, 2, 0, 2, 3]
+        rows = np.zeros((6, _FLOATS_PER_VERTEX), dtype="f4")
+        rows[:, 0:2] = corners[order]
+        rows[:, 2:6] = shapes[order]
+        rows[:, 6:10] = colour
+        self._rows.append(rows)
+
+    def line(self, start: np.ndarray, end: np.ndarray, width: float,
+             colour: tuple[float, ...]) -> None:
+        direction = np.asarray(end, dtype=float) - np.asarray(start, dtype=float)
+        length = float(np.hypot(*direction))
+        if length < 1e-6:
+            return
+        half = width / 2.0
+        normal = np.array([-direction[1], direction[0]]) / length * (half + 1.0)
+        corners = np.array([start + normal, start - normal, end - normal, end + normal])
+        edge = half + 1.0
+        shapes = np.array([[0, edge, half, 0], [0, -edge, half, 0],
+                           [0, -edge, half, 0], [0, edge, half, 0]], dtype=float)
+        self._quad(corners, shapes, colour)
+
+    def polyline(self, points: np.ndarray, visible: np.ndarray, width: float,
+                 colour: tuple[float, ...], closed: bool = True) -> None:
+        """Segments between consecutive visible points."""
+        count = len(points)
+        for index in range(count if closed else count - 1):
+            following = (index + 1) % count
+            if visible[index] and visible[following]:
+                self.line(points[index], points[following], width, colour)
+
+    def disc(self, centre: np.ndarray, radius: float, colour: tuple[float, ...],
+             ring_width: float = 0.0) -> None:
+        """A filled disc, or a ring of ``ring_width`` when it is not 0."""
+        reach = radius + ring_width / 2.0 + 1.0
+        offsets = np.array([[-reach, -reach], [reach, -reach], [reach, reach], [-reach, reach]])
+        shapes = np.c_[offsets, np.full(4, radius), np.full(4, ring_width / 2.0)]
+        self._quad(np.asarray(centre, dtype=float) + offsets, shapes, colour)
+
+    def square(self, centre: np.ndarray, half: float, colour: tuple[float, ...]) -> None:
+        offsets = np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
+        shapes = np.zeros((4, 4))
+        shapes[:, 2] = 1e6  # never cut: a square has no round edge
+        self._quad(np.asarray(centre, dtype=float) + offsets, shapes, colour)
+
+    def vertices(self) -> np.ndarray:
+        if not self._rows:
+            return np.zeros((0, _FLOATS_PER_VERTEX), dtype="f4")
+        return np.concatenate(self._rows)
+
+
+def _circle(view: ViewportView, centre: np.ndarray, axis_u: np.ndarray, axis_v: np.ndarray,
+            radius: float) -> tuple[np.ndarray, np.ndarray]:
+    angles = np.linspace(0.0, 2.0 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
+    points = (centre + radius * (np.cos(angles)[:, None] * axis_u
+                                 + np.sin(angles)[:, None] * axis_v))
+    return view.project(points)
+
+
+def build_gizmos(lights: list[Light], view: ViewportView, selected: int | None) -> ShapeBatch:
+    """Every light's gizmo; the selected one highlighted with its handles."""
+    batch = ShapeBatch()
+    selected_sun = selected is not None and selected < len(lights) and \
+        lights[selected].kind == "directional"
+    if selected_sun:
+        centre = view.centre
+        angles = np.linspace(0.0, 2.0 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
+        ring = centre + view.trackball_radius * np.c_[np.cos(angles), np.sin(angles)]
+        batch.polyline(ring, np.ones(len(ring), bool), 1.5, (1.0, 1.0, 1.0, 0.45))
+    for index, light in enumerate(lights):
+        if light.kind != "point":
+            continue
+        is_selected = index == selected
+        base = DISABLED_COLOUR if not light.enabled else POINT_COLOUR
+        position = np.asarray(light.vector, dtype=float)
+        points, visible = _circle(view, position, view.right, view.up, light.radius)
+        if is_selected:
+            batch.polyline(points, visible, 2.0, (*base, 0.95))
+            for u, v in ((np.array([1.0, 0, 0]), np.array([0, 1.0, 0])),
+                         (np.array([0, 1.0, 0]), np.array([0, 0, 1.0])),
+                         (np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))):
+                arc, arc_visible = _circle(view, position, u, v, light.radius)
+                batch.polyline(arc, arc_visible, 1.0, (*base, 0.3))
+            handle, in_front = view.project(radius_handle_point(view, light)[None])
+            if in_front[0]:
+                batch.square(handle[0], 4.5, (*SELECTED_COLOUR, 1.0))
+                batch.square(handle[0], 3.0, (*base, 1.0))
+        else:
+            batch.polyline(points, visible, 1.5, (*base, 0.6))
+    for handle in light_handles(lights, view, selected):
+        light = lights[handle.light]
+        if handle.part == "radius":
+            continue
+        base = DISABLED_COLOUR if not light.enabled else (
+            POINT_COLOUR if light.kind == "point" else SUN_COLOUR)
+        pixel = np.asarray(handle.pixel)
+        is_selected = handle.light == selected
+        if light.kind == "directional":
+            alpha = 0.8 if handle.facing else 0.35
+            batch.line(view.centre, pixel, 1.0, (*base, alpha * 0.6))
+        if is_selected:
+            batch.disc(pixel, HANDLE_RADIUS + 2.5, (*SELECTED_COLOUR, 1.0), ring_width=2.0)
+        if handle.facing:
+            batch.disc(pixel, HANDLE_RADIUS, (*base, 1.0))
+            batch.disc(pixel, HANDLE_RADIUS, (0.0, 0.0, 0.0, 0.6), ring_width=1.0)
+        else:
+            batch.disc(pixel, HANDLE_RADIUS - 1.0, (*base, 0.9), ring_width=2.0)
+    return batch
+
+
+class GizmoRenderer:
+    """Draws a :class:`ShapeBatch` with the gizmo shaders, blended on top of the scene."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._program = ctx.program(
+            vertex_shader=(SHADER_DIR / "gizmo_vertex.glsl").read_text(encoding="utf-8"),
+            fragment_shader=(SHADER_DIR / "gizmo_fragment.glsl").read_text(encoding="utf-8"),
+        )
+        self._buffer = ctx.buffer(reserve=4096 * _FLOATS_PER_VERTEX * 4, dynamic=True)
+        self._vao = ctx.vertex_array(
+            self._program, [(self._buffer, "2f 4f 4f", "in_position", "in_shape", "in_color")])
+
+    def draw(self, target: moderngl.Framebuffer, batch: ShapeBatch,
+             viewport_size: tuple[float, float]) -> None:
+        """``viewport_size`` in the logical pixels the batch was built in; the target
+        may have more pixels (HiDPI)."""
+        vertices = batch.vertices()
+        if not len(vertices):
+            return
+        data = vertices.tobytes()
+        if len(data) > self._buffer.size:
+            self._buffer.orphan(len(data) * 2)
+        self._buffer.write(data)
+        target.use()
+        ctx = self.ctx
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                          moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        self._program["u_viewport"].value = (float(viewport_size[0]), float(viewport_size[1]))
+        self._vao.render(moderngl.TRIANGLES, vertices=len(vertices))
+        ctx.disable(moderngl.BLEND)
+
+    def release(self) -> None:
+        self._vao.release()
+        self._buffer.release()
+        self._program.release()

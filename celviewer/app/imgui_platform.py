@@ -1,0 +1,112 @@
+"""Feeds moderngl-window's (pyglet) events into Dear ImGui's IO.
+
+moderngl-window's ``ModernglWindowMixin`` maps only a dozen keys and sets
+mouse buttons through the deprecated ``io.mouse_down``; text fields then miss
+Ctrl+A/C/V/Z and modifiers. This maps every key ImGui knows, through the input
+queue API (``add_key_event``, ``add_mouse_*_event``).
+"""
+
+from __future__ import annotations
+
+import pyglet.window.key as pyglet_keys
+from imgui_bundle import imgui
+from moderngl_window.context.base import BaseWindow
+
+Key = imgui.Key
+
+_NAMED_KEYS = {
+    "TAB": Key.tab, "BACKSPACE": Key.backspace, "RETURN": Key.enter, "ENTER": Key.enter,
+    "ESCAPE": Key.escape, "INSERT": Key.insert, "DELETE": Key.delete, "SPACE": Key.space,
+    "LEFT": Key.left_arrow, "RIGHT": Key.right_arrow, "UP": Key.up_arrow, "DOWN": Key.down_arrow,
+    "PAGEUP": Key.page_up, "PAGEDOWN": Key.page_down, "HOME": Key.home, "END": Key.end,
+    "NUM_ENTER": Key.keypad_enter, "NUM_DECIMAL": Key.keypad_decimal,
+    "NUM_DIVIDE": Key.keypad_divide, "NUM_MULTIPLY": Key.keypad_multiply,
+    "NUM_SUBTRACT": Key.keypad_subtract, "NUM_ADD": Key.keypad_add,
+    "LCTRL": Key.left_ctrl, "RCTRL": Key.right_ctrl, "LSHIFT": Key.left_shift,
+    "RSHIFT": Key.right_shift, "LALT": Key.left_alt, "RALT": Key.right_alt,
+    "LCOMMAND": Key.left_super, "RCOMMAND": Key.right_super,
+    "GRAVE": Key.grave_accent, "MINUS": Key.minus, "EQUAL": Key.equal,
+    "BRACKETLEFT": Key.left_bracket, "BRACKETRIGHT": Key.right_bracket,
+    "BACKSLASH": Key.backslash, "SEMICOLON": Key.semicolon, "APOSTROPHE": Key.apostrophe,
+    "COMMA": Key.comma, "PERIOD": Key.period, "SLASH": Key.slash,
+    "CAPSLOCK": Key.caps_lock, "NUMLOCK": Key.num_lock, "SCROLLLOCK": Key.scroll_lock,
+    "PRINT": Key.print_screen, "PAUSE": Key.pause,
+}
+
+_MODIFIER_KEYS = {
+    Key.left_ctrl: Key.mod_ctrl, Key.right_ctrl: Key.mod_ctrl,
+    Key.left_shift: Key.mod_shift, Key.right_shift: Key.mod_shift,
+    Key.left_alt: Key.mod_alt, Key.right_alt: Key.mod_alt,
+    Key.left_super: Key.mod_super, Key.right_super: Key.mod_super,
+}
+
+
+def _key_table() -> dict[int, imgui.Key]:
+    table: dict[int, imgui.Key] = {}
+    for name, key in _NAMED_KEYS.items():
+        table[getattr(pyglet_keys, name)] = key
+    for letter in "ABCDEFGHIJKLMNOPQRSTUVWXYZ":
+        table[getattr(pyglet_keys, letter)] = getattr(Key, letter.lower())
+    for digit in range(10):
+        table[getattr(pyglet_keys, f"_{digit}")] = getattr(Key, f"_{digit}")
+        table[getattr(pyglet_keys, f"NUM_{digit}")] = getattr(Key, f"keypad{digit}")
+    for number in range(1, 13):
+        table[getattr(pyglet_keys, f"F{number}")] = getattr(Key, f"f{number}")
+    return table
+
+
+#: moderngl-window's mouse buttons (1 left, 2 right, 3 middle) to ImGui's (0, 1, 2).
+_MOUSE_BUTTONS = {1: 0, 2: 1, 3: 2}
+
+
+class ImGuiPlatform:
+    """Window size, time and input for ImGui, from one moderngl-window window."""
+
+    def __init__(self, window: BaseWindow) -> None:
+        self.window = window
+        self._keys = _key_table()
+        imgui.get_io().set_ini_filename("")  # the panels are laid out by code; write no imgui.ini
+
+    def new_frame(self, delta_time: float) -> None:
+        io = imgui.get_io()
+        width, height = self.window.size
+        buffer_width, buffer_height = self.window.buffer_size
+        io.display_size = (float(width), float(height))
+        if width > 0 and height > 0:
+            io.display_framebuffer_scale = (buffer_width / width, buffer_height / height)
+        io.delta_time = max(delta_time, 1e-4)
+
+    def key(self, symbol: int, pressed: bool) -> None:
+        io = imgui.get_io()
+        key = self._keys.get(symbol)
+        if key is None:
+            return
+        io.add_key_event(key, pressed)
+        modifier = _MODIFIER_KEYS.get(key)
+        if modifier is not None:
+            io.add_key_event(modifier, pressed)
+
+    def text(self, text: str) -> None:
+        io = imgui.get_io()
+        for char in text:
+            if char.isprintable():
+                io.add_input_character(ord(char))
+
+    def mouse_position(self, x: float, y: float) -> None:
+        imgui.get_io().add_mouse_pos_event(float(x), float(y))
+
+    def mouse_button(self, button: int, pressed: bool) -> None:
+        imgui_button = _MOUSE_BUTTONS.get(button)
+        if imgui_button is not None:
+            imgui.get_io().add_mouse_button_event(imgui_button, pressed)
+
+    def mouse_wheel(self, x_offset: float, y_offset: float) -> None:
+        imgui.get_io().add_mouse_wheel_event(float(x_offset), float(y_offset))
+
+    @property
+    def wants_mouse(self) -> bool:
+        return imgui.get_io().want_capture_mouse
+
+    @property
+    def wants_text(self) -> bool:
+        return imgui.get_io().want_text_input

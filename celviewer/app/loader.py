@@ -1,0 +1,111 @@
+"""Mesh loading off the GL thread, so a large file never freezes the window.
+
+A worker thread reads and builds the mesh (pure numpy); the window polls once
+per frame, shows a spinner with the elapsed time meanwhile, and uploads the
+result on the GL thread. Only the newest request counts: opening another file
+while one is loading makes the older result be dropped when it arrives.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from celviewer.core.errors import CelviewerError
+from celviewer.core.mesh import RenderMesh, SourceMesh, build_render_mesh, read_mesh
+
+JobKind = Literal["open", "crease"]
+
+
+@dataclass(frozen=True)
+class LoadJob:
+    """What is being loaded: ``open`` reads a file, ``crease`` rebuilds normals
+    from the mesh already read."""
+
+    number: int
+    kind: JobKind
+    path: str
+    texture: str | None
+    crease_angle: float
+    started: float
+
+    @property
+    def name(self) -> str:
+        return Path(self.path).name
+
+    @property
+    def elapsed(self) -> float:
+        return time.monotonic() - self.started
+
+
+@dataclass(frozen=True)
+class LoadResult:
+    job: LoadJob
+    mesh: RenderMesh | None
+    error: str | None
+
+
+def describe_failure(path: str, error: BaseException) -> str:
+    """One sentence for the user: the loader's own message, or a fallback naming the file."""
+    if isinstance(error, CelviewerError):
+        return str(error)
+    if isinstance(error, MemoryError):
+        return f"{Path(path).name}: is too large to load into memory."
+    detail = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+    return f"{Path(path).name}: could not be loaded ({detail})."
+
+
+class MeshLoader:
+    """Runs one load at a time per request on a daemon thread; :meth:`poll` hands
+    back the newest finished result exactly once."""
+
+    def __init__(self) -> None:
+        self._results: queue.Queue[LoadResult] = queue.Queue()
+        self._counter = 0
+        self.job: LoadJob | None = None
+
+    def open(self, path: str, texture: str | None, crease_angle: float) -> LoadJob:
+        """Start reading ``path`` (with an optional texture) and building it."""
+        return self._start("open", path, texture, crease_angle,
+                           lambda: build_render_mesh(read_mesh(path, texture), crease_angle))
+
+    def rebuild(self, source: SourceMesh, crease_angle: float) -> LoadJob:
+        """Start rebuilding normals with a new crease angle, without rereading the file."""
+        return self._start("crease", source.path, None, crease_angle,
+                           lambda: build_render_mesh(source, crease_angle))
+
+    def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
+               work: Callable[[], RenderMesh]) -> LoadJob:
+        self._counter += 1
+        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic())
+        self.job = job
+
+        def run() -> None:
+            try:
+                result = LoadResult(job, work(), None)
+            except Exception as error:  # every failure becomes a sentence in the window
+                result = LoadResult(job, None, describe_failure(path, error))
+            self._results.put(result)
+
+        threading.Thread(target=run, name=f"mesh-load-{job.number}", daemon=True).start()
+        return job
+
+    @property
+    def busy(self) -> bool:
+        return self.job is not None
+
+    def poll(self) -> LoadResult | None:
+        """The current job's result once it is done; stale results are discarded."""
+        while True:
+            try:
+                result = self._results.get_nowait()
+            except queue.Empty:
+                return None
+            if self.job is not None and result.job.number == self.job.number:
+                self.job = None
+                return result

@@ -1,0 +1,49 @@
+"""What the window tells the user: short confirmations and error sentences.
+
+Errors stay on screen until dismissed or replaced (a failed load must not go
+unnoticed); confirmations fade after a few seconds.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+INFO_SECONDS = 4.0
+MAX_SHOWN = 4
+
+
+@dataclass
+class Message:
+    text: str
+    level: Literal["info", "error"]
+    created: float = field(default_factory=time.monotonic)
+
+
+class Messages:
+    def __init__(self) -> None:
+        self._items: list[Message] = []
+        #: The latest error sentence, kept after its banner is dismissed.
+        self.last_error: str | None = None
+
+    def info(self, text: str) -> None:
+        self._items = [m for m in self._items if m.level == "error" or m.text != text]
+        self._items.append(Message(text, "info"))
+
+    def error(self, text: str) -> None:
+        self.last_error = text
+        self._items = [m for m in self._items if m.level != "error"]
+        self._items.append(Message(text, "error"))
+
+    def dismiss(self, message: Message) -> None:
+        self._items = [m for m in self._items if m is not message]
+
+    def visible(self, now: float | None = None) -> list[Message]:
+        """Messages to show, errors first; expired confirmations are dropped."""
+        now = time.monotonic() if now is None else now
+        self._items = [m for m in self._items
+                       if m.level == "error" or now - m.created < INFO_SECONDS]
+        errors = [m for m in self._items if m.level == "error"]
+        infos = [m for m in self._items if m.level == "info"]
+        return (errors + infos[::-1])[:MAX_SHOWN]

@@ -1,0 +1,114 @@
+"""Small ImGui helpers the panels share: typed path fields, choice rows, tooltips."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TypeVar
+
+from imgui_bundle import imgui
+
+T = TypeVar("T", bound=str)
+
+
+@dataclass
+class PathField:
+    """A typed path with action buttons: the way to name a file that always works,
+    even where no native dialog exists (e.g. under Xvfb without zenity).
+
+    Enter in the field means the first action.
+    """
+
+    id: str
+    hint: str
+    text: str = ""
+    focus_requested: bool = False
+
+    def draw(self, actions: Sequence[str], browse: bool) -> str | None:
+        """Draw the field and its buttons; returns the action clicked, ``"browse"`` for
+        the dialog button, or None."""
+        chosen: str | None = None
+        style = imgui.get_style()
+        buttons_width = sum(imgui.calc_text_size(a).x + style.frame_padding.x * 2
+                            + style.item_spacing.x for a in actions)
+        if browse:
+            buttons_width += imgui.calc_text_size("...").x + style.frame_padding.x * 2 \
+                + style.item_spacing.x
+        imgui.set_next_item_width(max(imgui.get_content_region_avail().x - buttons_width, 80.0))
+        if self.focus_requested:
+            imgui.set_keyboard_focus_here()
+            self.focus_requested = False
+        entered, self.text = imgui.input_text_with_hint(
+            f"##{self.id}", self.hint, self.text, imgui.InputTextFlags_.enter_returns_true)
+        if entered and self.text.strip():
+            chosen = actions[0]
+        if browse:
+            imgui.same_line()
+            if imgui.button(f"...##{self.id}"):
+                chosen = "browse"
+            tooltip("Choose with the system's file dialog")
+        for action in actions:
+            imgui.same_line()
+            if imgui.button(f"{action}##{self.id}") and self.text.strip():
+                chosen = action
+        return chosen
+
+    @property
+    def path(self) -> str:
+        return self.text.strip().strip('"')
+
+
+def tooltip(text: str) -> None:
+    """A tooltip on the last item, shown on hover."""
+    if imgui.is_item_hovered(imgui.HoveredFlags_.for_tooltip):
+        imgui.set_tooltip(text)
+
+
+def choice_row(label: str, value: T, choices: Sequence[T], names: Sequence[str] | None = None) -> T:
+    """Radio buttons on one line; returns the (possibly new) value."""
+    imgui.text(label)
+    for index, choice in enumerate(choices):
+        imgui.same_line()
+        shown = names[index] if names else choice
+        if imgui.radio_button(f"{shown}##{label}", value == choice):
+            value = choice
+    return value
+
+
+def section_header(label: str, *, open_by_default: bool = False) -> bool:
+    flags = imgui.TreeNodeFlags_.default_open if open_by_default else 0
+    return imgui.collapsing_header(label, flags)
+
+
+# Value widgets that write back only on an actual edit. ImGui hands floats back
+# through float32 every frame; assigning them unconditionally would turn 0.9 into
+# 0.8999999761581421 in the settings (and into a spurious undo step).
+
+
+def tidy(value: float) -> float:
+    """A float as a person would type it (six significant digits)."""
+    return float(f"{value:.6g}")
+
+
+def drag_float(label: str, value: float, speed: float, low: float, high: float,
+               fmt: str = "%.3f") -> float:
+    changed, new = imgui.drag_float(label, value, speed, low, high, fmt)
+    return tidy(new) if changed else value
+
+
+def slider_float(label: str, value: float, low: float, high: float, fmt: str = "%.3f") -> float:
+    changed, new = imgui.slider_float(label, value, low, high, fmt)
+    return tidy(new) if changed else value
+
+
+def drag_vector(label: str, vector: tuple[float, float, float], speed: float, low: float,
+                high: float, fmt: str = "%.3f") -> tuple[float, float, float]:
+    changed, new = imgui.drag_float3(label, list(vector), speed, low, high, fmt)
+    return (tidy(new[0]), tidy(new[1]), tidy(new[2])) if changed else vector
+
+
+def colour_edit(label: str, colour: tuple[float, ...], *, alpha: bool = False) -> tuple[float, ...]:
+    """A colour picker for an RGBA tuple; ``alpha`` shows its alpha bar."""
+    flags = imgui.ColorEditFlags_.alpha_bar if alpha else imgui.ColorEditFlags_.no_alpha
+    changed, new = imgui.color_edit4(label, list(colour), flags)
+    return tuple(round(c, 4) for c in new) if changed else colour
