@@ -231,13 +231,26 @@ def _read_obj(path: Path) -> _Loaded:
         text = data.decode("latin-1")
     del data
     resolver = _resolver(path)
-    scene = _load_scene(path.name, io.StringIO(text), "obj", resolver, path)
+    scene = _load_scene(path.name, _TextFile(text), "obj", resolver, path)
     loaded = _scene_parts(path.name, scene)
     if not loaded.parts and loaded.non_surfaces and _has_obj_lines(text):
         loaded.non_surfaces[0] = "a line set"
     del text
     _resolver_warnings(path.name, resolver, loaded)
     return loaded
+
+
+class _TextFile:
+    """The least file-like object trimesh's OBJ reader needs: ``read()`` hands over the decoded
+    text itself. ``io.StringIO`` would copy 50 MB of text twice, which costs a third of a
+    second on a million-triangle OBJ."""
+
+    def __init__(self, text: str) -> None:
+        self._text = text
+
+    def read(self, *_: Any) -> str:
+        text, self._text = self._text, ""
+        return text
 
 
 def _has_obj_lines(text: str) -> bool:
@@ -677,7 +690,7 @@ def _sort_packed(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     shift = np.uint64(_bits_for(n))
     packed = (keys << shift) | np.arange(n, dtype=np.uint64)
     packed.sort()
-    order = (packed & ((np.uint64(1) << shift) - np.uint64(1))).astype(np.intp)
+    order = (packed & ((np.uint64(1) << shift) - np.uint64(1))).view(np.intp)
     packed >>= shift
     return order, packed
 
@@ -706,7 +719,7 @@ def _group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.n
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=bool)
     bits = _bits_for(n)
     order, truncated = _sort_packed(hashes >> np.uint64(bits))
-    new = _starts(*(column[order] for column in exact))
+    new = _starts(*(column.take(order) for column in exact))
     new_hash = _starts(truncated)
     collided = new & ~new_hash
     if collided.any():
@@ -732,9 +745,9 @@ def _sort_pairs(low: np.ndarray, high: np.ndarray, bits: int) -> tuple[np.ndarra
         return order, _starts(keys)
     # too wide for one word: two passes, like a radix sort (high, then low keeping that order)
     by_high, _ = _sort_packed(high)
-    by_low, low_sorted = _sort_packed(low[by_high])
-    order = by_high[by_low]
-    return order, _starts(low_sorted, high[order])
+    by_low, low_sorted = _sort_packed(low.take(by_high))
+    order = by_high.take(by_low)
+    return order, _starts(low_sorted, high.take(order))
 
 
 def _weld(positions: np.ndarray) -> tuple[np.ndarray, int, np.ndarray]:
@@ -757,12 +770,12 @@ def _weld(positions: np.ndarray) -> tuple[np.ndarray, int, np.ndarray]:
     if count == nv:
         identity = np.arange(nv, dtype=np.intp)
         return identity, nv, identity
-    first = order[new]  # one vertex per group, in hash order
+    first = order.compress(new)  # one vertex per group, in hash order
     is_first = np.zeros(nv, dtype=bool)
     is_first[first] = True
     rank = np.cumsum(is_first) - 1
     labels = np.empty(nv, dtype=np.intp)
-    labels[order] = rank[first][np.cumsum(new) - 1]
+    labels[order] = rank.take(first).take(np.cumsum(new) - 1)
     return labels, count, np.flatnonzero(is_first)
 
 
@@ -777,19 +790,25 @@ def _unit(vectors: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     out = (vectors * inverse[:, None]).astype(np.float32)
     if not ok.all():
         bad = ~ok
-        out[bad] = fallback[bad] if fallback.ndim == 2 else fallback
+        out[bad] = fallback.compress(bad, axis=0) if fallback.ndim == 2 else fallback
     return out
 
 
 def _face_cross(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Per face (p1 - p0) x (p2 - p0): the normal times twice the area, so sums of it are
-    area-weighted."""
+    area-weighted. (``np.take`` and the cross product written out are about twice as fast as
+    fancy indexing and ``np.cross``.)"""
     origin = np.take(positions, faces[:, 0], axis=0)
-    edge1 = np.take(positions, faces[:, 1], axis=0)
-    edge1 -= origin
-    edge2 = np.take(positions, faces[:, 2], axis=0)
-    edge2 -= origin
-    return np.cross(edge1, edge2)
+    a = np.take(positions, faces[:, 1], axis=0)
+    a -= origin
+    b = np.take(positions, faces[:, 2], axis=0)
+    b -= origin
+    del origin
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def _corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.ndarray:
@@ -805,42 +824,52 @@ def _corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.nda
     return out
 
 
+_OPPOSITE_STEP = np.array([2, -1, -1], dtype=np.intp)
+
+
+def _opposite_corner(half_edge: np.ndarray) -> np.ndarray:
+    """The corner of half-edge ``3 f + k``'s face that is not on it: corner (k + 2) % 3."""
+    k = half_edge - 3 * (half_edge // 3)  # faster than % for int64
+    return half_edge + _OPPOSITE_STEP[k]
+
+
 def _pair_half_edges(start: np.ndarray, end: np.ndarray,
-                     nw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The half-edge across each half-edge (-1: none), the neighbouring pairs as two arrays,
-    and the non-manifold half-edges.
+                     nw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pair the half-edges across welded edges.
 
     Half-edge ``h = 3 f + k`` runs from corner k to corner k + 1 of face f; ``start``/``end``
     are welded vertex ids. Exactly two half-edges on one welded edge are neighbours; an edge with
-    one (boundary) or three or more (non-manifold) has none. An edge whose ends weld together
-    (a degenerate face) never has one.
+    one (boundary) or three or more (non-manifold) has none, nor has an edge whose ends weld
+    together (a degenerate face) or a face folded onto itself.
+
+    Returns the neighbouring pairs as two arrays of half-edges, and the non-manifold half-edges.
     """
-    n = len(start)
     proper = start != end
     subset = None if proper.all() else np.flatnonzero(proper)
     if subset is not None:
-        start, end = start[subset], end[subset]
+        start, end = start.take(subset), end.take(subset)
     # ids are non-negative, so viewing them as unsigned is free
     low = np.minimum(start, end).view(np.uint64)
     high = np.maximum(start, end).view(np.uint64)
     order, new = _sort_pairs(low, high, _bits_for(nw))
     del low, high
     if subset is not None:
-        order = subset[order]
-    run_starts = np.flatnonzero(new)
-    lengths = np.diff(np.append(run_starts, len(order)))
-    pair_at = run_starts[lengths == 2]
-    a, b = order[pair_at], order[pair_at + 1]
-    if not (a // 3 != b // 3).all():  # a face folded onto itself is no neighbour of its own
-        other = a // 3 != b // 3
-        a, b = a[other], b[other]
-    neighbour = np.full(n, -1, dtype=np.intp)
-    neighbour[a] = b
-    neighbour[b] = a
-    crowded = lengths > 2
-    non_manifold = (order[np.repeat(crowded, lengths)] if crowded.any()
-                    else np.zeros(0, dtype=np.intp))
-    return neighbour, a, b, non_manifold
+        order = subset.take(order)
+    # same[j]: key j equals key j - 1; a pair is a run of exactly two
+    same = ~new
+    same = np.append(same, False)
+    pair_at = np.flatnonzero(same[1:-1] & ~same[:-2] & ~same[2:])
+    a, b = order.take(pair_at), order.take(pair_at + 1)
+    if subset is not None:  # only a face with two corners welded together can fold onto itself
+        different_faces = a // 3 != b // 3
+        a, b = a.compress(different_faces), b.compress(different_faces)
+    if (same[1:-1] & same[:-2]).any():  # runs of three or more: non-manifold edges
+        run_starts = np.flatnonzero(new)
+        lengths = np.diff(np.append(run_starts, len(order)))
+        non_manifold = order[np.repeat(lengths > 2, lengths)]
+    else:
+        non_manifold = np.zeros(0, dtype=np.intp)
+    return a, b, non_manifold
 
 
 def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderMesh:
@@ -869,7 +898,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
 
     weld, nw, welded_vertex = _weld(positions)
     welded_is_vertex = nw == nv
-    fw = faces if welded_is_vertex else weld[faces]
+    fw = faces if welded_is_vertex else weld.take(faces)
     cross = _face_cross(positions, faces)
     smooth_welded = _unit(_corner_sums(np.ascontiguousarray(fw.T), cross, nw), _Z)
 
@@ -879,7 +908,8 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
                        or source.normals is not None)
     if welded_is_vertex or per_vertex_data:
         corner_vertex, welded_of, chosen = faces.ravel(), weld, None
-        smooth_per_vertex = smooth_welded if welded_is_vertex else smooth_welded[weld]
+        smooth_per_vertex = (smooth_welded if welded_is_vertex
+                             else np.take(smooth_welded, weld, axis=0))
     else:
         corner_vertex, welded_of, chosen = fw.ravel(), np.arange(nw), welded_vertex
         smooth_per_vertex = smooth_welded
@@ -889,7 +919,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     end[:, :2] = fw[:, 1:]
     end[:, 2] = fw[:, 0]
     end = end.ravel()
-    neighbour, here, there, non_manifold = _pair_half_edges(start, end, nw)
+    here, there, non_manifold = _pair_half_edges(start, end, nw)
 
     split = None
     if source.normals is not None:
@@ -900,32 +930,36 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         split = _split_at_creases(corner_vertex, welded_of, start, end, here, there,
                                   non_manifold, cross, smooth_welded, float(crease_angle))
         normals = smooth_per_vertex if split is None else split[2]
-    del cross, here, there, start, end
+    del cross, start, end
 
     if split is None:
         from_vertex = chosen
         smooth_normals = smooth_per_vertex
     else:
         corner_vertex, from_vertex, _ = split
-        smooth_normals = smooth_welded[welded_of[from_vertex]]
+        smooth_normals = np.take(smooth_welded, welded_of.take(from_vertex), axis=0)
         if chosen is not None:
-            from_vertex = chosen[from_vertex]
+            from_vertex = chosen.take(from_vertex)
 
     if from_vertex is None:
         render_positions, uvs, colors = positions, source.uvs, source.colors
     else:
-        render_positions = positions[from_vertex]
-        uvs = None if source.uvs is None else source.uvs[from_vertex]
-        colors = None if source.colors is None else source.colors[from_vertex]
+        render_positions = np.take(positions, from_vertex, axis=0)
+        uvs = None if source.uvs is None else np.take(source.uvs, from_vertex, axis=0)
+        colors = None if source.colors is None else np.take(source.colors, from_vertex, axis=0)
 
-    # the corner opposite half-edge g = 3 f + r is corner (r + 2) % 3 of face f
-    remainder = neighbour % 3
-    own = ((3 * np.arange(nf, dtype=np.intp))[:, None] + np.array([2, 0, 1])).ravel()
-    opposite = np.where(neighbour >= 0, neighbour + 2 - 3 * (remainder != 0), own)
-    del remainder, own, neighbour
+    # every edge slot starts as the face's own opposite vertex ("no neighbour"), then the
+    # slots of paired half-edges get the neighbour's; half-edge h's slot is 2 h + 1
+    corners = corner_vertex.reshape(nf, 3)
     adjacency = np.empty((nf, 6), dtype=np.uint32)
-    adjacency[:, 0::2] = corner_vertex.reshape(nf, 3)
-    adjacency[:, 1::2] = corner_vertex[opposite].reshape(nf, 3)
+    adjacency[:, 0::2] = corners
+    adjacency[:, 1] = corners[:, 2]
+    adjacency[:, 3] = corners[:, 0]
+    adjacency[:, 5] = corners[:, 1]
+    slots = adjacency.reshape(-1)
+    slots[2 * here + 1] = corner_vertex.take(_opposite_corner(there))
+    slots[2 * there + 1] = corner_vertex.take(_opposite_corner(here))
+    del here, there
 
     return RenderMesh(
         name=source.name,
@@ -960,42 +994,44 @@ def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: n
     face_here, face_there = here // 3, there // 3
     cosine = math.cos(math.radians(min(crease_angle, 180.0)))
     # cos(angle) >= cosine without normalising: dot(c1, c2) >= cosine |c1| |c2|
-    dots = np.einsum("ij,ij->i", cross[face_here], cross[face_there])
-    limit = length[face_here]
-    limit *= length[face_there]
+    dots = np.einsum("ij,ij->i", np.take(cross, face_here, axis=0),
+                     np.take(cross, face_there, axis=0))
+    limit = length.take(face_here)
+    limit *= length.take(face_there)
     limit *= np.float32(cosine - 1e-6)
     smooth = dots >= limit
     any_flat = bool(flat.any())
     if any_flat:
-        smooth &= ~flat[face_here] & ~flat[face_there]
+        smooth &= ~flat.take(face_here) & ~flat.take(face_there)
     del dots, limit, face_here, face_there
-    hard = [here[~smooth], there[~smooth], non_manifold]
+    hard = [here.compress(~smooth), there.compress(~smooth), non_manifold]
     if any_flat:
         hard.append(np.flatnonzero(np.repeat(flat, 3)))
     hard_edges = np.concatenate(hard)
     if hard_edges.size == 0:
         return None
     touched = np.zeros(len(smooth_welded), dtype=bool)
-    touched[start[hard_edges]] = True
-    touched[end[hard_edges]] = True
+    touched[start.take(hard_edges)] = True
+    touched[end.take(hard_edges)] = True
 
     # a smooth edge with an end at a touched position joins its faces' corners there
-    here, there = here[smooth], there[smooth]
-    near = touched[start[here]] | touched[end[here]]
-    here, there = here[near], there[near]
+    here, there = here.compress(smooth), there.compress(smooth)
+    near = touched.take(start.take(here)) | touched.take(end.take(here))
+    here, there = here.compress(near), there.compress(near)
     here_end = here + 1 - 3 * (here % 3 == 2)
     there_end = there + 1 - 3 * (there % 3 == 2)
-    same_way = start[here] == start[there]
+    same_way = start.take(here) == start.take(there)
     joins_a = np.concatenate([here, here_end])
     joins_b = np.concatenate([np.where(same_way, there, there_end),
                               np.where(same_way, there_end, there)])
 
-    at_crease = touched[start]
+    at_crease = touched.take(start)
     nodes = np.flatnonzero(at_crease)
     node_of = np.full(n, -1, dtype=np.intp)
     node_of[nodes] = np.arange(len(nodes))
-    keep = at_crease[joins_a]
-    joins_a, joins_b = node_of[joins_a[keep]], node_of[joins_b[keep]]
+    keep = at_crease.take(joins_a)
+    joins_a = node_of.take(joins_a.compress(keep))
+    joins_b = node_of.take(joins_b.compress(keep))
     graph = scipy.sparse.csr_matrix(
         (np.ones(len(joins_a), dtype=np.int8), (joins_a, joins_b)), shape=(len(nodes),) * 2)
     count, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
@@ -1003,23 +1039,24 @@ def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: n
     face_of = nodes // 3
     group_sum = np.empty((count, 3), dtype=np.float64)
     for c in range(3):
-        group_sum[:, c] = np.bincount(labels, weights=cross[face_of, c], minlength=count)
+        group_sum[:, c] = np.bincount(labels, weights=cross[:, c].take(face_of),
+                                      minlength=count)
     representative = np.empty(count, dtype=np.intp)
-    representative[labels] = start[nodes]
-    group_normal = _unit(group_sum, smooth_welded[representative])
+    representative[labels] = start.take(nodes)
+    group_normal = _unit(group_sum, np.take(smooth_welded, representative, axis=0))
 
     # render vertices: untouched vertices as they are, then one per (vertex, group) pair
     vertex_count = len(welded_of)
-    plain = np.flatnonzero(~touched[welded_of])
+    plain = np.flatnonzero(~touched.take(welded_of))
     remap = np.full(vertex_count, -1, dtype=np.intp)
     remap[plain] = np.arange(len(plain))
-    render_of_corner = remap[corner_vertex]
-    pair = labels.astype(np.int64) * vertex_count + corner_vertex[nodes]
+    render_of_corner = remap.take(corner_vertex)
+    pair = labels.astype(np.int64) * vertex_count + corner_vertex.take(nodes)
     unique_pairs, inverse = np.unique(pair, return_inverse=True)
     render_of_corner[nodes] = len(plain) + inverse.ravel()
     from_vertex = np.concatenate([plain, unique_pairs % vertex_count]).astype(np.intp)
-    normals = np.concatenate([smooth_welded[welded_of[plain]],
-                              group_normal[unique_pairs // vertex_count]])
+    normals = np.concatenate([np.take(smooth_welded, welded_of.take(plain), axis=0),
+                              np.take(group_normal, unique_pairs // vertex_count, axis=0)])
     return render_of_corner, from_vertex, normals
 
 
