@@ -33,7 +33,7 @@ Color4 = tuple[float, float, float, float]
 ShadingMode = Literal["flat", "cel", "textured"]
 LightingPath = Literal["pixel", "vertex"]
 CombineMode = Literal["max", "sum"]
-OutlineMethod = Literal["backface", "silhouette", "hull"]
+OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 LightKind = Literal["directional", "point"]
@@ -173,8 +173,11 @@ class OutlineSettings:
                        help="outline thickness in pixels at the silhouette (0 turns it off)")
     color: Color4 = opt((0.0, 0.0, 0.0, 1.0), cli="--outline-color", parse=parse_color,
                         metavar="COLOR", help="outline colour")
-    method: OutlineMethod = opt("backface", cli="--outline-method",
-                                help="backface wireframe (2.4), silhouette edges, or inverted hull")
+    method: OutlineMethod = opt("silhouette", cli="--outline-method",
+                                help="silhouette: every edge between a front- and a back-facing "
+                                     "triangle (the article's rule, 2.4.1); backface: the "
+                                     "article's back-face wireframe trick (2.4.2); hull: "
+                                     "inverted hull")
     hull_units: HullUnits = opt("screen", cli="--hull-units",
                                 help="inverted hull width in screen pixels or world units")
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",

@@ -15,7 +15,7 @@ out="screenshots"
 "$cel" render "$meshes/meshes/fandisk.obj" -o "$out/fandisk-point-light.png" --size 400x300 \
     --view=-50,30 --light point:0.6,0.5,0.9,1.3 --force
 "$cel" render "$meshes/golden/bunny.ply" -o "$out/bunny-two-lights.png" --size 400x300 \
-    --view 20,10 --light dir:-1,0.3,0.4 --light point:0.9,-0.2,0.9,1.6 --outline-method silhouette \
+    --view 20,10 --light dir:-1,0.3,0.4 --light point:0.9,-0.2,0.9,1.6 \
     --force
 "$cel" render "$meshes/meshes/spot.obj" --texture "$meshes/meshes/spot_texture.png" --mode textured \
     -o "$out/spot-warm-cool.png" --size 400x300 --view 140,15 --light dir:0.3,0.7,-0.6 \

@@ -212,10 +212,12 @@ def test_outline_has_the_requested_width_at_the_silhouette(renderer, sphere, met
     assert all(width <= run <= width + 1 for run in runs), runs
 
 
-def test_outline_is_depth_tested(renderer, sphere):
-    """A sphere seen through the backface wireframe: no interior line shows."""
+@pytest.mark.parametrize("method", ["backface", "silhouette", "hull"])
+def test_outline_is_depth_tested(renderer, sphere, method):
+    """No line of the far side shows through the sphere."""
     settings = sphere_settings()
     settings.outline.enabled = True
+    settings.outline.method = method
     settings.outline.color = (1.0, 0.0, 0.0, 1.0)
     image = draw(renderer, sphere, settings)
     _, inside = surface_under_pixels(settings)
