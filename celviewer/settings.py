@@ -149,6 +149,9 @@ class ShadingSettings:
                                help="several lights: the brightest wins (6), or sum then quantise")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
                              metavar="COLOR", help="colour of a mesh without vertex colours")
+    band_softness: float = opt(0.0, cli="--band-softness", metavar="PX",
+                               help="anti-alias band edges over this many pixels "
+                                    "(0: hard edges, as in the article)")
 
 
 @dataclass

@@ -335,3 +335,18 @@ def test_per_pixel_and_per_vertex_lighting_agree_at_the_vertices(ctx, probe, see
             distance = np.linalg.norm(positions - np.array(light.vector, dtype="f4"), axis=1)
             ambiguous |= np.abs(distance - light.radius) < 1e-4
     assert np.array_equal(cpu[~ambiguous], gpu[~ambiguous])
+
+
+def test_band_softness_blends_only_at_band_edges(renderer, sphere):
+    hard = sphere_settings()
+    soft = sphere_settings()
+    soft.shading.band_softness = 2.0
+    hard_levels = grey_levels(draw(renderer, sphere, hard))
+    soft_levels = grey_levels(draw(renderer, sphere, soft))
+    points, inside = surface_under_pixels(hard)
+    distance_to_edge = np.min(np.abs(points[..., 2][..., None] - [0.25, 0.5, 0.75]), axis=-1)
+    far = inside & (distance_to_edge > 0.06)
+    assert np.array_equal(soft_levels[far], hard_levels[far])
+    between = ~np.isin(soft_levels[inside], [64, 128, 191, 255])
+    assert between.sum() > 100  # anti-aliased steps exist
+    assert np.isin(hard_levels[inside], [64, 128, 191, 255]).all()

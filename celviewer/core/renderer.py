@@ -341,6 +341,7 @@ class Renderer:
         _set(program, "u_combine_sum", shading.combine == "sum")
         _set(program, "u_has_vertex_color", mesh.colors is not None)
         _set(program, "u_base_color", tuple(shading.base_color))
+        _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))
         _set(program, "u_ramp_size", int(self._ramp_texture.width))
         _set(program, "u_ramp", 0)
         _set(program, "u_texture", 1)

@@ -15,6 +15,9 @@ uniform vec4 u_base_color;
 uniform sampler2D u_ramp;
 uniform int u_ramp_size;
 uniform sampler2D u_texture;
+// Width in pixels over which neighbouring ramp texels blend at a band edge;
+// 0 keeps the article's hard edges.
+uniform float u_band_softness;
 
 in vec3 v_position;
 in vec3 v_normal;
@@ -23,6 +26,23 @@ in vec4 v_color;
 in float v_shade;
 
 out vec4 f_color;
+
+vec3 ramp_texel(int index) {
+    return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;
+}
+
+vec3 ramp_tone(float shade) {
+    // Position along the ramp in texels; edges sit at whole numbers.
+    float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
+    float blend_width = fwidth(along) * u_band_softness;
+    vec3 tone = ramp_texel(ramp_index(shade, u_ramp_size));
+    float edge = floor(along + 0.5);
+    if (u_band_softness > 0.0 && edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
+        float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
+        tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
+    }
+    return tone;
+}
 
 void main() {
     vec3 albedo = u_has_vertex_color ? v_color.rgb : u_base_color.rgb;
@@ -38,7 +58,7 @@ void main() {
         vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
         shade = combined_shade(v_position, normal);
     }
-    vec3 tone = texelFetch(u_ramp, ivec2(ramp_index(shade, u_ramp_size), 0), 0).rgb;
+    vec3 tone = ramp_tone(shade);
     if (u_mode == MODE_TEXTURED) {
         // 3.1: the ramp value modulates the real texture.
         albedo = texture(u_texture, v_uv).rgb;
