@@ -17,6 +17,7 @@ from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
 from celviewer.settings import (
+    MAX_LIGHTS,
     CliOption,
     Settings,
     cli_options,
@@ -120,6 +121,8 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         if value is not None:
             _apply_option(settings, option, value)
     if args.light:
+        if len(args.light) > MAX_LIGHTS:
+            raise CelviewerError(f"--light: at most {MAX_LIGHTS} lights, got {len(args.light)}.")
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view

@@ -425,6 +425,9 @@ def load_session(path: str | Path) -> Settings:
         settings = from_dict(data)
     except SessionError as error:
         raise SessionError(f"{name}: {error}.") from None
+    if len(settings.lights) > MAX_LIGHTS:
+        raise SessionError(f"{name}: has {len(settings.lights)} lights; at most {MAX_LIGHTS} "
+                           "are drawn.")
     for key in ("path", "texture"):
         value = getattr(settings.mesh, key)
         if value and not Path(value).is_absolute():
