@@ -530,6 +530,9 @@ def quad_obj(tmp_path: Path) -> Path:
 
 
 def test_texture_option(quad_obj: Path, tmp_path: Path) -> None:
+    # UVs without a material: trimesh's grey stand-in image is not a texture
+    bare = read_mesh(quad_obj)
+    assert bare.uvs is not None and bare.texture is None and bare.texture_name is None
     _checker().save(tmp_path / "skin.png")
     source = read_mesh(quad_obj, texture=tmp_path / "skin.png")
     assert source.texture is not None and source.texture.shape == (4, 8, 4)
@@ -599,3 +602,94 @@ def test_random_meshes_build_sound_render_meshes(case) -> None:
     if uvs is not None:
         np.testing.assert_array_equal(render.uvs[render.faces], source.uvs[source.faces])
     check_adjacency(render)
+
+
+# --- fuzzing: a broken file is a MeshLoadError, never anything else --------------------------
+
+_NUMBERS = st.sampled_from(["0", "1", "-1", "0.5", "2", "1e3", "nan", "inf", "-inf", "1e400",
+                            "x", "", "3", "-2", "7"])
+_INDICES = st.sampled_from(["1", "2", "3", "4", "-1", "-4", "0", "99", "1/1", "2/2/2", "3//1",
+                            "1/9", "a", "", "4/4", "2/"])
+
+
+@st.composite
+def obj_texts(draw: st.DrawFn) -> str:
+    lines = []
+    for _ in range(draw(st.integers(0, 14))):
+        kind = draw(st.sampled_from(["v", "v", "v", "vt", "vn", "f", "f", "l", "usemtl m",
+                                     "mtllib none.mtl", "o part", "g group", "s 1", "#", "junk"]))
+        if kind in ("v", "vt", "vn"):
+            values = draw(st.lists(_NUMBERS, min_size=0, max_size=7))
+        elif kind in ("f", "l"):
+            values = draw(st.lists(_INDICES, min_size=0, max_size=5))
+        else:
+            values = []
+        lines.append(" ".join([kind, *values]))
+    return "\n".join(lines) + draw(st.sampled_from(["", "\n", "\r\n"]))
+
+
+def _read_or_clean_error(path: Path) -> None:
+    try:
+        source = read_mesh(path)
+    except MeshLoadError as error:
+        assert str(error).startswith(f"{path.name}: "), str(error)
+        return
+    render = build_render_mesh(source)
+    assert np.isfinite(render.normals).all() and np.isfinite(render.positions).all()
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=obj_texts())
+def test_fuzzed_obj_loads_or_fails_cleanly(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "fuzz.obj"
+    path.write_text(text)
+    _read_or_clean_error(path)
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(suffix=st.sampled_from([".stl", ".ply", ".off", ".glb", ".gltf"]),
+       cut=st.floats(0.0, 1.0), noise=st.binary(max_size=64))
+def test_fuzzed_binary_files_fail_cleanly(tmp_path: Path, suffix: str, cut: float,
+                                          noise: bytes) -> None:
+    # a valid small file, cut short and with bytes spliced in
+    good = tmp_path / f"good{suffix}"
+    if suffix == ".gltf":
+        trimesh.Scene(_textured_box(_checker())).export(good)
+    else:
+        _textured_box(_checker()).export(good)
+    data = good.read_bytes()
+    at = int(cut * len(data))
+    path = tmp_path / f"fuzz{suffix}"
+    path.write_bytes(data[:at] + noise + data[at + len(noise):])
+    _read_or_clean_error(path)
+
+
+@st.composite
+def ascii_off_ply_texts(draw: st.DrawFn) -> tuple[str, str]:
+    counts = " ".join(draw(st.lists(_NUMBERS, min_size=0, max_size=3)))
+    rows = [" ".join(draw(st.lists(st.one_of(_NUMBERS, _INDICES), min_size=0, max_size=6)))
+            for _ in range(draw(st.integers(0, 8)))]
+    if draw(st.booleans()):
+        return ".off", "\n".join(["OFF", counts, *rows]) + "\n"
+    elements = draw(st.sampled_from([
+        "element vertex {n}\nproperty float x\nproperty float y\nproperty float z\n",
+        "element vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
+        "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+        "element face {m}\nproperty list uchar int vertex_indices\n",
+        "element vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
+        "element tristrips 1\nproperty list int int vertex_indices\n",
+        "element face {m}\nproperty list uchar int vertex_indices\n"]))
+    header = elements.format(n=draw(st.integers(0, 5)), m=draw(st.integers(0, 3)))
+    return ".ply", "ply\nformat ascii 1.0\n" + header + "end_header\n" + "\n".join(rows) + "\n"
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=ascii_off_ply_texts())
+def test_fuzzed_off_and_ply_text_fail_cleanly(tmp_path: Path, case: tuple[str, str]) -> None:
+    suffix, text = case
+    path = tmp_path / f"fuzz{suffix}"
+    path.write_text(text)
+    _read_or_clean_error(path)

@@ -23,10 +23,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
 
 from celviewer.core.errors import MeshLoadError
+
+# trimesh (about 0.7 s to import) and scipy are imported when a mesh is first read or built, so
+# the window can list SUPPORTED_EXTENSIONS at start-up without paying for them.
 
 # --- public data -------------------------------------------------------------------------------
 
@@ -110,6 +111,12 @@ _IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".tif", ".tiff", ".g
 
 
 def _resolver(path: Path) -> Any:
+    """A trimesh file resolver for ``path`` (see ``_resolver_class``)."""
+    return _resolver_class()(str(path))
+
+
+@functools.cache
+def _resolver_class() -> type:
     """A trimesh file resolver that remembers what it could not find and re-encodes MTL files.
 
     trimesh swallows a missing MTL or texture silently; recording the names lets us tell the user.
@@ -147,7 +154,7 @@ def _resolver(path: Path) -> Any:
                     self.undecodable.append(name.strip())
             return data
 
-    return RecordingResolver(str(path))
+    return RecordingResolver
 
 
 def _format_label(file_type: str) -> str:
@@ -189,7 +196,9 @@ def _load_scene(name: str, file_obj: Any, file_type: str, resolver: Any,
     except MemoryError:
         raise MeshLoadError(f"{name}: is too large to load into memory.") from None
     except Exception as error:
-        missing = [m for m in getattr(resolver, "missing", []) if m]
+        # a missing MTL or texture never stops trimesh; a missing buffer (glTF .bin) does
+        missing = [m for m in getattr(resolver, "missing", [])
+                   if m and not m.lower().endswith((".mtl", *_IMAGE_SUFFIXES))]
         if missing:
             raise MeshLoadError(f"{name}: refers to {missing[0]}, which was not found "
                                 f"next to it.") from None
@@ -351,6 +360,10 @@ def _scene_parts(name: str, scene: Any) -> _Loaded:
 def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
                        warnings: list[str]) -> _Part:
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    if vertices.ndim != 2 or vertices.shape[1] not in (2, 3):
+        raise MeshLoadError(f"{name}: has vertices that do not have three coordinates (x y z).")
+    if vertices.shape[1] == 2:  # a flat drawing: put it in the z = 0 plane
+        vertices = np.column_stack([vertices, np.zeros(len(vertices))])
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if faces.ndim != 2 or faces.shape[1] != 3:
         raise MeshLoadError(f"{name}: has faces that are not triangles or polygons.")
@@ -380,7 +393,10 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
     if kind == "texture":
         uv = getattr(visual, "uv", None)
         if uv is not None and len(uv) == len(vertices) and np.ndim(uv) == 2:
-            uvs = np.asarray(uv, dtype=np.float32)[:, :2]
+            with np.errstate(over="ignore", invalid="ignore"):  # checked in _combine
+                uvs = np.asarray(uv, dtype=np.float32)[:, :2]
+            if uvs.shape[1] != 2:
+                uvs = None
         image, image_name, material_color = _material_info(name, visual.material)
         vertex_color = mesh.vertex_attributes.get("color")
         if vertex_color is not None and len(vertex_color) == len(vertices):
@@ -405,8 +421,9 @@ def _colors_to_float(colors: Any) -> np.ndarray | None:
         return None
     scale = 255.0 if array.dtype.kind in "ui" else 1.0
     out = np.ones((len(array), 4), dtype=np.float32)
-    out[:, : array.shape[1]] = array / np.float32(scale)
-    return np.clip(out, 0.0, 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out[:, : array.shape[1]] = array / np.float32(scale)
+    return np.clip(np.nan_to_num(out, nan=1.0), 0.0, 1.0)
 
 
 def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
@@ -417,16 +434,17 @@ def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
     image = getattr(material, "baseColorTexture", None)
     if image is None:
         image = getattr(material, "image", None)
+    if image is not None and _is_placeholder(image):
+        image = None
     color = getattr(material, "baseColorFactor", None)
     if color is None:
         color = getattr(material, "diffuse", None)
     flat = None
     if color is not None:
-        rgba = np.asarray(color, dtype=np.float64).ravel()
+        raw = np.asarray(color).ravel()
+        rgba = raw.astype(np.float64) / (255.0 if raw.dtype.kind in "ui" else 1.0)
         if rgba.size in (3, 4) and np.isfinite(rgba).all():
-            if rgba.max() > 1.0:
-                rgba = rgba / 255.0
-            flat = tuple(float(c) for c in np.append(rgba, 1.0)[:4])
+            flat = tuple(float(c) for c in np.clip(np.append(rgba, 1.0)[:4], 0.0, 1.0))
     image_name = None
     if image is not None:
         info = getattr(image, "info", {}) or {}
@@ -437,6 +455,16 @@ def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
             label = getattr(material, "name", None) or "texture"
             image_name = f"{label} (embedded in {name})"
     return image, image_name, flat
+
+
+def _is_placeholder(image: Any) -> bool:
+    """trimesh gives UVs without a material a 2x2 grey stand-in image; that is no texture."""
+    try:
+        if image.size != (2, 2) or (getattr(image, "info", {}) or {}).get("file_path"):
+            return False
+        return bool((np.asarray(image.convert("RGBA")) == (100, 100, 100, 255)).all())
+    except Exception:
+        return False
 
 
 _READERS: dict[str, Callable[[Path], _Loaded]] = {
@@ -531,6 +559,12 @@ def _combine(name: str, loaded: _Loaded) -> tuple[dict[str, Any], list[str]]:
         uvs = np.concatenate([p.uvs if p.uvs is not None
                               else np.zeros((len(p.vertices), 2), np.float32) for p in parts])
 
+    if uvs is not None and not np.isfinite(uvs).all():
+        broken = ~np.isfinite(uvs).all(axis=1)
+        uvs[broken] = 0.0
+        warnings.append(f"{name}: {int(broken.sum())} texture coordinates are not finite numbers "
+                        f"and were set to 0.")
+
     colors = None
     material_colors = {p.material_color for p in parts}
     if any(p.colors is not None for p in parts) or (
@@ -619,8 +653,9 @@ def read_mesh(path: str | os.PathLike[str],
         raise MeshLoadError(f"{name}: all vertices are at one point (the mesh has zero size).")
     scale = 1.0 / radius
     centred *= scale
-    # + 0.0 turns -0.0 into 0.0 so welding by bit pattern joins them
-    positions = np.ascontiguousarray(centred, dtype=np.float32) + np.float32(0.0)
+    positions = np.ascontiguousarray(centred, dtype=np.float32)
+    del centred
+    positions += np.float32(0.0)  # -0.0 becomes 0.0, so welding by bit pattern joins them
 
     def pick(array: np.ndarray | None) -> np.ndarray | None:
         if array is None:
@@ -1025,6 +1060,9 @@ def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: n
     joins_b = np.concatenate([np.where(same_way, there, there_end),
                               np.where(same_way, there_end, there)])
 
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
     at_crease = touched.take(start)
     nodes = np.flatnonzero(at_crease)
     node_of = np.full(n, -1, dtype=np.intp)
@@ -1032,9 +1070,9 @@ def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: n
     keep = at_crease.take(joins_a)
     joins_a = node_of.take(joins_a.compress(keep))
     joins_b = node_of.take(joins_b.compress(keep))
-    graph = scipy.sparse.csr_matrix(
+    graph = csr_matrix(
         (np.ones(len(joins_a), dtype=np.int8), (joins_a, joins_b)), shape=(len(nodes),) * 2)
-    count, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    count, labels = connected_components(graph, directed=False)
 
     face_of = nodes // 3
     group_sum = np.empty((count, 3), dtype=np.float64)
