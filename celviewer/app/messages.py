@@ -19,6 +19,8 @@ class Message:
     text: str
     level: Literal["info", "error"]
     created: float = field(default_factory=time.monotonic)
+    #: Confirmations with the same topic replace each other ("Outline 4 px", "Outline 5 px").
+    topic: str | None = None
 
 
 class Messages:
@@ -27,9 +29,10 @@ class Messages:
         #: The latest error sentence, kept after its banner is dismissed.
         self.last_error: str | None = None
 
-    def info(self, text: str) -> None:
-        self._items = [m for m in self._items if m.level == "error" or m.text != text]
-        self._items.append(Message(text, "info"))
+    def info(self, text: str, topic: str | None = None) -> None:
+        self._items = [m for m in self._items if m.level == "error" or (
+            m.text != text and (topic is None or m.topic != topic))]
+        self._items.append(Message(text, "info", topic=topic))
 
     def error(self, text: str) -> None:
         self.last_error = text

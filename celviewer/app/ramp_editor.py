@@ -244,6 +244,8 @@ class RampEditor:
             x0 = origin.x + index * column
             top = layout.bar_top(bar_height(texel, colour))
             draw.add_rect_filled((x0 + gap, top), (x0 + column - gap, bottom), _u32(*texel))
+            # A bright cap, so that dark bars stay visible against the dark background.
+            draw.add_line((x0 + gap, top), (x0 + column - gap, top), _u32(1, 1, 1, 0.75), 2.0)
         for d0, _d1, _rgb in Ramp.from_settings(texels).distinct_bands()[1:]:
             x = origin.x + d0 * width
             draw.add_line((x, origin.y), (x, bottom), _u32(1.0, 0.75, 0.1, 0.9), 1.5)

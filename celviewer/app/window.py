@@ -290,7 +290,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         for warning in [*mesh.source.warnings, *self.renderer.warnings]:
             self.messages.info(warning)
         self.renderer.warnings.clear()
-        texture_note = ", textured" if mesh.texture is not None else ""
+        texture = mesh.source.texture_name
+        texture_note = f", texture {Path(texture).name}" if mesh.texture is not None and texture \
+            else ""
         self.messages.info(f"Opened {mesh.name}: {mesh.triangle_count:,} triangles{texture_note}")
         if self.settings.shading.mode == "textured" and mesh.texture is None:
             self.messages.info(f"{mesh.name} has no texture: showing cel shading. "
@@ -538,7 +540,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         message = apply_settings_action(self.settings, action,
                                         self.viewport.width / max(self.viewport.height, 1.0))
         if message is not None:
-            self.messages.info(message)
+            topic = action.removesuffix("_thinner").removesuffix("_wider")
+            self.messages.info(message, topic=topic)
             return
         selected = self.viewport_input.selected
         if action == "help":
@@ -662,6 +665,9 @@ class ViewerApp(moderngl_window.WindowConfig):
             "mesh_path": self.settings.mesh.path,
             "loading": self.loader.busy,
             "last_error": self.messages.last_error,
+            "messages": [message.text for message in self.messages.visible()],
+            "native_dialogs": self.dialogs.available,
+            "typing": self.platform.wants_text,
             "last_screenshot": self.last_screenshot,
             "selected_light": self.viewport_input.selected,
             "dragging": drag.value if isinstance(drag, DragMode) else None,
