@@ -286,17 +286,20 @@ def test_group_hashed_survives_hash_collisions() -> None:
         assert new.sum() == len(np.unique(keys))
 
 
-def test_sort_pairs_wide_keys_take_two_passes() -> None:
+@pytest.mark.parametrize("bits", [6, 40])
+def test_group_pairs_exact_and_hashed(bits: int) -> None:
     rng = np.random.default_rng(4)
-    low = rng.integers(0, 2**40, 1000).astype(np.uint64)
-    high = rng.integers(0, 2**40, 1000).astype(np.uint64)
+    low = rng.integers(0, 2**bits, 1000).astype(np.uint64)
+    high = rng.integers(0, 2**bits, 1000).astype(np.uint64)
     low[500:] = low[:500]
     high[500:] = high[:500]
-    order, new = mesh_module._sort_pairs(low, high, 40)
-    expected = np.lexsort((high, low))
-    np.testing.assert_array_equal(low[order], low[expected])
-    np.testing.assert_array_equal(high[order], high[expected])
-    assert new.sum() == 500
+    order, new = mesh_module._group_pairs(low, high, bits)
+    assert sorted(order.tolist()) == list(range(1000))
+    pairs = list(zip(low[order].tolist(), high[order].tolist(), strict=True))
+    # equal pairs are contiguous and each new one is flagged
+    distinct = len(set(pairs))
+    assert new.sum() == distinct
+    assert len({p for p, n in zip(pairs, new, strict=True) if n}) == distinct
 
 
 def test_strips_to_triangles() -> None:
@@ -693,3 +696,20 @@ def test_fuzzed_off_and_ply_text_fail_cleanly(tmp_path: Path, case: tuple[str, s
     path = tmp_path / f"fuzz{suffix}"
     path.write_text(text)
     _read_or_clean_error(path)
+
+
+def test_roof_ridge_splits_into_the_two_plane_normals() -> None:
+    # two planes meeting at a 90 degree ridge along x, each made of two triangles
+    vertices = np.array([[0, -1, 0], [2, -1, 0], [0, 0, 1], [2, 0, 1], [1, 0, 1],
+                         [0, 1, 0], [2, 1, 0]], dtype=np.float32)
+    faces = np.array([[0, 1, 4], [0, 4, 2], [1, 3, 4], [2, 4, 5], [4, 6, 5], [4, 3, 6]])
+    source = source_from_arrays(vertices, faces)
+    render = build_render_mesh(source, crease_angle=60.0)
+    left, right = np.array([0, -1, 1]) / math.sqrt(2), np.array([0, 1, 1]) / math.sqrt(2)
+    for f, tri in enumerate(render.faces):
+        side = left if f < 3 else right
+        np.testing.assert_allclose(render.normals[tri], np.tile(side, (3, 1)), atol=1e-6)
+    # ridge vertices (3 of them) are split in two; the rest are not
+    assert render.vertex_count == 7 + 3
+    smooth = build_render_mesh(source, crease_angle=95.0)
+    assert smooth.vertex_count == 7

@@ -643,7 +643,9 @@ def read_mesh(path: str | os.PathLike[str],
         vertices = vertices[keep]
         faces = remap[faces]
 
-    low, high = vertices.min(axis=0), vertices.max(axis=0)
+    # per column: numpy's axis-0 reductions of an (n, 3) array are ten times slower
+    low = np.array([vertices[:, c].min() for c in range(3)])
+    high = np.array([vertices[:, c].max() for c in range(3)])
     center = (low + high) * 0.5
     centred = vertices - center
     radius = math.sqrt(float(np.max(np.einsum("ij,ij->i", centred, centred))))
@@ -723,7 +725,8 @@ def _sort_packed(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     n = len(keys)
     shift = np.uint64(_bits_for(n))
-    packed = (keys << shift) | np.arange(n, dtype=np.uint64)
+    packed = keys << shift
+    packed |= np.arange(n, dtype=np.uint64)
     packed.sort()
     order = (packed & ((np.uint64(1) << shift) - np.uint64(1))).view(np.intp)
     packed >>= shift
@@ -770,15 +773,21 @@ def _group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.n
     return order, new
 
 
-def _sort_pairs(low: np.ndarray, high: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray]:
-    """Order by (low, high), both uint64 below ``2**bits``, and where each new pair starts."""
+def _group_pairs(low: np.ndarray, high: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray]:
+    """Order by (low, high), both uint64 below ``2**bits``, and where each new pair starts.
+
+    Sorting exactly (rather than grouping a hash) keeps the pairs in vertex order, so the
+    gathers that follow stay local; that is worth more than the second pass costs.
+    """
     n = len(low)
     if n == 0:
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=bool)
     if 2 * bits + _bits_for(n) <= 64:
-        order, keys = _sort_packed((low << np.uint64(bits)) | high)
+        keys = low << np.uint64(bits)
+        keys |= high
+        order, keys = _sort_packed(keys)
         return order, _starts(keys)
-    # too wide for one word: two passes, like a radix sort (high, then low keeping that order)
+    # too wide for one word (about 1.4 million triangles and up): two passes, like a radix sort
     by_high, _ = _sort_packed(high)
     by_low, low_sorted = _sort_packed(low.take(by_high))
     order = by_high.take(by_low)
@@ -886,7 +895,7 @@ def _pair_half_edges(start: np.ndarray, end: np.ndarray,
     # ids are non-negative, so viewing them as unsigned is free
     low = np.minimum(start, end).view(np.uint64)
     high = np.maximum(start, end).view(np.uint64)
-    order, new = _sort_pairs(low, high, _bits_for(nw))
+    order, new = _group_pairs(low, high, _bits_for(nw))
     del low, high
     if subset is not None:
         order = subset.take(order)
