@@ -23,6 +23,7 @@ from celviewer.app.input import (
     ViewportInput,
     ViewportView,
     apply_settings_action,
+    dropped_file_kind,
     find_action,
     light_handles,
     pick_handle,
@@ -423,3 +424,31 @@ def test_forgetting_a_light_keeps_the_selection_on_the_same_light():
     assert drag.selected == 1
     drag.forget_light(1)
     assert drag.selected is None
+
+
+# --- dropped files -------------------------------------------------------------------------
+
+
+MESHES = (".obj", ".ply", ".stl")
+
+
+def test_dropped_files_are_recognised_by_type_and_content(tmp_path):
+    from PIL import Image
+
+    strip = tmp_path / "ramp.png"
+    Image.new("RGB", (16, 1)).save(strip)
+    picture = tmp_path / "skin.png"
+    Image.new("RGB", (64, 64)).save(picture)
+    session = tmp_path / "look.json"
+    session.write_text('{"format": "celviewer-session", "version": 1}')
+    ramp_json = tmp_path / "ramp.json"
+    ramp_json.write_text('{"format": "celviewer-ramp", "version": 1, "texels": [0, 1]}')
+
+    assert dropped_file_kind(str(tmp_path / "cow.OBJ"), MESHES) == "mesh"
+    assert dropped_file_kind(str(tmp_path / "nehe.txt"), MESHES) == "ramp"
+    assert dropped_file_kind(str(session), MESHES) == "session"
+    assert dropped_file_kind(str(ramp_json), MESHES) == "ramp"
+    assert dropped_file_kind(str(strip), MESHES) == "ramp"
+    assert dropped_file_kind(str(picture), MESHES) == "texture"
+    assert dropped_file_kind(str(tmp_path / "skin.jpg"), MESHES) == "texture"
+    assert dropped_file_kind(str(tmp_path / "notes.docx"), MESHES) is None

@@ -13,9 +13,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
+from PIL import Image
 
 from celviewer.core import camera as camera_math
 from celviewer.settings import CameraSettings, Light, Settings
@@ -168,6 +170,45 @@ def shortcut_help() -> list[tuple[str, str]]:
         if labels and not (action.startswith("view_") and labels[0].startswith("Ctrl+")):
             rows.append((", ".join(labels), description))
     return rows
+
+
+# --- dropped files ------------------------------------------------------------------------------
+
+FileKind = Literal["mesh", "texture", "ramp", "session"]
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".tif", ".tiff", ".webp")
+
+
+def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | None:
+    """What a file dropped on the window (or typed into the open field) is.
+
+    By extension, with two ambiguities settled by content: a PNG one pixel high or
+    wide is a ramp (article 2.2.1's 1x16 map), any other image a texture; a JSON
+    file is a session if it says so, otherwise a ramp.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix in mesh_suffixes:
+        return "mesh"
+    if suffix == ".txt":
+        return "ramp"
+    if suffix == ".json":
+        try:
+            head = Path(path).expanduser().read_text(encoding="utf-8", errors="replace")[:4096]
+        except OSError:
+            return "ramp"  # the ramp loader reports the problem, naming the file
+        return "session" if '"celviewer-session"' in head else "ramp"
+    if suffix in IMAGE_SUFFIXES:
+        if suffix == ".png" and _is_strip(path):
+            return "ramp"
+        return "texture"
+    return None
+
+
+def _is_strip(path: str) -> bool:
+    try:
+        with Image.open(Path(path).expanduser()) as image:
+            return min(image.size) == 1
+    except Exception:  # unreadable: let the texture loader say why
+        return False
 
 
 # --- actions that only edit settings -------------------------------------------------------------

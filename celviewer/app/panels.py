@@ -58,7 +58,7 @@ class Panels:
     def __init__(self, app: ViewerApp) -> None:
         self.app = app
         self.panel_width = PANEL_DEFAULT_WIDTH
-        self.open_field = PathField("open_mesh", "mesh file (.obj .ply .stl .off .glb ...)")
+        self.open_field = PathField("open_mesh", "mesh, texture, ramp or session file")
         self.texture_field = PathField("texture", "texture image for a mesh with UVs")
         self.session_field = PathField("session", "session.json")
         self.screenshot_folder = PathField("screenshot_folder", "folder",
@@ -204,7 +204,7 @@ class Panels:
         browse = app.dialogs.available
         action = self.open_field.draw(("Open",), browse)
         if action == "Open":
-            app.open_mesh(self.open_field.path)
+            app.open_any(self.open_field.path)
         elif action == "browse":
             app.browse("mesh")
         if app.recent.paths:

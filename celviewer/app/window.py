@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -28,17 +29,20 @@ import moderngl_window
 import numpy as np
 from imgui_bundle import imgui, implot
 
+from celviewer import ASSETS_DIR
 from celviewer.app.config import RecentFiles, last_session_path
 from celviewer.app.dialogs import FileDialogs
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import (
+    IMAGE_SUFFIXES,
     DragMode,
     Viewport,
     ViewportInput,
     ViewportView,
     apply_settings_action,
+    dropped_file_kind,
     find_action,
     light_handles,
 )
@@ -71,7 +75,8 @@ ACTIVE_FRAME_SECONDS = 1.0 / 60.0
 IDLE_FRAME_SECONDS = 0.25
 IDLE_AFTER_SECONDS = 1.0
 AUTOSAVE_SECONDS = 5.0
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".tif", ".tiff", ".webp")
+#: Frames slower than this at full quality make drags draw without MSAA.
+SLOW_FRAME_MS = 50.0
 FONT_PATH = Path(imgui_bundle.__file__).resolve().parent / "assets" / "fonts" / "DroidSans.ttf"
 FONT_SIZE = 15.0
 
@@ -105,6 +110,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.screenshot_at_window_size = True
         self.last_screenshot: str | None = None
         self.frame_ms = 0.0
+        self._full_quality_ms = 0.0
+        self._reduced_frame = False
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
@@ -134,7 +141,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.panels = Panels(self)
 
         if settings.mesh.path:
-            self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=False)
+            # A mesh named on the command line is worth remembering; the bundled scene is not.
+            bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
+            self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled)
         self._update_title()
 
     # --- the loop ----------------------------------------------------------------------------
@@ -148,9 +157,11 @@ class ViewerApp(moderngl_window.WindowConfig):
             if not window.is_closing:
                 window.swap_buffers()
             previous = started
-            spent = time.monotonic() - started
-            self.frame_ms = spent * 1000.0 if self._frames < 2 else \
-                0.9 * self.frame_ms + 0.1 * spent * 1000.0
+            spent = (time.monotonic() - started) * 1000.0
+            self.frame_ms = spent if self._frames < 2 else 0.9 * self.frame_ms + 0.1 * spent
+            if not self._reduced_frame:
+                self._full_quality_ms = spent if self._frames < 2 else \
+                    0.8 * self._full_quality_ms + 0.2 * spent
             self._frames += 1
             self._wait_for_next_frame(started)
 
@@ -231,8 +242,15 @@ class ViewerApp(moderngl_window.WindowConfig):
         (in device pixels); the frame blits it into the window under the GUI."""
         size = self._viewport_pixels()
         target = self._scene_target(size)
+        settings = self.settings
+        # Dragging on a slow GPU (llvmpipe: MSAA costs about as much as the rest of the
+        # frame): draw without MSAA until the drag ends, then at full quality again.
+        self._reduced_frame = bool(settings.view.msaa) and not self._settled() \
+            and self._full_quality_ms > SLOW_FRAME_MS
+        if self._reduced_frame:
+            settings = replace(settings, view=replace(settings.view, msaa=0))
         try:
-            self.renderer.render(target, self.settings, size)
+            self.renderer.render(target, settings, size)
         except CelviewerError as error:
             self.messages.error(str(error))
         if self.show_gizmos:
@@ -313,23 +331,18 @@ class ViewerApp(moderngl_window.WindowConfig):
     # --- files of every kind ---------------------------------------------------------------------
 
     def open_any(self, path: str) -> None:
-        """A file dropped on the window or typed: mesh, texture, ramp or session, by type."""
-        suffix = Path(path).suffix.lower()
-        # A .png is a texture for a mesh with UVs, a ramp otherwise.
-        mesh_has_uvs = self.mesh is not None and self.mesh.uvs is not None
-        if suffix in SUPPORTED_EXTENSIONS:
+        """A file dropped on the window or typed: mesh, texture, ramp or session."""
+        kind = dropped_file_kind(path, SUPPORTED_EXTENSIONS)
+        if kind == "mesh":
             self.open_mesh(path)
-        elif suffix in IMAGE_SUFFIXES and (suffix != ".png" or mesh_has_uvs):
+        elif kind == "texture":
             self.attach_texture(path)
-        elif suffix in (".png", ".txt"):
+        elif kind == "ramp":
             self.load_ramp_file(path)
-        elif suffix == ".json":
-            if _is_session_file(path):
-                self.load_session_file(path)
-            else:
-                self.load_ramp_file(path)
+        elif kind == "session":
+            self.load_session_file(path)
         else:
-            known = ", ".join(SUPPORTED_EXTENSIONS)
+            known = " ".join(SUPPORTED_EXTENSIONS)
             self.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
                                 "ramps: .png .txt .json; sessions: .json).")
 
@@ -693,15 +706,6 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()
-
-
-def _is_session_file(path: str) -> bool:
-    try:
-        with open(Path(path).expanduser(), encoding="utf-8") as handle:
-            head = handle.read(4096)
-    except (OSError, UnicodeDecodeError):
-        return False
-    return '"celviewer-session"' in head
 
 
 def _key_name(symbol: int) -> str:
