@@ -614,6 +614,47 @@ def _read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
         raise MeshLoadError(f"{name}: is not a readable image ({_describe(error)}).") from None
 
 
+_CHUNK = 1 << 14  # rows per block in _normalise: small enough to stay in the CPU cache
+
+
+def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """float32 positions centred on the bounding-box centre and scaled into the unit sphere,
+    with that centre and scale. Centring happens in float64, so a model far from the origin keeps
+    its detail. Works in blocks: on millions of vertices, whole-array temporaries cost more in
+    memory traffic than the arithmetic."""
+    n = len(vertices)
+    low = np.full(3, np.inf)
+    high = np.full(3, -np.inf)
+    for begin in range(0, n, _CHUNK):
+        block = vertices[begin:begin + _CHUNK]
+        for c in range(3):  # per column: axis-0 reductions of (n, 3) are ten times slower
+            column = block[:, c]
+            low[c] = min(low[c], column.min())
+            high[c] = max(high[c], column.max())
+    # min and max propagate NaN and reach any infinity, so this checks every coordinate
+    if not (np.isfinite(low).all() and np.isfinite(high).all()):
+        raise MeshLoadError(f"{name}: has vertices with NaN or infinite coordinates.")
+    center = (low + high) * 0.5
+    # centre in float64, store float32, then scale the float32 copy in place: one pass less
+    # than scaling in float64, at the cost of a second rounding (about 1e-7 relative)
+    positions = np.empty((n, 3), dtype=np.float32)
+    largest = 0.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        for begin in range(0, n, _CHUNK):
+            block = vertices[begin:begin + _CHUNK] - center
+            largest = max(largest, float(np.einsum("ij,ij->i", block, block).max()))
+            positions[begin:begin + _CHUNK] = block
+    radius = math.sqrt(largest)
+    if not radius < 1e37:  # float32 tops out near 3e38; also catches inf and NaN
+        raise MeshLoadError(f"{name}: has coordinates too large to handle.")
+    if radius == 0.0 or not math.isfinite(1.0 / radius):
+        raise MeshLoadError(f"{name}: all vertices are at one point (the mesh has zero size).")
+    scale = 1.0 / radius
+    positions *= np.float32(scale)
+    positions += np.float32(0.0)  # -0.0 becomes 0.0, so welding by bit pattern joins them
+    return positions, center, scale
+
+
 def read_mesh(path: str | os.PathLike[str],
               texture: str | os.PathLike[str] | None = None) -> SourceMesh:
     """Read a mesh file (and optionally a texture image for a mesh with UVs) into a SourceMesh.
@@ -630,8 +671,6 @@ def read_mesh(path: str | os.PathLike[str],
     vertices: np.ndarray = arrays["vertices"]
     faces: np.ndarray = arrays["faces"]
 
-    if not np.isfinite(vertices).all():
-        raise MeshLoadError(f"{name}: has vertices with NaN or infinite coordinates.")
     used = np.zeros(len(vertices), dtype=bool)
     used[faces] = True
     keep = None
@@ -640,24 +679,9 @@ def read_mesh(path: str | os.PathLike[str],
         keep = np.flatnonzero(used)
         remap = np.full(len(vertices), -1, dtype=np.int64)
         remap[keep] = np.arange(len(keep))
-        vertices = vertices[keep]
-        faces = remap[faces]
-
-    # per column: numpy's axis-0 reductions of an (n, 3) array are ten times slower
-    low = np.array([vertices[:, c].min() for c in range(3)])
-    high = np.array([vertices[:, c].max() for c in range(3)])
-    center = (low + high) * 0.5
-    centred = vertices - center
-    radius = math.sqrt(float(np.max(np.einsum("ij,ij->i", centred, centred))))
-    if not math.isfinite(radius):
-        raise MeshLoadError(f"{name}: has coordinates too large to handle.")
-    if radius == 0.0 or not math.isfinite(1.0 / radius):
-        raise MeshLoadError(f"{name}: all vertices are at one point (the mesh has zero size).")
-    scale = 1.0 / radius
-    centred *= scale
-    positions = np.ascontiguousarray(centred, dtype=np.float32)
-    del centred
-    positions += np.float32(0.0)  # -0.0 becomes 0.0, so welding by bit pattern joins them
+        vertices = np.take(vertices, keep, axis=0)
+        faces = remap.take(faces)
+    positions, center, scale = _normalise(name, vertices)
 
     def pick(array: np.ndarray | None) -> np.ndarray | None:
         if array is None:
