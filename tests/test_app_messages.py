@@ -59,3 +59,15 @@ def test_the_selected_point_light_shows_its_radius_handle():
     plain = len(build_gizmos(lights, view, None).vertices())
     selected = len(build_gizmos(lights, view, 0).vertices())
     assert selected > plain > 0
+
+
+def test_confirmations_on_one_topic_replace_each_other_and_success_clears_errors():
+    messages = Messages()
+    messages.info("Outline 4 px", topic="outline")
+    messages.info("Outline 5 px", topic="outline")
+    messages.info("Saved")
+    assert [m.text for m in messages.visible()] == ["Saved", "Outline 5 px"]
+    messages.error("cow.obj: is broken.")
+    messages.clear_errors()
+    assert all(m.level == "info" for m in messages.visible())
+    assert messages.last_error == "cow.obj: is broken."

@@ -8,9 +8,12 @@ queue API (``add_key_event``, ``add_mouse_*_event``).
 
 from __future__ import annotations
 
-import pyglet.window.key as pyglet_keys
 from imgui_bundle import imgui
 from moderngl_window.context.base import BaseWindow
+
+# pyglet's key module by way of moderngl-window, which sets pyglet's options (GL error
+# checking off) before anything imports pyglet.window.
+from moderngl_window.context.pyglet.keys import key as pyglet_keys
 
 Key = imgui.Key
 
@@ -110,3 +113,8 @@ class ImGuiPlatform:
     @property
     def wants_text(self) -> bool:
         return imgui.get_io().want_text_input
+
+
+def key_name(symbol: int) -> str:
+    """pyglet's name for a key symbol (``"F1"``, ``"NUM_5"``), as the shortcut table uses."""
+    return pyglet_keys.symbol_string(symbol)

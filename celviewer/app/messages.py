@@ -39,6 +39,10 @@ class Messages:
         self._items = [m for m in self._items if m.level != "error"]
         self._items.append(Message(text, "error"))
 
+    def clear_errors(self) -> None:
+        """Drop error banners (``last_error`` stays) once the thing that failed worked."""
+        self._items = [m for m in self._items if m.level != "error"]
+
     def dismiss(self, message: Message) -> None:
         self._items = [m for m in self._items if m is not message]
 

@@ -269,8 +269,12 @@ class RampEditor:
         values = np.asarray(texels, dtype=np.float64)
         xs = np.append(np.arange(count, dtype=np.float64) / count, 1.0)
         flags = implot.Flags_.no_menus | implot.Flags_.no_box_select | implot.Flags_.no_mouse_text
+        if not colour:
+            flags |= implot.Flags_.no_legend
         if not implot.begin_plot("##ramp_plot", (-1, _PLOT_HEIGHT), flags):
             return
+        # Lower right: a ramp rises with N.L, so that corner is usually empty.
+        implot.setup_legend(implot.Location_.south_east)
         axis_flags = implot.AxisFlags_.lock
         implot.setup_axes("N.L", "value", axis_flags, axis_flags)
         implot.setup_axes_limits(0.0, 1.0, 0.0, 1.05, implot.Cond_.always)

@@ -33,7 +33,7 @@ from celviewer import ASSETS_DIR
 from celviewer.app.config import RecentFiles, last_session_path
 from celviewer.app.dialogs import FileDialogs
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
-from celviewer.app.imgui_platform import ImGuiPlatform
+from celviewer.app.imgui_platform import ImGuiPlatform, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import (
     IMAGE_SUFFIXES,
@@ -297,8 +297,10 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.renderer.set_mesh(mesh)
         self.mesh = mesh
         self.settings.mesh.crease_angle = job.crease_angle
+        self.messages.clear_errors()  # whatever failed before has been replaced
         if job.kind == "crease":
-            self.messages.info(f"Normals rebuilt at a {job.crease_angle:g} degree crease angle")
+            self.messages.info(f"Normals rebuilt at a {job.crease_angle:g} degree crease angle",
+                               topic="mesh")
             return
         self.settings.mesh.path = str(Path(job.path).resolve())
         self.settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
@@ -308,13 +310,13 @@ class ViewerApp(moderngl_window.WindowConfig):
         for warning in [*mesh.source.warnings, *self.renderer.warnings]:
             self.messages.info(warning)
         self.renderer.warnings.clear()
-        texture = mesh.source.texture_name
-        texture_note = f", texture {Path(texture).name}" if mesh.texture is not None and texture \
-            else ""
-        self.messages.info(f"Opened {mesh.name}: {mesh.triangle_count:,} triangles{texture_note}")
-        if self.settings.shading.mode == "textured" and mesh.texture is None:
-            self.messages.info(f"{mesh.name} has no texture: showing cel shading. "
-                               "Attach one in the File section.")
+        summary = f"Opened {mesh.name}: {mesh.triangle_count:,} triangles"
+        if mesh.texture is not None and mesh.source.texture_name:
+            summary += f", texture {Path(mesh.source.texture_name).name}"
+        elif self.settings.shading.mode == "textured":
+            summary += ". It has no texture, so it is drawn cel-shaded; attach one in the File " \
+                "section."
+        self.messages.info(summary, topic="mesh")
         self._update_title()
 
     def _remember(self, path: str) -> None:
@@ -520,9 +522,19 @@ class ViewerApp(moderngl_window.WindowConfig):
                 max(round(self.viewport.height * ratio), 1))
 
     def _read_window(self) -> np.ndarray:
-        width, height = self.wnd.buffer_size
-        data = self.wnd.fbo.read(viewport=(0, 0, width, height), components=4, alignment=1)
-        rgba = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4)
+        """The window's pixels, GUI included. Blitted into a framebuffer of our own first:
+        moderngl reads through colour attachment 0, which the window's default
+        framebuffer does not have (GL_INVALID_OPERATION)."""
+        size = self.wnd.buffer_size
+        colour = self.ctx.renderbuffer(size, 4)
+        copy = self.ctx.framebuffer([colour])
+        try:
+            self.ctx.copy_framebuffer(copy, self.wnd.fbo)
+            data = copy.read(components=4, alignment=1)
+        finally:
+            copy.release()
+            colour.release()
+        rgba = np.frombuffer(data, dtype=np.uint8).reshape(size[1], size[0], 4)
         rgba = np.ascontiguousarray(np.flipud(rgba))
         rgba[..., 3] = 255
         return rgba
@@ -598,7 +610,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.platform.key(key, pressed)
         if not pressed or self.platform.wants_text:
             return
-        name = _key_name(key)
+        name = key_name(key)
         found = find_action(name, ctrl=bool(modifiers.ctrl), shift=bool(modifiers.shift))
         if found is not None:
             self.perform(found)
@@ -706,12 +718,6 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()
-
-
-def _key_name(symbol: int) -> str:
-    import pyglet.window.key as pyglet_keys
-
-    return pyglet_keys.symbol_string(symbol)
 
 
 def _window_size() -> tuple[int, int]:
