@@ -8,6 +8,7 @@ Precedence: defaults < session file < flags.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -174,11 +175,24 @@ def run_render(argv: Sequence[str]) -> int:
     return 0
 
 
+NO_DISPLAY_HINT = ("to export without a window use: celviewer render [MESH] -o out.png")
+
+
 def run_viewer(argv: Sequence[str]) -> int:
     args = build_viewer_parser().parse_args(argv)
     settings = resolve_settings(args)
-    from celviewer.app.window import run_viewer as open_window
-
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                 or os.environ.get("WAYLAND_DISPLAY")):
+        raise CelviewerError(f"no display to open a window on (DISPLAY is not set); "
+                             f"{NO_DISPLAY_HINT}.")
+    try:
+        from celviewer.app.window import run_viewer as open_window
+    except Exception as error:  # pyglet connects to the X server at import time
+        if "display" in type(error).__name__.lower():
+            display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            raise CelviewerError(f"cannot connect to the display {display}; "
+                                 f"{NO_DISPLAY_HINT}.") from None
+        raise
     return open_window(settings, session_path=args.session)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -132,3 +133,17 @@ def test_console_script_runs_as_a_process(tmp_path, data_dir):
     assert result.returncode == 2
     assert result.stderr.startswith("celviewer: broken.obj: ")
     assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("display", [None, ":97"])
+def test_viewer_without_a_display_says_how_to_export(tmp_path, display):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    if display:
+        env["DISPLAY"] = display
+    env["XDG_CONFIG_HOME"] = str(tmp_path)
+    result = subprocess.run([sys.executable, "-m", "celviewer"], capture_output=True, text=True,
+                            timeout=120, env=env)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert "celviewer render" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
