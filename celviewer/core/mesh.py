@@ -59,7 +59,11 @@ class SourceMesh:
 
 @dataclass
 class RenderMesh:
-    """What the GPU draws; see ``build_render_mesh`` for how each array is made."""
+    """What the GPU draws; see ``build_render_mesh`` for how each array is made.
+
+    Arrays may be shared with ``source`` (positions, uvs, colours, faces, texture when nothing
+    was split or welded): treat both as read-only.
+    """
 
     name: str
     positions: np.ndarray
@@ -192,7 +196,10 @@ def _load_scene(name: str, file_obj: Any, file_type: str, resolver: Any,
     import trimesh
 
     try:
-        return trimesh.load_scene(file_obj, file_type=file_type, resolver=resolver, process=False)
+        # corrupt numbers make trimesh's own arithmetic warn; the checks here report them
+        with np.errstate(all="ignore"):
+            return trimesh.load_scene(file_obj, file_type=file_type, resolver=resolver,
+                                      process=False)
     except MemoryError:
         raise MeshLoadError(f"{name}: is too large to load into memory.") from None
     except Exception as error:
@@ -665,6 +672,8 @@ def read_mesh(path: str | os.PathLike[str],
     """
     source_path = Path(path)
     name = source_path.name or str(source_path)
+    if texture is not None and not str(texture).strip():
+        texture = None  # an empty setting means "no texture", not the current folder
     _check_file(source_path)
     loaded = _READERS[source_path.suffix.lower()](source_path)
     arrays, warnings = _combine(name, loaded)
@@ -934,7 +943,7 @@ def _pair_half_edges(start: np.ndarray, end: np.ndarray,
     if (same[1:-1] & same[:-2]).any():  # runs of three or more: non-manifold edges
         run_starts = np.flatnonzero(new)
         lengths = np.diff(np.append(run_starts, len(order)))
-        non_manifold = order[np.repeat(lengths > 2, lengths)]
+        non_manifold = order.compress(np.repeat(lengths > 2, lengths))
     else:
         non_manifold = np.zeros(0, dtype=np.intp)
     return a, b, non_manifold
@@ -1009,9 +1018,11 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         if chosen is not None:
             from_vertex = chosen.take(from_vertex)
 
-    if from_vertex is None:
+    if from_vertex is None:  # the file's vertices as they are: share the arrays
         render_positions, uvs, colors = positions, source.uvs, source.colors
+        render_faces = np.ascontiguousarray(source.faces, dtype=np.uint32)
     else:
+        render_faces = corner_vertex.reshape(nf, 3).astype(np.uint32)
         render_positions = np.take(positions, from_vertex, axis=0)
         uvs = None if source.uvs is None else np.take(source.uvs, from_vertex, axis=0)
         colors = None if source.colors is None else np.take(source.colors, from_vertex, axis=0)
@@ -1037,7 +1048,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         uvs=uvs,
         colors=colors,
         texture=source.texture,
-        faces=corner_vertex.reshape(nf, 3).astype(np.uint32),
+        faces=render_faces,
         adjacency=adjacency,
         source=source,
     )
