@@ -30,9 +30,11 @@ _FLOATS_PER_VERTEX = 10
 
 
 class ShapeBatch:
-    """Triangles for anti-aliased lines, discs and rings, in viewport pixels."""
+    """Triangles for anti-aliased lines, discs and rings, in viewport pixels.
+    Widths and radii are given at 100 % display scale and multiplied by ``scale``."""
 
-    def __init__(self) -> None:
+    def __init__(self, scale: float = 1.0) -> None:
+        self.scale = scale
         self._rows: list[np.ndarray] = []
 
     def _quad(self, corners: np.ndarray, shapes: np.ndarray, colour: tuple[float, ...]) -> None:
@@ -49,7 +51,7 @@ class ShapeBatch:
         length = float(np.hypot(*direction))
         if length < 1e-6:
             return
-        half = width / 2.0
+        half = width * self.scale / 2.0
         normal = np.array([-direction[1], direction[0]]) / length * (half + 1.0)
         corners = np.array([start + normal, start - normal, end - normal, end + normal])
         edge = half + 1.0
@@ -69,12 +71,14 @@ class ShapeBatch:
     def disc(self, centre: np.ndarray, radius: float, colour: tuple[float, ...],
              ring_width: float = 0.0) -> None:
         """A filled disc, or a ring of ``ring_width`` when it is not 0."""
+        radius, ring_width = radius * self.scale, ring_width * self.scale
         reach = radius + ring_width / 2.0 + 1.0
         offsets = np.array([[-reach, -reach], [reach, -reach], [reach, reach], [-reach, reach]])
         shapes = np.c_[offsets, np.full(4, radius), np.full(4, ring_width / 2.0)]
         self._quad(np.asarray(centre, dtype=float) + offsets, shapes, colour)
 
     def square(self, centre: np.ndarray, half: float, colour: tuple[float, ...]) -> None:
+        half *= self.scale
         offsets = np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
         shapes = np.zeros((4, 4))
         shapes[:, 2] = 1e6  # never cut: a square has no round edge
@@ -94,9 +98,10 @@ def _circle(view: ViewportView, centre: np.ndarray, axis_u: np.ndarray, axis_v: 
     return view.project(points)
 
 
-def build_gizmos(lights: list[Light], view: ViewportView, selected: int | None) -> ShapeBatch:
+def build_gizmos(lights: list[Light], view: ViewportView, selected: int | None,
+                 scale: float = 1.0) -> ShapeBatch:
     """Every light's gizmo; the selected one highlighted with its handles."""
-    batch = ShapeBatch()
+    batch = ShapeBatch(scale)
     selected_sun = selected is not None and selected < len(lights) and \
         lights[selected].kind == "directional"
     if selected_sun:

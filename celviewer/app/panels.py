@@ -34,6 +34,7 @@ from celviewer.app.widgets import (
     section_header,
     slider_float,
     tooltip,
+    ui_scale,
 )
 from celviewer.core.camera import MAX_DISTANCE, MIN_DISTANCE
 from celviewer.settings import MAX_LIGHTS
@@ -41,6 +42,7 @@ from celviewer.settings import MAX_LIGHTS
 if TYPE_CHECKING:
     from celviewer.app.window import ViewerApp
 
+# Pixels at 100 % display scale.
 PANEL_MIN_WIDTH = 300.0
 PANEL_DEFAULT_WIDTH = 360.0
 ERROR_COLOUR = (0.62, 0.1, 0.1, 0.94)
@@ -57,7 +59,7 @@ class Panels:
 
     def __init__(self, app: ViewerApp) -> None:
         self.app = app
-        self.panel_width = PANEL_DEFAULT_WIDTH
+        self.panel_width = PANEL_DEFAULT_WIDTH * ui_scale()
         self.open_field = PathField("open_mesh", "mesh, texture, ramp or session file")
         self.texture_field = PathField("texture", "texture image for a mesh with UVs")
         self.session_field = PathField("session", "session.json")
@@ -170,8 +172,9 @@ class Panels:
         panel_height = max(height - top, 1.0)
         imgui.set_next_window_pos((width - self.panel_width, top))
         imgui.set_next_window_size((self.panel_width, panel_height))
-        imgui.set_next_window_size_constraints((PANEL_MIN_WIDTH, panel_height),
-                                               (max(width * 0.7, PANEL_MIN_WIDTH), panel_height))
+        minimum = PANEL_MIN_WIDTH * ui_scale()
+        imgui.set_next_window_size_constraints((minimum, panel_height),
+                                               (max(width * 0.7, minimum), panel_height))
         flags = _FIXED | imgui.WindowFlags_.no_title_bar
         if imgui.begin("celviewer##panel", None, flags)[0]:
             self._section("File", self._draw_file_section)
@@ -421,14 +424,16 @@ class Panels:
         for handle in light_handles(app.settings.lights, app.view(), app.viewport_input.selected):
             if handle.part == "radius":
                 continue
-            x, y = handle.pixel[0] + viewport.x + 9, handle.pixel[1] + viewport.y - 20
+            scale = ui_scale()
+            x = handle.pixel[0] + viewport.x + 9 * scale
+            y = handle.pixel[1] + viewport.y - 20 * scale
             text = str(handle.light + 1)
             draw.add_text((x + 1, y + 1), imgui.get_color_u32(imgui.ImVec4(0, 0, 0, 0.8)), text)
             draw.add_text((x, y), imgui.get_color_u32(imgui.ImVec4(1, 1, 1, 1)), text)
 
     def _draw_messages(self, viewport: Viewport) -> None:
         y = viewport.y + 10
-        wrap = min(viewport.width - 40, 560)
+        wrap = min(viewport.width - 40, 560 * ui_scale())
         for number, message in enumerate(self.app.messages.visible()):
             error = message.level == "error"
             imgui.set_next_window_pos((viewport.x + viewport.width / 2, y), 0, (0.5, 0.0))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from imgui_bundle import imgui, implot
 
-from celviewer.app.widgets import PathField, tooltip
+from celviewer.app.widgets import PathField, tooltip, ui_scale
 from celviewer.core.ramp import MAX_TEXELS, MIN_TEXELS, PRESETS, Ramp, ramp_index
 from celviewer.settings import Color3, Settings
 
@@ -97,6 +97,7 @@ def to_greyscale(texels: list[Color3]) -> list[Color3]:
 
 # --- the widget ----------------------------------------------------------------------------------
 
+# Heights in pixels at 100 % display scale.
 _BAR_HEIGHT = 120.0
 _STRIP_HEIGHT = 18.0
 _PLOT_HEIGHT = 150.0
@@ -186,18 +187,19 @@ class RampEditor:
         return resized
 
     def _draw_strip(self, texels: list[Color3]) -> list[Color3]:
+        strip_height = _STRIP_HEIGHT * ui_scale()
         draw = imgui.get_window_draw_list()
         origin = imgui.get_cursor_screen_pos()
         width = imgui.get_content_region_avail().x
-        imgui.invisible_button("##ramp_strip", (width, _STRIP_HEIGHT))
-        layout = BarLayout(origin.x, origin.y, width, _STRIP_HEIGHT, len(texels))
+        imgui.invisible_button("##ramp_strip", (width, strip_height))
+        layout = BarLayout(origin.x, origin.y, width, strip_height, len(texels))
         for index, texel in enumerate(texels):
             x0 = layout.left + index * width / len(texels)
             x1 = layout.left + (index + 1) * width / len(texels)
-            draw.add_rect_filled((x0, origin.y), (x1, origin.y + _STRIP_HEIGHT), _u32(*texel))
+            draw.add_rect_filled((x0, origin.y), (x1, origin.y + strip_height), _u32(*texel))
         x0 = layout.left + self.selected_texel * width / len(texels)
         x1 = layout.left + (self.selected_texel + 1) * width / len(texels)
-        draw.add_rect((x0, origin.y), (x1, origin.y + _STRIP_HEIGHT), _u32(1.0, 0.75, 0.1), 0.0,
+        draw.add_rect((x0, origin.y), (x1, origin.y + strip_height), _u32(1.0, 0.75, 0.1), 0.0,
                       2.0)
         if imgui.is_item_hovered():
             mouse = imgui.get_mouse_pos()
@@ -212,12 +214,13 @@ class RampEditor:
         return texels
 
     def _draw_bars(self, texels: list[Color3], colour: bool) -> list[Color3]:
+        bars_height = _BAR_HEIGHT * ui_scale()
         draw = imgui.get_window_draw_list()
         origin = imgui.get_cursor_screen_pos()
         width = imgui.get_content_region_avail().x
-        imgui.invisible_button("##ramp_bars", (width, _BAR_HEIGHT))
-        layout = BarLayout(origin.x, origin.y, width, _BAR_HEIGHT, len(texels))
-        self.bars_rect = (origin.x, origin.y, origin.x + width, origin.y + _BAR_HEIGHT)
+        imgui.invisible_button("##ramp_bars", (width, bars_height))
+        layout = BarLayout(origin.x, origin.y, width, bars_height, len(texels))
+        self.bars_rect = (origin.x, origin.y, origin.x + width, origin.y + bars_height)
 
         mouse = imgui.get_mouse_pos()
         point = (mouse.x, mouse.y)
@@ -232,7 +235,7 @@ class RampEditor:
             imgui.set_tooltip(f"texel {index}: {bar_height(texels[index], colour):.3f}\n"
                               "drag up or down to paint; sweep across to set several")
 
-        bottom = origin.y + _BAR_HEIGHT
+        bottom = origin.y + bars_height
         draw.add_rect_filled((origin.x, origin.y), (origin.x + width, bottom),
                              _u32(0.1, 0.1, 0.12))
         for quarter in (0.25, 0.5, 0.75):
@@ -271,7 +274,7 @@ class RampEditor:
         flags = implot.Flags_.no_menus | implot.Flags_.no_box_select | implot.Flags_.no_mouse_text
         if not colour:
             flags |= implot.Flags_.no_legend
-        if not implot.begin_plot("##ramp_plot", (-1, _PLOT_HEIGHT), flags):
+        if not implot.begin_plot("##ramp_plot", (-1, _PLOT_HEIGHT * ui_scale()), flags):
             return
         # Lower right: a ramp rises with N.L, so that corner is usually empty.
         implot.setup_legend(implot.Location_.south_east)

@@ -58,6 +58,11 @@ class PathField:
         return self.text.strip().strip('"')
 
 
+def ui_scale() -> float:
+    """The display's content scale (1 at 96 dpi), for sizes the panels choose themselves."""
+    return imgui.get_style().font_scale_dpi
+
+
 def tooltip(text: str) -> None:
     """A tooltip on the last item, shown on hover."""
     if imgui.is_item_hovered(imgui.HoveredFlags_.for_tooltip):

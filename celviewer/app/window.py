@@ -51,6 +51,7 @@ from celviewer.app.messages import Messages
 from celviewer.app.panels import Panels
 from celviewer.app.screenshots import save_screenshot
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
+from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.mesh import SUPPORTED_EXTENSIONS, RenderMesh
@@ -131,6 +132,12 @@ class ViewerApp(moderngl_window.WindowConfig):
         style = imgui.get_style()
         style.window_rounding = 4.0
         style.frame_rounding = 3.0
+        # HiDPI: where the framebuffer is larger than the window (macOS) ImGui rasterises
+        # at the framebuffer scale by itself; where the window is in device pixels with a
+        # DPI scale (Windows, X11), scale the interface up. pyglet knows the DPI.
+        content_scale = max(getattr(self.wnd._window, "scale", 1.0) / self.pixel_ratio, 1.0)
+        style.scale_all_sizes(content_scale)
+        style.font_scale_dpi = content_scale
         self.platform = ImGuiPlatform(self.wnd)
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.renderer = Renderer(self.ctx)
@@ -255,7 +262,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.messages.error(str(error))
         if self.show_gizmos:
             view = self.view()
-            batch = build_gizmos(self.settings.lights, view, self.viewport_input.selected)
+            batch = build_gizmos(self.settings.lights, view, self.viewport_input.selected,
+                                 ui_scale())
             self.gizmos.draw(target, batch, view.size)
 
     # --- meshes ----------------------------------------------------------------------------------
