@@ -387,6 +387,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport_input.selected = None
         self.session_path = str(Path(path).expanduser())
         self.panels.ramp_editor.colour_mode = None
+        self.panels.screenshot_folder.text = loaded.export.folder
         current = self.settings.mesh
         if wanted.path and (wanted.path, wanted.texture) != (current.path, current.texture):
             self.settings.mesh.crease_angle = wanted.crease_angle
@@ -605,7 +606,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         elif action == "screenshot":
             self.request_screenshot()
         elif action == "quit":
-            self.wnd.close()
+            # End the loop; the window (and its GL context) closes after shutdown().
+            self.wnd.is_closing = True
 
     # --- events (moderngl-window callbacks) --------------------------------------------------
 
@@ -757,6 +759,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None) -> int:
         app.run()
     finally:
         app.shutdown()
+        window.close()
         window.destroy()
     return 0
 
