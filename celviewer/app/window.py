@@ -175,7 +175,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     def _busy(self) -> bool:
         return (time.monotonic() - self._last_input < IDLE_AFTER_SECONDS or self.loader.busy
                 or self.dialogs.busy or self.viewport_input.drag_mode is not None
-                or bool(self.messages.visible()) or self._screenshot_requested)
+                or self._screenshot_requested)
 
     def _wait_for_next_frame(self, started: float) -> None:
         """Sleep until the next frame is due, waking early for input when idle."""
