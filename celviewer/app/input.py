@@ -20,7 +20,7 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core import camera as camera_math
-from celviewer.settings import CameraSettings, Light, Settings
+from celviewer.settings import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
 
 # --- tuning ------------------------------------------------------------------------------------
 
@@ -218,7 +218,9 @@ _PRESET_VIEWS = {
     "view_right": (90.0, 0.0), "view_left": (-90.0, 0.0),
     "view_top": (0.0, 89.9), "view_bottom": (0.0, -89.9),
 }
-_OUTLINE_METHODS = ("backface", "silhouette", "hull")
+_OUTLINE_METHODS: tuple[OutlineMethod, ...] = ("backface", "silhouette", "hull")
+_MODES: dict[str, ShadingMode] = {"mode_flat": "flat", "mode_cel": "cel",
+                                  "mode_textured": "textured"}
 
 
 def apply_settings_action(settings: Settings, action: str, aspect: float) -> str | None:
@@ -240,8 +242,8 @@ def apply_settings_action(settings: Settings, action: str, aspect: float) -> str
     if action in ("zoom_in", "zoom_out"):
         camera_math.zoom(cam, 1.0 if action == "zoom_in" else -1.0)
         return f"Camera distance {cam.distance:.2f}"
-    if action in ("mode_flat", "mode_cel", "mode_textured"):
-        shading.mode = action.removeprefix("mode_")  # type: ignore[assignment]
+    if action in _MODES:
+        shading.mode = _MODES[action]
         return f"{shading.mode.capitalize()} shading"
     if action == "toggle_textured":
         shading.mode = "cel" if shading.mode == "textured" else "textured"
@@ -262,7 +264,7 @@ def apply_settings_action(settings: Settings, action: str, aspect: float) -> str
         return f"Outline {outline.width:g} px"
     if action == "cycle_outline_method":
         index = _OUTLINE_METHODS.index(outline.method)
-        outline.method = _OUTLINE_METHODS[(index + 1) % len(_OUTLINE_METHODS)]  # type: ignore[assignment]
+        outline.method = _OUTLINE_METHODS[(index + 1) % len(_OUTLINE_METHODS)]
         return f"Outline method: {outline.method}"
     return None
 

@@ -61,8 +61,8 @@ def describe_failure(path: str, error: BaseException) -> str:
 
 
 class MeshLoader:
-    """Runs one load at a time per request on a daemon thread; :meth:`poll` hands
-    back the newest finished result exactly once."""
+    """Runs each request on a daemon thread of its own; :meth:`poll` hands back the
+    newest request's result exactly once."""
 
     def __init__(self) -> None:
         self._results: queue.Queue[LoadResult] = queue.Queue()

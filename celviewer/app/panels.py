@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -37,7 +38,7 @@ from celviewer.app.widgets import (
     ui_scale,
 )
 from celviewer.core.camera import MAX_DISTANCE, MIN_DISTANCE
-from celviewer.settings import MAX_LIGHTS
+from celviewer.settings import MAX_LIGHTS, LightKind
 
 if TYPE_CHECKING:
     from celviewer.app.window import ViewerApp
@@ -189,14 +190,15 @@ class Panels:
         imgui.end()
         return self.panel_width
 
-    def _section(self, name: str, draw: object, *, open_by_default: bool = False) -> None:
+    def _section(self, name: str, draw: Callable[[], None], *,
+                 open_by_default: bool = False) -> None:
         if self._open_section == name:
             imgui.set_next_item_open(True)
             imgui.set_scroll_here_y()
             self._open_section = None
         if section_header(name, open_by_default=open_by_default):
             imgui.push_id(name)
-            draw()  # type: ignore[operator]
+            draw()
             imgui.pop_id()
             imgui.spacing()
 
@@ -258,7 +260,7 @@ class Panels:
         shading.combine = choice_row("lights", shading.combine, ("max", "sum"),
                                      ("brightest", "sum"))
         tooltip("Several lights: the brightest wins (article 6), or sum then quantise once")
-        shading.base_color = colour_edit("base colour", shading.base_color)  # type: ignore[assignment]
+        shading.base_color = colour_edit("base colour", shading.base_color)
 
     def _draw_lights_section(self) -> None:
         app = self.app
@@ -290,18 +292,19 @@ class Panels:
             tooltip("Remove this light")
             if selected:
                 imgui.indent()
-                kinds = ("directional", "point")
+                kinds: tuple[LightKind, ...] = ("directional", "point")
                 changed, kind_index = imgui.combo("kind", kinds.index(light.kind), list(kinds))
                 if changed:
-                    light.kind = kinds[kind_index]  # type: ignore[assignment]
+                    light.kind = kinds[kind_index]
                 name = "position" if light.kind == "point" else "toward light"
                 light.vector = drag_vector(name, light.vector, 0.01, -20.0, 20.0)
                 if light.kind == "directional":
                     if not any(light.vector):
                         light.vector = (0.0, 0.0, 1.0)
                     if imgui.small_button("normalise"):
-                        length = math.sqrt(sum(v * v for v in light.vector))
-                        light.vector = tuple(v / length for v in light.vector)  # type: ignore[assignment]
+                        x, y, z = light.vector
+                        length = math.sqrt(x * x + y * y + z * z)
+                        light.vector = (x / length, y / length, z / length)
                 else:
                     light.radius = max(drag_float("radius", light.radius, 0.01, MIN_LIGHT_RADIUS,
                                                   MAX_LIGHT_RADIUS),
@@ -317,8 +320,7 @@ class Panels:
         imgui.same_line()
         imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.6)
         outline.width = slider_float("px ([ ])", outline.width, 0.0, MAX_OUTLINE_WIDTH, "%.1f")
-        outline.color = colour_edit("outline colour", outline.color,  # type: ignore[assignment]
-                                    alpha=True)
+        outline.color = colour_edit("outline colour", outline.color, alpha=True)
         outline.method = choice_row("method", outline.method,
                                     ("backface", "silhouette", "hull"))
         if outline.method == "hull":
@@ -331,7 +333,7 @@ class Panels:
     def _draw_view_section(self) -> None:
         app = self.app
         view, cam = app.settings.view, app.settings.camera
-        view.background = colour_edit("background", view.background)  # type: ignore[assignment]
+        view.background = colour_edit("background", view.background)
         options = (0, 2, 4)
         current = options.index(view.msaa) if view.msaa in options else 0
         changed, picked = imgui.combo("MSAA", current, ["off", "2x", "4x"])

@@ -58,7 +58,8 @@ def with_value(texel: Color3, value: float, colour: bool) -> Color3:
     if not colour or brightest <= 0.0:
         return (value, value, value)
     scale = value / brightest
-    return tuple(round(min(c * scale, 1.0), 3) for c in texel)  # type: ignore[return-value]
+    r, g, b = (round(min(c * scale, 1.0), 3) for c in texel)
+    return (r, g, b)
 
 
 def bar_height(texel: Color3, colour: bool) -> float:

@@ -8,6 +8,8 @@ from typing import TypeVar
 
 from imgui_bundle import imgui
 
+from celviewer.settings import Color4
+
 T = TypeVar("T", bound=str)
 
 
@@ -112,8 +114,10 @@ def drag_vector(label: str, vector: tuple[float, float, float], speed: float, lo
     return (tidy(new[0]), tidy(new[1]), tidy(new[2])) if changed else vector
 
 
-def colour_edit(label: str, colour: tuple[float, ...], *, alpha: bool = False) -> tuple[float, ...]:
+def colour_edit(label: str, colour: Color4, *, alpha: bool = False) -> Color4:
     """A colour picker for an RGBA tuple; ``alpha`` shows its alpha bar."""
     flags = imgui.ColorEditFlags_.alpha_bar if alpha else imgui.ColorEditFlags_.no_alpha
     changed, new = imgui.color_edit4(label, list(colour), flags)
-    return tuple(round(c, 4) for c in new) if changed else colour
+    if not changed:
+        return colour
+    return (round(new[0], 4), round(new[1], 4), round(new[2], 4), round(new[3], 4))

@@ -31,7 +31,7 @@ from imgui_bundle import imgui, implot
 
 from celviewer import ASSETS_DIR
 from celviewer.app.config import RecentFiles, last_session_path
-from celviewer.app.dialogs import FileDialogs
+from celviewer.app.dialogs import DialogKind, FileDialogs
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
@@ -436,7 +436,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         """Open the native dialog for ``purpose`` (see ``_poll_dialogs``)."""
         meshes = " ".join(f"*{e}" for e in SUPPORTED_EXTENSIONS)
         images = " ".join(f"*{e}" for e in IMAGE_SUFFIXES)
-        specs = {
+        specs: dict[str, tuple[DialogKind, str, list[str] | None]] = {
             "mesh": ("open", "Open a mesh", ["Meshes", meshes, "All files", "*"]),
             "texture": ("open", "Attach a texture", ["Images", images, "All files", "*"]),
             "ramp_load": ("open", "Load a ramp", ["Ramps", "*.png *.txt *.json"]),
@@ -446,7 +446,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             "screenshot_folder": ("folder", "Screenshot folder", None),
         }
         kind, title, filters = specs[purpose]
-        self.dialogs.open(purpose, kind, title, filters)  # type: ignore[arg-type]
+        self.dialogs.open(purpose, kind, title, filters)
 
     # --- lights ----------------------------------------------------------------------------------
 
