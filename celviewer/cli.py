@@ -94,6 +94,8 @@ def build_viewer_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
     parser.add_argument("--version", action="version", version=f"celviewer {__version__}")
+    parser.add_argument("--restore", action="store_true",
+                        help="start where the window was last closed (its saved session)")
     _add_settings_flags(parser)
     return parser
 
@@ -180,6 +182,14 @@ NO_DISPLAY_HINT = ("to export without a window use: celviewer render [MESH] -o o
 
 def run_viewer(argv: Sequence[str]) -> int:
     args = build_viewer_parser().parse_args(argv)
+    if args.restore:
+        from celviewer.app.config import last_session_path
+
+        if args.session:
+            raise CelviewerError("--restore and --session both name a session; give one.")
+        if not last_session_path().exists():
+            raise CelviewerError("--restore: no window session has been saved yet.")
+        args.session = str(last_session_path())
     settings = resolve_settings(args)
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
                                                  or os.environ.get("WAYLAND_DISPLAY")):

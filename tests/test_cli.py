@@ -147,3 +147,26 @@ def test_viewer_without_a_display_says_how_to_export(tmp_path, display):
     assert "Traceback" not in result.stderr
     assert "celviewer render" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
+    import types
+
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path))
+    monkeypatch.setenv("DISPLAY", ":0")
+    last = Settings()
+    last.mesh.path = str(data_dir / "meshes" / "suzanne.obj")
+    last.outline.width = 7.0
+    save_session(last, tmp_path / "celviewer" / "last-session.json")
+    opened = {}
+
+    def fake_viewer(settings, session_path=None):
+        opened["s"] = settings
+        return 0
+
+    # Stands in for the window module, which would connect to an X server on import.
+    monkeypatch.setitem(sys.modules, "celviewer.app.window",
+                        types.SimpleNamespace(run_viewer=fake_viewer))
+    assert main(["--restore"]) == 0
+    assert opened["s"].outline.width == 7.0
+    assert opened["s"].mesh.path == last.mesh.path
