@@ -113,6 +113,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.frame_ms = 0.0
         self._full_quality_ms = 0.0
         self._reduced_frame = False
+        self._scene_key: tuple | None = None
+        self._scene_rendered = False
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
@@ -166,7 +168,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             previous = started
             spent = (time.monotonic() - started) * 1000.0
             self.frame_ms = spent if self._frames < 2 else 0.9 * self.frame_ms + 0.1 * spent
-            if not self._reduced_frame:
+            if self._scene_rendered and not self._reduced_frame:
                 self._full_quality_ms = spent if self._frames < 2 else \
                     0.8 * self._full_quality_ms + 0.2 * spent
             self._frames += 1
@@ -256,6 +258,14 @@ class ViewerApp(moderngl_window.WindowConfig):
             and self._full_quality_ms > SLOW_FRAME_MS
         if self._reduced_frame:
             settings = replace(settings, view=replace(settings.view, msaa=0))
+        # Nothing changed since the last frame: the framebuffer still holds the picture.
+        # Idle frames and GUI-only redraws then cost no scene work at all.
+        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.show_gizmos,
+                     self.viewport_input.selected, ui_scale())
+        self._scene_rendered = scene_key != self._scene_key
+        if not self._scene_rendered:
+            return
+        self._scene_key = scene_key
         try:
             self.renderer.render(target, settings, size)
         except CelviewerError as error:

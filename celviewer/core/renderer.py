@@ -131,6 +131,8 @@ class Renderer:
         self.max_samples = int(ctx.max_samples)
         self.max_texture_size = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192))
         self._buffers: _MeshBuffers | None = None
+        #: Counts set_mesh calls, so callers can tell "same picture" without keeping meshes.
+        self.mesh_generation = 0
         self._ramp_texture: moderngl.Texture | None = None
         self._ramp_uploaded: np.ndarray | None = None
         self._lights_key: tuple | None = None
@@ -150,6 +152,7 @@ class Renderer:
         """Upload a mesh once; replaces (and frees) the previous one."""
         self._release_mesh()
         self._shade_key = None
+        self.mesh_generation += 1
         if mesh is None:
             return
         ctx = self.ctx
