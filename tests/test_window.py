@@ -360,3 +360,24 @@ def test_a_broken_file_shows_its_error_and_keeps_the_mesh(start_viewer):
     # Below the banner the old mesh is still drawn, unchanged.
     rows = slice(after.shape[0] // 3, after.shape[0])
     assert np.abs(after[rows].astype(int) - before[rows].astype(int)).mean() < 2.0
+
+
+def test_the_window_and_celviewer_render_draw_the_same_picture(start_viewer):
+    """`celviewer --session FILE` and `celviewer render --session FILE` agree."""
+    viewer = start_viewer(lights=[{"kind": "point", "vector": [0.4, 0.6, -0.9], "radius": 1.6}],
+                          outline={"width": 4.0})
+    viewer.move(60, 300)
+    viewer.key("g")  # gizmos are not part of the picture
+    viewer.key("F12")
+    state = viewer.wait(lambda s: s["last_screenshot"] is not None)
+    window_picture = np.asarray(Image.open(state["last_screenshot"]).convert("RGB"))
+    height, width = window_picture.shape[:2]
+    exported = viewer.folder / "exported.png"
+    result = subprocess.run([sys.executable, "-m", "celviewer", "render", "--session",
+                             str(viewer.folder / "session.json"), "--size", f"{width}x{height}",
+                             "-o", str(exported)], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    render_picture = np.asarray(Image.open(exported).convert("RGB"))
+    different = np.abs(window_picture.astype(int) - render_picture.astype(int)).max(axis=2) > 8
+    assert mesh_mask(render_picture).mean() > 0.1
+    assert different.mean() < 0.002, f"{different.mean():.2%} of pixels differ"
