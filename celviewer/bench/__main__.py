@@ -1,0 +1,3 @@
+from celviewer.bench.run import main
+
+raise SystemExit(main())
