@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from celviewer.core.errors import MeshLoadError
+from celviewer.core.preflight import check_mesh_file, gltf_json_problem, texture_size_problem
 
 # trimesh (about 0.7 s to import) and scipy are imported when a mesh is first read or built, so
 # the window can list SUPPORTED_EXTENSIONS at start-up without paying for them.
@@ -126,20 +127,33 @@ def _resolver_class() -> type:
     trimesh swallows a missing MTL or texture silently; recording the names lets us tell the user.
     MTL text that is not UTF-8 would make trimesh reach for ``charset_normalizer`` (not installed)
     and drop every material, so it is handed over re-encoded from Latin-1.
-    ``allow_anywhere``: exported models often keep textures in ``../textures``; this is a desktop
-    viewer opening the user's own files, so references outside the mesh folder are allowed.
+    Only files in the mesh's folder (and below it) are read: a file the user opened must not make
+    celviewer read others elsewhere (``../secret.bin``, ``/etc/passwd``); such names are recorded
+    in ``outside``. (trimesh still tries the bare file name inside the folder first, which finds
+    textures that an exporter named by an absolute path on its own machine.) trimesh's fallback
+    of reading ``model.gltf`` when a .gltf file is not JSON is refused too (``not_json``), and
+    images too large to decode safely are not handed over (``too_large``).
     """
     from trimesh.resolvers import FilePathResolver
 
     class RecordingResolver(FilePathResolver):
         def __init__(self, source: str) -> None:
-            super().__init__(source, allow_anywhere=True)
+            super().__init__(source, allow_anywhere=False)
             self.missing: list[str] = []
             self.undecodable: list[str] = []
+            self.outside: list[str] = []
+            self.too_large: list[tuple[str, str]] = []
+            self.not_json = False
 
         def get(self, name: str) -> bytes:
+            if name == "model.gltf":  # only ever asked for when the picked file is not JSON
+                self.not_json = True
+                raise FileNotFoundError(name)
             try:
                 data = super().get(name)
+            except ValueError:  # trimesh: the name escapes the folder
+                self.outside.append(name.strip())
+                raise
             except Exception:
                 self.missing.append(name.strip())
                 raise
@@ -153,9 +167,16 @@ def _resolver_class() -> type:
                 try:
                     from PIL import Image
 
-                    Image.open(io.BytesIO(data))  # header only: cheap, and trimesh hides failures
+                    # header only: cheap, and trimesh hides failures
+                    problem = texture_size_problem(*Image.open(io.BytesIO(data)).size)
+                except Image.DecompressionBombError:
+                    problem = "is far too large an image to decode safely"
                 except Exception:
                     self.undecodable.append(name.strip())
+                    problem = None
+                if problem:
+                    self.too_large.append((name.strip(), problem))
+                    raise ValueError(f"{name} {problem}")
             return data
 
     return RecordingResolver
@@ -204,6 +225,15 @@ def _load_scene(name: str, file_obj: Any, file_type: str, resolver: Any,
         raise MeshLoadError(f"{name}: is too large to load into memory.") from None
     except Exception as error:
         # a missing MTL or texture never stops trimesh; a missing buffer (glTF .bin) does
+        outside = [m for m in getattr(resolver, "outside", [])
+                   if m and not m.lower().endswith((".mtl", *_IMAGE_SUFFIXES))]
+        if outside:
+            raise MeshLoadError(f"{name}: refers to {outside[0]}, which is outside its folder; "
+                                f"celviewer reads only files in the folder of the file you "
+                                f"opened (or below it).") from None
+        if getattr(resolver, "not_json", False) and path is not None:
+            raise MeshLoadError(f"{name}: is not a valid glTF file; its text is not JSON "
+                                f"({gltf_json_problem(path)}).") from None
         missing = [m for m in getattr(resolver, "missing", [])
                    if m and not m.lower().endswith((".mtl", *_IMAGE_SUFFIXES))]
         if missing:
@@ -330,6 +360,18 @@ def _strips_to_triangles(indices: np.ndarray) -> np.ndarray:
 
 def _resolver_warnings(name: str, resolver: Any, loaded: _Loaded) -> None:
     shown = {p.image_name for p in loaded.parts if p.image is not None}
+    for outside in dict.fromkeys(resolver.outside):
+        if outside.lower().endswith(".mtl"):
+            loaded.warnings.append(f"{name}: its material file {outside} is outside the mesh's "
+                                   f"folder, so it was not read and the mesh is shown without "
+                                   f"its materials.")
+        else:
+            loaded.warnings.append(f"{name}: its texture {outside} is outside the mesh's folder, "
+                                   f"so it was not read and the mesh is shown without it (attach "
+                                   f"it yourself to use it).")
+    for image, problem in dict.fromkeys(resolver.too_large):
+        loaded.warnings.append(f"{name}: its texture {image} {problem}, so the mesh is shown "
+                               f"without it.")
     for missing in dict.fromkeys(resolver.missing):
         what = "material file" if missing.lower().endswith(".mtl") else "file"
         if missing.lower().endswith(_IMAGE_SUFFIXES):
@@ -383,6 +425,8 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
             normals = None
 
     transform = np.asarray(transform, dtype=np.float64)
+    if not np.isfinite(transform).all():
+        raise MeshLoadError(f"{name}: has a scene node whose transform is not finite numbers.")
     if not np.allclose(transform, np.eye(4)):
         rotation, offset = transform[:3, :3], transform[:3, 3]
         vertices = vertices @ rotation.T + offset
@@ -506,13 +550,16 @@ def _check_file(path: Path) -> None:
         if size == 0:
             raise MeshLoadError(f"{name}: the file is empty.")
         with path.open("rb") as handle:
+            head = handle.read(1 << 16)
             # only whitespace? Stop at the first chunk with content (the first one, for real files).
-            while chunk := handle.read(1 << 16):
-                if chunk.strip():
-                    return
+            chunk = head
+            while not chunk.strip():
+                chunk = handle.read(1 << 16)
+                if not chunk:
+                    raise MeshLoadError(f"{name}: the file is empty (it holds only whitespace).")
+        check_mesh_file(path, suffix, head, size)
     except OSError as error:
         raise MeshLoadError(f"{name}: cannot be read ({error.strerror or error}).") from None
-    raise MeshLoadError(f"{name}: the file is empty (it holds only whitespace).")
 
 
 def _combine(name: str, loaded: _Loaded) -> tuple[dict[str, Any], list[str]]:
@@ -613,10 +660,20 @@ def _read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
         from PIL import Image
 
         with Image.open(path) as image:
+            problem = texture_size_problem(*image.size)
+            if problem:
+                raise MeshLoadError(f"{name}: {problem}.")
             image.load()
             return _image_to_array(image), name
+    except MeshLoadError:
+        raise
+    except Image.DecompressionBombError:
+        raise MeshLoadError(f"{name}: is far too large an image to use as a texture.") from None
     except MemoryError:
         raise MeshLoadError(f"{name}: the texture image is too large to load.") from None
+    except Image.UnidentifiedImageError:
+        raise MeshLoadError(f"{name}: is not an image (or not in a format celviewer "
+                            f"reads).") from None
     except Exception as error:
         raise MeshLoadError(f"{name}: is not a readable image ({_describe(error)}).") from None
 
@@ -662,6 +719,17 @@ def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     return positions, center, scale
 
 
+def _has_area(positions: np.ndarray, faces: np.ndarray) -> bool:
+    """Whether any face has an area that could cover a pixel (in the unit sphere, 1e-6 is a
+    fraction of a pixel at any window size). Stops at the first block that has one, so on a real
+    mesh this looks at a few thousand faces."""
+    for begin in range(0, len(faces), _CHUNK):
+        cross = _face_cross(positions, faces[begin:begin + _CHUNK])
+        if max(float(cross.max()), -float(cross.min())) > 1e-6:
+            return True
+    return False
+
+
 def read_mesh(path: str | os.PathLike[str],
               texture: str | os.PathLike[str] | None = None) -> SourceMesh:
     """Read a mesh file (and optionally a texture image for a mesh with UVs) into a SourceMesh.
@@ -691,6 +759,9 @@ def read_mesh(path: str | os.PathLike[str],
         vertices = np.take(vertices, keep, axis=0)
         faces = remap.take(faces)
     positions, center, scale = _normalise(name, vertices)
+    if not _has_area(positions, faces):
+        raise MeshLoadError(f"{name}: all {len(faces)} of its faces have zero area (they are "
+                            f"lines or points), so there is nothing to draw.")
 
     def pick(array: np.ndarray | None) -> np.ndarray | None:
         if array is None:
@@ -709,6 +780,12 @@ def read_mesh(path: str | os.PathLike[str],
             raise MeshLoadError(f"{name}: has no texture coordinates (UVs), so the texture "
                                 f"{texture_label} cannot be applied.")
         texture_array, texture_name = _read_texture(texture)
+    elif arrays["image"] is not None and texture_size_problem(*arrays["image"].size):
+        # embedded in a GLB: refused before it is decoded
+        warnings.append(f"{name}: its texture {texture_name} "
+                        f"{texture_size_problem(*arrays['image'].size)}, so the mesh is shown "
+                        f"without it.")
+        texture_name = None
     elif arrays["image"] is not None:
         try:
             texture_array = _image_to_array(arrays["image"])
@@ -1145,4 +1222,8 @@ def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: n
 def load_mesh(path: str | os.PathLike[str], texture: str | os.PathLike[str] | None = None,
               crease_angle: float = 60.0) -> RenderMesh:
     """``read_mesh`` then ``build_render_mesh``."""
-    return build_render_mesh(read_mesh(path, texture), crease_angle)
+    try:
+        return build_render_mesh(read_mesh(path, texture), crease_angle)
+    except MemoryError:
+        name = Path(path).name or str(path)
+        raise MeshLoadError(f"{name}: is too large to load into the memory available.") from None
