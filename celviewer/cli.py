@@ -26,6 +26,7 @@ from celviewer.settings import (
     parse_light,
     parse_view,
     set_path,
+    settings_problem,
 )
 
 DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
@@ -129,6 +130,12 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
+    if problem:
+        path, text = problem
+        flags = {option.path: option.flag for option in cli_options()}
+        where = flags.get(path) or ".".join(path).replace(".[", "[")
+        raise CelviewerError(f"{where} {text}.")
     return settings
 
 

@@ -24,6 +24,8 @@ from celviewer.core.errors import SessionError
 from celviewer.core.files import atomic_write_text
 
 SESSION_VERSION = 1
+#: A session is a few kilobytes; refuse to read anything absurdly large into memory.
+MAX_SESSION_BYTES = 64 * 1024 * 1024
 SESSION_FORMAT = "celviewer-session"
 
 Vec3 = tuple[float, float, float]
@@ -363,6 +365,86 @@ def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
         yield f.name, getattr(settings, f.name)
 
 
+# --- value checks ----------------------------------------------------------------------------
+
+#: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).
+MAX_COORDINATE = 1e6
+
+
+def _range_problem(value: float, low: float, high: float, unit: str = "") -> str | None:
+    if not (math.isfinite(value) and low <= value <= high):
+        return f"must be between {low:g} and {high:g}{unit}, got {value!r}"
+    return None
+
+
+def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
+    """The first value that is of the right type but unusable (a 0 degree field of view, a
+    ramp of one texel, a colour component of 5), as ``(field path, problem)``; None if all is
+    well. Sessions and command-line flags are both checked with this."""
+    checks: list[tuple[tuple[str, ...], str | None]] = []
+
+    def colour(path: tuple[str, ...], value: tuple[float, ...]) -> None:
+        bad = [v for v in value if not (math.isfinite(v) and 0.0 <= v <= 1.0)]
+        checks.append((path, f"must have components in 0..1, got {list(value)}" if bad else None))
+
+    def vector(path: tuple[str, ...], value: tuple[float, ...]) -> None:
+        bad = [v for v in value if not (math.isfinite(v) and abs(v) <= MAX_COORDINATE)]
+        checks.append((path, f"must have coordinates within +-{MAX_COORDINATE:g}, got "
+                             f"{list(value)}" if bad else None))
+
+    checks.append((("mesh", "crease_angle"),
+                   _range_problem(settings.mesh.crease_angle, -360.0, 360.0, " degrees")))
+    colour(("shading", "base_color"), settings.shading.base_color)
+    checks.append((("shading", "band_softness"),
+                   _range_problem(settings.shading.band_softness, 0.0, 64.0, " pixels")))
+    try:
+        from celviewer.core.ramp import Ramp, RampError
+
+        Ramp.from_settings(settings.ramp.texels)
+        checks.append((("ramp", "texels"), None))
+    except RampError as error:
+        checks.append((("ramp", "texels"), f"are not usable: {str(error).rstrip('.')}"))
+    for index, light in enumerate(settings.lights):
+        path = ("lights", f"[{index}]")
+        vector((*path, "vector"), light.vector)
+        checks.append(((*path, "radius"), _range_problem(light.radius, 0.0, MAX_COORDINATE)))
+    checks.append((("outline", "width"), _range_problem(settings.outline.width, 0.0, 64.0,
+                                                       " pixels")))
+    colour(("outline", "color"), settings.outline.color)
+    checks.append((("outline", "hull_world_width"),
+                   _range_problem(settings.outline.hull_world_width, 0.0, 10.0)))
+    colour(("view", "background"), settings.view.background)
+    if settings.view.msaa not in (0, 1, 2, 4):
+        checks.append((("view", "msaa"), f"must be 0, 2 or 4, got {settings.view.msaa}"))
+    camera = settings.camera
+    checks.append((("camera", "fov"), _range_problem(camera.fov, 1.0, 179.0, " degrees")))
+    checks.append((("camera", "distance"), _range_problem(camera.distance, 1e-3,
+                                                          MAX_COORDINATE)))
+    vector(("camera", "target"), camera.target)
+    for name in ("azimuth", "elevation"):
+        angle = getattr(camera, name)
+        checks.append((("camera", name), None if math.isfinite(angle) else
+                       f"must be a finite number of degrees, got {angle!r}"))
+    width, height = settings.export.size
+    if not (1 <= width <= 16384 and 1 <= height <= 16384):
+        checks.append((("export", "size"), f"must be between 1x1 and 16384x16384, got "
+                                           f"{width}x{height}"))
+    for path, text in ((("mesh", "path"), settings.mesh.path),
+                       (("mesh", "texture"), settings.mesh.texture),
+                       (("ramp", "source"), settings.ramp.source),
+                       (("export", "folder"), settings.export.folder)):
+        if text and "\0" in text:
+            checks.append((path, "must not contain a NUL character"))
+    for path, problem in checks:
+        if problem:
+            return path, problem
+    return None
+
+
+def _dotted(path: tuple[str, ...]) -> str:
+    return ".".join(path).replace(".[", "[")
+
+
 # --- session files ---------------------------------------------------------------------------
 
 
@@ -395,6 +477,9 @@ def load_session(path: str | Path) -> Settings:
     source = Path(path)
     name = source.name
     try:
+        if source.is_file() and source.stat().st_size > MAX_SESSION_BYTES:
+            raise SessionError(f"{name}: is {source.stat().st_size // (1024 * 1024)} MB, far too "
+                               "large to be a session file.")
         text = source.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise SessionError(f"{name}: no such session file.") from None
@@ -411,6 +496,10 @@ def load_session(path: str | Path) -> Settings:
     except json.JSONDecodeError as error:
         raise SessionError(f"{name}: is not valid JSON (line {error.lineno}: {error.msg}).") \
             from None
+    except RecursionError:
+        raise SessionError(f"{name}: is not valid JSON (nested too deeply).") from None
+    except ValueError:  # Python refuses integers of more than 4300 digits
+        raise SessionError(f"{name}: is not valid JSON (a number is too long).") from None
     if not isinstance(data, dict) or data.get("format") != SESSION_FORMAT:
         raise SessionError(f"{name}: is not a celviewer session "
                            f"(no \"format\": \"{SESSION_FORMAT}\").")
@@ -421,6 +510,8 @@ def load_session(path: str | Path) -> Settings:
     if version > SESSION_VERSION:
         raise SessionError(f"{name}: was written by a newer celviewer (session version {version}, "
                            f"this one reads up to {SESSION_VERSION}).")
+    if version < 1:
+        raise SessionError(f"{name}: has an unknown session version {version}.")
     try:
         settings = from_dict(data)
     except SessionError as error:
@@ -428,6 +519,9 @@ def load_session(path: str | Path) -> Settings:
     if len(settings.lights) > MAX_LIGHTS:
         raise SessionError(f"{name}: has {len(settings.lights)} lights; at most {MAX_LIGHTS} "
                            "are drawn.")
+    problem = settings_problem(settings)
+    if problem:
+        raise SessionError(f"{name}: {_dotted(problem[0])} {problem[1]}.")
     for key in ("path", "texture"):
         value = getattr(settings.mesh, key)
         if value and not Path(value).is_absolute():

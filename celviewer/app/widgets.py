@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TypeVar
@@ -97,21 +98,33 @@ def tidy(value: float) -> float:
     return float(f"{value:.6g}")
 
 
+def clamped(value: float, low: float, high: float, fallback: float) -> float:
+    """``value`` within ``[low, high]``; NaN gives ``fallback``. ImGui's sliders and drags
+    accept any typed number (Ctrl+click), and a value outside the widget's range must not
+    reach the settings, where a saved session would then be refused."""
+    if math.isnan(value):
+        return fallback
+    return tidy(min(max(value, low), high))
+
+
 def drag_float(label: str, value: float, speed: float, low: float, high: float,
                fmt: str = "%.3f") -> float:
     changed, new = imgui.drag_float(label, value, speed, low, high, fmt)
-    return tidy(new) if changed else value
+    return clamped(new, low, high, value) if changed else value
 
 
 def slider_float(label: str, value: float, low: float, high: float, fmt: str = "%.3f") -> float:
     changed, new = imgui.slider_float(label, value, low, high, fmt)
-    return tidy(new) if changed else value
+    return clamped(new, low, high, value) if changed else value
 
 
 def drag_vector(label: str, vector: tuple[float, float, float], speed: float, low: float,
                 high: float, fmt: str = "%.3f") -> tuple[float, float, float]:
     changed, new = imgui.drag_float3(label, list(vector), speed, low, high, fmt)
-    return (tidy(new[0]), tidy(new[1]), tidy(new[2])) if changed else vector
+    if not changed:
+        return vector
+    return (clamped(new[0], low, high, vector[0]), clamped(new[1], low, high, vector[1]),
+            clamped(new[2], low, high, vector[2]))
 
 
 def colour_edit(label: str, colour: Color4, *, alpha: bool = False) -> Color4:
@@ -120,4 +133,5 @@ def colour_edit(label: str, colour: Color4, *, alpha: bool = False) -> Color4:
     changed, new = imgui.color_edit4(label, list(colour), flags)
     if not changed:
         return colour
-    return (round(new[0], 4), round(new[1], 4), round(new[2], 4), round(new[3], 4))
+    return tuple(round(clamped(c, 0.0, 1.0, old), 4)  # type: ignore[return-value]
+                 for c, old in zip(new, colour, strict=True))
