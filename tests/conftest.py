@@ -31,6 +31,9 @@ def gl_context():
 @pytest.fixture
 def ctx(gl_context) -> Iterator:
     """The shared context; fails the test if it leaves a GL error behind."""
+    # made current again: a test may have created and released contexts of its own
+    # (``celviewer render`` does), which leaves none current
+    gl_context.__enter__()
     assert gl_context.error == "GL_NO_ERROR", "a previous test left a GL error"
     yield gl_context
     error = gl_context.error

@@ -312,7 +312,12 @@ class ViewerApp(moderngl_window.WindowConfig):
             self._update_title()
             return
         mesh = result.mesh
-        self.renderer.set_mesh(mesh)
+        try:
+            self.renderer.set_mesh(mesh)  # the current mesh stays if the GPU cannot take it
+        except CelviewerError as error:
+            self.messages.error(str(error))
+            self._update_title()
+            return
         self.mesh = mesh
         self.settings.mesh.crease_angle = job.crease_angle
         self.messages.clear_errors()  # whatever failed before has been replaced

@@ -22,16 +22,34 @@ if TYPE_CHECKING:
 REQUIRED_GL = 330
 
 
+def _first_line(error: BaseException) -> str:
+    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+
+
 def create_context() -> moderngl.Context:
     """A standalone OpenGL context without any display (EGL, e.g. Mesa llvmpipe)."""
+    wanted = f"{REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10}"
     try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
+        return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
     except Exception as error:  # glcontext raises plain Exceptions with driver text
-        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise RenderError(f"no offscreen OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10} "
-                          f"context could be created through EGL ({reason}); install Mesa's EGL "
-                          "driver (Debian: libegl1 libgl1-mesa-dri).") from None
-    return ctx
+        reason = _first_line(error)
+    # Is EGL there at all, with an OpenGL too old for the shaders? Then say so.
+    try:
+        probe = moderngl.create_standalone_context(backend="egl")
+    except Exception:
+        probe = None
+    if probe is not None:
+        version = probe.version_code
+        renderer = str(probe.info.get("GL_RENDERER", "this driver"))
+        probe.release()
+        if version < REQUIRED_GL:
+            raise RenderError(f"celviewer needs OpenGL {wanted} (geometry shaders, texelFetch), "
+                              f"but {renderer} offers only OpenGL {version // 100}."
+                              f"{version // 10 % 10}; update the graphics driver, or use Mesa's "
+                              "llvmpipe (Debian: libgl1-mesa-dri).")
+    raise RenderError(f"no offscreen OpenGL {wanted} context could be created through EGL "
+                      f"({reason}); install Mesa's EGL driver (Debian: libegl1 "
+                      "libgl1-mesa-dri).")
 
 
 class OffscreenTarget:
@@ -74,10 +92,19 @@ def render_image(settings: Settings, mesh: RenderMesh | None, size: tuple[int, i
         ctx = renderer.ctx
     active = renderer or owned
     assert active is not None
-    target = OffscreenTarget(ctx, size)
+    try:
+        target = OffscreenTarget(ctx, size)
+    except moderngl.Error as error:
+        if owned is not None:
+            owned.release()
+        raise RenderError(f"a {size[0]}x{size[1]} image cannot be rendered on this GPU "
+                          f"({_first_line(error)}).") from None
     try:
         active.render(target.framebuffer, settings, size)
         return target.read()
+    except moderngl.Error as error:
+        raise RenderError(f"rendering a {size[0]}x{size[1]} image failed "
+                          f"({_first_line(error)}).") from None
     finally:
         target.release()
         if owned is not None:

@@ -68,9 +68,22 @@ def build_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
             fragment_shader=shader_source(fragment),
         )
     except moderngl.Error as error:
-        first_line = str(error).strip().splitlines()[0] if str(error).strip() else "unknown error"
-        raise RenderError(f"{name} shader failed to compile on this OpenGL driver: {first_line}") \
-            from None
+        stage, detail = _compiler_message(error)
+        files = {"vertex_shader": vertex, "geometry_shader": geometry, "fragment_shader": fragment}
+        where = files.get(stage or "") or f"the {name} program"
+        raise RenderError(f"{where}: the {name} shader failed to compile or link on this OpenGL "
+                          f"driver ({detail}).") from None
+
+
+def _compiler_message(error: BaseException) -> tuple[str | None, str]:
+    """The stage ("fragment_shader") and the log line that says what is wrong, of a moderngl
+    compile error: its text is "GLSL Compiler failed", the stage, then the driver's log."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    stage = next((line for line in lines if line.endswith("_shader")), None)
+    detail = next((line for line in lines if "error" in line.lower()
+                   and not line.startswith("GLSL")), None) or (lines[0] if lines else "")
+    detail = (detail or "unknown error").rstrip(".")
+    return stage, detail if len(detail) <= 160 else detail[:157] + "..."
 
 
 def park_framebuffer(ctx: moderngl.Context) -> None:
@@ -149,40 +162,76 @@ class Renderer:
         return self._buffers.mesh if self._buffers else None
 
     def set_mesh(self, mesh: RenderMesh | None) -> None:
-        """Upload a mesh once; replaces (and frees) the previous one."""
+        """Upload a mesh once; replaces (and frees) the previous one.
+
+        If the GPU cannot hold it (OpenGL runs out of memory), raises ``RenderError`` and the
+        previous mesh stays."""
+        uploaded = None
+        if mesh is not None:
+            created: list = []
+            try:
+                uploaded = self._upload(mesh, created)
+            except moderngl.Error as error:
+                problem = str(error).strip().splitlines()[0] if str(error).strip() else "error"
+                self._release_all(created)
+                raise RenderError(f"{mesh.name}: could not be uploaded to the GPU "
+                                  f"({problem}).") from None
+            # moderngl does not raise when a buffer does not fit; OpenGL only sets the flag
+            if self.ctx.error == "GL_OUT_OF_MEMORY":
+                self._release_all(created)
+                raise RenderError(f"{mesh.name}: is too large for the GPU's memory "
+                                  f"({mesh.triangle_count:,} triangles).")
         self._release_mesh()
         self._shade_key = None
         self.mesh_generation += 1
-        if mesh is None:
-            return
+        self._buffers = uploaded
+
+    @staticmethod
+    def _release_all(objects: list) -> None:
+        for item in reversed(objects):
+            item.release()
+
+    def _upload(self, mesh: RenderMesh, created: list) -> _MeshBuffers:
+        """The GL objects of ``mesh``; each one is appended to ``created`` as it is made."""
         ctx = self.ctx
+
+        def buffer(*args: object, **kwargs: object) -> moderngl.Buffer:
+            item = ctx.buffer(*args, **kwargs)
+            created.append(item)
+            return item
+
         count = len(mesh.positions)
-        position = ctx.buffer(np.ascontiguousarray(mesh.positions, dtype="f4"))
-        normal = ctx.buffer(np.ascontiguousarray(mesh.normals, dtype="f4"))
-        smooth_normal = ctx.buffer(np.ascontiguousarray(mesh.smooth_normals, dtype="f4"))
-        shade = ctx.buffer(reserve=max(count, 1) * 4, dynamic=True)
+        position = buffer(np.ascontiguousarray(mesh.positions, dtype="f4"))
+        normal = buffer(np.ascontiguousarray(mesh.normals, dtype="f4"))
+        smooth_normal = buffer(np.ascontiguousarray(mesh.smooth_normals, dtype="f4"))
+        shade = buffer(reserve=max(count, 1) * 4, dynamic=True)
         buffers = [position, normal, smooth_normal, shade]
         content = [(position, "3f", "in_position"), (normal, "3f", "in_normal"),
                    (shade, "f", "in_shade")]
         if mesh.uvs is not None:
-            uv = ctx.buffer(np.ascontiguousarray(mesh.uvs, dtype="f4"))
+            uv = buffer(np.ascontiguousarray(mesh.uvs, dtype="f4"))
             buffers.append(uv)
             content.append((uv, "2f", "in_uv"))
         if mesh.colors is not None:
-            color = ctx.buffer(np.ascontiguousarray(mesh.colors, dtype="f4"))
+            color = buffer(np.ascontiguousarray(mesh.colors, dtype="f4"))
             buffers.append(color)
             content.append((color, "4f", "in_color"))
-        faces = ctx.buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
-        adjacency = ctx.buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
+        faces = buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
+        adjacency = buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
         buffers += [faces, adjacency]
         programs = self.programs
 
         def vao(program: str, attributes: list, index: moderngl.Buffer) -> moderngl.VertexArray:
             members = programs[program]
             used = [entry for entry in attributes if entry[2] in members]
-            return ctx.vertex_array(members, used, index_buffer=index, index_element_size=4)
+            item = ctx.vertex_array(members, used, index_buffer=index, index_element_size=4)
+            created.append(item)
+            return item
 
-        self._buffers = _MeshBuffers(
+        texture = self._upload_texture(mesh)
+        if texture is not None:
+            created.append(texture)
+        return _MeshBuffers(
             mesh=mesh,
             vao_mesh=vao("mesh", content, faces),
             vao_backface=vao("backface", [(position, "3f", "in_position")], faces),
@@ -190,7 +239,7 @@ class Renderer:
             vao_hull=vao("hull", [(position, "3f", "in_position"),
                                   (smooth_normal, "3f", "in_smooth_normal")], faces),
             shade_buffer=shade,
-            texture=self._upload_texture(mesh),
+            texture=texture,
             buffers=buffers,
         )
 
