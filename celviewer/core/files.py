@@ -3,14 +3,23 @@
 Saves go to a temporary file in the target folder and are renamed over the
 target only once complete, so a crash mid-save leaves the old file intact.
 Exports pick a fresh numbered name instead of overwriting.
+
+A temporary file is hidden and named ``.<target>.<random>.<pid>.celviewer-tmp``, so it
+cannot be taken for the file itself (nor match ``*.json`` or ``*.png``). A process killed
+mid-save leaves one behind; the next save into that folder removes those whose process is
+gone.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 from pathlib import Path
+
+TEMP_SUFFIX = ".celviewer-tmp"
+_TEMP_NAME = re.compile(r"^\..+\.(\d+)" + re.escape(TEMP_SUFFIX) + "$")
 
 
 def _current_umask() -> int:
@@ -25,22 +34,82 @@ def _current_umask() -> int:
 _UMASK = _current_umask()
 
 
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename)."""
-    target = Path(path)
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # someone else's process, or we cannot tell: leave its file alone
+    return True
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Delete the temporary files of saves in ``folder`` whose process no longer runs
+    (killed mid-save); returns what was removed. Another running save is never touched."""
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _TEMP_NAME.match(entry.name)
+        if match is None:
+            continue
+        pid = int(match.group(1))
+        if pid == os.getpid() or _process_alive(pid):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(entry.path)
+            removed.append(Path(entry.path))
+    return removed
+
+
+def _write_temporary(target: Path, data: bytes) -> str:
+    """``data`` in a complete, flushed temporary file next to ``target``; returns its name."""
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.",
+                                    suffix=f".{os.getpid()}{TEMP_SUFFIX}", dir=target.parent)
     try:
         os.chmod(tmp_name, 0o666 & ~_UMASK)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
-        os.replace(tmp_name, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
         raise
+    return tmp_name
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *,
+                       overwrite: bool = True) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file, fsync, rename).
+
+    Without ``overwrite`` an existing file is never replaced, even one that appears while
+    writing: the finished file is linked into place, which fails with ``FileExistsError``
+    if the name is taken.
+    """
+    target = Path(path)
+    tmp_name = _write_temporary(target, data)
+    try:
+        if overwrite:
+            os.replace(tmp_name, target)
+        else:
+            try:
+                os.link(tmp_name, target)
+            except FileExistsError:
+                raise
+            except OSError:
+                # filesystems without hard links: a checked rename
+                if target.exists():
+                    raise FileExistsError(str(target)) from None
+                os.replace(tmp_name, target)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp_name)
+    remove_stale_temporaries(target.parent)
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:

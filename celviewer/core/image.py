@@ -31,29 +31,14 @@ def save_png(path: str | os.PathLike[str], rgba: np.ndarray, *, overwrite: bool 
     """Write ``rgba`` (H, W, 4 uint8, rows top-first) as a PNG, atomically.
 
     Without ``overwrite`` an existing file is never replaced, even if it appears
-    while encoding: the finished file is linked into place, which fails if the
-    name is taken.
+    while encoding (see ``atomic_write_bytes``).
     """
     target = Path(path)
-    data = encode_png(rgba, keep_alpha=keep_alpha)
-    if overwrite:
-        atomic_write_bytes(target, data)
-        return target
-    if target.exists():
+    if not overwrite and target.exists():
         raise ExistsError(f"{target.name}: already exists; not overwritten.")
-    staging = target.with_name(f".{target.name}.partial")
-    atomic_write_bytes(staging, data)
+    data = encode_png(rgba, keep_alpha=keep_alpha)
     try:
-        os.link(staging, target)
+        atomic_write_bytes(target, data, overwrite=overwrite)
     except FileExistsError:
         raise ExistsError(f"{target.name}: already exists; not overwritten.") from None
-    except OSError:
-        # Filesystems without hard links: fall back to a checked rename.
-        if target.exists():
-            raise ExistsError(f"{target.name}: already exists; not overwritten.") from None
-        os.replace(staging, target)
-        return target
-    finally:
-        if staging.exists():
-            staging.unlink()
     return target
