@@ -1,0 +1,427 @@
+"""Fuzzing the loaders with mutated real files: byte flips, truncations, deletions, repeats and
+splices of the test meshes (Suzanne in every supported format, a textured OBJ with its MTL), of
+the bundled ramp files, and of session files (bytes and JSON values).
+
+Only celviewer's own errors may escape (a ``CelviewerError`` with one sentence naming the file),
+and no load may take longer than a bound: each load runs on a worker thread that is given
+``LOAD_SECONDS``. What loads must also draw: meshes are uploaded and rendered, sessions are
+rendered, without an exception or a GL error.
+
+Bounded for CI (about 25 s in all on two cores); ``CELVIEWER_FUZZ_SCALE=10`` runs ten times as
+many examples. tests/test_mesh.py fuzzes grammar-generated OBJ, OFF and PLY text; this file
+starts from real files instead.
+"""
+
+from __future__ import annotations
+
+import collections
+import io
+import json
+import os
+import threading
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any, TypeVar
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from PIL import Image
+
+from celviewer.core.errors import CelviewerError, MeshLoadError, RampError, SessionError
+from celviewer.core.mesh import build_render_mesh, load_mesh, read_mesh
+from celviewer.core.offscreen import render_image
+from celviewer.core.ramp import load_ramp
+from celviewer.settings import Settings, load_session, save_session, settings_problem
+
+REPO = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).resolve().parent / "data"
+SCALE = float(os.environ.get("CELVIEWER_FUZZ_SCALE", "1"))
+#: A load of one of these small files takes milliseconds; far longer means it hangs.
+LOAD_SECONDS = 20.0
+
+T = TypeVar("T")
+
+#: What the examples did, per test ("loaded" or "refused"); printed with CELVIEWER_FUZZ_REPORT=1
+#: to see that the mutations reach both outcomes.
+OUTCOMES: collections.Counter[tuple[str, str]] = collections.Counter()
+
+
+def event(outcome: str) -> None:
+    OUTCOMES[(os.environ.get("PYTEST_CURRENT_TEST", "?").split(" ")[0], outcome)] += 1
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report() -> Iterator[None]:
+    yield
+    if os.environ.get("CELVIEWER_FUZZ_REPORT"):
+        for (test, outcome), count in sorted(OUTCOMES.items()):
+            print(f"\n{test}: {count} {outcome}", end="")
+
+
+def bounded(work: Callable[[], T], seconds: float = LOAD_SECONDS) -> T:
+    """``work()`` on a worker thread; fails the test if it has not finished in ``seconds``.
+    Whatever ``work`` raises is raised here."""
+    outcome: dict[str, Any] = {}
+
+    def run() -> None:
+        try:
+            outcome["value"] = work()
+        except BaseException as error:  # handed to the test thread
+            outcome["error"] = error
+
+    worker = threading.Thread(target=run, name="fuzz-load", daemon=True)
+    worker.start()
+    worker.join(seconds)
+    if worker.is_alive():
+        pytest.fail(f"the load did not finish within {seconds:g} s (it hangs)")
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]
+
+
+def examples(count: int) -> int:
+    return max(1, round(count * SCALE))
+
+
+# --- seeds -------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def seeds(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
+    """Suzanne (968 triangles, with normals) in every format, and a textured OBJ's parts."""
+    folder = tmp_path_factory.mktemp("seeds")
+    suzanne = trimesh.load(DATA / "meshes" / "suzanne.obj", process=False, force="mesh")
+    out: dict[str, bytes] = {".obj": (DATA / "meshes" / "suzanne.obj").read_bytes()}
+    exports = {".ply": {"encoding": "binary"}, "ascii.ply": {"encoding": "ascii"},
+               ".stl": {}, "ascii.stl": {"file_type": "stl_ascii"}, ".off": {}, ".glb": {}}
+    for key, options in exports.items():
+        suffix = key if key.startswith(".") else "." + key.split(".")[1]
+        data = suzanne.export(file_type=options.pop("file_type", suffix[1:]), **options)
+        out[key] = data.encode() if isinstance(data, str) else data
+    gltf = trimesh.exchange.gltf.export_gltf(trimesh.Scene(suzanne), embed_buffers=True)
+    out[".gltf"] = gltf["model.gltf"]
+    out["painted.ply"] = (DATA / "golden" / "suzanne-painted.ply").read_bytes()
+    # a textured OBJ: the OBJ, its MTL and a small PNG, each mutated on its own
+    uv = np.random.default_rng(2).random((len(suzanne.vertices), 2))
+    image = Image.fromarray(np.random.default_rng(3).integers(0, 255, (16, 16, 3), np.uint8))
+    textured = trimesh.Trimesh(suzanne.vertices, suzanne.faces, process=False,
+                               visual=trimesh.visual.TextureVisuals(uv=uv, image=image))
+    textured.export(folder / "skin.obj")
+    for path in folder.iterdir():
+        out[{".obj": "skin.obj", ".mtl": "skin.mtl", ".png": "skin.png"}[path.suffix]] = \
+            path.read_bytes()
+    return out
+
+
+# --- mutations ---------------------------------------------------------------------------------
+
+_NASTY = [b"nan", b"-inf", b"1e400", b"-1", b"0", b"4294967295", b"99999999999999999999",
+          b"\xff\xfe", b"\x00" * 4, b"\n", b"}", b"{", b"[", b"\"", b"/", b"../../x.bin"]
+
+
+@st.composite
+def mutations(draw: st.DrawFn, data: bytes, others: list[bytes]) -> bytes:
+    """``data`` changed in one to four ways; half the time only by bit flips, which keep a
+    binary file's layout (and so reach the code after parsing)."""
+    out = bytearray(data)
+    gentle = draw(st.booleans())
+    kinds = ["flip"] if gentle else ["flip", "truncate", "delete", "repeat", "splice", "nasty",
+                                     "random"]
+    for _ in range(draw(st.integers(1, 4))):
+        size = len(out)
+        at = draw(st.integers(0, max(size - 1, 0)))
+        kind = draw(st.sampled_from(kinds))
+        if kind == "flip" and size:
+            for _ in range(draw(st.integers(1, 8))):
+                spot = draw(st.integers(0, size - 1))
+                out[spot] ^= 1 << draw(st.integers(0, 7))
+        elif kind == "truncate":
+            del out[at:]
+        elif kind == "delete":
+            del out[at:at + draw(st.integers(1, 512))]
+        elif kind == "repeat":
+            out[at:at] = out[at:at + draw(st.integers(1, 512))]
+        elif kind == "splice" and others:
+            other = draw(st.sampled_from(others))
+            start = draw(st.integers(0, max(len(other) - 1, 0)))
+            out[at:at] = other[start:start + draw(st.integers(1, 2048))]
+        elif kind == "nasty":
+            token = draw(st.sampled_from(_NASTY))
+            out[at:at + draw(st.integers(0, 8))] = token
+        elif kind == "random":
+            out[at:at] = draw(st.binary(min_size=1, max_size=64))
+    return bytes(out)
+
+
+def _fuzz_settings(count: int) -> Any:
+    return settings(max_examples=examples(count), deadline=None, derandomize=False,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                           HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def _one_sentence(error: CelviewerError, name: str) -> None:
+    event("refused")
+    message = str(error)
+    assert message.startswith(f"{name}: ") or message.startswith("the "), message
+    assert "\n" not in message and "Traceback" not in message, message
+
+
+# --- meshes ------------------------------------------------------------------------------------
+
+MESH_SEEDS = [".obj", ".ply", "ascii.ply", ".stl", "ascii.stl", ".off", ".glb", ".gltf",
+              "painted.ply"]
+
+
+def _draw_loaded(renderer: Any, mesh: Any) -> None:
+    event("loaded")
+    renderer.set_mesh(mesh)
+    quick = Settings()
+    quick.view.msaa = 0
+    image = render_image(quick, mesh, (24, 24), renderer=renderer)
+    assert image.shape == (24, 24, 4)
+    assert renderer.ctx.error == "GL_NO_ERROR"
+
+
+@pytest.mark.parametrize("seed", MESH_SEEDS)
+def test_mutated_meshes_fail_cleanly(seed: str, seeds: dict[str, bytes], tmp_path: Path,
+                                     renderer: Any) -> None:
+    suffix = "." + seed.rsplit(".", 1)[-1]
+    others = [data for key, data in seeds.items() if key != seed]
+
+    @_fuzz_settings(50)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        mutated = data.draw(mutations(seeds[seed], others), label="file")
+        path = tmp_path / f"fuzz{suffix}"
+        path.write_bytes(mutated)
+        try:
+            mesh = bounded(lambda: load_mesh(path))
+        except MeshLoadError as error:
+            _one_sentence(error, path.name)
+            return
+        assert np.isfinite(mesh.positions).all() and np.isfinite(mesh.normals).all()
+        _draw_loaded(renderer, mesh)
+
+    check()
+
+
+def test_mutated_textured_obj_parts_fail_cleanly(seeds: dict[str, bytes], tmp_path: Path,
+                                                 renderer: Any) -> None:
+    parts = ["skin.obj", "skin.mtl", "skin.png"]
+
+    @_fuzz_settings(60)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        target = data.draw(st.sampled_from(parts), label="part")
+        for part in parts:
+            content = seeds[part]
+            if part == target:
+                content = data.draw(mutations(content, [seeds[p] for p in parts]), label="bytes")
+            (tmp_path / part).write_bytes(content)
+        try:
+            mesh = bounded(lambda: load_mesh(tmp_path / "skin.obj"))
+        except MeshLoadError as error:
+            _one_sentence(error, "skin.obj")
+            return
+        for warning in mesh.source.warnings:
+            assert warning.startswith("skin.obj: ") and "\n" not in warning
+        _draw_loaded(renderer, mesh)
+
+    check()
+
+
+def test_mutated_textures_given_by_name_fail_cleanly(seeds: dict[str, bytes],
+                                                     tmp_path: Path) -> None:
+    (tmp_path / "skin.obj").write_bytes(seeds["skin.obj"].replace(b"mtllib", b"# mtllib"))
+    buffer = io.BytesIO()
+    Image.fromarray(np.random.default_rng(4).integers(0, 255, (64, 64, 4), np.uint8)).save(
+        buffer, format="PNG")
+    image = buffer.getvalue()
+
+    @_fuzz_settings(40)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        texture = tmp_path / "texture.png"
+        texture.write_bytes(data.draw(mutations(image, [seeds["skin.png"]])))
+        try:
+            source = bounded(lambda: read_mesh(tmp_path / "skin.obj", texture=texture))
+        except MeshLoadError as error:
+            _one_sentence(error, "texture.png")
+            return
+        event("loaded")
+        assert source.texture is not None and source.texture.dtype == np.uint8
+        build_render_mesh(source)
+
+    check()
+
+
+# --- ramps -------------------------------------------------------------------------------------
+
+RAMP_SEEDS = sorted((REPO / "assets" / "ramps").iterdir())
+
+
+@pytest.mark.parametrize("seed", RAMP_SEEDS, ids=[p.name for p in RAMP_SEEDS])
+def test_mutated_ramps_fail_cleanly(seed: Path, tmp_path: Path) -> None:
+    original = seed.read_bytes()
+    others = [p.read_bytes() for p in RAMP_SEEDS if p != seed]
+
+    @_fuzz_settings(40)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        path = tmp_path / f"fuzz{seed.suffix}"
+        path.write_bytes(data.draw(mutations(original, others)))
+        try:
+            ramp = bounded(lambda: load_ramp(path))
+        except RampError as error:
+            _one_sentence(error, path.name)
+            return
+        event("loaded")
+        assert 2 <= ramp.count <= 256
+        assert ((ramp.texels >= 0) & (ramp.texels <= 1)).all()
+
+    check()
+
+
+# --- sessions ----------------------------------------------------------------------------------
+
+
+def _full_session(folder: Path) -> bytes:
+    settings = Settings()
+    settings.mesh.path = str(DATA / "meshes" / "suzanne.obj")
+    settings.lights.append(settings.lights[0].__class__("point", (0.5, 0.5, 1.0), 1.5))
+    save_session(settings, folder / "full.json")
+    return (folder / "full.json").read_bytes()
+
+
+_JSON_VALUES = st.recursive(
+    st.none() | st.booleans() | st.integers(-10**6, 10**6)
+    | st.sampled_from([0, -1, 1e308, -1e308, 1e-308, 2**53, 10**30, 0.5, 3, 4, 16384, 16385])
+    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=12),
+    lambda inner: st.lists(inner, max_size=5) | st.dictionaries(st.text(max_size=8), inner,
+                                                               max_size=3),
+    max_leaves=8)
+
+
+_EDGE_NUMBERS = [0, -1, 1, 0.0005, 0.5, 1.5, 2, 3, 4, 5, 64, 65, 179.5, 180, 360, 361, 16384,
+                 16385, -16385, 10**6 + 1, 1e30, -1e30, 1e308, -1e308, 1e-308, 2**53]
+_EDGE_TEXT = ["", " ", "\u0000", "nonexistent.obj", "../../x", "/", "flat", "max", "hull"]
+
+
+@st.composite
+def _edit(draw: st.DrawFn, old: Any) -> Any:
+    """A new value for ``old``: usually one of the same type at an edge (a number where a
+    number was, a list of another length), sometimes any JSON value."""
+    if draw(st.integers(0, 3)) == 0:
+        return draw(_JSON_VALUES)
+    if isinstance(old, bool):
+        return not old
+    if isinstance(old, (int, float)):
+        return draw(st.sampled_from(_EDGE_NUMBERS) | st.floats(-1e6, 1e6))
+    if isinstance(old, str):
+        return draw(st.sampled_from(_EDGE_TEXT))
+    if isinstance(old, list):
+        choice = draw(st.integers(0, 3))
+        if choice == 0:
+            return []
+        if choice == 1:
+            return old[:1]
+        if choice == 2:
+            return old * draw(st.sampled_from([2, 50, 300]))
+        return [draw(_edit(item)) for item in old]
+    return draw(_JSON_VALUES)
+
+
+def _field_paths(node: Any, path: tuple = ()) -> list[tuple]:
+    """Every field of a session (``("camera", "fov")``, ``("ramp", "texels")``,
+    ``("lights", 0, "radius")``), containers included; list items only inside ``lights``."""
+    paths = []
+    if isinstance(node, dict):
+        for key, child in node.items():
+            if key not in ("format", "version"):
+                paths.append((*path, key))
+                paths += _field_paths(child, (*path, key))
+    elif isinstance(node, list) and path == ("lights",):
+        for index, child in enumerate(node):
+            paths.append((*path, index))
+            paths += _field_paths(child, (*path, index))
+    return paths
+
+
+@st.composite
+def edited_sessions(draw: st.DrawFn, data: dict[str, Any]) -> dict[str, Any]:
+    """The session with one to three fields, picked evenly, replaced or removed."""
+    edited = json.loads(json.dumps(data))
+    for _ in range(draw(st.integers(1, 3))):
+        paths = _field_paths(edited)
+        if not paths:
+            break
+        path = draw(st.sampled_from(paths))
+        parent: Any = edited
+        for key in path[:-1]:
+            parent = parent[key]
+        if isinstance(parent, dict) and draw(st.integers(0, 6)) == 0:
+            del parent[path[-1]]
+        else:
+            parent[path[-1]] = draw(_edit(parent[path[-1]]))
+    return edited
+
+
+def _check_session(path: Path, renderer: Any, mesh: Any) -> None:
+    try:
+        loaded = bounded(lambda: load_session(path))
+    except SessionError as error:
+        _one_sentence(error, path.name)
+        return
+    event("loaded")
+    assert settings_problem(loaded) is None
+    loaded.view.msaa = min(loaded.view.msaa, 2)
+    image = render_image(loaded, mesh, (20, 16), renderer=renderer)
+    assert image.shape == (16, 20, 4)
+    assert renderer.ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture(scope="module")
+def suzanne() -> Any:
+    return load_mesh(DATA / "meshes" / "suzanne.obj")
+
+
+def test_mutated_session_bytes_fail_cleanly(tmp_path: Path, renderer: Any, suzanne: Any) -> None:
+    seeds = [_full_session(tmp_path), (REPO / "assets" / "default-scene.json").read_bytes()]
+    renderer.set_mesh(suzanne)
+
+    @_fuzz_settings(80)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        seed = data.draw(st.sampled_from(seeds))
+        path = tmp_path / "fuzz.json"
+        path.write_bytes(data.draw(mutations(seed, seeds)))
+        _check_session(path, renderer, suzanne)
+
+    check()
+
+
+def test_edited_session_values_fail_cleanly(tmp_path: Path, renderer: Any, suzanne: Any) -> None:
+    """Valid JSON with wrong or missing values: the checks in ``load_session`` must catch
+    everything that would not render."""
+    seed = json.loads(_full_session(tmp_path))
+    renderer.set_mesh(suzanne)
+
+    @_fuzz_settings(200)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        edited = data.draw(edited_sessions(seed))
+        path = tmp_path / "edited.json"
+        path.write_text(json.dumps(edited))
+        _check_session(path, renderer, suzanne)
+
+    check()
+
+
+def test_bounded_reports_a_hang() -> None:
+    never = threading.Event()
+    with pytest.raises(pytest.fail.Exception, match="hangs"):
+        bounded(lambda: never.wait(5), seconds=0.2)
+    never.set()
