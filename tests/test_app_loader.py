@@ -68,3 +68,11 @@ def test_failures_always_read_as_a_sentence():
         "cow.obj: is too large to load into memory."
     assert describe_failure("a/cow.obj", ValueError("odd\nmore")) == \
         "cow.obj: could not be loaded (odd)."
+
+
+def test_the_loader_says_what_it_is_doing(data_dir):
+    loader = MeshLoader()
+    loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
+    assert loader.stage in ("starting", "reading the file", "building 968 triangles")
+    assert wait_for(loader).mesh is not None
+    assert loader.stage == "building 968 triangles"

@@ -68,26 +68,44 @@ class MeshLoader:
         self._results: queue.Queue[LoadResult] = queue.Queue()
         self._counter = 0
         self.job: LoadJob | None = None
+        #: What the current job is doing ("reading the file", "building 10,000,000
+        #: triangles"), set by the worker thread, shown next to the spinner.
+        self.stage = ""
 
     def open(self, path: str, texture: str | None, crease_angle: float) -> LoadJob:
         """Start reading ``path`` (with an optional texture) and building it."""
-        return self._start("open", path, texture, crease_angle,
-                           lambda: build_render_mesh(read_mesh(path, texture), crease_angle))
+
+        def work(job: LoadJob) -> RenderMesh:
+            self._set_stage(job, "reading the file")
+            source = read_mesh(path, texture)
+            self._set_stage(job, f"building {len(source.faces):,} triangles")
+            return build_render_mesh(source, crease_angle)
+
+        return self._start("open", path, texture, crease_angle, work)
 
     def rebuild(self, source: SourceMesh, crease_angle: float) -> LoadJob:
         """Start rebuilding normals with a new crease angle, without rereading the file."""
-        return self._start("crease", source.path, None, crease_angle,
-                           lambda: build_render_mesh(source, crease_angle))
+
+        def work(job: LoadJob) -> RenderMesh:
+            self._set_stage(job, f"building {len(source.faces):,} triangles")
+            return build_render_mesh(source, crease_angle)
+
+        return self._start("crease", source.path, None, crease_angle, work)
+
+    def _set_stage(self, job: LoadJob, stage: str) -> None:
+        if self.job is not None and self.job.number == job.number:
+            self.stage = stage
 
     def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
-               work: Callable[[], RenderMesh]) -> LoadJob:
+               work: Callable[[LoadJob], RenderMesh]) -> LoadJob:
         self._counter += 1
         job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic())
         self.job = job
+        self.stage = "starting"
 
         def run() -> None:
             try:
-                result = LoadResult(job, work(), None)
+                result = LoadResult(job, work(job), None)
             except Exception as error:  # every failure becomes a sentence in the window
                 result = LoadResult(job, None, describe_failure(path, error))
             self._results.put(result)

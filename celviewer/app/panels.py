@@ -457,7 +457,8 @@ class Panels:
         if job is None:
             return
         verb = "Rebuilding normals of" if job.kind == "crease" else "Loading"
-        text = f"{verb} {job.name}...  {job.elapsed:.1f} s"
+        stage = self.app.loader.stage
+        text = f"{verb} {job.name}: {stage}...  {job.elapsed:.1f} s"
         imgui.set_next_window_pos((viewport.x + viewport.width / 2,
                                    viewport.y + viewport.height - 16), 0, (0.5, 1.0))
         imgui.begin("##loading", None, _OVERLAY)

@@ -10,8 +10,9 @@ Environment variables:
 - ``CELVIEWER_WINDOW_SIZE=WxH``: the initial window size (default 1280x800).
 - ``CELVIEWER_TEST_STATE=FILE``: test hook; each frame the window writes a small
   JSON of its state there (mesh, selection, last error, last screenshot, where
-  the gizmo handles and ramp bars are on screen), so window tests can drive it
-  with real input and check real pixels without OCR.
+  the gizmo handles and ramp bars are on screen, how many frames ended with an
+  OpenGL error), so window tests can drive it with real input and check real
+  pixels without OCR.
 """
 
 from __future__ import annotations
@@ -125,6 +126,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._frames = 0
         self._test_state_path = os.environ.get("CELVIEWER_TEST_STATE") or None
         self._test_state_written = ""
+        #: With the test hook on, OpenGL's error flag is read after every frame.
+        self.gl_errors = 0
+        self.last_gl_error: str | None = None
 
         imgui.create_context()
         implot.create_context()
@@ -701,6 +705,10 @@ class ViewerApp(moderngl_window.WindowConfig):
     # --- test hook -------------------------------------------------------------------------------
 
     def _write_test_state(self) -> None:
+        error = self.ctx.error  # one glGetError per frame, only with the hook on
+        if error != "GL_NO_ERROR":
+            self.gl_errors += 1
+            self.last_gl_error = error
         view = self.view()
         viewport = self.viewport
         handles = [[h.light, h.part, h.pixel[0] + viewport.x, h.pixel[1] + viewport.y]
@@ -714,16 +722,20 @@ class ViewerApp(moderngl_window.WindowConfig):
             "mesh": self.mesh.name if self.mesh is not None else None,
             "mesh_path": self.settings.mesh.path,
             "loading": self.loader.busy,
+            "loading_stage": self.loader.stage if self.loader.busy else None,
             "last_error": self.messages.last_error,
             "messages": [message.text for message in self.messages.visible()],
             "native_dialogs": self.dialogs.available,
             "typing": self.platform.wants_text,
+            "open_field": self.panels.open_field.text,
             "last_screenshot": self.last_screenshot,
             "selected_light": self.viewport_input.selected,
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,
             "ramp_bars": list(self.panels.ramp_editor.bars_rect),
             "frame_ms": round(self.frame_ms, 2),
+            "gl_errors": self.gl_errors,
+            "last_gl_error": self.last_gl_error,
             "settings": to_dict(self.settings),
         }
         text = json.dumps(state)
