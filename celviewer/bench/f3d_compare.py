@@ -106,10 +106,12 @@ def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: st
                    timer=theirs)
         series = rounds.run()
     finally:
-        with ctx:
-            target.release()
-            plain.release()
-            renderer.release()
+        # f3d's render() left its own context current; take ours back and keep it current
+        # for whatever the caller does next (entering without the matching exit on purpose).
+        ctx.__enter__()
+        target.release()
+        plain.release()
+        renderer.release()
         del engine
     return F3dFrames(name, mesh.triangle_count, size,
                      {k: s.median for k, s in series.items()},

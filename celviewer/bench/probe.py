@@ -338,7 +338,6 @@ PIECES: dict[str, tuple[str | None, str | None] | None] = {
     "lean fill": ("lean", None),
     "specialised fill": ("specialised", None),
     "shipped backface GS, no output": (None, "empty"),
-    "lean fill + backface via adjacency": ("lean", "adjacency"),
     "proposed: specialised fill + backface via adjacency": ("specialised", "adjacency"),
 }
 

@@ -40,7 +40,7 @@ from celviewer.core.offscreen import create_context
 from celviewer.settings import parse_size
 
 SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d")
-DEFAULT_SIZES = "10k,100k,1m,4m"
+DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"
 TARGET_SIZE = "1.3m"
@@ -51,14 +51,16 @@ REAL_FILE_MIN_BYTES = 1_000_000
 
 #: Variant columns by plan tier; "all" is every variant.
 FULL_KEYS = tuple(VARIANTS)
-MID_KEYS = ("flat", "cel/px", "textured", "+backface", "+silhouette", "+hull", "cel/px ms0")
-BUMPY_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "+backface ms0")
-LARGE_KEYS = ("cel/px", "cel/vx", "+backface", "+silhouette", "+hull", "cel/px ms0")
+MID_KEYS = ("cel/px", "textured", "+backface", "+silhouette")
+BUMPY_KEYS = ("cel/px", "+backface", "+silhouette", "+hull")
+LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0")
 HUGE_KEYS = ("cel/px ms0", "+backface ms0")
-REAL_KEYS = ("cel/px", "textured", "+backface", "+silhouette")
+REAL_KEYS = ("cel/px", "textured", "+silhouette")
 QUICK_KEYS = ("cel/px", "+backface", "+silhouette")
+#: Measured in the targets section at the target size, so the frame table leaves them out there.
+TARGET_KEYS = ("+backface", "+silhouette")
 #: Above this many triangles the end-to-end edit frames are skipped (direct costs only).
-EDIT_FRAMES_MAX_TRIANGLES = 200_000
+EDIT_FRAMES_MAX_TRIANGLES = 20_000
 
 
 def frame_plan(triangles: int, kind: str, resolutions: Sequence[tuple[int, int]],
@@ -81,7 +83,7 @@ def frame_plan(triangles: int, kind: str, resolutions: Sequence[tuple[int, int]]
     if kind == "bumpy":
         return [(first, BUMPY_KEYS)] if triangles <= 200_000 else []
     if triangles <= 20_000:
-        return [(size, FULL_KEYS) for size in resolutions]
+        return [(first, FULL_KEYS)] + [(size, MID_KEYS) for size in rest]
     if triangles <= 200_000:
         return [(first, FULL_KEYS)] + [(size, MID_KEYS) for size in rest]
     if triangles <= 2_000_000:
@@ -164,6 +166,10 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
     for triangles in args.sizes:
         for kind in ("sphere", "bumpy"):
             plan = frame_plan(triangles, kind, args.resolutions, args.plan)
+            if triangles == args.target_size and args.run_targets and args.plan != "all":
+                plan = [(size, tuple(k for k in keys if k not in TARGET_KEYS))
+                        for size, keys in plan]
+            plan = [(size, keys) for size, keys in plan if keys]
             if not plan:
                 continue
             _, mesh = cache.generated(kind, triangles)
@@ -217,8 +223,9 @@ def run_why(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace,
     for triangles, msaa in points:
         _, mesh = cache.generated("sphere", triangles)
         say(f"why: sphere-{meshes.format_count(mesh.triangle_count)}, MSAA {msaa}")
-        results.probe.append(explain_target(ctx, mesh, size, msaa, args.frames))
-    cache.forget(args.target_size)
+        # analysis, not the frame table: at the target size half the frames keep it short
+        frames = args.frames if triangles <= 200_000 else max(10, args.frames // 2)
+        results.probe.append(explain_target(ctx, mesh, size, msaa, frames))
 
 
 def run_edits(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace,
@@ -260,9 +267,9 @@ def run_f3d(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace,
             results: Results, say: Progress) -> None:
     size = args.resolutions[0]
     shots: list[Path] = []
-    for triangles in args.sizes:
-        if triangles > 200_000 and args.plan != "all":
-            continue  # the target section compares with f3d at the target size
+    small = [t for t in args.sizes if t <= 200_000]
+    # the targets section compares with f3d at the target size; here one small size suffices
+    for triangles in args.sizes if args.plan == "all" else small[-1:]:
         _, mesh = cache.generated("sphere", triangles)
         path = cache.file("sphere", triangles, "ply")
         name = f"sphere-{meshes.format_count(mesh.triangle_count)}"
@@ -606,6 +613,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if args.quick and args.target_size is None:
         sections.discard("targets")
+    args.run_targets = "targets" in sections
     args.target_size = args.target_size or meshes.parse_count(TARGET_SIZE)
     args.f3d = args.f3d and f3d_version() is not None
     if not args.f3d:
@@ -628,14 +636,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))
         sections.add("huge")
-    for name, step in steps:
-        if name in sections:
-            started = time.perf_counter()
-            step()
-            results.section_seconds[name] = time.perf_counter() - started
     command = "python -m celviewer.bench" + ("" if argv is None and len(sys.argv) < 2 else
                                              " " + " ".join(sys.argv[1:] if argv is None
                                                             else argv))
+    for name, step in steps:
+        if name not in sections:
+            continue
+        started = time.perf_counter()
+        try:
+            step()
+        except Exception as error:  # keep what the other sections measured
+            results.errors.append(f"section {name} stopped: {type(error).__name__}: {error}")
+            say(f"{name}: stopped ({error})")
+        results.section_seconds[name] = time.perf_counter() - started
+        # a partial report after every section: a crash late in a long run loses nothing
+        Path(args.out).write_text(format_report(results, command.strip(), say.elapsed),
+                                  encoding="utf-8")
     report = format_report(results, command.strip(), say.elapsed)
     print(report)
     Path(args.out).write_text(report, encoding="utf-8")
