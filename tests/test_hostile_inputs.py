@@ -456,7 +456,7 @@ def test_a_mesh_larger_than_memory_is_refused_before_it_is_read(
         read_mesh(path)
     message = str(caught.value)
     assert message.startswith("scan.ply: is too large for the memory available"), message
-    assert "1.3 GB file needs about 20.8 GB" in message and "4.0 GB is free" in message
+    assert "1.3 GB file needs about 27.3 GB" in message and "4.0 GB is free" in message
 
 
 @pytest.mark.parametrize("suffix", [".obj", ".glb", ".stl", ".off"])

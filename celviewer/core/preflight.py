@@ -26,12 +26,13 @@ from celviewer.core.errors import MeshLoadError
 
 HEAD_BYTES = 1 << 16
 
-#: Peak memory while reading and building a mesh, per byte of file, by format. Measured on a
-#: 2-million-triangle torus (peak RSS above the interpreter after imports, divided by the file
-#: size): OBJ 7.5, binary PLY 14.3, text PLY 17.2, binary STL 9.2, text STL 6.5, OFF 17.7,
-#: GLB 14.1; rounded up by about 15 %.
-EXPANSION = {"obj": 9.0, "ply-binary": 16.0, "ply-ascii": 20.0, "stl-binary": 11.0,
-             "stl-ascii": 8.0, "off": 20.0, "glb": 16.0, "gltf": 16.0}
+#: Peak memory while reading and building a mesh, per byte of file, by format: peak RSS above
+#: the interpreter after imports, divided by the file size, for a torus of 2 million triangles
+#: (OBJ 7.5, binary PLY 14.3, text PLY 17.2, binary STL 9.2, text STL 6.5, OFF 17.7, GLB 14.1)
+#: and of 10 million (OBJ 7.6, binary PLY 18.3, binary STL 10.4, GLB 18.3); the larger, plus
+#: about 15 %.
+EXPANSION = {"obj": 9.0, "ply-binary": 21.0, "ply-ascii": 20.0, "stl-binary": 12.0,
+             "stl-ascii": 8.0, "off": 20.0, "glb": 21.0, "gltf": 21.0}
 
 #: Textures above this many pixels are refused before they are decoded (8192 x 8192 RGBA is
 #: 256 MB; GPUs commonly allow 16384 x 16384, which would be 1 GB).
