@@ -75,6 +75,7 @@ DEFAULT_WINDOW_SIZE = (1280, 800)
 #: (llvmpipe renders on the CPU; an idle viewer should not keep a core busy).
 ACTIVE_FRAME_SECONDS = 1.0 / 60.0
 IDLE_FRAME_SECONDS = 0.25
+LOADING_FRAME_SECONDS = 1.0 / 12.0
 IDLE_AFTER_SECONDS = 1.0
 AUTOSAVE_SECONDS = 5.0
 #: Frames slower than this at full quality make drags draw without MSAA.
@@ -178,15 +179,22 @@ class ViewerApp(moderngl_window.WindowConfig):
             self._frames += 1
             self._wait_for_next_frame(started)
 
-    def _busy(self) -> bool:
-        return (time.monotonic() - self._last_input < IDLE_AFTER_SECONDS or self.loader.busy
-                or self.dialogs.busy or self.viewport_input.drag_mode is not None
-                or self._screenshot_requested)
+    def _frame_seconds(self) -> float:
+        """Full rate while the user does something; a spinner's rate while only a load runs
+        (frames would take CPU and the GIL from the loader thread: a 10-million-triangle
+        mesh built 2.5 times slower at 60 frames a second); a few frames a second idle."""
+        interacting = (time.monotonic() - self._last_input < IDLE_AFTER_SECONDS
+                       or self.dialogs.busy or self.viewport_input.drag_mode is not None
+                       or self._screenshot_requested)
+        if interacting:
+            return ACTIVE_FRAME_SECONDS
+        return LOADING_FRAME_SECONDS if self.loader.busy else IDLE_FRAME_SECONDS
 
     def _wait_for_next_frame(self, started: float) -> None:
         """Sleep until the next frame is due, waking early for input when idle."""
-        idle = not self._busy()
-        deadline = started + (IDLE_FRAME_SECONDS if idle else ACTIVE_FRAME_SECONDS)
+        seconds = self._frame_seconds()
+        idle = seconds > ACTIVE_FRAME_SECONDS
+        deadline = started + seconds
         while not self.wnd.is_closing:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
