@@ -50,11 +50,14 @@ def open_typed(viewer: Viewer, path: Path | str) -> None:
     for _ in range(3):
         viewer.move(60, 300)
         viewer.key("ctrl+o")
-        viewer.wait(lambda s: s["typing"])
-        viewer.xdotool("key", "ctrl+a")
-        viewer.xdotool("key", "BackSpace")
-        viewer.type_text(str(path))
+        state = viewer.wait(lambda s: s["typing"])
+        if state["open_field"]:  # the last path is still there: delete it key by key
+            viewer.xdotool("key", "End")
+            viewer.xdotool("key", "--repeat", len(state["open_field"]), "--delay", 10,
+                           "BackSpace")
         try:
+            viewer.wait(lambda s: s["open_field"] == "", timeout=5)
+            viewer.type_text(str(path))
             viewer.wait(lambda s: s["open_field"] == str(path), timeout=5)
         except AssertionError:
             continue
