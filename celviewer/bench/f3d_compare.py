@@ -12,6 +12,7 @@ its defaults against the same done with f3d's Python API (the wheel has no CLI).
 
 from __future__ import annotations
 
+import gc
 import statistics
 import subprocess
 import sys
@@ -91,6 +92,8 @@ def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: st
         draw()
         return time.perf_counter() - start
 
+    seconds: dict[str, float] = {}
+    counts: dict[str, int] = {}
     try:
         rounds = Rounds(ctx)
         rounds.add("plain draw", lambda: plain.render(framebuffer, target_settings, size),
@@ -101,21 +104,23 @@ def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: st
         rounds.add(f"celviewer default ({default_settings.outline.method})",
                    lambda: renderer.render(framebuffer, default_settings, size), frames,
                    timer=ours)
-        rounds.add("f3d render()", engine.window.render, frames, timer=theirs)
-        rounds.add("f3d render_to_image()", engine.window.render_to_image, slow_frames,
-                   timer=theirs)
-        series = rounds.run()
+        window = engine.window
+        rounds.add("f3d render()", window.render, frames, timer=theirs)
+        rounds.add("f3d render_to_image()", window.render_to_image, slow_frames, timer=theirs)
+        for key, series in rounds.run().items():
+            seconds[key] = series.median
+            counts[key] = len(series.seconds)
     finally:
-        # f3d's render() left its own context current; take ours back and keep it current
-        # for whatever the caller does next (entering without the matching exit on purpose).
+        # Destroying f3d's window releases whatever EGL context is current, ours included:
+        # drop every reference to it first, then make ours current again and leave it so
+        # (entering without the matching exit on purpose) for whatever the caller does next.
+        rounds = window = engine = None  # type: ignore[assignment]
+        gc.collect()
         ctx.__enter__()
         target.release()
         plain.release()
         renderer.release()
-        del engine
-    return F3dFrames(name, mesh.triangle_count, size,
-                     {k: s.median for k, s in series.items()},
-                     {k: len(s.seconds) for k, s in series.items()})
+    return F3dFrames(name, mesh.triangle_count, size, seconds, counts)
 
 
 @dataclass
