@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -61,6 +62,20 @@ class F3dFrames:
     frames: dict[str, int]
 
 
+def _current_context_finish() -> Callable[[], None]:
+    """``glFinish`` on whatever context is current (GLVND's libOpenGL), or a no-op."""
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("OpenGL")
+    if name is None:
+        return lambda: None
+    try:
+        return ctypes.CDLL(name).glFinish
+    except (OSError, AttributeError):
+        return lambda: None
+
+
 def _f3d_engine(path: Path, size: tuple[int, int]) -> Any:
     import f3d
 
@@ -87,9 +102,12 @@ def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: st
         with ctx:  # f3d's render made its own context current
             return frame_seconds(ctx, draw)
 
+    finish = _current_context_finish()
+
     def theirs(draw: Any) -> float:
         start = time.perf_counter()
         draw()
+        finish()  # f3d's context is current now; VTK already waits, this only makes sure
         return time.perf_counter() - start
 
     seconds: dict[str, float] = {}

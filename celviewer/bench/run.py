@@ -158,6 +158,17 @@ class MeshCache:
         return path
 
 
+def load_real(path: Path) -> RenderMesh:
+    """A shared model, with its texture when one sits next to it (spot_texture.png)."""
+    texture = path.with_name(f"{path.stem}_texture.png")
+    try:
+        return load_mesh(path, texture=texture if texture.exists() else None)
+    except Exception:
+        if not texture.exists():
+            raise
+        return load_mesh(path)  # a texture the model has no UVs for
+
+
 # --- sections ----------------------------------------------------------------------------------
 
 
@@ -181,7 +192,7 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
             cache.forget(triangles)
     for path in args.real:
         try:
-            mesh = load_mesh(path)
+            mesh = load_real(path)
         except Exception as error:
             results.errors.append(f"{path.name}: not measured ({error})")
             continue
@@ -281,7 +292,7 @@ def run_f3d(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace,
         shots.append(cache.file("sphere", args.target_size, "ply"))
     bunny = next((p for p in args.real if p.stem == "stanford-bunny"), None)
     if bunny is not None and not args.quick:
-        mesh = load_mesh(bunny)
+        mesh = load_real(bunny)
         say("f3d: frames, stanford-bunny")
         results.f3d_frames.append(measure_frames(ctx, mesh, bunny, bunny.stem, size,
                                                  args.frames, SLOW_FRAMES))
