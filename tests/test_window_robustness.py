@@ -133,13 +133,16 @@ def _drag_light(viewer: Viewer, rng: random.Random) -> bool:
     x0, y0, width, height = state["viewport"]
     moves = [(x, y) for light, part, x, y in state["light_handles"]
              if light == 0 and part == "move"
-             and x0 + 40 < x < x0 + width - 40 and y0 + 40 < y < y0 + height - 40]
+             and x0 + 90 < x < x0 + width - 90 and y0 + 50 < y < y0 + height - 50]
     if not moves:
         return False
     x, y = moves[0]
-    dx = rng.choice([-1, 1]) * rng.randint(30, 90)
-    dx = dx if x0 + 30 < x + dx < x0 + width - 30 else -dx
-    viewer.drag((x, y), (x + dx, y + rng.randint(-30, 30)), steps=6)
+    # mostly toward the middle, so the light stays where it can be grabbed
+    toward_x = 1 if x < x0 + width / 2 else -1
+    toward_y = 1 if y < y0 + height / 2 else -1
+    dx = toward_x * rng.randint(20, 80) * (1 if rng.random() < 0.8 else -1)
+    dy = toward_y * rng.randint(0, 40)
+    viewer.drag((x, y), (x + dx, y + dy), steps=6)
     return True
 
 
@@ -188,6 +191,8 @@ def test_soak(start_viewer, tmp_path: Path) -> None:  # noqa: F811
     while time.monotonic() - started < SOAK_SECONDS or cycle < 2:
         cycle += 1
         for mesh in meshes:
+            if cycle > 2 and time.monotonic() - started > SOAK_SECONDS:
+                break  # warmed up and out of time: stop mid-cycle
             _load(viewer, mesh)
             counts["loads"] += 1
             if mesh.name == SPOT.name:
@@ -208,11 +213,11 @@ def test_soak(start_viewer, tmp_path: Path) -> None:  # noqa: F811
             state = viewer.state()
             assert state["gl_errors"] == 0, state["last_gl_error"]
         bad = hostile[cycle % len(hostile)]
-        previous = viewer.state()["last_error"]
+        shown = viewer.state()
         open_typed(viewer, bad)
-        state = viewer.wait(lambda s, previous=previous: s["last_error"] != previous
+        state = viewer.wait(lambda s, previous=shown["last_error"]: s["last_error"] != previous
                             and not s["loading"])
-        assert state["last_error"].startswith(bad.name) and state["mesh"] == SPOT.name
+        assert state["last_error"].startswith(bad.name) and state["mesh"] == shown["mesh"]
         counts["refused"] += 1
 
     elapsed = time.monotonic() - started
@@ -236,4 +241,4 @@ def test_soak(start_viewer, tmp_path: Path) -> None:  # noqa: F811
     assert len(list((viewer.folder / "screenshots").glob("*.png"))) == counts["screenshots"]
     assert viewer.close() == 0
     last = load_session(viewer.config / "celviewer" / "last-session.json")
-    assert Path(last.mesh.path or "").name == SPOT.name
+    assert Path(last.mesh.path or "").name == state["mesh"]
