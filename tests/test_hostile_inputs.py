@@ -94,6 +94,26 @@ def gltf_document(positions: list[list[float]] = TRIANGLE, indices: tuple[int, .
     return document, position_bytes + index_bytes
 
 
+def textured_glb(image: bytes) -> bytes:
+    """A GLB whose triangle has UVs and a base-colour texture embedded as ``image``."""
+    document, blob = gltf_document()
+    uv_bytes = np.asarray([[0, 0], [1, 0], [0, 1]], "<f4").tobytes()
+    views = document["bufferViews"]
+    views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(uv_bytes)})
+    document["accessors"].append({"bufferView": 2, "componentType": 5126, "count": 3,
+                                  "type": "VEC2"})
+    blob += uv_bytes
+    views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(image)})
+    blob += image
+    document["buffers"][0]["byteLength"] = len(blob)
+    document["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 2
+    document["meshes"][0]["primitives"][0]["material"] = 0
+    document["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+    document["textures"] = [{"source": 0}]
+    document["images"] = [{"bufferView": 3, "mimeType": "image/png"}]
+    return glb(document, blob)
+
+
 def glb(document: dict, blob: bytes, *, version: int = 2, total: int | None = None,
         json_length: int | None = None, json_bytes: bytes | None = None) -> bytes:
     text = json_bytes if json_bytes is not None else json.dumps(document).encode()
@@ -305,6 +325,9 @@ CORPUS: list[Case] = [
     Case("mtl outside the folder", "mesh",
          _files("skin.obj", "mtllib ../elsewhere/skin.mtl\nusemtl m\n" + OBJ_WITH_UVS),
          "material file ../elsewhere/skin.mtl is outside the mesh's folder", "warning"),
+    Case("glb embeds an image larger than allowed", "mesh",
+         _files("skin.glb", textured_glb(png_header_only(9000, 9000))),
+         "its embedded texture is 9000x9000 pixels", "warning"),
     # --texture images
     Case("texture decompression bomb", "texture", _files("bomb.png", png_header_only(20000, 20000)),
          "far too large an image"),

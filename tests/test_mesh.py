@@ -375,6 +375,12 @@ def test_texture_survives(tmp_path: Path, suffix: str) -> None:
     assert source.warnings == []
 
 
+def test_an_embedded_texture_is_named_for_people(tmp_path: Path) -> None:
+    _textured_box(_checker()).export(tmp_path / "crate.glb")
+    name = read_mesh(tmp_path / "crate.glb").texture_name
+    assert name is not None and name.endswith("(embedded in crate.glb)"), name
+
+
 def test_obj_with_mtl_and_png_on_disk(tmp_path: Path) -> None:
     image = _checker()
     _textured_box(image).export(tmp_path / "model.obj")

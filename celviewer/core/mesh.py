@@ -594,17 +594,20 @@ def _combine(name: str, loaded: _Loaded) -> tuple[dict[str, Any], list[str]]:
     # One texture only: keep the one most faces use.
     texture_faces: dict[str, int] = {}
     images: dict[str, Any] = {}
+    image_names: dict[str, str | None] = {}
     for part in parts:
         if part.image is not None:
             key = part.image_key or str(id(part.image))
             texture_faces[key] = texture_faces.get(key, 0) + len(part.faces)
             images[key] = part.image
+            image_names[key] = part.image_name
     image = image_name = None
     if texture_faces:
-        image_name = max(texture_faces, key=lambda k: texture_faces[k])
-        image = images[image_name]
+        kept = max(texture_faces, key=lambda k: texture_faces[k])
+        # the name to show ("skin.png", "texture (embedded in cow.glb)"), not the key
+        image, image_name = images[kept], image_names[kept] or kept
         if len(texture_faces) > 1:
-            share = 100.0 * texture_faces[image_name] / len(faces)
+            share = 100.0 * texture_faces[kept] / len(faces)
             warnings.append(f"{name}: uses {len(texture_faces)} textures but celviewer shows one, "
                             f"so only {image_name} (on {share:.0f}% of the faces) is kept.")
 
@@ -782,9 +785,10 @@ def read_mesh(path: str | os.PathLike[str],
         texture_array, texture_name = _read_texture(texture)
     elif arrays["image"] is not None and texture_size_problem(*arrays["image"].size):
         # embedded in a GLB: refused before it is decoded
-        warnings.append(f"{name}: its texture {texture_name} "
-                        f"{texture_size_problem(*arrays['image'].size)}, so the mesh is shown "
-                        f"without it.")
+        which = ("embedded texture" if "(embedded in" in str(texture_name)
+                 else f"texture {texture_name}")
+        warnings.append(f"{name}: its {which} {texture_size_problem(*arrays['image'].size)}, "
+                        f"so the mesh is shown without it.")
         texture_name = None
     elif arrays["image"] is not None:
         try:
