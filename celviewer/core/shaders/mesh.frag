@@ -33,13 +33,17 @@ vec3 ramp_texel(int index) {
 
 vec3 ramp_tone(float shade) {
     // Position along the ramp in texels; edges sit at whole numbers.
-    float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
-    float blend_width = fwidth(along) * u_band_softness;
     vec3 tone = ramp_texel(ramp_index(shade, u_ramp_size));
-    float edge = floor(along + 0.5);
-    if (u_band_softness > 0.0 && edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
-        float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
-        tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
+    // A uniform condition keeps fwidth in uniform control flow; hard edges skip
+    // the derivative, which llvmpipe pays for.
+    if (u_band_softness > 0.0) {
+        float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
+        float blend_width = fwidth(along) * u_band_softness;
+        float edge = floor(along + 0.5);
+        if (edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
+            float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
+            tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
+        }
     }
     return tone;
 }
