@@ -87,7 +87,8 @@ def _f3d_engine(path: Path, size: tuple[int, int]) -> Any:
 
 def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: str,
                    size: tuple[int, int], frames: int, slow_frames: int) -> F3dFrames:
-    """Interleaved: the plain draw, the target frame, our default frame, f3d's frame."""
+    """Interleaved: the plain draw, the target frame, our default frame, f3d's frame, and the
+    plain draw and target frame without MSAA (f3d's default frame has no anti-aliasing)."""
     engine = _f3d_engine(path, size)
     with ctx:
         renderer = Renderer(ctx)
@@ -96,6 +97,7 @@ def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: st
         target = OffscreenTarget(ctx, size)
     framebuffer = target.framebuffer
     target_settings = VARIANTS["+backface"].settings()
+    target_no_msaa = VARIANTS["+backface ms0"].settings()
     default_settings = Settings()
 
     def ours(draw: Any) -> float:
@@ -121,6 +123,12 @@ def measure_frames(ctx: moderngl.Context, mesh: RenderMesh, path: Path, name: st
                    slow_frames, timer=ours)
         rounds.add(f"celviewer default ({default_settings.outline.method})",
                    lambda: renderer.render(framebuffer, default_settings, size), frames,
+                   timer=ours)
+        # f3d's default frame has no anti-aliasing: the same without MSAA on our side
+        rounds.add("plain draw, MSAA 0",
+                   lambda: plain.render(framebuffer, target_no_msaa, size), frames, timer=ours)
+        rounds.add("cel + backface, MSAA 0",
+                   lambda: renderer.render(framebuffer, target_no_msaa, size), slow_frames,
                    timer=ours)
         window = engine.window
         rounds.add("f3d render()", window.render, frames, timer=theirs)

@@ -20,12 +20,12 @@ against the plain draw in the same interleaved rounds:
   frame, the generic 64-light loop is the largest single cost.
 * ``backface GS, no output``: the article's outline geometry shader returning
   at once: what invoking it on every triangle costs.
-* ``backface via adjacency``: the back-face outline that only emits the edges
-  of a back face whose neighbour across that edge faces the camera (or is
-  missing). Those are the only back-face edges the depth test can leave
-  visible next to the fill, so the picture is the article's, but it emits a
-  few thousand quads instead of three per back face (about 2 million on a
-  1.3M-triangle sphere).
+* ``backface via adjacency``: the back-face outline drawn only by the back
+  faces that have a front-facing (or missing) neighbour: the only ones whose
+  wireframe the depth test can leave visible beside the fill, so the picture
+  is the article's (the golden images pass), but it emits a few thousand
+  quads instead of three per back face (about 2 million on a 1.3M-triangle
+  sphere).
 """
 
 from __future__ import annotations
@@ -109,16 +109,27 @@ void main() {
 }
 """
 
-#: The proposed ``outline_backface.geom``: adjacency in, only front/back edges out.
+#: The proposed ``outline_backface.geom`` (adjacency in; only back faces beside a front one).
 BACKFACE_ADJACENCY_GEOMETRY = """
 #version 330 core
+
+// The article's outline (2.4.2): the wireframe of the back-facing triangles,
+// depth-tested against the filled mesh, so only edges where a back face meets
+// a front face (silhouettes and folds) survive.
+//
+// Only the back faces beside such an edge draw (from triangle adjacency): a back
+// face whose three neighbours face away too lies behind the fill, apart from a
+// sliver within the line width of the silhouette that its neighbours' quads
+// cover already. Emitting three quads for every back face made the outline cost
+// five to ten plain draws at a million triangles on llvmpipe.
+
 #include "outline_edge.glsl"
 
 layout(triangles_adjacency) in;
 layout(triangle_strip, max_vertices = 12) out;
 
-// The back face's edge a-b can only show beside the fill where the neighbour across it
-// (vertex n) faces the camera, or where there is no neighbour (stored as the own opposite).
+// Edge a-b of a back face can show beside the fill when the neighbour across it
+// (vertex n) faces the camera, or when there is none (stored as the own opposite vertex).
 bool visible_edge(vec2 a, vec2 n, vec2 b, vec4 clip_n, vec4 clip_own_opposite) {
     if (clip_n == clip_own_opposite) {
         return true;
@@ -142,15 +153,17 @@ void main() {
     if (signed_area(s0, s1, s2) > 0.0) {
         return;
     }
-    if (visible_edge(s0, to_screen(n01), s1, n01, c2)) {
-        emit_edge(c0, c1, s2);
+    // A back face beside the silhouette draws its whole wireframe, as the article's does;
+    // the other back faces (all neighbours back-facing) draw nothing.
+    bool e01 = visible_edge(s0, to_screen(n01), s1, n01, c2);
+    bool e12 = visible_edge(s1, to_screen(n12), s2, n12, c0);
+    bool e20 = visible_edge(s2, to_screen(n20), s0, n20, c1);
+    if (!(e01 || e12 || e20)) {
+        return;
     }
-    if (visible_edge(s1, to_screen(n12), s2, n12, c0)) {
-        emit_edge(c1, c2, s0);
-    }
-    if (visible_edge(s2, to_screen(n20), s0, n20, c1)) {
-        emit_edge(c2, c0, s1);
-    }
+    emit_edge(c0, c1, s2);
+    emit_edge(c1, c2, s0);
+    emit_edge(c2, c0, s1);
 }
 """
 

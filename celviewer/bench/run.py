@@ -59,6 +59,9 @@ REAL_KEYS = ("cel/px", "textured", "+silhouette")
 QUICK_KEYS = ("cel/px", "+backface", "+silhouette")
 #: Measured in the targets section at the target size, so the frame table leaves them out there.
 TARGET_KEYS = ("+backface", "+silhouette")
+#: The real models of the frame table (all of them with --all): the five of the shared
+#: README's main table and the largest.
+REAL_FRAME_MODELS = ("suzanne", "teapot", "spot", "fandisk", "stanford-bunny", "ogre")
 #: Above this many triangles the end-to-end edit frames are skipped (direct costs only).
 EDIT_FRAMES_MAX_TRIANGLES = 20_000
 
@@ -191,6 +194,8 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
         if triangles > 2_000_000:
             cache.forget(triangles)
     for path in args.real:
+        if args.plan != "all" and path.stem not in REAL_FRAME_MODELS:
+            continue
         try:
             mesh = load_real(path)
         except Exception as error:
@@ -406,6 +411,15 @@ def _targets(results: Results) -> list[list[object]]:
             value = target / f3d
             rows.append([f"same frame vs f3d's default frame (render()), {entry.mesh}",
                          f"{value:.2f}x", "≤ 0.5x", "holds" if value <= 0.5 else "misses"])
+            no_msaa = s.get("cel + backface, MSAA 0")
+            if no_msaa:
+                value = no_msaa / f3d
+                rows.append([f"  the same without MSAA (f3d has none by default), {entry.mesh}",
+                             f"{value:.2f}x", "≤ 0.5x", "holds" if value <= 0.5 else "misses"])
+            plain_no_msaa = s.get("plain draw, MSAA 0")
+            if plain_no_msaa:
+                rows.append([f"  for scale: our plain draw without MSAA vs f3d, {entry.mesh}",
+                             f"{plain_no_msaa / f3d:.2f}x", "—", "—"])
     ramp = [e for e in results.edits if e.edit == "ramp texel"]
     if ramp:
         worst = max(ramp, key=lambda e: e.share_of_frame)
@@ -595,7 +609,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", default="bench-results.txt", metavar="FILE",
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
-                        help=f"run only these sections: {','.join(SECTIONS)}")
+                        help=f"run only these sections: {','.join(SECTIONS)},huge")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
     parser.add_argument("--all", action="store_true",
@@ -618,7 +632,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.resolutions = args.resolutions or [parse_size(s) for s in (
         ["1280x720"] if args.quick else DEFAULT_RESOLUTIONS.split(","))]
     sections = set(args.only or SECTIONS)
-    unknown = sections - set(SECTIONS)
+    args.huge = args.huge or "huge" in sections
+    unknown = sections - {*SECTIONS, "huge"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
