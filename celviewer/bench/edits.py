@@ -18,6 +18,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+import celviewer.core.lights as lights_module
 import celviewer.core.renderer as renderer_module
 from celviewer.bench.timing import Rounds, frame_seconds, median
 from celviewer.core.lights import pack_lights, vertex_shade
@@ -170,6 +171,10 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
         # --- light move, per vertex: vertex_shade + one float per vertex -------------------
         settings.shading.lighting = "vertex"
         buffer = ctx.buffer(reserve=max(vertices, 1) * 4, dynamic=True)
+        # A lights module that caches per-mesh terms (the proposed ``vertex_terms``) is timed
+        # the way a renderer would use it: terms made once per mesh, not per move.
+        make_terms = getattr(lights_module, "vertex_terms", None)
+        terms = make_terms(mesh.positions, mesh.normals) if make_terms is not None else None
         try:
             for label, light_set in (
                     ("1 directional", [Light(vector=(0.45, 0.55, 0.7))]),
@@ -179,7 +184,12 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
                 packed = pack_lights(light_set)
 
                 def shade(_: int, packed: Any = packed) -> None:
-                    buffer.write(vertex_shade(mesh.positions, mesh.normals, packed).tobytes())
+                    if terms is None:
+                        values = vertex_shade(mesh.positions, mesh.normals, packed)
+                    else:
+                        values = vertex_shade(mesh.positions, mesh.normals, packed, "max",
+                                              terms)
+                    buffer.write(values.tobytes())
 
                 direct = _direct(ctx, shade, max(10, repeats // 20))
                 settings.lights = list(light_set)
