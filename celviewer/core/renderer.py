@@ -234,7 +234,7 @@ class Renderer:
         return _MeshBuffers(
             mesh=mesh,
             vao_mesh=vao("mesh", content, faces),
-            vao_backface=vao("backface", [(position, "3f", "in_position")], faces),
+            vao_backface=vao("backface", [(position, "3f", "in_position")], adjacency),
             vao_silhouette=vao("silhouette", [(position, "3f", "in_position")], adjacency),
             vao_hull=vao("hull", [(position, "3f", "in_position"),
                                   (smooth_normal, "3f", "in_smooth_normal")], faces),
@@ -440,5 +440,5 @@ class Renderer:
         if outline.method == "silhouette":
             buffers.vao_silhouette.render(moderngl.TRIANGLES_ADJACENCY)
         else:
-            buffers.vao_backface.render(moderngl.TRIANGLES)
+            buffers.vao_backface.render(moderngl.TRIANGLES_ADJACENCY)
         target.depth_mask = True
