@@ -35,13 +35,20 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
+from celviewer.bench.baseline import VERTEX as PLAIN_VERTEX
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.lights import pack_lights
 from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import OUTLINE_DEPTH_BIAS, Renderer, park_framebuffer, shader_source
+from celviewer.core.renderer import (
+    OUTLINE_DEPTH_BIAS,
+    Renderer,
+    expand_includes,
+    park_framebuffer,
+    shader_source,
+)
 from celviewer.settings import MAX_LIGHTS, Settings
 
 LEAN_VERTEX = """
@@ -76,17 +83,7 @@ void main() {
 """
 
 #: One directional light, known when the program is compiled; the ramp as a uniform array.
-SPECIALISED_VERTEX = """
-#version 330 core
-uniform mat4 u_view_projection;
-in vec3 in_position;
-in vec3 in_normal;
-out vec3 v_normal;
-void main() {
-    v_normal = in_normal;
-    gl_Position = u_view_projection * vec4(in_position, 1.0);
-}
-"""
+SPECIALISED_VERTEX = PLAIN_VERTEX
 
 SPECIALISED_FRAGMENT = """
 #version 330 core
@@ -168,18 +165,6 @@ void main() {
 """
 
 
-def _expand(source: str) -> str:
-    """``#include`` lines resolved against the renderer's shader folder."""
-    lines = []
-    for line in source.splitlines():
-        stripped = line.strip()
-        if stripped.startswith("#include"):
-            lines.append(shader_source(stripped.split('"')[1]))
-        else:
-            lines.append(line)
-    return "\n".join(lines) + "\n"
-
-
 class ProposedFrame:
     """The target frame built the proposed way (or with the current outline, for parts).
 
@@ -190,7 +175,8 @@ class ProposedFrame:
     def __init__(self, ctx: moderngl.Context, mesh: RenderMesh, renderer: Renderer) -> None:
         self.ctx = ctx
         self.renderer = renderer  # for its ramp texture and shipped outline programs
-        self.fill = ctx.program(vertex_shader=LEAN_VERTEX, fragment_shader=_expand(LEAN_FRAGMENT))
+        self.fill = ctx.program(vertex_shader=LEAN_VERTEX,
+                                fragment_shader=expand_includes(LEAN_FRAGMENT))
         self.special = ctx.program(vertex_shader=SPECIALISED_VERTEX,
                                    fragment_shader=SPECIALISED_FRAGMENT)
         outline_vertex = shader_source("outline.vert")
@@ -199,7 +185,7 @@ class ProposedFrame:
             "if (behind_camera(c0, c1, c2)) {", "if (true) {", 1)
         self.outlines = {
             "adjacency": ctx.program(vertex_shader=outline_vertex,
-                                     geometry_shader=_expand(BACKFACE_ADJACENCY_GEOMETRY),
+                                     geometry_shader=expand_includes(BACKFACE_ADJACENCY_GEOMETRY),
                                      fragment_shader=outline_fragment),
             "empty": ctx.program(vertex_shader=outline_vertex, geometry_shader=empty,
                                  fragment_shader=outline_fragment),

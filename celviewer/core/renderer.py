@@ -35,18 +35,22 @@ MODE_CODES = {"flat": 0, "cel": 1, "textured": 2}
 OUTLINE_DEPTH_BIAS = 2e-5
 
 
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', flags=re.MULTILINE)
+
+
+def expand_includes(text: str) -> str:
+    """Shader text with its ``#include "file"`` lines replaced by those files."""
+    return _INCLUDE.sub(lambda match: shader_source(match.group(1)), text)
+
+
 @cache
 def shader_source(name: str) -> str:
     """A shader file with its ``#include "file"`` lines expanded."""
-
-    def expand(match: re.Match[str]) -> str:
-        return shader_source(match.group(1))
-
     try:
         text = (SHADER_DIR / name).read_text(encoding="utf-8")
     except OSError as error:
         raise RenderError(f"{name}: shader file missing from the installation ({error}).") from None
-    return re.sub(r'^\s*#include\s+"([^"]+)"\s*$', expand, text, flags=re.MULTILINE)
+    return expand_includes(text)
 
 
 #: Program name -> (vertex, geometry, fragment) shader files. The outline
