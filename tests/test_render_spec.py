@@ -19,7 +19,7 @@ from celviewer.core.lights import pack_lights, vertex_shade
 from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import Ramp, ramp_index
-from celviewer.core.renderer import shader_source, write_light_uniforms
+from celviewer.core.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms
 from celviewer.settings import CameraSettings, Light, Settings
 
 SIZE = (200, 200)
@@ -238,15 +238,9 @@ in vec3 in_position;
 in vec3 in_normal;
 out vec3 v_position;
 out vec3 v_normal;
-out vec2 v_uv;
-out vec4 v_color;
-out float v_shade;
 void main() {
     v_position = in_position;
     v_normal = in_normal;
-    v_uv = vec2(0.0);
-    v_color = vec4(1.0);
-    v_shade = 0.0;
     vec2 cell = vec2(gl_VertexID % u_columns, gl_VertexID / u_columns) + 0.5;
     gl_Position = vec4(cell / u_grid * 2.0 - 1.0, 0.0, 1.0);
 }
@@ -255,40 +249,60 @@ void main() {
 PROBE_COLUMNS = 32
 
 
+class Probe:
+    """The renderer's own per-pixel cel fragment shader, one program per light set,
+    behind a vertex shader that puts vertex i on pixel i."""
+
+    def __init__(self, ctx) -> None:
+        self.ctx = ctx
+        self.programs: dict[MeshVariant, object] = {}
+        identity = Ramp(np.repeat((np.arange(256) / 255.0)[:, None], 3, axis=1).astype("f4"))
+        self.ramp = ctx.texture((256, 1), 3, identity.texels.tobytes(), dtype="f4")
+
+    def program(self, variant: MeshVariant):
+        if variant not in self.programs:
+            fragment = mesh_shader_sources(variant)[1]
+            self.programs[variant] = self.ctx.program(vertex_shader=PROBE_VERTEX,
+                                                      fragment_shader=fragment)
+        return self.programs[variant]
+
+    def release(self) -> None:
+        for program in self.programs.values():
+            program.release()
+        self.ramp.release()
+
+
 @pytest.fixture(scope="module")
 def probe(gl_context):
-    program = gl_context.program(vertex_shader=PROBE_VERTEX,
-                                 fragment_shader=shader_source("mesh.frag"))
-    identity = Ramp(np.repeat((np.arange(256) / 255.0)[:, None], 3, axis=1).astype("f4"))
-    ramp = gl_context.texture((256, 1), 3, identity.texels.tobytes(), dtype="f4")
-    yield program, ramp
-    program.release()
-    ramp.release()
+    probe = Probe(gl_context)
+    yield probe
+    probe.release()
 
 
 def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine) -> np.ndarray:
-    program, ramp = probe
+    packed = pack_lights(lights)
+    variant = MeshVariant.of("cel", per_vertex=False, vertex_color=False, band_softness=False,
+                             packed=packed, combine_sum=combine == "sum")
+    program = probe.program(variant)
     count = len(positions)
     rows = math.ceil(count / PROBE_COLUMNS)
     color = ctx.renderbuffer((PROBE_COLUMNS, rows), 4, dtype="f4")
     framebuffer = ctx.framebuffer(color_attachments=[color])
     vbo_p = ctx.buffer(positions.astype("f4"))
     vbo_n = ctx.buffer(normals.astype("f4"))
-    vao = ctx.vertex_array(program, [(vbo_p, "3f", "in_position"), (vbo_n, "3f", "in_normal")])
+    content = [(vbo_p, "3f", "in_position"), (vbo_n, "3f", "in_normal")]
+    # Without positional lights the fragment shader reads no position: the linker drops it.
+    vao = ctx.vertex_array(program, [entry for entry in content if entry[2] in program])
     try:
         framebuffer.use()
         framebuffer.clear(0.0, 0.0, 0.0, 0.0)
-        write_light_uniforms(program, pack_lights(lights))
+        write_light_uniforms(program, packed)
         program["u_columns"].value = PROBE_COLUMNS
         program["u_grid"].value = (PROBE_COLUMNS, rows)
-        program["u_mode"].value = 1
-        program["u_per_vertex"].value = False
-        program["u_has_vertex_color"].value = False
         program["u_base_color"].value = WHITE
         program["u_ramp_size"].value = 256
-        program["u_combine_sum"].value = combine == "sum"
         program["u_ramp"].value = 0
-        ramp.use(0)
+        probe.ramp.use(0)
         vao.render(mode=0)  # GL_POINTS
         data = np.frombuffer(framebuffer.read(components=4, dtype="f4"), dtype="f4")
         tones = data.reshape(rows * PROBE_COLUMNS, 4)[:count, 0]

@@ -150,13 +150,11 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
 
         # --- light move, per pixel: uniforms only ----------------------------------------
         lights = [Light(vector=(0.45, 0.55, 0.7)), Light(vector=(0.5, 0.5, 0.7))]
-        program = renderer.programs["mesh"]
-        write = getattr(renderer_module, "write_light_uniforms", None)
+        settings.lights = lights[:1]
+        program = renderer.mesh_program(settings)
 
         def uniforms(i: int) -> None:
-            packed = pack_lights([lights[i % 2]])
-            if write is not None:
-                write(program, packed)
+            renderer_module.write_light_uniforms(program, pack_lights([lights[i % 2]]))
 
         direct = _direct(ctx, uniforms, repeats)
 

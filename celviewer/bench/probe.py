@@ -1,31 +1,19 @@
-"""Why the target configuration costs what it costs, and what the proposed fixes would buy.
+"""Where the target frame's time goes, piece by piece, and what one more change would buy.
 
-The renderer is not edited by the benchmark. Instead this module rebuilds the
-target frame (cel per-pixel + one light + the article's back-face outline) from
-shader text, in pieces and in the proposed cheaper form, and times each piece
-against the plain draw in the same interleaved rounds:
+The renderer is not edited by the benchmark. This module times, against the
+plain draw in the same interleaved rounds:
 
-* ``lean fill``: the cel program cut down to per-pixel lighting without
-  vertex colours or texture: it fetches 2 attributes and interpolates 6
-  floats instead of 5 attributes and 13 floats; the fragment shader is the
-  shipped one's cel path (same light loop, same ramp lookup).
-  llvmpipe runs vertex shading and primitive setup on one thread (the "draw"
-  module) while it rasterises on all of them, so at a million triangles the
-  vertex stage decides the frame.
-* ``specialised fill``: what compiling one program per light set would give:
-  the light count is a compile-time constant (the loop unrolls, the
-  directional/positional test disappears), a set of directional lights needs
-  no position varying at all, and the ramp is a uniform array instead of a
-  ``texelFetch``. At small meshes, where the fragment shader decides the
-  frame, the generic 64-light loop is the largest single cost.
-* ``backface GS, no output``: the article's outline geometry shader returning
-  at once: what invoking it on every triangle costs.
-* ``backface via adjacency``: the back-face outline drawn only by the back
-  faces that have a front-facing (or missing) neighbour: the only ones whose
-  wireframe the depth test can leave visible beside the fill, so the picture
-  is the article's (the golden images pass), but it emits a few thousand
-  quads instead of three per back face (about 2 million on a 1.3M-triangle
-  sphere).
+* the shipped target frame (cel per-pixel + one light) without an outline, with
+  the article's back-face outline and with the silhouette outline, so each
+  outline's cost is the difference;
+* ``backface GS, no output``: the back-face geometry shader returning at once,
+  drawn alone: what invoking a geometry shader on every triangle costs before
+  it emits anything (llvmpipe runs vertex and geometry shading and primitive
+  setup on one thread);
+* ``fill, ramp as a uniform array``: the fill with the ramp in a ``uniform
+  vec3[256]`` instead of a ``texelFetch`` from a 1D texture, the one remaining
+  change measured for the fill (same picture: the share of differing pixels is
+  reported).
 """
 
 from __future__ import annotations
@@ -43,49 +31,16 @@ from celviewer.core.lights import pack_lights
 from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import (
-    OUTLINE_DEPTH_BIAS,
     Renderer,
-    expand_includes,
     park_framebuffer,
     shader_source,
 )
-from celviewer.settings import MAX_LIGHTS, Settings
-
-LEAN_VERTEX = """
-#version 330 core
-uniform mat4 u_view_projection;
-in vec3 in_position;
-in vec3 in_normal;
-out vec3 v_position;
-out vec3 v_normal;
-void main() {
-    v_position = in_position;
-    v_normal = in_normal;
-    gl_Position = u_view_projection * vec4(in_position, 1.0);
-}
-"""
-
-LEAN_FRAGMENT = """
-#version 330 core
-#include "lighting.glsl"
-uniform vec4 u_base_color;
-uniform sampler2D u_ramp;
-uniform int u_ramp_size;
-in vec3 v_position;
-in vec3 v_normal;
-out vec4 f_color;
-void main() {
-    vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
-    float shade = combined_shade(v_position, normal);
-    vec3 tone = texelFetch(u_ramp, ivec2(ramp_index(shade, u_ramp_size), 0), 0).rgb;
-    f_color = vec4(u_base_color.rgb * tone, 1.0);
-}
-"""
+from celviewer.settings import Settings
 
 #: One directional light, known when the program is compiled; the ramp as a uniform array.
-SPECIALISED_VERTEX = PLAIN_VERTEX
+RAMP_ARRAY_VERTEX = PLAIN_VERTEX
 
-SPECIALISED_FRAGMENT = """
+RAMP_ARRAY_FRAGMENT = """
 #version 330 core
 #define DIRECTIONAL_LIGHTS 1
 uniform vec4 u_light_vector[DIRECTIONAL_LIGHTS];
@@ -106,107 +61,29 @@ void main() {
 }
 """
 
-#: The proposed ``outline_backface.geom`` (adjacency in; only back faces beside a front one).
-BACKFACE_ADJACENCY_GEOMETRY = """
-#version 330 core
-
-// The article's outline (2.4.2): the wireframe of the back-facing triangles,
-// depth-tested against the filled mesh, so only edges where a back face meets
-// a front face (silhouettes and folds) survive.
-//
-// Only the back faces beside such an edge draw (from triangle adjacency): a back
-// face whose three neighbours face away too lies behind the fill, apart from a
-// sliver within the line width of the silhouette that its neighbours' quads
-// cover already. Emitting three quads for every back face made the outline cost
-// five to ten plain draws at a million triangles on llvmpipe.
-
-#include "outline_edge.glsl"
-
-layout(triangles_adjacency) in;
-layout(triangle_strip, max_vertices = 12) out;
-
-// Edge a-b of a back face can show beside the fill when the neighbour across it
-// (vertex n) faces the camera, or when there is none (stored as the own opposite vertex).
-bool visible_edge(vec2 a, vec2 n, vec2 b, vec4 clip_n, vec4 clip_own_opposite) {
-    if (clip_n == clip_own_opposite) {
-        return true;
-    }
-    return clip_n.w <= 0.0 || signed_area(a, n, b) > 0.0;
-}
-
-void main() {
-    vec4 c0 = gl_in[0].gl_Position;
-    vec4 n01 = gl_in[1].gl_Position;
-    vec4 c1 = gl_in[2].gl_Position;
-    vec4 n12 = gl_in[3].gl_Position;
-    vec4 c2 = gl_in[4].gl_Position;
-    vec4 n20 = gl_in[5].gl_Position;
-    if (behind_camera(c0, c1, c2)) {
-        return;
-    }
-    vec2 s0 = to_screen(c0);
-    vec2 s1 = to_screen(c1);
-    vec2 s2 = to_screen(c2);
-    if (signed_area(s0, s1, s2) > 0.0) {
-        return;
-    }
-    // A back face beside the silhouette draws its whole wireframe, as the article's does;
-    // the other back faces (all neighbours back-facing) draw nothing.
-    bool e01 = visible_edge(s0, to_screen(n01), s1, n01, c2);
-    bool e12 = visible_edge(s1, to_screen(n12), s2, n12, c0);
-    bool e20 = visible_edge(s2, to_screen(n20), s0, n20, c1);
-    if (!(e01 || e12 || e20)) {
-        return;
-    }
-    emit_edge(c0, c1, s2);
-    emit_edge(c1, c2, s0);
-    emit_edge(c2, c0, s1);
-}
-"""
-
-
-class ProposedFrame:
-    """The target frame built the proposed way (or with the current outline, for parts).
-
-    ``fill``: "lean", "specialised" or None. ``outline``: "adjacency" (proposed), "current"
-    (the shipped back-face program), "empty" (the shipped one returning at once) or None.
-    """
+class ProbeFrame:
+    """The pieces that are not the shipped renderer, drawn on the same mesh and settings."""
 
     def __init__(self, ctx: moderngl.Context, mesh: RenderMesh, renderer: Renderer) -> None:
         self.ctx = ctx
-        self.renderer = renderer  # for its ramp texture and shipped outline programs
-        self.fill = ctx.program(vertex_shader=LEAN_VERTEX,
-                                fragment_shader=expand_includes(LEAN_FRAGMENT))
-        self.special = ctx.program(vertex_shader=SPECIALISED_VERTEX,
-                                   fragment_shader=SPECIALISED_FRAGMENT)
-        outline_vertex = shader_source("outline.vert")
-        outline_fragment = shader_source("outline.frag")
+        self.renderer = renderer
+        self.special = ctx.program(vertex_shader=RAMP_ARRAY_VERTEX,
+                                   fragment_shader=RAMP_ARRAY_FRAGMENT)
         empty = shader_source("outline_backface.geom").replace(
             "if (behind_camera(c0, c1, c2)) {", "if (true) {", 1)
-        self.outlines = {
-            "adjacency": ctx.program(vertex_shader=outline_vertex,
-                                     geometry_shader=expand_includes(BACKFACE_ADJACENCY_GEOMETRY),
-                                     fragment_shader=outline_fragment),
-            "empty": ctx.program(vertex_shader=outline_vertex, geometry_shader=empty,
-                                 fragment_shader=outline_fragment),
-            "current": renderer.programs["backface"],
-        }
+        self.empty = ctx.program(vertex_shader=shader_source("outline.vert"),
+                                 geometry_shader=empty,
+                                 fragment_shader=shader_source("outline.frag"))
         position = ctx.buffer(np.ascontiguousarray(mesh.positions, dtype="f4"))
         normal = ctx.buffer(np.ascontiguousarray(mesh.normals, dtype="f4"))
         faces = ctx.buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
         adjacency = ctx.buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
         self._buffers = [position, normal, faces, adjacency]
-        self.vao_fill = ctx.vertex_array(self.fill, [(position, "3f", "in_position"),
-                                                     (normal, "3f", "in_normal")],
-                                         index_buffer=faces, index_element_size=4)
         self.vao_special = ctx.vertex_array(self.special, [(position, "3f", "in_position"),
                                                            (normal, "3f", "in_normal")],
                                             index_buffer=faces, index_element_size=4)
-        self.vao_outline = {
-            name: ctx.vertex_array(program, [(position, "3f", "in_position")],
-                                   index_buffer=adjacency if name == "adjacency" else faces,
-                                   index_element_size=4)
-            for name, program in self.outlines.items()}
+        self.vao_empty = ctx.vertex_array(self.empty, [(position, "3f", "in_position")],
+                                          index_buffer=adjacency, index_element_size=4)
         self._msaa: moderngl.Framebuffer | None = None
         self._attachments: list[moderngl.Renderbuffer] = []
 
@@ -232,7 +109,8 @@ class ProposedFrame:
         self._msaa = None
 
     def render(self, target: moderngl.Framebuffer, settings: Settings, size: tuple[int, int],
-               fill: str | None, outline: str | None) -> None:
+               piece: str) -> None:
+        """``piece``: "ramp array" (the fill) or "empty outline" (the geometry shader alone)."""
         ctx = self.ctx
         samples = min(int(settings.view.msaa), int(ctx.max_samples))
         samples = samples if samples >= 2 else 0
@@ -245,53 +123,20 @@ class ProposedFrame:
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE)
         ctx.depth_func = "<"
-        if fill == "lean":
-            self._draw_fill(settings, view_projection)
-        elif fill == "specialised":
-            self._draw_specialised(settings, view_projection)
-        if outline is not None:
-            program = self.outlines[outline]
+        if piece == "ramp array":
+            self._draw_ramp_array(settings, view_projection)
+        else:
+            program = self.empty
             program["u_view_projection"].write(view_projection)
-            for name, value in (("u_outline_color", tuple(settings.outline.color)),
-                                ("u_viewport", (float(size[0]), float(size[1]))),
-                                ("u_width", float(settings.outline.width)),
-                                ("u_depth_bias", OUTLINE_DEPTH_BIAS)):
-                if name in program:
-                    program[name].value = value
-            ctx.depth_func = "<="
-            draw.depth_mask = False
-            mode = moderngl.TRIANGLES_ADJACENCY if outline == "adjacency" else moderngl.TRIANGLES
-            self.vao_outline[outline].render(mode)
-            draw.depth_mask = True
-        ctx.depth_func = "<"
+            if "u_viewport" in program:
+                program["u_viewport"].value = (float(size[0]), float(size[1]))
+            self.vao_empty.render(moderngl.TRIANGLES_ADJACENCY)
         ctx.disable(moderngl.DEPTH_TEST)
         if samples:
             ctx.copy_framebuffer(target, draw)
             target.use()
 
-    def _draw_fill(self, settings: Settings, view_projection: bytes) -> None:
-        program = self.fill
-        packed = pack_lights(settings.lights)
-        vectors = np.zeros((MAX_LIGHTS, 4), dtype="f4")
-        params = np.zeros((MAX_LIGHTS, 4), dtype="f4")
-        vectors[: packed.count] = packed.vectors
-        params[: packed.count] = packed.params
-        program["u_light_vector"].write(vectors.tobytes())
-        program["u_light_params"].write(params.tobytes())
-        program["u_light_count"].value = packed.count
-        if "u_combine_sum" in program:
-            program["u_combine_sum"].value = settings.shading.combine == "sum"
-        program["u_view_projection"].write(view_projection)
-        program["u_base_color"].value = tuple(settings.shading.base_color)
-        self.renderer.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
-        ramp = self.renderer._ramp_texture
-        assert ramp is not None
-        program["u_ramp_size"].value = int(ramp.width)
-        program["u_ramp"].value = 0
-        ramp.use(0)
-        self.vao_fill.render(moderngl.TRIANGLES)
-
-    def _draw_specialised(self, settings: Settings, view_projection: bytes) -> None:
+    def _draw_ramp_array(self, settings: Settings, view_projection: bytes) -> None:
         program = self.special
         packed = pack_lights(settings.lights[:1])
         program["u_light_vector"].write(np.ascontiguousarray(packed.vectors[:1]).tobytes())
@@ -306,14 +151,8 @@ class ProposedFrame:
 
     def release(self) -> None:
         self._release_msaa()
-        for vao in (self.vao_fill, self.vao_special, *self.vao_outline.values()):
-            vao.release()
-        for buffer in self._buffers:
-            buffer.release()
-        self.fill.release()
-        self.special.release()
-        for name in ("adjacency", "empty"):
-            self.outlines[name].release()
+        for item in (self.vao_special, self.vao_empty, *self._buffers, self.special, self.empty):
+            item.release()
 
 
 @dataclass
@@ -325,67 +164,56 @@ class ProbeResult:
     seconds: dict[str, float]
     baseline: float
     frames: int
-    #: share of pixels that differ between the shipped and the proposed target frame
+    #: share of pixels that differ between the shipped fill and the ramp-array fill
     differing_pixels: float
 
 
-#: Name -> (fill, outline) of ProposedFrame; None entries are the shipped renderer.
-PIECES: dict[str, tuple[str | None, str | None] | None] = {
-    "shipped: cel fill": None,
-    "shipped: cel + backface": None,
-    "shipped: cel + silhouette": None,
-    "lean fill": ("lean", None),
-    "specialised fill": ("specialised", None),
-    "shipped backface GS, no output": (None, "empty"),
-    "proposed: specialised fill + backface via adjacency": ("specialised", "adjacency"),
+#: Piece name -> what draws it: settings for the shipped renderer, or a ProbeFrame piece.
+PIECES: dict[str, str] = {
+    "shipped: cel fill": "fill",
+    "shipped: cel + backface": "backface",
+    "shipped: cel + silhouette": "silhouette",
+    "backface GS, no output (alone)": "empty outline",
+    "fill, ramp as a uniform array": "ramp array",
 }
 
 
 def explain_target(ctx: moderngl.Context, mesh: RenderMesh, size: tuple[int, int],
                    msaa: int, frames: int) -> ProbeResult:
-    """Time the target frame's pieces and the proposed frame against the plain draw."""
+    """Time the target frame's pieces against the plain draw."""
     renderer = Renderer(ctx)
     renderer.set_mesh(mesh)
-    proposed = ProposedFrame(ctx, mesh, renderer)
+    probe = ProbeFrame(ctx, mesh, renderer)
     plain = PlainDraw(ctx, mesh)
     target = OffscreenTarget(ctx, size)
     framebuffer = target.framebuffer
-    fill_only, full, silhouette = Settings(), Settings(), Settings()
-    for settings in (fill_only, full, silhouette):
+    shipped = {name: Settings() for name in ("fill", "backface", "silhouette")}
+    for method, settings in shipped.items():
         settings.view.msaa = msaa
-        settings.outline.enabled = True
-        settings.outline.method = "backface"  # the article's outline, whatever the default is
-    fill_only.outline.enabled = False
-    silhouette.outline.method = "silhouette"
+        settings.outline.enabled = method != "fill"
+        settings.outline.method = "backface" if method == "fill" else method
+    fill = shipped["fill"]
     try:
         rounds = Rounds(ctx)
-        rounds.add("baseline", lambda: plain.render(framebuffer, full, size), frames)
-        rounds.add("shipped: cel fill", lambda: renderer.render(framebuffer, fill_only, size),
-                   frames)
-        rounds.add("shipped: cel + backface", lambda: renderer.render(framebuffer, full, size),
-                   max(5, frames // 4))
-        rounds.add("shipped: cel + silhouette",
-                   lambda: renderer.render(framebuffer, silhouette, size), frames)
+        rounds.add("baseline", lambda: plain.render(framebuffer, fill, size), frames)
         for name, piece in PIECES.items():
-            if piece is None:
-                continue
-            fill, outline = piece
-
-            def draw(fill: str | None = fill, outline: str | None = outline) -> None:
-                proposed.render(framebuffer, full, size, fill, outline)
-
-            wanted = max(5, frames // 4) if outline == "current" else frames
-            rounds.add(name, draw, wanted)
+            if piece in shipped:
+                def draw(settings: Settings = shipped[piece]) -> None:
+                    renderer.render(framebuffer, settings, size)
+            else:
+                def draw(piece: str = piece) -> None:
+                    probe.render(framebuffer, fill, size, piece)
+            rounds.add(name, draw, frames)
         series = rounds.run()
-        renderer.render(framebuffer, full, size)
+        renderer.render(framebuffer, fill, size)
         shipped_image = target.read()
-        proposed.render(framebuffer, full, size, "specialised", "adjacency")
-        proposed_image = target.read()
-        differing = float(np.any(shipped_image != proposed_image, axis=2).mean())
+        probe.render(framebuffer, fill, size, "ramp array")
+        probe_image = target.read()
+        differing = float(np.any(shipped_image != probe_image, axis=2).mean())
     finally:
         target.release()
         plain.release()
-        proposed.release()
+        probe.release()
         renderer.release()
     seconds = {name: s.median for name, s in series.items() if name != "baseline"}
     return ProbeResult(size, msaa, seconds, series["baseline"].median, frames, differing)

@@ -499,7 +499,7 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
                   [[name, ms(value), ratio(value / probe.baseline)]
                    for name, value in probe.seconds.items()]))
         add("")
-        add(f"Pixels that differ between the shipped target frame and the proposed one: "
+        add(f"Pixels that differ between the shipped fill and the ramp-array fill: "
             f"{probe.differing_pixels * 100:.3f}%.")
     if results.edits:
         add("")

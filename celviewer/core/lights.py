@@ -30,6 +30,10 @@ class PackedLights:
     def count(self) -> int:
         return len(self.vectors)
 
+    @property
+    def positional_count(self) -> int:
+        return int(np.count_nonzero(self.vectors[:, 3] == 1.0))
+
 
 def pack_lights(lights: Sequence[Light]) -> PackedLights:
     """Normalise directions (the article insists) and drop disabled lights."""
@@ -53,6 +57,31 @@ def pack_lights(lights: Sequence[Light]) -> PackedLights:
                         np.array(params, dtype=np.float32).reshape(-1, 4))
 
 
+@dataclass(frozen=True)
+class VertexTerms:
+    """What a positional light's shade needs of a mesh and not of the light.
+
+    With ``dot(N, L - P) = dot(N, L) - dot(N, P)`` and
+    ``|L - P|^2 = |P|^2 - 2 dot(P, L) + |L|^2``, a light move is two matrix-vector
+    products instead of an (N, 3) temporary ``L - P`` and two row-wise dots: 38 ms
+    per million vertices became about 8 (docs/benchmarks.md).
+    """
+
+    n_dot_p: np.ndarray  # (N,) float32
+    p_squared: np.ndarray  # (N,) float32
+    #: The largest |P|^2, the scale of the rounding error in the expanded distance.
+    p_squared_max: float
+
+
+def vertex_terms(positions: np.ndarray, normals: np.ndarray) -> VertexTerms:
+    """The per-mesh terms of :func:`vertex_shade`; made once per mesh."""
+    positions = np.asarray(positions, dtype=np.float32)
+    normals = np.asarray(normals, dtype=np.float32)
+    p_squared = np.einsum("ij,ij->i", positions, positions)
+    return VertexTerms(np.einsum("ij,ij->i", normals, positions), p_squared,
+                       float(p_squared.max()) if len(p_squared) else 0.0)
+
+
 def light_shade(positions: np.ndarray, normals: np.ndarray, vector: np.ndarray,
                 radius: float | None) -> np.ndarray:
     """``max(dot(N, L), 0)`` for one light; ``radius`` None means directional."""
@@ -67,14 +96,51 @@ def light_shade(positions: np.ndarray, normals: np.ndarray, vector: np.ndarray,
     return shade
 
 
+#: Below this share of the expanded distance's scale, float32 cancellation in
+#: ``|P|^2 - 2 P.L + |L|^2`` could move a vertex's shade: those few get the direct formula.
+_NEAR_LIGHT = 1e-3
+
+
+def positional_shade(positions: np.ndarray, normals: np.ndarray, terms: VertexTerms,
+                     position: np.ndarray, radius: float) -> np.ndarray:
+    """:func:`light_shade` of a positional light through the mesh's cached terms."""
+    light = np.asarray(position, dtype=np.float32)
+    light_squared = float(light @ light)
+    distance = positions @ light
+    distance *= -2.0
+    distance += terms.p_squared
+    distance += light_squared
+    near = np.flatnonzero(distance <= _NEAR_LIGHT * (light_squared + terms.p_squared_max))
+    np.maximum(distance, 0.0, out=distance)
+    np.sqrt(distance, out=distance)
+    shade = normals @ light
+    shade -= terms.n_dot_p
+    np.maximum(shade, 0.0, out=shade)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        np.divide(shade, distance, out=shade, where=distance > 0.0)
+    shade[distance > radius] = 0.0
+    if len(near):
+        shade[near] = light_shade(positions[near], normals[near], light, radius)
+    return shade
+
+
 def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLights | Sequence[Light],
-                 combine: CombineMode = "max") -> np.ndarray:
-    """The shade coordinate in [0, 1] at every vertex, as float32 (N,)."""
+                 combine: CombineMode = "max", terms: VertexTerms | None = None) -> np.ndarray:
+    """The shade coordinate in [0, 1] at every vertex, as float32 (N,).
+
+    Pass the mesh's :func:`vertex_terms` to make positional lights cheap; they are
+    computed here when a positional light needs them and none were given. Lights
+    are combined directional first, as the fragment shader does."""
     packed = lights if isinstance(lights, PackedLights) else pack_lights(lights)
     total = np.zeros(len(positions), dtype=np.float32)
-    for vector, params in zip(packed.vectors, packed.params, strict=True):
-        radius = float(params[0]) if vector[3] == 1.0 else None
-        shade = light_shade(positions, normals, vector[:3], radius)
+    order = np.argsort(packed.vectors[:, 3], kind="stable")
+    for vector, params in zip(packed.vectors[order], packed.params[order], strict=True):
+        if vector[3] == 1.0:
+            if terms is None:
+                terms = vertex_terms(positions, normals)
+            shade = positional_shade(positions, normals, terms, vector[:3], float(params[0]))
+        else:
+            shade = light_shade(positions, normals, vector[:3], None)
         if combine == "sum":
             total += shade
         else:

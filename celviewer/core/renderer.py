@@ -13,7 +13,8 @@ internal multisampled framebuffer that is resolved into the target.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -23,16 +24,17 @@ import numpy as np
 
 from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.errors import RenderError
-from celviewer.core.lights import PackedLights, pack_lights, vertex_shade
-from celviewer.settings import MAX_LIGHTS, Settings
+from celviewer.core.lights import PackedLights, VertexTerms, pack_lights, vertex_shade, vertex_terms
+from celviewer.settings import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.mesh import RenderMesh
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
-MODE_CODES = {"flat": 0, "cel": 1, "textured": 2}
 #: Depth pull of the outline toward the camera, in NDC units.
 OUTLINE_DEPTH_BIAS = 2e-5
+#: Mesh programs kept compiled; a configuration past this many recompiles (7-17 ms).
+MESH_PROGRAM_CACHE = 32
 
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', flags=re.MULTILINE)
@@ -53,28 +55,105 @@ def shader_source(name: str) -> str:
     return expand_includes(text)
 
 
-#: Program name -> (vertex, geometry, fragment) shader files. The outline
-#: method picks its program here.
+#: Outline method -> (vertex, geometry, fragment) shader files.
 PROGRAMS: dict[str, tuple[str, str | None, str]] = {
-    "mesh": ("mesh.vert", None, "mesh.frag"),
     "backface": ("outline.vert", "outline_backface.geom", "outline.frag"),
     "silhouette": ("outline.vert", "outline_silhouette.geom", "outline.frag"),
     "hull": ("hull.vert", None, "outline.frag"),
 }
+MESH_SHADERS = ("mesh.vert", "mesh.frag")
+
+
+@dataclass(frozen=True)
+class MeshVariant:
+    """One configuration of the mesh program, compiled in as ``#define``s.
+
+    A single program for every mode paid for all of them on llvmpipe: five
+    attributes fetched and 13 floats interpolated per vertex where per-pixel cel
+    needs two and six, and a loop over a uniform light count with a kind test per
+    light. Compiled per configuration, the cel fill measured 1.1x a plain Lambert
+    draw instead of 1.8x at 1.3M triangles (docs/benchmarks.md).
+    """
+
+    lit: bool = True
+    textured: bool = False
+    per_vertex: bool = False
+    vertex_color: bool = False
+    band_softness: bool = False
+    directional_lights: int = 1
+    positional_lights: int = 0
+    combine_sum: bool = False
+
+    @classmethod
+    def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
+           packed: PackedLights, combine_sum: bool) -> MeshVariant:
+        """The variant for these settings, with every choice that cannot matter left
+        at its default so that equal pictures share one program."""
+        if mode == "flat":
+            return cls(lit=False, vertex_color=vertex_color, directional_lights=0)
+        textured = mode == "textured"
+        if per_vertex:  # the CPU lit and combined the vertices already
+            return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
+                       band_softness=band_softness, directional_lights=0)
+        positional = packed.positional_count
+        return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
+                   directional_lights=packed.count - positional, positional_lights=positional,
+                   combine_sum=combine_sum and packed.count > 1)
+
+    @property
+    def position_varying(self) -> bool:
+        return self.lit and not self.per_vertex and self.positional_lights > 0
+
+    def defines(self) -> list[str]:
+        flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
+                 "VERTEX_COLOR": self.vertex_color, "BAND_SOFTNESS": self.band_softness,
+                 "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying}
+        lines = [f"#define {name}" for name, on in flags.items() if on]
+        lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
+        lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
+        return lines
+
+
+def with_defines(source: str, defines: list[str]) -> str:
+    """``source`` with ``defines`` inserted after its ``#version`` line (GLSL wants it first)."""
+    version, _, rest = source.partition("\n")
+    return "\n".join([version, *defines, rest])
+
+
+def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
+    """The vertex and fragment shader text of one mesh program variant."""
+    defines = variant.defines()
+    return tuple(with_defines(shader_source(name), defines)  # type: ignore[return-value]
+                 for name in MESH_SHADERS)
 
 
 def build_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
+    """An outline program of :data:`PROGRAMS`."""
     vertex, geometry, fragment = PROGRAMS[name]
+    return _compile(ctx, name, {
+        "vertex_shader": (vertex, shader_source(vertex)),
+        "geometry_shader": (geometry, shader_source(geometry)) if geometry else None,
+        "fragment_shader": (fragment, shader_source(fragment)),
+    })
+
+
+def build_mesh_program(ctx: moderngl.Context, variant: MeshVariant) -> moderngl.Program:
+    vertex, fragment = mesh_shader_sources(variant)
+    return _compile(ctx, "mesh", {"vertex_shader": (MESH_SHADERS[0], vertex),
+                                  "geometry_shader": None,
+                                  "fragment_shader": (MESH_SHADERS[1], fragment)})
+
+
+def _compile(ctx: moderngl.Context, name: str,
+             stages: dict[str, tuple[str, str] | None]) -> moderngl.Program:
+    """Stage -> (file, text) compiled and linked; a failure names the file that broke."""
     try:
-        return ctx.program(
-            vertex_shader=shader_source(vertex),
-            geometry_shader=shader_source(geometry) if geometry else None,
-            fragment_shader=shader_source(fragment),
-        )
+        return ctx.program(**{stage: entry[1] if entry else None
+                              for stage, entry in stages.items()})
     except moderngl.Error as error:
         stage, detail = _compiler_message(error)
-        files = {"vertex_shader": vertex, "geometry_shader": geometry, "fragment_shader": fragment}
-        where = files.get(stage or "") or f"the {name} program"
+        entry = stages.get(stage or "")
+        where = entry[0] if entry else f"the {name} program"
         raise RenderError(f"{where}: the {name} shader failed to compile or link on this OpenGL "
                           f"driver ({detail}).") from None
 
@@ -116,27 +195,39 @@ def _set(program: moderngl.Program, name: str, value: object) -> None:
 
 
 def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> None:
-    """Fill the uniforms of ``shaders/lighting.glsl``."""
-    vectors = np.zeros((MAX_LIGHTS, 4), dtype="f4")
-    params = np.zeros((MAX_LIGHTS, 4), dtype="f4")
-    vectors[: packed.count] = packed.vectors
-    params[: packed.count] = packed.params
-    if "u_light_vector" in program:
-        program["u_light_vector"].write(vectors.tobytes())
-        program["u_light_params"].write(params.tobytes())
-    _set(program, "u_light_count", packed.count)
+    """Fill the light uniforms of ``shaders/lighting.glsl`` (a program compiled for
+    ``packed``'s counts of directional and positional lights)."""
+    directional = packed.vectors[packed.vectors[:, 3] == 0.0, :3]
+    positional = packed.vectors[packed.vectors[:, 3] == 1.0]
+    positional = np.column_stack([positional[:, :3], packed.params[packed.vectors[:, 3] == 1.0, 0]])
+    if len(directional) and "u_directional" in program:
+        program["u_directional"].write(np.ascontiguousarray(directional, dtype="f4").tobytes())
+    if len(positional) and "u_positional" in program:
+        program["u_positional"].write(np.ascontiguousarray(positional, dtype="f4").tobytes())
 
 
 @dataclass
 class _MeshBuffers:
     mesh: RenderMesh
-    vao_mesh: moderngl.VertexArray
+    #: Attribute name -> (buffer, format) for the mesh programs' vertex arrays.
+    attributes: dict[str, tuple[moderngl.Buffer, str]]
+    faces: moderngl.Buffer
     vao_backface: moderngl.VertexArray
     vao_silhouette: moderngl.VertexArray
     vao_hull: moderngl.VertexArray
     shade_buffer: moderngl.Buffer
     texture: moderngl.Texture | None
     buffers: list[moderngl.Buffer]
+    #: One vertex array per mesh program variant drawn so far.
+    mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
+    #: Made on the first per-vertex frame with a positional light.
+    vertex_terms: VertexTerms | None = None
+
+    def release_vaos(self, variant: MeshVariant | None = None) -> None:
+        for key in [variant] if variant is not None else list(self.mesh_vaos):
+            vao = self.mesh_vaos.pop(key, None)
+            if vao is not None:
+                vao.release()
 
 
 class Renderer:
@@ -144,10 +235,18 @@ class Renderer:
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
+        self._buffers: _MeshBuffers | None = None
+        #: The outline programs, by method.
         self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
+        #: Mesh programs by variant, least recently used first.
+        self._mesh_programs: OrderedDict[MeshVariant, moderngl.Program] = OrderedDict()
+        #: The lights key each mesh program's uniforms were last written with.
+        self._program_lights: dict[MeshVariant, tuple | None] = {}
+        # The default configuration now, so a driver that cannot compile the mesh
+        # shaders says so when the renderer is made, not at the first frame.
+        self._mesh_program(MeshVariant())
         self.max_samples = int(ctx.max_samples)
         self.max_texture_size = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192))
-        self._buffers: _MeshBuffers | None = None
         #: Counts set_mesh calls, so callers can tell "same picture" without keeping meshes.
         self.mesh_generation = 0
         self._ramp_texture: moderngl.Texture | None = None
@@ -210,38 +309,38 @@ class Renderer:
         smooth_normal = buffer(np.ascontiguousarray(mesh.smooth_normals, dtype="f4"))
         shade = buffer(reserve=max(count, 1) * 4, dynamic=True)
         buffers = [position, normal, smooth_normal, shade]
-        content = [(position, "3f", "in_position"), (normal, "3f", "in_normal"),
-                   (shade, "f", "in_shade")]
+        attributes = {"in_position": (position, "3f"), "in_normal": (normal, "3f"),
+                      "in_shade": (shade, "f")}
         if mesh.uvs is not None:
             uv = buffer(np.ascontiguousarray(mesh.uvs, dtype="f4"))
             buffers.append(uv)
-            content.append((uv, "2f", "in_uv"))
+            attributes["in_uv"] = (uv, "2f")
         if mesh.colors is not None:
             color = buffer(np.ascontiguousarray(mesh.colors, dtype="f4"))
             buffers.append(color)
-            content.append((color, "4f", "in_color"))
+            attributes["in_color"] = (color, "4f")
         faces = buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
         adjacency = buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
         buffers += [faces, adjacency]
-        programs = self.programs
 
-        def vao(program: str, attributes: list, index: moderngl.Buffer) -> moderngl.VertexArray:
-            members = programs[program]
-            used = [entry for entry in attributes if entry[2] in members]
-            item = ctx.vertex_array(members, used, index_buffer=index, index_element_size=4)
+        def vao(program: str, names: list[str], index: moderngl.Buffer) -> moderngl.VertexArray:
+            content = [(attributes[name][0], attributes[name][1], name) for name in names]
+            item = ctx.vertex_array(self.programs[program], content, index_buffer=index,
+                                    index_element_size=4)
             created.append(item)
             return item
 
+        attributes["in_smooth_normal"] = (smooth_normal, "3f")
         texture = self._upload_texture(mesh)
         if texture is not None:
             created.append(texture)
         return _MeshBuffers(
             mesh=mesh,
-            vao_mesh=vao("mesh", content, faces),
-            vao_backface=vao("backface", [(position, "3f", "in_position")], adjacency),
-            vao_silhouette=vao("silhouette", [(position, "3f", "in_position")], adjacency),
-            vao_hull=vao("hull", [(position, "3f", "in_position"),
-                                  (smooth_normal, "3f", "in_smooth_normal")], faces),
+            attributes=attributes,
+            faces=faces,
+            vao_backface=vao("backface", ["in_position"], adjacency),
+            vao_silhouette=vao("silhouette", ["in_position"], adjacency),
+            vao_hull=vao("hull", ["in_position", "in_smooth_normal"], faces),
             shade_buffer=shade,
             texture=texture,
             buffers=buffers,
@@ -284,11 +383,58 @@ class Renderer:
         self._ramp_texture.write(texels.tobytes())
         self._ramp_uploaded = texels.copy()
 
+    def _mesh_program(self, variant: MeshVariant) -> moderngl.Program:
+        """The compiled program of ``variant``, compiling it on first use."""
+        program = self._mesh_programs.get(variant)
+        if program is not None:
+            self._mesh_programs.move_to_end(variant)
+            return program
+        program = build_mesh_program(self.ctx, variant)
+        self._mesh_programs[variant] = program
+        self._program_lights[variant] = None
+        if len(self._mesh_programs) > MESH_PROGRAM_CACHE:
+            oldest, stale = self._mesh_programs.popitem(last=False)
+            self._program_lights.pop(oldest, None)
+            if self._buffers is not None:
+                self._buffers.release_vaos(oldest)
+            stale.release()
+        return program
+
+    def _mesh_vao(self, variant: MeshVariant, program: moderngl.Program) -> moderngl.VertexArray:
+        """The current mesh's vertex array for ``variant``: only the attributes it reads."""
+        buffers = self._buffers
+        assert buffers is not None
+        vao = buffers.mesh_vaos.get(variant)
+        if vao is None:
+            content = [(buffer, layout, name) for name, (buffer, layout)
+                       in buffers.attributes.items() if name in program]
+            vao = self.ctx.vertex_array(program, content, index_buffer=buffers.faces,
+                                        index_element_size=4)
+            buffers.mesh_vaos[variant] = vao
+        return vao
+
+    def mesh_program(self, settings: Settings) -> moderngl.Program:
+        """The mesh program these settings draw with (for tools that time its uniforms)."""
+        return self._mesh_program(self._variant(settings, self._sync_lights(settings)))
+
+    def _variant(self, settings: Settings, packed: PackedLights) -> MeshVariant:
+        shading = settings.shading
+        buffers = self._buffers
+        mode = shading.mode
+        if mode == "textured" and (buffers is None or buffers.texture is None):
+            mode = "cel"  # nothing to modulate; the app and CLI say so before this point
+        return MeshVariant.of(
+            mode, per_vertex=shading.lighting == "vertex",
+            vertex_color=buffers is not None and buffers.mesh.colors is not None,
+            band_softness=float(shading.band_softness) > 0.0, packed=packed,
+            combine_sum=shading.combine == "sum")
+
     def _release_mesh(self) -> None:
         if self._buffers is None:
             return
         b = self._buffers
-        for vao in (b.vao_mesh, b.vao_backface, b.vao_silhouette, b.vao_hull):
+        b.release_vaos()
+        for vao in (b.vao_backface, b.vao_silhouette, b.vao_hull):
             vao.release()
         for buffer in b.buffers:
             buffer.release()
@@ -303,8 +449,9 @@ class Renderer:
             self._ramp_texture = None
         if self._msaa is not None:
             self._release_msaa()
-        for program in self.programs.values():
+        for program in (*self.programs.values(), *self._mesh_programs.values()):
             program.release()
+        self._mesh_programs.clear()
 
     def _release_msaa(self) -> None:
         assert self._msaa is not None
@@ -336,7 +483,6 @@ class Renderer:
         if key != self._lights_key:
             self._lights_key = key
             self._packed_lights = pack_lights(settings.lights)
-            write_light_uniforms(self.programs["mesh"], self._packed_lights)
         return self._packed_lights
 
     def _sync_vertex_shade(self, settings: Settings, packed: PackedLights) -> None:
@@ -346,7 +492,10 @@ class Renderer:
         if key == self._shade_key:
             return
         mesh = self._buffers.mesh
-        shade = vertex_shade(mesh.positions, mesh.normals, packed, settings.shading.combine)
+        if packed.positional_count and self._buffers.vertex_terms is None:
+            self._buffers.vertex_terms = vertex_terms(mesh.positions, mesh.normals)
+        shade = vertex_shade(mesh.positions, mesh.normals, packed, settings.shading.combine,
+                             self._buffers.vertex_terms)
         self._buffers.shade_buffer.write(shade.tobytes())
         self._shade_key = key
 
@@ -377,38 +526,33 @@ class Renderer:
         ctx = self.ctx
         buffers = self._buffers
         assert buffers is not None
-        mesh = buffers.mesh
         matrices = camera_matrices(settings.camera, width / height)
         view_projection = gl_bytes(matrices.view_projection)
         shading = settings.shading
-        mode = shading.mode
-        if mode == "textured" and buffers.texture is None:
-            mode = "cel"  # nothing to modulate; the app and CLI say so before this point
-
-        program = self.programs["mesh"]
         self.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
         packed = self._sync_lights(settings)
-        per_vertex = shading.lighting == "vertex"
-        if per_vertex and mode != "flat":
+        variant = self._variant(settings, packed)
+        program = self._mesh_program(variant)
+        if variant.per_vertex:
             self._sync_vertex_shade(settings, packed)
+        elif variant.lit and self._program_lights.get(variant) != self._lights_key:
+            write_light_uniforms(program, packed)
+            self._program_lights[variant] = self._lights_key
         program["u_view_projection"].write(view_projection)
-        _set(program, "u_mode", MODE_CODES[mode])
-        _set(program, "u_per_vertex", per_vertex)
-        _set(program, "u_combine_sum", shading.combine == "sum")
-        _set(program, "u_has_vertex_color", mesh.colors is not None)
         _set(program, "u_base_color", tuple(shading.base_color))
         _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))
         _set(program, "u_ramp_size", int(self._ramp_texture.width))
         _set(program, "u_ramp", 0)
         _set(program, "u_texture", 1)
         self._ramp_texture.use(0)
-        if buffers.texture is not None:
+        if variant.textured and buffers.texture is not None:
             buffers.texture.use(1)
+        vao = self._mesh_vao(variant, program)
 
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         ctx.disable(moderngl.CULL_FACE)
-        buffers.vao_mesh.render(moderngl.TRIANGLES)
+        vao.render(moderngl.TRIANGLES)
 
         outline = settings.outline
         if outline.enabled and outline.width > 0:

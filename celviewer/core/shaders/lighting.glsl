@@ -1,24 +1,30 @@
 // Sharp lighting (2.2 - 2.3, 6): the shade coordinate d = max(dot(N, L), 0) per light,
 // combined over lights, then turned into a ramp texel index.
+//
+// The light counts are compile-time constants (DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS,
+// defined by the renderer), so the loops unroll and no light pays for a kind test.
 
-const int MAX_LIGHTS = 64;
+#if DIRECTIONAL_LIGHTS > 0
+// Unit directions toward the lights.
+uniform vec3 u_directional[DIRECTIONAL_LIGHTS];
+#endif
+#if POSITIONAL_LIGHTS > 0
+// xyz: position; w: radius (2.3.2): a point outside the sphere gets nothing.
+uniform vec4 u_positional[POSITIONAL_LIGHTS];
+#endif
 
-uniform int u_light_count;
-// xyz: unit direction toward a directional light, or a positional light's position.
-// w: 0 for directional, 1 for positional.
-uniform vec4 u_light_vector[MAX_LIGHTS];
-// x: radius of a positional light (2.3.2); a point outside the sphere gets nothing.
-uniform vec4 u_light_params[MAX_LIGHTS];
-uniform bool u_combine_sum;
+float combine_shades(float total, float shade) {
+#ifdef COMBINE_SUM
+    return total + shade;
+#else
+    return max(total, shade);
+#endif
+}
 
-float light_shade(int i, vec3 position, vec3 normal) {
-    vec4 light = u_light_vector[i];
-    if (light.w == 0.0) {
-        return max(dot(normal, light.xyz), 0.0);
-    }
+float positional_shade(vec4 light, vec3 position, vec3 normal) {
     vec3 to_light = light.xyz - position;
     float dist = length(to_light);
-    if (dist > u_light_params[i].x) {
+    if (dist > light.w) {
         return 0.0;
     }
     // A point exactly at the light has no direction: treat it as fully lit.
@@ -27,10 +33,16 @@ float light_shade(int i, vec3 position, vec3 normal) {
 
 float combined_shade(vec3 position, vec3 normal) {
     float shade = 0.0;
-    for (int i = 0; i < u_light_count; ++i) {
-        float s = light_shade(i, position, normal);
-        shade = u_combine_sum ? shade + s : max(shade, s);
+#if DIRECTIONAL_LIGHTS > 0
+    for (int i = 0; i < DIRECTIONAL_LIGHTS; ++i) {
+        shade = combine_shades(shade, max(dot(normal, u_directional[i]), 0.0));
     }
+#endif
+#if POSITIONAL_LIGHTS > 0
+    for (int i = 0; i < POSITIONAL_LIGHTS; ++i) {
+        shade = combine_shades(shade, positional_shade(u_positional[i], position, normal));
+    }
+#endif
     return clamp(shade, 0.0, 1.0);
 }
 

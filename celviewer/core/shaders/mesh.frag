@@ -1,29 +1,38 @@
 #version 330 core
+// Variants (#defines inserted by the renderer, see MeshVariant in renderer.py):
+//   LIT             cel shading (2.2 - 2.3); without it, flat colours (2.1)
+//   TEXTURED        the ramp value modulates the texture (3.1)
+//   PER_VERTEX      the shade was computed on the CPU at the vertices and is
+//                   interpolated, then looked up per pixel, as the article does
+//                   with its 1D texture
+//   VERTEX_COLOR    the mesh's own colours are the albedo
+//   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
+//   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, COMBINE_SUM: see lighting.glsl
 
 #include "lighting.glsl"
 
-const int MODE_FLAT = 0;
-const int MODE_CEL = 1;
-const int MODE_TEXTURED = 2;
-
-uniform int u_mode;
-// Per-vertex path: the shade was computed on the CPU at the vertices and is
-// interpolated, then looked up per pixel, as the article does with its 1D texture.
-uniform bool u_per_vertex;
-uniform bool u_has_vertex_color;
 uniform vec4 u_base_color;
 uniform sampler2D u_ramp;
 uniform int u_ramp_size;
 uniform sampler2D u_texture;
-// Width in pixels over which neighbouring ramp texels blend at a band edge;
-// 0 keeps the article's hard edges.
+// Width in pixels over which neighbouring ramp texels blend at a band edge.
 uniform float u_band_softness;
 
+#ifdef POSITION_VARYING
 in vec3 v_position;
+#endif
+#if defined(LIT) && !defined(PER_VERTEX)
 in vec3 v_normal;
-in vec2 v_uv;
-in vec4 v_color;
+#endif
+#ifdef PER_VERTEX
 in float v_shade;
+#endif
+#ifdef TEXTURED
+in vec2 v_uv;
+#endif
+#ifdef VERTEX_COLOR
+in vec4 v_color;
+#endif
 
 out vec4 f_color;
 
@@ -32,40 +41,44 @@ vec3 ramp_texel(int index) {
 }
 
 vec3 ramp_tone(float shade) {
-    // Position along the ramp in texels; edges sit at whole numbers.
     vec3 tone = ramp_texel(ramp_index(shade, u_ramp_size));
-    // A uniform condition keeps fwidth in uniform control flow; hard edges skip
-    // the derivative, which llvmpipe pays for.
-    if (u_band_softness > 0.0) {
-        float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
-        float blend_width = fwidth(along) * u_band_softness;
-        float edge = floor(along + 0.5);
-        if (edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
-            float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
-            tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
-        }
+#ifdef BAND_SOFTNESS
+    // Position along the ramp in texels; edges sit at whole numbers. Only this
+    // variant takes the derivative, which llvmpipe pays for.
+    float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
+    float blend_width = fwidth(along) * u_band_softness;
+    float edge = floor(along + 0.5);
+    if (edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
+        float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
+        tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
     }
+#endif
     return tone;
 }
 
 void main() {
-    vec3 albedo = u_has_vertex_color ? v_color.rgb : u_base_color.rgb;
-    if (u_mode == MODE_FLAT) {
-        f_color = vec4(albedo, 1.0);
-        return;
-    }
-    float shade;
-    if (u_per_vertex) {
-        shade = v_shade;
-    } else {
-        // The inside of an open mesh faces away: light it as seen.
-        vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
-        shade = combined_shade(v_position, normal);
-    }
+#ifdef VERTEX_COLOR
+    vec3 albedo = v_color.rgb;
+#else
+    vec3 albedo = u_base_color.rgb;
+#endif
+#ifdef LIT
+#ifdef PER_VERTEX
+    float shade = v_shade;
+#else
+    // The inside of an open mesh faces away: light it as seen.
+    vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
+#ifdef POSITION_VARYING
+    float shade = combined_shade(v_position, normal);
+#else
+    float shade = combined_shade(vec3(0.0), normal);
+#endif
+#endif
     vec3 tone = ramp_tone(shade);
-    if (u_mode == MODE_TEXTURED) {
-        // 3.1: the ramp value modulates the real texture.
-        albedo = texture(u_texture, v_uv).rgb;
-    }
-    f_color = vec4(albedo * tone, 1.0);
+#ifdef TEXTURED
+    albedo = texture(u_texture, v_uv).rgb;
+#endif
+    albedo *= tone;
+#endif
+    f_color = vec4(albedo, 1.0);
 }

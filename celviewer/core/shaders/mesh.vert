@@ -1,24 +1,47 @@
 #version 330 core
+// One program per configuration: the renderer inserts the #defines of a
+// MeshVariant (renderer.py) after the version line, so each variant fetches and
+// interpolates only what its fragment shader reads. On llvmpipe the vertex stage
+// runs on one thread, and at a million triangles every varying counts.
 
 uniform mat4 u_view_projection;
 
 in vec3 in_position;
-in vec3 in_normal;
-in vec2 in_uv;
-in vec4 in_color;
-in float in_shade;
-
+#ifdef POSITION_VARYING
 out vec3 v_position;
+#endif
+#if defined(LIT) && !defined(PER_VERTEX)
+in vec3 in_normal;
 out vec3 v_normal;
-out vec2 v_uv;
-out vec4 v_color;
+#endif
+#ifdef PER_VERTEX
+in float in_shade;
 out float v_shade;
+#endif
+#ifdef TEXTURED
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
+#ifdef VERTEX_COLOR
+in vec4 in_color;
+out vec4 v_color;
+#endif
 
 void main() {
-    v_position = in_position;
+#if defined(LIT) && !defined(PER_VERTEX)
     v_normal = in_normal;
-    v_uv = in_uv;
-    v_color = in_color;
+#endif
+#ifdef PER_VERTEX
     v_shade = in_shade;
+#endif
+#ifdef TEXTURED
+    v_uv = in_uv;
+#endif
+#ifdef VERTEX_COLOR
+    v_color = in_color;
+#endif
+#ifdef POSITION_VARYING
+    v_position = in_position;
+#endif
     gl_Position = u_view_projection * vec4(in_position, 1.0);
 }
