@@ -133,6 +133,8 @@ def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLight
     are combined directional first, as the fragment shader does."""
     packed = lights if isinstance(lights, PackedLights) else pack_lights(lights)
     total = np.zeros(len(positions), dtype=np.float32)
+    normals = np.asarray(normals)
+    scratch = np.empty(len(normals), dtype=normals.dtype)
     order = np.argsort(packed.vectors[:, 3], kind="stable")
     for vector, params in zip(packed.vectors[order], packed.params[order], strict=True):
         if vector[3] == 1.0:
@@ -140,7 +142,9 @@ def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLight
                 terms = vertex_terms(positions, normals)
             shade = positional_shade(positions, normals, terms, vector[:3], float(params[0]))
         else:
-            shade = light_shade(positions, normals, vector[:3], None)
+            shade = np.matmul(normals, vector[:3].astype(normals.dtype), out=scratch)
+            if combine == "sum":  # with "max" the zeros that total starts from clamp it
+                np.maximum(shade, 0.0, out=shade)
         if combine == "sum":
             total += shade
         else:
