@@ -1,0 +1,143 @@
+"""Before and after in one run: this checkout's renderer against a git revision's.
+
+``python -m celviewer.bench.compare REV`` exports ``celviewer/`` at REV (``git
+archive``) into a temporary folder as the package ``celviewer_before``, builds the
+same generated meshes with each version's own loader, and draws both renderers and
+the plain one-pass draw in the same interleaved rounds on one context. On a noisy
+machine only ratios measured together mean anything; this puts "before" and
+"after" in the same rounds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import subprocess
+import sys
+import tarfile
+import tempfile
+from collections.abc import Callable
+from io import BytesIO
+from pathlib import Path
+from typing import Any
+
+from celviewer.bench import meshes
+from celviewer.bench.baseline import PlainDraw
+from celviewer.bench.report import ms, ratio, size_text, table
+from celviewer.bench.timing import Rounds
+from celviewer.core.offscreen import OffscreenTarget, create_context
+from celviewer.core.renderer import Renderer
+from celviewer.settings import parse_size
+
+BEFORE = "celviewer_before"
+_PACKAGE = re.compile(r"\bcelviewer(?=[.\s])")
+
+
+def export_revision(revision: str, folder: Path) -> str:
+    """``celviewer/`` at ``revision`` as the package :data:`BEFORE` under ``folder``;
+    returns the revision's short hash."""
+    root = Path(__file__).resolve().parents[2]
+
+    def git(*args: str) -> bytes:
+        done = subprocess.run(["git", "-C", str(root), *args], capture_output=True, check=False)
+        if done.returncode != 0:
+            raise SystemExit(f"compare: git {' '.join(args)} failed: "
+                             f"{done.stderr.decode(errors='replace').strip()}")
+        return done.stdout
+
+    short = git("rev-parse", "--short", revision).decode().strip()
+    with tarfile.open(fileobj=BytesIO(git("archive", revision, "celviewer")), mode="r") as tar:
+        tar.extractall(folder, filter="data")
+    package = folder / BEFORE
+    (folder / "celviewer").rename(package)
+    for path in package.rglob("*.py"):
+        path.write_text(_PACKAGE.sub(BEFORE, path.read_text(encoding="utf-8")), encoding="utf-8")
+    return short
+
+
+#: Configuration name -> how it changes default settings (any version's Settings).
+CONFIGURATIONS: dict[str, Callable[[Any, Any], None]] = {
+    "flat": lambda s, light: setattr(s.shading, "mode", "flat"),
+    "cel fill": lambda s, light: None,
+    "cel + backface": lambda s, light: (setattr(s.outline, "enabled", True),
+                                        setattr(s.outline, "method", "backface")),
+    "cel + silhouette": lambda s, light: (setattr(s.outline, "enabled", True),
+                                          setattr(s.outline, "method", "silhouette")),
+    "8 lights": lambda s, light: setattr(s, "lights", [
+        light(vector=(0.45 + 0.1 * k, 0.55, 0.7 - 0.1 * k)) for k in range(8)]),
+}
+
+
+def settings_for(module: Any, name: str, msaa: int) -> Any:
+    settings = module.Settings()
+    settings.view.msaa = msaa
+    settings.outline.enabled = False
+    settings.outline.width = 3.0
+    settings.lights = [module.Light(vector=(0.45, 0.55, 0.7))]
+    CONFIGURATIONS[name](settings, module.Light)
+    return settings
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m celviewer.bench.compare",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("revision", help="the git revision to compare with (e.g. HEAD~3)")
+    parser.add_argument("--sizes", default="10k,1.3m", help="sphere sizes in triangles")
+    parser.add_argument("--msaa", default="4,0", help="sample counts")
+    parser.add_argument("--size", default="1280x720", help="frame size")
+    parser.add_argument("--frames", type=int, default=10, help="frames per median")
+    args = parser.parse_args(argv)
+    frame_size = parse_size(args.size)
+    with tempfile.TemporaryDirectory(prefix="celviewer-compare-") as folder:
+        short = export_revision(args.revision, Path(folder))
+        sys.path.insert(0, folder)
+        old_settings = importlib.import_module(f"{BEFORE}.settings")
+        old_renderer = importlib.import_module(f"{BEFORE}.core.renderer")
+        old_meshes = importlib.import_module(f"{BEFORE}.bench.meshes")
+        new_settings = importlib.import_module("celviewer.settings")
+        ctx = create_context()
+        target = OffscreenTarget(ctx, frame_size)
+        rows = []
+        for count in (meshes.parse_count(text) for text in args.sizes.split(",")):
+            generated = meshes.uv_sphere(count)
+            new_mesh = meshes.render_mesh(generated)
+            old_mesh = old_meshes.render_mesh(old_meshes.uv_sphere(count))
+            after, before = Renderer(ctx), old_renderer.Renderer(ctx)
+            after.set_mesh(new_mesh)
+            before.set_mesh(old_mesh)
+            plain = PlainDraw(ctx, new_mesh)
+            for msaa in (int(text) for text in args.msaa.split(",")):
+                print(f"sphere-{meshes.format_count(count)}, MSAA {msaa} ...", file=sys.stderr)
+                rounds = Rounds(ctx)
+                plain_settings = settings_for(new_settings, "cel fill", msaa)
+                rounds.add("plain", lambda p=plain, s=plain_settings: p.render(
+                    target.framebuffer, s, frame_size), args.frames)
+                for name in CONFIGURATIONS:
+                    for label, renderer, module in (("before", before, old_settings),
+                                                    ("after", after, new_settings)):
+                        settings = settings_for(module, name, msaa)
+                        rounds.add(f"{label}: {name}",
+                                   lambda r=renderer, s=settings: r.render(
+                                       target.framebuffer, s, frame_size), args.frames)
+                series = rounds.run()
+                base = series["plain"].median
+                for name in CONFIGURATIONS:
+                    old, new = series[f"before: {name}"].median, series[f"after: {name}"].median
+                    rows.append([f"sphere-{meshes.format_count(count)}", msaa, name, ms(base),
+                                 ratio(old / base), ratio(new / base), ratio(new / old)])
+            plain.release()
+            before.release()
+            after.release()
+        target.release()
+    head = subprocess.run(["git", "-C", str(Path(__file__).resolve().parents[2]), "rev-parse",
+                           "--short", "HEAD"], capture_output=True, text=True, check=False)
+    print(f"Before: {short}; after: this checkout (HEAD {head.stdout.strip()}); "
+          f"{size_text(frame_size)}, medians of {args.frames} interleaved frames.\n")
+    print(table(["mesh", "MSAA", "frame", "plain ms", "before / plain", "after / plain",
+                 "after / before"], rows))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
