@@ -286,20 +286,32 @@ def test_group_hashed_survives_hash_collisions() -> None:
         assert new.sum() == len(np.unique(keys))
 
 
-@pytest.mark.parametrize("bits", [6, 40])
-def test_group_pairs_exact_and_hashed(bits: int) -> None:
+@pytest.mark.parametrize("case", ["small", "near", "far", "collide"])
+def test_group_pairs_exact_and_hashed(case: str) -> None:
+    # "near": 32-bit ids whose differences fit beside them in the sorted word, so the order is
+    # exact; "far" and "collide" do not fit, and "collide" makes differences that are equal in
+    # the 22 bits the sort keeps (1000 pairs of 32-bit ids) for one low end
     rng = np.random.default_rng(4)
-    low = rng.integers(0, 2**bits, 1000).astype(np.uint64)
-    high = rng.integers(0, 2**bits, 1000).astype(np.uint64)
+    bits = 6 if case == "small" else 32
+    low = rng.integers(0, 2**(bits - 1), 1000)
+    spread = {"small": 2**5, "near": 2**8, "far": 2**31}.get(case, 1)
+    high = low + rng.integers(0, spread, 1000)
+    if case == "collide":
+        low[:300] = low[0]
+        high[:300] = low[0] + rng.integers(0, 4, 300) * 2**22
+    low, high = low.astype(np.uint32), high.astype(np.uint32)
     low[500:] = low[:500]
     high[500:] = high[:500]
+    given = list(zip(low.tolist(), high.tolist(), strict=True))
     order, new = mesh_module._group_pairs(low, high, bits)
     assert sorted(order.tolist()) == list(range(1000))
-    pairs = list(zip(low[order].tolist(), high[order].tolist(), strict=True))
+    pairs = [given[i] for i in order.tolist()]
     # equal pairs are contiguous and each new one is flagged
     distinct = len(set(pairs))
     assert new.sum() == distinct
     assert len({p for p, n in zip(pairs, new, strict=True) if n}) == distinct
+    if case in ("small", "near"):
+        assert order.tolist() == sorted(range(1000), key=lambda i: (given[i], i))
 
 
 def test_strips_to_triangles() -> None:

@@ -727,7 +727,7 @@ def _has_area(positions: np.ndarray, faces: np.ndarray) -> bool:
     fraction of a pixel at any window size). Stops at the first block that has one, so on a real
     mesh this looks at a few thousand faces."""
     for begin in range(0, len(faces), _CHUNK):
-        cross = _face_cross(positions, faces[begin:begin + _CHUNK])
+        cross = _face_cross(positions, faces[begin:begin + _CHUNK].T)
         if max(float(cross.max()), -float(cross.min())) > 1e-6:
             return True
     return False
@@ -888,24 +888,34 @@ def _group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.n
 
 
 def _group_pairs(low: np.ndarray, high: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray]:
-    """Order by (low, high), both uint64 below ``2**bits``, and where each new pair starts.
+    """An order that puts equal (low, high) pairs next to each other, and where each new pair
+    starts. ``low <= high`` are uint32 below ``2**bits``.
 
-    Sorting exactly (rather than grouping a hash) keeps the pairs in vertex order, so the
-    gathers that follow stay local; that is worth more than the second pass costs.
+    One sort of (low, high - low, index) packed into a uint64. On a mesh whose vertex order has
+    any locality the differences are small enough to fit and the order is exactly by (low, high);
+    when they are not (a shuffled mesh of millions of triangles) only their low bits are sorted and
+    the rare runs where that puts different pairs together are sorted exactly (``_group_hashed``).
+    Either way the order follows ``low``, so the gathers that follow stay local. This is about
+    three times faster than two exact passes (a radix sort) over the half-edges.
     """
     n = len(low)
     if n == 0:
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=bool)
-    if 2 * bits + _bits_for(n) <= 64:
-        keys = low << np.uint64(bits)
-        keys |= high
+    index_bits = _bits_for(n)
+    kept = 64 - index_bits - bits  # bits left for high - low (bits and index_bits are <= 32)
+    delta = high - low
+    exact = int(delta.max()) < 1 << kept
+    if not exact:
+        delta &= np.uint32((1 << kept) - 1)  # kept < 32 here, as delta < 2**32
+    keys = low.astype(np.uint64)
+    keys <<= np.uint64(kept)
+    keys |= delta
+    del delta
+    if exact:
         order, keys = _sort_packed(keys)
         return order, _starts(keys)
-    # too wide for one word (about 1.4 million triangles and up): two passes, like a radix sort
-    by_high, _ = _sort_packed(high)
-    by_low, low_sorted = _sort_packed(low.take(by_high))
-    order = by_high.take(by_low)
-    return order, _starts(low_sorted, high.take(order))
+    keys <<= np.uint64(index_bits)  # _group_hashed sorts hashes >> index_bits
+    return _group_hashed(keys, (low, high))
 
 
 def _weld(positions: np.ndarray) -> tuple[np.ndarray, int, np.ndarray]:
@@ -952,14 +962,14 @@ def _unit(vectors: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     return out
 
 
-def _face_cross(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Per face (p1 - p0) x (p2 - p0): the normal times twice the area, so sums of it are
-    area-weighted. (``np.take`` and the cross product written out are about twice as fast as
-    fancy indexing and ``np.cross``.)"""
-    origin = np.take(positions, faces[:, 0], axis=0)
-    a = np.take(positions, faces[:, 1], axis=0)
+def _face_cross(positions: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """Per face (p1 - p0) x (p2 - p0), with ``corners[k]`` the vertex of corner k of every face:
+    the normal times twice the area, so sums of it are area-weighted. (``np.take`` and the cross
+    product written out are about twice as fast as fancy indexing and ``np.cross``.)"""
+    origin = np.take(positions, corners[0], axis=0)
+    a = np.take(positions, corners[1], axis=0)
     a -= origin
-    b = np.take(positions, faces[:, 2], axis=0)
+    b = np.take(positions, corners[2], axis=0)
     b -= origin
     del origin
     out = np.empty_like(a)
@@ -974,21 +984,14 @@ def _corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.nda
 
     bincount is an order of magnitude faster than ``np.add.at``.
     """
-    out = np.zeros((count, 3), dtype=np.float64)
+    out = np.empty((count, 3), dtype=np.float64)
     for c in range(3):
         weights = np.ascontiguousarray(rows[:, c], dtype=np.float64)
-        for k in range(3):
-            out[:, c] += np.bincount(corner_ids[k], weights=weights, minlength=count)
+        column = np.bincount(corner_ids[0], weights=weights, minlength=count)
+        for k in (1, 2):
+            column += np.bincount(corner_ids[k], weights=weights, minlength=count)
+        out[:, c] = column
     return out
-
-
-_OPPOSITE_STEP = np.array([2, -1, -1], dtype=np.intp)
-
-
-def _opposite_corner(half_edge: np.ndarray) -> np.ndarray:
-    """The corner of half-edge ``3 f + k``'s face that is not on it: corner (k + 2) % 3."""
-    k = half_edge - 3 * (half_edge // 3)  # faster than % for int64
-    return half_edge + _OPPOSITE_STEP[k]
 
 
 def _pair_half_edges(start: np.ndarray, end: np.ndarray,
@@ -996,9 +999,9 @@ def _pair_half_edges(start: np.ndarray, end: np.ndarray,
     """Pair the half-edges across welded edges.
 
     Half-edge ``h = 3 f + k`` runs from corner k to corner k + 1 of face f; ``start``/``end``
-    are welded vertex ids. Exactly two half-edges on one welded edge are neighbours; an edge with
-    one (boundary) or three or more (non-manifold) has none, nor has an edge whose ends weld
-    together (a degenerate face) or a face folded onto itself.
+    are its welded vertex ids (uint32). Exactly two half-edges on one welded edge are
+    neighbours; an edge with one (boundary) or three or more (non-manifold) has none, nor has an
+    edge whose ends weld together (a degenerate face) or a face folded onto itself.
 
     Returns the neighbouring pairs as two arrays of half-edges, and the non-manifold half-edges.
     """
@@ -1006,9 +1009,8 @@ def _pair_half_edges(start: np.ndarray, end: np.ndarray,
     subset = None if proper.all() else np.flatnonzero(proper)
     if subset is not None:
         start, end = start.take(subset), end.take(subset)
-    # ids are non-negative, so viewing them as unsigned is free
-    low = np.minimum(start, end).view(np.uint64)
-    high = np.maximum(start, end).view(np.uint64)
+    low = np.minimum(start, end)
+    high = np.maximum(start, end)
     order, new = _group_pairs(low, high, _bits_for(nw))
     del low, high
     if subset is not None:
@@ -1051,14 +1053,20 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     if math.isnan(crease_angle):
         raise ValueError("crease_angle must be a number of degrees, not NaN")
     positions = np.ascontiguousarray(source.positions, dtype=np.float32)
-    faces = source.faces.astype(np.intp)
+    faces = np.ascontiguousarray(source.faces, dtype=np.uint32)
     nv, nf = len(positions), len(faces)
 
     weld, nw, welded_vertex = _weld(positions)
     welded_is_vertex = nw == nv
-    fw = faces if welded_is_vertex else weld.take(faces)
-    cross = _face_cross(positions, faces)
-    smooth_welded = _unit(_corner_sums(np.ascontiguousarray(fw.T), cross, nw), _Z)
+    # face-major uint32 ids for the half-edges; corner-major intp rows for np.take and bincount,
+    # which would otherwise convert (or stride over) their indices on every call
+    fw = faces if welded_is_vertex else weld.astype(np.uint32).take(faces)
+    corners = faces.T.astype(np.intp)
+    cross = _face_cross(positions, corners)
+    welded_corners = corners if welded_is_vertex else weld.take(corners)
+    del corners
+    smooth_welded = _unit(_corner_sums(welded_corners, cross, nw), _Z)
+    del welded_corners
 
     # The "vertex space" render vertices are made from: the file's vertices, or the welded ones
     # when vertices carry nothing but a position.
@@ -1108,18 +1116,19 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         uvs = None if source.uvs is None else np.take(source.uvs, from_vertex, axis=0)
         colors = None if source.colors is None else np.take(source.colors, from_vertex, axis=0)
 
-    # every edge slot starts as the face's own opposite vertex ("no neighbour"), then the
-    # slots of paired half-edges get the neighbour's; half-edge h's slot is 2 h + 1
+    # every edge slot starts as the face's own opposite vertex ("no neighbour"); half-edge h's
+    # slot is 2 h + 1, so paired half-edges swap what their slots hold
     corners = corner_vertex.reshape(nf, 3)
     adjacency = np.empty((nf, 6), dtype=np.uint32)
     adjacency[:, 0::2] = corners
     adjacency[:, 1] = corners[:, 2]
     adjacency[:, 3] = corners[:, 0]
     adjacency[:, 5] = corners[:, 1]
-    slots = adjacency.reshape(-1)
-    slots[2 * here + 1] = corner_vertex.take(_opposite_corner(there))
-    slots[2 * there + 1] = corner_vertex.take(_opposite_corner(here))
-    del here, there
+    slots = adjacency.reshape(-1)[1::2]
+    opposite_here = slots.take(here)
+    slots[here] = slots.take(there)
+    slots[there] = opposite_here
+    del here, there, opposite_here
 
     return RenderMesh(
         name=source.name,
