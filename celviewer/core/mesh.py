@@ -882,8 +882,10 @@ def _group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.n
         sub = order[where]
         # lexsort's last key is primary: runs stay in place and are sorted by key inside
         keys = [column[sub] for column in reversed(exact)] + [run[where]]
-        order[where] = sub[np.lexsort(keys)]
-        new = _starts(*(column[order] for column in exact))
+        resorted = np.lexsort(keys)
+        order[where] = sub.take(resorted)
+        # only those runs change; each starts a new hash, so what is before it does not matter
+        new[where] = new_hash.take(where) | _starts(*(key.take(resorted) for key in keys[:-1]))
     return order, new
 
 
@@ -980,17 +982,22 @@ def _face_cross(positions: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
 
 def _corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.ndarray:
-    """``out[corner_ids[k, f]] += rows[f]`` for the three corners k of every face f.
+    """``out[corner_ids[k, f]] += rows[f]`` for the three corners k of every face f, in float64.
 
-    bincount is an order of magnitude faster than ``np.add.at``.
+    Corner k is a sparse matrix with a single 1 in each face's column (as CSC it needs no sorting
+    to build), and one product adds all three components along it. That adds in the same order
+    as a bincount per corner and component (faces in order, from 0), so the sums are the same
+    to the bit, in about half the time; ``np.add.at`` is an order of magnitude slower.
     """
-    out = np.empty((count, 3), dtype=np.float64)
-    for c in range(3):
-        weights = np.ascontiguousarray(rows[:, c], dtype=np.float64)
-        column = np.bincount(corner_ids[0], weights=weights, minlength=count)
-        for k in (1, 2):
-            column += np.bincount(corner_ids[k], weights=weights, minlength=count)
-        out[:, c] = column
+    from scipy.sparse import csc_matrix
+
+    nf = len(rows)
+    ones = np.ones(nf)
+    face_starts = np.arange(nf + 1, dtype=corner_ids.dtype)
+    values = rows.astype(np.float64)
+    out = np.zeros((count, 3), dtype=np.float64)
+    for k in range(3):
+        out += csc_matrix((ones, corner_ids[k], face_starts), shape=(count, nf)) @ values
     return out
 
 
@@ -1058,12 +1065,13 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
 
     weld, nw, welded_vertex = _weld(positions)
     welded_is_vertex = nw == nv
-    # face-major uint32 ids for the half-edges; corner-major intp rows for np.take and bincount,
-    # which would otherwise convert (or stride over) their indices on every call
+    # face-major uint32 ids for the half-edges; corner-major rows for np.take and the sparse
+    # corner sums, which would otherwise stride over (or convert) their indices; scipy wants int32
     fw = faces if welded_is_vertex else weld.astype(np.uint32).take(faces)
-    corners = faces.T.astype(np.intp)
+    index = np.int32 if max(nv, nf + 1) < 2**31 else np.intp
+    corners = faces.T.astype(index)
     cross = _face_cross(positions, corners)
-    welded_corners = corners if welded_is_vertex else weld.take(corners)
+    welded_corners = corners if welded_is_vertex else weld.astype(index).take(corners)
     del corners
     smooth_welded = _unit(_corner_sums(welded_corners, cross, nw), _Z)
     del welded_corners
