@@ -303,7 +303,7 @@ def test_group_pairs_exact_and_hashed(case: str) -> None:
     low[500:] = low[:500]
     high[500:] = high[:500]
     given = list(zip(low.tolist(), high.tolist(), strict=True))
-    order, new = mesh_module._group_pairs(low, high, bits)
+    order, new = mesh_module._group_pairs(low, high - low, bits)
     assert sorted(order.tolist()) == list(range(1000))
     pairs = [given[i] for i in order.tolist()]
     # equal pairs are contiguous and each new one is flagged

@@ -830,17 +830,24 @@ def _bits_for(count: int) -> int:
     return max(1, (count - 1).bit_length())
 
 
+_INDEX_BLOCK = 1 << 20  # indices packed per block in _sort_packed
+
+
 def _sort_packed(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Argsort of uint64 keys that leave room for the element index in their top bits.
 
     Key and index are packed into one uint64 and sorted with ``np.sort``, several times faster
     than ``np.argsort`` on millions of elements; equal keys come out in index order.
-    Returns the order and the sorted keys.
+    Returns the order and the sorted keys, which are ``keys`` itself, overwritten: packing in
+    place (and the index a block at a time) keeps the largest arrays of a build from doubling.
     """
     n = len(keys)
     shift = np.uint64(_bits_for(n))
-    packed = keys << shift
-    packed |= np.arange(n, dtype=np.uint64)
+    packed = keys
+    packed <<= shift
+    for begin in range(0, n, _INDEX_BLOCK):
+        packed[begin:begin + _INDEX_BLOCK] |= np.arange(begin, min(begin + _INDEX_BLOCK, n),
+                                                        dtype=np.uint64)
     packed.sort()
     order = (packed & ((np.uint64(1) << shift) - np.uint64(1))).view(np.intp)
     packed >>= shift
@@ -889,11 +896,12 @@ def _group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.n
     return order, new
 
 
-def _group_pairs(low: np.ndarray, high: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray]:
+def _group_pairs(low: np.ndarray, delta: np.ndarray,
+                 bits: int) -> tuple[np.ndarray, np.ndarray]:
     """An order that puts equal (low, high) pairs next to each other, and where each new pair
-    starts. ``low <= high`` are uint32 below ``2**bits``.
+    starts; ``low`` and ``delta = high - low`` are uint32, ``high`` is below ``2**bits``.
 
-    One sort of (low, high - low, index) packed into a uint64. On a mesh whose vertex order has
+    One sort of (low, delta, index) packed into a uint64. On a mesh whose vertex order has
     any locality the differences are small enough to fit and the order is exactly by (low, high);
     when they are not (a shuffled mesh of millions of triangles) only their low bits are sorted and
     the rare runs where that puts different pairs together are sorted exactly (``_group_hashed``).
@@ -904,20 +912,17 @@ def _group_pairs(low: np.ndarray, high: np.ndarray, bits: int) -> tuple[np.ndarr
     if n == 0:
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=bool)
     index_bits = _bits_for(n)
-    kept = 64 - index_bits - bits  # bits left for high - low (bits and index_bits are <= 32)
-    delta = high - low
+    kept = 64 - index_bits - bits  # bits left for delta (bits and index_bits are <= 32)
     exact = int(delta.max()) < 1 << kept
-    if not exact:
-        delta &= np.uint32((1 << kept) - 1)  # kept < 32 here, as delta < 2**32
     keys = low.astype(np.uint64)
     keys <<= np.uint64(kept)
-    keys |= delta
-    del delta
     if exact:
+        keys |= delta
         order, keys = _sort_packed(keys)
         return order, _starts(keys)
+    keys |= delta & np.uint32((1 << kept) - 1)  # kept < 32 here, as delta < 2**32
     keys <<= np.uint64(index_bits)  # _group_hashed sorts hashes >> index_bits
-    return _group_hashed(keys, (low, high))
+    return _group_hashed(keys, (low, delta))
 
 
 def _weld(positions: np.ndarray) -> tuple[np.ndarray, int, np.ndarray]:
@@ -1017,9 +1022,10 @@ def _pair_half_edges(start: np.ndarray, end: np.ndarray,
     if subset is not None:
         start, end = start.take(subset), end.take(subset)
     low = np.minimum(start, end)
-    high = np.maximum(start, end)
-    order, new = _group_pairs(low, high, _bits_for(nw))
-    del low, high
+    delta = np.maximum(start, end)
+    delta -= low
+    order, new = _group_pairs(low, delta, _bits_for(nw))
+    del low, delta
     if subset is not None:
         order = subset.take(order)
     # same[j]: key j equals key j - 1; a pair is a run of exactly two
@@ -1152,6 +1158,9 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     )
 
 
+_PAIR_BLOCK = 1 << 16  # neighbouring pairs per block in _split_at_creases
+
+
 def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: np.ndarray,
                       end: np.ndarray, here: np.ndarray, there: np.ndarray,
                       non_manifold: np.ndarray, cross: np.ndarray, smooth_welded: np.ndarray,
@@ -1168,19 +1177,22 @@ def _split_at_creases(corner_vertex: np.ndarray, welded_of: np.ndarray, start: n
     n = len(start)
     length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
     flat = length <= math.sqrt(_TINY)
-    face_here, face_there = here // 3, there // 3
-    cosine = math.cos(math.radians(min(crease_angle, 180.0)))
-    # cos(angle) >= cosine without normalising: dot(c1, c2) >= cosine |c1| |c2|
-    dots = np.einsum("ij,ij->i", np.take(cross, face_here, axis=0),
-                     np.take(cross, face_there, axis=0))
-    limit = length.take(face_here)
-    limit *= length.take(face_there)
-    limit *= np.float32(cosine - 1e-6)
-    smooth = dots >= limit
     any_flat = bool(flat.any())
-    if any_flat:
-        smooth &= ~flat.take(face_here) & ~flat.take(face_there)
-    del dots, limit, face_here, face_there
+    cosine = np.float32(math.cos(math.radians(min(crease_angle, 180.0))) - 1e-6)
+    # in blocks: the gathered face rows of every pair would be the largest arrays of the build
+    smooth = np.empty(len(here), dtype=bool)
+    for begin in range(0, len(here), _PAIR_BLOCK):
+        face_here = here[begin:begin + _PAIR_BLOCK] // 3
+        face_there = there[begin:begin + _PAIR_BLOCK] // 3
+        # cos(angle) >= cosine without normalising: dot(c1, c2) >= cosine |c1| |c2|
+        dots = np.einsum("ij,ij->i", np.take(cross, face_here, axis=0),
+                         np.take(cross, face_there, axis=0))
+        limit = length.take(face_here)
+        limit *= length.take(face_there)
+        limit *= cosine
+        block = np.greater_equal(dots, limit, out=smooth[begin:begin + _PAIR_BLOCK])
+        if any_flat:
+            block &= ~flat.take(face_here) & ~flat.take(face_there)
     hard = [here.compress(~smooth), there.compress(~smooth), non_manifold]
     if any_flat:
         hard.append(np.flatnonzero(np.repeat(flat, 3)))
