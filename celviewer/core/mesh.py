@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from celviewer.core.errors import MeshLoadError
+from celviewer.core.outline import face_planes
 from celviewer.core.preflight import check_mesh_file, gltf_json_problem, texture_size_problem
 
 # trimesh (about 0.7 s to import) and scipy are imported when a mesh is first read or built, so
@@ -75,6 +76,10 @@ class RenderMesh:
     texture: np.ndarray | None
     faces: np.ndarray
     adjacency: np.ndarray
+    #: (F, 4) float32 face planes and (F, 3) int32 neighbour faces (-1: none of the same
+    #: winding), for finding the triangles that can draw an outline (core/outline.py).
+    face_planes: np.ndarray
+    neighbours: np.ndarray
     source: SourceMesh
 
     @property
@@ -1077,6 +1082,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     index = np.int32 if max(nv, nf + 1) < 2**31 else np.intp
     corners = faces.T.astype(index)
     cross = _face_cross(positions, corners)
+    planes = face_planes(cross, np.take(positions, corners[0], axis=0))
     welded_corners = corners if welded_is_vertex else weld.astype(index).take(corners)
     del corners
     smooth_welded = _unit(_corner_sums(welded_corners, cross, nw), _Z)
@@ -1100,6 +1106,13 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     end[:, 2] = fw[:, 0]
     end = end.ravel()
     here, there, non_manifold = _pair_half_edges(start, end, nw)
+    # the outline shaders test a neighbour as if it had this face's winding: one of the other
+    # winding counts as none
+    consistent = start.take(here) == end.take(there)
+    neighbours = np.full(3 * nf, -1, dtype=np.int32)
+    neighbours[here.compress(consistent)] = there.compress(consistent) // 3
+    neighbours[there.compress(consistent)] = here.compress(consistent) // 3
+    del consistent
 
     split = None
     if source.normals is not None:
@@ -1154,6 +1167,8 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         texture=source.texture,
         faces=render_faces,
         adjacency=adjacency,
+        face_planes=planes,
+        neighbours=neighbours.reshape(nf, 3),
         source=source,
     )
 

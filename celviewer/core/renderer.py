@@ -25,6 +25,7 @@ import numpy as np
 from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.errors import RenderError
 from celviewer.core.lights import PackedLights, VertexTerms, pack_lights, vertex_shade, vertex_terms
+from celviewer.core.outline import all_in_front, outline_candidates
 from celviewer.settings import Settings
 
 if TYPE_CHECKING:
@@ -222,6 +223,23 @@ class _MeshBuffers:
     mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
     #: Made on the first per-vertex frame with a positional light.
     vertex_terms: VertexTerms | None = None
+    #: Bounding sphere (centre, radius) of the positions, for the outline's front test.
+    bounds: tuple[np.ndarray, float] | None = None
+    #: The outline's candidate faces: their adjacency rows, a vertex array per method,
+    #: how many, and the (method, view) they were found for.
+    outline_index: moderngl.Buffer | None = None
+    outline_vaos: dict[str, moderngl.VertexArray] = field(default_factory=dict)
+    outline_count: int = 0
+    outline_key: tuple | None = None
+
+    def release_outline_index(self) -> None:
+        for vao in self.outline_vaos.values():
+            vao.release()
+        self.outline_vaos.clear()
+        if self.outline_index is not None:
+            self.outline_index.release()
+            self.outline_index = None
+        self.outline_key = None
 
     def release_vaos(self, variant: MeshVariant | None = None) -> None:
         for key in [variant] if variant is not None else list(self.mesh_vaos):
@@ -434,6 +452,7 @@ class Renderer:
             return
         b = self._buffers
         b.release_vaos()
+        b.release_outline_index()
         for vao in (b.vao_backface, b.vao_silhouette, b.vao_hull):
             vao.release()
         for buffer in b.buffers:
@@ -556,18 +575,48 @@ class Renderer:
 
         outline = settings.outline
         if outline.enabled and outline.width > 0:
-            self._draw_outline(target, settings, view_projection, width, height)
+            self._draw_outline(target, settings, matrices.view_projection, width, height)
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
+    def _outline_faces(self, method: str, view_projection: np.ndarray) -> int | None:
+        """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
+        view (core/outline.py) and return how many; None when every face must go to the
+        geometry shader (a vertex may be behind the camera)."""
+        buffers = self._buffers
+        assert buffers is not None
+        key = (method, view_projection.tobytes())
+        if key == buffers.outline_key:
+            return buffers.outline_count
+        mesh = buffers.mesh
+        if buffers.bounds is None:
+            low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+            centre = (low + high) / 2.0
+            buffers.bounds = (centre, float(np.linalg.norm(mesh.positions - centre, axis=1).max()))
+        if not all_in_front(mesh.positions, view_projection, *buffers.bounds):
+            return None
+        rows = mesh.adjacency.take(outline_candidates(mesh.face_planes, mesh.neighbours,
+                                                      view_projection, method), axis=0)
+        data = np.ascontiguousarray(rows, dtype="u4").tobytes()
+        index = buffers.outline_index
+        if index is None or index.size < len(data):
+            size = max(len(data), 2 * (index.size if index is not None else 0), 4096)
+            buffers.release_outline_index()
+            index = buffers.outline_index = self.ctx.buffer(reserve=size, dynamic=True)
+        if data:
+            index.write(data)
+        buffers.outline_count = len(rows)
+        buffers.outline_key = key
+        return len(rows)
+
     def _draw_outline(self, target: moderngl.Framebuffer, settings: Settings,
-                      view_projection: bytes, width: int, height: int) -> None:
+                      view_projection: np.ndarray, width: int, height: int) -> None:
         ctx = self.ctx
         buffers = self._buffers
         assert buffers is not None
         outline = settings.outline
         program = self.programs[outline.method]
-        program["u_view_projection"].write(view_projection)
+        program["u_view_projection"].write(gl_bytes(view_projection))
         _set(program, "u_outline_color", tuple(outline.color))
         _set(program, "u_viewport", (float(width), float(height)))
         _set(program, "u_width", float(outline.width))
@@ -585,8 +634,16 @@ class Renderer:
         ctx.disable(moderngl.CULL_FACE)
         ctx.depth_func = "<="
         target.depth_mask = False
-        if outline.method == "silhouette":
-            buffers.vao_silhouette.render(moderngl.TRIANGLES_ADJACENCY)
-        else:
-            buffers.vao_backface.render(moderngl.TRIANGLES_ADJACENCY)
+        count = self._outline_faces(outline.method, view_projection)
+        if count is None:
+            every = {"silhouette": buffers.vao_silhouette, "backface": buffers.vao_backface}
+            every[outline.method].render(moderngl.TRIANGLES_ADJACENCY)
+        elif count:
+            vao = buffers.outline_vaos.get(outline.method)
+            if vao is None:
+                position = buffers.attributes["in_position"][0]
+                vao = ctx.vertex_array(program, [(position, "3f", "in_position")],
+                                       index_buffer=buffers.outline_index, index_element_size=4)
+                buffers.outline_vaos[outline.method] = vao
+            vao.render(moderngl.TRIANGLES_ADJACENCY, vertices=6 * count)
         target.depth_mask = True

@@ -1,0 +1,92 @@
+"""Which triangles can draw an outline from this viewpoint, found on the CPU.
+
+The outline geometry shaders (silhouette: edges between a front- and a back-facing
+triangle, article 2.4.1; backface: the wireframe of back faces beside a front face,
+2.4.2) decide per triangle in screen space. Run on every triangle they cost about a
+plain draw on llvmpipe at a million triangles, where geometry shading runs on one
+thread, while only a few thousand triangles emit anything.
+
+So the renderer feeds them only the candidates: triangles whose own facing and a
+neighbour's differ. Facing needs no projection per vertex. For the 3x4 matrix M of
+the clip rows x, y, w, the screen-space signed area of a triangle in front of the
+camera has the sign of ``plane . E``, where ``plane`` is the triangle's plane
+``(n, -n . p0)`` and ``E`` the camera's homogeneous centre, M's null vector by
+cofactors: ``(eye, 1)`` for a perspective camera, ``(direction, 0)`` for an
+orthographic one. Planes are made once per mesh, so a new viewpoint costs one
+(F, 4) matrix-vector product and a gather of neighbour facings.
+
+The test is a superset: facings within a margin of edge-on count as both, and
+edges the shader might treat as open (boundaries, non-manifold edges, neighbours of
+opposite winding) always qualify; the shader still makes the exact decision, so the
+picture is the one drawing every triangle gives. When a vertex may lie behind the
+camera (w <= 0), where the shader has rules of its own, there is no short cut.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+#: Facing within this share of edge-on counts as both front and back: covers the
+#: geometry shader's float32 screen-space area for triangles down to about 0.1 px^2.
+FACING_MARGIN = 2e-3
+
+OutlineMethod = Literal["silhouette", "backface"]
+
+
+def face_planes(cross: np.ndarray, origins: np.ndarray) -> np.ndarray:
+    """(F, 4) float32 planes ``(n, -n . p0)`` from each face's ``(p1 - p0) x (p2 - p0)`` and
+    ``p0``: unit ``n`` in the faces' winding, zero for faces without area (they fall within the
+    margin, so the shader decides them)."""
+    normal = np.array(cross, dtype=np.float32)
+    length = np.sqrt(np.einsum("ij,ij->i", normal, normal))
+    has_area = length > 0.0
+    normal[has_area] /= length[has_area, None]
+    normal[~has_area] = 0.0
+    planes = np.empty((len(normal), 4), dtype=np.float32)
+    planes[:, :3] = normal
+    planes[:, 3] = -np.einsum("ij,ij->i", normal, np.asarray(origins, dtype=np.float32))
+    return planes
+
+
+def camera_centre(view_projection: np.ndarray) -> np.ndarray:
+    """Unit homogeneous centre E of the camera, signed so that ``plane . E > 0`` exactly when
+    the triangle is counter-clockwise (front-facing) on screen."""
+    rows = np.asarray(view_projection, dtype=np.float64)[[0, 1, 3]]
+    centre = np.array([(-1.0) ** column * np.linalg.det(np.delete(rows, column, axis=1))
+                       for column in range(4)])
+    norm = np.linalg.norm(centre)
+    return centre / norm if norm > 0.0 else centre
+
+
+def all_in_front(positions: np.ndarray, view_projection: np.ndarray, sphere_centre: np.ndarray,
+                 radius: float) -> bool:
+    """Whether every vertex has clip w > 0: by the bounding sphere when it settles it,
+    otherwise vertex by vertex."""
+    w_row = np.asarray(view_projection, dtype=np.float64)[3]
+    reach = radius * float(np.linalg.norm(w_row[:3]))
+    nearest = float(w_row[:3] @ sphere_centre + w_row[3]) - reach
+    if nearest > 0.0:
+        return True
+    w = positions @ w_row[:3].astype(np.float32)
+    return bool(len(w) == 0 or float(w.min()) + float(w_row[3]) > 0.0)
+
+
+def outline_candidates(planes: np.ndarray, neighbours: np.ndarray, view_projection: np.ndarray,
+                       method: OutlineMethod) -> np.ndarray:
+    """Indices of the faces that can emit an outline edge (callers check
+    :func:`all_in_front` first).
+
+    ``neighbours`` (F, 3) int32: the face across edge k (corner k to k + 1), or -1 where the
+    shader sees no neighbour of the same winding.
+    """
+    facing = planes @ camera_centre(view_projection).astype(np.float32)
+    front = facing > -FACING_MARGIN
+    back = facing < FACING_MARGIN
+    own, other = (front, back) if method == "silhouette" else (back, front)
+    faces = np.flatnonzero(own)
+    across = neighbours.take(faces, axis=0)
+    # -1 picks the last face; "open" overrides whatever it says
+    emits = other.take(across) | (across < 0)
+    return faces.compress(emits.any(axis=1))
