@@ -66,7 +66,12 @@ CONFIGURATIONS: dict[str, Callable[[Any, Any], None]] = {
                                           setattr(s.outline, "method", "silhouette")),
     "8 lights": lambda s, light: setattr(s, "lights", [
         light(vector=(0.45 + 0.1 * k, 0.55, 0.7 - 0.1 * k)) for k in range(8)]),
+    # the camera turns half a degree every frame, as while orbiting: view-dependent work
+    # (the outline's candidate faces) is redone each frame
+    "cel + silhouette, orbiting": lambda s, light: (setattr(s.outline, "enabled", True),
+                                                    setattr(s.outline, "method", "silhouette")),
 }
+ORBITING = "orbiting"
 
 
 def settings_for(module: Any, name: str, msaa: int) -> Any:
@@ -117,9 +122,14 @@ def main(argv: list[str] | None = None) -> int:
                     for label, renderer, module in (("before", before, old_settings),
                                                     ("after", after, new_settings)):
                         settings = settings_for(module, name, msaa)
-                        rounds.add(f"{label}: {name}",
-                                   lambda r=renderer, s=settings: r.render(
-                                       target.framebuffer, s, frame_size), args.frames)
+
+                        def draw(r: Any = renderer, s: Any = settings,
+                                 turn: bool = ORBITING in name) -> None:
+                            if turn:
+                                s.camera.azimuth = (s.camera.azimuth + 0.5) % 360.0
+                            r.render(target.framebuffer, s, frame_size)
+
+                        rounds.add(f"{label}: {name}", draw, args.frames)
                 series = rounds.run()
                 base = series["plain"].median
                 for name in CONFIGURATIONS:
