@@ -1108,11 +1108,14 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     here, there, non_manifold = _pair_half_edges(start, end, nw)
     # the outline shaders test a neighbour as if it had this face's winding: one of the other
     # winding counts as none
-    consistent = start.take(here) == end.take(there)
     neighbours = np.full(3 * nf, -1, dtype=np.int32)
-    neighbours[here.compress(consistent)] = there.compress(consistent) // 3
-    neighbours[there.compress(consistent)] = here.compress(consistent) // 3
-    del consistent
+    neighbours[here] = there // 3
+    neighbours[there] = here // 3
+    flipped = np.flatnonzero(start.take(here) != end.take(there))
+    if len(flipped):
+        neighbours[here.take(flipped)] = -1
+        neighbours[there.take(flipped)] = -1
+    del flipped
 
     split = None
     if source.normals is not None:

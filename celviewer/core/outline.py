@@ -39,13 +39,12 @@ def face_planes(cross: np.ndarray, origins: np.ndarray) -> np.ndarray:
     """(F, 4) float32 planes ``(n, -n . p0)`` from each face's ``(p1 - p0) x (p2 - p0)`` and
     ``p0``: unit ``n`` in the faces' winding, zero for faces without area (they fall within the
     margin, so the shader decides them)."""
-    normal = np.array(cross, dtype=np.float32)
-    length = np.sqrt(np.einsum("ij,ij->i", normal, normal))
-    has_area = length > 0.0
-    normal[has_area] /= length[has_area, None]
-    normal[~has_area] = 0.0
-    planes = np.empty((len(normal), 4), dtype=np.float32)
-    planes[:, :3] = normal
+    cross = np.asarray(cross, dtype=np.float32)
+    length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
+    inverse = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0.0)
+    planes = np.empty((len(cross), 4), dtype=np.float32)
+    normal = planes[:, :3]
+    np.multiply(cross, inverse[:, None], out=normal)
     planes[:, 3] = -np.einsum("ij,ij->i", normal, np.asarray(origins, dtype=np.float32))
     return planes
 
