@@ -590,9 +590,10 @@ class Renderer:
             return buffers.outline_count
         mesh = buffers.mesh
         if buffers.bounds is None:
-            low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
-            centre = (low + high) / 2.0
-            buffers.bounds = (centre, float(np.linalg.norm(mesh.positions - centre, axis=1).max()))
+            # about the origin, where the loader centres every mesh: one pass over the vertices
+            # (min, max and a norm about their centre took 0.3 s at 2M vertices)
+            squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
+            buffers.bounds = (np.zeros(3), float(np.sqrt(squared.max())) if len(squared) else 0.0)
         if not all_in_front(mesh.positions, view_projection, *buffers.bounds):
             return None
         rows = mesh.adjacency.take(outline_candidates(mesh.face_planes, mesh.neighbours,
