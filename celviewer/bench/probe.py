@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from celviewer.bench.baseline import VERTEX as PLAIN_VERTEX
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.camera import camera_matrices, gl_bytes
@@ -31,44 +30,38 @@ from celviewer.core.lights import pack_lights
 from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import (
+    MeshVariant,
     Renderer,
+    mesh_shader_sources,
     park_framebuffer,
     shader_source,
+    write_light_uniforms,
 )
 from celviewer.settings import Settings
 
-#: One directional light, known when the program is compiled; the ramp as a uniform array.
-RAMP_ARRAY_VERTEX = PLAIN_VERTEX
+#: The shipped ramp lookup and what the uniform-array probe puts in its place.
+_RAMP_TEXTURE = ("uniform sampler2D u_ramp;", "return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;")
+_RAMP_ARRAY = ("uniform vec3 u_ramp_colors[256];", "return u_ramp_colors[index];")
 
-RAMP_ARRAY_FRAGMENT = """
-#version 330 core
-#define DIRECTIONAL_LIGHTS 1
-uniform vec4 u_light_vector[DIRECTIONAL_LIGHTS];
-uniform vec3 u_ramp_colors[256];
-uniform int u_ramp_size;
-uniform vec4 u_base_color;
-in vec3 v_normal;
-out vec4 f_color;
-void main() {
-    vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
-    float shade = 0.0;
-    for (int i = 0; i < DIRECTIONAL_LIGHTS; ++i) {
-        shade = max(shade, dot(normal, u_light_vector[i].xyz));
-    }
-    shade = clamp(shade, 0.0, 1.0);
-    int index = clamp(int(floor(shade * float(u_ramp_size))), 0, u_ramp_size - 1);
-    f_color = vec4(u_base_color.rgb * u_ramp_colors[index], 1.0);
-}
-"""
+
+def ramp_array_sources() -> tuple[str, str]:
+    """The renderer's default mesh program (cel, one directional light) with its ramp read
+    from a uniform array instead of the 1D texture; nothing else differs."""
+    vertex, fragment = mesh_shader_sources(MeshVariant())
+    for shipped, probe in zip(_RAMP_TEXTURE, _RAMP_ARRAY, strict=True):
+        if shipped not in fragment:
+            raise RuntimeError(f"probe: mesh.frag no longer has {shipped!r}")
+        fragment = fragment.replace(shipped, probe, 1)
+    return vertex, fragment
+
 
 class ProbeFrame:
     """The pieces that are not the shipped renderer, drawn on the same mesh and settings."""
 
-    def __init__(self, ctx: moderngl.Context, mesh: RenderMesh, renderer: Renderer) -> None:
+    def __init__(self, ctx: moderngl.Context, mesh: RenderMesh) -> None:
         self.ctx = ctx
-        self.renderer = renderer
-        self.special = ctx.program(vertex_shader=RAMP_ARRAY_VERTEX,
-                                   fragment_shader=RAMP_ARRAY_FRAGMENT)
+        vertex, fragment = ramp_array_sources()
+        self.special = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
         empty = shader_source("outline_backface.geom").replace(
             "if (behind_camera(c0, c1, c2)) {", "if (true) {", 1)
         self.empty = ctx.program(vertex_shader=shader_source("outline.vert"),
@@ -79,8 +72,8 @@ class ProbeFrame:
         faces = ctx.buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
         adjacency = ctx.buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
         self._buffers = [position, normal, faces, adjacency]
-        self.vao_special = ctx.vertex_array(self.special, [(position, "3f", "in_position"),
-                                                           (normal, "3f", "in_normal")],
+        content = [(position, "3f", "in_position"), (normal, "3f", "in_normal")]
+        self.vao_special = ctx.vertex_array(self.special, content,
                                             index_buffer=faces, index_element_size=4)
         self.vao_empty = ctx.vertex_array(self.empty, [(position, "3f", "in_position")],
                                           index_buffer=adjacency, index_element_size=4)
@@ -138,8 +131,7 @@ class ProbeFrame:
 
     def _draw_ramp_array(self, settings: Settings, view_projection: bytes) -> None:
         program = self.special
-        packed = pack_lights(settings.lights[:1])
-        program["u_light_vector"].write(np.ascontiguousarray(packed.vectors[:1]).tobytes())
+        write_light_uniforms(program, pack_lights(settings.lights[:1]))
         program["u_view_projection"].write(view_projection)
         program["u_base_color"].value = tuple(settings.shading.base_color)
         texels = np.zeros((256, 3), dtype="f4")
@@ -183,7 +175,7 @@ def explain_target(ctx: moderngl.Context, mesh: RenderMesh, size: tuple[int, int
     """Time the target frame's pieces against the plain draw."""
     renderer = Renderer(ctx)
     renderer.set_mesh(mesh)
-    probe = ProbeFrame(ctx, mesh, renderer)
+    probe = ProbeFrame(ctx, mesh)
     plain = PlainDraw(ctx, mesh)
     target = OffscreenTarget(ctx, size)
     framebuffer = target.framebuffer
