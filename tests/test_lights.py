@@ -8,7 +8,7 @@ from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
 from celviewer.core.lights import (
-    light_shade,
+    direct_positional_shade,
     pack_lights,
     positional_shade,
     vertex_shade,
@@ -36,7 +36,7 @@ def test_cached_terms_give_the_direct_formula(seed, light, radius, on_vertex, nu
     if on_vertex >= 0:  # lights at (or a hair from) a vertex are where cancellation bites
         light = tuple(positions[on_vertex] + nudge)
     light = np.array(light, dtype="f4")
-    direct = light_shade(positions, normals, light, radius)
+    direct = direct_positional_shade(positions, normals, light, radius)
     cached = positional_shade(positions, normals, vertex_terms(positions, normals), light, radius)
     distance = np.linalg.norm(positions - light, axis=1)
     at_radius = np.abs(distance - radius) < 1e-5  # within rounding of the sphere test

@@ -82,12 +82,11 @@ def vertex_terms(positions: np.ndarray, normals: np.ndarray) -> VertexTerms:
                        float(p_squared.max()) if len(p_squared) else 0.0)
 
 
-def light_shade(positions: np.ndarray, normals: np.ndarray, vector: np.ndarray,
-                radius: float | None) -> np.ndarray:
-    """``max(dot(N, L), 0)`` for one light; ``radius`` None means directional."""
-    if radius is None:
-        return np.maximum(normals @ vector.astype(normals.dtype), 0.0)
-    to_light = vector.astype(positions.dtype) - positions
+def direct_positional_shade(positions: np.ndarray, normals: np.ndarray, position: np.ndarray,
+                            radius: float) -> np.ndarray:
+    """``max(dot(N, L), 0)`` of a positional light, straight from its definition: the reference
+    for :func:`positional_shade`, and what it falls back to next to the light."""
+    to_light = position.astype(positions.dtype) - positions
     distance = np.sqrt(np.einsum("ij,ij->i", to_light, to_light))
     dot = np.einsum("ij,ij->i", normals, to_light)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -103,7 +102,7 @@ _NEAR_LIGHT = 1e-3
 
 def positional_shade(positions: np.ndarray, normals: np.ndarray, terms: VertexTerms,
                      position: np.ndarray, radius: float) -> np.ndarray:
-    """:func:`light_shade` of a positional light through the mesh's cached terms."""
+    """:func:`direct_positional_shade` through the mesh's cached terms."""
     light = np.asarray(position, dtype=np.float32)
     light_squared = float(light @ light)
     distance = positions @ light
@@ -120,7 +119,7 @@ def positional_shade(positions: np.ndarray, normals: np.ndarray, terms: VertexTe
         np.divide(shade, distance, out=shade, where=distance > 0.0)
     shade[distance > radius] = 0.0
     if len(near):
-        shade[near] = light_shade(positions[near], normals[near], light, radius)
+        shade[near] = direct_positional_shade(positions[near], normals[near], light, radius)
     return shade
 
 

@@ -36,6 +36,7 @@ SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 OUTLINE_DEPTH_BIAS = 2e-5
 #: Mesh programs kept compiled; a configuration past this many recompiles (7-17 ms).
 MESH_PROGRAM_CACHE = 32
+_ORIGIN = np.zeros(3)
 
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', flags=re.MULTILINE)
@@ -198,9 +199,9 @@ def _set(program: moderngl.Program, name: str, value: object) -> None:
 def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> None:
     """Fill the light uniforms of ``shaders/lighting.glsl`` (a program compiled for
     ``packed``'s counts of directional and positional lights)."""
-    directional = packed.vectors[packed.vectors[:, 3] == 0.0, :3]
-    positional = packed.vectors[packed.vectors[:, 3] == 1.0]
-    positional = np.column_stack([positional[:, :3], packed.params[packed.vectors[:, 3] == 1.0, 0]])
+    point = packed.vectors[:, 3] == 1.0
+    directional = packed.vectors[~point, :3]
+    positional = np.column_stack([packed.vectors[point, :3], packed.params[point, 0]])
     if len(directional) and "u_directional" in program:
         program["u_directional"].write(np.ascontiguousarray(directional, dtype="f4").tobytes())
     if len(positional) and "u_positional" in program:
@@ -223,8 +224,9 @@ class _MeshBuffers:
     mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
     #: Made on the first per-vertex frame with a positional light.
     vertex_terms: VertexTerms | None = None
-    #: Bounding sphere (centre, radius) of the positions, for the outline's front test.
-    bounds: tuple[np.ndarray, float] | None = None
+    #: Radius about the origin (where the loader centres meshes) of a sphere holding every
+    #: vertex, for the outline's in-front test.
+    radius: float = 0.0
     #: The outline's candidate faces: their adjacency rows, a vertex array per method,
     #: how many, and the (method, view) they were found for.
     outline_index: moderngl.Buffer | None = None
@@ -352,8 +354,10 @@ class Renderer:
         texture = self._upload_texture(mesh)
         if texture is not None:
             created.append(texture)
+        squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
         return _MeshBuffers(
             mesh=mesh,
+            radius=float(np.sqrt(squared.max())) if len(squared) else 0.0,
             attributes=attributes,
             faces=faces,
             vao_backface=vao("backface", ["in_position"], adjacency),
@@ -589,12 +593,7 @@ class Renderer:
         if key == buffers.outline_key:
             return buffers.outline_count
         mesh = buffers.mesh
-        if buffers.bounds is None:
-            # about the origin, where the loader centres every mesh: one pass over the vertices
-            # (min, max and a norm about their centre took 0.3 s at 2M vertices)
-            squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
-            buffers.bounds = (np.zeros(3), float(np.sqrt(squared.max())) if len(squared) else 0.0)
-        if not all_in_front(mesh.positions, view_projection, *buffers.bounds):
+        if not all_in_front(mesh.positions, view_projection, _ORIGIN, buffers.radius):
             return None
         rows = mesh.adjacency.take(outline_candidates(mesh.face_planes, mesh.neighbours,
                                                       view_projection, method), axis=0)
