@@ -1,9 +1,21 @@
 """celviewer: a cel-shading viewer after Hamlaoui's "Cel-Shading" article."""
 
+from importlib.resources import files
 from pathlib import Path
 
 __version__ = "0.1.0"
 
-#: The repository's asset folder (default scene, ramp presets); the package is
-#: installed editable, so it sits next to the package folder.
-ASSETS_DIR = Path(__file__).resolve().parent.parent / "assets"
+
+def _assets_dir() -> Path:
+    """The bundled assets (default scene, ramps). An installed package carries them as
+    ``celviewer/assets`` (pyproject maps the top-level ``assets/`` folder there); a source
+    checkout or an editable install finds the top-level folder next to the package."""
+    package = Path(str(files(__name__)))
+    installed = package / "assets"
+    if (installed / "default-scene.json").is_file():
+        return installed
+    return package.parent / "assets"
+
+
+#: The folder of the bundled default scene and example ramps.
+ASSETS_DIR = _assets_dir()
