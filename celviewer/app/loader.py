@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from celviewer.core.errors import CelviewerError
+from celviewer.core.errors import CelviewerError, first_line
 from celviewer.core.mesh import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 
 JobKind = Literal["open", "crease"]
@@ -56,7 +56,7 @@ def describe_failure(path: str, error: BaseException) -> str:
         return str(error)
     if isinstance(error, MemoryError):
         return f"{Path(path).name}: is too large to load into memory."
-    detail = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+    detail = first_line(error)
     return f"{Path(path).name}: could not be loaded ({detail})."
 
 

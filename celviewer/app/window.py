@@ -53,7 +53,7 @@ from celviewer.app.panels import Panels
 from celviewer.app.screenshots import save_screenshot
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
-from celviewer.core.errors import CelviewerError, RenderError
+from celviewer.core.errors import CelviewerError, RenderError, first_line
 from celviewer.core.files import atomic_write_text
 from celviewer.core.mesh import SUPPORTED_EXTENSIONS, RenderMesh
 from celviewer.core.offscreen import render_image
@@ -785,7 +785,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None) -> int:
                               aspect_ratio=None, gl_version=ViewerApp.gl_version, samples=0,
                               cursor=True)
     except Exception as error:  # pyglet raises its own types for "no display", "no GL"
-        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        reason = first_line(error)
         raise RenderError(f"cannot open a window ({reason}); 'celviewer render' exports "
                           "images without a display.") from None
     moderngl_window.activate_context(window=window)

@@ -35,10 +35,10 @@ def save_png(path: str | os.PathLike[str], rgba: np.ndarray, *, overwrite: bool 
     """
     target = Path(path)
     if not overwrite and target.exists():
-        raise ExistsError(f"{target.name}: already exists; not overwritten.")
+        raise ExistsError(target.name, "already exists; not overwritten")
     data = encode_png(rgba, keep_alpha=keep_alpha)
     try:
         atomic_write_bytes(target, data, overwrite=overwrite)
     except FileExistsError:
-        raise ExistsError(f"{target.name}: already exists; not overwritten.") from None
+        raise ExistsError(target.name, "already exists; not overwritten") from None
     return target

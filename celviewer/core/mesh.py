@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from celviewer.core.errors import MeshLoadError
+from celviewer.core.errors import MeshLoadError, first_line
 from celviewer.core.outline import face_planes
 from celviewer.core.preflight import check_mesh_file, gltf_json_problem, texture_size_problem
 
@@ -194,7 +194,7 @@ def _format_label(file_type: str) -> str:
 
 
 def _describe(error: BaseException) -> str:
-    text = str(error).strip().splitlines()[0] if str(error).strip() else ""
+    text = first_line(error, "")
     text = text if len(text) <= 120 else text[:117] + "..."
     return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
@@ -227,38 +227,38 @@ def _load_scene(name: str, file_obj: Any, file_type: str, resolver: Any,
             return trimesh.load_scene(file_obj, file_type=file_type, resolver=resolver,
                                       process=False)
     except MemoryError:
-        raise MeshLoadError(f"{name}: is too large to load into memory.") from None
+        raise MeshLoadError(name, "is too large to load into memory") from None
     except Exception as error:
         # a missing MTL or texture never stops trimesh; a missing buffer (glTF .bin) does
         outside = [m for m in getattr(resolver, "outside", [])
                    if m and not m.lower().endswith((".mtl", *_IMAGE_SUFFIXES))]
         if outside:
-            raise MeshLoadError(f"{name}: refers to {outside[0]}, which is outside its folder; "
+            raise MeshLoadError(name, f"refers to {outside[0]}, which is outside its folder; "
                                 f"celviewer reads only files in the folder of the file you "
-                                f"opened (or below it).") from None
+                                f"opened (or below it)") from None
         if getattr(resolver, "not_json", False) and path is not None:
-            raise MeshLoadError(f"{name}: is not a valid glTF file; its text is not JSON "
-                                f"({gltf_json_problem(path)}).") from None
+            raise MeshLoadError(name, f"is not a valid glTF file; its text is not JSON "
+                                f"({gltf_json_problem(path)})") from None
         missing = [m for m in getattr(resolver, "missing", [])
                    if m and not m.lower().endswith((".mtl", *_IMAGE_SUFFIXES))]
         if missing:
-            raise MeshLoadError(f"{name}: refers to {missing[0]}, which was not found "
-                                f"next to it.") from None
+            raise MeshLoadError(name, f"refers to {missing[0]}, which was not found "
+                                f"next to it") from None
         message = str(error)
         if isinstance(error, IndexError) or "outside the range" in message:
             # trimesh indexes its vertex array with the face indices as read
-            raise MeshLoadError(f"{name}: has faces that refer to vertices that do not exist "
-                                f"(indices out of range).") from None
+            raise MeshLoadError(name, "has faces that refer to vertices that do not exist "
+                                "(indices out of range)") from None
         if isinstance(error, (UnicodeDecodeError, ImportError)):
             # trimesh fell back to decoding binary data as text (and to charset_normalizer)
             if file_type == "stl" and path is not None:
                 problem = _binary_stl_problem(path)
                 if problem:
-                    raise MeshLoadError(f"{name}: is not a complete STL file; {problem}.") from None
-            raise MeshLoadError(f"{name}: could not be read as {_format_label(file_type)}; "
-                                f"it is neither valid text nor a valid binary file.") from None
-        raise MeshLoadError(f"{name}: could not be read as {_format_label(file_type)}; it "
-                            f"looks truncated or corrupt ({_describe(error)}).") from None
+                    raise MeshLoadError(name, f"is not a complete STL file; {problem}") from None
+            raise MeshLoadError(name, f"could not be read as {_format_label(file_type)}; "
+                                f"it is neither valid text nor a valid binary file") from None
+        raise MeshLoadError(name, f"could not be read as {_format_label(file_type)}; it "
+                            f"looks truncated or corrupt ({_describe(error)})") from None
 
 
 def _read_with_trimesh(path: Path, file_type: str) -> _Loaded:
@@ -275,7 +275,7 @@ def _read_obj(path: Path) -> _Loaded:
     try:
         data = path.read_bytes()
     except OSError as error:
-        raise MeshLoadError(f"{path.name}: cannot be read ({error.strerror}).") from None
+        raise MeshLoadError(path.name, f"cannot be read ({error.strerror})") from None
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
@@ -339,8 +339,8 @@ def _tristrip_part(name: str, geometry: Any) -> _Part | None:
         vertex = raw["vertex"]["data"]
         vertices = np.column_stack([np.asarray(vertex[c], dtype=np.float64) for c in "xyz"])
     except Exception as error:
-        raise MeshLoadError(f"{name}: has triangle strips that could not be read "
-                            f"({_describe(error)}).") from None
+        raise MeshLoadError(name, f"has triangle strips that could not be read "
+                            f"({_describe(error)})") from None
     faces = _strips_to_triangles(indices)
     return _Part(vertices, faces, None, None, None, None, None, None)
 
@@ -415,12 +415,12 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
                        warnings: list[str]) -> _Part:
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     if vertices.ndim != 2 or vertices.shape[1] not in (2, 3):
-        raise MeshLoadError(f"{name}: has vertices that do not have three coordinates (x y z).")
+        raise MeshLoadError(name, "has vertices that do not have three coordinates (x y z)")
     if vertices.shape[1] == 2:  # a flat drawing: put it in the z = 0 plane
         vertices = np.column_stack([vertices, np.zeros(len(vertices))])
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if faces.ndim != 2 or faces.shape[1] != 3:
-        raise MeshLoadError(f"{name}: has faces that are not triangles or polygons.")
+        raise MeshLoadError(name, "has faces that are not triangles or polygons")
     # trimesh keeps normals read from the file in its cache; reading the ``vertex_normals``
     # property instead would compute them when the file had none.
     normals = mesh._cache.cache.get("vertex_normals")
@@ -431,7 +431,7 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
 
     transform = np.asarray(transform, dtype=np.float64)
     if not np.isfinite(transform).all():
-        raise MeshLoadError(f"{name}: has a scene node whose transform is not finite numbers.")
+        raise MeshLoadError(name, "has a scene node whose transform is not finite numbers")
     if not np.allclose(transform, np.eye(4)):
         rotation, offset = transform[:3, :3], transform[:3, 3]
         vertices = vertices @ rotation.T + offset
@@ -542,18 +542,18 @@ SUPPORTED_EXTENSIONS: tuple[str, ...] = tuple(_READERS)
 def _check_file(path: Path) -> None:
     name = path.name or str(path)
     if not path.exists():
-        raise MeshLoadError(f"{name}: no such file.")
+        raise MeshLoadError(name, "no such file")
     if path.is_dir():
-        raise MeshLoadError(f"{name}: is a folder, not a mesh file.")
+        raise MeshLoadError(name, "is a folder, not a mesh file")
     suffix = path.suffix.lower()
     if suffix not in _READERS:
         kind = f"'{path.suffix}' files" if path.suffix else "files without an extension"
-        raise MeshLoadError(f"{name}: celviewer cannot read {kind}; it reads "
-                            f"{', '.join(SUPPORTED_EXTENSIONS)}.")
+        raise MeshLoadError(name, f"celviewer cannot read {kind}; it reads "
+                            f"{', '.join(SUPPORTED_EXTENSIONS)}")
     try:
         size = path.stat().st_size
         if size == 0:
-            raise MeshLoadError(f"{name}: the file is empty.")
+            raise MeshLoadError(name, "the file is empty")
         with path.open("rb") as handle:
             head = handle.read(1 << 16)
             # only whitespace? Stop at the first chunk with content (the first one, for real files).
@@ -561,10 +561,10 @@ def _check_file(path: Path) -> None:
             while not chunk.strip():
                 chunk = handle.read(1 << 16)
                 if not chunk:
-                    raise MeshLoadError(f"{name}: the file is empty (it holds only whitespace).")
+                    raise MeshLoadError(name, "the file is empty (it holds only whitespace)")
         check_mesh_file(path, suffix, head, size)
     except OSError as error:
-        raise MeshLoadError(f"{name}: cannot be read ({error.strerror or error}).") from None
+        raise MeshLoadError(name, f"cannot be read ({error.strerror or error})") from None
 
 
 def _combine(name: str, loaded: _Loaded) -> tuple[dict[str, Any], list[str]]:
@@ -574,18 +574,18 @@ def _combine(name: str, loaded: _Loaded) -> tuple[dict[str, Any], list[str]]:
     if not parts:
         if loaded.non_surfaces:
             what = loaded.non_surfaces[0]
-            raise MeshLoadError(f"{name}: has no faces (it is {what}); celviewer shows surfaces.")
-        raise MeshLoadError(f"{name}: contains no vertices or faces; it may not be a mesh file.")
+            raise MeshLoadError(name, f"has no faces (it is {what}); celviewer shows surfaces")
+        raise MeshLoadError(name, "contains no vertices or faces; it may not be a mesh file")
     offsets = np.cumsum([0] + [len(p.vertices) for p in parts])
     for part in parts:
         count = len(part.vertices)
         if count == 0:
-            raise MeshLoadError(f"{name}: has faces but no vertices.")
+            raise MeshLoadError(name, "has faces but no vertices")
         low, high = int(part.faces.min()), int(part.faces.max())
         if low < 0 or high >= count:
             bad = high if high >= count else low
-            raise MeshLoadError(f"{name}: has faces that refer to vertex {bad}, but there are "
-                                f"only {count} vertices (indices out of range).")
+            raise MeshLoadError(name, f"has faces that refer to vertex {bad}, but there are "
+                                f"only {count} vertices (indices out of range)")
     if len(parts) == 1:
         vertices, faces = parts[0].vertices, parts[0].faces
     else:
@@ -661,29 +661,29 @@ def _read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
     path = Path(texture)
     name = path.name or str(path)
     if not path.exists():
-        raise MeshLoadError(f"{name}: no such texture image.")
+        raise MeshLoadError(name, "no such texture image")
     if path.is_dir():
-        raise MeshLoadError(f"{name}: is a folder, not a texture image.")
+        raise MeshLoadError(name, "is a folder, not a texture image")
     try:
         from PIL import Image
 
         with Image.open(path) as image:
             problem = texture_size_problem(*image.size)
             if problem:
-                raise MeshLoadError(f"{name}: {problem}.")
+                raise MeshLoadError(name, f"{problem}")
             image.load()
             return _image_to_array(image), name
     except MeshLoadError:
         raise
     except Image.DecompressionBombError:
-        raise MeshLoadError(f"{name}: is far too large an image to use as a texture.") from None
+        raise MeshLoadError(name, "is far too large an image to use as a texture") from None
     except MemoryError:
-        raise MeshLoadError(f"{name}: the texture image is too large to load.") from None
+        raise MeshLoadError(name, "the texture image is too large to load") from None
     except Image.UnidentifiedImageError:
-        raise MeshLoadError(f"{name}: is not an image (or not in a format celviewer "
-                            f"reads).") from None
+        raise MeshLoadError(name, "is not an image (or not in a format celviewer "
+                            "reads)") from None
     except Exception as error:
-        raise MeshLoadError(f"{name}: is not a readable image ({_describe(error)}).") from None
+        raise MeshLoadError(name, f"is not a readable image ({_describe(error)})") from None
 
 
 _CHUNK = 1 << 14  # rows per block in _normalise: small enough to stay in the CPU cache
@@ -705,7 +705,7 @@ def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray,
             high[c] = max(high[c], column.max())
     # min and max propagate NaN and reach any infinity, so this checks every coordinate
     if not (np.isfinite(low).all() and np.isfinite(high).all()):
-        raise MeshLoadError(f"{name}: has vertices with NaN or infinite coordinates.")
+        raise MeshLoadError(name, "has vertices with NaN or infinite coordinates")
     center = (low + high) * 0.5
     # centre in float64, store float32, then scale the float32 copy in place: one pass less
     # than scaling in float64, at the cost of a second rounding (about 1e-7 relative)
@@ -718,9 +718,9 @@ def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray,
             positions[begin:begin + _CHUNK] = block
     radius = math.sqrt(largest)
     if not radius < 1e37:  # float32 tops out near 3e38; also catches inf and NaN
-        raise MeshLoadError(f"{name}: has coordinates too large to handle.")
+        raise MeshLoadError(name, "has coordinates too large to handle")
     if radius == 0.0 or not math.isfinite(1.0 / radius):
-        raise MeshLoadError(f"{name}: all vertices are at one point (the mesh has zero size).")
+        raise MeshLoadError(name, "all vertices are at one point (the mesh has zero size)")
     scale = 1.0 / radius
     positions *= np.float32(scale)
     positions += np.float32(0.0)  # -0.0 becomes 0.0, so welding by bit pattern joins them
@@ -768,8 +768,8 @@ def read_mesh(path: str | os.PathLike[str],
         faces = remap.take(faces)
     positions, center, scale = _normalise(name, vertices)
     if not _has_area(positions, faces):
-        raise MeshLoadError(f"{name}: all {len(faces)} of its faces have zero area (they are "
-                            f"lines or points), so there is nothing to draw.")
+        raise MeshLoadError(name, f"all {len(faces)} of its faces have zero area (they are "
+                            f"lines or points), so there is nothing to draw")
 
     def pick(array: np.ndarray | None) -> np.ndarray | None:
         if array is None:
@@ -785,8 +785,8 @@ def read_mesh(path: str | os.PathLike[str],
     if texture is not None:
         if uvs is None:
             texture_label = Path(texture).name or str(texture)
-            raise MeshLoadError(f"{name}: has no texture coordinates (UVs), so the texture "
-                                f"{texture_label} cannot be applied.")
+            raise MeshLoadError(name, f"has no texture coordinates (UVs), so the texture "
+                                f"{texture_label} cannot be applied")
         texture_array, texture_name = _read_texture(texture)
     elif arrays["image"] is not None and texture_size_problem(*arrays["image"].size):
         # embedded in a GLB: refused before it is decoded
@@ -799,8 +799,8 @@ def read_mesh(path: str | os.PathLike[str],
         try:
             texture_array = _image_to_array(arrays["image"])
         except MemoryError:
-            raise MeshLoadError(f"{name}: its texture {texture_name} is too large to "
-                                f"load.") from None
+            raise MeshLoadError(name, f"its texture {texture_name} is too large to "
+                                f"load") from None
         except Exception:
             warnings.append(f"{name}: its texture {texture_name} is not a readable image, so it "
                             f"is shown without it.")
@@ -1277,4 +1277,4 @@ def load_mesh(path: str | os.PathLike[str], texture: str | os.PathLike[str] | No
         return build_render_mesh(read_mesh(path, texture), crease_angle)
     except MemoryError:
         name = Path(path).name or str(path)
-        raise MeshLoadError(f"{name}: is too large to load into the memory available.") from None
+        raise MeshLoadError(name, "is too large to load into the memory available") from None

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import moderngl
 import numpy as np
 
-from celviewer.core.errors import RenderError
+from celviewer.core.errors import RenderError, first_line
 from celviewer.core.renderer import Renderer, park_framebuffer
 from celviewer.settings import Settings
 
@@ -22,17 +22,13 @@ if TYPE_CHECKING:
 REQUIRED_GL = 330
 
 
-def _first_line(error: BaseException) -> str:
-    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-
-
 def create_context() -> moderngl.Context:
     """A standalone OpenGL context without any display (EGL, e.g. Mesa llvmpipe)."""
     wanted = f"{REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10}"
     try:
         return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
     except Exception as error:  # glcontext raises plain Exceptions with driver text
-        reason = _first_line(error)
+        reason = first_line(error)
     # Is EGL there at all, with an OpenGL too old for the shaders? Then say so.
     try:
         probe = moderngl.create_standalone_context(backend="egl")
@@ -98,13 +94,13 @@ def render_image(settings: Settings, mesh: RenderMesh | None, size: tuple[int, i
         if owned is not None:
             owned.release()
         raise RenderError(f"a {size[0]}x{size[1]} image cannot be rendered on this GPU "
-                          f"({_first_line(error)}).") from None
+                          f"({first_line(error)}).") from None
     try:
         active.render(target.framebuffer, settings, size)
         return target.read()
     except moderngl.Error as error:
         raise RenderError(f"rendering a {size[0]}x{size[1]} image failed "
-                          f"({_first_line(error)}).") from None
+                          f"({first_line(error)}).") from None
     finally:
         target.release()
         if owned is not None:

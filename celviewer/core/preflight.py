@@ -118,22 +118,22 @@ def sniff(head: bytes, size: int) -> str | None:
 def check_content(name: str, suffix: str, head: bytes, size: int) -> None:
     """Refuse a file whose bytes are clearly something other than its extension says."""
     if head.startswith((b"\xff\xfe", b"\xfe\xff")) and suffix in (".obj", ".off", ".gltf"):
-        raise MeshLoadError(f"{name}: is UTF-16 text; celviewer reads mesh files written in UTF-8 "
-                            "(or Latin-1), so save it in one of those.")
+        raise MeshLoadError(name, "is UTF-16 text; celviewer reads mesh files written in UTF-8 "
+                            "(or Latin-1), so save it in one of those")
     kind = sniff(head, size)
     if kind is None or kind == suffix or (suffix == ".gltf" and kind == "a JSON file"):
         return  # (JSON that is not glTF: the glTF reader says what is wrong with it)
     expected = _LABELS[suffix]
     if kind.startswith("."):
         stem = name[: -len(suffix)] if name.lower().endswith(suffix) else name
-        raise MeshLoadError(f"{name}: is {_LABELS[kind]}, not {expected}; rename it to "
-                            f"{stem}{kind} to open it.")
+        raise MeshLoadError(name, f"is {_LABELS[kind]}, not {expected}; rename it to "
+                            f"{stem}{kind} to open it")
     hint = ""
     if kind == "a celviewer session":
         hint = "; open it as a session"
     elif kind == "a celviewer ramp":
         hint = "; load it as a ramp"
-    raise MeshLoadError(f"{name}: is {kind}, not {expected}{hint}.")
+    raise MeshLoadError(name, f"is {kind}, not {expected}{hint}")
 
 
 # --- headers against the file size ------------------------------------------------------------
@@ -216,27 +216,27 @@ def _check_ply(name: str, path: Path, head: bytes, size: int) -> str:
         return "ply-binary"
     fmt, elements, header_end = parsed
     if any(count < 0 for _, count, _, _ in elements):
-        raise MeshLoadError(f"{name}: its PLY header announces a negative number of elements.")
+        raise MeshLoadError(name, "its PLY header announces a negative number of elements")
     body = size - header_end
     if fmt.startswith("binary"):
         least = sum(count * (fixed + lists) for _, count, fixed, lists in elements)
         if least > body:
-            raise MeshLoadError(f"{name}: is truncated or corrupt; its header announces "
+            raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
                                 f"{_announced(elements)} (at least {_size_text(least)}), but "
-                                f"the file holds {_size_text(body)} after the header.")
+                                f"the file holds {_size_text(body)} after the header")
         return "ply-binary"
     rows = sum(count for _, count, _, _ in elements)
     # one element per line, at least two characters each ("0\n"): a cheap bound first
     if 2 * rows > body:
-        raise MeshLoadError(f"{name}: is truncated or corrupt; its header announces "
+        raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
                             f"{_announced(elements)}, more than its {_size_text(body)} of text "
-                            "after the header can hold.")
+                            "after the header can hold")
     if rows:
         lines = _count_lines(path, header_end)
         if lines < rows:
-            raise MeshLoadError(f"{name}: is truncated; its header announces "
+            raise MeshLoadError(name, f"is truncated; its header announces "
                                 f"{_announced(elements)} ({rows} lines), but only {lines} "
-                                "lines follow it.")
+                                "lines follow it")
     return "ply-ascii"
 
 
@@ -263,20 +263,20 @@ def _check_off(name: str, path: Path, head: bytes, size: int) -> None:
         return
     vertices, faces = counts
     if vertices < 0 or faces < 0:
-        raise MeshLoadError(f"{name}: its OFF header announces a negative number of vertices "
-                            "or faces.")
+        raise MeshLoadError(name, "its OFF header announces a negative number of vertices "
+                            "or faces")
     announced = f"{_count_text(vertices)} vertices and {_count_text(faces)} faces"
     # a vertex line holds at least "0 0 0\n", a face line "3 0 0 0\n"
     if 6 * vertices + 8 * faces > size:
-        raise MeshLoadError(f"{name}: is truncated or corrupt; its header announces {announced}, "
-                            f"more than its {_size_text(size)} can hold.")
+        raise MeshLoadError(name, f"is truncated or corrupt; its header announces {announced}, "
+                            f"more than its {_size_text(size)} can hold")
     # trimesh reads one vertex or face per line and quietly stops where the file does
     lines = _count_lines(path, 0, _OFF_DATA_LINE)
     needed = vertices + faces + 2  # the keyword and count lines
     if lines < needed and vertices + faces:
         found = max(lines - 2, 0)
-        raise MeshLoadError(f"{name}: is truncated; its header announces {announced}, but "
-                            f"only {found} of those {vertices + faces} lines are there.")
+        raise MeshLoadError(name, f"is truncated; its header announces {announced}, but "
+                            f"only {found} of those {vertices + faces} lines are there")
 
 
 def _tail(path: Path, count: int = 4096) -> bytes:
@@ -289,36 +289,36 @@ def _check_stl(name: str, path: Path, head: bytes, size: int) -> str:
     text_like = b"\0" not in head[:HEAD_BYTES] and head.lstrip()[:5].lower() == b"solid"
     if text_like and (size < 84 or 84 + 50 * int.from_bytes(head[80:84], "little") != size):
         if b"endsolid" not in _tail(path).lower():
-            raise MeshLoadError(f"{name}: is truncated; the text STL file does not end with "
-                                "an 'endsolid' line.")
+            raise MeshLoadError(name, "is truncated; the text STL file does not end with "
+                                "an 'endsolid' line")
         return "stl-ascii"
     if size < 84:
-        raise MeshLoadError(f"{name}: is not a complete STL file; it is {size} bytes, shorter "
-                            "than the 84-byte header of a binary STL.")
+        raise MeshLoadError(name, f"is not a complete STL file; it is {size} bytes, shorter "
+                            "than the 84-byte header of a binary STL")
     count = int.from_bytes(head[80:84], "little")
     expected = 84 + 50 * count
     if size < expected:
-        raise MeshLoadError(f"{name}: is not a complete STL file; its header announces "
+        raise MeshLoadError(name, f"is not a complete STL file; its header announces "
                             f"{_count_text(count)} triangles ({_size_text(expected)}) but the "
-                            f"file is {_size_text(size)}.")
+                            f"file is {_size_text(size)}")
     return "stl-binary"
 
 
 def _check_glb(name: str, head: bytes, size: int) -> None:
     if len(head) < 20:
-        raise MeshLoadError(f"{name}: is not a complete GLB file; it is {size} bytes, shorter "
-                            "than the 20-byte GLB header.")
+        raise MeshLoadError(name, f"is not a complete GLB file; it is {size} bytes, shorter "
+                            "than the 20-byte GLB header")
     version, length, json_length = (int.from_bytes(head[i:i + 4], "little") for i in (4, 8, 12))
     if version != 2:
-        raise MeshLoadError(f"{name}: is a GLB file of version {version}; celviewer reads "
-                            "glTF 2.0.")
+        raise MeshLoadError(name, f"is a GLB file of version {version}; celviewer reads "
+                            "glTF 2.0")
     if head[16:20] != b"JSON":
-        raise MeshLoadError(f"{name}: is a corrupt GLB file; its first chunk is not the JSON "
-                            "chunk.")
+        raise MeshLoadError(name, "is a corrupt GLB file; its first chunk is not the JSON "
+                            "chunk")
     if length > size or 20 + json_length > size:
         claimed = max(length, 20 + json_length)
-        raise MeshLoadError(f"{name}: is truncated or corrupt; its GLB header announces "
-                            f"{_size_text(claimed)}, but the file is {_size_text(size)}.")
+        raise MeshLoadError(name, f"is truncated or corrupt; its GLB header announces "
+                            f"{_size_text(claimed)}, but the file is {_size_text(size)}")
 
 
 # --- memory ------------------------------------------------------------------------------------
@@ -389,9 +389,9 @@ def check_memory(name: str, size: int, kind: str) -> None:
         return
     needed = size * EXPANSION[kind]
     if needed > room:
-        raise MeshLoadError(f"{name}: is too large for the memory available; reading this "
+        raise MeshLoadError(name, f"is too large for the memory available; reading this "
                             f"{_size_text(size)} file needs about {_size_text(needed)}, and "
-                            f"{_size_text(room)} is free.")
+                            f"{_size_text(room)} is free")
 
 
 # --- all of it ---------------------------------------------------------------------------------

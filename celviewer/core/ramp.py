@@ -244,24 +244,24 @@ def _read_bytes(path: Path) -> bytes:
     try:
         size = path.stat().st_size
         if path.is_dir():
-            raise RampError(f"{name}: is a folder, not a ramp file.")
+            raise RampError(name, "is a folder, not a ramp file")
         if size > MAX_FILE_BYTES:
-            raise RampError(f"{name}: is {size // (1024 * 1024)} MB, far too large to be a "
-                            f"ramp file.")
+            raise RampError(name, f"is {size // (1024 * 1024)} MB, far too large to be a "
+                            f"ramp file")
         data = path.read_bytes()
     except FileNotFoundError:
-        raise RampError(f"{name}: no such ramp file.") from None
+        raise RampError(name, "no such ramp file") from None
     except OSError as error:
-        raise RampError(f"{name}: cannot be read ({error.strerror or error}).") from None
+        raise RampError(name, f"cannot be read ({error.strerror or error})") from None
     if not data.strip():
-        raise RampError(f"{name}: the ramp file is empty.")
+        raise RampError(name, "the ramp file is empty")
     return data
 
 
 def _finish(name: str, texels: list[Colour], what: str) -> Ramp:
     problem = _count_problem(len(texels))
     if problem:
-        raise RampError(f"{name}: {problem.replace('texel', what)}.")
+        raise RampError(name, f"{problem.replace('texel', what)}")
     try:
         return Ramp(np.array(texels, dtype=np.float64))
     except RampError as error:  # already checked value by value; kept as a safety net
@@ -271,9 +271,9 @@ def _finish(name: str, texels: list[Colour], what: str) -> Ramp:
 def _check_value(name: str, where: str, value: float, text: str | None = None) -> float:
     shown = text if text is not None else repr(value)
     if not math.isfinite(value):
-        raise RampError(f"{name}: {where}: {shown} is not a finite number.")
+        raise RampError(name, f"{where}: {shown} is not a finite number")
     if not 0.0 <= value <= 1.0:
-        raise RampError(f"{name}: {where}: value {shown} is outside 0..1.")
+        raise RampError(name, f"{where}: value {shown} is outside 0..1")
     return value
 
 
@@ -281,41 +281,41 @@ def _parse_txt(name: str, data: bytes) -> Ramp:
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
-        raise RampError(f"{name}: is not a text file, so not a .txt ramp.") from None
+        raise RampError(name, "is not a text file, so not a .txt ramp") from None
     texels: list[Colour] = []
     for number, line in enumerate(text.splitlines(), start=1):
         words = line.split("#", 1)[0].replace(",", " ").split()
         if not words:
             continue
         if len(words) not in (1, 3):
-            raise RampError(f"{name}: line {number} has {len(words)} numbers; expected 1 "
-                            f"(a grey) or 3 (r g b).")
+            raise RampError(name, f"line {number} has {len(words)} numbers; expected 1 "
+                            f"(a grey) or 3 (r g b)")
         values = []
         for word in words:
             try:
                 value = float(word)
             except ValueError:
-                raise RampError(f"{name}: line {number}: {word!r} is not a number.") from None
+                raise RampError(name, f"line {number}: {word!r} is not a number") from None
             values.append(_check_value(name, f"line {number}", value, word))
         texels.append((values[0], values[0], values[0]) if len(values) == 1
                       else (values[0], values[1], values[2]))
         if len(texels) > MAX_TEXELS:  # too many: count the rest without parsing them
             rest = text.splitlines()[number:]
             extra = sum(1 for rest_line in rest if rest_line.split("#", 1)[0].strip())
-            raise RampError(f"{name}: has {len(texels) + extra} values; a ramp needs "
-                            f"{MIN_TEXELS} to {MAX_TEXELS}.")
+            raise RampError(name, f"has {len(texels) + extra} values; a ramp needs "
+                            f"{MIN_TEXELS} to {MAX_TEXELS}")
     if not texels:
-        raise RampError(f"{name}: has no values, only blank lines and comments.")
+        raise RampError(name, "has no values, only blank lines and comments")
     return _finish(name, texels, "value")
 
 
 def _json_number(name: str, where: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RampError(f"{name}: {where} must be a number, got {json.dumps(value)[:40]}.")
+        raise RampError(name, f"{where} must be a number, got {json.dumps(value)[:40]}")
     try:
         number = float(value)
     except OverflowError:
-        raise RampError(f"{name}: {where} is a huge number, not a value in 0..1.") from None
+        raise RampError(name, f"{where} is a huge number, not a value in 0..1") from None
     return _check_value(name, where, number)
 
 
@@ -323,45 +323,45 @@ def _parse_json(name: str, data: bytes) -> Ramp:
     try:
         parsed = json.loads(data.decode("utf-8-sig"))
     except UnicodeDecodeError:
-        raise RampError(f"{name}: is not a text file, so not a .json ramp.") from None
+        raise RampError(name, "is not a text file, so not a .json ramp") from None
     except json.JSONDecodeError as error:
-        raise RampError(f"{name}: is not valid JSON (line {error.lineno}: {error.msg}).") from None
+        raise RampError(name, f"is not valid JSON (line {error.lineno}: {error.msg})") from None
     except RecursionError:
-        raise RampError(f"{name}: is not valid JSON (nested too deeply).") from None
+        raise RampError(name, "is not valid JSON (nested too deeply)") from None
     except ValueError:  # Python refuses integers of more than 4300 digits
-        raise RampError(f"{name}: is not valid JSON (a number is too long).") from None
+        raise RampError(name, "is not valid JSON (a number is too long)") from None
     if isinstance(parsed, dict):
         if parsed.get("format") != RAMP_FORMAT:
-            raise RampError(f"{name}: is not a celviewer ramp "
-                            f"(no \"format\": \"{RAMP_FORMAT}\").")
+            raise RampError(name, f"is not a celviewer ramp "
+                            f"(no \"format\": \"{RAMP_FORMAT}\")")
         version = parsed.get("version")
         if isinstance(version, bool) or not isinstance(version, int):
-            raise RampError(f"{name}: has no ramp version (\"version\": {RAMP_VERSION}).")
+            raise RampError(name, f"has no ramp version (\"version\": {RAMP_VERSION})")
         if version > RAMP_VERSION:
-            raise RampError(f"{name}: was written by a newer celviewer (ramp version {version}, "
-                            f"this one reads up to {RAMP_VERSION}).")
+            raise RampError(name, f"was written by a newer celviewer (ramp version {version}, "
+                            f"this one reads up to {RAMP_VERSION})")
         if version < 1:
-            raise RampError(f"{name}: has an unknown ramp version {version}.")
+            raise RampError(name, f"has an unknown ramp version {version}")
         if "texels" not in parsed:
-            raise RampError(f"{name}: has no \"texels\" list.")
+            raise RampError(name, "has no \"texels\" list")
         entries = parsed["texels"]
     elif isinstance(parsed, list):
         entries = parsed
     else:
-        raise RampError(f"{name}: must hold a celviewer ramp object or a list of greys, "
-                        f"not a {type(parsed).__name__}.")
+        raise RampError(name, f"must hold a celviewer ramp object or a list of greys, "
+                        f"not a {type(parsed).__name__}")
     if not isinstance(entries, list):
-        raise RampError(f"{name}: \"texels\" must be a list, not a {type(entries).__name__}.")
+        raise RampError(name, f"\"texels\" must be a list, not a {type(entries).__name__}")
     problem = _count_problem(len(entries))
     if problem:
-        raise RampError(f"{name}: {problem}.")
+        raise RampError(name, f"{problem}")
     texels: list[Colour] = []
     for k, entry in enumerate(entries):
         where = f"texel {k}"
         if isinstance(entry, list):
             if len(entry) != 3:
-                raise RampError(f"{name}: {where} must be a grey or [r, g, b], got a list of "
-                                f"{len(entry)}.")
+                raise RampError(name, f"{where} must be a grey or [r, g, b], got a list of "
+                                f"{len(entry)}")
             r, g, b = (_json_number(name, where, v) for v in entry)
             texels.append((r, g, b))
         else:
@@ -382,7 +382,7 @@ def _parse_png(name: str, data: bytes) -> Ramp:
             length = height if width == 1 else width
             problem = _count_problem(length)
             if problem:
-                raise RampError(f"{name}: is {width}x{height} pixels, so it {problem}.")
+                raise RampError(name, f"is {width}x{height} pixels, so it {problem}")
             image.load()
             if image.mode in ("I;16", "I;16B", "I;16L", "I"):
                 pixels = np.asarray(image, dtype=np.float64) / 65535.0
@@ -392,17 +392,17 @@ def _parse_png(name: str, data: bytes) -> Ramp:
     except RampError:
         raise
     except Image.DecompressionBombError:
-        raise RampError(f"{name}: is far too large an image to be a ramp "
-                        f"(a ramp is at most {MAX_TEXELS} pixels wide).") from None
+        raise RampError(name, f"is far too large an image to be a ramp "
+                        f"(a ramp is at most {MAX_TEXELS} pixels wide)") from None
     except UnidentifiedImageError:
         if data.startswith(_PNG_SIGNATURE):
-            raise RampError(f"{name}: is a damaged PNG image (its header cannot be read)."
+            raise RampError(name, "is a damaged PNG image (its header cannot be read)"
                             ) from None
-        raise RampError(f"{name}: is not a PNG image.") from None
+        raise RampError(name, "is not a PNG image") from None
     except Exception as error:  # PIL's decoders raise OSError, SyntaxError, ValueError, ...
         reason = (str(error).strip().rstrip(".") or type(error).__name__).lower()
         what = "a damaged PNG image" if data.startswith(_PNG_SIGNATURE) else "an unreadable image"
-        raise RampError(f"{name}: is {what} ({reason}).") from None
+        raise RampError(name, f"is {what} ({reason})") from None
     line = pixels[:, 0, :] if width == 1 else pixels[height // 2, :, :]
     return Ramp(np.clip(line, 0.0, 1.0))
 
@@ -416,8 +416,8 @@ def _suffix(path: Path) -> str:
     suffix = path.suffix.lower()
     if suffix not in _PARSERS:
         shown = f"'{path.suffix}'" if path.suffix else "without an extension"
-        raise RampError(f"{path.name}: unsupported ramp file type {shown} "
-                        f"(use .png, .txt or .json).")
+        raise RampError(path.name, f"unsupported ramp file type {shown} "
+                        f"(use .png, .txt or .json)")
     return suffix
 
 
@@ -461,11 +461,11 @@ def save_ramp(ramp: Ramp, path: str | os.PathLike[str], *, overwrite: bool = Tru
     target = Path(path)
     data = _ENCODERS[_suffix(target)](ramp)
     if not overwrite and target.exists():
-        raise RampError(f"{target.name}: already exists, not overwriting it.")
+        raise RampError(target.name, "already exists, not overwriting it")
     try:
         atomic_write_bytes(target, data)
     except OSError as error:
-        raise RampError(f"{target.name}: cannot be written ({error.strerror or error}).") from None
+        raise RampError(target.name, f"cannot be written ({error.strerror or error})") from None
 
 
 def ramp_from_spec(spec: str) -> Ramp:

@@ -23,7 +23,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.camera import camera_matrices, gl_bytes
-from celviewer.core.errors import RenderError
+from celviewer.core.errors import RenderError, first_line
 from celviewer.core.lights import PackedLights, VertexTerms, pack_lights, vertex_shade, vertex_terms
 from celviewer.core.outline import all_in_front, outline_candidates
 from celviewer.settings import Settings
@@ -53,7 +53,7 @@ def shader_source(name: str) -> str:
     try:
         text = (SHADER_DIR / name).read_text(encoding="utf-8")
     except OSError as error:
-        raise RenderError(f"{name}: shader file missing from the installation ({error}).") from None
+        raise RenderError(name, f"shader file missing from the installation ({error})") from None
     return expand_includes(text)
 
 
@@ -156,8 +156,8 @@ def _compile(ctx: moderngl.Context, name: str,
         stage, detail = _compiler_message(error)
         entry = stages.get(stage or "")
         where = entry[0] if entry else f"the {name} program"
-        raise RenderError(f"{where}: the {name} shader failed to compile or link on this OpenGL "
-                          f"driver ({detail}).") from None
+        raise RenderError(where, f"the {name} shader failed to compile or link on this OpenGL "
+                          f"driver ({detail})") from None
 
 
 def _compiler_message(error: BaseException) -> tuple[str | None, str]:
@@ -295,15 +295,15 @@ class Renderer:
             try:
                 uploaded = self._upload(mesh, created)
             except moderngl.Error as error:
-                problem = str(error).strip().splitlines()[0] if str(error).strip() else "error"
+                problem = first_line(error, "error")
                 self._release_all(created)
-                raise RenderError(f"{mesh.name}: could not be uploaded to the GPU "
-                                  f"({problem}).") from None
+                raise RenderError(mesh.name, f"could not be uploaded to the GPU "
+                                  f"({problem})") from None
             # moderngl does not raise when a buffer does not fit; OpenGL only sets the flag
             if self.ctx.error == "GL_OUT_OF_MEMORY":
                 self._release_all(created)
-                raise RenderError(f"{mesh.name}: is too large for the GPU's memory "
-                                  f"({mesh.triangle_count:,} triangles).")
+                raise RenderError(mesh.name, f"is too large for the GPU's memory "
+                                  f"({mesh.triangle_count:,} triangles)")
         self._release_mesh()
         self._shade_key = None
         self.mesh_generation += 1
