@@ -167,7 +167,7 @@ def run_render(argv: Sequence[str]) -> int:
         raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
 
     from celviewer.core.image import save_png
-    from celviewer.core.mesh import load_mesh
+    from celviewer.core.io import load_mesh
     from celviewer.core.offscreen import render_image
 
     mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,

@@ -14,7 +14,7 @@ import moderngl_window
 import numpy as np
 from moderngl_window.conf import settings as window_settings
 
-from celviewer.core.mesh import load_mesh
+from celviewer.core.io import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
 from celviewer.settings import CameraSettings, Light, Settings

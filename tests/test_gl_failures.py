@@ -15,7 +15,7 @@ from celviewer.cli import main
 from celviewer.core import offscreen
 from celviewer.core import renderer as renderer_module
 from celviewer.core.errors import RenderError
-from celviewer.core.mesh import load_mesh
+from celviewer.core.io import load_mesh
 from celviewer.core.renderer import Renderer
 
 REPO = Path(__file__).resolve().parent.parent

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from celviewer.core.mesh import load_mesh
+from celviewer.core.io import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import PRESETS
 from celviewer.settings import Light, Settings

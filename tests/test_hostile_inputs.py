@@ -27,9 +27,8 @@ import pytest
 from PIL import Image
 
 from celviewer.cli import main
-from celviewer.core import preflight
 from celviewer.core.errors import CelviewerError, MeshLoadError
-from celviewer.core.mesh import load_mesh, read_mesh
+from celviewer.core.io import load_mesh, preflight, read_mesh
 from celviewer.core.ramp import load_ramp
 from celviewer.settings import load_session
 

@@ -13,9 +13,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
-from celviewer.core import mesh as mesh_module
 from celviewer.core.errors import MeshLoadError
-from celviewer.core.mesh import (
+from celviewer.core.geometry import group_hashed, group_pairs
+from celviewer.core.io import (
     SUPPORTED_EXTENSIONS,
     RenderMesh,
     SourceMesh,
@@ -23,6 +23,7 @@ from celviewer.core.mesh import (
     load_mesh,
     read_mesh,
 )
+from celviewer.core.io.ply import strips_to_triangles
 
 # --- helpers ---------------------------------------------------------------------------------
 
@@ -278,7 +279,7 @@ def test_group_hashed_survives_hash_collisions() -> None:
     rng = np.random.default_rng(3)
     keys = rng.integers(0, 40, 500).astype(np.uint64)
     for hashes in (np.zeros(500, np.uint64), keys % np.uint64(3), keys):
-        order, new = mesh_module._group_hashed(hashes, (keys,))
+        order, new = group_hashed(hashes, (keys,))
         sorted_keys = keys[order]
         assert sorted(order.tolist()) == list(range(500))
         # equal keys are contiguous and each new key is flagged
@@ -303,7 +304,7 @@ def test_group_pairs_exact_and_hashed(case: str) -> None:
     low[500:] = low[:500]
     high[500:] = high[:500]
     given = list(zip(low.tolist(), high.tolist(), strict=True))
-    order, new = mesh_module._group_pairs(low, high - low, bits)
+    order, new = group_pairs(low, high - low, bits)
     assert sorted(order.tolist()) == list(range(1000))
     pairs = [given[i] for i in order.tolist()]
     # equal pairs are contiguous and each new one is flagged
@@ -316,7 +317,7 @@ def test_group_pairs_exact_and_hashed(case: str) -> None:
 
 def test_strips_to_triangles() -> None:
     strips = np.array([0, 1, 2, 3, -1, 4, 5, 6, 6, 7])
-    triangles = mesh_module._strips_to_triangles(strips).tolist()
+    triangles = strips_to_triangles(strips).tolist()
     assert triangles == [[0, 1, 2], [2, 1, 3], [4, 5, 6]]
 
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import celviewer.core.renderer as renderer_module
 from celviewer.core.camera import camera_matrices
-from celviewer.core.mesh import SourceMesh, build_render_mesh, load_mesh
+from celviewer.core.io import SourceMesh, build_render_mesh, load_mesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.outline import all_in_front, camera_centre, face_planes
 from celviewer.core.renderer import Renderer

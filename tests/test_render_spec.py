@@ -15,8 +15,8 @@ from hypothesis import HealthCheck, given
 from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
+from celviewer.core.io import load_mesh
 from celviewer.core.lights import pack_lights, vertex_shade
-from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import Ramp, ramp_index
 from celviewer.core.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import celviewer.core.renderer as renderer_module
+from celviewer.core.io import load_mesh
 from celviewer.core.lights import pack_lights
-from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.renderer import MeshVariant, Renderer
 from celviewer.settings import Light, Settings

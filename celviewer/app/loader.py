@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Literal
 
 from celviewer.core.errors import CelviewerError, first_line
-from celviewer.core.mesh import RenderMesh, SourceMesh, build_render_mesh, read_mesh
+from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 
 JobKind = Literal["open", "crease"]
 

@@ -55,7 +55,7 @@ from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError, first_line
 from celviewer.core.files import atomic_write_text
-from celviewer.core.mesh import SUPPORTED_EXTENSIONS, RenderMesh
+from celviewer.core.io import SUPPORTED_EXTENSIONS, RenderMesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.ramp import Ramp, load_ramp, save_ramp
 from celviewer.core.renderer import Renderer

@@ -21,8 +21,8 @@ import numpy as np
 import celviewer.core.lights as lights_module
 import celviewer.core.renderer as renderer_module
 from celviewer.bench.timing import Rounds, frame_seconds, median
+from celviewer.core.io import RenderMesh
 from celviewer.core.lights import pack_lights, vertex_shade
-from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
 from celviewer.settings import Light, Settings

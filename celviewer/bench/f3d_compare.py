@@ -28,7 +28,7 @@ import moderngl
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.frames import VARIANTS
 from celviewer.bench.timing import Rounds, frame_seconds
-from celviewer.core.mesh import RenderMesh
+from celviewer.core.io import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
 from celviewer.settings import Settings

@@ -14,7 +14,7 @@ import moderngl
 
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds, probe_seconds
-from celviewer.core.mesh import RenderMesh
+from celviewer.core.io import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
 from celviewer.settings import Light, Settings

@@ -67,7 +67,7 @@ def worker(mode: str, path: str, warmup: str) -> dict[str, Any]:
         trimesh.load(path, **kwargs)
         result["seconds"] = time.perf_counter() - start
     else:
-        from celviewer.core.mesh import build_render_mesh, read_mesh
+        from celviewer.core.io import build_render_mesh, read_mesh
         from celviewer.core.offscreen import OffscreenTarget, create_context
         from celviewer.core.renderer import Renderer
         from celviewer.settings import Settings

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from celviewer.core.mesh import RenderMesh, SourceMesh, build_render_mesh
+from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh
 
 #: Where the real models live when the shared folder is mounted.
 SHARED_MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"

@@ -26,8 +26,8 @@ import numpy as np
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.camera import camera_matrices, gl_bytes
+from celviewer.core.io import RenderMesh
 from celviewer.core.lights import pack_lights
-from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import (
     MeshVariant,

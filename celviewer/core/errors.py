@@ -25,6 +25,14 @@ def first_line(error: BaseException, empty: str | None = None) -> str:
     return type(error).__name__ if empty is None else empty
 
 
+def describe_error(error: BaseException) -> str:
+    """``"TypeName: first line"`` of an unexpected exception (the line cut at 120 characters),
+    for the parenthesis of a message about a library failing on a file."""
+    text = first_line(error, "")
+    text = text if len(text) <= 120 else text[:117] + "..."
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
 class CelviewerError(Exception):
     """Base class: ``error.file`` names the file (or None), ``error.problem`` says what is wrong
     with it, and ``str(error)`` is the sentence shown to the user."""

@@ -16,7 +16,7 @@ from celviewer.core.renderer import Renderer, park_framebuffer
 from celviewer.settings import Settings
 
 if TYPE_CHECKING:
-    from celviewer.core.mesh import RenderMesh
+    from celviewer.core.meshdata import RenderMesh
 
 #: Geometry shaders and texelFetch need OpenGL 3.3 core.
 REQUIRED_GL = 330

@@ -29,7 +29,7 @@ from celviewer.core.outline import all_in_front, outline_candidates
 from celviewer.settings import Settings
 
 if TYPE_CHECKING:
-    from celviewer.core.mesh import RenderMesh
+    from celviewer.core.meshdata import RenderMesh
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 #: Depth pull of the outline toward the camera, in NDC units.

@@ -1,0 +1,163 @@
+"""PLY, text and binary, including faces stored as triangle strips."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from celviewer.core.errors import MeshLoadError, describe_error
+from celviewer.core.io.format import Format
+from celviewer.core.io.preflight import count_lines, count_text, size_text
+from celviewer.core.io.scene import (
+    Loaded,
+    Part,
+    load_scene,
+    resolver_for,
+    resolver_warnings,
+    scene_parts,
+)
+
+LABEL = "a PLY file"
+
+_PLY_TYPES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2,
+              "int16": 2, "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4,
+              "float": 4, "float32": 4, "double": 8, "float64": 8}
+
+
+def read_ply(path: Path) -> Loaded:
+    """PLY, plus faces stored as a ``tristrips`` element (trimesh reads those as a point cloud)."""
+    resolver = resolver_for(path)
+    scene = load_scene(path.name, str(path), "ply", resolver, path, label=LABEL)
+    loaded = scene_parts(path.name, scene)
+    if not loaded.parts:
+        for geometry in scene.geometry.values():
+            part = _tristrip_part(path.name, geometry)
+            if part is not None:
+                loaded.parts.append(part)
+                loaded.non_surfaces.clear()
+    resolver_warnings(path.name, resolver, loaded)
+    return loaded
+
+
+def _tristrip_part(name: str, geometry: Any) -> Part | None:
+    raw = getattr(geometry, "metadata", {}).get("_ply_raw") or {}
+    strips = raw.get("tristrips")
+    if not strips or "vertex" not in raw:
+        return None
+    try:
+        data = strips["data"]
+        field_name = next(iter(strips["properties"]))
+        rows = data[field_name]
+        if rows.dtype.names:  # binary: (count, values) records
+            indices = np.concatenate([np.asarray(r[1], dtype=np.int64).ravel() for r in rows])
+        else:  # ascii: one object array per strip
+            indices = np.concatenate([np.asarray(r, dtype=np.int64).ravel() for r in rows])
+        vertex = raw["vertex"]["data"]
+        vertices = np.column_stack([np.asarray(vertex[c], dtype=np.float64) for c in "xyz"])
+    except Exception as error:
+        raise MeshLoadError(name, f"has triangle strips that could not be read "
+                            f"({describe_error(error)})") from None
+    faces = strips_to_triangles(indices)
+    return Part(vertices, faces, None, None, None, None, None, None)
+
+
+def strips_to_triangles(indices: np.ndarray) -> np.ndarray:
+    """Triangle strips (``-1`` restarts a strip) to triangles, with the strip's alternating
+    winding undone and the degenerate triangles that stitch strips together dropped."""
+    n = len(indices)
+    if n < 3:
+        return np.zeros((0, 3), dtype=np.int64)
+    is_restart = indices < 0
+    # position of each index inside its strip, to know which triangles are flipped
+    strip_start = np.maximum.accumulate(np.where(is_restart, np.arange(n) + 1, 0))
+    local = np.arange(n) - strip_start
+    tri = np.column_stack([indices[:-2], indices[1:-1], indices[2:]])
+    odd = (local[:-2] % 2) == 1
+    tri[odd] = tri[odd][:, [1, 0, 2]]
+    valid = ((tri >= 0).all(axis=1) & (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2])
+             & (tri[:, 0] != tri[:, 2]))
+    return tri[valid]
+
+
+def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int] | None:
+    """(format, [(element, count, fixed bytes per row, bytes per list count)], header length)
+    of a PLY header, or None when the head holds no complete header (trimesh then reports)."""
+    end = re.search(rb"end_header[ \t]*\r?\n", head)
+    if end is None:
+        return None
+    try:
+        lines = head[: end.start()].decode("ascii").splitlines()
+    except UnicodeDecodeError:
+        return None
+    fmt = ""
+    elements: list[list] = []
+    for line in lines[1:]:
+        words = line.split()
+        if not words:
+            continue
+        if words[0] == "format" and len(words) >= 2:
+            fmt = words[1]
+        elif words[0] == "element" and len(words) == 3:
+            try:
+                count = int(words[2])
+            except ValueError:
+                return None
+            elements.append([words[1], count, 0, 0])
+        elif words[0] == "property" and elements:
+            if len(words) == 5 and words[1] == "list":
+                count_size = _PLY_TYPES.get(words[2], 1)
+                item_size = _PLY_TYPES.get(words[3], 1)
+                # a face has at least 3 corners; any other list may be empty
+                least = 3 if elements[-1][0] == "face" else 0
+                elements[-1][3] += count_size + least * item_size
+            elif len(words) == 3:
+                elements[-1][2] += _PLY_TYPES.get(words[1], 1)
+    return fmt, [tuple(e) for e in elements], end.end()
+
+
+def _announced(elements: list[tuple[str, int, int, int]]) -> str:
+    named = {"vertex": ("vertex", "vertices"), "face": ("face", "faces")}
+    parts = []
+    for element, count, _, _ in elements:
+        if count:
+            one, many = named.get(element, (f"{element} row", f"{element} rows"))
+            parts.append(f"{count_text(count)} {one if count == 1 else many}")
+    return " and ".join(parts) if parts else "no data"
+
+
+def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
+    """The PLY's variant ("ascii" or "binary"); refuses a header the file cannot hold."""
+    parsed = _ply_header(head)
+    if parsed is None:
+        return "binary"
+    fmt, elements, header_end = parsed
+    if any(count < 0 for _, count, _, _ in elements):
+        raise MeshLoadError(name, "its PLY header announces a negative number of elements")
+    body = size - header_end
+    if fmt.startswith("binary"):
+        least = sum(count * (fixed + lists) for _, count, fixed, lists in elements)
+        if least > body:
+            raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
+                                f"{_announced(elements)} (at least {size_text(least)}), but "
+                                f"the file holds {size_text(body)} after the header")
+        return "binary"
+    rows = sum(count for _, count, _, _ in elements)
+    # one element per line, at least two characters each ("0\n"): a cheap bound first
+    if 2 * rows > body:
+        raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
+                            f"{_announced(elements)}, more than its {size_text(body)} of text "
+                            "after the header can hold")
+    if rows:
+        lines = count_lines(path, header_end)
+        if lines < rows:
+            raise MeshLoadError(name, f"is truncated; its header announces "
+                                f"{_announced(elements)} ({rows} lines), but only {lines} "
+                                "lines follow it")
+    return "ascii"
+
+
+# measured: binary 14.3 and 18.3, text 17.2
+FORMAT = Format(".ply", LABEL, read_ply, check_ply, {"binary": 21.0, "ascii": 20.0})

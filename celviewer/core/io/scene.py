@@ -1,0 +1,332 @@
+"""Reading through trimesh: the folder sandbox, scene flattening and the failure messages.
+
+Every reader uses trimesh with ``process=False`` (trimesh's processing merges vertices and
+validates faces, which costs about as much as parsing again; the geometry build welds once),
+flattens scenes applying their node transforms, and hands back plain numpy ``Part``s.
+trimesh (about 0.7 s to import) is imported when a mesh is first read, so the window can list
+the supported extensions at start-up without paying for it.
+"""
+
+from __future__ import annotations
+
+import functools
+import io
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from celviewer.core.errors import MeshLoadError, describe_error
+from celviewer.core.io.textures import IMAGE_SUFFIXES, texture_size_problem
+
+
+@dataclass
+class Part:
+    """One mesh of a file (a scene node), already moved by its node transform."""
+
+    vertices: np.ndarray  # (n, 3) float64
+    faces: np.ndarray  # (m, 3) int64 into vertices
+    normals: np.ndarray | None  # (n, 3) from the file
+    uvs: np.ndarray | None  # (n, 2) float32
+    colors: np.ndarray | None  # (n, 4) float32
+    image: Any | None  # PIL image of the base-colour texture
+    image_name: str | None
+    material_color: tuple[float, float, float, float] | None
+    # what tells textures apart: the file name, or the image object for embedded ones
+    image_key: str | None = None
+
+
+@dataclass
+class Loaded:
+    parts: list[Part] = field(default_factory=list)
+    non_surfaces: list[str] = field(default_factory=list)  # "a point cloud", "a line set"
+    warnings: list[str] = field(default_factory=list)
+
+
+def resolver_for(path: Path) -> Any:
+    """A trimesh file resolver for ``path`` (see ``_resolver_class``)."""
+    return _resolver_class()(str(path))
+
+
+@functools.cache
+def _resolver_class() -> type:
+    """A trimesh file resolver that remembers what it could not find and re-encodes MTL files.
+
+    trimesh swallows a missing MTL or texture silently; recording the names lets us tell the user.
+    MTL text that is not UTF-8 would make trimesh reach for ``charset_normalizer`` (not installed)
+    and drop every material, so it is handed over re-encoded from Latin-1.
+    Only files in the mesh's folder (and below it) are read: a file the user opened must not make
+    celviewer read others elsewhere (``../secret.bin``, ``/etc/passwd``); such names are recorded
+    in ``outside``. (trimesh still tries the bare file name inside the folder first, which finds
+    textures that an exporter named by an absolute path on its own machine.) trimesh's fallback
+    of reading ``model.gltf`` when a .gltf file is not JSON is refused too (``not_json``), and
+    images too large to decode safely are not handed over (``too_large``).
+    """
+    from trimesh.resolvers import FilePathResolver
+
+    class RecordingResolver(FilePathResolver):
+        def __init__(self, source: str) -> None:
+            super().__init__(source, allow_anywhere=False)
+            self.missing: list[str] = []
+            self.undecodable: list[str] = []
+            self.outside: list[str] = []
+            self.too_large: list[tuple[str, str]] = []
+            self.not_json = False
+
+        def get(self, name: str) -> bytes:
+            if name == "model.gltf":  # only ever asked for when the picked file is not JSON
+                self.not_json = True
+                raise FileNotFoundError(name)
+            try:
+                data = super().get(name)
+            except ValueError:  # trimesh: the name escapes the folder
+                self.outside.append(name.strip())
+                raise
+            except Exception:
+                self.missing.append(name.strip())
+                raise
+            lower = name.strip().lower()
+            if lower.endswith(".mtl"):
+                try:
+                    data.decode("utf-8")
+                except UnicodeDecodeError:
+                    data = data.decode("latin-1").encode("utf-8")
+            elif lower.endswith(IMAGE_SUFFIXES):
+                try:
+                    from PIL import Image
+
+                    # header only: cheap, and trimesh hides failures
+                    problem = texture_size_problem(*Image.open(io.BytesIO(data)).size)
+                except Image.DecompressionBombError:
+                    problem = "is far too large an image to decode safely"
+                except Exception:
+                    self.undecodable.append(name.strip())
+                    problem = None
+                if problem:
+                    self.too_large.append((name.strip(), problem))
+                    raise ValueError(f"{name} {problem}")
+            return data
+
+    return RecordingResolver
+
+
+def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Path | None = None,
+                *, label: str, binary_problem: Callable[[Path], str | None] | None = None,
+                json_problem: Callable[[Path], str] | None = None) -> Any:
+    """A trimesh scene read from ``file_obj``, or ``MeshLoadError`` with one sentence.
+
+    ``label`` names the format in messages ("an OBJ file"). When trimesh gives up decoding
+    binary data as text, ``binary_problem`` may say why the file is not valid binary data of its
+    format; when a .gltf file is not JSON, ``json_problem`` says what is wrong with its text.
+    """
+    import trimesh
+
+    try:
+        # corrupt numbers make trimesh's own arithmetic warn; the checks here report them
+        with np.errstate(all="ignore"):
+            return trimesh.load_scene(file_obj, file_type=file_type, resolver=resolver,
+                                      process=False)
+    except MemoryError:
+        raise MeshLoadError(name, "is too large to load into memory") from None
+    except Exception as error:
+        # a missing MTL or texture never stops trimesh; a missing buffer (glTF .bin) does
+        outside = [m for m in getattr(resolver, "outside", [])
+                   if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
+        if outside:
+            raise MeshLoadError(name, f"refers to {outside[0]}, which is outside its folder; "
+                                f"celviewer reads only files in the folder of the file you "
+                                f"opened (or below it)") from None
+        if getattr(resolver, "not_json", False) and path is not None and json_problem:
+            raise MeshLoadError(name, f"is not a valid glTF file; its text is not JSON "
+                                f"({json_problem(path)})") from None
+        missing = [m for m in getattr(resolver, "missing", [])
+                   if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
+        if missing:
+            raise MeshLoadError(name, f"refers to {missing[0]}, which was not found "
+                                f"next to it") from None
+        message = str(error)
+        if isinstance(error, IndexError) or "outside the range" in message:
+            # trimesh indexes its vertex array with the face indices as read
+            raise MeshLoadError(name, "has faces that refer to vertices that do not exist "
+                                "(indices out of range)") from None
+        if isinstance(error, (UnicodeDecodeError, ImportError)):
+            # trimesh fell back to decoding binary data as text (and to charset_normalizer)
+            problem = binary_problem(path) if binary_problem and path is not None else None
+            if problem:
+                raise MeshLoadError(name, problem) from None
+            raise MeshLoadError(name, f"could not be read as {label}; "
+                                f"it is neither valid text nor a valid binary file") from None
+        raise MeshLoadError(name, f"could not be read as {label}; it "
+                            f"looks truncated or corrupt ({describe_error(error)})") from None
+
+
+def read_with_trimesh(path: Path, file_type: str, **explain: Any) -> Loaded:
+    """The parts of a file trimesh reads as it is (``explain``: see ``load_scene``)."""
+    resolver = resolver_for(path)
+    scene = load_scene(path.name, str(path), file_type, resolver, path, **explain)
+    loaded = scene_parts(path.name, scene)
+    resolver_warnings(path.name, resolver, loaded)
+    return loaded
+
+
+def resolver_warnings(name: str, resolver: Any, loaded: Loaded) -> None:
+    shown = {p.image_name for p in loaded.parts if p.image is not None}
+    for outside in dict.fromkeys(resolver.outside):
+        if outside.lower().endswith(".mtl"):
+            loaded.warnings.append(f"{name}: its material file {outside} is outside the mesh's "
+                                   f"folder, so it was not read and the mesh is shown without "
+                                   f"its materials.")
+        else:
+            loaded.warnings.append(f"{name}: its texture {outside} is outside the mesh's folder, "
+                                   f"so it was not read and the mesh is shown without it (attach "
+                                   f"it yourself to use it).")
+    for image, problem in dict.fromkeys(resolver.too_large):
+        loaded.warnings.append(f"{name}: its texture {image} {problem}, so the mesh is shown "
+                               f"without it.")
+    for missing in dict.fromkeys(resolver.missing):
+        what = "material file" if missing.lower().endswith(".mtl") else "file"
+        if missing.lower().endswith(IMAGE_SUFFIXES):
+            what = "texture"
+        loaded.warnings.append(f"{name}: its {what} {missing} was not found, so it is shown "
+                               f"without it.")
+    for bad in dict.fromkeys(resolver.undecodable):
+        if bad not in shown:
+            loaded.warnings.append(f"{name}: its texture {bad} is not a readable image, so it is "
+                                   f"shown without it.")
+
+
+def scene_parts(name: str, scene: Any) -> Loaded:
+    """Every mesh instance of a trimesh scene, moved by its node transform."""
+    import trimesh
+
+    loaded = Loaded()
+    graph = scene.graph
+    for node in graph.nodes_geometry:
+        transform, geometry_name = graph[node]
+        geometry = scene.geometry.get(geometry_name)
+        if isinstance(geometry, trimesh.Trimesh):
+            if len(geometry.faces) == 0:
+                if len(geometry.vertices):
+                    loaded.non_surfaces.append("a point cloud")
+                continue
+            loaded.parts.append(_part_from_trimesh(name, geometry, transform, loaded.warnings))
+        elif isinstance(geometry, trimesh.PointCloud):
+            loaded.non_surfaces.append("a point cloud")
+        elif geometry is not None:
+            loaded.non_surfaces.append("a line set")
+    return loaded
+
+
+def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
+                       warnings: list[str]) -> Part:
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    if vertices.ndim != 2 or vertices.shape[1] not in (2, 3):
+        raise MeshLoadError(name, "has vertices that do not have three coordinates (x y z)")
+    if vertices.shape[1] == 2:  # a flat drawing: put it in the z = 0 plane
+        vertices = np.column_stack([vertices, np.zeros(len(vertices))])
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise MeshLoadError(name, "has faces that are not triangles or polygons")
+    # trimesh keeps normals read from the file in its cache; reading the ``vertex_normals``
+    # property instead would compute them when the file had none.
+    normals = mesh._cache.cache.get("vertex_normals")
+    if normals is not None:
+        normals = np.asarray(normals, dtype=np.float64)
+        if normals.shape != vertices.shape:
+            normals = None
+
+    transform = np.asarray(transform, dtype=np.float64)
+    if not np.isfinite(transform).all():
+        raise MeshLoadError(name, "has a scene node whose transform is not finite numbers")
+    if not np.allclose(transform, np.eye(4)):
+        rotation, offset = transform[:3, :3], transform[:3, 3]
+        vertices = vertices @ rotation.T + offset
+        if normals is not None:
+            try:  # normals move with the inverse transpose
+                normals = normals @ np.linalg.inv(rotation)
+            except np.linalg.LinAlgError:
+                normals = None
+        if np.linalg.det(rotation) < 0:  # a mirror turns the faces inside out
+            faces = faces[:, ::-1]
+
+    uvs = colors = image = image_name = material_color = None
+    visual = mesh.visual
+    kind = getattr(visual, "kind", None)
+    if kind == "texture":
+        uv = getattr(visual, "uv", None)
+        if uv is not None and len(uv) == len(vertices) and np.ndim(uv) == 2:
+            with np.errstate(over="ignore", invalid="ignore"):  # checked in _combine
+                uvs = np.asarray(uv, dtype=np.float32)[:, :2]
+            if uvs.shape[1] != 2:
+                uvs = None
+        image, image_name, material_color = _material_info(name, visual.material)
+        vertex_color = mesh.vertex_attributes.get("color")
+        if vertex_color is not None and len(vertex_color) == len(vertices):
+            colors = _colors_to_float(vertex_color)
+    elif kind == "vertex":
+        colors = _colors_to_float(visual.vertex_colors)
+    elif kind == "face":
+        warnings.append(f"{name}: has per-face colours, which celviewer does not show.")
+    if image is not None and uvs is None:
+        image = image_name = None  # a texture without coordinates cannot be placed
+    image_key = None
+    if image is not None:
+        file_path = (getattr(image, "info", {}) or {}).get("file_path")
+        image_key = str(file_path) if file_path else f"embedded {id(image)}"
+    return Part(vertices, faces, normals, uvs, colors, image, image_name, material_color,
+                 image_key)
+
+
+def _colors_to_float(colors: Any) -> np.ndarray | None:
+    array = np.asarray(colors)
+    if array.ndim != 2 or array.shape[1] not in (3, 4):
+        return None
+    scale = 255.0 if array.dtype.kind in "ui" else 1.0
+    out = np.ones((len(array), 4), dtype=np.float32)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out[:, : array.shape[1]] = array / np.float32(scale)
+    return np.clip(np.nan_to_num(out, nan=1.0), 0.0, 1.0)
+
+
+def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
+                                                     tuple[float, float, float, float] | None]:
+    """(base-colour image, its name, flat base colour) of a trimesh material."""
+    if material is None:
+        return None, None, None
+    image = getattr(material, "baseColorTexture", None)
+    if image is None:
+        image = getattr(material, "image", None)
+    if image is not None and _is_placeholder(image):
+        image = None
+    color = getattr(material, "baseColorFactor", None)
+    if color is None:
+        color = getattr(material, "diffuse", None)
+    flat = None
+    if color is not None:
+        raw = np.asarray(color).ravel()
+        rgba = raw.astype(np.float64) / (255.0 if raw.dtype.kind in "ui" else 1.0)
+        if rgba.size in (3, 4) and np.isfinite(rgba).all():
+            flat = tuple(float(c) for c in np.clip(np.append(rgba, 1.0)[:4], 0.0, 1.0))
+    image_name = None
+    if image is not None:
+        info = getattr(image, "info", {}) or {}
+        image_name = info.get("file_path") or getattr(image, "filename", None) or None
+        if image_name:
+            image_name = os.path.basename(str(image_name))
+        else:
+            label = getattr(material, "name", None) or "texture"
+            image_name = f"{label} (embedded in {name})"
+    return image, image_name, flat
+
+
+def _is_placeholder(image: Any) -> bool:
+    """trimesh gives UVs without a material a 2x2 grey stand-in image; that is no texture."""
+    try:
+        if image.size != (2, 2) or (getattr(image, "info", {}) or {}).get("file_path"):
+            return False
+        return bool((np.asarray(image.convert("RGBA")) == (100, 100, 100, 255)).all())
+    except Exception:
+        return False
