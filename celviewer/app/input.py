@@ -20,6 +20,7 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core import camera as camera_math
+from celviewer.core.io.textures import IMAGE_SUFFIXES
 from celviewer.settings import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
 
 # --- tuning ------------------------------------------------------------------------------------
@@ -175,7 +176,6 @@ def shortcut_help() -> list[tuple[str, str]]:
 # --- dropped files ------------------------------------------------------------------------------
 
 FileKind = Literal["mesh", "texture", "ramp", "session"]
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".tif", ".tiff", ".webp")
 
 
 def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | None:

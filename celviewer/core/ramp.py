@@ -30,6 +30,7 @@ from PIL import Image, UnidentifiedImageError
 
 from celviewer.core.errors import RampError
 from celviewer.core.files import atomic_write_bytes
+from celviewer.core.userfiles import check_version, parse_json, read_user_file
 
 MIN_TEXELS = 2
 MAX_TEXELS = 256
@@ -239,25 +240,6 @@ def preset_names() -> list[str]:
 # --- files ---------------------------------------------------------------------------------------
 
 
-def _read_bytes(path: Path) -> bytes:
-    name = path.name
-    try:
-        size = path.stat().st_size
-        if path.is_dir():
-            raise RampError(name, "is a folder, not a ramp file")
-        if size > MAX_FILE_BYTES:
-            raise RampError(name, f"is {size // (1024 * 1024)} MB, far too large to be a "
-                            f"ramp file")
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise RampError(name, "no such ramp file") from None
-    except OSError as error:
-        raise RampError(name, f"cannot be read ({error.strerror or error})") from None
-    if not data.strip():
-        raise RampError(name, "the ramp file is empty")
-    return data
-
-
 def _finish(name: str, texels: list[Colour], what: str) -> Ramp:
     problem = _count_problem(len(texels))
     if problem:
@@ -320,28 +302,10 @@ def _json_number(name: str, where: str, value: Any) -> float:
 
 
 def _parse_json(name: str, data: bytes) -> Ramp:
-    try:
-        parsed = json.loads(data.decode("utf-8-sig"))
-    except UnicodeDecodeError:
-        raise RampError(name, "is not a text file, so not a .json ramp") from None
-    except json.JSONDecodeError as error:
-        raise RampError(name, f"is not valid JSON (line {error.lineno}: {error.msg})") from None
-    except RecursionError:
-        raise RampError(name, "is not valid JSON (nested too deeply)") from None
-    except ValueError:  # Python refuses integers of more than 4300 digits
-        raise RampError(name, "is not valid JSON (a number is too long)") from None
+    parsed = parse_json(name, data, RampError, not_text="is not a text file, so not a .json ramp")
     if isinstance(parsed, dict):
-        if parsed.get("format") != RAMP_FORMAT:
-            raise RampError(name, f"is not a celviewer ramp "
-                            f"(no \"format\": \"{RAMP_FORMAT}\")")
-        version = parsed.get("version")
-        if isinstance(version, bool) or not isinstance(version, int):
-            raise RampError(name, f"has no ramp version (\"version\": {RAMP_VERSION})")
-        if version > RAMP_VERSION:
-            raise RampError(name, f"was written by a newer celviewer (ramp version {version}, "
-                            f"this one reads up to {RAMP_VERSION})")
-        if version < 1:
-            raise RampError(name, f"has an unknown ramp version {version}")
+        check_version(name, parsed, RampError, format_key=RAMP_FORMAT, kind="ramp",
+                      current=RAMP_VERSION, show_current=True)
         if "texels" not in parsed:
             raise RampError(name, "has no \"texels\" list")
         entries = parsed["texels"]
@@ -425,7 +389,8 @@ def load_ramp(path: str | os.PathLike[str]) -> Ramp:
     """Read a ramp file, by extension. Every problem is a ``RampError`` naming the file."""
     source = Path(path)
     parser = _PARSERS[_suffix(source)]
-    return parser(source.name, _read_bytes(source))
+    data = read_user_file(source, RampError, "ramp file", max_bytes=MAX_FILE_BYTES)
+    return parser(source.name, data)
 
 
 def _encode_txt(ramp: Ramp) -> bytes:
