@@ -141,7 +141,7 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
 
 def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
     if option.path == ("ramp", "source"):
-        from celviewer.core.ramp import ramp_from_spec
+        from celviewer.core.shading.ramp import ramp_from_spec
 
         settings.ramp.texels = ramp_from_spec(value).to_settings()
     elif option.path == ("outline", "width"):
@@ -168,7 +168,7 @@ def run_render(argv: Sequence[str]) -> int:
 
     from celviewer.core.image import save_png
     from celviewer.core.io import load_mesh
-    from celviewer.core.offscreen import render_image
+    from celviewer.core.render.offscreen import render_image
 
     mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,
                      crease_angle=settings.mesh.crease_angle)

@@ -166,7 +166,7 @@ class RampSettings:
 
 
 def _preset_texels(name: str) -> list[Color3]:
-    from celviewer.core.ramp import PRESETS  # the ramp module imports nothing from here
+    from celviewer.core.shading.ramp import PRESETS  # the ramp module imports nothing from here
 
     return PRESETS[name].to_settings()
 
@@ -398,7 +398,7 @@ def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
     checks.append((("shading", "band_softness"),
                    _range_problem(settings.shading.band_softness, 0.0, 64.0, " pixels")))
     try:
-        from celviewer.core.ramp import Ramp, RampError
+        from celviewer.core.shading.ramp import Ramp, RampError
 
         Ramp.from_settings(settings.ramp.texels)
         checks.append((("ramp", "texels"), None))

@@ -21,7 +21,7 @@ def data_dir() -> Path:
 
 @pytest.fixture(scope="session")
 def gl_context():
-    from celviewer.core.offscreen import create_context
+    from celviewer.core.render.offscreen import create_context
 
     ctx = create_context()
     yield ctx
@@ -42,7 +42,7 @@ def ctx(gl_context) -> Iterator:
 
 @pytest.fixture(scope="session")
 def shared_renderer(gl_context):
-    from celviewer.core.renderer import Renderer
+    from celviewer.core.render.renderer import Renderer
 
     renderer = Renderer(gl_context)
     yield renderer

@@ -15,8 +15,8 @@ import numpy as np
 from moderngl_window.conf import settings as window_settings
 
 from celviewer.core.io import load_mesh
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
 from celviewer.settings import CameraSettings, Light, Settings
 
 SIZE = (200, 200)

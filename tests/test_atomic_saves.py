@@ -21,7 +21,7 @@ from PIL import Image
 from celviewer.app.screenshots import save_screenshot
 from celviewer.core.files import TEMP_SUFFIX, atomic_write_bytes, remove_stale_temporaries
 from celviewer.core.image import save_png
-from celviewer.core.ramp import PRESETS, load_ramp, save_ramp
+from celviewer.core.shading.ramp import PRESETS, load_ramp, save_ramp
 from celviewer.settings import Settings, load_session, save_session
 
 REPO = Path(__file__).resolve().parent.parent
@@ -60,7 +60,7 @@ CHILD = textwrap.dedent("""
         settings.mesh.path = "x" * 5_000_000  # a large payload
         save_session(settings, target)
     elif kind == "ramp":
-        from celviewer.core.ramp import PRESETS, save_ramp
+        from celviewer.core.shading.ramp import PRESETS, save_ramp
         save_ramp(PRESETS["nehe"], target)
     elif kind == "png":
         from celviewer.core.image import save_png

@@ -32,8 +32,8 @@ from PIL import Image
 
 from celviewer.core.errors import CelviewerError, MeshLoadError, RampError, SessionError
 from celviewer.core.io import build_render_mesh, load_mesh, read_mesh
-from celviewer.core.offscreen import render_image
-from celviewer.core.ramp import load_ramp
+from celviewer.core.render.offscreen import render_image
+from celviewer.core.shading.ramp import load_ramp
 from celviewer.settings import Settings, load_session, save_session, settings_problem
 
 REPO = Path(__file__).resolve().parent.parent

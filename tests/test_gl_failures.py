@@ -12,11 +12,12 @@ import moderngl
 import pytest
 
 from celviewer.cli import main
-from celviewer.core import offscreen
-from celviewer.core import renderer as renderer_module
 from celviewer.core.errors import RenderError
 from celviewer.core.io import load_mesh
-from celviewer.core.renderer import Renderer
+from celviewer.core.render import offscreen
+from celviewer.core.render import renderer as renderer_module
+from celviewer.core.render.glsl import compiler_message
+from celviewer.core.render.renderer import Renderer
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -163,6 +164,6 @@ def test_a_window_without_opengl_3_3(tmp_path: Path) -> None:
 def test_shader_errors_name_the_stage() -> None:
     error = moderngl.Error("GLSL Compiler failed\n\ngeometry_shader\n===============\n"
                            "0:12(3): error: syntax error, unexpected '}'\n\n")
-    assert renderer_module._compiler_message(error) == (
+    assert compiler_message(error) == (
         "geometry_shader", "0:12(3): error: syntax error, unexpected '}'")
-    assert renderer_module._compiler_message(moderngl.Error("")) == (None, "unknown error")
+    assert compiler_message(moderngl.Error("")) == (None, "unknown error")

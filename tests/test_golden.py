@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 import pytest
 
 from celviewer.core.io import load_mesh
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.ramp import PRESETS
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.shading.ramp import PRESETS
 from celviewer.settings import Light, Settings
 
 from imagecompare import compare_to_baseline

@@ -29,7 +29,7 @@ from PIL import Image
 from celviewer.cli import main
 from celviewer.core.errors import CelviewerError, MeshLoadError
 from celviewer.core.io import load_mesh, preflight, read_mesh
-from celviewer.core.ramp import load_ramp
+from celviewer.core.shading.ramp import load_ramp
 from celviewer.settings import load_session
 
 # --- building blocks ---------------------------------------------------------------------------

@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
-from celviewer.core.lights import (
+from celviewer.core.shading.lights import (
     direct_positional_shade,
     pack_lights,
     positional_shade,

@@ -10,12 +10,12 @@ from hypothesis import given
 from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
-import celviewer.core.renderer as renderer_module
-from celviewer.core.camera import camera_matrices
+import celviewer.core.render.renderer as renderer_module
 from celviewer.core.io import SourceMesh, build_render_mesh, load_mesh
-from celviewer.core.offscreen import render_image
-from celviewer.core.outline import all_in_front, camera_centre, face_planes
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.camera import camera_matrices
+from celviewer.core.render.offscreen import render_image
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.shading.outline import all_in_front, camera_centre, face_planes
 from celviewer.settings import CameraSettings, Settings
 
 SIZE = (160, 120)

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from PIL import Image
 
 from celviewer.core.errors import RampError
-from celviewer.core.ramp import (
+from celviewer.core.shading.ramp import (
     MAX_TEXELS,
     MIN_TEXELS,
     PRESETS,

@@ -16,10 +16,10 @@ from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
 from celviewer.core.io import load_mesh
-from celviewer.core.lights import pack_lights, vertex_shade
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.ramp import Ramp, ramp_index
-from celviewer.core.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms
+from celviewer.core.shading.lights import pack_lights, vertex_shade
+from celviewer.core.shading.ramp import Ramp, ramp_index
 from celviewer.settings import CameraSettings, Light, Settings
 
 SIZE = (200, 200)
@@ -308,7 +308,7 @@ def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine) -> n
         tones = data.reshape(rows * PROBE_COLUMNS, 4)[:count, 0]
         return np.rint(tones * 255).astype(int)
     finally:
-        from celviewer.core.renderer import park_framebuffer
+        from celviewer.core.render.renderer import park_framebuffer
 
         park_framebuffer(ctx)
         for item in (vao, vbo_p, vbo_n, framebuffer, color):

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import celviewer.core.renderer as renderer_module
+import celviewer.core.render.renderer as renderer_module
 from celviewer.core.io import load_mesh
-from celviewer.core.lights import pack_lights
-from celviewer.core.offscreen import render_image
-from celviewer.core.renderer import MeshVariant, Renderer
+from celviewer.core.render.offscreen import render_image
+from celviewer.core.render.renderer import MeshVariant, Renderer
+from celviewer.core.shading.lights import pack_lights
 from celviewer.settings import Light, Settings
 
 SIZE = (96, 72)

@@ -19,8 +19,8 @@ from typing import Literal
 import numpy as np
 from PIL import Image
 
-from celviewer.core import camera as camera_math
 from celviewer.core.io.textures import IMAGE_SUFFIXES
+from celviewer.core.render import camera as camera_math
 from celviewer.settings import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
 
 # --- tuning ------------------------------------------------------------------------------------

@@ -37,7 +37,7 @@ from celviewer.app.widgets import (
     tooltip,
     ui_scale,
 )
-from celviewer.core.camera import MAX_DISTANCE, MIN_DISTANCE
+from celviewer.core.render.camera import MAX_DISTANCE, MIN_DISTANCE
 from celviewer.settings import MAX_LIGHTS, LightKind
 
 if TYPE_CHECKING:

@@ -56,9 +56,9 @@ from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError, first_line
 from celviewer.core.files import atomic_write_text
 from celviewer.core.io import SUPPORTED_EXTENSIONS, RenderMesh
-from celviewer.core.offscreen import render_image
-from celviewer.core.ramp import Ramp, load_ramp, save_ramp
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.offscreen import render_image
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.shading.ramp import Ramp, load_ramp, save_ramp
 from celviewer.settings import (
     MAX_LIGHTS,
     Light,

@@ -13,8 +13,8 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from celviewer.core.camera import camera_matrices, gl_bytes
-from celviewer.core.renderer import park_framebuffer
+from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.renderer import park_framebuffer
 from celviewer.settings import Settings
 
 VERTEX = """

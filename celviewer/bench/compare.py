@@ -26,8 +26,8 @@ from celviewer.bench import meshes
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.report import ms, ratio, size_text, table
 from celviewer.bench.timing import Rounds
-from celviewer.core.offscreen import OffscreenTarget, create_context
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.offscreen import OffscreenTarget, create_context
+from celviewer.core.render.renderer import Renderer
 from celviewer.settings import parse_size
 
 BEFORE = "celviewer_before"

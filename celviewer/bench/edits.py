@@ -18,13 +18,13 @@ from typing import Any
 import moderngl
 import numpy as np
 
-import celviewer.core.lights as lights_module
-import celviewer.core.renderer as renderer_module
+import celviewer.core.render.renderer as renderer_module
+import celviewer.core.shading.lights as lights_module
 from celviewer.bench.timing import Rounds, frame_seconds, median
 from celviewer.core.io import RenderMesh
-from celviewer.core.lights import pack_lights, vertex_shade
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.shading.lights import pack_lights, vertex_shade
 from celviewer.settings import Light, Settings
 
 

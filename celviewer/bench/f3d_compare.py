@@ -29,8 +29,8 @@ from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.frames import VARIANTS
 from celviewer.bench.timing import Rounds, frame_seconds
 from celviewer.core.io import RenderMesh
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
 from celviewer.settings import Settings
 
 F3D_SCREENSHOT = """

@@ -15,8 +15,8 @@ import moderngl
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds, probe_seconds
 from celviewer.core.io import RenderMesh
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import Renderer
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
 from celviewer.settings import Light, Settings
 
 #: A frame slower than this gets ``SLOW_FRAMES`` frames instead of the full count (marked).

@@ -68,8 +68,8 @@ def worker(mode: str, path: str, warmup: str) -> dict[str, Any]:
         result["seconds"] = time.perf_counter() - start
     else:
         from celviewer.core.io import build_render_mesh, read_mesh
-        from celviewer.core.offscreen import OffscreenTarget, create_context
-        from celviewer.core.renderer import Renderer
+        from celviewer.core.render.offscreen import OffscreenTarget, create_context
+        from celviewer.core.render.renderer import Renderer
         from celviewer.settings import Settings
 
         ctx = create_context()

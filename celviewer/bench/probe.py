@@ -25,11 +25,10 @@ import numpy as np
 
 from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
-from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.io import RenderMesh
-from celviewer.core.lights import pack_lights
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import (
+from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import (
     MeshVariant,
     Renderer,
     mesh_shader_sources,
@@ -37,6 +36,7 @@ from celviewer.core.renderer import (
     shader_source,
     write_light_uniforms,
 )
+from celviewer.core.shading.lights import pack_lights
 from celviewer.settings import Settings
 
 #: The shipped ramp lookup and what the uniform-array probe puts in its place.

@@ -36,7 +36,7 @@ from celviewer.bench.loading import LoadResult, measure_file, run_worker
 from celviewer.bench.probe import ProbeResult, explain_target
 from celviewer.bench.report import ms, percent, ratio, size_text, table
 from celviewer.core.io import RenderMesh, load_mesh
-from celviewer.core.offscreen import create_context
+from celviewer.core.render.offscreen import create_context
 from celviewer.settings import parse_size
 
 SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d")

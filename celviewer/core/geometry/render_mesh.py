@@ -16,7 +16,7 @@ from celviewer.core.geometry.creases import split_at_creases
 from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
 from celviewer.core.geometry.weld import weld_positions
 from celviewer.core.meshdata import RenderMesh, SourceMesh
-from celviewer.core.outline import face_planes
+from celviewer.core.shading.outline import face_planes
 
 
 def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderMesh:

@@ -12,7 +12,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.errors import RenderError, first_line
-from celviewer.core.renderer import Renderer, park_framebuffer
+from celviewer.core.render.renderer import Renderer, park_framebuffer
 from celviewer.settings import Settings
 
 if TYPE_CHECKING:

@@ -12,49 +12,34 @@ internal multisampled framebuffer that is resolved into the target.
 
 from __future__ import annotations
 
-import re
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from functools import cache
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
 
-from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.errors import RenderError, first_line
-from celviewer.core.lights import PackedLights, VertexTerms, pack_lights, vertex_shade, vertex_terms
-from celviewer.core.outline import all_in_front, outline_candidates
+from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.shading.lights import (
+    PackedLights,
+    VertexTerms,
+    pack_lights,
+    vertex_shade,
+    vertex_terms,
+)
+from celviewer.core.shading.outline import all_in_front, outline_candidates
 from celviewer.settings import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
 
-SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 #: Depth pull of the outline toward the camera, in NDC units.
 OUTLINE_DEPTH_BIAS = 2e-5
 #: Mesh programs kept compiled; a configuration past this many recompiles (7-17 ms).
 MESH_PROGRAM_CACHE = 32
 _ORIGIN = np.zeros(3)
-
-
-_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', flags=re.MULTILINE)
-
-
-def expand_includes(text: str) -> str:
-    """Shader text with its ``#include "file"`` lines replaced by those files."""
-    return _INCLUDE.sub(lambda match: shader_source(match.group(1)), text)
-
-
-@cache
-def shader_source(name: str) -> str:
-    """A shader file with its ``#include "file"`` lines expanded."""
-    try:
-        text = (SHADER_DIR / name).read_text(encoding="utf-8")
-    except OSError as error:
-        raise RenderError(name, f"shader file missing from the installation ({error})") from None
-    return expand_includes(text)
 
 
 #: Outline method -> (vertex, geometry, fragment) shader files.
@@ -116,12 +101,6 @@ class MeshVariant:
         return lines
 
 
-def with_defines(source: str, defines: list[str]) -> str:
-    """``source`` with ``defines`` inserted after its ``#version`` line (GLSL wants it first)."""
-    version, _, rest = source.partition("\n")
-    return "\n".join([version, *defines, rest])
-
-
 def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
     """The vertex and fragment shader text of one mesh program variant."""
     defines = variant.defines()
@@ -132,7 +111,7 @@ def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
 def build_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
     """An outline program of :data:`PROGRAMS`."""
     vertex, geometry, fragment = PROGRAMS[name]
-    return _compile(ctx, name, {
+    return compile_program(ctx, name, {
         "vertex_shader": (vertex, shader_source(vertex)),
         "geometry_shader": (geometry, shader_source(geometry)) if geometry else None,
         "fragment_shader": (fragment, shader_source(fragment)),
@@ -141,34 +120,9 @@ def build_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
 
 def build_mesh_program(ctx: moderngl.Context, variant: MeshVariant) -> moderngl.Program:
     vertex, fragment = mesh_shader_sources(variant)
-    return _compile(ctx, "mesh", {"vertex_shader": (MESH_SHADERS[0], vertex),
+    return compile_program(ctx, "mesh", {"vertex_shader": (MESH_SHADERS[0], vertex),
                                   "geometry_shader": None,
                                   "fragment_shader": (MESH_SHADERS[1], fragment)})
-
-
-def _compile(ctx: moderngl.Context, name: str,
-             stages: dict[str, tuple[str, str] | None]) -> moderngl.Program:
-    """Stage -> (file, text) compiled and linked; a failure names the file that broke."""
-    try:
-        return ctx.program(**{stage: entry[1] if entry else None
-                              for stage, entry in stages.items()})
-    except moderngl.Error as error:
-        stage, detail = _compiler_message(error)
-        entry = stages.get(stage or "")
-        where = entry[0] if entry else f"the {name} program"
-        raise RenderError(where, f"the {name} shader failed to compile or link on this OpenGL "
-                          f"driver ({detail})") from None
-
-
-def _compiler_message(error: BaseException) -> tuple[str | None, str]:
-    """The stage ("fragment_shader") and the log line that says what is wrong, of a moderngl
-    compile error: its text is "GLSL Compiler failed", the stage, then the driver's log."""
-    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
-    stage = next((line for line in lines if line.endswith("_shader")), None)
-    detail = next((line for line in lines if "error" in line.lower()
-                   and not line.startswith("GLSL")), None) or (lines[0] if lines else "")
-    detail = (detail or "unknown error").rstrip(".")
-    return stage, detail if len(detail) <= 160 else detail[:157] + "..."
 
 
 def park_framebuffer(ctx: moderngl.Context) -> None:
