@@ -20,6 +20,7 @@ import tempfile
 from collections.abc import Callable
 from io import BytesIO
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from celviewer.bench import meshes
@@ -84,6 +85,16 @@ def settings_for(module: Any, name: str, msaa: int) -> Any:
     return settings
 
 
+def _import_first(*names: str) -> ModuleType:
+    """The first of these modules that the exported revision has (the renderer moved)."""
+    for name in names[:-1]:
+        try:
+            return importlib.import_module(name)
+        except ModuleNotFoundError:
+            continue
+    return importlib.import_module(names[-1])
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m celviewer.bench.compare",
                                      description=__doc__.split("\n\n")[0])
@@ -98,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         short = export_revision(args.revision, Path(folder))
         sys.path.insert(0, folder)
         old_settings = importlib.import_module(f"{BEFORE}.settings")
-        old_renderer = importlib.import_module(f"{BEFORE}.core.renderer")
+        old_renderer = _import_first(f"{BEFORE}.core.render.renderer", f"{BEFORE}.core.renderer")
         old_meshes = importlib.import_module(f"{BEFORE}.bench.meshes")
         new_settings = importlib.import_module("celviewer.settings")
         ctx = create_context()

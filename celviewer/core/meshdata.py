@@ -54,7 +54,7 @@ class RenderMesh:
     faces: np.ndarray
     adjacency: np.ndarray
     #: (F, 4) float32 face planes and (F, 3) int32 neighbour faces (-1: none of the same
-    #: winding), for finding the triangles that can draw an outline (core/outline.py).
+    #: winding), for finding the triangles that can draw an outline (core/shading/outline.py).
     face_planes: np.ndarray
     neighbours: np.ndarray
     source: SourceMesh

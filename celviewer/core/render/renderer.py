@@ -539,7 +539,7 @@ class Renderer:
 
     def _outline_faces(self, method: str, view_projection: np.ndarray) -> int | None:
         """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
-        view (core/outline.py) and return how many; None when every face must go to the
+        view (core/shading/outline.py) and return how many; None when every face must go to the
         geometry shader (a vertex may be behind the camera)."""
         buffers = self._buffers
         assert buffers is not None
