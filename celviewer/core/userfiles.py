@@ -1,10 +1,11 @@
 """Reading the files a user names: one sentence for every way that goes wrong.
 
-``check_user_file`` and ``read_user_file`` say "no such ...", "is a folder, not a ...",
-"is N MB, far too large to be a ...", "cannot be read (...)" and "the ... is empty", each
-naming the file. ``parse_json``, ``check_version`` and ``read_versioned_json`` read the
-versioned JSON documents celviewer writes (ramps, sessions): JSON errors, the ``"format"`` key,
-the ``"version"`` and the refusal of a version newer than this release reads.
+``check_user_file``, ``read_user_file`` and ``read_user_head`` say "no such ...",
+"is a folder, not a ...", "is N MB, far too large to be a ...", "cannot be read (...)" and
+"the ... is empty", each naming the file. ``parse_json``, ``check_version`` and
+``read_versioned_json`` read the versioned JSON documents celviewer writes (ramps, sessions):
+JSON errors, the ``"format"`` key, the ``"version"`` and the refusal of a version newer than
+this release reads.
 """
 
 from __future__ import annotations
@@ -58,6 +59,30 @@ def read_user_file(path: str | os.PathLike[str], error: type[CelviewerError], ki
     if not data.strip():
         raise error(name, empty or f"the {kind} is empty")
     return data
+
+
+def read_user_head(path: str | os.PathLike[str], error: type[CelviewerError], *,
+                   head_bytes: int = 1 << 16, empty: str = "the file is empty"
+                   ) -> tuple[bytes, int]:
+    """The first ``head_bytes`` of an existing file the user named, and its size, for files too
+    large to read whole before checking them; ``error(name, empty)`` when it is empty or holds
+    only whitespace, ``error(name, "cannot be read (...)")`` when it cannot be read."""
+    name = file_name(path)
+    try:
+        size = Path(path).stat().st_size
+        if size == 0:
+            raise error(name, empty)
+        with Path(path).open("rb") as handle:
+            head = handle.read(head_bytes)
+            # only whitespace? Stop at the first chunk with content (the first, for real files)
+            chunk = head
+            while not chunk.strip():
+                chunk = handle.read(head_bytes)
+                if not chunk:
+                    raise error(name, f"{empty} (it holds only whitespace)")
+    except OSError as problem:
+        raise error(name, f"cannot be read ({problem.strerror or problem})") from None
+    return head, size
 
 
 def parse_json(name: str, data: bytes, error: type[CelviewerError], *, not_text: str) -> Any:

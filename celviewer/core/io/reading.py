@@ -19,7 +19,7 @@ from celviewer.core.io.scene import Loaded, Part
 from celviewer.core.io.table import FORMATS, SUPPORTED_EXTENSIONS, check_mesh_file
 from celviewer.core.io.textures import image_to_array, read_texture, texture_size_problem
 from celviewer.core.meshdata import RenderMesh, SourceMesh
-from celviewer.core.userfiles import check_user_file
+from celviewer.core.userfiles import check_user_file, read_user_head
 
 
 def _check_file(path: Path) -> None:
@@ -30,18 +30,8 @@ def _check_file(path: Path) -> None:
         kind = f"'{path.suffix}' files" if path.suffix else "files without an extension"
         raise MeshLoadError(name, f"celviewer cannot read {kind}; it reads "
                             f"{', '.join(SUPPORTED_EXTENSIONS)}")
+    head, size = read_user_head(path, MeshLoadError)
     try:
-        size = path.stat().st_size
-        if size == 0:
-            raise MeshLoadError(name, "the file is empty")
-        with path.open("rb") as handle:
-            head = handle.read(1 << 16)
-            # only whitespace? Stop at the first chunk with content (the first one, for real files).
-            chunk = head
-            while not chunk.strip():
-                chunk = handle.read(1 << 16)
-                if not chunk:
-                    raise MeshLoadError(name, "the file is empty (it holds only whitespace)")
         check_mesh_file(path, suffix, head, size)
     except OSError as error:
         raise MeshLoadError(name, f"cannot be read ({error.strerror or error})") from None
