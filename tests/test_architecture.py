@@ -17,7 +17,8 @@ GUI_LIBRARIES = ("moderngl_window", "imgui_bundle", "pyglet", "glfw", "sdl2", "P
 ABOVE_CORE = ("celviewer.app", "celviewer.cli", "celviewer.session", "celviewer.__main__",
               "celviewer.bench")
 #: celviewer.settings may be imported by core for its types, not for session files.
-SESSION_FUNCTIONS = {"load_session", "save_session", "session_to_json", "session_from_json"}
+SESSION_FUNCTIONS = {"load_session", "save_session", "session_to_json", "session_from_json",
+                     "SESSION_FORMAT", "SESSION_VERSION", "MAX_SESSION_BYTES"}
 
 
 def _module_name(path: Path) -> str:

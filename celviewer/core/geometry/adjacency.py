@@ -37,7 +37,7 @@ def half_edges(welded_faces: np.ndarray, welded_count: int) -> HalfEdges:
 
 
 def pair_half_edges(start: np.ndarray, end: np.ndarray,
-                     nw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    nw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pair the half-edges across welded edges.
 
     Half-edge ``h = 3 f + k`` runs from corner k to corner k + 1 of face f; ``start``/``end``

@@ -13,8 +13,8 @@ _PAIR_BLOCK = 1 << 16  # neighbouring pairs per block in split_at_creases
 
 
 def split_at_creases(edges: HalfEdges, corner_vertex: np.ndarray, welded_of: np.ndarray,
-                      cross: np.ndarray, smooth_welded: np.ndarray,
-                      crease_angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+                     cross: np.ndarray, smooth_welded: np.ndarray,
+                     crease_angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Smoothing groups, or None when no edge is a crease.
 
     ``edges`` are the paired half-edges, ``cross`` the face cross products,

@@ -89,7 +89,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         normals = smooth_per_vertex
     else:
         split = split_at_creases(edges, corner_vertex, welded_of, cross, smooth_welded,
-                                  float(crease_angle))
+                                 float(crease_angle))
         normals = smooth_per_vertex if split is None else split[2]
     del cross, start, end, edges
 

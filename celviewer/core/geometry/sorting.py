@@ -83,7 +83,7 @@ def group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.nd
 
 
 def group_pairs(low: np.ndarray, delta: np.ndarray,
-                 bits: int) -> tuple[np.ndarray, np.ndarray]:
+                bits: int) -> tuple[np.ndarray, np.ndarray]:
     """An order that puts equal (low, high) pairs next to each other, and where each new pair
     starts; ``low`` and ``delta = high - low`` are uint32, ``high`` is below ``2**bits``.
 

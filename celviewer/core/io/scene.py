@@ -41,6 +41,8 @@ class Part:
 
 @dataclass
 class Loaded:
+    """What a reader found in a file: its surfaces, what else it held, and warnings."""
+
     parts: list[Part] = field(default_factory=list)
     non_surfaces: list[str] = field(default_factory=list)  # "a point cloud", "a line set"
     warnings: list[str] = field(default_factory=list)
@@ -114,8 +116,8 @@ def _resolver_class() -> type:
 
 
 def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Path | None = None,
-                *, label: str, binary_problem: Callable[[Path], str | None] | None = None,
-                json_problem: Callable[[Path], str] | None = None) -> Any:
+               *, label: str, binary_problem: Callable[[Path], str | None] | None = None,
+               json_problem: Callable[[Path], str] | None = None) -> Any:
     """A trimesh scene read from ``file_obj``, or ``MeshLoadError`` with one sentence.
 
     ``label`` names the format in messages ("an OBJ file"). When trimesh gives up decoding
@@ -163,10 +165,13 @@ def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Pa
                             f"looks truncated or corrupt ({describe_error(error)})") from None
 
 
-def read_with_trimesh(path: Path, file_type: str, **explain: Any) -> Loaded:
-    """The parts of a file trimesh reads as it is (``explain``: see ``load_scene``)."""
+def read_with_trimesh(path: Path, file_type: str, *, label: str,
+                      binary_problem: Callable[[Path], str | None] | None = None,
+                      json_problem: Callable[[Path], str] | None = None) -> Loaded:
+    """The parts of a file trimesh reads as it is (the keywords: see ``load_scene``)."""
     resolver = resolver_for(path)
-    scene = load_scene(path.name, str(path), file_type, resolver, path, **explain)
+    scene = load_scene(path.name, str(path), file_type, resolver, path, label=label,
+                       binary_problem=binary_problem, json_problem=json_problem)
     loaded = scene_parts(path.name, scene)
     resolver_warnings(path.name, resolver, loaded)
     return loaded
@@ -277,7 +282,7 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
         file_path = (getattr(image, "info", {}) or {}).get("file_path")
         image_key = str(file_path) if file_path else f"embedded {id(image)}"
     return Part(vertices, faces, normals, uvs, colors, image, image_name, material_color,
-                 image_key)
+                image_key)
 
 
 def _colors_to_float(colors: Any) -> np.ndarray | None:

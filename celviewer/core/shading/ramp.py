@@ -247,7 +247,7 @@ def _finish(name: str, texels: list[Colour], what: str) -> Ramp:
     try:
         return Ramp(np.array(texels, dtype=np.float64))
     except RampError as error:  # already checked value by value; kept as a safety net
-        raise RampError(f"{name}: {error}") from None
+        raise RampError(name, error.problem.removesuffix(".")) from None
 
 
 def _check_value(name: str, where: str, value: float, text: str | None = None) -> float:
