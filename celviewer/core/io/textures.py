@@ -50,7 +50,7 @@ def read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
         with Image.open(path) as image:
             problem = texture_size_problem(*image.size)
             if problem:
-                raise MeshLoadError(name, f"{problem}")
+                raise MeshLoadError(name, problem)
             image.load()
             return image_to_array(image), name
     except MeshLoadError:

@@ -243,7 +243,7 @@ def preset_names() -> list[str]:
 def _finish(name: str, texels: list[Colour], what: str) -> Ramp:
     problem = _count_problem(len(texels))
     if problem:
-        raise RampError(name, f"{problem.replace('texel', what)}")
+        raise RampError(name, problem.replace("texel", what))
     try:
         return Ramp(np.array(texels, dtype=np.float64))
     except RampError as error:  # already checked value by value; kept as a safety net
@@ -318,7 +318,7 @@ def _parse_json(name: str, data: bytes) -> Ramp:
         raise RampError(name, f"\"texels\" must be a list, not a {type(entries).__name__}")
     problem = _count_problem(len(entries))
     if problem:
-        raise RampError(name, f"{problem}")
+        raise RampError(name, problem)
     texels: list[Colour] = []
     for k, entry in enumerate(entries):
         where = f"texel {k}"
