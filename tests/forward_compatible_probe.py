@@ -14,9 +14,9 @@ import moderngl_window
 import numpy as np
 from moderngl_window.conf import settings as window_settings
 
-from celviewer.core.mesh import load_mesh
-from celviewer.core.offscreen import OffscreenTarget
-from celviewer.core.renderer import Renderer
+from celviewer.core.io import load_mesh
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
 from celviewer.settings import CameraSettings, Light, Settings
 
 SIZE = (200, 200)
