@@ -1,7 +1,8 @@
 """Command line: ``celviewer [MESH]`` opens the window, ``celviewer render`` exports.
 
-The flags come from the settings tree (``celviewer.settings.cli_options``), so
-the CLI, the session files and the window share one list of options.
+The flags come from the option declarations (``celviewer.options.cli_options``):
+argparse only turns text into values, and every value is then checked by its
+declaration, so a flag is refused with the sentence a session or the window gives.
 Precedence: defaults < session file < flags.
 """
 
@@ -17,17 +18,17 @@ from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
-from celviewer.settings import (
-    MAX_LIGHTS,
+from celviewer.options import (
     CliOption,
     Settings,
     cli_options,
-    load_session,
+    dotted,
     parse_light,
     parse_view,
     set_path,
     settings_problem,
 )
+from celviewer.session import load_session
 
 DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
 EXIT_BAD_INPUT = 2
@@ -56,11 +57,12 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
             kwargs["action"] = argparse.BooleanOptionalAction
         else:
             kwargs["metavar"] = option.metavar
+            choices = option.spec.choices
             if option.parse is not None:
                 kwargs["type"] = _checked(option.parse)
-            elif get_origin(hint) is Literal:
-                kwargs["choices"] = list(get_args(hint))
-                kwargs.pop("metavar")
+            elif choices is not None and get_origin(hint) is Literal:
+                # Checked by the declaration, not by argparse, for the shared sentence.
+                kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
             if option.default is not None and not isinstance(option.default, tuple):
@@ -125,33 +127,38 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         if value is not None:
             _apply_option(settings, option, value)
     if args.light:
-        if len(args.light) > MAX_LIGHTS:
-            raise CelviewerError(f"--light: at most {MAX_LIGHTS} lights, got {len(args.light)}.")
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
     if problem:
         path, text = problem
-        flags = {option.path: option.flag for option in cli_options()}
-        where = flags.get(path) or ".".join(path).replace(".[", "[")
-        raise CelviewerError(f"{where} {text}.")
+        raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
     return settings
 
 
+#: The flag that writes each checked field, for error sentences.
+_FLAGS: dict[tuple[str, ...], str] = {
+    **{option.path: option.flag for option in cli_options()},
+    ("lights",): "--light",
+    ("camera", "azimuth"): "--view",
+    ("camera", "elevation"): "--view",
+}
+
+
 def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
+    """Check ``value`` against its declaration, then set it."""
+    problem = option.spec.problem(value)
+    if problem:
+        raise CelviewerError(f"{option.flag} {problem}.")
     if option.path == ("ramp", "source"):
         from celviewer.core.ramp import ramp_from_spec
 
         settings.ramp.texels = ramp_from_spec(value).to_settings()
     elif option.path == ("outline", "width"):
-        if value < 0 or value > 64:
-            raise CelviewerError(f"--outline must be between 0 and 64 pixels, got {value:g}.")
         settings.outline.enabled = value > 0
-        if value == 0:
+        if value == 0:  # --outline 0 turns the outline off and keeps its width
             return
-    elif option.path == ("view", "msaa") and value not in (0, 1, 2, 4):
-        raise CelviewerError(f"--msaa must be 0, 2 or 4 (llvmpipe offers at most 4), got {value}.")
     set_path(settings, option.path, value)
 
 

@@ -17,7 +17,7 @@ from moderngl_window.conf import settings as window_settings
 from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
-from celviewer.settings import CameraSettings, Light, Settings
+from celviewer.options import CameraSettings, Light, Settings
 
 SIZE = (200, 200)
 

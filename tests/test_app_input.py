@@ -33,7 +33,7 @@ from celviewer.app.input import (
     trackball_pixel,
     trackball_point,
 )
-from celviewer.settings import CameraSettings, Light, Settings
+from celviewer.options import CameraSettings, Light, Settings
 
 SIZE = (800, 600)
 

@@ -9,7 +9,7 @@ from celviewer.app.gizmos import ShapeBatch, build_gizmos
 from celviewer.app.input import ViewportView
 from celviewer.app.messages import INFO_SECONDS, Messages
 from celviewer.app.screenshots import save_screenshot
-from celviewer.settings import CameraSettings, Light
+from celviewer.options import CameraSettings, Light
 
 
 def test_errors_stay_until_dismissed_and_confirmations_fade():

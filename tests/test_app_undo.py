@@ -9,7 +9,7 @@ from celviewer.app.undo import (
     restore_snapshot,
     take_snapshot,
 )
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 
 def test_a_snapshot_covers_the_look_but_not_the_camera_or_the_mesh_file():

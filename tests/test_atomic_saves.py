@@ -22,7 +22,8 @@ from celviewer.app.screenshots import save_screenshot
 from celviewer.core.files import TEMP_SUFFIX, atomic_write_bytes, remove_stale_temporaries
 from celviewer.core.image import save_png
 from celviewer.core.ramp import PRESETS, load_ramp, save_ramp
-from celviewer.settings import Settings, load_session, save_session
+from celviewer.options import Settings
+from celviewer.session import load_session, save_session
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -54,7 +55,8 @@ CHILD = textwrap.dedent("""
     target = Path(sys.argv[2])
     kind = sys.argv[1]
     if kind == "session":
-        from celviewer.settings import Settings, save_session
+        from celviewer.options import Settings
+        from celviewer.session import save_session
         settings = Settings()
         settings.outline.width = 9.0
         settings.mesh.path = "x" * 5_000_000  # a large payload

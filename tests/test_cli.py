@@ -11,7 +11,8 @@ import pytest
 from PIL import Image
 
 from celviewer.cli import main
-from celviewer.settings import Settings, save_session
+from celviewer.options import Settings
+from celviewer.session import save_session
 
 
 @pytest.fixture

@@ -34,7 +34,8 @@ from celviewer.core.errors import CelviewerError, MeshLoadError, RampError, Sess
 from celviewer.core.mesh import build_render_mesh, load_mesh, read_mesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.ramp import load_ramp
-from celviewer.settings import Settings, load_session, save_session, settings_problem
+from celviewer.options import Settings, settings_problem
+from celviewer.session import load_session, save_session
 
 REPO = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).resolve().parent / "data"

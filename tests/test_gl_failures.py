@@ -108,7 +108,7 @@ def test_the_gpu_running_out_of_memory_keeps_the_previous_mesh(renderer, data_di
 
 
 def _settings():  # type: ignore[no-untyped-def]
-    from celviewer.settings import Settings
+    from celviewer.options import Settings
 
     settings = Settings()
     settings.view.msaa = 0

@@ -14,7 +14,7 @@ import pytest
 from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import PRESETS
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 from imagecompare import compare_to_baseline
 

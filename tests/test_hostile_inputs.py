@@ -31,7 +31,7 @@ from celviewer.core import preflight
 from celviewer.core.errors import CelviewerError, MeshLoadError
 from celviewer.core.mesh import load_mesh, read_mesh
 from celviewer.core.ramp import load_ramp
-from celviewer.settings import load_session
+from celviewer.session import load_session
 
 # --- building blocks ---------------------------------------------------------------------------
 

@@ -14,7 +14,7 @@ from celviewer.core.lights import (
     vertex_shade,
     vertex_terms,
 )
-from celviewer.settings import Light
+from celviewer.options import Light
 
 
 def random_mesh(seed: int, count: int = 400) -> tuple[np.ndarray, np.ndarray]:

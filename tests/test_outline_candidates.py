@@ -16,7 +16,7 @@ from celviewer.core.mesh import SourceMesh, build_render_mesh, load_mesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.outline import all_in_front, camera_centre, face_planes
 from celviewer.core.renderer import Renderer
-from celviewer.settings import CameraSettings, Settings
+from celviewer.options import CameraSettings, Settings
 
 SIZE = (160, 120)
 

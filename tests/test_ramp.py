@@ -27,7 +27,7 @@ from celviewer.core.ramp import (
     ramp_index,
     save_ramp,
 )
-from celviewer.settings import RampSettings
+from celviewer.options import RampSettings
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets" / "ramps"
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from celviewer.app.input import MOUSE_HELP, shortcut_help
 from celviewer.core.ramp import preset_names
-from celviewer.settings import cli_options
+from celviewer.options import cli_options
 
 README = (Path(__file__).parent.parent / "README.md").read_text(encoding="utf-8")
 

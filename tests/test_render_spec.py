@@ -20,7 +20,7 @@ from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.ramp import Ramp, ramp_index
 from celviewer.core.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms
-from celviewer.settings import CameraSettings, Light, Settings
+from celviewer.options import CameraSettings, Light, Settings
 
 SIZE = (200, 200)
 RAMP4 = [(0.25, 0.25, 0.25), (0.5, 0.5, 0.5), (0.75, 0.75, 0.75), (1.0, 1.0, 1.0)]

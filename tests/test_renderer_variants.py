@@ -11,7 +11,7 @@ from celviewer.core.lights import pack_lights
 from celviewer.core.mesh import load_mesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.renderer import MeshVariant, Renderer
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 SIZE = (96, 72)
 

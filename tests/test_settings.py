@@ -7,19 +7,17 @@ import json
 import pytest
 
 from celviewer.core.errors import SessionError
-from celviewer.settings import (
-    SESSION_VERSION,
+from celviewer.options import (
     Light,
     Settings,
     cli_options,
     from_dict,
-    load_session,
     parse_color,
     parse_light,
     parse_size,
-    save_session,
     to_dict,
 )
+from celviewer.session import SESSION_VERSION, load_session, save_session
 
 
 def test_session_round_trip_keeps_every_field(tmp_path):

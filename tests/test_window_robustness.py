@@ -26,7 +26,7 @@ from test_window import (
     start_viewer,  # noqa: F401 - a fixture
 )
 
-from celviewer.settings import load_session
+from celviewer.session import load_session
 
 DATA = Path(__file__).resolve().parent / "data"
 SOAK_SECONDS = float(os.environ.get("CELVIEWER_SOAK_SECONDS", "60"))

@@ -14,7 +14,7 @@ import moderngl
 import numpy as np
 
 from celviewer.app.input import ViewportView, light_handles, radius_handle_point
-from celviewer.settings import Light
+from celviewer.options import Light
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 

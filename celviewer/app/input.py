@@ -20,7 +20,7 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core import camera as camera_math
-from celviewer.settings import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
+from celviewer.options import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
 
 # --- tuning ------------------------------------------------------------------------------------
 

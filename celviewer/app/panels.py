@@ -38,7 +38,7 @@ from celviewer.app.widgets import (
     ui_scale,
 )
 from celviewer.core.camera import MAX_DISTANCE, MIN_DISTANCE
-from celviewer.settings import MAX_LIGHTS, LightKind
+from celviewer.options import MAX_LIGHTS, LightKind
 
 if TYPE_CHECKING:
     from celviewer.app.window import ViewerApp

@@ -20,7 +20,7 @@ from imgui_bundle import imgui, implot
 
 from celviewer.app.widgets import PathField, tooltip, ui_scale
 from celviewer.core.ramp import MAX_TEXELS, MIN_TEXELS, PRESETS, Ramp, ramp_index
-from celviewer.settings import Color3, Settings
+from celviewer.options import Color3, Settings
 
 # --- painting maths ------------------------------------------------------------------------------
 

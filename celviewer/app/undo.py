@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from celviewer.settings import Settings, from_dict, to_dict
+from celviewer.options import Settings, from_dict, to_dict
 
 #: The sections of the settings tree that undo covers.
 UNDOABLE_SECTIONS = ("shading", "ramp", "lights", "outline", "view")

@@ -9,7 +9,7 @@ from typing import TypeVar
 
 from imgui_bundle import imgui
 
-from celviewer.settings import Color4
+from celviewer.options import Color4
 
 T = TypeVar("T", bound=str)
 

@@ -59,16 +59,8 @@ from celviewer.core.mesh import SUPPORTED_EXTENSIONS, RenderMesh
 from celviewer.core.offscreen import render_image
 from celviewer.core.ramp import Ramp, load_ramp, save_ramp
 from celviewer.core.renderer import Renderer
-from celviewer.settings import (
-    MAX_LIGHTS,
-    Light,
-    MeshSettings,
-    Settings,
-    load_session,
-    parse_size,
-    save_session,
-    to_dict,
-)
+from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, parse_size, to_dict
+from celviewer.session import load_session, save_session
 
 DEFAULT_WINDOW_SIZE = (1280, 800)
 #: Frame pacing: full rate while something happens, a few frames a second when idle

@@ -15,7 +15,7 @@ import numpy as np
 
 from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.renderer import park_framebuffer
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 VERTEX = """
 #version 330 core

@@ -28,7 +28,7 @@ from celviewer.bench.report import ms, ratio, size_text, table
 from celviewer.bench.timing import Rounds
 from celviewer.core.offscreen import OffscreenTarget, create_context
 from celviewer.core.renderer import Renderer
-from celviewer.settings import parse_size
+from celviewer.options import parse_size
 
 BEFORE = "celviewer_before"
 _PACKAGE = re.compile(r"\bcelviewer(?=[.\s])")
@@ -84,6 +84,14 @@ def settings_for(module: Any, name: str, msaa: int) -> Any:
     return settings
 
 
+def _settings_module(package: str) -> Any:
+    """The settings tree of an exported revision: ``options`` now, ``settings`` before."""
+    try:
+        return importlib.import_module(f"{package}.options")
+    except ModuleNotFoundError:
+        return importlib.import_module(f"{package}.settings")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m celviewer.bench.compare",
                                      description=__doc__.split("\n\n")[0])
@@ -97,10 +105,10 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="celviewer-compare-") as folder:
         short = export_revision(args.revision, Path(folder))
         sys.path.insert(0, folder)
-        old_settings = importlib.import_module(f"{BEFORE}.settings")
+        old_settings = _settings_module(BEFORE)
         old_renderer = importlib.import_module(f"{BEFORE}.core.renderer")
         old_meshes = importlib.import_module(f"{BEFORE}.bench.meshes")
-        new_settings = importlib.import_module("celviewer.settings")
+        new_settings = importlib.import_module("celviewer.options")
         ctx = create_context()
         target = OffscreenTarget(ctx, frame_size)
         rows = []

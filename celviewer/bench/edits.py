@@ -25,7 +25,7 @@ from celviewer.core.lights import pack_lights, vertex_shade
 from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 
 @dataclass

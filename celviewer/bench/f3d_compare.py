@@ -31,7 +31,7 @@ from celviewer.bench.timing import Rounds, frame_seconds
 from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 F3D_SCREENSHOT = """
 import sys, f3d

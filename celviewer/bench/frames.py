@@ -17,7 +17,7 @@ from celviewer.bench.timing import Rounds, probe_seconds
 from celviewer.core.mesh import RenderMesh
 from celviewer.core.offscreen import OffscreenTarget
 from celviewer.core.renderer import Renderer
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 #: A frame slower than this gets ``SLOW_FRAMES`` frames instead of the full count (marked).
 SLOW_SECONDS = 3.0

@@ -70,7 +70,7 @@ def worker(mode: str, path: str, warmup: str) -> dict[str, Any]:
         from celviewer.core.mesh import build_render_mesh, read_mesh
         from celviewer.core.offscreen import OffscreenTarget, create_context
         from celviewer.core.renderer import Renderer
-        from celviewer.settings import Settings
+        from celviewer.options import Settings
 
         ctx = create_context()
         renderer = Renderer(ctx)

@@ -37,7 +37,7 @@ from celviewer.core.renderer import (
     shader_source,
     write_light_uniforms,
 )
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 #: The shipped ramp lookup and what the uniform-array probe puts in its place.
 _RAMP_TEXTURE = ("uniform sampler2D u_ramp;", "return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;")

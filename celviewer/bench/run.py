@@ -37,7 +37,7 @@ from celviewer.bench.probe import ProbeResult, explain_target
 from celviewer.bench.report import ms, percent, ratio, size_text, table
 from celviewer.core.mesh import RenderMesh, load_mesh
 from celviewer.core.offscreen import create_context
-from celviewer.settings import parse_size
+from celviewer.options import parse_size
 
 SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"

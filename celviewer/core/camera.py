@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from celviewer.settings import CameraSettings
+from celviewer.options import CameraSettings
 
 #: The mesh is normalised into the unit sphere, so the scene radius is 1.
 SCENE_RADIUS = 1.0

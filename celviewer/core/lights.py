@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from celviewer.settings import MAX_LIGHTS, CombineMode, Light
+from celviewer.options import MAX_LIGHTS, CombineMode, Light
 
 
 @dataclass(frozen=True)

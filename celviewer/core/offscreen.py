@@ -13,7 +13,7 @@ import numpy as np
 
 from celviewer.core.errors import RenderError
 from celviewer.core.renderer import Renderer, park_framebuffer
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.mesh import RenderMesh

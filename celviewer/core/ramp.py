@@ -30,9 +30,7 @@ from PIL import Image, UnidentifiedImageError
 
 from celviewer.core.errors import RampError
 from celviewer.core.files import atomic_write_bytes
-
-MIN_TEXELS = 2
-MAX_TEXELS = 256
+from celviewer.options import ARTICLE_RAMP_RUNS, MAX_TEXELS, MIN_TEXELS
 
 RAMP_FORMAT = "celviewer-ramp"
 RAMP_VERSION = 1
@@ -213,8 +211,8 @@ def _runs(*runs: tuple[int, float | Colour]) -> Ramp:
 #: Built-in ramps, by name, in the order the GUI lists them. None of the greyscale ones is
 #: pure black: the article warns that black bands clash with the outlines.
 PRESETS: dict[str, Ramp] = {
-    # Article 2.2.1: 1x16, three tones. Equals RampSettings' default texels.
-    "article": _runs((4, 0.2), (6, 0.5), (6, 1.0)),
+    # Article 2.2.1: 1x16, three tones; RampSettings' default texels come from the same runs.
+    "article": _runs(*ARTICLE_RAMP_RUNS),
     # NeHe lesson 37's Shader.txt: 32 texels.
     "nehe": _runs((4, 0.2), (10, 0.5), (18, 1.0)),
     "two-tone": _runs((8, 0.4), (8, 1.0)),

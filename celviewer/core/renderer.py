@@ -26,7 +26,7 @@ from celviewer.core.camera import camera_matrices, gl_bytes
 from celviewer.core.errors import RenderError
 from celviewer.core.lights import PackedLights, VertexTerms, pack_lights, vertex_shade, vertex_terms
 from celviewer.core.outline import all_in_front, outline_candidates
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.mesh import RenderMesh

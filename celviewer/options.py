@@ -1,0 +1,613 @@
+"""Every option a user can change, declared once.
+
+The dataclasses below are the settings tree the renderer reads. Each field that a
+user can set carries one declaration (``opt``): its default, CLI flag and help, the
+values it accepts (``valid`` range, ``choices`` or a composite ``check``) and, where
+the window offers a narrower slider than what is valid, that range (``gui``). The
+session loader, the command line and the window's widgets all derive their checks,
+flags, slider bounds and combo items from these declarations, so a value is accepted
+or refused everywhere with the same sentence. Adding a setting is one declaration
+plus its use in the renderer.
+
+This module imports nothing from celviewer: ``core`` builds on it, and the session
+files, the CLI and the app build on ``core``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+Vec3 = tuple[float, float, float]
+Color3 = tuple[float, float, float]
+Color4 = tuple[float, float, float, float]
+
+ShadingMode = Literal["flat", "cel", "textured"]
+LightingPath = Literal["pixel", "vertex"]
+CombineMode = Literal["max", "sum"]
+OutlineMethod = Literal["silhouette", "backface", "hull"]
+HullUnits = Literal["screen", "world"]
+Projection = Literal["perspective", "orthographic"]
+LightKind = Literal["directional", "point"]
+
+#: The GPU path keeps lights in a fixed-size uniform array.
+MAX_LIGHTS = 64
+#: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).
+MAX_COORDINATE = 1e6
+#: Largest image side, for exports and screenshots.
+MAX_IMAGE_SIDE = 16384
+#: A ramp's texel count (article 2.2.1 uses 16).
+MIN_TEXELS = 2
+MAX_TEXELS = 256
+#: The article's ramp (2.2.1): 1x16 texels in three tones, as ``(length, grey)`` runs. The
+#: default ramp and ``core.ramp``'s "article" preset are both built from it.
+ARTICLE_RAMP_RUNS: tuple[tuple[int, float], ...] = ((4, 0.2), (6, 0.5), (6, 1.0))
+
+
+class OptionError(ValueError):
+    """A value of the wrong type or out of range; ``str()`` is the problem, without the
+    file or flag it came from (the caller adds those)."""
+
+
+def article_texels() -> list[Color3]:
+    """The default ramp: the article's three tones, as ``RampSettings.texels``."""
+    return [(grey, grey, grey) for length, grey in ARTICLE_RAMP_RUNS for _ in range(length)]
+
+
+# --- composite value checks ----------------------------------------------------------------------
+# Each returns the problem as a phrase that follows the field's name ("must be ..."), or None.
+
+
+def colour_problem(value: tuple[float, ...]) -> str | None:
+    if all(math.isfinite(v) and 0.0 <= v <= 1.0 for v in value):
+        return None
+    return f"must have components in 0..1, got {list(value)}"
+
+
+def vector_problem(value: tuple[float, ...]) -> str | None:
+    if all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in value):
+        return None
+    return f"must have coordinates within +-{MAX_COORDINATE:g}, got {list(value)}"
+
+
+def size_problem(value: tuple[int, int]) -> str | None:
+    width, height = value
+    if 1 <= width <= MAX_IMAGE_SIDE and 1 <= height <= MAX_IMAGE_SIDE:
+        return None
+    return (f"must be between 1x1 and {MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE}, "
+            f"got {width}x{height}")
+
+
+def texels_problem(texels: list[Color3]) -> str | None:
+    """The checks ``core.ramp.Ramp`` makes, worded as it words them."""
+    count = len(texels)
+    if count < MIN_TEXELS or count > MAX_TEXELS:
+        plural = "texel" if count == 1 else "texels"
+        return (f"are not usable: the ramp has {count} {plural}; a ramp needs {MIN_TEXELS} "
+                f"to {MAX_TEXELS}")
+    for k, texel in enumerate(texels):
+        for value in texel:
+            if not math.isfinite(value):
+                return f"are not usable: ramp texel {k} is {float(value)}, not a finite number"
+            if not 0.0 <= value <= 1.0:
+                return f"are not usable: ramp texel {k} has value {value:g}, outside 0..1"
+    return None
+
+
+def text_problem(value: str | None) -> str | None:
+    return "must not contain a NUL character" if value and "\0" in value else None
+
+
+def _range_problem(value: float, low: float, high: float, unit: str) -> str | None:
+    if math.isfinite(value) and low <= value <= high:
+        return None
+    return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r}"
+
+
+# --- declarations --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One declared field. ``name`` is its dotted path ("outline.width", "lights.radius"
+    for every light)."""
+
+    name: str = ""
+    default: Any = None
+    cli: str | None = None
+    help: str = ""
+    metavar: str | None = None
+    #: Text to value for the CLI, for values that are not a plain scalar.
+    parse: Callable[[str], Any] | None = None
+    #: The accepted range: of the value, or of each component where ``check`` is given.
+    valid: tuple[float, float] | None = None
+    gui: tuple[float, float] | None = None
+    unit: str = ""
+    choices: tuple[Any, ...] | None = None
+    #: The choices the window offers, where fewer than the valid ones.
+    gui_choices: tuple[Any, ...] | None = None
+    #: How a refusal names the choices, where the choice list reads badly ("0, 2 or 4").
+    choices_text: str | None = None
+    check: Callable[[Any], str | None] | None = None
+    hint: Any = None
+
+    @property
+    def valid_range(self) -> tuple[float, float] | None:
+        return self.valid
+
+    @property
+    def gui_range(self) -> tuple[float, float] | None:
+        """The slider's range: the declared GUI range, else the valid one."""
+        return self.gui or self.valid
+
+    @property
+    def gui_items(self) -> tuple[Any, ...] | None:
+        return self.gui_choices or self.choices
+
+    def problem(self, value: Any) -> str | None:
+        """Why ``value`` (already of the field's type) is unusable, or None."""
+        if self.choices is not None:
+            if value in self.choices and type(value) is type(self.choices[0]):
+                return None
+            if self.choices_text:
+                return f"must be {self.choices_text}, got {value!r}"
+            names = ", ".join(repr(c) for c in self.choices)
+            return f"must be one of {names} (invalid choice: {value!r})"
+        if self.check is not None:  # composites: ``valid`` is then each component's range
+            return self.check(value)
+        if self.valid is not None:
+            return _range_problem(value, self.valid[0], self.valid[1], self.unit)
+        if isinstance(value, float) and not math.isfinite(value):
+            return f"must be a finite number{' of ' + self.unit if self.unit else ''}, " \
+                   f"got {value!r}"
+        return None
+
+
+def opt(default: Any = None, *, factory: Callable[[], Any] | None = None, **declaration: Any) \
+        -> Any:
+    """A dataclass field with its declaration (see ``Spec``) in the metadata."""
+    metadata = {"spec": Spec(default=factory() if factory else default, **declaration)}
+    if factory is not None:
+        return field(default_factory=factory, metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+# --- CLI text parsers -----------------------------------------------------------------------------
+# Syntax only, then the declared check: a value is refused for the same reason everywhere.
+
+
+def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
+    parts = [p for p in text.replace(" ", "").split(",") if p]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise ValueError(f"{what} needs {count} comma-separated numbers, got {text!r}") from None
+    if len(values) != count:
+        raise ValueError(f"{what} needs {count} comma-separated numbers, got {text!r}")
+    return values
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"WxH"`` to ``(W, H)``."""
+    try:
+        w_text, h_text = text.lower().split("x")
+        size = int(w_text), int(h_text)
+    except ValueError:
+        raise ValueError(f"size must look like 800x600, got {text!r}") from None
+    problem = size_problem(size)
+    if problem:
+        raise ValueError(f"size {problem}")
+    return size
+
+
+def parse_color(text: str) -> Color4:
+    """``#rrggbb``, ``#rrggbbaa``, ``R,G,B`` or ``R,G,B,A`` (0..1) to RGBA."""
+    text = text.strip()
+    if text.startswith("#"):
+        digits = text[1:]
+        if len(digits) not in (6, 8) or any(c not in "0123456789abcdefABCDEF" for c in digits):
+            raise ValueError(f"colour must look like #rrggbb, got {text!r}")
+        values = [int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2)]
+    else:
+        parts = text.split(",")
+        values = list(_floats(text, len(parts), "colour"))
+        if len(values) not in (3, 4):
+            raise ValueError(f"colour needs 3 or 4 numbers, got {text!r}")
+    if len(values) == 3:
+        values.append(1.0)
+    colour = (values[0], values[1], values[2], values[3])
+    problem = colour_problem(colour)
+    if problem:
+        raise ValueError(f"colour {problem}")
+    return colour
+
+
+def parse_view(text: str) -> tuple[float, float]:
+    azimuth, elevation = _floats(text, 2, "view")
+    return azimuth, elevation
+
+
+def parse_light(text: str) -> Light:
+    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space)."""
+    kind, _, rest = text.partition(":")
+    kind = kind.strip().lower()
+    if kind in ("dir", "directional"):
+        light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
+    elif kind in ("point", "pos", "positional"):
+        x, y, z, r = _floats(rest, 4, "a point light")
+        light = Light(kind="point", vector=(x, y, z), radius=r)
+    else:
+        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r}")
+    problem = light_problem(light)
+    if problem:
+        raise ValueError(f"light {problem[0]} {problem[1]}")
+    return light
+
+
+# --- the settings tree ---------------------------------------------------------------------------
+
+_UNIT = (0.0, 1.0)
+_COORDINATES = (-MAX_COORDINATE, MAX_COORDINATE)
+
+
+@dataclass
+class Light:
+    """A directional light (``vector`` points toward the light) or a
+    positional light at ``vector`` whose reach ends at ``radius`` (2.3.2)."""
+
+    kind: LightKind = opt("directional")
+    vector: Vec3 = opt((0.45, 0.55, 0.7), check=vector_problem,
+                       valid=_COORDINATES, gui=(-20.0, 20.0))
+    radius: float = opt(2.0, valid=(0.0, MAX_COORDINATE), gui=(0.02, 50.0))
+    enabled: bool = opt(True)
+
+
+def light_problem(light: Light) -> tuple[str, str] | None:
+    """What makes a light unusable as a whole, as ``(field, problem)``: each field's own
+    check, then a directional light without a direction or a point light without reach."""
+    for name in ("kind", "vector", "radius"):
+        problem = LIGHT_SPECS[name].problem(getattr(light, name))
+        if problem:
+            return name, problem
+    if light.kind == "directional" and not any(light.vector):
+        return "vector", "must not be zero for a directional light"
+    if light.kind == "point" and light.radius <= 0:
+        return "radius", f"must be above 0 for a point light, got {light.radius!r}"
+    return None
+
+
+@dataclass
+class MeshSettings:
+    path: str | None = opt(None, check=text_problem)
+    texture: str | None = opt(None, cli="--texture", metavar="FILE", check=text_problem,
+                              help="base-colour texture for a mesh with UVs but no material")
+    crease_angle: float = opt(60.0, cli="--crease-angle", metavar="DEG", valid=(-360.0, 360.0),
+                              gui=(0.0, 180.0), unit="degrees",
+                              help="split normals at edges sharper than this (0 turns it off)")
+
+
+@dataclass
+class ShadingSettings:
+    mode: ShadingMode = opt("cel", cli="--mode",
+                            help="flat (2.1), cel (2.2) or textured cel shading (3.1)")
+    lighting: LightingPath = opt("pixel", cli="--lighting",
+                                 help="evaluate N.L per pixel, or per vertex as the article does")
+    combine: CombineMode = opt("max", cli="--combine",
+                               help="several lights: the brightest wins (6), or sum then quantise")
+    base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
+                             metavar="COLOR", check=colour_problem, valid=_UNIT,
+                             help="colour of a mesh without vertex colours")
+    band_softness: float = opt(0.0, cli="--band-softness", metavar="PX", valid=(0.0, 64.0),
+                               unit="pixels",
+                               help="anti-alias band edges over this many pixels "
+                                    "(0: hard edges, as in the article)")
+
+
+@dataclass
+class RampSettings:
+    """The sharp lighting map: ``texels`` as RGB triples in [0, 1]."""
+
+    texels: list[Color3] = opt(factory=article_texels, check=texels_problem)
+    source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
+                      help="a ramp preset name, or a .png, .txt or .json ramp file")
+
+
+@dataclass
+class OutlineSettings:
+    enabled: bool = opt(True)
+    width: float = opt(3.0, cli="--outline", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
+                       unit="pixels",
+                       help="outline thickness in pixels at the silhouette (0 turns it off)")
+    color: Color4 = opt((0.0, 0.0, 0.0, 1.0), cli="--outline-color", parse=parse_color,
+                        metavar="COLOR", check=colour_problem, valid=_UNIT, help="outline colour")
+    method: OutlineMethod = opt("silhouette", cli="--outline-method",
+                                gui_choices=("backface", "silhouette", "hull"),
+                                help="silhouette: every edge between a front- and a back-facing "
+                                     "triangle (the article's rule, 2.4.1); backface: the "
+                                     "article's back-face wireframe trick (2.4.2); hull: "
+                                     "inverted hull")
+    hull_units: HullUnits = opt("screen", cli="--hull-units",
+                                help="inverted hull width in screen pixels or world units")
+    hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",
+                                  valid=(0.0, 10.0), gui=(0.0, 0.1),
+                                  help="inverted hull width in unit-sphere units")
+
+
+@dataclass
+class ViewSettings:
+    background: Color4 = opt((0.7, 0.7, 0.7, 1.0), cli="--background", parse=parse_color,
+                             metavar="COLOR", check=colour_problem, valid=_UNIT,
+                             help="background colour (#rrggbb or R,G,B[,A])")
+    transparent: bool = opt(False, cli="--transparent",
+                            help="transparent background in exported PNGs")
+    # 1 sample is accepted (it is the same as none) but not offered.
+    msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
+                    choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+
+
+@dataclass
+class CameraSettings:
+    """An orbit camera around ``target``; azimuth 0, elevation 0 looks from +Z."""
+
+    azimuth: float = opt(0.0, unit="degrees", gui=(-180.0, 180.0))
+    elevation: float = opt(0.0, unit="degrees", gui=(-89.9, 89.9))
+    # The GUI range is core.camera's MIN_DISTANCE..MAX_DISTANCE, which zooming keeps to.
+    distance: float = opt(3.6, valid=(1e-3, MAX_COORDINATE), gui=(0.05, 100.0))
+    target: Vec3 = opt((0.0, 0.0, 0.0), check=vector_problem, valid=_COORDINATES)
+    fov: float = opt(38.0, cli="--fov", metavar="DEG", valid=(1.0, 179.0), gui=(10.0, 100.0),
+                     unit="degrees", help="vertical field of view")
+    projection: Projection = opt("perspective", cli="--projection",
+                                 help="camera projection")
+
+
+@dataclass
+class ExportSettings:
+    size: tuple[int, int] = opt((800, 600), cli="--size", parse=parse_size, metavar="WxH",
+                                check=size_problem, valid=(1, MAX_IMAGE_SIDE),
+                                help="image size")
+    folder: str = opt("screenshots", check=text_problem)
+    include_gui: bool = opt(False)
+
+
+@dataclass
+class Settings:
+    mesh: MeshSettings = field(default_factory=MeshSettings)
+    shading: ShadingSettings = field(default_factory=ShadingSettings)
+    ramp: RampSettings = field(default_factory=RampSettings)
+    lights: list[Light] = field(default_factory=lambda: [Light()])
+    outline: OutlineSettings = field(default_factory=OutlineSettings)
+    view: ViewSettings = field(default_factory=ViewSettings)
+    camera: CameraSettings = field(default_factory=CameraSettings)
+    export: ExportSettings = field(default_factory=ExportSettings)
+
+    def copy(self) -> Settings:
+        return from_dict(to_dict(self))
+
+
+# --- the declaration table -----------------------------------------------------------------------
+
+
+def _hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
+def _collect(cls: type, prefix: str) -> dict[str, Spec]:
+    """The declarations of ``cls``'s fields; a ``Literal`` type declares the choices."""
+    hints = _hints(cls)
+    specs = {}
+    for f in dataclasses.fields(cls):
+        declared = dataclasses.replace(f.metadata["spec"], name=prefix + f.name,
+                                       hint=hints[f.name])
+        if declared.choices is None and typing.get_origin(declared.hint) is Literal:
+            declared = dataclasses.replace(declared, choices=typing.get_args(declared.hint))
+        specs[declared.name] = declared
+    return specs
+
+
+def _all_specs() -> dict[str, Spec]:
+    specs: dict[str, Spec] = {}
+    for section in dataclasses.fields(Settings):
+        section_type = _hints(Settings)[section.name]
+        if dataclasses.is_dataclass(section_type):
+            specs.update(_collect(section_type, section.name + "."))
+        else:  # lights: one declaration per Light field, for every light
+            specs.update(_collect(Light, section.name + "."))
+    return specs
+
+
+#: Every declared field by dotted name, in declaration order.
+SPECS: dict[str, Spec] = _all_specs()
+LIGHT_SPECS: dict[str, Spec] = {name.split(".")[1]: s for name, s in SPECS.items()
+                                if name.startswith("lights.")}
+
+
+def spec(name: str) -> Spec:
+    """The declaration of ``name``: ``spec("outline.width").gui_range``."""
+    try:
+        return SPECS[name]
+    except KeyError:
+        raise KeyError(f"no declared option {name!r}") from None
+
+
+def split_name(name: str) -> tuple[str, ...]:
+    return tuple(name.split("."))
+
+
+@dataclass(frozen=True)
+class CliOption:
+    """One command-line flag and the settings field it writes."""
+
+    flag: str
+    path: tuple[str, ...]
+    type: Any
+    help: str
+    parse: Callable[[str], Any] | None
+    metavar: str | None
+    default: Any
+    spec: Spec
+
+
+def cli_options() -> list[CliOption]:
+    """Every declared field with a flag, in declaration order."""
+    return [CliOption(s.cli, split_name(s.name), s.hint, s.help, s.parse, s.metavar, s.default, s)
+            for s in SPECS.values() if s.cli]
+
+
+def set_path(settings: Settings, path: tuple[str, ...], value: Any) -> None:
+    target: Any = settings
+    for name in path[:-1]:
+        target = getattr(target, name)
+    setattr(target, path[-1], value)
+
+
+def get_path(settings: Settings, path: tuple[str, ...]) -> Any:
+    target: Any = settings
+    for name in path:
+        target = getattr(target, name)
+    return target
+
+
+# --- (de)serialisation ---------------------------------------------------------------------------
+
+
+def to_dict(obj: Any) -> Any:
+    """A JSON-ready copy of a settings object (tuples become lists)."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [to_dict(v) for v in obj]
+    return obj
+
+
+def convert(value: Any, hint: Any, where: str) -> Any:
+    """Check that ``value`` (from JSON or a widget) has the type ``hint`` and convert it
+    (lists to tuples, integers to floats). Ranges are not checked here but by the
+    declarations, so a NaN is refused by the same sentence as any value out of range."""
+    origin = typing.get_origin(hint)
+    args = typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        non_none = [a for a in args if a is not type(None)]
+        return convert(value, non_none[0], where)
+    if origin is Literal:
+        if not isinstance(value, str):
+            raise OptionError(f"{where} must be a string, got {value!r}")
+        return value
+    if dataclasses.is_dataclass(hint):
+        if not isinstance(value, dict):
+            raise OptionError(f"{where} must be an object, got {type(value).__name__}")
+        return _from_mapping(hint, value, where)
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)) or len(value) != len(args):
+            raise OptionError(f"{where} must be a list of {len(args)} values, got "
+                              f"{list(value) if isinstance(value, tuple) else value!r}")
+        pairs = enumerate(zip(value, args, strict=True))
+        return tuple(convert(v, a, f"{where}[{i}]") for i, (v, a) in pairs)
+    if origin is list:
+        if not isinstance(value, list):
+            raise OptionError(f"{where} must be a list, got {type(value).__name__}")
+        return [convert(v, args[0], f"{where}[{i}]") for i, v in enumerate(value)]
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise OptionError(f"{where} must be true or false, got {value!r}")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise OptionError(f"{where} must be an integer, got {value!r}")
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise OptionError(f"{where} must be a finite number, got {value!r}")
+        try:
+            return float(value)
+        except OverflowError:  # an integer beyond any float
+            raise OptionError(f"{where} must be a finite number, got a huge integer") from None
+    if hint is str:
+        if not isinstance(value, str):
+            raise OptionError(f"{where} must be a string, got {value!r}")
+        return value
+    return value
+
+
+def _from_mapping(cls: type, data: dict[str, Any], where: str) -> Any:
+    hints = _hints(cls)
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise OptionError(f"{where} has unknown key {unknown[0]!r}")
+    kwargs = {name: convert(value, hints[name], f"{where}.{name}" if where else name)
+              for name, value in data.items()}
+    return cls(**kwargs)
+
+
+def from_dict(data: dict[str, Any]) -> Settings:
+    """Settings from a dict; missing keys take their defaults. Types are checked
+    (``OptionError``), ranges are not: see ``settings_problem``."""
+    return _from_mapping(Settings, data, "")
+
+
+def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
+    for f in dataclasses.fields(settings):
+        yield f.name, getattr(settings, f.name)
+
+
+# --- the validator -------------------------------------------------------------------------------
+
+
+def dotted(path: tuple[str, ...]) -> str:
+    """``("lights", "[0]", "radius")`` -> ``"lights[0].radius"``."""
+    return ".".join(path).replace(".[", "[")
+
+
+def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
+    """The first value that is of the right type but unusable (a 0 degree field of view, a
+    ramp of one texel, a colour component of 5), as ``(field path, problem)``; None if all is
+    well. Sessions, command-line flags and typed GUI values are all checked with this."""
+    for name, declared in SPECS.items():
+        if name.startswith("lights."):
+            continue
+        path = split_name(name)
+        problem = declared.problem(get_path(settings, path))
+        if problem:
+            return path, problem
+    if len(settings.lights) > MAX_LIGHTS:
+        return ("lights",), f"has {len(settings.lights)} entries; at most {MAX_LIGHTS} are drawn"
+    for index, light in enumerate(settings.lights):
+        found = light_problem(light)
+        if found:
+            return ("lights", f"[{index}]", found[0]), found[1]
+    return None
+
+
+def set_checked(settings: Settings, name: str, value: Any, index: int | None = None) -> str | None:
+    """Set the declared field ``name`` (of light ``index`` for "lights.*") to ``value`` if it
+    has the right type and passes the declaration; otherwise leave ``settings`` as they are
+    and return the sentence, e.g. "outline.width must be between 0 and 64 pixels, got 65.0"."""
+    declared = spec(name)
+    section, key = split_name(name)
+    path: tuple[str, ...] = (section, f"[{index}]", key) if section == "lights" else (section, key)
+    where = dotted(path)
+    try:
+        converted = convert(value, declared.hint, where)
+    except OptionError as error:
+        return str(error)
+    if section == "lights":
+        if index is None or not 0 <= index < len(settings.lights):
+            return f"{where} names no light"
+        target: Any = dataclasses.replace(settings.lights[index], **{key: converted})
+        found = light_problem(target)
+        if found:
+            return f"{dotted((*path[:2], found[0]))} {found[1]}"
+        settings.lights[index] = target
+        return None
+    problem = declared.problem(converted)
+    if problem:
+        return f"{where} {problem}"
+    set_path(settings, path, converted)
+    return None

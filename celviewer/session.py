@@ -1,0 +1,130 @@
+"""Session files: the settings tree as versioned JSON.
+
+A session stores paths relative to its own file, so a session saved next to its mesh
+keeps working when the folder moves. Types come from ``celviewer.options``'s dataclasses
+and every value is checked against its declaration, with the sentence the CLI and the
+window use.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from celviewer.core.errors import SessionError
+from celviewer.core.files import atomic_write_text
+from celviewer.options import (
+    OptionError,
+    Settings,
+    dotted,
+    from_dict,
+    settings_problem,
+    to_dict,
+)
+
+SESSION_VERSION = 1
+#: A session is a few kilobytes; refuse to read anything absurdly large into memory.
+MAX_SESSION_BYTES = 64 * 1024 * 1024
+SESSION_FORMAT = "celviewer-session"
+
+#: Paths in the settings that a session stores relative to its own file.
+_PATH_KEYS = ("path", "texture")
+
+
+def session_to_json(settings: Settings, base_dir: Path | None = None) -> str:
+    """A versioned JSON session. Paths are stored relative to ``base_dir`` when possible."""
+    data = to_dict(settings)
+    if base_dir is not None:
+        for key in _PATH_KEYS:
+            value = data["mesh"][key]
+            if value:
+                data["mesh"][key] = _relative_to(Path(value), base_dir)
+    return json.dumps({"format": SESSION_FORMAT, "version": SESSION_VERSION, **data}, indent=2)
+
+
+def _relative_to(path: Path, base_dir: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(base_dir.resolve()))
+    except ValueError:
+        return str(path.resolve())
+
+
+def save_session(settings: Settings, path: str | Path) -> None:
+    target = Path(path)
+    atomic_write_text(target, session_to_json(settings, target.parent) + "\n")
+
+
+def _read_session_json(source: Path) -> dict[str, Any]:
+    """The file's JSON object and its version checked, or a ``SessionError`` naming the file.
+
+    Every reading step (not found, folder, too large, unreadable, empty, JSON, format,
+    version) is here and nowhere else, so a shared reader of versioned user files can
+    take its place."""
+    name = source.name
+    try:
+        if source.is_file() and source.stat().st_size > MAX_SESSION_BYTES:
+            raise SessionError(f"{name}: is {source.stat().st_size // (1024 * 1024)} MB, far too "
+                               "large to be a session file.")
+        text = source.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SessionError(f"{name}: no such session file.") from None
+    except IsADirectoryError:
+        raise SessionError(f"{name}: is a folder, not a session file.") from None
+    except UnicodeDecodeError:
+        raise SessionError(f"{name}: is not a text file, so not a celviewer session.") from None
+    except OSError as error:
+        raise SessionError(f"{name}: cannot be read ({error.strerror}).") from None
+    if not text.strip():
+        raise SessionError(f"{name}: the session file is empty.")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise SessionError(f"{name}: is not valid JSON (line {error.lineno}: {error.msg}).") \
+            from None
+    except RecursionError:
+        raise SessionError(f"{name}: is not valid JSON (nested too deeply).") from None
+    except ValueError:  # Python refuses integers of more than 4300 digits
+        raise SessionError(f"{name}: is not valid JSON (a number is too long).") from None
+    if not isinstance(data, dict) or data.get("format") != SESSION_FORMAT:
+        raise SessionError(f"{name}: is not a celviewer session "
+                           f"(no \"format\": \"{SESSION_FORMAT}\").")
+    version = data.pop("version", None)
+    data.pop("format")
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise SessionError(f"{name}: has no session version.")
+    if version > SESSION_VERSION:
+        raise SessionError(f"{name}: was written by a newer celviewer (session version {version}, "
+                           f"this one reads up to {SESSION_VERSION}).")
+    if version < 1:
+        raise SessionError(f"{name}: has an unknown session version {version}.")
+    return migrate(data, version)
+
+
+def migrate(data: dict[str, Any], version: int) -> dict[str, Any]:
+    """Session data of ``version`` as the current version reads it. Version 1 is the
+    current one; a schema change bumps ``SESSION_VERSION`` and adds its step here."""
+    return data
+
+
+def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
+    """Settings from a session's (migrated) data: types, then every declared check."""
+    try:
+        settings = from_dict(data)
+    except OptionError as error:
+        raise SessionError(f"{name}: {error}.") from None
+    problem = settings_problem(settings)
+    if problem:
+        raise SessionError(f"{name}: {dotted(problem[0])} {problem[1]}.")
+    return settings
+
+
+def load_session(path: str | Path) -> Settings:
+    """Read a session file; every problem is a ``SessionError`` naming the file."""
+    source = Path(path)
+    settings = settings_from_session_data(_read_session_json(source), source.name)
+    for key in _PATH_KEYS:
+        value = getattr(settings.mesh, key)
+        if value and not Path(value).is_absolute():
+            setattr(settings.mesh, key, str((source.parent / value).resolve()))
+    return settings
