@@ -137,17 +137,26 @@ class Spec:
     hint: Any = None
 
     @property
-    def valid_range(self) -> tuple[float, float] | None:
-        return self.valid
+    def valid_range(self) -> tuple[float, float]:
+        """What is accepted (of each component, for a composite); unbounded where only
+        finiteness is required."""
+        return self.valid or (-math.inf, math.inf)
 
     @property
-    def gui_range(self) -> tuple[float, float] | None:
+    def gui_range(self) -> tuple[float, float]:
         """The slider's range: the declared GUI range, else the valid one."""
-        return self.gui or self.valid
+        bounds = self.gui or self.valid
+        if bounds is None:
+            raise LookupError(f"{self.name} declares no range")
+        return bounds
 
     @property
-    def gui_items(self) -> tuple[Any, ...] | None:
-        return self.gui_choices or self.choices
+    def gui_items(self) -> tuple[Any, ...]:
+        """The choices the window offers, in its order."""
+        items = self.gui_choices or self.choices
+        if items is None:
+            raise LookupError(f"{self.name} declares no choices")
+        return items
 
     def problem(self, value: Any) -> str | None:
         """Why ``value`` (already of the field's type) is unusable, or None."""

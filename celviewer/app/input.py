@@ -20,7 +20,14 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core import camera as camera_math
-from celviewer.options import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
+from celviewer.options import (
+    CameraSettings,
+    Light,
+    OutlineMethod,
+    Settings,
+    ShadingMode,
+    spec,
+)
 
 # --- tuning ------------------------------------------------------------------------------------
 
@@ -36,9 +43,9 @@ PICK_RADIUS_PIXELS = 10.0
 TRACKBALL_RADIUS_FRACTION = 0.38
 #: Each wheel step while a positional light is held scales its radius by this.
 RADIUS_WHEEL_FACTOR = 1.1
-MIN_LIGHT_RADIUS = 0.02
-MAX_LIGHT_RADIUS = 50.0
-MAX_OUTLINE_WIDTH = 32.0
+#: Bounds for the wheel and the panels' sliders, from the options' declared GUI ranges.
+MIN_LIGHT_RADIUS, MAX_LIGHT_RADIUS = spec("lights.radius").gui_range
+MAX_OUTLINE_WIDTH = spec("outline.width").gui_range[1]
 
 
 # --- shortcuts ---------------------------------------------------------------------------------
@@ -218,7 +225,7 @@ _PRESET_VIEWS = {
     "view_right": (90.0, 0.0), "view_left": (-90.0, 0.0),
     "view_top": (0.0, 89.9), "view_bottom": (0.0, -89.9),
 }
-_OUTLINE_METHODS: tuple[OutlineMethod, ...] = ("backface", "silhouette", "hull")
+_OUTLINE_METHODS: tuple[OutlineMethod, ...] = spec("outline.method").gui_items
 _MODES: dict[str, ShadingMode] = {"mode_flat": "flat", "mode_cel": "cel",
                                   "mode_textured": "textured"}
 
