@@ -234,3 +234,23 @@ def test_lookups_for_the_window() -> None:
     assert spec("view.msaa").gui_items == (0, 2, 4)
     with pytest.raises(KeyError):
         spec("outline.bogus")
+
+
+def test_options_import_nothing_from_celviewer() -> None:
+    """options sits below core: core, sessions, the CLI and the app build on it."""
+    import ast
+
+    import celviewer.options
+
+    tree = ast.parse(Path(celviewer.options.__file__).read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            assert not (node.module or "").startswith("celviewer"), node.module
+        elif isinstance(node, ast.Import):
+            assert not any(alias.name.startswith("celviewer") for alias in node.names)
+
+
+def test_the_default_ramp_is_the_article_preset() -> None:
+    from celviewer.core.ramp import PRESETS
+
+    assert Settings().ramp.texels == PRESETS["article"].to_settings()
