@@ -1,0 +1,30 @@
+"""Session files: the release's own sessions load; version 1 needs no migration."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from celviewer.core.ramp import PRESETS
+from celviewer.options import to_dict
+from celviewer.session import SESSION_VERSION, load_session, migrate, save_session
+
+DEFAULT_SCENE = Path(__file__).parent.parent / "assets" / "default-scene.json"
+
+
+def test_the_default_scene_loads_with_its_paths_next_to_it() -> None:
+    settings = load_session(DEFAULT_SCENE)
+    assert settings.ramp.texels == PRESETS["article"].to_settings()
+    assert settings.mesh.path == str(DEFAULT_SCENE.parent.resolve() / "spot.obj")
+
+
+def test_version_1_is_current_and_migrates_to_itself() -> None:
+    assert SESSION_VERSION == 1
+    data = json.loads(DEFAULT_SCENE.read_text())
+    assert migrate(dict(data), 1) == data
+
+
+def test_a_saved_session_loads_back_the_same(tmp_path: Path) -> None:
+    settings = load_session(DEFAULT_SCENE)
+    save_session(settings, tmp_path / "again.json")
+    assert to_dict(load_session(tmp_path / "again.json")) == to_dict(settings)
