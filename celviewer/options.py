@@ -60,30 +60,38 @@ def article_texels() -> list[Color3]:
 
 
 # --- composite value checks ----------------------------------------------------------------------
-# Each returns the problem as a phrase that follows the field's name ("must be ..."), or None.
+# Each takes the value and the declared range of its components, and returns the problem as
+# a phrase that follows the field's name ("must be ..."), or None.
+
+Bounds = tuple[float, float]
+_UNIT: Bounds = (0.0, 1.0)
+_COORDINATES: Bounds = (-MAX_COORDINATE, MAX_COORDINATE)
 
 
-def colour_problem(value: tuple[float, ...]) -> str | None:
-    if all(math.isfinite(v) and 0.0 <= v <= 1.0 for v in value):
+def colour_problem(value: tuple[float, ...], valid: Bounds = _UNIT) -> str | None:
+    low, high = valid
+    if all(math.isfinite(v) and low <= v <= high for v in value):
         return None
-    return f"must have components in 0..1, got {list(value)}"
+    return f"must have components in {low:g}..{high:g}, got {list(value)}"
 
 
-def vector_problem(value: tuple[float, ...]) -> str | None:
-    if all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in value):
+def vector_problem(value: tuple[float, ...], valid: Bounds = _COORDINATES) -> str | None:
+    """Coordinates within ``valid``, written as ``+-high`` (the range is symmetric)."""
+    low, high = valid
+    if all(math.isfinite(v) and low <= v <= high for v in value):
         return None
-    return f"must have coordinates within +-{MAX_COORDINATE:g}, got {list(value)}"
+    return f"must have coordinates within +-{high:g}, got {list(value)}"
 
 
-def size_problem(value: tuple[int, int]) -> str | None:
+def size_problem(value: tuple[int, int], valid: Bounds) -> str | None:
     width, height = value
-    if 1 <= width <= MAX_IMAGE_SIDE and 1 <= height <= MAX_IMAGE_SIDE:
+    low, high = int(valid[0]), int(valid[1])
+    if low <= width <= high and low <= height <= high:
         return None
-    return (f"must be between 1x1 and {MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE}, "
-            f"got {width}x{height}")
+    return f"must be between {low}x{low} and {high}x{high}, got {width}x{height}"
 
 
-def texels_problem(texels: list[Color3]) -> str | None:
+def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
     """The checks ``core.ramp.Ramp`` makes, worded as it words them."""
     count = len(texels)
     if count < MIN_TEXELS or count > MAX_TEXELS:
@@ -94,12 +102,13 @@ def texels_problem(texels: list[Color3]) -> str | None:
         for value in texel:
             if not math.isfinite(value):
                 return f"are not usable: ramp texel {k} is {float(value)}, not a finite number"
-            if not 0.0 <= value <= 1.0:
-                return f"are not usable: ramp texel {k} has value {value:g}, outside 0..1"
+            if not valid[0] <= value <= valid[1]:
+                return (f"are not usable: ramp texel {k} has value {value:g}, outside "
+                        f"{valid[0]:g}..{valid[1]:g}")
     return None
 
 
-def text_problem(value: str | None) -> str | None:
+def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
     return "must not contain a NUL character" if value and "\0" in value else None
 
 
@@ -133,7 +142,8 @@ class Spec:
     gui_choices: tuple[Any, ...] | None = None
     #: How a refusal names the choices, where the choice list reads badly ("0, 2 or 4").
     choices_text: str | None = None
-    check: Callable[[Any], str | None] | None = None
+    #: The check of a composite value: ``check(value, valid)``.
+    check: Callable[[Any, Any], str | None] | None = None
     hint: Any = None
 
     @property
@@ -168,7 +178,7 @@ class Spec:
             names = ", ".join(repr(c) for c in self.choices)
             return f"must be one of {names} (invalid choice: {value!r})"
         if self.check is not None:  # composites: ``valid`` is then each component's range
-            return self.check(value)
+            return self.check(value, self.valid)
         if self.valid is not None:
             return _range_problem(value, self.valid[0], self.valid[1], self.unit)
         if isinstance(value, float) and not math.isfinite(value):
@@ -208,7 +218,7 @@ def parse_size(text: str) -> tuple[int, int]:
         size = int(w_text), int(h_text)
     except ValueError:
         raise ValueError(f"size must look like 800x600, got {text!r}") from None
-    problem = size_problem(size)
+    problem = spec("export.size").problem(size)
     if problem:
         raise ValueError(f"size {problem}")
     return size
@@ -259,9 +269,6 @@ def parse_light(text: str) -> Light:
 
 
 # --- the settings tree ---------------------------------------------------------------------------
-
-_UNIT = (0.0, 1.0)
-_COORDINATES = (-MAX_COORDINATE, MAX_COORDINATE)
 
 
 @dataclass
@@ -321,7 +328,7 @@ class ShadingSettings:
 class RampSettings:
     """The sharp lighting map: ``texels`` as RGB triples in [0, 1]."""
 
-    texels: list[Color3] = opt(factory=article_texels, check=texels_problem)
+    texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
                       help="a ramp preset name, or a .png, .txt or .json ramp file")
 
@@ -354,7 +361,7 @@ class ViewSettings:
                              help="background colour (#rrggbb or R,G,B[,A])")
     transparent: bool = opt(False, cli="--transparent",
                             help="transparent background in exported PNGs")
-    # 1 sample is accepted (it is the same as none) but not offered.
+    # 1 sample is accepted (sessions and flags always have) but not offered.
     msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
                     choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
 
@@ -410,6 +417,8 @@ def _collect(cls: type, prefix: str) -> dict[str, Spec]:
     hints = _hints(cls)
     specs = {}
     for f in dataclasses.fields(cls):
+        if "spec" not in f.metadata:
+            raise TypeError(f"{cls.__name__}.{f.name} has no declaration: define it with opt()")
         declared = dataclasses.replace(f.metadata["spec"], name=prefix + f.name,
                                        hint=hints[f.name])
         if declared.choices is None and typing.get_origin(declared.hint) is Literal:
