@@ -16,9 +16,6 @@ GUI_LIBRARIES = ("moderngl_window", "imgui_bundle", "pyglet", "glfw", "sdl2", "P
 #: What core must never import from celviewer: the app, the CLI, session handling.
 ABOVE_CORE = ("celviewer.app", "celviewer.cli", "celviewer.session", "celviewer.__main__",
               "celviewer.bench")
-#: celviewer.settings may be imported by core for its types, not for session files.
-SESSION_FUNCTIONS = {"load_session", "save_session", "session_to_json", "session_from_json",
-                     "SESSION_FORMAT", "SESSION_VERSION", "MAX_SESSION_BYTES"}
 
 
 def _module_name(path: Path) -> str:
@@ -99,7 +96,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_graph_sees_imports_inside_functions_and_under_type_checking() -> None:
     graph, _ = _graph()
-    assert "celviewer.core.shading.ramp" in graph["celviewer.settings"]  # inside a function
+    assert "celviewer.core.shading.ramp" in graph["celviewer.cli"]  # inside a function
     assert "celviewer.core.meshdata" in graph["celviewer.core.render.renderer"]  # TYPE_CHECKING
 
 
@@ -124,10 +121,16 @@ def test_core_imports_nothing_above_it() -> None:
             continue
         for target, imported in imports:
             top = target.split(".")[0]
-            if (top in GUI_LIBRARIES or target.startswith(ABOVE_CORE)
-                    or (target == "celviewer.settings" and imported in SESSION_FUNCTIONS)):
+            if top in GUI_LIBRARIES or target.startswith(ABOVE_CORE):
                 wrong.append(f"{name} imports {target}{'.' + imported if imported else ''}")
     assert wrong == []
+
+
+def test_options_import_no_celviewer_module() -> None:
+    """The settings tree is the bottom layer: core, sessions, the CLI and the app build on it."""
+    _, raw = _graph()
+    assert [target for target, _ in raw["celviewer.options"]
+            if target.startswith("celviewer")] == []
 
 
 def test_no_module_outside_the_app_is_over_700_lines() -> None:

@@ -30,7 +30,7 @@ from celviewer.cli import main
 from celviewer.core.errors import CelviewerError, MeshLoadError
 from celviewer.core.io import load_mesh, preflight, read_mesh
 from celviewer.core.shading.ramp import load_ramp
-from celviewer.settings import load_session
+from celviewer.session import load_session
 
 # --- building blocks ---------------------------------------------------------------------------
 

@@ -16,7 +16,7 @@ from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.shading.outline import all_in_front, camera_centre, face_planes
-from celviewer.settings import CameraSettings, Settings
+from celviewer.options import CameraSettings, Settings
 
 SIZE = (160, 120)
 

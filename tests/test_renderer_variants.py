@@ -11,7 +11,7 @@ from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import MeshVariant, Renderer
 from celviewer.core.shading.lights import pack_lights
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 SIZE = (96, 72)
 

@@ -25,7 +25,7 @@ from celviewer.core.io import RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.shading.lights import pack_lights, vertex_shade
-from celviewer.settings import Light, Settings
+from celviewer.options import Light, Settings
 
 
 @dataclass

@@ -31,7 +31,7 @@ from celviewer.bench.timing import Rounds, frame_seconds
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 F3D_SCREENSHOT = """
 import sys, f3d

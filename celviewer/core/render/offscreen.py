@@ -13,7 +13,7 @@ import numpy as np
 
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.renderer import Renderer, park_framebuffer
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh

@@ -30,7 +30,7 @@ from celviewer.core.shading.lights import (
     vertex_terms,
 )
 from celviewer.core.shading.outline import all_in_front, outline_candidates
-from celviewer.settings import Settings
+from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
