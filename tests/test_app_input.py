@@ -10,26 +10,28 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from celviewer.app.input import (
+from celviewer.app.actions import (
     ACTION_DESCRIPTIONS,
+    SHORTCUTS,
+    apply_settings_action,
+    find_action,
+    shortcut_help,
+)
+from celviewer.app.input import (
     CLICK_SLOP_PIXELS,
     MAX_OUTLINE_WIDTH,
     ORBIT_DEGREES_PER_PIXEL,
     PICK_RADIUS_PIXELS,
     RADIUS_WHEEL_FACTOR,
-    SHORTCUTS,
     DragMode,
     Viewport,
     ViewportInput,
     ViewportView,
-    apply_settings_action,
     dropped_file_kind,
-    find_action,
     light_handles,
     pick_handle,
     radius_handle_point,
     rotate_between,
-    shortcut_help,
     trackball_pixel,
     trackball_point,
 )

@@ -5,7 +5,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from celviewer.app.input import MOUSE_HELP, shortcut_help
+from celviewer.app.actions import shortcut_help
+from celviewer.app.input import MOUSE_HELP
 from celviewer.core.ramp import preset_names
 from celviewer.settings import cli_options
 

@@ -15,6 +15,9 @@ from typing import Any, Literal
 
 from imgui_bundle import portable_file_dialogs as pfd
 
+from celviewer.app.input import IMAGE_SUFFIXES
+from celviewer.core.mesh import SUPPORTED_EXTENSIONS
+
 DialogKind = Literal["open", "save", "folder"]
 
 #: The programs portable_file_dialogs drives on Linux and other X11/Wayland systems.
@@ -25,6 +28,26 @@ def native_dialogs_available() -> bool:
     if sys.platform in ("win32", "darwin"):
         return True
     return any(shutil.which(program) for program in _UNIX_DIALOG_PROGRAMS)
+
+
+_RAMPS = ["Ramps", "*.png *.txt *.json"]
+#: What each dialog the window opens is for: purpose -> kind, title, filters.
+_DIALOGS: dict[str, tuple[DialogKind, str, list[str] | None]] = {
+    "mesh": ("open", "Open a mesh",
+             ["Meshes", " ".join(f"*{e}" for e in SUPPORTED_EXTENSIONS), "All files", "*"]),
+    "texture": ("open", "Attach a texture",
+                ["Images", " ".join(f"*{e}" for e in IMAGE_SUFFIXES), "All files", "*"]),
+    "ramp_load": ("open", "Load a ramp", _RAMPS),
+    "ramp_save": ("save", "Save the ramp", _RAMPS),
+    "session_load": ("open", "Load a session", ["Sessions", "*.json"]),
+    "session_save": ("save", "Save the session", ["Sessions", "*.json"]),
+    "screenshot_folder": ("folder", "Screenshot folder", None),
+}
+
+
+def dialog_spec(purpose: str) -> tuple[DialogKind, str, list[str] | None]:
+    """Kind, title and filters of the dialog for ``purpose``."""
+    return _DIALOGS[purpose]
 
 
 @dataclass

@@ -1,5 +1,5 @@
-"""Window-free input logic: the shortcut table, the viewport drag state machine,
-and the maths of picking and dragging lights.
+"""Window-free input logic: the viewport drag state machine and the maths of
+picking and dragging lights (the keys are in :mod:`celviewer.app.actions`).
 
 Everything here works in viewport pixels (origin at the viewport's top left,
 y down, logical pixels like the mouse events) and edits the settings tree
@@ -20,7 +20,7 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core import camera as camera_math
-from celviewer.settings import CameraSettings, Light, OutlineMethod, Settings, ShadingMode
+from celviewer.settings import CameraSettings, Light, Settings
 
 # --- tuning ------------------------------------------------------------------------------------
 
@@ -41,98 +41,7 @@ MAX_LIGHT_RADIUS = 50.0
 MAX_OUTLINE_WIDTH = 32.0
 
 
-# --- shortcuts ---------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Shortcut:
-    """One key binding. ``key`` is a pyglet key symbol name (``"F1"``, ``"NUM_5"``,
-    ``"BRACKETLEFT"``); ``label`` is how the help overlay writes it."""
-
-    action: str
-    key: str
-    label: str
-    ctrl: bool = False
-    shift: bool = False
-
-
-#: What each action does, in the order the help overlay lists them.
-ACTION_DESCRIPTIONS: dict[str, str] = {
-    "help": "Show or hide this help",
-    "frame": "Frame the mesh",
-    "reset_view": "Reset the camera",
-    "toggle_projection": "Perspective / orthographic",
-    "view_front": "View from the front (Ctrl: back)",
-    "view_back": "View from the back",
-    "view_right": "View from the right (Ctrl: left)",
-    "view_left": "View from the left",
-    "view_top": "View from the top (Ctrl: bottom)",
-    "view_bottom": "View from the bottom",
-    "zoom_in": "Zoom in",
-    "zoom_out": "Zoom out",
-    "mode_flat": "Flat shading (2.1)",
-    "mode_cel": "Cel shading (2.2)",
-    "mode_textured": "Textured cel shading (3.1)",
-    "toggle_textured": "Toggle textured / cel",
-    "toggle_lighting_path": "Lighting per pixel / per vertex",
-    "toggle_combine": "Combine lights: max / sum",
-    "toggle_outline": "Outline on / off",
-    "outline_thinner": "Thinner outline",
-    "outline_wider": "Thicker outline",
-    "cycle_outline_method": "Outline method: backface / silhouette / hull",
-    "toggle_gizmos": "Show / hide light gizmos",
-    "toggle_panel": "Show / hide the side panel",
-    "delete_light": "Remove the selected light",
-    "deselect": "Deselect the light",
-    "undo": "Undo",
-    "redo": "Redo",
-    "open_mesh": "Open a mesh",
-    "save_session": "Save the session",
-    "screenshot": "Screenshot (PNG)",
-    "quit": "Quit (the session is kept)",
-}
-
-SHORTCUTS: tuple[Shortcut, ...] = (
-    Shortcut("help", "F1", "F1"),
-    Shortcut("frame", "F", "F"),
-    Shortcut("reset_view", "HOME", "Home"),
-    Shortcut("toggle_projection", "NUM_5", "Numpad 5"),
-    Shortcut("toggle_projection", "P", "P"),
-    Shortcut("view_front", "NUM_1", "Numpad 1"),
-    Shortcut("view_back", "NUM_1", "Ctrl+Numpad 1", ctrl=True),
-    Shortcut("view_right", "NUM_3", "Numpad 3"),
-    Shortcut("view_left", "NUM_3", "Ctrl+Numpad 3", ctrl=True),
-    Shortcut("view_top", "NUM_7", "Numpad 7"),
-    Shortcut("view_bottom", "NUM_7", "Ctrl+Numpad 7", ctrl=True),
-    Shortcut("zoom_in", "NUM_ADD", "Numpad +"),
-    Shortcut("zoom_out", "NUM_SUBTRACT", "Numpad -"),
-    Shortcut("mode_flat", "_1", "1"),
-    Shortcut("mode_cel", "_2", "2"),
-    Shortcut("mode_textured", "_3", "3"),
-    Shortcut("toggle_textured", "T", "T"),
-    Shortcut("toggle_lighting_path", "L", "L"),
-    Shortcut("toggle_combine", "M", "M"),
-    Shortcut("toggle_outline", "O", "O"),
-    Shortcut("outline_thinner", "BRACKETLEFT", "["),
-    Shortcut("outline_thinner", "DOWN", "Down"),
-    Shortcut("outline_thinner", "MINUS", "-"),
-    Shortcut("outline_wider", "BRACKETRIGHT", "]"),
-    Shortcut("outline_wider", "UP", "Up"),
-    Shortcut("outline_wider", "EQUAL", "="),
-    Shortcut("outline_wider", "PLUS", "+"),
-    Shortcut("cycle_outline_method", "B", "B"),
-    Shortcut("toggle_gizmos", "G", "G"),
-    Shortcut("toggle_panel", "H", "H"),
-    Shortcut("delete_light", "DELETE", "Delete"),
-    Shortcut("deselect", "ESCAPE", "Esc"),
-    Shortcut("undo", "Z", "Ctrl+Z", ctrl=True),
-    Shortcut("redo", "Z", "Ctrl+Shift+Z", ctrl=True, shift=True),
-    Shortcut("redo", "Y", "Ctrl+Y", ctrl=True),
-    Shortcut("open_mesh", "O", "Ctrl+O", ctrl=True),
-    Shortcut("save_session", "S", "Ctrl+S", ctrl=True),
-    Shortcut("screenshot", "F12", "F12"),
-    Shortcut("quit", "Q", "Ctrl+Q", ctrl=True),
-)
+# --- help ----------------------------------------------------------------------------------------
 
 #: Mouse gestures, for the help overlay.
 MOUSE_HELP: tuple[tuple[str, str], ...] = (
@@ -147,29 +56,6 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("Drag a sun handle on the ball", "Turn a directional light"),
     ("Drop a file on the window", "Open a mesh, texture, ramp or session"),
 )
-
-
-def find_action(key: str, *, ctrl: bool = False, shift: bool = False) -> str | None:
-    """The action bound to ``key`` with these modifiers, if any.
-
-    Shift only matters where a binding asks for it, so Shift+= (``+`` on many
-    layouts) still widens the outline.
-    """
-    exact = [s for s in SHORTCUTS if s.key == key and s.ctrl == ctrl and s.shift == shift]
-    if exact:
-        return exact[0].action
-    loose = [s for s in SHORTCUTS if s.key == key and s.ctrl == ctrl and not s.shift]
-    return loose[0].action if loose else None
-
-
-def shortcut_help() -> list[tuple[str, str]]:
-    """``(keys, description)`` rows: every action once, with all of its keys."""
-    rows = []
-    for action, description in ACTION_DESCRIPTIONS.items():
-        labels = [s.label for s in SHORTCUTS if s.action == action]
-        if labels and not (action.startswith("view_") and labels[0].startswith("Ctrl+")):
-            rows.append((", ".join(labels), description))
-    return rows
 
 
 # --- dropped files ------------------------------------------------------------------------------
@@ -209,64 +95,6 @@ def _is_strip(path: str) -> bool:
             return min(image.size) == 1
     except Exception:  # unreadable: let the texture loader say why
         return False
-
-
-# --- actions that only edit settings -------------------------------------------------------------
-
-_PRESET_VIEWS = {
-    "view_front": (0.0, 0.0), "view_back": (180.0, 0.0),
-    "view_right": (90.0, 0.0), "view_left": (-90.0, 0.0),
-    "view_top": (0.0, 89.9), "view_bottom": (0.0, -89.9),
-}
-_OUTLINE_METHODS: tuple[OutlineMethod, ...] = ("backface", "silhouette", "hull")
-_MODES: dict[str, ShadingMode] = {"mode_flat": "flat", "mode_cel": "cel",
-                                  "mode_textured": "textured"}
-
-
-def apply_settings_action(settings: Settings, action: str, aspect: float) -> str | None:
-    """Perform an action that only edits ``settings``; returns a short confirmation
-    for the status toast, or None if ``action`` is not one of these."""
-    shading, outline, cam = settings.shading, settings.outline, settings.camera
-    if action == "frame":
-        camera_math.frame(cam, aspect)
-        return "Framed the mesh"
-    if action == "reset_view":
-        camera_math.reset(cam, aspect)
-        return "Camera reset"
-    if action == "toggle_projection":
-        cam.projection = "orthographic" if cam.projection == "perspective" else "perspective"
-        return f"{cam.projection.capitalize()} projection"
-    if action in _PRESET_VIEWS:
-        cam.azimuth, cam.elevation = _PRESET_VIEWS[action]
-        return ACTION_DESCRIPTIONS[action].split(" (")[0]
-    if action in ("zoom_in", "zoom_out"):
-        camera_math.zoom(cam, 1.0 if action == "zoom_in" else -1.0)
-        return f"Camera distance {cam.distance:.2f}"
-    if action in _MODES:
-        shading.mode = _MODES[action]
-        return f"{shading.mode.capitalize()} shading"
-    if action == "toggle_textured":
-        shading.mode = "cel" if shading.mode == "textured" else "textured"
-        return f"{shading.mode.capitalize()} shading"
-    if action == "toggle_lighting_path":
-        shading.lighting = "vertex" if shading.lighting == "pixel" else "pixel"
-        return f"Lighting per {shading.lighting}"
-    if action == "toggle_combine":
-        shading.combine = "sum" if shading.combine == "max" else "max"
-        return f"Lights combine by {shading.combine}"
-    if action == "toggle_outline":
-        outline.enabled = not outline.enabled
-        return f"Outline {'on' if outline.enabled else 'off'}"
-    if action in ("outline_thinner", "outline_wider"):
-        step = 1.0 if action == "outline_wider" else -1.0
-        outline.width = float(np.clip(round(outline.width) + step, 0.0, MAX_OUTLINE_WIDTH))
-        outline.enabled = outline.width > 0 or outline.enabled
-        return f"Outline {outline.width:g} px"
-    if action == "cycle_outline_method":
-        index = _OUTLINE_METHODS.index(outline.method)
-        outline.method = _OUTLINE_METHODS[(index + 1) % len(_OUTLINE_METHODS)]
-        return f"Outline method: {outline.method}"
-    return None
 
 
 # --- the camera seen through a viewport ---------------------------------------------------------

@@ -1,9 +1,12 @@
-"""Screenshot files: numbered PNGs in a folder, never overwriting one."""
+"""Screenshot files: numbered PNGs in a folder, never overwriting one; the window's
+pixels, interface included."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
+import moderngl
 import numpy as np
 
 from celviewer.core.files import next_free_path
@@ -28,3 +31,22 @@ def save_screenshot(rgba: np.ndarray, folder: str, stem: str, *, keep_alpha: boo
         except ExistsError:
             continue
     raise FileExistsError(f"{target_folder}: no free screenshot name after {_ATTEMPTS} tries")
+
+
+def read_window(ctx: moderngl.Context, window: Any) -> np.ndarray:
+    """The window's pixels (RGBA, top row first), GUI included. Blitted into a framebuffer
+    of our own first: moderngl reads through colour attachment 0, which the window's
+    default framebuffer does not have (GL_INVALID_OPERATION)."""
+    size = window.buffer_size
+    colour = ctx.renderbuffer(size, 4)
+    copy = ctx.framebuffer([colour])
+    try:
+        ctx.copy_framebuffer(copy, window.fbo)
+        data = copy.read(components=4, alignment=1)
+    finally:
+        copy.release()
+        colour.release()
+    rgba = np.frombuffer(data, dtype=np.uint8).reshape(size[1], size[0], 4)
+    rgba = np.ascontiguousarray(np.flipud(rgba))
+    rgba[..., 3] = 255
+    return rgba

@@ -2,69 +2,61 @@
 
 This module owns the window, the GL objects and the frame loop, and routes
 events: to ImGui first, then to the viewport (``input.ViewportInput``) or the
-shortcut table. Everything a user changes lands in the settings tree, which the
-core renderer reads every frame.
+action table (``actions``). The panels draw from the ``state.UiState`` it owns.
+Everything a user changes lands in the settings tree, which the core renderer
+reads every frame.
 
 Environment variables:
 
 - ``CELVIEWER_WINDOW_SIZE=WxH``: the initial window size (default 1280x800).
-- ``CELVIEWER_TEST_STATE=FILE``: test hook; each frame the window writes a small
-  JSON of its state there (mesh, selection, last error, last screenshot, where
-  the gizmo handles and ramp bars are on screen, how many frames ended with an
-  OpenGL error), so window tests can drive it with real input and check real
-  pixels without OCR.
+- ``CELVIEWER_TEST_STATE=FILE``: the window tests' probe (``celviewer.app.probe``)
+  writes a JSON of the window's state there after each frame.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import time
+from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
-import imgui_bundle
 import moderngl
 import moderngl_window
-import numpy as np
 from imgui_bundle import imgui, implot
 
 from celviewer import ASSETS_DIR
+from celviewer.app import files
+from celviewer.app.actions import Actions
 from celviewer.app.config import RecentFiles, last_session_path
-from celviewer.app.dialogs import DialogKind, FileDialogs
+from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
-from celviewer.app.imgui_platform import ImGuiPlatform, key_name
+from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import (
-    IMAGE_SUFFIXES,
-    DragMode,
     Viewport,
     ViewportInput,
     ViewportView,
-    apply_settings_action,
-    dropped_file_kind,
-    find_action,
-    light_handles,
 )
 from celviewer.app.loader import LoadResult, MeshLoader
 from celviewer.app.messages import Messages
-from celviewer.app.panels import Panels
-from celviewer.app.screenshots import save_screenshot
+from celviewer.app.panels import draw_overlays, draw_panels
+from celviewer.app.probe import TestProbe
+from celviewer.app.ramp_editor import RampEditor
+from celviewer.app.screenshots import read_window, save_screenshot
+from celviewer.app.state import UiState
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError
-from celviewer.core.files import atomic_write_text
-from celviewer.core.mesh import SUPPORTED_EXTENSIONS, RenderMesh
 from celviewer.core.offscreen import render_image
-from celviewer.core.ramp import Ramp, load_ramp, save_ramp
 from celviewer.core.renderer import Renderer
 from celviewer.settings import (
     MAX_LIGHTS,
     Light,
     MeshSettings,
     Settings,
-    load_session,
     parse_size,
     save_session,
     to_dict,
@@ -80,8 +72,6 @@ IDLE_AFTER_SECONDS = 1.0
 AUTOSAVE_SECONDS = 5.0
 #: Frames slower than this at full quality make drags draw without MSAA.
 SLOW_FRAME_MS = 50.0
-FONT_PATH = Path(imgui_bundle.__file__).resolve().parent / "assets" / "fonts" / "DroidSans.ttf"
-FONT_SIZE = 15.0
 
 
 class ViewerApp(moderngl_window.WindowConfig):
@@ -98,21 +88,22 @@ class ViewerApp(moderngl_window.WindowConfig):
                  **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
-        self.settings = settings
-        self.session_path = session_path
-        self.messages = Messages()
-        self.recent = RecentFiles.load()
         self.dialogs = FileDialogs()
-        self.loader = MeshLoader()
         self.viewport_input = ViewportInput()
+        self.loader = MeshLoader()
+        self.messages = Messages()
         self.history = UndoHistory(take_snapshot(settings))
-        self.mesh: RenderMesh | None = None
-        self.show_help = False
-        self.show_gizmos = True
-        self.show_panel = True
-        self.screenshot_at_window_size = True
-        self.last_screenshot: str | None = None
-        self.frame_ms = 0.0
+        ramp_browse = self._browse_ramp if self.dialogs.available else None
+        #: What the panels read and write; the settings tree is ``state.settings``.
+        self.state = UiState(settings, self.messages, self.loader, RecentFiles.load(),
+                             self.history, self.viewport_input,
+                             RampEditor(lambda path: files.load_ramp_file(self.state, path),
+                                        lambda path: files.save_ramp_file(self.state, path),
+                                        ramp_browse),
+                             self.dialogs.available, session_path=session_path)
+        self.actions = Actions(self.state, self)
+        self.probe = TestProbe.from_environment()
+        self.frames = 0
         self._full_quality_ms = 0.0
         self._reduced_frame = False
         self._scene_key: tuple | None = None
@@ -124,27 +115,11 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._last_input = time.monotonic()
         self._last_autosave = time.monotonic()
         self._autosaved: dict[str, Any] | None = None
-        self._frames = 0
-        self._test_state_path = os.environ.get("CELVIEWER_TEST_STATE") or None
-        self._test_state_written = ""
-        #: With the test hook on, OpenGL's error flag is read after every frame.
-        self.gl_errors = 0
-        self.last_gl_error: str | None = None
 
-        imgui.create_context()
-        implot.create_context()
-        if FONT_PATH.is_file():
-            imgui.get_io().fonts.add_font_from_file_ttf(str(FONT_PATH), FONT_SIZE)
-        imgui.style_colors_dark()
-        style = imgui.get_style()
-        style.window_rounding = 4.0
-        style.frame_rounding = 3.0
         # HiDPI: where the framebuffer is larger than the window (macOS) ImGui rasterises
         # at the framebuffer scale by itself; where the window is in device pixels with a
         # DPI scale (Windows, X11), scale the interface up. pyglet knows the DPI.
-        content_scale = max(getattr(self.wnd._window, "scale", 1.0) / self.pixel_ratio, 1.0)
-        style.scale_all_sizes(content_scale)
-        style.font_scale_dpi = content_scale
+        create_imgui(max(getattr(self.wnd._window, "scale", 1.0) / self.pixel_ratio, 1.0))
         self.platform = ImGuiPlatform(self.wnd)
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.renderer = Renderer(self.ctx)
@@ -152,7 +127,6 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._scene_colour: moderngl.Renderbuffer | None = None
         self._scene_depth: moderngl.Renderbuffer | None = None
         self._scene_framebuffer: moderngl.Framebuffer | None = None
-        self.panels = Panels(self)
 
         if settings.mesh.path:
             # A mesh named on the command line is worth remembering; the bundled scene is not.
@@ -160,10 +134,19 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled)
         self._update_title()
 
+    @property
+    def settings(self) -> Settings:
+        """The settings tree every control edits (a loaded session replaces it)."""
+        return self.state.settings
+
+    @settings.setter
+    def settings(self, settings: Settings) -> None:
+        self.state.settings = settings
+
     # --- the loop ----------------------------------------------------------------------------
 
     def run(self) -> None:
-        window = self.wnd
+        window, state = self.wnd, self.state
         previous = time.monotonic()
         while not window.is_closing:
             started = time.monotonic()
@@ -172,11 +155,11 @@ class ViewerApp(moderngl_window.WindowConfig):
                 window.swap_buffers()
             previous = started
             spent = (time.monotonic() - started) * 1000.0
-            self.frame_ms = spent if self._frames < 2 else 0.9 * self.frame_ms + 0.1 * spent
+            state.frame_ms = spent if self.frames < 2 else 0.9 * state.frame_ms + 0.1 * spent
             if self._scene_rendered and not self._reduced_frame:
-                self._full_quality_ms = spent if self._frames < 2 else \
+                self._full_quality_ms = spent if self.frames < 2 else \
                     0.8 * self._full_quality_ms + 0.2 * spent
-            self._frames += 1
+            self.frames += 1
             self._wait_for_next_frame(started)
 
     def _frame_seconds(self) -> float:
@@ -212,9 +195,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._poll_dialogs()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
-        self.viewport = self.panels.draw()
+        self.viewport = draw_panels(self.state, self.actions)
         self._draw_scene()
-        self.panels.draw_overlays(self.viewport)
+        draw_overlays(self.state, self.viewport)
         imgui.render()
         screen = self.wnd.fbo
         screen.use()
@@ -230,8 +213,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             self._take_screenshot()
         self._record_history()
         self._autosave()
-        if self._test_state_path:
-            self._write_test_state()
+        if self.probe is not None:
+            self.probe.frame_drawn(self)
 
     # --- the scene -----------------------------------------------------------------------------
 
@@ -272,7 +255,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             settings = replace(settings, view=replace(settings.view, msaa=0))
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
-        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.show_gizmos,
+        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
                      self.viewport_input.selected, ui_scale())
         self._scene_rendered = scene_key != self._scene_key
         if not self._scene_rendered:
@@ -282,7 +265,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.renderer.render(target, settings, size)
         except CelviewerError as error:
             self.messages.error(str(error))
-        if self.show_gizmos:
+        if self.state.show_gizmos:
             view = self.view()
             batch = build_gizmos(self.settings.lights, view, self.viewport_input.selected,
                                  ui_scale())
@@ -299,16 +282,16 @@ class ViewerApp(moderngl_window.WindowConfig):
             self._remembered_jobs.add(job.number)
 
     def attach_texture(self, texture: str) -> None:
-        if self.mesh is None or not self.settings.mesh.path:
+        if self.state.mesh is None or not self.settings.mesh.path:
             self.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
         self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False)
 
     def set_crease_angle(self, angle: float) -> None:
-        if self.mesh is None:
+        if self.state.mesh is None:
             self.settings.mesh.crease_angle = angle
             return
-        self.loader.rebuild(self.mesh.source, angle)
+        self.loader.rebuild(self.state.mesh.source, angle)
 
     def _poll_loader(self) -> None:
         result = self.loader.poll()
@@ -319,7 +302,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         job = result.job
         if result.mesh is None:
             self.messages.error(result.error or f"{job.name}: could not be loaded.")
-            if self.mesh is None:
+            if self.state.mesh is None:
                 self.settings.mesh = MeshSettings(crease_angle=self.settings.mesh.crease_angle)
             self._update_title()
             return
@@ -330,7 +313,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.messages.error(str(error))
             self._update_title()
             return
-        self.mesh = mesh
+        self.state.mesh = mesh
         self.settings.mesh.crease_angle = job.crease_angle
         self.messages.clear_errors()  # whatever failed before has been replaced
         if job.kind == "crease":
@@ -355,125 +338,40 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._update_title()
 
     def _remember(self, path: str) -> None:
-        self.recent.add(path)
+        self.state.recent.add(path)
         try:
-            self.recent.save()
+            self.state.recent.save()
         except OSError as error:
             self.messages.info(f"The recent-files list could not be saved ({error.strerror}).")
 
     def _update_title(self) -> None:
-        name = self.mesh.name if self.mesh is not None else "no mesh"
+        name = self.state.mesh.name if self.state.mesh is not None else "no mesh"
         self.wnd.title = f"celviewer - {name}"
 
-    # --- files of every kind ---------------------------------------------------------------------
-
-    def open_any(self, path: str) -> None:
-        """A file dropped on the window or typed: mesh, texture, ramp or session."""
-        kind = dropped_file_kind(path, SUPPORTED_EXTENSIONS)
-        if kind == "mesh":
-            self.open_mesh(path)
-        elif kind == "texture":
-            self.attach_texture(path)
-        elif kind == "ramp":
-            self.load_ramp_file(path)
-        elif kind == "session":
-            self.load_session_file(path)
-        else:
-            known = " ".join(SUPPORTED_EXTENSIONS)
-            self.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
-                                "ramps: .png .txt .json; sessions: .json).")
-
-    def load_ramp_file(self, path: str) -> None:
-        try:
-            ramp = load_ramp(Path(path).expanduser())
-        except CelviewerError as error:
-            self.messages.error(str(error))
-            return
-        self.settings.ramp.texels = ramp.to_settings()
-        self.settings.ramp.source = str(Path(path).expanduser().resolve())
-        self.panels.ramp_editor.colour_mode = None
-        self.messages.info(f"Loaded ramp {Path(path).name} ({ramp.count} texels)")
-
-    def save_ramp_file(self, path: str) -> None:
-        try:
-            save_ramp(Ramp.from_settings(self.settings.ramp.texels), Path(path).expanduser())
-        except CelviewerError as error:
-            self.messages.error(str(error))
-            return
-        self.messages.info(f"Saved ramp {Path(path).expanduser()}")
-
-    def load_session_file(self, path: str) -> None:
-        try:
-            loaded = load_session(Path(path).expanduser())
-        except CelviewerError as error:
-            self.messages.error(str(error))
-            return
-        wanted = loaded.mesh
-        loaded.mesh = self.settings.mesh  # until the session's mesh has loaded
-        self.settings = loaded
-        self.viewport_input.selected = None
-        self.session_path = str(Path(path).expanduser())
-        self.panels.ramp_editor.colour_mode = None
-        self.panels.screenshot_folder.text = loaded.export.folder
-        current = self.settings.mesh
-        if wanted.path and (wanted.path, wanted.texture) != (current.path, current.texture):
-            self.settings.mesh.crease_angle = wanted.crease_angle
-            self.open_mesh(wanted.path, wanted.texture)
-        elif wanted.crease_angle != current.crease_angle:
-            self.set_crease_angle(wanted.crease_angle)
-        self.messages.info(f"Loaded session {Path(path).name}")
-
-    def save_session_file(self, path: str) -> None:
-        target = Path(path).expanduser()
-        if target.suffix.lower() != ".json":
-            target = target.with_suffix(".json")
-        try:
-            save_session(self.settings, target)
-        except OSError as error:
-            self.messages.error(f"{target.name}: cannot be written ({error.strerror}).")
-            return
-        self.session_path = str(target)
-        self.messages.info(f"Saved session {target}")
-
-    def restore_last_session(self) -> None:
-        path = last_session_path()
-        if not path.is_file():
-            self.messages.info("There is no last session yet.")
-            return
-        self.load_session_file(str(path))
+    # --- native dialogs -----------------------------------------------------------------------
 
     def _poll_dialogs(self) -> None:
         answer = self.dialogs.poll()
         if answer is None:
             return
         purpose, path = answer
-        handlers = {
+        state = self.state
+        handlers: dict[str, Callable[[str], None]] = {
             "mesh": self.open_mesh, "texture": self.attach_texture,
-            "ramp_load": self.load_ramp_file, "ramp_save": self.save_ramp_file,
-            "session_load": self.load_session_file, "session_save": self.save_session_file,
-            "screenshot_folder": self._set_screenshot_folder,
+            "ramp_load": partial(files.load_ramp_file, state),
+            "ramp_save": partial(files.save_ramp_file, state),
+            "session_load": partial(files.load_session_file, state, self),
+            "session_save": partial(files.save_session_file, state),
+            "screenshot_folder": state.set_screenshot_folder,
         }
         handlers[purpose](path)
 
-    def _set_screenshot_folder(self, folder: str) -> None:
-        self.settings.export.folder = folder
-        self.panels.screenshot_folder.text = folder
+    def _browse_ramp(self, which: str) -> None:
+        self.browse("ramp_load" if which == "load" else "ramp_save")
 
     def browse(self, purpose: str) -> None:
         """Open the native dialog for ``purpose`` (see ``_poll_dialogs``)."""
-        meshes = " ".join(f"*{e}" for e in SUPPORTED_EXTENSIONS)
-        images = " ".join(f"*{e}" for e in IMAGE_SUFFIXES)
-        specs: dict[str, tuple[DialogKind, str, list[str] | None]] = {
-            "mesh": ("open", "Open a mesh", ["Meshes", meshes, "All files", "*"]),
-            "texture": ("open", "Attach a texture", ["Images", images, "All files", "*"]),
-            "ramp_load": ("open", "Load a ramp", ["Ramps", "*.png *.txt *.json"]),
-            "ramp_save": ("save", "Save the ramp", ["Ramps", "*.png *.txt *.json"]),
-            "session_load": ("open", "Load a session", ["Sessions", "*.json"]),
-            "session_save": ("save", "Save the session", ["Sessions", "*.json"]),
-            "screenshot_folder": ("folder", "Screenshot folder", None),
-        }
-        kind, title, filters = specs[purpose]
-        self.dialogs.open(purpose, kind, title, filters)
+        self.dialogs.open(purpose, *dialog_spec(purpose))
 
     # --- lights ----------------------------------------------------------------------------------
 
@@ -529,17 +427,18 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._screenshot_requested = True
 
     def _take_screenshot(self) -> None:
-        settings = self.settings
+        settings, mesh = self.settings, self.state.mesh
         export = settings.export
         transparent = settings.view.transparent
+        at_window_size = self.state.screenshot_at_window_size
         try:
-            if self.screenshot_at_window_size and export.include_gui:
-                rgba = self._read_window()
+            if at_window_size and export.include_gui:
+                rgba = read_window(self.ctx, self.wnd)
                 transparent = False
             else:
-                size = self._viewport_pixels() if self.screenshot_at_window_size else export.size
-                rgba = render_image(settings, self.mesh, size, renderer=self.renderer)
-            stem = Path(self.mesh.name).stem if self.mesh is not None else "celviewer"
+                size = self._viewport_pixels() if at_window_size else export.size
+                rgba = render_image(settings, mesh, size, renderer=self.renderer)
+            stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
         except (CelviewerError, moderngl.Error) as error:
             self.messages.error(f"The screenshot failed: {error}")
@@ -548,7 +447,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.messages.error(f"{export.folder}: cannot save screenshots there "
                                 f"({error.strerror}).")
             return
-        self.last_screenshot = str(path)
+        self.state.last_screenshot = str(path)
         height, width = rgba.shape[:2]
         self.messages.info(f"Saved screenshot {path} ({width}x{height})")
 
@@ -556,24 +455,6 @@ class ViewerApp(moderngl_window.WindowConfig):
         ratio = self.pixel_ratio
         return (max(round(self.viewport.width * ratio), 1),
                 max(round(self.viewport.height * ratio), 1))
-
-    def _read_window(self) -> np.ndarray:
-        """The window's pixels, GUI included. Blitted into a framebuffer of our own first:
-        moderngl reads through colour attachment 0, which the window's default
-        framebuffer does not have (GL_INVALID_OPERATION)."""
-        size = self.wnd.buffer_size
-        colour = self.ctx.renderbuffer(size, 4)
-        copy = self.ctx.framebuffer([colour])
-        try:
-            self.ctx.copy_framebuffer(copy, self.wnd.fbo)
-            data = copy.read(components=4, alignment=1)
-        finally:
-            copy.release()
-            colour.release()
-        rgba = np.frombuffer(data, dtype=np.uint8).reshape(size[1], size[0], 4)
-        rgba = np.ascontiguousarray(np.flipud(rgba))
-        rgba[..., 3] = 255
-        return rgba
 
     # --- sessions kept across runs ----------------------------------------------------------------
 
@@ -594,47 +475,14 @@ class ViewerApp(moderngl_window.WindowConfig):
             return
         self._autosaved = data
 
-    # --- actions -----------------------------------------------------------------------------
+    # --- commands the actions and panels call (``actions.Commands``) ----------------------------
 
-    def perform(self, action: str) -> None:
-        """Run a shortcut or menu action."""
-        message = apply_settings_action(self.settings, action,
-                                        self.viewport.width / max(self.viewport.height, 1.0))
-        if message is not None:
-            topic = action.removesuffix("_thinner").removesuffix("_wider")
-            self.messages.info(message, topic=topic)
-            return
-        selected = self.viewport_input.selected
-        if action == "help":
-            self.show_help = not self.show_help
-        elif action == "toggle_gizmos":
-            self.show_gizmos = not self.show_gizmos
-        elif action == "toggle_panel":
-            self.show_panel = not self.show_panel
-        elif action == "delete_light" and selected is not None:
-            self.remove_light(selected)
-        elif action == "deselect":
-            self.viewport_input.selected = None
-            self.show_help = False
-        elif action == "undo":
-            self.undo()
-        elif action == "redo":
-            self.redo()
-        elif action == "open_mesh":
-            if self.dialogs.available:
-                self.browse("mesh")
-            else:
-                self.panels.focus_open_field()
-        elif action == "save_session":
-            if self.session_path:
-                self.save_session_file(self.session_path)
-            else:
-                self.panels.focus_session_field()
-        elif action == "screenshot":
-            self.request_screenshot()
-        elif action == "quit":
-            # End the loop; the window (and its GL context) closes after shutdown().
-            self.wnd.is_closing = True
+    def aspect(self) -> float:
+        return self.viewport.width / max(self.viewport.height, 1.0)
+
+    def quit(self) -> None:
+        # End the loop; the window (and its GL context) closes after shutdown().
+        self.wnd.is_closing = True
 
     # --- events (moderngl-window callbacks) --------------------------------------------------
 
@@ -647,10 +495,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.platform.key(key, pressed)
         if not pressed or self.platform.wants_text:
             return
-        name = key_name(key)
-        found = find_action(name, ctrl=bool(modifiers.ctrl), shift=bool(modifiers.shift))
-        if found is not None:
-            self.perform(found)
+        self.actions.key(key_name(key), ctrl=bool(modifiers.ctrl), shift=bool(modifiers.shift))
 
     def on_unicode_char_entered(self, char: str) -> None:
         self._touch()
@@ -674,7 +519,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._drag_button = button
         self.viewport_input.press(self.settings, self.view(), self.viewport.local(x, y),
                                   names[button], shift=bool(modifiers.shift),
-                                  ctrl=bool(modifiers.ctrl), gizmos=self.show_gizmos)
+                                  ctrl=bool(modifiers.ctrl), gizmos=self.state.show_gizmos)
 
     def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
         self._touch()
@@ -702,55 +547,13 @@ class ViewerApp(moderngl_window.WindowConfig):
     def on_files_dropped_event(self, x: int, y: int, paths: list[str]) -> None:
         self._touch()
         for path in paths[:1]:
-            self.open_any(str(path))
+            files.open_any(self.state, self, str(path))
 
     def on_resize(self, width: int, height: int) -> None:
         self._touch()
 
     def on_close(self) -> None:
         self._touch()
-
-    # --- test hook -------------------------------------------------------------------------------
-
-    def _write_test_state(self) -> None:
-        error = self.ctx.error  # one glGetError per frame, only with the hook on
-        if error != "GL_NO_ERROR":
-            self.gl_errors += 1
-            self.last_gl_error = error
-        view = self.view()
-        viewport = self.viewport
-        handles = [[h.light, h.part, h.pixel[0] + viewport.x, h.pixel[1] + viewport.y]
-                   for h in light_handles(self.settings.lights, view,
-                                          self.viewport_input.selected)]
-        drag = self.viewport_input.drag_mode
-        state = {
-            "frame": self._frames,
-            "window": list(self.wnd.size),
-            "viewport": [viewport.x, viewport.y, viewport.width, viewport.height],
-            "mesh": self.mesh.name if self.mesh is not None else None,
-            "mesh_path": self.settings.mesh.path,
-            "loading": self.loader.busy,
-            "loading_stage": self.loader.stage if self.loader.busy else None,
-            "last_error": self.messages.last_error,
-            "messages": [message.text for message in self.messages.visible()],
-            "native_dialogs": self.dialogs.available,
-            "typing": self.platform.wants_text,
-            "open_field": self.panels.open_field.text,
-            "last_screenshot": self.last_screenshot,
-            "selected_light": self.viewport_input.selected,
-            "dragging": drag.value if isinstance(drag, DragMode) else None,
-            "light_handles": handles,
-            "ramp_bars": list(self.panels.ramp_editor.bars_rect),
-            "frame_ms": round(self.frame_ms, 2),
-            "gl_errors": self.gl_errors,
-            "last_gl_error": self.last_gl_error,
-            "settings": to_dict(self.settings),
-        }
-        text = json.dumps(state)
-        assert self._test_state_path is not None
-        if text != self._test_state_written:
-            atomic_write_text(self._test_state_path, text)
-            self._test_state_written = text
 
     # --- shutdown ----------------------------------------------------------------------------
 

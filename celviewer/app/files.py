@@ -1,0 +1,100 @@
+"""Files of every kind the user opens or saves from the GUI: whatever is dropped or
+typed (mesh, texture, ramp or session), ramp files and session files.
+
+Functions of the panels' state and the window's commands, like the panels;
+every failure becomes an error banner naming the file, never an exception.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from celviewer.app.commands import Commands
+from celviewer.app.config import last_session_path
+from celviewer.app.input import dropped_file_kind
+from celviewer.app.state import UiState
+from celviewer.core.errors import CelviewerError
+from celviewer.core.mesh import SUPPORTED_EXTENSIONS
+from celviewer.core.ramp import Ramp, load_ramp, save_ramp
+from celviewer.settings import load_session, save_session
+
+
+def open_any(state: UiState, commands: Commands, path: str) -> None:
+    """A file dropped on the window or typed: mesh, texture, ramp or session."""
+    kind = dropped_file_kind(path, SUPPORTED_EXTENSIONS)
+    if kind == "mesh":
+        commands.open_mesh(path)
+    elif kind == "texture":
+        commands.attach_texture(path)
+    elif kind == "ramp":
+        load_ramp_file(state, path)
+    elif kind == "session":
+        load_session_file(state, commands, path)
+    else:
+        known = " ".join(SUPPORTED_EXTENSIONS)
+        state.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
+                             "ramps: .png .txt .json; sessions: .json).")
+
+
+def load_ramp_file(state: UiState, path: str) -> None:
+    try:
+        ramp = load_ramp(Path(path).expanduser())
+    except CelviewerError as error:
+        state.messages.error(str(error))
+        return
+    state.settings.ramp.texels = ramp.to_settings()
+    state.settings.ramp.source = str(Path(path).expanduser().resolve())
+    state.ramp_replaced()
+    state.messages.info(f"Loaded ramp {Path(path).name} ({ramp.count} texels)")
+
+
+def save_ramp_file(state: UiState, path: str) -> None:
+    try:
+        save_ramp(Ramp.from_settings(state.settings.ramp.texels), Path(path).expanduser())
+    except CelviewerError as error:
+        state.messages.error(str(error))
+        return
+    state.messages.info(f"Saved ramp {Path(path).expanduser()}")
+
+
+def load_session_file(state: UiState, commands: Commands, path: str) -> None:
+    try:
+        loaded = load_session(Path(path).expanduser())
+    except CelviewerError as error:
+        state.messages.error(str(error))
+        return
+    wanted = loaded.mesh
+    loaded.mesh = state.settings.mesh  # until the session's mesh has loaded
+    state.settings = loaded
+    state.selected = None
+    state.session_path = str(Path(path).expanduser())
+    state.ramp_replaced()
+    state.fields.screenshot_folder.text = loaded.export.folder
+    current = state.settings.mesh
+    if wanted.path and (wanted.path, wanted.texture) != (current.path, current.texture):
+        state.settings.mesh.crease_angle = wanted.crease_angle
+        commands.open_mesh(wanted.path, wanted.texture)
+    elif wanted.crease_angle != current.crease_angle:
+        commands.set_crease_angle(wanted.crease_angle)
+    state.messages.info(f"Loaded session {Path(path).name}")
+
+
+def save_session_file(state: UiState, path: str) -> None:
+    target = Path(path).expanduser()
+    if target.suffix.lower() != ".json":
+        target = target.with_suffix(".json")
+    try:
+        save_session(state.settings, target)
+    except OSError as error:
+        state.messages.error(f"{target.name}: cannot be written ({error.strerror}).")
+        return
+    state.session_path = str(target)
+    state.messages.info(f"Saved session {target}")
+
+
+def restore_last_session(state: UiState, commands: Commands) -> None:
+    path = last_session_path()
+    if not path.is_file():
+        state.messages.info("There is no last session yet.")
+        return
+    load_session_file(state, commands, str(path))

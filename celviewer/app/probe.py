@@ -1,0 +1,95 @@
+"""The window's test probe: a frame observer the window tests read.
+
+With ``CELVIEWER_TEST_STATE=FILE`` set, the window calls :meth:`TestProbe.frame_drawn`
+after every frame, and the probe writes a small JSON of what the tests check
+there: mesh, selection, last error, last screenshot, where the gizmo handles and
+ramp bars are on screen, and how many frames ended with an OpenGL error. Window
+tests then drive the real window with real input and check real pixels without
+OCR. Without the variable no probe exists and the window pays nothing.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Protocol
+
+from celviewer.app.input import DragMode, Viewport, ViewportView, light_handles
+from celviewer.app.state import UiState
+from celviewer.core.files import atomic_write_text
+from celviewer.settings import to_dict
+
+ENVIRONMENT_VARIABLE = "CELVIEWER_TEST_STATE"
+
+
+class Observed(Protocol):
+    """What the probe reads of the window."""
+
+    state: UiState
+    ctx: Any
+    wnd: Any
+    platform: Any
+    viewport: Viewport
+    frames: int
+
+    def view(self) -> ViewportView: ...
+
+
+class TestProbe:
+    """Writes the window's state to ``path`` whenever it changed since the last frame."""
+
+    __test__ = False  # not a pytest test class, whatever its name
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self._written = ""
+        #: OpenGL's error flag is read after every frame, only while a probe exists.
+        self.gl_errors = 0
+        self.last_gl_error: str | None = None
+
+    @classmethod
+    def from_environment(cls) -> TestProbe | None:
+        path = os.environ.get(ENVIRONMENT_VARIABLE) or None
+        return cls(path) if path else None
+
+    def frame_drawn(self, window: Observed) -> None:
+        error = window.ctx.error  # one glGetError per frame
+        if error != "GL_NO_ERROR":
+            self.gl_errors += 1
+            self.last_gl_error = error
+        text = json.dumps(self.snapshot(window))
+        if text != self._written:
+            atomic_write_text(self.path, text)
+            self._written = text
+
+    def snapshot(self, window: Observed) -> dict[str, Any]:
+        state = window.state
+        settings = state.settings
+        view = window.view()
+        viewport = window.viewport
+        handles = [[h.light, h.part, h.pixel[0] + viewport.x, h.pixel[1] + viewport.y]
+                   for h in light_handles(settings.lights, view, state.selected)]
+        drag = state.viewport_input.drag_mode
+        return {
+            "frame": window.frames,
+            "window": list(window.wnd.size),
+            "viewport": [viewport.x, viewport.y, viewport.width, viewport.height],
+            "mesh": state.mesh.name if state.mesh is not None else None,
+            "mesh_path": settings.mesh.path,
+            "loading": state.loader.busy,
+            "loading_stage": state.loader.stage if state.loader.busy else None,
+            "last_error": state.messages.last_error,
+            "messages": [message.text for message in state.messages.visible()],
+            "native_dialogs": state.native_dialogs,
+            "typing": window.platform.wants_text,
+            "open_field": state.fields.open.text,
+            "last_screenshot": state.last_screenshot,
+            "selected_light": state.selected,
+            "dragging": drag.value if isinstance(drag, DragMode) else None,
+            "light_handles": handles,
+            "ramp_bars": list(state.ramp_editor.bars_rect),
+            "frame_ms": round(state.frame_ms, 2),
+            "gl_errors": self.gl_errors,
+            "last_gl_error": self.last_gl_error,
+            "settings": to_dict(settings),
+        }

@@ -1,0 +1,91 @@
+"""What the panels read and write: one object the window owns.
+
+The panels are functions of this state and of the action table
+(:mod:`celviewer.app.actions`); they never see the window. The window keeps it
+current (the mesh, frame time, loader status) and reads back what the user
+changed (settings, flags, typed paths). The widgets that keep state across
+frames (typed path fields, the ramp editor) live here too, so the window talks
+to them through this object and not through the panels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from celviewer.app.config import RecentFiles
+from celviewer.app.input import ViewportInput
+from celviewer.app.loader import MeshLoader
+from celviewer.app.messages import Messages
+from celviewer.app.ramp_editor import RampEditor
+from celviewer.app.undo import UndoHistory
+from celviewer.app.widgets import PathField
+from celviewer.core.mesh import RenderMesh
+from celviewer.settings import Settings
+
+
+@dataclass
+class PathFields:
+    """The panels' typed paths: the way to name a file that works without a native dialog."""
+
+    open: PathField = field(default_factory=lambda: PathField(
+        "open_mesh", "mesh, texture, ramp or session file"))
+    texture: PathField = field(default_factory=lambda: PathField(
+        "texture", "texture image for a mesh with UVs"))
+    session: PathField = field(default_factory=lambda: PathField("session", "session.json"))
+    screenshot_folder: PathField = field(default_factory=lambda: PathField(
+        "screenshot_folder", "folder"))
+
+
+@dataclass(eq=False)
+class UiState:
+    settings: Settings
+    messages: Messages
+    loader: MeshLoader
+    recent: RecentFiles
+    history: UndoHistory
+    viewport_input: ViewportInput
+    ramp_editor: RampEditor
+    #: Whether a native file dialog exists (else the typed path fields are the way).
+    native_dialogs: bool
+    session_path: str | None = None
+    mesh: RenderMesh | None = None
+    frame_ms: float = 0.0
+    show_help: bool = False
+    show_gizmos: bool = True
+    show_panel: bool = True
+    screenshot_at_window_size: bool = True
+    last_screenshot: str | None = None
+    fields: PathFields = field(default_factory=PathFields)
+    #: A panel section to open and scroll to on the next frame.
+    open_section: str | None = None
+    #: The side panel's width as the user left it (None: not drawn yet).
+    panel_width: float | None = None
+    #: The crease-angle slider's value while it is dragged (applied on release).
+    crease_edit: float | None = None
+
+    def __post_init__(self) -> None:
+        self.fields.screenshot_folder.text = self.settings.export.folder
+
+    @property
+    def selected(self) -> int | None:
+        """The selected light's index (the viewport's drag state machine keeps it)."""
+        return self.viewport_input.selected
+
+    @selected.setter
+    def selected(self, index: int | None) -> None:
+        self.viewport_input.selected = index
+
+    def focus_field(self, name: str, section: str) -> None:
+        """Show the panel section holding path field ``name`` and put the cursor in it
+        (Ctrl+O and the menus, where no native dialog exists)."""
+        self.show_panel = True
+        self.open_section = section
+        getattr(self.fields, name).focus_requested = True
+
+    def ramp_replaced(self) -> None:
+        """A ramp came from a file or a session: edit it as its texels say (grey or RGB)."""
+        self.ramp_editor.colour_mode = None
+
+    def set_screenshot_folder(self, folder: str) -> None:
+        self.settings.export.folder = folder
+        self.fields.screenshot_folder.text = folder
