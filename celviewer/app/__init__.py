@@ -2,4 +2,6 @@
 
 Thin by design: the panels and the input logic edit the settings tree, and the
 core renderer draws it. ``celviewer.app.window.run_viewer`` is the entry point.
+``window`` imports ``panels``, which import ``actions`` and ``state``; nothing
+imports back, and the panels see only the state and the action table.
 """

@@ -35,11 +35,7 @@ from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
-from celviewer.app.input import (
-    Viewport,
-    ViewportInput,
-    ViewportView,
-)
+from celviewer.app.input import Viewport, ViewportInput, ViewportView
 from celviewer.app.loader import LoadResult, MeshLoader
 from celviewer.app.messages import Messages
 from celviewer.app.panels import draw_overlays, draw_panels
