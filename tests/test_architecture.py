@@ -6,8 +6,6 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
-
 PACKAGE = Path(__file__).resolve().parent.parent / "celviewer"
 
 #: Window and GUI libraries core must never import.
@@ -107,7 +105,6 @@ def test_no_import_cycle_outside_the_app() -> None:
     assert _cycles(outside) == []
 
 
-@pytest.mark.xfail(strict=True, reason="app/window.py and app/panels.py still import each other")
 def test_no_import_cycle_anywhere() -> None:
     graph, _ = _graph()
     assert _cycles(graph) == []
@@ -133,8 +130,7 @@ def test_options_import_no_celviewer_module() -> None:
             if target.startswith("celviewer")] == []
 
 
-def test_no_module_outside_the_app_is_over_700_lines() -> None:
-    # (app/window.py is longer until the app is restructured)
+def test_no_module_is_over_700_lines() -> None:
     long = {name: len(path.read_text(encoding="utf-8").splitlines())
-            for name, path in _modules().items() if not name.startswith("celviewer.app")}
+            for name, path in _modules().items()}
     assert {name: count for name, count in long.items() if count > 700} == {}
