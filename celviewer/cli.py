@@ -166,9 +166,9 @@ def run_render(argv: Sequence[str]) -> int:
     args = build_render_parser().parse_args(argv)
     output = Path(args.output)
     if output.suffix.lower() != ".png":
-        raise CelviewerError(f"{output.name}: the output must be a .png file.")
+        raise CelviewerError(output.name, "the output must be a .png file")
     if output.exists() and not args.force:
-        raise CelviewerError(f"{output.name}: already exists; use --force to overwrite it.")
+        raise CelviewerError(output.name, "already exists; use --force to overwrite it")
     settings = resolve_settings(args)
     if settings.mesh.path is None:
         raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")

@@ -14,6 +14,7 @@ from typing import Any
 
 from celviewer.core.errors import SessionError
 from celviewer.core.files import atomic_write_text
+from celviewer.core.userfiles import read_versioned_json
 from celviewer.options import (
     OptionError,
     Settings,
@@ -56,48 +57,12 @@ def save_session(settings: Settings, path: str | Path) -> None:
 
 
 def _read_session_json(source: Path) -> dict[str, Any]:
-    """The file's JSON object and its version checked, or a ``SessionError`` naming the file.
-
-    Every reading step (not found, folder, too large, unreadable, empty, JSON, format,
-    version) is here and nowhere else, so a shared reader of versioned user files can
-    take its place."""
-    name = source.name
-    try:
-        if source.is_file() and source.stat().st_size > MAX_SESSION_BYTES:
-            raise SessionError(f"{name}: is {source.stat().st_size // (1024 * 1024)} MB, far too "
-                               "large to be a session file.")
-        text = source.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SessionError(f"{name}: no such session file.") from None
-    except IsADirectoryError:
-        raise SessionError(f"{name}: is a folder, not a session file.") from None
-    except UnicodeDecodeError:
-        raise SessionError(f"{name}: is not a text file, so not a celviewer session.") from None
-    except OSError as error:
-        raise SessionError(f"{name}: cannot be read ({error.strerror}).") from None
-    if not text.strip():
-        raise SessionError(f"{name}: the session file is empty.")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise SessionError(f"{name}: is not valid JSON (line {error.lineno}: {error.msg}).") \
-            from None
-    except RecursionError:
-        raise SessionError(f"{name}: is not valid JSON (nested too deeply).") from None
-    except ValueError:  # Python refuses integers of more than 4300 digits
-        raise SessionError(f"{name}: is not valid JSON (a number is too long).") from None
-    if not isinstance(data, dict) or data.get("format") != SESSION_FORMAT:
-        raise SessionError(f"{name}: is not a celviewer session "
-                           f"(no \"format\": \"{SESSION_FORMAT}\").")
-    version = data.pop("version", None)
-    data.pop("format")
-    if not isinstance(version, int) or isinstance(version, bool):
-        raise SessionError(f"{name}: has no session version.")
-    if version > SESSION_VERSION:
-        raise SessionError(f"{name}: was written by a newer celviewer (session version {version}, "
-                           f"this one reads up to {SESSION_VERSION}).")
-    if version < 1:
-        raise SessionError(f"{name}: has an unknown session version {version}.")
+    """The file's settings data, its format and version checked and migrated, or a
+    ``SessionError`` naming the file."""
+    document, version = read_versioned_json(
+        source, SessionError, format_key=SESSION_FORMAT, kind="session",
+        current=SESSION_VERSION, max_bytes=MAX_SESSION_BYTES)
+    data = {key: value for key, value in document.items() if key not in ("format", "version")}
     return migrate(data, version)
 
 
@@ -112,10 +77,10 @@ def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
     try:
         settings = from_dict(data)
     except OptionError as error:
-        raise SessionError(f"{name}: {error}.") from None
+        raise SessionError(name, str(error)) from None
     problem = settings_problem(settings)
     if problem:
-        raise SessionError(f"{name}: {dotted(problem[0])} {problem[1]}.")
+        raise SessionError(name, f"{dotted(problem[0])} {problem[1]}")
     return settings
 
 

@@ -13,12 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from celviewer.options import CameraSettings
+from celviewer.options import CameraSettings, spec
 
 #: The mesh is normalised into the unit sphere, so the scene radius is 1.
 SCENE_RADIUS = 1.0
-MIN_DISTANCE = 0.05
-MAX_DISTANCE = 100.0
+#: The wheel's reach: the distance slider's range.
+MIN_DISTANCE, MAX_DISTANCE = spec("camera.distance").gui_range
 MAX_ELEVATION = 89.9
 
 
