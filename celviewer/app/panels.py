@@ -14,33 +14,34 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
 from imgui_bundle import imgui
 
 from celviewer.app import files
 from celviewer.app.actions import MENUS, Actions, menu_actions, menu_shortcut, shortcut_help
 from celviewer.app.input import (
-    MAX_LIGHT_RADIUS,
-    MAX_OUTLINE_WIDTH,
-    MIN_LIGHT_RADIUS,
     MOUSE_HELP,
     Viewport,
     ViewportView,
     light_handles,
 )
+from celviewer.app.option_widgets import (
+    checkbox_option,
+    colour_option,
+    combo_option,
+    drag_option,
+    radio_option,
+    size_option,
+    slider_option,
+    vector_option,
+)
 from celviewer.app.state import UiState
 from celviewer.app.widgets import (
-    choice_row,
-    colour_edit,
-    drag_float,
-    drag_vector,
     section_header,
     slider_float,
     tooltip,
     ui_scale,
 )
-from celviewer.core.render.camera import MAX_DISTANCE, MIN_DISTANCE
-from celviewer.options import MAX_LIGHTS, LightKind
+from celviewer.options import MAX_LIGHTS, spec
 
 # Pixels at 100 % display scale.
 PANEL_MIN_WIDTH = 300.0
@@ -55,6 +56,12 @@ _OVERLAY = (imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.always_auto_re
 
 
 Section = Callable[[UiState, Actions], None]
+
+
+def _refused(state: UiState, problem: str | None, label: str | None = None) -> None:
+    """Show the sentence that refused a typed value (the one the CLI and sessions give)."""
+    if problem:
+        state.messages.error(f"{label} {problem}." if label else f"{problem}.")
 
 
 # --- layout -------------------------------------------------------------------------------------
@@ -177,12 +184,16 @@ def _draw_file_section(state: UiState, actions: Actions) -> None:
             commands.browse("texture")
     value = state.crease_edit if state.crease_edit is not None else \
         state.settings.mesh.crease_angle
-    value = slider_float("crease angle", value, 0.0, 180.0, "%.0f deg")
+    low, high = spec("mesh.crease_angle").gui_range
+    value = slider_float("crease angle", value, low, high, "%.0f deg")
     tooltip("Split normals at edges sharper than this, so hard edges stay hard "
             "(0 turns it off). Rebuilt in the background.")
     state.crease_edit = value
     if imgui.is_item_deactivated_after_edit():
-        commands.set_crease_angle(float(value))
+        problem = spec("mesh.crease_angle").problem(float(value))
+        _refused(state, problem, "crease angle")
+        if problem is None:
+            commands.set_crease_angle(float(value))
     if not imgui.is_item_active():
         state.crease_edit = None
 
@@ -192,17 +203,20 @@ def _draw_ramp_section(state: UiState, actions: Actions) -> None:
 
 
 def _draw_shading_section(state: UiState, actions: Actions) -> None:
-    shading = state.settings.shading
-    shading.mode = choice_row("mode", shading.mode, ("flat", "cel", "textured"))
-    if shading.mode == "textured" and (state.mesh is None or state.mesh.texture is None):
+    settings = state.settings
+    _refused(state, radio_option(settings, "shading.mode", "mode"))
+    if settings.shading.mode == "textured" and (state.mesh is None or state.mesh.texture is None):
         imgui.text_colored(imgui.ImVec4(1.0, 0.75, 0.3, 1.0),
                            "no texture on this mesh: drawn as cel")
-    shading.lighting = choice_row("lighting", shading.lighting, ("pixel", "vertex"),
-                                  ("per pixel", "per vertex"))
-    shading.combine = choice_row("lights", shading.combine, ("max", "sum"),
-                                 ("brightest", "sum"))
+    _refused(state, radio_option(settings, "shading.lighting", "lighting",
+                                 ("per pixel", "per vertex")))
+    _refused(state, radio_option(settings, "shading.combine", "lights", ("brightest", "sum")))
     tooltip("Several lights: the brightest wins (article 6), or sum then quantise once")
-    shading.base_color = colour_edit("base colour", shading.base_color)
+    _refused(state, colour_option(settings, "shading.base_color", "base colour"))
+    _refused(state, slider_option(settings, "shading.band_softness", "band softness",
+                                  "%.1f px"))
+    tooltip("Anti-alias the band edges over this many pixels (0: hard edges, as in the "
+            "article)")
 
 
 def _draw_lights_section(state: UiState, actions: Actions) -> None:
@@ -222,7 +236,7 @@ def _draw_lights_section(state: UiState, actions: Actions) -> None:
     for index, light in enumerate(lights):
         imgui.push_id(f"light{index}")
         selected = state.selected == index
-        _, light.enabled = imgui.checkbox("##on", light.enabled)
+        _refused(state, checkbox_option(state.settings, "lights.enabled", "##on", index))
         tooltip("On / off")
         imgui.same_line()
         label = f"{index + 1}  {'point' if light.kind == 'point' else 'directional'}"
@@ -235,23 +249,18 @@ def _draw_lights_section(state: UiState, actions: Actions) -> None:
         tooltip("Remove this light")
         if selected:
             imgui.indent()
-            kinds: tuple[LightKind, ...] = ("directional", "point")
-            changed, kind_index = imgui.combo("kind", kinds.index(light.kind), list(kinds))
-            if changed:
-                light.kind = kinds[kind_index]
+            _refused(state, combo_option(state.settings, "lights.kind", "kind", index=index))
             name = "position" if light.kind == "point" else "toward light"
-            light.vector = drag_vector(name, light.vector, 0.01, -20.0, 20.0)
+            _refused(state, vector_option(state.settings, "lights.vector", name, 0.01,
+                                          index=index))
             if light.kind == "directional":
-                if not any(light.vector):
-                    light.vector = (0.0, 0.0, 1.0)
                 if imgui.small_button("normalise"):
                     x, y, z = light.vector
                     length = math.sqrt(x * x + y * y + z * z)
                     light.vector = (x / length, y / length, z / length)
             else:
-                light.radius = max(drag_float("radius", light.radius, 0.01, MIN_LIGHT_RADIUS,
-                                              MAX_LIGHT_RADIUS),
-                                   MIN_LIGHT_RADIUS)
+                _refused(state, drag_option(state.settings, "lights.radius", "radius", 0.01,
+                                            index=index))
             imgui.unindent()
         imgui.pop_id()
     if remove is not None:
@@ -259,37 +268,30 @@ def _draw_lights_section(state: UiState, actions: Actions) -> None:
 
 
 def _draw_outline_section(state: UiState, actions: Actions) -> None:
-    outline = state.settings.outline
-    _, outline.enabled = imgui.checkbox("outline (O)", outline.enabled)
+    settings, outline = state.settings, state.settings.outline
+    _refused(state, checkbox_option(settings, "outline.enabled", "outline (O)"))
     imgui.same_line()
     imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.6)
-    outline.width = slider_float("px ([ ])", outline.width, 0.0, MAX_OUTLINE_WIDTH, "%.1f")
-    outline.color = colour_edit("outline colour", outline.color, alpha=True)
-    outline.method = choice_row("method", outline.method,
-                                ("backface", "silhouette", "hull"))
+    _refused(state, slider_option(settings, "outline.width", "px ([ ])", "%.1f"))
+    _refused(state, colour_option(settings, "outline.color", "outline colour", alpha=True))
+    _refused(state, radio_option(settings, "outline.method", "method"))
     if outline.method == "hull":
-        outline.hull_units = choice_row("hull width in", outline.hull_units,
-                                        ("screen", "world"), ("pixels", "world units"))
+        _refused(state, radio_option(settings, "outline.hull_units", "hull width in",
+                                     ("pixels", "world units")))
         if outline.hull_units == "world":
-            outline.hull_world_width = slider_float("hull width", outline.hull_world_width,
-                                                    0.0, 0.1, "%.4f")
+            _refused(state, slider_option(settings, "outline.hull_world_width", "hull width",
+                                          "%.4f"))
 
 
 def _draw_view_section(state: UiState, actions: Actions) -> None:
-    view, cam = state.settings.view, state.settings.camera
-    view.background = colour_edit("background", view.background)
-    options = (0, 2, 4)
-    current = options.index(view.msaa) if view.msaa in options else 0
-    changed, picked = imgui.combo("MSAA", current, ["off", "2x", "4x"])
-    if changed:
-        view.msaa = options[picked]
-    cam.projection = choice_row("projection", cam.projection,
-                                ("perspective", "orthographic"))
-    cam.fov = slider_float("field of view", cam.fov, 10.0, 100.0, "%.0f deg")
-    cam.azimuth = drag_float("azimuth", cam.azimuth, 0.5, -180.0, 180.0, "%.1f")
-    cam.elevation = drag_float("elevation", cam.elevation, 0.5, -89.9, 89.9, "%.1f")
-    cam.distance = drag_float("distance", cam.distance, 0.01, MIN_DISTANCE, MAX_DISTANCE,
-                              "%.2f")
+    settings = state.settings
+    _refused(state, colour_option(settings, "view.background", "background"))
+    _refused(state, combo_option(settings, "view.msaa", "MSAA", ("off", "2x", "4x")))
+    _refused(state, radio_option(settings, "camera.projection", "projection"))
+    _refused(state, slider_option(settings, "camera.fov", "field of view", "%.0f deg"))
+    _refused(state, drag_option(settings, "camera.azimuth", "azimuth", 0.5, "%.1f"))
+    _refused(state, drag_option(settings, "camera.elevation", "elevation", 0.5, "%.1f"))
+    _refused(state, drag_option(settings, "camera.distance", "distance", 0.01, "%.2f"))
     if imgui.button("Frame (F)"):
         actions.run("frame")
     imgui.same_line()
@@ -316,15 +318,14 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
     if imgui.radio_button("chosen size", not state.screenshot_at_window_size):
         state.screenshot_at_window_size = False
     if state.screenshot_at_window_size:
-        _, export.include_gui = imgui.checkbox("include the interface", export.include_gui)
+        _refused(state, checkbox_option(state.settings, "export.include_gui",
+                                        "include the interface"))
     else:
-        changed, size = imgui.input_int2("size (px)", list(export.size))
-        if changed:
-            export.size = (int(np.clip(size[0], 1, 16384)), int(np.clip(size[1], 1, 16384)))
+        _refused(state, size_option(state.settings, "export.size", "size (px)"))
         tooltip("Rendered offscreen at exactly this size, not scaled from the window")
     imgui.begin_disabled(state.screenshot_at_window_size and export.include_gui)
-    _, state.settings.view.transparent = imgui.checkbox("transparent background",
-                                                        state.settings.view.transparent)
+    _refused(state, checkbox_option(state.settings, "view.transparent",
+                                    "transparent background"))
     imgui.end_disabled()
     if imgui.button("Take screenshot (F12)"):
         actions.run("screenshot")

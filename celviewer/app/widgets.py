@@ -9,8 +9,6 @@ from typing import TypeVar
 
 from imgui_bundle import imgui
 
-from celviewer.options import Color4
-
 T = TypeVar("T", bound=str)
 
 
@@ -72,15 +70,6 @@ def tooltip(text: str) -> None:
         imgui.set_tooltip(text)
 
 
-def choice_row(label: str, value: T, choices: Sequence[T], names: Sequence[str] | None = None) -> T:
-    """Radio buttons on one line; returns the (possibly new) value."""
-    imgui.text(label)
-    for index, choice in enumerate(choices):
-        imgui.same_line()
-        shown = names[index] if names else choice
-        if imgui.radio_button(f"{shown}##{label}", value == choice):
-            value = choice
-    return value
 
 
 def section_header(label: str, *, open_by_default: bool = False) -> bool:
@@ -107,31 +96,9 @@ def clamped(value: float, low: float, high: float, fallback: float) -> float:
     return tidy(min(max(value, low), high))
 
 
-def drag_float(label: str, value: float, speed: float, low: float, high: float,
-               fmt: str = "%.3f") -> float:
-    changed, new = imgui.drag_float(label, value, speed, low, high, fmt)
-    return clamped(new, low, high, value) if changed else value
 
 
 def slider_float(label: str, value: float, low: float, high: float, fmt: str = "%.3f") -> float:
     changed, new = imgui.slider_float(label, value, low, high, fmt)
     return clamped(new, low, high, value) if changed else value
 
-
-def drag_vector(label: str, vector: tuple[float, float, float], speed: float, low: float,
-                high: float, fmt: str = "%.3f") -> tuple[float, float, float]:
-    changed, new = imgui.drag_float3(label, list(vector), speed, low, high, fmt)
-    if not changed:
-        return vector
-    return (clamped(new[0], low, high, vector[0]), clamped(new[1], low, high, vector[1]),
-            clamped(new[2], low, high, vector[2]))
-
-
-def colour_edit(label: str, colour: Color4, *, alpha: bool = False) -> Color4:
-    """A colour picker for an RGBA tuple; ``alpha`` shows its alpha bar."""
-    flags = imgui.ColorEditFlags_.alpha_bar if alpha else imgui.ColorEditFlags_.no_alpha
-    changed, new = imgui.color_edit4(label, list(colour), flags)
-    if not changed:
-        return colour
-    return tuple(round(clamped(c, 0.0, 1.0, old), 4)  # type: ignore[return-value]
-                 for c, old in zip(new, colour, strict=True))
