@@ -20,6 +20,11 @@ def data_dir() -> Path:
 
 
 @pytest.fixture(scope="session")
+def meshes_dir(data_dir: Path) -> Path:
+    return data_dir / "meshes"
+
+
+@pytest.fixture(scope="session")
 def gl_context():
     from celviewer.core.render.offscreen import create_context
 
@@ -54,3 +59,20 @@ def renderer(ctx, shared_renderer):
     """The session's renderer, compiled once; each test sets its own mesh."""
     yield shared_renderer
     shared_renderer.set_mesh(None)
+
+
+#: Test files that open real windows under Xvfb; everything they do also needs OpenGL.
+_WINDOW_FILES = {"test_window.py", "test_window_robustness.py", "test_forward_compatible.py"}
+#: Folders and files whose tests render (through the fixtures, `celviewer render` or a wheel).
+_GL_PARTS = ("core/render/", "cli/", "test_packaging.py")
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Marks by what a test needs, so ``pytest -m "not window"`` or ``-m "not gl"`` select."""
+    for item in items:
+        path = item.path.as_posix()
+        if item.path.name in _WINDOW_FILES:
+            item.add_marker(pytest.mark.window)
+            item.add_marker(pytest.mark.gl)
+        elif "gl_context" in item.fixturenames or any(part in path for part in _GL_PARTS):
+            item.add_marker(pytest.mark.gl)

@@ -29,7 +29,9 @@ from celviewer.core.shading.ramp import (
 )
 from celviewer.options import RampSettings
 
-ASSETS = Path(__file__).resolve().parents[1] / "assets" / "ramps"
+from paths import REPO
+
+ASSETS = REPO / "assets" / "ramps"
 
 counts = st.integers(min_value=1, max_value=MAX_TEXELS)
 shades = st.floats(min_value=0.0, max_value=1.0, allow_nan=False)

@@ -25,9 +25,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from paths import REPO
 from xvfb import virtual_display
 
-REPO = Path(__file__).resolve().parent.parent
 SPOT = REPO / "assets" / "spot.obj"
 SPOT_TEXTURE = REPO / "assets" / "spot_texture.png"
 WINDOW_SIZE = (800, 600)

@@ -37,8 +37,8 @@ from celviewer.core.shading.ramp import load_ramp
 from celviewer.options import Settings, settings_problem
 from celviewer.session import load_session, save_session
 
-REPO = Path(__file__).resolve().parent.parent
-DATA = Path(__file__).resolve().parent / "data"
+from paths import DATA, REPO
+
 SCALE = float(os.environ.get("CELVIEWER_FUZZ_SCALE", "1"))
 #: A load of one of these small files takes milliseconds; far longer means it hangs.
 LOAD_SECONDS = 20.0

@@ -28,7 +28,8 @@ from test_window import (
 
 from celviewer.session import load_session
 
-DATA = Path(__file__).resolve().parent / "data"
+from paths import DATA
+
 SOAK_SECONDS = float(os.environ.get("CELVIEWER_SOAK_SECONDS", "60"))
 #: Growth of the viewer's resident memory allowed between the end of the warm-up and any
 #: later point of the same kind (just after the same mesh was loaded again).

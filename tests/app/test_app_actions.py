@@ -24,7 +24,9 @@ from celviewer.app.state import UiState
 from celviewer.app.undo import UndoHistory, take_snapshot
 from celviewer.options import Light, Settings
 
-APP = Path(__file__).parent.parent / "celviewer" / "app"
+from paths import REPO
+
+APP = REPO / "celviewer" / "app"
 
 
 class FakeCommands:

@@ -25,7 +25,7 @@ from celviewer.core.shading.ramp import PRESETS, load_ramp, save_ramp
 from celviewer.options import Settings
 from celviewer.session import load_session, save_session
 
-REPO = Path(__file__).resolve().parent.parent
+from paths import REPO
 
 #: The child: os.fdopen hands out files whose write() stops half-way (the temporary file is
 #: then on disk, half written) until the parent kills it.

@@ -19,7 +19,7 @@ from celviewer.core.render import renderer as renderer_module
 from celviewer.core.render.glsl import compiler_message
 from celviewer.core.render.renderer import Renderer
 
-REPO = Path(__file__).resolve().parent.parent
+from paths import REPO
 
 
 def render(capsys: pytest.CaptureFixture[str], data_dir: Path, tmp_path: Path) -> tuple[int, str]:
