@@ -7,6 +7,13 @@ and no load may take longer than a bound: each load runs on a worker thread that
 ``LOAD_SECONDS``. What loads must also draw: meshes are uploaded and rendered, sessions are
 rendered, without an exception or a GL error.
 
+Every corpus must reach both outcomes: some of its mutations load and some are refused (a
+fuzz test whose inputs are all refused tests the error path only), and every refusal must name
+the file. The examples come from a fixed seed (``FUZZ_SEED``), so a run is the same corpus
+everywhere; with ``CI`` set the example database is the committed ``tests/fuzz-examples/``,
+read-only (failing examples worth keeping are copied there from ``.hypothesis/``), elsewhere
+Hypothesis's own ``.hypothesis/``.
+
 Bounded for CI (about 25 s in all on two cores); ``CELVIEWER_FUZZ_SCALE=10`` runs ten times as
 many examples. tests/test_mesh.py fuzzes grammar-generated OBJ, OFF and PLY text; this file
 starts from real files instead.
@@ -26,8 +33,9 @@ from typing import Any, TypeVar
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
+from hypothesis.database import DirectoryBasedExampleDatabase, ReadOnlyDatabase
 from PIL import Image
 
 from celviewer.core.errors import CelviewerError, MeshLoadError, RampError, SessionError
@@ -44,8 +52,13 @@ LOAD_SECONDS = 20.0
 
 T = TypeVar("T")
 
-#: What the examples did, per test ("loaded" or "refused"); printed with CELVIEWER_FUZZ_REPORT=1
-#: to see that the mutations reach both outcomes.
+#: The seed of every fuzz test's examples: the same corpus on every machine and every run.
+FUZZ_SEED = 20261215
+#: The committed example database CI replays (read-only).
+EXAMPLES = Path(__file__).resolve().parent / "fuzz-examples"
+
+#: What the examples did, per test ("loaded" or "refused"); each test asserts both happened.
+#: Printed with CELVIEWER_FUZZ_REPORT=1.
 OUTCOMES: collections.Counter[tuple[str, str]] = collections.Counter()
 
 
@@ -86,6 +99,14 @@ def examples(count: int) -> int:
     return max(1, round(count * SCALE))
 
 
+def assert_both_outcomes() -> None:
+    """The current test's corpus gave at least one load and one refusal."""
+    test = os.environ.get("PYTEST_CURRENT_TEST", "?").split(" ")[0]
+    loaded, refused = OUTCOMES[(test, "loaded")], OUTCOMES[(test, "refused")]
+    assert loaded > 0 and refused > 0, \
+        f"the corpus should yield loads and refusals; it gave {loaded} and {refused}"
+
+
 # --- seeds -------------------------------------------------------------------------------------
 
 
@@ -124,12 +145,13 @@ _NASTY = [b"nan", b"-inf", b"1e400", b"-1", b"0", b"4294967295", b"9999999999999
 
 @st.composite
 def mutations(draw: st.DrawFn, data: bytes, others: list[bytes]) -> bytes:
-    """``data`` changed in one to four ways; half the time only by bit flips, which keep a
-    binary file's layout (and so reach the code after parsing)."""
+    """``data`` changed in one to four ways; half the time only gently, by bit flips, which
+    keep a binary file's layout, or inserted whitespace, which keeps a text file's grammar
+    (both reach the code after parsing)."""
     out = bytearray(data)
     gentle = draw(st.booleans())
-    kinds = ["flip"] if gentle else ["flip", "truncate", "delete", "repeat", "splice", "nasty",
-                                     "random"]
+    kinds = ["flip", "space"] if gentle else ["flip", "truncate", "delete", "repeat", "splice",
+                                              "nasty", "random"]
     for _ in range(draw(st.integers(1, 4))):
         size = len(out)
         at = draw(st.integers(0, max(size - 1, 0)))
@@ -151,21 +173,32 @@ def mutations(draw: st.DrawFn, data: bytes, others: list[bytes]) -> bytes:
         elif kind == "nasty":
             token = draw(st.sampled_from(_NASTY))
             out[at:at + draw(st.integers(0, 8))] = token
+        elif kind == "space":  # whitespace between tokens keeps a text file readable
+            out[at:at] = draw(st.sampled_from([b" ", b"\n", b"\t"]))
         elif kind == "random":
             out[at:at] = draw(st.binary(min_size=1, max_size=64))
     return bytes(out)
 
 
-def _fuzz_settings(count: int) -> Any:
-    return settings(max_examples=examples(count), deadline=None, derandomize=False,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                           HealthCheck.too_slow, HealthCheck.data_too_large])
+def _fuzz_settings(count: int) -> Callable[[T], T]:
+    """``count`` examples from ``FUZZ_SEED``, with the example database described above."""
+    database = (ReadOnlyDatabase(DirectoryBasedExampleDatabase(EXAMPLES))
+                if os.environ.get("CI") else settings.default.database)
+    chosen = settings(max_examples=examples(count), deadline=None, database=database,
+                      suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                             HealthCheck.too_slow, HealthCheck.data_too_large])
+
+    def apply(test: T) -> T:
+        return seed(FUZZ_SEED)(chosen(test))
+
+    return apply
 
 
 def _one_sentence(error: CelviewerError, name: str) -> None:
+    """A refusal is one sentence that starts with the file's name."""
     event("refused")
     message = str(error)
-    assert message.startswith(f"{name}: ") or message.startswith("the "), message
+    assert message.startswith(f"{name}: "), message
     assert "\n" not in message and "Traceback" not in message, message
 
 
@@ -206,6 +239,7 @@ def test_mutated_meshes_fail_cleanly(seed: str, seeds: dict[str, bytes], tmp_pat
         _draw_loaded(renderer, mesh)
 
     check()
+    assert_both_outcomes()
 
 
 def test_mutated_textured_obj_parts_fail_cleanly(seeds: dict[str, bytes], tmp_path: Path,
@@ -231,20 +265,26 @@ def test_mutated_textured_obj_parts_fail_cleanly(seeds: dict[str, bytes], tmp_pa
         _draw_loaded(renderer, mesh)
 
     check()
+    assert_both_outcomes()
 
 
 def test_mutated_textures_given_by_name_fail_cleanly(seeds: dict[str, bytes],
                                                      tmp_path: Path) -> None:
     (tmp_path / "skin.obj").write_bytes(seeds["skin.obj"].replace(b"mtllib", b"# mtllib"))
-    buffer = io.BytesIO()
-    Image.fromarray(np.random.default_rng(4).integers(0, 255, (64, 64, 4), np.uint8)).save(
-        buffer, format="PNG")
-    image = buffer.getvalue()
+    picture = Image.fromarray(np.random.default_rng(4).integers(0, 255, (64, 64, 4), np.uint8))
+    # PNG (compressed, checksummed: nearly every change is refused) and BMP (raw pixels: a
+    # flipped bit in the pixels still loads), both under the name texture.png
+    images = []
+    for kind in ("PNG", "BMP"):
+        buffer = io.BytesIO()
+        picture.save(buffer, format=kind)
+        images.append(buffer.getvalue())
 
     @_fuzz_settings(40)
     @given(data=st.data())
     def check(data: st.DataObject) -> None:
         texture = tmp_path / "texture.png"
+        image = data.draw(st.sampled_from(images))
         texture.write_bytes(data.draw(mutations(image, [seeds["skin.png"]])))
         try:
             source = bounded(lambda: read_mesh(tmp_path / "skin.obj", texture=texture))
@@ -256,6 +296,7 @@ def test_mutated_textures_given_by_name_fail_cleanly(seeds: dict[str, bytes],
         build_render_mesh(source)
 
     check()
+    assert_both_outcomes()
 
 
 # --- ramps -------------------------------------------------------------------------------------
@@ -283,6 +324,7 @@ def test_mutated_ramps_fail_cleanly(seed: Path, tmp_path: Path) -> None:
         assert ((ramp.texels >= 0) & (ramp.texels <= 1)).all()
 
     check()
+    assert_both_outcomes()
 
 
 # --- sessions ----------------------------------------------------------------------------------
@@ -401,6 +443,7 @@ def test_mutated_session_bytes_fail_cleanly(tmp_path: Path, renderer: Any, suzan
         _check_session(path, renderer, suzanne)
 
     check()
+    assert_both_outcomes()
 
 
 def test_edited_session_values_fail_cleanly(tmp_path: Path, renderer: Any, suzanne: Any) -> None:
@@ -418,6 +461,7 @@ def test_edited_session_values_fail_cleanly(tmp_path: Path, renderer: Any, suzan
         _check_session(path, renderer, suzanne)
 
     check()
+    assert_both_outcomes()
 
 
 def test_bounded_reports_a_hang() -> None:
