@@ -13,7 +13,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import shutil
 import subprocess
 import sys
 import time
@@ -23,6 +22,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from ci import require_tool
 from PIL import Image
 
 from xvfb import virtual_display
@@ -34,17 +34,10 @@ WINDOW_SIZE = (800, 600)
 BACKGROUND = (0.2, 0.3, 0.55)
 
 
-def _require(tool: str, package: str) -> None:
-    if shutil.which(tool) is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{tool} is not installed; .ci/run should have installed {package}")
-        pytest.skip(f"{tool} is not installed (Debian package {package})")
-
-
 @pytest.fixture(scope="module")
 def display() -> Iterator[str]:
-    _require("xdotool", "xdotool")
-    _require("import", "imagemagick")
+    require_tool("xdotool", "xdotool")
+    require_tool("import", "imagemagick")
     with virtual_display((1024, 768)) as name:
         yield name
 

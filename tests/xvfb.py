@@ -3,21 +3,18 @@
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 import pytest
+from ci import require_tool
 
 
 @contextmanager
 def virtual_display(size: tuple[int, int] = (1024, 768)) -> Iterator[str]:
     """Start Xvfb on a free display number; yield its ``DISPLAY`` string."""
-    if shutil.which("Xvfb") is None:
-        if os.environ.get("CI"):
-            pytest.fail("Xvfb is not installed; .ci/run should have installed package xvfb")
-        pytest.skip("Xvfb is not installed (Debian package xvfb)")
+    require_tool("Xvfb", "xvfb")
     read_end, write_end = os.pipe()
     process = subprocess.Popen(
         ["Xvfb", "-displayfd", str(write_end), "-screen", "0", f"{size[0]}x{size[1]}x24",
