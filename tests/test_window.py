@@ -151,8 +151,15 @@ class Viewer:
         self.xdotool("mouseup", button)
         self.settle(3)
 
-    def type_text(self, text: str) -> None:
-        self.xdotool("type", "--delay", 15, text)
+    def type_into_open_field(self, text: str) -> None:
+        """Type ``text`` at the end of the focused open field, one character at a time, each
+        sent only once the field shows the one before: keys sent faster than the viewer
+        draws frames could be lost, and a lost key must fail here, not be typed again."""
+        typed = self.state()["open_field"]
+        for char in text:
+            self.xdotool("type", char)
+            typed += char
+            self.wait(lambda s, expected=typed: s["open_field"] == expected, timeout=10)
 
     def close(self) -> int:
         """Quit with Ctrl+Q, as a user would; returns the exit code."""
@@ -338,7 +345,7 @@ def test_a_broken_file_shows_its_error_and_keeps_the_mesh(start_viewer):
 
     viewer.key("ctrl+o")  # without a native dialog: focus the typed path field
     viewer.wait(lambda s: s["typing"])
-    viewer.type_text(str(broken))
+    viewer.type_into_open_field(broken.name)  # the viewer runs in its folder
     viewer.key("Return")
     state = viewer.wait(lambda s: s["last_error"] is not None and not s["loading"])
     assert state["last_error"].startswith("broken.obj")
@@ -356,21 +363,33 @@ def test_a_broken_file_shows_its_error_and_keeps_the_mesh(start_viewer):
 
 
 def test_the_window_and_celviewer_render_draw_the_same_picture(start_viewer):
-    """`celviewer --session FILE` and `celviewer render --session FILE` agree."""
+    """What `celviewer --session FILE` puts on the X screen (grabbed with ImageMagick) is
+    what `celviewer render --session FILE` writes, at the viewport's size; and so is the
+    window's F12 screenshot."""
     viewer = start_viewer(lights=[{"kind": "point", "vector": [0.4, 0.6, -0.9], "radius": 1.6}],
                           outline={"width": 4.0})
     viewer.move(60, 300)
     viewer.key("g")  # gizmos are not part of the picture
-    viewer.key("F12")
-    state = viewer.wait(lambda s: s["last_screenshot"] is not None)
-    window_picture = np.asarray(Image.open(state["last_screenshot"]).convert("RGB"))
-    height, width = window_picture.shape[:2]
+    viewer.wait(lambda s: not s["messages"], timeout=10)  # nor the "Opened ..." toast
+    state = viewer.settle(3)
+    on_screen = viewer.viewport(viewer.grab())
+    height, width = on_screen.shape[:2]
+    assert [width, height] == state["viewport"][2:]
     exported = viewer.folder / "exported.png"
     result = subprocess.run([sys.executable, "-m", "celviewer", "render", "--session",
                              str(viewer.folder / "session.json"), "--size", f"{width}x{height}",
                              "-o", str(exported)], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     render_picture = np.asarray(Image.open(exported).convert("RGB"))
-    different = np.abs(window_picture.astype(int) - render_picture.astype(int)).max(axis=2) > 8
     assert mesh_mask(render_picture).mean() > 0.1
-    assert different.mean() < 0.002, f"{different.mean():.2%} of pixels differ"
+    outline = near(render_picture, (0, 0, 0), 8)
+    assert outline.sum() > 1000  # the outline is part of what is compared
+    for name, picture in (("the screen", on_screen), ("the F12 screenshot", None)):
+        if picture is None:
+            viewer.key("F12")
+            shot = viewer.wait(lambda s: s["last_screenshot"] is not None)["last_screenshot"]
+            picture = np.asarray(Image.open(shot).convert("RGB"))
+        difference = np.abs(picture.astype(int) - render_picture.astype(int)).max(axis=2)
+        different = difference > 8
+        assert different.mean() < 0.002, f"{name}: {different.mean():.2%} of pixels differ"
+        assert near(picture, (0, 0, 0), 8)[outline].mean() > 0.99, f"{name}: outline missing"

@@ -43,27 +43,24 @@ def rss_mb(pid: int, field: str = "VmRSS") -> float:
 
 
 def open_typed(viewer: Viewer, path: Path | str) -> None:
-    """Ctrl+O focuses the typed path field (no native dialogs here); replace its text with
-    ``path`` (typed again if a key got lost on the way) and press Enter."""
+    """Ctrl+O focuses the typed path field (no native dialogs here); empty it, type ``path``
+    and press Enter. Every key waits until the viewer's state shows it arrived (one
+    BackSpace, one character at a time), so a lost key fails instead of being retried."""
     if Path(path).is_absolute() and Path(path).is_relative_to(viewer.folder):
         path = Path(path).relative_to(viewer.folder)  # the viewer runs there: less to type
-    for _ in range(3):
-        viewer.move(60, 300)
-        viewer.key("ctrl+o")
-        state = viewer.wait(lambda s: s["typing"])
-        if state["open_field"]:  # the last path is still there: delete it key by key
-            viewer.xdotool("key", "End")
-            viewer.xdotool("key", "--repeat", len(state["open_field"]), "--delay", 10,
-                           "BackSpace")
-        try:
-            viewer.wait(lambda s: s["open_field"] == "", timeout=5)
-            viewer.type_text(str(path))
-            viewer.wait(lambda s: s["open_field"] == str(path), timeout=5)
-        except AssertionError:
-            continue
-        viewer.xdotool("key", "Return")
-        return
-    raise AssertionError(f"could not type {path} into the open field")
+    viewer.move(60, 300)
+    viewer.key("ctrl+o")
+    state = viewer.wait(lambda s: s["typing"])
+    if state["open_field"]:  # the last path is still there: delete it key by key
+        viewer.xdotool("key", "End")
+        viewer.settle(1)
+        left = state["open_field"]
+        while left:
+            viewer.xdotool("key", "BackSpace")
+            left = left[:-1]
+            viewer.wait(lambda s, expected=left: s["open_field"] == expected, timeout=10)
+    viewer.type_into_open_field(str(path))
+    viewer.xdotool("key", "Return")
 
 
 def _hostile_files(folder: Path) -> list[tuple[Path, str]]:

@@ -85,6 +85,11 @@ MUTATIONS = [
              "albedo = texture(u_texture, vec2(0.5, 0.5)).rgb;"),
     Mutation("max-vs-sum", "lights summed where the brightest should win (per pixel)",
              "    return max(total, shade);", "    return total + shade;"),
+    Mutation("outline-on-screen", "the outline dropped in the window's own frames only",
+             "            self.renderer.render(target, settings, size)\n",
+             "            self.renderer.render(target, replace(settings, outline=replace(\n"
+             "                settings.outline, enabled=False)), size)\n",
+             tests=("tests/test_window.py",)),
     Mutation("max-vs-sum-vertex", "lights summed where the brightest should win (per vertex, CPU)",
              "np.maximum(total, shade, out=total)", "np.add(total, shade, out=total)"),
 ]
