@@ -1,4 +1,7 @@
-"""The CPU lighting path: the cached-terms form of a positional light is the direct formula."""
+"""The CPU lighting path: the cached-terms form of a positional light is the direct formula.
+
+These are cache tests (the fast form against the plain one, both from this module); the
+values the formulas must give, worked out by hand, are in ``test_expectations.py``."""
 
 from __future__ import annotations
 
@@ -54,6 +57,7 @@ def test_a_vertex_at_the_light_is_fully_lit() -> None:
 @hyp_settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), combine=st.sampled_from(["max", "sum"]))
 def test_given_terms_change_nothing(seed, combine) -> None:
+    """A cache test: terms passed in give what terms computed inside give."""
     positions, normals = random_mesh(seed)
     lights = [Light(kind="point", vector=(0.5, 0.2, 0.9), radius=1.5), Light(vector=(0, 1, 0)),
               Light(kind="point", vector=(-0.7, 0.1, 0.3), radius=0.8)]

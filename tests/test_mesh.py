@@ -474,10 +474,41 @@ def test_supported_extensions() -> None:
 
 
 def test_load_mesh_is_read_then_build(meshes_dir: Path) -> None:
+    """The one-call path and its two steps agree (a consistency check; the next test says what
+    either must produce)."""
     render = load_mesh(meshes_dir / "fandisk.obj", crease_angle=30.0)
     again = build_render_mesh(read_mesh(meshes_dir / "fandisk.obj"), 30.0)
     assert render.vertex_count == again.vertex_count
     np.testing.assert_array_equal(render.faces, again.faces)
+
+
+def test_a_cube_loads_as_worked_out_by_hand(tmp_path: Path) -> None:
+    """A 2-unit cube with a corner at (10, 0, 0): centred on (11, 1, 1) and scaled by
+    1/sqrt(3), its corners land on (+-1/sqrt(3))^3. Every edge is a 90 degree crease, over
+    30 degrees: each of the 6 sides gets its own 4 vertices (24) with the side's normal, 12
+    triangles wound counter-clockwise seen from outside."""
+    corners = [(10 + 2 * x, 2 * y, 2 * z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    # corner 4x + 2y + z; each side counter-clockwise seen from outside
+    sides = [(4, 6, 7, 5), (0, 1, 3, 2), (2, 3, 7, 6), (0, 4, 5, 1), (1, 5, 7, 3), (0, 2, 6, 4)]
+    lines = [f"v {x} {y} {z}" for x, y, z in corners]
+    lines += [f"f {a + 1} {b + 1} {c + 1} {d + 1}" for a, b, c, d in sides]
+    (tmp_path / "cube.obj").write_text("\n".join(lines) + "\n")
+    cube = load_mesh(tmp_path / "cube.obj", crease_angle=30.0)
+    third = 1 / math.sqrt(3)
+    assert cube.vertex_count == 24 and cube.triangle_count == 12
+    np.testing.assert_allclose(np.abs(cube.positions), third, atol=1e-6)
+    # unit axis normals, each pointing out of its side: n . p = 1/sqrt(3)
+    assert np.all(np.sort(np.abs(cube.normals), axis=1) == [0.0, 0.0, 1.0])
+    np.testing.assert_allclose(np.einsum("ij,ij->i", cube.normals, cube.positions), third,
+                               atol=1e-6)
+    # four vertices per side normal
+    _, counts = np.unique(cube.normals, axis=0, return_counts=True)
+    assert list(counts) == [4] * 6
+    # counter-clockwise from outside: the face normal (b - a) x (c - a) is the vertex normal
+    a, b, c = (cube.positions[cube.faces[:, k]] for k in range(3))
+    face_normals = np.cross(b - a, c - a)
+    face_normals /= np.linalg.norm(face_normals, axis=1, keepdims=True)
+    np.testing.assert_allclose(face_normals, cube.normals[cube.faces[:, 0]], atol=1e-6)
 
 
 # --- bad input -------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 """One mesh program per configuration: switching configurations, in any order and past the
-program cache, draws what a fresh renderer draws."""
+program cache, draws what a fresh renderer draws (a cache test: the renderer against itself),
+and a renderer that went through every configuration still draws the committed goldens."""
 
 from __future__ import annotations
 
@@ -68,6 +69,30 @@ def test_switching_configurations_draws_what_a_fresh_renderer_draws(ctx, spot, m
         shared.release()
     # the configurations really differ, so a renderer stuck on one program would fail above
     assert len({image.tobytes() for image in fresh}) == len(fresh)
+
+
+def test_a_renderer_past_every_configuration_still_draws_the_goldens(ctx, spot, data_dir,
+                                                                   monkeypatch) -> None:
+    """After the switches above (and evictions), golden scenes match their baselines."""
+    from test_golden import CASES, case_mesh, case_settings
+    from test_golden import SIZE as GOLDEN_SIZE
+
+    from imagecompare import compare_to_baseline
+
+    monkeypatch.setattr(renderer_module, "MESH_PROGRAM_CACHE", 2)
+    shared = Renderer(ctx)
+    try:
+        shared.set_mesh(spot)
+        for settings in configurations():
+            render_image(settings, None, SIZE, renderer=shared)
+        for case in CASES:
+            if case.name in ("2.2-cel-directional-pixel", "2.3-positional-radius-vertex",
+                             "3.1-textured-spot", "6-two-lights-sum"):
+                shared.set_mesh(case_mesh(data_dir, case))
+                image = render_image(case_settings(case), None, GOLDEN_SIZE, renderer=shared)
+                compare_to_baseline(case.name, image)
+    finally:
+        shared.release()
 
 
 def test_equal_pictures_share_a_program() -> None:
