@@ -38,7 +38,7 @@ SOURCE_SUFFIXES = {".py", ".glsl", ".vert", ".frag", ".geom"}
 
 #: Tests that look at pictures, at shades or at the light formulas: what each mutation runs.
 PICTURE_TESTS = ("tests/test_golden.py", "tests/test_render_spec.py", "tests/test_expectations.py",
-                 "tests/test_lights.py", "tests/test_ramp.py")
+                 "tests/test_lights.py", "tests/test_ramp.py", "tests/test_renderer_variants.py")
 
 
 @dataclass(frozen=True)
