@@ -203,32 +203,35 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"    {test_id}")
             if not caught:
                 uncaught.append(mutation.name)
+            ran = "the whole suite" if args.full else ", ".join(
+                f"`{Path(t).stem}`" for t in mutation.tests)
             lines.append(f"| `{mutation.name}` | {mutation.bug} | `{path.relative_to(root)}` | "
-                         f"{len(caught)} of {len(every)} | "
+                         f"{ran} | {len(caught)} of {len(every)} | "
                          + "<br>".join(f"`{t}`" for t in caught) + " |")
     if args.markdown:
-        write_markdown(args.markdown, lines, already, args.full)
+        write_markdown(args.markdown, lines, already, uncaught)
     print("every mutation was caught" if not uncaught else f"not caught: {', '.join(uncaught)}")
     return 1 if uncaught else 0
 
 
-def write_markdown(path: Path, rows: list[str], already: set[str], full: bool) -> None:
+def write_markdown(path: Path, rows: list[str], already: set[str], uncaught: list[str]) -> None:
     commit = subprocess.run(["git", "-C", str(REPO), "describe", "--always", "--dirty"],
                             capture_output=True, text=True, check=False).stdout.strip()
-    scope = "the whole suite" if full else "the picture tests (" + ", ".join(
-        f"`{t}`" for t in PICTURE_TESTS) + ")"
+    verdict = ("Every mutation was caught." if not uncaught
+               else "Not caught: " + ", ".join(f"`{name}`" for name in uncaught) + ".")
     text = [
         "# Mutation run",
         "",
         "`python tools/mutate.py --markdown docs/mutations.md` plants each bug below in a",
-        "temporary copy of the project and runs " + scope + " against it.",
-        "A mutation is caught when at least one test fails that passes without it.",
+        "temporary copy of the project, one at a time, and runs the test files listed beside it",
+        "against that copy. A mutation is caught when at least one test fails that passes in the",
+        "unmutated control run.",
         "",
         f"Last run: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} at `{commit}`; "
-        f"{len(already)} tests failed in the unmutated control run.",
+        f"{len(already)} tests failed in the control run. {verdict}",
         "",
-        "| mutation | bug | file it landed in | tests failing | which |",
-        "|---|---|---|---|---|",
+        "| mutation | bug | file it landed in | tests run | tests failing | which |",
+        "|---|---|---|---|---|---|",
         *rows,
         "",
     ]
