@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -47,6 +48,7 @@ def test_ci_run_stops_when_a_tool_is_still_missing(tmp_path):
     for tool in ("dpkg", "xdotool", "import", "python3"):
         (fake / tool).write_text("#!/bin/sh\nexit 0\n")
         (fake / tool).chmod(0o755)
+    (fake / "dirname").symlink_to(shutil.which("dirname"))  # the script finds its folder
     result = subprocess.run(["/bin/bash", str(REPO / ".ci" / "run")], capture_output=True,
                             text=True, env={**os.environ, "PATH": str(fake)}, timeout=30)
     assert result.returncode != 0
