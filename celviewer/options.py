@@ -364,6 +364,9 @@ class ViewSettings:
     # 1 sample is accepted (sessions and flags always have) but not offered.
     msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
                     choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+    #: The window only: while the camera or a light moves, draw without anti-aliasing and,
+    #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
+    adaptive: bool = opt(True)
 
 
 @dataclass

@@ -2,8 +2,11 @@
 
 A worker thread reads and builds the mesh (pure numpy); the window polls once
 per frame, shows a spinner with the elapsed time meanwhile, and uploads the
-result on the GL thread. Only the newest request counts: opening another file
-while one is loading makes the older result be dropped when it arrives.
+result on the GL thread. After a mesh above the triangle budget is handed over,
+the same thread makes its simplified copy for moving frames
+(``core.geometry.simplify``); each result wakes the window (``notify``).
+Only the newest request counts: opening another file while one is loading makes the
+older result be dropped when it arrives.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from pathlib import Path
 from typing import Literal
 
 from celviewer.core.errors import CelviewerError, first_line
+from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, reduced_mesh
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 
 JobKind = Literal["open", "crease"]
@@ -64,7 +68,15 @@ class MeshLoader:
     """Runs each request on a daemon thread of its own; :meth:`poll` hands back the
     newest request's result exactly once."""
 
-    def __init__(self) -> None:
+    def __init__(self, notify: Callable[[], None] | None = None,
+                 triangle_budget: int = TRIANGLE_BUDGET) -> None:
+        #: Meshes above this many triangles also get a simplified copy of about this many.
+        self.triangle_budget = triangle_budget
+        #: Called from the worker thread when a result (or a reduced copy) is ready, so an
+        #: idle window wakes for it (``RedrawScheduler.request``).
+        self._notify = notify or (lambda: None)
+        #: (job number, simplified copy) of the newest job, made after its full mesh.
+        self._reduced: queue.Queue[tuple[int, RenderMesh | None]] = queue.Queue()
         self._results: queue.Queue[LoadResult] = queue.Queue()
         self._counter = 0
         self.job: LoadJob | None = None
@@ -109,9 +121,31 @@ class MeshLoader:
             except Exception as error:  # every failure becomes a sentence in the window
                 result = LoadResult(job, None, describe_failure(path, error))
             self._results.put(result)
+            self._notify()
+            if result.mesh is not None:
+                self._make_reduced(job, result.mesh)
 
         threading.Thread(target=run, name=f"mesh-load-{job.number}", daemon=True).start()
         return job
+
+    def _make_reduced(self, job: LoadJob, mesh: RenderMesh) -> None:
+        """After the full mesh is handed over, the simplified copy for moving frames
+        (only for meshes above the triangle budget)."""
+        try:
+            copy = reduced_mesh(mesh.source, job.crease_angle, self.triangle_budget)
+        except (MemoryError, ValueError, RuntimeError):
+            copy = None  # moving frames then draw the full mesh
+        if copy is not None:
+            self._reduced.put((job.number, copy))
+            self._notify()
+
+    def poll_reduced(self) -> tuple[int, RenderMesh] | None:
+        """(job number, copy) of a finished simplified copy, once."""
+        try:
+            number, copy = self._reduced.get_nowait()
+        except queue.Empty:
+            return None
+        return None if copy is None else (number, copy)
 
     @property
     def busy(self) -> bool:

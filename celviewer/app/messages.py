@@ -54,3 +54,10 @@ class Messages:
         errors = [m for m in self._items if m.level == "error"]
         infos = [m for m in self._items if m.level == "info"]
         return (errors + infos[::-1])[:MAX_SHOWN]
+
+    def next_change(self, now: float | None = None) -> float | None:
+        """Seconds until the next confirmation expires (the window draws a frame then),
+        or None when nothing on screen will change by itself."""
+        now = time.monotonic() if now is None else now
+        ends = [m.created + INFO_SECONDS - now for m in self._items if m.level == "info"]
+        return max(min(ends), 0.0) if ends else None

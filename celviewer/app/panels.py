@@ -97,6 +97,8 @@ def _draw_menu_bar(state: UiState, actions: Actions) -> float:
                 _draw_recent_menu(state, actions)
         imgui.end_menu()
     status = f"{state.frame_ms:5.1f} ms/frame"
+    if state.reduced_frame:
+        status = f"reduced while moving ({state.reduced_frame})   {status}"
     if state.mesh is not None:
         status = f"{state.mesh.name}  {state.mesh.triangle_count:,} triangles   {status}"
     imgui.same_line(max(imgui.get_window_width() - imgui.calc_text_size(status).x - 16, 0))
@@ -287,6 +289,7 @@ def _draw_view_section(state: UiState, actions: Actions) -> None:
     settings = state.settings
     _refused(state, colour_option(settings, "view.background", "background"))
     _refused(state, combo_option(settings, "view.msaa", "MSAA", ("off", "2x", "4x")))
+    _refused(state, checkbox_option(settings, "view.adaptive", "reduce quality while moving"))
     _refused(state, radio_option(settings, "camera.projection", "projection"))
     _refused(state, slider_option(settings, "camera.fov", "field of view", "%.0f deg"))
     _refused(state, drag_option(settings, "camera.azimuth", "azimuth", 0.5, "%.1f"))

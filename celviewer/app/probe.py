@@ -31,6 +31,8 @@ class Observed(Protocol):
     platform: Any
     viewport: Viewport
     frames: int
+    #: Triangles the last scene render drew (the simplified copy's while moving).
+    drawn_triangles: int | None
 
     def view(self) -> ViewportView: ...
 
@@ -89,6 +91,8 @@ class TestProbe:
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
             "frame_ms": round(state.frame_ms, 2),
+            "reduced_frame": state.reduced_frame,
+            "drawn_triangles": window.drawn_triangles,
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
             "settings": to_dict(settings),

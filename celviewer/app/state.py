@@ -50,6 +50,8 @@ class UiState:
     session_path: str | None = None
     mesh: RenderMesh | None = None
     frame_ms: float = 0.0
+    #: What a moving frame left out ("no MSAA", "300k of 4M triangles"); None: a full frame.
+    reduced_frame: str | None = None
     show_help: bool = False
     show_gizmos: bool = True
     show_panel: bool = True

@@ -11,6 +11,11 @@ Environment variables:
 - ``CELVIEWER_WINDOW_SIZE=WxH``: the initial window size (default 1280x800).
 - ``CELVIEWER_TEST_STATE=FILE``: the window tests' probe (``celviewer.app.probe``)
   writes a JSON of the window's state there after each frame.
+- ``CELVIEWER_TRIANGLE_BUDGET=N``: meshes above N triangles get a simplified copy for
+  moving frames (default ``core.geometry.simplify.TRIANGLE_BUDGET``; tests lower it).
+
+Frames are drawn only when something changed (``app.redraw``); anything that changes the
+picture without input calls :meth:`ViewerApp.request_redraw`.
 """
 
 from __future__ import annotations
@@ -18,7 +23,6 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from dataclasses import replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -41,26 +45,22 @@ from celviewer.app.messages import Messages
 from celviewer.app.panels import draw_overlays, draw_panels
 from celviewer.app.probe import TestProbe
 from celviewer.app.ramp_editor import RampEditor
+from celviewer.app.redraw import SPINNER_SECONDS, MotionQuality, RedrawScheduler
 from celviewer.app.screenshots import read_window, save_screenshot
 from celviewer.app.state import UiState
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError, first_line
+from celviewer.core.geometry.simplify import TRIANGLE_BUDGET
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, parse_size, to_dict
 from celviewer.session import save_session
 
 DEFAULT_WINDOW_SIZE = (1280, 800)
-#: Frame pacing: full rate while something happens, a few frames a second when idle
-#: (llvmpipe renders on the CPU; an idle viewer should not keep a core busy).
-ACTIVE_FRAME_SECONDS = 1.0 / 60.0
-IDLE_FRAME_SECONDS = 0.25
-LOADING_FRAME_SECONDS = 1.0 / 12.0
-IDLE_AFTER_SECONDS = 1.0
 AUTOSAVE_SECONDS = 5.0
-#: Frames slower than this at full quality make drags draw without MSAA.
-SLOW_FRAME_MS = 50.0
+#: A native dialog runs on its own thread; its answer is looked for this often.
+DIALOG_POLL_SECONDS = 0.1
 
 
 class ViewerApp(moderngl_window.WindowConfig):
@@ -79,7 +79,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
         self.dialogs = FileDialogs()
         self.viewport_input = ViewportInput()
-        self.loader = MeshLoader()
+        self.redraw = RedrawScheduler()
+        self.motion = MotionQuality()
+        self.loader = MeshLoader(notify=self.request_redraw, triangle_budget=_triangle_budget())
         self.messages = Messages()
         self.history = UndoHistory(take_snapshot(settings))
         ramp_browse = self._browse_ramp if self.dialogs.available else None
@@ -93,15 +95,14 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.actions = Actions(self.state, self)
         self.probe = TestProbe.from_environment()
         self.frames = 0
-        self._full_quality_ms = 0.0
-        self._reduced_frame = False
+        self._shown_job: int | None = None
+        self.drawn_triangles: int | None = None
         self._scene_key: tuple | None = None
         self._scene_rendered = False
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
         self._remembered_jobs: set[int] = set()
-        self._last_input = time.monotonic()
         self._last_autosave = time.monotonic()
         self._autosaved: dict[str, Any] | None = None
 
@@ -135,52 +136,44 @@ class ViewerApp(moderngl_window.WindowConfig):
     # --- the loop ----------------------------------------------------------------------------
 
     def run(self) -> None:
+        """Draw a frame whenever one is due (``redraw``), and block on events between."""
         window, state = self.wnd, self.state
         previous = time.monotonic()
         while not window.is_closing:
             started = time.monotonic()
             self.render_frame(started - previous)
             if not window.is_closing:
-                window.swap_buffers()
+                window._window.flip()  # swap_buffers() would also pump events: the wait does that
             previous = started
             spent = (time.monotonic() - started) * 1000.0
             state.frame_ms = spent if self.frames < 2 else 0.9 * state.frame_ms + 0.1 * spent
-            if self._scene_rendered and not self._reduced_frame:
-                self._full_quality_ms = spent if self.frames < 2 else \
-                    0.8 * self._full_quality_ms + 0.2 * spent
             self.frames += 1
-            self._wait_for_next_frame(started)
+            self.redraw.frame_drawn()
+            self._schedule_animations()
+            self.redraw.wait(started, window._window.dispatch_events, lambda: window.is_closing)
 
-    def _frame_seconds(self) -> float:
-        """Full rate while the user does something; a spinner's rate while only a load runs
-        (frames would take CPU and the GIL from the loader thread: a 10-million-triangle
-        mesh built 2.5 times slower at 60 frames a second); a few frames a second idle."""
-        interacting = (time.monotonic() - self._last_input < IDLE_AFTER_SECONDS
-                       or self.dialogs.busy or self.viewport_input.drag_mode is not None
-                       or self._screenshot_requested)
-        if interacting:
-            return ACTIVE_FRAME_SECONDS
-        return LOADING_FRAME_SECONDS if self.loader.busy else IDLE_FRAME_SECONDS
+    def request_redraw(self, delay: float = 0.0) -> None:
+        """Draw a frame soon: for anything that changes what the window shows without input
+        (a file watcher, a loader thread). Safe from any thread."""
+        self.redraw.request(delay)
 
-    def _wait_for_next_frame(self, started: float) -> None:
-        """Sleep until the next frame is due, waking early for input when idle."""
-        seconds = self._frame_seconds()
-        idle = seconds > ACTIVE_FRAME_SECONDS
-        deadline = started + seconds
-        while not self.wnd.is_closing:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                return
-            time.sleep(min(remaining, 0.005))
-            if idle:
-                # moderngl-window only pumps events in swap_buffers(); pump them here so
-                # that input ends the idle wait at once.
-                self.wnd._window.dispatch_events()
-                if time.monotonic() - self._last_input < 0.05:
-                    return
+    def _schedule_animations(self) -> None:
+        """Frames that something on screen needs without input: the spinner, a fading
+        message, a native dialog's answer, a wheel zoom's full frame, the autosave."""
+        if self.loader.busy:
+            self.redraw.request(SPINNER_SECONDS)
+        if self.dialogs.busy:
+            self.redraw.request(DIALOG_POLL_SECONDS)
+        fade = self.messages.next_change()
+        if fade is not None:
+            self.redraw.request(fade)
+        restore = self.motion.restore_in()
+        if restore is not None:
+            self.redraw.request(restore)
 
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
+        self._poll_reduced()
         self._poll_dialogs()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
@@ -235,23 +228,25 @@ class ViewerApp(moderngl_window.WindowConfig):
         (in device pixels); the frame blits it into the window under the GUI."""
         size = self._viewport_pixels()
         target = self._scene_target(size)
-        settings = self.settings
-        # Dragging on a slow GPU (llvmpipe: MSAA costs about as much as the rest of the
-        # frame): draw without MSAA until the drag ends, then at full quality again.
-        self._reduced_frame = bool(settings.view.msaa) and not self._settled() \
-            and self._full_quality_ms > SLOW_FRAME_MS
-        if self._reduced_frame:
-            settings = replace(settings, view=replace(settings.view, msaa=0))
+        # While the camera or a light moves: no MSAA and, above the triangle budget, the
+        # simplified copy; the first frame after the release is the full one again.
+        # A screenshot's frame is always a full one (it may include this frame's pixels).
+        moving = not self._settled() and not self._screenshot_requested
+        quality = self.motion.frame(self.settings, self.renderer, moving=moving)
+        self.state.reduced_frame = quality.label
+        settings = quality.settings
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
-                     self.viewport_input.selected, ui_scale())
+                     self.viewport_input.selected, ui_scale(), quality.reduced_mesh)
         self._scene_rendered = scene_key != self._scene_key
         if not self._scene_rendered:
             return
         self._scene_key = scene_key
         try:
-            self.renderer.render(target, settings, size)
+            self.renderer.render(target, settings, size, reduced=quality.reduced_mesh)
+            drawn = self.renderer.reduced_mesh if quality.reduced_mesh else self.renderer.mesh
+            self.drawn_triangles = drawn.triangle_count if drawn is not None else None
         except CelviewerError as error:
             self.messages.error(str(error))
         if self.state.show_gizmos:
@@ -287,6 +282,11 @@ class ViewerApp(moderngl_window.WindowConfig):
         if result is not None:
             self._finish_load(result)
 
+    def _poll_reduced(self) -> None:
+        reduced = self.loader.poll_reduced()
+        if reduced is not None and reduced[0] == self._shown_job:
+            self.renderer.set_reduced_mesh(reduced[1])
+
     def _finish_load(self, result: LoadResult) -> None:
         job = result.job
         if result.mesh is None:
@@ -303,6 +303,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             self._update_title()
             return
         self.state.mesh = mesh
+        self._shown_job = job.number
         self.settings.mesh.crease_angle = job.crease_angle
         self.messages.clear_errors()  # whatever failed before has been replaced
         if job.kind == "crease":
@@ -476,7 +477,9 @@ class ViewerApp(moderngl_window.WindowConfig):
     # --- events (moderngl-window callbacks) --------------------------------------------------
 
     def _touch(self) -> None:
-        self._last_input = time.monotonic()
+        self.redraw.input_arrived()
+        # one frame after the autosave delay, so the last change is kept without more input
+        self.redraw.request(AUTOSAVE_SECONDS + 0.05)
 
     def on_key_event(self, key: Any, action: Any, modifiers: Any) -> None:
         self._touch()
@@ -532,6 +535,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.platform.mouse_wheel(x_offset, y_offset)
             return
         self.viewport_input.wheel(self.settings, y_offset)
+        self.motion.wheel_turned()
 
     def on_files_dropped_event(self, x: int, y: int, paths: list[str]) -> None:
         self._touch()
@@ -565,6 +569,15 @@ def _window_size() -> tuple[int, int]:
         return parse_size(text)
     except ValueError as error:
         raise CelviewerError(f"CELVIEWER_WINDOW_SIZE: {error}.") from None
+
+
+def _triangle_budget() -> int:
+    text = os.environ.get("CELVIEWER_TRIANGLE_BUDGET")
+    try:
+        return int(text) if text else TRIANGLE_BUDGET
+    except ValueError:
+        raise CelviewerError(f"CELVIEWER_TRIANGLE_BUDGET: {text!r} is not a whole number.") \
+            from None
 
 
 def run_viewer(settings: Settings, *, session_path: str | None = None) -> int:

@@ -92,10 +92,19 @@ class Viewer:
             time.sleep(0.05)
         raise AssertionError(f"timed out; last state: {self.state()}")
 
-    def settle(self, frames: int = 3) -> dict[str, Any]:
-        """Wait until a few frames have been drawn since now."""
+    def settle(self, frames: int = 3, quiet: float = 0.4) -> dict[str, Any]:
+        """Wait until a few frames have been drawn since now, or until the window has drawn
+        nothing for ``quiet`` seconds: it draws only when something changed, so a window
+        that already showed the last change is settled."""
         start = self.state()["frame"]
-        return self.wait(lambda s: s["frame"] >= start + frames)
+        last = [start, time.monotonic()]
+
+        def settled(state: dict[str, Any]) -> bool:
+            if state["frame"] != last[0]:
+                last[:] = [state["frame"], time.monotonic()]
+            return state["frame"] >= start + frames or time.monotonic() - last[1] > quiet
+
+        return self.wait(settled)
 
     def grab(self) -> np.ndarray:
         """The window's pixels as an (H, W, 3) uint8 array."""

@@ -210,6 +210,8 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self._buffers: _MeshBuffers | None = None
+        #: A simplified copy of the mesh for moving frames (``render(reduced=True)``).
+        self._reduced: _MeshBuffers | None = None
         #: The outline programs, by method.
         self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
         #: Mesh programs by variant, least recently used first.
@@ -258,10 +260,35 @@ class Renderer:
                 self._release_all(created)
                 raise RenderError(mesh.name, f"is too large for the GPU's memory "
                                   f"({mesh.triangle_count:,} triangles)")
+        self._release_reduced()
         self._release_mesh()
         self._shade_key = None
         self.mesh_generation += 1
         self._buffers = uploaded
+
+    def set_reduced_mesh(self, mesh: RenderMesh | None) -> None:
+        """Upload the simplified copy ``render(reduced=True)`` draws; ``set_mesh`` drops it.
+        A copy the GPU cannot hold is simply not used."""
+        self._release_reduced()
+        if mesh is None:
+            return
+        created: list = []
+        try:
+            self._reduced = self._upload(mesh, created)
+        except moderngl.Error:
+            self._release_all(created)
+            return
+        if self.ctx.error == "GL_OUT_OF_MEMORY":
+            self._release_reduced()
+
+    @property
+    def reduced_mesh(self) -> RenderMesh | None:
+        return self._reduced.mesh if self._reduced else None
+
+    def _release_reduced(self) -> None:
+        full, self._buffers = self._buffers, self._reduced
+        self._release_mesh()
+        self._buffers, self._reduced = full, None
 
     @staticmethod
     def _release_all(objects: list) -> None:
@@ -371,8 +398,9 @@ class Renderer:
         if len(self._mesh_programs) > MESH_PROGRAM_CACHE:
             oldest, stale = self._mesh_programs.popitem(last=False)
             self._program_lights.pop(oldest, None)
-            if self._buffers is not None:
-                self._buffers.release_vaos(oldest)
+            for buffers in (self._buffers, self._reduced):
+                if buffers is not None:
+                    buffers.release_vaos(oldest)
             stale.release()
         return program
 
@@ -420,6 +448,7 @@ class Renderer:
         self._buffers = None
 
     def release(self) -> None:
+        self._release_reduced()
         self._release_mesh()
         if self._ramp_texture is not None:
             self._ramp_texture.release()
@@ -479,8 +508,16 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
-               size: tuple[int, int]) -> None:
-        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it."""
+               size: tuple[int, int], *, reduced: bool = False) -> None:
+        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it;
+        ``reduced`` draws the simplified copy where there is one (moving frames)."""
+        if reduced and self._reduced is not None:
+            full, self._buffers = self._buffers, self._reduced
+            try:
+                self.render(target, settings, size)
+            finally:
+                self._buffers = full
+            return
         ctx = self.ctx
         width, height = max(int(size[0]), 1), max(int(size[1]), 1)
         samples = min(int(settings.view.msaa), self.max_samples)

@@ -1,0 +1,89 @@
+"""Draw only on change, and cheaper frames while the view moves (issue 16), in the real
+window under Xvfb driven by real input: the probe's frame counter stands still while
+nothing happens, input makes it advance; a drag draws the simplified copy without MSAA
+and the release draws the full mesh again; a screenshot taken is always the full mesh."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from test_window import (
+    Viewer,
+    display,  # noqa: F401 - a fixture
+)
+
+from paths import REPO
+
+BUNNY = REPO / "tests" / "data" / "golden" / "bunny.ply"
+
+pytestmark = pytest.mark.window
+
+
+@pytest.fixture
+def bunny_viewer(display: str, tmp_path: Path,  # noqa: F811 - the fixture
+                 monkeypatch: pytest.MonkeyPatch):
+    # The bunny (69k triangles) stands for a huge mesh: a lower budget gives it a
+    # simplified copy without a slow multi-million-triangle load in a test.
+    monkeypatch.setenv("CELVIEWER_TRIANGLE_BUDGET", "20000")
+    viewer = Viewer(display, tmp_path, {"mesh": {"path": str(BUNNY)},
+                                        "view": {"msaa": 4}})
+    yield viewer
+    viewer.close()
+
+
+def test_an_idle_window_stops_drawing_and_input_wakes_it(bunny_viewer):
+    viewer = bunny_viewer
+    viewer.move(200, 300)
+    viewer.settle()
+    time.sleep(1.0)  # the frames after the last event are drawn by now
+    idle = viewer.state()["frame"]
+    time.sleep(1.5)
+    assert viewer.state()["frame"] == idle, "the window kept drawing while nothing happened"
+    viewer.move(220, 310)
+    state = viewer.wait(lambda s: s["frame"] > idle, timeout=5)
+    assert state["frame"] > idle
+
+
+def test_a_drag_draws_the_reduced_mesh_and_the_release_the_full_one(bunny_viewer):
+    viewer = bunny_viewer
+    full = viewer.wait(lambda s: s["drawn_triangles"] is not None)["drawn_triangles"]
+    assert full > 60_000
+    viewer.move(250, 300)
+    viewer.settle()
+    time.sleep(2.0)  # the simplified copy is made after the full mesh arrives
+    viewer.xdotool("mousedown", 1)
+    seen = []
+    for step in range(1, 8):
+        viewer.move(250 + 15 * step, 300)
+        time.sleep(0.1)
+        seen.append(viewer.state())
+    moving = viewer.wait(lambda s: s["dragging"] == "orbit" and s["reduced_frame"])
+    assert moving["drawn_triangles"] < 25_000, moving["drawn_triangles"]
+    assert "anti-aliasing" in moving["reduced_frame"] and "triangles" in moving["reduced_frame"]
+    assert moving["settings"]["view"]["msaa"] == 4  # the setting itself is untouched
+    viewer.xdotool("mouseup", 1)
+    released = viewer.wait(lambda s: s["dragging"] is None, timeout=5)
+    assert released["reduced_frame"] is None and released["drawn_triangles"] == full
+
+
+def test_the_view_option_turns_reduction_off(display, tmp_path,  # noqa: F811
+                                             monkeypatch):
+    monkeypatch.setenv("CELVIEWER_TRIANGLE_BUDGET", "20000")
+    viewer = Viewer(display, tmp_path, {"mesh": {"path": str(BUNNY)},
+                                        "view": {"msaa": 4, "adaptive": False}})
+    try:
+        full = viewer.wait(lambda s: s["drawn_triangles"] is not None)["drawn_triangles"]
+        viewer.move(250, 300)
+        viewer.settle()
+        time.sleep(2.0)
+        viewer.xdotool("mousedown", 1)
+        for step in range(1, 5):
+            viewer.move(250 + 15 * step, 300)
+            time.sleep(0.1)
+        moving = viewer.wait(lambda s: s["dragging"] == "orbit")
+        assert moving["reduced_frame"] is None and moving["drawn_triangles"] == full
+        viewer.xdotool("mouseup", 1)
+    finally:
+        viewer.close()
