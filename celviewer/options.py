@@ -33,6 +33,7 @@ CombineMode = Literal["max", "sum"]
 OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
+WindowAntialias = Literal["msaa2", "fxaa", "export"]
 LightKind = Literal["directional", "point"]
 
 #: The GPU path keeps lights in a fixed-size uniform array.
@@ -367,6 +368,10 @@ class ViewSettings:
     #: The window only: while the camera or a light moves, draw without anti-aliasing and,
     #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
     adaptive: bool = opt(True)
+    #: The window only, where MSAA is on: 2 samples (on llvmpipe 0.8x the cost of 4 with
+    #: no pixel off by more than 16/255 on the golden scenes), the FXAA pass (0.4x, softer
+    #: edges), or the exports' MSAA. Measured in docs/benchmarks.md.
+    window_aa: WindowAntialias = opt("msaa2")
 
 
 @dataclass

@@ -103,12 +103,15 @@ class RedrawScheduler:
 
 @dataclass(frozen=True)
 class FrameQuality:
-    """What one frame draws with: ``settings`` (MSAA dropped while moving), whether the
+    """What one frame draws with: ``settings`` (MSAA dropped while moving or replaced by
+    FXAA), whether the
     simplified copy stands in for the mesh, and what the menu bar says (None: full)."""
 
     settings: Settings
     reduced_mesh: bool
     label: str | None
+    #: The post-process pass instead of MSAA (``view.window_aa``; never while moving).
+    fxaa: bool = False
 
 
 class MotionQuality:
@@ -142,7 +145,7 @@ class MotionQuality:
         moving = bool(settings.view.adaptive) and (moving or self._wheeling())
         self._reduced = moving
         if not moving:
-            return FrameQuality(settings, False, None)
+            return _window_antialias(settings)
         parts = []
         if settings.view.msaa:
             settings = replace(settings, view=replace(settings.view, msaa=0))
@@ -153,6 +156,16 @@ class MotionQuality:
             parts.append(f"{_count(copy.triangle_count)} of {_count(full.triangle_count)} "
                          "triangles")
         return FrameQuality(settings, reduced_mesh, ", ".join(parts) or None)
+
+
+def _window_antialias(settings: Settings) -> FrameQuality:
+    """A full window frame: its anti-aliasing as ``view.window_aa`` says."""
+    view = settings.view
+    if view.msaa and view.window_aa == "fxaa":
+        return FrameQuality(replace(settings, view=replace(view, msaa=0)), False, None, True)
+    if view.msaa > 2 and view.window_aa == "msaa2":
+        return FrameQuality(replace(settings, view=replace(view, msaa=2)), False, None)
+    return FrameQuality(settings, False, None)
 
 
 def _count(triangles: int) -> str:

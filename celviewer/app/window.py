@@ -238,13 +238,14 @@ class ViewerApp(moderngl_window.WindowConfig):
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
-                     self.viewport_input.selected, ui_scale(), quality.reduced_mesh)
+                     self.viewport_input.selected, ui_scale(), quality.reduced_mesh, quality.fxaa)
         self._scene_rendered = scene_key != self._scene_key
         if not self._scene_rendered:
             return
         self._scene_key = scene_key
         try:
-            self.renderer.render(target, settings, size, reduced=quality.reduced_mesh)
+            self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
+                                 fxaa=quality.fxaa)
             drawn = self.renderer.reduced_mesh if quality.reduced_mesh else self.renderer.mesh
             self.drawn_triangles = drawn.triangle_count if drawn is not None else None
         except CelviewerError as error:

@@ -22,7 +22,7 @@ from typing import Any
 
 import moderngl
 
-from celviewer.bench import meshes
+from celviewer.bench import interaction, meshes
 from celviewer.bench.edits import EditCost, measure_edits
 from celviewer.bench.f3d_compare import (
     F3dFrames,
@@ -107,6 +107,7 @@ class Results:
     f3d_frames: list[F3dFrames] = field(default_factory=list)
     screenshots: list[Screenshot] = field(default_factory=list)
     huge: dict[str, Any] = field(default_factory=dict)
+    interaction: list[str] = field(default_factory=list)  # report lines (bench/interaction.py)
     errors: list[str] = field(default_factory=list)
     section_seconds: dict[str, float] = field(default_factory=dict)
 
@@ -562,6 +563,7 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         row: FrameRow = h["frames"]
         add("")
         add(_frame_table([row]))
+    out.extend(results.interaction)
     if results.errors:
         add("")
         add("## Not measured")
@@ -609,7 +611,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", default="bench-results.txt", metavar="FILE",
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
-                        help=f"run only these sections: {','.join(SECTIONS)},huge")
+                        help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
+                        "(the window under Xvfb: orbit, idle CPU, AA, first picture)")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
     parser.add_argument("--all", action="store_true",
@@ -633,7 +636,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ["1280x720"] if args.quick else DEFAULT_RESOLUTIONS.split(","))]
     sections = set(args.only or SECTIONS)
     args.huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge"}
+    unknown = sections - {*SECTIONS, "huge", "interaction"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -659,6 +662,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
     ]
+    if "interaction" in sections:
+        steps.append(("interaction", lambda: setattr(
+            results, "interaction", interaction.run_section(ctx, cache, args, say))))
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))
         sections.add("huge")

@@ -22,6 +22,7 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
@@ -212,6 +213,7 @@ class Renderer:
         self._buffers: _MeshBuffers | None = None
         #: A simplified copy of the mesh for moving frames (``render(reduced=True)``).
         self._reduced: _MeshBuffers | None = None
+        self._fxaa: FxaaPass | None = None  # made on the first frame that asks for it
         #: The outline programs, by method.
         self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
         #: Mesh programs by variant, least recently used first.
@@ -449,6 +451,9 @@ class Renderer:
 
     def release(self) -> None:
         self._release_reduced()
+        if self._fxaa is not None:
+            self._fxaa.release()
+            self._fxaa = None
         self._release_mesh()
         if self._ramp_texture is not None:
             self._ramp_texture.release()
@@ -508,15 +513,23 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
-               size: tuple[int, int], *, reduced: bool = False) -> None:
+               size: tuple[int, int], *, reduced: bool = False, fxaa: bool = False) -> None:
         """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it;
-        ``reduced`` draws the simplified copy where there is one (moving frames)."""
+        ``reduced`` draws the simplified copy where there is one (moving frames), ``fxaa``
+        adds the post-process anti-aliasing pass (``postaa``)."""
         if reduced and self._reduced is not None:
             full, self._buffers = self._buffers, self._reduced
             try:
-                self.render(target, settings, size)
+                self.render(target, settings, size, fxaa=fxaa)
             finally:
                 self._buffers = full
+            return
+        if fxaa:
+            if self._fxaa is None:
+                self._fxaa = FxaaPass(self.ctx, park_framebuffer)
+            size = (max(int(size[0]), 1), max(int(size[1]), 1))
+            self.render(self._fxaa.source(size), settings, size)
+            self._fxaa.apply(target)
             return
         ctx = self.ctx
         width, height = max(int(size[0]), 1), max(int(size[1]), 1)

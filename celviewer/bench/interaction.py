@@ -1,0 +1,303 @@
+"""The ``interaction`` section: what a user feels in the window (issue 16).
+
+Offscreen, in one process and interleaved: the full default window frame (FXAA or
+MSAA 4), the reduced moving frame (no AA, the simplified copy), MSAA 2 and no AA,
+beside f3d's ``render()`` of the same mesh at the same size; and the share of
+pixels each anti-aliasing variant leaves different from an MSAA 4 reference on the
+golden scenes' meshes. In a real window under Xvfb driven by xdotool: the orbit
+frame (frames the window drew during a continuous drag), the idle CPU (the
+viewer process's CPU time over seconds with no input), and the time from start
+to the first picture of a 4M-triangle PLY beside ``trimesh.load`` of the file.
+Everything is reported as ratios measured in the same run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from celviewer.bench.f3d_compare import _current_context_finish, _f3d_engine
+from celviewer.bench.report import table
+from celviewer.bench.timing import frame_seconds, median
+from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, reduced_mesh
+from celviewer.core.io import load_mesh
+from celviewer.core.meshdata import RenderMesh
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
+from celviewer.options import Settings
+
+REPO = Path(__file__).resolve().parents[2]
+#: The golden scenes' meshes and views (tests/core/render/test_golden.py), at 320x240.
+AA_SCENES = [
+    ("bunny silhouette", "golden/bunny.ply", {"camera.azimuth": 20.0}),
+    ("fandisk backface", "meshes/fandisk.obj",
+     {"outline.method": "backface", "camera.azimuth": -50.0, "camera.elevation": 30.0}),
+    ("suzanne thick outline", "meshes/suzanne.obj", {"outline.width": 6.0}),
+    ("spot textured", "meshes/spot.obj", {"shading.mode": "textured", "camera.azimuth": 35.0}),
+]
+AA_SIZE = (320, 240)
+#: A pixel differs from the reference when a channel is off by more than this (of 255).
+AA_TOLERANCE = 16
+
+
+def _edited(settings: Settings, edits: dict[str, Any]) -> Settings:
+    for path, value in edits.items():
+        section, name = path.split(".")
+        setattr(getattr(settings, section), name, value)
+    return settings
+
+
+def _read(target: OffscreenTarget) -> np.ndarray:
+    return target.read()[..., :3].astype(np.int16)
+
+
+def aa_quality(ctx: moderngl.Context) -> list[list[object]]:
+    """Per scene: the share of pixels no AA, FXAA and MSAA 2 leave off an MSAA 4 picture."""
+    data = REPO / "tests" / "data"
+    rows = []
+    with ctx:
+        renderer = Renderer(ctx)
+        target = OffscreenTarget(ctx, AA_SIZE)
+    try:
+        for name, mesh_path, edits in AA_SCENES:
+            texture = data / "meshes" / "spot_texture.png" if "spot" in mesh_path else None
+            with ctx:
+                renderer.set_mesh(load_mesh(data / mesh_path, texture=texture))
+            base = _edited(Settings(), edits)
+
+            def picture(msaa: int, fxaa: bool = False, base: Settings = base) -> np.ndarray:
+                settings = replace(base, view=replace(base.view, msaa=msaa))
+                with ctx:
+                    renderer.render(target.framebuffer, settings, AA_SIZE, fxaa=fxaa)
+                    return _read(target)
+
+            reference = picture(4)
+            row: list[object] = [name]
+            for msaa, fxaa in ((0, False), (0, True), (2, False)):
+                off = np.abs(picture(msaa, fxaa) - reference).max(axis=-1) > AA_TOLERANCE
+                row.append(f"{100 * off.mean():.2f}%")
+            rows.append(row)
+    finally:
+        with ctx:
+            target.release()
+            renderer.release()
+    return rows
+
+
+def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple[int, int],
+                frames: int) -> dict[str, float]:
+    """Median seconds of each window frame variant and of f3d's ``render()``, interleaved."""
+    copy = reduced_mesh(mesh.source, 60.0)
+    with ctx:
+        renderer = Renderer(ctx)
+        renderer.set_mesh(mesh)
+        renderer.set_reduced_mesh(copy)
+        target = OffscreenTarget(ctx, size)
+    engine = _f3d_engine(path, size)
+    finish = _current_context_finish()
+    default = Settings()
+    no_aa = replace(default, view=replace(default.view, msaa=0))
+    msaa2 = replace(default, view=replace(default.view, msaa=2))
+    fb = target.framebuffer
+    variants: dict[str, Callable[[], None]] = {
+        "full, MSAA 4": lambda: renderer.render(fb, default, size),
+        "full, MSAA 2": lambda: renderer.render(fb, msaa2, size),
+        "full, FXAA": lambda: renderer.render(fb, no_aa, size, fxaa=True),
+        "full, no AA": lambda: renderer.render(fb, no_aa, size),
+        "reduced (moving)": lambda: renderer.render(fb, no_aa, size, reduced=True),
+    }
+    seconds: dict[str, list[float]] = {name: [] for name in [*variants, "f3d render()"]}
+    try:
+        for _ in range(frames):
+            for name, draw in variants.items():
+                with ctx:
+                    seconds[name].append(frame_seconds(ctx, draw))
+            start = time.perf_counter()
+            engine.window.render()
+            finish()
+            seconds["f3d render()"].append(time.perf_counter() - start)
+    finally:
+        engine = None
+        import gc
+
+        gc.collect()
+        ctx.__enter__()  # f3d's window released the current context: ours again
+        target.release()
+        renderer.release()
+    result = {name: median(values) for name, values in seconds.items()}
+    result["reduced triangles"] = float(copy.triangle_count if copy else mesh.triangle_count)
+    return result
+
+
+# --- the real window ---------------------------------------------------------------------------
+
+
+@contextmanager
+def _display() -> Iterator[str]:
+    read_end, write_end = os.pipe()
+    process = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0",
+                                "1400x900x24", "-nolisten", "tcp", "-noreset"],
+                               pass_fds=(write_end,), stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    os.close(write_end)
+    try:
+        with os.fdopen(read_end) as pipe:
+            yield f":{pipe.readline().strip()}"
+    finally:
+        process.terminate()
+        process.wait(timeout=10)
+
+
+class _Window:
+    """A viewer process with the test probe, on ``display``."""
+
+    def __init__(self, display: str, folder: Path, mesh: Path, budget: int) -> None:
+        self.display, self.state_path = display, folder / "state.json"
+        session = folder / "session.json"
+        session.write_text(json.dumps({"format": "celviewer-session", "version": 1,
+                                       "mesh": {"path": str(mesh)}}))
+        self.env = {**os.environ, "DISPLAY": display, "XDG_CONFIG_HOME": str(folder / "cfg"),
+                    "CELVIEWER_TEST_STATE": str(self.state_path),
+                    "CELVIEWER_WINDOW_SIZE": "1280x800",
+                    "CELVIEWER_TRIANGLE_BUDGET": str(budget)}
+        self.started = time.perf_counter()
+        self.process = subprocess.Popen([sys.executable, "-m", "celviewer", "--session",
+                                         str(session)], cwd=folder, env=self.env,
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def state(self) -> dict[str, Any]:
+        try:
+            return json.loads(self.state_path.read_text())
+        except (OSError, json.JSONDecodeError):
+            return {}
+
+    def wait(self, condition: Callable[[dict[str, Any]], bool], timeout: float) -> float:
+        deadline = time.perf_counter() + timeout
+        while time.perf_counter() < deadline:
+            if self.process.poll() is not None:
+                raise RuntimeError("the viewer exited")
+            if condition(self.state()):
+                return time.perf_counter()
+            time.sleep(0.02)
+        raise RuntimeError(f"the viewer did not get there in {timeout:.0f} s")
+
+    def xdotool(self, *args: object) -> None:
+        subprocess.run(["xdotool", *map(str, args)], check=True, env=self.env, timeout=30)
+
+    def cpu_seconds(self) -> float:
+        fields = Path(f"/proc/{self.process.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def close(self) -> None:
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+
+
+def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
+                idle_seconds: float = 5.0, drag_seconds: float = 4.0) -> dict[str, float]:
+    """Orbit frame and idle CPU with ``mesh_file``; time to first picture of ``first_file``."""
+    import trimesh
+
+    if shutil.which("Xvfb") is None or shutil.which("xdotool") is None:
+        raise RuntimeError("needs Xvfb and xdotool")
+    out: dict[str, float] = {}
+    with _display() as display, tempfile.TemporaryDirectory() as folder:
+        window = _Window(display, Path(folder), mesh_file, TRIANGLE_BUDGET)
+        try:
+            window.wait(lambda s: s.get("mesh") is not None, 600)
+            say("interaction: window loaded; waiting for the simplified copy")
+            time.sleep(3.0)
+            window.xdotool("mousemove", 400, 400)
+            time.sleep(1.0)
+            before = window.cpu_seconds()
+            time.sleep(idle_seconds)
+            out["idle CPU (share of a core)"] = (window.cpu_seconds() - before) / idle_seconds
+            start_frame = window.state()["frame"]
+            window.xdotool("mousedown", 1)
+            started, step = time.perf_counter(), 0
+            reduced: list[int] = []
+            while time.perf_counter() - started < drag_seconds:
+                step += 1
+                window.xdotool("mousemove", 400 + (step * 7) % 300, 400)
+                state = window.state()
+                if state.get("drawn_triangles"):
+                    reduced.append(state["drawn_triangles"])
+            frames = window.state()["frame"] - start_frame
+            out["orbit frame (window, s)"] = (time.perf_counter() - started) / max(frames, 1)
+            out["orbit triangles"] = float(min(reduced)) if reduced else float("nan")
+            window.xdotool("mouseup", 1)
+        finally:
+            window.close()
+        start = time.perf_counter()
+        trimesh.load(first_file, process=False)
+        out["trimesh.load (s)"] = time.perf_counter() - start
+        window = _Window(display, Path(folder), first_file, TRIANGLE_BUDGET)
+        try:
+            shown = window.wait(lambda s: s.get("mesh") is not None, 900)
+            out["first picture (s)"] = shown - window.started
+        finally:
+            window.close()
+    return out
+
+
+def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str,
+                 size: tuple[int, int], window: dict[str, float] | None,
+                 first: str) -> list[str]:
+    f3d = costs["f3d render()"]
+    lines = ["", "## Interaction (window frames, idle, first picture)", "",
+             f"Offscreen frames of {mesh} at {size[0]}x{size[1]}, medians of interleaved "
+             f"rounds; the reduced copy has {costs['reduced triangles']:,.0f} triangles.", ""]
+    names = [n for n in costs if n not in ("reduced triangles",)]
+    lines.append(table(["frame", "ms", "/ f3d render()"],
+                       [[n, f"{1000 * costs[n]:.1f}", f"{costs[n] / f3d:.2f}x"] for n in names]))
+    lines += ["", f"Pixels off an MSAA 4 picture by more than {AA_TOLERANCE}/255 "
+              f"({AA_SIZE[0]}x{AA_SIZE[1]}):", ""]
+    lines.append(table(["scene", "no AA", "FXAA", "MSAA 2"], quality))
+    if window:
+        lines += ["", f"Real window (1280x800, Xvfb, xdotool), {mesh}:", ""]
+        orbit = window["orbit frame (window, s)"]
+        lines.append(table(["measure", "value"], [
+            ["orbit frame (window)", f"{1000 * orbit:.1f} ms = {orbit / f3d:.2f}x f3d render()"],
+            ["triangles drawn while orbiting", f"{window['orbit triangles']:,.0f}"],
+            ["idle CPU", f"{100 * window['idle CPU (share of a core)']:.2f}% of a core"],
+            [f"first picture of {first} (process start)",
+             f"{window['first picture (s)']:.1f} s = "
+             f"{window['first picture (s)'] / window['trimesh.load (s)']:.2f}x trimesh.load "
+             f"({window['trimesh.load (s)']:.1f} s)"],
+        ]))
+    return lines
+
+
+def run_section(ctx: moderngl.Context, cache: Any, args: Any,
+                say: Callable[[str], None]) -> list[str]:
+    """The section as ``bench.run`` calls it (``cache``: its ``MeshCache``); report lines."""
+    from celviewer.bench import meshes
+
+    size, triangles = (1280, 720), args.target_size
+    mesh = cache.generated("bumpy", triangles)[1]
+    path = cache.file("bumpy", triangles, "ply")
+    say(f"interaction: frames of {meshes.format_count(triangles)} at 1280x720")
+    costs = frame_costs(ctx, mesh, path, size, max(args.frames // 4, 3))
+    say("interaction: anti-aliasing against MSAA 4")
+    quality = aa_quality(ctx)
+    first = cache.file("bumpy", meshes.parse_count("4m"), "ply")
+    say("interaction: the real window")
+    window = window_rows(path, first, say)
+    return report_lines(quality, costs, f"bumpy-{meshes.format_count(triangles)}", size, window,
+                        first.name)
