@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Literal
 
 from celviewer.core.errors import CelviewerError, first_line
-from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, reduced_mesh
+from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, preview_mesh, reduced_mesh
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 
 JobKind = Literal["open", "crease"]
@@ -52,6 +52,9 @@ class LoadResult:
     job: LoadJob
     mesh: RenderMesh | None
     error: str | None
+    #: A first picture of a huge mesh (``simplify.preview_mesh``); the job goes on and
+    #: its full result follows.
+    preview: bool = False
 
 
 def describe_failure(path: str, error: BaseException) -> str:
@@ -90,6 +93,10 @@ class MeshLoader:
         def work(job: LoadJob) -> RenderMesh:
             self._set_stage(job, "reading the file")
             source = read_mesh(path, texture)
+            if len(source.faces) > self.triangle_budget:
+                # a huge mesh: show it from the parsed arrays while the full build runs
+                self._results.put(LoadResult(job, preview_mesh(source), None, preview=True))
+                self._notify()
             self._set_stage(job, f"building {len(source.faces):,} triangles")
             return build_render_mesh(source, crease_angle)
 
@@ -159,5 +166,6 @@ class MeshLoader:
             except queue.Empty:
                 return None
             if self.job is not None and result.job.number == self.job.number:
-                self.job = None
+                if not result.preview:
+                    self.job = None
                 return result

@@ -33,6 +33,9 @@ class Observed(Protocol):
     frames: int
     #: Triangles the last scene render drew (the simplified copy's while moving).
     drawn_triangles: int | None
+    #: A huge mesh's first picture is shown while its full build runs.
+    previewing: bool
+    renderer: Any
 
     def view(self) -> ViewportView: ...
 
@@ -93,6 +96,9 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.drawn_triangles,
+            "previewing": window.previewing,
+            "reduced_triangles": (window.renderer.reduced_mesh.triangle_count
+                                  if window.renderer.reduced_mesh is not None else None),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
             "settings": to_dict(settings),

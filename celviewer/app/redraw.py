@@ -140,8 +140,12 @@ class MotionQuality:
             return None
         return max(self._wheel_at + WHEEL_SETTLE_SECONDS - self._clock(), 0.0)
 
-    def frame(self, settings: Settings, renderer: Any, *, moving: bool) -> FrameQuality:
-        """The quality of this frame; ``renderer`` tells whether a simplified copy exists."""
+    def frame(self, settings: Settings, renderer: Any, *, moving: bool,
+              outlines: bool = True) -> FrameQuality:
+        """The quality of this frame; ``renderer`` tells whether a simplified copy exists;
+        ``outlines`` False while a first picture without outline data is shown."""
+        if not outlines and settings.outline.enabled:
+            settings = replace(settings, outline=replace(settings.outline, enabled=False))
         moving = bool(settings.view.adaptive) and (moving or self._wheeling())
         self._reduced = moving
         if not moving:

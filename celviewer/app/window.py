@@ -51,7 +51,7 @@ from celviewer.app.state import UiState
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError, first_line
-from celviewer.core.geometry.simplify import TRIANGLE_BUDGET
+from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, has_outline_data
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, parse_size, to_dict
@@ -96,6 +96,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.probe = TestProbe.from_environment()
         self.frames = 0
         self._shown_job: int | None = None
+        #: The renderer holds a huge mesh's first picture (``LoadResult.preview``).
+        self.previewing = False
         self.drawn_triangles: int | None = None
         self._scene_key: tuple | None = None
         self._scene_rendered = False
@@ -190,7 +192,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         assert self._scene_framebuffer is not None
         self.ctx.copy_framebuffer(screen, self._scene_framebuffer)
         self.imgui_renderer.render(imgui.get_draw_data(), screen)
-        if self._screenshot_requested:
+        if self._screenshot_requested and not self.previewing:  # always the full mesh
             self._screenshot_requested = False
             self._take_screenshot()
         self._record_history()
@@ -232,7 +234,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         # simplified copy; the first frame after the release is the full one again.
         # A screenshot's frame is always a full one (it may include this frame's pixels).
         moving = not self._settled() and not self._screenshot_requested
-        quality = self.motion.frame(self.settings, self.renderer, moving=moving)
+        quality = self.motion.frame(self.settings, self.renderer, moving=moving,
+                                    outlines=not self.previewing)
         self.state.reduced_frame = quality.label
         settings = quality.settings
         # Nothing changed since the last frame: the framebuffer still holds the picture.
@@ -283,6 +286,21 @@ class ViewerApp(moderngl_window.WindowConfig):
         if result is not None:
             self._finish_load(result)
 
+    def _show_preview(self, result: LoadResult) -> None:
+        """A huge mesh's first picture, drawn without outlines until the full build lands;
+        the current mesh, title and settings stay until then."""
+        try:
+            self.renderer.set_mesh(result.mesh)
+        except CelviewerError:
+            return  # the full mesh will say what went wrong
+        self.previewing = True
+
+    def _drop_preview(self) -> None:
+        try:
+            self.renderer.set_mesh(self.state.mesh)
+        except CelviewerError:
+            self.renderer.set_mesh(None)
+
     def _poll_reduced(self) -> None:
         reduced = self.loader.poll_reduced()
         if reduced is not None and reduced[0] == self._shown_job:
@@ -290,6 +308,13 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def _finish_load(self, result: LoadResult) -> None:
         job = result.job
+        if result.preview:
+            self._show_preview(result)
+            return
+        if self.previewing:  # the full mesh or an error replaces the first picture
+            self.previewing = False
+            if result.mesh is None:
+                self._drop_preview()
         if result.mesh is None:
             self.messages.error(result.error or f"{job.name}: could not be loaded.")
             if self.state.mesh is None:
@@ -301,6 +326,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.renderer.set_mesh(mesh)  # the current mesh stays if the GPU cannot take it
         except CelviewerError as error:
             self.messages.error(str(error))
+            if not has_outline_data(self.renderer.mesh or mesh):
+                self._drop_preview()
             self._update_title()
             return
         self.state.mesh = mesh

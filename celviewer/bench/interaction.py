@@ -173,6 +173,7 @@ class _Window:
                     "CELVIEWER_TEST_STATE": str(self.state_path),
                     "CELVIEWER_WINDOW_SIZE": "1280x800",
                     "CELVIEWER_TRIANGLE_BUDGET": str(budget)}
+        self.state_path.unlink(missing_ok=True)  # a state left by an earlier window
         self.started = time.perf_counter()
         self.process = subprocess.Popen([sys.executable, "-m", "celviewer", "--session",
                                          str(session)], cwd=folder, env=self.env,
@@ -222,7 +223,7 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
         try:
             window.wait(lambda s: s.get("mesh") is not None, 600)
             say("interaction: window loaded; waiting for the simplified copy")
-            time.sleep(3.0)
+            window.wait(lambda s: s.get("reduced_triangles") is not None, 600)
             window.xdotool("mousemove", 400, 400)
             time.sleep(1.0)
             before = window.cpu_seconds()
@@ -245,12 +246,15 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
         finally:
             window.close()
         start = time.perf_counter()
-        trimesh.load(first_file, process=False)
+        trimesh.load(first_file)  # as a user of trimesh would call it
         out["trimesh.load (s)"] = time.perf_counter() - start
         window = _Window(display, Path(folder), first_file, TRIANGLE_BUDGET)
         try:
-            shown = window.wait(lambda s: s.get("mesh") is not None, 900)
+            # the first frame that drew the mesh: the preview, or the full mesh
+            shown = window.wait(lambda s: bool(s.get("drawn_triangles")), 900)
             out["first picture (s)"] = shown - window.started
+            full = window.wait(lambda s: s.get("mesh") == first_file.name, 900)
+            out["full mesh (s)"] = full - window.started
         finally:
             window.close()
     return out
@@ -280,6 +284,7 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
              f"{window['first picture (s)']:.1f} s = "
              f"{window['first picture (s)'] / window['trimesh.load (s)']:.2f}x trimesh.load "
              f"({window['trimesh.load (s)']:.1f} s)"],
+            ["full mesh in (process start)", f"{window['full mesh (s)']:.1f} s"],
         ]))
     return lines
 

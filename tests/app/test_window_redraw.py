@@ -16,6 +16,8 @@ from test_window import (
 
 from paths import REPO
 
+#: celviewer.app.window.AUTOSAVE_SECONDS (importing the window module needs a display)
+AUTOSAVE_SECONDS = 5.0
 BUNNY = REPO / "tests" / "data" / "golden" / "bunny.ply"
 
 pytestmark = pytest.mark.window
@@ -36,10 +38,14 @@ def bunny_viewer(display: str, tmp_path: Path,  # noqa: F811 - the fixture
 def test_an_idle_window_stops_drawing_and_input_wakes_it(bunny_viewer):
     viewer = bunny_viewer
     viewer.move(200, 300)
+    moved = time.monotonic()
     viewer.settle()
-    time.sleep(1.0)  # the frames after the last event are drawn by now
+    # What was due has been drawn: the load's message expired, and the autosave's frame
+    # (AUTOSAVE_SECONDS after the last input) came and went.
+    viewer.wait(lambda s: not s["messages"], timeout=20)
+    time.sleep(max(AUTOSAVE_SECONDS + 0.5 - (time.monotonic() - moved), 0.5))
     idle = viewer.state()["frame"]
-    time.sleep(1.5)
+    time.sleep(2.0)
     assert viewer.state()["frame"] == idle, "the window kept drawing while nothing happened"
     viewer.move(220, 310)
     state = viewer.wait(lambda s: s["frame"] > idle, timeout=5)

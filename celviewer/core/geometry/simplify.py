@@ -93,3 +93,31 @@ def reduced_mesh(source: SourceMesh, crease_angle: float,
 
     reduced = reduced_source(source, target)
     return None if reduced is None else build_render_mesh(reduced, crease_angle)
+
+
+def preview_mesh(source: SourceMesh) -> RenderMesh:
+    """A first picture of a huge mesh straight from the parsed arrays, while the full build
+    (welding, crease split, adjacency) runs: per-vertex area-weighted normals (the file's own
+    where it has them), no welding across seams, and no outline data, so the window draws it
+    without outlines (no ``RenderMesh.adjacency`` rows: :func:`has_outline_data`)."""
+    from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
+
+    faces = np.ascontiguousarray(source.faces, dtype=np.int64)
+    if source.normals is not None:
+        normals = unit_rows(np.asarray(source.normals, dtype=np.float32), Z_AXIS)
+    else:
+        corners = np.ascontiguousarray(faces.T)
+        sums = corner_sums(corners, face_cross(source.positions, corners), len(source.positions))
+        normals = unit_rows(sums, Z_AXIS)
+    # one placeholder row each: GL buffers cannot be empty, and outlines are not drawn
+    return RenderMesh(name=source.name, positions=source.positions, normals=normals,
+                      smooth_normals=normals, uvs=source.uvs, colors=source.colors,
+                      texture=source.texture, faces=faces.astype(np.uint32),
+                      adjacency=np.zeros((1, 6), dtype=np.uint32),
+                      face_planes=np.zeros((1, 4), dtype=np.float32),
+                      neighbours=np.full((1, 3), -1, dtype=np.int32), source=source)
+
+
+def has_outline_data(mesh: RenderMesh) -> bool:
+    """False for a :func:`preview_mesh`: outlines wait for the full build."""
+    return len(mesh.adjacency) == len(mesh.faces)
