@@ -61,6 +61,8 @@ DEFAULT_WINDOW_SIZE = (1280, 800)
 AUTOSAVE_SECONDS = 5.0
 #: A native dialog runs on its own thread; its answer is looked for this often.
 DIALOG_POLL_SECONDS = 0.1
+#: A typed field's cursor blinks: frames at this interval while one has the keyboard.
+TEXT_CURSOR_SECONDS = 0.5
 
 
 class ViewerApp(moderngl_window.WindowConfig):
@@ -169,6 +171,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         fade = self.messages.next_change()
         if fade is not None:
             self.redraw.request(fade)
+        if self.platform.wants_text:
+            self.redraw.request(TEXT_CURSOR_SECONDS)  # the text cursor blinks
         restore = self.motion.restore_in()
         if restore is not None:
             self.redraw.request(restore)

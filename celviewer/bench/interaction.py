@@ -210,6 +210,21 @@ class _Window:
             self.process.kill()
 
 
+class _FrameGaps:
+    """The longest time between two frames the window drew (probe polled every 20 ms)."""
+
+    def __init__(self) -> None:
+        self.frame, self.at, self.longest = -1, time.perf_counter(), 0.0
+
+    def see(self, state: dict[str, Any]) -> bool:
+        now = time.perf_counter()
+        if state.get("frame", -1) != self.frame:
+            if self.frame >= 0:
+                self.longest = max(self.longest, now - self.at)
+            self.frame, self.at = state.get("frame", -1), now
+        return True
+
+
 def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
                 idle_seconds: float = 5.0, drag_seconds: float = 4.0) -> dict[str, float]:
     """Orbit frame and idle CPU with ``mesh_file``; time to first picture of ``first_file``."""
@@ -253,8 +268,10 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
             # the first frame that drew the mesh: the preview, or the full mesh
             shown = window.wait(lambda s: bool(s.get("drawn_triangles")), 900)
             out["first picture (s)"] = shown - window.started
-            full = window.wait(lambda s: s.get("mesh") == first_file.name, 900)
+            gaps = _FrameGaps()
+            full = window.wait(lambda s: gaps.see(s) and s.get("mesh") == first_file.name, 900)
             out["full mesh (s)"] = full - window.started
+            out["longest UI frame gap while building (s)"] = gaps.longest
         finally:
             window.close()
     return out
@@ -285,6 +302,8 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
              f"{window['first picture (s)'] / window['trimesh.load (s)']:.2f}x trimesh.load "
              f"({window['trimesh.load (s)']:.1f} s)"],
             ["full mesh in (process start)", f"{window['full mesh (s)']:.1f} s"],
+            ["longest gap between UI frames while the full mesh builds",
+             f"{1000 * window['longest UI frame gap while building (s)']:.0f} ms"],
         ]))
     return lines
 

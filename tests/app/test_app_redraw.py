@@ -1,0 +1,139 @@
+"""The window's redraw scheduler and moving-frame policy (app/redraw.py), without a window:
+a fake clock and a fake platform event loop stand for time and the OS wait."""
+
+from __future__ import annotations
+
+import threading
+from types import SimpleNamespace
+
+from celviewer.app.redraw import (
+    MIN_FRAME_SECONDS,
+    SETTLE_FRAMES,
+    WHEEL_SETTLE_SECONDS,
+    MotionQuality,
+    RedrawScheduler,
+)
+from celviewer.options import Settings
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+class Loop:
+    """Records waits; a wait with a timeout lets that much time pass."""
+
+    def __init__(self, clock: Clock) -> None:
+        self.clock, self.waits, self.notified = clock, [], 0
+
+    def step(self, timeout: float | None) -> bool:
+        self.waits.append(timeout)
+        if timeout is None:
+            raise AssertionError("blocked with nothing due")
+        self.clock.now += timeout
+        return False
+
+    def notify(self) -> None:
+        self.notified += 1
+
+
+def scheduler() -> tuple[RedrawScheduler, Clock, Loop]:
+    clock = Clock()
+    loop = Loop(clock)
+    return RedrawScheduler(clock, loop), clock, loop
+
+
+def test_nothing_due_after_the_first_frame_means_an_endless_wait():
+    redraw, clock, loop = scheduler()
+    assert redraw.due == clock.now
+    redraw.frame_drawn()
+    assert redraw.due is None
+    try:
+        redraw.wait(clock.now, lambda: None, lambda: False)
+    except AssertionError as error:
+        assert "blocked" in str(error)
+    assert loop.waits == [None]
+
+
+def test_input_draws_now_and_a_few_frames_more_then_stops():
+    redraw, clock, _ = scheduler()
+    redraw.frame_drawn()
+    redraw.input_arrived()
+    frames = 0
+    while redraw.due is not None:
+        started = clock.now
+        redraw.wait(started, lambda: None, lambda: False)
+        frames += 1
+        redraw.frame_drawn()
+    assert frames == SETTLE_FRAMES + 1
+
+
+def test_frames_are_paced_and_timers_kept():
+    redraw, clock, _loop = scheduler()
+    redraw.frame_drawn()
+    redraw.request(2.0)
+    redraw.request(0.0)
+    started = clock.now
+    redraw.wait(started, lambda: None, lambda: False)
+    assert clock.now - started >= MIN_FRAME_SECONDS - 1e-9
+    redraw.frame_drawn()
+    assert redraw.due == started + 2.0  # the later timer survives the earlier frame
+
+
+def test_a_request_from_another_thread_wakes_the_wait():
+    redraw, _, loop = scheduler()
+    thread = threading.Thread(target=redraw.request)
+    thread.start()
+    thread.join()
+    assert loop.notified == 1
+    redraw.request()
+    assert loop.notified == 1  # the GUI thread is not waiting
+
+
+def renderer(full: int, copy: int | None) -> SimpleNamespace:
+    mesh = SimpleNamespace(triangle_count=full)
+    reduced = SimpleNamespace(triangle_count=copy) if copy else None
+    return SimpleNamespace(mesh=mesh, reduced_mesh=reduced)
+
+
+def test_moving_frames_drop_msaa_and_draw_the_copy():
+    motion = MotionQuality(Clock())
+    settings = Settings()
+    quality = motion.frame(settings, renderer(4_000_000, 300_000), moving=True)
+    assert quality.reduced_mesh and quality.settings.view.msaa == 0 and not quality.fxaa
+    assert quality.label == "no anti-aliasing, 300k of 4.0M triangles"
+    assert settings.view.msaa == 4  # the settings themselves are untouched
+    still = motion.frame(settings, renderer(4_000_000, 300_000), moving=False)
+    assert not still.reduced_mesh and still.label is None
+    assert still.settings.view.msaa == 2  # the window's default anti-aliasing
+
+
+def test_the_window_antialiasing_choices():
+    motion = MotionQuality(Clock())
+    settings = Settings()
+    settings.view.window_aa = "fxaa"
+    quality = motion.frame(settings, renderer(1000, None), moving=False)
+    assert quality.fxaa and quality.settings.view.msaa == 0
+    settings.view.window_aa = "export"
+    assert motion.frame(settings, renderer(1000, None), moving=False).settings.view.msaa == 4
+    settings.view.msaa = 0
+    settings.view.window_aa = "fxaa"
+    assert not motion.frame(settings, renderer(1000, None), moving=False).fxaa
+
+
+def test_a_wheel_zoom_is_motion_until_it_settles_and_adaptive_off_is_never():
+    clock = Clock()
+    motion = MotionQuality(clock)
+    motion.wheel_turned()
+    assert motion.frame(Settings(), renderer(1000, 100), moving=False).reduced_mesh
+    assert abs(motion.restore_in() - WHEEL_SETTLE_SECONDS) < 1e-9
+    clock.now += WHEEL_SETTLE_SECONDS
+    assert not motion.frame(Settings(), renderer(1000, 100), moving=False).reduced_mesh
+    assert motion.restore_in() is None
+    off = Settings()
+    off.view.adaptive = False
+    assert not motion.frame(off, renderer(1000, 100), moving=True).reduced_mesh
