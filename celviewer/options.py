@@ -368,10 +368,11 @@ class ViewSettings:
     #: The window only: while the camera or a light moves, draw without anti-aliasing and,
     #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
     adaptive: bool = opt(True)
-    #: The window only, where MSAA is on: 2 samples (on llvmpipe 0.8x the cost of 4 with
-    #: no pixel off by more than 16/255 on the golden scenes), the FXAA pass (0.4x, softer
-    #: edges), or the exports' MSAA. Measured in docs/benchmarks.md.
-    window_aa: WindowAntialias = opt("msaa2")
+    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, or the FXAA pass.
+    #: On llvmpipe MSAA 2 draws the same pixels as 4 at the same cost, and FXAA costs
+    #: 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA does
+    #: (docs/benchmarks.md): so the default is the exports' MSAA.
+    window_aa: WindowAntialias = opt("export")
 
 
 @dataclass

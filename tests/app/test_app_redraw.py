@@ -109,7 +109,7 @@ def test_moving_frames_drop_msaa_and_draw_the_copy():
     assert settings.view.msaa == 4  # the settings themselves are untouched
     still = motion.frame(settings, renderer(4_000_000, 300_000), moving=False)
     assert not still.reduced_mesh and still.label is None
-    assert still.settings.view.msaa == 2  # the window's default anti-aliasing
+    assert still.settings.view.msaa == 4 and not still.fxaa  # the window's default: as exports
 
 
 def test_the_window_antialiasing_choices():
@@ -118,8 +118,8 @@ def test_the_window_antialiasing_choices():
     settings.view.window_aa = "fxaa"
     quality = motion.frame(settings, renderer(1000, None), moving=False)
     assert quality.fxaa and quality.settings.view.msaa == 0
-    settings.view.window_aa = "export"
-    assert motion.frame(settings, renderer(1000, None), moving=False).settings.view.msaa == 4
+    settings.view.window_aa = "msaa2"
+    assert motion.frame(settings, renderer(1000, None), moving=False).settings.view.msaa == 2
     settings.view.msaa = 0
     settings.view.window_aa = "fxaa"
     assert not motion.frame(settings, renderer(1000, None), moving=False).fxaa
