@@ -144,8 +144,9 @@ class MotionQuality:
               outlines: bool = True) -> FrameQuality:
         """The quality of this frame; ``renderer`` tells whether a simplified copy exists;
         ``outlines`` False while a first picture without outline data is shown."""
-        if not outlines and settings.outline.enabled:
+        if not outlines:  # a first picture: as cheap as a moving frame, without outlines
             settings = replace(settings, outline=replace(settings.outline, enabled=False))
+            moving = True
         moving = bool(settings.view.adaptive) and (moving or self._wheeling())
         self._reduced = moving
         if not moving:
