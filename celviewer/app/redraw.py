@@ -66,11 +66,12 @@ class RedrawScheduler:
         self._settle = SETTLE_FRAMES
         self.request()
 
-    def frame_drawn(self) -> None:
-        """After each frame: the requests it served are done."""
-        now = self._clock()
+    def frame_drawn(self, started: float | None = None) -> None:
+        """After each frame (begun at ``started``): the requests it served are done. One
+        made while it was drawn (a loader thread's, after the frame looked) stays due."""
+        served = self._clock() if started is None else started
         with self._lock:
-            self._due = [at for at in self._due if at > now]
+            self._due = [at for at in self._due if at > served]
         if self._settle > 0:
             self._settle -= 1
             self.request(MIN_FRAME_SECONDS)
@@ -104,8 +105,8 @@ class RedrawScheduler:
 @dataclass(frozen=True)
 class FrameQuality:
     """What one frame draws with: ``settings`` (MSAA dropped while moving or replaced by
-    FXAA), whether the
-    simplified copy stands in for the mesh, and what the menu bar says (None: full)."""
+    FXAA), whether the simplified copy stands in for the mesh, and what the menu bar says
+    (None: a full frame)."""
 
     settings: Settings
     reduced_mesh: bool

@@ -102,7 +102,6 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.previewing = False
         self.drawn_triangles: int | None = None
         self._scene_key: tuple | None = None
-        self._scene_rendered = False
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
@@ -152,7 +151,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             spent = (time.monotonic() - started) * 1000.0
             state.frame_ms = spent if self.frames < 2 else 0.9 * state.frame_ms + 0.1 * spent
             self.frames += 1
-            self.redraw.frame_drawn()
+            self.redraw.frame_drawn(started)
             self._schedule_animations()
             self.redraw.wait(started, window._window.dispatch_events, lambda: window.is_closing)
 
@@ -162,8 +161,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.redraw.request(delay)
 
     def _schedule_animations(self) -> None:
-        """Frames that something on screen needs without input: the spinner, a fading
-        message, a native dialog's answer, a wheel zoom's full frame, the autosave."""
+        """Frames that something on screen needs without input: the spinner, a message
+        expiring, a native dialog's answer, a text cursor, a wheel zoom's full frame (the
+        autosave's frame is asked for with each input, in ``_touch``)."""
         if self.loader.busy:
             self.redraw.request(SPINNER_SECONDS)
         if self.dialogs.busy:
@@ -246,8 +246,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         # Idle frames and GUI-only redraws then cost no scene work at all.
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
                      self.viewport_input.selected, ui_scale(), quality.reduced_mesh, quality.fxaa)
-        self._scene_rendered = scene_key != self._scene_key
-        if not self._scene_rendered:
+        if scene_key == self._scene_key:
             return
         self._scene_key = scene_key
         try:

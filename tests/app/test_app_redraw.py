@@ -137,3 +137,12 @@ def test_a_wheel_zoom_is_motion_until_it_settles_and_adaptive_off_is_never():
     off = Settings()
     off.view.adaptive = False
     assert not motion.frame(off, renderer(1000, 100), moving=True).reduced_mesh
+
+
+def test_a_request_made_while_a_frame_is_drawn_stays_due():
+    redraw, clock, _ = scheduler()
+    started = clock.now
+    clock.now += 0.2  # the frame takes 200 ms; a loader thread asks for a frame meanwhile
+    redraw.request()
+    redraw.frame_drawn(started)
+    assert redraw.due == clock.now
