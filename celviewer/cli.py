@@ -134,6 +134,9 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
     if problem:
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
+    from celviewer.core.shading.stops import sync_texels
+
+    sync_texels(settings.ramp)  # --ramp-stops and --ramp-interp bake at the texel count
     return settings
 
 
@@ -152,9 +155,12 @@ def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
     if problem:
         raise CelviewerError(f"{option.flag} {problem}.")
     if option.path == ("ramp", "source"):
-        from celviewer.core.shading.ramp import ramp_from_spec
+        from celviewer.core.shading.ggr import load_ramp_spec
+        from celviewer.core.shading.stops import apply_loaded
 
-        settings.ramp.texels = ramp_from_spec(value).to_settings()
+        apply_loaded(settings.ramp, load_ramp_spec(value, len(settings.ramp.texels)), value)
+    elif option.path == ("ramp", "stops"):
+        settings.ramp.source = "stops"
     elif option.path == ("outline", "width"):
         settings.outline.enabled = value > 0
         if value == 0:  # --outline 0 turns the outline off and keeps its width

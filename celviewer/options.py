@@ -34,6 +34,10 @@ OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 LightKind = Literal["directional", "point"]
+#: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
+RampInterpolation = Literal["constant", "linear", "ease"]
+#: A ramp stop: position in 0..1 along N.L, and its colour.
+RampStop = tuple[float, tuple[float, float, float]]
 
 #: The GPU path keeps lights in a fixed-size uniform array.
 MAX_LIGHTS = 64
@@ -57,6 +61,13 @@ class OptionError(ValueError):
 def article_texels() -> list[Color3]:
     """The default ramp: the article's three tones, as ``RampSettings.texels``."""
     return [(grey, grey, grey) for length, grey in ARTICLE_RAMP_RUNS for _ in range(length)]
+
+
+def article_stops() -> list[RampStop]:
+    """The same ramp as constant stops, one at each band's start."""
+    starts = [sum(length for length, _ in ARTICLE_RAMP_RUNS[:k]) for k in range(3)]
+    return [(start / 16, (grey,) * 3)
+            for start, (_, grey) in zip(starts, ARTICLE_RAMP_RUNS, strict=True)]
 
 
 # --- composite value checks ----------------------------------------------------------------------
@@ -105,6 +116,18 @@ def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
             if not valid[0] <= value <= valid[1]:
                 return (f"are not usable: ramp texel {k} has value {value:g}, outside "
                         f"{valid[0]:g}..{valid[1]:g}")
+    return None
+
+
+def stops_problem(stops: list[RampStop], valid: Bounds = _UNIT) -> str | None:
+    """Stops may come in any order (the bake sorts them); none means explicit texels."""
+    if len(stops) > MAX_TEXELS:
+        return f"must be at most {MAX_TEXELS} stops, got {len(stops)}"
+    for k, (position, colour) in enumerate(stops):
+        if not (math.isfinite(position) and valid[0] <= position <= valid[1]):
+            return f"must have positions in 0..1, got stop {k} at {position!r}"
+        if not all(math.isfinite(c) and valid[0] <= c <= valid[1] for c in colour):
+            return f"must have colour components in 0..1, got stop {k} coloured {list(colour)}"
     return None
 
 
@@ -246,6 +269,30 @@ def parse_color(text: str) -> Color4:
     return colour
 
 
+def parse_stops(text: str) -> list[RampStop]:
+    """``"P:COLOR,P:COLOR"``: each COLOR ``#rrggbb``, a grey, or ``R G B`` (0..1)."""
+    stops: list[RampStop] = []
+    for part in (p for p in text.split(",") if p.strip()):
+        position_text, sep, colour_text = part.partition(":")
+        try:
+            position = float(position_text)
+            if colour_text.strip().startswith("#"):
+                colour = parse_color(colour_text)[:3]
+            else:
+                values = [float(v) for v in colour_text.split()]
+                colour = tuple(values * 3 if len(values) == 1 else values)
+            if not sep or len(colour) != 3:
+                raise ValueError
+        except ValueError:
+            raise ValueError(f"ramp stops must look like 0:#303030,0.5:#909090 (position:colour"
+                             f"), got {part.strip()!r}") from None
+        stops.append((position, (colour[0], colour[1], colour[2])))
+    problem = stops_problem(stops)
+    if problem:
+        raise ValueError(f"stops {problem}")
+    return stops
+
+
 def parse_view(text: str) -> tuple[float, float]:
     azimuth, elevation = _floats(text, 2, "view")
     return azimuth, elevation
@@ -326,11 +373,21 @@ class ShadingSettings:
 
 @dataclass
 class RampSettings:
-    """The sharp lighting map: ``texels`` as RGB triples in [0, 1]."""
+    """The sharp lighting map: ``texels`` as RGB triples in [0, 1], what the shader samples.
+    Where ``stops`` are given, ``texels`` are baked from them (``core.shading.stops``);
+    without stops the texels are an explicit list. ``source`` is the label the editor
+    shows ("article", "article (modified)", a file)."""
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
-                      help="a ramp preset name, or a .png, .txt or .json ramp file")
+                      help="a ramp preset name, or a .png, .txt, .json or GIMP .ggr ramp file")
+    stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
+                                metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
+                                help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
+                                     "(baked to the ramp's texels)")
+    interpolation: RampInterpolation = opt("constant", cli="--ramp-interp",
+                                           help="how ramp stops blend: constant (Blender's "
+                                                "rule: the stop at or below), linear or ease")
 
 
 @dataclass

@@ -12,8 +12,10 @@ import json
 from pathlib import Path
 from typing import Any
 
-from celviewer.core.errors import SessionError
+from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.core.files import atomic_write_text
+from celviewer.core.shading.ramp import PRESETS, Ramp
+from celviewer.core.shading.stops import preset_stops, sync_texels
 from celviewer.core.userfiles import read_versioned_json
 from celviewer.options import (
     OptionError,
@@ -72,8 +74,26 @@ def migrate(data: dict[str, Any], version: int) -> dict[str, Any]:
     return data
 
 
+def _stops_of_older_session(data: dict[str, Any]) -> None:
+    """A session written before ramps had stops holds explicit texels: it loads as them,
+    unchanged, except that a preset's own texels under its own name keep its stops."""
+    ramp = data.get("ramp")
+    if not isinstance(ramp, dict) or "stops" in ramp or "texels" not in ramp:
+        return
+    ramp["stops"] = []
+    source = ramp.get("source")
+    if isinstance(source, str) and source in PRESETS:
+        try:
+            same = Ramp.from_settings(ramp["texels"]) == PRESETS[source]
+        except (CelviewerError, TypeError, ValueError):
+            return  # the declared checks report the texels
+        if same:
+            ramp["stops"], ramp["interpolation"] = preset_stops(source)
+
+
 def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
     """Settings from a session's (migrated) data: types, then every declared check."""
+    _stops_of_older_session(data)
     try:
         settings = from_dict(data)
     except OptionError as error:
@@ -81,6 +101,7 @@ def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
     problem = settings_problem(settings)
     if problem:
         raise SessionError(name, f"{dotted(problem[0])} {problem[1]}")
+    sync_texels(settings.ramp)  # stops, where saved, are what the texels are baked from
     return settings
 
 

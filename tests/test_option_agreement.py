@@ -78,6 +78,12 @@ def boundary_values(declared: Spec) -> list[Any]:
                 grey * (MAX_TEXELS + 1), [(0.0, 0.0, 0.0), (1.0, 1.0, 1.0)],
                 [(0.5, 0.5, 0.5), (_above(1.0), 0.5, 0.5)], [(0.5, 0.5, 0.5), (-0.0, 0.5, -1.0)],
                 [(0.5, math.nan, 0.5), (0.5, 0.5, 0.5)]]
+    if declared.name == "ramp.stops":
+        grey, white = (0.5, 0.5, 0.5), (1.0, 1.0, 1.0)
+        return [[], [(0.0, grey)], [(0.0, grey), (0.5, (0.2, 0.4, 0.6)), (1.0, white)],
+                [(0.75, white), (0.25, grey)], [(0.5, grey)] * MAX_TEXELS,
+                [(0.5, grey)] * (MAX_TEXELS + 1), [(_below(0.0), grey)], [(_above(1.0), grey)],
+                [(math.nan, grey)], [(0.5, (0.5, _above(1.0), 0.5))], [(0.5, (math.nan, 0, 0))]]
     if isinstance(default, tuple):  # colours and vectors: each component at each edge
         values = []
         for component in _numbers(declared):
@@ -158,6 +164,11 @@ def cli_arguments(name: str, value: Any) -> list[str] | None:
     if name not in flags or name == "ramp.source":
         return None  # --ramp reads the named ramp; a session stores its texels instead
     flag = flags[name]
+    if name == "ramp.stops":
+        if not value:
+            return None  # no stops is a texel list, which --ramp FILE gives
+        return [f"{flag}=" + ",".join(f"{_number_text(p)}:{' '.join(map(_number_text, c))}"
+                                      for p, c in value)]
     if isinstance(value, bool):
         return [flag if value else "--no-" + flag.removeprefix("--")]
     if isinstance(value, tuple) and name == "export.size":

@@ -172,6 +172,8 @@ def _toggle_panel(state: UiState, commands: Commands) -> None:
 
 
 def _delete_light(state: UiState, commands: Commands) -> None:
+    if state.ramp_editor.delete_selected_stop(state.settings):
+        return  # the ramp strip was clicked last: Delete removes its selected stop
     if state.selected is not None:
         commands.remove_light(state.selected)
 
@@ -258,7 +260,7 @@ ACTIONS: tuple[Action, ...] = (
            menu=MenuEntry("View", "Light gizmos", checked=lambda s: s.show_gizmos)),
     Action("toggle_panel", "Show / hide the side panel", (Key("H"),), command=_toggle_panel,
            menu=MenuEntry("View", "Side panel", checked=lambda s: s.show_panel)),
-    Action("delete_light", "Remove the selected light", (Key("DELETE", "Delete"),),
+    Action("delete_light", "Remove the selected light (or ramp stop)", (Key("DELETE", "Delete"),),
            command=_delete_light),
     Action("deselect", "Deselect the light", (Key("ESCAPE", "Esc"),), command=_deselect),
     Action("undo", "Undo", (Key("Z", ctrl=True),), command=lambda s, c: c.undo(),

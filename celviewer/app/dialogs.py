@@ -30,7 +30,7 @@ def native_dialogs_available() -> bool:
     return any(shutil.which(program) for program in _UNIX_DIALOG_PROGRAMS)
 
 
-_RAMPS = ["Ramps", "*.png *.txt *.json"]
+_RAMPS = ["Ramps", "*.png *.txt *.json *.ggr"]
 #: What each dialog the window opens is for: purpose -> kind, title, filters.
 _DIALOGS: dict[str, tuple[DialogKind, str, list[str] | None]] = {
     "mesh": ("open", "Open a mesh",

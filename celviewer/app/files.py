@@ -15,7 +15,9 @@ from celviewer.app.input import dropped_file_kind
 from celviewer.app.state import UiState
 from celviewer.core.errors import CelviewerError
 from celviewer.core.io import SUPPORTED_EXTENSIONS
-from celviewer.core.shading.ramp import Ramp, load_ramp, save_ramp
+from celviewer.core.shading.ggr import load_ggr, save_ramp_files
+from celviewer.core.shading.ramp import Ramp, load_ramp
+from celviewer.core.shading.stops import LoadedRamp, apply_loaded
 from celviewer.session import load_session, save_session
 
 
@@ -33,28 +35,36 @@ def open_any(state: UiState, commands: Commands, path: str) -> None:
     else:
         known = " ".join(SUPPORTED_EXTENSIONS)
         state.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
-                             "ramps: .png .txt .json; sessions: .json).")
+                             "ramps: .png .txt .json .ggr; sessions: .json).")
 
 
 def load_ramp_file(state: UiState, path: str) -> None:
+    """A ramp file; a .ggr keeps its stops where it has them, sampled at the current
+    texel count otherwise."""
+    source = Path(path).expanduser()
     try:
-        ramp = load_ramp(Path(path).expanduser())
+        if source.suffix.lower() == ".ggr":
+            loaded = load_ggr(source, len(state.settings.ramp.texels))
+        else:
+            loaded = LoadedRamp(load_ramp(source), [], "constant")
     except CelviewerError as error:
         state.messages.error(str(error))
         return
-    state.settings.ramp.texels = ramp.to_settings()
-    state.settings.ramp.source = str(Path(path).expanduser().resolve())
+    apply_loaded(state.settings.ramp, loaded, str(source.resolve()))
     state.ramp_replaced()
-    state.messages.info(f"Loaded ramp {Path(path).name} ({ramp.count} texels)")
+    stops = f", {len(loaded.stops)} stops" if loaded.stops else ""
+    state.messages.info(f"Loaded ramp {source.name} ({loaded.ramp.count} texels{stops})")
 
 
 def save_ramp_file(state: UiState, path: str) -> None:
+    ramp = state.settings.ramp
     try:
-        save_ramp(Ramp.from_settings(state.settings.ramp.texels), Path(path).expanduser())
+        written = save_ramp_files(path, Ramp.from_settings(ramp.texels), ramp.stops,
+                                  ramp.interpolation)
     except CelviewerError as error:
         state.messages.error(str(error))
         return
-    state.messages.info(f"Saved ramp {Path(path).expanduser()}")
+    state.messages.info("Saved ramp " + ", ".join(str(p) for p in written))
 
 
 def load_session_file(state: UiState, commands: Commands, path: str) -> None:

@@ -74,7 +74,7 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
     suffix = Path(path).suffix.lower()
     if suffix in mesh_suffixes:
         return "mesh"
-    if suffix == ".txt":
+    if suffix in (".txt", ".ggr"):
         return "ramp"
     if suffix == ".json":
         try:

@@ -88,6 +88,7 @@ class TestProbe:
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
+            "ramp_stops": list(state.ramp_editor.stop_strip.rect),
             "frame_ms": round(state.frame_ms, 2),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,

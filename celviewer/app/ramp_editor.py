@@ -1,10 +1,13 @@
 """The ramp editor: the artist's main tool.
 
-The sharp lighting map (article 2.2.1) is shown three ways: a strip of its
-texel colours (click one to edit its colour), bars whose heights are the texel
-values (drag across them to paint several texels in one stroke, live), and a
-plot of the value the renderer picks for each N.L with the band edges marked.
-Band count, presets, greyscale/RGB and ramp files live here too.
+The sharp lighting map (article 2.2.1) is shown four ways: the band strip with
+the ramp's stops beneath it (``ramp_stops``: drag, click, add, remove), a strip of
+its texel colours (click one to edit its colour), bars whose heights are the texel
+values (drag across them to paint several texels in one stroke, live), and a plot
+of the value the renderer picks for each N.L with the band edges marked. Band count,
+presets, interpolation, greyscale/RGB and ramp files live here too. A texel edit
+turns the ramp into an explicit texel list (no stops); any edit labels the ramp
+"<source> (modified)", which is what the combo shows and a session saves.
 
 The painting maths at the top is pure, so strokes are unit-tested.
 """
@@ -14,13 +17,17 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from imgui_bundle import imgui, implot
 
+from celviewer.app.ramp_stops import StopStrip, recolour_stop
 from celviewer.app.widgets import PathField, tooltip, ui_scale
+from celviewer.core.shading import stops as ramp_stops
+from celviewer.core.shading.ggr import load_ramp_spec
 from celviewer.core.shading.ramp import MAX_TEXELS, MIN_TEXELS, PRESETS, Ramp, ramp_index
-from celviewer.options import Color3, Settings
+from celviewer.options import Color3, RampSettings, Settings
 
 # --- painting maths ------------------------------------------------------------------------------
 
@@ -50,15 +57,19 @@ class BarLayout:
         return self.top + (1.0 - value) * self.height
 
 
-def with_value(texel: Color3, value: float, colour: bool) -> Color3:
+def with_value(texel: Color3, value: float, colour: bool, hue_from: Color3 | None = None) \
+        -> Color3:
     """``texel`` brought to ``value``: a grey, or in RGB mode the same hue and
-    saturation with its brightest channel at ``value`` (HSV value)."""
+    saturation with its brightest channel at ``value`` (HSV value). ``hue_from`` is the
+    texel as the stroke found it: taking the hue from there keeps it when a drag passes
+    through black or values small enough for rounding to change the hue."""
     value = round(value, 3)
-    brightest = max(texel)
+    source = hue_from if hue_from is not None else texel
+    brightest = max(source)
     if not colour or brightest <= 0.0:
         return (value, value, value)
     scale = value / brightest
-    r, g, b = (round(min(c * scale, 1.0), 3) for c in texel)
+    r, g, b = (round(min(c * scale, 1.0), 3) for c in source)
     return (r, g, b)
 
 
@@ -67,7 +78,8 @@ def bar_height(texel: Color3, colour: bool) -> float:
 
 
 def paint_stroke(texels: list[Color3], layout: BarLayout, start: tuple[float, float],
-                 end: tuple[float, float], *, colour: bool = False) -> list[Color3]:
+                 end: tuple[float, float], *, colour: bool = False,
+                 base: list[Color3] | None = None) -> list[Color3]:
     """The texels after the pointer moved from ``start`` to ``end`` while painting.
 
     Every texel whose column the segment crosses takes the height of the segment
@@ -83,8 +95,24 @@ def paint_stroke(texels: list[Color3], layout: BarLayout, start: tuple[float, fl
         else:
             t = min(max((layout.texel_centre(index) - x0) / (x1 - x0), 0.0), 1.0)
             y = y0 + t * (y1 - y0)
-        result[index] = with_value(result[index], layout.value_at(y), colour)
+        result[index] = with_value(result[index], layout.value_at(y), colour,
+                                   base[index] if base is not None else None)
     return result
+
+
+MODIFIED = " (modified)"
+
+
+def modified_label(source: str) -> str:
+    """What the combo shows and a session saves after an edit: "article (modified)"."""
+    return source if source.endswith(MODIFIED) else source + MODIFIED
+
+
+def shown_name(source: str) -> str:
+    """A source as the combo shows it: a preset's name, a file's name."""
+    base = source.removesuffix(MODIFIED)
+    name = base if base in PRESETS or ("/" not in base and "\\" not in base) else Path(base).name
+    return name + (MODIFIED if source.endswith(MODIFIED) else "")
 
 
 def to_greyscale(texels: list[Color3]) -> list[Color3]:
@@ -119,27 +147,36 @@ class RampEditor:
     def __init__(self, load: Callable[[str], None], save: Callable[[str], None],
                  browse: Callable[[str], None] | None) -> None:
         self._load, self._save, self._browse = load, save, browse
-        self.file_field = PathField("ramp_file", "ramp.png, .txt or .json")
+        self.file_field = PathField("ramp_file", "ramp.png, .txt, .json or .ggr")
         self.selected_texel = 0
         self.colour_mode: bool | None = None  # None: follow the ramp (RGB if it is not grey)
         #: Bars rectangle in window pixels (x0, y0, x1, y1), as last drawn.
         self.bars_rect: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
         self._stroke_last: tuple[float, float] | None = None
+        self._stroke_base: list[Color3] | None = None
+        self.stop_strip = StopStrip()
         # Resizing resamples from the ramp as it was before the first resize, so going
         # 16 -> 17 -> 16 gives the original back instead of accumulating rounding.
         self._resize_base: tuple[list[Color3], list[Color3]] | None = None
 
     def draw(self, settings: Settings) -> None:
-        ramp_settings = settings.ramp
-        texels = self._draw_header(settings, [tuple(t) for t in ramp_settings.texels])
+        ramp = settings.ramp
+        before = (list(ramp.texels), list(ramp.stops), ramp.interpolation)
+        picked = self._draw_header(settings)
+        self.stop_strip.draw(ramp)
+        self._draw_stop_colour(ramp)
+        texels = [tuple(t) for t in ramp.texels]
         colour = self.is_colour(texels)
         self.selected_texel = min(self.selected_texel, len(texels) - 1)
-        texels = self._draw_strip(texels)
-        texels = self._draw_bars(texels, colour)
+        edited = self._draw_strip(texels)
+        edited = self._draw_bars(edited, colour)
         if colour:
-            texels = self._draw_texel_colour(texels)
-        ramp_settings.texels = texels
-        self._draw_plot(texels, colour)
+            edited = self._draw_texel_colour(edited)
+        if edited != texels:  # a direct texel edit: the ramp becomes an explicit texel list
+            ramp.texels, ramp.stops = edited, []
+        if not picked and before != (list(ramp.texels), list(ramp.stops), ramp.interpolation):
+            ramp.source = modified_label(ramp.source)
+        self._draw_plot(ramp.texels, colour)
         self._draw_files()
 
     def is_colour(self, texels: list[Color3]) -> bool:
@@ -150,36 +187,81 @@ class RampEditor:
 
     # --- parts --------------------------------------------------------------------------------
 
-    def _draw_header(self, settings: Settings, texels: list[Color3]) -> list[Color3]:
-        names = list(PRESETS)
-        source = settings.ramp.source
+    def _draw_header(self, settings: Settings) -> bool:
+        """Preset, texel count, RGB and interpolation; True when a preset was picked."""
+        ramp = settings.ramp
+        picked = False
         imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.45)
-        if imgui.begin_combo("##preset", source if source in PRESETS else "Preset..."):
-            for name in names:
-                if imgui.selectable(name, name == source)[0]:
-                    texels = PRESETS[name].to_settings()
-                    settings.ramp.source = name
+        if imgui.begin_combo("##preset", shown_name(ramp.source) or "Preset..."):
+            for name in PRESETS:
+                if imgui.selectable(name, name == ramp.source)[0]:
+                    count = len(ramp.texels)
+                    ramp_stops.apply_loaded(ramp, load_ramp_spec(name), name)
+                    if ramp.stops and count != len(ramp.texels):
+                        ramp_stops.resize(ramp, count)  # the preset, at the band count in use
                     self.colour_mode = None
+                    picked = True
             imgui.end_combo()
-        tooltip("Start from a built-in ramp")
+        tooltip("Start from a built-in ramp; after an edit this says \"(modified)\"")
         imgui.same_line()
         imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.5)
-        changed, count = imgui.input_int("texels", len(texels))
-        tooltip("Band count: the ramp's width in texels (the article uses 16)")
+        changed, count = imgui.input_int("texels", len(ramp.texels))
+        tooltip("Band count: the ramp's width in texels (the article uses 16); with stops\n"
+                "a re-bake, so 16 -> 4 -> 16 gives the same ramp back")
         if changed:
-            texels = self._resize(texels, int(np.clip(count, MIN_TEXELS, MAX_TEXELS)))
+            self._resize(ramp, int(np.clip(count, MIN_TEXELS, MAX_TEXELS)))
         imgui.same_line()
-        toggled, colour_on = imgui.checkbox("RGB", self.is_colour(texels))
+        toggled, colour_on = imgui.checkbox("RGB", self.is_colour(ramp.texels))
         tooltip("Off: a greyscale ramp (the article's). On: colour per texel")
         if toggled:
             self.colour_mode = colour_on
             if not colour_on:
-                texels = to_greyscale(texels)
-        return texels
+                if ramp.stops:
+                    greys = to_greyscale([c for _p, c in ramp.stops])
+                    ramp_stops.set_stops(ramp, [(p, g) for (p, _c), g in
+                                                zip(ramp.stops, greys, strict=True)])
+                else:
+                    ramp.texels = to_greyscale(ramp.texels)
+        if ramp.stops:
+            items = list(ramp_stops.INTERPOLATIONS)
+            imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.45)
+            changed, chosen = imgui.combo("interpolation", items.index(ramp.interpolation), items)
+            tooltip("How the stops blend (Blender's ColorRamp): constant bands, or linear\n"
+                    "or eased gradients between stops")
+            if changed:
+                ramp_stops.set_stops(ramp, ramp.stops, items[chosen])
+        return picked
 
-    def _resize(self, texels: list[Color3], count: int) -> list[Color3]:
-        if count == len(texels):
-            return texels
+    def _draw_stop_colour(self, ramp: RampSettings) -> None:
+        index = self.stop_strip.selected
+        if not ramp.stops or index is None or index >= len(ramp.stops):
+            return
+        position, colour = ramp.stops[index]
+        changed, picked = imgui.color_edit3(f"band {index} (from {position:.3g})", list(colour))
+        tooltip("Colour of the band selected in the strip above (one pick colours it all)")
+        if changed:
+            rgb = (round(picked[0], 4), round(picked[1], 4), round(picked[2], 4))
+            ramp_stops.set_stops(ramp, recolour_stop(ramp.stops, index, rgb))
+            if rgb[0] != rgb[1] or rgb[1] != rgb[2]:
+                self.colour_mode = None
+
+    def delete_selected_stop(self, settings: Settings) -> bool:
+        """Delete pressed: remove the selected stop if the strip has focus."""
+        if self.stop_strip.delete_selected(settings.ramp):
+            settings.ramp.source = modified_label(settings.ramp.source)
+            return True
+        return False
+
+    def _resize(self, ramp: RampSettings, count: int) -> None:
+        """With stops: a re-bake. Without: resample the explicit texels."""
+        if count == len(ramp.texels):
+            return
+        if ramp.stops:
+            ramp_stops.resize(ramp, count)
+            return
+        ramp.texels = self._resampled([tuple(t) for t in ramp.texels], count)
+
+    def _resampled(self, texels: list[Color3], count: int) -> list[Color3]:
         if self._resize_base is None or self._resize_base[1] != texels:
             self._resize_base = (texels, texels)
         base = self._resize_base[0]
@@ -227,10 +309,13 @@ class RampEditor:
         point = (mouse.x, mouse.y)
         if imgui.is_item_active():
             start = self._stroke_last or point
-            texels = paint_stroke(texels, layout, start, point, colour=colour)
+            if self._stroke_base is None or len(self._stroke_base) != len(texels):
+                self._stroke_base = list(texels)
+            texels = paint_stroke(texels, layout, start, point, colour=colour,
+                                  base=self._stroke_base)
             self._stroke_last = point
         else:
-            self._stroke_last = None
+            self._stroke_last = self._stroke_base = None
         if imgui.is_item_hovered() and not imgui.is_item_active():
             index = layout.texel_at(mouse.x)
             imgui.set_tooltip(f"texel {index}: {bar_height(texels[index], colour):.3f}\n"

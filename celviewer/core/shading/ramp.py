@@ -379,7 +379,7 @@ def _suffix(path: Path) -> str:
     if suffix not in _PARSERS:
         shown = f"'{path.suffix}'" if path.suffix else "without an extension"
         raise RampError(path.name, f"unsupported ramp file type {shown} "
-                        f"(use .png, .txt or .json)")
+                        f"(use .png, .txt, .json or .ggr)")
     return suffix
 
 
