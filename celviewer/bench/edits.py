@@ -1,4 +1,4 @@
-"""What an edit costs: a ramp texel, a light move (both lighting paths), an outline width.
+"""What an edit costs: a ramp texel, a ramp stop drag (bake + upload), a light move (both lighting paths), an outline width.
 
 Two views of each edit. Direct: the work the renderer does for it, timed on its
 own many times (the ramp upload, the light uniforms, ``vertex_shade`` plus the
@@ -25,6 +25,7 @@ from celviewer.core.io import RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.shading.lights import pack_lights, vertex_shade
+from celviewer.core.shading.stops import bake
 from celviewer.options import Light, Settings
 
 
@@ -147,6 +148,17 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
                             for _ in range(3)])
         frame = still
         results.append(EditCost("ramp texel", name, vertices, direct, still, edited))
+
+        # --- ramp stop drag: one move of a stop = re-bake the N texels + upload them -------
+        stops = list(settings.ramp.stops)
+
+        def drag(i: int) -> None:
+            stops[1] = (0.25 + 0.01 * (i % 20), stops[1][1])
+            baked = bake(stops, settings.ramp.interpolation, len(settings.ramp.texels))
+            renderer.set_ramp_texels(baked.texels)
+
+        direct = _direct(ctx, drag, repeats)
+        results.append(EditCost("ramp stop drag", name, vertices, direct, frame, float("nan")))
 
         # --- light move, per pixel: uniforms only ----------------------------------------
         lights = [Light(vector=(0.45, 0.55, 0.7)), Light(vector=(0.5, 0.5, 0.7))]
