@@ -134,9 +134,10 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
     if problem:
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
-    from celviewer.core.shading.stops import sync_texels
+    if args.opt_ramp_stops is not None or args.opt_ramp_interpolation is not None:
+        from celviewer.core.shading.stops import sync_texels
 
-    sync_texels(settings.ramp)  # --ramp-stops and --ramp-interp bake at the texel count
+        sync_texels(settings.ramp)  # bake the flags' stops at the ramp's texel count
     return settings
 
 

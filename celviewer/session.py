@@ -15,7 +15,7 @@ from typing import Any
 from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS, Ramp
-from celviewer.core.shading.stops import preset_stops, sync_texels
+from celviewer.core.shading.stops import preset_stops
 from celviewer.core.userfiles import read_versioned_json
 from celviewer.options import (
     OptionError,
@@ -101,7 +101,6 @@ def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
     problem = settings_problem(settings)
     if problem:
         raise SessionError(name, f"{dotted(problem[0])} {problem[1]}")
-    sync_texels(settings.ramp)  # stops, where saved, are what the texels are baked from
     return settings
 
 

@@ -68,3 +68,11 @@ def test_a_ggr_flag_and_a_broken_ggr(tmp_path: Path) -> None:
     bad.write_text("GIMP Gradient\n1\n0 0.5 1 0 0 0 1 1 1 1 1 0 2\n")
     with pytest.raises(CelviewerError, match=r"^bad\.ggr: segment 0 blends in HSV"):
         _cli("--ramp", str(bad))
+
+
+def test_a_session_loads_the_texels_it_saved(tmp_path: Path) -> None:
+    """The texels are what was drawn; a session hands them back as they were."""
+    settings = Settings()
+    settings.ramp.texels = [(0.1, 0.2, 0.3), (0.9, 0.8, 0.7)]
+    save_session(settings, tmp_path / "s.json")
+    assert load_session(tmp_path / "s.json").ramp == settings.ramp

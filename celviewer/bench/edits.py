@@ -1,4 +1,5 @@
-"""What an edit costs: a ramp texel, a ramp stop drag (bake + upload), a light move (both lighting paths), an outline width.
+"""What an edit costs: a ramp texel, a ramp stop drag (bake + upload), a light move
+(both lighting paths), an outline width.
 
 Two views of each edit. Direct: the work the renderer does for it, timed on its
 own many times (the ramp upload, the light uniforms, ``vertex_shade`` plus the
