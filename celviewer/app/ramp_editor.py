@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import imgui, implot
 
-from celviewer.app.ramp_stops import StopStrip, recolour_stop
+from celviewer.app.ramp_stops import StopStrip, ensure_stops, recolour_stop
 from celviewer.app.widgets import PathField, tooltip, ui_scale
 from celviewer.core.shading import stops as ramp_stops
 from celviewer.core.shading.ggr import load_ramp_spec
@@ -163,13 +163,16 @@ class RampEditor:
         ramp = settings.ramp
         before = (list(ramp.texels), list(ramp.stops), ramp.interpolation)
         picked = self._draw_header(settings)
+        # Everything above the bars keeps its height whatever the edit, so a bar stroke
+        # never finds the bars moved under the pointer; rows that come and go sit below.
         self.stop_strip.draw(ramp)
-        self._draw_stop_colour(ramp)
         texels = [tuple(t) for t in ramp.texels]
         colour = self.is_colour(texels)
         self.selected_texel = min(self.selected_texel, len(texels) - 1)
         edited = self._draw_strip(texels)
         edited = self._draw_bars(edited, colour)
+        if edited == texels:
+            self._draw_stop_colour(ramp)
         if colour:
             edited = self._draw_texel_colour(edited)
         if edited != texels:  # a direct texel edit: the ramp becomes an explicit texel list
@@ -222,14 +225,14 @@ class RampEditor:
                                                 zip(ramp.stops, greys, strict=True)])
                 else:
                     ramp.texels = to_greyscale(ramp.texels)
-        if ramp.stops:
-            items = list(ramp_stops.INTERPOLATIONS)
-            imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.45)
-            changed, chosen = imgui.combo("interpolation", items.index(ramp.interpolation), items)
-            tooltip("How the stops blend (Blender's ColorRamp): constant bands, or linear\n"
-                    "or eased gradients between stops")
-            if changed:
-                ramp_stops.set_stops(ramp, ramp.stops, items[chosen])
+        items = list(ramp_stops.INTERPOLATIONS)
+        imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.45)
+        changed, chosen = imgui.combo("interpolation", items.index(ramp.interpolation), items)
+        tooltip("How the stops blend (Blender's ColorRamp): constant bands, or linear\n"
+                "or eased gradients between stops (a texel list gets a stop per band)")
+        if changed:
+            ensure_stops(ramp)
+            ramp_stops.set_stops(ramp, ramp.stops, items[chosen])
         return picked
 
     def _draw_stop_colour(self, ramp: RampSettings) -> None:

@@ -426,8 +426,9 @@ def _targets(results: Results) -> list[list[object]]:
         rows.append([f"ramp edit as a share of a frame (worst: {worst.mesh})",
                      percent(worst.share_of_frame), "< 1%",
                      "holds" if worst.share_of_frame < 0.01 else "misses"])
-    for entry in [e for e in results.edits if e.edit == "ramp stop drag"][-1:]:
-        rows.append([f"ramp stop drag (bake + upload) as a share of a frame ({entry.mesh})",
+    drags = [e for e in results.edits if e.edit == "ramp stop drag"]
+    for entry in sorted(drags, key=lambda e: e.share_of_frame)[-1:]:
+        rows.append([f"ramp stop drag (bake + upload) as a share of a frame (worst: {entry.mesh})",
                      percent(entry.share_of_frame), "< 1%",
                      "holds" if entry.share_of_frame < 0.01 else "misses"])
     pixel = [e for e in results.edits if e.edit == "light move, per pixel"]
