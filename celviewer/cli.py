@@ -65,7 +65,7 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            if option.default is not None and not isinstance(option.default, tuple):
+            if option.default is not None and not isinstance(option.default, (tuple, list)):
                 kwargs["help"] += f" (default: {option.default})"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",

@@ -384,7 +384,7 @@ class RampSettings:
     stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
                                 metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
                                 help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
-                                     "(baked to the ramp's texels)")
+                                     "(baked to the ramp's texels; default: the article's three)")
     interpolation: RampInterpolation = opt("constant", cli="--ramp-interp",
                                            help="how ramp stops blend: constant (Blender's "
                                                 "rule: the stop at or below), linear or ease")

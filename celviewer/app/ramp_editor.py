@@ -198,10 +198,7 @@ class RampEditor:
         if imgui.begin_combo("##preset", shown_name(ramp.source) or "Preset..."):
             for name in PRESETS:
                 if imgui.selectable(name, name == ramp.source)[0]:
-                    count = len(ramp.texels)
                     ramp_stops.apply_loaded(ramp, load_ramp_spec(name), name)
-                    if ramp.stops and count != len(ramp.texels):
-                        ramp_stops.resize(ramp, count)  # the preset, at the band count in use
                     self.colour_mode = None
                     picked = True
             imgui.end_combo()

@@ -166,7 +166,7 @@ class StopStrip:
             grabbed = layout.stop_near(ramp.stops, mouse.x, radius)
             self.selected = grabbed if grabbed is not None else band_at(ramp.stops, position)
             self.dragging, self.has_focus = grabbed is not None, True
-        elif (self.dragging and self.selected is not None
+        elif (self.dragging and self.selected is not None and self.selected < len(ramp.stops)
               and ramp.stops[self.selected][0] != round(position, 4)):
             stops, self.selected = move_stop(ramp.stops, self.selected, position)
             set_stops(ramp, stops)

@@ -138,3 +138,40 @@ def test_stop_edits_are_undone_as_one_step() -> None:
     assert history.observe(take_snapshot(settings))
     restore_snapshot(settings, history.undo(take_snapshot(settings)))
     assert settings.ramp == Settings().ramp
+
+
+class _State:
+    """What ``app.files``' ramp functions use of the window's state."""
+
+    def __init__(self) -> None:
+        from celviewer.app.messages import Messages
+
+        self.settings = Settings()
+        self.messages = Messages()
+        self.replaced = 0
+
+    def ramp_replaced(self) -> None:
+        self.replaced += 1
+
+
+def test_a_dropped_ggr_is_a_ramp_and_loads_with_its_stops(tmp_path) -> None:
+    from celviewer.app.files import load_ramp_file, save_ramp_file
+    from celviewer.app.input import dropped_file_kind
+
+    path = tmp_path / "two.ggr"
+    path.write_text("GIMP Gradient\n2\n0 0.25 0.5 0.3 0.3 0.3 1 0.3 0.3 0.3 1 0 0\n"
+                    "0.5 0.75 1 0.9 0.9 0.9 1 0.9 0.9 0.9 1 0 0\n")
+    assert dropped_file_kind(str(path), (".obj",)) == "ramp"
+    state = _State()
+    state.settings.ramp.texels = state.settings.ramp.texels[:8]  # sampled at the count in use
+    load_ramp_file(state, str(path))
+    ramp = state.settings.ramp
+    assert len(ramp.stops) == 2 and len(ramp.texels) == 8 and state.replaced == 1
+    assert ramp.source == str(path.resolve())
+    save_ramp_file(state, str(tmp_path / "out.ggr"))
+    assert state.messages.last_error is None
+    assert {p.name for p in tmp_path.iterdir()} >= {"out.ggr", "out.png", "out-256.png"}
+    (tmp_path / "bad.ggr").write_text("GIMP Gradient\nnope\n")
+    load_ramp_file(state, str(tmp_path / "bad.ggr"))
+    assert state.messages.last_error.startswith("bad.ggr: ")
+    assert len(state.settings.ramp.stops) == 2  # the ramp in use stays
