@@ -19,10 +19,13 @@ from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
 from celviewer.options import (
+    MATERIAL_SPECS,
     CliOption,
     Settings,
     cli_options,
     dotted,
+    material_override,
+    parse_color,
     parse_light,
     parse_view,
     set_path,
@@ -71,6 +74,11 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
                         help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
                              "radius, unit-sphere space); repeat for several lights")
+    parser.add_argument("--material", action="append", type=_checked(parse_material),
+                        metavar="NAME:key=value,...",
+                        help="override one material's look: ramp=PRESET|FILE, shade_color=, "
+                             "outline_color=COLOR, outline_width=PX, casts_lines=yes|no; "
+                             "repeat for several materials")
     parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
                         help="orbit the default camera, in degrees")
     parser.add_argument("--session", metavar="FILE", help="start from a saved session")
@@ -130,6 +138,8 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    for name, values in args.material or []:
+        apply_material(settings, name, values)
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
     if problem:
         path, text = problem
@@ -144,6 +154,67 @@ _FLAGS: dict[tuple[str, ...], str] = {
     ("camera", "azimuth"): "--view",
     ("camera", "elevation"): "--view",
 }
+
+
+def parse_material(text: str) -> tuple[str, dict[str, Any]]:
+    """``--material NAME:key=value,...`` -> (NAME, {field: value}). Keys are the override's
+    fields (``shade_color``, ``outline_color``, ``outline_width``, ``casts_lines``, ``ramp``);
+    a colour may be written R,G,B[,A] (words without ``=`` continue the previous value)."""
+    name, colon, rest = text.rpartition(":")
+    if not colon or not name.strip():
+        raise ValueError(f"expected NAME:key=value,... (a material name, a colon, then "
+                          f"settings), got {text!r}")
+    pairs: list[list[str]] = []
+    for word in rest.split(","):
+        if "=" in word:
+            key, _, value = word.partition("=")
+            pairs.append([key.strip().replace("-", "_"), value.strip()])
+        elif pairs:
+            pairs[-1][1] += "," + word.strip()
+        else:
+            raise ValueError(f"expected key=value after the material name, got {word!r}")
+    values: dict[str, Any] = {}
+    keys = [k for k in MATERIAL_SPECS if k not in ("name", "ramp_texels")]
+    for key, value in pairs:
+        if key not in keys:
+            raise ValueError(f"unknown material setting {key!r}; use one of "
+                              f"{', '.join(keys)}")
+        if key == "casts_lines":
+            lowered = value.lower()
+            if lowered not in ("yes", "no", "true", "false", "on", "off", "1", "0"):
+                raise ValueError(f"casts_lines must be yes or no, got {value!r}")
+            values[key] = lowered in ("yes", "true", "on", "1")
+        elif key == "outline_width":
+            try:
+                values[key] = float(value)
+            except ValueError:
+                raise ValueError(f"outline_width must be a number, got {value!r}") from None
+        elif key in ("shade_color", "outline_color"):
+            try:
+                values[key] = parse_color(value)
+            except ValueError as error:
+                raise ValueError(f"{key}: {error}") from None
+        else:
+            values[key] = value
+        problem = MATERIAL_SPECS[key].problem(values[key])
+        if problem:
+            raise ValueError(f"{key} {problem}")
+    return name.strip(), values
+
+
+def apply_material(settings: Settings, name: str, values: dict[str, Any]) -> None:
+    """Set the overrides of material ``name``; ``ramp`` is resolved to its texels here."""
+    override = material_override(settings, name, create=True)
+    assert override is not None
+    for key, value in values.items():
+        if key == "ramp":
+            if value.lower() in ("", "global"):
+                override.ramp, override.ramp_texels = "", []
+                continue
+            from celviewer.core.shading.ramp import ramp_from_spec
+
+            override.ramp_texels = ramp_from_spec(value).to_settings()
+        setattr(override, key, value)
 
 
 def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
@@ -184,6 +255,12 @@ def run_render(argv: Sequence[str]) -> int:
                              "name one with --texture FILE.")
     for warning in mesh.source.warnings:
         print(f"celviewer: {warning}", file=sys.stderr)
+    names = [m.name for m in mesh.source.materials]
+    for override in settings.materials:
+        if override.name not in names:
+            print(f"celviewer: {mesh.name}: has no material {override.name!r} (it has "
+                  f"{', '.join(repr(n) for n in names) or 'none'}), so its overrides do "
+                  f"nothing.", file=sys.stderr)
     image = render_image(settings, mesh, settings.export.size)
     save_png(output, image, overwrite=args.force, keep_alpha=settings.view.transparent)
     print(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "

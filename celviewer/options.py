@@ -390,6 +390,40 @@ class ExportSettings:
     include_gui: bool = opt(False)
 
 
+def _optional_colour_problem(value: Color4 | None, valid: Bounds = _UNIT) -> str | None:
+    return None if value is None else colour_problem(value, valid)
+
+
+def _optional_width_problem(value: float | None, valid: Bounds) -> str | None:
+    return None if value is None else _range_problem(value, valid[0], valid[1], "pixels")
+
+
+def _optional_texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
+    return None if not texels else texels_problem(texels, valid)
+
+
+@dataclass
+class MaterialOverride:
+    """The artist's look for one material of the mesh, found by its name (as the file names
+    it). Unset fields (None, empty) leave the global setting in force. ``ramp`` names the
+    material's ramp like ``ramp.source`` does and ``ramp_texels`` holds it ("" and []: the
+    global ramp). ``shade_color`` is the material's shade colour (the darkest tone: the ramp
+    runs from it to the lit colour; its alpha is how much it applies)."""
+
+    name: str = opt("", check=text_problem, help="the material's name in the file")
+    ramp: str = opt("", check=text_problem, metavar="PRESET|FILE",
+                    help="the material's ramp (empty: the global ramp)")
+    ramp_texels: list[Color3] = opt(factory=list, check=_optional_texels_problem, valid=_UNIT)
+    shade_color: Color4 | None = opt(None, parse=parse_color, check=_optional_colour_problem,
+                                     valid=_UNIT, metavar="COLOR", help="shade colour")
+    outline_color: Color4 | None = opt(None, parse=parse_color, check=_optional_colour_problem,
+                                       valid=_UNIT, metavar="COLOR", help="outline colour")
+    outline_width: float | None = opt(None, check=_optional_width_problem, valid=(0.0, 64.0),
+                                      gui=(0.0, 32.0), unit="pixels", metavar="PX",
+                                      help="outline width in pixels")
+    casts_lines: bool = opt(True, help="whether the material draws outlines")
+
+
 @dataclass
 class Settings:
     mesh: MeshSettings = field(default_factory=MeshSettings)
@@ -400,6 +434,8 @@ class Settings:
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
+    #: Per-material overrides by material name (see ``MaterialOverride``).
+    materials: list[MaterialOverride] = field(default_factory=list)
 
     def copy(self) -> Settings:
         return from_dict(to_dict(self))
@@ -431,6 +467,8 @@ def _all_specs() -> dict[str, Spec]:
     specs: dict[str, Spec] = {}
     for section in dataclasses.fields(Settings):
         section_type = _hints(Settings)[section.name]
+        if section.name == "materials":  # keyed by material name: see MATERIAL_SPECS
+            continue
         if dataclasses.is_dataclass(section_type):
             specs.update(_collect(section_type, section.name + "."))
         else:  # lights: one declaration per Light field, for every light
@@ -442,6 +480,32 @@ def _all_specs() -> dict[str, Spec]:
 SPECS: dict[str, Spec] = _all_specs()
 LIGHT_SPECS: dict[str, Spec] = {name.split(".")[1]: s for name, s in SPECS.items()
                                 if name.startswith("lights.")}
+#: A material override's declarations by field name; not in ``SPECS``, as overrides are a
+#: list keyed by material name (``--material``, the Materials panel, sessions).
+MATERIAL_SPECS: dict[str, Spec] = {name.split(".")[1]: s for name, s in
+                                   _collect(MaterialOverride, "materials.").items()}
+
+
+def material_problem(override: MaterialOverride) -> tuple[str, str] | None:
+    """The first field of an override that is unusable, as ``(field, problem)``."""
+    for name, declared in MATERIAL_SPECS.items():
+        problem = declared.problem(getattr(override, name))
+        if problem:
+            return name, problem
+    return None
+
+
+def material_override(settings: Settings, name: str, create: bool = False) \
+        -> MaterialOverride | None:
+    """The override of material ``name`` (made and added when ``create``)."""
+    for override in settings.materials:
+        if override.name == name:
+            return override
+    if not create:
+        return None
+    override = MaterialOverride(name=name)
+    settings.materials.append(override)
+    return override
 
 
 def spec(name: str) -> Spec:
@@ -600,6 +664,10 @@ def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
         found = light_problem(light)
         if found:
             return ("lights", f"[{index}]", found[0]), found[1]
+    for index, override in enumerate(settings.materials):
+        found = material_problem(override)
+        if found:
+            return ("materials", f"[{index}]", found[0]), found[1]
     return None
 
 

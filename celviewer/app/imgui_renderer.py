@@ -53,6 +53,8 @@ class ImGuiRenderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self._textures: dict[int, moderngl.Texture] = {}
+        #: Textures the panels show with ``imgui.image`` (by GL name); their owners free them.
+        self.images: dict[int, moderngl.Texture] = {}
         self._program = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=FRAGMENT_SHADER)
         self._program["u_texture"].value = 0
         self._vertices = ctx.buffer(reserve=imgui.VERTEX_SIZE * 4096, dynamic=True)
@@ -150,7 +152,8 @@ class ImGuiRenderer:
                 if x2 <= x1 or y2 <= y1:
                     continue
                 target.scissor = (int(x1), int(fb_height - y2), int(x2 - x1), int(y2 - y1))
-                texture = self._textures.get(int(command.tex_ref.get_tex_id()))
+                texture_id = int(command.tex_ref.get_tex_id())
+                texture = self._textures.get(texture_id) or self.images.get(texture_id)
                 if texture is None:
                     continue
                 texture.use(0)

@@ -10,6 +10,7 @@ to them through this object and not through the panels.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from celviewer.app.config import RecentFiles
@@ -62,6 +63,8 @@ class UiState:
     panel_width: float | None = None
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
+    #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
+    thumbnails: Callable[[object, object], int | None] | None = None
 
     def __post_init__(self) -> None:
         self.fields.screenshot_folder.text = self.settings.export.folder

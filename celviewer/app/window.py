@@ -37,6 +37,7 @@ from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import Viewport, ViewportInput, ViewportView
 from celviewer.app.loader import LoadResult, MeshLoader
+from celviewer.app.materials_panel import Thumbnails
 from celviewer.app.messages import Messages
 from celviewer.app.panels import draw_overlays, draw_panels
 from celviewer.app.probe import TestProbe
@@ -111,6 +112,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         create_imgui(max(getattr(self.wnd._window, "scale", 1.0) / self.pixel_ratio, 1.0))
         self.platform = ImGuiPlatform(self.wnd)
         self.imgui_renderer = ImGuiRenderer(self.ctx)
+        self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
         self.gizmos = GizmoRenderer(self.ctx)
         self._scene_colour: moderngl.Renderbuffer | None = None
@@ -552,6 +554,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._release_scene_target()
         self.gizmos.release()
         self.renderer.release()
+        self.state.thumbnails.release()
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()

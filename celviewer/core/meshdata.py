@@ -10,6 +10,36 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+#: glTF alpha modes; an MTL ``d``/``map_d`` material is read as MASK.
+ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
+
+
+@dataclass
+class Material:
+    """One material of a mesh: what its faces are drawn with.
+
+    ``color`` multiplies ``texture`` (glTF ``baseColorFactor`` x ``baseColorTexture``; MTL ``Kd``
+    x ``map_Kd``). ``texture`` rows are top-first as in the image file; its alpha is the cut-out
+    (MASK) or coverage (BLEND). ``uv_scale``/``uv_offset`` are MTL ``-s``/``-o``. ``wrap`` and
+    ``filter`` are the glTF sampler's ("repeat", "clamp", "mirror"; "linear", "nearest").
+    """
+
+    name: str
+    color: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    texture: np.ndarray | None = None
+    texture_name: str | None = None
+    alpha_mode: str = "OPAQUE"
+    alpha_cutoff: float = 0.5
+    double_sided: bool = True
+    uv_scale: tuple[float, float] = (1.0, 1.0)
+    uv_offset: tuple[float, float] = (0.0, 0.0)
+    wrap: tuple[str, str] = ("repeat", "repeat")
+    filter: str = "linear"
+
+    @property
+    def textured(self) -> bool:
+        return self.texture is not None
+
 
 @dataclass
 class SourceMesh:
@@ -34,6 +64,20 @@ class SourceMesh:
     center: np.ndarray
     scale: float
     warnings: list[str] = field(default_factory=list)
+    #: Every material, and ``(material index, first face, face count)`` runs covering the faces
+    #: in order (faces are grouped by material when read). Empty: one default material.
+    materials: list[Material] = field(default_factory=list)
+    material_spans: list[tuple[int, int, int]] = field(default_factory=list)
+    #: Whether ``colors`` are the file's vertex colours (glTF COLOR_0, PLY colours) rather than
+    #: material colours spread over the vertices so cel mode shows them.
+    vertex_colors: bool = True
+
+    def spans(self) -> list[tuple[Material, int, int]]:
+        """``(material, first face, face count)`` covering every face, in face order."""
+        if not self.materials or not self.material_spans:
+            only = self.materials[0] if self.materials else Material("default")
+            return [(only, 0, len(self.faces))]
+        return [(self.materials[i], first, count) for i, first, count in self.material_spans]
 
 
 @dataclass

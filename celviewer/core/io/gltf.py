@@ -7,6 +7,7 @@ from pathlib import Path
 
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.io.format import Format, no_check
+from celviewer.core.io.materials import gltf_material_fields
 from celviewer.core.io.preflight import size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh
 
@@ -15,11 +16,33 @@ GLTF_LABEL = "a glTF file"
 
 
 def _read_glb(path: Path) -> Loaded:
-    return read_with_trimesh(path, "glb", label=GLB_LABEL)
+    return _with_samplers(path, read_with_trimesh(path, "glb", label=GLB_LABEL))
 
 
 def _read_gltf(path: Path) -> Loaded:
-    return read_with_trimesh(path, "gltf", label=GLTF_LABEL, json_problem=gltf_json_problem)
+    return _with_samplers(path, read_with_trimesh(path, "gltf", label=GLTF_LABEL,
+                                                  json_problem=gltf_json_problem))
+
+
+def _with_samplers(path: Path, loaded: Loaded) -> Loaded:
+    """Give each material what trimesh does not keep: its sampler and exact base colour."""
+    fields = gltf_material_fields(path)
+    for part in loaded.parts:
+        material = part.material
+        found = fields.get(material.name) if material is not None else None
+        if material is None or found is None:
+            continue
+        material.color = found.get("color", material.color)
+        material.wrap = found.get("wrap", material.wrap)
+        material.filter = found.get("filter", material.filter)
+        coordinates = found.get("texcoord", 0)
+        if coordinates != 0:
+            warning = (f"{path.name}: material {material.name} places its texture by texture "
+                       f"coordinates {coordinates}; celviewer reads the first set (TEXCOORD_0) "
+                       f"only, so it may sit wrong.")
+            if warning not in loaded.warnings:
+                loaded.warnings.append(warning)
+    return loaded
 
 
 def check_glb(name: str, path: Path, head: bytes, size: int) -> str:

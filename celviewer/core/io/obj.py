@@ -27,7 +27,7 @@ def read_obj(path: Path) -> Loaded:
     resolver = resolver_for(path)
     scene = load_scene(path.name, _TextFile(text), "obj", resolver, path,
                        label=LABEL)
-    loaded = scene_parts(path.name, scene)
+    loaded = scene_parts(path.name, scene, resolver)
     if not loaded.parts and loaded.non_surfaces and _has_obj_lines(text):
         loaded.non_surfaces[0] = "a line set"
     del text

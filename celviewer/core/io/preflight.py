@@ -199,13 +199,17 @@ def available_memory() -> int | None:
     return room
 
 
-def check_memory(name: str, size: int, factor: float) -> None:
-    """Refuse a file whose reading needs ``factor`` bytes per file byte, more than is free."""
+def check_memory(name: str, size: int, factor: float, companions: int = 0) -> None:
+    """Refuse a file whose reading needs ``factor`` bytes per file byte, plus ``companions``
+    bytes for the buffers and textures it brings (``assets.companion_bytes``), when that is
+    more than is free."""
     room = available_memory()
     if room is None:
         return
-    needed = size * factor
+    needed = size * factor + companions
     if needed > room:
-        raise MeshLoadError(name, f"is too large for the memory available; reading this "
-                            f"{size_text(size)} file needs about {size_text(needed)}, and "
-                            f"{size_text(room)} is free")
+        what = f"this {size_text(size)} file"
+        if companions:
+            what += f" with its textures and buffers ({size_text(companions)})"
+        raise MeshLoadError(name, f"is too large for the memory available; reading {what} "
+                            f"needs about {size_text(needed)}, and {size_text(room)} is free")

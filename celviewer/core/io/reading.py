@@ -6,6 +6,7 @@ that names the file.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from pathlib import Path
@@ -18,7 +19,7 @@ from celviewer.core.geometry import build_render_mesh, face_cross
 from celviewer.core.io.scene import Loaded, Part
 from celviewer.core.io.table import FORMATS, SUPPORTED_EXTENSIONS, check_mesh_file
 from celviewer.core.io.textures import image_to_array, read_texture, texture_size_problem
-from celviewer.core.meshdata import RenderMesh, SourceMesh
+from celviewer.core.meshdata import Material, RenderMesh, SourceMesh
 from celviewer.core.userfiles import check_user_file, read_user_head
 
 
@@ -46,6 +47,7 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
             what = loaded.non_surfaces[0]
             raise MeshLoadError(name, f"has no faces (it is {what}); celviewer shows surfaces")
         raise MeshLoadError(name, "contains no vertices or faces; it may not be a mesh file")
+    parts, materials, spans = _group_by_material(parts)
     offsets = np.cumsum([0] + [len(p.vertices) for p in parts])
     for part in parts:
         count = len(part.vertices)
@@ -66,7 +68,7 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
     if all(p.normals is not None for p in parts):
         normals = np.concatenate([p.normals for p in parts])  # type: ignore[misc]
 
-    # One texture only: keep the one most faces use.
+    # the most used texture: the one ``SourceMesh.texture`` names (the window's summary)
     texture_faces: dict[str, int] = {}
     images: dict[str, Any] = {}
     image_names: dict[str, str | None] = {}
@@ -81,10 +83,6 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
         kept = max(texture_faces, key=lambda k: texture_faces[k])
         # the name to show ("skin.png", "texture (embedded in cow.glb)"), not the key
         image, image_name = images[kept], image_names[kept] or kept
-        if len(texture_faces) > 1:
-            share = 100.0 * texture_faces[kept] / len(faces)
-            warnings.append(f"{name}: uses {len(texture_faces)} textures but celviewer shows one, "
-                            f"so only {image_name} (on {share:.0f}% of the faces) is kept.")
 
     uvs = None
     if any(p.uvs is not None for p in parts):
@@ -99,8 +97,8 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
 
     colors = None
     material_colors = {p.material_color for p in parts}
-    if any(p.colors is not None for p in parts) or (
-            image is None and len(parts) > 1 and len(material_colors) > 1):
+    vertex_colors = any(p.colors is not None for p in parts)
+    if vertex_colors or (len(parts) > 1 and len(material_colors) > 1):
         # parts without vertex colours take their material's colour, so a multi-material
         # model without textures keeps its look
         def fill(part: Part) -> np.ndarray:
@@ -111,7 +109,73 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
 
         colors = np.concatenate([fill(p) for p in parts])
     return ({"vertices": vertices, "faces": faces, "normals": normals, "uvs": uvs,
-             "colors": colors, "image": image, "image_name": image_name}, warnings)
+             "colors": colors, "image": image, "image_name": image_name,
+             "materials": materials, "spans": spans, "vertex_colors": vertex_colors}, warnings)
+
+
+def _material_key(part: Part) -> tuple:
+    m = part.material
+    if m is None:
+        return ("", part.image_key, part.material_color)
+    return (m.name, part.image_key, m.color, m.alpha_mode, m.alpha_cutoff, m.double_sided,
+            m.uv_scale, m.uv_offset, m.wrap, m.filter)
+
+
+def _group_by_material(parts: list[Part]) -> tuple[list[Part], list[tuple[Material, Any]],
+                                                    list[tuple[int, int, int]]]:
+    """The parts reordered so each material's faces are one run (materials in order of first
+    use), each material with its undecoded image, and the ``(material, first, count)`` runs."""
+    groups: dict[tuple, int] = {}
+    for part in parts:
+        groups.setdefault(_material_key(part), len(groups))
+    ordered = sorted(parts, key=lambda p: groups[_material_key(p)])  # stable
+    materials: list[tuple[Material, Any]] = [None] * len(groups)  # type: ignore[list-item]
+    spans: list[tuple[int, int, int]] = []
+    first = 0
+    for part in ordered:
+        index = groups[_material_key(part)]
+        if materials[index] is None:
+            material = (dataclasses.replace(part.material) if part.material is not None else
+                        Material("default", part.material_color or (1.0, 1.0, 1.0, 1.0)))
+            materials[index] = (material, part.image)
+        if spans and spans[-1][0] == index:
+            spans[-1] = (index, spans[-1][1], spans[-1][2] + len(part.faces))
+        else:
+            spans.append((index, first, len(part.faces)))
+        first += len(part.faces)
+    return ordered, materials, spans
+
+
+def _decode_textures(name: str, pairs: list[tuple[Material, Any]],
+                     warnings: list[str]) -> list[Material]:
+    """Each material with its texture decoded; one it cannot use keeps its colour, and a
+    warning names the material and the file."""
+    decoded: dict[int, np.ndarray | None] = {}
+    materials = []
+    for material, image in pairs:
+        if image is not None and id(image) not in decoded:
+            label = material.texture_name or "texture"
+            which = ("embedded texture" if "(embedded in" in label else f"texture {label}")
+            problem = texture_size_problem(*image.size)
+            if problem:
+                warnings.append(f"{name}: its {which} {problem}, so the mesh is shown without "
+                                f"it; material {material.name} is drawn with its colour.")
+                decoded[id(image)] = None
+            else:
+                try:
+                    decoded[id(image)] = image_to_array(image)
+                except MemoryError:
+                    raise MeshLoadError(name, f"its texture {label} is too large to "
+                                        f"load") from None
+                except Exception:
+                    warnings.append(f"{name}: its texture {label} is not a readable image, so "
+                                    f"material {material.name} is drawn with its colour.")
+                    decoded[id(image)] = None
+        material.texture = decoded.get(id(image)) if image is not None else None
+        if material.texture is None:
+            material.texture_name = None
+        materials.append(material)
+    return materials
 
 
 _CHUNK = 1 << 14  # rows per block in _normalise: small enough to stay in the CPU cache
@@ -208,6 +272,7 @@ def read_mesh(path: str | os.PathLike[str],
     uvs = pick(arrays["uvs"])
     colors = pick(arrays["colors"])
 
+    materials = _decode_textures(name, arrays["materials"], warnings)
     texture_array = None
     texture_name = arrays["image_name"]
     if texture is not None:
@@ -216,23 +281,20 @@ def read_mesh(path: str | os.PathLike[str],
             raise MeshLoadError(name, f"has no texture coordinates (UVs), so the texture "
                                 f"{texture_label} cannot be applied")
         texture_array, texture_name = read_texture(texture)
-    elif arrays["image"] is not None and texture_size_problem(*arrays["image"].size):
-        # embedded in a GLB: refused before it is decoded
-        which = ("embedded texture" if "(embedded in" in str(texture_name)
-                 else f"texture {texture_name}")
-        warnings.append(f"{name}: its {which} {texture_size_problem(*arrays['image'].size)}, "
-                        f"so the mesh is shown without it.")
-        texture_name = None
-    elif arrays["image"] is not None:
-        try:
-            texture_array = image_to_array(arrays["image"])
-        except MemoryError:
-            raise MeshLoadError(name, f"its texture {texture_name} is too large to "
-                                f"load") from None
-        except Exception:
-            warnings.append(f"{name}: its texture {texture_name} is not a readable image, so it "
-                            f"is shown without it.")
+        for material in materials:  # the user's texture replaces every material's
+            material.texture, material.texture_name = texture_array, texture_name
+    else:
+        # the most used texture, for what summarises the mesh in one name
+        key = arrays["image"]
+        for (material, image) in arrays["materials"]:
+            if image is key and material.texture is not None:
+                texture_array = material.texture
+                break
+        if texture_array is None:
             texture_name = None
+    if uvs is None:
+        for material in materials:  # a texture without coordinates cannot be placed
+            material.texture = material.texture_name = None
 
     return SourceMesh(
         name=name,
@@ -247,6 +309,9 @@ def read_mesh(path: str | os.PathLike[str],
         center=center,
         scale=scale,
         warnings=warnings,
+        materials=materials,
+        material_spans=arrays["spans"],
+        vertex_colors=arrays["vertex_colors"],
     )
 
 

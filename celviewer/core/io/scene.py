@@ -20,7 +20,9 @@ from typing import Any
 import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
-from celviewer.core.io.textures import IMAGE_SUFFIXES, texture_size_problem
+from celviewer.core.io.materials import material_of
+from celviewer.core.io.textures import IMAGE_SUFFIXES, split_map_options, texture_size_problem
+from celviewer.core.meshdata import Material
 
 
 @dataclass
@@ -37,6 +39,8 @@ class Part:
     material_color: tuple[float, float, float, float] | None
     # what tells textures apart: the file name, or the image object for embedded ones
     image_key: str | None = None
+    #: the part's material (its texture not decoded yet: that is ``image``)
+    material: Material | None = None
 
 
 @dataclass
@@ -77,8 +81,12 @@ def _resolver_class() -> type:
             self.outside: list[str] = []
             self.too_large: list[tuple[str, str]] = []
             self.not_json = False
+            #: texture file -> the materials that name it, for warnings that say which
+            self.texture_materials: dict[str, list[str]] = {}
 
         def get(self, name: str) -> bytes:
+            # MTL texture options (``map_Kd -s 2 2 skin.png``) reach here as part of the name
+            name = split_map_options(name)[0] if name.lstrip().startswith("-") else name
             if name == "model.gltf":  # only ever asked for when the picked file is not JSON
                 self.not_json = True
                 raise FileNotFoundError(name)
@@ -96,6 +104,7 @@ def _resolver_class() -> type:
                     data.decode("utf-8")
                 except UnicodeDecodeError:
                     data = data.decode("latin-1").encode("utf-8")
+                self._note_mtl(data.decode("utf-8", "replace"))
             elif lower.endswith(IMAGE_SUFFIXES):
                 try:
                     from PIL import Image
@@ -111,6 +120,19 @@ def _resolver_class() -> type:
                     self.too_large.append((name.strip(), problem))
                     raise ValueError(f"{name} {problem}")
             return data
+
+        def _note_mtl(self, text: str) -> None:
+            current = None
+            for line in text.splitlines():
+                words = line.split(maxsplit=1)
+                if len(words) < 2:
+                    continue
+                key = words[0].lower()
+                if key == "newmtl":
+                    current = words[1].strip()
+                elif key in ("map_kd", "map_d") and current is not None:
+                    file = split_map_options(words[1])[0]
+                    self.texture_materials.setdefault(file, []).append(current)
 
     return RecordingResolver
 
@@ -172,13 +194,28 @@ def read_with_trimesh(path: Path, file_type: str, *, label: str,
     resolver = resolver_for(path)
     scene = load_scene(path.name, str(path), file_type, resolver, path, label=label,
                        binary_problem=binary_problem, json_problem=json_problem)
-    loaded = scene_parts(path.name, scene)
+    loaded = scene_parts(path.name, scene, resolver)
+    if file_type in ("gltf", "glb"):
+        from celviewer.core.io.materials import gltf_texture_materials
+
+        resolver.texture_materials.update(gltf_texture_materials(path))
     resolver_warnings(path.name, resolver, loaded)
     return loaded
 
 
 def resolver_warnings(name: str, resolver: Any, loaded: Loaded) -> None:
     shown = {p.image_name for p in loaded.parts if p.image is not None}
+    owners = getattr(resolver, "texture_materials", {})
+
+    def without(file: str, what: str = "the mesh is shown without it") -> str:
+        """What the reader sees instead: which materials lose the texture, where known."""
+        names = list(dict.fromkeys(owners.get(file, [])))
+        if not names:
+            return what
+        if len(names) == 1:
+            return f"{what}; material {names[0]} is drawn with its colour"
+        return f"{what}; materials {', '.join(names)} are drawn with their colour"
+
     for outside in dict.fromkeys(resolver.outside):
         if outside.lower().endswith(".mtl"):
             loaded.warnings.append(f"{name}: its material file {outside} is outside the mesh's "
@@ -186,25 +223,27 @@ def resolver_warnings(name: str, resolver: Any, loaded: Loaded) -> None:
                                    f"its materials.")
         else:
             loaded.warnings.append(f"{name}: its texture {outside} is outside the mesh's folder, "
-                                   f"so it was not read and the mesh is shown without it (attach "
+                                   f"so it was not read and "
+                                   f"{without(outside, 'the mesh is shown without it')} (attach "
                                    f"it yourself to use it).")
     for image, problem in dict.fromkeys(resolver.too_large):
-        loaded.warnings.append(f"{name}: its texture {image} {problem}, so the mesh is shown "
-                               f"without it.")
+        loaded.warnings.append(f"{name}: its texture {image} {problem}, so "
+                               f"{without(image)}.")
     for missing in dict.fromkeys(resolver.missing):
         what = "material file" if missing.lower().endswith(".mtl") else "file"
         if missing.lower().endswith(IMAGE_SUFFIXES):
             what = "texture"
-        loaded.warnings.append(f"{name}: its {what} {missing} was not found, so it is shown "
-                               f"without it.")
+        loaded.warnings.append(f"{name}: its {what} {missing} was not found, so "
+                               f"{without(missing, 'it is shown without it')}.")
     for bad in dict.fromkeys(resolver.undecodable):
         if bad not in shown:
-            loaded.warnings.append(f"{name}: its texture {bad} is not a readable image, so it is "
-                                   f"shown without it.")
+            loaded.warnings.append(f"{name}: its texture {bad} is not a readable image, so "
+                                   f"{without(bad, 'it is shown without it')}.")
 
 
-def scene_parts(name: str, scene: Any) -> Loaded:
-    """Every mesh instance of a trimesh scene, moved by its node transform."""
+def scene_parts(name: str, scene: Any, resolver: Any = None) -> Loaded:
+    """Every mesh instance of a trimesh scene, moved by its node transform. ``resolver``
+    reads the files a material names that trimesh does not (MTL ``map_d``)."""
     import trimesh
 
     loaded = Loaded()
@@ -217,7 +256,8 @@ def scene_parts(name: str, scene: Any) -> Loaded:
                 if len(geometry.vertices):
                     loaded.non_surfaces.append("a point cloud")
                 continue
-            loaded.parts.append(_part_from_trimesh(name, geometry, transform, loaded.warnings))
+            loaded.parts.append(_part_from_trimesh(name, geometry, transform, loaded.warnings,
+                                                   resolver))
         elif isinstance(geometry, trimesh.PointCloud):
             loaded.non_surfaces.append("a point cloud")
         elif geometry is not None:
@@ -226,7 +266,7 @@ def scene_parts(name: str, scene: Any) -> Loaded:
 
 
 def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
-                       warnings: list[str]) -> Part:
+                       warnings: list[str], resolver: Any = None) -> Part:
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     if vertices.ndim != 2 or vertices.shape[1] not in (2, 3):
         raise MeshLoadError(name, "has vertices that do not have three coordinates (x y z)")
@@ -257,7 +297,7 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
         if np.linalg.det(rotation) < 0:  # a mirror turns the faces inside out
             faces = faces[:, ::-1]
 
-    uvs = colors = image = image_name = material_color = None
+    uvs = colors = image = image_name = material_color = material = None
     visual = mesh.visual
     kind = getattr(visual, "kind", None)
     if kind == "texture":
@@ -268,6 +308,13 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
             if uvs.shape[1] != 2:
                 uvs = None
         image, image_name, material_color = _material_info(name, visual.material)
+        raw = getattr(visual.material, "baseColorTexture", None) or getattr(
+            visual.material, "image", None)
+        # trimesh's stand-in material for bare UVs (grey, 2x2 image) is no colour either
+        placeholder = raw is not None and image is None
+        material, image = material_of(name, visual.material, image, image_name,
+                                      None if placeholder else material_color, resolver,
+                                      warnings)
         vertex_color = mesh.vertex_attributes.get("color")
         if vertex_color is not None and len(vertex_color) == len(vertices):
             colors = _colors_to_float(vertex_color)
@@ -281,8 +328,10 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
     if image is not None:
         file_path = (getattr(image, "info", {}) or {}).get("file_path")
         image_key = str(file_path) if file_path else f"embedded {id(image)}"
+    if material is not None and image is None:
+        material.texture_name = None
     return Part(vertices, faces, normals, uvs, colors, image, image_name, material_color,
-                image_key)
+                image_key, material)
 
 
 def _colors_to_float(colors: Any) -> np.ndarray | None:
@@ -320,7 +369,7 @@ def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
         info = getattr(image, "info", {}) or {}
         image_name = info.get("file_path") or getattr(image, "filename", None) or None
         if image_name:
-            image_name = os.path.basename(str(image_name))
+            image_name = os.path.basename(split_map_options(str(image_name))[0])
         else:
             label = getattr(material, "name", None) or "texture"
             image_name = f"{label} (embedded in {name})"

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from celviewer.core.io import gltf, obj, off, ply, stl
+from celviewer.core.io.assets import companion_bytes
 from celviewer.core.io.format import Format
 from celviewer.core.io.preflight import check_content, check_memory
 
@@ -29,4 +30,4 @@ def check_mesh_file(path: Path, suffix: str, head: bytes, size: int) -> None:
     check_content(name, suffix, head, size, _LABELS)
     fmt = FORMATS[suffix]
     variant = fmt.check(name, path, head, size)
-    check_memory(name, size, fmt.memory[variant])
+    check_memory(name, size, fmt.memory[variant], companion_bytes(path, suffix, head))

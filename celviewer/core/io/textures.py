@@ -64,3 +64,37 @@ def read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
                             "reads)") from None
     except Exception as error:
         raise MeshLoadError(name, f"is not a readable image ({describe_error(error)})") from None
+
+
+#: MTL texture options and how many arguments each takes at most (``-s u [v [w]]``).
+_MAP_OPTIONS = {"-s": 3, "-o": 3, "-t": 3, "-mm": 2, "-bm": 1, "-boost": 1, "-texres": 1,
+                "-imfchan": 1, "-blendu": 1, "-blendv": 1, "-clamp": 1, "-cc": 1, "-type": 1}
+
+
+def split_map_options(text: str) -> tuple[str, dict[str, list[str]]]:
+    """An MTL map statement's file name and its options: ``"-s 2 2 skin.png"`` ->
+    ``("skin.png", {"-s": ["2", "2"]})``. Numeric options take up to their count of numbers."""
+    tokens = text.split()
+    options: dict[str, list[str]] = {}
+    index = 0
+    while index < len(tokens) and tokens[index].lower() in _MAP_OPTIONS:
+        key = tokens[index].lower()
+        index += 1
+        values: list[str] = []
+        while index < len(tokens) - 1 and len(values) < _MAP_OPTIONS[key]:
+            token = tokens[index]
+            if key in ("-s", "-o", "-t", "-mm", "-bm", "-boost", "-texres", "-imfchan") \
+                    and not _is_number(token) and key != "-imfchan":
+                break
+            values.append(token)
+            index += 1
+        options[key] = values
+    return " ".join(tokens[index:]) or text.strip(), options
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -22,6 +22,18 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.materials import (
+    MaterialPass,
+    MaterialResources,
+    apply_sampler,
+    masked_vao,
+    outline_runs,
+    overrides_by_name,
+    pass_order,
+    plain,
+    upload_passes,
+    write_material_uniforms,
+)
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
@@ -70,22 +82,31 @@ class MeshVariant:
     directional_lights: int = 1
     positional_lights: int = 0
     combine_sum: bool = False
+    #: The material's alpha mode ("OPAQUE", "MASK", "BLEND"), and whether its texture's
+    #: alpha takes part (shaders/material.glsl).
+    alpha: str = "OPAQUE"
+    alpha_texture: bool = False
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
-           packed: PackedLights, combine_sum: bool) -> MeshVariant:
+           packed: PackedLights, combine_sum: bool, alpha: str = "OPAQUE",
+           alpha_texture: bool = False) -> MeshVariant:
         """The variant for these settings, with every choice that cannot matter left
         at its default so that equal pictures share one program."""
+        alpha_texture = alpha_texture and alpha != "OPAQUE"
         if mode == "flat":
-            return cls(lit=False, vertex_color=vertex_color, directional_lights=0)
+            return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
+                       alpha=alpha, alpha_texture=alpha_texture)
         textured = mode == "textured"
         if per_vertex:  # the CPU lit and combined the vertices already
             return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
-                       band_softness=band_softness, directional_lights=0)
+                       band_softness=band_softness, directional_lights=0, alpha=alpha,
+                       alpha_texture=alpha_texture)
         positional = packed.positional_count
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
                    directional_lights=packed.count - positional, positional_lights=positional,
-                   combine_sum=combine_sum and packed.count > 1)
+                   combine_sum=combine_sum and packed.count > 1, alpha=alpha,
+                   alpha_texture=alpha_texture)
 
     @property
     def position_varying(self) -> bool:
@@ -94,7 +115,10 @@ class MeshVariant:
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
                  "VERTEX_COLOR": self.vertex_color, "BAND_SOFTNESS": self.band_softness,
-                 "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying}
+                 "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying,
+                 "USES_UV": (self.textured and self.lit) or self.alpha_texture,
+                 "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
+                 "ALPHA_BLEND": self.alpha == "BLEND"}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
@@ -108,13 +132,18 @@ def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
                  for name in MESH_SHADERS)
 
 
-def build_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
-    """An outline program of :data:`PROGRAMS`."""
+def build_program(ctx: moderngl.Context, name: str,
+                  defines: list[str] | None = None) -> moderngl.Program:
+    """An outline program of :data:`PROGRAMS` (with ``defines``: ALPHA_MASK)."""
     vertex, geometry, fragment = PROGRAMS[name]
+
+    def text(file: str) -> str:
+        return with_defines(shader_source(file), defines) if defines else shader_source(file)
+
     return compile_program(ctx, name, {
-        "vertex_shader": (vertex, shader_source(vertex)),
-        "geometry_shader": (geometry, shader_source(geometry)) if geometry else None,
-        "fragment_shader": (fragment, shader_source(fragment)),
+        "vertex_shader": (vertex, text(vertex)),
+        "geometry_shader": (geometry, text(geometry)) if geometry else None,
+        "fragment_shader": (fragment, text(fragment)),
     })
 
 
@@ -172,7 +201,9 @@ class _MeshBuffers:
     vao_silhouette: moderngl.VertexArray
     vao_hull: moderngl.VertexArray
     shade_buffer: moderngl.Buffer
-    texture: moderngl.Texture | None
+    #: One fill pass per material (core/render/materials.py); they own the textures.
+    passes: list[MaterialPass]
+    textures: list[moderngl.Texture]
     buffers: list[moderngl.Buffer]
     #: One vertex array per mesh program variant drawn so far.
     mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
@@ -187,6 +218,14 @@ class _MeshBuffers:
     outline_vaos: dict[str, moderngl.VertexArray] = field(default_factory=dict)
     outline_count: int = 0
     outline_key: tuple | None = None
+    #: The candidate faces' indices (ascending), to split the outline draw by material.
+    outline_faces: np.ndarray | None = None
+    adjacency: moderngl.Buffer | None = None
+
+    @property
+    def texture(self) -> moderngl.Texture | None:
+        """A texture of the mesh, if any material has one (textured mode needs one)."""
+        return next((p.texture for p in self.passes if p.texture is not None), None)
 
     def release_outline_index(self) -> None:
         for vao in self.outline_vaos.values():
@@ -230,6 +269,8 @@ class Renderer:
         self._shade_key: tuple | None = None
         self._msaa: tuple[tuple[int, int], int, moderngl.Framebuffer] | None = None
         self.warnings: list[str] = []
+        #: Per-material ramps, the stand-in white texture, masked outline programs.
+        self.material_gl = MaterialResources(ctx, build_program)
         self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
 
     # --- resources --------------------------------------------------------------------------
@@ -305,9 +346,9 @@ class Renderer:
             return item
 
         attributes["in_smooth_normal"] = (smooth_normal, "3f")
-        texture = self._upload_texture(mesh)
-        if texture is not None:
-            created.append(texture)
+        textures: list[moderngl.Texture] = []
+        passes = upload_passes(ctx, mesh, textures, self.max_texture_size, self.warnings)
+        created.extend(textures)
         squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
         return _MeshBuffers(
             mesh=mesh,
@@ -318,29 +359,11 @@ class Renderer:
             vao_silhouette=vao("silhouette", ["in_position"], adjacency),
             vao_hull=vao("hull", ["in_position", "in_smooth_normal"], faces),
             shade_buffer=shade,
-            texture=texture,
+            passes=passes,
+            textures=textures,
+            adjacency=adjacency,
             buffers=buffers,
         )
-
-    def _upload_texture(self, mesh: RenderMesh) -> moderngl.Texture | None:
-        if mesh.texture is None:
-            return None
-        image = np.ascontiguousarray(np.flipud(mesh.texture))  # GL rows start at v = 0, the bottom
-        height, width = image.shape[:2]
-        limit = self.max_texture_size
-        if max(width, height) > limit:
-            from PIL import Image
-
-            scale = limit / max(width, height)
-            size = (max(1, int(width * scale)), max(1, int(height * scale)))
-            image = np.asarray(Image.fromarray(image).resize(size, Image.Resampling.LANCZOS))
-            self.warnings.append(f"{mesh.name}: texture {width}x{height} is larger than this "
-                                 f"GPU allows ({limit}); it was reduced to {size[0]}x{size[1]}.")
-            height, width = image.shape[:2]
-        texture = self.ctx.texture((width, height), 4, np.ascontiguousarray(image).tobytes())
-        texture.build_mipmaps()
-        texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        return texture
 
     def set_ramp_texels(self, texels: np.ndarray) -> None:
         """Upload the ramp: N texels; the texture is only recreated when N changes."""
@@ -393,17 +416,22 @@ class Renderer:
         """The mesh program these settings draw with (for tools that time its uniforms)."""
         return self._mesh_program(self._variant(settings, self._sync_lights(settings)))
 
-    def _variant(self, settings: Settings, packed: PackedLights) -> MeshVariant:
+    def _variant(self, settings: Settings, packed: PackedLights,
+                 material: MaterialPass | None = None) -> MeshVariant:
         shading = settings.shading
         buffers = self._buffers
         mode = shading.mode
         if mode == "textured" and (buffers is None or buffers.texture is None):
             mode = "cel"  # nothing to modulate; the app and CLI say so before this point
+        vertex_color = buffers is not None and buffers.mesh.colors is not None
+        if mode == "textured" and buffers is not None and not buffers.mesh.source.vertex_colors:
+            vertex_color = False  # material colours spread on vertices: the factor has them
         return MeshVariant.of(
-            mode, per_vertex=shading.lighting == "vertex",
-            vertex_color=buffers is not None and buffers.mesh.colors is not None,
+            mode, per_vertex=shading.lighting == "vertex", vertex_color=vertex_color,
             band_softness=float(shading.band_softness) > 0.0, packed=packed,
-            combine_sum=shading.combine == "sum")
+            combine_sum=shading.combine == "sum",
+            alpha=material.material.alpha_mode if material is not None else "OPAQUE",
+            alpha_texture=material is not None and material.alpha_texture)
 
     def _release_mesh(self) -> None:
         if self._buffers is None:
@@ -415,8 +443,8 @@ class Renderer:
             vao.release()
         for buffer in b.buffers:
             buffer.release()
-        if b.texture is not None:
-            b.texture.release()
+        for texture in b.textures:
+            texture.release()
         self._buffers = None
 
     def release(self) -> None:
@@ -424,6 +452,7 @@ class Renderer:
         if self._ramp_texture is not None:
             self._ramp_texture.release()
             self._ramp_texture = None
+        self.material_gl.release()
         if self._msaa is not None:
             self._release_msaa()
         for program in (*self.programs.values(), *self._mesh_programs.values()):
@@ -508,28 +537,55 @@ class Renderer:
         shading = settings.shading
         self.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
         packed = self._sync_lights(settings)
-        variant = self._variant(settings, packed)
-        program = self._mesh_program(variant)
-        if variant.per_vertex:
-            self._sync_vertex_shade(settings, packed)
-        elif variant.lit and self._program_lights.get(variant) != self._lights_key:
-            write_light_uniforms(program, packed)
-            self._program_lights[variant] = self._lights_key
-        program["u_view_projection"].write(view_projection)
-        _set(program, "u_base_color", tuple(shading.base_color))
-        _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))
-        _set(program, "u_ramp_size", int(self._ramp_texture.width))
-        _set(program, "u_ramp", 0)
-        _set(program, "u_texture", 1)
-        self._ramp_texture.use(0)
-        if variant.textured and buffers.texture is not None:
-            buffers.texture.use(1)
-        vao = self._mesh_vao(variant, program)
-
+        overrides = overrides_by_name(settings)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
+        single = len(buffers.passes) == 1
+        for material_pass in pass_order(buffers.passes, matrices.eye):
+            material = material_pass.material
+            override = overrides.get(material.name)
+            variant = self._variant(settings, packed, material_pass)
+            program = self._mesh_program(variant)
+            if variant.per_vertex:
+                self._sync_vertex_shade(settings, packed)
+            elif variant.lit and self._program_lights.get(variant) != self._lights_key:
+                write_light_uniforms(program, packed)
+                self._program_lights[variant] = self._lights_key
+            program["u_view_projection"].write(view_projection)
+            _set(program, "u_base_color", tuple(shading.base_color))
+            _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))
+            ramp = self.material_gl.ramp(override, self._ramp_texture)
+            _set(program, "u_ramp_size", int(ramp.width))
+            _set(program, "u_ramp", 0)
+            _set(program, "u_texture", 1)
+            write_material_uniforms(program, material, override)
+            ramp.use(0)
+            if variant.textured or variant.alpha_texture:
+                if material_pass.texture is not None:
+                    apply_sampler(material_pass.texture, material)
+                (material_pass.texture or self.material_gl.white()).use(1)
+            vao = self._mesh_vao(variant, program)
+            if material.double_sided:
+                ctx.disable(moderngl.CULL_FACE)
+            else:
+                ctx.enable(moderngl.CULL_FACE)
+                ctx.cull_face = "back"
+            blend = material.alpha_mode == "BLEND"
+            if blend:
+                ctx.enable(moderngl.BLEND)
+                # alpha: what covers the pixel adds up (an exported PNG stays opaque over it)
+                ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                                  moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+                target.depth_mask = False
+            if single:
+                vao.render(moderngl.TRIANGLES)
+            elif material_pass.count:
+                vao.render(moderngl.TRIANGLES, vertices=3 * material_pass.count,
+                           first=3 * material_pass.first)
+            if blend:
+                ctx.disable(moderngl.BLEND)
+                target.depth_mask = True
         ctx.disable(moderngl.CULL_FACE)
-        vao.render(moderngl.TRIANGLES)
 
         outline = settings.outline
         if outline.enabled and outline.width > 0:
@@ -549,8 +605,9 @@ class Renderer:
         mesh = buffers.mesh
         if not all_in_front(mesh.positions, view_projection, _ORIGIN, buffers.radius):
             return None
-        rows = mesh.adjacency.take(outline_candidates(mesh.face_planes, mesh.neighbours,
-                                                      view_projection, method), axis=0)
+        buffers.outline_faces = outline_candidates(mesh.face_planes, mesh.neighbours,
+                                                   view_projection, method)
+        rows = mesh.adjacency.take(buffers.outline_faces, axis=0)
         data = np.ascontiguousarray(rows, dtype="u4").tobytes()
         index = buffers.outline_index
         if index is None or index.size < len(data):
@@ -569,19 +626,47 @@ class Renderer:
         buffers = self._buffers
         assert buffers is not None
         outline = settings.outline
-        program = self.programs[outline.method]
-        program["u_view_projection"].write(gl_bytes(view_projection))
-        _set(program, "u_outline_color", tuple(outline.color))
-        _set(program, "u_viewport", (float(width), float(height)))
-        _set(program, "u_width", float(outline.width))
-        _set(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
-        if outline.method == "hull":
+
+        def prepare(program: moderngl.Program) -> moderngl.Program:
+            program["u_view_projection"].write(gl_bytes(view_projection))
+            _set(program, "u_outline_color", tuple(outline.color))
+            _set(program, "u_viewport", (float(width), float(height)))
+            _set(program, "u_width", float(outline.width))
+            _set(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
             _set(program, "u_screen_units", outline.hull_units == "screen")
             _set(program, "u_world_width", float(outline.hull_world_width))
+            return program
+
+        program = prepare(self.programs[outline.method])
+        # one draw for the whole mesh, or one per material where materials differ
+        runs = None if plain(buffers.passes, settings) else outline_runs(buffers.passes,
+                                                                          settings)
+
+        def draw(vao: moderngl.VertexArray, per_face: int, faces: np.ndarray | None = None,
+                 total: int | None = None, kind: str = "") -> None:
+            mode = moderngl.TRIANGLES if per_face == 3 else moderngl.TRIANGLES_ADJACENCY
+            if runs is None:
+                vao.render(mode, vertices=-1 if total is None else per_face * total)
+                return
+            for first, count, color, line_width, masked in runs:
+                if faces is not None:  # a range of the candidate faces
+                    first, last = np.searchsorted(faces, (first, first + count))
+                    first, count = int(first), int(last - first)
+                if not count:
+                    continue
+                used, used_vao = program, vao
+                if masked is not None:  # a MASK material: lines stop at its holes
+                    used = prepare(self.material_gl.masked_program(outline.method))
+                    used_vao = masked_vao(ctx, used, buffers, kind or outline.method, masked)
+                _set(used, "u_outline_color", color)
+                _set(used, "u_width", line_width)
+                used_vao.render(mode, vertices=per_face * count, first=per_face * first)
+
+        if outline.method == "hull":
             ctx.enable(moderngl.CULL_FACE)
             ctx.cull_face = "front"
             ctx.depth_func = "<"
-            buffers.vao_hull.render(moderngl.TRIANGLES)
+            draw(buffers.vao_hull, 3)
             ctx.cull_face = "back"
             return
         # The quads are built in screen space with either winding: never cull them.
@@ -591,7 +676,7 @@ class Renderer:
         count = self._outline_faces(outline.method, view_projection)
         if count is None:
             every = {"silhouette": buffers.vao_silhouette, "backface": buffers.vao_backface}
-            every[outline.method].render(moderngl.TRIANGLES_ADJACENCY)
+            draw(every[outline.method], 6, kind="every")
         elif count:
             vao = buffers.outline_vaos.get(outline.method)
             if vao is None:
@@ -599,5 +684,5 @@ class Renderer:
                 vao = ctx.vertex_array(program, [(position, "3f", "in_position")],
                                        index_buffer=buffers.outline_index, index_element_size=4)
                 buffers.outline_vaos[outline.method] = vao
-            vao.render(moderngl.TRIANGLES_ADJACENCY, vertices=6 * count)
+            draw(vao, 6, buffers.outline_faces, count, kind="candidates")
         target.depth_mask = True

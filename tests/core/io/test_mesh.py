@@ -187,7 +187,7 @@ def test_missing_texture_of_an_mtl_is_a_warning(tmp_path: Path) -> None:
     assert "not found" in source.warnings[0]
 
 
-def test_several_textures_keep_the_most_used(tmp_path: Path) -> None:
+def test_several_textures_are_all_kept(tmp_path: Path) -> None:
     scene = trimesh.Scene()
     big = trimesh.creation.icosphere(subdivisions=2)
     uv = np.random.default_rng(8).random((len(big.vertices), 2))
@@ -201,7 +201,10 @@ def test_several_textures_keep_the_most_used(tmp_path: Path) -> None:
     source = read_mesh(tmp_path / "parts.glb")
     assert len(source.faces) == 320 + 12
     assert source.texture is not None and source.texture.shape == (16, 16, 4)
-    assert len(source.warnings) == 1 and "2 textures" in source.warnings[0]
+    # every material keeps its own texture now (the summary names the most used one)
+    assert source.warnings == []
+    shapes = sorted(m.texture.shape for m in source.materials if m.texture is not None)
+    assert shapes == [(4, 8, 4), (16, 16, 4)]
     # node transforms are applied: the box sits to the right of the sphere
     assert np.ptp(source.positions[:, 0]) > 1.5 * np.ptp(source.positions[:, 1])
 

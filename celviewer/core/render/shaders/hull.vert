@@ -11,8 +11,15 @@ uniform vec2 u_viewport;
 
 in vec3 in_position;
 in vec3 in_smooth_normal;
+#ifdef ALPHA_MASK
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
 
 void main() {
+#ifdef ALPHA_MASK
+    v_uv = in_uv;
+#endif
     if (!u_screen_units) {
         gl_Position = u_view_projection * vec4(in_position + in_smooth_normal * u_world_width, 1.0);
         return;

@@ -15,6 +15,8 @@ uniform vec4 u_base_color;
 uniform sampler2D u_ramp;
 uniform int u_ramp_size;
 uniform sampler2D u_texture;
+
+#include "material.glsl"
 // Width in pixels over which neighbouring ramp texels blend at a band edge.
 uniform float u_band_softness;
 
@@ -26,9 +28,6 @@ in vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
 in float v_shade;
-#endif
-#ifdef TEXTURED
-in vec2 v_uv;
 #endif
 #ifdef VERTEX_COLOR
 in vec4 v_color;
@@ -59,8 +58,10 @@ vec3 ramp_tone(float shade) {
 void main() {
 #ifdef VERTEX_COLOR
     vec3 albedo = v_color.rgb;
+    float alpha = material_alpha(u_texture, v_color.a);
 #else
     vec3 albedo = u_base_color.rgb;
+    float alpha = material_alpha(u_texture, 1.0);
 #endif
 #ifdef LIT
 #ifdef PER_VERTEX
@@ -74,11 +75,16 @@ void main() {
     float shade = combined_shade(vec3(0.0), normal);
 #endif
 #endif
-    vec3 tone = ramp_tone(shade);
+    vec3 tone = material_tone(ramp_tone(shade));
 #ifdef TEXTURED
-    albedo = texture(u_texture, v_uv).rgb;
+    // glTF: base colour = factor x texture x vertex colour
+#ifdef VERTEX_COLOR
+    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb * v_color.rgb;
+#else
+    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb;
+#endif
 #endif
     albedo *= tone;
 #endif
-    f_color = vec4(albedo, 1.0);
+    f_color = vec4(albedo, alpha);
 }

@@ -18,7 +18,7 @@ out vec3 v_normal;
 in float in_shade;
 out float v_shade;
 #endif
-#ifdef TEXTURED
+#ifdef USES_UV
 in vec2 in_uv;
 out vec2 v_uv;
 #endif
@@ -34,7 +34,7 @@ void main() {
 #ifdef PER_VERTEX
     v_shade = in_shade;
 #endif
-#ifdef TEXTURED
+#ifdef USES_UV
     v_uv = in_uv;
 #endif
 #ifdef VERTEX_COLOR

@@ -8,6 +8,22 @@ uniform float u_width;
 // the silhouette, where both have the same depth.
 uniform float u_depth_bias;
 
+#ifdef ALPHA_MASK
+// The uv of each corner, so a MASK material's lines can stop at its holes: an edge's quad
+// carries the uvs of the edge's ends across its width.
+in vec2 v_uv_vertex[];
+out vec2 v_uv;
+vec2 emit_uv;
+
+vec2 corner_uv(vec4 clip) {
+    return clip == gl_in[0].gl_Position ? v_uv_vertex[0]
+         : clip == gl_in[2].gl_Position ? v_uv_vertex[2] : v_uv_vertex[4];
+}
+#define EMIT_UV(clip) emit_uv = corner_uv(clip)
+#else
+#define EMIT_UV(clip)
+#endif
+
 vec2 to_screen(vec4 clip) {
     return (clip.xy / clip.w * 0.5 + 0.5) * u_viewport;
 }
@@ -22,6 +38,9 @@ bool behind_camera(vec4 a, vec4 b, vec4 c) {
 }
 
 void emit_screen(vec2 pixel, float ndc_depth) {
+#ifdef ALPHA_MASK
+    v_uv = emit_uv;
+#endif
     gl_Position = vec4(pixel / u_viewport * 2.0 - 1.0, ndc_depth - u_depth_bias, 1.0);
     EmitVertex();
 }
@@ -49,8 +68,10 @@ void emit_edge(vec4 clip_a, vec4 clip_b, vec2 inside) {
     vec2 inner = -outward * 0.5;
     float za = clip_a.z / clip_a.w;
     float zb = clip_b.z / clip_b.w;
+    EMIT_UV(clip_a);
     emit_screen(a - cap + outer, za);
     emit_screen(a - cap + inner, za);
+    EMIT_UV(clip_b);
     emit_screen(b + cap + outer, zb);
     emit_screen(b + cap + inner, zb);
     EndPrimitive();

@@ -1,0 +1,41 @@
+// The material of the current pass (core/render/materials.py draws one pass per material):
+// its base colour, where its texture is sampled, its alpha test, and its shade colour.
+// Variants: USES_UV (the pass samples the texture), ALPHA_TEXTURE (alpha comes from the
+// texture too), ALPHA_MASK (discard below the cut-off), ALPHA_BLEND (the alpha is output).
+
+uniform vec4 u_material_color;   // glTF baseColorFactor, MTL Kd with d as alpha
+uniform vec4 u_uv_transform;     // MTL -s (xy) and -o (zw)
+uniform float u_alpha_cutoff;
+// The material's shade colour: the tone runs from it (darkest) to white; off when w is 0.
+uniform vec4 u_shade_color;
+
+#ifdef USES_UV
+in vec2 v_uv;
+
+vec2 material_uv() {
+    return v_uv * u_uv_transform.xy + u_uv_transform.zw;
+}
+#endif
+
+// The fragment's alpha as glTF defines it (factor x texture x vertex colour); a MASK
+// material discards the fragment here when it is below the cut-off.
+float material_alpha(sampler2D base, float vertex_alpha) {
+    float alpha = u_material_color.a * vertex_alpha;
+#ifdef ALPHA_TEXTURE
+    alpha *= texture(base, material_uv()).a;
+#endif
+#ifdef ALPHA_MASK
+    if (alpha < u_alpha_cutoff) {
+        discard;
+    }
+    return 1.0;
+#elif defined(ALPHA_BLEND)
+    return alpha;
+#else
+    return 1.0;
+#endif
+}
+
+vec3 material_tone(vec3 tone) {
+    return mix(tone, mix(u_shade_color.rgb, vec3(1.0), tone), u_shade_color.w);
+}
