@@ -104,7 +104,8 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
         def fill(part: Part) -> np.ndarray:
             if part.colors is not None:
                 return part.colors
-            rgba = part.material_color or (1.0, 1.0, 1.0, 1.0)
+            # beside real vertex colours, white: the pass multiplies in the material colour
+            rgba = (part.material_color if not vertex_colors else None) or (1.0, 1.0, 1.0, 1.0)
             return np.tile(np.asarray(rgba, dtype=np.float32), (len(part.vertices), 1))
 
         colors = np.concatenate([fill(p) for p in parts])

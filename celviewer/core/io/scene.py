@@ -316,6 +316,8 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
                                       None if placeholder else material_color, resolver,
                                       warnings)
         vertex_color = mesh.vertex_attributes.get("color")
+        if vertex_color is None:  # where trimesh keeps glTF COLOR_0 beside a material
+            vertex_color = getattr(visual, "vertex_attributes", {}).get("color")
         if vertex_color is not None and len(vertex_color) == len(vertices):
             colors = _colors_to_float(vertex_color)
     elif kind == "vertex":

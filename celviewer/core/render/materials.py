@@ -171,9 +171,13 @@ def overrides_by_name(settings: Settings) -> dict[str, MaterialOverride]:
 
 
 def write_material_uniforms(program: moderngl.Program, material: Material,
-                            override: MaterialOverride | None) -> None:
-    """The uniforms of ``shaders/material.glsl`` for one pass."""
+                            override: MaterialOverride | None,
+                            vertex_colors: bool = False) -> None:
+    """The uniforms of ``shaders/material.glsl`` for one pass; ``vertex_colors``: the
+    mesh's colours are the file's own (else the materials' colours spread on vertices)."""
     values = {
+        "u_vertex_factor": (tuple(float(c) for c in material.color) if vertex_colors
+                            else (1.0, 1.0, 1.0, 1.0)),
         "u_material_color": tuple(float(c) for c in material.color),
         "u_uv_transform": (*material.uv_scale, *material.uv_offset),
         "u_alpha_cutoff": float(material.alpha_cutoff),

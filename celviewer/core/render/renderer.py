@@ -558,7 +558,8 @@ class Renderer:
             _set(program, "u_ramp_size", int(ramp.width))
             _set(program, "u_ramp", 0)
             _set(program, "u_texture", 1)
-            write_material_uniforms(program, material, override)
+            write_material_uniforms(program, material, override,
+                                    buffers.mesh.source.vertex_colors)
             ramp.use(0)
             if variant.textured or variant.alpha_texture:
                 if material_pass.texture is not None:

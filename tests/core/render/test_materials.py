@@ -57,12 +57,19 @@ def test_obj_with_two_usemtl_groups_and_two_map_kd_shows_both(renderer, tmp_path
 
 def test_base_colour_factor_multiplies_the_texture_and_vertex_colours(renderer,
                                                                       tmp_path: Path) -> None:
-    # white texture x factor (1, 0.5, 0) x vertex colour (1, 1, 0.5) -> (255, 128, 0)
+    # white texture x factor (1, 0.5, 1) x vertex colour (1, 1, 0.5) -> (255, 128, 128)
     path = write_glb(tmp_path / "factor.glb", [
-        Quad((0, 0, 0), texture=solid((255, 255, 255, 255)), color=(1.0, 0.5, 0.0, 1.0),
+        Quad((0, 0, 0), texture=solid((255, 255, 255, 255)), color=(1.0, 0.5, 1.0, 1.0),
              vertex_colors=(1.0, 1.0, 0.5, 1.0))])
-    image = draw(renderer, load_mesh(path), flat_settings())
-    assert colour_share(image, (255, 128, 0), tolerance=2) > 0.3
+    mesh = load_mesh(path)
+    assert mesh.source.vertex_colors
+    image = draw(renderer, mesh, flat_settings())
+    assert colour_share(image, (255, 128, 128), tolerance=2) > 0.3
+    # without a texture, in cel mode: factor x vertex colour too
+    plain = write_glb(tmp_path / "plain.glb", [
+        Quad((0, 0, 0), color=(1.0, 0.5, 1.0, 1.0), vertex_colors=(1.0, 1.0, 0.5, 1.0))])
+    image = draw(renderer, load_mesh(plain), flat_settings("cel"))
+    assert colour_share(image, (255, 128, 128), tolerance=2) > 0.3
 
 
 @pytest.mark.parametrize("mode", ["textured", "cel", "flat"])

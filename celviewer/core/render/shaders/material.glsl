@@ -6,6 +6,10 @@
 uniform vec4 u_material_color;   // glTF baseColorFactor, MTL Kd with d as alpha
 uniform vec4 u_uv_transform;     // MTL -s (xy) and -o (zw)
 uniform float u_alpha_cutoff;
+// What the file's vertex colours are multiplied by in cel and flat modes: the base colour
+// factor (glTF: base colour = factor x vertex colour), or white where the vertex colours are
+// the materials' own colours spread over the vertices.
+uniform vec4 u_vertex_factor;
 // The material's shade colour: the tone runs from it (darkest) to white; off when w is 0.
 uniform vec4 u_shade_color;
 
@@ -34,6 +38,10 @@ float material_alpha(sampler2D base, float vertex_alpha) {
 #else
     return 1.0;
 #endif
+}
+
+vec3 material_vertex_color(vec3 color) {
+    return color * u_vertex_factor.rgb;
 }
 
 vec3 material_tone(vec3 tone) {

@@ -57,7 +57,7 @@ vec3 ramp_tone(float shade) {
 
 void main() {
 #ifdef VERTEX_COLOR
-    vec3 albedo = v_color.rgb;
+    vec3 albedo = material_vertex_color(v_color.rgb);
     float alpha = material_alpha(u_texture, v_color.a);
 #else
     vec3 albedo = u_base_color.rgb;

@@ -14,8 +14,13 @@ out vec4 f_color;
 
 void main() {
 #ifdef ALPHA_MASK
+    // The nearest texel: a line is there or not, and a border edge (u = 0 or 1) must not
+    // blend in the texels of the opposite side as a repeating texture's filter would.
     vec2 uv = v_uv * u_uv_transform.xy + u_uv_transform.zw;
-    if (u_material_color.a * texture(u_texture, uv).a < u_alpha_cutoff) {
+    uv = mix(uv, fract(uv), vec2(lessThan(uv, vec2(0.0))) + vec2(greaterThan(uv, vec2(1.0))));
+    ivec2 size = textureSize(u_texture, 0);
+    ivec2 texel = min(ivec2(uv * vec2(size)), size - 1);
+    if (u_material_color.a * texelFetch(u_texture, texel, 0).a < u_alpha_cutoff) {
         discard;
     }
 #endif
