@@ -164,6 +164,22 @@ def _load(viewer: Viewer, path: Path) -> dict[str, Any]:
     return viewer.wait(lambda s: s["mesh"] == path.name and not s["loading"], timeout=60)
 
 
+def _multi_material_assets(folder: Path) -> list[Path]:
+    """A GLB with textured, cut-out, blended and single-sided materials, and an OBJ with two
+    ``usemtl`` groups each with its own ``map_Kd``."""
+    from materialfixtures import Quad, checker, solid, write_glb, write_two_material_obj
+
+    glb = write_glb(folder / "materials.glb", [
+        Quad((-0.6, 0, 0), texture=solid((255, 0, 0, 255), 64), name="red"),
+        Quad((0.6, 0, 0), texture=checker(64, 4, off=(0, 0, 0, 0)), name="lace",
+             alpha_mode="MASK", double_sided=True),
+        Quad((0, 0, 0.3), size=0.6, texture=solid((0, 0, 255, 120)), name="glass",
+             alpha_mode="BLEND")])
+    obj = write_two_material_obj(folder, solid((255, 0, 0, 255), 32),
+                                 solid((0, 255, 0, 255), 32))
+    return [glb, obj]
+
+
 def test_soak(start_viewer, tmp_path: Path) -> None:  # noqa: F811
     viewer = start_viewer(
         lights=[{"kind": "point", "vector": [0.2, 0.3, -1.1], "radius": 1.6},
@@ -176,6 +192,7 @@ def test_soak(start_viewer, tmp_path: Path) -> None:  # noqa: F811
                    DATA / "golden" / "bunny.ply", SPOT):
         meshes.append(viewer.folder / source.name)
         shutil.copyfile(source, meshes[-1])
+    meshes[2:2] = _multi_material_assets(viewer.folder)
     hostile = [path for path, _ in _hostile_files(viewer.folder / "hostile")
                if path.suffix != ".json"]
     start_rss = rss_mb(pid)

@@ -118,12 +118,12 @@ def _pair(words: list[str] | None, default: tuple[float, float]) -> tuple[float,
 
 def _gltf_document(path: Path) -> dict[str, Any]:
     try:
-        data = path.read_bytes()
-        if data[:4] == b"glTF":
-            length = int.from_bytes(data[12:16], "little")
-            document = json.loads(data[20:20 + length])
-        else:
-            document = json.loads(data.decode("utf-8-sig"))
+        with path.open("rb") as handle:
+            head = handle.read(20)
+            if head[:4] == b"glTF":  # only the JSON chunk, not the binary one
+                document = json.loads(handle.read(int.from_bytes(head[12:16], "little")))
+            else:
+                document = json.loads((head + handle.read()).decode("utf-8-sig"))
     except Exception:
         return {}
     return document if isinstance(document, dict) else {}
