@@ -82,3 +82,19 @@ def test_unknown_ramp_preset_is_refused() -> None:
                                              "--material", "skin:ramp=neon-nowhere"])
     with pytest.raises(CelviewerError):
         resolve_settings(args)
+
+
+def test_render_with_material_overrides_and_a_name_the_mesh_lacks(tmp_path: Path,
+                                                                  capsys) -> None:
+    from materialfixtures import solid, write_two_material_obj
+
+    from celviewer.cli import main
+
+    mesh = write_two_material_obj(tmp_path, solid((255, 0, 0, 255)), solid((0, 255, 0, 255)))
+    out = tmp_path / "out.png"
+    code = main(["render", str(mesh), "-o", str(out), "--size", "64x48", "--mode", "textured",
+                 "--material", "left:outline_color=#ff00ff,outline_width=4",
+                 "--material", "nowhere:casts_lines=no"])
+    assert code == 0 and out.is_file()
+    err = capsys.readouterr().err
+    assert "has no material 'nowhere'" in err and "'left'" in err and "'right'" in err
