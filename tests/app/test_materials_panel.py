@@ -78,12 +78,21 @@ def test_overrides_go_through_the_declarations(frame, two_materials) -> None:
     materials_panel.draw_materials_section(state, None)
 
 
-def test_thumbnails_are_registered_and_freed(ctx, two_materials) -> None:
-    images: dict[int, object] = {}
-    thumbnails = materials_panel.Thumbnails(ctx, images)
-    skin, lace = two_materials.source.materials
-    first = thumbnails(two_materials, skin)
-    assert first in images and thumbnails(two_materials, skin) == first
-    assert thumbnails(two_materials, lace) in images and len(images) == 2
-    thumbnails.release()
-    assert images == {}
+def test_thumbnails_are_registered_and_freed(two_materials) -> None:
+    # a context of its own, as `celviewer render` makes: making the tests' shared context
+    # this early would leave it to outlive the render commands' contexts (tests/cli), whose
+    # release takes the EGL display it depends on with them
+    from celviewer.core.render.offscreen import create_context
+
+    ctx = create_context()
+    try:
+        images: dict[int, object] = {}
+        thumbnails = materials_panel.Thumbnails(ctx, images)
+        skin, lace = two_materials.source.materials
+        first = thumbnails(two_materials, skin)
+        assert first in images and thumbnails(two_materials, skin) == first
+        assert thumbnails(two_materials, lace) in images and len(images) == 2
+        thumbnails.release()
+        assert images == {} and ctx.error == "GL_NO_ERROR"
+    finally:
+        ctx.release()
