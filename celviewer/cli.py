@@ -19,12 +19,10 @@ from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
 from celviewer.options import (
-    MATERIAL_SPECS,
     CliOption,
     Settings,
     cli_options,
     dotted,
-    material_override,
     parse_color,
     parse_light,
     parse_view,
@@ -68,7 +66,7 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            if option.default is not None and not isinstance(option.default, tuple):
+            if option.default is not None and not isinstance(option.default, (tuple, list)):
                 kwargs["help"] += f" (default: {option.default})"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
@@ -144,6 +142,10 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
     if problem:
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
+    if args.opt_ramp_stops is not None or args.opt_ramp_interpolation is not None:
+        from celviewer.core.shading.stops import sync_texels
+
+        sync_texels(settings.ramp)  # bake the flags' stops at the ramp's texel count
     return settings
 
 
@@ -174,7 +176,9 @@ def parse_material(text: str) -> tuple[str, dict[str, Any]]:
         else:
             raise ValueError(f"expected key=value after the material name, got {word!r}")
     values: dict[str, Any] = {}
-    keys = [k for k in MATERIAL_SPECS if k not in ("name", "ramp_texels")]
+    from celviewer.core.render.materials import OVERRIDE_KEYS, override_spec
+
+    keys = OVERRIDE_KEYS
     for key, value in pairs:
         if key not in keys:
             raise ValueError(f"unknown material setting {key!r}; use one of "
@@ -196,7 +200,7 @@ def parse_material(text: str) -> tuple[str, dict[str, Any]]:
                 raise ValueError(f"{key}: {error}") from None
         else:
             values[key] = value
-        problem = MATERIAL_SPECS[key].problem(values[key])
+        problem = override_spec(key).problem(values[key])
         if problem:
             raise ValueError(f"{key} {problem}")
     return name.strip(), values
@@ -204,6 +208,8 @@ def parse_material(text: str) -> tuple[str, dict[str, Any]]:
 
 def apply_material(settings: Settings, name: str, values: dict[str, Any]) -> None:
     """Set the overrides of material ``name``; ``ramp`` is resolved to its texels here."""
+    from celviewer.core.render.materials import material_override
+
     override = material_override(settings, name, create=True)
     assert override is not None
     for key, value in values.items():
@@ -223,9 +229,12 @@ def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
     if problem:
         raise CelviewerError(f"{option.flag} {problem}.")
     if option.path == ("ramp", "source"):
-        from celviewer.core.shading.ramp import ramp_from_spec
+        from celviewer.core.shading.ggr import load_ramp_spec
+        from celviewer.core.shading.stops import apply_loaded
 
-        settings.ramp.texels = ramp_from_spec(value).to_settings()
+        apply_loaded(settings.ramp, load_ramp_spec(value, len(settings.ramp.texels)), value)
+    elif option.path == ("ramp", "stops"):
+        settings.ramp.source = "stops"
     elif option.path == ("outline", "width"):
         settings.outline.enabled = value > 0
         if value == 0:  # --outline 0 turns the outline off and keeps its width

@@ -19,7 +19,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -34,6 +34,10 @@ OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 LightKind = Literal["directional", "point"]
+#: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
+RampInterpolation = Literal["constant", "linear", "ease"]
+#: A ramp stop: position in 0..1 along N.L, and its colour.
+RampStop = tuple[float, tuple[float, float, float]]
 
 #: The GPU path keeps lights in a fixed-size uniform array.
 MAX_LIGHTS = 64
@@ -57,6 +61,13 @@ class OptionError(ValueError):
 def article_texels() -> list[Color3]:
     """The default ramp: the article's three tones, as ``RampSettings.texels``."""
     return [(grey, grey, grey) for length, grey in ARTICLE_RAMP_RUNS for _ in range(length)]
+
+
+def article_stops() -> list[RampStop]:
+    """The same ramp as constant stops, one at each band's start."""
+    starts = [sum(length for length, _ in ARTICLE_RAMP_RUNS[:k]) for k in range(3)]
+    return [(start / 16, (grey,) * 3)
+            for start, (_, grey) in zip(starts, ARTICLE_RAMP_RUNS, strict=True)]
 
 
 # --- composite value checks ----------------------------------------------------------------------
@@ -105,6 +116,18 @@ def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
             if not valid[0] <= value <= valid[1]:
                 return (f"are not usable: ramp texel {k} has value {value:g}, outside "
                         f"{valid[0]:g}..{valid[1]:g}")
+    return None
+
+
+def stops_problem(stops: list[RampStop], valid: Bounds = _UNIT) -> str | None:
+    """Stops may come in any order (the bake sorts them); none means explicit texels."""
+    if len(stops) > MAX_TEXELS:
+        return f"must be at most {MAX_TEXELS} stops, got {len(stops)}"
+    for k, (position, colour) in enumerate(stops):
+        if not (math.isfinite(position) and valid[0] <= position <= valid[1]):
+            return f"must have positions in 0..1, got stop {k} at {position!r}"
+        if not all(math.isfinite(c) and valid[0] <= c <= valid[1] for c in colour):
+            return f"must have colour components in 0..1, got stop {k} coloured {list(colour)}"
     return None
 
 
@@ -246,6 +269,30 @@ def parse_color(text: str) -> Color4:
     return colour
 
 
+def parse_stops(text: str) -> list[RampStop]:
+    """``"P:COLOR,P:COLOR"``: each COLOR ``#rrggbb``, a grey, or ``R G B`` (0..1)."""
+    stops: list[RampStop] = []
+    for part in (p for p in text.split(",") if p.strip()):
+        position_text, sep, colour_text = part.partition(":")
+        try:
+            position = float(position_text)
+            if colour_text.strip().startswith("#"):
+                colour = parse_color(colour_text)[:3]
+            else:
+                values = [float(v) for v in colour_text.split()]
+                colour = tuple(values * 3 if len(values) == 1 else values)
+            if not sep or len(colour) != 3:
+                raise ValueError
+        except ValueError:
+            raise ValueError(f"ramp stops must look like 0:#303030,0.5:#909090 (position:colour"
+                             f"), got {part.strip()!r}") from None
+        stops.append((position, (colour[0], colour[1], colour[2])))
+    problem = stops_problem(stops)
+    if problem:
+        raise ValueError(f"stops {problem}")
+    return stops
+
+
 def parse_view(text: str) -> tuple[float, float]:
     azimuth, elevation = _floats(text, 2, "view")
     return azimuth, elevation
@@ -326,11 +373,21 @@ class ShadingSettings:
 
 @dataclass
 class RampSettings:
-    """The sharp lighting map: ``texels`` as RGB triples in [0, 1]."""
+    """The sharp lighting map: ``texels`` as RGB triples in [0, 1], what the shader samples.
+    Where ``stops`` are given, ``texels`` are baked from them (``core.shading.stops``);
+    without stops the texels are an explicit list. ``source`` is the label the editor
+    shows ("article", "article (modified)", a file)."""
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
-                      help="a ramp preset name, or a .png, .txt or .json ramp file")
+                      help="a ramp preset name, or a .png, .txt, .json or GIMP .ggr ramp file")
+    stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
+                                metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
+                                help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
+                                     "(baked to the ramp's texels; default: the article's three)")
+    interpolation: RampInterpolation = opt("constant", cli="--ramp-interp",
+                                           help="how ramp stops blend: constant (Blender's "
+                                                "rule: the stop at or below), linear or ease")
 
 
 @dataclass
@@ -390,38 +447,17 @@ class ExportSettings:
     include_gui: bool = opt(False)
 
 
-def _optional_colour_problem(value: Color4 | None, valid: Bounds = _UNIT) -> str | None:
-    return None if value is None else colour_problem(value, valid)
-
-
-def _optional_width_problem(value: float | None, valid: Bounds) -> str | None:
-    return None if value is None else _range_problem(value, valid[0], valid[1], "pixels")
-
-
-def _optional_texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
-    return None if not texels else texels_problem(texels, valid)
-
-
 @dataclass
 class MaterialOverride:
-    """The artist's look for one material of the mesh, found by its name (as the file names
-    it). Unset fields (None, empty) leave the global setting in force. ``ramp`` names the
-    material's ramp like ``ramp.source`` does and ``ramp_texels`` holds it ("" and []: the
-    global ramp). ``shade_color`` is the material's shade colour (the darkest tone: the ramp
-    runs from it to the lit colour; its alpha is how much it applies)."""
+    """One material's look, by name; None or [] keeps the global setting, checked like it."""
 
-    name: str = opt("", check=text_problem, help="the material's name in the file")
-    ramp: str = opt("", check=text_problem, metavar="PRESET|FILE",
-                    help="the material's ramp (empty: the global ramp)")
-    ramp_texels: list[Color3] = opt(factory=list, check=_optional_texels_problem, valid=_UNIT)
-    shade_color: Color4 | None = opt(None, parse=parse_color, check=_optional_colour_problem,
-                                     valid=_UNIT, metavar="COLOR", help="shade colour")
-    outline_color: Color4 | None = opt(None, parse=parse_color, check=_optional_colour_problem,
-                                       valid=_UNIT, metavar="COLOR", help="outline colour")
-    outline_width: float | None = opt(None, check=_optional_width_problem, valid=(0.0, 64.0),
-                                      gui=(0.0, 32.0), unit="pixels", metavar="PX",
-                                      help="outline width in pixels")
-    casts_lines: bool = opt(True, help="whether the material draws outlines")
+    name: str = field(default="", metadata={"like": "ramp.source"})
+    ramp: str = field(default="", metadata={"like": "ramp.source"})  # ramp_texels holds it
+    ramp_texels: list[Color3] = field(default_factory=list, metadata={"like": "ramp.texels"})
+    shade_color: Color4 | None = field(default=None, metadata={"like": "shading.base_color"})
+    outline_color: Color4 | None = field(default=None, metadata={"like": "outline.color"})
+    outline_width: float | None = field(default=None, metadata={"like": "outline.width"})
+    casts_lines: bool = field(default=True, metadata={"like": "outline.enabled"})
 
 
 @dataclass
@@ -434,8 +470,7 @@ class Settings:
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
-    #: Per-material overrides by material name (see ``MaterialOverride``).
-    materials: list[MaterialOverride] = field(default_factory=list)
+    materials: list[MaterialOverride] = field(default_factory=list)  # by material name
 
     def copy(self) -> Settings:
         return from_dict(to_dict(self))
@@ -467,11 +502,9 @@ def _all_specs() -> dict[str, Spec]:
     specs: dict[str, Spec] = {}
     for section in dataclasses.fields(Settings):
         section_type = _hints(Settings)[section.name]
-        if section.name == "materials":  # keyed by material name: see MATERIAL_SPECS
-            continue
         if dataclasses.is_dataclass(section_type):
             specs.update(_collect(section_type, section.name + "."))
-        else:  # lights: one declaration per Light field, for every light
+        elif section.name == "lights":  # one declaration per Light field, for every light
             specs.update(_collect(Light, section.name + "."))
     return specs
 
@@ -480,32 +513,6 @@ def _all_specs() -> dict[str, Spec]:
 SPECS: dict[str, Spec] = _all_specs()
 LIGHT_SPECS: dict[str, Spec] = {name.split(".")[1]: s for name, s in SPECS.items()
                                 if name.startswith("lights.")}
-#: A material override's declarations by field name; not in ``SPECS``, as overrides are a
-#: list keyed by material name (``--material``, the Materials panel, sessions).
-MATERIAL_SPECS: dict[str, Spec] = {name.split(".")[1]: s for name, s in
-                                   _collect(MaterialOverride, "materials.").items()}
-
-
-def material_problem(override: MaterialOverride) -> tuple[str, str] | None:
-    """The first field of an override that is unusable, as ``(field, problem)``."""
-    for name, declared in MATERIAL_SPECS.items():
-        problem = declared.problem(getattr(override, name))
-        if problem:
-            return name, problem
-    return None
-
-
-def material_override(settings: Settings, name: str, create: bool = False) \
-        -> MaterialOverride | None:
-    """The override of material ``name`` (made and added when ``create``)."""
-    for override in settings.materials:
-        if override.name == name:
-            return override
-    if not create:
-        return None
-    override = MaterialOverride(name=name)
-    settings.materials.append(override)
-    return override
 
 
 def spec(name: str) -> Spec:
@@ -634,11 +641,6 @@ def from_dict(data: dict[str, Any]) -> Settings:
     return _from_mapping(Settings, data, "")
 
 
-def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
-    for f in dataclasses.fields(settings):
-        yield f.name, getattr(settings, f.name)
-
-
 # --- the validator -------------------------------------------------------------------------------
 
 
@@ -664,11 +666,10 @@ def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
         found = light_problem(light)
         if found:
             return ("lights", f"[{index}]", found[0]), found[1]
-    for index, override in enumerate(settings.materials):
-        found = material_problem(override)
-        if found:
-            return ("materials", f"[{index}]", found[0]), found[1]
-    return None
+    overrides = ((("materials", f"[{i}]", f.name), f.metadata["like"], getattr(o, f.name))
+                 for i, o in enumerate(settings.materials) for f in dataclasses.fields(o))
+    return next(((path, problem) for path, like, value in overrides if value not in (None, [])
+                 and (problem := SPECS[like].problem(value))), None)
 
 
 def set_checked(settings: Settings, name: str, value: Any, index: int | None = None) -> str | None:

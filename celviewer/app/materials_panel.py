@@ -3,7 +3,8 @@ and the artist's overrides for it (ramp, shade colour, outline colour and width,
 
 Overrides live in ``settings.materials`` by material name (``MaterialOverride``), so they
 are saved in sessions and apply again when the same file (or another with the same names)
-is opened. Every value goes through the declarations of ``options.MATERIAL_SPECS``.
+is opened. Every value is checked by the declaration of the global setting it overrides
+(``core.render.materials.override_spec``).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from imgui_bundle import imgui
 
 from celviewer.app.widgets import tooltip
 from celviewer.core.meshdata import Material
-from celviewer.options import MATERIAL_SPECS, material_override
+from celviewer.core.render.materials import material_override, override_spec
 
 if TYPE_CHECKING:
     import moderngl
@@ -109,7 +110,7 @@ def _material_row(state: UiState, mesh: object, material: Material) -> None:
 
 def _set(state: UiState, name: str, key: str, value: Any) -> None:
     """Set one override field if its declaration accepts the value; else say why."""
-    problem = MATERIAL_SPECS[key].problem(value)
+    problem = None if value is None or value == [] else override_spec(key).problem(value)
     if problem:
         state.messages.error(f"{name}: {key} {problem}.")
         return
@@ -161,7 +162,7 @@ def _overrides(state: UiState, name: str) -> None:
     if width is None:
         imgui.text_disabled("Outline width (global)")
     else:
-        low, high = MATERIAL_SPECS["outline_width"].gui_range
+        low, high = override_spec("outline_width").gui_range
         changed, new = imgui.slider_float("Outline width", float(width), low, high, "%.1f px")
         if changed:
             _set(state, name, "outline_width", round(float(new), 2))

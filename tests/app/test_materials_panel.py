@@ -13,7 +13,8 @@ from materialfixtures import Quad, checker, solid, write_glb
 
 from celviewer.app import materials_panel
 from celviewer.core.io import load_mesh
-from celviewer.options import MaterialOverride, Settings, material_override, to_dict
+from celviewer.core.render.materials import material_override
+from celviewer.options import MaterialOverride, Settings, to_dict
 
 
 @pytest.fixture
