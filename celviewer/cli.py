@@ -9,12 +9,13 @@ Precedence: defaults < session file < flags.
 from __future__ import annotations
 
 import argparse
+import glob
 import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from types import UnionType
-from typing import Any, Literal, NoReturn, Union, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
@@ -29,6 +30,10 @@ from celviewer.options import (
     settings_problem,
 )
 from celviewer.session import load_session
+
+if TYPE_CHECKING:
+    from celviewer.export.jobs import Job, JobResult
+    from celviewer.export.sheet import Variant
 
 DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
 EXIT_BAD_INPUT = 2
@@ -48,11 +53,17 @@ def _scalar_type(hint: Any) -> Any:
     return hint
 
 
-def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
+def _add_settings_flags(parser: argparse.ArgumentParser,
+                        repeatable: Sequence[str] = ()) -> None:
+    """One flag per declared option; those in ``repeatable`` may be given several times
+    (``celviewer render --ramp a --ramp b``: a comparison sheet)."""
     for option in cli_options():
         hint = _scalar_type(option.type)
         kwargs: dict[str, Any] = {"dest": "opt_" + "_".join(option.path), "default": None,
                                   "help": option.help}
+        if option.flag in repeatable:
+            kwargs["action"] = "append"
+            kwargs["help"] += "; repeat it for a comparison sheet with a cell for each"
         if hint is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
         else:
@@ -105,25 +116,66 @@ def build_viewer_parser() -> argparse.ArgumentParser:
 
 def build_render_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="celviewer render",
-                     description="Render MESH (or the default scene) to a PNG, without a display.")
-    parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
-    parser.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG to write")
-    parser.add_argument("--force", action="store_true", help="overwrite OUT.png if it exists")
-    _add_settings_flags(parser)
+                     description="Render meshes (or the default scene) to pictures, "
+                                 "turntables and comparison sheets, without a display.")
+    parser.add_argument("mesh", nargs="*",
+                        help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF); quoted patterns "
+                             "such as 'models/*.obj' are expanded")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT",
+                        help="file to write: .png, or with --turntable .gif, .png, .webp, "
+                             ".mp4, .webm or NAME{frame}.png (numbered frames); {stem} is "
+                             "each mesh's name, needed for several meshes")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite files that exist (without it, nothing is written "
+                             "when any output exists)")
+    parser.add_argument("--turntable", type=_checked(_frame_count), metavar="N",
+                        help="N frames of one full turn around the up axis, from the view "
+                             "given; the last frame is one step before the first")
+    parser.add_argument("--jobs", type=_checked(_job_count), metavar="N",
+                        help="worker processes for several meshes (default: the number of "
+                             "cores)")
+    _add_settings_flags(parser, repeatable=_SHEET_FLAGS)
     return parser
+
+
+def _frame_count(text: str) -> int:
+    from celviewer.export.turntable import MAX_FRAMES
+
+    value = _whole_number(text, "--turntable")
+    if not 2 <= value <= MAX_FRAMES:
+        raise ValueError(f"--turntable must be between 2 and {MAX_FRAMES} frames, got {value}")
+    return value
+
+
+def _job_count(text: str) -> int:
+    value = _whole_number(text, "--jobs")
+    if value < 1:
+        raise ValueError(f"--jobs must be at least 1, got {value}")
+    return value
+
+
+def _whole_number(text: str, flag: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"{flag} must be a whole number, got {text!r}") from None
 
 
 def resolve_settings(args: argparse.Namespace) -> Settings:
     """Defaults < session file < flags. No mesh and no session means the default scene."""
-    session = args.session or (None if args.mesh else str(DEFAULT_SCENE))
+    # ``celviewer render`` takes several meshes: these are the first one's settings
+    mesh = (args.mesh[0] if args.mesh else None) if isinstance(args.mesh, list) else args.mesh
+    session = args.session or (None if mesh else str(DEFAULT_SCENE))
     settings = load_session(session) if session else Settings()
-    if args.mesh:
+    if mesh:
         if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
-                Path(args.mesh).resolve():
+                Path(mesh).resolve():
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
-        settings.mesh.path = args.mesh
+        settings.mesh.path = mesh
     for option in cli_options():
         value = getattr(args, "opt_" + "_".join(option.path))
+        if isinstance(value, list):  # a repeated sheet flag: the first variant
+            value = value[0]
         if value is not None:
             _apply_option(settings, option, value)
     if args.light:
@@ -162,33 +214,114 @@ def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
     set_path(settings, option.path, value)
 
 
-def run_render(argv: Sequence[str]) -> int:
-    args = build_render_parser().parse_args(argv)
-    output = Path(args.output)
-    if output.suffix.lower() != ".png":
-        raise CelviewerError(output.name, "the output must be a .png file")
-    if output.exists() and not args.force:
-        raise CelviewerError(output.name, "already exists; use --force to overwrite it")
-    settings = resolve_settings(args)
-    if settings.mesh.path is None:
-        raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
+#: Flags that, repeated, make a comparison sheet (see ``_sheet_variants``).
+_SHEET_FLAGS = ("--ramp",)
 
-    from celviewer.core.image import save_png
-    from celviewer.core.io import load_mesh
-    from celviewer.core.render.offscreen import render_image
 
-    mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,
-                     crease_angle=settings.mesh.crease_angle)
-    if settings.shading.mode == "textured" and mesh.texture is None:
-        raise CelviewerError(f"{mesh.name}: has no texture for --mode textured; "
-                             "name one with --texture FILE.")
-    for warning in mesh.source.warnings:
+def _sheet_variants(args: argparse.Namespace, settings: Settings) -> list[Variant]:
+    """The cells of a comparison sheet: one per value of each repeated sheet flag (their
+    product where several are repeated), or the one picture. Each value goes through the
+    same check and application as the flag given once."""
+    from celviewer.export.sheet import Variant
+
+    cells = [Variant("", settings)]
+    for option in cli_options():
+        values = getattr(args, "opt_" + "_".join(option.path))
+        if option.flag not in _SHEET_FLAGS or not isinstance(values, list) or len(values) < 2:
+            continue
+        grown = []
+        for cell in cells:
+            for value in values:
+                variant = cell.settings.copy()
+                _apply_option(variant, option, value)
+                label = " / ".join(filter(None, (cell.label, _variant_label(value))))
+                grown.append(Variant(label, variant))
+        cells = grown
+    return cells
+
+
+def _variant_label(value: str) -> str:
+    """A preset's name as given; a ramp or look file by its name without the folder."""
+    path = Path(value)
+    return path.stem if path.suffix else value
+
+
+def _expand_meshes(names: Sequence[str]) -> list[str]:
+    """The meshes named, with patterns the shell did not expand (quoted, or on Windows)
+    expanded in sorted order; a file whose name merely looks like a pattern is kept."""
+    meshes: list[str] = []
+    for name in names:
+        if glob.has_magic(name) and not Path(name).exists():
+            found = sorted(glob.glob(os.path.expanduser(name), recursive=True))
+            if not found:
+                raise CelviewerError(name, "no file matches this pattern")
+            meshes.extend(found)
+        else:
+            meshes.append(name)
+    return meshes
+
+
+def _jobs(args: argparse.Namespace) -> list[Job]:
+    from celviewer.export.jobs import Job
+    from celviewer.export.plan import needs_stem, output_kind
+
+    kind = output_kind(args.output, args.turntable)
+    meshes = _expand_meshes(args.mesh) or [None]
+    needs_stem(args.output, meshes)
+    jobs = []
+    for mesh in meshes:
+        settings = resolve_settings(argparse.Namespace(**{**vars(args), "mesh": mesh}))
+        if settings.mesh.path is None:
+            raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
+        jobs.append(Job(settings.mesh.path, _sheet_variants(args, settings), args.output,
+                        kind, args.turntable, settings.export.fps, args.force))
+    return jobs
+
+
+def _report(result: JobResult, job: Job) -> None:
+    for warning in result.warnings:
         print(f"celviewer: {warning}", file=sys.stderr)
-    image = render_image(settings, mesh, settings.export.size)
-    save_png(output, image, overwrite=args.force, keep_alpha=settings.view.transparent)
-    print(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "
-          f"{mesh.triangle_count} triangles)")
-    return 0
+    if result.error is not None:
+        print(f"celviewer: {result.error}", file=sys.stderr)
+        return
+    width, height = job.size
+    what = f"{width}x{height}, {result.triangles} triangles"
+    if job.is_sheet:
+        what = f"a sheet of {len(job.variants)} cells of {what}"
+    if job.turntable is not None:
+        what = f"{job.turntable} frames, {what}"
+    first = result.written[0]
+    if len(result.written) > 1:
+        print(f"wrote {first} .. {result.written[-1].name} ({what})")
+    else:
+        print(f"wrote {first} ({what})")
+
+
+def run_render(argv: Sequence[str]) -> int:
+    """Every output is planned and checked (formats, names, existing files) before the
+    first is written; then one mesh renders here, several in worker processes."""
+    args = build_render_parser().parse_args(argv)
+    from celviewer.export.batch import default_jobs, run_batch
+    from celviewer.export.jobs import check_job, run_job
+    from celviewer.export.plan import check_outputs
+    from celviewer.export.progress import ProgressBar
+
+    jobs = _jobs(args)
+    for job in jobs:
+        check_job(job)
+    check_outputs([(job.mesh, path) for job in jobs for path in job.outputs()], args.force)
+    if len(jobs) == 1:  # errors propagate: one sentence and exit code 2, as always
+        job = jobs[0]
+        with ProgressBar(job.turntable or 1, Path(job.mesh).name, "frame") as bar:
+            result = run_job(job, progress=lambda done, _total: bar.update(done))
+        _report(result, job)
+        return 0
+    with ProgressBar(len(jobs), "meshes", "mesh") as bar:
+        results = run_batch(jobs, args.jobs or default_jobs(),
+                            on_done=lambda _result: bar.update(bar.done + 1))
+    for result, job in zip(results, jobs, strict=True):
+        _report(result, job)
+    return EXIT_BAD_INPUT if any(result.error for result in results) else 0
 
 
 NO_DISPLAY_HINT = ("to export without a window use: celviewer render [MESH] -o out.png")

@@ -388,6 +388,9 @@ class ExportSettings:
                                 help="image size")
     folder: str = opt("screenshots", check=text_problem)
     include_gui: bool = opt(False)
+    fps: float = opt(24.0, cli="--fps", metavar="N", valid=(1.0, 120.0), gui=(1.0, 60.0),
+                     unit="frames per second",
+                     help="frame rate of a --turntable animation or video")
 
 
 @dataclass

@@ -1,0 +1,98 @@
+"""What a call writes: the output kinds chosen by ``-o``, the names it expands to, and the
+no-overwrite check made before anything is written."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from celviewer.core.errors import CelviewerError
+
+STEM = "{stem}"
+FRAME = "{frame}"
+#: Animated pictures through Pillow; videos through imageio (the ``video`` extra).
+ANIMATED = (".gif", ".png", ".webp")
+VIDEO = (".mp4", ".webm")
+FORMATS_TEXT = ".png (or, with --turntable, .gif, .webp, .mp4, .webm or NAME{frame}.png)"
+
+
+@dataclass(frozen=True)
+class OutputKind:
+    """``kind`` is "png" (one picture), "frames" (numbered PNGs), "animated" or "video"."""
+
+    kind: str
+    suffix: str
+
+
+def output_kind(template: str, turntable: int | None) -> OutputKind:
+    """The kind of file ``-o template`` asks for, or the sentence refusing it."""
+    name = Path(template).name
+    suffix = Path(template).suffix.lower()
+    if FRAME in name:
+        if turntable is None:
+            raise CelviewerError(name, f"{FRAME} in the output needs --turntable N")
+        if suffix != ".png":
+            raise CelviewerError(name, "numbered frames are written as .png files")
+        return OutputKind("frames", suffix)
+    if turntable is None:
+        if suffix != ".png":
+            raise CelviewerError(name, "the output must be a .png file; a --turntable also "
+                                       "writes .gif, .webp, .mp4 or .webm")
+        return OutputKind("png", suffix)
+    if suffix in VIDEO:
+        return OutputKind("video", suffix)
+    if suffix in ANIMATED:
+        return OutputKind("animated", suffix)
+    raise CelviewerError(name, f"the output must be {FORMATS_TEXT}")
+
+
+def frame_digits(count: int) -> int:
+    """Zero padding of frame numbers: at least 4 digits, so names sort in any listing."""
+    return max(4, len(str(count - 1)))
+
+
+def expand(template: str, stem: str, frame: int | None = None, digits: int = 4) -> Path:
+    """``template`` with ``{stem}`` and ``{frame}`` filled in (nothing else is a field, so
+    other braces in a path stay as they are)."""
+    text = template.replace(STEM, stem)
+    if frame is not None:
+        text = text.replace(FRAME, f"{frame:0{digits}d}")
+    return Path(text)
+
+
+def job_outputs(template: str, stem: str, kind: OutputKind, frames: int | None) -> list[Path]:
+    """Every file one mesh's job writes."""
+    if kind.kind == "frames":
+        assert frames is not None
+        digits = frame_digits(frames)
+        return [expand(template, stem, k, digits) for k in range(frames)]
+    return [expand(template, stem)]
+
+
+def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool) -> None:
+    """Refuse the whole call, before anything is written, when two meshes would write the
+    same file or (without ``force``) when a file exists. ``outputs``: (mesh, path)."""
+    seen: dict[str, str] = {}
+    for mesh, path in outputs:
+        key = os.path.normcase(os.path.abspath(path))
+        if key in seen and seen[key] != mesh:
+            raise CelviewerError(f"{Path(seen[key]).name} and {Path(mesh).name} would both "
+                                 f"write {path}; put {STEM} in the output.")
+        seen[key] = mesh
+    if force:
+        return
+    for _, path in outputs:
+        if path.exists():
+            raise CelviewerError(path.name, "already exists; use --force to overwrite it")
+
+
+def mesh_stem(mesh: str) -> str:
+    return Path(mesh).stem
+
+
+def needs_stem(template: str, meshes: Iterable[str]) -> None:
+    if len(list(meshes)) > 1 and STEM not in template:
+        raise CelviewerError(f"several meshes need {STEM} in the output, e.g. "
+                             f"-o out/{STEM}.png.")
