@@ -77,9 +77,8 @@ def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool) -> None:
     seen: dict[str, str] = {}
     for mesh, path in outputs:
         key = os.path.normcase(os.path.abspath(path))
-        if key in seen and seen[key] != mesh:
-            raise CelviewerError(f"{Path(seen[key]).name} and {Path(mesh).name} would both "
-                                 f"write {path}; put {STEM} in the output.")
+        if key in seen:
+            raise CelviewerError(f"{seen[key]} and {mesh} would both write {path}.")
         seen[key] = mesh
     if force:
         return

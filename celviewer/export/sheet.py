@@ -37,6 +37,17 @@ def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
         return ImageFont.load_default()
 
 
+def _fitted(draw: ImageDraw.ImageDraw, label: str, font: ImageFont.ImageFont |
+            ImageFont.FreeTypeFont, width: int) -> str:
+    """``label``, cut short with an ellipsis where it is wider than its cell."""
+    text = label
+    while text and draw.textlength(text, font=font) > width:
+        text = text[:-1]
+        if draw.textlength(text + "…", font=font) <= width:
+            return text + "…"
+    return text
+
+
 def compose_sheet(cells: Sequence[np.ndarray], labels: Sequence[str],
                   background: tuple[int, int, int, int] = (40, 40, 40, 255),
                   ink: tuple[int, int, int, int] = (240, 240, 240, 255)) -> np.ndarray:
@@ -52,6 +63,7 @@ def compose_sheet(cells: Sequence[np.ndarray], labels: Sequence[str],
     for k, (cell, label) in enumerate(zip(cells, labels, strict=True)):
         x, y = (k % columns) * width, (k // columns) * (height + strip)
         sheet.paste(Image.fromarray(np.ascontiguousarray(cell), "RGBA"), (x, y))
+        label = _fitted(draw, label, font, width - 4)
         left, top, right, bottom = draw.textbbox((0, 0), label, font=font)
         text_x = x + max(2, (width - (right - left)) // 2) - left
         text_y = y + height + (strip - (bottom - top)) // 2 - top
