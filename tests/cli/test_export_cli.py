@@ -46,7 +46,7 @@ def test_turntable_gif_has_twelve_distinct_frames_that_loop(capsys, tmp_path, su
 
 
 def test_frame_pattern_writes_numbered_pngs_from_the_given_view(capsys, tmp_path, suzanne):
-    code, stdout, _ = run(capsys, "render", suzanne, "--turntable", "4", "--view", "30,10",
+    code, _, _ = run(capsys, "render", suzanne, "--turntable", "4", "--view", "30,10",
                           "-o", str(tmp_path / "f-{frame}.png"), *SMALL)
     assert code == 0
     names = sorted(path.name for path in tmp_path.iterdir())
@@ -132,7 +132,7 @@ def test_three_meshes_in_two_workers_with_a_broken_one(capsys, tmp_path, meshes_
 
 
 def test_patterns_the_shell_did_not_expand(capsys, tmp_path, meshes_dir):
-    code, stdout, _ = run(capsys, "render", str(meshes_dir / "s*.obj"), "--jobs", "1",
+    code, _, _ = run(capsys, "render", str(meshes_dir / "s*.obj"), "--jobs", "1",
                           "-o", str(tmp_path / "{stem}.png"), *SMALL)
     assert code == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["spot.png", "suzanne.png"]
