@@ -24,6 +24,7 @@ import moderngl
 
 from celviewer.bench import meshes
 from celviewer.bench.edits import EditCost, measure_edits
+from celviewer.bench.export import BatchCost, TurntableCost, format_export, run_export
 from celviewer.bench.f3d_compare import (
     F3dFrames,
     Screenshot,
@@ -39,7 +40,7 @@ from celviewer.core.io import RenderMesh, load_mesh
 from celviewer.core.render.offscreen import create_context
 from celviewer.options import parse_size
 
-SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d")
+SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "export")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"
@@ -107,6 +108,7 @@ class Results:
     f3d_frames: list[F3dFrames] = field(default_factory=list)
     screenshots: list[Screenshot] = field(default_factory=list)
     huge: dict[str, Any] = field(default_factory=dict)
+    export: tuple[list[TurntableCost], list[BatchCost]] = field(default_factory=lambda: ([], []))
     errors: list[str] = field(default_factory=list)
     section_seconds: dict[str, float] = field(default_factory=dict)
 
@@ -562,6 +564,7 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         row: FrameRow = h["frames"]
         add("")
         add(_frame_table([row]))
+    out += format_export(*results.export)
     if results.errors:
         add("")
         add("## Not measured")
@@ -658,6 +661,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("edits", lambda: run_edits(ctx, cache, args, results, say)),
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
+        ("export", lambda: setattr(results, "export", run_export(
+            ctx, args.real or meshes.real_models(args.models), args.resolutions[0], say))),
     ]
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))

@@ -48,6 +48,13 @@ def _guarded(job: Job, ctx: moderngl.Context | None,
         return JobResult(job.mesh, error=error_sentence(job, error))
 
 
+def _worker_start(threads: int) -> None:
+    """llvmpipe starts one rasteriser thread per core in every context: with a worker per
+    core they would fight over the cores, so each worker gets its share (unless the user
+    chose LP_NUM_THREADS). Read when the driver starts, so set before the first context."""
+    os.environ.setdefault("LP_NUM_THREADS", str(threads))
+
+
 def _worker_run(job: Job) -> JobResult:
     global _WORKER_CONTEXT
     if _WORKER_CONTEXT is None:
@@ -80,7 +87,9 @@ def run_batch(jobs: Sequence[Job], workers: int,
         return results
     ordered: list[JobResult | None] = [None] * len(jobs)
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_start,
+                             initargs=(threads,)) as pool:
         futures = {pool.submit(_worker_run, job): k for k, job in enumerate(jobs)}
         try:
             for future in as_completed(futures):
