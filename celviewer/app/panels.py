@@ -35,6 +35,7 @@ from celviewer.app.option_widgets import (
     vector_option,
 )
 from celviewer.app.state import UiState
+from celviewer.app.turntable import draw_turntable
 from celviewer.app.widgets import (
     section_header,
     slider_float,
@@ -331,6 +332,7 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
         actions.run("screenshot")
     if state.last_screenshot:
         imgui.text_wrapped(f"last: {state.last_screenshot}")
+    draw_turntable(state, actions)
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:

@@ -84,6 +84,7 @@ class TestProbe:
             "typing": window.platform.wants_text,
             "open_field": state.fields.open.text,
             "last_screenshot": state.last_screenshot,
+            "turntable": getattr(state.turntable, "status", None),
             "selected_light": state.selected,
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,

@@ -11,6 +11,7 @@ to them through this object and not through the panels.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from celviewer.app.config import RecentFiles
 from celviewer.app.input import ViewportInput
@@ -55,6 +56,12 @@ class UiState:
     show_panel: bool = True
     screenshot_at_window_size: bool = True
     last_screenshot: str | None = None
+    #: The window's Turntable... (celviewer.app.turntable): the run under way or last run,
+    #: and its options.
+    turntable: Any = None
+    turntable_open: bool = False
+    turntable_frames: int = 72
+    turntable_format: str = ".gif"
     fields: PathFields = field(default_factory=PathFields)
     #: A panel section to open and scroll to on the next frame.
     open_section: str | None = None

@@ -157,7 +157,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         mesh built 2.5 times slower at 60 frames a second); a few frames a second idle."""
         interacting = (time.monotonic() - self._last_input < IDLE_AFTER_SECONDS
                        or self.dialogs.busy or self.viewport_input.drag_mode is not None
-                       or self._screenshot_requested)
+                       or self._screenshot_requested or self._turntable_busy())
         if interacting:
             return ACTIVE_FRAME_SECONDS
         return LOADING_FRAME_SECONDS if self.loader.busy else IDLE_FRAME_SECONDS
@@ -200,6 +200,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         if self._screenshot_requested:
             self._screenshot_requested = False
             self._take_screenshot()
+        self._step_turntable()
         self._record_history()
         self._autosave()
         if self.probe is not None:
@@ -439,6 +440,57 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.state.last_screenshot = str(path)
         height, width = rgba.shape[:2]
         self.messages.info(f"Saved screenshot {path} ({width}x{height})")
+
+    # --- turntable ---------------------------------------------------------------------------
+
+    def _turntable_busy(self) -> bool:
+        run = self.state.turntable
+        return run is not None and run.busy
+
+    def start_turntable(self) -> None:
+        from celviewer.app.turntable import TurntableRun
+
+        state, mesh = self.state, self.state.mesh
+        if mesh is None or self._turntable_busy():
+            return
+        size = self._viewport_pixels() if state.screenshot_at_window_size else \
+            self.settings.export.size
+        try:
+            state.turntable = TurntableRun.start(self.settings, mesh, size,
+                                                 state.turntable_frames, state.turntable_format)
+        except CelviewerError as error:
+            self.messages.error(f"The turntable cannot start: {error}")
+        except OSError as error:
+            self.messages.error(f"{self.settings.export.folder}: cannot save there "
+                                f"({error.strerror}).")
+
+    def cancel_turntable(self) -> None:
+        if self._turntable_busy():
+            self.state.turntable.cancel()
+            self.messages.info("Turntable cancelled; nothing was written")
+
+    def _step_turntable(self) -> None:
+        """One frame of a running turntable per UI frame; the result when it ends."""
+        run = self.state.turntable
+        if run is None:
+            return
+        if run.status == "rendering":
+            if run.mesh is not self.state.mesh:  # the renderer now holds another mesh
+                run.cancel()
+                self.messages.error("Turntable cancelled: another mesh was opened")
+                return
+            try:
+                run.step(self.renderer)
+            except (CelviewerError, moderngl.Error) as error:
+                run.cancel()
+                self.messages.error(f"The turntable failed: {error}")
+        elif run.status == "done":
+            self.state.last_screenshot = str(run.path.resolve())
+            self.messages.info(f"Saved turntable {run.path.resolve()} ({run.count} frames)")
+            self.state.turntable = None
+        elif run.status == "failed":
+            self.messages.error(f"The turntable failed: {run.error}")
+            self.state.turntable = None
 
     def _viewport_pixels(self) -> tuple[int, int]:
         ratio = self.pixel_ratio

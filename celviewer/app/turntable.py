@@ -1,0 +1,158 @@
+"""The window's Turntable...: frames rendered one per UI frame, so the window stays
+responsive, then encoded on a thread; a progress bar and Cancel in the Screenshot section.
+
+The run holds a copy of the settings taken at the start: editing the look meanwhile does
+not change the frames already made. It writes ``folder/STEM-turntable-NNNN.EXT`` with the
+first free number, atomically, never overwriting.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from imgui_bundle import imgui
+
+from celviewer.core.errors import CelviewerError
+from celviewer.core.files import next_free_path
+from celviewer.export.jobs import Job
+from celviewer.export.plan import output_kind
+from celviewer.export.sheet import Variant
+from celviewer.export.turntable import MAX_FRAMES, turntable_angles
+from celviewer.export.writers import encode_animated, encode_video, video_problem, write_bytes
+from celviewer.options import Settings
+
+if TYPE_CHECKING:
+    from celviewer.app.actions import Actions
+    from celviewer.app.state import UiState
+    from celviewer.core.meshdata import RenderMesh
+    from celviewer.core.render.renderer import Renderer
+
+#: What the format combo offers, as file suffixes.
+FORMATS = (".gif", ".png", ".webp", ".mp4", ".webm")
+FORMAT_NAMES = ("GIF", "animated PNG", "WebP", "MP4 video", "WebM video")
+
+
+@dataclass(eq=False)
+class TurntableRun:
+    """One export in progress: ``step`` renders the next frame; after the last, the file is
+    encoded and written on a thread. ``status``: rendering, encoding, done, failed,
+    cancelled."""
+
+    job: Job
+    mesh: RenderMesh
+    path: Path
+    frames: list[np.ndarray] = field(default_factory=list)
+    status: str = "rendering"
+    error: str | None = None
+    _thread: threading.Thread | None = None
+    _cancelled: bool = False
+
+    @classmethod
+    def start(cls, settings: Settings, mesh: RenderMesh, size: tuple[int, int], count: int,
+              suffix: str) -> TurntableRun:
+        """Raises CelviewerError (or OSError for the folder) when it cannot start."""
+        snapshot = settings.copy()
+        snapshot.export.size = size
+        folder = Path(snapshot.export.folder).expanduser()
+        folder.mkdir(parents=True, exist_ok=True)
+        path = next_free_path(folder, f"{Path(mesh.name).stem}-turntable", suffix)
+        kind = output_kind(str(path), count)
+        job = Job(mesh.name, [Variant("", snapshot)], str(path), kind, count,
+                  snapshot.export.fps)
+        if kind.kind == "video":
+            problem = video_problem(path.name, size)
+            if problem is not None:
+                raise problem
+        return cls(job, mesh, path)
+
+    @property
+    def count(self) -> int:
+        assert self.job.turntable is not None
+        return self.job.turntable
+
+    @property
+    def progress(self) -> float:
+        return len(self.frames) / self.count
+
+    @property
+    def busy(self) -> bool:
+        return self.status in ("rendering", "encoding")
+
+    def step(self, renderer: Renderer) -> None:
+        """Render the next frame (the renderer holds ``mesh``), or start the encoding."""
+        from celviewer.export.jobs import render_view
+
+        if self.status != "rendering":
+            return
+        angles = turntable_angles(self.count)
+        self.frames.append(render_view(self.job, renderer, angles[len(self.frames)]))
+        if len(self.frames) == self.count:
+            self.status = "encoding"
+            self._thread = threading.Thread(target=self._encode, name="turntable",
+                                            daemon=True)
+            self._thread.start()
+
+    def _encode(self) -> None:
+        try:
+            suffix = self.job.kind.suffix
+            if self.job.kind.kind == "video":
+                data = encode_video(self.frames, suffix, self.job.fps)
+            else:
+                data = encode_animated(self.frames, suffix, self.job.fps,
+                                       keep_alpha=self.job.settings.view.transparent)
+            if not self._cancelled:
+                write_bytes(self.path, data, overwrite=False)
+        except (CelviewerError, OSError, ValueError, RuntimeError) as error:
+            self.error = str(error)
+            self.status = "failed"
+        else:
+            self.status = "cancelled" if self._cancelled else "done"
+        finally:
+            self.frames = []
+
+    def cancel(self) -> None:
+        """Stop now: no file is written (a write already under way completes)."""
+        self._cancelled = True
+        if self.status == "rendering":
+            self.status = "cancelled"
+            self.frames = []
+
+    def wait(self, timeout: float | None = None) -> None:
+        if self._thread is not None:
+            self._thread.join(timeout)
+
+
+def draw_turntable(state: UiState, actions: Actions) -> None:
+    """The Screenshot section's Turntable...: options, then a progress bar and Cancel."""
+    run: TurntableRun | None = state.turntable
+    if run is not None and run.busy:
+        done = len(run.frames) if run.status == "rendering" else run.count
+        label = f"{done}/{run.count} frames" if run.status == "rendering" else "encoding..."
+        imgui.progress_bar(done / run.count, imgui.ImVec2(-1, 0), label)
+        if imgui.button("Cancel"):
+            actions.commands.cancel_turntable()
+        return
+    if imgui.button("Turntable..."):
+        state.turntable_open = not state.turntable_open
+    if not state.turntable_open:
+        return
+    changed, count = imgui.input_int("frames", state.turntable_frames)
+    if changed:
+        state.turntable_frames = max(2, min(MAX_FRAMES, count))
+    index = FORMATS.index(state.turntable_format) if state.turntable_format in FORMATS else 0
+    changed, picked = imgui.combo("format", index, list(FORMAT_NAMES))
+    if changed:
+        state.turntable_format = FORMATS[picked]
+    from celviewer.app.option_widgets import slider_option
+
+    problem = slider_option(state.settings, "export.fps", "fps", "%.0f")
+    if problem:
+        state.messages.error(f"{problem}.")
+    imgui.text_disabled(f"{state.turntable_frames} frames at {state.settings.export.fps:g} fps,"
+                        " window or chosen size as above")
+    if imgui.button("Start turntable"):
+        actions.commands.start_turntable()
