@@ -163,6 +163,16 @@ def _toggle_help(state: UiState, commands: Commands) -> None:
     state.show_help = not state.show_help
 
 
+def _toggle_compare(state: UiState, commands: Commands) -> None:
+    """The Compare view on and off; the first time, the current look is saved for it."""
+    if state.compare_saved is None:
+        state.compare_saved = state.settings.copy()
+        state.messages.info("Saved the look for comparison; change it to compare")
+        state.compare_mode = "split"
+    else:
+        state.compare_mode = "off" if state.compare_mode != "off" else "split"
+
+
 def _toggle_gizmos(state: UiState, commands: Commands) -> None:
     state.show_gizmos = not state.show_gizmos
 
@@ -220,6 +230,11 @@ ACTIONS: tuple[Action, ...] = (
            menu=MenuEntry("View", "Frame the mesh")),
     Action("reset_view", "Reset the camera", (Key("HOME", "Home"),), edit=_reset_view,
            menu=MenuEntry("View", "Reset the camera")),
+    Action("compare", "Compare with the saved look (the first time, save this one)",
+           (Key("C"),), command=_toggle_compare,
+           menu=MenuEntry("View", "Compare with the saved look",
+                          checked=lambda s: s.compare_saved is not None
+                          and s.compare_mode != "off")),
     Action("toggle_projection", "Perspective / orthographic",
            (Key("NUM_5", "Numpad 5"), Key("P")), edit=_toggle_projection,
            menu=MenuEntry("View", "Perspective / orthographic")),

@@ -18,6 +18,7 @@ from imgui_bundle import imgui
 
 from celviewer.app import files
 from celviewer.app.actions import MENUS, Actions, menu_actions, menu_shortcut, shortcut_help
+from celviewer.app.compare import draw_compare_section
 from celviewer.app.input import (
     MOUSE_HELP,
     Viewport,
@@ -367,6 +368,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Outline", _draw_outline_section, True),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
+    ("Compare", draw_compare_section, False),
     ("Session", _draw_session_section, False),
 )
 

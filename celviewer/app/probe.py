@@ -85,6 +85,7 @@ class TestProbe:
             "open_field": state.fields.open.text,
             "last_screenshot": state.last_screenshot,
             "turntable": getattr(state.turntable, "status", None),
+            "compare": state.compare_mode if state.compare_saved is not None else None,
             "selected_light": state.selected,
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,

@@ -62,6 +62,10 @@ class UiState:
     turntable_open: bool = False
     turntable_frames: int = 72
     turntable_format: str = ".gif"
+    #: The Compare view (celviewer.app.compare): the saved look, how it is shown.
+    compare_saved: Settings | None = None
+    compare_mode: str = "off"
+    compare_split: float = 0.5
     fields: PathFields = field(default_factory=PathFields)
     #: A panel section to open and scroll to on the next frame.
     open_section: str | None = None

@@ -30,6 +30,7 @@ from imgui_bundle import imgui, implot
 from celviewer import ASSETS_DIR
 from celviewer.app import files
 from celviewer.app.actions import Actions
+from celviewer.app.compare import CompareView, comparing, draw_compare_labels, saved_look_seen_now
 from celviewer.app.config import RecentFiles, last_session_path
 from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
@@ -113,6 +114,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.renderer = Renderer(self.ctx)
         self.gizmos = GizmoRenderer(self.ctx)
+        self.compare = CompareView(self.ctx)
         self._scene_colour: moderngl.Renderbuffer | None = None
         self._scene_depth: moderngl.Renderbuffer | None = None
         self._scene_framebuffer: moderngl.Framebuffer | None = None
@@ -187,6 +189,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport = draw_panels(self.state, self.actions)
         self._draw_scene()
         draw_overlays(self.state, self.viewport)
+        draw_compare_labels(self.state, self.viewport)
         imgui.render()
         screen = self.wnd.fbo
         screen.use()
@@ -245,17 +248,26 @@ class ViewerApp(moderngl_window.WindowConfig):
             settings = replace(settings, view=replace(settings.view, msaa=0))
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
+        state = self.state
+        compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
+            else None
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
-                     self.viewport_input.selected, ui_scale())
+                     self.viewport_input.selected, ui_scale(), repr(compare),
+                     state.compare_mode, state.compare_split)
         self._scene_rendered = scene_key != self._scene_key
         if not self._scene_rendered:
             return
         self._scene_key = scene_key
         try:
-            self.renderer.render(target, settings, size)
+            if compare is None:
+                self.renderer.render(target, settings, size)
+            else:
+                self.compare.render(self.renderer, target, settings, compare, size,
+                                    state.compare_mode, state.compare_split)
         except CelviewerError as error:
             self.messages.error(str(error))
-        if self.state.show_gizmos:
+        # side by side, the gizmos would stand over the wrong half
+        if self.state.show_gizmos and not (compare and state.compare_mode == "side by side"):
             view = self.view()
             batch = build_gizmos(self.settings.lights, view, self.viewport_input.selected,
                                  ui_scale())
@@ -603,6 +615,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._autosave(force=True)
         self._release_scene_target()
         self.gizmos.release()
+        self.compare.release()
         self.renderer.release()
         self.imgui_renderer.release()
         implot.destroy_context()

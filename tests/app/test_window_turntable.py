@@ -32,3 +32,21 @@ def test_shift_f12_writes_a_turntable_while_the_window_draws(start_viewer):  # n
     assert gif.n_frames == 72 and gif.size == (width, height)
     frames = [np.asarray(f.convert("RGB")).copy() for f in ImageSequence.Iterator(gif)]
     assert np.any(frames[0] != frames[18])
+
+
+def test_c_compares_the_current_look_with_the_saved_one(start_viewer):  # noqa: F811
+    viewer = start_viewer(view={"msaa": 0})
+    viewer.move(60, 300)
+    viewer.key("c")
+    state = viewer.wait(lambda s: s["compare"] == "split")
+    viewer.settle(3)
+    width = int(state["viewport"][2])
+    picture = viewer.viewport(viewer.grab())
+    divider = picture[:, width // 2 - 1:width // 2 + 1]
+    # the split line runs down the viewport (a message toast may cover a little of it)
+    assert (divider >= 250).all(axis=(1, 2)).mean() > 0.75
+    viewer.key("c")
+    viewer.wait(lambda s: s["compare"] == "off")
+    viewer.settle(3)
+    picture = viewer.viewport(viewer.grab())
+    assert (picture[:, width // 2 - 1:width // 2 + 1] >= 250).all(axis=(1, 2)).mean() < 0.5
