@@ -12,7 +12,7 @@ import argparse
 import glob
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import UnionType
 from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
@@ -218,22 +218,33 @@ def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
 _SHEET_FLAGS = ("--ramp",)
 
 
+#: A repeated flag's values and how one value changes a cell's settings.
+SheetAxis = tuple[list[str], Callable[[Settings, str], None]]
+
+
+def _sheet_axes(args: argparse.Namespace) -> list[SheetAxis]:
+    """The sheet flags given more than once. Each value goes through the same check and
+    application as the flag given once."""
+    axes: list[SheetAxis] = []
+    for option in cli_options():
+        values = getattr(args, "opt_" + "_".join(option.path))
+        if option.flag in _SHEET_FLAGS and isinstance(values, list) and len(values) > 1:
+            axes.append((values, lambda s, v, option=option: _apply_option(s, option, v)))
+    return axes
+
+
 def _sheet_variants(args: argparse.Namespace, settings: Settings) -> list[Variant]:
     """The cells of a comparison sheet: one per value of each repeated sheet flag (their
-    product where several are repeated), or the one picture. Each value goes through the
-    same check and application as the flag given once."""
+    product where several are repeated), or the one picture."""
     from celviewer.export.sheet import Variant
 
     cells = [Variant("", settings)]
-    for option in cli_options():
-        values = getattr(args, "opt_" + "_".join(option.path))
-        if option.flag not in _SHEET_FLAGS or not isinstance(values, list) or len(values) < 2:
-            continue
+    for values, apply in _sheet_axes(args):
         grown = []
         for cell in cells:
             for value in values:
                 variant = cell.settings.copy()
-                _apply_option(variant, option, value)
+                apply(variant, value)
                 label = " / ".join(filter(None, (cell.label, _variant_label(value))))
                 grown.append(Variant(label, variant))
         cells = grown

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TYPE_CHECKING
@@ -53,6 +54,9 @@ def _worker_start(threads: int) -> None:
     core they would fight over the cores, so each worker gets its share (unless the user
     chose LP_NUM_THREADS). Read when the driver starts, so set before the first context."""
     os.environ.setdefault("LP_NUM_THREADS", str(threads))
+    # Ctrl+C reaches the whole process group: the calling process answers it (exit 130)
+    # and stops handing out jobs; a worker finishes the file it is writing, quietly.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _worker_run(job: Job) -> JobResult:
