@@ -12,7 +12,7 @@ import numpy as np
 
 from celviewer.core.errors import CelviewerError
 from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
-from celviewer.export.sheet import Variant, compose_sheet
+from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
 from celviewer.export.writers import (
     encode_animated,
@@ -75,7 +75,8 @@ class JobResult:
 def check_job(job: Job) -> None:
     """Problems found before any rendering: a video that cannot be written here."""
     if job.kind.kind == "video":
-        problem = video_problem(job.outputs()[0].name, job.size)
+        size = sheet_size(job.size, len(job.variants)) if job.is_sheet else job.size
+        problem = video_problem(job.outputs()[0].name, size)
         if problem is not None:
             raise problem
 

@@ -30,6 +30,13 @@ def label_height(cell_height: int) -> int:
     return max(12, min(48, cell_height // 10))
 
 
+def sheet_size(cell: tuple[int, int], count: int) -> tuple[int, int]:
+    """The width and height of a sheet of ``count`` cells of ``cell`` pixels."""
+    columns = sheet_columns(count)
+    rows = math.ceil(count / columns)
+    return columns * cell[0], rows * (cell[1] + label_height(cell[1]))
+
+
 def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
     try:
         return ImageFont.load_default(size=size)

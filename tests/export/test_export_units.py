@@ -7,7 +7,7 @@ import pytest
 
 from celviewer.core.errors import CelviewerError
 from celviewer.export.plan import check_outputs, expand, frame_digits, job_outputs, output_kind
-from celviewer.export.sheet import compose_sheet, label_height
+from celviewer.export.sheet import compose_sheet, label_height, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
 from celviewer.options import Light, Settings
 
@@ -67,6 +67,7 @@ def test_sheet_layout():
     cells = [np.full((20, 30, 4), value, np.uint8) for value in (0, 128, 255)]
     sheet = compose_sheet(cells, ["a", "b", "a very long label that does not fit"])
     assert sheet.shape == (20 + label_height(20), 90, 4)
+    assert sheet_size((30, 20), 3) == (90, 20 + label_height(20))
     for k, cell in enumerate(cells):
         assert np.array_equal(sheet[:20, 30 * k:30 * (k + 1)], cell)
     five = compose_sheet([cells[0]] * 5, list("abcde"))
