@@ -174,8 +174,8 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         settings.mesh.path = mesh
     for option in cli_options():
         value = getattr(args, "opt_" + "_".join(option.path))
-        if isinstance(value, list):  # a repeated sheet flag: the first variant
-            value = value[0]
+        if option.flag in _SHEET_FLAGS and isinstance(value, list):
+            value = value[0]  # a repeatable sheet flag: the first cell's value
         if value is not None:
             _apply_option(settings, option, value)
     if args.light:
