@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
@@ -124,6 +125,43 @@ class TurntableRun:
     def wait(self, timeout: float | None = None) -> None:
         if self._thread is not None:
             self._thread.join(timeout)
+
+
+def start_turntable(state: UiState, size: tuple[int, int]) -> None:
+    """Start a run of the current look on the current mesh; a refusal is a message."""
+    assert state.mesh is not None
+    try:
+        state.turntable = TurntableRun.start(state.settings, state.mesh, size,
+                                             state.turntable_frames, state.turntable_format)
+    except CelviewerError as error:
+        state.messages.error(f"The turntable cannot start: {error}")
+    except OSError as error:
+        state.messages.error(f"{state.settings.export.folder}: cannot save there "
+                             f"({error.strerror}).")
+
+
+def step_turntable(state: UiState, renderer: Renderer) -> None:
+    """One frame of a running turntable per window frame; its result when it ends."""
+    run: TurntableRun | None = state.turntable
+    if run is None:
+        return
+    if run.status == "rendering":
+        if run.mesh is not state.mesh:  # the renderer now holds another mesh
+            run.cancel()
+            state.messages.error("Turntable cancelled: another mesh was opened")
+            return
+        try:
+            run.step(renderer)
+        except (CelviewerError, moderngl.Error) as error:
+            run.cancel()
+            state.messages.error(f"The turntable failed: {error}")
+    elif run.status == "done":
+        state.last_screenshot = str(run.path.resolve())
+        state.messages.info(f"Saved turntable {run.path.resolve()} ({run.count} frames)")
+        state.turntable = None
+    elif run.status == "failed":
+        state.messages.error(f"The turntable failed: {run.error}")
+        state.turntable = None
 
 
 def draw_turntable(state: UiState, actions: Actions) -> None:

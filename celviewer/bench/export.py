@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import argparse
 import statistics
 import tempfile
 import time
@@ -12,6 +13,7 @@ from pathlib import Path
 
 import moderngl
 
+from celviewer.bench.meshes import real_models
 from celviewer.bench.report import ms, ratio, size_text, table
 from celviewer.export.batch import run_batch
 from celviewer.export.jobs import Job, load_for_render, render_view
@@ -95,8 +97,15 @@ def measure_batch(paths: Sequence[Path], size: tuple[int, int],
     return BatchCost(len(paths), size, seconds)
 
 
-def run_export(ctx: moderngl.Context, models: Sequence[Path], size: tuple[int, int],
-               say: Callable[[str], None]) -> tuple[list[TurntableCost], list[BatchCost]]:
+ExportCosts = tuple[list[TurntableCost], list[BatchCost]]
+
+
+def run_export(ctx: moderngl.Context, args: argparse.Namespace,
+               say: Callable[[str], None]) -> ExportCosts:
+    """The bench's export section: the real models (also under --quick), the first
+    resolution."""
+    models = args.real or real_models(args.models)
+    size = args.resolutions[0]
     turntables = []
     for path in [p for p in models if p.stem in ("spot", "stanford-bunny")]:
         say(f"export: turntable of {path.name}")
