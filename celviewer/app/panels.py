@@ -18,6 +18,7 @@ from imgui_bundle import imgui
 
 from celviewer.app import files
 from celviewer.app.actions import MENUS, Actions, menu_actions, menu_shortcut, shortcut_help
+from celviewer.app.compare import draw_compare_section
 from celviewer.app.input import (
     MOUSE_HELP,
     Viewport,
@@ -36,6 +37,7 @@ from celviewer.app.option_widgets import (
     vector_option,
 )
 from celviewer.app.state import UiState
+from celviewer.app.turntable import draw_turntable
 from celviewer.app.widgets import (
     section_header,
     slider_float,
@@ -338,6 +340,7 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
         actions.run("screenshot")
     if state.last_screenshot:
         imgui.text_wrapped(f"last: {state.last_screenshot}")
+    draw_turntable(state, actions)
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:
@@ -373,6 +376,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Materials", draw_materials_section, False),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
+    ("Compare", draw_compare_section, False),
     ("Session", _draw_session_section, False),
 )
 

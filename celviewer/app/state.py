@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from celviewer.app.config import RecentFiles
 from celviewer.app.input import ViewportInput
@@ -58,6 +59,16 @@ class UiState:
     show_panel: bool = True
     screenshot_at_window_size: bool = True
     last_screenshot: str | None = None
+    #: The window's Turntable... (celviewer.app.turntable): the run under way or last run,
+    #: and its options.
+    turntable: Any = None
+    turntable_open: bool = False
+    turntable_frames: int = 72
+    turntable_format: str = ".gif"
+    #: The Compare view (celviewer.app.compare): the saved look, how it is shown.
+    compare_saved: Settings | None = None
+    compare_mode: str = "off"
+    compare_split: float = 0.5
     fields: PathFields = field(default_factory=PathFields)
     #: A panel section to open and scroll to on the next frame.
     open_section: str | None = None

@@ -34,6 +34,7 @@ from imgui_bundle import imgui, implot
 from celviewer import ASSETS_DIR
 from celviewer.app import files
 from celviewer.app.actions import Actions
+from celviewer.app.compare import CompareView, comparing, draw_compare_labels, saved_look_seen_now
 from celviewer.app.config import RecentFiles, last_session_path
 from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
@@ -49,6 +50,7 @@ from celviewer.app.ramp_editor import RampEditor
 from celviewer.app.redraw import SPINNER_SECONDS, MotionQuality, RedrawScheduler
 from celviewer.app.screenshots import read_window, save_screenshot
 from celviewer.app.state import UiState
+from celviewer.app.turntable import start_turntable, step_turntable
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError, first_line
@@ -62,6 +64,8 @@ DEFAULT_WINDOW_SIZE = (1280, 800)
 AUTOSAVE_SECONDS = 5.0
 #: A native dialog runs on its own thread; its answer is looked for this often.
 DIALOG_POLL_SECONDS = 0.1
+#: A turntable's encoding thread is looked at this often, to report its file.
+TURNTABLE_POLL_SECONDS = 0.1
 #: A typed field's cursor blinks: frames at this interval while one has the keyboard.
 TEXT_CURSOR_SECONDS = 0.5
 
@@ -119,6 +123,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
         self.gizmos = GizmoRenderer(self.ctx)
+        self.compare = CompareView(self.ctx)
         self._scene_colour: moderngl.Renderbuffer | None = None
         self._scene_depth: moderngl.Renderbuffer | None = None
         self._scene_framebuffer: moderngl.Framebuffer | None = None
@@ -178,6 +183,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         restore = self.motion.restore_in()
         if restore is not None:
             self.redraw.request(restore)
+        if self._turntable_busy():  # a frame of it per window frame; then the encoding's end
+            run = self.state.turntable
+            self.redraw.request(0.0 if run.status == "rendering" else TURNTABLE_POLL_SECONDS)
 
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
@@ -188,6 +196,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport = draw_panels(self.state, self.actions)
         self._draw_scene()
         draw_overlays(self.state, self.viewport)
+        draw_compare_labels(self.state, self.viewport)
         imgui.render()
         screen = self.wnd.fbo
         screen.use()
@@ -201,6 +210,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         if self._screenshot_requested and not self.previewing:  # always the full mesh
             self._screenshot_requested = False
             self._take_screenshot()
+        self._step_turntable()
         self._record_history()
         self._autosave()
         if self.probe is not None:
@@ -246,19 +256,29 @@ class ViewerApp(moderngl_window.WindowConfig):
         settings = quality.settings
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
+        state = self.state
+        compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
+            else None
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
-                     self.viewport_input.selected, ui_scale(), quality.reduced_mesh, quality.fxaa)
+                     self.viewport_input.selected, ui_scale(), quality.reduced_mesh, quality.fxaa,
+                     repr(compare), state.compare_mode, state.compare_split)
         if scene_key == self._scene_key:
             return
         self._scene_key = scene_key
         try:
-            self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
-                                 fxaa=quality.fxaa)
-            drawn = self.renderer.reduced_mesh if quality.reduced_mesh else self.renderer.mesh
+            if compare is None:
+                self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
+                                     fxaa=quality.fxaa)
+            else:  # the two looks side by side: the full mesh, without reductions
+                self.compare.render(self.renderer, target, settings, compare, size,
+                                    state.compare_mode, state.compare_split)
+            drawn = self.renderer.reduced_mesh if quality.reduced_mesh and compare is None \
+                else self.renderer.mesh
             self.drawn_triangles = drawn.triangle_count if drawn is not None else None
         except CelviewerError as error:
             self.messages.error(str(error))
-        if self.state.show_gizmos:
+        # side by side, the gizmos would stand over the wrong half
+        if self.state.show_gizmos and not (compare and state.compare_mode == "side by side"):
             view = self.view()
             batch = build_gizmos(self.settings.lights, view, self.viewport_input.selected,
                                  ui_scale())
@@ -474,6 +494,26 @@ class ViewerApp(moderngl_window.WindowConfig):
         height, width = rgba.shape[:2]
         self.messages.info(f"Saved screenshot {path} ({width}x{height})")
 
+    # --- turntable ---------------------------------------------------------------------------
+
+    def _turntable_busy(self) -> bool:
+        run = self.state.turntable
+        return run is not None and run.busy
+
+    def start_turntable(self) -> None:
+        if self.state.mesh is not None and not self._turntable_busy():
+            size = self._viewport_pixels() if self.state.screenshot_at_window_size else \
+                self.settings.export.size
+            start_turntable(self.state, size)
+
+    def cancel_turntable(self) -> None:
+        if self._turntable_busy():
+            self.state.turntable.cancel()
+            self.messages.info("Turntable cancelled; nothing was written")
+
+    def _step_turntable(self) -> None:
+        step_turntable(self.state, self.renderer)
+
     def _viewport_pixels(self) -> tuple[int, int]:
         ratio = self.pixel_ratio
         return (max(round(self.viewport.width * ratio), 1),
@@ -588,6 +628,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._autosave(force=True)
         self._release_scene_target()
         self.gizmos.release()
+        self.compare.release()
         self.renderer.release()
         self.state.thumbnails.release()
         self.imgui_renderer.release()
