@@ -9,6 +9,7 @@ Precedence: defaults < session file < flags.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -18,8 +19,11 @@ from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
+from celviewer.core.render import camera as camera_math
+from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.options import (
     CliOption,
+    Light,
     Settings,
     cli_options,
     dotted,
@@ -38,7 +42,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a bad flag in one line, without the usage block."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see celviewer --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see {self.prog} --help)\n")
 
 
 def _scalar_type(hint: Any) -> Any:
@@ -55,6 +59,7 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                                   "help": option.help}
         if hint is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
+            kwargs["help"] += f" (default: {_default_text(option)})"
         else:
             kwargs["metavar"] = option.metavar
             choices = option.spec.choices
@@ -65,15 +70,47 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            if option.default is not None and not isinstance(option.default, tuple):
-                kwargs["help"] += f" (default: {option.default})"
+            default = _default_text(option) if option.default is not None else \
+                "the mesh's own"
+            kwargs["help"] += f" (default: {default})"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
                         help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
-                             "radius, unit-sphere space); repeat for several lights")
+                             "radius, unit-sphere space); repeat for several lights (default: "
+                             "one key light from the camera's upper side)")
     parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
-                        help="orbit the default camera, in degrees")
-    parser.add_argument("--session", metavar="FILE", help="start from a saved session")
+                        help="orbit the camera, in degrees; 0,0 looks at the front (+Z) "
+                             f"(default for a mesh: {FIRST_AZIMUTH:g},{FIRST_ELEVATION:g}, "
+                             "three-quarter front from above)")
+    parser.add_argument("--zoom", type=_checked(parse_zoom), metavar="FACTOR",
+                        help="frame the mesh, then come closer by FACTOR (1 = framed, 2 = twice "
+                             "as large, 0.5 = half as large)")
+    parser.add_argument("--session", metavar="FILE",
+                        help="start from a saved session (default: none; without MESH, the "
+                             "bundled default scene)")
+
+
+def _default_text(option: CliOption) -> str:
+    """A default as it is typed on the command line (800x600, #b3b3b3, article)."""
+    value = option.default
+    if option.flag == "--size":
+        return f"{value[0]}x{value[1]}"
+    if isinstance(value, tuple):
+        channels = value if len(value) == 3 or value[3] < 1.0 else value[:3]
+        return ",".join(f"{c:g}" for c in channels)
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return str(value)
+
+
+def parse_zoom(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--zoom: expected a number like 0.5 or 2, got {text!r}") from None
+    if not (math.isfinite(value) and 1e-3 <= value <= 1e3):
+        raise ValueError(f"--zoom: must be between 0.001 and 1000, got {text!r}")
+    return value
 
 
 def _checked(parse: Any) -> Any:
@@ -92,8 +129,11 @@ def _checked(parse: Any) -> Any:
 def build_viewer_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="celviewer",
+        usage="celviewer [-h] {render} ... | celviewer [options] [MESH]",
         description="Cel-shading viewer. Opens a window on MESH (or the default scene). "
-                    "Use 'celviewer render MESH -o out.png' to export without a window.",
+                    "'celviewer render MESH -o out.png' exports a PNG without a window: "
+                    "see 'celviewer render --help' for its options.",
+        epilog=_ramp_presets_text(),
     )
     parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
     parser.add_argument("--version", action="version", version=f"celviewer {__version__}")
@@ -105,7 +145,8 @@ def build_viewer_parser() -> argparse.ArgumentParser:
 
 def build_render_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="celviewer render",
-                     description="Render MESH (or the default scene) to a PNG, without a display.")
+                     description="Render MESH (or the default scene) to a PNG, without a display.",
+                     epilog=_ramp_presets_text())
     parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
     parser.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG to write")
     parser.add_argument("--force", action="store_true", help="overwrite OUT.png if it exists")
@@ -113,10 +154,22 @@ def build_render_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def resolve_settings(args: argparse.Namespace) -> Settings:
-    """Defaults < session file < flags. No mesh and no session means the default scene."""
+def _ramp_presets_text() -> str:
+    from celviewer.core.shading.ramp import preset_names
+
+    return ("ramp presets for --ramp: " + ", ".join(preset_names()) +
+            ". Output: an existing file is kept unless --force is given.")
+
+
+def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Settings:
+    """Defaults < session file < flags. No mesh and no session means the default scene.
+    A mesh without a session is framed from the first view (three-quarter front, above)
+    with the key light from the camera's upper side; ``aspect`` is the picture's."""
     session = args.session or (None if args.mesh else str(DEFAULT_SCENE))
     settings = load_session(session) if session else Settings()
+    if session is None:
+        camera_math.reset(settings.camera, aspect)
+        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if args.mesh:
         if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
                 Path(args.mesh).resolve():
@@ -130,6 +183,9 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    if args.zoom is not None:
+        camera_math.frame(settings.camera, aspect)
+        settings.camera.distance /= args.zoom
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
     if problem:
         path, text = problem
@@ -169,7 +225,8 @@ def run_render(argv: Sequence[str]) -> int:
         raise CelviewerError(output.name, "the output must be a .png file")
     if output.exists() and not args.force:
         raise CelviewerError(output.name, "already exists; use --force to overwrite it")
-    settings = resolve_settings(args)
+    size = args.opt_export_size
+    settings = resolve_settings(args, aspect=(size[0] / size[1]) if size else 4 / 3)
     if settings.mesh.path is None:
         raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
 
@@ -178,10 +235,11 @@ def run_render(argv: Sequence[str]) -> int:
     from celviewer.core.render.offscreen import render_image
 
     mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,
-                     crease_angle=settings.mesh.crease_angle)
+                     crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
     if settings.shading.mode == "textured" and mesh.texture is None:
-        raise CelviewerError(f"{mesh.name}: has no texture for --mode textured; "
-                             "name one with --texture FILE.")
+        # As in the window: the picture is still made, cel-shaded.
+        print(f"celviewer: {mesh.name}: has no texture, so --mode textured draws it cel-shaded "
+              "(name one with --texture FILE).", file=sys.stderr)
     for warning in mesh.source.warnings:
         print(f"celviewer: {warning}", file=sys.stderr)
     image = render_image(settings, mesh, settings.export.size)
@@ -220,8 +278,19 @@ def run_viewer(argv: Sequence[str]) -> int:
     return open_window(settings, session_path=args.session)
 
 
+def _join_signed_values(argv: list[str]) -> list[str]:
+    """``--up -z`` as ``--up=-z``: argparse would take ``-z`` for a flag."""
+    joined: list[str] = []
+    for index, word in enumerate(argv):
+        if index and argv[index - 1] == "--up" and word[:1] == "-" and joined[-1] == "--up":
+            joined[-1] = f"--up={word}"
+        else:
+            joined.append(word)
+    return joined
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    argv = _join_signed_values(list(sys.argv[1:] if argv is None else argv))
     try:
         if argv and argv[0] == "render":
             return run_render(argv[1:])

@@ -34,6 +34,9 @@ OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 LightKind = Literal["directional", "point"]
+UpAxis = Literal["+y", "-y", "+z", "-z", "+x", "-x"]
+#: The model's possible up axes (``mesh.up``), in the order the window offers them.
+UP_AXES: tuple[str, ...] = typing.get_args(UpAxis)
 
 #: The GPU path keeps lights in a fixed-size uniform array.
 MAX_LIGHTS = 64
@@ -305,16 +308,21 @@ class MeshSettings:
     crease_angle: float = opt(60.0, cli="--crease-angle", metavar="DEG", valid=(-360.0, 360.0),
                               gui=(0.0, 180.0), unit="degrees",
                               help="split normals at edges sharper than this (0 turns it off)")
+    up: UpAxis = opt("+y", cli="--up",
+                     help="the model's up axis: +z turns a Z-up mesh (Blender, CAD) upright; "
+                          "the model is rotated, lights and camera keep Y up and front +Z")
 
 
 @dataclass
 class ShadingSettings:
     mode: ShadingMode = opt("cel", cli="--mode",
-                            help="flat (2.1), cel (2.2) or textured cel shading (3.1)")
+                            help="flat: plain colours, no lighting; cel: cartoon bands from the light "
+                                 "ramp; textured: the texture's colours in cartoon bands")
     lighting: LightingPath = opt("pixel", cli="--lighting",
                                  help="evaluate N.L per pixel, or per vertex as the article does")
     combine: CombineMode = opt("max", cli="--combine",
-                               help="several lights: the brightest wins (6), or sum then quantise")
+                               help="several lights: max, the brightest wins (as the article "
+                                    "does), or sum, added then put in bands once")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
                              metavar="COLOR", check=colour_problem, valid=_UNIT,
                              help="colour of a mesh without vertex colours")
@@ -330,7 +338,8 @@ class RampSettings:
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
-                      help="a ramp preset name, or a .png, .txt or .json ramp file")
+                      help="the light ramp: a preset name (listed below) or a .png, .txt "
+                           "or .json ramp file")
 
 
 @dataclass
@@ -343,10 +352,10 @@ class OutlineSettings:
                         metavar="COLOR", check=colour_problem, valid=_UNIT, help="outline colour")
     method: OutlineMethod = opt("silhouette", cli="--outline-method",
                                 gui_choices=("backface", "silhouette", "hull"),
-                                help="silhouette: every edge between a front- and a back-facing "
-                                     "triangle (the article's rule, 2.4.1); backface: the "
-                                     "article's back-face wireframe trick (2.4.2); hull: "
-                                     "inverted hull")
+                                help="silhouette: a line along every edge between a front- and a "
+                                     "back-facing triangle; backface: the back faces drawn as "
+                                     "thick wireframe behind the mesh (the article's trick); "
+                                     "hull: an inverted, enlarged copy of the mesh")
     hull_units: HullUnits = opt("screen", cli="--hull-units",
                                 help="inverted hull width in screen pixels or world units")
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",

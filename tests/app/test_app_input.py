@@ -161,7 +161,8 @@ def test_frame_and_reset_fit_the_unit_sphere():
     assert settings.camera.azimuth == 40.0
     assert 2.0 < settings.camera.distance < 5.0
     apply_settings_action(settings, "reset_view", 4 / 3)
-    assert settings.camera.azimuth == 0.0
+    # Home returns to the first view: three-quarter front from above.
+    assert (settings.camera.azimuth, settings.camera.elevation) == (-35.0, 20.0)
 
 
 def test_window_actions_are_not_settings_actions():

@@ -105,7 +105,6 @@ def test_transparent_background_writes_alpha(capsys, tmp_path, data_dir):
 
 @pytest.mark.parametrize(("argv", "message"), [
     (["render", "missing.obj", "-o", "{out}"], "missing.obj: no such file"),
-    (["render", "{suzanne}", "-o", "{out}", "--mode", "textured"], "has no texture"),
     (["render", "{suzanne}", "-o", "{out}", "--ramp", "nonsense"], "nonsense"),
     (["render", "{suzanne}", "-o", "{out}", "--light", "spot:1,2,3"], "a light must look like"),
     (["render", "{suzanne}", "-o", "{out}", "--size", "big"], "size must look like"),

@@ -15,6 +15,7 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.geometry import build_render_mesh, face_cross
+from celviewer.core.geometry.orient import orient
 from celviewer.core.io.scene import Loaded, Part
 from celviewer.core.io.table import FORMATS, SUPPORTED_EXTENSIONS, check_mesh_file
 from celviewer.core.io.textures import image_to_array, read_texture, texture_size_problem
@@ -251,10 +252,11 @@ def read_mesh(path: str | os.PathLike[str],
 
 
 def load_mesh(path: str | os.PathLike[str], texture: str | os.PathLike[str] | None = None,
-              crease_angle: float = 60.0) -> RenderMesh:
-    """``read_mesh`` then ``build_render_mesh``."""
+              crease_angle: float = 60.0, up: str = "+y") -> RenderMesh:
+    """``read_mesh``, turned so its ``up`` axis is +Y (``geometry.orient``), then
+    ``build_render_mesh``."""
     try:
-        return build_render_mesh(read_mesh(path, texture), crease_angle)
+        return build_render_mesh(orient(read_mesh(path, texture), up), crease_angle)
     except MemoryError:
         name = Path(path).name or str(path)
         raise MeshLoadError(name, "is too large to load into the memory available") from None

@@ -20,6 +20,9 @@ SCENE_RADIUS = 1.0
 #: The wheel's reach: the distance slider's range.
 MIN_DISTANCE, MAX_DISTANCE = spec("camera.distance").gui_range
 MAX_ELEVATION = 89.9
+#: Where a freshly opened mesh is seen from (and Home returns to): a three-quarter front
+#: view from above. The front is +Z (glTF's convention), so azimuth 0 faces it squarely.
+FIRST_AZIMUTH, FIRST_ELEVATION = -35.0, 20.0
 
 
 def gl_bytes(matrix: np.ndarray) -> bytes:
@@ -130,11 +133,23 @@ def frame(camera: CameraSettings, aspect: float) -> None:
     camera.distance = framing_distance(camera.fov, aspect)
 
 
-def reset(camera: CameraSettings, aspect: float) -> None:
-    defaults = CameraSettings(projection=camera.projection, fov=camera.fov)
-    camera.azimuth, camera.elevation = defaults.azimuth, defaults.elevation
-    camera.target = (0.0, 0.0, 0.0)
+def reset(camera: CameraSettings, aspect: float, zoom_factor: float = 1.0) -> None:
+    """The first view: three-quarter front from above, framed (``zoom_factor`` 2 is twice
+    as close, so the object covers four times the area)."""
+    camera.azimuth, camera.elevation = FIRST_AZIMUTH, FIRST_ELEVATION
     frame(camera, aspect)
+    camera.distance = camera.distance / zoom_factor
+
+
+def key_light_vector(camera: CameraSettings) -> tuple[float, float, float]:
+    """The default key light for a camera: from above the camera and a little to its
+    right, so the side of the object the camera sees is lit."""
+    toward_eye = orbit_direction(camera.azimuth, camera.elevation)
+    view = look_at(np.zeros(3), -toward_eye, np.array([0.0, 1.0, 0.0]))
+    right, up = view[0, :3], view[1, :3]
+    vector = 0.6 * toward_eye + 0.65 * up + 0.35 * right
+    vector = vector / np.linalg.norm(vector)
+    return (float(vector[0]), float(vector[1]), float(vector[2]))
 
 
 def project(points: np.ndarray, view_projection: np.ndarray, size: tuple[int, int]) -> np.ndarray:
