@@ -84,7 +84,8 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                              "three-quarter front from above)")
     parser.add_argument("--zoom", type=_checked(parse_zoom), metavar="FACTOR",
                         help="frame the mesh, then come closer by FACTOR (1 = framed, 2 = twice "
-                             "as large, 0.5 = half as large)")
+                             "as large, 0.5 = half as large; default: 1 for a mesh without a "
+                             "session)")
     parser.add_argument("--session", metavar="FILE",
                         help="start from a saved session (default: none; without MESH, the "
                              "bundled default scene)")

@@ -211,7 +211,7 @@ def _draw_shading_section(state: UiState, actions: Actions) -> None:
     _refused(state, radio_option(settings, "shading.lighting", "lighting",
                                  ("per pixel", "per vertex")))
     _refused(state, radio_option(settings, "shading.combine", "lights", ("brightest", "sum")))
-    tooltip("Several lights: the brightest wins (article 6), or sum then quantise once")
+    tooltip("Several lights: the brightest wins (as the article does), or sum then quantise once")
     _refused(state, colour_option(settings, "shading.base_color", "base colour"))
     _refused(state, slider_option(settings, "shading.band_softness", "band softness",
                                   "%.1f px"))

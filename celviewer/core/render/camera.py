@@ -147,7 +147,7 @@ def key_light_vector(camera: CameraSettings) -> tuple[float, float, float]:
     toward_eye = orbit_direction(camera.azimuth, camera.elevation)
     view = look_at(np.zeros(3), -toward_eye, np.array([0.0, 1.0, 0.0]))
     right, up = view[0, :3], view[1, :3]
-    vector = 0.6 * toward_eye + 0.65 * up + 0.35 * right
+    vector = 0.75 * toward_eye + 0.5 * up + 0.3 * right
     vector = vector / np.linalg.norm(vector)
     return (float(vector[0]), float(vector[1]), float(vector[2]))
 
