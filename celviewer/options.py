@@ -316,8 +316,8 @@ class MeshSettings:
 @dataclass
 class ShadingSettings:
     mode: ShadingMode = opt("cel", cli="--mode",
-                            help="flat: plain colours, no lighting; cel: cartoon bands from the light "
-                                 "ramp; textured: the texture's colours in cartoon bands")
+                            help="flat: plain colours, no lighting; cel: cartoon bands from "
+                                 "the light ramp; textured: the texture's colours in bands")
     lighting: LightingPath = opt("pixel", cli="--lighting",
                                  help="evaluate N.L per pixel, or per vertex as the article does")
     combine: CombineMode = opt("max", cli="--combine",
