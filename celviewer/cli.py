@@ -279,12 +279,17 @@ def run_viewer(argv: Sequence[str]) -> int:
     return open_window(settings, session_path=args.session)
 
 
+#: Flags whose values may start with a minus sign.
+_SIGNED_FLAGS = ("--up", "--view")
+
+
 def _join_signed_values(argv: list[str]) -> list[str]:
-    """``--up -z`` as ``--up=-z``: argparse would take ``-z`` for a flag."""
+    """``--up -z`` as ``--up=-z`` and ``--view -35,20`` as ``--view=-35,20``: argparse would
+    take ``-z`` or ``-35,20`` for a flag."""
     joined: list[str] = []
-    for index, word in enumerate(argv):
-        if index and argv[index - 1] == "--up" and word[:1] == "-" and joined[-1] == "--up":
-            joined[-1] = f"--up={word}"
+    for word in argv:
+        if joined and joined[-1] in _SIGNED_FLAGS and word[:1] == "-" and word != "--":
+            joined[-1] = f"{joined[-1]}={word}"
         else:
             joined.append(word)
     return joined

@@ -42,6 +42,8 @@ UP_AXES: tuple[str, ...] = typing.get_args(UpAxis)
 MAX_LIGHTS = 64
 #: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).
 MAX_COORDINATE = 1e6
+#: Where F12 saves, unless a session or the Screenshot panel says otherwise.
+DEFAULT_SCREENSHOT_FOLDER = "~/Pictures/celviewer"
 #: Largest image side, for exports and screenshots.
 MAX_IMAGE_SIDE = 16384
 #: A ramp's texel count (article 2.2.1 uses 16).
@@ -395,7 +397,9 @@ class ExportSettings:
     size: tuple[int, int] = opt((800, 600), cli="--size", parse=parse_size, metavar="WxH",
                                 check=size_problem, valid=(1, MAX_IMAGE_SIDE),
                                 help="image size")
-    folder: str = opt("screenshots", check=text_problem)
+    # Outside any checkout: a relative default would fill whatever folder the viewer was
+    # started in (a repository's tracked screenshots/, say).
+    folder: str = opt(DEFAULT_SCREENSHOT_FOLDER, check=text_problem)
     include_gui: bool = opt(False)
 
 

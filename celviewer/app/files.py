@@ -71,9 +71,10 @@ def load_session_file(state: UiState, commands: Commands, path: str) -> None:
     state.ramp_replaced()
     state.fields.screenshot_folder.text = loaded.export.folder
     current = state.settings.mesh
+    current.up = wanted.up  # turned by the window, or with the session's mesh
     if wanted.path and (wanted.path, wanted.texture) != (current.path, current.texture):
         state.settings.mesh.crease_angle = wanted.crease_angle
-        commands.open_mesh(wanted.path, wanted.texture)
+        commands.open_mesh(wanted.path, wanted.texture, keep_view=True)
     elif wanted.crease_angle != current.crease_angle:
         commands.set_crease_angle(wanted.crease_angle)
     state.messages.info(f"Loaded session {Path(path).name}")

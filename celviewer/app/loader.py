@@ -17,15 +17,17 @@ from pathlib import Path
 from typing import Literal
 
 from celviewer.core.errors import CelviewerError, first_line
+from celviewer.core.geometry.orient import orient, reorient
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 
-JobKind = Literal["open", "crease"]
+JobKind = Literal["open", "crease", "up"]
 
 
 @dataclass(frozen=True)
 class LoadJob:
     """What is being loaded: ``open`` reads a file, ``crease`` rebuilds normals
-    from the mesh already read."""
+    from the mesh already read, ``up`` turns it for another up axis. ``up`` is the up axis
+    the result is turned for (``core.geometry.orient``)."""
 
     number: int
     kind: JobKind
@@ -33,6 +35,7 @@ class LoadJob:
     texture: str | None
     crease_angle: float
     started: float
+    up: str = "+y"
 
     @property
     def name(self) -> str:
@@ -72,34 +75,47 @@ class MeshLoader:
         #: triangles"), set by the worker thread, shown next to the spinner.
         self.stage = ""
 
-    def open(self, path: str, texture: str | None, crease_angle: float) -> LoadJob:
-        """Start reading ``path`` (with an optional texture) and building it."""
+    def open(self, path: str, texture: str | None, crease_angle: float,
+             up: str = "+y") -> LoadJob:
+        """Start reading ``path`` (with an optional texture) and building it, turned so
+        its ``up`` axis is +Y."""
 
         def work(job: LoadJob) -> RenderMesh:
             self._set_stage(job, "reading the file")
-            source = read_mesh(path, texture)
+            source = orient(read_mesh(path, texture), up)
             self._set_stage(job, f"building {len(source.faces):,} triangles")
             return build_render_mesh(source, crease_angle)
 
-        return self._start("open", path, texture, crease_angle, work)
+        return self._start("open", path, texture, crease_angle, work, up)
 
-    def rebuild(self, source: SourceMesh, crease_angle: float) -> LoadJob:
-        """Start rebuilding normals with a new crease angle, without rereading the file."""
+    def rebuild(self, source: SourceMesh, crease_angle: float, up: str = "+y") -> LoadJob:
+        """Start rebuilding normals with a new crease angle, without rereading the file;
+        ``up`` is the axis ``source`` is already turned for."""
 
         def work(job: LoadJob) -> RenderMesh:
             self._set_stage(job, f"building {len(source.faces):,} triangles")
             return build_render_mesh(source, crease_angle)
 
-        return self._start("crease", source.path, None, crease_angle, work)
+        return self._start("crease", source.path, None, crease_angle, work, up)
+
+    def reorient(self, source: SourceMesh, from_up: str, to_up: str,
+                 crease_angle: float) -> LoadJob:
+        """Start turning ``source`` (turned for ``from_up``) for ``to_up`` instead."""
+
+        def work(job: LoadJob) -> RenderMesh:
+            self._set_stage(job, f"turning {len(source.faces):,} triangles")
+            return build_render_mesh(reorient(source, from_up, to_up), crease_angle)
+
+        return self._start("up", source.path, None, crease_angle, work, to_up)
 
     def _set_stage(self, job: LoadJob, stage: str) -> None:
         if self.job is not None and self.job.number == job.number:
             self.stage = stage
 
     def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
-               work: Callable[[LoadJob], RenderMesh]) -> LoadJob:
+               work: Callable[[LoadJob], RenderMesh], up: str) -> LoadJob:
         self._counter += 1
-        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic())
+        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic(), up)
         self.job = job
         self.stage = "starting"
 

@@ -292,6 +292,9 @@ def _draw_view_section(state: UiState, actions: Actions) -> None:
     _refused(state, drag_option(settings, "camera.azimuth", "azimuth", 0.5, "%.1f"))
     _refused(state, drag_option(settings, "camera.elevation", "elevation", 0.5, "%.1f"))
     _refused(state, drag_option(settings, "camera.distance", "distance", 0.01, "%.2f"))
+    _refused(state, combo_option(settings, "mesh.up", "model up axis"))
+    tooltip("The model's up axis: +z stands a Z-up mesh (Blender, CAD) upright. The model "
+            "turns; lights and camera keep Y up and the front at +Z")
     if imgui.button("Frame (F)"):
         actions.run("frame")
     imgui.same_line()

@@ -46,6 +46,7 @@ from celviewer.app.state import UiState
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError, RenderError, first_line
+from celviewer.core.render import camera as camera_math
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, parse_size, to_dict
@@ -101,6 +102,10 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._screenshot_requested = False
         self._drag_button: int | None = None
         self._remembered_jobs: set[int] = set()
+        #: Jobs whose mesh gets the first view and key light when it arrives.
+        self._fresh_view_jobs: set[int] = set()
+        #: The up axis the current mesh is turned for, and the one last asked of the loader.
+        self._mesh_up = self._requested_up = settings.mesh.up
         self._last_input = time.monotonic()
         self._last_autosave = time.monotonic()
         self._autosaved: dict[str, Any] | None = None
@@ -120,7 +125,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         if settings.mesh.path:
             # A mesh named on the command line is worth remembering; the bundled scene is not.
             bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
-            self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled)
+            self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
+                           keep_view=True)
         self._update_title()
 
     @property
@@ -181,6 +187,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
+        self._sync_up_axis()
         self._poll_dialogs()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
@@ -262,25 +269,42 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     # --- meshes ----------------------------------------------------------------------------------
 
-    def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True) -> None:
+    def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
+                  keep_view: bool = False) -> None:
         """Start loading ``path`` on the worker thread; the current mesh stays until
-        the new one is ready, and stays for good if loading fails."""
+        the new one is ready, and stays for good if loading fails. Unless ``keep_view``
+        (a session's mesh, a reload), the new mesh is seen from the first view with the
+        key light from the camera's upper side, as ``celviewer render MESH`` draws it."""
+        up = self._requested_up = self.settings.mesh.up
         job = self.loader.open(str(Path(path).expanduser()), texture,
-                               self.settings.mesh.crease_angle)
+                               self.settings.mesh.crease_angle, up)
         if remember:
             self._remembered_jobs.add(job.number)
+        if not keep_view:
+            self._fresh_view_jobs.add(job.number)
 
     def attach_texture(self, texture: str) -> None:
         if self.state.mesh is None or not self.settings.mesh.path:
             self.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
-        self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False)
+        self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False,
+                       keep_view=True)
 
     def set_crease_angle(self, angle: float) -> None:
         if self.state.mesh is None:
             self.settings.mesh.crease_angle = angle
             return
-        self.loader.rebuild(self.state.mesh.source, angle)
+        self.loader.rebuild(self.state.mesh.source, angle, self._mesh_up)
+
+    def _sync_up_axis(self) -> None:
+        """Turn the mesh when ``mesh.up`` changed (View panel, undo, a session)."""
+        up = self.settings.mesh.up
+        if up == self._requested_up:
+            return
+        self._requested_up = up
+        if self.state.mesh is not None:
+            self.loader.reorient(self.state.mesh.source, self._mesh_up, up,
+                                 self.settings.mesh.crease_angle)
 
     def _poll_loader(self) -> None:
         result = self.loader.poll()
@@ -290,6 +314,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     def _finish_load(self, result: LoadResult) -> None:
         job = result.job
         if result.mesh is None:
+            self._requested_up = self._mesh_up  # the up axis goes back to the mesh's own
             self.messages.error(result.error or f"{job.name}: could not be loaded.")
             if self.state.mesh is None:
                 self.settings.mesh = MeshSettings(crease_angle=self.settings.mesh.crease_angle)
@@ -304,11 +329,21 @@ class ViewerApp(moderngl_window.WindowConfig):
             return
         self.state.mesh = mesh
         self.settings.mesh.crease_angle = job.crease_angle
+        self._mesh_up = job.up
         self.messages.clear_errors()  # whatever failed before has been replaced
         if job.kind == "crease":
             self.messages.info(f"Normals rebuilt at a {job.crease_angle:g} degree crease angle",
                                topic="mesh")
             return
+        if job.kind == "up":
+            self.messages.info(f"Turned the model: its {job.up} axis is up", topic="mesh")
+            return
+        if job.number in self._fresh_view_jobs:
+            self._fresh_view_jobs.discard(job.number)
+            camera = self.settings.camera
+            camera_math.reset(camera, self.aspect())
+            self.settings.lights = [Light(vector=camera_math.key_light_vector(camera))]
+            self.viewport_input.selected = None
         self.settings.mesh.path = str(Path(job.path).resolve())
         self.settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
         if job.number in self._remembered_jobs:

@@ -28,8 +28,10 @@ from PIL import Image
 from paths import REPO
 from xvfb import virtual_display
 
-SPOT = REPO / "assets" / "spot.obj"
-SPOT_TEXTURE = REPO / "assets" / "spot_texture.png"
+# The cow as first made, facing -Z (the bundled one is turned to face +Z): the sessions
+# below look at it from azimuth 180.
+SPOT = REPO / "tests" / "data" / "meshes" / "spot.obj"
+SPOT_TEXTURE = REPO / "tests" / "data" / "meshes" / "spot_texture.png"
 WINDOW_SIZE = (800, 600)
 BACKGROUND = (0.2, 0.3, 0.55)
 
@@ -50,12 +52,17 @@ class Viewer:
         self.folder = folder
         self.state_path = folder / "state.json"
         self.config = folder / "config"
+        #: A home of its own: F12 saves into ~/Pictures/celviewer by default.
+        self.home = folder / "home"
+        self.home.mkdir(exist_ok=True)
+        self.screenshots = self.home / "Pictures" / "celviewer"
         session_path = folder / "session.json"
         session_path.write_text(json.dumps({"format": "celviewer-session", "version": 1,
                                             **session}))
         no_tools = folder / "empty-path"  # no zenity & co: dialogs fall back to typed paths
         no_tools.mkdir()
         env = {**os.environ, "DISPLAY": display, "XDG_CONFIG_HOME": str(self.config),
+               "HOME": str(self.home),
                "CELVIEWER_TEST_STATE": str(self.state_path), "PATH": str(no_tools),
                "CELVIEWER_WINDOW_SIZE": f"{WINDOW_SIZE[0]}x{WINDOW_SIZE[1]}",
                "PYTHONPATH": str(REPO)}
@@ -321,7 +328,7 @@ def test_f12_saves_numbered_pngs_into_the_screenshot_folder(start_viewer):
     viewer.key("F12")
     state = viewer.wait(lambda s: s["last_screenshot"] is not None)
     first = Path(state["last_screenshot"])
-    assert first.parent == viewer.folder / "screenshots" and first.name == "spot-0001.png"
+    assert first.parent == viewer.screenshots and first.name == "spot-0001.png"
     assert any("Saved screenshot" in m and str(first) in m for m in state["messages"])
     image = np.asarray(Image.open(first).convert("RGB"))
     width, height = (int(v) for v in state["viewport"][2:])

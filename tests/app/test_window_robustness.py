@@ -236,7 +236,7 @@ def test_soak(start_viewer, tmp_path: Path) -> None:  # noqa: F811
     assert growth < RSS_GROWTH_LIMIT_MB, (
         f"memory grew by {growth:.0f} MB between the first and a later load of spot.obj: "
         f"{report['rss_after_spot_mb']}")
-    assert len(list((viewer.folder / "screenshots").glob("*.png"))) == counts["screenshots"]
+    assert len(list(viewer.screenshots.glob("*.png"))) == counts["screenshots"]
     assert viewer.close() == 0
     last = load_session(viewer.config / "celviewer" / "last-session.json")
     assert Path(last.mesh.path or "").name == state["mesh"]
