@@ -90,6 +90,7 @@ def save_session_file(state: UiState, path: str) -> None:
         state.messages.error(f"{target.name}: cannot be written ({error.strerror}).")
         return
     state.session_path = str(target)
+    state.messages.clear_errors()  # an earlier failure (a Load of a missing file) is over
     state.messages.info(f"Saved session {target}")
 
 

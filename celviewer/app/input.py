@@ -189,14 +189,24 @@ def intersect_plane(origin: np.ndarray, direction: np.ndarray, point: np.ndarray
     return origin + t * direction
 
 
-def trackball_point(view: ViewportView, pixel: tuple[float, float]) -> np.ndarray:
+def trackball_point(view: ViewportView, pixel: tuple[float, float], *,
+                    back: bool = False) -> np.ndarray:
     """The unit vector (camera axes) under ``pixel`` on the directional-light trackball.
 
     Inside the ball the mapping is the orthographic view of a sphere, so a handle
     follows the cursor exactly; outside it the point keeps turning past the rim
-    onto the back half (one more ball radius reaches straight behind), so every
-    direction can be reached in one drag.
+    onto the other half (one more ball radius reaches straight behind), so every
+    direction can be reached in one drag. ``back`` reads the ball's back half under the
+    cursor (a handle grabbed there, a back or rim light): the front half's point would
+    turn the light the mirror way, away from the cursor.
     """
+    point = _front_trackball_point(view, pixel)
+    if back:
+        point[2] = -point[2]
+    return point
+
+
+def _front_trackball_point(view: ViewportView, pixel: tuple[float, float]) -> np.ndarray:
     offset = (np.asarray(pixel, dtype=float) - view.centre) / view.trackball_radius
     offset[1] = -offset[1]
     length = float(np.linalg.norm(offset))
@@ -337,6 +347,8 @@ class _Drag:
     # ROTATE_LIGHT: trackball point and light direction at the press.
     start_point: np.ndarray | None = None
     start_direction: np.ndarray | None = None
+    #: The handle was grabbed on the ball's back half: the cursor reads that half.
+    back_half: bool = False
 
 
 def _set_vector(light: Light, vector: np.ndarray) -> None:
@@ -402,10 +414,11 @@ class ViewportInput:
         self.selected = handle.light
         light = settings.lights[handle.light]
         if handle.part == "rotate":
-            direction = np.asarray(light.vector, dtype=float)
+            direction = view.to_camera(np.asarray(light.vector, dtype=float))
+            back = bool(direction[2] < 0.0)
             self._drag = _Drag(DragMode.ROTATE_LIGHT, pixel, pixel, handle.light,
-                               start_point=trackball_point(view, pixel),
-                               start_direction=view.to_camera(direction))
+                               start_point=trackball_point(view, pixel, back=back),
+                               start_direction=direction, back_half=back)
         elif handle.part == "radius":
             position = np.asarray(light.vector, dtype=float)
             origin, direction = view.ray(pixel)
@@ -470,7 +483,8 @@ class ViewportInput:
                     light.radius = float(np.clip(radius, MIN_LIGHT_RADIUS, MAX_LIGHT_RADIUS))
             elif drag.mode is DragMode.ROTATE_LIGHT:
                 assert drag.start_point is not None and drag.start_direction is not None
-                turned = rotate_between(drag.start_point, trackball_point(view, pixel),
+                turned = rotate_between(drag.start_point,
+                                        trackball_point(view, pixel, back=drag.back_half),
                                         drag.start_direction)
                 _set_vector(light, view.from_camera(turned))
 

@@ -36,7 +36,7 @@ from celviewer.app.option_widgets import (
 )
 from celviewer.app.state import UiState
 from celviewer.app.widgets import (
-    section_header,
+    last_rect,
     slider_float,
     tooltip,
     ui_scale,
@@ -128,24 +128,52 @@ def _draw_side_panel(state: UiState, actions: Actions, top: float, width: float,
                                            (max(width * 0.7, minimum), panel_height))
     flags = _FIXED | imgui.WindowFlags_.no_title_bar
     if imgui.begin("celviewer##panel", None, flags)[0]:
-        for name, draw, open_by_default in _SECTIONS:
-            _section(state, actions, name, draw, open_by_default)
+        _draw_tabs(state, actions)
     state.panel_width = imgui.get_window_width()
     imgui.end()
     return state.panel_width
 
 
-def _section(state: UiState, actions: Actions, name: str, draw: Section,
-             open_by_default: bool) -> None:
-    if state.open_section == name:
-        imgui.set_next_item_open(True)
-        imgui.set_scroll_here_y()
-        state.open_section = None
-    if section_header(name, open_by_default=open_by_default):
-        imgui.push_id(name)
-        draw(state, actions)
-        imgui.pop_id()
-        imgui.spacing()
+def panel_tabs() -> list[tuple[str, list[tuple[str, Section, bool]]]]:
+    """The side panel's tabs and their sections, in order: the tabs of ``_TABS`` with the
+    sections of ``_SECTIONS`` they name, then a tab of its own for every other section."""
+    by_name = {row[0]: row for row in _SECTIONS}
+    tabs = [(tab, [by_name[name] for name in names if name in by_name]) for tab, names in _TABS]
+    placed = {name for _, names in _TABS for name in names}
+    tabs += [(row[0], [row]) for row in _SECTIONS if row[0] not in placed]
+    return [(tab, rows) for tab, rows in tabs if rows]
+
+
+def _draw_tabs(state: UiState, actions: Actions) -> None:
+    """One tab bar; a tab shows its sections one under another, always open, so nothing
+    moves under the pointer when another part of the panel changes."""
+    if not imgui.begin_tab_bar("##panel_tabs", imgui.TabBarFlags_.fitting_policy_shrink):
+        return
+    wanted = state.open_section
+    if not state.tab_rects:  # the first frame: show what is marked to see first
+        wanted = wanted or next((row[0] for row in _SECTIONS if row[2]), None)
+    for tab, rows in panel_tabs():
+        flags = 0
+        if wanted is not None and any(row[0] == wanted for row in rows):
+            flags = imgui.TabItemFlags_.set_selected
+            state.open_section = None
+        selected = imgui.begin_tab_item_simple(tab, flags)
+        state.tab_rects[tab] = last_rect()
+        if not selected:
+            continue
+        for index, (name, draw, _) in enumerate(rows):
+            if len(rows) > 1 or name != tab:
+                if index:
+                    imgui.spacing()
+                imgui.separator_text(name)
+            imgui.push_id(name)
+            draw(state, actions)
+            imgui.pop_id()
+        imgui.end_tab_item()
+    imgui.end_tab_bar()
+
+
+
 
 
 # --- sections -----------------------------------------------------------------------------------
@@ -359,7 +387,9 @@ def _draw_session_section(state: UiState, actions: Actions) -> None:
     tooltip("The state the viewer had when it last closed")
 
 
-#: The side panel's sections, top to bottom: name, draw function, open at start.
+#: The side panel's sections: name, draw function, and whether it is among the first things
+#: to see (the first tab holding such a section is the one shown at start). ``_TABS`` groups
+#: them; a section in no tab gets a tab of its own, after those.
 _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("File", _draw_file_section, False),
     ("Ramp", _draw_ramp_section, True),
@@ -369,6 +399,16 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
     ("Session", _draw_session_section, False),
+)
+
+#: The side panel's tabs, left to right, and the sections each shows, top to bottom. Each
+#: tab fits a 1280x800 window without scrolling.
+_TABS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("Ramp", ("Ramp",)),
+    ("Shading", ("Shading", "Outline")),
+    ("Lights", ("Lights",)),
+    ("Scene", ("File", "View")),
+    ("Output", ("Screenshot", "Session")),
 )
 
 

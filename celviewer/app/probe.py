@@ -88,6 +88,9 @@ class TestProbe:
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
+            "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
+            "path_fields": {name: {part: list(rect) for part, rect in field.rects.items()}
+                            for name, field in vars(state.fields).items()},
             "frame_ms": round(state.frame_ms, 2),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,

@@ -60,6 +60,8 @@ class UiState:
     open_section: str | None = None
     #: The side panel's width as the user left it (None: not drawn yet).
     panel_width: float | None = None
+    #: Where each panel tab's label was drawn (x, y, width, height), for the test probe.
+    tab_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
 

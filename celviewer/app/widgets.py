@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TypeVar
 
 from imgui_bundle import imgui
@@ -17,13 +17,16 @@ class PathField:
     """A typed path with action buttons: the way to name a file that always works,
     even where no native dialog exists (e.g. under Xvfb without zenity).
 
-    Enter in the field means the first action.
+    Enter in the field means the action, where there is one; with two (Load, Save)
+    Enter does nothing, since either guess could be the wrong one.
     """
 
     id: str
     hint: str
     text: str = ""
     focus_requested: bool = False
+    #: Where the field and each button were last drawn (x, y, width, height), for the probe.
+    rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
 
     def draw(self, actions: Sequence[str], browse: bool) -> str | None:
         """Draw the field and its buttons; returns the action clicked, ``"browse"`` for
@@ -41,7 +44,8 @@ class PathField:
             self.focus_requested = False
         entered, self.text = imgui.input_text_with_hint(
             f"##{self.id}", self.hint, self.text, imgui.InputTextFlags_.enter_returns_true)
-        if entered and self.text.strip():
+        self.rects["field"] = last_rect()
+        if entered and self.text.strip() and len(actions) == 1:
             chosen = actions[0]
         if browse:
             imgui.same_line()
@@ -52,11 +56,18 @@ class PathField:
             imgui.same_line()
             if imgui.button(f"{action}##{self.id}") and self.text.strip():
                 chosen = action
+            self.rects[action] = last_rect()
         return chosen
 
     @property
     def path(self) -> str:
         return self.text.strip().strip('"')
+
+
+def last_rect() -> tuple[float, float, float, float]:
+    """The last item's rectangle in window pixels: x, y, width, height."""
+    low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    return (low.x, low.y, high.x - low.x, high.y - low.y)
 
 
 def ui_scale() -> float:
@@ -70,11 +81,6 @@ def tooltip(text: str) -> None:
         imgui.set_tooltip(text)
 
 
-
-
-def section_header(label: str, *, open_by_default: bool = False) -> bool:
-    flags = imgui.TreeNodeFlags_.default_open if open_by_default else 0
-    return imgui.collapsing_header(label, flags)
 
 
 # Value widgets that write back only on an actual edit. ImGui hands floats back

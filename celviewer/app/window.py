@@ -101,6 +101,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
+        #: Where the pointer is now (window pixels): ImGui's hover state is a frame old.
+        self._pointer = (-1.0, -1.0)
         self._remembered_jobs: set[int] = set()
         #: Jobs whose mesh gets the first view and key light when it arrives.
         self._fresh_view_jobs: set[int] = set()
@@ -527,10 +529,12 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def on_mouse_position_event(self, x: int, y: int, dx: int, dy: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
 
     def on_mouse_press_event(self, x: int, y: int, button: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
         self.platform.mouse_button(button, True)
         if self.platform.wants_mouse or not self.viewport.contains(x, y):
@@ -547,6 +551,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
         if self.viewport_input.drag_mode is not None:
             self.viewport_input.move(self.settings, self.view(), self.viewport.local(x, y),
@@ -554,6 +559,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def on_mouse_release_event(self, x: int, y: int, button: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
         self.platform.mouse_button(button, False)
         if self.viewport_input.drag_mode is not None and button == self._drag_button:
@@ -563,7 +569,10 @@ class ViewerApp(moderngl_window.WindowConfig):
     def on_mouse_scroll_event(self, x_offset: float, y_offset: float) -> None:
         self._touch()
         held = self.viewport_input.holding_light
-        if self.platform.wants_mouse and not held:
+        # Off the viewport (the panel, the menu bar) the wheel is the GUI's even when ImGui
+        # has not seen the pointer arrive yet; over the viewport, overlays may take it.
+        over_gui = self.platform.wants_mouse or not self.viewport.contains(*self._pointer)
+        if over_gui and not held:
             self.platform.mouse_wheel(x_offset, y_offset)
             return
         self.viewport_input.wheel(self.settings, y_offset)
