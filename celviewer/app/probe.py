@@ -89,7 +89,9 @@ class TestProbe:
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
-            "path_fields": {name: {part: list(rect) for part, rect in field.rects.items()}
+            "path_fields": {name: {"text": field.text,
+                                   "rects": {part: list(rect)
+                                             for part, rect in field.rects.items()}}
                             for name, field in vars(state.fields).items()},
             "frame_ms": round(state.frame_ms, 2),
             "gl_errors": self.gl_errors,

@@ -569,9 +569,11 @@ class ViewerApp(moderngl_window.WindowConfig):
     def on_mouse_scroll_event(self, x_offset: float, y_offset: float) -> None:
         self._touch()
         held = self.viewport_input.holding_light
-        # Off the viewport (the panel, the menu bar) the wheel is the GUI's even when ImGui
-        # has not seen the pointer arrive yet; over the viewport, overlays may take it.
-        over_gui = self.platform.wants_mouse or not self.viewport.contains(*self._pointer)
+        # Decided by where the pointer is now: ImGui's hover state is a frame old, so a notch
+        # right after the pointer crossed into the panel (or out of it) went the wrong way.
+        # Over the viewport only an open menu or combo list takes the wheel.
+        popup = imgui.is_popup_open("", imgui.PopupFlags_.any_popup)
+        over_gui = popup or not self.viewport.contains(*self._pointer)
         if over_gui and not held:
             self.platform.mouse_wheel(x_offset, y_offset)
             return
