@@ -140,6 +140,9 @@ def build_viewer_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"celviewer {__version__}")
     parser.add_argument("--restore", action="store_true",
                         help="start where the window was last closed (its saved session)")
+    parser.add_argument("--watch", action="store_true",
+                        help="reload the mesh when it or its texture changes on disk, keeping "
+                             "the camera and the look (default: off; also in the View menu)")
     _add_settings_flags(parser)
     return parser
 
@@ -276,7 +279,7 @@ def run_viewer(argv: Sequence[str]) -> int:
             raise CelviewerError(f"cannot connect to the display {display}; "
                                  f"{NO_DISPLAY_HINT}.") from None
         raise
-    return open_window(settings, session_path=args.session)
+    return open_window(settings, session_path=args.session, watch=args.watch)
 
 
 #: Flags whose values may start with a minus sign.

@@ -171,6 +171,12 @@ def _toggle_panel(state: UiState, commands: Commands) -> None:
     state.show_panel = not state.show_panel
 
 
+def _toggle_watch(state: UiState, commands: Commands) -> None:
+    state.watch.enabled = not state.watch.enabled
+    state.messages.info("Reloading the mesh when its files change" if state.watch.enabled
+                        else "No longer watching the mesh's files", topic="watch")
+
+
 def _delete_light(state: UiState, commands: Commands) -> None:
     if state.selected is not None:
         commands.remove_light(state.selected)
@@ -258,6 +264,8 @@ ACTIONS: tuple[Action, ...] = (
            menu=MenuEntry("View", "Light gizmos", checked=lambda s: s.show_gizmos)),
     Action("toggle_panel", "Show / hide the side panel", (Key("H"),), command=_toggle_panel,
            menu=MenuEntry("View", "Side panel", checked=lambda s: s.show_panel)),
+    Action("toggle_watch", "Reload the mesh when its files change", command=_toggle_watch,
+           menu=MenuEntry("View", "Reload on change", checked=lambda s: s.watch.enabled)),
     Action("delete_light", "Remove the selected light", (Key("DELETE", "Delete"),),
            command=_delete_light),
     Action("deselect", "Deselect the light", (Key("ESCAPE", "Esc"),), command=_deselect),

@@ -18,6 +18,7 @@ from celviewer.app.loader import MeshLoader
 from celviewer.app.messages import Messages
 from celviewer.app.ramp_editor import RampEditor
 from celviewer.app.undo import UndoHistory
+from celviewer.app.watch import FileWatch
 from celviewer.app.widgets import PathField
 from celviewer.core.io import RenderMesh
 from celviewer.options import Settings
@@ -60,6 +61,8 @@ class UiState:
     open_section: str | None = None
     #: The side panel's width as the user left it (None: not drawn yet).
     panel_width: float | None = None
+    #: The mesh's files, reloaded when they change (--watch, View > Reload on change).
+    watch: FileWatch = field(default_factory=FileWatch)
     #: Where each panel tab's label was drawn (x, y, width, height), for the test probe.
     tab_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: The crease-angle slider's value while it is dragged (applied on release).

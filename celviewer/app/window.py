@@ -28,7 +28,7 @@ import moderngl_window
 from imgui_bundle import imgui, implot
 
 from celviewer import ASSETS_DIR
-from celviewer.app import files
+from celviewer.app import files, watch
 from celviewer.app.actions import Actions
 from celviewer.app.config import RecentFiles, last_session_path
 from celviewer.app.dialogs import FileDialogs, dialog_spec
@@ -75,7 +75,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     clear_color = None
 
     def __init__(self, settings: Settings, session_path: str | None = None,
-                 **kwargs: Any) -> None:
+                 watch: bool = False, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
         self.dialogs = FileDialogs()
@@ -92,6 +92,7 @@ class ViewerApp(moderngl_window.WindowConfig):
                                         ramp_browse),
                              self.dialogs.available, session_path=session_path)
         self.actions = Actions(self.state, self)
+        self.state.watch.enabled = watch
         self.probe = TestProbe.from_environment()
         self.frames = 0
         self._full_quality_ms = 0.0
@@ -190,6 +191,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
         self._sync_up_axis()
+        self._reload_if_changed()
         self._poll_dialogs()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
@@ -298,6 +300,16 @@ class ViewerApp(moderngl_window.WindowConfig):
             return
         self.loader.rebuild(self.state.mesh.source, angle, self._mesh_up)
 
+    def _reload_if_changed(self) -> None:
+        """With --watch (View > Reload on change): the mesh or its texture changed on disk,
+        so read it again; camera, lights and look stay."""
+        path = self.settings.mesh.path
+        if self.loader.busy or self.state.mesh is None or not path:
+            return
+        if self.state.watch.poll():
+            self.messages.info(f"{Path(path).name} changed on disk: reloading", topic="mesh")
+            self.open_mesh(path, self.settings.mesh.texture, remember=False, keep_view=True)
+
     def _sync_up_axis(self) -> None:
         """Turn the mesh when ``mesh.up`` changed (View panel, undo, a session)."""
         up = self.settings.mesh.up
@@ -348,6 +360,9 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.viewport_input.selected = None
         self.settings.mesh.path = str(Path(job.path).resolve())
         self.settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
+        self.state.watch.track(watch.mesh_files(self.settings.mesh.path,
+                                                self.settings.mesh.texture,
+                                                mesh.source.texture_name))
         if job.number in self._remembered_jobs:
             self._remembered_jobs.discard(job.number)
             self._remember(job.path)
@@ -613,9 +628,11 @@ def _window_size() -> tuple[int, int]:
         raise CelviewerError(f"CELVIEWER_WINDOW_SIZE: {error}.") from None
 
 
-def run_viewer(settings: Settings, *, session_path: str | None = None) -> int:
+def run_viewer(settings: Settings, *, session_path: str | None = None,
+               watch: bool = False) -> int:
     """Open the viewer on ``settings`` (``settings.mesh.path`` is loaded, None opens an
-    empty scene) and run until the window closes. Returns the exit code."""
+    empty scene) and run until the window closes; ``watch`` reloads the mesh when its files
+    change. Returns the exit code."""
     size = _window_size()
     window_class = moderngl_window.get_local_window_cls("pyglet")
     try:
@@ -627,7 +644,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None) -> int:
         raise RenderError(f"cannot open a window ({reason}); 'celviewer render' exports "
                           "images without a display.") from None
     moderngl_window.activate_context(window=window)
-    app = ViewerApp(settings, session_path, ctx=window.ctx, wnd=window)
+    app = ViewerApp(settings, session_path, watch, ctx=window.ctx, wnd=window)
     try:
         app.run()
     finally:

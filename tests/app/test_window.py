@@ -47,7 +47,8 @@ def display() -> Iterator[str]:
 class Viewer:
     """One running viewer process and the tools to drive and watch it."""
 
-    def __init__(self, display: str, folder: Path, session: dict[str, Any]) -> None:
+    def __init__(self, display: str, folder: Path, session: dict[str, Any],
+                 args: tuple[str, ...] = ()) -> None:
         self.display = display
         self.folder = folder
         self.state_path = folder / "state.json"
@@ -68,7 +69,7 @@ class Viewer:
                "PYTHONPATH": str(REPO)}
         self.log = open(folder / "viewer.log", "w")  # noqa: SIM115 - closed in close()
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "celviewer", "--session", str(session_path)],
+            [sys.executable, "-m", "celviewer", "--session", str(session_path), *args],
             cwd=folder, env=env, stdout=self.log, stderr=subprocess.STDOUT)
         self.origin = (0, 0)
         state = self.wait(lambda s: s["mesh"] is not None or s["last_error"] is not None,
