@@ -188,13 +188,22 @@ def _deselect(state: UiState, commands: Commands) -> None:
 
 
 def _browse_or_focus(purpose: str, field: str, section: str) -> Command:
-    """The native dialog where there is one, else the panel's typed path field."""
+    """The system's dialog where there is one; else the panel's typed path field (a key is
+    for typing), with a word on the in-window browser the menu opens."""
     def command(state: UiState, commands: Commands) -> None:
         if state.native_dialogs:
             commands.browse(purpose)
         else:
             state.focus_field(field, section)
+            state.messages.info("No system file dialog here (zenity or kdialog): type a path "
+                                "and press Enter, or use File > Open mesh... (or the ... "
+                                "button) to browse in the window.", topic="browse")
     return command
+
+
+def _browse(purpose: str) -> Command:
+    """The system's file dialog, or the file browser drawn in the window."""
+    return lambda state, commands: commands.browse(purpose)
 
 
 def _save_session(state: UiState, commands: Commands) -> None:
@@ -277,18 +286,16 @@ ACTIONS: tuple[Action, ...] = (
            menu=MenuEntry("Edit", _history_label("Redo", _redo_label),
                           enabled=lambda s: _redo_label(s) is not None)),
     Action("open_mesh", "Open a mesh", (Key("O", ctrl=True),),
-           command=_browse_or_focus("mesh", "open", "File"),
+           command=_browse_or_focus("mesh", "open", "File")),
+    Action("browse_mesh", "Open a mesh with a file dialog", command=_browse("mesh"),
            menu=MenuEntry("File", "Open mesh...")),
-    Action("attach_texture", "Attach a texture to the mesh",
-           command=_browse_or_focus("texture", "texture", "File"),
+    Action("attach_texture", "Attach a texture to the mesh", command=_browse("texture"),
            menu=MenuEntry("File", "Attach texture...", enabled=lambda s: s.mesh is not None)),
-    Action("load_session", "Load a session",
-           command=_browse_or_focus("session_load", "session", "Session"),
+    Action("load_session", "Load a session", command=_browse("session_load"),
            menu=MenuEntry("File", "Load session...", separator_before=True)),
     Action("save_session", "Save the session", (Key("S", ctrl=True),), command=_save_session,
            menu=MenuEntry("File", "Save session")),
-    Action("save_session_as", "Save the session as",
-           command=_browse_or_focus("session_save", "session", "Session"),
+    Action("save_session_as", "Save the session as", command=_browse("session_save"),
            menu=MenuEntry("File", "Save session as...")),
     Action("restore_last_session", "Restore the last session",
            command=files.restore_last_session,

@@ -1,9 +1,11 @@
-"""Native file dialogs (imgui-bundle's portable_file_dialogs), without blocking.
+"""File dialogs, without blocking: the system's own (imgui-bundle's portable_file_dialogs)
+or, where there is none, a file browser drawn in the window (imgui-bundle's ImFileDialog).
 
-A dialog runs in its own process (zenity, kdialog, ... on Linux); the window
-polls it once per frame and keeps drawing meanwhile. Where no dialog program
-exists, :attr:`FileDialogs.available` is False and the panels rely on their
-typed path fields instead.
+A native dialog runs in its own process (zenity, kdialog, ... on Linux); the window
+polls it once per frame and keeps drawing meanwhile. Where no dialog program exists
+(:attr:`FileDialogs.native` is False), ImFileDialog draws its browser inside the frame:
+:meth:`FileDialogs.poll` must then run between ``imgui.new_frame`` and ``imgui.render``.
+The typed path fields work in both cases.
 """
 
 from __future__ import annotations
@@ -11,8 +13,10 @@ from __future__ import annotations
 import shutil
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
+from imgui_bundle import im_file_dialog as ifd
 from imgui_bundle import portable_file_dialogs as pfd
 
 from celviewer.app.input import IMAGE_SUFFIXES
@@ -50,6 +54,44 @@ def dialog_spec(purpose: str) -> tuple[DialogKind, str, list[str] | None]:
     return _DIALOGS[purpose]
 
 
+_BROWSER_READY = False
+
+
+def _prepare_browser() -> None:
+    """ImFileDialog needs a texture loader for its file icons before it opens. imgui-bundle
+    sets it up (``ImFileDialogSetupTextureLoader``, raw OpenGL textures) only in its own
+    app runner, which this window does not use, and does not bind it to Python: call it
+    from the extension module, after loading its OpenGL entry points (glad) for the
+    window's current context. The icons' textures are not ImGui's, so the renderer skips
+    them: the browser lists names without icons."""
+    global _BROWSER_READY
+    if _BROWSER_READY:
+        return
+    import ctypes
+
+    from imgui_bundle import _imgui_bundle
+
+    library = ctypes.CDLL(_imgui_bundle.__file__)
+    library.gladLoadGL()
+    library._Z30ImFileDialogSetupTextureLoaderv()
+    _BROWSER_READY = True
+
+
+def browser_filter(filters: list[str] | None) -> str:
+    """portable_file_dialogs' filters (``["Meshes", "*.obj *.ply", "All files", "*"]``) in
+    ImFileDialog's syntax (``"Meshes (*.obj;*.ply){.obj,.ply},.*"``); an empty filter makes
+    ImFileDialog choose a folder."""
+    if filters is None:
+        return ""
+    parts = []
+    for label, patterns in zip(filters[::2], filters[1::2], strict=True):
+        suffixes = [p.lstrip("*") for p in patterns.split() if p not in ("*", "*.*")]
+        if suffixes:
+            shown = ";".join(f"*{suffix}" for suffix in suffixes)
+            parts.append(f"{label} ({shown}){{{','.join(suffixes)}}}")
+    return ",".join([*parts, ".*"])
+
+
 @dataclass
 class _Pending:
     purpose: str
@@ -62,7 +104,8 @@ class FileDialogs:
     ``purpose`` it was opened for."""
 
     def __init__(self) -> None:
-        self.available = native_dialogs_available()
+        #: The system's dialogs exist; else ImFileDialog's browser is drawn in the window.
+        self.native = native_dialogs_available()
         self._pending: _Pending | None = None
 
     @property
@@ -73,7 +116,18 @@ class FileDialogs:
              filters: list[str] | None = None, default_path: str = "") -> None:
         """Show a dialog; ``filters`` alternate labels and patterns, as pfd wants
         (``["Meshes", "*.obj *.ply", "All files", "*"]``)."""
-        if not self.available or self._pending is not None:
+        if self._pending is not None:
+            return
+        if not self.native:
+            _prepare_browser()
+            browser = ifd.FileDialog.instance()
+            start = default_path or str(Path.cwd())
+            if kind == "save":
+                browser.save(purpose, title, browser_filter(filters), start)
+            else:
+                browser.open(purpose, title, browser_filter(filters) if kind == "open" else "",
+                             False, start)
+            self._pending = _Pending(purpose, kind, browser)
             return
         if kind == "open":
             dialog: Any = pfd.open_file(title, default_path, filters or ["All files", "*"])
@@ -87,10 +141,24 @@ class FileDialogs:
         """``(purpose, path)`` once the user chose something; a cancelled dialog
         just ends."""
         pending = self._pending
-        if pending is None or not pending.dialog.ready(0):
+        if pending is None:
+            return None
+        if not self.native:
+            return self._poll_browser(pending)
+        if not pending.dialog.ready(0):
             return None
         self._pending = None
         result = pending.dialog.result()
         if pending.kind == "open":
             result = result[0] if result else ""
         return (pending.purpose, result) if result else None
+
+    def _poll_browser(self, pending: _Pending) -> tuple[str, str] | None:
+        """Draws ImFileDialog's window (this frame) and hands back its answer once."""
+        browser = pending.dialog
+        if not browser.is_done(pending.purpose):
+            return None
+        self._pending = None
+        path = browser.get_result().path() if browser.has_result() else ""
+        browser.close()
+        return (pending.purpose, path) if path else None

@@ -93,7 +93,7 @@ def _draw_menu_bar(state: UiState, actions: Actions) -> float:
             enabled = entry.enabled(state) if entry.enabled is not None else True
             if imgui.menu_item(label, menu_shortcut(action), checked, enabled)[0]:
                 actions.run(action.name)
-            if action.name == "open_mesh":
+            if action.name == "browse_mesh":
                 _draw_recent_menu(state, actions)
         imgui.end_menu()
     status = f"{state.frame_ms:5.1f} ms/frame"
@@ -182,7 +182,7 @@ def _draw_tabs(state: UiState, actions: Actions) -> None:
 def _draw_file_section(state: UiState, actions: Actions) -> None:
     commands = actions.commands
     fields = state.fields
-    browse = state.native_dialogs
+    browse = True  # the system's dialog, or the browser drawn in the window
     clicked_action = fields.open.draw(("Open",), browse)
     if clicked_action == "Open":
         files.open_any(state, commands, fields.open.path)
@@ -337,7 +337,7 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
     folder = state.fields.screenshot_folder
     imgui.text("folder")
     imgui.same_line()
-    clicked_action = folder.draw(("Set",), state.native_dialogs)
+    clicked_action = folder.draw(("Set",), True)
     if clicked_action == "Set":
         export.folder = folder.path
     elif clicked_action == "browse":
@@ -369,7 +369,7 @@ def _draw_session_section(state: UiState, actions: Actions) -> None:
     field = state.fields.session
     if state.session_path:
         imgui.text_wrapped(f"session: {state.session_path}")
-    clicked_action = field.draw(("Load", "Save"), state.native_dialogs)
+    clicked_action = field.draw(("Load", "Save"), True)
     if clicked_action == "Load":
         files.load_session_file(state, commands, field.path)
     elif clicked_action == "Save":

@@ -31,6 +31,7 @@ class Observed(Protocol):
     platform: Any
     viewport: Viewport
     frames: int
+    dialogs: Any
 
     def view(self) -> ViewportView: ...
 
@@ -81,6 +82,7 @@ class TestProbe:
             "last_error": state.messages.last_error,
             "messages": [message.text for message in state.messages.visible()],
             "native_dialogs": state.native_dialogs,
+            "file_dialog_open": window.dialogs.busy,
             "typing": window.platform.wants_text,
             "open_field": state.fields.open.text,
             "last_screenshot": state.last_screenshot,

@@ -51,7 +51,7 @@ class PathField:
             imgui.same_line()
             if imgui.button(f"...##{self.id}"):
                 chosen = "browse"
-            tooltip("Choose with the system's file dialog")
+            tooltip("Browse for the file (the system's dialog, or a browser in the window)")
         for action in actions:
             imgui.same_line()
             if imgui.button(f"{action}##{self.id}") and self.text.strip():

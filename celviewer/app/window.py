@@ -83,14 +83,14 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.loader = MeshLoader()
         self.messages = Messages()
         self.history = UndoHistory(take_snapshot(settings))
-        ramp_browse = self._browse_ramp if self.dialogs.available else None
+        ramp_browse = self._browse_ramp
         #: What the panels read and write; the settings tree is ``state.settings``.
         self.state = UiState(settings, self.messages, self.loader, RecentFiles.load(),
                              self.history, self.viewport_input,
                              RampEditor(lambda path: files.load_ramp_file(self.state, path),
                                         lambda path: files.save_ramp_file(self.state, path),
                                         ramp_browse),
-                             self.dialogs.available, session_path=session_path)
+                             self.dialogs.native, session_path=session_path)
         self.actions = Actions(self.state, self)
         self.state.watch.enabled = watch
         self.probe = TestProbe.from_environment()
@@ -192,10 +192,10 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._poll_loader()
         self._sync_up_axis()
         self._reload_if_changed()
-        self._poll_dialogs()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
         self.viewport = draw_panels(self.state, self.actions)
+        self._poll_dialogs()  # inside the frame: the in-window browser draws here
         self._draw_scene()
         draw_overlays(self.state, self.viewport)
         imgui.render()
