@@ -70,9 +70,10 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            default = _default_text(option) if option.default is not None else \
-                "the mesh's own"
-            kwargs["help"] += f" (default: {default})"
+            if "default:" not in kwargs["help"]:
+                default = _default_text(option) if option.default is not None else \
+                    "the mesh's own"
+                kwargs["help"] += f" (default: {default})"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
                         help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
@@ -194,6 +195,10 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Setting
     if problem:
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
+    if args.opt_ramp_stops is not None or args.opt_ramp_interpolation is not None:
+        from celviewer.core.shading.stops import sync_texels
+
+        sync_texels(settings.ramp)  # bake the flags' stops at the ramp's texel count
     return settings
 
 
@@ -212,9 +217,12 @@ def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
     if problem:
         raise CelviewerError(f"{option.flag} {problem}.")
     if option.path == ("ramp", "source"):
-        from celviewer.core.shading.ramp import ramp_from_spec
+        from celviewer.core.shading.ggr import load_ramp_spec
+        from celviewer.core.shading.stops import apply_loaded
 
-        settings.ramp.texels = ramp_from_spec(value).to_settings()
+        apply_loaded(settings.ramp, load_ramp_spec(value, len(settings.ramp.texels)), value)
+    elif option.path == ("ramp", "stops"):
+        settings.ramp.source = "stops"
     elif option.path == ("outline", "width"):
         settings.outline.enabled = value > 0
         if value == 0:  # --outline 0 turns the outline off and keeps its width

@@ -95,6 +95,7 @@ class TestProbe:
                                    "rects": {part: list(rect)
                                              for part, rect in field.rects.items()}}
                             for name, field in vars(state.fields).items()},
+            "ramp_stops": list(state.ramp_editor.stop_strip.rect),
             "frame_ms": round(state.frame_ms, 2),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
