@@ -287,7 +287,8 @@ def run_viewer(argv: Sequence[str]) -> int:
             raise CelviewerError(f"cannot connect to the display {display}; "
                                  f"{NO_DISPLAY_HINT}.") from None
         raise
-    return open_window(settings, session_path=args.session, watch=args.watch)
+    extra = {"watch": True} if args.watch else {}  # the window's own default otherwise
+    return open_window(settings, session_path=args.session, **extra)
 
 
 #: Flags whose values may start with a minus sign.

@@ -46,7 +46,8 @@ RampStop = tuple[float, tuple[float, float, float]]
 MAX_LIGHTS = 64
 #: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).
 MAX_COORDINATE = 1e6
-#: Where F12 saves, unless a session or the Screenshot panel says otherwise.
+#: Where F12 saves unless a session or the panel says otherwise: outside any checkout (a
+#: relative default filled the folder the viewer ran in, a repository's screenshots/).
 DEFAULT_SCREENSHOT_FOLDER = "~/Pictures/celviewer"
 #: Largest image side, for exports and screenshots.
 MAX_IMAGE_SIDE = 16384
@@ -357,9 +358,8 @@ class MeshSettings:
     crease_angle: float = opt(60.0, cli="--crease-angle", metavar="DEG", valid=(-360.0, 360.0),
                               gui=(0.0, 180.0), unit="degrees",
                               help="split normals at edges sharper than this (0 turns it off)")
-    up: UpAxis = opt("+y", cli="--up",
-                     help="the model's up axis: +z turns a Z-up mesh (Blender, CAD) upright; "
-                          "the model is rotated, lights and camera keep Y up and front +Z")
+    up: UpAxis = opt("+y", cli="--up", help="the model's up axis (+z: a Z-up mesh stands "
+                     "upright); the model turns, lights and camera keep Y up and front +Z")
 
 
 @dataclass
@@ -454,8 +454,6 @@ class ExportSettings:
     size: tuple[int, int] = opt((800, 600), cli="--size", parse=parse_size, metavar="WxH",
                                 check=size_problem, valid=(1, MAX_IMAGE_SIDE),
                                 help="image size")
-    # Outside any checkout: a relative default would fill whatever folder the viewer was
-    # started in (a repository's tracked screenshots/, say).
     folder: str = opt(DEFAULT_SCREENSHOT_FOLDER, check=text_problem)
     include_gui: bool = opt(False)
 
