@@ -131,8 +131,11 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
     viewer.move(60, 300)
     viewer.key("ctrl+o")
     viewer.wait(lambda s: s["typing"])
-    viewer.xdotool("key", "ctrl+a", "BackSpace")  # the field still holds box.obj
-    viewer.wait(lambda s: s["open_field"] == "")
+    text = viewer.state()["open_field"]  # still box.obj: erase it a key at a time
+    while text:
+        viewer.xdotool("key", "BackSpace")
+        text = text[:-1]
+        viewer.wait(lambda s, t=text: s["open_field"] == t, timeout=10)
     viewer.type_into_open_field(open_typed_session.name)
     viewer.key("Return")
     viewer.wait(lambda s: s["settings"]["mesh"]["up"] == "+z" and not s["loading"])
