@@ -33,10 +33,9 @@ CombineMode = Literal["max", "sum"]
 OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
+WindowAntialias = Literal["msaa2", "fxaa", "export"]
 LightKind = Literal["directional", "point"]
 UpAxis = Literal["+y", "-y", "+z", "-z", "+x", "-x"]
-#: The model's possible up axes (``mesh.up``), in the order the window offers them.
-UP_AXES: tuple[str, ...] = typing.get_args(UpAxis)
 #: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
 RampInterpolation = Literal["constant", "linear", "ease"]
 #: A ramp stop: position in 0..1 along N.L, and its colour.
@@ -46,9 +45,6 @@ RampStop = tuple[float, tuple[float, float, float]]
 MAX_LIGHTS = 64
 #: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).
 MAX_COORDINATE = 1e6
-#: Where F12 saves unless a session or the panel says otherwise: outside any checkout (a
-#: relative default filled the folder the viewer ran in, a repository's screenshots/).
-DEFAULT_SCREENSHOT_FOLDER = "~/Pictures/celviewer"
 #: Largest image side, for exports and screenshots.
 MAX_IMAGE_SIDE = 16384
 #: A ramp's texel count (article 2.2.1 uses 16).
@@ -370,8 +366,7 @@ class ShadingSettings:
     lighting: LightingPath = opt("pixel", cli="--lighting",
                                  help="evaluate N.L per pixel, or per vertex as the article does")
     combine: CombineMode = opt("max", cli="--combine",
-                               help="several lights: max, the brightest wins (as the article "
-                                    "does), or sum, added then put in bands once")
+                               help="several lights: max, the brightest wins, or sum, banded once")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
                              metavar="COLOR", check=colour_problem, valid=_UNIT,
                              help="colour of a mesh without vertex colours")
@@ -390,8 +385,7 @@ class RampSettings:
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
-                      help="the light ramp: a preset name (listed below) or a .png, .txt, "
-                           ".json or GIMP .ggr ramp file")
+                      help="the light ramp: a preset (listed below) or a .png/.txt/.json/.ggr file")
     stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
                                 metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
                                 help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
@@ -411,10 +405,9 @@ class OutlineSettings:
                         metavar="COLOR", check=colour_problem, valid=_UNIT, help="outline colour")
     method: OutlineMethod = opt("silhouette", cli="--outline-method",
                                 gui_choices=("backface", "silhouette", "hull"),
-                                help="silhouette: a line along every edge between a front- and a "
-                                     "back-facing triangle; backface: the back faces drawn as "
-                                     "thick wireframe behind the mesh (the article's trick); "
-                                     "hull: an inverted, enlarged copy of the mesh")
+                                help="silhouette: edges between front- and back-facing triangles; "
+                                     "backface: the back faces' thick wireframe (the article's "
+                                     "trick); hull: an inverted, enlarged copy of the mesh")
     hull_units: HullUnits = opt("screen", cli="--hull-units",
                                 help="inverted hull width in screen pixels or world units")
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",
@@ -432,6 +425,14 @@ class ViewSettings:
     # 1 sample is accepted (sessions and flags always have) but not offered.
     msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
                     choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+    #: The window only: while the camera or a light moves, draw without anti-aliasing and,
+    #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
+    adaptive: bool = opt(True)
+    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, or the FXAA pass.
+    #: On llvmpipe MSAA 2 draws the same pixels as 4 at the same cost, and FXAA costs
+    #: 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA does
+    #: (docs/benchmarks.md): so the default is the exports' MSAA.
+    window_aa: WindowAntialias = opt("export")
 
 
 @dataclass
@@ -454,7 +455,7 @@ class ExportSettings:
     size: tuple[int, int] = opt((800, 600), cli="--size", parse=parse_size, metavar="WxH",
                                 check=size_problem, valid=(1, MAX_IMAGE_SIDE),
                                 help="image size")
-    folder: str = opt(DEFAULT_SCREENSHOT_FOLDER, check=text_problem)
+    folder: str = opt("~/Pictures/celviewer", check=text_problem)  # outside any checkout
     include_gui: bool = opt(False)
 
 

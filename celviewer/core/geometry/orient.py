@@ -9,12 +9,16 @@ convention usually has it, to +Z: a Z-up mesh faces -Y, which lands on +Z.
 
 from __future__ import annotations
 
+import typing
 from dataclasses import replace
 
 import numpy as np
 
 from celviewer.core.meshdata import SourceMesh
-from celviewer.options import UP_AXES
+from celviewer.options import UpAxis
+
+#: The model's possible up axes (``mesh.up``).
+UP_AXES: tuple[str, ...] = typing.get_args(UpAxis)
 
 #: Row-major rotations taking each up axis to +Y (determinant 1 each).
 _TO_Y_UP: dict[str, tuple[tuple[int, int, int], ...]] = {

@@ -22,6 +22,7 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
@@ -210,6 +211,9 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self._buffers: _MeshBuffers | None = None
+        #: A simplified copy of the mesh for moving frames (``render(reduced=True)``).
+        self._reduced: _MeshBuffers | None = None
+        self._fxaa: FxaaPass | None = None  # made on the first frame that asks for it
         #: The outline programs, by method.
         self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
         #: Mesh programs by variant, least recently used first.
@@ -258,10 +262,35 @@ class Renderer:
                 self._release_all(created)
                 raise RenderError(mesh.name, f"is too large for the GPU's memory "
                                   f"({mesh.triangle_count:,} triangles)")
+        self._release_reduced()
         self._release_mesh()
         self._shade_key = None
         self.mesh_generation += 1
         self._buffers = uploaded
+
+    def set_reduced_mesh(self, mesh: RenderMesh | None) -> None:
+        """Upload the simplified copy ``render(reduced=True)`` draws; ``set_mesh`` drops it.
+        A copy the GPU cannot hold is simply not used."""
+        self._release_reduced()
+        if mesh is None:
+            return
+        created: list = []
+        try:
+            self._reduced = self._upload(mesh, created)
+        except moderngl.Error:
+            self._release_all(created)
+            return
+        if self.ctx.error == "GL_OUT_OF_MEMORY":
+            self._release_reduced()
+
+    @property
+    def reduced_mesh(self) -> RenderMesh | None:
+        return self._reduced.mesh if self._reduced else None
+
+    def _release_reduced(self) -> None:
+        full, self._buffers = self._buffers, self._reduced
+        self._release_mesh()
+        self._buffers, self._reduced = full, None
 
     @staticmethod
     def _release_all(objects: list) -> None:
@@ -371,8 +400,9 @@ class Renderer:
         if len(self._mesh_programs) > MESH_PROGRAM_CACHE:
             oldest, stale = self._mesh_programs.popitem(last=False)
             self._program_lights.pop(oldest, None)
-            if self._buffers is not None:
-                self._buffers.release_vaos(oldest)
+            for buffers in (self._buffers, self._reduced):
+                if buffers is not None:
+                    buffers.release_vaos(oldest)
             stale.release()
         return program
 
@@ -420,6 +450,10 @@ class Renderer:
         self._buffers = None
 
     def release(self) -> None:
+        self._release_reduced()
+        if self._fxaa is not None:
+            self._fxaa.release()
+            self._fxaa = None
         self._release_mesh()
         if self._ramp_texture is not None:
             self._ramp_texture.release()
@@ -479,8 +513,24 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
-               size: tuple[int, int]) -> None:
-        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it."""
+               size: tuple[int, int], *, reduced: bool = False, fxaa: bool = False) -> None:
+        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it;
+        ``reduced`` draws the simplified copy where there is one (moving frames), ``fxaa``
+        adds the post-process anti-aliasing pass (``postaa``)."""
+        if reduced and self._reduced is not None:
+            full, self._buffers = self._buffers, self._reduced
+            try:
+                self.render(target, settings, size, fxaa=fxaa)
+            finally:
+                self._buffers = full
+            return
+        if fxaa:
+            if self._fxaa is None:
+                self._fxaa = FxaaPass(self.ctx, park_framebuffer)
+            size = (max(int(size[0]), 1), max(int(size[1]), 1))
+            self.render(self._fxaa.source(size), settings, size)
+            self._fxaa.apply(target)
+            return
         ctx = self.ctx
         width, height = max(int(size[0]), 1), max(int(size[1]), 1)
         samples = min(int(settings.view.msaa), self.max_samples)
