@@ -19,7 +19,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -144,8 +144,6 @@ def _range_problem(value: float, low: float, high: float, unit: str) -> str | No
 
 
 # --- declarations --------------------------------------------------------------------------------
-
-
 @dataclass(frozen=True)
 class Spec:
     """One declared field. ``name`` is its dotted path ("outline.width", "lights.radius"
@@ -318,8 +316,6 @@ def parse_light(text: str) -> Light:
 
 
 # --- the settings tree ---------------------------------------------------------------------------
-
-
 @dataclass
 class Light:
     """A directional light (``vector`` points toward the light) or a
@@ -354,15 +350,13 @@ class MeshSettings:
     crease_angle: float = opt(60.0, cli="--crease-angle", metavar="DEG", valid=(-360.0, 360.0),
                               gui=(0.0, 180.0), unit="degrees",
                               help="split normals at edges sharper than this (0 turns it off)")
-    up: UpAxis = opt("+y", cli="--up", help="the model's up axis (+z: a Z-up mesh stands "
-                     "upright); the model turns, lights and camera keep Y up and front +Z")
+    up: UpAxis = opt("+y", cli="--up", help="the model's up axis; +z stands a Z-up mesh upright")
 
 
 @dataclass
 class ShadingSettings:
     mode: ShadingMode = opt("cel", cli="--mode",
-                            help="flat: plain colours, no lighting; cel: cartoon bands from "
-                                 "the light ramp; textured: the texture's colours in bands")
+                            help="flat: unlit; cel: bands of the ramp; textured: texture in bands")
     lighting: LightingPath = opt("pixel", cli="--lighting",
                                  help="evaluate N.L per pixel, or per vertex as the article does")
     combine: CombineMode = opt("max", cli="--combine",
@@ -460,6 +454,19 @@ class ExportSettings:
 
 
 @dataclass
+class MaterialOverride:
+    """One material's look, by name; None or [] keeps the global setting, checked like it."""
+
+    name: str = field(default="", metadata={"like": "ramp.source"})
+    ramp: str = field(default="", metadata={"like": "ramp.source"})  # ramp_texels holds it
+    ramp_texels: list[Color3] = field(default_factory=list, metadata={"like": "ramp.texels"})
+    shade_color: Color4 | None = field(default=None, metadata={"like": "shading.base_color"})
+    outline_color: Color4 | None = field(default=None, metadata={"like": "outline.color"})
+    outline_width: float | None = field(default=None, metadata={"like": "outline.width"})
+    casts_lines: bool = field(default=True, metadata={"like": "outline.enabled"})
+
+
+@dataclass
 class Settings:
     mesh: MeshSettings = field(default_factory=MeshSettings)
     shading: ShadingSettings = field(default_factory=ShadingSettings)
@@ -469,14 +476,13 @@ class Settings:
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
+    materials: list[MaterialOverride] = field(default_factory=list)  # by material name
 
     def copy(self) -> Settings:
         return from_dict(to_dict(self))
 
 
 # --- the declaration table -----------------------------------------------------------------------
-
-
 def _hints(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
@@ -502,7 +508,7 @@ def _all_specs() -> dict[str, Spec]:
         section_type = _hints(Settings)[section.name]
         if dataclasses.is_dataclass(section_type):
             specs.update(_collect(section_type, section.name + "."))
-        else:  # lights: one declaration per Light field, for every light
+        elif section.name == "lights":  # one declaration per Light field, for every light
             specs.update(_collect(Light, section.name + "."))
     return specs
 
@@ -560,8 +566,6 @@ def get_path(settings: Settings, path: tuple[str, ...]) -> Any:
 
 
 # --- (de)serialisation ---------------------------------------------------------------------------
-
-
 def to_dict(obj: Any) -> Any:
     """A JSON-ready copy of a settings object (tuples become lists)."""
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
@@ -639,14 +643,7 @@ def from_dict(data: dict[str, Any]) -> Settings:
     return _from_mapping(Settings, data, "")
 
 
-def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
-    for f in dataclasses.fields(settings):
-        yield f.name, getattr(settings, f.name)
-
-
 # --- the validator -------------------------------------------------------------------------------
-
-
 def dotted(path: tuple[str, ...]) -> str:
     """``("lights", "[0]", "radius")`` -> ``"lights[0].radius"``."""
     return ".".join(path).replace(".[", "[")
@@ -669,7 +666,10 @@ def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
         found = light_problem(light)
         if found:
             return ("lights", f"[{index}]", found[0]), found[1]
-    return None
+    overrides = ((("materials", f"[{i}]", f.name), f.metadata["like"], getattr(o, f.name))
+                 for i, o in enumerate(settings.materials) for f in dataclasses.fields(o))
+    return next(((path, problem) for path, like, value in overrides if value not in (None, [])
+                 and (problem := SPECS[like].problem(value))), None)
 
 
 def set_checked(settings: Settings, name: str, value: Any, index: int | None = None) -> str | None:

@@ -41,6 +41,7 @@ from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import Viewport, ViewportInput, ViewportView
 from celviewer.app.loader import LoadResult, MeshLoader
+from celviewer.app.materials_panel import Thumbnails
 from celviewer.app.messages import Messages
 from celviewer.app.panels import draw_overlays, draw_panels
 from celviewer.app.probe import TestProbe
@@ -107,8 +108,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
-        #: Where the pointer is now (window pixels): ImGui's hover state is a frame old.
-        self._pointer = (-1.0, -1.0)
+        self._pointer = (-1.0, -1.0)  # where it is now: ImGui's hover state is a frame old
         self._remembered_jobs: set[int] = set()
         #: Jobs whose mesh gets the first view and key light when it arrives.
         self._fresh_view_jobs: set[int] = set()
@@ -123,6 +123,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         create_imgui(max(getattr(self.wnd._window, "scale", 1.0) / self.pixel_ratio, 1.0))
         self.platform = ImGuiPlatform(self.wnd)
         self.imgui_renderer = ImGuiRenderer(self.ctx)
+        self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
         self.gizmos = GizmoRenderer(self.ctx)
         self._scene_colour: moderngl.Renderbuffer | None = None
@@ -279,10 +280,8 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
                   keep_view: bool = False) -> None:
-        """Start loading ``path`` on the worker thread; the current mesh stays until
-        the new one is ready, and stays for good if loading fails. Unless ``keep_view``
-        (a session's mesh, a reload), the new mesh is seen from the first view with the
-        key light from the camera's upper side, as ``celviewer render MESH`` draws it."""
+        """Load ``path`` on the worker thread (the current mesh stays until it is ready, or for
+        good if it fails); unless ``keep_view``, it arrives in the first view and key light."""
         up = self._requested_up = self.settings.mesh.up
         job = self.loader.open(str(Path(path).expanduser()), texture,
                                self.settings.mesh.crease_angle, up)
@@ -649,6 +648,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._release_scene_target()
         self.gizmos.release()
         self.renderer.release()
+        self.state.thumbnails.release()
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()
