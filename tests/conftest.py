@@ -71,7 +71,7 @@ def pytest_collection_modifyitems(config, items) -> None:
     """Marks by what a test needs, so ``pytest -m "not window"`` or ``-m "not gl"`` select."""
     for item in items:
         path = item.path.as_posix()
-        if item.path.name in _WINDOW_FILES:
+        if item.path.name in _WINDOW_FILES or "display" in item.fixturenames:
             item.add_marker(pytest.mark.window)
             item.add_marker(pytest.mark.gl)
         elif "gl_context" in item.fixturenames or any(part in path for part in _GL_PARTS):

@@ -181,6 +181,12 @@ def _toggle_panel(state: UiState, commands: Commands) -> None:
     state.show_panel = not state.show_panel
 
 
+def _toggle_watch(state: UiState, commands: Commands) -> None:
+    state.watch.enabled = not state.watch.enabled
+    state.messages.info("Reloading the mesh when its files change" if state.watch.enabled
+                        else "No longer watching the mesh's files", topic="watch")
+
+
 def _delete_light(state: UiState, commands: Commands) -> None:
     if state.ramp_editor.delete_selected_stop(state.settings):
         return  # the ramp strip was clicked last: Delete removes its selected stop
@@ -194,13 +200,22 @@ def _deselect(state: UiState, commands: Commands) -> None:
 
 
 def _browse_or_focus(purpose: str, field: str, section: str) -> Command:
-    """The native dialog where there is one, else the panel's typed path field."""
+    """The system's dialog where there is one; else the panel's typed path field (a key is
+    for typing), with a word on the in-window browser the menu opens."""
     def command(state: UiState, commands: Commands) -> None:
         if state.native_dialogs:
             commands.browse(purpose)
         else:
             state.focus_field(field, section)
+            state.messages.info("No system file dialog here (zenity or kdialog): type a path "
+                                "and press Enter, or use File > Open mesh... (or the ... "
+                                "button) to browse in the window.", topic="browse")
     return command
+
+
+def _browse(purpose: str) -> Command:
+    """The system's file dialog, or the file browser drawn in the window."""
+    return lambda state, commands: commands.browse(purpose)
 
 
 def _save_session(state: UiState, commands: Commands) -> None:
@@ -254,9 +269,9 @@ ACTIONS: tuple[Action, ...] = (
            edit=_preset_view(0.0, -89.9, "View from the bottom"), in_help=False),
     Action("zoom_in", "Zoom in", (Key("NUM_ADD", "Numpad +"),), edit=_zoom(1.0)),
     Action("zoom_out", "Zoom out", (Key("NUM_SUBTRACT", "Numpad -"),), edit=_zoom(-1.0)),
-    Action("mode_flat", "Flat shading (2.1)", (Key("_1", "1"),), edit=_mode("flat")),
-    Action("mode_cel", "Cel shading (2.2)", (Key("_2", "2"),), edit=_mode("cel")),
-    Action("mode_textured", "Textured cel shading (3.1)", (Key("_3", "3"),),
+    Action("mode_flat", "Flat colours, no lighting", (Key("_1", "1"),), edit=_mode("flat")),
+    Action("mode_cel", "Cel shading (cartoon bands)", (Key("_2", "2"),), edit=_mode("cel")),
+    Action("mode_textured", "Textured cel shading", (Key("_3", "3"),),
            edit=_mode("textured")),
     Action("toggle_textured", "Toggle textured / cel", (Key("T"),), edit=_toggle_textured),
     Action("toggle_lighting_path", "Lighting per pixel / per vertex", (Key("L"),),
@@ -275,6 +290,8 @@ ACTIONS: tuple[Action, ...] = (
            menu=MenuEntry("View", "Light gizmos", checked=lambda s: s.show_gizmos)),
     Action("toggle_panel", "Show / hide the side panel", (Key("H"),), command=_toggle_panel,
            menu=MenuEntry("View", "Side panel", checked=lambda s: s.show_panel)),
+    Action("toggle_watch", "Reload the mesh when its files change", command=_toggle_watch,
+           menu=MenuEntry("View", "Reload on change", checked=lambda s: s.watch.enabled)),
     Action("delete_light", "Remove the selected light (or ramp stop)", (Key("DELETE", "Delete"),),
            command=_delete_light),
     Action("deselect", "Deselect the light", (Key("ESCAPE", "Esc"),), command=_deselect),
@@ -286,18 +303,16 @@ ACTIONS: tuple[Action, ...] = (
            menu=MenuEntry("Edit", _history_label("Redo", _redo_label),
                           enabled=lambda s: _redo_label(s) is not None)),
     Action("open_mesh", "Open a mesh", (Key("O", ctrl=True),),
-           command=_browse_or_focus("mesh", "open", "File"),
+           command=_browse_or_focus("mesh", "open", "File")),
+    Action("browse_mesh", "Open a mesh with a file dialog", command=_browse("mesh"),
            menu=MenuEntry("File", "Open mesh...")),
-    Action("attach_texture", "Attach a texture to the mesh",
-           command=_browse_or_focus("texture", "texture", "File"),
+    Action("attach_texture", "Attach a texture to the mesh", command=_browse("texture"),
            menu=MenuEntry("File", "Attach texture...", enabled=lambda s: s.mesh is not None)),
-    Action("load_session", "Load a session",
-           command=_browse_or_focus("session_load", "session", "Session"),
+    Action("load_session", "Load a session", command=_browse("session_load"),
            menu=MenuEntry("File", "Load session...", separator_before=True)),
     Action("save_session", "Save the session", (Key("S", ctrl=True),), command=_save_session,
            menu=MenuEntry("File", "Save session")),
-    Action("save_session_as", "Save the session as",
-           command=_browse_or_focus("session_save", "session", "Session"),
+    Action("save_session_as", "Save the session as", command=_browse("session_save"),
            menu=MenuEntry("File", "Save session as...")),
     Action("restore_last_session", "Restore the last session",
            command=files.restore_last_session,

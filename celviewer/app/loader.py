@@ -20,16 +20,18 @@ from pathlib import Path
 from typing import Literal
 
 from celviewer.core.errors import CelviewerError, first_line
+from celviewer.core.geometry.orient import orient, reorient
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, preview_mesh, reduced_mesh
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 
-JobKind = Literal["open", "crease"]
+JobKind = Literal["open", "crease", "up"]
 
 
 @dataclass(frozen=True)
 class LoadJob:
     """What is being loaded: ``open`` reads a file, ``crease`` rebuilds normals
-    from the mesh already read."""
+    from the mesh already read, ``up`` turns it for another up axis. ``up`` is the up axis
+    the result is turned for (``core.geometry.orient``)."""
 
     number: int
     kind: JobKind
@@ -37,6 +39,7 @@ class LoadJob:
     texture: str | None
     crease_angle: float
     started: float
+    up: str = "+y"
 
     @property
     def name(self) -> str:
@@ -87,12 +90,14 @@ class MeshLoader:
         #: triangles"), set by the worker thread, shown next to the spinner.
         self.stage = ""
 
-    def open(self, path: str, texture: str | None, crease_angle: float) -> LoadJob:
-        """Start reading ``path`` (with an optional texture) and building it."""
+    def open(self, path: str, texture: str | None, crease_angle: float,
+             up: str = "+y") -> LoadJob:
+        """Start reading ``path`` (with an optional texture) and building it, turned so
+        its ``up`` axis is +Y."""
 
         def work(job: LoadJob) -> RenderMesh:
             self._set_stage(job, "reading the file")
-            source = read_mesh(path, texture)
+            source = orient(read_mesh(path, texture), up)
             if len(source.faces) > self.triangle_budget:
                 # a huge mesh: show it from the parsed arrays while the full build runs
                 self._results.put(LoadResult(job, preview_mesh(source), None, preview=True))
@@ -100,25 +105,36 @@ class MeshLoader:
             self._set_stage(job, f"building {len(source.faces):,} triangles")
             return build_render_mesh(source, crease_angle)
 
-        return self._start("open", path, texture, crease_angle, work)
+        return self._start("open", path, texture, crease_angle, work, up)
 
-    def rebuild(self, source: SourceMesh, crease_angle: float) -> LoadJob:
-        """Start rebuilding normals with a new crease angle, without rereading the file."""
+    def rebuild(self, source: SourceMesh, crease_angle: float, up: str = "+y") -> LoadJob:
+        """Start rebuilding normals with a new crease angle, without rereading the file;
+        ``up`` is the axis ``source`` is already turned for."""
 
         def work(job: LoadJob) -> RenderMesh:
             self._set_stage(job, f"building {len(source.faces):,} triangles")
             return build_render_mesh(source, crease_angle)
 
-        return self._start("crease", source.path, None, crease_angle, work)
+        return self._start("crease", source.path, None, crease_angle, work, up)
+
+    def reorient(self, source: SourceMesh, from_up: str, to_up: str,
+                 crease_angle: float) -> LoadJob:
+        """Start turning ``source`` (turned for ``from_up``) for ``to_up`` instead."""
+
+        def work(job: LoadJob) -> RenderMesh:
+            self._set_stage(job, f"turning {len(source.faces):,} triangles")
+            return build_render_mesh(reorient(source, from_up, to_up), crease_angle)
+
+        return self._start("up", source.path, None, crease_angle, work, to_up)
 
     def _set_stage(self, job: LoadJob, stage: str) -> None:
         if self.job is not None and self.job.number == job.number:
             self.stage = stage
 
     def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
-               work: Callable[[LoadJob], RenderMesh]) -> LoadJob:
+               work: Callable[[LoadJob], RenderMesh], up: str) -> LoadJob:
         self._counter += 1
-        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic())
+        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic(), up)
         self.job = job
         self.stage = "starting"
 
@@ -169,3 +185,14 @@ class MeshLoader:
                 if not result.preview:
                     self.job = None
                 return result
+
+
+def opened_summary(mesh: RenderMesh, mode: str) -> str:
+    """The toast after a mesh opened: its size, its texture, or why textured mode is cel."""
+    summary = f"Opened {mesh.name}: {mesh.triangle_count:,} triangles"
+    if mesh.texture is not None and mesh.source.texture_name:
+        summary += f", texture {Path(mesh.source.texture_name).name}"
+    elif mode == "textured":
+        summary += ". It has no texture, so it is drawn cel-shaded; attach one in the File " \
+            "section."
+    return summary

@@ -8,7 +8,6 @@ reads every frame.
 
 Environment variables:
 
-- ``CELVIEWER_WINDOW_SIZE=WxH``: the initial window size (default 1280x800).
 - ``CELVIEWER_TEST_STATE=FILE``: the window tests' probe (``celviewer.app.probe``)
   writes a JSON of the window's state there after each frame.
 - ``CELVIEWER_TRIANGLE_BUDGET=N``: meshes above N triangles get a simplified copy for
@@ -32,7 +31,7 @@ import moderngl_window
 from imgui_bundle import imgui, implot
 
 from celviewer import ASSETS_DIR
-from celviewer.app import files
+from celviewer.app import files, watch
 from celviewer.app.actions import Actions
 from celviewer.app.compare import CompareView, comparing, draw_compare_labels, saved_look_seen_now
 from celviewer.app.config import RecentFiles, last_session_path
@@ -41,7 +40,7 @@ from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import Viewport, ViewportInput, ViewportView
-from celviewer.app.loader import LoadResult, MeshLoader
+from celviewer.app.loader import LoadResult, MeshLoader, opened_summary
 from celviewer.app.materials_panel import Thumbnails
 from celviewer.app.messages import Messages
 from celviewer.app.panels import draw_overlays, draw_panels
@@ -53,14 +52,14 @@ from celviewer.app.state import UiState
 from celviewer.app.turntable import start_turntable, step_turntable
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.widgets import ui_scale
-from celviewer.core.errors import CelviewerError, RenderError, first_line
+from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, has_outline_data
+from celviewer.core.render import camera as camera_math
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import Renderer
-from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, parse_size, to_dict
+from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, to_dict
 from celviewer.session import save_session
 
-DEFAULT_WINDOW_SIZE = (1280, 800)
 AUTOSAVE_SECONDS = 5.0
 #: A native dialog runs on its own thread; its answer is looked for this often.
 DIALOG_POLL_SECONDS = 0.1
@@ -81,7 +80,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     clear_color = None
 
     def __init__(self, settings: Settings, session_path: str | None = None,
-                 **kwargs: Any) -> None:
+                 watch: bool = False, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
         self.dialogs = FileDialogs()
@@ -91,15 +90,16 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.loader = MeshLoader(notify=self.request_redraw, triangle_budget=_triangle_budget())
         self.messages = Messages()
         self.history = UndoHistory(take_snapshot(settings))
-        ramp_browse = self._browse_ramp if self.dialogs.available else None
+        ramp_browse = self._browse_ramp
         #: What the panels read and write; the settings tree is ``state.settings``.
         self.state = UiState(settings, self.messages, self.loader, RecentFiles.load(),
                              self.history, self.viewport_input,
                              RampEditor(lambda path: files.load_ramp_file(self.state, path),
                                         lambda path: files.save_ramp_file(self.state, path),
                                         ramp_browse),
-                             self.dialogs.available, session_path=session_path)
+                             self.dialogs.native, session_path=session_path)
         self.actions = Actions(self.state, self)
+        self.state.watch.enabled = watch
         self.probe = TestProbe.from_environment()
         self.frames = 0
         self._shown_job: int | None = None
@@ -110,7 +110,12 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
         self._drag_button: int | None = None
+        self._pointer = (-1.0, -1.0)  # where it is now: ImGui's hover state is a frame old
         self._remembered_jobs: set[int] = set()
+        #: Jobs whose mesh gets the first view and key light when it arrives.
+        self._fresh_view_jobs: set[int] = set()
+        #: The up axis the current mesh is turned for, and the one last asked of the loader.
+        self._mesh_up = self._requested_up = settings.mesh.up
         self._last_autosave = time.monotonic()
         self._autosaved: dict[str, Any] | None = None
 
@@ -131,7 +136,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         if settings.mesh.path:
             # A mesh named on the command line is worth remembering; the bundled scene is not.
             bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
-            self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled)
+            self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
+                           keep_view=True)
         self._update_title()
 
     @property
@@ -186,14 +192,18 @@ class ViewerApp(moderngl_window.WindowConfig):
         if self._turntable_busy():  # a frame of it per window frame; then the encoding's end
             run = self.state.turntable
             self.redraw.request(0.0 if run.status == "rendering" else TURNTABLE_POLL_SECONDS)
+        if self.state.watch.enabled:
+            self.redraw.request(watch.POLL_SECONDS)  # the mesh's files are polled in frames
 
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
         self._poll_reduced()
-        self._poll_dialogs()
+        self._sync_up_axis()
+        self._reload_if_changed()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
         self.viewport = draw_panels(self.state, self.actions)
+        self._poll_dialogs()  # inside the frame: the in-window browser draws here
         self._draw_scene()
         draw_overlays(self.state, self.viewport)
         draw_compare_labels(self.state, self.viewport)
@@ -286,25 +296,49 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     # --- meshes ----------------------------------------------------------------------------------
 
-    def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True) -> None:
-        """Start loading ``path`` on the worker thread; the current mesh stays until
-        the new one is ready, and stays for good if loading fails."""
+    def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
+                  keep_view: bool = False) -> None:
+        """Load ``path`` on the worker thread (the current mesh stays until it is ready, or for
+        good if it fails); unless ``keep_view``, it arrives in the first view and key light."""
+        up = self._requested_up = self.settings.mesh.up
         job = self.loader.open(str(Path(path).expanduser()), texture,
-                               self.settings.mesh.crease_angle)
+                               self.settings.mesh.crease_angle, up)
         if remember:
             self._remembered_jobs.add(job.number)
+        if not keep_view:
+            self._fresh_view_jobs.add(job.number)
 
     def attach_texture(self, texture: str) -> None:
         if self.state.mesh is None or not self.settings.mesh.path:
             self.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
-        self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False)
+        self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False,
+                       keep_view=True)
 
     def set_crease_angle(self, angle: float) -> None:
         if self.state.mesh is None:
             self.settings.mesh.crease_angle = angle
             return
-        self.loader.rebuild(self.state.mesh.source, angle)
+        self.loader.rebuild(self.state.mesh.source, angle, self._mesh_up)
+
+    def _reload_if_changed(self) -> None:
+        """--watch: the mesh or its texture changed on disk; read it again, the look stays."""
+        path = self.settings.mesh.path
+        if self.loader.busy or self.state.mesh is None or not path:
+            return
+        if self.state.watch.poll():
+            self.messages.info(f"{Path(path).name} changed on disk: reloading", topic="mesh")
+            self.open_mesh(path, self.settings.mesh.texture, remember=False, keep_view=True)
+
+    def _sync_up_axis(self) -> None:
+        """Turn the mesh when ``mesh.up`` changed (View panel, undo, a session)."""
+        up = self.settings.mesh.up
+        if up == self._requested_up:
+            return
+        self._requested_up = up
+        if self.state.mesh is not None:
+            self.loader.reorient(self.state.mesh.source, self._mesh_up, up,
+                                 self.settings.mesh.crease_angle)
 
     def _poll_loader(self) -> None:
         result = self.loader.poll()
@@ -341,6 +375,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             if result.mesh is None:
                 self._drop_preview()
         if result.mesh is None:
+            self._requested_up = self._mesh_up  # the up axis goes back to the mesh's own
             self.messages.error(result.error or f"{job.name}: could not be loaded.")
             if self.state.mesh is None:
                 self.settings.mesh = MeshSettings(crease_angle=self.settings.mesh.crease_angle)
@@ -358,26 +393,33 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.state.mesh = mesh
         self._shown_job = job.number
         self.settings.mesh.crease_angle = job.crease_angle
+        self._mesh_up = job.up
         self.messages.clear_errors()  # whatever failed before has been replaced
         if job.kind == "crease":
             self.messages.info(f"Normals rebuilt at a {job.crease_angle:g} degree crease angle",
                                topic="mesh")
             return
+        if job.kind == "up":
+            self.messages.info(f"Turned the model: its {job.up} axis is up", topic="mesh")
+            return
+        if job.number in self._fresh_view_jobs:
+            self._fresh_view_jobs.discard(job.number)
+            camera = self.settings.camera
+            camera_math.reset(camera, self.aspect())
+            self.settings.lights = [Light(vector=camera_math.key_light_vector(camera))]
+            self.viewport_input.selected = None
         self.settings.mesh.path = str(Path(job.path).resolve())
         self.settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
+        self.state.watch.track(watch.mesh_files(self.settings.mesh.path,
+                                                self.settings.mesh.texture,
+                                                mesh.source.texture_name))
         if job.number in self._remembered_jobs:
             self._remembered_jobs.discard(job.number)
             self._remember(job.path)
         for warning in [*mesh.source.warnings, *self.renderer.warnings]:
             self.messages.info(warning)
         self.renderer.warnings.clear()
-        summary = f"Opened {mesh.name}: {mesh.triangle_count:,} triangles"
-        if mesh.texture is not None and mesh.source.texture_name:
-            summary += f", texture {Path(mesh.source.texture_name).name}"
-        elif self.settings.shading.mode == "textured":
-            summary += ". It has no texture, so it is drawn cel-shaded; attach one in the File " \
-                "section."
-        self.messages.info(summary, topic="mesh")
+        self.messages.info(opened_summary(mesh, self.settings.shading.mode), topic="mesh")
         self._update_title()
 
     def _remember(self, path: str) -> None:
@@ -568,10 +610,12 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def on_mouse_position_event(self, x: int, y: int, dx: int, dy: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
 
     def on_mouse_press_event(self, x: int, y: int, button: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
         self.platform.mouse_button(button, True)
         if self.platform.wants_mouse or not self.viewport.contains(x, y):
@@ -588,6 +632,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
         if self.viewport_input.drag_mode is not None:
             self.viewport_input.move(self.settings, self.view(), self.viewport.local(x, y),
@@ -595,6 +640,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def on_mouse_release_event(self, x: int, y: int, button: int) -> None:
         self._touch()
+        self._pointer = (x, y)
         self.platform.mouse_position(x, y)
         self.platform.mouse_button(button, False)
         if self.viewport_input.drag_mode is not None and button == self._drag_button:
@@ -604,7 +650,12 @@ class ViewerApp(moderngl_window.WindowConfig):
     def on_mouse_scroll_event(self, x_offset: float, y_offset: float) -> None:
         self._touch()
         held = self.viewport_input.holding_light
-        if self.platform.wants_mouse and not held:
+        # Decided by where the pointer is now: ImGui's hover state is a frame old, so a notch
+        # right after the pointer crossed into the panel (or out of it) went the wrong way.
+        # Over the viewport only an open menu or combo list takes the wheel.
+        popup = imgui.is_popup_open("", imgui.PopupFlags_.any_popup)
+        over_gui = popup or not self.viewport.contains(*self._pointer)
+        if over_gui and not held:
             self.platform.mouse_wheel(x_offset, y_offset)
             return
         self.viewport_input.wheel(self.settings, y_offset)
@@ -636,16 +687,6 @@ class ViewerApp(moderngl_window.WindowConfig):
         imgui.destroy_context()
 
 
-def _window_size() -> tuple[int, int]:
-    text = os.environ.get("CELVIEWER_WINDOW_SIZE")
-    if not text:
-        return DEFAULT_WINDOW_SIZE
-    try:
-        return parse_size(text)
-    except ValueError as error:
-        raise CelviewerError(f"CELVIEWER_WINDOW_SIZE: {error}.") from None
-
-
 def _triangle_budget() -> int:
     text = os.environ.get("CELVIEWER_TRIANGLE_BUDGET")
     try:
@@ -653,28 +694,3 @@ def _triangle_budget() -> int:
     except ValueError:
         raise CelviewerError(f"CELVIEWER_TRIANGLE_BUDGET: {text!r} is not a whole number.") \
             from None
-
-
-def run_viewer(settings: Settings, *, session_path: str | None = None) -> int:
-    """Open the viewer on ``settings`` (``settings.mesh.path`` is loaded, None opens an
-    empty scene) and run until the window closes. Returns the exit code."""
-    size = _window_size()
-    window_class = moderngl_window.get_local_window_cls("pyglet")
-    try:
-        window = window_class(title=ViewerApp.title, size=size, resizable=True, vsync=True,
-                              aspect_ratio=None, gl_version=ViewerApp.gl_version, samples=0,
-                              cursor=True)
-    except Exception as error:  # pyglet raises its own types for "no display", "no GL"
-        reason = first_line(error)
-        raise RenderError(f"cannot open a window ({reason}); 'celviewer render' exports "
-                          "images without a display.") from None
-    moderngl_window.activate_context(window=window)
-    app = ViewerApp(settings, session_path, ctx=window.ctx, wnd=window)
-    try:
-        app.run()
-    finally:
-        app.shutdown()
-        window.close()
-        window.destroy()
-    return 0
-

@@ -58,7 +58,7 @@ def test_every_action_does_exactly_one_kind_of_thing():
 def test_menus_show_each_entry_with_its_first_key():
     assert set(MENUS) == {action.menu.menu for action in ACTIONS if action.menu}
     file_menu = [action.name for action in menu_actions("File")]
-    assert file_menu[0] == "open_mesh" and file_menu[-1] == "quit"
+    assert file_menu[0] == "browse_mesh" and file_menu[-1] == "quit"
     redo = next(action for action in ACTIONS if action.name == "redo")
     assert menu_shortcut(redo) == "Ctrl+Shift+Z"
 
