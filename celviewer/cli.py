@@ -9,15 +9,20 @@ Precedence: defaults < session file < flags.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import UnionType
 from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
-from celviewer.core.errors import CelviewerError
+from celviewer.core.errors import CelviewerError, clean_message, format_error
+from celviewer.core.files import remove_pending_temporaries
+from celviewer.core.userfiles import file_name, os_problem
 from celviewer.options import (
     CliOption,
     Settings,
@@ -38,7 +43,8 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a bad flag in one line, without the usage block."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see celviewer --help)\n")
+        self.exit(EXIT_BAD_INPUT, clean_message(f"celviewer: {message} (see celviewer --help)")
+                  + "\n")
 
 
 def _scalar_type(hint: Any) -> Any:
@@ -183,11 +189,11 @@ def run_render(argv: Sequence[str]) -> int:
         raise CelviewerError(f"{mesh.name}: has no texture for --mode textured; "
                              "name one with --texture FILE.")
     for warning in mesh.source.warnings:
-        print(f"celviewer: {warning}", file=sys.stderr)
+        print(clean_message(f"celviewer: {warning}"), file=sys.stderr)
     image = render_image(settings, mesh, settings.export.size)
     save_png(output, image, overwrite=args.force, keep_alpha=settings.view.transparent)
-    print(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "
-          f"{mesh.triangle_count} triangles)")
+    print(clean_message(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "
+          f"{mesh.triangle_count} triangles)"))
     return 0
 
 
@@ -222,18 +228,84 @@ def run_viewer(argv: Sequence[str]) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if hasattr(signal, "SIGXFSZ") and threading.current_thread() is threading.main_thread():
+        # past a file-size limit (ulimit -f) a write then fails with EFBIG, which is reported,
+        # instead of the signal killing the process mid-write
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         if argv and argv[0] == "render":
-            return run_render(argv[1:])
-        return run_viewer(argv)
+            code = _interruptible(lambda: run_render(argv[1:]))
+        else:
+            code = run_viewer(argv)
     except CelviewerError as error:
-        print(f"celviewer: {error}", file=sys.stderr)
+        _say(f"celviewer: {error}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        return 130
+        return _interrupted()
+    except OSError as error:  # anything the checks above did not turn into a sentence
+        name = file_name(error.filename) if error.filename else None
+        _say(f"celviewer: {format_error(name, f'failed ({os_problem(error)})')}")
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        _say("celviewer: ran out of memory.")
+        return EXIT_BAD_INPUT
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
         code = exit_request.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
+    return code if _flushed_stdout() else EXIT_BAD_INPUT
+
+
+def _interruptible(work: Callable[[], int]) -> int:
+    """``work()`` on a worker thread, so Ctrl-C is acted on at once even while the worker is
+    deep in a long C call (parsing, drawing), where Python cannot raise it."""
+    outcome: dict[str, Any] = {}
+
+    def run() -> None:
+        try:
+            outcome["code"] = work()
+        except BaseException as error:  # raised again on the main thread
+            outcome["error"] = error
+
+    worker = threading.Thread(target=run, name="celviewer-render", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.05)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["code"]
+
+
+def _interrupted() -> int:
+    """Ctrl-C: remove any half-written output and stop now, with 130 (128 + SIGINT). The
+    process exits without waiting for a worker that may be inside a C call."""
+    remove_pending_temporaries()
+    _say("celviewer: interrupted.")
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()
+    os._exit(130)
+
+
+def _say(text: str) -> None:
+    """One line on stderr; a closed or full stderr is not worth a traceback."""
+    with contextlib.suppress(OSError, ValueError):
+        print(clean_message(text), file=sys.stderr, flush=True)
+
+
+def _flushed_stdout() -> bool:
+    """Flush stdout now, where a failure (a closed pipe, /dev/full) can still be reported as a
+    sentence, rather than at exit as a traceback."""
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError) as error:
+        problem = os_problem(error) if isinstance(error, OSError) else "it is closed"
+        _say(f"celviewer: cannot write to the standard output ({problem}).")
+        with contextlib.suppress(OSError, ValueError):
+            # whatever is still buffered goes nowhere, so the exit-time flush does not fail
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        return False
+    return True
 
 
 if __name__ == "__main__":

@@ -88,6 +88,12 @@ def load_session(path: str | Path) -> Settings:
     """Read a session file; every problem is a ``SessionError`` naming the file."""
     source = Path(path)
     settings = settings_from_session_data(_read_session_json(source), source.name)
+    if settings.mesh.path is not None and not settings.mesh.path.strip():
+        # resolved against the session's folder, an empty path would name that folder
+        raise SessionError(source.name, "mesh.path is empty; name a mesh file or remove the "
+                           "key")
+    if settings.mesh.texture is not None and not settings.mesh.texture.strip():
+        settings.mesh.texture = None  # an empty texture means none
     for key in _PATH_KEYS:
         value = getattr(settings.mesh, key)
         if value and not Path(value).is_absolute():

@@ -8,11 +8,66 @@ the window print ``str(error)``, which ``format_error`` makes into one sentence
 
 from __future__ import annotations
 
+import re
+
+#: A file name longer than this is shown cut in the middle ("abc...xyz.obj").
+MAX_NAME_CHARS = 80
+#: A problem longer than this is cut (a 10,000-element list quoted in it is not shown whole).
+MAX_PROBLEM_CHARS = 400
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202a-\u202e"
+                      r"\u2066-\u2069]")
+
+
+def _escape_one(match: re.Match[str]) -> str:
+    char = match.group()
+    named = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+    if char in named:
+        return named[char]
+    code = ord(char)
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+
+
+def escape_text(text: str) -> str:
+    """``text`` with control characters written as escapes (a newline as ``\\n``, ESC as
+    ``\\x1b``, bidirectional overrides as ``\\u202e``), so a crafted file name can neither
+    break a message onto two lines nor send the terminal an escape sequence."""
+    return _CONTROL.sub(_escape_one, text)
+
+
+def cut_text(text: str, limit: int) -> str:
+    """``text`` cut to about ``limit`` characters, keeping both ends ("start ... end")."""
+    if len(text) <= limit:
+        return text
+    head = max(limit * 2 // 3, 1)
+    tail = max(limit - head - 5, 1)
+    return f"{text[:head]} ... {text[-tail:]}"
+
+
+def shown_name(name: str) -> str:
+    """A file name as messages show it: escaped and at most ``MAX_NAME_CHARS`` long."""
+    return cut_text(escape_text(name), MAX_NAME_CHARS)
+
+
+def shown_value(value: object, limit: int = 60) -> str:
+    """A value quoted in a message: its ``repr`` (a string's ``str`` in quotes), escaped and cut
+    to ``limit`` characters."""
+    text = repr(value)
+    return cut_text(escape_text(text), limit)
+
+
+def clean_message(text: str) -> str:
+    """Any text about to reach a terminal or the window: escaped and cut to a sensible length
+    (for warnings and messages built from names outside ``format_error``)."""
+    return cut_text(escape_text(text), MAX_PROBLEM_CHARS + MAX_NAME_CHARS)
+
 
 def format_error(file: str | None, problem: str) -> str:
     """The sentence shown to the user: ``"file: problem."``, or the problem as it is when it
-    concerns no file."""
-    return f"{file}: {problem}." if file is not None else problem
+    concerns no file. Both parts are escaped (see ``escape_text``) and cut: the file to
+    ``MAX_NAME_CHARS``, the problem to ``MAX_PROBLEM_CHARS``."""
+    shown = cut_text(escape_text(problem), MAX_PROBLEM_CHARS)
+    return f"{shown_name(file)}: {shown}." if file is not None else shown
 
 
 def first_line(error: BaseException, empty: str | None = None) -> str:

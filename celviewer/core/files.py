@@ -13,6 +13,7 @@ gone.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import re
 import tempfile
@@ -65,11 +66,36 @@ def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
     return removed
 
 
+#: Temporary files of saves under way in this process, so an interrupted process (Ctrl-C)
+#: can remove them before it exits (see ``remove_pending_temporaries``).
+_PENDING: set[str] = set()
+
+#: How much of the target's name a temporary file's name keeps: the whole temporary name must
+#: stay under the 255 bytes most filesystems allow, even when the target's own name is long.
+_TEMP_NAME_KEEP = 120
+
+
+def remove_pending_temporaries() -> None:
+    """Delete the temporary files of this process's saves still under way. Called by a process
+    that stops in the middle of a save (Ctrl-C), so it leaves no partial file behind."""
+    for name in list(_PENDING):
+        with contextlib.suppress(OSError):
+            os.unlink(name)
+        _PENDING.discard(name)
+
+
 def _write_temporary(target: Path, data: bytes) -> str:
     """``data`` in a complete, flushed temporary file next to ``target``; returns its name."""
+    if not target.parent.is_dir():
+        # mkdir would take a file in the way for an existing folder and say "File exists"
+        for parent in (target.parent, *target.parent.parents):
+            if parent.exists() and not parent.is_dir():
+                raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(parent))
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.",
+    stem = target.name.encode("utf-8", "surrogateescape")[:_TEMP_NAME_KEEP]
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{stem.decode('utf-8', 'ignore')}.",
                                     suffix=f".{os.getpid()}{TEMP_SUFFIX}", dir=target.parent)
+    _PENDING.add(tmp_name)
     try:
         os.chmod(tmp_name, 0o666 & ~_UMASK)
         with os.fdopen(fd, "wb") as handle:
@@ -79,6 +105,7 @@ def _write_temporary(target: Path, data: bytes) -> str:
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
+        _PENDING.discard(tmp_name)
         raise
     return tmp_name
 
@@ -109,11 +136,23 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *,
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
+        _PENDING.discard(tmp_name)
     remove_stale_temporaries(target.parent)
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def write_problem(error: OSError) -> str:
+    """The sentence's problem for an OS error while writing a file: "is a folder", "cannot be
+    written (No space left on device)", ... (the caller names the file)."""
+    if isinstance(error, IsADirectoryError):
+        return "is a folder; name a file to write"
+    if isinstance(error, NotADirectoryError) and error.filename:
+        where = Path(error.filename).name or str(error.filename)
+        return f"cannot be written, because {where} is a file, not a folder"
+    return f"cannot be written ({error.strerror or type(error).__name__})"
 
 
 def next_free_path(folder: str | os.PathLike[str], stem: str, suffix: str) -> Path:

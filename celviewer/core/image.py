@@ -10,11 +10,15 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core.errors import CelviewerError
-from celviewer.core.files import atomic_write_bytes
+from celviewer.core.files import atomic_write_bytes, write_problem
 
 
 class ExistsError(CelviewerError):
     """The export target exists and overwriting was not asked for."""
+
+
+class WriteError(CelviewerError):
+    """The export target could not be written: the sentence says what the OS said."""
 
 
 def encode_png(rgba: np.ndarray, *, keep_alpha: bool = True) -> bytes:
@@ -41,4 +45,6 @@ def save_png(path: str | os.PathLike[str], rgba: np.ndarray, *, overwrite: bool 
         atomic_write_bytes(target, data, overwrite=overwrite)
     except FileExistsError:
         raise ExistsError(target.name, "already exists; not overwritten") from None
+    except OSError as error:  # a folder, a full disk, a size limit, a read-only place...
+        raise WriteError(target.name or str(target), write_problem(error)) from None
     return target

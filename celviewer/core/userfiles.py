@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from celviewer.core.errors import CelviewerError
 
@@ -24,64 +25,137 @@ def file_name(path: str | os.PathLike[str]) -> str:
     return path.name or str(path)
 
 
+_KINDS = ((stat.S_ISFIFO, "a named pipe (FIFO)"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
+def os_problem(error: OSError | ValueError) -> str:
+    """What the OS said, for a parenthesis: ``strerror`` ("File name too long"), or the text
+    of a ValueError (a NUL byte in a path)."""
+    if isinstance(error, OSError):
+        return error.strerror or type(error).__name__
+    return str(error) or type(error).__name__
+
+
+def _not_regular(mode: int, kind: str) -> str | None:
+    """Why a file of this ``st_mode`` is not read: only regular files are (a FIFO would block
+    forever, a device would never end)."""
+    if stat.S_ISDIR(mode):
+        return f"is a folder, not a {kind}"
+    if stat.S_ISREG(mode):
+        return None
+    what = next((text for test, text in _KINDS if test(mode)), "not a regular file")
+    return f"is {what}, not a {kind}; celviewer reads only regular files"
+
+
 def check_user_file(path: str | os.PathLike[str], error: type[CelviewerError], kind: str, *,
                     missing: str | None = None) -> Path:
-    """``path`` as a Path when it names an existing file that is not a folder; otherwise
-    raises ``error(name, "no such <kind>")`` (or ``missing``) or
-    ``error(name, "is a folder, not a <kind>")``. ``kind`` is e.g. "ramp file"."""
+    """``path`` as a Path when it names an existing regular file (symbolic links followed);
+    otherwise raises ``error(name, "no such <kind>")`` (or ``missing``),
+    ``error(name, "is a folder, not a <kind>")``, ``error(name, "is a named pipe (FIFO), not a
+    <kind>; ...")`` or ``error(name, "cannot be read (<what the OS said>)")``. ``kind`` is
+    e.g. "ramp file"."""
     source = Path(path)
     name = file_name(source)
-    if not source.exists():
-        raise error(name, missing or f"no such {kind}")
-    if source.is_dir():
-        raise error(name, f"is a folder, not a {kind}")
+    try:
+        mode = os.stat(source).st_mode
+    except FileNotFoundError:
+        raise error(name, missing or f"no such {kind}") from None
+    except (OSError, ValueError) as problem:  # too long a name, a loop of links, a NUL
+        raise error(name, f"cannot be read ({os_problem(problem)})") from None
+    refusal = _not_regular(mode, kind)
+    if refusal:
+        raise error(name, refusal)
     return source
+
+
+def open_user_file(path: str | os.PathLike[str], error: type[CelviewerError], kind: str, *,
+                   missing: str | None = None) -> tuple[BinaryIO, int]:
+    """An open binary handle on a regular file the user named, and its size. Opened without
+    blocking and checked on the handle itself, so a FIFO (or a file swapped for one after a
+    check) is refused instead of waiting forever for a writer."""
+    check_user_file(path, error, kind, missing=missing)
+    name = file_name(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:  # gone between the check and the open
+        raise error(name, missing or f"no such {kind}") from None
+    except (OSError, ValueError) as problem:
+        raise error(name, f"cannot be read ({os_problem(problem)})") from None
+    try:
+        info = os.fstat(fd)
+        refusal = _not_regular(info.st_mode, kind)
+        if refusal:
+            raise error(name, refusal)
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb"), info.st_size
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def read_user_file(path: str | os.PathLike[str], error: type[CelviewerError], kind: str, *,
                    max_bytes: int | None = None, missing: str | None = None,
                    empty: str | None = None) -> bytes:
-    """The bytes of a user's file, or ``error`` with one sentence naming it: not found, a
-    folder, larger than ``max_bytes``, unreadable, or empty (only whitespace counts as empty
-    too; ``empty`` replaces "the <kind> is empty")."""
-    source = Path(path)
-    name = file_name(source)
-    try:
-        check_user_file(source, error, kind, missing=missing)
-        size = source.stat().st_size
+    """The bytes of a user's regular file, or ``error`` with one sentence naming it: not found,
+    a folder or a FIFO or device, larger than ``max_bytes``, unreadable, or empty (only
+    whitespace counts as empty too; ``empty`` replaces "the <kind> is empty"). Never reads
+    more than ``max_bytes`` + 1 bytes, whatever the file claims its size is."""
+    name = file_name(path)
+    handle, size = open_user_file(path, error, kind, missing=missing)
+    with handle:
         if max_bytes is not None and size > max_bytes:
-            raise error(name, f"is {size // (1024 * 1024)} MB, far too large to be a {kind}")
-        data = source.read_bytes()
-    except FileNotFoundError:  # gone between the check and the read
-        raise error(name, missing or f"no such {kind}") from None
-    except OSError as problem:
-        raise error(name, f"cannot be read ({problem.strerror or problem})") from None
+            raise error(name, f"is {_size_text(size)}, far too large to be a {kind}")
+        try:
+            data = handle.read() if max_bytes is None else handle.read(max_bytes + 1)
+        except OSError as problem:
+            raise error(name, f"cannot be read ({os_problem(problem)})") from None
+        except MemoryError:
+            raise error(name, f"is too large to read into memory as a {kind}") from None
+    if max_bytes is not None and len(data) > max_bytes:  # it grew since it was measured
+        raise error(name, f"is more than {_size_text(max_bytes)}, far too large to be a {kind}")
     if not data.strip():
         raise error(name, empty or f"the {kind} is empty")
     return data
 
 
+def _size_text(count: float) -> str:
+    """A size for messages: "3 MB", "8.6 GB", "412 bytes"."""
+    for unit, scale in (("TB", 1 << 40), ("GB", 1 << 30), ("MB", 1 << 20), ("kB", 1 << 10)):
+        if count >= scale:
+            value = count / scale
+            return f"{value:.0f} {unit}" if value >= 10 or value == int(value) else \
+                f"{value:.1f} {unit}"
+    return f"{int(count)} bytes"
+
+
 def read_user_head(path: str | os.PathLike[str], error: type[CelviewerError], *,
-                   head_bytes: int = 1 << 16, empty: str = "the file is empty"
-                   ) -> tuple[bytes, int]:
-    """The first ``head_bytes`` of an existing file the user named, and its size, for files too
+                   head_bytes: int = 1 << 16, empty: str = "the file is empty",
+                   kind: str = "mesh file", missing: str | None = None) -> tuple[bytes, int]:
+    """The first ``head_bytes`` of a regular file the user named, and its size, for files too
     large to read whole before checking them; ``error(name, empty)`` when it is empty or holds
-    only whitespace, ``error(name, "cannot be read (...)")`` when it cannot be read."""
+    only whitespace, ``error(name, "cannot be read (...)")`` when it cannot be read. The
+    whitespace scan stops at the first non-blank chunk and reads at most 64 MB."""
     name = file_name(path)
+    handle, size = open_user_file(path, error, kind, missing=missing)
     try:
-        size = Path(path).stat().st_size
-        if size == 0:
-            raise error(name, empty)
-        with Path(path).open("rb") as handle:
+        with handle:
+            if size == 0:
+                raise error(name, empty)
             head = handle.read(head_bytes)
             # only whitespace? Stop at the first chunk with content (the first, for real files)
-            chunk = head
+            chunk, scanned = head, len(head)
             while not chunk.strip():
-                chunk = handle.read(head_bytes)
+                if scanned > 64 << 20:
+                    raise error(name, f"starts with more than {_size_text(scanned)} of "
+                                "whitespace, so it is not a mesh file")
+                chunk = handle.read(1 << 20)
+                scanned += len(chunk)
                 if not chunk:
                     raise error(name, f"{empty} (it holds only whitespace)")
     except OSError as problem:
-        raise error(name, f"cannot be read ({problem.strerror or problem})") from None
+        raise error(name, f"cannot be read ({os_problem(problem)})") from None
     return head, size
 
 

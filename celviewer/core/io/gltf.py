@@ -4,22 +4,76 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 from celviewer.core.errors import MeshLoadError
-from celviewer.core.io.format import Format, no_check
-from celviewer.core.io.preflight import size_text
-from celviewer.core.io.scene import Loaded, read_with_trimesh
+from celviewer.core.io.format import Format
+from celviewer.core.io.gltf_document import (
+    densify,
+    document_problem,
+    has_sparse,
+    read_glb_parts,
+)
+from celviewer.core.io.preflight import check_text_body, size_text
+from celviewer.core.io.scene import Loaded, read_with_trimesh, resolver_for
 
 GLB_LABEL = "a GLB file"
 GLTF_LABEL = "a glTF file"
 
 
 def _read_glb(path: Path) -> Loaded:
+    with path.open("rb") as handle:
+        text, _, _ = read_glb_parts(handle, path.stat().st_size)
+        document = _parse(text)
+        if has_sparse(document):
+            handle.seek(20 + len(text or b""))
+            header = handle.read(8)
+            bin_chunk = handle.read(int.from_bytes(header[:4], "little")) if header else None
+            return _read_densified(path, GLB_LABEL, document, bin_chunk)
     return read_with_trimesh(path, "glb", label=GLB_LABEL)
 
 
 def _read_gltf(path: Path) -> Loaded:
+    document = _parse(path.read_bytes())
+    if has_sparse(document):
+        return _read_densified(path, GLTF_LABEL, document, None)
     return read_with_trimesh(path, "gltf", label=GLTF_LABEL, json_problem=gltf_json_problem)
+
+
+def _parse(text: bytes | None) -> Any:
+    if text is None:
+        return None
+    try:
+        return json.loads(text.decode("utf-8-sig"))
+    except (ValueError, RecursionError):  # trimesh's reading names what is wrong
+        return None
+
+
+def _read_densified(path: Path, label: str, document: dict[str, Any],
+                    bin_chunk: bytes | None) -> Loaded:
+    """A document with sparse accessors, read as the GLB ``densify`` makes of it."""
+    try:
+        data = densify(document, bin_chunk, resolver_for(path).get)
+    except (ValueError, KeyError, TypeError, IndexError, AttributeError, OSError):
+        # too broken to rewrite: trimesh reads it as it is and says what is wrong
+        return read_with_trimesh(path, "glb" if label == GLB_LABEL else "gltf", label=label,
+                                 json_problem=gltf_json_problem)
+    return read_with_trimesh(path, "glb", label=label, data=data)
+
+
+def _document_check(name: str, document: Any, size: int, bin_length: int | None,
+                    glb: bool) -> None:
+    problem = document_problem(document, size, bin_length, glb)
+    if problem:
+        raise MeshLoadError(name, problem)
+
+
+def check_gltf(name: str, path: Path, head: bytes, size: int) -> str:
+    check_text_body(name, path, size, GLTF_LABEL)
+    if size <= 64 << 20:
+        with path.open("rb") as handle:
+            _document_check(name, _parse(handle.read(size)), size, None, glb=False)
+    return ""
 
 
 def check_glb(name: str, path: Path, head: bytes, size: int) -> str:
@@ -37,6 +91,11 @@ def check_glb(name: str, path: Path, head: bytes, size: int) -> str:
         claimed = max(length, 20 + json_length)
         raise MeshLoadError(name, f"is truncated or corrupt; its GLB header announces "
                             f"{size_text(claimed)}, but the file is {size_text(size)}")
+    with path.open("rb") as handle:
+        text, bin_length, problem = read_glb_parts(handle, min(size, max(length, 20)))
+    if problem:
+        raise MeshLoadError(name, problem)
+    _document_check(name, _parse(text), size, bin_length, glb=True)
     return ""
 
 
@@ -59,4 +118,4 @@ def gltf_json_problem(path: Path) -> str:
 
 # measured: 14.1 and 18.3 (GLB)
 GLB = Format(".glb", GLB_LABEL, _read_glb, check_glb, {"": 21.0})
-GLTF = Format(".gltf", GLTF_LABEL, _read_gltf, no_check, {"": 21.0})
+GLTF = Format(".gltf", GLTF_LABEL, _read_gltf, check_gltf, {"": 21.0})

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,9 @@ def read_obj(path: Path) -> Loaded:
     except UnicodeDecodeError:
         text = data.decode("latin-1")
     del data
+    warnings: list[str] = []
+    if _SUSPECT_INDEX.search(text):
+        text = _resolve_indices(path.name, text, warnings)
     resolver = resolver_for(path)
     scene = load_scene(path.name, _TextFile(text), "obj", resolver, path,
                        label=LABEL)
@@ -31,6 +35,7 @@ def read_obj(path: Path) -> Loaded:
     if not loaded.parts and loaded.non_surfaces and _has_obj_lines(text):
         loaded.non_surfaces[0] = "a line set"
     del text
+    loaded.warnings[:0] = warnings
     resolver_warnings(path.name, resolver, loaded)
     return loaded
 
@@ -53,3 +58,65 @@ def _has_obj_lines(text: str) -> bool:
 
 
 FORMAT = Format(".obj", LABEL, read_obj, no_check, {"": 9.0})  # measured 7.5 and 7.6
+
+
+#: A face or line element with a negative (relative) index or an index 0, found without
+#: splitting the file into lines: most files have neither and skip ``_resolve_indices``.
+_SUSPECT_INDEX = re.compile(r"^[ \t]*[fl](?=[ \t])[^\n]*?[ \t/](?:-|0+(?![^/ \t\r\n]))", re.M)
+_ELEMENT = re.compile(r"^[ \t]*([fl])[ \t]", re.M)
+_COUNTED = {"v": 0, "vt": 1, "vn": 2}
+
+
+def _resolve_indices(name: str, text: str, warnings: list[str]) -> str:
+    """The OBJ text with relative (negative) indices made absolute, as the OBJ specification
+    reads them: ``-1`` is the last vertex defined *before* the face. trimesh counts them from
+    the end of the file instead, which differs as soon as vertices follow the face. A relative
+    index reaching back past the first vertex can only point forward: it keeps trimesh's reading
+    (from the end of the file) with a warning. An index 0 is refused: OBJ counts from 1."""
+    lines = text.split("\n")
+    seen = [0, 0, 0]
+    totals = [0, 0, 0]
+    for line in lines:
+        key = line.lstrip()[:3].split(" ")[0].split("\t")[0]
+        if key in _COUNTED:
+            totals[_COUNTED[key]] += 1
+    forward: list[int] = []
+    for number, line in enumerate(lines, start=1):
+        stripped = line.lstrip()
+        key = stripped[:3].split(" ")[0].split("\t")[0]
+        if key in _COUNTED:
+            seen[_COUNTED[key]] += 1
+            continue
+        if key not in ("f", "l") or not _SUSPECT_INDEX.match(line):
+            continue
+        words = stripped.split("#", 1)[0].split()
+        out = [words[0]]
+        for word in words[1:]:
+            parts = word.split("/")
+            for slot, part in enumerate(parts[:3]):
+                if not part:
+                    continue
+                try:
+                    index = int(part)
+                except ValueError:
+                    continue  # trimesh names what is wrong with it
+                if index == 0:
+                    what = ("vertex", "texture coordinate", "normal")[slot]
+                    raise MeshLoadError(name, f"line {number} uses {what} index 0, an invalid "
+                                        "OBJ index (indices count from 1, or back from -1)")
+                if index < 0:
+                    if -index <= seen[slot]:
+                        parts[slot] = str(seen[slot] + 1 + index)
+                    else:
+                        forward.append(number)
+                        parts[slot] = str(totals[slot] + 1 + index)
+            out.append("/".join(parts))
+        lines[number - 1] = " ".join(out)
+    if forward:
+        many = len(set(forward))
+        where = f"line {forward[0]}" if many == 1 else f"{many} lines (the first is line " \
+            f"{forward[0]})"
+        warnings.append(f"{name}: {where} uses a relative (negative) index that reaches back "
+                        "past the first vertex, so it points forward in the file; it was read "
+                        "counting from the end of the file.")
+    return "\n".join(lines)

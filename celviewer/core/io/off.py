@@ -7,7 +7,7 @@ from pathlib import Path
 
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.io.format import Format
-from celviewer.core.io.preflight import count_lines, count_text, size_text
+from celviewer.core.io.preflight import check_text_body, count_lines, count_text, size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh
 
 LABEL = "an OFF file"
@@ -15,8 +15,21 @@ LABEL = "an OFF file"
 _OFF_DATA_LINE = re.compile(rb"^[ \t]*[^\s#]", re.MULTILINE)
 
 
+#: The keyword (after any comments) with the counts on its own line: ``OFF 8 6 0``.
+_COUNTS_ON_KEYWORD_LINE = re.compile(
+    rb"\A(\s*(?:#[^\n]*\n\s*)*)((?:ST)?C?N?4?n?OFF)[ \t]+(?=[-+0-9])")
+
+
 def _read_off(path: Path) -> Loaded:
-    return read_with_trimesh(path, "off", label=LABEL)
+    """OFF through trimesh. The counts may stand on the keyword's line (``OFF 8 6 0``), which
+    the format allows and trimesh does not read: that file is handed over with them on a line
+    of their own."""
+    with path.open("rb") as handle:
+        start = handle.read(4096)
+    if _COUNTS_ON_KEYWORD_LINE.match(start) is None:
+        return read_with_trimesh(path, "off", label=LABEL)
+    data = _COUNTS_ON_KEYWORD_LINE.sub(rb"\1\2\n", path.read_bytes(), count=1)
+    return read_with_trimesh(path, "off", label=LABEL, data=data)
 
 
 def check_off(name: str, path: Path, head: bytes, size: int) -> str:
@@ -27,6 +40,7 @@ def check_off(name: str, path: Path, head: bytes, size: int) -> str:
     # the first line of numbers after the keyword: vertices, faces (and edges)
     rest = text[match.end():]
     counts = None
+    on_keyword_line = bool(rest.split("\n", 1)[0].split("#", 1)[0].strip())
     for line in rest.splitlines():
         words = line.split("#", 1)[0].split()
         if words:
@@ -46,11 +60,12 @@ def check_off(name: str, path: Path, head: bytes, size: int) -> str:
     if 6 * vertices + 8 * faces > size:
         raise MeshLoadError(name, f"is truncated or corrupt; its header announces {announced}, "
                             f"more than its {size_text(size)} can hold")
+    check_text_body(name, path, size, LABEL)
     # trimesh reads one vertex or face per line and quietly stops where the file does
-    lines = count_lines(path, 0, _OFF_DATA_LINE)
-    needed = vertices + faces + 2  # the keyword and count lines
+    needed = vertices + faces + (1 if on_keyword_line else 2)  # the keyword and count lines
+    lines = count_lines(path, 0, _OFF_DATA_LINE, enough=needed)
     if lines < needed and vertices + faces:
-        found = max(lines - 2, 0)
+        found = max(lines - (needed - vertices - faces), 0)
         raise MeshLoadError(name, f"is truncated; its header announces {announced}, but "
                             f"only {found} of those {vertices + faces} lines are there")
     return ""

@@ -10,7 +10,7 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
 from celviewer.core.io.format import Format
-from celviewer.core.io.preflight import count_lines, count_text, size_text
+from celviewer.core.io.preflight import check_text_body, count_lines, count_text, size_text
 from celviewer.core.io.scene import (
     Loaded,
     Part,
@@ -150,8 +150,9 @@ def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
         raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
                             f"{_announced(elements)}, more than its {size_text(body)} of text "
                             "after the header can hold")
+    check_text_body(name, path, size, "a text PLY file")
     if rows:
-        lines = count_lines(path, header_end)
+        lines = count_lines(path, header_end, enough=rows)
         if lines < rows:
             raise MeshLoadError(name, f"is truncated; its header announces "
                                 f"{_announced(elements)} ({rows} lines), but only {lines} "

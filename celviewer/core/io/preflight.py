@@ -110,15 +110,31 @@ def check_content(name: str, suffix: str, head: bytes, size: int,
     raise MeshLoadError(name, f"is {kind}, not {expected}{hint}")
 
 
+#: A text line longer than this is not a mesh's line; it is skipped rather than gathered, so a
+#: file of one endless line (or of NUL bytes) costs no memory.
+MAX_LINE_BYTES = 1 << 20
+
+
 def _lines(path: Path, start: int) -> Iterator[bytes]:
+    """Blocks of whole lines from byte ``start`` on; lines over ``MAX_LINE_BYTES`` are cut to
+    their first ``MAX_LINE_BYTES`` (so memory stays bounded whatever the file holds)."""
     with path.open("rb") as handle:
         handle.seek(start)
         rest = b""
+        skipping = False
         while chunk := handle.read(1 << 22):
+            if skipping:
+                cut = chunk.find(b"\n")
+                if cut < 0:
+                    continue
+                chunk, skipping = chunk[cut + 1:], False
             chunk = rest + chunk
             cut = chunk.rfind(b"\n") + 1
             if cut == 0:
                 rest = chunk
+                if len(rest) > MAX_LINE_BYTES:
+                    yield rest[:MAX_LINE_BYTES] + b"\n"
+                    rest, skipping = b"", True
                 continue
             yield chunk[:cut]
             rest = chunk[cut:]
@@ -126,18 +142,55 @@ def _lines(path: Path, start: int) -> Iterator[bytes]:
             yield rest + b"\n"
 
 
-def count_lines(path: Path, start: int, pattern: re.Pattern[bytes] | None = None) -> int:
-    """Lines from byte ``start`` on (any line, or the lines ``pattern`` matches)."""
+def count_lines(path: Path, start: int, pattern: re.Pattern[bytes] | None = None,
+                enough: int | None = None) -> int:
+    """Lines from byte ``start`` on (any line, or the lines ``pattern`` matches); stops reading
+    once ``enough`` are found, so checking a header's counts reads no further than they reach."""
     total = 0
     for block in _lines(path, start):
         total += block.count(b"\n") if pattern is None else len(pattern.findall(block))
+        if enough is not None and total >= enough:
+            break
     return total
 
 
-def tail(path: Path, count: int = 4096) -> bytes:
+def first_hole(path: Path, size: int) -> int | None:
+    """Where the first hole of a sparse file starts (bytes that read as zeros but were never
+    written), if it has one before its end. A text mesh never holds NUL bytes, so a hole in one
+    means it is not what it claims, and reading it would take as long as its stated size."""
+    try:
+        with path.open("rb") as handle:
+            hole = os.lseek(handle.fileno(), 0, os.SEEK_HOLE)
+    except (OSError, AttributeError):  # no SEEK_HOLE here: nothing known
+        return None
+    return hole if hole < size else None
+
+
+def check_text_body(name: str, path: Path, size: int, label: str) -> None:
+    """Refuse a text mesh file that is sparse (see ``first_hole``)."""
+    hole = first_hole(path, size)
+    if hole is not None:
+        raise MeshLoadError(name, f"is not {label}; from byte {hole} on it is an unwritten gap "
+                            f"of a sparse file (NUL bytes), and it claims {size_text(size)}")
+
+
+def tail(path: Path, count: int = 4096, *, skip_space: int = 0) -> bytes:
+    """The last ``count`` bytes of the file, after first skipping up to ``skip_space`` bytes of
+    trailing whitespace (an exporter's padding after the last line)."""
+    size = path.stat().st_size
+    end = size
     with path.open("rb") as handle:
-        handle.seek(max(path.stat().st_size - count, 0))
-        return handle.read(count)
+        while skip_space > 0 and end > 0:
+            step = min(1 << 16, end, skip_space)
+            handle.seek(end - step)
+            block = handle.read(step)
+            kept = len(block.rstrip())
+            end -= step - kept
+            skip_space -= step - kept
+            if kept:
+                break
+        handle.seek(max(end - count, 0))
+        return handle.read(min(count, end))
 
 
 def _read_int(path: str) -> int | None:

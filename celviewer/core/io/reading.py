@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings as warnings_module
 from pathlib import Path
 from typing import Any
 
@@ -150,7 +151,13 @@ def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     if radius == 0.0 or not math.isfinite(1.0 / radius):
         raise MeshLoadError(name, "all vertices are at one point (the mesh has zero size)")
     scale = 1.0 / radius
-    positions *= np.float32(scale)
+    if scale > 1e30 or radius < 1e-30:
+        # tiny coordinates (1e-40) are subnormal in float32 and the scale overflows it:
+        # scale in float64 before storing instead
+        for begin in range(0, n, _CHUNK):
+            positions[begin:begin + _CHUNK] = (vertices[begin:begin + _CHUNK] - center) * scale
+    else:
+        positions *= np.float32(scale)
     positions += np.float32(0.0)  # -0.0 becomes 0.0, so welding by bit pattern joins them
     return positions, center, scale
 
@@ -179,6 +186,15 @@ def read_mesh(path: str | os.PathLike[str],
     if texture is not None and not str(texture).strip():
         texture = None  # an empty setting means "no texture", not the current folder
     _check_file(source_path)
+    # numpy's RuntimeWarnings (overflow, underflow, invalid values) are not for the user: every
+    # number that matters is checked below and named in one sentence
+    with np.errstate(all="ignore"), warnings_module.catch_warnings():
+        warnings_module.simplefilter("ignore", RuntimeWarning)
+        return _read_checked(source_path, name, texture)
+
+
+def _read_checked(source_path: Path, name: str,
+                  texture: str | os.PathLike[str] | None) -> SourceMesh:
     loaded = FORMATS[source_path.suffix.lower()].read(source_path)
     arrays, warnings = _combine(name, loaded)
     vertices: np.ndarray = arrays["vertices"]

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
-from celviewer.core.io.textures import IMAGE_SUFFIXES, texture_size_problem
+from celviewer.core.io.textures import IMAGE_SUFFIXES, MAX_IMAGE_FILE_BYTES, texture_size_problem
+from celviewer.core.userfiles import read_user_file
 
 
 @dataclass
@@ -76,6 +77,7 @@ def _resolver_class() -> type:
             self.undecodable: list[str] = []
             self.outside: list[str] = []
             self.too_large: list[tuple[str, str]] = []
+            self.refused: list[tuple[str, str]] = []
             self.not_json = False
 
         def get(self, name: str) -> bytes:
@@ -83,10 +85,12 @@ def _resolver_class() -> type:
                 self.not_json = True
                 raise FileNotFoundError(name)
             try:
-                data = super().get(name)
+                data = self._read(name)
             except ValueError:  # trimesh: the name escapes the folder
                 self.outside.append(name.strip())
                 raise
+            except _Refused:
+                raise FileNotFoundError(name) from None
             except Exception:
                 self.missing.append(name.strip())
                 raise
@@ -112,7 +116,55 @@ def _resolver_class() -> type:
                     raise ValueError(f"{name} {problem}")
             return data
 
+        def _read(self, name: str) -> bytes:
+            """trimesh's lookup (the name, without a leading slash, then its last component,
+            each inside the folder), reading only regular files and at most what a file of its
+            kind can need (``refused`` records the rest)."""
+            candidates = (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1])
+            for candidate in candidates:
+                try:
+                    path = self.absolute(candidate)
+                except ValueError:
+                    continue
+                if not os.path.lexists(path):
+                    continue
+                limit = referenced_file_limit(name)
+                lower = name.strip().lower()
+                kind = ("material file" if lower.endswith(".mtl") else "texture image"
+                        if lower.endswith(IMAGE_SUFFIXES) else "glTF buffer")
+                try:
+                    return read_user_file(path, MeshLoadError, kind, max_bytes=limit,
+                                          empty="is empty")
+                except MeshLoadError as error:
+                    self.refused.append((name.strip(), error.problem))
+                    raise _Refused from None
+            self.absolute(name)  # a name that escapes the folder raises ValueError
+            raise FileNotFoundError(name)
+
     return RecordingResolver
+
+
+class _Refused(Exception):
+    """A referenced file exists but was not read (recorded in the resolver's ``refused``)."""
+
+
+#: A material library is text of a few kilobytes; 16 MB is far beyond any real one.
+MAX_MTL_BYTES = 16 << 20
+
+
+def referenced_file_limit(name: str) -> int:
+    """The most bytes read from a file a mesh refers to: an MTL, an image (see
+    ``MAX_IMAGE_FILE_BYTES``), or a buffer (the memory available, or 4 GB, the most a glTF
+    buffer can address)."""
+    lower = name.strip().lower()
+    if lower.endswith(".mtl"):
+        return MAX_MTL_BYTES
+    if lower.endswith(IMAGE_SUFFIXES):
+        return MAX_IMAGE_FILE_BYTES
+    from celviewer.core.io.preflight import available_memory
+
+    room = available_memory()
+    return min(room // 2 if room else 1 << 32, 1 << 32)
 
 
 def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Path | None = None,
@@ -144,6 +196,11 @@ def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Pa
         if getattr(resolver, "not_json", False) and path is not None and json_problem:
             raise MeshLoadError(name, f"is not a valid glTF file; its text is not JSON "
                                 f"({json_problem(path)})") from None
+        refused = [(m, problem) for m, problem in getattr(resolver, "refused", [])
+                   if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
+        if refused:
+            raise MeshLoadError(name, f"refers to {refused[0][0]}, which {refused[0][1]}") \
+                from None
         missing = [m for m in getattr(resolver, "missing", [])
                    if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
         if missing:
@@ -167,10 +224,13 @@ def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Pa
 
 def read_with_trimesh(path: Path, file_type: str, *, label: str,
                       binary_problem: Callable[[Path], str | None] | None = None,
-                      json_problem: Callable[[Path], str] | None = None) -> Loaded:
-    """The parts of a file trimesh reads as it is (the keywords: see ``load_scene``)."""
+                      json_problem: Callable[[Path], str] | None = None,
+                      data: bytes | None = None) -> Loaded:
+    """The parts of a file trimesh reads as it is, or of ``data`` read from it and mended (the
+    keywords: see ``load_scene``)."""
     resolver = resolver_for(path)
-    scene = load_scene(path.name, str(path), file_type, resolver, path, label=label,
+    source: Any = str(path) if data is None else io.BytesIO(data)
+    scene = load_scene(path.name, source, file_type, resolver, path, label=label,
                        binary_problem=binary_problem, json_problem=json_problem)
     loaded = scene_parts(path.name, scene)
     resolver_warnings(path.name, resolver, loaded)
@@ -190,6 +250,10 @@ def resolver_warnings(name: str, resolver: Any, loaded: Loaded) -> None:
                                    f"it yourself to use it).")
     for image, problem in dict.fromkeys(resolver.too_large):
         loaded.warnings.append(f"{name}: its texture {image} {problem}, so the mesh is shown "
+                               f"without it.")
+    for refused, problem in dict.fromkeys(resolver.refused):
+        what = "material file" if refused.lower().endswith(".mtl") else "texture"
+        loaded.warnings.append(f"{name}: its {what} {refused} {problem}, so the mesh is shown "
                                f"without it.")
     for missing in dict.fromkeys(resolver.missing):
         what = "material file" if missing.lower().endswith(".mtl") else "file"

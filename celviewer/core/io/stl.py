@@ -6,7 +6,13 @@ from pathlib import Path
 
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.io.format import Format
-from celviewer.core.io.preflight import HEAD_BYTES, count_text, size_text, tail
+from celviewer.core.io.preflight import (
+    HEAD_BYTES,
+    check_text_body,
+    count_text,
+    size_text,
+    tail,
+)
 from celviewer.core.io.scene import Loaded, read_with_trimesh
 
 LABEL = "an STL file"
@@ -38,15 +44,37 @@ def _file_problem(path: Path) -> str | None:
 
 
 def _read_stl(path: Path) -> Loaded:
-    return read_with_trimesh(path, "stl", label=LABEL, binary_problem=_file_problem)
+    """STL through trimesh. A binary STL with bytes after its last triangle (some exporters pad
+    it) is valid, but trimesh then takes it for text: it is handed over without them, and a
+    warning says how many were ignored."""
+    size = path.stat().st_size
+    with path.open("rb") as handle:
+        head = handle.read(84)
+    expected = 84 + 50 * int.from_bytes(head[80:84], "little") if len(head) == 84 else size
+    if size <= expected or _text_like(head):
+        return read_with_trimesh(path, "stl", label=LABEL, binary_problem=_file_problem)
+    with path.open("rb") as handle:
+        data = handle.read(expected)
+    loaded = read_with_trimesh(path, "stl", label=LABEL, binary_problem=_file_problem,
+                               data=data)
+    extra = size - expected
+    loaded.warnings.append(f"{path.name}: has {extra} byte{'s' if extra != 1 else ''} after "
+                           "its last triangle, which were ignored.")
+    return loaded
+
+
+def _text_like(head: bytes) -> bool:
+    return b"\0" not in head and head.lstrip()[:5].lower() == b"solid"
 
 
 def check_stl(name: str, path: Path, head: bytes, size: int) -> str:
     """A text STL must end with 'endsolid'; a binary one must hold the triangles its
     header announces. Returns the variant, "ascii" or "binary"."""
-    text_like = b"\0" not in head[:HEAD_BYTES] and head.lstrip()[:5].lower() == b"solid"
+    text_like = _text_like(head[:HEAD_BYTES])
     if text_like and (size < 84 or 84 + 50 * int.from_bytes(head[80:84], "little") != size):
-        if b"endsolid" not in tail(path).lower():
+        check_text_body(name, path, size, "a text STL file")
+        # whitespace after 'endsolid' (padding) is allowed: up to 64 MB of it is skipped
+        if b"endsolid" not in tail(path, skip_space=64 << 20).lower():
             raise MeshLoadError(name, "is truncated; the text STL file does not end with "
                                 "an 'endsolid' line")
         return "ascii"

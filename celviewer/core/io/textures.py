@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
-from celviewer.core.userfiles import check_user_file, file_name
+from celviewer.core.userfiles import file_name, open_user_file
 
 #: File suffixes read as images (textures a mesh refers to, images dropped on the window).
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".tif", ".tiff", ".gif", ".webp")
@@ -40,14 +40,36 @@ def image_to_array(image: Any) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(image.convert("RGBA"), dtype=np.uint8))
 
 
+def image_file_problem(size: int) -> str | None:
+    """Why an image file of ``size`` bytes is refused before it is opened, if it is: larger
+    than the largest texture celviewer accepts could need (uncompressed, 16 bytes a pixel)."""
+    if size > MAX_IMAGE_FILE_BYTES:
+        return (f"is {size / (1 << 30):.1f} GB, larger than any texture celviewer accepts "
+                f"could need")
+    return None
+
+
+#: No accepted texture's file can be larger than this: 8192 x 8192 pixels of 16 bytes (four
+#: 32-bit float channels, uncompressed), and room for its headers.
+MAX_IMAGE_FILE_BYTES = MAX_TEXTURE_PIXELS * 16 + (1 << 20)
+
+
 def read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
     """A texture image the user named, as (H, W, 4) uint8 rows top-first, and its name."""
-    path = check_user_file(texture, MeshLoadError, "texture image")
-    name = file_name(path)
-    try:
-        from PIL import Image
+    name = file_name(texture)
+    handle, size = open_user_file(texture, MeshLoadError, "texture image")
+    with handle:
+        problem = image_file_problem(size)
+        if problem:
+            raise MeshLoadError(name, problem)
+        return _decode_texture(handle, name)
 
-        with Image.open(path) as image:
+
+def _decode_texture(handle: Any, name: str) -> tuple[np.ndarray, str]:
+    from PIL import Image
+
+    try:
+        with Image.open(handle) as image:
             problem = texture_size_problem(*image.size)
             if problem:
                 raise MeshLoadError(name, problem)
@@ -62,5 +84,9 @@ def read_texture(texture: str | os.PathLike[str]) -> tuple[np.ndarray, str]:
     except Image.UnidentifiedImageError:
         raise MeshLoadError(name, "is not an image (or not in a format celviewer "
                             "reads)") from None
+    except OSError as error:
+        if getattr(error, "errno", None) is not None:  # the OS failed to read it
+            raise MeshLoadError(name, f"cannot be read ({error.strerror})") from None
+        raise MeshLoadError(name, f"is not a readable image ({describe_error(error)})") from None
     except Exception as error:
         raise MeshLoadError(name, f"is not a readable image ({describe_error(error)})") from None

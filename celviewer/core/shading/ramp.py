@@ -44,6 +44,10 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 
 Colour = tuple[float, float, float]
 
+#: A ramp image is read along one row or column; a picture of more pixels than this is not a
+#: ramp (256 x 4096, 4 MB decoded), and decoding it could take gigabytes.
+MAX_RAMP_PIXELS = MAX_TEXELS * 4096
+
 
 # --- the index formula --------------------------------------------------------------------------
 
@@ -345,6 +349,10 @@ def _parse_png(name: str, data: bytes) -> Ramp:
             problem = _count_problem(length)
             if problem:
                 raise RampError(name, f"is {width}x{height} pixels, so it {problem}")
+            if width * height > MAX_RAMP_PIXELS:  # decoding it would take gigabytes for one row
+                raise RampError(name, f"is {width}x{height} pixels, far more than a ramp of "
+                                f"{length} texels needs (a ramp image is one row or column; "
+                                f"at most {MAX_RAMP_PIXELS:,} pixels are read)")
             image.load()
             if image.mode in ("I;16", "I;16B", "I;16L", "I"):
                 pixels = np.asarray(image, dtype=np.float64) / 65535.0
