@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import io
 import os
 import signal
 import sys
@@ -234,7 +235,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         if argv and argv[0] == "render":
-            code = _interruptible(lambda: run_render(argv[1:]))
+            # what the render prints is written once it is done, where a closed or full
+            # stdout can still be reported as a sentence
+            captured = io.StringIO()
+            with contextlib.redirect_stdout(captured):
+                code = _interruptible(lambda: run_render(argv[1:]))
+            return code if _write_stdout(captured.getvalue()) else EXIT_BAD_INPUT
         else:
             code = run_viewer(argv)
     except CelviewerError as error:
@@ -243,8 +249,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         return _interrupted()
     except OSError as error:  # anything the checks above did not turn into a sentence
-        name = file_name(error.filename) if error.filename else None
-        _say(f"celviewer: {format_error(name, f'failed ({os_problem(error)})')}")
+        if error.filename:
+            problem = f"the system refused it ({os_problem(error)})"
+            _say(f"celviewer: {format_error(file_name(error.filename), problem)}")
+        else:
+            _say(f"celviewer: {format_error(None, f'failed ({os_problem(error)})')}.")
         return EXIT_BAD_INPUT
     except MemoryError:
         _say("celviewer: ran out of memory.")
@@ -252,7 +261,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
         code = exit_request.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
-    return code if _flushed_stdout() else EXIT_BAD_INPUT
+    return code if _write_stdout() else EXIT_BAD_INPUT
 
 
 def _interruptible(work: Callable[[], int]) -> int:
@@ -291,15 +300,18 @@ def _say(text: str) -> None:
         print(clean_message(text), file=sys.stderr, flush=True)
 
 
-def _flushed_stdout() -> bool:
-    """Flush stdout now, where a failure (a closed pipe, /dev/full) can still be reported as a
-    sentence, rather than at exit as a traceback."""
+def _write_stdout(text: str = "") -> bool:
+    """Write ``text`` to stdout and flush it now, where a failure (a closed pipe, /dev/full, no
+    stdout at all) can still be reported as a sentence, rather than at exit as a traceback."""
     try:
+        if sys.stdout is None:
+            raise ValueError("it is closed")
+        sys.stdout.write(text)
         sys.stdout.flush()
     except (OSError, ValueError) as error:
         problem = os_problem(error) if isinstance(error, OSError) else "it is closed"
         _say(f"celviewer: cannot write to the standard output ({problem}).")
-        with contextlib.suppress(OSError, ValueError):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
             # whatever is still buffered goes nowhere, so the exit-time flush does not fail
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())

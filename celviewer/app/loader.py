@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from celviewer.core.errors import CelviewerError, first_line
+from celviewer.core.errors import CelviewerError, first_line, format_error
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
+from celviewer.core.userfiles import file_name, os_problem
 
 JobKind = Literal["open", "crease"]
 
@@ -54,10 +55,12 @@ def describe_failure(path: str, error: BaseException) -> str:
     """One sentence for the user: the loader's own message, or a fallback naming the file."""
     if isinstance(error, CelviewerError):
         return str(error)
+    name = file_name(path)
     if isinstance(error, MemoryError):
-        return f"{Path(path).name}: is too large to load into memory."
-    detail = first_line(error)
-    return f"{Path(path).name}: could not be loaded ({detail})."
+        return format_error(name, "is too large to load into memory")
+    if isinstance(error, OSError):
+        return format_error(name, f"cannot be read ({os_problem(error)})")
+    return format_error(name, f"could not be loaded ({first_line(error)})")
 
 
 class MeshLoader:
@@ -116,6 +119,15 @@ class MeshLoader:
     @property
     def busy(self) -> bool:
         return self.job is not None
+
+    def cancel(self) -> LoadJob | None:
+        """Stop waiting for the current job (the loading overlay's Cancel): the window keeps the
+        mesh it shows, and the job's result is dropped whenever its thread finishes. A thread
+        cannot be stopped from outside, but every read it makes is bounded (regular files
+        only, sizes checked first), so it ends on its own. Returns the cancelled job."""
+        job, self.job = self.job, None
+        self.stage = ""
+        return job
 
     def poll(self) -> LoadResult | None:
         """The current job's result once it is done; stale results are discarded."""

@@ -10,6 +10,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
+from celviewer.core.errors import clean_message
+
 INFO_SECONDS = 4.0
 MAX_SHOWN = 4
 
@@ -30,11 +32,13 @@ class Messages:
         self.last_error: str | None = None
 
     def info(self, text: str, topic: str | None = None) -> None:
+        text = clean_message(text)  # a file name's newline or escape sequence stays one line
         self._items = [m for m in self._items if m.level == "error" or (
             m.text != text and (topic is None or m.topic != topic))]
         self._items.append(Message(text, "info", topic=topic))
 
     def error(self, text: str) -> None:
+        text = clean_message(text)
         self.last_error = text
         self._items = [m for m in self._items if m.level != "error"]
         self._items.append(Message(text, "error"))

@@ -41,6 +41,7 @@ from celviewer.app.widgets import (
     tooltip,
     ui_scale,
 )
+from celviewer.core.errors import shown_name
 from celviewer.options import MAX_LIGHTS, spec
 
 # Pixels at 100 % display scale.
@@ -425,7 +426,7 @@ def _draw_loading(state: UiState, viewport: Viewport) -> None:
         return
     verb = "Rebuilding normals of" if job.kind == "crease" else "Loading"
     stage = state.loader.stage
-    text = f"{verb} {job.name}: {stage}...  {job.elapsed:.1f} s"
+    text = f"{verb} {shown_name(job.name)}: {stage}...  {job.elapsed:.1f} s"
     imgui.set_next_window_pos((viewport.x + viewport.width / 2,
                                viewport.y + viewport.height - 16), 0, (0.5, 1.0))
     imgui.begin("##loading", None, _OVERLAY)
@@ -439,6 +440,13 @@ def _draw_loading(state: UiState, viewport: Viewport) -> None:
     imgui.dummy((radius * 2 + 6, imgui.get_text_line_height()))
     imgui.same_line()
     imgui.text(text)
+    imgui.same_line()
+    if imgui.small_button("Cancel##loading"):
+        # the mesh shown stays; the worker's result is dropped when it arrives
+        cancelled = state.loader.cancel()
+        if cancelled is not None:
+            state.messages.info(f"Stopped loading {cancelled.name}; the mesh shown stays.",
+                                topic="mesh")
     imgui.end()
 
 
