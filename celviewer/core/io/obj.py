@@ -90,28 +90,32 @@ def _resolve_indices(name: str, text: str, warnings: list[str]) -> str:
         if key not in ("f", "l") or not _SUSPECT_INDEX.match(line):
             continue
         words = stripped.split("#", 1)[0].split()
-        out = [words[0]]
-        for word in words[1:]:
-            parts = word.split("/")
-            for slot, part in enumerate(parts[:3]):
-                if not part:
-                    continue
+        corners = [word.split("/") for word in words[1:]]
+        indices: list[list[int | None]] = []
+        for parts in corners:
+            row: list[int | None] = []
+            for part in parts[:3]:
                 try:
-                    index = int(part)
+                    row.append(int(part) if part else None)
                 except ValueError:
-                    continue  # trimesh names what is wrong with it
+                    row.append(None)  # trimesh names what is wrong with it
+            indices.append(row)
+        # one reading per face: a face with an index that cannot count back from where it
+        # stands is read wholly from the end of the file, as trimesh reads it
+        ahead = any(index is not None and index < 0 and -index > seen[slot]
+                    for row in indices for slot, index in enumerate(row))
+        if ahead:
+            forward.append(number)
+        base = totals if ahead else seen
+        for parts, row in zip(corners, indices, strict=True):
+            for slot, index in enumerate(row):
                 if index == 0:
                     what = ("vertex", "texture coordinate", "normal")[slot]
                     raise MeshLoadError(name, f"line {number} uses {what} index 0, an invalid "
                                         "OBJ index (indices count from 1, or back from -1)")
-                if index < 0:
-                    if -index <= seen[slot]:
-                        parts[slot] = str(seen[slot] + 1 + index)
-                    else:
-                        forward.append(number)
-                        parts[slot] = str(totals[slot] + 1 + index)
-            out.append("/".join(parts))
-        lines[number - 1] = " ".join(out)
+                if index is not None and index < 0:
+                    parts[slot] = str(base[slot] + 1 + index)
+        lines[number - 1] = " ".join([words[0], *("/".join(parts) for parts in corners)])
     if forward:
         many = len(set(forward))
         where = f"line {forward[0]}" if many == 1 else f"{many} lines (the first is line " \

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from celviewer.core.errors import MeshLoadError
+from celviewer.core.errors import MeshLoadError, shown_name
 from celviewer.core.geometry import build_render_mesh, face_cross
 from celviewer.core.io.scene import Loaded, Part
 from celviewer.core.io.table import FORMATS, SUPPORTED_EXTENSIONS, check_mesh_file
@@ -228,7 +228,7 @@ def _read_checked(source_path: Path, name: str,
     texture_name = arrays["image_name"]
     if texture is not None:
         if uvs is None:
-            texture_label = Path(texture).name or str(texture)
+            texture_label = shown_name(Path(texture).name or str(texture))
             raise MeshLoadError(name, f"has no texture coordinates (UVs), so the texture "
                                 f"{texture_label} cannot be applied")
         texture_array, texture_name = read_texture(texture)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import struct
 import zlib
 from collections.abc import Callable
@@ -24,6 +25,7 @@ from typing import Literal
 
 import numpy as np
 import pytest
+from bounded import SECONDS_LIMIT, run_bounded
 from PIL import Image
 
 from celviewer.cli import main
@@ -163,10 +165,46 @@ def session(**content: object) -> str:
     return json.dumps({"format": "celviewer-session", "version": 1, **content})
 
 
+@dataclass(frozen=True)
+class Fifo:
+    """A named pipe in place of a file: opening it for reading would wait for a writer."""
+
+
+@dataclass(frozen=True)
+class Sparse:
+    """A sparse file of ``size`` bytes that starts with ``head``: its stated size costs no
+    disk, and reading it through would take as long as that size says."""
+
+    size: int
+    head: bytes = b""
+
+
+@dataclass(frozen=True)
+class Link:
+    """A symbolic link to ``target`` (``/dev/zero``: a file that never ends)."""
+
+    target: str
+
+
+def glb_cut_in_binary_header() -> bytes:
+    """A GLB whose length fields agree with the file, cut inside its binary chunk's header."""
+    whole = good_glb()
+    json_length = int.from_bytes(whole[12:16], "little")
+    cut = whole[:20 + json_length + 3]
+    return cut[:8] + struct.pack("<I", len(cut)) + cut[12:]
+
+
+def glb_dataless_accessor(count: int) -> bytes:
+    """A GLB whose POSITION accessor declares ``count`` elements and has no buffer view."""
+    def edit(document: dict) -> None:
+        document["accessors"][0] = {"componentType": 5126, "count": count, "type": "VEC3"}
+    return edited_glb(edit)
+
+
 # --- the corpus --------------------------------------------------------------------------------
 
 Kind = Literal["mesh", "texture", "ramp", "session"]
-Files = dict[str, "bytes | str"]
+Files = dict[str, "bytes | str | Fifo | Sparse | Link"]
 
 
 @dataclass(frozen=True)
@@ -179,7 +217,8 @@ class Case:
     outcome: Literal["error", "warning"] = "error"
 
 
-def _files(name: str, content: bytes | str, **others: bytes | str) -> Files:
+def _files(name: str, content: bytes | str | Fifo | Sparse | Link,
+           **others: bytes | str | Fifo | Sparse | Link) -> Files:
     return {name: content, **{key.replace("__", "/").replace("_dot_", "."): value
                               for key, value in others.items()}}
 
@@ -368,6 +407,80 @@ CORPUS: list[Case] = [
     Case("session that is a ramp", "session",
          _files("s.json", '{"format": "celviewer-ramp", "version": 1, "texels": [0, 1]}'),
          "not a celviewer session"),
+    # --- files that never end: only regular files are opened, nothing is read unbounded
+    Case("fifo as mesh", "mesh", _files("pipe.obj", Fifo()), "is a named pipe (FIFO)"),
+    Case("fifo as texture", "texture", _files("pipe.png", Fifo()), "is a named pipe (FIFO)"),
+    Case("fifo as ramp", "ramp", _files("pipe.txt", Fifo()), "is a named pipe (FIFO)"),
+    Case("fifo as session", "session", _files("pipe.json", Fifo()), "is a named pipe (FIFO)"),
+    Case("fifo as mtl", "mesh",
+         _files("skin.obj", "mtllib pipe.mtl\nusemtl m\n" + OBJ_WITH_UVS, pipe_dot_mtl=Fifo()),
+         "material file pipe.mtl is a named pipe (FIFO)", "warning"),
+    Case("fifo as an mtl's texture", "mesh",
+         _files("skin.obj", "mtllib skin.mtl\nusemtl m\n" + OBJ_WITH_UVS,
+                skin_dot_mtl="newmtl m\nmap_Kd pipe.png\n", pipe_dot_png=Fifo()),
+         "texture pipe.png is a named pipe (FIFO)", "warning"),
+    Case("fifo as gltf buffer", "mesh",
+         _files("piped.gltf", gltf_with_buffer_uri("pipe.bin"), pipe_dot_bin=Fifo()),
+         "refers to pipe.bin, which is a named pipe (FIFO)"),
+    Case("sparse terabyte text ply", "mesh",
+         _files("vast.ply", Sparse(10**12, ply_ascii(TRIANGLE, [[0, 1, 2]]).encode())),
+         "sparse file"),
+    Case("sparse terabyte off", "mesh",
+         _files("vast.off", Sparse(10**12, OFF.encode())), "sparse file"),
+    Case("sparse terabyte off announcing much", "mesh",
+         _files("vast2.off", Sparse(10**12, b"OFF\n100000000 100000000 0\n")), "sparse file"),
+    # --- memory: sizes checked against what the format can need, before reading
+    Case("sparse 8 GB mtl", "mesh",
+         _files("skin.obj", "mtllib big.mtl\nusemtl m\n" + OBJ_WITH_UVS,
+                big_dot_mtl=Sparse(8 << 30, b"newmtl m\n")),
+         "material file big.mtl is 8 GB, far too large", "warning"),
+    Case("sparse 8 GB texture of an mtl", "mesh",
+         _files("skin.obj", "mtllib skin.mtl\nusemtl m\n" + OBJ_WITH_UVS,
+                skin_dot_mtl="newmtl m\nmap_Kd big.png\n",
+                big_dot_png=Sparse(8 << 30, small_png())),
+         "texture big.png is 8 GB, far too large", "warning"),
+    Case("sparse 8 GB texture", "texture", _files("big.png", Sparse(8 << 30, small_png())),
+         "larger than any texture celviewer accepts could need"),
+    Case("ramp linked to /dev/zero", "ramp", _files("zero.txt", Link("/dev/zero")),
+         "is a character device"),
+    Case("session linked to /dev/zero", "session", _files("zero.json", Link("/dev/zero")),
+         "is a character device"),
+    Case("glb accessor of 10^9 elements without data", "mesh",
+         _files("dataless.glb", glb_dataless_accessor(10**9)), "10^9 elements"),
+    Case("ramp image 256 x 600000", "ramp", _files("tall.png", png_header_only(256, 600_000)),
+         "256x600000 pixels, far more than a ramp"),
+    # --- the sentence names the real problem
+    Case("obj index 0", "mesh",
+         _files("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 0 1 2\nf 1 2 3\n"),
+         "line 5 uses vertex index 0, an invalid OBJ index"),
+    Case("obj texture index 0", "mesh",
+         _files("zero.obj", OBJ_WITH_UVS.replace("f 1/1 2/2", "f 1/0 2/2")),
+         "texture coordinate index 0"),
+    Case("glb cut in its binary chunk header", "mesh",
+         _files("cut.glb", glb_cut_in_binary_header()), "is truncated; the header of its binary"),
+    Case("glb scene naming a missing node", "mesh",
+         _files("scene.glb", edited_glb(lambda d: d["scenes"][0].update(nodes=[0, 4]))),
+         "scene 0 refers to node 4, which does not exist (it has 1 node)"),
+    Case("glb node naming a missing mesh", "mesh",
+         _files("node.glb", edited_glb(lambda d: d["nodes"][0].update(mesh=3))),
+         "node 0 refers to mesh 3, which does not exist"),
+    Case("glb buffer longer than its binary chunk", "mesh",
+         _files("short.glb", edited_glb(lambda d: d["buffers"][0].update(byteLength=4096))),
+         "its buffer 0 declares 4.1 kB, but its binary chunk holds 48 bytes"),
+    Case("session with an empty mesh path", "session",
+         _files("empty-path.json", session(mesh={"path": ""})), "mesh.path is empty"),
+    Case("session integer beyond a float", "session",
+         _files("s.json", session(view={"msaa": 10**400})), "view.msaa must be 0, 2 or 4"),
+    Case("session float field given a huge integer", "session",
+         _files("s.json", session(camera={"fov": 10**400})), "camera.fov must be a finite"),
+    # --- silence: what is read differently from what the file says gets a sentence
+    Case("obj relative index pointing forward", "mesh",
+         _files("forward.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\nv 0 1 0\n"),
+         "line 3 uses a relative (negative) index that reaches back past the first vertex",
+         "warning"),
+    Case("binary stl with a trailing byte", "mesh",
+         _files("padded.stl", stl_binary(np.tile(TRIANGLE, (2, 1))) + b"\n"),
+         "has 1 byte after its last triangle, which were ignored", "warning"),
 ]
 
 
@@ -383,7 +496,15 @@ def _make(case: Case, folder: Path) -> Path:
     for name, content in case.files.items():
         path = inside / name
         path.parent.mkdir(parents=True, exist_ok=True)
-        if isinstance(content, str):
+        if isinstance(content, Fifo):
+            os.mkfifo(path)
+        elif isinstance(content, Sparse):
+            with path.open("wb") as handle:
+                handle.write(content.head)
+                handle.truncate(content.size)
+        elif isinstance(content, Link):
+            path.symlink_to(content.target)
+        elif isinstance(content, str):
             path.write_bytes(content.replace("{tmp}", str(folder)).encode("utf-8"))
         else:
             path.write_bytes(content)
@@ -449,6 +570,27 @@ def test_hostile_input_gives_one_sentence(tmp_path: Path, capsys: pytest.Capture
         assert code == 2 and not out.exists()
     else:
         assert code == 0 and out.exists()
+
+
+def test_every_case_stays_within_3_gb_and_30_s(tmp_path: Path) -> None:
+    """Every case again through ``celviewer render``, in a child process whose address space
+    is capped at 3 GB, each case under a 30 s alarm: a case that allocates past the cap or
+    hangs gives another sentence (or none) and fails here."""
+    commands, expected = [], []
+    for number, case in enumerate(CORPUS):
+        folder = tmp_path / f"case{number}"
+        folder.mkdir()
+        path = _make(case, folder)
+        commands.append(_argv(case, path, folder / "out.png"))
+        expected.append((case, path, folder / "out.png"))
+    outcomes = run_bounded(commands)
+    for (case, path, out), outcome in zip(expected, outcomes, strict=True):
+        lines = outcome.stderr.strip().splitlines()
+        assert outcome.seconds < SECONDS_LIMIT, (case.id, outcome)
+        assert len(lines) == 1 and case.fragment in lines[0], (case.id, outcome)
+        assert lines[0].startswith(f"celviewer: {path.name}: "), (case.id, outcome)
+        assert outcome.code == (2 if case.outcome == "error" else 0), (case.id, outcome)
+        assert out.exists() == (case.outcome == "warning"), case.id
 
 
 # --- large input: refused from the header or the file size, before it is read -----------------
