@@ -17,7 +17,7 @@ _OFF_DATA_LINE = re.compile(rb"^[ \t]*[^\s#]", re.MULTILINE)
 
 #: The keyword (after any comments) with the counts on its own line: ``OFF 8 6 0``.
 _COUNTS_ON_KEYWORD_LINE = re.compile(
-    rb"\A(\s*(?:#[^\n]*\n\s*)*)((?:ST)?C?N?4?n?OFF)[ \t]+(?=[-+0-9])")
+    rb"\A(\s*(?:#[^\n]*\n\s*)*)((?:ST)?C?N?4?n?OFF)[ \t]+([-+0-9][^\n#]*)(?:#[^\n]*)?")
 
 
 def _read_off(path: Path) -> Loaded:
@@ -28,7 +28,7 @@ def _read_off(path: Path) -> Loaded:
         start = handle.read(4096)
     if _COUNTS_ON_KEYWORD_LINE.match(start) is None:
         return read_with_trimesh(path, "off", label=LABEL)
-    data = _COUNTS_ON_KEYWORD_LINE.sub(rb"\1\2\n", path.read_bytes(), count=1)
+    data = _COUNTS_ON_KEYWORD_LINE.sub(rb"\1\2\n\3", path.read_bytes(), count=1)
     return read_with_trimesh(path, "off", label=LABEL, data=data)
 
 

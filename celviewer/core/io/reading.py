@@ -146,10 +146,21 @@ def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray,
             largest = max(largest, float(np.einsum("ij,ij->i", block, block).max()))
             positions[begin:begin + _CHUNK] = block
     radius = math.sqrt(largest)
+    extent = float((high - low).max())
+    if radius < 1e-140 and extent > 0.0:
+        # squares of coordinates this small underflow to 0: measure the radius on the
+        # coordinates scaled up by the extent instead
+        pre = 1.0 / extent
+        largest = 0.0
+        for begin in range(0, n, _CHUNK):
+            block = (vertices[begin:begin + _CHUNK] - center) * pre
+            largest = max(largest, float(np.einsum("ij,ij->i", block, block).max()))
+        radius = math.sqrt(largest) / pre
     if not radius < 1e37:  # float32 tops out near 3e38; also catches inf and NaN
         raise MeshLoadError(name, "has coordinates too large to handle")
     if radius == 0.0 or not math.isfinite(1.0 / radius):
-        raise MeshLoadError(name, "all vertices are at one point (the mesh has zero size)")
+        raise MeshLoadError(name, "all vertices are at one point (the mesh has zero size, or "
+                            "its coordinates are too small to tell apart)")
     scale = 1.0 / radius
     if scale > 1e30 or radius < 1e-30:
         # tiny coordinates (1e-40) are subnormal in float32 and the scale overflows it:
