@@ -96,6 +96,7 @@ def _resolver_class() -> type:
                 raise
             lower = name.strip().lower()
             if lower.endswith(".mtl"):
+                data = data.removeprefix(b"\xef\xbb\xbf")  # a BOM would hide the first line
                 try:
                     data.decode("utf-8")
                 except UnicodeDecodeError:

@@ -22,6 +22,7 @@ starts from real files instead.
 from __future__ import annotations
 
 import collections
+import contextlib
 import io
 import json
 import os
@@ -470,3 +471,189 @@ def test_bounded_reports_a_hang() -> None:
     with pytest.raises(pytest.fail.Exception, match="hangs"):
         bounded(lambda: never.wait(5), seconds=0.2)
     never.set()
+
+
+# --- structure: glTF documents, OBJ indices, names, odd layouts ----------------------------------
+
+_GLTF_NUMBERS = [0, 1, 2, 3, -1, 7, 255, 65535, 2**31, 2**32 - 1, 10**9, 10**12]
+
+
+def _glb_parts(data: bytes) -> tuple[dict[str, Any], bytes]:
+    json_length = int.from_bytes(data[12:16], "little")
+    document = json.loads(data[20:20 + json_length])
+    blob_length = int.from_bytes(data[20 + json_length:24 + json_length], "little")
+    return document, data[28 + json_length:28 + json_length + blob_length]
+
+
+def _pack_glb(document: dict[str, Any], blob: bytes, cut: int = 0) -> bytes:
+    import struct
+
+    text = json.dumps(document).encode()
+    text += b" " * (-len(text) % 4)
+    blob += b"\0" * (-len(blob) % 4)
+    body = (struct.pack("<II", len(text), 0x4E4F534A) + text
+            + struct.pack("<II", len(blob), 0x004E4942) + blob)
+    body = body[:len(body) - cut] if cut else body
+    return struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body
+
+
+@st.composite
+def edited_documents(draw: st.DrawFn, document: dict[str, Any]) -> dict[str, Any]:
+    """The glTF document with one to three references or sizes changed: a scene's node, a
+    node's mesh, an accessor's count, view or offset, a view's offset, length or buffer, a
+    buffer's length; or an accessor made sparse."""
+    edited = json.loads(json.dumps(document))
+    for _ in range(draw(st.integers(1, 3))):
+        table = draw(st.sampled_from(["scenes", "nodes", "accessors", "bufferViews", "buffers",
+                                      "sparse"]))
+        if table == "sparse":
+            accessor = draw(st.sampled_from(edited["accessors"]))
+            accessor["sparse"] = {"count": draw(st.sampled_from([1, 3, 10**6])), "indices": {
+                "bufferView": draw(st.integers(0, 3)), "componentType": 5125},
+                "values": {"bufferView": draw(st.integers(0, 3))}}
+            if draw(st.booleans()):
+                accessor.pop("bufferView", None)
+            continue
+        item = draw(st.sampled_from(edited[table]))
+        key = draw(st.sampled_from({
+            "scenes": ["nodes"], "nodes": ["mesh", "children"],
+            "accessors": ["count", "bufferView", "byteOffset"],
+            "bufferViews": ["byteOffset", "byteLength", "buffer", "byteStride"],
+            "buffers": ["byteLength"]}[table]))
+        value: Any = draw(st.sampled_from(_GLTF_NUMBERS))
+        item[key] = [value] if key in ("nodes", "children") else value
+    return edited
+
+
+def test_edited_gltf_structure_fails_cleanly(seeds: dict[str, bytes], tmp_path: Path,
+                                             renderer: Any) -> None:
+    """References and sizes that lie: refused with one sentence (before trimesh allocates what
+    they claim) or loaded, within the time bound."""
+    document, blob = _glb_parts(seeds[".glb"])
+
+    @_fuzz_settings(80)
+    @given(data=st.data())
+    def check(data: st.DataObject) -> None:
+        edited = data.draw(edited_documents(document), label="document")
+        cut = data.draw(st.sampled_from([0, 0, 0, 3, 9, 100]), label="cut")
+        path = tmp_path / "edited.glb"
+        path.write_bytes(_pack_glb(edited, blob, cut))
+        try:
+            mesh = bounded(lambda: load_mesh(path))
+        except MeshLoadError as error:
+            _one_sentence(error, path.name)
+            return
+        assert np.isfinite(mesh.positions).all()
+        _draw_loaded(renderer, mesh)
+
+    check()
+    assert_both_outcomes()
+
+
+@st.composite
+def obj_with_indices(draw: st.DrawFn) -> str:
+    """Vertices and faces interleaved, the faces using absolute, relative (negative) and zero
+    indices, some of them out of range."""
+    lines, vertices = [], 0
+    for _ in range(draw(st.integers(2, 12))):
+        if draw(st.booleans()) or vertices < 3:
+            lines.append(f"v {draw(st.integers(-3, 3))} {draw(st.integers(-3, 3))} "
+                         f"{draw(st.integers(-3, 3))}")
+            vertices += 1
+        else:
+            corners = draw(st.lists(st.integers(-8, 8), min_size=3, max_size=4))
+            lines.append("f " + " ".join(map(str, corners)))
+    return "\n".join(lines) + "\n"
+
+
+def test_obj_indices_fail_cleanly(tmp_path: Path) -> None:
+    @_fuzz_settings(150)
+    @given(text=obj_with_indices())
+    def check(text: str) -> None:
+        path = tmp_path / "indices.obj"
+        path.write_text(text)
+        try:
+            source = bounded(lambda: read_mesh(path))
+        except MeshLoadError as error:
+            _one_sentence(error, path.name)
+            if " 0" in text.replace("\n", " ").split("f", 1)[-1] and "index 0" in str(error):
+                assert "invalid OBJ index" in str(error)
+            return
+        event("loaded")
+        assert source.faces.max() < len(source.positions)
+        for warning in source.warnings:
+            assert warning.startswith("indices.obj: ") and "\n" not in warning
+
+    check()
+    assert_both_outcomes()
+
+
+def test_names_reach_the_terminal_escaped_and_cut(tmp_path: Path) -> None:
+    """Whatever a file's name holds, the sentence about it has no control character and a
+    bounded length."""
+    from celviewer.core.errors import MAX_NAME_CHARS
+
+    @_fuzz_settings(150)
+    @given(name=st.text(min_size=1, max_size=400).filter(lambda n: "/" not in n and "\0" not in n
+                                                          and n not in (".", "..")))
+    def check(name: str) -> None:
+        try:
+            path = tmp_path / (name + ".obj")
+            path.write_bytes(b"not a mesh at all")
+        except (OSError, UnicodeEncodeError):
+            path = tmp_path / (name + ".obj")  # too long or unencodable: it then is not found
+        try:
+            bounded(lambda: read_mesh(path))
+        except MeshLoadError as error:
+            message = str(error)
+            assert not any(ord(c) < 32 or 0x7f <= ord(c) < 0xa0 for c in message), repr(message)
+            assert len(message) < MAX_NAME_CHARS + 420, message
+            event("refused")
+        finally:
+            with contextlib.suppress(OSError, UnicodeEncodeError):
+                path.unlink()
+
+    check()
+
+
+@st.composite
+def odd_layouts(draw: st.DrawFn) -> tuple[str, bytes]:
+    """Valid files laid out oddly: a binary STL padded after its last triangle, a text STL with
+    whitespace after ``endsolid``, an OFF file with its counts on the keyword line."""
+    kind = draw(st.sampled_from(["binary stl", "text stl", "off"]))
+    triangles = np.asarray(draw(st.lists(st.lists(st.integers(-5, 5), min_size=9, max_size=9),
+                                         min_size=1, max_size=4)), "<f4").reshape(-1, 3, 3)
+    triangles[:, 1, 0] += 11  # every triangle has some area
+    triangles[:, 2, 1] += 13
+    if kind == "binary stl":
+        import struct
+
+        rows = b"".join(b"\0" * 12 + t.tobytes() + b"\0\0" for t in triangles)
+        data = b"x".ljust(80, b"\0") + struct.pack("<I", len(triangles)) + rows
+        return ".stl", data + draw(st.binary(min_size=1, max_size=300))
+    if kind == "text stl":
+        facets = "".join("facet normal 0 0 0\nouter loop\n" + "".join(
+            f"vertex {x} {y} {z}\n" for x, y, z in t) + "endloop\nendfacet\n" for t in triangles)
+        padding = draw(st.text(alphabet=" \t\r\n", min_size=1, max_size=20_000))
+        return ".stl", f"solid x\n{facets}endsolid x\n{padding}".encode()
+    points = triangles.reshape(-1, 3)
+    spacing = draw(st.sampled_from([" ", "\t", "  "]))
+    text = f"OFF{spacing}{len(points)} {len(triangles)} 0\n"
+    text += "".join(f"{x} {y} {z}\n" for x, y, z in points)
+    text += "".join(f"3 {3 * i} {3 * i + 1} {3 * i + 2}\n" for i in range(len(triangles)))
+    return ".off", text.encode()
+
+
+def test_odd_but_valid_layouts_load(tmp_path: Path) -> None:
+    @_fuzz_settings(60)
+    @given(case=odd_layouts())
+    def check(case: tuple[str, bytes]) -> None:
+        suffix, data = case
+        path = tmp_path / f"odd{suffix}"
+        path.write_bytes(data)
+        source = bounded(lambda: read_mesh(path))
+        event("loaded")
+        assert len(source.faces) >= 1
+        assert len(source.warnings) <= 1
+
+    check()

@@ -207,3 +207,13 @@ def test_a_session_integer_too_large_for_a_float(tmp_path: Path, path: tuple[str
     except SessionError as error:
         message = str(error)
         assert message.startswith("s.json: ") and len(message) < 200, message
+
+
+def test_an_mtl_with_a_byte_order_mark_keeps_its_first_material(tmp_path: Path) -> None:
+    (tmp_path / "bom.mtl").write_bytes(b"\xef\xbb\xbfnewmtl red\nKd 1 0 0\n")
+    (tmp_path / "bom.obj").write_text("mtllib bom.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                      "f 1 2 3\nusemtl other\nv 5 5 5\nv 6 5 5\nv 5 6 5\n"
+                                      "f 4 5 6\n")
+    source = read_mesh(tmp_path / "bom.obj")
+    assert source.colors is not None
+    assert any(np.allclose(row, (1, 0, 0, 1)) for row in source.colors)

@@ -1,0 +1,90 @@
+"""The window's loading thread meets the inputs the CLI meets: the same sentence, the shown mesh
+kept, the thread never stuck, and a load that can be cancelled."""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from celviewer.app import loader as loader_module
+from celviewer.app.loader import MeshLoader
+from celviewer.app.messages import Messages
+from celviewer.core.errors import CelviewerError
+from celviewer.core.io import read_mesh
+
+
+def _wait(loader: MeshLoader, timeout: float = 30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        result = loader.poll()
+        if result is not None:
+            return result
+        time.sleep(0.01)
+    raise AssertionError("the load did not finish: the loading thread is stuck")
+
+
+def _make(tmp_path: Path, kind: str) -> Path:
+    if kind == "fifo":
+        path = tmp_path / "pipe.obj"
+        os.mkfifo(path)
+    elif kind == "sparse":
+        path = tmp_path / "vast.off"
+        with path.open("wb") as handle:
+            handle.write(b"OFF\n3 1 0\n")
+            handle.truncate(10**12)
+    elif kind == "device":
+        path = tmp_path / "zero.ply"
+        path.symlink_to("/dev/zero")
+    else:
+        path = tmp_path / "zero.obj"
+        path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 0 1 2\nf 1 2 3\n")
+    return path
+
+
+@pytest.mark.parametrize("kind", ["fifo", "sparse", "device", "index 0"])
+def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, kind: str) -> None:
+    path = _make(tmp_path, kind)
+    with pytest.raises(CelviewerError) as caught:
+        read_mesh(path)
+    loader = MeshLoader()
+    loader.open(str(path), None, 60.0)
+    result = _wait(loader)
+    assert result.mesh is None and result.error == str(caught.value)
+
+
+def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                 data_dir: Path) -> None:
+    release = threading.Event()
+    real = loader_module.read_mesh
+
+    def slow(path: str, texture: str | None = None):
+        release.wait(30)
+        return real(path, texture)
+
+    monkeypatch.setattr(loader_module, "read_mesh", slow)
+    loader = MeshLoader()
+    job = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
+    assert loader.busy
+    assert loader.cancel() is job
+    assert not loader.busy and loader.poll() is None and loader.stage == ""
+    assert loader.cancel() is None  # nothing left to cancel
+    release.set()
+    time.sleep(0.5)
+    assert loader.poll() is None  # the cancelled result is dropped when it arrives
+    # and the next load goes through
+    monkeypatch.setattr(loader_module, "read_mesh", real)
+    loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
+    assert _wait(loader).mesh is not None
+
+
+def test_window_messages_are_escaped_and_cut() -> None:
+    messages = Messages()
+    messages.error("bad\nname\x1b]0;title\x07.obj: is broken.")
+    messages.info("x" * 10_000)
+    texts = [m.text for m in messages.visible()]
+    assert texts[0] == "bad\\nname\\x1b]0;title\\x07.obj: is broken."
+    assert len(texts[1]) < 600 and "\n" not in texts[1]
