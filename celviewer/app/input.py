@@ -19,8 +19,10 @@ from typing import Literal
 import numpy as np
 from PIL import Image
 
+from celviewer.core.errors import CelviewerError
 from celviewer.core.io.textures import IMAGE_SUFFIXES
 from celviewer.core.render import camera as camera_math
+from celviewer.core.userfiles import open_user_file
 from celviewer.options import CameraSettings, Light, Settings, spec
 
 # --- tuning ------------------------------------------------------------------------------------
@@ -77,9 +79,11 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
     if suffix == ".txt":
         return "ramp"
     if suffix == ".json":
-        try:
-            head = Path(path).expanduser().read_text(encoding="utf-8", errors="replace")[:4096]
-        except OSError:
+        try:  # a regular file only, and only its head: a FIFO or /dev/zero must not hang it
+            handle, _ = open_user_file(Path(path).expanduser(), CelviewerError, "file")
+            with handle:
+                head = handle.read(4096).decode("utf-8", errors="replace")
+        except (CelviewerError, OSError):
             return "ramp"  # the ramp loader reports the problem, naming the file
         return "session" if '"celviewer-session"' in head else "ramp"
     if suffix in IMAGE_SUFFIXES:
@@ -91,9 +95,10 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
 
 def _is_strip(path: str) -> bool:
     try:
-        with Image.open(Path(path).expanduser()) as image:
+        handle, _ = open_user_file(Path(path).expanduser(), CelviewerError, "file")
+        with handle, Image.open(handle) as image:
             return min(image.size) == 1
-    except Exception:  # unreadable: let the texture loader say why
+    except Exception:  # unreadable, or not a regular file: let the texture loader say why
         return False
 
 

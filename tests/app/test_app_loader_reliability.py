@@ -88,3 +88,23 @@ def test_window_messages_are_escaped_and_cut() -> None:
     texts = [m.text for m in messages.visible()]
     assert texts[0] == "bad\\nname\\x1b]0;title\\x07.obj: is broken."
     assert len(texts[1]) < 600 and "\n" not in texts[1]
+
+
+@pytest.mark.parametrize("name", ["pipe.json", "pipe.png"])
+def test_a_dropped_fifo_is_classified_without_waiting(tmp_path: Path, name: str) -> None:
+    """The window looks into a dropped .json or .png to tell sessions from ramps and ramps
+    from textures; a FIFO (or /dev/zero) under such a name must not block the window."""
+    from celviewer.app.input import dropped_file_kind
+
+    fifo = tmp_path / name
+    os.mkfifo(fifo)
+    zero = tmp_path / ("zero" + Path(name).suffix)
+    zero.symlink_to("/dev/zero")
+    for path in (fifo, zero):
+        outcome: list = []
+        worker = threading.Thread(target=lambda p=path: outcome.append(
+            dropped_file_kind(str(p), (".obj",))), daemon=True)
+        worker.start()
+        worker.join(10)
+        assert outcome, f"classifying {path.name} blocked"
+        assert outcome[0] in ("ramp", "texture")
