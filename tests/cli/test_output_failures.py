@@ -240,7 +240,7 @@ def dense_mesh(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-@pytest.mark.parametrize("delay", [1.0, 2.5])
+@pytest.mark.parametrize("delay", [0.8, 1.8])
 def test_ctrl_c_stops_at_once_and_leaves_nothing(tmp_path: Path, dense_mesh: Path,
                                                  delay: float) -> None:
     out = tmp_path / "out.png"
