@@ -102,7 +102,7 @@ def test_a_dropped_fifo_is_classified_without_waiting(tmp_path: Path, name: str)
     zero.symlink_to("/dev/zero")
     for path in (fifo, zero):
         outcome: list = []
-        worker = threading.Thread(target=lambda p=path: outcome.append(
+        worker = threading.Thread(target=lambda p=path, out=outcome: out.append(
             dropped_file_kind(str(p), (".obj",))), daemon=True)
         worker.start()
         worker.join(10)

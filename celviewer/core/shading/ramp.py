@@ -28,7 +28,7 @@ from typing import Any, overload
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from celviewer.core.errors import RampError
+from celviewer.core.errors import RampError, shown_value
 from celviewer.core.files import atomic_write_bytes
 from celviewer.core.userfiles import check_version, parse_json, read_user_file
 from celviewer.options import ARTICLE_RAMP_RUNS, MAX_TEXELS, MIN_TEXELS
@@ -454,5 +454,5 @@ def ramp_from_spec(spec: str) -> Ramp:
         is_file = False
     if is_file or path.suffix.lower() in _PARSERS:
         return load_ramp(path)
-    raise RampError(f"{spec!r} is neither a ramp preset ({names}) "
+    raise RampError(f"{shown_value(spec)} is neither a ramp preset ({names}) "
                     f"nor an existing ramp file.")
