@@ -24,7 +24,8 @@ GLTF_LABEL = "a glTF file"
 def _read_glb(path: Path) -> Loaded:
     with path.open("rb") as handle:
         text, _, _ = read_glb_parts(handle, path.stat().st_size)
-        document = _parse(text)
+        # parsed again only when it may hold a sparse accessor (trimesh parses it anyway)
+        document = _parse(text) if text and b'"sparse"' in text else None
         if has_sparse(document):
             handle.seek(20 + len(text or b""))
             header = handle.read(8)
@@ -34,7 +35,9 @@ def _read_glb(path: Path) -> Loaded:
 
 
 def _read_gltf(path: Path) -> Loaded:
-    document = _parse(path.read_bytes())
+    data = path.read_bytes()
+    document = _parse(data) if b'"sparse"' in data else None
+    del data
     if has_sparse(document):
         return _read_densified(path, GLTF_LABEL, document, None)
     return read_with_trimesh(path, "gltf", label=GLTF_LABEL, json_problem=gltf_json_problem)
