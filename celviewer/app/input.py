@@ -76,7 +76,7 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
     suffix = Path(path).suffix.lower()
     if suffix in mesh_suffixes:
         return "mesh"
-    if suffix == ".txt":
+    if suffix in (".txt", ".ggr"):
         return "ramp"
     if suffix == ".json":
         try:  # a regular file only, and only its head: a FIFO or /dev/zero must not hang it
