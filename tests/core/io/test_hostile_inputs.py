@@ -526,7 +526,11 @@ def _open(case: Case, path: Path) -> list[str]:
         return load_mesh(path).source.warnings
     if case.kind == "texture":
         return read_mesh(_quad(path.parent), texture=path).warnings
-    if case.kind == "ramp":
+    if case.kind == "ramp" and path.suffix == ".ggr":
+        from celviewer.core.shading.ggr import load_ggr
+
+        load_ggr(path)
+    elif case.kind == "ramp":
         load_ramp(path)
     else:
         load_session(path)
