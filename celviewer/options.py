@@ -33,6 +33,7 @@ CombineMode = Literal["max", "sum"]
 OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
+WindowAntialias = Literal["msaa2", "fxaa", "export"]
 LightKind = Literal["directional", "point"]
 #: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
 RampInterpolation = Literal["constant", "linear", "ease"]
@@ -432,6 +433,14 @@ class ViewSettings:
     # 1 sample is accepted (sessions and flags always have) but not offered.
     msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
                     choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+    #: The window only: while the camera or a light moves, draw without anti-aliasing and,
+    #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
+    adaptive: bool = opt(True)
+    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, or the FXAA pass.
+    #: On llvmpipe MSAA 2 draws the same pixels as 4 at the same cost, and FXAA costs
+    #: 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA does
+    #: (docs/benchmarks.md): so the default is the exports' MSAA.
+    window_aa: WindowAntialias = opt("export")
 
 
 @dataclass
