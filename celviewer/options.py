@@ -136,20 +136,11 @@ def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
     return "must not contain a NUL character" if value and "\0" in value else None
 
 
-def _shown(value: Any, limit: int = 60) -> str:
-    """``repr(value)`` cut to ``limit`` characters: a message never echoes a 10,000-element
-    list or a 400-digit number whole."""
-    text = repr(value)
-    return text if len(text) <= limit else text[:limit - 4] + " ..."
-
-
 def _range_problem(value: float, low: float, high: float, unit: str) -> str | None:
-    try:
-        if math.isfinite(value) and low <= value <= high:
-            return None
-    except OverflowError:  # an integer beyond any float: out of every range
-        pass
-    return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {_shown(value)}"
+    # compared with floats first: an integer beyond any float (10**400) is out of range
+    if -1e308 <= value <= 1e308 and math.isfinite(value) and low <= value <= high:
+        return None
+    return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r:.60}"
 
 
 # --- declarations --------------------------------------------------------------------------------
@@ -208,16 +199,16 @@ class Spec:
             if value in self.choices and type(value) is type(self.choices[0]):
                 return None
             if self.choices_text:
-                return f"must be {self.choices_text}, got {_shown(value)}"
+                return f"must be {self.choices_text}, got {value!r:.60}"
             names = ", ".join(repr(c) for c in self.choices)
-            return f"must be one of {names} (invalid choice: {_shown(value)})"
+            return f"must be one of {names} (invalid choice: {value!r:.60})"
         if self.check is not None:  # composites: ``valid`` is then each component's range
             return self.check(value, self.valid)
         if self.valid is not None:
             return _range_problem(value, self.valid[0], self.valid[1], self.unit)
         if isinstance(value, float) and not math.isfinite(value):
             return f"must be a finite number{' of ' + self.unit if self.unit else ''}, " \
-                   f"got {_shown(value)}"
+                   f"got {value!r:.60}"
         return None
 
 
@@ -239,10 +230,9 @@ def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
-        raise ValueError(f"{what} needs {count} comma-separated numbers, "
-                         f"got {_shown(text)}") from None
+        values = ()  # refused below, with the same sentence
     if len(values) != count:
-        raise ValueError(f"{what} needs {count} comma-separated numbers, got {_shown(text)}")
+        raise ValueError(f"{what} needs {count} comma-separated numbers, got {text!r:.60}")
     return values
 
 
@@ -252,7 +242,7 @@ def parse_size(text: str) -> tuple[int, int]:
         w_text, h_text = text.lower().split("x")
         size = int(w_text), int(h_text)
     except ValueError:
-        raise ValueError(f"size must look like 800x600, got {_shown(text)}") from None
+        raise ValueError(f"size must look like 800x600, got {text!r:.60}") from None
     problem = spec("export.size").problem(size)
     if problem:
         raise ValueError(f"size {problem}")
@@ -265,13 +255,13 @@ def parse_color(text: str) -> Color4:
     if text.startswith("#"):
         digits = text[1:]
         if len(digits) not in (6, 8) or any(c not in "0123456789abcdefABCDEF" for c in digits):
-            raise ValueError(f"colour must look like #rrggbb, got {_shown(text)}")
+            raise ValueError(f"colour must look like #rrggbb, got {text!r:.60}")
         values = [int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2)]
     else:
         parts = text.split(",")
         values = list(_floats(text, len(parts), "colour"))
         if len(values) not in (3, 4):
-            raise ValueError(f"colour needs 3 or 4 numbers, got {_shown(text)}")
+            raise ValueError(f"colour needs 3 or 4 numbers, got {text!r:.60}")
     if len(values) == 3:
         values.append(1.0)
     colour = (values[0], values[1], values[2], values[3])
@@ -320,7 +310,7 @@ def parse_light(text: str) -> Light:
         x, y, z, r = _floats(rest, 4, "a point light")
         light = Light(kind="point", vector=(x, y, z), radius=r)
     else:
-        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {_shown(text)}")
+        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r:.60}")
     problem = light_problem(light)
     if problem:
         raise ValueError(f"light {problem[0]} {problem[1]}")
@@ -592,7 +582,7 @@ def convert(value: Any, hint: Any, where: str) -> Any:
         return convert(value, non_none[0], where)
     if origin is Literal:
         if not isinstance(value, str):
-            raise OptionError(f"{where} must be a string, got {_shown(value)}")
+            raise OptionError(f"{where} must be a string, got {value!r:.60}")
         return value
     if dataclasses.is_dataclass(hint):
         if not isinstance(value, dict):
@@ -601,7 +591,7 @@ def convert(value: Any, hint: Any, where: str) -> Any:
     if origin is tuple:
         if not isinstance(value, (list, tuple)) or len(value) != len(args):
             raise OptionError(f"{where} must be a list of {len(args)} values, got "
-                              f"{_shown(list(value) if isinstance(value, tuple) else value)}")
+                              f"{list(value) if isinstance(value, tuple) else value!r:.60}")
         pairs = enumerate(zip(value, args, strict=True))
         return tuple(convert(v, a, f"{where}[{i}]") for i, (v, a) in pairs)
     if origin is list:
@@ -610,22 +600,22 @@ def convert(value: Any, hint: Any, where: str) -> Any:
         return [convert(v, args[0], f"{where}[{i}]") for i, v in enumerate(value)]
     if hint is bool:
         if not isinstance(value, bool):
-            raise OptionError(f"{where} must be true or false, got {_shown(value)}")
+            raise OptionError(f"{where} must be true or false, got {value!r:.60}")
         return value
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise OptionError(f"{where} must be an integer, got {_shown(value)}")
+            raise OptionError(f"{where} must be an integer, got {value!r:.60}")
         return value
     if hint is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise OptionError(f"{where} must be a finite number, got {_shown(value)}")
+            raise OptionError(f"{where} must be a finite number, got {value!r:.60}")
         try:
             return float(value)
         except OverflowError:  # an integer beyond any float
             raise OptionError(f"{where} must be a finite number, got a huge integer") from None
     if hint is str:
         if not isinstance(value, str):
-            raise OptionError(f"{where} must be a string, got {_shown(value)}")
+            raise OptionError(f"{where} must be a string, got {value!r:.60}")
         return value
     return value
 
@@ -635,7 +625,7 @@ def _from_mapping(cls: type, data: dict[str, Any], where: str) -> Any:
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - known)
     if unknown:
-        raise OptionError(f"{where} has unknown key {_shown(unknown[0])}")
+        raise OptionError(f"{where} has unknown key {unknown[0]!r:.60}")
     kwargs = {name: convert(value, hints[name], f"{where}.{name}" if where else name)
               for name, value in data.items()}
     return cls(**kwargs)
