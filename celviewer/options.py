@@ -19,7 +19,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -458,6 +458,19 @@ class ExportSettings:
 
 
 @dataclass
+class MaterialOverride:
+    """One material's look, by name; None or [] keeps the global setting, checked like it."""
+
+    name: str = field(default="", metadata={"like": "ramp.source"})
+    ramp: str = field(default="", metadata={"like": "ramp.source"})  # ramp_texels holds it
+    ramp_texels: list[Color3] = field(default_factory=list, metadata={"like": "ramp.texels"})
+    shade_color: Color4 | None = field(default=None, metadata={"like": "shading.base_color"})
+    outline_color: Color4 | None = field(default=None, metadata={"like": "outline.color"})
+    outline_width: float | None = field(default=None, metadata={"like": "outline.width"})
+    casts_lines: bool = field(default=True, metadata={"like": "outline.enabled"})
+
+
+@dataclass
 class Settings:
     mesh: MeshSettings = field(default_factory=MeshSettings)
     shading: ShadingSettings = field(default_factory=ShadingSettings)
@@ -467,6 +480,7 @@ class Settings:
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
+    materials: list[MaterialOverride] = field(default_factory=list)  # by material name
 
     def copy(self) -> Settings:
         return from_dict(to_dict(self))
@@ -500,7 +514,7 @@ def _all_specs() -> dict[str, Spec]:
         section_type = _hints(Settings)[section.name]
         if dataclasses.is_dataclass(section_type):
             specs.update(_collect(section_type, section.name + "."))
-        else:  # lights: one declaration per Light field, for every light
+        elif section.name == "lights":  # one declaration per Light field, for every light
             specs.update(_collect(Light, section.name + "."))
     return specs
 
@@ -637,11 +651,6 @@ def from_dict(data: dict[str, Any]) -> Settings:
     return _from_mapping(Settings, data, "")
 
 
-def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
-    for f in dataclasses.fields(settings):
-        yield f.name, getattr(settings, f.name)
-
-
 # --- the validator -------------------------------------------------------------------------------
 
 
@@ -667,7 +676,10 @@ def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
         found = light_problem(light)
         if found:
             return ("lights", f"[{index}]", found[0]), found[1]
-    return None
+    overrides = ((("materials", f"[{i}]", f.name), f.metadata["like"], getattr(o, f.name))
+                 for i, o in enumerate(settings.materials) for f in dataclasses.fields(o))
+    return next(((path, problem) for path, like, value in overrides if value not in (None, [])
+                 and (problem := SPECS[like].problem(value))), None)
 
 
 def set_checked(settings: Settings, name: str, value: Any, index: int | None = None) -> str | None:

@@ -14,6 +14,7 @@ from celviewer.core.io.gltf_document import (
     has_sparse,
     read_glb_parts,
 )
+from celviewer.core.io.materials import gltf_material_fields
 from celviewer.core.io.preflight import check_text_body, size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh, resolver_for
 
@@ -30,8 +31,8 @@ def _read_glb(path: Path) -> Loaded:
             handle.seek(20 + len(text or b""))
             header = handle.read(8)
             bin_chunk = handle.read(int.from_bytes(header[:4], "little")) if header else None
-            return _read_densified(path, GLB_LABEL, document, bin_chunk)
-    return read_with_trimesh(path, "glb", label=GLB_LABEL)
+            return _with_samplers(path, _read_densified(path, GLB_LABEL, document, bin_chunk))
+    return _with_samplers(path, read_with_trimesh(path, "glb", label=GLB_LABEL))
 
 
 def _read_gltf(path: Path) -> Loaded:
@@ -39,8 +40,30 @@ def _read_gltf(path: Path) -> Loaded:
     document = _parse(data) if b'"sparse"' in data else None
     del data
     if has_sparse(document):
-        return _read_densified(path, GLTF_LABEL, document, None)
-    return read_with_trimesh(path, "gltf", label=GLTF_LABEL, json_problem=gltf_json_problem)
+        return _with_samplers(path, _read_densified(path, GLTF_LABEL, document, None))
+    return _with_samplers(path, read_with_trimesh(path, "gltf", label=GLTF_LABEL,
+                                                  json_problem=gltf_json_problem))
+
+
+def _with_samplers(path: Path, loaded: Loaded) -> Loaded:
+    """Give each material what trimesh does not keep: its sampler and exact base colour."""
+    fields = gltf_material_fields(path)
+    for part in loaded.parts:
+        material = part.material
+        found = fields.get(material.name) if material is not None else None
+        if material is None or found is None:
+            continue
+        material.color = found.get("color", material.color)
+        material.wrap = found.get("wrap", material.wrap)
+        material.filter = found.get("filter", material.filter)
+        coordinates = found.get("texcoord", 0)
+        if coordinates != 0:
+            warning = (f"{path.name}: material {material.name} places its texture by texture "
+                       f"coordinates {coordinates}; celviewer reads the first set (TEXCOORD_0) "
+                       f"only, so it may sit wrong.")
+            if warning not in loaded.warnings:
+                loaded.warnings.append(warning)
+    return loaded
 
 
 def _parse(text: bytes | None) -> Any:
