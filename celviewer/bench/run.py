@@ -24,6 +24,7 @@ import moderngl
 
 from celviewer.bench import interaction, meshes
 from celviewer.bench.edits import EditCost, measure_edits
+from celviewer.bench.export import ExportCosts, format_export, run_export
 from celviewer.bench.f3d_compare import (
     F3dFrames,
     Screenshot,
@@ -40,7 +41,7 @@ from celviewer.core.io import RenderMesh, load_mesh
 from celviewer.core.render.offscreen import create_context
 from celviewer.options import parse_size
 
-SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "materials")
+SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "materials", "export")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"
@@ -108,6 +109,7 @@ class Results:
     f3d_frames: list[F3dFrames] = field(default_factory=list)
     screenshots: list[Screenshot] = field(default_factory=list)
     huge: dict[str, Any] = field(default_factory=dict)
+    export: ExportCosts = field(default_factory=lambda: ([], []))
     interaction: list[str] = field(default_factory=list)  # report lines (bench/interaction.py)
     materials: list[str] = field(default_factory=list)  # report lines (bench/materials.py)
     errors: list[str] = field(default_factory=list)
@@ -570,6 +572,7 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         row: FrameRow = h["frames"]
         add("")
         add(_frame_table([row]))
+    out += format_export(*results.export)
     out.extend(results.interaction)
     if results.materials:
         out.extend(["", "## Materials", "", *results.materials])
@@ -671,6 +674,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
         ("materials", lambda: results.materials.extend(run_materials(ctx, args, say))),
+        ("export", lambda: setattr(results, "export", run_export(ctx, args, say))),
     ]
     if "interaction" in sections:
         steps.append(("interaction", lambda: setattr(

@@ -121,23 +121,32 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *,
     target = Path(path)
     tmp_name = _write_temporary(target, data)
     try:
-        if overwrite:
-            os.replace(tmp_name, target)
-        else:
-            try:
-                os.link(tmp_name, target)
-            except FileExistsError:
-                raise
-            except OSError:
-                # filesystems without hard links: a checked rename
-                if target.exists():
-                    raise FileExistsError(str(target)) from None
-                os.replace(tmp_name, target)
+        _place(tmp_name, target, overwrite)
+    except OSError as error:  # named after the target, not the temporary file
+        if isinstance(error, FileExistsError) or error.errno is None:
+            raise
+        raise type(error)(error.errno, error.strerror, str(target)) from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
         _PENDING.discard(tmp_name)
     remove_stale_temporaries(target.parent)
+
+
+def _place(tmp_name: str, target: Path, overwrite: bool) -> None:
+    """The finished temporary file renamed (or, without ``overwrite``, linked) into place."""
+    if overwrite:
+        os.replace(tmp_name, target)
+        return
+    try:
+        os.link(tmp_name, target)
+    except FileExistsError:
+        raise
+    except OSError:
+        # filesystems without hard links: a checked rename
+        if target.exists():
+            raise FileExistsError(str(target)) from None
+        os.replace(tmp_name, target)
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
