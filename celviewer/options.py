@@ -137,7 +137,6 @@ def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
 
 
 def _range_problem(value: float, low: float, high: float, unit: str) -> str | None:
-    # compared with floats first: an integer beyond any float (10**400) is out of range
     if -1e308 <= value <= 1e308 and math.isfinite(value) and low <= value <= high:
         return None
     return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r:.60}"
