@@ -9,19 +9,25 @@ Precedence: defaults < session file < flags.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import glob
+import io
 import math
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import UnionType
 from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
-from celviewer.core.errors import CelviewerError
+from celviewer.core.errors import CelviewerError, clean_message, format_error
+from celviewer.core.files import remove_pending_temporaries, write_problem
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
+from celviewer.core.userfiles import file_name, os_problem
 from celviewer.options import (
     CliOption,
     Light,
@@ -48,7 +54,8 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a bad flag in one line, without the usage block."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see {self.prog} --help)\n")
+        self.exit(EXIT_BAD_INPUT, clean_message(f"celviewer: {message} (see {self.prog} --help)")
+                  + "\n")
 
 
 def _scalar_type(hint: Any) -> Any:
@@ -435,9 +442,9 @@ def _jobs(args: argparse.Namespace) -> list[Job]:
 
 def _report(result: JobResult, job: Job) -> None:
     for warning in result.warnings:
-        print(f"celviewer: {warning}", file=sys.stderr)
+        print(clean_message(f"celviewer: {warning}"), file=sys.stderr)
     if result.error is not None:
-        print(f"celviewer: {result.error}", file=sys.stderr)
+        print(clean_message(f"celviewer: {result.error}"), file=sys.stderr)
         return
     width, height = job.size
     what = f"{width}x{height}, {result.triangles} triangles"
@@ -447,9 +454,9 @@ def _report(result: JobResult, job: Job) -> None:
         what = f"{job.turntable} frames, {what}"
     first = result.written[0]
     if len(result.written) > 1:
-        print(f"wrote {first} .. {result.written[-1].name} ({what})")
+        print(clean_message(f"wrote {first} .. {result.written[-1].name} ({what})"))
     else:
-        print(f"wrote {first} ({what})")
+        print(clean_message(f"wrote {first} ({what})"))
 
 
 def run_render(argv: Sequence[str]) -> int:
@@ -527,18 +534,100 @@ def _join_signed_values(argv: list[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = _join_signed_values(list(sys.argv[1:] if argv is None else argv))
+    if hasattr(signal, "SIGXFSZ") and threading.current_thread() is threading.main_thread():
+        # past a file-size limit (ulimit -f) a write then fails with EFBIG, which is reported,
+        # instead of the signal killing the process mid-write
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         if argv and argv[0] == "render":
-            return run_render(argv[1:])
-        return run_viewer(argv)
+            # what the render prints is written once it is done, where a closed or full
+            # stdout can still be reported as a sentence
+            # (--help too: argparse prints it, then exits)
+            captured = io.StringIO()
+            try:
+                with contextlib.redirect_stdout(captured):
+                    code = _interruptible(lambda: run_render(argv[1:]))
+            finally:
+                written = _write_stdout(captured.getvalue())
+            return code if written else EXIT_BAD_INPUT
+        else:
+            code = run_viewer(argv)
     except CelviewerError as error:
-        print(f"celviewer: {error}", file=sys.stderr)
+        _say(f"celviewer: {error}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        return 130
+        return _interrupted()
+    except OSError as error:  # anything the checks above did not turn into a sentence
+        if error.filename:
+            problem = (write_problem(error) if isinstance(error, (IsADirectoryError,
+                       NotADirectoryError)) else f"the system refused it ({os_problem(error)})")
+            _say(f"celviewer: {format_error(file_name(error.filename), problem)}")
+        else:
+            _say(f"celviewer: {format_error(None, f'failed ({os_problem(error)})')}.")
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        _say("celviewer: ran out of memory.")
+        return EXIT_BAD_INPUT
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
         code = exit_request.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
+    return code if _write_stdout() else EXIT_BAD_INPUT
+
+
+def _interruptible(work: Callable[[], int]) -> int:
+    """``work()`` on a worker thread, so Ctrl-C is acted on at once even while the worker is
+    deep in a long C call (parsing, drawing), where Python cannot raise it."""
+    outcome: dict[str, Any] = {}
+
+    def run() -> None:
+        try:
+            outcome["code"] = work()
+        except BaseException as error:  # raised again on the main thread
+            outcome["error"] = error
+
+    worker = threading.Thread(target=run, name="celviewer-render", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.05)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["code"]
+
+
+def _interrupted() -> int:
+    """Ctrl-C: remove any half-written output and stop now, with 130 (128 + SIGINT). The
+    process exits without waiting for a worker that may be inside a C call."""
+    remove_pending_temporaries()
+    _say("celviewer: interrupted.")
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()
+    os._exit(130)
+
+
+def _say(text: str) -> None:
+    """One line on stderr; a closed or full stderr is not worth a traceback."""
+    with contextlib.suppress(OSError, ValueError):
+        print(clean_message(text), file=sys.stderr, flush=True)
+
+
+def _write_stdout(text: str = "") -> bool:
+    """Write ``text`` to stdout and flush it now, where a failure (a closed pipe, /dev/full, no
+    stdout at all) can still be reported as a sentence, rather than at exit as a traceback."""
+    try:
+        if sys.stdout is None:
+            raise ValueError("it is closed")
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except (OSError, ValueError) as error:
+        problem = os_problem(error) if isinstance(error, OSError) else "it is closed"
+        _say(f"celviewer: cannot write to the standard output ({problem}).")
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            # whatever is still buffered goes nowhere, so the exit-time flush does not fail
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        return False
+    return True
 
 
 if __name__ == "__main__":

@@ -12,8 +12,8 @@ import numpy as np
 from PIL import Image
 
 from celviewer.core.errors import CelviewerError
-from celviewer.core.files import atomic_write_bytes
-from celviewer.core.image import ExistsError, encode_png
+from celviewer.core.files import atomic_write_bytes, write_problem
+from celviewer.core.image import ExistsError, WriteError, encode_png
 
 VIDEO_HINT = "install the video extra: pip install 'celviewer[video]'"
 
@@ -23,6 +23,8 @@ def write_bytes(path: Path, data: bytes, *, overwrite: bool) -> None:
         atomic_write_bytes(path, data, overwrite=overwrite)
     except FileExistsError:
         raise ExistsError(path.name, "already exists; not overwritten") from None
+    except OSError as error:  # a folder, a full disk, a size limit: one sentence naming it
+        raise WriteError(path.name or str(path), write_problem(error)) from None
 
 
 def write_png(path: Path, rgba: np.ndarray, *, overwrite: bool, keep_alpha: bool) -> None:

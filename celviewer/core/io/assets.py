@@ -15,7 +15,11 @@ import re
 from pathlib import Path
 from typing import Any
 
-from celviewer.core.io.textures import split_map_options
+from celviewer.core.io.textures import MAX_IMAGE_FILE_BYTES, split_map_options
+
+#: A material library is text of a few kilobytes; a larger one than this is refused unread
+#: (``scene.py``), so it costs no memory.
+MAX_MTL_BYTES = 16 << 20
 
 #: Bytes held per decoded texture pixel while loading: the PIL image, the RGBA array and the
 #: flipped copy uploaded to the GPU.
@@ -53,6 +57,8 @@ def companion_bytes(path: Path, suffix: str, head: bytes) -> int:
         if suffix == ".obj":
             return _obj(path, head)
         if suffix == ".gltf":
+            if path.stat().st_size > 64 << 20:
+                return 0  # too large to parse twice; the file's own size is counted
             return _gltf(path, json.loads(path.read_bytes().decode("utf-8-sig")), None)
         if suffix == ".glb":
             return _glb(path)
@@ -69,11 +75,15 @@ def _obj(path: Path, head: bytes) -> int:
             mtl = _inside(path.parent, name)
             if mtl is None:
                 continue
-            total += mtl.stat().st_size
-            text = mtl.read_bytes()[: 1 << 22].decode("latin-1")
+            size = mtl.stat().st_size
+            if size > MAX_MTL_BYTES:
+                continue  # refused unread (scene.py): it costs nothing
+            total += size
+            with mtl.open("rb") as handle:  # the head only, whatever the file holds
+                text = handle.read(1 << 22).decode("latin-1")
             for _, rest in _MAPS.findall(text):
                 image = _inside(mtl.parent, split_map_options(rest)[0])
-                if image is not None:
+                if image is not None and image.stat().st_size <= MAX_IMAGE_FILE_BYTES:
                     total += image.stat().st_size + BYTES_PER_PIXEL * _pixels(image)
     return total
 

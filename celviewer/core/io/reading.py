@@ -9,12 +9,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import warnings as warnings_module
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from celviewer.core.errors import MeshLoadError
+from celviewer.core.errors import MeshLoadError, shown_name
 from celviewer.core.geometry import build_render_mesh, face_cross
 from celviewer.core.geometry.orient import orient
 from celviewer.core.io.scene import Loaded, Part
@@ -211,12 +212,29 @@ def _normalise(name: str, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray,
             largest = max(largest, float(np.einsum("ij,ij->i", block, block).max()))
             positions[begin:begin + _CHUNK] = block
     radius = math.sqrt(largest)
+    extent = float((high - low).max())
+    if radius < 1e-140 and extent > 0.0:
+        # squares of coordinates this small underflow to 0: measure the radius on the
+        # coordinates scaled up by the extent instead
+        pre = 1.0 / extent
+        largest = 0.0
+        for begin in range(0, n, _CHUNK):
+            block = (vertices[begin:begin + _CHUNK] - center) * pre
+            largest = max(largest, float(np.einsum("ij,ij->i", block, block).max()))
+        radius = math.sqrt(largest) / pre
     if not radius < 1e37:  # float32 tops out near 3e38; also catches inf and NaN
         raise MeshLoadError(name, "has coordinates too large to handle")
     if radius == 0.0 or not math.isfinite(1.0 / radius):
-        raise MeshLoadError(name, "all vertices are at one point (the mesh has zero size)")
+        raise MeshLoadError(name, "all vertices are at one point (the mesh has zero size, or "
+                            "its coordinates are too small to tell apart)")
     scale = 1.0 / radius
-    positions *= np.float32(scale)
+    if scale > 1e30 or radius < 1e-30:
+        # tiny coordinates (1e-40) are subnormal in float32 and the scale overflows it:
+        # scale in float64 before storing instead
+        for begin in range(0, n, _CHUNK):
+            positions[begin:begin + _CHUNK] = (vertices[begin:begin + _CHUNK] - center) * scale
+    else:
+        positions *= np.float32(scale)
     positions += np.float32(0.0)  # -0.0 becomes 0.0, so welding by bit pattern joins them
     return positions, center, scale
 
@@ -245,6 +263,15 @@ def read_mesh(path: str | os.PathLike[str],
     if texture is not None and not str(texture).strip():
         texture = None  # an empty setting means "no texture", not the current folder
     _check_file(source_path)
+    # numpy's RuntimeWarnings (overflow, underflow, invalid values) are not for the user: every
+    # number that matters is checked below and named in one sentence
+    with np.errstate(all="ignore"), warnings_module.catch_warnings():
+        warnings_module.simplefilter("ignore", RuntimeWarning)
+        return _read_checked(source_path, name, texture)
+
+
+def _read_checked(source_path: Path, name: str,
+                  texture: str | os.PathLike[str] | None) -> SourceMesh:
     loaded = FORMATS[source_path.suffix.lower()].read(source_path)
     arrays, warnings = _combine(name, loaded)
     vertices: np.ndarray = arrays["vertices"]
@@ -279,7 +306,7 @@ def read_mesh(path: str | os.PathLike[str],
     texture_name = arrays["image_name"]
     if texture is not None:
         if uvs is None:
-            texture_label = Path(texture).name or str(texture)
+            texture_label = shown_name(Path(texture).name or str(texture))
             raise MeshLoadError(name, f"has no texture coordinates (UVs), so the texture "
                                 f"{texture_label} cannot be applied")
         texture_array, texture_name = read_texture(texture)

@@ -20,9 +20,16 @@ from typing import Any
 import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
+from celviewer.core.io.assets import MAX_MTL_BYTES
 from celviewer.core.io.materials import material_of
-from celviewer.core.io.textures import IMAGE_SUFFIXES, split_map_options, texture_size_problem
+from celviewer.core.io.textures import (
+    IMAGE_SUFFIXES,
+    MAX_IMAGE_FILE_BYTES,
+    split_map_options,
+    texture_size_problem,
+)
 from celviewer.core.meshdata import Material
+from celviewer.core.userfiles import read_user_file
 
 
 @dataclass
@@ -80,6 +87,7 @@ def _resolver_class() -> type:
             self.undecodable: list[str] = []
             self.outside: list[str] = []
             self.too_large: list[tuple[str, str]] = []
+            self.refused: list[tuple[str, str]] = []
             self.not_json = False
             #: texture file -> the materials that name it, for warnings that say which
             self.texture_materials: dict[str, list[str]] = {}
@@ -91,15 +99,18 @@ def _resolver_class() -> type:
                 self.not_json = True
                 raise FileNotFoundError(name)
             try:
-                data = super().get(name)
+                data = self._read(name)
             except ValueError:  # trimesh: the name escapes the folder
                 self.outside.append(name.strip())
                 raise
+            except _Refused:
+                raise FileNotFoundError(name) from None
             except Exception:
                 self.missing.append(name.strip())
                 raise
             lower = name.strip().lower()
             if lower.endswith(".mtl"):
+                data = data.removeprefix(b"\xef\xbb\xbf")  # a BOM would hide the first line
                 try:
                     data.decode("utf-8")
                 except UnicodeDecodeError:
@@ -121,6 +132,31 @@ def _resolver_class() -> type:
                     raise ValueError(f"{name} {problem}")
             return data
 
+        def _read(self, name: str) -> bytes:
+            """trimesh's lookup (the name, without a leading slash, then its last component,
+            each inside the folder), reading only regular files and at most what a file of its
+            kind can need (``refused`` records the rest)."""
+            candidates = (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1])
+            for candidate in candidates:
+                try:
+                    path = self.absolute(candidate)
+                except ValueError:
+                    continue
+                if not os.path.lexists(path):
+                    continue
+                limit = referenced_file_limit(name)
+                lower = name.strip().lower()
+                kind = ("material file" if lower.endswith(".mtl") else "texture image"
+                        if lower.endswith(IMAGE_SUFFIXES) else "glTF buffer")
+                try:
+                    return read_user_file(path, MeshLoadError, kind, max_bytes=limit,
+                                          empty="is empty")
+                except MeshLoadError as error:
+                    self.refused.append((name.strip(), error.problem))
+                    raise _Refused from None
+            self.absolute(name)  # a name that escapes the folder raises ValueError
+            raise FileNotFoundError(name)
+
         def _note_mtl(self, text: str) -> None:
             current = None
             for line in text.splitlines():
@@ -135,6 +171,27 @@ def _resolver_class() -> type:
                     self.texture_materials.setdefault(file, []).append(current)
 
     return RecordingResolver
+
+
+class _Refused(Exception):
+    """A referenced file exists but was not read (recorded in the resolver's ``refused``)."""
+
+
+
+
+def referenced_file_limit(name: str) -> int:
+    """The most bytes read from a file a mesh refers to: an MTL, an image (see
+    ``MAX_IMAGE_FILE_BYTES``), or a buffer (the memory available, or 4 GB, the most a glTF
+    buffer can address)."""
+    lower = name.strip().lower()
+    if lower.endswith(".mtl"):
+        return MAX_MTL_BYTES
+    if lower.endswith(IMAGE_SUFFIXES):
+        return MAX_IMAGE_FILE_BYTES
+    from celviewer.core.io.preflight import available_memory
+
+    room = available_memory()
+    return min(room // 2 if room else 1 << 32, 1 << 32)
 
 
 def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Path | None = None,
@@ -166,6 +223,11 @@ def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Pa
         if getattr(resolver, "not_json", False) and path is not None and json_problem:
             raise MeshLoadError(name, f"is not a valid glTF file; its text is not JSON "
                                 f"({json_problem(path)})") from None
+        refused = [(m, problem) for m, problem in getattr(resolver, "refused", [])
+                   if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
+        if refused:
+            raise MeshLoadError(name, f"refers to {refused[0][0]}, which {refused[0][1]}") \
+                from None
         missing = [m for m in getattr(resolver, "missing", [])
                    if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
         if missing:
@@ -189,10 +251,13 @@ def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Pa
 
 def read_with_trimesh(path: Path, file_type: str, *, label: str,
                       binary_problem: Callable[[Path], str | None] | None = None,
-                      json_problem: Callable[[Path], str] | None = None) -> Loaded:
-    """The parts of a file trimesh reads as it is (the keywords: see ``load_scene``)."""
+                      json_problem: Callable[[Path], str] | None = None,
+                      data: bytes | None = None) -> Loaded:
+    """The parts of a file trimesh reads as it is, or of ``data`` read from it and mended (the
+    keywords: see ``load_scene``)."""
     resolver = resolver_for(path)
-    scene = load_scene(path.name, str(path), file_type, resolver, path, label=label,
+    source: Any = str(path) if data is None else io.BytesIO(data)
+    scene = load_scene(path.name, source, file_type, resolver, path, label=label,
                        binary_problem=binary_problem, json_problem=json_problem)
     loaded = scene_parts(path.name, scene, resolver)
     if file_type in ("gltf", "glb"):
@@ -229,6 +294,13 @@ def resolver_warnings(name: str, resolver: Any, loaded: Loaded) -> None:
     for image, problem in dict.fromkeys(resolver.too_large):
         loaded.warnings.append(f"{name}: its texture {image} {problem}, so "
                                f"{without(image)}.")
+    for refused, problem in dict.fromkeys(resolver.refused):
+        if refused.lower().endswith(".mtl"):
+            loaded.warnings.append(f"{name}: its material file {refused} {problem}, so the "
+                                   f"mesh is shown without its materials.")
+        else:
+            loaded.warnings.append(f"{name}: its texture {refused} {problem}, so "
+                                   f"{without(refused)}.")
     for missing in dict.fromkeys(resolver.missing):
         what = "material file" if missing.lower().endswith(".mtl") else "file"
         if missing.lower().endswith(IMAGE_SUFFIXES):

@@ -28,7 +28,7 @@ from typing import Any, overload
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from celviewer.core.errors import RampError
+from celviewer.core.errors import RampError, shown_value
 from celviewer.core.files import atomic_write_bytes
 from celviewer.core.userfiles import check_version, parse_json, read_user_file
 from celviewer.options import ARTICLE_RAMP_RUNS, MAX_TEXELS, MIN_TEXELS
@@ -43,6 +43,10 @@ SUFFIXES = (".png", ".txt", ".json")
 MAX_FILE_BYTES = 64 * 1024 * 1024
 
 Colour = tuple[float, float, float]
+
+#: A ramp image is read along one row or column; a picture of more pixels than this is not a
+#: ramp (256 x 4096, 4 MB decoded), and decoding it could take gigabytes.
+MAX_RAMP_PIXELS = MAX_TEXELS * 4096
 
 
 # --- the index formula --------------------------------------------------------------------------
@@ -345,6 +349,10 @@ def _parse_png(name: str, data: bytes) -> Ramp:
             problem = _count_problem(length)
             if problem:
                 raise RampError(name, f"is {width}x{height} pixels, so it {problem}")
+            if width * height > MAX_RAMP_PIXELS:  # decoding it would take gigabytes for one row
+                raise RampError(name, f"is {width}x{height} pixels, far more than a ramp of "
+                                f"{length} texels needs (a ramp image is one row or column; "
+                                f"at most {MAX_RAMP_PIXELS:,} pixels are read)")
             image.load()
             if image.mode in ("I;16", "I;16B", "I;16L", "I"):
                 pixels = np.asarray(image, dtype=np.float64) / 65535.0
@@ -446,5 +454,5 @@ def ramp_from_spec(spec: str) -> Ramp:
         is_file = False
     if is_file or path.suffix.lower() in _PARSERS:
         return load_ramp(path)
-    raise RampError(f"{spec!r} is neither a ramp preset ({names}) "
+    raise RampError(f"{shown_value(spec)} is neither a ramp preset ({names}) "
                     f"nor an existing ramp file.")
