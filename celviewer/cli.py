@@ -19,11 +19,13 @@ from typing import Any, Literal, NoReturn, Union, get_args, get_origin
 from celviewer import ASSETS_DIR, __version__
 from celviewer.core.errors import CelviewerError
 from celviewer.options import (
+    LINE_TYPES,
     CliOption,
     Settings,
     cli_options,
     dotted,
     parse_light,
+    parse_lines,
     parse_view,
     set_path,
     settings_problem,
@@ -73,6 +75,9 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                              "radius, unit-sphere space); repeat for several lights")
     parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
                         help="orbit the default camera, in degrees")
+    parser.add_argument("--lines", type=_checked(parse_lines), metavar="TYPE,...",
+                        help="line types drawn beside the silhouette: a comma list of "
+                             f"{', '.join(LINE_TYPES)}, or none (default: boundary)")
     parser.add_argument("--session", metavar="FILE", help="start from a saved session")
 
 
@@ -130,6 +135,9 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    if args.lines is not None:
+        for kind in LINE_TYPES:
+            setattr(settings.lines, kind, kind in args.lines)
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
     if problem:
         path, text = problem

@@ -354,6 +354,79 @@ class OutlineSettings:
                                   help="inverted hull width in unit-sphere units")
 
 
+#: The line types drawn beside the silhouette, in the order ``--lines`` names them.
+LINE_TYPES = ("crease", "boundary", "material", "intersection")
+
+
+def optional_colour_problem(value: tuple[float, ...] | None, valid: Bounds = _UNIT) -> str | None:
+    """A colour, or None for "the outline's colour"."""
+    return None if value is None else colour_problem(value, valid)
+
+
+def optional_width_problem(value: float | None, valid: Bounds = (0.0, 64.0)) -> str | None:
+    """A width in pixels, or None for "the outline's width"."""
+    return None if value is None else _range_problem(value, valid[0], valid[1], "pixels")
+
+
+def parse_lines(text: str) -> tuple[str, ...]:
+    """``--lines crease,material`` to the line types to draw; ``none`` draws none of them."""
+    names = [part.strip().lower() for part in text.split(",") if part.strip()]
+    if names == ["none"]:
+        return ()
+    unknown = [name for name in names if name not in LINE_TYPES]
+    if unknown or not names:
+        raise ValueError(f"--lines takes a comma list of {', '.join(LINE_TYPES)} or none, "
+                         f"got {text!r}")
+    return tuple(name for name in LINE_TYPES if name in names)
+
+
+def _line_style(kind: str) -> tuple[Any, Any]:
+    colour = opt(None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR",
+                 check=optional_colour_problem, valid=_UNIT,
+                 help=f"colour of {kind} lines (default: the outline's)")
+    width = opt(None, cli=f"--{kind}-line-width", metavar="PX", check=optional_width_problem,
+                valid=(0.0, 64.0), gui=(0.0, 32.0), unit="pixels",
+                help=f"width of {kind} lines (default: the outline's)")
+    return colour, width
+
+
+@dataclass
+class LinesSettings:
+    """Lines beside the silhouette (``core/render/lines.py``); a colour or width of None
+    follows the outline's. ``--lines`` writes the four switches at once."""
+
+    crease: bool = opt(False)
+    crease_color: Color4 | None = _line_style("crease")[0]
+    crease_width: float | None = _line_style("crease")[1]
+    crease_angle: float = opt(60.0, cli="--crease-line-angle", metavar="DEG", valid=(0.0, 180.0),
+                              unit="degrees",
+                              help="crease lines along edges whose faces meet at more than "
+                                   "this angle")
+    boundary: bool = opt(True)
+    boundary_color: Color4 | None = _line_style("boundary")[0]
+    boundary_width: float | None = _line_style("boundary")[1]
+    material: bool = opt(False)
+    material_color: Color4 | None = _line_style("material")[0]
+    material_width: float | None = _line_style("material")[1]
+    intersection: bool = opt(False)
+    intersection_color: Color4 | None = _line_style("intersection")[0]
+    intersection_width: float | None = _line_style("intersection")[1]
+    reference_height: float = opt(0.0, cli="--outline-reference-height", metavar="H",
+                                  valid=(0.0, float(MAX_IMAGE_SIDE)), gui=(0.0, 4320.0),
+                                  unit="pixels",
+                                  help="line widths are pixels at an image H pixels tall and "
+                                       "scale with the output's height (0: exact pixels)")
+
+
+@dataclass
+class SmoothingSettings:
+    """Normal smoothing for clean bands on noisy (scanned) surfaces."""
+
+    normals: int = opt(0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50),
+                       help="smooth the shading normals over the mesh N times (0: off); the "
+                            "geometry and the silhouette do not move")
+
+
 @dataclass
 class ViewSettings:
     background: Color4 = opt((0.7, 0.7, 0.7, 1.0), cli="--background", parse=parse_color,
@@ -397,6 +470,8 @@ class Settings:
     ramp: RampSettings = field(default_factory=RampSettings)
     lights: list[Light] = field(default_factory=lambda: [Light()])
     outline: OutlineSettings = field(default_factory=OutlineSettings)
+    lines: LinesSettings = field(default_factory=LinesSettings)
+    smoothing: SmoothingSettings = field(default_factory=SmoothingSettings)
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)

@@ -69,6 +69,19 @@ def boundary_values(declared: Spec) -> list[Any]:
         return [True, False]
     if declared.hint is float:
         return _numbers(declared)
+    if declared.hint is int:
+        low, high = (int(v) for v in declared.valid_range)
+        return [low, high, (low + high) // 2, low - 1, high + 1]
+    if declared.hint == float | None:  # a line width; None follows the outline's
+        return [None, *_numbers(declared)]
+    if declared.name.startswith("lines.") and declared.name.endswith("_color"):
+        default = (0.0, 0.0, 0.0, 1.0)  # None (the outline's colour), then a colour's edges
+        values = [None]
+        for component in _numbers(declared):
+            for position in range(len(default)):
+                values.append(tuple(component if k == position else v
+                                    for k, v in enumerate(default)))
+        return values
     if declared.name == "export.size":
         low, high = declared.valid_range
         return [(low, low), (high, high), (low - 1, high), (high, high + 1), (high + 1, low)]
@@ -139,6 +152,8 @@ def _number_text(value: float) -> str:
 
 def cli_arguments(name: str, value: Any) -> list[str] | None:
     """The flags that set ``name`` to ``value``, or None where the CLI cannot say it."""
+    if value is None:
+        return None  # a flag always names a value; None is the default it leaves
     if isinstance(value, str) and "\0" in value:
         return None  # no command line can carry a NUL: the OS ends the argument there
     if name in _THROUGH_LIGHT:

@@ -34,6 +34,8 @@ class SourceMesh:
     center: np.ndarray
     scale: float
     warnings: list[str] = field(default_factory=list)
+    #: (F,) int32 material group of each face (``core/io/materials.py``), or None for one.
+    material_ids: np.ndarray | None = None
 
 
 @dataclass
@@ -58,6 +60,9 @@ class RenderMesh:
     face_planes: np.ndarray
     neighbours: np.ndarray
     source: SourceMesh
+    #: Arrays derived on demand and kept with the mesh (line edges, smoothed normals), by key;
+    #: see ``core/geometry/lines.py`` and ``core/geometry/smoothing.py``.
+    derived: dict = field(default_factory=dict, repr=False)
 
     @property
     def triangle_count(self) -> int:

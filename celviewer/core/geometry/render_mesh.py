@@ -13,6 +13,7 @@ import numpy as np
 
 from celviewer.core.geometry.adjacency import half_edges
 from celviewer.core.geometry.creases import split_at_creases
+from celviewer.core.geometry.folds import look_across_folds
 from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
 from celviewer.core.geometry.weld import weld_positions
 from celviewer.core.meshdata import RenderMesh, SourceMesh
@@ -124,6 +125,8 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     slots[here] = slots.take(there)
     slots[there] = opposite_here
     del here, there, opposite_here
+    neighbours = neighbours.reshape(nf, 3)
+    look_across_folds(render_positions, render_faces, adjacency, planes, neighbours)
 
     return RenderMesh(
         name=source.name,
@@ -136,6 +139,6 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         faces=render_faces,
         adjacency=adjacency,
         face_planes=planes,
-        neighbours=neighbours.reshape(nf, 3),
+        neighbours=neighbours,
         source=source,
     )

@@ -15,6 +15,7 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.geometry import build_render_mesh, face_cross
+from celviewer.core.io.materials import part_material_ids
 from celviewer.core.io.scene import Loaded, Part
 from celviewer.core.io.table import FORMATS, SUPPORTED_EXTENSIONS, check_mesh_file
 from celviewer.core.io.textures import image_to_array, read_texture, texture_size_problem
@@ -111,7 +112,8 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
 
         colors = np.concatenate([fill(p) for p in parts])
     return ({"vertices": vertices, "faces": faces, "normals": normals, "uvs": uvs,
-             "colors": colors, "image": image, "image_name": image_name}, warnings)
+             "colors": colors, "image": image, "image_name": image_name,
+             "material_ids": part_material_ids([len(p.faces) for p in parts])}, warnings)
 
 
 _CHUNK = 1 << 14  # rows per block in _normalise: small enough to stay in the CPU cache
@@ -247,6 +249,7 @@ def read_mesh(path: str | os.PathLike[str],
         center=center,
         scale=scale,
         warnings=warnings,
+        material_ids=arrays["material_ids"],
     )
 
 

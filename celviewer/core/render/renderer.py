@@ -22,6 +22,7 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.lines import LinePass, silhouette_draws_boundary, width_scale
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
@@ -230,6 +231,8 @@ class Renderer:
         self._shade_key: tuple | None = None
         self._msaa: tuple[tuple[int, int], int, moderngl.Framebuffer] | None = None
         self.warnings: list[str] = []
+        #: Crease, boundary, material and intersection lines (core/render/lines.py).
+        self.lines = LinePass(ctx)
         self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
 
     # --- resources --------------------------------------------------------------------------
@@ -259,6 +262,7 @@ class Renderer:
                 raise RenderError(mesh.name, f"is too large for the GPU's memory "
                                   f"({mesh.triangle_count:,} triangles)")
         self._release_mesh()
+        self.lines.forget_mesh()
         self._shade_key = None
         self.mesh_generation += 1
         self._buffers = uploaded
@@ -421,6 +425,7 @@ class Renderer:
 
     def release(self) -> None:
         self._release_mesh()
+        self.lines.release()
         if self._ramp_texture is not None:
             self._ramp_texture.release()
             self._ramp_texture = None
@@ -534,6 +539,7 @@ class Renderer:
         outline = settings.outline
         if outline.enabled and outline.width > 0:
             self._draw_outline(target, settings, matrices.view_projection, width, height)
+        self.lines.draw(target, buffers.mesh, settings, matrices.view_projection, width, height)
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
@@ -573,7 +579,8 @@ class Renderer:
         program["u_view_projection"].write(gl_bytes(view_projection))
         _set(program, "u_outline_color", tuple(outline.color))
         _set(program, "u_viewport", (float(width), float(height)))
-        _set(program, "u_width", float(outline.width))
+        _set(program, "u_width", float(outline.width) * width_scale(settings, height))
+        _set(program, "u_skip_open_edges", not silhouette_draws_boundary(settings))
         _set(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
         if outline.method == "hull":
             _set(program, "u_screen_units", outline.hull_units == "screen")

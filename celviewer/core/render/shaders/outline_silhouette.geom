@@ -9,11 +9,15 @@
 layout(triangles_adjacency) in;
 layout(triangle_strip, max_vertices = 12) out;
 
+// Set when boundary lines draw the open edges in a style of their own, or are off
+// (core/render/lines.py).
+uniform bool u_skip_open_edges;
+
 // True when the neighbour across edge a-b (vertex n) faces away, or is missing:
 // a missing neighbour is stored as the triangle's own opposite vertex.
 bool silhouette_edge(vec2 a, vec2 n, vec2 b, vec4 clip_n, vec4 clip_own_opposite) {
     if (clip_n == clip_own_opposite) {
-        return true;
+        return !u_skip_open_edges;
     }
     return clip_n.w <= 0.0 || signed_area(a, n, b) <= 0.0;
 }

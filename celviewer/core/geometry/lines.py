@@ -1,0 +1,101 @@
+"""The edges that line types draw: creases, open boundaries, material borders, intersections.
+
+Each kind is a (E, 4, 3) float32 array of ``GL_LINES_ADJACENCY`` primitives, one per edge:
+the vertex opposite the edge in the first face, the edge's two ends ``a`` and ``b`` (in the
+first face's winding), and the vertex opposite it in the second face (the first face's own
+opposite vertex for an open edge; ``a`` and ``b`` again for an intersection segment). The
+geometry shader (``shaders/lines.geom``) tests facing from the two opposite vertices in screen
+space, as the silhouette does, so "both faces visible" follows the view without CPU work.
+
+The arrays are computed once per mesh (and crease angle) and kept in ``RenderMesh.derived``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from celviewer.core.meshdata import RenderMesh
+
+#: Line kinds made from the mesh's own edges, and the one made of new segments.
+EDGE_KINDS = ("crease", "boundary", "material")
+
+
+def _edge_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For every half-edge slot (face f, edge k): its ends, its own opposite vertex and the
+    vertex across it, as render-vertex ids (F * 3 each, face-major)."""
+    corners = mesh.faces.astype(np.intp)
+    a = corners.ravel()
+    b = np.roll(corners, -1, axis=1).ravel()
+    own = np.roll(corners, -2, axis=1).ravel()
+    across = mesh.adjacency[:, 1::2].astype(np.intp).ravel()
+    return a, b, own, across
+
+
+def _primitives(mesh: RenderMesh, slots: np.ndarray) -> np.ndarray:
+    a, b, own, across = _edge_slots(mesh)
+    index = np.stack([own.take(slots), a.take(slots), b.take(slots), across.take(slots)], axis=1)
+    return np.ascontiguousarray(np.take(mesh.positions, index, axis=0), dtype=np.float32)
+
+
+def _paired_once(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+    """The half-edge slots with a neighbour of the same winding, each edge once (from its
+    lower face), and that neighbour's face."""
+    faces = np.arange(len(mesh.faces), dtype=np.int64)[:, None]
+    neighbour = mesh.neighbours.astype(np.int64)
+    once = (neighbour > faces).ravel()
+    slots = np.flatnonzero(once)
+    return slots, neighbour.ravel().take(slots)
+
+
+def crease_edges(mesh: RenderMesh, angle: float) -> np.ndarray:
+    """Edges whose two faces meet at a dihedral angle above ``angle`` degrees (the angle
+    between their normals: 0 on a flat surface, 90 at a box's edge)."""
+    slots, other = _paired_once(mesh)
+    normals = mesh.face_planes[:, :3]
+    cosine = np.einsum("ij,ij->i", normals.take(slots // 3, axis=0),
+                       normals.take(other, axis=0))
+    sharp = cosine < math.cos(math.radians(min(max(angle, 0.0), 180.0))) - 1e-6
+    return _primitives(mesh, slots.compress(sharp))
+
+
+def boundary_edges(mesh: RenderMesh) -> np.ndarray:
+    """Open edges: no neighbour across them (the slot holds the face's own opposite vertex),
+    the edges the silhouette shader treats as open."""
+    _, _, own, across = _edge_slots(mesh)
+    return _primitives(mesh, np.flatnonzero(own == across))
+
+
+def material_edges(mesh: RenderMesh) -> np.ndarray:
+    """Edges between faces of different material groups (``SourceMesh.material_ids``)."""
+    ids = mesh.source.material_ids
+    if ids is None or len(ids) != len(mesh.faces):
+        return np.zeros((0, 4, 3), dtype=np.float32)
+    slots, other = _paired_once(mesh)
+    border = ids.take(slots // 3) != ids.take(other)
+    return _primitives(mesh, slots.compress(border))
+
+
+def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray:
+    """The primitives of line ``kind`` ("crease", "boundary", "material", "intersection"),
+    computed on first use and kept with the mesh."""
+    key = ("lines", kind, float(crease_angle) if kind == "crease" else None)
+    found = mesh.derived.get(key)
+    if found is not None:
+        return found
+    if kind == "crease":
+        result = crease_edges(mesh, crease_angle)
+    elif kind == "boundary":
+        result = boundary_edges(mesh)
+    elif kind == "material":
+        result = material_edges(mesh)
+    elif kind == "intersection":
+        from celviewer.core.geometry.intersections import intersection_segments
+
+        segments = intersection_segments(mesh.positions, mesh.faces)
+        result = np.ascontiguousarray(segments[:, [0, 0, 1, 1]], dtype=np.float32)
+    else:
+        raise ValueError(f"no line kind {kind!r}")
+    mesh.derived[key] = result
+    return result

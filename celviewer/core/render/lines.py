@@ -1,0 +1,158 @@
+"""The line pass: crease, boundary, material and intersection lines beside the silhouette.
+
+Each kind's edges come from ``core/geometry/lines.py`` (found once per mesh on the CPU) and
+are drawn as ``GL_LINES_ADJACENCY`` through ``shaders/lines.geom``, which decides facing in
+screen space and expands every edge into a quad of exact pixel width, as the silhouette's
+shader does (glLineWidth above 1 fails in forward-compatible contexts). The quads are depth
+tested against the fill with a small pull toward the camera, so hidden edges stay hidden.
+
+Widths follow the image when ``lines.reference_height`` is set: every width (the outline's
+too) is in pixels at an image that many pixels tall, times ``height / reference_height``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from celviewer.core.geometry.lines import line_edges
+from celviewer.core.meshdata import RenderMesh
+from celviewer.core.render.camera import gl_bytes
+from celviewer.core.render.glsl import compile_program, shader_source
+from celviewer.options import LINE_TYPES, Color4, Settings
+
+#: Shader files of the line program.
+LINE_SHADERS = ("outline.vert", "lines.geom", "outline.frag")
+#: The geometry shader's ``u_kind`` of each line type.
+KIND_CODES = {"crease": 0, "material": 1, "boundary": 2, "intersection": 3}
+#: Depth pull of interior lines toward the camera, in NDC units. Larger than the outline's:
+#: half of a centred quad lies over a face that may slope toward the camera (a concave crease).
+LINE_DEPTH_BIAS = 4e-4
+
+
+def width_scale(settings: Settings, height: int) -> float:
+    """What every line width is multiplied by for an image ``height`` pixels tall."""
+    reference = float(settings.lines.reference_height)
+    return height / reference if reference > 0 else 1.0
+
+
+@dataclass(frozen=True)
+class LineStyle:
+    colour: Color4
+    width: float
+
+
+def line_style(settings: Settings, kind: str) -> LineStyle:
+    """The colour and width (unscaled) of line ``kind``: its own, or the outline's."""
+    lines, outline = settings.lines, settings.outline
+    colour = getattr(lines, f"{kind}_color")
+    width = getattr(lines, f"{kind}_width")
+    return LineStyle(tuple(outline.color if colour is None else colour),  # type: ignore[arg-type]
+                     float(outline.width if width is None else width))
+
+
+def enabled_kinds(settings: Settings) -> list[str]:
+    return [kind for kind in LINE_TYPES if getattr(settings.lines, kind)]
+
+
+def silhouette_draws_boundary(settings: Settings) -> bool:
+    """Whether the silhouette shader draws the open edges itself, as it always has: when
+    boundary lines are on in the outline's own style. Otherwise it leaves them out and the
+    boundary line (if on) draws them in its style."""
+    outline = settings.outline
+    if not settings.lines.boundary:
+        return False
+    style = line_style(settings, "boundary")
+    return (outline.enabled and outline.width > 0 and style.width == float(outline.width)
+            and style.colour == tuple(outline.color))
+
+
+class LinePass:
+    """The line program and each mesh's uploaded edges; owned by the renderer."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        vertex, geometry, fragment = LINE_SHADERS
+        self.program = compile_program(ctx, "lines", {
+            "vertex_shader": (vertex, shader_source(vertex)),
+            "geometry_shader": (geometry, shader_source(geometry)),
+            "fragment_shader": (fragment, shader_source(fragment)),
+        })
+        #: (kind, crease angle) -> (buffer, vertex array, primitive count) for ``_mesh``.
+        self._uploaded: dict[tuple, tuple[moderngl.Buffer | None, moderngl.VertexArray | None,
+                                          int]] = {}
+        self._mesh: RenderMesh | None = None
+
+    def forget_mesh(self) -> None:
+        """Free the edges of the mesh drawn so far (the renderer got a new one)."""
+        for buffer, vao, _ in self._uploaded.values():
+            if vao is not None:
+                vao.release()
+            if buffer is not None:
+                buffer.release()
+        self._uploaded.clear()
+        self._mesh = None
+
+    def release(self) -> None:
+        self.forget_mesh()
+        self.program.release()
+
+    def _edges(self, mesh: RenderMesh, kind: str, angle: float) -> tuple[
+            moderngl.VertexArray | None, int]:
+        if mesh is not self._mesh:
+            self.forget_mesh()
+            self._mesh = mesh
+        key = (kind, angle if kind == "crease" else None)
+        found = self._uploaded.get(key)
+        if found is None:
+            if kind == "crease":  # one crease angle at a time on the GPU
+                for stale in [k for k in self._uploaded if k[0] == "crease"]:
+                    buffer, vao, _ = self._uploaded.pop(stale)
+                    if vao is not None:
+                        vao.release()
+                    if buffer is not None:
+                        buffer.release()
+            edges = line_edges(mesh, kind, angle)
+            if len(edges):
+                buffer = self.ctx.buffer(np.ascontiguousarray(edges, dtype="f4").tobytes())
+                vao = self.ctx.vertex_array(self.program, [(buffer, "3f", "in_position")])
+                found = (buffer, vao, len(edges))
+            else:
+                found = (None, None, 0)
+            self._uploaded[key] = found
+        return found[1], found[2]
+
+    def draw(self, target: moderngl.Framebuffer, mesh: RenderMesh, settings: Settings,
+             view_projection: np.ndarray, width: int, height: int) -> None:
+        """Draw every enabled line type over the filled mesh (depth test on, depth writes
+        off, so line types never hide one another)."""
+        kinds = enabled_kinds(settings)
+        if not kinds:
+            return
+        if "boundary" in kinds and silhouette_draws_boundary(settings) \
+                and settings.outline.method == "silhouette":
+            kinds.remove("boundary")
+        scale = width_scale(settings, height)
+        ctx, program = self.ctx, self.program
+        program["u_view_projection"].write(gl_bytes(view_projection))
+        program["u_viewport"].value = (float(width), float(height))
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.depth_func = "<="
+        target.depth_mask = False
+        angle = float(settings.lines.crease_angle)
+        for kind in kinds:
+            style = line_style(settings, kind)
+            if style.width <= 0:
+                continue
+            vao, count = self._edges(mesh, kind, angle)
+            if vao is None:
+                continue
+            program["u_kind"].value = KIND_CODES[kind]
+            program["u_outline_color"].value = style.colour
+            program["u_width"].value = style.width * scale
+            program["u_depth_bias"].value = 2e-5 if kind == "boundary" else LINE_DEPTH_BIAS
+            vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count)
+        target.depth_mask = True
