@@ -25,7 +25,6 @@ from celviewer.options import (
     cli_options,
     dotted,
     parse_light,
-    parse_lines,
     parse_view,
     set_path,
     settings_problem,
@@ -79,6 +78,18 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
                         help="line types drawn beside the silhouette: a comma list of "
                              f"{', '.join(LINE_TYPES)}, or none (default: boundary)")
     parser.add_argument("--session", metavar="FILE", help="start from a saved session")
+
+
+def parse_lines(text: str) -> tuple[str, ...]:
+    """``--lines crease,material`` to the line types to draw; ``none`` draws none of them."""
+    names = [part.strip().lower() for part in text.split(",") if part.strip()]
+    if names == ["none"]:
+        return ()
+    unknown = [name for name in names if name not in LINE_TYPES]
+    if unknown or not names:
+        raise ValueError(f"--lines takes a comma list of {', '.join(LINE_TYPES)} or none, "
+                         f"got {text!r}")
+    return tuple(name for name in LINE_TYPES if name in names)
 
 
 def _checked(parse: Any) -> Any:

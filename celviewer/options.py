@@ -368,26 +368,16 @@ def optional_width_problem(value: float | None, valid: Bounds = (0.0, 64.0)) -> 
     return None if value is None else _range_problem(value, valid[0], valid[1], "pixels")
 
 
-def parse_lines(text: str) -> tuple[str, ...]:
-    """``--lines crease,material`` to the line types to draw; ``none`` draws none of them."""
-    names = [part.strip().lower() for part in text.split(",") if part.strip()]
-    if names == ["none"]:
-        return ()
-    unknown = [name for name in names if name not in LINE_TYPES]
-    if unknown or not names:
-        raise ValueError(f"--lines takes a comma list of {', '.join(LINE_TYPES)} or none, "
-                         f"got {text!r}")
-    return tuple(name for name in LINE_TYPES if name in names)
+def _line_colour(kind: str) -> Any:
+    return opt(None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR",
+               check=optional_colour_problem, valid=_UNIT,
+               help=f"colour of {kind} lines (default: the outline's)")
 
 
-def _line_style(kind: str) -> tuple[Any, Any]:
-    colour = opt(None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR",
-                 check=optional_colour_problem, valid=_UNIT,
-                 help=f"colour of {kind} lines (default: the outline's)")
-    width = opt(None, cli=f"--{kind}-line-width", metavar="PX", check=optional_width_problem,
-                valid=(0.0, 64.0), gui=(0.0, 32.0), unit="pixels",
-                help=f"width of {kind} lines (default: the outline's)")
-    return colour, width
+def _line_width(kind: str) -> Any:
+    return opt(None, cli=f"--{kind}-line-width", metavar="PX", check=optional_width_problem,
+               valid=(0.0, 64.0), gui=(0.0, 32.0), unit="pixels",
+               help=f"width of {kind} lines (default: the outline's)")
 
 
 @dataclass
@@ -396,26 +386,24 @@ class LinesSettings:
     follows the outline's. ``--lines`` writes the four switches at once."""
 
     crease: bool = opt(False)
-    crease_color: Color4 | None = _line_style("crease")[0]
-    crease_width: float | None = _line_style("crease")[1]
+    crease_color: Color4 | None = _line_colour("crease")
+    crease_width: float | None = _line_width("crease")
     crease_angle: float = opt(60.0, cli="--crease-line-angle", metavar="DEG", valid=(0.0, 180.0),
-                              unit="degrees",
-                              help="crease lines along edges whose faces meet at more than "
-                                   "this angle")
+                              unit="degrees", help="crease lines where faces meet at more "
+                                                   "than this angle")
     boundary: bool = opt(True)
-    boundary_color: Color4 | None = _line_style("boundary")[0]
-    boundary_width: float | None = _line_style("boundary")[1]
+    boundary_color: Color4 | None = _line_colour("boundary")
+    boundary_width: float | None = _line_width("boundary")
     material: bool = opt(False)
-    material_color: Color4 | None = _line_style("material")[0]
-    material_width: float | None = _line_style("material")[1]
+    material_color: Color4 | None = _line_colour("material")
+    material_width: float | None = _line_width("material")
     intersection: bool = opt(False)
-    intersection_color: Color4 | None = _line_style("intersection")[0]
-    intersection_width: float | None = _line_style("intersection")[1]
+    intersection_color: Color4 | None = _line_colour("intersection")
+    intersection_width: float | None = _line_width("intersection")
     reference_height: float = opt(0.0, cli="--outline-reference-height", metavar="H",
                                   valid=(0.0, float(MAX_IMAGE_SIDE)), gui=(0.0, 4320.0),
-                                  unit="pixels",
-                                  help="line widths are pixels at an image H pixels tall and "
-                                       "scale with the output's height (0: exact pixels)")
+                                  unit="pixels", help="line widths are pixels at an image H "
+                                  "pixels tall, scaled to the output's height (0: exact pixels)")
 
 
 @dataclass

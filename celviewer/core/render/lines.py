@@ -69,6 +69,14 @@ def silhouette_draws_boundary(settings: Settings) -> bool:
             and style.colour == tuple(outline.color))
 
 
+def _boundary_is_outline(settings: Settings) -> bool:
+    """Open edges in the outline's own style belong to the outline: off with it, as before
+    line types existed."""
+    lines, outline = settings.lines, settings.outline
+    following = lines.boundary_color is None and lines.boundary_width is None
+    return following and not (outline.enabled and outline.width > 0)
+
+
 class LinePass:
     """The line program and each mesh's uploaded edges; owned by the renderer."""
 
@@ -131,8 +139,8 @@ class LinePass:
         kinds = enabled_kinds(settings)
         if not kinds:
             return
-        if "boundary" in kinds and silhouette_draws_boundary(settings) \
-                and settings.outline.method == "silhouette":
+        if "boundary" in kinds and (_boundary_is_outline(settings) or (
+                silhouette_draws_boundary(settings) and settings.outline.method == "silhouette")):
             kinds.remove("boundary")
         scale = width_scale(settings, height)
         ctx, program = self.ctx, self.program
