@@ -192,6 +192,7 @@ def run_render(argv: Sequence[str]) -> int:
     if settings.mesh.path is None:
         raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
 
+    from celviewer.core.geometry.lines import prepare
     from celviewer.core.image import save_png
     from celviewer.core.io import load_mesh
     from celviewer.core.render.offscreen import render_image
@@ -203,6 +204,7 @@ def run_render(argv: Sequence[str]) -> int:
                              "name one with --texture FILE.")
     for warning in mesh.source.warnings:
         print(f"celviewer: {warning}", file=sys.stderr)
+    prepare(mesh, settings)  # line edges and smoothed normals, before the first frame
     image = render_image(settings, mesh, settings.export.size)
     save_png(output, image, overwrite=args.force, keep_alpha=settings.view.transparent)
     print(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "

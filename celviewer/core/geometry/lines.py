@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from celviewer.core.meshdata import RenderMesh
+from celviewer.options import Settings
 
 #: Line kinds made from the mesh's own edges, and the one made of new segments.
 EDGE_KINDS = ("crease", "boundary", "material")
@@ -99,3 +100,16 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
         raise ValueError(f"no line kind {kind!r}")
     mesh.derived[key] = result
     return result
+
+
+def prepare(mesh: RenderMesh, settings: Settings) -> None:
+    """Compute what ``settings`` need of ``mesh`` beyond the build (the line edges of every
+    enabled type, smoothed normals), so the drawing thread only uploads. Call it where the
+    mesh is loaded: the window's loading thread, or before an export."""
+    from celviewer.core.geometry.smoothing import smooth_normals
+
+    lines = settings.lines
+    for kind in ("crease", "boundary", "material", "intersection"):
+        if getattr(lines, kind):
+            line_edges(mesh, kind, lines.crease_angle)
+    smooth_normals(mesh, int(settings.smoothing.normals))

@@ -19,7 +19,7 @@ import numpy as np
 
 from celviewer.core.geometry.lines import line_edges
 from celviewer.core.meshdata import RenderMesh
-from celviewer.core.render.camera import gl_bytes
+from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.glsl import compile_program, shader_source
 from celviewer.options import LINE_TYPES, Color4, Settings
 
@@ -27,9 +27,35 @@ from celviewer.options import LINE_TYPES, Color4, Settings
 LINE_SHADERS = ("outline.vert", "lines.geom", "outline.frag")
 #: The geometry shader's ``u_kind`` of each line type.
 KIND_CODES = {"crease": 0, "material": 1, "boundary": 2, "intersection": 3}
-#: Depth pull of interior lines toward the camera, in NDC units. Larger than the outline's:
-#: half of a centred quad lies over a face that may slope toward the camera (a concave crease).
+#: Least depth pull of interior lines toward the camera, in NDC units.
 LINE_DEPTH_BIAS = 4e-4
+#: Boundaries sit outside their face, as the silhouette's quads do, and take its bias.
+BOUNDARY_DEPTH_BIAS = 2e-5
+#: How steep (tan of the angle to the screen) a surface beside each kind of line may rise
+#: toward the camera within the line's half width and still not cover it: half of a centred
+#: quad lies over a face that may slope toward the camera (a concave crease, and always both
+#: sides of an intersection, which lies in the valley between two surfaces).
+SLOPES = {"crease": 1.0, "material": 0.5, "intersection": 2.0}
+
+
+def depth_per_pixel(settings: Settings, view_projection: np.ndarray, height: int) -> float:
+    """NDC depth gained by moving one pixel's width toward the camera, at the orbit target:
+    the depth a surface at 45 degrees to the screen changes by per pixel across it."""
+    camera = settings.camera
+    target = np.asarray(camera.target, dtype=float)
+    toward = orbit_direction(camera.azimuth, camera.elevation)
+    up = np.cross(toward, np.cross(np.array([0.0, 1.0, 0.0]), toward))
+    up = up / max(np.linalg.norm(up), 1e-12)
+    step = 1e-3 * max(camera.distance, 1e-3)
+
+    def ndc(point: np.ndarray) -> np.ndarray:
+        clip = view_projection @ np.append(point, 1.0)
+        return clip[:3] / clip[3]
+
+    centre = ndc(target)
+    pixels = abs(ndc(target + up * step)[1] - centre[1]) * height / 2.0
+    depth = abs(centre[2] - ndc(target + toward * step)[2])
+    return float(depth / pixels) if pixels > 0 else 0.0
 
 
 def width_scale(settings: Settings, height: int) -> float:
@@ -151,6 +177,7 @@ class LinePass:
         ctx.depth_func = "<="
         target.depth_mask = False
         angle = float(settings.lines.crease_angle)
+        per_pixel = depth_per_pixel(settings, view_projection, height)
         for kind in kinds:
             style = line_style(settings, kind)
             if style.width <= 0:
@@ -161,6 +188,8 @@ class LinePass:
             program["u_kind"].value = KIND_CODES[kind]
             program["u_outline_color"].value = style.colour
             program["u_width"].value = style.width * scale
-            program["u_depth_bias"].value = 2e-5 if kind == "boundary" else LINE_DEPTH_BIAS
+            pull = BOUNDARY_DEPTH_BIAS if kind == "boundary" else max(
+                LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * style.width * scale * per_pixel)
+            program["u_depth_bias"].value = pull
             vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count)
         target.depth_mask = True

@@ -20,6 +20,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.errors import RenderError, first_line
+from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.lines import LinePass, silhouette_draws_boundary, width_scale
@@ -188,6 +189,9 @@ class _MeshBuffers:
     outline_vaos: dict[str, moderngl.VertexArray] = field(default_factory=dict)
     outline_count: int = 0
     outline_key: tuple | None = None
+    #: The shading normals in the normal buffer: the mesh's own, or smoothed this many times.
+    normal_steps: int = 0
+    normals: np.ndarray | None = None
 
     def release_outline_index(self) -> None:
         for vao in self.outline_vaos.values():
@@ -470,16 +474,32 @@ class Renderer:
     def _sync_vertex_shade(self, settings: Settings, packed: PackedLights) -> None:
         """Per-vertex path: one float per vertex, recomputed only when lights change."""
         assert self._buffers is not None
-        key = (id(self._buffers.mesh), self._lights_key, settings.shading.combine)
+        key = (id(self._buffers.mesh), self._lights_key, settings.shading.combine,
+               self._buffers.normal_steps)
         if key == self._shade_key:
             return
         mesh = self._buffers.mesh
+        normals = mesh.normals if self._buffers.normals is None else self._buffers.normals
         if packed.positional_count and self._buffers.vertex_terms is None:
-            self._buffers.vertex_terms = vertex_terms(mesh.positions, mesh.normals)
-        shade = vertex_shade(mesh.positions, mesh.normals, packed, settings.shading.combine,
+            self._buffers.vertex_terms = vertex_terms(mesh.positions, normals)
+        shade = vertex_shade(mesh.positions, normals, packed, settings.shading.combine,
                              self._buffers.vertex_terms)
         self._buffers.shade_buffer.write(shade.tobytes())
         self._shade_key = key
+
+    def _sync_normals(self, settings: Settings) -> None:
+        """Swap in the smoothed shading normals once they are computed (core/geometry/
+        smoothing.py); until then the previous ones stay."""
+        buffers = self._buffers
+        assert buffers is not None
+        steps = int(settings.smoothing.normals)
+        if steps == buffers.normal_steps:
+            return
+        normals = ready_normals(buffers.mesh, steps)
+        if normals is None:
+            return
+        buffers.attributes["in_normal"][0].write(np.ascontiguousarray(normals, dtype="f4"))
+        buffers.normal_steps, buffers.normals, buffers.vertex_terms = steps, normals, None
 
     # --- drawing ----------------------------------------------------------------------------
 
@@ -513,6 +533,7 @@ class Renderer:
         shading = settings.shading
         self.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
         packed = self._sync_lights(settings)
+        self._sync_normals(settings)
         variant = self._variant(settings, packed)
         program = self._mesh_program(variant)
         if variant.per_vertex:

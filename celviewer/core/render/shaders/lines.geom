@@ -20,15 +20,20 @@ void emit_centred(vec4 clip_a, vec4 clip_b) {
     vec2 b = to_screen(clip_b);
     vec2 along = b - a;
     float len = length(along);
+    float za = clip_a.z / clip_a.w;
+    float zb = clip_b.z / clip_b.w;
     if (len < 1e-6) {
         along = vec2(1.0, 0.0);  // an edge seen end-on still draws its square dot
     } else {
         along /= len;
+        // The caps continue the edge's depth slope: depth held at za over the cap would tilt
+        // the whole quad behind the surface near the nearer end (seen on a box's corners).
+        float slope = (zb - za) * (u_width * 0.5) / len;
+        za -= slope;
+        zb += slope;
     }
     vec2 half_side = vec2(-along.y, along.x) * (u_width * 0.5);
     vec2 cap = along * (u_width * 0.5);
-    float za = clip_a.z / clip_a.w;
-    float zb = clip_b.z / clip_b.w;
     emit_screen(a - cap + half_side, za);
     emit_screen(a - cap - half_side, za);
     emit_screen(b + cap + half_side, zb);
