@@ -24,6 +24,7 @@ from celviewer.app.input import (
     ViewportView,
     light_handles,
 )
+from celviewer.app.lines_panel import draw_lines_section
 from celviewer.app.option_widgets import (
     checkbox_option,
     colour_option,
@@ -363,6 +364,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Shading", _draw_shading_section, True),
     ("Lights", _draw_lights_section, True),
     ("Outline", _draw_outline_section, True),
+    ("Lines", draw_lines_section, False),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
     ("Session", _draw_session_section, False),

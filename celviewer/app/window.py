@@ -31,6 +31,7 @@ from celviewer import ASSETS_DIR
 from celviewer.app import files
 from celviewer.app.actions import Actions
 from celviewer.app.config import RecentFiles, last_session_path
+from celviewer.app.derived import DerivedWork
 from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
@@ -80,6 +81,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.dialogs = FileDialogs()
         self.viewport_input = ViewportInput()
         self.loader = MeshLoader()
+        #: Smoothed normals and intersection lines, computed off this thread.
+        self.derived = DerivedWork()
         self.messages = Messages()
         self.history = UndoHistory(take_snapshot(settings))
         ramp_browse = self._browse_ramp if self.dialogs.available else None
@@ -160,7 +163,8 @@ class ViewerApp(moderngl_window.WindowConfig):
                        or self._screenshot_requested)
         if interacting:
             return ACTIVE_FRAME_SECONDS
-        return LOADING_FRAME_SECONDS if self.loader.busy else IDLE_FRAME_SECONDS
+        busy = self.loader.busy or self.derived.busy
+        return LOADING_FRAME_SECONDS if busy else IDLE_FRAME_SECONDS
 
     def _wait_for_next_frame(self, started: float) -> None:
         """Sleep until the next frame is due, waking early for input when idle."""
@@ -181,6 +185,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
+        self.derived.update(self.state.mesh, self.settings)
         self._poll_dialogs()
         self.platform.new_frame(delta_time)
         imgui.new_frame()
@@ -244,7 +249,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             settings = replace(settings, view=replace(settings.view, msaa=0))
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
-        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
+        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.derived.generation,
+                     self.state.show_gizmos,
                      self.viewport_input.selected, ui_scale())
         self._scene_rendered = scene_key != self._scene_key
         if not self._scene_rendered:
@@ -426,6 +432,10 @@ class ViewerApp(moderngl_window.WindowConfig):
                 transparent = False
             else:
                 size = self._viewport_pixels() if at_window_size else export.size
+                if not at_window_size and not settings.lines.reference_height:
+                    # lines as thick, for the picture's height, as in the window
+                    settings = settings.copy()
+                    settings.lines.reference_height = float(self._viewport_pixels()[1])
                 rgba = render_image(settings, mesh, size, renderer=self.renderer)
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)

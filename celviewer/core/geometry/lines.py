@@ -78,10 +78,19 @@ def material_edges(mesh: RenderMesh) -> np.ndarray:
     return _primitives(mesh, slots.compress(border))
 
 
+def _edges_key(kind: str, crease_angle: float) -> tuple:
+    return ("lines", kind, float(crease_angle) if kind == "crease" else None)
+
+
+def ready_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
+    """The primitives of ``kind`` if they are computed, else None."""
+    return mesh.derived.get(_edges_key(kind, crease_angle))
+
+
 def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray:
     """The primitives of line ``kind`` ("crease", "boundary", "material", "intersection"),
     computed on first use and kept with the mesh."""
-    key = ("lines", kind, float(crease_angle) if kind == "crease" else None)
+    key = _edges_key(kind, crease_angle)
     found = mesh.derived.get(key)
     if found is not None:
         return found
@@ -113,3 +122,14 @@ def prepare(mesh: RenderMesh, settings: Settings) -> None:
         if getattr(lines, kind):
             line_edges(mesh, kind, lines.crease_angle)
     smooth_normals(mesh, int(settings.smoothing.normals))
+
+
+def missing(mesh: RenderMesh, settings: Settings) -> bool:
+    """Whether ``prepare`` has work to do for these settings."""
+    from celviewer.core.geometry.smoothing import ready_normals
+
+    lines = settings.lines
+    if any(getattr(lines, kind) and ready_edges(mesh, kind, lines.crease_angle) is None
+           for kind in ("crease", "boundary", "material", "intersection")):
+        return True
+    return ready_normals(mesh, int(settings.smoothing.normals)) is None

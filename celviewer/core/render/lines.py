@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from celviewer.core.geometry.lines import line_edges
+from celviewer.core.geometry.lines import line_edges, ready_edges
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.glsl import compile_program, shader_source
@@ -148,7 +148,12 @@ class LinePass:
                         vao.release()
                     if buffer is not None:
                         buffer.release()
-            edges = line_edges(mesh, kind, angle)
+            # the others are a few vectorised passes; intersections may take seconds and
+            # are found off the drawing thread (core/geometry/lines.py: prepare)
+            edges = ready_edges(mesh, kind, angle) if kind == "intersection" else \
+                line_edges(mesh, kind, angle)
+            if edges is None:
+                return None, 0
             if len(edges):
                 buffer = self.ctx.buffer(np.ascontiguousarray(edges, dtype="f4").tobytes())
                 vao = self.ctx.vertex_array(self.program, [(buffer, "3f", "in_position")])

@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from imagecompare import compare_to_baseline
 from scipy import ndimage
 
 from celviewer.core.geometry import build_render_mesh
@@ -18,6 +17,8 @@ from celviewer.core.geometry.lines import line_edges, prepare
 from celviewer.core.meshdata import SourceMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.options import CameraSettings, Light, Settings
+
+from imagecompare import compare_to_baseline
 
 RED = (1.0, 0.0, 0.0, 1.0)
 BLUE = (0.0, 0.0, 1.0, 1.0)
