@@ -32,6 +32,7 @@ from celviewer.bench.f3d_compare import (
     measure_screenshot,
 )
 from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, measure_mesh
+from celviewer.bench.lines import LineRow, lines_report, measure_lines
 from celviewer.bench.loading import LoadResult, measure_file, run_worker
 from celviewer.bench.probe import ProbeResult, explain_target
 from celviewer.bench.report import ms, percent, ratio, size_text, table
@@ -39,7 +40,7 @@ from celviewer.core.io import RenderMesh, load_mesh
 from celviewer.core.render.offscreen import create_context
 from celviewer.options import parse_size
 
-SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d")
+SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "lines")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"
@@ -107,6 +108,7 @@ class Results:
     f3d_frames: list[F3dFrames] = field(default_factory=list)
     screenshots: list[Screenshot] = field(default_factory=list)
     huge: dict[str, Any] = field(default_factory=dict)
+    lines: list[LineRow] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
     section_seconds: dict[str, float] = field(default_factory=dict)
 
@@ -562,6 +564,9 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         row: FrameRow = h["frames"]
         add("")
         add(_frame_table([row]))
+    if results.lines:
+        add("")
+        out += lines_report(results.lines)
     if results.errors:
         add("")
         add("## Not measured")
@@ -658,6 +663,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("edits", lambda: run_edits(ctx, cache, args, results, say)),
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
+        ("lines", lambda: results.lines.extend(
+            measure_lines(ctx, cache.generated("bumpy", n)[1], f"bumpy-{meshes.format_count(n)}",
+                          args.resolutions[0], args.frames) for n in args.sizes)),
     ]
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))

@@ -1,0 +1,95 @@
+"""Line types: their frame cost beside the silhouette alone, and their load cost.
+
+Frames are measured in interleaved rounds on one framebuffer (1280x720, MSAA 4): the
+default frame (cel, silhouette outline) against the same frame with every line type on.
+The load cost is each line type's CPU pass (``core/geometry/lines.py``) and normal
+smoothing at 10 steps, timed once on a mesh whose derived arrays were just dropped. The
+generated meshes have no materials of their own, so the bench gives the two halves of the
+faces two materials.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import moderngl
+import numpy as np
+
+from celviewer.bench.report import ms, ratio, table
+from celviewer.bench.timing import Rounds
+from celviewer.core.geometry.lines import line_edges
+from celviewer.core.geometry.smoothing import smooth_normals
+from celviewer.core.meshdata import RenderMesh
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
+from celviewer.options import LINE_TYPES, Settings
+
+#: The issue's target: every line type on costs at most this times the silhouette frame.
+TARGET_RATIO = 1.3
+
+
+@dataclass
+class LineRow:
+    mesh: str
+    triangles: int
+    silhouette: float
+    all_lines: float
+    edges: dict[str, int] = field(default_factory=dict)
+    load: dict[str, float] = field(default_factory=dict)
+
+
+def _with_materials(mesh: RenderMesh) -> RenderMesh:
+    ids = (np.arange(mesh.triangle_count) >= mesh.triangle_count // 2).astype(np.int32)
+    return replace(mesh, source=replace(mesh.source, material_ids=ids), derived={})
+
+
+def measure_lines(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tuple[int, int],
+                  frames: int) -> LineRow:
+    mesh = _with_materials(mesh)
+    row = LineRow(name, mesh.triangle_count, 0.0, 0.0)
+    for kind in LINE_TYPES:
+        started = time.perf_counter()
+        row.edges[kind] = len(line_edges(mesh, kind))
+        row.load[kind] = time.perf_counter() - started
+    started = time.perf_counter()
+    smooth_normals(mesh, 10)
+    row.load["normal smoothing 10"] = time.perf_counter() - started
+
+    silhouette = Settings()
+    every = Settings()
+    for kind in LINE_TYPES:
+        setattr(every.lines, kind, True)
+    renderer = Renderer(ctx)
+    target = OffscreenTarget(ctx, size)
+    try:
+        renderer.set_mesh(mesh)
+        rounds = Rounds(ctx)
+        rounds.add("silhouette", lambda: renderer.render(target.framebuffer, silhouette, size),
+                   frames)
+        rounds.add("all", lambda: renderer.render(target.framebuffer, every, size), frames)
+        series = rounds.run()
+        row.silhouette, row.all_lines = series["silhouette"].median, series["all"].median
+    finally:
+        target.release()
+        renderer.release()
+    return row
+
+
+def lines_report(rows: list[LineRow]) -> list[str]:
+    """The report's section: frame table, then load table."""
+    out = ["## Line types (medians, ms; load: one run, s)", "",
+           f"Frame at 1280x720 with MSAA 4: the default (cel + silhouette) against every line "
+           f"type on (target <= {TARGET_RATIO}x).", ""]
+    out.append(table(["mesh", "triangles", "silhouette", "all line types", "ratio", "verdict"],
+                     [[r.mesh, f"{r.triangles:,}", ms(r.silhouette), ms(r.all_lines),
+                       ratio(r.all_lines / r.silhouette),
+                       "ok" if r.all_lines <= TARGET_RATIO * r.silhouette else "over"]
+                      for r in rows]))
+    out += ["", "Load cost of each line type's edges (edge count), and of normal smoothing:", ""]
+    names = list(dict.fromkeys(k for r in rows for k in r.load))
+    out.append(table(["mesh", *names],
+                     [[r.mesh, *(f"{r.load[n]:.3f}" + (f" ({r.edges[n]:,})" if n in r.edges
+                                                         else "") for n in names)]
+                      for r in rows]))
+    return out
