@@ -4,8 +4,8 @@ Frames are measured in interleaved rounds on one framebuffer (1280x720, MSAA 4):
 default frame (cel, silhouette outline) against the same frame with every line type on.
 The load cost is each line type's CPU pass (``core/geometry/lines.py``) and normal
 smoothing at 10 steps, timed once on a mesh whose derived arrays were just dropped. The
-generated meshes have no materials of their own, so the bench gives the two halves of the
-faces two materials.
+generated meshes have no materials of their own, so the bench gives the faces on either
+side of x = 0 two materials.
 """
 
 from __future__ import annotations
@@ -40,7 +40,9 @@ class LineRow:
 
 
 def _with_materials(mesh: RenderMesh) -> RenderMesh:
-    ids = (np.arange(mesh.triangle_count) >= mesh.triangle_count // 2).astype(np.int32)
+    # by place, not index: a subdivided sphere's face order interleaves its regions
+    centres = mesh.positions.take(mesh.faces[:, 0].astype(np.intp), axis=0)
+    ids = (centres[:, 0] > 0).astype(np.int32)
     return replace(mesh, source=replace(mesh.source, material_ids=ids), derived={})
 
 

@@ -67,9 +67,10 @@ def candidate_pairs(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     big = (span > _MAX_SPAN).any(axis=1)
     small = np.flatnonzero(~big)
     # every cell of each small triangle's box: at most _MAX_SPAN^3, usually 1 to 8
-    for dx in range(_MAX_SPAN):
-        for dy in range(_MAX_SPAN):
-            for dz in range(_MAX_SPAN):
+    reach = span.take(small, axis=0).max(axis=0) if len(small) else np.zeros(3, np.int64)
+    for dx in range(int(reach[0])):
+        for dy in range(int(reach[1])):
+            for dz in range(int(reach[2])):
                 fits = (span[small, 0] > dx) & (span[small, 1] > dy) & (span[small, 2] > dz)
                 who = small.compress(fits)
                 if not len(who):
@@ -92,11 +93,13 @@ def candidate_pairs(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         second = np.concatenate([second, *extra_b])
     if not len(first):
         return first, second
-    key = np.unique(first.astype(np.int64) * len(triangles) + second)
-    first, second = key // len(triangles), key % len(triangles)
     overlap = ((low.take(first, axis=0) <= high.take(second, axis=0))
                & (high.take(first, axis=0) >= low.take(second, axis=0))).all(axis=1)
-    return first.compress(overlap), second.compress(overlap)
+    key = first.compress(overlap).astype(np.int64) * len(triangles) + second.compress(overlap)
+    # sorted, not np.unique: numpy 2's hashed unique took 12 s on 10 million keys here
+    key.sort()
+    key = key.compress(np.r_[True, key[1:] != key[:-1]]) if len(key) else key
+    return key // len(triangles), key % len(triangles)
 
 
 def _cut(points: np.ndarray, distance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
