@@ -165,6 +165,13 @@ def intersection_segments(positions: np.ndarray, faces: np.ndarray) -> np.ndarra
         wf, ws = welded_faces.take(f, axis=0), welded_faces.take(s, axis=0)
         shared = (wf[:, :, None] == ws[:, None, :]).any(axis=(1, 2))
         f, s = f.compress(~shared), s.compress(~shared)
+        # most nearby pairs of a smooth surface lie wholly on one side of each other's plane:
+        # a cheap test before the exact one
+        t1, t2 = triangles.take(f, axis=0), triangles.take(s, axis=0)
+        normal = np.cross(t1[:, 1] - t1[:, 0], t1[:, 2] - t1[:, 0])
+        side = np.einsum("pkj,pj->pk", t2 - t1[:, :1], normal)
+        straddles = (side.min(axis=1) <= 0) & (side.max(axis=1) >= 0)
+        f, s = f.compress(straddles), s.compress(straddles)
         pieces.append(triangle_segments(triangles.take(f, axis=0), triangles.take(s, axis=0)))
     if not pieces:
         return np.zeros((0, 2, 3), dtype=np.float32)
