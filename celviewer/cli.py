@@ -21,11 +21,12 @@ from celviewer.core.errors import CelviewerError
 from celviewer.options import (
     LINE_TYPES,
     CliOption,
+    Light,
     Settings,
+    _floats,
     cli_options,
     dotted,
-    parse_light,
-    parse_view,
+    light_problem,
     set_path,
     settings_problem,
 )
@@ -90,6 +91,31 @@ def parse_lines(text: str) -> tuple[str, ...]:
         raise ValueError(f"--lines takes a comma list of {', '.join(LINE_TYPES)} or none, "
                          f"got {text!r}")
     return tuple(name for name in LINE_TYPES if name in names)
+
+
+# The syntax of --view and --light, which only the command line speaks.
+
+
+def parse_view(text: str) -> tuple[float, float]:
+    azimuth, elevation = _floats(text, 2, "view")
+    return azimuth, elevation
+
+
+def parse_light(text: str) -> Light:
+    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space)."""
+    kind, _, rest = text.partition(":")
+    kind = kind.strip().lower()
+    if kind in ("dir", "directional"):
+        light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
+    elif kind in ("point", "pos", "positional"):
+        x, y, z, r = _floats(rest, 4, "a point light")
+        light = Light(kind="point", vector=(x, y, z), radius=r)
+    else:
+        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r}")
+    problem = light_problem(light)
+    if problem:
+        raise ValueError(f"light {problem[0]} {problem[1]}")
+    return light
 
 
 def _checked(parse: Any) -> Any:

@@ -293,28 +293,6 @@ def parse_stops(text: str) -> list[RampStop]:
     return stops
 
 
-def parse_view(text: str) -> tuple[float, float]:
-    azimuth, elevation = _floats(text, 2, "view")
-    return azimuth, elevation
-
-
-def parse_light(text: str) -> Light:
-    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space)."""
-    kind, _, rest = text.partition(":")
-    kind = kind.strip().lower()
-    if kind in ("dir", "directional"):
-        light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
-    elif kind in ("point", "pos", "positional"):
-        x, y, z, r = _floats(rest, 4, "a point light")
-        light = Light(kind="point", vector=(x, y, z), radius=r)
-    else:
-        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r}")
-    problem = light_problem(light)
-    if problem:
-        raise ValueError(f"light {problem[0]} {problem[1]}")
-    return light
-
-
 # --- the settings tree ---------------------------------------------------------------------------
 
 
@@ -411,67 +389,6 @@ class OutlineSettings:
                                   help="inverted hull width in unit-sphere units")
 
 
-#: The line types drawn beside the silhouette, in the order ``--lines`` names them.
-LINE_TYPES = ("crease", "boundary", "material", "intersection")
-
-
-def optional_colour_problem(value: tuple[float, ...] | None, valid: Bounds = _UNIT) -> str | None:
-    """A colour, or None for "the outline's colour"."""
-    return None if value is None else colour_problem(value, valid)
-
-
-def optional_width_problem(value: float | None, valid: Bounds = (0.0, 64.0)) -> str | None:
-    """A width in pixels, or None for "the outline's width"."""
-    return None if value is None else _range_problem(value, valid[0], valid[1], "pixels")
-
-
-def _line_colour(kind: str) -> Any:
-    return opt(None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR",
-               check=optional_colour_problem, valid=_UNIT,
-               help=f"colour of {kind} lines (default: the outline's)")
-
-
-def _line_width(kind: str) -> Any:
-    return opt(None, cli=f"--{kind}-line-width", metavar="PX", check=optional_width_problem,
-               valid=(0.0, 64.0), gui=(0.0, 32.0), unit="pixels",
-               help=f"width of {kind} lines (default: the outline's)")
-
-
-@dataclass
-class LinesSettings:
-    """Lines beside the silhouette (``core/render/lines.py``); a colour or width of None
-    follows the outline's. ``--lines`` writes the four switches at once."""
-
-    crease: bool = opt(False)
-    crease_color: Color4 | None = _line_colour("crease")
-    crease_width: float | None = _line_width("crease")
-    crease_angle: float = opt(60.0, cli="--crease-line-angle", metavar="DEG", valid=(0.0, 180.0),
-                              unit="degrees", help="crease lines where faces meet at more "
-                                                   "than this angle")
-    boundary: bool = opt(True)
-    boundary_color: Color4 | None = _line_colour("boundary")
-    boundary_width: float | None = _line_width("boundary")
-    material: bool = opt(False)
-    material_color: Color4 | None = _line_colour("material")
-    material_width: float | None = _line_width("material")
-    intersection: bool = opt(False)
-    intersection_color: Color4 | None = _line_colour("intersection")
-    intersection_width: float | None = _line_width("intersection")
-    reference_height: float = opt(0.0, cli="--outline-reference-height", metavar="H",
-                                  valid=(0.0, float(MAX_IMAGE_SIDE)), gui=(0.0, 4320.0),
-                                  unit="pixels", help="line widths are pixels at an image H "
-                                  "pixels tall, scaled to the output's height (0: exact pixels)")
-
-
-@dataclass
-class SmoothingSettings:
-    """Normal smoothing for clean bands on noisy (scanned) surfaces."""
-
-    normals: int = opt(0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50),
-                       help="smooth the shading normals over the mesh N times (0: off); the "
-                            "geometry and the silhouette do not move")
-
-
 @dataclass
 class ViewSettings:
     background: Color4 = opt((0.7, 0.7, 0.7, 1.0), cli="--background", parse=parse_color,
@@ -506,6 +423,37 @@ class ExportSettings:
                                 help="image size")
     folder: str = opt("screenshots", check=text_problem)
     include_gui: bool = opt(False)
+
+
+#: Line types beside the silhouette (core/render/lines.py), in the order ``--lines`` names them.
+LINE_TYPES = ("crease", "boundary", "material", "intersection")
+
+
+def _line_fields(kind: str) -> list[tuple[str, Any, Any]]:
+    """The switch (boundary lines are on, as open edges always were), colour and width (None:
+    the outline's) of a line type."""
+    def unless_none(check: Callable) -> Callable:
+        return lambda value, valid: None if value is None else check(value, valid)
+    return [(kind, bool, opt(kind == "boundary")), (f"{kind}_color", Color4 | None, opt(
+        None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=_UNIT,
+        check=unless_none(colour_problem), help=f"colour of {kind} lines (default: outline's)")),
+        (f"{kind}_width", float | None, opt(
+            None, cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
+            unit="pixels", check=unless_none(lambda v, b: _range_problem(v, *b, "pixels")),
+            help=f"width of {kind} lines (default: outline's)"))]
+
+
+LinesSettings = dataclasses.make_dataclass("LinesSettings", [
+    *(declared for kind in LINE_TYPES for declared in _line_fields(kind)),
+    ("crease_angle", float, opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
+     valid=(0.0, 180.0), help="crease lines where faces meet at more than this angle")),
+    ("reference_height", float, opt(
+        0.0, cli="--outline-reference-height", metavar="H", gui=(0.0, 4320.0), unit="pixels",
+        valid=(0.0, float(MAX_IMAGE_SIDE)),
+        help="line widths are pixels at an image H pixels tall, scaled to its height (0: exact)"))])
+SmoothingSettings = dataclasses.make_dataclass("SmoothingSettings", [("normals", int, opt(
+    0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth the "
+    "shading normals N times (0: off); geometry and silhouette do not move"))])
 
 
 @dataclass

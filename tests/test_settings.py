@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from celviewer.cli import parse_light
 from celviewer.core.errors import SessionError
 from celviewer.options import (
     Light,
@@ -13,7 +14,6 @@ from celviewer.options import (
     cli_options,
     from_dict,
     parse_color,
-    parse_light,
     parse_size,
     to_dict,
 )
