@@ -19,7 +19,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -33,6 +33,7 @@ CombineMode = Literal["max", "sum"]
 OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
+WindowAntialias = Literal["msaa2", "fxaa", "export"]
 LightKind = Literal["directional", "point"]
 #: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
 RampInterpolation = Literal["constant", "linear", "ease"]
@@ -399,6 +400,14 @@ class ViewSettings:
     # 1 sample is accepted (sessions and flags always have) but not offered.
     msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
                     choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+    #: The window only: while the camera or a light moves, draw without anti-aliasing and,
+    #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
+    adaptive: bool = opt(True)
+    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, or the FXAA pass.
+    #: On llvmpipe MSAA 2 draws the same pixels as 4 at the same cost, and FXAA costs
+    #: 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA does
+    #: (docs/benchmarks.md): so the default is the exports' MSAA.
+    window_aa: WindowAntialias = opt("export")
 
 
 @dataclass
@@ -430,10 +439,8 @@ LINE_TYPES = ("crease", "boundary", "material", "intersection")
 
 
 def _line_fields(kind: str) -> list[tuple[str, Any, Any]]:
-    """The switch (boundary lines are on, as open edges always were), colour and width (None:
-    the outline's) of a line type."""
-    def unless_none(check: Callable) -> Callable:
-        return lambda value, valid: None if value is None else check(value, valid)
+    """A line type's switch (boundary: on, as always), colour and width (None: the outline's)."""
+    unless_none = lambda check: lambda v, b: None if v is None else check(v, b)  # noqa: E731
     return [(kind, bool, opt(kind == "boundary")), (f"{kind}_color", Color4 | None, opt(
         None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=_UNIT,
         check=unless_none(colour_problem), help=f"colour of {kind} lines (default: outline's)")),
@@ -447,13 +454,12 @@ LinesSettings = dataclasses.make_dataclass("LinesSettings", [
     *(declared for kind in LINE_TYPES for declared in _line_fields(kind)),
     ("crease_angle", float, opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
      valid=(0.0, 180.0), help="crease lines where faces meet at more than this angle")),
-    ("reference_height", float, opt(
-        0.0, cli="--outline-reference-height", metavar="H", gui=(0.0, 4320.0), unit="pixels",
-        valid=(0.0, float(MAX_IMAGE_SIDE)),
-        help="line widths are pixels at an image H pixels tall, scaled to its height (0: exact)"))])
+    ("reference_height", float, opt(0.0, cli="--outline-reference-height", metavar="H", gui=(
+        0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)), unit="pixels", help="line widths are "
+        "pixels at an image H pixels tall, scaled to its height (0: exact)"))])
 SmoothingSettings = dataclasses.make_dataclass("SmoothingSettings", [("normals", int, opt(
-    0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth the "
-    "shading normals N times (0: off); geometry and silhouette do not move"))])
+    0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth "
+    "shading normals N times (0: off)"))])
 
 
 @dataclass
@@ -636,11 +642,6 @@ def from_dict(data: dict[str, Any]) -> Settings:
     """Settings from a dict; missing keys take their defaults. Types are checked
     (``OptionError``), ranges are not: see ``settings_problem``."""
     return _from_mapping(Settings, data, "")
-
-
-def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
-    for f in dataclasses.fields(settings):
-        yield f.name, getattr(settings, f.name)
 
 
 # --- the validator -------------------------------------------------------------------------------

@@ -31,6 +31,11 @@ class Observed(Protocol):
     platform: Any
     viewport: Viewport
     frames: int
+    #: Triangles the last scene render drew (the simplified copy's while moving).
+    drawn_triangles: int | None
+    #: A huge mesh's first picture is shown while its full build runs.
+    previewing: bool
+    renderer: Any
 
     def view(self) -> ViewportView: ...
 
@@ -90,6 +95,11 @@ class TestProbe:
             "ramp_bars": list(state.ramp_editor.bars_rect),
             "ramp_stops": list(state.ramp_editor.stop_strip.rect),
             "frame_ms": round(state.frame_ms, 2),
+            "reduced_frame": state.reduced_frame,
+            "drawn_triangles": window.drawn_triangles,
+            "previewing": window.previewing,
+            "reduced_triangles": (window.renderer.reduced_mesh.triangle_count
+                                  if window.renderer.reduced_mesh is not None else None),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
             "settings": to_dict(settings),

@@ -11,7 +11,9 @@ side of x = 0 two materials.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -95,3 +97,18 @@ def lines_report(rows: list[LineRow]) -> list[str]:
                                                          else "") for n in names)]
                       for r in rows]))
     return out
+
+
+def run_section(ctx: moderngl.Context, cache: Any, args: Any, say: Callable[[str], None]) \
+        -> list[str]:
+    """The section for ``python -m celviewer.bench --only lines``: the bumpy sphere of each
+    ``--sizes`` entry at the first resolution; returns the report's lines."""
+    from celviewer.bench import meshes
+
+    rows = []
+    for triangles in args.sizes:
+        _, mesh = cache.generated("bumpy", triangles)
+        name = f"bumpy-{meshes.format_count(mesh.triangle_count)}"
+        say(f"lines: {name}")
+        rows.append(measure_lines(ctx, mesh, name, args.resolutions[0], args.frames))
+    return ["", *lines_report(rows)]
