@@ -25,6 +25,7 @@ from celviewer.app.input import (
     light_handles,
 )
 from celviewer.app.lines_panel import draw_lines_section
+from celviewer.app.materials_panel import draw_materials_section
 from celviewer.app.option_widgets import (
     checkbox_option,
     colour_option,
@@ -371,6 +372,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Lights", _draw_lights_section, True),
     ("Outline", _draw_outline_section, True),
     ("Lines", draw_lines_section, False),
+    ("Materials", draw_materials_section, False),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
     ("Session", _draw_session_section, False),

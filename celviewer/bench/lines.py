@@ -22,7 +22,7 @@ from celviewer.bench.report import ms, ratio, table
 from celviewer.bench.timing import Rounds
 from celviewer.core.geometry.lines import line_edges
 from celviewer.core.geometry.smoothing import smooth_normals
-from celviewer.core.meshdata import RenderMesh
+from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import LINE_TYPES, Settings
@@ -42,10 +42,26 @@ class LineRow:
 
 
 def _with_materials(mesh: RenderMesh) -> RenderMesh:
+    """The mesh in two materials, its left and right halves: faces reordered so each is one
+    run (``SourceMesh.material_spans``), as the readers group them."""
     # by place, not index: a subdivided sphere's face order interleaves its regions
     centres = mesh.positions.take(mesh.faces[:, 0].astype(np.intp), axis=0)
     ids = (centres[:, 0] > 0).astype(np.int32)
-    return replace(mesh, source=replace(mesh.source, material_ids=ids), derived={})
+    order = np.argsort(ids, kind="stable")
+    new_index = np.empty_like(order)
+    new_index[order] = np.arange(len(order))
+    neighbours = mesh.neighbours.take(order, axis=0)
+    neighbours = np.where(neighbours >= 0, new_index.take(np.maximum(neighbours, 0)),
+                          -1).astype(mesh.neighbours.dtype)
+    left = int(np.count_nonzero(ids == 0))
+    spans = [(i, first, count) for i, first, count in
+             ((0, 0, left), (1, left, len(ids) - left)) if count]
+    source = replace(mesh.source, faces=mesh.source.faces.take(order, axis=0),
+                     materials=[Material("left"), Material("right")], material_spans=spans)
+    return replace(mesh, faces=mesh.faces.take(order, axis=0),
+                   adjacency=mesh.adjacency.take(order, axis=0),
+                   face_planes=mesh.face_planes.take(order, axis=0), neighbours=neighbours,
+                   source=source, derived={})
 
 
 def measure_lines(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tuple[int, int],

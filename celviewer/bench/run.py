@@ -34,13 +34,14 @@ from celviewer.bench.f3d_compare import (
 from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, measure_mesh
 from celviewer.bench.lines import run_section as run_lines
 from celviewer.bench.loading import LoadResult, measure_file, run_worker
+from celviewer.bench.materials import run_materials
 from celviewer.bench.probe import ProbeResult, explain_target
 from celviewer.bench.report import ms, percent, ratio, size_text, table
 from celviewer.core.io import RenderMesh, load_mesh
 from celviewer.core.render.offscreen import create_context
 from celviewer.options import parse_size
 
-SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "lines")
+SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "lines", "materials")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"
@@ -110,6 +111,7 @@ class Results:
     huge: dict[str, Any] = field(default_factory=dict)
     lines: list[str] = field(default_factory=list)  # report lines (bench/lines.py)
     interaction: list[str] = field(default_factory=list)  # report lines (bench/interaction.py)
+    materials: list[str] = field(default_factory=list)  # report lines (bench/materials.py)
     errors: list[str] = field(default_factory=list)
     section_seconds: dict[str, float] = field(default_factory=dict)
 
@@ -572,6 +574,8 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         add(_frame_table([row]))
     out.extend(results.lines)
     out.extend(results.interaction)
+    if results.materials:
+        out.extend(["", "## Materials", "", *results.materials])
     if results.errors:
         add("")
         add("## Not measured")
@@ -670,6 +674,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
         ("lines", lambda: results.lines.extend(run_lines(ctx, cache, args, say))),
+        ("materials", lambda: results.materials.extend(run_materials(ctx, args, say))),
     ]
     if "interaction" in sections:
         steps.append(("interaction", lambda: setattr(

@@ -68,10 +68,22 @@ def boundary_edges(mesh: RenderMesh) -> np.ndarray:
     return _primitives(mesh, np.flatnonzero(own == across))
 
 
+def face_materials(mesh: RenderMesh) -> np.ndarray | None:
+    """(F,) int32 material index of every face, from ``SourceMesh.material_spans``; None
+    when the mesh has fewer than two materials (no material lines)."""
+    spans = mesh.source.material_spans
+    if len({index for index, _, _ in spans}) < 2:
+        return None
+    ids = np.zeros(len(mesh.faces), dtype=np.int32)
+    for index, first, count in spans:
+        ids[first:first + count] = index
+    return ids
+
+
 def material_edges(mesh: RenderMesh) -> np.ndarray:
-    """Edges between faces of different material groups (``SourceMesh.material_ids``)."""
-    ids = mesh.source.material_ids
-    if ids is None or len(ids) != len(mesh.faces):
+    """Edges between faces of different materials."""
+    ids = face_materials(mesh)
+    if ids is None:
         return np.zeros((0, 4, 3), dtype=np.float32)
     slots, other = _paired_once(mesh)
     border = ids.take(slots // 3) != ids.take(other)

@@ -170,8 +170,10 @@ class LinePass:
         kinds = enabled_kinds(settings)
         if not kinds:
             return
-        if "boundary" in kinds and (_boundary_is_outline(settings) or (
-                silhouette_draws_boundary(settings) and settings.outline.method == "silhouette")):
+        # Open edges in the outline's style are the outline's: the silhouette shader draws
+        # them, and the hull and back-face methods leave them out, as they always have.
+        if "boundary" in kinds and (_boundary_is_outline(settings)
+                                    or silhouette_draws_boundary(settings)):
             kinds.remove("boundary")
         scale = width_scale(settings, height)
         ctx, program = self.ctx, self.program

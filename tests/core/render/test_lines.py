@@ -14,7 +14,7 @@ from scipy import ndimage
 from celviewer.core.geometry import build_render_mesh
 from celviewer.core.geometry.intersections import intersection_segments
 from celviewer.core.geometry.lines import line_edges, prepare
-from celviewer.core.meshdata import SourceMesh
+from celviewer.core.meshdata import Material, SourceMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.options import CameraSettings, Light, Settings
 
@@ -33,9 +33,14 @@ def make_mesh(positions, faces, material_ids=None, name="fixture"):
     source = SourceMesh(name=name, path=name, positions=((positions - center) * scale)
                         .astype(np.float32), faces=np.asarray(faces, dtype=np.uint32),
                         normals=None, uvs=None, colors=None, texture=None, texture_name=None,
-                        center=center, scale=float(scale),
-                        material_ids=None if material_ids is None
-                        else np.asarray(material_ids, dtype=np.int32))
+                        center=center, scale=float(scale))
+    if material_ids is not None:  # runs of equal ids, as the readers group faces
+        ids = np.asarray(material_ids)
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+        counts = np.diff(np.r_[starts, len(ids)])
+        source.materials = [Material(f"m{i}") for i in range(int(ids.max()) + 1)]
+        source.material_spans = [(int(ids[s]), int(s), int(c))
+                                 for s, c in zip(starts, counts, strict=True)]
     return build_render_mesh(source)
 
 
@@ -180,7 +185,7 @@ def test_an_obj_with_two_usemtl_groups_has_material_lines(tmp_path):
         "mtllib two.mtl\nv 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\n"
         "usemtl a\nf 1 2 5\nf 1 5 4\nusemtl b\nf 2 3 6\nf 2 6 5\n")
     mesh = load_mesh(tmp_path / "two.obj")
-    assert mesh.source.material_ids is not None
+    assert len(mesh.source.materials) == 2
     assert len(line_edges(mesh, "material")) == 1
 
 

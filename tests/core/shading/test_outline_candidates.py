@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
-import celviewer.core.render.renderer as renderer_module
+import celviewer.core.render.outline_pass as outline_pass_module
 from celviewer.core.io import SourceMesh, build_render_mesh, load_mesh
 from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.offscreen import render_image
@@ -81,7 +81,7 @@ def test_candidates_draw_what_every_face_draws(ctx, meshes, monkeypatch, method)
                 settings.outline.color = (1.0, 0.0, 0.0, 1.0)
                 short_cut = render_image(settings, None, SIZE, renderer=renderer)
                 with monkeypatch.context() as patch:
-                    patch.setattr(renderer_module, "all_in_front", lambda *args: False)
+                    patch.setattr(outline_pass_module, "all_in_front", lambda *args: False)
                     renderer.set_mesh(mesh)  # forget the cached candidates
                     every_face = render_image(settings, None, SIZE, renderer=renderer)
                 red = (every_face[..., 0] > 200) & (every_face[..., 1] < 50)
