@@ -123,6 +123,12 @@ def _cut(points: np.ndarray, distance: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def triangle_segments(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     """The (S, 2, 3) segments where triangles ``first[i]`` and ``second[i]`` (P, 3, 3) cross;
     coplanar and touching pairs give none."""
+    segments, ok = _crossings(first, second)
+    return segments.compress(ok, axis=0)
+
+
+def _crossings(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(P, 2, 3) segments of every pair and which pairs cross."""
     n1 = np.cross(first[:, 1] - first[:, 0], first[:, 2] - first[:, 0])
     n2 = np.cross(second[:, 1] - second[:, 0], second[:, 2] - second[:, 0])
     d_first = np.einsum("pkj,pj->pk", first - second[:, :1], n2)   # first's corners, plane 2
@@ -143,22 +149,28 @@ def triangle_segments(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     start = np.where((lo1 >= lo2)[:, None], p_lo1, p_lo2)
     end = np.where((hi1 <= hi2)[:, None], p_hi1, p_hi2)
     ok &= np.maximum(lo1, lo2) < np.minimum(hi1, hi2)
-    return np.stack([start.compress(ok, axis=0), end.compress(ok, axis=0)], axis=1)
+    return np.stack([start, end], axis=1), ok
 
 
 def intersection_segments(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(S, 2, 3) float32 segments where the mesh's triangles cross, leaving out pairs that
     share a vertex position (neighbours meet along their edge; that is not a crossing)."""
+    return crossing_faces(positions, faces)[0]
+
+
+def crossing_faces(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``intersection_segments`` and the (S, 2) int64 pair of faces each segment lies on."""
     positions = np.asarray(positions, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
+    none = (np.zeros((0, 2, 3), dtype=np.float32), np.zeros((0, 2), dtype=np.int64))
     if not len(faces):
-        return np.zeros((0, 2, 3), dtype=np.float32)
+        return none
     # positions, welded exactly, so split copies of one corner count as shared
     _, welded = np.unique(positions, axis=0, return_inverse=True)
     welded_faces = welded.ravel().take(faces)
     triangles = positions.take(faces, axis=0)
     first, second = candidate_pairs(triangles)
-    pieces = []
+    pieces, owners = [], []
     for begin in range(0, len(first), _PAIR_BLOCK):
         f = first[begin:begin + _PAIR_BLOCK]
         s = second[begin:begin + _PAIR_BLOCK]
@@ -172,7 +184,10 @@ def intersection_segments(positions: np.ndarray, faces: np.ndarray) -> np.ndarra
         side = np.einsum("pkj,pj->pk", t2 - t1[:, :1], normal)
         straddles = (side.min(axis=1) <= 0) & (side.max(axis=1) >= 0)
         f, s = f.compress(straddles), s.compress(straddles)
-        pieces.append(triangle_segments(triangles.take(f, axis=0), triangles.take(s, axis=0)))
+        segments, ok = _crossings(triangles.take(f, axis=0), triangles.take(s, axis=0))
+        pieces.append(segments.compress(ok, axis=0))
+        owners.append(np.stack([f.compress(ok), s.compress(ok)], axis=1))
     if not pieces:
-        return np.zeros((0, 2, 3), dtype=np.float32)
-    return np.ascontiguousarray(np.concatenate(pieces), dtype=np.float32)
+        return none
+    return (np.ascontiguousarray(np.concatenate(pieces), dtype=np.float32),
+            np.concatenate(owners).astype(np.int64))

@@ -50,22 +50,31 @@ def _paired_once(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
     return slots, neighbour.ravel().take(slots)
 
 
-def crease_edges(mesh: RenderMesh, angle: float) -> np.ndarray:
-    """Edges whose two faces meet at a dihedral angle above ``angle`` degrees (the angle
-    between their normals: 0 on a flat surface, 90 at a box's edge)."""
+def _crease_slots(mesh: RenderMesh, angle: float) -> tuple[np.ndarray, np.ndarray]:
     slots, other = _paired_once(mesh)
     normals = mesh.face_planes[:, :3]
     cosine = np.einsum("ij,ij->i", normals.take(slots // 3, axis=0),
                        normals.take(other, axis=0))
     sharp = cosine < math.cos(math.radians(min(max(angle, 0.0), 180.0))) - 1e-6
-    return _primitives(mesh, slots.compress(sharp))
+    return slots.compress(sharp), other.compress(sharp)
+
+
+def crease_edges(mesh: RenderMesh, angle: float) -> np.ndarray:
+    """Edges whose two faces meet at a dihedral angle above ``angle`` degrees (the angle
+    between their normals: 0 on a flat surface, 90 at a box's edge)."""
+    return _primitives(mesh, _crease_slots(mesh, angle)[0])
+
+
+def _boundary_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+    _, _, own, across = _edge_slots(mesh)
+    slots = np.flatnonzero(own == across)
+    return slots, slots // 3
 
 
 def boundary_edges(mesh: RenderMesh) -> np.ndarray:
     """Open edges: no neighbour across them (the slot holds the face's own opposite vertex),
     the edges the silhouette shader treats as open."""
-    _, _, own, across = _edge_slots(mesh)
-    return _primitives(mesh, np.flatnonzero(own == across))
+    return _primitives(mesh, _boundary_slots(mesh)[0])
 
 
 def face_materials(mesh: RenderMesh) -> np.ndarray | None:
@@ -80,14 +89,18 @@ def face_materials(mesh: RenderMesh) -> np.ndarray | None:
     return ids
 
 
-def material_edges(mesh: RenderMesh) -> np.ndarray:
-    """Edges between faces of different materials."""
+def _material_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
     ids = face_materials(mesh)
     if ids is None:
-        return np.zeros((0, 4, 3), dtype=np.float32)
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
     slots, other = _paired_once(mesh)
     border = ids.take(slots // 3) != ids.take(other)
-    return _primitives(mesh, slots.compress(border))
+    return slots.compress(border), other.compress(border)
+
+
+def material_edges(mesh: RenderMesh) -> np.ndarray:
+    """Edges between faces of different materials."""
+    return _primitives(mesh, _material_slots(mesh)[0])
 
 
 def _edges_key(kind: str, crease_angle: float) -> tuple:
@@ -106,21 +119,31 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
     found = mesh.derived.get(key)
     if found is not None:
         return found
-    if kind == "crease":
-        result = crease_edges(mesh, crease_angle)
-    elif kind == "boundary":
-        result = boundary_edges(mesh)
-    elif kind == "material":
-        result = material_edges(mesh)
-    elif kind == "intersection":
-        from celviewer.core.geometry.intersections import intersection_segments
+    if kind == "intersection":
+        from celviewer.core.geometry.intersections import crossing_faces
 
-        segments = intersection_segments(mesh.positions, mesh.faces)
+        segments, faces = crossing_faces(mesh.positions, mesh.faces)
         result = np.ascontiguousarray(segments[:, [0, 0, 1, 1]], dtype=np.float32)
     else:
-        raise ValueError(f"no line kind {kind!r}")
+        if kind == "crease":
+            slots, other = _crease_slots(mesh, crease_angle)
+        elif kind == "boundary":
+            slots, other = _boundary_slots(mesh)
+        elif kind == "material":
+            slots, other = _material_slots(mesh)
+        else:
+            raise ValueError(f"no line kind {kind!r}")
+        result = _primitives(mesh, slots)
+        faces = np.stack([slots // 3, other], axis=1).astype(np.int64)
+    mesh.derived[("line faces", *key[1:])] = faces
     mesh.derived[key] = result
     return result
+
+
+def line_faces(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
+    """(E, 2) the two faces each primitive of ``kind`` lies between (the one face twice for an
+    open edge), once ``line_edges`` computed them; else None."""
+    return mesh.derived.get(("line faces", *_edges_key(kind, crease_angle)[1:]))
 
 
 def prepare(mesh: RenderMesh, settings: Settings) -> None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from celviewer.core.geometry.lines import line_edges, ready_edges
+from celviewer.core.geometry.lines import line_edges, line_faces, ready_edges
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.glsl import compile_program, shader_source
@@ -95,6 +95,24 @@ def silhouette_draws_boundary(settings: Settings) -> bool:
             and style.colour == tuple(outline.color))
 
 
+def silent_materials(mesh: RenderMesh, settings: Settings) -> frozenset[str]:
+    """The names of the mesh's materials whose override turns "casts lines" off."""
+    names = {o.name for o in settings.materials if not o.casts_lines}
+    if not names:
+        return frozenset()
+    return frozenset(material.name for material, _, _ in mesh.source.spans()
+                     if material.name in names)
+
+
+def silent_faces(mesh: RenderMesh, names: frozenset[str]) -> np.ndarray:
+    """(F,) bool: the faces of materials ``names``."""
+    silent = np.zeros(len(mesh.faces), dtype=bool)
+    for material, first, count in mesh.source.spans():
+        if material.name in names:
+            silent[first:first + count] = True
+    return silent
+
+
 def _boundary_is_outline(settings: Settings) -> bool:
     """Open edges in the outline's own style belong to the outline: off with it, as before
     line types existed."""
@@ -133,27 +151,33 @@ class LinePass:
         self.forget_mesh()
         self.program.release()
 
-    def _edges(self, mesh: RenderMesh, kind: str, angle: float) -> tuple[
-            moderngl.VertexArray | None, int]:
+    def _edges(self, mesh: RenderMesh, kind: str, angle: float,
+               silent: frozenset[str] = frozenset()) -> tuple[moderngl.VertexArray | None, int]:
+        """The uploaded edges of ``kind``, without those beside a face of a ``silent``
+        material."""
         if mesh is not self._mesh:
             self.forget_mesh()
             self._mesh = mesh
-        key = (kind, angle if kind == "crease" else None)
+        key = (kind, angle if kind == "crease" else None, silent)
         found = self._uploaded.get(key)
         if found is None:
-            if kind == "crease":  # one crease angle at a time on the GPU
-                for stale in [k for k in self._uploaded if k[0] == "crease"]:
-                    buffer, vao, _ = self._uploaded.pop(stale)
-                    if vao is not None:
-                        vao.release()
-                    if buffer is not None:
-                        buffer.release()
+            # one crease angle and one set of silent materials at a time on the GPU
+            for stale in [k for k in self._uploaded if k[0] == kind]:
+                buffer, vao, _ = self._uploaded.pop(stale)
+                if vao is not None:
+                    vao.release()
+                if buffer is not None:
+                    buffer.release()
             # the others are a few vectorised passes; intersections may take seconds and
             # are found off the drawing thread (core/geometry/lines.py: prepare)
             edges = ready_edges(mesh, kind, angle) if kind == "intersection" else \
                 line_edges(mesh, kind, angle)
             if edges is None:
                 return None, 0
+            faces = line_faces(mesh, kind, angle) if silent else None
+            if faces is not None:
+                beside = silent_faces(mesh, silent).take(faces).any(axis=1)
+                edges = edges.compress(~beside, axis=0)
             if len(edges):
                 buffer = self.ctx.buffer(np.ascontiguousarray(edges, dtype="f4").tobytes())
                 vao = self.ctx.vertex_array(self.program, [(buffer, "3f", "in_position")])
@@ -185,11 +209,13 @@ class LinePass:
         target.depth_mask = False
         angle = float(settings.lines.crease_angle)
         per_pixel = depth_per_pixel(settings, view_projection, height)
+        silent = silent_materials(mesh, settings)
         for kind in kinds:
             style = line_style(settings, kind)
             if style.width <= 0:
                 continue
-            vao, count = self._edges(mesh, kind, angle)
+            # a material that casts no lines draws none beside its faces, as its outline
+            vao, count = self._edges(mesh, kind, angle, silent)
             if vao is None:
                 continue
             program["u_kind"].value = KIND_CODES[kind]
