@@ -29,6 +29,7 @@ from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.core.userfiles import file_name, os_problem
 from celviewer.options import (
+    LINE_TYPES,
     CliOption,
     Light,
     Settings,
@@ -111,6 +112,9 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
                         help="frame the mesh, then come closer by FACTOR (1 = framed, 2 = twice "
                              "as large, 0.5 = half as large; default: 1 for a mesh without a "
                              "session)")
+    parser.add_argument("--lines", type=_checked(parse_lines), metavar="TYPE,...",
+                        help="line types drawn beside the silhouette: a comma list of "
+                             f"{', '.join(LINE_TYPES)}, or none (default: boundary)")
     parser.add_argument("--session", metavar="FILE",
                         help="start from a saved session (default: none; without MESH, the "
                              "bundled default scene)")
@@ -137,6 +141,21 @@ def parse_zoom(text: str) -> float:
     if not (math.isfinite(value) and 1e-3 <= value <= 1e3):
         raise ValueError(f"--zoom: must be between 0.001 and 1000, got {text!r}")
     return value
+
+
+def parse_lines(text: str) -> tuple[str, ...]:
+    """``--lines crease,material`` to the line types to draw; ``none`` draws none of them."""
+    names = [part.strip().lower() for part in text.split(",") if part.strip()]
+    if names == ["none"]:
+        return ()
+    unknown = [name for name in names if name not in LINE_TYPES]
+    if unknown or not names:
+        raise ValueError(f"--lines takes a comma list of {', '.join(LINE_TYPES)} or none, "
+                         f"got {text!r}")
+    return tuple(name for name in LINE_TYPES if name in names)
+
+
+# The syntax of --view and --light, which only the command line speaks.
 
 
 def _checked(parse: Any) -> Any:
@@ -257,6 +276,9 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Setting
     if args.zoom is not None:
         camera_math.frame(settings.camera, aspect)
         settings.camera.distance /= args.zoom
+    if args.lines is not None:
+        for kind in LINE_TYPES:
+            setattr(settings.lines, kind, kind in args.lines)
     for name, values in args.material or []:
         apply_material(settings, name, values)
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan

@@ -456,6 +456,36 @@ class ExportSettings:
                      help="frame rate of a --turntable animation or video")
 
 
+#: Line types beside the silhouette (core/render/lines.py), in the order ``--lines`` names them.
+LINE_TYPES = ("crease", "boundary", "material", "intersection")
+
+
+def _line_fields(kind: str) -> list[tuple[str, Any, Any]]:
+    """A line type's switch (boundary: on, as always), colour and width (None: the outline's)."""
+    unless_none = lambda check: lambda v, b: None if v is None else check(v, b)  # noqa: E731
+    return [(kind, bool, opt(kind == "boundary")), (f"{kind}_color", Color4 | None, opt(
+        None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=_UNIT,
+        check=unless_none(colour_problem), help=f"colour of {kind} lines (default: outline's)")),
+        (f"{kind}_width", float | None, opt(
+            None, cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
+            unit="pixels", check=unless_none(lambda v, b: _range_problem(v, *b, "pixels")),
+            help=f"width of {kind} lines (default: outline's)"))]
+
+
+LinesSettings = dataclasses.make_dataclass("LinesSettings", [
+    *(declared for kind in LINE_TYPES for declared in _line_fields(kind)),
+    ("crease_angle", float, opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
+     valid=(0.0, 180.0), help="crease lines where faces meet at more than this angle")),
+    ("reference_height", float, opt(0.0, cli="--outline-reference-height", metavar="H", gui=(
+        0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)), unit="pixels", help="line widths are "
+        "pixels at an image H pixels tall, scaled to its height (0: exact)"))])
+SmoothingSettings = dataclasses.make_dataclass("SmoothingSettings", [("normals", int, opt(
+    0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth "
+    "shading normals N times (0: off)"))])
+# made classes belong to this module, so settings pickle into worker processes
+LinesSettings.__module__ = SmoothingSettings.__module__ = __name__
+
+
 @dataclass
 class MaterialOverride:
     """One material's look, by name; None or [] keeps the global setting, checked like it."""
@@ -476,6 +506,8 @@ class Settings:
     ramp: RampSettings = field(default_factory=RampSettings)
     lights: list[Light] = field(default_factory=lambda: [Light()])
     outline: OutlineSettings = field(default_factory=OutlineSettings)
+    lines: LinesSettings = field(default_factory=LinesSettings)
+    smoothing: SmoothingSettings = field(default_factory=SmoothingSettings)
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)

@@ -35,6 +35,7 @@ from celviewer.app import files, watch
 from celviewer.app.actions import Actions
 from celviewer.app.compare import CompareView, comparing, draw_compare_labels, saved_look_seen_now
 from celviewer.app.config import RecentFiles, last_session_path
+from celviewer.app.derived import DerivedWork
 from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
@@ -88,6 +89,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.redraw = RedrawScheduler()
         self.motion = MotionQuality()
         self.loader = MeshLoader(notify=self.request_redraw, triangle_budget=_triangle_budget())
+        #: Smoothed normals and intersection lines, computed off this thread.
+        self.derived = DerivedWork()
         self.messages = Messages()
         self.history = UndoHistory(take_snapshot(settings))
         ramp_browse = self._browse_ramp
@@ -177,7 +180,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         """Frames that something on screen needs without input: the spinner, a message
         expiring, a native dialog's answer, a text cursor, a wheel zoom's full frame (the
         autosave's frame is asked for with each input, in ``_touch``)."""
-        if self.loader.busy:
+        if self.loader.busy or self.derived.busy:  # the derived work: to show its result
             self.redraw.request(SPINNER_SECONDS)
         if self.dialogs.busy:
             self.redraw.request(DIALOG_POLL_SECONDS)
@@ -197,6 +200,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def render_frame(self, delta_time: float) -> None:
         self._poll_loader()
+        self.derived.update(self.state.mesh, self.settings)
         self._poll_reduced()
         self._sync_up_axis()
         self._reload_if_changed()
@@ -269,7 +273,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         state = self.state
         compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
             else None
-        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.state.show_gizmos,
+        scene_key = (size, repr(settings), self.renderer.mesh_generation, self.derived.generation,
+                     self.state.show_gizmos,
                      self.viewport_input.selected, ui_scale(), quality.reduced_mesh, quality.fxaa,
                      repr(compare), state.compare_mode, state.compare_split)
         if scene_key == self._scene_key:
@@ -522,6 +527,10 @@ class ViewerApp(moderngl_window.WindowConfig):
                 transparent = False
             else:
                 size = self._viewport_pixels() if at_window_size else export.size
+                if not at_window_size and not settings.lines.reference_height:
+                    # lines as thick, for the picture's height, as in the window
+                    settings = settings.copy()
+                    settings.lines.reference_height = float(self._viewport_pixels()[1])
                 rgba = render_image(settings, mesh, size, renderer=self.renderer)
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)

@@ -33,6 +33,7 @@ from celviewer.bench.f3d_compare import (
     measure_screenshot,
 )
 from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, measure_mesh
+from celviewer.bench.lines import run_section as run_lines
 from celviewer.bench.loading import LoadResult, measure_file, run_worker
 from celviewer.bench.materials import run_materials
 from celviewer.bench.probe import ProbeResult, explain_target
@@ -41,7 +42,8 @@ from celviewer.core.io import RenderMesh, load_mesh
 from celviewer.core.render.offscreen import create_context
 from celviewer.options import parse_size
 
-SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "materials", "export")
+SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "lines", "materials",
+            "export")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"
@@ -110,6 +112,7 @@ class Results:
     screenshots: list[Screenshot] = field(default_factory=list)
     huge: dict[str, Any] = field(default_factory=dict)
     export: ExportCosts = field(default_factory=lambda: ([], []))
+    lines: list[str] = field(default_factory=list)  # report lines (bench/lines.py)
     interaction: list[str] = field(default_factory=list)  # report lines (bench/interaction.py)
     materials: list[str] = field(default_factory=list)  # report lines (bench/materials.py)
     errors: list[str] = field(default_factory=list)
@@ -573,6 +576,7 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         add("")
         add(_frame_table([row]))
     out += format_export(*results.export)
+    out.extend(results.lines)
     out.extend(results.interaction)
     if results.materials:
         out.extend(["", "## Materials", "", *results.materials])
@@ -673,6 +677,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("edits", lambda: run_edits(ctx, cache, args, results, say)),
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
+        ("lines", lambda: results.lines.extend(run_lines(ctx, cache, args, say))),
         ("materials", lambda: results.materials.extend(run_materials(ctx, args, say))),
         ("export", lambda: setattr(results, "export", run_export(ctx, args, say))),
     ]

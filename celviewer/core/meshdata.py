@@ -102,6 +102,9 @@ class RenderMesh:
     face_planes: np.ndarray
     neighbours: np.ndarray
     source: SourceMesh
+    #: Arrays derived on demand and kept with the mesh (line edges, smoothed normals), by key;
+    #: see ``core/geometry/lines.py`` and ``core/geometry/smoothing.py``.
+    derived: dict = field(default_factory=dict, repr=False)
 
     @property
     def triangle_count(self) -> int:

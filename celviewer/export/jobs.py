@@ -100,11 +100,13 @@ def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
 def run_job(job: Job, ctx: moderngl.Context | None = None,
             progress: Progress | None = None) -> JobResult:
     """Render and write ``job``'s outputs. Errors propagate (CelviewerError, OSError)."""
+    from celviewer.core.geometry.lines import prepare
     from celviewer.core.render.offscreen import create_context
     from celviewer.core.render.renderer import Renderer
 
     result = JobResult(job.mesh)
     mesh = load_for_render(job)
+    prepare(mesh, job.settings)  # line edges and smoothed normals, before the first frame
     result.warnings = [*mesh.source.warnings, *_unmatched_overrides(job.settings, mesh)]
     if job.settings.shading.mode == "textured" and mesh.texture is None:
         # as in the window: the picture is still made, cel-shaded

@@ -20,20 +20,21 @@ import moderngl
 import numpy as np
 
 from celviewer.core.errors import RenderError, first_line
+from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.lines import LinePass
 from celviewer.core.render.materials import (
     MaterialPass,
     MaterialResources,
     apply_sampler,
-    masked_vao,
-    outline_runs,
     overrides_by_name,
     pass_order,
-    plain,
     upload_passes,
     write_material_uniforms,
 )
+from celviewer.core.render.outline_pass import draw_outline, outline_faces
+from celviewer.core.render.outline_pass import set_uniform as _set
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.shading.lights import (
     PackedLights,
@@ -42,17 +43,13 @@ from celviewer.core.shading.lights import (
     vertex_shade,
     vertex_terms,
 )
-from celviewer.core.shading.outline import all_in_front, outline_candidates
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
 
-#: Depth pull of the outline toward the camera, in NDC units.
-OUTLINE_DEPTH_BIAS = 2e-5
 #: Mesh programs kept compiled; a configuration past this many recompiles (7-17 ms).
 MESH_PROGRAM_CACHE = 32
-_ORIGIN = np.zeros(3)
 
 
 #: Outline method -> (vertex, geometry, fragment) shader files.
@@ -174,12 +171,6 @@ def park_framebuffer(ctx: moderngl.Context) -> None:
     parked.use()
 
 
-def _set(program: moderngl.Program, name: str, value: object) -> None:
-    """Set a uniform if the driver kept it (unused uniforms are optimised away)."""
-    if name in program:
-        program[name].value = value
-
-
 def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> None:
     """Fill the light uniforms of ``shaders/lighting.glsl`` (a program compiled for
     ``packed``'s counts of directional and positional lights)."""
@@ -219,6 +210,9 @@ class _MeshBuffers:
     outline_vaos: dict[str, moderngl.VertexArray] = field(default_factory=dict)
     outline_count: int = 0
     outline_key: tuple | None = None
+    #: The shading normals in the normal buffer: the mesh's own, or smoothed this many times.
+    normal_steps: int = 0
+    normals: np.ndarray | None = None
     #: The candidate faces' indices (ascending), to split the outline draw by material.
     outline_faces: np.ndarray | None = None
     adjacency: moderngl.Buffer | None = None
@@ -273,6 +267,8 @@ class Renderer:
         self._shade_key: tuple | None = None
         self._msaa: tuple[tuple[int, int], int, moderngl.Framebuffer] | None = None
         self.warnings: list[str] = []
+        #: Crease, boundary, material and intersection lines (core/render/lines.py).
+        self.lines = LinePass(ctx)
         #: Per-material ramps, the stand-in white texture, masked outline programs.
         self.material_gl = MaterialResources(ctx, build_program)
         self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
@@ -305,6 +301,7 @@ class Renderer:
                                   f"({mesh.triangle_count:,} triangles)")
         self._release_reduced()
         self._release_mesh()
+        self.lines.forget_mesh()
         self._shade_key = None
         self.mesh_generation += 1
         self._buffers = uploaded
@@ -483,6 +480,7 @@ class Renderer:
             self._fxaa.release()
             self._fxaa = None
         self._release_mesh()
+        self.lines.release()
         if self._ramp_texture is not None:
             self._ramp_texture.release()
             self._ramp_texture = None
@@ -528,16 +526,32 @@ class Renderer:
     def _sync_vertex_shade(self, settings: Settings, packed: PackedLights) -> None:
         """Per-vertex path: one float per vertex, recomputed only when lights change."""
         assert self._buffers is not None
-        key = (id(self._buffers.mesh), self._lights_key, settings.shading.combine)
+        key = (id(self._buffers.mesh), self._lights_key, settings.shading.combine,
+               self._buffers.normal_steps)
         if key == self._shade_key:
             return
         mesh = self._buffers.mesh
+        normals = mesh.normals if self._buffers.normals is None else self._buffers.normals
         if packed.positional_count and self._buffers.vertex_terms is None:
-            self._buffers.vertex_terms = vertex_terms(mesh.positions, mesh.normals)
-        shade = vertex_shade(mesh.positions, mesh.normals, packed, settings.shading.combine,
+            self._buffers.vertex_terms = vertex_terms(mesh.positions, normals)
+        shade = vertex_shade(mesh.positions, normals, packed, settings.shading.combine,
                              self._buffers.vertex_terms)
         self._buffers.shade_buffer.write(shade.tobytes())
         self._shade_key = key
+
+    def _sync_normals(self, settings: Settings) -> None:
+        """Swap in the smoothed shading normals once they are computed (core/geometry/
+        smoothing.py); until then the previous ones stay."""
+        buffers = self._buffers
+        assert buffers is not None
+        steps = int(settings.smoothing.normals)
+        if steps == buffers.normal_steps:
+            return
+        normals = ready_normals(buffers.mesh, steps)
+        if normals is None:
+            return
+        buffers.attributes["in_normal"][0].write(np.ascontiguousarray(normals, dtype="f4"))
+        buffers.normal_steps, buffers.normals, buffers.vertex_terms = steps, normals, None
 
     # --- drawing ----------------------------------------------------------------------------
 
@@ -587,6 +601,7 @@ class Renderer:
         shading = settings.shading
         self.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
         packed = self._sync_lights(settings)
+        self._sync_normals(settings)
         overrides = overrides_by_name(settings)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
@@ -640,100 +655,14 @@ class Renderer:
 
         outline = settings.outline
         if outline.enabled and outline.width > 0:
-            self._draw_outline(target, settings, matrices.view_projection, width, height)
+            draw_outline(ctx, target, buffers, self.programs, self.material_gl, settings,
+                         matrices.view_projection, width, height)
+        self.lines.draw(target, buffers.mesh, settings, matrices.view_projection, width, height)
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
     def _outline_faces(self, method: str, view_projection: np.ndarray) -> int | None:
-        """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
-        view (core/shading/outline.py) and return how many; None when every face must go to the
-        geometry shader (a vertex may be behind the camera)."""
-        buffers = self._buffers
-        assert buffers is not None
-        key = (method, view_projection.tobytes())
-        if key == buffers.outline_key:
-            return buffers.outline_count
-        mesh = buffers.mesh
-        if not all_in_front(mesh.positions, view_projection, _ORIGIN, buffers.radius):
-            return None
-        buffers.outline_faces = outline_candidates(mesh.face_planes, mesh.neighbours,
-                                                   view_projection, method)
-        rows = mesh.adjacency.take(buffers.outline_faces, axis=0)
-        data = np.ascontiguousarray(rows, dtype="u4").tobytes()
-        index = buffers.outline_index
-        if index is None or index.size < len(data):
-            size = max(len(data), 2 * (index.size if index is not None else 0), 4096)
-            buffers.release_outline_index()
-            index = buffers.outline_index = self.ctx.buffer(reserve=size, dynamic=True)
-        if data:
-            index.write(data)
-        buffers.outline_count = len(rows)
-        buffers.outline_key = key
-        return len(rows)
-
-    def _draw_outline(self, target: moderngl.Framebuffer, settings: Settings,
-                      view_projection: np.ndarray, width: int, height: int) -> None:
-        ctx = self.ctx
-        buffers = self._buffers
-        assert buffers is not None
-        outline = settings.outline
-
-        def prepare(program: moderngl.Program) -> moderngl.Program:
-            program["u_view_projection"].write(gl_bytes(view_projection))
-            _set(program, "u_outline_color", tuple(outline.color))
-            _set(program, "u_viewport", (float(width), float(height)))
-            _set(program, "u_width", float(outline.width))
-            _set(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
-            _set(program, "u_screen_units", outline.hull_units == "screen")
-            _set(program, "u_world_width", float(outline.hull_world_width))
-            return program
-
-        program = prepare(self.programs[outline.method])
-        # one draw for the whole mesh, or one per material where materials differ
-        runs = None if plain(buffers.passes, settings) else outline_runs(buffers.passes,
-                                                                          settings)
-
-        def draw(vao: moderngl.VertexArray, per_face: int, faces: np.ndarray | None = None,
-                 total: int | None = None, kind: str = "") -> None:
-            mode = moderngl.TRIANGLES if per_face == 3 else moderngl.TRIANGLES_ADJACENCY
-            if runs is None:
-                vao.render(mode, vertices=-1 if total is None else per_face * total)
-                return
-            for first, count, color, line_width, masked in runs:
-                if faces is not None:  # a range of the candidate faces
-                    first, last = np.searchsorted(faces, (first, first + count))
-                    first, count = int(first), int(last - first)
-                if not count:
-                    continue
-                used, used_vao = program, vao
-                if masked is not None:  # a MASK material: lines stop at its holes
-                    used = prepare(self.material_gl.masked_program(outline.method))
-                    used_vao = masked_vao(ctx, used, buffers, kind or outline.method, masked)
-                _set(used, "u_outline_color", color)
-                _set(used, "u_width", line_width)
-                used_vao.render(mode, vertices=per_face * count, first=per_face * first)
-
-        if outline.method == "hull":
-            ctx.enable(moderngl.CULL_FACE)
-            ctx.cull_face = "front"
-            ctx.depth_func = "<"
-            draw(buffers.vao_hull, 3)
-            ctx.cull_face = "back"
-            return
-        # The quads are built in screen space with either winding: never cull them.
-        ctx.disable(moderngl.CULL_FACE)
-        ctx.depth_func = "<="
-        target.depth_mask = False
-        count = self._outline_faces(outline.method, view_projection)
-        if count is None:
-            every = {"silhouette": buffers.vao_silhouette, "backface": buffers.vao_backface}
-            draw(every[outline.method], 6, kind="every")
-        elif count:
-            vao = buffers.outline_vaos.get(outline.method)
-            if vao is None:
-                position = buffers.attributes["in_position"][0]
-                vao = ctx.vertex_array(program, [(position, "3f", "in_position")],
-                                       index_buffer=buffers.outline_index, index_element_size=4)
-                buffers.outline_vaos[outline.method] = vao
-            draw(vao, 6, buffers.outline_faces, count, kind="candidates")
-        target.depth_mask = True
+        """How many candidate faces draw ``method``'s outline from this view (uploaded), or
+        None when every face goes to the geometry shader (core/render/outline_pass.py)."""
+        assert self._buffers is not None
+        return outline_faces(self.ctx, self._buffers, method, view_projection)

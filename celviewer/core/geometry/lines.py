@@ -1,0 +1,170 @@
+"""The edges that line types draw: creases, open boundaries, material borders, intersections.
+
+Each kind is a (E, 4, 3) float32 array of ``GL_LINES_ADJACENCY`` primitives, one per edge:
+the vertex opposite the edge in the first face, the edge's two ends ``a`` and ``b`` (in the
+first face's winding), and the vertex opposite it in the second face (the first face's own
+opposite vertex for an open edge; ``a`` and ``b`` again for an intersection segment). The
+geometry shader (``shaders/lines.geom``) tests facing from the two opposite vertices in screen
+space, as the silhouette does, so "both faces visible" follows the view without CPU work.
+
+The arrays are computed once per mesh (and crease angle) and kept in ``RenderMesh.derived``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from celviewer.core.meshdata import RenderMesh
+from celviewer.options import Settings
+
+#: Line kinds made from the mesh's own edges, and the one made of new segments.
+EDGE_KINDS = ("crease", "boundary", "material")
+
+
+def _edge_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For every half-edge slot (face f, edge k): its ends, its own opposite vertex and the
+    vertex across it, as render-vertex ids (F * 3 each, face-major)."""
+    corners = mesh.faces.astype(np.intp)
+    a = corners.ravel()
+    b = np.roll(corners, -1, axis=1).ravel()
+    own = np.roll(corners, -2, axis=1).ravel()
+    across = mesh.adjacency[:, 1::2].astype(np.intp).ravel()
+    return a, b, own, across
+
+
+def _primitives(mesh: RenderMesh, slots: np.ndarray) -> np.ndarray:
+    a, b, own, across = _edge_slots(mesh)
+    index = np.stack([own.take(slots), a.take(slots), b.take(slots), across.take(slots)], axis=1)
+    return np.ascontiguousarray(np.take(mesh.positions, index, axis=0), dtype=np.float32)
+
+
+def _paired_once(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+    """The half-edge slots with a neighbour of the same winding, each edge once (from its
+    lower face), and that neighbour's face."""
+    faces = np.arange(len(mesh.faces), dtype=np.int64)[:, None]
+    neighbour = mesh.neighbours.astype(np.int64)
+    once = (neighbour > faces).ravel()
+    slots = np.flatnonzero(once)
+    return slots, neighbour.ravel().take(slots)
+
+
+def _crease_slots(mesh: RenderMesh, angle: float) -> tuple[np.ndarray, np.ndarray]:
+    slots, other = _paired_once(mesh)
+    normals = mesh.face_planes[:, :3]
+    cosine = np.einsum("ij,ij->i", normals.take(slots // 3, axis=0),
+                       normals.take(other, axis=0))
+    sharp = cosine < math.cos(math.radians(min(max(angle, 0.0), 180.0))) - 1e-6
+    return slots.compress(sharp), other.compress(sharp)
+
+
+def crease_edges(mesh: RenderMesh, angle: float) -> np.ndarray:
+    """Edges whose two faces meet at a dihedral angle above ``angle`` degrees (the angle
+    between their normals: 0 on a flat surface, 90 at a box's edge)."""
+    return _primitives(mesh, _crease_slots(mesh, angle)[0])
+
+
+def _boundary_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+    _, _, own, across = _edge_slots(mesh)
+    slots = np.flatnonzero(own == across)
+    return slots, slots // 3
+
+
+def boundary_edges(mesh: RenderMesh) -> np.ndarray:
+    """Open edges: no neighbour across them (the slot holds the face's own opposite vertex),
+    the edges the silhouette shader treats as open."""
+    return _primitives(mesh, _boundary_slots(mesh)[0])
+
+
+def face_materials(mesh: RenderMesh) -> np.ndarray | None:
+    """(F,) int32 material index of every face, from ``SourceMesh.material_spans``; None
+    when the mesh has fewer than two materials (no material lines)."""
+    spans = mesh.source.material_spans
+    if len({index for index, _, _ in spans}) < 2:
+        return None
+    ids = np.zeros(len(mesh.faces), dtype=np.int32)
+    for index, first, count in spans:
+        ids[first:first + count] = index
+    return ids
+
+
+def _material_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+    ids = face_materials(mesh)
+    if ids is None:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    slots, other = _paired_once(mesh)
+    border = ids.take(slots // 3) != ids.take(other)
+    return slots.compress(border), other.compress(border)
+
+
+def material_edges(mesh: RenderMesh) -> np.ndarray:
+    """Edges between faces of different materials."""
+    return _primitives(mesh, _material_slots(mesh)[0])
+
+
+def _edges_key(kind: str, crease_angle: float) -> tuple:
+    return ("lines", kind, float(crease_angle) if kind == "crease" else None)
+
+
+def ready_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
+    """The primitives of ``kind`` if they are computed, else None."""
+    return mesh.derived.get(_edges_key(kind, crease_angle))
+
+
+def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray:
+    """The primitives of line ``kind`` ("crease", "boundary", "material", "intersection"),
+    computed on first use and kept with the mesh."""
+    key = _edges_key(kind, crease_angle)
+    found = mesh.derived.get(key)
+    if found is not None:
+        return found
+    if kind == "intersection":
+        from celviewer.core.geometry.intersections import crossing_faces
+
+        segments, faces = crossing_faces(mesh.positions, mesh.faces)
+        result = np.ascontiguousarray(segments[:, [0, 0, 1, 1]], dtype=np.float32)
+    else:
+        if kind == "crease":
+            slots, other = _crease_slots(mesh, crease_angle)
+        elif kind == "boundary":
+            slots, other = _boundary_slots(mesh)
+        elif kind == "material":
+            slots, other = _material_slots(mesh)
+        else:
+            raise ValueError(f"no line kind {kind!r}")
+        result = _primitives(mesh, slots)
+        faces = np.stack([slots // 3, other], axis=1).astype(np.int64)
+    mesh.derived[("line faces", *key[1:])] = faces
+    mesh.derived[key] = result
+    return result
+
+
+def line_faces(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
+    """(E, 2) the two faces each primitive of ``kind`` lies between (the one face twice for an
+    open edge), once ``line_edges`` computed them; else None."""
+    return mesh.derived.get(("line faces", *_edges_key(kind, crease_angle)[1:]))
+
+
+def prepare(mesh: RenderMesh, settings: Settings) -> None:
+    """Compute what ``settings`` need of ``mesh`` beyond the build (the line edges of every
+    enabled type, smoothed normals), so the drawing thread only uploads. Call it where the
+    mesh is loaded: the window's loading thread, or before an export."""
+    from celviewer.core.geometry.smoothing import smooth_normals
+
+    lines = settings.lines
+    for kind in ("crease", "boundary", "material", "intersection"):
+        if getattr(lines, kind):
+            line_edges(mesh, kind, lines.crease_angle)
+    smooth_normals(mesh, int(settings.smoothing.normals))
+
+
+def missing(mesh: RenderMesh, settings: Settings) -> bool:
+    """Whether ``prepare`` has work to do for these settings."""
+    from celviewer.core.geometry.smoothing import ready_normals
+
+    lines = settings.lines
+    if any(getattr(lines, kind) and ready_edges(mesh, kind, lines.crease_angle) is None
+           for kind in ("crease", "boundary", "material", "intersection")):
+        return True
+    return ready_normals(mesh, int(settings.smoothing.normals)) is None
