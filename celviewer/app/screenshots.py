@@ -4,13 +4,19 @@ pixels, interface included."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import moderngl
 import numpy as np
 
 from celviewer.core.files import next_free_path
 from celviewer.core.image import ExistsError, save_png
+from celviewer.core.render.offscreen import render_image
+from celviewer.options import Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.meshdata import RenderMesh
+    from celviewer.core.render.renderer import Renderer
 
 #: Another program may take the free name between the check and the write.
 _ATTEMPTS = 5
@@ -50,3 +56,18 @@ def read_window(ctx: moderngl.Context, window: Any) -> np.ndarray:
     rgba = np.ascontiguousarray(np.flipud(rgba))
     rgba[..., 3] = 255
     return rgba
+
+
+def screenshot_pixels(ctx: moderngl.Context, wnd: Any, renderer: Renderer, settings: Settings,
+                      mesh: RenderMesh | None, at_window_size: bool,
+                      viewport: tuple[int, int]) -> tuple[np.ndarray, bool]:
+    """The screenshot's RGBA pixels and whether they keep their alpha: the window as shown
+    (with its interface), or the scene rendered offscreen at the window's or a chosen size."""
+    if at_window_size and settings.export.include_gui:
+        return read_window(ctx, wnd), False
+    size = viewport if at_window_size else settings.export.size
+    if not at_window_size and not settings.lines.reference_height:
+        # lines as thick, for the picture's height, as in the window
+        settings = settings.copy()
+        settings.lines.reference_height = float(viewport[1])
+    return render_image(settings, mesh, size, renderer=renderer), settings.view.transparent

@@ -48,7 +48,7 @@ from celviewer.app.panels import draw_overlays, draw_panels
 from celviewer.app.probe import TestProbe
 from celviewer.app.ramp_editor import RampEditor
 from celviewer.app.redraw import SPINNER_SECONDS, MotionQuality, RedrawScheduler
-from celviewer.app.screenshots import read_window, save_screenshot
+from celviewer.app.screenshots import save_screenshot, screenshot_pixels
 from celviewer.app.state import UiState
 from celviewer.app.turntable import start_turntable, step_turntable
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
@@ -56,7 +56,6 @@ from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, has_outline_data
 from celviewer.core.render import camera as camera_math
-from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, to_dict
 from celviewer.session import save_session
@@ -517,21 +516,11 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._screenshot_requested = True
 
     def _take_screenshot(self) -> None:
-        settings, mesh = self.settings, self.state.mesh
-        export = settings.export
-        transparent = settings.view.transparent
-        at_window_size = self.state.screenshot_at_window_size
+        mesh, export = self.state.mesh, self.settings.export
         try:
-            if at_window_size and export.include_gui:
-                rgba = read_window(self.ctx, self.wnd)
-                transparent = False
-            else:
-                size = self._viewport_pixels() if at_window_size else export.size
-                if not at_window_size and not settings.lines.reference_height:
-                    # lines as thick, for the picture's height, as in the window
-                    settings = settings.copy()
-                    settings.lines.reference_height = float(self._viewport_pixels()[1])
-                rgba = render_image(settings, mesh, size, renderer=self.renderer)
+            rgba, transparent = screenshot_pixels(
+                self.ctx, self.wnd, self.renderer, self.settings, mesh,
+                self.state.screenshot_at_window_size, self._viewport_pixels())
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
         except (CelviewerError, moderngl.Error) as error:

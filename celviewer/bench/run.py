@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
-import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -35,6 +33,7 @@ from celviewer.bench.f3d_compare import (
 from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, measure_mesh
 from celviewer.bench.lines import run_section as run_lines
 from celviewer.bench.loading import LoadResult, measure_file, run_worker
+from celviewer.bench.machine import machine_info
 from celviewer.bench.materials import run_materials
 from celviewer.bench.probe import ProbeResult, explain_target
 from celviewer.bench.report import ms, percent, ratio, size_text, table
@@ -343,44 +342,6 @@ def run_huge(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace,
 
 
 # --- report ------------------------------------------------------------------------------------
-
-
-def machine_info(ctx: moderngl.Context) -> dict[str, str]:
-    cpu = platform.processor() or "?"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    memory = "?"
-    try:
-        kib = int(Path("/proc/meminfo").read_text().split()[1])
-        memory = f"{kib / 2**20:.0f} GiB"
-    except (OSError, IndexError, ValueError):
-        pass
-    import numpy
-    import trimesh
-
-    commit = "?"
-    try:
-        root = Path(__file__).resolve().parents[2]
-        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
-                                capture_output=True, text=True, check=False).stdout.strip() or "?"
-    except OSError:
-        pass
-    return {
-        "CPU": f"{cpu}, {os.cpu_count()} logical cores, {memory} RAM",
-        "OS": f"{platform.platform()}",
-        "OpenGL": f"{ctx.info.get('GL_RENDERER')}; {ctx.info.get('GL_VERSION')}",
-        "Python": f"{platform.python_version()}, numpy {numpy.__version__}, "
-                  f"trimesh {trimesh.__version__}, moderngl {moderngl.__version__}, "
-                  f"f3d {f3d_version() or 'not installed'}",
-        "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "unset (llvmpipe uses every core)"),
-        "commit": commit,
-        "load average at start": " ".join(f"{v:.2f}" for v in os.getloadavg()),
-    }
 
 
 def _frame_table(rows: list[FrameRow]) -> str:
