@@ -124,10 +124,15 @@ def test_core_imports_nothing_above_it() -> None:
 
 
 def test_options_import_no_celviewer_module() -> None:
-    """The settings tree is the bottom layer: core, sessions, the CLI and the app build on it."""
+    """The settings tree is the bottom layer: core, sessions, the CLI and the app build on it.
+    It is a package (declare, tree, table); its modules import only each other."""
     _, raw = _graph()
-    assert [target for target, _ in raw["celviewer.options"]
-            if target.startswith("celviewer")] == []
+    outside = [f"{name} imports {target}" for name, imports in raw.items()
+               if name == "celviewer.options" or name.startswith("celviewer.options.")
+               for target, _ in imports
+               if target.startswith("celviewer") and not (
+                   target == "celviewer.options" or target.startswith("celviewer.options."))]
+    assert outside == []
 
 
 def test_no_module_is_over_700_lines() -> None:

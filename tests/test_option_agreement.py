@@ -263,17 +263,21 @@ def test_lookups_for_the_window() -> None:
 
 
 def test_options_import_nothing_from_celviewer() -> None:
-    """options sits below core: core, sessions, the CLI and the app build on it."""
+    """options sits below core: core, sessions, the CLI and the app build on it. It is a
+    package, whose modules import nothing from celviewer outside it."""
     import ast
 
     import celviewer.options
 
-    tree = ast.parse(Path(celviewer.options.__file__).read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom):
-            assert not (node.module or "").startswith("celviewer"), node.module
-        elif isinstance(node, ast.Import):
-            assert not any(alias.name.startswith("celviewer") for alias in node.names)
+    for path in Path(celviewer.options.__file__).parent.glob("*.py"):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                module = node.module or ""
+                assert not module.startswith("celviewer") or \
+                    module.startswith("celviewer.options"), (path.name, module)
+            elif isinstance(node, ast.Import):
+                assert not any(alias.name.startswith("celviewer") for alias in node.names)
 
 
 def test_the_default_ramp_is_the_article_preset() -> None:

@@ -1,0 +1,314 @@
+"""How an option is declared: the ``Spec`` each field carries (``opt``), the checks of
+composite values, and the parsers of command-line text."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+Vec3 = tuple[float, float, float]
+
+
+Color3 = tuple[float, float, float]
+
+
+Color4 = tuple[float, float, float, float]
+
+
+ShadingMode = Literal["flat", "cel", "textured"]
+
+
+LightingPath = Literal["pixel", "vertex"]
+
+
+CombineMode = Literal["max", "sum"]
+
+
+OutlineMethod = Literal["silhouette", "backface", "hull"]
+
+
+HullUnits = Literal["screen", "world"]
+
+
+Projection = Literal["perspective", "orthographic"]
+
+
+WindowAntialias = Literal["msaa2", "fxaa", "export"]
+
+
+LightKind = Literal["directional", "point"]
+
+
+UpAxis = Literal["+y", "-y", "+z", "-z", "+x", "-x"]
+
+
+#: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
+RampInterpolation = Literal["constant", "linear", "ease"]
+
+
+#: A ramp stop: position in 0..1 along N.L, and its colour.
+RampStop = tuple[float, tuple[float, float, float]]
+
+
+#: The GPU path keeps lights in a fixed-size uniform array.
+MAX_LIGHTS = 64
+
+
+#: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).
+MAX_COORDINATE = 1e6
+
+
+#: Largest image side, for exports and screenshots.
+MAX_IMAGE_SIDE = 16384
+
+
+#: A ramp's texel count (article 2.2.1 uses 16).
+MIN_TEXELS = 2
+
+
+MAX_TEXELS = 256
+
+
+#: The article's ramp (2.2.1): 1x16 texels in three tones, as ``(length, grey)`` runs. The
+#: default ramp and ``core.ramp``'s "article" preset are both built from it.
+ARTICLE_RAMP_RUNS: tuple[tuple[int, float], ...] = ((4, 0.2), (6, 0.5), (6, 1.0))
+
+
+class OptionError(ValueError):
+    """A value of the wrong type or out of range; ``str()`` is the problem, without the
+    file or flag it came from (the caller adds those)."""
+
+
+def article_texels() -> list[Color3]:
+    """The default ramp: the article's three tones, as ``RampSettings.texels``."""
+    return [(grey, grey, grey) for length, grey in ARTICLE_RAMP_RUNS for _ in range(length)]
+
+
+def article_stops() -> list[RampStop]:
+    """The same ramp as constant stops, one at each band's start."""
+    starts = [sum(length for length, _ in ARTICLE_RAMP_RUNS[:k]) for k in range(3)]
+    return [(start / 16, (grey,) * 3)
+            for start, (_, grey) in zip(starts, ARTICLE_RAMP_RUNS, strict=True)]
+
+
+Bounds = tuple[float, float]
+
+
+_UNIT: Bounds = (0.0, 1.0)
+
+
+_COORDINATES: Bounds = (-MAX_COORDINATE, MAX_COORDINATE)
+
+
+def colour_problem(value: tuple[float, ...], valid: Bounds = _UNIT) -> str | None:
+    low, high = valid
+    if all(math.isfinite(v) and low <= v <= high for v in value):
+        return None
+    return f"must have components in {low:g}..{high:g}, got {list(value)}"
+
+
+def vector_problem(value: tuple[float, ...], valid: Bounds = _COORDINATES) -> str | None:
+    """Coordinates within ``valid``, written as ``+-high`` (the range is symmetric)."""
+    low, high = valid
+    if all(math.isfinite(v) and low <= v <= high for v in value):
+        return None
+    return f"must have coordinates within +-{high:g}, got {list(value)}"
+
+
+def size_problem(value: tuple[int, int], valid: Bounds) -> str | None:
+    width, height = value
+    low, high = int(valid[0]), int(valid[1])
+    if low <= width <= high and low <= height <= high:
+        return None
+    return f"must be between {low}x{low} and {high}x{high}, got {width}x{height}"
+
+
+def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
+    """The checks ``core.ramp.Ramp`` makes, worded as it words them."""
+    count = len(texels)
+    if count < MIN_TEXELS or count > MAX_TEXELS:
+        plural = "texel" if count == 1 else "texels"
+        return (f"are not usable: the ramp has {count} {plural}; a ramp needs {MIN_TEXELS} "
+                f"to {MAX_TEXELS}")
+    for k, texel in enumerate(texels):
+        for value in texel:
+            if not math.isfinite(value):
+                return f"are not usable: ramp texel {k} is {float(value)}, not a finite number"
+            if not valid[0] <= value <= valid[1]:
+                return (f"are not usable: ramp texel {k} has value {value:g}, outside "
+                        f"{valid[0]:g}..{valid[1]:g}")
+    return None
+
+
+def stops_problem(stops: list[RampStop], valid: Bounds = _UNIT) -> str | None:
+    """Stops may come in any order (the bake sorts them); none means explicit texels."""
+    if len(stops) > MAX_TEXELS:
+        return f"must be at most {MAX_TEXELS} stops, got {len(stops)}"
+    for k, (position, colour) in enumerate(stops):
+        if not (math.isfinite(position) and valid[0] <= position <= valid[1]):
+            return f"must have positions in 0..1, got stop {k} at {position!r}"
+        if not all(math.isfinite(c) and valid[0] <= c <= valid[1] for c in colour):
+            return f"must have colour components in 0..1, got stop {k} coloured {list(colour)}"
+    return None
+
+
+def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
+    return "must not contain a NUL character" if value and "\0" in value else None
+
+
+def _range_problem(value: float, low: float, high: float, unit: str) -> str | None:
+    if -1e308 <= value <= 1e308 and math.isfinite(value) and low <= value <= high:
+        return None
+    return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r:.60}"
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One declared field. ``name`` is its dotted path ("outline.width", "lights.radius"
+    for every light)."""
+
+    name: str = ""
+    default: Any = None
+    cli: str | None = None
+    help: str = ""
+    metavar: str | None = None
+    #: Text to value for the CLI, for values that are not a plain scalar.
+    parse: Callable[[str], Any] | None = None
+    #: The accepted range: of the value, or of each component where ``check`` is given.
+    valid: tuple[float, float] | None = None
+    gui: tuple[float, float] | None = None
+    unit: str = ""
+    choices: tuple[Any, ...] | None = None
+    #: The choices the window offers, where fewer than the valid ones.
+    gui_choices: tuple[Any, ...] | None = None
+    #: How a refusal names the choices, where the choice list reads badly ("0, 2 or 4").
+    choices_text: str | None = None
+    #: The check of a composite value: ``check(value, valid)``.
+    check: Callable[[Any, Any], str | None] | None = None
+    hint: Any = None
+
+    @property
+    def valid_range(self) -> tuple[float, float]:
+        """What is accepted (of each component, for a composite); unbounded where only
+        finiteness is required."""
+        return self.valid or (-math.inf, math.inf)
+
+    @property
+    def gui_range(self) -> tuple[float, float]:
+        """The slider's range: the declared GUI range, else the valid one."""
+        bounds = self.gui or self.valid
+        if bounds is None:
+            raise LookupError(f"{self.name} declares no range")
+        return bounds
+
+    @property
+    def gui_items(self) -> tuple[Any, ...]:
+        """The choices the window offers, in its order."""
+        items = self.gui_choices or self.choices
+        if items is None:
+            raise LookupError(f"{self.name} declares no choices")
+        return items
+
+    def problem(self, value: Any) -> str | None:
+        """Why ``value`` (already of the field's type) is unusable, or None."""
+        if self.choices is not None:
+            if value in self.choices and type(value) is type(self.choices[0]):
+                return None
+            if self.choices_text:
+                return f"must be {self.choices_text}, got {value!r:.60}"
+            names = ", ".join(repr(c) for c in self.choices)
+            return f"must be one of {names} (invalid choice: {value!r:.60})"
+        if self.check is not None:  # composites: ``valid`` is then each component's range
+            return self.check(value, self.valid)
+        if self.valid is not None:
+            return _range_problem(value, self.valid[0], self.valid[1], self.unit)
+        if isinstance(value, float) and not math.isfinite(value):
+            return f"must be a finite number{' of ' + self.unit if self.unit else ''}, " \
+                   f"got {value!r:.60}"
+        return None
+
+
+def opt(default: Any = None, *, factory: Callable[[], Any] | None = None, **declaration: Any) \
+        -> Any:
+    """A dataclass field with its declaration (see ``Spec``) in the metadata."""
+    metadata = {"spec": Spec(default=factory() if factory else default, **declaration)}
+    if factory is not None:
+        return field(default_factory=factory, metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
+    parts = [p for p in text.replace(" ", "").split(",") if p]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()  # refused below, with the same sentence
+    if len(values) != count:
+        raise ValueError(f"{what} needs {count} comma-separated numbers, got {text!r:.60}")
+    return values
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"WxH"`` to ``(W, H)``."""
+    try:
+        w_text, h_text = text.lower().split("x")
+        size = int(w_text), int(h_text)
+    except ValueError:
+        raise ValueError(f"size must look like 800x600, got {text!r:.60}") from None
+    problem = size_problem(size, (1, MAX_IMAGE_SIDE))  # export.size's declaration
+    if problem:
+        raise ValueError(f"size {problem}")
+    return size
+
+
+def parse_color(text: str) -> Color4:
+    """``#rrggbb``, ``#rrggbbaa``, ``R,G,B`` or ``R,G,B,A`` (0..1) to RGBA."""
+    text = text.strip()
+    if text.startswith("#"):
+        digits = text[1:]
+        if len(digits) not in (6, 8) or any(c not in "0123456789abcdefABCDEF" for c in digits):
+            raise ValueError(f"colour must look like #rrggbb, got {text!r:.60}")
+        values = [int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2)]
+    else:
+        parts = text.split(",")
+        values = list(_floats(text, len(parts), "colour"))
+        if len(values) not in (3, 4):
+            raise ValueError(f"colour needs 3 or 4 numbers, got {text!r:.60}")
+    if len(values) == 3:
+        values.append(1.0)
+    colour = (values[0], values[1], values[2], values[3])
+    problem = colour_problem(colour)
+    if problem:
+        raise ValueError(f"colour {problem}")
+    return colour
+
+
+def parse_stops(text: str) -> list[RampStop]:
+    """``"P:COLOR,P:COLOR"``: each COLOR ``#rrggbb``, a grey, or ``R G B`` (0..1)."""
+    stops: list[RampStop] = []
+    for part in (p for p in text.split(",") if p.strip()):
+        position_text, sep, colour_text = part.partition(":")
+        try:
+            position = float(position_text)
+            if colour_text.strip().startswith("#"):
+                colour = parse_color(colour_text)[:3]
+            else:
+                values = [float(v) for v in colour_text.split()]
+                colour = tuple(values * 3 if len(values) == 1 else values)
+            if not sep or len(colour) != 3:
+                raise ValueError
+        except ValueError:
+            raise ValueError(f"ramp stops must look like 0:#303030,0.5:#909090 (position:colour"
+                             f"), got {part.strip()!r}") from None
+        stops.append((position, (colour[0], colour[1], colour[2])))
+    problem = stops_problem(stops)
+    if problem:
+        raise ValueError(f"stops {problem}")
+    return stops
+
+
+def parse_view(text: str) -> tuple[float, float]:
+    azimuth, elevation = _floats(text, 2, "view")
+    return azimuth, elevation
