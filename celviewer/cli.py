@@ -74,6 +74,10 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
                         help="orbit the default camera, in degrees")
     parser.add_argument("--session", metavar="FILE", help="start from a saved session")
+    parser.add_argument("--look", metavar="NAME|FILE.json",
+                        help="a look preset (article, nehe37, threejs-three-tone, "
+                             "threejs-five-tone, mtoon, anime) or a saved look file: shading, "
+                             "ramp, light colours and outline; flags given with it win")
 
 
 def _checked(parse: Any) -> Any:
@@ -122,6 +126,11 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
                 Path(args.mesh).resolve():
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
         settings.mesh.path = args.mesh
+    if args.look:
+        from celviewer.look import apply_look, look_from_spec
+
+        name, look = look_from_spec(args.look)
+        settings = apply_look(settings, look, name)
     for option in cli_options():
         value = getattr(args, "opt_" + "_".join(option.path))
         if value is not None:

@@ -108,6 +108,10 @@ def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
     return None
 
 
+def optional_colour_problem(value: tuple[float, ...] | None, valid: Bounds = _UNIT) -> str | None:
+    return None if value is None else colour_problem(value, valid)  # None: "not set"
+
+
 def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
     return "must not contain a NUL character" if value and "\0" in value else None
 
@@ -246,14 +250,41 @@ def parse_color(text: str) -> Color4:
     return colour
 
 
+def parse_optional_color(text: str) -> Color4 | None:
+    """A colour as :func:`parse_color` reads it, or ``none`` for "not set"."""
+    return None if text.strip().lower() == "none" else parse_color(text)
+
+
 def parse_view(text: str) -> tuple[float, float]:
     azimuth, elevation = _floats(text, 2, "view")
     return azimuth, elevation
 
 
+def _light_keys(text: str) -> dict[str, Any]:
+    """The ``;color=#rrggbb;intensity=K`` keys after a light's coordinates (R,G,B also does:
+    the light's check words its range as everywhere else)."""
+    keys: dict[str, Any] = {}
+    for part in filter(str.strip, text.split(";")):
+        key, equals, value = (p.strip() for p in part.partition("="))
+        try:
+            if equals and key.lower() == "intensity":
+                keys["intensity"] = float(value)
+            elif equals and key.lower() in ("color", "colour"):
+                keys["color"] = (parse_color(value)[:3] if value.startswith("#")
+                                 else _floats(value, 3, "a light's colour"))
+            else:
+                raise ValueError(f"a light's keys are color=#rrggbb and intensity=K, got {part!r}")
+        except ValueError as error:
+            raise ValueError(str(error) if key.lower() != "intensity" else
+                             f"a light's intensity must be a number, got {value!r}") from None
+    return keys
+
+
 def parse_light(text: str) -> Light:
-    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space)."""
+    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space), each optionally followed by
+    ``;color=#rrggbb;intensity=K``."""
     kind, _, rest = text.partition(":")
+    rest, _, key_text = rest.partition(";")
     kind = kind.strip().lower()
     if kind in ("dir", "directional"):
         light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
@@ -262,6 +293,7 @@ def parse_light(text: str) -> Light:
         light = Light(kind="point", vector=(x, y, z), radius=r)
     else:
         raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r}")
+    light = dataclasses.replace(light, **_light_keys(key_text))
     problem = light_problem(light)
     if problem:
         raise ValueError(f"light {problem[0]} {problem[1]}")
@@ -281,12 +313,15 @@ class Light:
                        valid=_COORDINATES, gui=(-20.0, 20.0))
     radius: float = opt(2.0, valid=(0.0, MAX_COORDINATE), gui=(0.02, 50.0))
     enabled: bool = opt(True)
+    #: Colour and intensity scale this light's N.L (per channel) before the ramp lookup.
+    color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=_UNIT)
+    intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0))
 
 
 def light_problem(light: Light) -> tuple[str, str] | None:
     """What makes a light unusable as a whole, as ``(field, problem)``: each field's own
     check, then a directional light without a direction or a point light without reach."""
-    for name in ("kind", "vector", "radius"):
+    for name in ("kind", "vector", "radius", "color", "intensity"):
         problem = LIGHT_SPECS[name].problem(getattr(light, name))
         if problem:
             return name, problem
@@ -322,6 +357,38 @@ class ShadingSettings:
                                unit="pixels",
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
+    shade_color: Color4 | None = opt(None, cli="--shade-color", parse=parse_optional_color,
+                                     metavar="COLOR", check=optional_colour_problem, valid=_UNIT,
+                                     help="MToon's shade colour: dark bands take it, the brightest "
+                                          "the lit colour (none: ramp x colour, the article's)")
+
+
+@dataclass
+class HighlightSettings:
+    """A hard-edged specular band where N.H >= 1 - size (Blinn's half vector), per light."""
+
+    size: float = opt(0.0, cli="--highlight", metavar="SIZE", valid=(0.0, 1.0), gui=(0.0, 0.2),
+                      help="specular band where N.H >= 1 - SIZE (0 turns it off)")
+    color: Color4 = opt((1.0, 1.0, 1.0, 1.0), cli="--highlight-color", parse=parse_color,
+                        metavar="COLOR", check=colour_problem, valid=_UNIT,
+                        help="colour of the highlight band")
+    softness: float = opt(0.0, cli="--highlight-softness", metavar="PX", valid=(0.0, 64.0),
+                          unit="pixels", help="soften the highlight's edge over PX pixels")
+
+
+@dataclass
+class RimSettings:
+    """A band where N.V < width: MToon's rim (rimColor, rimLightingMix)."""
+
+    width: float = opt(0.0, cli="--rim", metavar="WIDTH", valid=(0.0, 1.0), gui=(0.0, 0.6),
+                       help="rim band where N.V < WIDTH (0 turns it off)")
+    color: Color4 = opt((1.0, 1.0, 1.0, 1.0), cli="--rim-color", parse=parse_color,
+                        metavar="COLOR", check=colour_problem, valid=_UNIT,
+                        help="colour of the rim band")
+    softness: float = opt(0.0, cli="--rim-softness", metavar="PX", valid=(0.0, 64.0),
+                          unit="pixels", help="blend the rim's inner edge over this many pixels")
+    light_mix: float = opt(0.0, cli="--rim-light-mix", metavar="0..1", valid=(0.0, 1.0),
+                           help="0: the rim shows all round; 1: only where a light reaches")
 
 
 @dataclass
@@ -397,6 +464,8 @@ class Settings:
     ramp: RampSettings = field(default_factory=RampSettings)
     lights: list[Light] = field(default_factory=lambda: [Light()])
     outline: OutlineSettings = field(default_factory=OutlineSettings)
+    highlight: HighlightSettings = field(default_factory=HighlightSettings)
+    rim: RimSettings = field(default_factory=RimSettings)
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)

@@ -24,7 +24,9 @@ from celviewer.options import (
     to_dict,
 )
 
-SESSION_VERSION = 1
+#: 2 added the look terms: ``shading.shade_color``, the ``highlight`` and ``rim`` sections and
+#: each light's ``color`` and ``intensity``. Their defaults draw what version 1 drew.
+SESSION_VERSION = 2
 #: A session is a few kilobytes; refuse to read anything absurdly large into memory.
 MAX_SESSION_BYTES = 64 * 1024 * 1024
 SESSION_FORMAT = "celviewer-session"
@@ -66,9 +68,31 @@ def _read_session_json(source: Path) -> dict[str, Any]:
     return migrate(data, version)
 
 
+def _from_1(data: dict[str, Any]) -> dict[str, Any]:
+    """Version 1 to 2: the new look terms, written out at the values that draw what version
+    1 drew (no shade colour, no highlight, no rim, white lights of intensity 1); the
+    sections left out take their defaults."""
+    data = dict(data)
+    shading = data.get("shading")
+    if isinstance(shading, dict) and "shade_color" not in shading:
+        data["shading"] = {**shading, "shade_color": None}
+    lights = data.get("lights")
+    if isinstance(lights, list):
+        data["lights"] = [{"color": [1.0, 1.0, 1.0], "intensity": 1.0, **light}
+                          if isinstance(light, dict) else light for light in lights]
+    return data
+
+
+#: version -> the step that makes its data the next version's.
+_MIGRATIONS = {1: _from_1}
+
+
 def migrate(data: dict[str, Any], version: int) -> dict[str, Any]:
-    """Session data of ``version`` as the current version reads it. Version 1 is the
-    current one; a schema change bumps ``SESSION_VERSION`` and adds its step here."""
+    """Session data of ``version`` as the current version reads it, one step at a time; a
+    schema change bumps ``SESSION_VERSION`` and adds its step to ``_MIGRATIONS``."""
+    while version < SESSION_VERSION:
+        data = _MIGRATIONS[version](data)
+        version += 1
     return data
 
 

@@ -10,6 +10,7 @@ all three or refused by all three, and refused with the same sentence.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 import math
@@ -37,7 +38,8 @@ from celviewer.session import SESSION_FORMAT, SESSION_VERSION, load_session
 
 #: Options with no flag of their own that the CLI still writes: through --light
 #: (every light field but ``enabled``) and --view.
-_THROUGH_LIGHT = ("lights.kind", "lights.vector", "lights.radius")
+_THROUGH_LIGHT = ("lights.kind", "lights.vector", "lights.radius", "lights.color",
+                  "lights.intensity")
 _THROUGH_VIEW = ("camera.azimuth", "camera.elevation")
 #: The CLI spells light kinds its own way (dir:, point:), so it refuses an unknown kind
 #: with its own syntax sentence.
@@ -78,6 +80,9 @@ def boundary_values(declared: Spec) -> list[Any]:
                 grey * (MAX_TEXELS + 1), [(0.0, 0.0, 0.0), (1.0, 1.0, 1.0)],
                 [(0.5, 0.5, 0.5), (_above(1.0), 0.5, 0.5)], [(0.5, 0.5, 0.5), (-0.0, 0.5, -1.0)],
                 [(0.5, math.nan, 0.5), (0.5, 0.5, 0.5)]]
+    if declared.name == "shading.shade_color":  # an optional colour: unset, or each edge
+        as_set = dataclasses.replace(declared, name="", default=(0.5, 0.5, 0.5, 1.0))
+        return [None, *boundary_values(as_set)]
     if isinstance(default, tuple):  # colours and vectors: each component at each edge
         values = []
         for component in _numbers(declared):
@@ -150,7 +155,9 @@ def cli_arguments(name: str, value: Any) -> list[str] | None:
         else:
             return [f"--light={light.kind}:{','.join(map(_number_text, light.vector))}"]
         prefix = "point" if light.kind == "point" else "dir"
-        return [f"--light={prefix}:{','.join(map(_number_text, coordinates))}"]
+        keys = (f";color={','.join(map(_number_text, light.color))}"
+                f";intensity={_number_text(light.intensity)}")
+        return [f"--light={prefix}:{','.join(map(_number_text, coordinates))}{keys}"]
     if name in _THROUGH_VIEW:
         view = (value, 0.0) if name == "camera.azimuth" else (0.0, value)
         return [f"--view={','.join(map(_number_text, view))}"]
@@ -158,6 +165,8 @@ def cli_arguments(name: str, value: Any) -> list[str] | None:
     if name not in flags or name == "ramp.source":
         return None  # --ramp reads the named ramp; a session stores its texels instead
     flag = flags[name]
+    if value is None:
+        return [f"{flag}=none"]
     if isinstance(value, bool):
         return [flag if value else "--no-" + flag.removeprefix("--")]
     if isinstance(value, tuple) and name == "export.size":

@@ -1,4 +1,4 @@
-"""Session files: the release's own sessions load; version 1 needs no migration."""
+"""Session files: the release's own sessions load; the current version needs no migration."""
 
 from __future__ import annotations
 
@@ -18,10 +18,10 @@ def test_the_default_scene_loads_with_its_paths_next_to_it() -> None:
     assert settings.mesh.path == str(DEFAULT_SCENE.parent.resolve() / "spot.obj")
 
 
-def test_version_1_is_current_and_migrates_to_itself() -> None:
-    assert SESSION_VERSION == 1
+def test_version_2_is_current_and_migrates_to_itself() -> None:
+    assert SESSION_VERSION == 2
     data = json.loads(DEFAULT_SCENE.read_text())
-    assert migrate(dict(data), 1) == data
+    assert migrate(dict(data), 2) == data
 
 
 def test_a_saved_session_loads_back_the_same(tmp_path: Path) -> None:

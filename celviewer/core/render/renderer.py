@@ -22,12 +22,20 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.look_terms import (
+    LookTerms,
+    VertexLookBuffers,
+    write_light_colors,
+    write_look_uniforms,
+)
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
     pack_lights,
     vertex_shade,
+    vertex_shade_rgb,
     vertex_terms,
+    vertex_view_terms,
 )
 from celviewer.core.shading.outline import all_in_front, outline_candidates
 from celviewer.options import Settings
@@ -70,26 +78,31 @@ class MeshVariant:
     directional_lights: int = 1
     positional_lights: int = 0
     combine_sum: bool = False
+    #: The terms beyond the article (look_terms.py); all off draws today's program.
+    look: LookTerms = field(default_factory=LookTerms)
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
-           packed: PackedLights, combine_sum: bool) -> MeshVariant:
+           packed: PackedLights, combine_sum: bool, look: LookTerms | None = None) \
+            -> MeshVariant:
         """The variant for these settings, with every choice that cannot matter left
         at its default so that equal pictures share one program."""
         if mode == "flat":
             return cls(lit=False, vertex_color=vertex_color, directional_lights=0)
+        look = look or LookTerms()
         textured = mode == "textured"
         if per_vertex:  # the CPU lit and combined the vertices already
             return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
-                       band_softness=band_softness, directional_lights=0)
+                       band_softness=band_softness, directional_lights=0, look=look)
         positional = packed.positional_count
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
                    directional_lights=packed.count - positional, positional_lights=positional,
-                   combine_sum=combine_sum and packed.count > 1)
+                   combine_sum=combine_sum and packed.count > 1, look=look)
 
     @property
     def position_varying(self) -> bool:
-        return self.lit and not self.per_vertex and self.positional_lights > 0
+        return self.lit and not self.per_vertex and (self.positional_lights > 0
+                                                     or self.look.view_terms)
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
@@ -98,7 +111,7 @@ class MeshVariant:
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
-        return lines
+        return lines + self.look.defines()
 
 
 def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
@@ -178,6 +191,8 @@ class _MeshBuffers:
     mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
     #: Made on the first per-vertex frame with a positional light.
     vertex_terms: VertexTerms | None = None
+    #: The per-vertex look terms' buffers (coloured shade, N.H and N.V), made on first use.
+    look: VertexLookBuffers | None = None
     #: Radius about the origin (where the loader centres meshes) of a sphere holding every
     #: vertex, for the outline's in-front test.
     radius: float = 0.0
@@ -403,7 +418,7 @@ class Renderer:
             mode, per_vertex=shading.lighting == "vertex",
             vertex_color=buffers is not None and buffers.mesh.colors is not None,
             band_softness=float(shading.band_softness) > 0.0, packed=packed,
-            combine_sum=shading.combine == "sum")
+            combine_sum=shading.combine == "sum", look=LookTerms.of(settings, packed))
 
     def _release_mesh(self) -> None:
         if self._buffers is None:
@@ -411,6 +426,8 @@ class Renderer:
         b = self._buffers
         b.release_vaos()
         b.release_outline_index()
+        if b.look is not None:
+            b.look.release()
         for vao in (b.vao_backface, b.vao_silhouette, b.vao_hull):
             vao.release()
         for buffer in b.buffers:
@@ -455,8 +472,8 @@ class Renderer:
     # --- per-frame state --------------------------------------------------------------------
 
     def _sync_lights(self, settings: Settings) -> PackedLights:
-        key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled)
-                    for light in settings.lights)
+        key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled,
+                     tuple(light.color), light.intensity) for light in settings.lights)
         if key != self._lights_key:
             self._lights_key = key
             self._packed_lights = pack_lights(settings.lights)
@@ -475,6 +492,41 @@ class Renderer:
                              self._buffers.vertex_terms)
         self._buffers.shade_buffer.write(shade.tobytes())
         self._shade_key = key
+
+    def _sync_vertex_look(self, settings: Settings, variant: MeshVariant, packed: PackedLights,
+                          eye: np.ndarray) -> None:
+        """Per-vertex path with look terms: the shade per channel (coloured lights) and the
+        view terms (highlight, rim), recomputed when the lights or the camera change."""
+        if not (variant.look.light_colors or variant.look.view_terms):
+            return
+        buffers = self._buffers
+        assert buffers is not None
+        mesh = buffers.mesh
+        if buffers.look is None:
+            buffers.look = VertexLookBuffers(self.ctx, len(mesh.positions))
+        look = buffers.look
+        if packed.positional_count and buffers.vertex_terms is None:
+            buffers.vertex_terms = vertex_terms(mesh.positions, mesh.normals)
+        if variant.look.light_colors:
+            target = look.buffer("shade_rgb")
+            buffers.attributes["in_shade_rgb"] = (target, "3f")
+            key = (self._lights_key, settings.shading.combine)
+            if key != look.shade_key:
+                shade = vertex_shade_rgb(mesh.positions, mesh.normals, packed,
+                                         settings.shading.combine, buffers.vertex_terms)
+                target.write(shade.tobytes())
+                look.shade_key = key
+        if variant.look.view_terms:
+            target = look.buffer("view_terms")
+            buffers.attributes["in_view_terms"] = (target, "2f")
+            orthographic = settings.camera.projection == "orthographic"
+            key = (self._lights_key, tuple(eye), tuple(settings.camera.target), orthographic)
+            if key != look.view_key:
+                toward = eye - np.asarray(settings.camera.target) if orthographic else eye
+                terms = vertex_view_terms(mesh.positions, mesh.normals, packed, toward,
+                                          orthographic, buffers.vertex_terms)
+                target.write(terms.tobytes())
+                look.view_key = key
 
     # --- drawing ----------------------------------------------------------------------------
 
@@ -511,10 +563,16 @@ class Renderer:
         variant = self._variant(settings, packed)
         program = self._mesh_program(variant)
         if variant.per_vertex:
-            self._sync_vertex_shade(settings, packed)
+            if not variant.look.light_colors:
+                self._sync_vertex_shade(settings, packed)
+            self._sync_vertex_look(settings, variant, packed, matrices.eye)
         elif variant.lit and self._program_lights.get(variant) != self._lights_key:
             write_light_uniforms(program, packed)
+            if variant.look.light_colors:
+                write_light_colors(program, packed)
             self._program_lights[variant] = self._lights_key
+        if variant.lit:
+            write_look_uniforms(program, settings, variant.look, matrices.eye)
         program["u_view_projection"].write(view_projection)
         _set(program, "u_base_color", tuple(shading.base_color))
         _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))

@@ -11,6 +11,7 @@ formulas per pixel; at a vertex the two paths agree.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -25,6 +26,9 @@ class PackedLights:
 
     vectors: np.ndarray  # (L, 4) float32: xyz unit direction or position, w 0/1 point flag
     params: np.ndarray  # (L, 4) float32: x radius
+    #: (L, 3) float32: the light's colour times its intensity, the per-channel factor on N.L.
+    colors: np.ndarray = dataclasses.field(
+        default_factory=lambda: np.zeros((0, 3), dtype=np.float32))
 
     @property
     def count(self) -> int:
@@ -34,13 +38,19 @@ class PackedLights:
     def positional_count(self) -> int:
         return int(np.count_nonzero(self.vectors[:, 3] == 1.0))
 
+    @property
+    def tinted(self) -> bool:
+        """Whether any light is not white of intensity 1: only then is the shade a colour."""
+        return bool(len(self.colors)) and not bool(np.all(self.colors == 1.0))
+
 
 def pack_lights(lights: Sequence[Light]) -> PackedLights:
     """Normalise directions (the article insists) and drop disabled lights."""
-    vectors, params = [], []
+    vectors, params, colors = [], [], []
     for light in lights:
         if not light.enabled:
             continue
+        colour = [float(c) * float(light.intensity) for c in light.color]
         vector = np.asarray(light.vector, dtype=np.float64)
         if light.kind == "directional":
             length = np.linalg.norm(vector)
@@ -51,10 +61,12 @@ def pack_lights(lights: Sequence[Light]) -> PackedLights:
         else:
             vectors.append([*vector, 1.0])
             params.append([max(float(light.radius), 0.0), 0.0, 0.0, 0.0])
+        colors.append(colour)
     if len(vectors) > MAX_LIGHTS:
-        vectors, params = vectors[:MAX_LIGHTS], params[:MAX_LIGHTS]
+        vectors, params, colors = vectors[:MAX_LIGHTS], params[:MAX_LIGHTS], colors[:MAX_LIGHTS]
     return PackedLights(np.array(vectors, dtype=np.float32).reshape(-1, 4),
-                        np.array(params, dtype=np.float32).reshape(-1, 4))
+                        np.array(params, dtype=np.float32).reshape(-1, 4),
+                        np.array(colors, dtype=np.float32).reshape(-1, 3))
 
 
 @dataclass(frozen=True)
@@ -149,3 +161,76 @@ def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLight
         else:
             np.maximum(total, shade, out=total)
     return np.clip(total, 0.0, 1.0, out=total)
+
+
+# --- the look terms (coloured lights, highlight, rim), per vertex ------------------------------
+
+
+def _light_shades(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
+                  terms: VertexTerms | None):
+    """Each light's ``max(dot(N, L), 0)`` at every vertex, with the light's index, directional
+    lights first (the order every path combines them in)."""
+    order = np.argsort(packed.vectors[:, 3], kind="stable")
+    for index in order:
+        vector, params = packed.vectors[index], packed.params[index]
+        if vector[3] == 1.0:
+            if terms is None:
+                terms = vertex_terms(positions, normals)
+            shade = positional_shade(positions, normals, terms, vector[:3], float(params[0]))
+        else:
+            shade = np.maximum(normals @ vector[:3].astype(normals.dtype), 0.0)
+        yield int(index), shade.astype(np.float32, copy=False)
+
+
+def vertex_shade_rgb(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
+                     combine: CombineMode = "max", terms: VertexTerms | None = None) \
+        -> np.ndarray:
+    """The shade coordinate per colour channel, (N, 3) float32: each light's N.L times its
+    colour and intensity (``packed.colors``), combined per channel by the brightest or by the
+    clamped sum. White lights of intensity 1 give :func:`vertex_shade` in every channel."""
+    normals = np.asarray(normals, dtype=np.float32)
+    total = np.zeros((len(positions), 3), dtype=np.float32)
+    for index, shade in _light_shades(positions, normals, packed, terms):
+        contribution = shade[:, None] * packed.colors[index][None, :]
+        if combine == "sum":
+            total += contribution
+        else:
+            np.maximum(total, contribution, out=total)
+    return np.clip(total, 0.0, 1.0, out=total)
+
+
+def view_vectors(positions: np.ndarray, eye: np.ndarray, orthographic: bool) -> np.ndarray:
+    """Unit vectors from each vertex toward the camera: one direction for an orthographic
+    camera (``eye`` is then that direction), else toward the eye position."""
+    if orthographic:
+        direction = np.asarray(eye, dtype=np.float32)
+        return np.broadcast_to(direction / np.linalg.norm(direction), positions.shape)
+    to_eye = np.asarray(eye, dtype=np.float32) - positions
+    length = np.linalg.norm(to_eye, axis=1, keepdims=True)
+    return to_eye / np.maximum(length, 1e-12)
+
+
+def vertex_view_terms(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
+                      eye: np.ndarray, orthographic: bool, terms: VertexTerms | None = None) \
+        -> np.ndarray:
+    """(N, 2) float32 per vertex: the largest Blinn N.H over the lights that reach the vertex
+    (0 where none does), and N.V. The fragment shader thresholds the interpolated values
+    (N.H >= 1 - size: highlight; N.V < width: rim), as the article thresholds the
+    interpolated N.L with its ramp."""
+    positions = np.asarray(positions, dtype=np.float32)
+    normals = np.asarray(normals, dtype=np.float32)
+    view = view_vectors(positions, eye, orthographic)
+    out = np.zeros((len(positions), 2), dtype=np.float32)
+    out[:, 1] = np.einsum("ij,ij->i", normals, view)
+    for index, shade in _light_shades(positions, normals, packed, terms):
+        vector = packed.vectors[index]
+        if vector[3] == 1.0:
+            to_light = vector[:3] - positions
+            to_light /= np.maximum(np.linalg.norm(to_light, axis=1, keepdims=True), 1e-12)
+        else:
+            to_light = np.broadcast_to(vector[:3], positions.shape)
+        half = to_light + view
+        half /= np.maximum(np.linalg.norm(half, axis=1, keepdims=True), 1e-12)
+        n_dot_h = np.where(shade > 0.0, np.einsum("ij,ij->i", normals, half), 0.0)
+        np.maximum(out[:, 0], n_dot_h, out=out[:, 0])
+    return out

@@ -8,8 +8,10 @@
 //   VERTEX_COLOR    the mesh's own colours are the albedo
 //   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
 //   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, COMBINE_SUM: see lighting.glsl
+//   LIGHT_COLORS, SHADE_COLOR, HIGHLIGHT, RIM, VIEW_TERMS: see look.glsl
 
 #include "lighting.glsl"
+#include "look.glsl"
 
 uniform vec4 u_base_color;
 uniform sampler2D u_ramp;
@@ -25,7 +27,15 @@ in vec3 v_position;
 in vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
+#ifdef LIGHT_COLORS
+in vec3 v_shade_rgb;
+#else
 in float v_shade;
+#endif
+#ifdef VIEW_TERMS
+// x: the largest N.H over the lights reaching the vertex; y: N.V (lights.vertex_view_terms).
+in vec2 v_view_terms;
+#endif
 #endif
 #ifdef TEXTURED
 in vec2 v_uv;
@@ -63,22 +73,61 @@ void main() {
     vec3 albedo = u_base_color.rgb;
 #endif
 #ifdef LIT
+#if !defined(PER_VERTEX) || defined(VIEW_TERMS)
 #ifdef PER_VERTEX
-    float shade = v_shade;
+    vec3 normal = vec3(0.0);
 #else
     // The inside of an open mesh faces away: light it as seen.
     vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
-#ifdef POSITION_VARYING
-    float shade = combined_shade(v_position, normal);
-#else
-    float shade = combined_shade(vec3(0.0), normal);
 #endif
+#ifdef POSITION_VARYING
+    vec3 position = v_position;
+#else
+    vec3 position = vec3(0.0);
+#endif
+#endif
+#ifdef LIGHT_COLORS
+#ifdef PER_VERTEX
+    vec3 shade = v_shade_rgb;
+#else
+    vec3 shade = combined_shade_rgb(position, normal);
+#endif
+    // Each channel takes its own texel: one ramp, three coordinates.
+    vec3 tone = vec3(ramp_tone(shade.r).r, ramp_tone(shade.g).g, ramp_tone(shade.b).b);
+    float reach = max(max(shade.r, shade.g), shade.b);
+#else
+#ifdef PER_VERTEX
+    float shade = v_shade;
+#else
+    float shade = combined_shade(position, normal);
 #endif
     vec3 tone = ramp_tone(shade);
+    float reach = shade;
+#endif
 #ifdef TEXTURED
     albedo = texture(u_texture, v_uv).rgb;
 #endif
+#ifdef SHADE_COLOR
+    albedo = mix(u_shade_color.rgb, albedo, tone);
+#else
     albedo *= tone;
+#endif
+#ifdef HIGHLIGHT
+#ifdef PER_VERTEX
+    float highlight = band_from(v_view_terms.x, 1.0 - u_highlight_size, u_highlight_softness);
+#else
+    float highlight = combined_highlight(position, normal, view_vector(position));
+#endif
+    albedo = mix(albedo, u_highlight_color.rgb, highlight * u_highlight_color.a);
+#endif
+#ifdef RIM
+#ifdef PER_VERTEX
+    float n_dot_v = v_view_terms.y;
+#else
+    float n_dot_v = dot(normal, view_vector(position));
+#endif
+    albedo = mix(albedo, u_rim_color.rgb, rim_amount(n_dot_v, reach) * u_rim_color.a);
+#endif
 #endif
     f_color = vec4(albedo, 1.0);
 }

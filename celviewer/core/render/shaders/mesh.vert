@@ -15,8 +15,17 @@ in vec3 in_normal;
 out vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
+#ifdef LIGHT_COLORS
+in vec3 in_shade_rgb;
+out vec3 v_shade_rgb;
+#else
 in float in_shade;
 out float v_shade;
+#endif
+#ifdef VIEW_TERMS
+in vec2 in_view_terms;
+out vec2 v_view_terms;
+#endif
 #endif
 #ifdef TEXTURED
 in vec2 in_uv;
@@ -32,7 +41,14 @@ void main() {
     v_normal = in_normal;
 #endif
 #ifdef PER_VERTEX
+#ifdef LIGHT_COLORS
+    v_shade_rgb = in_shade_rgb;
+#else
     v_shade = in_shade;
+#endif
+#ifdef VIEW_TERMS
+    v_view_terms = in_view_terms;
+#endif
 #endif
 #ifdef TEXTURED
     v_uv = in_uv;

@@ -1,0 +1,125 @@
+"""The look terms' side of the renderer: which ``#define``s they need, their uniforms, and
+the per-vertex buffers of the CPU path.
+
+The terms (``shaders/look.glsl``): coloured lights, MToon's shade colour, a Blinn highlight
+band and a rim band. Each is compiled in only when its setting asks for it, so a frame
+without them runs today's program and costs what it did.
+
+Where the definitions come from:
+- Shade colour: VRM MToon 1.0 (``VRMC_materials_mtoon``) mixes ``shadeColorFactor`` and the
+  lit colour by the shading value; here the ramp value is that shading value.
+- Rim: MToon's ``rimColor`` shown where ``1 - N.V`` is large (``rimFresnelPower``,
+  ``rimLift`` shape it), faded by ``rimLightingMix`` toward the lit side; here a hard band
+  N.V < width with an optional soft edge, and ``light_mix`` as rimLightingMix.
+- Highlight: Unity Toon Shader's "high colour", a hard-edged Blinn specular (N.H against a
+  size threshold), per light.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from celviewer.core.shading.lights import PackedLights
+from celviewer.options import Settings
+
+
+@dataclass(frozen=True)
+class LookTerms:
+    """The look terms a frame draws with; all False is the article's picture."""
+
+    light_colors: bool = False
+    shade_color: bool = False
+    highlight: bool = False
+    rim: bool = False
+
+    @classmethod
+    def of(cls, settings: Settings, packed: PackedLights) -> LookTerms:
+        return cls(light_colors=packed.tinted,
+                   shade_color=settings.shading.shade_color is not None,
+                   highlight=float(settings.highlight.size) > 0.0,
+                   rim=float(settings.rim.width) > 0.0)
+
+    @property
+    def view_terms(self) -> bool:
+        return self.highlight or self.rim
+
+    def defines(self) -> list[str]:
+        flags = {"LIGHT_COLORS": self.light_colors, "SHADE_COLOR": self.shade_color,
+                 "HIGHLIGHT": self.highlight, "RIM": self.rim, "VIEW_TERMS": self.view_terms}
+        return [f"#define {name}" for name, on in flags.items() if on]
+
+
+def _set(program: moderngl.Program, name: str, value: object) -> None:
+    if name in program:
+        program[name].value = value
+
+
+def write_light_colors(program: moderngl.Program, packed: PackedLights) -> None:
+    """``u_directional_color`` and ``u_positional_color`` in the order of the light arrays."""
+    point = packed.vectors[:, 3] == 1.0
+    for name, chosen in (("u_directional_color", ~point), ("u_positional_color", point)):
+        colours = packed.colors[chosen]
+        if len(colours) and name in program:
+            program[name].write(np.ascontiguousarray(colours, dtype="f4").tobytes())
+
+
+def eye_uniform(settings: Settings, eye: np.ndarray) -> tuple[float, float, float, float]:
+    """``u_eye``: the eye position, or for an orthographic camera the unit direction toward
+    it (every view ray is parallel)."""
+    if settings.camera.projection == "orthographic":
+        direction = np.asarray(eye, dtype=np.float64) - np.asarray(settings.camera.target)
+        direction /= max(float(np.linalg.norm(direction)), 1e-12)
+        return (float(direction[0]), float(direction[1]), float(direction[2]), 0.0)
+    return (float(eye[0]), float(eye[1]), float(eye[2]), 1.0)
+
+
+def write_look_uniforms(program: moderngl.Program, settings: Settings, terms: LookTerms,
+                        eye: np.ndarray) -> None:
+    """The per-frame uniforms of the terms ``terms`` compiled in."""
+    if terms.shade_color:
+        _set(program, "u_shade_color", tuple(settings.shading.shade_color or (0, 0, 0, 1)))
+    if terms.highlight:
+        highlight = settings.highlight
+        _set(program, "u_highlight_color", tuple(highlight.color))
+        _set(program, "u_highlight_size", float(highlight.size))
+        _set(program, "u_highlight_softness", float(highlight.softness))
+    if terms.rim:
+        rim = settings.rim
+        _set(program, "u_rim_color", tuple(rim.color))
+        _set(program, "u_rim_width", float(rim.width))
+        _set(program, "u_rim_softness", float(rim.softness))
+        _set(program, "u_rim_light_mix", float(rim.light_mix))
+    if terms.view_terms:
+        _set(program, "u_eye", eye_uniform(settings, eye))
+
+
+class VertexLookBuffers:
+    """The CPU path's extra per-vertex data, made on first use: the shade per channel
+    (coloured lights) and (max N.H, N.V) for the highlight and rim."""
+
+    def __init__(self, ctx: moderngl.Context, vertex_count: int) -> None:
+        self.ctx = ctx
+        self.count = max(vertex_count, 1)
+        self.shade_rgb: moderngl.Buffer | None = None
+        self.view_terms: moderngl.Buffer | None = None
+        self.shade_key: tuple | None = None
+        self.view_key: tuple | None = None
+
+    def buffer(self, name: str) -> moderngl.Buffer:
+        """``shade_rgb`` (3 floats a vertex) or ``view_terms`` (2), reserved on first use."""
+        existing = getattr(self, name)
+        if existing is None:
+            floats = 3 if name == "shade_rgb" else 2
+            existing = self.ctx.buffer(reserve=self.count * 4 * floats, dynamic=True)
+            setattr(self, name, existing)
+        return existing
+
+    def release(self) -> None:
+        for name in ("shade_rgb", "view_terms"):
+            buffer = getattr(self, name)
+            if buffer is not None:
+                buffer.release()
+                setattr(self, name, None)
