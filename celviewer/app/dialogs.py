@@ -41,6 +41,8 @@ _DIALOGS: dict[str, tuple[DialogKind, str, list[str] | None]] = {
     "ramp_save": ("save", "Save the ramp", _RAMPS),
     "session_load": ("open", "Load a session", ["Sessions", "*.json"]),
     "session_save": ("save", "Save the session", ["Sessions", "*.json"]),
+    "look_load": ("open", "Load a look", ["Looks", "*.json"]),
+    "look_save": ("save", "Save the look", ["Looks", "*.json"]),
     "screenshot_folder": ("folder", "Screenshot folder", None),
 }
 

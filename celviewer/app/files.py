@@ -1,5 +1,5 @@
 """Files of every kind the user opens or saves from the GUI: whatever is dropped or
-typed (mesh, texture, ramp or session), ramp files and session files.
+typed (mesh, texture, ramp, session or look), ramp, session and look files.
 
 Functions of the panels' state and the window's commands, like the panels;
 every failure becomes an error banner naming the file, never an exception.
@@ -16,6 +16,7 @@ from celviewer.app.state import UiState
 from celviewer.core.errors import CelviewerError
 from celviewer.core.io import SUPPORTED_EXTENSIONS
 from celviewer.core.shading.ramp import Ramp, load_ramp, save_ramp
+from celviewer.look import LOOK_PRESETS, apply_look, load_look, save_look
 from celviewer.session import load_session, save_session
 
 
@@ -30,10 +31,12 @@ def open_any(state: UiState, commands: Commands, path: str) -> None:
         load_ramp_file(state, path)
     elif kind == "session":
         load_session_file(state, commands, path)
+    elif kind == "look":
+        load_look_file(state, path)
     else:
         known = " ".join(SUPPORTED_EXTENSIONS)
         state.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
-                             "ramps: .png .txt .json; sessions: .json).")
+                             "ramps: .png .txt .json; sessions and looks: .json).")
 
 
 def load_ramp_file(state: UiState, path: str) -> None:
@@ -90,6 +93,36 @@ def save_session_file(state: UiState, path: str) -> None:
         return
     state.session_path = str(target)
     state.messages.info(f"Saved session {target}")
+
+
+def apply_look_preset(state: UiState, name: str) -> None:
+    state.settings = apply_look(state.settings, LOOK_PRESETS[name], name)
+    state.ramp_replaced()
+    state.messages.info(f"Look: {name}")
+
+
+def load_look_file(state: UiState, path: str) -> None:
+    """Apply a look file: shading, ramp, light colours, outline; the mesh and camera stay."""
+    source = Path(path).expanduser()
+    try:
+        state.settings = apply_look(state.settings, load_look(source), source.name)
+    except CelviewerError as error:
+        state.messages.error(str(error))
+        return
+    state.ramp_replaced()
+    state.messages.info(f"Loaded look {source.name}")
+
+
+def save_look_file(state: UiState, path: str) -> None:
+    target = Path(path).expanduser()
+    if target.suffix.lower() != ".json":
+        target = target.with_suffix(".json")
+    try:
+        save_look(state.settings, target)
+    except OSError as error:
+        state.messages.error(f"{target.name}: cannot be written ({error.strerror}).")
+        return
+    state.messages.info(f"Saved look {target}")
 
 
 def restore_last_session(state: UiState, commands: Commands) -> None:

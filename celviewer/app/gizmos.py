@@ -22,6 +22,17 @@ POINT_COLOUR = (1.0, 0.85, 0.25)
 SUN_COLOUR = (1.0, 0.62, 0.15)
 SELECTED_COLOUR = (1.0, 1.0, 1.0)
 DISABLED_COLOUR = (0.55, 0.55, 0.55)
+
+
+def handle_colour(light: Light) -> tuple[float, float, float]:
+    """A light's handle: grey when off; a coloured light in its own colour; a white one in
+    its kind's colour (yellow point, orange sun), as the handles always were."""
+    if not light.enabled:
+        return DISABLED_COLOUR
+    if tuple(light.color) != (1.0, 1.0, 1.0):
+        red, green, blue = light.color
+        return (float(red), float(green), float(blue))
+    return POINT_COLOUR if light.kind == "point" else SUN_COLOUR
 HANDLE_RADIUS = 6.0
 CIRCLE_SEGMENTS = 96
 
@@ -113,7 +124,7 @@ def build_gizmos(lights: list[Light], view: ViewportView, selected: int | None,
         if light.kind != "point":
             continue
         is_selected = index == selected
-        base = DISABLED_COLOUR if not light.enabled else POINT_COLOUR
+        base = handle_colour(light)
         position = np.asarray(light.vector, dtype=float)
         points, visible = _circle(view, position, view.right, view.up, light.radius)
         if is_selected:
@@ -133,8 +144,7 @@ def build_gizmos(lights: list[Light], view: ViewportView, selected: int | None,
         light = lights[handle.light]
         if handle.part == "radius":
             continue
-        base = DISABLED_COLOUR if not light.enabled else (
-            POINT_COLOUR if light.kind == "point" else SUN_COLOUR)
+        base = handle_colour(light)
         pixel = np.asarray(handle.pixel)
         is_selected = handle.light == selected
         if light.kind == "directional":

@@ -61,7 +61,7 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
 
 # --- dropped files ------------------------------------------------------------------------------
 
-FileKind = Literal["mesh", "texture", "ramp", "session"]
+FileKind = Literal["mesh", "texture", "ramp", "session", "look"]
 
 
 def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | None:
@@ -69,7 +69,7 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
 
     By extension, with two ambiguities settled by content: a PNG one pixel high or
     wide is a ramp (article 2.2.1's 1x16 map), any other image a texture; a JSON
-    file is a session if it says so, otherwise a ramp.
+    file is a session or a look if it says so, otherwise a ramp.
     """
     suffix = Path(path).suffix.lower()
     if suffix in mesh_suffixes:
@@ -81,6 +81,8 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
             head = Path(path).expanduser().read_text(encoding="utf-8", errors="replace")[:4096]
         except OSError:
             return "ramp"  # the ramp loader reports the problem, naming the file
+        if '"celviewer-look"' in head:
+            return "look"
         return "session" if '"celviewer-session"' in head else "ramp"
     if suffix in IMAGE_SUFFIXES:
         if suffix == ".png" and _is_strip(path):

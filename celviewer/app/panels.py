@@ -24,7 +24,9 @@ from celviewer.app.input import (
     ViewportView,
     light_handles,
 )
+from celviewer.app.look_panel import draw_look_section
 from celviewer.app.option_widgets import (
+    apply_gui_value,
     checkbox_option,
     colour_option,
     combo_option,
@@ -261,10 +263,25 @@ def _draw_lights_section(state: UiState, actions: Actions) -> None:
             else:
                 _refused(state, drag_option(state.settings, "lights.radius", "radius", 0.01,
                                             index=index))
+            _draw_light_colour(state, index)
             imgui.unindent()
         imgui.pop_id()
     if remove is not None:
         commands.remove_light(remove)
+
+
+def _draw_light_colour(state: UiState, index: int) -> None:
+    """The light's colour button and intensity slider (both scale its N.L per channel)."""
+    light = state.settings.lights[index]
+    changed, new = imgui.color_edit3("colour", list(light.color),
+                                     imgui.ColorEditFlags_.no_inputs)
+    if changed:
+        colour = tuple(round(float(c), 4) for c in new)
+        _refused(state, apply_gui_value(state.settings, "lights.color", colour, index))
+    imgui.same_line()
+    imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.5)
+    _refused(state, slider_option(state.settings, "lights.intensity", "intensity", "%.2f",
+                                  index=index))
 
 
 def _draw_outline_section(state: UiState, actions: Actions) -> None:
@@ -362,6 +379,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Ramp", _draw_ramp_section, True),
     ("Shading", _draw_shading_section, True),
     ("Lights", _draw_lights_section, True),
+    ("Look", draw_look_section, True),
     ("Outline", _draw_outline_section, True),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),

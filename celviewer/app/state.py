@@ -32,6 +32,7 @@ class PathFields:
     texture: PathField = field(default_factory=lambda: PathField(
         "texture", "texture image for a mesh with UVs"))
     session: PathField = field(default_factory=lambda: PathField("session", "session.json"))
+    look: PathField = field(default_factory=lambda: PathField("look", "look.json"))
     screenshot_folder: PathField = field(default_factory=lambda: PathField(
         "screenshot_folder", "folder"))
 

@@ -17,12 +17,13 @@ from typing import Any
 from celviewer.options import Settings, from_dict, to_dict
 
 #: The sections of the settings tree that undo covers.
-UNDOABLE_SECTIONS = ("shading", "ramp", "lights", "outline", "view")
+UNDOABLE_SECTIONS = ("shading", "ramp", "lights", "outline", "highlight", "rim", "view")
 
 Snapshot = dict[str, Any]
 
 _SECTION_NAMES = {"shading": "shading", "ramp": "ramp edit", "lights": "light edit",
-                  "outline": "outline", "view": "view options"}
+                  "outline": "outline", "highlight": "highlight", "rim": "rim",
+                  "view": "view options"}
 
 
 def take_snapshot(settings: Settings) -> Snapshot:

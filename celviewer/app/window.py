@@ -351,6 +351,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             "ramp_save": partial(files.save_ramp_file, state),
             "session_load": partial(files.load_session_file, state, self),
             "session_save": partial(files.save_session_file, state),
+            "look_load": partial(files.load_look_file, state),
+            "look_save": partial(files.save_look_file, state),
             "screenshot_folder": state.set_screenshot_folder,
         }
         handlers[purpose](path)

@@ -30,6 +30,7 @@ from celviewer.cli import main
 from celviewer.core.errors import CelviewerError, MeshLoadError
 from celviewer.core.io import load_mesh, preflight, read_mesh
 from celviewer.core.shading.ramp import load_ramp
+from celviewer.look import load_look
 from celviewer.session import load_session
 
 # --- building blocks ---------------------------------------------------------------------------
@@ -163,9 +164,13 @@ def session(**content: object) -> str:
     return json.dumps({"format": "celviewer-session", "version": 1, **content})
 
 
+def look(**content: object) -> str:
+    return json.dumps({"format": "celviewer-look", "version": 1, **content})
+
+
 # --- the corpus --------------------------------------------------------------------------------
 
-Kind = Literal["mesh", "texture", "ramp", "session"]
+Kind = Literal["mesh", "texture", "ramp", "session", "look"]
 Files = dict[str, "bytes | str"]
 
 
@@ -368,6 +373,25 @@ CORPUS: list[Case] = [
     Case("session that is a ramp", "session",
          _files("s.json", '{"format": "celviewer-ramp", "version": 1, "texels": [0, 1]}'),
          "not a celviewer session"),
+    # look files: each refused with one sentence naming the file
+    Case("look that is a session", "look", _files("l.json", session()),
+         "l.json: is not a celviewer look"),
+    Case("look from a newer celviewer", "look",
+         _files("l.json", look().replace('"version": 1', '"version": 7')), "newer celviewer"),
+    Case("look with a bad shade colour", "look",
+         _files("l.json", look(shading={"shade_color": [2, 0, 0, 1]})),
+         "l.json: shading.shade_color must have components in 0..1"),
+    Case("look with the mesh in it", "look", _files("l.json", look(mesh={"path": "a.obj"})),
+         "l.json: has unknown key 'mesh'"),
+    Case("look with a light's position", "look",
+         _files("l.json", look(lights=[{"vector": [0, 0, 1]}])),
+         "lights[0] has unknown key 'vector'"),
+    Case("look with a negative rim", "look", _files("l.json", look(rim={"width": -1})),
+         "rim.width must be between 0 and 1"),
+    Case("look with a text intensity", "look",
+         _files("l.json", look(lights=[{"intensity": "bright"}])),
+         "lights[0].intensity must be a finite number"),
+    Case("look that is not JSON", "look", _files("l.json", "{not json"), "not valid JSON"),
 ]
 
 
@@ -404,6 +428,8 @@ def _open(case: Case, path: Path) -> list[str]:
         return read_mesh(_quad(path.parent), texture=path).warnings
     if case.kind == "ramp":
         load_ramp(path)
+    elif case.kind == "look":
+        load_look(path)
     else:
         load_session(path)
     return []
@@ -415,7 +441,8 @@ def _argv(case: Case, path: Path, out: Path) -> list[str]:
     return {"mesh": ["render", str(path), *common],
             "texture": ["render", quad, "--texture", str(path), *common],
             "ramp": ["render", quad, "--ramp", str(path), *common],
-            "session": ["render", "--session", str(path), *common]}[case.kind]
+            "session": ["render", "--session", str(path), *common],
+            "look": ["render", quad, "--look", str(path), *common]}[case.kind]
 
 
 def _check_sentence(message: str, name: str, fragment: str) -> None:

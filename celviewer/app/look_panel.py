@@ -1,0 +1,90 @@
+"""The panel's Look section: the look presets, Save look / Load look, and the terms beyond
+the article (shade colour, highlight band, rim band). Widgets come from the declarations
+in ``celviewer.options``; a look is applied through ``celviewer.look``."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from imgui_bundle import imgui
+
+from celviewer.app import files
+from celviewer.app.option_widgets import apply_gui_value, colour_option, slider_option
+from celviewer.app.widgets import tooltip
+from celviewer.look import LOOK_PRESETS
+
+if TYPE_CHECKING:
+    from celviewer.app.actions import Actions
+    from celviewer.app.state import UiState
+
+#: The shade colour the checkbox starts from: UniVRM MToon's default _ShadeColor.
+DEFAULT_SHADE_COLOUR = (0.97, 0.81, 0.86, 1.0)
+
+
+def _refused(state: UiState, problem: str | None) -> None:
+    if problem:
+        state.messages.error(f"{problem}.")
+
+
+def draw_look_section(state: UiState, actions: Actions) -> None:
+    _draw_presets(state)
+    _draw_files(state, actions)
+    imgui.separator()
+    _draw_terms(state)
+
+
+def _draw_presets(state: UiState) -> None:
+    imgui.text("Presets")
+    for position, name in enumerate(LOOK_PRESETS):
+        if position % 3:
+            imgui.same_line()
+        if imgui.button(name):
+            files.apply_look_preset(state, name)
+    tooltip("A look: shading, ramp, light colours and outline (the mesh and camera stay)")
+
+
+def _draw_files(state: UiState, actions: Actions) -> None:
+    field = state.fields.look
+    clicked = field.draw(("Load", "Save"), state.native_dialogs)
+    if clicked == "Load":
+        files.load_look_file(state, field.path)
+    elif clicked == "Save":
+        files.save_look_file(state, field.path)
+    elif clicked == "browse":
+        imgui.open_popup("look_browse")
+    if imgui.begin_popup("look_browse"):
+        if imgui.selectable("Load a look...", False)[0]:
+            actions.commands.browse("look_load")
+        if imgui.selectable("Save the look as...", False)[0]:
+            actions.commands.browse("look_save")
+        imgui.end_popup()
+
+
+def _draw_terms(state: UiState) -> None:
+    settings = state.settings
+    shade = settings.shading.shade_color
+    changed, on = imgui.checkbox("shade colour", shade is not None)
+    tooltip("MToon's shade colour: dark bands take it, the brightest band the lit colour")
+    if changed:
+        _refused(state, apply_gui_value(settings, "shading.shade_color",
+                                        DEFAULT_SHADE_COLOUR if on else None))
+    if settings.shading.shade_color is not None:
+        imgui.same_line()
+        _refused(state, colour_option(settings, "shading.shade_color", "##shade"))
+    _refused(state, slider_option(settings, "highlight.size", "highlight", "%.3f"))
+    tooltip("A hard specular band where N.H >= 1 - size (0: off)")
+    if settings.highlight.size > 0:
+        imgui.indent()
+        _refused(state, colour_option(settings, "highlight.color", "highlight colour"))
+        _refused(state, slider_option(settings, "highlight.softness", "highlight softness",
+                                      "%.1f"))
+        imgui.unindent()
+    _refused(state, slider_option(settings, "rim.width", "rim", "%.3f"))
+    tooltip("A band where N.V < width (0: off)")
+    if settings.rim.width > 0:
+        imgui.indent()
+        _refused(state, colour_option(settings, "rim.color", "rim colour"))
+        _refused(state, slider_option(settings, "rim.softness", "rim softness", "%.1f"))
+        _refused(state, slider_option(settings, "rim.light_mix", "rim light mix", "%.2f"))
+        tooltip("0: all round; 1: only where a light reaches")
+        imgui.unindent()
