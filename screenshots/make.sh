@@ -20,3 +20,12 @@ out="screenshots"
 "$cel" render "$meshes/meshes/spot.obj" --texture "$meshes/meshes/spot_texture.png" --mode textured \
     -o "$out/spot-warm-cool.png" --size 400x300 --view 140,15 --light dir:0.3,0.7,-0.6 \
     --ramp warm-cool --outline 5 --force
+
+# Looks: five presets on Spot, side by side.
+for look in article nehe37 threejs-five-tone mtoon anime; do
+    "$cel" render "$meshes/meshes/spot.obj" --texture "$meshes/meshes/spot_texture.png" \
+        --mode textured --look "$look" --view 140,15 --light dir:0.3,0.7,-0.6 \
+        -o "/tmp/celviewer-look-$look.png" --size 240x240 --force
+done
+convert /tmp/celviewer-look-{article,nehe37,threejs-five-tone,mtoon,anime}.png +append \
+    "$out/looks.png"

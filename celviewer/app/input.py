@@ -55,7 +55,7 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("Wheel while dragging a light", "Change its radius"),
     ("Drag the square on a radius", "Change the radius"),
     ("Drag a sun handle on the ball", "Turn a directional light"),
-    ("Drop a file on the window", "Open a mesh, texture, ramp or session"),
+    ("Drop a file on the window", "Open a mesh, texture, ramp, session or look"),
 )
 
 

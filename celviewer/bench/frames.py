@@ -40,6 +40,8 @@ class Variant:
     lights: int = 1
     outline: str | None = None
     msaa: int = 4
+    #: The look terms beyond the article: highlight, rim and shade colour (look_terms.py).
+    look: bool = False
 
     def settings(self) -> Settings:
         settings = Settings()
@@ -50,6 +52,10 @@ class Variant:
         if self.outline is not None:
             settings.outline.method = self.outline  # type: ignore[assignment]
         settings.view.msaa = self.msaa
+        if self.look:
+            settings.highlight.size = 0.03
+            settings.rim.width = 0.25
+            settings.shading.shade_color = (0.55, 0.45, 0.7, 1.0)
         return settings
 
     @property
@@ -70,6 +76,8 @@ VARIANTS: dict[str, Variant] = {v.key: v for v in (
     Variant("8L/vx", lighting="vertex", lights=8),
     Variant("cel/px ms0", msaa=0),
     Variant("+backface ms0", outline="backface", msaa=0),
+    Variant("+look", look=True),
+    Variant("+look ms0", look=True, msaa=0),
 )}
 
 #: What the target "cel + ramp + one light + the article's outline" means here.

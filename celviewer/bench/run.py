@@ -53,7 +53,8 @@ REAL_FILE_MIN_BYTES = 1_000_000
 FULL_KEYS = tuple(VARIANTS)
 MID_KEYS = ("cel/px", "textured", "+backface", "+silhouette")
 BUMPY_KEYS = ("cel/px", "+backface", "+silhouette", "+hull")
-LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0")
+LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0", "+look",
+              "+look ms0")
 HUGE_KEYS = ("cel/px ms0", "+backface ms0")
 REAL_KEYS = ("cel/px", "textured", "+silhouette")
 QUICK_KEYS = ("cel/px", "+backface", "+silhouette")
@@ -420,6 +421,11 @@ def _targets(results: Results) -> list[list[object]]:
             if plain_no_msaa:
                 rows.append([f"  for scale: our plain draw without MSAA vs f3d, {entry.mesh}",
                              f"{plain_no_msaa / f3d:.2f}x", "—", "—"])
+    for row in (r for r in results.frames if {"cel/px", "+look"} <= set(r.cells)):
+        value = row.cells["+look"].seconds / row.cells["cel/px"].seconds
+        rows.append([f"highlight + rim + shade colour vs the plain cel frame, {row.mesh}, "
+                     f"{size_text(row.size)}, MSAA 4", f"{value:.2f}x", "≤ 1.1x",
+                     "holds" if value <= 1.1 else "misses"])
     ramp = [e for e in results.edits if e.edit == "ramp texel"]
     if ramp:
         worst = max(ramp, key=lambda e: e.share_of_frame)
