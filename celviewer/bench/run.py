@@ -184,6 +184,8 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
             if triangles == args.target_size and args.run_targets and args.plan != "all":
                 plan = [(size, tuple(k for k in keys if k not in TARGET_KEYS))
                         for size, keys in plan]
+            picked = args.variants or VARIANTS  # --variants: only those columns
+            plan = [(size, tuple(k for k in keys if k in picked)) for size, keys in plan]
             plan = [(size, keys) for size, keys in plan if keys]
             if not plan:
                 continue
@@ -203,6 +205,9 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
             results.errors.append(f"{path.name}: not measured ({error})")
             continue
         for size, keys in frame_plan(mesh.triangle_count, "real", args.resolutions, args.plan):
+            keys = tuple(k for k in keys if k in (args.variants or VARIANTS))
+            if not keys:
+                continue
             say(f"frames: {path.name} at {size_text(size)}")
             results.frames += measure_mesh(ctx, mesh, path.stem, [size], keys, args.frames)
 
@@ -616,6 +621,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
                         help=f"run only these sections: {','.join(SECTIONS)},huge")
+    parser.add_argument("--variants", type=_list_of(str), default=None, metavar="LIST",
+                        help="frame-table columns to measure, e.g. cel/px,+look (default all)")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
     parser.add_argument("--all", action="store_true",

@@ -34,13 +34,22 @@ class LookTerms:
     shade_color: bool = False
     highlight: bool = False
     rim: bool = False
+    #: A softened highlight or rim edge (takes a derivative per pixel).
+    soft_edges: bool = False
+    #: The view vector needs the surface point (a perspective camera): one more varying.
+    eye_position: bool = False
 
     @classmethod
     def of(cls, settings: Settings, packed: PackedLights) -> LookTerms:
+        highlight = float(settings.highlight.size) > 0.0
+        rim = float(settings.rim.width) > 0.0
+        soft = (highlight and settings.highlight.softness > 0) or \
+            (rim and settings.rim.softness > 0)
         return cls(light_colors=packed.tinted,
                    shade_color=settings.shading.shade_color is not None,
-                   highlight=float(settings.highlight.size) > 0.0,
-                   rim=float(settings.rim.width) > 0.0)
+                   highlight=highlight, rim=rim, soft_edges=soft,
+                   eye_position=(highlight or rim)
+                   and settings.camera.projection == "perspective")
 
     @property
     def view_terms(self) -> bool:
@@ -48,7 +57,8 @@ class LookTerms:
 
     def defines(self) -> list[str]:
         flags = {"LIGHT_COLORS": self.light_colors, "SHADE_COLOR": self.shade_color,
-                 "HIGHLIGHT": self.highlight, "RIM": self.rim, "VIEW_TERMS": self.view_terms}
+                 "HIGHLIGHT": self.highlight, "RIM": self.rim, "VIEW_TERMS": self.view_terms,
+                 "SOFT_EDGES": self.soft_edges}
         return [f"#define {name}" for name, on in flags.items() if on]
 
 

@@ -13,7 +13,7 @@ internal multisampled framebuffer that is resolved into the target.
 from __future__ import annotations
 
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import moderngl
@@ -93,7 +93,8 @@ class MeshVariant:
         textured = mode == "textured"
         if per_vertex:  # the CPU lit and combined the vertices already
             return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
-                       band_softness=band_softness, directional_lights=0, look=look)
+                       band_softness=band_softness, directional_lights=0,
+                       look=replace(look, eye_position=False))
         positional = packed.positional_count
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
                    directional_lights=packed.count - positional, positional_lights=positional,
@@ -102,7 +103,7 @@ class MeshVariant:
     @property
     def position_varying(self) -> bool:
         return self.lit and not self.per_vertex and (self.positional_lights > 0
-                                                     or self.look.view_terms)
+                                                     or self.look.eye_position)
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,

@@ -10,6 +10,7 @@
 //   RIM           a band where N.V < width, faded toward the lit side by a light mix
 //                 (MToon's rimColor and rimLightingMix)
 //   VIEW_TERMS    HIGHLIGHT or RIM: the view vector is needed
+//   SOFT_EDGES    the highlight's or the rim's edge is softened over some pixels
 
 #ifdef LIGHT_COLORS
 #if DIRECTIONAL_LIGHTS > 0
@@ -48,13 +49,16 @@ vec3 combined_shade_rgb(vec3 position, vec3 normal) {
 uniform vec4 u_shade_color;
 #endif
 
-// 1 at and above ``edge``, 0 below; with a softness, a ramp ``softness`` pixels wide.
+// 1 at and above ``edge``, 0 below; with a softness, a ramp ``softness`` pixels wide. Only
+// the SOFT_EDGES variant takes the derivative, which llvmpipe pays for on every pixel.
 float band_from(float value, float edge, float softness) {
-    if (softness <= 0.0) {
-        return value >= edge ? 1.0 : 0.0;
+#ifdef SOFT_EDGES
+    if (softness > 0.0) {
+        float width = max(fwidth(value) * softness, 1e-6);
+        return smoothstep(edge - 0.5 * width, edge + 0.5 * width, value);
     }
-    float width = max(fwidth(value) * softness, 1e-6);
-    return smoothstep(edge - 0.5 * width, edge + 0.5 * width, value);
+#endif
+    return value >= edge ? 1.0 : 0.0;
 }
 
 #ifdef VIEW_TERMS
