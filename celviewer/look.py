@@ -73,7 +73,8 @@ def _look(*, texels: list[list[float]], source: str, shading: dict[str, Any] | N
           highlight: dict[str, Any] | None = None, rim: dict[str, Any] | None = None,
           outline: dict[str, Any] | None = None) -> Look:
     """A complete look: what it does not name takes the defaults, so applying a preset
-    replaces every part of the previous look."""
+    replaces every part of the previous look. ``source`` names the ramp as the ramp editor
+    shows it: a ramp preset's name where the texels are that preset's, else "look:NAME"."""
     base = to_dict(Settings())
     return {
         "shading": {**{key: base["shading"][key] for key in SHADING_KEYS}, **(shading or {})},
@@ -93,25 +94,25 @@ def _presets() -> dict[str, Look]:
         "article": _look(texels=article, source="article"),
         # NeHe lesson 37's Shader.txt: 32 floats, 4 x 0.2, 10 x 0.5, 18 x 1.0; black outline
         # of width 3 (the lesson's glLineWidth).
-        "nehe37": _look(texels=_grey_texels((4, 0.2), (10, 0.5), (18, 1.0)), source="nehe37",
+        "nehe37": _look(texels=_grey_texels((4, 0.2), (10, 0.5), (18, 1.0)), source="nehe",
                         outline={"width": 3.0, "color": [0.0, 0.0, 0.0, 1.0]}),
         # three.js MeshToonMaterial with a three- and a five-texel gradientMap, nearest
         # sampled (see _three_js_tones for the values).
-        "threejs-three-tone": _look(texels=_three_js_tones(3), source="threejs-three-tone"),
-        "threejs-five-tone": _look(texels=_three_js_tones(5), source="threejs-five-tone"),
+        "threejs-three-tone": _look(texels=_three_js_tones(3), source="look:threejs-three-tone"),
+        "threejs-five-tone": _look(texels=_three_js_tones(5), source="look:threejs-five-tone"),
         # VRM MToon: lerp(shadeColorFactor, litColor, shading), with shadingToonyFactor 0.9
         # and shadingShiftFactor 0 putting one sharp edge just past N.L = 0: one dark texel,
         # one half-way texel, then lit. Shade colour: UniVRM's MToon default _ShadeColor
         # (0.97, 0.81, 0.86). Rim: a pale rimColor where 1 - N.V is large (fresnel power 5
         # reaches half at N.V ~ 0.13), mixed with the lighting (rimLightingMixFactor 1).
-        "mtoon": _look(texels=_grey_texels((1, 0.0), (1, 0.5), (14, 1.0)), source="mtoon",
+        "mtoon": _look(texels=_grey_texels((1, 0.0), (1, 0.5), (14, 1.0)), source="look:mtoon",
                        shading={"base_color": [1.0, 1.0, 1.0, 1.0],
                                 "shade_color": [0.97, 0.81, 0.86, 1.0]},
                        rim={"width": 0.15, "color": [1.0, 0.95, 0.9, 1.0], "light_mix": 1.0}),
         # An anime look after Unity Toon Shader's base colour / 1st shade colour / high colour /
         # rim light: two tones (a cool shade colour below half, the lit colour above), a small
         # hard white highlight and a white rim on the lit side.
-        "anime": _look(texels=_grey_texels((8, 0.0), (8, 1.0)), source="anime",
+        "anime": _look(texels=_grey_texels((8, 0.0), (8, 1.0)), source="look:anime",
                        shading={"shade_color": [0.55, 0.45, 0.7, 1.0]},
                        highlight={"size": 0.015, "color": [1.0, 1.0, 1.0, 1.0]},
                        rim={"width": 0.3, "color": [1.0, 1.0, 1.0, 1.0], "light_mix": 1.0},

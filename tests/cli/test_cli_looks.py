@@ -97,3 +97,14 @@ def test_a_session_keeps_every_look_term(tmp_path):
     save_session(settings, tmp_path / "s.json")
     assert json.loads((tmp_path / "s.json").read_text())["version"] == 2
     assert to_dict(load_session(tmp_path / "s.json")) == to_dict(settings)
+
+
+def test_a_looks_ramp_names_a_ramp_preset_only_when_it_has_its_texels():
+    from celviewer.core.shading.ramp import PRESETS
+
+    for name, look in LOOK_PRESETS.items():
+        source = look["ramp"]["source"]
+        if source in PRESETS:
+            assert [list(t) for t in PRESETS[source].to_settings()] == look["ramp"]["texels"]
+        else:
+            assert source == f"look:{name}"
