@@ -5,7 +5,8 @@ A look file::
 
     {"format": "celviewer-look", "version": 1,
      "shading": {"base_color": [...], "shade_color": [...] or null, "combine": "max", ...},
-     "ramp": {"texels": [[r, g, b], ...], "source": "article"},
+     "ramp": {"texels": [[r, g, b], ...], "source": "article", "stops": [...],
+              "interpolation": "constant"},
      "lights": [{"color": [r, g, b], "intensity": 1.0}, ...],
      "outline": {...}, "highlight": {...}, "rim": {...}}
 
@@ -25,6 +26,8 @@ from typing import Any
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS as RAMP_PRESETS
+from celviewer.core.shading.ramp import Ramp
+from celviewer.core.shading.stops import stops_of_ramp
 from celviewer.core.userfiles import file_name, read_versioned_json
 from celviewer.options import (
     HighlightSettings,
@@ -76,9 +79,13 @@ def _look(*, texels: list[list[float]], source: str, shading: dict[str, Any] | N
     replaces every part of the previous look. ``source`` names the ramp as the ramp editor
     shows it: a ramp preset's name where the texels are that preset's, else "look:NAME"."""
     base = to_dict(Settings())
+    texels = [list(t) for t in Ramp(texels).to_settings()]  # as the ramp holds them
     return {
         "shading": {**{key: base["shading"][key] for key in SHADING_KEYS}, **(shading or {})},
-        "ramp": {"texels": texels, "source": source},
+        "ramp": {"texels": texels, "source": source, "interpolation": "constant",
+                 # the editor's stops: one constant stop per band, baking back to the texels
+                 "stops": [[start, list(colour)] for start, colour
+                           in stops_of_ramp(Ramp(texels))]},
         "lights": [{"color": [1.0, 1.0, 1.0], "intensity": 1.0}],
         "outline": {**to_dict(OutlineSettings()), **(outline or {})},
         "highlight": {**to_dict(HighlightSettings()), **(highlight or {})},
@@ -165,6 +172,9 @@ def apply_look(settings: Settings, look: Look, name: str = "look") -> Settings:
         if not isinstance(value, dict):
             raise LookError(name, f"{section} must be an object")
         _merge(data[section], value, keys or tuple(data[section]), section, name)
+    ramp = look.get("ramp")
+    if isinstance(ramp, dict) and "texels" in ramp and "stops" not in ramp:
+        data["ramp"]["stops"] = []  # texels without stops: an explicit texel list
     try:
         result = convert(data, Settings, "")
     except OptionError as error:

@@ -34,6 +34,10 @@ OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 LightKind = Literal["directional", "point"]
+#: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
+RampInterpolation = Literal["constant", "linear", "ease"]
+#: A ramp stop: position in 0..1 along N.L, and its colour.
+RampStop = tuple[float, tuple[float, float, float]]
 
 #: The GPU path keeps lights in a fixed-size uniform array.
 MAX_LIGHTS = 64
@@ -57,6 +61,13 @@ class OptionError(ValueError):
 def article_texels() -> list[Color3]:
     """The default ramp: the article's three tones, as ``RampSettings.texels``."""
     return [(grey, grey, grey) for length, grey in ARTICLE_RAMP_RUNS for _ in range(length)]
+
+
+def article_stops() -> list[RampStop]:
+    """The same ramp as constant stops, one at each band's start."""
+    starts = [sum(length for length, _ in ARTICLE_RAMP_RUNS[:k]) for k in range(3)]
+    return [(start / 16, (grey,) * 3)
+            for start, (_, grey) in zip(starts, ARTICLE_RAMP_RUNS, strict=True)]
 
 
 # --- composite value checks ----------------------------------------------------------------------
@@ -108,8 +119,16 @@ def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
     return None
 
 
-def optional_colour_problem(value: tuple[float, ...] | None, valid: Bounds = _UNIT) -> str | None:
-    return None if value is None else colour_problem(value, valid)  # None: "not set"
+def stops_problem(stops: list[RampStop], valid: Bounds = _UNIT) -> str | None:
+    """Stops may come in any order (the bake sorts them); none means explicit texels."""
+    if len(stops) > MAX_TEXELS:
+        return f"must be at most {MAX_TEXELS} stops, got {len(stops)}"
+    for k, (position, colour) in enumerate(stops):
+        if not (math.isfinite(position) and valid[0] <= position <= valid[1]):
+            return f"must have positions in 0..1, got stop {k} at {position!r}"
+        if not all(math.isfinite(c) and valid[0] <= c <= valid[1] for c in colour):
+            return f"must have colour components in 0..1, got stop {k} coloured {list(colour)}"
+    return None
 
 
 def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
@@ -250,54 +269,28 @@ def parse_color(text: str) -> Color4:
     return colour
 
 
-def parse_optional_color(text: str) -> Color4 | None:
-    """A colour as :func:`parse_color` reads it, or ``none`` for "not set"."""
-    return None if text.strip().lower() == "none" else parse_color(text)
-
-
-def parse_view(text: str) -> tuple[float, float]:
-    azimuth, elevation = _floats(text, 2, "view")
-    return azimuth, elevation
-
-
-def _light_keys(text: str) -> dict[str, Any]:
-    """The ``;color=#rrggbb;intensity=K`` keys after a light's coordinates (R,G,B also does:
-    the light's check words its range as everywhere else)."""
-    keys: dict[str, Any] = {}
-    for part in filter(str.strip, text.split(";")):
-        key, equals, value = (p.strip() for p in part.partition("="))
+def parse_stops(text: str) -> list[RampStop]:
+    """``"P:COLOR,P:COLOR"``: each COLOR ``#rrggbb``, a grey, or ``R G B`` (0..1)."""
+    stops: list[RampStop] = []
+    for part in (p for p in text.split(",") if p.strip()):
+        position_text, sep, colour_text = part.partition(":")
         try:
-            if equals and key.lower() == "intensity":
-                keys["intensity"] = float(value)
-            elif equals and key.lower() in ("color", "colour"):
-                keys["color"] = (parse_color(value)[:3] if value.startswith("#")
-                                 else _floats(value, 3, "a light's colour"))
+            position = float(position_text)
+            if colour_text.strip().startswith("#"):
+                colour = parse_color(colour_text)[:3]
             else:
-                raise ValueError(f"a light's keys are color=#rrggbb and intensity=K, got {part!r}")
-        except ValueError as error:
-            raise ValueError(str(error) if key.lower() != "intensity" else
-                             f"a light's intensity must be a number, got {value!r}") from None
-    return keys
-
-
-def parse_light(text: str) -> Light:
-    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space), each optionally followed by
-    ``;color=#rrggbb;intensity=K``."""
-    kind, _, rest = text.partition(":")
-    rest, _, key_text = rest.partition(";")
-    kind = kind.strip().lower()
-    if kind in ("dir", "directional"):
-        light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
-    elif kind in ("point", "pos", "positional"):
-        x, y, z, r = _floats(rest, 4, "a point light")
-        light = Light(kind="point", vector=(x, y, z), radius=r)
-    else:
-        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r}")
-    light = dataclasses.replace(light, **_light_keys(key_text))
-    problem = light_problem(light)
+                values = [float(v) for v in colour_text.split()]
+                colour = tuple(values * 3 if len(values) == 1 else values)
+            if not sep or len(colour) != 3:
+                raise ValueError
+        except ValueError:
+            raise ValueError(f"ramp stops must look like 0:#303030,0.5:#909090 (position:colour"
+                             f"), got {part.strip()!r}") from None
+        stops.append((position, (colour[0], colour[1], colour[2])))
+    problem = stops_problem(stops)
     if problem:
-        raise ValueError(f"light {problem[0]} {problem[1]}")
-    return light
+        raise ValueError(f"stops {problem}")
+    return stops
 
 
 # --- the settings tree ---------------------------------------------------------------------------
@@ -305,15 +298,14 @@ def parse_light(text: str) -> Light:
 
 @dataclass
 class Light:
-    """A directional light (``vector`` points toward the light) or a
-    positional light at ``vector`` whose reach ends at ``radius`` (2.3.2)."""
+    """A directional light (``vector`` toward it) or a positional light at ``vector`` reaching
+    ``radius`` (2.3.2); ``color`` x ``intensity`` scales its N.L before the ramp lookup."""
 
     kind: LightKind = opt("directional")
     vector: Vec3 = opt((0.45, 0.55, 0.7), check=vector_problem,
                        valid=_COORDINATES, gui=(-20.0, 20.0))
     radius: float = opt(2.0, valid=(0.0, MAX_COORDINATE), gui=(0.02, 50.0))
     enabled: bool = opt(True)
-    #: Colour and intensity scale this light's N.L (per channel) before the ramp lookup.
     color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=_UNIT)
     intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0))
 
@@ -357,21 +349,20 @@ class ShadingSettings:
                                unit="pixels",
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
-    shade_color: Color4 | None = opt(None, cli="--shade-color", parse=parse_optional_color,
-                                     metavar="COLOR", check=optional_colour_problem, valid=_UNIT,
-                                     help="MToon's shade colour: dark bands take it, the brightest "
-                                          "the lit colour (none: ramp x colour, the article's)")
+    shade_color: Color4 | None = opt(
+        None, cli="--shade-color", metavar="COLOR", valid=_UNIT,
+        parse=lambda text: None if text.strip().lower() == "none" else parse_color(text),
+        check=lambda value, valid: None if value is None else colour_problem(value, valid),
+        help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour)")
 
 
 @dataclass
 class HighlightSettings:
     """A hard-edged specular band where N.H >= 1 - size (Blinn's half vector), per light."""
-
     size: float = opt(0.0, cli="--highlight", metavar="SIZE", valid=(0.0, 1.0), gui=(0.0, 0.2),
                       help="specular band where N.H >= 1 - SIZE (0 turns it off)")
-    color: Color4 = opt((1.0, 1.0, 1.0, 1.0), cli="--highlight-color", parse=parse_color,
-                        metavar="COLOR", check=colour_problem, valid=_UNIT,
-                        help="colour of the highlight band")
+    color: Color4 = opt((1.0,) * 4, cli="--highlight-color", parse=parse_color, metavar="COLOR",
+                        check=colour_problem, valid=_UNIT, help="colour of the highlight band")
     softness: float = opt(0.0, cli="--highlight-softness", metavar="PX", valid=(0.0, 64.0),
                           unit="pixels", help="soften the highlight's edge over PX pixels")
 
@@ -379,25 +370,33 @@ class HighlightSettings:
 @dataclass
 class RimSettings:
     """A band where N.V < width: MToon's rim (rimColor, rimLightingMix)."""
-
     width: float = opt(0.0, cli="--rim", metavar="WIDTH", valid=(0.0, 1.0), gui=(0.0, 0.6),
                        help="rim band where N.V < WIDTH (0 turns it off)")
-    color: Color4 = opt((1.0, 1.0, 1.0, 1.0), cli="--rim-color", parse=parse_color,
-                        metavar="COLOR", check=colour_problem, valid=_UNIT,
-                        help="colour of the rim band")
+    color: Color4 = opt((1.0,) * 4, cli="--rim-color", parse=parse_color, metavar="COLOR",
+                        check=colour_problem, valid=_UNIT, help="colour of the rim band")
     softness: float = opt(0.0, cli="--rim-softness", metavar="PX", valid=(0.0, 64.0),
-                          unit="pixels", help="blend the rim's inner edge over this many pixels")
+                          unit="pixels", help="soften the rim's inner edge over PX pixels")
     light_mix: float = opt(0.0, cli="--rim-light-mix", metavar="0..1", valid=(0.0, 1.0),
                            help="0: the rim shows all round; 1: only where a light reaches")
 
 
 @dataclass
 class RampSettings:
-    """The sharp lighting map: ``texels`` as RGB triples in [0, 1]."""
+    """The sharp lighting map: ``texels`` as RGB triples in [0, 1], what the shader samples.
+    Where ``stops`` are given, ``texels`` are baked from them (``core.shading.stops``);
+    without stops the texels are an explicit list. ``source`` is the label the editor
+    shows ("article", "article (modified)", a file)."""
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
-                      help="a ramp preset name, or a .png, .txt or .json ramp file")
+                      help="a ramp preset name, or a .png, .txt, .json or GIMP .ggr ramp file")
+    stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
+                                metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
+                                help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
+                                     "(baked to the ramp's texels; default: the article's three)")
+    interpolation: RampInterpolation = opt("constant", cli="--ramp-interp",
+                                           help="how ramp stops blend: constant (Blender's "
+                                                "rule: the stop at or below), linear or ease")
 
 
 @dataclass

@@ -10,8 +10,9 @@ import pytest
 from PIL import Image
 
 from celviewer.cli import main
+from celviewer.cli_values import parse_light
 from celviewer.look import LOOK_PRESETS, apply_look, load_look, look_of, save_look
-from celviewer.options import Light, Settings, parse_light, to_dict
+from celviewer.options import Light, Settings, to_dict
 from celviewer.session import load_session, save_session
 
 BASE = ["--size", "64x64", "--msaa", "0", "--outline", "0", "--base-color", "#ffffff",

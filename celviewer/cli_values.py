@@ -1,0 +1,56 @@
+"""Command-line values that are not a declared option of their own: ``--light`` (a whole
+light, with its colour and intensity) and ``--view``. Each is parsed here for syntax, then
+checked by the declarations in ``celviewer.options``, so a value is refused with the
+sentence a session or the window gives."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from celviewer.options import Light, _floats, light_problem, parse_color
+
+
+def parse_view(text: str) -> tuple[float, float]:
+    azimuth, elevation = _floats(text, 2, "view")
+    return azimuth, elevation
+
+
+def _light_keys(text: str) -> dict[str, Any]:
+    """The ``;color=#rrggbb;intensity=K`` keys after a light's coordinates (R,G,B also does:
+    the light's check words its range as everywhere else)."""
+    keys: dict[str, Any] = {}
+    for part in filter(str.strip, text.split(";")):
+        key, equals, value = (p.strip() for p in part.partition("="))
+        try:
+            if equals and key.lower() == "intensity":
+                keys["intensity"] = float(value)
+            elif equals and key.lower() in ("color", "colour"):
+                keys["color"] = (parse_color(value)[:3] if value.startswith("#")
+                                 else _floats(value, 3, "a light's colour"))
+            else:
+                raise ValueError(f"a light's keys are color=#rrggbb and intensity=K, got {part!r}")
+        except ValueError as error:
+            raise ValueError(str(error) if key.lower() != "intensity" else
+                             f"a light's intensity must be a number, got {value!r}") from None
+    return keys
+
+
+def parse_light(text: str) -> Light:
+    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space), each optionally followed by
+    ``;color=#rrggbb;intensity=K``."""
+    kind, _, rest = text.partition(":")
+    rest, _, key_text = rest.partition(";")
+    kind = kind.strip().lower()
+    if kind in ("dir", "directional"):
+        light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
+    elif kind in ("point", "pos", "positional"):
+        x, y, z, r = _floats(rest, 4, "a point light")
+        light = Light(kind="point", vector=(x, y, z), radius=r)
+    else:
+        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r}")
+    light = dataclasses.replace(light, **_light_keys(key_text))
+    problem = light_problem(light)
+    if problem:
+        raise ValueError(f"light {problem[0]} {problem[1]}")
+    return light
