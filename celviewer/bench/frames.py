@@ -166,3 +166,15 @@ def _draw(renderer: Renderer | PlainDraw, framebuffer: moderngl.Framebuffer,
         renderer.render(framebuffer, settings, size)
 
     return draw
+
+
+def look_target_rows(rows: Sequence[FrameRow]) -> list[list[object]]:
+    """The look terms' target rows: ``+look`` against ``cel/px`` (MSAA 4), as (target,
+    measured, limit, verdict)."""
+    found: list[list[object]] = []
+    for row in (r for r in rows if {"cel/px", "+look"} <= set(r.cells)):
+        value = row.cells["+look"].seconds / row.cells["cel/px"].seconds
+        found.append([f"highlight + rim + shade colour vs the plain cel frame, {row.mesh}, "
+                      f"{row.size[0]}x{row.size[1]}, MSAA 4", f"{value:.2f}x", "≤ 1.1x",
+                      "holds" if value <= 1.1 else "misses"])
+    return found

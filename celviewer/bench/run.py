@@ -31,7 +31,7 @@ from celviewer.bench.f3d_compare import (
     measure_frames,
     measure_screenshot,
 )
-from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, measure_mesh
+from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, look_target_rows, measure_mesh
 from celviewer.bench.loading import LoadResult, measure_file, run_worker
 from celviewer.bench.probe import ProbeResult, explain_target
 from celviewer.bench.report import ms, percent, ratio, size_text, table
@@ -204,9 +204,8 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
         except Exception as error:
             results.errors.append(f"{path.name}: not measured ({error})")
             continue
-        for size, keys in frame_plan(mesh.triangle_count, "real", args.resolutions, args.plan):
-            keys = tuple(k for k in keys if k in (args.variants or VARIANTS))
-            if not keys:
+        for size, all_keys in frame_plan(mesh.triangle_count, "real", args.resolutions, args.plan):
+            if not (keys := tuple(k for k in all_keys if k in (args.variants or VARIANTS))):
                 continue
             say(f"frames: {path.name} at {size_text(size)}")
             results.frames += measure_mesh(ctx, mesh, path.stem, [size], keys, args.frames)
@@ -426,11 +425,7 @@ def _targets(results: Results) -> list[list[object]]:
             if plain_no_msaa:
                 rows.append([f"  for scale: our plain draw without MSAA vs f3d, {entry.mesh}",
                              f"{plain_no_msaa / f3d:.2f}x", "—", "—"])
-    for row in (r for r in results.frames if {"cel/px", "+look"} <= set(r.cells)):
-        value = row.cells["+look"].seconds / row.cells["cel/px"].seconds
-        rows.append([f"highlight + rim + shade colour vs the plain cel frame, {row.mesh}, "
-                     f"{size_text(row.size)}, MSAA 4", f"{value:.2f}x", "≤ 1.1x",
-                     "holds" if value <= 1.1 else "misses"])
+    rows += look_target_rows(results.frames)
     ramp = [e for e in results.edits if e.edit == "ramp texel"]
     if ramp:
         worst = max(ramp, key=lambda e: e.share_of_frame)
