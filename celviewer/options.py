@@ -19,7 +19,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -33,6 +33,7 @@ CombineMode = Literal["max", "sum"]
 OutlineMethod = Literal["silhouette", "backface", "hull"]
 HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
+WindowAntialias = Literal["msaa2", "fxaa", "export"]
 LightKind = Literal["directional", "point"]
 #: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
 RampInterpolation = Literal["constant", "linear", "ease"]
@@ -349,8 +350,7 @@ class ShadingSettings:
                                unit="pixels",
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
-    shade_color: Color4 | None = opt(
-        None, cli="--shade-color", metavar="COLOR", valid=_UNIT,
+    shade_color: Color4 | None = opt(None, cli="--shade-color", metavar="COLOR", valid=_UNIT,
         parse=lambda text: None if text.strip().lower() == "none" else parse_color(text),
         check=lambda value, valid: None if value is None else colour_problem(value, valid),
         help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour)")
@@ -358,7 +358,6 @@ class ShadingSettings:
 
 @dataclass
 class HighlightSettings:
-    """A hard-edged specular band where N.H >= 1 - size (Blinn's half vector), per light."""
     size: float = opt(0.0, cli="--highlight", metavar="SIZE", valid=(0.0, 1.0), gui=(0.0, 0.2),
                       help="specular band where N.H >= 1 - SIZE (0 turns it off)")
     color: Color4 = opt((1.0,) * 4, cli="--highlight-color", parse=parse_color, metavar="COLOR",
@@ -369,7 +368,6 @@ class HighlightSettings:
 
 @dataclass
 class RimSettings:
-    """A band where N.V < width: MToon's rim (rimColor, rimLightingMix)."""
     width: float = opt(0.0, cli="--rim", metavar="WIDTH", valid=(0.0, 1.0), gui=(0.0, 0.6),
                        help="rim band where N.V < WIDTH (0 turns it off)")
     color: Color4 = opt((1.0,) * 4, cli="--rim-color", parse=parse_color, metavar="COLOR",
@@ -430,6 +428,14 @@ class ViewSettings:
     # 1 sample is accepted (sessions and flags always have) but not offered.
     msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
                     choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+    #: The window only: while the camera or a light moves, draw without anti-aliasing and,
+    #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
+    adaptive: bool = opt(True)
+    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, or the FXAA pass.
+    #: On llvmpipe MSAA 2 draws the same pixels as 4 at the same cost, and FXAA costs
+    #: 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA does
+    #: (docs/benchmarks.md): so the default is the exports' MSAA.
+    window_aa: WindowAntialias = opt("export")
 
 
 @dataclass
@@ -636,11 +642,6 @@ def from_dict(data: dict[str, Any]) -> Settings:
     """Settings from a dict; missing keys take their defaults. Types are checked
     (``OptionError``), ranges are not: see ``settings_problem``."""
     return _from_mapping(Settings, data, "")
-
-
-def iter_sections(settings: Settings) -> Iterator[tuple[str, Any]]:
-    for f in dataclasses.fields(settings):
-        yield f.name, getattr(settings, f.name)
 
 
 # --- the validator -------------------------------------------------------------------------------

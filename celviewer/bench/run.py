@@ -22,7 +22,7 @@ from typing import Any
 
 import moderngl
 
-from celviewer.bench import meshes
+from celviewer.bench import interaction, meshes
 from celviewer.bench.edits import EditCost, measure_edits
 from celviewer.bench.f3d_compare import (
     F3dFrames,
@@ -53,8 +53,7 @@ REAL_FILE_MIN_BYTES = 1_000_000
 FULL_KEYS = tuple(VARIANTS)
 MID_KEYS = ("cel/px", "textured", "+backface", "+silhouette")
 BUMPY_KEYS = ("cel/px", "+backface", "+silhouette", "+hull")
-LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0", "+look",
-              "+look ms0")
+LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0", "+look", "+look ms0")
 HUGE_KEYS = ("cel/px ms0", "+backface ms0")
 REAL_KEYS = ("cel/px", "textured", "+silhouette")
 QUICK_KEYS = ("cel/px", "+backface", "+silhouette")
@@ -108,6 +107,7 @@ class Results:
     f3d_frames: list[F3dFrames] = field(default_factory=list)
     screenshots: list[Screenshot] = field(default_factory=list)
     huge: dict[str, Any] = field(default_factory=dict)
+    interaction: list[str] = field(default_factory=list)  # report lines (bench/interaction.py)
     errors: list[str] = field(default_factory=list)
     section_seconds: dict[str, float] = field(default_factory=dict)
 
@@ -204,9 +204,7 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
         except Exception as error:
             results.errors.append(f"{path.name}: not measured ({error})")
             continue
-        for size, all_keys in frame_plan(mesh.triangle_count, "real", args.resolutions, args.plan):
-            if not (keys := tuple(k for k in all_keys if k in (args.variants or VARIANTS))):
-                continue
+        for size, keys in frame_plan(mesh.triangle_count, "real", args.resolutions, args.plan):
             say(f"frames: {path.name} at {size_text(size)}")
             results.frames += measure_mesh(ctx, mesh, path.stem, [size], keys, args.frames)
 
@@ -573,6 +571,7 @@ def format_report(results: Results, command: str, elapsed: float) -> str:
         row: FrameRow = h["frames"]
         add("")
         add(_frame_table([row]))
+    out.extend(results.interaction)
     if results.errors:
         add("")
         add("## Not measured")
@@ -620,9 +619,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", default="bench-results.txt", metavar="FILE",
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
-                        help=f"run only these sections: {','.join(SECTIONS)},huge")
-    parser.add_argument("--variants", type=_list_of(str), default=None, metavar="LIST",
-                        help="frame-table columns to measure, e.g. cel/px,+look (default all)")
+                        help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
+                        "(the window under Xvfb: orbit, idle CPU, AA, first picture)")
+    parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
     parser.add_argument("--all", action="store_true",
@@ -646,7 +645,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ["1280x720"] if args.quick else DEFAULT_RESOLUTIONS.split(","))]
     sections = set(args.only or SECTIONS)
     args.huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge"}
+    unknown = sections - {*SECTIONS, "huge", "interaction"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -672,6 +671,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("files", lambda: run_files(cache, args, results, say)),
         ("f3d", lambda: run_f3d(ctx, cache, args, results, say)),
     ]
+    if "interaction" in sections:
+        steps.append(("interaction", lambda: setattr(
+            results, "interaction", interaction.run_section(ctx, cache, args, say))))
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))
         sections.add("huge")

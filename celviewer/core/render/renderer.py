@@ -25,17 +25,17 @@ from celviewer.core.render.glsl import compile_program, shader_source, with_defi
 from celviewer.core.render.look_terms import (
     LookTerms,
     VertexLookBuffers,
+    sync_vertex_look,
     write_light_colors,
     write_look_uniforms,
 )
+from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
     pack_lights,
     vertex_shade,
-    vertex_shade_rgb,
     vertex_terms,
-    vertex_view_terms,
 )
 from celviewer.core.shading.outline import all_in_front, outline_candidates
 from celviewer.options import Settings
@@ -226,6 +226,9 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self._buffers: _MeshBuffers | None = None
+        #: A simplified copy of the mesh for moving frames (``render(reduced=True)``).
+        self._reduced: _MeshBuffers | None = None
+        self._fxaa: FxaaPass | None = None  # made on the first frame that asks for it
         #: The outline programs, by method.
         self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
         #: Mesh programs by variant, least recently used first.
@@ -274,10 +277,35 @@ class Renderer:
                 self._release_all(created)
                 raise RenderError(mesh.name, f"is too large for the GPU's memory "
                                   f"({mesh.triangle_count:,} triangles)")
+        self._release_reduced()
         self._release_mesh()
         self._shade_key = None
         self.mesh_generation += 1
         self._buffers = uploaded
+
+    def set_reduced_mesh(self, mesh: RenderMesh | None) -> None:
+        """Upload the simplified copy ``render(reduced=True)`` draws; ``set_mesh`` drops it.
+        A copy the GPU cannot hold is simply not used."""
+        self._release_reduced()
+        if mesh is None:
+            return
+        created: list = []
+        try:
+            self._reduced = self._upload(mesh, created)
+        except moderngl.Error:
+            self._release_all(created)
+            return
+        if self.ctx.error == "GL_OUT_OF_MEMORY":
+            self._release_reduced()
+
+    @property
+    def reduced_mesh(self) -> RenderMesh | None:
+        return self._reduced.mesh if self._reduced else None
+
+    def _release_reduced(self) -> None:
+        full, self._buffers = self._buffers, self._reduced
+        self._release_mesh()
+        self._buffers, self._reduced = full, None
 
     @staticmethod
     def _release_all(objects: list) -> None:
@@ -387,8 +415,9 @@ class Renderer:
         if len(self._mesh_programs) > MESH_PROGRAM_CACHE:
             oldest, stale = self._mesh_programs.popitem(last=False)
             self._program_lights.pop(oldest, None)
-            if self._buffers is not None:
-                self._buffers.release_vaos(oldest)
+            for buffers in (self._buffers, self._reduced):
+                if buffers is not None:
+                    buffers.release_vaos(oldest)
             stale.release()
         return program
 
@@ -438,6 +467,10 @@ class Renderer:
         self._buffers = None
 
     def release(self) -> None:
+        self._release_reduced()
+        if self._fxaa is not None:
+            self._fxaa.release()
+            self._fxaa = None
         self._release_mesh()
         if self._ramp_texture is not None:
             self._ramp_texture.release()
@@ -494,46 +527,27 @@ class Renderer:
         self._buffers.shade_buffer.write(shade.tobytes())
         self._shade_key = key
 
-    def _sync_vertex_look(self, settings: Settings, variant: MeshVariant, packed: PackedLights,
-                          eye: np.ndarray) -> None:
-        """Per-vertex path with look terms: the shade per channel (coloured lights) and the
-        view terms (highlight, rim), recomputed when the lights or the camera change."""
-        if not (variant.look.light_colors or variant.look.view_terms):
-            return
-        buffers = self._buffers
-        assert buffers is not None
-        mesh = buffers.mesh
-        if buffers.look is None:
-            buffers.look = VertexLookBuffers(self.ctx, len(mesh.positions))
-        look = buffers.look
-        if packed.positional_count and buffers.vertex_terms is None:
-            buffers.vertex_terms = vertex_terms(mesh.positions, mesh.normals)
-        if variant.look.light_colors:
-            target = look.buffer("shade_rgb")
-            buffers.attributes["in_shade_rgb"] = (target, "3f")
-            key = (self._lights_key, settings.shading.combine)
-            if key != look.shade_key:
-                shade = vertex_shade_rgb(mesh.positions, mesh.normals, packed,
-                                         settings.shading.combine, buffers.vertex_terms)
-                target.write(shade.tobytes())
-                look.shade_key = key
-        if variant.look.view_terms:
-            target = look.buffer("view_terms")
-            buffers.attributes["in_view_terms"] = (target, "2f")
-            orthographic = settings.camera.projection == "orthographic"
-            key = (self._lights_key, tuple(eye), tuple(settings.camera.target), orthographic)
-            if key != look.view_key:
-                toward = eye - np.asarray(settings.camera.target) if orthographic else eye
-                terms = vertex_view_terms(mesh.positions, mesh.normals, packed, toward,
-                                          orthographic, buffers.vertex_terms)
-                target.write(terms.tobytes())
-                look.view_key = key
-
     # --- drawing ----------------------------------------------------------------------------
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
-               size: tuple[int, int]) -> None:
-        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it."""
+               size: tuple[int, int], *, reduced: bool = False, fxaa: bool = False) -> None:
+        """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it;
+        ``reduced`` draws the simplified copy where there is one (moving frames), ``fxaa``
+        adds the post-process anti-aliasing pass (``postaa``)."""
+        if reduced and self._reduced is not None:
+            full, self._buffers = self._buffers, self._reduced
+            try:
+                self.render(target, settings, size, fxaa=fxaa)
+            finally:
+                self._buffers = full
+            return
+        if fxaa:
+            if self._fxaa is None:
+                self._fxaa = FxaaPass(self.ctx, park_framebuffer)
+            size = (max(int(size[0]), 1), max(int(size[1]), 1))
+            self.render(self._fxaa.source(size), settings, size)
+            self._fxaa.apply(target)
+            return
         ctx = self.ctx
         width, height = max(int(size[0]), 1), max(int(size[1]), 1)
         samples = min(int(settings.view.msaa), self.max_samples)
@@ -566,7 +580,8 @@ class Renderer:
         if variant.per_vertex:
             if not variant.look.light_colors:
                 self._sync_vertex_shade(settings, packed)
-            self._sync_vertex_look(settings, variant, packed, matrices.eye)
+            sync_vertex_look(self.ctx, self._buffers, settings, variant.look, packed,
+                             matrices.eye, self._lights_key)
         elif variant.lit and self._program_lights.get(variant) != self._lights_key:
             write_light_uniforms(program, packed)
             if variant.look.light_colors:
