@@ -9,12 +9,14 @@ Precedence: defaults < session file < flags.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import glob
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import UnionType
-from typing import Any, Literal, NoReturn, Union, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
 from celviewer.cli_values import parse_light, parse_view
@@ -24,10 +26,15 @@ from celviewer.options import (
     Settings,
     cli_options,
     dotted,
+    parse_color,
     set_path,
     settings_problem,
 )
 from celviewer.session import load_session
+
+if TYPE_CHECKING:
+    from celviewer.export.jobs import Job, JobResult
+    from celviewer.export.sheet import Variant
 
 DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
 EXIT_BAD_INPUT = 2
@@ -47,11 +54,17 @@ def _scalar_type(hint: Any) -> Any:
     return hint
 
 
-def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
+def _add_settings_flags(parser: argparse.ArgumentParser,
+                        repeatable: Sequence[str] = ()) -> None:
+    """One flag per declared option; those in ``repeatable`` may be given several times
+    (``celviewer render --ramp a --ramp b``: a comparison sheet)."""
     for option in cli_options():
         hint = _scalar_type(option.type)
         kwargs: dict[str, Any] = {"dest": "opt_" + "_".join(option.path), "default": None,
                                   "help": option.help}
+        if option.flag in repeatable:
+            kwargs["action"] = "append"
+            kwargs["help"] += "; repeat it for a comparison sheet with a cell for each"
         if hint is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
         else:
@@ -70,13 +83,23 @@ def _add_settings_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
                         help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
                              "radius, unit-sphere space); repeat for several lights")
+    parser.add_argument("--material", action="append", type=_checked(parse_material),
+                        metavar="NAME:key=value,...",
+                        help="override one material's look: ramp=PRESET|FILE, shade_color=, "
+                             "outline_color=COLOR, outline_width=PX, casts_lines=yes|no; "
+                             "repeat for several materials")
     parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
                         help="orbit the default camera, in degrees")
     parser.add_argument("--session", metavar="FILE", help="start from a saved session")
-    parser.add_argument("--look", metavar="NAME|FILE.json",
-                        help="a look preset (article, nehe37, threejs-three-tone, "
-                             "threejs-five-tone, mtoon, anime) or a saved look file: shading, "
-                             "ramp, light colours and outline; flags given with it win")
+    look_help = ("a look preset (article, nehe37, threejs-three-tone, threejs-five-tone, "
+                 "mtoon, anime) or a saved look file: shading, ramp, light colours and "
+                 "outline; flags given with it win")
+    if "--look" in repeatable:
+        parser.add_argument("--look", action="append", metavar="NAME|FILE.json",
+                            help=look_help + "; repeat it for a comparison sheet with a cell "
+                                             "for each")
+    else:
+        parser.add_argument("--look", metavar="NAME|FILE.json", help=look_help)
 
 
 def _checked(parse: Any) -> Any:
@@ -108,36 +131,81 @@ def build_viewer_parser() -> argparse.ArgumentParser:
 
 def build_render_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="celviewer render",
-                     description="Render MESH (or the default scene) to a PNG, without a display.")
-    parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
-    parser.add_argument("-o", "--output", required=True, metavar="OUT.png", help="PNG to write")
-    parser.add_argument("--force", action="store_true", help="overwrite OUT.png if it exists")
-    _add_settings_flags(parser)
+                     description="Render meshes (or the default scene) to pictures, "
+                                 "turntables and comparison sheets, without a display.")
+    parser.add_argument("mesh", nargs="*",
+                        help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF); quoted patterns "
+                             "such as 'models/*.obj' are expanded")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT",
+                        help="file to write: .png, or with --turntable .gif, .png, .webp, "
+                             ".mp4, .webm or NAME{frame}.png (numbered frames); {stem} is "
+                             "each mesh's name, needed for several meshes")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite files that exist (without it, nothing is written "
+                             "when any output exists)")
+    parser.add_argument("--turntable", type=_checked(_frame_count), metavar="N",
+                        help="N frames of one full turn around the up axis, from the view "
+                             "given; the last frame is one step before the first")
+    parser.add_argument("--jobs", type=_checked(_job_count), metavar="N",
+                        help="worker processes for several meshes (default: the number of "
+                             "cores)")
+    _add_settings_flags(parser, repeatable=(*_SHEET_FLAGS, "--look"))
     return parser
+
+
+def _frame_count(text: str) -> int:
+    from celviewer.export.turntable import MAX_FRAMES
+
+    value = _whole_number(text, "--turntable")
+    if not 2 <= value <= MAX_FRAMES:
+        raise ValueError(f"--turntable must be between 2 and {MAX_FRAMES} frames, got {value}")
+    return value
+
+
+def _job_count(text: str) -> int:
+    value = _whole_number(text, "--jobs")
+    if value < 1:
+        raise ValueError(f"--jobs must be at least 1, got {value}")
+    return value
+
+
+def _whole_number(text: str, flag: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"{flag} must be a whole number, got {text!r}") from None
 
 
 def resolve_settings(args: argparse.Namespace) -> Settings:
     """Defaults < session file < flags. No mesh and no session means the default scene."""
-    session = args.session or (None if args.mesh else str(DEFAULT_SCENE))
+    # ``celviewer render`` takes several meshes: these are the first one's settings
+    mesh = (args.mesh[0] if args.mesh else None) if isinstance(args.mesh, list) else args.mesh
+    session = args.session or (None if mesh else str(DEFAULT_SCENE))
     settings = load_session(session) if session else Settings()
-    if args.mesh:
+    if mesh:
         if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
-                Path(args.mesh).resolve():
+                Path(mesh).resolve():
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
-        settings.mesh.path = args.mesh
+        settings.mesh.path = mesh
     if args.look:
         from celviewer.look import apply_look, look_from_spec
 
-        name, look = look_from_spec(args.look)
+        # ``celviewer render`` takes --look repeated (a sheet): the first cell's look
+        spec = args.look[0] if isinstance(args.look, list) else args.look
+        name, look = look_from_spec(spec)
         settings = apply_look(settings, look, name)
     for option in cli_options():
         value = getattr(args, "opt_" + "_".join(option.path))
+        if option.flag in _SHEET_FLAGS and isinstance(value, list):
+            value = value[0]  # a repeatable sheet flag: the first cell's value
         if value is not None:
             _apply_option(settings, option, value)
     if args.light:
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    for name, values in args.material or []:
+        apply_material(settings, name, values)
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
     if problem:
         path, text = problem
@@ -156,6 +224,71 @@ _FLAGS: dict[tuple[str, ...], str] = {
     ("camera", "azimuth"): "--view",
     ("camera", "elevation"): "--view",
 }
+
+
+def parse_material(text: str) -> tuple[str, dict[str, Any]]:
+    """``--material NAME:key=value,...`` -> (NAME, {field: value}). Keys are the override's
+    fields (``shade_color``, ``outline_color``, ``outline_width``, ``casts_lines``, ``ramp``);
+    a colour may be written R,G,B[,A] (words without ``=`` continue the previous value)."""
+    name, colon, rest = text.rpartition(":")
+    if not colon or not name.strip():
+        raise ValueError(f"expected NAME:key=value,... (a material name, a colon, then "
+                          f"settings), got {text!r}")
+    pairs: list[list[str]] = []
+    for word in rest.split(","):
+        if "=" in word:
+            key, _, value = word.partition("=")
+            pairs.append([key.strip().replace("-", "_"), value.strip()])
+        elif pairs:
+            pairs[-1][1] += "," + word.strip()
+        else:
+            raise ValueError(f"expected key=value after the material name, got {word!r}")
+    values: dict[str, Any] = {}
+    from celviewer.core.render.materials import OVERRIDE_KEYS, override_spec
+
+    keys = OVERRIDE_KEYS
+    for key, value in pairs:
+        if key not in keys:
+            raise ValueError(f"unknown material setting {key!r}; use one of "
+                              f"{', '.join(keys)}")
+        if key == "casts_lines":
+            lowered = value.lower()
+            if lowered not in ("yes", "no", "true", "false", "on", "off", "1", "0"):
+                raise ValueError(f"casts_lines must be yes or no, got {value!r}")
+            values[key] = lowered in ("yes", "true", "on", "1")
+        elif key == "outline_width":
+            try:
+                values[key] = float(value)
+            except ValueError:
+                raise ValueError(f"outline_width must be a number, got {value!r}") from None
+        elif key in ("shade_color", "outline_color"):
+            try:
+                values[key] = parse_color(value)
+            except ValueError as error:
+                raise ValueError(f"{key}: {error}") from None
+        else:
+            values[key] = value
+        problem = override_spec(key).problem(values[key])
+        if problem:
+            raise ValueError(f"{key} {problem}")
+    return name.strip(), values
+
+
+def apply_material(settings: Settings, name: str, values: dict[str, Any]) -> None:
+    """Set the overrides of material ``name``; ``ramp`` is resolved to its texels here."""
+    from celviewer.core.render.materials import material_override
+
+    override = material_override(settings, name, create=True)
+    assert override is not None
+    for key, value in values.items():
+        if key == "ramp":
+            if value.lower() in ("", "global"):
+                override.ramp, override.ramp_texels = "", []
+                continue
+            from celviewer.core.shading.ramp import ramp_from_spec
+
+            override.ramp_texels = ramp_from_spec(value).to_settings()
+        setattr(override, key, value)
 
 
 def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
@@ -177,33 +310,138 @@ def _apply_option(settings: Settings, option: CliOption, value: Any) -> None:
     set_path(settings, option.path, value)
 
 
-def run_render(argv: Sequence[str]) -> int:
-    args = build_render_parser().parse_args(argv)
-    output = Path(args.output)
-    if output.suffix.lower() != ".png":
-        raise CelviewerError(output.name, "the output must be a .png file")
-    if output.exists() and not args.force:
-        raise CelviewerError(output.name, "already exists; use --force to overwrite it")
-    settings = resolve_settings(args)
-    if settings.mesh.path is None:
-        raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
+#: Flags that, repeated, make a comparison sheet (see ``_sheet_variants``).
+_SHEET_FLAGS = ("--ramp",)
 
-    from celviewer.core.image import save_png
-    from celviewer.core.io import load_mesh
-    from celviewer.core.render.offscreen import render_image
 
-    mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,
-                     crease_angle=settings.mesh.crease_angle)
-    if settings.shading.mode == "textured" and mesh.texture is None:
-        raise CelviewerError(f"{mesh.name}: has no texture for --mode textured; "
-                             "name one with --texture FILE.")
-    for warning in mesh.source.warnings:
+#: A repeated flag's values and how one value changes a cell's settings.
+SheetAxis = tuple[list[str], Callable[[Settings, str], None]]
+
+
+def _sheet_axes(args: argparse.Namespace) -> list[SheetAxis]:
+    """The sheet flags given more than once. Each value goes through the same check and
+    application as the flag given once."""
+    axes: list[SheetAxis] = []
+    for option in cli_options():
+        values = getattr(args, "opt_" + "_".join(option.path))
+        if option.flag in _SHEET_FLAGS and isinstance(values, list) and len(values) > 1:
+            axes.append((values, lambda s, v, option=option: _apply_option(s, option, v)))
+    if isinstance(args.look, list) and len(args.look) > 1:
+        # First, so that the other axes' values apply over each look, as flags given with a
+        # single --look win over it
+        axes.insert(0, (args.look, lambda s, v: _apply_look_cell(args, s, v)))
+    return axes
+
+
+def _apply_look_cell(args: argparse.Namespace, settings: Settings, spec: str) -> None:
+    """Make ``settings`` (a sheet cell) what ``--look spec`` alone resolves to: the look over
+    the session, then every other flag; the cell keeps its mesh."""
+    looked = resolve_settings(argparse.Namespace(**{**vars(args), "look": spec}))
+    looked.mesh = settings.mesh
+    for item in dataclasses.fields(Settings):
+        setattr(settings, item.name, getattr(looked, item.name))
+
+
+def _sheet_variants(args: argparse.Namespace, settings: Settings) -> list[Variant]:
+    """The cells of a comparison sheet: one per value of each repeated sheet flag (their
+    product where several are repeated), or the one picture."""
+    from celviewer.export.sheet import Variant
+
+    cells = [Variant("", settings)]
+    for values, apply in _sheet_axes(args):
+        grown = []
+        for cell in cells:
+            for value in values:
+                variant = cell.settings.copy()
+                apply(variant, value)
+                label = " / ".join(filter(None, (cell.label, _variant_label(value))))
+                grown.append(Variant(label, variant))
+        cells = grown
+    return cells
+
+
+def _variant_label(value: str) -> str:
+    """A preset's name as given; a ramp or look file by its name without the folder."""
+    path = Path(value)
+    return path.stem if path.suffix else value
+
+
+def _expand_meshes(names: Sequence[str]) -> list[str]:
+    """The meshes named, with patterns the shell did not expand (quoted, or on Windows)
+    expanded in sorted order; a file whose name merely looks like a pattern is kept."""
+    meshes: list[str] = []
+    for name in names:
+        if glob.has_magic(name) and not Path(name).exists():
+            found = sorted(glob.glob(os.path.expanduser(name), recursive=True))
+            if not found:
+                raise CelviewerError(name, "no file matches this pattern")
+            meshes.extend(found)
+        else:
+            meshes.append(name)
+    return meshes
+
+
+def _jobs(args: argparse.Namespace) -> list[Job]:
+    from celviewer.export.jobs import Job
+    from celviewer.export.plan import needs_stem, output_kind
+
+    kind = output_kind(args.output, args.turntable)
+    meshes = _expand_meshes(args.mesh) or [None]
+    needs_stem(args.output, meshes)
+    jobs = []
+    for mesh in meshes:
+        settings = resolve_settings(argparse.Namespace(**{**vars(args), "mesh": mesh}))
+        if settings.mesh.path is None:
+            raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
+        jobs.append(Job(settings.mesh.path, _sheet_variants(args, settings), args.output,
+                        kind, args.turntable, settings.export.fps, args.force))
+    return jobs
+
+
+def _report(result: JobResult, job: Job) -> None:
+    for warning in result.warnings:
         print(f"celviewer: {warning}", file=sys.stderr)
-    image = render_image(settings, mesh, settings.export.size)
-    save_png(output, image, overwrite=args.force, keep_alpha=settings.view.transparent)
-    print(f"wrote {output} ({settings.export.size[0]}x{settings.export.size[1]}, "
-          f"{mesh.triangle_count} triangles)")
-    return 0
+    if result.error is not None:
+        print(f"celviewer: {result.error}", file=sys.stderr)
+        return
+    width, height = job.size
+    what = f"{width}x{height}, {result.triangles} triangles"
+    if job.is_sheet:
+        what = f"a sheet of {len(job.variants)} cells of {what}"
+    if job.turntable is not None:
+        what = f"{job.turntable} frames, {what}"
+    first = result.written[0]
+    if len(result.written) > 1:
+        print(f"wrote {first} .. {result.written[-1].name} ({what})")
+    else:
+        print(f"wrote {first} ({what})")
+
+
+def run_render(argv: Sequence[str]) -> int:
+    """Every output is planned and checked (formats, names, existing files) before the
+    first is written; then one mesh renders here, several in worker processes."""
+    args = build_render_parser().parse_args(argv)
+    from celviewer.export.batch import default_jobs, run_batch
+    from celviewer.export.jobs import check_job, run_job
+    from celviewer.export.plan import check_outputs
+    from celviewer.export.progress import ProgressBar
+
+    jobs = _jobs(args)
+    for job in jobs:
+        check_job(job)
+    check_outputs([(job.mesh, path) for job in jobs for path in job.outputs()], args.force)
+    if len(jobs) == 1:  # errors propagate: one sentence and exit code 2, as always
+        job = jobs[0]
+        with ProgressBar(job.turntable or 1, Path(job.mesh).name, "frame") as bar:
+            result = run_job(job, progress=lambda done, _total: bar.update(done))
+        _report(result, job)
+        return 0
+    with ProgressBar(len(jobs), "meshes", "mesh") as bar:
+        results = run_batch(jobs, args.jobs or default_jobs(),
+                            on_done=lambda _result: bar.update(bar.done + 1))
+    for result, job in zip(results, jobs, strict=True):
+        _report(result, job)
+    return EXIT_BAD_INPUT if any(result.error for result in results) else 0
 
 
 NO_DISPLAY_HINT = ("to export without a window use: celviewer render [MESH] -o out.png")

@@ -18,6 +18,7 @@ from imgui_bundle import imgui
 
 from celviewer.app import files
 from celviewer.app.actions import MENUS, Actions, menu_actions, menu_shortcut, shortcut_help
+from celviewer.app.compare import draw_compare_section
 from celviewer.app.input import (
     MOUSE_HELP,
     Viewport,
@@ -25,6 +26,7 @@ from celviewer.app.input import (
     light_handles,
 )
 from celviewer.app.look_panel import draw_look_section
+from celviewer.app.materials_panel import draw_materials_section
 from celviewer.app.option_widgets import (
     apply_gui_value,
     checkbox_option,
@@ -37,6 +39,7 @@ from celviewer.app.option_widgets import (
     vector_option,
 )
 from celviewer.app.state import UiState
+from celviewer.app.turntable import draw_turntable
 from celviewer.app.widgets import (
     section_header,
     slider_float,
@@ -354,6 +357,7 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
         actions.run("screenshot")
     if state.last_screenshot:
         imgui.text_wrapped(f"last: {state.last_screenshot}")
+    draw_turntable(state, actions)
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:
@@ -387,8 +391,10 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Lights", _draw_lights_section, True),
     ("Look", draw_look_section, True),
     ("Outline", _draw_outline_section, True),
+    ("Materials", draw_materials_section, False),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
+    ("Compare", draw_compare_section, False),
     ("Session", _draw_session_section, False),
 )
 

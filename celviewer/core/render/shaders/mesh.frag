@@ -17,6 +17,8 @@ uniform vec4 u_base_color;
 uniform sampler2D u_ramp;
 uniform int u_ramp_size;
 uniform sampler2D u_texture;
+
+#include "material.glsl"
 // Width in pixels over which neighbouring ramp texels blend at a band edge.
 uniform float u_band_softness;
 
@@ -36,9 +38,6 @@ in float v_shade;
 // x: the largest N.H over the lights reaching the vertex; y: N.V (lights.vertex_view_terms).
 in vec2 v_view_terms;
 #endif
-#endif
-#ifdef TEXTURED
-in vec2 v_uv;
 #endif
 #ifdef VERTEX_COLOR
 in vec4 v_color;
@@ -68,9 +67,11 @@ vec3 ramp_tone(float shade) {
 
 void main() {
 #ifdef VERTEX_COLOR
-    vec3 albedo = v_color.rgb;
+    vec3 albedo = material_vertex_color(v_color.rgb);
+    float alpha = material_alpha(u_texture, v_color.a);
 #else
     vec3 albedo = u_base_color.rgb;
+    float alpha = material_alpha(u_texture, 1.0);
 #endif
 #ifdef LIT
 #if !defined(PER_VERTEX) || defined(VIEW_TERMS)
@@ -105,7 +106,12 @@ void main() {
     float reach = shade;
 #endif
 #ifdef TEXTURED
-    albedo = texture(u_texture, v_uv).rgb;
+    // glTF: base colour = factor x texture x vertex colour
+#ifdef VERTEX_COLOR
+    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb * v_color.rgb;
+#else
+    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb;
+#endif
 #endif
 #ifdef SHADE_COLOR
     albedo = mix(u_shade_color.rgb, albedo, tone);
@@ -129,5 +135,5 @@ void main() {
     albedo = mix(albedo, u_rim_color.rgb, rim_amount(n_dot_v, reach) * u_rim_color.a);
 #endif
 #endif
-    f_color = vec4(albedo, 1.0);
+    f_color = vec4(albedo, alpha);
 }

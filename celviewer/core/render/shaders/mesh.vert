@@ -27,7 +27,7 @@ in vec2 in_view_terms;
 out vec2 v_view_terms;
 #endif
 #endif
-#ifdef TEXTURED
+#ifdef USES_UV
 in vec2 in_uv;
 out vec2 v_uv;
 #endif
@@ -50,7 +50,7 @@ void main() {
     v_view_terms = in_view_terms;
 #endif
 #endif
-#ifdef TEXTURED
+#ifdef USES_UV
     v_uv = in_uv;
 #endif
 #ifdef VERTEX_COLOR
