@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import glob
+import math
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -21,8 +22,11 @@ from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_o
 from celviewer import ASSETS_DIR, __version__
 from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError
+from celviewer.core.render import camera as camera_math
+from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.options import (
     CliOption,
+    Light,
     Settings,
     cli_options,
     dotted,
@@ -44,7 +48,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a bad flag in one line, without the usage block."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see celviewer --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"celviewer: {message} (see {self.prog} --help)\n")
 
 
 def _scalar_type(hint: Any) -> Any:
@@ -67,6 +71,7 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
             kwargs["help"] += "; repeat it for a comparison sheet with a cell for each"
         if hint is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
+            kwargs["help"] += f" (default: {_default_text(option)})"
         else:
             kwargs["metavar"] = option.metavar
             choices = option.spec.choices
@@ -77,29 +82,63 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            if option.default is not None and not isinstance(option.default, (tuple, list)):
-                kwargs["help"] += f" (default: {option.default})"
+            if "default:" not in kwargs["help"]:
+                default = _default_text(option) if option.default is not None else \
+                    "the mesh's own"
+                kwargs["help"] += f" (default: {default})"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
                         help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
-                             "radius, unit-sphere space); repeat for several lights")
+                             "radius, unit-sphere space); repeat for several lights (default: "
+                             "one key light from the camera's upper side)")
     parser.add_argument("--material", action="append", type=_checked(parse_material),
                         metavar="NAME:key=value,...",
                         help="override one material's look: ramp=PRESET|FILE, shade_color=, "
                              "outline_color=COLOR, outline_width=PX, casts_lines=yes|no; "
-                             "repeat for several materials")
+                             "repeat for several materials (default: none)")
     parser.add_argument("--view", type=_checked(parse_view), metavar="AZIMUTH,ELEVATION",
-                        help="orbit the default camera, in degrees")
-    parser.add_argument("--session", metavar="FILE", help="start from a saved session")
+                        help="orbit the camera, in degrees; 0,0 looks at the front (+Z) "
+                             f"(default for a mesh: {FIRST_AZIMUTH:g},{FIRST_ELEVATION:g}, "
+                             "three-quarter front from above)")
+    parser.add_argument("--zoom", type=_checked(parse_zoom), metavar="FACTOR",
+                        help="frame the mesh, then come closer by FACTOR (1 = framed, 2 = twice "
+                             "as large, 0.5 = half as large; default: 1 for a mesh without a "
+                             "session)")
+    parser.add_argument("--session", metavar="FILE",
+                        help="start from a saved session (default: none; without MESH, the "
+                             "bundled default scene)")
     look_help = ("a look preset (article, nehe37, threejs-three-tone, threejs-five-tone, "
                  "mtoon, anime) or a saved look file: shading, ramp, light colours and "
-                 "outline; flags given with it win")
+                 "outline; flags given with it win (default: none)")
     if "--look" in repeatable:
         parser.add_argument("--look", action="append", metavar="NAME|FILE.json",
                             help=look_help + "; repeat it for a comparison sheet with a cell "
                                              "for each")
     else:
         parser.add_argument("--look", metavar="NAME|FILE.json", help=look_help)
+
+
+def _default_text(option: CliOption) -> str:
+    """A default as it is typed on the command line (800x600, #b3b3b3, article)."""
+    value = option.default
+    if option.flag == "--size":
+        return f"{value[0]}x{value[1]}"
+    if isinstance(value, tuple):
+        channels = value if len(value) == 3 or value[3] < 1.0 else value[:3]
+        return ",".join(f"{c:g}" for c in channels)
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return str(value)
+
+
+def parse_zoom(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--zoom: expected a number like 0.5 or 2, got {text!r}") from None
+    if not (math.isfinite(value) and 1e-3 <= value <= 1e3):
+        raise ValueError(f"--zoom: must be between 0.001 and 1000, got {text!r}")
+    return value
 
 
 def _checked(parse: Any) -> Any:
@@ -118,13 +157,19 @@ def _checked(parse: Any) -> Any:
 def build_viewer_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="celviewer",
+        usage="celviewer [-h] {render} ... | celviewer [options] [MESH]",
         description="Cel-shading viewer. Opens a window on MESH (or the default scene). "
-                    "Use 'celviewer render MESH -o out.png' to export without a window.",
+                    "'celviewer render MESH -o out.png' exports a PNG without a window: "
+                    "see 'celviewer render --help' for its options.",
+        epilog=_ramp_presets_text(),
     )
     parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
     parser.add_argument("--version", action="version", version=f"celviewer {__version__}")
     parser.add_argument("--restore", action="store_true",
                         help="start where the window was last closed (its saved session)")
+    parser.add_argument("--watch", action="store_true",
+                        help="reload the mesh when it or its texture changes on disk, keeping "
+                             "the camera and the look (default: off; also in the View menu)")
     _add_settings_flags(parser)
     return parser
 
@@ -132,12 +177,13 @@ def build_viewer_parser() -> argparse.ArgumentParser:
 def build_render_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="celviewer render",
                      description="Render meshes (or the default scene) to pictures, "
-                                 "turntables and comparison sheets, without a display.")
+                                 "turntables and comparison sheets, without a display.",
+                     epilog=_ramp_presets_text())
     parser.add_argument("mesh", nargs="*",
                         help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF); quoted patterns "
                              "such as 'models/*.obj' are expanded")
     parser.add_argument("-o", "--output", required=True, metavar="OUT",
-                        help="file to write: .png, or with --turntable .gif, .png, .webp, "
+                        help="file to write: .png, or for a turntable .gif, .png, .webp, "
                              ".mp4, .webm or NAME{frame}.png (numbered frames); {stem} is "
                              "each mesh's name, needed for several meshes")
     parser.add_argument("--force", action="store_true",
@@ -145,7 +191,8 @@ def build_render_parser() -> argparse.ArgumentParser:
                              "when any output exists)")
     parser.add_argument("--turntable", type=_checked(_frame_count), metavar="N",
                         help="N frames of one full turn around the up axis, from the view "
-                             "given; the last frame is one step before the first")
+                             "given; the last frame is one step before the first (default: "
+                             "none, one picture)")
     parser.add_argument("--jobs", type=_checked(_job_count), metavar="N",
                         help="worker processes for several meshes (default: the number of "
                              "cores)")
@@ -176,12 +223,24 @@ def _whole_number(text: str, flag: str) -> int:
         raise ValueError(f"{flag} must be a whole number, got {text!r}") from None
 
 
-def resolve_settings(args: argparse.Namespace) -> Settings:
-    """Defaults < session file < flags. No mesh and no session means the default scene."""
+def _ramp_presets_text() -> str:
+    from celviewer.core.shading.ramp import preset_names
+
+    return ("ramp presets for --ramp: " + ", ".join(preset_names()) +
+            ". Output: an existing file is kept unless --force is given.")
+
+
+def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Settings:
+    """Defaults < session file < flags. No mesh and no session means the default scene.
+    A mesh without a session is framed from the first view (three-quarter front, above)
+    with the key light from the camera's upper side; ``aspect`` is the picture's."""
     # ``celviewer render`` takes several meshes: these are the first one's settings
     mesh = (args.mesh[0] if args.mesh else None) if isinstance(args.mesh, list) else args.mesh
     session = args.session or (None if mesh else str(DEFAULT_SCENE))
     settings = load_session(session) if session else Settings()
+    if session is None:
+        camera_math.reset(settings.camera, aspect)
+        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if mesh:
         if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
                 Path(mesh).resolve():
@@ -204,6 +263,9 @@ def resolve_settings(args: argparse.Namespace) -> Settings:
         settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    if args.zoom is not None:
+        camera_math.frame(settings.camera, aspect)
+        settings.camera.distance /= args.zoom
     for name, values in args.material or []:
         apply_material(settings, name, values)
     problem = settings_problem(settings)  # e.g. --fov 0 or --outline nan
@@ -390,7 +452,9 @@ def _jobs(args: argparse.Namespace) -> list[Job]:
     needs_stem(args.output, meshes)
     jobs = []
     for mesh in meshes:
-        settings = resolve_settings(argparse.Namespace(**{**vars(args), "mesh": mesh}))
+        size = args.opt_export_size
+        settings = resolve_settings(argparse.Namespace(**{**vars(args), "mesh": mesh}),
+                                    aspect=(size[0] / size[1]) if size else 4 / 3)
         if settings.mesh.path is None:
             raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
         jobs.append(Job(settings.mesh.path, _sheet_variants(args, settings), args.output,
@@ -463,18 +527,35 @@ def run_viewer(argv: Sequence[str]) -> int:
         raise CelviewerError(f"no display to open a window on (DISPLAY is not set); "
                              f"{NO_DISPLAY_HINT}.")
     try:
-        from celviewer.app.window import run_viewer as open_window
+        from celviewer.app.launch import run_viewer as open_window
     except Exception as error:  # pyglet connects to the X server at import time
         if "display" in type(error).__name__.lower():
             display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
             raise CelviewerError(f"cannot connect to the display {display}; "
                                  f"{NO_DISPLAY_HINT}.") from None
         raise
-    return open_window(settings, session_path=args.session)
+    extra = {"watch": True} if args.watch else {}  # the window's own default otherwise
+    return open_window(settings, session_path=args.session, **extra)
+
+
+#: Flags whose values may start with a minus sign.
+_SIGNED_FLAGS = ("--up", "--view")
+
+
+def _join_signed_values(argv: list[str]) -> list[str]:
+    """``--up -z`` as ``--up=-z`` and ``--view -35,20`` as ``--view=-35,20``: argparse would
+    take ``-z`` or ``-35,20`` for a flag."""
+    joined: list[str] = []
+    for word in argv:
+        if joined and joined[-1] in _SIGNED_FLAGS and word[:1] == "-" and word != "--":
+            joined[-1] = f"{joined[-1]}={word}"
+        else:
+            joined.append(word)
+    return joined
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    argv = _join_signed_values(list(sys.argv[1:] if argv is None else argv))
     try:
         if argv and argv[0] == "render":
             return run_render(argv[1:])

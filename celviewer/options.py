@@ -35,6 +35,7 @@ HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 WindowAntialias = Literal["msaa2", "fxaa", "export"]
 LightKind = Literal["directional", "point"]
+UpAxis = Literal["+y", "-y", "+z", "-z", "+x", "-x"]
 #: How a ramp's stops blend (Blender ColorRamp's names; ``core.shading.stops`` bakes them).
 RampInterpolation = Literal["constant", "linear", "ease"]
 #: A ramp stop: position in 0..1 along N.L, and its colour.
@@ -143,8 +144,6 @@ def _range_problem(value: float, low: float, high: float, unit: str) -> str | No
 
 
 # --- declarations --------------------------------------------------------------------------------
-
-
 @dataclass(frozen=True)
 class Spec:
     """One declared field. ``name`` is its dotted path ("outline.width", "lights.radius"
@@ -295,8 +294,6 @@ def parse_stops(text: str) -> list[RampStop]:
 
 
 # --- the settings tree ---------------------------------------------------------------------------
-
-
 @dataclass
 class Light:
     """A directional light (``vector`` toward it) or a positional light at ``vector`` reaching
@@ -333,16 +330,17 @@ class MeshSettings:
     crease_angle: float = opt(60.0, cli="--crease-angle", metavar="DEG", valid=(-360.0, 360.0),
                               gui=(0.0, 180.0), unit="degrees",
                               help="split normals at edges sharper than this (0 turns it off)")
+    up: UpAxis = opt("+y", cli="--up", help="the model's up axis; +z stands a Z-up mesh upright")
 
 
 @dataclass
 class ShadingSettings:
     mode: ShadingMode = opt("cel", cli="--mode",
-                            help="flat (2.1), cel (2.2) or textured cel shading (3.1)")
+                            help="flat: unlit; cel: bands of the ramp; textured: texture in bands")
     lighting: LightingPath = opt("pixel", cli="--lighting",
                                  help="evaluate N.L per pixel, or per vertex as the article does")
     combine: CombineMode = opt("max", cli="--combine",
-                               help="several lights: the brightest wins (6), or sum then quantise")
+                               help="several lights: max, the brightest wins, or sum, banded once")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
                              metavar="COLOR", check=colour_problem, valid=_UNIT,
                              help="colour of a mesh without vertex colours")
@@ -387,7 +385,7 @@ class RampSettings:
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
-                      help="a ramp preset name, or a .png, .txt, .json or GIMP .ggr ramp file")
+                      help="the light ramp: a preset (listed below) or a .png/.txt/.json/.ggr file")
     stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
                                 metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
                                 help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
@@ -407,10 +405,9 @@ class OutlineSettings:
                         metavar="COLOR", check=colour_problem, valid=_UNIT, help="outline colour")
     method: OutlineMethod = opt("silhouette", cli="--outline-method",
                                 gui_choices=("backface", "silhouette", "hull"),
-                                help="silhouette: every edge between a front- and a back-facing "
-                                     "triangle (the article's rule, 2.4.1); backface: the "
-                                     "article's back-face wireframe trick (2.4.2); hull: "
-                                     "inverted hull")
+                                help="silhouette: edges between front- and back-facing triangles; "
+                                     "backface: the back faces' thick wireframe (the article's "
+                                     "trick); hull: an inverted, enlarged copy of the mesh")
     hull_units: HullUnits = opt("screen", cli="--hull-units",
                                 help="inverted hull width in screen pixels or world units")
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",
@@ -458,7 +455,7 @@ class ExportSettings:
     size: tuple[int, int] = opt((800, 600), cli="--size", parse=parse_size, metavar="WxH",
                                 check=size_problem, valid=(1, MAX_IMAGE_SIDE),
                                 help="image size")
-    folder: str = opt("screenshots", check=text_problem)
+    folder: str = opt("~/Pictures/celviewer", check=text_problem)  # outside any checkout
     include_gui: bool = opt(False)
     fps: float = opt(24.0, cli="--fps", metavar="N", valid=(1.0, 120.0), gui=(1.0, 60.0),
                      unit="frames per second",
@@ -497,8 +494,6 @@ class Settings:
 
 
 # --- the declaration table -----------------------------------------------------------------------
-
-
 def _hints(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
@@ -582,8 +577,6 @@ def get_path(settings: Settings, path: tuple[str, ...]) -> Any:
 
 
 # --- (de)serialisation ---------------------------------------------------------------------------
-
-
 def to_dict(obj: Any) -> Any:
     """A JSON-ready copy of a settings object (tuples become lists)."""
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
@@ -662,8 +655,6 @@ def from_dict(data: dict[str, Any]) -> Settings:
 
 
 # --- the validator -------------------------------------------------------------------------------
-
-
 def dotted(path: tuple[str, ...]) -> str:
     """``("lights", "[0]", "radius")`` -> ``"lights[0].radius"``."""
     return ".".join(path).replace(".[", "[")

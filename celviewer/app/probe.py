@@ -31,6 +31,7 @@ class Observed(Protocol):
     platform: Any
     viewport: Viewport
     frames: int
+    dialogs: Any
     #: Triangles the last scene render drew (the simplified copy's while moving).
     drawn_triangles: int | None
     #: A huge mesh's first picture is shown while its full build runs.
@@ -86,6 +87,7 @@ class TestProbe:
             "last_error": state.messages.last_error,
             "messages": [message.text for message in state.messages.visible()],
             "native_dialogs": state.native_dialogs,
+            "file_dialog_open": window.dialogs.busy,
             "typing": window.platform.wants_text,
             "open_field": state.fields.open.text,
             "last_screenshot": state.last_screenshot,
@@ -95,6 +97,11 @@ class TestProbe:
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
+            "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
+            "path_fields": {name: {"text": field.text,
+                                   "rects": {part: list(rect)
+                                             for part, rect in field.rects.items()}}
+                            for name, field in vars(state.fields).items()},
             "ramp_stops": list(state.ramp_editor.stop_strip.rect),
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,

@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from celviewer.core.errors import CelviewerError
 from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
@@ -82,16 +81,12 @@ def check_job(job: Job) -> None:
 
 
 def load_for_render(job: Job) -> RenderMesh:
-    """The job's mesh as its settings ask for it; refuses textured mode without a texture."""
+    """The job's mesh as its settings ask for it."""
     from celviewer.core.io import load_mesh
 
     settings = job.settings
-    mesh = load_mesh(settings.mesh.path, texture=settings.mesh.texture,
-                     crease_angle=settings.mesh.crease_angle)
-    if settings.shading.mode == "textured" and mesh.texture is None:
-        raise CelviewerError(f"{mesh.name}: has no texture for --mode textured; "
-                             "name one with --texture FILE.")
-    return mesh
+    return load_mesh(settings.mesh.path, texture=settings.mesh.texture,
+                     crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
 
 
 def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
@@ -111,6 +106,10 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
     result = JobResult(job.mesh)
     mesh = load_for_render(job)
     result.warnings = [*mesh.source.warnings, *_unmatched_overrides(job.settings, mesh)]
+    if job.settings.shading.mode == "textured" and mesh.texture is None:
+        # as in the window: the picture is still made, cel-shaded
+        result.warnings.append(f"{mesh.name}: has no texture, so --mode textured draws it "
+                               "cel-shaded (name one with --texture FILE).")
     result.triangles = mesh.triangle_count
     owned_ctx = ctx is None
     ctx = ctx or create_context()

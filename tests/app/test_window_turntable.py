@@ -22,7 +22,7 @@ def test_shift_f12_writes_a_turntable_while_the_window_draws(start_viewer):  # n
     state = viewer.wait(lambda s: s["turntable"] is None and s["last_screenshot"] is not None
                         and s["last_screenshot"].endswith(".gif"), timeout=120)
     path = Path(state["last_screenshot"])
-    assert path.parent == viewer.folder / "screenshots"
+    assert path.parent == viewer.screenshots
     assert path.name == "spot-turntable-0001.gif"
     # one turntable frame per UI frame at most: the window drew all along
     assert state["frame"] - started >= 72

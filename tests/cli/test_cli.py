@@ -105,7 +105,6 @@ def test_transparent_background_writes_alpha(capsys, tmp_path, data_dir):
 
 @pytest.mark.parametrize(("argv", "message"), [
     (["render", "missing.obj", "-o", "{out}"], "missing.obj: no such file"),
-    (["render", "{suzanne}", "-o", "{out}", "--mode", "textured"], "has no texture"),
     (["render", "{suzanne}", "-o", "{out}", "--ramp", "nonsense"], "nonsense"),
     (["render", "{suzanne}", "-o", "{out}", "--light", "spot:1,2,3"], "a light must look like"),
     (["render", "{suzanne}", "-o", "{out}", "--size", "big"], "size must look like"),
@@ -166,7 +165,7 @@ def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
         return 0
 
     # Stands in for the window module, which would connect to an X server on import.
-    monkeypatch.setitem(sys.modules, "celviewer.app.window",
+    monkeypatch.setitem(sys.modules, "celviewer.app.launch",
                         types.SimpleNamespace(run_viewer=fake_viewer))
     assert main(["--restore"]) == 0
     assert opened["s"].outline.width == 7.0
