@@ -16,7 +16,8 @@ from celviewer.options import Light, Settings, to_dict
 from celviewer.session import load_session, save_session
 
 BASE = ["--size", "64x64", "--msaa", "0", "--outline", "0", "--base-color", "#ffffff",
-        "--background", "#0000ff", "--projection", "orthographic"]
+        "--background", "#0000ff", "--projection", "orthographic",
+        "--view", "0,0"]  # from the front (a mesh is otherwise first seen three-quarter)
 
 
 @pytest.fixture
