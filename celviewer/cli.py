@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import glob
 import io
 import math
@@ -23,6 +24,7 @@ from types import UnionType
 from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
+from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError, clean_message, format_error
 from celviewer.core.files import remove_pending_temporaries, write_problem
 from celviewer.core.render import camera as camera_math
@@ -36,8 +38,6 @@ from celviewer.options import (
     cli_options,
     dotted,
     parse_color,
-    parse_light,
-    parse_view,
     set_path,
     settings_problem,
 )
@@ -118,6 +118,15 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
     parser.add_argument("--session", metavar="FILE",
                         help="start from a saved session (default: none; without MESH, the "
                              "bundled default scene)")
+    look_help = ("a look preset (article, nehe37, threejs-three-tone, threejs-five-tone, "
+                 "mtoon, anime) or a saved look file: shading, ramp, light colours and "
+                 "outline; flags given with it win (default: none)")
+    if "--look" in repeatable:
+        parser.add_argument("--look", action="append", metavar="NAME|FILE.json",
+                            help=look_help + "; repeat it for a comparison sheet with a cell "
+                                             "for each")
+    else:
+        parser.add_argument("--look", metavar="NAME|FILE.json", help=look_help)
 
 
 def _default_text(option: CliOption) -> str:
@@ -213,7 +222,7 @@ def build_render_parser() -> argparse.ArgumentParser:
     parser.add_argument("--jobs", type=_checked(_job_count), metavar="N",
                         help="worker processes for several meshes (default: the number of "
                              "cores)")
-    _add_settings_flags(parser, repeatable=_SHEET_FLAGS)
+    _add_settings_flags(parser, repeatable=(*_SHEET_FLAGS, "--look"))
     return parser
 
 
@@ -263,6 +272,13 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Setting
                 Path(mesh).resolve():
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
         settings.mesh.path = mesh
+    if args.look:
+        from celviewer.look import apply_look, look_from_spec
+
+        # ``celviewer render`` takes --look repeated (a sheet): the first cell's look
+        spec = args.look[0] if isinstance(args.look, list) else args.look
+        name, look = look_from_spec(spec)
+        settings = apply_look(settings, look, name)
     for option in cli_options():
         value = getattr(args, "opt_" + "_".join(option.path))
         if option.flag in _SHEET_FLAGS and isinstance(value, list):
@@ -401,7 +417,20 @@ def _sheet_axes(args: argparse.Namespace) -> list[SheetAxis]:
         values = getattr(args, "opt_" + "_".join(option.path))
         if option.flag in _SHEET_FLAGS and isinstance(values, list) and len(values) > 1:
             axes.append((values, lambda s, v, option=option: _apply_option(s, option, v)))
+    if isinstance(args.look, list) and len(args.look) > 1:
+        # First, so that the other axes' values apply over each look, as flags given with a
+        # single --look win over it
+        axes.insert(0, (args.look, lambda s, v: _apply_look_cell(args, s, v)))
     return axes
+
+
+def _apply_look_cell(args: argparse.Namespace, settings: Settings, spec: str) -> None:
+    """Make ``settings`` (a sheet cell) what ``--look spec`` alone resolves to: the look over
+    the session, then every other flag; the cell keeps its mesh."""
+    looked = resolve_settings(argparse.Namespace(**{**vars(args), "look": spec}))
+    looked.mesh = settings.mesh
+    for item in dataclasses.fields(Settings):
+        setattr(settings, item.name, getattr(looked, item.name))
 
 
 def _sheet_variants(args: argparse.Namespace, settings: Settings) -> list[Variant]:

@@ -57,13 +57,13 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("Wheel while dragging a light", "Change its radius"),
     ("Drag the square on a radius", "Change the radius"),
     ("Drag a sun handle on the ball", "Turn a directional light"),
-    ("Drop a file on the window", "Open a mesh, texture, ramp or session"),
+    ("Drop a file on the window", "Open a mesh, texture, ramp, session or look"),
 )
 
 
 # --- dropped files ------------------------------------------------------------------------------
 
-FileKind = Literal["mesh", "texture", "ramp", "session"]
+FileKind = Literal["mesh", "texture", "ramp", "session", "look"]
 
 
 def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | None:
@@ -71,7 +71,7 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
 
     By extension, with two ambiguities settled by content: a PNG one pixel high or
     wide is a ramp (article 2.2.1's 1x16 map), any other image a texture; a JSON
-    file is a session if it says so, otherwise a ramp.
+    file is a session or a look if it says so, otherwise a ramp.
     """
     suffix = Path(path).suffix.lower()
     if suffix in mesh_suffixes:
@@ -85,6 +85,8 @@ def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | N
                 head = handle.read(4096).decode("utf-8", errors="replace")
         except (CelviewerError, OSError):
             return "ramp"  # the ramp loader reports the problem, naming the file
+        if '"celviewer-look"' in head:
+            return "look"
         return "session" if '"celviewer-session"' in head else "ramp"
     if suffix in IMAGE_SUFFIXES:
         if suffix == ".png" and _is_strip(path):

@@ -30,7 +30,13 @@ from celviewer.bench.f3d_compare import (
     measure_frames,
     measure_screenshot,
 )
-from celviewer.bench.frames import SLOW_FRAMES, VARIANTS, FrameRow, measure_mesh
+from celviewer.bench.frames import (
+    SLOW_FRAMES,
+    VARIANTS,
+    FrameRow,
+    look_target_rows,
+    measure_mesh,
+)
 from celviewer.bench.lines import run_section as run_lines
 from celviewer.bench.loading import LoadResult, measure_file, run_worker
 from celviewer.bench.machine import machine_info
@@ -56,7 +62,7 @@ REAL_FILE_MIN_BYTES = 1_000_000
 FULL_KEYS = tuple(VARIANTS)
 MID_KEYS = ("cel/px", "textured", "+backface", "+silhouette")
 BUMPY_KEYS = ("cel/px", "+backface", "+silhouette", "+hull")
-LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0")
+LARGE_KEYS = ("cel/px", "+backface", "+silhouette", "+hull", "cel/px ms0", "+look", "+look ms0")
 HUGE_KEYS = ("cel/px ms0", "+backface ms0")
 REAL_KEYS = ("cel/px", "textured", "+silhouette")
 QUICK_KEYS = ("cel/px", "+backface", "+silhouette")
@@ -190,6 +196,8 @@ def run_frames(ctx: moderngl.Context, cache: MeshCache, args: argparse.Namespace
             if triangles == args.target_size and args.run_targets and args.plan != "all":
                 plan = [(size, tuple(k for k in keys if k not in TARGET_KEYS))
                         for size, keys in plan]
+            picked = args.variants or VARIANTS  # --variants: only those columns
+            plan = [(size, tuple(k for k in keys if k in picked)) for size, keys in plan]
             plan = [(size, keys) for size, keys in plan if keys]
             if not plan:
                 continue
@@ -389,6 +397,7 @@ def _targets(results: Results) -> list[list[object]]:
             if plain_no_msaa:
                 rows.append([f"  for scale: our plain draw without MSAA vs f3d, {entry.mesh}",
                              f"{plain_no_msaa / f3d:.2f}x", "—", "—"])
+    rows += look_target_rows(results.frames)
     ramp = [e for e in results.edits if e.edit == "ramp texel"]
     if ramp:
         worst = max(ramp, key=lambda e: e.share_of_frame)
@@ -590,6 +599,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
                         help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
                         "(the window under Xvfb: orbit, idle CPU, AA, first picture)")
+    parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
     parser.add_argument("--all", action="store_true",

@@ -239,7 +239,7 @@ def opt(default: Any = None, *, factory: Callable[[], Any] | None = None, **decl
     return field(default=default, metadata=metadata)
 
 
-def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
+def floats_from_text(text: str, count: int, what: str) -> tuple[float, ...]:
     parts = [p for p in text.replace(" ", "").split(",") if p]
     try:
         values = tuple(float(p) for p in parts)
@@ -273,7 +273,7 @@ def parse_color(text: str) -> Color4:
         values = [int(digits[i : i + 2], 16) / 255.0 for i in range(0, len(digits), 2)]
     else:
         parts = text.split(",")
-        values = list(_floats(text, len(parts), "colour"))
+        values = list(floats_from_text(text, len(parts), "colour"))
         if len(values) not in (3, 4):
             raise ValueError(f"colour needs 3 or 4 numbers, got {text!r:.60}")
     if len(values) == 3:
@@ -307,8 +307,3 @@ def parse_stops(text: str) -> list[RampStop]:
     if problem:
         raise ValueError(f"stops {problem}")
     return stops
-
-
-def parse_view(text: str) -> tuple[float, float]:
-    azimuth, elevation = _floats(text, 2, "view")
-    return azimuth, elevation

@@ -14,7 +14,6 @@ from celviewer.options.declare import (
     MAX_LIGHTS,
     OptionError,
     Spec,
-    _floats,
 )
 from celviewer.options.tree import (
     Light,
@@ -22,27 +21,10 @@ from celviewer.options.tree import (
 )
 
 
-def parse_light(text: str) -> Light:
-    """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space)."""
-    kind, _, rest = text.partition(":")
-    kind = kind.strip().lower()
-    if kind in ("dir", "directional"):
-        light = Light(kind="directional", vector=_floats(rest, 3, "a directional light"))
-    elif kind in ("point", "pos", "positional"):
-        x, y, z, r = _floats(rest, 4, "a point light")
-        light = Light(kind="point", vector=(x, y, z), radius=r)
-    else:
-        raise ValueError(f"a light must look like dir:X,Y,Z or point:X,Y,Z,R, got {text!r:.60}")
-    problem = light_problem(light)
-    if problem:
-        raise ValueError(f"light {problem[0]} {problem[1]}")
-    return light
-
-
 def light_problem(light: Light) -> tuple[str, str] | None:
     """What makes a light unusable as a whole, as ``(field, problem)``: each field's own
     check, then a directional light without a direction or a point light without reach."""
-    for name in ("kind", "vector", "radius"):
+    for name in ("kind", "vector", "radius", "color", "intensity"):
         problem = LIGHT_SPECS[name].problem(getattr(light, name))
         if problem:
             return name, problem

@@ -44,14 +44,16 @@ from celviewer.options.declare import (
 
 @dataclass
 class Light:
-    """A directional light (``vector`` points toward the light) or a
-    positional light at ``vector`` whose reach ends at ``radius`` (2.3.2)."""
+    """A directional light (``vector`` toward it) or a positional light at ``vector`` reaching
+    ``radius`` (2.3.2); ``color`` x ``intensity`` scales its N.L before the ramp lookup."""
 
     kind: LightKind = opt("directional")
     vector: Vec3 = opt((0.45, 0.55, 0.7), check=vector_problem,
                        valid=_COORDINATES, gui=(-20.0, 20.0))
     radius: float = opt(2.0, valid=(0.0, MAX_COORDINATE), gui=(0.02, 50.0))
     enabled: bool = opt(True)
+    color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=_UNIT)
+    intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0))
 
 
 @dataclass
@@ -80,6 +82,10 @@ class ShadingSettings:
                                unit="pixels",
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
+    shade_color: Color4 | None = opt(None, cli="--shade-color", metavar="COLOR", valid=_UNIT,
+        parse=lambda text: None if text.strip().lower() == "none" else parse_color(text),
+        check=lambda value, valid: None if value is None else colour_problem(value, valid),
+        help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour)")
 
 
 @dataclass
@@ -203,13 +209,35 @@ LinesSettings.__module__ = SmoothingSettings.__module__ = __name__
 
 
 @dataclass
+class HighlightSettings:
+    size: float = opt(0.0, cli="--highlight", metavar="SIZE", valid=(0.0, 1.0), gui=(0.0, 0.2),
+                      help="specular band where N.H >= 1 - SIZE (0 turns it off)")
+    color: Color4 = opt((1.0,) * 4, cli="--highlight-color", parse=parse_color, metavar="COLOR",
+                        check=colour_problem, valid=_UNIT, help="colour of the highlight band")
+    softness: float = opt(0.0, cli="--highlight-softness", metavar="PX", valid=(0.0, 64.0),
+                          unit="pixels", help="soften the highlight's edge over PX pixels")
+
+
+@dataclass
+class RimSettings:
+    width: float = opt(0.0, cli="--rim", metavar="WIDTH", valid=(0.0, 1.0), gui=(0.0, 0.6),
+                       help="rim band where N.V < WIDTH (0 turns it off)")
+    color: Color4 = opt((1.0,) * 4, cli="--rim-color", parse=parse_color, metavar="COLOR",
+                        check=colour_problem, valid=_UNIT, help="colour of the rim band")
+    softness: float = opt(0.0, cli="--rim-softness", metavar="PX", valid=(0.0, 64.0),
+                          unit="pixels", help="soften the rim's inner edge over PX pixels")
+    light_mix: float = opt(0.0, cli="--rim-light-mix", metavar="0..1", valid=(0.0, 1.0),
+                           help="0: the rim shows all round; 1: only where a light reaches")
+
+
+@dataclass
 class MaterialOverride:
     """One material's look, by name; None or [] keeps the global setting, checked like it."""
 
     name: str = field(default="", metadata={"like": "ramp.source"})
     ramp: str = field(default="", metadata={"like": "ramp.source"})  # ramp_texels holds it
     ramp_texels: list[Color3] = field(default_factory=list, metadata={"like": "ramp.texels"})
-    shade_color: Color4 | None = field(default=None, metadata={"like": "shading.base_color"})
+    shade_color: Color4 | None = field(default=None, metadata={"like": "shading.shade_color"})
     outline_color: Color4 | None = field(default=None, metadata={"like": "outline.color"})
     outline_width: float | None = field(default=None, metadata={"like": "outline.width"})
     casts_lines: bool = field(default=True, metadata={"like": "outline.enabled"})
@@ -222,6 +250,8 @@ class Settings:
     ramp: RampSettings = field(default_factory=RampSettings)
     lights: list[Light] = field(default_factory=lambda: [Light()])
     outline: OutlineSettings = field(default_factory=OutlineSettings)
+    highlight: HighlightSettings = field(default_factory=HighlightSettings)
+    rim: RimSettings = field(default_factory=RimSettings)
     lines: LinesSettings = field(default_factory=LinesSettings)
     smoothing: SmoothingSettings = field(default_factory=SmoothingSettings)
     view: ViewSettings = field(default_factory=ViewSettings)

@@ -206,9 +206,6 @@ def write_material_uniforms(program: moderngl.Program, material: Material,
         "u_material_color": tuple(float(c) for c in material.color),
         "u_uv_transform": (*material.uv_scale, *material.uv_offset),
         "u_alpha_cutoff": float(material.alpha_cutoff),
-        "u_shade_color": (tuple(float(c) for c in override.shade_color)
-                          if override is not None and override.shade_color is not None
-                          else (0.0, 0.0, 0.0, 0.0)),
     }
     for name, value in values.items():
         if name in program:

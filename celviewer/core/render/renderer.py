@@ -24,6 +24,13 @@ from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.lines import LinePass
+from celviewer.core.render.look_terms import (
+    LookTerms,
+    VertexLookBuffers,
+    sync_vertex_look,
+    write_light_colors,
+    write_look_uniforms,
+)
 from celviewer.core.render.materials import (
     MaterialPass,
     MaterialResources,
@@ -36,6 +43,7 @@ from celviewer.core.render.materials import (
 from celviewer.core.render.outline_pass import draw_outline, outline_faces
 from celviewer.core.render.outline_pass import set_uniform as _set
 from celviewer.core.render.postaa import FxaaPass
+from celviewer.core.render.programs import MeshVariant, write_light_uniforms
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
@@ -43,7 +51,7 @@ from celviewer.core.shading.lights import (
     vertex_shade,
     vertex_terms,
 )
-from celviewer.options import Settings
+from celviewer.options import MaterialOverride, Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
@@ -59,68 +67,6 @@ PROGRAMS: dict[str, tuple[str, str | None, str]] = {
     "hull": ("hull.vert", None, "outline.frag"),
 }
 MESH_SHADERS = ("mesh.vert", "mesh.frag")
-
-
-@dataclass(frozen=True)
-class MeshVariant:
-    """One configuration of the mesh program, compiled in as ``#define``s.
-
-    A single program for every mode paid for all of them on llvmpipe: five
-    attributes fetched and 13 floats interpolated per vertex where per-pixel cel
-    needs two and six, and a loop over a uniform light count with a kind test per
-    light. Compiled per configuration, the cel fill measured 1.1x a plain Lambert
-    draw instead of 1.8x at 1.3M triangles (docs/benchmarks.md).
-    """
-
-    lit: bool = True
-    textured: bool = False
-    per_vertex: bool = False
-    vertex_color: bool = False
-    band_softness: bool = False
-    directional_lights: int = 1
-    positional_lights: int = 0
-    combine_sum: bool = False
-    #: The material's alpha mode ("OPAQUE", "MASK", "BLEND"), and whether its texture's
-    #: alpha takes part (shaders/material.glsl).
-    alpha: str = "OPAQUE"
-    alpha_texture: bool = False
-
-    @classmethod
-    def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
-           packed: PackedLights, combine_sum: bool, alpha: str = "OPAQUE",
-           alpha_texture: bool = False) -> MeshVariant:
-        """The variant for these settings, with every choice that cannot matter left
-        at its default so that equal pictures share one program."""
-        alpha_texture = alpha_texture and alpha != "OPAQUE"
-        if mode == "flat":
-            return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
-                       alpha=alpha, alpha_texture=alpha_texture)
-        textured = mode == "textured"
-        if per_vertex:  # the CPU lit and combined the vertices already
-            return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
-                       band_softness=band_softness, directional_lights=0, alpha=alpha,
-                       alpha_texture=alpha_texture)
-        positional = packed.positional_count
-        return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
-                   directional_lights=packed.count - positional, positional_lights=positional,
-                   combine_sum=combine_sum and packed.count > 1, alpha=alpha,
-                   alpha_texture=alpha_texture)
-
-    @property
-    def position_varying(self) -> bool:
-        return self.lit and not self.per_vertex and self.positional_lights > 0
-
-    def defines(self) -> list[str]:
-        flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
-                 "VERTEX_COLOR": self.vertex_color, "BAND_SOFTNESS": self.band_softness,
-                 "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying,
-                 "USES_UV": (self.textured and self.lit) or self.alpha_texture,
-                 "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
-                 "ALPHA_BLEND": self.alpha == "BLEND"}
-        lines = [f"#define {name}" for name, on in flags.items() if on]
-        lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
-        lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
-        return lines
 
 
 def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
@@ -171,18 +117,6 @@ def park_framebuffer(ctx: moderngl.Context) -> None:
     parked.use()
 
 
-def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> None:
-    """Fill the light uniforms of ``shaders/lighting.glsl`` (a program compiled for
-    ``packed``'s counts of directional and positional lights)."""
-    point = packed.vectors[:, 3] == 1.0
-    directional = packed.vectors[~point, :3]
-    positional = np.column_stack([packed.vectors[point, :3], packed.params[point, 0]])
-    if len(directional) and "u_directional" in program:
-        program["u_directional"].write(np.ascontiguousarray(directional, dtype="f4").tobytes())
-    if len(positional) and "u_positional" in program:
-        program["u_positional"].write(np.ascontiguousarray(positional, dtype="f4").tobytes())
-
-
 @dataclass
 class _MeshBuffers:
     mesh: RenderMesh
@@ -201,6 +135,8 @@ class _MeshBuffers:
     mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
     #: Made on the first per-vertex frame with a positional light.
     vertex_terms: VertexTerms | None = None
+    #: The per-vertex look terms' buffers (coloured shade, N.H and N.V), made on first use.
+    look: VertexLookBuffers | None = None
     #: Radius about the origin (where the loader centres meshes) of a sphere holding every
     #: vertex, for the outline's in-front test.
     radius: float = 0.0
@@ -444,7 +380,8 @@ class Renderer:
         return self._mesh_program(self._variant(settings, self._sync_lights(settings)))
 
     def _variant(self, settings: Settings, packed: PackedLights,
-                 material: MaterialPass | None = None) -> MeshVariant:
+                 material: MaterialPass | None = None,
+                 override: MaterialOverride | None = None) -> MeshVariant:
         shading = settings.shading
         buffers = self._buffers
         mode = shading.mode
@@ -457,6 +394,7 @@ class Renderer:
             mode, per_vertex=shading.lighting == "vertex", vertex_color=vertex_color,
             band_softness=float(shading.band_softness) > 0.0, packed=packed,
             combine_sum=shading.combine == "sum",
+            look=LookTerms.of(settings, packed, override),
             alpha=material.material.alpha_mode if material is not None else "OPAQUE",
             alpha_texture=material is not None and material.alpha_texture)
 
@@ -466,6 +404,8 @@ class Renderer:
         b = self._buffers
         b.release_vaos()
         b.release_outline_index()
+        if b.look is not None:
+            b.look.release()
         for vao in (b.vao_backface, b.vao_silhouette, b.vao_hull):
             vao.release()
         for buffer in b.buffers:
@@ -516,8 +456,8 @@ class Renderer:
     # --- per-frame state --------------------------------------------------------------------
 
     def _sync_lights(self, settings: Settings) -> PackedLights:
-        key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled)
-                    for light in settings.lights)
+        key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled,
+                     tuple(light.color), light.intensity) for light in settings.lights)
         if key != self._lights_key:
             self._lights_key = key
             self._packed_lights = pack_lights(settings.lights)
@@ -609,13 +549,20 @@ class Renderer:
         for material_pass in pass_order(buffers.passes, matrices.eye):
             material = material_pass.material
             override = overrides.get(material.name)
-            variant = self._variant(settings, packed, material_pass)
+            variant = self._variant(settings, packed, material_pass, override)
             program = self._mesh_program(variant)
             if variant.per_vertex:
-                self._sync_vertex_shade(settings, packed)
+                if not variant.look.light_colors:
+                    self._sync_vertex_shade(settings, packed)
+                sync_vertex_look(self.ctx, buffers, settings, variant.look, packed,
+                                 matrices.eye, self._lights_key)
             elif variant.lit and self._program_lights.get(variant) != self._lights_key:
                 write_light_uniforms(program, packed)
+                if variant.look.light_colors:
+                    write_light_colors(program, packed)
                 self._program_lights[variant] = self._lights_key
+            if variant.lit:
+                write_look_uniforms(program, settings, variant.look, matrices.eye, override)
             program["u_view_projection"].write(view_projection)
             _set(program, "u_base_color", tuple(shading.base_color))
             _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from celviewer.core.geometry import group_hashed, group_pairs
+from celviewer.core.geometry.folds import fold_faces
 from celviewer.core.io import (
     RenderMesh,
     SourceMesh,
@@ -50,6 +51,9 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
             edge = frozenset((positions[tri[k]], positions[tri[(k + 1) % 3]]))
             if len(edge) == 2:
                 edge_faces[edge].append(f)
+    # the outline's adjacency looks past fold-over flaps on purpose (core/geometry/folds.py):
+    # across a flap the far vertex is the flap's own neighbour's, not the flap's
+    flaps = set(fold_faces(render.face_planes, render.neighbours).tolist())
     with_neighbour = without = 0
     for f, tri in enumerate(faces):
         row = render.adjacency[f].tolist()
@@ -62,6 +66,9 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
             if len(users) == 2 and users[0] != users[1]:
                 other = users[0] if users[1] == f else users[1]
                 third = {positions[v] for v in faces[other]} - {a, b}
+                if other in flaps:
+                    third = {positions[v] for v in render.faces[render.neighbours[other]].ravel()
+                             .tolist()} - {a, b}
                 assert positions[given_vertex] in third, (f, k)
                 with_neighbour += 1
             else:

@@ -32,6 +32,7 @@ from celviewer.cli import main
 from celviewer.core.errors import CelviewerError, MeshLoadError
 from celviewer.core.io import load_mesh, preflight, read_mesh
 from celviewer.core.shading.ramp import load_ramp
+from celviewer.look import load_look
 from celviewer.session import load_session
 
 # --- building blocks ---------------------------------------------------------------------------
@@ -201,9 +202,13 @@ def glb_dataless_accessor(count: int) -> bytes:
     return edited_glb(edit)
 
 
+def look(**content: object) -> str:
+    return json.dumps({"format": "celviewer-look", "version": 1, **content})
+
+
 # --- the corpus --------------------------------------------------------------------------------
 
-Kind = Literal["mesh", "texture", "ramp", "session"]
+Kind = Literal["mesh", "texture", "ramp", "session", "look"]
 Files = dict[str, "bytes | str | Fifo | Sparse | Link"]
 
 
@@ -484,6 +489,25 @@ CORPUS: list[Case] = [
     Case("binary stl with a trailing byte", "mesh",
          _files("padded.stl", stl_binary(np.tile(TRIANGLE, (2, 1))) + b"\n"),
          "has 1 byte after its last triangle, which were ignored", "warning"),
+    # look files: each refused with one sentence naming the file
+    Case("look that is a session", "look", _files("l.json", session()),
+         "l.json: is not a celviewer look"),
+    Case("look from a newer celviewer", "look",
+         _files("l.json", look().replace('"version": 1', '"version": 7')), "newer celviewer"),
+    Case("look with a bad shade colour", "look",
+         _files("l.json", look(shading={"shade_color": [2, 0, 0, 1]})),
+         "l.json: shading.shade_color must have components in 0..1"),
+    Case("look with the mesh in it", "look", _files("l.json", look(mesh={"path": "a.obj"})),
+         "l.json: has unknown key 'mesh'"),
+    Case("look with a light's position", "look",
+         _files("l.json", look(lights=[{"vector": [0, 0, 1]}])),
+         "lights[0] has unknown key 'vector'"),
+    Case("look with a negative rim", "look", _files("l.json", look(rim={"width": -1})),
+         "rim.width must be between 0 and 1"),
+    Case("look with a text intensity", "look",
+         _files("l.json", look(lights=[{"intensity": "bright"}])),
+         "lights[0].intensity must be a finite number"),
+    Case("look that is not JSON", "look", _files("l.json", "{not json"), "not valid JSON"),
 ]
 
 
@@ -532,6 +556,8 @@ def _open(case: Case, path: Path) -> list[str]:
         load_ggr(path)
     elif case.kind == "ramp":
         load_ramp(path)
+    elif case.kind == "look":
+        load_look(path)
     else:
         load_session(path)
     return []
@@ -543,7 +569,8 @@ def _argv(case: Case, path: Path, out: Path) -> list[str]:
     return {"mesh": ["render", str(path), *common],
             "texture": ["render", quad, "--texture", str(path), *common],
             "ramp": ["render", quad, "--ramp", str(path), *common],
-            "session": ["render", "--session", str(path), *common]}[case.kind]
+            "session": ["render", "--session", str(path), *common],
+            "look": ["render", quad, "--look", str(path), *common]}[case.kind]
 
 
 def _check_sentence(message: str, name: str, fragment: str) -> None:

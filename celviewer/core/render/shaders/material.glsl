@@ -1,5 +1,6 @@
 // The material of the current pass (core/render/materials.py draws one pass per material):
-// its base colour, where its texture is sampled, its alpha test, and its shade colour.
+// its base colour, where its texture is sampled and its alpha test (its shade colour is
+// look.glsl's u_shade_color, which the renderer sets per pass).
 // Variants: USES_UV (the pass samples the texture), ALPHA_TEXTURE (alpha comes from the
 // texture too), ALPHA_MASK (discard below the cut-off), ALPHA_BLEND (the alpha is output).
 
@@ -10,8 +11,6 @@ uniform float u_alpha_cutoff;
 // factor (glTF: base colour = factor x vertex colour), or white where the vertex colours are
 // the materials' own colours spread over the vertices.
 uniform vec4 u_vertex_factor;
-// The material's shade colour: the tone runs from it (darkest) to white; off when w is 0.
-uniform vec4 u_shade_color;
 
 #ifdef USES_UV
 in vec2 v_uv;
@@ -42,8 +41,4 @@ float material_alpha(sampler2D base, float vertex_alpha) {
 
 vec3 material_vertex_color(vec3 color) {
     return color * u_vertex_factor.rgb;
-}
-
-vec3 material_tone(vec3 tone) {
-    return mix(tone, mix(u_shade_color.rgb, vec3(1.0), tone), u_shade_color.w);
 }
