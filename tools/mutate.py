@@ -54,8 +54,8 @@ class Mutation:
 
 MUTATIONS = [
     Mutation("light-sign", "directional light direction negated (per pixel)",
-             "max(dot(normal, u_directional[i]), 0.0)",
-             "max(dot(normal, -u_directional[i]), 0.0)"),
+             "shade = combine_shades(shade, max(dot(normal, u_directional[i]), 0.0));",
+             "shade = combine_shades(shade, max(dot(normal, -u_directional[i]), 0.0));"),
     Mutation("light-sign-vertex", "directional light direction negated (per vertex, CPU)",
              "np.matmul(normals, vector[:3].astype(normals.dtype), out=scratch)",
              "np.matmul(normals, -vector[:3].astype(normals.dtype), out=scratch)"),
@@ -72,7 +72,7 @@ MUTATIONS = [
     Mutation("outline-width", "screen-space outline one pixel thinner than asked",
              "vec2 outer = outward * u_width;", "vec2 outer = outward * (u_width - 1.0);"),
     Mutation("boundary-silhouette", "silhouette outline not drawn along open boundaries",
-             "    if (clip_n == clip_own_opposite) {\n        return true;\n    }\n"
+             "    if (clip_n == clip_own_opposite) {\n        return !u_skip_open_edges;\n    }\n"
              "    return clip_n.w <= 0.0 || signed_area(a, n, b) <= 0.0;",
              "    if (clip_n == clip_own_opposite) {\n        return false;\n    }\n"
              "    return clip_n.w <= 0.0 || signed_area(a, n, b) <= 0.0;"),
@@ -82,14 +82,18 @@ MUTATIONS = [
              "    if (clip_n == clip_own_opposite) {\n        return false;\n    }\n"
              "    return clip_n.w <= 0.0 || signed_area(a, n, b) > 0.0;"),
     Mutation("texture-ignored", "textured mode samples one texel instead of the UVs",
-             "albedo = texture(u_texture, v_uv).rgb;",
-             "albedo = texture(u_texture, vec2(0.5, 0.5)).rgb;"),
+             "albedo = texture(u_texture, material_uv()).rgb",
+             "albedo = texture(u_texture, vec2(0.5, 0.5)).rgb", occurrences=2),
     Mutation("max-vs-sum", "lights summed where the brightest should win (per pixel)",
-             "    return max(total, shade);", "    return total + shade;"),
+             "float combine_shades(float total, float shade) {\n#ifdef COMBINE_SUM\n"
+             "    return total + shade;\n#else\n    return max(total, shade);",
+             "float combine_shades(float total, float shade) {\n#ifdef COMBINE_SUM\n"
+             "    return total + shade;\n#else\n    return total + shade;"),
     Mutation("outline-on-screen", "the outline dropped in the window's own frames only",
-             "            self.renderer.render(target, settings, size)\n",
-             "            self.renderer.render(target, replace(settings, outline=replace(\n"
-             "                settings.outline, enabled=False)), size)\n",
+             "                self.renderer.render(target, settings, size, "
+             "reduced=quality.reduced_mesh,\n",
+             "                self.renderer.render(target, (lambda s: (setattr(s.outline, "
+             "'enabled', False), s)[1])(settings.copy()), size, reduced=quality.reduced_mesh,\n",
              tests=("tests/app/test_window.py",)),
     Mutation("max-vs-sum-vertex", "lights summed where the brightest should win (per vertex, CPU)",
              "np.maximum(total, shade, out=total)", "np.add(total, shade, out=total)"),
