@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
 import trimesh
-from imgui_bundle import imgui
 from test_app_actions import FakeCommands, make_state
 
 from celviewer.app.actions import Actions
@@ -23,22 +21,6 @@ from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.meshdata import SourceMesh
 from celviewer.options import Settings, to_dict
 from celviewer.session import load_session, save_session
-
-
-@pytest.fixture
-def frame() -> Iterator[None]:
-    context = imgui.create_context()
-    io = imgui.get_io()
-    io.display_size = imgui.ImVec2(800, 600)
-    io.delta_time = 1 / 60
-    io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
-    imgui.new_frame()
-    imgui.begin("lines")
-    yield
-    imgui.end()
-    imgui.end_frame()
-    imgui.render()
-    imgui.destroy_context(context)
 
 
 def test_the_lines_section_is_listed_and_draws_without_changing_anything(frame, tmp_path):

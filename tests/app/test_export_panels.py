@@ -2,32 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from types import SimpleNamespace
-
-import pytest
-from imgui_bundle import imgui
 
 from celviewer.app.compare import draw_compare_labels, draw_compare_section
 from celviewer.app.input import Viewport
 from celviewer.app.turntable import draw_turntable
 from celviewer.options import Settings
-
-
-@pytest.fixture
-def frame() -> Iterator[None]:
-    context = imgui.create_context()
-    io = imgui.get_io()
-    io.display_size = imgui.ImVec2(800, 600)
-    io.delta_time = 1 / 60
-    io.backend_flags |= imgui.BackendFlags_.renderer_has_textures  # no font atlas upload
-    imgui.new_frame()
-    imgui.begin("panel")
-    yield
-    imgui.end()
-    imgui.end_frame()
-    imgui.render()
-    imgui.destroy_context(context)
 
 
 class Messages:

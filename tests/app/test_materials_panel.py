@@ -3,35 +3,16 @@ declarations, without a window; thumbnails are GL textures the ImGui renderer ca
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
-from imgui_bundle import imgui
 from materialfixtures import Quad, checker, solid, write_glb
 
 from celviewer.app import materials_panel
 from celviewer.core.io import load_mesh
 from celviewer.core.render.materials import material_override
 from celviewer.options import MaterialOverride, Settings, to_dict
-
-
-@pytest.fixture
-def frame() -> Iterator[None]:
-    context = imgui.create_context()
-    io = imgui.get_io()
-    io.set_ini_filename("")  # leave the folder's imgui.ini alone
-    io.display_size = imgui.ImVec2(800, 600)
-    io.delta_time = 1 / 60
-    io.backend_flags |= imgui.BackendFlags_.renderer_has_textures  # no font atlas upload
-    imgui.new_frame()
-    imgui.begin("materials")
-    yield
-    imgui.end()
-    imgui.end_frame()
-    imgui.render()
-    imgui.destroy_context(context)
 
 
 class Messages:

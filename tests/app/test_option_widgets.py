@@ -2,29 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
-import pytest
-from imgui_bundle import imgui
-
 from celviewer.app import option_widgets as widgets
 from celviewer.options import Light, Settings, to_dict
-
-
-@pytest.fixture
-def frame() -> Iterator[None]:
-    context = imgui.create_context()
-    io = imgui.get_io()
-    io.display_size = imgui.ImVec2(800, 600)
-    io.delta_time = 1 / 60
-    io.backend_flags |= imgui.BackendFlags_.renderer_has_textures  # no font atlas upload
-    imgui.new_frame()
-    imgui.begin("options")
-    yield
-    imgui.end()
-    imgui.end_frame()
-    imgui.render()
-    imgui.destroy_context(context)
 
 
 def test_every_widget_draws_and_leaves_untouched_settings_alone(frame: None) -> None:
