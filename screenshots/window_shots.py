@@ -23,8 +23,9 @@ SHOTS = {
     "window-default-scene": {},
     # A positional light with its radius gizmo and an RGB ramp.
     "window-point-light": {
-        "lights": [{"kind": "point", "vector": [0.6, 0.35, -0.65], "radius": 0.6},
-                   {"kind": "directional", "vector": [-0.6, 0.5, -0.3]}],
+        # (the default scene's cow faces +Z: the lights sit on the side the camera sees)
+        "lights": [{"kind": "point", "vector": [-0.6, 0.35, 0.65], "radius": 0.6},
+                   {"kind": "directional", "vector": [0.6, 0.5, 0.3]}],
         "ramp": {"texels": [[0.25, 0.3, 0.5]] * 5 + [[0.7, 0.65, 0.75]] * 6
                  + [[1.0, 0.95, 0.85]] * 5, "source": "custom"},
     },
