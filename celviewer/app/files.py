@@ -7,18 +7,21 @@ every failure becomes an error banner naming the file, never an exception.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from celviewer.app.commands import Commands
 from celviewer.app.config import last_session_path
 from celviewer.app.input import dropped_file_kind
 from celviewer.app.state import UiState
-from celviewer.core.errors import CelviewerError
+from celviewer.core.errors import CelviewerError, format_error
+from celviewer.core.files import write_problem
 from celviewer.core.io import SUPPORTED_EXTENSIONS
 from celviewer.core.shading.ggr import load_ggr, save_ramp_files
 from celviewer.core.shading.ramp import Ramp, load_ramp
 from celviewer.core.shading.stops import LoadedRamp, apply_loaded
 from celviewer.look import LOOK_PRESETS, apply_look, load_look, save_look
+from celviewer.options import Settings
 from celviewer.session import load_session, save_session
 
 
@@ -93,14 +96,23 @@ def load_session_file(state: UiState, commands: Commands, path: str) -> None:
     state.messages.info(f"Loaded session {Path(path).name}")
 
 
-def save_session_file(state: UiState, path: str) -> None:
+def _save_json(state: UiState, path: str, save: Callable[[Settings, Path], None]) -> Path | None:
+    """Write a session or look to ``path`` (``.json`` added where missing); the file written,
+    or None after showing the sentence the CLI would give for the same OS error."""
     target = Path(path).expanduser()
     if target.suffix.lower() != ".json":
         target = target.with_suffix(".json")
     try:
-        save_session(state.settings, target)
+        save(state.settings, target)
     except OSError as error:
-        state.messages.error(f"{target.name}: cannot be written ({error.strerror}).")
+        state.messages.error(format_error(target.name, write_problem(error)))
+        return None
+    return target
+
+
+def save_session_file(state: UiState, path: str) -> None:
+    target = _save_json(state, path, save_session)
+    if target is None:
         return
     state.session_path = str(target)
     state.messages.clear_errors()  # an earlier failure (a Load of a missing file) is over
@@ -126,13 +138,8 @@ def load_look_file(state: UiState, path: str) -> None:
 
 
 def save_look_file(state: UiState, path: str) -> None:
-    target = Path(path).expanduser()
-    if target.suffix.lower() != ".json":
-        target = target.with_suffix(".json")
-    try:
-        save_look(state.settings, target)
-    except OSError as error:
-        state.messages.error(f"{target.name}: cannot be written ({error.strerror}).")
+    target = _save_json(state, path, save_look)
+    if target is None:
         return
     state.messages.info(f"Saved look {target}")
 
