@@ -126,7 +126,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     slots[there] = opposite_here
     del here, there, opposite_here
     neighbours = neighbours.reshape(nf, 3)
-    look_across_folds(render_positions, render_faces, adjacency, planes, neighbours)
+    look_across_folds(render_positions, render_faces, adjacency, planes, neighbours, fw)
 
     return RenderMesh(
         name=source.name,

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from celviewer.core.geometry import group_hashed, group_pairs
-from celviewer.core.geometry.folds import fold_faces
+from celviewer.core.geometry.folds import fold_patches
 from celviewer.core.io import (
     RenderMesh,
     SourceMesh,
@@ -51,9 +51,17 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
             edge = frozenset((positions[tri[k]], positions[tri[(k + 1) % 3]]))
             if len(edge) == 2:
                 edge_faces[edge].append(f)
-    # the outline's adjacency looks past fold-over flaps on purpose (core/geometry/folds.py):
-    # across a flap the far vertex is the flap's own neighbour's, not the flap's
-    flaps = set(fold_faces(render.face_planes, render.neighbours).tolist())
+    # the outline's adjacency looks past folded and crumpled patches on purpose
+    # (core/geometry/folds.py): on a patch's border and inside it, the far vertex may be any
+    # vertex near the patch (of a face sharing a position with it, not of the patch) that makes
+    # the triangle across the edge face as the face itself does
+    near: dict[int, set] = defaultdict(set)
+    for patch in fold_patches(render.face_planes, render.neighbours):
+        own = {positions[v] for v in render.faces[patch].ravel().tolist()}
+        found = {p for tri in faces if own & {positions[v] for v in tri}
+                 for p in (positions[v] for v in tri)} - own
+        for face in patch.tolist():
+            near[face] |= found
     with_neighbour = without = 0
     for f, tri in enumerate(faces):
         row = render.adjacency[f].tolist()
@@ -66,10 +74,11 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
             if len(users) == 2 and users[0] != users[1]:
                 other = users[0] if users[1] == f else users[1]
                 third = {positions[v] for v in faces[other]} - {a, b}
-                if other in flaps:
-                    third = {positions[v] for v in render.faces[render.neighbours[other]].ravel()
-                             .tolist()} - {a, b}
-                assert positions[given_vertex] in third, (f, k)
+                given = positions[given_vertex]
+                if given not in third:
+                    assert given in (near[f] | near[other]) - {a, b}, (f, k)
+                    across = np.cross(np.subtract(a, b), np.subtract(given, b))
+                    assert float(across @ render.face_planes[f, :3]) > 0.0, (f, k)
                 with_neighbour += 1
             else:
                 assert given_vertex == own_opposite, (f, k)

@@ -1,0 +1,96 @@
+"""The outline looks across the folded and crumpled patches of scans (core/geometry/folds.py).
+
+Each defect of ``foldfixtures`` sits inside a flat sheet that also has a hill (a real
+silhouette) and open edges (boundary lines). Without the look-across the silhouette shader
+draws a dot around the defect; with it, the outline is the one the clean sheet draws, pixel
+for pixel: no dot, and every silhouette and boundary pixel where it was.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from foldfixtures import CELL, DEFECTS, VIEW, sheet, sheet_arrays
+from scipy import ndimage
+
+import celviewer.core.geometry.render_mesh as render_mesh
+from celviewer.core.geometry.folds import fold_faces
+from celviewer.core.render.camera import camera_matrices, project
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.shading.outline import camera_centre
+from celviewer.options import CameraSettings, Settings
+
+SIZE = (160, 120)
+GREEN = (0.0, 1.0, 0.0, 1.0)
+BLUE = (0.0, 0.0, 1.0, 1.0)
+#: Half the side of the square around the defect where its dot would be, in pixels.
+REACH = 6
+
+
+def outline_settings() -> Settings:
+    settings = Settings()
+    settings.view.msaa = 0
+    settings.shading.mode = "flat"
+    settings.shading.base_color = GREEN
+    settings.outline.color = BLUE
+    settings.camera = CameraSettings(azimuth=VIEW[0], elevation=VIEW[1], distance=2.7)
+    return settings
+
+
+def outline_pixels(renderer, mesh, settings) -> np.ndarray:
+    renderer.set_mesh(mesh)
+    target = OffscreenTarget(renderer.ctx, SIZE)
+    try:
+        renderer.render(target.framebuffer, settings, SIZE)
+        image = target.read()
+    finally:
+        target.release()
+    return (image[..., 2] > 200) & (image[..., 0] < 60) & (image[..., 1] < 60)
+
+
+def defect_window(mesh, settings, defect: str) -> tuple[slice, slice]:
+    """The pixels within REACH of the defect's faces."""
+    _, _, faces = sheet_arrays(defect)
+    matrices = camera_matrices(settings.camera, SIZE[0] / SIZE[1])
+    points = project(mesh.positions[mesh.faces[faces].ravel()], matrices.view_projection, SIZE)
+    (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
+    return (slice(max(int(y0) - REACH, 0), int(y1) + REACH + 1),
+            slice(max(int(x0) - REACH, 0), int(x1) + REACH + 1))
+
+
+@pytest.mark.parametrize("defect", DEFECTS)
+def test_the_outline_draws_no_dot_around_a_scan_defect(renderer, monkeypatch, defect):
+    settings = outline_settings()
+    mesh = sheet(defect)
+    # the view the test needs: the sheet faces the camera, the defect faces away
+    facing = mesh.face_planes @ camera_centre(
+        camera_matrices(settings.camera, SIZE[0] / SIZE[1]).view_projection)
+    _, _, defect_faces = sheet_arrays(defect)
+    assert (facing[defect_faces] < 0).all()
+    assert (np.delete(facing, defect_faces) > 0).mean() > 0.9
+    assert set(fold_faces(mesh.face_planes, mesh.neighbours).tolist()) == set(defect_faces)
+
+    window = defect_window(mesh, settings, defect)
+    after = outline_pixels(renderer, mesh, settings)
+    clean = outline_pixels(renderer, sheet(None), settings)
+    with monkeypatch.context() as patch:
+        patch.setattr(render_mesh, "look_across_folds", lambda *args: 0)
+        before = outline_pixels(renderer, sheet(defect), settings)
+
+    assert before[window].sum() >= 4, "the defect should draw a dot without the look-across"
+    assert after[window].sum() == 0
+    assert clean[window].sum() == 0
+    # everything else is the clean sheet's outline: the boundary all round and the hill's
+    # silhouette inside the sheet
+    np.testing.assert_array_equal(after, clean)
+    sheet_pixels = ndimage.binary_fill_holes(ndimage.binary_closing(clean, iterations=3))
+    inside = ndimage.binary_erosion(sheet_pixels, iterations=6)
+    assert (clean & inside).sum() > 20, "the hill's silhouette"
+    assert (clean & ~inside).sum() > 200, "the boundary lines"
+
+
+def test_the_defect_cell_is_inside_the_flat_part():
+    positions, faces, defect_faces = sheet_arrays("flap")
+    corners = positions[faces[defect_faces].ravel()]
+    assert np.abs(corners[:, 2]).max() < 1e-3
+    assert CELL[0] > 3 and CELL[1] > 3
