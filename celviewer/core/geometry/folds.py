@@ -39,12 +39,12 @@ CRUMPLE_RATIO = 1.5
 MIN_SHAPE = 0.05
 
 
-def _cosines(normals: np.ndarray, neighbours: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(F, 3) cosines between each face and its neighbours (1 where there is none), and
-    (F, 3) whether the neighbour exists."""
-    has = neighbours >= 0
+def _cosines(normals: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
+    """(F, 3) cosines between each face and its neighbours; 1 where there is none, so that a
+    face with an open or unpaired edge never counts as turned against all its neighbours."""
     across = np.einsum("fj,fkj->fk", normals, normals.take(np.maximum(neighbours, 0), axis=0))
-    return np.where(has, across, 1.0), has
+    across[neighbours < 0] = 1.0
+    return across
 
 
 def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.ndarray]:
@@ -53,15 +53,16 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
     if not len(neighbours):
         return []
     normals = face_planes[:, :3]
-    cosine, has = _cosines(normals, neighbours)
-    closed = has.all(axis=1)
-    folds = (cosine < FOLD_COSINE) & has
-    fold_count = folds.sum(axis=1)
-    flaps = np.flatnonzero(closed & (fold_count == 3))
+    cosine = _cosines(normals, neighbours)
+    folds = cosine < FOLD_COSINE
+    # column by column: numpy's reductions over a last axis of three are slow
+    fold_count = folds[:, 0].view(np.uint8) + folds[:, 1].view(np.uint8) \
+        + folds[:, 2].view(np.uint8)
+    flaps = np.flatnonzero(fold_count == 3)
 
-    nearest = cosine.max(axis=1)
-    candidates = np.flatnonzero(closed & (nearest < np.cos(np.radians(CRUMPLE_TILT)))
-                                & (fold_count < 3))
+    nearest = np.maximum(np.maximum(cosine[:, 0], cosine[:, 1]), cosine[:, 2])
+    candidates = np.flatnonzero(nearest < np.cos(np.radians(CRUMPLE_TILT)))
+    candidates = candidates.compress(fold_count.take(candidates) < 3)
     ring = normals.take(neighbours.take(candidates, axis=0), axis=0)  # (C, 3, 3)
     spread = np.minimum.reduce([np.einsum("cj,cj->c", ring[:, i], ring[:, j])
                                 for i, j in ((0, 1), (1, 2), (2, 0))])
@@ -70,12 +71,12 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
         tilt > CRUMPLE_RATIO * np.degrees(np.arccos(np.clip(spread, -1.0, 1.0))))
 
     # a folded pair: two folds on each face, and the third edge joins the two faces
-    twos = np.flatnonzero(closed & (fold_count == 2))
-    partner = neighbours[twos, np.argmin(folds[twos], axis=1)]
-    paired = (fold_count.take(partner) == 2) & closed.take(partner)
+    twos = np.flatnonzero(fold_count == 2)
+    partner = neighbours[twos, np.argmin(folds[twos], axis=1)].astype(np.intp)
+    twos, partner = twos.compress(partner >= 0), partner.compress(partner >= 0)
     back = neighbours.take(partner, axis=0)[np.arange(len(twos)),
                                             np.argmin(folds.take(partner, axis=0), axis=1)]
-    keep = paired & (back == twos) & (twos < partner)
+    keep = (fold_count.take(partner) == 2) & (back == twos) & (twos < partner)
     pairs = np.stack([twos.compress(keep), partner.compress(keep)], axis=1)
 
     return ([np.array([face]) for face in flaps] + list(pairs)
@@ -90,38 +91,50 @@ def fold_faces(face_planes: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
     return np.sort(np.concatenate(patches)).astype(np.intp)
 
 
-def _faces_around(patch: np.ndarray, welded_faces: np.ndarray,
-                  neighbours: np.ndarray) -> list[int]:
-    """The faces that share a (welded) vertex with ``patch``, the patch's own faces left out:
-    a walk over neighbours that stays on faces touching one of the patch's vertices."""
-    corners = set(welded_faces[patch].ravel().tolist())
-    inside = set(patch.tolist())
-    found: list[int] = []
-    seen = set(inside)
-    todo = [int(g) for f in patch for g in neighbours[f] if g >= 0]
-    while todo:
-        face = todo.pop()
-        if face in seen:
-            continue
-        seen.add(face)
-        if not corners.intersection(welded_faces[face].tolist()):
-            continue
-        found.append(face)
-        todo.extend(int(g) for g in neighbours[face] if g >= 0 and g not in seen)
-    return found
+def _patch_rows(patches: list[np.ndarray], count: int) -> np.ndarray:
+    """(Q, 2) faces of each patch, -1 after a single face's."""
+    rows = np.full((len(patches), 2), -1, dtype=np.intp)
+    for q, patch in enumerate(patches):
+        rows[q, :len(patch)] = patch
+    return rows
 
 
-def _best_far_vertex(positions: np.ndarray, a: np.ndarray, b: np.ndarray,
-                     normal: np.ndarray, candidates: np.ndarray) -> int | None:
-    """Of ``candidates`` (render-vertex ids), the x for which the neighbour triangle (b, a, x)
-    across the face's edge a-b agrees best with the face's ``normal``; None when none agrees."""
-    points = positions.take(candidates, axis=0).astype(np.float64)
-    cross = np.cross(a - b, points - b)
-    length = np.linalg.norm(cross, axis=1)
-    edge = float(np.dot(b - a, b - a))
-    score = np.where(length > MIN_SHAPE * edge, cross @ normal / np.maximum(length, 1e-30), -1.0)
-    best = int(np.argmax(score))
-    return int(candidates[best]) if score[best] > 0.0 else None
+def _slots(rows: np.ndarray, neighbours: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The (patch, face, edge) slots to rewrite: each patch's own, and the surface's slots
+    that face it."""
+    q, i, k = np.nonzero(np.broadcast_to((rows >= 0)[:, :, None], (*rows.shape, 3)))
+    face = rows[q, i]
+    own = (q, face, k)
+    other = neighbours[face, k].astype(np.intp)
+    outside = (other >= 0) & (other != rows[q, 0]) & (other != rows[q, 1])
+    q, face, other = q[outside], face[outside], other[outside]
+    back = neighbours[other] == face[:, None]  # (n, 3): which of its edges faces the patch
+    n, j = np.nonzero(back)
+    patch_of, face_of, edge_of = (np.concatenate([own[0], q[n]]),
+                                  np.concatenate([own[1], other[n]]),
+                                  np.concatenate([own[2], j]))
+    # a face beside both faces of a pair, or twice beside one, has its slots once
+    _, first = np.unique(np.stack([patch_of, face_of, edge_of], axis=1), axis=0,
+                         return_index=True)
+    return patch_of[first], face_of[first], edge_of[first]
+
+
+def _candidates(rows: np.ndarray, faces: np.ndarray, welded: np.ndarray,
+                neighbours: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Q, C) render-vertex ids near each patch, the corners of the faces within two steps
+    of it (not its own), and their welded ids, -1 where a corner is not one."""
+    first = np.where(rows[:, :, None] >= 0, neighbours.take(np.maximum(rows, 0), axis=0), -1)
+    first = first.reshape(len(rows), -1)  # (Q, 6)
+    second = np.where(first[:, :, None] >= 0, neighbours.take(np.maximum(first, 0), axis=0), -1)
+    around = np.concatenate([first, second.reshape(len(rows), -1)], axis=1)  # (Q, 24)
+    around[(around == rows[:, :1]) | (around == rows[:, 1:])] = -1
+    ids = faces.take(np.maximum(around, 0), axis=0).reshape(len(rows), -1)  # (Q, 72)
+    # signed, so that -1 can mark what is not a candidate
+    positions = welded.take(np.maximum(around, 0), axis=0).reshape(len(rows), -1).astype(np.intp)
+    own = welded.take(np.maximum(rows, 0), axis=0).astype(np.intp)  # (Q, 2, 3)
+    own = np.where(rows[:, :, None] >= 0, own, -1).reshape(len(rows), 1, -1)
+    invalid = (np.repeat(around, 3, axis=1) < 0) | (positions[:, :, None] == own).any(axis=2)
+    return ids, np.where(invalid, -1, positions)
 
 
 def look_across_folds(positions: np.ndarray, faces: np.ndarray, adjacency: np.ndarray,
@@ -130,42 +143,33 @@ def look_across_folds(positions: np.ndarray, faces: np.ndarray, adjacency: np.nd
     """Rewrite ``adjacency`` (F, 6) in place so that the edges around and inside each patch
     look past it (module docstring); returns how many slots changed.
 
-    ``welded_faces`` (F, 3): the faces over welded positions, so that vertices split at a
-    crease or seam count as one; the render faces themselves by default."""
+    The candidates for a slot's far vertex are the corners of the faces within two steps of
+    the patch, the patch's own vertices and the edge's two ends left out; the one chosen
+    makes the triangle across the edge agree best with the face (and none is chosen when
+    none agrees). ``welded_faces`` (F, 3): the faces over welded positions, so that vertices
+    split at a crease or seam count as one; the render faces themselves by default."""
     patches = fold_patches(face_planes, neighbours)
     if not patches:
         return 0
-    welded_of_corner = np.asarray(faces if welded_faces is None else welded_faces)
-    # welded id -> render vertex ids at that position (a candidate is any one of them)
-    render_of: dict[int, int] = {}
-    normals = face_planes[:, :3].astype(np.float64)
-    changed = 0
-    for patch in patches:
-        around = _faces_around(patch, welded_of_corner, neighbours)
-        own = set(welded_of_corner[patch].ravel().tolist())
-        for face in around:
-            for corner in range(3):
-                render_of.setdefault(int(welded_of_corner[face, corner]), int(faces[face, corner]))
-        pool = sorted({int(welded_of_corner[f, c]) for f in around for c in range(3)} - own)
-        # the slots to rewrite: the patch's own, and the surface's slots that face the patch
-        slots: dict[tuple[int, int], None] = {}
-        inside = set(patch.tolist())
-        for f in patch:
-            for k in range(3):
-                slots[(int(f), k)] = None
-                g = int(neighbours[f, k])
-                if g not in inside:
-                    for j in np.flatnonzero(neighbours[g] == f):
-                        slots[(g, int(j))] = None
-        for face, k in slots:
-            edge = {int(welded_of_corner[face, k]), int(welded_of_corner[face, (k + 1) % 3])}
-            ids = np.array([render_of[w] for w in pool if w not in edge], dtype=np.intp)
-            if not len(ids):
-                continue
-            a = positions[faces[face, k]].astype(np.float64)
-            b = positions[faces[face, (k + 1) % 3]].astype(np.float64)
-            far = _best_far_vertex(positions, a, b, normals[face], ids)
-            if far is not None and adjacency[face, 2 * k + 1] != far:
-                adjacency[face, 2 * k + 1] = far
-                changed += 1
+    welded = np.asarray(faces if welded_faces is None else welded_faces)
+    rows = _patch_rows(patches, len(faces))
+    ids, near = _candidates(rows, faces, welded, neighbours)
+    patch, face, edge = _slots(rows, neighbours)
+    following = (edge + 1) % 3
+    a = positions[faces[face, edge]].astype(np.float64)[:, None]
+    b = positions[faces[face, following]].astype(np.float64)[:, None]
+    candidate, welded_candidate = ids[patch], near[patch]  # (S, C)
+    cross = np.cross(a - b, positions.take(candidate, axis=0) - b)  # (S, C, 3)
+    length = np.linalg.norm(cross, axis=2)
+    score = np.einsum("scj,sj->sc", cross, face_planes[face, :3]) / np.maximum(length, 1e-30)
+    unusable = ((welded_candidate < 0) | (welded_candidate == welded[face, edge][:, None])
+                | (welded_candidate == welded[face, following][:, None])
+                | (length <= MIN_SHAPE * np.sum((b - a) ** 2, axis=2)))
+    score[unusable] = -1.0
+    best = np.argmax(score, axis=1)
+    found = score[np.arange(len(best)), best] > 0.0
+    far = candidate[np.arange(len(best)), best].compress(found)
+    rows_found, columns = face.compress(found), 2 * edge.compress(found) + 1
+    changed = int((adjacency[rows_found, columns] != far).sum())
+    adjacency[rows_found, columns] = far
     return changed

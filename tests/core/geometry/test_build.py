@@ -53,13 +53,18 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
                 edge_faces[edge].append(f)
     # the outline's adjacency looks past folded and crumpled patches on purpose
     # (core/geometry/folds.py): on a patch's border and inside it, the far vertex may be any
-    # vertex near the patch (of a face sharing a position with it, not of the patch) that makes
+    # vertex near the patch (of a face within two edges of it, not of the patch) that makes
     # the triangle across the edge face as the face itself does
+    beside: dict[int, set] = defaultdict(set)
+    for users in edge_faces.values():
+        for face in users:
+            beside[face] |= set(users)
     near: dict[int, set] = defaultdict(set)
     for patch in fold_patches(render.face_planes, render.neighbours):
         own = {positions[v] for v in render.faces[patch].ravel().tolist()}
-        found = {p for tri in faces if own & {positions[v] for v in tri}
-                 for p in (positions[v] for v in tri)} - own
+        steps = {g for f in patch.tolist() for g in beside[f]}
+        steps |= {h for g in steps for h in beside[g]}
+        found = {positions[v] for g in steps for v in faces[g]} - own
         for face in patch.tolist():
             near[face] |= found
     with_neighbour = without = 0
