@@ -24,8 +24,11 @@ from celviewer.core.geometry import build_render_mesh
 from celviewer.core.meshdata import RenderMesh, SourceMesh
 
 DEFECTS = ("flap", "pair", "crumple", "tilted")
-#: The grid cell that holds the defect (column, row), well inside the flat part.
-CELL = (12, 16)
+
+
+def defect_cell(n: int) -> tuple[int, int]:
+    """The grid cell that holds the defect (column, row), well inside the flat part."""
+    return 3 * n // 10, 2 * n // 5
 
 
 #: Across the cell's diagonal a -> b, toward the lower triangle's corner (p10).
@@ -61,7 +64,7 @@ def sheet_arrays(defect: str | None, n: int = 40) -> tuple[np.ndarray, np.ndarra
         for i in range(n):
             p00, p10, p11, p01 = vid(i, j), vid(i + 1, j), vid(i + 1, j + 1), vid(i, j + 1)
             faces.append((p00, p10, p11))  # below the diagonal a -> b, with d = p10
-            if (i, j) != CELL:
+            if (i, j) != defect_cell(n):
                 faces.append((p00, p11, p01))
                 continue
             a, b, c = p00, p11, p01

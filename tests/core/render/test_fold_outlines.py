@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from foldfixtures import CELL, DEFECTS, VIEW, sheet, sheet_arrays
+from foldfixtures import DEFECTS, VIEW, defect_cell, sheet, sheet_arrays
 from scipy import ndimage
 
+import celviewer.core.geometry.lines as lines
 import celviewer.core.geometry.render_mesh as render_mesh
 from celviewer.core.geometry.folds import fold_faces
 from celviewer.core.render.camera import camera_matrices, project
@@ -22,6 +23,7 @@ from celviewer.options import CameraSettings, Settings
 
 SIZE = (160, 120)
 GREEN = (0.0, 1.0, 0.0, 1.0)
+RED = (1.0, 0.0, 0.0, 1.0)
 BLUE = (0.0, 0.0, 1.0, 1.0)
 #: Half the side of the square around the defect where its dot would be, in pixels.
 REACH = 6
@@ -37,15 +39,24 @@ def outline_settings() -> Settings:
     return settings
 
 
-def outline_pixels(renderer, mesh, settings) -> np.ndarray:
+def draw(renderer, mesh, settings) -> np.ndarray:
     renderer.set_mesh(mesh)
     target = OffscreenTarget(renderer.ctx, SIZE)
     try:
         renderer.render(target.framebuffer, settings, SIZE)
-        image = target.read()
+        return target.read()
     finally:
         target.release()
+
+
+def outline_pixels(renderer, mesh, settings) -> np.ndarray:
+    image = draw(renderer, mesh, settings)
     return (image[..., 2] > 200) & (image[..., 0] < 60) & (image[..., 1] < 60)
+
+
+def crease_pixels(renderer, mesh, settings) -> np.ndarray:
+    image = draw(renderer, mesh, settings)
+    return (image[..., 0] > 200) & (image[..., 1] < 60) & (image[..., 2] < 60)
 
 
 def defect_window(mesh, settings, defect: str) -> tuple[slice, slice]:
@@ -89,8 +100,28 @@ def test_the_outline_draws_no_dot_around_a_scan_defect(renderer, monkeypatch, de
     assert (clean & ~inside).sum() > 200, "the boundary lines"
 
 
+@pytest.mark.parametrize("defect", DEFECTS)
+def test_crease_lines_draw_no_dot_around_a_scan_defect(renderer, monkeypatch, defect):
+    """A patch's edges are sharp (a flap's 180 degrees), but they are noise, not creases."""
+    settings = outline_settings()
+    settings.lines.crease = True
+    settings.lines.crease_color = RED
+    settings.lines.crease_angle = 30.0
+    mesh = sheet(defect)
+    window = defect_window(mesh, settings, defect)
+    after = crease_pixels(renderer, mesh, settings)
+    clean = crease_pixels(renderer, sheet(None), settings)
+    with monkeypatch.context() as patch:
+        patch.setattr(lines, "fold_faces", lambda *args: np.zeros(0, dtype=np.intp))
+        before = crease_pixels(renderer, sheet(defect), settings)
+    if defect != "tilted":  # seen from its back, the tilted sliver's edges are not visible
+        assert before[window].sum() >= 4, "the patch's edges should be creases without folds"
+    assert after[window].sum() == 0
+    np.testing.assert_array_equal(after, clean)
+
+
 def test_the_defect_cell_is_inside_the_flat_part():
     positions, faces, defect_faces = sheet_arrays("flap")
     corners = positions[faces[defect_faces].ravel()]
     assert np.abs(corners[:, 2]).max() < 1e-3
-    assert CELL[0] > 3 and CELL[1] > 3
+    assert min(defect_cell(40)) > 3
