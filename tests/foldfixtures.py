@@ -10,7 +10,10 @@ triangles along the cell's diagonal, as scans have them:
 - ``crumple``: one sliver whose far vertex is pushed across the diagonal and lifted, so that it
   stands at about 100 degrees to the sheet (not folded flat: cosine -0.2);
 - ``tilted``: one sliver lifted on its own side to 60 degrees (it turns away only from a view
-  leaning the other way, :data:`VIEW`).
+  leaning the other way, :data:`VIEW`);
+- ``tent``: two slivers on their own side, the far corner they share lifted, so that they
+  stand at about 70 degrees to the sheet, leaning opposite ways: a pair folded along the edge
+  they share (a tiny ridge).
 
 ``None`` gives the clean sheet: the same grid with the cell cut into slivers that lie flat, so
 the outline it draws is the one a defect-free scan would have.
@@ -23,7 +26,7 @@ import numpy as np
 from celviewer.core.geometry import build_render_mesh
 from celviewer.core.meshdata import RenderMesh, SourceMesh
 
-DEFECTS = ("flap", "pair", "crumple", "tilted")
+DEFECTS = ("flap", "pair", "crumple", "tilted", "tent")
 
 
 def defect_cell(n: int) -> tuple[int, int]:
@@ -69,11 +72,14 @@ def sheet_arrays(defect: str | None, n: int = 40) -> tuple[np.ndarray, np.ndarra
                 continue
             a, b, c = p00, p11, p01
             middle = (positions[0][a] + positions[0][b]) / 2
-            if defect == "pair":  # v and w at a third and two thirds, both across
+            if defect in ("pair", "tent"):  # v and w at a third and two thirds
                 v, w = count + len(positions) - 1, count + len(positions)
                 third = (positions[0][b] - positions[0][a]) / 3
-                positions.append(np.stack([positions[0][a] + third, middle + third / 2])
-                                 + ACROSS * 0.03 * step)
+                pair = np.stack([positions[0][a] + third, middle + third / 2])
+                if defect == "pair":  # both across
+                    positions.append(pair + ACROSS * 0.03 * step)
+                else:  # on their own side, w lifted
+                    positions.append(pair - ACROSS * 0.03 * step + [[0, 0, 0], [0, 0, 0.1 * step]])
                 faces += [(a, v, c), (v, w, c), (w, b, c)]
                 defect_faces += [len(faces), len(faces) + 1]
                 faces += [(a, b, w), (a, w, v)]

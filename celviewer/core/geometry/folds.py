@@ -63,12 +63,9 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
     nearest = np.maximum(np.maximum(cosine[:, 0], cosine[:, 1]), cosine[:, 2])
     candidates = np.flatnonzero(nearest < np.cos(np.radians(CRUMPLE_TILT)))
     candidates = candidates.compress(fold_count.take(candidates) < 3)
-    ring = normals.take(neighbours.take(candidates, axis=0), axis=0)  # (C, 3, 3)
-    spread = np.minimum.reduce([np.einsum("cj,cj->c", ring[:, i], ring[:, j])
-                                for i, j in ((0, 1), (1, 2), (2, 0))])
     tilt = np.degrees(np.arccos(np.clip(nearest.take(candidates), -1.0, 1.0)))
     crumples = candidates.compress(
-        tilt > CRUMPLE_RATIO * np.degrees(np.arccos(np.clip(spread, -1.0, 1.0))))
+        tilt > CRUMPLE_RATIO * _spread(normals, neighbours.take(candidates, axis=0)))
 
     # a folded pair: two folds on each face, and the third edge joins the two faces
     twos = np.flatnonzero(fold_count == 2)
@@ -79,8 +76,53 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
     keep = (fold_count.take(partner) == 2) & (back == twos) & (twos < partner)
     pairs = np.stack([twos.compress(keep), partner.compress(keep)], axis=1)
 
+    taken = np.zeros(len(neighbours), dtype=bool)
+    taken[np.concatenate([flaps, crumples, pairs.ravel()])] = True
+    crumpled = _crumpled_pairs(normals, neighbours, cosine, taken)
     return ([np.array([face]) for face in flaps] + list(pairs)
-            + [np.array([face]) for face in crumples])
+            + [np.array([face]) for face in crumples] + list(crumpled))
+
+
+def _spread(normals: np.ndarray, ring: np.ndarray) -> np.ndarray:
+    """(P,) the largest angle in degrees between two of each row's faces (``ring`` (P, R))."""
+    gathered = normals.take(ring, axis=0)  # (P, R, 3)
+    count = ring.shape[1]
+    cosine = np.minimum.reduce([np.einsum("pj,pj->p", gathered[:, i], gathered[:, j])
+                                for i in range(count) for j in range(i + 1, count)])
+    return np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+
+
+def _crumpled_pairs(normals: np.ndarray, neighbours: np.ndarray, cosine: np.ndarray,
+                    taken: np.ndarray) -> np.ndarray:
+    """(P, 2) crumpled pairs: two faces that share an edge (at any angle), each tilted by more
+    than CRUMPLE_TILT against its two other neighbours, by more than CRUMPLE_RATIO times the
+    largest angle between two of those four; faces of other patches left out."""
+    tilted = cosine < np.cos(np.radians(CRUMPLE_TILT))
+    found = []
+    for k in range(3):
+        after, before = (k + 1) % 3, (k + 2) % 3
+        face = np.flatnonzero(tilted[:, after] & tilted[:, before] & ~taken)
+        other = neighbours[face, k].astype(np.intp)
+        face, other = face.compress(other > face), other.compress(other > face)
+        back = neighbours.take(other, axis=0) == face[:, None]
+        edge = np.argmax(back, axis=1)
+        keep = (back.any(axis=1) & ~taken.take(other) & tilted[other, (edge + 1) % 3]
+                & tilted[other, (edge + 2) % 3])
+        face, other, edge = face[keep], other[keep], edge[keep]
+        ring = np.stack([neighbours[face, after], neighbours[face, before],
+                         neighbours[other, (edge + 1) % 3], neighbours[other, (edge + 2) % 3]],
+                        axis=1)
+        nearest = np.max(np.stack([cosine[face, after], cosine[face, before],
+                                   cosine[other, (edge + 1) % 3],
+                                   cosine[other, (edge + 2) % 3]], axis=1), axis=1)
+        tilt = np.degrees(np.arccos(np.clip(nearest, -1.0, 1.0)))
+        keep = tilt > CRUMPLE_RATIO * _spread(normals, ring)
+        found.append(np.stack([face[keep], other[keep]], axis=1))
+    pairs = np.concatenate(found) if found else np.zeros((0, 2), dtype=np.intp)
+    # a face in two candidate pairs belongs to neither: the crumple is larger than a pair
+    faces, counts = np.unique(pairs, return_counts=True)
+    shared = np.isin(pairs, faces[counts > 1]).any(axis=1)
+    return pairs[~shared]
 
 
 def fold_faces(face_planes: np.ndarray, neighbours: np.ndarray) -> np.ndarray:

@@ -73,11 +73,12 @@ def defect_window(mesh, settings, defect: str) -> tuple[slice, slice]:
 def test_the_outline_draws_no_dot_around_a_scan_defect(renderer, monkeypatch, defect):
     settings = outline_settings()
     mesh = sheet(defect)
-    # the view the test needs: the sheet faces the camera, the defect faces away
+    # the view the test needs: the sheet faces the camera, the defect (one of the tent's two
+    # slivers) faces away
     facing = mesh.face_planes @ camera_centre(
         camera_matrices(settings.camera, SIZE[0] / SIZE[1]).view_projection)
     _, _, defect_faces = sheet_arrays(defect)
-    assert (facing[defect_faces] < 0).all()
+    assert (facing[defect_faces] < 0).sum() == (1 if defect == "tent" else len(defect_faces))
     assert (np.delete(facing, defect_faces) > 0).mean() > 0.9
     assert set(fold_faces(mesh.face_planes, mesh.neighbours).tolist()) == set(defect_faces)
 
