@@ -7,9 +7,14 @@ against the surface around them although the winding is consistent:
   of its neighbours (every dihedral beyond 120 degrees);
 - a *folded pair*: two triangles that agree with each other, folded over together along the
   four edges they share with the surface;
-- a *crumple*: a sliver tilted more than 60 degrees against all three of its neighbours
-  while those agree with one another (within about 25 degrees). Its vertices lie on a smooth
-  surface, so the tilt is the scanner's noise magnified by the sliver's thinness.
+- a *crumple*: one triangle tilted against each of its three neighbours by more than 30
+  degrees and by more than 1.5 times the largest angle between two of those neighbours;
+- a *crumpled pair*: two triangles folded along the edge they share (at any angle), each
+  tilted so against its two other neighbours, measured against all four.
+
+A triangle whose every edge lies in a nearly common plane (its neighbours agree) can only
+stand out of that plane if it is a sliver: the tilt is the scanner's noise magnified by the
+sliver's thinness (every crumple found in the test models is one), not relief an artist made.
 
 Drawn, such a patch faces away inside a front-facing region (or toward the camera inside a
 back-facing one), so the silhouette shader puts a 3 px outline around it: the "dark speckles".
@@ -17,11 +22,11 @@ The shading does not show it (vertex normals average it away).
 
 The outline's adjacency looks across each patch instead (:func:`look_across_folds`): every
 edge slot on the patch's border, seen from the surface, and every slot of the patch's own
-faces, gets as its far vertex the vertex near the patch (on a face that touches one of the
-patch's vertices, not on the patch) that makes the neighbour triangle agree best with the face
-itself. Seen from the surface, that is the surface beyond the patch; seen from the patch, a
-triangle of its own facing, so the patch never draws an edge. Geometry, shading and every
-other edge are untouched.
+faces, gets as its far vertex the vertex near the patch (a corner of a face within two edges
+of it, not of the patch) that makes the neighbour triangle agree best with the face itself.
+Seen from the surface, that is the surface beyond the patch; seen from the patch, a triangle
+of its own facing, so the patch never draws an edge. Crease lines leave a patch's edges out
+(``core/geometry/lines.py``). Geometry, shading and every other edge are untouched.
 """
 
 from __future__ import annotations
@@ -48,8 +53,9 @@ def _cosines(normals: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
 
 
 def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.ndarray]:
-    """The flaps, folded pairs and crumples of a mesh (module docstring), each as an array
-    of its one or two faces; faces with an open or unpaired edge are never part of one."""
+    """The flaps, folded pairs, crumples and crumpled pairs of a mesh (module docstring), each
+    as an array of its one or two faces; faces with an open or unpaired edge are never part of
+    one, nor is a face part of two."""
     if not len(neighbours):
         return []
     normals = face_planes[:, :3]
@@ -60,13 +66,6 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
         + folds[:, 2].view(np.uint8)
     flaps = np.flatnonzero(fold_count == 3)
 
-    nearest = np.maximum(np.maximum(cosine[:, 0], cosine[:, 1]), cosine[:, 2])
-    candidates = np.flatnonzero(nearest < np.cos(np.radians(CRUMPLE_TILT)))
-    candidates = candidates.compress(fold_count.take(candidates) < 3)
-    tilt = np.degrees(np.arccos(np.clip(nearest.take(candidates), -1.0, 1.0)))
-    crumples = candidates.compress(
-        tilt > CRUMPLE_RATIO * _spread(normals, neighbours.take(candidates, axis=0)))
-
     # a folded pair: two folds on each face, and the third edge joins the two faces
     twos = np.flatnonzero(fold_count == 2)
     partner = neighbours[twos, np.argmin(folds[twos], axis=1)].astype(np.intp)
@@ -75,9 +74,16 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
                                             np.argmin(folds.take(partner, axis=0), axis=1)]
     keep = (fold_count.take(partner) == 2) & (back == twos) & (twos < partner)
     pairs = np.stack([twos.compress(keep), partner.compress(keep)], axis=1)
-
     taken = np.zeros(len(neighbours), dtype=bool)
-    taken[np.concatenate([flaps, crumples, pairs.ravel()])] = True
+    taken[np.concatenate([flaps, pairs.ravel()])] = True
+
+    nearest = np.maximum(np.maximum(cosine[:, 0], cosine[:, 1]), cosine[:, 2])
+    candidates = np.flatnonzero(nearest < np.cos(np.radians(CRUMPLE_TILT)))
+    candidates = candidates.compress(~taken.take(candidates))
+    tilt = np.degrees(np.arccos(np.clip(nearest.take(candidates), -1.0, 1.0)))
+    crumples = candidates.compress(
+        tilt > CRUMPLE_RATIO * _spread(normals, neighbours.take(candidates, axis=0)))
+    taken[crumples] = True
     crumpled = _crumpled_pairs(normals, neighbours, cosine, taken)
     return ([np.array([face]) for face in flaps] + list(pairs)
             + [np.array([face]) for face in crumples] + list(crumpled))
