@@ -60,10 +60,34 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _scalar_type(hint: Any) -> Any:
-    """``str | None`` -> ``str``: the CLI never sets an option to None."""
+    """``str | None`` -> ``str``: the value a flag's text parses to (``none`` aside)."""
     if get_origin(hint) in (Union, UnionType):
         return next(arg for arg in get_args(hint) if arg is not type(None))
     return hint
+
+
+def _optional(hint: Any) -> bool:
+    return get_origin(hint) in (Union, UnionType) and type(None) in get_args(hint)
+
+
+class _Cleared:
+    """What ``--flag none`` parses to for an option whose default is None: the option goes
+    back to that default even where a session or a look set it (``None`` itself means the
+    flag was not given)."""
+
+    def __repr__(self) -> str:
+        return "none"
+
+
+CLEARED = _Cleared()
+
+
+def _or_none(parse: Any) -> Any:
+    def parse_or_none(text: str) -> Any:
+        return CLEARED if text.strip().lower() == "none" else parse(text)
+
+    parse_or_none.__name__ = getattr(parse, "__name__", "value")
+    return parse_or_none
 
 
 def _add_settings_flags(parser: argparse.ArgumentParser,
@@ -90,10 +114,14 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
+            if _optional(option.type) and "type" in kwargs:
+                kwargs["type"] = _or_none(kwargs["type"])
             if "default:" not in kwargs["help"]:
                 default = _default_text(option) if option.default is not None else \
                     "the mesh's own"
                 kwargs["help"] += f" (default: {default})"
+            if _optional(option.type) and "none" not in kwargs["help"]:
+                kwargs["help"] += "; none goes back to the default over a session's value"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
                         help="dir:X,Y,Z (vector toward the light) or point:X,Y,Z,R (position and "
@@ -283,7 +311,9 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Setting
         value = getattr(args, "opt_" + "_".join(option.path))
         if option.flag in _SHEET_FLAGS and isinstance(value, list):
             value = value[0]  # a repeatable sheet flag: the first cell's value
-        if value is not None:
+        if value is CLEARED:
+            set_path(settings, option.path, None)
+        elif value is not None:
             _apply_option(settings, option, value)
     if args.light:
         settings.lights = list(args.light)

@@ -83,9 +83,10 @@ class ShadingSettings:
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
     shade_color: Color4 | None = opt(None, cli="--shade-color", metavar="COLOR", valid=_UNIT,
-        parse=lambda text: None if text.strip().lower() == "none" else parse_color(text),
+        parse=parse_color,
         check=lambda value, valid: None if value is None else colour_problem(value, valid),
-        help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour)")
+        help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour, "
+             "also over a session's or a look's)")
 
 
 @dataclass
