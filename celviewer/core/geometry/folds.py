@@ -21,18 +21,24 @@ back-facing one), so the silhouette shader puts a 3 px outline around it: the "d
 The shading does not show it (vertex normals average it away).
 
 The outline's adjacency looks across each patch instead (:func:`look_across_folds`): every
-edge slot on the patch's border, seen from the surface, and every slot of the patch's own
-faces, gets as its far vertex the vertex near the patch (a corner of a face within two edges
-of it, not of the patch) that makes the neighbour triangle agree best with the face itself.
-Seen from the surface, that is the surface beyond the patch; seen from the patch, a triangle
-of its own facing, so the patch never draws an edge. Crease lines leave a patch's edges out
-(``core/geometry/lines.py``). Geometry, shading and every other edge are untouched.
+edge slot on the patch's border, seen from the surface, and every slot of a pair's two faces,
+gets as its far vertex the vertex near the patch (a corner of a face within two edges of it,
+not of the patch) that makes the neighbour triangle agree best with the face itself. Seen from
+the surface, that is the surface beyond the patch; seen from a pair, a triangle of its own
+facing, so the pair never draws an edge, not even along the one its two faces share. The patch
+faces' planes become zero, so the outline's candidate test leaves the decision to the shader,
+and crease lines leave their edges out (``core/geometry/lines.py``). Positions, faces,
+shading and every other edge are untouched.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from celviewer.core.meshdata import RenderMesh
+
+#: The key of ``RenderMesh.derived`` under which the build keeps the patches it found.
+FOLD_PATCHES = ("folds", "patches")
 #: A fold: faces that meet at more than 120 degrees (their normals' cosine below this).
 FOLD_COSINE = -0.5
 #: A crumple is tilted against each of its three neighbours by more than this many degrees...
@@ -131,9 +137,9 @@ def _crumpled_pairs(normals: np.ndarray, neighbours: np.ndarray, cosine: np.ndar
     return pairs[~shared]
 
 
-def fold_faces(face_planes: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
-    """Every face of every patch :func:`fold_patches` finds, sorted."""
-    patches = fold_patches(face_planes, neighbours)
+def patch_faces(mesh: RenderMesh) -> np.ndarray:
+    """Every face of the patches the build found, sorted (none for a mesh made otherwise)."""
+    patches = mesh.derived.get(FOLD_PATCHES) or []
     if not patches:
         return np.zeros(0, dtype=np.intp)
     return np.sort(np.concatenate(patches)).astype(np.intp)
@@ -148,11 +154,12 @@ def _patch_rows(patches: list[np.ndarray], count: int) -> np.ndarray:
 
 
 def _slots(rows: np.ndarray, neighbours: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The (patch, face, edge) slots to rewrite: each patch's own, and the surface's slots
-    that face it."""
+    """The (patch, face, edge) slots to rewrite: the surface's slots that face a patch, and a
+    pair's own (a single face's own rows stay: see :func:`look_across_folds`)."""
     q, i, k = np.nonzero(np.broadcast_to((rows >= 0)[:, :, None], (*rows.shape, 3)))
     face = rows[q, i]
-    own = (q, face, k)
+    paired = rows[q, 1] >= 0
+    own = (q[paired], face[paired], k[paired])
     other = neighbours[face, k].astype(np.intp)
     outside = (other >= 0) & (other != rows[q, 0]) & (other != rows[q, 1])
     q, face, other = q[outside], face[outside], other[outside]
@@ -187,18 +194,28 @@ def _candidates(rows: np.ndarray, faces: np.ndarray, welded: np.ndarray,
 
 def look_across_folds(positions: np.ndarray, faces: np.ndarray, adjacency: np.ndarray,
                       face_planes: np.ndarray, neighbours: np.ndarray,
-                      welded_faces: np.ndarray | None = None) -> int:
-    """Rewrite ``adjacency`` (F, 6) in place so that the edges around and inside each patch
-    look past it (module docstring); returns how many slots changed.
+                      welded_faces: np.ndarray | None = None) -> list[np.ndarray]:
+    """Rewrite ``adjacency`` (F, 6) in place so that the surface's edges look past each patch
+    and a pair's own edges past the pair (module docstring), then zero the patch faces' rows
+    of ``face_planes`` (F, 4) in place; returns the patches (:func:`fold_patches`).
 
     The candidates for a slot's far vertex are the corners of the faces within two steps of
     the patch, the patch's own vertices and the edge's two ends left out; the one chosen
     makes the triangle across the edge agree best with the face (and none is chosen when
     none agrees). ``welded_faces`` (F, 3): the faces over welded positions, so that vertices
-    split at a crease or seam count as one; the render faces themselves by default."""
+    split at a crease or seam count as one; the render faces themselves by default.
+
+    A zero plane is how faces without area already read to the outline's candidate test
+    (core/shading/outline.py): both facings. So every face whose row changed stays a
+    candidate from every view (a surface face has a patch for a neighbour, a pair's face its
+    partner), and the geometry shader decides with the rows, as drawing every face would. A
+    single face's own rows are left as they are for the same reason: it may only draw where
+    one of its own neighbours faces the other way. Seen from behind, with the surface around
+    it facing away, such a face outlines itself; on a closed mesh the front surface hides it.
+    Crease lines leave faces with a zero plane out (core/geometry/lines.py)."""
     patches = fold_patches(face_planes, neighbours)
     if not patches:
-        return 0
+        return patches
     welded = np.asarray(faces if welded_faces is None else welded_faces)
     rows = _patch_rows(patches, len(faces))
     ids, near = _candidates(rows, faces, welded, neighbours)
@@ -218,6 +235,6 @@ def look_across_folds(positions: np.ndarray, faces: np.ndarray, adjacency: np.nd
     found = score[np.arange(len(best)), best] > 0.0
     far = candidate[np.arange(len(best)), best].compress(found)
     rows_found, columns = face.compress(found), 2 * edge.compress(found) + 1
-    changed = int((adjacency[rows_found, columns] != far).sum())
     adjacency[rows_found, columns] = far
-    return changed
+    face_planes[rows.ravel().compress(rows.ravel() >= 0)] = 0.0
+    return patches

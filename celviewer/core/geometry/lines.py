@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 
-from celviewer.core.geometry.folds import fold_faces
 from celviewer.core.meshdata import RenderMesh
 from celviewer.options import Settings
 
@@ -57,10 +56,10 @@ def _crease_slots(mesh: RenderMesh, angle: float) -> tuple[np.ndarray, np.ndarra
     cosine = np.einsum("ij,ij->i", normals.take(slots // 3, axis=0),
                        normals.take(other, axis=0))
     sharp = cosine < math.cos(math.radians(min(max(angle, 0.0), 180.0))) - 1e-6
-    # the edges of a scan's folded or crumpled patch are noise, not creases (folds.py)
-    patch = np.zeros(len(mesh.faces), dtype=bool)
-    patch[fold_faces(mesh.face_planes, mesh.neighbours)] = True
-    sharp &= ~(patch.take(slots // 3) | patch.take(other))
+    # a face without a plane has no angle to a neighbour: no area, or the face of a scan's
+    # folded or crumpled patch, whose edges are noise, not creases (folds.py)
+    flat = ~normals.any(axis=1)
+    sharp &= ~(flat.take(slots // 3) | flat.take(other))
     return slots.compress(sharp), other.compress(sharp)
 
 

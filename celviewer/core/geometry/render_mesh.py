@@ -13,7 +13,7 @@ import numpy as np
 
 from celviewer.core.geometry.adjacency import half_edges
 from celviewer.core.geometry.creases import split_at_creases
-from celviewer.core.geometry.folds import look_across_folds
+from celviewer.core.geometry.folds import FOLD_PATCHES, look_across_folds
 from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
 from celviewer.core.geometry.weld import weld_positions
 from celviewer.core.meshdata import RenderMesh, SourceMesh
@@ -36,7 +36,9 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     ``smooth_normals`` average every face at a welded position, so an inverted hull pushed out
     along them has no cracks at creases or UV seams. ``adjacency`` is in GL_TRIANGLES_ADJACENCY
     order; neighbours are found over welded positions; a boundary or non-manifold edge repeats
-    the triangle's own opposite vertex.
+    the triangle's own opposite vertex. The outline looks past the folded and crumpled patches
+    of scans (core/geometry/folds.py): their faces' ``face_planes`` are zero, as those of faces
+    without area are, and ``derived[FOLD_PATCHES]`` lists them.
     """
     if math.isnan(crease_angle):
         raise ValueError("crease_angle must be a number of degrees, not NaN")
@@ -126,9 +128,10 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     slots[there] = opposite_here
     del here, there, opposite_here
     neighbours = neighbours.reshape(nf, 3)
-    look_across_folds(render_positions, render_faces, adjacency, planes, neighbours, fw)
+    patches = look_across_folds(render_positions, render_faces, adjacency, planes, neighbours,
+                                fw)
 
-    return RenderMesh(
+    mesh = RenderMesh(
         name=source.name,
         positions=render_positions,
         normals=np.ascontiguousarray(normals, dtype=np.float32),
@@ -142,3 +145,5 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         neighbours=neighbours,
         source=source,
     )
+    mesh.derived[FOLD_PATCHES] = patches
+    return mesh

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from celviewer.core.geometry import group_hashed, group_pairs
-from celviewer.core.geometry.folds import fold_patches
+from celviewer.core.geometry.folds import FOLD_PATCHES
 from celviewer.core.io import (
     RenderMesh,
     SourceMesh,
@@ -52,7 +52,7 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
             if len(edge) == 2:
                 edge_faces[edge].append(f)
     # the outline's adjacency looks past folded and crumpled patches on purpose
-    # (core/geometry/folds.py): on a patch's border and inside it, the far vertex may be any
+    # (core/geometry/folds.py): on a patch's border and inside a pair, the far vertex may be any
     # vertex near the patch (of a face within two edges of it, not of the patch) that makes
     # the triangle across the edge face as the face itself does
     beside: dict[int, set] = defaultdict(set)
@@ -60,7 +60,7 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
         for face in users:
             beside[face] |= set(users)
     near: dict[int, set] = defaultdict(set)
-    for patch in fold_patches(render.face_planes, render.neighbours):
+    for patch in render.derived[FOLD_PATCHES]:
         own = {positions[v] for v in render.faces[patch].ravel().tolist()}
         steps = {g for f in patch.tolist() for g in beside[f]}
         steps |= {h for g in steps for h in beside[g]}
@@ -83,7 +83,8 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
                 if given not in third:
                     assert given in (near[f] | near[other]) - {a, b}, (f, k)
                     across = np.cross(np.subtract(a, b), np.subtract(given, b))
-                    assert float(across @ render.face_planes[f, :3]) > 0.0, (f, k)
+                    p0, p1, p2 = (np.asarray(positions[v]) for v in tri)
+                    assert float(across @ np.cross(p1 - p0, p2 - p0)) > 0.0, (f, k)
                 with_neighbour += 1
             else:
                 assert given_vertex == own_opposite, (f, k)

@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from celviewer.core.geometry import build_render_mesh
-from celviewer.core.geometry.folds import fold_faces, fold_patches
+from celviewer.core.geometry.folds import FOLD_PATCHES, patch_faces
 from celviewer.core.geometry.lines import line_edges
 from celviewer.core.io import load_mesh
 from celviewer.core.meshdata import SourceMesh
@@ -55,7 +55,8 @@ def rewritten_slots_face_their_own_way(mesh) -> int:
         a = mesh.positions[mesh.faces[f, k]].astype(np.float64)
         b = mesh.positions[mesh.faces[f, (k + 1) % 3]].astype(np.float64)
         x = mesh.positions[mesh.adjacency[f, 2 * k + 1]].astype(np.float64)
-        assert np.cross(a - b, x - b) @ mesh.face_planes[f, :3] > 0.0, (f, k)
+        p0, p1, p2 = mesh.positions[mesh.faces[f]].astype(np.float64)
+        assert np.cross(a - b, x - b) @ np.cross(p1 - p0, p2 - p0) > 0.0, (f, k)
     return len(rows)
 
 
@@ -63,7 +64,7 @@ def rewritten_slots_face_their_own_way(mesh) -> int:
 def test_each_defect_is_one_patch_of_its_own_faces(defect):
     mesh = sheet(defect)
     _, _, defect_faces = sheet_arrays(defect)
-    patches = fold_patches(mesh.face_planes, mesh.neighbours)
+    patches = mesh.derived[FOLD_PATCHES]
     assert [sorted(p.tolist()) for p in patches] == [sorted(defect_faces.tolist())]
     # the patch's own slots and its neighbours' slots toward it, and no others
     changed = rewritten_slots_face_their_own_way(mesh)
@@ -75,15 +76,15 @@ def test_each_defect_is_one_patch_of_its_own_faces(defect):
 
 
 def test_the_clean_sheet_and_real_shapes_hold_no_patch(meshes_dir):
-    assert len(fold_faces(sheet(None).face_planes, sheet(None).neighbours)) == 0
+    assert len(patch_faces(sheet(None))) == 0
     for shape in (trimesh.creation.box(), trimesh.creation.icosphere(1),
                   trimesh.creation.icosahedron(), trimesh.creation.cone(0.5, 1.0, sections=5),
                   trimesh.creation.cylinder(0.2, 2.0, sections=6)):
         mesh = from_arrays(shape.vertices, shape.faces)
-        assert len(fold_faces(mesh.face_planes, mesh.neighbours)) == 0
+        assert len(patch_faces(mesh)) == 0
     for name in ("fandisk.obj", "spot.obj", "suzanne.obj"):
         mesh = load_mesh(meshes_dir / name)
-        assert len(fold_faces(mesh.face_planes, mesh.neighbours)) == 0, name
+        assert len(patch_faces(mesh)) == 0, name
 
 
 def test_a_thin_fin_is_a_real_edge_not_a_fold():
@@ -96,7 +97,7 @@ def test_a_thin_fin_is_a_real_edge_not_a_fold():
     normals = mesh.face_planes[:, :3]
     across = np.einsum("fj,fkj->fk", normals, normals[mesh.neighbours])
     assert ((across < -0.5) & (mesh.neighbours >= 0)).sum() >= 2 * 8  # the ridge's folds
-    assert len(fold_faces(mesh.face_planes, mesh.neighbours)) == 0
+    assert len(patch_faces(mesh)) == 0
 
 
 def test_crease_lines_leave_a_patch_s_edges_out():
@@ -122,6 +123,6 @@ def test_defects_on_a_noisy_sheet_are_found_and_looked_across(defect, seed):
     noisy = positions.copy()
     noisy[:grid, 2] += rng.normal(0.0, 0.002 * step, grid)
     mesh = from_arrays(noisy, faces)
-    found = fold_faces(mesh.face_planes, mesh.neighbours).tolist()
+    found = patch_faces(mesh).tolist()
     assert found == sorted(defect_faces.tolist())
     rewritten_slots_face_their_own_way(mesh)

@@ -13,12 +13,11 @@ import pytest
 from foldfixtures import DEFECTS, VIEW, defect_cell, sheet, sheet_arrays
 from scipy import ndimage
 
-import celviewer.core.geometry.lines as lines
 import celviewer.core.geometry.render_mesh as render_mesh
-from celviewer.core.geometry.folds import fold_faces
+from celviewer.core.geometry.folds import patch_faces
 from celviewer.core.render.camera import camera_matrices, project
 from celviewer.core.render.offscreen import OffscreenTarget
-from celviewer.core.shading.outline import camera_centre
+from celviewer.core.shading.outline import camera_centre, face_planes
 from celviewer.options import CameraSettings, Settings
 
 SIZE = (160, 120)
@@ -75,18 +74,21 @@ def test_the_outline_draws_no_dot_around_a_scan_defect(renderer, monkeypatch, de
     mesh = sheet(defect)
     # the view the test needs: the sheet faces the camera, the defect (one of the tent's two
     # slivers) faces away
-    facing = mesh.face_planes @ camera_centre(
+    corners = mesh.positions[mesh.faces.astype(np.intp)]
+    planes = face_planes(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
+                         corners[:, 0])  # the faces' own: the build zeroes the patch's
+    facing = planes @ camera_centre(
         camera_matrices(settings.camera, SIZE[0] / SIZE[1]).view_projection)
     _, _, defect_faces = sheet_arrays(defect)
     assert (facing[defect_faces] < 0).sum() == (1 if defect == "tent" else len(defect_faces))
     assert (np.delete(facing, defect_faces) > 0).mean() > 0.9
-    assert set(fold_faces(mesh.face_planes, mesh.neighbours).tolist()) == set(defect_faces)
+    assert set(patch_faces(mesh).tolist()) == set(defect_faces)
 
     window = defect_window(mesh, settings, defect)
     after = outline_pixels(renderer, mesh, settings)
     clean = outline_pixels(renderer, sheet(None), settings)
     with monkeypatch.context() as patch:
-        patch.setattr(render_mesh, "look_across_folds", lambda *args: 0)
+        patch.setattr(render_mesh, "look_across_folds", lambda *args: [])
         before = outline_pixels(renderer, sheet(defect), settings)
 
     assert before[window].sum() >= 4, "the defect should draw a dot without the look-across"
@@ -112,11 +114,19 @@ def test_crease_lines_draw_no_dot_around_a_scan_defect(renderer, monkeypatch, de
     window = defect_window(mesh, settings, defect)
     after = crease_pixels(renderer, mesh, settings)
     clean = crease_pixels(renderer, sheet(None), settings)
-    with monkeypatch.context() as patch:
-        patch.setattr(lines, "fold_faces", lambda *args: np.zeros(0, dtype=np.intp))
+    real = render_mesh.look_across_folds
+
+    def planes_kept(positions, faces, adjacency, planes, *rest):
+        kept = planes.copy()
+        patches = real(positions, faces, adjacency, planes, *rest)
+        planes[:] = kept
+        return patches
+
+    with monkeypatch.context() as patch:  # the outline looks past the patch, the creases not
+        patch.setattr(render_mesh, "look_across_folds", planes_kept)
         before = crease_pixels(renderer, sheet(defect), settings)
     if defect != "tilted":  # seen from its back, the tilted sliver's edges are not visible
-        assert before[window].sum() >= 4, "the patch's edges should be creases without folds"
+        assert before[window].sum() >= 4, "the patch's edges are creases if not left out"
     assert after[window].sum() == 0
     np.testing.assert_array_equal(after, clean)
 
