@@ -1,9 +1,11 @@
 """A simplified copy of a large mesh, drawn while the camera or a light moves.
 
-The copy is made once, on the loading thread, from the welded surface of the
-``SourceMesh`` (uv seams and split normals would otherwise pin the simplifier at
-every duplicated vertex), then goes through ``build_render_mesh`` like any mesh,
-so its outlines and bands are the real thing, only coarser.
+The copy is made once, on the loading thread, from the ``SourceMesh`` with its
+vertices welded where nothing but the file's normal tells them apart (split normals
+would otherwise pin the simplifier at every duplicated vertex), then goes through
+``build_render_mesh`` like any mesh, so its outlines and bands are the real thing,
+only coarser. Every face keeps its material, so a multi-material mesh shows the same
+materials while moving (see :func:`reduced_source`).
 
 Two well-kept libraries are supported: ``meshoptimizer`` (the default; on this
 project's measurements it is both faster on 4M triangles and keeps silhouettes
@@ -39,21 +41,27 @@ def available_backend() -> str | None:
     return None
 
 
+def _simplify_indices(positions: np.ndarray, faces: np.ndarray, target: int) -> np.ndarray:
+    """meshoptimizer's simplified faces over the same vertices (some left unused)."""
+    import meshoptimizer
+
+    indices = np.ascontiguousarray(faces, dtype=np.uint32).reshape(-1)
+    destination = np.empty_like(indices)
+    # target_error is relative to the mesh extent; 0.05 lets the budget, not the error,
+    # decide where to stop, while sparse-free full simplification keeps the topology.
+    count = meshoptimizer.simplify(destination, indices,
+                                   np.ascontiguousarray(positions, dtype=np.float32),
+                                   target_index_count=3 * int(target), target_error=0.05)
+    return destination[:count].reshape(-1, 3)
+
+
 def simplify_faces(positions: np.ndarray, faces: np.ndarray, target: int,
                    backend: str = "meshoptimizer") -> tuple[np.ndarray, np.ndarray]:
     """Positions and faces of a surface with about ``target`` triangles (welded input)."""
     positions = np.ascontiguousarray(positions, dtype=np.float32)
     faces = np.ascontiguousarray(faces, dtype=np.uint32)
     if backend == "meshoptimizer":
-        import meshoptimizer
-
-        indices = faces.reshape(-1)
-        destination = np.empty_like(indices)
-        # target_error is relative to the mesh extent; 0.05 lets the budget, not the error,
-        # decide where to stop, while sparse-free full simplification keeps the topology.
-        count = meshoptimizer.simplify(destination, indices, positions,
-                                       target_index_count=3 * int(target), target_error=0.05)
-        kept = destination[:count].reshape(-1, 3)
+        kept = _simplify_indices(positions, faces, target)
         used, compact = np.unique(kept, return_inverse=True)
         return positions[used], compact.reshape(-1, 3).astype(np.uint32)
     if backend == "fast-simplification":
@@ -65,25 +73,151 @@ def simplify_faces(positions: np.ndarray, faces: np.ndarray, target: int,
     raise ValueError(f"unknown simplifier {backend!r}; known: {', '.join(BACKENDS)}")
 
 
+def _face_materials(source: SourceMesh) -> np.ndarray:
+    """The material index of every face (0 for a mesh of one material)."""
+    material = np.zeros(len(source.faces), dtype=np.int64)
+    for index, first, count in source.material_spans:
+        material[first:first + count] = index
+    return material
+
+
+def _unique_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first row of each distinct key and every row's class, classes in first-row order."""
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    order = np.argsort(first, kind="stable")
+    rank[order] = np.arange(len(first))
+    return first[order], rank[inverse.ravel()]
+
+
+def _material_vertices(source: SourceMesh, face_material: np.ndarray) \
+        -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The vertices the seam-aware simplifier works on: file vertices welded where they share
+    a position, a uv and a material (split normals go; uv seams and material borders stay as
+    seams, which meshoptimizer keeps closed). Returns the file vertex each one is taken
+    from, the faces over them and each one's material."""
+    faces = np.asarray(source.faces, dtype=np.int64)
+    welded, _count, _ = weld_positions(source.positions)
+    key = welded.astype(np.int64)
+    if source.uvs is not None:
+        uvs = np.asarray(source.uvs, dtype=np.float32)
+        uv_id, uv_count, _ = weld_positions(np.column_stack([uvs, np.zeros(len(uvs), "f4")]))
+        key = key * uv_count + uv_id
+    materials = max(len(source.materials), 1)
+    vertex_material = np.zeros(len(key), dtype=np.int64)
+    vertex_material[faces] = face_material[:, None]
+    if materials > 1 and np.any(vertex_material[faces] != face_material[:, None]):
+        # a file vertex shared by faces of two materials becomes one vertex per material
+        corner_keys = (key[faces] * materials + face_material[:, None]).ravel()
+        first, classes = _unique_rows(corner_keys)
+        origin = faces.ravel()[first]
+        return origin, classes.reshape(-1, 3), face_material.repeat(3)[first]
+    first, classes = _unique_rows(key * materials + vertex_material)
+    return first, classes[faces], vertex_material[first]
+
+
+def _into_spans(source: SourceMesh, faces: np.ndarray, face_material: np.ndarray) \
+        -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+    """Faces grouped by material in the order the source's spans first name them."""
+    if not source.material_spans:
+        return faces, []
+    rank = {}
+    for index, _first, _count in source.material_spans:
+        rank.setdefault(index, len(rank))
+    order_of = np.array([rank.get(i, len(rank)) for i in range(len(source.materials))])
+    order = np.argsort(order_of[face_material], kind="stable")
+    faces, face_material = faces[order], face_material[order]
+    spans, first = [], 0
+    for index in sorted(rank, key=rank.get):
+        count = int(np.count_nonzero(face_material == index))
+        if count:
+            spans.append((int(index), first, count))
+            first += count
+    return faces, spans
+
+
 def reduced_source(source: SourceMesh, target: int = TRIANGLE_BUDGET,
                    backend: str | None = None) -> SourceMesh | None:
     """A simplified ``SourceMesh`` of about ``target`` triangles, or None when the mesh is
     already within the budget or no simplifier is installed.
 
-    UVs, colours and file normals are dropped: the copy is only seen while moving, where
-    the base colour and the bands matter and a texture's detail does not."""
+    Every face keeps its material (the copy's ``material_spans`` cover its own faces), so each
+    material keeps its base colour while moving. With meshoptimizer the copy also keeps uvs and
+    vertex colours (uv seams and material borders are seams it keeps closed), so textured
+    materials stay textured; with fast-simplification, which knows no seams, the welded surface
+    is simplified, each face takes the material of the nearest original face, and uvs are
+    dropped (textured materials show their base colour). File normals are always dropped: the
+    copy's are made from its own faces."""
     if len(source.faces) <= target:
         return None
     backend = backend or available_backend()
     if backend is None:
         return None
-    welded, _count, first = weld_positions(source.positions)
-    faces = welded[np.asarray(source.faces)]
-    positions, faces = simplify_faces(source.positions[first], faces, target, backend)
-    if len(faces) == 0:
-        return None
+    face_material = _face_materials(source)
+    if backend == "meshoptimizer":
+        origin, faces, vertex_material = _material_vertices(source, face_material)
+        kept = _simplify_indices(source.positions[origin], faces, target)
+        if len(kept) == 0:
+            return None
+        used, compact = np.unique(kept, return_inverse=True)
+        origin = origin[used]
+        faces = compact.reshape(-1, 3).astype(np.uint32)
+        positions = source.positions[origin]
+        uvs = None if source.uvs is None else source.uvs[origin]
+        colors = None if source.colors is None else source.colors[origin]
+        face_material = vertex_material[used][faces[:, 0]]
+    else:
+        welded, _count, first = weld_positions(source.positions)
+        positions, faces = simplify_faces(source.positions[first],
+                                          welded[np.asarray(source.faces)], target, backend)
+        if len(faces) == 0:
+            return None
+        positions, faces, colors, face_material = _nearest_materials(
+            source, face_material, positions, faces)
+        uvs = None
+    faces, spans = _into_spans(source, faces, face_material)
     return replace(source, name=source.name, positions=positions, faces=faces, normals=None,
-                   uvs=None, colors=None, texture=None, texture_name=None, warnings=[])
+                   uvs=uvs, colors=colors,
+                   texture=source.texture if uvs is not None else None,
+                   texture_name=source.texture_name if uvs is not None else None,
+                   warnings=[], material_spans=spans)
+
+
+def _nearest_materials(source: SourceMesh, face_material: np.ndarray, positions: np.ndarray,
+                       faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None,
+                                                   np.ndarray]:
+    """A simplified welded surface given materials: each face takes the material of the
+    original face whose centre is nearest its own, vertices are split where materials meet,
+    and colours come from the material (colours spread from materials) or the nearest original
+    vertex (the file's own colours)."""
+    from scipy.spatial import cKDTree
+
+    original = np.asarray(source.faces, dtype=np.int64)
+    if len(source.materials) > 1:
+        centres = source.positions[original].mean(axis=1)
+        _, nearest = cKDTree(centres).query(positions[faces].mean(axis=1))
+        material = face_material[nearest]
+        corner_keys = (faces.astype(np.int64) * len(source.materials)
+                       + material[:, None]).ravel()
+        first, classes = _unique_rows(corner_keys)
+        origin = faces.ravel()[first]
+        positions, faces = positions[origin], classes.reshape(-1, 3).astype(np.uint32)
+        vertex_material = material.repeat(3)[first]
+    else:
+        material = np.zeros(len(faces), dtype=np.int64)
+        vertex_material = np.zeros(len(positions), dtype=np.int64)
+    colors = None
+    if source.colors is not None:
+        if source.vertex_colors:
+            _, nearest = cKDTree(source.positions).query(positions)
+            colors = np.asarray(source.colors)[nearest]
+        else:  # one colour per material: the colour of a vertex of its first face
+            first_face = np.zeros(max(len(source.materials), 1), dtype=np.int64)
+            for index, start, count in reversed(source.material_spans):
+                if count:
+                    first_face[index] = start
+            colors = np.asarray(source.colors)[original[first_face, 0]][vertex_material]
+    return positions, faces, colors, material
 
 
 def reduced_mesh(source: SourceMesh, crease_angle: float,

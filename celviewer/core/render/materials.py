@@ -15,7 +15,7 @@ material, and the outline is drawn after every fill: see the README's "Materials
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -95,9 +95,14 @@ class MaterialResources:
 
 
 def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit: int,
-                  warnings: list[str]) -> list[MaterialPass]:
-    """A pass per material of ``mesh``; textures shared by materials are uploaded once."""
-    uploaded: dict[int, moderngl.Texture] = {}
+                  warnings: list[str], shared: Iterable[MaterialPass] = ()) \
+        -> list[MaterialPass]:
+    """A pass per material of ``mesh``; textures shared by materials are uploaded once, and
+    those of ``shared`` passes (whose owner releases them: not added to ``created``) not at
+    all, so a simplified copy draws with its full mesh's textures."""
+    uploaded: dict[int, moderngl.Texture] = {
+        id(p.material.texture): p.texture for p in shared
+        if p.texture is not None and p.material.texture is not None}
     passes = []
     for material, first, count in mesh.source.spans():
         texture = None

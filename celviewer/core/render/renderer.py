@@ -250,7 +250,7 @@ class Renderer:
             return
         created: list = []
         try:
-            self._reduced = self._upload(mesh, created)
+            self._reduced = self._upload(mesh, created, self._buffers)
         except moderngl.Error:
             self._release_all(created)
             return
@@ -271,8 +271,10 @@ class Renderer:
         for item in reversed(objects):
             item.release()
 
-    def _upload(self, mesh: RenderMesh, created: list) -> _MeshBuffers:
-        """The GL objects of ``mesh``; each one is appended to ``created`` as it is made."""
+    def _upload(self, mesh: RenderMesh, created: list,
+                shared: _MeshBuffers | None = None) -> _MeshBuffers:
+        """The GL objects of ``mesh``; each one is appended to ``created`` as it is made.
+        Textures of ``shared`` (the full mesh, for its simplified copy) are used, not copied."""
         ctx = self.ctx
 
         def buffer(*args: object, **kwargs: object) -> moderngl.Buffer:
@@ -309,7 +311,8 @@ class Renderer:
 
         attributes["in_smooth_normal"] = (smooth_normal, "3f")
         textures: list[moderngl.Texture] = []
-        passes = upload_passes(ctx, mesh, textures, self.max_texture_size, self.warnings)
+        passes = upload_passes(ctx, mesh, textures, self.max_texture_size, self.warnings,
+                               shared.passes if shared is not None else ())
         created.extend(textures)
         squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
         return _MeshBuffers(
