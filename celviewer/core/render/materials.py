@@ -158,10 +158,11 @@ def apply_sampler(texture: moderngl.Texture, material: Material) -> None:
         texture.filter = (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
     else:
         texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-    # moderngl's textures switch between repeat and clamp only: mirrored repeat repeats
+    # moderngl's textures switch between repeat and clamp only: a mirrored axis is folded
+    # into [0, 1] in the shader (shaders/uv_mirror.glsl, u_uv_mirror) and clamped here
     wrap_x, wrap_y = material.wrap
-    texture.repeat_x = wrap_x != "clamp"
-    texture.repeat_y = wrap_y != "clamp"
+    texture.repeat_x = wrap_x == "repeat"
+    texture.repeat_y = wrap_y == "repeat"
 
 
 def pass_order(passes: list[MaterialPass], eye: np.ndarray) -> list[MaterialPass]:
@@ -210,6 +211,7 @@ def write_material_uniforms(program: moderngl.Program, material: Material,
                             else (1.0, 1.0, 1.0, 1.0)),
         "u_material_color": tuple(float(c) for c in material.color),
         "u_uv_transform": (*material.uv_scale, *material.uv_offset),
+        "u_uv_mirror": tuple(1.0 if wrap == "mirror" else 0.0 for wrap in material.wrap),
         "u_alpha_cutoff": float(material.alpha_cutoff),
     }
     for name, value in values.items():

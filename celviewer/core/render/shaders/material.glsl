@@ -13,10 +13,12 @@ uniform float u_alpha_cutoff;
 uniform vec4 u_vertex_factor;
 
 #ifdef USES_UV
+#include "uv_mirror.glsl"
 in vec2 v_uv;
 
+// Where the pass samples its texture: the MTL transform, then a mirrored axis folded.
 vec2 material_uv() {
-    return v_uv * u_uv_transform.xy + u_uv_transform.zw;
+    return mirror_uv(v_uv * u_uv_transform.xy + u_uv_transform.zw);
 }
 #endif
 
