@@ -11,8 +11,10 @@ from celviewer.core.io.format import Format
 from celviewer.core.io.gltf_document import (
     densify,
     document_problem,
+    glb_with_document,
     has_sparse,
     read_glb_parts,
+    select_uv_sets,
 )
 from celviewer.core.io.materials import gltf_material_fields
 from celviewer.core.io.preflight import check_text_body, size_text
@@ -25,28 +27,43 @@ GLTF_LABEL = "a glTF file"
 def _read_glb(path: Path) -> Loaded:
     with path.open("rb") as handle:
         text, _, _ = read_glb_parts(handle, path.stat().st_size)
-        # parsed again only when it may hold a sparse accessor (trimesh parses it anyway)
-        document = _parse(text) if text and b'"sparse"' in text else None
+        # parsed again only when it may hold a sparse accessor or a second uv set (trimesh
+        # parses it anyway)
+        document = _parse(text) if text and (b'"sparse"' in text or b'"texCoord"' in text) \
+            else None
+        selected, missing = select_uv_sets(document)
         if has_sparse(document):
             handle.seek(20 + len(text or b""))
             header = handle.read(8)
             bin_chunk = handle.read(int.from_bytes(header[:4], "little")) if header else None
-            return _with_samplers(path, _read_densified(path, GLB_LABEL, document, bin_chunk))
-    return _with_samplers(path, read_with_trimesh(path, "glb", label=GLB_LABEL))
+            return _with_samplers(path, _read_densified(path, GLB_LABEL, selected or document,
+                                                        bin_chunk), missing)
+    if selected is not None:
+        data = glb_with_document(path.read_bytes(), selected)
+        return _with_samplers(path, read_with_trimesh(path, "glb", label=GLB_LABEL, data=data),
+                              missing)
+    return _with_samplers(path, read_with_trimesh(path, "glb", label=GLB_LABEL), missing)
 
 
 def _read_gltf(path: Path) -> Loaded:
     data = path.read_bytes()
-    document = _parse(data) if b'"sparse"' in data else None
+    document = _parse(data) if b'"sparse"' in data or b'"texCoord"' in data else None
     del data
+    selected, missing = select_uv_sets(document)
     if has_sparse(document):
-        return _with_samplers(path, _read_densified(path, GLTF_LABEL, document, None))
+        return _with_samplers(path, _read_densified(path, GLTF_LABEL, selected or document,
+                                                    None), missing)
+    if selected is not None:
+        return _with_samplers(path, read_with_trimesh(
+            path, "gltf", label=GLTF_LABEL, json_problem=gltf_json_problem,
+            data=json.dumps(selected).encode()), missing)
     return _with_samplers(path, read_with_trimesh(path, "gltf", label=GLTF_LABEL,
-                                                  json_problem=gltf_json_problem))
+                                                  json_problem=gltf_json_problem), missing)
 
 
-def _with_samplers(path: Path, loaded: Loaded) -> Loaded:
-    """Give each material what trimesh does not keep: its sampler and exact base colour."""
+def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -> Loaded:
+    """Give each material what trimesh does not keep: its sampler and exact base colour;
+    warn of a texture placed by a uv set its mesh does not have (``select_uv_sets``)."""
     fields = gltf_material_fields(path)
     for part in loaded.parts:
         material = part.material
@@ -56,13 +73,11 @@ def _with_samplers(path: Path, loaded: Loaded) -> Loaded:
         material.color = found.get("color", material.color)
         material.wrap = found.get("wrap", material.wrap)
         material.filter = found.get("filter", material.filter)
-        coordinates = found.get("texcoord", 0)
-        if coordinates != 0:
-            warning = (f"{path.name}: material {material.name} places its texture by texture "
-                       f"coordinates {coordinates}; celviewer reads the first set (TEXCOORD_0) "
-                       f"only, so it may sit wrong.")
-            if warning not in loaded.warnings:
-                loaded.warnings.append(warning)
+    for name, number in missing:
+        loaded.warnings.append(f"{path.name}: material {name} places its texture by texture "
+                               f"coordinates {number} (TEXCOORD_{number}), which its mesh does "
+                               f"not have; the first set (TEXCOORD_0) is used, so it may sit "
+                               f"wrong.")
     return loaded
 
 

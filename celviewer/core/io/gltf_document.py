@@ -262,3 +262,60 @@ def densify(document: dict[str, Any], bin_chunk: bytes | None,
     body = (struct.pack("<II", len(text), _GLB_JSON) + text
             + struct.pack("<II", len(blob), _GLB_BIN) + bytes(blob))
     return struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body
+
+
+def base_color_sets(document: Any) -> dict[int, int]:
+    """Material index -> the uv set (``texCoord``) its baseColorTexture names, where not 0."""
+    found: dict[int, int] = {}
+    for index, material in enumerate(_list(document, "materials") if isinstance(document, dict)
+                                     else []):
+        pbr = material.get("pbrMetallicRoughness") if isinstance(material, dict) else None
+        info = pbr.get("baseColorTexture") if isinstance(pbr, dict) else None
+        number = _count(info.get("texCoord", 0)) if isinstance(info, dict) else None
+        if number:
+            found[index] = number
+    return found
+
+
+def select_uv_sets(document: Any) -> tuple[dict[str, Any] | None, list[tuple[Any, int]]]:
+    """trimesh reads only TEXCOORD_0: a copy of ``document`` in which every primitive whose
+    material's base-colour texture names another set has that set as its TEXCOORD_0 (the
+    base-colour texture, and its alpha, are all celviewer samples), or None when none does.
+    Also the (material name, set) of primitives that lack the set they name, which keep
+    their TEXCOORD_0."""
+    sets = base_color_sets(document)
+    if not sets:
+        return None, []
+    try:
+        document = json.loads(json.dumps(document))
+    except (RecursionError, ValueError):  # too deep to copy: trimesh reads it as it is
+        return None, []
+    materials = _list(document, "materials")
+    changed, missing = False, []
+    for mesh in _list(document, "meshes"):
+        primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
+        for primitive in primitives if isinstance(primitives, list) else []:
+            if not isinstance(primitive, dict) or not isinstance(primitive.get("attributes"),
+                                                                 dict):
+                continue
+            index = primitive.get("material")
+            number = sets.get(index) if isinstance(index, int) else None
+            if number is None:
+                continue
+            attributes = primitive["attributes"]
+            if f"TEXCOORD_{number}" in attributes:
+                attributes["TEXCOORD_0"] = attributes[f"TEXCOORD_{number}"]
+                changed = True
+            else:
+                missing.append((materials[index].get("name") or f"material{index}", number))
+    return (document if changed else None), list(dict.fromkeys(missing))
+
+
+def glb_with_document(data: bytes, document: dict[str, Any]) -> bytes:
+    """The GLB ``data`` with its JSON chunk replaced by ``document`` (other chunks kept)."""
+    json_length = int.from_bytes(data[12:16], "little")
+    text = json.dumps(document).encode()
+    text += b" " * (-len(text) % 4)
+    rest = data[20 + json_length:]
+    body = struct.pack("<II", len(text), _GLB_JSON) + text + rest
+    return struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body

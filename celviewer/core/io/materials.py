@@ -149,8 +149,9 @@ def gltf_texture_materials(path: Path) -> dict[str, list[str]]:
 
 def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
     """Material name -> what trimesh drops or rounds: ``color`` (baseColorFactor, which
-    trimesh keeps in 8 bits), and the base-colour texture's ``wrap``, ``filter`` and
-    ``texcoord``; empty when the document cannot be read (trimesh has said why)."""
+    trimesh keeps in 8 bits), and the base-colour texture's ``wrap`` and ``filter`` (its
+    ``texCoord``: ``gltf_document.select_uv_sets``); empty when the document cannot be read
+    (trimesh has said why)."""
     document = _gltf_document(path)
     found: dict[str, dict[str, Any]] = {}
     try:
@@ -171,7 +172,6 @@ def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
                                   _WRAP.get(sampler.get("wrapT", 10497), "repeat"))
                 fields["filter"] = "nearest" if sampler.get("magFilter") in _NEAREST \
                     else "linear"
-                fields["texcoord"] = int(info.get("texCoord", 0))
             found[str(material.get("name") or f"material{index}")] = fields
     except (AttributeError, IndexError, KeyError, TypeError, ValueError):
         return found
