@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_o
 from celviewer import ASSETS_DIR, __version__
 from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError, clean_message, format_error
-from celviewer.core.files import remove_pending_temporaries, write_problem
+from celviewer.core.files import stop_writes, write_problem
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.core.userfiles import file_name, os_problem
@@ -646,9 +646,13 @@ def _interruptible(work: Callable[[], int]) -> int:
 
 
 def _interrupted() -> int:
-    """Ctrl-C: remove any half-written output and stop now, with 130 (128 + SIGINT). The
-    process exits without waiting for a worker that may be inside a C call."""
-    remove_pending_temporaries()
+    """Ctrl-C: stop every write, remove any half-written output, end the worker processes of a
+    batch and stop now, with 130 (128 + SIGINT). The process exits without waiting for a
+    render thread that may be inside a C call."""
+    stop_writes()
+    batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
+    if batch is not None:
+        batch.stop_workers()
     _say("celviewer: interrupted.")
     with contextlib.suppress(Exception):
         sys.stdout.flush()

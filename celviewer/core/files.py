@@ -7,17 +7,22 @@ Exports pick a fresh numbered name instead of overwriting.
 A temporary file is hidden and named ``.<target>.<random>.<pid>.celviewer-tmp``, so it
 cannot be taken for the file itself (nor match ``*.json`` or ``*.png``). A process killed
 mid-save leaves one behind; the next save into that folder removes those whose process is
-gone.
+gone. Ctrl-C shuts the write gate (``stop_writes``): from then on no save creates or completes
+a file, in this process or in the worker processes that share its gate.
 """
 
 from __future__ import annotations
 
 import contextlib
 import errno
+import multiprocessing.context
 import os
 import re
 import tempfile
+import threading
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 TEMP_SUFFIX = ".celviewer-tmp"
 _TEMP_NAME = re.compile(r"^\..+\.(\d+)" + re.escape(TEMP_SUFFIX) + "$")
@@ -67,7 +72,7 @@ def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
 
 
 #: Temporary files of saves under way in this process, so an interrupted process (Ctrl-C)
-#: can remove them before it exits (see ``remove_pending_temporaries``).
+#: can remove them before it exits (see ``stop_writes``).
 _PENDING: set[str] = set()
 
 #: How much of the target's name a temporary file's name keeps: the whole temporary name must
@@ -75,9 +80,92 @@ _PENDING: set[str] = set()
 _TEMP_NAME_KEEP = 120
 
 
+class WritesStopped(BaseException):
+    """A save begun, or about to be put in place, after ``stop_writes``: the process is being
+    interrupted. A BaseException, as KeyboardInterrupt is, so that no handler of ordinary
+    errors reports it as a failed save."""
+
+
+class _Flag:
+    """The gate's "shut" flag inside one process; ``multiprocessing.Value`` across several."""
+
+    value = 0
+
+
+class WriteGate:
+    """What every save passes twice: when its temporary file is created and when the finished
+    file is put in place. ``shut()`` waits for a save at either step (both are quick) and then
+    lets no other through, so once it returns no file is created or completed any more.
+
+    One process uses its own gate (a thread lock). A batch shares one gate between the process
+    that handles Ctrl-C and its worker processes (``shared_write_gate``), so workers stop
+    writing the moment the process that runs them is interrupted."""
+
+    def __init__(self, lock: Any = None, flag: Any = None) -> None:
+        self._lock = lock if lock is not None else threading.Lock()
+        self._flag = flag if flag is not None else _Flag()
+
+    @contextlib.contextmanager
+    def passing(self) -> Iterator[None]:
+        """Held while a save creates its temporary file or puts it in place."""
+        with self._lock:
+            if self._flag.value:
+                raise WritesStopped()
+            yield
+
+    def shut(self, timeout: float = 1.0) -> None:
+        """No save gets through any more. Waits up to ``timeout`` seconds for one passing now;
+        a process holding the lock for longer is stuck, and the flag is set anyway."""
+        acquired = self._lock.acquire(timeout=timeout)
+        try:
+            self._flag.value = 1
+        finally:
+            if acquired:
+                self._lock.release()
+
+    @property
+    def is_shut(self) -> bool:
+        return bool(self._flag.value)
+
+
+def shared_write_gate(context: multiprocessing.context.BaseContext) -> WriteGate:
+    """A gate for this process and the worker processes it starts from ``context``."""
+    return WriteGate(context.Lock(), context.Value("b", 0, lock=False))
+
+
+_GATE = WriteGate()
+#: Held while the gate is replaced or shut, so a gate put in place just as Ctrl-C comes is
+#: shut too.
+_GATE_SWITCH = threading.Lock()
+
+
+def use_write_gate(gate: WriteGate) -> WriteGate:
+    """Make ``gate`` the one every save in this process passes; returns the one it replaces.
+    After ``stop_writes`` the new gate is shut as well."""
+    global _GATE
+    with _GATE_SWITCH:
+        if _GATE.is_shut:
+            gate.shut()
+        previous, _GATE = _GATE, gate
+    return previous
+
+
+def writes_stopped() -> bool:
+    """Whether ``stop_writes`` has been called (here, or in the process a worker works for)."""
+    return _GATE.is_shut
+
+
+def stop_writes(timeout: float = 1.0) -> None:
+    """Ctrl-C: let no save create or complete a file any more (in worker processes sharing the
+    gate too), and delete the temporary files of this process's saves still under way, so an
+    interrupted process leaves no partial file behind and writes nothing after the interrupt."""
+    with _GATE_SWITCH:
+        _GATE.shut(timeout)
+    remove_pending_temporaries()
+
+
 def remove_pending_temporaries() -> None:
-    """Delete the temporary files of this process's saves still under way. Called by a process
-    that stops in the middle of a save (Ctrl-C), so it leaves no partial file behind."""
+    """Delete the temporary files of this process's saves still under way."""
     for name in list(_PENDING):
         with contextlib.suppress(OSError):
             os.unlink(name)
@@ -91,11 +179,12 @@ def _write_temporary(target: Path, data: bytes) -> str:
         for parent in (target.parent, *target.parent.parents):
             if parent.exists() and not parent.is_dir():
                 raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(parent))
-    target.parent.mkdir(parents=True, exist_ok=True)
     stem = target.name.encode("utf-8", "surrogateescape")[:_TEMP_NAME_KEEP]
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{stem.decode('utf-8', 'ignore')}.",
-                                    suffix=f".{os.getpid()}{TEMP_SUFFIX}", dir=target.parent)
-    _PENDING.add(tmp_name)
+    with _GATE.passing():  # created and recorded in one step, so stop_writes sees every one
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{stem.decode('utf-8', 'ignore')}.",
+                                        suffix=f".{os.getpid()}{TEMP_SUFFIX}", dir=target.parent)
+        _PENDING.add(tmp_name)
     try:
         os.chmod(tmp_name, 0o666 & ~_UMASK)
         with os.fdopen(fd, "wb") as handle:
@@ -121,7 +210,8 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *,
     target = Path(path)
     tmp_name = _write_temporary(target, data)
     try:
-        _place(tmp_name, target, overwrite)
+        with _GATE.passing():
+            _place(tmp_name, target, overwrite)
     except OSError as error:  # named after the target, not the temporary file
         if isinstance(error, FileExistsError) or error.errno is None:
             raise

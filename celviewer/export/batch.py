@@ -4,18 +4,36 @@ Workers are spawned, not forked: a fork would copy the parent's OpenGL driver st
 tests hold a context), which Mesa does not support. Each worker creates its context once
 and keeps it for every job it is given. Results come back in the order the meshes were
 named, whatever order the workers finish in.
+
+Ctrl-C: the calling process answers it (workers ignore SIGINT, which a terminal sends to the
+whole process group). It shuts the write gate it shares with its workers
+(``core.files.stop_writes``), so from that moment no worker creates or completes a file, then
+kills the workers and waits for them (``stop_workers``) and deletes the temporary files they
+were writing. Workers write their own outputs, rather than sending pictures back for the
+calling process to write: a long frame sequence then streams to disk from the worker instead
+of crossing a pipe, and the shared gate is what makes "nothing written after Ctrl-C" hold.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.util
 import os
 import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from celviewer.core.errors import CelviewerError, first_line
+from celviewer.core.files import (
+    WriteGate,
+    WritesStopped,
+    remove_stale_temporaries,
+    shared_write_gate,
+    use_write_gate,
+    writes_stopped,
+)
 from celviewer.export.jobs import Job, JobResult, Progress, run_job
 
 if TYPE_CHECKING:
@@ -49,18 +67,51 @@ def _guarded(job: Job, ctx: moderngl.Context | None,
         return JobResult(job.mesh, error=error_sentence(job, error))
 
 
-def _worker_start(threads: int) -> None:
+#: The output folders of the batches running in this process: where ``stop_workers`` looks
+#: for the temporary files of the workers it killed.
+_OUTPUT_FOLDERS: set[Path] = set()
+
+
+def _worker_start(threads: int, gate: WriteGate) -> None:
     """llvmpipe starts one rasteriser thread per core in every context: with a worker per
     core they would fight over the cores, so each worker gets its share (unless the user
     chose LP_NUM_THREADS). Read when the driver starts, so set before the first context."""
     os.environ.setdefault("LP_NUM_THREADS", str(threads))
-    # Ctrl+C reaches the whole process group: the calling process answers it (exit 130)
-    # and stops handing out jobs; a worker finishes the file it is writing, quietly.
+    # Ctrl+C reaches the whole process group: the calling process answers it (exit 130) and
+    # stops the workers through the gate they share with it and then by killing them.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    use_write_gate(gate)
+
+
+def stop_workers(timeout: float = 1.0) -> None:
+    """Ctrl-C, after ``core.files.stop_writes`` has shut the gate the workers pass to write:
+    kill every worker process at once (a render may sit for seconds in the driver), wait up
+    to ``timeout`` seconds for them to end, then delete the temporary files they left."""
+    workers = multiprocessing.active_children()
+    for worker in workers:
+        worker.kill()
+    for worker in workers:
+        worker.join(timeout)
+    for folder in list(_OUTPUT_FOLDERS):
+        remove_stale_temporaries(folder)
+    # The pool's queues and the gate hold named semaphores, removed at a normal exit by
+    # multiprocessing's finalizers; the interrupted process leaves with os._exit, which skips
+    # them, and the resource tracker would then print a leak warning on the user's terminal.
+    # Run what a normal exit runs first.
+    run_finalizers = getattr(multiprocessing.util, "_run_finalizers", None)
+    if run_finalizers is not None:
+        run_finalizers(0)
+
+
+def _check_interrupted() -> None:
+    if writes_stopped():
+        raise WritesStopped()
 
 
 def _worker_run(job: Job) -> JobResult:
     global _WORKER_CONTEXT
+    if writes_stopped():  # the batch was interrupted: its outputs would never be written
+        return JobResult(job.mesh, error="interrupted.")
     if _WORKER_CONTEXT is None:
         from celviewer.core.render.offscreen import create_context
 
@@ -83,20 +134,36 @@ def run_batch(jobs: Sequence[Job], workers: int,
         results = []
         try:
             for job in jobs:
+                _check_interrupted()
                 results.append(_guarded(job, ctx))
                 if on_done:
                     on_done(results[-1])
         finally:
             ctx.release()
         return results
-    ordered: list[JobResult | None] = [None] * len(jobs)
     context = multiprocessing.get_context("spawn")
+    folders = {path.parent for job in jobs for path in job.outputs()}
+    _OUTPUT_FOLDERS.update(folders)
+    gate = shared_write_gate(context)
+    previous = use_write_gate(gate)
+    try:
+        return _run_in_pool(jobs, workers, context, gate, on_done)
+    finally:
+        use_write_gate(previous)
+        if not writes_stopped():  # interrupted: stop_workers still has to clean these
+            _OUTPUT_FOLDERS.difference_update(folders)
+
+
+def _run_in_pool(jobs: Sequence[Job], workers: int, context: multiprocessing.context.SpawnContext,
+                 gate: WriteGate, on_done: Callable[[JobResult], None] | None) -> list[JobResult]:
+    ordered: list[JobResult | None] = [None] * len(jobs)
     threads = max(1, (os.cpu_count() or 1) // workers)
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_start,
-                             initargs=(threads,)) as pool:
+                             initargs=(threads, gate)) as pool:
         futures = {pool.submit(_worker_run, job): k for k, job in enumerate(jobs)}
         try:
             for future in as_completed(futures):
+                _check_interrupted()  # the killed workers' jobs are not failures to report
                 k = futures[future]
                 try:
                     ordered[k] = future.result()
