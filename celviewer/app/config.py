@@ -11,10 +11,16 @@ import json
 import os
 from pathlib import Path
 
+from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import atomic_write_text
+from celviewer.core.userfiles import file_name, parse_json, read_user_file
 
 #: How many files the "Open recent" list remembers.
 MAX_RECENT_FILES = 10
+#: The largest recent-files list read: ten paths need a few kB at most, so anything near this
+#: is not one (and a sparse or endless file is never read whole).
+MAX_RECENT_BYTES = 1 << 20
+_EMPTY = "is empty"
 
 
 def config_dir() -> Path:
@@ -34,20 +40,37 @@ def recent_files_path() -> Path:
 class RecentFiles:
     """Most recently opened meshes first, as absolute paths, without duplicates."""
 
-    def __init__(self, path: Path, paths: list[str] | None = None) -> None:
+    def __init__(self, path: Path, paths: list[str] | None = None,
+                 problem: str | None = None) -> None:
         self.path = path
         self.paths: list[str] = list(paths or [])
+        #: Why the stored list could not be read (one sentence for the window), or None.
+        self.problem = problem
 
     @classmethod
     def load(cls, path: Path | None = None) -> RecentFiles:
-        """The stored list; a missing or unreadable file gives an empty list (it is
-        only a convenience, never worth an error at start-up)."""
+        """The stored list, read as every user file is (a regular file only, at most
+        ``MAX_RECENT_BYTES``). A missing, empty or damaged list gives an empty one: it is
+        only a convenience, never worth an error at start-up. Something that cannot be a
+        list (a folder, a FIFO, a device, a huge file, an unreadable one) gives an empty one
+        too, with ``problem`` saying why."""
         path = path or recent_files_path()
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+        if not os.path.lexists(path):
             return cls(path)
-        entries = data.get("recent") if isinstance(data, dict) else None
+        name = file_name(path)
+        try:
+            data = read_user_file(path, CelviewerError, "recent-files list",
+                                  max_bytes=MAX_RECENT_BYTES, empty=_EMPTY)
+        except CelviewerError as error:
+            if error.problem == _EMPTY:  # nothing remembered yet, not worth a word
+                return cls(path)
+            return cls(path, problem=format_error(name, f"{error.problem}; Open recent "
+                                                        "starts empty"))
+        try:
+            document = parse_json(name, data, CelviewerError, not_text="not text")
+        except CelviewerError:  # a damaged list: not worth a word
+            return cls(path)
+        entries = document.get("recent") if isinstance(document, dict) else None
         if not isinstance(entries, list):
             return cls(path)
         paths = [entry for entry in entries if isinstance(entry, str) and entry]

@@ -86,6 +86,7 @@ class TestProbe:
             "loading_stage": state.loader.stage if state.loader.busy else None,
             "last_error": state.messages.last_error,
             "messages": [message.text for message in state.messages.visible()],
+            "recent": list(state.recent.paths),
             "native_dialogs": state.native_dialogs,
             "file_dialog_open": window.dialogs.busy,
             "typing": window.platform.wants_text,
