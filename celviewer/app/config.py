@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 
 from celviewer.core.errors import CelviewerError, format_error
-from celviewer.core.files import atomic_write_text
+from celviewer.core.files import atomic_write_text, write_problem
 from celviewer.core.userfiles import file_name, parse_json, read_user_file
 
 #: How many files the "Open recent" list remembers.
@@ -39,6 +39,9 @@ def recent_files_path() -> Path:
 
 class RecentFiles:
     """Most recently opened meshes first, as absolute paths, without duplicates."""
+
+    #: The topic of the window's messages about the list: a new one replaces the last.
+    TOPIC = "recent-files"
 
     def __init__(self, path: Path, paths: list[str] | None = None,
                  problem: str | None = None) -> None:
@@ -83,6 +86,11 @@ class RecentFiles:
 
     def remove(self, file: str) -> None:
         self.paths = [p for p in self.paths if p != file]
+
+    def save_problem(self, error: OSError) -> str:
+        """The window's sentence when :meth:`save` raised ``error``."""
+        return ("The recent-files list was not saved: "
+                f"{format_error(str(self.path), write_problem(error))}")
 
     def save(self) -> None:
         """Write the list; raises ``OSError`` if the config folder is not writable."""

@@ -105,9 +105,16 @@ def _save_json(state: UiState, path: str, save: Callable[[Settings, Path], None]
     try:
         save(state.settings, target)
     except OSError as error:
-        state.messages.error(format_error(target.name, write_problem(error)))
+        state.messages.error(write_failure(target.name, error))
         return None
     return target
+
+
+def write_failure(path: str | Path, error: OSError) -> str:
+    """The sentence for an OS error while writing ``path`` (a file, or a folder to write
+    into), worded as the CLI words it: "shots: cannot be written, because shots is a file,
+    not a folder."."""
+    return format_error(str(path), write_problem(error))
 
 
 def save_session_file(state: UiState, path: str) -> None:

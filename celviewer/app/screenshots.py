@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 import numpy as np
 
-from celviewer.core.files import next_free_path
+from celviewer.core.files import make_folder, next_free_path
 from celviewer.core.image import ExistsError, save_png
 from celviewer.core.render.offscreen import render_image
 from celviewer.options import Settings
@@ -28,8 +28,7 @@ def save_screenshot(rgba: np.ndarray, folder: str, stem: str, *, keep_alpha: boo
     A relative ``folder`` is relative to the working directory; it is created if
     needed. Raises ``OSError`` if it cannot be written.
     """
-    target_folder = Path(folder).expanduser()
-    target_folder.mkdir(parents=True, exist_ok=True)
+    target_folder = make_folder(Path(folder).expanduser())
     for _ in range(_ATTEMPTS):
         path = next_free_path(target_folder, stem, ".png")
         try:

@@ -88,7 +88,7 @@ class UiState:
     def __post_init__(self) -> None:
         self.fields.screenshot_folder.text = self.settings.export.folder
         if self.recent.problem:  # something odd in the list's place: said once, at start
-            self.messages.info(self.recent.problem)
+            self.messages.info(self.recent.problem, topic=self.recent.TOPIC)
 
     @property
     def selected(self) -> int | None:

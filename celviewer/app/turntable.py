@@ -17,8 +17,9 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
+from celviewer.app.files import write_failure
 from celviewer.core.errors import CelviewerError
-from celviewer.core.files import next_free_path
+from celviewer.core.files import make_folder, next_free_path
 from celviewer.export.jobs import Job
 from celviewer.export.plan import output_kind
 from celviewer.export.sheet import Variant
@@ -58,8 +59,7 @@ class TurntableRun:
         """Raises CelviewerError (or OSError for the folder) when it cannot start."""
         snapshot = settings.copy()
         snapshot.export.size = size
-        folder = Path(snapshot.export.folder).expanduser()
-        folder.mkdir(parents=True, exist_ok=True)
+        folder = make_folder(Path(snapshot.export.folder).expanduser())
         path = next_free_path(folder, f"{Path(mesh.name).stem}-turntable", suffix)
         kind = output_kind(str(path), count)
         job = Job(mesh.name, [Variant("", snapshot)], str(path), kind, count,
@@ -136,8 +136,8 @@ def start_turntable(state: UiState, size: tuple[int, int]) -> None:
     except CelviewerError as error:
         state.messages.error(f"The turntable cannot start: {error}")
     except OSError as error:
-        state.messages.error(f"{state.settings.export.folder}: cannot save there "
-                             f"({error.strerror}).")
+        state.messages.error(f"The turntable cannot start: "
+                             f"{write_failure(state.settings.export.folder, error)}")
 
 
 def step_turntable(state: UiState, renderer: Renderer) -> None:

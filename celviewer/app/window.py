@@ -431,7 +431,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         try:
             self.state.recent.save()
         except OSError as error:
-            self.messages.info(f"The recent-files list could not be saved ({error.strerror}).")
+            self.messages.info(self.state.recent.save_problem(error), topic=RecentFiles.TOPIC)
 
     def _update_title(self) -> None:
         name = self.state.mesh.name if self.state.mesh is not None else "no mesh"
@@ -529,8 +529,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.messages.error(f"The screenshot failed: {error}")
             return
         except OSError as error:
-            self.messages.error(f"{export.folder}: cannot save screenshots there "
-                                f"({error.strerror}).")
+            self.messages.error("The screenshot was not saved: "
+                                f"{files.write_failure(export.folder, error)}")
             return
         self.state.last_screenshot = str(path)
         height, width = rgba.shape[:2]
@@ -576,7 +576,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             save_session(self.settings, last_session_path())
         except OSError as error:
             if force:
-                print(f"celviewer: the last session could not be saved ({error.strerror}).")
+                print(f"celviewer: {files.write_failure(last_session_path(), error)}")
             return
         self._autosaved = data
 

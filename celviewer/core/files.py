@@ -172,16 +172,24 @@ def remove_pending_temporaries() -> None:
         _PENDING.discard(name)
 
 
-def _write_temporary(target: Path, data: bytes) -> str:
-    """``data`` in a complete, flushed temporary file next to ``target``; returns its name."""
-    if not target.parent.is_dir():
-        # mkdir would take a file in the way for an existing folder and say "File exists"
-        for parent in (target.parent, *target.parent.parents):
+def make_folder(folder: str | os.PathLike[str]) -> Path:
+    """``folder`` (and its parents) created where missing. A file in the way raises
+    ``NotADirectoryError`` naming that file, which ``write_problem`` words; mkdir would take
+    it for an existing folder and say only "File exists"."""
+    path = Path(folder)
+    if not path.is_dir():
+        for parent in (path, *path.parents):
             if parent.exists() and not parent.is_dir():
                 raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(parent))
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _write_temporary(target: Path, data: bytes) -> str:
+    """``data`` in a complete, flushed temporary file next to ``target``; returns its name."""
     stem = target.name.encode("utf-8", "surrogateescape")[:_TEMP_NAME_KEEP]
     with _GATE.passing():  # created and recorded in one step, so stop_writes sees every one
-        target.parent.mkdir(parents=True, exist_ok=True)
+        make_folder(target.parent)
         fd, tmp_name = tempfile.mkstemp(prefix=f".{stem.decode('utf-8', 'ignore')}.",
                                         suffix=f".{os.getpid()}{TEMP_SUFFIX}", dir=target.parent)
         _PENDING.add(tmp_name)

@@ -131,3 +131,18 @@ def test_the_window_starts_with_an_odd_file_in_the_lists_place(
     assert state["last_error"] is None
     # and the odd file gave way to the list, saved as a small regular file
     assert RecentFiles.load(config / "recent-files.json").paths == [str(SPOT)]
+
+
+@pytest.mark.window
+def test_a_folder_in_the_lists_place_gives_one_message(
+        start_viewer: Callable[..., Viewer], tmp_path: Path) -> None:  # noqa: F811
+    """Read (refused: a folder) and then saved (refused again, once the session's mesh is
+    open): the two sentences share a topic, so the window shows one, the latest."""
+    config = tmp_path / "config" / "celviewer"
+    config.mkdir(parents=True)
+    _folder(config / "recent-files.json")
+    state = start_viewer().state()
+    about_it = [text for text in state["messages"] if "recent-files" in text]
+    assert len(about_it) <= 1, state["messages"]
+    assert not about_it or "is a folder" in about_it[0], about_it
+    assert state["last_error"] is None

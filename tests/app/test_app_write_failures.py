@@ -1,0 +1,73 @@
+"""What the window says when the OS refuses a write (the recent-files list, a screenshot, a
+turntable, the last session): the sentence the CLI gives for the same error
+(``core.files.write_problem``), naming the file or folder, never the bare ``strerror``."""
+
+from __future__ import annotations
+
+import errno
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from celviewer.app.config import RecentFiles
+from celviewer.app.files import write_failure
+from celviewer.app.input import ViewportInput
+from celviewer.app.loader import MeshLoader
+from celviewer.app.messages import Messages
+from celviewer.app.ramp_editor import RampEditor
+from celviewer.app.screenshots import save_screenshot
+from celviewer.app.state import UiState
+from celviewer.app.turntable import start_turntable
+from celviewer.app.undo import UndoHistory, take_snapshot
+from celviewer.core.io import load_mesh
+from celviewer.options import Settings
+
+
+def _state(tmp_path: Path, settings: Settings) -> UiState:
+    return UiState(settings, Messages(), MeshLoader(), RecentFiles(tmp_path / "recent.json"),
+                   UndoHistory(take_snapshot(settings)), ViewportInput(),
+                   RampEditor(lambda _path: None, lambda _path: None, None), False)
+
+
+def test_the_recent_files_list_in_a_folders_place(tmp_path: Path) -> None:
+    store = tmp_path / "recent-files.json"
+    store.mkdir()
+    recent = RecentFiles(store, ["/a.obj"])
+    with pytest.raises(OSError) as caught:
+        recent.save()
+    text = recent.save_problem(caught.value)
+    assert text == (f"The recent-files list was not saved: {store}: is a folder; name a file "
+                    "to write.")
+
+
+def test_a_full_disk_is_quoted_as_the_os_says_it(tmp_path: Path) -> None:
+    error = OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "last-session.json"))
+    assert write_failure(tmp_path / "last-session.json", error) == (
+        f"{tmp_path / 'last-session.json'}: cannot be written (No space left on device).")
+
+
+def test_a_screenshot_folder_that_is_a_file(tmp_path: Path) -> None:
+    blocker = tmp_path / "shots"
+    blocker.write_text("not a folder")
+    with pytest.raises(OSError) as caught:
+        save_screenshot(np.zeros((2, 2, 4), np.uint8), str(blocker / "today"), "cow",
+                        keep_alpha=False)
+    assert write_failure(blocker / "today", caught.value) == (
+        f"{blocker / 'today'}: cannot be written, because shots is a file, not a folder.")
+    assert blocker.read_text() == "not a folder"
+
+
+def test_a_turntable_into_a_file_says_why_it_cannot_start(tmp_path: Path,
+                                                          meshes_dir: Path) -> None:
+    blocker = tmp_path / "exports"
+    blocker.write_text("")
+    settings = Settings()
+    settings.export.folder = str(blocker)
+    state = _state(tmp_path, settings)
+    state.mesh = load_mesh(meshes_dir / "suzanne.obj")
+    start_turntable(state, (32, 24))
+    assert state.turntable is None
+    assert state.messages.last_error == (
+        f"The turntable cannot start: {blocker}: cannot be written, because exports is a "
+        "file, not a folder.")
