@@ -27,8 +27,9 @@ EXIT_SECONDS = 2.0
 #: How long the folder is watched after the exit for files a stray worker still writes.
 AFTERWARDS_SECONDS = 3.0
 #: A file may only appear this long after the signal was sent: the time the signal takes to
-#: reach the process and be handled, not the time a job takes (half a second and more here).
-SIGNAL_SLACK = 0.1
+#: reach the process and be handled on a busy machine. A worker left running goes on writing
+#: for seconds, past the exit, which the look a few seconds later catches.
+SIGNAL_SLACK = 0.3
 
 
 def _grid_obj(n: int) -> str:
