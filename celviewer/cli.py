@@ -24,9 +24,10 @@ from types import UnionType
 from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
+from celviewer.cli_exit import exit_interrupted, run_interruptible, say, write_stdout
 from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError, clean_message, format_error
-from celviewer.core.files import stop_writes, write_problem
+from celviewer.core.files import write_problem
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.core.userfiles import file_name, os_problem
@@ -627,92 +628,32 @@ def main(argv: Sequence[str] | None = None) -> int:
             captured = io.StringIO()
             try:
                 with contextlib.redirect_stdout(captured):
-                    code = _interruptible(lambda: run_render(argv[1:]))
+                    code = run_interruptible(lambda: run_render(argv[1:]))
             finally:
-                written = _write_stdout(captured.getvalue())
+                written = write_stdout(captured.getvalue())
             return code if written else EXIT_BAD_INPUT
         else:
             code = run_viewer(argv)
     except CelviewerError as error:
-        _say(f"celviewer: {error}")
+        say(f"celviewer: {error}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        return _interrupted()
+        return exit_interrupted()
     except OSError as error:  # anything the checks above did not turn into a sentence
         if error.filename:
             problem = (write_problem(error) if isinstance(error, (IsADirectoryError,
                        NotADirectoryError)) else f"the system refused it ({os_problem(error)})")
-            _say(f"celviewer: {format_error(file_name(error.filename), problem)}")
+            say(f"celviewer: {format_error(file_name(error.filename), problem)}")
         else:
-            _say(f"celviewer: {format_error(None, f'failed ({os_problem(error)})')}.")
+            say(f"celviewer: {format_error(None, f'failed ({os_problem(error)})')}.")
         return EXIT_BAD_INPUT
     except MemoryError:
-        _say("celviewer: ran out of memory.")
+        say("celviewer: ran out of memory.")
         return EXIT_BAD_INPUT
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
         code = exit_request.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
-    return code if _write_stdout() else EXIT_BAD_INPUT
-
-
-def _interruptible(work: Callable[[], int]) -> int:
-    """``work()`` on a worker thread, so Ctrl-C is acted on at once even while the worker is
-    deep in a long C call (parsing, drawing), where Python cannot raise it."""
-    outcome: dict[str, Any] = {}
-
-    def run() -> None:
-        try:
-            outcome["code"] = work()
-        except BaseException as error:  # raised again on the main thread
-            outcome["error"] = error
-
-    worker = threading.Thread(target=run, name="celviewer-render", daemon=True)
-    worker.start()
-    while worker.is_alive():
-        worker.join(0.05)
-    if "error" in outcome:
-        raise outcome["error"]
-    return outcome["code"]
-
-
-def _interrupted() -> int:
-    """Ctrl-C: stop every write, remove any half-written output, end the worker processes of a
-    batch and stop now, with 130 (128 + SIGINT). The process exits without waiting for a
-    render thread that may be inside a C call."""
-    stop_writes()
-    batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
-    if batch is not None:
-        batch.stop_workers()
-    _say("celviewer: interrupted.")
-    with contextlib.suppress(Exception):
-        sys.stdout.flush()
-    os._exit(130)
-
-
-def _say(text: str) -> None:
-    """One line on stderr; a closed or full stderr is not worth a traceback."""
-    with contextlib.suppress(OSError, ValueError):
-        print(clean_message(text), file=sys.stderr, flush=True)
-
-
-def _write_stdout(text: str = "") -> bool:
-    """Write ``text`` to stdout and flush it now, where a failure (a closed pipe, /dev/full, no
-    stdout at all) can still be reported as a sentence, rather than at exit as a traceback."""
-    try:
-        if sys.stdout is None:
-            raise ValueError("it is closed")
-        sys.stdout.write(text)
-        sys.stdout.flush()
-    except (OSError, ValueError) as error:
-        problem = os_problem(error) if isinstance(error, OSError) else "it is closed"
-        _say(f"celviewer: cannot write to the standard output ({problem}).")
-        with contextlib.suppress(OSError, ValueError, AttributeError):
-            # whatever is still buffered goes nowhere, so the exit-time flush does not fail
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            os.close(devnull)
-        return False
-    return True
+    return code if write_stdout() else EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":
