@@ -20,7 +20,8 @@ import numpy as np
 from celviewer.core.geometry.lines import line_edges, line_faces, ready_edges
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.camera import gl_bytes, orbit_direction
-from celviewer.core.render.glsl import compile_program, shader_source
+from celviewer.core.render.edge_aa import coverage_passes
+from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.options import LINE_TYPES, Color4, Settings
 
 #: Shader files of the line program.
@@ -127,11 +128,11 @@ class LinePass:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         vertex, geometry, fragment = LINE_SHADERS
+        # EDGE_QUADS: the quads carry what the analytic anti-aliasing needs (edge_aa.py)
         self.program = compile_program(ctx, "lines", {
-            "vertex_shader": (vertex, shader_source(vertex)),
-            "geometry_shader": (geometry, shader_source(geometry)),
-            "fragment_shader": (fragment, shader_source(fragment)),
-        })
+            name: (file, with_defines(shader_source(file), ["#define EDGE_QUADS"]))
+            for name, file in (("vertex_shader", vertex), ("geometry_shader", geometry),
+                               ("fragment_shader", fragment))})
         #: (kind, crease angle) -> (buffer, vertex array, primitive count) for ``_mesh``.
         self._uploaded: dict[tuple, tuple[moderngl.Buffer | None, moderngl.VertexArray | None,
                                           int]] = {}
@@ -188,9 +189,11 @@ class LinePass:
         return found[1], found[2]
 
     def draw(self, target: moderngl.Framebuffer, mesh: RenderMesh, settings: Settings,
-             view_projection: np.ndarray, width: int, height: int) -> None:
+             view_projection: np.ndarray, width: int, height: int,
+             antialias: bool = False) -> None:
         """Draw every enabled line type over the filled mesh (depth test on, depth writes
-        off, so line types never hide one another)."""
+        off, so line types never hide one another); ``antialias``: their coverage computed
+        per pixel (edge_aa.py)."""
         kinds = enabled_kinds(settings)
         if not kinds:
             return
@@ -224,5 +227,7 @@ class LinePass:
             pull = BOUNDARY_DEPTH_BIAS if kind == "boundary" else max(
                 LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * style.width * scale * per_pixel)
             program["u_depth_bias"].value = pull
-            vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count)
+            for aa_pass in coverage_passes(ctx, target, antialias):
+                program["u_aa_pass"].value = aa_pass
+                vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count)
         target.depth_mask = True

@@ -20,6 +20,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.render.camera import gl_bytes
+from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
 from celviewer.core.render.materials import (
     MaterialResources,
@@ -72,12 +73,13 @@ def outline_faces(ctx: moderngl.Context, buffers: Any, method: str,
 def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: Any,
                  programs: dict[str, moderngl.Program], material_gl: MaterialResources,
                  settings: Settings, view_projection: np.ndarray, width: int,
-                 height: int) -> None:
-    """Draw the outline of ``buffers``' mesh over its fill, with ``programs[method]``."""
+                 height: int, antialias: bool = False) -> None:
+    """Draw the outline of ``buffers``' mesh over its fill, with ``programs[method]``;
+    ``antialias``: the quads' coverage computed per pixel (core/render/edge_aa.py)."""
     outline = settings.outline
     scale = width_scale(settings, height)
 
-    def prepare(program: moderngl.Program) -> moderngl.Program:
+    def prepare(program: moderngl.Program, aa_pass: int = 0) -> moderngl.Program:
         program["u_view_projection"].write(gl_bytes(view_projection))
         set_uniform(program, "u_outline_color", tuple(outline.color))
         set_uniform(program, "u_viewport", (float(width), float(height)))
@@ -86,6 +88,7 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
         set_uniform(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
         set_uniform(program, "u_screen_units", outline.hull_units == "screen")
         set_uniform(program, "u_world_width", float(outline.hull_world_width))
+        set_uniform(program, "u_aa_pass", aa_pass)
         return program
 
     program = prepare(programs[outline.method])
@@ -93,7 +96,7 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
     runs = None if plain(buffers.passes, settings) else outline_runs(buffers.passes, settings)
 
     def draw(vao: moderngl.VertexArray, per_face: int, faces: np.ndarray | None = None,
-             total: int | None = None, kind: str = "") -> None:
+             total: int | None = None, kind: str = "", aa_pass: int = 0) -> None:
         mode = moderngl.TRIANGLES if per_face == 3 else moderngl.TRIANGLES_ADJACENCY
         if runs is None:
             vao.render(mode, vertices=-1 if total is None else per_face * total)
@@ -106,7 +109,7 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
                 continue
             used, used_vao = program, vao
             if masked is not None:  # a MASK material: lines stop at its holes
-                used = prepare(material_gl.masked_program(outline.method))
+                used = prepare(material_gl.masked_program(outline.method), aa_pass)
                 used_vao = masked_vao(ctx, used, buffers, kind or outline.method, masked)
             set_uniform(used, "u_outline_color", color)
             set_uniform(used, "u_width", line_width * scale)
@@ -124,15 +127,19 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
     ctx.depth_func = "<="
     target.depth_mask = False
     count = outline_faces(ctx, buffers, outline.method, view_projection)
-    if count is None:
-        every = {"silhouette": buffers.vao_silhouette, "backface": buffers.vao_backface}
-        draw(every[outline.method], 6, kind="every")
-    elif count:
+    vao = None
+    if count:
         vao = buffers.outline_vaos.get(outline.method)
         if vao is None:
             position = buffers.attributes["in_position"][0]
             vao = ctx.vertex_array(program, [(position, "3f", "in_position")],
                                    index_buffer=buffers.outline_index, index_element_size=4)
             buffers.outline_vaos[outline.method] = vao
-        draw(vao, 6, buffers.outline_faces, count, kind="candidates")
+    for aa_pass in coverage_passes(ctx, target, antialias and count != 0):
+        program = prepare(programs[outline.method], aa_pass)
+        if count is None:
+            every = {"silhouette": buffers.vao_silhouette, "backface": buffers.vao_backface}
+            draw(every[outline.method], 6, kind="every", aa_pass=aa_pass)
+        elif vao is not None:
+            draw(vao, 6, buffers.outline_faces, count, kind="candidates", aa_pass=aa_pass)
     target.depth_mask = True

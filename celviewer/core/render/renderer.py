@@ -22,6 +22,7 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.lines import LinePass
 from celviewer.core.render.look_terms import (
@@ -80,6 +81,8 @@ def build_program(ctx: moderngl.Context, name: str,
                   defines: list[str] | None = None) -> moderngl.Program:
     """An outline program of :data:`PROGRAMS` (with ``defines``: ALPHA_MASK)."""
     vertex, geometry, fragment = PROGRAMS[name]
+    # the quads of a geometry shader carry what the analytic anti-aliasing needs
+    defines = [*(defines or []), *(["#define EDGE_QUADS"] if geometry else [])]
 
     def text(file: str) -> str:
         return with_defines(shader_source(file), defines) if defines else shader_source(file)
@@ -496,14 +499,16 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
-               size: tuple[int, int], *, reduced: bool = False, fxaa: bool = False) -> None:
+               size: tuple[int, int], *, reduced: bool = False, fxaa: bool = False,
+               analytic: bool = False) -> None:
         """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it;
         ``reduced`` draws the simplified copy where there is one (moving frames), ``fxaa``
-        adds the post-process anti-aliasing pass (``postaa``)."""
+        adds the post-process anti-aliasing pass (``postaa``), ``analytic`` anti-aliases
+        the outline and lines from their own geometry (``edge_aa``)."""
         if reduced and self._reduced is not None:
             full, self._buffers = self._buffers, self._reduced
             try:
-                self.render(target, settings, size, fxaa=fxaa)
+                self.render(target, settings, size, fxaa=fxaa, analytic=analytic)
             finally:
                 self._buffers = full
             return
@@ -511,7 +516,7 @@ class Renderer:
             if self._fxaa is None:
                 self._fxaa = FxaaPass(self.ctx, park_framebuffer)
             size = (max(int(size[0]), 1), max(int(size[1]), 1))
-            self.render(self._fxaa.source(size), settings, size)
+            self.render(self._fxaa.source(size), settings, size, analytic=analytic)
             self._fxaa.apply(target)
             return
         ctx = self.ctx
@@ -526,13 +531,14 @@ class Renderer:
         alpha = 0.0 if settings.view.transparent else background[3]
         draw_target.clear(background[0], background[1], background[2], alpha, depth=1.0)
         if self._buffers is not None:
-            self._draw_mesh(draw_target, settings, width, height)
+            self._draw_mesh(draw_target, settings, width, height,
+                            analytic and applies(settings))
         if samples:
             ctx.copy_framebuffer(target, draw_target)
             target.use()
 
     def _draw_mesh(self, target: moderngl.Framebuffer, settings: Settings, width: int,
-                   height: int) -> None:
+                   height: int, analytic: bool = False) -> None:
         ctx = self.ctx
         buffers = self._buffers
         assert buffers is not None
@@ -603,8 +609,9 @@ class Renderer:
         outline = settings.outline
         if outline.enabled and outline.width > 0:
             draw_outline(ctx, target, buffers, self.programs, self.material_gl, settings,
-                         matrices.view_projection, width, height)
-        self.lines.draw(target, buffers.mesh, settings, matrices.view_projection, width, height)
+                         matrices.view_projection, width, height, analytic)
+        self.lines.draw(target, buffers.mesh, settings, matrices.view_projection, width, height,
+                        analytic)
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 

@@ -13,7 +13,7 @@
 uniform int u_kind;
 
 layout(lines_adjacency) in;
-layout(triangle_strip, max_vertices = 4) out;
+layout(triangle_strip, max_vertices = 8) out;
 
 void emit_centred(vec4 clip_a, vec4 clip_b) {
     vec2 a = to_screen(clip_a);
@@ -32,12 +32,15 @@ void emit_centred(vec4 clip_a, vec4 clip_b) {
         za -= slope;
         zb += slope;
     }
-    vec2 half_side = vec2(-along.y, along.x) * (u_width * 0.5);
-    vec2 cap = along * (u_width * 0.5);
-    emit_screen(a - cap + half_side, za);
-    emit_screen(a - cap - half_side, za);
-    emit_screen(b + cap + half_side, zb);
-    emit_screen(b + cap - half_side, zb);
+    float fringe = u_aa_pass > 0 ? 0.5 : 0.0;  // outline_edge.glsl
+    vec2 half_side = vec2(-along.y, along.x) * (u_width * 0.5 + fringe);
+    vec2 cap = along * (u_width * 0.5 + fringe);
+    vec2 at_plus = vec2(-fringe, u_width + fringe);
+    vec2 at_start = vec2(-fringe, len + u_width + fringe);
+    emit_screen(a - cap + half_side, za, vec4(at_plus, at_start));
+    emit_screen(a - cap - half_side, za, vec4(at_plus.yx, at_start));
+    emit_screen(b + cap + half_side, zb, vec4(at_plus, at_start.yx));
+    emit_screen(b + cap - half_side, zb, vec4(at_plus.yx, at_start.yx));
     EndPrimitive();
 }
 
@@ -55,7 +58,7 @@ void main() {
     }
     if (u_kind == 2) {
         if (c1.w > 0.0) {
-            emit_edge(a, b, to_screen(c1));
+            emit_edge(a, b, c1);
         }
         return;
     }

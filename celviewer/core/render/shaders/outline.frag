@@ -10,6 +10,21 @@ uniform float u_alpha_cutoff;
 in vec2 v_uv;
 #endif
 
+#ifdef EDGE_QUADS
+// Analytic anti-aliasing (outline_pass.py, outline_edge.glsl): pass 1 writes the pixel's
+// uncovered share into the alpha channel (blended with MIN, so overlapping quads keep the
+// largest coverage); pass 2 mixes the line colour in by that share and sets alpha back to 1,
+// so a pixel several quads cross is coloured once.
+uniform int u_aa_pass;
+noperspective in vec4 v_sides;
+
+float coverage() {
+    // a pixel-wide box: the share of it between the two sides, across and along
+    vec2 inside = clamp(min(v_sides.xz, 0.5) + min(v_sides.yw, 0.5), 0.0, 1.0);
+    return inside.x * inside.y;
+}
+#endif
+
 out vec4 f_color;
 
 void main() {
@@ -22,6 +37,20 @@ void main() {
     ivec2 texel = min(ivec2(uv * vec2(size)), size - 1);
     if (u_material_color.a * texelFetch(u_texture, texel, 0).a < u_alpha_cutoff) {
         discard;
+    }
+#endif
+#ifdef EDGE_QUADS
+    if (u_aa_pass == 1) {
+        float covered = coverage();
+        if (covered <= 0.0) {
+            discard;
+        }
+        f_color = vec4(0.0, 0.0, 0.0, 1.0 - covered);
+        return;
+    }
+    if (u_aa_pass == 2) {
+        f_color = vec4(u_outline_color.rgb, 1.0);
+        return;
     }
 #endif
     f_color = u_outline_color;

@@ -13,7 +13,7 @@
 #include "outline_edge.glsl"
 
 layout(triangles_adjacency) in;
-layout(triangle_strip, max_vertices = 12) out;
+layout(triangle_strip, max_vertices = 24) out;
 
 // Edge a-b of a back face can show beside the fill when the neighbour across it
 // (vertex n) faces the camera, or when there is none (stored as the own opposite vertex).
@@ -48,7 +48,7 @@ void main() {
     if (!(e01 || e12 || e20)) {
         return;
     }
-    emit_edge(c0, c1, s2);
-    emit_edge(c1, c2, s0);
-    emit_edge(c2, c0, s1);
+    emit_edge(c0, c1, c2);
+    emit_edge(c1, c2, c0);
+    emit_edge(c2, c0, c1);
 }

@@ -7,6 +7,13 @@ uniform float u_width;
 // Pulls the lines slightly toward the camera so they win against the fill at
 // the silhouette, where both have the same depth.
 uniform float u_depth_bias;
+// Analytic anti-aliasing (core/render/edge_aa.py): 0 off, the quads as they always were;
+// 1 and 2 are its two passes, whose quads reach half a pixel further (emit_edge_covered).
+uniform int u_aa_pass;
+// Pixels from the quad's line's sides, positive inside: x, y across (outer and inner side),
+// z, w along (the starting and the ending cap); outline.frag turns them into the share of
+// the pixel the line covers.
+noperspective out vec4 v_sides;
 
 #ifdef ALPHA_MASK
 // The uv of each corner, so a MASK material's lines can stop at its holes: an edge's quad
@@ -37,7 +44,8 @@ bool behind_camera(vec4 a, vec4 b, vec4 c) {
     return a.w <= 0.0 || b.w <= 0.0 || c.w <= 0.0;
 }
 
-void emit_screen(vec2 pixel, float ndc_depth) {
+void emit_screen(vec2 pixel, float ndc_depth, vec4 sides) {
+    v_sides = sides;
 #ifdef ALPHA_MASK
     v_uv = emit_uv;
 #endif
@@ -45,12 +53,61 @@ void emit_screen(vec2 pixel, float ndc_depth) {
     EmitVertex();
 }
 
+// NDC depth at screen point p of the plane through three screen points with depths.
+float plane_depth(vec2 p, vec3 a, vec3 b, vec3 c) {
+    vec2 ab = b.xy - a.xy, ac = c.xy - a.xy;
+    float det = ab.x * ac.y - ac.x * ab.y;
+    if (abs(det) < 1e-6) {
+        return a.z;
+    }
+    vec2 d = p - a.xy;
+    float u = (d.x * ac.y - ac.x * d.y) / det;
+    float v = (ab.x * d.y - d.x * ab.y) / det;
+    return a.z + u * (b.z - a.z) + v * (c.z - a.z);
+}
+
+// The anti-aliased quad (u_aa_pass > 0, edge_aa.py): what a pixel sees of the line is
+// 0 .. u_width across (the fill's own silhouette at 0 hides the inner half pixel, as in
+// an MSAA picture) and u_width longer than the edge; the quad reaches half a pixel beyond
+// that on every side so partly covered pixels get a fragment. The inner half pixel lies
+// over the fill of the edge's own triangle, which near a silhouette is far nearer the
+// camera than the edge (a grazing surface), so that strip takes the triangle's depth
+// (an MSAA picture resolves the same pixels per sample).
+void emit_edge_covered(vec4 clip_a, vec4 clip_b, vec3 own_a, vec3 own_b, vec3 own_c,
+                       vec2 along, vec2 outward, float len) {
+    vec2 a = own_a.xy, b = own_b.xy;
+    vec2 cap = along * (u_width * 0.5 + 0.5);
+    vec2 outer = outward * (u_width + 0.5);
+    vec2 inner = -outward * 0.5;
+    vec2 across_outer = vec2(-0.5, u_width + 0.5);  // (to the outer side, to the fill's)
+    vec2 across_edge = vec2(u_width, 0.0);
+    vec2 across_inner = vec2(u_width + 0.5, -0.5);
+    vec2 at_start = vec2(-0.5, len + u_width + 0.5);  // (to the starting cap, to the ending)
+    EMIT_UV(clip_a);
+    emit_screen(a - cap + outer, own_a.z, vec4(across_outer, at_start));
+    emit_screen(a - cap, own_a.z, vec4(across_edge, at_start));
+    EMIT_UV(clip_b);
+    emit_screen(b + cap + outer, own_b.z, vec4(across_outer, at_start.yx));
+    emit_screen(b + cap, own_b.z, vec4(across_edge, at_start.yx));
+    EndPrimitive();
+    EMIT_UV(clip_a);
+    emit_screen(a - cap, own_a.z, vec4(across_edge, at_start));
+    emit_screen(a - cap + inner, plane_depth(a - cap + inner, own_a, own_b, own_c),
+                vec4(across_inner, at_start));
+    EMIT_UV(clip_b);
+    emit_screen(b + cap, own_b.z, vec4(across_edge, at_start.yx));
+    emit_screen(b + cap + inner, plane_depth(b + cap + inner, own_a, own_b, own_c),
+                vec4(across_inner, at_start.yx));
+    EndPrimitive();
+}
+
 // A quad along edge a-b that extends u_width pixels to the side away from
-// `inside` (a point of the triangle the edge belongs to), so the visible width
+// `clip_inside` (the third corner of the triangle the edge belongs to), so the visible width
 // of the line outside the silhouette is exactly u_width. Half a pixel reaches
 // inward so the line meets the fill without a gap; the ends are extended to
 // close the notches between consecutive edges.
-void emit_edge(vec4 clip_a, vec4 clip_b, vec2 inside) {
+void emit_edge(vec4 clip_a, vec4 clip_b, vec4 clip_inside) {
+    vec2 inside = to_screen(clip_inside);
     vec2 a = to_screen(clip_a);
     vec2 b = to_screen(clip_b);
     vec2 along = b - a;
@@ -63,16 +120,21 @@ void emit_edge(vec4 clip_a, vec4 clip_b, vec2 inside) {
     if (dot(outward, inside - a) > 0.0) {
         outward = -outward;
     }
+    float za = clip_a.z / clip_a.w;
+    float zb = clip_b.z / clip_b.w;
+    if (u_aa_pass > 0) {
+        emit_edge_covered(clip_a, clip_b, vec3(a, za), vec3(b, zb),
+                          vec3(inside, clip_inside.z / clip_inside.w), along, outward, len);
+        return;
+    }
     vec2 cap = along * (u_width * 0.5);
     vec2 outer = outward * u_width;
     vec2 inner = -outward * 0.5;
-    float za = clip_a.z / clip_a.w;
-    float zb = clip_b.z / clip_b.w;
     EMIT_UV(clip_a);
-    emit_screen(a - cap + outer, za);
-    emit_screen(a - cap + inner, za);
+    emit_screen(a - cap + outer, za, vec4(0.0));
+    emit_screen(a - cap + inner, za, vec4(0.0));
     EMIT_UV(clip_b);
-    emit_screen(b + cap + outer, zb);
-    emit_screen(b + cap + inner, zb);
+    emit_screen(b + cap + outer, zb, vec4(0.0));
+    emit_screen(b + cap + inner, zb, vec4(0.0));
     EndPrimitive();
 }

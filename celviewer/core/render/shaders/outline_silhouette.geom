@@ -7,7 +7,7 @@
 #include "outline_edge.glsl"
 
 layout(triangles_adjacency) in;
-layout(triangle_strip, max_vertices = 12) out;
+layout(triangle_strip, max_vertices = 24) out;
 
 // Set when boundary lines draw the open edges in a style of their own, or are off
 // (core/render/lines.py).
@@ -39,12 +39,12 @@ void main() {
         return;
     }
     if (silhouette_edge(s0, to_screen(n01), s1, n01, c2)) {
-        emit_edge(c0, c1, s2);
+        emit_edge(c0, c1, c2);
     }
     if (silhouette_edge(s1, to_screen(n12), s2, n12, c0)) {
-        emit_edge(c1, c2, s0);
+        emit_edge(c1, c2, c0);
     }
     if (silhouette_edge(s2, to_screen(n20), s0, n20, c1)) {
-        emit_edge(c2, c0, s1);
+        emit_edge(c2, c0, c1);
     }
 }
