@@ -341,7 +341,7 @@ def _draw_view_section(state: UiState, actions: Actions) -> None:
     _refused(state, combo_option(settings, "view.msaa", "MSAA", ("off", "2x", "4x")))
     if settings.view.msaa:
         _refused(state, radio_option(settings, "view.window_aa", "in the window",
-                                     ("MSAA 2", "FXAA", "as exports")))
+                                     ("MSAA 2", "FXAA", "analytic", "as exports")))
     _refused(state, checkbox_option(settings, "view.adaptive", "reduce quality while moving"))
     _refused(state, radio_option(settings, "camera.projection", "projection"))
     _refused(state, slider_option(settings, "camera.fov", "field of view", "%.0f deg"))

@@ -113,6 +113,8 @@ class FrameQuality:
     label: str | None
     #: The post-process pass instead of MSAA (``view.window_aa``; never while moving).
     fxaa: bool = False
+    #: The lines' own anti-aliasing instead of MSAA (``view.window_aa = "analytic"``).
+    analytic: bool = False
 
 
 class MotionQuality:
@@ -169,6 +171,9 @@ def _window_antialias(settings: Settings) -> FrameQuality:
     view = settings.view
     if view.msaa and view.window_aa == "fxaa":
         return FrameQuality(replace(settings, view=replace(view, msaa=0)), False, None, True)
+    if view.msaa and view.window_aa == "analytic":
+        return FrameQuality(replace(settings, view=replace(view, msaa=0)), False, None,
+                            analytic=True)
     if view.msaa > 2 and view.window_aa == "msaa2":
         return FrameQuality(replace(settings, view=replace(view, msaa=2)), False, None)
     return FrameQuality(settings, False, None)

@@ -273,8 +273,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
             else None
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.derived.generation,
-                     self.state.show_gizmos,
-                     self.viewport_input.selected, ui_scale(), quality.reduced_mesh, quality.fxaa,
+                     self.state.show_gizmos, self.viewport_input.selected, ui_scale(),
+                     quality.reduced_mesh, quality.fxaa, quality.analytic,
                      repr(compare), state.compare_mode, state.compare_split)
         if scene_key == self._scene_key:
             return
@@ -282,7 +282,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         try:
             if compare is None:
                 self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
-                                     fxaa=quality.fxaa)
+                                     fxaa=quality.fxaa, analytic=quality.analytic)
             else:  # the two looks side by side: the full mesh, without reductions
                 self.compare.render(self.renderer, target, settings, compare, size,
                                     state.compare_mode, state.compare_split)

@@ -35,7 +35,7 @@ HullUnits = Literal["screen", "world"]
 Projection = Literal["perspective", "orthographic"]
 
 
-WindowAntialias = Literal["msaa2", "fxaa", "export"]
+WindowAntialias = Literal["msaa2", "fxaa", "analytic", "export"]
 
 
 LightKind = Literal["directional", "point"]

@@ -140,11 +140,14 @@ class ViewSettings:
     #: The window only: while the camera or a light moves, draw without anti-aliasing and,
     #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
     adaptive: bool = opt(True)
-    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, or the FXAA pass.
-    #: On llvmpipe MSAA 2 draws the same pixels as 4 at the same cost, and FXAA costs
-    #: 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA does
-    #: (docs/benchmarks.md): so the default is the exports' MSAA.
-    window_aa: WindowAntialias = opt("export")
+    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, the FXAA pass, or
+    #: "analytic" (the outline's and lines' coverage from their own quads, no MSAA:
+    #: core/render/edge_aa.py). On llvmpipe MSAA 2 draws the same pixels as 4 at the same
+    #: cost; FXAA costs 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA
+    #: does; analytic costs what no AA does (0.34x MSAA 4 at 1.3M triangles) and is about as
+    #: far from a 16-sample picture as MSAA 4 is (docs/benchmarks.md): the default. Exports
+    #: and screenshots keep ``msaa``.
+    window_aa: WindowAntialias = opt("analytic")
 
 
 @dataclass

@@ -109,7 +109,8 @@ def test_moving_frames_drop_msaa_and_draw_the_copy():
     assert settings.view.msaa == 4  # the settings themselves are untouched
     still = motion.frame(settings, renderer(4_000_000, 300_000), moving=False)
     assert not still.reduced_mesh and still.label is None
-    assert still.settings.view.msaa == 4 and not still.fxaa  # the window's default: as exports
+    # the window's default: the lines' own anti-aliasing instead of MSAA (edge_aa.py)
+    assert still.settings.view.msaa == 0 and still.analytic and not still.fxaa
 
 
 def test_the_window_antialiasing_choices():
