@@ -71,7 +71,13 @@ CONFIGURATIONS: dict[str, Callable[[Any, Any], None]] = {
     # (the outline's candidate faces) is redone each frame
     "cel + silhouette, orbiting": lambda s, light: (setattr(s.outline, "enabled", True),
                                                     setattr(s.outline, "method", "silhouette")),
+    # the look terms (issue 10's frame row): highlight, rim and shade colour, as bench/frames.py
+    "cel + look": lambda s, light: (setattr(s.highlight, "size", 0.03),
+                                    setattr(s.rim, "width", 0.25),
+                                    setattr(s.shading, "shade_color", (0.55, 0.45, 0.7, 1.0))),
 }
+#: (configuration, what it is measured against) pairs reported as ratios of their own.
+RATIOS = (("cel + look", "cel fill"),)
 ORBITING = "orbiting"
 
 
@@ -111,7 +117,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--msaa", default="4,0", help="sample counts")
     parser.add_argument("--size", default="1280x720", help="frame size")
     parser.add_argument("--frames", type=int, default=10, help="frames per median")
+    parser.add_argument("--configs", default=",".join(CONFIGURATIONS),
+                        help="configurations to draw, comma-separated (default: all)")
     args = parser.parse_args(argv)
+    configs = [name.strip() for name in args.configs.split(",")]
+    unknown = [name for name in configs if name not in CONFIGURATIONS]
+    if unknown:
+        parser.error(f"unknown configuration {unknown[0]!r}; known: {', '.join(CONFIGURATIONS)}")
     frame_size = parse_size(args.size)
     with tempfile.TemporaryDirectory(prefix="celviewer-compare-") as folder:
         short = export_revision(args.revision, Path(folder))
@@ -122,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         new_settings = importlib.import_module("celviewer.options")
         ctx = create_context()
         target = OffscreenTarget(ctx, frame_size)
-        rows = []
+        rows, notes = [], []
         for count in (meshes.parse_count(text) for text in args.sizes.split(",")):
             generated = meshes.uv_sphere(count)
             new_mesh = meshes.render_mesh(generated)
@@ -137,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
                 plain_settings = settings_for(new_settings, "cel fill", msaa)
                 rounds.add("plain", lambda p=plain, s=plain_settings: p.render(
                     target.framebuffer, s, frame_size), args.frames)
-                for name in CONFIGURATIONS:
+                for name in configs:
                     for label, renderer, module in (("before", before, old_settings),
                                                     ("after", after, new_settings)):
                         settings = settings_for(module, name, msaa)
@@ -151,10 +163,17 @@ def main(argv: list[str] | None = None) -> int:
                         rounds.add(f"{label}: {name}", draw, args.frames)
                 series = rounds.run()
                 base = series["plain"].median
-                for name in CONFIGURATIONS:
+                for name in configs:
                     old, new = series[f"before: {name}"].median, series[f"after: {name}"].median
                     rows.append([f"sphere-{meshes.format_count(count)}", msaa, name, ms(base),
                                  ratio(old / base), ratio(new / base), ratio(new / old)])
+                for name, against in RATIOS:
+                    if name in configs and against in configs:
+                        pair = [series[f"{label}: {n}"].median for label in ("before", "after")
+                                for n in (name, against)]
+                        notes.append(f"sphere-{meshes.format_count(count)}, MSAA {msaa}: "
+                                     f"{name} / {against}: before {ratio(pair[0] / pair[1])}, "
+                                     f"after {ratio(pair[2] / pair[3])}")
             plain.release()
             before.release()
             after.release()
@@ -165,6 +184,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{size_text(frame_size)}, medians of {args.frames} interleaved frames.\n")
     print(table(["mesh", "MSAA", "frame", "plain ms", "before / plain", "after / plain",
                  "after / before"], rows))
+    if notes:
+        print("\n" + "\n".join(notes))
     return 0
 
 

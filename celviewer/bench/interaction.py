@@ -1,7 +1,7 @@
 """The ``interaction`` section: what a user feels in the window (issue 16).
 
-Offscreen, in one process and interleaved: the full default window frame (FXAA or
-MSAA 4), the reduced moving frame (no AA, the simplified copy), MSAA 2 and no AA,
+Offscreen, in one process and interleaved: the full window frame (MSAA 4, FXAA or the
+analytic line coverage), the reduced moving frame (no AA, the simplified copy), MSAA 2 and no AA,
 beside f3d's ``render()`` of the same mesh at the same size; and the share of
 pixels each anti-aliasing variant leaves different from an MSAA 4 reference on the
 golden scenes' meshes. In a real window under Xvfb driven by xdotool: the orbit
@@ -51,6 +51,9 @@ AA_SCENES = [
 AA_SIZE = (320, 240)
 #: A pixel differs from the reference when a channel is off by more than this (of 255).
 AA_TOLERANCE = 16
+#: The columns of the pictures' table: (MSAA samples, FXAA, analytic line coverage).
+AA_COLUMNS = {"no AA": (0, False, False), "FXAA": (0, True, False),
+              "analytic": (0, False, True), "MSAA 2": (2, False, False)}
 
 
 def _edited(settings: Settings, edits: dict[str, Any]) -> Settings:
@@ -65,7 +68,8 @@ def _read(target: OffscreenTarget) -> np.ndarray:
 
 
 def aa_quality(ctx: moderngl.Context) -> list[list[object]]:
-    """Per scene: the share of pixels no AA, FXAA and MSAA 2 leave off an MSAA 4 picture."""
+    """Per scene: the share of pixels each of :data:`AA_COLUMNS` leaves off an MSAA 4
+    picture."""
     data = REPO / "tests" / "data"
     rows = []
     with ctx:
@@ -78,16 +82,19 @@ def aa_quality(ctx: moderngl.Context) -> list[list[object]]:
                 renderer.set_mesh(load_mesh(data / mesh_path, texture=texture))
             base = _edited(Settings(), edits)
 
-            def picture(msaa: int, fxaa: bool = False, base: Settings = base) -> np.ndarray:
+            def picture(msaa: int, fxaa: bool = False, analytic: bool = False,
+                        base: Settings = base) -> np.ndarray:
                 settings = replace(base, view=replace(base.view, msaa=msaa))
                 with ctx:
-                    renderer.render(target.framebuffer, settings, AA_SIZE, fxaa=fxaa)
+                    renderer.render(target.framebuffer, settings, AA_SIZE, fxaa=fxaa,
+                                    analytic=analytic)
                     return _read(target)
 
             reference = picture(4)
             row: list[object] = [name]
-            for msaa, fxaa in ((0, False), (0, True), (2, False)):
-                off = np.abs(picture(msaa, fxaa) - reference).max(axis=-1) > AA_TOLERANCE
+            for msaa, fxaa, analytic in AA_COLUMNS.values():
+                off = np.abs(picture(msaa, fxaa, analytic) - reference).max(axis=-1) \
+                    > AA_TOLERANCE
                 row.append(f"{100 * off.mean():.2f}%")
             rows.append(row)
     finally:
@@ -98,8 +105,10 @@ def aa_quality(ctx: moderngl.Context) -> list[list[object]]:
 
 
 def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple[int, int],
-                frames: int) -> dict[str, float]:
-    """Median seconds of each window frame variant and of f3d's ``render()``, interleaved."""
+                frames: int, cpu: dict[str, float] | None = None) -> dict[str, float]:
+    """Median seconds of each window frame variant and of f3d's ``render()``, interleaved;
+    ``cpu`` is filled with the medians of this process's CPU time per frame (llvmpipe's
+    threads and f3d's work in it), which moves far less with the machine's load."""
     copy = reduced_mesh(mesh.source, 60.0)
     with ctx:
         renderer = Renderer(ctx)
@@ -116,19 +125,26 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
         "full, MSAA 4": lambda: renderer.render(fb, default, size),
         "full, MSAA 2": lambda: renderer.render(fb, msaa2, size),
         "full, FXAA": lambda: renderer.render(fb, no_aa, size, fxaa=True),
+        "full, analytic": lambda: renderer.render(fb, no_aa, size, analytic=True),
         "full, no AA": lambda: renderer.render(fb, no_aa, size),
         "reduced (moving)": lambda: renderer.render(fb, no_aa, size, reduced=True),
     }
     seconds: dict[str, list[float]] = {name: [] for name in [*variants, "f3d render()"]}
+    cpu_seconds: dict[str, list[float]] = {name: [] for name in seconds}
     try:
         for _ in range(frames):
             for name, draw in variants.items():
                 with ctx:
+                    ctx.finish()
+                    started = time.process_time()
                     seconds[name].append(frame_seconds(ctx, draw))
+                    cpu_seconds[name].append(time.process_time() - started)
+            started = time.process_time()
             start = time.perf_counter()
             engine.window.render()
             finish()
             seconds["f3d render()"].append(time.perf_counter() - start)
+            cpu_seconds["f3d render()"].append(time.process_time() - started)
     finally:
         engine = None
         import gc
@@ -137,6 +153,8 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
         ctx.__enter__()  # f3d's window released the current context: ours again
         target.release()
         renderer.release()
+    if cpu is not None:
+        cpu.update({name: median(values) for name, values in cpu_seconds.items()})
     result = {name: median(values) for name, values in seconds.items()}
     result["reduced triangles"] = float(copy.triangle_count if copy else mesh.triangle_count)
     return result
@@ -289,7 +307,7 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
                        [[n, f"{1000 * costs[n]:.1f}", f"{costs[n] / f3d:.2f}x"] for n in names]))
     lines += ["", f"Pixels off an MSAA 4 picture by more than {AA_TOLERANCE}/255 "
               f"({AA_SIZE[0]}x{AA_SIZE[1]}):", ""]
-    lines.append(table(["scene", "no AA", "FXAA", "MSAA 2"], quality))
+    lines.append(table(["scene", *AA_COLUMNS], quality))
     if window:
         lines += ["", f"Real window (1280x800, Xvfb, xdotool), {mesh}:", ""]
         orbit = window["orbit frame (window, s)"]

@@ -20,7 +20,7 @@ from typing import Any
 
 import moderngl
 
-from celviewer.bench import interaction, meshes
+from celviewer.bench import antialias, interaction, look_cost, meshes
 from celviewer.bench.edits import EditCost, measure_edits
 from celviewer.bench.export import ExportCosts, format_export, run_export
 from celviewer.bench.f3d_compare import (
@@ -598,7 +598,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
                         help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
-                        "(the window under Xvfb: orbit, idle CPU, AA, first picture)")
+                        "(the window under Xvfb: orbit, idle CPU, AA, first picture),aa "
+                        "(window anti-aliasing: frame cost against f3d, pictures against "
+                        "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
@@ -623,7 +625,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ["1280x720"] if args.quick else DEFAULT_RESOLUTIONS.split(","))]
     sections = set(args.only or SECTIONS)
     args.huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction"}
+    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -655,6 +657,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "interaction" in sections:
         steps.append(("interaction", lambda: setattr(
             results, "interaction", interaction.run_section(ctx, cache, args, say))))
+    for name, section in (("aa", antialias), ("look", look_cost)):
+        if name in sections:
+            steps.append((name, lambda section=section: results.interaction.extend(
+                section.run_section(ctx, cache, args, say))))
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))
         sections.add("huge")
