@@ -14,6 +14,7 @@ from foldfixtures import DEFECTS, VIEW, defect_cell, sheet, sheet_arrays
 from scipy import ndimage
 
 import celviewer.core.geometry.render_mesh as render_mesh
+import celviewer.core.render.outline_pass as outline_pass
 from celviewer.core.geometry.folds import patch_faces
 from celviewer.core.render.camera import camera_matrices, project
 from celviewer.core.render.offscreen import OffscreenTarget
@@ -129,6 +130,25 @@ def test_crease_lines_draw_no_dot_around_a_scan_defect(renderer, monkeypatch, de
         assert before[window].sum() >= 4, "the patch's edges are creases if not left out"
     assert after[window].sum() == 0
     np.testing.assert_array_equal(after, clean)
+
+
+@pytest.mark.parametrize("method", ["silhouette", "backface"])
+def test_the_candidate_short_cut_draws_what_every_face_draws(renderer, monkeypatch, method):
+    """The faces whose rows look past a patch stay candidates from every view (folds.py
+    zeroes the patch's planes), so drawing the candidates only changes no pixel."""
+    rng = np.random.default_rng(11)
+    for defect in DEFECTS:
+        mesh = sheet(defect)
+        for _ in range(8):
+            settings = outline_settings()
+            settings.outline.method = method
+            settings.camera.azimuth = float(rng.uniform(0.0, 360.0))
+            settings.camera.elevation = float(rng.uniform(-80.0, 80.0))
+            short_cut = draw(renderer, mesh, settings)
+            with monkeypatch.context() as patch:
+                patch.setattr(outline_pass, "all_in_front", lambda *args: False)
+                every_face = draw(renderer, mesh, settings)
+            assert np.array_equal(short_cut, every_face), (defect, method, settings.camera)
 
 
 def test_the_defect_cell_is_inside_the_flat_part():
