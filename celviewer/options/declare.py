@@ -96,20 +96,22 @@ def article_stops() -> list[RampStop]:
 Bounds = tuple[float, float]
 
 
-_UNIT: Bounds = (0.0, 1.0)
+#: What colour components, ramp values and stop positions may be.
+UNIT_RANGE: Bounds = (0.0, 1.0)
 
 
-_COORDINATES: Bounds = (-MAX_COORDINATE, MAX_COORDINATE)
+#: What a light's or the camera target's coordinates may be.
+COORDINATE_RANGE: Bounds = (-MAX_COORDINATE, MAX_COORDINATE)
 
 
-def colour_problem(value: tuple[float, ...], valid: Bounds = _UNIT) -> str | None:
+def colour_problem(value: tuple[float, ...], valid: Bounds = UNIT_RANGE) -> str | None:
     low, high = valid
     if all(math.isfinite(v) and low <= v <= high for v in value):
         return None
     return f"must have components in {low:g}..{high:g}, got {list(value)}"
 
 
-def vector_problem(value: tuple[float, ...], valid: Bounds = _COORDINATES) -> str | None:
+def vector_problem(value: tuple[float, ...], valid: Bounds = COORDINATE_RANGE) -> str | None:
     """Coordinates within ``valid``, written as ``+-high`` (the range is symmetric)."""
     low, high = valid
     if all(math.isfinite(v) and low <= v <= high for v in value):
@@ -125,7 +127,7 @@ def size_problem(value: tuple[int, int], valid: Bounds) -> str | None:
     return f"must be between {low}x{low} and {high}x{high}, got {width}x{height}"
 
 
-def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
+def texels_problem(texels: list[Color3], valid: Bounds = UNIT_RANGE) -> str | None:
     """The checks ``core.ramp.Ramp`` makes, worded as it words them."""
     count = len(texels)
     if count < MIN_TEXELS or count > MAX_TEXELS:
@@ -142,7 +144,7 @@ def texels_problem(texels: list[Color3], valid: Bounds = _UNIT) -> str | None:
     return None
 
 
-def stops_problem(stops: list[RampStop], valid: Bounds = _UNIT) -> str | None:
+def stops_problem(stops: list[RampStop], valid: Bounds = UNIT_RANGE) -> str | None:
     """Stops may come in any order (the bake sorts them); none means explicit texels."""
     if len(stops) > MAX_TEXELS:
         return f"must be at most {MAX_TEXELS} stops, got {len(stops)}"
@@ -158,7 +160,8 @@ def text_problem(value: str | None, valid: Bounds | None = None) -> str | None:
     return "must not contain a NUL character" if value and "\0" in value else None
 
 
-def _range_problem(value: float, low: float, high: float, unit: str) -> str | None:
+def range_problem(value: float, low: float, high: float, unit: str) -> str | None:
+    """The sentence refusing ``value`` outside ``low..high`` (None: it is inside)."""
     if -1e308 <= value <= 1e308 and math.isfinite(value) and low <= value <= high:
         return None
     return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r:.60}"
@@ -223,7 +226,7 @@ class Spec:
         if self.check is not None:  # composites: ``valid`` is then each component's range
             return self.check(value, self.valid)
         if self.valid is not None:
-            return _range_problem(value, self.valid[0], self.valid[1], self.unit)
+            return range_problem(value, self.valid[0], self.valid[1], self.unit)
         if isinstance(value, float) and not math.isfinite(value):
             return f"must be a finite number{' of ' + self.unit if self.unit else ''}, " \
                    f"got {value!r:.60}"

@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from celviewer.options.declare import (
-    _COORDINATES,
-    _UNIT,
+    COORDINATE_RANGE,
     MAX_COORDINATE,
     MAX_IMAGE_SIDE,
+    UNIT_RANGE,
     Color3,
     Color4,
     CombineMode,
@@ -26,7 +26,6 @@ from celviewer.options.declare import (
     UpAxis,
     Vec3,
     WindowAntialias,
-    _range_problem,
     article_stops,
     article_texels,
     colour_problem,
@@ -34,6 +33,7 @@ from celviewer.options.declare import (
     parse_color,
     parse_size,
     parse_stops,
+    range_problem,
     size_problem,
     stops_problem,
     texels_problem,
@@ -49,10 +49,10 @@ class Light:
 
     kind: LightKind = opt("directional")
     vector: Vec3 = opt((0.45, 0.55, 0.7), check=vector_problem,
-                       valid=_COORDINATES, gui=(-20.0, 20.0))
+                       valid=COORDINATE_RANGE, gui=(-20.0, 20.0))
     radius: float = opt(2.0, valid=(0.0, MAX_COORDINATE), gui=(0.02, 50.0))
     enabled: bool = opt(True)
-    color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=_UNIT)
+    color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=UNIT_RANGE)
     intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0))
 
 
@@ -76,13 +76,13 @@ class ShadingSettings:
     combine: CombineMode = opt("max", cli="--combine",
                                help="several lights: max, the brightest wins, or sum, banded once")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
-                             metavar="COLOR", check=colour_problem, valid=_UNIT,
+                             metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
                              help="colour of a mesh without vertex colours")
     band_softness: float = opt(0.0, cli="--band-softness", metavar="PX", valid=(0.0, 64.0),
                                unit="pixels",
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
-    shade_color: Color4 | None = opt(None, cli="--shade-color", metavar="COLOR", valid=_UNIT,
+    shade_color: Color4 | None = opt(None, cli="--shade-color", metavar="COLOR", valid=UNIT_RANGE,
         parse=lambda text: None if text.strip().lower() == "none" else parse_color(text),
         check=lambda value, valid: None if value is None else colour_problem(value, valid),
         help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour)")
@@ -95,11 +95,11 @@ class RampSettings:
     without stops the texels are an explicit list. ``source`` is the label the editor
     shows ("article", "article (modified)", a file)."""
 
-    texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=_UNIT)
+    texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=UNIT_RANGE)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
                       help="the light ramp: a preset (listed below) or a .png/.txt/.json/.ggr file")
     stops: list[RampStop] = opt(factory=article_stops, cli="--ramp-stops", parse=parse_stops,
-                                metavar="P:COLOR,...", check=stops_problem, valid=_UNIT,
+                                metavar="P:COLOR,...", check=stops_problem, valid=UNIT_RANGE,
                                 help="ramp stops, e.g. 0:#303030,0.5:#909090,0.75:#ffffff "
                                      "(baked to the ramp's texels; default: the article's three)")
     interpolation: RampInterpolation = opt("constant", cli="--ramp-interp",
@@ -114,7 +114,8 @@ class OutlineSettings:
                        unit="pixels",
                        help="outline thickness in pixels at the silhouette (0 turns it off)")
     color: Color4 = opt((0.0, 0.0, 0.0, 1.0), cli="--outline-color", parse=parse_color,
-                        metavar="COLOR", check=colour_problem, valid=_UNIT, help="outline colour")
+                        metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
+                        help="outline colour")
     method: OutlineMethod = opt("silhouette", cli="--outline-method",
                                 gui_choices=("backface", "silhouette", "hull"),
                                 help="silhouette: edges between front- and back-facing triangles; "
@@ -130,7 +131,7 @@ class OutlineSettings:
 @dataclass
 class ViewSettings:
     background: Color4 = opt((0.7, 0.7, 0.7, 1.0), cli="--background", parse=parse_color,
-                             metavar="COLOR", check=colour_problem, valid=_UNIT,
+                             metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
                              help="background colour (#rrggbb or R,G,B[,A])")
     transparent: bool = opt(False, cli="--transparent",
                             help="transparent background in exported PNGs")
@@ -155,7 +156,7 @@ class CameraSettings:
     elevation: float = opt(0.0, unit="degrees", gui=(-89.9, 89.9))
     # The GUI range is core.camera's MIN_DISTANCE..MAX_DISTANCE, which zooming keeps to.
     distance: float = opt(3.6, valid=(1e-3, MAX_COORDINATE), gui=(0.05, 100.0))
-    target: Vec3 = opt((0.0, 0.0, 0.0), check=vector_problem, valid=_COORDINATES)
+    target: Vec3 = opt((0.0, 0.0, 0.0), check=vector_problem, valid=COORDINATE_RANGE)
     fov: float = opt(38.0, cli="--fov", metavar="DEG", valid=(1.0, 179.0), gui=(10.0, 100.0),
                      unit="degrees", help="vertical field of view")
     projection: Projection = opt("perspective", cli="--projection",
@@ -182,11 +183,11 @@ def _line_fields(kind: str) -> list[tuple[str, Any, Any]]:
     """A line type's switch (boundary: on, as always), colour and width (None: the outline's)."""
     unless_none = lambda check: lambda v, b: None if v is None else check(v, b)  # noqa: E731
     return [(kind, bool, opt(kind == "boundary")), (f"{kind}_color", Color4 | None, opt(
-        None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=_UNIT,
+        None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=UNIT_RANGE,
         check=unless_none(colour_problem), help=f"colour of {kind} lines (default: outline's)")),
         (f"{kind}_width", float | None, opt(
             None, cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
-            unit="pixels", check=unless_none(lambda v, b: _range_problem(v, *b, "pixels")),
+            unit="pixels", check=unless_none(lambda v, b: range_problem(v, *b, "pixels")),
             help=f"width of {kind} lines (default: outline's)"))]
 
 
@@ -213,7 +214,7 @@ class HighlightSettings:
     size: float = opt(0.0, cli="--highlight", metavar="SIZE", valid=(0.0, 1.0), gui=(0.0, 0.2),
                       help="specular band where N.H >= 1 - SIZE (0 turns it off)")
     color: Color4 = opt((1.0,) * 4, cli="--highlight-color", parse=parse_color, metavar="COLOR",
-                        check=colour_problem, valid=_UNIT, help="colour of the highlight band")
+                        check=colour_problem, valid=UNIT_RANGE, help="colour of the highlight band")
     softness: float = opt(0.0, cli="--highlight-softness", metavar="PX", valid=(0.0, 64.0),
                           unit="pixels", help="soften the highlight's edge over PX pixels")
 
@@ -223,7 +224,7 @@ class RimSettings:
     width: float = opt(0.0, cli="--rim", metavar="WIDTH", valid=(0.0, 1.0), gui=(0.0, 0.6),
                        help="rim band where N.V < WIDTH (0 turns it off)")
     color: Color4 = opt((1.0,) * 4, cli="--rim-color", parse=parse_color, metavar="COLOR",
-                        check=colour_problem, valid=_UNIT, help="colour of the rim band")
+                        check=colour_problem, valid=UNIT_RANGE, help="colour of the rim band")
     softness: float = opt(0.0, cli="--rim-softness", metavar="PX", valid=(0.0, 64.0),
                           unit="pixels", help="soften the rim's inner edge over PX pixels")
     light_mix: float = opt(0.0, cli="--rim-light-mix", metavar="0..1", valid=(0.0, 1.0),
