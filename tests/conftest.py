@@ -10,8 +10,20 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from ci import in_ci
+from hypothesis import HealthCheck, settings
 
 DATA_DIR = Path(__file__).parent / "data"
+
+# Property tests draw the same examples on every CI run (a failure there shows up on the next
+# run too, and a green run stays green), and fresh ones on a developer's machine. Either can
+# be chosen by hand: ``--hypothesis-profile=fresh`` or ``--hypothesis-profile=ci``. Registered
+# here, before any test module is imported, so every ``@settings(...)`` inherits it; the fuzz
+# tests (core/io/test_fuzz.py) keep their fixed ``@seed`` and example database.
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("fresh", derandomize=False)
+settings.load_profile("ci" if in_ci() else "fresh")
 
 
 @pytest.fixture(scope="session")
