@@ -326,7 +326,7 @@ ACTIONS: tuple[Action, ...] = (
     Action("screenshot", "Screenshot (PNG)", (Key("F12"),),
            command=lambda s, c: c.request_screenshot(),
            menu=MenuEntry("File", "Screenshot", separator_before=True)),
-    Action("turntable", "Turntable (Screenshot section: frames, format, Cancel)",
+    Action("turntable", "Turntable (Output tab: frames, format, Cancel)",
            (Key("F12", shift=True),), command=lambda s, c: c.start_turntable(),
            menu=MenuEntry("File", "Turntable...")),
     Action("quit", "Quit (the session is kept)", (Key("Q", ctrl=True),),

@@ -8,9 +8,6 @@ queue API (``add_key_event``, ``add_mouse_*_event``).
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import imgui_bundle
 from imgui_bundle import imgui, implot
 from moderngl_window.context.base import BaseWindow
 
@@ -18,10 +15,9 @@ from moderngl_window.context.base import BaseWindow
 # checking off) before anything imports pyglet.window.
 from moderngl_window.context.pyglet.keys import key as pyglet_keys
 
-Key = imgui.Key
+from celviewer.app.theme import apply_theme
 
-FONT_PATH = Path(imgui_bundle.__file__).resolve().parent / "assets" / "fonts" / "DroidSans.ttf"
-FONT_SIZE = 15.0
+Key = imgui.Key
 
 
 def create_imgui(content_scale: float) -> None:
@@ -29,14 +25,8 @@ def create_imgui(content_scale: float) -> None:
     (the display's DPI scale where the window is in device pixels)."""
     imgui.create_context()
     implot.create_context()
-    if FONT_PATH.is_file():
-        imgui.get_io().fonts.add_font_from_file_ttf(str(FONT_PATH), FONT_SIZE)
-    imgui.style_colors_dark()
-    style = imgui.get_style()
-    style.window_rounding = 4.0
-    style.frame_rounding = 3.0
-    style.scale_all_sizes(content_scale)
-    style.font_scale_dpi = content_scale
+    apply_theme(content_scale)
+
 
 _NAMED_KEYS = {
     "TAB": Key.tab, "BACKSPACE": Key.backspace, "RETURN": Key.enter, "ENTER": Key.enter,

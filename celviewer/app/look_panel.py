@@ -1,6 +1,7 @@
-"""The panel's Look section: the look presets, Save look / Load look, and the terms beyond
-the article (shade colour, highlight band, rim band). Widgets come from the declarations
-in ``celviewer.options``; a look is applied through ``celviewer.look``."""
+"""The look sections of the panel's Shading tab: the look presets with Save look / Load look,
+the shade colour (drawn in the Shading section, beside the base colour it pairs with, as
+MToon pairs lit and shade colours) and the Highlight and rim section. Widgets come from the
+declarations in ``celviewer.options``; a look is applied through ``celviewer.look``."""
 
 from __future__ import annotations
 
@@ -29,18 +30,22 @@ def _refused(state: UiState, problem: str | None) -> None:
 def draw_look_section(state: UiState, actions: Actions) -> None:
     _draw_presets(state)
     _draw_files(state, actions)
-    imgui.separator()
-    _draw_terms(state)
 
 
 def _draw_presets(state: UiState) -> None:
-    imgui.text("Presets")
+    """One button per preset, as many to a row as fit the panel."""
+    style = imgui.get_style()
+    right = imgui.get_cursor_pos_x() + imgui.get_content_region_avail().x
     for position, name in enumerate(LOOK_PRESETS):
-        if position % 3:
+        width = imgui.calc_text_size(name).x + 2 * style.frame_padding.x
+        if position:
             imgui.same_line()
+            if imgui.get_cursor_pos_x() + width > right:
+                imgui.new_line()
         if imgui.button(name):
             files.apply_look_preset(state, name)
-    tooltip("A look: shading, ramp, light colours and outline (the mesh and camera stay)")
+        tooltip(f"The {name} look: shading, ramp, light colours and outline (the mesh and "
+                "camera stay)")
 
 
 def _draw_files(state: UiState, actions: Actions) -> None:
@@ -60,7 +65,8 @@ def _draw_files(state: UiState, actions: Actions) -> None:
         imgui.end_popup()
 
 
-def _draw_terms(state: UiState) -> None:
+def draw_shade_colour(state: UiState) -> None:
+    """The shade colour's switch and colour (off: the dark bands are the base colour's)."""
     settings = state.settings
     shade = settings.shading.shade_color
     changed, on = imgui.checkbox("shade colour", shade is not None)
@@ -71,19 +77,30 @@ def _draw_terms(state: UiState) -> None:
     if settings.shading.shade_color is not None:
         imgui.same_line()
         _refused(state, colour_option(settings, "shading.shade_color", "##shade"))
+
+
+def draw_highlight_rim_section(state: UiState, actions: Actions) -> None:
+    """Each band's colour at the start of its size slider's row, always there, so the slider
+    does not move under the pointer when the band comes on."""
+    settings = state.settings
+    _refused(state, colour_option(settings, "highlight.color", "##highlight colour",
+                                  swatch=True))
+    tooltip("colour of the highlight band")
+    imgui.same_line()
     _refused(state, slider_option(settings, "highlight.size", "highlight", "%.3f"))
     tooltip("A hard specular band where N.H >= 1 - size (0: off)")
     if settings.highlight.size > 0:
         imgui.indent()
-        _refused(state, colour_option(settings, "highlight.color", "highlight colour"))
         _refused(state, slider_option(settings, "highlight.softness", "highlight softness",
                                       "%.1f"))
         imgui.unindent()
+    _refused(state, colour_option(settings, "rim.color", "##rim colour", swatch=True))
+    tooltip("colour of the rim band")
+    imgui.same_line()
     _refused(state, slider_option(settings, "rim.width", "rim", "%.3f"))
     tooltip("A band where N.V < width (0: off)")
     if settings.rim.width > 0:
         imgui.indent()
-        _refused(state, colour_option(settings, "rim.color", "rim colour"))
         _refused(state, slider_option(settings, "rim.softness", "rim softness", "%.1f"))
         _refused(state, slider_option(settings, "rim.light_mix", "rim light mix", "%.2f"))
         tooltip("0: all round; 1: only where a light reaches")

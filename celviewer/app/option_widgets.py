@@ -70,9 +70,13 @@ def vector_option(settings: Settings, name: str, label: str, speed: float, fmt: 
     return apply_gui_value(settings, name, tuple(tidy(v) for v in new), index)
 
 
-def colour_option(settings: Settings, name: str, label: str, *, alpha: bool = False) -> str | None:
-    """A colour picker; ``alpha`` shows the alpha bar."""
+def colour_option(settings: Settings, name: str, label: str, *, alpha: bool = False,
+                  swatch: bool = False) -> str | None:
+    """A colour picker; ``alpha`` shows the alpha bar; ``swatch`` draws only the colour's
+    button (its picker opens on a click), to sit at the start of another widget's row."""
     flags = imgui.ColorEditFlags_.alpha_bar if alpha else imgui.ColorEditFlags_.no_alpha
+    if swatch:
+        flags |= imgui.ColorEditFlags_.no_inputs
     colour = option_value(settings, name)
     changed, new = imgui.color_edit4(label, list(colour), flags)
     if not changed:

@@ -26,7 +26,11 @@ from celviewer.app.input import (
     light_handles,
 )
 from celviewer.app.lines_panel import draw_lines_section
-from celviewer.app.look_panel import draw_look_section
+from celviewer.app.look_panel import (
+    draw_highlight_rim_section,
+    draw_look_section,
+    draw_shade_colour,
+)
 from celviewer.app.materials_panel import draw_materials_section
 from celviewer.app.option_widgets import (
     apply_gui_value,
@@ -79,6 +83,7 @@ def draw_panels(state: UiState, actions: Actions) -> Viewport:
     width, height = imgui.get_io().display_size
     top = _draw_menu_bar(state, actions)
     right = width
+    state.shown_tab = None
     if state.show_panel:
         right = width - _draw_side_panel(state, actions, top, width, height)
     return Viewport(0.0, top, max(right, 1.0), max(height - top, 1.0))
@@ -170,6 +175,7 @@ def _draw_tabs(state: UiState, actions: Actions) -> None:
         state.tab_rects[tab] = last_rect()
         if not selected:
             continue
+        state.shown_tab = tab
         for index, (name, draw, _) in enumerate(rows):
             if len(rows) > 1 or name != tab:
                 if index:
@@ -180,9 +186,6 @@ def _draw_tabs(state: UiState, actions: Actions) -> None:
             imgui.pop_id()
         imgui.end_tab_item()
     imgui.end_tab_bar()
-
-
-
 
 
 # --- sections -----------------------------------------------------------------------------------
@@ -250,6 +253,7 @@ def _draw_shading_section(state: UiState, actions: Actions) -> None:
     _refused(state, radio_option(settings, "shading.combine", "lights", ("brightest", "sum")))
     tooltip("Several lights: the brightest wins (as the article does), or sum then quantise once")
     _refused(state, colour_option(settings, "shading.base_color", "base colour"))
+    draw_shade_colour(state)
     _refused(state, slider_option(settings, "shading.band_softness", "band softness",
                                   "%.1f px"))
     tooltip("Anti-alias the band edges over this many pixels (0: hard edges, as in the "
@@ -417,14 +421,16 @@ def _draw_session_section(state: UiState, actions: Actions) -> None:
 
 
 #: The side panel's sections: name, draw function, and whether it is among the first things
-#: to see (the first tab holding such a section is the one shown at start). ``_TABS`` groups
-#: them; a section in no tab gets a tab of its own, after those.
+#: to see (the first tab holding such a section is the one shown at start). ``_TABS`` places
+#: every one of them (tests/app/test_panel_tabs.py checks); a section in no tab would get a
+#: tab of its own, after those, and crowd the tab bar.
 _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("File", _draw_file_section, False),
     ("Ramp", _draw_ramp_section, True),
-    ("Shading", _draw_shading_section, True),
-    ("Lights", _draw_lights_section, True),
     ("Look", draw_look_section, True),
+    ("Shading", _draw_shading_section, True),
+    ("Highlight and rim", draw_highlight_rim_section, False),
+    ("Lights", _draw_lights_section, True),
     ("Outline", _draw_outline_section, True),
     ("Lines", draw_lines_section, False),
     ("Materials", draw_materials_section, False),
@@ -434,14 +440,20 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Session", _draw_session_section, False),
 )
 
-#: The side panel's tabs, left to right, and the sections each shows, top to bottom. Each
-#: tab fits a 1280x800 window without scrolling.
+#: The side panel's tabs, left to right, and the sections each shows, top to bottom, grouped
+#: as a toon-shading artist looks for them: the ramp on its own; everything about how the
+#: surface and its lines look in Shading (a look preset first, as Blender's material panel
+#: starts with the material and MToon's inspector runs lit and shade colour, rim, outline);
+#: the lights; what is shown and how it is seen in Scene (the mesh, its materials, the
+#: camera); and in Output what is made of the current look (screenshots and turntables, the
+#: look beside a saved one, sessions). Five short labels fit the narrowest panel; each tab
+#: fits a 1280x800 window without scrolling, at the defaults and with every look preset.
 _TABS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Ramp", ("Ramp",)),
-    ("Shading", ("Shading", "Outline")),
+    ("Shading", ("Look", "Shading", "Highlight and rim", "Outline", "Lines")),
     ("Lights", ("Lights",)),
-    ("Scene", ("File", "View")),
-    ("Output", ("Screenshot", "Session")),
+    ("Scene", ("File", "View", "Materials")),
+    ("Output", ("Screenshot", "Compare", "Session")),
 )
 
 

@@ -98,6 +98,7 @@ class TestProbe:
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
+            "shown_tab": state.shown_tab,
             "path_fields": {name: {"text": field.text,
                                    "rects": {part: list(rect)
                                              for part, rect in field.rects.items()}}

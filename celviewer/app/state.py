@@ -72,7 +72,7 @@ class UiState:
     compare_mode: str = "off"
     compare_split: float = 0.5
     fields: PathFields = field(default_factory=PathFields)
-    #: A panel section to open and scroll to on the next frame.
+    #: A panel section whose tab to show on the next frame.
     open_section: str | None = None
     #: The side panel's width as the user left it (None: not drawn yet).
     panel_width: float | None = None
@@ -80,6 +80,8 @@ class UiState:
     watch: FileWatch = field(default_factory=FileWatch)
     #: Where each panel tab's label was drawn (x, y, width, height), for the test probe.
     tab_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    #: The panel tab on show in the last frame (None: the panel is hidden or not drawn yet).
+    shown_tab: str | None = None
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
