@@ -81,7 +81,8 @@ def draw_shade_colour(state: UiState) -> None:
 
 def draw_highlight_rim_section(state: UiState, actions: Actions) -> None:
     """Each band's colour at the start of its size slider's row, always there, so the slider
-    does not move under the pointer when the band comes on."""
+    does not move under the pointer when the band comes on; its softness (and the rim's
+    light mix) indented below while it is on."""
     settings = state.settings
     _refused(state, colour_option(settings, "highlight.color", "##highlight colour",
                                   swatch=True))
@@ -91,8 +92,8 @@ def draw_highlight_rim_section(state: UiState, actions: Actions) -> None:
     tooltip("A hard specular band where N.H >= 1 - size (0: off)")
     if settings.highlight.size > 0:
         imgui.indent()
-        _refused(state, slider_option(settings, "highlight.softness", "highlight softness",
-                                      "%.1f"))
+        _refused(state, slider_option(settings, "highlight.softness",
+                                      "softness##highlight", "%.1f"))
         imgui.unindent()
     _refused(state, colour_option(settings, "rim.color", "##rim colour", swatch=True))
     tooltip("colour of the rim band")
@@ -101,7 +102,7 @@ def draw_highlight_rim_section(state: UiState, actions: Actions) -> None:
     tooltip("A band where N.V < width (0: off)")
     if settings.rim.width > 0:
         imgui.indent()
-        _refused(state, slider_option(settings, "rim.softness", "rim softness", "%.1f"))
-        _refused(state, slider_option(settings, "rim.light_mix", "rim light mix", "%.2f"))
+        _refused(state, slider_option(settings, "rim.softness", "softness##rim", "%.1f"))
+        _refused(state, slider_option(settings, "rim.light_mix", "light mix##rim", "%.2f"))
         tooltip("0: all round; 1: only where a light reaches")
         imgui.unindent()
