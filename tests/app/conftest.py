@@ -9,8 +9,9 @@ from imgui_bundle import imgui, implot
 
 from celviewer.app.theme import apply_theme
 
-#: The window's size when nothing says otherwise (CELVIEWER_WINDOW_SIZE, the README's shots).
-WINDOW_SIZE = (1280, 800)
+#: celviewer.app.launch.DEFAULT_WINDOW_SIZE, the window's size when nothing says otherwise
+#: (that module opens pyglet, which needs a display even to import).
+DEFAULT_WINDOW_SIZE = (1280, 800)
 
 
 def _context(size: tuple[int, int]) -> object:
@@ -41,7 +42,7 @@ def window_frames() -> Iterator[Callable[[Callable[[], None]], None]]:
     """ImGui (and ImPlot) set up as the window sets them up, its font and style on a display
     of the window's default size, with no window: ``run(draw)`` calls ``draw`` inside one
     whole frame. ImGui lays a tab bar out from the frame before, so draw a few."""
-    context = _context(WINDOW_SIZE)
+    context = _context(DEFAULT_WINDOW_SIZE)
     plot_context = implot.create_context()
     apply_theme(1.0)
 

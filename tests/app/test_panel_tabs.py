@@ -8,7 +8,6 @@ import re
 from pathlib import Path
 
 import pytest
-from conftest import WINDOW_SIZE
 from imgui_bundle import imgui
 from test_app_actions import FakeCommands, make_state
 
@@ -60,13 +59,13 @@ def test_every_tab_label_is_drawn_whole(window_frames, tmp_path, width) -> None:
     def measure() -> None:
         padding = imgui.get_style().frame_padding.x
         needed.update({tab: imgui.calc_text_size(tab).x + 2 * padding for tab in TABS})
+        needed["right"] = imgui.get_io().display_size.x
 
     window_frames(measure)
     short = {tab: (round(state.tab_rects[tab][2], 1), round(needed[tab], 1)) for tab in TABS
              if state.tab_rects[tab][2] < needed[tab]}
     assert short == {}, "tab (drawn width, label width) cut short"
-    panel_right = WINDOW_SIZE[0]
-    assert all(x + w <= panel_right for x, _, w, _ in state.tab_rects.values())
+    assert all(x + w <= needed["right"] for x, _, w, _ in state.tab_rects.values())
 
 
 def _room_left(window_frames, state: UiState, actions: Actions) -> dict[str, float]:
@@ -159,3 +158,13 @@ def test_the_help_names_only_tabs_and_sections_that_exist() -> None:
     for action in ACTIONS:
         for place, kind in re.findall(r"(\w[\w ]*?) (tab|section)\b", action.help):
             assert place in (tabs if kind == "tab" else sections), (action.name, place)
+
+
+def test_the_headless_frames_are_the_window_default_size(window_frames) -> None:
+    """tests/app/conftest.py cannot import the launcher (pyglet needs a display to import)."""
+    launch = (REPO / "celviewer" / "app" / "launch.py").read_text(encoding="utf-8")
+    found = re.search(r"^DEFAULT_WINDOW_SIZE = \((\d+), (\d+)\)$", launch, re.MULTILINE)
+    assert found is not None
+    size: list[float] = []
+    window_frames(lambda: size.extend(imgui.get_io().display_size))
+    assert size == [float(v) for v in found.groups()]
