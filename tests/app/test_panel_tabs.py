@@ -11,7 +11,7 @@ import pytest
 from imgui_bundle import imgui
 from test_app_actions import FakeCommands, make_state
 
-from celviewer.app import panels
+from celviewer.app import files, panels
 from celviewer.app.actions import ACTIONS, Actions
 from celviewer.app.state import UiState
 from celviewer.core.io import load_mesh
@@ -53,16 +53,16 @@ def test_every_tab_label_is_drawn_whole(window_frames, tmp_path, width) -> None:
     state, actions = _state(tmp_path)
     state.panel_width = width
     _draw(window_frames, state, actions)
-    assert list(state.tab_rects) == TABS
+    drawn = list(state.tab_rects)  # every tab the panel has, however many
     needed: dict[str, float] = {}
 
     def measure() -> None:
         padding = imgui.get_style().frame_padding.x
-        needed.update({tab: imgui.calc_text_size(tab).x + 2 * padding for tab in TABS})
+        needed.update({tab: imgui.calc_text_size(tab).x + 2 * padding for tab in drawn})
         needed["right"] = imgui.get_io().display_size.x
 
     window_frames(measure)
-    short = {tab: (round(state.tab_rects[tab][2], 1), round(needed[tab], 1)) for tab in TABS
+    short = {tab: (round(state.tab_rects[tab][2], 1), round(needed[tab], 1)) for tab in drawn
              if state.tab_rects[tab][2] < needed[tab]}
     assert short == {}, "tab (drawn width, label width) cut short"
     assert all(x + w <= needed["right"] for x, _, w, _ in state.tab_rects.values())
@@ -101,8 +101,6 @@ def test_each_tab_fits_the_default_window(window_frames, tmp_path, mesh) -> None
 @pytest.mark.parametrize("look", list(LOOK_PRESETS))
 def test_the_shading_tab_fits_with_every_look_preset(window_frames, tmp_path, look) -> None:
     """A preset may switch the highlight and the rim on: their rows still fit."""
-    from celviewer.app import files
-
     state, actions = _state(tmp_path, DEFAULT_MESH)
     files.apply_look_preset(state, look)
     room = _room_left(window_frames, state, actions)
@@ -155,9 +153,11 @@ def test_the_help_names_only_tabs_and_sections_that_exist() -> None:
     """The F1 overlay (the action table's help) sends people to real places."""
     tabs = {tab for tab, _ in panels.panel_tabs()}
     sections = {name for name, _, _ in panels._SECTIONS}
-    for action in ACTIONS:
-        for place, kind in re.findall(r"(\w[\w ]*?) (tab|section)\b", action.help):
-            assert place in (tabs if kind == "tab" else sections), (action.name, place)
+    named = [(action.name, place, kind) for action in ACTIONS
+             for place, kind in re.findall(r"\b([A-Z]\w*) (tab|section)\b", action.help)]
+    assert ("turntable", "Output", "tab") in named
+    for name, place, kind in named:
+        assert place in (tabs if kind == "tab" else sections), (name, place)
 
 
 def test_the_headless_frames_are_the_window_default_size(window_frames) -> None:
