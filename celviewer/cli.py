@@ -20,11 +20,10 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from types import UnionType
-from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, NoReturn, get_origin
 
 from celviewer import ASSETS_DIR, __version__
-from celviewer.cli_values import parse_light, parse_view
+from celviewer.cli_values import CLEARED, is_optional, or_none, parse_light, parse_view, scalar_type
 from celviewer.core.errors import CelviewerError, clean_message, format_error
 from celviewer.core.files import remove_pending_temporaries, write_problem
 from celviewer.core.render import camera as camera_math
@@ -59,43 +58,12 @@ class _Parser(argparse.ArgumentParser):
                   + "\n")
 
 
-def _scalar_type(hint: Any) -> Any:
-    """``str | None`` -> ``str``: the value a flag's text parses to (``none`` aside)."""
-    if get_origin(hint) in (Union, UnionType):
-        return next(arg for arg in get_args(hint) if arg is not type(None))
-    return hint
-
-
-def _optional(hint: Any) -> bool:
-    return get_origin(hint) in (Union, UnionType) and type(None) in get_args(hint)
-
-
-class _Cleared:
-    """What ``--flag none`` parses to for an option whose default is None: the option goes
-    back to that default even where a session or a look set it (``None`` itself means the
-    flag was not given)."""
-
-    def __repr__(self) -> str:
-        return "none"
-
-
-CLEARED = _Cleared()
-
-
-def _or_none(parse: Any) -> Any:
-    def parse_or_none(text: str) -> Any:
-        return CLEARED if text.strip().lower() == "none" else parse(text)
-
-    parse_or_none.__name__ = getattr(parse, "__name__", "value")
-    return parse_or_none
-
-
 def _add_settings_flags(parser: argparse.ArgumentParser,
                         repeatable: Sequence[str] = ()) -> None:
     """One flag per declared option; those in ``repeatable`` may be given several times
     (``celviewer render --ramp a --ramp b``: a comparison sheet)."""
     for option in cli_options():
-        hint = _scalar_type(option.type)
+        hint = scalar_type(option.type)
         kwargs: dict[str, Any] = {"dest": "opt_" + "_".join(option.path), "default": None,
                                   "help": option.help}
         if option.flag in repeatable:
@@ -114,13 +82,13 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            if _optional(option.type) and "type" in kwargs:
-                kwargs["type"] = _or_none(kwargs["type"])
+            if is_optional(option.type) and "type" in kwargs:
+                kwargs["type"] = or_none(kwargs["type"])
             if "default:" not in kwargs["help"]:
                 default = _default_text(option) if option.default is not None else \
                     "the mesh's own"
                 kwargs["help"] += f" (default: {default})"
-            if _optional(option.type) and "none" not in kwargs["help"]:
+            if is_optional(option.type) and "none" not in kwargs["help"]:
                 kwargs["help"] += "; none goes back to the default over a session's value"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",

@@ -1,12 +1,14 @@
 """Command-line values that are not a declared option of their own: ``--light`` (a whole
 light, with its colour and intensity) and ``--view``. Each is parsed here for syntax, then
 checked by the declarations in ``celviewer.options``, so a value is refused with the
-sentence a session or the window gives."""
+sentence a session or the window gives. Also how a declared option's flag reads its text:
+its value type, and ``none`` for an option whose default is None."""
 
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from types import UnionType
+from typing import Any, Union, get_args, get_origin
 
 from celviewer.options import Light, floats_from_text, light_problem, parse_color
 
@@ -54,3 +56,36 @@ def parse_light(text: str) -> Light:
     if problem:
         raise ValueError(f"light {problem[0]} {problem[1]}")
     return light
+
+
+def scalar_type(hint: Any) -> Any:
+    """``str | None`` -> ``str``: the value a flag's text parses to (``none`` aside)."""
+    if get_origin(hint) in (Union, UnionType):
+        return next(arg for arg in get_args(hint) if arg is not type(None))
+    return hint
+
+
+def is_optional(hint: Any) -> bool:
+    """``X | None``: an option whose default may be None."""
+    return get_origin(hint) in (Union, UnionType) and type(None) in get_args(hint)
+
+
+class _Cleared:
+    """What ``--flag none`` parses to for an option whose default is None: the option goes
+    back to that default even where a session or a look set it (``None`` itself means the
+    flag was not given)."""
+
+    def __repr__(self) -> str:
+        return "none"
+
+
+CLEARED = _Cleared()
+
+
+def or_none(parse: Any) -> Any:
+    """``parse``, with ``none`` read as :data:`CLEARED`."""
+    def parse_or_none(text: str) -> Any:
+        return CLEARED if text.strip().lower() == "none" else parse(text)
+
+    parse_or_none.__name__ = getattr(parse, "__name__", "value")
+    return parse_or_none
