@@ -20,12 +20,14 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, NoReturn, get_origin
+from types import UnionType
+from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
-from celviewer.cli_values import CLEARED, is_optional, or_none, parse_light, parse_view, scalar_type
+from celviewer.cli_exit import exit_interrupted, run_interruptible, say, write_stdout
+from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError, clean_message, format_error
-from celviewer.core.files import remove_pending_temporaries, write_problem
+from celviewer.core.files import write_problem
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.core.userfiles import file_name, os_problem
@@ -58,12 +60,43 @@ class _Parser(argparse.ArgumentParser):
                   + "\n")
 
 
+def _scalar_type(hint: Any) -> Any:
+    """``str | None`` -> ``str``: the value a flag's text parses to (``none`` aside)."""
+    if get_origin(hint) in (Union, UnionType):
+        return next(arg for arg in get_args(hint) if arg is not type(None))
+    return hint
+
+
+def _optional(hint: Any) -> bool:
+    return get_origin(hint) in (Union, UnionType) and type(None) in get_args(hint)
+
+
+class _Cleared:
+    """What ``--flag none`` parses to for an option whose default is None: the option goes
+    back to that default even where a session or a look set it (``None`` itself means the
+    flag was not given)."""
+
+    def __repr__(self) -> str:
+        return "none"
+
+
+CLEARED = _Cleared()
+
+
+def _or_none(parse: Any) -> Any:
+    def parse_or_none(text: str) -> Any:
+        return CLEARED if text.strip().lower() == "none" else parse(text)
+
+    parse_or_none.__name__ = getattr(parse, "__name__", "value")
+    return parse_or_none
+
+
 def _add_settings_flags(parser: argparse.ArgumentParser,
                         repeatable: Sequence[str] = ()) -> None:
     """One flag per declared option; those in ``repeatable`` may be given several times
     (``celviewer render --ramp a --ramp b``: a comparison sheet)."""
     for option in cli_options():
-        hint = scalar_type(option.type)
+        hint = _scalar_type(option.type)
         kwargs: dict[str, Any] = {"dest": "opt_" + "_".join(option.path), "default": None,
                                   "help": option.help}
         if option.flag in repeatable:
@@ -82,13 +115,13 @@ def _add_settings_flags(parser: argparse.ArgumentParser,
                 kwargs["metavar"] = "{" + ",".join(choices) + "}"
             else:
                 kwargs["type"] = hint
-            if is_optional(option.type) and "type" in kwargs:
-                kwargs["type"] = or_none(kwargs["type"])
+            if _optional(option.type) and "type" in kwargs:
+                kwargs["type"] = _or_none(kwargs["type"])
             if "default:" not in kwargs["help"]:
                 default = _default_text(option) if option.default is not None else \
                     "the mesh's own"
                 kwargs["help"] += f" (default: {default})"
-            if is_optional(option.type) and "none" not in kwargs["help"]:
+            if _optional(option.type) and "none" not in kwargs["help"]:
                 kwargs["help"] += "; none goes back to the default over a session's value"
         parser.add_argument(option.flag, **kwargs)
     parser.add_argument("--light", action="append", type=_checked(parse_light), metavar="SPEC",
@@ -595,88 +628,32 @@ def main(argv: Sequence[str] | None = None) -> int:
             captured = io.StringIO()
             try:
                 with contextlib.redirect_stdout(captured):
-                    code = _interruptible(lambda: run_render(argv[1:]))
+                    code = run_interruptible(lambda: run_render(argv[1:]))
             finally:
-                written = _write_stdout(captured.getvalue())
+                written = write_stdout(captured.getvalue())
             return code if written else EXIT_BAD_INPUT
         else:
             code = run_viewer(argv)
     except CelviewerError as error:
-        _say(f"celviewer: {error}")
+        say(f"celviewer: {error}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        return _interrupted()
+        return exit_interrupted()
     except OSError as error:  # anything the checks above did not turn into a sentence
         if error.filename:
             problem = (write_problem(error) if isinstance(error, (IsADirectoryError,
                        NotADirectoryError)) else f"the system refused it ({os_problem(error)})")
-            _say(f"celviewer: {format_error(file_name(error.filename), problem)}")
+            say(f"celviewer: {format_error(file_name(error.filename), problem)}")
         else:
-            _say(f"celviewer: {format_error(None, f'failed ({os_problem(error)})')}.")
+            say(f"celviewer: {format_error(None, f'failed ({os_problem(error)})')}.")
         return EXIT_BAD_INPUT
     except MemoryError:
-        _say("celviewer: ran out of memory.")
+        say("celviewer: ran out of memory.")
         return EXIT_BAD_INPUT
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
         code = exit_request.code
         return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
-    return code if _write_stdout() else EXIT_BAD_INPUT
-
-
-def _interruptible(work: Callable[[], int]) -> int:
-    """``work()`` on a worker thread, so Ctrl-C is acted on at once even while the worker is
-    deep in a long C call (parsing, drawing), where Python cannot raise it."""
-    outcome: dict[str, Any] = {}
-
-    def run() -> None:
-        try:
-            outcome["code"] = work()
-        except BaseException as error:  # raised again on the main thread
-            outcome["error"] = error
-
-    worker = threading.Thread(target=run, name="celviewer-render", daemon=True)
-    worker.start()
-    while worker.is_alive():
-        worker.join(0.05)
-    if "error" in outcome:
-        raise outcome["error"]
-    return outcome["code"]
-
-
-def _interrupted() -> int:
-    """Ctrl-C: remove any half-written output and stop now, with 130 (128 + SIGINT). The
-    process exits without waiting for a worker that may be inside a C call."""
-    remove_pending_temporaries()
-    _say("celviewer: interrupted.")
-    with contextlib.suppress(Exception):
-        sys.stdout.flush()
-    os._exit(130)
-
-
-def _say(text: str) -> None:
-    """One line on stderr; a closed or full stderr is not worth a traceback."""
-    with contextlib.suppress(OSError, ValueError):
-        print(clean_message(text), file=sys.stderr, flush=True)
-
-
-def _write_stdout(text: str = "") -> bool:
-    """Write ``text`` to stdout and flush it now, where a failure (a closed pipe, /dev/full, no
-    stdout at all) can still be reported as a sentence, rather than at exit as a traceback."""
-    try:
-        if sys.stdout is None:
-            raise ValueError("it is closed")
-        sys.stdout.write(text)
-        sys.stdout.flush()
-    except (OSError, ValueError) as error:
-        problem = os_problem(error) if isinstance(error, OSError) else "it is closed"
-        _say(f"celviewer: cannot write to the standard output ({problem}).")
-        with contextlib.suppress(OSError, ValueError, AttributeError):
-            # whatever is still buffered goes nowhere, so the exit-time flush does not fail
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            os.close(devnull)
-        return False
-    return True
+    return code if write_stdout() else EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -8,6 +8,22 @@ uniform vec4 u_material_color;
 uniform vec4 u_uv_transform;
 uniform float u_alpha_cutoff;
 in vec2 v_uv;
+#include "uv_mirror.glsl"
+#endif
+
+#ifdef EDGE_QUADS
+// Analytic anti-aliasing (outline_pass.py, outline_edge.glsl): pass 1 writes the pixel's
+// uncovered share into the alpha channel (blended with MIN, so overlapping quads keep the
+// largest coverage); pass 2 mixes the line colour in by that share and sets alpha back to 1,
+// so a pixel several quads cross is coloured once.
+uniform int u_aa_pass;
+noperspective in vec4 v_sides;
+
+float coverage() {
+    // a pixel-wide box: the share of it between the two sides, across and along
+    vec2 inside = clamp(min(v_sides.xz, 0.5) + min(v_sides.yw, 0.5), 0.0, 1.0);
+    return inside.x * inside.y;
+}
 #endif
 
 out vec4 f_color;
@@ -16,12 +32,26 @@ void main() {
 #ifdef ALPHA_MASK
     // The nearest texel: a line is there or not, and a border edge (u = 0 or 1) must not
     // blend in the texels of the opposite side as a repeating texture's filter would.
-    vec2 uv = v_uv * u_uv_transform.xy + u_uv_transform.zw;
+    vec2 uv = mirror_uv(v_uv * u_uv_transform.xy + u_uv_transform.zw);
     uv = mix(uv, fract(uv), vec2(lessThan(uv, vec2(0.0))) + vec2(greaterThan(uv, vec2(1.0))));
     ivec2 size = textureSize(u_texture, 0);
     ivec2 texel = min(ivec2(uv * vec2(size)), size - 1);
     if (u_material_color.a * texelFetch(u_texture, texel, 0).a < u_alpha_cutoff) {
         discard;
+    }
+#endif
+#ifdef EDGE_QUADS
+    if (u_aa_pass == 1) {
+        float covered = coverage();
+        if (covered <= 0.0) {
+            discard;
+        }
+        f_color = vec4(0.0, 0.0, 0.0, 1.0 - covered);
+        return;
+    }
+    if (u_aa_pass == 2) {
+        f_color = vec4(u_outline_color.rgb, 1.0);
+        return;
     }
 #endif
     f_color = u_outline_color;
