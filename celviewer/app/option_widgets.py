@@ -103,14 +103,21 @@ def combo_option(settings: Settings, name: str, label: str,
 
 def radio_option(settings: Settings, name: str, label: str,
                  names: Sequence[str] | None = None, index: int | None = None) -> str | None:
-    """The choices as radio buttons on one line, after ``label``."""
+    """The choices as radio buttons after ``label``, on as many lines as the panel's width
+    needs (a choice that would run past its edge starts the next line)."""
     items = spec(name).gui_items
     value = option_value(settings, name, index)
+    style = imgui.get_style()
+    right = imgui.get_cursor_pos_x() + imgui.get_content_region_avail().x
     imgui.text(label)
     problem = None
     for position, item in enumerate(items):
-        imgui.same_line()
         shown = names[position] if names is not None else str(item)
+        width = imgui.get_frame_height() + style.item_inner_spacing.x \
+            + imgui.calc_text_size(shown).x
+        imgui.same_line()
+        if imgui.get_cursor_pos_x() + width > right:
+            imgui.new_line()
         if imgui.radio_button(f"{shown}##{label}", value == item) and value != item:
             problem = apply_gui_value(settings, name, item, index)
     return problem

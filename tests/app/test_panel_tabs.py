@@ -68,18 +68,23 @@ def test_every_tab_label_is_drawn_whole(window_frames, tmp_path, width) -> None:
     assert all(x + w <= needed["right"] for x, _, w, _ in state.tab_rects.values())
 
 
-def _room_left(window_frames, state: UiState, actions: Actions) -> dict[str, float]:
-    """The pixels left below each tab's content in the panel (negative: it scrolls)."""
+def _room_left(window_frames, state: UiState, actions: Actions,
+               past_edge: dict[str, float] | None = None) -> dict[str, float]:
+    """The pixels left below each tab's content in the panel (negative: it scrolls); in
+    ``past_edge``, how far its widest row runs past the panel's right edge (positive: cut)."""
     room: dict[str, float] = {}
+    past_edge = {} if past_edge is None else past_edge
 
     def draw() -> None:
         panels.draw_panels(state, actions)
         # the panel's window again, appended to: the cursor stands below its content
         imgui.begin("celviewer##panel")
-        bottom = imgui.get_cursor_pos_y() - imgui.get_style().item_spacing.y
-        room[state.shown_tab] = imgui.get_window_height() - bottom \
-            - imgui.get_style().window_padding.y
+        style = imgui.get_style()
+        bottom = imgui.get_cursor_pos_y() - style.item_spacing.y
+        room[state.shown_tab] = imgui.get_window_height() - bottom - style.window_padding.y
         assert (imgui.get_scroll_max_y() > 0) == (room[state.shown_tab] < 0)
+        content = imgui.internal.get_current_window().content_size.x
+        past_edge[state.shown_tab] = style.window_padding.x + content - imgui.get_window_width()
         imgui.end()
 
     for tab, rows in panels.panel_tabs():
@@ -92,10 +97,15 @@ def _room_left(window_frames, state: UiState, actions: Actions) -> dict[str, flo
 
 @pytest.mark.parametrize("mesh", [None, DEFAULT_MESH, ROBOT], ids=["no mesh", "spot", "robot"])
 def test_each_tab_fits_the_default_window(window_frames, tmp_path, mesh) -> None:
+    """Down (no scrolling) and across (no row cut at the panel's edge), with the default
+    scene's MSAA, which shows the window's anti-aliasing choices."""
     state, actions = _state(tmp_path, mesh)
-    room = _room_left(window_frames, state, actions)
+    state.settings.view.msaa = 4
+    past_edge: dict[str, float] = {}
+    room = _room_left(window_frames, state, actions, past_edge)
     assert list(room) == TABS
     assert {tab: px for tab, px in room.items() if px < 0} == {}
+    assert {tab: px for tab, px in past_edge.items() if px > 0} == {}
 
 
 @pytest.mark.parametrize("look", list(LOOK_PRESETS))
