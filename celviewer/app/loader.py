@@ -1,31 +1,49 @@
 """Mesh loading off the GL thread, so a large file never freezes the window.
 
-A worker thread reads and builds the mesh (pure numpy); the window polls once
-per frame, shows a spinner with the elapsed time meanwhile, and uploads the
-result on the GL thread. After a mesh above the triangle budget is handed over,
-the same thread makes its simplified copy for moving frames
-(``core.geometry.simplify``); each result wakes the window (``notify``).
-Only the newest request counts: opening another file while one is loading makes the
-older result be dropped when it arrives.
+Each request is a series of steps (:func:`steps_for`): what the loader is doing now, a huge
+mesh's first picture (``core.geometry.cluster``: a clustered copy within the triangle
+budget, cheap to make and to draw), the full render mesh, then its simplified copy for
+moving frames (``core.geometry.simplify``). Small files run their steps on a daemon thread;
+large ones (``process_bytes``, ``process_triangles``) in a child process
+(``app.load_process``), because a thread's long numpy and Python steps hold the GIL and the
+window's frames would wait for them. The window polls once per frame, shows a spinner with
+the elapsed time meanwhile, and uploads results on the GL thread; each result wakes it
+(``notify``). Only the newest request counts: a newer one (or Cancel) kills the child
+process of the older one, and a thread's stale result is dropped when it arrives.
 """
 
 from __future__ import annotations
 
+import itertools
+import os
 import queue
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
+from celviewer.app.load_process import ChildLoad
 from celviewer.core.errors import CelviewerError, first_line, format_error
+from celviewer.core.geometry.cluster import clustered_source
 from celviewer.core.geometry.orient import orient, reorient
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, preview_mesh, reduced_mesh
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 from celviewer.core.userfiles import file_name, os_problem
 
 JobKind = Literal["open", "crease", "up"]
+#: A step of a job: ("stage", text), ("preview", RenderMesh), ("mesh", RenderMesh),
+#: ("reduced", RenderMesh or None) or, from a child process, ("error", sentence).
+Step = tuple[str, Any]
+
+#: Files from this size on load in a child process. Below it a process costs more than it
+#: saves: starting one and importing numpy and trimesh take about a second, while a file of
+#: this size (a binary PLY of about 400k triangles) builds in well under one.
+PROCESS_BYTES = 8 * 2 ** 20
+#: Rebuilds (crease angle, up axis) of meshes from this many triangles run in a child too.
+PROCESS_TRIANGLES = 400_000
+_prefixes = itertools.count()
 
 
 @dataclass(frozen=True)
@@ -56,7 +74,7 @@ class LoadResult:
     job: LoadJob
     mesh: RenderMesh | None
     error: str | None
-    #: A first picture of a huge mesh (``simplify.preview_mesh``); the job goes on and
+    #: A first picture of a huge mesh (``cluster.clustered_source``); the job goes on and
     #: its full result follows.
     preview: bool = False
 
@@ -73,14 +91,57 @@ def describe_failure(path: str, error: BaseException) -> str:
     return format_error(name, f"could not be loaded ({first_line(error)})")
 
 
+def _built(source: SourceMesh, crease_angle: float, budget: int, verb: str) -> Iterator[Step]:
+    """The full render mesh, then (above the budget) its simplified copy."""
+    yield "stage", f"{verb} {len(source.faces):,} triangles"
+    mesh = build_render_mesh(source, crease_angle)
+    yield "mesh", mesh
+    if len(source.faces) > budget:
+        try:
+            yield "reduced", reduced_mesh(source, crease_angle, budget)
+        except (MemoryError, ValueError, RuntimeError):
+            yield "reduced", None  # moving frames then draw the full mesh
+
+
+def open_steps(path: str, texture: str | None, crease_angle: float, up: str,
+               budget: int) -> Iterator[Step]:
+    yield "stage", "reading the file"
+    source = orient(read_mesh(path, texture), up)
+    if len(source.faces) > budget:
+        # a huge mesh: a first picture within the budget while the full build runs
+        yield "preview", preview_mesh(clustered_source(source, budget))
+    yield from _built(source, crease_angle, budget, "building")
+
+
+def rebuild_steps(source: SourceMesh, crease_angle: float, budget: int) -> Iterator[Step]:
+    yield from _built(source, crease_angle, budget, "building")
+
+
+def reorient_steps(source: SourceMesh, from_up: str, to_up: str, crease_angle: float,
+                   budget: int) -> Iterator[Step]:
+    yield "stage", f"turning {len(source.faces):,} triangles"
+    yield from _built(reorient(source, from_up, to_up), crease_angle, budget, "building")
+
+
+def steps_for(kind: JobKind, *arguments: Any) -> Iterator[Step]:
+    """The steps of a job, by kind (how a child process is told what to do)."""
+    return {"open": open_steps, "crease": rebuild_steps, "up": reorient_steps}[kind](*arguments)
+
+
+def _new_child() -> ChildLoad:
+    return ChildLoad(f"celviewer-load-{os.getpid()}-{next(_prefixes)}-")
+
+
 class MeshLoader:
-    """Runs each request on a daemon thread of its own; :meth:`poll` hands back the
-    newest request's result exactly once."""
+    """Runs each request on a daemon thread of its own (which, for large meshes, waits on a
+    child process); :meth:`poll` hands back the newest request's result exactly once."""
 
     def __init__(self, notify: Callable[[], None] | None = None,
-                 triangle_budget: int = TRIANGLE_BUDGET) -> None:
+                 triangle_budget: int = TRIANGLE_BUDGET, process_bytes: int = PROCESS_BYTES,
+                 process_triangles: int = PROCESS_TRIANGLES, spare: bool = False) -> None:
         #: Meshes above this many triangles also get a simplified copy of about this many.
         self.triangle_budget = triangle_budget
+        self.process_bytes, self.process_triangles = process_bytes, process_triangles
         #: Called from the worker thread when a result (or a reduced copy) is ready, so an
         #: idle window wakes for it (``RedrawScheduler.request``).
         self._notify = notify or (lambda: None)
@@ -90,112 +151,187 @@ class MeshLoader:
         self._counter = 0
         self.job: LoadJob | None = None
         #: What the current job is doing ("reading the file", "building 10,000,000
-        #: triangles"), set by the worker thread, shown next to the spinner.
+        #: triangles"), set by the worker, shown next to the spinner.
         self.stage = ""
+        self._lock = threading.Lock()
+        self._child: ChildLoad | None = None
+        #: With ``spare``, a child process is kept started (its imports done, about a second),
+        #: so a large file's first picture does not wait for Python to start.
+        self._keep_spare = spare
+        self._spare: ChildLoad | None = None
+        self._start_spare()
+        #: A full result waiting for :meth:`poll`'s ``prepare``.
+        self._held: LoadResult | None = None
 
     def open(self, path: str, texture: str | None, crease_angle: float,
              up: str = "+y") -> LoadJob:
         """Start reading ``path`` (with an optional texture) and building it, turned so
         its ``up`` axis is +Y."""
-
-        def work(job: LoadJob) -> RenderMesh:
-            self._set_stage(job, "reading the file")
-            source = orient(read_mesh(path, texture), up)
-            if len(source.faces) > self.triangle_budget:
-                # a huge mesh: show it from the parsed arrays while the full build runs
-                self._results.put(LoadResult(job, preview_mesh(source), None, preview=True))
-                self._notify()
-            self._set_stage(job, f"building {len(source.faces):,} triangles")
-            return build_render_mesh(source, crease_angle)
-
-        return self._start("open", path, texture, crease_angle, work, up)
+        try:
+            large = os.stat(path).st_size >= self.process_bytes
+        except (OSError, ValueError):
+            large = False  # the thread's read says what is wrong with it
+        arguments = (path, texture, crease_angle, up, self.triangle_budget)
+        return self._start("open", path, texture, crease_angle, up, arguments, large)
 
     def rebuild(self, source: SourceMesh, crease_angle: float, up: str = "+y") -> LoadJob:
         """Start rebuilding normals with a new crease angle, without rereading the file;
         ``up`` is the axis ``source`` is already turned for."""
-
-        def work(job: LoadJob) -> RenderMesh:
-            self._set_stage(job, f"building {len(source.faces):,} triangles")
-            return build_render_mesh(source, crease_angle)
-
-        return self._start("crease", source.path, None, crease_angle, work, up)
+        return self._start("crease", source.path, None, crease_angle, up,
+                           (source, crease_angle, self.triangle_budget),
+                           len(source.faces) >= self.process_triangles)
 
     def reorient(self, source: SourceMesh, from_up: str, to_up: str,
                  crease_angle: float) -> LoadJob:
         """Start turning ``source`` (turned for ``from_up``) for ``to_up`` instead."""
+        return self._start("up", source.path, None, crease_angle, to_up,
+                           (source, from_up, to_up, crease_angle, self.triangle_budget),
+                           len(source.faces) >= self.process_triangles)
 
-        def work(job: LoadJob) -> RenderMesh:
-            self._set_stage(job, f"turning {len(source.faces):,} triangles")
-            return build_render_mesh(reorient(source, from_up, to_up), crease_angle)
+    def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
+               up: str, arguments: tuple, in_process: bool) -> LoadJob:
+        self._counter += 1
+        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic(), up)
+        self._stop_child()  # an older job's result would be dropped anyway
+        self.job = job
+        self.stage = "starting"
+        run = self._run_in_child if in_process else self._run_here
+        threading.Thread(target=run, args=(job, arguments), name=f"mesh-load-{job.number}",
+                         daemon=True).start()
+        return job
 
-        return self._start("up", source.path, None, crease_angle, work, to_up)
+    def _run_here(self, job: LoadJob, arguments: tuple) -> None:
+        try:
+            for step in steps_for(job.kind, *arguments):
+                self._deliver(job, step)
+        except Exception as error:  # every failure becomes a sentence in the window
+            self._deliver(job, ("error", describe_failure(job.path, error)))
+
+    def _start_spare(self) -> None:
+        with self._lock:
+            if self._keep_spare and self._spare is None:
+                self._spare = _new_child()
+
+    def _run_in_child(self, job: LoadJob, arguments: tuple) -> None:
+        with self._lock:
+            child, self._spare = self._spare, None
+        if child is None or child.exit_code is not None:
+            child = _new_child()
+        with self._lock:
+            if self.job is job:
+                self._child = child
+            else:  # cancelled or replaced while the child started
+                child.kill()
+        finished = False
+        try:
+            for step in child.messages((job.kind, job.path, arguments)):
+                finished = finished or step[0] in ("error", "mesh")
+                self._deliver(job, step)
+        except Exception as error:  # a message that does not unpickle, memory
+            if not finished:
+                self._deliver(job, ("error", describe_failure(job.path, error)))
+            finished = True
+        with self._lock:
+            if self._child is child:
+                self._child = None
+        if not finished and not child.killed:
+            code = child.exit_code
+            how = f"signal {-code}" if code is not None and code < 0 else f"code {code}"
+            problem = "is too large to load into memory (its loading process was stopped)" \
+                if code == -9 else f"could not be loaded (its loading process ended with {how})"
+            self._deliver(job, ("error", format_error(file_name(job.path), problem)))
+        self._start_spare()  # for the next large file
+
+    def _stop_child(self) -> None:
+        with self._lock:
+            child, self._child = self._child, None
+        if child is not None:
+            child.kill()
+
+    def _deliver(self, job: LoadJob, step: Step) -> None:
+        kind, value = step
+        if kind == "stage":
+            self._set_stage(job, value)
+            return
+        if kind == "reduced":
+            if value is not None:
+                self._reduced.put((job.number, value))
+        elif kind == "error":
+            self._results.put(LoadResult(job, None, value))
+        else:
+            self._results.put(LoadResult(job, value, None, preview=kind == "preview"))
+        self._notify()
 
     def _set_stage(self, job: LoadJob, stage: str) -> None:
         if self.job is not None and self.job.number == job.number:
             self.stage = stage
 
-    def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
-               work: Callable[[LoadJob], RenderMesh], up: str) -> LoadJob:
-        self._counter += 1
-        job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic(), up)
-        self.job = job
-        self.stage = "starting"
-
-        def run() -> None:
-            try:
-                result = LoadResult(job, work(job), None)
-            except Exception as error:  # every failure becomes a sentence in the window
-                result = LoadResult(job, None, describe_failure(path, error))
-            self._results.put(result)
-            self._notify()
-            if result.mesh is not None:
-                self._make_reduced(job, result.mesh)
-
-        threading.Thread(target=run, name=f"mesh-load-{job.number}", daemon=True).start()
-        return job
-
-    def _make_reduced(self, job: LoadJob, mesh: RenderMesh) -> None:
-        """After the full mesh is handed over, the simplified copy for moving frames
-        (only for meshes above the triangle budget)."""
-        try:
-            copy = reduced_mesh(mesh.source, job.crease_angle, self.triangle_budget)
-        except (MemoryError, ValueError, RuntimeError):
-            copy = None  # moving frames then draw the full mesh
-        if copy is not None:
-            self._reduced.put((job.number, copy))
-            self._notify()
-
     def poll_reduced(self) -> tuple[int, RenderMesh] | None:
-        """(job number, copy) of a finished simplified copy, once."""
+        """(job number, copy) of a finished simplified copy, once (not before its job's
+        full mesh is handed over)."""
+        if self._held is not None:
+            return None
         try:
-            number, copy = self._reduced.get_nowait()
+            return self._reduced.get_nowait()
         except queue.Empty:
             return None
-        return None if copy is None else (number, copy)
 
     @property
     def busy(self) -> bool:
         return self.job is not None
 
     def cancel(self) -> LoadJob | None:
-        """Stop waiting for the current job (the loading overlay's Cancel): the window keeps the
-        mesh it shows, and the job's result is dropped whenever its thread finishes. A thread
-        cannot be stopped from outside, but every read it makes is bounded (regular files
-        only, sizes checked first), so it ends on its own. Returns the cancelled job."""
+        """Stop the current job (the loading overlay's Cancel): the window keeps the mesh it
+        shows. A child process is killed; a thread cannot be stopped from outside, but it only
+        runs small files and every read it makes is bounded (regular files only, sizes
+        checked first), so it ends on its own and its result is dropped. Returns the
+        cancelled job."""
         job, self.job = self.job, None
         self.stage = ""
+        self._stop_child()
         return job
 
-    def poll(self) -> LoadResult | None:
-        """The current job's result once it is done; stale results are discarded."""
+    def shutdown(self) -> None:
+        """Kill a child process still loading, and the spare (the window is closing)."""
+        self.job, self._keep_spare = None, False
+        self._stop_child()
+        with self._lock:
+            spare, self._spare = self._spare, None
+        if spare is not None:
+            spare.kill()
+            spare.close()
+
+    def poll(self, prepare: Callable[[LoadResult | None], bool] | None = None
+             ) -> LoadResult | None:
+        """The current job's result once it is done; stale results are discarded.
+
+        With ``prepare``, a full mesh is held back (the job stays busy, Cancel still works)
+        until ``prepare(result)``, called once per poll, returns True: the window's upload
+        spread over frames (``app/uploads.py``). A held result that goes stale (cancelled,
+        replaced) is dropped with ``prepare(None)``."""
+        held = self._held
+        if held is not None:
+            if self.job is None or held.job.number != self.job.number:
+                self._held = None
+                if prepare is not None:
+                    prepare(None)
+            elif prepare is None or prepare(held):
+                self._held, self.job = None, None
+                return held
+            else:
+                return None
         while True:
             try:
                 result = self._results.get_nowait()
             except queue.Empty:
                 return None
             if self.job is not None and result.job.number == self.job.number:
-                if not result.preview:
-                    self.job = None
+                if result.preview:
+                    return result
+                if prepare is not None and result.mesh is not None and not prepare(result):
+                    self._held = result
+                    return None
+                self.job = None
                 return result
 
 

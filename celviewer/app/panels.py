@@ -516,8 +516,10 @@ def _draw_loading(state: UiState, viewport: Viewport) -> None:
     imgui.same_line()
     imgui.text(text)
     imgui.same_line()
-    if imgui.small_button("Cancel##loading"):
-        # the mesh shown stays; the worker's result is dropped when it arrives
+    clicked = imgui.small_button("Cancel##loading")
+    state.cancel_load_rect = (*imgui.get_item_rect_min(), *imgui.get_item_rect_max())
+    if clicked:
+        # the mesh shown stays; a child process loading it is killed
         cancelled = state.loader.cancel()
         if cancelled is not None:
             state.messages.info(f"Stopped loading {cancelled.name}; the mesh shown stays.",

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from typing import Any, Protocol
 
 from celviewer.app.input import DragMode, Viewport, ViewportView, light_handles
@@ -37,6 +38,8 @@ class Observed(Protocol):
     #: A huge mesh's first picture is shown while its full build runs.
     previewing: bool
     renderer: Any
+    #: ``time.perf_counter()`` when the window last took in a load's result (after the upload).
+    loaded_at: float
 
     def view(self) -> ViewportView: ...
 
@@ -52,6 +55,7 @@ class TestProbe:
         #: OpenGL's error flag is read after every frame, only while a probe exists.
         self.gl_errors = 0
         self.last_gl_error: str | None = None
+        self.load_gaps = LoadFrameGaps()
 
     @classmethod
     def from_environment(cls) -> TestProbe | None:
@@ -59,6 +63,7 @@ class TestProbe:
         return cls(path) if path else None
 
     def frame_drawn(self, window: Observed) -> None:
+        self.load_gaps.frame_drawn(window)
         error = window.ctx.error  # one glGetError per frame
         if error != "GL_NO_ERROR":
             self.gl_errors += 1
@@ -97,6 +102,7 @@ class TestProbe:
             "dragging": drag.value if isinstance(drag, DragMode) else None,
             "light_handles": handles,
             "ramp_bars": list(state.ramp_editor.bars_rect),
+            "cancel_load": list(state.cancel_load_rect) if state.loader.busy else None,
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
             "path_fields": {name: {"text": field.text,
                                    "rects": {part: list(rect)
@@ -109,7 +115,37 @@ class TestProbe:
             "previewing": window.previewing,
             "reduced_triangles": (window.renderer.reduced_mesh.triangle_count
                                   if window.renderer.reduced_mesh is not None else None),
+            "load_frame_gap_ms": round(1000 * self.load_gaps.longest, 1),
+            "load_frames": self.load_gaps.frames,
+            "first_full_frame_ms": (round(1000 * self.load_gaps.full_frame, 1)
+                                    if self.load_gaps.full_frame is not None else None),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
             "settings": to_dict(settings),
         }
+
+
+class LoadFrameGaps:
+    """The longest time between two UI frames while the current load runs (issue 16).
+
+    A gap runs from the end of a frame that ended with the loader busy to the end of the
+    next frame; for the frame that takes in the full mesh it ends when the mesh is in (the
+    upload included), and that frame's own drawing of the full mesh is ``full_frame``: the
+    cost of a still frame of the mesh, not of loading it."""
+
+    def __init__(self) -> None:
+        self.longest, self.frames, self.full_frame = 0.0, 0, None
+        self._job: int | None = None
+        self._busy_end: float | None = None
+
+    def frame_drawn(self, window: Observed) -> None:
+        now, loader = time.perf_counter(), window.state.loader
+        if loader.job is not None and loader.job.number != self._job:
+            self._job, self.longest, self.frames, self.full_frame = loader.job.number, 0.0, 0, None
+        if self._busy_end is not None:
+            end = now
+            if not loader.busy and window.loaded_at > self._busy_end:
+                end, self.full_frame = window.loaded_at, now - window.loaded_at
+            self.longest = max(self.longest, end - self._busy_end)
+            self.frames += 1
+        self._busy_end = now if loader.busy else None

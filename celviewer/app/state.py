@@ -80,6 +80,8 @@ class UiState:
     watch: FileWatch = field(default_factory=FileWatch)
     #: Where each panel tab's label was drawn (x, y, width, height), for the test probe.
     tab_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    #: The loading overlay's Cancel button (x0, y0, x1, y1) when it was last drawn (tests).
+    cancel_load_rect: tuple[float, ...] = ()
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).

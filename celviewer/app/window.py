@@ -52,6 +52,7 @@ from celviewer.app.screenshots import save_screenshot, screenshot_pixels
 from celviewer.app.state import UiState
 from celviewer.app.turntable import start_turntable, step_turntable
 from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
+from celviewer.app.uploads import MeshUploads
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, has_outline_data
@@ -87,7 +88,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport_input = ViewportInput()
         self.redraw = RedrawScheduler()
         self.motion = MotionQuality()
-        self.loader = MeshLoader(notify=self.request_redraw, triangle_budget=_triangle_budget())
+        self.loader = MeshLoader(self.request_redraw, _triangle_budget(), spare=True)
         #: Smoothed normals and intersection lines, computed off this thread.
         self.derived = DerivedWork()
         self.messages = Messages()
@@ -108,6 +109,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         #: The renderer holds a huge mesh's first picture (``LoadResult.preview``).
         self.previewing = False
         self.drawn_triangles: int | None = None
+        self.loaded_at = 0.0  # when a load's result was last taken in, upload included (probe)
         self._scene_key: tuple | None = None
         self.viewport = Viewport(0, 0, *self.wnd.size)
         self._screenshot_requested = False
@@ -129,6 +131,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
+        self.uploads = MeshUploads(self.ctx)
         self.gizmos = GizmoRenderer(self.ctx)
         self.compare = CompareView(self.ctx)
         self._scene_colour: moderngl.Renderbuffer | None = None
@@ -345,13 +348,13 @@ class ViewerApp(moderngl_window.WindowConfig):
                                  self.settings.mesh.crease_angle)
 
     def _poll_loader(self) -> None:
-        result = self.loader.poll()
+        result = self.loader.poll(self.uploads.ready)
         if result is not None:
             self._finish_load(result)
+            self.loaded_at = time.perf_counter()
 
     def _show_preview(self, result: LoadResult) -> None:
-        """A huge mesh's first picture, drawn without outlines until the full build lands;
-        the current mesh, title and settings stay until then."""
+        """A huge mesh's first picture (no outlines) until the full build lands."""
         try:
             self.renderer.set_mesh(result.mesh)
         except CelviewerError:
@@ -387,7 +390,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             return
         mesh = result.mesh
         try:
-            self.renderer.set_mesh(mesh)  # the current mesh stays if the GPU cannot take it
+            self.uploads.set_mesh(self.renderer, mesh)  # the current mesh stays if it fails
         except CelviewerError as error:
             self.messages.error(str(error))
             if not has_outline_data(self.renderer.mesh or mesh):
@@ -677,6 +680,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     def shutdown(self) -> None:
         """Keep the last state, then free GL and ImGui (before the context goes)."""
         self._autosave(force=True)
+        self.loader.shutdown()
         self._release_scene_target()
         self.gizmos.release()
         self.compare.release()

@@ -34,7 +34,7 @@ class MaterialPass:
     first: int  # first face
     count: int  # faces
     texture: moderngl.Texture | None
-    centroid: np.ndarray
+    centroid: np.ndarray  # mean of its corners, for blended passes only (zeros otherwise)
 
     @property
     def alpha_texture(self) -> bool:
@@ -108,9 +108,11 @@ def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit:
                 uploaded[key] = upload_texture(ctx, image, mesh.name, limit, warnings)
                 created.append(uploaded[key])
             texture = uploaded[key]
+        # only blended passes are sorted by it; a pass over all of a huge mesh's corners
+        # costs the GL thread a second at 10M triangles
         corners = mesh.faces[first:first + count].ravel()
-        centroid = (mesh.positions.take(corners, axis=0).mean(axis=0) if len(corners)
-                    else np.zeros(3))
+        centroid = (mesh.positions.take(corners, axis=0).mean(axis=0)
+                    if len(corners) and material.alpha_mode == "BLEND" else np.zeros(3))
         passes.append(MaterialPass(material, first, count, texture, centroid))
     if not mesh.source.materials and mesh.texture is not None and passes:
         passes[0].texture = _single(ctx, mesh, created, limit, warnings, uploaded)

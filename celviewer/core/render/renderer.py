@@ -44,6 +44,7 @@ from celviewer.core.render.outline_pass import draw_outline, outline_faces
 from celviewer.core.render.outline_pass import set_uniform as _set
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.render.programs import MeshVariant, write_light_uniforms
+from celviewer.core.render.staging import StagedBuffers
 from celviewer.core.shading.lights import (
     PackedLights,
     VertexTerms,
@@ -215,8 +216,9 @@ class Renderer:
     def mesh(self) -> RenderMesh | None:
         return self._buffers.mesh if self._buffers else None
 
-    def set_mesh(self, mesh: RenderMesh | None) -> None:
-        """Upload a mesh once; replaces (and frees) the previous one.
+    def set_mesh(self, mesh: RenderMesh | None, staged: StagedBuffers | None = None) -> None:
+        """Upload a mesh once; replaces (and frees) the previous one. ``staged`` holds buffers
+        of its arrays already written (``staging.py``), which are taken instead.
 
         If the GPU cannot hold it (OpenGL runs out of memory), raises ``RenderError`` and the
         previous mesh stays."""
@@ -224,7 +226,7 @@ class Renderer:
         if mesh is not None:
             created: list = []
             try:
-                uploaded = self._upload(mesh, created)
+                uploaded = self._upload(mesh, created, staged)
             except moderngl.Error as error:
                 problem = first_line(error, "error")
                 self._release_all(created)
@@ -271,12 +273,15 @@ class Renderer:
         for item in reversed(objects):
             item.release()
 
-    def _upload(self, mesh: RenderMesh, created: list) -> _MeshBuffers:
+    def _upload(self, mesh: RenderMesh, created: list,
+                staged: StagedBuffers | None = None) -> _MeshBuffers:
         """The GL objects of ``mesh``; each one is appended to ``created`` as it is made."""
         ctx = self.ctx
 
         def buffer(*args: object, **kwargs: object) -> moderngl.Buffer:
-            item = ctx.buffer(*args, **kwargs)
+            array = args[0] if args and isinstance(args[0], np.ndarray) else None
+            item = staged.take(array) if staged is not None and array is not None else None
+            item = item or ctx.buffer(*args, **kwargs)
             created.append(item)
             return item
 
@@ -311,10 +316,13 @@ class Renderer:
         textures: list[moderngl.Texture] = []
         passes = upload_passes(ctx, mesh, textures, self.max_texture_size, self.warnings)
         created.extend(textures)
-        squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
+        radius = staged.radius if staged is not None else None
+        if radius is None:
+            squared = np.einsum("ij,ij->i", mesh.positions, mesh.positions)
+            radius = float(np.sqrt(squared.max())) if len(squared) else 0.0
         return _MeshBuffers(
             mesh=mesh,
-            radius=float(np.sqrt(squared.max())) if len(squared) else 0.0,
+            radius=radius,
             attributes=attributes,
             faces=faces,
             vao_backface=vao("backface", ["in_position"], adjacency),
