@@ -108,8 +108,10 @@ def open_steps(path: str, texture: str | None, crease_angle: float, up: str,
     yield "stage", "reading the file"
     source = orient(read_mesh(path, texture), up)
     if len(source.faces) > budget:
-        # a huge mesh: a first picture within the budget while the full build runs
-        yield "preview", preview_mesh(clustered_source(source, budget))
+        # a huge mesh: a first picture while the full build runs, a third of the budget:
+        # its one frame is then a third of a moving frame's cost, under the 100 ms a frame
+        # may take while loading (docs/benchmarks.md)
+        yield "preview", preview_mesh(clustered_source(source, max(budget // 3, 1)))
     yield from _built(source, crease_angle, budget, "building")
 
 

@@ -7,21 +7,17 @@ pixels each anti-aliasing variant leaves different from an MSAA 4 reference on t
 golden scenes' meshes. In a real window under Xvfb driven by xdotool: the orbit
 frame (frames the window drew during a continuous drag), the idle CPU (the
 viewer process's CPU time over seconds with no input), and the time from start
-to the first picture of a 4M-triangle PLY beside ``trimesh.load`` of the file.
+to the first picture of a 4M-triangle PLY beside ``trimesh.load`` of the file and the
+longest gap between UI frames while it loads (``bench/window_loads.py``).
 Everything is reported as ratios measured in the same run.
 """
 
 from __future__ import annotations
 
-import json
-import os
 import shutil
-import subprocess
-import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -32,6 +28,8 @@ import numpy as np
 from celviewer.bench.f3d_compare import _current_context_finish, _f3d_engine
 from celviewer.bench.report import table
 from celviewer.bench.timing import frame_seconds, median
+from celviewer.bench.viewer_window import ViewerWindow, virtual_display
+from celviewer.bench.window_loads import measure_load, trimesh_seconds
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, reduced_mesh
 from celviewer.core.io import load_mesh
 from celviewer.core.meshdata import RenderMesh
@@ -142,89 +140,6 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
     return result
 
 
-# --- the real window ---------------------------------------------------------------------------
-
-
-@contextmanager
-def _display() -> Iterator[str]:
-    read_end, write_end = os.pipe()
-    process = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0",
-                                "1400x900x24", "-nolisten", "tcp", "-noreset"],
-                               pass_fds=(write_end,), stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
-    os.close(write_end)
-    try:
-        with os.fdopen(read_end) as pipe:
-            yield f":{pipe.readline().strip()}"
-    finally:
-        process.terminate()
-        process.wait(timeout=10)
-
-
-class _Window:
-    """A viewer process with the test probe, on ``display``."""
-
-    def __init__(self, display: str, folder: Path, mesh: Path, budget: int) -> None:
-        self.display, self.state_path = display, folder / "state.json"
-        session = folder / "session.json"
-        session.write_text(json.dumps({"format": "celviewer-session", "version": 1,
-                                       "mesh": {"path": str(mesh)}}))
-        self.env = {**os.environ, "DISPLAY": display, "XDG_CONFIG_HOME": str(folder / "cfg"),
-                    "CELVIEWER_TEST_STATE": str(self.state_path),
-                    "CELVIEWER_WINDOW_SIZE": "1280x800",
-                    "CELVIEWER_TRIANGLE_BUDGET": str(budget)}
-        self.state_path.unlink(missing_ok=True)  # a state left by an earlier window
-        self.started = time.perf_counter()
-        self.process = subprocess.Popen([sys.executable, "-m", "celviewer", "--session",
-                                         str(session)], cwd=folder, env=self.env,
-                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
-    def state(self) -> dict[str, Any]:
-        try:
-            return json.loads(self.state_path.read_text())
-        except (OSError, json.JSONDecodeError):
-            return {}
-
-    def wait(self, condition: Callable[[dict[str, Any]], bool], timeout: float) -> float:
-        deadline = time.perf_counter() + timeout
-        while time.perf_counter() < deadline:
-            if self.process.poll() is not None:
-                raise RuntimeError("the viewer exited")
-            if condition(self.state()):
-                return time.perf_counter()
-            time.sleep(0.02)
-        raise RuntimeError(f"the viewer did not get there in {timeout:.0f} s")
-
-    def xdotool(self, *args: object) -> None:
-        subprocess.run(["xdotool", *map(str, args)], check=True, env=self.env, timeout=30)
-
-    def cpu_seconds(self) -> float:
-        fields = Path(f"/proc/{self.process.pid}/stat").read_text().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-    def close(self) -> None:
-        self.process.terminate()
-        try:
-            self.process.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-
-
-class _FrameGaps:
-    """The longest time between two frames the window drew (probe polled every 20 ms)."""
-
-    def __init__(self) -> None:
-        self.frame, self.at, self.longest = -1, time.perf_counter(), 0.0
-
-    def see(self, state: dict[str, Any]) -> bool:
-        now = time.perf_counter()
-        if state.get("frame", -1) != self.frame:
-            if self.frame >= 0:
-                self.longest = max(self.longest, now - self.at)
-            self.frame, self.at = state.get("frame", -1), now
-        return True
-
-
 def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
                 idle_seconds: float = 5.0, drag_seconds: float = 4.0) -> dict[str, float]:
     """Orbit frame and idle CPU with ``mesh_file``; time to first picture of ``first_file``."""
@@ -233,8 +148,8 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
     if shutil.which("Xvfb") is None or shutil.which("xdotool") is None:
         raise RuntimeError("needs Xvfb and xdotool")
     out: dict[str, float] = {}
-    with _display() as display, tempfile.TemporaryDirectory() as folder:
-        window = _Window(display, Path(folder), mesh_file, TRIANGLE_BUDGET)
+    with virtual_display() as display, tempfile.TemporaryDirectory() as folder:
+        window = ViewerWindow(display, Path(folder), mesh_file, TRIANGLE_BUDGET)
         try:
             window.wait(lambda s: s.get("mesh") is not None, 600)
             say("interaction: window loaded; waiting for the simplified copy")
@@ -260,20 +175,18 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
             window.xdotool("mouseup", 1)
         finally:
             window.close()
-        start = time.perf_counter()
-        trimesh.load(first_file)  # as a user of trimesh would call it
-        out["trimesh.load (s)"] = time.perf_counter() - start
-        window = _Window(display, Path(folder), first_file, TRIANGLE_BUDGET)
-        try:
-            # the first frame that drew the mesh: the preview, or the full mesh
-            shown = window.wait(lambda s: bool(s.get("drawn_triangles")), 900)
-            out["first picture (s)"] = shown - window.started
-            gaps = _FrameGaps()
-            full = window.wait(lambda s: gaps.see(s) and s.get("mesh") == first_file.name, 900)
-            out["full mesh (s)"] = full - window.started
-            out["longest UI frame gap while building (s)"] = gaps.longest
-        finally:
-            window.close()
+        warmup = first_file.with_name("warmup.ply")
+        if not warmup.exists():
+            import trimesh
+
+            trimesh.creation.icosphere(3).export(warmup)
+        out["trimesh.load (s)"] = trimesh_seconds(first_file, warmup)
+        say("interaction: the window opens the 4M PLY (the pointer moving)")
+        load = measure_load(display, Path(folder), first_file, say, orbit_seconds=drag_seconds)
+        out["first picture (s)"] = load["first picture (s)"]
+        out["full mesh (s)"] = load["full mesh (s)"]
+        out["longest UI frame gap while loading (s)"] = load["longest gap (ms)"] / 1000
+        out["first full frame (s)"] = load["first full frame (s)"]
     return out
 
 
@@ -301,9 +214,11 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
              f"{window['first picture (s)']:.1f} s = "
              f"{window['first picture (s)'] / window['trimesh.load (s)']:.2f}x trimesh.load "
              f"({window['trimesh.load (s)']:.1f} s)"],
-            ["full mesh in (process start)", f"{window['full mesh (s)']:.1f} s"],
-            ["longest gap between UI frames while the full mesh builds",
-             f"{1000 * window['longest UI frame gap while building (s)']:.0f} ms"],
+            ["full mesh on screen (process start)", f"{window['full mesh (s)']:.1f} s"],
+            ["longest gap between UI frames while it loads (pointer moving)",
+             f"{1000 * window['longest UI frame gap while loading (s)']:.0f} ms"],
+            ["first full frame of it (one still frame)",
+             f"{window['first full frame (s)']:.1f} s"],
         ]))
     return lines
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import moderngl
 
-from celviewer.bench import interaction, meshes
+from celviewer.bench import interaction, meshes, window_loads
 from celviewer.bench.edits import EditCost, measure_edits
 from celviewer.bench.export import ExportCosts, format_export, run_export
 from celviewer.bench.f3d_compare import (
@@ -598,7 +598,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
                         help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
-                        "(the window under Xvfb: orbit, idle CPU, AA, first picture)")
+                        "(the window under Xvfb: orbit, idle CPU, AA, first picture),"
+                        "window-loads (the window loading 4M and 10M triangles)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
@@ -623,7 +624,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ["1280x720"] if args.quick else DEFAULT_RESOLUTIONS.split(","))]
     sections = set(args.only or SECTIONS)
     args.huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction"}
+    unknown = sections - {*SECTIONS, "huge", "interaction", "window-loads"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -655,6 +656,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "interaction" in sections:
         steps.append(("interaction", lambda: setattr(
             results, "interaction", interaction.run_section(ctx, cache, args, say))))
+    if "window-loads" in sections:
+        steps.append(("window-loads", lambda: results.interaction.extend(
+            window_loads.run_section(MeshCache, say))))
     if args.huge:
         steps.append(("huge", lambda: run_huge(ctx, cache, args, results, say)))
         sections.add("huge")

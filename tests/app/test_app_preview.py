@@ -35,8 +35,8 @@ def test_a_mesh_above_the_budget_shows_a_preview_then_the_full_mesh():
     results = _results(loader)
     assert [r.preview for r in results] == [True, False]
     preview, full = results[0].mesh, results[1].mesh
-    # the first picture is a clustered copy within about the budget, cheap to draw
-    assert preview.triangle_count <= 1.5 * 20_000 < full.triangle_count == 69_451
+    # the first picture is a clustered copy within about a third of the budget, cheap to draw
+    assert preview.triangle_count <= 0.5 * 20_000 < full.triangle_count == 69_451
     assert not has_outline_data(preview) and has_outline_data(full)
     assert len(woken) >= 2 and not loader.busy
 
