@@ -1,12 +1,13 @@
 """Mesh loading off the GL thread, so a large file never freezes the window.
 
 Each request is a series of steps (:func:`steps_for`): what the loader is doing now, a huge
-mesh's first picture (``core.geometry.cluster``: a clustered copy within the triangle
-budget, cheap to make and to draw), the full render mesh, then its simplified copy for
-moving frames (``core.geometry.simplify``). Small files run their steps on a daemon thread;
-large ones (``process_bytes``, ``process_triangles``) in a child process
-(``app.load_process``), because a thread's long numpy and Python steps hold the GIL and the
-window's frames would wait for them. The window polls once per frame, shows a spinner with
+mesh's first picture (``core.geometry.cluster``: a clustered copy of a third of the
+triangle budget, cheap to make and to draw), the full render mesh, then its simplified copy
+for moving frames (``core.geometry.simplify``). Small files run their steps on a daemon
+thread; large ones (``process_bytes``, ``process_triangles``) in a child process
+(``app.load_process``): Cancel can kill it, the build's peak memory goes back to the system
+when it exits, and no long step of the build can hold the GIL the window's frames need
+(docs/benchmarks.md, "Window loads", has the measurements). The window polls once per frame, shows a spinner with
 the elapsed time meanwhile, and uploads results on the GL thread; each result wakes it
 (``notify``). Only the newest request counts: a newer one (or Cancel) kills the child
 process of the older one, and a thread's stale result is dropped when it arrives.
