@@ -7,10 +7,11 @@ for moving frames (``core.geometry.simplify``). Small files run their steps on a
 thread; large ones (``process_bytes``, ``process_triangles``) in a child process
 (``app.load_process``): Cancel can kill it, the build's peak memory goes back to the system
 when it exits, and no long step of the build can hold the GIL the window's frames need
-(docs/benchmarks.md, "Window loads", has the measurements). The window polls once per frame, shows a spinner with
-the elapsed time meanwhile, and uploads results on the GL thread; each result wakes it
-(``notify``). Only the newest request counts: a newer one (or Cancel) kills the child
-process of the older one, and a thread's stale result is dropped when it arrives.
+(docs/benchmarks.md, "Window loads", has the measurements). The window polls once per
+frame, shows a spinner with the elapsed time meanwhile, and uploads results on the GL
+thread; each result wakes it (``notify``). Only the newest request counts: a newer one (or
+Cancel) kills the child process of the older one, and a thread's stale result is dropped
+when it arrives.
 """
 
 from __future__ import annotations
@@ -158,11 +159,12 @@ class MeshLoader:
         self.stage = ""
         self._lock = threading.Lock()
         self._child: ChildLoad | None = None
-        #: With ``spare``, a child process is kept started (its imports done, about a second),
-        #: so a large file's first picture does not wait for Python to start.
+        #: With ``spare``, once a child process has loaded a file another is kept started (its
+        #: imports done, about a second), so the next large file does not wait for Python to
+        #: start. Not before: most windows never open a large file, and a viewer's first load
+        #: starts its child while the window itself is still starting.
         self._keep_spare = spare
         self._spare: ChildLoad | None = None
-        self._start_spare()
         #: A full result waiting for :meth:`poll`'s ``prepare``.
         self._held: LoadResult | None = None
 

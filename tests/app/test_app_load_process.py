@@ -141,18 +141,26 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
     assert _leftovers() == []
 
 
-def test_a_spare_child_is_ready_and_replaced(big_ply: Path) -> None:
+def _spare_other_than(loader: MeshLoader, old: object):
+    deadline = time.monotonic() + 30
+    while (loader._spare is None or loader._spare is old) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert loader._spare is not None and loader._spare is not old
+    return loader._spare
+
+
+def test_a_spare_child_is_ready_after_a_first_one_and_replaced() -> None:
     loader = MeshLoader(process_bytes=0, spare=True)
     try:
-        spare = loader._spare
-        assert spare is not None and spare.exit_code is None
+        assert loader._spare is None  # none until a large file was loaded
         loader.open(str(BUNNY), None, 60.0)
         assert _until_done(loader)[-1].mesh is not None
-        deadline = time.monotonic() + 30
-        while (loader._spare is None or loader._spare is spare) and time.monotonic() < deadline:
-            time.sleep(0.02)
-        assert loader._spare is not None and loader._spare is not spare
-        assert spare.exit_code == 0  # the spare did the job and exited
+        spare = _spare_other_than(loader, None)
+        assert spare.exit_code is None
+        loader.open(str(BUNNY), None, 60.0)
+        assert _until_done(loader)[-1].mesh is not None
+        _spare_other_than(loader, spare)
+        assert spare.process.wait(timeout=10) == 0  # the spare did the job and exited
     finally:
         last = loader._spare
         loader.shutdown()
