@@ -4,10 +4,13 @@
 from __future__ import annotations
 
 import contextlib
+import glob
+import os
 import sys
+import threading
 
 # the imports first, while the window waits to send a request (a spare child)
-from celviewer.app.load_process import dump, load, read_message, write_message
+from celviewer.app.load_process import SHARED_DIR, dump, load, read_message, write_message
 from celviewer.app.loader import describe_failure, steps_for
 
 
@@ -21,15 +24,32 @@ def main(argv: list[str]) -> int:
     if message is None:
         return 0  # a spare the window no longer needs
     kind, path, arguments = load(message)
+    watcher = threading.Thread(target=_until_the_window_closes, args=(read_fd, prefix),
+                               daemon=True)
+    watcher.start()
     try:
         for step in steps_for(kind, *arguments):
             write_message(write_fd, dump(step, prefix))
     except BrokenPipeError:
-        return 0  # the window stopped waiting (it closed): nobody to tell
+        pass  # the window stopped reading: the watcher cleans up
     except Exception as error:  # every failure becomes a sentence in the window
         with contextlib.suppress(BrokenPipeError):
             write_message(write_fd, dump(("error", describe_failure(path, error)), prefix))
+    os.close(write_fd)  # the window reads to here, then closes its end
+    watcher.join()
     return 0
+
+
+def _until_the_window_closes(read_fd: int, prefix: str) -> None:
+    """Wait for the window to close the request pipe (it has read everything, or its process
+    died); then remove the messages' files it did not take, and end this process even if a
+    step is still running (nobody waits for it)."""
+    while os.read(read_fd, 1 << 16):
+        pass
+    for left in glob.glob(os.path.join(SHARED_DIR, glob.escape(prefix) + "*")):
+        with contextlib.suppress(OSError):
+            os.unlink(left)
+    os._exit(0)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,8 @@ and each result travels back without the parent touching its bytes:
   memory goes when the arrays do.
 
 Killing the child (Cancel, or a newer request) ends the job at once; the parent removes any
-file the child left half written (all carry the job's prefix).
+file the child left half written (all carry the job's prefix). If the window's process dies
+instead, the child sees its request pipe close, removes the files nobody read and exits.
 """
 
 from __future__ import annotations
@@ -138,12 +139,10 @@ class ChildLoad:
         """Send ``request``, then yield each object the child sends; ends when it exits.
         The child may have been started long before (a spare, its imports done)."""
         try:
-            try:
+            with contextlib.suppress(OSError):  # a child gone already: its exit code says why
                 write_message(self._write, dump(request, self.prefix))
-            except OSError:
-                pass  # the child is gone already: its exit code says why below
-            finally:
-                self._close("_write")
+            # the pipe to the child stays open while this side reads: its end (here, or this
+            # process dying) tells the child to remove what nobody will read, and to stop
             while (message := read_message(self._read)) is not None:
                 yield load(message)
         finally:

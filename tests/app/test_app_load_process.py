@@ -207,3 +207,38 @@ def test_results_pickle_like_the_child_sends_them() -> None:
     back = load_process.load(load_process.dump(mesh, f"celviewer-load-{os.getpid()}-t-"))
     assert np.array_equal(back.texture, mesh.texture) and back.source.texture_name == \
         mesh.source.texture_name and len(buffers) > 5
+
+
+
+_DIES = """
+import os, sys, time
+from celviewer.app.loader import MeshLoader
+loader = MeshLoader(process_bytes=0, triangle_budget=100_000)
+loader.open(sys.argv[1], None, 60.0)
+while loader.poll() is None:  # the first picture's file is written, then taken
+    time.sleep(0.01)
+print(os.getpid(), loader._child.process.pid, flush=True)
+os._exit(1)  # the window's process dies while its child builds
+"""
+
+
+def _gone(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(") ", 1)[1].startswith("Z")
+    except OSError:
+        return True
+
+
+def test_a_child_whose_window_died_cleans_up_and_stops(big_ply: Path) -> None:
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _DIES, str(big_ply)], capture_output=True,
+                         text=True, timeout=120, check=False)
+    window, child = (int(word) for word in out.stdout.split()[-2:])
+    deadline = time.monotonic() + 30
+    while not _gone(child) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _gone(child), "the child went on building for nobody"
+    prefix = f"celviewer-load-{window}-"
+    assert [n for n in os.listdir(load_process.SHARED_DIR) if n.startswith(prefix)] == []
