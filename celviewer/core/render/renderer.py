@@ -226,7 +226,8 @@ class Renderer:
         if mesh is not None:
             created: list = []
             try:
-                uploaded = self._upload(mesh, created, staged)
+                uploaded = self._upload(mesh, created) if staged is None \
+                    else self._upload(mesh, created, staged)
             except moderngl.Error as error:
                 problem = first_line(error, "error")
                 self._release_all(created)
