@@ -17,9 +17,8 @@ from celviewer.app.loader import describe_failure, steps_for
 def main(argv: list[str]) -> int:
     """The child: read one request, run its steps, send each; failures become one sentence."""
     read_fd, write_fd, prefix = int(argv[0]), int(argv[1]), argv[2]
-    for name in ("scipy.sparse", "meshoptimizer"):  # imported by the build and the copy
-        with contextlib.suppress(ImportError):
-            __import__(name)
+    with contextlib.suppress(ImportError):  # the first picture's normals need it: a spare
+        import scipy.sparse  # noqa: F401 - imports it while it waits for a request
     message = read_message(read_fd)
     if message is None:
         return 0  # a spare the window no longer needs
