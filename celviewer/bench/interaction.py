@@ -188,6 +188,23 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
                 if state.get("drawn_triangles"):
                     reduced.append(state["drawn_triangles"])
             frames = window.state()["frame"] - start_frame
+            out["orbit frame, a process per move (window, s)"] = \
+                (time.perf_counter() - started) / max(frames, 1)
+            # The loop above starts an xdotool per move and reads the state between moves,
+            # so the window may wait for input (it draws on change): it measures the pace
+            # of that loop as much as the frame. One xdotool chaining moves 10 ms apart
+            # keeps input queued, so the window's frame count over the drag is its rate.
+            start_frame = window.state()["frame"]
+            chain: list[object] = []
+            for move in range(int(drag_seconds * 100)):
+                chain += ["mousemove", 400 + (move * 7) % 300, 400 + (move * 3) % 40,
+                          "sleep", 0.01]
+            started = time.perf_counter()
+            window.xdotool(*chain)
+            frames = window.state()["frame"] - start_frame
+            state = window.state()
+            if state.get("drawn_triangles"):
+                reduced.append(state["drawn_triangles"])
             out["orbit frame (window, s)"] = (time.perf_counter() - started) / max(frames, 1)
             out["orbit triangles"] = float(min(reduced)) if reduced else float("nan")
             window.xdotool("mouseup", 1)
@@ -224,8 +241,12 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
     if window:
         lines += ["", f"Real window (1280x800, Xvfb, xdotool), {mesh}:", ""]
         orbit = window["orbit frame (window, s)"]
+        paced = window["orbit frame, a process per move (window, s)"]
         lines.append(table(["measure", "value"], [
-            ["orbit frame (window)", f"{1000 * orbit:.1f} ms = {orbit / f3d:.2f}x f3d render()"],
+            ["orbit frame (window, input queued: one xdotool, a move every 10 ms)",
+             f"{1000 * orbit:.1f} ms = {orbit / f3d:.2f}x f3d render()"],
+            ["orbit frame (window, an xdotool process per move)",
+             f"{1000 * paced:.1f} ms = {paced / f3d:.2f}x f3d render()"],
             ["triangles drawn while orbiting", f"{window['orbit triangles']:,.0f}"],
             ["idle CPU", f"{100 * window['idle CPU (share of a core)']:.2f}% of a core"],
             [f"first picture of {first} (process start)",
