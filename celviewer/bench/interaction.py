@@ -29,7 +29,7 @@ from celviewer.bench.f3d_compare import _current_context_finish, _f3d_engine
 from celviewer.bench.report import table
 from celviewer.bench.timing import frame_seconds, median
 from celviewer.bench.viewer_window import ViewerWindow, virtual_display
-from celviewer.bench.window_loads import measure_load, trimesh_seconds
+from celviewer.bench.window_loads import measure_load, orbit, trimesh_seconds
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, reduced_mesh
 from celviewer.core.io import load_mesh
 from celviewer.core.meshdata import RenderMesh
@@ -177,37 +177,9 @@ def window_rows(mesh_file: Path, first_file: Path, say: Callable[[str], None],
             before = window.cpu_seconds()
             time.sleep(idle_seconds)
             out["idle CPU (share of a core)"] = (window.cpu_seconds() - before) / idle_seconds
-            start_frame = window.state()["frame"]
-            window.xdotool("mousedown", 1)
-            started, step = time.perf_counter(), 0
-            reduced: list[int] = []
-            while time.perf_counter() - started < drag_seconds:
-                step += 1
-                window.xdotool("mousemove", 400 + (step * 7) % 300, 400)
-                state = window.state()
-                if state.get("drawn_triangles"):
-                    reduced.append(state["drawn_triangles"])
-            frames = window.state()["frame"] - start_frame
-            out["orbit frame, a process per move (window, s)"] = \
-                (time.perf_counter() - started) / max(frames, 1)
-            # The loop above starts an xdotool per move and reads the state between moves,
-            # so the window may wait for input (it draws on change): it measures the pace
-            # of that loop as much as the frame. One xdotool chaining moves 10 ms apart
-            # keeps input queued, so the window's frame count over the drag is its rate.
-            start_frame = window.state()["frame"]
-            chain: list[object] = []
-            for move in range(int(drag_seconds * 100)):
-                chain += ["mousemove", 400 + (move * 7) % 300, 400 + (move * 3) % 40,
-                          "sleep", 0.01]
-            started = time.perf_counter()
-            window.xdotool(*chain)
-            frames = window.state()["frame"] - start_frame
-            state = window.state()
-            if state.get("drawn_triangles"):
-                reduced.append(state["drawn_triangles"])
-            out["orbit frame (window, s)"] = (time.perf_counter() - started) / max(frames, 1)
-            out["orbit triangles"] = float(min(reduced)) if reduced else float("nan")
-            window.xdotool("mouseup", 1)
+            out["orbit frame, a process per move (window, s)"], _ = orbit(window, drag_seconds)
+            out["orbit frame (window, s)"], out["orbit triangles"] = \
+                orbit(window, drag_seconds, queued=True)
         finally:
             window.close()
         warmup = first_file.with_name("warmup.ply")

@@ -86,22 +86,34 @@ def pointer_gap(window: ViewerWindow, seconds: float = 3.0) -> float:
     return longest
 
 
-def orbit(window: ViewerWindow, seconds: float) -> tuple[float, float]:
-    """(seconds per frame, fewest triangles drawn) over a drag of ``seconds``."""
+def orbit(window: ViewerWindow, seconds: float, queued: bool = False) -> tuple[float, float]:
+    """(seconds per frame, fewest triangles drawn) over a drag of ``seconds``.
+
+    By default an xdotool process per move, with the window's state read between moves:
+    the window draws on change, so it may wait for input, and this measures the pace of
+    that loop as much as the frame. ``queued``: one xdotool chaining moves 10 ms apart
+    keeps input queued, so the frames counted over the drag are the window's own rate."""
     window.xdotool("mousemove", 400, 400)
     time.sleep(0.5)
     start_frame = window.state()["frame"]
     window.xdotool("mousedown", 1)
-    started, step, drawn = time.perf_counter(), 0, []
-    while time.perf_counter() - started < seconds:
-        step += 1
-        window.xdotool("mousemove", 400 + (step * 7) % 300, 400)
-        state = window.state()
-        if state.get("drawn_triangles"):
-            drawn.append(state["drawn_triangles"])
+    started, drawn = time.perf_counter(), []
+    if queued:
+        chain: list[object] = []
+        for move in range(int(seconds * 100)):
+            chain += ["mousemove", 400 + (move * 7) % 300, 400 + (move * 3) % 40, "sleep", 0.01]
+        window.xdotool(*chain)
+        drawn.append(window.state().get("drawn_triangles"))
+    else:
+        step = 0
+        while time.perf_counter() - started < seconds:
+            step += 1
+            window.xdotool("mousemove", 400 + (step * 7) % 300, 400)
+            drawn.append(window.state().get("drawn_triangles"))
     frames = window.state()["frame"] - start_frame
     elapsed = time.perf_counter() - started
     window.xdotool("mouseup", 1)
+    drawn = [count for count in drawn if count]
     return elapsed / max(frames, 1), float(min(drawn)) if drawn else float("nan")
 
 
