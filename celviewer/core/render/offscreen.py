@@ -6,7 +6,7 @@ a chosen size", and by the tests.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import moderngl
 import numpy as np
@@ -73,11 +73,12 @@ class OffscreenTarget:
 
 def render_image(settings: Settings, mesh: RenderMesh | None, size: tuple[int, int],
                  ctx: moderngl.Context | None = None,
-                 renderer: Renderer | None = None) -> np.ndarray:
+                 renderer: Renderer | None = None, **options: Any) -> np.ndarray:
     """Render ``mesh`` as ``settings`` describe it into an (H, W, 4) uint8 image.
 
     Pass a ``renderer`` that already holds ``mesh`` to avoid uploading it again
-    (the window does this for screenshots at a chosen size).
+    (the window does this for screenshots at a chosen size). ``options`` go to
+    ``Renderer.render`` (``reduced``, ``analytic``, ``fxaa``).
     """
     if renderer is None:
         ctx = ctx or create_context()
@@ -96,7 +97,7 @@ def render_image(settings: Settings, mesh: RenderMesh | None, size: tuple[int, i
         raise RenderError(f"a {size[0]}x{size[1]} image cannot be rendered on this GPU "
                           f"({first_line(error)}).") from None
     try:
-        active.render(target.framebuffer, settings, size)
+        active.render(target.framebuffer, settings, size, **options)
         return target.read()
     except moderngl.Error as error:
         raise RenderError(f"rendering a {size[0]}x{size[1]} image failed "

@@ -11,7 +11,7 @@ import pytest
 
 from celviewer.bench.meshes import render_mesh, uv_sphere
 from celviewer.core.io import load_mesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.options import Settings
 
 from imagecompare import compare_to_baseline
@@ -23,12 +23,7 @@ GOLDEN_SIZE = (160, 120)
 
 
 def draw(renderer, settings: Settings, size=SIZE, **kwargs) -> np.ndarray:
-    target = OffscreenTarget(renderer.ctx, size)
-    try:
-        renderer.render(target.framebuffer, settings, size, **kwargs)
-        return target.read().astype(int)
-    finally:
-        target.release()
+    return render_image(settings, None, size, renderer=renderer, **kwargs).astype(int)
 
 
 def no_msaa(settings: Settings, msaa: int = 0) -> Settings:

@@ -17,7 +17,7 @@ import celviewer.core.geometry.render_mesh as render_mesh
 import celviewer.core.render.outline_pass as outline_pass
 from celviewer.core.geometry.folds import patch_faces
 from celviewer.core.render.camera import camera_matrices, project
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.core.shading.outline import camera_centre, face_planes
 from celviewer.options import CameraSettings, Settings
 
@@ -41,12 +41,7 @@ def outline_settings() -> Settings:
 
 def draw(renderer, mesh, settings) -> np.ndarray:
     renderer.set_mesh(mesh)
-    target = OffscreenTarget(renderer.ctx, SIZE)
-    try:
-        renderer.render(target.framebuffer, settings, SIZE)
-        return target.read()
-    finally:
-        target.release()
+    return render_image(settings, None, SIZE, renderer=renderer)
 
 
 def outline_pixels(renderer, mesh, settings) -> np.ndarray:

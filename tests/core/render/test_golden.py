@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import pytest
 
 from celviewer.core.io import load_mesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.core.shading.ramp import PRESETS
 from celviewer.options import Light, Settings
 
@@ -108,10 +108,5 @@ def case_mesh(data_dir, case: Case):
 @pytest.mark.parametrize("case", CASES, ids=[case.name for case in CASES])
 def test_golden(renderer, data_dir, case):
     renderer.set_mesh(case_mesh(data_dir, case))
-    target = OffscreenTarget(renderer.ctx, SIZE)
-    try:
-        renderer.render(target.framebuffer, case_settings(case), SIZE)
-        image = target.read()
-    finally:
-        target.release()
+    image = render_image(case_settings(case), None, SIZE, renderer=renderer)
     compare_to_baseline(case.name, image)

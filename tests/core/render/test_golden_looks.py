@@ -9,7 +9,7 @@ import pytest
 from test_golden import SIZE
 
 from celviewer.core.io import load_mesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.look import LOOK_PRESETS, apply_look
 from celviewer.options import Light, Settings
 
@@ -57,10 +57,5 @@ def case_settings(case: Case) -> Settings:
 def test_golden_look(renderer, data_dir, case):
     texture = data_dir / case.texture if case.texture else None
     renderer.set_mesh(load_mesh(data_dir / case.mesh, texture=texture))
-    target = OffscreenTarget(renderer.ctx, SIZE)
-    try:
-        renderer.render(target.framebuffer, case_settings(case), SIZE)
-        image = target.read()
-    finally:
-        target.release()
+    image = render_image(case_settings(case), None, SIZE, renderer=renderer)
     compare_to_baseline(case.name, image)

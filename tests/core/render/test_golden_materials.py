@@ -11,7 +11,7 @@ import pytest
 from materialfixtures import Quad, checker, solid, write_glb, write_two_material_obj
 
 from celviewer.core.io import load_mesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.options import Light, MaterialOverride, Settings
 
 from imagecompare import compare_to_baseline
@@ -77,10 +77,5 @@ def test_golden_materials(renderer, tmp_path: Path, name: str) -> None:
         settings.shading.mode = "cel"
     settings.materials = list(overrides)
     renderer.set_mesh(mesh)
-    target = OffscreenTarget(renderer.ctx, SIZE)
-    try:
-        renderer.render(target.framebuffer, settings, SIZE)
-        image = target.read()
-    finally:
-        target.release()
+    image = render_image(settings, None, SIZE, renderer=renderer)
     compare_to_baseline(name, image)

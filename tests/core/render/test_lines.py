@@ -15,7 +15,7 @@ from celviewer.core.geometry import build_render_mesh
 from celviewer.core.geometry.intersections import intersection_segments
 from celviewer.core.geometry.lines import line_edges, prepare
 from celviewer.core.meshdata import Material, SourceMesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.options import CameraSettings, Light, Settings
 
 from imagecompare import compare_to_baseline
@@ -96,12 +96,7 @@ def line_settings(**lines) -> Settings:
 def draw(renderer, mesh, settings, size=SIZE) -> np.ndarray:
     prepare(mesh, settings)
     renderer.set_mesh(mesh)
-    target = OffscreenTarget(renderer.ctx, size)
-    try:
-        renderer.render(target.framebuffer, settings, size)
-        return target.read()
-    finally:
-        target.release()
+    return render_image(settings, None, size, renderer=renderer)
 
 
 def red(image: np.ndarray) -> np.ndarray:

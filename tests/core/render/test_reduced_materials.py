@@ -15,7 +15,7 @@ from celviewer.core.geometry.render_mesh import build_render_mesh
 from celviewer.core.geometry.simplify import reduced_source
 from celviewer.core.io import load_mesh
 from celviewer.core.meshdata import Material, SourceMesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 
 CELLS = 24  # per side of each grid: 2 x 24 x 24 x 2 = 2304 triangles
 
@@ -59,14 +59,8 @@ def draw_moving(renderer, mesh, reduced, settings) -> np.ndarray:
     renderer.set_mesh(mesh)
     renderer.set_reduced_mesh(reduced)
     assert renderer.reduced_mesh is reduced
-    target = OffscreenTarget(renderer.ctx, SIZE)
-    try:
-        renderer.render(target.framebuffer, settings, SIZE)
-        full = target.read()
-        renderer.render(target.framebuffer, settings, SIZE, reduced=True)
-        moving = target.read()
-    finally:
-        target.release()
+    full = render_image(settings, None, SIZE, renderer=renderer)
+    moving = render_image(settings, None, SIZE, renderer=renderer, reduced=True)
     assert np.mean(np.any(moving != full, axis=-1)) < 0.02
     return moving
 

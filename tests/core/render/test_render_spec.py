@@ -16,7 +16,7 @@ from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
 from celviewer.core.io import load_mesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms
 from celviewer.core.shading.lights import pack_lights, vertex_shade
 from celviewer.core.shading.ramp import Ramp, ramp_index
@@ -74,12 +74,7 @@ def sphere_settings(**lights) -> Settings:
 
 def draw(renderer, mesh, settings: Settings, size=SIZE) -> np.ndarray:
     renderer.set_mesh(mesh)
-    target = OffscreenTarget(renderer.ctx, size)
-    try:
-        renderer.render(target.framebuffer, settings, size)
-        return target.read()
-    finally:
-        target.release()
+    return render_image(settings, None, size, renderer=renderer)
 
 
 def surface_under_pixels(settings: Settings, size=SIZE):

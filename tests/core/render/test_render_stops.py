@@ -10,7 +10,7 @@ from test_render_spec import draw, sphere_settings, surface_under_pixels
 from test_render_spec import sphere as sphere
 
 from celviewer.core.io import load_mesh
-from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.offscreen import render_image
 from celviewer.core.shading.ggr import load_ramp_spec
 from celviewer.core.shading.ramp import ramp_index
 from celviewer.core.shading.stops import apply_loaded, set_stops
@@ -74,10 +74,5 @@ def test_golden_stop_ramp_with_ease(renderer, data_dir):
     set_stops(settings.ramp, [(0.0, (0.16, 0.2, 0.42)), (0.45, (0.78, 0.44, 0.31)),
                               (0.85, (1.0, 0.9, 0.72))], "ease", count=16)
     renderer.set_mesh(load_mesh(data_dir / "meshes/suzanne.obj"))
-    target = OffscreenTarget(renderer.ctx, (160, 120))
-    try:
-        renderer.render(target.framebuffer, settings, (160, 120))
-        image = target.read()
-    finally:
-        target.release()
+    image = render_image(settings, None, (160, 120), renderer=renderer)
     compare_to_baseline("ramp-stops-ease", image)
