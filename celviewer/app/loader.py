@@ -30,14 +30,22 @@ from celviewer.app.load_process import ChildLoad
 from celviewer.core.errors import CelviewerError, first_line, format_error
 from celviewer.core.geometry.cluster import clustered_source
 from celviewer.core.geometry.orient import orient, reorient
-from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, preview_mesh, reduced_mesh
+from celviewer.core.geometry.simplify import (
+    COARSE_SHARE,
+    TRIANGLE_BUDGET,
+    preview_mesh,
+    reduced_mesh,
+)
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 from celviewer.core.userfiles import file_name, os_problem
 
 JobKind = Literal["open", "crease", "up"]
 #: A step of a job: ("stage", text), ("preview", RenderMesh), ("mesh", RenderMesh),
-#: ("reduced", RenderMesh or None) or, from a child process, ("error", sentence).
+#: ("reduced", RenderMesh or None), ("coarse", RenderMesh or None) or, from a child process,
+#: ("error", sentence).
 Step = tuple[str, Any]
+#: The simplified copies' steps, and the level each is drawn as (``Renderer.render(reduced=)``).
+COPY_LEVELS = {"reduced": 1, "coarse": 2}
 
 #: Files from this size on load in a child process. Below it a process costs more than it
 #: saves: starting one and importing numpy and trimesh take about a second, while a file of
@@ -94,15 +102,21 @@ def describe_failure(path: str, error: BaseException) -> str:
 
 
 def _built(source: SourceMesh, crease_angle: float, budget: int, verb: str) -> Iterator[Step]:
-    """The full render mesh, then (above the budget) its simplified copy."""
+    """The full render mesh, then (above the budget) its simplified copy, and (above a third
+    of it) a coarser copy, made from the first copy where there is one."""
     yield "stage", f"{verb} {len(source.faces):,} triangles"
     mesh = build_render_mesh(source, crease_angle)
     yield "mesh", mesh
-    if len(source.faces) > budget:
-        try:
-            yield "reduced", reduced_mesh(source, crease_angle, budget)
-        except (MemoryError, ValueError, RuntimeError):
-            yield "reduced", None  # moving frames then draw the full mesh
+    coarse = max(budget // COARSE_SHARE, 1)
+    try:
+        if len(source.faces) > budget:
+            copy = reduced_mesh(source, crease_angle, budget)
+            yield "reduced", copy
+            source = copy.source if copy is not None else source
+        if len(source.faces) > coarse:
+            yield "coarse", reduced_mesh(source, crease_angle, coarse)
+    except (MemoryError, ValueError, RuntimeError):
+        pass  # moving frames then draw the finest mesh there is
 
 
 def open_steps(path: str, texture: str | None, crease_angle: float, up: str,
@@ -127,6 +141,16 @@ def reorient_steps(source: SourceMesh, from_up: str, to_up: str, crease_angle: f
     yield from _built(reorient(source, from_up, to_up), crease_angle, budget, "building")
 
 
+def budget_from_environment() -> int:
+    """``CELVIEWER_TRIANGLE_BUDGET`` (tests lower it), else ``simplify.TRIANGLE_BUDGET``."""
+    text = os.environ.get("CELVIEWER_TRIANGLE_BUDGET")
+    try:
+        return int(text) if text else TRIANGLE_BUDGET
+    except ValueError:
+        raise CelviewerError(f"CELVIEWER_TRIANGLE_BUDGET: {text!r} is not a whole number.") \
+            from None
+
+
 def steps_for(kind: JobKind, *arguments: Any) -> Iterator[Step]:
     """The steps of a job, by kind (how a child process is told what to do)."""
     return {"open": open_steps, "crease": rebuild_steps, "up": reorient_steps}[kind](*arguments)
@@ -149,8 +173,8 @@ class MeshLoader:
         #: Called from the worker thread when a result (or a reduced copy) is ready, so an
         #: idle window wakes for it (``RedrawScheduler.request``).
         self._notify = notify or (lambda: None)
-        #: (job number, simplified copy) of the newest job, made after its full mesh.
-        self._reduced: queue.Queue[tuple[int, RenderMesh | None]] = queue.Queue()
+        #: (job number, simplified copy, level) of the newest job, made after its full mesh.
+        self._reduced: queue.Queue[tuple[int, RenderMesh, int]] = queue.Queue()
         self._results: queue.Queue[LoadResult] = queue.Queue()
         self._counter = 0
         self.job: LoadJob | None = None
@@ -258,9 +282,9 @@ class MeshLoader:
         if kind == "stage":
             self._set_stage(job, value)
             return
-        if kind == "reduced":
+        if kind in COPY_LEVELS:
             if value is not None:
-                self._reduced.put((job.number, value))
+                self._reduced.put((job.number, value, COPY_LEVELS[kind]))
         elif kind == "error":
             self._results.put(LoadResult(job, None, value))
         else:
@@ -271,9 +295,9 @@ class MeshLoader:
         if self.job is not None and self.job.number == job.number:
             self.stage = stage
 
-    def poll_reduced(self) -> tuple[int, RenderMesh] | None:
-        """(job number, copy) of a finished simplified copy, once (not before its job's
-        full mesh is handed over)."""
+    def poll_reduced(self) -> tuple[int, RenderMesh, int] | None:
+        """(job number, copy, level) of a finished simplified copy, once (not before its
+        job's full mesh is handed over); level 1 is the first copy, 2 the coarser one."""
         if self._held is not None:
             return None
         try:

@@ -347,6 +347,10 @@ def _draw_view_section(state: UiState, actions: Actions) -> None:
         _refused(state, radio_option(settings, "view.window_aa", "in the window",
                                      ("MSAA 2", "FXAA", "analytic", "as exports")))
     _refused(state, checkbox_option(settings, "view.adaptive", "reduce quality while moving"))
+    if settings.view.adaptive:
+        _refused(state, slider_option(settings, "view.moving_frame_ms", "moving frame goal",
+                                      "%.0f ms"))
+        tooltip("While moving, a frame slower than this draws a coarser copy of a large mesh")
     _refused(state, radio_option(settings, "camera.projection", "projection"))
     _refused(state, slider_option(settings, "camera.fov", "field of view", "%.0f deg"))
     _refused(state, drag_option(settings, "camera.azimuth", "azimuth", 0.5, "%.1f"))

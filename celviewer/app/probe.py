@@ -115,8 +115,8 @@ class TestProbe:
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.drawn_triangles,
             "previewing": window.previewing,
-            "reduced_triangles": (window.renderer.reduced_mesh.triangle_count
-                                  if window.renderer.reduced_mesh is not None else None),
+            "reduced_triangles": _triangles(window.renderer.reduced_mesh),
+            "coarse_triangles": _triangles(window.renderer.coarse_mesh),
             "load_frame_gap_ms": round(1000 * self.load_gaps.longest, 1),
             "load_frames": self.load_gaps.frames,
             "first_full_frame_ms": (round(1000 * self.load_gaps.full_frame, 1)
@@ -151,3 +151,7 @@ class LoadFrameGaps:
             self.longest = max(self.longest, end - self._busy_end)
             self.frames += 1
         self._busy_end = now if loader.busy else None
+
+
+def _triangles(mesh: Any) -> int | None:
+    return mesh.triangle_count if mesh is not None else None

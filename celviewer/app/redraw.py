@@ -17,10 +17,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
 from typing import Any
-
-from celviewer.options import Settings
 
 #: Never draw faster than this (a GPU window would wait for vsync; Xvfb does not).
 MIN_FRAME_SECONDS = 1.0 / 60.0
@@ -28,8 +25,6 @@ MIN_FRAME_SECONDS = 1.0 / 60.0
 SETTLE_FRAMES = 3
 #: The spinner's rate while a load runs (frames take CPU and the GIL from the loader).
 SPINNER_SECONDS = 1.0 / 12.0
-#: A wheel zoom counts as motion this long after its last step.
-WHEEL_SETTLE_SECONDS = 0.15
 
 
 def _platform_loop() -> Any | None:
@@ -100,86 +95,3 @@ class RedrawScheduler:
                 time.sleep(0.05 if timeout is None else min(timeout, 0.05))
             else:
                 self._loop.step(timeout)
-
-
-@dataclass(frozen=True)
-class FrameQuality:
-    """What one frame draws with: ``settings`` (MSAA dropped while moving or replaced by
-    FXAA), whether the simplified copy stands in for the mesh, and what the menu bar says
-    (None: a full frame)."""
-
-    settings: Settings
-    reduced_mesh: bool
-    label: str | None
-    #: The post-process pass instead of MSAA (``view.window_aa``; never while moving).
-    fxaa: bool = False
-    #: The lines' own anti-aliasing instead of MSAA (``view.window_aa = "analytic"``).
-    analytic: bool = False
-
-
-class MotionQuality:
-    """Decides each frame whether it is a moving frame and how it is reduced.
-
-    A moving frame: a drag in the viewport or of a panel widget (camera, light), or a
-    wheel turned in the last ``WHEEL_SETTLE_SECONDS``. The frame after the motion ends
-    is a full one: a release is an event, and a wheel's end is a scheduled frame
-    (:meth:`restore_in`)."""
-
-    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
-        self._clock = clock
-        self._wheel_at: float | None = None
-        self._reduced = False
-
-    def wheel_turned(self) -> None:
-        self._wheel_at = self._clock()
-
-    def _wheeling(self) -> bool:
-        return self._wheel_at is not None and \
-            self._clock() - self._wheel_at < WHEEL_SETTLE_SECONDS
-
-    def restore_in(self) -> float | None:
-        """Seconds until the full frame after a wheel zoom is due, while one is pending."""
-        if not self._reduced or self._wheel_at is None:
-            return None
-        return max(self._wheel_at + WHEEL_SETTLE_SECONDS - self._clock(), 0.0)
-
-    def frame(self, settings: Settings, renderer: Any, *, moving: bool,
-              outlines: bool = True) -> FrameQuality:
-        """The quality of this frame; ``renderer`` tells whether a simplified copy exists;
-        ``outlines`` False while a first picture without outline data is shown."""
-        if not outlines:  # a first picture: as cheap as a moving frame, without outlines
-            settings = replace(settings, outline=replace(settings.outline, enabled=False))
-            moving = True
-        moving = bool(settings.view.adaptive) and (moving or self._wheeling())
-        self._reduced = moving
-        if not moving:
-            return _window_antialias(settings)
-        parts = []
-        if settings.view.msaa:
-            settings = replace(settings, view=replace(settings.view, msaa=0))
-            parts.append("no anti-aliasing")
-        copy, full = renderer.reduced_mesh, renderer.mesh
-        reduced_mesh = copy is not None and full is not None
-        if reduced_mesh:
-            parts.append(f"{_count(copy.triangle_count)} of {_count(full.triangle_count)} "
-                         "triangles")
-        return FrameQuality(settings, reduced_mesh, ", ".join(parts) or None)
-
-
-def _window_antialias(settings: Settings) -> FrameQuality:
-    """A full window frame: its anti-aliasing as ``view.window_aa`` says."""
-    view = settings.view
-    if view.msaa and view.window_aa == "fxaa":
-        return FrameQuality(replace(settings, view=replace(view, msaa=0)), False, None, True)
-    if view.msaa and view.window_aa == "analytic":
-        return FrameQuality(replace(settings, view=replace(view, msaa=0)), False, None,
-                            analytic=True)
-    if view.msaa > 2 and view.window_aa == "msaa2":
-        return FrameQuality(replace(settings, view=replace(view, msaa=2)), False, None)
-    return FrameQuality(settings, False, None)
-
-
-def _count(triangles: int) -> str:
-    if triangles >= 1_000_000:
-        return f"{triangles / 1e6:.1f}M"
-    return f"{triangles / 1e3:.0f}k" if triangles >= 1000 else str(triangles)

@@ -19,7 +19,6 @@ picture without input calls :meth:`ViewerApp.request_redraw`.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from functools import partial
@@ -41,13 +40,14 @@ from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
 from celviewer.app.input import Viewport, ViewportInput, ViewportView
-from celviewer.app.loader import LoadResult, MeshLoader, opened_summary
+from celviewer.app.loader import LoadResult, MeshLoader, budget_from_environment, opened_summary
 from celviewer.app.materials_panel import Thumbnails
 from celviewer.app.messages import Messages
+from celviewer.app.motion import MotionQuality
 from celviewer.app.panels import draw_overlays, draw_panels
 from celviewer.app.probe import TestProbe
 from celviewer.app.ramp_editor import RampEditor
-from celviewer.app.redraw import SPINNER_SECONDS, MotionQuality, RedrawScheduler
+from celviewer.app.redraw import SPINNER_SECONDS, RedrawScheduler
 from celviewer.app.screenshots import save_screenshot, screenshot_pixels
 from celviewer.app.state import UiState
 from celviewer.app.turntable import start_turntable, step_turntable
@@ -55,7 +55,7 @@ from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.uploads import MeshUploads
 from celviewer.app.widgets import ui_scale
 from celviewer.core.errors import CelviewerError
-from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, has_outline_data
+from celviewer.core.geometry.simplify import has_outline_data
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, to_dict
@@ -88,7 +88,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport_input = ViewportInput()
         self.redraw = RedrawScheduler()
         self.motion = MotionQuality()
-        self.loader = MeshLoader(self.request_redraw, _triangle_budget(), spare=True)
+        self.loader = MeshLoader(self.request_redraw, budget_from_environment(), spare=True)
         #: Smoothed normals and intersection lines, computed off this thread.
         self.derived = DerivedWork()
         self.messages = Messages()
@@ -284,13 +284,18 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._scene_key = scene_key
         try:
             if compare is None:
+                started = time.perf_counter()
                 self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
                                      fxaa=quality.fxaa, analytic=quality.analytic)
+                if quality.moving:  # its time picks the copy the next moving frames draw
+                    self.ctx.finish()
+                    self.motion.drawn(self.renderer, quality.reduced_mesh,
+                                      time.perf_counter() - started)
             else:  # the two looks side by side: the full mesh, without reductions
                 self.compare.render(self.renderer, target, settings, compare, size,
                                     state.compare_mode, state.compare_split)
-            drawn = self.renderer.reduced_mesh if quality.reduced_mesh and compare is None \
-                else self.renderer.mesh
+            drawn = self.renderer.copy_mesh(quality.reduced_mesh) \
+                if quality.reduced_mesh and compare is None else self.renderer.mesh
             self.drawn_triangles = drawn.triangle_count if drawn is not None else None
         except CelviewerError as error:
             self.messages.error(str(error))
@@ -370,7 +375,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     def _poll_reduced(self) -> None:
         reduced = self.loader.poll_reduced()
         if reduced is not None and reduced[0] == self._shown_job:
-            self.renderer.set_reduced_mesh(reduced[1])
+            self.renderer.set_reduced_mesh(reduced[1], reduced[2])
 
     def _finish_load(self, result: LoadResult) -> None:
         job = result.job
@@ -690,11 +695,3 @@ class ViewerApp(moderngl_window.WindowConfig):
         implot.destroy_context()
         imgui.destroy_context()
 
-
-def _triangle_budget() -> int:
-    text = os.environ.get("CELVIEWER_TRIANGLE_BUDGET")
-    try:
-        return int(text) if text else TRIANGLE_BUDGET
-    except ValueError:
-        raise CelviewerError(f"CELVIEWER_TRIANGLE_BUDGET: {text!r} is not a whole number.") \
-            from None

@@ -142,6 +142,9 @@ class ViewSettings:
     #: The window only: while the camera or a light moves, draw without anti-aliasing and,
     #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
     adaptive: bool = opt(True)
+    #: The window only: a moving frame's goal. Where the first simplified copy's frames take
+    #: longer, moving frames draw a coarser copy (app/motion.py).
+    moving_frame_ms: float = opt(50.0, unit="ms", valid=(5.0, 1000.0), gui=(10.0, 200.0))
     #: The window only, where MSAA is on: the exports' MSAA, 2 samples, the FXAA pass, or
     #: "analytic" (the outline's and lines' coverage from their own quads, no MSAA:
     #: core/render/edge_aa.py). On llvmpipe MSAA 2 draws the same pixels as 4 at the same

@@ -1,19 +1,11 @@
-"""The window's redraw scheduler and moving-frame policy (app/redraw.py), without a window:
-a fake clock and a fake platform event loop stand for time and the OS wait."""
+"""The window's redraw scheduler (app/redraw.py), without a window: a fake clock and a fake
+platform event loop stand for time and the OS wait."""
 
 from __future__ import annotations
 
 import threading
-from types import SimpleNamespace
 
-from celviewer.app.redraw import (
-    MIN_FRAME_SECONDS,
-    SETTLE_FRAMES,
-    WHEEL_SETTLE_SECONDS,
-    MotionQuality,
-    RedrawScheduler,
-)
-from celviewer.options import Settings
+from celviewer.app.redraw import MIN_FRAME_SECONDS, SETTLE_FRAMES, RedrawScheduler
 
 
 class Clock:
@@ -92,52 +84,6 @@ def test_a_request_from_another_thread_wakes_the_wait():
     assert loop.notified == 1
     redraw.request()
     assert loop.notified == 1  # the GUI thread is not waiting
-
-
-def renderer(full: int, copy: int | None) -> SimpleNamespace:
-    mesh = SimpleNamespace(triangle_count=full)
-    reduced = SimpleNamespace(triangle_count=copy) if copy else None
-    return SimpleNamespace(mesh=mesh, reduced_mesh=reduced)
-
-
-def test_moving_frames_drop_msaa_and_draw_the_copy():
-    motion = MotionQuality(Clock())
-    settings = Settings()
-    quality = motion.frame(settings, renderer(4_000_000, 300_000), moving=True)
-    assert quality.reduced_mesh and quality.settings.view.msaa == 0 and not quality.fxaa
-    assert quality.label == "no anti-aliasing, 300k of 4.0M triangles"
-    assert settings.view.msaa == 4  # the settings themselves are untouched
-    still = motion.frame(settings, renderer(4_000_000, 300_000), moving=False)
-    assert not still.reduced_mesh and still.label is None
-    # the window's default: the lines' own anti-aliasing instead of MSAA (edge_aa.py)
-    assert still.settings.view.msaa == 0 and still.analytic and not still.fxaa
-
-
-def test_the_window_antialiasing_choices():
-    motion = MotionQuality(Clock())
-    settings = Settings()
-    settings.view.window_aa = "fxaa"
-    quality = motion.frame(settings, renderer(1000, None), moving=False)
-    assert quality.fxaa and quality.settings.view.msaa == 0
-    settings.view.window_aa = "msaa2"
-    assert motion.frame(settings, renderer(1000, None), moving=False).settings.view.msaa == 2
-    settings.view.msaa = 0
-    settings.view.window_aa = "fxaa"
-    assert not motion.frame(settings, renderer(1000, None), moving=False).fxaa
-
-
-def test_a_wheel_zoom_is_motion_until_it_settles_and_adaptive_off_is_never():
-    clock = Clock()
-    motion = MotionQuality(clock)
-    motion.wheel_turned()
-    assert motion.frame(Settings(), renderer(1000, 100), moving=False).reduced_mesh
-    assert abs(motion.restore_in() - WHEEL_SETTLE_SECONDS) < 1e-9
-    clock.now += WHEEL_SETTLE_SECONDS
-    assert not motion.frame(Settings(), renderer(1000, 100), moving=False).reduced_mesh
-    assert motion.restore_in() is None
-    off = Settings()
-    off.view.adaptive = False
-    assert not motion.frame(off, renderer(1000, 100), moving=True).reduced_mesh
 
 
 def test_a_request_made_while_a_frame_is_drawn_stays_due():

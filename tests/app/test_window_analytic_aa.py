@@ -5,13 +5,13 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from celviewer.app.redraw import MotionQuality
+from celviewer.app.motion import MotionQuality
 from celviewer.options import Settings
 
 
 def renderer() -> SimpleNamespace:
     mesh = SimpleNamespace(triangle_count=1000)
-    return SimpleNamespace(mesh=mesh, reduced_mesh=None)
+    return SimpleNamespace(mesh=mesh, copy_mesh=lambda level: None)
 
 
 def test_a_full_frame_draws_the_lines_coverage_instead_of_msaa():

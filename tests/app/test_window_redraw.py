@@ -93,3 +93,41 @@ def test_the_view_option_turns_reduction_off(display, tmp_path,  # noqa: F811
         viewer.xdotool("mouseup", 1)
     finally:
         viewer.close()
+
+
+def _drag_levels(viewer: Viewer) -> list[int]:
+    """The triangles drawn over a drag's frames, once both simplified copies are in."""
+    viewer.wait(lambda s: s["coarse_triangles"] is not None, timeout=30)
+    viewer.move(250, 300)
+    viewer.settle()
+    viewer.xdotool("mousedown", 1)
+    drawn = []
+    for step in range(1, 10):
+        viewer.move(250 + 12 * step, 300)
+        time.sleep(0.15)
+        state = viewer.state()
+        if state["dragging"] == "orbit" and state["reduced_frame"]:
+            drawn.append(state["drawn_triangles"])
+    viewer.xdotool("mouseup", 1)
+    viewer.wait(lambda s: s["dragging"] is None, timeout=5)
+    return drawn
+
+
+@pytest.mark.parametrize("goal_ms", [5.0, 1000.0])
+def test_a_drag_slower_than_the_goal_steps_down_to_the_coarser_copy(
+        display, tmp_path, monkeypatch, goal_ms):  # noqa: F811 - the fixture
+    monkeypatch.setenv("CELVIEWER_TRIANGLE_BUDGET", "20000")
+    viewer = Viewer(display, tmp_path, {"mesh": {"path": str(BUNNY)},
+                                        "view": {"moving_frame_ms": goal_ms}})
+    try:
+        drawn = _drag_levels(viewer)
+        state = viewer.state()
+        fine, coarse = state["reduced_triangles"], state["coarse_triangles"]
+        assert coarse <= 20_000 // 3 < fine <= 20_000
+        assert len(drawn) >= 3, drawn
+        if goal_ms < 10:  # no 20k-triangle frame takes 5 ms on llvmpipe: down after one
+            assert drawn[-1] == coarse and set(drawn) <= {fine, coarse}, drawn
+        else:
+            assert set(drawn) == {fine}, drawn
+    finally:
+        viewer.close()

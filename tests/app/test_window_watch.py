@@ -49,7 +49,10 @@ def test_watch_reloads_mesh_and_texture_keeping_camera_and_look(display, tmp_pat
         # The texture: painted red on disk.
         Image.new("RGB", (64, 64), (230, 20, 20)).save(tmp_path / "red.png")
         (tmp_path / "red.png").replace(texture)
-        state = viewer.wait(lambda s: any("changed on disk" in m for m in s["messages"]))
+        # "changed on disk" gives way to the reload's "Opened" (one topic) within a frame or
+        # two when the reload is quick, so either says the change was seen
+        state = viewer.wait(lambda s: any("changed on disk" in m for m in s["messages"])
+                            or triangles(s["messages"]) is not None)
         state = viewer.wait(lambda s: triangles(s["messages"]) is not None and not s["loading"])
         viewer.wait(lambda s: not s["messages"], timeout=15)
         red = viewer.viewport(viewer.grab()).astype(int)

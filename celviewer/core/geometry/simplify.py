@@ -27,6 +27,10 @@ from celviewer.core.meshdata import RenderMesh, SourceMesh
 #: llvmpipe at 1280x720 (docs/benchmarks.md): 300k triangles draw lit, outlined and without
 #: MSAA in about the time a 60 Hz frame allows a GPU driver, and far under f3d's frame.
 TRIANGLE_BUDGET = 300_000
+#: A coarser copy of a third of the budget, for when the first copy's moving frame is still
+#: slower than the window's goal (``view.moving_frame_ms``). On llvmpipe at 1280x720 the window
+#: orbits 300k triangles at about 107 ms a frame and 100k at 51 ms (docs/benchmarks.md).
+COARSE_SHARE = 3
 BACKENDS = ("meshoptimizer", "fast-simplification")
 
 

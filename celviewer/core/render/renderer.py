@@ -184,8 +184,9 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self._buffers: _MeshBuffers | None = None
-        #: A simplified copy of the mesh for moving frames (``render(reduced=True)``).
-        self._reduced: _MeshBuffers | None = None
+        #: Simplified copies of the mesh for moving frames, by level (``render(reduced=1)``
+        #: the first, 2 a coarser one).
+        self._copies: dict[int, _MeshBuffers] = {}
         self._fxaa: FxaaPass | None = None  # made on the first frame that asks for it
         #: The outline programs, by method.
         self.programs = {name: build_program(ctx, name) for name in PROGRAMS}
@@ -241,36 +242,52 @@ class Renderer:
                 self._release_all(created)
                 raise RenderError(mesh.name, f"is too large for the GPU's memory "
                                   f"({mesh.triangle_count:,} triangles)")
-        self._release_reduced()
+        self._release_copies()
         self._release_mesh()
         self.lines.forget_mesh()
         self._shade_key = None
         self.mesh_generation += 1
         self._buffers = uploaded
 
-    def set_reduced_mesh(self, mesh: RenderMesh | None) -> None:
-        """Upload the simplified copy ``render(reduced=True)`` draws; ``set_mesh`` drops it.
-        A copy the GPU cannot hold is simply not used."""
-        self._release_reduced()
+    def set_reduced_mesh(self, mesh: RenderMesh | None, level: int = 1) -> None:
+        """Upload the simplified copy ``render(reduced=level)`` draws (1: the first copy, 2: a
+        coarser one); ``set_mesh`` drops them. A copy the GPU cannot hold is simply not used."""
+        self._release_copy(level)
         if mesh is None:
             return
         created: list = []
         try:
-            self._reduced = self._upload(mesh, created, self._buffers)
+            self._copies[level] = self._upload(mesh, created, self._buffers)
         except moderngl.Error:
             self._release_all(created)
             return
         if self.ctx.error == "GL_OUT_OF_MEMORY":
-            self._release_reduced()
+            self._release_copy(level)
+
+    def copy_mesh(self, level: int) -> RenderMesh | None:
+        """The simplified copy of ``level``, if there is one."""
+        copy = self._copies.get(level)
+        return copy.mesh if copy is not None else None
 
     @property
     def reduced_mesh(self) -> RenderMesh | None:
-        return self._reduced.mesh if self._reduced else None
+        return self.copy_mesh(1)
 
-    def _release_reduced(self) -> None:
-        full, self._buffers = self._buffers, self._reduced
+    @property
+    def coarse_mesh(self) -> RenderMesh | None:
+        return self.copy_mesh(2)
+
+    def _release_copy(self, level: int) -> None:
+        copy = self._copies.pop(level, None)
+        if copy is None:
+            return
+        full, self._buffers = self._buffers, copy
         self._release_mesh()
-        self._buffers, self._reduced = full, None
+        self._buffers = full
+
+    def _release_copies(self) -> None:
+        for level in list(self._copies):
+            self._release_copy(level)
 
     @staticmethod
     def _release_all(objects: list) -> None:
@@ -372,7 +389,7 @@ class Renderer:
         if len(self._mesh_programs) > MESH_PROGRAM_CACHE:
             oldest, stale = self._mesh_programs.popitem(last=False)
             self._program_lights.pop(oldest, None)
-            for buffers in (self._buffers, self._reduced):
+            for buffers in (self._buffers, *self._copies.values()):
                 if buffers is not None:
                     buffers.release_vaos(oldest)
             stale.release()
@@ -431,7 +448,7 @@ class Renderer:
         self._buffers = None
 
     def release(self) -> None:
-        self._release_reduced()
+        self._release_copies()
         if self._fxaa is not None:
             self._fxaa.release()
             self._fxaa = None
@@ -512,14 +529,16 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
-               size: tuple[int, int], *, reduced: bool = False, fxaa: bool = False,
+               size: tuple[int, int], *, reduced: int = 0, fxaa: bool = False,
                analytic: bool = False) -> None:
         """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it;
-        ``reduced`` draws the simplified copy where there is one (moving frames), ``fxaa``
+        ``reduced`` draws the simplified copy of that level where there is one (moving
+        frames; True is the first copy, 2 a coarser one), ``fxaa``
         adds the post-process anti-aliasing pass (``postaa``), ``analytic`` anti-aliases
         the outline and lines from their own geometry (``edge_aa``)."""
-        if reduced and self._reduced is not None:
-            full, self._buffers = self._buffers, self._reduced
+        copy = self._copies.get(int(reduced)) if reduced else None
+        if copy is not None:
+            full, self._buffers = self._buffers, copy
             try:
                 self.render(target, settings, size, fxaa=fxaa, analytic=analytic)
             finally:

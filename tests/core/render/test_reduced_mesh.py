@@ -62,3 +62,42 @@ def test_exports_draw_the_full_mesh_and_only_a_moving_frame_the_copy(bunny):
         assert renderer.reduced_mesh is None
     finally:
         renderer.release()
+
+
+def _moving_frame(ctx, renderer: Renderer, settings: Settings, level: int) -> np.ndarray:
+    target = ctx.simple_framebuffer(SIZE)
+    try:
+        renderer.render(target, settings, SIZE, reduced=level)
+        pixels = np.frombuffer(target.read(components=4), np.uint8)
+        return np.flipud(pixels.reshape(SIZE[1], SIZE[0], 4))
+    finally:
+        target.release()
+
+
+def test_each_copy_level_draws_its_own_mesh_and_a_missing_level_the_full_mesh(bunny):
+    ctx = create_context()
+    renderer = Renderer(ctx)
+    settings = Settings()
+    settings.view.msaa = 0
+    fine = reduced_mesh(bunny.source, 60.0, target=8_000)
+    coarse = reduced_mesh(fine.source, 60.0, target=300)
+    try:
+        renderer.set_mesh(bunny)
+        full = _moving_frame(ctx, renderer, settings, 0)
+        assert np.array_equal(_moving_frame(ctx, renderer, settings, 2), full)  # no copy yet
+        renderer.set_reduced_mesh(fine)
+        renderer.set_reduced_mesh(coarse, 2)
+        assert renderer.copy_mesh(1) is fine and renderer.coarse_mesh is coarse
+        first, second = (_moving_frame(ctx, renderer, settings, level) for level in (1, 2))
+        assert np.array_equal(first, _moving_frame(ctx, renderer, settings, True))
+        # 300 triangles leave a visibly coarser silhouette than 8,000
+        off_first = np.mean(np.any(first != full, axis=-1))
+        off_second = np.mean(np.any(second != full, axis=-1))
+        assert off_second > 2 * off_first
+        renderer.set_reduced_mesh(None, 2)  # one level replaced, the other kept
+        assert renderer.coarse_mesh is None and renderer.reduced_mesh is fine
+        renderer.set_reduced_mesh(coarse, 2)
+        renderer.set_mesh(bunny)  # a new mesh drops every copy
+        assert renderer.reduced_mesh is None and renderer.coarse_mesh is None
+    finally:
+        renderer.release()

@@ -1,0 +1,53 @@
+"""The loader's simplified copies for moving frames (app/loader.py, issue 16): above the
+triangle budget a first copy and a coarser one of a third of the budget; between a third of
+the budget and the budget, only the coarser one; below, none."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from celviewer.app.loader import MeshLoader
+from celviewer.core.io import load_mesh
+
+from paths import DATA
+
+BUNNY = DATA / "golden" / "bunny.ply"
+
+
+def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
+    """Copy level -> triangles, for the bunny loaded with ``budget``."""
+    loader = MeshLoader(triangle_budget=budget, process_bytes=10 ** 12)
+    loader.open(str(BUNNY), None, 60.0)
+    deadline, copies, done = time.monotonic() + wait, {}, False
+    while time.monotonic() < deadline:
+        done = loader.poll() is not None or done
+        copy = loader.poll_reduced()
+        if copy is not None:
+            copies[copy[2]] = copy[1].triangle_count
+        elif done and not loader.busy:
+            time.sleep(0.5)  # a copy still on its way would be queued by now
+            while (copy := loader.poll_reduced()) is not None:
+                copies[copy[2]] = copy[1].triangle_count
+            return copies
+        time.sleep(0.02)
+    raise AssertionError("the load did not finish")
+
+
+@pytest.fixture(scope="module")
+def bunny_triangles() -> int:
+    return load_mesh(BUNNY).triangle_count
+
+
+def test_above_the_budget_a_first_copy_and_a_coarser_one(bunny_triangles):
+    copies = _copies(budget=bunny_triangles // 4)
+    assert sorted(copies) == [1, 2]
+    assert copies[1] <= bunny_triangles // 4 and copies[2] <= bunny_triangles // 12
+    assert copies[2] < copies[1] / 2
+
+
+def test_within_the_budget_only_the_coarser_copy_and_small_meshes_none(bunny_triangles):
+    copies = _copies(budget=bunny_triangles + 10)
+    assert list(copies) == [2] and copies[2] <= (bunny_triangles + 10) // 3
+    assert _copies(budget=3 * bunny_triangles + 10) == {}
