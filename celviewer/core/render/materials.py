@@ -255,8 +255,8 @@ def outline_runs(passes: list[MaterialPass], settings: Settings) \
 
 def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, kind: str,
                material_pass: MaterialPass) -> moderngl.VertexArray:
-    """The vertex array a masked outline program draws (``kind``: "hull", "every" for all
-    faces' adjacency, "candidates" for the outline's candidate faces), with the material's
+    """The vertex array a masked outline program draws (``kind``: "hull", or "candidates"
+    for the outline's candidate faces), with the material's
     texture and uniforms bound. Kept with the mesh's outline vertex arrays (``buffers``:
     the renderer's ``_MeshBuffers``), so they are freed and rebuilt with them."""
     key = f"masked {kind}"
@@ -266,8 +266,7 @@ def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, k
             ["in_position", "in_uv"]
         content = [(buffers.attributes[n][0], buffers.attributes[n][1], n) for n in names
                    if n in program]
-        index = {"hull": buffers.faces, "every": buffers.adjacency,
-                 "candidates": buffers.outline_index}[kind]
+        index = buffers.faces if kind == "hull" else buffers.outline_index
         vao = ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
         buffers.outline_vaos[key] = vao
     write_material_uniforms(program, material_pass.material, None)

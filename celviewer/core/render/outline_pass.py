@@ -3,8 +3,9 @@
 Three methods (``outline.method``): "hull" draws the back faces of a pushed-out copy of the
 mesh; "silhouette" and "backface" send triangles with adjacency through a geometry shader
 that expands each outline edge into a screen-space quad (glLineWidth above 1 fails in
-forward-compatible contexts). Where the view allows, only the candidate faces found on the
-CPU (core/shading/outline.py) go to the shader.
+forward-compatible contexts). Only the candidate faces found on the CPU
+(core/shading/outline.py) go to the shader, so no index buffer of every face's adjacency is
+kept on the GPU (240 MB at 10M triangles).
 
 Widths follow ``lines.reference_height`` as the line types' do (core/render/lines.py), and
 the silhouette leaves open edges to the boundary line when that has a style of its own.
@@ -28,7 +29,7 @@ from celviewer.core.render.materials import (
     outline_runs,
     plain,
 )
-from celviewer.core.shading.outline import all_in_front, outline_candidates
+from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
 from celviewer.options import Settings
 
 #: Depth pull of the outline toward the camera, in NDC units.
@@ -43,19 +44,19 @@ def set_uniform(program: moderngl.Program, name: str, value: object) -> None:
 
 
 def outline_faces(ctx: moderngl.Context, buffers: Any, method: str,
-                  view_projection: np.ndarray) -> int | None:
+                  view_projection: np.ndarray) -> int:
     """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
     view (core/shading/outline.py) into ``buffers`` (the renderer's mesh buffers) and return
-    how many; None when every face must go to the geometry shader (a vertex may be behind the
-    camera)."""
+    how many."""
     key = (method, view_projection.tobytes())
     if key == buffers.outline_key:
         return buffers.outline_count
     mesh = buffers.mesh
+    near = None
     if not all_in_front(mesh.positions, view_projection, _ORIGIN, buffers.radius):
-        return None
+        near = faces_near_the_eye(mesh.positions, mesh.faces, view_projection)
     buffers.outline_faces = outline_candidates(mesh.face_planes, mesh.neighbours,
-                                               view_projection, method)
+                                               view_projection, method, near)
     rows = mesh.adjacency.take(buffers.outline_faces, axis=0)
     data = np.ascontiguousarray(rows, dtype="u4").tobytes()
     index = buffers.outline_index
@@ -137,9 +138,6 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
             buffers.outline_vaos[outline.method] = vao
     for aa_pass in coverage_passes(ctx, target, antialias and count != 0):
         program = prepare(programs[outline.method], aa_pass)
-        if count is None:
-            every = {"silhouette": buffers.vao_silhouette, "backface": buffers.vao_backface}
-            draw(every[outline.method], 6, kind="every", aa_pass=aa_pass)
-        elif vao is not None:
+        if vao is not None:
             draw(vao, 6, buffers.outline_faces, count, kind="candidates", aa_pass=aa_pass)
     target.depth_mask = True

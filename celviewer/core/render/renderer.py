@@ -127,8 +127,6 @@ class _MeshBuffers:
     #: Attribute name -> (buffer, format) for the mesh programs' vertex arrays.
     attributes: dict[str, tuple[moderngl.Buffer, str]]
     faces: moderngl.Buffer
-    vao_backface: moderngl.VertexArray
-    vao_silhouette: moderngl.VertexArray
     vao_hull: moderngl.VertexArray
     shade_buffer: moderngl.Buffer
     #: One fill pass per material (core/render/materials.py); they own the textures.
@@ -155,7 +153,6 @@ class _MeshBuffers:
     normals: np.ndarray | None = None
     #: The candidate faces' indices (ascending), to split the outline draw by material.
     outline_faces: np.ndarray | None = None
-    adjacency: moderngl.Buffer | None = None
 
     @property
     def texture(self) -> moderngl.Texture | None:
@@ -326,8 +323,7 @@ class Renderer:
             buffers.append(color)
             attributes["in_color"] = (color, "4f")
         faces = buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
-        adjacency = buffer(np.ascontiguousarray(mesh.adjacency, dtype="u4"))
-        buffers += [faces, adjacency]
+        buffers.append(faces)
 
         def vao(program: str, names: list[str], index: moderngl.Buffer) -> moderngl.VertexArray:
             content = [(attributes[name][0], attributes[name][1], name) for name in names]
@@ -350,13 +346,10 @@ class Renderer:
             radius=radius,
             attributes=attributes,
             faces=faces,
-            vao_backface=vao("backface", ["in_position"], adjacency),
-            vao_silhouette=vao("silhouette", ["in_position"], adjacency),
             vao_hull=vao("hull", ["in_position", "in_smooth_normal"], faces),
             shade_buffer=shade,
             passes=passes,
             textures=textures,
-            adjacency=adjacency,
             buffers=buffers,
         )
 
@@ -439,8 +432,7 @@ class Renderer:
         b.release_outline_index()
         if b.look is not None:
             b.look.release()
-        for vao in (b.vao_backface, b.vao_silhouette, b.vao_hull):
-            vao.release()
+        b.vao_hull.release()
         for buffer in b.buffers:
             buffer.release()
         for texture in b.textures:
@@ -647,8 +639,8 @@ class Renderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
-    def _outline_faces(self, method: str, view_projection: np.ndarray) -> int | None:
-        """How many candidate faces draw ``method``'s outline from this view (uploaded), or
-        None when every face goes to the geometry shader (core/render/outline_pass.py)."""
+    def _outline_faces(self, method: str, view_projection: np.ndarray) -> int:
+        """How many candidate faces draw ``method``'s outline from this view (uploaded:
+        core/render/outline_pass.py)."""
         assert self._buffers is not None
         return outline_faces(self.ctx, self._buffers, method, view_projection)

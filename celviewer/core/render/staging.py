@@ -20,7 +20,7 @@ from celviewer.core.meshdata import RenderMesh
 
 #: The arrays the renderer uploads, with the dtype it uploads them as.
 STAGED = (("positions", "f4"), ("normals", "f4"), ("smooth_normals", "f4"), ("uvs", "f4"),
-          ("colors", "f4"), ("faces", "u4"), ("adjacency", "u4"))
+          ("colors", "f4"), ("faces", "u4"))
 SLICE_BYTES = 8 * 2 ** 20
 
 

@@ -18,8 +18,12 @@ orthographic one. Planes are made once per mesh, so a new viewpoint costs one
 The test is a superset: facings within a margin of edge-on count as both, and
 edges the shader might treat as open (boundaries, non-manifold edges, neighbours of
 opposite winding) always qualify; the shader still makes the exact decision, so the
-picture is the one drawing every triangle gives. When a vertex may lie behind the
-camera (w <= 0), where the shader has rules of its own, there is no short cut.
+picture is the one drawing every triangle gives. Where a vertex may lie behind the
+camera (clip w <= 0) the screen-space sign no longer follows the plane, but the shaders'
+rules there are simple (:func:`faces_near_the_eye`): a triangle with a vertex behind the
+camera draws nothing, and a neighbour with one counts as facing away. So those faces are
+left out, faces within a margin of w = 0 always go to the shader, and their neighbours'
+edges qualify; a camera inside a huge mesh still sends only the faces that can draw.
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ import numpy as np
 #: Facing within this share of edge-on counts as both front and back: covers the
 #: geometry shader's float32 screen-space area for triangles down to about 0.1 px^2.
 FACING_MARGIN = 2e-3
+#: Clip w within this share of the largest |w| counts as at the camera's plane (either side).
+W_MARGIN = 1e-5
 
 OutlineMethod = Literal["silhouette", "backface"]
 
@@ -72,10 +78,29 @@ def all_in_front(positions: np.ndarray, view_projection: np.ndarray, sphere_cent
     return bool(len(w) == 0 or float(w.min()) + float(w_row[3]) > 0.0)
 
 
+def faces_near_the_eye(positions: np.ndarray, faces: np.ndarray,
+                       view_projection: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Per face: (near, behind). ``near``: a vertex within a margin of clip w = 0 or behind
+    it, where the CPU's facing test is not the shader's; ``behind``: a vertex surely behind
+    the camera, where the outline shaders emit nothing for the triangle. None when every
+    vertex is clearly in front."""
+    w_row = np.asarray(view_projection, dtype=np.float64)[3]
+    w = positions @ w_row[:3].astype(np.float32)
+    w += np.float32(w_row[3])
+    margin = np.float32(W_MARGIN * max(float(np.abs(w).max(initial=0.0)), 1e-30))
+    near_vertex = w <= margin
+    if not near_vertex.any():
+        return None
+    near = near_vertex.take(faces).any(axis=1)
+    behind = (w < -margin).take(faces).any(axis=1)
+    return near, behind
+
+
 def outline_candidates(planes: np.ndarray, neighbours: np.ndarray, view_projection: np.ndarray,
-                       method: OutlineMethod) -> np.ndarray:
-    """Indices of the faces that can emit an outline edge (callers check
-    :func:`all_in_front` first).
+                       method: OutlineMethod,
+                       near: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """Indices of the faces that can emit an outline edge, ascending; ``near``:
+    :func:`faces_near_the_eye` where a vertex may lie behind the camera.
 
     ``neighbours`` (F, 3) int32: the face across edge k (corner k to k + 1), or -1 where the
     shader sees no neighbour of the same winding.
@@ -84,8 +109,17 @@ def outline_candidates(planes: np.ndarray, neighbours: np.ndarray, view_projecti
     front = facing > -FACING_MARGIN
     back = facing < FACING_MARGIN
     own, other = (front, back) if method == "silhouette" else (back, front)
+    if near is not None:
+        close, behind = near
+        own &= ~close  # the plane's facing holds only clear of w = 0
+        other |= close  # a neighbour there may count as facing away
     faces = np.flatnonzero(own)
     across = neighbours.take(faces, axis=0)
     # -1 picks the last face; "open" overrides whatever it says
     emits = other.take(across) | (across < 0)
-    return faces.compress(emits.any(axis=1))
+    chosen = faces.compress(emits.any(axis=1))
+    if near is None:
+        return chosen
+    # faces at w = 0 go to the shader as they are; those surely behind it draw nothing
+    undecided = np.flatnonzero(close & ~behind)
+    return np.union1d(chosen, undecided)

@@ -140,8 +140,9 @@ def test_the_candidate_short_cut_draws_what_every_face_draws(renderer, monkeypat
             settings.camera.azimuth = float(rng.uniform(0.0, 360.0))
             settings.camera.elevation = float(rng.uniform(-80.0, 80.0))
             short_cut = draw(renderer, mesh, settings)
-            with monkeypatch.context() as patch:
-                patch.setattr(outline_pass, "all_in_front", lambda *args: False)
+            with monkeypatch.context() as patch:  # every face to the geometry shader
+                patch.setattr(outline_pass, "outline_candidates",
+                              lambda planes, *args: np.arange(len(planes)))
                 every_face = draw(renderer, mesh, settings)
             assert np.array_equal(short_cut, every_face), (defect, method, settings.camera)
 

@@ -1,5 +1,6 @@
 """The outline's candidate faces (core/outline.py): drawing only them gives the picture that
-sending every face to the geometry shader gives, pixel for pixel."""
+sending every face to the geometry shader gives, pixel for pixel, from outside the mesh and
+with the camera inside it (vertices behind the camera)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,12 @@ from celviewer.core.shading.outline import all_in_front, camera_centre, face_pla
 from celviewer.options import CameraSettings, Settings
 
 SIZE = (160, 120)
+
+
+def every_face(patch: pytest.MonkeyPatch) -> None:
+    """Make every face a candidate: the geometry shader then decides alone, the reference."""
+    patch.setattr(outline_pass_module, "outline_candidates",
+                  lambda planes, *args: np.arange(len(planes)))
 
 
 def source(vertices: np.ndarray, faces: np.ndarray, name: str) -> SourceMesh:
@@ -81,30 +88,68 @@ def test_candidates_draw_what_every_face_draws(ctx, meshes, monkeypatch, method)
                 settings.outline.color = (1.0, 0.0, 0.0, 1.0)
                 short_cut = render_image(settings, None, SIZE, renderer=renderer)
                 with monkeypatch.context() as patch:
-                    patch.setattr(outline_pass_module, "all_in_front", lambda *args: False)
+                    every_face(patch)
                     renderer.set_mesh(mesh)  # forget the cached candidates
-                    every_face = render_image(settings, None, SIZE, renderer=renderer)
-                red = (every_face[..., 0] > 200) & (every_face[..., 1] < 50)
+                    reference = render_image(settings, None, SIZE, renderer=renderer)
+                red = (reference[..., 0] > 200) & (reference[..., 1] < 50)
                 outline_pixels += int(red.sum())
-                assert np.array_equal(short_cut, every_face), (name, method, camera)
+                assert np.array_equal(short_cut, reference), (name, method, camera)
                 renderer.set_mesh(mesh)
             assert outline_pixels > 500, name  # there were outlines to compare
             # far fewer faces than the mesh has go to the geometry shader
             count = renderer._outline_faces(method, camera_matrices(poses()[0], 4 / 3)
                                             .view_projection)
-            assert count is not None and count < max(0.5 * mesh.triangle_count, 60), name
+            assert count < max(0.5 * mesh.triangle_count, 60), name
     finally:
         renderer.release()
 
 
-def test_a_camera_inside_the_mesh_sends_every_face(ctx, meshes) -> None:
+def inside_poses() -> list[CameraSettings]:
+    """Cameras whose near plane cuts the mesh or that stand inside it: some vertices have
+    clip w <= 0, so the plane test alone would be wrong."""
+    rng = np.random.default_rng(9)
+    result = []
+    for _ in range(6):
+        camera = CameraSettings()
+        camera.azimuth = float(rng.uniform(0.0, 360.0))
+        camera.elevation = float(rng.uniform(-60.0, 60.0))
+        camera.distance = float(rng.uniform(0.05, 0.5))
+        camera.fov = 90.0
+        result.append(camera)
+    return result
+
+
+@pytest.mark.parametrize("method", ["silhouette", "backface"])
+def test_a_camera_inside_the_mesh_draws_what_every_face_draws(ctx, meshes, monkeypatch,
+                                                               method) -> None:
     renderer = Renderer(ctx)
     try:
-        renderer.set_mesh(meshes["bunny.ply"])
-        camera = CameraSettings()
-        camera.distance = 0.2  # the near plane cuts the mesh: some vertices have w <= 0
-        assert renderer._outline_faces("silhouette", camera_matrices(camera, 1.0)
-                                       .view_projection) is None
+        outline_pixels = {}
+        for name in ("bunny.ply", "fandisk.obj", "suzanne.obj", "spot.obj"):
+            mesh = meshes[name]
+            renderer.set_mesh(mesh)
+            outline_pixels[name], sent = 0, []
+            for camera in inside_poses():
+                settings = Settings()
+                settings.camera = camera
+                settings.view.msaa = 0
+                settings.outline.method = method
+                settings.outline.color = (1.0, 0.0, 0.0, 1.0)
+                view_projection = camera_matrices(camera, SIZE[0] / SIZE[1]).view_projection
+                w = mesh.positions @ view_projection[3, :3] + view_projection[3, 3]
+                assert (w <= 0).any(), (name, camera)  # the case this test is about
+                short_cut = render_image(settings, None, SIZE, renderer=renderer)
+                sent.append(renderer._outline_faces(method, view_projection))
+                with monkeypatch.context() as patch:
+                    every_face(patch)
+                    renderer.set_mesh(mesh)
+                    reference = render_image(settings, None, SIZE, renderer=renderer)
+                renderer.set_mesh(mesh)
+                red = (reference[..., 0] > 200) & (reference[..., 1] < 50)
+                outline_pixels[name] += int(red.sum())
+                assert np.array_equal(short_cut, reference), (name, method, camera)
+            assert np.median(sent) < 0.5 * mesh.triangle_count, (name, sent)
+        assert min(outline_pixels.values()) > 200, outline_pixels  # outlines to compare
     finally:
         renderer.release()
 
