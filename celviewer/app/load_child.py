@@ -9,9 +9,24 @@ import os
 import sys
 import threading
 
+#: The child's niceness: on a machine whose cores the window shares with it (llvmpipe draws on
+#: the CPU), the window's frames come first and the load takes what they leave. At the same
+#: priority a 10M-triangle load left the window waiting over 100 ms for a core at times.
+LOAD_NICENESS = 10
+
+if __name__ == "__main__":  # before the imports, which are the child's first busy second
+    with contextlib.suppress(AttributeError, OSError):  # no os.nice on Windows
+        os.nice(LOAD_NICENESS)
+
 # the imports first, while the window waits to send a request (a spare child)
-from celviewer.app.load_process import SHARED_DIR, dump, load, read_message, write_message
-from celviewer.app.loader import describe_failure, steps_for
+from celviewer.app.load_process import (  # noqa: E402 - after the priority is lowered
+    SHARED_DIR,
+    dump,
+    load,
+    read_message,
+    write_message,
+)
+from celviewer.app.loader import describe_failure, steps_for  # noqa: E402
 
 
 def main(argv: list[str]) -> int:

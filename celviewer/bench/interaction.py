@@ -1,7 +1,8 @@
 """The ``interaction`` section: what a user feels in the window (issue 16).
 
 Offscreen, in one process and interleaved: the full window frame (MSAA 4, FXAA or the
-analytic line coverage), the reduced moving frame (no AA, the simplified copy), MSAA 2 and no AA,
+analytic line coverage), the reduced moving frames (no AA, the simplified copy and the
+coarser one), MSAA 2 and no AA,
 beside f3d's ``render()`` of the same mesh at the same size; and the share of
 pixels each anti-aliasing variant leaves different from an MSAA 4 reference on the
 golden scenes' meshes. In a real window under Xvfb driven by xdotool: the orbit
@@ -30,7 +31,7 @@ from celviewer.bench.report import table
 from celviewer.bench.timing import frame_seconds, median
 from celviewer.bench.viewer_window import ViewerWindow, virtual_display
 from celviewer.bench.window_loads import measure_load, orbit, trimesh_seconds
-from celviewer.core.geometry.simplify import TRIANGLE_BUDGET, reduced_mesh
+from celviewer.core.geometry.simplify import COARSE_SHARE, TRIANGLE_BUDGET, reduced_mesh
 from celviewer.core.io import load_mesh
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
@@ -108,10 +109,12 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
     ``cpu`` is filled with the medians of this process's CPU time per frame (llvmpipe's
     threads and f3d's work in it), which moves far less with the machine's load."""
     copy = reduced_mesh(mesh.source, 60.0)
+    coarse = reduced_mesh(copy.source, 60.0, TRIANGLE_BUDGET // COARSE_SHARE) if copy else None
     with ctx:
         renderer = Renderer(ctx)
         renderer.set_mesh(mesh)
         renderer.set_reduced_mesh(copy)
+        renderer.set_reduced_mesh(coarse, 2)
         target = OffscreenTarget(ctx, size)
     engine = _f3d_engine(path, size)
     finish = _current_context_finish()
@@ -126,6 +129,7 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
         "full, analytic": lambda: renderer.render(fb, no_aa, size, analytic=True),
         "full, no AA": lambda: renderer.render(fb, no_aa, size),
         "reduced (moving)": lambda: renderer.render(fb, no_aa, size, reduced=True),
+        "reduced, coarse copy": lambda: renderer.render(fb, no_aa, size, reduced=2),
     }
     seconds: dict[str, list[float]] = {name: [] for name in [*variants, "f3d render()"]}
     cpu_seconds: dict[str, list[float]] = {name: [] for name in seconds}
@@ -155,6 +159,7 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
         cpu.update({name: median(values) for name, values in cpu_seconds.items()})
     result = {name: median(values) for name, values in seconds.items()}
     result["reduced triangles"] = float(copy.triangle_count if copy else mesh.triangle_count)
+    result["coarse triangles"] = float(coarse.triangle_count if coarse else mesh.triangle_count)
     return result
 
 
@@ -203,8 +208,9 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
     f3d = costs["f3d render()"]
     lines = ["", "## Interaction (window frames, idle, first picture)", "",
              f"Offscreen frames of {mesh} at {size[0]}x{size[1]}, medians of interleaved "
-             f"rounds; the reduced copy has {costs['reduced triangles']:,.0f} triangles.", ""]
-    names = [n for n in costs if n not in ("reduced triangles",)]
+             f"rounds; the reduced copy has {costs['reduced triangles']:,.0f} triangles, the "
+             f"coarse one {costs['coarse triangles']:,.0f}.", ""]
+    names = [n for n in costs if n not in ("reduced triangles", "coarse triangles")]
     lines.append(table(["frame", "ms", "/ f3d render()"],
                        [[n, f"{1000 * costs[n]:.1f}", f"{costs[n] / f3d:.2f}x"] for n in names]))
     lines += ["", f"Pixels off an MSAA 4 picture by more than {AA_TOLERANCE}/255 "

@@ -242,3 +242,21 @@ def test_a_child_whose_window_died_cleans_up_and_stops(big_ply: Path) -> None:
     assert _gone(child), "the child went on building for nobody"
     prefix = f"celviewer-load-{window}-"
     assert [n for n in os.listdir(load_process.SHARED_DIR) if n.startswith(prefix)] == []
+
+
+def test_the_child_runs_below_the_window_s_priority() -> None:
+    """The window's frames come first on shared cores: the child lowers its priority before
+    its imports (app/load_child.py)."""
+    from celviewer.app.load_child import LOAD_NICENESS
+
+    own = os.getpriority(os.PRIO_PROCESS, 0)
+    child = load_process.ChildLoad("celviewer-test-nice-")
+    try:
+        deadline, seen = time.monotonic() + 10.0, own
+        while time.monotonic() < deadline and seen == own:
+            seen = os.getpriority(os.PRIO_PROCESS, child.process.pid)
+            time.sleep(0.01)
+        assert seen == min(own + LOAD_NICENESS, 19)
+    finally:
+        child.kill()
+        child.close()
