@@ -23,20 +23,20 @@ from celviewer.options import Settings
 EDGE_KINDS = ("crease", "boundary", "material")
 
 
-def _edge_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """For every half-edge slot (face f, edge k): its ends, its own opposite vertex and the
-    vertex across it, as render-vertex ids (F * 3 each, face-major)."""
-    corners = mesh.faces.astype(np.intp)
-    a = corners.ravel()
-    b = np.roll(corners, -1, axis=1).ravel()
-    own = np.roll(corners, -2, axis=1).ravel()
-    across = mesh.adjacency[:, 1::2].astype(np.intp).ravel()
-    return a, b, own, across
+def _slot_vertices(mesh: RenderMesh, slots: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For half-edge slots (face f, edge k: slot 3 f + k): the edge's ends, the face's own
+    opposite vertex and the vertex across the edge, as render-vertex ids. Only the slots
+    asked for are gathered: a mesh has three per face, its lines a few of them."""
+    face, edge = np.divmod(np.asarray(slots, dtype=np.intp), 3)
+    corners = mesh.faces
+    return (corners[face, edge], corners[face, (edge + 1) % 3], corners[face, (edge + 2) % 3],
+            mesh.adjacency[face, 2 * edge + 1])
 
 
 def _primitives(mesh: RenderMesh, slots: np.ndarray) -> np.ndarray:
-    a, b, own, across = _edge_slots(mesh)
-    index = np.stack([own.take(slots), a.take(slots), b.take(slots), across.take(slots)], axis=1)
+    a, b, own, across = _slot_vertices(mesh, slots)
+    index = np.stack([own, a, b, across], axis=1).astype(np.intp)
     return np.ascontiguousarray(np.take(mesh.positions, index, axis=0), dtype=np.float32)
 
 
@@ -70,8 +70,12 @@ def crease_edges(mesh: RenderMesh, angle: float) -> np.ndarray:
 
 
 def _boundary_slots(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
-    _, _, own, across = _edge_slots(mesh)
-    slots = np.flatnonzero(own == across)
+    # edge k's slot across holds the face's own opposite vertex (corner k + 2) when open
+    open_edge = np.empty((len(mesh.faces), 3), dtype=bool)
+    for edge in range(3):
+        np.equal(mesh.faces[:, (edge + 2) % 3], mesh.adjacency[:, 2 * edge + 1],
+                 out=open_edge[:, edge])
+    slots = np.flatnonzero(open_edge)
     return slots, slots // 3
 
 
