@@ -29,6 +29,7 @@ from typing import Any, Literal
 from celviewer.app.load_process import ChildLoad
 from celviewer.core.errors import CelviewerError, first_line, format_error
 from celviewer.core.geometry.cluster import clustered_source
+from celviewer.core.geometry.lines import line_edges
 from celviewer.core.geometry.orient import orient, reorient
 from celviewer.core.geometry.simplify import (
     COARSE_SHARE,
@@ -101,20 +102,29 @@ def describe_failure(path: str, error: BaseException) -> str:
     return format_error(name, f"could not be loaded ({first_line(error)})")
 
 
+def with_default_lines(mesh: RenderMesh | None) -> RenderMesh | None:
+    """``mesh`` with the edges of the line type drawn by default (boundary) found here, on
+    the loading side: otherwise the first frame finds them on the GL thread (0.5 s at 10M
+    triangles) and the window's derived work again, whose end redraws the whole mesh."""
+    if mesh is not None:
+        line_edges(mesh, "boundary")
+    return mesh
+
+
 def _built(source: SourceMesh, crease_angle: float, budget: int, verb: str) -> Iterator[Step]:
     """The full render mesh, then (above the budget) its simplified copy, and (above a third
     of it) a coarser copy, made from the first copy where there is one."""
     yield "stage", f"{verb} {len(source.faces):,} triangles"
-    mesh = build_render_mesh(source, crease_angle)
+    mesh = with_default_lines(build_render_mesh(source, crease_angle))
     yield "mesh", mesh
     coarse = max(budget // COARSE_SHARE, 1)
     try:
         if len(source.faces) > budget:
-            copy = reduced_mesh(source, crease_angle, budget)
+            copy = with_default_lines(reduced_mesh(source, crease_angle, budget))
             yield "reduced", copy
             source = copy.source if copy is not None else source
         if len(source.faces) > coarse:
-            yield "coarse", reduced_mesh(source, crease_angle, coarse)
+            yield "coarse", with_default_lines(reduced_mesh(source, crease_angle, coarse))
     except (MemoryError, ValueError, RuntimeError):
         pass  # moving frames then draw the finest mesh there is
 

@@ -51,3 +51,19 @@ def test_within_the_budget_only_the_coarser_copy_and_small_meshes_none(bunny_tri
     copies = _copies(budget=bunny_triangles + 10)
     assert list(copies) == [2] and copies[2] <= (bunny_triangles + 10) // 3
     assert _copies(budget=3 * bunny_triangles + 10) == {}
+
+
+def test_the_mesh_and_its_copies_arrive_with_the_default_lines():
+    """The boundary lines (on by default) are found on the loading side: the first frame
+    does not find them on the GL thread, and the window's derived work has nothing to do,
+    so no second full frame follows the load."""
+    from celviewer.app.loader import open_steps
+    from celviewer.core.geometry.lines import missing, ready_edges
+    from celviewer.options import Settings
+
+    meshes = [value for kind, value in open_steps(str(BUNNY), None, 60.0, "+y", 20_000)
+              if kind in ("mesh", "reduced", "coarse")]
+    assert len(meshes) == 3
+    for mesh in meshes:
+        assert ready_edges(mesh, "boundary") is not None
+        assert not missing(mesh, Settings())
