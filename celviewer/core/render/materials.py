@@ -23,6 +23,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.meshdata import Material, RenderMesh
+from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
 from celviewer.options import SPECS, MaterialOverride, Settings, Spec
 
 
@@ -254,7 +255,7 @@ def outline_runs(passes: list[MaterialPass], settings: Settings) \
 
 
 def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, kind: str,
-               material_pass: MaterialPass) -> moderngl.VertexArray:
+               material_pass: MaterialPass) -> moderngl.VertexArray | ChunkedVertexArray:
     """The vertex array a masked outline program draws (``kind``: "hull", or "candidates"
     for the outline's candidate faces), with the material's
     texture and uniforms bound. Kept with the mesh's outline vertex arrays (``buffers``:
@@ -266,8 +267,11 @@ def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, k
             ["in_position", "in_uv"]
         content = [(buffers.attributes[n][0], buffers.attributes[n][1], n) for n in names
                    if n in program]
-        index = buffers.faces if kind == "hull" else buffers.outline_index
-        vao = ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
+        if kind == "hull":
+            vao = chunked_vertex_array(ctx, program, content, buffers.faces)
+        else:
+            vao = ctx.vertex_array(program, content, index_buffer=buffers.outline_index,
+                                   index_element_size=4)
         buffers.outline_vaos[key] = vao
     write_material_uniforms(program, material_pass.material, None)
     if "u_texture" in program:

@@ -22,6 +22,7 @@ import numpy as np
 from celviewer.core.errors import RenderError, first_line
 from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array, face_chunks
 from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.lines import LinePass
@@ -126,15 +127,16 @@ class _MeshBuffers:
     mesh: RenderMesh
     #: Attribute name -> (buffer, format) for the mesh programs' vertex arrays.
     attributes: dict[str, tuple[moderngl.Buffer, str]]
-    faces: moderngl.Buffer
-    vao_hull: moderngl.VertexArray
+    #: The face indices' buffers: (buffer, first face, faces), see chunked.py.
+    faces: list[tuple[moderngl.Buffer, int, int]]
+    vao_hull: ChunkedVertexArray
     shade_buffer: moderngl.Buffer
     #: One fill pass per material (core/render/materials.py); they own the textures.
     passes: list[MaterialPass]
     textures: list[moderngl.Texture]
     buffers: list[moderngl.Buffer]
     #: One vertex array per mesh program variant drawn so far.
-    mesh_vaos: dict[MeshVariant, moderngl.VertexArray] = field(default_factory=dict)
+    mesh_vaos: dict[MeshVariant, ChunkedVertexArray] = field(default_factory=dict)
     #: Made on the first per-vertex frame with a positional light.
     vertex_terms: VertexTerms | None = None
     #: The per-vertex look terms' buffers (coloured shade, N.H and N.V), made on first use.
@@ -145,7 +147,8 @@ class _MeshBuffers:
     #: The outline's candidate faces: their adjacency rows, a vertex array per method,
     #: how many, and the (method, view) they were found for.
     outline_index: moderngl.Buffer | None = None
-    outline_vaos: dict[str, moderngl.VertexArray] = field(default_factory=dict)
+    outline_vaos: dict[str, moderngl.VertexArray | ChunkedVertexArray] = field(
+        default_factory=dict)
     outline_count: int = 0
     outline_key: tuple | None = None
     #: The shading normals in the normal buffer: the mesh's own, or smoothed this many times.
@@ -322,13 +325,15 @@ class Renderer:
             color = buffer(np.ascontiguousarray(mesh.colors, dtype="f4"))
             buffers.append(color)
             attributes["in_color"] = (color, "4f")
-        faces = buffer(np.ascontiguousarray(mesh.faces, dtype="u4"))
-        buffers.append(faces)
+        faces, first = [], 0
+        for part in face_chunks(np.ascontiguousarray(mesh.faces, dtype="u4")):
+            faces.append((buffer(part), first, len(part)))
+            first += len(part)
+        buffers += [item for item, _first, _count in faces]
 
-        def vao(program: str, names: list[str], index: moderngl.Buffer) -> moderngl.VertexArray:
+        def vao(program: str, names: list[str]) -> ChunkedVertexArray:
             content = [(attributes[name][0], attributes[name][1], name) for name in names]
-            item = ctx.vertex_array(self.programs[program], content, index_buffer=index,
-                                    index_element_size=4)
+            item = chunked_vertex_array(ctx, self.programs[program], content, faces)
             created.append(item)
             return item
 
@@ -346,7 +351,7 @@ class Renderer:
             radius=radius,
             attributes=attributes,
             faces=faces,
-            vao_hull=vao("hull", ["in_position", "in_smooth_normal"], faces),
+            vao_hull=vao("hull", ["in_position", "in_smooth_normal"]),
             shade_buffer=shade,
             passes=passes,
             textures=textures,
@@ -388,7 +393,7 @@ class Renderer:
             stale.release()
         return program
 
-    def _mesh_vao(self, variant: MeshVariant, program: moderngl.Program) -> moderngl.VertexArray:
+    def _mesh_vao(self, variant: MeshVariant, program: moderngl.Program) -> ChunkedVertexArray:
         """The current mesh's vertex array for ``variant``: only the attributes it reads."""
         buffers = self._buffers
         assert buffers is not None
@@ -396,8 +401,7 @@ class Renderer:
         if vao is None:
             content = [(buffer, layout, name) for name, (buffer, layout)
                        in buffers.attributes.items() if name in program]
-            vao = self.ctx.vertex_array(program, content, index_buffer=buffers.faces,
-                                        index_element_size=4)
+            vao = chunked_vertex_array(self.ctx, program, content, buffers.faces)
             buffers.mesh_vaos[variant] = vao
         return vao
 

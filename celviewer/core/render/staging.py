@@ -17,6 +17,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.meshdata import RenderMesh
+from celviewer.core.render.chunked import face_chunks
 
 #: The arrays the renderer uploads, with the dtype it uploads them as.
 STAGED = (("positions", "f4"), ("normals", "f4"), ("smooth_normals", "f4"), ("uvs", "f4"),
@@ -37,23 +38,23 @@ class StagedBuffers:
 
     def __init__(self, ctx: moderngl.Context, mesh: RenderMesh) -> None:
         self.ctx, self.mesh = ctx, mesh
-        self._buffers: dict[tuple[int, int, str], moderngl.Buffer] = {}
+        #: Written buffers by array; an array the renderer uploads twice (the normals, when
+        #: they are also the smooth normals, which smoothing does not rewrite) has two.
+        self._buffers: dict[tuple[int, int, str], list[moderngl.Buffer]] = {}
         #: (bytes, buffer once allocated) of each array, in upload order.
         self._pending: list[list] = []
         #: Kept alive while the buffers wait: a converted copy's memory must not be reused
         #: by another array the renderer converts, or the keys would match the wrong buffer.
         self._arrays: list[np.ndarray] = []
-        seen = set()
         for name, dtype in STAGED:
             array = getattr(mesh, name)
             if array is None or array.nbytes == 0:
                 continue
             array = np.ascontiguousarray(array, dtype=dtype)
-            if _key(array) in seen:
-                continue
-            seen.add(_key(array))
             self._arrays.append(array)
-            self._pending.append([array, None])
+            # the renderer keeps the faces in buffers of FACES_PER_CHUNK (chunked.py)
+            for part in face_chunks(array) if name == "faces" else [array]:
+                self._pending.append([part, None])
         self._offset = 0
         #: The farthest vertex's distance from the origin, found slice by slice as the
         #: positions are written (the renderer's own pass over them would be one more stall).
@@ -73,7 +74,7 @@ class StagedBuffers:
             array, buffer = self._pending[0]
             if buffer is None:
                 buffer = self._pending[0][1] = self.ctx.buffer(reserve=array.nbytes)
-                self._buffers[_key(array)] = buffer
+                self._buffers.setdefault(_key(array), []).append(buffer)
                 break
             data = array.reshape(-1).view(np.uint8)
             end = min(self._offset + SLICE_BYTES, len(data))
@@ -96,12 +97,19 @@ class StagedBuffers:
         """The written buffer holding ``array`` (it then belongs to the caller), or None."""
         if self._pending:
             return None
-        return self._buffers.pop(_key(array), None)
+        written = self._buffers.get(_key(array))
+        if not written:
+            return None
+        buffer = written.pop(0)
+        if not written:
+            del self._buffers[_key(array)]
+        return buffer
 
     def release(self) -> None:
         """Free the buffers nobody took."""
-        for buffer in self._buffers.values():
-            buffer.release()
+        for written in self._buffers.values():
+            for buffer in written:
+                buffer.release()
         self._buffers.clear()
         self._pending.clear()
         self._arrays.clear()

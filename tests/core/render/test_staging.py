@@ -48,3 +48,29 @@ def test_an_array_the_renderer_converts_is_not_matched(ctx) -> None:
     assert staged.take(np.ascontiguousarray(mesh.normals, dtype="f4")) is None
     assert staged.take(mesh.positions) is not None
     staged.release()
+
+
+def test_normals_that_are_also_the_smooth_normals_come_staged_twice(ctx, renderer,
+                                                                     monkeypatch) -> None:
+    """The renderer keeps two buffers (smoothing rewrites the shading normals, not the hull's
+    smooth normals): both are written ahead, none is left to upload in the handover frame."""
+    mesh = load_mesh(DATA / "golden" / "bunny.ply")
+    mesh.smooth_normals = mesh.normals
+    staged = StagedBuffers(ctx, mesh)
+    while not staged.step(1.0):
+        pass
+    uploaded = []
+    make = type(ctx).buffer
+
+    def counting(self, data=None, **kwargs):
+        if data is not None:  # an array's upload; the per-frame shade buffer is a reserve
+            uploaded.append(len(bytes(memoryview(data).cast("B"))))
+        return make(self, data, **kwargs)
+
+    monkeypatch.setattr(type(ctx), "buffer", counting)
+    renderer.set_mesh(mesh, staged)
+    assert uploaded == []
+    assert staged._buffers == {}
+    attributes = renderer._buffers.attributes
+    assert attributes["in_normal"][0] is not attributes["in_smooth_normal"][0]
+    staged.release()
