@@ -59,15 +59,21 @@ def meshes(data_dir):
     return found
 
 
-def poses() -> list[CameraSettings]:
-    rng = np.random.default_rng(5)
+def poses(seed: int = 5, elevation: float = 70.0, distances: tuple[float, float] = (1.8, 4.0),
+          inside: bool = False) -> list[CameraSettings]:
+    """Six cameras round the mesh, every third orthographic; ``inside``: perspective cameras
+    whose near plane cuts the mesh or that stand inside it, with a wide view."""
+    rng = np.random.default_rng(seed)
     result = []
     for index in range(6):
         camera = CameraSettings()
         camera.azimuth = float(rng.uniform(0.0, 360.0))
-        camera.elevation = float(rng.uniform(-70.0, 70.0))
-        camera.distance = float(rng.uniform(1.8, 4.0))
-        camera.projection = "orthographic" if index % 3 == 2 else "perspective"
+        camera.elevation = float(rng.uniform(-elevation, elevation))
+        camera.distance = float(rng.uniform(*distances))
+        if inside:
+            camera.fov = 90.0
+        elif index % 3 == 2:
+            camera.projection = "orthographic"
         result.append(camera)
     return result
 
@@ -104,21 +110,6 @@ def test_candidates_draw_what_every_face_draws(ctx, meshes, monkeypatch, method)
         renderer.release()
 
 
-def inside_poses() -> list[CameraSettings]:
-    """Cameras whose near plane cuts the mesh or that stand inside it: some vertices have
-    clip w <= 0, so the plane test alone would be wrong."""
-    rng = np.random.default_rng(9)
-    result = []
-    for _ in range(6):
-        camera = CameraSettings()
-        camera.azimuth = float(rng.uniform(0.0, 360.0))
-        camera.elevation = float(rng.uniform(-60.0, 60.0))
-        camera.distance = float(rng.uniform(0.05, 0.5))
-        camera.fov = 90.0
-        result.append(camera)
-    return result
-
-
 @pytest.mark.parametrize("method", ["silhouette", "backface"])
 def test_a_camera_inside_the_mesh_draws_what_every_face_draws(ctx, meshes, monkeypatch,
                                                                method) -> None:
@@ -129,7 +120,8 @@ def test_a_camera_inside_the_mesh_draws_what_every_face_draws(ctx, meshes, monke
             mesh = meshes[name]
             renderer.set_mesh(mesh)
             outline_pixels[name], sent = 0, []
-            for camera in inside_poses():
+            # some vertices have clip w <= 0: the plane test alone would be wrong there
+            for camera in poses(9, 60.0, (0.05, 0.5), inside=True):
                 settings = Settings()
                 settings.camera = camera
                 settings.view.msaa = 0
