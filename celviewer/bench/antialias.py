@@ -24,6 +24,7 @@ from celviewer.bench.interaction import (
     AA_SCENES,
     AA_SIZE,
     AA_TOLERANCE,
+    COUNTS,
     REPO,
     _edited,
     frame_costs,
@@ -100,7 +101,7 @@ def report_lines(costs: dict[str, float], cpu: dict[str, float], pictures: tuple
              f"Offscreen frames of {mesh} at {size[0]}x{size[1]}, medians of {rounds} "
              "interleaved rounds; CPU = this process's CPU time per frame (llvmpipe's threads "
              "and f3d's work in it):", ""]
-    names = [n for n in costs if n not in ("reduced triangles", "coarse triangles")]
+    names = [n for n in costs if n not in COUNTS]
     lines.append(table(
         ["frame", "wall ms", "/ f3d render()", "CPU ms", "/ f3d render()", "/ MSAA 4"],
         [[n, f"{1000 * costs[n]:.1f}", f"{costs[n] / costs['f3d render()']:.2f}x",

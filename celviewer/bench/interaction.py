@@ -50,6 +50,8 @@ AA_SCENES = [
 AA_SIZE = (320, 240)
 #: A pixel differs from the reference when a channel is off by more than this (of 255).
 AA_TOLERANCE = 16
+#: Entries of ``frame_costs``' result that are triangle counts, not frame times.
+COUNTS = ("reduced triangles", "coarse triangles")
 #: The columns of the pictures' table: (MSAA samples, FXAA, analytic line coverage).
 AA_COLUMNS = {"no AA": (0, False, False), "FXAA": (0, True, False),
               "analytic": (0, False, True), "MSAA 2": (2, False, False)}
@@ -210,7 +212,7 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
              f"Offscreen frames of {mesh} at {size[0]}x{size[1]}, medians of interleaved "
              f"rounds; the reduced copy has {costs['reduced triangles']:,.0f} triangles, the "
              f"coarse one {costs['coarse triangles']:,.0f}.", ""]
-    names = [n for n in costs if n not in ("reduced triangles", "coarse triangles")]
+    names = [n for n in costs if n not in COUNTS]
     lines.append(table(["frame", "ms", "/ f3d render()"],
                        [[n, f"{1000 * costs[n]:.1f}", f"{costs[n] / f3d:.2f}x"] for n in names]))
     lines += ["", f"Pixels off an MSAA 4 picture by more than {AA_TOLERANCE}/255 "

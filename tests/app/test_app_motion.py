@@ -5,16 +5,10 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
+from test_app_redraw import Clock
+
 from celviewer.app.motion import WHEEL_SETTLE_SECONDS, MotionQuality
 from celviewer.options import Settings
-
-
-class Clock:
-    def __init__(self) -> None:
-        self.now = 100.0
-
-    def __call__(self) -> float:
-        return self.now
 
 
 class FakeRenderer:
