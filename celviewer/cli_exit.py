@@ -41,9 +41,10 @@ def exit_interrupted() -> int:
     batch and stop now, with 130 (128 + SIGINT). The process exits without waiting for a
     render thread that may be inside a C call."""
     stop_writes()
-    batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
-    if batch is not None:
-        batch.stop_workers()
+    # loaded only when several meshes run, and maybe still loading when Ctrl-C came
+    stop_workers = getattr(sys.modules.get("celviewer.export.batch"), "stop_workers", None)
+    if stop_workers is not None:
+        stop_workers()
     say("celviewer: interrupted.")
     with contextlib.suppress(Exception):
         sys.stdout.flush()

@@ -1,23 +1,28 @@
-"""Looks: the shading, the ramp, the lights' colours and the outline, without the mesh and
-the camera, as built-in presets and as versioned JSON files.
+"""Looks: the options with the ``look`` role (the shading, the ramp, the lights' colours,
+the outline, highlight, rim, line types, normal smoothing and the material looks), without
+the mesh, the camera and the scene's lights, as built-in presets and as versioned JSON files.
 
 A look file::
 
-    {"format": "celviewer-look", "version": 1,
+    {"format": "celviewer-look", "version": 2,
      "shading": {"base_color": [...], "shade_color": [...] or null, "combine": "max", ...},
      "ramp": {"texels": [[r, g, b], ...], "source": "article", "stops": [...],
               "interpolation": "constant"},
      "lights": [{"color": [r, g, b], "intensity": 1.0}, ...],
-     "outline": {...}, "highlight": {...}, "rim": {...}}
+     "outline": {...}, "highlight": {...}, "rim": {...}, "lines": {...}, "smoothing": {...},
+     "materials": {"skin": {"rim": {"width": 0.2}}}}
 
-Every key is optional: what a look leaves out, it leaves as it is. ``lights`` colours the
-scene's lights in order (a light past the end of the list keeps its own); the lights'
-kinds and positions belong to the scene. Each value is checked by its declaration in
-``celviewer.options``, with the sentence a session or the command line would give.
+Every key is optional: what a look leaves out, it leaves as it is (version 1, which had no
+lines, smoothing or materials, reads as version 2). ``lights`` colours the scene's lights in
+order (a light past the end of the list keeps its own); the lights' kinds and positions
+belong to the scene. ``materials`` replaces the material looks. Each value is checked by its
+declaration in ``celviewer.options``, with the sentence a session or the command line would
+give.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 from pathlib import Path
@@ -27,29 +32,24 @@ from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS as RAMP_PRESETS
 from celviewer.core.shading.ramp import Ramp
-from celviewer.core.shading.stops import stops_of_ramp
+from celviewer.core.shading.stops import apply_loaded, stops_of_ramp, sync_texels
 from celviewer.core.userfiles import file_name, read_versioned_json
 from celviewer.options import (
-    HighlightSettings,
+    MaterialLook,
     OptionError,
-    OutlineSettings,
-    RimSettings,
+    RampSettings,
     Settings,
-    convert,
-    dotted,
-    settings_problem,
-    to_dict,
+    apply_role_data,
+    material_settings,
+    role_data,
+    spec,
 )
 
 LOOK_FORMAT = "celviewer-look"
-LOOK_VERSION = 1
+#: 2 added the line types, normal smoothing and the material looks; a version-1 look leaves
+#: them as they are.
+LOOK_VERSION = 2
 MAX_LOOK_BYTES = 16 * 1024 * 1024
-
-#: The shading fields a look carries: the mode and the lighting path belong to the scene
-#: (a textured mode needs a textured mesh; the path is a speed choice).
-SHADING_KEYS = ("combine", "base_color", "band_softness", "shade_color")
-#: The keys of each light a look carries.
-LIGHT_KEYS = ("color", "intensity")
 
 Look = dict[str, Any]
 
@@ -75,21 +75,23 @@ def _three_js_tones(count: int) -> list[list[float]]:
 def _look(*, texels: list[list[float]], source: str, shading: dict[str, Any] | None = None,
           highlight: dict[str, Any] | None = None, rim: dict[str, Any] | None = None,
           outline: dict[str, Any] | None = None) -> Look:
-    """A complete look: what it does not name takes the defaults, so applying a preset
-    replaces every part of the previous look. ``source`` names the ramp as the ramp editor
+    """A preset: the tones of a style, whole. The shading, ramp, light colours, outline,
+    highlight and rim it does not name take the defaults, so applying a preset replaces
+    every part of them; the line types, normal smoothing and material looks belong to the
+    asset being looked at and stay as they are. ``source`` names the ramp as the ramp editor
     shows it: a ramp preset's name where the texels are that preset's, else "look:NAME"."""
-    base = to_dict(Settings())
+    base = look_of(Settings())
     texels = [list(t) for t in Ramp(texels).to_settings()]  # as the ramp holds them
     return {
-        "shading": {**{key: base["shading"][key] for key in SHADING_KEYS}, **(shading or {})},
+        "shading": {**base["shading"], **(shading or {})},
         "ramp": {"texels": texels, "source": source, "interpolation": "constant",
                  # the editor's stops: one constant stop per band, baking back to the texels
                  "stops": [[start, list(colour)] for start, colour
                            in stops_of_ramp(Ramp(texels))]},
-        "lights": [{"color": [1.0, 1.0, 1.0], "intensity": 1.0}],
-        "outline": {**to_dict(OutlineSettings()), **(outline or {})},
-        "highlight": {**to_dict(HighlightSettings()), **(highlight or {})},
-        "rim": {**to_dict(RimSettings()), **(rim or {})},
+        "lights": base["lights"],
+        "outline": {**base["outline"], **(outline or {})},
+        "highlight": {**base["highlight"], **(highlight or {})},
+        "rim": {**base["rim"], **(rim or {})},
     }
 
 
@@ -127,27 +129,13 @@ def _presets() -> dict[str, Look]:
     }
 
 
-#: The built-in looks, by name, in the order the window lists them.
-LOOK_PRESETS: dict[str, Look] = _presets()
-
-
 def look_of(settings: Settings) -> Look:
     """The look of ``settings``: what ``save_look`` writes."""
-    data = to_dict(settings)
-    return {
-        "shading": {key: data["shading"][key] for key in SHADING_KEYS},
-        "ramp": data["ramp"],
-        "lights": [{key: light[key] for key in LIGHT_KEYS} for light in data["lights"]],
-        "outline": data["outline"],
-        "highlight": data["highlight"],
-        "rim": data["rim"],
-    }
+    return role_data(settings, "look")
 
 
-def _sections() -> dict[str, tuple[str, ...] | None]:
-    """Look key -> the keys it may hold (None: every field of that settings section)."""
-    return {"shading": SHADING_KEYS, "ramp": None, "lights": LIGHT_KEYS, "outline": None,
-            "highlight": None, "rim": None}
+#: The built-in looks, by name, in the order the window lists them.
+LOOK_PRESETS: dict[str, Look] = _presets()
 
 
 def apply_look(settings: Settings, look: Look, name: str = "look") -> Settings:
@@ -155,42 +143,71 @@ def apply_look(settings: Settings, look: Look, name: str = "look") -> Settings:
     is unusable (then nothing is applied)."""
     if not isinstance(look, dict):
         raise LookError(name, "is not a look (a JSON object)")
-    data = to_dict(settings)
-    allowed = _sections()
-    for section, value in look.items():
-        if section not in allowed:
-            raise LookError(name, f"has unknown key {section!r}")
-        keys = allowed[section]
-        if section == "lights":
-            if not isinstance(value, list):
-                raise LookError(name, "lights must be a list")
-            for index, light in enumerate(value[:len(data["lights"])]):
-                if not isinstance(light, dict):
-                    raise LookError(name, f"lights[{index}] must be an object")
-                _merge(data["lights"][index], light, keys, f"lights[{index}]", name)
-            continue
-        if not isinstance(value, dict):
-            raise LookError(name, f"{section} must be an object")
-        _merge(data[section], value, keys or tuple(data[section]), section, name)
     ramp = look.get("ramp")
     if isinstance(ramp, dict) and "texels" in ramp and "stops" not in ramp:
-        data["ramp"]["stops"] = []  # texels without stops: an explicit texel list
+        look = {**look, "ramp": {**ramp, "stops": []}}  # texels alone: an explicit texel list
     try:
-        result = convert(data, Settings, "")
+        return apply_role_data(settings, look, "look")
     except OptionError as error:
         raise LookError(name, str(error)) from None
-    problem = settings_problem(result)
-    if problem:
-        raise LookError(name, f"{dotted(problem[0])} {problem[1]}")
-    return result
 
 
-def _merge(target: dict[str, Any], values: dict[str, Any], keys: tuple[str, ...], where: str,
-           name: str) -> None:
-    for key, value in values.items():
-        if key not in keys:
-            raise LookError(name, f"{where} has unknown key {key!r}")
-        target[key] = value
+def ramp_given(ramp: RampSettings, name: str, value: Any) -> RampSettings:
+    """``ramp`` with option ``name`` given ``value`` as a flag or a per-material key gives it:
+    ``ramp.source`` loads the preset or file it names (any ramp type, at the ramp's texel
+    count), ``ramp.stops`` makes the ramp the stops' (source "stops"), and the texels are
+    baked again from the stops. ``RampError`` names a file that cannot be read."""
+    from celviewer.core.shading.ggr import load_ramp_spec
+
+    given = copy.deepcopy(ramp)
+    key = name.split(".")[1]
+    if key == "source":
+        apply_loaded(given, load_ramp_spec(value, len(given.texels)), value)
+        return given
+    setattr(given, key, value)
+    if key == "texels":
+        given.stops = []  # an explicit texel list
+    if key == "stops":
+        given.source = "stops"
+    if key in ("stops", "interpolation"):
+        sync_texels(given)
+    return given
+
+
+def set_material_ramp(settings: Settings, material: str, ramp: RampSettings) -> None:
+    """Give ``material`` its own ramp: every ramp option, so its texels and stops never
+    come from two ramps. ``OptionError`` if the ramp is unusable."""
+    look = copy.deepcopy(settings.materials.get(material) or MaterialLook())
+    for key, value in vars(ramp).items():
+        look.set(f"ramp.{key}", value)
+    settings.materials[material] = look
+
+
+def set_material_option(settings: Settings, material: str, name: str, value: Any) -> None:
+    """Set option ``name`` for ``material`` (a ramp option gives it its whole ramp, see
+    ``ramp_given``); ``OptionError`` or ``RampError`` leave the look unchanged."""
+    if name.startswith("ramp."):
+        ramp = material_settings(settings, material).ramp
+        set_material_ramp(settings, material, ramp_given(ramp, name, value))
+        return
+    spec(name)  # an unknown name is a KeyError, as everywhere
+    look = settings.materials.get(material) or MaterialLook()
+    look.set(name, value)
+    settings.materials[material] = look
+
+
+def inherit_material_option(settings: Settings, material: str, name: str) -> None:
+    """``material`` takes the scene's ``name`` again (a ramp option: the scene's whole ramp);
+    a look left empty is removed."""
+    look = settings.materials.get(material)
+    if look is None:
+        return
+    names = [f"ramp.{key}" for key in vars(RampSettings())] if name.startswith("ramp.") \
+        else [name]
+    for each in names:
+        look.unset(each)
+    if not look:
+        del settings.materials[material]
 
 
 def look_to_json(look: Look) -> str:

@@ -1,14 +1,18 @@
-"""Session files: the settings tree as versioned JSON.
+"""Session files: the options with the ``session`` role as versioned JSON.
 
-A session stores paths relative to its own file, so a session saved next to its mesh
-keeps working when the folder moves. Types come from ``celviewer.options``'s dataclasses
-and every value is checked against its declaration, with the sentence the CLI and the
-window use.
+A session stores each file's path twice: relative to its own file (``"mesh": {"path":
+"../cow.obj"}``) and absolute (``"absolute_paths": {"mesh": {"path": "/home/a/cow.obj"}}``),
+and loads the one that exists, the relative one first: a session moved with its mesh, and
+a session moved away from it, both keep working. Types come from ``celviewer.options``'s
+dataclasses and every value is checked against its declaration, with the sentence the CLI
+and the window use. Material looks are stored by material name, nested like the tree:
+``"materials": {"skin": {"rim": {"width": 0.2}}}``.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -18,41 +22,57 @@ from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import preset_stops
 from celviewer.core.userfiles import read_versioned_json
 from celviewer.options import (
+    MATERIAL_ALIASES,
+    SPECS,
     OptionError,
     Settings,
     dotted,
     from_dict,
+    role_data,
     settings_problem,
-    to_dict,
 )
 
 #: 2 added the look terms: ``shading.shade_color``, the ``highlight`` and ``rim`` sections and
 #: each light's ``color`` and ``intensity``. Their defaults draw what version 1 drew.
-SESSION_VERSION = 2
+#: 3: material looks by name, nested like the tree, instead of version 2's list of
+#: overrides; each file's path also stored absolute (``absolute_paths``).
+SESSION_VERSION = 3
 #: A session is a few kilobytes; refuse to read anything absurdly large into memory.
 MAX_SESSION_BYTES = 64 * 1024 * 1024
 SESSION_FORMAT = "celviewer-session"
 
-#: Paths in the settings that a session stores relative to its own file.
-_PATH_KEYS = ("path", "texture")
+#: The key beside the settings that holds the files' absolute paths.
+ABSOLUTE_PATHS = "absolute_paths"
+
+
+def _file_options() -> list[tuple[str, str]]:
+    """(section, key) of every declared file path stored in sessions."""
+    return [(name.split(".")[0], name.split(".")[1]) for name, declared in SPECS.items()
+            if declared.file and declared.roles and "session" in declared.roles]
 
 
 def session_to_json(settings: Settings, base_dir: Path | None = None) -> str:
-    """A versioned JSON session. Paths are stored relative to ``base_dir`` when possible."""
-    data = to_dict(settings)
+    """A versioned JSON session. With ``base_dir``, each file's path is stored relative to it
+    (where the file is on another drive: absolute) and absolute."""
+    data = role_data(settings, "session")
+    absolute: dict[str, dict[str, str]] = {}
     if base_dir is not None:
-        for key in _PATH_KEYS:
-            value = data["mesh"][key]
+        for section, key in _file_options():
+            value = data[section][key]
             if value:
-                data["mesh"][key] = _relative_to(Path(value), base_dir)
-    return json.dumps({"format": SESSION_FORMAT, "version": SESSION_VERSION, **data}, indent=2)
+                full = Path(value).resolve()
+                data[section][key] = _relative_to(full, base_dir)
+                absolute.setdefault(section, {})[key] = str(full)
+    extra = {ABSOLUTE_PATHS: absolute} if absolute else {}
+    return json.dumps({"format": SESSION_FORMAT, "version": SESSION_VERSION, **data, **extra},
+                      indent=2)
 
 
 def _relative_to(path: Path, base_dir: Path) -> str:
     try:
-        return str(path.resolve().relative_to(base_dir.resolve()))
-    except ValueError:
-        return str(path.resolve())
+        return os.path.relpath(path, base_dir.resolve())
+    except ValueError:  # another drive (Windows)
+        return str(path)
 
 
 def save_session(settings: Settings, path: str | Path) -> None:
@@ -67,7 +87,61 @@ def _read_session_json(source: Path) -> dict[str, Any]:
         source, SessionError, format_key=SESSION_FORMAT, kind="session",
         current=SESSION_VERSION, max_bytes=MAX_SESSION_BYTES)
     data = {key: value for key, value in document.items() if key not in ("format", "version")}
-    return migrate(data, version)
+    try:
+        return migrate(data, version)
+    except OptionError as error:
+        raise SessionError(source.name, str(error)) from None
+
+
+def _material_look_of_override(override: dict[str, Any], where: str) -> dict[str, Any]:
+    """A version-2 override (``{"name": ..., "ramp_texels": [...], "outline_width": 4, ...}``)
+    as the material look that draws the same: unset (None, []) keys inherit; texels without
+    stops are an explicit texel ramp; ``outline_width`` 0 and ``casts_lines`` false turn the
+    material's outline off; another width sets only the width, as it did (the scene's
+    outline switch still decides). The values are checked when the version-3 data is read."""
+    unknown = sorted(set(override) - {"name", *MATERIAL_ALIASES})
+    if unknown:
+        raise OptionError(f"{where} has unknown key {unknown[0]!r:.60}")
+    look: dict[str, dict[str, Any]] = {}
+
+    def put(name: str, value: Any) -> None:
+        section, key = name.split(".")
+        look.setdefault(section, {})[key] = value
+
+    texels = override.get("ramp_texels")
+    if texels:
+        put("ramp.texels", texels)
+        put("ramp.stops", [])
+        put("ramp.interpolation", "constant")
+        put("ramp.source", override.get("ramp") or "texels")
+    for key in ("shade_color", "outline_color"):
+        if override.get(key) is not None:
+            put(MATERIAL_ALIASES[key], override[key])
+    width = override.get("outline_width")
+    if width is not None:
+        put(*(("outline.enabled", False) if width == 0 else ("outline.width", width)))
+    if override.get("casts_lines", True) is not True:  # false, or refused when read
+        put("outline.enabled", override["casts_lines"])
+    return look
+
+
+def _from_2(data: dict[str, Any]) -> dict[str, Any]:
+    """Version 2 to 3: the override list becomes material looks by name (a later override
+    of the same name wins, as the renderer's lookup by name did)."""
+    data = dict(data)
+    overrides = data.get("materials")
+    if isinstance(overrides, list):
+        looks = {}
+        for index, override in enumerate(overrides):
+            where = f"materials[{index}]"
+            if not isinstance(override, dict):
+                raise OptionError(f"{where} must be an object, got {type(override).__name__}")
+            name = override.get("name", "")
+            if not isinstance(name, str):
+                raise OptionError(f"{where}.name must be a string, got {name!r:.60}")
+            looks[name] = _material_look_of_override(override, where)
+        data["materials"] = looks
+    return data
 
 
 def _from_1(data: dict[str, Any]) -> dict[str, Any]:
@@ -86,7 +160,7 @@ def _from_1(data: dict[str, Any]) -> dict[str, Any]:
 
 
 #: version -> the step that makes its data the next version's.
-_MIGRATIONS = {1: _from_1}
+_MIGRATIONS = {1: _from_1, 2: _from_2}
 
 
 def migrate(data: dict[str, Any], version: int) -> dict[str, Any]:
@@ -117,6 +191,8 @@ def _stops_of_older_session(data: dict[str, Any]) -> None:
 
 def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
     """Settings from a session's (migrated) data: types, then every declared check."""
+    data = dict(data)
+    data.pop(ABSOLUTE_PATHS, None)
     _stops_of_older_session(data)
     try:
         settings = from_dict(data)
@@ -131,15 +207,37 @@ def settings_from_session_data(data: dict[str, Any], name: str) -> Settings:
 def load_session(path: str | Path) -> Settings:
     """Read a session file; every problem is a ``SessionError`` naming the file."""
     source = Path(path)
-    settings = settings_from_session_data(_read_session_json(source), source.name)
+    data = _read_session_json(source)
+    absolute = data.get(ABSOLUTE_PATHS, {})
+    settings = settings_from_session_data(data, source.name)
     if settings.mesh.path is not None and not settings.mesh.path.strip():
         # resolved against the session's folder, an empty path would name that folder
         raise SessionError(source.name, "mesh.path is empty; name a mesh file or remove the "
                            "key")
     if settings.mesh.texture is not None and not settings.mesh.texture.strip():
         settings.mesh.texture = None  # an empty texture means none
-    for key in _PATH_KEYS:
-        value = getattr(settings.mesh, key)
-        if value and not Path(value).is_absolute():
-            setattr(settings.mesh, key, str((source.parent / value).resolve()))
+    for section, key in _file_options():
+        values = getattr(settings, section)
+        value = getattr(values, key)
+        if value:
+            stored = absolute.get(section, {}).get(key) if isinstance(absolute, dict) else None
+            setattr(values, key, _existing_path(source.parent, value, stored))
     return settings
+
+
+def _existing_path(folder: Path, stored: str, absolute: Any) -> str:
+    """The path a session names: ``stored`` (relative to the session's ``folder``) where
+    that file exists, else the ``absolute`` copy where that one does, else ``stored``'s (so
+    the loader names the file it looked for)."""
+    candidate = Path(stored) if Path(stored).is_absolute() else (folder / stored).resolve()
+    if not _exists(candidate) and isinstance(absolute, str) and Path(absolute).is_absolute() \
+            and _exists(Path(absolute)):
+        return absolute
+    return str(candidate)
+
+
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except (OSError, ValueError):  # an over-long name, a NUL: not a file that exists
+        return False

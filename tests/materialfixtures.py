@@ -150,3 +150,42 @@ def write_two_material_obj(folder: Path, first: np.ndarray, second: np.ndarray,
     path = folder / f"{name}.obj"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+#: A GIMP gradient of two flat segments: tone 0.3 below N.L = 0.5, 0.9 above.
+TWO_TONE_GGR = b"""GIMP Gradient
+Name: two tones
+2
+0.0 0.25 0.5 0.3 0.3 0.3 1.0 0.3 0.3 0.3 1.0 0 0 0 0
+0.5 0.75 1.0 0.9 0.9 0.9 1.0 0.9 0.9 0.9 1.0 0 0 0 0
+"""
+
+
+def write_sphere_halves(path: Path, materials: tuple[str, str], rings: int, segments: int,
+                        uvs: bool) -> Path:
+    """A UV sphere of radius 1 as OBJ: faces at x < 0 in ``materials[0]``, at x > 0 in
+    ``materials[1]`` (the MTL, ``path`` with ``.mtl``, is the caller's), with normals and,
+    with ``uvs``, texture coordinates."""
+    lines = [f"mtllib {path.stem}.mtl"]
+    for i in range(rings + 1):
+        theta = np.pi * i / rings
+        for j in range(segments + 1):
+            phi = 2 * np.pi * j / segments
+            x, y, z = np.sin(theta) * np.sin(phi), np.cos(theta), np.sin(theta) * np.cos(phi)
+            lines += [f"v {x:.6f} {y:.6f} {z:.6f}", f"vn {x:.6f} {y:.6f} {z:.6f}"]
+            if uvs:
+                lines.append(f"vt {j / segments:.6f} {1 - i / rings:.6f}")
+    faces: dict[str, list[str]] = {name: [] for name in materials}
+    corner = "{0}/{0}/{0}" if uvs else "{0}//{0}"
+    for i in range(rings):
+        for j in range(segments):
+            a, b = i * (segments + 1) + j + 1, i * (segments + 1) + j + 2
+            c, d = a + segments + 1, b + segments + 1
+            side = materials[1] if j < segments // 2 else materials[0]  # sin(phi) > 0: x > 0
+            for tri in ((a, c, d), (a, d, b)):
+                if len(set(tri)) == 3:
+                    faces[side].append("f " + " ".join(corner.format(k) for k in tri))
+    for name, rows in faces.items():
+        lines += [f"usemtl {name}", *rows]
+    path.write_text("\n".join(lines) + "\n")
+    return path

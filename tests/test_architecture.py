@@ -94,7 +94,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_graph_sees_imports_inside_functions_and_under_type_checking() -> None:
     graph, _ = _graph()
-    assert "celviewer.core.shading.ggr" in graph["celviewer.cli"]  # inside a function
+    assert "celviewer.core.shading.ggr" in graph["celviewer.look"]  # inside a function
     assert "celviewer.core.meshdata" in graph["celviewer.core.render.renderer"]  # TYPE_CHECKING
 
 

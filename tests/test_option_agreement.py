@@ -21,7 +21,8 @@ from typing import Any
 import pytest
 
 from celviewer.app.option_widgets import apply_gui_value
-from celviewer.cli import build_render_parser, resolve_settings
+from celviewer.cli_render import build_render_parser
+from celviewer.cli_settings import resolve_settings
 from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.options import (
     MAX_TEXELS,

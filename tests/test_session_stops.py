@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from celviewer.cli import build_render_parser, resolve_settings
+from celviewer.cli_render import build_render_parser
+from celviewer.cli_settings import resolve_settings
 from celviewer.core.errors import CelviewerError
 from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import set_stops

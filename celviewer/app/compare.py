@@ -1,14 +1,16 @@
 """The Compare view: the current look beside a saved one, split at a movable line or side
-by side, both seen through the current camera on the current mesh.
+by side, both of the current scene (mesh, camera, lights, view options).
 
-A look is everything but the camera, the mesh and the export options (a saved look's
-texture and crease angle need the mesh loaded again, so the loaded mesh is used). The
-two pictures are rendered offscreen, put together on the CPU (two reads and one upload
-of the viewport's pixels, a few milliseconds) and copied into the scene framebuffer.
+A look is what the options with the ``look`` role hold (``celviewer.options``: what a look
+file carries), so Swap exchanges exactly that, and what the saved side shows is the saved
+look on the current scene. The two pictures are rendered offscreen, put together on the
+CPU (two reads and one upload of the viewport's pixels, a few milliseconds) and copied into
+the scene framebuffer.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
 import moderngl
@@ -16,7 +18,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from celviewer.core.render.offscreen import OffscreenTarget
-from celviewer.options import Settings
+from celviewer.options import Settings, apply_role_data, role_data
 
 if TYPE_CHECKING:
     from celviewer.app.actions import Actions
@@ -29,12 +31,19 @@ DIVIDER = (255, 255, 255, 255)
 
 
 def saved_look_seen_now(saved: Settings, current: Settings) -> Settings:
-    """``saved``'s look through ``current``'s camera, on the current mesh."""
-    look = saved.copy()
-    look.camera = current.copy().camera
-    look.mesh = current.copy().mesh
-    look.export = current.copy().export
-    return look
+    """``saved``'s look on ``current``'s scene: its mesh, camera, lights and view."""
+    return apply_role_data(current, role_data(saved, "look"), "look", check=False)
+
+
+def swap_looks(state: UiState) -> None:
+    """Edit the saved look; the current one is kept for comparing."""
+    assert state.compare_saved is not None
+    current = state.settings.copy()
+    swapped = saved_look_seen_now(state.compare_saved, state.settings)
+    for section in dataclasses.fields(Settings):  # in place: the window holds the settings
+        setattr(state.settings, section.name, getattr(swapped, section.name))
+    state.compare_saved = current
+    state.ramp_replaced()
 
 
 def compose(current: np.ndarray, saved: np.ndarray, mode: str, split: float) -> np.ndarray:
@@ -120,14 +129,8 @@ def draw_compare_section(state: UiState, actions: Actions) -> None:
         imgui.text_disabled("save a look, change it, and compare the two here")
         return
     imgui.same_line()
-    if imgui.button("Swap"):  # edit the saved look; the current one is kept for comparing
-        current = state.settings.copy()
-        swapped = saved_look_seen_now(state.compare_saved, state.settings)
-        for section in ("shading", "ramp", "outline", "view"):
-            setattr(state.settings, section, getattr(swapped, section))
-        state.settings.lights = swapped.lights
-        state.compare_saved = current
-        state.ramp_replaced()
+    if imgui.button("Swap"):
+        swap_looks(state)
     for k, mode in enumerate(MODES):
         if k:
             imgui.same_line()

@@ -13,14 +13,11 @@ from celviewer.app import files
 from celviewer.app.option_widgets import apply_gui_value, colour_option, slider_option
 from celviewer.app.widgets import tooltip
 from celviewer.look import LOOK_PRESETS
+from celviewer.options import spec
 
 if TYPE_CHECKING:
     from celviewer.app.actions import Actions
     from celviewer.app.state import UiState
-
-#: The shade colour the checkbox starts from: UniVRM MToon's default _ShadeColor.
-DEFAULT_SHADE_COLOUR = (0.97, 0.81, 0.86, 1.0)
-
 
 def _refused(state: UiState, problem: str | None) -> None:
     if problem:
@@ -73,7 +70,7 @@ def draw_shade_colour(state: UiState) -> None:
     tooltip("MToon's shade colour: dark bands take it, the brightest band the lit colour")
     if changed:
         _refused(state, apply_gui_value(settings, "shading.shade_color",
-                                        DEFAULT_SHADE_COLOUR if on else None))
+                                        spec("shading.shade_color").start if on else None))
     if settings.shading.shade_color is not None:
         imgui.same_line()
         _refused(state, colour_option(settings, "shading.shade_color", "##shade"))

@@ -1,10 +1,12 @@
 """The Materials section: each material of the mesh (name, colour swatch, texture thumbnail)
-and the artist's overrides for it (ramp, shade colour, outline colour and width, lines).
+and its look: every per-material option (``celviewer.options.material_options``), each
+shown as the material draws with it, with a widget derived from its declaration.
 
-Overrides live in ``settings.materials`` by material name (``MaterialOverride``), so they
-are saved in sessions and apply again when the same file (or another with the same names)
-is opened. Every value is checked by the declaration of the global setting it overrides
-(``core.render.materials.override_spec``).
+A material's look lives in ``settings.materials`` by material name (``MaterialLook``), so it
+is saved in sessions and looks and applies again when the same file (or another with the
+same names) is opened. An option the material does not set shows the scene's value, dimmed;
+editing it makes it the material's own, and "inherit" hands it back to the scene. Every
+value is checked by the option's own declaration.
 """
 
 from __future__ import annotations
@@ -14,9 +16,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.app.widgets import tooltip
+from celviewer.app.option_widgets import MaterialEdit, declared_option
+from celviewer.app.widgets import last_rect, tooltip
 from celviewer.core.meshdata import Material
-from celviewer.core.render.materials import material_override, override_spec
+from celviewer.options import material_options, section_label, split_name
 
 if TYPE_CHECKING:
     import moderngl
@@ -79,9 +82,9 @@ def draw_materials_section(state: UiState, actions: Actions) -> None:
         imgui.push_id(f"material{index}")
         _material_row(state, mesh, material)
         imgui.pop_id()
-    stale = [o.name for o in state.settings.materials if o.name not in names]
+    stale = [name for name in state.settings.materials if name not in names]
     if stale:
-        imgui.text_disabled(f"Overrides kept for materials not in this mesh: {', '.join(stale)}")
+        imgui.text_disabled(f"Looks kept for materials not in this mesh: {', '.join(stale)}")
 
 
 def _material_row(state: UiState, mesh: object, material: Material) -> None:
@@ -101,73 +104,89 @@ def _material_row(state: UiState, mesh: object, material: Material) -> None:
     if material.alpha_mode == "MASK":
         details[0] += f" {material.alpha_cutoff:g}"
     details.append("double-sided" if material.double_sided else "single-sided")
+    own = len(state.settings.materials.get(material.name) or ())
+    if own:
+        details.append(f"{own} setting{'s' if own > 1 else ''} of its own")
     imgui.text_disabled(", ".join(details))
     imgui.end_group()
-    if imgui.tree_node("Overrides"):
-        _overrides(state, material.name)
+    if imgui.tree_node("Look"):
+        draw_material_look(state, material.name)
         imgui.tree_pop()
 
 
-def _set(state: UiState, name: str, key: str, value: Any) -> None:
-    """Set one override field if its declaration accepts the value; else say why."""
-    problem = None if value is None or value == [] else override_spec(key).problem(value)
+def _refused(state: UiState, problem: str | None) -> None:
     if problem:
-        state.messages.error(f"{name}: {key} {problem}.")
+        state.messages.error(f"{problem}.")
+
+
+def _inherit_button(state: UiState, edit: MaterialEdit, names: tuple[str, ...],
+                    key: str) -> None:
+    """After a row the material sets: the button that gives it back to the scene."""
+    if not any(edit.owns(name) for name in names):
         return
-    override = material_override(state.settings, name, create=True)
-    setattr(override, key, value)
-
-
-def _overrides(state: UiState, name: str) -> None:
-    from celviewer.core.shading.ramp import preset_names, ramp_from_spec
-
-    override = material_override(state.settings, name)
-    ramp = override.ramp if override is not None and override.ramp_texels else ""
-    items = [_GLOBAL, *preset_names()]
-    current = items.index(ramp) if ramp in items else (0 if not ramp else -1)
-    label = ramp or _GLOBAL
-    if imgui.begin_combo("Ramp", label if current != -1 else ramp):
-        for position, item in enumerate(items):
-            if imgui.selectable(item, position == current)[0]:
-                if item == _GLOBAL:
-                    _set(state, name, "ramp", "")
-                    _set(state, name, "ramp_texels", [])
-                else:
-                    _set(state, name, "ramp_texels", ramp_from_spec(item).to_settings())
-                    _set(state, name, "ramp", item)
-        imgui.end_combo()
-    tooltip("The ramp this material is shaded with, or the global one")
-    for key, text in (("shade_color", "Shade colour"), ("outline_color", "Outline colour")):
-        value = getattr(override, key) if override is not None else None
-        on, checked = imgui.checkbox(f"##{key}", value is not None)
-        if on:
-            default = (0.3, 0.3, 0.45, 1.0) if key == "shade_color" else \
-                tuple(state.settings.outline.color)
-            _set(state, name, key, default if checked else None)
-            value = default if checked else None
-        imgui.same_line()
-        if value is None:
-            imgui.text_disabled(f"{text} (global)")
-        else:
-            changed, new = imgui.color_edit4(text, list(value),
-                                             imgui.ColorEditFlags_.no_inputs)
-            if changed:
-                _set(state, name, key, tuple(round(float(c), 4) for c in new))
-    width = override.outline_width if override is not None else None
-    on, checked = imgui.checkbox("##outline_width", width is not None)
-    if on:
-        width = float(state.settings.outline.width) if checked else None
-        _set(state, name, "outline_width", width)
     imgui.same_line()
-    if width is None:
-        imgui.text_disabled("Outline width (global)")
-    else:
-        low, high = override_spec("outline_width").gui_range
-        changed, new = imgui.slider_float("Outline width", float(width), low, high, "%.1f px")
-        if changed:
-            _set(state, name, "outline_width", round(float(new), 2))
-    casts = override.casts_lines if override is not None else True
-    changed, new = imgui.checkbox("Casts lines", casts)
-    if changed:
-        _set(state, name, "casts_lines", bool(new))
-    tooltip("Whether this material draws outlines")
+    clicked = imgui.small_button(f"inherit##{key}")
+    state.material_rects[f"{edit.material}/{key}/inherit"] = last_rect()
+    if clicked:
+        for name in names:
+            edit.inherit(name)
+    tooltip("Take the scene's value again")
+
+
+def draw_material_look(state: UiState, material: str) -> None:
+    """Every per-material option of ``material``: the ramp, then each section's options."""
+    edit = MaterialEdit(state.settings, material)
+    _ramp_row(state, edit)
+    section = None
+    for name in material_options():
+        group, key = split_name(name)
+        if group == "ramp":
+            continue
+        if group != section:
+            section = group
+            imgui.separator_text(group)
+        inherited = not edit.owns(name)
+        if inherited:
+            imgui.push_style_color(imgui.Col_.text, imgui.get_style_color_vec4(
+                imgui.Col_.text_disabled))
+        _refused(state, declared_option(edit, name, f"{key.replace('_', ' ')}##{name}"))
+        state.material_rects[f"{material}/{name}"] = last_rect()
+        if inherited:
+            imgui.pop_style_color()
+        tooltip(f"{section_label(group)}: {'the scene' if inherited else 'this material'}'s "
+                f"{key.replace('_', ' ')}")
+        _inherit_button(state, edit, (name,), name)
+
+
+#: The ramp choices beside the presets.
+SCENE_RAMP = "(the scene's ramp)"
+EDITED_RAMP = "the ramp being edited"
+
+
+def _ramp_row(state: UiState, edit: MaterialEdit) -> None:
+    """The material's ramp: the scene's, a preset, a copy of the ramp being edited, or a
+    ramp file of any type."""
+    from celviewer.core.shading.ramp import preset_names
+    from celviewer.look import set_material_ramp
+
+    own = edit.owns("ramp.texels")
+    label = edit.value("ramp.source") if own else SCENE_RAMP
+    if imgui.begin_combo("ramp", label):
+        for item in (SCENE_RAMP, EDITED_RAMP, *preset_names()):
+            if imgui.selectable(item, item == label)[0]:
+                if item == SCENE_RAMP:
+                    edit.inherit("ramp.source")
+                elif item == EDITED_RAMP:
+                    set_material_ramp(state.settings, edit.material, state.settings.ramp)
+                else:
+                    _refused(state, edit.set("ramp.source", item))
+        imgui.end_combo()
+    tooltip("The ramp this material is shaded with: the scene's, a preset, a copy of the "
+            "ramp in the editor, or a file")
+    _inherit_button(state, edit, ("ramp.source",), "ramp")
+    path = state.fields.material_ramp
+    if path.draw(("Load",), False) == "Load":
+        _refused(state, edit.set("ramp.source", path.path))
+    if own and edit.value("ramp.stops"):
+        _refused(state, declared_option(edit, "ramp.interpolation", "interpolation##ramp"))
+

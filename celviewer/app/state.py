@@ -38,6 +38,9 @@ class PathFields:
     look: PathField = field(default_factory=lambda: PathField("look", "look.json"))
     screenshot_folder: PathField = field(default_factory=lambda: PathField(
         "screenshot_folder", "folder"))
+    #: A ramp file for the material whose look is open (app/materials_panel.py).
+    material_ramp: PathField = field(default_factory=lambda: PathField(
+        "material_ramp", "ramp file for this material (.png .txt .json .ggr)"))
 
 
 @dataclass(eq=False)
@@ -86,6 +89,9 @@ class UiState:
     shown_tab: str | None = None
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
+    #: Where each Materials-panel widget was last drawn, by "material/option" (and
+    #: "material/option/inherit" for its inherit button), for the tests.
+    material_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
     thumbnails: Callable[[object, object], int | None] | None = None
 

@@ -6,44 +6,46 @@ viewport drag is active ("settled"), it hands the current snapshot to
 one undo step. So a whole ramp stroke, a light drag or a slider drag is one
 step, and every widget is covered without extra code.
 
-The camera, the mesh file and the export options are not part of a snapshot:
-moving the view or opening a file is not something to undo.
+A snapshot holds the options with the ``undo`` role (``celviewer.options``): not the
+camera, the mesh file or the export options, since moving the view or opening a file is not
+something to undo. An undo label names the sections that changed, by the words each section
+declares ("ramp edit").
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from celviewer.options import Settings, from_dict, to_dict
+from celviewer.options import (
+    Settings,
+    apply_role_data,
+    role_data,
+    section_label,
+    sections_with,
+)
 
 #: The sections of the settings tree that undo covers.
-UNDOABLE_SECTIONS = ("shading", "ramp", "lights", "outline", "highlight", "rim", "lines",
-                     "smoothing", "view", "materials")
+UNDOABLE_SECTIONS = sections_with("undo")
 
 Snapshot = dict[str, Any]
 
-_SECTION_NAMES = {"shading": "shading", "ramp": "ramp edit", "lights": "light edit",
-                  "outline": "outline", "highlight": "highlight", "rim": "rim", "lines": "lines",
-                  "smoothing": "normal smoothing",
-                  "view": "view options", "materials": "material overrides"}
-
 
 def take_snapshot(settings: Settings) -> Snapshot:
-    """A JSON-like copy of the undoable sections."""
-    data = to_dict(settings)
-    return {name: data[name] for name in UNDOABLE_SECTIONS}
+    """A JSON-like copy of the undoable options."""
+    return role_data(settings, "undo")
 
 
 def restore_snapshot(settings: Settings, snapshot: Snapshot) -> None:
-    """Put a snapshot's sections back into ``settings`` (the rest stays as it is)."""
-    restored = from_dict(snapshot)
+    """Put a snapshot's options back into ``settings`` (the rest stays as it is)."""
+    restored = apply_role_data(settings, snapshot, "undo", check=False)
     for name in UNDOABLE_SECTIONS:
         setattr(settings, name, getattr(restored, name))
 
 
 def describe_change(before: Snapshot, after: Snapshot) -> str:
     """A few words naming what differs, for "Undo ramp edit"-style labels."""
-    changed = [_SECTION_NAMES[name] for name in UNDOABLE_SECTIONS if before[name] != after[name]]
+    changed = [section_label(name) for name in UNDOABLE_SECTIONS
+               if before.get(name) != after.get(name)]
     return " and ".join(changed) if changed else "nothing"
 
 

@@ -90,11 +90,11 @@ def load_for_render(job: Job) -> RenderMesh:
 
 
 def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
-    """A warning for each material override that names no material of the mesh."""
+    """A warning for each material look that names no material of the mesh."""
     names = [material.name for material in mesh.source.materials]
-    return [f"{mesh.name}: has no material {override.name!r} (it has "
-            f"{', '.join(repr(n) for n in names) or 'none'}), so its overrides do nothing."
-            for override in settings.materials if override.name not in names]
+    return [f"{mesh.name}: has no material {name!r} (it has "
+            f"{', '.join(repr(n) for n in names) or 'none'}), so its look does nothing."
+            for name in settings.materials if name not in names]
 
 
 def run_job(job: Job, ctx: moderngl.Context | None = None,

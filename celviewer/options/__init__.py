@@ -12,9 +12,14 @@ plus its use in the renderer.
 This module imports nothing from celviewer: ``core`` builds on it, and the session
 files, the CLI and the app build on ``core``.
 
-The package: ``declare`` (how a field is declared), ``tree`` (the dataclasses) and ``table``
-(the declaration table, plain-data conversion and the validator). Its modules import
-nothing from celviewer outside this package."""
+Each option also declares its roles (``Role``: in the look, per material, undoable, in
+sessions), by default its section's; look files, undo, Compare's Swap, sessions, the CLI's
+per-material keys and the Materials panel derive what they carry from them (``roles``).
+
+The package: ``declare`` (how a field is declared), ``tree`` (the dataclasses), ``table``
+(the declaration table, plain-data conversion and the validator), ``roles`` (what each role
+carries) and ``materials`` (per-material looks and ``material_settings``). Its modules
+import nothing from celviewer outside this package."""
 
 from __future__ import annotations
 
@@ -26,6 +31,7 @@ from celviewer.options.declare import (
     MAX_LIGHTS,
     MAX_TEXELS,
     MIN_TEXELS,
+    ROLES,
     UNIT_RANGE,
     Bounds,
     Color3,
@@ -39,6 +45,8 @@ from celviewer.options.declare import (
     Projection,
     RampInterpolation,
     RampStop,
+    Role,
+    Section,
     ShadingMode,
     Spec,
     UpAxis,
@@ -53,22 +61,45 @@ from celviewer.options.declare import (
     parse_size,
     parse_stops,
     range_problem,
+    section,
     size_problem,
     stops_problem,
     texels_problem,
     text_problem,
     vector_problem,
 )
+from celviewer.options.materials import (
+    ALIASES as MATERIAL_ALIASES,
+)
+from celviewer.options.materials import (
+    material_options,
+    material_path,
+    material_settings,
+)
+from celviewer.options.roles import (
+    apply_role_data,
+    options_with,
+    role_data,
+    roles_of,
+    section_declaration,
+    section_label,
+    sections_with,
+)
 from celviewer.options.table import (
     LIGHT_SPECS,
     SPECS,
     CliOption,
+    assignments,
     cli_options,
     convert,
     dotted,
     from_dict,
     get_path,
+    keyed,
     light_problem,
+    material_value,
+    not_per_material,
+    per_material_problem,
     set_checked,
     set_path,
     settings_problem,
@@ -83,7 +114,7 @@ from celviewer.options.tree import (
     HighlightSettings,
     Light,
     LinesSettings,
-    MaterialOverride,
+    MaterialLook,
     MeshSettings,
     OutlineSettings,
     RampSettings,
@@ -99,11 +130,13 @@ __all__ = [
     "COORDINATE_RANGE",
     "LIGHT_SPECS",
     "LINE_TYPES",
+    "MATERIAL_ALIASES",
     "MAX_COORDINATE",
     "MAX_IMAGE_SIDE",
     "MAX_LIGHTS",
     "MAX_TEXELS",
     "MIN_TEXELS",
+    "ROLES",
     "SPECS",
     "UNIT_RANGE",
     "Bounds",
@@ -119,7 +152,7 @@ __all__ = [
     "LightKind",
     "LightingPath",
     "LinesSettings",
-    "MaterialOverride",
+    "MaterialLook",
     "MeshSettings",
     "OptionError",
     "OutlineMethod",
@@ -129,6 +162,8 @@ __all__ = [
     "RampSettings",
     "RampStop",
     "RimSettings",
+    "Role",
+    "Section",
     "Settings",
     "ShadingMode",
     "ShadingSettings",
@@ -138,8 +173,10 @@ __all__ = [
     "Vec3",
     "ViewSettings",
     "WindowAntialias",
+    "apply_role_data",
     "article_stops",
     "article_texels",
+    "assignments",
     "cli_options",
     "colour_problem",
     "convert",
@@ -147,12 +184,26 @@ __all__ = [
     "floats_from_text",
     "from_dict",
     "get_path",
+    "keyed",
     "light_problem",
+    "material_options",
+    "material_path",
+    "material_settings",
+    "material_value",
+    "not_per_material",
     "opt",
+    "options_with",
     "parse_color",
     "parse_size",
     "parse_stops",
+    "per_material_problem",
     "range_problem",
+    "role_data",
+    "roles_of",
+    "section",
+    "section_declaration",
+    "section_label",
+    "sections_with",
     "set_checked",
     "set_path",
     "settings_problem",

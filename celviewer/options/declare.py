@@ -4,9 +4,9 @@ composite values, and the parsers of command-line text."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 Vec3 = tuple[float, float, float]
 
@@ -74,6 +74,17 @@ MAX_TEXELS = 256
 #: The article's ramp (2.2.1): 1x16 texels in three tones, as ``(length, grey)`` runs. The
 #: default ramp and ``core.ramp``'s "article" preset are both built from it.
 ARTICLE_RAMP_RUNS: tuple[tuple[int, float], ...] = ((4, 0.2), (6, 0.5), (6, 1.0))
+
+
+#: What an option takes part in, declared with it (``Spec.roles``):
+#: ``look``: carried by look files and by Compare's Swap (what "the look" is);
+#: ``material``: may be set per material (a ``MaterialLook`` may hold it);
+#: ``undo``: an edit of it is an undo step;
+#: ``session``: stored in session files.
+Role = Literal["look", "material", "undo", "session"]
+
+
+ROLES: tuple[Role, ...] = ("look", "material", "undo", "session")
 
 
 class OptionError(ValueError):
@@ -191,6 +202,19 @@ class Spec:
     #: The check of a composite value: ``check(value, valid)``.
     check: Callable[[Any, Any], str | None] | None = None
     hint: Any = None
+    #: The option's roles (``Role``); where a declaration gives none, its section's
+    #: (``Section.roles``), filled in when the table is built.
+    roles: frozenset[Role] | None = None
+    #: The on/off option that a 0 of this one turns off (a width whose 0 means "off"): see
+    #: ``options.table.assignments``.
+    switch: str | None = None
+    #: A file's path: sessions store it relative to themselves and absolute.
+    file: bool = False
+    #: For an option whose None means "as another option": that option ("outline.color"
+    #: for a line type's colour).
+    follows: str | None = None
+    #: For an option whose None means "off": the value a widget switching it on starts from.
+    start: Any = None
 
     @property
     def valid_range(self) -> tuple[float, float]:
@@ -233,13 +257,38 @@ class Spec:
         return None
 
 
-def opt(default: Any = None, *, factory: Callable[[], Any] | None = None, **declaration: Any) \
-        -> Any:
-    """A dataclass field with its declaration (see ``Spec``) in the metadata."""
-    metadata = {"spec": Spec(default=factory() if factory else default, **declaration)}
+def opt(default: Any = None, *, factory: Callable[[], Any] | None = None,
+        roles: Iterable[Role] | None = None, **declaration: Any) -> Any:
+    """A dataclass field with its declaration (see ``Spec``) in the metadata; ``roles``
+    replace its section's."""
+    declared = Spec(default=factory() if factory else default,
+                    roles=None if roles is None else frozenset(roles), **declaration)
+    metadata = {"spec": declared}
     if factory is not None:
         return field(default_factory=factory, metadata=metadata)
     return field(default=default, metadata=metadata)
+
+
+@dataclass(frozen=True)
+class Section:
+    """What a settings section declares for all its options: ``label`` names an edit of it
+    ("Undo ramp edit"), ``roles`` are its options' roles where they give none."""
+
+    label: str
+    roles: frozenset[Role]
+
+
+SectionType = TypeVar("SectionType", bound=type)
+
+
+def section(label: str, roles: Iterable[Role]) -> Callable[[SectionType], SectionType]:
+    """Declares a settings dataclass's ``Section`` (as its ``SECTION`` attribute)."""
+
+    def declare(cls: SectionType) -> SectionType:
+        cls.SECTION = Section(label, frozenset(roles))  # type: ignore[attr-defined]
+        return cls
+
+    return declare
 
 
 def floats_from_text(text: str, count: int, what: str) -> tuple[float, ...]:

@@ -4,6 +4,8 @@ the tree as plain data, and the validator every entry point shares."""
 from __future__ import annotations
 
 import dataclasses
+import functools
+import json
 import types
 import typing
 from collections.abc import Callable
@@ -13,10 +15,12 @@ from typing import Any, Literal
 from celviewer.options.declare import (
     MAX_LIGHTS,
     OptionError,
+    Section,
     Spec,
 )
 from celviewer.options.tree import (
     Light,
+    MaterialLook,
     Settings,
 )
 
@@ -35,19 +39,31 @@ def light_problem(light: Light) -> tuple[str, str] | None:
     return None
 
 
+@functools.cache
 def _hints(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
 
+def section_of(cls: type) -> Section:
+    """The ``Section`` a settings dataclass declares (``options.declare.section``)."""
+    declared = getattr(cls, "SECTION", None)
+    if not isinstance(declared, Section):
+        raise TypeError(f"{cls.__name__} declares no section: decorate it with section()")
+    return declared
+
+
 def _collect(cls: type, prefix: str) -> dict[str, Spec]:
-    """The declarations of ``cls``'s fields; a ``Literal`` type declares the choices."""
+    """The declarations of ``cls``'s fields, with their section's roles where they declare
+    none; a ``Literal`` type declares the choices."""
     hints = _hints(cls)
+    roles = section_of(cls).roles
     specs = {}
     for f in dataclasses.fields(cls):
         if "spec" not in f.metadata:
             raise TypeError(f"{cls.__name__}.{f.name} has no declaration: define it with opt()")
-        declared = dataclasses.replace(f.metadata["spec"], name=prefix + f.name,
-                                       hint=hints[f.name])
+        own = f.metadata["spec"]
+        declared = dataclasses.replace(own, name=prefix + f.name, hint=hints[f.name],
+                                       roles=roles if own.roles is None else own.roles)
         if declared.choices is None and typing.get_origin(declared.hint) is Literal:
             declared = dataclasses.replace(declared, choices=typing.get_args(declared.hint))
         specs[declared.name] = declared
@@ -120,9 +136,14 @@ def get_path(settings: Settings, path: tuple[str, ...]) -> Any:
 
 
 def to_dict(obj: Any) -> Any:
-    """A JSON-ready copy of a settings object (tuples become lists)."""
+    """A JSON-ready copy of a settings object (tuples become lists; a material look nested
+    like the tree, ``{"rim": {"width": 0.2}}``)."""
+    if isinstance(obj, MaterialLook):
+        return to_dict(obj.sections())
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         return {f.name: to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, dict):
+        return {key: to_dict(value) for key, value in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [to_dict(v) for v in obj]
     return obj
@@ -143,10 +164,17 @@ def convert(value: Any, hint: Any, where: str) -> Any:
         if not isinstance(value, str):
             raise OptionError(f"{where} must be a string, got {value!r:.60}")
         return value
+    if hint is MaterialLook:
+        return material_look_from_data(value, where)
     if dataclasses.is_dataclass(hint):
         if not isinstance(value, dict):
             raise OptionError(f"{where} must be an object, got {type(value).__name__}")
         return _from_mapping(hint, value, where)
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise OptionError(f"{where} must be an object, got {type(value).__name__}")
+        return {key: convert(item, args[1], f"{where}{keyed(key)}")
+                for key, item in value.items()}
     if origin is tuple:
         if not isinstance(value, (list, tuple)) or len(value) != len(args):
             raise OptionError(f"{where} must be a list of {len(args)} values, got "
@@ -201,6 +229,24 @@ def dotted(path: tuple[str, ...]) -> str:
     return ".".join(path).replace(".[", "[")
 
 
+def keyed(key: str) -> str:
+    """A dictionary key as a path part: ``materials["skin"]``."""
+    return "[" + json.dumps(key, ensure_ascii=False) + "]"
+
+
+def assignments(name: str, value: Any) -> list[tuple[str, Any]]:
+    """What giving ``name`` the value ``value`` from a flag or a per-material key sets. The
+    one place where "width 0 means off" is written: for an option with a ``switch``
+    (``outline.width``), 0 turns the switch off and keeps the width, and another value sets
+    the width and turns the switch on."""
+    switch = spec(name).switch
+    if switch is None:
+        return [(name, value)]
+    if value == 0:
+        return [(switch, False)]
+    return [(name, value), (switch, True)]
+
+
 def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
     """The first value that is of the right type but unusable (a 0 degree field of view, a
     ramp of one texel, a colour component of 5), as ``(field path, problem)``; None if all is
@@ -218,10 +264,12 @@ def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:
         found = light_problem(light)
         if found:
             return ("lights", f"[{index}]", found[0]), found[1]
-    overrides = ((("materials", f"[{i}]", f.name), f.metadata["like"], getattr(o, f.name))
-                 for i, o in enumerate(settings.materials) for f in dataclasses.fields(o))
-    return next(((path, problem) for path, like, value in overrides if value not in (None, [])
-                 and (problem := SPECS[like].problem(value))), None)
+    for material, look in settings.materials.items():
+        for name, value in look.values.items():
+            problem = SPECS[name].problem(value)
+            if problem:
+                return ("materials", keyed(material), *split_name(name)), problem
+    return None
 
 
 def set_checked(settings: Settings, name: str, value: Any, index: int | None = None) -> str | None:
@@ -250,3 +298,66 @@ def set_checked(settings: Settings, name: str, value: Any, index: int | None = N
         return f"{where} {problem}"
     set_path(settings, path, converted)
     return None
+
+
+# --- per-material values ---------------------------------------------------------------
+
+
+def not_per_material(shown: str, plural: bool = False) -> str:
+    """The sentence refusing a scene option per material ("lights cannot be set per
+    material: they belong to the scene"); ``shown`` is how the user named it."""
+    return (f"{shown} cannot be set per material: "
+            f"{'they belong' if plural else 'it belongs'} to the scene")
+
+
+def per_material_problem(name: str) -> str | None:
+    """Why option ``name`` cannot be set per material, or None."""
+    declared = SPECS.get(name)
+    if declared is None:
+        return f"there is no option {name!r}"
+    if declared.roles is not None and "material" in declared.roles:
+        return None
+    section = split_name(name)[0]
+    if section == "lights":
+        return not_per_material("lights", plural=True)
+    return not_per_material(name)
+
+
+def material_value(name: str, value: Any, where: str | None = None) -> Any:
+    """``value`` converted to option ``name``'s type and checked by its declaration, for a
+    material look; ``OptionError`` naming ``where`` (default: the option) if it is refused."""
+    problem = per_material_problem(name)
+    if problem:
+        raise OptionError(problem)
+    declared = SPECS[name]
+    shown = where or name
+    converted = convert(value, declared.hint, shown)
+    problem = declared.problem(converted)
+    if problem:
+        raise OptionError(f"{shown} {problem}")
+    return converted
+
+
+def material_look_from_data(data: Any, where: str) -> MaterialLook:
+    """A material look from its plain data (``{"rim": {"width": 0.2}}``), each value
+    converted and checked; ``OptionError`` naming the path from ``where``."""
+    if not isinstance(data, dict):
+        raise OptionError(f"{where} must be an object, got {type(data).__name__}")
+    look = MaterialLook()
+    for section, values in data.items():
+        if not isinstance(values, dict):
+            raise OptionError(f"{where}.{section} must be an object, got "
+                              f"{type(values).__name__}")
+        for key, value in values.items():
+            name = f"{section}.{key}"
+            if name not in SPECS:
+                raise OptionError(f"{where} has unknown key {name!r:.60}")
+            problem = per_material_problem(name)
+            if problem:
+                raise OptionError(f"{where}: {problem}")
+            look.values[name] = material_value(name, value, f"{where}.{name}")
+    return look
+
+
+#: ``MaterialLook.set`` checks with this (the tree cannot import the table built from it).
+MaterialLook.check = material_value

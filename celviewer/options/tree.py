@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from celviewer.options.declare import (
     COORDINATE_RANGE,
@@ -22,6 +23,8 @@ from celviewer.options.declare import (
     Projection,
     RampInterpolation,
     RampStop,
+    Role,
+    Section,
     ShadingMode,
     UpAxis,
     Vec3,
@@ -34,6 +37,7 @@ from celviewer.options.declare import (
     parse_size,
     parse_stops,
     range_problem,
+    section,
     size_problem,
     stops_problem,
     texels_problem,
@@ -41,7 +45,18 @@ from celviewer.options.declare import (
     vector_problem,
 )
 
+#: Roles of the look's options: in look files and Compare's Swap, undoable, in sessions.
+LOOK: tuple[Role, ...] = ("look", "undo", "session")
+#: ... and per material too.
+MATERIAL_LOOK: tuple[Role, ...] = ("look", "material", "undo", "session")
+#: The scene's options the window edits: undoable, in sessions, not in a look.
+SCENE: tuple[Role, ...] = ("undo", "session")
+#: Stored in sessions only: the mesh, the camera and the export options (moving the view or
+#: opening a file is not something to undo).
+STORED: tuple[Role, ...] = ("session",)
 
+
+@section("light edit", SCENE)
 @dataclass
 class Light:
     """A directional light (``vector`` toward it) or a positional light at ``vector`` reaching
@@ -52,14 +67,15 @@ class Light:
                        valid=COORDINATE_RANGE, gui=(-20.0, 20.0))
     radius: float = opt(2.0, valid=(0.0, MAX_COORDINATE), gui=(0.02, 50.0))
     enabled: bool = opt(True)
-    color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=UNIT_RANGE)
-    intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0))
+    color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=UNIT_RANGE, roles=LOOK)
+    intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0), roles=LOOK)
 
 
+@section("mesh", STORED)
 @dataclass
 class MeshSettings:
-    path: str | None = opt(None, check=text_problem)
-    texture: str | None = opt(None, cli="--texture", metavar="FILE", check=text_problem,
+    path: str | None = opt(None, check=text_problem, file=True)
+    texture: str | None = opt(None, cli="--texture", metavar="FILE", check=text_problem, file=True,
                               help="base-colour texture for a mesh with UVs but no material")
     crease_angle: float = opt(60.0, cli="--crease-angle", metavar="DEG", valid=(-360.0, 360.0),
                               gui=(0.0, 180.0), unit="degrees",
@@ -67,13 +83,15 @@ class MeshSettings:
     up: UpAxis = opt("+y", cli="--up", help="the model's up axis; +z stands a Z-up mesh upright")
 
 
+@section("shading", MATERIAL_LOOK)
 @dataclass
 class ShadingSettings:
-    mode: ShadingMode = opt("cel", cli="--mode",
+    # The mode is not in a look (a textured mode needs a textured mesh) but a material's own.
+    mode: ShadingMode = opt("cel", cli="--mode", roles=("material", "undo", "session"),
                             help="flat: unlit; cel: bands of the ramp; textured: texture in bands")
-    lighting: LightingPath = opt("pixel", cli="--lighting",
+    lighting: LightingPath = opt("pixel", cli="--lighting", roles=SCENE,  # a speed choice
                                  help="evaluate N.L per pixel, or per vertex as the article does")
-    combine: CombineMode = opt("max", cli="--combine",
+    combine: CombineMode = opt("max", cli="--combine", roles=LOOK,
                                help="several lights: max, the brightest wins, or sum, banded once")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
                              metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
@@ -82,13 +100,15 @@ class ShadingSettings:
                                unit="pixels",
                                help="anti-alias band edges over this many pixels "
                                     "(0: hard edges, as in the article)")
+    # the switch starts from UniVRM MToon's default _ShadeColor
     shade_color: Color4 | None = opt(None, cli="--shade-color", metavar="COLOR", valid=UNIT_RANGE,
-        parse=parse_color,
+        parse=parse_color, start=(0.97, 0.81, 0.86, 1.0),
         check=lambda value, valid: None if value is None else colour_problem(value, valid),
         help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour, "
              "also over a session's or a look's)")
 
 
+@section("ramp edit", MATERIAL_LOOK)
 @dataclass
 class RampSettings:
     """The sharp lighting map: ``texels`` as RGB triples in [0, 1], what the shader samples.
@@ -108,27 +128,30 @@ class RampSettings:
                                                 "rule: the stop at or below), linear or ease")
 
 
+@section("outline", MATERIAL_LOOK)
 @dataclass
 class OutlineSettings:
     enabled: bool = opt(True)
     width: float = opt(3.0, cli="--outline", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
-                       unit="pixels",
+                       unit="pixels", switch="outline.enabled",
                        help="outline thickness in pixels at the silhouette (0 turns it off)")
     color: Color4 = opt((0.0, 0.0, 0.0, 1.0), cli="--outline-color", parse=parse_color,
                         metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
                         help="outline colour")
-    method: OutlineMethod = opt("silhouette", cli="--outline-method",
+    # How the outline is drawn is the scene's: one method for the whole mesh.
+    method: OutlineMethod = opt("silhouette", cli="--outline-method", roles=LOOK,
                                 gui_choices=("backface", "silhouette", "hull"),
                                 help="silhouette: edges between front- and back-facing triangles; "
                                      "backface: the back faces' thick wireframe (the article's "
                                      "trick); hull: an inverted, enlarged copy of the mesh")
-    hull_units: HullUnits = opt("screen", cli="--hull-units",
+    hull_units: HullUnits = opt("screen", cli="--hull-units", roles=LOOK,
                                 help="inverted hull width in screen pixels or world units")
-    hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",
+    hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS", roles=LOOK,
                                   valid=(0.0, 10.0), gui=(0.0, 0.1),
                                   help="inverted hull width in unit-sphere units")
 
 
+@section("view options", SCENE)
 @dataclass
 class ViewSettings:
     background: Color4 = opt((0.7, 0.7, 0.7, 1.0), cli="--background", parse=parse_color,
@@ -155,6 +178,7 @@ class ViewSettings:
     window_aa: WindowAntialias = opt("analytic")
 
 
+@section("camera", STORED)
 @dataclass
 class CameraSettings:
     """An orbit camera around ``target``; azimuth 0, elevation 0 looks from +Z."""
@@ -170,6 +194,7 @@ class CameraSettings:
                                  help="camera projection")
 
 
+@section("export", STORED)
 @dataclass
 class ExportSettings:
     size: tuple[int, int] = opt((800, 600), cli="--size", parse=parse_size, metavar="WxH",
@@ -191,31 +216,38 @@ def _line_fields(kind: str) -> list[tuple[str, Any, Any]]:
     unless_none = lambda check: lambda v, b: None if v is None else check(v, b)  # noqa: E731
     return [(kind, bool, opt(kind == "boundary")), (f"{kind}_color", Color4 | None, opt(
         None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=UNIT_RANGE,
-        check=unless_none(colour_problem), help=f"colour of {kind} lines (default: outline's)")),
+        check=unless_none(colour_problem), follows="outline.color",
+        help=f"colour of {kind} lines (default: outline's)")),
         (f"{kind}_width", float | None, opt(
             None, cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
             unit="pixels", check=unless_none(lambda v, b: range_problem(v, *b, "pixels")),
-            help=f"width of {kind} lines (default: outline's)"))]
+            follows="outline.width", help=f"width of {kind} lines (default: outline's)"))]
 
 
 LinesSettings = dataclasses.make_dataclass("LinesSettings", [
     *(declared for kind in LINE_TYPES for declared in _line_fields(kind)),
     ("crease_angle", float, opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
      valid=(0.0, 180.0), help="crease lines where faces meet at more than this angle")),
+    # one reference for the whole picture: the scene's
     ("reference_height", float, opt(0.0, cli="--outline-reference-height", metavar="H", gui=(
-        0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)), unit="pixels", help="line widths are "
-        "pixels at an image H pixels tall, scaled to its height (0: exact)"))])
+        0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)), unit="pixels", roles=LOOK,
+        help="line widths are pixels at an image H pixels tall, scaled to its height "
+             "(0: exact)"))])
+section("lines", MATERIAL_LOOK)(LinesSettings)
 
 
-SmoothingSettings = dataclasses.make_dataclass("SmoothingSettings", [("normals", int, opt(
-    0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth "
-    "shading normals N times (0: off)"))])
+# The smoothed normals are the mesh's, shared by every material.
+SmoothingSettings = section("normal smoothing", LOOK)(dataclasses.make_dataclass(
+    "SmoothingSettings", [("normals", int, opt(
+        0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth "
+        "shading normals N times (0: off)"))]))
 
 
 # made classes belong to this module, so settings pickle into worker processes
 LinesSettings.__module__ = SmoothingSettings.__module__ = __name__
 
 
+@section("highlight", MATERIAL_LOOK)
 @dataclass
 class HighlightSettings:
     size: float = opt(0.0, cli="--highlight", metavar="SIZE", valid=(0.0, 1.0), gui=(0.0, 0.2),
@@ -226,6 +258,7 @@ class HighlightSettings:
                           unit="pixels", help="soften the highlight's edge over PX pixels")
 
 
+@section("rim", MATERIAL_LOOK)
 @dataclass
 class RimSettings:
     width: float = opt(0.0, cli="--rim", metavar="WIDTH", valid=(0.0, 1.0), gui=(0.0, 0.6),
@@ -238,17 +271,65 @@ class RimSettings:
                            help="0: the rim shows all round; 1: only where a light reaches")
 
 
-@dataclass
-class MaterialOverride:
-    """One material's look, by name; None or [] keeps the global setting, checked like it."""
+class MaterialLook:
+    """One material's look: the values of the options it sets, by dotted name ("rim.width",
+    "ramp.stops"); every other option inherits the scene's. Only options with the
+    ``material`` role may be set: ``set`` refuses another with ``OptionError`` ("lights
+    cannot be set per material: they belong to the scene") and a value its declaration
+    refuses with the declaration's sentence. ``options.material_settings`` resolves a
+    material's whole look.
 
-    name: str = field(default="", metadata={"like": "ramp.source"})
-    ramp: str = field(default="", metadata={"like": "ramp.source"})  # ramp_texels holds it
-    ramp_texels: list[Color3] = field(default_factory=list, metadata={"like": "ramp.texels"})
-    shade_color: Color4 | None = field(default=None, metadata={"like": "shading.shade_color"})
-    outline_color: Color4 | None = field(default=None, metadata={"like": "outline.color"})
-    outline_width: float | None = field(default=None, metadata={"like": "outline.width"})
-    casts_lines: bool = field(default=True, metadata={"like": "outline.enabled"})
+    The checks are the declarations' (``options.table.material_value``), installed here by
+    the table, which is built from this tree."""
+
+    __slots__ = ("values",)
+    check: ClassVar[Callable[[str, Any], Any]]
+
+    def __init__(self, values: Mapping[str, Any] | None = None) -> None:
+        self.values: dict[str, Any] = {}
+        for name, value in (values or {}).items():
+            self.set(name, value)
+
+    def set(self, name: str, value: Any) -> None:
+        """Set option ``name`` for this material, converted and checked as a session's value
+        is (``OptionError`` with the sentence; the look is then unchanged)."""
+        self.values[name] = MaterialLook.check(name, value)
+
+    def unset(self, name: str) -> None:
+        """Inherit the scene's ``name`` again."""
+        self.values.pop(name, None)
+
+    def get(self, name: str, default: Any = None) -> Any:
+        return self.values.get(name, default)
+
+    def sections(self) -> dict[str, dict[str, Any]]:
+        """The values by settings section: ``{"rim": {"width": 0.2}}``."""
+        grouped: dict[str, dict[str, Any]] = {}
+        for name, value in self.values.items():
+            section_name, key = name.split(".")
+            grouped.setdefault(section_name, {})[key] = value
+        return grouped
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.values
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.values)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, MaterialLook) and other.values == self.values
+
+    def __repr__(self) -> str:
+        return f"MaterialLook({self.values!r})"
+
+    def __getstate__(self) -> dict[str, Any]:
+        return self.values
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.values = state
 
 
 @dataclass
@@ -265,7 +346,9 @@ class Settings:
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
-    materials: list[MaterialOverride] = field(default_factory=list)  # by material name
+    #: Each material's look by the name its file gives; travels whole with the look.
+    materials: dict[str, MaterialLook] = field(
+        default_factory=dict, metadata={"section": Section("material looks", frozenset(LOOK))})
 
     def copy(self) -> Settings:
         # a deep copy is what a round trip through plain data gives, without leaving the tree

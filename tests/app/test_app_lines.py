@@ -14,7 +14,8 @@ from celviewer.app.derived import DerivedWork
 from celviewer.app.lines_panel import draw_lines_section
 from celviewer.app.panels import _SECTIONS
 from celviewer.app.undo import UndoHistory, describe_change, restore_snapshot, take_snapshot
-from celviewer.cli import build_render_parser, resolve_settings
+from celviewer.cli_render import build_render_parser
+from celviewer.cli_settings import resolve_settings
 from celviewer.core.geometry import build_render_mesh
 from celviewer.core.geometry.lines import missing, ready_edges
 from celviewer.core.geometry.smoothing import ready_normals

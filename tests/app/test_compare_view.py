@@ -1,5 +1,5 @@
 """The window's Compare view: the current look left of the split line and the saved one
-right of it (or the two side by side), through the same camera, on real pixels."""
+right of it (or the two side by side), of the same scene, on real pixels."""
 
 from __future__ import annotations
 
@@ -25,12 +25,14 @@ def test_compose_split_and_side_by_side():
     assert compose(a, b, "side by side", 0.5).shape == (4, 20, 4)
 
 
-def test_the_saved_look_keeps_the_current_camera():
+def test_the_saved_look_is_seen_on_the_current_scene():
     saved, current = Settings(), Settings()
-    saved.shading.mode = "flat"
+    saved.rim.width = 0.2
+    saved.shading.mode = "flat"  # the scene's, not the look's
     current.camera.azimuth = 40.0
     look = saved_look_seen_now(saved, current)
-    assert look.shading.mode == "flat" and look.camera.azimuth == 40.0
+    assert look.rim.width == 0.2 and look.camera.azimuth == 40.0
+    assert look.shading.mode == "cel"
 
 
 @pytest.mark.parametrize("mode", ["split", "side by side"])

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from celviewer.app.actions import apply_settings_action
-from celviewer.cli import DEFAULT_SCENE
+from celviewer.cli_settings import DEFAULT_SCENE
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
 from celviewer.session import load_session

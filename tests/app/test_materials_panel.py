@@ -1,5 +1,6 @@
-"""The Materials section draws each material and edits overrides through their
-declarations, without a window; thumbnails are GL textures the ImGui renderer can draw."""
+"""The Materials section draws each material and edits every per-material option of its look
+through the option's declaration, headless ImGui driven by real mouse events; thumbnails are
+GL textures the ImGui renderer can draw."""
 
 from __future__ import annotations
 
@@ -7,12 +8,14 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
+from imgui_bundle import imgui
 from materialfixtures import Quad, checker, solid, write_glb
 
 from celviewer.app import materials_panel
+from celviewer.app.option_widgets import MaterialEdit
+from celviewer.app.state import PathFields
 from celviewer.core.io import load_mesh
-from celviewer.core.render.materials import material_override
-from celviewer.options import MaterialOverride, Settings, to_dict
+from celviewer.options import MaterialLook, Settings, material_options, to_dict
 
 
 class Messages:
@@ -32,32 +35,80 @@ def two_materials(tmp_path: Path):
 
 def _state(mesh, settings: Settings | None = None, thumbnails=None) -> SimpleNamespace:
     return SimpleNamespace(settings=settings or Settings(), mesh=mesh, messages=Messages(),
-                           thumbnails=thumbnails)
+                           thumbnails=thumbnails, fields=PathFields(), material_rects={})
 
 
 def test_section_draws_every_material_and_changes_nothing(frame, two_materials) -> None:
     state = _state(two_materials)
+    state.settings.materials["lace"] = MaterialLook({"rim.width": 0.2, "ramp.texels": [
+        (0.2, 0.2, 0.2), (1.0, 1.0, 1.0)], "ramp.stops": [], "shading.shade_color": None})
     before = to_dict(state.settings)
     materials_panel.draw_materials_section(state, None)
     for material in two_materials.source.materials:
-        materials_panel._overrides(state, material.name)
+        materials_panel.draw_material_look(state, material.name)
     assert to_dict(state.settings) == before and state.messages.errors == []
+    # a widget for every per-material option but the ramp's (one row: the ramp)
+    assert {key.split("/")[1] for key in state.material_rects if key.count("/") == 1} == \
+        {name for name in material_options() if not name.startswith("ramp.")}
     materials_panel.draw_materials_section(_state(None), None)
 
 
-def test_overrides_go_through_the_declarations(frame, two_materials) -> None:
+def test_edits_go_through_the_declarations(frame, two_materials) -> None:
     state = _state(two_materials)
-    materials_panel._set(state, "skin", "outline_width", 5.0)
-    materials_panel._set(state, "skin", "casts_lines", False)
-    assert state.settings.materials == [MaterialOverride("skin", outline_width=5.0,
-                                                         casts_lines=False)]
-    materials_panel._set(state, "skin", "outline_width", 99.0)
-    assert material_override(state.settings, "skin").outline_width == 5.0
-    assert state.messages.errors == ["skin: outline_width must be between 0 and 64 pixels, "
-                                     "got 99.0."]
-    # an override for a material this mesh does not have is kept, and said
-    state.settings.materials.append(MaterialOverride("hair", casts_lines=False))
+    edit = MaterialEdit(state.settings, "skin")
+    assert edit.set("outline.width", 5.0) is None
+    assert edit.set("outline.enabled", False) is None
+    assert state.settings.materials == {"skin": MaterialLook({"outline.width": 5.0,
+                                                              "outline.enabled": False})}
+    assert edit.set("outline.width", 99.0) == \
+        "skin: outline.width must be between 0 and 64 pixels, got 99.0"
+    assert state.settings.materials["skin"].get("outline.width") == 5.0
+    assert edit.set("ramp.source", "nowhere.ggr").startswith("skin: nowhere.ggr: no such")
+    edit.inherit("outline.width")
+    edit.inherit("outline.enabled")
+    assert state.settings.materials == {}  # nothing of its own left
+    # a look for a material this mesh does not have is kept, and said
+    state.settings.materials["hair"] = MaterialLook({"outline.enabled": False})
     materials_panel.draw_materials_section(state, None)
+
+
+def _click(run, draw, rect, fraction: float = 0.5) -> None:
+    """A real press and release at ``fraction`` of the way across ``rect``."""
+    x, y, width, height = rect
+    io = imgui.get_io()
+    io.add_mouse_pos_event(x + width * fraction, y + height / 2)
+    run(draw)
+    io.add_mouse_button_event(0, True)
+    run(draw)
+    io.add_mouse_button_event(0, False)
+    run(draw)
+    run(draw)
+
+
+def test_mouse_edits_a_materials_look_and_inherit_gives_it_back(window_frames,
+                                                                two_materials) -> None:
+    state = _state(two_materials)
+    state.settings.rim.width = 0.1
+
+    def draw() -> None:
+        imgui.set_next_window_pos(imgui.ImVec2(0, 0))
+        imgui.set_next_window_size(imgui.ImVec2(600, 780))
+        imgui.begin("materials")
+        materials_panel.draw_material_look(state, "skin")
+        imgui.end()
+
+    for _ in range(3):
+        window_frames(draw)
+    _click(window_frames, draw, state.material_rects["skin/outline.enabled"], 0.05)
+    assert state.settings.materials["skin"].values == {"outline.enabled": False}
+    _click(window_frames, draw, state.material_rects["skin/rim.width"], 0.3)
+    skin = state.settings.materials["skin"]
+    assert 0.05 < skin.get("rim.width") < 0.3 and state.settings.rim.width == 0.1
+    _click(window_frames, draw, state.material_rects["skin/shading.shade_color"], 0.05)
+    assert skin.get("shading.shade_color") == (0.97, 0.81, 0.86, 1.0)  # its declared start
+    _click(window_frames, draw, state.material_rects["skin/rim.width/inherit"])
+    assert "rim.width" not in state.settings.materials["skin"]
+    assert state.messages.errors == []
 
 
 def test_thumbnails_are_registered_and_freed(two_materials) -> None:

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from celviewer.cli import build_render_parser, main, resolve_settings
+from celviewer.cli import main
+from celviewer.cli_render import build_render_parser
+from celviewer.cli_settings import resolve_settings
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION, orbit_direction
 from celviewer.core.shading.ramp import preset_names
 

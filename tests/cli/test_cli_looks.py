@@ -97,7 +97,7 @@ def test_a_session_keeps_every_look_term(tmp_path):
     settings.lights = [Light(color=(1.0, 0.5, 0.25), intensity=0.75)]
     settings.rim.light_mix = 0.5
     save_session(settings, tmp_path / "s.json")
-    assert json.loads((tmp_path / "s.json").read_text())["version"] == 2
+    assert json.loads((tmp_path / "s.json").read_text())["version"] == 3
     assert to_dict(load_session(tmp_path / "s.json")) == to_dict(settings)
 
 

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from celviewer.cli import build_render_parser, main, resolve_settings
+from celviewer.cli import main
+from celviewer.cli_render import build_render_parser
+from celviewer.cli_settings import resolve_settings
 from celviewer.options import Settings
 from celviewer.session import save_session
 

@@ -22,7 +22,7 @@ from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
-from celviewer.options import LINE_TYPES, Color4, Settings
+from celviewer.options import LINE_TYPES, Color4, Settings, material_settings
 
 #: Shader files of the line program.
 LINE_SHADERS = ("outline.vert", "lines.geom", "outline.frag")
@@ -97,8 +97,11 @@ def silhouette_draws_boundary(settings: Settings) -> bool:
 
 
 def silent_materials(mesh: RenderMesh, settings: Settings) -> frozenset[str]:
-    """The names of the mesh's materials whose override turns "casts lines" off."""
-    names = {o.name for o in settings.materials if not o.casts_lines}
+    """The names of the mesh's materials whose look draws no line type (one set for every
+    line type: a material's own line types are not drawn one by one yet)."""
+    names = {name for name in settings.materials
+             if not any(getattr(material_settings(settings, name).lines, kind)
+                        for kind in LINE_TYPES)}
     if not names:
         return frozenset()
     return frozenset(material.name for material, _, _ in mesh.source.spans()

@@ -29,7 +29,7 @@ from celviewer.core.shading.lights import (
     vertex_terms,
     vertex_view_terms,
 )
-from celviewer.options import Color4, MaterialOverride, Settings
+from celviewer.options import Color4, Settings
 
 
 @dataclass(frozen=True)
@@ -47,15 +47,15 @@ class LookTerms:
 
     @classmethod
     def of(cls, settings: Settings, packed: PackedLights,
-           override: MaterialOverride | None = None) -> LookTerms:
-        """The terms of a frame; ``override``: the drawn material's, whose shade colour
-        counts like the global one."""
+           material: Settings | None = None) -> LookTerms:
+        """The terms of a frame; ``material``: the drawn material's look
+        (``options.material_settings``), whose shade colour counts like the global one."""
         highlight = float(settings.highlight.size) > 0.0
         rim = float(settings.rim.width) > 0.0
         soft = (highlight and settings.highlight.softness > 0) or \
             (rim and settings.rim.softness > 0)
         return cls(light_colors=packed.tinted,
-                   shade_color=shade_color(settings, override) is not None,
+                   shade_color=shade_color(settings, material) is not None,
                    highlight=highlight, rim=rim, soft_edges=soft,
                    eye_position=(highlight or rim)
                    and settings.camera.projection == "perspective")
@@ -95,19 +95,17 @@ def eye_uniform(settings: Settings, eye: np.ndarray) -> tuple[float, float, floa
     return (float(eye[0]), float(eye[1]), float(eye[2]), 1.0)
 
 
-def shade_color(settings: Settings, override: MaterialOverride | None) -> Color4 | None:
-    """The shade colour a material draws with: its override's, else the global one."""
-    if override is not None and override.shade_color is not None:
-        return override.shade_color
-    return settings.shading.shade_color
+def shade_color(settings: Settings, material: Settings | None) -> Color4 | None:
+    """The shade colour a material draws with: its look's (``material``), else the scene's."""
+    return (material or settings).shading.shade_color
 
 
 def write_look_uniforms(program: moderngl.Program, settings: Settings, terms: LookTerms,
-                        eye: np.ndarray, override: MaterialOverride | None = None) -> None:
-    """The per-frame uniforms of the terms ``terms`` compiled in (``override``: the drawn
-    material's)."""
+                        eye: np.ndarray, material: Settings | None = None) -> None:
+    """The per-frame uniforms of the terms ``terms`` compiled in (``material``: the drawn
+    material's look)."""
     if terms.shade_color:
-        _set(program, "u_shade_color", tuple(shade_color(settings, override) or (0, 0, 0, 1)))
+        _set(program, "u_shade_color", tuple(shade_color(settings, material) or (0, 0, 0, 1)))
     if terms.highlight:
         highlight = settings.highlight
         _set(program, "u_highlight_color", tuple(highlight.color))

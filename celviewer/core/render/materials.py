@@ -14,7 +14,6 @@ material, and the outline is drawn after every fill: see the README's "Materials
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -24,7 +23,7 @@ import numpy as np
 
 from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
-from celviewer.options import SPECS, MaterialOverride, Settings, Spec
+from celviewer.options import Color3, Settings, material_settings
 
 
 @dataclass
@@ -54,12 +53,13 @@ class MaterialResources:
         self._white: moderngl.Texture | None = None
         self.masked_programs: dict[str, moderngl.Program] = {}
 
-    def ramp(self, override: MaterialOverride | None,
+    def ramp(self, texels: list[Color3] | None,
              global_ramp: moderngl.Texture) -> moderngl.Texture:
-        """The ramp texture of a pass: the global one, or the material's own."""
-        if override is None or not override.ramp_texels:
+        """The ramp texture of a pass: the global one (``texels`` None), or the material's
+        own."""
+        if not texels:
             return global_ramp
-        data = np.ascontiguousarray(override.ramp_texels, dtype="f4").reshape(-1, 3)
+        data = np.ascontiguousarray(texels, dtype="f4").reshape(-1, 3)
         key = data.tobytes()
         texture = self._ramps.get(key)
         if texture is None:
@@ -176,36 +176,7 @@ def pass_order(passes: list[MaterialPass], eye: np.ndarray) -> list[MaterialPass
     return solid + blended
 
 
-#: The fields of an override the CLI and the panel set (``name`` is the key, ``ramp_texels``
-#: follows ``ramp``).
-OVERRIDE_KEYS = ("ramp", "shade_color", "outline_color", "outline_width", "casts_lines")
-
-
-def override_spec(key: str) -> Spec:
-    """The declaration that checks an override field: the global setting's it overrides."""
-    found = {f.name: f.metadata["like"] for f in dataclasses.fields(MaterialOverride)}
-    return SPECS[found[key]]
-
-
-def material_override(settings: Settings, name: str, create: bool = False) \
-        -> MaterialOverride | None:
-    """The override of material ``name`` (made and added when ``create``)."""
-    for override in settings.materials:
-        if override.name == name:
-            return override
-    if not create:
-        return None
-    override = MaterialOverride(name=name)
-    settings.materials.append(override)
-    return override
-
-
-def overrides_by_name(settings: Settings) -> dict[str, MaterialOverride]:
-    return {override.name: override for override in settings.materials}
-
-
 def write_material_uniforms(program: moderngl.Program, material: Material,
-                            override: MaterialOverride | None,
                             vertex_colors: bool = False) -> None:
     """The uniforms of ``shaders/material.glsl`` for one pass; ``vertex_colors``: the
     mesh's colours are the file's own (else the materials' colours spread on vertices)."""
@@ -224,30 +195,24 @@ def write_material_uniforms(program: moderngl.Program, material: Material,
 
 def plain(passes: list[MaterialPass], settings: Settings) -> bool:
     """Whether the outline can be drawn in one draw for the whole mesh: no material masks
-    holes, and no override changes the outline of one material."""
+    holes, and no material's look changes its outline."""
     if any(p.alpha_texture and p.material.alpha_mode == "MASK" for p in passes):
         return False
     names = {p.material.name for p in passes}
-    return not any(o.name in names and (not o.casts_lines or o.outline_color is not None
-                                        or o.outline_width is not None)
-                   for o in settings.materials)
+    return not any(name in names and material_settings(settings, name).outline != settings.outline
+                   for name in settings.materials)
 
 
 def outline_runs(passes: list[MaterialPass], settings: Settings) \
         -> list[tuple[int, int, tuple[float, ...], float, MaterialPass | None]]:
     """``(first face, face count, colour, width, masked)`` of each material that draws
     outlines; ``masked`` is the pass of a MASK material with a texture (else None)."""
-    overrides = overrides_by_name(settings)
     runs = []
     for material_pass in passes:
-        override = overrides.get(material_pass.material.name)
-        color, width = tuple(settings.outline.color), float(settings.outline.width)
-        if override is not None:
-            if not override.casts_lines:
-                continue
-            color = tuple(override.outline_color) if override.outline_color else color
-            width = float(override.outline_width) if override.outline_width is not None \
-                else width
+        outline = material_settings(settings, material_pass.material.name).outline
+        if not outline.enabled:
+            continue
+        color, width = tuple(outline.color), float(outline.width)
         masked = material_pass if (material_pass.alpha_texture
                                    and material_pass.material.alpha_mode == "MASK") else None
         runs.append((material_pass.first, material_pass.count, color, width, masked))
@@ -273,7 +238,7 @@ def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, k
             vao = ctx.vertex_array(program, content, index_buffer=buffers.outline_index,
                                    index_element_size=4)
         buffers.outline_vaos[key] = vao
-    write_material_uniforms(program, material_pass.material, None)
+    write_material_uniforms(program, material_pass.material)
     if "u_texture" in program:
         program["u_texture"].value = 0
     assert material_pass.texture is not None

@@ -37,7 +37,6 @@ from celviewer.core.render.materials import (
     MaterialPass,
     MaterialResources,
     apply_sampler,
-    overrides_by_name,
     pass_order,
     upload_passes,
     write_material_uniforms,
@@ -54,7 +53,7 @@ from celviewer.core.shading.lights import (
     vertex_shade,
     vertex_terms,
 )
-from celviewer.options import MaterialOverride, Settings
+from celviewer.options import Settings, material_settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
@@ -411,7 +410,7 @@ class Renderer:
 
     def _variant(self, settings: Settings, packed: PackedLights,
                  material: MaterialPass | None = None,
-                 override: MaterialOverride | None = None) -> MeshVariant:
+                 look: Settings | None = None) -> MeshVariant:
         shading = settings.shading
         buffers = self._buffers
         mode = shading.mode
@@ -424,7 +423,7 @@ class Renderer:
             mode, per_vertex=shading.lighting == "vertex", vertex_color=vertex_color,
             band_softness=float(shading.band_softness) > 0.0, packed=packed,
             combine_sum=shading.combine == "sum",
-            look=LookTerms.of(settings, packed, override),
+            look=LookTerms.of(settings, packed, look),
             alpha=material.material.alpha_mode if material is not None else "OPAQUE",
             alpha_texture=material is not None and material.alpha_texture)
 
@@ -576,14 +575,14 @@ class Renderer:
         self.set_ramp_texels(np.asarray(settings.ramp.texels, dtype="f4"))
         packed = self._sync_lights(settings)
         self._sync_normals(settings)
-        overrides = overrides_by_name(settings)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         single = len(buffers.passes) == 1
         for material_pass in pass_order(buffers.passes, matrices.eye):
             material = material_pass.material
-            override = overrides.get(material.name)
-            variant = self._variant(settings, packed, material_pass, override)
+            # what the renderer draws per material so far: the ramp and the shade colour
+            look = material_settings(settings, material.name)
+            variant = self._variant(settings, packed, material_pass, look)
             program = self._mesh_program(variant)
             if variant.per_vertex:
                 if not variant.look.light_colors:
@@ -596,16 +595,16 @@ class Renderer:
                     write_light_colors(program, packed)
                 self._program_lights[variant] = self._lights_key
             if variant.lit:
-                write_look_uniforms(program, settings, variant.look, matrices.eye, override)
+                write_look_uniforms(program, settings, variant.look, matrices.eye, look)
             program["u_view_projection"].write(view_projection)
             _set(program, "u_base_color", tuple(shading.base_color))
             _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))
-            ramp = self.material_gl.ramp(override, self._ramp_texture)
+            own_ramp = look.ramp.texels if look.ramp.texels != settings.ramp.texels else None
+            ramp = self.material_gl.ramp(own_ramp, self._ramp_texture)
             _set(program, "u_ramp_size", int(ramp.width))
             _set(program, "u_ramp", 0)
             _set(program, "u_texture", 1)
-            write_material_uniforms(program, material, override,
-                                    buffers.mesh.source.vertex_colors)
+            write_material_uniforms(program, material, buffers.mesh.source.vertex_colors)
             ramp.use(0)
             if variant.textured or variant.alpha_texture:
                 if material_pass.texture is not None:

@@ -12,7 +12,7 @@ from materialfixtures import Quad, checker, solid, write_glb, write_two_material
 
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.options import Light, MaterialOverride, Settings
+from celviewer.options import LINE_TYPES, Light, MaterialLook, Settings
 
 from imagecompare import compare_to_baseline
 
@@ -54,12 +54,14 @@ def _settings(**outline) -> Settings:
 
 
 CASES = {
-    "materials-glb-silhouette": ("glb", {"method": "silhouette"}, []),
-    "materials-glb-hull-cel": ("glb", {"method": "hull"}, []),
-    "materials-obj-overrides": ("obj", {"method": "silhouette", "width": 2.0}, [
-        MaterialOverride("left", ramp_texels=[(0.3, 0.3, 0.4), (1.0, 1.0, 1.0)],
-                         outline_color=(0.9, 0.1, 0.6, 1.0), outline_width=5.0),
-        MaterialOverride("right", casts_lines=False, shade_color=(0.2, 0.1, 0.5, 1.0))]),
+    "materials-glb-silhouette": ("glb", {"method": "silhouette"}, {}),
+    "materials-glb-hull-cel": ("glb", {"method": "hull"}, {}),
+    "materials-obj-overrides": ("obj", {"method": "silhouette", "width": 2.0}, {
+        "left": MaterialLook({"ramp.texels": [(0.3, 0.3, 0.4), (1.0, 1.0, 1.0)],
+                              "ramp.stops": [], "outline.color": (0.9, 0.1, 0.6, 1.0),
+                              "outline.width": 5.0}),
+        "right": MaterialLook({"outline.enabled": False, "shading.shade_color": (
+            0.2, 0.1, 0.5, 1.0), **{f"lines.{kind}": False for kind in LINE_TYPES}})}),
 }
 
 
@@ -75,7 +77,7 @@ def test_golden_materials(renderer, tmp_path: Path, name: str) -> None:
     settings = _settings(**outline)
     if name.endswith("-cel"):
         settings.shading.mode = "cel"
-    settings.materials = list(overrides)
+    settings.materials = dict(overrides)
     renderer.set_mesh(mesh)
     image = render_image(settings, None, SIZE, renderer=renderer)
     compare_to_baseline(name, image)

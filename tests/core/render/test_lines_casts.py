@@ -1,4 +1,4 @@
-"""A material whose override turns "casts lines" off draws none of its crease, material or
+"""A material whose look turns every line type off draws none of its crease, material or
 intersection lines; the other materials' lines stay."""
 
 from __future__ import annotations
@@ -7,11 +7,12 @@ import numpy as np
 import trimesh
 from test_lines import draw, line_settings, make_mesh, quad_strip, red
 
-from celviewer.options import MaterialOverride
+from celviewer.options import LINE_TYPES, MaterialLook
 
 
 def silence(settings, *names):
-    settings.materials = [MaterialOverride(name=name, casts_lines=False) for name in names]
+    settings.materials = {name: MaterialLook({f"lines.{kind}": False for kind in LINE_TYPES})
+                          for name in names}
     return settings
 
 

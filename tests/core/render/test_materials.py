@@ -11,7 +11,10 @@ from materialfixtures import Quad, checker, solid, write_glb, write_two_material
 from test_render_spec import BACKGROUND, draw, sphere_settings
 
 from celviewer.core.io import load_mesh
-from celviewer.options import MaterialOverride
+from celviewer.options import LINE_TYPES, MaterialLook
+
+#: What a material's "casts lines: no" was: no outline and no line type.
+SILENT = {"outline.enabled": False, **{f"lines.{kind}": False for kind in LINE_TYPES}}
 
 WHITE_RAMP = [(1.0, 1.0, 1.0)] * 4
 RED, GREEN = (255, 0, 0, 255), (0, 255, 0, 255)
@@ -163,9 +166,9 @@ def test_material_overrides_outline_colour_width_and_lines(renderer, tmp_path: P
     settings.outline.width = 3.0
     left, right = halves(draw(renderer, mesh, settings))
     assert colour_share(left, (0, 0, 0)) > 0.01 and colour_share(right, (0, 0, 0)) > 0.01
-    settings.materials = [MaterialOverride("left", casts_lines=False),
-                          MaterialOverride("right", outline_color=(1.0, 1.0, 1.0, 1.0),
-                                           outline_width=6.0)]
+    settings.materials = {"left": MaterialLook(SILENT),
+                          "right": MaterialLook({"outline.color": (1.0, 1.0, 1.0, 1.0),
+                                                 "outline.width": 6.0})}
     left, right = halves(draw(renderer, mesh, settings))
     assert colour_share(left, (0, 0, 0)) == 0
     assert colour_share(right, (255, 255, 255)) > 2 * 0.01
@@ -175,9 +178,9 @@ def test_material_ramp_and_shade_colour_overrides(renderer, tmp_path: Path) -> N
     mesh = load_mesh(write_two_material_obj(tmp_path, solid((255, 255, 255, 255)),
                                             solid((255, 255, 255, 255))))
     settings = flat_settings()
-    settings.materials = [MaterialOverride("left", ramp_texels=[(0.5, 0.5, 0.5)] * 4),
-                          MaterialOverride("right", ramp_texels=[(0.0, 0.0, 0.0)] * 4,
-                                           shade_color=(0.0, 0.0, 1.0, 1.0))]
+    settings.materials = {"left": MaterialLook({"ramp.texels": [(0.5, 0.5, 0.5)] * 4}),
+                          "right": MaterialLook({"ramp.texels": [(0.0, 0.0, 0.0)] * 4,
+                                                 "shading.shade_color": (0.0, 0.0, 1.0, 1.0)})}
     left, right = halves(draw(renderer, mesh, settings))
     assert colour_share(left, (128, 128, 128), tolerance=2) > 0.2
     # tone 0 with a blue shade colour: the shaded side is the shade colour

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from materialfixtures import TWO_TONE_GGR
 from test_render_spec import draw, sphere_settings, surface_under_pixels
 from test_render_spec import sphere as sphere
 
@@ -17,13 +18,6 @@ from celviewer.core.shading.stops import apply_loaded, set_stops
 from celviewer.options import Light, Settings
 
 from imagecompare import compare_to_baseline
-
-TWO_FLAT = b"""GIMP Gradient
-Name: two tones
-2
-0.0 0.25 0.5 0.3 0.3 0.3 1.0 0.3 0.3 0.3 1.0 0 0 0 0
-0.5 0.75 1.0 0.9 0.9 0.9 1.0 0.9 0.9 0.9 1.0 0 0 0 0
-"""
 
 STOPS = [(0.0, (48 / 255,) * 3), (0.5, (144 / 255,) * 3), (0.75, (1.0, 1.0, 1.0))]
 
@@ -48,7 +42,7 @@ def test_three_stops_give_exactly_three_tones_at_the_right_n_dot_l(renderer, sph
 
 def test_a_ggr_of_two_flat_segments_gives_two_tones(renderer, sphere, tmp_path: Path):
     path = tmp_path / "two.ggr"
-    path.write_bytes(TWO_FLAT)
+    path.write_bytes(TWO_TONE_GGR)
     settings = sphere_settings()
     apply_loaded(settings.ramp, load_ramp_spec(str(path), 16), str(path))
     image = draw(renderer, sphere, settings)

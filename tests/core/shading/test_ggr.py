@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from materialfixtures import TWO_TONE_GGR
 from PIL import GimpGradientFile, Image
 
 from celviewer.core.errors import RampError
@@ -21,13 +22,6 @@ from celviewer.core.shading.ggr import (
 from celviewer.core.shading.ramp import Ramp, load_ramp
 from celviewer.core.shading.stops import bake
 
-TWO_FLAT = b"""GIMP Gradient
-Name: two tones
-2
-0.0 0.25 0.5 0.3 0.3 0.3 1.0 0.3 0.3 0.3 1.0 0 0 0 0
-0.5 0.75 1.0 0.9 0.9 0.9 1.0 0.9 0.9 0.9 1.0 0 0 0 0
-"""
-
 
 def _one_segment(blend: int, middle: float = 0.3) -> bytes:
     return (f"GIMP Gradient\nName: b{blend}\n1\n0 {middle} 1 0.1 0.2 0.3 1 0.9 0.7 0.5 1 "
@@ -36,7 +30,7 @@ def _one_segment(blend: int, middle: float = 0.3) -> bytes:
 
 def test_two_flat_segments_are_two_constant_stops(tmp_path: Path) -> None:
     path = tmp_path / "two.ggr"
-    path.write_bytes(TWO_FLAT)
+    path.write_bytes(TWO_TONE_GGR)
     loaded = load_ggr(path, 16)
     assert loaded.interpolation == "constant" and len(loaded.stops) == 2
     bands = loaded.ramp.distinct_bands()

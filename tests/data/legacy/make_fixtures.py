@@ -30,6 +30,7 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent.parent))  # tests/, for materialfixtures
 EXPECTED = HERE / "expected"
 #: The pictures' size: small, so the test renders them quickly.
 SIZE = (120, 90)
@@ -48,30 +49,10 @@ def write_mesh() -> None:
     import io
 
     import numpy as np
+    from materialfixtures import write_sphere_halves
     from PIL import Image
 
-    rings, segments = 16, 24
-    lines = ["mtllib sphere.mtl"]
-    for i in range(rings + 1):
-        theta = np.pi * i / rings
-        for j in range(segments + 1):
-            phi = 2 * np.pi * j / segments
-            x, y, z = np.sin(theta) * np.sin(phi), np.cos(theta), np.sin(theta) * np.cos(phi)
-            lines.append(f"v {x:.6f} {y:.6f} {z:.6f}")
-            lines.append(f"vn {x:.6f} {y:.6f} {z:.6f}")
-            lines.append(f"vt {j / segments:.6f} {1 - i / rings:.6f}")
-    faces: dict[str, list[str]] = {"left": [], "right": []}
-    for i in range(rings):
-        for j in range(segments):
-            a, b = i * (segments + 1) + j + 1, i * (segments + 1) + j + 2
-            c, d = a + segments + 1, b + segments + 1
-            side = "right" if j < segments // 2 else "left"  # sin(phi) >= 0: x >= 0
-            for tri in ((a, c, d), (a, d, b)):
-                if len(set(tri)) == 3:
-                    faces[side].append("f " + " ".join(f"{k}/{k}/{k}" for k in tri))
-    for name, rows in faces.items():
-        lines += [f"usemtl {name}", *rows]
-    (HERE / "sphere.obj").write_text("\n".join(lines) + "\n")
+    write_sphere_halves(HERE / "sphere.obj", ("left", "right"), 16, 24, uvs=True)
     (HERE / "sphere.mtl").write_text("newmtl left\nKd 0.9 0.55 0.3\n"
                                      "newmtl right\nKd 1 1 1\nmap_Kd stripes.png\n")
     stripes = np.zeros((8, 8, 4), np.uint8)

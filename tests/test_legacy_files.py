@@ -1,0 +1,48 @@
+"""Older files load and render exactly as the releases that wrote them did: version-1 and
+version-2 sessions and version-1 looks, committed as those releases wrote them, with the
+settings and the pictures those releases made of them (tests/data/legacy/make_fixtures.py).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from celviewer.core.io import load_mesh
+from celviewer.core.render.offscreen import render_image
+from celviewer.options import to_dict
+
+from paths import DATA
+
+LEGACY = DATA / "legacy"
+sys.path.insert(0, str(LEGACY))
+import make_fixtures  # noqa: E402
+
+CASES = list(make_fixtures.CASES)
+
+
+def _expected(name: str) -> dict:
+    return json.loads((LEGACY / "expected" / f"{name}.settings.json").read_text())
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
+    loaded = make_fixtures.relative_paths(to_dict(make_fixtures.load_case(name)))
+    expected = _expected(name)
+    loaded.pop("materials")
+    expected.pop("materials")
+    assert loaded == expected
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_renders_the_pictures_the_release_rendered(renderer, name: str) -> None:
+    renderer.set_mesh(load_mesh(LEGACY / "sphere.obj"))
+    picture = render_image(make_fixtures.load_case(name), None, make_fixtures.SIZE,
+                           renderer=renderer)
+    expected = np.asarray(Image.open(LEGACY / "expected" / f"{name}.png").convert("RGBA"))
+    assert np.array_equal(picture, expected), \
+        f"{np.count_nonzero((picture != expected).any(axis=2))} pixels differ"
