@@ -111,6 +111,8 @@ def step_release() -> None:
     settings.lines.crease = True
     settings.lines.crease_angle = 40.0
     settings.lines.crease_color = (0.1, 0.2, 0.6, 1.0)
+    settings.lines.material = True  # the border between the two: "right" casts no lines
+    settings.lines.material_width = 2.0
     settings.view.msaa = 4
     settings.camera.azimuth, settings.camera.elevation = -25.0, 20.0
     settings.materials = [
