@@ -30,6 +30,7 @@ from typing import Any
 from celviewer.cli_flags import CLEARED, checked, flag_parser, parse_lines, parse_switch
 from celviewer.core.errors import CelviewerError
 from celviewer.options import (
+    CASTS_LINES,
     LINE_TYPES,
     MATERIAL_ALIASES,
     SPECS,
@@ -42,9 +43,6 @@ from celviewer.options import (
     per_material_problem,
 )
 
-#: What ``casts_lines`` (an override key before the one look model) switched: the
-#: material's outline and every line type beside its faces.
-CASTS_LINES = ("outline.enabled", *(f"lines.{kind}" for kind in LINE_TYPES))
 #: The value that takes the scene's again.
 INHERIT = "inherit"
 #: Global flags that are not one option, and what refusing them per material says.
@@ -290,9 +288,9 @@ def _apply_look_file(settings: Settings, material: str, spec_text: str,
                 set_material_option(settings, material, option, value)
     if isinstance(look.get("ramp"), dict):
         from celviewer.look import set_material_ramp
-        from celviewer.options import convert, material_settings
+        from celviewer.options import convert, material_settings, to_dict
 
-        merged = {**vars(material_settings(settings, material).ramp), **look["ramp"]}
+        merged = {**to_dict(material_settings(settings, material).ramp), **look["ramp"]}
         set_material_ramp(settings, material, convert(merged, type(settings.ramp), "ramp"))
     if left_out:
         warnings.append(f"{name}: {', '.join(left_out)} cannot be set per material; "

@@ -23,6 +23,7 @@ give.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import os
 from pathlib import Path
@@ -178,8 +179,8 @@ def set_material_ramp(settings: Settings, material: str, ramp: RampSettings) -> 
     """Give ``material`` its own ramp: every ramp option, so its texels and stops never
     come from two ramps. ``OptionError`` if the ramp is unusable."""
     look = copy.deepcopy(settings.materials.get(material) or MaterialLook())
-    for key, value in vars(ramp).items():
-        look.set(f"ramp.{key}", value)
+    for item in dataclasses.fields(ramp):
+        look.set(f"ramp.{item.name}", getattr(ramp, item.name))
     settings.materials[material] = look
 
 
@@ -202,8 +203,8 @@ def inherit_material_option(settings: Settings, material: str, name: str) -> Non
     look = settings.materials.get(material)
     if look is None:
         return
-    names = [f"ramp.{key}" for key in vars(RampSettings())] if name.startswith("ramp.") \
-        else [name]
+    names = [f"ramp.{item.name}" for item in dataclasses.fields(RampSettings)] \
+        if name.startswith("ramp.") else [name]
     for each in names:
         look.unset(each)
     if not look:

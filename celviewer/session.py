@@ -22,6 +22,7 @@ from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import preset_stops
 from celviewer.core.userfiles import read_versioned_json
 from celviewer.options import (
+    CASTS_LINES,
     MATERIAL_ALIASES,
     SPECS,
     OptionError,
@@ -98,7 +99,8 @@ def _material_look_of_override(override: dict[str, Any], where: str) -> dict[str
     as the material look that draws the same: unset (None, []) keys inherit; texels without
     stops are an explicit texel ramp; ``outline_width`` 0 and ``casts_lines`` false turn the
     material's outline off; another width sets only the width, as it did (the scene's
-    outline switch still decides). The values are checked when the version-3 data is read."""
+    outline switch still decides). ``casts_lines`` false also turns every line type off.
+    The values are checked when the version-3 data is read."""
     unknown = sorted(set(override) - {"name", *MATERIAL_ALIASES})
     if unknown:
         raise OptionError(f"{where} has unknown key {unknown[0]!r:.60}")
@@ -121,7 +123,8 @@ def _material_look_of_override(override: dict[str, Any], where: str) -> dict[str
     if width is not None:
         put(*(("outline.enabled", False) if width == 0 else ("outline.width", width)))
     if override.get("casts_lines", True) is not True:  # false, or refused when read
-        put("outline.enabled", override["casts_lines"])
+        for name in CASTS_LINES:  # no outline and no line along the material
+            put(name, override["casts_lines"])
     return look
 
 

@@ -14,7 +14,7 @@ from PIL import Image
 
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.options import to_dict
+from celviewer.options import LINE_TYPES, material_settings, to_dict
 
 from paths import DATA
 
@@ -36,6 +36,32 @@ def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     loaded.pop("materials")
     expected.pop("materials")
     assert loaded == expected
+
+
+@pytest.mark.parametrize("name", [name for name in CASES if "v2-" in name])
+def test_overrides_become_material_looks_that_mean_the_same(name: str) -> None:
+    """What each of the release's overrides drew with, as it read them (None or [] kept the
+    scene's; an outline width of 0 or "casts lines: no" drew no outline; "casts lines: no"
+    drew no line along the material either), is what the material's look resolves to."""
+    expected = _expected(name)
+    loaded = make_fixtures.load_case(name)
+    assert expected["materials"] and len(loaded.materials) == len(expected["materials"])
+    for override in expected["materials"]:
+        look = material_settings(loaded, override["name"])
+        scene = expected
+        assert to_dict(look.ramp.texels) == (override["ramp_texels"] or scene["ramp"]["texels"])
+        shade = override["shade_color"]
+        assert to_dict(look.shading.shade_color) == (scene["shading"]["shade_color"]
+                                                     if shade is None else shade)
+        assert to_dict(look.outline.color) == (override["outline_color"]
+                                               or scene["outline"]["color"])
+        width = override["outline_width"]
+        assert look.outline.enabled == (override["casts_lines"] and width != 0)
+        if look.outline.enabled and width is not None:
+            assert look.outline.width == width
+        draws_lines = any(getattr(look.lines, kind) for kind in LINE_TYPES)
+        assert draws_lines == (override["casts_lines"] and any(
+            scene["lines"][kind] for kind in LINE_TYPES))
 
 
 @pytest.mark.parametrize("name", CASES)

@@ -72,6 +72,7 @@ from celviewer.options.materials import (
     ALIASES as MATERIAL_ALIASES,
 )
 from celviewer.options.materials import (
+    CASTS_LINES,
     material_options,
     material_path,
     material_settings,
@@ -127,6 +128,7 @@ from celviewer.options.tree import (
 
 __all__ = [
     "ARTICLE_RAMP_RUNS",
+    "CASTS_LINES",
     "COORDINATE_RANGE",
     "LIGHT_SPECS",
     "LINE_TYPES",

@@ -8,7 +8,7 @@ import copy
 import dataclasses
 
 from celviewer.options.table import SPECS, keyed
-from celviewer.options.tree import Settings
+from celviewer.options.tree import LINE_TYPES, Settings
 
 #: The keys of the per-material overrides before the one look model (sessions version 2,
 #: ``--material NAME:key=value``), read as the options they set. ``ramp`` also sets the
@@ -22,6 +22,11 @@ ALIASES: dict[str, str] = {
     "outline_width": "outline.width",
     "casts_lines": "outline.enabled",
 }
+
+
+#: What ``casts_lines`` (an override key before the one look model) switched: the
+#: material's outline and every line type along its faces.
+CASTS_LINES: tuple[str, ...] = ("outline.enabled", *(f"lines.{kind}" for kind in LINE_TYPES))
 
 
 def material_options() -> tuple[str, ...]:
