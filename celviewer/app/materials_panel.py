@@ -136,6 +136,16 @@ def _inherit_button(state: UiState, edit: MaterialEdit, names: tuple[str, ...],
 def draw_material_look(state: UiState, material: str) -> None:
     """Every per-material option of ``material``: the ramp, then each section's options."""
     edit = MaterialEdit(state.settings, material)
+    # room after each widget for its label and the inherit button
+    imgui.push_item_width(imgui.get_content_region_avail().x * 0.5)
+    try:
+        _look_rows(state, edit)
+    finally:
+        imgui.pop_item_width()
+
+
+def _look_rows(state: UiState, edit: MaterialEdit) -> None:
+    material = edit.material
     _ramp_row(state, edit)
     section = None
     for name in material_options():
