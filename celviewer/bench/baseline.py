@@ -14,7 +14,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.render.camera import camera_matrices, gl_bytes
-from celviewer.core.render.renderer import park_framebuffer
+from celviewer.core.render.targets import park_framebuffer
 from celviewer.options import Settings
 
 VERTEX = """

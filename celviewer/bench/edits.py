@@ -19,12 +19,14 @@ from typing import Any
 import moderngl
 import numpy as np
 
-import celviewer.core.render.renderer as renderer_module
+import celviewer.core.render.fill_pass as fill_pass_module
 import celviewer.core.shading.lights as lights_module
 from celviewer.bench.timing import Rounds, frame_seconds, median
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.programs import light_uniforms
 from celviewer.core.render.renderer import Renderer
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights, vertex_shade
 from celviewer.core.shading.stops import bake
 from celviewer.options import Light, Settings
@@ -93,7 +95,7 @@ def _end_to_end(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarg
     """
     framebuffer = target.framebuffer
     step = [0]
-    counters = {name: _CallCounter(renderer_module, name) for name in counted}
+    counters = {name: _CallCounter(fill_pass_module, name) for name in counted}
 
     def edited() -> None:
         step[0] += 1
@@ -167,7 +169,7 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
         program = renderer.mesh_program(settings)
 
         def uniforms(i: int) -> None:
-            renderer_module.write_light_uniforms(program, pack_lights([lights[i % 2]]))
+            set_uniforms(program, light_uniforms(pack_lights([lights[i % 2]]), colours=False))
 
         direct = _direct(ctx, uniforms, repeats)
 

@@ -27,15 +27,12 @@ from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.glsl import shader_source
 from celviewer.core.render.offscreen import OffscreenTarget
-from celviewer.core.render.renderer import (
-    MeshVariant,
-    Renderer,
-    mesh_shader_sources,
-    park_framebuffer,
-    shader_source,
-    write_light_uniforms,
-)
+from celviewer.core.render.programs import MeshVariant, light_uniforms, mesh_shader_sources
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.render.targets import park_framebuffer
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights
 from celviewer.options import Settings
 
@@ -131,7 +128,7 @@ class ProbeFrame:
 
     def _draw_ramp_array(self, settings: Settings, view_projection: bytes) -> None:
         program = self.special
-        write_light_uniforms(program, pack_lights(settings.lights[:1]))
+        set_uniforms(program, light_uniforms(pack_lights(settings.lights[:1]), colours=False))
         program["u_view_projection"].write(view_projection)
         program["u_base_color"].value = tuple(settings.shading.base_color)
         texels = np.zeros((256, 3), dtype="f4")

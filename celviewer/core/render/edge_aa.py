@@ -28,6 +28,7 @@ from collections.abc import Iterator
 
 import moderngl
 
+from celviewer.core.render.shader_constants import AaPass
 from celviewer.options import Settings
 
 
@@ -37,11 +38,11 @@ def applies(settings: Settings) -> bool:
 
 
 def coverage_passes(ctx: moderngl.Context, target: moderngl.Framebuffer,
-                    enabled: bool) -> Iterator[int]:
+                    enabled: bool) -> Iterator[AaPass]:
     """The values of ``u_aa_pass`` to draw the lines with, with the GL state of each set:
-    ``0`` alone without anti-aliasing, else ``1`` then ``2``."""
+    ``OFF`` alone without anti-aliasing, else ``COVERAGE`` then ``COLOUR``."""
     if not enabled:
-        yield 0
+        yield AaPass.OFF
         return
     ctx.enable(moderngl.BLEND)
     # moderngl applies a framebuffer's colour mask when it is bound (and in clears)
@@ -49,14 +50,14 @@ def coverage_passes(ctx: moderngl.Context, target: moderngl.Framebuffer,
     target.use()
     ctx.blend_equation = moderngl.MIN
     try:
-        yield 1
+        yield AaPass.COVERAGE
         target.color_mask = (True, True, True, True)
         target.use()
         ctx.blend_equation = moderngl.FUNC_ADD
         # colour: mix(picture, line, 1 - alpha); alpha: the line's 1 (nothing left to cover)
         ctx.blend_func = (moderngl.ONE_MINUS_DST_ALPHA, moderngl.DST_ALPHA,
                           moderngl.ONE, moderngl.ZERO)
-        yield 2
+        yield AaPass.COLOUR
     finally:
         target.color_mask = (True, True, True, True)
         target.use()

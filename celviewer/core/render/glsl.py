@@ -15,6 +15,7 @@ from pathlib import Path
 import moderngl
 
 from celviewer.core.errors import RenderError
+from celviewer.core.render.shader_constants import constant_defines
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
@@ -40,13 +41,17 @@ def source_name(number: int) -> str | None:
 
 def expand_includes(text: str, name: str) -> str:
     """Shader text of file ``name`` with its ``#include "file"`` lines replaced by those files,
-    and ``#line`` directives so that every line keeps its own file's number and line."""
+    and ``#line`` directives so that every line keeps its own file's number and line. A file
+    that starts a stage (its ``#version`` line) also gets the shared constants' ``#define``s
+    (``shader_constants.py``)."""
     number = source_number(name)
     lines = text.split("\n")
     out: list[str] = []
     # the #version line must come first; what follows it is line 2 of this file
     first = 1 if lines and lines[0].lstrip().startswith("#version") else 0
     out.extend(lines[:first])
+    if first:
+        out.extend(constant_defines())
     out.append(f"#line {first + 1} {number}")
     for index in range(first, len(lines)):
         match = _INCLUDE.match(lines[index])

@@ -8,6 +8,12 @@ tested against the fill with a small pull toward the camera, so hidden edges sta
 
 Widths follow the image when ``lines.reference_height`` is set: every width (the outline's
 too) is in pixels at an image that many pixels tall, times ``height / reference_height``.
+
+Per material: each line type's switch, width, colour and crease angle come from the look of
+the material beside the edge. An edge between two materials is drawn as the one whose look
+differs from the scene's says (the first face's where both do), so turning a line type on
+for one material draws its borders, and turning it off (or "casts no lines") keeps them
+clean; where neither differs, the scene decides.
 """
 
 from __future__ import annotations
@@ -21,13 +27,15 @@ from celviewer.core.geometry.lines import line_edges, line_faces, ready_edges
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.edge_aa import coverage_passes
+from celviewer.core.render.frame import Frame
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
+from celviewer.core.render.material_looks import outline_drawn
+from celviewer.core.render.shader_constants import line_kind
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.options import LINE_TYPES, Color4, Settings
 
 #: Shader files of the line program.
 LINE_SHADERS = ("outline.vert", "lines.geom", "outline.frag")
-#: The geometry shader's ``u_kind`` of each line type.
-KIND_CODES = {"crease": 0, "material": 1, "boundary": 2, "intersection": 3}
 #: Least depth pull of interior lines toward the camera, in NDC units.
 LINE_DEPTH_BIAS = 4e-4
 #: Boundaries sit outside their face, as the silhouette's quads do, and take its bias.
@@ -80,10 +88,6 @@ def line_style(settings: Settings, kind: str) -> LineStyle:
                      float(outline.width if width is None else width))
 
 
-def enabled_kinds(settings: Settings) -> list[str]:
-    return [kind for kind in LINE_TYPES if getattr(settings.lines, kind)]
-
-
 def silhouette_draws_boundary(settings: Settings) -> bool:
     """Whether the silhouette shader draws the open edges itself, as it always has: when
     boundary lines are on in the outline's own style. Otherwise it leaves them out and the
@@ -92,38 +96,74 @@ def silhouette_draws_boundary(settings: Settings) -> bool:
     if not settings.lines.boundary:
         return False
     style = line_style(settings, "boundary")
-    return (outline.enabled and outline.width > 0 and style.width == float(outline.width)
+    return (outline_drawn(settings) and style.width == float(outline.width)
             and style.colour == tuple(outline.color))
-
-
-def silent_materials(mesh: RenderMesh, settings: Settings) -> frozenset[str]:
-    """The names of the mesh's materials whose override turns "casts lines" off."""
-    names = {o.name for o in settings.materials if not o.casts_lines}
-    if not names:
-        return frozenset()
-    return frozenset(material.name for material, _, _ in mesh.source.spans()
-                     if material.name in names)
-
-
-def silent_faces(mesh: RenderMesh, names: frozenset[str]) -> np.ndarray:
-    """(F,) bool: the faces of materials ``names``."""
-    silent = np.zeros(len(mesh.faces), dtype=bool)
-    for material, first, count in mesh.source.spans():
-        if material.name in names:
-            silent[first:first + count] = True
-    return silent
 
 
 def _boundary_is_outline(settings: Settings) -> bool:
     """Open edges in the outline's own style belong to the outline: off with it, as before
     line types existed."""
-    lines, outline = settings.lines, settings.outline
+    lines = settings.lines
     following = lines.boundary_color is None and lines.boundary_width is None
-    return following and not (outline.enabled and outline.width > 0)
+    return following and not outline_drawn(settings)
+
+
+@dataclass(frozen=True)
+class LineLook:
+    """How one material draws one line type: colour, width (unscaled pixels) and, for
+    creases, the angle."""
+
+    colour: Color4
+    width: float
+    angle: float | None = None
+
+    @classmethod
+    def of(cls, look: Settings, kind: str) -> LineLook | None:
+        """None where ``look`` draws no lines of ``kind``: off, 0 wide, or open edges that the
+        outline draws (or, in its style, leaves out with it)."""
+        if not getattr(look.lines, kind):
+            return None
+        if kind == "boundary" and (_boundary_is_outline(look) or silhouette_draws_boundary(look)):
+            return None
+        style = line_style(look, kind)
+        if style.width <= 0:
+            return None
+        return cls(style.colour, style.width,
+                   float(look.lines.crease_angle) if kind == "crease" else None)
+
+
+def _labels(looks: list[LineLook | None]) -> tuple[int, ...]:
+    """Each look's index of the first look equal to it: which looks draw alike."""
+    return tuple(looks.index(look) for look in looks)
+
+
+def decide(edge_faces: np.ndarray, face_look: np.ndarray, differs: np.ndarray) -> np.ndarray:
+    """(E,) the index of the look each edge is drawn with: of its first face, unless only
+    the second face's look differs from the scene's."""
+    first, second = face_look.take(edge_faces[:, 0]), face_look.take(edge_faces[:, 1])
+    return np.where(differs.take(first) | ~differs.take(second), first, second)
+
+
+@dataclass
+class _Upload:
+    buffer: moderngl.Buffer | None
+    vao: moderngl.VertexArray | None
+    #: (look label, first edge, edges) of each run of the buffer.
+    runs: list[tuple[int, int, int]]
+
+    def release(self) -> None:
+        if self.vao is not None:
+            self.vao.release()
+        if self.buffer is not None:
+            self.buffer.release()
 
 
 class LinePass:
     """The line program and each mesh's uploaded edges; owned by the renderer."""
+
+    name = "lines"
+    reads = ("mesh", "looks", "camera", "scene.depth")
+    writes = ("scene.color",)
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
@@ -133,18 +173,14 @@ class LinePass:
             name: (file, with_defines(shader_source(file), ["#define EDGE_QUADS"]))
             for name, file in (("vertex_shader", vertex), ("geometry_shader", geometry),
                                ("fragment_shader", fragment))})
-        #: (kind, crease angle) -> (buffer, vertex array, primitive count) for ``_mesh``.
-        self._uploaded: dict[tuple, tuple[moderngl.Buffer | None, moderngl.VertexArray | None,
-                                          int]] = {}
+        #: (kind, how the materials' looks split the edges) -> the edges uploaded for ``_mesh``.
+        self._uploaded: dict[tuple, _Upload] = {}
         self._mesh: RenderMesh | None = None
 
     def forget_mesh(self) -> None:
         """Free the edges of the mesh drawn so far (the renderer got a new one)."""
-        for buffer, vao, _ in self._uploaded.values():
-            if vao is not None:
-                vao.release()
-            if buffer is not None:
-                buffer.release()
+        for upload in self._uploaded.values():
+            upload.release()
         self._uploaded.clear()
         self._mesh = None
 
@@ -152,82 +188,115 @@ class LinePass:
         self.forget_mesh()
         self.program.release()
 
-    def _edges(self, mesh: RenderMesh, kind: str, angle: float,
-               silent: frozenset[str] = frozenset()) -> tuple[moderngl.VertexArray | None, int]:
-        """The uploaded edges of ``kind``, without those beside a face of a ``silent``
-        material."""
+    def _upload(self, mesh: RenderMesh, key: tuple, edges: np.ndarray,
+                runs: list[tuple[int, int, int]]) -> _Upload:
+        # one crease angle and one split by materials per kind at a time on the GPU
+        for stale in [k for k in self._uploaded if k[0] == key[0]]:
+            self._uploaded.pop(stale).release()
+        upload = _Upload(None, None, [])
+        if len(edges):
+            buffer = self.ctx.buffer(np.ascontiguousarray(edges, dtype="f4").tobytes())
+            vao = self.ctx.vertex_array(self.program, [(buffer, "3f", "in_position")])
+            upload = _Upload(buffer, vao, runs)
+        self._uploaded[key] = upload
+        return upload
+
+    def _edges(self, mesh: RenderMesh, kind: str, angle: float | None) -> np.ndarray | None:
+        # the others are a few vectorised passes; intersections may take seconds and are
+        # found off the drawing thread (core/geometry/lines.py: prepare)
+        angle = 0.0 if angle is None else angle
+        return ready_edges(mesh, kind, angle) if kind == "intersection" else \
+            line_edges(mesh, kind, angle)
+
+    def _runs(self, frame: Frame, kind: str, looks: list[LineLook | None],
+              scene: LineLook | None) -> _Upload | None:
+        """The edges of ``kind`` uploaded in runs by the look that draws them (None: not
+        found yet)."""
+        mesh = frame.mesh.mesh if frame.mesh is not None else None
+        assert mesh is not None
         if mesh is not self._mesh:
             self.forget_mesh()
             self._mesh = mesh
-        key = (kind, angle if kind == "crease" else None, silent)
+        every = [scene, *looks]
+        labels = _labels(every)
+        angles = tuple(sorted({look.angle for look in looks if look is not None},
+                              key=lambda angle: angle or 0.0))
+        alike = len(set(looks)) == 1
+        key = (kind, angles, labels if not alike else None)
         found = self._uploaded.get(key)
-        if found is None:
-            # one crease angle and one set of silent materials at a time on the GPU
-            for stale in [k for k in self._uploaded if k[0] == kind]:
-                buffer, vao, _ = self._uploaded.pop(stale)
-                if vao is not None:
-                    vao.release()
-                if buffer is not None:
-                    buffer.release()
-            # the others are a few vectorised passes; intersections may take seconds and
-            # are found off the drawing thread (core/geometry/lines.py: prepare)
-            edges = ready_edges(mesh, kind, angle) if kind == "intersection" else \
-                line_edges(mesh, kind, angle)
+        if found is not None:
+            return found
+        if alike:  # every material draws these lines alike: one run of every edge
+            edges = self._edges(mesh, kind, angles[0])
             if edges is None:
-                return None, 0
-            faces = line_faces(mesh, kind, angle) if silent else None
-            if faces is not None:
-                beside = silent_faces(mesh, silent).take(faces).any(axis=1)
-                edges = edges.compress(~beside, axis=0)
-            if len(edges):
-                buffer = self.ctx.buffer(np.ascontiguousarray(edges, dtype="f4").tobytes())
-                vao = self.ctx.vertex_array(self.program, [(buffer, "3f", "in_position")])
-                found = (buffer, vao, len(edges))
-            else:
-                found = (None, None, 0)
-            self._uploaded[key] = found
-        return found[1], found[2]
+                return None
+            return self._upload(mesh, key, edges, [(labels[1], 0, len(edges))])
+        face_look = np.zeros(len(mesh.faces), dtype=np.intp)
+        for index, draw in enumerate(frame.looks):
+            face_look[draw.part.first:draw.part.first + draw.part.count] = index + 1
+        differs = np.array([look != scene for look in every])
+        chosen, kept = [], []
+        for angle in angles:
+            edges = self._edges(mesh, kind, angle)
+            faces = line_faces(mesh, kind, 0.0 if angle is None else angle)
+            if edges is None or faces is None:
+                return None
+            label = np.asarray(labels).take(decide(faces, face_look, differs))
+            keep = np.array([every[i] is not None and every[i].angle == angle
+                             for i in range(len(every))]).take(label)
+            chosen.append(label.compress(keep))
+            kept.append(edges.compress(keep, axis=0))
+        label = np.concatenate(chosen) if chosen else np.zeros(0, dtype=np.intp)
+        order = np.argsort(label, kind="stable")
+        edges = np.concatenate(kept).take(order, axis=0) if kept else np.zeros((0, 4, 3))
+        label = label.take(order)
+        starts = np.flatnonzero(np.diff(label, prepend=-1))
+        ends = np.append(starts[1:], len(label))[:len(starts)]
+        runs = [(int(label[s]), int(s), int(e - s)) for s, e in zip(starts, ends, strict=True)]
+        return self._upload(mesh, key, edges, runs)
 
-    def draw(self, target: moderngl.Framebuffer, mesh: RenderMesh, settings: Settings,
-             view_projection: np.ndarray, width: int, height: int,
-             antialias: bool = False) -> None:
-        """Draw every enabled line type over the filled mesh (depth test on, depth writes
-        off, so line types never hide one another); ``antialias``: their coverage computed
-        per pixel (edge_aa.py)."""
-        kinds = enabled_kinds(settings)
-        if not kinds:
+    def run(self, frame: Frame) -> None:
+        """Draw every line type the materials' looks turn on, over the filled mesh (depth test
+        on, depth writes off, so line types never hide one another); ``frame.analytic``:
+        their coverage computed per pixel (edge_aa.py)."""
+        if frame.mesh is None or not frame.looks:
             return
-        # Open edges in the outline's style are the outline's: the silhouette shader draws
-        # them, and the hull and back-face methods leave them out, as they always have.
-        if "boundary" in kinds and (_boundary_is_outline(settings)
-                                    or silhouette_draws_boundary(settings)):
-            kinds.remove("boundary")
-        scale = width_scale(settings, height)
-        ctx, program = self.ctx, self.program
-        program["u_view_projection"].write(gl_bytes(view_projection))
-        program["u_viewport"].value = (float(width), float(height))
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE)
-        ctx.depth_func = "<="
-        target.depth_mask = False
-        angle = float(settings.lines.crease_angle)
-        per_pixel = depth_per_pixel(settings, view_projection, height)
-        silent = silent_materials(mesh, settings)
-        for kind in kinds:
-            style = line_style(settings, kind)
-            if style.width <= 0:
+        ctx, program, settings = self.ctx, self.program, frame.settings
+        view_projection = frame.camera.view_projection
+        scale = width_scale(settings, frame.height)
+        per_pixel: float | None = None
+        target = frame.target("scene")
+        started = False
+        for kind in LINE_TYPES:
+            looks = [LineLook.of(draw.look, kind) for draw in frame.looks]
+            if not any(looks):
                 continue
-            # a material that casts no lines draws none beside its faces, as its outline
-            vao, count = self._edges(mesh, kind, angle, silent)
-            if vao is None:
+            scene = LineLook.of(settings, kind)
+            upload = self._runs(frame, kind, looks, scene)
+            if upload is None or upload.vao is None:
                 continue
-            program["u_kind"].value = KIND_CODES[kind]
-            program["u_outline_color"].value = style.colour
-            program["u_width"].value = style.width * scale
-            pull = BOUNDARY_DEPTH_BIAS if kind == "boundary" else max(
-                LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * style.width * scale * per_pixel)
-            program["u_depth_bias"].value = pull
-            for aa_pass in coverage_passes(ctx, target, antialias):
-                program["u_aa_pass"].value = aa_pass
-                vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count)
-        target.depth_mask = True
+            if not started:
+                set_uniforms(program, {"u_view_projection": gl_bytes(view_projection),
+                                       "u_viewport": (float(frame.width), float(frame.height))})
+                ctx.enable(moderngl.DEPTH_TEST)
+                ctx.disable(moderngl.CULL_FACE)
+                ctx.depth_func = "<="
+                target.depth_mask = False
+                per_pixel = depth_per_pixel(settings, view_projection, frame.height)
+                started = True
+            every = [scene, *looks]
+            for label, first, count in upload.runs:
+                look = every[label]
+                assert look is not None and per_pixel is not None
+                pull = BOUNDARY_DEPTH_BIAS if kind == "boundary" else max(
+                    LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * look.width * scale * per_pixel)
+                values = {"u_kind": int(line_kind(kind)), "u_outline_color": look.colour,
+                          "u_width": look.width * scale, "u_depth_bias": pull}
+                for aa_pass in coverage_passes(ctx, target, frame.analytic):
+                    set_uniforms(program, {**values, "u_aa_pass": int(aa_pass)})
+                    upload.vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count,
+                                      first=4 * first)
+        if started:
+            target.depth_mask = True
+            ctx.depth_func = "<"
+            ctx.disable(moderngl.DEPTH_TEST)

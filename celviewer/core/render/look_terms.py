@@ -29,7 +29,7 @@ from celviewer.core.shading.lights import (
     vertex_terms,
     vertex_view_terms,
 )
-from celviewer.options import Color4, MaterialOverride, Settings
+from celviewer.options import Settings
 
 
 @dataclass(frozen=True)
@@ -46,19 +46,17 @@ class LookTerms:
     eye_position: bool = False
 
     @classmethod
-    def of(cls, settings: Settings, packed: PackedLights,
-           override: MaterialOverride | None = None) -> LookTerms:
-        """The terms of a frame; ``override``: the drawn material's, whose shade colour
-        counts like the global one."""
-        highlight = float(settings.highlight.size) > 0.0
-        rim = float(settings.rim.width) > 0.0
-        soft = (highlight and settings.highlight.softness > 0) or \
-            (rim and settings.rim.softness > 0)
+    def of(cls, look: Settings, packed: PackedLights) -> LookTerms:
+        """The terms one material draws with (``look``: its resolved settings)."""
+        highlight = float(look.highlight.size) > 0.0
+        rim = float(look.rim.width) > 0.0
+        soft = (highlight and look.highlight.softness > 0) or \
+            (rim and look.rim.softness > 0)
         return cls(light_colors=packed.tinted,
-                   shade_color=shade_color(settings, override) is not None,
+                   shade_color=look.shading.shade_color is not None,
                    highlight=highlight, rim=rim, soft_edges=soft,
                    eye_position=(highlight or rim)
-                   and settings.camera.projection == "perspective")
+                   and look.camera.projection == "perspective")
 
     @property
     def view_terms(self) -> bool:
@@ -71,20 +69,6 @@ class LookTerms:
         return [f"#define {name}" for name, on in flags.items() if on]
 
 
-def _set(program: moderngl.Program, name: str, value: object) -> None:
-    if name in program:
-        program[name].value = value
-
-
-def write_light_colors(program: moderngl.Program, packed: PackedLights) -> None:
-    """``u_directional_color`` and ``u_positional_color`` in the order of the light arrays."""
-    point = packed.vectors[:, 3] == 1.0
-    for name, chosen in (("u_directional_color", ~point), ("u_positional_color", point)):
-        colours = packed.colors[chosen]
-        if len(colours) and name in program:
-            program[name].write(np.ascontiguousarray(colours, dtype="f4").tobytes())
-
-
 def eye_uniform(settings: Settings, eye: np.ndarray) -> tuple[float, float, float, float]:
     """``u_eye``: the eye position, or for an orthographic camera the unit direction toward
     it (every view ray is parallel)."""
@@ -95,32 +79,20 @@ def eye_uniform(settings: Settings, eye: np.ndarray) -> tuple[float, float, floa
     return (float(eye[0]), float(eye[1]), float(eye[2]), 1.0)
 
 
-def shade_color(settings: Settings, override: MaterialOverride | None) -> Color4 | None:
-    """The shade colour a material draws with: its override's, else the global one."""
-    if override is not None and override.shade_color is not None:
-        return override.shade_color
-    return settings.shading.shade_color
-
-
-def write_look_uniforms(program: moderngl.Program, settings: Settings, terms: LookTerms,
-                        eye: np.ndarray, override: MaterialOverride | None = None) -> None:
-    """The per-frame uniforms of the terms ``terms`` compiled in (``override``: the drawn
-    material's)."""
-    if terms.shade_color:
-        _set(program, "u_shade_color", tuple(shade_color(settings, override) or (0, 0, 0, 1)))
-    if terms.highlight:
-        highlight = settings.highlight
-        _set(program, "u_highlight_color", tuple(highlight.color))
-        _set(program, "u_highlight_size", float(highlight.size))
-        _set(program, "u_highlight_softness", float(highlight.softness))
-    if terms.rim:
-        rim = settings.rim
-        _set(program, "u_rim_color", tuple(rim.color))
-        _set(program, "u_rim_width", float(rim.width))
-        _set(program, "u_rim_softness", float(rim.softness))
-        _set(program, "u_rim_light_mix", float(rim.light_mix))
-    if terms.view_terms:
-        _set(program, "u_eye", eye_uniform(settings, eye))
+def look_uniforms(look: Settings) -> dict[str, tuple | float]:
+    """The uniforms of ``shaders/look.glsl``'s terms for one material (``look``: its resolved
+    settings); a variant without a term has none of its uniforms, and skips them."""
+    highlight, rim = look.highlight, look.rim
+    return {
+        "u_shade_color": tuple(look.shading.shade_color or (0.0, 0.0, 0.0, 1.0)),
+        "u_highlight_color": tuple(highlight.color),
+        "u_highlight_size": float(highlight.size),
+        "u_highlight_softness": float(highlight.softness),
+        "u_rim_color": tuple(rim.color),
+        "u_rim_width": float(rim.width),
+        "u_rim_softness": float(rim.softness),
+        "u_rim_light_mix": float(rim.light_mix),
+    }
 
 
 class VertexLookBuffers:

@@ -15,15 +15,13 @@ material, and the outline is drawn after every fill: see the README's "Materials
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import moderngl
 import numpy as np
 
 from celviewer.core.meshdata import Material, RenderMesh
-from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
 from celviewer.options import SPECS, MaterialOverride, Settings, Spec
 
 
@@ -43,31 +41,25 @@ class MaterialPass:
 
 
 class MaterialResources:
-    """GL objects the material passes share across meshes: per-material ramps (by texels),
-    a 1x1 white texture for materials without one, and the masked outline programs."""
+    """GL objects the material passes share across meshes: the ramps of materials whose
+    look has a ramp of its own (by texels), and a 1x1 white texture for materials without
+    one."""
 
-    def __init__(self, ctx: moderngl.Context,
-                 build: Callable[[moderngl.Context, str, list[str]], moderngl.Program]) -> None:
+    def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
-        self._build = build  # renderer.build_program
-        self._ramps: dict[bytes, moderngl.Texture] = {}
+        self._ramps: dict[tuple, moderngl.Texture] = {}
         self._white: moderngl.Texture | None = None
-        self.masked_programs: dict[str, moderngl.Program] = {}
 
-    def ramp(self, override: MaterialOverride | None,
-             global_ramp: moderngl.Texture) -> moderngl.Texture:
-        """The ramp texture of a pass: the global one, or the material's own."""
-        if override is None or not override.ramp_texels:
-            return global_ramp
-        data = np.ascontiguousarray(override.ramp_texels, dtype="f4").reshape(-1, 3)
-        key = data.tobytes()
+    def ramp(self, texels: Sequence[Sequence[float]]) -> moderngl.Texture:
+        """The ramp texture of ``texels``, made once per distinct ramp."""
+        key = tuple(tuple(texel) for texel in texels)
         texture = self._ramps.get(key)
         if texture is None:
             if len(self._ramps) >= 64:  # edits make new ramps: keep the recent ones
                 self._ramps.pop(next(iter(self._ramps))).release()
-            texture = self.ctx.texture((len(data), 1), 3, key, dtype="f4")
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            texture.repeat_x = texture.repeat_y = False
+            data = np.ascontiguousarray(key, dtype="f4").reshape(-1, 3)
+            texture = ramp_texture(self.ctx, len(data))
+            texture.write(data.tobytes())
             self._ramps[key] = texture
         return texture
 
@@ -76,23 +68,20 @@ class MaterialResources:
             self._white = self.ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
         return self._white
 
-    def masked_program(self, method: str) -> moderngl.Program:
-        """The outline program of ``method`` compiled with ALPHA_MASK: it reads the uvs and
-        discards where the material's texture is cut out, so lines do not run along holes."""
-        program = self.masked_programs.get(method)
-        if program is None:
-            program = self._build(self.ctx, method, ["#define ALPHA_MASK"])
-            self.masked_programs[method] = program
-        return program
-
     def release(self) -> None:
         for texture in [*self._ramps.values(), *([self._white] if self._white else [])]:
             texture.release()
-        for program in self.masked_programs.values():
-            program.release()
         self._ramps.clear()
-        self.masked_programs.clear()
         self._white = None
+
+
+def ramp_texture(ctx: moderngl.Context, count: int) -> moderngl.Texture:
+    """An empty ramp of ``count`` texels (RGB float), read with texelFetch only."""
+    texture = ctx.texture((count, 1), 3, dtype="f4")
+    # texelFetch ignores these, but nothing else should ever filter or wrap the ramp.
+    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    texture.repeat_x = texture.repeat_y = False
+    return texture
 
 
 def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit: int,
@@ -200,83 +189,19 @@ def material_override(settings: Settings, name: str, create: bool = False) \
     return override
 
 
-def overrides_by_name(settings: Settings) -> dict[str, MaterialOverride]:
-    return {override.name: override for override in settings.materials}
-
-
-def write_material_uniforms(program: moderngl.Program, material: Material,
-                            override: MaterialOverride | None,
-                            vertex_colors: bool = False) -> None:
+def material_uniforms(material: Material, vertex_colors: bool = False,
+                      color: Sequence[float] | None = None) -> dict[str, tuple | float]:
     """The uniforms of ``shaders/material.glsl`` for one pass; ``vertex_colors``: the
-    mesh's colours are the file's own (else the materials' colours spread on vertices)."""
-    values = {
-        "u_vertex_factor": (tuple(float(c) for c in material.color) if vertex_colors
-                            else (1.0, 1.0, 1.0, 1.0)),
-        "u_material_color": tuple(float(c) for c in material.color),
+    mesh's colours are the file's own (else the materials' colours spread on vertices);
+    ``color``: a colour the material's look gives it in place of the file's (its alpha
+    stays the file's)."""
+    own = tuple(float(c) for c in material.color)
+    if color is not None:
+        own = (*(float(c) for c in color[:3]), own[3])
+    return {
+        "u_vertex_factor": own if vertex_colors else (1.0, 1.0, 1.0, 1.0),
+        "u_material_color": own,
         "u_uv_transform": (*material.uv_scale, *material.uv_offset),
         "u_uv_mirror": tuple(1.0 if wrap == "mirror" else 0.0 for wrap in material.wrap),
         "u_alpha_cutoff": float(material.alpha_cutoff),
     }
-    for name, value in values.items():
-        if name in program:
-            program[name].value = value
-
-
-def plain(passes: list[MaterialPass], settings: Settings) -> bool:
-    """Whether the outline can be drawn in one draw for the whole mesh: no material masks
-    holes, and no override changes the outline of one material."""
-    if any(p.alpha_texture and p.material.alpha_mode == "MASK" for p in passes):
-        return False
-    names = {p.material.name for p in passes}
-    return not any(o.name in names and (not o.casts_lines or o.outline_color is not None
-                                        or o.outline_width is not None)
-                   for o in settings.materials)
-
-
-def outline_runs(passes: list[MaterialPass], settings: Settings) \
-        -> list[tuple[int, int, tuple[float, ...], float, MaterialPass | None]]:
-    """``(first face, face count, colour, width, masked)`` of each material that draws
-    outlines; ``masked`` is the pass of a MASK material with a texture (else None)."""
-    overrides = overrides_by_name(settings)
-    runs = []
-    for material_pass in passes:
-        override = overrides.get(material_pass.material.name)
-        color, width = tuple(settings.outline.color), float(settings.outline.width)
-        if override is not None:
-            if not override.casts_lines:
-                continue
-            color = tuple(override.outline_color) if override.outline_color else color
-            width = float(override.outline_width) if override.outline_width is not None \
-                else width
-        masked = material_pass if (material_pass.alpha_texture
-                                   and material_pass.material.alpha_mode == "MASK") else None
-        runs.append((material_pass.first, material_pass.count, color, width, masked))
-    return runs
-
-
-def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, kind: str,
-               material_pass: MaterialPass) -> moderngl.VertexArray | ChunkedVertexArray:
-    """The vertex array a masked outline program draws (``kind``: "hull", or "candidates"
-    for the outline's candidate faces), with the material's
-    texture and uniforms bound. Kept with the mesh's outline vertex arrays (``buffers``:
-    the renderer's ``_MeshBuffers``), so they are freed and rebuilt with them."""
-    key = f"masked {kind}"
-    vao = buffers.outline_vaos.get(key)
-    if vao is None:
-        names = ["in_position", "in_smooth_normal", "in_uv"] if kind == "hull" else \
-            ["in_position", "in_uv"]
-        content = [(buffers.attributes[n][0], buffers.attributes[n][1], n) for n in names
-                   if n in program]
-        if kind == "hull":
-            vao = chunked_vertex_array(ctx, program, content, buffers.faces)
-        else:
-            vao = ctx.vertex_array(program, content, index_buffer=buffers.outline_index,
-                                   index_element_size=4)
-        buffers.outline_vaos[key] = vao
-    write_material_uniforms(program, material_pass.material, None)
-    if "u_texture" in program:
-        program["u_texture"].value = 0
-    assert material_pass.texture is not None
-    apply_sampler(material_pass.texture, material_pass.material)
-    material_pass.texture.use(0)
-    return vao

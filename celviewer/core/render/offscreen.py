@@ -12,7 +12,8 @@ import moderngl
 import numpy as np
 
 from celviewer.core.errors import RenderError, first_line
-from celviewer.core.render.renderer import Renderer, park_framebuffer
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.render.targets import park_framebuffer
 from celviewer.options import Settings
 
 if TYPE_CHECKING:

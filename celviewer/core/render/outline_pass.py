@@ -1,4 +1,4 @@
-"""The outline pass: the article's black edge, drawn after every material's fill.
+"""The outline pass (2.4): the article's black edge, drawn after every material's fill.
 
 Three methods (``outline.method``): "hull" draws the back faces of a pushed-out copy of the
 mesh; "silhouette" and "backface" send triangles with adjacency through a geometry shader
@@ -9,26 +9,28 @@ kept on the GPU (240 MB at 10M triangles).
 
 Widths follow ``lines.reference_height`` as the line types' do (core/render/lines.py), and
 the silhouette leaves open edges to the boundary line when that has a style of its own.
-Materials that change the outline, or mask holes, get a draw of their own faces
-(core/render/materials.py).
+Each material draws its outline in its own look (on or off, width, colour); where the
+materials' outlines differ, or one masks holes, each material's faces get a draw of their
+own, else the whole mesh is one draw.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
 
 import moderngl
 import numpy as np
 
 from celviewer.core.render.camera import gl_bytes
+from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
 from celviewer.core.render.edge_aa import coverage_passes
+from celviewer.core.render.frame import Frame
 from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
-from celviewer.core.render.materials import (
-    MaterialResources,
-    masked_vao,
-    outline_runs,
-    plain,
-)
+from celviewer.core.render.material_looks import outline_drawn
+from celviewer.core.render.materials import MaterialPass, apply_sampler, material_uniforms
+from celviewer.core.render.mesh_gpu import MeshGpu
+from celviewer.core.render.programs import Programs
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
 from celviewer.options import Settings
 
@@ -37,107 +39,181 @@ OUTLINE_DEPTH_BIAS = 2e-5
 _ORIGIN = np.zeros(3)
 
 
-def set_uniform(program: moderngl.Program, name: str, value: object) -> None:
-    """Set a uniform if the driver kept it (unused uniforms are optimised away)."""
-    if name in program:
-        program[name].value = value
+@dataclass(frozen=True)
+class OutlineLook:
+    """One material's outline: colour, width (unscaled pixels), and whether the silhouette
+    draws its open edges too (boundary lines in the outline's own style)."""
+
+    color: tuple[float, ...]
+    width: float
+    open_edges: bool
+
+    @classmethod
+    def of(cls, look: Settings) -> OutlineLook | None:
+        """None where the look draws no outline."""
+        if not outline_drawn(look):
+            return None
+        return cls(tuple(look.outline.color), float(look.outline.width),
+                   silhouette_draws_boundary(look))
 
 
-def outline_faces(ctx: moderngl.Context, buffers: Any, method: str,
+@dataclass(frozen=True)
+class OutlineRun:
+    """A range of faces drawn with one outline look; ``masked``: a MASK material's pass
+    with a texture, whose lines stop at its holes."""
+
+    first: int
+    count: int
+    look: OutlineLook
+    masked: MaterialPass | None = None
+
+
+def outline_runs(frame: Frame) -> list[OutlineRun] | None:
+    """Each drawing material's faces and outline look, or None when one draw of the whole
+    mesh does: every material's outline alike and no material masks holes."""
+    looks = [OutlineLook.of(draw.look) for draw in frame.looks]
+    masked = [draw.part if draw.part.alpha_texture and draw.part.material.alpha_mode == "MASK"
+              else None for draw in frame.looks]
+    if looks[0] is not None and len(set(looks)) == 1 and not any(masked):
+        return None
+    return [OutlineRun(draw.part.first, draw.part.count, look, mask)
+            for draw, look, mask in zip(frame.looks, looks, masked, strict=True)
+            if look is not None]
+
+
+def outline_faces(ctx: moderngl.Context, mesh: MeshGpu, method: str,
                   view_projection: np.ndarray) -> int:
     """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
-    view (core/shading/outline.py) into ``buffers`` (the renderer's mesh buffers) and return
-    how many."""
+    view (core/shading/outline.py) into ``mesh`` and return how many."""
     key = (method, view_projection.tobytes())
-    if key == buffers.outline_key:
-        return buffers.outline_count
-    mesh = buffers.mesh
+    if key == mesh.outline_key:
+        return mesh.outline_count
+    source = mesh.mesh
     near = None
-    if not all_in_front(mesh.positions, view_projection, _ORIGIN, buffers.radius):
-        near = faces_near_the_eye(mesh.positions, mesh.faces, view_projection)
-    buffers.outline_faces = outline_candidates(mesh.face_planes, mesh.neighbours,
-                                               view_projection, method, near)
-    rows = mesh.adjacency.take(buffers.outline_faces, axis=0)
+    if not all_in_front(source.positions, view_projection, _ORIGIN, mesh.radius):
+        near = faces_near_the_eye(source.positions, source.faces, view_projection)
+    mesh.outline_faces = outline_candidates(source.face_planes, source.neighbours,
+                                            view_projection, method, near)
+    rows = source.adjacency.take(mesh.outline_faces, axis=0)
     data = np.ascontiguousarray(rows, dtype="u4").tobytes()
-    index = buffers.outline_index
+    index = mesh.outline_index
     if index is None or index.size < len(data):
         size = max(len(data), 2 * (index.size if index is not None else 0), 4096)
-        buffers.release_outline_index()
-        index = buffers.outline_index = ctx.buffer(reserve=size, dynamic=True)
+        mesh.release_outline_index()
+        index = mesh.outline_index = ctx.buffer(reserve=size, dynamic=True)
     if data:
         index.write(data)
-    buffers.outline_count = len(rows)
-    buffers.outline_key = key
+    mesh.outline_count = len(rows)
+    mesh.outline_key = key
     return len(rows)
 
 
-def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: Any,
-                 programs: dict[str, moderngl.Program], material_gl: MaterialResources,
-                 settings: Settings, view_projection: np.ndarray, width: int,
-                 height: int, antialias: bool = False) -> None:
-    """Draw the outline of ``buffers``' mesh over its fill, with ``programs[method]``;
-    ``antialias``: the quads' coverage computed per pixel (core/render/edge_aa.py)."""
-    outline = settings.outline
-    scale = width_scale(settings, height)
+def masked_vao(ctx: moderngl.Context, program: moderngl.Program, mesh: MeshGpu, kind: str,
+               part: MaterialPass) -> moderngl.VertexArray | ChunkedVertexArray:
+    """The vertex array a masked outline program draws (``kind``: "hull", or "candidates"
+    for the outline's candidate faces), with the material's texture and uniforms bound.
+    Kept with the mesh's outline vertex arrays, so they are freed and rebuilt with them."""
+    key = f"masked {kind}"
+    vao = mesh.outline_vaos.get(key)
+    if vao is None:
+        names = ["in_position", "in_smooth_normal", "in_uv"] if kind == "hull" else \
+            ["in_position", "in_uv"]
+        content = [(mesh.attributes[n][0], mesh.attributes[n][1], n) for n in names
+                   if n in program]
+        if kind == "hull":
+            vao = chunked_vertex_array(ctx, program, content, mesh.faces)
+        else:
+            vao = ctx.vertex_array(program, content, index_buffer=mesh.outline_index,
+                                   index_element_size=4)
+        mesh.outline_vaos[key] = vao
+    set_uniforms(program, {**material_uniforms(part.material), "u_texture": 0})
+    assert part.texture is not None
+    apply_sampler(part.texture, part.material)
+    part.texture.use(0)
+    return vao
 
-    def prepare(program: moderngl.Program, aa_pass: int = 0) -> moderngl.Program:
-        program["u_view_projection"].write(gl_bytes(view_projection))
-        set_uniform(program, "u_outline_color", tuple(outline.color))
-        set_uniform(program, "u_viewport", (float(width), float(height)))
-        set_uniform(program, "u_width", float(outline.width) * scale)
-        set_uniform(program, "u_skip_open_edges", not silhouette_draws_boundary(settings))
-        set_uniform(program, "u_depth_bias", OUTLINE_DEPTH_BIAS)
-        set_uniform(program, "u_screen_units", outline.hull_units == "screen")
-        set_uniform(program, "u_world_width", float(outline.hull_world_width))
-        set_uniform(program, "u_aa_pass", aa_pass)
-        return program
 
-    program = prepare(programs[outline.method])
-    # one draw for the whole mesh, or one per material where materials differ
-    runs = None if plain(buffers.passes, settings) else outline_runs(buffers.passes, settings)
+class OutlinePass:
+    name = "outline"
+    reads = ("mesh", "looks", "camera", "scene.depth")
+    writes = ("scene.color",)
 
-    def draw(vao: moderngl.VertexArray, per_face: int, faces: np.ndarray | None = None,
-             total: int | None = None, kind: str = "", aa_pass: int = 0) -> None:
-        mode = moderngl.TRIANGLES if per_face == 3 else moderngl.TRIANGLES_ADJACENCY
-        if runs is None:
-            vao.render(mode, vertices=-1 if total is None else per_face * total)
+    def __init__(self, ctx: moderngl.Context, programs: Programs) -> None:
+        self.ctx = ctx
+        self.programs = programs
+
+    def run(self, frame: Frame) -> None:
+        mesh = frame.mesh
+        if mesh is None or not frame.looks:
             return
-        for first, count, color, line_width, masked in runs:
-            if faces is not None:  # a range of the candidate faces
-                first, last = np.searchsorted(faces, (first, first + count))
-                first, count = int(first), int(last - first)
-            if not count:
-                continue
-            used, used_vao = program, vao
-            if masked is not None:  # a MASK material: lines stop at its holes
-                used = prepare(material_gl.masked_program(outline.method), aa_pass)
-                used_vao = masked_vao(ctx, used, buffers, kind or outline.method, masked)
-            set_uniform(used, "u_outline_color", color)
-            set_uniform(used, "u_width", line_width * scale)
-            used_vao.render(mode, vertices=per_face * count, first=per_face * first)
+        runs = outline_runs(frame)
+        if runs == []:
+            return
+        common = OutlineLook.of(frame.looks[0].look) if runs is None else None
+        ctx, outline = self.ctx, frame.settings.outline
+        view_projection = frame.camera.view_projection
+        scale = width_scale(frame.settings, frame.height)
+        shared = {"u_view_projection": gl_bytes(view_projection),
+                  "u_viewport": (float(frame.width), float(frame.height)),
+                  "u_depth_bias": OUTLINE_DEPTH_BIAS,
+                  "u_screen_units": outline.hull_units == "screen",
+                  "u_world_width": float(outline.hull_world_width)}
 
-    if outline.method == "hull":
-        ctx.enable(moderngl.CULL_FACE)
-        ctx.cull_face = "front"
+        def styled(look: OutlineLook) -> dict:
+            return {"u_outline_color": look.color, "u_width": look.width * scale,
+                    "u_skip_open_edges": not look.open_edges}
+
+        def draw(vao: moderngl.VertexArray | ChunkedVertexArray, per_face: int,
+                 faces: np.ndarray | None = None, total: int | None = None, kind: str = "",
+                 aa_pass: int = 0) -> None:
+            mode = moderngl.TRIANGLES if per_face == 3 else moderngl.TRIANGLES_ADJACENCY
+            program = self.programs.outline[outline.method]
+            if runs is None:
+                assert common is not None
+                set_uniforms(program, {**shared, **styled(common), "u_aa_pass": aa_pass})
+                vao.render(mode, vertices=-1 if total is None else per_face * total)
+                return
+            for run in runs:
+                first, count = run.first, run.count
+                if faces is not None:  # a range of the candidate faces
+                    low, high = np.searchsorted(faces, (first, first + count))
+                    first, count = int(low), int(high - low)
+                if not count:
+                    continue
+                used, used_vao = program, vao
+                if run.masked is not None:  # a MASK material: lines stop at its holes
+                    used = self.programs.masked_outline(outline.method)
+                    used_vao = masked_vao(ctx, used, mesh, kind or outline.method, run.masked)
+                set_uniforms(used, {**shared, **styled(run.look), "u_aa_pass": aa_pass})
+                used_vao.render(mode, vertices=per_face * count, first=per_face * first)
+
+        ctx.enable(moderngl.DEPTH_TEST)
+        if outline.method == "hull":
+            ctx.enable(moderngl.CULL_FACE)
+            ctx.cull_face = "front"
+            ctx.depth_func = "<"
+            draw(mesh.vao_hull, 3)
+            ctx.cull_face = "back"
+            ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+            return
+        # The quads are built in screen space with either winding: never cull them.
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.depth_func = "<="
+        target = frame.target("scene")
+        target.depth_mask = False
+        count = outline_faces(ctx, mesh, outline.method, view_projection)
+        vao = None
+        if count:
+            vao = mesh.outline_vaos.get(outline.method)
+            if vao is None:
+                position = mesh.attributes["in_position"][0]
+                vao = ctx.vertex_array(self.programs.outline[outline.method],
+                                       [(position, "3f", "in_position")],
+                                       index_buffer=mesh.outline_index, index_element_size=4)
+                mesh.outline_vaos[outline.method] = vao
+        for aa_pass in coverage_passes(ctx, target, frame.analytic and count != 0):
+            if vao is not None:
+                draw(vao, 6, mesh.outline_faces, count, kind="candidates", aa_pass=aa_pass)
+        target.depth_mask = True
         ctx.depth_func = "<"
-        draw(buffers.vao_hull, 3)
-        ctx.cull_face = "back"
-        return
-    # The quads are built in screen space with either winding: never cull them.
-    ctx.disable(moderngl.CULL_FACE)
-    ctx.depth_func = "<="
-    target.depth_mask = False
-    count = outline_faces(ctx, buffers, outline.method, view_projection)
-    vao = None
-    if count:
-        vao = buffers.outline_vaos.get(outline.method)
-        if vao is None:
-            position = buffers.attributes["in_position"][0]
-            vao = ctx.vertex_array(program, [(position, "3f", "in_position")],
-                                   index_buffer=buffers.outline_index, index_element_size=4)
-            buffers.outline_vaos[outline.method] = vao
-    for aa_pass in coverage_passes(ctx, target, antialias and count != 0):
-        program = prepare(programs[outline.method], aa_pass)
-        if vao is not None:
-            draw(vao, 6, buffers.outline_faces, count, kind="candidates", aa_pass=aa_pass)
-    target.depth_mask = True
+        ctx.disable(moderngl.DEPTH_TEST)

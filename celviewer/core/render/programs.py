@@ -1,15 +1,29 @@
-"""The mesh program's configurations (:class:`MeshVariant`, one compiled program each, see
-``renderer.build_mesh_program``) and the light uniforms every lit variant reads."""
+"""The renderer's shader programs: the mesh program's configurations (:class:`MeshVariant`,
+one compiled program each), the outline programs, and :class:`Programs`, which compiles
+them on first use and keeps them."""
 
 from __future__ import annotations
 
+from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import moderngl
 import numpy as np
 
+from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.look_terms import LookTerms
 from celviewer.core.shading.lights import PackedLights
+
+#: Mesh programs kept compiled; a configuration past this many recompiles (7-17 ms).
+MESH_PROGRAM_CACHE = 32
+#: Outline method -> (vertex, geometry, fragment) shader files.
+OUTLINE_SHADERS: dict[str, tuple[str, str | None, str]] = {
+    "backface": ("outline.vert", "outline_backface.geom", "outline.frag"),
+    "silhouette": ("outline.vert", "outline_silhouette.geom", "outline.frag"),
+    "hull": ("hull.vert", None, "outline.frag"),
+}
+MESH_SHADERS = ("mesh.vert", "mesh.frag")
 
 
 @dataclass(frozen=True)
@@ -79,13 +93,99 @@ class MeshVariant:
         return lines + self.look.defines()
 
 
-def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> None:
-    """Fill the light uniforms of ``shaders/lighting.glsl`` (a program compiled for
-    ``packed``'s counts of directional and positional lights)."""
+def light_uniforms(packed: PackedLights, colours: bool) -> dict[str, np.ndarray]:
+    """The light uniforms of ``shaders/lighting.glsl`` (and, with ``colours``, look.glsl's
+    light colours) for a program compiled for ``packed``'s counts of each kind."""
     point = packed.vectors[:, 3] == 1.0
-    directional = packed.vectors[~point, :3]
-    positional = np.column_stack([packed.vectors[point, :3], packed.params[point, 0]])
-    if len(directional) and "u_directional" in program:
-        program["u_directional"].write(np.ascontiguousarray(directional, dtype="f4").tobytes())
-    if len(positional) and "u_positional" in program:
-        program["u_positional"].write(np.ascontiguousarray(positional, dtype="f4").tobytes())
+    values = {"u_directional": packed.vectors[~point, :3],
+              "u_positional": np.column_stack([packed.vectors[point, :3],
+                                               packed.params[point, 0]])}
+    if colours:
+        values["u_directional_color"] = packed.colors[~point]
+        values["u_positional_color"] = packed.colors[point]
+    return {name: value for name, value in values.items() if len(value)}
+
+
+def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
+    """The vertex and fragment shader text of one mesh program variant."""
+    vertex, fragment = (with_defines(shader_source(name), variant.defines())
+                        for name in MESH_SHADERS)
+    return vertex, fragment
+
+
+def build_mesh_program(ctx: moderngl.Context, variant: MeshVariant) -> moderngl.Program:
+    vertex, fragment = mesh_shader_sources(variant)
+    return compile_program(ctx, "mesh", {"vertex_shader": (MESH_SHADERS[0], vertex),
+                                         "geometry_shader": None,
+                                         "fragment_shader": (MESH_SHADERS[1], fragment)})
+
+
+def build_outline_program(ctx: moderngl.Context, method: str,
+                          defines: list[str] | None = None) -> moderngl.Program:
+    """An outline program of :data:`OUTLINE_SHADERS` (with ``defines``: ALPHA_MASK)."""
+    vertex, geometry, fragment = OUTLINE_SHADERS[method]
+    # the quads of a geometry shader carry what the analytic anti-aliasing needs
+    defines = [*(defines or []), *(["#define EDGE_QUADS"] if geometry else [])]
+
+    def text(file: str) -> str:
+        return with_defines(shader_source(file), defines)
+
+    return compile_program(ctx, method, {
+        "vertex_shader": (vertex, text(vertex)),
+        "geometry_shader": (geometry, text(geometry)) if geometry else None,
+        "fragment_shader": (fragment, text(fragment)),
+    })
+
+
+class Programs:
+    """Every program the renderer draws with, compiled on first use: the mesh program per
+    variant (the :data:`MESH_PROGRAM_CACHE` most recent), the outline program per method and
+    its masked twin (ALPHA_MASK: the lines stop at a MASK material's holes)."""
+
+    def __init__(self, ctx: moderngl.Context,
+                 evicted: Callable[[MeshVariant], None] = lambda variant: None) -> None:
+        self.ctx = ctx
+        #: Told when a mesh program is dropped, so vertex arrays made for it go too.
+        self._evicted = evicted
+        self.outline = {method: build_outline_program(ctx, method)
+                        for method in OUTLINE_SHADERS}
+        self._masked: dict[str, moderngl.Program] = {}
+        #: Mesh programs by variant, least recently used first.
+        self._mesh: OrderedDict[MeshVariant, moderngl.Program] = OrderedDict()
+        #: The lights each mesh program's light uniforms were last written with.
+        self.lights_written: dict[MeshVariant, object] = {}
+
+    def __len__(self) -> int:
+        """How many mesh programs are compiled."""
+        return len(self._mesh)
+
+    def mesh(self, variant: MeshVariant) -> moderngl.Program:
+        """The compiled program of ``variant``, compiling it on first use."""
+        program = self._mesh.get(variant)
+        if program is not None:
+            self._mesh.move_to_end(variant)
+            return program
+        program = build_mesh_program(self.ctx, variant)
+        self._mesh[variant] = program
+        if len(self._mesh) > MESH_PROGRAM_CACHE:
+            oldest, stale = self._mesh.popitem(last=False)
+            self.lights_written.pop(oldest, None)
+            self._evicted(oldest)
+            stale.release()
+        return program
+
+    def masked_outline(self, method: str) -> moderngl.Program:
+        """The outline program of ``method`` compiled with ALPHA_MASK: it reads the uvs and
+        discards where the material's texture is cut out, so lines do not run along holes."""
+        program = self._masked.get(method)
+        if program is None:
+            program = self._masked[method] = build_outline_program(
+                self.ctx, method, ["#define ALPHA_MASK"])
+        return program
+
+    def release(self) -> None:
+        for program in (*self.outline.values(), *self._masked.values(), *self._mesh.values()):
+            program.release()
+        self._mesh.clear()
+        self._masked.clear()
+        self.lights_written.clear()

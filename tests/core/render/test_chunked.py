@@ -82,12 +82,12 @@ def test_pictures_drawn_from_many_buffers_equal_one(renderer, tmp_path, monkeypa
     whole = []
     for mesh, settings in scenes_list:
         renderer.set_mesh(mesh)
-        assert len(renderer._buffers.faces) == 1
+        assert len(renderer.drawn().faces) == 1
         whole.append(render_image(settings, mesh, SIZE, renderer=renderer))
     monkeypatch.setattr(chunked, "FACES_PER_CHUNK", 97)
     for index, ((mesh, settings), expected) in enumerate(zip(scenes_list, whole, strict=True)):
         renderer.set_mesh(mesh)
-        assert len(renderer._buffers.faces) > 3
+        assert len(renderer.drawn().faces) > 3
         image = render_image(settings, mesh, SIZE, renderer=renderer)
         assert np.array_equal(image, expected), (index, int(np.any(image != expected, -1).sum()))
 
@@ -99,5 +99,5 @@ def test_staged_faces_come_in_their_buffers(ctx, renderer, small_chunks) -> None
         pass
     renderer.set_mesh(mesh, staged)
     assert staged._buffers == {}  # every chunk's buffer was taken
-    assert len(renderer._buffers.faces) == -(-len(mesh.faces) // 997)
+    assert len(renderer.drawn().faces) == -(-len(mesh.faces) // 997)
     staged.release()

@@ -15,7 +15,7 @@ from celviewer.cli import main
 from celviewer.core.errors import RenderError
 from celviewer.core.io import load_mesh
 from celviewer.core.render import offscreen
-from celviewer.core.render import renderer as renderer_module
+from celviewer.core.render import programs as programs_module
 from celviewer.core.render.glsl import compiler_message
 from celviewer.core.render.renderer import Renderer
 
@@ -70,13 +70,13 @@ def test_opengl_too_old(monkeypatch, capsys, data_dir, tmp_path) -> None:
 @pytest.mark.parametrize("broken", ["mesh.frag", "outline_silhouette.geom", "hull.vert"])
 def test_a_shader_that_fails_to_compile(monkeypatch, capsys, data_dir, tmp_path,
                                         broken: str) -> None:
-    real = renderer_module.shader_source
+    real = programs_module.shader_source
 
     def source(name: str) -> str:
         text = real(name)
         return text.replace("void main()", "void main() oops", 1) if name == broken else text
 
-    monkeypatch.setattr(renderer_module, "shader_source", source)
+    monkeypatch.setattr(programs_module, "shader_source", source)
     code, err = render(capsys, data_dir, tmp_path)
     assert code == 2
     assert err.startswith(f"celviewer: {broken}: the ")
@@ -92,8 +92,8 @@ def test_the_gpu_running_out_of_memory_keeps_the_previous_mesh(renderer, data_di
     real_upload = Renderer._upload
     hog: list[moderngl.Buffer] = []
 
-    def upload_that_does_not_fit(self, mesh, created):  # type: ignore[no-untyped-def]
-        result = real_upload(self, mesh, created)
+    def upload_that_does_not_fit(self, mesh, created, **options):  # type: ignore[no-untyped-def]
+        result = real_upload(self, mesh, created, **options)
         hog.append(self.ctx.buffer(reserve=1 << 40))  # OpenGL: GL_OUT_OF_MEMORY, no exception
         return result
 

@@ -104,7 +104,7 @@ def test_reduced_copy_keeps_each_material_s_texture_with_meshoptimizer(renderer,
     assert colour_share(left, RED) > 0.2 and colour_share(left, GREEN) == 0
     assert colour_share(right, GREEN) > 0.2 and colour_share(right, RED) == 0
     # the copy draws with the full mesh's GL textures, not copies of them
-    assert renderer._copies[1].textures == []
+    assert renderer.drawn(reduced=1).textures == []
 
 
 def test_a_vertex_shared_by_two_materials_is_split_between_them() -> None:

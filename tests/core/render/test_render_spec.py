@@ -17,7 +17,8 @@ from hypothesis import strategies as st
 
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.core.render.renderer import MeshVariant, mesh_shader_sources, write_light_uniforms
+from celviewer.core.render.programs import MeshVariant, light_uniforms, mesh_shader_sources
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights, vertex_shade
 from celviewer.core.shading.ramp import Ramp, ramp_index
 from celviewer.options import CameraSettings, Light, Settings
@@ -291,7 +292,7 @@ def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine) -> n
     try:
         framebuffer.use()
         framebuffer.clear(0.0, 0.0, 0.0, 0.0)
-        write_light_uniforms(program, packed)
+        set_uniforms(program, light_uniforms(packed, colours=False))
         program["u_columns"].value = PROBE_COLUMNS
         program["u_grid"].value = (PROBE_COLUMNS, rows)
         program["u_base_color"].value = WHITE
@@ -303,7 +304,7 @@ def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine) -> n
         tones = data.reshape(rows * PROBE_COLUMNS, 4)[:count, 0]
         return np.rint(tones * 255).astype(int)
     finally:
-        from celviewer.core.render.renderer import park_framebuffer
+        from celviewer.core.render.targets import park_framebuffer
 
         park_framebuffer(ctx)
         for item in (vao, vbo_p, vbo_n, framebuffer, color):

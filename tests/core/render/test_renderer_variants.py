@@ -7,10 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import celviewer.core.render.renderer as renderer_module
+import celviewer.core.render.programs as programs_module
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.core.render.renderer import MeshVariant, Renderer
+from celviewer.core.render.programs import MeshVariant
+from celviewer.core.render.renderer import Renderer
 from celviewer.core.shading.lights import pack_lights
 from celviewer.options import Light, Settings
 
@@ -49,10 +50,10 @@ def spot(data_dir):
                      data_dir.parent.parent / "assets" / "spot_texture.png")
 
 
-@pytest.mark.parametrize("cache_size", [renderer_module.MESH_PROGRAM_CACHE, 2])
+@pytest.mark.parametrize("cache_size", [programs_module.MESH_PROGRAM_CACHE, 2])
 def test_switching_configurations_draws_what_a_fresh_renderer_draws(ctx, spot, monkeypatch,
                                                                      cache_size) -> None:
-    monkeypatch.setattr(renderer_module, "MESH_PROGRAM_CACHE", cache_size)
+    monkeypatch.setattr(programs_module, "MESH_PROGRAM_CACHE", cache_size)
     settings_list = configurations()
     fresh = []
     for settings in settings_list:
@@ -64,7 +65,7 @@ def test_switching_configurations_draws_what_a_fresh_renderer_draws(ctx, spot, m
             for settings, expected in zip(settings_list, fresh, strict=True):
                 image = render_image(settings, None, SIZE, renderer=shared)
                 assert np.array_equal(image, expected), settings.shading
-        assert len(shared._mesh_programs) <= cache_size
+        assert len(shared.programs) <= cache_size
     finally:
         shared.release()
     # the configurations really differ, so a renderer stuck on one program would fail above
@@ -79,7 +80,7 @@ def test_a_renderer_past_every_configuration_still_draws_the_goldens(ctx, spot, 
 
     from imagecompare import compare_to_baseline
 
-    monkeypatch.setattr(renderer_module, "MESH_PROGRAM_CACHE", 2)
+    monkeypatch.setattr(programs_module, "MESH_PROGRAM_CACHE", 2)
     shared = Renderer(ctx)
     try:
         shared.set_mesh(spot)

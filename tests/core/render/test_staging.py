@@ -71,6 +71,6 @@ def test_normals_that_are_also_the_smooth_normals_come_staged_twice(ctx, rendere
     renderer.set_mesh(mesh, staged)
     assert uploaded == []
     assert staged._buffers == {}
-    attributes = renderer._buffers.attributes
+    attributes = renderer.drawn().attributes
     assert attributes["in_normal"][0] is not attributes["in_smooth_normal"][0]
     staged.release()

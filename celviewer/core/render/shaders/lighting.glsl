@@ -4,6 +4,10 @@
 // The light counts are compile-time constants (DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS,
 // defined by the renderer), so the loops unroll and no light pays for a kind test.
 
+#if DIRECTIONAL_LIGHTS + POSITIONAL_LIGHTS > MAX_LIGHTS
+#error more lights than shading/lights.py packs
+#endif
+
 #if DIRECTIONAL_LIGHTS > 0
 // Unit directions toward the lights.
 uniform vec3 u_directional[DIRECTIONAL_LIGHTS];

@@ -8,8 +8,9 @@
 
 #include "outline_edge.glsl"
 
-// 0 crease: both faces face the camera; 1 material: either does; 2 boundary: always,
-// the quad outside the face as the silhouette draws open edges; 3 intersection: always.
+// LINE_CREASE: both faces face the camera; LINE_MATERIAL: either does; LINE_BOUNDARY:
+// always, the quad outside the face as the silhouette draws open edges; LINE_INTERSECTION:
+// always. The codes are generated (core/render/shader_constants.py).
 uniform int u_kind;
 
 layout(lines_adjacency) in;
@@ -32,7 +33,7 @@ void emit_centred(vec4 clip_a, vec4 clip_b) {
         za -= slope;
         zb += slope;
     }
-    float fringe = u_aa_pass > 0 ? 0.5 : 0.0;  // outline_edge.glsl
+    float fringe = u_aa_pass != AA_PASS_OFF ? 0.5 : 0.0;  // outline_edge.glsl
     vec2 half_side = vec2(-along.y, along.x) * (u_width * 0.5 + fringe);
     vec2 cap = along * (u_width * 0.5 + fringe);
     vec2 at_plus = vec2(-fringe, u_width + fringe);
@@ -52,11 +53,11 @@ void main() {
     if (a.w <= 0.0 || b.w <= 0.0) {
         return;
     }
-    if (u_kind == 3) {
+    if (u_kind == LINE_INTERSECTION) {
         emit_centred(a, b);
         return;
     }
-    if (u_kind == 2) {
+    if (u_kind == LINE_BOUNDARY) {
         if (c1.w > 0.0) {
             emit_edge(a, b, c1);
         }
@@ -69,7 +70,8 @@ void main() {
     vec2 sb = to_screen(b);
     bool front1 = signed_area(sa, sb, to_screen(c1)) > 0.0;
     bool front2 = signed_area(sb, sa, to_screen(c2)) > 0.0;
-    if (u_kind == 0 ? (front1 && front2) : (front1 || front2)) {
+    if ((u_kind == LINE_CREASE && front1 && front2)
+        || (u_kind == LINE_MATERIAL && (front1 || front2))) {
         emit_centred(a, b);
     }
 }

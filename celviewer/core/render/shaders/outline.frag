@@ -12,10 +12,10 @@ in vec2 v_uv;
 #endif
 
 #ifdef EDGE_QUADS
-// Analytic anti-aliasing (outline_pass.py, outline_edge.glsl): pass 1 writes the pixel's
+// Analytic anti-aliasing (edge_aa.py, outline_edge.glsl): AA_PASS_COVERAGE writes the pixel's
 // uncovered share into the alpha channel (blended with MIN, so overlapping quads keep the
-// largest coverage); pass 2 mixes the line colour in by that share and sets alpha back to 1,
-// so a pixel several quads cross is coloured once.
+// largest coverage); AA_PASS_COLOUR mixes the line colour in by that share and sets alpha
+// back to 1, so a pixel several quads cross is coloured once.
 uniform int u_aa_pass;
 noperspective in vec4 v_sides;
 
@@ -41,7 +41,7 @@ void main() {
     }
 #endif
 #ifdef EDGE_QUADS
-    if (u_aa_pass == 1) {
+    if (u_aa_pass == AA_PASS_COVERAGE) {
         float covered = coverage();
         if (covered <= 0.0) {
             discard;
@@ -49,7 +49,7 @@ void main() {
         f_color = vec4(0.0, 0.0, 0.0, 1.0 - covered);
         return;
     }
-    if (u_aa_pass == 2) {
+    if (u_aa_pass == AA_PASS_COLOUR) {
         f_color = vec4(u_outline_color.rgb, 1.0);
         return;
     }

@@ -7,8 +7,9 @@ uniform float u_width;
 // Pulls the lines slightly toward the camera so they win against the fill at
 // the silhouette, where both have the same depth.
 uniform float u_depth_bias;
-// Analytic anti-aliasing (core/render/edge_aa.py): 0 off, the quads as they always were;
-// 1 and 2 are its two passes, whose quads reach half a pixel further (emit_edge_covered).
+// Analytic anti-aliasing (core/render/edge_aa.py): AA_PASS_OFF, the quads as they always
+// were; AA_PASS_COVERAGE and AA_PASS_COLOUR are its two passes, whose quads reach half a
+// pixel further (emit_edge_covered).
 uniform int u_aa_pass;
 // Pixels from the quad's line's sides, positive inside: x, y across (outer and inner side),
 // z, w along (the starting and the ending cap); outline.frag turns them into the share of
@@ -66,7 +67,7 @@ float plane_depth(vec2 p, vec3 a, vec3 b, vec3 c) {
     return a.z + u * (b.z - a.z) + v * (c.z - a.z);
 }
 
-// The anti-aliased quad (u_aa_pass > 0, edge_aa.py): what a pixel sees of the line is
+// The anti-aliased quad (both passes of edge_aa.py): what a pixel sees of the line is
 // 0 .. u_width across (the fill's own silhouette at 0 hides the inner half pixel, as in
 // an MSAA picture) and u_width longer than the edge; the quad reaches half a pixel beyond
 // that on every side so partly covered pixels get a fragment. The inner half pixel lies
@@ -122,7 +123,7 @@ void emit_edge(vec4 clip_a, vec4 clip_b, vec4 clip_inside) {
     }
     float za = clip_a.z / clip_a.w;
     float zb = clip_b.z / clip_b.w;
-    if (u_aa_pass > 0) {
+    if (u_aa_pass != AA_PASS_OFF) {
         emit_edge_covered(clip_a, clip_b, vec3(a, za), vec3(b, zb),
                           vec3(inside, clip_inside.z / clip_inside.w), along, outward, len);
         return;

@@ -1,0 +1,229 @@
+"""The fill pass: the mesh's faces, one draw per material, each with its own look.
+
+2.1 flat colours, 2.2-2.3 the ramp lookup of the lights' shade, 3.1 the texture in bands,
+and the look terms beyond the article (``look_terms.py``) are the mesh program's variants
+(``programs.MeshVariant``); this pass picks each material's variant from its look, writes
+its uniforms and binds its ramp and texture. The per-vertex path's shade (the article's
+1D texture lookup of a CPU shade) is computed here when the lights change.
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from celviewer.core.render.camera import gl_bytes
+from celviewer.core.render.frame import Frame, MaterialDraw
+from celviewer.core.render.look_terms import (
+    LookTerms,
+    VertexLookBuffers,
+    eye_uniform,
+    look_uniforms,
+)
+from celviewer.core.render.materials import (
+    MaterialResources,
+    apply_sampler,
+    material_uniforms,
+    pass_order,
+    ramp_texture,
+)
+from celviewer.core.render.mesh_gpu import MeshGpu
+from celviewer.core.render.programs import MeshVariant, Programs, light_uniforms
+from celviewer.core.render.uniforms import set_uniforms
+from celviewer.core.shading.lights import (
+    PackedLights,
+    vertex_shade,
+    vertex_shade_rgb,
+    vertex_terms,
+    vertex_view_terms,
+)
+from celviewer.options import Color4, Settings
+
+
+def own_color(look: Settings, scene: Settings) -> Color4 | None:
+    """The colour a material's look gives it in place of the file's colours: its base
+    colour where that is not the scene's (a look that inherits the scene's base colour keeps
+    the file's colours, as the scene's base colour only colours meshes without any)."""
+    color = tuple(look.shading.base_color)
+    return color if color != tuple(scene.shading.base_color) else None  # type: ignore[return-value]
+
+
+def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant:
+    """The mesh program one material draws with."""
+    look, scene, source = draw.look, frame.settings, mesh.mesh.source
+    mode = look.shading.mode
+    if mode == "textured" and mesh.texture is None:
+        mode = "cel"  # nothing to modulate; the app and CLI say so before this point
+    vertex_color = mesh.mesh.colors is not None
+    if not source.vertex_colors and (mode == "textured" or own_color(look, scene) is not None):
+        vertex_color = False  # material colours spread on vertices: the factor has them
+    return MeshVariant.of(
+        mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
+        band_softness=float(look.shading.band_softness) > 0.0, packed=frame.lights,
+        combine_sum=scene.shading.combine == "sum", look=LookTerms.of(look, frame.lights),
+        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture)
+
+
+class FillPass:
+    name = "fill"
+    reads = ("mesh", "looks", "lights", "camera")
+    writes = ("scene.color", "scene.depth")
+
+    def __init__(self, ctx: moderngl.Context, programs: Programs,
+                 materials: MaterialResources) -> None:
+        self.ctx = ctx
+        self.programs = programs
+        #: Per-material ramps and the white stand-in texture.
+        self.materials = materials
+        self.ramp: moderngl.Texture | None = None
+        self._ramp_uploaded: np.ndarray | None = None
+        self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
+
+    def set_ramp_texels(self, texels: np.ndarray) -> None:
+        """Upload the scene's ramp: N texels; the texture is only recreated when N changes."""
+        texels = np.ascontiguousarray(texels, dtype="f4").reshape(-1, 3)
+        if self._ramp_uploaded is not None and np.array_equal(texels, self._ramp_uploaded):
+            return
+        if self.ramp is None or self.ramp.width != len(texels):
+            if self.ramp is not None:
+                self.ramp.release()
+            self.ramp = ramp_texture(self.ctx, len(texels))
+        self.ramp.write(texels.tobytes())
+        self._ramp_uploaded = texels.copy()
+
+    def run(self, frame: Frame) -> None:
+        mesh = frame.mesh
+        if mesh is None:
+            return
+        ctx, scene = self.ctx, frame.settings
+        self.set_ramp_texels(np.asarray(scene.ramp.texels, dtype="f4"))
+        mesh.sync_normals(int(scene.smoothing.normals))
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        view_projection = gl_bytes(frame.camera.view_projection)
+        by_part = {id(draw.part): draw for draw in frame.looks}
+        for part in pass_order([draw.part for draw in frame.looks], frame.camera.eye):
+            self._draw(frame, mesh, by_part[id(part)], view_projection)
+        ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+
+    def _draw(self, frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
+              view_projection: bytes) -> None:
+        ctx, look, part = self.ctx, draw.look, draw.part
+        variant = fill_variant(frame, mesh, draw)
+        program = self.programs.mesh(variant)
+        self._sync_lights(frame, mesh, variant, program)
+        ramp = self._ramp_of(look, frame.settings)
+        color = own_color(look, frame.settings)
+        values: dict = {"u_view_projection": view_projection,
+                        "u_base_color": tuple(look.shading.base_color),
+                        "u_band_softness": max(float(look.shading.band_softness), 0.0),
+                        "u_ramp_size": int(ramp.width), "u_ramp": 0, "u_texture": 1,
+                        **material_uniforms(part.material, mesh.mesh.source.vertex_colors,
+                                            color)}
+        if variant.lit:
+            values.update(look_uniforms(look))
+        if variant.look.view_terms:
+            values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
+        set_uniforms(program, values)
+        ramp.use(0)
+        if variant.textured or variant.alpha_texture:
+            if part.texture is not None:
+                apply_sampler(part.texture, part.material)
+            (part.texture or self.materials.white()).use(1)
+        vao = mesh.vertex_array(ctx, variant, program)
+        if part.material.double_sided:
+            ctx.disable(moderngl.CULL_FACE)
+        else:
+            ctx.enable(moderngl.CULL_FACE)
+            ctx.cull_face = "back"
+        blend = part.material.alpha_mode == "BLEND"
+        target = frame.target("scene")
+        if blend:
+            ctx.enable(moderngl.BLEND)
+            # alpha: what covers the pixel adds up (an exported PNG stays opaque over it)
+            ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                              moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+            target.depth_mask = False
+        if len(mesh.passes) == 1:
+            vao.render(moderngl.TRIANGLES)
+        elif part.count:
+            vao.render(moderngl.TRIANGLES, vertices=3 * part.count, first=3 * part.first)
+        if blend:
+            ctx.disable(moderngl.BLEND)
+            target.depth_mask = True
+
+    def _ramp_of(self, look: Settings, scene: Settings) -> moderngl.Texture:
+        """The scene's ramp texture, or the material's own where its look has other texels."""
+        assert self.ramp is not None
+        texels = look.ramp.texels
+        if texels is scene.ramp.texels or texels == scene.ramp.texels:
+            return self.ramp
+        return self.materials.ramp(texels)
+
+    def _sync_lights(self, frame: Frame, mesh: MeshGpu, variant: MeshVariant,
+                     program: moderngl.Program) -> None:
+        """The lights' share of a draw: per vertex, the shade buffers (recomputed when the
+        lights change); per pixel, the program's light uniforms (rewritten when they do)."""
+        if variant.per_vertex:
+            if not variant.look.light_colors:
+                sync_vertex_shade(mesh, frame.settings, frame.lights, frame.lights_key)
+            sync_vertex_look(self.ctx, mesh, frame, variant.look)
+        elif variant.lit and self.programs.lights_written.get(variant) != frame.lights_key:
+            set_uniforms(program, light_uniforms(frame.lights, variant.look.light_colors))
+            self.programs.lights_written[variant] = frame.lights_key
+
+    def release(self) -> None:
+        if self.ramp is not None:
+            self.ramp.release()
+            self.ramp = None
+
+
+def sync_vertex_shade(mesh: MeshGpu, settings: Settings, packed: PackedLights,
+                      lights_key: object) -> None:
+    """Per-vertex path: one float per vertex, recomputed only when the lights change."""
+    key = (lights_key, settings.shading.combine, mesh.normal_steps)
+    if key == mesh.shade_key:
+        return
+    normals = mesh.mesh.normals if mesh.normals is None else mesh.normals
+    if packed.positional_count and mesh.vertex_terms is None:
+        mesh.vertex_terms = vertex_terms(mesh.mesh.positions, normals)
+    shade = vertex_shade(mesh.mesh.positions, normals, packed, settings.shading.combine,
+                         mesh.vertex_terms)
+    mesh.shade_buffer.write(shade.tobytes())
+    mesh.shade_key = key
+
+
+def sync_vertex_look(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
+                     terms: LookTerms) -> None:
+    """Per-vertex path with look terms: the shade per channel (coloured lights) and the view
+    terms (highlight, rim) in buffers of ``mesh``, recomputed when the lights or the camera
+    change, and named among its attributes."""
+    if not (terms.light_colors or terms.view_terms):
+        return
+    settings, packed, eye = frame.settings, frame.lights, frame.camera.eye
+    positions, normals = mesh.mesh.positions, mesh.mesh.normals
+    if mesh.look is None:
+        mesh.look = VertexLookBuffers(ctx, len(positions))
+    look = mesh.look
+    if packed.positional_count and mesh.vertex_terms is None:
+        mesh.vertex_terms = vertex_terms(positions, normals)
+    if terms.light_colors:
+        target = look.buffer("shade_rgb")
+        mesh.attributes["in_shade_rgb"] = (target, "3f")
+        key = (frame.lights_key, settings.shading.combine)
+        if key != look.shade_key:
+            shade = vertex_shade_rgb(positions, normals, packed, settings.shading.combine,
+                                     mesh.vertex_terms)
+            target.write(shade.tobytes())
+            look.shade_key = key
+    if terms.view_terms:
+        target = look.buffer("view_terms")
+        mesh.attributes["in_view_terms"] = (target, "2f")
+        orthographic = settings.camera.projection == "orthographic"
+        key = (frame.lights_key, tuple(eye), tuple(settings.camera.target), orthographic)
+        if key != look.view_key:
+            toward = eye - np.asarray(settings.camera.target) if orthographic else eye
+            values = vertex_view_terms(positions, normals, packed, toward, orthographic,
+                                       mesh.vertex_terms)
+            target.write(values.tobytes())
+            look.view_key = key

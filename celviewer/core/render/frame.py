@@ -1,0 +1,143 @@
+"""The frame as an explicit list of passes.
+
+:class:`Frame` is everything one ``Renderer.render`` call draws from, made once per call and
+handed to every pass: the scene's settings, each material's resolved look, the mesh drawn
+(the full one or a simplified copy, chosen by the caller, never swapped in behind it), the
+camera, and the frame's targets by name. A pass (:class:`RenderPass`) declares what it
+reads and writes by name; :func:`check_plan` refuses a plan in which a pass reads what no
+earlier pass wrote and the frame does not bring.
+
+Names: the frame's inputs are :data:`FRAME_INPUTS`; a target ``T`` is written and read as
+``T.color`` and ``T.depth``. ``output`` is the caller's framebuffer; every other target is
+declared by the plan (:class:`TargetSpec`) and made by :class:`~targets.TargetPool`, or is
+another target under a second name (an alias: without MSAA the scene is drawn straight into
+the output). A later pass slots in by declaring its target and names: a shadow map is a
+depth-only target the fill reads, a depth/normal/material-ID buffer a single-sample target
+with more attachments, a screen-space edge pass reads it and writes ``scene.color``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
+
+import moderngl
+
+from celviewer.core.render.camera import CameraMatrices
+from celviewer.core.shading.lights import PackedLights
+from celviewer.options import Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.render.materials import MaterialPass
+    from celviewer.core.render.mesh_gpu import MeshGpu
+
+#: What a frame brings before any pass runs.
+FRAME_INPUTS = frozenset({"mesh", "looks", "lights", "camera"})
+
+
+@dataclass(frozen=True)
+class MaterialDraw:
+    """One material of the drawn mesh: its share of the faces and GL objects, and its look
+    (the scene's settings with the material's own values applied)."""
+
+    part: MaterialPass
+    look: Settings
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """A framebuffer the frame needs, at the frame's size: colour and depth attachments.
+
+    ``samples`` >= 2 makes multisampled renderbuffers; ``sampled`` makes the colour a
+    texture that a later pass reads (``Frame.texture``)."""
+
+    samples: int = 0
+    sampled: bool = False
+
+
+@dataclass
+class Frame:
+    ctx: moderngl.Context
+    settings: Settings
+    size: tuple[int, int]
+    camera: CameraMatrices
+    #: The mesh drawn (None: the frame is the background alone).
+    mesh: MeshGpu | None
+    #: One entry per material of ``mesh``, in the mesh's order.
+    looks: list[MaterialDraw]
+    lights: PackedLights
+    #: Equal for frames with equal lights (what the light uniforms were written for).
+    lights_key: object = None
+    #: Anti-alias the outline and line quads from their own geometry (edge_aa.py).
+    analytic: bool = False
+    targets: dict[str, moderngl.Framebuffer] = field(default_factory=dict)
+    textures: dict[str, moderngl.Texture] = field(default_factory=dict)
+
+    @property
+    def width(self) -> int:
+        return self.size[0]
+
+    @property
+    def height(self) -> int:
+        return self.size[1]
+
+    def target(self, name: str) -> moderngl.Framebuffer:
+        return self.targets[name]
+
+    def texture(self, name: str) -> moderngl.Texture:
+        """The colour texture of a ``sampled`` target."""
+        return self.textures[name]
+
+
+class RenderPass(Protocol):
+    """One step of the frame. ``reads`` and ``writes`` are names of :data:`FRAME_INPUTS` and
+    of targets' attachments (``scene.color``, ``scene.depth``)."""
+
+    name: str
+    reads: tuple[str, ...]
+    writes: tuple[str, ...]
+
+    def run(self, frame: Frame) -> None: ...
+
+
+@dataclass
+class FramePlan:
+    """The passes of a frame in order, and the targets they draw into: a spec the frame
+    makes, or the name of another target this one is."""
+
+    passes: list[RenderPass]
+    targets: dict[str, TargetSpec | str]
+
+    def resolve(self, name: str) -> str:
+        """The target a name stands for, through aliases."""
+        seen = {name}
+        entry = self.targets.get(name, name)
+        while isinstance(entry, str) and entry != name:
+            name, entry = entry, self.targets.get(entry, entry)
+            if name in seen:
+                raise ValueError(f"target {name!r} is an alias of itself")
+            seen.add(name)
+        return name
+
+
+def check_plan(plan: FramePlan) -> None:
+    """Raise ``ValueError`` where a pass reads what no earlier pass wrote and no frame input
+    is, or draws into a target the plan does not declare."""
+    declared = {"output", *plan.targets}
+    available = set(FRAME_INPUTS)
+    for render_pass in plan.passes:
+        for name in (*render_pass.reads, *render_pass.writes):
+            target, dot, _ = name.partition(".")
+            if dot and target not in declared:
+                raise ValueError(f"pass {render_pass.name!r} uses target {target!r}, "
+                                 f"which the plan does not declare")
+
+        def canonical(name: str) -> str:
+            target, dot, attachment = name.partition(".")
+            return f"{plan.resolve(target)}.{attachment}" if dot else name
+
+        missing = [name for name in render_pass.reads if canonical(name) not in available]
+        if missing:
+            raise ValueError(f"pass {render_pass.name!r} reads {missing[0]!r}, which nothing "
+                             f"before it writes")
+        available.update(canonical(name) for name in render_pass.writes)
