@@ -13,11 +13,12 @@ The arrays are computed once per mesh (and crease angle) and kept in ``RenderMes
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
 from celviewer.core.meshdata import RenderMesh
-from celviewer.options import Settings
+from celviewer.options import LINE_TYPES, Settings
 
 #: Line kinds made from the mesh's own edges, and the one made of new segments.
 EDGE_KINDS = ("crease", "boundary", "material")
@@ -154,25 +155,28 @@ def line_faces(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
     return mesh.derived.get(("line faces", *_edges_key(kind, crease_angle)[1:]))
 
 
-def prepare(mesh: RenderMesh, settings: Settings) -> None:
-    """Compute what ``settings`` need of ``mesh`` beyond the build (the line edges of every
-    enabled type, smoothed normals), so the drawing thread only uploads. Call it where the
-    mesh is loaded: the window's loading thread, or before an export."""
+def _wanted(settings: Settings, looks: Iterable[Settings]) -> set[tuple[str, float]]:
+    """(kind, crease angle) of every line type ``settings`` or a material's look turns on."""
+    return {(kind, float(look.lines.crease_angle) if kind == "crease" else 0.0)
+            for look in (settings, *looks) for kind in LINE_TYPES if getattr(look.lines, kind)}
+
+
+def prepare(mesh: RenderMesh, settings: Settings, looks: Iterable[Settings] = ()) -> None:
+    """Compute what ``settings`` (and the materials' ``looks``) need of ``mesh`` beyond the
+    build (the line edges of every enabled type, smoothed normals), so the drawing thread
+    only uploads. Call it where the mesh is loaded: the window's loading thread, or before
+    an export."""
     from celviewer.core.geometry.smoothing import smooth_normals
 
-    lines = settings.lines
-    for kind in ("crease", "boundary", "material", "intersection"):
-        if getattr(lines, kind):
-            line_edges(mesh, kind, lines.crease_angle)
+    for kind, angle in _wanted(settings, looks):
+        line_edges(mesh, kind, angle)
     smooth_normals(mesh, int(settings.smoothing.normals))
 
 
-def missing(mesh: RenderMesh, settings: Settings) -> bool:
+def missing(mesh: RenderMesh, settings: Settings, looks: Iterable[Settings] = ()) -> bool:
     """Whether ``prepare`` has work to do for these settings."""
     from celviewer.core.geometry.smoothing import ready_normals
 
-    lines = settings.lines
-    if any(getattr(lines, kind) and ready_edges(mesh, kind, lines.crease_angle) is None
-           for kind in ("crease", "boundary", "material", "intersection")):
+    if any(ready_edges(mesh, kind, angle) is None for kind, angle in _wanted(settings, looks)):
         return True
     return ready_normals(mesh, int(settings.smoothing.normals)) is None

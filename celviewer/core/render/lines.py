@@ -133,15 +133,23 @@ class LineLook:
 
 
 def _labels(looks: list[LineLook | None]) -> tuple[int, ...]:
-    """Each look's index of the first look equal to it: which looks draw alike."""
-    return tuple(looks.index(look) for look in looks)
+    """Each look's index of the first look equal to it (-1: draws none): which looks draw
+    alike, and so how the edges split, whatever their colours and widths."""
+    return tuple(-1 if look is None else looks.index(look) for look in looks)
 
 
-def decide(edge_faces: np.ndarray, face_look: np.ndarray, differs: np.ndarray) -> np.ndarray:
-    """(E,) the index of the look each edge is drawn with: of its first face, unless only
-    the second face's look differs from the scene's."""
-    first, second = face_look.take(edge_faces[:, 0]), face_look.take(edge_faces[:, 1])
-    return np.where(differs.take(first) | ~differs.take(second), first, second)
+def drawn_edges(edges: np.ndarray, faces: np.ndarray, face_look: np.ndarray,
+                looks: list[LineLook | None], angle: float | None) -> tuple[np.ndarray,
+                                                                      np.ndarray]:
+    """The edges (found at crease ``angle``) that draw, and the index in ``looks`` of the
+    look each draws with. ``looks[0]`` is the scene's, ``face_look`` the index of each face's
+    material's look, ``faces`` the two faces of each edge: an edge takes its first face's
+    look, unless only the second face's look differs from the scene's."""
+    differs = np.array([look != looks[0] for look in looks])
+    first, second = face_look.take(faces[:, 0]), face_look.take(faces[:, 1])
+    chosen = np.where(differs.take(first) | ~differs.take(second), first, second)
+    keep = np.array([look is not None and look.angle == angle for look in looks]).take(chosen)
+    return edges.compress(keep, axis=0), chosen.compress(keep)
 
 
 @dataclass
@@ -230,26 +238,21 @@ class LinePass:
             edges = self._edges(mesh, kind, angles[0])
             if edges is None:
                 return None
-            return self._upload(mesh, key, edges, [(labels[1], 0, len(edges))])
+            return self._upload(mesh, key, edges, [(1, 0, len(edges))])  # looks[0]
         face_look = np.zeros(len(mesh.faces), dtype=np.intp)
         for index, draw in enumerate(frame.looks):
             face_look[draw.part.first:draw.part.first + draw.part.count] = index + 1
-        differs = np.array([look != scene for look in every])
-        chosen, kept = [], []
+        parts = []
         for angle in angles:
             edges = self._edges(mesh, kind, angle)
             faces = line_faces(mesh, kind, 0.0 if angle is None else angle)
             if edges is None or faces is None:
                 return None
-            label = np.asarray(labels).take(decide(faces, face_look, differs))
-            keep = np.array([every[i] is not None and every[i].angle == angle
-                             for i in range(len(every))]).take(label)
-            chosen.append(label.compress(keep))
-            kept.append(edges.compress(keep, axis=0))
-        label = np.concatenate(chosen) if chosen else np.zeros(0, dtype=np.intp)
+            parts.append(drawn_edges(edges, faces, face_look, every, angle))
+        edges = np.concatenate([part[0] for part in parts])
+        label = np.asarray(labels).take(np.concatenate([part[1] for part in parts]))
         order = np.argsort(label, kind="stable")
-        edges = np.concatenate(kept).take(order, axis=0) if kept else np.zeros((0, 4, 3))
-        label = label.take(order)
+        edges, label = edges.take(order, axis=0), label.take(order)
         starts = np.flatnonzero(np.diff(label, prepend=-1))
         ends = np.append(starts[1:], len(label))[:len(starts)]
         runs = [(int(label[s]), int(s), int(e - s)) for s, e in zip(starts, ends, strict=True)]
