@@ -1,5 +1,5 @@
 #version 330 core
-// Variants (#defines inserted by the renderer, see MeshVariant in renderer.py):
+// Variants (#defines inserted by the renderer, see MeshVariant in programs.py):
 //   LIT             cel shading (2.2 - 2.3); without it, flat colours (2.1)
 //   TEXTURED        the ramp value modulates the texture (3.1)
 //   PER_VERTEX      the shade was computed on the CPU at the vertices and is

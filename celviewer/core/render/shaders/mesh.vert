@@ -1,6 +1,6 @@
 #version 330 core
 // One program per configuration: the renderer inserts the #defines of a
-// MeshVariant (renderer.py) after the version line, so each variant fetches and
+// MeshVariant (programs.py) after the version line, so each variant fetches and
 // interpolates only what its fragment shader reads. On llvmpipe the vertex stage
 // runs on one thread, and at a million triangles every varying counts.
 
