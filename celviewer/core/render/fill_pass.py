@@ -29,7 +29,7 @@ from celviewer.core.render.materials import (
 )
 from celviewer.core.render.mesh_gpu import MeshGpu
 from celviewer.core.render.programs import MeshVariant, Programs, light_uniforms
-from celviewer.core.render.uniforms import set_uniforms
+from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.lights import (
     PackedLights,
     vertex_shade,
@@ -114,7 +114,7 @@ class FillPass:
         self._sync_lights(frame, mesh, variant, program)
         ramp = self._ramp_of(look, frame.settings)
         color = own_color(look, frame.settings)
-        values: dict = {"u_view_projection": view_projection,
+        values: dict[str, UniformValue] = {"u_view_projection": view_projection,
                         "u_base_color": tuple(look.shading.base_color),
                         "u_band_softness": max(float(look.shading.band_softness), 0.0),
                         "u_ramp_size": int(ramp.width), "u_ramp": 0, "u_texture": 1,
@@ -141,8 +141,8 @@ class FillPass:
         if blend:
             ctx.enable(moderngl.BLEND)
             # alpha: what covers the pixel adds up (an exported PNG stays opaque over it)
-            ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
-                              moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+            ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,  # type: ignore[assignment]
+                              moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)  # (stubs: 2 factors)
             target.depth_mask = False
         if len(mesh.passes) == 1:
             vao.render(moderngl.TRIANGLES)
@@ -210,20 +210,20 @@ def sync_vertex_look(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     if terms.light_colors:
         target = look.buffer("shade_rgb")
         mesh.attributes["in_shade_rgb"] = (target, "3f")
-        key = (frame.lights_key, settings.shading.combine)
-        if key != look.shade_key:
+        shade_key = (frame.lights_key, settings.shading.combine)
+        if shade_key != look.shade_key:
             shade = vertex_shade_rgb(positions, normals, packed, settings.shading.combine,
                                      mesh.vertex_terms)
             target.write(shade.tobytes())
-            look.shade_key = key
+            look.shade_key = shade_key
     if terms.view_terms:
         target = look.buffer("view_terms")
         mesh.attributes["in_view_terms"] = (target, "2f")
         orthographic = settings.camera.projection == "orthographic"
-        key = (frame.lights_key, tuple(eye), tuple(settings.camera.target), orthographic)
-        if key != look.view_key:
+        view_key = (frame.lights_key, tuple(eye), tuple(settings.camera.target), orthographic)
+        if view_key != look.view_key:
             toward = eye - np.asarray(settings.camera.target) if orthographic else eye
             values = vertex_view_terms(positions, normals, packed, toward, orthographic,
                                        mesh.vertex_terms)
             target.write(values.tobytes())
-            look.view_key = key
+            look.view_key = view_key

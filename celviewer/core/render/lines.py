@@ -31,7 +31,7 @@ from celviewer.core.render.frame import Frame
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.material_looks import outline_drawn
 from celviewer.core.render.shader_constants import line_kind
-from celviewer.core.render.uniforms import set_uniforms
+from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.options import LINE_TYPES, Color4, Settings
 
 #: Shader files of the line program.
@@ -293,7 +293,8 @@ class LinePass:
                 assert look is not None and per_pixel is not None
                 pull = BOUNDARY_DEPTH_BIAS if kind == "boundary" else max(
                     LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * look.width * scale * per_pixel)
-                values = {"u_kind": int(line_kind(kind)), "u_outline_color": look.colour,
+                values: dict[str, UniformValue] = {
+                    "u_kind": int(line_kind(kind)), "u_outline_color": look.colour,
                           "u_width": look.width * scale, "u_depth_bias": pull}
                 for aa_pass in coverage_passes(ctx, target, frame.analytic):
                     set_uniforms(program, {**values, "u_aa_pass": int(aa_pass)})

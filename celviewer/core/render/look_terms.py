@@ -18,16 +18,12 @@ Where the definitions come from:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import moderngl
 import numpy as np
 
 from celviewer.core.shading.lights import (
     PackedLights,
-    vertex_shade_rgb,
-    vertex_terms,
-    vertex_view_terms,
 )
 from celviewer.options import Settings
 
@@ -104,8 +100,9 @@ class VertexLookBuffers:
         self.count = max(vertex_count, 1)
         self.shade_rgb: moderngl.Buffer | None = None
         self.view_terms: moderngl.Buffer | None = None
-        self.shade_key: tuple | None = None
-        self.view_key: tuple | None = None
+        #: What each buffer was last computed for.
+        self.shade_key: object = None
+        self.view_key: object = None
 
     def buffer(self, name: str) -> moderngl.Buffer:
         """``shade_rgb`` (3 floats a vertex) or ``view_terms`` (2), reserved on first use."""
@@ -122,38 +119,3 @@ class VertexLookBuffers:
             if buffer is not None:
                 buffer.release()
                 setattr(self, name, None)
-
-
-def sync_vertex_look(ctx: moderngl.Context, buffers: Any, settings: Settings, terms: LookTerms,
-                     packed: PackedLights, eye: np.ndarray, lights_key: tuple | None) -> None:
-    """Per-vertex path with look terms: fill ``buffers`` (the renderer's mesh buffers) with
-    the shade per channel (coloured lights) and the view terms (highlight, rim), recomputed
-    when the lights or the camera change, and name them among its attributes."""
-    if not (terms.light_colors or terms.view_terms):
-        return
-    mesh = buffers.mesh
-    if buffers.look is None:
-        buffers.look = VertexLookBuffers(ctx, len(mesh.positions))
-    look = buffers.look
-    if packed.positional_count and buffers.vertex_terms is None:
-        buffers.vertex_terms = vertex_terms(mesh.positions, mesh.normals)
-    if terms.light_colors:
-        target = look.buffer("shade_rgb")
-        buffers.attributes["in_shade_rgb"] = (target, "3f")
-        key = (lights_key, settings.shading.combine)
-        if key != look.shade_key:
-            shade = vertex_shade_rgb(mesh.positions, mesh.normals, packed,
-                                     settings.shading.combine, buffers.vertex_terms)
-            target.write(shade.tobytes())
-            look.shade_key = key
-    if terms.view_terms:
-        target = look.buffer("view_terms")
-        buffers.attributes["in_view_terms"] = (target, "2f")
-        orthographic = settings.camera.projection == "orthographic"
-        key = (lights_key, tuple(eye), tuple(settings.camera.target), orthographic)
-        if key != look.view_key:
-            toward = eye - np.asarray(settings.camera.target) if orthographic else eye
-            values = vertex_view_terms(mesh.positions, mesh.normals, packed, toward,
-                                       orthographic, buffers.vertex_terms)
-            target.write(values.tobytes())
-            look.view_key = key

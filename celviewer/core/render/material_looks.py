@@ -32,12 +32,12 @@ def material_look(settings: Settings, name: str,
     shading, ramp, outline, lines = settings.shading, settings.ramp, settings.outline, \
         settings.lines
     if override.shade_color is not None:
-        shading = replace(shading, shade_color=tuple(override.shade_color))
+        shading = replace(shading, shade_color=override.shade_color)
     if override.ramp_texels:
         ramp = replace(ramp, texels=list(override.ramp_texels),
                        source=override.ramp or ramp.source)
     if override.outline_color is not None:
-        outline = replace(outline, color=tuple(override.outline_color))
+        outline = replace(outline, color=override.outline_color)
     if override.outline_width is not None:
         outline = replace(outline, width=float(override.outline_width))
     if not override.casts_lines:

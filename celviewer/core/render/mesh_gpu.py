@@ -127,10 +127,12 @@ def upload_mesh(ctx: moderngl.Context, mesh: RenderMesh, hull_program: moderngl.
     Textures of ``shared`` (the full mesh, for its simplified copy) are used, not copied;
     buffers ``staged`` already holds (``staging.py``) are taken, not uploaded again."""
 
-    def buffer(*args: object, **kwargs: object) -> moderngl.Buffer:
-        array = args[0] if args and isinstance(args[0], np.ndarray) else None
+    def buffer(array: np.ndarray | None = None, reserve: int = 0) -> moderngl.Buffer:
+        """``array``'s buffer (the staged one where there is one), or ``reserve`` bytes."""
         item = staged.take(array) if staged is not None and array is not None else None
-        item = item or ctx.buffer(*args, **kwargs)
+        if item is None:
+            item = ctx.buffer(array) if array is not None else \
+                ctx.buffer(reserve=reserve, dynamic=True)
         created.append(item)
         return item
 
@@ -138,7 +140,7 @@ def upload_mesh(ctx: moderngl.Context, mesh: RenderMesh, hull_program: moderngl.
     position = buffer(np.ascontiguousarray(mesh.positions, dtype="f4"))
     normal = buffer(np.ascontiguousarray(mesh.normals, dtype="f4"))
     smooth_normal = buffer(np.ascontiguousarray(mesh.smooth_normals, dtype="f4"))
-    shade = buffer(reserve=max(count, 1) * 4, dynamic=True)
+    shade = buffer(reserve=max(count, 1) * 4)
     buffers = [position, normal, smooth_normal, shade]
     attributes = {"in_position": (position, "3f"), "in_normal": (normal, "3f"),
                   "in_shade": (shade, "f")}

@@ -30,7 +30,7 @@ from celviewer.core.render.material_looks import outline_drawn
 from celviewer.core.render.materials import MaterialPass, apply_sampler, material_uniforms
 from celviewer.core.render.mesh_gpu import MeshGpu
 from celviewer.core.render.programs import Programs
-from celviewer.core.render.uniforms import set_uniforms
+from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
 from celviewer.options import Settings
 
@@ -153,13 +153,13 @@ class OutlinePass:
         ctx, outline = self.ctx, frame.settings.outline
         view_projection = frame.camera.view_projection
         scale = width_scale(frame.settings, frame.height)
-        shared = {"u_view_projection": gl_bytes(view_projection),
+        shared: dict[str, UniformValue] = {"u_view_projection": gl_bytes(view_projection),
                   "u_viewport": (float(frame.width), float(frame.height)),
                   "u_depth_bias": OUTLINE_DEPTH_BIAS,
                   "u_screen_units": outline.hull_units == "screen",
                   "u_world_width": float(outline.hull_world_width)}
 
-        def styled(look: OutlineLook) -> dict:
+        def styled(look: OutlineLook) -> dict[str, UniformValue]:
             return {"u_outline_color": look.color, "u_width": look.width * scale,
                     "u_skip_open_edges": not look.open_edges}
 

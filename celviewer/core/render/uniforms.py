@@ -17,7 +17,7 @@ def set_uniforms(program: moderngl.Program, values: Mapping[str, UniformValue]) 
     the uniforms a variant does not read, and one table of values serves every variant."""
     for name, value in values.items():
         uniform = program.get(name, None)
-        if uniform is None:
+        if not isinstance(uniform, moderngl.Uniform):
             continue
         if isinstance(value, np.ndarray):
             uniform.write(np.ascontiguousarray(value, dtype="f4").tobytes())
