@@ -66,8 +66,8 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant
 
 class FillPass:
     name = "fill"
-    reads = ("mesh", "looks", "lights", "camera")
-    writes = ("scene.color", "scene.depth")
+    reads: tuple[str, ...] = ("mesh", "looks", "lights", "camera")
+    writes: tuple[str, ...] = ("scene.color", "scene.depth")
 
     def __init__(self, ctx: moderngl.Context, programs: Programs,
                  materials: MaterialResources) -> None:

@@ -57,6 +57,8 @@ class TargetSpec:
 
 @dataclass
 class Frame:
+    """What one ``Renderer.render`` call draws from; every pass reads it, none keeps it."""
+
     ctx: moderngl.Context
     settings: Settings
     size: tuple[int, int]
@@ -93,9 +95,14 @@ class RenderPass(Protocol):
     """One step of the frame. ``reads`` and ``writes`` are names of :data:`FRAME_INPUTS` and
     of targets' attachments (``scene.color``, ``scene.depth``)."""
 
-    name: str
-    reads: tuple[str, ...]
-    writes: tuple[str, ...]
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def reads(self) -> tuple[str, ...]: ...
+
+    @property
+    def writes(self) -> tuple[str, ...]: ...
 
     def run(self, frame: Frame) -> None: ...
 

@@ -170,8 +170,8 @@ class LinePass:
     """The line program and each mesh's uploaded edges; owned by the renderer."""
 
     name = "lines"
-    reads = ("mesh", "looks", "camera", "scene.depth")
-    writes = ("scene.color",)
+    reads: tuple[str, ...] = ("mesh", "looks", "camera", "scene.depth")
+    writes: tuple[str, ...] = ("scene.color",)
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx

@@ -135,8 +135,8 @@ def masked_vao(ctx: moderngl.Context, program: moderngl.Program, mesh: MeshGpu, 
 
 class OutlinePass:
     name = "outline"
-    reads = ("mesh", "looks", "camera", "scene.depth")
-    writes = ("scene.color",)
+    reads: tuple[str, ...] = ("mesh", "looks", "camera", "scene.depth")
+    writes: tuple[str, ...] = ("scene.color",)
 
     def __init__(self, ctx: moderngl.Context, programs: Programs) -> None:
         self.ctx = ctx

@@ -26,7 +26,14 @@ from celviewer.core.errors import RenderError, first_line
 from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.fill_pass import FillPass, fill_variant
-from celviewer.core.render.frame import Frame, FramePlan, MaterialDraw, TargetSpec, check_plan
+from celviewer.core.render.frame import (
+    Frame,
+    FramePlan,
+    MaterialDraw,
+    RenderPass,
+    TargetSpec,
+    check_plan,
+)
 from celviewer.core.render.lines import LinePass
 from celviewer.core.render.material_looks import material_look
 from celviewer.core.render.materials import MaterialResources
@@ -196,7 +203,7 @@ class Renderer:
         if plan is not None:
             return plan
         targets: dict[str, TargetSpec | str] = {}
-        passes: list = [ClearPass("scene"), self.fill, self.outline, self.lines]
+        passes: list[RenderPass] = [ClearPass("scene"), self.fill, self.outline, self.lines]
         after = "post" if fxaa else "output"
         if samples:
             targets["scene"] = TargetSpec(samples=samples)
