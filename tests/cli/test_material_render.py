@@ -81,20 +81,19 @@ def _highlight(image: np.ndarray) -> float:
     return float(magenta.mean())
 
 
-@pytest.mark.xfail(strict=True, reason="per-material rim drawn by branch render-passes")
 def test_the_material_takes_the_rim(halves) -> None:
     a, b = halves["looked"]
     assert _rim(a) > 0.01 and _rim(b) == 0
 
 
-@pytest.mark.xfail(strict=True, reason="per-material highlight drawn by branch render-passes")
 def test_the_material_takes_the_highlight(halves) -> None:
     a, b = halves["looked"]
     assert _highlight(a) > 0.001 and _highlight(b) == 0
 
 
 def test_the_checks_see_a_rim_and_a_highlight_where_the_scene_has_them(tmp_path: Path) -> None:
-    """What the xfail tests look for is there when the scene draws it (so they can pass)."""
+    """What the rim and highlight tests look for is there when the scene draws them, on both
+    halves (so the "not on B" half of those tests means something)."""
     mesh = _sphere(tmp_path)
     out = tmp_path / "scene.png"
     assert main(["render", str(mesh), "-o", str(out), *FLAGS, "--rim", "0.35", "--rim-color",
