@@ -295,6 +295,7 @@ def parse_stops(text: str) -> list[RampStop]:
         position_text, sep, colour_text = part.partition(":")
         try:
             position = float(position_text)
+            colour: tuple[float, ...]
             if colour_text.strip().startswith("#"):
                 colour = parse_color(colour_text)[:3]
             else:

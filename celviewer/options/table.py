@@ -8,7 +8,7 @@ import types
 import typing
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 from celviewer.options.declare import (
     MAX_LIGHTS,
@@ -19,6 +19,11 @@ from celviewer.options.tree import (
     Light,
     Settings,
 )
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+_Section = TypeVar("_Section", bound="DataclassInstance")
 
 
 def light_problem(light: Light) -> tuple[str, str] | None:
@@ -58,7 +63,7 @@ def _all_specs() -> dict[str, Spec]:
     specs: dict[str, Spec] = {}
     for section in dataclasses.fields(Settings):
         section_type = _hints(Settings)[section.name]
-        if dataclasses.is_dataclass(section_type):
+        if isinstance(section_type, type) and dataclasses.is_dataclass(section_type):
             specs.update(_collect(section_type, section.name + "."))
         elif section.name == "lights":  # one declaration per Light field, for every light
             specs.update(_collect(Light, section.name + "."))
@@ -143,7 +148,7 @@ def convert(value: Any, hint: Any, where: str) -> Any:
         if not isinstance(value, str):
             raise OptionError(f"{where} must be a string, got {value!r:.60}")
         return value
-    if dataclasses.is_dataclass(hint):
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         if not isinstance(value, dict):
             raise OptionError(f"{where} must be an object, got {type(value).__name__}")
         return _from_mapping(hint, value, where)
@@ -179,7 +184,7 @@ def convert(value: Any, hint: Any, where: str) -> Any:
     return value
 
 
-def _from_mapping(cls: type, data: dict[str, Any], where: str) -> Any:
+def _from_mapping(cls: type[_Section], data: dict[str, Any], where: str) -> _Section:
     hints = _hints(cls)
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - known)

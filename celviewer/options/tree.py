@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import copy
-import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -186,34 +186,56 @@ class ExportSettings:
 LINE_TYPES = ("crease", "boundary", "material", "intersection")
 
 
-def _line_fields(kind: str) -> list[tuple[str, Any, Any]]:
-    """A line type's switch (boundary: on, as always), colour and width (None: the outline's)."""
-    unless_none = lambda check: lambda v, b: None if v is None else check(v, b)  # noqa: E731
-    return [(kind, bool, opt(kind == "boundary")), (f"{kind}_color", Color4 | None, opt(
-        None, cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR", valid=UNIT_RANGE,
-        check=unless_none(colour_problem), help=f"colour of {kind} lines (default: outline's)")),
-        (f"{kind}_width", float | None, opt(
-            None, cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
-            unit="pixels", check=unless_none(lambda v, b: range_problem(v, *b, "pixels")),
-            help=f"width of {kind} lines (default: outline's)"))]
+def _when_set(check: Callable[[Any, Any], str | None]) -> Callable[[Any, Any], str | None]:
+    """``check`` for an optional value: None (the outline's) always passes."""
+    return lambda value, bounds: None if value is None else check(value, bounds)
 
 
-LinesSettings = dataclasses.make_dataclass("LinesSettings", [
-    *(declared for kind in LINE_TYPES for declared in _line_fields(kind)),
-    ("crease_angle", float, opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
-     valid=(0.0, 180.0), help="crease lines where faces meet at more than this angle")),
-    ("reference_height", float, opt(0.0, cli="--outline-reference-height", metavar="H", gui=(
-        0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)), unit="pixels", help="line widths are "
-        "pixels at an image H pixels tall, scaled to its height (0: exact)"))])
+def _line_color(kind: str) -> dict[str, Any]:
+    """The declaration of a line type's colour."""
+    return dict(cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR",
+                valid=UNIT_RANGE, check=_when_set(colour_problem),
+                help=f"colour of {kind} lines (default: outline's)")
 
 
-SmoothingSettings = dataclasses.make_dataclass("SmoothingSettings", [("normals", int, opt(
-    0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50), help="smooth "
-    "shading normals N times (0: off)"))])
+def _line_width(kind: str) -> dict[str, Any]:
+    """The declaration of a line type's width."""
+    return dict(cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
+                unit="pixels",
+                check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "pixels")),
+                help=f"width of {kind} lines (default: outline's)")
 
 
-# made classes belong to this module, so settings pickle into worker processes
-LinesSettings.__module__ = SmoothingSettings.__module__ = __name__
+@dataclass
+class LinesSettings:
+    """Each line type's switch (boundary: on, as always), colour and width (None: the
+    outline's), in ``LINE_TYPES`` order."""
+
+    crease: bool = opt(False)
+    crease_color: Color4 | None = opt(None, **_line_color("crease"))
+    crease_width: float | None = opt(None, **_line_width("crease"))
+    boundary: bool = opt(True)
+    boundary_color: Color4 | None = opt(None, **_line_color("boundary"))
+    boundary_width: float | None = opt(None, **_line_width("boundary"))
+    material: bool = opt(False)
+    material_color: Color4 | None = opt(None, **_line_color("material"))
+    material_width: float | None = opt(None, **_line_width("material"))
+    intersection: bool = opt(False)
+    intersection_color: Color4 | None = opt(None, **_line_color("intersection"))
+    intersection_width: float | None = opt(None, **_line_width("intersection"))
+    crease_angle: float = opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
+                              valid=(0.0, 180.0),
+                              help="crease lines where faces meet at more than this angle")
+    reference_height: float = opt(0.0, cli="--outline-reference-height", metavar="H",
+                                  gui=(0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)),
+                                  unit="pixels", help="line widths are pixels at an image H "
+                                  "pixels tall, scaled to its height (0: exact)")
+
+
+@dataclass
+class SmoothingSettings:
+    normals: int = opt(0, cli="--normal-smoothing", metavar="N", valid=(0, 200), gui=(0, 50),
+                       help="smooth shading normals N times (0: off)")
 
 
 @dataclass
