@@ -61,7 +61,7 @@ def _with_materials(mesh: RenderMesh) -> RenderMesh:
     return replace(mesh, faces=mesh.faces.take(order, axis=0),
                    adjacency=mesh.adjacency.take(order, axis=0),
                    face_planes=mesh.face_planes.take(order, axis=0), neighbours=neighbours,
-                   source=source, derived={})
+                   source=source, fold_patches=[], derived={})
 
 
 def measure_lines(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tuple[int, int],

@@ -13,6 +13,9 @@ import numpy as np
 #: glTF alpha modes; an MTL ``d``/``map_d`` material is read as MASK.
 ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
 
+#: What ``RenderMesh.derived`` keeps an array under: its kind, then what it was made with.
+DerivedKey = tuple[str, str, float | None] | tuple[str, int]
+
 
 @dataclass
 class Material:
@@ -102,9 +105,12 @@ class RenderMesh:
     face_planes: np.ndarray
     neighbours: np.ndarray
     source: SourceMesh
+    #: The folded and crumpled patches of scans the build found, each an array of faces
+    #: (``core/geometry/folds.py``).
+    fold_patches: list[np.ndarray] = field(default_factory=list, repr=False)
     #: Arrays derived on demand and kept with the mesh (line edges, smoothed normals), by key;
     #: see ``core/geometry/lines.py`` and ``core/geometry/smoothing.py``.
-    derived: dict = field(default_factory=dict, repr=False)
+    derived: dict[DerivedKey, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def triangle_count(self) -> int:

@@ -25,15 +25,16 @@ _PROBE_GRID = 32
 def _cell_ids(positions: np.ndarray, low: np.ndarray, extent: float, grid: int) -> np.ndarray:
     scale = (grid - 1e-3) / extent
     cells = ((positions - low) * scale).astype(np.int64)
-    return (cells[:, 0] * grid + cells[:, 1]) * grid + cells[:, 2]
+    ids: np.ndarray = (cells[:, 0] * grid + cells[:, 1]) * grid + cells[:, 2]
+    return ids
 
 
 def _grid_for(positions: np.ndarray, low: np.ndarray, extent: float, target: int) -> int:
     """A grid whose occupied cells number about ``target / 2`` (a closed surface has about
     two triangles per vertex): occupied cells grow with the square of the grid on a
     surface, so one count on a coarse grid sizes it."""
-    occupied = np.count_nonzero(np.bincount(_cell_ids(positions, low, extent, _PROBE_GRID),
-                                            minlength=_PROBE_GRID ** 3))
+    occupied = int(np.count_nonzero(np.bincount(_cell_ids(positions, low, extent, _PROBE_GRID),
+                                                minlength=_PROBE_GRID ** 3)))
     grid = _PROBE_GRID * np.sqrt(max(target, 2) / 2 / max(occupied, 1))
     return int(np.clip(grid, 2, 2 ** 20))
 

@@ -37,8 +37,6 @@ import numpy as np
 
 from celviewer.core.meshdata import RenderMesh
 
-#: The key of ``RenderMesh.derived`` under which the build keeps the patches it found.
-FOLD_PATCHES = ("folds", "patches")
 #: A fold: faces that meet at more than 120 degrees (their normals' cosine below this).
 FOLD_COSINE = -0.5
 #: A crumple is tilted against each of its three neighbours by more than this many degrees...
@@ -53,7 +51,8 @@ MIN_SHAPE = 0.05
 def _cosines(normals: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
     """(F, 3) cosines between each face and its neighbours; 1 where there is none, so that a
     face with an open or unpaired edge never counts as turned against all its neighbours."""
-    across = np.einsum("fj,fkj->fk", normals, normals.take(np.maximum(neighbours, 0), axis=0))
+    across: np.ndarray = np.einsum("fj,fkj->fk", normals,
+                                   normals.take(np.maximum(neighbours, 0), axis=0))
     across[neighbours < 0] = 1.0
     return across
 
@@ -101,7 +100,8 @@ def _spread(normals: np.ndarray, ring: np.ndarray) -> np.ndarray:
     count = ring.shape[1]
     cosine = np.minimum.reduce([np.einsum("pj,pj->p", gathered[:, i], gathered[:, j])
                                 for i in range(count) for j in range(i + 1, count)])
-    return np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    degrees: np.ndarray = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    return degrees
 
 
 def _crumpled_pairs(normals: np.ndarray, neighbours: np.ndarray, cosine: np.ndarray,
@@ -139,10 +139,9 @@ def _crumpled_pairs(normals: np.ndarray, neighbours: np.ndarray, cosine: np.ndar
 
 def patch_faces(mesh: RenderMesh) -> np.ndarray:
     """Every face of the patches the build found, sorted (none for a mesh made otherwise)."""
-    patches = mesh.derived.get(FOLD_PATCHES) or []
-    if not patches:
+    if not mesh.fold_patches:
         return np.zeros(0, dtype=np.intp)
-    return np.sort(np.concatenate(patches)).astype(np.intp)
+    return np.sort(np.concatenate(mesh.fold_patches)).astype(np.intp)
 
 
 def _patch_rows(patches: list[np.ndarray], count: int) -> np.ndarray:

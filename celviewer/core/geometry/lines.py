@@ -111,8 +111,10 @@ def material_edges(mesh: RenderMesh) -> np.ndarray:
     return _primitives(mesh, _material_slots(mesh)[0])
 
 
-def _edges_key(kind: str, crease_angle: float) -> tuple:
-    return ("lines", kind, float(crease_angle) if kind == "crease" else None)
+def _edges_key(kind: str, crease_angle: float,
+               what: str = "lines") -> tuple[str, str, float | None]:
+    """Where ``derived`` keeps ``what`` ("lines": the primitives, "line faces": their faces)."""
+    return (what, kind, float(crease_angle) if kind == "crease" else None)
 
 
 def ready_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
@@ -143,7 +145,7 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
             raise ValueError(f"no line kind {kind!r}")
         result = _primitives(mesh, slots)
         faces = np.stack([slots // 3, other], axis=1).astype(np.int64)
-    mesh.derived[("line faces", *key[1:])] = faces
+    mesh.derived[_edges_key(kind, crease_angle, "line faces")] = faces
     mesh.derived[key] = result
     return result
 
@@ -151,7 +153,7 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
 def line_faces(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
     """(E, 2) the two faces each primitive of ``kind`` lies between (the one face twice for an
     open edge), once ``line_edges`` computed them; else None."""
-    return mesh.derived.get(("line faces", *_edges_key(kind, crease_angle)[1:]))
+    return mesh.derived.get(_edges_key(kind, crease_angle, "line faces"))
 
 
 def prepare(mesh: RenderMesh, settings: Settings) -> None:

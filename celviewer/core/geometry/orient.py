@@ -44,12 +44,11 @@ def reorient(source: SourceMesh, from_up: str, to_up: str) -> SourceMesh:
         return source
     rotation = up_rotation(to_up) @ up_rotation(from_up).T
 
-    def turn(rows: np.ndarray | None) -> np.ndarray | None:
-        if rows is None:
-            return None
+    def turn(rows: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(rows @ rotation.T, dtype=rows.dtype)
 
-    return replace(source, positions=turn(source.positions), normals=turn(source.normals))
+    normals = None if source.normals is None else turn(source.normals)
+    return replace(source, positions=turn(source.positions), normals=normals)
 
 
 def orient(source: SourceMesh, up: str) -> SourceMesh:

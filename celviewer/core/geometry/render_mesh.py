@@ -13,7 +13,7 @@ import numpy as np
 
 from celviewer.core.geometry.adjacency import half_edges
 from celviewer.core.geometry.creases import split_at_creases
-from celviewer.core.geometry.folds import FOLD_PATCHES, look_across_folds
+from celviewer.core.geometry.folds import look_across_folds
 from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
 from celviewer.core.geometry.weld import weld_positions
 from celviewer.core.meshdata import RenderMesh, SourceMesh
@@ -38,7 +38,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     order; neighbours are found over welded positions; a boundary or non-manifold edge repeats
     the triangle's own opposite vertex. The outline looks past the folded and crumpled patches
     of scans (core/geometry/folds.py): their faces' ``face_planes`` are zero, as those of faces
-    without area are, and ``derived[FOLD_PATCHES]`` lists them.
+    without area are, and ``fold_patches`` lists them.
     """
     if math.isnan(crease_angle):
         raise ValueError("crease_angle must be a number of degrees, not NaN")
@@ -52,7 +52,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     # corner sums, which would otherwise stride over (or convert) their indices; scipy wants int32
     fw = faces if welded_is_vertex else weld.astype(np.uint32).take(faces)
     index = np.int32 if max(nv, nf + 1) < 2**31 else np.intp
-    corners = faces.T.astype(index)
+    corners: np.ndarray = faces.T.astype(index)
     cross = face_cross(positions, corners)
     planes = face_planes(cross, np.take(positions, corners[0], axis=0))
     welded_corners = corners if welded_is_vertex else weld.astype(index).take(corners)
@@ -127,9 +127,9 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     slots[here] = slots.take(there)
     slots[there] = opposite_here
     del here, there, opposite_here
-    neighbours = neighbours.reshape(nf, 3)
-    patches = look_across_folds(render_positions, render_faces, adjacency, planes, neighbours,
-                                fw)
+    face_neighbours = neighbours.reshape(nf, 3)
+    patches = look_across_folds(render_positions, render_faces, adjacency, planes,
+                                face_neighbours, fw)
 
     mesh = RenderMesh(
         name=source.name,
@@ -142,8 +142,8 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         faces=render_faces,
         adjacency=adjacency,
         face_planes=planes,
-        neighbours=neighbours,
+        neighbours=face_neighbours,
         source=source,
+        fold_patches=patches,
     )
-    mesh.derived[FOLD_PATCHES] = patches
     return mesh

@@ -125,14 +125,14 @@ def _into_spans(source: SourceMesh, faces: np.ndarray, face_material: np.ndarray
     """Faces grouped by material in the order the source's spans first name them."""
     if not source.material_spans:
         return faces, []
-    rank = {}
+    rank: dict[int, int] = {}
     for index, _first, _count in source.material_spans:
         rank.setdefault(index, len(rank))
     order_of = np.array([rank.get(i, len(rank)) for i in range(len(source.materials))])
     order = np.argsort(order_of[face_material], kind="stable")
     faces, face_material = faces[order], face_material[order]
     spans, first = [], 0
-    for index in sorted(rank, key=rank.get):
+    for index in sorted(rank, key=rank.__getitem__):
         count = int(np.count_nonzero(face_material == index))
         if count:
             spans.append((int(index), first, count))

@@ -22,7 +22,7 @@ from celviewer.core.meshdata import RenderMesh
 STEP = 0.5
 
 
-def _key(iterations: int) -> tuple:
+def _key(iterations: int) -> tuple[str, int]:
     return ("normals", int(iterations))
 
 
@@ -43,7 +43,7 @@ def laplacian_normals(normals: np.ndarray, faces: np.ndarray, iterations: int) -
     degree = np.asarray(adjacency.sum(axis=1)).ravel()
     weight = (STEP / np.maximum(degree, 1.0)).astype(np.float32)[:, None]
     keep = np.where(degree > 0, 1.0 - STEP, 1.0).astype(np.float32)[:, None]
-    result = np.asarray(normals, dtype=np.float32).copy()
+    result: np.ndarray = np.asarray(normals, dtype=np.float32).copy()
     for _ in range(int(iterations)):
         result = keep * result + weight * (adjacency @ result)
         length = np.linalg.norm(result, axis=1, keepdims=True)

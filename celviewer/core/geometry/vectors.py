@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 # Squared lengths below this count as zero: above float32's smallest normal number, so making a
@@ -18,7 +20,7 @@ def unit_rows(vectors: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     inverse = np.zeros(len(vectors), dtype=vectors.dtype)
     np.sqrt(squared, out=inverse, where=ok)
     np.divide(1.0, inverse, out=inverse, where=ok)
-    out = (vectors * inverse[:, None]).astype(np.float32)
+    out: np.ndarray = (vectors * inverse[:, None]).astype(np.float32)
     if not ok.all():
         bad = ~ok
         out[bad] = fallback.compress(bad, axis=0) if fallback.ndim == 2 else fallback
@@ -35,7 +37,7 @@ def face_cross(positions: np.ndarray, corners: np.ndarray) -> np.ndarray:
     b = np.take(positions, corners[2], axis=0)
     b -= origin
     del origin
-    out = np.empty_like(a)
+    out: np.ndarray = np.empty_like(a)
     out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
     out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
     out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
@@ -58,5 +60,7 @@ def corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.ndar
     values = rows.astype(np.float64)
     out = np.zeros((count, 3), dtype=np.float64)
     for k in range(3):
-        out += csc_matrix((ones, corner_ids[k], face_starts), shape=(count, nf)) @ values
+        corner = csc_matrix((ones, corner_ids[k], face_starts), shape=(count, nf))
+        # sparse times dense is dense; scipy-stubs type float64 @ float64 as either
+        out += cast(np.ndarray, corner @ values)
     return out

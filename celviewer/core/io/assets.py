@@ -43,7 +43,7 @@ def _pixels(data: bytes | Path) -> int:
     try:
         from PIL import Image
 
-        source: Any = io.BytesIO(data) if isinstance(data, bytes) else data
+        source: io.BytesIO | Path = io.BytesIO(data) if isinstance(data, bytes) else data
         with Image.open(source) as image:
             width, height = image.size
         return width * height
@@ -88,7 +88,7 @@ def _obj(path: Path, head: bytes) -> int:
     return total
 
 
-def _gltf(path: Path, document: dict, binary: int | None) -> int:
+def _gltf(path: Path, document: dict[str, Any], binary: int | None) -> int:
     """``binary``: where a GLB's binary chunk starts in the file (its embedded images)."""
     total = 0
     for buffer in document.get("buffers", []):

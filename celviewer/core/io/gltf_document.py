@@ -14,7 +14,7 @@ import base64
 import json
 import struct
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -154,9 +154,10 @@ def _size_problem(tables: dict[str, list[Any]], file_size: int, bin_length: int 
         buffer = buffers[view["buffer"]] if _count(view.get("buffer")) is not None else None
         total = _count(buffer.get("byteLength")) if isinstance(buffer, dict) else None
         offset, length = _count(view.get("byteOffset", 0)), _count(view.get("byteLength"))
-        if None not in (total, offset, length) and offset + length > total:  # type: ignore
+        if total is not None and offset is not None and length is not None \
+                and offset + length > total:
             return (f"is truncated or corrupt; its buffer view {number} reaches byte "
-                    f"{offset + length}, past the end of its {size_text(total)} buffer")  # type: ignore
+                    f"{offset + length}, past the end of its {size_text(total)} buffer")
     for number, accessor in enumerate(tables["accessors"]):
         if not isinstance(accessor, dict):
             continue
@@ -183,7 +184,7 @@ def _size_problem(tables: dict[str, list[Any]], file_size: int, bin_length: int 
     return None
 
 
-def has_sparse(document: Any) -> bool:
+def has_sparse(document: Any) -> TypeGuard[dict[str, Any]]:
     return isinstance(document, dict) and any(
         isinstance(a, dict) and isinstance(a.get("sparse"), dict)
         for a in _list(document, "accessors"))
@@ -299,9 +300,9 @@ def select_uv_sets(document: Any) -> tuple[dict[str, Any] | None, list[tuple[Any
                                                                  dict):
                 continue
             index = primitive.get("material")
-            number = sets.get(index) if isinstance(index, int) else None
-            if number is None:
+            if not isinstance(index, int) or index not in sets:
                 continue
+            number = sets[index]
             attributes = primitive["attributes"]
             if f"TEXCOORD_{number}" in attributes:
                 attributes["TEXCOORD_0"] = attributes[f"TEXCOORD_{number}"]

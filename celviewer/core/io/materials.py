@@ -59,7 +59,8 @@ def _mtl_options(name: str, result: Material, kwargs: dict[str, Any], image: Any
     if isinstance(kd, (list, tuple)) and len(kd) == 3 and all(
             isinstance(c, (int, float)) and np.isfinite(c) for c in kd):
         # trimesh rounds Kd to 8 bits; the MTL's own numbers are exact
-        result.color = (*(float(np.clip(c, 0.0, 1.0)) for c in kd), result.color[3])
+        r, g, b = (float(np.clip(c, 0.0, 1.0)) for c in kd)
+        result.color = (r, g, b, result.color[3])
     dissolve = _number(kwargs.get("d"))
     if dissolve is None and _number(kwargs.get("tr")) is not None:
         dissolve = 1.0 - float(_number(kwargs.get("tr")))  # type: ignore[arg-type]

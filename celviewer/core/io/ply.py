@@ -79,7 +79,8 @@ def strips_to_triangles(indices: np.ndarray) -> np.ndarray:
     tri[odd] = tri[odd][:, [1, 0, 2]]
     valid = ((tri >= 0).all(axis=1) & (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2])
              & (tri[:, 0] != tri[:, 2]))
-    return tri[valid]
+    kept: np.ndarray = tri[valid]
+    return kept
 
 
 def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int] | None:
@@ -93,7 +94,7 @@ def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int]
     except UnicodeDecodeError:
         return None
     fmt = ""
-    elements: list[list] = []
+    elements: list[tuple[str, int, int, int]] = []
     for line in lines[1:]:
         words = line.split()
         if not words:
@@ -105,17 +106,18 @@ def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int]
                 count = int(words[2])
             except ValueError:
                 return None
-            elements.append([words[1], count, 0, 0])
+            elements.append((words[1], count, 0, 0))
         elif words[0] == "property" and elements:
+            element, count, fixed, lists = elements[-1]
             if len(words) == 5 and words[1] == "list":
                 count_size = _PLY_TYPES.get(words[2], 1)
                 item_size = _PLY_TYPES.get(words[3], 1)
                 # a face has at least 3 corners; any other list may be empty
-                least = 3 if elements[-1][0] == "face" else 0
-                elements[-1][3] += count_size + least * item_size
+                least = 3 if element == "face" else 0
+                elements[-1] = (element, count, fixed, lists + count_size + least * item_size)
             elif len(words) == 3:
-                elements[-1][2] += _PLY_TYPES.get(words[1], 1)
-    return fmt, [tuple(e) for e in elements], end.end()
+                elements[-1] = (element, count, fixed + _PLY_TYPES.get(words[1], 1), lists)
+    return fmt, elements, end.end()
 
 
 def _announced(elements: list[tuple[str, int, int, int]]) -> str:

@@ -10,6 +10,7 @@ import dataclasses
 import math
 import os
 import warnings as warnings_module
+from collections.abc import Hashable
 from pathlib import Path
 from typing import Any
 
@@ -67,8 +68,9 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
         faces = np.concatenate([p.faces + o for p, o in zip(parts, offsets[:-1], strict=True)])
 
     normals = None
-    if all(p.normals is not None for p in parts):
-        normals = np.concatenate([p.normals for p in parts])  # type: ignore[misc]
+    normal_parts = [p.normals for p in parts if p.normals is not None]
+    if len(normal_parts) == len(parts):
+        normals = np.concatenate(normal_parts)
 
     # the most used texture: the one ``SourceMesh.texture`` names (the window's summary)
     texture_faces: dict[str, int] = {}
@@ -116,7 +118,7 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
              "materials": materials, "spans": spans, "vertex_colors": vertex_colors}, warnings)
 
 
-def _material_key(part: Part) -> tuple:
+def _material_key(part: Part) -> tuple[Hashable, ...]:
     m = part.material
     if m is None:
         return ("", part.image_key, part.material_color)
@@ -128,7 +130,7 @@ def _group_by_material(parts: list[Part]) -> tuple[list[Part], list[tuple[Materi
                                                     list[tuple[int, int, int]]]:
     """The parts reordered so each material's faces are one run (materials in order of first
     use), each material with its undecoded image, and the ``(material, first, count)`` runs."""
-    groups: dict[tuple, int] = {}
+    groups: dict[tuple[Hashable, ...], int] = {}
     for part in parts:
         groups.setdefault(_material_key(part), len(groups))
     ordered = sorted(parts, key=lambda p: groups[_material_key(p)])  # stable

@@ -437,7 +437,8 @@ def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
         raw = np.asarray(color).ravel()
         rgba = raw.astype(np.float64) / (255.0 if raw.dtype.kind in "ui" else 1.0)
         if rgba.size in (3, 4) and np.isfinite(rgba).all():
-            flat = tuple(float(c) for c in np.clip(np.append(rgba, 1.0)[:4], 0.0, 1.0))
+            r, g, b, a = (float(c) for c in np.clip(np.append(rgba, 1.0)[:4], 0.0, 1.0))
+            flat = (r, g, b, a)
     image_name = None
     if image is not None:
         info = getattr(image, "info", {}) or {}

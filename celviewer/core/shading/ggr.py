@@ -151,7 +151,8 @@ def _check_layout(name: str, segments: list[Segment]) -> None:
             raise RampError(name, f"segment {k} does not start where segment {k - 1} ends")
 
 
-def sample_ggr(segments: Sequence[Segment], positions: Sequence[float]) -> np.ndarray:
+def sample_ggr(segments: Sequence[Segment], positions: Sequence[float] | np.ndarray) \
+        -> np.ndarray:
     """The gradient's RGB at each position (GIMP's rule: the first segment that reaches
     the position), shape ``(len(positions), 3)``."""
     rights = np.array([s.right for s in segments])

@@ -12,7 +12,7 @@ formulas per pixel; at a vertex the two paths agree.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -124,7 +124,7 @@ def positional_shade(positions: np.ndarray, normals: np.ndarray, terms: VertexTe
     near = np.flatnonzero(distance <= _NEAR_LIGHT * (light_squared + terms.p_squared_max))
     np.maximum(distance, 0.0, out=distance)
     np.sqrt(distance, out=distance)
-    shade = normals @ light
+    shade: np.ndarray = normals @ light
     shade -= terms.n_dot_p
     np.maximum(shade, 0.0, out=shade)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -167,7 +167,7 @@ def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLight
 
 
 def _light_shades(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
-                  terms: VertexTerms | None):
+                  terms: VertexTerms | None) -> Iterator[tuple[int, np.ndarray]]:
     """Each light's ``max(dot(N, L), 0)`` at every vertex, with the light's index, directional
     lights first (the order every path combines them in)."""
     order = np.argsort(packed.vectors[:, 3], kind="stable")
@@ -207,7 +207,8 @@ def view_vectors(positions: np.ndarray, eye: np.ndarray, orthographic: bool) -> 
         return np.broadcast_to(direction / np.linalg.norm(direction), positions.shape)
     to_eye = np.asarray(eye, dtype=np.float32) - positions
     length = np.linalg.norm(to_eye, axis=1, keepdims=True)
-    return to_eye / np.maximum(length, 1e-12)
+    unit: np.ndarray = to_eye / np.maximum(length, 1e-12)
+    return unit
 
 
 def vertex_view_terms(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,

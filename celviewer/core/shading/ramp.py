@@ -160,7 +160,8 @@ class Ramp:
 
     def sample(self, shade: Any) -> np.ndarray:
         """The band colour for each shade: shape ``shade.shape + (3,)``, float32."""
-        return self.texels[ramp_index(shade, self.count)]
+        colours: np.ndarray = self.texels[ramp_index(shade, self.count)]
+        return colours
 
     def to_settings(self) -> list[Colour]:
         """Texels as ``RampSettings.texels``: a list of RGB tuples of short Python floats."""

@@ -14,7 +14,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from celviewer.core.geometry import group_hashed, group_pairs
-from celviewer.core.geometry.folds import FOLD_PATCHES
 from celviewer.core.io import (
     RenderMesh,
     SourceMesh,
@@ -60,7 +59,7 @@ def check_adjacency(render: RenderMesh) -> tuple[int, int]:
         for face in users:
             beside[face] |= set(users)
     near: dict[int, set] = defaultdict(set)
-    for patch in render.derived[FOLD_PATCHES]:
+    for patch in render.fold_patches:
         own = {positions[v] for v in render.faces[patch].ravel().tolist()}
         steps = {g for f in patch.tolist() for g in beside[f]}
         steps |= {h for g in steps for h in beside[g]}

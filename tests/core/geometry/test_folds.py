@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from celviewer.core.geometry import build_render_mesh
-from celviewer.core.geometry.folds import FOLD_PATCHES, patch_faces
+from celviewer.core.geometry.folds import patch_faces
 from celviewer.core.geometry.lines import line_edges
 from celviewer.core.io import load_mesh
 from celviewer.core.meshdata import SourceMesh
@@ -64,7 +64,7 @@ def rewritten_slots_face_their_own_way(mesh) -> int:
 def test_each_defect_is_one_patch_of_its_own_faces(defect):
     mesh = sheet(defect)
     _, _, defect_faces = sheet_arrays(defect)
-    patches = mesh.derived[FOLD_PATCHES]
+    patches = mesh.fold_patches
     assert [sorted(p.tolist()) for p in patches] == [sorted(defect_faces.tolist())]
     # the patch's own slots and its neighbours' slots toward it, and no others
     changed = rewritten_slots_face_their_own_way(mesh)
