@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -35,15 +35,19 @@ from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Settings
 
+if TYPE_CHECKING:
+    from celviewer.bench.meshes import MeshCache
+    from celviewer.bench.plan import BenchConfig
+
 #: Samples per pixel side of the fine reference.
 SUPERSAMPLE = 4
-#: Variant -> (MSAA samples, render keywords).
-VARIANTS: dict[str, tuple[int, dict[str, bool]]] = {
-    "no AA": (0, {}),
-    "FXAA": (0, {"fxaa": True}),
-    "analytic": (0, {"analytic": True}),
-    "MSAA 2": (2, {}),
-    "MSAA 4": (4, {}),
+#: Variant -> (MSAA samples, FXAA, analytic line coverage).
+VARIANTS: dict[str, tuple[int, bool, bool]] = {
+    "no AA": (0, False, False),
+    "FXAA": (0, True, False),
+    "analytic": (0, False, True),
+    "MSAA 2": (2, False, False),
+    "MSAA 4": (4, False, False),
 }
 
 
@@ -62,7 +66,8 @@ def aa_pictures(ctx: moderngl.Context) -> tuple[list[list[object]], list[list[ob
         renderer = Renderer(ctx)
         target = OffscreenTarget(ctx, AA_SIZE)
         fine = OffscreenTarget(ctx, fine_size)
-    against_msaa, against_fine = [], []
+    against_msaa: list[list[object]] = []
+    against_fine: list[list[object]] = []
     try:
         for name, mesh_path, edits in AA_SCENES:
             texture = data / "meshes" / "spot_texture.png" if "spot" in mesh_path else None
@@ -72,18 +77,20 @@ def aa_pictures(ctx: moderngl.Context) -> tuple[list[list[object]], list[list[ob
             # line widths are pixels at this height, so the fine picture's are as wide
             base.lines.reference_height = float(height)
 
-            def picture(msaa: int, into: OffscreenTarget = target, size: tuple = AA_SIZE,
-                        base: Settings = base, **kwargs: Any) -> np.ndarray:
+            def picture(msaa: int, fxaa: bool = False, analytic: bool = False,
+                        into: OffscreenTarget = target, size: tuple[int, int] = AA_SIZE,
+                        base: Settings = base) -> np.ndarray:
                 settings = replace(base, view=replace(base.view, msaa=msaa))
                 with ctx:
-                    renderer.render(into.framebuffer, settings, size, **kwargs)
+                    renderer.render(into.framebuffer, settings, size, fxaa=fxaa,
+                                    analytic=analytic)
                     return into.read()[..., :3].astype(np.float64)
 
             reference = picture(4)
-            finer = picture(0, fine, fine_size).reshape(
+            finer = picture(0, into=fine, size=fine_size).reshape(
                 height, SUPERSAMPLE, width, SUPERSAMPLE, 3).mean(axis=(1, 3))
-            images = {label: picture(msaa, **kwargs)
-                      for label, (msaa, kwargs) in VARIANTS.items()}
+            images = {label: picture(msaa, fxaa, analytic)
+                      for label, (msaa, fxaa, analytic) in VARIANTS.items()}
             against_msaa.append([name, *(_off(images[label], reference)
                                          for label in VARIANTS if label != "MSAA 4")])
             against_fine.append([name, *(_off(images[label], finer) for label in VARIANTS)])
@@ -116,15 +123,15 @@ def report_lines(costs: dict[str, float], cpu: dict[str, float], pictures: tuple
     return lines
 
 
-def run_section(ctx: moderngl.Context, cache: Any, args: Any,
+def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
                 say: Callable[[str], None]) -> list[str]:
     """The section as ``bench.run`` calls it (``cache``: its ``MeshCache``); report lines."""
     from celviewer.bench import meshes
 
-    size, triangles = (1280, 720), args.target_size
+    size, triangles = (1280, 720), config.target_size
     mesh = cache.generated("bumpy", triangles)[1]
     path = cache.file("bumpy", triangles, "ply")
-    rounds = max(args.frames // 4, 3)
+    rounds = max(config.frames // 4, 3)
     say(f"aa: frames of {meshes.format_count(triangles)} at 1280x720")
     cpu: dict[str, float] = {}
     costs = frame_costs(ctx, mesh, path, size, rounds, cpu)

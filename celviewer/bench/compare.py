@@ -18,6 +18,7 @@ import sys
 import tarfile
 import tempfile
 from collections.abc import Callable
+from functools import partial
 from io import BytesIO
 from pathlib import Path
 from types import ModuleType
@@ -57,24 +58,39 @@ def export_revision(revision: str, folder: Path) -> str:
     return short
 
 
-#: Configuration name -> how it changes default settings (any version's Settings).
-CONFIGURATIONS: dict[str, Callable[[Any, Any], None]] = {
-    "flat": lambda s, light: setattr(s.shading, "mode", "flat"),
-    "cel fill": lambda s, light: None,
-    "cel + backface": lambda s, light: (setattr(s.outline, "enabled", True),
-                                        setattr(s.outline, "method", "backface")),
-    "cel + silhouette": lambda s, light: (setattr(s.outline, "enabled", True),
-                                          setattr(s.outline, "method", "silhouette")),
-    "8 lights": lambda s, light: setattr(s, "lights", [
-        light(vector=(0.45 + 0.1 * k, 0.55, 0.7 - 0.1 * k)) for k in range(8)]),
+#: How a configuration changes default settings: ``configure(settings, Light)``, with the
+#: ``Settings`` and ``Light`` of either version (so of no one type).
+Configure = Callable[[Any, Any], None]
+
+
+def _edits(edits: dict[str, object]) -> Configure:
+    """A configuration that sets each ``"section.name"`` to its value."""
+    def configure(settings: Any, light: Any) -> None:
+        for path, value in edits.items():
+            section, name = path.split(".")
+            setattr(getattr(settings, section), name, value)
+
+    return configure
+
+
+def _eight_lights(settings: Any, light: Any) -> None:
+    settings.lights = [light(vector=(0.45 + 0.1 * k, 0.55, 0.7 - 0.1 * k)) for k in range(8)]
+
+
+#: Configuration name -> how it changes default settings.
+CONFIGURATIONS: dict[str, Configure] = {
+    "flat": _edits({"shading.mode": "flat"}),
+    "cel fill": _edits({}),
+    "cel + backface": _edits({"outline.enabled": True, "outline.method": "backface"}),
+    "cel + silhouette": _edits({"outline.enabled": True, "outline.method": "silhouette"}),
+    "8 lights": _eight_lights,
     # the camera turns half a degree every frame, as while orbiting: view-dependent work
     # (the outline's candidate faces) is redone each frame
-    "cel + silhouette, orbiting": lambda s, light: (setattr(s.outline, "enabled", True),
-                                                    setattr(s.outline, "method", "silhouette")),
+    "cel + silhouette, orbiting": _edits({"outline.enabled": True,
+                                          "outline.method": "silhouette"}),
     # the look terms (issue 10's frame row): highlight, rim and shade colour, as bench/frames.py
-    "cel + look": lambda s, light: (setattr(s.highlight, "size", 0.03),
-                                    setattr(s.rim, "width", 0.25),
-                                    setattr(s.shading, "shade_color", (0.55, 0.45, 0.7, 1.0))),
+    "cel + look": _edits({"highlight.size": 0.03, "rim.width": 0.25,
+                          "shading.shade_color": (0.55, 0.45, 0.7, 1.0)}),
 }
 #: (configuration, what it is measured against) pairs reported as ratios of their own.
 RATIOS = (("cel + look", "cel fill"),)
@@ -147,8 +163,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"sphere-{meshes.format_count(count)}, MSAA {msaa} ...", file=sys.stderr)
                 rounds = Rounds(ctx)
                 plain_settings = settings_for(new_settings, "cel fill", msaa)
-                rounds.add("plain", lambda p=plain, s=plain_settings: p.render(
-                    target.framebuffer, s, frame_size), args.frames)
+                rounds.add("plain", partial(plain.render, target.framebuffer, plain_settings,
+                                            frame_size), args.frames)
                 for name in configs:
                     for label, renderer, module in (("before", before, old_settings),
                                                     ("after", after, new_settings)):

@@ -24,6 +24,7 @@ import celviewer.core.shading.lights as lights_module
 from celviewer.bench.timing import Rounds, frame_seconds, median
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.programs import write_light_uniforms
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.shading.lights import pack_lights, vertex_shade
 from celviewer.core.shading.stops import bake
@@ -167,7 +168,7 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
         program = renderer.mesh_program(settings)
 
         def uniforms(i: int) -> None:
-            renderer_module.write_light_uniforms(program, pack_lights([lights[i % 2]]))
+            write_light_uniforms(program, pack_lights([lights[i % 2]]))
 
         direct = _direct(ctx, uniforms, repeats)
 

@@ -3,13 +3,13 @@
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import moderngl
 
@@ -22,6 +22,9 @@ from celviewer.export.sheet import Variant
 from celviewer.export.turntable import turntable_angles
 from celviewer.export.writers import encode_animated
 from celviewer.options import Settings
+
+if TYPE_CHECKING:
+    from celviewer.bench.plan import BenchConfig
 
 TURNTABLE_FRAMES = 12
 
@@ -100,12 +103,12 @@ def measure_batch(paths: Sequence[Path], size: tuple[int, int],
 ExportCosts = tuple[list[TurntableCost], list[BatchCost]]
 
 
-def run_export(ctx: moderngl.Context, args: argparse.Namespace,
+def run_export(ctx: moderngl.Context, config: BenchConfig,
                say: Callable[[str], None]) -> ExportCosts:
     """The bench's export section: the real models (also under --quick), the first
     resolution."""
-    models = args.real or real_models(args.models)
-    size = args.resolutions[0]
+    models = config.real or real_models(config.models)
+    size = config.resolutions[0]
     turntables = []
     for path in [p for p in models if p.stem in ("spot", "stanford-bunny")]:
         say(f"export: turntable of {path.name}")

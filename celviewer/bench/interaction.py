@@ -21,7 +21,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -38,9 +38,14 @@ from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Settings
 
+if TYPE_CHECKING:
+    from celviewer.bench.meshes import MeshCache
+    from celviewer.bench.plan import BenchConfig
+
 REPO = Path(__file__).resolve().parents[2]
 #: The golden scenes' meshes and views (tests/core/render/test_golden.py), at 320x240.
-AA_SCENES = [
+#: (name, mesh under tests/data, settings edits by dotted path)
+AA_SCENES: list[tuple[str, str, dict[str, object]]] = [
     ("bunny silhouette", "golden/bunny.ply", {"camera.azimuth": 20.0}),
     ("fandisk backface", "meshes/fandisk.obj",
      {"outline.method": "backface", "camera.azimuth": -50.0, "camera.elevation": 30.0}),
@@ -57,7 +62,7 @@ AA_COLUMNS = {"no AA": (0, False, False), "FXAA": (0, True, False),
               "analytic": (0, False, True), "MSAA 2": (2, False, False)}
 
 
-def _edited(settings: Settings, edits: dict[str, Any]) -> Settings:
+def _edited(settings: Settings, edits: dict[str, object]) -> Settings:
     for path, value in edits.items():
         section, name = path.split(".")
         setattr(getattr(settings, section), name, value)
@@ -242,16 +247,16 @@ def report_lines(quality: list[list[object]], costs: dict[str, float], mesh: str
     return lines
 
 
-def run_section(ctx: moderngl.Context, cache: Any, args: Any,
+def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
                 say: Callable[[str], None]) -> list[str]:
     """The section as ``bench.run`` calls it (``cache``: its ``MeshCache``); report lines."""
     from celviewer.bench import meshes
 
-    size, triangles = (1280, 720), args.target_size
+    size, triangles = (1280, 720), config.target_size
     mesh = cache.generated("bumpy", triangles)[1]
     path = cache.file("bumpy", triangles, "ply")
     say(f"interaction: frames of {meshes.format_count(triangles)} at 1280x720")
-    costs = frame_costs(ctx, mesh, path, size, max(args.frames // 4, 3))
+    costs = frame_costs(ctx, mesh, path, size, max(config.frames // 4, 3))
     say("interaction: anti-aliasing against MSAA 4")
     quality = aa_quality(ctx)
     first = cache.file("bumpy", meshes.parse_count("4m"), "ply")

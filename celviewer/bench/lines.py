@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -26,6 +26,10 @@ from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import LINE_TYPES, Settings
+
+if TYPE_CHECKING:
+    from celviewer.bench.meshes import MeshCache
+    from celviewer.bench.plan import BenchConfig
 
 #: The issue's target: every line type on costs at most this times the silhouette frame.
 TARGET_RATIO = 1.3
@@ -115,16 +119,16 @@ def lines_report(rows: list[LineRow]) -> list[str]:
     return out
 
 
-def run_section(ctx: moderngl.Context, cache: Any, args: Any, say: Callable[[str], None]) \
-        -> list[str]:
+def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
+                say: Callable[[str], None]) -> list[str]:
     """The section for ``python -m celviewer.bench --only lines``: the bumpy sphere of each
     ``--sizes`` entry at the first resolution; returns the report's lines."""
     from celviewer.bench import meshes
 
     rows = []
-    for triangles in args.sizes:
+    for triangles in config.sizes:
         _, mesh = cache.generated("bumpy", triangles)
         name = f"bumpy-{meshes.format_count(mesh.triangle_count)}"
         say(f"lines: {name}")
-        rows.append(measure_lines(ctx, mesh, name, args.resolutions[0], args.frames))
+        rows.append(measure_lines(ctx, mesh, name, config.resolutions[0], config.frames))
     return ["", *lines_report(rows)]

@@ -60,11 +60,14 @@ def worker(mode: str, path: str, warmup: str) -> dict[str, Any]:
 
     result: dict[str, Any] = {"mode": mode, "file": path}
     if mode in ("trimesh", "trimesh-raw"):
-        kwargs = {"process": False} if mode == "trimesh-raw" else {}
-        trimesh.load(warmup, **kwargs)
+        def load(file: str) -> object:
+            return trimesh.load(file, process=False) if mode == "trimesh-raw" \
+                else trimesh.load(file)
+
+        load(warmup)
         before = _rss_mb()
         start = time.perf_counter()
-        trimesh.load(path, **kwargs)
+        load(path)
         result["seconds"] = time.perf_counter() - start
     else:
         from celviewer.core.io import build_render_mesh, read_mesh

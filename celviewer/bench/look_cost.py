@@ -1,18 +1,19 @@
 """The ``look`` section: what the look terms add to the plain cel frame (issue 10's row).
 
-The UV sphere of the target size at 1280x720, one directional light, no outline, per-pixel
-cel; each term alone and all three (shade colour, highlight 0.03, rim 0.25, as the frame
-table's ``+look``), with a perspective and an orthographic camera, interleaved round by
-round. Besides wall time, the process's CPU time per frame (llvmpipe's threads work inside
-this process): on a machine shared with other work, wall time moves by 10-20% between runs
-while the CPU time of the same frame moves by 1-2%, so the CPU ratios say what a term costs.
+The UV sphere of the target size at the first resolution (1280x720 by default), one
+directional light, no outline, per-pixel cel; each term alone and all three (shade colour,
+highlight 0.03, rim 0.25, as the frame table's ``+look``), with a perspective and an
+orthographic camera, interleaved round by round. Besides wall time, the process's CPU time
+per frame (llvmpipe's threads work inside this process): on a machine shared with other work,
+wall time moves by 10-20% between runs while the CPU time of the same frame moves by 1-2%, so
+the CPU ratios say what a term costs.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -22,7 +23,10 @@ from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Settings
 
-SIZE = (1280, 720)
+if TYPE_CHECKING:
+    from celviewer.bench.meshes import MeshCache
+    from celviewer.bench.plan import BenchConfig
+
 #: Variant -> (shade colour, highlight, rim, orthographic camera).
 VARIANTS: dict[str, tuple[bool, bool, bool, bool]] = {
     "cel": (False, False, False, False),
@@ -52,12 +56,12 @@ def look_settings(msaa: int, shade: bool, highlight: bool, rim: bool,
 
 
 def measure(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarget, msaa: int,
-            rounds: int) -> dict[str, tuple[float, float]]:
+            rounds: int, size: tuple[int, int]) -> dict[str, tuple[float, float]]:
     """Median (CPU, wall) seconds per frame of each variant, interleaved, order rotating."""
     names = list(VARIANTS)
     settings = {name: look_settings(msaa, *VARIANTS[name]) for name in names}
     for name in names:  # compile every program before the clock
-        renderer.render(target.framebuffer, settings[name], SIZE)
+        renderer.render(target.framebuffer, settings[name], size)
     ctx.finish()
     cpu: dict[str, list[float]] = {name: [] for name in names}
     wall: dict[str, list[float]] = {name: [] for name in names}
@@ -65,7 +69,7 @@ def measure(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarget, 
         for name in names[index % len(names):] + names[:index % len(names)]:
             ctx.finish()
             cpu_start, wall_start = time.process_time(), time.perf_counter()
-            renderer.render(target.framebuffer, settings[name], SIZE)
+            renderer.render(target.framebuffer, settings[name], size)
             ctx.finish()
             cpu[name].append(time.process_time() - cpu_start)
             wall[name].append(time.perf_counter() - wall_start)
@@ -74,9 +78,9 @@ def measure(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarget, 
 
 
 def report_lines(results: dict[int, dict[str, tuple[float, float]]], mesh: str,
-                 rounds: int) -> list[str]:
+                 size: tuple[int, int], rounds: int) -> list[str]:
     lines = ["", "## Look terms (highlight, rim, shade colour) against the plain cel frame", "",
-             f"{mesh} at {SIZE[0]}x{SIZE[1]}, one directional light, no outline; medians of "
+             f"{mesh} at {size[0]}x{size[1]}, one directional light, no outline; medians of "
              f"{rounds} interleaved rounds; CPU = this process's CPU time per frame.", ""]
     rows = []
     for msaa, measured in results.items():
@@ -89,24 +93,24 @@ def report_lines(results: dict[int, dict[str, tuple[float, float]]], mesh: str,
     return lines
 
 
-def run_section(ctx: moderngl.Context, cache: Any, args: Any,
+def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
                 say: Callable[[str], None]) -> list[str]:
     """The section as ``bench.run`` calls it (``cache``: its ``MeshCache``); report lines."""
     from celviewer.bench import meshes
 
-    triangles = args.target_size
+    triangles, size = config.target_size, config.resolutions[0]
     mesh = cache.generated("sphere", triangles)[1]
-    rounds = max(args.frames // 2, 3)
+    rounds = max(config.frames // 2, 3)
     with ctx:  # current again: an earlier section's f3d window may have taken it
         renderer = Renderer(ctx)
-        target = OffscreenTarget(ctx, SIZE)
+        target = OffscreenTarget(ctx, size)
         results = {}
         try:
             renderer.set_mesh(mesh)
             for msaa in (4, 0):
                 say(f"look: {meshes.format_count(triangles)}, MSAA {msaa}")
-                results[msaa] = measure(ctx, renderer, target, msaa, rounds)
+                results[msaa] = measure(ctx, renderer, target, msaa, rounds, size)
         finally:
             target.release()
             renderer.release()
-    return report_lines(results, f"sphere-{meshes.format_count(triangles)}", rounds)
+    return report_lines(results, f"sphere-{meshes.format_count(triangles)}", size, rounds)

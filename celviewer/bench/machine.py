@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import platform
 import subprocess
+from importlib import metadata
 from pathlib import Path
 
 import moderngl
@@ -28,7 +29,6 @@ def machine_info(ctx: moderngl.Context) -> dict[str, str]:
     except (OSError, IndexError, ValueError):
         pass
     import numpy
-    import trimesh
 
     commit = "?"
     try:
@@ -42,7 +42,8 @@ def machine_info(ctx: moderngl.Context) -> dict[str, str]:
         "OS": f"{platform.platform()}",
         "OpenGL": f"{ctx.info.get('GL_RENDERER')}; {ctx.info.get('GL_VERSION')}",
         "Python": f"{platform.python_version()}, numpy {numpy.__version__}, "
-                  f"trimesh {trimesh.__version__}, moderngl {moderngl.__version__}, "
+                  f"trimesh {metadata.version('trimesh')}, "
+                  f"moderngl {metadata.version('moderngl')}, "
                   f"f3d {f3d_version() or 'not installed'}",
         "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "unset (llvmpipe uses every core)"),
         "commit": commit,

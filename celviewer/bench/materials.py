@@ -3,10 +3,11 @@ same mesh with one material, and loading a multi-texture GLB against ``trimesh.l
 
 from __future__ import annotations
 
-import argparse
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
@@ -15,6 +16,9 @@ from celviewer.bench.timing import Rounds, median
 from celviewer.core.io import load_mesh
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Light, Settings
+
+if TYPE_CHECKING:
+    from celviewer.bench.plan import BenchConfig
 
 MATERIALS = 8
 TEXTURE_SIDE = 512
@@ -78,7 +82,7 @@ def frame_ratio(ctx: moderngl.Context, many: Path, one: Path, frames: int,
         renderers[name] = renderer
     rounds = Rounds(ctx)
     for name, renderer in renderers.items():
-        rounds.add(name, lambda r=renderer: r.render(framebuffer, settings, size), frames)
+        rounds.add(name, partial(renderer.render, framebuffer, settings, size), frames)
     result = {name: series.median for name, series in rounds.run().items()}
     for renderer in renderers.values():
         renderer.release()
@@ -129,14 +133,14 @@ def report(frames: dict[str, float], loads: dict[str, float], triangles: int) ->
     ]
 
 
-def run_materials(ctx: moderngl.Context, args: argparse.Namespace,
+def run_materials(ctx: moderngl.Context, config: BenchConfig,
                   say: Callable[[str], None]) -> list[str]:
     """The bench section: 8 material passes against one, and a multi-texture GLB's load
     against trimesh's; returns the report lines."""
-    triangles = 20_000 if args.quick else 100_000
+    triangles = 20_000 if config.quick else 100_000
     say(f"materials: writing the {MATERIALS}-material and 1-material spheres")
-    many, one = write_glbs(Path(args.cache) / "materials", triangles)
+    many, one = write_glbs(Path(config.cache) / "materials", triangles)
     say("materials: frames")
-    frames = frame_ratio(ctx, many, one, int(args.frames))
+    frames = frame_ratio(ctx, many, one, int(config.frames))
     say("materials: loading")
     return report(frames, load_times(many), triangles)

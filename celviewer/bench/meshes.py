@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh
+from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, load_mesh
 
 #: Where the real models live when the shared folder is mounted.
 SHARED_MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"
@@ -92,7 +92,7 @@ def uv_sphere(triangles: int, name: str | None = None) -> GeneratedMesh:
     top, bottom = 0, len(positions) - 1
     stride = columns + 1
 
-    def ring_index(ring: np.ndarray, col: np.ndarray) -> np.ndarray:
+    def ring_index(ring: np.ndarray | int, col: np.ndarray) -> np.ndarray:
         return 1 + ring * stride + col
 
     col = np.arange(columns)
@@ -182,3 +182,47 @@ def real_models(folder: Path = SHARED_MESHES) -> list[Path]:
     suffixes = {".obj", ".ply", ".glb", ".gltf", ".stl", ".off"}
     return sorted((p for p in folder.iterdir() if p.suffix.lower() in suffixes),
                   key=lambda p: p.stat().st_size)
+
+
+class MeshCache:
+    """Generated render meshes and their files, made once per run (files once per cache dir)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self._meshes: dict[tuple[str, int], tuple[GeneratedMesh, RenderMesh]] = {}
+        self._texture = checker_texture()
+
+    def generated(self, kind: str, triangles: int) -> tuple[GeneratedMesh, RenderMesh]:
+        key = (kind, triangles)
+        if key not in self._meshes:
+            make = uv_sphere if kind == "sphere" else displaced_sphere
+            surface = make(triangles)
+            self._meshes[key] = (surface, render_mesh(surface, self._texture))
+        return self._meshes[key]
+
+    def forget(self, triangles: int) -> None:
+        for key in [k for k in self._meshes if k[1] == triangles]:
+            del self._meshes[key]
+
+    def file(self, kind: str, triangles: int, fmt: str) -> Path:
+        """The generated surface written as ``fmt`` (welded, positions and faces only)."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        path = self.folder / f"{kind}-{triangles}.{fmt}"
+        if not path.exists():
+            surface = self.generated(kind, triangles)[0] if (kind, triangles) in self._meshes \
+                else (uv_sphere if kind == "sphere" else displaced_sphere)(triangles)
+            partial = path.with_suffix(f".partial.{fmt}")
+            welded_trimesh(surface).export(partial)
+            partial.replace(path)
+        return path
+
+
+def load_real(path: Path) -> RenderMesh:
+    """A shared model, with its texture when one sits next to it (spot_texture.png)."""
+    texture = path.with_name(f"{path.stem}_texture.png")
+    try:
+        return load_mesh(path, texture=texture if texture.exists() else None)
+    except Exception:
+        if not texture.exists():
+            raise
+        return load_mesh(path)  # a texture the model has no UVs for

@@ -19,6 +19,7 @@ plain draw in the same interleaved rounds:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import moderngl
 import numpy as np
@@ -27,17 +28,12 @@ from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.glsl import shader_source
 from celviewer.core.render.offscreen import OffscreenTarget
-from celviewer.core.render.renderer import (
-    MeshVariant,
-    Renderer,
-    mesh_shader_sources,
-    park_framebuffer,
-    shader_source,
-    write_light_uniforms,
-)
+from celviewer.core.render.programs import MeshVariant, write_light_uniforms
+from celviewer.core.render.renderer import Renderer, mesh_shader_sources, park_framebuffer
 from celviewer.core.shading.lights import pack_lights
-from celviewer.options import Settings
+from celviewer.options import OutlineMethod, Settings
 
 #: The shipped ramp lookup and what the uniform-array probe puts in its place.
 _RAMP_TEXTURE = ("uniform sampler2D u_ramp;", "return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;")
@@ -143,8 +139,12 @@ class ProbeFrame:
 
     def release(self) -> None:
         self._release_msaa()
-        for item in (self.vao_special, self.vao_empty, *self._buffers, self.special, self.empty):
-            item.release()
+        for vao in (self.vao_special, self.vao_empty):
+            vao.release()
+        for buffer in self._buffers:
+            buffer.release()
+        self.special.release()
+        self.empty.release()
 
 
 @dataclass
@@ -179,23 +179,23 @@ def explain_target(ctx: moderngl.Context, mesh: RenderMesh, size: tuple[int, int
     plain = PlainDraw(ctx, mesh)
     target = OffscreenTarget(ctx, size)
     framebuffer = target.framebuffer
-    shipped = {name: Settings() for name in ("fill", "backface", "silhouette")}
-    for method, settings in shipped.items():
+    outlines: dict[str, OutlineMethod | None] = {"fill": None, "backface": "backface",
+                                                 "silhouette": "silhouette"}
+    shipped = {name: Settings() for name in outlines}
+    for name, settings in shipped.items():
         settings.view.msaa = msaa
-        settings.outline.enabled = method != "fill"
-        settings.outline.method = "backface" if method == "fill" else method
+        settings.outline.enabled = outlines[name] is not None
+        settings.outline.method = outlines[name] or "backface"
     fill = shipped["fill"]
     try:
         rounds = Rounds(ctx)
         rounds.add("baseline", lambda: plain.render(framebuffer, fill, size), frames)
         for name, piece in PIECES.items():
             if piece in shipped:
-                def draw(settings: Settings = shipped[piece]) -> None:
-                    renderer.render(framebuffer, settings, size)
+                rounds.add(name, partial(renderer.render, framebuffer, shipped[piece], size),
+                           frames)
             else:
-                def draw(piece: str = piece) -> None:
-                    probe.render(framebuffer, fill, size, piece)
-            rounds.add(name, draw, frames)
+                rounds.add(name, partial(probe.render, framebuffer, fill, size, piece), frames)
         series = rounds.run()
         renderer.render(framebuffer, fill, size)
         shipped_image = target.read()

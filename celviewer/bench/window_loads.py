@@ -23,11 +23,14 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from celviewer.bench.report import table
 from celviewer.bench.viewer_window import ViewerWindow, virtual_display
 from celviewer.core.geometry.simplify import TRIANGLE_BUDGET
+
+if TYPE_CHECKING:
+    from celviewer.bench.meshes import MeshCache
 
 SIZES = ("4m", "10m")
 _TRIMESH = ("import sys, time, trimesh; trimesh.load(sys.argv[2]); start = time.perf_counter(); "
@@ -97,7 +100,8 @@ def orbit(window: ViewerWindow, seconds: float, queued: bool = False) -> tuple[f
     time.sleep(0.5)
     start_frame = window.state()["frame"]
     window.xdotool("mousedown", 1)
-    started, drawn = time.perf_counter(), []
+    started = time.perf_counter()
+    drawn: list[int | None] = []
     if queued:
         chain: list[object] = []
         for move in range(int(seconds * 100)):
@@ -113,8 +117,8 @@ def orbit(window: ViewerWindow, seconds: float, queued: bool = False) -> tuple[f
     frames = window.state()["frame"] - start_frame
     elapsed = time.perf_counter() - started
     window.xdotool("mouseup", 1)
-    drawn = [count for count in drawn if count]
-    return elapsed / max(frames, 1), float(min(drawn)) if drawn else float("nan")
+    counts = [count for count in drawn if count]
+    return elapsed / max(frames, 1), float(min(counts)) if counts else float("nan")
 
 
 def measure_load(display: str, folder: Path, path: Path, say: Callable[[str], None],
@@ -149,7 +153,7 @@ def measure_load(display: str, folder: Path, path: Path, say: Callable[[str], No
     return out
 
 
-def run_section(cache: Any, say: Callable[[str], None],
+def run_section(cache: type[MeshCache], say: Callable[[str], None],
                 sizes: tuple[str, ...] = SIZES) -> list[str]:
     """The section as ``bench.run`` calls it (``cache``: a ``MeshCache`` class); report lines."""
     from celviewer.bench import meshes
