@@ -23,6 +23,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS as RAMP_PRESETS
@@ -79,13 +81,13 @@ def _look(*, texels: list[list[float]], source: str, shading: dict[str, Any] | N
     replaces every part of the previous look. ``source`` names the ramp as the ramp editor
     shows it: a ramp preset's name where the texels are that preset's, else "look:NAME"."""
     base = to_dict(Settings())
-    texels = [list(t) for t in Ramp(texels).to_settings()]  # as the ramp holds them
+    texels = [list(t) for t in Ramp(np.asarray(texels)).to_settings()]  # as the ramp holds them
     return {
         "shading": {**{key: base["shading"][key] for key in SHADING_KEYS}, **(shading or {})},
         "ramp": {"texels": texels, "source": source, "interpolation": "constant",
                  # the editor's stops: one constant stop per band, baking back to the texels
                  "stops": [[start, list(colour)] for start, colour
-                           in stops_of_ramp(Ramp(texels))]},
+                           in stops_of_ramp(Ramp(np.asarray(texels)))]},
         "lights": [{"color": [1.0, 1.0, 1.0], "intensity": 1.0}],
         "outline": {**to_dict(OutlineSettings()), **(outline or {})},
         "highlight": {**to_dict(HighlightSettings()), **(highlight or {})},
@@ -167,7 +169,7 @@ def apply_look(settings: Settings, look: Look, name: str = "look") -> Settings:
             for index, light in enumerate(value[:len(data["lights"])]):
                 if not isinstance(light, dict):
                     raise LookError(name, f"lights[{index}] must be an object")
-                _merge(data["lights"][index], light, keys, f"lights[{index}]", name)
+                _merge(data["lights"][index], light, LIGHT_KEYS, f"lights[{index}]", name)
             continue
         if not isinstance(value, dict):
             raise LookError(name, f"{section} must be an object")

@@ -85,6 +85,8 @@ def load_for_render(job: Job) -> RenderMesh:
     from celviewer.core.io import load_mesh
 
     settings = job.settings
+    if settings.mesh.path is None:  # jobs are made for mesh files
+        raise ValueError(f"{job.mesh}: the job's settings name no mesh file")
     return load_mesh(settings.mesh.path, texture=settings.mesh.texture,
                      crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
 
