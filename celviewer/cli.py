@@ -447,7 +447,10 @@ def _sheet_axes(args: argparse.Namespace) -> list[SheetAxis]:
     for option in cli_options():
         values = getattr(args, "opt_" + "_".join(option.path))
         if option.flag in _SHEET_FLAGS and isinstance(values, list) and len(values) > 1:
-            axes.append((values, lambda s, v, option=option: _apply_option(s, option, v)))
+            def apply(settings: Settings, value: str, option: CliOption = option) -> None:
+                _apply_option(settings, option, value)
+
+            axes.append((values, apply))
     if isinstance(args.look, list) and len(args.look) > 1:
         # First, so that the other axes' values apply over each look, as flags given with a
         # single --look win over it
@@ -508,7 +511,7 @@ def _jobs(args: argparse.Namespace) -> list[Job]:
     from celviewer.export.plan import needs_stem, output_kind
 
     kind = output_kind(args.output, args.turntable)
-    meshes = _expand_meshes(args.mesh) or [None]
+    meshes: list[str | None] = list(_expand_meshes(args.mesh)) or [None]
     needs_stem(args.output, meshes)
     jobs = []
     for mesh in meshes:
@@ -651,8 +654,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         say("celviewer: ran out of memory.")
         return EXIT_BAD_INPUT
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
-        code = exit_request.code
-        return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
+        requested = exit_request.code
+        return requested if isinstance(requested, int) \
+            else (0 if requested is None else EXIT_BAD_INPUT)
     return code if write_stdout() else EXIT_BAD_INPUT
 
 

@@ -43,7 +43,8 @@ def parse_light(text: str) -> Light:
     rest, _, key_text = rest.partition(";")
     kind = kind.strip().lower()
     if kind in ("dir", "directional"):
-        light = Light(kind="directional", vector=floats_from_text(rest, 3, "a directional light"))
+        x, y, z = floats_from_text(rest, 3, "a directional light")
+        light = Light(kind="directional", vector=(x, y, z))
     elif kind in ("point", "pos", "positional"):
         x, y, z, r = floats_from_text(rest, 4, "a point light")
         light = Light(kind="point", vector=(x, y, z), radius=r)

@@ -71,7 +71,7 @@ def _prepare_browser() -> None:
         return
     import ctypes
 
-    from imgui_bundle import _imgui_bundle
+    from imgui_bundle import _imgui_bundle  # type: ignore[attr-defined]  # not in its stubs
 
     library = ctypes.CDLL(_imgui_bundle.__file__)
     library.gladLoadGL()

@@ -134,10 +134,10 @@ def build_gizmos(lights: list[Light], view: ViewportView, selected: int | None,
                          (np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))):
                 arc, arc_visible = _circle(view, position, u, v, light.radius)
                 batch.polyline(arc, arc_visible, 1.0, (*base, 0.3))
-            handle, in_front = view.project(radius_handle_point(view, light)[None])
+            radius_pixel, in_front = view.project(radius_handle_point(view, light)[None])
             if in_front[0]:
-                batch.square(handle[0], 4.5, (*SELECTED_COLOUR, 1.0))
-                batch.square(handle[0], 3.0, (*base, 1.0))
+                batch.square(radius_pixel[0], 4.5, (*SELECTED_COLOUR, 1.0))
+                batch.square(radius_pixel[0], 3.0, (*base, 1.0))
         else:
             batch.polyline(points, visible, 1.5, (*base, 0.6))
     for handle in light_handles(lights, view, selected):
@@ -188,8 +188,10 @@ class GizmoRenderer:
         ctx = self.ctx
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
-        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
-                          moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        # moderngl's stubs type blend_func as a pair; it takes the four separate factors too
+        ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
+                          moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
+                          moderngl.ONE_MINUS_SRC_ALPHA)
         self._program["u_viewport"].value = (float(viewport_size[0]), float(viewport_size[1]))
         self._vao.render(moderngl.TRIANGLES, vertices=len(vertices))
         ctx.disable(moderngl.BLEND)

@@ -85,9 +85,10 @@ class ImGuiPlatform:
         io = imgui.get_io()
         width, height = self.window.size
         buffer_width, buffer_height = self.window.buffer_size
-        io.display_size = (float(width), float(height))
+        io.display_size = imgui.ImVec2(float(width), float(height))
         if width > 0 and height > 0:
-            io.display_framebuffer_scale = (buffer_width / width, buffer_height / height)
+            io.display_framebuffer_scale = imgui.ImVec2(buffer_width / width,
+                                                        buffer_height / height)
         io.delta_time = max(delta_time, 1e-4)
 
     def key(self, symbol: int, pressed: bool) -> None:

@@ -134,10 +134,12 @@ class ImGuiRenderer:
             [(right + left) / (left - right), (top + bottom) / (bottom - top), 0.0, 1.0],
         ], dtype="f4").tobytes())
         ctx.enable_only(moderngl.BLEND)
-        ctx.blend_equation = moderngl.FUNC_ADD
+        # moderngl's stubs type both as pairs; it takes one equation, and four factors
+        ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
         # Separate alpha factors keep the framebuffer's alpha meaningful for screenshots.
-        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
-                          moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
+                          moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
+                          moderngl.ONE_MINUS_SRC_ALPHA)
         first_index = self._upload(draw_data)
         for draw_list, first in zip(draw_data.cmd_lists, first_index, strict=True):
             for command in draw_list.cmd_buffer:
@@ -159,7 +161,7 @@ class ImGuiRenderer:
                 texture.use(0)
                 self._vao.render(moderngl.TRIANGLES, vertices=command.elem_count,
                                  first=first + command.idx_offset)
-        target.scissor = None
+        target.scissor = None  # type: ignore[assignment]  # None: no scissor (stubs: a box)
         ctx.disable(moderngl.BLEND)
 
     def _upload(self, draw_data: imgui.ImDrawData) -> list[int]:

@@ -45,7 +45,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None,
     moderngl_window.activate_context(window=window)
     app = ViewerApp(settings, session_path, watch, ctx=window.ctx, wnd=window)
     try:
-        app.run()
+        app.run_loop()
     finally:
         app.shutdown()
         window.close()

@@ -39,6 +39,7 @@ from celviewer.core.geometry.simplify import (
 )
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
 from celviewer.core.userfiles import file_name, os_problem
+from celviewer.options import UpAxis
 
 JobKind = Literal["open", "crease", "up"]
 #: A step of a job: ("stage", text), ("preview", RenderMesh), ("mesh", RenderMesh),
@@ -69,7 +70,7 @@ class LoadJob:
     texture: str | None
     crease_angle: float
     started: float
-    up: str = "+y"
+    up: UpAxis = "+y"
 
     @property
     def name(self) -> str:
@@ -163,7 +164,9 @@ def budget_from_environment() -> int:
 
 def steps_for(kind: JobKind, *arguments: Any) -> Iterator[Step]:
     """The steps of a job, by kind (how a child process is told what to do)."""
-    return {"open": open_steps, "crease": rebuild_steps, "up": reorient_steps}[kind](*arguments)
+    steps: dict[JobKind, Callable[..., Iterator[Step]]] = {
+        "open": open_steps, "crease": rebuild_steps, "up": reorient_steps}
+    return steps[kind](*arguments)
 
 
 def _new_child() -> ChildLoad:
@@ -203,7 +206,7 @@ class MeshLoader:
         self._held: LoadResult | None = None
 
     def open(self, path: str, texture: str | None, crease_angle: float,
-             up: str = "+y") -> LoadJob:
+             up: UpAxis = "+y") -> LoadJob:
         """Start reading ``path`` (with an optional texture) and building it, turned so
         its ``up`` axis is +Y."""
         try:
@@ -213,14 +216,14 @@ class MeshLoader:
         arguments = (path, texture, crease_angle, up, self.triangle_budget)
         return self._start("open", path, texture, crease_angle, up, arguments, large)
 
-    def rebuild(self, source: SourceMesh, crease_angle: float, up: str = "+y") -> LoadJob:
+    def rebuild(self, source: SourceMesh, crease_angle: float, up: UpAxis = "+y") -> LoadJob:
         """Start rebuilding normals with a new crease angle, without rereading the file;
         ``up`` is the axis ``source`` is already turned for."""
         return self._start("crease", source.path, None, crease_angle, up,
                            (source, crease_angle, self.triangle_budget),
                            len(source.faces) >= self.process_triangles)
 
-    def reorient(self, source: SourceMesh, from_up: str, to_up: str,
+    def reorient(self, source: SourceMesh, from_up: UpAxis, to_up: UpAxis,
                  crease_angle: float) -> LoadJob:
         """Start turning ``source`` (turned for ``from_up``) for ``to_up`` instead."""
         return self._start("up", source.path, None, crease_angle, to_up,
@@ -228,7 +231,7 @@ class MeshLoader:
                            len(source.faces) >= self.process_triangles)
 
     def _start(self, kind: JobKind, path: str, texture: str | None, crease_angle: float,
-               up: str, arguments: tuple, in_process: bool) -> LoadJob:
+               up: UpAxis, arguments: tuple[Any, ...], in_process: bool) -> LoadJob:
         self._counter += 1
         job = LoadJob(self._counter, kind, path, texture, crease_angle, time.monotonic(), up)
         self._stop_child()  # an older job's result would be dropped anyway

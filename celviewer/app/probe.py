@@ -136,7 +136,8 @@ class LoadFrameGaps:
     cost of a still frame of the mesh, not of loading it."""
 
     def __init__(self) -> None:
-        self.longest, self.frames, self.full_frame = 0.0, 0, None
+        self.longest, self.frames = 0.0, 0
+        self.full_frame: float | None = None
         self._job: int | None = None
         self._busy_end: float | None = None
 

@@ -26,8 +26,8 @@ from celviewer.app.ramp_stops import StopStrip, ensure_stops, recolour_stop
 from celviewer.app.widgets import PathField, tooltip, ui_scale
 from celviewer.core.shading import stops as ramp_stops
 from celviewer.core.shading.ggr import load_ramp_spec
-from celviewer.core.shading.ramp import MAX_TEXELS, MIN_TEXELS, PRESETS, Ramp, ramp_index
-from celviewer.options import Color3, RampSettings, Settings
+from celviewer.core.shading.ramp import PRESETS, Ramp, ramp_index
+from celviewer.options import MAX_TEXELS, MIN_TEXELS, Color3, RampSettings, Settings
 
 # --- painting maths ------------------------------------------------------------------------------
 
@@ -166,7 +166,7 @@ class RampEditor:
         # Everything above the bars keeps its height whatever the edit, so a bar stroke
         # never finds the bars moved under the pointer; rows that come and go sit below.
         self.stop_strip.draw(ramp)
-        texels = [tuple(t) for t in ramp.texels]
+        texels = [(r, g, b) for r, g, b in ramp.texels]
         colour = self.is_colour(texels)
         self.selected_texel = min(self.selected_texel, len(texels) - 1)
         edited = self._draw_strip(texels)
@@ -222,7 +222,7 @@ class RampEditor:
                                                 zip(ramp.stops, greys, strict=True)])
                 else:
                     ramp.texels = to_greyscale(ramp.texels)
-        items = list(ramp_stops.INTERPOLATIONS)
+        items: list[str] = list(ramp_stops.INTERPOLATIONS)
         imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.45)
         changed, chosen = imgui.combo("interpolation", items.index(ramp.interpolation), items)
         tooltip("How the stops blend (Blender's ColorRamp): constant bands, or linear\n"
@@ -259,7 +259,7 @@ class RampEditor:
         if ramp.stops:
             ramp_stops.resize(ramp, count)
             return
-        ramp.texels = self._resampled([tuple(t) for t in ramp.texels], count)
+        ramp.texels = self._resampled([(r, g, b) for r, g, b in ramp.texels], count)
 
     def _resampled(self, texels: list[Color3], count: int) -> list[Color3]:
         if self._resize_base is None or self._resize_base[1] != texels:

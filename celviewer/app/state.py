@@ -10,9 +10,8 @@ to them through this object and not through the panels.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from celviewer.app.config import RecentFiles
 from celviewer.app.input import ViewportInput
@@ -23,8 +22,16 @@ from celviewer.app.undo import UndoHistory
 from celviewer.app.watch import FileWatch
 from celviewer.app.widgets import PathField
 from celviewer.core.io import RenderMesh
+from celviewer.core.meshdata import Material
 from celviewer.options import Settings
 
+
+class ThumbnailSource(Protocol):
+    """What the Materials panel asks for a material's thumbnail (``Thumbnails``)."""
+
+    def __call__(self, mesh: object, material: Material) -> int | None: ...
+
+    def release(self) -> None: ...
 
 @dataclass
 class PathFields:
@@ -87,7 +94,7 @@ class UiState:
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
-    thumbnails: Callable[[object, object], int | None] | None = None
+    thumbnails: ThumbnailSource | None = None
 
     def __post_init__(self) -> None:
         self.fields.screenshot_folder.text = self.settings.export.folder

@@ -23,7 +23,7 @@ import time
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import moderngl
 import moderngl_window
@@ -39,7 +39,7 @@ from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
-from celviewer.app.input import Viewport, ViewportInput, ViewportView
+from celviewer.app.input import MouseButton, Viewport, ViewportInput, ViewportView
 from celviewer.app.loader import LoadResult, MeshLoader, budget_from_environment, opened_summary
 from celviewer.app.materials_panel import Thumbnails
 from celviewer.app.messages import Messages
@@ -61,6 +61,9 @@ from celviewer.core.render.renderer import Renderer
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, to_dict
 from celviewer.session import save_session
 
+if TYPE_CHECKING:
+    from moderngl_window.context.pyglet.window import Window as PygletWindow
+
 AUTOSAVE_SECONDS = 5.0
 #: A native dialog runs on its own thread; its answer is looked for this often.
 DIALOG_POLL_SECONDS = 0.1
@@ -73,12 +76,14 @@ TEXT_CURSOR_SECONDS = 0.5
 class ViewerApp(moderngl_window.WindowConfig):
     """The interactive viewer. ``settings`` is edited in place by every control."""
 
+    wnd: PygletWindow  # app/launch.py opens the pyglet window
+
     title = "celviewer"
     gl_version = (3, 3)
-    aspect_ratio = None
+    aspect_ratio = None  # type: ignore[assignment]  # moderngl-window takes None: any ratio
     vsync = True
     resizable = True
-    clear_color = None
+    clear_color = None  # type: ignore[assignment]  # and None: no clear before each frame
 
     def __init__(self, settings: Settings, session_path: str | None = None,
                  watch: bool = False, **kwargs: Any) -> None:
@@ -156,7 +161,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     # --- the loop ----------------------------------------------------------------------------
 
-    def run(self) -> None:
+    def run_loop(self) -> None:
         """Draw a frame whenever one is due (``redraw``), and block on events between."""
         window, state = self.wnd, self.state
         previous = time.monotonic()
@@ -273,8 +278,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         # Nothing changed since the last frame: the framebuffer still holds the picture.
         # Idle frames and GUI-only redraws then cost no scene work at all.
         state = self.state
-        compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
-            else None
+        saved = state.compare_saved
+        compare = saved_look_seen_now(saved, settings) if saved and comparing(state) else None
         scene_key = (size, repr(settings), self.renderer.mesh_generation, self.derived.generation,
                      self.state.show_gizmos, self.viewport_input.selected, ui_scale(),
                      quality.reduced_mesh, quality.fxaa, quality.analytic,
@@ -481,7 +486,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         if kind == "point":
             view = self.view()
             position = view.camera.target + view.up * 0.6 - view.forward * 0.6 + view.right * 0.6
-            light = Light(kind="point", vector=tuple(float(v) for v in position), radius=1.5)
+            x, y, z = (float(v) for v in position)
+            light = Light(kind="point", vector=(x, y, z), radius=1.5)
         else:
             light = Light(kind="directional", vector=(0.45, 0.55, 0.7))
         self.settings.lights.append(light)
@@ -628,8 +634,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.platform.mouse_button(button, True)
         if self.platform.wants_mouse or not self.viewport.contains(x, y):
             return
-        names = {self.wnd.mouse.left: "left", self.wnd.mouse.middle: "middle",
-                 self.wnd.mouse.right: "right"}
+        names: dict[int, MouseButton] = {self.wnd.mouse.left: "left",
+                                         self.wnd.mouse.middle: "middle",
+                                         self.wnd.mouse.right: "right"}
         if button not in names or self.viewport_input.drag_mode is not None:
             return
         modifiers = self.wnd.modifiers
@@ -690,7 +697,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.gizmos.release()
         self.compare.release()
         self.renderer.release()
-        self.state.thumbnails.release()
+        if self.state.thumbnails is not None:
+            self.state.thumbnails.release()
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()

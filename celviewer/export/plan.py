@@ -91,7 +91,7 @@ def mesh_stem(mesh: str) -> str:
     return Path(mesh).stem
 
 
-def needs_stem(template: str, meshes: Iterable[str]) -> None:
+def needs_stem(template: str, meshes: Iterable[str | None]) -> None:
     if len(list(meshes)) > 1 and STEM not in template:
         raise CelviewerError(f"several meshes need {STEM} in the output, e.g. "
                              f"-o out/{STEM}.png.")
