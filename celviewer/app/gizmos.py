@@ -14,6 +14,7 @@ import moderngl
 import numpy as np
 
 from celviewer.app.input import ViewportView, light_handles, radius_handle_point
+from celviewer.core.render.gl import uniform
 from celviewer.options import Light
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
@@ -192,7 +193,8 @@ class GizmoRenderer:
         ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
                           moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                           moderngl.ONE_MINUS_SRC_ALPHA)
-        self._program["u_viewport"].value = (float(viewport_size[0]), float(viewport_size[1]))
+        uniform(self._program, "u_viewport").value = (float(viewport_size[0]),
+                                                      float(viewport_size[1]))
         self._vao.render(moderngl.TRIANGLES, vertices=len(vertices))
         ctx.disable(moderngl.BLEND)
 

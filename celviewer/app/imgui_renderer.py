@@ -17,6 +17,8 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
+from celviewer.core.render.gl import uniform
+
 VERTEX_SHADER = """
 #version 330
 uniform mat4 u_projection;
@@ -56,7 +58,7 @@ class ImGuiRenderer:
         #: Textures the panels show with ``imgui.image`` (by GL name); their owners free them.
         self.images: dict[int, moderngl.Texture] = {}
         self._program = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=FRAGMENT_SHADER)
-        self._program["u_texture"].value = 0
+        uniform(self._program, "u_texture").value = 0
         self._vertices = ctx.buffer(reserve=imgui.VERTEX_SIZE * 4096, dynamic=True)
         self._indices = ctx.buffer(reserve=4 * 8192, dynamic=True)
         self._vao = ctx.vertex_array(
@@ -127,16 +129,16 @@ class ImGuiRenderer:
         target.use()
         target.viewport = (0, 0, fb_width, fb_height)
         left, right, top, bottom = origin_x, origin_x + width, origin_y, origin_y + height
-        self._program["u_projection"].write(np.array([
+        uniform(self._program, "u_projection").write(np.array([
             [2.0 / (right - left), 0.0, 0.0, 0.0],
             [0.0, 2.0 / (top - bottom), 0.0, 0.0],
             [0.0, 0.0, -1.0, 0.0],
             [(right + left) / (left - right), (top + bottom) / (bottom - top), 0.0, 1.0],
         ], dtype="f4").tobytes())
         ctx.enable_only(moderngl.BLEND)
-        # moderngl's stubs type both as pairs; it takes one equation, and four factors
-        ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
-        # Separate alpha factors keep the framebuffer's alpha meaningful for screenshots.
+        ctx.blend_equation = (moderngl.FUNC_ADD, moderngl.FUNC_ADD)
+        # Separate alpha factors keep the framebuffer's alpha meaningful for screenshots
+        # (moderngl's stubs type blend_func as a pair; it takes the four factors too).
         ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
                           moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                           moderngl.ONE_MINUS_SRC_ALPHA)

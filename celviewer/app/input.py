@@ -335,6 +335,8 @@ class DragMode(Enum):
 
 
 MouseButton = Literal["left", "middle", "right"]
+#: moderngl-window's mouse button numbers (``MouseButtons``, every backend's) by name.
+BUTTON_NAMES: dict[int, MouseButton] = {1: "left", 3: "middle", 2: "right"}
 
 
 @dataclass

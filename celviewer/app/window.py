@@ -39,7 +39,7 @@ from celviewer.app.dialogs import FileDialogs, dialog_spec
 from celviewer.app.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
 from celviewer.app.imgui_renderer import ImGuiRenderer
-from celviewer.app.input import MouseButton, Viewport, ViewportInput, ViewportView
+from celviewer.app.input import BUTTON_NAMES, Viewport, ViewportInput, ViewportView
 from celviewer.app.loader import LoadResult, MeshLoader, budget_from_environment, opened_summary
 from celviewer.app.materials_panel import Thumbnails
 from celviewer.app.messages import Messages
@@ -63,7 +63,6 @@ from celviewer.session import save_session
 
 if TYPE_CHECKING:
     from moderngl_window.context.pyglet.window import Window as PygletWindow
-
 AUTOSAVE_SECONDS = 5.0
 #: A native dialog runs on its own thread; its answer is looked for this often.
 DIALOG_POLL_SECONDS = 0.1
@@ -77,7 +76,6 @@ class ViewerApp(moderngl_window.WindowConfig):
     """The interactive viewer. ``settings`` is edited in place by every control."""
 
     wnd: PygletWindow  # app/launch.py opens the pyglet window
-
     title = "celviewer"
     gl_version = (3, 3)
     aspect_ratio = None  # type: ignore[assignment]  # moderngl-window takes None: any ratio
@@ -134,7 +132,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         create_imgui(max(getattr(self.wnd._window, "scale", 1.0) / self.pixel_ratio, 1.0))
         self.platform = ImGuiPlatform(self.wnd)
         self.imgui_renderer = ImGuiRenderer(self.ctx)
-        self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
+        self.thumbnails = self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
         self.uploads = MeshUploads(self.ctx)
         self.gizmos = GizmoRenderer(self.ctx)
@@ -634,15 +632,12 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.platform.mouse_button(button, True)
         if self.platform.wants_mouse or not self.viewport.contains(x, y):
             return
-        names: dict[int, MouseButton] = {self.wnd.mouse.left: "left",
-                                         self.wnd.mouse.middle: "middle",
-                                         self.wnd.mouse.right: "right"}
-        if button not in names or self.viewport_input.drag_mode is not None:
+        if button not in BUTTON_NAMES or self.viewport_input.drag_mode is not None:
             return
         modifiers = self.wnd.modifiers
         self._drag_button = button
         self.viewport_input.press(self.settings, self.view(), self.viewport.local(x, y),
-                                  names[button], shift=bool(modifiers.shift),
+                                  BUTTON_NAMES[button], shift=bool(modifiers.shift),
                                   ctrl=bool(modifiers.ctrl), gizmos=self.state.show_gizmos)
 
     def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
@@ -697,8 +692,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.gizmos.release()
         self.compare.release()
         self.renderer.release()
-        if self.state.thumbnails is not None:
-            self.state.thumbnails.release()
+        self.thumbnails.release()
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()

@@ -14,6 +14,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.gl import uniform
 from celviewer.core.render.renderer import park_framebuffer
 from celviewer.options import Settings
 
@@ -55,8 +56,8 @@ class PlainDraw:
                                                    (normal, "3f", "in_normal")],
                                     index_buffer=faces, index_element_size=4)
         light = np.array([0.45, 0.55, 0.7])
-        self.program["u_light"].value = tuple(light / np.linalg.norm(light))
-        self.program["u_color"].value = (0.95, 0.66, 0.42)
+        uniform(self.program, "u_light").value = tuple(light / np.linalg.norm(light))
+        uniform(self.program, "u_color").value = (0.95, 0.66, 0.42)
         self._msaa: tuple[tuple[int, int], int, moderngl.Framebuffer, list[Any]] | None = None
 
     def _msaa_target(self, size: tuple[int, int], samples: int) -> moderngl.Framebuffer:
@@ -89,7 +90,7 @@ class PlainDraw:
         draw.viewport = (0, 0, *size)
         draw.clear(0.7, 0.7, 0.7, 1.0, depth=1.0)
         matrices = camera_matrices(settings.camera, size[0] / size[1])
-        self.program["u_view_projection"].write(gl_bytes(matrices.view_projection))
+        uniform(self.program, "u_view_projection").write(gl_bytes(matrices.view_projection))
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         self.vao.render(moderngl.TRIANGLES)

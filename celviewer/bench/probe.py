@@ -28,6 +28,7 @@ from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.camera import camera_matrices, gl_bytes
+from celviewer.core.render.gl import uniform
 from celviewer.core.render.glsl import shader_source
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.programs import MeshVariant, write_light_uniforms
@@ -116,9 +117,9 @@ class ProbeFrame:
             self._draw_ramp_array(settings, view_projection)
         else:
             program = self.empty
-            program["u_view_projection"].write(view_projection)
+            uniform(program, "u_view_projection").write(view_projection)
             if "u_viewport" in program:
-                program["u_viewport"].value = (float(size[0]), float(size[1]))
+                uniform(program, "u_viewport").value = (float(size[0]), float(size[1]))
             self.vao_empty.render(moderngl.TRIANGLES_ADJACENCY)
         ctx.disable(moderngl.DEPTH_TEST)
         if samples:
@@ -128,13 +129,13 @@ class ProbeFrame:
     def _draw_ramp_array(self, settings: Settings, view_projection: bytes) -> None:
         program = self.special
         write_light_uniforms(program, pack_lights(settings.lights[:1]))
-        program["u_view_projection"].write(view_projection)
-        program["u_base_color"].value = tuple(settings.shading.base_color)
+        uniform(program, "u_view_projection").write(view_projection)
+        uniform(program, "u_base_color").value = tuple(settings.shading.base_color)
         texels = np.zeros((256, 3), dtype="f4")
         ramp = np.asarray(settings.ramp.texels, dtype="f4").reshape(-1, 3)
         texels[: len(ramp)] = ramp
-        program["u_ramp_colors"].write(texels.tobytes())
-        program["u_ramp_size"].value = len(ramp)
+        uniform(program, "u_ramp_colors").write(texels.tobytes())
+        uniform(program, "u_ramp_size").value = len(ramp)
         self.vao_special.render(moderngl.TRIANGLES)
 
     def release(self) -> None:

@@ -85,7 +85,8 @@ class CameraMatrices:
 
     @property
     def view_projection(self) -> np.ndarray:
-        return self.projection @ self.view
+        product: np.ndarray = self.projection @ self.view
+        return product
 
 
 def camera_matrices(camera: CameraSettings, aspect: float) -> CameraMatrices:
@@ -158,7 +159,8 @@ def project(points: np.ndarray, view_projection: np.ndarray, size: tuple[int, in
     ndc = homogeneous[:, :3] / homogeneous[:, 3:4]
     x = (ndc[:, 0] * 0.5 + 0.5) * size[0]
     y = (1.0 - (ndc[:, 1] * 0.5 + 0.5)) * size[1]
-    return np.c_[x, y]
+    pixels: np.ndarray = np.c_[x, y]
+    return pixels
 
 
 def unproject_ray(pixel: tuple[float, float], view_projection: np.ndarray,

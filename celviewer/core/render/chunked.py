@@ -49,7 +49,8 @@ class ChunkedVertexArray:
         self.parts.clear()
 
 
-def chunked_vertex_array(ctx: moderngl.Context, program: moderngl.Program, content: list,
+def chunked_vertex_array(ctx: moderngl.Context, program: moderngl.Program,
+                         content: Sequence[tuple[moderngl.Buffer | str, ...]],
                          chunks: Sequence[tuple[moderngl.Buffer, int, int]],
                          per_index: int = 3) -> ChunkedVertexArray:
     """A vertex array per index buffer of ``chunks`` ((buffer, first face, faces)), each

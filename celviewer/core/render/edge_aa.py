@@ -47,19 +47,20 @@ def coverage_passes(ctx: moderngl.Context, target: moderngl.Framebuffer,
     # moderngl applies a framebuffer's colour mask when it is bound (and in clears)
     target.color_mask = (False, False, False, True)
     target.use()
-    ctx.blend_equation = moderngl.MIN
+    ctx.blend_equation = (moderngl.MIN, moderngl.MIN)
     try:
         yield 1
         target.color_mask = (True, True, True, True)
         target.use()
-        ctx.blend_equation = moderngl.FUNC_ADD
-        # colour: mix(picture, line, 1 - alpha); alpha: the line's 1 (nothing left to cover)
-        ctx.blend_func = (moderngl.ONE_MINUS_DST_ALPHA, moderngl.DST_ALPHA,
-                          moderngl.ONE, moderngl.ZERO)
+        ctx.blend_equation = (moderngl.FUNC_ADD, moderngl.FUNC_ADD)
+        # colour: mix(picture, line, 1 - alpha); alpha: the line's 1 (nothing left to cover);
+        # moderngl's stubs type blend_func as a pair, it takes the four factors too
+        ctx.blend_func = (moderngl.ONE_MINUS_DST_ALPHA,  # type: ignore[assignment]
+                          moderngl.DST_ALPHA, moderngl.ONE, moderngl.ZERO)
         yield 2
     finally:
         target.color_mask = (True, True, True, True)
         target.use()
-        ctx.blend_equation = moderngl.FUNC_ADD
-        ctx.blend_func = moderngl.DEFAULT_BLENDING
+        ctx.blend_equation = (moderngl.FUNC_ADD, moderngl.FUNC_ADD)
+        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA)  # the default
         ctx.disable(moderngl.BLEND)

@@ -101,9 +101,17 @@ def compile_program(ctx: moderngl.Context, name: str,
                     stages: dict[str, tuple[str, str] | None]) -> moderngl.Program:
     """Stage -> (file, text) compiled and linked; a failure names the file (and line) that
     broke, an included file rather than the one that includes it."""
+    def text(stage: str) -> str | None:
+        entry = stages.get(stage)
+        return entry[1] if entry else None
+
+    unknown = set(stages) - {"vertex_shader", "geometry_shader", "fragment_shader"}
+    if unknown:
+        raise ValueError(f"the {name} program has no stage {sorted(unknown)[0]!r}")
     try:
-        return ctx.program(**{stage: entry[1] if entry else None
-                              for stage, entry in stages.items()})
+        return ctx.program(vertex_shader=text("vertex_shader"),
+                           geometry_shader=text("geometry_shader"),
+                           fragment_shader=text("fragment_shader"))
     except moderngl.Error as error:
         stage, detail = compiler_message(error)
         entry = stages.get(stage or "")

@@ -21,6 +21,7 @@ from celviewer.core.geometry.lines import line_edges, line_faces, ready_edges
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.edge_aa import coverage_passes
+from celviewer.core.render.gl import uniform
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.options import LINE_TYPES, Color4, Settings
 
@@ -51,7 +52,8 @@ def depth_per_pixel(settings: Settings, view_projection: np.ndarray, height: int
 
     def ndc(point: np.ndarray) -> np.ndarray:
         clip = view_projection @ np.append(point, 1.0)
-        return clip[:3] / clip[3]
+        normalised: np.ndarray = clip[:3] / clip[3]
+        return normalised
 
     centre = ndc(target)
     pixels = abs(ndc(target + up * step)[1] - centre[1]) * height / 2.0
@@ -133,9 +135,10 @@ class LinePass:
             name: (file, with_defines(shader_source(file), ["#define EDGE_QUADS"]))
             for name, file in (("vertex_shader", vertex), ("geometry_shader", geometry),
                                ("fragment_shader", fragment))})
-        #: (kind, crease angle) -> (buffer, vertex array, primitive count) for ``_mesh``.
-        self._uploaded: dict[tuple, tuple[moderngl.Buffer | None, moderngl.VertexArray | None,
-                                          int]] = {}
+        #: (kind, crease angle, silent materials) -> (buffer, vertex array, primitive count)
+        #: for ``_mesh``.
+        self._uploaded: dict[tuple[str, float | None, frozenset[str]],
+                             tuple[moderngl.Buffer | None, moderngl.VertexArray | None, int]] = {}
         self._mesh: RenderMesh | None = None
 
     def forget_mesh(self) -> None:
@@ -204,8 +207,8 @@ class LinePass:
             kinds.remove("boundary")
         scale = width_scale(settings, height)
         ctx, program = self.ctx, self.program
-        program["u_view_projection"].write(gl_bytes(view_projection))
-        program["u_viewport"].value = (float(width), float(height))
+        uniform(program, "u_view_projection").write(gl_bytes(view_projection))
+        uniform(program, "u_viewport").value = (float(width), float(height))
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE)
         ctx.depth_func = "<="
@@ -221,13 +224,13 @@ class LinePass:
             vao, count = self._edges(mesh, kind, angle, silent)
             if vao is None:
                 continue
-            program["u_kind"].value = KIND_CODES[kind]
-            program["u_outline_color"].value = style.colour
-            program["u_width"].value = style.width * scale
+            uniform(program, "u_kind").value = KIND_CODES[kind]
+            uniform(program, "u_outline_color").value = style.colour
+            uniform(program, "u_width").value = style.width * scale
             pull = BOUNDARY_DEPTH_BIAS if kind == "boundary" else max(
                 LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * style.width * scale * per_pixel)
-            program["u_depth_bias"].value = pull
+            uniform(program, "u_depth_bias").value = pull
             for aa_pass in coverage_passes(ctx, target, antialias):
-                program["u_aa_pass"].value = aa_pass
+                uniform(program, "u_aa_pass").value = aa_pass
                 vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count)
         target.depth_mask = True

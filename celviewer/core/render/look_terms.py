@@ -23,6 +23,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from celviewer.core.render.gl import uniform
 from celviewer.core.shading.lights import (
     PackedLights,
     vertex_shade_rgb,
@@ -73,7 +74,7 @@ class LookTerms:
 
 def _set(program: moderngl.Program, name: str, value: object) -> None:
     if name in program:
-        program[name].value = value
+        uniform(program, name).value = value
 
 
 def write_light_colors(program: moderngl.Program, packed: PackedLights) -> None:
@@ -82,7 +83,7 @@ def write_light_colors(program: moderngl.Program, packed: PackedLights) -> None:
     for name, chosen in (("u_directional_color", ~point), ("u_positional_color", point)):
         colours = packed.colors[chosen]
         if len(colours) and name in program:
-            program[name].write(np.ascontiguousarray(colours, dtype="f4").tobytes())
+            uniform(program, name).write(np.ascontiguousarray(colours, dtype="f4").tobytes())
 
 
 def eye_uniform(settings: Settings, eye: np.ndarray) -> tuple[float, float, float, float]:
@@ -132,12 +133,12 @@ class VertexLookBuffers:
         self.count = max(vertex_count, 1)
         self.shade_rgb: moderngl.Buffer | None = None
         self.view_terms: moderngl.Buffer | None = None
-        self.shade_key: tuple | None = None
-        self.view_key: tuple | None = None
+        self.shade_key: tuple[object, ...] | None = None
+        self.view_key: tuple[object, ...] | None = None
 
     def buffer(self, name: str) -> moderngl.Buffer:
         """``shade_rgb`` (3 floats a vertex) or ``view_terms`` (2), reserved on first use."""
-        existing = getattr(self, name)
+        existing: moderngl.Buffer | None = getattr(self, name)
         if existing is None:
             floats = 3 if name == "shade_rgb" else 2
             existing = self.ctx.buffer(reserve=self.count * 4 * floats, dynamic=True)
@@ -153,7 +154,8 @@ class VertexLookBuffers:
 
 
 def sync_vertex_look(ctx: moderngl.Context, buffers: Any, settings: Settings, terms: LookTerms,
-                     packed: PackedLights, eye: np.ndarray, lights_key: tuple | None) -> None:
+                     packed: PackedLights, eye: np.ndarray,
+                     lights_key: tuple[object, ...] | None) -> None:
     """Per-vertex path with look terms: fill ``buffers`` (the renderer's mesh buffers) with
     the shade per channel (coloured lights) and the view terms (highlight, rim), recomputed
     when the lights or the camera change, and name them among its attributes."""
@@ -168,12 +170,12 @@ def sync_vertex_look(ctx: moderngl.Context, buffers: Any, settings: Settings, te
     if terms.light_colors:
         target = look.buffer("shade_rgb")
         buffers.attributes["in_shade_rgb"] = (target, "3f")
-        key = (lights_key, settings.shading.combine)
-        if key != look.shade_key:
+        shade_key = (lights_key, settings.shading.combine)
+        if shade_key != look.shade_key:
             shade = vertex_shade_rgb(mesh.positions, mesh.normals, packed,
                                      settings.shading.combine, buffers.vertex_terms)
             target.write(shade.tobytes())
-            look.shade_key = key
+            look.shade_key = shade_key
     if terms.view_terms:
         target = look.buffer("view_terms")
         buffers.attributes["in_view_terms"] = (target, "2f")

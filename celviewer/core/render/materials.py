@@ -24,6 +24,7 @@ import numpy as np
 
 from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
+from celviewer.core.render.gl import uniform
 from celviewer.options import SPECS, MaterialOverride, Settings, Spec
 
 
@@ -95,7 +96,8 @@ class MaterialResources:
         self._white = None
 
 
-def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit: int,
+def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list[moderngl.Texture],
+                  limit: int,
                   warnings: list[str], shared: Iterable[MaterialPass] = ()) \
         -> list[MaterialPass]:
     """A pass per material of ``mesh``; textures shared by materials are uploaded once, and
@@ -121,16 +123,18 @@ def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit:
                     if len(corners) and material.alpha_mode == "BLEND" else np.zeros(3))
         passes.append(MaterialPass(material, first, count, texture, centroid))
     if not mesh.source.materials and mesh.texture is not None and passes:
-        passes[0].texture = _single(ctx, mesh, created, limit, warnings, uploaded)
+        passes[0].texture = _single(ctx, mesh.name, mesh.texture, created, limit, warnings,
+                                    uploaded)
     return passes
 
 
-def _single(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit: int,
-            warnings: list[str], uploaded: dict[int, moderngl.Texture]) -> moderngl.Texture:
-    """A mesh made without materials (tests build SourceMeshes by hand) and its texture."""
-    key = id(mesh.texture)
+def _single(ctx: moderngl.Context, name: str, image: np.ndarray,
+            created: list[moderngl.Texture], limit: int, warnings: list[str],
+            uploaded: dict[int, moderngl.Texture]) -> moderngl.Texture:
+    """The texture of a mesh made without materials (tests build SourceMeshes by hand)."""
+    key = id(image)
     if key not in uploaded:
-        uploaded[key] = upload_texture(ctx, mesh.texture, mesh.name, limit, warnings)
+        uploaded[key] = upload_texture(ctx, image, name, limit, warnings)
         created.append(uploaded[key])
     return uploaded[key]
 
@@ -219,7 +223,7 @@ def write_material_uniforms(program: moderngl.Program, material: Material,
     }
     for name, value in values.items():
         if name in program:
-            program[name].value = value
+            uniform(program, name).value = value
 
 
 def plain(passes: list[MaterialPass], settings: Settings) -> bool:
@@ -261,7 +265,7 @@ def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, k
     texture and uniforms bound. Kept with the mesh's outline vertex arrays (``buffers``:
     the renderer's ``_MeshBuffers``), so they are freed and rebuilt with them."""
     key = f"masked {kind}"
-    vao = buffers.outline_vaos.get(key)
+    vao: moderngl.VertexArray | ChunkedVertexArray | None = buffers.outline_vaos.get(key)
     if vao is None:
         names = ["in_position", "in_smooth_normal", "in_uv"] if kind == "hull" else \
             ["in_position", "in_uv"]
@@ -275,7 +279,7 @@ def masked_vao(ctx: moderngl.Context, program: moderngl.Program, buffers: Any, k
         buffers.outline_vaos[key] = vao
     write_material_uniforms(program, material_pass.material, None)
     if "u_texture" in program:
-        program["u_texture"].value = 0
+        uniform(program, "u_texture").value = 0
     assert material_pass.texture is not None
     apply_sampler(material_pass.texture, material_pass.material)
     material_pass.texture.use(0)

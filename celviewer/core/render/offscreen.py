@@ -26,12 +26,14 @@ def create_context() -> moderngl.Context:
     """A standalone OpenGL context without any display (EGL, e.g. Mesa llvmpipe)."""
     wanted = f"{REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10}"
     try:
-        return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
+        # moderngl's stubs type each keyword setting as a dict
+        return moderngl.create_standalone_context(
+            backend="egl", require=REQUIRED_GL)  # type: ignore[arg-type]
     except Exception as error:  # glcontext raises plain Exceptions with driver text
         reason = first_line(error)
     # Is EGL there at all, with an OpenGL too old for the shaders? Then say so.
     try:
-        probe = moderngl.create_standalone_context(backend="egl")
+        probe = moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
     except Exception:
         probe = None
     if probe is not None:

@@ -21,7 +21,9 @@ import moderngl
 import numpy as np
 
 from celviewer.core.render.camera import gl_bytes
+from celviewer.core.render.chunked import ChunkedVertexArray
 from celviewer.core.render.edge_aa import coverage_passes
+from celviewer.core.render.gl import uniform
 from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
 from celviewer.core.render.materials import (
     MaterialResources,
@@ -29,6 +31,7 @@ from celviewer.core.render.materials import (
     outline_runs,
     plain,
 )
+from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
 from celviewer.options import Settings
 
@@ -40,17 +43,18 @@ _ORIGIN = np.zeros(3)
 def set_uniform(program: moderngl.Program, name: str, value: object) -> None:
     """Set a uniform if the driver kept it (unused uniforms are optimised away)."""
     if name in program:
-        program[name].value = value
+        uniform(program, name).value = value
 
 
-def outline_faces(ctx: moderngl.Context, buffers: Any, method: str,
+def outline_faces(ctx: moderngl.Context, buffers: Any, method: CandidateMethod,
                   view_projection: np.ndarray) -> int:
     """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
     view (core/shading/outline.py) into ``buffers`` (the renderer's mesh buffers) and return
     how many."""
     key = (method, view_projection.tobytes())
     if key == buffers.outline_key:
-        return buffers.outline_count
+        count: int = buffers.outline_count
+        return count
     mesh = buffers.mesh
     near = None
     if not all_in_front(mesh.positions, view_projection, _ORIGIN, buffers.radius):
@@ -81,7 +85,7 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
     scale = width_scale(settings, height)
 
     def prepare(program: moderngl.Program, aa_pass: int = 0) -> moderngl.Program:
-        program["u_view_projection"].write(gl_bytes(view_projection))
+        uniform(program, "u_view_projection").write(gl_bytes(view_projection))
         set_uniform(program, "u_outline_color", tuple(outline.color))
         set_uniform(program, "u_viewport", (float(width), float(height)))
         set_uniform(program, "u_width", float(outline.width) * scale)
@@ -108,7 +112,8 @@ def draw_outline(ctx: moderngl.Context, target: moderngl.Framebuffer, buffers: A
                 first, count = int(first), int(last - first)
             if not count:
                 continue
-            used, used_vao = program, vao
+            used = program
+            used_vao: moderngl.VertexArray | ChunkedVertexArray = vao
             if masked is not None:  # a MASK material: lines stop at its holes
                 used = prepare(material_gl.masked_program(outline.method), aa_pass)
                 used_vao = masked_vao(ctx, used, buffers, kind or outline.method, masked)

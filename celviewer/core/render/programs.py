@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 import moderngl
 import numpy as np
 
+from celviewer.core.render.gl import uniform
 from celviewer.core.render.look_terms import LookTerms
 from celviewer.core.shading.lights import PackedLights
 
@@ -86,6 +87,8 @@ def write_light_uniforms(program: moderngl.Program, packed: PackedLights) -> Non
     directional = packed.vectors[~point, :3]
     positional = np.column_stack([packed.vectors[point, :3], packed.params[point, 0]])
     if len(directional) and "u_directional" in program:
-        program["u_directional"].write(np.ascontiguousarray(directional, dtype="f4").tobytes())
+        uniform(program, "u_directional").write(
+            np.ascontiguousarray(directional, dtype="f4").tobytes())
     if len(positional) and "u_positional" in program:
-        program["u_positional"].write(np.ascontiguousarray(positional, dtype="f4").tobytes())
+        uniform(program, "u_positional").write(
+            np.ascontiguousarray(positional, dtype="f4").tobytes())

@@ -24,6 +24,7 @@ from celviewer.core.geometry.smoothing import ready_normals
 from celviewer.core.render.camera import camera_matrices, gl_bytes
 from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array, face_chunks
 from celviewer.core.render.edge_aa import applies
+from celviewer.core.render.gl import Releasable, uniform
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.lines import LinePass
 from celviewer.core.render.look_terms import (
@@ -54,6 +55,7 @@ from celviewer.core.shading.lights import (
     vertex_shade,
     vertex_terms,
 )
+from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.options import MaterialOverride, Settings
 
 if TYPE_CHECKING:
@@ -150,7 +152,7 @@ class _MeshBuffers:
     outline_vaos: dict[str, moderngl.VertexArray | ChunkedVertexArray] = field(
         default_factory=dict)
     outline_count: int = 0
-    outline_key: tuple | None = None
+    outline_key: tuple[object, ...] | None = None
     #: The shading normals in the normal buffer: the mesh's own, or smoothed this many times.
     normal_steps: int = 0
     normals: np.ndarray | None = None
@@ -193,7 +195,7 @@ class Renderer:
         #: Mesh programs by variant, least recently used first.
         self._mesh_programs: OrderedDict[MeshVariant, moderngl.Program] = OrderedDict()
         #: The lights key each mesh program's uniforms were last written with.
-        self._program_lights: dict[MeshVariant, tuple | None] = {}
+        self._program_lights: dict[MeshVariant, tuple[object, ...] | None] = {}
         # The default configuration now, so a driver that cannot compile the mesh
         # shaders says so when the renderer is made, not at the first frame.
         self._mesh_program(MeshVariant())
@@ -203,9 +205,9 @@ class Renderer:
         self.mesh_generation = 0
         self._ramp_texture: moderngl.Texture | None = None
         self._ramp_uploaded: np.ndarray | None = None
-        self._lights_key: tuple | None = None
+        self._lights_key: tuple[object, ...] | None = None
         self._packed_lights = pack_lights([])
-        self._shade_key: tuple | None = None
+        self._shade_key: tuple[object, ...] | None = None
         self._msaa: tuple[tuple[int, int], int, moderngl.Framebuffer] | None = None
         self.warnings: list[str] = []
         #: Crease, boundary, material and intersection lines (core/render/lines.py).
@@ -228,7 +230,7 @@ class Renderer:
         previous mesh stays."""
         uploaded = None
         if mesh is not None:
-            created: list = []
+            created: list[Releasable] = []
             try:
                 uploaded = self._upload(mesh, created) if staged is None \
                     else self._upload(mesh, created, staged=staged)
@@ -255,7 +257,7 @@ class Renderer:
         self._release_copy(level)
         if mesh is None:
             return
-        created: list = []
+        created: list[Releasable] = []
         try:
             self._copies[level] = self._upload(mesh, created, self._buffers)
         except moderngl.Error:
@@ -290,11 +292,11 @@ class Renderer:
             self._release_copy(level)
 
     @staticmethod
-    def _release_all(objects: list) -> None:
+    def _release_all(objects: list[Releasable]) -> None:
         for item in reversed(objects):
             item.release()
 
-    def _upload(self, mesh: RenderMesh, created: list,
+    def _upload(self, mesh: RenderMesh, created: list[Releasable],
                 shared: _MeshBuffers | None = None,
                 staged: StagedBuffers | None = None) -> _MeshBuffers:
         """The GL objects of ``mesh``; each one is appended to ``created`` as it is made.
@@ -302,10 +304,10 @@ class Renderer:
         buffers ``staged`` already holds (``staging.py``) are taken, not uploaded again."""
         ctx = self.ctx
 
-        def buffer(*args: object, **kwargs: object) -> moderngl.Buffer:
-            array = args[0] if args and isinstance(args[0], np.ndarray) else None
+        def buffer(array: np.ndarray | None = None, *, reserve: int = 0,
+                   dynamic: bool = False) -> moderngl.Buffer:
             item = staged.take(array) if staged is not None and array is not None else None
-            item = item or ctx.buffer(*args, **kwargs)
+            item = item or ctx.buffer(array, reserve=reserve, dynamic=dynamic)
             created.append(item)
             return item
 
@@ -597,9 +599,10 @@ class Renderer:
                 self._program_lights[variant] = self._lights_key
             if variant.lit:
                 write_look_uniforms(program, settings, variant.look, matrices.eye, override)
-            program["u_view_projection"].write(view_projection)
+            uniform(program, "u_view_projection").write(view_projection)
             _set(program, "u_base_color", tuple(shading.base_color))
             _set(program, "u_band_softness", max(float(shading.band_softness), 0.0))
+            assert self._ramp_texture is not None  # the constructor uploads one
             ramp = self.material_gl.ramp(override, self._ramp_texture)
             _set(program, "u_ramp_size", int(ramp.width))
             _set(program, "u_ramp", 0)
@@ -620,9 +623,11 @@ class Renderer:
             blend = material.alpha_mode == "BLEND"
             if blend:
                 ctx.enable(moderngl.BLEND)
-                # alpha: what covers the pixel adds up (an exported PNG stays opaque over it)
-                ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
-                                  moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+                # alpha: what covers the pixel adds up (an exported PNG stays opaque over it);
+                # moderngl's stubs type blend_func as a pair, it takes the four factors too
+                ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
+                                  moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
+                                  moderngl.ONE_MINUS_SRC_ALPHA)
                 target.depth_mask = False
             if single:
                 vao.render(moderngl.TRIANGLES)
@@ -643,7 +648,7 @@ class Renderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
-    def _outline_faces(self, method: str, view_projection: np.ndarray) -> int:
+    def _outline_faces(self, method: CandidateMethod, view_projection: np.ndarray) -> int:
         """How many candidate faces draw ``method``'s outline from this view (uploaded:
         core/render/outline_pass.py)."""
         assert self._buffers is not None

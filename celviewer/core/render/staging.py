@@ -42,7 +42,7 @@ class StagedBuffers:
         #: they are also the smooth normals, which smoothing does not rewrite) has two.
         self._buffers: dict[tuple[int, int, str], list[moderngl.Buffer]] = {}
         #: (bytes, buffer once allocated) of each array, in upload order.
-        self._pending: list[list] = []
+        self._pending: list[tuple[np.ndarray, moderngl.Buffer | None]] = []
         #: Kept alive while the buffers wait: a converted copy's memory must not be reused
         #: by another array the renderer converts, or the keys would match the wrong buffer.
         self._arrays: list[np.ndarray] = []
@@ -54,7 +54,7 @@ class StagedBuffers:
             self._arrays.append(array)
             # the renderer keeps the faces in buffers of FACES_PER_CHUNK (chunked.py)
             for part in face_chunks(array) if name == "faces" else [array]:
-                self._pending.append([part, None])
+                self._pending.append((part, None))
         self._offset = 0
         #: The farthest vertex's distance from the origin, found slice by slice as the
         #: positions are written (the renderer's own pass over them would be one more stall).
@@ -73,7 +73,8 @@ class StagedBuffers:
         while self._pending:
             array, buffer = self._pending[0]
             if buffer is None:
-                buffer = self._pending[0][1] = self.ctx.buffer(reserve=array.nbytes)
+                buffer = self.ctx.buffer(reserve=array.nbytes)
+                self._pending[0] = (array, buffer)
                 self._buffers.setdefault(_key(array), []).append(buffer)
                 break
             data = array.reshape(-1).view(np.uint8)
