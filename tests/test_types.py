@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import tomllib
 
+import tomllib
 from mypy.main import define_options
 from mypy.options import PER_MODULE_OPTIONS
+
 from paths import REPO
 
 STRICT_MODULES = {"celviewer.options", "celviewer.options.*", "celviewer.core",

@@ -14,7 +14,7 @@ import moderngl
 import numpy as np
 
 from celviewer.app.input import ViewportView, light_handles, radius_handle_point
-from celviewer.core.render.gl import uniform
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.options import Light
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
@@ -193,8 +193,8 @@ class GizmoRenderer:
         ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
                           moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                           moderngl.ONE_MINUS_SRC_ALPHA)
-        uniform(self._program, "u_viewport").value = (float(viewport_size[0]),
-                                                      float(viewport_size[1]))
+        set_uniforms(self._program, {"u_viewport": (float(viewport_size[0]),
+                                                    float(viewport_size[1]))})
         self._vao.render(moderngl.TRIANGLES, vertices=len(vertices))
         ctx.disable(moderngl.BLEND)
 

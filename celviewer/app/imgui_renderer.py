@@ -17,7 +17,7 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.core.render.gl import uniform
+from celviewer.core.render.uniforms import set_uniforms
 
 VERTEX_SHADER = """
 #version 330
@@ -58,7 +58,7 @@ class ImGuiRenderer:
         #: Textures the panels show with ``imgui.image`` (by GL name); their owners free them.
         self.images: dict[int, moderngl.Texture] = {}
         self._program = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=FRAGMENT_SHADER)
-        uniform(self._program, "u_texture").value = 0
+        set_uniforms(self._program, {"u_texture": 0})
         self._vertices = ctx.buffer(reserve=imgui.VERTEX_SIZE * 4096, dynamic=True)
         self._indices = ctx.buffer(reserve=4 * 8192, dynamic=True)
         self._vao = ctx.vertex_array(
@@ -129,12 +129,12 @@ class ImGuiRenderer:
         target.use()
         target.viewport = (0, 0, fb_width, fb_height)
         left, right, top, bottom = origin_x, origin_x + width, origin_y, origin_y + height
-        uniform(self._program, "u_projection").write(np.array([
+        set_uniforms(self._program, {"u_projection": np.array([
             [2.0 / (right - left), 0.0, 0.0, 0.0],
             [0.0, 2.0 / (top - bottom), 0.0, 0.0],
             [0.0, 0.0, -1.0, 0.0],
             [(right + left) / (left - right), (top + bottom) / (bottom - top), 0.0, 1.0],
-        ], dtype="f4").tobytes())
+        ], dtype="f4").tobytes()})
         ctx.enable_only(moderngl.BLEND)
         ctx.blend_equation = (moderngl.FUNC_ADD, moderngl.FUNC_ADD)
         # Separate alpha factors keep the framebuffer's alpha meaningful for screenshots

@@ -28,11 +28,12 @@ from celviewer.bench.baseline import PlainDraw
 from celviewer.bench.timing import Rounds
 from celviewer.core.io import RenderMesh
 from celviewer.core.render.camera import camera_matrices, gl_bytes
-from celviewer.core.render.gl import uniform
 from celviewer.core.render.glsl import shader_source
 from celviewer.core.render.offscreen import OffscreenTarget
-from celviewer.core.render.programs import MeshVariant, write_light_uniforms
-from celviewer.core.render.renderer import Renderer, mesh_shader_sources, park_framebuffer
+from celviewer.core.render.programs import MeshVariant, light_uniforms, mesh_shader_sources
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.render.targets import park_framebuffer
+from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights
 from celviewer.options import OutlineMethod, Settings
 
@@ -116,10 +117,8 @@ class ProbeFrame:
         if piece == "ramp array":
             self._draw_ramp_array(settings, view_projection)
         else:
-            program = self.empty
-            uniform(program, "u_view_projection").write(view_projection)
-            if "u_viewport" in program:
-                uniform(program, "u_viewport").value = (float(size[0]), float(size[1]))
+            set_uniforms(self.empty, {"u_view_projection": view_projection,
+                                      "u_viewport": (float(size[0]), float(size[1]))})
             self.vao_empty.render(moderngl.TRIANGLES_ADJACENCY)
         ctx.disable(moderngl.DEPTH_TEST)
         if samples:
@@ -128,14 +127,13 @@ class ProbeFrame:
 
     def _draw_ramp_array(self, settings: Settings, view_projection: bytes) -> None:
         program = self.special
-        write_light_uniforms(program, pack_lights(settings.lights[:1]))
-        uniform(program, "u_view_projection").write(view_projection)
-        uniform(program, "u_base_color").value = tuple(settings.shading.base_color)
+        set_uniforms(program, light_uniforms(pack_lights(settings.lights[:1]), colours=False))
         texels = np.zeros((256, 3), dtype="f4")
         ramp = np.asarray(settings.ramp.texels, dtype="f4").reshape(-1, 3)
         texels[: len(ramp)] = ramp
-        uniform(program, "u_ramp_colors").write(texels.tobytes())
-        uniform(program, "u_ramp_size").value = len(ramp)
+        set_uniforms(program, {"u_view_projection": view_projection,
+                               "u_base_color": tuple(settings.shading.base_color),
+                               "u_ramp_colors": texels.tobytes(), "u_ramp_size": len(ramp)})
         self.vao_special.render(moderngl.TRIANGLES)
 
     def release(self) -> None:
