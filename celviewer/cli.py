@@ -133,8 +133,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         say("celviewer: ran out of memory.")
         return EXIT_BAD_INPUT
     except SystemExit as exit_request:  # argparse: --help, --version, bad flags
-        code = exit_request.code
-        return code if isinstance(code, int) else (0 if code is None else EXIT_BAD_INPUT)
+        requested = exit_request.code
+        return requested if isinstance(requested, int) \
+            else (0 if requested is None else EXIT_BAD_INPUT)
     return code if write_stdout() else EXIT_BAD_INPUT
 
 

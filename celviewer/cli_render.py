@@ -22,7 +22,7 @@ from celviewer.cli_flags import (
 )
 from celviewer.cli_settings import add_settings_flags, apply_option, resolve_settings
 from celviewer.core.errors import CelviewerError, clean_message
-from celviewer.options import Settings, cli_options
+from celviewer.options import CliOption, Settings, cli_options
 
 if TYPE_CHECKING:
     from celviewer.export.jobs import Job, JobResult
@@ -89,7 +89,10 @@ def _sheet_axes(args: argparse.Namespace) -> list[SheetAxis]:
     for option in cli_options():
         values = getattr(args, "opt_" + "_".join(option.path))
         if option.flag in SHEET_FLAGS and isinstance(values, list) and len(values) > 1:
-            axes.append((values, lambda s, v, option=option: apply_option(s, option, v)))
+            def apply(settings: Settings, value: str, option: CliOption = option) -> None:
+                apply_option(settings, option, value)
+
+            axes.append((values, apply))
     if isinstance(args.look, list) and len(args.look) > 1:
         # First, so that the other axes' values apply over each look, as flags given with a
         # single --look win over it
@@ -150,7 +153,7 @@ def _jobs(args: argparse.Namespace) -> list[Job]:
     from celviewer.export.plan import needs_stem, output_kind
 
     kind = output_kind(args.output, args.turntable)
-    meshes = _expand_meshes(args.mesh) or [None]
+    meshes: list[str | None] = list(_expand_meshes(args.mesh)) or [None]
     needs_stem(args.output, meshes)
     jobs = []
     for index, mesh in enumerate(meshes):

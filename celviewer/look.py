@@ -29,6 +29,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS as RAMP_PRESETS
@@ -82,13 +84,13 @@ def _look(*, texels: list[list[float]], source: str, shading: dict[str, Any] | N
     asset being looked at and stay as they are. ``source`` names the ramp as the ramp editor
     shows it: a ramp preset's name where the texels are that preset's, else "look:NAME"."""
     base = look_of(Settings())
-    texels = [list(t) for t in Ramp(texels).to_settings()]  # as the ramp holds them
+    texels = [list(t) for t in Ramp(np.asarray(texels)).to_settings()]  # as the ramp holds them
     return {
         "shading": {**base["shading"], **(shading or {})},
         "ramp": {"texels": texels, "source": source, "interpolation": "constant",
                  # the editor's stops: one constant stop per band, baking back to the texels
                  "stops": [[start, list(colour)] for start, colour
-                           in stops_of_ramp(Ramp(texels))]},
+                           in stops_of_ramp(Ramp(np.asarray(texels)))]},
         "lights": base["lights"],
         "outline": {**base["outline"], **(outline or {})},
         "highlight": {**base["highlight"], **(highlight or {})},

@@ -19,6 +19,7 @@ plain draw in the same interleaved rounds:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import moderngl
 import numpy as np
@@ -34,7 +35,7 @@ from celviewer.core.render.renderer import Renderer
 from celviewer.core.render.targets import park_framebuffer
 from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights
-from celviewer.options import Settings
+from celviewer.options import OutlineMethod, Settings
 
 #: The shipped ramp lookup and what the uniform-array probe puts in its place.
 _RAMP_TEXTURE = ("uniform sampler2D u_ramp;", "return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;")
@@ -116,10 +117,8 @@ class ProbeFrame:
         if piece == "ramp array":
             self._draw_ramp_array(settings, view_projection)
         else:
-            program = self.empty
-            program["u_view_projection"].write(view_projection)
-            if "u_viewport" in program:
-                program["u_viewport"].value = (float(size[0]), float(size[1]))
+            set_uniforms(self.empty, {"u_view_projection": view_projection,
+                                      "u_viewport": (float(size[0]), float(size[1]))})
             self.vao_empty.render(moderngl.TRIANGLES_ADJACENCY)
         ctx.disable(moderngl.DEPTH_TEST)
         if samples:
@@ -129,19 +128,22 @@ class ProbeFrame:
     def _draw_ramp_array(self, settings: Settings, view_projection: bytes) -> None:
         program = self.special
         set_uniforms(program, light_uniforms(pack_lights(settings.lights[:1]), colours=False))
-        program["u_view_projection"].write(view_projection)
-        program["u_base_color"].value = tuple(settings.shading.base_color)
         texels = np.zeros((256, 3), dtype="f4")
         ramp = np.asarray(settings.ramp.texels, dtype="f4").reshape(-1, 3)
         texels[: len(ramp)] = ramp
-        program["u_ramp_colors"].write(texels.tobytes())
-        program["u_ramp_size"].value = len(ramp)
+        set_uniforms(program, {"u_view_projection": view_projection,
+                               "u_base_color": tuple(settings.shading.base_color),
+                               "u_ramp_colors": texels.tobytes(), "u_ramp_size": len(ramp)})
         self.vao_special.render(moderngl.TRIANGLES)
 
     def release(self) -> None:
         self._release_msaa()
-        for item in (self.vao_special, self.vao_empty, *self._buffers, self.special, self.empty):
-            item.release()
+        for vao in (self.vao_special, self.vao_empty):
+            vao.release()
+        for buffer in self._buffers:
+            buffer.release()
+        self.special.release()
+        self.empty.release()
 
 
 @dataclass
@@ -176,23 +178,23 @@ def explain_target(ctx: moderngl.Context, mesh: RenderMesh, size: tuple[int, int
     plain = PlainDraw(ctx, mesh)
     target = OffscreenTarget(ctx, size)
     framebuffer = target.framebuffer
-    shipped = {name: Settings() for name in ("fill", "backface", "silhouette")}
-    for method, settings in shipped.items():
+    outlines: dict[str, OutlineMethod | None] = {"fill": None, "backface": "backface",
+                                                 "silhouette": "silhouette"}
+    shipped = {name: Settings() for name in outlines}
+    for name, settings in shipped.items():
         settings.view.msaa = msaa
-        settings.outline.enabled = method != "fill"
-        settings.outline.method = "backface" if method == "fill" else method
+        settings.outline.enabled = outlines[name] is not None
+        settings.outline.method = outlines[name] or "backface"
     fill = shipped["fill"]
     try:
         rounds = Rounds(ctx)
         rounds.add("baseline", lambda: plain.render(framebuffer, fill, size), frames)
         for name, piece in PIECES.items():
             if piece in shipped:
-                def draw(settings: Settings = shipped[piece]) -> None:
-                    renderer.render(framebuffer, settings, size)
+                rounds.add(name, partial(renderer.render, framebuffer, shipped[piece], size),
+                           frames)
             else:
-                def draw(piece: str = piece) -> None:
-                    probe.render(framebuffer, fill, size, piece)
-            rounds.add(name, draw, frames)
+                rounds.add(name, partial(probe.render, framebuffer, fill, size, piece), frames)
         series = rounds.run()
         renderer.render(framebuffer, fill, size)
         shipped_image = target.read()

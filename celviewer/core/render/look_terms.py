@@ -75,7 +75,7 @@ def eye_uniform(settings: Settings, eye: np.ndarray) -> tuple[float, float, floa
     return (float(eye[0]), float(eye[1]), float(eye[2]), 1.0)
 
 
-def look_uniforms(look: Settings) -> dict[str, tuple | float]:
+def look_uniforms(look: Settings) -> dict[str, tuple[float, ...] | float]:
     """The uniforms of ``shaders/look.glsl``'s terms for one material (``look``: its resolved
     settings); a variant without a term has none of its uniforms, and skips them."""
     highlight, rim = look.highlight, look.rim
@@ -106,7 +106,7 @@ class VertexLookBuffers:
 
     def buffer(self, name: str) -> moderngl.Buffer:
         """``shade_rgb`` (3 floats a vertex) or ``view_terms`` (2), reserved on first use."""
-        existing = getattr(self, name)
+        existing: moderngl.Buffer | None = getattr(self, name)
         if existing is None:
             floats = 3 if name == "shade_rgb" else 2
             existing = self.ctx.buffer(reserve=self.count * 4 * floats, dynamic=True)

@@ -45,7 +45,7 @@ class MaterialResources:
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
-        self._ramps: dict[tuple, moderngl.Texture] = {}
+        self._ramps: dict[tuple[object, ...], moderngl.Texture] = {}
         self._white: moderngl.Texture | None = None
 
     def ramp(self, texels: Sequence[Sequence[float]]) -> moderngl.Texture:
@@ -82,7 +82,8 @@ def ramp_texture(ctx: moderngl.Context, count: int) -> moderngl.Texture:
     return texture
 
 
-def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit: int,
+def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list[moderngl.Texture],
+                  limit: int,
                   warnings: list[str], shared: Iterable[MaterialPass] = ()) \
         -> list[MaterialPass]:
     """A pass per material of ``mesh``; textures shared by materials are uploaded once, and
@@ -108,16 +109,18 @@ def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit:
                     if len(corners) and material.alpha_mode == "BLEND" else np.zeros(3))
         passes.append(MaterialPass(material, first, count, texture, centroid))
     if not mesh.source.materials and mesh.texture is not None and passes:
-        passes[0].texture = _single(ctx, mesh, created, limit, warnings, uploaded)
+        passes[0].texture = _single(ctx, mesh.name, mesh.texture, created, limit, warnings,
+                                    uploaded)
     return passes
 
 
-def _single(ctx: moderngl.Context, mesh: RenderMesh, created: list, limit: int,
-            warnings: list[str], uploaded: dict[int, moderngl.Texture]) -> moderngl.Texture:
-    """A mesh made without materials (tests build SourceMeshes by hand) and its texture."""
-    key = id(mesh.texture)
+def _single(ctx: moderngl.Context, name: str, image: np.ndarray,
+            created: list[moderngl.Texture], limit: int, warnings: list[str],
+            uploaded: dict[int, moderngl.Texture]) -> moderngl.Texture:
+    """The texture of a mesh made without materials (tests build SourceMeshes by hand)."""
+    key = id(image)
     if key not in uploaded:
-        uploaded[key] = upload_texture(ctx, mesh.texture, mesh.name, limit, warnings)
+        uploaded[key] = upload_texture(ctx, image, name, limit, warnings)
         created.append(uploaded[key])
     return uploaded[key]
 
@@ -164,7 +167,7 @@ def pass_order(passes: list[MaterialPass], eye: np.ndarray) -> list[MaterialPass
 
 
 def material_uniforms(material: Material, vertex_colors: bool = False,
-                      color: Sequence[float] | None = None) -> dict[str, tuple | float]:
+                      color: Sequence[float] | None = None) -> dict[str, tuple[float, ...] | float]:
     """The uniforms of ``shaders/material.glsl`` for one pass; ``vertex_colors``: the
     mesh's colours are the file's own (else the materials' colours spread on vertices);
     ``color``: a colour the material's look gives it in place of the file's (its alpha

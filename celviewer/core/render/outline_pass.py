@@ -31,6 +31,7 @@ from celviewer.core.render.materials import MaterialPass, apply_sampler, materia
 from celviewer.core.render.mesh_gpu import MeshGpu
 from celviewer.core.render.programs import Programs
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
+from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
 from celviewer.options import Settings
 
@@ -81,7 +82,7 @@ def outline_runs(frame: Frame) -> list[OutlineRun] | None:
             if look is not None]
 
 
-def outline_faces(ctx: moderngl.Context, mesh: MeshGpu, method: str,
+def outline_faces(ctx: moderngl.Context, mesh: MeshGpu, method: CandidateMethod,
                   view_projection: np.ndarray) -> int:
     """Upload the adjacency rows of the faces that can draw ``method``'s outline from this
     view (core/shading/outline.py) into ``mesh`` and return how many."""
