@@ -50,8 +50,9 @@ from celviewer.options import (
 
 LOOK_FORMAT = "celviewer-look"
 #: 2 added the line types, normal smoothing and the material looks; a version-1 look leaves
-#: them as they are.
-LOOK_VERSION = 2
+#: them as they are. 3: ramps drawn from their stops at full precision (``ramp.quantize``);
+#: an older look's ramps keep the texel grid they were drawn on.
+LOOK_VERSION = 3
 MAX_LOOK_BYTES = 16 * 1024 * 1024
 
 Look = dict[str, Any]
@@ -213,6 +214,22 @@ def inherit_material_option(settings: Settings, material: str, name: str) -> Non
         del settings.materials[material]
 
 
+def quantise_older_ramps(data: dict[str, Any]) -> dict[str, Any]:
+    """Look or session data written before ramps were drawn from their stops at full
+    precision, with every ramp in it (the scene's and each material's) quantised, as it was
+    drawn: an edge then snapped to the texel grid, and the file draws what it drew."""
+    def quantised(section: Any) -> Any:
+        if isinstance(section, dict) and isinstance(section.get("ramp"), dict):
+            return {**section, "ramp": {"quantize": True, **section["ramp"]}}
+        return section
+
+    data = quantised(data)
+    materials = data.get("materials")
+    if isinstance(materials, dict):
+        data["materials"] = {name: quantised(look) for name, look in materials.items()}
+    return data
+
+
 def look_to_json(look: Look) -> str:
     return json.dumps({"format": LOOK_FORMAT, "version": LOOK_VERSION, **look}, indent=2)
 
@@ -225,10 +242,12 @@ def save_look(settings: Settings, path: str | os.PathLike[str]) -> None:
 def load_look(path: str | os.PathLike[str]) -> Look:
     """A look file's look, its format and version checked; ``LookError`` naming the file.
     Its values are checked when it is applied (``apply_look``) or by ``check_look``."""
-    document, _version = read_versioned_json(path, LookError, format_key=LOOK_FORMAT,
-                                             kind="look", current=LOOK_VERSION,
-                                             max_bytes=MAX_LOOK_BYTES)
+    document, version = read_versioned_json(path, LookError, format_key=LOOK_FORMAT,
+                                            kind="look", current=LOOK_VERSION,
+                                            max_bytes=MAX_LOOK_BYTES)
     look = {key: value for key, value in document.items() if key not in ("format", "version")}
+    if version < 3:
+        look = quantise_older_ramps(look)
     apply_look(Settings(), look, file_name(path))  # refuse a broken file when it is read
     return look
 

@@ -21,6 +21,7 @@ from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import preset_stops
 from celviewer.core.userfiles import read_versioned_json
+from celviewer.look import quantise_older_ramps
 from celviewer.options import (
     CASTS_LINES,
     MATERIAL_ALIASES,
@@ -37,7 +38,9 @@ from celviewer.options import (
 #: each light's ``color`` and ``intensity``. Their defaults draw what version 1 drew.
 #: 3: material looks by name, nested like the tree, instead of version 2's list of
 #: overrides; each file's path also stored absolute (``absolute_paths``).
-SESSION_VERSION = 3
+#: 4: ramps drawn from their stops at full precision (``ramp.quantize``); an older session's
+#: ramps keep the texel grid they were drawn on.
+SESSION_VERSION = 4
 #: A session is a few kilobytes; refuse to read anything absurdly large into memory.
 MAX_SESSION_BYTES = 64 * 1024 * 1024
 SESSION_FORMAT = "celviewer-session"
@@ -163,7 +166,7 @@ def _from_1(data: dict[str, Any]) -> dict[str, Any]:
 
 
 #: version -> the step that makes its data the next version's.
-_MIGRATIONS = {1: _from_1, 2: _from_2}
+_MIGRATIONS = {1: _from_1, 2: _from_2, 3: quantise_older_ramps}
 
 
 def migrate(data: dict[str, Any], version: int) -> dict[str, Any]:

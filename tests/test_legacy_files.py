@@ -24,6 +24,10 @@ import make_fixtures  # noqa: E402
 
 CASES = list(make_fixtures.CASES)
 
+#: Options the releases did not have, at the values their files read as: a ramp drawn from its
+#: stops at full precision came later, so an older file's ramps keep the texel grid.
+NEWER_OPTIONS = {("ramp", "quantize"): True}
+
 
 def _expected(name: str) -> dict:
     return json.loads((LEGACY / "expected" / f"{name}.settings.json").read_text())
@@ -35,6 +39,9 @@ def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     expected = _expected(name)
     loaded.pop("materials")
     expected.pop("materials")
+    for (section, key), value in NEWER_OPTIONS.items():
+        assert key not in expected[section]
+        assert loaded[section].pop(key) == value, (section, key)
     assert loaded == expected
 
 

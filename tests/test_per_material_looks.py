@@ -87,7 +87,7 @@ def test_material_looks_round_trip_through_a_session_by_name(tmp_path: Path) -> 
                           "right side": MaterialLook({"outline.enabled": False})}
     save_session(settings, tmp_path / "s.json")
     data = json.loads((tmp_path / "s.json").read_text())
-    assert data["version"] == 3
+    assert data["version"] == SESSION_VERSION
     assert data["materials"]["right side"] == {"outline": {"enabled": False}}
     assert data["materials"]["skin"]["shading"] == {"mode": "flat"}
     loaded = load_session(tmp_path / "s.json")
@@ -129,7 +129,6 @@ def test_a_version_2_session_without_materials_loads_with_none(tmp_path: Path) -
     path = tmp_path / "old.json"
     path.write_text(json.dumps({"format": SESSION_FORMAT, "version": 2, **data}))
     assert load_session(path).materials == {}
-    assert SESSION_VERSION == 3
 
 
 def test_a_session_loads_the_path_that_exists(tmp_path: Path) -> None:

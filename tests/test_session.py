@@ -18,12 +18,12 @@ def test_the_default_scene_loads_with_its_paths_next_to_it() -> None:
     assert settings.mesh.path == str(DEFAULT_SCENE.parent.resolve() / "spot.obj")
 
 
-def test_version_3_is_current_and_migrates_to_itself(tmp_path: Path) -> None:
-    assert SESSION_VERSION == 3
+def test_version_4_is_current_and_migrates_to_itself(tmp_path: Path) -> None:
+    assert SESSION_VERSION == 4
     save_session(load_session(DEFAULT_SCENE), tmp_path / "s.json")
     data = json.loads((tmp_path / "s.json").read_text())
-    assert data["version"] == 3
-    assert migrate(dict(data), 3) == data
+    assert data["version"] == 4
+    assert migrate(dict(data), 4) == data
 
 
 def test_a_saved_session_loads_back_the_same(tmp_path: Path) -> None:

@@ -12,7 +12,8 @@ from celviewer.cli_settings import resolve_settings
 from celviewer.core.errors import CelviewerError
 from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import set_stops
-from celviewer.options import Settings, to_dict
+from celviewer.look import apply_look, load_look, save_look, set_material_ramp
+from celviewer.options import Settings, material_settings, role_data, to_dict
 from celviewer.session import SESSION_FORMAT, load_session, save_session
 
 
@@ -77,3 +78,34 @@ def test_a_session_loads_the_texels_it_saved(tmp_path: Path) -> None:
     settings.ramp.texels = [(0.1, 0.2, 0.3), (0.9, 0.8, 0.7)]
     save_session(settings, tmp_path / "s.json")
     assert load_session(tmp_path / "s.json").ramp == settings.ramp
+
+
+STOPS_OFF_GRID = [[0.0, [0.2, 0.2, 0.2]], [0.53, [1.0, 1.0, 1.0]]]
+
+
+@pytest.mark.parametrize("kind", ["session", "look"])
+def test_files_written_before_full_precision_keep_their_texel_grid(tmp_path: Path,
+                                                                   kind: str) -> None:
+    """Ramps are drawn from their stops at full precision since session 4 and look 3; an
+    older file's ramps, the scene's and each material's, were drawn snapped to the grid and
+    stay so (``ramp.quantize``), so the file draws what it drew."""
+    settings = Settings()
+    set_stops(settings.ramp, [(p, tuple(c)) for p, c in STOPS_OFF_GRID], "constant", 16)
+    set_material_ramp(settings, "skin", settings.ramp)
+    data = role_data(settings, kind)
+    for ramp in (data["ramp"], data["materials"]["skin"]["ramp"]):
+        del ramp["quantize"]
+    path = tmp_path / f"old-{kind}.json"
+    if kind == "session":
+        path.write_text(json.dumps({"format": SESSION_FORMAT, "version": 3, **data}))
+        loaded = load_session(path)
+    else:
+        path.write_text(json.dumps({"format": "celviewer-look", "version": 2, **data}))
+        loaded = apply_look(Settings(), load_look(path))
+    assert loaded.ramp.quantize
+    assert material_settings(loaded, "skin").ramp.quantize
+    current = tmp_path / f"new-{kind}.json"
+    (save_session if kind == "session" else save_look)(settings, current)
+    again = load_session(current) if kind == "session" else apply_look(Settings(),
+                                                                        load_look(current))
+    assert not again.ramp.quantize and not material_settings(again, "skin").ramp.quantize

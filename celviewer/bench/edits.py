@@ -1,4 +1,4 @@
-"""What an edit costs: a ramp texel, a ramp stop drag (bake + upload), a light move
+"""What an edit costs: a ramp texel, a ramp stop drag (bakes + upload), a light move
 (both lighting paths), an outline width.
 
 Two views of each edit. Direct: the work the renderer does for it, timed on its
@@ -28,7 +28,7 @@ from celviewer.core.render.programs import light_uniforms
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights, vertex_shade
-from celviewer.core.shading.stops import bake
+from celviewer.core.shading.stops import bake, stops_ramp, texel_ramp
 from celviewer.options import Light, Settings
 
 
@@ -139,7 +139,7 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
         texels = np.asarray(settings.ramp.texels, dtype="f4")
         variants = [texels, texels.copy()]
         variants[1][5] = (0.25, 0.5, 0.75)
-        direct = _direct(ctx, lambda i: renderer.set_ramp_texels(variants[i % 2]), repeats)
+        direct = _direct(ctx, lambda i: renderer.set_ramp(texel_ramp(variants[i % 2])), repeats)
 
         def ramp_edit(step: int) -> None:
             settings.ramp.texels[5] = (0.2 + 0.1 * (step % 2), 0.4, 0.6)
@@ -152,13 +152,15 @@ def measure_edits(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
         frame = still
         results.append(EditCost("ramp texel", name, vertices, direct, still, edited))
 
-        # --- ramp stop drag: one move of a stop = re-bake the N texels + upload them -------
+        # --- ramp stop drag: one move of a stop = the N texels and the full-precision ramp
+        # the shader samples baked, and the latter uploaded
         stops = list(settings.ramp.stops)
 
         def drag(i: int) -> None:
-            stops[1] = (0.25 + 0.01 * (i % 20), stops[1][1])
-            baked = bake(stops, settings.ramp.interpolation, len(settings.ramp.texels))
-            renderer.set_ramp_texels(baked.texels)
+            stops[1] = (0.25 + 0.001 * i, stops[1][1])
+            count = len(settings.ramp.texels)
+            bake(stops, settings.ramp.interpolation, count)
+            renderer.set_ramp(stops_ramp(stops, settings.ramp.interpolation, count))
 
         direct = _direct(ctx, drag, repeats)
         results.append(EditCost("ramp stop drag", name, vertices, direct, frame, float("nan")))

@@ -111,9 +111,10 @@ class ShadingSettings:
 @dataclass
 class RampSettings:
     """The sharp lighting map: ``texels`` as RGB triples in [0, 1], what the shader samples.
-    Where ``stops`` are given, ``texels`` are baked from them (``core.shading.stops``);
-    without stops the texels are an explicit list. ``source`` is the label the editor
-    shows ("article", "article (modified)", a file)."""
+    Where ``stops`` are given, ``texels`` are baked from them (``core.shading.stops``) and
+    the stops are drawn where they are, unless ``quantize`` puts them on the texel grid;
+    without stops the texels are an explicit list, drawn as they are. ``source`` is the
+    label the editor shows ("article", "article (modified)", a file)."""
 
     texels: list[Color3] = opt(factory=article_texels, check=texels_problem, valid=UNIT_RANGE)
     source: str = opt("article", cli="--ramp", metavar="PRESET|FILE", check=text_problem,
@@ -125,6 +126,10 @@ class RampSettings:
     interpolation: RampInterpolation = opt("constant", cli="--ramp-interp",
                                            help="how ramp stops blend: constant (Blender's "
                                                 "rule: the stop at or below), linear or ease")
+    quantize: bool = opt(False, cli="--ramp-quantize",
+                         help="draw ramp stops on the texel grid, band edges in 1/N steps of "
+                              "N.L as the article's N-texel map has them; off, each stop's edge "
+                              "is where the stop is")
 
 
 @section("outline", MATERIAL_LOOK)

@@ -13,7 +13,7 @@ from celviewer.cli import main
 from celviewer.cli_values import parse_light
 from celviewer.look import LOOK_PRESETS, apply_look, load_look, look_of, save_look
 from celviewer.options import Light, Settings, to_dict
-from celviewer.session import load_session, save_session
+from celviewer.session import SESSION_VERSION, load_session, save_session
 
 BASE = ["--size", "64x64", "--msaa", "0", "--outline", "0", "--base-color", "#ffffff",
         "--background", "#0000ff", "--projection", "orthographic",
@@ -97,7 +97,7 @@ def test_a_session_keeps_every_look_term(tmp_path):
     settings.lights = [Light(color=(1.0, 0.5, 0.25), intensity=0.75)]
     settings.rim.light_mix = 0.5
     save_session(settings, tmp_path / "s.json")
-    assert json.loads((tmp_path / "s.json").read_text())["version"] == 3
+    assert json.loads((tmp_path / "s.json").read_text())["version"] == SESSION_VERSION
     assert to_dict(load_session(tmp_path / "s.json")) == to_dict(settings)
 
 

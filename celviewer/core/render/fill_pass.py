@@ -37,6 +37,7 @@ from celviewer.core.shading.lights import (
     vertex_terms,
     vertex_view_terms,
 )
+from celviewer.core.shading.stops import DrawnRamp, drawn_ramp, texel_ramp
 from celviewer.options import Color4, Settings
 
 
@@ -77,26 +78,26 @@ class FillPass:
         self.materials = materials
         self.ramp: moderngl.Texture | None = None
         self._ramp_uploaded: np.ndarray | None = None
-        self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
+        self.set_ramp(texel_ramp(np.full((16, 3), 1.0, dtype=np.float32)))
 
-    def set_ramp_texels(self, texels: np.ndarray) -> None:
-        """Upload the scene's ramp: N texels; the texture is only recreated when N changes."""
-        texels = np.ascontiguousarray(texels, dtype="f4").reshape(-1, 3)
-        if self._ramp_uploaded is not None and np.array_equal(texels, self._ramp_uploaded):
+    def set_ramp(self, ramp: DrawnRamp) -> None:
+        """Upload the scene's ramp; the texture is only recreated when its width changes."""
+        data = ramp.rows()
+        if self._ramp_uploaded is not None and np.array_equal(data, self._ramp_uploaded):
             return
-        if self.ramp is None or self.ramp.width != len(texels):
+        if self.ramp is None or self.ramp.width != ramp.count:
             if self.ramp is not None:
                 self.ramp.release()
-            self.ramp = ramp_texture(self.ctx, len(texels))
-        self.ramp.write(texels.tobytes())
-        self._ramp_uploaded = texels.copy()
+            self.ramp = ramp_texture(self.ctx, ramp.count)
+        self.ramp.write(data.tobytes())
+        self._ramp_uploaded = data
 
     def run(self, frame: Frame) -> None:
         mesh = frame.mesh
         if mesh is None:
             return
         ctx, scene = self.ctx, frame.settings
-        self.set_ramp_texels(np.asarray(scene.ramp.texels, dtype="f4"))
+        self.set_ramp(drawn_ramp(scene.ramp))
         mesh.sync_normals(int(scene.smoothing.normals))
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
@@ -153,12 +154,11 @@ class FillPass:
             target.depth_mask = True
 
     def _ramp_of(self, look: Settings, scene: Settings) -> moderngl.Texture:
-        """The scene's ramp texture, or the material's own where its look has other texels."""
+        """The scene's ramp texture, or the material's own where its look has another ramp."""
         assert self.ramp is not None
-        texels = look.ramp.texels
-        if texels is scene.ramp.texels or texels == scene.ramp.texels:
+        if look.ramp is scene.ramp or look.ramp == scene.ramp:
             return self.ramp
-        return self.materials.ramp(texels)
+        return self.materials.ramp(drawn_ramp(look.ramp))
 
     def _sync_lights(self, frame: Frame, mesh: MeshGpu, variant: MeshVariant,
                      program: moderngl.Program) -> None:

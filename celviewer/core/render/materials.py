@@ -21,6 +21,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.meshdata import Material, RenderMesh
+from celviewer.core.shading.stops import DrawnRamp
 
 
 @dataclass
@@ -48,15 +49,15 @@ class MaterialResources:
         self._ramps: dict[tuple[object, ...], moderngl.Texture] = {}
         self._white: moderngl.Texture | None = None
 
-    def ramp(self, texels: Sequence[Sequence[float]]) -> moderngl.Texture:
-        """The ramp texture of ``texels``, made once per distinct ramp."""
-        key = tuple(tuple(texel) for texel in texels)
+    def ramp(self, ramp: DrawnRamp) -> moderngl.Texture:
+        """The ramp texture of ``ramp``, made once per distinct ramp."""
+        data = ramp.rows()
+        key = (data.shape, data.tobytes())
         texture = self._ramps.get(key)
         if texture is None:
             if len(self._ramps) >= 64:  # edits make new ramps: keep the recent ones
                 self._ramps.pop(next(iter(self._ramps))).release()
-            data = np.ascontiguousarray(key, dtype="f4").reshape(-1, 3)
-            texture = ramp_texture(self.ctx, len(data))
+            texture = ramp_texture(self.ctx, ramp.count)
             texture.write(data.tobytes())
             self._ramps[key] = texture
         return texture
@@ -74,8 +75,9 @@ class MaterialResources:
 
 
 def ramp_texture(ctx: moderngl.Context, count: int) -> moderngl.Texture:
-    """An empty ramp of ``count`` texels (RGB float), read with texelFetch only."""
-    texture = ctx.texture((count, 1), 3, dtype="f4")
+    """An empty ramp of ``count`` texels (RGB float), read with texelFetch only: row 0 the
+    colours, row 1 each texel's band edges (``stops.DrawnRamp``)."""
+    texture = ctx.texture((count, 2), 3, dtype="f4")
     # texelFetch ignores these, but nothing else should ever filter or wrap the ramp.
     texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
     texture.repeat_x = texture.repeat_y = False

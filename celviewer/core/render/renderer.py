@@ -49,6 +49,7 @@ from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
+    from celviewer.core.shading.stops import DrawnRamp
 
 
 class Renderer:
@@ -166,9 +167,10 @@ class Renderer:
             if mesh is not None:
                 mesh.release_vaos(variant)
 
-    def set_ramp_texels(self, texels: np.ndarray) -> None:
-        """Upload the scene's ramp: N texels; the texture is only recreated when N changes."""
-        self.fill.set_ramp_texels(texels)
+    def set_ramp(self, ramp: DrawnRamp) -> None:
+        """Upload the scene's ramp (``stops.drawn_ramp``); the texture is only recreated
+        when its width changes."""
+        self.fill.set_ramp(ramp)
 
     def mesh_program(self, settings: Settings) -> moderngl.Program:
         """The mesh program the mesh's first material draws with under these settings (for

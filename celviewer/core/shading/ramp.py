@@ -86,6 +86,28 @@ def band_edges(count: int) -> np.ndarray:
     return np.arange(1, n, dtype=np.float64) / n
 
 
+def band_edge_rows(texels: np.ndarray, per_texel: int, *, every_texel: bool = False) \
+        -> np.ndarray:
+    """Per texel of ``texels`` (R, 3): the band edges below and above it (texel indices
+    where the colour changes; 0 and R where none is) and how far a band-softness blend may
+    reach from an edge, half of ``per_texel`` (the texels per texel of the ramp's own grid):
+    (R, 3) float32. ``every_texel``: every texel edge counts, as the N-texel map has it (a
+    blend between equal texels changes nothing), so the softness of an N-texel ramp is what
+    it was before ramps were drawn at full precision."""
+    count = len(texels)
+    index = np.arange(count)
+    if every_texel:
+        lower, upper = index, index + 1
+    else:
+        changes = np.flatnonzero(np.any(texels[1:] != texels[:-1], axis=1)) + 1
+        edges = np.concatenate([[0], changes, [count]])
+        upper_at = np.searchsorted(edges, index, side="right")
+        lower, upper = edges[upper_at - 1], edges[upper_at]
+    rows = np.empty((count, 3), dtype=np.float32)
+    rows[:, 0], rows[:, 1], rows[:, 2] = lower, upper, 0.5 * per_texel
+    return rows
+
+
 def _short(value: float) -> float:
     """A float32 value as the shortest Python float that maps back to it (0.2, not
     0.20000000298023224), so settings and saved files read like the numbers a person typed."""

@@ -14,17 +14,23 @@ starts a band at the texel edge nearest to ``p`` (the first texel whose centre i
 past ``p``), and three constant stops give exactly three tones. Several stops may share a
 position: the last one listed there wins from that position on, a hard step in a linear
 ramp.
+
+What the shader samples (``drawn_ramp``) is the N texels for an explicit texel list or a
+quantised ramp, and for a ramp drawn from its stops the stops baked at full precision: at
+least ``FULL_PRECISION_TEXELS`` texels, a whole multiple of N, so an edge on the N-texel grid
+stays exactly where it was and any other is within half a texel of 1/1024 of its stop.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from celviewer.core.shading.ramp import PRESETS, Ramp
-from celviewer.options import RampInterpolation, RampSettings, RampStop
+from celviewer.core.shading.ramp import PRESETS, Ramp, band_edge_rows
+from celviewer.options import Color3, RampInterpolation, RampSettings, RampStop
 
 INTERPOLATIONS: tuple[RampInterpolation, ...] = ("constant", "linear", "ease")
 
@@ -126,3 +132,80 @@ def apply_loaded(ramp: RampSettings, loaded: LoadedRamp, source: str) -> None:
     ramp.stops = list(loaded.stops)
     ramp.interpolation = loaded.interpolation
     ramp.texels = loaded.ramp.to_settings()
+
+
+#: A ramp drawn from its stops has at least this many texels (Blender's ColorRamp bakes 257
+#: for its shader nodes): an edge lands within 1/2048 of N.L of its stop.
+FULL_PRECISION_TEXELS = 1024
+
+
+@dataclass(frozen=True, eq=False)
+class DrawnRamp:
+    """What the shader samples: ``texels`` (R, 3) float32, and per texel the band edges
+    either side of it and how far a band-softness blend reaches from an edge (``edges``,
+    (R, 3) float32, in texels: ``ramp.band_edge_rows``)."""
+
+    texels: np.ndarray
+    edges: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return int(self.texels.shape[0])
+
+    def rows(self) -> np.ndarray:
+        """Both rows as one (2, R, 3) float32 array: the ramp texture's contents."""
+        return np.ascontiguousarray(np.stack([self.texels, self.edges]), dtype="f4")
+
+
+def texel_ramp(texels: np.ndarray) -> DrawnRamp:
+    """``texels`` drawn as they are: the article's N-texel map."""
+    colours = np.ascontiguousarray(texels, dtype=np.float32).reshape(-1, 3)
+    return DrawnRamp(colours, band_edge_rows(colours, 1, every_texel=True))
+
+
+def stops_ramp(stops: Sequence[RampStop], interpolation: str, count: int) -> DrawnRamp:
+    """Stops drawn at full precision for a ramp of ``count`` texels: baked at the first whole
+    multiple of ``count`` of at least ``FULL_PRECISION_TEXELS`` texels."""
+    per_texel = -(-FULL_PRECISION_TEXELS // count)
+    baked = sample_stops(stops, interpolation, texel_centres(count * per_texel))
+    colours = np.clip(baked, 0.0, 1.0).astype(np.float32)
+    return DrawnRamp(colours, band_edge_rows(colours, per_texel))
+
+
+def from_stops(ramp: RampSettings) -> bool:
+    """Whether ``ramp`` is drawn from its stops at full precision: it has stops, is not
+    quantised, and its texels are the stops' bake (texels edited by hand, or set without
+    their stops, are drawn as they are)."""
+    if not ramp.stops or ramp.quantize:
+        return False
+    return _texels_are_bake(_key(ramp))
+
+
+def drawn_ramp(ramp: RampSettings) -> DrawnRamp:
+    """The ramp the renderer uploads for ``ramp`` (made once per distinct ramp)."""
+    return _drawn(_key(ramp), from_stops(ramp))
+
+
+_Key = tuple[tuple[Color3, ...], tuple[RampStop, ...], str]
+
+
+def _key(ramp: RampSettings) -> _Key:
+    """``ramp`` as a hashable value (a session's lists become tuples)."""
+    def colour(value: Sequence[float]) -> Color3:
+        return (float(value[0]), float(value[1]), float(value[2]))
+
+    return (tuple(colour(texel) for texel in ramp.texels),
+            tuple((float(p), colour(c)) for p, c in ramp.stops), str(ramp.interpolation))
+
+
+@lru_cache(maxsize=64)
+def _texels_are_bake(key: _Key) -> bool:
+    texels, stops, interpolation = key
+    return bake(stops, interpolation, len(texels)) == Ramp.from_settings(texels)
+
+
+@lru_cache(maxsize=64)
+def _drawn(key: _Key, full: bool) -> DrawnRamp:
+    texels, stops, interpolation = key
+    return stops_ramp(stops, interpolation, len(texels)) if full else texel_ramp(
+        np.asarray(texels, dtype=np.float32))

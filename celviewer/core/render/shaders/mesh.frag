@@ -50,14 +50,18 @@ vec3 ramp_texel(int index) {
 }
 
 vec3 ramp_tone(float shade) {
-    vec3 tone = ramp_texel(ramp_index(shade, u_ramp_size));
+    int index = ramp_index(shade, u_ramp_size);
+    vec3 tone = ramp_texel(index);
 #ifdef BAND_SOFTNESS
     // Position along the ramp in texels; edges sit at whole numbers. Only this
     // variant takes the derivative, which llvmpipe pays for.
     float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
     float blend_width = fwidth(along) * u_band_softness;
-    float edge = floor(along + 0.5);
-    if (edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
+    // The ramp's second row: the band edges below and above this texel, and how far a
+    // blend reaches from an edge (half a texel of the ramp's own grid; stops.DrawnRamp).
+    vec3 edges = texelFetch(u_ramp, ivec2(index, 1), 0).rgb;
+    float edge = along - edges.x < edges.y - along ? edges.x : edges.y;
+    if (edge >= 1.0 && edge <= float(u_ramp_size - 1) && abs(along - edge) <= edges.z) {
         float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
         tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
     }
