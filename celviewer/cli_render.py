@@ -20,7 +20,7 @@ from celviewer.cli_flags import (
     checked,
     ramp_presets_text,
 )
-from celviewer.cli_settings import add_settings_flags, apply_option, resolve_settings
+from celviewer.cli_settings import add_settings_flags, apply_option, opening_of, resolve_settings
 from celviewer.core.errors import CelviewerError, clean_message
 from celviewer.options import CliOption, Settings, cli_options
 
@@ -168,7 +168,8 @@ def _jobs(args: argparse.Namespace) -> list[Job]:
         if settings.mesh.path is None:
             raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
         jobs.append(Job(settings.mesh.path, _sheet_variants(args, settings), args.output,
-                        kind, args.turntable, settings.export.fps, args.force))
+                        kind, args.turntable, settings.export.fps, args.force,
+                        opening_of(args)))
     return jobs
 
 

@@ -6,6 +6,7 @@ they ask for. Precedence: defaults < session file < look < flags < per-material 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -26,6 +27,7 @@ from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
+from celviewer.opening import KEEP, Opening
 from celviewer.options import (
     LINE_TYPES,
     CliOption,
@@ -135,17 +137,17 @@ def apply_option(settings: Settings, option: CliOption, value: Any) -> None:
 def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
                      warnings: list[str] | None = None) -> Settings:
     """Defaults < session file < look < flags < per-material settings. No mesh and no
-    session means the default scene. A mesh without a session is framed from the first view
-    (three-quarter front, above) with the key light from the camera's upper side; ``aspect``
-    is the picture's. What is left out (a look file's scene options given per material) is
-    said in ``warnings``."""
+    session means the default scene. A mesh without a session is seen from the first view
+    (three-quarter front, above) or ``--view``, with the key light from that camera's upper
+    side; it is framed by the unit sphere here (``aspect`` is the picture's) and by its
+    projected bounds once it is read (``opening_of``). What is left out (a look file's scene
+    options given per material) is said in ``warnings``."""
     # ``celviewer render`` takes several meshes: these are the first one's settings
     mesh = (args.mesh[0] if args.mesh else None) if isinstance(args.mesh, list) else args.mesh
-    session = args.session or (None if mesh else str(DEFAULT_SCENE))
+    session = _session_of(args)
     settings = load_session(session) if session else Settings()
     if session is None:
         camera_math.reset(settings.camera, aspect)
-        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if mesh:
         if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
                 Path(mesh).resolve():
@@ -166,10 +168,12 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
             set_path(settings, option.path, None)
         elif value is not None:
             apply_option(settings, option, value)
-    if args.light:
-        settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    if args.light:
+        settings.lights = list(args.light)
+    elif session is None:  # the default key light, from the camera the user asked for
+        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if args.zoom is not None:
         camera_math.frame(settings.camera, aspect)
         settings.camera.distance /= args.zoom
@@ -183,6 +187,25 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
     return settings
+
+
+def _session_of(args: argparse.Namespace) -> str | None:
+    """The session the settings start from: the one given, the default scene where no mesh
+    is, else none."""
+    mesh = args.mesh[0] if isinstance(args.mesh, list) and args.mesh else args.mesh
+    return args.session or (None if mesh else str(DEFAULT_SCENE))
+
+
+def opening_of(args: argparse.Namespace) -> Opening:
+    """What is left to the file when the mesh arrives (``celviewer.opening``): without a
+    session, its opening look (its mode unless ``--mode`` was given), its framing (times
+    ``--zoom``) and the key light (unless ``--light`` was given); with a session, only the
+    framing ``--zoom`` asks for."""
+    zoom = args.zoom
+    if _session_of(args) is not None:
+        return dataclasses.replace(KEEP, zoom=zoom)
+    return Opening(look=True, mode=args.opt_shading_mode is None,
+                   zoom=1.0 if zoom is None else zoom, key_light=not args.light)
 
 
 #: The flag that writes each checked field, for error sentences.

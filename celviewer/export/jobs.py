@@ -20,6 +20,7 @@ from celviewer.export.writers import (
     write_bytes,
     write_png,
 )
+from celviewer.opening import KEEP, Opening, apply_opening
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
@@ -44,6 +45,8 @@ class Job:
     turntable: int | None = None
     fps: float = 24.0
     force: bool = False
+    #: What is left to the file when it is read (its look, framing and key light).
+    opening: Opening = KEEP
 
     @property
     def settings(self) -> Settings:
@@ -108,6 +111,10 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
 
     result = JobResult(job.mesh)
     mesh = load_for_render(job)
+    width, height = job.size
+    turn = turntable_angles(job.turntable) if job.turntable is not None else None
+    for variant in job.variants:
+        apply_opening(variant.settings, mesh, width / height, job.opening, turn)
     prepare(mesh, job.settings)  # line edges and smoothed normals, before the first frame
     result.warnings = [*mesh.source.warnings, *_unmatched_overrides(job.settings, mesh)]
     if job.settings.shading.mode == "textured" and mesh.texture is None:

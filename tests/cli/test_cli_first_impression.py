@@ -15,6 +15,8 @@ from celviewer.cli_settings import resolve_settings
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION, orbit_direction
 from celviewer.core.shading.ramp import preset_names
 
+from paths import DATA
+
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
     code = main(list(argv))
@@ -125,3 +127,25 @@ def test_render_help_shows_every_default_and_the_presets(capsys):
     for name in preset_names():
         assert name in text.split("ramp presets")[1]
     assert "(2.1)" not in text and "(6)" not in text
+
+
+def test_a_back_view_is_lit_about_as_brightly_as_the_default_view(capsys, tmp_path):
+    """--view moves the default key light with the camera: the back of Flight Helmet was lit
+    from the front (the key light placed from the default camera), mostly the darkest band."""
+    helmet = str(DATA / "gltf" / "flighthelmet" / "FlightHelmet.gltf")
+    brightness = {}
+    for name, view in (("front", []), ("back", ["--view", "150,10"])):
+        out = tmp_path / f"{name}.png"
+        assert run(capsys, "render", helmet, "-o", str(out), "--size", "200x150", "--msaa",
+                   "0", "--transparent", "--mode", "cel", *view)[0] == 0
+        image = np.asarray(Image.open(out)).astype(float)
+        brightness[name] = image[..., :3][image[..., 3] > 0].mean()
+    assert brightness["back"] > 0.8 * brightness["front"], brightness
+
+
+def test_view_moves_the_key_light_in_the_settings_too():
+    args = build_render_parser().parse_args(["mesh.obj", "-o", "x.png", "--view", "150,10"])
+    settings = resolve_settings(args)
+    (light,) = settings.lights
+    eye = orbit_direction(150.0, 10.0)
+    assert np.dot(light.vector, eye) > 0.7  # from the camera's side, as in the default view

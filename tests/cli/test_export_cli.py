@@ -11,6 +11,8 @@ import pytest
 from PIL import Image, ImageSequence
 
 from celviewer.cli import main
+from celviewer.options import Settings
+from celviewer.session import save_session
 
 SMALL = ["--size", "64x48", "--msaa", "0"]
 
@@ -46,16 +48,23 @@ def test_turntable_gif_has_twelve_distinct_frames_that_loop(capsys, tmp_path, su
 
 
 def test_frame_pattern_writes_numbered_pngs_from_the_given_view(capsys, tmp_path, suzanne):
-    code, _, _ = run(capsys, "render", suzanne, "--turntable", "4", "--view", "30,10",
-                          "-o", str(tmp_path / "f-{frame}.png"), *SMALL)
+    settings = Settings()
+    settings.mesh.path = suzanne
+    settings.camera.azimuth, settings.camera.elevation = 30.0, 10.0
+    session = tmp_path / "view.json"
+    save_session(settings, session)
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    code, _, _ = run(capsys, "render", "--session", str(session), "--turntable", "4",
+                     "-o", str(frames / "f-{frame}.png"), *SMALL)
     assert code == 0
-    names = sorted(path.name for path in tmp_path.iterdir())
+    names = sorted(path.name for path in frames.iterdir())
     assert names == ["f-0000.png", "f-0001.png", "f-0002.png", "f-0003.png"]
-    assert all(pixels(tmp_path / name).shape == (48, 64, 4) for name in names)
+    assert all(pixels(frames / name).shape == (48, 64, 4) for name in names)
     # frame 0 is the view given; frame 1 is a quarter turn on, lights turned with the camera
-    run(capsys, "render", suzanne, "--view", "30,10", "-o", str(tmp_path / "still.png"), *SMALL)
-    assert np.array_equal(pixels(tmp_path / "f-0000.png"), pixels(tmp_path / "still.png"))
-    assert np.any(pixels(tmp_path / "f-0001.png") != pixels(tmp_path / "still.png"))
+    run(capsys, "render", "--session", str(session), "-o", str(tmp_path / "still.png"), *SMALL)
+    assert np.array_equal(pixels(frames / "f-0000.png"), pixels(tmp_path / "still.png"))
+    assert np.any(pixels(frames / "f-0001.png") != pixels(tmp_path / "still.png"))
 
 
 def test_frames_are_even_steps_of_one_turn(capsys, tmp_path, suzanne):

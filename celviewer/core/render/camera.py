@@ -96,13 +96,16 @@ def camera_matrices(camera: CameraSettings, aspect: float) -> CameraMatrices:
     eye = target + camera.distance * orbit_direction(camera.azimuth, camera.elevation)
     view = look_at(eye, target, np.array([0.0, 1.0, 0.0]))
     reach = float(np.linalg.norm(eye)) + SCENE_RADIUS * 1.5
-    near = max(camera.distance - np.linalg.norm(target) - SCENE_RADIUS * 1.5,
-               camera.distance * 0.01)
-    far = max(reach, near * 2.0)
+    near = camera.distance - float(np.linalg.norm(target)) - SCENE_RADIUS * 1.5
     if camera.projection == "orthographic":
+        # nothing is behind an orthographic eye: a near plane behind it keeps a mesh framed
+        # closer than its own depth whole
+        far = max(reach, near * 2.0)
         half_height = camera.distance * math.tan(math.radians(camera.fov) / 2.0)
         projection = orthographic(half_height, aspect, near, far)
     else:
+        near = max(near, camera.distance * 0.01)
+        far = max(reach, near * 2.0)
         projection = perspective(camera.fov, aspect, near, far)
     return CameraMatrices(view, projection, eye)
 
