@@ -296,7 +296,8 @@ class LinePass:
                     LINE_DEPTH_BIAS, SLOPES[kind] * 0.5 * look.width * scale * per_pixel)
                 values: dict[str, UniformValue] = {
                     "u_kind": int(line_kind(kind)), "u_outline_color": look.colour,
-                          "u_width": look.width * scale, "u_depth_bias": pull}
+                    "u_width": look.width * scale, "u_depth_bias": pull,
+                    "u_fill_edge": kind == "boundary"}
                 for aa_pass in coverage_passes(ctx, target, frame.analytic):
                     set_uniforms(program, {**values, "u_aa_pass": int(aa_pass)})
                     upload.vao.render(moderngl.LINES_ADJACENCY, vertices=4 * count,

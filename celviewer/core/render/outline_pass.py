@@ -25,7 +25,7 @@ from celviewer.core.render.camera import gl_bytes
 from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
 from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.frame import Frame
-from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
+from celviewer.core.render.lines import depth_per_pixel, silhouette_draws_boundary, width_scale
 from celviewer.core.render.material_looks import outline_drawn
 from celviewer.core.render.materials import MaterialPass, apply_sampler, material_uniforms
 from celviewer.core.render.mesh_gpu import MeshGpu
@@ -37,6 +37,10 @@ from celviewer.options import Settings
 
 #: Depth pull of the outline toward the camera, in NDC units.
 OUTLINE_DEPTH_BIAS = 2e-5
+#: With the analytic anti-aliasing, the pixels a silhouette edge crosses are pulled toward
+#: the camera by the depth a surface at 45 degrees to the screen gains over this many pixels
+#: (``outline_edge.glsl``'s ``u_straddle_pull``).
+STRADDLE_PIXELS = 1.0
 _ORIGIN = np.zeros(3)
 
 
@@ -156,7 +160,9 @@ class OutlinePass:
         scale = width_scale(frame.settings, frame.height)
         shared: dict[str, UniformValue] = {"u_view_projection": gl_bytes(view_projection),
                   "u_viewport": (float(frame.width), float(frame.height)),
-                  "u_depth_bias": OUTLINE_DEPTH_BIAS,
+                  "u_depth_bias": OUTLINE_DEPTH_BIAS, "u_fill_edge": True,
+                  "u_straddle_pull": STRADDLE_PIXELS * depth_per_pixel(
+                      frame.settings, view_projection, frame.height) if frame.analytic else 0.0,
                   "u_screen_units": outline.hull_units == "screen",
                   "u_world_width": float(outline.hull_world_width)}
 

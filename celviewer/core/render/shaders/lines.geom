@@ -14,7 +14,7 @@
 uniform int u_kind;
 
 layout(lines_adjacency) in;
-layout(triangle_strip, max_vertices = 8) out;
+layout(triangle_strip, max_vertices = 12) out;
 
 void emit_centred(vec4 clip_a, vec4 clip_b) {
     vec2 a = to_screen(clip_a);

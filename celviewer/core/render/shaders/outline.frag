@@ -19,9 +19,19 @@ in vec2 v_uv;
 uniform int u_aa_pass;
 noperspective in vec4 v_sides;
 
+// An edge of the fill (a silhouette, an open boundary), not a line centred on its surface:
+// the quad's inner side is the fill's own edge.
+uniform bool u_fill_edge;
+
 float coverage() {
-    // a pixel-wide box: the share of it between the two sides, across and along
-    vec2 inside = clamp(min(v_sides.xz, 0.5) + min(v_sides.yw, 0.5), 0.0, 1.0);
+    // a pixel-wide box: the share of it between the two sides, across and along. At the
+    // fill's edge, a pixel whose centre is outside the fill was not drawn by the fill (no
+    // MSAA gives it the fill's share): the line covers that share too, or the background
+    // shows through between the fill and the line, a light dash wherever a slanting edge
+    // passes just inside a pixel centre.
+    float inner = u_fill_edge && v_sides.y >= 0.0 ? 0.5 : min(v_sides.y, 0.5);
+    vec2 inside = clamp(vec2(min(v_sides.x, 0.5) + inner,
+                             min(v_sides.z, 0.5) + min(v_sides.w, 0.5)), 0.0, 1.0);
     return inside.x * inside.y;
 }
 #endif

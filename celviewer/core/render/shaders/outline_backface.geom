@@ -13,7 +13,7 @@
 #include "outline_edge.glsl"
 
 layout(triangles_adjacency) in;
-layout(triangle_strip, max_vertices = 24) out;
+layout(triangle_strip, max_vertices = 36) out;
 
 // Edge a-b of a back face can show beside the fill when the neighbour across it
 // (vertex n) faces the camera, or when there is none (stored as the own opposite vertex).

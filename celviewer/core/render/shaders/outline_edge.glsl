@@ -11,6 +11,12 @@ uniform float u_depth_bias;
 // were; AA_PASS_COVERAGE and AA_PASS_COLOUR are its two passes, whose quads reach half a
 // pixel further (emit_edge_covered).
 uniform int u_aa_pass;
+// NDC depth pulled off the strip of an anti-aliased edge quad whose pixels the edge crosses
+// (their centres within half a pixel of it): there an MSAA picture sees the line through
+// the samples on the edge's own side, while the one depth test at a pixel centre may meet
+// a surface just in front of the edge (a plate set into a recess behind its rim) and drop
+// the pixel: a dashed line.
+uniform float u_straddle_pull;
 // Pixels from the quad's line's sides, positive inside: x, y across (outer and inner side),
 // z, w along (the starting and the ending cap); outline.frag turns them into the share of
 // the pixel the line covers.
@@ -79,25 +85,35 @@ void emit_edge_covered(vec4 clip_a, vec4 clip_b, vec3 own_a, vec3 own_b, vec3 ow
     vec2 a = own_a.xy, b = own_b.xy;
     vec2 cap = along * (u_width * 0.5 + 0.5);
     vec2 outer = outward * (u_width + 0.5);
+    vec2 straddle = outward * 0.5;
     vec2 inner = -outward * 0.5;
     vec2 across_outer = vec2(-0.5, u_width + 0.5);  // (to the outer side, to the fill's)
+    vec2 across_straddle = vec2(u_width - 0.5, 0.5);
     vec2 across_edge = vec2(u_width, 0.0);
     vec2 across_inner = vec2(u_width + 0.5, -0.5);
     vec2 at_start = vec2(-0.5, len + u_width + 0.5);  // (to the starting cap, to the ending)
+    float pull = u_straddle_pull;
     EMIT_UV(clip_a);
     emit_screen(a - cap + outer, own_a.z, vec4(across_outer, at_start));
-    emit_screen(a - cap, own_a.z, vec4(across_edge, at_start));
+    emit_screen(a - cap + straddle, own_a.z, vec4(across_straddle, at_start));
     EMIT_UV(clip_b);
     emit_screen(b + cap + outer, own_b.z, vec4(across_outer, at_start.yx));
-    emit_screen(b + cap, own_b.z, vec4(across_edge, at_start.yx));
+    emit_screen(b + cap + straddle, own_b.z, vec4(across_straddle, at_start.yx));
     EndPrimitive();
     EMIT_UV(clip_a);
-    emit_screen(a - cap, own_a.z, vec4(across_edge, at_start));
-    emit_screen(a - cap + inner, plane_depth(a - cap + inner, own_a, own_b, own_c),
+    emit_screen(a - cap + straddle, own_a.z - pull, vec4(across_straddle, at_start));
+    emit_screen(a - cap, own_a.z - pull, vec4(across_edge, at_start));
+    EMIT_UV(clip_b);
+    emit_screen(b + cap + straddle, own_b.z - pull, vec4(across_straddle, at_start.yx));
+    emit_screen(b + cap, own_b.z - pull, vec4(across_edge, at_start.yx));
+    EndPrimitive();
+    EMIT_UV(clip_a);
+    emit_screen(a - cap, own_a.z - pull, vec4(across_edge, at_start));
+    emit_screen(a - cap + inner, plane_depth(a - cap + inner, own_a, own_b, own_c) - pull,
                 vec4(across_inner, at_start));
     EMIT_UV(clip_b);
-    emit_screen(b + cap, own_b.z, vec4(across_edge, at_start.yx));
-    emit_screen(b + cap + inner, plane_depth(b + cap + inner, own_a, own_b, own_c),
+    emit_screen(b + cap, own_b.z - pull, vec4(across_edge, at_start.yx));
+    emit_screen(b + cap + inner, plane_depth(b + cap + inner, own_a, own_b, own_c) - pull,
                 vec4(across_inner, at_start.yx));
     EndPrimitive();
 }

@@ -7,7 +7,7 @@
 #include "outline_edge.glsl"
 
 layout(triangles_adjacency) in;
-layout(triangle_strip, max_vertices = 24) out;
+layout(triangle_strip, max_vertices = 36) out;
 
 // Set when boundary lines draw the open edges in a style of their own, or are off
 // (core/render/lines.py).
