@@ -574,7 +574,7 @@ NO_DISPLAY_HINT = ("to export without a window use: celviewer render [MESH] -o o
 def run_viewer(argv: Sequence[str]) -> int:
     args = build_viewer_parser().parse_args(argv)
     if args.restore:
-        from celviewer.app.config import last_session_path
+        from celviewer.app.documents.config import last_session_path
 
         if args.session:
             raise CelviewerError("--restore and --session both name a session; give one.")

@@ -20,7 +20,7 @@ from typing import Any
 
 import pytest
 
-from celviewer.app.option_widgets import apply_gui_value
+from celviewer.app.panels.option_widgets import apply_gui_value
 from celviewer.cli import build_render_parser, resolve_settings
 from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.options import (

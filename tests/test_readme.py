@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from celviewer.app.actions import shortcut_help
-from celviewer.app.input import MOUSE_HELP
+from celviewer.app.viewport.input import MOUSE_HELP
 from celviewer.core.shading.ramp import preset_names
 from celviewer.options import cli_options
 

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from celviewer.app import files
 from celviewer.app.commands import Commands
-from celviewer.app.input import MAX_OUTLINE_WIDTH
+from celviewer.app.documents import files
 from celviewer.app.state import UiState
+from celviewer.app.viewport.input import MAX_OUTLINE_WIDTH
 from celviewer.core.render import camera as camera_math
 from celviewer.options import OutlineMethod, Settings, ShadingMode, spec
 

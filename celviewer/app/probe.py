@@ -15,8 +15,8 @@ import os
 import time
 from typing import Any, Protocol
 
-from celviewer.app.input import DragMode, Viewport, ViewportView, light_handles
 from celviewer.app.state import UiState
+from celviewer.app.viewport.input import DragMode, Viewport, ViewportView, light_handles
 from celviewer.core.files import atomic_write_text
 from celviewer.options import to_dict
 

@@ -14,14 +14,14 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from celviewer.app.config import RecentFiles
-from celviewer.app.input import ViewportInput
-from celviewer.app.loader import MeshLoader
+from celviewer.app.documents.config import RecentFiles
+from celviewer.app.editing.undo import UndoHistory
+from celviewer.app.gui.widgets import PathField
+from celviewer.app.loading.loader import MeshLoader
+from celviewer.app.loading.watch import FileWatch
 from celviewer.app.messages import Messages
-from celviewer.app.ramp_editor import RampEditor
-from celviewer.app.undo import UndoHistory
-from celviewer.app.watch import FileWatch
-from celviewer.app.widgets import PathField
+from celviewer.app.panels.ramp_editor import RampEditor
+from celviewer.app.viewport.input import ViewportInput
 from celviewer.core.io import RenderMesh
 from celviewer.options import Settings
 
@@ -61,13 +61,13 @@ class UiState:
     show_panel: bool = True
     screenshot_at_window_size: bool = True
     last_screenshot: str | None = None
-    #: The window's Turntable... (celviewer.app.turntable): the run under way or last run,
+    #: The window's Turntable... (celviewer.app.output.turntable): the run under way or last run,
     #: and its options.
     turntable: Any = None
     turntable_open: bool = False
     turntable_frames: int = 72
     turntable_format: str = ".gif"
-    #: The Compare view (celviewer.app.compare): the saved look, how it is shown.
+    #: The Compare view (celviewer.app.viewport.compare): the saved look, how it is shown.
     compare_saved: Settings | None = None
     compare_mode: str = "off"
     compare_split: float = 0.5

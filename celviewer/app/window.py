@@ -30,30 +30,41 @@ import moderngl_window
 from imgui_bundle import imgui, implot
 
 from celviewer import ASSETS_DIR
-from celviewer.app import files, watch
 from celviewer.app.actions import Actions
-from celviewer.app.compare import CompareView, comparing, draw_compare_labels, saved_look_seen_now
-from celviewer.app.config import RecentFiles, last_session_path
-from celviewer.app.derived import DerivedWork
-from celviewer.app.dialogs import FileDialogs, dialog_spec
-from celviewer.app.gizmos import GizmoRenderer, build_gizmos
-from celviewer.app.imgui_platform import ImGuiPlatform, create_imgui, key_name
-from celviewer.app.imgui_renderer import ImGuiRenderer
-from celviewer.app.input import Viewport, ViewportInput, ViewportView
-from celviewer.app.loader import LoadResult, MeshLoader, budget_from_environment, opened_summary
-from celviewer.app.materials_panel import Thumbnails
+from celviewer.app.documents import files
+from celviewer.app.documents.config import RecentFiles, last_session_path
+from celviewer.app.editing.undo import UndoHistory, restore_snapshot, take_snapshot
+from celviewer.app.gui.dialogs import FileDialogs, dialog_spec
+from celviewer.app.gui.imgui_platform import ImGuiPlatform, create_imgui, key_name
+from celviewer.app.gui.imgui_renderer import ImGuiRenderer
+from celviewer.app.gui.widgets import ui_scale
+from celviewer.app.loading import watch
+from celviewer.app.loading.derived import DerivedWork
+from celviewer.app.loading.loader import (
+    LoadResult,
+    MeshLoader,
+    budget_from_environment,
+    opened_summary,
+)
+from celviewer.app.loading.uploads import MeshUploads
 from celviewer.app.messages import Messages
-from celviewer.app.motion import MotionQuality
-from celviewer.app.panels import draw_overlays, draw_panels
+from celviewer.app.output.screenshots import save_screenshot, screenshot_pixels
+from celviewer.app.output.turntable import start_turntable, step_turntable
+from celviewer.app.panels.layout import draw_overlays, draw_panels
+from celviewer.app.panels.materials import Thumbnails
+from celviewer.app.panels.ramp_editor import RampEditor
 from celviewer.app.probe import TestProbe
-from celviewer.app.ramp_editor import RampEditor
 from celviewer.app.redraw import SPINNER_SECONDS, RedrawScheduler
-from celviewer.app.screenshots import save_screenshot, screenshot_pixels
 from celviewer.app.state import UiState
-from celviewer.app.turntable import start_turntable, step_turntable
-from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
-from celviewer.app.uploads import MeshUploads
-from celviewer.app.widgets import ui_scale
+from celviewer.app.viewport.compare import (
+    CompareView,
+    comparing,
+    draw_compare_labels,
+    saved_look_seen_now,
+)
+from celviewer.app.viewport.gizmos import GizmoRenderer, build_gizmos
+from celviewer.app.viewport.input import Viewport, ViewportInput, ViewportView
+from celviewer.app.viewport.motion import MotionQuality
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
 from celviewer.core.render import camera as camera_math

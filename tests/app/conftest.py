@@ -7,7 +7,7 @@ from collections.abc import Callable, Iterator
 import pytest
 from imgui_bundle import imgui, implot
 
-from celviewer.app.theme import apply_theme
+from celviewer.app.gui.theme import apply_theme
 
 #: celviewer.app.launch.DEFAULT_WINDOW_SIZE, the window's size when nothing says otherwise
 #: (that module opens pyglet, which needs a display even to import).

@@ -15,13 +15,13 @@ from celviewer.app.actions import (
     menu_actions,
     menu_shortcut,
 )
-from celviewer.app.config import RecentFiles
-from celviewer.app.input import ViewportInput
-from celviewer.app.loader import MeshLoader
+from celviewer.app.documents.config import RecentFiles
+from celviewer.app.editing.undo import UndoHistory, take_snapshot
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.app.messages import Messages
-from celviewer.app.ramp_editor import RampEditor
+from celviewer.app.panels.ramp_editor import RampEditor
 from celviewer.app.state import UiState
-from celviewer.app.undo import UndoHistory, take_snapshot
+from celviewer.app.viewport.input import ViewportInput
 from celviewer.options import Light, Settings
 
 from paths import REPO

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from celviewer.app.config import (
+from celviewer.app.documents.config import (
     MAX_RECENT_FILES,
     RecentFiles,
     config_dir,

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.core.io import load_mesh
 
 from paths import DATA
@@ -57,7 +57,7 @@ def test_the_mesh_and_its_copies_arrive_with_the_default_lines():
     """The boundary lines (on by default) are found on the loading side: the first frame
     does not find them on the GL thread, and the window's derived work has nothing to do,
     so no second full frame follows the load."""
-    from celviewer.app.loader import open_steps
+    from celviewer.app.loading.loader import open_steps
     from celviewer.core.geometry.lines import missing, ready_edges
     from celviewer.options import Settings
 

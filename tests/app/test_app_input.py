@@ -17,7 +17,7 @@ from celviewer.app.actions import (
     find_action,
     shortcut_help,
 )
-from celviewer.app.input import (
+from celviewer.app.viewport.input import (
     CLICK_SLOP_PIXELS,
     MAX_OUTLINE_WIDTH,
     ORBIT_DEGREES_PER_PIXEL,

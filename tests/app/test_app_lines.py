@@ -10,10 +10,10 @@ import trimesh
 from test_app_actions import FakeCommands, make_state
 
 from celviewer.app.actions import Actions
-from celviewer.app.derived import DerivedWork
-from celviewer.app.lines_panel import draw_lines_section
-from celviewer.app.panels import _SECTIONS
-from celviewer.app.undo import UndoHistory, describe_change, restore_snapshot, take_snapshot
+from celviewer.app.editing.undo import UndoHistory, describe_change, restore_snapshot, take_snapshot
+from celviewer.app.loading.derived import DerivedWork
+from celviewer.app.panels.layout import _SECTIONS
+from celviewer.app.panels.lines import draw_lines_section
 from celviewer.cli import build_render_parser, resolve_settings
 from celviewer.core.geometry import build_render_mesh
 from celviewer.core.geometry.lines import missing, ready_edges

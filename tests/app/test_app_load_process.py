@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from celviewer.app import load_process
-from celviewer.app.loader import LoadResult, MeshLoader
+from celviewer.app.loading import load_process
+from celviewer.app.loading.loader import LoadResult, MeshLoader
 from celviewer.bench.meshes import displaced_sphere
 from celviewer.core.io import load_mesh
 
@@ -212,7 +212,7 @@ def test_results_pickle_like_the_child_sends_them() -> None:
 
 _DIES = """
 import os, sys, time
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 loader = MeshLoader(process_bytes=0, triangle_budget=100_000)
 loader.open(sys.argv[1], None, 60.0)
 while loader.poll() is None:  # the first picture's file is written, then taken
@@ -247,7 +247,7 @@ def test_a_child_whose_window_died_cleans_up_and_stops(big_ply: Path) -> None:
 def test_the_child_runs_below_the_window_s_priority() -> None:
     """The window's frames come first on shared cores: the child lowers its priority before
     its imports (app/load_child.py)."""
-    from celviewer.app.load_child import LOAD_NICENESS
+    from celviewer.app.loading.load_child import LOAD_NICENESS
 
     own = os.getpriority(os.PRIO_PROCESS, 0)
     child = load_process.ChildLoad("celviewer-test-nice-")

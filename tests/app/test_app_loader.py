@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from celviewer.app.loader import LoadResult, MeshLoader, describe_failure
+from celviewer.app.loading.loader import LoadResult, MeshLoader, describe_failure
 from celviewer.core.errors import MeshLoadError
 
 

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from celviewer.app import loader as loader_module
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading import loader as loader_module
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.app.messages import Messages
 from celviewer.core.errors import CelviewerError
 from celviewer.core.io import read_mesh
@@ -94,7 +94,7 @@ def test_window_messages_are_escaped_and_cut() -> None:
 def test_a_dropped_fifo_is_classified_without_waiting(tmp_path: Path, name: str) -> None:
     """The window looks into a dropped .json or .png to tell sessions from ramps and ramps
     from textures; a FIFO (or /dev/zero) under such a name must not block the window."""
-    from celviewer.app.input import dropped_file_kind
+    from celviewer.app.viewport.input import dropped_file_kind
 
     fifo = tmp_path / name
     os.mkfifo(fifo)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image
 
-from celviewer.app.gizmos import ShapeBatch, build_gizmos
-from celviewer.app.input import ViewportView
 from celviewer.app.messages import INFO_SECONDS, Messages
-from celviewer.app.screenshots import save_screenshot
+from celviewer.app.output.screenshots import save_screenshot
+from celviewer.app.viewport.gizmos import ShapeBatch, build_gizmos
+from celviewer.app.viewport.input import ViewportView
 from celviewer.options import CameraSettings, Light
 
 

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 from test_app_redraw import Clock
 
-from celviewer.app.motion import WHEEL_SETTLE_SECONDS, MotionQuality
+from celviewer.app.viewport.motion import WHEEL_SETTLE_SECONDS, MotionQuality
 from celviewer.options import Settings
 
 

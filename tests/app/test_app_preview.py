@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.core.geometry.simplify import has_outline_data, preview_mesh
 from celviewer.core.io import load_mesh, read_mesh
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from celviewer.app.ramp_editor import (
+from celviewer.app.panels.ramp_editor import (
     BarLayout,
     bar_height,
     paint_stroke,

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import colorsys
 
-from celviewer.app.ramp_editor import (
+from celviewer.app.editing.undo import UndoHistory, restore_snapshot, take_snapshot
+from celviewer.app.panels.ramp_editor import (
     BarLayout,
     RampEditor,
     modified_label,
     paint_stroke,
     shown_name,
 )
-from celviewer.app.ramp_stops import (
+from celviewer.app.panels.ramp_stops import (
     StopStrip,
     StripLayout,
     add_stop,
@@ -21,7 +22,6 @@ from celviewer.app.ramp_stops import (
     recolour_stop,
     remove_stop,
 )
-from celviewer.app.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.core.shading.ramp import Ramp
 from celviewer.core.shading.stops import set_stops
 from celviewer.options import RampSettings, Settings
@@ -155,8 +155,8 @@ class _State:
 
 
 def test_a_dropped_ggr_is_a_ramp_and_loads_with_its_stops(tmp_path) -> None:
-    from celviewer.app.files import load_ramp_file, save_ramp_file
-    from celviewer.app.input import dropped_file_kind
+    from celviewer.app.documents.files import load_ramp_file, save_ramp_file
+    from celviewer.app.viewport.input import dropped_file_kind
 
     path = tmp_path / "two.ggr"
     path.write_text("GIMP Gradient\n2\n0 0.25 0.5 0.3 0.3 0.3 1 0.3 0.3 0.3 1 0 0\n"

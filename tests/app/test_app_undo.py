@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from celviewer.app.undo import (
+from celviewer.app.editing.undo import (
     UNDOABLE_SECTIONS,
     UndoHistory,
     describe_change,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from celviewer.app.watch import POLL_SECONDS, FileWatch, mesh_files
+from celviewer.app.loading.watch import POLL_SECONDS, FileWatch, mesh_files
 
 
 def _touch(path, text: str, stamp: int) -> None:

@@ -10,16 +10,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from celviewer.app.config import RecentFiles
-from celviewer.app.files import write_failure
-from celviewer.app.input import ViewportInput
-from celviewer.app.loader import MeshLoader
+from celviewer.app.documents.config import RecentFiles
+from celviewer.app.documents.files import write_failure
+from celviewer.app.editing.undo import UndoHistory, take_snapshot
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.app.messages import Messages
-from celviewer.app.ramp_editor import RampEditor
-from celviewer.app.screenshots import save_screenshot
+from celviewer.app.output.screenshots import save_screenshot
+from celviewer.app.output.turntable import start_turntable
+from celviewer.app.panels.ramp_editor import RampEditor
 from celviewer.app.state import UiState
-from celviewer.app.turntable import start_turntable
-from celviewer.app.undo import UndoHistory, take_snapshot
+from celviewer.app.viewport.input import ViewportInput
 from celviewer.core.io import load_mesh
 from celviewer.options import Settings
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from celviewer.app.compare import CompareView, compose, saved_look_seen_now
+from celviewer.app.viewport.compare import CompareView, compose, saved_look_seen_now
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import OffscreenTarget, render_image
 from celviewer.options import Settings

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from celviewer.app.compare import draw_compare_labels, draw_compare_section
-from celviewer.app.input import Viewport
-from celviewer.app.turntable import draw_turntable
+from celviewer.app.output.turntable import draw_turntable
+from celviewer.app.viewport.compare import draw_compare_labels, draw_compare_section
+from celviewer.app.viewport.input import Viewport
 from celviewer.options import Settings
 
 

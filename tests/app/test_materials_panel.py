@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import pytest
 from materialfixtures import Quad, checker, solid, write_glb
 
-from celviewer.app import materials_panel
+from celviewer.app.panels import materials as materials_panel
 from celviewer.core.io import load_mesh
 from celviewer.core.render.materials import material_override
 from celviewer.options import MaterialOverride, Settings, to_dict

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from celviewer.app import option_widgets as widgets
+from celviewer.app.panels import option_widgets as widgets
 from celviewer.options import Light, Settings, to_dict
 
 

@@ -11,8 +11,9 @@ import pytest
 from imgui_bundle import imgui
 from test_app_actions import FakeCommands, make_state
 
-from celviewer.app import files, panels
 from celviewer.app.actions import ACTIONS, Actions
+from celviewer.app.documents import files
+from celviewer.app.panels import layout as panels
 from celviewer.app.state import UiState
 from celviewer.core.io import load_mesh
 from celviewer.look import LOOK_PRESETS

@@ -21,13 +21,13 @@ from test_window import (
     start_viewer,  # noqa: F401 - a fixture
 )
 
-from celviewer.app.config import MAX_RECENT_BYTES, RecentFiles
-from celviewer.app.input import ViewportInput
-from celviewer.app.loader import MeshLoader
+from celviewer.app.documents.config import MAX_RECENT_BYTES, RecentFiles
+from celviewer.app.editing.undo import UndoHistory, take_snapshot
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.app.messages import Messages
-from celviewer.app.ramp_editor import RampEditor
+from celviewer.app.panels.ramp_editor import RampEditor
 from celviewer.app.state import UiState
-from celviewer.app.undo import UndoHistory, take_snapshot
+from celviewer.app.viewport.input import ViewportInput
 from celviewer.options import Settings
 
 

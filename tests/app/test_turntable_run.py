@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from PIL import Image
 
-from celviewer.app.turntable import TurntableRun
+from celviewer.app.output.turntable import TurntableRun
 from celviewer.core.io import load_mesh
 from celviewer.options import Settings
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from celviewer.app.motion import MotionQuality
+from celviewer.app.viewport.motion import MotionQuality
 from celviewer.options import Settings
 
 

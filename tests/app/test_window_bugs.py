@@ -14,7 +14,7 @@ from test_window import (
 )
 from test_window_first_impression import default_scene_session
 
-from celviewer.app.input import ViewportView
+from celviewer.app.viewport.input import ViewportView
 from celviewer.options import CameraSettings
 
 

@@ -12,7 +12,7 @@ from test_window import (
 )
 from test_window_bugs import click
 
-from celviewer.app.dialogs import browser_filter
+from celviewer.app.gui.dialogs import browser_filter
 
 
 def test_pfd_filters_become_imfiledialog_filters():

@@ -11,9 +11,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from celviewer.app.commands import Commands
-from celviewer.app.config import last_session_path
-from celviewer.app.input import dropped_file_kind
+from celviewer.app.documents.config import last_session_path
 from celviewer.app.state import UiState
+from celviewer.app.viewport.input import dropped_file_kind
 from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import write_problem
 from celviewer.core.io import SUPPORTED_EXTENSIONS

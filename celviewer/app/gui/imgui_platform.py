@@ -15,7 +15,7 @@ from moderngl_window.context.base import BaseWindow
 # checking off) before anything imports pyglet.window.
 from moderngl_window.context.pyglet.keys import key as pyglet_keys
 
-from celviewer.app.theme import apply_theme
+from celviewer.app.gui.theme import apply_theme
 
 Key = imgui.Key
 

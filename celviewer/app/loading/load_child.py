@@ -1,4 +1,4 @@
-"""The loading child process (``python -m celviewer.app.load_child``, see
+"""The loading child process (``python -m celviewer.app.loading.load_child``, see
 ``app/load_process.py``): one request in, its steps out, then it exits."""
 
 from __future__ import annotations
@@ -19,14 +19,14 @@ if __name__ == "__main__":  # before the imports, which are the child's first bu
         os.nice(LOAD_NICENESS)
 
 # the imports first, while the window waits to send a request (a spare child)
-from celviewer.app.load_process import (  # noqa: E402 - after the priority is lowered
+from celviewer.app.loading.load_process import (  # noqa: E402 - after the priority is lowered
     SHARED_DIR,
     dump,
     load,
     read_message,
     write_message,
 )
-from celviewer.app.loader import describe_failure, steps_for  # noqa: E402
+from celviewer.app.loading.loader import describe_failure, steps_for  # noqa: E402
 
 
 def main(argv: list[str]) -> int:

@@ -127,7 +127,7 @@ class ChildLoad:
         child_reads, parent_writes = os.pipe()
         parent_reads, child_writes = os.pipe()
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "celviewer.app.load_child", str(child_reads),
+            [sys.executable, "-m", "celviewer.app.loading.load_child", str(child_reads),
              str(child_writes), prefix],
             pass_fds=(child_reads, child_writes), stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL)

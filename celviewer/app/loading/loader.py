@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from celviewer.app.load_process import ChildLoad
+from celviewer.app.loading.load_process import ChildLoad
 from celviewer.core.errors import CelviewerError, first_line, format_error
 from celviewer.core.geometry.cluster import clustered_source
 from celviewer.core.geometry.lines import line_edges

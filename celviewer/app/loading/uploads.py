@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import moderngl
 
-from celviewer.app.loader import LoadResult
+from celviewer.app.loading.loader import LoadResult
 from celviewer.core.meshdata import RenderMesh
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.render.staging import STAGED, StagedBuffers

@@ -17,7 +17,7 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.app.files import write_failure
+from celviewer.app.documents.files import write_failure
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import make_folder, next_free_path
 from celviewer.export.jobs import Job
@@ -185,7 +185,7 @@ def draw_turntable(state: UiState, actions: Actions) -> None:
     changed, picked = imgui.combo("format", index, list(FORMAT_NAMES))
     if changed:
         state.turntable_format = FORMATS[picked]
-    from celviewer.app.option_widgets import slider_option
+    from celviewer.app.panels.option_widgets import slider_option
 
     problem = slider_option(state.settings, "export.fps", "fps", "%.0f")
     if problem:

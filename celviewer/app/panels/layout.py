@@ -16,23 +16,23 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
-from celviewer.app import files
 from celviewer.app.actions import MENUS, Actions, menu_actions, menu_shortcut, shortcut_help
-from celviewer.app.compare import draw_compare_section
-from celviewer.app.input import (
-    MOUSE_HELP,
-    Viewport,
-    ViewportView,
-    light_handles,
+from celviewer.app.documents import files
+from celviewer.app.gui.widgets import (
+    last_rect,
+    slider_float,
+    tooltip,
+    ui_scale,
 )
-from celviewer.app.lines_panel import draw_lines_section
-from celviewer.app.look_panel import (
+from celviewer.app.output.turntable import draw_turntable
+from celviewer.app.panels.lines import draw_lines_section
+from celviewer.app.panels.look import (
     draw_highlight_rim_section,
     draw_look_section,
     draw_shade_colour,
 )
-from celviewer.app.materials_panel import draw_materials_section
-from celviewer.app.option_widgets import (
+from celviewer.app.panels.materials import draw_materials_section
+from celviewer.app.panels.option_widgets import (
     apply_gui_value,
     checkbox_option,
     colour_option,
@@ -44,12 +44,12 @@ from celviewer.app.option_widgets import (
     vector_option,
 )
 from celviewer.app.state import UiState
-from celviewer.app.turntable import draw_turntable
-from celviewer.app.widgets import (
-    last_rect,
-    slider_float,
-    tooltip,
-    ui_scale,
+from celviewer.app.viewport.compare import draw_compare_section
+from celviewer.app.viewport.input import (
+    MOUSE_HELP,
+    Viewport,
+    ViewportView,
+    light_handles,
 )
 from celviewer.core.errors import shown_name
 from celviewer.options import MAX_LIGHTS, spec

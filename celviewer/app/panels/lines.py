@@ -10,9 +10,9 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from celviewer.app.actions import Actions
-from celviewer.app.option_widgets import apply_gui_value, checkbox_option, slider_option
+from celviewer.app.gui.widgets import tidy, tooltip
+from celviewer.app.panels.option_widgets import apply_gui_value, checkbox_option, slider_option
 from celviewer.app.state import UiState
-from celviewer.app.widgets import tidy, tooltip
 from celviewer.options import LINE_TYPES, spec
 
 _TIPS = {

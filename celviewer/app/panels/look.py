@@ -9,9 +9,9 @@ from typing import TYPE_CHECKING
 
 from imgui_bundle import imgui
 
-from celviewer.app import files
-from celviewer.app.option_widgets import apply_gui_value, colour_option, slider_option
-from celviewer.app.widgets import tooltip
+from celviewer.app.documents import files
+from celviewer.app.gui.widgets import tooltip
+from celviewer.app.panels.option_widgets import apply_gui_value, colour_option, slider_option
 from celviewer.look import LOOK_PRESETS
 
 if TYPE_CHECKING:

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.app.widgets import tooltip
+from celviewer.app.gui.widgets import tooltip
 from celviewer.core.meshdata import Material
 from celviewer.core.render.materials import material_override, override_spec
 

@@ -18,7 +18,7 @@ from typing import Any
 
 from imgui_bundle import imgui
 
-from celviewer.app.widgets import tidy
+from celviewer.app.gui.widgets import tidy
 from celviewer.options import Settings, get_path, set_checked, spec, split_name
 
 

@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import imgui, implot
 
-from celviewer.app.ramp_stops import StopStrip, ensure_stops, recolour_stop
-from celviewer.app.widgets import PathField, tooltip, ui_scale
+from celviewer.app.gui.widgets import PathField, tooltip, ui_scale
+from celviewer.app.panels.ramp_stops import StopStrip, ensure_stops, recolour_stop
 from celviewer.core.shading import stops as ramp_stops
 from celviewer.core.shading.ggr import load_ramp_spec
 from celviewer.core.shading.ramp import MAX_TEXELS, MIN_TEXELS, PRESETS, Ramp, ramp_index

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from imgui_bundle import imgui
 
-from celviewer.app.widgets import ui_scale
+from celviewer.app.gui.widgets import ui_scale
 from celviewer.core.shading.ramp import Ramp
 from celviewer.core.shading.stops import sample_stops, set_stops, stops_of_ramp
 from celviewer.options import Color3, RampSettings, RampStop

@@ -20,8 +20,8 @@ from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.app.actions import Actions
-    from celviewer.app.input import Viewport
     from celviewer.app.state import UiState
+    from celviewer.app.viewport.input import Viewport
     from celviewer.core.render.renderer import Renderer
 
 MODES = ("off", "split", "side by side")

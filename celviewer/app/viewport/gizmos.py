@@ -13,7 +13,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from celviewer.app.input import ViewportView, light_handles, radius_handle_point
+from celviewer.app.viewport.input import ViewportView, light_handles, radius_handle_point
 from celviewer.options import Light
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"

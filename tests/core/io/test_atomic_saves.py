@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from celviewer.app.screenshots import save_screenshot
+from celviewer.app.output.screenshots import save_screenshot
 from celviewer.core.files import TEMP_SUFFIX, atomic_write_bytes, remove_stale_temporaries
 from celviewer.core.image import save_png
 from celviewer.core.shading.ramp import PRESETS, load_ramp, save_ramp
@@ -69,7 +69,7 @@ CHILD = textwrap.dedent("""
         rgba = np.random.default_rng(1).integers(0, 255, (1500, 1500, 4), dtype=np.uint8)
         save_png(target, rgba, overwrite=True)
     elif kind == "screenshot":
-        from celviewer.app.screenshots import save_screenshot
+        from celviewer.app.output.screenshots import save_screenshot
         rgba = np.zeros((64, 64, 4), dtype=np.uint8)
         save_screenshot(rgba, str(target.parent), "shot", keep_alpha=False)
     print("finished", flush=True)

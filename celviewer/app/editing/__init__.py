@@ -1,0 +1,1 @@
+"""Edits of the look beyond the panels' widgets: undo and redo."""
