@@ -13,12 +13,17 @@ from __future__ import annotations
 import json
 import os
 import time
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from celviewer.app.state import UiState
-from celviewer.app.viewport.input import DragMode, Viewport, ViewportView, light_handles
+from celviewer.app.viewport.input import DragMode, light_handles
 from celviewer.core.files import atomic_write_text
 from celviewer.options import to_dict
+
+if TYPE_CHECKING:
+    from celviewer.app.loading.controller import LoadingController
+    from celviewer.app.viewport.controller import ViewportController
+    from celviewer.app.viewport.scene import SceneView
 
 ENVIRONMENT_VARIABLE = "CELVIEWER_TEST_STATE"
 
@@ -30,18 +35,18 @@ class Observed(Protocol):
     ctx: Any
     wnd: Any
     platform: Any
-    viewport: Viewport
     frames: int
     dialogs: Any
-    #: Triangles the last scene render drew (the simplified copy's while moving).
-    drawn_triangles: int | None
-    #: A huge mesh's first picture is shown while its full build runs.
-    previewing: bool
     renderer: Any
-    #: ``time.perf_counter()`` when the window last took in a load's result (after the upload).
-    loaded_at: float
-
-    def view(self) -> ViewportView: ...
+    #: The viewport's rectangle (``rect``) and the camera seen through it (``view()``).
+    viewport: ViewportController
+    #: ``drawn_triangles``: what the last scene render drew (the simplified copy's while
+    #: moving).
+    scene: SceneView
+    #: ``previewing``: a huge mesh's first picture is shown while its full build runs;
+    #: ``loaded_at``: ``time.perf_counter()`` when the window last took in a load's result
+    #: (after the upload).
+    loading: LoadingController
 
 
 class TestProbe:
@@ -76,8 +81,8 @@ class TestProbe:
     def snapshot(self, window: Observed) -> dict[str, Any]:
         state = window.state
         settings = state.settings
-        view = window.view()
-        viewport = window.viewport
+        view = window.viewport.view()
+        viewport = window.viewport.rect
         handles = [[h.light, h.part, h.pixel[0] + viewport.x, h.pixel[1] + viewport.y]
                    for h in light_handles(settings.lights, view, state.selected)]
         drag = state.viewport_input.drag_mode
@@ -113,8 +118,8 @@ class TestProbe:
             "ramp_stops": list(state.ramp_editor.stop_strip.rect),
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
-            "drawn_triangles": window.drawn_triangles,
-            "previewing": window.previewing,
+            "drawn_triangles": window.scene.drawn_triangles,
+            "previewing": window.loading.previewing,
             "reduced_triangles": _triangles(window.renderer.reduced_mesh),
             "coarse_triangles": _triangles(window.renderer.coarse_mesh),
             "load_frame_gap_ms": round(1000 * self.load_gaps.longest, 1),
@@ -146,8 +151,9 @@ class LoadFrameGaps:
             self._job, self.longest, self.frames, self.full_frame = loader.job.number, 0.0, 0, None
         if self._busy_end is not None:
             end = now
-            if not loader.busy and window.loaded_at > self._busy_end:
-                end, self.full_frame = window.loaded_at, now - window.loaded_at
+            loaded_at = window.loading.loaded_at
+            if not loader.busy and loaded_at > self._busy_end:
+                end, self.full_frame = loaded_at, now - loaded_at
             self.longest = max(self.longest, end - self._busy_end)
             self.frames += 1
         self._busy_end = now if loader.busy else None

@@ -17,14 +17,15 @@ def test_gaps_count_while_busy_and_stop_at_the_handover(monkeypatch: pytest.Monk
     monkeypatch.setattr(probe.time, "perf_counter", lambda: clock[0])
     job = SimpleNamespace(number=1)
     loader = SimpleNamespace(job=job, busy=True)
-    window = SimpleNamespace(state=SimpleNamespace(loader=loader), loaded_at=0.0)
+    window = SimpleNamespace(state=SimpleNamespace(loader=loader),
+                             loading=SimpleNamespace(loaded_at=0.0))
     gaps = LoadFrameGaps()
     for end in (1.0, 1.1, 1.35, 1.4):  # frames ending while the load runs
         clock[0] = end
         gaps.frame_drawn(window)
     assert gaps.longest == pytest.approx(0.25) and gaps.frames == 3 and gaps.full_frame is None
     # the handover frame: the mesh was in at 1.5, its full frame drawn until 4.5
-    loader.job, loader.busy, window.loaded_at, clock[0] = None, False, 1.5, 4.5
+    loader.job, loader.busy, window.loading.loaded_at, clock[0] = None, False, 1.5, 4.5
     gaps.frame_drawn(window)
     assert gaps.longest == pytest.approx(0.25) and gaps.full_frame == pytest.approx(3.0)
     clock[0] = 9.0  # idle frames after the load count nothing

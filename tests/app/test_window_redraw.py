@@ -14,10 +14,10 @@ from test_window import (
     display,  # noqa: F401 - a fixture
 )
 
+from celviewer.app.documents.autosave import AUTOSAVE_SECONDS
+
 from paths import REPO
 
-#: celviewer.app.window.AUTOSAVE_SECONDS (importing the window module needs a display)
-AUTOSAVE_SECONDS = 5.0
 BUNNY = REPO / "tests" / "data" / "golden" / "bunny.ply"
 
 pytestmark = pytest.mark.window

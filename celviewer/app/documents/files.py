@@ -8,6 +8,7 @@ every failure becomes an error banner naming the file, never an exception.
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 from celviewer.app.commands import Commands
@@ -42,6 +43,21 @@ def open_any(state: UiState, commands: Commands, path: str) -> None:
         known = " ".join(SUPPORTED_EXTENSIONS)
         state.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
                              "ramps: .png .txt .json .ggr; sessions and looks: .json).")
+
+
+def answer_dialog(state: UiState, commands: Commands, purpose: str, path: str) -> None:
+    """A file dialog's answer, for the ``purpose`` it was opened for (``gui.dialogs``)."""
+    handlers: dict[str, Callable[[str], None]] = {
+        "mesh": commands.open_mesh, "texture": commands.attach_texture,
+        "ramp_load": partial(load_ramp_file, state),
+        "ramp_save": partial(save_ramp_file, state),
+        "session_load": partial(load_session_file, state, commands),
+        "session_save": partial(save_session_file, state),
+        "look_load": partial(load_look_file, state),
+        "look_save": partial(save_look_file, state),
+        "screenshot_folder": state.set_screenshot_folder,
+    }
+    handlers[purpose](path)
 
 
 def load_ramp_file(state: UiState, path: str) -> None:

@@ -1,0 +1,93 @@
+"""What the window writes, and when: a screenshot at the end of the frame that asked for it
+(after the GUI is drawn, so "include the interface" has it), and a turntable's frames, one per
+window frame, until it is encoded on its thread.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import moderngl
+
+from celviewer.app.documents.files import write_failure
+from celviewer.app.output.screenshots import save_screenshot, screenshot_pixels
+from celviewer.app.output.turntable import start_turntable, step_turntable
+from celviewer.core.errors import CelviewerError
+
+if TYPE_CHECKING:
+    from celviewer.app.redraw import RedrawScheduler
+    from celviewer.app.state import UiState
+    from celviewer.core.render.renderer import Renderer
+
+#: A turntable's encoding thread is looked at this often, to report its file.
+TURNTABLE_POLL_SECONDS = 0.1
+
+
+class OutputController:
+    """``viewport_pixels`` is the viewport's size in device pixels: a screenshot or
+    turntable "at the window's size" has it."""
+
+    def __init__(self, ctx: moderngl.Context, wnd: Any, renderer: Renderer, state: UiState,
+                 viewport_pixels: Callable[[], tuple[int, int]]) -> None:
+        self.ctx = ctx
+        self.wnd = wnd
+        self.renderer = renderer
+        self.state = state
+        self.viewport_pixels = viewport_pixels
+        #: A screenshot is taken at the end of this frame (a full one: no moving frame).
+        self.screenshot_requested = False
+
+    def request_screenshot(self) -> None:
+        self.screenshot_requested = True
+
+    @property
+    def turntable_busy(self) -> bool:
+        run = self.state.turntable
+        return run is not None and run.busy
+
+    def start_turntable(self) -> None:
+        if self.state.mesh is not None and not self.turntable_busy:
+            size = self.viewport_pixels() if self.state.screenshot_at_window_size else \
+                self.state.settings.export.size
+            start_turntable(self.state, size)
+
+    def cancel_turntable(self) -> None:
+        if self.turntable_busy:
+            self.state.turntable.cancel()
+            self.state.messages.info("Turntable cancelled; nothing was written")
+
+    def end_frame(self, previewing: bool) -> None:
+        """After the GUI is drawn: the screenshot asked for (always of the full mesh, so not
+        while a first picture stands in for it), and the turntable's next frame."""
+        if self.screenshot_requested and not previewing:
+            self.screenshot_requested = False
+            self._take_screenshot()
+        step_turntable(self.state, self.renderer)
+
+    def request_frames(self, redraw: RedrawScheduler) -> None:
+        """A turntable renders a frame per window frame, then its encoding's end is polled."""
+        if self.turntable_busy:
+            rendering = self.state.turntable.status == "rendering"
+            redraw.request(0.0 if rendering else TURNTABLE_POLL_SECONDS)
+
+    def _take_screenshot(self) -> None:
+        state = self.state
+        mesh, export = state.mesh, state.settings.export
+        try:
+            rgba, transparent = screenshot_pixels(
+                self.ctx, self.wnd, self.renderer, state.settings, mesh,
+                state.screenshot_at_window_size, self.viewport_pixels())
+            stem = Path(mesh.name).stem if mesh is not None else "celviewer"
+            path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
+        except (CelviewerError, moderngl.Error) as error:
+            state.messages.error(f"The screenshot failed: {error}")
+            return
+        except OSError as error:
+            state.messages.error("The screenshot was not saved: "
+                                 f"{write_failure(export.folder, error)}")
+            return
+        state.last_screenshot = str(path)
+        height, width = rgba.shape[:2]
+        state.messages.info(f"Saved screenshot {path} ({width}x{height})")

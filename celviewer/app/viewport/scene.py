@@ -1,0 +1,115 @@
+"""The scene in the viewport: the look drawn by the core renderer (or two looks, in the
+Compare view) and the light gizmos over it, into a framebuffer the size of the viewport in
+device pixels, which the window blits under its GUI.
+
+A frame whose scene did not change (same settings, mesh, derived results, gizmos, selection
+and Compare state) draws no scene at all: the framebuffer still holds the picture, so idle
+frames and GUI-only redraws cost no scene work.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+import moderngl
+
+from celviewer.app.gui.widgets import ui_scale
+from celviewer.app.viewport.compare import CompareView, comparing, saved_look_seen_now
+from celviewer.app.viewport.gizmos import GizmoRenderer, build_gizmos
+from celviewer.core.errors import CelviewerError
+
+if TYPE_CHECKING:
+    from celviewer.app.loading.derived import DerivedWork
+    from celviewer.app.state import UiState
+    from celviewer.app.viewport.controller import ViewportController
+    from celviewer.core.render.renderer import Renderer
+
+
+class SceneView:
+    """Owns the scene's framebuffer and the GL objects drawn only in the viewport."""
+
+    def __init__(self, ctx: moderngl.Context, renderer: Renderer, state: UiState,
+                 viewport: ViewportController, derived: DerivedWork) -> None:
+        self.ctx = ctx
+        self.renderer = renderer
+        self.state = state
+        self.viewport = viewport
+        self.derived = derived
+        self.gizmos = GizmoRenderer(ctx)
+        self.compare = CompareView(ctx)
+        #: Triangles the last scene render drew (the simplified copy's while moving).
+        self.drawn_triangles: int | None = None
+        self._key: tuple | None = None
+        self._colour: moderngl.Renderbuffer | None = None
+        self._depth: moderngl.Renderbuffer | None = None
+        self._framebuffer: moderngl.Framebuffer | None = None
+
+    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
+        if self._framebuffer is None or self._framebuffer.size != size:
+            self._release_target()
+            self._colour = self.ctx.renderbuffer(size, 4)
+            self._depth = self.ctx.depth_renderbuffer(size)
+            self._framebuffer = self.ctx.framebuffer([self._colour], self._depth)
+        return self._framebuffer
+
+    def _release_target(self) -> None:
+        for resource in (self._framebuffer, self._colour, self._depth):
+            if resource is not None:
+                resource.release()
+        self._colour = self._depth = self._framebuffer = None
+
+    def draw(self, *, moving: bool, outlines: bool) -> None:
+        """Render the scene and the gizmos if anything they show changed. While the camera
+        or a light moves (``moving``): no MSAA and, above the triangle budget, the simplified
+        copy; the first frame after the release is the full one again. ``outlines`` False:
+        a huge mesh's first picture, which has no outline data."""
+        size = self.viewport.pixels()
+        target = self._target(size)
+        state, renderer = self.state, self.renderer
+        quality = self.viewport.motion.frame(state.settings, renderer, moving=moving,
+                                             outlines=outlines)
+        state.reduced_frame = quality.label
+        settings = quality.settings
+        compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
+            else None
+        key = (size, repr(settings), renderer.mesh_generation, self.derived.generation,
+               state.show_gizmos, state.selected, ui_scale(),
+               quality.reduced_mesh, quality.fxaa, quality.analytic,
+               repr(compare), state.compare_mode, state.compare_split)
+        if key == self._key:
+            return
+        self._key = key
+        try:
+            if compare is None:
+                started = time.perf_counter()
+                self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
+                                     fxaa=quality.fxaa, analytic=quality.analytic)
+                if quality.moving:  # its time picks the copy the next moving frames draw
+                    self.ctx.finish()
+                    self.viewport.motion.drawn(renderer, quality.reduced_mesh,
+                                               time.perf_counter() - started)
+            else:  # the two looks side by side: the full mesh, without reductions
+                self.compare.render(renderer, target, settings, compare, size,
+                                    state.compare_mode, state.compare_split)
+            drawn = renderer.copy_mesh(quality.reduced_mesh) \
+                if quality.reduced_mesh and compare is None else renderer.mesh
+            self.drawn_triangles = drawn.triangle_count if drawn is not None else None
+        except CelviewerError as error:
+            state.messages.error(str(error))
+        # side by side, the gizmos would stand over the wrong half
+        if state.show_gizmos and not (compare and state.compare_mode == "side by side"):
+            view = self.viewport.view()
+            batch = build_gizmos(state.settings.lights, view, state.selected, ui_scale())
+            self.gizmos.draw(target, batch, view.size)
+
+    def copy_to(self, screen: moderngl.Framebuffer) -> None:
+        """The viewport is the window's bottom-left corner (menu bar above, panel to the
+        right), where a blit puts it; far cheaper on llvmpipe than a textured quad."""
+        assert self._framebuffer is not None
+        self.ctx.copy_framebuffer(screen, self._framebuffer)
+
+    def release(self) -> None:
+        self._release_target()
+        self.gizmos.release()
+        self.compare.release()
