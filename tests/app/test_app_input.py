@@ -17,6 +17,7 @@ from celviewer.app.actions import (
     find_action,
     shortcut_help,
 )
+from celviewer.app.documents.files import dropped_file_kind
 from celviewer.app.viewport.input import (
     CLICK_SLOP_PIXELS,
     MAX_OUTLINE_WIDTH,
@@ -27,7 +28,6 @@ from celviewer.app.viewport.input import (
     Viewport,
     ViewportInput,
     ViewportView,
-    dropped_file_kind,
     light_handles,
     pick_handle,
     radius_handle_point,

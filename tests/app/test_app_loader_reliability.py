@@ -94,7 +94,7 @@ def test_window_messages_are_escaped_and_cut() -> None:
 def test_a_dropped_fifo_is_classified_without_waiting(tmp_path: Path, name: str) -> None:
     """The window looks into a dropped .json or .png to tell sessions from ramps and ramps
     from textures; a FIFO (or /dev/zero) under such a name must not block the window."""
-    from celviewer.app.viewport.input import dropped_file_kind
+    from celviewer.app.documents.files import dropped_file_kind
 
     fifo = tmp_path / name
     os.mkfifo(fifo)

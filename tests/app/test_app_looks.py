@@ -3,9 +3,9 @@ its content, and the gizmo handle takes a coloured light's colour."""
 
 from __future__ import annotations
 
+from celviewer.app.documents.files import dropped_file_kind
 from celviewer.app.editing.undo import UndoHistory, describe_change, restore_snapshot, take_snapshot
 from celviewer.app.viewport.gizmos import POINT_COLOUR, SUN_COLOUR, handle_colour
-from celviewer.app.viewport.input import dropped_file_kind
 from celviewer.look import LOOK_PRESETS, apply_look, save_look
 from celviewer.options import Light, Settings, to_dict
 

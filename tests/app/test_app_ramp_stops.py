@@ -155,8 +155,7 @@ class _State:
 
 
 def test_a_dropped_ggr_is_a_ramp_and_loads_with_its_stops(tmp_path) -> None:
-    from celviewer.app.documents.files import load_ramp_file, save_ramp_file
-    from celviewer.app.viewport.input import dropped_file_kind
+    from celviewer.app.documents.files import dropped_file_kind, load_ramp_file, save_ramp_file
 
     path = tmp_path / "two.ggr"
     path.write_text("GIMP Gradient\n2\n0 0.25 0.5 0.3 0.3 0.3 1 0.3 0.3 0.3 1 0 0\n"

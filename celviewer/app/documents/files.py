@@ -1,5 +1,5 @@
-"""Files of every kind the user opens or saves from the GUI: whatever is dropped or
-typed (mesh, texture, ramp, session or look), ramp, session and look files.
+"""Files of every kind the user opens or saves from the GUI: whatever is dropped, typed or
+picked in a file dialog (mesh, texture, ramp, session or look), ramp, session and look files.
 
 Functions of the panels' state and the window's commands, like the panels;
 every failure becomes an error banner naming the file, never an exception.
@@ -10,17 +10,21 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
+from typing import Literal
+
+from PIL import Image
 
 from celviewer.app.commands import Commands
 from celviewer.app.documents.config import last_session_path
 from celviewer.app.state import UiState
-from celviewer.app.viewport.input import dropped_file_kind
 from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import write_problem
 from celviewer.core.io import SUPPORTED_EXTENSIONS
+from celviewer.core.io.textures import IMAGE_SUFFIXES
 from celviewer.core.shading.ggr import load_ggr, save_ramp_files
 from celviewer.core.shading.ramp import Ramp, load_ramp
 from celviewer.core.shading.stops import LoadedRamp, apply_loaded
+from celviewer.core.userfiles import open_user_file
 from celviewer.look import LOOK_PRESETS, apply_look, load_look, save_look
 from celviewer.options import Settings
 from celviewer.session import load_session, save_session
@@ -43,6 +47,47 @@ def open_any(state: UiState, commands: Commands, path: str) -> None:
         known = " ".join(SUPPORTED_EXTENSIONS)
         state.messages.error(f"{Path(path).name}: not a file celviewer opens (meshes: {known}; "
                              "ramps: .png .txt .json .ggr; sessions and looks: .json).")
+
+
+FileKind = Literal["mesh", "texture", "ramp", "session", "look"]
+
+
+def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | None:
+    """What a file dropped on the window (or typed into the open field) is.
+
+    By extension, with two ambiguities settled by content: a PNG one pixel high or
+    wide is a ramp (article 2.2.1's 1x16 map), any other image a texture; a JSON
+    file is a session or a look if it says so, otherwise a ramp.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix in mesh_suffixes:
+        return "mesh"
+    if suffix in (".txt", ".ggr"):
+        return "ramp"
+    if suffix == ".json":
+        try:  # a regular file only, and only its head: a FIFO or /dev/zero must not hang it
+            handle, _ = open_user_file(Path(path).expanduser(), CelviewerError, "file")
+            with handle:
+                head = handle.read(4096).decode("utf-8", errors="replace")
+        except (CelviewerError, OSError):
+            return "ramp"  # the ramp loader reports the problem, naming the file
+        if '"celviewer-look"' in head:
+            return "look"
+        return "session" if '"celviewer-session"' in head else "ramp"
+    if suffix in IMAGE_SUFFIXES:
+        if suffix == ".png" and _is_strip(path):
+            return "ramp"
+        return "texture"
+    return None
+
+
+def _is_strip(path: str) -> bool:
+    try:
+        handle, _ = open_user_file(Path(path).expanduser(), CelviewerError, "file")
+        with handle, Image.open(handle) as image:
+            return min(image.size) == 1
+    except Exception:  # unreadable, or not a regular file: let the texture loader say why
+        return False
 
 
 def answer_dialog(state: UiState, commands: Commands, purpose: str, path: str) -> None:

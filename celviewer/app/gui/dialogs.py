@@ -19,8 +19,8 @@ from typing import Any, Literal
 from imgui_bundle import im_file_dialog as ifd
 from imgui_bundle import portable_file_dialogs as pfd
 
-from celviewer.app.viewport.input import IMAGE_SUFFIXES
 from celviewer.core.io import SUPPORTED_EXTENSIONS
+from celviewer.core.io.textures import IMAGE_SUFFIXES
 
 DialogKind = Literal["open", "save", "folder"]
 

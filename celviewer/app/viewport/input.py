@@ -13,16 +13,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from PIL import Image
 
-from celviewer.core.errors import CelviewerError
-from celviewer.core.io.textures import IMAGE_SUFFIXES
 from celviewer.core.render import camera as camera_math
-from celviewer.core.userfiles import open_user_file
 from celviewer.options import CameraSettings, Light, Settings, spec
 
 # --- tuning ------------------------------------------------------------------------------------
@@ -59,49 +54,6 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("Drag a sun handle on the ball", "Turn a directional light"),
     ("Drop a file on the window", "Open a mesh, texture, ramp, session or look"),
 )
-
-
-# --- dropped files ------------------------------------------------------------------------------
-
-FileKind = Literal["mesh", "texture", "ramp", "session", "look"]
-
-
-def dropped_file_kind(path: str, mesh_suffixes: tuple[str, ...]) -> FileKind | None:
-    """What a file dropped on the window (or typed into the open field) is.
-
-    By extension, with two ambiguities settled by content: a PNG one pixel high or
-    wide is a ramp (article 2.2.1's 1x16 map), any other image a texture; a JSON
-    file is a session or a look if it says so, otherwise a ramp.
-    """
-    suffix = Path(path).suffix.lower()
-    if suffix in mesh_suffixes:
-        return "mesh"
-    if suffix in (".txt", ".ggr"):
-        return "ramp"
-    if suffix == ".json":
-        try:  # a regular file only, and only its head: a FIFO or /dev/zero must not hang it
-            handle, _ = open_user_file(Path(path).expanduser(), CelviewerError, "file")
-            with handle:
-                head = handle.read(4096).decode("utf-8", errors="replace")
-        except (CelviewerError, OSError):
-            return "ramp"  # the ramp loader reports the problem, naming the file
-        if '"celviewer-look"' in head:
-            return "look"
-        return "session" if '"celviewer-session"' in head else "ramp"
-    if suffix in IMAGE_SUFFIXES:
-        if suffix == ".png" and _is_strip(path):
-            return "ramp"
-        return "texture"
-    return None
-
-
-def _is_strip(path: str) -> bool:
-    try:
-        handle, _ = open_user_file(Path(path).expanduser(), CelviewerError, "file")
-        with handle, Image.open(handle) as image:
-            return min(image.size) == 1
-    except Exception:  # unreadable, or not a regular file: let the texture loader say why
-        return False
 
 
 # --- the camera seen through a viewport ---------------------------------------------------------
