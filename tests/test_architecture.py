@@ -1,9 +1,12 @@
 """The import graph of ``celviewer/``: no cycles (imports under TYPE_CHECKING and inside
-functions count too), and ``core`` depends on nothing above it."""
+functions count too), imports that only go down the layers docs/architecture.md draws (the
+project's, and the app's inside it), ``core`` depending on nothing above it, and no module
+over 600 lines."""
 
 from __future__ import annotations
 
 import ast
+from collections.abc import Callable
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent / "celviewer"
@@ -14,6 +17,39 @@ GUI_LIBRARIES = ("moderngl_window", "imgui_bundle", "pyglet", "glfw", "sdl2", "P
 #: What core must never import from celviewer: the app, the CLI, session handling.
 ABOVE_CORE = ("celviewer.app", "celviewer.cli", "celviewer.session", "celviewer.__main__",
               "celviewer.bench")
+
+Layers = tuple[tuple[str, tuple[str, ...]], ...]
+
+#: The project's layers, lowest first: a module imports modules of its own layer or below.
+#: A module belongs to the layer of the longest prefix it has (``celviewer`` alone is the
+#: package root: the version and the bundled assets' folder).
+LAYERS: Layers = (
+    ("options", ("celviewer", "celviewer.options")),
+    ("core", ("celviewer.core",)),
+    ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export")),
+    ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_values",
+                         "celviewer.cli_exit", "celviewer.bench", "celviewer.__main__")),
+)
+
+#: The app's layers (names under ``celviewer.app``), lowest first. ImGui's glue; the parts'
+#: machinery, which knows nothing of the panels' state; that state; what is a function of
+#: the state and the action table (panels, actions, the files opened from them); the
+#: controllers, one job each (and every module named ``controller``); the window.
+APP_LAYERS: Layers = (
+    ("gui", ("gui",)),
+    ("parts", ("messages", "redraw", "commands", "viewport", "loading", "output", "documents",
+               "editing", "panels.ramp_editor", "panels.ramp_stops", "panels.option_widgets")),
+    ("state", ("state",)),
+    ("panels and actions", ("panels", "actions", "documents.files", "viewport.compare",
+                            "output.turntable")),
+    ("controllers", ("viewport.scene", "documents.autosave")),
+    ("window", ("window", "probe", "launch")),
+)
+
+#: No module is longer, but in the folders below, where a module over it is being split
+#: (issue 22: cli.py, core/render/renderer.py and bench/run.py, on their own branches).
+MAX_LINES = 600
+OVER_LIMIT_FOLDERS = {"celviewer": 700, "celviewer.core.render": 700, "celviewer.bench": 700}
 
 
 def _module_name(path: Path) -> str:
@@ -135,7 +171,73 @@ def test_options_import_no_celviewer_module() -> None:
     assert outside == []
 
 
-def test_no_module_is_over_700_lines() -> None:
-    long = {name: len(path.read_text(encoding="utf-8").splitlines())
-            for name, path in _modules().items()}
-    assert {name: count for name, count in long.items() if count > 700} == {}
+def _layer(name: str, layers: Layers) -> int | None:
+    """The index of ``name``'s layer: the one with its longest prefix (None: no layer)."""
+    best: tuple[int, int] | None = None
+    for index, (_, prefixes) in enumerate(layers):
+        for prefix in prefixes:
+            if (name == prefix or name.startswith(prefix + ".")) and \
+                    (best is None or len(prefix) > best[0]):
+                best = (len(prefix), index)
+    return best[1] if best is not None else None
+
+
+def _app_layer(name: str) -> int | None:
+    if name.rpartition(".")[2] == "controller":
+        return next(index for index, (label, _) in enumerate(APP_LAYERS)
+                    if label == "controllers")
+    return _layer(name.removeprefix("celviewer.app."), APP_LAYERS)
+
+
+def _upward(graph: dict[str, set[str]], layer: Callable[[str], int | None],
+            names: list[str]) -> list[str]:
+    """``name imports target`` for each import of a higher layer among ``names``."""
+    upward = []
+    for name in names:
+        own = layer(name)
+        for target in sorted(graph[name]):
+            above = layer(target) if target in names else None
+            if own is not None and above is not None and above > own:
+                upward.append(f"{name} imports {target}")
+    return upward
+
+
+def test_every_module_has_a_layer() -> None:
+    graph, _ = _graph()
+    assert [name for name in graph if _layer(name, LAYERS) is None] == []
+    app = [name for name in graph if name.startswith("celviewer.app.")]
+    assert [name for name in app if _app_layer(name) is None] == []
+
+
+def test_imports_go_down_the_layers() -> None:
+    graph, _ = _graph()
+    assert _upward(graph, lambda name: _layer(name, LAYERS), sorted(graph)) == []
+
+
+def test_app_imports_go_down_its_layers() -> None:
+    """Panels never reach a controller or the window; the parts never reach the panels'
+    state; ImGui's glue imports nothing else of the app."""
+    graph, _ = _graph()
+    app = sorted(name for name in graph if name.startswith("celviewer.app."))
+    assert _upward(graph, _app_layer, app) == []
+
+
+def test_the_layer_checks_see_an_upward_import() -> None:
+    graph = {"celviewer.app.gui.widgets": {"celviewer.app.state"}, "celviewer.app.state": set(),
+             "celviewer.core.io": {"celviewer.look"}, "celviewer.look": set()}
+    assert _upward(graph, _app_layer, ["celviewer.app.gui.widgets", "celviewer.app.state"]) \
+        == ["celviewer.app.gui.widgets imports celviewer.app.state"]
+    assert _upward(graph, lambda name: _layer(name, LAYERS),
+                   ["celviewer.core.io", "celviewer.look"]) == [
+        "celviewer.core.io imports celviewer.look"]
+
+
+def test_no_module_is_over_600_lines() -> None:
+    """Where a split is under way (``OVER_LIMIT_FOLDERS``) the old limit holds meanwhile."""
+    long = {}
+    for name, path in _modules().items():
+        folder = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        count = len(path.read_text(encoding="utf-8").splitlines())
+        if count > OVER_LIMIT_FOLDERS.get(folder, MAX_LINES):
+            long[name] = count
+    assert long == {}

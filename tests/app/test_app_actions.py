@@ -3,7 +3,6 @@ window (through the shared state and a stand-in for the window's commands)."""
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import pytest
@@ -23,10 +22,6 @@ from celviewer.app.panels.ramp_editor import RampEditor
 from celviewer.app.state import UiState
 from celviewer.app.viewport.input import ViewportInput
 from celviewer.options import Light, Settings
-
-from paths import REPO
-
-APP = REPO / "celviewer" / "app"
 
 
 class FakeCommands:
@@ -109,34 +104,3 @@ def test_save_session_writes_the_named_session(tmp_path):
     state.session_path = str(tmp_path / "scene.json")
     actions.run("save_session")
     assert (tmp_path / "scene.json").is_file()
-
-
-def _app_imports(path: Path) -> set[str]:
-    """The app modules ``path`` imports, those under TYPE_CHECKING and inside functions
-    included (``ast.walk`` sees them all)."""
-    names: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom) and node.module:
-            names.add(node.module)
-            names.update(f"{node.module}.{alias.name}" for alias in node.names)
-        elif isinstance(node, ast.Import):
-            names.update(alias.name for alias in node.names)
-    return {name.removeprefix("celviewer.app.") for name in names
-            if name.startswith("celviewer.app.")}
-
-
-def test_app_modules_import_each_other_without_a_cycle():
-    modules = {path.stem for path in APP.glob("*.py")} - {"__init__"}
-    graph = {name: _app_imports(APP / f"{name}.py") & modules for name in modules}
-    done: set[str] = set()
-
-    def visit(name: str, path: list[str]) -> None:
-        assert name not in path, " -> ".join([*path, name])
-        if name in done:
-            return
-        for imported in graph[name]:
-            visit(imported, [*path, name])
-        done.add(name)
-
-    for name in sorted(modules):
-        visit(name, [])
