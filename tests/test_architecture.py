@@ -232,6 +232,21 @@ def test_the_layer_checks_see_an_upward_import() -> None:
         "celviewer.core.io imports celviewer.look"]
 
 
+def test_the_loading_child_imports_no_window_or_gui_library() -> None:
+    """``python -m celviewer.app.loading.load_child`` starts for every large load (and as a
+    spare): ImGui, pyglet or moderngl-window there would cost its start and a display."""
+    graph, raw = _graph()
+    seen, todo = set(), ["celviewer.app.loading.load_child"]
+    while todo:
+        name = todo.pop()
+        if name not in seen:
+            seen.add(name)
+            todo.extend(graph[name])
+    wrong = sorted(f"{name} imports {target}" for name in seen for target, _ in raw[name]
+                   if target.split(".")[0] in GUI_LIBRARIES)
+    assert wrong == []
+
+
 def test_no_module_is_over_600_lines() -> None:
     """Where a split is under way (``OVER_LIMIT_FOLDERS``) the old limit holds meanwhile."""
     long = {}

@@ -86,7 +86,7 @@ class UiState:
     shown_tab: str | None = None
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
-    #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
+    #: (mesh, material) -> GL name of a thumbnail of its texture (app/panels/materials.py).
     thumbnails: Callable[[object, object], int | None] | None = None
 
     def __post_init__(self) -> None:

@@ -143,7 +143,7 @@ class ViewSettings:
     #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
     adaptive: bool = opt(True)
     #: The window only: a moving frame's goal. Where the first simplified copy's frames take
-    #: longer, moving frames draw a coarser copy (app/motion.py).
+    #: longer, moving frames draw a coarser copy (app/viewport/motion.py).
     moving_frame_ms: float = opt(50.0, unit="ms", valid=(5.0, 1000.0), gui=(10.0, 200.0))
     #: The window only, where MSAA is on: the exports' MSAA, 2 samples, the FXAA pass, or
     #: "analytic" (the outline's and lines' coverage from their own quads, no MSAA:

@@ -1,4 +1,4 @@
-"""The loader's simplified copies for moving frames (app/loader.py, issue 16): above the
+"""The loader's simplified copies for moving frames (app/loading/loader.py, issue 16): above the
 triangle budget a first copy and a coarser one of a third of the budget; between a third of
 the budget and the budget, only the coarser one; below, none."""
 

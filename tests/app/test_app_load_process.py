@@ -246,7 +246,7 @@ def test_a_child_whose_window_died_cleans_up_and_stops(big_ply: Path) -> None:
 
 def test_the_child_runs_below_the_window_s_priority() -> None:
     """The window's frames come first on shared cores: the child lowers its priority before
-    its imports (app/load_child.py)."""
+    its imports (app/loading/load_child.py)."""
     from celviewer.app.loading.load_child import LOAD_NICENESS
 
     own = os.getpriority(os.PRIO_PROCESS, 0)

@@ -1,4 +1,4 @@
-"""The window's moving-frame policy (app/motion.py), without a window: MSAA dropped while
+"""The window's moving-frame policy (app/viewport/motion.py), without a window: MSAA dropped while
 moving, and which simplified copy a moving frame draws, from the frame times measured."""
 
 from __future__ import annotations

@@ -141,7 +141,7 @@ def test_stop_edits_are_undone_as_one_step() -> None:
 
 
 class _State:
-    """What ``app.files``' ramp functions use of the window's state."""
+    """What ``documents.files``' ramp functions use of the window's state."""
 
     def __init__(self) -> None:
         from celviewer.app.messages import Messages

@@ -1,5 +1,5 @@
 """The loading child process (``python -m celviewer.app.loading.load_child``, see
-``app/load_process.py``): one request in, its steps out, then it exits."""
+``load_process.py``): one request in, its steps out, then it exits."""
 
 from __future__ import annotations
 

@@ -346,7 +346,7 @@ class MeshLoader:
 
         With ``prepare``, a full mesh is held back (the job stays busy, Cancel still works)
         until ``prepare(result)``, called once per poll, returns True: the window's upload
-        spread over frames (``app/uploads.py``). A held result that goes stale (cancelled,
+        spread over frames (``uploads.py``). A held result that goes stale (cancelled,
         replaced) is dropped with ``prepare(None)``."""
         held = self._held
         if held is not None:
