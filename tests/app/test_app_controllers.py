@@ -43,8 +43,9 @@ class Loading:
         self.state: UiState = make_state(tmp_path)
         self.renderer = FakeRenderer()
         self.first_views = 0
-        # small meshes go straight through the uploads (no GL context needed)
-        self.controller = LoadingController(self.state, self.renderer, MeshUploads(None),
+        renderer: Any = self.renderer
+        no_context: Any = None  # small meshes go straight through the uploads
+        self.controller = LoadingController(self.state, renderer, MeshUploads(no_context),
                                             self._first_view)
 
     def _first_view(self) -> None:

@@ -59,7 +59,8 @@ class EditingController:
         if kind == "point":
             view = self.view()
             position = view.camera.target + view.up * 0.6 - view.forward * 0.6 + view.right * 0.6
-            light = Light(kind="point", vector=tuple(float(v) for v in position), radius=1.5)
+            x, y, z = (float(v) for v in position)
+            light = Light(kind="point", vector=(x, y, z), radius=1.5)
         else:
             light = Light(kind="directional", vector=(0.45, 0.55, 0.7))
         lights.append(light)

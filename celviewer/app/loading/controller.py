@@ -53,7 +53,8 @@ class LoadingController:
         #: Jobs whose mesh gets the first view and key light when it arrives.
         self._fresh_view_jobs: set[int] = set()
         #: The up axis the current mesh is turned for, and the one last asked of the loader.
-        self._mesh_up = self._requested_up = state.settings.mesh.up
+        self._mesh_up: str = state.settings.mesh.up
+        self._requested_up: str = self._mesh_up
 
     @property
     def settings(self) -> Settings:

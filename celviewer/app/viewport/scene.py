@@ -71,8 +71,8 @@ class SceneView:
                                              outlines=outlines)
         state.reduced_frame = quality.label
         settings = quality.settings
-        compare = saved_look_seen_now(state.compare_saved, settings) if comparing(state) \
-            else None
+        saved = state.compare_saved if comparing(state) else None
+        compare = saved_look_seen_now(saved, settings) if saved is not None else None
         key = (size, repr(settings), renderer.mesh_generation, self.derived.generation,
                state.show_gizmos, state.selected, ui_scale(),
                quality.reduced_mesh, quality.fxaa, quality.analytic,
