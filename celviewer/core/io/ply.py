@@ -61,6 +61,8 @@ def _tristrip_part(name: str, geometry: Any) -> Part | None:
         raise MeshLoadError(name, f"has triangle strips that could not be read "
                             f"({describe_error(error)})") from None
     faces = strips_to_triangles(indices)
+    if not len(faces):  # strips too short to make a triangle: no surface
+        return None
     return Part(vertices, faces, None, None, None, None, None, None)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
@@ -480,6 +480,10 @@ def ascii_off_ply_texts(draw: st.DrawFn) -> tuple[str, str]:
 @settings(max_examples=150, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(case=ascii_off_ply_texts())
+# a strip list that makes no triangle (found by this test)
+@example(case=(".ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+               "property float y\nproperty float z\nelement tristrips 1\n"
+               "property list int int vertex_indices\nend_header\n0 0 0\n0\n"))
 def test_fuzzed_off_and_ply_text_fail_cleanly(tmp_path: Path, case: tuple[str, str]) -> None:
     suffix, text = case
     path = tmp_path / f"fuzz{suffix}"
