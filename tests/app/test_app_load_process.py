@@ -27,6 +27,15 @@ def _leftovers() -> list[str]:
     return [name for name in os.listdir(load_process.SHARED_DIR) if name.startswith(prefix)]
 
 
+def _left_behind(timeout: float = 30.0) -> list[str]:
+    """What a child's loads leave in the shared folder once its cleanup is done: the child
+    and the loader's thread remove the messages nobody read after the results are in."""
+    deadline = time.monotonic() + timeout
+    while (left := _leftovers()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return left
+
+
 def _until_done(loader: MeshLoader, timeout: float = 90.0) -> list[LoadResult]:
     seen: list[LoadResult] = []
     deadline = time.monotonic() + timeout
@@ -88,7 +97,7 @@ def test_a_child_process_gives_what_the_thread_gives() -> None:
     full = child[1].mesh
     assert full.source.path == str(BUNNY) and full.source.warnings == thread[1].mesh.source.warnings
     assert np.array_equal(full.positions, load_mesh(BUNNY).positions)
-    assert _leftovers() == []
+    assert _left_behind() == []
 
 
 def test_rebuilds_run_in_a_child_too(data_dir: Path) -> None:
@@ -129,7 +138,7 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
     assert loader.cancel() is job
     child.process.wait(timeout=10)  # killed, not left to finish
     time.sleep(0.3)
-    assert loader.poll() is None and not loader.busy and _leftovers() == []
+    assert loader.poll() is None and not loader.busy and _left_behind() == []
     # a child that dies on its own (the kernel's out-of-memory killer) is a sentence too
     loader.open(str(big_ply), None, 60.0)
     while loader._child is None and time.monotonic() < deadline:
@@ -138,7 +147,7 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
     (result,) = _until_done(loader)
     assert result.error == "bumpy.ply: is too large to load into memory (its loading " \
         "process was stopped)."
-    assert _leftovers() == []
+    assert _left_behind() == []
 
 
 def _spare_other_than(loader: MeshLoader, old: object):
