@@ -47,9 +47,9 @@ APP_LAYERS: Layers = (
 )
 
 #: No module is longer, but in the folders below, where a module over it is being split
-#: (issue 22: cli.py, core/render/renderer.py and bench/run.py, on their own branches).
+#: (issue 22: cli.py and bench/run.py, on their own branches).
 MAX_LINES = 600
-OVER_LIMIT_FOLDERS = {"celviewer": 700, "celviewer.core.render": 700, "celviewer.bench": 700}
+OVER_LIMIT_FOLDERS = {"celviewer": 700, "celviewer.bench": 700}
 
 
 def _module_name(path: Path) -> str:
