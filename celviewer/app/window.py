@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import moderngl_window
 from imgui_bundle import imgui, implot
@@ -60,6 +60,9 @@ from celviewer.app.viewport.scene import SceneView
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Settings
 
+if TYPE_CHECKING:
+    from moderngl_window.context.pyglet.window import Window as PygletWindow
+
 #: A native dialog runs on its own thread; its answer is looked for this often.
 DIALOG_POLL_SECONDS = 0.1
 #: A typed field's cursor blinks: frames at this interval while one has the keyboard.
@@ -69,12 +72,13 @@ TEXT_CURSOR_SECONDS = 0.5
 class ViewerApp(moderngl_window.WindowConfig):
     """The interactive viewer. ``settings`` is edited in place by every control."""
 
+    wnd: PygletWindow  # app/launch.py opens the pyglet window
     title = "celviewer"
     gl_version = (3, 3)
-    aspect_ratio = None
+    aspect_ratio = None  # type: ignore[assignment]  # moderngl-window takes None: any ratio
     vsync = True
     resizable = True
-    clear_color = None
+    clear_color = None  # type: ignore[assignment]  # and None: no clear before each frame
 
     def __init__(self, settings: Settings, session_path: str | None = None,
                  watch: bool = False, **kwargs: Any) -> None:
@@ -103,7 +107,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.platform = ImGuiPlatform(self.wnd)
         self.viewport = ViewportController(self.state, self.wnd, self.platform)
         self.imgui_renderer = ImGuiRenderer(self.ctx)
-        self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
+        self.thumbnails = self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
         self.loading = LoadingController(self.state, self.renderer, MeshUploads(self.ctx),
                                          self.viewport.first_view)
@@ -135,7 +139,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     # --- the loop ----------------------------------------------------------------------------
 
-    def run(self) -> None:
+    def run_loop(self) -> None:
         """Draw a frame whenever one is due (``redraw``), and block on events between."""
         window, state = self.wnd, self.state
         previous = time.monotonic()
@@ -281,7 +285,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.state.loader.shutdown()
         self.scene.release()
         self.renderer.release()
-        self.state.thumbnails.release()
+        self.thumbnails.release()
         self.imgui_renderer.release()
         implot.destroy_context()
         imgui.destroy_context()

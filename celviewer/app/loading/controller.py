@@ -21,7 +21,7 @@ from celviewer.app.loading.loader import LoadJob, LoadResult, opened_summary
 from celviewer.app.redraw import SPINNER_SECONDS
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
-from celviewer.options import MeshSettings
+from celviewer.options import MeshSettings, UpAxis
 
 if TYPE_CHECKING:
     from celviewer.app.loading.uploads import MeshUploads
@@ -53,8 +53,8 @@ class LoadingController:
         #: Jobs whose mesh gets the first view and key light when it arrives.
         self._fresh_view_jobs: set[int] = set()
         #: The up axis the current mesh is turned for, and the one last asked of the loader.
-        self._mesh_up: str = state.settings.mesh.up
-        self._requested_up: str = self._mesh_up
+        self._mesh_up: UpAxis = state.settings.mesh.up
+        self._requested_up: UpAxis = self._mesh_up
 
     @property
     def settings(self) -> Settings:

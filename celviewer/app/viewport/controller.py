@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import imgui
 
-from celviewer.app.viewport.input import MouseButton, Viewport, ViewportView
+from celviewer.app.viewport.input import BUTTON_NAMES, Viewport, ViewportView
 from celviewer.app.viewport.motion import MotionQuality
 from celviewer.core.render import camera as camera_math
 from celviewer.options import Light
@@ -77,15 +77,12 @@ class ViewportController:
         self._pointer = (x, y)
         if self.platform.wants_mouse or not self.rect.contains(x, y):
             return
-        mouse = self.wnd.mouse
-        names: dict[int, MouseButton] = {mouse.left: "left", mouse.middle: "middle",
-                                         mouse.right: "right"}
-        if button not in names or self.dragging:
+        if button not in BUTTON_NAMES or self.dragging:
             return
         modifiers = self.wnd.modifiers
         self._drag_button = button
         self.state.viewport_input.press(self.state.settings, self.view(), self.rect.local(x, y),
-                                        names[button], shift=bool(modifiers.shift),
+                                        BUTTON_NAMES[button], shift=bool(modifiers.shift),
                                         ctrl=bool(modifiers.ctrl), gizmos=self.state.show_gizmos)
 
     def drag(self, x: float, y: float) -> None:

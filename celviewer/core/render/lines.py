@@ -59,7 +59,8 @@ def depth_per_pixel(settings: Settings, view_projection: np.ndarray, height: int
 
     def ndc(point: np.ndarray) -> np.ndarray:
         clip = view_projection @ np.append(point, 1.0)
-        return clip[:3] / clip[3]
+        normalised: np.ndarray = clip[:3] / clip[3]
+        return normalised
 
     centre = ndc(target)
     pixels = abs(ndc(target + up * step)[1] - centre[1]) * height / 2.0
@@ -182,7 +183,7 @@ class LinePass:
             for name, file in (("vertex_shader", vertex), ("geometry_shader", geometry),
                                ("fragment_shader", fragment))})
         #: (kind, how the materials' looks split the edges) -> the edges uploaded for ``_mesh``.
-        self._uploaded: dict[tuple, _Upload] = {}
+        self._uploaded: dict[tuple[object, ...], _Upload] = {}
         self._mesh: RenderMesh | None = None
 
     def forget_mesh(self) -> None:
@@ -196,7 +197,7 @@ class LinePass:
         self.forget_mesh()
         self.program.release()
 
-    def _upload(self, mesh: RenderMesh, key: tuple, edges: np.ndarray,
+    def _upload(self, mesh: RenderMesh, key: tuple[object, ...], edges: np.ndarray,
                 runs: list[tuple[int, int, int]]) -> _Upload:
         # one crease angle and one split by materials per kind at a time on the GPU
         for stale in [k for k in self._uploaded if k[0] == key[0]]:

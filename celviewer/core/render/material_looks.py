@@ -43,7 +43,9 @@ def material_look(settings: Settings, name: str,
     if not override.casts_lines:
         # "casts no lines": no outline and none of the line types beside its faces
         outline = replace(outline, enabled=False)
-        lines = replace(lines, **{kind: False for kind in LINE_TYPES})
+        lines = replace(lines)
+        for kind in LINE_TYPES:
+            setattr(lines, kind, False)
     return replace(settings, shading=shading, ramp=ramp, outline=outline, lines=lines,
                    materials=[])
 

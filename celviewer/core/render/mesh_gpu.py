@@ -6,7 +6,7 @@ frame draws the one its caller chose."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import moderngl
 import numpy as np
@@ -41,7 +41,7 @@ class MeshGpu:
     #: Made on the first per-vertex frame with a positional light.
     vertex_terms: VertexTerms | None = None
     #: What the per-vertex shade in ``shade_buffer`` was computed for.
-    shade_key: tuple | None = None
+    shade_key: tuple[object, ...] | None = None
     #: The per-vertex look terms' buffers (coloured shade, N.H and N.V), made on first use.
     look: VertexLookBuffers | None = None
     #: Radius about the origin (where the loader centres meshes) of a sphere holding every
@@ -53,7 +53,7 @@ class MeshGpu:
     outline_vaos: dict[str, moderngl.VertexArray | ChunkedVertexArray] = field(
         default_factory=dict)
     outline_count: int = 0
-    outline_key: tuple | None = None
+    outline_key: tuple[object, ...] | None = None
     #: The shading normals in the normal buffer: the mesh's own, or smoothed this many times.
     normal_steps: int = 0
     normals: np.ndarray | None = None
@@ -115,13 +115,19 @@ class MeshGpu:
             texture.release()
 
 
-def release_all(objects: list) -> None:
+class Releasable(Protocol):
+    """A GL object (buffer, texture, vertex array...) freed by ``release``."""
+
+    def release(self) -> None: ...
+
+
+def release_all(objects: list[Releasable]) -> None:
     for item in reversed(objects):
         item.release()
 
 
 def upload_mesh(ctx: moderngl.Context, mesh: RenderMesh, hull_program: moderngl.Program,
-                created: list, max_texture_size: int, warnings: list[str],
+                created: list[Releasable], max_texture_size: int, warnings: list[str],
                 shared: MeshGpu | None = None, staged: StagedBuffers | None = None) -> MeshGpu:
     """The GL objects of ``mesh``; each one is appended to ``created`` as it is made.
     Textures of ``shared`` (the full mesh, for its simplified copy) are used, not copied;

@@ -37,13 +37,14 @@ from celviewer.core.render.frame import (
 from celviewer.core.render.lines import LinePass
 from celviewer.core.render.material_looks import material_look
 from celviewer.core.render.materials import MaterialResources
-from celviewer.core.render.mesh_gpu import MeshGpu, release_all, upload_mesh
+from celviewer.core.render.mesh_gpu import MeshGpu, Releasable, release_all, upload_mesh
 from celviewer.core.render.outline_pass import OutlinePass, outline_faces
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.render.programs import MeshVariant, Programs
 from celviewer.core.render.staging import StagedBuffers
 from celviewer.core.render.targets import ClearPass, ResolvePass, TargetPool
 from celviewer.core.shading.lights import PackedLights, pack_lights
+from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
@@ -67,7 +68,7 @@ class Renderer:
         self.max_texture_size = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192))
         #: Counts set_mesh calls, so callers can tell "same picture" without keeping meshes.
         self.mesh_generation = 0
-        self._lights_key: tuple | None = None
+        self._lights_key: tuple[object, ...] | None = None
         self._packed_lights = pack_lights([])
         self.warnings: list[str] = []
         #: Per-material ramps and the white stand-in texture.
@@ -94,7 +95,7 @@ class Renderer:
         previous mesh stays."""
         uploaded = None
         if mesh is not None:
-            created: list = []
+            created: list[Releasable] = []
             try:
                 uploaded = self._upload(mesh, created, staged=staged)
             except moderngl.Error as error:
@@ -121,7 +122,7 @@ class Renderer:
         self._release_copy(level)
         if mesh is None:
             return
-        created: list = []
+        created: list[Releasable] = []
         try:
             self._copies[level] = self._upload(mesh, created, shared=self._mesh)
         except moderngl.Error:
@@ -154,7 +155,7 @@ class Renderer:
         if copy is not None:
             copy.release()
 
-    def _upload(self, mesh: RenderMesh, created: list, shared: MeshGpu | None = None,
+    def _upload(self, mesh: RenderMesh, created: list[Releasable], shared: MeshGpu | None = None,
                 staged: StagedBuffers | None = None) -> MeshGpu:
         return upload_mesh(self.ctx, mesh, self.programs.outline["hull"], created,
                            self.max_texture_size, self.warnings, shared=shared, staged=staged)
@@ -279,7 +280,7 @@ class Renderer:
             self._packed_lights = pack_lights(settings.lights)
         return self._packed_lights
 
-    def _outline_faces(self, method: str, view_projection: np.ndarray) -> int:
+    def _outline_faces(self, method: CandidateMethod, view_projection: np.ndarray) -> int:
         """How many candidate faces draw ``method``'s outline from this view (uploaded:
         core/render/outline_pass.py)."""
         assert self._mesh is not None

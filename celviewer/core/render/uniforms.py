@@ -9,7 +9,7 @@ import numpy as np
 
 #: What a uniform takes: a number or tuple (set as its value), or bytes and arrays (matrices
 #: through ``camera.gl_bytes``; uniform arrays: written as float32 rows).
-UniformValue = bool | int | float | tuple | bytes | np.ndarray
+UniformValue = bool | int | float | tuple[float, ...] | bytes | np.ndarray
 
 
 def set_uniforms(program: moderngl.Program, values: Mapping[str, UniformValue]) -> None:
