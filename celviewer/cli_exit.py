@@ -42,8 +42,10 @@ def exit_interrupted() -> int:
     render thread that may be inside a C call."""
     stop_writes()
     batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
-    if batch is not None:
-        batch.stop_workers()
+    # Ctrl-C during its import: no stop_workers yet, and no worker started either
+    stop_workers = getattr(batch, "stop_workers", None)
+    if stop_workers is not None:
+        stop_workers()
     say("celviewer: interrupted.")
     with contextlib.suppress(Exception):
         sys.stdout.flush()

@@ -240,6 +240,20 @@ def dense_mesh(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+def test_ctrl_c_during_the_batch_module_s_import_still_exits_130() -> None:
+    """A Ctrl-C can land while the render thread imports export.batch: the module is in
+    sys.modules but has no stop_workers yet (and has started no worker). It failed one run in
+    a loaded suite with an AttributeError and exit 1."""
+    code = ("import sys, types\n"
+            "sys.modules['celviewer.export.batch'] = types.ModuleType('celviewer.export.batch')\n"
+            "from celviewer.cli_exit import exit_interrupted\n"
+            "exit_interrupted()\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=REPO)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.strip() == "celviewer: interrupted."
+
+
 @pytest.mark.parametrize("delay", [0.8, 1.8])
 def test_ctrl_c_stops_at_once_and_leaves_nothing(tmp_path: Path, dense_mesh: Path,
                                                  delay: float) -> None:
