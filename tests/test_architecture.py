@@ -27,8 +27,10 @@ LAYERS: Layers = (
     ("options", ("celviewer", "celviewer.options")),
     ("core", ("celviewer.core",)),
     ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export")),
-    ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_values",
-                         "celviewer.cli_exit", "celviewer.bench", "celviewer.__main__")),
+    ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_render",
+                         "celviewer.cli_settings", "celviewer.cli_flags", "celviewer.cli_materials",
+                         "celviewer.cli_values", "celviewer.cli_exit", "celviewer.bench",
+                         "celviewer.__main__")),
 )
 
 #: The app's layers (names under ``celviewer.app``), lowest first. ImGui's glue; the parts'
@@ -46,10 +48,8 @@ APP_LAYERS: Layers = (
     ("window", ("window", "probe", "launch")),
 )
 
-#: No module is longer, but in the folders below, where a module over it is being split
-#: (issue 22: cli.py, on its own branch).
+#: No module is longer.
 MAX_LINES = 600
-OVER_LIMIT_FOLDERS = {"celviewer": 700}
 
 
 def _module_name(path: Path) -> str:
@@ -130,7 +130,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_graph_sees_imports_inside_functions_and_under_type_checking() -> None:
     graph, _ = _graph()
-    assert "celviewer.core.shading.ggr" in graph["celviewer.cli"]  # inside a function
+    assert "celviewer.core.shading.ggr" in graph["celviewer.look"]  # inside a function
     assert "celviewer.core.meshdata" in graph["celviewer.core.render.renderer"]  # TYPE_CHECKING
 
 
@@ -248,11 +248,9 @@ def test_the_loading_child_imports_no_window_or_gui_library() -> None:
 
 
 def test_no_module_is_over_600_lines() -> None:
-    """Where a split is under way (``OVER_LIMIT_FOLDERS``) the old limit holds meanwhile."""
     long = {}
     for name, path in _modules().items():
-        folder = name if path.name == "__init__.py" else name.rpartition(".")[0]
         count = len(path.read_text(encoding="utf-8").splitlines())
-        if count > OVER_LIMIT_FOLDERS.get(folder, MAX_LINES):
+        if count > MAX_LINES:
             long[name] = count
     assert long == {}
