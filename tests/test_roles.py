@@ -15,8 +15,8 @@ from typing import Any
 import pytest
 from rolevalues import as_text, other_value
 
-from celviewer.app.compare import swap_looks
-from celviewer.app.undo import UndoHistory, describe_change, restore_snapshot, take_snapshot
+from celviewer.app.editing.undo import UndoHistory, describe_change, restore_snapshot, take_snapshot
+from celviewer.app.viewport.compare import swap_looks
 from celviewer.cli_materials import key_problem, material_keys
 from celviewer.cli_render import build_render_parser
 from celviewer.cli_settings import resolve_settings

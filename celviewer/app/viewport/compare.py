@@ -22,8 +22,8 @@ from celviewer.options import Settings, apply_role_data, role_data
 
 if TYPE_CHECKING:
     from celviewer.app.actions import Actions
-    from celviewer.app.input import Viewport
     from celviewer.app.state import UiState
+    from celviewer.app.viewport.input import Viewport
     from celviewer.core.render.renderer import Renderer
 
 MODES = ("off", "split", "side by side")
