@@ -26,7 +26,8 @@ Layers = tuple[tuple[str, tuple[str, ...]], ...]
 LAYERS: Layers = (
     ("options", ("celviewer", "celviewer.options")),
     ("core", ("celviewer.core",)),
-    ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export")),
+    ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export",
+                               "celviewer.opening")),
     ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_render",
                          "celviewer.cli_settings", "celviewer.cli_flags", "celviewer.cli_materials",
                          "celviewer.cli_values", "celviewer.cli_exit", "celviewer.bench",

@@ -28,6 +28,7 @@ from celviewer.app.documents import files
 from celviewer.app.state import UiState
 from celviewer.app.viewport.input import MAX_OUTLINE_WIDTH
 from celviewer.core.render import camera as camera_math
+from celviewer.core.render.framing import frame_mesh
 from celviewer.options import OutlineMethod, Settings, ShadingMode, spec
 
 Edit = Callable[[Settings, float], str]
@@ -82,14 +83,17 @@ class Action:
 _OUTLINE_METHODS: tuple[OutlineMethod, ...] = spec("outline.method").gui_items
 
 
-def _frame(settings: Settings, aspect: float) -> str:
-    camera_math.frame(settings.camera, aspect)
-    return "Framed the mesh"
+def _frame(state: UiState, commands: Commands) -> None:
+    """The mesh's projected bounds fill the viewport, seen as it is seen now."""
+    frame_mesh(state.settings.camera, state.mesh, commands.aspect())
+    state.messages.info("Framed the mesh", topic="frame")
 
 
-def _reset_view(settings: Settings, aspect: float) -> str:
-    camera_math.reset(settings.camera, aspect)
-    return "Camera reset"
+def _reset_view(state: UiState, commands: Commands) -> None:
+    """The first view (three-quarter front from above), framed."""
+    camera_math.reset(state.settings.camera, commands.aspect())
+    frame_mesh(state.settings.camera, state.mesh, commands.aspect())
+    state.messages.info("Camera reset", topic="reset_view")
 
 
 def _toggle_projection(settings: Settings, aspect: float) -> str:
@@ -243,9 +247,9 @@ def _redo_label(state: UiState) -> str | None:
 ACTIONS: tuple[Action, ...] = (
     Action("help", "Show or hide this help", (Key("F1"),), command=_toggle_help,
            menu=MenuEntry("Help", "Shortcuts", checked=lambda s: s.show_help)),
-    Action("frame", "Frame the mesh", (Key("F"),), edit=_frame,
+    Action("frame", "Frame the mesh", (Key("F"),), command=_frame,
            menu=MenuEntry("View", "Frame the mesh")),
-    Action("reset_view", "Reset the camera", (Key("HOME", "Home"),), edit=_reset_view,
+    Action("reset_view", "Reset the camera", (Key("HOME", "Home"),), command=_reset_view,
            menu=MenuEntry("View", "Reset the camera")),
     Action("compare", "Compare with the saved look (the first time, save this one)",
            (Key("C"),), command=_toggle_compare,

@@ -6,7 +6,10 @@ operations without importing the window (the window implements it).
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from celviewer.opening import Opening
 
 
 class Commands(Protocol):
@@ -14,9 +17,10 @@ class Commands(Protocol):
         """The viewport's width over its height."""
         ...
 
-    def open_mesh(self, path: str, texture: str | None = None, *,
-                  remember: bool = True, keep_view: bool = False) -> None:
-        """Load a mesh; unless ``keep_view``, it arrives in the first view and key light."""
+    def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
+                  keep_view: bool = False, opening: Opening | None = None) -> None:
+        """Load a mesh; unless ``keep_view``, it arrives in the first view, framed, lit by
+        the key light and in its opening look (``opening``: that one, from the camera)."""
         ...
     def attach_texture(self, texture: str) -> None: ...
     def set_crease_angle(self, angle: float) -> None: ...

@@ -12,6 +12,7 @@ import moderngl_window
 
 from celviewer.app.window import ViewerApp
 from celviewer.core.errors import CelviewerError, RenderError, first_line
+from celviewer.opening import KEEP, Opening
 from celviewer.options import Settings, parse_size
 
 DEFAULT_WINDOW_SIZE = (1280, 800)
@@ -28,10 +29,11 @@ def _window_size() -> tuple[int, int]:
 
 
 def run_viewer(settings: Settings, *, session_path: str | None = None,
-               watch: bool = False) -> int:
+               watch: bool = False, opening: Opening = KEEP) -> int:
     """Open the viewer on ``settings`` (``settings.mesh.path`` is loaded, None opens an
     empty scene) and run until the window closes; ``watch`` reloads the mesh when its files
-    change. Returns the exit code."""
+    change; ``opening`` is what the mesh gets when it is read (``celviewer.opening``).
+    Returns the exit code."""
     size = _window_size()
     window_class = moderngl_window.get_local_window_cls("pyglet")
     try:
@@ -43,7 +45,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None,
         raise RenderError(f"cannot open a window ({reason}); 'celviewer render' exports "
                           "images without a display.") from None
     moderngl_window.activate_context(window=window)
-    app = ViewerApp(settings, session_path, watch, ctx=window.ctx, wnd=window)
+    app = ViewerApp(settings, session_path, watch, opening, ctx=window.ctx, wnd=window)
     try:
         app.run_loop()
     finally:

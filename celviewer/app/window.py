@@ -58,6 +58,7 @@ from celviewer.app.viewport.controller import ViewportController, pixel_ratio
 from celviewer.app.viewport.input import ViewportInput
 from celviewer.app.viewport.scene import SceneView
 from celviewer.core.render.renderer import Renderer
+from celviewer.opening import KEEP, Opening
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
@@ -81,7 +82,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     clear_color = None  # type: ignore[assignment]  # and None: no clear before each frame
 
     def __init__(self, settings: Settings, session_path: str | None = None,
-                 watch: bool = False, **kwargs: Any) -> None:
+                 watch: bool = False, opening: Opening = KEEP, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
         self.dialogs = FileDialogs()
@@ -134,7 +135,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             # A mesh named on the command line is worth remembering; the bundled scene is not.
             bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
             self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
-                           keep_view=True)
+                           keep_view=True, opening=opening)
         self._update_title()
 
     # --- the loop ----------------------------------------------------------------------------

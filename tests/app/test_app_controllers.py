@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from test_app_actions import FakeCommands, make_state
 
@@ -17,7 +18,11 @@ from celviewer.app.editing.controller import EditingController
 from celviewer.app.loading.controller import LoadingController
 from celviewer.app.loading.uploads import MeshUploads
 from celviewer.app.state import UiState
+from celviewer.app.viewport.controller import ViewportController
 from celviewer.app.viewport.input import ViewportView
+from celviewer.core.io import load_mesh
+from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION, orbit_direction
+from celviewer.opening import Opening
 from celviewer.options import MAX_LIGHTS, Light
 from celviewer.session import load_session
 
@@ -43,13 +48,15 @@ class Loading:
         self.state: UiState = make_state(tmp_path)
         self.renderer = FakeRenderer()
         self.first_views = 0
+        self.openings: list[tuple[Any, bool]] = []
         renderer: Any = self.renderer
         no_context: Any = None  # small meshes go straight through the uploads
         self.controller = LoadingController(self.state, renderer, MeshUploads(no_context),
                                             self._first_view)
 
-    def _first_view(self) -> None:
+    def _first_view(self, mesh: Any, opening: Any, from_first: bool) -> None:
         self.first_views += 1
+        self.openings.append((opening, from_first))
 
     def settle(self, timeout: float = 60.0) -> None:
         deadline = time.monotonic() + timeout
@@ -105,6 +112,42 @@ def test_a_crease_rebuild_keeps_the_mesh_file_and_the_view(tmp_path, data_dir):
     state = loading.state
     assert state.settings.mesh.crease_angle == 10.0 and loading.first_views == 1
     assert state.messages.visible()[0].text == "Normals rebuilt at a 10 degree crease angle"
+
+
+def test_what_an_opened_mesh_gets_depends_on_how_it_was_opened(tmp_path, data_dir):
+    """A file opened in the window: the first view and everything a fresh file gets; a mesh
+    named on the command line: the opening the command line left it, from its camera; a
+    texture attached: its opening look, the view kept."""
+    loading = Loading(tmp_path)
+    spot, texture = data_dir / "meshes" / "spot.obj", data_dir / "meshes" / "spot_texture.png"
+    loading.controller.open_mesh(str(spot))
+    loading.settle()
+    given = Opening(mode=False, zoom=2.0)
+    loading.controller.open_mesh(str(spot), keep_view=True, opening=given)
+    loading.settle()
+    loading.controller.attach_texture(str(texture))
+    loading.settle()
+    assert loading.openings == [(Opening(), True), (given, False),
+                                (Opening(zoom=None, key_light=False), False)]
+
+
+def test_the_first_view_frames_the_mesh_and_lights_it_from_the_camera(tmp_path, data_dir):
+    state = make_state(tmp_path)
+    window: Any = type("Window", (), {"size": (900, 600), "buffer_size": (900, 600)})()
+    viewport = ViewportController(state, window, None)  # type: ignore[arg-type]
+    fox = load_mesh(data_dir / "gltf" / "fox" / "Fox.glb")
+    state.settings.camera.azimuth = 150.0
+    viewport.first_view(fox, Opening(), from_first=True)
+    camera = state.settings.camera
+    assert (camera.azimuth, camera.elevation) == (FIRST_AZIMUTH, FIRST_ELEVATION)
+    assert camera.distance < 3.0  # the fox's bounds, not the unit sphere (3.3 here)
+    assert state.settings.shading.mode == "textured"
+    (light,) = state.settings.lights
+    assert np.dot(light.vector, orbit_direction(camera.azimuth, camera.elevation)) > 0.7
+    state.settings.camera.azimuth = 150.0  # the command line's --view 150,10
+    viewport.first_view(fox, Opening(), from_first=False)
+    (light,) = state.settings.lights
+    assert np.dot(light.vector, orbit_direction(150.0, camera.elevation)) > 0.7
 
 
 class Clock:

@@ -151,18 +151,28 @@ def test_toggles_and_modes():
                        "Outline method: backface"]
 
 
-def test_frame_and_reset_fit_the_unit_sphere():
-    settings = Settings()
-    settings.camera.target = (0.5, 0.2, 0.0)
-    settings.camera.distance = 20.0
-    settings.camera.azimuth = 40.0
-    apply_settings_action(settings, "frame", 4 / 3)
-    assert settings.camera.target == (0.0, 0.0, 0.0)
-    assert settings.camera.azimuth == 40.0
-    assert 2.0 < settings.camera.distance < 5.0
-    apply_settings_action(settings, "reset_view", 4 / 3)
-    # Home returns to the first view: three-quarter front from above.
-    assert (settings.camera.azimuth, settings.camera.elevation) == (-35.0, 20.0)
+def test_frame_and_reset_fit_the_mesh_s_projected_bounds(tmp_path, data_dir):
+    from test_app_actions import FakeCommands, make_state
+
+    from celviewer.app.actions import Actions
+    from celviewer.core.io import load_mesh
+
+    state = make_state(tmp_path)
+    camera = state.settings.camera
+    camera.target, camera.distance, camera.azimuth = (0.5, 0.2, 0.0), 20.0, 40.0
+    actions = Actions(state, FakeCommands())
+    actions.run("frame")  # no mesh: the unit sphere
+    assert camera.target == (0.0, 0.0, 0.0) and camera.azimuth == 40.0
+    assert 2.0 < camera.distance < 5.0
+    sphere = camera.distance
+    state.mesh = load_mesh(data_dir / "gltf" / "fox" / "Fox.glb")
+    actions.run("frame")
+    assert camera.azimuth == 40.0 and camera.distance < 0.9 * sphere
+    actions.run("reset_view")
+    # Home returns to the first view: three-quarter front from above, framed.
+    assert (camera.azimuth, camera.elevation) == (-35.0, 20.0)
+    assert camera.distance < 0.9 * sphere
+    assert "Camera reset" in [m.text for m in state.messages.visible()]
 
 
 def test_window_actions_are_not_settings_actions():

@@ -47,8 +47,9 @@ def display() -> Iterator[str]:
 class Viewer:
     """One running viewer process and the tools to drive and watch it."""
 
-    def __init__(self, display: str, folder: Path, session: dict[str, Any],
+    def __init__(self, display: str, folder: Path, session: dict[str, Any] | None,
                  args: tuple[str, ...] = ()) -> None:
+        """``session`` None: no session, ``args`` name the mesh as a user types it."""
         self.display = display
         self.folder = folder
         self.state_path = folder / "state.json"
@@ -57,9 +58,12 @@ class Viewer:
         self.home = folder / "home"
         self.home.mkdir(exist_ok=True)
         self.screenshots = self.home / "Pictures" / "celviewer"
-        session_path = folder / "session.json"
-        session_path.write_text(json.dumps({"format": "celviewer-session", "version": 1,
-                                            **session}))
+        session_args: tuple[str, ...] = ()
+        if session is not None:
+            session_path = folder / "session.json"
+            session_path.write_text(json.dumps({"format": "celviewer-session", "version": 1,
+                                                **session}))
+            session_args = ("--session", str(session_path))
         no_tools = folder / "empty-path"  # no zenity & co: dialogs fall back to typed paths
         no_tools.mkdir()
         env = {**os.environ, "DISPLAY": display, "XDG_CONFIG_HOME": str(self.config),
@@ -69,7 +73,7 @@ class Viewer:
                "PYTHONPATH": str(REPO)}
         self.log = open(folder / "viewer.log", "w")  # noqa: SIM115 - closed in close()
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "celviewer", "--session", str(session_path), *args],
+            [sys.executable, "-m", "celviewer", *session_args, *args],
             cwd=folder, env=env, stdout=self.log, stderr=subprocess.STDOUT)
         self.origin = (0, 0)
         state = self.wait(lambda s: s["mesh"] is not None or s["last_error"] is not None,

@@ -17,7 +17,7 @@ from test_window import (
     display,  # noqa: F401 - a fixture
 )
 
-from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION, framing_distance
+from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 
 from paths import DATA, REPO
 
@@ -72,9 +72,16 @@ def test_opening_bunny_after_the_default_scene_shows_its_lit_front(viewer):
     state = open_typed(viewer, "bunny.ply")
     camera = state["settings"]["camera"]
     assert (camera["azimuth"], camera["elevation"]) == (FIRST_AZIMUTH, FIRST_ELEVATION)
-    assert camera["target"] == [0.0, 0.0, 0.0]
-    width, height = state["viewport"][2:]
-    assert camera["distance"] == pytest.approx(framing_distance(camera["fov"], width / height))
+    # framed by its projected bounds: 80-97 % of the viewport's limiting dimension
+    viewer.move(60, 300)
+    viewer.key("g")  # gizmos off: only the mesh and the background
+    viewer.wait(lambda s: not s["messages"], timeout=15)
+    image = viewer.viewport(viewer.grab()).astype(int)
+    viewer.key("g")
+    rows, columns = np.nonzero(np.abs(image - GREY).max(axis=2) > 6)
+    fill = max((rows.max() - rows.min() + 1) / image.shape[0],
+               (columns.max() - columns.min() + 1) / image.shape[1])
+    assert 0.80 <= fill <= 0.97, fill
     (light,) = state["settings"]["lights"]
     toward_eye = np.array([math.cos(math.radians(FIRST_ELEVATION))
                            * math.sin(math.radians(FIRST_AZIMUTH)),
@@ -143,3 +150,34 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
     height, width = extent()
     assert height > 3.5 * width, (height, width)
     assert viewer.state()["settings"]["camera"] == camera  # the camera did not move
+
+
+def test_a_textured_asset_named_on_the_command_line_opens_textured_framed_and_lit(
+        display: str, tmp_path: Path):  # noqa: F811 - the fixture imported above
+    """celviewer FlightHelmet.gltf --view 150,10: its textures (textured cel mode), framed by
+    its bounds, the key light from the back view asked for (the window did what the CLI
+    did before: cel mode, and the light left at the default camera)."""
+    helmet = DATA / "gltf" / "flighthelmet" / "FlightHelmet.gltf"
+    viewer = Viewer(display, tmp_path, None, (str(helmet), "--view", "150,10"))
+    try:
+        state = viewer.wait(lambda s: s["mesh"] == "FlightHelmet.gltf" and not s["loading"],
+                            timeout=90)
+        settings = state["settings"]
+        assert settings["shading"]["mode"] == "textured"
+        camera = settings["camera"]
+        assert (camera["azimuth"], camera["elevation"]) == (150.0, 10.0)
+        (light,) = settings["lights"]
+        toward_eye = np.array([math.cos(math.radians(10.0)) * math.sin(math.radians(150.0)),
+                               math.sin(math.radians(10.0)),
+                               math.cos(math.radians(10.0)) * math.cos(math.radians(150.0))])
+        assert np.dot(light["vector"], toward_eye) > 0.7
+        viewer.move(60, 300)
+        viewer.key("g")
+        viewer.wait(lambda s: not s["messages"], timeout=15)
+        image = viewer.viewport(viewer.grab()).astype(int)
+        rows, columns = np.nonzero(np.abs(image - GREY).max(axis=2) > 6)
+        fill = max((rows.max() - rows.min() + 1) / image.shape[0],
+                   (columns.max() - columns.min() + 1) / image.shape[1])
+        assert 0.80 <= fill <= 0.97, fill
+    finally:
+        viewer.close()

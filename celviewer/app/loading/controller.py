@@ -1,8 +1,9 @@
 """What happens when a mesh loads: opened (named on the command line, in a session, dropped,
 typed or picked in a dialog), rebuilt at another crease angle, turned for another up axis, or
 reloaded because its files changed; then, when the loader's result arrives, in this order:
-a huge mesh's first picture, the upload, the settings' mesh, the first view and key light,
-the watched files, the recent-files list and the messages.
+a huge mesh's first picture, the upload, the settings' mesh, what a freshly opened file gets
+(its opening look, the first view framed, the key light: ``celviewer.opening``), the watched
+files, the recent-files list and the messages.
 
 The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 :meth:`LoadingController.update` at the start of every frame, which takes in what arrived.
@@ -21,6 +22,7 @@ from celviewer.app.loading.loader import LoadJob, LoadResult, opened_summary
 from celviewer.app.redraw import SPINNER_SECONDS
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
+from celviewer.opening import Opening
 from celviewer.options import MeshSettings, UpAxis
 
 if TYPE_CHECKING:
@@ -32,12 +34,17 @@ if TYPE_CHECKING:
     from celviewer.options import Settings
 
 
+#: A newly opened mesh's arrival: (mesh, what is left to it, seen from the first view).
+FirstView = Callable[["RenderMesh", Opening, bool], None]
+
+
 class LoadingController:
-    """``first_view`` puts a newly opened mesh in the first view and key light (the
-    viewport's camera); a reload, a rebuild or a session's mesh keeps the view."""
+    """``first_view`` gives a newly opened mesh what its opening leaves to it (its look, the
+    first view framed, the key light: ``celviewer.opening``); a reload, a rebuild or a
+    session's mesh keeps the view."""
 
     def __init__(self, state: UiState, renderer: Renderer, uploads: MeshUploads,
-                 first_view: Callable[[], None]) -> None:
+                 first_view: FirstView) -> None:
         self.state = state
         self.renderer = renderer
         self.uploads = uploads
@@ -50,8 +57,8 @@ class LoadingController:
         self.loaded_at = 0.0
         self._shown_job: int | None = None
         self._remembered_jobs: set[int] = set()
-        #: Jobs whose mesh gets the first view and key light when it arrives.
-        self._fresh_view_jobs: set[int] = set()
+        #: Jobs whose mesh gets an opening when it arrives, and whether from the first view.
+        self._openings: dict[int, tuple[Opening, bool]] = {}
         #: The up axis the current mesh is turned for, and the one last asked of the loader.
         self._mesh_up: UpAxis = state.settings.mesh.up
         self._requested_up: UpAxis = self._mesh_up
@@ -63,23 +70,29 @@ class LoadingController:
     # --- what asks for a mesh -------------------------------------------------------------------
 
     def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
-                  keep_view: bool = False) -> None:
+                  keep_view: bool = False, opening: Opening | None = None) -> None:
         """Load ``path`` off this thread (the current mesh stays until it is ready, or for
-        good if it fails); unless ``keep_view``, it arrives in the first view and key light."""
+        good if it fails); unless ``keep_view``, it arrives in the first view with the
+        opening a fresh file gets; with ``opening``, it gets that one from the camera as it
+        is (a mesh named on the command line)."""
         up = self._requested_up = self.settings.mesh.up
         job = self.state.loader.open(str(Path(path).expanduser()), texture,
                                      self.settings.mesh.crease_angle, up)
         if remember:
             self._remembered_jobs.add(job.number)
-        if not keep_view:
-            self._fresh_view_jobs.add(job.number)
+        if opening is not None:
+            self._openings[job.number] = (opening, False)
+        elif not keep_view:
+            self._openings[job.number] = (Opening(), True)
 
     def attach_texture(self, texture: str) -> None:
+        """The mesh again with ``texture``: the view stays; the look follows the opening
+        rule (a textured material opens in textured cel mode)."""
         if self.state.mesh is None or not self.settings.mesh.path:
             self.state.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
         self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False,
-                       keep_view=True)
+                       opening=Opening(zoom=None, key_light=False))
 
     def set_crease_angle(self, angle: float) -> None:
         if self.state.mesh is None:
@@ -194,9 +207,9 @@ class LoadingController:
         if job.kind == "up":
             messages.info(f"Turned the model: its {job.up} axis is up", topic="mesh")
             return
-        if job.number in self._fresh_view_jobs:
-            self._fresh_view_jobs.discard(job.number)
-            self.first_view()
+        opening = self._openings.pop(job.number, None)
+        if opening is not None:
+            self.first_view(mesh, *opening)
         settings.mesh.path = str(Path(job.path).resolve())
         settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
         self.state.watch.track(watch.mesh_files(settings.mesh.path, settings.mesh.texture,

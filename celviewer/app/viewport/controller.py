@@ -15,11 +15,12 @@ from imgui_bundle import imgui
 from celviewer.app.viewport.input import BUTTON_NAMES, Viewport, ViewportView
 from celviewer.app.viewport.motion import MotionQuality
 from celviewer.core.render import camera as camera_math
-from celviewer.options import Light
+from celviewer.opening import Opening, apply_opening
 
 if TYPE_CHECKING:
     from celviewer.app.gui.imgui_platform import ImGuiPlatform
     from celviewer.app.state import UiState
+    from celviewer.core.meshdata import RenderMesh
 
 
 def pixel_ratio(wnd: Any) -> float:
@@ -56,12 +57,17 @@ class ViewportController:
     def aspect(self) -> float:
         return self.rect.width / max(self.rect.height, 1.0)
 
-    def first_view(self) -> None:
-        """A newly opened mesh's first view, lit by the key light from that view."""
+    def first_view(self, mesh: RenderMesh, opening: Opening, from_first: bool) -> None:
+        """What ``opening`` leaves to a newly opened ``mesh`` (its look, its framing, the key
+        light from the camera: ``celviewer.opening``), seen from the first view where
+        ``from_first`` (a file opened in the window) or from the camera as it is (the view
+        the command line asked for)."""
         settings = self.state.settings
-        camera_math.reset(settings.camera, self.aspect())
-        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
-        self.state.selected = None
+        if from_first:
+            camera_math.reset(settings.camera, self.aspect())
+        apply_opening(settings, mesh, self.aspect(), opening)
+        if opening.key_light:
+            self.state.selected = None
 
     # --- the pointer ---------------------------------------------------------------------------
 

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from celviewer.core.render.camera import look_at, orbit_direction
+from celviewer.core.render.camera import frame, look_at, orbit_direction
 from celviewer.options import CameraSettings
 
 if TYPE_CHECKING:
@@ -121,6 +121,15 @@ def frame_points(camera: CameraSettings, points: np.ndarray, aspect: float,
         target = eye + forward * distance
     camera.target = (float(target[0]), float(target[1]), float(target[2]))
     camera.distance = float(distance)
+
+
+def frame_mesh(camera: CameraSettings, mesh: RenderMesh | None, aspect: float) -> None:
+    """Frame ``mesh`` from the camera's direction (its projected bounds), or the unit sphere
+    where there is no mesh."""
+    if mesh is None:
+        frame(camera, aspect)
+    else:
+        frame_points(camera, framing_points(mesh), aspect)
 
 
 def _centred(across: np.ndarray, depth: np.ndarray) -> float:
