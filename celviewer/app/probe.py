@@ -26,6 +26,9 @@ if TYPE_CHECKING:
     from celviewer.app.viewport.scene import SceneView
 
 ENVIRONMENT_VARIABLE = "CELVIEWER_TEST_STATE"
+#: With the probe, every window frame that draws the scene takes at least this many more
+#: milliseconds (a slow machine on purpose: the window tests of input under slow frames).
+SLOW_FRAME_VARIABLE = "CELVIEWER_TEST_FRAME_MS"
 
 
 class Observed(Protocol):
@@ -61,6 +64,12 @@ class TestProbe:
         self.gl_errors = 0
         self.last_gl_error: str | None = None
         self.load_gaps = LoadFrameGaps()
+        self.frame_seconds = float(os.environ.get(SLOW_FRAME_VARIABLE) or 0.0) / 1000.0
+
+    def slow_down(self) -> None:
+        """A scene frame's extra time (``CELVIEWER_TEST_FRAME_MS``)."""
+        if self.frame_seconds > 0.0:
+            time.sleep(self.frame_seconds)
 
     @classmethod
     def from_environment(cls) -> TestProbe | None:

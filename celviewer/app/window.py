@@ -68,6 +68,8 @@ if TYPE_CHECKING:
 DIALOG_POLL_SECONDS = 0.1
 #: A typed field's cursor blinks: frames at this interval while one has the keyboard.
 TEXT_CURSOR_SECONDS = 0.5
+#: At most this many GUI-only frames before a full frame (a backlog is a few events long).
+MAX_GUI_FRAMES = 64
 
 
 class ViewerApp(moderngl_window.WindowConfig):
@@ -180,20 +182,19 @@ class ViewerApp(moderngl_window.WindowConfig):
         """No widget and no viewport drag holds an edit (undo steps, autosaves, full frames)."""
         return not imgui.is_any_item_active() and not self.viewport.dragging
 
-    def render_frame(self, delta_time: float) -> None:
+    def render_frame(self, delta_time: float = 0.0) -> None:
+        """One frame; ``delta_time`` is unused: ImGui's clock follows its input's arrival
+        (``gui.input_queue``)."""
         self.loading.update()
         self._update_title()
-        self.platform.new_frame(delta_time)
-        imgui.new_frame()
-        self.viewport.rect = draw_panels(self.state, self.actions)
-        answer = self.dialogs.poll()  # inside the frame: the in-window browser draws here
-        if answer is not None:
-            files.answer_dialog(self.state, self, *answer)
+        self._drain_input()
+        self._begin_gui()
         # A screenshot's frame is always a full one (it may include this frame's pixels).
         self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
                         outlines=not self.loading.previewing)
-        draw_overlays(self.state, self.viewport.rect)
-        draw_compare_labels(self.state, self.viewport.rect)
+        if self.probe is not None:
+            self.probe.slow_down()
+        self._end_gui()
         imgui.render()
         screen = self.wnd.fbo
         screen.use()
@@ -207,6 +208,33 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.autosave.update(settled)
         if self.probe is not None:
             self.probe.frame_drawn(self)
+
+    def _begin_gui(self) -> None:
+        """The panels and the in-window browser, on the next batch of input."""
+        self.platform.new_frame(self.state.frame_ms / 1000.0)
+        imgui.new_frame()
+        self.viewport.rect = draw_panels(self.state, self.actions)
+        answer = self.dialogs.poll()  # inside the frame: the in-window browser draws here
+        if answer is not None:
+            files.answer_dialog(self.state, self, *answer)
+
+    def _end_gui(self) -> None:
+        """What ImGui draws over the scene."""
+        draw_overlays(self.state, self.viewport.rect)
+        draw_compare_labels(self.state, self.viewport.rect)
+
+    def _drain_input(self) -> None:
+        """GUI-only frames (no scene: a few ms) until one frame's worth of input is left,
+        so input queued during a slow frame is all seen, in order, by the frame drawn."""
+        for _ in range(MAX_GUI_FRAMES):
+            if not self.platform.backlog:
+                return
+            self._begin_gui()
+            self._end_gui()
+            imgui.end_frame()
+            settled = self._settled()
+            self.editing.record(settled)
+            self.autosave.update(settled)
 
     def _update_title(self) -> None:
         name = self.state.mesh.name if self.state.mesh is not None else "no mesh"

@@ -48,7 +48,7 @@ class Viewer:
     """One running viewer process and the tools to drive and watch it."""
 
     def __init__(self, display: str, folder: Path, session: dict[str, Any] | None,
-                 args: tuple[str, ...] = ()) -> None:
+                 args: tuple[str, ...] = (), env: dict[str, str] | None = None) -> None:
         """``session`` None: no session, ``args`` name the mesh as a user types it."""
         self.display = display
         self.folder = folder
@@ -70,7 +70,7 @@ class Viewer:
                "HOME": str(self.home),
                "CELVIEWER_TEST_STATE": str(self.state_path), "PATH": str(no_tools),
                "CELVIEWER_WINDOW_SIZE": f"{WINDOW_SIZE[0]}x{WINDOW_SIZE[1]}",
-               "PYTHONPATH": str(REPO)}
+               "PYTHONPATH": str(REPO), **(env or {})}
         self.log = open(folder / "viewer.log", "w")  # noqa: SIM115 - closed in close()
         self.process = subprocess.Popen(
             [sys.executable, "-m", "celviewer", *session_args, *args],

@@ -3,7 +3,8 @@
 moderngl-window's ``ModernglWindowMixin`` maps only a dozen keys and sets
 mouse buttons through the deprecated ``io.mouse_down``; text fields then miss
 Ctrl+A/C/V/Z and modifiers. This maps every key ImGui knows, through the input
-queue API (``add_key_event``, ``add_mouse_*_event``).
+queue API (``add_key_event``, ``add_mouse_*_event``), by way of the window's own
+timestamped queue (``input_queue``: nothing is lost when frames are slow).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from moderngl_window.context.base import BaseWindow
 # checking off) before anything imports pyglet.window.
 from moderngl_window.context.pyglet.keys import key as pyglet_keys
 
+from celviewer.app.gui.input_queue import InputQueue
 from celviewer.app.gui.theme import apply_theme
 
 Key = imgui.Key
@@ -69,6 +71,9 @@ def _key_table() -> dict[int, imgui.Key]:
     return table
 
 
+#: ImGui's double-click time (its default), for the user's two presses.
+DOUBLE_CLICK_SECONDS = 0.3
+
 #: moderngl-window's mouse buttons (1 left, 2 right, 3 middle) to ImGui's (0, 1, 2).
 _MOUSE_BUTTONS = {1: 0, 2: 1, 3: 2}
 
@@ -79,44 +84,53 @@ class ImGuiPlatform:
     def __init__(self, window: BaseWindow) -> None:
         self.window = window
         self._keys = _key_table()
-        imgui.get_io().set_ini_filename("")  # the panels are laid out by code; write no imgui.ini
-
-    def new_frame(self, delta_time: float) -> None:
+        self.queue = InputQueue()
         io = imgui.get_io()
+        io.set_ini_filename("")  # the panels are laid out by code; write no imgui.ini
+        io.config_input_trickle_event_queue = False  # the queue trickles, on real time
+
+    @property
+    def backlog(self) -> bool:
+        """More input is queued than the next frame takes (``ViewerApp`` drains it)."""
+        return self.queue.backlog
+
+    def new_frame(self, frame_seconds: float = 0.0) -> None:
+        """The window's size and the next batch of input, ImGui's clock at its arrival.
+        Input is stamped when pyglet delivers it, up to a frame (``frame_seconds``, the
+        last one's length) after the user acted: a double-click's presses may be stamped
+        that much further apart, so ImGui's double-click time is that much longer."""
+        io = imgui.get_io()
+        io.mouse_double_click_time = DOUBLE_CLICK_SECONDS + min(frame_seconds, 1.0)
+        # ImGui's "a single click, not the first of two" comes after that, as by default
+        io.mouse_single_click_delay = io.mouse_double_click_time + 0.2
         width, height = self.window.size
         buffer_width, buffer_height = self.window.buffer_size
         io.display_size = imgui.ImVec2(float(width), float(height))
         if width > 0 and height > 0:
             io.display_framebuffer_scale = imgui.ImVec2(buffer_width / width,
                                                         buffer_height / height)
-        io.delta_time = max(delta_time, 1e-4)
+        io.delta_time = self.queue.feed(io)
 
     def key(self, symbol: int, pressed: bool) -> None:
-        io = imgui.get_io()
         key = self._keys.get(symbol)
-        if key is None:
-            return
-        io.add_key_event(key, pressed)
-        modifier = _MODIFIER_KEYS.get(key)
-        if modifier is not None:
-            io.add_key_event(modifier, pressed)
+        if key is not None:
+            self.queue.put("key", key, pressed, _MODIFIER_KEYS.get(key))
 
     def text(self, text: str) -> None:
-        io = imgui.get_io()
         for char in text:
             if char.isprintable():
-                io.add_input_character(ord(char))
+                self.queue.put("text", ord(char))
 
     def mouse_position(self, x: float, y: float) -> None:
-        imgui.get_io().add_mouse_pos_event(float(x), float(y))
+        self.queue.put("position", float(x), float(y))
 
     def mouse_button(self, button: int, pressed: bool) -> None:
         imgui_button = _MOUSE_BUTTONS.get(button)
         if imgui_button is not None:
-            imgui.get_io().add_mouse_button_event(imgui_button, pressed)
+            self.queue.put("button", imgui_button, pressed)
 
     def mouse_wheel(self, x_offset: float, y_offset: float) -> None:
-        imgui.get_io().add_mouse_wheel_event(float(x_offset), float(y_offset))
+        self.queue.put("wheel", float(x_offset), float(y_offset))
 
     @property
     def wants_mouse(self) -> bool:
