@@ -17,6 +17,8 @@ from celviewer.app.state import PathFields
 from celviewer.core.io import load_mesh
 from celviewer.options import MaterialLook, Settings, material_options, to_dict
 
+from paths import DATA
+
 
 class Messages:
     def __init__(self) -> None:
@@ -129,3 +131,20 @@ def test_thumbnails_are_registered_and_freed(two_materials) -> None:
         assert images == {} and ctx.error == "GL_NO_ERROR"
     finally:
         ctx.release()
+
+
+def test_the_scene_tab_names_each_materials_texture_file(frame) -> None:
+    """Flight Helmet's six materials and their five external PNGs: each material with its
+    own file (one line "HoseMat (embedded in FlightHelmet.gltf)" before: trimesh keeps no
+    file name); an attached texture is every material's, one line."""
+    helmet = load_mesh(DATA / "gltf" / "flighthelmet" / "FlightHelmet.gltf")
+    state = _state(helmet)
+    textures = dict(materials_panel.mesh_textures(state, helmet))
+    assert textures["HoseMat"] == textures["RubberWoodMat"] == \
+        "FlightHelmet_Materials_RubberWoodMat_BaseColor.png"
+    assert textures["LensesMat"] == "FlightHelmet_Materials_LensesMat_BaseColor.png"
+    assert len(textures) == 6 and len(set(textures.values())) == 5
+    materials_panel.draw_texture_list(state, helmet)
+    state.settings.mesh.texture = "/art/skin.png"
+    assert materials_panel.mesh_textures(state, helmet) == [("", "skin.png")]
+    materials_panel.draw_texture_list(state, helmet)

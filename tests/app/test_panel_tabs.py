@@ -18,13 +18,15 @@ from celviewer.app.state import UiState
 from celviewer.core.io import load_mesh
 from celviewer.look import LOOK_PRESETS
 
-from paths import REPO
+from paths import DATA, REPO
 
 TABS = ["Ramp", "Shading", "Lights", "Scene", "Output"]
 #: The default scene's mesh: what a new user sees in the panel first.
 DEFAULT_MESH = REPO / "assets" / "spot.obj"
 #: Two materials: the Materials section at more than its smallest.
 ROBOT = REPO / "assets" / "robot.glb"
+#: Six materials: the Scene tab scrolls.
+HELMET = DATA / "gltf" / "flighthelmet" / "FlightHelmet.gltf"
 
 
 def _state(tmp_path: Path, mesh: Path | None = None) -> tuple[UiState, Actions]:
@@ -179,3 +181,29 @@ def test_the_headless_frames_are_the_window_default_size(window_frames) -> None:
     size: list[float] = []
     window_frames(lambda: size.extend(imgui.get_io().display_size))
     assert size == [float(v) for v in found.groups()]
+
+
+def test_no_row_of_any_section_runs_past_the_panel(window_frames, tmp_path) -> None:
+    """Every section opened in turn at the default window and panel sizes, with Flight
+    Helmet's six materials (the Scene tab scrolls: the scrollbar takes room) and the rows an
+    option shows only when on: no row runs under the scrollbar or past the edge (the
+    label "moving frame goal" did, by 10 px; the materials' texture files' names did)."""
+    state, actions = _state(tmp_path, HELMET)
+    state.settings.view.msaa = 4
+    state.settings.view.adaptive = True
+    past_edge: dict[str, float] = {}
+
+    def draw(name: str) -> None:
+        panels.draw_panels(state, actions)
+        imgui.begin("celviewer##panel")
+        window = imgui.internal.get_current_window()
+        right = window.pos.x + imgui.get_style().window_padding.x + window.content_size.x
+        past_edge[name] = right - window.inner_clip_rect.max.x
+        imgui.end()
+
+    for _, sections in panels.panel_tabs():
+        for name, _, _ in sections:
+            state.open_section = name
+            for _ in range(4):
+                window_frames(lambda n=name: draw(n))
+    assert {name: round(px, 1) for name, px in past_edge.items() if px > 0} == {}

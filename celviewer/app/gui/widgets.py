@@ -88,6 +88,19 @@ def tooltip(text: str) -> None:
 # 0.8999999761581421 in the settings (and into a spurious undo step).
 
 
+def elided(text: str, width: float) -> str:
+    """``text`` cut in the middle ("FlightHel...Color.png") to fit ``width`` pixels."""
+    if imgui.calc_text_size(text).x <= width:
+        return text
+    keep = len(text)
+    while keep > 2:
+        keep -= 1
+        head, tail = text[:(keep + 1) // 2], text[len(text) - keep // 2:]
+        if imgui.calc_text_size(f"{head}...{tail}").x <= width:
+            return f"{head}...{tail}"
+    return "..."
+
+
 def tidy(value: float) -> float:
     """A float as a person would type it (six significant digits)."""
     return float(f"{value:.6g}")

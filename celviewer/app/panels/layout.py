@@ -31,7 +31,7 @@ from celviewer.app.panels.look import (
     draw_look_section,
     draw_shade_colour,
 )
-from celviewer.app.panels.materials import draw_materials_section
+from celviewer.app.panels.materials import draw_materials_section, draw_texture_list
 from celviewer.app.panels.option_widgets import (
     apply_gui_value,
     checkbox_option,
@@ -57,6 +57,8 @@ from celviewer.options import MAX_LIGHTS, spec
 # Pixels at 100 % display scale.
 PANEL_MIN_WIDTH = 300.0
 PANEL_DEFAULT_WIDTH = 360.0
+#: The share of a panel row a widget takes; its label has the rest.
+WIDGET_SHARE = 0.64
 ERROR_COLOUR = (0.62, 0.1, 0.1, 0.94)
 INFO_COLOUR = (0.1, 0.1, 0.12, 0.88)
 _FIXED = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_collapse
@@ -142,7 +144,11 @@ def _draw_side_panel(state: UiState, actions: Actions, top: float, width: float,
                                            (max(width * 0.7, minimum), panel_height))
     flags = _FIXED | imgui.WindowFlags_.no_title_bar
     if imgui.begin("celviewer##panel", None, flags)[0]:
+        # widgets take a share of the room left of a scrollbar, not of the panel (ImGui's
+        # default), so a scrolling tab's labels stay whole
+        imgui.push_item_width(imgui.get_content_region_avail().x * WIDGET_SHARE)
         _draw_tabs(state, actions)
+        imgui.pop_item_width()
     state.panel_width = imgui.get_window_width()
     imgui.end()
     return state.panel_width
@@ -213,9 +219,8 @@ def _draw_file_section(state: UiState, actions: Actions) -> None:
         imgui.text_disabled("No mesh. Drop a file on the window or open one above.")
         return
     uvs = "with UVs" if mesh.uvs is not None else "no UVs"
-    texture = state.settings.mesh.texture or mesh.source.texture_name
     imgui.text(f"{mesh.name}: {mesh.triangle_count:,} triangles, {uvs}")
-    imgui.text_disabled(f"texture: {Path(texture).name if texture else 'none'}")
+    draw_texture_list(state, mesh)
     if mesh.uvs is not None:
         clicked_action = fields.texture.draw(("Attach",), browse)
         if clicked_action == "Attach":

@@ -11,12 +11,13 @@ value is checked by the option's own declaration.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.app.gui.widgets import last_rect, tooltip
+from celviewer.app.gui.widgets import elided, last_rect, tooltip
 from celviewer.app.panels.option_widgets import MaterialEdit, declared_option
 from celviewer.core.meshdata import Material
 from celviewer.options import material_options, section_label, split_name
@@ -26,6 +27,7 @@ if TYPE_CHECKING:
 
     from celviewer.app.actions import Actions
     from celviewer.app.state import UiState
+    from celviewer.core.meshdata import RenderMesh
 
 THUMBNAIL = 40.0  # pixels at 100 % scale
 _GLOBAL = "(global ramp)"
@@ -200,3 +202,30 @@ def _ramp_row(state: UiState, edit: MaterialEdit) -> None:
     if own and edit.value("ramp.stops"):
         _refused(state, declared_option(edit, "ramp.interpolation", "interpolation##ramp"))
 
+
+def mesh_textures(state: UiState, mesh: RenderMesh) -> list[tuple[str, str]]:
+    """(material, texture file) of each textured material, in the file's order; an attached
+    texture is every material's."""
+    attached = state.settings.mesh.texture
+    if attached:
+        return [("", Path(attached).name)]
+    named = [(material.name, Path(material.texture_name).name)
+             for material in mesh.source.materials if material.texture_name]
+    if not named and mesh.source.texture_name:
+        return [("", Path(mesh.source.texture_name).name)]
+    return named
+
+
+def draw_texture_list(state: UiState, mesh: RenderMesh) -> None:
+    """The Scene tab's line of the mesh's texture, or a line for each textured material
+    where they differ."""
+    textures = mesh_textures(state, mesh)
+    if len({texture for _, texture in textures}) <= 1:
+        imgui.text_disabled(f"texture: {textures[0][1] if textures else 'none'}")
+        return
+    imgui.text_disabled(f"textures ({len(textures)} materials):")
+    indent = imgui.get_style().indent_spacing
+    for material, texture in textures:
+        imgui.bullet_text(elided(f"{material}: {texture}",
+                                 imgui.get_content_region_avail().x - indent))
+        tooltip(f"{texture}: material {material}'s base colour texture")

@@ -62,8 +62,9 @@ def _read_gltf(path: Path) -> Loaded:
 
 
 def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -> Loaded:
-    """Give each material what trimesh does not keep: its sampler and exact base colour;
-    warn of a texture placed by a uv set its mesh does not have (``select_uv_sets``)."""
+    """Give each material what trimesh does not keep: its sampler, exact base colour and
+    texture file's name; warn of a texture placed by a uv set its mesh does not have
+    (``select_uv_sets``)."""
     fields = gltf_material_fields(path)
     for part in loaded.parts:
         material = part.material
@@ -73,6 +74,8 @@ def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -
         material.color = found.get("color", material.color)
         material.wrap = found.get("wrap", material.wrap)
         material.filter = found.get("filter", material.filter)
+        if material.texture_name and found.get("texture_name"):  # an image trimesh read
+            material.texture_name = part.image_name = found["texture_name"]
     for name, number in missing:
         loaded.warnings.append(f"{path.name}: material {name} places its texture by texture "
                                f"coordinates {number} (TEXCOORD_{number}), which its mesh does "

@@ -13,6 +13,7 @@ import io
 import json
 from pathlib import Path
 from typing import Any
+from urllib.parse import unquote
 
 import numpy as np
 
@@ -148,9 +149,22 @@ def gltf_texture_materials(path: Path) -> dict[str, list[str]]:
     return found
 
 
+def _image_name(document: dict[str, Any], texture: dict[str, Any]) -> str | None:
+    """A texture's image file's name (trimesh's reading names an embedded one)."""
+    source = texture.get("source")
+    images = document.get("images", [])
+    if not isinstance(source, int) or not 0 <= source < len(images):
+        return None
+    uri = images[source].get("uri")
+    if isinstance(uri, str) and not uri.startswith("data:"):
+        return Path(unquote(uri)).name
+    return None
+
+
 def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
     """Material name -> what trimesh drops or rounds: ``color`` (baseColorFactor, which
-    trimesh keeps in 8 bits), and the base-colour texture's ``wrap`` and ``filter`` (its
+    trimesh keeps in 8 bits), and the base-colour texture's ``texture_name`` (its image
+    file's name, which trimesh loses), ``wrap`` and ``filter`` (its
     ``texCoord``: ``gltf_document.select_uv_sets``); empty when the document cannot be read
     (trimesh has said why)."""
     document = _gltf_document(path)
@@ -167,6 +181,7 @@ def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
                 fields["color"] = tuple(float(np.clip(c, 0.0, 1.0)) for c in factor)
             info = pbr.get("baseColorTexture")
             if isinstance(info, dict) and "index" in info:
+                fields["texture_name"] = _image_name(document, textures[info["index"]])
                 sampler_index = textures[info["index"]].get("sampler")
                 sampler = samplers[sampler_index] if sampler_index is not None else {}
                 fields["wrap"] = (_WRAP.get(sampler.get("wrapS", 10497), "repeat"),
