@@ -120,6 +120,7 @@ class TestProbe:
             "cancel_load": list(state.cancel_load_rect) if state.loader.busy else None,
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
             "shown_tab": state.shown_tab,
+            "picked_material": state.picked_material,
             "path_fields": {name: {"text": field.text,
                                    "rects": {part: list(rect)
                                              for part, rect in field.rects.items()}}

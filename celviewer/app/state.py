@@ -101,6 +101,12 @@ class UiState:
     material_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/panels/materials.py).
     thumbnails: ThumbnailSource | None = None
+    #: The material last found by Alt+click (``viewport.controller``), and until when
+    #: (``time.monotonic``) the Materials panel highlights it; ``picked_shown``: the panel
+    #: has scrolled to it and opened its look.
+    picked_material: str | None = None
+    picked_until: float = 0.0
+    picked_shown: bool = True
 
     def __post_init__(self) -> None:
         self.fields.screenshot_folder.text = self.settings.export.folder

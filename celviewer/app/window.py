@@ -171,7 +171,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.loading.request_frames(self.redraw)
         if self.dialogs.busy:
             self.redraw.request(DIALOG_POLL_SECONDS)
-        for delay in (self.messages.next_change(), self.viewport.motion.restore_in()):
+        for delay in (self.messages.next_change(), self.viewport.motion.restore_in(),
+                      self.viewport.highlight_in()):
             if delay is not None:
                 self.redraw.request(delay)
         if self.platform.wants_text:

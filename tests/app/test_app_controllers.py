@@ -230,3 +230,32 @@ def test_a_screenshot_folder_picked_in_a_dialog_is_shown_in_its_field(tmp_path):
     files.answer_dialog(state, FakeCommands(), "screenshot_folder", str(tmp_path / "shots"))
     assert state.settings.export.folder == str(tmp_path / "shots")
     assert state.fields.screenshot_folder.text == str(tmp_path / "shots")
+
+
+def test_alt_click_finds_the_material_under_the_pointer(tmp_path):
+    """The material drawn where the pointer is (each quad's centre as the camera sees it),
+    shown in the Materials section; nothing there: one sentence, nothing picked."""
+    from materialfixtures import Quad, solid, write_glb
+
+    state = make_state(tmp_path)
+    window: Any = type("Window", (), {"size": (900, 600), "buffer_size": (900, 600),
+                                      "modifiers": type("Mods", (), {"alt": True})()})()
+    platform: Any = type("Platform", (), {"wants_mouse": False})()
+    viewport = ViewportController(state, window, platform)
+    state.mesh = load_mesh(write_glb(tmp_path / "two.glb", [
+        Quad((-0.6, 0, 0), texture=solid((255, 0, 0, 255)), name="skin"),
+        Quad((0.6, 0, 0), texture=solid((0, 0, 255, 255)), name="lace")]))
+    state.settings.camera.azimuth, state.settings.camera.elevation = 20.0, 10.0
+    positions, faces = state.mesh.positions, state.mesh.faces
+    for material, first, count in state.mesh.source.spans():
+        centre = positions[faces[first:first + count].ravel()].mean(axis=0)
+        (pixel,), _ = viewport.view().project(centre[None, :])
+        viewport.press(float(pixel[0]), float(pixel[1]), 1)  # Alt+left click
+        assert state.picked_material == material.name
+        assert state.open_section == "Materials" and not state.picked_shown
+        assert viewport.highlight_in() is not None
+        assert not viewport.dragging  # no orbit began
+    state.picked_material = None
+    assert viewport.pick_material(5.0, 5.0) is None  # the corner: background
+    assert state.picked_material is None
+    assert state.messages.visible()[-1].text == "No material there: Alt+click on the model"

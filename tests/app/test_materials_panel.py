@@ -148,3 +148,16 @@ def test_the_scene_tab_names_each_materials_texture_file(frame) -> None:
     state.settings.mesh.texture = "/art/skin.png"
     assert materials_panel.mesh_textures(state, helmet) == [("", "skin.png")]
     materials_panel.draw_texture_list(state, helmet)
+
+
+def test_a_picked_material_is_scrolled_to_with_its_look_open(frame, two_materials) -> None:
+    """Alt+click's material (``picked_material``): its look opens (its widgets are drawn),
+    the other's stays shut."""
+    import time
+
+    state = _state(two_materials)
+    state.picked_material, state.picked_shown = "lace", False
+    state.picked_until = time.monotonic() + 1.0
+    materials_panel.draw_materials_section(state, None)
+    assert state.picked_shown
+    assert {key.split("/")[0] for key in state.material_rects} == {"lace"}

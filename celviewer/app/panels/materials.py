@@ -11,6 +11,7 @@ value is checked by the option's own declaration.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -90,6 +91,17 @@ def draw_materials_section(state: UiState, actions: Actions) -> None:
 
 
 def _material_row(state: UiState, mesh: object, material: Material) -> None:
+    picked = getattr(state, "picked_material", None) == material.name
+    if picked and time.monotonic() < state.picked_until:
+        low = imgui.get_cursor_screen_pos()
+        width = imgui.get_content_region_avail().x
+        imgui.get_window_draw_list().add_rect_filled(
+            low, (low.x + width, low.y + THUMBNAIL),
+            imgui.get_color_u32(imgui.ImVec4(1.0, 0.75, 0.1, 0.35)), 3.0)
+    found = picked and not state.picked_shown  # Alt+click found it: scroll, open its look
+    if found:
+        imgui.set_scroll_here_y(0.2)
+        state.picked_shown = True
     size = imgui.ImVec2(THUMBNAIL, THUMBNAIL)
     imgui.color_button("##swatch", imgui.ImVec4(*material.color), 0, size)
     tooltip(f"Base colour {tuple(round(c, 3) for c in material.color)}")
@@ -111,6 +123,8 @@ def _material_row(state: UiState, mesh: object, material: Material) -> None:
         details.append(f"{own} setting{'s' if own > 1 else ''} of its own")
     imgui.text_disabled(", ".join(details))
     imgui.end_group()
+    if found:
+        imgui.set_next_item_open(True)
     if imgui.tree_node("Look"):
         draw_material_look(state, material.name)
         imgui.tree_pop()

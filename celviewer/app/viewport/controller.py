@@ -4,16 +4,19 @@ it, and what the pointer does in it.
 The window hands it the pointer's events after ImGui has seen them; a press inside the
 viewport that ImGui does not want starts a drag of :class:`~.input.ViewportInput` (orbit,
 pan, zoom, or a light's gizmo), and the wheel zooms or scales a held light's radius.
+Alt+click finds the material under the pointer and shows it in the Materials panel.
 """
 
 from __future__ import annotations
 
+import time
 from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import imgui
 
 from celviewer.app.viewport.input import BUTTON_NAMES, Viewport, ViewportView
 from celviewer.app.viewport.motion import MotionQuality
+from celviewer.core.geometry.picking import face_material, first_face
 from celviewer.core.render import camera as camera_math
 from celviewer.opening import Opening, apply_opening
 
@@ -21,6 +24,12 @@ if TYPE_CHECKING:
     from celviewer.app.gui.imgui_platform import ImGuiPlatform
     from celviewer.app.state import UiState
     from celviewer.core.meshdata import RenderMesh
+
+
+#: How long the Materials panel highlights a material found by Alt+click.
+PICK_HIGHLIGHT_SECONDS = 1.5
+#: moderngl-window's left button.
+LEFT_BUTTON = 1
 
 
 def pixel_ratio(wnd: Any) -> float:
@@ -86,10 +95,36 @@ class ViewportController:
         if button not in BUTTON_NAMES or self.dragging:
             return
         modifiers = self.wnd.modifiers
+        if button == LEFT_BUTTON and modifiers.alt:
+            self.pick_material(x, y)
+            return
         self._drag_button = button
         self.state.viewport_input.press(self.state.settings, self.view(), self.rect.local(x, y),
                                         BUTTON_NAMES[button], shift=bool(modifiers.shift),
                                         ctrl=bool(modifiers.ctrl), gizmos=self.state.show_gizmos)
+
+    def pick_material(self, x: float, y: float) -> str | None:
+        """The material drawn at window pixel (x, y): selected in the Materials panel (its
+        tab shown, scrolled to, its look opened) and highlighted for a moment."""
+        state, mesh = self.state, self.state.mesh
+        if mesh is None:
+            return None
+        origin, direction = self.view().ray(self.rect.local(x, y))
+        face = first_face(mesh.positions, mesh.faces, origin, direction)
+        if face is None:
+            state.messages.info("No material there: Alt+click on the model", topic="pick")
+            return None
+        name = face_material(mesh.source, face).name
+        state.picked_material, state.picked_shown = name, False
+        state.picked_until = time.monotonic() + PICK_HIGHLIGHT_SECONDS
+        state.show_panel, state.open_section = True, "Materials"
+        state.messages.info(f"Material {name}", topic="pick")
+        return name
+
+    def highlight_in(self) -> float | None:
+        """Seconds until a picked material's highlight ends (a frame is due then)."""
+        left = self.state.picked_until - time.monotonic()
+        return left if left > 0 else None
 
     def drag(self, x: float, y: float) -> None:
         self._pointer = (x, y)

@@ -52,6 +52,7 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("Wheel while dragging a light", "Change its radius"),
     ("Drag the square on a radius", "Change the radius"),
     ("Drag a sun handle on the ball", "Turn a directional light"),
+    ("Alt+click the model", "Find its material in the Materials section"),
     ("Drop a file on the window", "Open a mesh, texture, ramp, session or look"),
 )
 
