@@ -1,8 +1,15 @@
 """One mesh's export: load it once, render every frame of every variant with one renderer,
-write its outputs. Runs in the CLI's process or in a batch worker."""
+write its outputs. Runs in the CLI's process, in a batch worker or in a Dask task.
+
+Finished files go to a ``Sink``: by default each is written atomically where ``-o`` says; a
+Dask worker without a shared filesystem collects the bytes for the client to write instead,
+so every way of running writes the same bytes."""
 
 from __future__ import annotations
 
+import os
+import socket
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from celviewer.core.image import encode_png
 from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
@@ -18,7 +26,6 @@ from celviewer.export.writers import (
     encode_video,
     video_problem,
     write_bytes,
-    write_png,
 )
 from celviewer.options import Settings
 
@@ -30,6 +37,8 @@ if TYPE_CHECKING:
 
 #: Called after each rendered frame with (frames done, frames in all).
 Progress = Callable[[int, int], None]
+#: Takes each finished file of a job: (its path, its encoded bytes).
+Sink = Callable[[Path, bytes], None]
 
 
 @dataclass
@@ -44,6 +53,8 @@ class Job:
     turntable: int | None = None
     fps: float = 24.0
     force: bool = False
+    #: ``--skip-existing``: frames of a sequence that exist are kept, not drawn again.
+    skip_existing: bool = False
 
     @property
     def settings(self) -> Settings:
@@ -69,6 +80,32 @@ class JobResult:
     warnings: list[str] = field(default_factory=list)
     error: str | None = None
     triangles: int = 0
+    #: Outputs that existed and were kept (``--skip-existing``).
+    kept: list[Path] = field(default_factory=list)
+    seconds: float = 0.0
+    #: Where it ran: a Dask worker's address, or host:pid.
+    worker: str = ""
+    #: "timeout" when a Dask task ran past ``--task-timeout``, "skipped" when every output
+    #: existed; otherwise the status follows ``error``.
+    outcome: str = ""
+
+    @property
+    def status(self) -> str:
+        """"ok", "failed", "timeout" or "skipped" (the manifest's word)."""
+        return self.outcome or ("failed" if self.error is not None else "ok")
+
+
+def this_worker() -> str:
+    """How a result names the process that made it when no Dask worker did."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def file_sink(job: Job) -> Sink:
+    """Write each finished file where ``-o`` says, atomically, overwriting only with --force."""
+    def write(path: Path, data: bytes) -> None:
+        write_bytes(path, data, overwrite=job.force)
+
+    return write
 
 
 def check_job(job: Job) -> None:
@@ -97,11 +134,10 @@ def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
             for override in settings.materials if override.name not in names]
 
 
-def run_job(job: Job, ctx: moderngl.Context | None = None,
-            progress: Progress | None = None) -> JobResult:
-    """Render and write ``job``'s outputs. Errors propagate (CelviewerError, OSError)."""
+def prepared_renderer(job: Job, ctx: moderngl.Context) -> tuple[Renderer, JobResult]:
+    """A renderer holding ``job``'s mesh, and the result its frames will fill in (warnings,
+    triangles). Errors propagate (CelviewerError, OSError)."""
     from celviewer.core.geometry.lines import prepare
-    from celviewer.core.render.offscreen import create_context
     from celviewer.core.render.renderer import Renderer
 
     result = JobResult(job.mesh)
@@ -113,16 +149,36 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
         result.warnings.append(f"{mesh.name}: has no texture, so --mode textured draws it "
                                "cel-shaded (name one with --texture FILE).")
     result.triangles = mesh.triangle_count
-    owned_ctx = ctx is None
-    ctx = ctx or create_context()
     renderer = Renderer(ctx)
     try:
         renderer.set_mesh(mesh)
-        result.written = _render_and_write(job, renderer, progress)
-    finally:
+    except BaseException:
         renderer.release()
+        raise
+    return renderer, result
+
+
+def run_job(job: Job, ctx: moderngl.Context | None = None, progress: Progress | None = None,
+            sink: Sink | None = None) -> JobResult:
+    """Render ``job``'s outputs and hand each to ``sink`` (by default, write it). Errors
+    propagate (CelviewerError, OSError)."""
+    from celviewer.core.render.offscreen import create_context
+
+    started = time.perf_counter()
+    owned_ctx = ctx is None
+    ctx = ctx or create_context()
+    try:
+        renderer, result = prepared_renderer(job, ctx)
+        try:
+            result.written = _render_and_write(job, renderer, progress, sink or file_sink(job))
+        finally:
+            renderer.release()
+    finally:
         if owned_ctx:
             ctx.release()
+    result.kept = [path for path in job.outputs() if path not in result.written]
+    result.seconds = time.perf_counter() - started
+    result.worker = this_worker()
     return result
 
 
@@ -141,33 +197,46 @@ def render_view(job: Job, renderer: Renderer, degrees: float | None) -> np.ndarr
     return compose_sheet(cells, [variant.label for variant in job.variants])
 
 
-def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None) -> list[Path]:
+def render_frame(job: Job, renderer: Renderer, frame: int | None) -> np.ndarray:
+    """Frame ``frame`` of the job's turntable (None: the one picture)."""
+    if frame is None:
+        return render_view(job, renderer, None)
+    assert job.turntable is not None
+    return render_view(job, renderer, turntable_angles(job.turntable)[frame])
+
+
+def png_bytes(job: Job, image: np.ndarray) -> bytes:
+    return encode_png(image, keep_alpha=job.settings.view.transparent)
+
+
+def encode_turntable(job: Job, frames: list[np.ndarray]) -> bytes:
+    """The job's animated picture or video of ``frames``."""
+    if job.kind.kind == "video":
+        return encode_video(frames, job.kind.suffix, job.fps)
+    return encode_animated(frames, job.kind.suffix, job.fps,
+                           keep_alpha=job.settings.view.transparent)
+
+
+def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None,
+                      sink: Sink) -> list[Path]:
     outputs = job.outputs()
-    keep_alpha = job.settings.view.transparent
-    overwrite = job.force
     if job.turntable is None:
-        image = render_view(job, renderer, None)
-        write_png(outputs[0], image, overwrite=overwrite, keep_alpha=keep_alpha)
+        sink(outputs[0], png_bytes(job, render_frame(job, renderer, None)))
         if progress:
             progress(1, 1)
         return outputs
-    angles = turntable_angles(job.turntable)
     frames: list[np.ndarray] = []
     written: list[Path] = []
-    for k, degrees in enumerate(angles):
-        image = render_view(job, renderer, degrees)
+    for k in range(job.turntable):
         if job.kind.kind == "frames":  # streamed: a long sequence is never all in memory
-            write_png(outputs[k], image, overwrite=overwrite, keep_alpha=keep_alpha)
-            written.append(outputs[k])
+            if not (job.skip_existing and outputs[k].exists()):
+                sink(outputs[k], png_bytes(job, render_frame(job, renderer, k)))
+                written.append(outputs[k])
         else:
-            frames.append(image)
+            frames.append(render_frame(job, renderer, k))
         if progress:
-            progress(k + 1, len(angles))
-    if job.kind.kind == "animated":
-        data = encode_animated(frames, job.kind.suffix, job.fps, keep_alpha=keep_alpha)
-    elif job.kind.kind == "video":
-        data = encode_video(frames, job.kind.suffix, job.fps)
-    else:
+            progress(k + 1, job.turntable)
+    if job.kind.kind == "frames":
         return written
-    write_bytes(outputs[0], data, overwrite=overwrite)
+    sink(outputs[0], encode_turntable(job, frames))
     return outputs

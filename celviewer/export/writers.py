@@ -13,7 +13,7 @@ from PIL import Image
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes, write_problem
-from celviewer.core.image import ExistsError, WriteError, encode_png
+from celviewer.core.image import ExistsError, WriteError
 
 VIDEO_HINT = "install the video extra: pip install 'celviewer[video]'"
 
@@ -25,10 +25,6 @@ def write_bytes(path: Path, data: bytes, *, overwrite: bool) -> None:
         raise ExistsError(path.name, "already exists; not overwritten") from None
     except OSError as error:  # a folder, a full disk, a size limit: one sentence naming it
         raise WriteError(path.name or str(path), write_problem(error)) from None
-
-
-def write_png(path: Path, rgba: np.ndarray, *, overwrite: bool, keep_alpha: bool) -> None:
-    write_bytes(path, encode_png(rgba, keep_alpha=keep_alpha), overwrite=overwrite)
 
 
 def frame_duration_ms(fps: float) -> int:
