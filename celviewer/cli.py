@@ -24,7 +24,13 @@ from types import UnionType
 from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
-from celviewer.cli_exit import exit_interrupted, run_interruptible, say, write_stdout
+from celviewer.cli_exit import (
+    exit_interrupted,
+    handle_termination,
+    run_interruptible,
+    say,
+    write_stdout,
+)
 from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError, clean_message, format_error
 from celviewer.core.files import write_problem
@@ -562,7 +568,7 @@ def run_render(argv: Sequence[str]) -> int:
         return 0
     with ProgressBar(len(jobs), "meshes", "mesh") as bar:
         results = run_batch(jobs, args.jobs or default_jobs(),
-                            on_done=lambda _result: bar.update(bar.done + 1))
+                            on_done=lambda _k, _result: bar.update(bar.done + 1))
     for result, job in zip(results, jobs, strict=True):
         _report(result, job)
     return EXIT_BAD_INPUT if any(result.error for result in results) else 0
@@ -616,6 +622,7 @@ def _join_signed_values(argv: list[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = _join_signed_values(list(sys.argv[1:] if argv is None else argv))
+    handle_termination()
     if hasattr(signal, "SIGXFSZ") and threading.current_thread() is threading.main_thread():
         # past a file-size limit (ulimit -f) a write then fails with EFBIG, which is reported,
         # instead of the signal killing the process mid-write
@@ -637,8 +644,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CelviewerError as error:
         say(f"celviewer: {error}")
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        return exit_interrupted()
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (cli_exit.Terminated)
+        return exit_interrupted(interrupt)
     except OSError as error:  # anything the checks above did not turn into a sentence
         if error.filename:
             problem = (write_problem(error) if isinstance(error, (IsADirectoryError,

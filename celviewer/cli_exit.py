@@ -1,14 +1,17 @@
-"""How ``celviewer`` leaves: Ctrl-C acted on at once (exit 130, every write stopped, a batch's
-workers ended), and stdout and stderr written where their failure can still be one sentence.
+"""How ``celviewer`` leaves: Ctrl-C and SIGTERM acted on at once (exit 130 and 143, every write
+stopped, a batch's workers ended, temporary files removed), and stdout and stderr written where
+their failure can still be one sentence.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
 import threading
 from collections.abc import Callable
+from types import FrameType
 from typing import Any
 
 from celviewer.core.errors import clean_message
@@ -36,18 +39,51 @@ def run_interruptible(work: Callable[[], int]) -> int:
     return outcome["code"]
 
 
-def exit_interrupted() -> int:
-    """Ctrl-C: stop every write, remove any half-written output, end the worker processes of a
-    batch and stop now, with 130 (128 + SIGINT). The process exits without waiting for a
-    render thread that may be inside a C call."""
+#: 128 + the signal's number, as a shell reports a command the signal ended.
+EXIT_INTERRUPTED = 128 + signal.SIGINT
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised on the main thread as Ctrl-C raises KeyboardInterrupt, so that one way
+    out (``exit_interrupted``) serves both and code that lets Ctrl-C through lets it through."""
+
+
+def _raise_terminated(_signum: int, _frame: FrameType | None) -> None:
+    raise Terminated()
+
+
+def handle_termination() -> None:
+    """From now on SIGTERM (``kill``, ``timeout``, a scheduler cancelling the job) ends the
+    command as Ctrl-C does. Only the main thread can set a handler; called elsewhere (a test
+    running ``main`` on a thread) it changes nothing."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+def _ignore_further_signals() -> None:
+    """A second Ctrl-C (or SIGTERM) while the first is handled must not end the clean-up
+    with a traceback."""
+    if threading.current_thread() is threading.main_thread():
+        for number in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(number, signal.SIG_IGN)
+
+
+def exit_interrupted(interrupt: BaseException | None = None) -> int:
+    """Ctrl-C or SIGTERM (``interrupt`` is ``Terminated``): stop every write, remove any
+    half-written output, end the worker processes of a batch (and cancel a Dask batch's tasks)
+    and stop now, with 130 (128 + SIGINT) or 143 (128 + SIGTERM). The process exits without
+    waiting for a render thread that may be inside a C call."""
+    terminated = isinstance(interrupt, Terminated)
+    _ignore_further_signals()
     stop_writes()
     batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
     if batch is not None:
         batch.stop_workers()
-    say("celviewer: interrupted.")
+    say("celviewer: terminated." if terminated else "celviewer: interrupted.")
     with contextlib.suppress(Exception):
         sys.stdout.flush()
-    os._exit(130)
+    os._exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
 
 
 def say(text: str) -> None:

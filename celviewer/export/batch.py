@@ -5,22 +5,31 @@ tests hold a context), which Mesa does not support. Each worker creates its cont
 and keeps it for every job it is given. Results come back in the order the meshes were
 named, whatever order the workers finish in.
 
-Ctrl-C: the calling process answers it (workers ignore SIGINT, which a terminal sends to the
-whole process group). It shuts the write gate it shares with its workers
-(``core.files.stop_writes``), so from that moment no worker creates or completes a file, then
-kills the workers and waits for them (``stop_workers``) and deletes the temporary files they
-were writing. Workers write their own outputs, rather than sending pictures back for the
-calling process to write: a long frame sequence then streams to disk from the worker instead
-of crossing a pipe, and the shared gate is what makes "nothing written after Ctrl-C" hold.
+Ctrl-C and SIGTERM: the calling process answers them (workers ignore both, which a terminal
+or a job scheduler sends to the whole process group). It shuts the write gate it shares with
+its workers (``core.files.stop_writes``), so from that moment no worker creates or completes a
+file, then kills the workers and waits for them (``stop_workers``) and deletes the temporary
+files they were writing. A calling process killed outright (SIGKILL, a crash) takes its
+workers with it: each asks the kernel for a parent-death signal. Workers write their own
+outputs, rather than sending pictures back for the calling process to write: a long frame
+sequence then streams to disk from the worker instead of crossing a pipe, and the shared gate
+is what makes "nothing written after Ctrl-C" hold.
+
+A Dask batch (``export.dask_batch``) goes through the same way out: ``running_batch``
+registers its output folders and a hook that cancels its tasks, which ``stop_workers`` runs
+before it kills the worker processes of this machine.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import multiprocessing
 import multiprocessing.util
 import os
 import signal
-from collections.abc import Callable, Sequence
+import sys
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -70,23 +79,66 @@ def _guarded(job: Job, ctx: moderngl.Context | None,
 #: The output folders of the batches running in this process: where ``stop_workers`` looks
 #: for the temporary files of the workers it killed.
 _OUTPUT_FOLDERS: set[Path] = set()
+#: What ``stop_workers`` runs first for each batch under way (a Dask batch cancels its tasks).
+_STOP_HOOKS: list[Callable[[], None]] = []
 
 
-def _worker_start(threads: int, gate: WriteGate) -> None:
+@contextlib.contextmanager
+def running_batch(jobs: Sequence[Job],
+                  stop_hook: Callable[[], None] | None = None) -> Iterator[None]:
+    """While a batch runs: where its outputs go and what stops it, for ``stop_workers``. An
+    interrupted batch stays registered, so the clean-up after the interrupt still finds it."""
+    folders = {path.parent for job in jobs for path in job.outputs()}
+    _OUTPUT_FOLDERS.update(folders)
+    if stop_hook is not None:
+        _STOP_HOOKS.append(stop_hook)
+    try:
+        yield
+    finally:
+        if not writes_stopped():
+            _OUTPUT_FOLDERS.difference_update(folders)
+            if stop_hook is not None:
+                _STOP_HOOKS.remove(stop_hook)
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent: int) -> None:
+    """Ask Linux to kill this worker when the process that started it ends, however it ends
+    (SIGKILL, a crash): a worker must never go on writing files for a command that is gone.
+    Elsewhere the worker notices only once it next reads its queue."""
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # it ended before the request was made
+        os._exit(1)
+
+
+def _worker_start(threads: int, gate: WriteGate, parent: int) -> None:
     """llvmpipe starts one rasteriser thread per core in every context: with a worker per
     core they would fight over the cores, so each worker gets its share (unless the user
     chose LP_NUM_THREADS). Read when the driver starts, so set before the first context."""
     os.environ.setdefault("LP_NUM_THREADS", str(threads))
-    # Ctrl+C reaches the whole process group: the calling process answers it (exit 130) and
-    # stops the workers through the gate they share with it and then by killing them.
+    # Ctrl+C reaches the whole process group, and so does SIGTERM from a job scheduler or
+    # `kill -- -PGID`: the calling process answers both (exit 130 or 143) and stops the
+    # workers through the gate they share with it and then by killing them.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    _die_with_parent(parent)
     use_write_gate(gate)
 
 
 def stop_workers(timeout: float = 1.0) -> None:
-    """Ctrl-C, after ``core.files.stop_writes`` has shut the gate the workers pass to write:
-    kill every worker process at once (a render may sit for seconds in the driver), wait up
-    to ``timeout`` seconds for them to end, then delete the temporary files they left."""
+    """Ctrl-C or SIGTERM, after ``core.files.stop_writes`` has shut the gate the workers pass
+    to write: run the stop hooks of the batches under way, kill every worker process at once
+    (a render may sit for seconds in the driver), wait up to ``timeout`` seconds for them to
+    end, then delete the temporary files they left."""
+    for hook in list(_STOP_HOOKS):
+        with contextlib.suppress(Exception):
+            hook()
     workers = multiprocessing.active_children()
     for worker in workers:
         worker.kill()
@@ -94,10 +146,14 @@ def stop_workers(timeout: float = 1.0) -> None:
         worker.join(timeout)
     for folder in list(_OUTPUT_FOLDERS):
         remove_stale_temporaries(folder)
-    # The pool's queues and the gate hold named semaphores, removed at a normal exit by
-    # multiprocessing's finalizers; the interrupted process leaves with os._exit, which skips
-    # them, and the resource tracker would then print a leak warning on the user's terminal.
-    # Run what a normal exit runs first.
+    release_semaphores()
+
+
+def release_semaphores() -> None:
+    """The pool's queues and the gate hold named semaphores, removed at a normal exit by
+    multiprocessing's finalizers; an interrupted process leaves with os._exit, which skips
+    them, and the resource tracker would then print a leak warning on the user's terminal.
+    Run what a normal exit runs (each finalizer runs once: later calls do nothing)."""
     run_finalizers = getattr(multiprocessing.util, "_run_finalizers", None)
     if run_finalizers is not None:
         run_finalizers(0)
@@ -122,8 +178,12 @@ def _worker_run(job: Job) -> JobResult:
     return _guarded(job, _WORKER_CONTEXT)
 
 
+#: Called as each job ends, with its index in the batch and its result.
+OnDone = Callable[[int, JobResult], None]
+
+
 def run_batch(jobs: Sequence[Job], workers: int,
-              on_done: Callable[[JobResult], None] | None = None) -> list[JobResult]:
+              on_done: OnDone | None = None) -> list[JobResult]:
     """Run every job; a failing job is a result with its ``error`` sentence, the others
     still run. ``workers`` <= 1 runs them here, one after the other."""
     workers = max(1, min(workers, len(jobs)))
@@ -133,33 +193,30 @@ def run_batch(jobs: Sequence[Job], workers: int,
         ctx = create_context()
         results = []
         try:
-            for job in jobs:
+            for k, job in enumerate(jobs):
                 _check_interrupted()
                 results.append(_guarded(job, ctx))
                 if on_done:
-                    on_done(results[-1])
+                    on_done(k, results[-1])
         finally:
             ctx.release()
         return results
     context = multiprocessing.get_context("spawn")
-    folders = {path.parent for job in jobs for path in job.outputs()}
-    _OUTPUT_FOLDERS.update(folders)
     gate = shared_write_gate(context)
     previous = use_write_gate(gate)
     try:
-        return _run_in_pool(jobs, workers, context, gate, on_done)
+        with running_batch(jobs):
+            return _run_in_pool(jobs, workers, context, gate, on_done)
     finally:
         use_write_gate(previous)
-        if not writes_stopped():  # interrupted: stop_workers still has to clean these
-            _OUTPUT_FOLDERS.difference_update(folders)
 
 
 def _run_in_pool(jobs: Sequence[Job], workers: int, context: multiprocessing.context.SpawnContext,
-                 gate: WriteGate, on_done: Callable[[JobResult], None] | None) -> list[JobResult]:
+                 gate: WriteGate, on_done: OnDone | None) -> list[JobResult]:
     ordered: list[JobResult | None] = [None] * len(jobs)
     threads = max(1, (os.cpu_count() or 1) // workers)
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_start,
-                             initargs=(threads, gate)) as pool:
+                             initargs=(threads, gate, os.getpid())) as pool:
         futures = {pool.submit(_worker_run, job): k for k, job in enumerate(jobs)}
         try:
             for future in as_completed(futures):
@@ -170,7 +227,7 @@ def _run_in_pool(jobs: Sequence[Job], workers: int, context: multiprocessing.con
                 except Exception as error:  # a worker died (crash, killed): name its mesh
                     ordered[k] = JobResult(jobs[k].mesh, error=error_sentence(jobs[k], error))
                 if on_done:
-                    on_done(ordered[k])  # type: ignore[arg-type]
+                    on_done(k, ordered[k])  # type: ignore[arg-type]
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise

@@ -1,8 +1,9 @@
-"""Ctrl-C in the middle of a several-mesh render: the real ``celviewer render`` is started,
-interrupted once its first output is on disk (so every worker is busy), and must stop within
-a couple of seconds with exit code 130, write no file after the interrupt (workers included:
-the folder is looked at again a few seconds after the exit), leave no temporary file and no
-worker process behind."""
+"""Ctrl-C or SIGTERM in the middle of a several-mesh render (``--jobs``) or of one mesh's
+frame sequence: the real ``celviewer render`` is started, signalled once its
+first output is on disk (so every worker is busy), and must stop within a couple of seconds
+with exit code 130 (SIGINT) or 143 (SIGTERM) and one line, write no file after the signal,
+leave no temporary file and no worker process behind (the folder is looked at again once
+nothing of the render is left). A render killed outright takes its workers with it."""
 
 from __future__ import annotations
 
@@ -24,8 +25,12 @@ from paths import REPO
 #: How long an interrupted render may take to exit; a render of every remaining mesh
 #: takes several times that.
 EXIT_SECONDS = 2.0
-#: How long the folder is watched after the exit for files a stray worker still writes.
-AFTERWARDS_SECONDS = 3.0
+#: How long the processes of an ended render may take to go: the multiprocessing resource
+#: tracker ends on its own once the render has gone. Only a failure waits this long.
+GONE_SECONDS = 20.0
+#: What a signal's exit code and line are.
+OUTCOMES = {signal.SIGINT: (130, "celviewer: interrupted."),
+            signal.SIGTERM: (143, "celviewer: terminated.")}
 #: A file may only appear this long after the signal was sent: the time the signal takes to
 #: reach the process and be handled on a busy machine. A worker left running goes on writing
 #: for seconds, past the exit, which the look a few seconds later catches.
@@ -49,7 +54,7 @@ def meshes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[Path]]:
     """"light": eight small meshes (a turntable of each takes about a second); "heavy": one
     small mesh, whose picture is written first, then five of half a million triangles, each
     seconds of reading and drawing in one go, so both workers are deep in one when the signal
-    comes."""
+    comes; "one": a small mesh alone."""
     folder = tmp_path_factory.mktemp("batch-meshes")
     light, heavy = _grid_obj(60), _grid_obj(500)
     sets: dict[str, list[Path]] = {"light": [], "heavy": []}
@@ -62,6 +67,7 @@ def meshes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[Path]]:
         path = folder / f"heavy{k}.obj"
         path.write_text(heavy)
         sets["heavy"].append(path)
+    sets["one"] = sets["light"][:1]
     return sets
 
 
@@ -96,36 +102,67 @@ def _workers_in_group(group: int) -> list[int]:
     return found
 
 
-# (meshes, what is rendered, --jobs, signal the whole process group as a terminal's Ctrl-C does)
+PICTURES = ["-o", "{stem}.png", "--size", "800x600"]
+FRAMES = ["-o", "{stem}-{frame}.png", "--turntable", "40", "--size", "600x600"]
+
+# (meshes, what is rendered, where it runs, signal the whole process group as a terminal's
+# Ctrl-C or a job scheduler does, which signal)
 CASES = {
-    "pictures, 2 workers": ("heavy", ["-o", "{stem}.png", "--size", "800x600"], 2, False),
-    "turntable frames, 2 workers, terminal": (
-        "light", ["-o", "{stem}-{frame}.png", "--turntable", "40", "--size", "600x600"], 2, True),
+    "pictures, 2 workers": ("heavy", PICTURES, ["--jobs", "2"], False, signal.SIGINT),
+    "pictures, 2 workers, SIGTERM": ("heavy", PICTURES, ["--jobs", "2"], False, signal.SIGTERM),
+    "turntable frames, 2 workers, terminal": ("light", FRAMES, ["--jobs", "2"], True,
+                                              signal.SIGINT),
+    "turntable frames, 2 workers, SIGTERM to the group": ("light", FRAMES, ["--jobs", "2"],
+                                                          True, signal.SIGTERM),
     "turntable animation, 1 worker": (
-        "light", ["-o", "{stem}.gif", "--turntable", "40", "--size", "600x600"], 1, False),
+        "light", ["-o", "{stem}.gif", "--turntable", "40", "--size", "600x600"], ["--jobs", "1"],
+        False, signal.SIGINT),
+    "one mesh's numbered frames, SIGTERM": (
+        "one", ["-o", "{stem}-{frame}.png", "--turntable", "400", "--size", "600x600"], [],
+        False, signal.SIGTERM),
 }
 
 
-@pytest.mark.parametrize("case", list(CASES))
-def test_ctrl_c_mid_batch_stops_every_worker(tmp_path: Path, meshes: dict[str, list[Path]],
-                                             case: str) -> None:
-    which, flags, jobs, whole_group = CASES[case]
-    paths = meshes[which]
-    out = tmp_path / "out"
-    out.mkdir()
+def _start(paths: list[Path], flags: list[str], engine: list[str], out: Path,
+           err_path: Path) -> subprocess.Popen[str]:
     flags = [str(out / flag) if "{stem}" in flag else flag for flag in flags]
     # stderr to a file, not a pipe: a worker that outlives the render would hold a pipe open
     # and a read of it would wait for that worker
-    err_path = tmp_path / "stderr.txt"
     with err_path.open("w") as err_file:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "celviewer", "render", *map(str, paths), *flags,
-             "--jobs", str(jobs)],
+        return subprocess.Popen(
+            [sys.executable, "-m", "celviewer", "render", *map(str, paths), *flags, *engine],
             stdout=subprocess.DEVNULL, stderr=err_file, text=True, cwd=REPO,
             start_new_session=True)
+
+
+def _wait_for_first_output(process: subprocess.Popen[str], out: Path, err_path: Path) -> None:
+    deadline = time.monotonic() + 60
+    while not any(not name.endswith(TEMP_SUFFIX) for name in os.listdir(out)):
+        if process.poll() is not None or time.monotonic() > deadline:
+            pytest.fail(f"no output appeared while the render ran: {err_path.read_text()}")
+        time.sleep(0.01)
+
+
+def _group_gone(group: int) -> bool:
     try:
-        _interrupt_and_check(process, out, err_path, whole_group, len(paths),
-                             "turntable frames" in case)
+        os.killpg(group, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_signal_mid_batch_stops_every_worker(tmp_path: Path, meshes: dict[str, list[Path]],
+                                               case: str) -> None:
+    which, flags, engine, whole_group, number = CASES[case]
+    paths = meshes[which]
+    out = tmp_path / "out"
+    out.mkdir()
+    err_path = tmp_path / "stderr.txt"
+    process = _start(paths, flags, engine, out, err_path)
+    frames = int(flags[flags.index("--turntable") + 1]) if "{frame}" in flags[1] else 1
+    try:
+        _interrupt_and_check(process, out, err_path, whole_group, number, len(paths) * frames)
     finally:  # a worker still running (the failure this test is for) goes with the test
         with contextlib.suppress(ProcessLookupError):
             os.killpg(process.pid, signal.SIGKILL)
@@ -133,36 +170,64 @@ def test_ctrl_c_mid_batch_stops_every_worker(tmp_path: Path, meshes: dict[str, l
 
 
 def _interrupt_and_check(process: subprocess.Popen[str], out: Path, err_path: Path,
-                         whole_group: bool, mesh_count: int, frames: bool) -> None:
-    deadline = time.monotonic() + 60
-    while not any(not name.endswith(TEMP_SUFFIX) for name in os.listdir(out)):
-        if process.poll() is not None or time.monotonic() > deadline:
-            pytest.fail(f"no output appeared while the render ran: {err_path.read_text()}")
-        time.sleep(0.01)
+                         whole_group: bool, number: int, outputs: int) -> None:
+    _wait_for_first_output(process, out, err_path)
     before = _listing(out)
     sent_wall, sent = time.time(), time.monotonic()
     if whole_group:
-        os.killpg(process.pid, signal.SIGINT)
+        os.killpg(process.pid, number)
     else:
-        process.send_signal(signal.SIGINT)
+        process.send_signal(number)
     process.wait(timeout=30)
     took = time.monotonic() - sent
     at_exit = _listing(out)
     workers_left = _workers_in_group(process.pid)
     err = err_path.read_text()
-    assert process.returncode == 130, err
-    assert took < EXIT_SECONDS, f"Ctrl-C took {took:.2f} s to stop the render"
-    assert "Traceback" not in err and err.strip() == "celviewer: interrupted.", err
+    code, line = OUTCOMES[number]
+    assert process.returncode == code, err
+    assert took < EXIT_SECONDS, f"the signal took {took:.2f} s to stop the render"
+    assert "Traceback" not in err and err.strip() == line, err
     assert not workers_left, f"worker processes outlived the render: {workers_left}"
     late = sorted(name for name, when in at_exit.items()
                   if name not in before and when > sent_wall + SIGNAL_SLACK)
-    assert not late, f"written after the interrupt: {late}"
-    time.sleep(AFTERWARDS_SECONDS)
+    assert not late, f"written after the signal: {late}"
+    # once nothing of the render runs, nothing can write any more
+    deadline = time.monotonic() + GONE_SECONDS
+    while not _group_gone(process.pid):
+        assert time.monotonic() < deadline, "processes of the render are still running"
+        time.sleep(0.02)
     afterwards = _listing(out)
     assert sorted(set(afterwards) - set(at_exit)) == [], "written after the render exited"
     temporaries = [name for name in afterwards if name.endswith(TEMP_SUFFIX)]
     assert not temporaries, temporaries
-    with pytest.raises(ProcessLookupError):  # nothing of the render is left, busy or idle
-        os.killpg(process.pid, 0)
-    assert len(afterwards) < mesh_count * (40 if frames else 1), \
+    assert len(afterwards) < outputs, \
         "the whole batch finished: the signal came too late to test anything"
+
+
+#: How soon the workers of a render killed outright must be gone; each is seconds into
+#: drawing a heavy mesh, which it would otherwise finish (and write) first.
+ORPHAN_SECONDS = 1.5
+
+
+@pytest.mark.parametrize("engine", [["--jobs", "2"]], ids=["2 workers"])
+def test_workers_end_with_a_render_killed_outright(tmp_path: Path,
+                                                   meshes: dict[str, list[Path]],
+                                                   engine: list[str]) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    err_path = tmp_path / "stderr.txt"
+    process = _start(meshes["heavy"], PICTURES, engine, out, err_path)
+    try:
+        _wait_for_first_output(process, out, err_path)
+        assert _workers_in_group(process.pid), "no worker processes to watch"
+        process.kill()  # SIGKILL: the render cannot stop anything itself
+        process.wait(timeout=30)
+        killed = time.monotonic()
+        while _workers_in_group(process.pid):
+            assert time.monotonic() - killed < ORPHAN_SECONDS, \
+                f"workers outlived the killed render: {_workers_in_group(process.pid)}"
+            time.sleep(0.01)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
