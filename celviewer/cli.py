@@ -24,6 +24,7 @@ from types import UnionType
 from typing import TYPE_CHECKING, Any, Literal, NoReturn, Union, get_args, get_origin
 
 from celviewer import ASSETS_DIR, __version__
+from celviewer.cli_batch import add_batch_flags, run_jobs
 from celviewer.cli_exit import (
     exit_interrupted,
     handle_termination,
@@ -257,6 +258,7 @@ def build_render_parser() -> argparse.ArgumentParser:
     parser.add_argument("--jobs", type=_checked(_job_count), metavar="N",
                         help="worker processes for several meshes (default: the number of "
                              "cores)")
+    add_batch_flags(parser)
     _add_settings_flags(parser, repeatable=(*_SHEET_FLAGS, "--look"))
     return parser
 
@@ -549,29 +551,10 @@ def _report(result: JobResult, job: Job) -> None:
 
 def run_render(argv: Sequence[str]) -> int:
     """Every output is planned and checked (formats, names, existing files) before the
-    first is written; then one mesh renders here, several in worker processes."""
+    first is written; then one mesh renders here, several in worker processes or on a Dask
+    cluster (``cli_batch``)."""
     args = build_render_parser().parse_args(argv)
-    from celviewer.export.batch import default_jobs, run_batch
-    from celviewer.export.jobs import check_job, run_job
-    from celviewer.export.plan import check_outputs
-    from celviewer.export.progress import ProgressBar
-
-    jobs = _jobs(args)
-    for job in jobs:
-        check_job(job)
-    check_outputs([(job.mesh, path) for job in jobs for path in job.outputs()], args.force)
-    if len(jobs) == 1:  # errors propagate: one sentence and exit code 2, as always
-        job = jobs[0]
-        with ProgressBar(job.turntable or 1, Path(job.mesh).name, "frame") as bar:
-            result = run_job(job, progress=lambda done, _total: bar.update(done))
-        _report(result, job)
-        return 0
-    with ProgressBar(len(jobs), "meshes", "mesh") as bar:
-        results = run_batch(jobs, args.jobs or default_jobs(),
-                            on_done=lambda _k, _result: bar.update(bar.done + 1))
-    for result, job in zip(results, jobs, strict=True):
-        _report(result, job)
-    return EXIT_BAD_INPUT if any(result.error for result in results) else 0
+    return run_jobs(args, _jobs(args), _report)
 
 
 NO_DISPLAY_HINT = ("to export without a window use: celviewer render [MESH] -o out.png")

@@ -7,6 +7,7 @@ import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 from celviewer.core.errors import CelviewerError
 
@@ -15,6 +16,7 @@ FRAME = "{frame}"
 #: Animated pictures through Pillow; videos through imageio (the ``video`` extra).
 ANIMATED = (".gif", ".png", ".webp")
 VIDEO = (".mp4", ".webm")
+T = TypeVar("T")
 FORMATS_TEXT = ".png (or, with --turntable, .gif, .webp, .mp4, .webm or NAME{frame}.png)"
 
 
@@ -71,16 +73,18 @@ def job_outputs(template: str, stem: str, kind: OutputKind, frames: int | None) 
     return [expand(template, stem)]
 
 
-def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool) -> None:
+def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool,
+                  keep_existing: bool = False) -> None:
     """Refuse the whole call, before anything is written, when two meshes would write the
-    same file or (without ``force``) when a file exists. ``outputs``: (mesh, path)."""
+    same file or (without ``force``, or ``keep_existing``: --skip-existing) when a file
+    exists. ``outputs``: (mesh, path)."""
     seen: dict[str, str] = {}
     for mesh, path in outputs:
         key = os.path.normcase(os.path.abspath(path))
         if key in seen:
             raise CelviewerError(f"{seen[key]} and {mesh} would both write {path}.")
         seen[key] = mesh
-    if force:
+    if force or keep_existing:
         return
     for _, path in outputs:
         if path.exists():
@@ -95,3 +99,12 @@ def needs_stem(template: str, meshes: Iterable[str]) -> None:
     if len(list(meshes)) > 1 and STEM not in template:
         raise CelviewerError(f"several meshes need {STEM} in the output, e.g. "
                              f"-o out/{STEM}.png.")
+
+
+def select_shard(items: Sequence[T], shard: tuple[int, int] | None) -> list[T]:
+    """``--shard K/N``: every N-th item from the K-th (from 0), so the N shards of a job array
+    split the batch between them without overlap, in the order the meshes were named."""
+    if shard is None:
+        return list(items)
+    k, n = shard
+    return list(items[k::n])
