@@ -38,5 +38,7 @@ def test_main_export_flags_are_documented():
     for flag in ("--size", "--mode", "--texture", "--ramp", "--outline", "--combine",
                  "--lighting", "--msaa", "--background"):
         assert flag in documented, flag
-    for flag in ("--light", "--view", "--session", "--force", "--band-softness"):
+    for flag in ("--light", "--view", "--session", "--force", "--band-softness", "--jobs",
+                 "--dask", "--dask-return-bytes", "--task-timeout", "--manifest",
+                 "--skip-existing", "--shard"):
         assert f"`{flag}" in README, flag

@@ -1,5 +1,5 @@
-"""Ctrl-C or SIGTERM in the middle of a several-mesh render (``--jobs``) or of one mesh's
-frame sequence: the real ``celviewer render`` is started, signalled once its
+"""Ctrl-C or SIGTERM in the middle of a several-mesh render (``--jobs`` or a local Dask cluster)
+or of one mesh's frame sequence: the real ``celviewer render`` is started, signalled once its
 first output is on disk (so every worker is busy), and must stop within a couple of seconds
 with exit code 130 (SIGINT) or 143 (SIGTERM) and one line, write no file after the signal,
 leave no temporary file and no worker process behind (the folder is looked at again once
@@ -120,6 +120,10 @@ CASES = {
     "one mesh's numbered frames, SIGTERM": (
         "one", ["-o", "{stem}-{frame}.png", "--turntable", "400", "--size", "600x600"], [],
         False, signal.SIGTERM),
+    "local Dask cluster, terminal": ("heavy", PICTURES, ["--dask", "local:2"], True,
+                                     signal.SIGINT),
+    "local Dask cluster, SIGTERM": ("heavy", PICTURES, ["--dask", "local:2"], False,
+                                    signal.SIGTERM),
 }
 
 
@@ -186,7 +190,8 @@ def _interrupt_and_check(process: subprocess.Popen[str], out: Path, err_path: Pa
     code, line = OUTCOMES[number]
     assert process.returncode == code, err
     assert took < EXIT_SECONDS, f"the signal took {took:.2f} s to stop the render"
-    assert "Traceback" not in err and err.strip() == line, err
+    said = [text for text in err.strip().splitlines() if "Dask dashboard" not in text]
+    assert "Traceback" not in err and said == [line], err
     assert not workers_left, f"worker processes outlived the render: {workers_left}"
     late = sorted(name for name, when in at_exit.items()
                   if name not in before and when > sent_wall + SIGNAL_SLACK)
@@ -209,7 +214,8 @@ def _interrupt_and_check(process: subprocess.Popen[str], out: Path, err_path: Pa
 ORPHAN_SECONDS = 1.5
 
 
-@pytest.mark.parametrize("engine", [["--jobs", "2"]], ids=["2 workers"])
+@pytest.mark.parametrize("engine", [["--jobs", "2"], ["--dask", "local:2"]],
+                         ids=["2 workers", "local Dask cluster"])
 def test_workers_end_with_a_render_killed_outright(tmp_path: Path,
                                                    meshes: dict[str, list[Path]],
                                                    engine: list[str]) -> None:

@@ -48,4 +48,7 @@ def test_readme_render_line_runs_from_the_repository_root(line, tmp_path, monkey
     # a {frame} or {stem} pattern writes several files
     written = list(tmp_path.glob(output.replace("{frame}", "*").replace("{stem}", "*")))
     assert written and all(path.is_file() for path in written)
-    assert captured.err == ""  # the examples need no warning
+    # the examples need no warning (a Dask batch names its dashboard's address)
+    said = [line for line in captured.err.splitlines()
+            if not line.startswith("celviewer: the Dask dashboard is at ")]
+    assert said == [], captured.err
