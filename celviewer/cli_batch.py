@@ -154,7 +154,6 @@ def _run(args: argparse.Namespace, jobs: Sequence[Job],
             manifest.record(jobs[k], result)
 
     if args.dask is not None:
-        from celviewer.cli_exit import say
         from celviewer.export.dask_batch import DaskOptions, count_tasks, run_on_dask
 
         options = DaskOptions(args.dask, args.dask_return_bytes, args.task_timeout)
@@ -162,7 +161,7 @@ def _run(args: argparse.Namespace, jobs: Sequence[Job],
         with ProgressBar(tasks, "meshes" if tasks == len(jobs) else "frames",
                          "mesh" if tasks == len(jobs) else "frame") as bar:
             return run_on_dask(jobs, options, on_done=done,
-                               on_step=lambda: bar.update(bar.done + 1), tell=say)
+                               on_step=lambda: bar.update(bar.done + 1), tell=bar.note)
     if len(jobs) == 1:
         return [_run_here(jobs[0], done)]
     from celviewer.export.batch import default_jobs, run_batch

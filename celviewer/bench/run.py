@@ -20,7 +20,7 @@ from typing import Any
 
 import moderngl
 
-from celviewer.bench import antialias, interaction, look_cost, meshes, window_loads
+from celviewer.bench import antialias, batches, interaction, look_cost, meshes, window_loads
 from celviewer.bench.edits import EditCost, measure_edits
 from celviewer.bench.export import ExportCosts, format_export, run_export
 from celviewer.bench.f3d_compare import (
@@ -601,7 +601,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(the window under Xvfb: orbit, idle CPU, AA, first picture),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
-                        "window-loads (the window loading 4M and 10M triangles)")
+                        "window-loads (the window loading 4M and 10M triangles),batches "
+                        "(--jobs 2 against --dask local:2 on 200 small meshes, and the "
+                        "engines' cost per task)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
@@ -626,7 +628,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         ["1280x720"] if args.quick else DEFAULT_RESOLUTIONS.split(","))]
     sections = set(args.only or SECTIONS)
     args.huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads"}
+    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads",
+                          "batches"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -658,7 +661,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "interaction" in sections:
         steps.append(("interaction", lambda: setattr(
             results, "interaction", interaction.run_section(ctx, cache, args, say))))
-    for name, section in (("aa", antialias), ("look", look_cost)):
+    for name, section in (("aa", antialias), ("look", look_cost), ("batches", batches)):
         if name in sections:
             steps.append((name, lambda section=section: results.interaction.extend(
                 section.run_section(ctx, cache, args, say))))

@@ -53,11 +53,17 @@ LOCAL = "local"
 #: How long a scheduler may take to answer before the command gives up on it.
 CONNECT_SECONDS = 15
 #: Dask's settings for a local cluster: a mesh whose task ends its worker process is tried
-#: once more, then reported; and a worker holds one task at a time, so a worker that must
-#: leave (a task past its time) takes no other mesh down with it.
+#: once more, then reported; a worker holds one task at a time, so a worker that must leave
+#: (a task past its time, a crash) takes no other mesh down with it; and no statistical
+#: profiler sampling each worker's threads every 10 ms, nor event-loop health checks every
+#: 20 ms in every process, which a batch of small meshes on a busy machine pays for in CPU
+#: (docs/benchmarks.md).
 LOCAL_CLUSTER_CONFIG = {
     "distributed.scheduler.allowed-failures": 1,
     "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
 }
 
 

@@ -3,8 +3,11 @@ printed when stderr is not a terminal (pipes, logs, CI)."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from typing import Any
+
+from celviewer.core.errors import clean_message
 
 
 class ProgressBar:
@@ -23,6 +26,15 @@ class ProgressBar:
         if self._bar is not None and done > self.done:
             self._bar.update(done - self.done)
         self.done = max(done, self.done)
+
+    def note(self, text: str) -> None:
+        """A line on stderr above the bar (printed through tqdm, so the bar is drawn again
+        below it rather than cut)."""
+        with contextlib.suppress(OSError, ValueError):
+            if self._bar is not None:
+                self._bar.write(clean_message(text), file=sys.stderr)
+            else:
+                print(clean_message(text), file=sys.stderr, flush=True)
 
     def close(self) -> None:
         if self._bar is not None:

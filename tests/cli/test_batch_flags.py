@@ -162,3 +162,27 @@ def test_refused_combinations_write_nothing(capsys, tmp_path, meshes_dir, flags,
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and message in err, err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_note_above_the_progress_bar(monkeypatch):
+    """The dashboard's address is printed above a batch's bar, which goes on below it."""
+    import io
+    import sys
+
+    from celviewer.export.progress import ProgressBar
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    with ProgressBar(4, "meshes", "mesh") as bar:
+        bar.update(1)
+        bar.note("celviewer: the Dask dashboard is at http://127.0.0.1:8787/status")
+        bar.update(4)
+    text = terminal.getvalue()
+    assert text.count("dashboard is at") == 1
+    at = text.index("celviewer: the Dask")
+    assert text[at - 1] in "\r\n", "the line is written into the bar's"
+    assert at < text.rindex("meshes")  # the bar drawn again below it
