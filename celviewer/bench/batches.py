@@ -175,7 +175,7 @@ def report_lines(commands: Timings,
     return lines
 
 
-def run_section(ctx: Any, cache: Any, args: Any, say: Callable[[str], None]) -> list[str]:
+def run_section(say: Callable[[str], None]) -> list[str]:
     """The section as ``bench.run`` calls it; report lines."""
     with tempfile.TemporaryDirectory(prefix="celviewer-bench-batches-") as folder:
         commands = measure_commands(Path(folder), say)

@@ -198,7 +198,7 @@ class _GLThread:
             raise _Overdue()
         if "error" in box:
             raise box["error"]
-        return box["value"]  # type: ignore[no-any-return]
+        return box["value"]
 
     def _serve(self) -> None:
         while True:
