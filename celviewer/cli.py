@@ -32,6 +32,7 @@ from celviewer.cli_exit import (
     say,
     write_stdout,
 )
+from celviewer.cli_values import checked as _checked
 from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError, clean_message, format_error
 from celviewer.core.files import write_problem
@@ -198,22 +199,6 @@ def parse_lines(text: str) -> tuple[str, ...]:
         raise ValueError(f"--lines takes a comma list of {', '.join(LINE_TYPES)} or none, "
                          f"got {text!r}")
     return tuple(name for name in LINE_TYPES if name in names)
-
-
-# The syntax of --view and --light, which only the command line speaks.
-
-
-def _checked(parse: Any) -> Any:
-    """Turn a parser's ValueError into argparse's one-line error."""
-
-    def wrapper(text: str) -> Any:
-        try:
-            return parse(text)
-        except ValueError as error:
-            raise argparse.ArgumentTypeError(str(error)) from None
-
-    wrapper.__name__ = getattr(parse, "__name__", "value")
-    return wrapper
 
 
 def build_viewer_parser() -> argparse.ArgumentParser:

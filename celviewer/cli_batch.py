@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from celviewer.cli_values import checked
 from celviewer.core.errors import CelviewerError, clean_message
 
 if TYPE_CHECKING:
@@ -22,18 +23,6 @@ if TYPE_CHECKING:
 
 EXIT_FAILED = 2
 Report = Callable[["JobResult", "Job"], None]
-
-
-def _argument(parse: Callable[[str], object]) -> Callable[[str], object]:
-    """A parser's ValueError as argparse's one-line error."""
-    def wrapper(text: str) -> object:
-        try:
-            return parse(text)
-        except ValueError as error:
-            raise argparse.ArgumentTypeError(str(error)) from None
-
-    wrapper.__name__ = getattr(parse, "__name__", "value")
-    return wrapper
 
 
 def parse_dask(text: str) -> object:
@@ -68,7 +57,7 @@ def parse_shard(text: str) -> tuple[int, int]:
 
 
 def add_batch_flags(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--dask", type=_argument(parse_dask), metavar="ADDRESS|local:N",
+    parser.add_argument("--dask", type=checked(parse_dask), metavar="ADDRESS|local:N",
                         help="render on a Dask cluster: a scheduler's address (tcp://host:8786) "
                              "or scheduler file, or local:N for N local worker processes; a "
                              "task per mesh (per frame for one mesh's turntable); needs pip "
@@ -77,7 +66,7 @@ def add_batch_flags(parser: argparse.ArgumentParser) -> None:
                         help="with --dask: workers send the finished files back to be written "
                              "here, for a cluster that does not share -o's folder (default: "
                              "workers write them)")
-    parser.add_argument("--task-timeout", type=_argument(parse_timeout), metavar="S",
+    parser.add_argument("--task-timeout", type=checked(parse_timeout), metavar="S",
                         help="with --dask: abandon a mesh (or frame) still drawing after S "
                              "seconds; its worker process is restarted (default: none)")
     parser.add_argument("--manifest", metavar="FILE.jsonl",
@@ -88,7 +77,7 @@ def add_batch_flags(parser: argparse.ArgumentParser) -> None:
                         help="keep the outputs that exist and render only the missing ones, "
                              "to resume an interrupted batch (default: an existing output "
                              "stops the call, see --force)")
-    parser.add_argument("--shard", type=_argument(parse_shard), metavar="K/N",
+    parser.add_argument("--shard", type=checked(parse_shard), metavar="K/N",
                         help="render every N-th mesh from the K-th (from 0), for the N jobs "
                              "of a job array (default: every mesh)")
 

@@ -1,14 +1,28 @@
 """Command-line values that are not a declared option of their own: ``--light`` (a whole
 light, with its colour and intensity) and ``--view``. Each is parsed here for syntax, then
 checked by the declarations in ``celviewer.options``, so a value is refused with the
-sentence a session or the window gives."""
+sentence a session or the window gives. ``checked`` makes any such parser an argparse type."""
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 from typing import Any
 
 from celviewer.options import Light, floats_from_text, light_problem, parse_color
+
+
+def checked(parse: Any) -> Any:
+    """Turn a parser's ValueError into argparse's one-line error."""
+
+    def wrapper(text: str) -> Any:
+        try:
+            return parse(text)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+
+    wrapper.__name__ = getattr(parse, "__name__", "value")
+    return wrapper
 
 
 def parse_view(text: str) -> tuple[float, float]:

@@ -43,8 +43,8 @@ def nothing(value: int) -> int:
     return value
 
 
-def _grid_obj(bumps: float) -> str:
-    n = GRID
+def grid_obj(n: int, bumps: float) -> str:
+    """An OBJ of a bumpy n x n grid; ``bumps`` changes its shape (the tests' meshes too)."""
     grid = np.stack(np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1, n)), -1).reshape(-1, 2)
     heights = np.sin(grid[:, 0] * bumps) * np.cos(grid[:, 1] * 4) * 0.3
     lines = [f"v {x:.4f} {y:.4f} {z:.4f}" for (x, y), z in zip(grid, heights, strict=True)]
@@ -80,7 +80,7 @@ def measure_commands(folder: Path, say: Callable[[str], None]) -> Timings:
     meshes = []
     for k in range(MESHES):
         path = folder / f"mesh{k:03d}.obj"
-        path.write_text(_grid_obj(2.0 + k * 0.05))
+        path.write_text(grid_obj(GRID, 2.0 + k * 0.05))
         meshes.append(path)
     seconds: Timings = {name: [] for name in ENGINES}
     for round_ in range(ROUNDS):

@@ -19,11 +19,11 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 from distributed import Client
 from distributed.diagnostics.plugin import SchedulerPlugin
 
+from celviewer.bench.batches import grid_obj
 from celviewer.cli import main
 from celviewer.core.files import TEMP_SUFFIX
 from celviewer.core.image import ExistsError
@@ -53,19 +53,6 @@ def wait_for(condition: Any, what: str, deadline: float = DEADLINE) -> Any:
         if time.monotonic() > end:
             pytest.fail(f"timed out waiting for {what}")
         time.sleep(0.02)
-
-
-def grid_obj(n: int, bumps: float) -> str:
-    """A bumpy n x n grid; ``bumps`` changes its shape, so every mesh has its own picture."""
-    grid = np.stack(np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1, n)), -1).reshape(-1, 2)
-    heights = np.sin(grid[:, 0] * bumps) * np.cos(grid[:, 1] * 4) * 0.3
-    lines = [f"v {x:.4f} {y:.4f} {z:.4f}" for (x, y), z in zip(grid, heights, strict=True)]
-    index = np.arange(n * n).reshape(n, n) + 1
-    a, b, c, d = index[:-1, :-1], index[:-1, 1:], index[1:, :-1], index[1:, 1:]
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
-                            np.stack([b, d, c], -1).reshape(-1, 3)])
-    lines += [f"f {i} {j} {k}" for i, j, k in faces]
-    return "\n".join(lines) + "\n"
 
 
 @pytest.fixture(scope="module")

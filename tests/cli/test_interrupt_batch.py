@@ -15,9 +15,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
+from celviewer.bench.batches import grid_obj
 from celviewer.core.files import TEMP_SUFFIX
 
 from paths import REPO
@@ -37,18 +37,6 @@ OUTCOMES = {signal.SIGINT: (130, "celviewer: interrupted."),
 SIGNAL_SLACK = 0.3
 
 
-def _grid_obj(n: int) -> str:
-    grid = np.stack(np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1, n)), -1).reshape(-1, 2)
-    heights = np.sin(grid[:, 0] * 5) * np.cos(grid[:, 1] * 4) * 0.3
-    lines = [f"v {x:.4f} {y:.4f} {z:.4f}" for (x, y), z in zip(grid, heights, strict=True)]
-    index = np.arange(n * n).reshape(n, n) + 1
-    a, b, c, d = index[:-1, :-1], index[:-1, 1:], index[1:, :-1], index[1:, 1:]
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
-                            np.stack([b, d, c], -1).reshape(-1, 3)])
-    lines += [f"f {i} {j} {k}" for i, j, k in faces]
-    return "\n".join(lines) + "\n"
-
-
 @pytest.fixture(scope="module")
 def meshes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[Path]]:
     """"light": eight small meshes (a turntable of each takes about a second); "heavy": one
@@ -56,7 +44,7 @@ def meshes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[Path]]:
     seconds of reading and drawing in one go, so both workers are deep in one when the signal
     comes; "one": a small mesh alone."""
     folder = tmp_path_factory.mktemp("batch-meshes")
-    light, heavy = _grid_obj(60), _grid_obj(500)
+    light, heavy = grid_obj(60, 5.0), grid_obj(500, 5.0)
     sets: dict[str, list[Path]] = {"light": [], "heavy": []}
     for k in range(8):
         path = folder / f"light{k}.obj"
