@@ -14,14 +14,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from celviewer.cli_values import checked
+from celviewer.cli_flags import EXIT_BAD_INPUT, checked
 from celviewer.core.errors import CelviewerError, clean_message
 
 if TYPE_CHECKING:
     from celviewer.export.jobs import Job, JobResult
     from celviewer.export.manifest import Manifest
 
-EXIT_FAILED = 2
 Report = Callable[["JobResult", "Job"], None]
 
 
@@ -131,7 +130,7 @@ def run_jobs(args: argparse.Namespace, jobs: Sequence[Job], report: Report) -> i
         print(f"kept the outputs of {len(kept)} meshes (they exist)")
     for result, job in zip(results, todo, strict=True):
         report(result, job)
-    return EXIT_FAILED if any(r.status in ("failed", "timeout") for r in results) else 0
+    return EXIT_BAD_INPUT if any(r.status in ("failed", "timeout") for r in results) else 0
 
 
 def _run(args: argparse.Namespace, jobs: Sequence[Job],

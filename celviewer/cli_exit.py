@@ -77,9 +77,11 @@ def exit_interrupted(interrupt: BaseException | None = None) -> int:
     terminated = isinstance(interrupt, Terminated)
     _ignore_further_signals()
     stop_writes()
-    batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
-    if batch is not None:
-        batch.stop_workers()
+    # loaded only when several meshes run; a Ctrl-C during its import finds no stop_workers
+    # yet, and no worker started either
+    stop_workers = getattr(sys.modules.get("celviewer.export.batch"), "stop_workers", None)
+    if stop_workers is not None:
+        stop_workers()
     say("celviewer: terminated." if terminated else "celviewer: interrupted.")
     with contextlib.suppress(Exception):
         sys.stdout.flush()

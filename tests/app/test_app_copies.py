@@ -1,4 +1,4 @@
-"""The loader's simplified copies for moving frames (app/loader.py, issue 16): above the
+"""The loader's simplified copies for moving frames (app/loading/loader.py, issue 16): above the
 triangle budget a first copy and a coarser one of a third of the budget; between a third of
 the budget and the budget, only the coarser one; below, none."""
 
@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.core.io import load_mesh
 
 from paths import DATA
@@ -57,7 +57,7 @@ def test_the_mesh_and_its_copies_arrive_with_the_default_lines():
     """The boundary lines (on by default) are found on the loading side: the first frame
     does not find them on the GL thread, and the window's derived work has nothing to do,
     so no second full frame follows the load."""
-    from celviewer.app.loader import open_steps
+    from celviewer.app.loading.loader import open_steps
     from celviewer.core.geometry.lines import missing, ready_edges
     from celviewer.options import Settings
 

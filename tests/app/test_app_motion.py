@@ -1,4 +1,4 @@
-"""The window's moving-frame policy (app/motion.py), without a window: MSAA dropped while
+"""The window's moving-frame policy (app/viewport/motion.py), without a window: MSAA dropped while
 moving, and which simplified copy a moving frame draws, from the frame times measured."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 from test_app_redraw import Clock
 
-from celviewer.app.motion import WHEEL_SETTLE_SECONDS, MotionQuality
+from celviewer.app.viewport.motion import WHEEL_SETTLE_SECONDS, MotionQuality
 from celviewer.options import Settings
 
 

@@ -9,45 +9,23 @@ settings directly.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import replace
 
-from celviewer.options import LINE_TYPES, Settings
+from celviewer.options import Settings, material_settings
 
 
 def material_look(settings: Settings, name: str,
                   given: Mapping[str, Settings] | None = None) -> Settings:
     """The look material ``name`` draws with: the caller's resolved settings for it
-    (``given``), else ``settings`` with that material's own values applied.
-
-    Today the own values are ``settings.materials``' ``MaterialOverride``; a material
-    without one draws with ``settings`` itself (no copy). The result is read, never
-    changed: its sections may be the scene's own objects."""
+    (``given``), else ``options.material_settings``: ``settings`` with that material's own
+    values applied. A material without a look of its own draws with ``settings`` itself (no
+    copy). The result is read, never changed: its sections may be the scene's own objects."""
     if given is not None:
         look = given.get(name)
         if look is not None:
             return look
-    override = next((o for o in settings.materials if o.name == name), None)
-    if override is None:
+    if name not in settings.materials:
         return settings
-    shading, ramp, outline, lines = settings.shading, settings.ramp, settings.outline, \
-        settings.lines
-    if override.shade_color is not None:
-        shading = replace(shading, shade_color=override.shade_color)
-    if override.ramp_texels:
-        ramp = replace(ramp, texels=list(override.ramp_texels),
-                       source=override.ramp or ramp.source)
-    if override.outline_color is not None:
-        outline = replace(outline, color=override.outline_color)
-    if override.outline_width is not None:
-        outline = replace(outline, width=float(override.outline_width))
-    if not override.casts_lines:
-        # "casts no lines": no outline and none of the line types beside its faces
-        outline = replace(outline, enabled=False)
-        lines = replace(lines)
-        for kind in LINE_TYPES:
-            setattr(lines, kind, False)
-    return replace(settings, shading=shading, ramp=ramp, outline=outline, lines=lines,
-                   materials=[])
+    return material_settings(settings, name)
 
 
 def outline_drawn(look: Settings) -> bool:
