@@ -1,13 +1,14 @@
 """What a Dask worker runs for a batch: one task per mesh, or per frame of one mesh's turntable.
 
 Imported on the workers (celviewer must be installed there, at the client's version: each task
-checks). An OpenGL context belongs to the thread that made it, so each of the worker's task
-threads hands its renders to a thread of its own that creates one context and keeps it for
-every task (``_GLThread``); a frame task also finds its mesh already loaded there when the
-previous frame was of the same mesh.
+checks). An OpenGL context belongs to the thread that made it, so each thread that draws keeps
+one context for every task it runs (``_Drawing``); a frame task also finds its mesh already
+loaded there when the previous frame was of the same mesh. Dask runs a worker's tasks on the
+same few threads for the worker's life, so a task draws on its own thread.
 
-Dask cannot stop a running task. The task thread therefore waits for the render with
-``--task-timeout``; past it, the task fails with ``TaskTimedOut`` and the worker process leaves
+Dask cannot stop a running task. With ``--task-timeout`` the task thread therefore hands the
+render to a thread that owns the drawing (``_GLThread``) and waits for it with the timeout;
+past it, the task fails with ``TaskTimedOut`` and the worker process leaves
 (``_leave_after_reporting``): it first pauses, so the scheduler sends it nothing more, then
 waits for its report of the failure to be sent, then exits, and its nanny starts a fresh
 worker. A failed task's exception is kept by the scheduler, not by the worker, so it survives
@@ -110,20 +111,23 @@ def render_task(job: Job, frame: int | None, options: TaskOptions) -> TaskOutput
         return TaskOutput(JobResult(job.mesh, worker=address, error=(
             f"the Dask worker {address} runs celviewer {__version__}, this command "
             f"{options.version}; install the same version on every worker.")))
-    gl = _gl_thread()
-    try:
-        output = gl.run(lambda: _render(gl, job, frame, options), options.timeout)
-    except _Overdue:
-        if worker is not None:
-            from distributed.worker import thread_state
+    if options.timeout is None:  # drawn here: no hand-off to another thread and back
+        output = _render(_drawing(), job, frame, options)
+    else:
+        gl = _gl_thread()
+        try:
+            output = gl.run(lambda: _render(gl.drawing, job, frame, options), options.timeout)
+        except _Overdue:
+            if worker is not None:
+                from distributed.worker import thread_state
 
-            _leave_after_reporting(worker, getattr(thread_state, "key", None))
-        raise TaskTimedOut(job.mesh, options.timeout or 0.0, address) from None
+                _leave_after_reporting(worker, getattr(thread_state, "key", None))
+            raise TaskTimedOut(job.mesh, options.timeout, address) from None
     output.result.worker = address
     return output
 
 
-def _render(gl: _GLThread, job: Job, frame: int | None, options: TaskOptions) -> TaskOutput:
+def _render(gl: _Drawing, job: Job, frame: int | None, options: TaskOptions) -> TaskOutput:
     testhooks.plant(job.mesh)
     started = time.perf_counter()
     output = TaskOutput(JobResult(job.mesh))
@@ -177,38 +181,13 @@ class _Overdue(Exception):
     pass
 
 
-class _GLThread:
-    """The thread that owns one OpenGL context for the life of the worker process, and the
-    renderer of the last mesh it drew frames of."""
+class _Drawing:
+    """One thread's OpenGL context, made on its first use and kept for the life of the worker
+    process, and the renderer of the last mesh it drew frames of. Used only on that thread."""
 
     def __init__(self) -> None:
-        self._work: SimpleQueue[tuple[Callable[[], Any], dict[str, Any],
-                                      threading.Event]] = SimpleQueue()
         self._context: moderngl.Context | None = None
         self._kept: tuple[str, Renderer | None, JobResult | BaseException] | None = None
-        threading.Thread(target=self._serve, name="celviewer-gl", daemon=True).start()
-
-    def run(self, work: Callable[[], T], timeout: float | None) -> T:
-        """``work()`` on this thread; ``_Overdue`` after ``timeout`` seconds (the work goes on,
-        stuck, and the process must go)."""
-        box: dict[str, Any] = {}
-        done = threading.Event()
-        self._work.put((work, box, done))
-        if not done.wait(timeout):
-            raise _Overdue()
-        if "error" in box:
-            raise box["error"]
-        return box["value"]
-
-    def _serve(self) -> None:
-        while True:
-            work, box, done = self._work.get()
-            try:
-                box["value"] = work()
-            except BaseException as error:  # raised again on the task's thread
-                box["error"] = error
-            finally:
-                done.set()
 
     def context(self) -> moderngl.Context:
         if self._context is None:
@@ -235,15 +214,55 @@ class _GLThread:
             raise loaded
         assert kept is not None
         return kept, JobResult(job.mesh, warnings=list(loaded.warnings),
-                                   triangles=loaded.triangles)
+                               triangles=loaded.triangles)
+
+
+class _GLThread:
+    """A thread that owns a ``_Drawing`` for the life of the worker process and runs the
+    renders a task thread hands it, so that the task thread can stop waiting for one."""
+
+    def __init__(self) -> None:
+        self._work: SimpleQueue[tuple[Callable[[], Any], dict[str, Any],
+                                      threading.Event]] = SimpleQueue()
+        self.drawing = _Drawing()
+        threading.Thread(target=self._serve, name="celviewer-gl", daemon=True).start()
+
+    def run(self, work: Callable[[], T], timeout: float | None) -> T:
+        """``work()`` on this thread; ``_Overdue`` after ``timeout`` seconds (the work goes on,
+        stuck, and the process must go)."""
+        box: dict[str, Any] = {}
+        done = threading.Event()
+        self._work.put((work, box, done))
+        if not done.wait(timeout):
+            raise _Overdue()
+        if "error" in box:
+            raise box["error"]
+        return box["value"]
+
+    def _serve(self) -> None:
+        while True:
+            work, box, done = self._work.get()
+            try:
+                box["value"] = work()
+            except BaseException as error:  # raised again on the task's thread
+                box["error"] = error
+            finally:
+                done.set()
 
 
 _LOCAL = threading.local()
 
 
+def _drawing() -> _Drawing:
+    """The calling thread's own drawing (a worker with several threads has one each)."""
+    drawing = getattr(_LOCAL, "drawing", None)
+    if drawing is None:
+        drawing = _LOCAL.drawing = _Drawing()
+    return drawing
+
+
 def _gl_thread() -> _GLThread:
-    """The GL thread of the calling task thread (a worker with several threads gets one
-    context per thread)."""
+    """The GL thread of the calling task thread, for renders it may stop waiting for."""
     gl = getattr(_LOCAL, "gl", None)
     if gl is None:
         gl = _LOCAL.gl = _GLThread()
