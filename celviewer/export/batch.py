@@ -81,6 +81,12 @@ def _guarded(job: Job, ctx: moderngl.Context | None,
 _OUTPUT_FOLDERS: set[Path] = set()
 #: What ``stop_workers`` runs first for each batch under way (a Dask batch cancels its tasks).
 _STOP_HOOKS: list[Callable[[], None]] = []
+#: The process pool and write gate of an interrupted batch, kept until the process exits: the
+#: named semaphores in their queues and lock are then removed by ``release_semaphores`` on the
+#: main thread. Dropped, they would be removed by whichever thread let go of them last (the
+#: batch's thread unwinding, the pool's manager thread ending), racing the exit: a semaphore
+#: removed but not yet struck off the resource tracker's list makes it warn on the terminal.
+_KEPT_UNTIL_EXIT: list[object] = []
 
 
 @contextlib.contextmanager
@@ -208,6 +214,8 @@ def run_batch(jobs: Sequence[Job], workers: int,
         with running_batch(jobs):
             return _run_in_pool(jobs, workers, context, gate, on_done)
     finally:
+        if writes_stopped():
+            _KEPT_UNTIL_EXIT.append(gate)
         use_write_gate(previous)
 
 
@@ -215,20 +223,26 @@ def _run_in_pool(jobs: Sequence[Job], workers: int, context: multiprocessing.con
                  gate: WriteGate, on_done: OnDone | None) -> list[JobResult]:
     ordered: list[JobResult | None] = [None] * len(jobs)
     threads = max(1, (os.cpu_count() or 1) // workers)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_start,
-                             initargs=(threads, gate, os.getpid())) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                               initializer=_worker_start, initargs=(threads, gate, os.getpid()))
+    try:
         futures = {pool.submit(_worker_run, job): k for k, job in enumerate(jobs)}
-        try:
-            for future in as_completed(futures):
-                _check_interrupted()  # the killed workers' jobs are not failures to report
-                k = futures[future]
-                try:
-                    ordered[k] = future.result()
-                except Exception as error:  # a worker died (crash, killed): name its mesh
-                    ordered[k] = JobResult(jobs[k].mesh, error=error_sentence(jobs[k], error))
-                if on_done:
-                    on_done(k, ordered[k])  # type: ignore[arg-type]
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
+        for future in as_completed(futures):
+            _check_interrupted()  # the killed workers' jobs are not failures to report
+            k = futures[future]
+            try:
+                ordered[k] = future.result()
+            except Exception as error:  # a worker died (crash, killed): name its mesh
+                ordered[k] = JobResult(jobs[k].mesh, error=error_sentence(jobs[k], error))
+            if on_done:
+                on_done(k, ordered[k])  # type: ignore[arg-type]
+    except BaseException:
+        if writes_stopped():  # interrupted: stop_workers ends the workers, the exit the rest
+            _KEPT_UNTIL_EXIT.append(pool)
             raise
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    finally:
+        if not writes_stopped():
+            pool.shutdown()
     return [result for result in ordered if result is not None]
