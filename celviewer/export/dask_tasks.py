@@ -24,7 +24,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from queue import SimpleQueue
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -51,6 +51,7 @@ if TYPE_CHECKING:
     import moderngl
 
     from celviewer.core.render.renderer import Renderer
+    from celviewer.options import Settings
 
 T = TypeVar("T")
 
@@ -188,6 +189,7 @@ class _Drawing:
     def __init__(self) -> None:
         self._context: moderngl.Context | None = None
         self._kept: tuple[str, Renderer | None, JobResult | BaseException] | None = None
+        self._opened: list[Settings] = []
 
     def context(self) -> moderngl.Context:
         if self._context is None:
@@ -207,8 +209,15 @@ class _Drawing:
             try:
                 renderer, result = prepared_renderer(job, self.context())
                 self._kept = (key, renderer, result)
+                # what the file's opening gave the settings (framing, key light, look):
+                # each frame task brings its own unpickled copy of the job's settings
+                self._opened = [variant.settings for variant in job.variants]
             except (CelviewerError, OSError, ValueError, RuntimeError) as error:
                 self._kept = (key, None, error)
+        else:
+            job.variants = [replace(variant, settings=settings)
+                            for variant, settings in zip(job.variants, self._opened,
+                                                         strict=True)]
         _, kept, loaded = self._kept
         if isinstance(loaded, BaseException):
             raise loaded
