@@ -11,6 +11,7 @@ import pytest
 from PIL import Image
 
 from celviewer.cli import main
+from celviewer.opening import KEEP
 from celviewer.options import Settings
 from celviewer.session import save_session
 
@@ -160,8 +161,8 @@ def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
     save_session(last, tmp_path / "celviewer" / "last-session.json")
     opened = {}
 
-    def fake_viewer(settings, session_path=None):
-        opened["s"] = settings
+    def fake_viewer(settings, session_path=None, opening=None):
+        opened["s"], opened["opening"] = settings, opening
         return 0
 
     # Stands in for the window module, which would connect to an X server on import.
@@ -170,3 +171,4 @@ def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
     assert main(["--restore"]) == 0
     assert opened["s"].outline.width == 7.0
     assert opened["s"].mesh.path == last.mesh.path
+    assert opened["opening"] == KEEP  # a session's scene: its mesh arrives as it was kept
