@@ -16,9 +16,14 @@ def parse_view(text: str) -> tuple[float, float]:
     return azimuth, elevation
 
 
+#: How ``;shadow=`` is written: yes/no and their usual spellings.
+_SWITCH = {"yes": True, "on": True, "true": True, "1": True,
+           "no": False, "off": False, "false": False, "0": False}
+
+
 def _light_keys(text: str) -> dict[str, Any]:
-    """The ``;color=#rrggbb;intensity=K`` keys after a light's coordinates (R,G,B also does:
-    the light's check words its range as everywhere else)."""
+    """The ``;color=#rrggbb;intensity=K;shadow=yes|no`` keys after a light's coordinates
+    (R,G,B also does: the light's check words its range as everywhere else)."""
     keys: dict[str, Any] = {}
     for part in filter(str.strip, text.split(";")):
         key, equals, value = (p.strip() for p in part.partition("="))
@@ -28,8 +33,13 @@ def _light_keys(text: str) -> dict[str, Any]:
             elif equals and key.lower() in ("color", "colour"):
                 keys["color"] = (parse_color(value)[:3] if value.startswith("#")
                                  else floats_from_text(value, 3, "a light's colour"))
+            elif equals and key.lower() == "shadow":
+                if value.lower() not in _SWITCH:
+                    raise ValueError(f"a light's shadow is yes or no, got {value!r}")
+                keys["shadow"] = _SWITCH[value.lower()]
             else:
-                raise ValueError(f"a light's keys are color=#rrggbb and intensity=K, got {part!r}")
+                raise ValueError(f"a light's keys are color=#rrggbb, intensity=K and "
+                                 f"shadow=yes|no, got {part!r}")
         except ValueError as error:
             raise ValueError(str(error) if key.lower() != "intensity" else
                              f"a light's intensity must be a number, got {value!r}") from None
@@ -38,7 +48,7 @@ def _light_keys(text: str) -> dict[str, Any]:
 
 def parse_light(text: str) -> Light:
     """``dir:X,Y,Z`` or ``point:X,Y,Z,R`` (unit-sphere space), each optionally followed by
-    ``;color=#rrggbb;intensity=K``."""
+    ``;color=#rrggbb;intensity=K;shadow=yes|no``."""
     kind, _, rest = text.partition(":")
     rest, _, key_text = rest.partition(";")
     kind = kind.strip().lower()

@@ -14,7 +14,7 @@ from PIL import Image
 
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.options import LINE_TYPES, material_settings, to_dict
+from celviewer.options import LINE_TYPES, Light, Settings, material_settings, to_dict
 
 from paths import DATA
 
@@ -29,10 +29,24 @@ def _expected(name: str) -> dict:
     return json.loads((LEGACY / "expected" / f"{name}.settings.json").read_text())
 
 
+def _with_new_defaults(release: dict, today: dict) -> dict:
+    """The release's settings with today's defaults for the options it did not have yet
+    (a file from before an option existed loads with that option's default)."""
+    filled = dict(release)
+    for key, default in today.items():
+        if key not in filled:
+            filled[key] = default
+        elif isinstance(default, dict) and isinstance(filled[key], dict):
+            filled[key] = _with_new_defaults(filled[key], default)
+    return filled
+
+
 @pytest.mark.parametrize("name", CASES)
 def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     loaded = make_fixtures.relative_paths(to_dict(make_fixtures.load_case(name)))
-    expected = _expected(name)
+    expected = _with_new_defaults(_expected(name), to_dict(Settings()))
+    light = to_dict(Light())
+    expected["lights"] = [_with_new_defaults(each, light) for each in expected["lights"]]
     loaded.pop("materials")
     expected.pop("materials")
     assert loaded == expected

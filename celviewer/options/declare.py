@@ -23,7 +23,10 @@ ShadingMode = Literal["flat", "cel", "textured"]
 LightingPath = Literal["pixel", "vertex"]
 
 
-CombineMode = Literal["max", "sum"]
+#: How several lights combine (6): ``max`` the brightest per point (the article), ``sum`` added
+#: then banded once, ``merged`` one intensity-weighted direction banded once, ``key`` the light
+#: of the largest N.L x intensity decides the band and the others tint it.
+CombineMode = Literal["max", "sum", "merged", "key"]
 
 
 OutlineMethod = Literal["silhouette", "backface", "hull"]
@@ -54,6 +57,15 @@ RampStop = tuple[float, tuple[float, float, float]]
 
 #: The GPU path keeps lights in a fixed-size uniform array.
 MAX_LIGHTS = 64
+
+
+#: At most this many lights cast shadows (each has a shadow map, a cube light six); the shaders
+#: keep their shadow maps' matrices in arrays of this size (``core/render/shadow_maps.py``).
+MAX_SHADOW_LIGHTS = 4
+
+
+#: The shadow map sizes offered, in texels a side.
+SHADOW_MAP_SIZES = (256, 512, 1024, 2048, 4096, 8192)
 
 
 #: Largest coordinate accepted for lights and the camera (the mesh fits in the unit sphere).

@@ -11,6 +11,7 @@ from celviewer.options.declare import (
     COORDINATE_RANGE,
     MAX_COORDINATE,
     MAX_IMAGE_SIDE,
+    SHADOW_MAP_SIZES,
     UNIT_RANGE,
     Color3,
     Color4,
@@ -68,6 +69,8 @@ class Light:
     enabled: bool = opt(True)
     color: Color3 = opt((1.0, 1.0, 1.0), check=colour_problem, valid=UNIT_RANGE, roles=LOOK)
     intensity: float = opt(1.0, valid=(0.0, 16.0), gui=(0.0, 4.0), roles=LOOK)
+    #: Casts a shadow where ``shadows.enabled`` is on (``;shadow=no`` on the command line).
+    shadow: bool = opt(True)
 
 
 @section("mesh", STORED)
@@ -266,6 +269,37 @@ class SmoothingSettings:
                        help="smooth shading normals N times (0: off)")
 
 
+@section("shadows", LOOK)
+@dataclass
+class ShadowSettings:
+    """Cast shadows (issue 24): each casting light's shading value is multiplied by its
+    shadow term before the lights are combined, so a shadow falls into the ramp's darkest
+    band (three-vrm's ``shading *= shadow``). Off by default: the article has none."""
+
+    enabled: bool = opt(False, cli="--shadows",
+                        help="lights cast shadows (shadow maps): a point in a light's shadow "
+                             "gets nothing from it, so it falls into the ramp's darkest band")
+    softness: float = opt(0.0, cli="--shadow-softness", metavar="PX", valid=(0.0, 64.0),
+                          gui=(0.0, 16.0), unit="pixels",
+                          help="soften shadow edges over about PX pixels, in the ramp's "
+                               "bands (0: hard, as toon shadows are)")
+    # how far surfaces are moved toward the light before the test: the mesh's, not the look's
+    bias: float = opt(1.0, cli="--shadow-bias", metavar="TEXELS", valid=(0.0, 16.0),
+                      gui=(0.0, 6.0), unit="shadow-map texels", roles=SCENE,
+                      help="move each point this many shadow-map texels off its surface, "
+                           "along its normal and toward the light (more: no acne on curved "
+                           "surfaces; too much: light leaks under objects)")
+    map_size: int = opt(2048, cli="--shadow-map-size", metavar="N", choices=SHADOW_MAP_SIZES,
+                        choices_text=", ".join(str(n) for n in SHADOW_MAP_SIZES[:-1])
+                        + f" or {SHADOW_MAP_SIZES[-1]}", roles=SCENE,
+                        help="shadow map side in texels (a cube light's faces: half of it)")
+    # VRM 0.x MToon's _ReceiveShadowRate: 0 ignores cast shadows, 1 takes them whole
+    receive: float = opt(1.0, cli="--shadow-receive", metavar="0..1", valid=(0.0, 1.0),
+                         roles=MATERIAL_LOOK,
+                         help="how much of a cast shadow a surface takes (VRM 0.x MToon's "
+                              "_ReceiveShadowRate; per material with --material)")
+
+
 @section("highlight", MATERIAL_LOOK)
 @dataclass
 class HighlightSettings:
@@ -362,6 +396,7 @@ class Settings:
     rim: RimSettings = field(default_factory=RimSettings)
     lines: LinesSettings = field(default_factory=LinesSettings)
     smoothing: SmoothingSettings = field(default_factory=SmoothingSettings)
+    shadows: ShadowSettings = field(default_factory=ShadowSettings)
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
