@@ -28,7 +28,12 @@ from celviewer.core.render.materials import (
     ramp_texture,
 )
 from celviewer.core.render.mesh_gpu import MeshGpu
-from celviewer.core.render.programs import MeshVariant, Programs, light_uniforms
+from celviewer.core.render.programs import (
+    MeshVariant,
+    Programs,
+    drawn_policy,
+    light_uniforms,
+)
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.lights import (
     PackedLights,
@@ -37,7 +42,8 @@ from celviewer.core.shading.lights import (
     vertex_terms,
     vertex_view_terms,
 )
-from celviewer.options import Color4, Settings
+from celviewer.core.shading.policies import vertex_lighting
+from celviewer.options import Color4, CombineMode, Settings
 
 
 def own_color(look: Settings, scene: Settings) -> Color4 | None:
@@ -57,16 +63,22 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant
     vertex_color = mesh.mesh.colors is not None
     if not source.vertex_colors and (mode == "textured" or own_color(look, scene) is not None):
         vertex_color = False  # material colours spread on vertices: the factor has them
+    casting = frame.shadows.lights if frame.shadows is not None else ()
     return MeshVariant.of(
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
         band_softness=float(look.shading.band_softness) > 0.0, packed=frame.lights,
-        combine_sum=scene.shading.combine == "sum", look=LookTerms.of(look, frame.lights),
-        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture)
+        combine=scene.shading.combine, look=LookTerms.of(look, frame.lights),
+        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture,
+        casting=casting, shadow_soft=float(scene.shadows.softness) > 0.0)
+
+
+#: The texture unit of the shadow atlas (the ramp is 0, the material's texture 1).
+SHADOW_UNIT = 2
 
 
 class FillPass:
     name = "fill"
-    reads: tuple[str, ...] = ("mesh", "looks", "lights", "camera")
+    reads: tuple[str, ...] = ("mesh", "looks", "lights", "camera", "shadow_maps")
     writes: tuple[str, ...] = ("scene.color", "scene.depth")
 
     def __init__(self, ctx: moderngl.Context, programs: Programs,
@@ -124,6 +136,12 @@ class FillPass:
             values.update(look_uniforms(look))
         if variant.look.view_terms:
             values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
+        if variant.cast_lights and frame.shadows is not None:
+            shadows = frame.settings.shadows
+            values.update({"u_shadow_atlas": SHADOW_UNIT, "u_shadow_bias": float(shadows.bias),
+                           "u_shadow_softness": float(shadows.softness),
+                           "u_shadow_receive": float(look.shadows.receive)})
+            frame.shadows.atlas.use(SHADOW_UNIT)
         set_uniforms(program, values)
         ramp.use(0)
         if variant.textured or variant.alpha_texture:
@@ -163,14 +181,27 @@ class FillPass:
     def _sync_lights(self, frame: Frame, mesh: MeshGpu, variant: MeshVariant,
                      program: moderngl.Program) -> None:
         """The lights' share of a draw: per vertex, the shade buffers (recomputed when the
-        lights change); per pixel, the program's light uniforms (rewritten when they do)."""
+        lights change); the program's light and shadow uniforms (rewritten when they do)."""
+        maps = frame.shadows
         if variant.per_vertex:
-            if not variant.look.light_colors:
+            policy = drawn_policy(frame.settings.shading.combine, frame.lights)
+            if policy in ("merged", "key") or variant.cast_lights:
+                sync_vertex_lighting(self.ctx, mesh, frame, variant, policy)
+            elif not variant.look.light_colors:
                 sync_vertex_shade(mesh, frame.settings, frame.lights, frame.lights_key)
-            sync_vertex_look(self.ctx, mesh, frame, variant.look)
-        elif variant.lit and self.programs.lights_written.get(variant) != frame.lights_key:
-            set_uniforms(program, light_uniforms(frame.lights, variant.look.light_colors))
-            self.programs.lights_written[variant] = frame.lights_key
+            sync_vertex_look(self.ctx, mesh, frame, variant.look,
+                             shade_rgb=not (policy in ("merged", "key") or variant.cast_lights))
+        written = (frame.lights_key, maps.key if maps is not None else None)
+        if variant.lit and (not variant.per_vertex or variant.cast_lights) and \
+                self.programs.lights_written.get(variant) != written:
+            casting = maps.lights if maps is not None and variant.cast_lights else ()
+            tiles = maps.tiles if maps is not None and variant.cast_lights else ()
+            values: dict[str, UniformValue] = {
+                **light_uniforms(frame.lights, variant.look.light_colors, casting, tiles)}
+            if casting and maps is not None:
+                values.update(maps.uniforms)
+            set_uniforms(program, values)
+            self.programs.lights_written[variant] = written
 
     def release(self) -> None:
         if self.ramp is not None:
@@ -193,12 +224,45 @@ def sync_vertex_shade(mesh: MeshGpu, settings: Settings, packed: PackedLights,
     mesh.shade_key = key
 
 
+def sync_vertex_lighting(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
+                         variant: MeshVariant, policy: CombineMode) -> None:
+    """Per-vertex path with a policy of one band or casting lights: the buffers
+    ``policies.vertex_lighting`` fills (``in_shade``, ``in_shade_rgb``, ``in_light_values``),
+    recomputed when the lights, the policy or the casting lights change."""
+    casting = frame.shadows.lights if frame.shadows is not None and variant.cast_lights else ()
+    key = ("policy", frame.lights_key, policy, casting, mesh.normal_steps)
+    if mesh.look is None:
+        mesh.look = VertexLookBuffers(ctx, len(mesh.mesh.positions))
+    look = mesh.look
+    if variant.look.light_colors:
+        mesh.attributes["in_shade_rgb"] = (look.buffer("shade_rgb"), "3f")
+    if casting:
+        mesh.attributes["in_light_values"] = (look.buffer("light_values"), "4f")
+    if key == mesh.shade_key:
+        return
+    normals = mesh.mesh.normals if mesh.normals is None else mesh.normals
+    if frame.lights.positional_count and mesh.vertex_terms is None:
+        mesh.vertex_terms = vertex_terms(mesh.mesh.positions, normals)
+    lighting = vertex_lighting(mesh.mesh.positions, normals, frame.lights, policy, casting,
+                               mesh.vertex_terms)
+    if lighting.shade is not None:
+        mesh.shade_buffer.write(np.ascontiguousarray(lighting.shade, dtype="f4").tobytes())
+    if lighting.rgb is not None:
+        look.buffer("shade_rgb").write(np.ascontiguousarray(lighting.rgb, dtype="f4").tobytes())
+        look.shade_key = None  # no longer the coloured max/sum of sync_vertex_look
+    if lighting.cast is not None:
+        look.buffer("light_values").write(np.ascontiguousarray(lighting.cast, dtype="f4")
+                                          .tobytes())
+    mesh.shade_key = key
+
+
 def sync_vertex_look(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
-                     terms: LookTerms) -> None:
-    """Per-vertex path with look terms: the shade per channel (coloured lights) and the view
-    terms (highlight, rim) in buffers of ``mesh``, recomputed when the lights or the camera
-    change, and named among its attributes."""
-    if not (terms.light_colors or terms.view_terms):
+                     terms: LookTerms, shade_rgb: bool = True) -> None:
+    """Per-vertex path with look terms: the shade per channel (coloured lights, where
+    ``shade_rgb``: else sync_vertex_lighting wrote it) and the view terms (highlight, rim) in
+    buffers of ``mesh``, recomputed when the lights or the camera change, and named among
+    its attributes."""
+    if not ((terms.light_colors and shade_rgb) or terms.view_terms):
         return
     settings, packed, eye = frame.settings, frame.lights, frame.camera.eye
     positions, normals = mesh.mesh.positions, mesh.mesh.normals
@@ -207,7 +271,7 @@ def sync_vertex_look(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     look = mesh.look
     if packed.positional_count and mesh.vertex_terms is None:
         mesh.vertex_terms = vertex_terms(positions, normals)
-    if terms.light_colors:
+    if terms.light_colors and shade_rgb:
         target = look.buffer("shade_rgb")
         mesh.attributes["in_shade_rgb"] = (target, "3f")
         shade_key = (frame.lights_key, settings.shading.combine)

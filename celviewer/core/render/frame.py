@@ -11,9 +11,11 @@ Names: the frame's inputs are :data:`FRAME_INPUTS`; a target ``T`` is written an
 ``T.color`` and ``T.depth``. ``output`` is the caller's framebuffer; every other target is
 declared by the plan (:class:`TargetSpec`) and made by :class:`~targets.TargetPool`, or is
 another target under a second name (an alias: without MSAA the scene is drawn straight into
-the output). A later pass slots in by declaring its target and names: a shadow map is a
-depth-only target the fill reads, a depth/normal/material-ID buffer a single-sample target
-with more attachments, a screen-space edge pass reads it and writes ``scene.color``.
+the output). A name without a dot is a resource a pass makes for later ones: the shadow pass
+writes ``shadow_maps`` (an atlas of its own size, kept across frames: ``Frame.shadows``) and
+the fill reads it. A later pass slots in by declaring its target and names: a
+depth/normal/material-ID buffer is a single-sample target with more attachments, a
+screen-space edge pass reads it and writes ``scene.color``.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from celviewer.options import Settings
 if TYPE_CHECKING:
     from celviewer.core.render.materials import MaterialPass
     from celviewer.core.render.mesh_gpu import MeshGpu
+    from celviewer.core.render.shadow_maps import ShadowMaps
 
 #: What a frame brings before any pass runs.
 FRAME_INPUTS = frozenset({"mesh", "looks", "lights", "camera"})
@@ -74,6 +77,9 @@ class Frame:
     analytic: bool = False
     targets: dict[str, moderngl.Framebuffer] = field(default_factory=dict)
     textures: dict[str, moderngl.Texture] = field(default_factory=dict)
+    #: The casting lights' shadow maps, set by the shadow pass (``shadow_maps``; None: no
+    #: light casts a shadow in this frame).
+    shadows: ShadowMaps | None = None
 
     @property
     def width(self) -> int:

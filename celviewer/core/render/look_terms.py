@@ -93,28 +93,31 @@ def look_uniforms(look: Settings) -> dict[str, tuple[float, ...] | float]:
 
 class VertexLookBuffers:
     """The CPU path's extra per-vertex data, made on first use: the shade per channel
-    (coloured lights) and (max N.H, N.V) for the highlight and rim."""
+    (coloured lights), (max N.H, N.V) for the highlight and rim, and the casting lights' own
+    values (up to four)."""
 
     def __init__(self, ctx: moderngl.Context, vertex_count: int) -> None:
         self.ctx = ctx
         self.count = max(vertex_count, 1)
         self.shade_rgb: moderngl.Buffer | None = None
         self.view_terms: moderngl.Buffer | None = None
+        self.light_values: moderngl.Buffer | None = None
         #: What each buffer was last computed for.
         self.shade_key: object = None
         self.view_key: object = None
 
     def buffer(self, name: str) -> moderngl.Buffer:
-        """``shade_rgb`` (3 floats a vertex) or ``view_terms`` (2), reserved on first use."""
+        """``shade_rgb`` (3 floats a vertex), ``view_terms`` (2) or ``light_values`` (4),
+        reserved on first use."""
         existing: moderngl.Buffer | None = getattr(self, name)
         if existing is None:
-            floats = 3 if name == "shade_rgb" else 2
+            floats = {"shade_rgb": 3, "view_terms": 2, "light_values": 4}[name]
             existing = self.ctx.buffer(reserve=self.count * 4 * floats, dynamic=True)
             setattr(self, name, existing)
         return existing
 
     def release(self) -> None:
-        for name in ("shade_rgb", "view_terms"):
+        for name in ("shade_rgb", "view_terms", "light_values"):
             buffer = getattr(self, name)
             if buffer is not None:
                 buffer.release()

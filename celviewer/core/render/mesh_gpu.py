@@ -21,6 +21,7 @@ from celviewer.core.shading.lights import VertexTerms
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
+    from celviewer.core.render.shadow_maps import Bounds, ShadowMaps
 
 
 @dataclass
@@ -59,6 +60,13 @@ class MeshGpu:
     normals: np.ndarray | None = None
     #: The candidate faces' indices (ascending), to split the outline draw by material.
     outline_faces: np.ndarray | None = None
+    #: Vertex arrays of other passes' programs by name (the shadow casters').
+    program_vaos: dict[str, ChunkedVertexArray] = field(default_factory=dict)
+    #: The mesh's bounding box and sphere (shadow maps are fitted to them), made on first use.
+    bounds: Bounds | None = None
+    #: The shadow maps drawn of this mesh (core/render/shadow_pass.py), kept while the
+    #: casting lights stay.
+    shadows: ShadowMaps | None = None
 
     @property
     def texture(self) -> moderngl.Texture | None:
@@ -73,6 +81,17 @@ class MeshGpu:
             content = [(buffer, layout, name) for name, (buffer, layout)
                        in self.attributes.items() if name in program]
             vao = self.mesh_vaos[variant] = chunked_vertex_array(ctx, program, content,
+                                                                 self.faces)
+        return vao
+
+    def program_array(self, ctx: moderngl.Context, name: str,
+                      program: moderngl.Program) -> ChunkedVertexArray:
+        """The vertex array of another pass's ``program`` (one per ``name``)."""
+        vao = self.program_vaos.get(name)
+        if vao is None:
+            content = [(buffer, layout, attribute) for attribute, (buffer, layout)
+                       in self.attributes.items() if attribute in program]
+            vao = self.program_vaos[name] = chunked_vertex_array(ctx, program, content,
                                                                  self.faces)
         return vao
 
@@ -105,6 +124,12 @@ class MeshGpu:
 
     def release(self) -> None:
         self.release_vaos()
+        for vao in self.program_vaos.values():
+            vao.release()
+        self.program_vaos.clear()
+        if self.shadows is not None:
+            self.shadows.release()
+            self.shadows = None
         self.release_outline_index()
         if self.look is not None:
             self.look.release()

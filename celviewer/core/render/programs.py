@@ -14,6 +14,8 @@ import numpy as np
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.look_terms import LookTerms
 from celviewer.core.shading.lights import PackedLights
+from celviewer.core.shading.policies import one_band
+from celviewer.options import CombineMode
 
 #: Mesh programs kept compiled; a configuration past this many recompiles (7-17 ms).
 MESH_PROGRAM_CACHE = 32
@@ -42,9 +44,14 @@ class MeshVariant:
     per_vertex: bool = False
     vertex_color: bool = False
     band_softness: bool = False
+    #: The lights that cast no shadow, by kind, and those that do (either kind).
     directional_lights: int = 1
     positional_lights: int = 0
-    combine_sum: bool = False
+    cast_lights: int = 0
+    #: How the lights combine (lighting.glsl), "max" where the others would draw the same.
+    combine: CombineMode = "max"
+    #: The shadow edges are filtered (``shadows.softness`` > 0).
+    shadow_soft: bool = False
     #: The terms beyond the article (look_terms.py); all off draws today's program.
     look: LookTerms = field(default_factory=LookTerms)
     #: The material's alpha mode ("OPAQUE", "MASK", "BLEND"), and whether its texture's
@@ -54,55 +61,92 @@ class MeshVariant:
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
-           packed: PackedLights, combine_sum: bool, look: LookTerms | None = None,
-           alpha: str = "OPAQUE", alpha_texture: bool = False) -> MeshVariant:
-        """The variant for these settings, with every choice that cannot matter left
-        at its default so that equal pictures share one program."""
+           packed: PackedLights, combine: CombineMode = "max", look: LookTerms | None = None,
+           alpha: str = "OPAQUE", alpha_texture: bool = False, casting: tuple[int, ...] = (),
+           shadow_soft: bool = False) -> MeshVariant:
+        """The variant for these settings (``casting``: the packed lights that cast a
+        shadow), with every choice that cannot matter left at its default so that equal
+        pictures share one program."""
         alpha_texture = alpha_texture and alpha != "OPAQUE"
         if mode == "flat":
             return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
                        alpha=alpha, alpha_texture=alpha_texture)
         look = look or LookTerms()
         textured = mode == "textured"
+        combine = drawn_policy(combine, packed)
+        soft = shadow_soft and bool(casting)
         if per_vertex:  # the CPU lit and combined the vertices already
+            if not casting and not (packed.tinted and combine in ("merged", "key")):
+                combine = "max"  # the shader only looks the CPU's shade up
             return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
-                       band_softness=band_softness, directional_lights=0,
+                       band_softness=band_softness, directional_lights=0, combine=combine,
                        look=replace(look, eye_position=False), alpha=alpha,
-                       alpha_texture=alpha_texture)
-        positional = packed.positional_count
+                       alpha_texture=alpha_texture, cast_lights=len(casting), shadow_soft=soft)
+        point = packed.vectors[:, 3] == 1.0
+        positional = int(np.count_nonzero(point)) - int(np.count_nonzero(point[list(casting)]))
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
-                   directional_lights=packed.count - positional, positional_lights=positional,
-                   combine_sum=combine_sum and packed.count > 1, look=look, alpha=alpha,
-                   alpha_texture=alpha_texture)
+                   directional_lights=packed.count - len(casting) - positional,
+                   positional_lights=positional, combine=combine, look=look, alpha=alpha,
+                   alpha_texture=alpha_texture, cast_lights=len(casting), shadow_soft=soft)
+
+    @property
+    def one_band(self) -> bool:
+        """One ramp lookup for every channel, the lights' colours a tint (lighting.glsl)."""
+        return self.combine in ("merged", "key")
 
     @property
     def position_varying(self) -> bool:
-        return self.lit and not self.per_vertex and (self.positional_lights > 0
-                                                     or self.look.eye_position)
+        return self.lit and (self.cast_lights > 0 or (not self.per_vertex
+                             and (self.positional_lights > 0 or self.look.eye_position)))
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
                  "VERTEX_COLOR": self.vertex_color, "BAND_SOFTNESS": self.band_softness,
-                 "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying,
+                 "COMBINE_SUM": self.combine == "sum",
+                 "COMBINE_MERGED": self.combine == "merged",
+                 "COMBINE_KEY": self.combine == "key", "ONE_BAND": self.one_band,
+                 "SHADOW_SOFT": self.shadow_soft, "POSITION_VARYING": self.position_varying,
                  "USES_UV": (self.textured and self.lit) or self.alpha_texture,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
                  "ALPHA_BLEND": self.alpha == "BLEND"}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
+        lines.append(f"#define CAST_LIGHTS {self.cast_lights}")
         return lines + self.look.defines()
 
 
-def light_uniforms(packed: PackedLights, colours: bool) -> dict[str, np.ndarray]:
-    """The light uniforms of ``shaders/lighting.glsl`` (and, with ``colours``, look.glsl's
-    light colours) for a program compiled for ``packed``'s counts of each kind."""
+def drawn_policy(combine: CombineMode, packed: PackedLights) -> CombineMode:
+    """``combine`` where it draws other pixels than the brightest-light rule, else "max":
+    one light sums and keys as it maxes, and white lights key as they max."""
+    if combine == "merged":
+        return "merged" if packed.count > 1 or packed.tinted else "max"
+    if combine == "sum":
+        return "sum" if packed.count > 1 else "max"
+    return "key" if one_band(combine, packed) and packed.count > 1 else "max"
+
+
+def light_uniforms(packed: PackedLights, colours: bool, casting: tuple[int, ...] = (),
+                   tiles: tuple[tuple[int, int], ...] = ()) -> dict[str, np.ndarray | bytes]:
+    """The light uniforms of ``shaders/lighting.glsl`` (with ``colours``, the light colours)
+    for a program compiled for ``packed``'s counts of each kind: the lights that cast no
+    shadow by kind, then those ``casting`` names, with their shadow ``tiles`` (first, count)."""
     point = packed.vectors[:, 3] == 1.0
-    values = {"u_directional": packed.vectors[~point, :3],
-              "u_positional": np.column_stack([packed.vectors[point, :3],
-                                               packed.params[point, 0]])}
+    rest = np.ones(packed.count, dtype=bool)
+    rest[list(casting)] = False
+    values: dict[str, np.ndarray | bytes] = {
+        "u_directional": packed.vectors[~point & rest, :3],
+        "u_positional": np.column_stack([packed.vectors[point & rest, :3],
+                                         packed.params[point & rest, 0]])}
     if colours:
-        values["u_directional_color"] = packed.colors[~point]
-        values["u_positional_color"] = packed.colors[point]
+        values["u_directional_color"] = packed.colors[~point & rest]
+        values["u_positional_color"] = packed.colors[point & rest]
+    if casting:
+        chosen = list(casting)
+        values["u_cast"] = packed.vectors[chosen]
+        values["u_cast_radius"] = packed.params[chosen, 0]
+        values["u_cast_color"] = packed.colors[chosen]
+        values["u_cast_tiles"] = np.asarray(tiles, dtype="i4").tobytes()
     return {name: value for name, value in values.items() if len(value)}
 
 

@@ -1,8 +1,9 @@
 """The moderngl renderer: draws a mesh, cel-shaded, into any framebuffer.
 
-A frame is an explicit list of passes (:meth:`Renderer.plan`, ``frame.py``): clear, the
-fill (2.1 flat, 2.2-2.3 cel, 3.1 textured, one draw per material: ``fill_pass.py``), the
-outline (2.4, ``outline_pass.py``), the line types (``lines.py``), then with MSAA the
+A frame is an explicit list of passes (:meth:`Renderer.plan`, ``frame.py``): the casting
+lights' shadow maps where they changed (``shadow_pass.py``), clear, the fill (2.1 flat,
+2.2-2.3 cel, 3.1 textured, one draw per material: ``fill_pass.py``), the outline (2.4,
+``outline_pass.py``), the line types (``lines.py``), then with MSAA the
 resolve of the multisampled scene, and with FXAA the post pass (``postaa.py``). Every pass
 reads the :class:`~frame.Frame` it is given, made once per call: the scene's settings, each
 material's look (:func:`~material_looks.material_look`), the mesh drawn, the camera and the
@@ -41,6 +42,7 @@ from celviewer.core.render.mesh_gpu import MeshGpu, Releasable, release_all, upl
 from celviewer.core.render.outline_pass import OutlinePass, outline_faces
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.render.programs import MeshVariant, Programs
+from celviewer.core.render.shadow_pass import ShadowPass
 from celviewer.core.render.staging import StagedBuffers
 from celviewer.core.render.targets import ClearPass, ResolvePass, TargetPool
 from celviewer.core.shading.lights import PackedLights, pack_lights
@@ -74,6 +76,8 @@ class Renderer:
         #: Per-material ramps and the white stand-in texture.
         self.materials = MaterialResources(ctx)
         self.targets = TargetPool(ctx)
+        #: The casting lights' shadow maps, drawn when they change (shadow_pass.py).
+        self.shadows = ShadowPass(ctx)
         self.fill = FillPass(ctx, self.programs, self.materials)
         self.outline = OutlinePass(ctx, self.programs)
         #: Crease, boundary, material and intersection lines (core/render/lines.py).
@@ -190,6 +194,7 @@ class Renderer:
             self._fxaa = None
         self._plans.clear()
         self.lines.release()
+        self.shadows.release()
         self.fill.release()
         self.materials.release()
         self.programs.release()
@@ -204,7 +209,8 @@ class Renderer:
         if plan is not None:
             return plan
         targets: dict[str, TargetSpec | str] = {}
-        passes: list[RenderPass] = [ClearPass("scene"), self.fill, self.outline, self.lines]
+        passes: list[RenderPass] = [self.shadows, ClearPass("scene"), self.fill, self.outline,
+                                    self.lines]
         after = "post" if fxaa else "output"
         if samples:
             targets["scene"] = TargetSpec(samples=samples)
@@ -274,7 +280,8 @@ class Renderer:
 
     def _sync_lights(self, settings: Settings) -> PackedLights:
         key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled,
-                     tuple(light.color), light.intensity) for light in settings.lights)
+                     tuple(light.color), light.intensity, light.shadow)
+                    for light in settings.lights)
         if key != self._lights_key:
             self._lights_key = key
             self._packed_lights = pack_lights(settings.lights)

@@ -12,7 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
-from celviewer.options import MAX_LIGHTS
+from celviewer.options import MAX_LIGHTS, MAX_SHADOW_LIGHTS
+
+#: The faces of a cube shadow map (``shadow_maps.CUBE_AXES``).
+CUBE_FACES = 6
 
 
 class LineKind(IntEnum):
@@ -51,6 +54,9 @@ SHADER_CONSTANTS: tuple[SharedConstant, ...] = (
     *(SharedConstant(f"AA_PASS_{step.name}", int(step), ("u_aa_pass",)) for step in AaPass),
     # the light arrays are sized per variant; more than this is never packed (shading/lights)
     SharedConstant("MAX_LIGHTS", MAX_LIGHTS),
+    # the shadow atlas's tiles: a cube light has six (core/render/shadow_maps.py)
+    SharedConstant("CUBE_FACES", CUBE_FACES, ("tiles.y",)),
+    SharedConstant("MAX_SHADOW_TILES", MAX_SHADOW_LIGHTS * CUBE_FACES, ("tile",)),
 )
 
 def constant_defines() -> list[str]:

@@ -29,6 +29,8 @@ class PackedLights:
     #: (L, 3) float32: the light's colour times its intensity, the per-channel factor on N.L.
     colors: np.ndarray = dataclasses.field(
         default_factory=lambda: np.zeros((0, 3), dtype=np.float32))
+    #: (L,) bool: whether the light asks to cast a shadow (``Light.shadow``).
+    shadows: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     @property
     def count(self) -> int:
@@ -38,6 +40,12 @@ class PackedLights:
     def positional_count(self) -> int:
         return int(np.count_nonzero(self.vectors[:, 3] == 1.0))
 
+    def subset(self, indices: Sequence[int]) -> PackedLights:
+        """These lights only, in this order."""
+        rows = np.asarray(list(indices), dtype=np.intp)
+        shadows = self.shadows[rows] if len(self.shadows) else np.zeros(len(rows), dtype=bool)
+        return PackedLights(self.vectors[rows], self.params[rows], self.colors[rows], shadows)
+
     @property
     def tinted(self) -> bool:
         """Whether any light is not white of intensity 1: only then is the shade a colour."""
@@ -46,7 +54,7 @@ class PackedLights:
 
 def pack_lights(lights: Sequence[Light]) -> PackedLights:
     """Normalise directions (the article insists) and drop disabled lights."""
-    vectors, params, colors = [], [], []
+    vectors, params, colors, shadows = [], [], [], []
     for light in lights:
         if not light.enabled:
             continue
@@ -62,11 +70,12 @@ def pack_lights(lights: Sequence[Light]) -> PackedLights:
             vectors.append([*vector, 1.0])
             params.append([max(float(light.radius), 0.0), 0.0, 0.0, 0.0])
         colors.append(colour)
-    if len(vectors) > MAX_LIGHTS:
-        vectors, params, colors = vectors[:MAX_LIGHTS], params[:MAX_LIGHTS], colors[:MAX_LIGHTS]
+        shadows.append(bool(light.shadow))
+    del vectors[MAX_LIGHTS:], params[MAX_LIGHTS:], colors[MAX_LIGHTS:], shadows[MAX_LIGHTS:]
     return PackedLights(np.array(vectors, dtype=np.float32).reshape(-1, 4),
                         np.array(params, dtype=np.float32).reshape(-1, 4),
-                        np.array(colors, dtype=np.float32).reshape(-1, 3))
+                        np.array(colors, dtype=np.float32).reshape(-1, 3),
+                        np.array(shadows, dtype=bool))
 
 
 @dataclass(frozen=True)
@@ -166,7 +175,7 @@ def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLight
 # --- the look terms (coloured lights, highlight, rim), per vertex ------------------------------
 
 
-def _light_shades(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
+def light_shades(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
                   terms: VertexTerms | None) -> Iterator[tuple[int, np.ndarray]]:
     """Each light's ``max(dot(N, L), 0)`` at every vertex, with the light's index, directional
     lights first (the order every path combines them in)."""
@@ -190,7 +199,7 @@ def vertex_shade_rgb(positions: np.ndarray, normals: np.ndarray, packed: PackedL
     clamped sum. White lights of intensity 1 give :func:`vertex_shade` in every channel."""
     normals = np.asarray(normals, dtype=np.float32)
     total = np.zeros((len(positions), 3), dtype=np.float32)
-    for index, shade in _light_shades(positions, normals, packed, terms):
+    for index, shade in light_shades(positions, normals, packed, terms):
         contribution = shade[:, None] * packed.colors[index][None, :]
         if combine == "sum":
             total += contribution
@@ -223,7 +232,7 @@ def vertex_view_terms(positions: np.ndarray, normals: np.ndarray, packed: Packed
     view = view_vectors(positions, eye, orthographic)
     out = np.zeros((len(positions), 2), dtype=np.float32)
     out[:, 1] = np.einsum("ij,ij->i", normals, view)
-    for index, shade in _light_shades(positions, normals, packed, terms):
+    for index, shade in light_shades(positions, normals, packed, terms):
         vector = packed.vectors[index]
         if vector[3] == 1.0:
             to_light = vector[:3] - positions

@@ -24,10 +24,10 @@ class _Reads:
 
 
 @pytest.mark.parametrize(("samples", "fxaa", "names", "scene"), [
-    (0, False, ["clear", "fill", "outline", "lines"], "output"),
-    (4, False, ["clear", "fill", "outline", "lines", "resolve"], "scene"),
-    (0, True, ["clear", "fill", "outline", "lines", "fxaa"], "post"),
-    (4, True, ["clear", "fill", "outline", "lines", "resolve", "fxaa"], "scene"),
+    (0, False, ["shadows", "clear", "fill", "outline", "lines"], "output"),
+    (4, False, ["shadows", "clear", "fill", "outline", "lines", "resolve"], "scene"),
+    (0, True, ["shadows", "clear", "fill", "outline", "lines", "fxaa"], "post"),
+    (4, True, ["shadows", "clear", "fill", "outline", "lines", "resolve", "fxaa"], "scene"),
 ])
 def test_the_renderers_plans(renderer, samples, fxaa, names, scene) -> None:
     plan = renderer.plan(samples, fxaa)
@@ -43,11 +43,13 @@ def test_a_pass_reading_what_nothing_wrote_is_refused() -> None:
                      {"scene": TargetSpec(samples=4), "post": TargetSpec(sampled=True)})
     with pytest.raises(ValueError, match=r"'blur' reads 'post\.color'"):
         check_plan(plan)
-    # a shadow map a later issue adds: declared, written before the fill reads it
-    shadow = FramePlan([_Reads("shadow", ("mesh", "lights"), ("shadow.depth",)),
-                        _Reads("fill", ("mesh", "shadow.depth"), ("scene.color",))],
-                       {"shadow": TargetSpec(), "scene": "output"})
+    # the shadow maps: a resource the shadow pass makes, read by the fill after it only
+    shadow = FramePlan([_Reads("shadows", ("mesh", "lights"), ("shadow_maps",)),
+                        _Reads("fill", ("mesh", "shadow_maps"), ("scene.color",))],
+                       {"scene": "output"})
     check_plan(shadow)
+    with pytest.raises(ValueError, match="'fill' reads 'shadow_maps'"):
+        check_plan(FramePlan(shadow.passes[::-1], {"scene": "output"}))
     undeclared = FramePlan([_Reads("fill", ("mesh",), ("gbuffer.color",))], {})
     with pytest.raises(ValueError, match="target 'gbuffer'"):
         check_plan(undeclared)

@@ -278,7 +278,7 @@ def probe(gl_context):
 def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine) -> np.ndarray:
     packed = pack_lights(lights)
     variant = MeshVariant.of("cel", per_vertex=False, vertex_color=False, band_softness=False,
-                             packed=packed, combine_sum=combine == "sum")
+                             packed=packed, combine=combine)
     program = probe.program(variant)
     count = len(positions)
     rows = math.ceil(count / PROBE_COLUMNS)

@@ -100,14 +100,19 @@ def test_equal_pictures_share_a_program() -> None:
     one = pack_lights([Light(vector=(0, 1, 0))])
     two = pack_lights([Light(vector=(0, 1, 0)), Light(kind="point", vector=(1, 1, 1))])
     flat = [MeshVariant.of("flat", per_vertex=v, vertex_color=False, band_softness=s,
-                           packed=p, combine_sum=c)
+                           packed=p, combine=c)
             for v in (False, True) for s in (False, True) for p in (one, two)
-            for c in (False, True)]
+            for c in ("max", "sum", "merged", "key")]
     assert len(set(flat)) == 1
     per_vertex = {MeshVariant.of("cel", per_vertex=True, vertex_color=False,
-                                 band_softness=False, packed=p, combine_sum=c)
-                  for p in (one, two) for c in (False, True)}
+                                 band_softness=False, packed=p, combine=c)
+                  for p in (one, two) for c in ("max", "sum", "key")}
     assert len(per_vertex) == 1
-    assert MeshVariant.of("cel", False, False, False, two, True).defines() == [
+    # one light combines alike under every rule, and white lights key as they max
+    assert len({MeshVariant.of("cel", False, False, False, one, c)
+                for c in ("max", "sum", "merged", "key")}) == 1
+    assert MeshVariant.of("cel", False, False, False, two, "key") == \
+        MeshVariant.of("cel", False, False, False, two, "max")
+    assert MeshVariant.of("cel", False, False, False, two, "sum").defines() == [
         "#define LIT", "#define COMBINE_SUM", "#define POSITION_VARYING",
-        "#define DIRECTIONAL_LIGHTS 1", "#define POSITIONAL_LIGHTS 1"]
+        "#define DIRECTIONAL_LIGHTS 1", "#define POSITIONAL_LIGHTS 1", "#define CAST_LIGHTS 0"]

@@ -4,14 +4,15 @@
 //   TEXTURED        the ramp value modulates the texture (3.1)
 //   PER_VERTEX      the shade was computed on the CPU at the vertices and is
 //                   interpolated, then looked up per pixel, as the article does
-//                   with its 1D texture
+//                   with its 1D texture (the casting lights' shadows are looked up per pixel)
 //   VERTEX_COLOR    the mesh's own colours are the albedo
 //   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
-//   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, COMBINE_SUM: see lighting.glsl
+//   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, CAST_LIGHTS, COMBINE_SUM, COMBINE_MERGED,
+//   COMBINE_KEY, ONE_BAND: see lighting.glsl; SHADOW_SOFT: see shadow.glsl
 //   LIGHT_COLORS, SHADE_COLOR, HIGHLIGHT, RIM, VIEW_TERMS: see look.glsl
 
-#include "lighting.glsl"
 #include "look.glsl"
+#include "lighting.glsl"
 
 uniform vec4 u_base_color;
 uniform sampler2D u_ramp;
@@ -25,14 +26,19 @@ uniform float u_band_softness;
 #ifdef POSITION_VARYING
 in vec3 v_position;
 #endif
-#if defined(LIT) && !defined(PER_VERTEX)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0)
 in vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
 #ifdef LIGHT_COLORS
 in vec3 v_shade_rgb;
-#else
+#endif
+#if !defined(LIGHT_COLORS) || defined(ONE_BAND)
 in float v_shade;
+#endif
+#if CAST_LIGHTS > 0
+// the casting lights' values at the vertices (lighting.glsl's vertex_lights)
+in vec4 v_light_values;
 #endif
 #ifdef VIEW_TERMS
 // x: the largest N.H over the lights reaching the vertex; y: N.V (lights.vertex_view_terms).
@@ -74,8 +80,7 @@ void main() {
     float alpha = material_alpha(u_texture, 1.0);
 #endif
 #ifdef LIT
-#if !defined(PER_VERTEX) || defined(VIEW_TERMS)
-#ifdef PER_VERTEX
+#if defined(PER_VERTEX) && CAST_LIGHTS == 0
     vec3 normal = vec3(0.0);
 #else
     // The inside of an open mesh faces away: light it as seen.
@@ -86,23 +91,47 @@ void main() {
 #else
     vec3 position = vec3(0.0);
 #endif
+#ifdef SHADOW_SOFT
+    shadow_pixel = length(fwidth(position));
 #endif
+    // ``shade``: the band coordinate; ``rgb``: per channel (coloured max and sum) or the tint
+    float shade;
+    vec3 rgb;
+#ifdef PER_VERTEX
 #ifdef LIGHT_COLORS
-#ifdef PER_VERTEX
-    vec3 shade = v_shade_rgb;
+    vec3 vertex_rgb = v_shade_rgb;
 #else
-    vec3 shade = combined_shade_rgb(position, normal);
+    vec3 vertex_rgb = vec3(0.0);
 #endif
+#if !defined(LIGHT_COLORS) || defined(ONE_BAND)
+    float vertex_shade = v_shade;
+#else
+    float vertex_shade = 0.0;
+#endif
+#if CAST_LIGHTS > 0
+    vec4 cast_values = v_light_values;
+#else
+    vec4 cast_values = vec4(0.0);
+#endif
+    vertex_lights(vertex_shade, vertex_rgb, cast_values, position, normal, shade, rgb);
+#else
+#ifdef HIGHLIGHT
+    LightSum lights = gather_lights(position, normal, view_vector(position));
+#else
+    LightSum lights = gather_lights(position, normal, vec3(0.0));
+#endif
+    finish_lights(lights, normal, shade, rgb);
+#endif
+#if defined(LIGHT_COLORS) && !defined(ONE_BAND)
     // Each channel takes its own texel: one ramp, three coordinates.
-    vec3 tone = vec3(ramp_tone(shade.r).r, ramp_tone(shade.g).g, ramp_tone(shade.b).b);
-    float reach = max(max(shade.r, shade.g), shade.b);
+    vec3 tone = vec3(ramp_tone(rgb.r).r, ramp_tone(rgb.g).g, ramp_tone(rgb.b).b);
+    float reach = brightness(rgb);
 #else
-#ifdef PER_VERTEX
-    float shade = v_shade;
-#else
-    float shade = combined_shade(position, normal);
-#endif
     vec3 tone = ramp_tone(shade);
+#ifdef LIGHT_COLORS
+    // one band for every channel; the lights' colours only tint it
+    tone = mix(ramp_texel(0), tone, rgb);
+#endif
     float reach = shade;
 #endif
 #ifdef TEXTURED
@@ -121,8 +150,11 @@ void main() {
 #ifdef HIGHLIGHT
 #ifdef PER_VERTEX
     float highlight = band_from(v_view_terms.x, 1.0 - u_highlight_size, u_highlight_softness);
+#if CAST_LIGHTS > 0
+    highlight *= reach > 0.0 ? 1.0 : 0.0;  // not where every light is shadowed
+#endif
 #else
-    float highlight = combined_highlight(position, normal, view_vector(position));
+    float highlight = clamp(lights.highlight, 0.0, 1.0);
 #endif
     albedo = mix(albedo, u_highlight_color.rgb, highlight * u_highlight_color.a);
 #endif

@@ -10,7 +10,7 @@ in vec3 in_position;
 #ifdef POSITION_VARYING
 out vec3 v_position;
 #endif
-#if defined(LIT) && !defined(PER_VERTEX)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0)
 in vec3 in_normal;
 out vec3 v_normal;
 #endif
@@ -18,9 +18,14 @@ out vec3 v_normal;
 #ifdef LIGHT_COLORS
 in vec3 in_shade_rgb;
 out vec3 v_shade_rgb;
-#else
+#endif
+#if !defined(LIGHT_COLORS) || defined(ONE_BAND)
 in float in_shade;
 out float v_shade;
+#endif
+#if CAST_LIGHTS > 0
+in vec4 in_light_values;
+out vec4 v_light_values;
 #endif
 #ifdef VIEW_TERMS
 in vec2 in_view_terms;
@@ -37,14 +42,18 @@ out vec4 v_color;
 #endif
 
 void main() {
-#if defined(LIT) && !defined(PER_VERTEX)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0)
     v_normal = in_normal;
 #endif
 #ifdef PER_VERTEX
 #ifdef LIGHT_COLORS
     v_shade_rgb = in_shade_rgb;
-#else
+#endif
+#if !defined(LIGHT_COLORS) || defined(ONE_BAND)
     v_shade = in_shade;
+#endif
+#if CAST_LIGHTS > 0
+    v_light_values = in_light_values;
 #endif
 #ifdef VIEW_TERMS
     v_view_terms = in_view_terms;
