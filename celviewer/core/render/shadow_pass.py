@@ -86,16 +86,18 @@ class ShadowPass:
         key = shadow_key(frame.settings, frame.lights, casters)
         maps = mesh.shadows
         if maps is None or maps.key != key:
-            maps = self._draw(mesh, frame.lights, casters, int(frame.settings.shadows.map_size))
-            if maps is not None:
-                maps.key = key
-        frame.shadows = maps if maps is not None and maps.lights else None
+            if mesh.bounds is None:
+                mesh.bounds = mesh_bounds(mesh.mesh.positions)
+            size = int(frame.settings.shadows.map_size)
+            shadows = light_shadows(frame.lights.vectors, frame.lights.params, casters,
+                                    mesh.bounds, size)
+            if not shadows:  # no casting light reaches the mesh: nothing to draw
+                return
+            maps = self._draw(mesh, shadows)
+            maps.key = key
+        frame.shadows = maps
 
-    def _draw(self, mesh: MeshGpu, packed: PackedLights, casters: list[int],
-              size: int) -> ShadowMaps | None:
-        if mesh.bounds is None:
-            mesh.bounds = mesh_bounds(mesh.mesh.positions)
-        shadows = light_shadows(packed.vectors, packed.params, casters, mesh.bounds, size)
+    def _draw(self, mesh: MeshGpu, shadows: list[LightShadow]) -> ShadowMaps:
         layout = atlas_layout(shadows, self.largest)
         maps = mesh.shadows
         if maps is None or maps.atlas.size != layout.size:

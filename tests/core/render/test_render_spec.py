@@ -20,6 +20,7 @@ from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.programs import MeshVariant, light_uniforms, mesh_shader_sources
 from celviewer.core.render.uniforms import set_uniforms
 from celviewer.core.shading.lights import pack_lights, vertex_shade
+from celviewer.core.shading.policies import vertex_lighting
 from celviewer.core.shading.ramp import Ramp, ramp_index
 from celviewer.options import CameraSettings, Light, Settings
 
@@ -326,7 +327,7 @@ lights_strategy = st.lists(
 @hyp_settings(max_examples=30, deadline=None,
               suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2**32 - 1), lights=lights_strategy,
-       combine=st.sampled_from(["max", "sum"]))
+       combine=st.sampled_from(["max", "sum", "merged", "key"]))
 def test_per_pixel_and_per_vertex_lighting_agree_at_the_vertices(ctx, probe, seed, lights,
                                                                    combine):
     rng = np.random.default_rng(seed)
@@ -334,7 +335,11 @@ def test_per_pixel_and_per_vertex_lighting_agree_at_the_vertices(ctx, probe, see
     positions = rng.uniform(-1, 1, (count, 3)).astype("f4")
     normals = rng.normal(size=(count, 3))
     normals = (normals / np.linalg.norm(normals, axis=1, keepdims=True)).astype("f4")
-    cpu_shade = vertex_shade(positions, normals, lights, combine)
+    if combine in ("merged", "key"):  # the per-vertex path's policies (white lights)
+        cpu_shade = np.clip(vertex_lighting(positions, normals, pack_lights(lights),
+                                            combine).shade, 0.0, 1.0)
+    else:
+        cpu_shade = vertex_shade(positions, normals, lights, combine)
     cpu = ramp_index(cpu_shade, 256)
     gpu = gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine)
     # float32 on both sides; only a value within rounding of a texel edge or of a
