@@ -41,7 +41,8 @@ def exit_interrupted() -> int:
     batch and stop now, with 130 (128 + SIGINT). The process exits without waiting for a
     render thread that may be inside a C call."""
     stop_writes()
-    # loaded only when several meshes run, and maybe still loading when Ctrl-C came
+    # loaded only when several meshes run; a Ctrl-C during its import finds no stop_workers
+    # yet, and no worker started either
     stop_workers = getattr(sys.modules.get("celviewer.export.batch"), "stop_workers", None)
     if stop_workers is not None:
         stop_workers()

@@ -13,14 +13,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from celviewer.app.config import RecentFiles
-from celviewer.app.input import ViewportInput
-from celviewer.app.loader import MeshLoader
+from celviewer.app.documents.config import RecentFiles
+from celviewer.app.editing.undo import UndoHistory
+from celviewer.app.gui.widgets import PathField
+from celviewer.app.loading.loader import MeshLoader
+from celviewer.app.loading.watch import FileWatch
 from celviewer.app.messages import Messages
-from celviewer.app.ramp_editor import RampEditor
-from celviewer.app.undo import UndoHistory
-from celviewer.app.watch import FileWatch
-from celviewer.app.widgets import PathField
+from celviewer.app.panels.ramp_editor import RampEditor
+from celviewer.app.viewport.input import ViewportInput
 from celviewer.core.io import RenderMesh
 from celviewer.core.meshdata import Material
 from celviewer.options import Settings
@@ -45,7 +45,7 @@ class PathFields:
     look: PathField = field(default_factory=lambda: PathField("look", "look.json"))
     screenshot_folder: PathField = field(default_factory=lambda: PathField(
         "screenshot_folder", "folder"))
-    #: A ramp file for the material whose look is open (app/materials_panel.py).
+    #: A ramp file for the material whose look is open (app/panels/materials.py).
     material_ramp: PathField = field(default_factory=lambda: PathField(
         "material_ramp", "ramp file for this material (.png .txt .json .ggr)"))
 
@@ -71,13 +71,13 @@ class UiState:
     show_panel: bool = True
     screenshot_at_window_size: bool = True
     last_screenshot: str | None = None
-    #: The window's Turntable... (celviewer.app.turntable): the run under way or last run,
+    #: The window's Turntable... (celviewer.app.output.turntable): the run under way or last run,
     #: and its options.
     turntable: Any = None
     turntable_open: bool = False
     turntable_frames: int = 72
     turntable_format: str = ".gif"
-    #: The Compare view (celviewer.app.compare): the saved look, how it is shown.
+    #: The Compare view (celviewer.app.viewport.compare): the saved look, how it is shown.
     compare_saved: Settings | None = None
     compare_mode: str = "off"
     compare_split: float = 0.5
@@ -99,7 +99,7 @@ class UiState:
     #: Where each Materials-panel widget was last drawn, by "material/option" (and
     #: "material/option/inherit" for its inherit button), for the tests.
     material_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
-    #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
+    #: (mesh, material) -> GL name of a thumbnail of its texture (app/panels/materials.py).
     thumbnails: ThumbnailSource | None = None
 
     def __post_init__(self) -> None:

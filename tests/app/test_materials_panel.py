@@ -11,8 +11,8 @@ import pytest
 from imgui_bundle import imgui
 from materialfixtures import Quad, checker, solid, write_glb
 
-from celviewer.app import materials_panel
-from celviewer.app.option_widgets import MaterialEdit
+from celviewer.app.panels import materials as materials_panel
+from celviewer.app.panels.option_widgets import MaterialEdit
 from celviewer.app.state import PathFields
 from celviewer.core.io import load_mesh
 from celviewer.options import MaterialLook, Settings, material_options, to_dict

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from celviewer.app.load_process import ChildLoad
+from celviewer.app.loading.load_process import ChildLoad
 from celviewer.core.errors import CelviewerError, first_line, format_error
 from celviewer.core.geometry.cluster import clustered_source
 from celviewer.core.geometry.lines import line_edges
@@ -349,7 +349,7 @@ class MeshLoader:
 
         With ``prepare``, a full mesh is held back (the job stays busy, Cancel still works)
         until ``prepare(result)``, called once per poll, returns True: the window's upload
-        spread over frames (``app/uploads.py``). A held result that goes stale (cancelled,
+        spread over frames (``uploads.py``). A held result that goes stale (cancelled,
         replaced) is dropped with ``prepare(None)``."""
         held = self._held
         if held is not None:

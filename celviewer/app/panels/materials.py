@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.app.option_widgets import MaterialEdit, declared_option
-from celviewer.app.widgets import last_rect, tooltip
+from celviewer.app.gui.widgets import last_rect, tooltip
+from celviewer.app.panels.option_widgets import MaterialEdit, declared_option
 from celviewer.core.meshdata import Material
 from celviewer.options import material_options, section_label, split_name
 
