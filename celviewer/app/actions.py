@@ -131,10 +131,17 @@ def _toggle_lighting_path(settings: Settings, aspect: float) -> str:
     return f"Lighting per {shading.lighting}"
 
 
-def _toggle_combine(settings: Settings, aspect: float) -> str:
+def _cycle_combine(settings: Settings, aspect: float) -> str:
     shading = settings.shading
-    shading.combine = "sum" if shading.combine == "max" else "max"
+    choices = spec("shading.combine").gui_items
+    shading.combine = choices[(choices.index(shading.combine) + 1) % len(choices)]
     return f"Lights combine by {shading.combine}"
+
+
+def _toggle_shadows(settings: Settings, aspect: float) -> str:
+    shadows = settings.shadows
+    shadows.enabled = not shadows.enabled
+    return f"Cast shadows {'on' if shadows.enabled else 'off'}"
 
 
 def _toggle_outline(settings: Settings, aspect: float) -> str:
@@ -276,7 +283,9 @@ ACTIONS: tuple[Action, ...] = (
     Action("toggle_textured", "Toggle textured / cel", (Key("T"),), edit=_toggle_textured),
     Action("toggle_lighting_path", "Lighting per pixel / per vertex", (Key("L"),),
            edit=_toggle_lighting_path),
-    Action("toggle_combine", "Combine lights: max / sum", (Key("M"),), edit=_toggle_combine),
+    Action("toggle_combine", "Combine lights: max / sum / merged / key", (Key("M"),),
+           edit=_cycle_combine),
+    Action("toggle_shadows", "Cast shadows on / off", (Key("D"),), edit=_toggle_shadows),
     Action("toggle_outline", "Outline on / off", (Key("O"),), edit=_toggle_outline),
     Action("outline_thinner", "Thinner outline",
            (Key("BRACKETLEFT", "["), Key("DOWN", "Down"), Key("MINUS", "-")),

@@ -94,7 +94,9 @@ class ShadingSettings:
     lighting: LightingPath = opt("pixel", cli="--lighting", roles=SCENE,  # a speed choice
                                  help="evaluate N.L per pixel, or per vertex as the article does")
     combine: CombineMode = opt("max", cli="--combine", roles=LOOK,
-                               help="several lights: max, the brightest wins, or sum, banded once")
+                               help="several lights: max, the brightest wins; sum, banded once; "
+                                    "merged, one weighted direction banded once; key, the "
+                                    "light of the largest N.L x intensity decides the band")
     base_color: Color4 = opt((0.95, 0.66, 0.42, 1.0), cli="--base-color", parse=parse_color,
                              metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
                              help="colour of a mesh without vertex colours")

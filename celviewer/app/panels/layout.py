@@ -250,8 +250,11 @@ def _draw_shading_section(state: UiState, actions: Actions) -> None:
                            "no texture on this mesh: drawn as cel")
     _refused(state, radio_option(settings, "shading.lighting", "lighting",
                                  ("per pixel", "per vertex")))
-    _refused(state, radio_option(settings, "shading.combine", "lights", ("brightest", "sum")))
-    tooltip("Several lights: the brightest wins (as the article does), or sum then quantise once")
+    _refused(state, radio_option(settings, "shading.combine", "lights",
+                                 ("brightest", "sum", "merged", "key")))
+    tooltip("Several lights: the brightest wins (as the article does); sum, then quantise "
+            "once; merged: one light of their weighted direction, so no extra band edges; "
+            "key: the light of the largest N.L x intensity decides the band, the others tint")
     _refused(state, colour_option(settings, "shading.base_color", "base colour"))
     draw_shade_colour(state)
     _refused(state, slider_option(settings, "shading.band_softness", "band softness",
