@@ -110,6 +110,7 @@ class TestProbe:
             "ramp_bars": list(state.ramp_editor.bars_rect),
             "cancel_load": list(state.cancel_load_rect) if state.loader.busy else None,
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
+            "light_rects": {name: list(rect) for name, rect in state.light_rects.items()},
             "shown_tab": state.shown_tab,
             "path_fields": {name: {"text": field.text,
                                    "rects": {part: list(rect)

@@ -99,6 +99,9 @@ class UiState:
     #: Where each Materials-panel widget was last drawn, by "material/option" (and
     #: "material/option/inherit" for its inherit button), for the tests.
     material_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    #: Where the Lights section's Shadows box ("shadows") and each light's "casts a shadow"
+    #: box ("casts/INDEX") were last drawn, for the tests.
+    light_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/panels/materials.py).
     thumbnails: ThumbnailSource | None = None
 

@@ -9,7 +9,6 @@ sees the window or draws the scene.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -25,6 +24,7 @@ from celviewer.app.gui.widgets import (
     ui_scale,
 )
 from celviewer.app.output.turntable import draw_turntable
+from celviewer.app.panels.lights import draw_lights_section
 from celviewer.app.panels.lines import draw_lines_section
 from celviewer.app.panels.look import (
     draw_highlight_rim_section,
@@ -33,7 +33,6 @@ from celviewer.app.panels.look import (
 )
 from celviewer.app.panels.materials import draw_materials_section
 from celviewer.app.panels.option_widgets import (
-    apply_gui_value,
     checkbox_option,
     colour_option,
     combo_option,
@@ -41,7 +40,6 @@ from celviewer.app.panels.option_widgets import (
     radio_option,
     size_option,
     slider_option,
-    vector_option,
 )
 from celviewer.app.state import UiState
 from celviewer.app.viewport.compare import draw_compare_section
@@ -52,7 +50,7 @@ from celviewer.app.viewport.input import (
     light_handles,
 )
 from celviewer.core.errors import shown_name
-from celviewer.options import MAX_LIGHTS, spec
+from celviewer.options import spec
 
 # Pixels at 100 % display scale.
 PANEL_MIN_WIDTH = 300.0
@@ -263,69 +261,6 @@ def _draw_shading_section(state: UiState, actions: Actions) -> None:
             "article)")
 
 
-def _draw_lights_section(state: UiState, actions: Actions) -> None:
-    commands = actions.commands
-    lights = state.settings.lights
-    full = len(lights) >= MAX_LIGHTS
-    imgui.begin_disabled(full)
-    if imgui.button("+ directional"):
-        commands.add_light("directional")
-    imgui.same_line()
-    if imgui.button("+ point"):
-        commands.add_light("point")
-    imgui.end_disabled()
-    if not lights:
-        imgui.text_disabled("No lights: everything is in the darkest band.")
-    remove: int | None = None
-    for index, light in enumerate(lights):
-        imgui.push_id(f"light{index}")
-        selected = state.selected == index
-        _refused(state, checkbox_option(state.settings, "lights.enabled", "##on", index))
-        tooltip("On / off")
-        imgui.same_line()
-        label = f"{index + 1}  {'point' if light.kind == 'point' else 'directional'}"
-        if imgui.selectable(label, selected, 0,
-                            (imgui.get_content_region_avail().x - 30, 0))[0]:
-            state.selected = None if selected else index
-        imgui.same_line()
-        if imgui.small_button("x"):
-            remove = index
-        tooltip("Remove this light")
-        if selected:
-            imgui.indent()
-            _refused(state, combo_option(state.settings, "lights.kind", "kind", index=index))
-            name = "position" if light.kind == "point" else "toward light"
-            _refused(state, vector_option(state.settings, "lights.vector", name, 0.01,
-                                          index=index))
-            if light.kind == "directional":
-                if imgui.small_button("normalise"):
-                    x, y, z = light.vector
-                    length = math.sqrt(x * x + y * y + z * z)
-                    light.vector = (x / length, y / length, z / length)
-            else:
-                _refused(state, drag_option(state.settings, "lights.radius", "radius", 0.01,
-                                            index=index))
-            _draw_light_colour(state, index)
-            imgui.unindent()
-        imgui.pop_id()
-    if remove is not None:
-        commands.remove_light(remove)
-
-
-def _draw_light_colour(state: UiState, index: int) -> None:
-    """The light's colour button and intensity slider (both scale its N.L per channel)."""
-    light = state.settings.lights[index]
-    changed, new = imgui.color_edit3("colour", list(light.color),
-                                     imgui.ColorEditFlags_.no_inputs)
-    if changed:
-        colour = tuple(round(float(c), 4) for c in new)
-        _refused(state, apply_gui_value(state.settings, "lights.color", colour, index))
-    imgui.same_line()
-    imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.5)
-    _refused(state, slider_option(state.settings, "lights.intensity", "intensity", "%.2f",
-                                  index=index))
-
-
 def _draw_outline_section(state: UiState, actions: Actions) -> None:
     settings, outline = state.settings, state.settings.outline
     _refused(state, checkbox_option(settings, "outline.enabled", "outline (O)"))
@@ -437,7 +372,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Look", draw_look_section, True),
     ("Shading", _draw_shading_section, True),
     ("Highlight and rim", draw_highlight_rim_section, False),
-    ("Lights", _draw_lights_section, True),
+    ("Lights", draw_lights_section, True),
     ("Outline", _draw_outline_section, True),
     ("Lines", draw_lines_section, False),
     ("Materials", draw_materials_section, False),
