@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from celviewer.bench import antialias, interaction, look_cost, meshes, window_loads
+from celviewer.bench import antialias, interaction, look_cost, meshes, shadow_cost, window_loads
 from celviewer.bench.export import run_export
 from celviewer.bench.f3d_compare import f3d_version
 from celviewer.bench.lines import run_section as run_lines
@@ -82,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(the window under Xvfb: orbit, idle CPU, AA, first picture),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
+                        "shadows (a cast shadow's frame cost and a light drag's, CPU time),"
                         "window-loads (the window loading 4M and 10M triangles)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
@@ -119,7 +120,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads"}
+    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "shadows",
+                          "window-loads"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -155,6 +157,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             antialias.run_section(ctx, cache, config, say))),
         ("look", lambda: results.interaction.extend(
             look_cost.run_section(ctx, cache, config, say))),
+        ("shadows", lambda: results.interaction.extend(
+            shadow_cost.run_section(ctx, cache, config, say))),
         ("window-loads", lambda: results.interaction.extend(
             window_loads.run_section(MeshCache, say))),
         ("huge", lambda: run_huge(ctx, cache, config, results, say)),

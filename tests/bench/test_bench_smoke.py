@@ -28,6 +28,7 @@ SECTIONS = {
     "materials": "## Materials",
     "export": "## Turntable frames",
     "look": "## Look terms",
+    "shadows": "## Cast shadows",
 }
 
 

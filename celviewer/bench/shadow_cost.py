@@ -1,0 +1,127 @@
+"""The ``shadows`` section: what one directional light's cast shadow adds to the cel frame,
+and what a light drag costs with shadows on (issue 24's rows).
+
+The UV sphere of the target size and one of 100k triangles at the first resolution (1280x720
+by default), one directional light, no outline, no MSAA. Per mesh: the frame without shadows
+and with them, per pixel and per vertex, and the frame of a light drag (the light moves every
+frame, so its shadow map is redrawn every frame: the map's update plus the frame), all
+interleaved round by round. As in the look section, the process's CPU time per frame (llvmpipe
+works in this process's threads) is the steady measure on a shared machine; wall time too.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
+import moderngl
+import numpy as np
+
+from celviewer.bench.report import table
+from celviewer.core.render.offscreen import OffscreenTarget
+from celviewer.core.render.renderer import Renderer
+from celviewer.options import Light, LightingPath, Settings
+
+if TYPE_CHECKING:
+    from celviewer.bench.meshes import MeshCache
+    from celviewer.bench.plan import BenchConfig
+
+#: The mesh the drag row of the issue is stated for.
+DRAG_TRIANGLES = 100_000
+#: Variant -> (lighting path, shadows on, the light moves every frame).
+VARIANTS: dict[str, tuple[LightingPath, bool, bool]] = {
+    "no shadows": ("pixel", False, False),
+    "directional shadow": ("pixel", True, False),
+    "light drag, shadow": ("pixel", True, True),
+    "no shadows, per vertex": ("vertex", False, False),
+    "directional shadow, per vertex": ("vertex", True, False),
+}
+#: Where each variant's ratio is taken against.
+AGAINST = {"no shadows": "no shadows", "directional shadow": "no shadows",
+           "light drag, shadow": "no shadows",
+           "no shadows, per vertex": "no shadows, per vertex",
+           "directional shadow, per vertex": "no shadows, per vertex"}
+#: Two places of the dragged light, a step of a drag apart.
+DRAG_LIGHTS = (Light(vector=(0.45, 0.55, 0.7)), Light(vector=(0.47, 0.55, 0.69)))
+
+
+def shadow_settings(path: LightingPath, shadows: bool) -> Settings:
+    settings = Settings()
+    settings.view.msaa = 0
+    settings.outline.enabled = False
+    settings.shading.lighting = path
+    settings.shadows.enabled = shadows
+    settings.lights = [replace(DRAG_LIGHTS[0])]
+    return settings
+
+
+def measure(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarget, rounds: int,
+            size: tuple[int, int]) -> dict[str, tuple[float, float]]:
+    """Median (CPU, wall) seconds per frame of each variant, interleaved, order rotating."""
+    names = list(VARIANTS)
+    settings = {name: shadow_settings(*VARIANTS[name][:2]) for name in names}
+    for name in names:  # compile every program and draw every map before the clock
+        renderer.render(target.framebuffer, settings[name], size)
+    ctx.finish()
+    cpu: dict[str, list[float]] = {name: [] for name in names}
+    wall: dict[str, list[float]] = {name: [] for name in names}
+    step = 0
+    for index in range(rounds):
+        for name in names[index % len(names):] + names[:index % len(names)]:
+            if VARIANTS[name][2]:  # the light has moved since its last frame
+                step += 1
+                settings[name].lights = [replace(DRAG_LIGHTS[step % 2])]
+            ctx.finish()
+            cpu_start, wall_start = time.process_time(), time.perf_counter()
+            renderer.render(target.framebuffer, settings[name], size)
+            ctx.finish()
+            cpu[name].append(time.process_time() - cpu_start)
+            wall[name].append(time.perf_counter() - wall_start)
+    return {name: (float(np.median(cpu[name])), float(np.median(wall[name])))
+            for name in names}
+
+
+def report_lines(results: dict[str, dict[str, tuple[float, float]]], size: tuple[int, int],
+                 rounds: int) -> list[str]:
+    lines = ["", "## Cast shadows: one directional light's shadow against the frame without",
+             "", f"UV spheres at {size[0]}x{size[1]}, one directional light, no outline, no "
+             f"MSAA; medians of {rounds} interleaved rounds; CPU = this process's CPU time "
+             "per frame. Light drag: the light moves every frame, so its map is redrawn "
+             "every frame (target: a drag at 100k triangles under 1.5x the frame without "
+             "shadows; a shadowed frame at 1.3M under 1.5x).", ""]
+    rows = []
+    for mesh, measured in results.items():
+        for name, (cpu, wall) in measured.items():
+            against = measured[AGAINST[name]]
+            rows.append([mesh, name, f"{1000 * cpu:.0f}", f"{cpu / against[0]:.2f}x",
+                         f"{1000 * wall:.0f}", f"{wall / against[1]:.2f}x"])
+    lines.append(table(["mesh", "frame", "CPU ms", "CPU / no shadows", "wall ms",
+                        "wall / no shadows"], rows))
+    return lines
+
+
+def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
+                say: Callable[[str], None]) -> list[str]:
+    """The section as ``bench.run`` calls it (``cache``: its ``MeshCache``); report lines."""
+    from celviewer.bench import meshes
+
+    size = config.resolutions[0]
+    rounds = max(config.frames // 2, 3)
+    counts = sorted({config.target_size, min(DRAG_TRIANGLES, config.target_size)})
+    results: dict[str, dict[str, tuple[float, float]]] = {}
+    with ctx:  # current again: an earlier section's f3d window may have taken it
+        for triangles in counts:
+            mesh = cache.generated("sphere", triangles)[1]
+            renderer = Renderer(ctx)
+            target = OffscreenTarget(ctx, size)
+            try:
+                renderer.set_mesh(mesh)
+                say(f"shadows: {meshes.format_count(triangles)}")
+                results[f"sphere-{meshes.format_count(triangles)}"] = measure(
+                    ctx, renderer, target, rounds, size)
+            finally:
+                target.release()
+                renderer.release()
+    return report_lines(results, size, rounds)
