@@ -40,6 +40,18 @@ CASES = [
          edits={"shading.combine": "sum", "shading.lighting": "vertex"}),
     Case("look-mtoon-soft-edges", "mtoon",
          edits={"rim.softness": 2.0, "highlight.size": 0.02, "highlight.softness": 1.5}),
+    # cast shadows (issue 24): the brow, nose and ears shadow the face under a light from
+    # above and aside, per pixel and per vertex; a positional light's soft edge; two
+    # coloured lights merged, each casting
+    Case("shadows-article", "article", lights=(Light(vector=(-0.85, 0.35, 0.4)),),
+         edits={"shadows.enabled": True}),
+    Case("shadows-article-vertex", "article", lights=(Light(vector=(-0.85, 0.35, 0.4)),),
+         edits={"shadows.enabled": True, "shading.lighting": "vertex"}),
+    Case("shadows-point-soft-mtoon", "mtoon",
+         lights=(Light(kind="point", vector=(0.5, 0.9, 0.9), radius=3.0),),
+         edits={"shadows.enabled": True, "shadows.softness": 2.0}),
+    Case("shadows-coloured-lights-merged", "article", lights=RED_AND_BLUE,
+         edits={"shadows.enabled": True, "shading.combine": "merged"}),
 ]
 
 
