@@ -16,8 +16,11 @@ from paths import DATA
 BUNNY = DATA / "golden" / "bunny.ply"
 
 
-def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
-    """Copy level -> triangles, for the bunny loaded with ``budget``."""
+def _copies(budget: int, until: int | None = None, wait: float = 60.0) -> dict[int, int]:
+    """Copy level -> triangles, for the bunny loaded with ``budget``. With ``until``, as soon
+    as that level has arrived: the copies are made in order, the coarser one last, so every
+    copy before it is in by then (a loaded machine may take seconds over the coarser copy
+    after the full mesh). Without, once the load is done and half a second more brings none."""
     loader = MeshLoader(triangle_budget=budget, process_bytes=10 ** 12)
     loader.open(str(BUNNY), None, 60.0)
     deadline, copies, done = time.monotonic() + wait, {}, False
@@ -26,13 +29,15 @@ def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
         copy = loader.poll_reduced()
         if copy is not None:
             copies[copy[2]] = copy[1].triangle_count
-        elif done and not loader.busy:
+            if copy[2] == until:
+                return copies
+        elif until is None and done and not loader.busy:
             time.sleep(0.5)  # a copy still on its way would be queued by now
             while (copy := loader.poll_reduced()) is not None:
                 copies[copy[2]] = copy[1].triangle_count
             return copies
         time.sleep(0.02)
-    raise AssertionError("the load did not finish")
+    raise AssertionError(f"the load did not finish (copies so far: {copies})")
 
 
 @pytest.fixture(scope="module")
@@ -41,14 +46,14 @@ def bunny_triangles() -> int:
 
 
 def test_above_the_budget_a_first_copy_and_a_coarser_one(bunny_triangles):
-    copies = _copies(budget=bunny_triangles // 4)
+    copies = _copies(budget=bunny_triangles // 4, until=2)
     assert sorted(copies) == [1, 2]
     assert copies[1] <= bunny_triangles // 4 and copies[2] <= bunny_triangles // 12
     assert copies[2] < copies[1] / 2
 
 
 def test_within_the_budget_only_the_coarser_copy_and_small_meshes_none(bunny_triangles):
-    copies = _copies(budget=bunny_triangles + 10)
+    copies = _copies(budget=bunny_triangles + 10, until=2)
     assert list(copies) == [2] and copies[2] <= (bunny_triangles + 10) // 3
     assert _copies(budget=3 * bunny_triangles + 10) == {}
 
