@@ -33,7 +33,7 @@ from shadowscenes import (
 )
 
 from celviewer.core.render.offscreen import render_image
-from celviewer.options import CameraSettings, Light, Settings
+from celviewer.options import CameraSettings, Light, MaterialLook, Settings
 
 SIZE = (200, 150)
 #: Four tones, each a grey its band can be told by.
@@ -316,3 +316,21 @@ def test_a_light_with_shadow_no_casts_none(renderer, sphere_floor) -> None:
         dark = (where & (expected == 0)).sum()
         assert dark > 100 if lights[1].shadow else dark == 0
         assert (where & (expected == 1)).sum() > 300  # the key light's shadow, lit by the fill
+
+
+@pytest.mark.parametrize("receive", [0.0, 0.5])
+def test_a_material_takes_its_receive_share_of_the_shadow(renderer, sphere_floor,
+                                                          receive) -> None:
+    """VRM 0.x's _ReceiveShadowRate (``shadows.receive``, per material): the floor at 0 takes
+    no shadow, at 0.5 its shadowed points keep half their light; the ball still casts."""
+    light = Light(vector=(-0.8, 1.0, 0.3))
+    settings = scene_settings([light])
+    settings.materials["floor"] = MaterialLook({"shadows.receive": receive})
+    expected, floor = floor_expectation(sphere_floor, settings, light, sphere_caster(sphere_floor))
+    lit = light.vector[1] / np.linalg.norm(light.vector)
+    shadowed = judged(expected, floor) & (expected == 0)
+    assert shadowed.sum() > 300
+    # shading x mix(1, shadow, receive): a shadowed point keeps 1 - receive of its light
+    taken = np.where(expected == 0, band_of(np.full(expected.shape, lit * (1.0 - receive))),
+                     expected)
+    check_floor(draw(renderer, sphere_floor, settings), taken, floor)
