@@ -13,7 +13,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from celviewer.bench import antialias, interaction, look_cost, meshes, shadow_cost, window_loads
+from celviewer.bench import (
+    antialias,
+    batches,
+    interaction,
+    look_cost,
+    meshes,
+    shadow_cost,
+    window_loads,
+)
 from celviewer.bench.export import run_export
 from celviewer.bench.f3d_compare import f3d_version
 from celviewer.bench.lines import run_section as run_lines
@@ -83,7 +91,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
                         "shadows (a cast shadow's frame cost and a light drag's, CPU time),"
-                        "window-loads (the window loading 4M and 10M triangles)")
+                        "window-loads (the window loading 4M and 10M triangles),batches "
+                        "(--jobs 2 against --dask local:2 on 200 small meshes, and the "
+                        "engines' cost per task)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
@@ -121,7 +131,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
     unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "shadows",
-                          "window-loads"}
+                          "window-loads", "batches"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -161,6 +171,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             shadow_cost.run_section(ctx, cache, config, say))),
         ("window-loads", lambda: results.interaction.extend(
             window_loads.run_section(MeshCache, say))),
+        ("batches", lambda: results.interaction.extend(batches.run_section(say))),
         ("huge", lambda: run_huge(ctx, cache, config, results, say)),
     ]
     if huge:
