@@ -30,7 +30,7 @@ from celviewer.core.errors import CelviewerError, clean_message, format_error
 from celviewer.core.files import write_problem
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
-from celviewer.core.userfiles import file_name, os_problem
+from celviewer.core.userfiles import file_name, os_problem, resolved
 from celviewer.options import (
     LINE_TYPES,
     CliOption,
@@ -297,8 +297,7 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3) -> Setting
         camera_math.reset(settings.camera, aspect)
         settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if mesh:
-        if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
-                Path(mesh).resolve():
+        if settings.mesh.path is None or resolved(settings.mesh.path) != resolved(mesh):
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
         settings.mesh.path = mesh
     if args.look:
@@ -505,8 +504,9 @@ def _expand_meshes(names: Sequence[str]) -> list[str]:
 
 def _jobs(args: argparse.Namespace) -> list[Job]:
     from celviewer.export.jobs import Job
-    from celviewer.export.plan import needs_stem, output_kind
+    from celviewer.export.plan import into_folder, needs_stem, output_kind
 
+    args.output = into_folder(args.output, args.turntable)
     kind = output_kind(args.output, args.turntable)
     meshes = _expand_meshes(args.mesh) or [None]
     needs_stem(args.output, meshes)

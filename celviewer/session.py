@@ -16,7 +16,7 @@ from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import preset_stops
-from celviewer.core.userfiles import read_versioned_json
+from celviewer.core.userfiles import read_versioned_json, resolved
 from celviewer.options import (
     OptionError,
     Settings,
@@ -50,9 +50,9 @@ def session_to_json(settings: Settings, base_dir: Path | None = None) -> str:
 
 def _relative_to(path: Path, base_dir: Path) -> str:
     try:
-        return str(path.resolve().relative_to(base_dir.resolve()))
+        return str(resolved(path).relative_to(resolved(base_dir)))
     except ValueError:
-        return str(path.resolve())
+        return str(resolved(path))
 
 
 def save_session(settings: Settings, path: str | Path) -> None:
@@ -141,5 +141,5 @@ def load_session(path: str | Path) -> Settings:
     for key in _PATH_KEYS:
         value = getattr(settings.mesh, key)
         if value and not Path(value).is_absolute():
-            setattr(settings.mesh, key, str((source.parent / value).resolve()))
+            setattr(settings.mesh, key, str(resolved(source.parent / value)))
     return settings

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import atomic_write_text, write_problem
-from celviewer.core.userfiles import file_name, parse_json, read_user_file
+from celviewer.core.userfiles import file_name, parse_json, read_user_file, resolved
 
 #: How many files the "Open recent" list remembers.
 MAX_RECENT_FILES = 10
@@ -81,7 +81,7 @@ class RecentFiles:
 
     def add(self, file: str | os.PathLike[str]) -> None:
         """Put ``file`` first (call :meth:`save` to keep the change)."""
-        entry = str(Path(file).expanduser().resolve())
+        entry = str(resolved(Path(file).expanduser()))
         self.paths = [entry, *(p for p in self.paths if p != entry)][:MAX_RECENT_FILES]
 
     def remove(self, file: str) -> None:

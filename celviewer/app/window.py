@@ -58,6 +58,7 @@ from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.renderer import Renderer
+from celviewer.core.userfiles import resolved
 from celviewer.options import MAX_LIGHTS, Light, MeshSettings, Settings, to_dict
 from celviewer.session import save_session
 
@@ -140,7 +141,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
         if settings.mesh.path:
             # A mesh named on the command line is worth remembering; the bundled scene is not.
-            bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
+            bundled = resolved(settings.mesh.path).is_relative_to(ASSETS_DIR)
             self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
                            keep_view=True)
         self._update_title()

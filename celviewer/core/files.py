@@ -24,6 +24,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from celviewer.core.userfiles import link_loop, loop_problem
+
 TEMP_SUFFIX = ".celviewer-tmp"
 _TEMP_NAME = re.compile(r"^\..+\.(\d+)" + re.escape(TEMP_SUFFIX) + "$")
 
@@ -175,9 +177,13 @@ def remove_pending_temporaries() -> None:
 def make_folder(folder: str | os.PathLike[str]) -> Path:
     """``folder`` (and its parents) created where missing. A file in the way raises
     ``NotADirectoryError`` naming that file, which ``write_problem`` words; mkdir would take
-    it for an existing folder and say only "File exists"."""
+    it for an existing folder and say only "File exists". A loop of symbolic links on the way
+    raises ``OSError(ELOOP)`` naming the looping link (mkdir would say "File exists" too)."""
     path = Path(folder)
     if not path.is_dir():
+        loop = link_loop(path)
+        if loop is not None:
+            raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), str(loop))
         for parent in (path, *path.parents):
             if parent.exists() and not parent.is_dir():
                 raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(parent))
@@ -259,6 +265,12 @@ def write_problem(error: OSError) -> str:
     if isinstance(error, NotADirectoryError) and error.filename:
         where = Path(error.filename).name or str(error.filename)
         return f"cannot be written, because {where} is a file, not a folder"
+    if error.errno == errno.ELOOP and error.filename:
+        loop = loop_problem(error.filename, "be written")
+        if loop and loop.startswith("is "):  # the link named is the loop
+            return f"cannot be written, because {Path(error.filename).name} {loop}"
+        if loop:
+            return loop
     return f"cannot be written ({error.strerror or type(error).__name__})"
 
 

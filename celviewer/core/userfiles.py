@@ -10,6 +10,7 @@ this release reads.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import stat
@@ -37,6 +38,63 @@ def os_problem(error: OSError | ValueError) -> str:
     return str(error) or type(error).__name__
 
 
+#: How many links of a chain a loop's description shows before "...".
+_CHAIN_SHOWN = 6
+
+
+def link_loop(path: str | os.PathLike[str]) -> Path | None:
+    """The symbolic link on the way to ``path`` (one of its folders, or the file itself) that
+    leads round in a loop (or along a chain longer than the system follows), if there is one.
+    Nothing is resolved past it, so a loop costs one ``stat`` per path component."""
+    absolute = Path(os.path.abspath(path))
+    for prefix in (*reversed(absolute.parents), absolute):
+        try:
+            os.stat(prefix)
+        except OSError as error:
+            return prefix if error.errno == errno.ELOOP else None
+        except ValueError:  # a NUL byte: not a loop
+            return None
+    return None
+
+
+def loop_chain(link: Path) -> str:
+    """The links of a loop as they are written, from ``link`` on: ``"a -> b -> a"``."""
+    shown, current, seen = [link.name or str(link)], link, {os.path.normpath(link)}
+    while len(shown) <= _CHAIN_SHOWN:
+        try:
+            target = os.readlink(current)
+        except (OSError, ValueError):
+            break
+        shown.append(target)
+        current = Path(os.path.normpath(current.parent / target))
+        if str(current) in seen:
+            return " -> ".join(shown)
+        seen.add(str(current))
+    return " -> ".join([*shown, "..."])
+
+
+def loop_problem(path: str | os.PathLike[str], action: str = "be read") -> str | None:
+    """Why ``path`` cannot ``action`` when a symbolic link on its way loops, in words for a
+    message naming it: "is a loop of symbolic links (a -> b -> a)", or "cannot be read,
+    because its folder f is a loop of symbolic links (...)"; None when no link loops."""
+    link = link_loop(path)
+    if link is None:
+        return None
+    what = f"a loop of symbolic links ({loop_chain(link)})"
+    if link == Path(os.path.abspath(path)):
+        return f"is {what}"
+    return f"cannot {action}, because its folder {link.name} is {what}"
+
+
+def resolved(path: str | os.PathLike[str]) -> Path:
+    """``path`` made absolute with its links resolved, or only made absolute where a link on
+    its way loops (``Path.resolve`` raises then): reading the file says so in one sentence."""
+    try:
+        return Path(path).resolve()
+    except (RuntimeError, OSError):
+        return Path(os.path.abspath(path))
+
+
 def _not_regular(mode: int, kind: str) -> str | None:
     """Why a file of this ``st_mode`` is not read: only regular files are (a FIFO would block
     forever, a device would never end)."""
@@ -62,7 +120,8 @@ def check_user_file(path: str | os.PathLike[str], error: type[CelviewerError], k
     except FileNotFoundError:
         raise error(name, missing or f"no such {kind}") from None
     except (OSError, ValueError) as problem:  # too long a name, a loop of links, a NUL
-        raise error(name, f"cannot be read ({os_problem(problem)})") from None
+        loop = loop_problem(source) if getattr(problem, "errno", None) == errno.ELOOP else None
+        raise error(name, loop or f"cannot be read ({os_problem(problem)})") from None
     refusal = _not_regular(mode, kind)
     if refusal:
         raise error(name, refusal)

@@ -3,12 +3,15 @@ no-overwrite check made before anything is written."""
 
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from celviewer.core.errors import CelviewerError
+from celviewer.core.files import write_problem
+from celviewer.core.userfiles import link_loop
 
 STEM = "{stem}"
 FRAME = "{frame}"
@@ -24,6 +27,15 @@ class OutputKind:
 
     kind: str
     suffix: str
+
+
+def into_folder(template: str, turntable: int | None) -> str:
+    """``-o`` naming an existing folder (or ending in a separator): each mesh written into it
+    under its own name, ``FOLDER/{stem}.png`` (a turntable: ``.gif``), never a file named
+    after the folder beside it. Any other ``-o`` is returned as it is."""
+    if not (template.endswith(("/", os.sep)) or Path(template).is_dir()):
+        return template
+    return str(Path(template) / f"{STEM}{'.gif' if turntable is not None else '.png'}")
 
 
 def output_kind(template: str, turntable: int | None) -> OutputKind:
@@ -80,6 +92,11 @@ def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool) -> None:
         if key in seen:
             raise CelviewerError(f"{seen[key]} and {mesh} would both write {path}.")
         seen[key] = mesh
+    for _, path in outputs:  # a folder that loops could only fail once the render is done
+        loop = link_loop(path.parent)
+        if loop is not None:
+            raise CelviewerError(path.name, write_problem(
+                OSError(errno.ELOOP, os.strerror(errno.ELOOP), str(loop))))
     if force:
         return
     for _, path in outputs:
