@@ -29,11 +29,13 @@ def quadrants(top_left, top_right, bottom_left, bottom_right, size: int = 4) -> 
 
 def write_uv_quad(path: Path, texture: np.ndarray, uv_sets: list[np.ndarray],
                   tex_coord: int | None = None, sampler: dict | None = None,
-                  name: str = "quad", material: dict | None = None) -> Path:
+                  name: str = "quad", material: dict | None = None,
+                  info_extensions: dict | None = None) -> Path:
     """One quad, one material ``name`` whose baseColorTexture is ``texture`` placed by
     TEXCOORD_``tex_coord`` (None: the texCoord field left out); ``uv_sets`` are the
     primitive's TEXCOORD_0, TEXCOORD_1, ... A ``.gltf`` path also writes ``quad.bin`` and
-    ``quad.png`` beside it. ``material`` adds fields to the material ("alphaMode": ...)."""
+    ``quad.png`` beside it. ``material`` adds fields to the material ("alphaMode": ...);
+    ``info_extensions`` are the base-colour textureInfo's extensions (and extensionsUsed)."""
     gltf = path.suffix.lower() == ".gltf"
     blob = bytearray()
     views: list[dict] = []
@@ -59,6 +61,8 @@ def write_uv_quad(path: Path, texture: np.ndarray, uv_sets: list[np.ndarray],
     info: dict = {"index": 0}
     if tex_coord is not None:
         info["texCoord"] = tex_coord
+    if info_extensions:
+        info["extensions"] = info_extensions
     texture_entry: dict = {"source": 0}
     if sampler is not None:
         texture_entry["sampler"] = 0
@@ -84,6 +88,8 @@ def write_uv_quad(path: Path, texture: np.ndarray, uv_sets: list[np.ndarray],
         "bufferViews": views, "buffers": [buffer]}
     if sampler is not None:
         document["samplers"] = [sampler]
+    if info_extensions:
+        document["extensionsUsed"] = list(info_extensions)
     text = json.dumps(document).encode()
     if gltf:
         path.write_bytes(text)

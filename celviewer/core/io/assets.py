@@ -15,6 +15,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from celviewer.core.io.references import find_inside
 from celviewer.core.io.textures import MAX_IMAGE_FILE_BYTES, split_map_options
 
 #: A material library is text of a few kilobytes; a larger one than this is refused unread
@@ -29,14 +30,12 @@ _MAPS = re.compile(r"^[ \t]*(map_kd|map_d)[ \t]+(.+?)[ \t]*$", re.MULTILINE | re
 
 
 def _inside(folder: Path, name: str) -> Path | None:
+    """The regular file in ``folder`` that ``name`` means, as the reader finds it."""
     try:
-        path = (folder / name.strip()).resolve()
-        if path.is_relative_to(folder.resolve()) and path.is_file():
-            return path
-        bare = folder / Path(name.strip().replace("\\", "/")).name  # as trimesh also tries
-        return bare if bare.is_file() else None
-    except (OSError, ValueError):
-        return None
+        path = find_inside(folder, name)
+        return path if path is not None and path.is_file() else None
+    except (OSError, ValueError, RuntimeError):  # RuntimeError: a loop of links (the reader
+        return None  # says so)
 
 
 def _pixels(data: bytes | Path) -> int:
@@ -63,7 +62,7 @@ def companion_bytes(path: Path, suffix: str, head: bytes) -> int:
         if suffix == ".glb":
             return _glb(path)
     except (OSError, ValueError, TypeError, AttributeError, KeyError, IndexError,
-            RecursionError):
+            RecursionError, RuntimeError):
         return 0
     return 0
 

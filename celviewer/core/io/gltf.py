@@ -6,6 +6,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.io.format import Format
 from celviewer.core.io.gltf_document import (
@@ -16,7 +18,8 @@ from celviewer.core.io.gltf_document import (
     read_glb_parts,
     select_uv_sets,
 )
-from celviewer.core.io.materials import gltf_material_fields
+from celviewer.core.io.gltf_textures import texture_problems
+from celviewer.core.io.materials import gltf_document, gltf_material_fields
 from celviewer.core.io.preflight import check_text_body, size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh, resolver_for
 
@@ -62,23 +65,56 @@ def _read_gltf(path: Path) -> Loaded:
 
 
 def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -> Loaded:
-    """Give each material what trimesh does not keep: its sampler and exact base colour;
-    warn of a texture placed by a uv set its mesh does not have (``select_uv_sets``)."""
+    """Give each material what trimesh does not keep: its sampler, exact base colour,
+    texture transform and texture file name; warn of a texture that did not arrive (saying
+    why: ``gltf_textures``) and of one placed by a uv set its mesh does not have
+    (``select_uv_sets``)."""
     fields = gltf_material_fields(path)
+    unnamed = [key for key in fields if fields[key].get("unnamed")]
+    without: set[str] = set()
     for part in loaded.parts:
         material = part.material
+        if material is not None and material.name == "material" and len(unnamed) == 1 and \
+                "material" not in fields:
+            material.name = unnamed[0]  # trimesh keeps no name, nor the material's number
         found = fields.get(material.name) if material is not None else None
         if material is None or found is None:
             continue
+        if "texture" in found:
+            if part.image is None:
+                without.add(material.name)
+            elif "(embedded in" in (part.image_name or "") and "." in found["texture"]:
+                part.image_name = material.texture_name = found["texture"]  # its file's name
         material.color = found.get("color", material.color)
         material.wrap = found.get("wrap", material.wrap)
         material.filter = found.get("filter", material.filter)
+        if "uv_transform" in found and part.uvs is not None:
+            part.uvs = transformed_uvs(part.uvs, found["uv_transform"])
+    if without:
+        problems = texture_problems(path, gltf_document(path), without, resolver_for(path).get)
+        for name, (texture, problem) in problems.items():
+            loaded.warnings.append(f"{path.name}: the texture {texture} of material {name} "
+                                   f"{problem}, so the material is drawn with its colour.")
     for name, number in missing:
         loaded.warnings.append(f"{path.name}: material {name} places its texture by texture "
                                f"coordinates {number} (TEXCOORD_{number}), which its mesh does "
                                f"not have; the first set (TEXCOORD_0) is used, so it may sit "
                                f"wrong.")
     return loaded
+
+
+def transformed_uvs(uvs: np.ndarray, matrix: tuple[float, ...]) -> np.ndarray:
+    """``uvs`` (trimesh's, v up: ``v = 1 - v_glTF``) moved by a ``KHR_texture_transform``
+    matrix given in glTF's uv space. The texture's sampler wraps after the transform, as the
+    extension says, and an affine map of the vertices' uvs is exactly the map of every
+    pixel's interpolated uv, so applying it here equals applying it in the shader."""
+    a, b, c, d, e, f = matrix
+    u = uvs[:, 0].astype(np.float64)
+    v = 1.0 - uvs[:, 1].astype(np.float64)
+    out = np.empty((len(uvs), 2), dtype=np.float32)
+    out[:, 0] = a * u + b * v + c
+    out[:, 1] = 1.0 - (d * u + e * v + f)
+    return out
 
 
 def _parse(text: bytes | None) -> Any:

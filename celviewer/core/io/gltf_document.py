@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from celviewer.core.io.gltf_extensions import required_problem, texture_coordinate_set
 from celviewer.core.io.preflight import count_text, size_text
 
 _COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -74,14 +75,19 @@ def document_problem(document: Any, file_size: int, bin_length: int | None,
     type are left to trimesh (which names them)."""
     if not isinstance(document, dict):
         return None
+    required = required_problem(document)
+    if required:
+        return required
     tables = {key: _list(document, key) for key in
-              ("scenes", "nodes", "meshes", "accessors", "bufferViews", "buffers")}
+              ("scenes", "nodes", "meshes", "accessors", "bufferViews", "buffers", "materials")}
     singular = {"scenes": "scene", "nodes": "node", "meshes": "mesh", "accessors": "accessor",
-                "bufferViews": "buffer view", "buffers": "buffer"}
+                "bufferViews": "buffer view", "buffers": "buffer", "materials": "material"}
 
     def missing(owner: str, target: str, index: Any) -> str | None:
-        number = _count(index)
-        if number is None or number < len(tables[target]):
+        # a negative index is no index either (Python would take it from the end)
+        negative = isinstance(index, int) and not isinstance(index, bool) and index < 0
+        number = index if negative else _count(index)
+        if number is None or 0 <= number < len(tables[target]):
             return None
         have = len(tables[target])
         return (f"is corrupt; its {owner} refers to {singular[target]} {number}, which does not "
@@ -113,6 +119,8 @@ def document_problem(document: Any, file_size: int, bin_length: int | None,
                 checks.append((f"mesh {number}", "accessors", accessor))
             if "indices" in primitive:
                 checks.append((f"mesh {number}", "accessors", primitive["indices"]))
+            if "material" in primitive:
+                checks.append((f"mesh {number}", "materials", primitive["material"]))
     for number, item in enumerate(tables["accessors"]):
         if isinstance(item, dict) and "bufferView" in item:
             checks.append((f"accessor {number}", "bufferViews", item["bufferView"]))
@@ -271,7 +279,7 @@ def base_color_sets(document: Any) -> dict[int, int]:
                                      else []):
         pbr = material.get("pbrMetallicRoughness") if isinstance(material, dict) else None
         info = pbr.get("baseColorTexture") if isinstance(pbr, dict) else None
-        number = _count(info.get("texCoord", 0)) if isinstance(info, dict) else None
+        number = texture_coordinate_set(info)
         if number:
             found[index] = number
     return found

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from celviewer.core.io.gltf_extensions import texture_transform
+from celviewer.core.io.gltf_textures import image_label
 from celviewer.core.io.textures import split_map_options
 from celviewer.core.meshdata import Material
 
@@ -61,8 +63,11 @@ def _mtl_options(name: str, result: Material, kwargs: dict[str, Any], image: Any
         # trimesh rounds Kd to 8 bits; the MTL's own numbers are exact
         result.color = (*(float(np.clip(c, 0.0, 1.0)) for c in kd), result.color[3])
     dissolve = _number(kwargs.get("d"))
-    if dissolve is None and _number(kwargs.get("tr")) is not None:
-        dissolve = 1.0 - float(_number(kwargs.get("tr")))  # type: ignore[arg-type]
+    transparency = _number(kwargs.get("tr"))
+    if dissolve is None and transparency is not None:
+        # Tr is 1 - d, except in MTLs that mean it as opacity (scene.py's _note_mtl)
+        dissolve = transparency if result.name in getattr(resolver, "tr_as_opacity", ()) \
+            else 1.0 - transparency
     if dissolve is not None and dissolve < 1.0:
         result.alpha_mode = "MASK"
         r, g, b, _ = result.color
@@ -116,7 +121,9 @@ def _pair(words: list[str] | None, default: tuple[float, float]) -> tuple[float,
     return (values[0], values[1])
 
 
-def _gltf_document(path: Path) -> dict[str, Any]:
+def gltf_document(path: Path) -> dict[str, Any]:
+    """The JSON document of a .gltf or a GLB (empty when it cannot be read: trimesh has said
+    why)."""
     try:
         with path.open("rb") as handle:
             head = handle.read(20)
@@ -131,7 +138,7 @@ def _gltf_document(path: Path) -> dict[str, Any]:
 
 def gltf_texture_materials(path: Path) -> dict[str, list[str]]:
     """Image URI -> the names of the materials whose base colour it is."""
-    document = _gltf_document(path)
+    document = gltf_document(path)
     found: dict[str, list[str]] = {}
     try:
         images, textures = document.get("images", []), document.get("textures", [])
@@ -149,10 +156,12 @@ def gltf_texture_materials(path: Path) -> dict[str, list[str]]:
 
 def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
     """Material name -> what trimesh drops or rounds: ``color`` (baseColorFactor, which
-    trimesh keeps in 8 bits), and the base-colour texture's ``wrap`` and ``filter`` (its
-    ``texCoord``: ``gltf_document.select_uv_sets``); empty when the document cannot be read
-    (trimesh has said why)."""
-    document = _gltf_document(path)
+    trimesh keeps in 8 bits), and the base-colour texture's name (``texture``: its file, or
+    its image's name or number), ``wrap`` and ``filter`` and its ``uv_transform``
+    (``KHR_texture_transform``, see ``gltf_extensions.texture_transform``;
+    its ``texCoord``: ``gltf_document.select_uv_sets``); empty when the document cannot be
+    read (trimesh has said why)."""
+    document = gltf_document(path)
     found: dict[str, dict[str, Any]] = {}
     try:
         textures = document.get("textures", [])
@@ -166,12 +175,22 @@ def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
                 fields["color"] = tuple(float(np.clip(c, 0.0, 1.0)) for c in factor)
             info = pbr.get("baseColorTexture")
             if isinstance(info, dict) and "index" in info:
+                source = textures[info["index"]].get("source")
+                images = document.get("images", [])
+                fields["texture"] = image_label(images[source], source) if \
+                    isinstance(source, int) and 0 <= source < len(images) else \
+                    f"texture {info['index']}"
                 sampler_index = textures[info["index"]].get("sampler")
                 sampler = samplers[sampler_index] if sampler_index is not None else {}
                 fields["wrap"] = (_WRAP.get(sampler.get("wrapS", 10497), "repeat"),
                                   _WRAP.get(sampler.get("wrapT", 10497), "repeat"))
                 fields["filter"] = "nearest" if sampler.get("magFilter") in _NEAREST \
                     else "linear"
+                transform = texture_transform(info)
+                if transform is not None:
+                    fields["uv_transform"] = transform
+            if not material.get("name"):
+                fields["unnamed"] = True
             found[str(material.get("name") or f"material{index}")] = fields
     except (AttributeError, IndexError, KeyError, TypeError, ValueError):
         return found

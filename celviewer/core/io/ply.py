@@ -10,7 +10,14 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
 from celviewer.core.io.format import Format
-from celviewer.core.io.preflight import check_text_body, count_lines, count_text, size_text
+from celviewer.core.io.preflight import (
+    HEAD_BYTES,
+    check_text_body,
+    count_lines,
+    count_text,
+    count_tokens,
+    size_text,
+)
 from celviewer.core.io.scene import (
     Loaded,
     Part,
@@ -28,9 +35,14 @@ _PLY_TYPES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort"
 
 
 def read_ply(path: Path) -> Loaded:
-    """PLY, plus faces stored as a ``tristrips`` element (trimesh reads those as a point cloud)."""
+    """PLY, plus faces stored as a ``tristrips`` element (trimesh reads those as a point cloud).
+    A text PLY that trimesh cannot make sense of is first checked for being cut short."""
     resolver = resolver_for(path)
-    scene = load_scene(path.name, str(path), "ply", resolver, path, label=LABEL)
+    try:
+        scene = load_scene(path.name, str(path), "ply", resolver, path, label=LABEL)
+    except MeshLoadError:
+        _refuse_if_short(path)
+        raise
     loaded = scene_parts(path.name, scene)
     if not loaded.parts:
         for geometry in scene.geometry.values():
@@ -38,8 +50,71 @@ def read_ply(path: Path) -> Loaded:
             if part is not None:
                 loaded.parts.append(part)
                 loaded.non_surfaces.clear()
+    if not loaded.parts or any(len(part.faces) and int(part.faces.max()) >= len(part.vertices)
+                               for part in loaded.parts):
+        _refuse_if_short(path)  # what trimesh read of a short file is no surface
     resolver_warnings(path.name, resolver, loaded)
     return loaded
+
+
+#: A text PLY body up to this size is walked row by row to see whether it ends early; a
+#: larger one is only checked against the least its header needs (a failure path only).
+_WALKED_BYTES = 64 << 20
+
+
+def _refuse_if_short(path: Path) -> None:
+    """A text PLY whose body ends before the rows its header announces (counting each row's
+    numbers, a list's own count among them) is truncated: refused saying so, rather than
+    with what trimesh made of the numbers it found."""
+    with path.open("rb") as handle:
+        head = handle.read(HEAD_BYTES)
+    parsed = _ply_header(head)
+    if parsed is None or parsed[0] != "ascii":
+        return
+    _, elements, header_end = parsed
+    needed = sum(count * least for _, count, _, _, least in elements)
+    found = count_tokens(path, header_end, enough=needed)
+    short = found < needed
+    if not short and path.stat().st_size - header_end <= _WALKED_BYTES:
+        short = _rows_run_out(path.read_bytes()[header_end:].split(),
+                              _property_kinds(head[:header_end]), elements)
+    if short:
+        raise MeshLoadError(path.name, f"is truncated; its header announces "
+                            f"{_announced(elements)}, but its text ends before the last of "
+                            "them")
+
+
+def _property_kinds(header: bytes) -> list[str]:
+    """Per element of a (checked) header, its properties in order: "s" a number, "l" a list."""
+    kinds: list[str] = []
+    for line in header.decode("ascii", "replace").splitlines():
+        words = line.split()
+        if words[:1] == ["element"]:
+            kinds.append("")
+        elif words[:1] == ["property"] and kinds:
+            kinds[-1] += "l" if len(words) == 5 and words[1] == "list" else "s"
+    return kinds
+
+
+def _rows_run_out(tokens: list[bytes], kinds: list[str],
+                  elements: list[tuple[str, int, int, int, int]]) -> bool:
+    """Whether the announced rows read past the last of ``tokens``."""
+    position = 0
+    for (_, count, *_), properties in zip(elements, kinds, strict=False):
+        if "l" not in properties:
+            position += count * len(properties)
+            continue
+        for _ in range(count):
+            for kind in properties:
+                if position >= len(tokens):
+                    return True
+                try:
+                    position += 1 + (int(float(tokens[position])) if kind == "l" else 0)
+                except ValueError:
+                    return False  # not a number: not truncation, trimesh's sentence stands
+        if position > len(tokens):
+            return True
+    return position > len(tokens)
 
 
 def _tristrip_part(name: str, geometry: Any) -> Part | None:
@@ -82,9 +157,10 @@ def strips_to_triangles(indices: np.ndarray) -> np.ndarray:
     return tri[valid]
 
 
-def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int] | None:
-    """(format, [(element, count, fixed bytes per row, bytes per list count)], header length)
-    of a PLY header, or None when the head holds no complete header (trimesh then reports)."""
+def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int, int]], int] | None:
+    """(format, [(element, count, fixed bytes per row, least bytes of its lists, least numbers
+    per text row)], header length) of a PLY header, or None when the head holds no complete
+    header (trimesh then reports)."""
     end = re.search(rb"end_header[ \t]*\r?\n", head)
     if end is None:
         return None
@@ -105,7 +181,7 @@ def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int]
                 count = int(words[2])
             except ValueError:
                 return None
-            elements.append([words[1], count, 0, 0])
+            elements.append([words[1], count, 0, 0, 0])
         elif words[0] == "property" and elements:
             if len(words) == 5 and words[1] == "list":
                 count_size = _PLY_TYPES.get(words[2], 1)
@@ -113,15 +189,17 @@ def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int]], int]
                 # a face has at least 3 corners; any other list may be empty
                 least = 3 if elements[-1][0] == "face" else 0
                 elements[-1][3] += count_size + least * item_size
+                elements[-1][4] += 1 + least
             elif len(words) == 3:
                 elements[-1][2] += _PLY_TYPES.get(words[1], 1)
+                elements[-1][4] += 1
     return fmt, [tuple(e) for e in elements], end.end()
 
 
-def _announced(elements: list[tuple[str, int, int, int]]) -> str:
+def _announced(elements: list[tuple[str, int, int, int, int]]) -> str:
     named = {"vertex": ("vertex", "vertices"), "face": ("face", "faces")}
     parts = []
-    for element, count, _, _ in elements:
+    for element, count, *_ in elements:
         if count:
             one, many = named.get(element, (f"{element} row", f"{element} rows"))
             parts.append(f"{count_text(count)} {one if count == 1 else many}")
@@ -134,17 +212,17 @@ def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
     if parsed is None:
         return "binary"
     fmt, elements, header_end = parsed
-    if any(count < 0 for _, count, _, _ in elements):
+    if any(count < 0 for _, count, *_ in elements):
         raise MeshLoadError(name, "its PLY header announces a negative number of elements")
     body = size - header_end
     if fmt.startswith("binary"):
-        least = sum(count * (fixed + lists) for _, count, fixed, lists in elements)
+        least = sum(count * (fixed + lists) for _, count, fixed, lists, _ in elements)
         if least > body:
             raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
                                 f"{_announced(elements)} (at least {size_text(least)}), but "
                                 f"the file holds {size_text(body)} after the header")
         return "binary"
-    rows = sum(count for _, count, _, _ in elements)
+    rows = sum(count for _, count, *_ in elements)
     # one element per line, at least two characters each ("0\n"): a cheap bound first
     if 2 * rows > body:
         raise MeshLoadError(name, f"is truncated or corrupt; its header announces "

@@ -154,6 +154,17 @@ def count_lines(path: Path, start: int, pattern: re.Pattern[bytes] | None = None
     return total
 
 
+def count_tokens(path: Path, start: int, enough: int | None = None) -> int:
+    """Whitespace-separated words from byte ``start`` on (a text mesh's numbers); stops
+    reading once ``enough`` are found."""
+    total = 0
+    for block in _lines(path, start):  # whole lines: no word is cut between two blocks
+        total += len(block.split())
+        if enough is not None and total >= enough:
+            break
+    return total
+
+
 def first_hole(path: Path, size: int) -> int | None:
     """Where the first hole of a sparse file starts (bytes that read as zeros but were never
     written), if it has one before its end. A text mesh never holds NUL bytes, so a hole in one

@@ -181,6 +181,35 @@ def _decode_textures(name: str, pairs: list[tuple[Material, Any]],
     return materials
 
 
+def _cut_away(name: str, materials: list[Material],
+              spans: list[tuple[int, int, int]]) -> list[str]:
+    """A warning when the alpha of materials removes all of their faces: a MASK material
+    whose alpha (its colour's times its texture's most opaque texel) is below its cut-off,
+    or a BLEND one of alpha 0 (MTL ``d 0``, say, or a ``Tr`` meant the other way)."""
+    used = {index for index, _, count in spans if count} or set(range(len(materials)))
+    gone = []
+    for index in sorted(used):
+        material = materials[index] if index < len(materials) else None
+        if material is None or material.alpha_mode == "OPAQUE":
+            continue
+        alpha = material.color[3]
+        if material.texture is not None:
+            alpha *= float(material.texture[..., 3].max()) / 255.0
+        if material.alpha_mode == "MASK" and alpha < material.alpha_cutoff:
+            gone.append(f"{material.name} (alpha {alpha:.3g}, below its cut-off "
+                        f"{material.alpha_cutoff:g})")
+        elif material.alpha_mode == "BLEND" and alpha <= 0.0:
+            gone.append(f"{material.name} (alpha 0)")
+    if not gone:
+        return []
+    which = f"material {gone[0]}" if len(gone) == 1 else f"materials {', '.join(gone)}"
+    if len(gone) == len(used):
+        return [f"{name}: the alpha of its {which} cuts away every face, so nothing of it "
+                "is drawn."]
+    return [f"{name}: the alpha of {which} cuts away all of their faces, so they are not "
+            "drawn."]
+
+
 _CHUNK = 1 << 14  # rows per block in _normalise: small enough to stay in the CPU cache
 
 
@@ -250,6 +279,51 @@ def _has_area(positions: np.ndarray, faces: np.ndarray) -> bool:
     return False
 
 
+def _used_only(vertices: np.ndarray, faces: np.ndarray, keep: np.ndarray | None) \
+        -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """The vertices some face uses (stray ones would shift the centre and shrink the model
+    without being drawn), the faces renumbered, and which of the file's vertices are kept
+    (None: all; ``keep``: the ones an earlier call kept)."""
+    used = np.zeros(len(vertices), dtype=bool)
+    used[faces] = True
+    if used.all():
+        return vertices, faces, keep
+    kept = np.flatnonzero(used)
+    remap = np.full(len(vertices), -1, dtype=np.int64)
+    remap[kept] = np.arange(len(kept))
+    return (np.take(vertices, kept, axis=0), remap.take(faces),
+            kept if keep is None else keep[kept])
+
+
+def _has_own_area(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per face, whether it has an area against its own size (in float64, as read): twice its
+    area above 1e-9 times its longest edge squared. Only a face whose corners lie on one
+    line or at one point fails, however small or far off the face is."""
+    solid = np.empty(len(faces), dtype=bool)
+    for begin in range(0, len(faces), _CHUNK):
+        corners = faces[begin:begin + _CHUNK].T
+        cross = face_cross(vertices, corners)
+        area = np.einsum("ij,ij->i", cross, cross)
+        longest = np.zeros(len(area))
+        for a, b in ((0, 1), (1, 2), (2, 0)):
+            edge = np.take(vertices, corners[a], axis=0) - np.take(vertices, corners[b], axis=0)
+            longest = np.maximum(longest, np.einsum("ij,ij->i", edge, edge))
+        solid[begin:begin + _CHUNK] = area > (1e-9 * longest) ** 2
+    return solid
+
+
+def _kept_spans(spans: list[tuple[int, int, int]], kept: np.ndarray) \
+        -> list[tuple[int, int, int]]:
+    """Material runs ``(material, first face, count)`` over the faces ``kept`` leaves."""
+    result, first = [], 0
+    for material, start, count in spans:
+        left = int(kept[start:start + count].sum())
+        if left:
+            result.append((material, first, left))
+            first += left
+    return result
+
+
 def read_mesh(path: str | os.PathLike[str],
               texture: str | os.PathLike[str] | None = None) -> SourceMesh:
     """Read a mesh file (and optionally a texture image for a mesh with UVs) into a SourceMesh.
@@ -277,20 +351,26 @@ def _read_checked(source_path: Path, name: str,
     vertices: np.ndarray = arrays["vertices"]
     faces: np.ndarray = arrays["faces"]
 
-    used = np.zeros(len(vertices), dtype=bool)
-    used[faces] = True
-    keep = None
-    if not used.all():
-        # stray vertices would shift the centre and shrink the model without being drawn
-        keep = np.flatnonzero(used)
-        remap = np.full(len(vertices), -1, dtype=np.int64)
-        remap[keep] = np.arange(len(keep))
-        vertices = np.take(vertices, keep, axis=0)
-        faces = remap.take(faces)
+    vertices, faces, keep = _used_only(vertices, faces, None)
     positions, center, scale = _normalise(name, vertices)
+    spans = arrays["spans"]
     if not _has_area(positions, faces):
-        raise MeshLoadError(name, f"all {len(faces)} of its faces have zero area (they are "
-                            f"lines or points), so there is nothing to draw")
+        # No face covers a pixel at the scale the bounding box sets. Judged against each
+        # face's own size instead: faces of no area at all (corners on a line or at one
+        # point) may set that scale far from the real surface, or the surface is of many
+        # small faces. Only faces of no area go, with a warning.
+        solid = _has_own_area(vertices, faces)
+        if not solid.any():
+            raise MeshLoadError(name, f"all {len(faces)} of its faces have zero area (they "
+                                f"are lines or points), so there is nothing to draw")
+        if not solid.all():
+            dropped = int(len(faces) - solid.sum())
+            warnings.append(f"{name}: {dropped} of its {len(faces)} faces have no area (their "
+                            f"corners are on one line or at one point), so they were left "
+                            f"out.")
+            spans = _kept_spans(spans, solid)
+            vertices, faces, keep = _used_only(vertices, faces[solid], keep)
+            positions, center, scale = _normalise(name, vertices)
 
     def pick(array: np.ndarray | None) -> np.ndarray | None:
         if array is None:
@@ -302,6 +382,7 @@ def _read_checked(source_path: Path, name: str,
     colors = pick(arrays["colors"])
 
     materials = _decode_textures(name, arrays["materials"], warnings)
+    warnings.extend(_cut_away(name, materials, spans))
     texture_array = None
     texture_name = arrays["image_name"]
     if texture is not None:
@@ -339,7 +420,7 @@ def _read_checked(source_path: Path, name: str,
         scale=scale,
         warnings=warnings,
         materials=materials,
-        material_spans=arrays["spans"],
+        material_spans=spans,
         vertex_colors=arrays["vertex_colors"],
     )
 

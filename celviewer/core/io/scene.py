@@ -9,6 +9,7 @@ the supported extensions at start-up without paying for it.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import io
 import os
@@ -22,6 +23,7 @@ import numpy as np
 from celviewer.core.errors import MeshLoadError, describe_error
 from celviewer.core.io.assets import MAX_MTL_BYTES
 from celviewer.core.io.materials import material_of
+from celviewer.core.io.references import find_inside
 from celviewer.core.io.textures import (
     IMAGE_SUFFIXES,
     MAX_IMAGE_FILE_BYTES,
@@ -29,7 +31,7 @@ from celviewer.core.io.textures import (
     texture_size_problem,
 )
 from celviewer.core.meshdata import Material
-from celviewer.core.userfiles import read_user_file
+from celviewer.core.userfiles import loop_problem, read_user_file
 
 
 @dataclass
@@ -89,8 +91,13 @@ def _resolver_class() -> type:
             self.too_large: list[tuple[str, str]] = []
             self.refused: list[tuple[str, str]] = []
             self.not_json = False
+            #: the sentence of the first file named through a loop of symbolic links: it
+            #: refuses the mesh (``refuse_loops``), even where trimesh swallows the error
+            self.loop: tuple[str, str] | None = None
             #: texture file -> the materials that name it, for warnings that say which
             self.texture_materials: dict[str, list[str]] = {}
+            #: materials whose MTL ``Tr`` is read as opacity (``_note_mtl``)
+            self.tr_as_opacity: set[str] = set()
 
         def get(self, name: str) -> bytes:
             # MTL texture options (``map_Kd -s 2 2 skin.png``) reach here as part of the name
@@ -100,6 +107,8 @@ def _resolver_class() -> type:
                 raise FileNotFoundError(name)
             try:
                 data = self._read(name)
+            except MeshLoadError:  # a loop of symbolic links (``absolute``)
+                raise
             except ValueError:  # trimesh: the name escapes the folder
                 self.outside.append(name.strip())
                 raise
@@ -132,33 +141,50 @@ def _resolver_class() -> type:
                     raise ValueError(f"{name} {problem}")
             return data
 
-        def _read(self, name: str) -> bytes:
-            """trimesh's lookup (the name, without a leading slash, then its last component,
-            each inside the folder), reading only regular files and at most what a file of its
-            kind can need (``refused`` records the rest)."""
-            candidates = (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1])
-            for candidate in candidates:
-                try:
-                    path = self.absolute(candidate)
-                except ValueError:
-                    continue
-                if not os.path.lexists(path):
-                    continue
-                limit = referenced_file_limit(name)
+        def absolute(self, name: str) -> Any:
+            """trimesh's path inside the folder; a loop of symbolic links on the way (which
+            ``Path.resolve`` raises as RuntimeError) is a ``MeshLoadError`` naming it."""
+            try:
+                return super().absolute(name)
+            except (RuntimeError, OSError):
+                problem = loop_problem(Path(self.parent) / name.strip())
+                if problem is None:
+                    raise
                 lower = name.strip().lower()
-                kind = ("material file" if lower.endswith(".mtl") else "texture image"
-                        if lower.endswith(IMAGE_SUFFIXES) else "glTF buffer")
-                try:
-                    return read_user_file(path, MeshLoadError, kind, max_bytes=limit,
-                                          empty="is empty")
-                except MeshLoadError as error:
-                    self.refused.append((name.strip(), error.problem))
-                    raise _Refused from None
-            self.absolute(name)  # a name that escapes the folder raises ValueError
-            raise FileNotFoundError(name)
+                kind = ("material file" if lower.endswith(".mtl") else "texture"
+                        if lower.endswith(IMAGE_SUFFIXES) else "buffer"
+                        if self.file_name.lower().endswith((".gltf", ".glb")) else "file")
+                self.loop = self.loop or (self.file_name, f"its {kind} {name.strip()} {problem}")
+                raise MeshLoadError(*self.loop) from None
+
+        def _read(self, name: str) -> bytes:
+            """The file ``name`` means inside the folder (``references.find_inside``: as
+            written, with Windows separators, ever shorter tails of its path, each ignoring
+            case too), reading only regular files and at most what a file of its kind can
+            need (``refused`` records the rest)."""
+            path = find_inside(Path(self.parent), name, self.absolute)
+            if path is None:
+                self.absolute(name.strip())  # a name that escapes the folder: ValueError
+                raise FileNotFoundError(name)
+            lower = name.strip().lower()
+            kind = ("material file" if lower.endswith(".mtl") else "texture image"
+                    if lower.endswith(IMAGE_SUFFIXES) else "glTF buffer")
+            try:
+                return read_user_file(path, MeshLoadError, kind,
+                                      max_bytes=referenced_file_limit(name), empty="is empty")
+            except MeshLoadError as error:
+                self.refused.append((name.strip(), error.problem))
+                raise _Refused from None
 
         def _note_mtl(self, text: str) -> None:
+            """What the MTL's text says beyond trimesh's reading: which materials name each
+            texture, and how its ``Tr`` is meant. ``Tr`` is a transparency (1 - d) by the
+            MTL specification, but MeshLab and others write ``Tr 1`` for opaque materials: an
+            MTL with no ``d`` whose every material has ``Tr 1`` would draw nothing as a
+            transparency, so there ``Tr`` is read as the opacity those exporters mean."""
             current = None
+            transparency: dict[str, float | None] = {}
+            dissolve = False
             for line in text.splitlines():
                 words = line.split(maxsplit=1)
                 if len(words) < 2:
@@ -166,9 +192,18 @@ def _resolver_class() -> type:
                 key = words[0].lower()
                 if key == "newmtl":
                     current = words[1].strip()
+                    transparency[current] = None
                 elif key in ("map_kd", "map_d") and current is not None:
                     file = split_map_options(words[1])[0]
                     self.texture_materials.setdefault(file, []).append(current)
+                elif key == "d":
+                    dissolve = True
+                elif key == "tr" and current is not None:
+                    with contextlib.suppress(ValueError, IndexError):
+                        transparency[current] = float(words[1].split()[0])
+            values = list(transparency.values())
+            if values and not dissolve and all(v is not None and v >= 1.0 for v in values):
+                self.tr_as_opacity.update(transparency)
 
     return RecordingResolver
 
@@ -213,6 +248,7 @@ def load_scene(name: str, file_obj: Any, file_type: str, resolver: Any, path: Pa
     except MemoryError:
         raise MeshLoadError(name, "is too large to load into memory") from None
     except Exception as error:
+        refuse_loops(resolver)
         # a missing MTL or texture never stops trimesh; a missing buffer (glTF .bin) does
         outside = [m for m in getattr(resolver, "outside", [])
                    if m and not m.lower().endswith((".mtl", *IMAGE_SUFFIXES))]
@@ -268,7 +304,17 @@ def read_with_trimesh(path: Path, file_type: str, *, label: str,
     return loaded
 
 
+def refuse_loops(resolver: Any) -> None:
+    """A file the mesh names through a loop of symbolic links refuses the mesh, with the
+    sentence ``absolute`` made (trimesh swallows errors reading MTLs and images)."""
+    loop = getattr(resolver, "loop", None)
+    if loop:
+        raise MeshLoadError(*loop)
+
+
 def resolver_warnings(name: str, resolver: Any, loaded: Loaded) -> None:
+    """The warnings of what the resolver could not read; a loop of links refuses instead."""
+    refuse_loops(resolver)
     shown = {p.image_name for p in loaded.parts if p.image is not None}
     owners = getattr(resolver, "texture_materials", {})
 
@@ -443,7 +489,8 @@ def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
         info = getattr(image, "info", {}) or {}
         image_name = info.get("file_path") or getattr(image, "filename", None) or None
         if image_name:
-            image_name = os.path.basename(split_map_options(str(image_name))[0])
+            # an exporter's Windows path names the file after its last backslash
+            image_name = os.path.basename(split_map_options(str(image_name))[0].replace("\\", "/"))
         else:
             label = getattr(material, "name", None) or "texture"
             image_name = f"{label} (embedded in {name})"

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from celviewer.core.errors import SessionError
+from celviewer.core.errors import MeshLoadError, SessionError
 from celviewer.core.io import load_mesh, read_mesh
 from celviewer.options import Settings, cli_options
 from celviewer.session import load_session, save_session
@@ -217,3 +217,141 @@ def test_an_mtl_with_a_byte_order_mark_keeps_its_first_material(tmp_path: Path) 
     source = read_mesh(tmp_path / "bom.obj")
     assert source.colors is not None
     assert any(np.allclose(row, (1, 0, 0, 1)) for row in source.colors)
+
+
+# --- OBJ/MTL as real exporters write them --------------------------------------------------
+
+QUAD_OBJ = ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+            "usemtl {first}\nf 1/1 2/2 3/3\nusemtl {second}\nf 1/1 3/3 4/4\n")
+
+
+def _two_materials(folder: Path, mtl: str) -> Path:
+    (folder / "model.mtl").write_text(mtl)
+    path = folder / "model.obj"
+    path.write_text("mtllib model.mtl\n" + QUAD_OBJ.format(first="a", second="b"))
+    return path
+
+
+@pytest.mark.parametrize(("mtl", "alphas", "warned"), [
+    # MeshLab: Tr 1 (meant as opacity) on every material, no d
+    ("newmtl a\nKd 1 0 0\nTr 1.000000\nnewmtl b\nKd 0 1 0\nTr 1.000000\n", (1.0, 1.0), None),
+    ("newmtl a\nKd 1 0 0\nTr 1\nnewmtl b\nKd 0 1 0\nTr 1\nillum 2\n", (1.0, 1.0), None),
+    # the MTL specification's Tr (1 - d): opaque, and a half transparent one
+    ("newmtl a\nTr 0\nnewmtl b\nTr 0.0\n", (1.0, 1.0), None),
+    ("newmtl a\nTr 0.4\nnewmtl b\nTr 0\n", (0.6, 1.0), None),
+    # Tr 1 beside a material it does not make transparent: read as the specification says,
+    # and the material it cuts away is named
+    ("newmtl a\nTr 1\nnewmtl b\nTr 0.2\n", (0.0, 0.8), "material a (alpha 0"),
+    # d is preferred where both are given
+    ("newmtl a\nd 1\nTr 1\nnewmtl b\nd 1\nTr 1\n", (1.0, 1.0), None),
+    # d 0 everywhere: nothing is drawn, and the warning says why
+    ("newmtl a\nd 0\nnewmtl b\nd 0.1\n", (0.0, 0.1), "cuts away every face"),
+], ids=["meshlab", "meshlab-illum", "spec-opaque", "spec-partial", "mixed", "d-wins",
+        "all-gone"])
+def test_mtl_tr_survives_both_conventions(tmp_path: Path, mtl: str,
+                                          alphas: tuple[float, float], warned: str | None
+                                          ) -> None:
+    source = read_mesh(_two_materials(tmp_path, mtl))
+    by_name = {material.name: material for material in source.materials}
+    assert (by_name["a"].color[3], by_name["b"].color[3]) == pytest.approx(alphas)
+    for material in source.materials:
+        assert material.alpha_mode == ("OPAQUE" if material.color[3] == 1.0 else "MASK")
+    if warned is None:
+        assert source.warnings == []
+    else:
+        assert len(source.warnings) == 1 and warned in source.warnings[0], source.warnings
+        assert source.warnings[0].startswith("model.obj: the alpha of ")
+
+
+def _texture(path: Path, colour: tuple[int, int, int]) -> None:
+    from PIL import Image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.new("RGB", (4, 4), colour).save(path)
+
+
+@pytest.mark.parametrize(("written", "stored"), [
+    (".\\skin.png", "skin.png"),
+    ("maps\\skin.png", "maps/skin.png"),
+    (".\\maps\\skin.png", "maps/skin.png"),
+    ("SKIN.PNG", "skin.png"),
+    ("Maps\\Skin.png", "maps/skin.png"),
+    ("C:\\Users\\artist\\Desktop\\model\\maps\\skin.png", "maps/skin.png"),
+    ("/home/artist/model/Maps/Skin.png", "maps/skin.png"),
+    ("-s 1 1 maps\\skin.png", "maps/skin.png"),
+])
+def test_texture_paths_from_windows_and_other_cases_find_the_file(tmp_path: Path, written: str,
+                                                                   stored: str) -> None:
+    _texture(tmp_path / stored, (200, 40, 40))
+    (tmp_path / "MODEL.MTL").write_text(f"newmtl a\nKd 1 1 1\nmap_Kd {written}\n")
+    path = tmp_path / "model.obj"
+    path.write_text("mtllib model.mtl\n" + QUAD_OBJ.format(first="a", second="a"))
+    source = read_mesh(path)
+    assert source.warnings == []
+    texture = source.materials[0].texture
+    assert texture is not None and tuple(texture[0, 0, :3]) == (200, 40, 40)
+    assert source.materials[0].texture_name == "skin.png" or \
+        source.materials[0].texture_name.lower().endswith("skin.png")
+
+
+def test_a_windows_path_out_of_the_folder_is_not_followed(tmp_path: Path) -> None:
+    _texture(tmp_path / "private" / "photo.png", (1, 2, 3))
+    folder = tmp_path / "model"
+    folder.mkdir()
+    (folder / "model.mtl").write_text("newmtl a\nmap_Kd ..\\private\\photo.png\n")
+    path = folder / "model.obj"
+    path.write_text("mtllib model.mtl\n" + QUAD_OBJ.format(first="a", second="a"))
+    source = read_mesh(path)
+    assert source.materials[0].texture is None
+    assert len(source.warnings) == 1 and "photo.png" in source.warnings[0]
+
+
+# --- tiny but legal geometry -----------------------------------------------------------------
+
+
+def _small_triangles(count: int, size: float, seed: int) -> list[str]:
+    rng = np.random.default_rng(seed)
+    lines = []
+    for corner in rng.random((count, 3)):
+        for step in ((0, 0, 0), (size, 0, 0), (0, size, size / 2)):
+            x, y, z = corner + step
+            lines.append(f"v {x:.12g} {y:.12g} {z:.12g}")
+    return lines
+
+
+@pytest.mark.parametrize(("size", "specks", "far"), [
+    (1e-4, 0, 1.0), (1e-4, 2, 1.0), (1e-6, 3, 1.0), (1e-2, 2, 1e4), (1e-3, 7, 1e3)])
+def test_small_faces_load_and_only_faces_of_no_area_are_dropped(tmp_path: Path, size: float,
+                                                                specks: int, far: float) -> None:
+    """Many small triangles over a unit box, plus ``specks`` faces of no area (three equal
+    corners, or three on a line) up to ``far`` away: the small ones are the mesh."""
+    count = 50
+    lines = _small_triangles(count, size, seed=specks)
+    faces = [f"f {3 * k + 1} {3 * k + 2} {3 * k + 3}" for k in range(count)]
+    for k in range(specks):
+        base = len(lines)
+        point = (far * (1 + k), -far, far / 2)
+        if k % 2:  # on a line
+            lines += [f"v {point[0] + t} {point[1]} {point[2]}" for t in (0, 1, 2)]
+        else:  # at one point
+            lines += [f"v {point[0]} {point[1]} {point[2]}"] * 3
+        faces.append(f"f {base + 1} {base + 2} {base + 3}")
+    path = tmp_path / "small.obj"
+    path.write_text("\n".join(lines + faces) + "\n")
+    source = read_mesh(path)
+    assert len(source.faces) == count
+    # the small faces set the scale: they span the unit sphere, the specks are gone
+    assert np.ptp(source.positions, axis=0).max() > 1.0
+    if specks:
+        assert source.warnings == [f"small.obj: {specks} of its {count + specks} faces have no "
+                                   f"area (their corners are on one line or at one point), so "
+                                   f"they were left out."]
+    else:
+        assert source.warnings == []
+
+
+def test_faces_that_all_have_no_area_are_still_refused(tmp_path: Path) -> None:
+    path = tmp_path / "lines.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 5 5 5\nf 1 2 3\nf 4 4 4\n")
+    with pytest.raises(MeshLoadError, match="all 2 of its faces have zero area"):
+        read_mesh(path)
