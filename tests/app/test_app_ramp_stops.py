@@ -175,3 +175,19 @@ def test_a_dropped_ggr_is_a_ramp_and_loads_with_its_stops(tmp_path) -> None:
     load_ramp_file(state, str(tmp_path / "bad.ggr"))
     assert state.messages.last_error.startswith("bad.ggr: ")
     assert len(state.settings.ramp.stops) == 2  # the ramp in use stays
+
+
+def test_a_gradient_of_more_stops_than_a_ramp_holds_loads_as_texels(tmp_path) -> None:
+    """The window's Load ramp keeps what ``--ramp`` keeps of a gradient of 300 segments:
+    its texels, not 300 stops that the ramp's stop limit would then refuse."""
+    from celviewer.app.files import load_ramp_file
+    from celviewer.options import settings_problem
+
+    rows = [f"{k / 300:.9f} {(k + 0.5) / 300:.9f} {(k + 1) / 300:.9f} {0.2 + 0.6 * (k % 2)} 0 0 "
+            f"1 {0.2 + 0.6 * (k % 2)} 0 0 1 0 0" for k in range(300)]
+    path = tmp_path / "many.ggr"
+    path.write_text("GIMP Gradient\n300\n" + "\n".join(rows) + "\n")
+    state = _State()
+    load_ramp_file(state, str(path))
+    assert state.messages.last_error is None and state.replaced == 1
+    assert state.settings.ramp.stops == [] and settings_problem(state.settings) is None

@@ -187,10 +187,11 @@ def _as_stops(segments: list[Segment]) -> tuple[list[RampStop], RampInterpolatio
 
 
 def ggr_to_loaded(segments: list[Segment], count: int) -> LoadedRamp:
-    """Stops where they draw the same gradient (checked at 1024 texel centres), else the
-    gradient sampled at ``count`` texel centres."""
+    """Stops where they draw the same gradient (checked at 1024 texel centres) and are no
+    more than a ramp can hold, else the gradient sampled at ``count`` texel centres."""
     candidate = _as_stops(segments)
-    if candidate is not None:
+    if candidate is not None and len(candidate[0]) <= MAX_TEXELS:  # more: a ramp holds no more
+        # stops than texels, so such a gradient is kept as its sampled texels
         stops, interpolation = candidate
         probe = texel_centres(1024)
         if np.max(np.abs(sample_stops(stops, interpolation, probe)
