@@ -1,3 +1,3 @@
-from celviewer.cli import main
+from celviewer.console import main
 
 raise SystemExit(main())

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
 import threading
 from collections.abc import Callable
@@ -40,10 +41,14 @@ def exit_interrupted() -> int:
     """Ctrl-C: stop every write, remove any half-written output, end the worker processes of a
     batch and stop now, with 130 (128 + SIGINT). The process exits without waiting for a
     render thread that may be inside a C call."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C changes nothing
     stop_writes()
     batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
-    if batch is not None:
-        batch.stop_workers()
+    # (it may be half imported: Ctrl-C can come while it is)
+    stop_workers = getattr(batch, "stop_workers", None)
+    if stop_workers is not None:
+        stop_workers()
     say("celviewer: interrupted.")
     with contextlib.suppress(Exception):
         sys.stdout.flush()

@@ -1,0 +1,47 @@
+"""The ``celviewer`` command (and ``python -m celviewer``): Ctrl-C at any moment prints one
+line and exits 130, even while Python is still importing the program or once its work is
+done and the process is on its way out.
+
+Without this, Ctrl-C during the imports (about a second on a busy machine: numpy, Pillow,
+the options) or while the interpreter shuts down ends in a bare ``KeyboardInterrupt``
+traceback, or in death by the signal with no word. This module imports nothing of its own
+before its handler is in place; ``cli.main`` answers Ctrl-C from then on
+(``cli_exit.exit_interrupted``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+
+INTERRUPTED = b"celviewer: interrupted.\n"
+EXIT_INTERRUPTED = 130  # 128 + SIGINT
+
+
+def _interrupted_while_starting(_signum: int, _frame: object) -> None:
+    """Ctrl-C before ``cli.main`` runs: nothing is written yet and no worker started."""
+    with contextlib.suppress(OSError):
+        os.write(2, INTERRUPTED)
+    os._exit(EXIT_INTERRUPTED)
+
+
+def main() -> int:
+    signal.signal(signal.SIGINT, _interrupted_while_starting)
+    from celviewer.cli import main as run  # the slow part: every import of the program
+
+    try:
+        # from here on Ctrl-C raises KeyboardInterrupt, which ``run`` answers (stopping
+        # writes and workers); one coming before its own handler is reached is answered below
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        code = run()
+    except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C changes nothing
+        from celviewer.cli_exit import exit_interrupted
+
+        code = exit_interrupted()
+    # The work is done; Ctrl-C now could only interrupt Python's exit (the interpreter puts
+    # back the default handler while it shuts down, and the signal would kill the process
+    # without a word), so it is ignored for the few milliseconds that takes.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code

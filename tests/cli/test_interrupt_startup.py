@@ -1,0 +1,92 @@
+"""Ctrl-C at any moment of a short ``celviewer render``: while Python imports the program,
+while it reads and draws, while it writes and while it exits, the answer is one line,
+``celviewer: interrupted.``, and exit code 130 (or, once the work is done, the normal
+outcome: the picture and exit 0). Never a ``KeyboardInterrupt`` traceback, never death by
+the signal with no word.
+
+The moments are spread over the command's whole run, measured first on this machine. They
+start once numpy's library is mapped into the process, which happens inside celviewer's own
+imports: before that, Python is still starting itself up (its ``site`` module), where no
+program's code can answer a signal yet.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from celviewer.core.files import TEMP_SUFFIX
+
+from paths import REPO
+
+#: How many moments are tried, evenly spread over the run.
+MOMENTS = 10
+CUBE = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n" \
+    "f 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 2 6 7 3\nf 3 7 8 4\nf 4 8 5 1\n"
+
+
+def _command(mesh: Path, out: Path) -> list[str]:
+    """The installed ``celviewer`` command beside this Python (``python -m celviewer``, which
+    runs the same entry point, where there is none)."""
+    script = Path(sys.executable).with_name("celviewer")
+    entry = [str(script)] if script.is_file() else [sys.executable, "-m", "celviewer"]
+    return [*entry, "render", str(mesh), "-o", str(out), "--size", "64x48"]
+
+
+def _numpy_mapped(pid: int) -> bool:
+    try:
+        return "numpy" in Path(f"/proc/{pid}/maps").read_text()
+    except (OSError, ProcessLookupError):
+        return False
+
+
+def _start(mesh: Path, out: Path) -> subprocess.Popen[str]:
+    """The command started and waited for until celviewer's own imports are under way (or it
+    ended: then there is no moment left to interrupt)."""
+    process = subprocess.Popen(_command(mesh, out), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, cwd=REPO)
+    deadline = time.monotonic() + 60
+    while not _numpy_mapped(process.pid) and process.poll() is None:
+        if time.monotonic() > deadline:
+            process.kill()
+            pytest.fail("the render never started importing celviewer")
+        time.sleep(0.002)
+    return process
+
+
+@pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="needs /proc")
+def test_ctrl_c_at_any_moment_is_one_line_and_130(tmp_path: Path) -> None:
+    mesh = tmp_path / "cube.obj"
+    mesh.write_text(CUBE)
+    # how long the run takes from that point, uninterrupted, on this machine now
+    process = _start(mesh, tmp_path / "whole.png")
+    began = time.monotonic()
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 0, err
+    whole = time.monotonic() - began
+    outcomes = []
+    for k in range(MOMENTS):
+        out = tmp_path / f"moment{k}.png"
+        process = _start(mesh, out)
+        # the moment chosen, not a wait for anything: every moment must give a good outcome
+        time.sleep(whole * k / (MOMENTS - 1))
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=120)
+        lines = err.strip().splitlines()
+        if process.returncode == 0:  # the work was done before the signal was acted on
+            assert out.is_file() and not lines, (k, err)
+            outcomes.append("done")
+            continue
+        assert process.returncode == 130 and lines == ["celviewer: interrupted."], \
+            f"Ctrl-C at moment {k} of {MOMENTS} (after {whole * k / (MOMENTS - 1):.2f} s): " \
+            f"exit {process.returncode}, stderr:\n{err}"
+        assert not any(name.endswith(TEMP_SUFFIX) for name in os.listdir(tmp_path)), \
+            f"Ctrl-C at moment {k} left a temporary file behind"
+        outcomes.append("interrupted")
+    assert outcomes.count("interrupted") >= MOMENTS // 2, outcomes
