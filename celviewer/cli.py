@@ -406,9 +406,9 @@ def apply_material(settings: Settings, name: str, values: dict[str, Any]) -> Non
             if value.lower() in ("", "global"):
                 override.ramp, override.ramp_texels = "", []
                 continue
-            from celviewer.core.shading.ramp import ramp_from_spec
+            from celviewer.core.shading.ggr import load_ramp_spec
 
-            override.ramp_texels = ramp_from_spec(value).to_settings()
+            override.ramp_texels = load_ramp_spec(value).ramp.to_settings()
         setattr(override, key, value)
 
 

@@ -382,27 +382,18 @@ _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _PARSERS = {".png": _parse_png, ".txt": _parse_txt, ".json": _parse_json}
 
 
-#: GIMP gradients, read by ``ggr.py`` (which builds on this module).
-GRADIENT_SUFFIX = ".ggr"
-
-
 def _suffix(path: Path) -> str:
     suffix = path.suffix.lower()
-    if suffix not in _PARSERS and suffix != GRADIENT_SUFFIX:
+    if suffix not in _PARSERS:
         shown = f"'{path.suffix}'" if path.suffix else "without an extension"
         raise RampError(path.name, f"unsupported ramp file type {shown} "
                         f"(use .png, .txt, .json or .ggr)")
     return suffix
 
 
-def load_ramp(path: str | os.PathLike[str], count: int = 16) -> Ramp:
-    """Read a ramp file, by extension; a GIMP gradient as ``count`` texels. Every problem is
-    a ``RampError`` naming the file."""
+def load_ramp(path: str | os.PathLike[str]) -> Ramp:
+    """Read a ramp file, by extension. Every problem is a ``RampError`` naming the file."""
     source = Path(path)
-    if _suffix(source) == GRADIENT_SUFFIX:
-        from celviewer.core.shading.ggr import load_ggr
-
-        return load_ggr(source, count).ramp
     parser = _PARSERS[_suffix(source)]
     data = read_user_file(source, RampError, "ramp file", max_bytes=MAX_FILE_BYTES)
     return parser(source.name, data)
@@ -437,14 +428,9 @@ _ENCODERS = {".png": _encode_png, ".txt": _encode_txt, ".json": _encode_json}
 
 
 def save_ramp(ramp: Ramp, path: str | os.PathLike[str], *, overwrite: bool = True) -> None:
-    """Write ``ramp`` by extension, atomically (a crash mid-save leaves the old file); a
-    ``.ggr`` with its stops is ``ggr.save_ramp_files``'s."""
+    """Write ``ramp`` by extension, atomically (a crash mid-save leaves the old file)."""
     target = Path(path)
-    suffix = _suffix(target)
-    if suffix not in _ENCODERS:
-        raise RampError(target.name, "a gradient (.ggr) is saved with its stops; save the "
-                        "ramp as .png, .txt or .json here")
-    data = _ENCODERS[suffix](ramp)
+    data = _ENCODERS[_suffix(target)](ramp)
     if not overwrite and target.exists():
         raise RampError(target.name, "already exists, not overwriting it")
     try:
@@ -466,7 +452,7 @@ def ramp_from_spec(spec: str) -> Ramp:
         is_file = path.is_file()
     except (OSError, ValueError):  # e.g. a NUL byte or an over-long name
         is_file = False
-    if is_file or path.suffix.lower() in (*_PARSERS, GRADIENT_SUFFIX):
+    if is_file or path.suffix.lower() in _PARSERS:
         return load_ramp(path)
     raise RampError(f"{shown_value(spec)} is neither a ramp preset ({names}) "
                     f"nor an existing ramp file.")

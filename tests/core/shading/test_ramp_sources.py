@@ -91,4 +91,4 @@ def test_a_gradient_past_the_limit_is_refused_in_its_own_terms(tmp_path: Path,
         assert err == f"celviewer: vast.ggr: has {MAX_SEGMENTS + 1} segments; a gradient " \
             f"needs 1 to {MAX_SEGMENTS}.", err
     with pytest.raises(CelviewerError, match="segments; a gradient needs"):
-        ramp_from_spec(str(path))
+        load_ramp_spec(str(path))
