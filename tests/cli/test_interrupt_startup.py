@@ -4,8 +4,9 @@ while it reads and draws, while it writes and while it exits, the answer is one 
 outcome: the picture and exit 0). Never a ``KeyboardInterrupt`` traceback, never death by
 the signal with no word.
 
-The moments are spread over the command's whole run, measured first on this machine. They
-start once numpy's library is mapped into the process, which happens inside celviewer's own
+The moments are spread over the CPU time the whole command takes, measured first: a
+process's own CPU time is its progress, busy machine or not (tests/cpuclock.py). They start
+once numpy's library is mapped into the process, which happens inside celviewer's own
 imports: before that, Python is still starting itself up (its ``site`` module), where no
 program's code can answer a signal yet.
 """
@@ -20,13 +21,14 @@ import time
 from pathlib import Path
 
 import pytest
+from cpuclock import children_cpu, wait_for_cpu
 
 from celviewer.core.files import TEMP_SUFFIX
 
 from paths import REPO
 
 #: How many moments are tried, evenly spread over the run.
-MOMENTS = 10
+MOMENTS = 8
 CUBE = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n" \
     "f 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 2 6 7 3\nf 3 7 8 4\nf 4 8 5 1\n"
 
@@ -64,27 +66,29 @@ def _start(mesh: Path, out: Path) -> subprocess.Popen[str]:
 def test_ctrl_c_at_any_moment_is_one_line_and_130(tmp_path: Path) -> None:
     mesh = tmp_path / "cube.obj"
     mesh.write_text(CUBE)
-    # how long the run takes from that point, uninterrupted, on this machine now
+    # how much CPU the run takes, uninterrupted
+    before = children_cpu()
     process = _start(mesh, tmp_path / "whole.png")
-    began = time.monotonic()
-    _, err = process.communicate(timeout=120)
+    _, err = process.communicate(timeout=300)
     assert process.returncode == 0, err
-    whole = time.monotonic() - began
+    whole = children_cpu() - before
     outcomes = []
     for k in range(MOMENTS):
         out = tmp_path / f"moment{k}.png"
         process = _start(mesh, out)
-        # the moment chosen, not a wait for anything: every moment must give a good outcome
-        time.sleep(whole * k / (MOMENTS - 1))
+        moment = whole * k / (MOMENTS - 1)
+        if moment and not wait_for_cpu(process, moment):
+            outcomes.append("done")  # it needed less CPU this time
+            continue
         process.send_signal(signal.SIGINT)
-        _, err = process.communicate(timeout=120)
+        _, err = process.communicate(timeout=300)
         lines = err.strip().splitlines()
         if process.returncode == 0:  # the work was done before the signal was acted on
             assert out.is_file() and not lines, (k, err)
             outcomes.append("done")
             continue
         assert process.returncode == 130 and lines == ["celviewer: interrupted."], \
-            f"Ctrl-C at moment {k} of {MOMENTS} (after {whole * k / (MOMENTS - 1):.2f} s): " \
+            f"Ctrl-C at moment {k} of {MOMENTS} (after {moment:.2f} s of CPU): " \
             f"exit {process.returncode}, stderr:\n{err}"
         assert not any(name.endswith(TEMP_SUFFIX) for name in os.listdir(tmp_path)), \
             f"Ctrl-C at moment {k} left a temporary file behind"

@@ -16,12 +16,12 @@ import resource
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from bounded import run_bounded
+from cpuclock import children_cpu, cpu_seconds, wait_for_cpu
 
 from celviewer.cli import main
 from celviewer.core import files
@@ -240,21 +240,30 @@ def dense_mesh(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-@pytest.mark.parametrize("delay", [0.8, 1.8])
+#: How much CPU an interrupted render may still use: the signal reaching the process and the
+#: threads of the drawing driver stopping. A render left to finish uses many seconds more.
+AFTER_SIGNAL_CPU = 1.5
+
+
+@pytest.mark.parametrize("progress", [0.8, 1.8])
 def test_ctrl_c_stops_at_once_and_leaves_nothing(tmp_path: Path, dense_mesh: Path,
-                                                 delay: float) -> None:
+                                                 progress: float) -> None:
+    """Ctrl-C once the render has used ``progress`` seconds of CPU (reading, then drawing:
+    the same moments on a busy machine as on a quiet one, see tests/cpuclock.py)."""
     out = tmp_path / "out.png"
+    before = children_cpu()
     process = subprocess.Popen(
         [sys.executable, "-m", "celviewer", "render", str(dense_mesh), "-o", str(out),
          "--size", "3000x3000", "--msaa", "4"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO)
-    time.sleep(delay)
-    if process.poll() is not None:
-        pytest.fail(f"the render finished in under {delay} s; the test needs a longer one")
-    sent = time.monotonic()
+    if not wait_for_cpu(process, progress):
+        pytest.fail(f"the render finished in under {progress} s of CPU; the test needs a "
+                    "longer one")
+    at_signal = cpu_seconds(process.pid) or 0.0
     process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=30)
-    assert time.monotonic() - sent < 3.0, "Ctrl-C was not acted on promptly"
+    _, err = process.communicate(timeout=120)
+    after = children_cpu() - before - at_signal
+    assert after < AFTER_SIGNAL_CPU, f"Ctrl-C was not acted on promptly ({after:.2f} s of CPU)"
     assert process.returncode == 130, err
     assert "Traceback" not in err and err.strip() == "celviewer: interrupted.", err
     assert not out.exists()
