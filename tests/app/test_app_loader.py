@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 import time
 
 from celviewer.app.loader import LoadResult, MeshLoader, describe_failure
@@ -44,7 +45,11 @@ def test_only_the_newest_request_counts(data_dir, tmp_path):
     newest = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     result = wait_for(loader)
     assert result.job == newest and result.mesh is not None
-    time.sleep(0.2)
+    # once every loading thread is done, the older request's result has come (and gone)
+    deadline = time.monotonic() + 60
+    while any(thread.name.startswith("mesh-load-") and thread.is_alive()
+              for thread in threading.enumerate()) and time.monotonic() < deadline:
+        time.sleep(0.01)
     assert loader.poll() is None
 
 

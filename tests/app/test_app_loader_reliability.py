@@ -27,6 +27,15 @@ def _wait(loader: MeshLoader, timeout: float = 30.0):
     raise AssertionError("the load did not finish: the loading thread is stuck")
 
 
+def _loads_finished(timeout: float = 60.0) -> None:
+    """Wait until no loading thread runs: what a finished load hands over has arrived."""
+    deadline = time.monotonic() + timeout
+    while any(thread.name.startswith("mesh-load-") and thread.is_alive()
+              for thread in threading.enumerate()):
+        assert time.monotonic() < deadline, "a loading thread is stuck"
+        time.sleep(0.01)
+
+
 def _make(tmp_path: Path, kind: str) -> Path:
     if kind == "fifo":
         path = tmp_path / "pipe.obj"
@@ -73,7 +82,7 @@ def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert not loader.busy and loader.poll() is None and loader.stage == ""
     assert loader.cancel() is None  # nothing left to cancel
     release.set()
-    time.sleep(0.5)
+    _loads_finished()
     assert loader.poll() is None  # the cancelled result is dropped when it arrives
     # and the next load goes through
     monkeypatch.setattr(loader_module, "read_mesh", real)

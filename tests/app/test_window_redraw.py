@@ -5,6 +5,7 @@ and the release draws the full mesh again; a screenshot taken is always the full
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -37,15 +38,18 @@ def bunny_viewer(display: str, tmp_path: Path,  # noqa: F811 - the fixture
 
 def test_an_idle_window_stops_drawing_and_input_wakes_it(bunny_viewer):
     viewer = bunny_viewer
+    moved = time.time()  # (before the move: the window sees it later)
     viewer.move(200, 300)
-    moved = time.monotonic()
     viewer.settle()
     # What was due has been drawn: the load's message expired, and the autosave's frame
-    # (AUTOSAVE_SECONDS after the last input) came and went.
+    # (AUTOSAVE_SECONDS after the last input) came and went. That frame is waited for, not
+    # slept for (on a busy machine it can come late): the probe writes its state file each
+    # frame, so a state written AUTOSAVE_SECONDS after the move is from that frame or later.
     viewer.wait(lambda s: not s["messages"], timeout=20)
-    time.sleep(max(AUTOSAVE_SECONDS + 0.5 - (time.monotonic() - moved), 0.5))
-    idle = viewer.state()["frame"]
-    time.sleep(2.0)
+    viewer.wait(lambda s: os.stat(viewer.state_path).st_mtime >= moved + AUTOSAVE_SECONDS,
+                timeout=AUTOSAVE_SECONDS + 60)
+    idle = viewer.settle()["frame"]
+    time.sleep(2.0)  # nothing may happen in these two seconds
     assert viewer.state()["frame"] == idle, "the window kept drawing while nothing happened"
     viewer.move(220, 310)
     state = viewer.wait(lambda s: s["frame"] > idle, timeout=5)
@@ -58,7 +62,8 @@ def test_a_drag_draws_the_reduced_mesh_and_the_release_the_full_one(bunny_viewer
     assert full > 60_000
     viewer.move(250, 300)
     viewer.settle()
-    time.sleep(2.0)  # the simplified copy is made after the full mesh arrives
+    # the simplified copy is made after the full mesh arrives
+    viewer.wait(lambda s: s["reduced_triangles"] is not None, timeout=60)
     viewer.xdotool("mousedown", 1)
     seen = []
     for step in range(1, 8):
@@ -83,7 +88,7 @@ def test_the_view_option_turns_reduction_off(display, tmp_path,  # noqa: F811
         full = viewer.wait(lambda s: s["drawn_triangles"] is not None)["drawn_triangles"]
         viewer.move(250, 300)
         viewer.settle()
-        time.sleep(2.0)
+        viewer.wait(lambda s: s["reduced_triangles"] is not None, timeout=60)
         viewer.xdotool("mousedown", 1)
         for step in range(1, 5):
             viewer.move(250 + 15 * step, 300)
