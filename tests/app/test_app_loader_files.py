@@ -6,7 +6,6 @@ warnings the CLI prints, in its loading thread and in its child process for larg
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -18,6 +17,7 @@ from hostilefixtures import (
     small_png,
     textured_glb,
 )
+from test_app_loader import wait_for
 
 from celviewer.app.loader import MeshLoader
 from celviewer.core.errors import CelviewerError
@@ -79,16 +79,6 @@ MAKERS = {"mtl loop": _loop, "draco": _draco, "missing material": _material,
           "meshlab Tr and a windows path": _meshlab_tr, "specks": _specks}
 
 
-def _wait(loader: MeshLoader, timeout: float = 120.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        result = loader.poll()
-        if result is not None:
-            return result
-        time.sleep(0.01)
-    raise AssertionError("the load did not finish: the loading thread is stuck")
-
-
 def _what_the_cli_reads(path: Path) -> tuple[str | None, list[str]]:
     try:
         return None, load_mesh(path).source.warnings
@@ -110,7 +100,7 @@ def test_the_window_reads_each_file_as_the_cli_does(tmp_path: Path, kind: str,
     assert error or warnings or kind == "meshlab Tr and a windows path", kind
     loader = MeshLoader(process_bytes=0 if child else 1 << 40)
     loader.open(str(path), None, 60.0)
-    result = _wait(loader)
+    result = wait_for(loader, 120.0)
     if error is not None:
         assert result.mesh is None and result.error == error
     else:
