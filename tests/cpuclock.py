@@ -44,3 +44,14 @@ def children_cpu() -> float:
     """CPU time of every child of this process that has ended and been waited for."""
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
+
+
+def slowdown(cpu_seconds: float = 0.2) -> float:
+    """How many times longer than on an idle machine the wall clock runs for a process now:
+    the wall time of ``cpu_seconds`` of this process's own CPU, over that CPU time (1 on an
+    idle machine, about 3 with two busy processes per core). A limit on a wall-clock time
+    another process takes (a window's frame gaps) is scaled by it, measured beside it."""
+    start_wall, start_cpu = time.monotonic(), time.process_time()
+    while time.process_time() - start_cpu < cpu_seconds:
+        sum(range(1000))
+    return max((time.monotonic() - start_wall) / (time.process_time() - start_cpu), 1.0)

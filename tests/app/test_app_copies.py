@@ -7,6 +7,7 @@ from __future__ import annotations
 import time
 
 import pytest
+from test_app_loader import loading_threads
 
 from celviewer.app.loader import MeshLoader
 from celviewer.core.io import load_mesh
@@ -16,7 +17,7 @@ from paths import DATA
 BUNNY = DATA / "golden" / "bunny.ply"
 
 
-def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
+def _copies(budget: int, wait: float = 300.0) -> dict[int, int]:
     """Copy level -> triangles, for the bunny loaded with ``budget``."""
     loader = MeshLoader(triangle_budget=budget, process_bytes=10 ** 12)
     loader.open(str(BUNNY), None, 60.0)
@@ -26,8 +27,9 @@ def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
         copy = loader.poll_reduced()
         if copy is not None:
             copies[copy[2]] = copy[1].triangle_count
-        elif done and not loader.busy:
-            time.sleep(0.5)  # a copy still on its way would be queued by now
+        elif done and not loader.busy and not loading_threads():
+            # the copies are made on the loading thread after the full mesh: once it has
+            # ended, every copy it made is queued
             while (copy := loader.poll_reduced()) is not None:
                 copies[copy[2]] = copy[1].triangle_count
             return copies

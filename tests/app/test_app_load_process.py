@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import os
 import pickle
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from test_app_loader import wait_loads_finished
 
 from celviewer.app import load_process
 from celviewer.app.loader import LoadResult, MeshLoader
@@ -129,10 +129,7 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
     assert child is not None and child.exit_code is None
     assert loader.cancel() is job
     child.process.wait(timeout=10)  # killed, not left to finish
-    deadline = time.monotonic() + 60  # its thread sees it gone, drops the job and ends
-    while any(thread.name == f"mesh-load-{job.number}" and thread.is_alive()
-              for thread in threading.enumerate()) and time.monotonic() < deadline:
-        time.sleep(0.01)
+    wait_loads_finished()  # its thread sees it gone, drops the job and ends
     assert loader.poll() is None and not loader.busy and _leftovers() == []
     # a child that dies on its own (the kernel's out-of-memory killer) is a sentence too
     loader.open(str(big_ply), None, 60.0)

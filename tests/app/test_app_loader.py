@@ -19,6 +19,20 @@ def wait_for(loader: MeshLoader, timeout: float = 60.0) -> LoadResult:
     raise AssertionError("the load did not finish")
 
 
+def loading_threads() -> list[threading.Thread]:
+    """The loader's threads still running (each request runs on one of its own)."""
+    return [thread for thread in threading.enumerate()
+            if thread.name.startswith("mesh-load-") and thread.is_alive()]
+
+
+def wait_loads_finished(timeout: float = 300.0) -> None:
+    """Wait until no loading thread runs: what a finished load hands over has arrived."""
+    deadline = time.monotonic() + timeout
+    while loading_threads():
+        assert time.monotonic() < deadline, "a loading thread is stuck"
+        time.sleep(0.01)
+
+
 def test_a_mesh_loads_in_the_background(data_dir):
     loader = MeshLoader()
     job = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
@@ -45,11 +59,7 @@ def test_only_the_newest_request_counts(data_dir, tmp_path):
     newest = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     result = wait_for(loader)
     assert result.job == newest and result.mesh is not None
-    # once every loading thread is done, the older request's result has come (and gone)
-    deadline = time.monotonic() + 60
-    while any(thread.name.startswith("mesh-load-") and thread.is_alive()
-              for thread in threading.enumerate()) and time.monotonic() < deadline:
-        time.sleep(0.01)
+    wait_loads_finished()  # the older request's result has come (and gone)
     assert loader.poll() is None
 
 

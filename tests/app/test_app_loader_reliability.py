@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_app_loader import wait_loads_finished
 
 from celviewer.app import loader as loader_module
 from celviewer.app.loader import MeshLoader
@@ -17,7 +18,7 @@ from celviewer.core.errors import CelviewerError
 from celviewer.core.io import read_mesh
 
 
-def _wait(loader: MeshLoader, timeout: float = 30.0):
+def _wait(loader: MeshLoader, timeout: float = 300.0):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         result = loader.poll()
@@ -25,15 +26,6 @@ def _wait(loader: MeshLoader, timeout: float = 30.0):
             return result
         time.sleep(0.01)
     raise AssertionError("the load did not finish: the loading thread is stuck")
-
-
-def _loads_finished(timeout: float = 60.0) -> None:
-    """Wait until no loading thread runs: what a finished load hands over has arrived."""
-    deadline = time.monotonic() + timeout
-    while any(thread.name.startswith("mesh-load-") and thread.is_alive()
-              for thread in threading.enumerate()):
-        assert time.monotonic() < deadline, "a loading thread is stuck"
-        time.sleep(0.01)
 
 
 def _make(tmp_path: Path, kind: str) -> Path:
@@ -82,7 +74,7 @@ def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert not loader.busy and loader.poll() is None and loader.stage == ""
     assert loader.cancel() is None  # nothing left to cancel
     release.set()
-    _loads_finished()
+    wait_loads_finished()
     assert loader.poll() is None  # the cancelled result is dropped when it arrives
     # and the next load goes through
     monkeypatch.setattr(loader_module, "read_mesh", real)

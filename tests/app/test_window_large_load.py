@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import pytest
+from cpuclock import slowdown
 from test_window import (
     Viewer,
     display,  # noqa: F401 - a fixture
@@ -18,7 +19,9 @@ from test_window_robustness import open_typed
 from celviewer.bench.meshes import displaced_sphere
 
 #: Generous for a shared CI machine: the same load in a thread of the window's process
-#: stalled frames for seconds; here the longest gap is usually well under 0.2 s.
+#: stalled frames for seconds; here the longest gap is usually well under 0.2 s. On a busy
+#: machine the limit grows with how much slower the wall clock runs for a process there
+#: (``cpuclock.slowdown``, measured before and after the load).
 LONGEST_GAP_MS = 1500
 
 
@@ -73,16 +76,19 @@ def test_frames_keep_coming_while_a_large_mesh_loads_and_cancel_kills_the_child(
     monkeypatch.setenv("CELVIEWER_TRIANGLE_BUDGET", "100000")
     viewer = start_viewer()
     shown = viewer.state()["mesh"]
+    busy = slowdown()
     open_typed(viewer, big_ply)
     wiggle = _Wiggle(viewer)
     try:
-        seen_preview = viewer.wait(lambda s: s["previewing"] or s["mesh"] == "bumpy.ply", 120)
-        state = viewer.wait(lambda s: s["mesh"] == "bumpy.ply", 120)
+        seen_preview = viewer.wait(lambda s: s["previewing"] or s["mesh"] == "bumpy.ply", 300)
+        state = viewer.wait(lambda s: s["mesh"] == "bumpy.ply", 300)
     finally:
         wiggle.stop()
+    busy = max(busy, slowdown())
     assert seen_preview["previewing"], "the first picture did not come before the full mesh"
     assert state["load_frames"] >= 10, state["load_frames"]
-    assert state["load_frame_gap_ms"] < LONGEST_GAP_MS, state["load_frame_gap_ms"]
+    assert state["load_frame_gap_ms"] < LONGEST_GAP_MS * busy, (state["load_frame_gap_ms"],
+                                                                  busy)
     assert state["gl_errors"] == 0 and state["last_error"] is None
 
     # again, and Cancel while it builds: the child goes, the mesh shown stays
