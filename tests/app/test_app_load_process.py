@@ -28,7 +28,11 @@ def _leftovers() -> list[str]:
     return [name for name in os.listdir(load_process.SHARED_DIR) if name.startswith(prefix)]
 
 
-def _until_done(loader: MeshLoader, timeout: float = 90.0) -> list[LoadResult]:
+#: Deadlines are hang guards, not speeds: a niced child on a busy machine starts slowly.
+DEADLINE = 600.0
+
+
+def _until_done(loader: MeshLoader, timeout: float = DEADLINE) -> list[LoadResult]:
     seen: list[LoadResult] = []
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and (loader.busy or not seen):
@@ -40,7 +44,7 @@ def _until_done(loader: MeshLoader, timeout: float = 90.0) -> list[LoadResult]:
     return seen
 
 
-def _reduced(loader: MeshLoader, timeout: float = 90.0):
+def _reduced(loader: MeshLoader, timeout: float = DEADLINE):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         copy = loader.poll_reduced()
@@ -122,13 +126,13 @@ def test_a_failure_in_the_child_is_the_same_sentence(tmp_path: Path) -> None:
 def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path) -> None:
     loader = MeshLoader(process_bytes=0)
     job = loader.open(str(big_ply), None, 60.0)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + DEADLINE
     while not loader.stage.startswith("building") and time.monotonic() < deadline:
         time.sleep(0.01)
     child = loader._child
     assert child is not None and child.exit_code is None
     assert loader.cancel() is job
-    child.process.wait(timeout=10)  # killed, not left to finish
+    child.process.wait(timeout=60)  # killed, not left to finish
     wait_loads_finished()  # its thread sees it gone, drops the job and ends
     assert loader.poll() is None and not loader.busy and _leftovers() == []
     # a child that dies on its own (the kernel's out-of-memory killer) is a sentence too
@@ -143,7 +147,7 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
 
 
 def _spare_other_than(loader: MeshLoader, old: object):
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + DEADLINE
     while (loader._spare is None or loader._spare is old) and time.monotonic() < deadline:
         time.sleep(0.02)
     assert loader._spare is not None and loader._spare is not old
@@ -161,11 +165,11 @@ def test_a_spare_child_is_ready_after_a_first_one_and_replaced() -> None:
         loader.open(str(BUNNY), None, 60.0)
         assert _until_done(loader)[-1].mesh is not None
         _spare_other_than(loader, spare)
-        assert spare.process.wait(timeout=10) == 0  # the spare did the job and exited
+        assert spare.process.wait(timeout=DEADLINE) == 0  # the spare did the job and exited
     finally:
         last = loader._spare
         loader.shutdown()
-    assert last is not None and last.process.wait(timeout=10) is not None
+    assert last is not None and last.process.wait(timeout=60) is not None
 
 
 def test_a_held_result_waits_for_prepare_and_cancel_drops_it() -> None:
@@ -177,7 +181,7 @@ def test_a_held_result_waits_for_prepare_and_cancel_drops_it() -> None:
         calls.append(result)
         return len(calls) >= 3
 
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + DEADLINE
     preview = None
     while time.monotonic() < deadline and not calls:
         result = loader.poll(prepare)
@@ -235,9 +239,9 @@ def test_a_child_whose_window_died_cleans_up_and_stops(big_ply: Path) -> None:
     import sys
 
     out = subprocess.run([sys.executable, "-c", _DIES, str(big_ply)], capture_output=True,
-                         text=True, timeout=120, check=False)
+                         text=True, timeout=600, check=False)
     window, child = (int(word) for word in out.stdout.split()[-2:])
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 300  # (a niced child on a busy machine is slow to notice)
     while not _gone(child) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert _gone(child), "the child went on building for nobody"
@@ -253,7 +257,7 @@ def test_the_child_runs_below_the_window_s_priority() -> None:
     own = os.getpriority(os.PRIO_PROCESS, 0)
     child = load_process.ChildLoad("celviewer-test-nice-")
     try:
-        deadline, seen = time.monotonic() + 10.0, own
+        deadline, seen = time.monotonic() + DEADLINE, own
         while time.monotonic() < deadline and seen == own:
             seen = os.getpriority(os.PRIO_PROCESS, child.process.pid)
             time.sleep(0.01)

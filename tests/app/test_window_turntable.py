@@ -20,7 +20,7 @@ def test_shift_f12_writes_a_turntable_while_the_window_draws(start_viewer):  # n
     started = viewer.state()["frame"]
     viewer.xdotool("key", "shift+F12")
     state = viewer.wait(lambda s: s["turntable"] is None and s["last_screenshot"] is not None
-                        and s["last_screenshot"].endswith(".gif"), timeout=120)
+                        and s["last_screenshot"].endswith(".gif"), timeout=600)
     path = Path(state["last_screenshot"])
     assert path.parent == viewer.screenshots
     assert path.name == "spot-turntable-0001.gif"

@@ -61,11 +61,10 @@ def _no_temporaries(folder: Path) -> None:
 
 
 def test_output_paths_the_os_refuses(tmp_path: Path, mesh: Path) -> None:
-    (tmp_path / "folder.png").mkdir()
+    """(An existing folder as the output is written into: tests/cli/test_output_paths.py.)"""
     (tmp_path / "plain").write_text("a file, not a folder")
     long_name = "n" * 300 + ".png"
     cases = [
-        (["folder.png", "--force"], ["folder.png: is a folder"]),
         (["plain/out.png"], ["out.png: cannot be written, because plain is a file"]),
         (["plain/deeper/out.png"], ["out.png: cannot be written, because plain is a file"]),
         ([str(tmp_path / long_name)], ["File name too long"]),
@@ -77,7 +76,6 @@ def test_output_paths_the_os_refuses(tmp_path: Path, mesh: Path) -> None:
                                           strict=True):
         assert outcome.code == 2, (argv, outcome)
         _one_sentence(outcome.stderr, *fragments)
-    assert (tmp_path / "folder.png").is_dir()
     _no_temporaries(tmp_path)
 
 

@@ -61,6 +61,17 @@ def test_several_meshes_and_a_turntable_into_a_folder(tmp_path: Path,
     assert "cow.png: already exists" in capsys.readouterr().err
 
 
+def test_a_folder_named_like_a_picture_is_a_folder(tmp_path: Path) -> None:
+    """``-o shots.png --force`` where shots.png is a folder: the picture goes inside it (the
+    folder is not replaced, and no sibling file appears)."""
+    (tmp_path / "shots.png").mkdir()
+    [mesh] = _meshes(tmp_path, "cow")
+    assert main(["render", mesh, "-o", str(tmp_path / "shots.png"), "--force", *SMALL]) == 0
+    assert (tmp_path / "shots.png").is_dir()
+    assert os.listdir(tmp_path / "shots.png") == ["cow.png"]
+    assert sorted(os.listdir(tmp_path)) == ["cow.obj", "shots.png"]
+
+
 def test_a_path_ending_in_a_separator_is_a_folder_to_make(tmp_path: Path) -> None:
     [mesh] = _meshes(tmp_path, "cow")
     assert main(["render", mesh, "-o", str(tmp_path / "new" / "shots") + os.sep, *SMALL]) == 0

@@ -8,8 +8,6 @@ same in every mode, and not the whole panel."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 

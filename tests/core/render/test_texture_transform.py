@@ -48,8 +48,9 @@ def quarters(image: np.ndarray) -> tuple[str, ...]:
     """The colour of each quarter of the quad as drawn (it spans the middle of the image)."""
     height, width = image.shape[:2]
     top, left = height // 2, width // 2
-    boxes = [image[top - 40:top - 10, left - 40:left - 10], image[top - 40:top - 10, left + 10:left + 40],
-             image[top + 10:top + 40, left - 40:left - 10], image[top + 10:top + 40, left + 10:left + 40]]
+    rows, columns = (slice(top - 40, top - 10), slice(top + 10, top + 40)), \
+        (slice(left - 40, left - 10), slice(left + 10, left + 40))
+    boxes = [image[row, column] for row in rows for column in columns]
     names = []
     for box in boxes:
         shares = {name: colour_share(box, colour) for name, colour in COLOURS.items()}
