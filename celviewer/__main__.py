@@ -1,3 +1,7 @@
-from celviewer.console import main
+"""``python -m celviewer``: the ``celviewer`` command (``console.main``), where Ctrl-C at any
+moment, while the modules are still loading too, is one line and exit code 130."""
 
-raise SystemExit(main())
+from celviewer.console import main as run
+
+if __name__ == "__main__":
+    raise SystemExit(run())

@@ -44,9 +44,8 @@ def exit_interrupted() -> int:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C changes nothing
     stop_writes()
-    batch = sys.modules.get("celviewer.export.batch")  # loaded only when several meshes run
-    # (it may be half imported: Ctrl-C can come while it is)
-    stop_workers = getattr(batch, "stop_workers", None)
+    # loaded only when several meshes run, and maybe still loading when Ctrl-C came
+    stop_workers = getattr(sys.modules.get("celviewer.export.batch"), "stop_workers", None)
     if stop_workers is not None:
         stop_workers()
     say("celviewer: interrupted.")

@@ -10,9 +10,8 @@ to them through this object and not through the panels.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from celviewer.app.config import RecentFiles
 from celviewer.app.input import ViewportInput
@@ -23,8 +22,16 @@ from celviewer.app.undo import UndoHistory
 from celviewer.app.watch import FileWatch
 from celviewer.app.widgets import PathField
 from celviewer.core.io import RenderMesh
+from celviewer.core.meshdata import Material
 from celviewer.options import Settings
 
+
+class ThumbnailSource(Protocol):
+    """What the Materials panel asks for a material's thumbnail (``Thumbnails``)."""
+
+    def __call__(self, mesh: object, material: Material) -> int | None: ...
+
+    def release(self) -> None: ...
 
 @dataclass
 class PathFields:
@@ -38,6 +45,9 @@ class PathFields:
     look: PathField = field(default_factory=lambda: PathField("look", "look.json"))
     screenshot_folder: PathField = field(default_factory=lambda: PathField(
         "screenshot_folder", "folder"))
+    #: A ramp file for the material whose look is open (app/materials_panel.py).
+    material_ramp: PathField = field(default_factory=lambda: PathField(
+        "material_ramp", "ramp file for this material (.png .txt .json .ggr)"))
 
 
 @dataclass(eq=False)
@@ -86,8 +96,11 @@ class UiState:
     shown_tab: str | None = None
     #: The crease-angle slider's value while it is dragged (applied on release).
     crease_edit: float | None = None
+    #: Where each Materials-panel widget was last drawn, by "material/option" (and
+    #: "material/option/inherit" for its inherit button), for the tests.
+    material_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/materials_panel.py).
-    thumbnails: Callable[[object, object], int | None] | None = None
+    thumbnails: ThumbnailSource | None = None
 
     def __post_init__(self) -> None:
         self.fields.screenshot_folder.text = self.settings.export.folder

@@ -52,8 +52,9 @@ def image_label(image: Any, index: int) -> str:
         uri = image.get("uri")
         if isinstance(uri, str) and uri and not uri.startswith("data:"):
             return uri
-        if isinstance(image.get("name"), str) and image["name"].strip():
-            return image["name"].strip()
+        name = image.get("name")
+        if isinstance(name, str) and name.strip():
+            return name.strip()
     return f"image {index}"
 
 
