@@ -13,11 +13,13 @@ import numpy as np
 import pytest
 from materialfixtures import solid, write_two_material_obj
 
-from celviewer.cli import build_render_parser, main, resolve_settings
+from celviewer.cli import main
+from celviewer.cli_render import build_render_parser
+from celviewer.cli_settings import resolve_settings
 from celviewer.core.errors import CelviewerError
 from celviewer.core.shading.ggr import MAX_SEGMENTS, load_ramp_spec
 from celviewer.core.shading.ramp import ramp_from_spec, save_ramp
-from celviewer.options import MAX_TEXELS, settings_problem
+from celviewer.options import MAX_TEXELS, material_settings, settings_problem
 
 
 def _flat_segments(count: int) -> bytes:
@@ -61,7 +63,7 @@ def test_every_source_is_a_global_and_a_material_ramp(tmp_path: Path, sources: d
     settings = resolve_settings(args)
     assert settings_problem(settings) is None
     assert np.allclose(settings.ramp.texels, expected)
-    assert np.allclose(settings.materials[0].ramp_texels, expected)
+    assert np.allclose(material_settings(settings, "left").ramp.texels, expected)
     mesh = write_two_material_obj(tmp_path, solid((255, 0, 0, 255)), solid((0, 255, 0, 255)))
     out = tmp_path / "out.png"
     code = main(["render", str(mesh), "-o", str(out), "--size", "48x36", "--msaa", "0",
@@ -84,11 +86,13 @@ def test_a_gradient_past_the_limit_is_refused_in_its_own_terms(tmp_path: Path,
     path = tmp_path / "vast.ggr"
     path.write_bytes(_flat_segments(MAX_SEGMENTS + 1))
     mesh = write_two_material_obj(tmp_path, solid((255, 0, 0, 255)), solid((0, 255, 0, 255)))
-    for flags in (["--ramp", str(path)], ["--material", f"left:ramp={path}"]):
+    sentence = f"vast.ggr: has {MAX_SEGMENTS + 1} segments; a gradient needs 1 to " \
+        f"{MAX_SEGMENTS}."
+    for flags, where in ((["--ramp", str(path)], ""),
+                         (["--material", f"left:ramp={path}"], "--material left: ")):
         code = main(["render", str(mesh), "-o", str(tmp_path / "o.png"), *flags])
         err = capsys.readouterr().err.strip()
         assert code == 2, err
-        assert err == f"celviewer: vast.ggr: has {MAX_SEGMENTS + 1} segments; a gradient " \
-            f"needs 1 to {MAX_SEGMENTS}.", err
+        assert err == f"celviewer: {where}{sentence}", err
     with pytest.raises(CelviewerError, match="segments; a gradient needs"):
         load_ramp_spec(str(path))
