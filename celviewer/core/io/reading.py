@@ -208,8 +208,8 @@ def _cut_away(name: str, materials: list[Material],
     if len(gone) == len(used):
         return [f"{name}: the alpha of its {which} cuts away every face, so nothing of it "
                 "is drawn."]
-    return [f"{name}: the alpha of {which} cuts away all of their faces, so they are not "
-            "drawn."]
+    return [f"{name}: the alpha of {which} cuts away all of {'its' if len(gone) == 1 else 'their'}"
+            " faces, so they are not drawn."]
 
 
 _CHUNK = 1 << 14  # rows per block in _normalise: small enough to stay in the CPU cache

@@ -57,7 +57,10 @@ def test_obj_materials_take_kd_map_kd_d_and_map_d(tmp_path: Path) -> None:
     assert left.texture is not None and left.texture[0, 0, 3] == 255 and \
         left.texture[0, 3, 3] == 0 and (left.texture[..., :3] == (255, 0, 0)).all()
     assert right.alpha_mode == "MASK" and right.color == pytest.approx((0.5, 1.0, 1.0, 0.4))
-    assert source.warnings == []
+    # d 0.4 is below the cut-off: that material is not drawn, and the warning says so
+    assert source.warnings == ["cut.obj: the alpha of material right (alpha 0.4, below its "
+                               "cut-off 0.5) cuts away all of its faces, so they are not "
+                               "drawn."]
 
 
 def test_unreadable_textures_warn_with_the_material_and_the_file(tmp_path: Path) -> None:
