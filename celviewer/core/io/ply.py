@@ -110,8 +110,8 @@ def _rows_run_out(tokens: list[bytes], kinds: list[str],
                     return True
                 try:
                     position += 1 + (int(float(tokens[position])) if kind == "l" else 0)
-                except ValueError:
-                    return False  # not a number: not truncation, trimesh's sentence stands
+                except (ValueError, OverflowError):  # not a count (a word, inf, nan): not
+                    return False  # a truncation, so trimesh's sentence stands
         if position > len(tokens):
             return True
     return position > len(tokens)
