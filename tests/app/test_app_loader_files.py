@@ -100,7 +100,7 @@ def test_the_window_reads_each_file_as_the_cli_does(tmp_path: Path, kind: str,
     assert error or warnings or kind == "meshlab Tr and a windows path", kind
     loader = MeshLoader(process_bytes=0 if child else 1 << 40)
     loader.open(str(path), None, 60.0)
-    result = wait_for(loader, 120.0)
+    result = wait_for(loader, 600.0)  # (a deadline for a hang: a niced child is slow to start)
     if error is not None:
         assert result.mesh is None and result.error == error
     else:
