@@ -44,7 +44,8 @@ def exit_interrupted() -> int:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C changes nothing
     stop_writes()
-    # loaded only when several meshes run, and maybe still loading when Ctrl-C came
+    # loaded only when several meshes run; a Ctrl-C during its import finds no stop_workers
+    # yet, and no worker started either
     stop_workers = getattr(sys.modules.get("celviewer.export.batch"), "stop_workers", None)
     if stop_workers is not None:
         stop_workers()

@@ -28,9 +28,11 @@ def _interrupted_while_starting(_signum: int, _frame: object) -> None:
 
 def main() -> int:
     signal.signal(signal.SIGINT, _interrupted_while_starting)
-    from celviewer.cli import main as run  # the slow part: every import of the program
-
     try:
+        # the slow part: every import of the program (a KeyboardInterrupt raised in it, not
+        # by the signal, is answered below too)
+        from celviewer.cli import main as run
+
         # from here on Ctrl-C raises KeyboardInterrupt, which ``run`` answers (stopping
         # writes and workers); one coming before its own handler is reached is answered below
         signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from test_app_loader import wait_loads_finished
 
-from celviewer.app import load_process
-from celviewer.app.loader import LoadResult, MeshLoader
+from celviewer.app.loading import load_process
+from celviewer.app.loading.loader import LoadResult, MeshLoader
 from celviewer.bench.meshes import displaced_sphere
 from celviewer.core.io import load_mesh
 
@@ -30,6 +30,15 @@ def _leftovers() -> list[str]:
 
 #: Deadlines are hang guards, not speeds: a niced child on a busy machine starts slowly.
 DEADLINE = 600.0
+
+
+def _left_behind(timeout: float = DEADLINE) -> list[str]:
+    """What a child's loads leave in the shared folder once its cleanup is done: the child
+    and the loader's thread remove the messages nobody read after the results are in."""
+    deadline = time.monotonic() + timeout
+    while (left := _leftovers()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return left
 
 
 def _until_done(loader: MeshLoader, timeout: float = DEADLINE) -> list[LoadResult]:
@@ -93,7 +102,7 @@ def test_a_child_process_gives_what_the_thread_gives() -> None:
     full = child[1].mesh
     assert full.source.path == str(BUNNY) and full.source.warnings == thread[1].mesh.source.warnings
     assert np.array_equal(full.positions, load_mesh(BUNNY).positions)
-    assert _leftovers() == []
+    assert _left_behind() == []
 
 
 def test_rebuilds_run_in_a_child_too(data_dir: Path) -> None:
@@ -134,7 +143,7 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
     assert loader.cancel() is job
     child.process.wait(timeout=60)  # killed, not left to finish
     wait_loads_finished()  # its thread sees it gone, drops the job and ends
-    assert loader.poll() is None and not loader.busy and _leftovers() == []
+    assert loader.poll() is None and not loader.busy and _left_behind() == []
     # a child that dies on its own (the kernel's out-of-memory killer) is a sentence too
     loader.open(str(big_ply), None, 60.0)
     while loader._child is None and time.monotonic() < deadline:
@@ -143,7 +152,7 @@ def test_cancel_kills_the_child_and_a_killed_child_is_one_sentence(big_ply: Path
     (result,) = _until_done(loader)
     assert result.error == "bumpy.ply: is too large to load into memory (its loading " \
         "process was stopped)."
-    assert _leftovers() == []
+    assert _left_behind() == []
 
 
 def _spare_other_than(loader: MeshLoader, old: object):
@@ -217,7 +226,7 @@ def test_results_pickle_like_the_child_sends_them() -> None:
 
 _DIES = """
 import os, sys, time
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 loader = MeshLoader(process_bytes=0, triangle_budget=100_000)
 loader.open(sys.argv[1], None, 60.0)
 while loader.poll() is None:  # the first picture's file is written, then taken
@@ -251,8 +260,8 @@ def test_a_child_whose_window_died_cleans_up_and_stops(big_ply: Path) -> None:
 
 def test_the_child_runs_below_the_window_s_priority() -> None:
     """The window's frames come first on shared cores: the child lowers its priority before
-    its imports (app/load_child.py)."""
-    from celviewer.app.load_child import LOAD_NICENESS
+    its imports (app/loading/load_child.py)."""
+    from celviewer.app.loading.load_child import LOAD_NICENESS
 
     own = os.getpriority(os.PRIO_PROCESS, 0)
     child = load_process.ChildLoad("celviewer-test-nice-")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 import time
 
-from celviewer.app.loader import LoadResult, MeshLoader, describe_failure
+from celviewer.app.loading.loader import LoadResult, MeshLoader, describe_failure
 from celviewer.core.errors import MeshLoadError
 
 

@@ -19,7 +19,7 @@ from hostilefixtures import (
 )
 from test_app_loader import wait_for
 
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.core.errors import CelviewerError
 from celviewer.core.io import load_mesh
 

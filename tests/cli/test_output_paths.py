@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from celviewer.app.files import write_failure
-from celviewer.app.screenshots import save_screenshot
+from celviewer.app.documents.files import write_failure
+from celviewer.app.output.screenshots import save_screenshot
 from celviewer.cli import main
 from celviewer.core.files import TEMP_SUFFIX
 
