@@ -10,8 +10,10 @@ OCR. Without the variable no probe exists and the window pays nothing.
 
 from __future__ import annotations
 
+import faulthandler
 import json
 import os
+import signal
 import time
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -64,8 +66,15 @@ class TestProbe:
 
     @classmethod
     def from_environment(cls) -> TestProbe | None:
+        """The probe, if the variable asks for one. A window under test also prints every
+        thread's stack on ``SIGUSR1`` (to stderr, the test's log), so a test that saw the
+        window stop drawing can say where it stands."""
         path = os.environ.get(ENVIRONMENT_VARIABLE) or None
-        return cls(path) if path else None
+        if not path:
+            return None
+        if hasattr(signal, "SIGUSR1"):
+            faulthandler.register(signal.SIGUSR1, all_threads=True)
+        return cls(path)
 
     def frame_drawn(self, window: Observed) -> None:
         self.load_gaps.frame_drawn(window)

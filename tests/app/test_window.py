@@ -13,6 +13,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -98,7 +99,18 @@ class Viewer:
                 if condition(state):
                     return state
             time.sleep(0.05)
-        raise AssertionError(f"timed out; last state: {self.state()}")
+        raise AssertionError(f"timed out; last state: {self.state()}\n{self.stacks()}")
+
+    def stacks(self) -> str:
+        """The window's threads' stacks (its probe prints them on SIGUSR1) and the rest of
+        its log: where a window that stopped drawing stands."""
+        if self.process.poll() is None and self.state_path.exists():
+            self.process.send_signal(signal.SIGUSR1)
+            deadline = time.monotonic() + 10
+            while "most recent call first" not in self.log_text() and \
+                    time.monotonic() < deadline:
+                time.sleep(0.05)
+        return f"the viewer's log:\n{self.log_text()[-6000:]}"
 
     def settle(self, frames: int = 3, quiet: float = 0.4) -> dict[str, Any]:
         """Wait until a few frames have been drawn since now, or until the window has drawn
