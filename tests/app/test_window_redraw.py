@@ -108,10 +108,12 @@ def _drag_levels(viewer: Viewer) -> list[int]:
     viewer.xdotool("mousedown", 1)
     drawn = []
     for step in range(1, 10):
+        before = viewer.state()["frame"]
         viewer.move(250 + 12 * step, 300)
-        time.sleep(0.15)
-        state = viewer.state()
-        if state["dragging"] == "orbit" and state["reduced_frame"]:
+        # a frame drawn since the move, however long a busy machine takes to draw it
+        state = viewer.wait(lambda s, b=before: s["frame"] > b and s["dragging"] == "orbit",
+                            timeout=60)
+        if state["reduced_frame"]:
             drawn.append(state["drawn_triangles"])
     viewer.xdotool("mouseup", 1)
     viewer.wait(lambda s: s["dragging"] is None, timeout=5)
