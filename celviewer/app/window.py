@@ -115,7 +115,7 @@ class ViewerApp(moderngl_window.WindowConfig):
                                self.loading.derived)
         self.editing = EditingController(self.state, self.viewport.view)
         self.output = OutputController(self.ctx, self.wnd, self.renderer, self.state,
-                                       self.viewport.pixels)
+                                       self.viewport.pixels, self.request_redraw)
         self.autosave = Autosave(self.state)
         # What the actions and panels ask of the window (``commands.Commands``), by controller.
         self.aspect = self.viewport.aspect

@@ -54,3 +54,23 @@ def test_cancel_writes_nothing(tmp_path, renderer, suzanne):
     assert run.status == "cancelled" and not run.busy
     run.step(renderer)  # a late step does nothing
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("folder_lost", [False, True])
+def test_the_end_of_the_encoding_wakes_the_window_once_its_status_is_final(
+        tmp_path, renderer, suzanne, folder_lost):
+    """The window sleeps between frames; the encoding thread's end must ask it for the frame
+    that reports the file. A wake before the status is final (or none) left the window
+    asleep with the run 'encoding' (shift+F12 timed out so in a loaded run)."""
+    folder = tmp_path / "out"
+    settings = _settings(folder)
+    statuses: list[str] = []
+    run = TurntableRun.start(settings, suzanne, (32, 24), 2, ".gif",
+                             on_end=lambda: statuses.append(run.status))
+    run.step(renderer)
+    if folder_lost:  # the write fails: the end is a failure, and it wakes the window too
+        folder.rmdir()
+        folder.write_text("")
+    run.step(renderer)
+    run.wait(60)
+    assert statuses == ["failed" if folder_lost else "done"]

@@ -21,21 +21,20 @@ if TYPE_CHECKING:
     from celviewer.app.state import UiState
     from celviewer.core.render.renderer import Renderer
 
-#: A turntable's encoding thread is looked at this often, to report its file.
-TURNTABLE_POLL_SECONDS = 0.1
-
-
 class OutputController:
     """``viewport_pixels`` is the viewport's size in device pixels: a screenshot or
-    turntable "at the window's size" has it."""
+    turntable "at the window's size" has it. ``wake`` asks the window for a frame from any
+    thread: a turntable's encoding thread calls it when the file is written (or not)."""
 
     def __init__(self, ctx: moderngl.Context, wnd: Any, renderer: Renderer, state: UiState,
-                 viewport_pixels: Callable[[], tuple[int, int]]) -> None:
+                 viewport_pixels: Callable[[], tuple[int, int]],
+                 wake: Callable[[], None]) -> None:
         self.ctx = ctx
         self.wnd = wnd
         self.renderer = renderer
         self.state = state
         self.viewport_pixels = viewport_pixels
+        self.wake = wake
         #: A screenshot is taken at the end of this frame (a full one: no moving frame).
         self.screenshot_requested = False
 
@@ -51,7 +50,7 @@ class OutputController:
         if self.state.mesh is not None and not self.turntable_busy:
             size = self.viewport_pixels() if self.state.screenshot_at_window_size else \
                 self.state.settings.export.size
-            start_turntable(self.state, size)
+            start_turntable(self.state, size, self.wake)
 
     def cancel_turntable(self) -> None:
         if self.turntable_busy:
@@ -67,10 +66,13 @@ class OutputController:
         step_turntable(self.state, self.renderer)
 
     def request_frames(self, redraw: RedrawScheduler) -> None:
-        """A turntable renders a frame per window frame, then its encoding's end is polled."""
-        if self.turntable_busy:
-            rendering = self.state.turntable.status == "rendering"
-            redraw.request(0.0 if rendering else TURNTABLE_POLL_SECONDS)
+        """A turntable renders a frame per window frame. Its encoding's end wakes the window
+        itself (``wake``): a poll that asked for frames only while the run was busy missed an
+        end that came between a frame's look at the run and its request, and the window
+        then slept with the run unreported."""
+        run = self.state.turntable
+        if run is not None and run.status == "rendering":
+            redraw.request(0.0)
 
     def _take_screenshot(self) -> None:
         state = self.state

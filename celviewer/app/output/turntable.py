@@ -9,6 +9,7 @@ first free number, atomically, never overwriting.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,7 +43,8 @@ FORMAT_NAMES = ("GIF", "animated PNG", "WebP", "MP4 video", "WebM video")
 class TurntableRun:
     """One export in progress: ``step`` renders the next frame; after the last, the file is
     encoded and written on a thread. ``status``: rendering, encoding, done, failed,
-    cancelled."""
+    cancelled. ``on_end`` is called from that thread once the status is final: the window
+    sleeps between frames, and only a frame after the end reports the file."""
 
     job: Job
     mesh: RenderMesh
@@ -50,12 +52,13 @@ class TurntableRun:
     frames: list[np.ndarray] = field(default_factory=list)
     status: str = "rendering"
     error: str | None = None
+    on_end: Callable[[], None] | None = None
     _thread: threading.Thread | None = None
     _cancelled: bool = False
 
     @classmethod
     def start(cls, settings: Settings, mesh: RenderMesh, size: tuple[int, int], count: int,
-              suffix: str) -> TurntableRun:
+              suffix: str, on_end: Callable[[], None] | None = None) -> TurntableRun:
         """Raises CelviewerError (or OSError for the folder) when it cannot start."""
         snapshot = settings.copy()
         snapshot.export.size = size
@@ -68,7 +71,7 @@ class TurntableRun:
             problem = video_problem(path.name, size)
             if problem is not None:
                 raise problem
-        return cls(job, mesh, path)
+        return cls(job, mesh, path, on_end=on_end)
 
     @property
     def count(self) -> int:
@@ -114,6 +117,8 @@ class TurntableRun:
             self.status = "cancelled" if self._cancelled else "done"
         finally:
             self.frames = []
+            if self.on_end is not None:
+                self.on_end()
 
     def cancel(self) -> None:
         """Stop now: no file is written (a write already under way completes)."""
@@ -127,12 +132,15 @@ class TurntableRun:
             self._thread.join(timeout)
 
 
-def start_turntable(state: UiState, size: tuple[int, int]) -> None:
-    """Start a run of the current look on the current mesh; a refusal is a message."""
+def start_turntable(state: UiState, size: tuple[int, int],
+                    on_end: Callable[[], None] | None = None) -> None:
+    """Start a run of the current look on the current mesh; a refusal is a message.
+    ``on_end``: called from the encoding thread when the run has ended."""
     assert state.mesh is not None
     try:
         state.turntable = TurntableRun.start(state.settings, state.mesh, size,
-                                             state.turntable_frames, state.turntable_format)
+                                             state.turntable_frames, state.turntable_format,
+                                             on_end)
     except CelviewerError as error:
         state.messages.error(f"The turntable cannot start: {error}")
     except OSError as error:
