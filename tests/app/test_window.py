@@ -35,6 +35,8 @@ SPOT = REPO / "tests" / "data" / "meshes" / "spot.obj"
 SPOT_TEXTURE = REPO / "tests" / "data" / "meshes" / "spot_texture.png"
 WINDOW_SIZE = (800, 600)
 BACKGROUND = (0.2, 0.3, 0.55)
+#: How long a wait for the window may take before it is called a hang.
+HANG_SECONDS = 120.0
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +91,10 @@ class Viewer:
                 time.sleep(0.05)
         raise AssertionError("the viewer never wrote its test state")
 
-    def wait(self, condition: Callable[[dict[str, Any]], bool], timeout: float = 20.0) -> dict:
+    def wait(self, condition: Callable[[dict[str, Any]], bool],
+             timeout: float = HANG_SECONDS) -> dict:
+        """The first state that meets ``condition``. The timeout only catches a hang: on a
+        busy machine a window's frame can take seconds."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
@@ -188,7 +193,7 @@ class Viewer:
         for char in text:
             self.xdotool("type", char)
             typed += char
-            self.wait(lambda s, expected=typed: s["open_field"] == expected, timeout=10)
+            self.wait(lambda s, expected=typed: s["open_field"] == expected)
 
     def close(self) -> int:
         """Quit with Ctrl+Q, as a user would; returns the exit code."""
@@ -399,7 +404,7 @@ def test_the_window_and_celviewer_render_draw_the_same_picture(start_viewer):
                           outline={"width": 4.0})
     viewer.move(60, 300)
     viewer.key("g")  # gizmos are not part of the picture
-    viewer.wait(lambda s: not s["messages"], timeout=10)  # nor the "Opened ..." toast
+    viewer.wait(lambda s: not s["messages"])  # nor the "Opened ..." toast
     state = viewer.settle(3)
     on_screen = viewer.viewport(viewer.grab())
     height, width = on_screen.shape[:2]

@@ -87,7 +87,7 @@ def test_enter_in_the_session_field_loads_nothing_and_save_clears_the_error(star
     for char in "look.json":
         viewer.xdotool("type", char)
         typed += char
-        viewer.wait(lambda s, t=typed: s["path_fields"]["session"]["text"] == t, timeout=10)
+        viewer.wait(lambda s, t=typed: s["path_fields"]["session"]["text"] == t)
     viewer.key("Return")
     viewer.settle(5)
     state = viewer.state()

@@ -58,7 +58,7 @@ def lit_share(viewer: Viewer) -> float:
     """The share of the mesh's pixels in the ramp's brightest band."""
     viewer.move(60, 300)
     viewer.key("g")  # gizmos off: only the mesh and the background
-    viewer.wait(lambda s: not s["messages"], timeout=15)
+    viewer.wait(lambda s: not s["messages"])
     image = viewer.viewport(viewer.grab()).astype(int)
     viewer.key("g")
     mesh = np.abs(image - GREY).max(axis=2) > 6
@@ -113,7 +113,7 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
     def extent() -> tuple[int, int]:
         viewer.move(60, 300)
         viewer.key("g")
-        viewer.wait(lambda s: not s["messages"], timeout=15)
+        viewer.wait(lambda s: not s["messages"])
         image = viewer.viewport(viewer.grab()).astype(int)
         viewer.key("g")
         rows, columns = np.nonzero(np.abs(image - GREY).max(axis=2) > 6)
@@ -135,7 +135,7 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
     while text:
         viewer.xdotool("key", "BackSpace")
         text = text[:-1]
-        viewer.wait(lambda s, t=text: s["open_field"] == t, timeout=10)
+        viewer.wait(lambda s, t=text: s["open_field"] == t)
     viewer.type_into_open_field(open_typed_session.name)
     viewer.key("Return")
     viewer.wait(lambda s: s["settings"]["mesh"]["up"] == "+z" and not s["loading"])

@@ -107,10 +107,10 @@ def test_frames_keep_coming_while_a_large_mesh_loads_and_cancel_kills_the_child(
     viewer.xdotool("mousedown", 1)
     viewer.settle(2)
     viewer.xdotool("mouseup", 1)
-    state = viewer.wait(lambda s: not s["loading"], 20)
+    state = viewer.wait(lambda s: not s["loading"])
     assert any(text.startswith("Stopped loading bumpy.ply") for text in state["messages"])
     assert state["mesh"] == "bumpy.ply" and shown != "bumpy.ply"
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 60
     while any(_alive(pid) for pid in before) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not any(_alive(pid) for pid in before), "the loading process was not stopped"

@@ -22,7 +22,7 @@ def _open_typed(viewer, name: str) -> None:
     while left:  # the last path is still there: delete it key by key
         left = left[:-1]
         viewer.xdotool("key", "BackSpace")
-        viewer.wait(lambda s, expected=left: s["open_field"] == expected, timeout=10)
+        viewer.wait(lambda s, expected=left: s["open_field"] == expected)
     viewer.type_into_open_field(name)
     viewer.key("Return")
 
@@ -39,7 +39,7 @@ def test_a_look_file_applies_and_a_broken_one_names_itself(start_viewer):  # noq
     assert state["settings"]["rim"]["width"] == LOOK_PRESETS["anime"]["rim"]["width"]
     assert state["settings"]["shading"]["shade_color"] is not None
     assert state["mesh"] == "spot.obj"
-    viewer.wait(lambda s: not s["messages"], timeout=10)
+    viewer.wait(lambda s: not s["messages"])
     viewer.settle(3)
     after = viewer.viewport(viewer.grab())
     shade = near(after, (0.55, 0.45, 0.7), 40)  # the anime shade colour

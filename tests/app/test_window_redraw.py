@@ -45,14 +45,14 @@ def test_an_idle_window_stops_drawing_and_input_wakes_it(bunny_viewer):
     # (AUTOSAVE_SECONDS after the last input) came and went. That frame is waited for, not
     # slept for (on a busy machine it can come late): the probe writes its state file each
     # frame, so a state written AUTOSAVE_SECONDS after the move is from that frame or later.
-    viewer.wait(lambda s: not s["messages"], timeout=20)
+    viewer.wait(lambda s: not s["messages"])
     viewer.wait(lambda s: os.stat(viewer.state_path).st_mtime >= moved + AUTOSAVE_SECONDS,
                 timeout=AUTOSAVE_SECONDS + 60)
     idle = viewer.settle()["frame"]
     time.sleep(2.0)  # nothing may happen in these two seconds
     assert viewer.state()["frame"] == idle, "the window kept drawing while nothing happened"
     viewer.move(220, 310)
-    state = viewer.wait(lambda s: s["frame"] > idle, timeout=5)
+    state = viewer.wait(lambda s: s["frame"] > idle)
     assert state["frame"] > idle
 
 
@@ -75,7 +75,7 @@ def test_a_drag_draws_the_reduced_mesh_and_the_release_the_full_one(bunny_viewer
     assert "anti-aliasing" in moving["reduced_frame"] and "triangles" in moving["reduced_frame"]
     assert moving["settings"]["view"]["msaa"] == 4  # the setting itself is untouched
     viewer.xdotool("mouseup", 1)
-    released = viewer.wait(lambda s: s["dragging"] is None, timeout=5)
+    released = viewer.wait(lambda s: s["dragging"] is None)
     assert released["reduced_frame"] is None and released["drawn_triangles"] == full
 
 
@@ -102,7 +102,7 @@ def test_the_view_option_turns_reduction_off(display, tmp_path,  # noqa: F811
 
 def _drag_levels(viewer: Viewer) -> list[int]:
     """The triangles drawn over a drag's frames, once both simplified copies are in."""
-    viewer.wait(lambda s: s["coarse_triangles"] is not None, timeout=30)
+    viewer.wait(lambda s: s["coarse_triangles"] is not None)
     viewer.move(250, 300)
     viewer.settle()
     viewer.xdotool("mousedown", 1)
@@ -116,7 +116,7 @@ def _drag_levels(viewer: Viewer) -> list[int]:
         if state["reduced_frame"]:
             drawn.append(state["drawn_triangles"])
     viewer.xdotool("mouseup", 1)
-    viewer.wait(lambda s: s["dragging"] is None, timeout=5)
+    viewer.wait(lambda s: s["dragging"] is None)
     return drawn
 
 

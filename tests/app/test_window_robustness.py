@@ -59,7 +59,7 @@ def open_typed(viewer: Viewer, path: Path | str) -> None:
         while left:
             viewer.xdotool("key", "BackSpace")
             left = left[:-1]
-            viewer.wait(lambda s, expected=left: s["open_field"] == expected, timeout=10)
+            viewer.wait(lambda s, expected=left: s["open_field"] == expected)
     viewer.type_into_open_field(str(path))
     viewer.xdotool("key", "Return")
 

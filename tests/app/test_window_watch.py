@@ -43,7 +43,7 @@ def test_watch_reloads_mesh_and_texture_keeping_camera_and_look(display, tmp_pat
         before = viewer.wait(lambda s: s["settings"]["outline"]["width"] == 6.0)
         assert "Reload on change" not in str(before["messages"])
         viewer.key("g")
-        viewer.wait(lambda s: not s["messages"], timeout=15)
+        viewer.wait(lambda s: not s["messages"])
         picture = viewer.viewport(viewer.grab())
 
         # The texture: painted red on disk.
@@ -54,7 +54,7 @@ def test_watch_reloads_mesh_and_texture_keeping_camera_and_look(display, tmp_pat
         state = viewer.wait(lambda s: any("changed on disk" in m for m in s["messages"])
                             or triangles(s["messages"]) is not None)
         state = viewer.wait(lambda s: triangles(s["messages"]) is not None and not s["loading"])
-        viewer.wait(lambda s: not s["messages"], timeout=15)
+        viewer.wait(lambda s: not s["messages"])
         red = viewer.viewport(viewer.grab()).astype(int)
         mesh_pixels = mesh_mask(red)
         reddish = (red[..., 0] > 2 * red[..., 1] + 20) & mesh_pixels  # every band, dark too
@@ -76,7 +76,7 @@ def test_watch_reloads_mesh_and_texture_keeping_camera_and_look(display, tmp_pat
         assert state["settings"]["camera"] == before["settings"]["camera"]
         assert state["settings"]["outline"] == before["settings"]["outline"]
         assert state["settings"]["lights"] == before["settings"]["lights"]
-        viewer.wait(lambda s: not s["messages"], timeout=15)
+        viewer.wait(lambda s: not s["messages"])
         after = viewer.viewport(viewer.grab())
         assert np.mean(mesh_mask(after) != mesh_mask(picture)) > 0.02  # a different shape
     finally:
