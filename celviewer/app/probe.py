@@ -129,6 +129,7 @@ class TestProbe:
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
             "previewing": window.loading.previewing,
+            "shown_up": window.loading.shown_up,
             "reduced_triangles": _triangles(window.renderer.reduced_mesh),
             "coarse_triangles": _triangles(window.renderer.coarse_mesh),
             "load_frame_gap_ms": round(1000 * self.load_gaps.longest, 1),

@@ -107,6 +107,7 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
     box.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in corners)
                    + "".join(f"f {a} {b} {c}\nf {a} {c} {d}\n" for a, b, c, d in quads))
     open_typed(viewer, "box.obj")
+    viewer.wait(lambda s: s["mesh"] == "box.obj" and not s["loading"])  # not the scene before
     viewer.key("KP_1")
     viewer.wait(lambda s: s["settings"]["camera"]["azimuth"] == 0.0)
 
@@ -138,7 +139,8 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
         viewer.wait(lambda s, t=text: s["open_field"] == t)
     viewer.type_into_open_field(open_typed_session.name)
     viewer.key("Return")
-    viewer.wait(lambda s: s["settings"]["mesh"]["up"] == "+z" and not s["loading"])
+    # the same mesh: the session sets mesh.up, and the next frame asks for the turned mesh
+    viewer.wait(lambda s: s["shown_up"] == "+z" and not s["loading"])
     viewer.settle(3)
     height, width = extent()
     assert height > 3.5 * width, (height, width)

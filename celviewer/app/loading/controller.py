@@ -60,6 +60,12 @@ class LoadingController:
     def settings(self) -> Settings:
         return self.state.settings
 
+    @property
+    def shown_up(self) -> UpAxis:
+        """The up axis the mesh shown is turned for (``mesh.up`` may be ahead of it: the
+        turned mesh is built off this thread)."""
+        return self._mesh_up
+
     # --- what asks for a mesh -------------------------------------------------------------------
 
     def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
