@@ -18,7 +18,13 @@ import threading
 from collections.abc import Sequence
 
 from celviewer import __version__
-from celviewer.cli_exit import exit_interrupted, run_interruptible, say, write_stdout
+from celviewer.cli_exit import (
+    exit_interrupted,
+    handle_termination,
+    run_interruptible,
+    say,
+    write_stdout,
+)
 from celviewer.cli_flags import EXIT_BAD_INPUT, Parser, ramp_presets_text
 from celviewer.cli_render import run_render
 from celviewer.cli_settings import add_settings_flags, resolve_settings
@@ -98,6 +104,7 @@ def _join_signed_values(argv: list[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = _join_signed_values(list(sys.argv[1:] if argv is None else argv))
+    handle_termination()
     if hasattr(signal, "SIGXFSZ") and threading.current_thread() is threading.main_thread():
         # past a file-size limit (ulimit -f) a write then fails with EFBIG, which is reported,
         # instead of the signal killing the process mid-write
@@ -119,8 +126,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CelviewerError as error:
         say(f"celviewer: {error}")
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        return exit_interrupted()
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (cli_exit.Terminated)
+        return exit_interrupted(interrupt)
     except OSError as error:  # anything the checks above did not turn into a sentence
         if error.filename:
             problem = (write_problem(error) if isinstance(error, (IsADirectoryError,

@@ -37,13 +37,15 @@ def main() -> int:
         # writes and workers); one coming before its own handler is reached is answered below
         signal.signal(signal.SIGINT, signal.default_int_handler)
         code = run()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (cli_exit.Terminated)
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C changes nothing
         from celviewer.cli_exit import exit_interrupted
 
-        code = exit_interrupted()
-    # The work is done; Ctrl-C now could only interrupt Python's exit (the interpreter puts
-    # back the default handler while it shuts down, and the signal would kill the process
-    # without a word), so it is ignored for the few milliseconds that takes.
+        code = exit_interrupted(interrupt)
+    # The work is done; Ctrl-C (or SIGTERM, which ``cli.main`` answers as Ctrl-C) now could
+    # only interrupt Python's exit (the interpreter puts back the default handler while it
+    # shuts down, and the signal would kill the process without a word), so both are ignored
+    # for the few milliseconds that takes.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     return code
