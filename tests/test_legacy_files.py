@@ -48,14 +48,16 @@ def _with_new_defaults(release: dict, today: dict) -> dict:
 @pytest.mark.parametrize("name", CASES)
 def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     loaded = make_fixtures.relative_paths(to_dict(make_fixtures.load_case(name)))
-    expected = _with_new_defaults(_expected(name), to_dict(Settings()))
+    release = _expected(name)
+    for section, key in NEWER_OPTIONS:
+        assert key not in release[section]
+    expected = _with_new_defaults(release, to_dict(Settings()))
+    for (section, key), value in NEWER_OPTIONS.items():
+        expected[section][key] = value  # what the release drew, not today's default
     light = to_dict(Light())
     expected["lights"] = [_with_new_defaults(each, light) for each in expected["lights"]]
     loaded.pop("materials")
     expected.pop("materials")
-    for (section, key), value in NEWER_OPTIONS.items():
-        assert key not in expected[section]
-        assert loaded[section].pop(key) == value, (section, key)
     assert loaded == expected
 
 
