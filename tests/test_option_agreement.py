@@ -109,6 +109,11 @@ def boundary_values(declared: Spec) -> list[Any]:
                 values.append(tuple(component if k == position else v
                                     for k, v in enumerate(default)))
         return [*values, tuple(0.0 for _ in default)]
+    if declared.name.endswith("width_by"):  # width curves: each form, and broken ones
+        values = [None] if declared.hint == str | None else []
+        return [*values, "constant", "distance:4,1", "distance:0,64,0.5,2", "vertex-color:a",
+                "texture:width.png", "distance:4", "distance:65,1", "distance:1,1,2,1",
+                "vertex-color:Q", "texture:", "spline:1", "texture:a\0b"]
     if declared.hint in (str, str | None):
         return ["model.obj", "a\0b"]
     raise AssertionError(f"no boundary values for {declared.name}: declare them here")
@@ -265,7 +270,7 @@ def test_every_option_with_a_flag_is_in_the_render_help() -> None:
 def test_lookups_for_the_window() -> None:
     assert spec("outline.width").gui_range == (0.0, 32.0)
     assert spec("outline.width").valid_range == (0.0, 64.0)
-    assert spec("outline.method").gui_items == ("backface", "silhouette", "hull")
+    assert spec("outline.method").gui_items == ("backface", "silhouette", "hull", "screen")
     assert spec("view.msaa").gui_items == (0, 2, 4)
     with pytest.raises(KeyError):
         spec("outline.bogus")

@@ -26,7 +26,7 @@ LightingPath = Literal["pixel", "vertex"]
 CombineMode = Literal["max", "sum"]
 
 
-OutlineMethod = Literal["silhouette", "backface", "hull"]
+OutlineMethod = Literal["silhouette", "backface", "hull", "screen"]
 
 
 HullUnits = Literal["screen", "world"]
@@ -165,6 +165,85 @@ def range_problem(value: float, low: float, high: float, unit: str) -> str | Non
     if -1e308 <= value <= 1e308 and math.isfinite(value) and low <= value <= high:
         return None
     return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r:.60}"
+
+
+#: The width curves a line may follow (``--outline-width-by``).
+WIDTH_CURVES = ("constant", "distance", "vertex-color", "texture")
+#: The vertex colour channels a ``vertex-color`` width curve reads.
+COLOR_CHANNELS = "RGBA"
+
+
+@dataclass(frozen=True)
+class WidthCurve:
+    """A line's width along it, parsed from ``--outline-width-by`` text.
+
+    ``constant``: the line's own width. ``distance``: ``near_px`` at the distance ``near``
+    from the camera to ``far_px`` at ``far`` (None: the mesh's nearest and farthest points),
+    as Pencil+ 4 does. ``vertex-color``: the width times a vertex colour channel (0..1).
+    ``texture``: the width times the texture's brightness at the line's uvs."""
+
+    kind: str = "constant"
+    near_px: float = 0.0
+    far_px: float = 0.0
+    near: float | None = None
+    far: float | None = None
+    channel: int = 0
+    file: str = ""
+
+
+WIDTH_CURVE_TEXT = "constant, distance:NEAR_PX,FAR_PX[,NEAR,FAR], vertex-color:R|G|B|A " \
+                   "or texture:FILE"
+
+
+def parse_width_curve(text: str) -> WidthCurve:
+    """``constant``, ``distance:NEAR_PX,FAR_PX[,NEAR,FAR]``, ``vertex-color:R|G|B|A`` or
+    ``texture:FILE``; ``ValueError`` with the sentence otherwise."""
+    kind, _, rest = text.strip().partition(":")
+    kind = kind.strip().lower().replace("_", "-")
+    if kind == "constant" and not rest:
+        return WidthCurve()
+    if kind == "distance":
+        parts = [p.strip() for p in rest.split(",")]
+        try:
+            numbers = [float(p) for p in parts]
+        except ValueError:
+            numbers = []
+        if len(numbers) not in (2, 4) or not all(math.isfinite(n) for n in numbers):
+            raise ValueError(f"distance needs NEAR_PX,FAR_PX or NEAR_PX,FAR_PX,NEAR,FAR, got "
+                             f"{text!r:.60}")
+        if min(numbers[:2]) < 0 or max(numbers[:2]) > 64:
+            raise ValueError(f"distance widths must be between 0 and 64 pixels, got "
+                             f"{text!r:.60}")
+        if len(numbers) == 4:
+            near, far = numbers[2:]
+            if near < 0 or far <= near:
+                raise ValueError(f"distance needs 0 <= NEAR < FAR, got {text!r:.60}")
+            return WidthCurve("distance", numbers[0], numbers[1], near, far)
+        return WidthCurve("distance", numbers[0], numbers[1])
+    if kind == "vertex-color":
+        channel = rest.strip().upper()
+        if len(channel) != 1 or channel not in COLOR_CHANNELS:
+            raise ValueError(f"vertex-color needs one channel, R, G, B or A, got {text!r:.60}")
+        return WidthCurve("vertex-color", channel=COLOR_CHANNELS.index(channel))
+    if kind == "texture":
+        name = rest.strip()
+        if not name or "\0" in name:
+            raise ValueError(f"texture needs a file name, got {text!r:.60}")
+        return WidthCurve("texture", file=name)
+    raise ValueError(f"must be {WIDTH_CURVE_TEXT}, got {text!r:.60}")
+
+
+def width_curve_problem(value: str | None, valid: Bounds | None = None) -> str | None:
+    """The sentence refusing width-curve text (None: usable, or None: the outline's)."""
+    if value is None:
+        return None
+    if not isinstance(value, str):
+        return f"must be {WIDTH_CURVE_TEXT}, got {value!r:.60}"
+    try:
+        parse_width_curve(value)
+    except ValueError as error:
+        return str(error)
+    return None
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from celviewer.options.declare import (
     texels_problem,
     text_problem,
     vector_problem,
+    width_curve_problem,
 )
 
 
@@ -118,15 +119,44 @@ class OutlineSettings:
                         metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
                         help="outline colour")
     method: OutlineMethod = opt("silhouette", cli="--outline-method",
-                                gui_choices=("backface", "silhouette", "hull"),
+                                gui_choices=("backface", "silhouette", "hull", "screen"),
                                 help="silhouette: edges between front- and back-facing triangles; "
                                      "backface: the back faces' thick wireframe (the article's "
-                                     "trick); hull: an inverted, enlarged copy of the mesh")
+                                     "trick); hull: an inverted, enlarged copy of the mesh; "
+                                     "screen: a post pass over the depth, normal and material "
+                                     "buffers (its cost does not grow with the triangles)")
     hull_units: HullUnits = opt("screen", cli="--hull-units",
                                 help="inverted hull width in screen pixels or world units")
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS",
                                   valid=(0.0, 10.0), gui=(0.0, 0.1),
                                   help="inverted hull width in unit-sphere units")
+    taper: float = opt(0.0, cli="--outline-taper", metavar="PX", valid=(0.0, 4096.0),
+                       gui=(0.0, 200.0), unit="pixels",
+                       help="narrow the silhouette's open strokes to nothing over PX pixels at "
+                            "both ends (0: off)")
+    width_by: str = opt("constant", cli="--outline-width-by", metavar="CURVE",
+                        check=width_curve_problem,
+                        help="the silhouette's width along it: constant, "
+                             "distance:NEAR_PX,FAR_PX[,NEAR,FAR] (camera distance; NEAR and FAR "
+                             "default to the mesh's nearest and farthest points), "
+                             "vertex-color:R|G|B|A or texture:FILE (the width times its value)")
+    color_from_base: float | None = opt(
+        None, cli="--outline-color-from-base", metavar="FACTOR", valid=UNIT_RANGE,
+        check=lambda v, b: None if v is None else range_problem(v, b[0], b[1], ""),
+        help="colour the outline with the material's base colour times FACTOR (0..1; "
+             "none: the outline colour)")
+    #: The screen method's thresholds: an edge where the view depth jumps by more than this
+    #: share of itself, or the normal turns by more than the angle, or the material changes.
+    screen_depth: float = opt(0.02, cli="--screen-depth-threshold", metavar="SHARE",
+                              valid=(0.0, 10.0), gui=(0.001, 0.2),
+                              help="screen outline: an edge where the depth jumps by more than "
+                                   "this share of the nearer depth")
+    screen_normal: float = opt(50.0, cli="--screen-normal-threshold", metavar="DEG",
+                               valid=(0.0, 180.0), unit="degrees",
+                               help="screen outline: an edge where the normal turns by more "
+                                    "than this angle (180: none)")
+    screen_materials: bool = opt(True, cli="--screen-material-edges",
+                                 help="screen outline: an edge where the material changes")
 
 
 @dataclass
@@ -176,6 +206,9 @@ class ExportSettings:
                                 check=size_problem, valid=(1, MAX_IMAGE_SIDE),
                                 help="image size")
     folder: str = opt("~/Pictures/celviewer", check=text_problem)  # outside any checkout
+    svg_fills: bool = opt(False, cli="--svg-fills",
+                          help="an .svg output also holds the shading bands as flat-colour "
+                               "regions under the strokes")
     include_gui: bool = opt(False)
     fps: float = opt(24.0, cli="--fps", metavar="N", valid=(1.0, 120.0), gui=(1.0, 60.0),
                      unit="frames per second",
@@ -198,6 +231,25 @@ def _line_color(kind: str) -> dict[str, Any]:
                 help=f"colour of {kind} lines (default: outline's)")
 
 
+def _line_taper(kind: str) -> dict[str, Any]:
+    return dict(cli=f"--{kind}-line-taper", metavar="PX", valid=(0.0, 4096.0), gui=(0.0, 200.0),
+                unit="pixels",
+                check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "pixels")),
+                help=f"taper of {kind} strokes' ends (default: outline's)")
+
+
+def _line_width_by(kind: str) -> dict[str, Any]:
+    return dict(cli=f"--{kind}-line-width-by", metavar="CURVE", check=width_curve_problem,
+                help=f"width curve of {kind} lines (default: outline's)")
+
+
+def _line_color_from_base(kind: str) -> dict[str, Any]:
+    return dict(cli=f"--{kind}-line-color-from-base", metavar="FACTOR", valid=UNIT_RANGE,
+                check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "")),
+                help=f"colour {kind} lines with the material's base colour times FACTOR "
+                     "(default: outline's; a colour of their own wins)")
+
+
 def _line_width(kind: str) -> dict[str, Any]:
     """The declaration of a line type's width."""
     return dict(cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
@@ -208,24 +260,43 @@ def _line_width(kind: str) -> dict[str, Any]:
 
 @dataclass
 class LinesSettings:
-    """Each line type's switch (boundary: on, as always), colour and width (None: the
-    outline's), in ``LINE_TYPES`` order."""
+    """Each line type's switch (boundary: on, as always), colour, width, taper, width curve
+    and colour from the base colour (None: the outline's), in ``LINE_TYPES`` order."""
 
     crease: bool = opt(False)
     crease_color: Color4 | None = opt(None, **_line_color("crease"))
     crease_width: float | None = opt(None, **_line_width("crease"))
+    crease_taper: float | None = opt(None, **_line_taper("crease"))
+    crease_width_by: str | None = opt(None, **_line_width_by("crease"))
+    crease_color_from_base: float | None = opt(None, **_line_color_from_base("crease"))
     boundary: bool = opt(True)
     boundary_color: Color4 | None = opt(None, **_line_color("boundary"))
     boundary_width: float | None = opt(None, **_line_width("boundary"))
+    boundary_taper: float | None = opt(None, **_line_taper("boundary"))
+    boundary_width_by: str | None = opt(None, **_line_width_by("boundary"))
+    boundary_color_from_base: float | None = opt(None, **_line_color_from_base("boundary"))
     material: bool = opt(False)
     material_color: Color4 | None = opt(None, **_line_color("material"))
     material_width: float | None = opt(None, **_line_width("material"))
+    material_taper: float | None = opt(None, **_line_taper("material"))
+    material_width_by: str | None = opt(None, **_line_width_by("material"))
+    material_color_from_base: float | None = opt(None, **_line_color_from_base("material"))
     intersection: bool = opt(False)
     intersection_color: Color4 | None = opt(None, **_line_color("intersection"))
     intersection_width: float | None = opt(None, **_line_width("intersection"))
+    intersection_taper: float | None = opt(None, **_line_taper("intersection"))
+    intersection_width_by: str | None = opt(None, **_line_width_by("intersection"))
+    intersection_color_from_base: float | None = opt(None, **_line_color_from_base("intersection"))
     crease_angle: float = opt(60.0, cli="--crease-line-angle", metavar="DEG", unit="degrees",
                               valid=(0.0, 180.0),
                               help="crease lines where faces meet at more than this angle")
+    # 180 by default: a silhouette's edges zigzag over a mesh's triangles, so any smaller
+    # angle breaks it into short strokes that each taper (Line Art's angle splitting is off
+    # by default too)
+    split_angle: float = opt(180.0, cli="--stroke-split-angle", metavar="DEG",
+                             unit="degrees", valid=(0.0, 180.0),
+                             help="tapered strokes end where they turn by more than this angle "
+                                  "(180: only at their ends and where three lines meet)")
     reference_height: float = opt(0.0, cli="--outline-reference-height", metavar="H",
                                   gui=(0.0, 4320.0), valid=(0.0, float(MAX_IMAGE_SIDE)),
                                   unit="pixels", help="line widths are pixels at an image H "

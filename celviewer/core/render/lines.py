@@ -18,7 +18,9 @@ clean; where neither differs, the scene decides.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -29,7 +31,12 @@ from celviewer.core.render.camera import gl_bytes, orbit_direction
 from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.frame import Frame
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
-from celviewer.core.render.material_looks import outline_drawn
+from celviewer.core.render.material_looks import (
+    base_color,
+    draws_strokes,
+    line_color,
+    outline_drawn,
+)
 from celviewer.core.render.shader_constants import line_kind
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.options import LINE_TYPES, Color4, Settings
@@ -80,13 +87,20 @@ class LineStyle:
     width: float
 
 
-def line_style(settings: Settings, kind: str) -> LineStyle:
-    """The colour and width (unscaled) of line ``kind``: its own, or the outline's."""
-    lines, outline = settings.lines, settings.outline
-    colour = getattr(lines, f"{kind}_color")
-    width = getattr(lines, f"{kind}_width")
-    return LineStyle(tuple(outline.color if colour is None else colour),  # type: ignore[arg-type]
-                     float(outline.width if width is None else width))
+def line_style(settings: Settings, kind: str, base: Color4 | None = None) -> LineStyle:
+    """The colour and width (unscaled) of line ``kind``: its own, or the outline's; the
+    colour from the material's ``base`` colour where a factor asks for it."""
+    width = getattr(settings.lines, f"{kind}_width")
+    return LineStyle(line_color(settings, kind, base),
+                     float(settings.outline.width if width is None else width))
+
+
+def frame_bases(frame: Frame) -> list[Color4]:
+    """Each material's base colour, which lines may take their colour from."""
+    mesh = frame.mesh
+    colours = mesh is not None and mesh.mesh.colors is not None
+    return [base_color(draw.look, frame.settings, draw.part.material, colours)
+            for draw in frame.looks]
 
 
 def silhouette_draws_boundary(settings: Settings) -> bool:
@@ -119,14 +133,14 @@ class LineLook:
     angle: float | None = None
 
     @classmethod
-    def of(cls, look: Settings, kind: str) -> LineLook | None:
+    def of(cls, look: Settings, kind: str, base: Color4 | None = None) -> LineLook | None:
         """None where ``look`` draws no lines of ``kind``: off, 0 wide, or open edges that the
         outline draws (or, in its style, leaves out with it)."""
         if not getattr(look.lines, kind):
             return None
         if kind == "boundary" and (_boundary_is_outline(look) or silhouette_draws_boundary(look)):
             return None
-        style = line_style(look, kind)
+        style = line_style(look, kind, base)
         if style.width <= 0:
             return None
         return cls(style.colour, style.width,
@@ -139,18 +153,35 @@ def _labels(looks: list[LineLook | None]) -> tuple[int, ...]:
     return tuple(-1 if look is None else looks.index(look) for look in looks)
 
 
-def drawn_edges(edges: np.ndarray, faces: np.ndarray, face_look: np.ndarray,
-                looks: list[LineLook | None], angle: float | None) -> tuple[np.ndarray,
-                                                                      np.ndarray]:
-    """The edges (found at crease ``angle``) that draw, and the index in ``looks`` of the
-    look each draws with. ``looks[0]`` is the scene's, ``face_look`` the index of each face's
+def edge_looks(faces: np.ndarray, face_look: np.ndarray, looks: Sequence[Any],
+               angle: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Which edges (found at crease ``angle``) draw, and the index in ``looks`` of the look
+    each draws with. ``looks[0]`` is the scene's, ``face_look`` the index of each face's
     material's look, ``faces`` the two faces of each edge: an edge takes its first face's
     look, unless only the second face's look differs from the scene's."""
     differs = np.array([look != looks[0] for look in looks])
     first, second = face_look.take(faces[:, 0]), face_look.take(faces[:, 1])
     chosen = np.where(differs.take(first) | ~differs.take(second), first, second)
-    keep = np.array([look is not None and look.angle == angle for look in looks]).take(chosen)
+    keep = np.array([look is not None and look.angle == angle for look in looks],
+                    dtype=bool).take(chosen)
+    return keep, chosen
+
+
+def drawn_edges(edges: np.ndarray, faces: np.ndarray, face_look: np.ndarray,
+                looks: list[LineLook | None], angle: float | None) -> tuple[np.ndarray,
+                                                                      np.ndarray]:
+    """The edges of ``edge_looks`` that draw, and the index in ``looks`` of each's look."""
+    keep, chosen = edge_looks(faces, face_look, looks, angle)
     return edges.compress(keep, axis=0), chosen.compress(keep)
+
+
+def face_looks(frame: Frame) -> np.ndarray:
+    """(F,) each face's index in ``[scene, *frame.looks]``: its material's look."""
+    assert frame.mesh is not None
+    face_look = np.zeros(len(frame.mesh.mesh.faces), dtype=np.intp)
+    for index, draw in enumerate(frame.looks):
+        face_look[draw.part.first:draw.part.first + draw.part.count] = index + 1
+    return face_look
 
 
 @dataclass
@@ -240,9 +271,7 @@ class LinePass:
             if edges is None:
                 return None
             return self._upload(mesh, key, edges, [(1, 0, len(edges))])  # looks[0]
-        face_look = np.zeros(len(mesh.faces), dtype=np.intp)
-        for index, draw in enumerate(frame.looks):
-            face_look[draw.part.first:draw.part.first + draw.part.count] = index + 1
+        face_look = face_looks(frame)
         parts = []
         for angle in angles:
             edges = self._edges(mesh, kind, angle)
@@ -271,11 +300,15 @@ class LinePass:
         per_pixel: float | None = None
         target = frame.target("scene")
         started = False
+        bases = frame_bases(frame)
         for kind in LINE_TYPES:
-            looks = [LineLook.of(draw.look, kind) for draw in frame.looks]
+            if any(draws_strokes(draw.look, kind) for draw in frame.looks):
+                continue  # tapered or with a width curve: the stroke pass draws them
+            looks = [LineLook.of(draw.look, kind, base)
+                     for draw, base in zip(frame.looks, bases, strict=True)]
             if not any(looks):
                 continue
-            scene = LineLook.of(settings, kind)
+            scene = LineLook.of(settings, kind, settings.shading.base_color)
             upload = self._runs(frame, kind, looks, scene)
             if upload is None or upload.vao is None:
                 continue

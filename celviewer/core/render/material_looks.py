@@ -11,7 +11,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import replace
 
-from celviewer.options import LINE_TYPES, Settings
+from typing import TYPE_CHECKING
+
+from celviewer.options import LINE_TYPES, Color4, Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.meshdata import Material
 
 
 def material_look(settings: Settings, name: str,
@@ -53,3 +58,47 @@ def material_look(settings: Settings, name: str,
 def outline_drawn(look: Settings) -> bool:
     """Whether a look draws the outline: on, and wider than 0 (width 0 means off)."""
     return bool(look.outline.enabled) and float(look.outline.width) > 0.0
+
+
+def line_setting(look: Settings, kind: str, name: str) -> object:
+    """A line's own value of ``name`` ("taper", "width_by", "color_from_base"): the
+    outline's for ``kind`` "outline", else the line type's, or the outline's where the type
+    has none (None)."""
+    own = getattr(look.outline, name) if kind == "outline" else \
+        getattr(look.lines, f"{kind}_{name}")
+    return getattr(look.outline, name) if own is None else own
+
+
+def draws_strokes(look: Settings, kind: str) -> bool:
+    """Whether ``look`` draws lines of ``kind`` as strokes (core/render/strokes.py): with a
+    taper or a width curve. Only the silhouette method's outline is drawn from edges."""
+    if kind == "outline" and look.outline.method != "silhouette":
+        return False
+    taper = float(line_setting(look, kind, "taper"))  # type: ignore[arg-type]
+    curve = str(line_setting(look, kind, "width_by")).strip().lower()
+    return taper > 0.0 or curve != "constant"
+
+
+def base_color(look: Settings, scene: Settings, material: Material,
+               vertex_colors: bool) -> Color4:
+    """The base colour a material's lines take their colour from (``color_from_base``): its
+    look's base colour where that is its own, else the file's material colour, or the
+    scene's base colour for a mesh without colours of its own."""
+    own = tuple(look.shading.base_color)
+    if own != tuple(scene.shading.base_color) or not vertex_colors:
+        return own  # type: ignore[return-value]
+    return tuple(float(c) for c in material.color)  # type: ignore[return-value]
+
+
+def line_color(look: Settings, kind: str, base: Color4 | None) -> Color4:
+    """The colour of line ``kind`` ("outline" or a line type) in ``look``: a type's own
+    colour, else the base colour darkened by its (or the outline's) factor, else the
+    outline's colour."""
+    own = None if kind == "outline" else getattr(look.lines, f"{kind}_color")
+    if own is not None:
+        return tuple(own)
+    factor = line_setting(look, kind, "color_from_base")
+    if factor is not None and base is not None:
+        shade = float(factor)  # type: ignore[arg-type]
+        return (base[0] * shade, base[1] * shade, base[2] * shade, 1.0)
+    return tuple(look.outline.color)  # type: ignore[return-value]

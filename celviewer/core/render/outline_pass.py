@@ -25,15 +25,15 @@ from celviewer.core.render.camera import gl_bytes
 from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
 from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.frame import Frame
-from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
-from celviewer.core.render.material_looks import outline_drawn
+from celviewer.core.render.lines import frame_bases, silhouette_draws_boundary, width_scale
+from celviewer.core.render.material_looks import draws_strokes, line_color, outline_drawn
 from celviewer.core.render.materials import MaterialPass, apply_sampler, material_uniforms
 from celviewer.core.render.mesh_gpu import MeshGpu
 from celviewer.core.render.programs import Programs
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
-from celviewer.options import Settings
+from celviewer.options import Color4, Settings
 
 #: Depth pull of the outline toward the camera, in NDC units.
 OUTLINE_DEPTH_BIAS = 2e-5
@@ -50,11 +50,12 @@ class OutlineLook:
     open_edges: bool
 
     @classmethod
-    def of(cls, look: Settings) -> OutlineLook | None:
-        """None where the look draws no outline."""
+    def of(cls, look: Settings, base: Color4 | None = None) -> OutlineLook | None:
+        """None where the look draws no outline; its colour may come from the material's
+        ``base`` colour (``outline.color_from_base``)."""
         if not outline_drawn(look):
             return None
-        return cls(tuple(look.outline.color), float(look.outline.width),
+        return cls(line_color(look, "outline", base), float(look.outline.width),
                    silhouette_draws_boundary(look))
 
 
@@ -72,7 +73,8 @@ class OutlineRun:
 def outline_runs(frame: Frame) -> list[OutlineRun] | None:
     """Each drawing material's faces and outline look, or None when one draw of the whole
     mesh does: every material's outline alike and no material masks holes."""
-    looks = [OutlineLook.of(draw.look) for draw in frame.looks]
+    looks = [OutlineLook.of(draw.look, base)
+             for draw, base in zip(frame.looks, frame_bases(frame), strict=True)]
     masked = [draw.part if draw.part.alpha_texture and draw.part.material.alpha_mode == "MASK"
               else None for draw in frame.looks]
     if looks[0] is not None and len(set(looks)) == 1 and not any(masked):
@@ -147,10 +149,15 @@ class OutlinePass:
         mesh = frame.mesh
         if mesh is None or not frame.looks:
             return
+        if frame.settings.outline.method == "screen":
+            return  # the screen-space edge pass draws it (screen_edges.py)
+        if any(draws_strokes(draw.look, "outline") for draw in frame.looks):
+            return  # tapered or with a width curve: the stroke pass draws it (strokes.py)
         runs = outline_runs(frame)
         if runs == []:
             return
-        common = OutlineLook.of(frame.looks[0].look) if runs is None else None
+        common = OutlineLook.of(frame.looks[0].look, frame_bases(frame)[0]) \
+            if runs is None else None
         ctx, outline = self.ctx, frame.settings.outline
         view_projection = frame.camera.view_projection
         scale = width_scale(frame.settings, frame.height)
@@ -202,7 +209,9 @@ class OutlinePass:
         ctx.depth_func = "<="
         target = frame.target("scene")
         target.depth_mask = False
-        count = outline_faces(ctx, mesh, outline.method, view_projection)
+        method = outline.method
+        assert method != "screen"
+        count = outline_faces(ctx, mesh, method, view_projection)
         vao = None
         if count:
             vao = mesh.outline_vaos.get(outline.method)

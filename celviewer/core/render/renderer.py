@@ -42,6 +42,7 @@ from celviewer.core.render.outline_pass import OutlinePass, outline_faces
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.render.programs import MeshVariant, Programs
 from celviewer.core.render.staging import StagedBuffers
+from celviewer.core.render.strokes import StrokePass
 from celviewer.core.render.targets import ClearPass, ResolvePass, TargetPool
 from celviewer.core.shading.lights import PackedLights, pack_lights
 from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
@@ -78,6 +79,8 @@ class Renderer:
         self.outline = OutlinePass(ctx, self.programs)
         #: Crease, boundary, material and intersection lines (core/render/lines.py).
         self.lines = LinePass(ctx)
+        #: Lines with tapered ends or width curves (core/render/strokes.py).
+        self.strokes = StrokePass(ctx)
         self._fxaa: FxaaPass | None = None  # made for the first frame that asks for it
         self._plans: dict[tuple[int, bool], FramePlan] = {}
 
@@ -190,6 +193,7 @@ class Renderer:
             self._fxaa = None
         self._plans.clear()
         self.lines.release()
+        self.strokes.release()
         self.fill.release()
         self.materials.release()
         self.programs.release()
@@ -204,7 +208,8 @@ class Renderer:
         if plan is not None:
             return plan
         targets: dict[str, TargetSpec | str] = {}
-        passes: list[RenderPass] = [ClearPass("scene"), self.fill, self.outline, self.lines]
+        passes: list[RenderPass] = [ClearPass("scene"), self.fill, self.outline, self.lines,
+                                    self.strokes]
         after = "post" if fxaa else "output"
         if samples:
             targets["scene"] = TargetSpec(samples=samples)

@@ -24,10 +24,10 @@ class _Reads:
 
 
 @pytest.mark.parametrize(("samples", "fxaa", "names", "scene"), [
-    (0, False, ["clear", "fill", "outline", "lines"], "output"),
-    (4, False, ["clear", "fill", "outline", "lines", "resolve"], "scene"),
-    (0, True, ["clear", "fill", "outline", "lines", "fxaa"], "post"),
-    (4, True, ["clear", "fill", "outline", "lines", "resolve", "fxaa"], "scene"),
+    (0, False, ["clear", "fill", "outline", "lines", "strokes"], "output"),
+    (4, False, ["clear", "fill", "outline", "lines", "strokes", "resolve"], "scene"),
+    (0, True, ["clear", "fill", "outline", "lines", "strokes", "fxaa"], "post"),
+    (4, True, ["clear", "fill", "outline", "lines", "strokes", "resolve", "fxaa"], "scene"),
 ])
 def test_the_renderers_plans(renderer, samples, fxaa, names, scene) -> None:
     plan = renderer.plan(samples, fxaa)
