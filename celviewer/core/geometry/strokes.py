@@ -194,7 +194,6 @@ def _links(ids: np.ndarray, points: np.ndarray, labels: np.ndarray,
            split_angle: float) -> np.ndarray:
     """For each edge end (2 s + end), the edge end it continues into (-1: a stroke's end)."""
     count = len(ids)
-    ends = np.arange(2 * count, dtype=np.int64)
     key = labels.astype(np.int64).repeat(2) * (int(ids.max()) + 1 if count else 1) + ids.ravel()
     order = np.argsort(key, kind="stable")
     sorted_key = key.take(order)
@@ -215,7 +214,6 @@ def _links(ids: np.ndarray, points: np.ndarray, labels: np.ndarray,
         first, second = first.compress(smooth), second.compress(smooth)
     partner[first] = second
     partner[second] = first
-    del ends
     return partner
 
 
@@ -231,7 +229,7 @@ def _jump(successor: np.ndarray, weights: np.ndarray
     total = np.where(ahead[:, None], weights.take(np.maximum(successor, 0), axis=0), 0.0)
     last = np.where(ahead, successor, nodes)
     lowest = np.where(ahead, np.minimum(nodes, successor), nodes)
-    for _ in range(max(1, int(math.ceil(math.log2(max(count, 2)))) + 1)):
+    for _ in range(max(1, math.ceil(math.log2(max(count, 2))) + 1)):
         active = pointer >= 0
         if not active.any():
             break
