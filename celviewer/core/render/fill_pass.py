@@ -61,13 +61,15 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
         band_softness=float(look.shading.band_softness) > 0.0, packed=frame.lights,
         combine_sum=scene.shading.combine == "sum", look=LookTerms.of(look, frame.lights),
-        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture)
+        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture,
+        edge_buffers="scene" in frame.buffers)
 
 
 class FillPass:
     name = "fill"
     reads: tuple[str, ...] = ("mesh", "looks", "lights", "camera")
-    writes: tuple[str, ...] = ("scene.color", "scene.depth")
+    #: ... and the normal and material buffers, where the scene target holds them
+    writes: tuple[str, ...] = ("scene.color", "scene.depth", "scene.normal", "scene.material")
 
     def __init__(self, ctx: moderngl.Context, programs: Programs,
                  materials: MaterialResources) -> None:
@@ -101,10 +103,15 @@ class FillPass:
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         view_projection = gl_bytes(frame.camera.view_projection)
+        with_buffers = frame.buffers.get("scene")
+        if with_buffers is not None:  # the normal and material buffers too
+            with_buffers.use()
         by_part = {id(draw.part): draw for draw in frame.looks}
         for part in pass_order([draw.part for draw in frame.looks], frame.camera.eye):
             self._draw(frame, mesh, by_part[id(part)], view_projection)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+        if with_buffers is not None:
+            frame.target("scene").use()
 
     def _draw(self, frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
               view_projection: bytes) -> None:
@@ -124,6 +131,9 @@ class FillPass:
             values.update(look_uniforms(look))
         if variant.look.view_terms:
             values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
+        if variant.edge_buffers:
+            values["u_view"] = gl_bytes(frame.camera.view)
+            values["u_material_id"] = float(frame.looks.index(draw) + 1)
         set_uniforms(program, values)
         ramp.use(0)
         if variant.textured or variant.alpha_texture:

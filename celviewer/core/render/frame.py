@@ -44,15 +44,26 @@ class MaterialDraw:
     look: Settings
 
 
+#: The buffers a target may hold beside its colour and depth, by name, as (components,
+#: dtype): the view-space normal with the view depth in w, and the material's index + 1 (0:
+#: nothing drawn). The fill writes them; the screen-space edge pass reads them, not
+#: multisample-resolved (sample 0 of each pixel); a render-passes export reads them too.
+BUFFER_FORMATS: dict[str, tuple[int, str]] = {"normal": (4, "f2"), "material": (1, "f4")}
+
+
 @dataclass(frozen=True)
 class TargetSpec:
     """A framebuffer the frame needs, at the frame's size: colour and depth attachments.
 
     ``samples`` >= 2 makes multisampled renderbuffers; ``sampled`` makes the colour a
-    texture that a later pass reads (``Frame.texture``)."""
+    texture that a later pass reads (``Frame.texture``). ``buffers`` names attachments of
+    :data:`BUFFER_FORMATS` the target holds beside them, as textures of its sample count
+    (``Frame.texture("scene.normal")``); the target's framebuffer draws into the colour
+    alone, ``Frame.buffers[name]`` into colour and buffers (the fill)."""
 
     samples: int = 0
     sampled: bool = False
+    buffers: tuple[str, ...] = ()
 
 
 @dataclass
@@ -74,6 +85,9 @@ class Frame:
     analytic: bool = False
     targets: dict[str, moderngl.Framebuffer] = field(default_factory=dict)
     textures: dict[str, moderngl.Texture] = field(default_factory=dict)
+    #: Targets with buffers (``TargetSpec.buffers``): their framebuffer of colour and every
+    #: buffer, and of the buffers alone (``NAME.buffers``, for clearing them).
+    buffers: dict[str, moderngl.Framebuffer] = field(default_factory=dict)
 
     @property
     def width(self) -> int:
@@ -87,7 +101,7 @@ class Frame:
         return self.targets[name]
 
     def texture(self, name: str) -> moderngl.Texture:
-        """The colour texture of a ``sampled`` target."""
+        """The colour texture of a ``sampled`` target, or a buffer's (``scene.normal``)."""
         return self.textures[name]
 
 

@@ -51,13 +51,25 @@ class MeshVariant:
     #: alpha takes part (shaders/material.glsl).
     alpha: str = "OPAQUE"
     alpha_texture: bool = False
+    #: Also writes the view-space normal, view depth and material into the target's buffers
+    #: (screen-space edges: core/render/screen_edges.py).
+    edge_buffers: bool = False
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
            packed: PackedLights, combine_sum: bool, look: LookTerms | None = None,
-           alpha: str = "OPAQUE", alpha_texture: bool = False) -> MeshVariant:
+           alpha: str = "OPAQUE", alpha_texture: bool = False,
+           edge_buffers: bool = False) -> MeshVariant:
         """The variant for these settings, with every choice that cannot matter left
         at its default so that equal pictures share one program."""
+        return replace(cls._of(mode, per_vertex, vertex_color, band_softness, packed,
+                               combine_sum, look, alpha, alpha_texture),
+                       edge_buffers=edge_buffers)
+
+    @classmethod
+    def _of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
+            packed: PackedLights, combine_sum: bool, look: LookTerms | None,
+            alpha: str, alpha_texture: bool) -> MeshVariant:
         alpha_texture = alpha_texture and alpha != "OPAQUE"
         if mode == "flat":
             return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
@@ -86,7 +98,7 @@ class MeshVariant:
                  "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying,
                  "USES_UV": (self.textured and self.lit) or self.alpha_texture,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
-                 "ALPHA_BLEND": self.alpha == "BLEND"}
+                 "ALPHA_BLEND": self.alpha == "BLEND", "EDGE_BUFFERS": self.edge_buffers}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")

@@ -27,6 +27,7 @@ from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.fill_pass import FillPass, fill_variant
 from celviewer.core.render.frame import (
+    BUFFER_FORMATS,
     Frame,
     FramePlan,
     MaterialDraw,
@@ -41,6 +42,7 @@ from celviewer.core.render.mesh_gpu import MeshGpu, Releasable, release_all, upl
 from celviewer.core.render.outline_pass import OutlinePass, outline_faces
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.render.programs import MeshVariant, Programs
+from celviewer.core.render.screen_edges import ScreenEdgePass
 from celviewer.core.render.staging import StagedBuffers
 from celviewer.core.render.strokes import StrokePass
 from celviewer.core.render.targets import ClearPass, ResolvePass, TargetPool
@@ -82,7 +84,9 @@ class Renderer:
         #: Lines with tapered ends or width curves (core/render/strokes.py).
         self.strokes = StrokePass(ctx)
         self._fxaa: FxaaPass | None = None  # made for the first frame that asks for it
-        self._plans: dict[tuple[int, bool], FramePlan] = {}
+        #: The screen-space outline (core/render/screen_edges.py), made when first used.
+        self._screen: ScreenEdgePass | None = None
+        self._plans: dict[tuple[int, bool, bool], FramePlan] = {}
 
     # --- resources --------------------------------------------------------------------------
 
@@ -191,6 +195,9 @@ class Renderer:
         if self._fxaa is not None:
             self._fxaa.release()
             self._fxaa = None
+        if self._screen is not None:
+            self._screen.release()
+            self._screen = None
         self._plans.clear()
         self.lines.release()
         self.strokes.release()
@@ -200,19 +207,27 @@ class Renderer:
 
     # --- the frame --------------------------------------------------------------------------
 
-    def plan(self, samples: int, fxaa: bool) -> FramePlan:
-        """The passes of a frame drawn with ``samples`` (0: no MSAA) and ``fxaa``, in order,
-        and the targets they draw into (checked once: ``frame.check_plan``)."""
-        key = (samples, fxaa)
+    def plan(self, samples: int, fxaa: bool, screen_edges: bool = False) -> FramePlan:
+        """The passes of a frame drawn with ``samples`` (0: no MSAA), ``fxaa`` and the
+        screen-space outline, in order, and the targets they draw into (checked once:
+        ``frame.check_plan``). The screen outline's scene target holds the normal and
+        material buffers the fill writes, so it is a target of its own even without MSAA."""
+        key = (samples, fxaa, screen_edges)
         plan = self._plans.get(key)
         if plan is not None:
             return plan
         targets: dict[str, TargetSpec | str] = {}
-        passes: list[RenderPass] = [ClearPass("scene"), self.fill, self.outline, self.lines,
-                                    self.strokes]
+        passes: list[RenderPass] = [ClearPass("scene"), self.fill]
+        if screen_edges:
+            if self._screen is None:
+                self._screen = ScreenEdgePass(self.ctx)
+            passes.append(self._screen)
+            targets["edges"] = TargetSpec(sampled=True)
+        passes += [self.outline, self.lines, self.strokes]
         after = "post" if fxaa else "output"
-        if samples:
-            targets["scene"] = TargetSpec(samples=samples)
+        if samples or screen_edges:
+            targets["scene"] = TargetSpec(samples=samples, buffers=tuple(BUFFER_FORMATS)
+                                          if screen_edges else ())
             passes.append(ResolvePass("scene", after))
         else:
             targets["scene"] = after
@@ -262,7 +277,8 @@ class Renderer:
         frame = self.frame(settings, size, reduced=reduced, analytic=analytic,
                            material_looks=material_looks)
         samples = min(int(settings.view.msaa), self.max_samples)
-        plan = self.plan(samples if samples >= 2 else 0, fxaa)
+        plan = self.plan(samples if samples >= 2 else 0, fxaa,
+                         settings.outline.method == "screen")
         frame.targets["output"] = target
         for name in plan.targets:
             made = plan.resolve(name)
@@ -274,6 +290,12 @@ class Renderer:
             frame.targets[name], texture = self.targets.framebuffer(made, spec, frame.size)
             if texture is not None:
                 frame.textures[name] = texture
+            for key, found in self.targets.buffers(made).items():
+                alias = name + key[len(made):]
+                if isinstance(found, moderngl.Framebuffer):
+                    frame.buffers[alias] = found
+                else:
+                    frame.textures[alias] = found
         for render_pass in plan.passes:
             render_pass.run(frame)
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import moderngl
 
-from celviewer.core.render.frame import Frame, TargetSpec
+from celviewer.core.render.frame import BUFFER_FORMATS, Frame, TargetSpec
 
 
 def park_framebuffer(ctx: moderngl.Context) -> None:
@@ -38,11 +38,19 @@ class _Made:
     size: tuple[int, int]
     framebuffer: moderngl.Framebuffer
     attachments: list[moderngl.Texture | moderngl.Renderbuffer]
+    #: With buffers: the framebuffer of colour and buffers, and of the buffers alone.
+    with_buffers: moderngl.Framebuffer | None = None
+    buffers_only: moderngl.Framebuffer | None = None
 
     @property
     def texture(self) -> moderngl.Texture | None:
         colour = self.attachments[0]
         return colour if isinstance(colour, moderngl.Texture) else None
+
+    def buffer(self, name: str) -> moderngl.Texture:
+        found = self.attachments[2 + self.spec.buffers.index(name)]
+        assert isinstance(found, moderngl.Texture)
+        return found
 
 
 class TargetPool:
@@ -69,11 +77,36 @@ class TargetPool:
             colour.repeat_x = colour.repeat_y = False
         else:
             colour = ctx.renderbuffer(size, 4, samples=spec.samples)
-        depth = ctx.depth_renderbuffer(size, samples=0 if spec.sampled else spec.samples)
+        samples = 0 if spec.sampled else spec.samples
+        depth = ctx.depth_renderbuffer(size, samples=samples)
         made = _Made(spec, size, ctx.framebuffer(color_attachments=[colour],
                                                  depth_attachment=depth), [colour, depth])
+        if spec.buffers:
+            buffers = []
+            for buffer in spec.buffers:
+                components, dtype = BUFFER_FORMATS[buffer]
+                texture = ctx.texture(size, components, dtype=dtype, samples=samples)
+                if not samples:
+                    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                buffers.append(texture)
+            made.attachments.extend(buffers)
+            made.with_buffers = ctx.framebuffer(color_attachments=[colour, *buffers],
+                                                depth_attachment=depth)
+            made.buffers_only = ctx.framebuffer(color_attachments=buffers)
         self._made[name] = made
         return made.framebuffer, made.texture
+
+    def buffers(self, name: str) -> dict[str, moderngl.Framebuffer | moderngl.Texture]:
+        """Target ``name``'s buffers (made by ``framebuffer``): ``NAME`` its framebuffer of
+        colour and buffers, ``NAME.buffers`` of the buffers alone, ``NAME.B`` buffer B."""
+        made = self._made[name]
+        if made.with_buffers is None or made.buffers_only is None:
+            return {}
+        found: dict[str, moderngl.Framebuffer | moderngl.Texture] = {
+            name: made.with_buffers, f"{name}.buffers": made.buffers_only}
+        for buffer in made.spec.buffers:
+            found[f"{name}.{buffer}"] = made.buffer(buffer)
+        return found
 
     def drop(self, name: str) -> None:
         made = self._made.pop(name, None)
@@ -81,6 +114,9 @@ class TargetPool:
             return
         park_framebuffer(self.ctx)
         made.framebuffer.release()
+        for extra in (made.with_buffers, made.buffers_only):
+            if extra is not None:
+                extra.release()
         for attachment in made.attachments:
             attachment.release()
 
@@ -108,6 +144,10 @@ class ClearPass:
         alpha = 0.0 if view.transparent else view.background[3]
         target.clear(view.background[0], view.background[1], view.background[2], alpha,
                      depth=1.0)
+        buffers = frame.buffers.get(f"{self.target}.buffers")
+        if buffers is not None:  # nothing drawn: material 0
+            buffers.clear(0.0, 0.0, 0.0, 0.0)
+            target.use()
 
 
 class ResolvePass:

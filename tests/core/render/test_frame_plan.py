@@ -36,6 +36,17 @@ def test_the_renderers_plans(renderer, samples, fxaa, names, scene) -> None:
     check_plan(plan)
 
 
+@pytest.mark.parametrize("samples", [0, 4])
+def test_the_screen_outline_reads_the_scene_buffers(renderer, samples) -> None:
+    plan = renderer.plan(samples, False, screen_edges=True)
+    assert [p.name for p in plan.passes] == ["clear", "fill", "screen edges", "outline",
+                                             "lines", "strokes", "resolve"]
+    scene = plan.targets["scene"]
+    assert isinstance(scene, TargetSpec) and scene.buffers == ("normal", "material")
+    assert scene.samples == samples  # read as drawn: never resolved before the edge pass
+    check_plan(plan)
+
+
 def test_a_pass_reading_what_nothing_wrote_is_refused() -> None:
     # a post pass before the scene it reads has been resolved into its target
     plan = FramePlan([ClearPass("scene"), _Reads("blur", ("post.color",), ("output.color",)),

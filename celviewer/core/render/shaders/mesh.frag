@@ -43,7 +43,16 @@ in vec2 v_view_terms;
 in vec4 v_color;
 #endif
 
-out vec4 f_color;
+layout(location = 0) out vec4 f_color;
+#ifdef EDGE_BUFFERS
+// The buffers screen-space edges read (core/render/screen_edges.py): the face's view-space
+// normal (from the derivatives of the position, so every variant has one) with the view
+// depth in w, and the material's index + 1.
+in vec3 v_view_position;
+uniform float u_material_id;
+layout(location = 1) out vec4 f_normal;
+layout(location = 2) out vec4 f_material;
+#endif
 
 vec3 ramp_texel(int index) {
     return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;
@@ -136,4 +145,9 @@ void main() {
 #endif
 #endif
     f_color = vec4(albedo, alpha);
+#ifdef EDGE_BUFFERS
+    vec3 facing = cross(dFdx(v_view_position), dFdy(v_view_position));
+    f_normal = vec4(facing / max(length(facing), 1e-20), -v_view_position.z);
+    f_material = vec4(u_material_id, 0.0, 0.0, 1.0);
+#endif
 }

@@ -7,6 +7,10 @@
 uniform mat4 u_view_projection;
 
 in vec3 in_position;
+#ifdef EDGE_BUFFERS
+uniform mat4 u_view;
+out vec3 v_view_position;
+#endif
 #ifdef POSITION_VARYING
 out vec3 v_position;
 #endif
@@ -58,6 +62,9 @@ void main() {
 #endif
 #ifdef POSITION_VARYING
     v_position = in_position;
+#endif
+#ifdef EDGE_BUFFERS
+    v_view_position = (u_view * vec4(in_position, 1.0)).xyz;
 #endif
     gl_Position = u_view_projection * vec4(in_position, 1.0);
 }
