@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from celviewer.core.errors import CelviewerError
 from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
@@ -73,6 +74,9 @@ class JobResult:
 
 def check_job(job: Job) -> None:
     """Problems found before any rendering: a video that cannot be written here."""
+    if job.kind.kind == "svg" and job.is_sheet:
+        raise CelviewerError(job.outputs()[0].name, "an .svg holds one view: write a sheet "
+                                                   "as .png")
     if job.kind.kind == "video":
         size = sheet_size(job.size, len(job.variants)) if job.is_sheet else job.size
         problem = video_problem(job.outputs()[0].name, size)
@@ -147,6 +151,15 @@ def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None) -
     outputs = job.outputs()
     keep_alpha = job.settings.view.transparent
     overwrite = job.force
+    if job.kind.kind == "svg":
+        from celviewer.export.svg import render_svg
+
+        settings = job.settings
+        text = render_svg(renderer, settings, job.size, fills=settings.export.svg_fills)
+        write_bytes(outputs[0], text.encode("utf-8"), overwrite=overwrite)
+        if progress:
+            progress(1, 1)
+        return outputs
     if job.turntable is None:
         image = render_view(job, renderer, None)
         write_png(outputs[0], image, overwrite=overwrite, keep_alpha=keep_alpha)

@@ -16,11 +16,14 @@ FRAME = "{frame}"
 ANIMATED = (".gif", ".png", ".webp")
 VIDEO = (".mp4", ".webm")
 FORMATS_TEXT = ".png (or, with --turntable, .gif, .webp, .mp4, .webm or NAME{frame}.png)"
+#: Vector output: the visible strokes as SVG paths (export/svg.py).
+VECTOR = ".svg"
 
 
 @dataclass(frozen=True)
 class OutputKind:
-    """``kind`` is "png" (one picture), "frames" (numbered PNGs), "animated" or "video"."""
+    """``kind`` is "png" (one picture), "svg" (its strokes as vectors), "frames" (numbered
+    PNGs), "animated" or "video"."""
 
     kind: str
     suffix: str
@@ -37,9 +40,11 @@ def output_kind(template: str, turntable: int | None) -> OutputKind:
             raise CelviewerError(name, "numbered frames are written as .png files")
         return OutputKind("frames", suffix)
     if turntable is None:
+        if suffix == VECTOR:
+            return OutputKind("svg", suffix)
         if suffix != ".png":
-            raise CelviewerError(name, "the output must be a .png file; a --turntable also "
-                                       "writes .gif, .webp, .mp4 or .webm")
+            raise CelviewerError(name, "the output must be a .png or .svg file; a --turntable "
+                                       "also writes .gif, .webp, .mp4 or .webm")
         return OutputKind("png", suffix)
     if suffix in VIDEO:
         return OutputKind("video", suffix)

@@ -153,7 +153,7 @@ def test_batch_checks_every_output_before_writing(capsys, tmp_path, meshes_dir):
     (["{suzanne}", "{fandisk}", "-o", "{tmp}/x.png"], "several meshes need {stem}"),
     (["{suzanne}", "{tmp}/suzanne.obj", "-o", "{tmp}/{stem}.png"], "would both write"),
     (["{suzanne}", "-o", "{tmp}/f{frame}.png"], "{frame} in the output needs --turntable"),
-    (["{suzanne}", "-o", "{tmp}/x.gif"], "x.gif: the output must be a .png file"),
+    (["{suzanne}", "-o", "{tmp}/x.gif"], "x.gif: the output must be a .png or .svg file"),
     (["{suzanne}", "--turntable", "4", "-o", "{tmp}/x.jpg"], "x.jpg: the output must be"),
     (["{suzanne}", "--turntable", "1", "-o", "{tmp}/x.gif"], "--turntable must be between 2"),
     (["{suzanne}", "--turntable", "many", "-o", "{tmp}/x.gif"], "must be a whole number"),
