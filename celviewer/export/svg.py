@@ -228,7 +228,7 @@ def fill_elements(colour: np.ndarray, background: tuple[float, ...] | None) -> l
     rows, starts = np.nonzero(change)
     ends = np.r_[starts[1:], 0]
     ends = np.where(np.r_[rows[1:] != rows[:-1], True], width, ends)
-    values = packed[rows, starts]
+    values = np.asarray(packed[rows, starts])
     runs = sorted(zip(values.tolist(), starts.tolist(), ends.tolist(), rows.tolist(),
                       strict=True))
     paths: dict[int, list[str]] = {}
