@@ -227,7 +227,7 @@ def fill_elements(colour: np.ndarray, background: tuple[float, ...] | None) -> l
     change[:, 1:] = packed[:, 1:] != packed[:, :-1]
     rows, starts = np.nonzero(change)
     ends = np.r_[starts[1:], 0]
-    ends = np.where(np.r_[rows[1:] != rows[:-1], True], width, ends)
+    ends = np.asarray(np.where(np.r_[rows[1:] != rows[:-1], True], width, ends))
     values = np.asarray(packed[rows, starts])
     runs = sorted(zip(values.tolist(), starts.tolist(), ends.tolist(), rows.tolist(),
                       strict=True))
