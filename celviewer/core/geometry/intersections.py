@@ -2,104 +2,140 @@
 
 Found on the CPU once per mesh (see docs/lines.md for why not on the GPU): triangles are
 binned into a uniform grid of cells about as large as a typical triangle, pairs of triangles
-in one cell whose boxes overlap and who share no vertex position are candidates, and an
-exact triangle-triangle test (each triangle cut by the other's plane, the two cuts
-overlapped along the planes' common line, after Moeller 1997) gives the segment. All of it
-is vectorised numpy over blocks of cells, so the cost grows with the triangle count, not
-its square.
+in one cell whose boxes overlap are candidates (each pair counted in one cell only, the one
+holding the low corner of the boxes' overlap, so no sort removes duplicates), each must have
+corners on both sides of the other's plane and share no vertex position, and an exact
+triangle-triangle test (each triangle cut by the other's plane, the two cuts overlapped
+along the planes' common line, after Moeller 1997) gives the segment. The faces are put in
+grid order first, so a cell's triangles lie together in memory. All of it is vectorised
+numpy, so the cost grows with the triangle count, not its square.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from celviewer.core.geometry.weld import weld_positions
+
 #: Candidate pairs tested per block: bounds the memory of the exact test.
 _PAIR_BLOCK = 1 << 20
 #: A triangle spanning more cells than this per axis is binned once per cell it spans on a
 #: coarser level instead; keeps one huge triangle from flooding the grid.
 _MAX_SPAN = 8
+#: Cell side over the median triangle extent.
+_CELL_SCALE = 1.0
 
 
-def _cell_pairs(cells: np.ndarray, owners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every pair of distinct owners that share a cell id (``cells[i]`` owned by
-    ``owners[i]``), each pair once with the lower owner first (duplicates over cells kept)."""
-    order = np.argsort(cells, kind="stable")
-    cells, owners = cells.take(order), owners.take(order)
-    starts = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]])
-    counts = np.diff(np.r_[starts, len(cells)])
-    firsts, seconds = [], []
-    # pairs (i, i + d) inside each run, for each offset d up to the longest run
-    for offset in range(1, int(counts.max()) if len(counts) else 1):
-        runs = counts > offset
-        if not runs.any():
-            break
-        run_start = starts.compress(runs)
-        run_count = counts.compress(runs)
-        length = run_count - offset
-        index = np.repeat(run_start - np.r_[0, np.cumsum(length)[:-1]], length) + \
-            np.arange(int(length.sum()))
-        firsts.append(owners.take(index))
-        seconds.append(owners.take(index + offset))
-    if not firsts:
+def _pairs_in_runs(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (i, j), i < j, of positions inside each run (``starts``, ``counts``) of a
+    sorted array, built at once: position p pairs with the rest of its run after it."""
+    total = int(counts.sum())
+    if not total:
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty
-    first, second = np.concatenate(firsts), np.concatenate(seconds)
-    low, high = np.minimum(first, second), np.maximum(first, second)
-    keep = low != high
-    return low.compress(keep), high.compress(keep)
+    end = np.repeat(starts + counts, counts)
+    position = np.repeat(starts - (np.cumsum(counts) - counts), counts) + \
+        np.arange(total, dtype=np.int64)
+    after = end - position - 1
+    count = int(after.sum())
+    first = np.repeat(position, after)
+    offset = np.arange(count, dtype=np.int64) - np.repeat(np.cumsum(after) - after, after)
+    return first, first + 1 + offset
+
+
+def _grid(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                           np.ndarray, np.ndarray, np.ndarray]:
+    """Triangles binned into a uniform grid (cells as large as the median triangle): every
+    cell their box touches. Returns the runs (starts, counts) of entries sorted by cell,
+    each entry's triangle and (E, 3) cell, each triangle's low corner's cell and (F, 6)
+    box, and which triangles are too big to bin (tested against every box they meet)."""
+    low = triangles.min(axis=1).astype(np.float32)
+    high = triangles.max(axis=1).astype(np.float32)
+    extent = (high - low).max(axis=1)
+    size = _CELL_SCALE * float(np.median(extent)) if len(extent) else 0.0
+    if size <= 0.0:
+        size = float(extent.max()) if len(extent) and extent.max() > 0 else 1.0
+    origin = low.min(axis=0)
+    first_cell = ((low - origin) / np.float32(size)).astype(np.int32)
+    last_cell = ((high - origin) / np.float32(size)).astype(np.int32)
+    span = (last_cell - first_cell + 1).astype(np.int64)
+    dims = last_cell.max(axis=0).astype(np.int64) + 1
+    big = (span > _MAX_SPAN).any(axis=1)
+    small = np.flatnonzero(~big)
+    # every cell of each small triangle's box (at most _MAX_SPAN^3, usually 1 to 8), made
+    # at once: cell k of a box is (k mod sx, k // sx mod sy, k // (sx sy)) from its corner
+    spans = span.take(small, axis=0)
+    per_face = spans.prod(axis=1)
+    owners = np.repeat(small, per_face)
+    k = np.arange(len(owners), dtype=np.int64) - np.repeat(np.cumsum(per_face) - per_face,
+                                                          per_face)
+    sx, sy = np.repeat(spans[:, 0], per_face), np.repeat(spans[:, 1], per_face)
+    cell = first_cell.take(owners, axis=0)
+    cell[:, 0] += (k % sx).astype(np.int32)
+    cell[:, 1] += ((k // sx) % sy).astype(np.int32)
+    cell[:, 2] += (k // (sx * sy)).astype(np.int32)
+    ids = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
+    order = np.argsort(ids)
+    ids = ids.take(order)
+    starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+    counts = np.diff(np.r_[starts, len(ids)])
+    busy = counts > 1
+    return (starts.compress(busy), counts.compress(busy), owners.take(order),
+            np.ascontiguousarray(cell.take(order, axis=0)), first_cell,
+            np.ascontiguousarray(np.concatenate([low, high], axis=1)), big)
+
+
+def _grid_order(triangles: np.ndarray) -> np.ndarray:
+    """The faces sorted by the grid cell of their box's low corner (cells as ``_grid``)."""
+    low = triangles.min(axis=1)
+    extent = (triangles.max(axis=1) - low).max(axis=1)
+    size = float(np.median(extent)) if len(extent) else 1.0
+    cell = ((low - low.min(axis=0)) / (size if size > 0 else 1.0)).astype(np.int64)
+    dims = cell.max(axis=0) + 1
+    return np.argsort((cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2])
+
+
+def _big_pairs(boxes: np.ndarray, big: np.ndarray) -> np.ndarray:
+    """(P, 2) pairs of each big triangle with every other whose box meets its box."""
+    pairs = [np.zeros((0, 2), dtype=np.int64)]
+    low, high = boxes[:, :3], boxes[:, 3:]
+    for face in np.flatnonzero(big):
+        meets = np.flatnonzero(((low <= high[face]) & (high >= low[face])).all(axis=1))
+        meets = meets[(meets != face) & (~big[meets] | (meets > face))]
+        pairs.append(np.stack([np.minimum(meets, face), np.maximum(meets, face)], axis=1))
+    return np.concatenate(pairs).astype(np.int64)
 
 
 def candidate_pairs(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pairs of triangles (indices into (F, 3, 3) ``triangles``) whose bounding boxes
-    overlap, each pair once."""
-    low = triangles.min(axis=1)
-    high = triangles.max(axis=1)
-    extent = (high - low).max(axis=1)
-    size = float(np.median(extent)) if len(extent) else 0.0
-    if size <= 0.0:
-        size = float(extent.max()) if len(extent) and extent.max() > 0 else 1.0
-    origin = low.min(axis=0)
-    first_cell = np.floor((low - origin) / size).astype(np.int64)
-    last_cell = np.floor((high - origin) / size).astype(np.int64)
-    span = last_cell - first_cell + 1
-    dims = last_cell.max(axis=0) + 1
-    owners_list, cells_list = [], []
-    big = (span > _MAX_SPAN).any(axis=1)
-    small = np.flatnonzero(~big)
-    # every cell of each small triangle's box: at most _MAX_SPAN^3, usually 1 to 8
-    reach = span.take(small, axis=0).max(axis=0) if len(small) else np.zeros(3, np.int64)
-    for dx in range(int(reach[0])):
-        for dy in range(int(reach[1])):
-            for dz in range(int(reach[2])):
-                fits = (span[small, 0] > dx) & (span[small, 1] > dy) & (span[small, 2] > dz)
-                who = small.compress(fits)
-                if not len(who):
-                    continue
-                cell = first_cell.take(who, axis=0) + np.array([dx, dy, dz])
-                owners_list.append(who)
-                cells_list.append((cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2])
-    first, second = _cell_pairs(np.concatenate(cells_list) if cells_list else np.zeros(0, np.int64),
-                                np.concatenate(owners_list) if owners_list else
-                                np.zeros(0, np.int64))
-    # big triangles: tested against every triangle whose box meets theirs
-    extra_a, extra_b = [], []
-    for face in np.flatnonzero(big):
-        meets = np.flatnonzero(((low <= high[face]) & (high >= low[face])).all(axis=1))
-        meets = meets[meets != face]
-        extra_a.append(np.minimum(meets, face))
-        extra_b.append(np.maximum(meets, face))
-    if extra_a:
-        first = np.concatenate([first, *extra_a])
-        second = np.concatenate([second, *extra_b])
-    if not len(first):
-        return first, second
-    overlap = ((low.take(first, axis=0) <= high.take(second, axis=0))
-               & (high.take(first, axis=0) >= low.take(second, axis=0))).all(axis=1)
-    key = first.compress(overlap).astype(np.int64) * len(triangles) + second.compress(overlap)
-    # sorted, not np.unique: numpy 2's hashed unique took 12 s on 10 million keys here
-    key.sort()
-    key = key.compress(np.r_[True, key[1:] != key[:-1]]) if len(key) else key
-    return key // len(triangles), key % len(triangles)
+    overlap, each pair once: two triangles of one grid cell whose boxes overlap, counted
+    only in the cell holding the low corner of the boxes' overlap."""
+    starts, counts, owners, cells, corner, boxes, big = _grid(triangles)
+    i, j = _pairs_in_runs(starts, counts)
+    keep = np.ones(len(i), dtype=bool)
+    for axis in range(3):
+        own = np.ascontiguousarray(corner.take(owners, axis=0)[:, axis])
+        keep &= np.maximum(own.take(i), own.take(j)) == cells[:, axis].take(i)
+    a, b = owners.take(i.compress(keep)), owners.take(j.compress(keep))
+    box_a, box_b = boxes.take(a, axis=0), boxes.take(b, axis=0)
+    apart = (box_a[:, :3] > box_b[:, 3:]) | (box_b[:, :3] > box_a[:, 3:])
+    meets = ~(apart[:, 0] | apart[:, 1] | apart[:, 2])
+    extra = _big_pairs(boxes, big)
+    first = np.concatenate([np.minimum(a, b).compress(meets), extra[:, 0]])
+    second = np.concatenate([np.maximum(a, b).compress(meets), extra[:, 1]])
+    return first, second
+
+
+def _crosses_plane(triangles: np.ndarray, normals: np.ndarray, offsets: np.ndarray,
+                   points: np.ndarray, plane: np.ndarray) -> np.ndarray:
+    """Whether triangle ``points[i]`` has corners on both sides of triangle ``plane[i]``'s
+    plane, as ``_cut`` decides it (a corner on the plane counts as above)."""
+    side = np.einsum("pkj,pj->pk", triangles.take(points, axis=0),
+                     normals.take(plane, axis=0)) - offsets.take(plane)[:, None]
+    below = side < 0
+    result: np.ndarray = (below[:, 0] | below[:, 1] | below[:, 2]) & \
+        ~(below[:, 0] & below[:, 1] & below[:, 2])
+    return result
 
 
 def _cut(points: np.ndarray, distance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -166,27 +202,37 @@ def crossing_faces(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray
     if not len(faces):
         return none
     # positions, welded exactly, so split copies of one corner count as shared
-    _, welded = np.unique(positions, axis=0, return_inverse=True)
-    welded_faces = welded.ravel().take(faces)
+    welded_faces = weld_positions(positions)[0].astype(np.int64).take(faces)
     triangles = positions.take(faces, axis=0)
+    # faces in grid order, so the triangles of one cell lie together in memory (the pair
+    # loop reads them at random otherwise: measured 2x slower at 100k triangles)
+    order = _grid_order(triangles)
+    triangles, welded_faces = triangles.take(order, axis=0), welded_faces.take(order, axis=0)
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    offsets = np.einsum("ij,ij->i", normals, triangles[:, 0])
     first, second = candidate_pairs(triangles)
-    pieces, owners = [], []
-    for begin in range(0, len(first), _PAIR_BLOCK):
-        f = first[begin:begin + _PAIR_BLOCK]
-        s = second[begin:begin + _PAIR_BLOCK]
-        wf, ws = welded_faces.take(f, axis=0), welded_faces.take(s, axis=0)
-        shared = (wf[:, :, None] == ws[:, None, :]).any(axis=(1, 2))
-        f, s = f.compress(~shared), s.compress(~shared)
-        # most nearby pairs of a smooth surface lie wholly on one side of each other's plane:
-        # a cheap test before the exact one
-        t1, t2 = triangles.take(f, axis=0), triangles.take(s, axis=0)
-        normal = np.cross(t1[:, 1] - t1[:, 0], t1[:, 2] - t1[:, 0])
-        side = np.einsum("pkj,pj->pk", t2 - t1[:, :1], normal)
-        straddles = (side.min(axis=1) <= 0) & (side.max(axis=1) >= 0)
-        f, s = f.compress(straddles), s.compress(straddles)
+    pairs = np.stack([first, second], axis=1)
+    blocks = []
+    for begin in range(0, len(pairs), _PAIR_BLOCK):
+        f, s = pairs[begin:begin + _PAIR_BLOCK, 0], pairs[begin:begin + _PAIR_BLOCK, 1]
+        # most nearby pairs of a smooth surface lie wholly on one side of each other's plane
+        # (a neighbour sharing a corner too, which lies on the plane): cheap tests first
+        keep = _crosses_plane(triangles, normals, offsets, s, f)
+        f, s = f.compress(keep), s.compress(keep)
+        keep = _crosses_plane(triangles, normals, offsets, f, s)
+        f, s = f.compress(keep), s.compress(keep)
+        shared = (welded_faces.take(f, axis=0)[:, :, None] ==
+                  welded_faces.take(s, axis=0)[:, None, :]).any(axis=(1, 2))
+        blocks.append(np.stack([f.compress(~shared), s.compress(~shared)], axis=1))
+    pairs = np.concatenate(blocks) if blocks else np.zeros((0, 2), dtype=np.int64)
+    pieces, owners_found = [], []
+    for begin in range(0, len(pairs), _PAIR_BLOCK):
+        f, s = pairs[begin:begin + _PAIR_BLOCK, 0], pairs[begin:begin + _PAIR_BLOCK, 1]
         segments, ok = _crossings(triangles.take(f, axis=0), triangles.take(s, axis=0))
         pieces.append(segments.compress(ok, axis=0))
-        owners.append(np.stack([f.compress(ok), s.compress(ok)], axis=1))
+        owners_found.append(np.stack([order.take(f.compress(ok)), order.take(s.compress(ok))],
+                                     axis=1))
+    owners = owners_found
     if not pieces:
         return none
     return (np.ascontiguousarray(np.concatenate(pieces), dtype=np.float32),

@@ -131,9 +131,7 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
     if found is not None:
         return found
     if kind == "intersection":
-        from celviewer.core.geometry.intersections import crossing_faces
-
-        segments, faces = crossing_faces(mesh.positions, mesh.faces)
+        segments, faces = cached_crossings(mesh)
         result = np.ascontiguousarray(segments[:, [0, 0, 1, 1]], dtype=np.float32)
     else:
         if kind == "crease":
@@ -149,6 +147,26 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
     mesh.derived[_edges_key(kind, crease_angle, "line faces")] = faces
     mesh.derived[key] = result
     return result
+
+
+#: Bumped when the intersection search's results change, so cached ones are not reused.
+INTERSECTIONS_VERSION = 1
+
+
+def cached_crossings(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh's intersection segments and their faces (``intersections.crossing_faces``),
+    from the derived cache when an equal mesh was searched before (derived_cache.py)."""
+    from celviewer.core.geometry.derived_cache import derived_cache, derived_key
+    from celviewer.core.geometry.intersections import crossing_faces
+
+    cache = derived_cache()
+    key = derived_key("intersections", (mesh.positions, mesh.faces), INTERSECTIONS_VERSION)
+    found = cache.get(key)
+    if found is not None and len(found) == 2:
+        return found[0], found[1]
+    segments, faces = crossing_faces(mesh.positions, mesh.faces)
+    cache.put(key, (segments, faces))
+    return segments, faces
 
 
 def line_faces(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:
