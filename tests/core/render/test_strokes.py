@@ -1,0 +1,180 @@
+"""Strokes: tapered ends, width curves, line colour from the base colour, screen-space edges.
+
+Lines are drawn red on the default fill so their pixels can be counted; golden images keep
+the taper, the distance curve and the screen outline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from celviewer.core.geometry import build_render_mesh
+from celviewer.core.geometry.strokes import chain
+from celviewer.core.meshdata import SourceMesh
+from celviewer.core.render.offscreen import create_context, render_image
+from celviewer.core.render.renderer import Renderer
+from celviewer.core.render.strokes import StrokeInputs, frame_strokes
+from celviewer.options import Settings
+
+from imagecompare import compare_to_baseline
+
+pytestmark = pytest.mark.gl
+SIZE = (160, 120)
+RED = (1.0, 0.0, 0.0, 1.0)
+
+
+def _mesh(shape: trimesh.Trimesh, name: str):
+    positions = np.asarray(shape.vertices, dtype=np.float64)
+    centre = (positions.min(axis=0) + positions.max(axis=0)) / 2
+    scale = 1.0 / np.linalg.norm(positions - centre, axis=1).max()
+    return build_render_mesh(SourceMesh(
+        name=name, path=name, positions=((positions - centre) * scale).astype(np.float32),
+        faces=np.asarray(shape.faces, dtype=np.uint32), normals=None, uvs=None, colors=None,
+        texture=None, texture_name=None, center=centre, scale=float(scale)))
+
+
+def bowl():
+    """The lower part of a sphere: a silhouette and an open rim, which meet in two ends."""
+    sphere = trimesh.creation.icosphere(4)
+    return _mesh(trimesh.Trimesh(sphere.vertices, sphere.faces[
+        sphere.triangles_center[:, 1] < 0.3], process=False), "bowl")
+
+
+def strip():
+    """A long flat strip seen from the front: one open stroke round its border."""
+    box = trimesh.creation.box((3.0, 0.2, 0.2))
+    return _mesh(box, "strip")
+
+
+def _red(image: np.ndarray) -> np.ndarray:
+    rgb = image[..., :3].astype(int)
+    return (rgb[..., 0] > 200) & (rgb[..., 1] < 60) & (rgb[..., 2] < 60)
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    ctx = create_context()
+    made = Renderer(ctx)
+    yield made
+    made.release()
+    ctx.release()
+
+
+def _settings(**outline: object) -> Settings:
+    settings = Settings()
+    settings.view.msaa = 0
+    settings.outline.color = RED
+    settings.camera.elevation = 20.0
+    for name, value in outline.items():
+        setattr(settings.outline, name, value)
+    return settings
+
+
+def test_an_open_tapered_stroke_narrows_to_nothing_at_its_ends(renderer):
+    mesh = bowl()
+    renderer.set_mesh(mesh)
+    plain = _settings(width=8.0)
+    tapered = _settings(width=8.0, taper=60.0)
+    frame = renderer.frame(tapered, SIZE)
+    strokes = frame_strokes(frame, "outline", StrokeInputs())
+    assert strokes is not None
+    open_ends = ~strokes.chains.closed
+    ends = strokes.chains.end_distances(np.linalg.norm(
+        strokes.screen[:, 1] - strokes.screen[:, 0], axis=1))
+    at_end = ends <= 1e-6
+    assert open_ends.any() and at_end.any()
+    assert strokes.widths[at_end].max() < 1.0  # under a pixel at the very end
+    assert strokes.widths.max() == pytest.approx(8.0)  # full width away from the ends
+    before = _red(render_image(plain, mesh, SIZE, renderer=renderer)).sum()
+    after_image = render_image(tapered, mesh, SIZE, renderer=renderer)
+    after = _red(after_image).sum()
+    assert after < 0.9 * before, (before, after)
+    compare_to_baseline("stroke-taper", after_image)
+
+
+def test_a_one_edge_stroke_still_draws_its_middle(renderer):
+    """A stroke of one edge is cut into parts, so its taper has a middle to rise to."""
+    box = _mesh(trimesh.creation.box((1.0, 1.0, 1.0)), "box")
+    renderer.set_mesh(box)
+    settings = _settings()
+    settings.camera.azimuth, settings.camera.elevation = 35.0, 25.0
+    settings.lines.crease = True
+    settings.lines.crease_color = (0.0, 0.0, 1.0, 1.0)
+    settings.lines.crease_width = 6.0
+    settings.lines.crease_taper = 40.0
+    image = render_image(settings, box, SIZE, renderer=renderer)
+    blue = (image[..., 2] > 200) & (image[..., 0] < 60)
+    assert blue.sum() > 60
+
+
+def test_near_lines_are_wider_than_far_ones_with_the_distance_curve(renderer):
+    mesh = strip()
+    renderer.set_mesh(mesh)
+    settings = _settings(width_by="distance:8,1")
+    settings.camera.azimuth, settings.camera.elevation = 70.0, 10.0  # the strip recedes
+    frame = renderer.frame(settings, SIZE)
+    strokes = frame_strokes(frame, "outline", StrokeInputs())
+    assert strokes is not None
+    distance = np.linalg.norm(strokes.edges.points - frame.camera.eye, axis=2)
+    near, far = distance <= np.percentile(distance, 10), distance >= np.percentile(distance, 90)
+    assert strokes.widths[near].mean() > 2 * strokes.widths[far].mean()
+    image = render_image(settings, mesh, SIZE, renderer=renderer)
+    lines = _red(image)
+    columns = lines.sum(axis=0)
+    # the strip's near end (right, azimuth 70) has taller line columns than its far end
+    seen = np.flatnonzero(columns)
+    third = max(len(seen) // 3, 1)
+    assert columns[seen[-third:]].mean() > 1.5 * columns[seen[:third]].mean()
+    compare_to_baseline("stroke-distance", image)
+
+
+def test_line_colour_from_the_base_colour(renderer):
+    box = _mesh(trimesh.creation.box((1.0, 1.0, 1.0)), "box")
+    renderer.set_mesh(box)
+    settings = _settings(color_from_base=0.5)
+    settings.shading.base_color = (0.2, 0.8, 0.4, 1.0)
+    image = render_image(settings, box, SIZE, renderer=renderer)
+    darker = np.all(np.abs(image[..., :3].astype(int) - [26, 102, 51]) <= 2, axis=2)
+    assert darker.sum() > 100 and _red(image).sum() == 0
+
+
+@pytest.mark.parametrize("msaa", [0, 4])
+def test_screen_edges_outline_the_silhouette(renderer, msaa):
+    mesh = bowl()
+    renderer.set_mesh(mesh)
+    silhouette, screen = _settings(), _settings(method="screen")
+    silhouette.view.msaa = screen.view.msaa = msaa
+    drawn = _red(render_image(screen, mesh, SIZE, renderer=renderer))
+    outline = _red(render_image(silhouette, mesh, SIZE, renderer=renderer))
+    bare = silhouette.copy()
+    bare.outline.enabled = False
+    bare.lines.boundary = False
+    plain = render_image(bare, mesh, SIZE, renderer=renderer)
+    mesh_pixels = np.any(plain[..., :3] != plain[0, 0, :3], axis=2)
+    # the silhouette: every background pixel beside the mesh has a screen line within 2 px
+    from scipy import ndimage
+    rim = ndimage.binary_dilation(mesh_pixels, iterations=1) & ~mesh_pixels
+    near = ndimage.binary_dilation(drawn, iterations=2)
+    assert drawn.sum() > 200
+    assert (rim & near).sum() >= 0.95 * rim.sum()
+    assert (drawn & ndimage.binary_dilation(outline | mesh_pixels, iterations=2)).sum() \
+        == drawn.sum()
+    if msaa == 0:
+        compare_to_baseline("screen-edges", render_image(screen, mesh, SIZE,
+                                                         renderer=renderer))
+
+
+def test_chains_follow_edges_in_any_order():
+    points = np.array([[[i, 0.0, 0.0], [i + 1, 0.0, 0.0]] for i in range(5)])
+    points[[1, 3]] = points[[1, 3]][:, ::-1]
+    shuffled = points[[3, 0, 4, 1, 2]]
+    chains = chain(shuffled, shuffled[:, :, :2] * 10.0)
+    assert len(set(chains.stroke)) == 1 and not chains.closed.any()
+    assert sorted(chains.position) == [0, 1, 2, 3, 4]
+    assert chains.length[0] == pytest.approx(50.0)
+    ring = np.array([[[np.cos(a), np.sin(a), 0], [np.cos(b), np.sin(b), 0]] for a, b in
+                     zip(np.linspace(0, 6, 8), np.r_[np.linspace(0, 6, 8)[1:], 0.0],
+                         strict=True)])
+    ring[-1, 1] = ring[0, 0]
+    assert chain(ring, ring[:, :, :2] * 40).closed.all()
