@@ -43,6 +43,9 @@ class LineRow:
     all_lines: float
     edges: dict[str, int] = field(default_factory=dict)
     load: dict[str, float] = field(default_factory=dict)
+    #: Frames of the stroke features (issue 26), by name: no lines at all, the screen-space
+    #: outline, the tapered silhouette, the distance curve; and the SVG export, once.
+    strokes: dict[str, float] = field(default_factory=dict)
 
 
 def _with_materials(mesh: RenderMesh) -> RenderMesh:
@@ -84,6 +87,11 @@ def measure_lines(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
     every = Settings()
     for kind in LINE_TYPES:
         setattr(every.lines, kind, True)
+    bare, screen, taper, distance = (Settings() for _ in range(4))
+    bare.outline.enabled = bare.lines.boundary = False
+    screen.outline.method = "screen"
+    taper.outline.taper = 40.0
+    distance.outline.width_by = "distance:5,1"
     renderer = Renderer(ctx)
     target = OffscreenTarget(ctx, size)
     try:
@@ -92,8 +100,21 @@ def measure_lines(ctx: moderngl.Context, mesh: RenderMesh, name: str, size: tupl
         rounds.add("silhouette", lambda: renderer.render(target.framebuffer, silhouette, size),
                    frames)
         rounds.add("all", lambda: renderer.render(target.framebuffer, every, size), frames)
+        def drawing(settings: Settings) -> Callable[[], None]:
+            return lambda: renderer.render(target.framebuffer, settings, size)
+
+        for name, settings in (("no lines", bare), ("screen", screen), ("taper", taper),
+                               ("distance", distance)):
+            rounds.add(name, drawing(settings), frames)
         series = rounds.run()
         row.silhouette, row.all_lines = series["silhouette"].median, series["all"].median
+        for name in ("no lines", "screen", "taper", "distance"):
+            row.strokes[name] = series[name].median
+        from celviewer.export.svg import render_svg
+
+        started = time.perf_counter()
+        render_svg(renderer, silhouette, size)
+        row.strokes["svg export"] = time.perf_counter() - started
     finally:
         target.release()
         renderer.release()
@@ -110,6 +131,14 @@ def lines_report(rows: list[LineRow]) -> list[str]:
                        ratio(r.all_lines / r.silhouette),
                        "ok" if r.all_lines <= TARGET_RATIO * r.silhouette else "over"]
                       for r in rows]))
+    out += ["", "Strokes (issue 26), same rounds: the screen-space outline against a frame "
+            "without lines (target < 1.3x), the tapered silhouette and the distance curve "
+            "(edges found and chained on the CPU each frame); the SVG export once (s):", ""]
+    out.append(table(["mesh", "no lines", "screen", "ratio", "taper", "distance", "svg (s)"],
+                     [[r.mesh, ms(r.strokes["no lines"]), ms(r.strokes["screen"]),
+                       ratio(r.strokes["screen"] / r.strokes["no lines"]),
+                       ms(r.strokes["taper"]), ms(r.strokes["distance"]),
+                       f"{r.strokes['svg export']:.2f}"] for r in rows if r.strokes]))
     out += ["", "Load cost of each line type's edges (edge count), and of normal smoothing:", ""]
     names = list(dict.fromkeys(k for r in rows for k in r.load))
     out.append(table(["mesh", *names],
