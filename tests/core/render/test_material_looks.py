@@ -19,7 +19,7 @@ from celviewer.core.geometry.lines import prepare
 from celviewer.core.render.material_looks import material_look
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.shading.ramp import PRESETS
-from celviewer.options import CameraSettings, Light, MaterialOverride, Settings
+from celviewer.options import CameraSettings, Light, MaterialLook, Settings
 
 SIZE = (160, 96)
 RIM = (1.0, 0.0, 1.0, 1.0)
@@ -201,18 +201,18 @@ def draw_rgba(renderer, mesh, settings, **looks) -> np.ndarray:
     return draw(renderer, mesh, settings, **looks).astype(np.uint8)
 
 
-def test_overrides_draw_as_the_looks_they_resolve_to(renderer, spheres):
+def test_material_looks_draw_as_the_looks_they_resolve_to(renderer, spheres):
     """The fallback from ``settings.materials`` is the same look as one passed in."""
     settings = scene()
     settings.outline.enabled = True
-    settings.materials = [MaterialOverride("m1", ramp="warm-cool",
-                                           ramp_texels=PRESETS["warm-cool"].to_settings(),
-                                           shade_color=SHADE, outline_width=6.0,
-                                           outline_color=(1.0, 0.0, 0.0, 1.0))]
-    through_overrides = draw(renderer, spheres, settings)
+    settings.materials = {"m1": MaterialLook({
+        "ramp.source": "warm-cool", "ramp.texels": PRESETS["warm-cool"].to_settings(),
+        "ramp.stops": [], "shading.shade_color": SHADE, "outline.width": 6.0,
+        "outline.color": (1.0, 0.0, 0.0, 1.0)})}
+    through_settings = draw(renderer, spheres, settings)
     given = {"m1": material_look(settings, "m1")}
-    assert given["m1"].shading.shade_color == SHADE and given["m1"].materials == []
-    assert np.array_equal(through_overrides, draw(renderer, spheres, settings, **given))
+    assert given["m1"].shading.shade_color == SHADE and given["m1"].materials == {}
+    assert np.array_equal(through_settings, draw(renderer, spheres, settings, **given))
     assert material_look(settings, "m0") is settings
 
 
