@@ -13,7 +13,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from celviewer.app.input import ViewportView, light_handles, radius_handle_point
+from celviewer.app.viewport.input import ViewportView, light_handles, radius_handle_point
 from celviewer.core.render.uniforms import set_uniforms
 from celviewer.options import Light
 
