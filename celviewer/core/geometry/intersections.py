@@ -1,191 +1,477 @@
 """Where a mesh's surfaces cross without sharing an edge: the segments of intersection lines.
 
-Found on the CPU once per mesh (see docs/lines.md for why not on the GPU): triangles are
-binned into a uniform grid of cells about as large as a typical triangle, pairs of triangles
-in one cell whose boxes overlap are candidates (each pair counted in one cell only, the one
-holding the low corner of the boxes' overlap, so no sort removes duplicates), each must have
-corners on both sides of the other's plane and share no vertex position, and an exact
-triangle-triangle test (each triangle cut by the other's plane, the two cuts overlapped
-along the planes' common line, after Moeller 1997) gives the segment. The faces are put in
-grid order first, so a cell's triangles lie together in memory. All of it is vectorised
-numpy, so the cost grows with the triangle count, not its square.
+Found on the CPU once per mesh (see docs/lines.md for why not on the GPU), in vectorised
+numpy whose cost grows with the triangle count, not its square:
+
+1. A uniform grid over the triangles' boxes, cells as large as the median triangle; a
+   triangle larger than twice that goes to a coarser level (cells twice as large per level)
+   where every smaller triangle is a guest, so one big face neither floods the fine grid nor
+   is tested against everything. Each triangle is an entry in every cell its box touches.
+2. Candidate pairs: two entries of one cell whose boxes both touch it, each pair in one cell
+   only (the cell of the low corner of their boxes' overlap). Sorting a cell's entries by
+   which axes it is their box's first cell on (``MASK_ORDER``) makes every entry's partners
+   one run of the entries after it, so the pairs are made directly, never filtered for
+   duplicates.
+3. Tests in blocks (bounded memory), cheapest first: boxes overlap; no shared vertex
+   position (neighbours meet along their edges, which is not a crossing); corners on both
+   sides of each other's plane (float32 with an error margin); then the exact
+   triangle-triangle test in float64 (each triangle cut by the other's plane, the cuts
+   overlapped along the planes' common line, after Moeller 1997).
 """
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
+from celviewer.core.geometry.sorting import bits_for, sort_packed
 from celviewer.core.geometry.weld import weld_positions
 
-#: Candidate pairs tested per block: bounds the memory of the exact test.
+#: Candidate pairs made and tested per block: bounds the memory of the tests.
 _PAIR_BLOCK = 1 << 20
-#: A triangle spanning more cells than this per axis is binned once per cell it spans on a
-#: coarser level instead; keeps one huge triangle from flooding the grid.
-_MAX_SPAN = 8
+#: Threads testing blocks at once.
+_WORKERS = min(4, os.cpu_count() or 1)
 #: Cell side over the median triangle extent.
 _CELL_SCALE = 1.0
 
-
-def _pairs_in_runs(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every pair (i, j), i < j, of positions inside each run (``starts``, ``counts``) of a
-    sorted array, built at once: position p pairs with the rest of its run after it."""
-    total = int(counts.sum())
-    if not total:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty
-    end = np.repeat(starts + counts, counts)
-    position = np.repeat(starts - (np.cumsum(counts) - counts), counts) + \
-        np.arange(total, dtype=np.int64)
-    after = end - position - 1
-    count = int(after.sum())
-    first = np.repeat(position, after)
-    offset = np.arange(count, dtype=np.int64) - np.repeat(np.cumsum(after) - after, after)
-    return first, first + 1 + offset
+#: The eight masks of an entry (bit k: its cell is its box's first cell on axis k) in the order
+#: that makes each entry's partners after it in its cell one run of masks: a pair is counted
+#: in the cell where, on every axis, one of the two boxes starts (masks whose union is 7);
+#: then 7 pairs with every entry after it, 4 with 3, 3 with 5 and 6, 5 with 6 and 2, 6 with 1.
+MASK_ORDER = (7, 4, 3, 5, 6, 2, 1, 0)
+#: Entry types: a mask's rank in MASK_ORDER for a triangle of the level, 8 + it for a guest.
+_TYPES = 16
 
 
-def _grid(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                           np.ndarray, np.ndarray, np.ndarray]:
-    """Triangles binned into a uniform grid (cells as large as the median triangle): every
-    cell their box touches. Returns the runs (starts, counts) of entries sorted by cell,
-    each entry's triangle and (E, 3) cell, each triangle's low corner's cell and (F, 6)
-    box, and which triangles are too big to bin (tested against every box they meet)."""
-    low = triangles.min(axis=1).astype(np.float32)
-    high = triangles.max(axis=1).astype(np.float32)
-    extent = (high - low).max(axis=1)
-    size = _CELL_SCALE * float(np.median(extent)) if len(extent) else 0.0
-    if size <= 0.0:
-        size = float(extent.max()) if len(extent) and extent.max() > 0 else 1.0
-    origin = low.min(axis=0)
-    first_cell = ((low - origin) / np.float32(size)).astype(np.int32)
-    last_cell = ((high - origin) / np.float32(size)).astype(np.int32)
-    span = (last_cell - first_cell + 1).astype(np.int64)
-    dims = last_cell.max(axis=0).astype(np.int64) + 1
-    big = (span > _MAX_SPAN).any(axis=1)
-    small = np.flatnonzero(~big)
-    # every cell of each small triangle's box (at most _MAX_SPAN^3, usually 1 to 8), made
-    # at once: cell k of a box is (k mod sx, k // sx mod sy, k // (sx sy)) from its corner
-    spans = span.take(small, axis=0)
-    per_face = spans.prod(axis=1)
-    owners = np.repeat(small, per_face)
-    k = np.arange(len(owners), dtype=np.int64) - np.repeat(np.cumsum(per_face) - per_face,
-                                                          per_face)
-    sx, sy = np.repeat(spans[:, 0], per_face), np.repeat(spans[:, 1], per_face)
-    cell = first_cell.take(owners, axis=0)
-    cell[:, 0] += (k % sx).astype(np.int32)
-    cell[:, 1] += ((k // sx) % sy).astype(np.int32)
-    cell[:, 2] += (k // (sx * sy)).astype(np.int32)
-    ids = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
-    order = np.argsort(ids)
-    ids = ids.take(order)
-    starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
-    counts = np.diff(np.r_[starts, len(ids)])
-    busy = counts > 1
-    return (starts.compress(busy), counts.compress(busy), owners.take(order),
-            np.ascontiguousarray(cell.take(order, axis=0)), first_cell,
-            np.ascontiguousarray(np.concatenate([low, high], axis=1)), big)
+def _pairs_with(first: int, second: int) -> bool:
+    """Whether entries of types ``first`` and ``second`` in one cell make a pair there."""
+    masks = MASK_ORDER[first % 8] | MASK_ORDER[second % 8]
+    return (first < 8 or second < 8) and masks == 7
 
 
-def _grid_order(triangles: np.ndarray) -> np.ndarray:
-    """The faces sorted by the grid cell of their box's low corner (cells as ``_grid``)."""
-    low = triangles.min(axis=1)
-    extent = (triangles.max(axis=1) - low).max(axis=1)
-    size = float(np.median(extent)) if len(extent) else 1.0
-    cell = ((low - low.min(axis=0)) / (size if size > 0 else 1.0)).astype(np.int64)
-    dims = cell.max(axis=0) + 1
-    return np.argsort((cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2])
+def _partner_runs() -> tuple[tuple[tuple[bool, int, int], ...], ...]:
+    """Per entry type: the runs of later types in its cell it pairs with, as (from the entry
+    itself, first type, last type + 1). Natives take one run among natives (MASK_ORDER's
+    point) and up to three among guests."""
+    rules = []
+    for kind in range(_TYPES):
+        runs: list[tuple[bool, int, int]] = []
+        if _pairs_with(kind, kind):
+            runs.append((True, kind, kind + 1))
+        for other in range(kind + 1, _TYPES):
+            if _pairs_with(kind, other):
+                if runs and runs[-1][2] == other:
+                    runs[-1] = (runs[-1][0], runs[-1][1], other + 1)
+                else:
+                    runs.append((False, other, other + 1))
+        rules.append(tuple(runs))
+    return tuple(rules)
 
 
-def _big_pairs(boxes: np.ndarray, big: np.ndarray) -> np.ndarray:
-    """(P, 2) pairs of each big triangle with every other whose box meets its box."""
-    pairs = [np.zeros((0, 2), dtype=np.int64)]
-    low, high = boxes[:, :3], boxes[:, 3:]
-    for face in np.flatnonzero(big):
-        meets = np.flatnonzero(((low <= high[face]) & (high >= low[face])).all(axis=1))
-        meets = meets[(meets != face) & (~big[meets] | (meets > face))]
-        pairs.append(np.stack([np.minimum(meets, face), np.maximum(meets, face)], axis=1))
-    return np.concatenate(pairs).astype(np.int64)
+_PARTNER_RUNS = _partner_runs()
 
 
-def candidate_pairs(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Pairs of triangles (indices into (F, 3, 3) ``triangles``) whose bounding boxes
-    overlap, each pair once: two triangles of one grid cell whose boxes overlap, counted
-    only in the cell holding the low corner of the boxes' overlap."""
-    starts, counts, owners, cells, corner, boxes, big = _grid(triangles)
-    i, j = _pairs_in_runs(starts, counts)
-    keep = np.ones(len(i), dtype=bool)
-    for axis in range(3):
-        own = np.ascontiguousarray(corner.take(owners, axis=0)[:, axis])
-        keep &= np.maximum(own.take(i), own.take(j)) == cells[:, axis].take(i)
-    a, b = owners.take(i.compress(keep)), owners.take(j.compress(keep))
-    box_a, box_b = boxes.take(a, axis=0), boxes.take(b, axis=0)
-    apart = (box_a[:, :3] > box_b[:, 3:]) | (box_b[:, :3] > box_a[:, 3:])
-    meets = ~(apart[:, 0] | apart[:, 1] | apart[:, 2])
-    extra = _big_pairs(boxes, big)
-    first = np.concatenate([np.minimum(a, b).compress(meets), extra[:, 0]])
-    second = np.concatenate([np.maximum(a, b).compress(meets), extra[:, 1]])
-    return first, second
+#: Sub-cell steps of an entry's box (7 bits per bound, so a byte's top bit is free, below).
+_STEPS = 127
+_TOP_BITS = np.uint32(0x808080)
+#: Per entry code (type << 3 | "last" bits, bit k: the cell is the box's last on axis k):
+#: the bytes of the box's low corner that hold (on the other axes the cell is not the box's
+#: first, so its low side is the cell's own, step 0), and the bytes of its high corner raised
+#: to the cell's end (on the axes where the box goes on past the cell).
+_LOW_KEPT = np.array([sum(0xFF << 8 * k for k in range(3) if MASK_ORDER[code >> 3 & 7] >> k & 1)
+                      for code in range(_TYPES * 8)], dtype=np.uint32)
+_HIGH_RAISED = np.array([sum(_STEPS << 8 * k for k in range(3) if not code >> k & 1)
+                         for code in range(_TYPES * 8)], dtype=np.uint32)
 
 
-def _crosses_plane(triangles: np.ndarray, normals: np.ndarray, offsets: np.ndarray,
-                   points: np.ndarray, plane: np.ndarray) -> np.ndarray:
-    """Whether triangle ``points[i]`` has corners on both sides of triangle ``plane[i]``'s
-    plane, as ``_cut`` decides it (a corner on the plane counts as above)."""
-    side = np.einsum("pkj,pj->pk", triangles.take(points, axis=0),
-                     normals.take(plane, axis=0)) - offsets.take(plane)[:, None]
-    below = side < 0
-    result: np.ndarray = (below[:, 0] | below[:, 1] | below[:, 2]) & \
-        ~(below[:, 0] & below[:, 1] & below[:, 2])
+def boxes_meet(low_a: np.ndarray, high_a: np.ndarray, low_b: np.ndarray,
+               high_b: np.ndarray) -> np.ndarray:
+    """Whether packed boxes of one cell (``_Level``) overlap on all three axes: per byte,
+    (high | 128) - low keeps its top bit exactly when high >= low (7-bit values never
+    borrow from the next byte)."""
+    both = ((high_b | _TOP_BITS) - low_a) & ((high_a | _TOP_BITS) - low_b)
+    result: np.ndarray = (both & _TOP_BITS) == _TOP_BITS
     return result
 
 
-def _cut(points: np.ndarray, distance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Where each triangle (P, 3, 3) crosses the other's plane (signed ``distance`` of its
-    corners): two points per triangle, and whether it crosses at all."""
-    sign = np.sign(distance)
-    sign[sign == 0] = 1.0  # a corner on the plane counts as above: no double crossings
-    crosses = (sign.min(axis=1) < 0) & (sign.max(axis=1) > 0)
-    # the lone corner (whose sign differs from the other two) and its two edges
-    lone = np.where(sign[:, 0] == sign[:, 1], 2, np.where(sign[:, 0] == sign[:, 2], 1, 0))
-    rows = np.arange(len(points))
-    ends = []
+class _Cells:
+    """Where the boxes of some faces lie at one level: each box's first cell and span per
+    axis, and its low and high corner within its first and last cell in ``_STEPS`` steps
+    (rounded outwards), one byte per axis of a uint32."""
+
+    def __init__(self, low: np.ndarray, high: np.ndarray, origin: np.ndarray, size: float,
+                 dims: np.ndarray, faces: np.ndarray) -> None:
+        self.faces = faces
+        self.first, self.span = [], []
+        self.low_steps = np.zeros(len(faces), dtype=np.uint32)
+        self.high_steps = np.zeros(len(faces), dtype=np.uint32)
+        for k in range(3):
+            # in float64: the steps round outwards even 2^17 cells from the origin
+            start = (low[:, k].take(faces) - np.float64(origin[k])) / size
+            end = (high[:, k].take(faces) - np.float64(origin[k])) / size
+            first = np.clip(np.floor(start), 0, dims[k] - 1)
+            last = np.clip(np.floor(end), first, dims[k] - 1)
+            self.low_steps |= np.clip(np.floor((start - first) * _STEPS), 0, _STEPS) \
+                .astype(np.uint32) << np.uint32(8 * k)
+            self.high_steps |= np.clip(np.ceil((end - last) * _STEPS), 0, _STEPS) \
+                .astype(np.uint32) << np.uint32(8 * k)
+            self.first.append(first.astype(np.int64))
+            self.span.append((last - first).astype(np.int64))
+        self.base = (self.first[0] * dims[1] + self.first[1]) * dims[2] + self.first[2]
+
+    def entries(self, dims: np.ndarray, guest: bool,
+                only: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(owner, key) of an entry per cell each box touches (``only``: of those sorted cell
+        keys); key = cell << 7 | type << 3 | the "last" bits. Faces are grouped by their span
+        (at most three cells per axis), so each (span, offset) is one slice of them."""
+        code = (self.span[0] * 3 + self.span[1]) * 3 + self.span[2]
+        by_span = np.argsort(code.astype(np.int8), kind="stable")
+        ends = np.cumsum(np.bincount(code, minlength=27))
+        owners_sorted, base_sorted = self.faces.take(by_span), self.base.take(by_span)
+        owners, keys = [], []
+        for group in range(27):
+            begin = int(ends[group - 1]) if group else 0
+            if ends[group] == begin:
+                continue
+            span = (group // 9, group // 3 % 3, group % 3)
+            group_owners = owners_sorted[begin:ends[group]]
+            group_base = base_sorted[begin:ends[group]]
+            for dx in range(span[0] + 1):
+                for dy in range(span[1] + 1):
+                    for dz in range(span[2] + 1):
+                        mask = int(dx == 0) | int(dy == 0) << 1 | int(dz == 0) << 2
+                        last = int(dx == span[0]) | int(dy == span[1]) << 1 | \
+                            int(dz == span[2]) << 2
+                        kind = MASK_ORDER.index(mask) + (8 if guest else 0)
+                        cell = group_base + ((dx * dims[1] + dy) * dims[2] + dz)
+                        mine = group_owners
+                        if only is not None:
+                            hit = np.searchsorted(only, cell).clip(0, len(only) - 1)
+                            inside = only.take(hit) == cell
+                            cell, mine = cell.compress(inside), mine.compress(inside)
+                        keys.append((cell << 7) | (kind << 3 | last))
+                        owners.append(mine)
+        if not keys:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        return np.concatenate(owners), np.concatenate(keys)
+
+
+class _Level:
+    """One level of the grid: its entries sorted by (cell, type), each entry's box packed
+    within its cell (``boxes_meet``), and each entry's partners after it in its cell as runs
+    (``runs``: entry, first partner, count), found from where each type's entries start in
+    each cell (one count over (cell, type) in the entries' own order).
+
+    Two entries of a cell whose boxes overlap there have overlapping boxes, and the reverse
+    holds in the one cell a pair is made in (where their overlap starts), so the packed
+    boxes decide the box test."""
+
+    def __init__(self, owners: np.ndarray, keys: np.ndarray, low_steps: np.ndarray,
+                 high_steps: np.ndarray, faces: int) -> None:
+        n = len(owners)
+        owner_bits = bits_for(faces)
+        top = int(keys.max()) if n else 0
+        if bits_for(top + 1) + owner_bits <= 64:
+            # owner and key in one uint64: one plain sort, nothing gathered after it
+            packed = keys.view(np.uint64)
+            packed <<= np.uint64(owner_bits)
+            packed |= owners.view(np.uint64)
+            del owners
+            packed.sort()
+            self.owners = (packed & np.uint64((1 << owner_bits) - 1)).astype(np.int32)
+            packed >>= np.uint64(owner_bits)
+            keys = packed.view(np.int64)
+        else:
+            order = np.argsort(keys, kind="stable")
+            self.owners, keys = owners.take(order).astype(np.int32), keys.take(order)
+            del order
+        code = (keys & 127).astype(np.int16)
+        self.low = low_steps.take(self.owners)
+        self.low &= _LOW_KEPT.take(code)
+        self.high = high_steps.take(self.owners)
+        self.high |= _HIGH_RAISED.take(code)
+        kinds = (code >> 3).astype(np.int8)
+        del code
+        keys >>= 7
+        new = np.ones(n, dtype=bool)
+        np.not_equal(keys[1:], keys[:-1], out=new[1:])
+        del keys
+        cell = np.cumsum(new, dtype=np.int32)
+        del new
+        cell -= 1
+        present = np.bincount(kinds, minlength=_TYPES) > 0
+        stride = _TYPES if present[8:].any() else 8
+        group = cell.astype(np.int64) * stride
+        group += kinds
+        counts = np.bincount(group, minlength=(int(cell[-1]) + 1) * stride if n else 0)
+        del group
+        bounds = np.zeros(len(counts) + 1, dtype=np.int32)
+        np.cumsum(counts, out=bounds[1:])
+        del counts
+        self.runs = self._runs(kinds, cell, bounds, present, stride)
+
+    @staticmethod
+    def _runs(kinds: np.ndarray, cell: np.ndarray, bounds: np.ndarray, present: np.ndarray,
+              stride: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every entry's partner runs: (entry, first partner, partner count) int32 arrays."""
+        entries, starts, counts = [], [], []
+        for kind in range(_TYPES):
+            if not present[kind]:
+                continue
+            mine = np.flatnonzero(kinds == kind).astype(np.int32)
+            group = cell.take(mine) * np.int32(stride)
+            for from_self, first, last in _PARTNER_RUNS[kind]:
+                if not present[first:last].any():
+                    continue
+                start = mine + np.int32(1) if from_self else bounds.take(group + first)
+                count = bounds.take(group + min(last, stride)) - start
+                keep = count > 0
+                entries.append(mine.compress(keep))
+                starts.append(start.compress(keep))
+                counts.append(count.compress(keep))
+        if not entries:
+            empty = np.zeros(0, dtype=np.int32)
+            return empty, empty, empty
+        return np.concatenate(entries), np.concatenate(starts), np.concatenate(counts)
+
+    def blocks(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """The runs in slices of about ``_PAIR_BLOCK`` pairs each."""
+        entries, starts, counts = self.runs
+        ends = np.cumsum(counts, dtype=np.int64)
+        if not len(ends):
+            return []
+        cuts = np.searchsorted(ends, np.arange(_PAIR_BLOCK, int(ends[-1]), _PAIR_BLOCK))
+        bounds = np.unique(np.r_[0, cuts + 1, len(counts)].clip(0, len(counts)))
+        return [(entries[a:b], starts[a:b], counts[a:b])
+                for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True)
+                if b > a]
+
+    def pairs(self, entries: np.ndarray, starts: np.ndarray, counts: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """The triangles of the runs' pairs whose boxes overlap."""
+        total = int(counts.sum(dtype=np.int64))
+        second = np.repeat(starts - (np.cumsum(counts, dtype=np.int32) - counts), counts)
+        second += np.arange(total, dtype=np.int32)
+        meet = boxes_meet(np.repeat(self.low.take(entries), counts),
+                          np.repeat(self.high.take(entries), counts),
+                          self.low.take(second), self.high.take(second))
+        first = np.repeat(entries, counts).compress(meet)
+        return self.owners.take(first), self.owners.take(second.compress(meet))
+
+
+def _column_min(values: np.ndarray) -> np.ndarray:
+    """The least of each row of (N, 3): three columns compared, several times faster than a
+    reduction over a short axis."""
+    result: np.ndarray = np.minimum(np.minimum(values[:, 0], values[:, 1]), values[:, 2])
+    return result
+
+
+def _column_max(values: np.ndarray) -> np.ndarray:
+    result: np.ndarray = np.maximum(np.maximum(values[:, 0], values[:, 1]), values[:, 2])
+    return result
+
+
+class _Sizes:
+    """The grid's geometry: its origin, level 0's cell (the median triangle's extent) and
+    each triangle's level: the first where it is at most two cells wide, so its box spans
+    at most three cells per axis (each level's cells twice the last's)."""
+
+    def __init__(self, low: np.ndarray, high: np.ndarray) -> None:
+        extent = _column_max(high - low)
+        positive = extent.compress(extent > 0)
+        size = _CELL_SCALE * float(np.median(positive)) if len(positive) else 1.0
+        self.origin = np.array([low[:, k].min() for k in range(3)], dtype=np.float32)
+        self.top = np.array([high[:, k].max() for k in range(3)], dtype=np.float32)
+        # cell keys and the entry index share a 64-bit sort key (sort_packed): at most 2^17
+        # cells per axis
+        self.size = max(size, float((self.top - self.origin).max()) / float(1 << 16), 1e-30)
+        level = np.zeros(len(extent), dtype=np.int64)
+        big = np.flatnonzero(extent > 2.0 * self.size)
+        level[big] = np.ceil(np.log2(extent.take(big) / (2.0 * self.size)))
+        # rounding may leave one just over two cells: one level up
+        level[big] += extent.take(big) > 2.0 * self.size * np.exp2(level.take(big))
+        self.level = level
+
+    def cell(self, level: int) -> float:
+        return self.size * 2.0 ** level
+
+    def dims(self, level: int) -> np.ndarray:
+        return ((self.top - self.origin) / np.float32(self.cell(level))).astype(np.int64) + 1
+
+    def order(self, low: np.ndarray) -> np.ndarray:
+        """The faces sorted by the level-0 cell of their box's low corner, so the triangles
+        of a cell lie together in memory (the tests read them at random otherwise)."""
+        dims = self.dims(0).astype(np.uint64)
+        cell = [((low[:, k] - self.origin[k]) / np.float32(self.size)).astype(np.uint64)
+                for k in range(3)]
+        keys = (cell[0] * dims[1] + cell[1]) * dims[2] + cell[2]
+        return sort_packed(keys)[0]
+
+
+def _levels(low: np.ndarray, high: np.ndarray, sizes: _Sizes) -> list[_Level]:
+    """The grid's levels that hold triangles of their own (natives), each with the smaller
+    triangles as guests in the natives' cells (paired with natives only)."""
+    levels = []
+    low_steps = np.zeros(len(low), dtype=np.uint32)
+    high_steps = np.zeros(len(low), dtype=np.uint32)
+    for level in range(int(sizes.level.max()) + 1 if len(sizes.level) else 0):
+        natives = np.flatnonzero(sizes.level == level)
+        if not len(natives):
+            continue
+        cell, dims = sizes.cell(level), sizes.dims(level)
+        cells = _Cells(low, high, sizes.origin, cell, dims, natives)
+        owners, keys = cells.entries(dims, guest=False)
+        low_steps[natives], high_steps[natives] = cells.low_steps, cells.high_steps
+        guests = np.flatnonzero(sizes.level < level)
+        if len(guests):
+            cells = _Cells(low, high, sizes.origin, cell, dims, guests)
+            more_owners, more_keys = cells.entries(dims, guest=True,
+                                                   only=np.unique(keys >> 7))
+            owners, keys = np.concatenate([owners, more_owners]), np.concatenate([keys, more_keys])
+            low_steps[guests], high_steps[guests] = cells.low_steps, cells.high_steps
+        levels.append(_Level(owners, keys, low_steps, high_steps, len(low)))
+    return levels
+
+
+class _Faces:
+    """What the tests read per triangle, in the grid's order."""
+
+    def __init__(self, triangles: np.ndarray, welded: np.ndarray, low: np.ndarray,
+                 high: np.ndarray) -> None:
+        self.triangles = triangles  # (F, 3, 3) float32
+        self.welded = welded  # (F, 3) int32
+        self.low, self.high = low, high  # (F, 3) float32 boxes
+        self.corner = np.ascontiguousarray(triangles[:, 0])
+        edge1, edge2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+        self.normals = np.cross(edge1, edge2)
+        # float32 distances to a plane are off by a few roundings of |e1| |e2| |v - p0| (the
+        # cross product's terms times the corner's offset from the plane's first corner, at
+        # most the two boxes' extents when they overlap): a corner nearer its plane than this
+        # goes to the exact float64 test, whatever side float32 put it on
+        self.normal_error = (np.float32(16.0 * np.finfo(np.float32).eps) *
+                             np.sqrt(np.einsum("ij,ij->i", edge1, edge1) *
+                                     np.einsum("ij,ij->i", edge2, edge2)))
+        self.extent = _column_max(high - low)
+
+    def unshared(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        corners_a, corners_b = self.welded.take(a, axis=0), self.welded.take(b, axis=0)
+        shared = np.zeros(len(a), dtype=bool)
+        for i in range(3):
+            for j in range(3):
+                shared |= corners_a[:, i] == corners_b[:, j]
+        return ~shared
+
+    def straddles(self, points: np.ndarray, plane: np.ndarray) -> np.ndarray:
+        """Whether ``points``' corners may lie on both sides of ``plane``'s plane (as the
+        exact test decides it: a corner on the plane counts as above)."""
+        offsets = self.triangles.take(points, axis=0) - self.corner.take(plane, axis=0)[:, None]
+        side = np.einsum("pkj,pj->pk", offsets, self.normals.take(plane, axis=0))
+        margin = self.normal_error.take(plane) * (self.extent.take(plane) +
+                                                  self.extent.take(points))
+        below = side < margin[:, None]
+        above = side >= -margin[:, None]
+        result: np.ndarray = (below[:, 0] | below[:, 1] | below[:, 2]) & \
+            (above[:, 0] | above[:, 1] | above[:, 2])
+        return result
+
+
+def _candidates(faces: _Faces, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs of a block whose boxes overlap that pass the other cheap tests."""
+    keep = faces.unshared(a, b)
+    a, b = a.compress(keep), b.compress(keep)
+    keep = faces.straddles(b, a)
+    a, b = a.compress(keep), b.compress(keep)
+    keep = faces.straddles(a, b)
+    return a.compress(keep), b.compress(keep)
+
+
+def _cut(distance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                        np.ndarray, np.ndarray]:
+    """Where each triangle crosses the other's plane, from the signed ``distance`` (P, 3) of
+    its corners: whether it does, its lone corner (on the other side from the other two), the
+    far ends of the lone corner's two edges, and how far along each edge the cuts are."""
+    below = distance < 0  # a corner on the plane counts as above: no double crossings
+    crosses = (below[:, 0] | below[:, 1] | below[:, 2]) & ~(below[:, 0] & below[:, 1] & below[:, 2])
+    lone = np.where(below[:, 0] == below[:, 1], 2, np.where(below[:, 0] == below[:, 2], 1, 0))
+    rows = np.arange(len(distance))
+    ends, fractions = [], []
     for step in (1, 2):
         other = (lone + step) % 3
         d0, d1 = distance[rows, lone], distance[rows, other]
-        t = d0 / np.where(d0 - d1 == 0, 1.0, d0 - d1)
-        ends.append(points[rows, lone] + (points[rows, other] - points[rows, lone]) * t[:, None])
-    return ends[0], ends[1], crosses
+        fractions.append(d0 / np.where(d0 - d1 == 0, 1.0, d0 - d1))
+        ends.append(other)
+    return crosses, lone, ends[0], ends[1], fractions[0], fractions[1]
+
+
+def _along(values: np.ndarray, lone: np.ndarray, other: np.ndarray,
+           fraction: np.ndarray) -> np.ndarray:
+    """The cut on edge (lone, other) of per-corner ``values`` (P, 3) or (P, 3, 3)."""
+    rows = np.arange(len(values))
+    start, end = values[rows, lone], values[rows, other]
+    if values.ndim == 3:
+        fraction = fraction[:, None]
+    result: np.ndarray = start + (end - start) * fraction
+    return result
 
 
 def triangle_segments(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     """The (S, 2, 3) segments where triangles ``first[i]`` and ``second[i]`` (P, 3, 3) cross;
     coplanar and touching pairs give none."""
-    segments, ok = _crossings(first, second)
-    return segments.compress(ok, axis=0)
+    return _crossings(first, second)[0]
 
 
 def _crossings(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(P, 2, 3) segments of every pair and which pairs cross."""
+    """(S, 2, 3) segments of the pairs that cross, and which pairs (P,) those are. The cuts'
+    overlap is found on their positions along the planes' common line (the corners projected
+    on it); only the pairs that cross get points."""
     n1 = np.cross(first[:, 1] - first[:, 0], first[:, 2] - first[:, 0])
     n2 = np.cross(second[:, 1] - second[:, 0], second[:, 2] - second[:, 0])
     d_first = np.einsum("pkj,pj->pk", first - second[:, :1], n2)   # first's corners, plane 2
     d_second = np.einsum("pkj,pj->pk", second - first[:, :1], n1)  # second's corners, plane 1
-    a1, b1, cross1 = _cut(first, d_first)
-    a2, b2, cross2 = _cut(second, d_second)
+    full1, full2 = _cut(d_first), _cut(d_second)
     direction = np.cross(n1, n2)
-    ok = cross1 & cross2 & (np.einsum("ij,ij->i", direction, direction) > 0)
-    t = [np.einsum("ij,ij->i", p, direction) for p in (a1, b1, a2, b2)]
-    swap1 = t[0] > t[1]
-    lo1, hi1 = np.where(swap1, t[1], t[0]), np.where(swap1, t[0], t[1])
-    p_lo1 = np.where(swap1[:, None], b1, a1)
-    p_hi1 = np.where(swap1[:, None], a1, b1)
-    swap2 = t[2] > t[3]
-    lo2, hi2 = np.where(swap2, t[3], t[2]), np.where(swap2, t[2], t[3])
-    p_lo2 = np.where(swap2[:, None], b2, a2)
-    p_hi2 = np.where(swap2[:, None], a2, b2)
+    ok = full1[0] & full2[0] & (np.einsum("ij,ij->i", direction, direction) > 0)
+    where = np.flatnonzero(ok)
+    first, second, direction = first.take(where, axis=0), second.take(where, axis=0), \
+        direction.take(where, axis=0)
+    # (lone corner, its edges' far ends, the cuts' fractions) of the pairs that cross
+    cut1 = tuple(part.take(where) for part in full1[1:])
+    cut2 = tuple(part.take(where) for part in full2[1:])
+    along = []
+    for triangle, (lone, end1, end2, t1, t2) in ((first, cut1), (second, cut2)):
+        height = np.einsum("pkj,pj->pk", triangle, direction)
+        along.append((_along(height, lone, end1, t1), _along(height, lone, end2, t2)))
+    (a1, b1), (a2, b2) = along
+    lo1, hi1 = np.minimum(a1, b1), np.maximum(a1, b1)
+    lo2, hi2 = np.minimum(a2, b2), np.maximum(a2, b2)
+    meets = np.maximum(lo1, lo2) < np.minimum(hi1, hi2)
+    ok[where] = meets
+    keep = np.flatnonzero(meets)
+
+    def point(triangle: np.ndarray, cut: tuple[np.ndarray, ...], end: int) -> np.ndarray:
+        lone, other, fraction = cut[0], cut[1 + end], cut[3 + end]
+        return _along(triangle.take(keep, axis=0), lone.take(keep), other.take(keep),
+                      fraction.take(keep))
+
+    a1, b1, a2, b2 = a1.take(keep), b1.take(keep), a2.take(keep), b2.take(keep)
+    points1 = (point(first, cut1, 0), point(first, cut1, 1))
+    points2 = (point(second, cut2, 0), point(second, cut2, 1))
+    swap1, swap2 = a1 > b1, a2 > b2
+    lo1, hi1 = np.where(swap1, b1, a1), np.where(swap1, a1, b1)
+    lo2, hi2 = np.where(swap2, b2, a2), np.where(swap2, a2, b2)
+    p_lo1 = np.where(swap1[:, None], points1[1], points1[0])
+    p_hi1 = np.where(swap1[:, None], points1[0], points1[1])
+    p_lo2 = np.where(swap2[:, None], points2[1], points2[0])
+    p_hi2 = np.where(swap2[:, None], points2[0], points2[1])
     start = np.where((lo1 >= lo2)[:, None], p_lo1, p_lo2)
     end = np.where((hi1 <= hi2)[:, None], p_hi1, p_hi2)
-    ok &= np.maximum(lo1, lo2) < np.minimum(hi1, hi2)
-    return np.stack([start, end], axis=1), ok
+    # two triangles that touch at a point (edges crossing in a mirror plane) may overlap by
+    # a rounding along the line: a segment of no length is no crossing
+    length = (start != end).any(axis=1)
+    ok[where.take(keep)] = length
+    return np.stack([start, end], axis=1).compress(length, axis=0), ok
 
 
 def intersection_segments(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -196,44 +482,37 @@ def intersection_segments(positions: np.ndarray, faces: np.ndarray) -> np.ndarra
 
 def crossing_faces(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``intersection_segments`` and the (S, 2) int64 pair of faces each segment lies on."""
-    positions = np.asarray(positions, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
     none = (np.zeros((0, 2, 3), dtype=np.float32), np.zeros((0, 2), dtype=np.int64))
     if not len(faces):
         return none
-    # positions, welded exactly, so split copies of one corner count as shared
-    welded_faces = weld_positions(positions)[0].astype(np.int64).take(faces)
-    triangles = positions.take(faces, axis=0)
-    # faces in grid order, so the triangles of one cell lie together in memory (the pair
-    # loop reads them at random otherwise: measured 2x slower at 100k triangles)
-    order = _grid_order(triangles)
-    triangles, welded_faces = triangles.take(order, axis=0), welded_faces.take(order, axis=0)
-    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
-    offsets = np.einsum("ij,ij->i", normals, triangles[:, 0])
-    first, second = candidate_pairs(triangles)
-    pairs = np.stack([first, second], axis=1)
-    blocks = []
-    for begin in range(0, len(pairs), _PAIR_BLOCK):
-        f, s = pairs[begin:begin + _PAIR_BLOCK, 0], pairs[begin:begin + _PAIR_BLOCK, 1]
-        # most nearby pairs of a smooth surface lie wholly on one side of each other's plane
-        # (a neighbour sharing a corner too, which lies on the plane): cheap tests first
-        keep = _crosses_plane(triangles, normals, offsets, s, f)
-        f, s = f.compress(keep), s.compress(keep)
-        keep = _crosses_plane(triangles, normals, offsets, f, s)
-        f, s = f.compress(keep), s.compress(keep)
-        shared = (welded_faces.take(f, axis=0)[:, :, None] ==
-                  welded_faces.take(s, axis=0)[:, None, :]).any(axis=(1, 2))
-        blocks.append(np.stack([f.compress(~shared), s.compress(~shared)], axis=1))
-    pairs = np.concatenate(blocks) if blocks else np.zeros((0, 2), dtype=np.int64)
-    pieces, owners_found = [], []
-    for begin in range(0, len(pairs), _PAIR_BLOCK):
-        f, s = pairs[begin:begin + _PAIR_BLOCK, 0], pairs[begin:begin + _PAIR_BLOCK, 1]
-        segments, ok = _crossings(triangles.take(f, axis=0), triangles.take(s, axis=0))
-        pieces.append(segments.compress(ok, axis=0))
-        owners_found.append(np.stack([order.take(f.compress(ok)), order.take(s.compress(ok))],
-                                     axis=1))
-    owners = owners_found
-    if not pieces:
+    positions32 = np.ascontiguousarray(positions, dtype=np.float32)
+    # positions welded exactly, so split copies of one corner count as shared
+    welded = weld_positions(positions32)[0].astype(np.int32).take(faces)
+    triangles = positions32.take(faces, axis=0)
+    low, high = _column_min(triangles), _column_max(triangles)
+    sizes = _Sizes(low, high)
+    order = sizes.order(low)
+    sizes.level = sizes.level.take(order)
+    low, high = low.take(order, axis=0), high.take(order, axis=0)
+    grid = _Faces(triangles.take(order, axis=0), welded.take(order, axis=0), low, high)
+
+    def block(level: _Level, runs: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
+        a, b = _candidates(grid, *level.pairs(*runs))
+        segments, ok = _crossings(grid.triangles.take(a, axis=0).astype(np.float64),
+                                  grid.triangles.take(b, axis=0).astype(np.float64))
+        return segments.astype(np.float32), np.stack([a.compress(ok), b.compress(ok)], axis=1)
+
+    # numpy lets go of the GIL in its loops: blocks on every core (the answer's order is the
+    # blocks', whatever thread ends first)
+    with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
+        futures = []
+        for level in _levels(low, high, sizes):
+            futures += [pool.submit(block, level, runs) for runs in level.blocks()]
+        results = [future.result() for future in futures]
+    if not results:
         return none
-    return (np.ascontiguousarray(np.concatenate(pieces), dtype=np.float32),
-            np.concatenate(owners).astype(np.int64))
+    pairs = order.take(np.concatenate([found for _, found in results]))
+    pairs.sort(axis=1)
+    return np.ascontiguousarray(np.concatenate([segments for segments, _ in results])), \
+        pairs.astype(np.int64)
