@@ -128,6 +128,10 @@ class RampSettings:
                                                 "rule: the stop at or below), linear or ease")
 
 
+#: Where the window's switch for a line colour from the base colour starts: a darker base.
+_FROM_BASE_START = 0.5
+
+
 @section("outline", MATERIAL_LOOK)
 @dataclass
 class OutlineSettings:
@@ -163,6 +167,7 @@ class OutlineSettings:
                              "vertex-color:R|G|B|A or texture:FILE (the width times its value)")
     color_from_base: float | None = opt(
         None, cli="--outline-color-from-base", metavar="FACTOR", valid=UNIT_RANGE,
+        start=_FROM_BASE_START,
         check=lambda v, b: None if v is None else range_problem(v, b[0], b[1], ""),
         help="colour the outline with the material's base colour times FACTOR (0..1; "
              "none: the outline colour)")
@@ -270,6 +275,7 @@ def _line_width_by(kind: str) -> dict[str, Any]:
 
 def _line_color_from_base(kind: str) -> dict[str, Any]:
     return dict(cli=f"--{kind}-line-color-from-base", metavar="FACTOR", valid=UNIT_RANGE,
+                start=_FROM_BASE_START,
                 check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "")),
                 follows="outline.color_from_base",
                 help=f"colour {kind} lines with the material's base colour times FACTOR "

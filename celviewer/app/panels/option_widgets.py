@@ -188,6 +188,24 @@ def radio_option(settings: Target, name: str, label: str,
     return problem
 
 
+#: Text being typed into a text field, by the field's label: shown until it is applied.
+_typing: dict[str, str] = {}
+
+
+def text_option(settings: Target, name: str, label: str, shown: str | None = None) -> str | None:
+    """A text field (a width curve such as ``distance:6,1``), applied on Enter or when the
+    field loses focus, so a half-typed value is never refused on the way.
+    ``shown``: the text to show where the option's own is None."""
+    text = str(option_value(settings, name) if shown is None else shown)
+    edited, new = imgui.input_text(label, _typing.get(label, text))
+    if edited:
+        _typing[label] = new
+    if not imgui.is_item_deactivated():
+        return None
+    typed = _typing.pop(label, text).strip()
+    return apply_gui_value(settings, name, typed) if typed != text else None
+
+
 def checkbox_option(settings: Target, name: str, label: str,
                     index: int | None = None) -> str | None:
     changed, new = imgui.checkbox(label, option_value(settings, name, index))
@@ -204,9 +222,10 @@ def _optional(hint: Any) -> tuple[Any, bool]:
 
 def declared_option(settings: Target, name: str, label: str) -> str | None:
     """The widget an option's declaration calls for: a checkbox for a switch, a combo for a
-    choice, a colour picker for a colour, a slider for a number. An option whose None
-    stands for another (``follows``) shows that one's value until set; one whose None means
-    off (``start``) gets a checkbox that switches it on at its ``start`` value."""
+    choice, a colour picker for a colour, a slider for a number, a text field for text. An
+    option whose None stands for another (``follows``) shows that one's value until set; one
+    whose None means off (``start``) gets a checkbox that switches it on at its ``start``
+    value."""
     declared = spec(name)
     hint, optional = _optional(declared.hint)
     value = option_value(settings, name)
@@ -214,7 +233,7 @@ def declared_option(settings: Target, name: str, label: str) -> str | None:
     if optional and value is None:
         if declared.follows is not None:
             shown = option_value(settings, declared.follows)
-        else:
+        if shown is None:  # off, or following one that is off
             changed, on = imgui.checkbox(label, False)
             return apply_gui_value(settings, name, declared.start) if changed and on else None
     elif optional and declared.follows is None:
@@ -232,6 +251,8 @@ def declared_option(settings: Target, name: str, label: str) -> str | None:
         return int_slider_option(settings, name, label)
     if hint is float:
         return slider_option(settings, name, label, _format(declared.unit), shown=shown)
+    if hint is str:
+        return text_option(settings, name, label, shown=shown)
     raise LookupError(f"{name} has no widget of its own")
 
 
