@@ -99,6 +99,9 @@ class UiState:
     #: Where each Materials-panel widget was last drawn, by "material/option" (and
     #: "material/option/inherit" for its inherit button), for the tests.
     material_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    #: Where the Outline and Lines sections' widgets were last drawn, by option name, for
+    #: the tests.
+    line_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/panels/materials.py).
     thumbnails: ThumbnailSource | None = None
 

@@ -25,7 +25,7 @@ from celviewer.app.gui.widgets import (
     ui_scale,
 )
 from celviewer.app.output.turntable import draw_turntable
-from celviewer.app.panels.lines import draw_lines_section
+from celviewer.app.panels.lines import draw_lines_section, draw_outline_section
 from celviewer.app.panels.look import (
     draw_highlight_rim_section,
     draw_look_section,
@@ -323,22 +323,6 @@ def _draw_light_colour(state: UiState, index: int) -> None:
                                   index=index))
 
 
-def _draw_outline_section(state: UiState, actions: Actions) -> None:
-    settings, outline = state.settings, state.settings.outline
-    _refused(state, checkbox_option(settings, "outline.enabled", "outline (O)"))
-    imgui.same_line()
-    imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.6)
-    _refused(state, slider_option(settings, "outline.width", "px ([ ])", "%.1f"))
-    _refused(state, colour_option(settings, "outline.color", "outline colour", alpha=True))
-    _refused(state, radio_option(settings, "outline.method", "method"))
-    if outline.method == "hull":
-        _refused(state, radio_option(settings, "outline.hull_units", "hull width in",
-                                     ("pixels", "world units")))
-        if outline.hull_units == "world":
-            _refused(state, slider_option(settings, "outline.hull_world_width", "hull width",
-                                          "%.4f"))
-
-
 def _draw_view_section(state: UiState, actions: Actions) -> None:
     settings = state.settings
     _refused(state, colour_option(settings, "view.background", "background"))
@@ -435,7 +419,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Shading", _draw_shading_section, True),
     ("Highlight and rim", draw_highlight_rim_section, False),
     ("Lights", _draw_lights_section, True),
-    ("Outline", _draw_outline_section, True),
+    ("Outline", draw_outline_section, True),
     ("Lines", draw_lines_section, False),
     ("Materials", draw_materials_section, False),
     ("View", _draw_view_section, False),

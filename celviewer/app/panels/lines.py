@@ -1,8 +1,11 @@
-"""The Lines section of the side panel: each line type's switch, colour and width, the
-crease angle, widths that follow the image, and normal smoothing.
+"""The Outline and Lines sections of the side panel: the outline's method, width, colour and
+strokes (taper, width curve, colour from the base colour), each line type's switch, colour,
+width and strokes, the crease and split angles, widths that follow the image, and normal
+smoothing.
 
-A line type's colour and width follow the outline's until the user sets them; the widgets
-show the value in use, and "as outline" hands a set value back to the outline.
+A line type's colour, width and stroke settings follow the outline's until the user sets
+them; the widgets show the value in use, and "as outline" hands the set values back to the
+outline.
 """
 
 from __future__ import annotations
@@ -10,8 +13,15 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from celviewer.app.actions import Actions
-from celviewer.app.gui.widgets import tidy, tooltip
-from celviewer.app.panels.option_widgets import apply_gui_value, checkbox_option, slider_option
+from celviewer.app.gui.widgets import last_rect, tidy, tooltip
+from celviewer.app.panels.option_widgets import (
+    apply_gui_value,
+    checkbox_option,
+    colour_option,
+    declared_option,
+    radio_option,
+    slider_option,
+)
 from celviewer.app.state import UiState
 from celviewer.options import LINE_TYPES, spec
 
@@ -24,10 +34,63 @@ _TIPS = {
                     "in the background)",
 }
 
+#: The stroke settings each line has (the outline's, and each type's following them).
+_STROKE_KEYS = ("taper", "width_by", "color_from_base")
+_STROKE_TIPS = {
+    "taper": "strokes narrow to nothing over this many pixels at both open ends (0: off)",
+    "width_by": "the width along a stroke: constant, distance:NEAR_PX,FAR_PX[,NEAR,FAR] "
+                "(nearer lines wider), vertex-color:R|G|B|A or texture:FILE (the width times "
+                "its value); Enter applies it",
+    "color_from_base": "the line takes each material's base colour times this factor (a "
+                       "darker base, as in anime styles); a colour of the line's own wins",
+}
+_STROKE_LABELS = {"taper": "taper", "width_by": "width curve",
+                  "color_from_base": "colour from base"}
+
 
 def _refused(state: UiState, problem: str | None) -> None:
     if problem:
         state.messages.error(f"{problem}.")
+
+
+def _placed(state: UiState, name: str, problem: str | None, tip: str | None = None) -> None:
+    """After an option's widget: where it is (for the tests), its tooltip, its refusal."""
+    state.line_rects[name] = last_rect()
+    if tip:
+        tooltip(tip)
+    _refused(state, problem)
+
+
+def draw_outline_section(state: UiState, actions: Actions) -> None:
+    settings, outline = state.settings, state.settings.outline
+    _refused(state, checkbox_option(settings, "outline.enabled", "outline (O)"))
+    imgui.same_line()
+    imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.6)
+    _refused(state, slider_option(settings, "outline.width", "px ([ ])", "%.1f"))
+    _refused(state, colour_option(settings, "outline.color", "outline colour", alpha=True))
+    _refused(state, radio_option(settings, "outline.method", "method"))
+    if outline.method == "hull":
+        _refused(state, radio_option(settings, "outline.hull_units", "hull width in",
+                                     ("pixels", "world units")))
+        if outline.hull_units == "world":
+            _refused(state, slider_option(settings, "outline.hull_world_width", "hull width",
+                                          "%.4f"))
+    elif outline.method == "screen":
+        _placed(state, "outline.screen_depth",
+                slider_option(settings, "outline.screen_depth", "depth jump", "%.3f"),
+                "an edge where the depth jumps by more than this share of the nearer depth")
+        _placed(state, "outline.screen_normal",
+                slider_option(settings, "outline.screen_normal", "normal turn", "%.0f deg"),
+                "an edge where the surface turns by more than this angle (180: none)")
+        _placed(state, "outline.screen_materials",
+                checkbox_option(settings, "outline.screen_materials", "material edges"),
+                "an edge where the material changes")
+    # taper and width curves need the outline's edges, which only the silhouette method has
+    keys = _STROKE_KEYS if outline.method == "silhouette" else ("color_from_base",)
+    for key in keys:
+        name = f"outline.{key}"
+        _placed(state, name, declared_option(settings, name, f"{_STROKE_LABELS[key]}##outline"),
+                _STROKE_TIPS[key])
 
 
 def _style_row(state: UiState, kind: str) -> None:
@@ -50,11 +113,30 @@ def _style_row(state: UiState, kind: str) -> None:
                                                              else width), low, high, "%.1f")
     if changed:
         _refused(state, apply_gui_value(settings, f"lines.{kind}_width", tidy(value)))
-    if colour is not None or width is not None:
+    own = [f"lines.{kind}_{key}" for key in ("color", "width", *_STROKE_KEYS)
+           if getattr(lines, f"{kind}_{key}") is not None]
+    if own:
         imgui.same_line()
         if imgui.small_button(f"as outline##{kind}"):
-            apply_gui_value(settings, f"lines.{kind}_color", None)
-            apply_gui_value(settings, f"lines.{kind}_width", None)
+            for name in own:
+                apply_gui_value(settings, name, None)
+        state.line_rects[f"lines.{kind}/as outline"] = last_rect()
+
+
+def _strokes_node(state: UiState, kind: str) -> None:
+    """A line type's stroke settings, folded away under its row."""
+    opened = imgui.tree_node(f"strokes##{kind}")
+    state.line_rects[f"lines.{kind}/strokes"] = last_rect()
+    tooltip(f"taper, width curve and colour from the base colour of {kind} lines (the "
+            "outline's until set)")
+    if not opened:
+        return
+    for key in _STROKE_KEYS:
+        name = f"lines.{kind}_{key}"
+        _placed(state, name, declared_option(state.settings, name,
+                                             f"{_STROKE_LABELS[key]}##{kind}"),
+                _STROKE_TIPS[key])
+    imgui.tree_pop()
 
 
 def draw_lines_section(state: UiState, actions: Actions) -> None:
@@ -63,7 +145,13 @@ def draw_lines_section(state: UiState, actions: Actions) -> None:
         _refused(state, checkbox_option(settings, f"lines.{kind}", kind))
         tooltip(_TIPS[kind])
         _style_row(state, kind)
+        if getattr(settings.lines, kind):
+            _strokes_node(state, kind)
     _refused(state, slider_option(settings, "lines.crease_angle", "crease angle", "%.0f deg"))
+    _placed(state, "lines.split_angle",
+            slider_option(settings, "lines.split_angle", "stroke split angle", "%.0f deg"),
+            "tapered strokes end where they turn by more than this angle (180: only at their "
+            "ends and where three lines meet)")
     _refused(state, slider_option(settings, "lines.reference_height", "reference height",
                                   "%.0f px"))
     tooltip("widths are pixels at an image this tall and scale with the picture's height "
