@@ -146,9 +146,9 @@ def test_toggles_and_modes():
     apply_settings_action(settings, "toggle_projection", 1.0)
     assert settings.camera.projection == "orthographic"
     settings.outline.method = "backface"
-    methods = [apply_settings_action(settings, "cycle_outline_method", 1.0) for _ in range(3)]
+    methods = [apply_settings_action(settings, "cycle_outline_method", 1.0) for _ in range(4)]
     assert methods == ["Outline method: silhouette", "Outline method: hull",
-                       "Outline method: backface"]
+                       "Outline method: screen", "Outline method: backface"]
 
 
 def test_frame_and_reset_fit_the_unit_sphere():

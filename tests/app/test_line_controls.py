@@ -1,6 +1,7 @@
 """The Outline and Lines sections' stroke controls (taper, width curve, colour from the base
 colour, the screen method's thresholds, the split angle), driven by real mouse events in
-headless ImGui frames: each setting issue 26 declared has a widget, and the widget edits it."""
+headless ImGui frames: each setting issue 26 declared has a widget, and the widget edits it.
+The strokes sit in one folded row of the Lines section, so the Shading tab still fits."""
 
 from __future__ import annotations
 
@@ -40,47 +41,72 @@ def _click(run, draw, rect, fraction: float = 0.5) -> None:
     run(draw)
 
 
-@pytest.mark.parametrize("method, shown", [
-    ("silhouette", {"outline.taper", "outline.width_by", "outline.color_from_base"}),
-    ("screen", {"outline.screen_depth", "outline.screen_normal", "outline.screen_materials",
-                "outline.color_from_base"}),
-    ("hull", {"outline.color_from_base"}),
-])
-def test_the_outline_section_shows_what_its_method_uses(window_frames, tmp_path, method,
-                                                        shown):
+def _open_strokes(run, draw, state) -> None:
+    """Open the Lines section's folded strokes row."""
+    assert "lines.split_angle" not in state.line_rects  # folded away until opened
+    _click(run, draw, state.line_rects["strokes"], 0.1)
+    for _ in range(2):
+        run(draw)
+
+
+def test_the_outline_section_shows_the_screen_methods_thresholds(window_frames, tmp_path):
     state = make_state(tmp_path)
-    state.settings.outline.method = method
     before = to_dict(state.settings)
     draw = _draw(state, draw_outline_section)
     for _ in range(3):
         window_frames(draw)
-    assert set(state.line_rects) == shown
+    assert state.line_rects == {}
+    state.settings.outline.method = before["outline"]["method"] = "screen"
+    for _ in range(2):
+        window_frames(draw)
+    assert set(state.line_rects) == {"outline.screen_depth", "outline.screen_normal",
+                                     "outline.screen_materials"}
+    _click(window_frames, draw, state.line_rects["outline.screen_normal"], 0.25)
+    assert 5.0 < state.settings.outline.screen_normal < 90.0
+    assert state.settings.outline.screen_normal != 50.0
+    _click(window_frames, draw, state.line_rects["outline.screen_materials"], 0.05)
+    assert state.settings.outline.screen_materials is False
+    assert state.messages.last_error is None
+
+
+@pytest.mark.parametrize("method, outline", [
+    ("silhouette", {"outline.taper", "outline.width_by", "outline.color_from_base"}),
+    ("screen", {"outline.color_from_base"}),
+    ("hull", {"outline.color_from_base"}),
+])
+def test_the_strokes_row_shows_what_the_method_and_the_line_types_use(window_frames, tmp_path,
+                                                                      method, outline):
+    state = make_state(tmp_path)
+    state.settings.outline.method = method
+    state.settings.lines.crease = True  # boundary is on by default
+    before = to_dict(state.settings)
+    draw = _draw(state, draw_lines_section)
+    for _ in range(3):
+        window_frames(draw)
+    _open_strokes(window_frames, draw, state)
+    shown = {name for name in state.line_rects if "/" not in name and name != "strokes"}
+    assert shown == outline | {"lines.split_angle"} | {
+        f"lines.{kind}_{key}" for kind in ("crease", "boundary") for key in STROKE_KEYS}
     assert to_dict(state.settings) == before and state.messages.last_error is None
 
 
-def test_the_mouse_sets_the_outlines_taper_colour_from_base_and_screen_thresholds(
-        window_frames, tmp_path):
+def test_the_mouse_sets_the_outlines_taper_and_colour_from_base(window_frames, tmp_path):
     state = make_state(tmp_path)
     outline = state.settings.outline
-    draw = _draw(state, draw_outline_section)
+    draw = _draw(state, draw_lines_section)
     for _ in range(3):
         window_frames(draw)
+    _open_strokes(window_frames, draw, state)
     _click(window_frames, draw, state.line_rects["outline.taper"], 0.3)
     assert 10.0 < outline.taper < 120.0  # 0..200 px across the slider (and its label)
     _click(window_frames, draw, state.line_rects["outline.color_from_base"], 0.05)
     assert outline.color_from_base == 0.5  # its declared start
-    outline.method = "screen"
-    for _ in range(2):
-        window_frames(draw)
-    _click(window_frames, draw, state.line_rects["outline.screen_normal"], 0.25)
-    assert 5.0 < outline.screen_normal < 90.0 and outline.screen_normal != 50.0
-    _click(window_frames, draw, state.line_rects["outline.screen_materials"], 0.05)
-    assert outline.screen_materials is False
+    _click(window_frames, draw, state.line_rects["lines.split_angle"], 0.2)
+    assert state.settings.lines.split_angle < 180.0
     assert state.messages.last_error is None
 
 
-def test_every_line_types_strokes_have_widgets_that_follow_the_outline(window_frames,
-                                                                       tmp_path):
+def test_a_line_types_strokes_follow_the_outline_until_set(window_frames, tmp_path):
     state = make_state(tmp_path)
     lines = state.settings.lines
     for kind in LINE_TYPES:
@@ -89,13 +115,9 @@ def test_every_line_types_strokes_have_widgets_that_follow_the_outline(window_fr
     draw = _draw(state, draw_lines_section)
     for _ in range(3):
         window_frames(draw)
-    assert "lines.split_angle" in state.line_rects
-    for kind in LINE_TYPES:  # folded away until opened
-        assert f"lines.{kind}_taper" not in state.line_rects
-    _click(window_frames, draw, state.line_rects["lines.crease/strokes"], 0.1)
-    for _ in range(2):
-        window_frames(draw)
-    assert {f"lines.crease_{key}" for key in STROKE_KEYS} <= set(state.line_rects)
+    _open_strokes(window_frames, draw, state)
+    assert {f"lines.{kind}_{key}" for kind in LINE_TYPES for key in STROKE_KEYS} <= \
+        set(state.line_rects)
     _click(window_frames, draw, state.line_rects["lines.crease_taper"], 0.5)
     assert 20.0 < lines.crease_taper < 150.0 and state.settings.outline.taper == 12.0
     assert lines.boundary_taper is None  # the others still follow the outline's

@@ -1,7 +1,8 @@
-"""The Outline and Lines sections of the side panel: the outline's method, width, colour and
-strokes (taper, width curve, colour from the base colour), each line type's switch, colour,
-width and strokes, the crease and split angles, widths that follow the image, and normal
-smoothing.
+"""The Outline and Lines sections of the side panel: the outline's method, width and colour,
+each line type's switch, colour and width, the crease angle, widths that follow the image,
+normal smoothing, and the strokes (taper, width curve, colour from the base colour of the
+outline and of each line type that is on, and the split angle), folded away in one row so
+the Shading tab fits the window.
 
 A line type's colour, width and stroke settings follow the outline's until the user sets
 them; the widgets show the value in use, and "as outline" hands the set values back to the
@@ -18,6 +19,7 @@ from celviewer.app.panels.option_widgets import (
     apply_gui_value,
     checkbox_option,
     colour_option,
+    combo_option,
     declared_option,
     radio_option,
     slider_option,
@@ -63,12 +65,17 @@ def _placed(state: UiState, name: str, problem: str | None, tip: str | None = No
 
 def draw_outline_section(state: UiState, actions: Actions) -> None:
     settings, outline = state.settings, state.settings.outline
+    # switch, colour and width on one row, as each line type's
     _refused(state, checkbox_option(settings, "outline.enabled", "outline (O)"))
+    imgui.same_line()
+    _refused(state, colour_option(settings, "outline.color", "##outline colour", alpha=True,
+                                  swatch=True))
+    tooltip("outline colour")
     imgui.same_line()
     imgui.set_next_item_width(imgui.get_content_region_avail().x * 0.6)
     _refused(state, slider_option(settings, "outline.width", "px ([ ])", "%.1f"))
-    _refused(state, colour_option(settings, "outline.color", "outline colour", alpha=True))
-    _refused(state, radio_option(settings, "outline.method", "method"))
+    # a combo: four choices as radio buttons take two rows of a full tab
+    _refused(state, combo_option(settings, "outline.method", "method"))
     if outline.method == "hull":
         _refused(state, radio_option(settings, "outline.hull_units", "hull width in",
                                      ("pixels", "world units")))
@@ -85,12 +92,6 @@ def draw_outline_section(state: UiState, actions: Actions) -> None:
         _placed(state, "outline.screen_materials",
                 checkbox_option(settings, "outline.screen_materials", "material edges"),
                 "an edge where the material changes")
-    # taper and width curves need the outline's edges, which only the silhouette method has
-    keys = _STROKE_KEYS if outline.method == "silhouette" else ("color_from_base",)
-    for key in keys:
-        name = f"outline.{key}"
-        _placed(state, name, declared_option(settings, name, f"{_STROKE_LABELS[key]}##outline"),
-                _STROKE_TIPS[key])
 
 
 def _style_row(state: UiState, kind: str) -> None:
@@ -123,19 +124,32 @@ def _style_row(state: UiState, kind: str) -> None:
         state.line_rects[f"lines.{kind}/as outline"] = last_rect()
 
 
-def _strokes_node(state: UiState, kind: str) -> None:
-    """A line type's stroke settings, folded away under its row."""
-    opened = imgui.tree_node(f"strokes##{kind}")
-    state.line_rects[f"lines.{kind}/strokes"] = last_rect()
-    tooltip(f"taper, width curve and colour from the base colour of {kind} lines (the "
-            "outline's until set)")
+def _strokes_node(state: UiState) -> None:
+    """The strokes of the outline and of each line type that is on, and the split angle,
+    folded away in one row."""
+    settings = state.settings
+    opened = imgui.tree_node("strokes")
+    state.line_rects["strokes"] = last_rect()
+    tooltip("taper, width curve and colour from the base colour of the outline and of each "
+            "line type that is on (a type's follow the outline's until set)")
     if not opened:
         return
-    for key in _STROKE_KEYS:
-        name = f"lines.{kind}_{key}"
-        _placed(state, name, declared_option(state.settings, name,
-                                             f"{_STROKE_LABELS[key]}##{kind}"),
-                _STROKE_TIPS[key])
+    # taper and width curves need the outline's edges, which only the silhouette method has
+    keys = _STROKE_KEYS if settings.outline.method == "silhouette" else ("color_from_base",)
+    groups = [("outline", [(f"outline.{key}", key) for key in keys])]
+    groups += [(kind, [(f"lines.{kind}_{key}", key) for key in _STROKE_KEYS])
+               for kind in LINE_TYPES if getattr(settings.lines, kind)]
+    for group, names in groups:
+        imgui.separator_text(group)
+        for name, key in names:
+            _placed(state, name, declared_option(settings, name,
+                                                 f"{_STROKE_LABELS[key]}##{group}"),
+                    _STROKE_TIPS[key])
+    imgui.separator()
+    _placed(state, "lines.split_angle",
+            slider_option(settings, "lines.split_angle", "split angle", "%.0f deg"),
+            "tapered strokes end where they turn by more than this angle (180: only at their "
+            "ends and where three lines meet)")
     imgui.tree_pop()
 
 
@@ -145,13 +159,7 @@ def draw_lines_section(state: UiState, actions: Actions) -> None:
         _refused(state, checkbox_option(settings, f"lines.{kind}", kind))
         tooltip(_TIPS[kind])
         _style_row(state, kind)
-        if getattr(settings.lines, kind):
-            _strokes_node(state, kind)
     _refused(state, slider_option(settings, "lines.crease_angle", "crease angle", "%.0f deg"))
-    _placed(state, "lines.split_angle",
-            slider_option(settings, "lines.split_angle", "stroke split angle", "%.0f deg"),
-            "tapered strokes end where they turn by more than this angle (180: only at their "
-            "ends and where three lines meet)")
     _refused(state, slider_option(settings, "lines.reference_height", "reference height",
                                   "%.0f px"))
     tooltip("widths are pixels at an image this tall and scale with the picture's height "
@@ -163,3 +171,4 @@ def draw_lines_section(state: UiState, actions: Actions) -> None:
         _refused(state, apply_gui_value(settings, "smoothing.normals", int(steps)))
     tooltip("smooths the shading normals this many times for clean bands on scans; shown "
             "when the computation (in the background) ends; the outline does not move")
+    _strokes_node(state)
