@@ -342,7 +342,6 @@ class _Faces:
                  high: np.ndarray) -> None:
         self.triangles = triangles  # (F, 3, 3) float32
         self.welded = welded  # (F, 3) int32
-        self.low, self.high = low, high  # (F, 3) float32 boxes
         self.corner = np.ascontiguousarray(triangles[:, 0])
         edge1, edge2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
         self.normals = np.cross(edge1, edge2)
