@@ -4,6 +4,7 @@ the budget and the budget, only the coarser one; below, none."""
 
 from __future__ import annotations
 
+import threading
 import time
 
 import pytest
@@ -18,8 +19,8 @@ BUNNY = DATA / "golden" / "bunny.ply"
 
 def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
     """Copy level -> triangles, for the bunny loaded with ``budget``."""
-    loader = MeshLoader(triangle_budget=budget, process_bytes=10 ** 12)
-    loader.open(str(BUNNY), None, 60.0)
+    loader = MeshLoader(triangle_budget=budget, process_bytes=10 ** 12)  # on a thread
+    job = loader.open(str(BUNNY), None, 60.0)
     deadline, copies, done = time.monotonic() + wait, {}, False
     while time.monotonic() < deadline:
         done = loader.poll() is not None or done
@@ -27,7 +28,12 @@ def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
         if copy is not None:
             copies[copy[2]] = copy[1].triangle_count
         elif done and not loader.busy:
-            time.sleep(0.5)  # a copy still on its way would be queued by now
+            # the copies are made after the mesh is handed over: every one is queued once
+            # the job's thread ends (a fixed wait missed the coarse copy on a loaded machine)
+            for worker in threading.enumerate():
+                if worker.name == f"mesh-load-{job.number}":
+                    worker.join(max(deadline - time.monotonic(), 0.0))
+                    assert not worker.is_alive(), "the copies were not made in time"
             while (copy := loader.poll_reduced()) is not None:
                 copies[copy[2]] = copy[1].triangle_count
             return copies
