@@ -14,7 +14,7 @@ from PIL import Image
 
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.options import LINE_TYPES, material_settings, to_dict
+from celviewer.options import LINE_TYPES, Settings, material_settings, to_dict
 
 from paths import DATA
 
@@ -29,10 +29,21 @@ def _expected(name: str) -> dict:
     return json.loads((LEGACY / "expected" / f"{name}.settings.json").read_text())
 
 
+def _with_later_defaults(expected: dict) -> dict:
+    """``expected`` with the options added since the release at their defaults: a file that
+    cannot name them loads them so (the pictures check that they draw as the release did)."""
+    for section, values in to_dict(Settings()).items():
+        if isinstance(values, dict):
+            expected.setdefault(section, {})
+            for key, value in values.items():
+                expected[section].setdefault(key, value)
+    return expected
+
+
 @pytest.mark.parametrize("name", CASES)
 def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     loaded = make_fixtures.relative_paths(to_dict(make_fixtures.load_case(name)))
-    expected = _expected(name)
+    expected = _with_later_defaults(_expected(name))
     loaded.pop("materials")
     expected.pop("materials")
     assert loaded == expected
