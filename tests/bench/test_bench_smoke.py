@@ -3,7 +3,8 @@ at a tiny size, so a change that breaks the bench fails here. The numbers are ne
 (speed is the bench's business, not the suite's); that each section measured something is.
 
 The sections left out need what the suite does not install: f3d (the f3d, aa and interaction
-sections, the bench extra) or minutes of windows (window-loads, 4M and 10M triangles).
+sections, the bench extra) or minutes of windows (window-loads, 4M and 10M triangles) or of
+whole batches (batches: six renders of 200 meshes and a Dask cluster started three times).
 """
 
 from __future__ import annotations
