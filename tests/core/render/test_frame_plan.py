@@ -39,8 +39,8 @@ def test_the_renderers_plans(renderer, samples, fxaa, names, scene) -> None:
 @pytest.mark.parametrize("samples", [0, 4])
 def test_the_screen_outline_reads_the_scene_buffers(renderer, samples) -> None:
     plan = renderer.plan(samples, False, screen_edges=True)
-    assert [p.name for p in plan.passes] == ["clear", "fill", "screen edges", "outline",
-                                             "lines", "strokes", "resolve"]
+    names = [p.name for p in plan.passes if p.name != "shadows"]  # first, where it is
+    assert names == ["clear", "fill", "screen edges", "outline", "lines", "strokes", "resolve"]
     scene = plan.targets["scene"]
     assert isinstance(scene, TargetSpec) and scene.buffers == ("normal", "material")
     assert scene.samples == samples  # read as drawn: never resolved before the edge pass
