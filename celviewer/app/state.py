@@ -102,6 +102,9 @@ class UiState:
     #: Where the Outline and Lines sections' widgets were last drawn, by option name, for
     #: the tests.
     line_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    #: Where the Lights section's Shadows box ("shadows") and each light's "casts a shadow"
+    #: box ("casts/INDEX") were last drawn, for the tests.
+    light_rects: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: (mesh, material) -> GL name of a thumbnail of its texture (app/panels/materials.py).
     thumbnails: ThumbnailSource | None = None
 
