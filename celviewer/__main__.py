@@ -1,17 +1,7 @@
-"""``python -m celviewer`` and the ``celviewer`` command. Ctrl-C while the modules are still
-loading (most of a second on a busy machine) is said in one line too, not as a traceback."""
+"""``python -m celviewer``: the ``celviewer`` command (``console.main``), where Ctrl-C at any
+moment, while the modules are still loading too, is one line and exit code 130."""
 
-import sys
-
-
-def run() -> int:
-    try:
-        from celviewer.cli import main
-    except KeyboardInterrupt:  # nothing was begun, so nothing is left to stop
-        sys.stderr.write("celviewer: interrupted.\n")
-        return 130
-    return main()
-
+from celviewer.console import main as run
 
 if __name__ == "__main__":
     raise SystemExit(run())

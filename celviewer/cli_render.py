@@ -151,8 +151,9 @@ def _expand_meshes(names: Sequence[str]) -> list[str]:
 
 def _jobs(args: argparse.Namespace) -> list[Job]:
     from celviewer.export.jobs import Job
-    from celviewer.export.plan import needs_stem, output_kind
+    from celviewer.export.plan import into_folder, needs_stem, output_kind
 
+    args.output = into_folder(args.output, args.turntable)
     kind = output_kind(args.output, args.turntable)
     meshes: list[str | None] = list(_expand_meshes(args.mesh)) or [None]
     needs_stem(args.output, meshes)

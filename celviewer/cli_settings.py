@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 from celviewer import ASSETS_DIR
@@ -26,6 +25,7 @@ from celviewer.cli_values import parse_light, parse_view
 from celviewer.core.errors import CelviewerError
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
+from celviewer.core.userfiles import resolved
 from celviewer.options import (
     LINE_TYPES,
     CliOption,
@@ -147,8 +147,7 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
         camera_math.reset(settings.camera, aspect)
         settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if mesh:
-        if settings.mesh.path is None or Path(settings.mesh.path).resolve() != \
-                Path(mesh).resolve():
+        if settings.mesh.path is None or resolved(settings.mesh.path) != resolved(mesh):
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
         settings.mesh.path = mesh
     if args.look:

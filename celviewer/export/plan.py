@@ -3,6 +3,7 @@ no-overwrite check made before anything is written."""
 
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -10,6 +11,8 @@ from pathlib import Path
 from typing import TypeVar
 
 from celviewer.core.errors import CelviewerError
+from celviewer.core.files import write_problem
+from celviewer.core.userfiles import link_loop
 
 STEM = "{stem}"
 FRAME = "{frame}"
@@ -29,6 +32,15 @@ class OutputKind:
 
     kind: str
     suffix: str
+
+
+def into_folder(template: str, turntable: int | None) -> str:
+    """``-o`` naming an existing folder (or ending in a separator): each mesh written into it
+    under its own name, ``FOLDER/{stem}.png`` (a turntable: ``.gif``), never a file named
+    after the folder beside it. Any other ``-o`` is returned as it is."""
+    if not (template.endswith(("/", os.sep)) or Path(template).is_dir()):
+        return template
+    return str(Path(template) / f"{STEM}{'.gif' if turntable is not None else '.png'}")
 
 
 def output_kind(template: str, turntable: int | None) -> OutputKind:
@@ -89,6 +101,11 @@ def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool,
         if key in seen:
             raise CelviewerError(f"{seen[key]} and {mesh} would both write {path}.")
         seen[key] = mesh
+    for _, path in outputs:  # a folder that loops could only fail once the render is done
+        loop = link_loop(path.parent)
+        if loop is not None:
+            raise CelviewerError(path.name, write_problem(
+                OSError(errno.ELOOP, os.strerror(errno.ELOOP), str(loop))))
     if force or keep_existing:
         return
     for _, path in outputs:
