@@ -58,15 +58,27 @@ class MeshVariant:
     #: alpha takes part (shaders/material.glsl).
     alpha: str = "OPAQUE"
     alpha_texture: bool = False
+    #: Also writes the view-space normal, view depth and material into the target's buffers
+    #: (screen-space edges: core/render/screen_edges.py).
+    edge_buffers: bool = False
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
            packed: PackedLights, combine: CombineMode = "max", look: LookTerms | None = None,
            alpha: str = "OPAQUE", alpha_texture: bool = False, casting: tuple[int, ...] = (),
-           shadow_soft: bool = False) -> MeshVariant:
+           shadow_soft: bool = False, edge_buffers: bool = False) -> MeshVariant:
         """The variant for these settings (``casting``: the packed lights that cast a
         shadow), with every choice that cannot matter left at its default so that equal
         pictures share one program."""
+        return replace(cls._of(mode, per_vertex, vertex_color, band_softness, packed,
+                               combine, look, alpha, alpha_texture, casting, shadow_soft),
+                       edge_buffers=edge_buffers)
+
+    @classmethod
+    def _of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
+            packed: PackedLights, combine: CombineMode, look: LookTerms | None,
+            alpha: str, alpha_texture: bool, casting: tuple[int, ...],
+            shadow_soft: bool) -> MeshVariant:
         alpha_texture = alpha_texture and alpha != "OPAQUE"
         if mode == "flat":
             return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
@@ -108,7 +120,7 @@ class MeshVariant:
                  "SHADOW_SOFT": self.shadow_soft, "POSITION_VARYING": self.position_varying,
                  "USES_UV": (self.textured and self.lit) or self.alpha_texture,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
-                 "ALPHA_BLEND": self.alpha == "BLEND"}
+                 "ALPHA_BLEND": self.alpha == "BLEND", "EDGE_BUFFERS": self.edge_buffers}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
