@@ -50,9 +50,19 @@ MIN_SHAPE = 0.05
 
 def _cosines(normals: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
     """(F, 3) cosines between each face and its neighbours; 1 where there is none, so that a
-    face with an open or unpaired edge never counts as turned against all its neighbours."""
-    across: np.ndarray = np.einsum("fj,fkj->fk", normals,
-                                   normals.take(np.maximum(neighbours, 0), axis=0))
+    face with an open or unpaired edge never counts as turned against all its neighbours.
+
+    Column by column (the same sums, in the same order, as one einsum over the (F, 3, 3)
+    gathered neighbour normals, without making that array: 0.11 s against 0.18 s at 1.3M)."""
+    safe = np.maximum(neighbours, 0)
+    across = np.empty(neighbours.shape, dtype=normals.dtype)
+    columns = [np.ascontiguousarray(normals[:, c]) for c in range(3)]
+    for k in range(3):
+        other = np.ascontiguousarray(safe[:, k])
+        dot = columns[0] * columns[0].take(other)
+        dot += columns[1] * columns[1].take(other)
+        dot += columns[2] * columns[2].take(other)
+        across[:, k] = dot
     across[neighbours < 0] = 1.0
     return across
 
@@ -63,7 +73,9 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
     one, nor is a face part of two."""
     if not len(neighbours):
         return []
-    normals = face_planes[:, :3]
+    # contiguous: ndarray.take copies a strided array whole first (20 ms a call at 1.3M faces,
+    # even for no rows)
+    normals = np.ascontiguousarray(face_planes[:, :3])
     cosine = _cosines(normals, neighbours)
     folds = cosine < FOLD_COSINE
     # column by column: numpy's reductions over a last axis of three are slow
