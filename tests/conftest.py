@@ -6,6 +6,7 @@ checked after each test that used it, so a GL error fails the test that caused i
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,6 +15,12 @@ from ci import in_ci
 from hypothesis import HealthCheck, settings
 
 DATA_DIR = Path(__file__).parent / "data"
+
+# The cache of prepared meshes (core/cache.py) is off for the suite and every process it
+# starts: a test that reads a file must read it, not an entry another test left (or another
+# checkout's run, in the user's cache folder). tests/core/test_cache.py turns it on where
+# it is what is tested.
+os.environ["CELVIEWER_CACHE"] = "off"
 
 # Property tests draw the same examples on every CI run (a failure there shows up on the next
 # run too, and a green run stays green), and fresh ones on a developer's machine. Either can

@@ -1,7 +1,7 @@
 """Where the viewer keeps its own files: the recent-files list and the last session.
 
 Both live in ``$XDG_CONFIG_HOME/celviewer/`` (``~/.config/celviewer/`` when the
-variable is unset) and are written atomically, so a crash never leaves a
+variable is unset; ``core/userdirs.py``) and are written atomically, so a crash never leaves a
 half-written list or session behind.
 """
 
@@ -13,6 +13,7 @@ from pathlib import Path
 
 from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import atomic_write_text, write_problem
+from celviewer.core.userdirs import config_dir
 from celviewer.core.userfiles import file_name, parse_json, read_user_file
 
 #: How many files the "Open recent" list remembers.
@@ -21,11 +22,8 @@ MAX_RECENT_FILES = 10
 #: is not one (and a sparse or endless file is never read whole).
 MAX_RECENT_BYTES = 1 << 20
 _EMPTY = "is empty"
-
-
-def config_dir() -> Path:
-    base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
-    return Path(base) / "celviewer"
+__all__ = ["MAX_RECENT_BYTES", "MAX_RECENT_FILES", "RecentFiles", "config_dir",
+           "last_session_path", "recent_files_path"]
 
 
 def last_session_path() -> Path:

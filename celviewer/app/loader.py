@@ -27,17 +27,27 @@ from pathlib import Path
 from typing import Any, Literal
 
 from celviewer.app.load_process import ChildLoad
+from celviewer.core.cache import ArrayCache, default_cache
 from celviewer.core.errors import CelviewerError, first_line, format_error
 from celviewer.core.geometry.cluster import clustered_source
 from celviewer.core.geometry.lines import line_edges
-from celviewer.core.geometry.orient import orient, reorient
+from celviewer.core.geometry.orient import reorient
 from celviewer.core.geometry.simplify import (
     COARSE_SHARE,
     TRIANGLE_BUDGET,
     preview_mesh,
     reduced_mesh,
 )
-from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh, read_mesh
+from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh
+from celviewer.core.io.prepared import (
+    MeshKey,
+    cached_copy,
+    cached_mesh,
+    claim,
+    mesh_key,
+    read_source,
+    store_mesh,
+)
 from celviewer.core.userfiles import file_name, os_problem
 from celviewer.options import UpAxis
 
@@ -112,20 +122,40 @@ def with_default_lines(mesh: RenderMesh | None) -> RenderMesh | None:
     return mesh
 
 
-def _built(source: SourceMesh, crease_angle: float, budget: int, verb: str) -> Iterator[Step]:
-    """The full render mesh, then (above the budget) its simplified copy, and (above a third
-    of it) a coarser copy, made from the first copy where there is one."""
+def _built(source: SourceMesh, crease_angle: float, budget: int, verb: str,
+           kept: tuple[ArrayCache | None, MeshKey | None, str, list[Any]] | None = None
+           ) -> Iterator[Step]:
+    """The full render mesh, then its copies; with ``kept`` (cache, key, path, inputs), a
+    mesh read from a file, all of them are stored in the cache once the window has them."""
     yield "stage", f"{verb} {len(source.faces):,} triangles"
     mesh = with_default_lines(build_render_mesh(source, crease_angle))
+    assert mesh is not None
     yield "mesh", mesh
+    cache, key, path, inputs = kept or (None, None, "", [])
+    claimed = claim(cache, key, path, mesh)
+    yield from _copies(mesh, source, crease_angle, budget)
+    if claimed and cache is not None and key is not None:
+        store_mesh(cache, key.text, mesh, inputs)
+
+
+def _copies(mesh: RenderMesh, source: SourceMesh, crease_angle: float,
+            budget: int) -> Iterator[Step]:
+    """Above the budget the simplified copy, and above a third of it a coarser copy, made
+    from the first copy where there is one; kept in the cache with a mesh read from a file."""
+    cache = default_cache() if mesh.cache_key is not None else None
     coarse = max(budget // COARSE_SHARE, 1)
+
+    def copy_of(source: SourceMesh, kind: str, triangles: int) -> RenderMesh | None:
+        return cached_copy(cache, mesh, kind, triangles, lambda: with_default_lines(
+            reduced_mesh(source, crease_angle, triangles)))
+
     try:
         if len(source.faces) > budget:
-            copy = with_default_lines(reduced_mesh(source, crease_angle, budget))
+            copy = copy_of(source, "reduced", budget)
             yield "reduced", copy
             source = copy.source if copy is not None else source
         if len(source.faces) > coarse:
-            yield "coarse", with_default_lines(reduced_mesh(source, crease_angle, coarse))
+            yield "coarse", copy_of(source, "coarse", coarse)
     except (MemoryError, ValueError, RuntimeError):
         pass  # moving frames then draw the finest mesh there is
 
@@ -133,13 +163,21 @@ def _built(source: SourceMesh, crease_angle: float, budget: int, verb: str) -> I
 def open_steps(path: str, texture: str | None, crease_angle: float, up: str,
                budget: int) -> Iterator[Step]:
     yield "stage", "reading the file"
-    source = orient(read_mesh(path, texture), up)
+    cache = default_cache()
+    key = mesh_key(path, texture, crease_angle, up) if cache is not None else None
+    found = cached_mesh(cache, key.text, path) if cache is not None and key is not None \
+        else None
+    if found is not None:  # opened before: nothing to read or build
+        yield "mesh", found
+        yield from _copies(found, found.source, crease_angle, budget)
+        return
+    source, inputs = read_source(path, texture, up)
     if len(source.faces) > budget:
         # a huge mesh: a first picture while the full build runs, a third of the budget:
         # its one frame is then a third of a moving frame's cost, under the 100 ms a frame
         # may take while loading (docs/benchmarks.md)
         yield "preview", preview_mesh(clustered_source(source, max(budget // 3, 1)))
-    yield from _built(source, crease_angle, budget, "building")
+    yield from _built(source, crease_angle, budget, "building", (cache, key, path, inputs))
 
 
 def rebuild_steps(source: SourceMesh, crease_angle: float, budget: int) -> Iterator[Step]:

@@ -20,7 +20,7 @@ import os
 import re
 import tempfile
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -185,8 +185,10 @@ def make_folder(folder: str | os.PathLike[str]) -> Path:
     return path
 
 
-def _write_temporary(target: Path, data: bytes) -> str:
-    """``data`` in a complete, flushed temporary file next to ``target``; returns its name."""
+def _write_temporary(target: Path, chunks: Iterable[bytes | memoryview],
+                     durable: bool = True) -> str:
+    """``chunks`` in a complete, flushed temporary file next to ``target`` (fsynced when
+    ``durable``); returns its name."""
     stem = target.name.encode("utf-8", "surrogateescape")[:_TEMP_NAME_KEEP]
     with _GATE.passing():  # created and recorded in one step, so stop_writes sees every one
         make_folder(target.parent)
@@ -196,9 +198,11 @@ def _write_temporary(target: Path, data: bytes) -> str:
     try:
         os.chmod(tmp_name, 0o666 & ~_UMASK)
         with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+            for chunk in chunks:
+                handle.write(chunk)
             handle.flush()
-            os.fsync(handle.fileno())
+            if durable:
+                os.fsync(handle.fileno())
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
@@ -215,8 +219,16 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *,
     writing: the finished file is linked into place, which fails with ``FileExistsError``
     if the name is taken.
     """
+    atomic_write_chunks(path, [data], overwrite=overwrite)
+
+
+def atomic_write_chunks(path: str | os.PathLike[str], chunks: Iterable[bytes | memoryview], *,
+                        overwrite: bool = True, durable: bool = True) -> None:
+    """``atomic_write_bytes`` of the chunks one after another, without joining them first
+    (a cache entry's arrays). Without ``durable`` nothing is fsynced: a file that may be lost
+    or damaged by a crash of the machine, for files that are checked when read (the cache)."""
     target = Path(path)
-    tmp_name = _write_temporary(target, data)
+    tmp_name = _write_temporary(target, chunks, durable)
     try:
         with _GATE.passing():
             _place(tmp_name, target, overwrite)

@@ -111,6 +111,11 @@ class RenderMesh:
     #: Arrays derived on demand and kept with the mesh (line edges, smoothed normals), by key;
     #: see ``core/geometry/lines.py`` and ``core/geometry/smoothing.py``.
     derived: dict[DerivedKey, np.ndarray] = field(default_factory=dict, repr=False)
+    #: The key of the mesh's entry in the cache of derived arrays (``core/cache.py``): what
+    #: its content was made from (the files' hashes, the preparation settings). Set by
+    #: ``core/io/prepared.py`` for meshes read from files; None for others, whose derived
+    #: arrays are not cached.
+    cache_key: str | None = field(default=None, repr=False)
 
     @property
     def triangle_count(self) -> int:

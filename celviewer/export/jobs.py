@@ -81,14 +81,17 @@ def check_job(job: Job) -> None:
 
 
 def load_for_render(job: Job) -> RenderMesh:
-    """The job's mesh as its settings ask for it."""
-    from celviewer.core.io import load_mesh
+    """The job's mesh as its settings ask for it, through the user's cache of prepared
+    meshes (core/io/prepared.py); a new entry is written while the frames render."""
+    from celviewer.core.cache import default_cache
+    from celviewer.core.io.prepared import load_prepared
 
     settings = job.settings
     if settings.mesh.path is None:  # jobs are made for mesh files
         raise ValueError(f"{job.mesh}: the job's settings name no mesh file")
-    return load_mesh(settings.mesh.path, texture=settings.mesh.texture,
-                     crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
+    return load_prepared(settings.mesh.path, texture=settings.mesh.texture,
+                         crease_angle=settings.mesh.crease_angle, up=settings.mesh.up,
+                         cache=default_cache(), background=True)
 
 
 def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
@@ -125,6 +128,9 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
         renderer.release()
         if owned_ctx:
             ctx.release()
+        from celviewer.core.cache import BACKGROUND
+
+        BACKGROUND.wait()  # the mesh's cache entry, written while the frames rendered
     return result
 
 

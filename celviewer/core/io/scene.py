@@ -21,6 +21,7 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
 from celviewer.core.io.assets import MAX_MTL_BYTES
+from celviewer.core.io.inputs import note_missing, note_read
 from celviewer.core.io.materials import material_of
 from celviewer.core.io.textures import (
     IMAGE_SUFFIXES,
@@ -137,24 +138,31 @@ def _resolver_class() -> type:
             each inside the folder), reading only regular files and at most what a file of its
             kind can need (``refused`` records the rest)."""
             candidates = (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1])
+            looked_at = []
             for candidate in candidates:
                 try:
                     path = self.absolute(candidate)
                 except ValueError:
                     continue
                 if not os.path.lexists(path):
+                    looked_at.append(path)
                     continue
                 limit = referenced_file_limit(name)
                 lower = name.strip().lower()
                 kind = ("material file" if lower.endswith(".mtl") else "texture image"
                         if lower.endswith(IMAGE_SUFFIXES) else "glTF buffer")
                 try:
-                    return read_user_file(path, MeshLoadError, kind, max_bytes=limit,
+                    data = read_user_file(path, MeshLoadError, kind, max_bytes=limit,
                                           empty="is empty")
                 except MeshLoadError as error:
                     self.refused.append((name.strip(), error.problem))
+                    note_missing([path])  # refused now: a later read may take it
                     raise _Refused from None
+                note_missing(looked_at)  # a file there later would be read instead
+                note_read(path, data)
+                return data
             self.absolute(name)  # a name that escapes the folder raises ValueError
+            note_missing(looked_at)
             raise FileNotFoundError(name)
 
         def _note_mtl(self, text: str) -> None:
