@@ -15,13 +15,14 @@ import numpy as np
 import pytest
 
 from celviewer.core import cache as cache_module
+from celviewer.core import files
 from celviewer.core.cache import (
     ArrayCache,
     cached_arrays,
     default_cache,
     temporary_files,
 )
-from celviewer.core.files import WriteGate, use_write_gate
+from celviewer.core.files import WriteGate, stop_writes
 
 
 def sample_arrays() -> dict[str, np.ndarray]:
@@ -153,14 +154,12 @@ def test_objects_are_not_kept(tmp_path: Path) -> None:
     assert cache.entries() == []
 
 
-def test_writes_stopped_by_ctrl_c_leave_nothing(tmp_path: Path) -> None:
-    gate = WriteGate()
-    previous = use_write_gate(gate)
-    try:
-        gate.shut()
-        assert not ArrayCache(tmp_path).store("k", sample_arrays())
-    finally:
-        use_write_gate(previous)
+def test_writes_stopped_by_ctrl_c_leave_nothing(tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    # this test's own gate, put back as it was after (use_write_gate would shut the old one)
+    monkeypatch.setattr(files, "_GATE", WriteGate())
+    stop_writes()
+    assert not ArrayCache(tmp_path).store("k", sample_arrays())
     assert list(tmp_path.iterdir()) == []
 
 

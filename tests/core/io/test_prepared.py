@@ -85,13 +85,14 @@ def test_a_reopened_mesh_equals_a_fresh_load(tmp_path: Path, meshes_dir: Path,
         path = meshes_dir / name
         first = load_prepared(path, cache=cache)
         second = load_prepared(path, cache=cache)
-        fresh = load_mesh(path)
+        assert reads.count(str(path)) == 1  # read once, then from the cache
+        new = fresh(path)
         equal(first, second)
-        equal(fresh.source, second.source, "source")
+        equal(new, second)
         assert second.cache_key is not None and second.cache_key == first.cache_key
         # shared arrays stay shared: no copy per field
         assert (second.positions is second.source.positions) == \
-            (fresh.positions is fresh.source.positions)
+            (new.positions is new.source.positions)
     assert cache.stats.hits == 2
 
 
