@@ -187,6 +187,7 @@ def _writer(folder: str, worker: int, rounds: int) -> None:
             expected = entry.meta["value"]
             assert (entry.arrays["a"] == expected).all()
             assert (entry.arrays["b"] == expected).all()
+    assert cache.stats.refused == 0, "a reader saw part of an entry"
 
 
 def test_processes_writing_and_reading_at_once_see_whole_entries(tmp_path: Path) -> None:
