@@ -10,6 +10,41 @@ from celviewer.core.geometry.adjacency import HalfEdges
 from celviewer.core.geometry.vectors import TINY, unit_rows
 
 _PAIR_BLOCK = 1 << 16  # neighbouring pairs per block in split_at_creases
+#: Graphs of more nodes than this go to scipy's connected_components: twice as fast, which
+#: outweighs the 0.3-0.5 s of importing it.
+SCIPY_NODES = 200_000
+
+
+def connected_components(n: int, a: np.ndarray, b: np.ndarray) -> tuple[int, np.ndarray]:
+    """The components of the undirected graph of ``n`` nodes and edges (a[i], b[i]): their
+    number and each node's, numbered in order of each component's smallest node (as scipy's
+    ``connected_components`` numbers them, which large graphs use).
+
+    Union by the smaller root and pointer jumping: every edge hooks its larger root under the
+    smaller, then every node jumps to its root; a component's root is its smallest node."""
+    if n > SCIPY_NODES:
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import connected_components as scipy_components
+
+        graph = csr_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(n, n))
+        count, labels = scipy_components(graph, directed=False)
+        return int(count), labels
+    parent = np.arange(n)
+    a, b = np.asarray(a, dtype=np.intp), np.asarray(b, dtype=np.intp)
+    while True:
+        root_a, root_b = parent.take(a), parent.take(b)
+        apart = root_a != root_b
+        if not apart.any():
+            break
+        a, b, root_a, root_b = a[apart], b[apart], root_a[apart], root_b[apart]
+        np.minimum.at(parent, np.maximum(root_a, root_b), np.minimum(root_a, root_b))
+        while True:
+            jumped = parent.take(parent)
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+    roots, labels = np.unique(parent, return_inverse=True)
+    return len(roots), labels.astype(np.int32)
 
 
 def split_at_creases(edges: HalfEdges, corner_vertex: np.ndarray, welded_of: np.ndarray,
@@ -66,9 +101,6 @@ def split_at_creases(edges: HalfEdges, corner_vertex: np.ndarray, welded_of: np.
     joins_b = np.concatenate([np.where(same_way, there, there_end),
                               np.where(same_way, there_end, there)])
 
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
     at_crease = touched.take(start)
     nodes = np.flatnonzero(at_crease)
     node_of = np.full(n, -1, dtype=np.intp)
@@ -76,9 +108,7 @@ def split_at_creases(edges: HalfEdges, corner_vertex: np.ndarray, welded_of: np.
     keep = at_crease.take(joins_a)
     joins_a = node_of.take(joins_a.compress(keep))
     joins_b = node_of.take(joins_b.compress(keep))
-    graph = csr_matrix(
-        (np.ones(len(joins_a), dtype=np.int8), (joins_a, joins_b)), shape=(len(nodes),) * 2)
-    count, labels = connected_components(graph, directed=False)
+    count, labels = connected_components(len(nodes), joins_a, joins_b)
 
     face_of = nodes // 3
     group_sum = np.empty((count, 3), dtype=np.float64)

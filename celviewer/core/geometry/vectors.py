@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import cast
-
 import numpy as np
 
 # Squared lengths below this count as zero: above float32's smallest normal number, so making a
@@ -47,20 +45,17 @@ def face_cross(positions: np.ndarray, corners: np.ndarray) -> np.ndarray:
 def corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.ndarray:
     """``out[corner_ids[k, f]] += rows[f]`` for the three corners k of every face f, in float64.
 
-    Corner k is a sparse matrix with a single 1 in each face's column (as CSC it needs no sorting
-    to build), and one product adds all three components along it. That adds in the same order
-    as a bincount per corner and component (faces in order, from 0), so the sums are the same
-    to the bit, in about half the time; ``np.add.at`` is an order of magnitude slower.
+    A weighted bincount per corner and component, corner 0's sums first: the sums of a sparse
+    product of each corner's incidence matrix, to the bit, at 1.3x its time (48 against 37 ms
+    at 1.3M faces) without importing scipy (0.3-0.5 s of a small mesh's start-up).
+    ``np.add.at`` is an order of magnitude slower.
     """
-    from scipy.sparse import csc_matrix
-
-    nf = len(rows)
-    ones = np.ones(nf)
-    face_starts = np.arange(nf + 1, dtype=corner_ids.dtype)
     values = rows.astype(np.float64)
-    out = np.zeros((count, 3), dtype=np.float64)
-    for k in range(3):
-        corner = csc_matrix((ones, corner_ids[k], face_starts), shape=(count, nf))
-        # sparse times dense is dense; scipy-stubs type float64 @ float64 as either
-        out += cast(np.ndarray, corner @ values)
+    out = np.empty((count, 3), dtype=np.float64)
+    for c in range(3):
+        column = np.ascontiguousarray(values[:, c])
+        total = np.bincount(corner_ids[0], weights=column, minlength=count)
+        total += np.bincount(corner_ids[1], weights=column, minlength=count)
+        total += np.bincount(corner_ids[2], weights=column, minlength=count)
+        out[:, c] = total
     return out

@@ -3,12 +3,22 @@
 from __future__ import annotations
 
 import re
+import warnings as warnings_module
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from celviewer.core.errors import MeshLoadError
 from celviewer.core.io.format import Format, no_check
-from celviewer.core.io.scene import Loaded, load_scene, resolver_for, resolver_warnings, scene_parts
+from celviewer.core.io.scene import (
+    Loaded,
+    Part,
+    load_scene,
+    resolver_for,
+    resolver_warnings,
+    scene_parts,
+)
 
 LABEL = "an OBJ file"
 
@@ -20,6 +30,9 @@ def read_obj(path: Path) -> Loaded:
         data = path.read_bytes()
     except OSError as error:
         raise MeshLoadError(path.name, f"cannot be read ({error.strerror})") from None
+    plain = read_plain_obj(data)
+    if plain is not None:
+        return plain
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
@@ -124,3 +137,59 @@ def _resolve_indices(name: str, text: str, warnings: list[str]) -> str:
                         "past the first vertex, so it points forward in the file; it was read "
                         "counting from the end of the file.")
     return "\n".join(lines)
+
+
+#: Comment lines (trimesh reads a comment after a face as a broken index, so those stay) and
+#: blank lines: found from the newline before them, so that re scans for a literal.
+_COMMENT = re.compile(rb"\n#[^\n]*")
+_BLANK = re.compile(rb"\n[ \r]*(?=\n)")
+# no tabs: trimesh takes "v\t" for no vertex at all
+_VERTEX_BYTES = b"0123456789 \n.eE+-v"
+_FACE_BYTES = b"0123456789 \nf"
+#: Put before each vertex line's numbers, so that one parse of the whole block shows whether
+#: every line held three (a coordinate this large would be refused anyway).
+_ROW_MARK = 1.5e308
+
+
+def read_plain_obj(data: bytes) -> Loaded | None:
+    """An OBJ of nothing but comments, then its vertices (``v x y z``), then its triangles
+    (``f a b c``, positive indices), read with numpy as trimesh reads it (twice as fast, and
+    without importing trimesh: about a second of a still's start-up); None for any other
+    OBJ (texture coordinates, normals, materials, groups, other polygons...), which trimesh
+    reads."""
+    text = b"\n" + data.replace(b"\r", b"") if b"\r" in data else b"\n" + data
+    if b"\n#" in text:
+        text = _COMMENT.sub(b"", text)
+    text = _BLANK.sub(b"", text).rstrip(b" \n") + b"\n"
+    split = text.find(b"\nf ")
+    if not text.startswith(b"\nv ") or split < 0:
+        return None
+    vertices_text, faces_text = text[:split], text[split:-1]
+    # only the characters of numbers and of the one keyword in each block, so every other
+    # element (vt, vn, usemtl, o, slashes, negative indices, tabs) falls through to trimesh;
+    # and every line of a block starts with its keyword
+    vertex_lines, face_lines = vertices_text.count(b"\n"), faces_text.count(b"\n")
+    if vertices_text.translate(None, _VERTEX_BYTES) or faces_text.translate(None, _FACE_BYTES) \
+            or vertices_text.count(b"\nv ") != vertex_lines \
+            or faces_text.count(b"\nf ") != face_lines or b"v" in faces_text:
+        return None
+    try:
+        with warnings_module.catch_warnings():
+            warnings_module.simplefilter("error")  # a token that is not a number
+            rows = np.fromstring(vertices_text.replace(b"\nv ", b" 1.5e308 ").decode("ascii"),
+                                 sep=" ")
+            indices = np.fromstring(faces_text.replace(b"\nf ", b" 0 ").decode("ascii"), sep=" ",
+                                    dtype=np.int64)
+    except (ValueError, DeprecationWarning, RuntimeWarning):
+        return None
+    if len(rows) != 4 * vertex_lines or len(indices) != 4 * face_lines:
+        return None
+    rows, indices = rows.reshape(-1, 4), indices.reshape(-1, 4)
+    faces = indices[:, 1:]
+    # each line held three numbers exactly: the marks where they belong, and nowhere else
+    if not ((rows[:, 0] == _ROW_MARK).all() and (indices[:, 0] == 0).all()) \
+            or (rows[:, 1:] == _ROW_MARK).any() or faces.min() < 1 \
+            or faces.max() > vertex_lines:
+        return None  # let trimesh's reading (and its messages) decide
+    return Loaded(parts=[Part(np.ascontiguousarray(rows[:, 1:]), faces - 1, None, None, None,
+                              None, None, None)])

@@ -28,7 +28,11 @@ _PLY_TYPES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort"
 
 
 def read_ply(path: Path) -> Loaded:
-    """PLY, plus faces stored as a ``tristrips`` element (trimesh reads those as a point cloud)."""
+    """PLY, plus faces stored as a ``tristrips`` element (trimesh reads those as a point cloud).
+    The common binary layout is read here directly (``read_plain_binary``)."""
+    plain = read_plain_binary(path)
+    if plain is not None:
+        return plain
     resolver = resolver_for(path)
     scene = load_scene(path.name, str(path), "ply", resolver, path, label=LABEL)
     loaded = scene_parts(path.name, scene)
@@ -164,3 +168,93 @@ def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
 
 # measured: binary 14.3 and 18.3, text 17.2
 FORMAT = Format(".ply", LABEL, read_ply, check_ply, {"binary": 21.0, "ascii": 20.0})
+
+
+#: PLY scalar types as little-endian numpy dtypes.
+_LE_TYPES = {"char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "<i2",
+             "ushort": "<u2", "int16": "<i2", "uint16": "<u2", "int": "<i4", "uint": "<u4",
+             "int32": "<i4", "uint32": "<u4", "float": "<f4", "float32": "<f4",
+             "double": "<f8", "float64": "<f8"}
+#: Vertex properties trimesh reads as texture coordinates: such files go through it.
+_UV_NAMES = frozenset({"texture_u", "texture_v", "u", "v", "s", "t"})
+_PLAIN_HEAD_BYTES = 1 << 16
+
+
+def _plain_layout(header: list[str]) -> tuple[np.dtype, int, np.dtype, int] | None:
+    """(vertex row dtype, vertex count, face row dtype, face count) of a header that only
+    declares binary little-endian vertices (scalars) then triangles-or-more faces (one index
+    list), with no texture; None for anything else."""
+    if not header or header[0] != "ply" or "format binary_little_endian 1.0" not in header:
+        return None
+    elements: list[tuple[str, int, list[tuple[str, str]], list[tuple[str, str, str]]]] = []
+    for line in header[1:]:
+        words = line.split()
+        if not words or words[0] in ("format", "obj_info") or (
+                words[0] == "comment" and "texture" not in line.lower()):
+            continue
+        if words[0] == "element" and len(words) == 3 and words[2].isdigit():
+            elements.append((words[1], int(words[2]), [], []))
+        elif words[0] == "property" and elements and len(words) == 3 \
+                and words[1] in _LE_TYPES:
+            elements[-1][2].append((words[2], _LE_TYPES[words[1]]))
+        elif words[0] == "property" and elements and len(words) == 5 and words[1] == "list" \
+                and words[2] in _LE_TYPES and words[3] in _LE_TYPES:
+            elements[-1][3].append((words[4], _LE_TYPES[words[2]], _LE_TYPES[words[3]]))
+        else:
+            return None
+    if [e[0] for e in elements] != ["vertex", "face"]:
+        return None
+    (_, vertex_count, vertex_props, vertex_lists), (_, face_count, face_props, face_lists) = \
+        elements
+    names = {name for name, _ in vertex_props}
+    if vertex_lists or face_props or len(face_lists) != 1 or not {"x", "y", "z"} <= names \
+            or names & _UV_NAMES or len(names) != len(vertex_props) or not face_count:
+        return None
+    colours = [name for name in ("red", "green", "blue", "alpha") if name in names]
+    if colours and (len(colours) < 3 or any(dict(vertex_props)[c] != "u1" for c in colours)):
+        return None  # float colours: trimesh rounds them to bytes
+    name, count_type, index_type = face_lists[0]
+    if name not in ("vertex_indices", "vertex_index") or count_type[-2] not in "iu" \
+            or index_type[-2] not in "iu":
+        return None
+    face_dtype = np.dtype([("count", count_type), ("index", index_type, (3,))])
+    return np.dtype(vertex_props), vertex_count, face_dtype, face_count
+
+
+def read_plain_binary(path: Path) -> Loaded | None:
+    """A binary PLY of vertices (positions, optional normals and byte colours) and triangles,
+    read with numpy as trimesh would read it, without importing trimesh (about a second of a
+    still's start-up); None for any other PLY, which trimesh reads."""
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(_PLAIN_HEAD_BYTES)
+            end = re.search(rb"end_header[ \t]*\r?\n", head)
+            if end is None:
+                return None
+            layout = _plain_layout(head[: end.start()].decode("ascii").splitlines())
+            if layout is None:
+                return None
+            vertex_dtype, vertex_count, face_dtype, face_count = layout
+            handle.seek(end.end())
+            vertex_bytes = vertex_dtype.itemsize * vertex_count
+            data = handle.read(vertex_bytes + face_dtype.itemsize * face_count)
+    except (OSError, UnicodeDecodeError):
+        return None
+    if len(data) != vertex_bytes + face_dtype.itemsize * face_count:
+        return None  # short, or not all triangles: trimesh says what it is
+    rows = np.frombuffer(data, dtype=vertex_dtype, count=vertex_count)
+    face_rows = np.frombuffer(data, dtype=face_dtype, count=face_count, offset=vertex_bytes)
+    if not (face_rows["count"] == 3).all():
+        return None
+    vertices = np.column_stack([rows[c] for c in "xyz"]).astype(np.float64)
+    names = vertex_dtype.names or ()
+    normals = None
+    if {"nx", "ny", "nz"} <= set(names):
+        normals = np.column_stack([rows[c] for c in ("nx", "ny", "nz")]).astype(np.float64)
+    colours = None
+    if "red" in names:
+        channels = [rows[c] for c in ("red", "green", "blue", "alpha") if c in names]
+        colours = np.ones((vertex_count, 4), dtype=np.float32)
+        colours[:, : len(channels)] = np.column_stack(channels) / np.float32(255.0)
+    faces = face_rows["index"].astype(np.int64)
+    return Loaded(parts=[Part(vertices, faces, normals, None, colours, None, None, None)])
