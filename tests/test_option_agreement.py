@@ -266,7 +266,7 @@ def test_lookups_for_the_window() -> None:
     assert spec("outline.width").gui_range == (0.0, 32.0)
     assert spec("outline.width").valid_range == (0.0, 64.0)
     assert spec("outline.method").gui_items == ("backface", "silhouette", "hull")
-    assert spec("view.msaa").gui_items == (0, 2, 4)
+    assert spec("view.msaa").gui_items == (None, 0, 2, 4)
     with pytest.raises(KeyError):
         spec("outline.bogus")
 

@@ -87,7 +87,7 @@ class MotionQuality:
         if not moving:
             return _window_antialias(settings)
         parts = []
-        if settings.view.msaa:
+        if settings.view.msaa != 0:
             settings = replace(settings, view=replace(settings.view, msaa=0))
             parts.append("no anti-aliasing")
         full = renderer.mesh
@@ -147,14 +147,15 @@ def _identity(mesh: Any) -> tuple[int, int]:
 def _window_antialias(settings: Settings) -> FrameQuality:
     """A full window frame: its anti-aliasing as ``view.window_aa`` says."""
     view = settings.view
-    if view.msaa and view.window_aa == "fxaa":
+    if view.msaa != 0 and view.window_aa == "fxaa":
         return FrameQuality(replace(settings, view=replace(view, msaa=0)), 0, None, True)
-    if view.msaa and view.window_aa == "analytic":
-        return FrameQuality(replace(settings, view=replace(view, msaa=0)), 0, None,
+    if view.msaa != 0 and view.window_aa == "analytic":
+        # the exports' default: the lines' own coverage and one-pixel band edges
+        return FrameQuality(replace(settings, view=replace(view, msaa=None)), 0, None,
                             analytic=True)
-    if view.msaa > 2 and view.window_aa == "msaa2":
+    if (view.msaa is None or view.msaa > 2) and view.window_aa == "msaa2":
         return FrameQuality(replace(settings, view=replace(view, msaa=2)), 0, None)
-    return FrameQuality(settings, 0, None)
+    return FrameQuality(settings, 0, None)  # as exports: view.msaa (None: analytic)
 
 
 def _count(triangles: int) -> str:

@@ -342,8 +342,9 @@ def _draw_outline_section(state: UiState, actions: Actions) -> None:
 def _draw_view_section(state: UiState, actions: Actions) -> None:
     settings = state.settings
     _refused(state, colour_option(settings, "view.background", "background"))
-    _refused(state, combo_option(settings, "view.msaa", "MSAA", ("off", "2x", "4x")))
-    if settings.view.msaa:
+    _refused(state, combo_option(settings, "view.msaa", "anti-aliasing",
+                                 ("analytic", "off", "MSAA 2x", "MSAA 4x")))
+    if settings.view.msaa != 0:
         _refused(state, radio_option(settings, "view.window_aa", "in the window",
                                      ("MSAA 2", "FXAA", "analytic", "as exports")))
     _refused(state, checkbox_option(settings, "view.adaptive", "reduce quality while moving"))

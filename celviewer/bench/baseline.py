@@ -83,7 +83,7 @@ class PlainDraw:
                size: tuple[int, int]) -> None:
         """Clear, draw once, resolve if multisampled: what the renderer does minus its extras."""
         ctx = self.ctx
-        samples = min(int(settings.view.msaa), int(ctx.max_samples))
+        samples = min(int(settings.view.msaa or 0), int(ctx.max_samples))
         samples = samples if samples >= 2 else 0
         draw = self._msaa_target(size, samples) if samples else target
         draw.use()

@@ -103,7 +103,7 @@ class ProbeFrame:
                piece: str) -> None:
         """``piece``: "ramp array" (the fill) or "empty outline" (the geometry shader alone)."""
         ctx = self.ctx
-        samples = min(int(settings.view.msaa), int(ctx.max_samples))
+        samples = min(int(settings.view.msaa or 0), int(ctx.max_samples))
         samples = samples if samples >= 2 else 0
         draw = self._target(size, samples, target)
         draw.use()

@@ -189,7 +189,7 @@ def _entry_chunks(key: str, arrays: Mapping[str, np.ndarray],
             data = data.copy(order="C")
         if data.dtype.str not in _DTYPES:
             raise TypeError(f"{name}: a cache entry holds numbers, not {data.dtype}")
-        view = memoryview(data).cast("B") if data.size else memoryview(b"")
+        view = data.data.cast("B") if data.size else memoryview(b"")
         pad = -offset % _ALIGN
         if pad:
             payload.append(bytes(pad))
@@ -229,9 +229,9 @@ def _read_entry(handle: Any, key: str) -> CacheEntry:
         raise _Damaged("size")
     handle.seek(start)
     payload = np.empty(total, dtype=np.uint8)
-    if handle.readinto(memoryview(payload)) != total:
+    if handle.readinto(payload.data) != total:
         raise _Damaged("short payload")
-    if zlib.crc32(memoryview(payload)) != header["crc"]:
+    if zlib.crc32(payload.data) != header["crc"]:
         raise _Damaged("checksum")
     arrays: Arrays = {}
     for item in header["arrays"]:

@@ -217,7 +217,7 @@ class Spec:
     def problem(self, value: Any) -> str | None:
         """Why ``value`` (already of the field's type) is unusable, or None."""
         if self.choices is not None:
-            if value in self.choices and type(value) is type(self.choices[0]):
+            if any(value == choice and type(value) is type(choice) for choice in self.choices):
                 return None
             if self.choices_text:
                 return f"must be {self.choices_text}, got {value!r:.60}"

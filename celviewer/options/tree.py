@@ -136,22 +136,29 @@ class ViewSettings:
                              help="background colour (#rrggbb or R,G,B[,A])")
     transparent: bool = opt(False, cli="--transparent",
                             help="transparent background in exported PNGs")
-    # 1 sample is accepted (sessions and flags always have) but not offered.
-    msaa: int = opt(4, cli="--msaa", metavar="N", choices=(0, 1, 2, 4), gui_choices=(0, 2, 4),
-                    choices_text="0, 2 or 4", help="multisampling: 0, 2 or 4 samples")
+    #: None (the default): no multisampling; the outline and lines cover each pixel by their
+    #: share of it and band edges blend over a pixel instead ("analytic"), a third of MSAA 4's
+    #: cost on llvmpipe and nearer a 16-sample picture (docs/benchmarks.md). 0: no
+    #: anti-aliasing at all; 2 or 4: multisampling. 1 sample is accepted (sessions and flags
+    #: always have) but not offered.
+    msaa: int | None = opt(None, cli="--msaa", metavar="N", choices=(None, 0, 1, 2, 4),
+                           gui_choices=(None, 0, 2, 4), choices_text="0, 2 or 4",
+                           help="multisampling: 2 or 4 samples, or 0 for no anti-aliasing at "
+                                "all (default: none; the outline's and lines' own coverage "
+                                "and one-pixel band edges instead)")
     #: The window only: while the camera or a light moves, draw without anti-aliasing and,
     #: above a triangle budget, a simplified copy of the mesh (exports always draw in full).
     adaptive: bool = opt(True)
     #: The window only: a moving frame's goal. Where the first simplified copy's frames take
     #: longer, moving frames draw a coarser copy (app/motion.py).
     moving_frame_ms: float = opt(50.0, unit="ms", valid=(5.0, 1000.0), gui=(10.0, 200.0))
-    #: The window only, where MSAA is on: the exports' MSAA, 2 samples, the FXAA pass, or
-    #: "analytic" (the outline's and lines' coverage from their own quads, no MSAA:
-    #: core/render/edge_aa.py). On llvmpipe MSAA 2 draws the same pixels as 4 at the same
-    #: cost; FXAA costs 0.4x MSAA 4 but leaves more pixels off an MSAA 4 picture than no AA
-    #: does; analytic costs what no AA does (0.34x MSAA 4 at 1.3M triangles) and is about as
-    #: far from a 16-sample picture as MSAA 4 is (docs/benchmarks.md): the default. Exports
-    #: and screenshots keep ``msaa``.
+    #: The window only, where anti-aliasing is on: the exports' (``msaa``), 2 samples, the
+    #: FXAA pass, or "analytic" (the outline's and lines' coverage from their own quads and
+    #: one-pixel band edges, no MSAA: core/render/edge_aa.py). On llvmpipe MSAA 2 draws the
+    #: same pixels as 4 at the same cost; FXAA costs 0.4x MSAA 4 but leaves more pixels off an
+    #: MSAA 4 picture than no AA does; analytic costs a third of MSAA 4 at 1.3M triangles and
+    #: is nearer a 16-sample picture (docs/benchmarks.md): the default. Exports and
+    #: screenshots keep ``msaa``.
     window_aa: WindowAntialias = opt("analytic")
 
 

@@ -10,11 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from celviewer.app import loader as loader_module
 from celviewer.app.loader import MeshLoader
 from celviewer.app.messages import Messages
 from celviewer.core.errors import CelviewerError
-from celviewer.core.io import read_mesh
+from celviewer.core.io import read_mesh, reading
 
 
 def _wait(loader: MeshLoader, timeout: float = 30.0):
@@ -59,13 +58,13 @@ def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, ki
 def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                  data_dir: Path) -> None:
     release = threading.Event()
-    real = loader_module.read_mesh
+    real = reading.read_mesh
 
     def slow(path: str, texture: str | None = None):
         release.wait(30)
         return real(path, texture)
 
-    monkeypatch.setattr(loader_module, "read_mesh", slow)
+    monkeypatch.setattr(reading, "read_mesh", slow)  # where the loader's read_source reads
     loader = MeshLoader()
     job = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     assert loader.busy
@@ -76,7 +75,7 @@ def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     time.sleep(0.5)
     assert loader.poll() is None  # the cancelled result is dropped when it arrives
     # and the next load goes through
-    monkeypatch.setattr(loader_module, "read_mesh", real)
+    monkeypatch.setattr(reading, "read_mesh", real)
     loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     assert _wait(loader).mesh is not None
 

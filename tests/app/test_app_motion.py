@@ -33,11 +33,12 @@ def test_moving_frames_drop_msaa_and_draw_the_copy():
     quality = motion.frame(settings, renderer(4_000_000, 300_000), moving=True)
     assert quality.reduced_mesh and quality.settings.view.msaa == 0 and not quality.fxaa
     assert quality.label == "no anti-aliasing, 300k of 4.0M triangles"
-    assert settings.view.msaa == 4  # the settings themselves are untouched
+    assert settings.view.msaa is None  # the settings themselves are untouched
     still = motion.frame(settings, renderer(4_000_000, 300_000), moving=False)
     assert not still.reduced_mesh and still.label is None
-    # the window's default: the lines' own anti-aliasing instead of MSAA (edge_aa.py)
-    assert still.settings.view.msaa == 0 and still.analytic and not still.fxaa
+    # the window's default, the exports': the lines' own anti-aliasing and one-pixel band
+    # edges instead of MSAA (edge_aa.py)
+    assert still.settings.view.msaa is None and still.analytic and not still.fxaa
 
 
 def test_the_window_antialiasing_choices():
@@ -48,6 +49,9 @@ def test_the_window_antialiasing_choices():
     assert quality.fxaa and quality.settings.view.msaa == 0
     settings.view.window_aa = "msaa2"
     assert motion.frame(settings, renderer(1000, None), moving=False).settings.view.msaa == 2
+    settings.view.window_aa = "export"
+    settings.view.msaa = 4
+    assert motion.frame(settings, renderer(1000, None), moving=False).settings.view.msaa == 4
     settings.view.msaa = 0
     settings.view.window_aa = "fxaa"
     assert not motion.frame(settings, renderer(1000, None), moving=False).fxaa

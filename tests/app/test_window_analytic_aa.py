@@ -19,8 +19,9 @@ def test_a_full_frame_draws_the_lines_coverage_instead_of_msaa():
     settings.view.window_aa = "analytic"
     quality = MotionQuality().frame(settings, renderer(), moving=False)
     assert quality.analytic and not quality.fxaa
-    assert quality.settings.view.msaa == 0
-    assert settings.view.msaa == 4  # the settings themselves, and so exports, keep MSAA
+    # the exports' default: no multisampling, the lines' coverage and one-pixel band edges
+    assert quality.settings.view.msaa is None
+    assert settings.view.msaa is None  # the settings themselves are untouched
 
 
 def test_msaa_off_or_a_moving_frame_draws_no_anti_aliasing():

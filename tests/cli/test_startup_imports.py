@@ -18,7 +18,7 @@ HEAVY = ("trimesh", "scipy", "imageio", "imageio_ffmpeg", "meshoptimizer", "tqdm
 
 def imported_after(code: str, tmp_path: Path) -> list[str]:
     script = (f"import json, sys\n{code}\n"
-              f"print(json.dumps([m for m in {list(HEAVY) + ['moderngl', 'celviewer.core.io']!r}"
+              f"print(json.dumps([m for m in {[*HEAVY, 'moderngl', 'celviewer.core.io']!r}"
               " if m in sys.modules]))\n")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=300, check=True, cwd=tmp_path)

@@ -43,8 +43,8 @@ def connected_components(n: int, a: np.ndarray, b: np.ndarray) -> tuple[int, np.
             if np.array_equal(jumped, parent):
                 break
             parent = jumped
-    roots, labels = np.unique(parent, return_inverse=True)
-    return len(roots), labels.astype(np.int32)
+    roots, inverse = np.unique(parent, return_inverse=True)
+    return len(roots), inverse.astype(np.int32)
 
 
 def split_at_creases(edges: HalfEdges, corner_vertex: np.ndarray, welded_of: np.ndarray,

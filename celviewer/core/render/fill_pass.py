@@ -48,6 +48,18 @@ def own_color(look: Settings, scene: Settings) -> Color4 | None:
     return color if color != tuple(scene.shading.base_color) else None  # type: ignore[return-value]
 
 
+#: Pixels over which band edges blend in a frame anti-aliased without multisampling: the
+#: smoothstep over one pixel is nearer a 16-sample picture than MSAA 4 on llvmpipe
+#: (docs/benchmarks.md, "Export frames").
+BAND_AA_PIXELS = 1.0
+
+
+def band_softness(frame: Frame, look: Settings) -> float:
+    """The width in pixels over which ``look``'s band edges blend in ``frame``."""
+    own = max(float(look.shading.band_softness), 0.0)
+    return max(own, BAND_AA_PIXELS) if frame.band_aa else own
+
+
 def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant:
     """The mesh program one material draws with."""
     look, scene, source = draw.look, frame.settings, mesh.mesh.source
@@ -59,7 +71,7 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant
         vertex_color = False  # material colours spread on vertices: the factor has them
     return MeshVariant.of(
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
-        band_softness=float(look.shading.band_softness) > 0.0, packed=frame.lights,
+        band_softness=band_softness(frame, look) > 0.0, packed=frame.lights,
         combine_sum=scene.shading.combine == "sum", look=LookTerms.of(look, frame.lights),
         alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture)
 
@@ -116,7 +128,7 @@ class FillPass:
         color = own_color(look, frame.settings)
         values: dict[str, UniformValue] = {"u_view_projection": view_projection,
                         "u_base_color": tuple(look.shading.base_color),
-                        "u_band_softness": max(float(look.shading.band_softness), 0.0),
+                        "u_band_softness": band_softness(frame, look),
                         "u_ramp_size": int(ramp.width), "u_ramp": 0, "u_texture": 1,
                         **material_uniforms(part.material, mesh.mesh.source.vertex_colors,
                                             color)}

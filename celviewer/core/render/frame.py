@@ -72,6 +72,9 @@ class Frame:
     lights_key: object = None
     #: Anti-alias the outline and line quads from their own geometry (edge_aa.py).
     analytic: bool = False
+    #: Blend band edges over a pixel (at least: a look's own band softness may be wider),
+    #: the fill's part of anti-aliasing without multisampling.
+    band_aa: bool = False
     targets: dict[str, moderngl.Framebuffer] = field(default_factory=dict)
     textures: dict[str, moderngl.Texture] = field(default_factory=dict)
 
