@@ -14,7 +14,6 @@ material, and the outline is drawn after every fill: see the README's "Materials
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -22,7 +21,6 @@ import moderngl
 import numpy as np
 
 from celviewer.core.meshdata import Material, RenderMesh
-from celviewer.options import SPECS, MaterialOverride, Settings, Spec
 
 
 @dataclass
@@ -166,30 +164,6 @@ def pass_order(passes: list[MaterialPass], eye: np.ndarray) -> list[MaterialPass
     blended = [p for p in passes if p.material.alpha_mode == "BLEND"]
     blended.sort(key=lambda p: -float(np.sum((p.centroid - eye) ** 2)))
     return solid + blended
-
-
-#: The fields of an override the CLI and the panel set (``name`` is the key, ``ramp_texels``
-#: follows ``ramp``).
-OVERRIDE_KEYS = ("ramp", "shade_color", "outline_color", "outline_width", "casts_lines")
-
-
-def override_spec(key: str) -> Spec:
-    """The declaration that checks an override field: the global setting's it overrides."""
-    found = {f.name: f.metadata["like"] for f in dataclasses.fields(MaterialOverride)}
-    return SPECS[found[key]]
-
-
-def material_override(settings: Settings, name: str, create: bool = False) \
-        -> MaterialOverride | None:
-    """The override of material ``name`` (made and added when ``create``)."""
-    for override in settings.materials:
-        if override.name == name:
-            return override
-    if not create:
-        return None
-    override = MaterialOverride(name=name)
-    settings.materials.append(override)
-    return override
 
 
 def material_uniforms(material: Material, vertex_colors: bool = False,
