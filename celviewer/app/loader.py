@@ -29,13 +29,12 @@ from typing import Any, Literal
 from celviewer.app.load_process import ChildLoad
 from celviewer.core.cache import ArrayCache, default_cache
 from celviewer.core.errors import CelviewerError, first_line, format_error
-from celviewer.core.geometry.cluster import clustered_source
 from celviewer.core.geometry.lines import line_edges
 from celviewer.core.geometry.orient import reorient
 from celviewer.core.geometry.simplify import (
     COARSE_SHARE,
     TRIANGLE_BUDGET,
-    preview_mesh,
+    first_picture,
     reduced_mesh,
 )
 from celviewer.core.io import RenderMesh, SourceMesh, build_render_mesh
@@ -172,11 +171,9 @@ def open_steps(path: str, texture: str | None, crease_angle: float, up: str,
         yield from _copies(found, found.source, crease_angle, budget)
         return
     source, inputs = read_source(path, texture, up)
-    if len(source.faces) > budget:
-        # a huge mesh: a first picture while the full build runs, a third of the budget:
-        # its one frame is then a third of a moving frame's cost, under the 100 ms a frame
-        # may take while loading (docs/benchmarks.md)
-        yield "preview", preview_mesh(clustered_source(source, max(budget // 3, 1)))
+    first = first_picture(source, budget)
+    if first is not None:  # drawn while the full build runs (outlines follow with it)
+        yield "preview", first
     yield from _built(source, crease_angle, budget, "building", (cache, key, path, inputs))
 
 

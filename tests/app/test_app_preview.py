@@ -1,6 +1,7 @@
-"""A huge mesh shows early (issue 16): the loader hands over a first picture built from the
-parsed arrays (clustered within the triangle budget), then the full mesh of the same job;
-the preview has no outline data."""
+"""A mesh shows early (issues 16, 29): the loader hands over a first picture built from the
+parsed arrays (clustered within the triangle budget above it, the parsed mesh itself from
+``PREVIEW_TRIANGLES`` up), then the full mesh of the same job; the preview has no outline
+data."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import time
 import numpy as np
 
 from celviewer.app.loader import MeshLoader
+from celviewer.core.geometry import simplify
 from celviewer.core.geometry.simplify import has_outline_data, preview_mesh
 from celviewer.core.io import load_mesh, read_mesh
 
@@ -41,7 +43,19 @@ def test_a_mesh_above_the_budget_shows_a_preview_then_the_full_mesh():
     assert len(woken) >= 2 and not loader.busy
 
 
-def test_a_mesh_within_the_budget_has_no_preview():
+def test_a_mesh_within_the_budget_previews_itself(monkeypatch):
+    loader = MeshLoader(triangle_budget=1_000_000)
+    loader.open(str(BUNNY), None, 60.0)
+    results = _results(loader)
+    assert [r.preview for r in results] == [True, False]
+    preview, full = results[0].mesh, results[1].mesh
+    assert preview.triangle_count == full.triangle_count == 69_451
+    assert np.array_equal(preview.positions, read_mesh(str(BUNNY)).positions)
+    assert not has_outline_data(preview) and has_outline_data(full)
+
+
+def test_a_small_mesh_has_no_preview(monkeypatch):
+    monkeypatch.setattr(simplify, "PREVIEW_TRIANGLES", 70_000)  # the bunny builds quickly
     loader = MeshLoader(triangle_budget=1_000_000)
     loader.open(str(BUNNY), None, 60.0)
     assert [r.preview for r in _results(loader)] == [False]

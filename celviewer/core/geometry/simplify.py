@@ -31,6 +31,9 @@ TRIANGLE_BUDGET = 300_000
 #: slower than the window's goal (``view.moving_frame_ms``). On llvmpipe at 1280x720 the window
 #: orbits 300k triangles at about 107 ms a frame and 100k at 51 ms (docs/benchmarks.md).
 COARSE_SHARE = 3
+#: From this many triangles a file's first picture is drawn before its full build
+#: (:func:`first_picture`): about 30 ms of building on llvmpipe's machine.
+PREVIEW_TRIANGLES = 50_000
 BACKENDS = ("meshoptimizer", "fast-simplification")
 
 
@@ -234,13 +237,13 @@ def reduced_mesh(source: SourceMesh, crease_angle: float,
 
 
 def preview_mesh(source: SourceMesh) -> RenderMesh:
-    """A first picture of a huge mesh straight from the parsed arrays, while the full build
+    """A first picture of a mesh straight from the parsed arrays, while the full build
     (welding, crease split, adjacency) runs: per-vertex area-weighted normals (the file's own
     where it has them), no welding across seams, and no outline data, so the window draws it
     without outlines (no ``RenderMesh.adjacency`` rows: :func:`has_outline_data`)."""
     from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
 
-    faces = np.ascontiguousarray(source.faces, dtype=np.int64)
+    faces = np.ascontiguousarray(source.faces, dtype=np.uint32)
     if source.normals is not None:
         normals = unit_rows(np.asarray(source.normals, dtype=np.float32), Z_AXIS)
     else:
@@ -250,10 +253,26 @@ def preview_mesh(source: SourceMesh) -> RenderMesh:
     # one placeholder row each: GL buffers cannot be empty, and outlines are not drawn
     return RenderMesh(name=source.name, positions=source.positions, normals=normals,
                       smooth_normals=normals, uvs=source.uvs, colors=source.colors,
-                      texture=source.texture, faces=faces.astype(np.uint32),
+                      texture=source.texture, faces=faces,
                       adjacency=np.zeros((1, 6), dtype=np.uint32),
                       face_planes=np.zeros((1, 4), dtype=np.float32),
                       neighbours=np.full((1, 3), -1, dtype=np.int32), source=source)
+
+
+def first_picture(source: SourceMesh, budget: int = TRIANGLE_BUDGET) -> RenderMesh | None:
+    """What the window draws while the full build runs (None below ``PREVIEW_TRIANGLES``,
+    which build in a few tens of milliseconds): above the budget a clustered copy of a third
+    of it (``core/geometry/cluster.py``: its one frame is a third of a moving frame's cost),
+    else the parsed mesh itself; either way :func:`preview_mesh`, without outlines. Making
+    it is the part of the preparation that comes before the first picture
+    (docs/benchmarks.md, "Preparation")."""
+    if len(source.faces) > budget:
+        from celviewer.core.geometry.cluster import clustered_source
+
+        return preview_mesh(clustered_source(source, max(budget // 3, 1)))
+    if len(source.faces) >= PREVIEW_TRIANGLES:
+        return preview_mesh(source)
+    return None
 
 
 def has_outline_data(mesh: RenderMesh) -> bool:
