@@ -128,9 +128,10 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
     default = Settings()
     no_aa = replace(default, view=replace(default.view, msaa=0))
     msaa2 = replace(default, view=replace(default.view, msaa=2))
+    msaa4 = replace(default, view=replace(default.view, msaa=4))
     fb = target.framebuffer
     variants: dict[str, Callable[[], None]] = {
-        "full, MSAA 4": lambda: renderer.render(fb, default, size),
+        "full, MSAA 4": lambda: renderer.render(fb, msaa4, size),
         "full, MSAA 2": lambda: renderer.render(fb, msaa2, size),
         "full, FXAA": lambda: renderer.render(fb, no_aa, size, fxaa=True),
         "full, analytic": lambda: renderer.render(fb, no_aa, size, analytic=True),

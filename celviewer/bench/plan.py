@@ -16,7 +16,7 @@ from typing import Literal
 from celviewer.bench.frames import VARIANTS
 
 SECTIONS = ("frames", "targets", "why", "edits", "files", "f3d", "lines", "materials",
-            "export")
+            "export", "prepare", "startup", "export-frame")
 DEFAULT_SIZES = "10k,100k,1.3m,4m"
 QUICK_SIZES = "10k"
 DEFAULT_RESOLUTIONS = "1280x720,1920x1080"

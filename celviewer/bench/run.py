@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from celviewer.bench import antialias, interaction, look_cost, meshes, window_loads
+from celviewer.bench import antialias, interaction, look_cost, meshes, preparation, window_loads
 from celviewer.bench.export import run_export
 from celviewer.bench.f3d_compare import f3d_version
 from celviewer.bench.lines import run_section as run_lines
@@ -82,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "(the window under Xvfb: orbit, idle CPU, AA, first picture),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
-                        "window-loads (the window loading 4M and 10M triangles)")
+                        "window-loads (the window loading 4M and 10M triangles),memory (10M "
+                        "triangles' peak memory in celviewer render; also with --huge)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
@@ -119,15 +120,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads"}
+    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads",
+                          "memory"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
     if args.quick and args.target_size is None:
         sections.discard("targets")
     config = config_from(args, sections)
-    if not config.f3d:
-        sections.discard("f3d")
+    if not config.f3d:  # these measure against f3d
+        sections -= {"f3d", "prepare", "startup", "export-frame"}
 
     say = Progress()
     ctx = create_context()
@@ -157,10 +159,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             look_cost.run_section(ctx, cache, config, say))),
         ("window-loads", lambda: results.interaction.extend(
             window_loads.run_section(MeshCache, say))),
+        ("prepare", lambda: results.interaction.extend(
+            preparation.run_prepare(ctx, cache, config, say))),
+        ("startup", lambda: results.interaction.extend(
+            preparation.run_startup(cache, config, say))),
+        ("export-frame", lambda: results.interaction.extend(
+            preparation.run_export_frame(ctx, cache, config, say))),
         ("huge", lambda: run_huge(ctx, cache, config, results, say)),
+        ("memory", lambda: results.interaction.extend(preparation.run_memory(cache, say))),
     ]
     if huge:
-        sections.add("huge")
+        sections.update(("huge", "memory"))
     command = "python -m celviewer.bench" + ("" if argv is None and len(sys.argv) < 2 else
                                              " " + " ".join(sys.argv[1:] if argv is None
                                                             else argv))
