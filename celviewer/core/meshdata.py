@@ -108,6 +108,9 @@ class RenderMesh:
     #: The folded and crumpled patches of scans the build found, each an array of faces
     #: (``core/geometry/folds.py``).
     fold_patches: list[np.ndarray] = field(default_factory=list, repr=False)
+    #: No normals given (``normals`` is a placeholder row): the fill shades each face by its
+    #: own plane, as a first picture drawn before the build (``simplify.preview_mesh``).
+    face_normals: bool = False
     #: Arrays derived on demand and kept with the mesh (line edges, smoothed normals), by key;
     #: see ``core/geometry/lines.py`` and ``core/geometry/smoothing.py``.
     derived: dict[DerivedKey, np.ndarray] = field(default_factory=dict, repr=False)

@@ -1,6 +1,7 @@
-"""The loader's simplified copies for moving frames (app/loader.py, issue 16): above the
-triangle budget a first copy and a coarser one of a third of the budget; between a third of
-the budget and the budget, only the coarser one; below, none."""
+"""The loader's simplified copies for moving frames (app/loader.py, issues 16 and 29): above
+the triangle budget a first copy and a coarser one of a third of the budget; between a third
+of the budget and the budget, only the coarser one; from a sixth of the budget to a third, a
+coarser one of a third of the mesh; below, none."""
 
 from __future__ import annotations
 
@@ -50,7 +51,10 @@ def test_above_the_budget_a_first_copy_and_a_coarser_one(bunny_triangles):
 def test_within_the_budget_only_the_coarser_copy_and_small_meshes_none(bunny_triangles):
     copies = _copies(budget=bunny_triangles + 10)
     assert list(copies) == [2] and copies[2] <= (bunny_triangles + 10) // 3
-    assert _copies(budget=3 * bunny_triangles + 10) == {}
+    # a third to a sixth of the budget: a coarser copy of a third of the mesh
+    copies = _copies(budget=3 * bunny_triangles + 10)
+    assert list(copies) == [2] and bunny_triangles // 4 < copies[2] <= bunny_triangles // 3
+    assert _copies(budget=6 * bunny_triangles + 10) == {}
 
 
 def test_the_mesh_and_its_copies_arrive_with_the_default_lines():

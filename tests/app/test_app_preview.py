@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import time
 
+from dataclasses import replace
+
 import numpy as np
 
 from celviewer.app.loader import MeshLoader
@@ -61,13 +63,11 @@ def test_a_small_mesh_has_no_preview(monkeypatch):
     assert [r.preview for r in _results(loader)] == [False]
 
 
-def test_preview_normals_point_like_the_full_build():
-    source = read_mesh(str(BUNNY))
+def test_a_preview_keeps_the_files_normals_and_has_none_otherwise(tmp_path):
+    source = read_mesh(str(BUNNY))  # no normals in the file: each face lit by its plane
     preview = preview_mesh(source)
-    full = load_mesh(BUNNY, crease_angle=180.0)  # fully smooth, welded
-    assert np.allclose(np.linalg.norm(preview.normals, axis=1), 1.0, atol=1e-4)
-    # the mean normal of each face's corners agrees in direction with the full build's
-    a = preview.normals[preview.faces].mean(axis=1)
-    b = full.normals[full.faces].mean(axis=1)
-    agree = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-    assert np.median(agree) > 0.99
+    assert preview.face_normals and len(preview.normals) == 1
+    with_normals = replace(source, normals=load_mesh(BUNNY).normals[:len(source.positions)])
+    kept = preview_mesh(with_normals)
+    assert not kept.face_normals
+    assert np.allclose(kept.normals, with_normals.normals, atol=1e-6)

@@ -238,25 +238,24 @@ def reduced_mesh(source: SourceMesh, crease_angle: float,
 
 def preview_mesh(source: SourceMesh) -> RenderMesh:
     """A first picture of a mesh straight from the parsed arrays, while the full build
-    (welding, crease split, adjacency) runs: per-vertex area-weighted normals (the file's own
-    where it has them), no welding across seams, and no outline data, so the window draws it
-    without outlines (no ``RenderMesh.adjacency`` rows: :func:`has_outline_data`)."""
-    from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
+    (welding, crease split, adjacency) runs: the file's own normals where it has them, else
+    none (``RenderMesh.face_normals``: the fill shades each face flat from its screen-space
+    derivatives, as f3d draws such a file, at no cost before the first frame), and no outline
+    data, so the window draws it without outlines (:func:`has_outline_data`)."""
+    from celviewer.core.geometry.vectors import Z_AXIS, unit_rows
 
     faces = np.ascontiguousarray(source.faces, dtype=np.uint32)
-    if source.normals is not None:
-        normals = unit_rows(np.asarray(source.normals, dtype=np.float32), Z_AXIS)
-    else:
-        corners = np.ascontiguousarray(faces.T)
-        sums = corner_sums(corners, face_cross(source.positions, corners), len(source.positions))
-        normals = unit_rows(sums, Z_AXIS)
+    flat = source.normals is None
+    normals = np.zeros((1, 3), dtype=np.float32) if flat else \
+        unit_rows(np.asarray(source.normals, dtype=np.float32), Z_AXIS)
     # one placeholder row each: GL buffers cannot be empty, and outlines are not drawn
     return RenderMesh(name=source.name, positions=source.positions, normals=normals,
                       smooth_normals=normals, uvs=source.uvs, colors=source.colors,
                       texture=source.texture, faces=faces,
                       adjacency=np.zeros((1, 6), dtype=np.uint32),
                       face_planes=np.zeros((1, 4), dtype=np.float32),
-                      neighbours=np.full((1, 3), -1, dtype=np.int32), source=source)
+                      neighbours=np.full((1, 3), -1, dtype=np.int32), source=source,
+                      face_normals=flat)
 
 
 def first_picture(source: SourceMesh, budget: int = TRIANGLE_BUDGET) -> RenderMesh | None:

@@ -73,7 +73,8 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
         band_softness=band_softness(frame, look) > 0.0, packed=frame.lights,
         combine_sum=scene.shading.combine == "sum", look=LookTerms.of(look, frame.lights),
-        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture)
+        alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture,
+        face_normals=mesh.mesh.face_normals)
 
 
 class FillPass:

@@ -51,14 +51,19 @@ class MeshVariant:
     #: alpha takes part (shaders/material.glsl).
     alpha: str = "OPAQUE"
     alpha_texture: bool = False
+    #: Each face lit by its own plane (a mesh without normals: ``RenderMesh.face_normals``).
+    face_normals: bool = False
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
            packed: PackedLights, combine_sum: bool, look: LookTerms | None = None,
-           alpha: str = "OPAQUE", alpha_texture: bool = False) -> MeshVariant:
+           alpha: str = "OPAQUE", alpha_texture: bool = False,
+           face_normals: bool = False) -> MeshVariant:
         """The variant for these settings, with every choice that cannot matter left
-        at its default so that equal pictures share one program."""
+        at its default so that equal pictures share one program. ``face_normals`` lights
+        per pixel whatever ``per_vertex`` says (the vertices have no normals)."""
         alpha_texture = alpha_texture and alpha != "OPAQUE"
+        per_vertex = per_vertex and not face_normals
         if mode == "flat":
             return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
                        alpha=alpha, alpha_texture=alpha_texture)
@@ -73,12 +78,13 @@ class MeshVariant:
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
                    directional_lights=packed.count - positional, positional_lights=positional,
                    combine_sum=combine_sum and packed.count > 1, look=look, alpha=alpha,
-                   alpha_texture=alpha_texture)
+                   alpha_texture=alpha_texture, face_normals=face_normals)
 
     @property
     def position_varying(self) -> bool:
         return self.lit and not self.per_vertex and (self.positional_lights > 0
-                                                     or self.look.eye_position)
+                                                     or self.look.eye_position
+                                                     or self.face_normals)
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
@@ -86,7 +92,8 @@ class MeshVariant:
                  "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying,
                  "USES_UV": (self.textured and self.lit) or self.alpha_texture,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
-                 "ALPHA_BLEND": self.alpha == "BLEND"}
+                 "ALPHA_BLEND": self.alpha == "BLEND",
+                 "FACE_NORMALS": self.face_normals and self.lit}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")

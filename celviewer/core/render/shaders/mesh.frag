@@ -7,6 +7,7 @@
 //                   with its 1D texture
 //   VERTEX_COLOR    the mesh's own colours are the albedo
 //   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
+//   FACE_NORMALS    no vertex normals: each face is lit by its own plane (a first picture)
 //   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, COMBINE_SUM: see lighting.glsl
 //   LIGHT_COLORS, SHADE_COLOR, HIGHLIGHT, RIM, VIEW_TERMS: see look.glsl
 
@@ -25,7 +26,7 @@ uniform float u_band_softness;
 #ifdef POSITION_VARYING
 in vec3 v_position;
 #endif
-#if defined(LIT) && !defined(PER_VERTEX)
+#if defined(LIT) && !defined(PER_VERTEX) && !defined(FACE_NORMALS)
 in vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
@@ -77,6 +78,10 @@ void main() {
 #if !defined(PER_VERTEX) || defined(VIEW_TERMS)
 #ifdef PER_VERTEX
     vec3 normal = vec3(0.0);
+#elif defined(FACE_NORMALS)
+    // The plane of the face under the pixel, turned toward the camera (as the inside of an
+    // open mesh is lit as seen).
+    vec3 normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
 #else
     // The inside of an open mesh faces away: light it as seen.
     vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);

@@ -10,7 +10,7 @@ in vec3 in_position;
 #ifdef POSITION_VARYING
 out vec3 v_position;
 #endif
-#if defined(LIT) && !defined(PER_VERTEX)
+#if defined(LIT) && !defined(PER_VERTEX) && !defined(FACE_NORMALS)
 in vec3 in_normal;
 out vec3 v_normal;
 #endif
@@ -37,7 +37,7 @@ out vec4 v_color;
 #endif
 
 void main() {
-#if defined(LIT) && !defined(PER_VERTEX)
+#if defined(LIT) && !defined(PER_VERTEX) && !defined(FACE_NORMALS)
     v_normal = in_normal;
 #endif
 #ifdef PER_VERTEX
