@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 import moderngl
 import numpy as np
 
+from celviewer.bench import helmet
 from celviewer.bench.f3d_compare import _current_context_finish, _f3d_engine
 from celviewer.bench.report import table
 from celviewer.bench.timing import frame_seconds, median
@@ -263,5 +264,6 @@ def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
     first = cache.file("bumpy", meshes.parse_count("4m"), "ply")
     say("interaction: the real window")
     window = window_rows(path, first, say)
-    return report_lines(quality, costs, f"bumpy-{meshes.format_count(triangles)}", size, window,
-                        first.name)
+    return [*report_lines(quality, costs, f"bumpy-{meshes.format_count(triangles)}", size,
+                          window, first.name),
+            *helmet.run_rows(ctx, max(config.frames // 2, 5), say)]

@@ -13,7 +13,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from celviewer.bench import antialias, interaction, look_cost, meshes, preparation, window_loads
+from celviewer.bench import (
+    antialias,
+    helmet,
+    interaction,
+    look_cost,
+    meshes,
+    preparation,
+    window_loads,
+)
 from celviewer.bench.export import run_export
 from celviewer.bench.f3d_compare import f3d_version
 from celviewer.bench.lines import run_section as run_lines
@@ -79,7 +87,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
                         help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
-                        "(the window under Xvfb: orbit, idle CPU, AA, first picture),aa "
+                        "(the window under Xvfb: orbit, idle CPU, AA, first picture, Flight "
+                        "Helmet),"
+                        "helmet (Flight Helmet alone: textured frames, the window's orbit and "
+                        "light drag),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
                         "window-loads (the window loading 4M and 10M triangles),memory (10M "
@@ -121,7 +132,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
     unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads",
-                          "memory"}
+                          "memory", "helmet"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -153,6 +164,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("materials", lambda: results.materials.extend(run_materials(ctx, config, say))),
         ("export", export),
         ("interaction", interaction_section),
+        ("helmet", lambda: results.interaction.extend(
+            [] if "interaction" in sections else helmet.run_rows(ctx, config.frames, say))),
         ("aa", lambda: results.interaction.extend(
             antialias.run_section(ctx, cache, config, say))),
         ("look", lambda: results.interaction.extend(

@@ -33,11 +33,13 @@ def virtual_display() -> Iterator[str]:
 class ViewerWindow:
     """A viewer process with the test probe, on ``display``."""
 
-    def __init__(self, display: str, folder: Path, mesh: Path, budget: int) -> None:
+    def __init__(self, display: str, folder: Path, mesh: Path, budget: int,
+                 settings: dict[str, Any] | None = None) -> None:
+        """``settings``: more of the session than the mesh (a session's sections)."""
         self.display, self.state_path = display, folder / "state.json"
         session = folder / "session.json"
         session.write_text(json.dumps({"format": "celviewer-session", "version": 1,
-                                       "mesh": {"path": str(mesh)}}))
+                                       "mesh": {"path": str(mesh)}, **(settings or {})}))
         self.env = {**os.environ, "DISPLAY": display, "XDG_CONFIG_HOME": str(folder / "cfg"),
                     "CELVIEWER_TEST_STATE": str(self.state_path),
                     "CELVIEWER_WINDOW_SIZE": "1280x800",

@@ -15,6 +15,7 @@ from celviewer.core.io import load_mesh
 from paths import DATA
 
 BUNNY = DATA / "golden" / "bunny.ply"
+HELMET = DATA / "gltf" / "flighthelmet" / "FlightHelmet.gltf"
 
 
 def _copies(budget: int, wait: float = 60.0) -> dict[int, int]:
@@ -71,3 +72,26 @@ def test_the_mesh_and_its_copies_arrive_with_the_default_lines():
     for mesh in meshes:
         assert ready_edges(mesh, "boundary") is not None
         assert not missing(mesh, Settings())
+
+
+def test_a_textured_multi_material_asset_moves_with_a_copy_that_keeps_its_materials():
+    """Flight Helmet (95k triangles, six textured materials, one blended): below a third of
+    the default budget, a coarser copy of a third of the mesh, each material still drawn
+    with its own texture."""
+    from celviewer.core.geometry.simplify import TRIANGLE_BUDGET
+
+    loader = MeshLoader(triangle_budget=TRIANGLE_BUDGET, process_bytes=10 ** 12)
+    loader.open(str(HELMET), None, 60.0)
+    deadline, copy = time.monotonic() + 120, None
+    while time.monotonic() < deadline and copy is None:
+        loader.poll()
+        copy = loader.poll_reduced()
+        time.sleep(0.02)
+    assert copy is not None and copy[2] == 2
+    coarse = copy[1]
+    assert 94_722 // 4 < coarse.triangle_count <= 94_722 // 3
+    materials = coarse.source.materials
+    assert [m.name for m in materials] == ["LensesMat", "LeatherPartsMat", "MetalPartsMat",
+                                           "GlassPlasticMat", "RubberWoodMat", "HoseMat"]
+    assert all(m.texture is not None for m in materials) and coarse.uvs is not None
+    assert sorted(index for index, _, _ in coarse.source.material_spans) == list(range(6))
