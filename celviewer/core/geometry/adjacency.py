@@ -6,7 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from celviewer.core.geometry.sorting import bits_for, group_pairs
+from celviewer.core.geometry.sorting import (
+    bits_for,
+    group_pairs,
+    key_starts,
+    pair_keys,
+    sort_packed,
+)
 
 
 @dataclass(frozen=True)
@@ -51,25 +57,31 @@ def pair_half_edges(start: np.ndarray, end: np.ndarray,
     subset = None if proper.all() else np.flatnonzero(proper)
     if subset is not None:
         start, end = start.take(subset), end.take(subset)
-    low = np.minimum(start, end)
-    delta = np.maximum(start, end)
-    delta -= low
-    order, new = group_pairs(low, delta, bits_for(nw))
-    del low, delta
+    keys = pair_keys(start, end, bits_for(nw))
+    if keys is not None:  # exact: one sort of the packed keys (group_pairs' first branch)
+        order, keys = sort_packed(keys)
+        new = key_starts(keys)
+        del keys
+    else:
+        low = np.minimum(start, end)
+        delta = np.maximum(start, end)
+        delta -= low
+        order, new = group_pairs(low, delta, bits_for(nw))
+        del low, delta
     if subset is not None:
         order = subset.take(order)
     # same[j]: key j equals key j - 1; a pair is a run of exactly two
     same = ~new
     same = np.append(same, False)
     pair_at = np.flatnonzero(same[1:-1] & ~same[:-2] & ~same[2:])
-    a, b = order.take(pair_at), order.take(pair_at + 1)
+    a, b = order.take(pair_at).astype(np.intp), order.take(pair_at + 1).astype(np.intp)
     if subset is not None:  # only a face with two corners welded together can fold onto itself
         different_faces = a // 3 != b // 3
         a, b = a.compress(different_faces), b.compress(different_faces)
     if (same[1:-1] & same[:-2]).any():  # runs of three or more: non-manifold edges
         run_starts = np.flatnonzero(new)
         lengths = np.diff(np.append(run_starts, len(order)))
-        non_manifold = order.compress(np.repeat(lengths > 2, lengths))
+        non_manifold = order.compress(np.repeat(lengths > 2, lengths)).astype(np.intp)
     else:
         non_manifold = np.zeros(0, dtype=np.intp)
     return a, b, non_manifold

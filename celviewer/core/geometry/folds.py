@@ -52,16 +52,21 @@ def _cosines(normals: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
     """(F, 3) cosines between each face and its neighbours; 1 where there is none, so that a
     face with an open or unpaired edge never counts as turned against all its neighbours.
 
-    Column by column (the same sums, in the same order, as one einsum over the (F, 3, 3)
-    gathered neighbour normals, without making that array: 0.11 s against 0.18 s at 1.3M)."""
-    safe = np.maximum(neighbours, 0)
+    Column by column into buffers made once (the same sums, in the same order, as one einsum
+    over the (F, 3, 3) gathered neighbour normals, without making that array: 0.11 s against
+    0.18 s at 1.3M, and a third of the memory)."""
     across = np.empty(neighbours.shape, dtype=normals.dtype)
     columns = [np.ascontiguousarray(normals[:, c]) for c in range(3)]
+    dot = np.empty(len(neighbours), dtype=normals.dtype)
+    gathered = np.empty_like(dot)
     for k in range(3):
-        other = np.ascontiguousarray(safe[:, k])
-        dot = columns[0] * columns[0].take(other)
-        dot += columns[1] * columns[1].take(other)
-        dot += columns[2] * columns[2].take(other)
+        other = np.maximum(neighbours[:, k], 0)
+        np.take(columns[0], other, out=gathered)
+        np.multiply(columns[0], gathered, out=dot)
+        for c in (1, 2):
+            np.take(columns[c], other, out=gathered)
+            gathered *= columns[c]
+            dot += gathered
         across[:, k] = dot
     across[neighbours < 0] = 1.0
     return across
@@ -73,10 +78,7 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
     one, nor is a face part of two."""
     if not len(neighbours):
         return []
-    # contiguous: ndarray.take copies a strided array whole first (20 ms a call at 1.3M faces,
-    # even for no rows)
-    normals = np.ascontiguousarray(face_planes[:, :3])
-    cosine = _cosines(normals, neighbours)
+    cosine = _cosines(face_planes[:, :3], neighbours)
     folds = cosine < FOLD_COSINE
     # column by column: numpy's reductions over a last axis of three are slow
     fold_count = folds[:, 0].view(np.uint8) + folds[:, 1].view(np.uint8) \
@@ -99,16 +101,18 @@ def fold_patches(face_planes: np.ndarray, neighbours: np.ndarray) -> list[np.nda
     candidates = candidates.compress(~taken.take(candidates))
     tilt = np.degrees(np.arccos(np.clip(nearest.take(candidates), -1.0, 1.0)))
     crumples = candidates.compress(
-        tilt > CRUMPLE_RATIO * _spread(normals, neighbours.take(candidates, axis=0)))
+        tilt > CRUMPLE_RATIO * _spread(face_planes, neighbours.take(candidates, axis=0)))
     taken[crumples] = True
-    crumpled = _crumpled_pairs(normals, neighbours, cosine, taken)
+    crumpled = _crumpled_pairs(face_planes, neighbours, cosine, taken)
     return ([np.array([face]) for face in flaps] + list(pairs)
             + [np.array([face]) for face in crumples] + list(crumpled))
 
 
-def _spread(normals: np.ndarray, ring: np.ndarray) -> np.ndarray:
-    """(P,) the largest angle in degrees between two of each row's faces (``ring`` (P, R))."""
-    gathered = normals.take(ring, axis=0)  # (P, R, 3)
+def _spread(planes: np.ndarray, ring: np.ndarray) -> np.ndarray:
+    """(P,) the largest angle in degrees between two of each row's faces (``ring`` (P, R)).
+    Rows of the (contiguous) planes, then their normals: ndarray.take copies a strided array
+    (the planes' normals alone) whole first, 20 ms at 1.3M faces even for no rows."""
+    gathered = planes.take(ring, axis=0)[..., :3]  # (P, R, 3)
     count = ring.shape[1]
     cosine = np.minimum.reduce([np.einsum("pj,pj->p", gathered[:, i], gathered[:, j])
                                 for i in range(count) for j in range(i + 1, count)])
@@ -116,7 +120,7 @@ def _spread(normals: np.ndarray, ring: np.ndarray) -> np.ndarray:
     return degrees
 
 
-def _crumpled_pairs(normals: np.ndarray, neighbours: np.ndarray, cosine: np.ndarray,
+def _crumpled_pairs(planes: np.ndarray, neighbours: np.ndarray, cosine: np.ndarray,
                     taken: np.ndarray) -> np.ndarray:
     """(P, 2) crumpled pairs: two faces that share an edge (at any angle), each tilted by more
     than CRUMPLE_TILT against its two other neighbours, by more than CRUMPLE_RATIO times the
@@ -140,7 +144,7 @@ def _crumpled_pairs(normals: np.ndarray, neighbours: np.ndarray, cosine: np.ndar
                                    cosine[other, (edge + 1) % 3],
                                    cosine[other, (edge + 2) % 3]], axis=1), axis=1)
         tilt = np.degrees(np.arccos(np.clip(nearest, -1.0, 1.0)))
-        keep = tilt > CRUMPLE_RATIO * _spread(normals, ring)
+        keep = tilt > CRUMPLE_RATIO * _spread(planes, ring)
         found.append(np.stack([face[keep], other[keep]], axis=1))
     pairs = np.concatenate(found) if found else np.zeros((0, 2), dtype=np.intp)
     # a face in two candidate pairs belongs to neither: the crumple is larger than a pair

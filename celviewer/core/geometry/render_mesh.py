@@ -54,7 +54,6 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     index = np.int32 if max(nv, nf + 1) < 2**31 else np.intp
     corners: np.ndarray = faces.T.astype(index)
     cross = face_cross(positions, corners)
-    planes = face_planes(cross, np.take(positions, corners[0], axis=0))
     welded_corners = corners if welded_is_vertex else weld.astype(index).take(corners)
     del corners
     smooth_welded = unit_rows(corner_sums(welded_corners, cross, nw), Z_AXIS)
@@ -94,7 +93,10 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         split = split_at_creases(edges, corner_vertex, welded_of, cross, smooth_welded,
                                  float(crease_angle))
         normals = smooth_per_vertex if split is None else split[2]
-    del cross, start, end, edges
+    del start, end, edges
+    # the planes after the pairing and the split, whose temporaries are the build's largest
+    planes = face_planes(cross, np.take(positions, faces[:, 0], axis=0))
+    del cross
 
     if split is None:
         from_vertex = chosen

@@ -35,7 +35,11 @@ def sort_packed(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         packed[begin:begin + _INDEX_BLOCK] |= np.arange(begin, min(begin + _INDEX_BLOCK, n),
                                                         dtype=np.uint64)
     packed.sort()
-    order = (packed & ((np.uint64(1) << shift) - np.uint64(1))).view(np.intp)
+    # the order a block at a time, as int32 where it fits: half the largest array of a build
+    order = np.empty(n, dtype=np.int32 if n < 2**31 else np.intp)
+    mask = (np.uint64(1) << shift) - np.uint64(1)
+    for begin in range(0, n, _INDEX_BLOCK):
+        order[begin:begin + _INDEX_BLOCK] = packed[begin:begin + _INDEX_BLOCK] & mask
     packed >>= shift
     return order, packed
 
@@ -80,6 +84,29 @@ def group_hashed(hashes: np.ndarray, exact: Sequence[np.ndarray]) -> tuple[np.nd
         # only those runs change; each starts a new hash, so what is before it does not matter
         new[where] = new_hash.take(where) | key_starts(*(key.take(resorted) for key in keys[:-1]))
     return order, new
+
+
+def pair_keys(start: np.ndarray, end: np.ndarray, bits: int) -> np.ndarray | None:
+    """``group_pairs``' packed keys of the edges (start, end) when they fit exactly (the
+    common case: a mesh whose vertex order has any locality), made a block at a time so that
+    no full-size ``low`` or ``delta`` is needed; None when they do not fit."""
+    n = len(start)
+    kept = 64 - bits_for(n) - bits
+    largest = 0
+    for begin in range(0, n, _INDEX_BLOCK):
+        a, b = start[begin:begin + _INDEX_BLOCK], end[begin:begin + _INDEX_BLOCK]
+        largest = max(largest, int((np.maximum(a, b) - np.minimum(a, b)).max(initial=0)))
+    if largest >= 1 << kept:
+        return None
+    keys = np.empty(n, dtype=np.uint64)
+    for begin in range(0, n, _INDEX_BLOCK):
+        a, b = start[begin:begin + _INDEX_BLOCK], end[begin:begin + _INDEX_BLOCK]
+        low = np.minimum(a, b)
+        block = keys[begin:begin + _INDEX_BLOCK]
+        block[:] = low
+        block <<= np.uint64(kept)
+        block |= np.maximum(a, b) - low
+    return keys
 
 
 def group_pairs(low: np.ndarray, delta: np.ndarray,

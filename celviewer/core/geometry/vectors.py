@@ -50,10 +50,9 @@ def corner_sums(corner_ids: np.ndarray, rows: np.ndarray, count: int) -> np.ndar
     at 1.3M faces) without importing scipy (0.3-0.5 s of a small mesh's start-up).
     ``np.add.at`` is an order of magnitude slower.
     """
-    values = rows.astype(np.float64)
     out = np.empty((count, 3), dtype=np.float64)
-    for c in range(3):
-        column = np.ascontiguousarray(values[:, c])
+    for c in range(3):  # a column at a time: (F, 3) float64 would be 240 MB at 10M faces
+        column = rows[:, c].astype(np.float64)
         total = np.bincount(corner_ids[0], weights=column, minlength=count)
         total += np.bincount(corner_ids[1], weights=column, minlength=count)
         total += np.bincount(corner_ids[2], weights=column, minlength=count)

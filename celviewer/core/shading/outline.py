@@ -39,6 +39,7 @@ FACING_MARGIN = 2e-3
 W_MARGIN = 1e-5
 
 OutlineMethod = Literal["silhouette", "backface"]
+_CANDIDATE_BLOCK = 1 << 20  # faces per block in outline_candidates
 
 
 def face_planes(cross: np.ndarray, origins: np.ndarray) -> np.ndarray:
@@ -108,16 +109,23 @@ def outline_candidates(planes: np.ndarray, neighbours: np.ndarray, view_projecti
     facing = planes @ camera_centre(view_projection).astype(np.float32)
     front = facing > -FACING_MARGIN
     back = facing < FACING_MARGIN
+    del facing
     own, other = (front, back) if method == "silhouette" else (back, front)
     if near is not None:
         close, behind = near
         own &= ~close  # the plane's facing holds only clear of w = 0
         other |= close  # a neighbour there may count as facing away
-    faces = np.flatnonzero(own)
-    across = neighbours.take(faces, axis=0)
-    # -1 picks the last face; "open" overrides whatever it says
-    emits = other.take(across) | (across < 0)
-    chosen = faces.compress(emits.any(axis=1))
+    # a block of faces at a time: whole, the gathers of a 10M-triangle mesh's neighbours
+    # would take 300 MB in the middle of its frame
+    found = []
+    for begin in range(0, len(own), _CANDIDATE_BLOCK):
+        faces = np.flatnonzero(own[begin:begin + _CANDIDATE_BLOCK])
+        across = neighbours[begin:begin + _CANDIDATE_BLOCK].take(faces, axis=0)
+        # -1 picks the last face; "open" overrides whatever it says
+        emits = other.take(across)
+        emits |= across < 0
+        found.append(faces.compress(emits.any(axis=1)) + begin)
+    chosen = np.concatenate(found) if found else np.zeros(0, dtype=np.intp)
     if near is None:
         return chosen
     # faces at w = 0 go to the shader as they are; those surely behind it draw nothing
