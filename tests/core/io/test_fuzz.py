@@ -421,7 +421,8 @@ def _check_session(path: Path, renderer: Any, mesh: Any) -> None:
         return
     event("loaded")
     assert settings_problem(loaded) is None
-    loaded.view.msaa = min(loaded.view.msaa, 2)
+    if loaded.view.msaa is not None:  # None: the analytic default, already cheap
+        loaded.view.msaa = min(loaded.view.msaa, 2)
     image = render_image(loaded, mesh, (20, 16), renderer=renderer)
     assert image.shape == (16, 20, 4)
     assert renderer.ctx.error == "GL_NO_ERROR"
