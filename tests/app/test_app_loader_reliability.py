@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.app.messages import Messages
 from celviewer.core.errors import CelviewerError
 from celviewer.core.io import read_mesh, reading
@@ -93,7 +93,7 @@ def test_window_messages_are_escaped_and_cut() -> None:
 def test_a_dropped_fifo_is_classified_without_waiting(tmp_path: Path, name: str) -> None:
     """The window looks into a dropped .json or .png to tell sessions from ramps and ramps
     from textures; a FIFO (or /dev/zero) under such a name must not block the window."""
-    from celviewer.app.input import dropped_file_kind
+    from celviewer.app.documents.files import dropped_file_kind
 
     fifo = tmp_path / name
     os.mkfifo(fifo)

@@ -6,12 +6,11 @@ data."""
 from __future__ import annotations
 
 import time
-
 from dataclasses import replace
 
 import numpy as np
 
-from celviewer.app.loader import MeshLoader
+from celviewer.app.loading.loader import MeshLoader
 from celviewer.core.geometry import simplify
 from celviewer.core.geometry.simplify import has_outline_data, preview_mesh
 from celviewer.core.io import load_mesh, read_mesh

@@ -22,7 +22,7 @@ from typing import Any, Union
 
 from imgui_bundle import imgui
 
-from celviewer.app.widgets import tidy
+from celviewer.app.gui.widgets import tidy
 from celviewer.core.errors import CelviewerError
 from celviewer.options import (
     UNIT_RANGE,
