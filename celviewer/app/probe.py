@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 from celviewer.app.state import UiState
 from celviewer.app.viewport.input import DragMode, light_handles
-from celviewer.core.files import atomic_write_text
+from celviewer.core.files import atomic_write_chunks
 from celviewer.options import to_dict
 
 if TYPE_CHECKING:
@@ -75,7 +75,9 @@ class TestProbe:
             self.last_gl_error = error
         text = json.dumps(self.snapshot(window))
         if text != self._written:
-            atomic_write_text(self.path, text)
+            # whole for the reader, never fsynced: an fsync a frame cost the window 13-25 ms
+            # of each frame the tests and the bench measure, on a busy disk
+            atomic_write_chunks(self.path, [text.encode("utf-8")], durable=False)
             self._written = text
 
     def snapshot(self, window: Observed) -> dict[str, Any]:
