@@ -188,16 +188,18 @@ class ViewerApp(moderngl_window.WindowConfig):
         answer = self.dialogs.poll()  # inside the frame: the in-window browser draws here
         if answer is not None:
             files.answer_dialog(self.state, self, *answer)
-        # A screenshot's frame is always a full one (it may include this frame's pixels).
-        self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
-                        outlines=not self.loading.previewing)
-        draw_overlays(self.state, self.viewport.rect)
-        draw_compare_labels(self.state, self.viewport.rect)
-        imgui.render()
         screen = self.wnd.fbo
         screen.use()
         screen.viewport = (0, 0, *self.wnd.buffer_size)
         screen.clear(0.12, 0.12, 0.14, 1.0)
+        # A screenshot's frame is always a full one (it may include this frame's pixels).
+        self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
+                        outlines=not self.loading.previewing, screen=screen)
+        draw_overlays(self.state, self.viewport.rect)
+        draw_compare_labels(self.state, self.viewport.rect)
+        imgui.render()
+        screen.use()
+        screen.viewport = (0, 0, *self.wnd.buffer_size)
         self.scene.copy_to(screen)
         self.imgui_renderer.render(imgui.get_draw_data(), screen)
         self.output.end_frame(previewing=self.loading.previewing)

@@ -74,6 +74,42 @@ def test_a_drag_draws_the_reduced_mesh_and_the_release_the_full_one(bunny_viewer
     assert released["reduced_frame"] is None and released["drawn_triangles"] == full
 
 
+def test_a_moving_frame_drawn_into_the_window_shows_the_scene_and_the_panel(bunny_viewer):
+    """Moving frames are drawn straight into the window's framebuffer (viewport/scene.py),
+    not into the kept picture and blitted: held still mid-drag, the window shows the
+    simplified copy where the full frame after the release shows the mesh, and the panel
+    over it as ever."""
+    import numpy as np
+
+    viewer = bunny_viewer
+    viewer.wait(lambda s: s["drawn_triangles"] is not None)
+    viewer.move(250, 300)
+    viewer.settle()
+    time.sleep(2.0)  # the simplified copy is made after the full mesh arrives
+    viewer.xdotool("mousedown", 1)
+    for step in range(1, 6):
+        viewer.move(250 + 15 * step, 300)
+        time.sleep(0.1)
+    viewer.wait(lambda s: s["dragging"] == "orbit" and s["reduced_frame"]
+                and s["drawn_triangles"] < 25_000)
+    viewer.settle()
+    moving = viewer.grab()
+    viewer.xdotool("mouseup", 1)
+    viewer.wait(lambda s: s["dragging"] is None and s["reduced_frame"] is None, timeout=5)
+    viewer.settle()
+    still = viewer.grab()
+    x, y, width, height = (int(v) for v in viewer.state()["viewport"])
+    scene_moving = moving[y:y + height, x:x + width].astype(int)
+    scene_still = still[y:y + height, x:x + width].astype(int)
+    background = scene_still[2, 2]
+    mesh = np.abs(scene_still - background).max(axis=2) > 24
+    assert mesh.mean() > 0.05  # the bunny is there
+    drawn = np.abs(scene_moving - background).max(axis=2) > 24
+    assert (drawn == mesh).mean() > 0.95, "the moving frame is not the scene"
+    panel = (slice(None), slice(x + width, None))
+    assert np.abs(moving[panel].astype(int) - still[panel].astype(int)).max(axis=2).mean() < 8
+
+
 def test_the_view_option_turns_reduction_off(display, tmp_path,  # noqa: F811
                                              monkeypatch):
     monkeypatch.setenv("CELVIEWER_TRIANGLE_BUDGET", "20000")

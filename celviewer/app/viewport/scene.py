@@ -4,7 +4,10 @@ device pixels, which the window blits under its GUI.
 
 A frame whose scene did not change (same settings, mesh, derived results, gizmos, selection
 and Compare state) draws no scene at all: the framebuffer still holds the picture, so idle
-frames and GUI-only redraws cost no scene work.
+frames and GUI-only redraws cost no scene work. A moving frame (an orbit, a light drag) is
+drawn straight into the window's own framebuffer instead, under a scissor: the next one
+changes the scene again, and the blit of the viewport cost llvmpipe about 10 ms of CPU a
+frame (a sixth of a textured orbit's frame); the frame after it draws the kept picture again.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ if TYPE_CHECKING:
     from celviewer.app.loading.derived import DerivedWork
     from celviewer.app.state import UiState
     from celviewer.app.viewport.controller import ViewportController
+    from celviewer.app.viewport.motion import FrameQuality
     from celviewer.core.render.renderer import Renderer
 
 
@@ -40,6 +44,8 @@ class SceneView:
         self.compare = CompareView(ctx)
         #: Triangles the last scene render drew (the simplified copy's while moving).
         self.drawn_triangles: int | None = None
+        #: The last ``draw`` drew into the window's framebuffer, not the kept one.
+        self.drew_on_screen = False
         self._key: tuple | None = None
         self._colour: moderngl.Renderbuffer | None = None
         self._depth: moderngl.Renderbuffer | None = None
@@ -59,16 +65,35 @@ class SceneView:
                 resource.release()
         self._colour = self._depth = self._framebuffer = None
 
-    def draw(self, *, moving: bool, outlines: bool) -> None:
+    def draw(self, *, moving: bool, outlines: bool,
+             screen: moderngl.Framebuffer | None = None) -> None:
         """Render the scene and the gizmos if anything they show changed. While the camera
         or a light moves (``moving``): no MSAA and, above the triangle budget, the simplified
         copy; the first frame after the release is the full one again. ``outlines`` False:
-        a huge mesh's first picture, which has no outline data."""
+        a huge mesh's first picture, which has no outline data. ``screen``: the window's
+        framebuffer, already cleared, into which a moving frame is drawn in place of the
+        kept one (``drew_on_screen`` says so; ``copy_to`` then copies nothing)."""
         size = self.viewport.pixels()
-        target = self._target(size)
         state, renderer = self.state, self.renderer
         quality = self.viewport.motion.frame(state.settings, renderer, moving=moving,
                                              outlines=outlines)
+        direct = screen is not None and quality.moving and not comparing(state)
+        self.drew_on_screen = False
+        if direct:
+            assert screen is not None
+            self._key = None  # the kept picture is not this frame's: the next draws it
+            screen.scissor = (0, 0, *size)
+            try:
+                self._render(screen, size, quality)
+            finally:
+                screen.scissor = None  # type: ignore[assignment]  # None: no scissor (stubs)
+            self.drew_on_screen = True
+            return
+        self._render(self._target(size), size, quality)
+
+    def _render(self, target: moderngl.Framebuffer, size: tuple[int, int],
+                quality: FrameQuality) -> None:
+        state, renderer = self.state, self.renderer
         state.reduced_frame = quality.label
         settings = quality.settings
         saved = state.compare_saved if comparing(state) else None
@@ -79,7 +104,8 @@ class SceneView:
                repr(compare), state.compare_mode, state.compare_split)
         if key == self._key:
             return
-        self._key = key
+        if target is self._framebuffer:
+            self._key = key
         try:
             if compare is None:
                 started = time.perf_counter()
@@ -105,7 +131,10 @@ class SceneView:
 
     def copy_to(self, screen: moderngl.Framebuffer) -> None:
         """The viewport is the window's bottom-left corner (menu bar above, panel to the
-        right), where a blit puts it; far cheaper on llvmpipe than a textured quad."""
+        right), where a blit puts it; far cheaper on llvmpipe than a textured quad. Nothing
+        when this frame's scene was drawn there already."""
+        if self.drew_on_screen:
+            return
         assert self._framebuffer is not None
         self.ctx.copy_framebuffer(screen, self._framebuffer)
 
