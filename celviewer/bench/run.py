@@ -15,6 +15,7 @@ from typing import Any
 
 from celviewer.bench import (
     antialias,
+    batches,
     helmet,
     interaction,
     look_cost,
@@ -94,7 +95,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
                         "window-loads (the window loading 4M and 10M triangles),memory (10M "
-                        "triangles' peak memory in celviewer render; also with --huge)")
+                        "triangles' peak memory in celviewer render; also with --huge),batches "
+                        "(--jobs 2 against --dask local:2 on 200 small meshes, and the "
+                        "engines' cost per task)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
     parser.add_argument("--huge", action="store_true",
                         help="also load and render a 10M-triangle sphere once")
@@ -132,7 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
     unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads",
-                          "memory", "helmet"}
+                          "memory", "helmet", "batches"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -178,6 +181,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             preparation.run_startup(cache, config, say))),
         ("export-frame", lambda: results.interaction.extend(
             preparation.run_export_frame(ctx, cache, config, say))),
+        ("batches", lambda: results.interaction.extend(batches.run_section(say))),
         ("huge", lambda: run_huge(ctx, cache, config, results, say)),
         ("memory", lambda: results.interaction.extend(preparation.run_memory(cache, say))),
     ]
