@@ -223,7 +223,8 @@ def load_session(path: str | Path) -> Settings:
         values = getattr(settings, section)
         value = getattr(values, key)
         if value:
-            stored = absolute.get(section, {}).get(key) if isinstance(absolute, dict) else None
+            paths = absolute.get(section) if isinstance(absolute, dict) else None
+            stored = paths.get(key) if isinstance(paths, dict) else None  # any JSON: a hint
             setattr(values, key, _existing_path(source.parent, value, stored))
     return settings
 

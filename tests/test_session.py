@@ -30,3 +30,16 @@ def test_a_saved_session_loads_back_the_same(tmp_path: Path) -> None:
     settings = load_session(DEFAULT_SCENE)
     save_session(settings, tmp_path / "again.json")
     assert to_dict(load_session(tmp_path / "again.json")) == to_dict(settings)
+
+
+def test_absolute_paths_of_any_shape_are_only_a_hint(tmp_path: Path) -> None:
+    """A session whose ``absolute_paths`` holds null, a list or a number where a section's
+    paths go loads as if it had none (found by test_fuzz: ``{"mesh": null}`` was an
+    AttributeError)."""
+    settings = load_session(DEFAULT_SCENE)
+    save_session(settings, tmp_path / "session.json")
+    data = json.loads((tmp_path / "session.json").read_text())
+    for odd in (None, [1], 3, "x", {"path": 4}):
+        data["absolute_paths"] = {"mesh": odd}
+        (tmp_path / "odd.json").write_text(json.dumps(data))
+        assert to_dict(load_session(tmp_path / "odd.json")) == to_dict(settings)
