@@ -24,7 +24,7 @@ _PROBE_GRID = 32
 
 def _cell_ids(positions: np.ndarray, low: np.ndarray, extent: float, grid: int) -> np.ndarray:
     scale = (grid - 1e-3) / extent
-    cells = ((positions - low) * scale).astype(np.int64)
+    cells = ((positions - low) * scale).astype(np.int32 if grid ** 3 < 2 ** 31 else np.int64)
     ids: np.ndarray = (cells[:, 0] * grid + cells[:, 1]) * grid + cells[:, 2]
     return ids
 
@@ -39,6 +39,22 @@ def _grid_for(positions: np.ndarray, low: np.ndarray, extent: float, target: int
     return int(np.clip(grid, 2, 2 ** 20))
 
 
+#: Grids up to this many cells number the occupied ones through a table of every cell.
+_DENSE_CELLS = 1 << 24
+
+
+def _compact(ids: np.ndarray, cells: int) -> tuple[np.ndarray, int]:
+    """Each id's rank among the distinct ids, and their number: ``np.unique``'s inverse,
+    through a table of every cell where the grid is small enough (a count and a running
+    sum over the cells instead of a sort of the vertices)."""
+    if cells > _DENSE_CELLS:
+        distinct, inverse = np.unique(ids, return_inverse=True)
+        return inverse.reshape(-1), len(distinct)
+    occupied = np.bincount(ids, minlength=cells).astype(bool)
+    rank = np.cumsum(occupied, dtype=np.int32) - 1
+    return rank[ids], int(rank[-1]) + 1 if cells else 0
+
+
 def clustered_source(source: SourceMesh, target: int) -> SourceMesh:
     """``source`` with about ``target`` triangles by vertex clustering (see the module).
 
@@ -48,12 +64,12 @@ def clustered_source(source: SourceMesh, target: int) -> SourceMesh:
     faces = np.asarray(source.faces)
     if len(faces) <= target or len(positions) == 0:
         return source
-    low = positions.min(axis=0)
-    extent = float((positions.max(axis=0) - low).max()) or 1.0
+    # per column: axis-0 reductions of (n, 3) are twenty times slower (23 ms at 650k vertices)
+    low = np.array([positions[:, c].min() for c in range(3)], dtype=np.float32)
+    high = np.array([positions[:, c].max() for c in range(3)], dtype=np.float32)
+    extent = float((high - low).max()) or 1.0
     grid = _grid_for(positions, low, extent, target)
-    _cells, inverse = np.unique(_cell_ids(positions, low, extent, grid), return_inverse=True)
-    inverse = inverse.reshape(-1)
-    count = len(_cells)
+    inverse, count = _compact(_cell_ids(positions, low, extent, grid), grid ** 3)
     weight = np.bincount(inverse, minlength=count).astype(np.float64)[:, None]
 
     def mean(rows: np.ndarray) -> np.ndarray:

@@ -34,3 +34,20 @@ def test_material_runs_and_colours_follow_the_kept_faces() -> None:
     assert [s[0] for s in spans] == [0, 1] and spans[0][1] == 0
     assert spans[0][2] + spans[1][2] == len(copy.faces) and spans[1][1] == spans[0][2]
     assert np.allclose(copy.colors, [0.5, 0.25, 1.0, 1.0])
+
+
+def test_the_table_of_cells_numbers_them_as_a_sort_does(monkeypatch) -> None:
+    """The occupied cells through a table of every cell (small grids) and through
+    ``np.unique`` (grids too large for a table) give the same copy, to the bit."""
+    from celviewer.core.geometry import cluster
+
+    source = source_mesh(displaced_sphere(60_000))
+    for target in (2_000, 20_000):
+        table = clustered_source(source, target)
+        monkeypatch.setattr(cluster, "_DENSE_CELLS", 0)
+        sorted_ = clustered_source(source, target)
+        monkeypatch.undo()
+        assert table.positions.dtype == sorted_.positions.dtype == np.float32
+        assert np.array_equal(table.positions, sorted_.positions)
+        assert table.faces.dtype == sorted_.faces.dtype and np.array_equal(table.faces,
+                                                                           sorted_.faces)
