@@ -21,6 +21,7 @@ from celviewer.bench import (
     look_cost,
     meshes,
     preparation,
+    shadow_cost,
     window_loads,
 )
 from celviewer.bench.export import run_export
@@ -94,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "light drag),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
+                        "shadows (a cast shadow's frame cost and a light drag's, CPU time),"
                         "window-loads (the window loading 4M and 10M triangles),memory (10M "
                         "triangles' peak memory in celviewer render; also with --huge),batches "
                         "(--jobs 2 against --dask local:2 on 200 small meshes, and the "
@@ -134,8 +136,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "window-loads",
-                          "memory", "helmet", "batches"}
+    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "shadows",
+                          "window-loads", "memory", "helmet", "batches"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
@@ -173,6 +175,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             antialias.run_section(ctx, cache, config, say))),
         ("look", lambda: results.interaction.extend(
             look_cost.run_section(ctx, cache, config, say))),
+        ("shadows", lambda: results.interaction.extend(
+            shadow_cost.run_section(ctx, cache, config, say))),
         ("window-loads", lambda: results.interaction.extend(
             window_loads.run_section(MeshCache, say))),
         ("prepare", lambda: results.interaction.extend(
