@@ -30,7 +30,7 @@ LAYERS: Layers = (
     ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_render",
                          "celviewer.cli_settings", "celviewer.cli_flags", "celviewer.cli_materials",
                          "celviewer.cli_values", "celviewer.cli_exit", "celviewer.cli_batch",
-                         "celviewer.bench", "celviewer.__main__")),
+                         "celviewer.bench", "celviewer.__main__", "celviewer.console")),
 )
 
 #: The app's layers (names under ``celviewer.app``), lowest first. ImGui's glue; the parts'

@@ -26,7 +26,6 @@ picture without input calls :meth:`ViewerApp.request_redraw`.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import moderngl_window
@@ -58,6 +57,7 @@ from celviewer.app.viewport.controller import ViewportController, pixel_ratio
 from celviewer.app.viewport.input import ViewportInput
 from celviewer.app.viewport.scene import SceneView
 from celviewer.core.render.renderer import Renderer
+from celviewer.core.userfiles import resolved
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
@@ -115,7 +115,7 @@ class ViewerApp(moderngl_window.WindowConfig):
                                self.loading.derived)
         self.editing = EditingController(self.state, self.viewport.view)
         self.output = OutputController(self.ctx, self.wnd, self.renderer, self.state,
-                                       self.viewport.pixels)
+                                       self.viewport.pixels, self.request_redraw)
         self.autosave = Autosave(self.state)
         # What the actions and panels ask of the window (``commands.Commands``), by controller.
         self.aspect = self.viewport.aspect
@@ -132,7 +132,7 @@ class ViewerApp(moderngl_window.WindowConfig):
 
         if settings.mesh.path:
             # A mesh named on the command line is worth remembering; the bundled scene is not.
-            bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
+            bundled = resolved(settings.mesh.path).is_relative_to(ASSETS_DIR)
             self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
                            keep_view=True)
         self._update_title()

@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 
 import pytest
+from test_app_loader import loading_threads
 
 from celviewer.app.loading.loader import MeshLoader
 from celviewer.core.io import load_mesh
@@ -18,11 +19,11 @@ BUNNY = DATA / "golden" / "bunny.ply"
 HELMET = DATA / "gltf" / "flighthelmet" / "FlightHelmet.gltf"
 
 
-def _copies(budget: int, until: int | None = None, wait: float = 60.0) -> dict[int, int]:
+def _copies(budget: int, until: int | None = None, wait: float = 300.0) -> dict[int, int]:
     """Copy level -> triangles, for the bunny loaded with ``budget``. With ``until``, as soon
     as that level has arrived: the copies are made in order, the coarser one last, so every
     copy before it is in by then (a loaded machine may take seconds over the coarser copy
-    after the full mesh). Without, once the load is done and half a second more brings none."""
+    after the full mesh). Without, once the load and its loading thread are done."""
     loader = MeshLoader(triangle_budget=budget, process_bytes=10 ** 12)
     loader.open(str(BUNNY), None, 60.0)
     deadline, copies, done = time.monotonic() + wait, {}, False
@@ -33,8 +34,9 @@ def _copies(budget: int, until: int | None = None, wait: float = 60.0) -> dict[i
             copies[copy[2]] = copy[1].triangle_count
             if copy[2] == until:
                 return copies
-        elif until is None and done and not loader.busy:
-            time.sleep(0.5)  # a copy still on its way would be queued by now
+        elif until is None and done and not loader.busy and not loading_threads():
+            # the copies are made on the loading thread after the full mesh: once it has
+            # ended, every copy it made is queued
             while (copy := loader.poll_reduced()) is not None:
                 copies[copy[2]] = copy[1].triangle_count
             return copies

@@ -16,12 +16,12 @@ import resource
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from bounded import run_bounded
+from cpuclock import children_cpu, cpu_seconds, wait_for_cpu
 
 from celviewer.cli import main
 from celviewer.core import files
@@ -61,11 +61,10 @@ def _no_temporaries(folder: Path) -> None:
 
 
 def test_output_paths_the_os_refuses(tmp_path: Path, mesh: Path) -> None:
-    (tmp_path / "folder.png").mkdir()
+    """(An existing folder as the output is written into: tests/cli/test_output_paths.py.)"""
     (tmp_path / "plain").write_text("a file, not a folder")
     long_name = "n" * 300 + ".png"
     cases = [
-        (["folder.png", "--force"], ["folder.png: is a folder"]),
         (["plain/out.png"], ["out.png: cannot be written, because plain is a file"]),
         (["plain/deeper/out.png"], ["out.png: cannot be written, because plain is a file"]),
         ([str(tmp_path / long_name)], ["File name too long"]),
@@ -77,7 +76,6 @@ def test_output_paths_the_os_refuses(tmp_path: Path, mesh: Path) -> None:
                                           strict=True):
         assert outcome.code == 2, (argv, outcome)
         _one_sentence(outcome.stderr, *fragments)
-    assert (tmp_path / "folder.png").is_dir()
     _no_temporaries(tmp_path)
 
 
@@ -260,7 +258,8 @@ def test_ctrl_c_during_the_batch_module_s_import_still_exits_130() -> None:
 
 
 def test_ctrl_c_while_the_modules_load_exits_130() -> None:
-    """The ``celviewer`` command (``celviewer.__main__:run``) imports the CLI first, most of
+    """The ``celviewer`` command (``celviewer.console:main``, which ``python -m celviewer``
+    runs as ``celviewer.__main__:run``) imports the CLI first, most of
     a second on a busy machine; a Ctrl-C then is the same sentence, not a traceback. The
     import is made to raise KeyboardInterrupt, as Ctrl-C would."""
     code = ("import sys\n"
@@ -274,21 +273,30 @@ def test_ctrl_c_while_the_modules_load_exits_130() -> None:
     _exits_interrupted(code)
 
 
-@pytest.mark.parametrize("delay", [0.8, 1.8])
+#: How much CPU an interrupted render may still use: the signal reaching the process and the
+#: threads of the drawing driver stopping. A render left to finish uses many seconds more.
+AFTER_SIGNAL_CPU = 1.5
+
+
+@pytest.mark.parametrize("progress", [0.8, 1.8])
 def test_ctrl_c_stops_at_once_and_leaves_nothing(tmp_path: Path, dense_mesh: Path,
-                                                 delay: float) -> None:
+                                                 progress: float) -> None:
+    """Ctrl-C once the render has used ``progress`` seconds of CPU (reading, then drawing:
+    the same moments on a busy machine as on a quiet one, see tests/cpuclock.py)."""
     out = tmp_path / "out.png"
+    before = children_cpu()
     process = subprocess.Popen(
         [sys.executable, "-m", "celviewer", "render", str(dense_mesh), "-o", str(out),
          "--size", "3000x3000", "--msaa", "4"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO)
-    time.sleep(delay)
-    if process.poll() is not None:
-        pytest.fail(f"the render finished in under {delay} s; the test needs a longer one")
-    sent = time.monotonic()
+    if not wait_for_cpu(process, progress):
+        pytest.fail(f"the render finished in under {progress} s of CPU; the test needs a "
+                    "longer one")
+    at_signal = cpu_seconds(process.pid) or 0.0
     process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=30)
-    assert time.monotonic() - sent < 3.0, "Ctrl-C was not acted on promptly"
+    _, err = process.communicate(timeout=120)
+    after = children_cpu() - before - at_signal
+    assert after < AFTER_SIGNAL_CPU, f"Ctrl-C was not acted on promptly ({after:.2f} s of CPU)"
     assert process.returncode == 130, err
     assert "Traceback" not in err and err.strip() == "celviewer: interrupted.", err
     assert not out.exists()
