@@ -24,15 +24,27 @@ class _Reads:
 
 
 @pytest.mark.parametrize(("samples", "fxaa", "names", "scene"), [
-    (0, False, ["shadows", "clear", "fill", "outline", "lines"], "output"),
-    (4, False, ["shadows", "clear", "fill", "outline", "lines", "resolve"], "scene"),
-    (0, True, ["shadows", "clear", "fill", "outline", "lines", "fxaa"], "post"),
-    (4, True, ["shadows", "clear", "fill", "outline", "lines", "resolve", "fxaa"], "scene"),
+    (0, False, ["shadows", "clear", "fill", "outline", "lines", "strokes"], "output"),
+    (4, False, ["shadows", "clear", "fill", "outline", "lines", "strokes", "resolve"], "scene"),
+    (0, True, ["shadows", "clear", "fill", "outline", "lines", "strokes", "fxaa"], "post"),
+    (4, True, ["shadows", "clear", "fill", "outline", "lines", "strokes", "resolve", "fxaa"],
+     "scene"),
 ])
 def test_the_renderers_plans(renderer, samples, fxaa, names, scene) -> None:
     plan = renderer.plan(samples, fxaa)
     assert [p.name for p in plan.passes] == names
     assert plan.resolve("scene") == scene
+    check_plan(plan)
+
+
+@pytest.mark.parametrize("samples", [0, 4])
+def test_the_screen_outline_reads_the_scene_buffers(renderer, samples) -> None:
+    plan = renderer.plan(samples, False, screen_edges=True)
+    names = [p.name for p in plan.passes if p.name != "shadows"]  # first, where it is
+    assert names == ["clear", "fill", "screen edges", "outline", "lines", "strokes", "resolve"]
+    scene = plan.targets["scene"]
+    assert isinstance(scene, TargetSpec) and scene.buffers == ("normal", "material")
+    assert scene.samples == samples  # read as drawn: never resolved before the edge pass
     check_plan(plan)
 
 
