@@ -190,17 +190,19 @@ class ViewerApp(moderngl_window.WindowConfig):
         self._update_title()
         self._drain_input()
         self._begin_gui()
-        # A screenshot's frame is always a full one (it may include this frame's pixels).
-        self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
-                        outlines=not self.loading.previewing)
-        if self.probe is not None:
-            self.probe.slow_down()
-        self._end_gui()
-        imgui.render()
         screen = self.wnd.fbo
         screen.use()
         screen.viewport = (0, 0, *self.wnd.buffer_size)
         screen.clear(0.12, 0.12, 0.14, 1.0)
+        # A screenshot's frame is always a full one (it may include this frame's pixels).
+        self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
+                        outlines=not self.loading.previewing, screen=screen)
+        if self.probe is not None:
+            self.probe.slow_down()
+        self._end_gui()
+        imgui.render()
+        screen.use()
+        screen.viewport = (0, 0, *self.wnd.buffer_size)
         self.scene.copy_to(screen)
         self.imgui_renderer.render(imgui.get_draw_data(), screen)
         self.output.end_frame(previewing=self.loading.previewing)

@@ -16,9 +16,11 @@ from typing import Any
 from celviewer.bench import (
     antialias,
     batches,
+    helmet,
     interaction,
     look_cost,
     meshes,
+    preparation,
     shadow_cost,
     window_loads,
 )
@@ -87,11 +89,15 @@ def build_parser() -> argparse.ArgumentParser:
                         help="where to write the report (default bench-results.txt)")
     parser.add_argument("--only", type=_list_of(str), default=None, metavar="LIST",
                         help=f"run only these sections: {','.join(SECTIONS)},huge,interaction "
-                        "(the window under Xvfb: orbit, idle CPU, AA, first picture),aa "
+                        "(the window under Xvfb: orbit, idle CPU, AA, first picture, Flight "
+                        "Helmet),"
+                        "helmet (Flight Helmet alone: textured frames, the window's orbit and "
+                        "light drag),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
                         "shadows (a cast shadow's frame cost and a light drag's, CPU time),"
-                        "window-loads (the window loading 4M and 10M triangles),batches "
+                        "window-loads (the window loading 4M and 10M triangles),memory (10M "
+                        "triangles' peak memory in celviewer render; also with --huge),batches "
                         "(--jobs 2 against --dask local:2 on 200 small meshes, and the "
                         "engines' cost per task)")
     parser.add_argument("--variants", type=_list_of(str), metavar="LIST", help="frame columns")
@@ -131,15 +137,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
     unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "shadows",
-                          "window-loads", "batches"}
+                          "window-loads", "memory", "helmet", "batches"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
         return 2
     if args.quick and args.target_size is None:
         sections.discard("targets")
     config = config_from(args, sections)
-    if not config.f3d:
-        sections.discard("f3d")
+    if not config.f3d:  # these measure against f3d
+        sections -= {"f3d", "prepare", "startup", "export-frame"}
 
     say = Progress()
     ctx = create_context()
@@ -163,6 +169,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("materials", lambda: results.materials.extend(run_materials(ctx, config, say))),
         ("export", export),
         ("interaction", interaction_section),
+        ("helmet", lambda: results.interaction.extend(
+            [] if "interaction" in sections else helmet.run_rows(ctx, config.frames, say))),
         ("aa", lambda: results.interaction.extend(
             antialias.run_section(ctx, cache, config, say))),
         ("look", lambda: results.interaction.extend(
@@ -171,11 +179,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             shadow_cost.run_section(ctx, cache, config, say))),
         ("window-loads", lambda: results.interaction.extend(
             window_loads.run_section(MeshCache, say))),
+        ("prepare", lambda: results.interaction.extend(
+            preparation.run_prepare(ctx, cache, config, say))),
+        ("startup", lambda: results.interaction.extend(
+            preparation.run_startup(cache, config, say))),
+        ("export-frame", lambda: results.interaction.extend(
+            preparation.run_export_frame(ctx, cache, config, say))),
         ("batches", lambda: results.interaction.extend(batches.run_section(say))),
         ("huge", lambda: run_huge(ctx, cache, config, results, say)),
+        ("memory", lambda: results.interaction.extend(preparation.run_memory(cache, say))),
     ]
     if huge:
-        sections.add("huge")
+        sections.update(("huge", "memory"))
     command = "python -m celviewer.bench" + ("" if argv is None and len(sys.argv) < 2 else
                                              " " + " ".join(sys.argv[1:] if argv is None
                                                             else argv))

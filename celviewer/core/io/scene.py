@@ -22,6 +22,7 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
 from celviewer.core.io.assets import MAX_MTL_BYTES
+from celviewer.core.io.inputs import note_missing, note_read
 from celviewer.core.io.materials import material_of
 from celviewer.core.io.references import find_inside
 from celviewer.core.io.textures import (
@@ -162,19 +163,32 @@ def _resolver_class() -> type:
             written, with Windows separators, ever shorter tails of its path, each ignoring
             case too), reading only regular files and at most what a file of its kind can
             need (``refused`` records the rest)."""
-            path = find_inside(Path(self.parent), name, self.absolute)
+            looked_at: list[Any] = []
+
+            def checked(candidate: str) -> Any:
+                looked_at.append(place := self.absolute(candidate))
+                return place
+
+            path = find_inside(Path(self.parent), name, checked)
+            # a file later at a place looked at before the one found would be read instead
+            missing = [place for place in looked_at if not os.path.lexists(place)]
             if path is None:
                 self.absolute(name.strip())  # a name that escapes the folder: ValueError
+                note_missing(missing)
                 raise FileNotFoundError(name)
             lower = name.strip().lower()
             kind = ("material file" if lower.endswith(".mtl") else "texture image"
                     if lower.endswith(IMAGE_SUFFIXES) else "glTF buffer")
             try:
-                return read_user_file(path, MeshLoadError, kind,
+                data = read_user_file(path, MeshLoadError, kind,
                                       max_bytes=referenced_file_limit(name), empty="is empty")
             except MeshLoadError as error:
                 self.refused.append((name.strip(), error.problem))
+                note_missing([path])  # refused now: a later read may take it
                 raise _Refused from None
+            note_missing(missing)
+            note_read(path, data)
+            return data
 
         def _note_mtl(self, text: str) -> None:
             """What the MTL's text says beyond trimesh's reading: which materials name each

@@ -14,7 +14,7 @@ out vec3 v_view_position;
 #ifdef POSITION_VARYING
 out vec3 v_position;
 #endif
-#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0) && !defined(FACE_NORMALS)
 in vec3 in_normal;
 out vec3 v_normal;
 #endif
@@ -46,7 +46,7 @@ out vec4 v_color;
 #endif
 
 void main() {
-#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0) && !defined(FACE_NORMALS)
     v_normal = in_normal;
 #endif
 #ifdef PER_VERTEX
