@@ -94,7 +94,8 @@ def boundary_values(declared: Spec) -> list[Any]:
                 grey * (MAX_TEXELS + 1), [(0.0, 0.0, 0.0), (1.0, 1.0, 1.0)],
                 [(0.5, 0.5, 0.5), (_above(1.0), 0.5, 0.5)], [(0.5, 0.5, 0.5), (-0.0, 0.5, -1.0)],
                 [(0.5, math.nan, 0.5), (0.5, 0.5, 0.5)]]
-    if declared.name == "shading.shade_color":  # an optional colour: unset, or each edge
+    if declared.default is None and declared.start is not None and \
+            isinstance(declared.start, tuple):  # an optional colour: unset, or each edge
         as_set = dataclasses.replace(declared, name="", default=(0.5, 0.5, 0.5, 1.0))
         return [None, *boundary_values(as_set)]
     if declared.name == "ramp.stops":

@@ -41,6 +41,28 @@ WindowAntialias = Literal["msaa2", "fxaa", "analytic", "export"]
 LightKind = Literal["directional", "point"]
 
 
+#: How the shade colour meets the lit colour: ``multiply`` (Unity Toon Shader's "base map as
+#: 1st shade map": shade colour x lit colour, texture included) or ``replace`` (the shade
+#: colour alone, as MToon's shadeColorFactor without a shade texture).
+ShadeMode = Literal["multiply", "replace"]
+
+
+#: What the ramp is indexed by: ``clamp`` is the article's max(N.L, 0); ``half-lambert`` is
+#: N.L * 0.5 + 0.5, MToon's and lilToon's domain, which gives the unlit half a ramp of its own.
+RampDomain = Literal["clamp", "half-lambert"]
+
+
+#: The rim: ``band`` is celviewer's (a band where N.V < width, laid over the colour);
+#: ``fresnel`` is MToon's parametric rim (colour x saturate(1 - N.V + lift) ^ power, added).
+RimStyle = Literal["band", "fresnel"]
+
+
+#: How an outline's width is given: ``pixels`` (celviewer's ``outline.width``, drawn by the
+#: scene's outline method), or MToon's ``outlineWidthMode``: ``screen`` (a fraction of the
+#: picture's height) and ``world`` (metres of the model), both drawn as an inverted hull.
+OutlineWidthMode = Literal["pixels", "screen", "world"]
+
+
 UpAxis = Literal["+y", "-y", "+z", "-z", "+x", "-x"]
 
 

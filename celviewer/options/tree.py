@@ -19,11 +19,15 @@ from celviewer.options.declare import (
     LightingPath,
     LightKind,
     OutlineMethod,
+    OutlineWidthMode,
     Projection,
+    RampDomain,
     RampInterpolation,
     RampStop,
+    RimStyle,
     Role,
     Section,
+    ShadeMode,
     ShadingMode,
     UpAxis,
     Vec3,
@@ -105,6 +109,48 @@ class ShadingSettings:
         check=lambda value, valid: None if value is None else colour_problem(value, valid),
         help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour, "
              "also over a session's or a look's)")
+    shade_mode: ShadeMode = opt("replace", cli="--shade-mode",
+                                help="multiply: the shade colour times the lit colour, texture "
+                                     "included, so the dark side keeps the texture's detail; "
+                                     "replace: the flat shade colour")
+    shade_texture: str | None = opt(None, cli="--shade-texture", metavar="FILE", file=True,
+                                    check=text_problem,
+                                    help="image the shade colour is multiplied by (MToon's "
+                                         "shadeMultiplyTexture; none: the file's own, if any)")
+    second_shade_color: Color4 | None = opt(
+        None, cli="--second-shade-color", metavar="COLOR", valid=UNIT_RANGE, parse=parse_color,
+        start=(0.55, 0.45, 0.6, 1.0),
+        check=lambda value, valid: None if value is None else colour_problem(value, valid),
+        help="a second shade colour below --second-shade-position (Unity Toon Shader's 2nd "
+             "shade; none: off)")
+    second_shade_position: float = opt(0.25, cli="--second-shade-position", metavar="0..1",
+                                       valid=(0.0, 1.0),
+                                       help="where along the ramp the second shade colour "
+                                            "starts (below it: the second shade)")
+    ramp_domain: RampDomain = opt("clamp", cli="--ramp-domain",
+                                  help="clamp: the ramp is indexed by max(N.L, 0), as the "
+                                       "article; half-lambert: by N.L * 0.5 + 0.5, as MToon "
+                                       "and lilToon, which lifts the unlit half")
+    shift_texture: str | None = opt(None, cli="--shading-shift-texture", metavar="FILE",
+                                    file=True, check=text_problem,
+                                    help="image whose red channel, times "
+                                         "--shading-shift-scale, is added to N.L before the "
+                                         "ramp (MToon's shadingShiftTexture; none: the file's "
+                                         "own, if any)")
+    shift_scale: float = opt(1.0, cli="--shading-shift-scale", metavar="K", valid=(-4.0, 4.0),
+                             gui=(-2.0, 2.0),
+                             help="how much the shading shift texture moves the band edge "
+                                  "(in units of N.L)")
+    emissive_color: Color4 | None = opt(
+        None, cli="--emissive-color", metavar="COLOR", valid=UNIT_RANGE, parse=parse_color,
+        start=(1.0, 1.0, 1.0, 1.0),
+        check=lambda value, valid: None if value is None else colour_problem(value, valid),
+        help="light the surface gives off, added to its colour (times its emissive texture; "
+             "none: the file's emissive colour)")
+    # the scene's light: one for the whole picture
+    ambient: float = opt(0.0, cli="--ambient", metavar="K", valid=(0.0, 1.0), roles=LOOK,
+                         help="flat ambient light added as K x the lit colour (MToon's global "
+                              "illumination, equalized)")
 
 
 @section("ramp edit", MATERIAL_LOOK)
@@ -148,6 +194,19 @@ class OutlineSettings:
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS", roles=LOOK,
                                   valid=(0.0, 10.0), gui=(0.0, 0.1),
                                   help="inverted hull width in unit-sphere units")
+    width_mode: OutlineWidthMode = opt("pixels", cli="--outline-width-mode",
+                                       help="pixels: --outline pixels wide, drawn by the "
+                                            "outline method; screen or world: MToon's "
+                                            "outline, an inverted hull --outline-width-factor "
+                                            "of the picture's height or metres of the model")
+    width_factor: float = opt(0.0, cli="--outline-width-factor", metavar="K",
+                              valid=(0.0, 10.0), gui=(0.0, 0.05),
+                              help="MToon's outlineWidthFactor: a fraction of the picture's "
+                                   "height (screen) or metres of the model (world)")
+    lighting_mix: float = opt(0.0, cli="--outline-lighting-mix", metavar="0..1",
+                              valid=(0.0, 1.0),
+                              help="0: the outline colour as it is; 1: times the surface's lit "
+                                   "colour (MToon's outlineLightingMixFactor)")
 
 
 @section("view options", SCENE)
@@ -204,6 +263,10 @@ class ExportSettings:
     fps: float = opt(24.0, cli="--fps", metavar="N", valid=(1.0, 120.0), gui=(1.0, 60.0),
                      unit="frames per second",
                      help="frame rate of a --turntable animation or video")
+    time: float = opt(0.0, cli="--time", metavar="SECONDS", valid=(0.0, 1e6),
+                      gui=(0.0, 60.0), unit="seconds",
+                      help="the moment a still shows of what moves with time (MToon's UV "
+                           "animation); a turntable advances it frame by frame")
 
 
 #: Line types beside the silhouette (core/render/lines.py), in the order ``--lines`` names them.
@@ -287,7 +350,38 @@ class RimSettings:
     softness: float = opt(0.0, cli="--rim-softness", metavar="PX", valid=(0.0, 64.0),
                           unit="pixels", help="soften the rim's inner edge over PX pixels")
     light_mix: float = opt(0.0, cli="--rim-light-mix", metavar="0..1", valid=(0.0, 1.0),
-                           help="0: the rim shows all round; 1: only where a light reaches")
+                           help="0: the rim shows all round; 1: only where a light reaches "
+                                "(fresnel rim: times the light reaching the surface)")
+    style: RimStyle = opt("band", cli="--rim-style",
+                          help="band: a band where N.V < --rim, laid over the colour; "
+                               "fresnel: MToon's parametric rim, rim colour x "
+                               "(1 - N.V + lift) ^ power, added to the colour")
+    fresnel_power: float = opt(5.0, cli="--rim-fresnel-power", metavar="P", valid=(0.0, 100.0),
+                               gui=(0.0, 20.0),
+                               help="fresnel rim: how fast it fades from the silhouette")
+    lift: float = opt(0.0, cli="--rim-lift", metavar="L", valid=(-1.0, 1.0),
+                      help="fresnel rim: lifts it toward the middle of the surface")
+    matcap: str | None = opt(None, cli="--matcap", metavar="FILE", file=True, check=text_problem,
+                             help="matcap image added by the view-space normal (none: the "
+                                  "file's own, if any)")
+    matcap_color: Color4 = opt((1.0, 1.0, 1.0, 1.0), cli="--matcap-color", parse=parse_color,
+                               metavar="COLOR", check=colour_problem, valid=UNIT_RANGE,
+                               help="colour the matcap is multiplied by")
+
+
+@section("UV animation", MATERIAL_LOOK)
+@dataclass
+class UvAnimationSettings:
+    """MToon's UV animation, driven by time (``export.time`` for a still): the textures'
+    coordinates scroll and turn about (0.5, 0.5), each speed times the file's mask texture."""
+
+    scroll_x: float = opt(0.0, cli="--uv-scroll-x", metavar="PER_S", valid=(-100.0, 100.0),
+                          gui=(-2.0, 2.0), help="UV scroll along u, in texture widths a second")
+    scroll_y: float = opt(0.0, cli="--uv-scroll-y", metavar="PER_S", valid=(-100.0, 100.0),
+                          gui=(-2.0, 2.0), help="UV scroll along v, in texture heights a second")
+    rotation: float = opt(0.0, cli="--uv-rotation", metavar="RAD_S", valid=(-100.0, 100.0),
+                          gui=(-6.3, 6.3), help="UV rotation about the texture's centre, in "
+                                                "radians a second")
 
 
 class MaterialLook:
@@ -362,6 +456,7 @@ class Settings:
     rim: RimSettings = field(default_factory=RimSettings)
     lines: LinesSettings = field(default_factory=LinesSettings)
     smoothing: SmoothingSettings = field(default_factory=SmoothingSettings)
+    uv_animation: UvAnimationSettings = field(default_factory=UvAnimationSettings)
     view: ViewSettings = field(default_factory=ViewSettings)
     camera: CameraSettings = field(default_factory=CameraSettings)
     export: ExportSettings = field(default_factory=ExportSettings)
