@@ -7,6 +7,7 @@ Readers (``celviewer.core.io``) make a ``SourceMesh``; ``build_render_mesh``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -38,10 +39,33 @@ class Material:
     uv_offset: tuple[float, float] = (0.0, 0.0)
     wrap: tuple[str, str] = ("repeat", "repeat")
     filter: str = "linear"
+    #: Textures beyond the base colour, by slot (``MAP_SLOTS``), each (H, W, 4) uint8
+    #: top-first like ``texture``, sampled at the base colour's uvs.
+    maps: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    #: glTF normalTexture.scale: how far the normal map bends the normals.
+    normal_scale: float = 1.0
+    #: Linear light the surface gives off (glTF emissiveFactor x KHR_materials_emissive_strength);
+    #: the ``emissive`` map, where there is one, multiplies it.
+    emissive: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: A BLEND material that writes depth (MToon's transparentWithZWrite).
+    z_write: bool = False
+    #: MToon's renderQueueOffsetNumber: later in its alpha mode's queue the higher it is.
+    render_queue: int = 0
+    #: The look the file gives the material (MToon, read as option values by dotted name:
+    #: ``core/io/mtoon.py``), which it opens in; None for a material without one.
+    file_look: dict[str, Any] | None = None
+    #: The material's number in its file (glTF ``materials``), for writing it back.
+    index: int | None = None
 
     @property
     def textured(self) -> bool:
         return self.texture is not None
+
+
+#: The texture slots of ``Material.maps``: glTF's normal and emissive maps and MToon's
+#: (shadeMultiply, shadingShift, matcap, rimMultiply, outlineWidthMultiply, uvAnimationMask).
+MAP_SLOTS = ("normal", "emissive", "shade", "shift", "matcap", "rim", "outline_width",
+             "uv_mask")
 
 
 @dataclass
@@ -74,6 +98,11 @@ class SourceMesh:
     #: Whether ``colors`` are the file's vertex colours (glTF COLOR_0, PLY colours) rather than
     #: material colours spread over the vertices so cel mode shows them.
     vertex_colors: bool = True
+    #: (n, 4) float32 glTF TANGENT (xyz, w the bitangent's sign), where the file has them.
+    tangents: np.ndarray | None = None
+    #: What kind of file the mesh came from, where it matters: "vrm0", "vrm1" (a VRM 0.x or
+    #: 1.0 avatar), or "" (any other).
+    kind: str = ""
 
     def spans(self) -> list[tuple[Material, int, int]]:
         """``(material, first face, face count)`` covering every face, in face order."""
@@ -105,6 +134,8 @@ class RenderMesh:
     face_planes: np.ndarray
     neighbours: np.ndarray
     source: SourceMesh
+    #: (n, 4) float32 tangents per render vertex (the file's, where it has them).
+    tangents: np.ndarray | None = None
     #: The folded and crumpled patches of scans the build found, each an array of faces
     #: (``core/geometry/folds.py``).
     fold_patches: list[np.ndarray] = field(default_factory=list, repr=False)

@@ -121,6 +121,7 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
     try:
         renderer.set_mesh(mesh)
         result.written = _render_and_write(job, renderer, progress)
+        result.warnings.extend(dict.fromkeys(renderer.warnings))
     finally:
         renderer.release()
         if owned_ctx:

@@ -48,7 +48,12 @@ def reorient(source: SourceMesh, from_up: str, to_up: str) -> SourceMesh:
         return np.ascontiguousarray(rows @ rotation.T, dtype=rows.dtype)
 
     normals = None if source.normals is None else turn(source.normals)
-    return replace(source, positions=turn(source.positions), normals=normals)
+    tangents = None
+    if source.tangents is not None:
+        tangents = source.tangents.copy()
+        tangents[:, :3] = turn(source.tangents[:, :3])
+    return replace(source, positions=turn(source.positions), normals=normals,
+                   tangents=tangents)
 
 
 def orient(source: SourceMesh, up: str) -> SourceMesh:

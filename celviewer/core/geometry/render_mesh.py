@@ -107,12 +107,15 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
 
     if from_vertex is None:  # the file's vertices as they are: share the arrays
         render_positions, uvs, colors = positions, source.uvs, source.colors
+        tangents = source.tangents
         render_faces = np.ascontiguousarray(source.faces, dtype=np.uint32)
     else:
         render_faces = corner_vertex.reshape(nf, 3).astype(np.uint32)
         render_positions = np.take(positions, from_vertex, axis=0)
         uvs = None if source.uvs is None else np.take(source.uvs, from_vertex, axis=0)
         colors = None if source.colors is None else np.take(source.colors, from_vertex, axis=0)
+        tangents = None if source.tangents is None else \
+            np.take(source.tangents, from_vertex, axis=0)
 
     # every edge slot starts as the face's own opposite vertex ("no neighbour"); half-edge h's
     # slot is 2 h + 1, so paired half-edges swap what their slots hold
@@ -144,6 +147,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         face_planes=planes,
         neighbours=face_neighbours,
         source=source,
+        tangents=tangents,
         fold_patches=patches,
     )
     return mesh

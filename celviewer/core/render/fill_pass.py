@@ -9,12 +9,16 @@ its uniforms and binds its ramp and texture. The per-vertex path's shade (the ar
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import moderngl
 import numpy as np
 
 from celviewer.core.render.camera import gl_bytes
 from celviewer.core.render.frame import Frame, MaterialDraw
 from celviewer.core.render.look_terms import (
+    LOOK_MAPS,
+    MAP_UNITS,
     LookTerms,
     VertexLookBuffers,
     eye_uniform,
@@ -48,9 +52,30 @@ def own_color(look: Settings, scene: Settings) -> Color4 | None:
     return color if color != tuple(scene.shading.base_color) else None  # type: ignore[return-value]
 
 
-def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant:
-    """The mesh program one material draws with."""
+def look_maps(draw: MaterialDraw, images: MaterialResources,
+              limit: int) -> dict[str, moderngl.Texture]:
+    """The textures a material's terms may sample, by slot: its file's, and in place of
+    those the images its look names (``look_terms.LOOK_MAPS``) that could be read."""
+    maps = dict(draw.part.maps)
+    for slot, name in LOOK_MAPS.items():
+        section, key = name.split(".")
+        path = getattr(getattr(draw.look, section), key)
+        if path:
+            texture = images.image(path, limit)
+            if texture is not None:
+                maps[slot] = texture
+    return maps
+
+
+def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
+                 maps: Mapping[str, object] | None = None) -> MeshVariant:
+    """The mesh program one material draws with (``maps``: the textures it may sample, by
+    slot; by default its file's)."""
     look, scene, source = draw.look, frame.settings, mesh.mesh.source
+    material = draw.part.material
+    slots = draw.part.maps if maps is None else maps
+    terms = LookTerms.of(look, frame.lights, slots, emissive=any(material.emissive),
+                         tangents="in_tangent" in mesh.attributes)
     mode = look.shading.mode
     if mode == "textured" and mesh.texture is None:
         mode = "cel"  # nothing to modulate; the app and CLI say so before this point
@@ -60,7 +85,7 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw) -> MeshVariant
     return MeshVariant.of(
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
         band_softness=float(look.shading.band_softness) > 0.0, packed=frame.lights,
-        combine_sum=scene.shading.combine == "sum", look=LookTerms.of(look, frame.lights),
+        combine_sum=scene.shading.combine == "sum", look=terms,
         alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture)
 
 
@@ -73,8 +98,10 @@ class FillPass:
                  materials: MaterialResources) -> None:
         self.ctx = ctx
         self.programs = programs
-        #: Per-material ramps and the white stand-in texture.
+        #: Per-material ramps, the images looks name and the white stand-in texture.
         self.materials = materials
+        #: The largest texture side the GPU takes (images a look names are reduced to it).
+        self.texture_limit = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192))
         self.ramp: moderngl.Texture | None = None
         self._ramp_uploaded: np.ndarray | None = None
         self.set_ramp_texels(np.full((16, 3), 1.0, dtype=np.float32))
@@ -109,7 +136,8 @@ class FillPass:
     def _draw(self, frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
               view_projection: bytes) -> None:
         ctx, look, part = self.ctx, draw.look, draw.part
-        variant = fill_variant(frame, mesh, draw)
+        maps = look_maps(draw, self.materials, self.texture_limit)
+        variant = fill_variant(frame, mesh, draw, maps)
         program = self.programs.mesh(variant)
         self._sync_lights(frame, mesh, variant, program)
         ramp = self._ramp_of(look, frame.settings)
@@ -120,8 +148,9 @@ class FillPass:
                         "u_ramp_size": int(ramp.width), "u_ramp": 0, "u_texture": 1,
                         **material_uniforms(part.material, mesh.mesh.source.vertex_colors,
                                             color)}
-        if variant.lit:
-            values.update(look_uniforms(look))
+        if variant.lit or variant.look.emissive:
+            values.update(look_uniforms(look, part.material.emissive,
+                                        part.material.normal_scale, frame.time))
         if variant.look.view_terms:
             values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
         set_uniforms(program, values)
@@ -130,6 +159,11 @@ class FillPass:
             if part.texture is not None:
                 apply_sampler(part.texture, part.material)
             (part.texture or self.materials.white()).use(1)
+        for slot in variant.look.maps():
+            texture = maps[slot]
+            if slot != "matcap":  # the matcap is sampled by the normal, inside its disc
+                apply_sampler(texture, part.material)
+            texture.use(MAP_UNITS[slot])
         vao = mesh.vertex_array(ctx, variant, program)
         if part.material.double_sided:
             ctx.disable(moderngl.CULL_FACE)
@@ -143,7 +177,8 @@ class FillPass:
             # alpha: what covers the pixel adds up (an exported PNG stays opaque over it)
             ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,  # type: ignore[assignment]
                               moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)  # (stubs: 2 factors)
-            target.depth_mask = False
+            # MToon's transparentWithZWrite writes depth, so its own far faces are hidden
+            target.depth_mask = part.material.z_write
         if len(mesh.passes) == 1:
             vao.render(moderngl.TRIANGLES)
         elif part.count:
@@ -181,14 +216,15 @@ class FillPass:
 def sync_vertex_shade(mesh: MeshGpu, settings: Settings, packed: PackedLights,
                       lights_key: object) -> None:
     """Per-vertex path: one float per vertex, recomputed only when the lights change."""
-    key = (lights_key, settings.shading.combine, mesh.normal_steps)
+    domain = settings.shading.ramp_domain  # one buffer: the scene's domain
+    key = (lights_key, settings.shading.combine, mesh.normal_steps, domain)
     if key == mesh.shade_key:
         return
     normals = mesh.mesh.normals if mesh.normals is None else mesh.normals
     if packed.positional_count and mesh.vertex_terms is None:
         mesh.vertex_terms = vertex_terms(mesh.mesh.positions, normals)
     shade = vertex_shade(mesh.mesh.positions, normals, packed, settings.shading.combine,
-                         mesh.vertex_terms)
+                         mesh.vertex_terms, domain)
     mesh.shade_buffer.write(shade.tobytes())
     mesh.shade_key = key
 

@@ -83,6 +83,11 @@ class Frame:
     def height(self) -> int:
         return self.size[1]
 
+    @property
+    def time(self) -> float:
+        """The moment drawn, in seconds (what moves with time: MToon's UV animation)."""
+        return float(self.settings.export.time)
+
     def target(self, name: str) -> moderngl.Framebuffer:
         return self.targets[name]
 

@@ -15,7 +15,7 @@ material, and the outline is drawn after every fill: see the README's "Materials
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import moderngl
 import numpy as np
@@ -32,6 +32,8 @@ class MaterialPass:
     count: int  # faces
     texture: moderngl.Texture | None
     centroid: np.ndarray  # mean of its corners, for blended passes only (zeros otherwise)
+    #: The material's other textures (``Material.maps``) by slot.
+    maps: dict[str, moderngl.Texture] = field(default_factory=dict)
 
     @property
     def alpha_texture(self) -> bool:
@@ -47,6 +49,43 @@ class MaterialResources:
         self.ctx = ctx
         self._ramps: dict[tuple[object, ...], moderngl.Texture] = {}
         self._white: moderngl.Texture | None = None
+        #: Images a look names (a shade texture, a matcap...), by path, with the file's
+        #: modification time and size they were read at; None where it cannot be read.
+        self._images: dict[str, tuple[tuple[int, int], moderngl.Texture | None]] = {}
+        #: What went wrong reading them, said once each (the renderer hands them on).
+        self.warnings: list[str] = []
+
+    def image(self, path: str, limit: int) -> moderngl.Texture | None:
+        """The texture of the image a look names, read once (again when the file changes);
+        None, with a warning said once, where it cannot be read."""
+        import os
+
+        from celviewer.core.errors import CelviewerError
+        from celviewer.core.io.textures import read_texture
+
+        try:
+            status = os.stat(path)
+            stamp = (status.st_mtime_ns, status.st_size)
+        except (OSError, ValueError):
+            stamp = (0, -1)
+        known = self._images.get(path)
+        if known is not None and known[0] == stamp:
+            return known[1]
+        if known is not None and known[1] is not None:
+            known[1].release()
+        texture = None
+        try:
+            image, _name = read_texture(path)
+            texture = upload_texture(self.ctx, image, os.path.basename(path), limit,
+                                     self.warnings)
+        except CelviewerError as error:
+            self.warnings.append(f"{error}; the look is drawn without it.")
+        if len(self._images) >= 32:  # edits name new files: keep the recent ones
+            _stamp, oldest = self._images.pop(next(iter(self._images)))
+            if oldest is not None:
+                oldest.release()
+        self._images[path] = (stamp, texture)
+        return texture
 
     def ramp(self, texels: Sequence[Sequence[float]]) -> moderngl.Texture:
         """The ramp texture of ``texels``, made once per distinct ramp."""
@@ -67,9 +106,12 @@ class MaterialResources:
         return self._white
 
     def release(self) -> None:
-        for texture in [*self._ramps.values(), *([self._white] if self._white else [])]:
+        images = [texture for _stamp, texture in self._images.values() if texture is not None]
+        for texture in [*self._ramps.values(), *([self._white] if self._white else []),
+                        *images]:
             texture.release()
         self._ramps.clear()
+        self._images.clear()
         self._white = None
 
 
@@ -92,6 +134,9 @@ def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list[moderng
     uploaded: dict[int, moderngl.Texture] = {
         id(p.material.texture): p.texture for p in shared
         if p.texture is not None and p.material.texture is not None}
+    for p in shared:
+        for slot, texture in p.maps.items():
+            uploaded[id(p.material.maps[slot])] = texture
     passes = []
     for material, first, count in mesh.source.spans():
         texture = None
@@ -102,12 +147,20 @@ def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list[moderng
                 uploaded[key] = upload_texture(ctx, image, mesh.name, limit, warnings)
                 created.append(uploaded[key])
             texture = uploaded[key]
+        maps = {}
+        for slot, array in material.maps.items():
+            if mesh.uvs is None and slot != "matcap":  # the matcap is placed by the normal
+                continue
+            if id(array) not in uploaded:
+                uploaded[id(array)] = upload_texture(ctx, array, mesh.name, limit, warnings)
+                created.append(uploaded[id(array)])
+            maps[slot] = uploaded[id(array)]
         # only blended passes are sorted by it; a pass over all of a huge mesh's corners
         # costs the GL thread a second at 10M triangles
         corners = mesh.faces[first:first + count].ravel()
         centroid = (mesh.positions.take(corners, axis=0).mean(axis=0)
                     if len(corners) and material.alpha_mode == "BLEND" else np.zeros(3))
-        passes.append(MaterialPass(material, first, count, texture, centroid))
+        passes.append(MaterialPass(material, first, count, texture, centroid, maps))
     if not mesh.source.materials and mesh.texture is not None and passes:
         passes[0].texture = _single(ctx, mesh.name, mesh.texture, created, limit, warnings,
                                     uploaded)
@@ -159,10 +212,13 @@ def apply_sampler(texture: moderngl.Texture, material: Material) -> None:
 
 
 def pass_order(passes: list[MaterialPass], eye: np.ndarray) -> list[MaterialPass]:
-    """Opaque and MASK passes in file order, then BLEND passes far to near."""
+    """Opaque and MASK passes in file order, then BLEND passes: those that write depth before
+    those that do not, each by their render queue offset, then far to near (MToon's render
+    queue; other materials have offset 0 and no depth writes)."""
     solid = [p for p in passes if p.material.alpha_mode != "BLEND"]
     blended = [p for p in passes if p.material.alpha_mode == "BLEND"]
-    blended.sort(key=lambda p: -float(np.sum((p.centroid - eye) ** 2)))
+    blended.sort(key=lambda p: (not p.material.z_write, p.material.render_queue,
+                                -float(np.sum((p.centroid - eye) ** 2))))
     return solid + blended
 
 

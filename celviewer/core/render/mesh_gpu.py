@@ -158,6 +158,10 @@ def upload_mesh(ctx: moderngl.Context, mesh: RenderMesh, hull_program: moderngl.
         color = buffer(np.ascontiguousarray(mesh.colors, dtype="f4"))
         buffers.append(color)
         attributes["in_color"] = (color, "4f")
+    if mesh.tangents is not None:
+        tangent = buffer(np.ascontiguousarray(mesh.tangents, dtype="f4"))
+        buffers.append(tangent)
+        attributes["in_tangent"] = (tangent, "4f")
     faces, first = [], 0
     for part in face_chunks(np.ascontiguousarray(mesh.faces, dtype="u4")):
         faces.append((buffer(part), first, len(part)))

@@ -24,10 +24,16 @@ import numpy as np
 from celviewer.core.render.camera import gl_bytes
 from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_array
 from celviewer.core.render.edge_aa import coverage_passes
+from celviewer.core.render.fill_pass import own_color
 from celviewer.core.render.frame import Frame
 from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
 from celviewer.core.render.material_looks import outline_drawn
-from celviewer.core.render.materials import MaterialPass, apply_sampler, material_uniforms
+from celviewer.core.render.materials import (
+    MaterialPass,
+    MaterialResources,
+    apply_sampler,
+    material_uniforms,
+)
 from celviewer.core.render.mesh_gpu import MeshGpu
 from celviewer.core.render.programs import Programs
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
@@ -69,10 +75,19 @@ class OutlineRun:
     masked: MaterialPass | None = None
 
 
+def mtoon_outlined(look: Settings) -> bool:
+    """Whether a look draws MToon's outline (a width in screen or world terms) rather than
+    one by the scene's outline method."""
+    return outline_drawn(look) and look.outline.width_mode != "pixels" and \
+        float(look.outline.width_factor) > 0.0
+
+
 def outline_runs(frame: Frame) -> list[OutlineRun] | None:
     """Each drawing material's faces and outline look, or None when one draw of the whole
-    mesh does: every material's outline alike and no material masks holes."""
-    looks = [OutlineLook.of(draw.look) for draw in frame.looks]
+    mesh does: every material's outline alike and no material masks holes. Materials that
+    draw MToon's outline draw none here (``MToonOutline``)."""
+    looks = [None if mtoon_outlined(draw.look) else OutlineLook.of(draw.look)
+             for draw in frame.looks]
     masked = [draw.part if draw.part.alpha_texture and draw.part.material.alpha_mode == "MASK"
               else None for draw in frame.looks]
     if looks[0] is not None and len(set(looks)) == 1 and not any(masked):
@@ -139,16 +154,19 @@ class OutlinePass:
     reads: tuple[str, ...] = ("mesh", "looks", "camera", "scene.depth")
     writes: tuple[str, ...] = ("scene.color",)
 
-    def __init__(self, ctx: moderngl.Context, programs: Programs) -> None:
+    def __init__(self, ctx: moderngl.Context, programs: Programs,
+                 materials: MaterialResources) -> None:
         self.ctx = ctx
         self.programs = programs
+        #: The white stand-in texture, for an untextured material's lit colour.
+        self.fill_materials = materials
 
     def run(self, frame: Frame) -> None:
         mesh = frame.mesh
         if mesh is None or not frame.looks:
             return
         runs = outline_runs(frame)
-        if runs == []:
+        if runs == [] and not any(mtoon_outlined(draw.look) for draw in frame.looks):
             return
         common = OutlineLook.of(frame.looks[0].look) if runs is None else None
         ctx, outline = self.ctx, frame.settings.outline
@@ -189,6 +207,11 @@ class OutlinePass:
                 used_vao.render(mode, vertices=per_face * count, first=per_face * first)
 
         ctx.enable(moderngl.DEPTH_TEST)
+        if any(mtoon_outlined(draw.look) for draw in frame.looks):
+            self._mtoon(frame, mesh)
+        if runs == []:
+            ctx.disable(moderngl.DEPTH_TEST)
+            return
         if outline.method == "hull":
             ctx.enable(moderngl.CULL_FACE)
             ctx.cull_face = "front"
@@ -218,3 +241,51 @@ class OutlinePass:
         target.depth_mask = True
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST)
+
+    def _mtoon(self, frame: Frame, mesh: MeshGpu) -> None:
+        """MToon's outlines: each such material's faces as an inverted hull (front faces
+        culled, whatever the material's sidedness, as the specification says), pushed out by
+        its width factor and width texture, in its colour mixed with its lit colour."""
+        ctx = self.ctx
+        camera = frame.camera
+        model_scale = float(mesh.mesh.source.scale)
+        ctx.enable(moderngl.CULL_FACE)
+        ctx.cull_face = "front"
+        ctx.depth_func = "<"
+        for draw in frame.looks:
+            look, part = draw.look, draw.part
+            if not mtoon_outlined(look) or not part.count:
+                continue
+            outline = look.outline
+            width_map = part.maps.get("outline_width")
+            mix = float(outline.lighting_mix)
+            texture = part.texture if look.shading.mode == "textured" else None
+            program = self.programs.mtoon_outline(width_map is not None, mix > 0.0,
+                                                  texture is not None)
+            color = own_color(look, frame.settings) or part.material.color
+            set_uniforms(program, {
+                "u_view_projection": gl_bytes(camera.view_projection),
+                "u_outline_color": tuple(outline.color), "u_world_factor":
+                outline.width_mode == "world", "u_width_factor": float(outline.width_factor),
+                "u_model_scale": model_scale,
+                "u_projection_y": float(camera.projection[1, 1]),
+                "u_lighting_mix": mix, "u_surface_color": tuple(color),
+                "u_outline_width_map": 2, "u_surface_texture": 3})
+            if width_map is not None:
+                apply_sampler(width_map, part.material)
+                width_map.use(2)
+            if mix > 0.0:
+                surface = texture or self.fill_materials.white()
+                if texture is not None:
+                    apply_sampler(texture, part.material)
+                surface.use(3)
+            vao = mesh.outline_vaos.get(f"mtoon {id(program)}")
+            if vao is None:
+                names = [name for name in ("in_position", "in_smooth_normal", "in_uv")
+                         if name in program and name in mesh.attributes]
+                content = [(mesh.attributes[n][0], mesh.attributes[n][1], n) for n in names]
+                vao = chunked_vertex_array(ctx, program, content, mesh.faces)
+                mesh.outline_vaos[f"mtoon {id(program)}"] = vao
+            vao.render(moderngl.TRIANGLES, vertices=3 * part.count, first=3 * part.first)
+        ctx.cull_face = "back"
+        ctx.disable(moderngl.CULL_FACE)

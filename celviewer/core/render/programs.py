@@ -59,16 +59,22 @@ class MeshVariant:
         """The variant for these settings, with every choice that cannot matter left
         at its default so that equal pictures share one program."""
         alpha_texture = alpha_texture and alpha != "OPAQUE"
-        if mode == "flat":
+        if mode == "flat":  # unlit: only the light the surface gives off is added
+            glow = LookTerms(emissive=look.emissive, emissive_map=look.emissive_map,
+                             uv_animation=look.emissive_map and look.uv_animation,
+                             uv_mask=look.emissive_map and look.uv_mask) \
+                if look is not None else LookTerms()
             return cls(lit=False, vertex_color=vertex_color, directional_lights=0,
-                       alpha=alpha, alpha_texture=alpha_texture)
+                       look=glow, alpha=alpha, alpha_texture=alpha_texture)
         look = look or LookTerms()
         textured = mode == "textured"
         if per_vertex:  # the CPU lit and combined the vertices already
+            # (the terms that need the normal per pixel are per-pixel terms)
+            look = replace(look, eye_position=False, normal_map=False, tangents=False,
+                           fresnel_rim=False, matcap=False, rim_map=False)
             return cls(textured=textured, per_vertex=True, vertex_color=vertex_color,
                        band_softness=band_softness, directional_lights=0,
-                       look=replace(look, eye_position=False), alpha=alpha,
-                       alpha_texture=alpha_texture)
+                       look=look, alpha=alpha, alpha_texture=alpha_texture)
         positional = packed.positional_count
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
                    directional_lights=packed.count - positional, positional_lights=positional,
@@ -78,18 +84,24 @@ class MeshVariant:
     @property
     def position_varying(self) -> bool:
         return self.lit and not self.per_vertex and (self.positional_lights > 0
-                                                     or self.look.eye_position)
+                                                     or self.look.eye_position
+                                                     or self.look.needs_position)
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
                  "VERTEX_COLOR": self.vertex_color, "BAND_SOFTNESS": self.band_softness,
                  "COMBINE_SUM": self.combine_sum, "POSITION_VARYING": self.position_varying,
-                 "USES_UV": (self.textured and self.lit) or self.alpha_texture,
+                 "USES_UV": (self.textured and self.lit) or self.alpha_texture
+                            or self.look.uses_uv,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
                  "ALPHA_BLEND": self.alpha == "BLEND"}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
+        # a per-vertex shade is already in the ramp's domain: a shift of N.L moves it by half
+        # in the half-Lambert domain
+        if self.per_vertex:
+            lines.append(f"#define PER_VERTEX_SHIFT {0.5 if self.look.half_lambert else 1.0:.1f}")
         return lines + self.look.defines()
 
 
@@ -172,6 +184,23 @@ class Programs:
             self.lights_written.pop(oldest, None)
             self._evicted(oldest)
             stale.release()
+        return program
+
+    def mtoon_outline(self, width_map: bool, lighting_mix: bool,
+                      textured: bool) -> moderngl.Program:
+        """The hull program of an MToon outline (hull.vert's MTOON_OUTLINE): with the width
+        texture, and with the lit colour mixed in (from the material's texture)."""
+        key = f"mtoon {width_map} {lighting_mix} {textured}"
+        program = self._masked.get(key)
+        if program is None:
+            defines = ["#define MTOON_OUTLINE"]
+            if width_map:
+                defines.append("#define OUTLINE_WIDTH_MAP")
+            if lighting_mix:
+                defines.append("#define LIGHTING_MIX")
+            if width_map or (lighting_mix and textured):
+                defines.append("#define MTOON_UV")
+            program = self._masked[key] = build_outline_program(self.ctx, "hull", defines)
         return program
 
     def masked_outline(self, method: str) -> moderngl.Program:

@@ -73,9 +73,10 @@ class Renderer:
         self.warnings: list[str] = []
         #: Per-material ramps and the white stand-in texture.
         self.materials = MaterialResources(ctx)
+        self.materials.warnings = self.warnings  # an image a look names that cannot be read
         self.targets = TargetPool(ctx)
         self.fill = FillPass(ctx, self.programs, self.materials)
-        self.outline = OutlinePass(ctx, self.programs)
+        self.outline = OutlinePass(ctx, self.programs, self.materials)
         #: Crease, boundary, material and intersection lines (core/render/lines.py).
         self.lines = LinePass(ctx)
         self._fxaa: FxaaPass | None = None  # made for the first frame that asks for it

@@ -135,14 +135,43 @@ def positional_shade(positions: np.ndarray, normals: np.ndarray, terms: VertexTe
     return shade
 
 
+def half_lambert_shade(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
+                       combine: CombineMode = "max") -> np.ndarray:
+    """The shade coordinate at every vertex in the half-Lambert domain: each light's
+    N.L * 0.5 + 0.5 (0 where a positional light does not reach), combined as
+    :func:`vertex_shade` combines them (``lighting.glsl``'s light_shading)."""
+    total = np.zeros(len(positions), dtype=np.float32)
+    order = np.argsort(packed.vectors[:, 3], kind="stable")
+    for vector, params in zip(packed.vectors[order], packed.params[order], strict=True):
+        if vector[3] == 1.0:
+            to_light = vector[:3].astype(np.float32) - positions
+            distance = np.linalg.norm(to_light, axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                n_dot_l = np.einsum("ij,ij->i", normals, to_light) / distance
+            n_dot_l = np.where(distance > 0.0, n_dot_l, 1.0)
+            shade = np.where(distance <= float(params[0]), n_dot_l * 0.5 + 0.5, 0.0)
+        else:
+            shade = normals @ vector[:3].astype(normals.dtype) * 0.5 + 0.5
+        shade = np.clip(shade, 0.0, 1.0).astype(np.float32)
+        if combine == "sum":
+            total += shade
+        else:
+            np.maximum(total, shade, out=total)
+    return np.clip(total, 0.0, 1.0, out=total)
+
+
 def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLights | Sequence[Light],
-                 combine: CombineMode = "max", terms: VertexTerms | None = None) -> np.ndarray:
+                 combine: CombineMode = "max", terms: VertexTerms | None = None,
+                 domain: str = "clamp") -> np.ndarray:
     """The shade coordinate in [0, 1] at every vertex, as float32 (N,).
 
     Pass the mesh's :func:`vertex_terms` to make positional lights cheap; they are
     computed here when a positional light needs them and none were given. Lights
-    are combined directional first, as the fragment shader does."""
+    are combined directional first, as the fragment shader does. ``domain``
+    "half-lambert" indexes by N.L * 0.5 + 0.5 (:func:`half_lambert_shade`)."""
     packed = lights if isinstance(lights, PackedLights) else pack_lights(lights)
+    if domain == "half-lambert":
+        return half_lambert_shade(positions, np.asarray(normals), packed, combine)
     total = np.zeros(len(positions), dtype=np.float32)
     normals = np.asarray(normals)
     scratch = np.empty(len(normals), dtype=normals.dtype)

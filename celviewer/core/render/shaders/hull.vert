@@ -11,14 +11,42 @@ uniform vec2 u_viewport;
 
 in vec3 in_position;
 in vec3 in_smooth_normal;
-#ifdef ALPHA_MASK
+#if defined(ALPHA_MASK) || defined(MTOON_UV)
 in vec2 in_uv;
 out vec2 v_uv;
 #endif
 
+#ifdef MTOON_OUTLINE
+// MToon's outline (VRMC_materials_mtoon-1.0, "Outline"): the hull pushed out by
+// outlineWidthFactor, in metres of the model (world: u_model_scale unit-sphere units a metre)
+// or as a share of the picture's height (screen: an offset that grows with the distance, as
+// three-vrm's, so its projection is the factor times half the height), times the width
+// texture's green channel.
+uniform bool u_world_factor;
+uniform float u_width_factor;
+uniform float u_model_scale;
+uniform float u_projection_y;   // the projection's [1][1]: cot(fov / 2), or 1 / half height
+#ifdef OUTLINE_WIDTH_MAP
+uniform sampler2D u_outline_width_map;
+#endif
+#endif
+
 void main() {
-#ifdef ALPHA_MASK
+#if defined(ALPHA_MASK) || defined(MTOON_UV)
     v_uv = in_uv;
+#endif
+#ifdef MTOON_OUTLINE
+    vec3 offset = in_smooth_normal * u_width_factor;
+#ifdef OUTLINE_WIDTH_MAP
+    offset *= textureLod(u_outline_width_map, in_uv, 0.0).g;
+#endif
+    if (u_world_factor) {
+        offset *= u_model_scale;
+    } else {
+        offset *= (u_view_projection * vec4(in_position, 1.0)).w / u_projection_y;
+    }
+    gl_Position = u_view_projection * vec4(in_position + offset, 1.0);
+    return;
 #endif
     if (!u_screen_units) {
         gl_Position = u_view_projection * vec4(in_position + in_smooth_normal * u_world_width, 1.0);

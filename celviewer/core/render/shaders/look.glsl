@@ -32,12 +32,13 @@ vec3 combined_shade_rgb(vec3 position, vec3 normal) {
     vec3 shade = vec3(0.0);
 #if DIRECTIONAL_LIGHTS > 0
     for (int i = 0; i < DIRECTIONAL_LIGHTS; ++i) {
-        shade = combine_rgb(shade, max(dot(normal, u_directional[i]), 0.0) * u_directional_color[i]);
+        shade = combine_rgb(shade, light_shading(dot(normal, u_directional[i]))
+                                   * u_directional_color[i]);
     }
 #endif
 #if POSITIONAL_LIGHTS > 0
     for (int i = 0; i < POSITIONAL_LIGHTS; ++i) {
-        shade = combine_rgb(shade, positional_shade(u_positional[i], position, normal)
+        shade = combine_rgb(shade, positional_shading(u_positional[i], position, normal)
                                    * u_positional_color[i]);
     }
 #endif

@@ -16,9 +16,40 @@ uniform vec4 u_vertex_factor;
 #include "uv_mirror.glsl"
 in vec2 v_uv;
 
+#ifdef UV_ANIMATION
+// MToon's UV animation at this frame's time: the scroll (u, v) and the rotation's angle, in
+// glTF's uv space (v down), each times the mask texture's blue channel.
+uniform vec3 u_uv_animation;
+#ifdef UV_MASK
+uniform sampler2D u_uv_mask_map;
+#endif
+#endif
+
+// The uvs every texture of the material samples but the matcap: the file's, moved by the UV
+// animation (turned about the centre, then scrolled, as three-vrm and the specification do;
+// the rotation turns counter-clockwise in glTF's v-down space, as KHR_texture_transform).
+vec2 g_surface_uv = vec2(0.0);
+
+void begin_surface_uv() {
+    vec2 uv = v_uv;
+#ifdef UV_ANIMATION
+    float mask = 1.0;
+#ifdef UV_MASK
+    mask = texture(u_uv_mask_map, mirror_uv(uv * u_uv_transform.xy + u_uv_transform.zw)).b;
+#endif
+    vec2 gltf = vec2(uv.x, 1.0 - uv.y) - 0.5;
+    float c = cos(u_uv_animation.z * mask);
+    float s = sin(u_uv_animation.z * mask);
+    gltf = vec2(c * gltf.x + s * gltf.y, -s * gltf.x + c * gltf.y) + 0.5
+        + u_uv_animation.xy * mask;
+    uv = vec2(gltf.x, 1.0 - gltf.y);
+#endif
+    g_surface_uv = uv;
+}
+
 // Where the pass samples its texture: the MTL transform, then a mirrored axis folded.
 vec2 material_uv() {
-    return mirror_uv(v_uv * u_uv_transform.xy + u_uv_transform.zw);
+    return mirror_uv(g_surface_uv * u_uv_transform.xy + u_uv_transform.zw);
 }
 #endif
 

@@ -7,8 +7,9 @@
 //                   with its 1D texture
 //   VERTEX_COLOR    the mesh's own colours are the albedo
 //   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
-//   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, COMBINE_SUM: see lighting.glsl
+//   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, COMBINE_SUM, HALF_LAMBERT: see lighting.glsl
 //   LIGHT_COLORS, SHADE_COLOR, HIGHLIGHT, RIM, VIEW_TERMS: see look.glsl
+//   UV_ANIMATION, UV_MASK: see material.glsl; the MToon terms: see mtoon.glsl
 
 #include "lighting.glsl"
 #include "look.glsl"
@@ -19,6 +20,7 @@ uniform int u_ramp_size;
 uniform sampler2D u_texture;
 
 #include "material.glsl"
+#include "mtoon.glsl"
 // Width in pixels over which neighbouring ramp texels blend at a band edge.
 uniform float u_band_softness;
 
@@ -66,6 +68,9 @@ vec3 ramp_tone(float shade) {
 }
 
 void main() {
+#ifdef USES_UV
+    begin_surface_uv();
+#endif
 #ifdef VERTEX_COLOR
     vec3 albedo = material_vertex_color(v_color.rgb);
     float alpha = material_alpha(u_texture, v_color.a);
@@ -74,7 +79,7 @@ void main() {
     float alpha = material_alpha(u_texture, 1.0);
 #endif
 #ifdef LIT
-#if !defined(PER_VERTEX) || defined(VIEW_TERMS)
+#if !defined(PER_VERTEX) || defined(VIEW_TERMS) || defined(NORMAL_MAP)
 #ifdef PER_VERTEX
     vec3 normal = vec3(0.0);
 #else
@@ -86,10 +91,14 @@ void main() {
 #else
     vec3 position = vec3(0.0);
 #endif
+#if defined(NORMAL_MAP) && !defined(PER_VERTEX)
+    normal = mapped_normal(normal, position, gl_FrontFacing);
 #endif
+#endif
+    g_shading_shift = shading_shift();
 #ifdef LIGHT_COLORS
 #ifdef PER_VERTEX
-    vec3 shade = v_shade_rgb;
+    vec3 shade = clamp(v_shade_rgb + vec3(g_shading_shift * PER_VERTEX_SHIFT), 0.0, 1.0);
 #else
     vec3 shade = combined_shade_rgb(position, normal);
 #endif
@@ -98,7 +107,7 @@ void main() {
     float reach = max(max(shade.r, shade.g), shade.b);
 #else
 #ifdef PER_VERTEX
-    float shade = v_shade;
+    float shade = clamp(v_shade + g_shading_shift * PER_VERTEX_SHIFT, 0.0, 1.0);
 #else
     float shade = combined_shade(position, normal);
 #endif
@@ -113,8 +122,9 @@ void main() {
     albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb;
 #endif
 #endif
+    vec3 lit = albedo;
 #ifdef SHADE_COLOR
-    albedo = mix(u_shade_color.rgb, albedo, tone);
+    albedo = mix(shade_colour(lit, reach), lit, tone);
 #else
     albedo *= tone;
 #endif
@@ -134,6 +144,22 @@ void main() {
 #endif
     albedo = mix(albedo, u_rim_color.rgb, rim_amount(n_dot_v, reach) * u_rim_color.a);
 #endif
+#ifdef ADDITIVE
+    // light added to the picture's colour, in linear light
+    vec3 added = vec3(0.0);
+#ifdef AMBIENT
+    added += u_ambient * srgb_to_linear(lit);
+#endif
+#if (defined(FRESNEL_RIM) || defined(MATCAP)) && !defined(PER_VERTEX)
+    added += mtoon_rim(normal, view_vector(position), position);
+#endif
+#ifdef EMISSIVE
+    added += emission();
+#endif
+    albedo = linear_to_srgb(srgb_to_linear(albedo) + added);
+#endif
+#elif defined(EMISSIVE)
+    albedo = linear_to_srgb(srgb_to_linear(albedo) + emission());
 #endif
     f_color = vec4(albedo, alpha);
 }

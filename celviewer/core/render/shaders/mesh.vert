@@ -13,6 +13,10 @@ out vec3 v_position;
 #if defined(LIT) && !defined(PER_VERTEX)
 in vec3 in_normal;
 out vec3 v_normal;
+#ifdef TANGENTS
+in vec4 in_tangent;
+out vec4 v_tangent;
+#endif
 #endif
 #ifdef PER_VERTEX
 #ifdef LIGHT_COLORS
@@ -39,6 +43,9 @@ out vec4 v_color;
 void main() {
 #if defined(LIT) && !defined(PER_VERTEX)
     v_normal = in_normal;
+#ifdef TANGENTS
+    v_tangent = in_tangent;
+#endif
 #endif
 #ifdef PER_VERTEX
 #ifdef LIGHT_COLORS

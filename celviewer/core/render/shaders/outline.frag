@@ -26,9 +26,28 @@ float coverage() {
 }
 #endif
 
+#ifdef LIGHTING_MIX
+// MToon's outlineLightingMixFactor: the outline colour times the surface's lit colour (its
+// colour, times its texture where it has one: the outline is not shaded itself).
+uniform float u_lighting_mix;
+uniform vec4 u_surface_color;
+#ifdef MTOON_UV
+uniform sampler2D u_surface_texture;
+in vec2 v_uv;
+#endif
+#endif
+
 out vec4 f_color;
 
 void main() {
+#ifdef LIGHTING_MIX
+    vec3 surface = u_surface_color.rgb;
+#ifdef MTOON_UV
+    surface *= texture(u_surface_texture, v_uv).rgb;
+#endif
+    f_color = vec4(u_outline_color.rgb * mix(vec3(1.0), surface, u_lighting_mix), 1.0);
+    return;
+#endif
 #ifdef ALPHA_MASK
     // The nearest texel: a line is there or not, and a border edge (u = 0 or 1) must not
     // blend in the texels of the opposite side as a repeating texture's filter would.
