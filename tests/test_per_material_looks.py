@@ -216,7 +216,8 @@ def test_a_look_file_per_material_warns_of_its_scene_options(tmp_path: Path) -> 
     settings = _resolve("--material", f"skin={tmp_path / 'rim.json'}", warnings=warnings)
     assert material_settings(settings, "skin").rim.width == 0.3
     assert settings.rim.width == 0.0 and settings.lights[0].color == (1.0, 1.0, 1.0)
-    assert len(warnings) == 1 and warnings[0].startswith("rim.json: shading.combine, shading.ambient, lights")
+    assert len(warnings) == 1
+    assert warnings[0].startswith("rim.json: shading.combine, shading.ambient, lights")
     assert warnings[0].endswith("cannot be set per material; left out for 'skin'.")
     assert "rim.width" not in warnings[0]
 

@@ -8,12 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_render_spec import (  # noqa: F401  (sphere: the fixture)
-    draw,
-    sphere,
-    sphere_settings,
-    surface_under_pixels,
-)
+from test_render_spec import draw, sphere_settings, surface_under_pixels
 
 from celviewer.core.io import load_mesh
 from celviewer.core.shading.colour import linear_to_srgb, srgb_to_linear
@@ -25,11 +20,19 @@ ARTICLE = [(0.2, 0.2, 0.2)] * 4 + [(0.5, 0.5, 0.5)] * 6 + [(1.0, 1.0, 1.0)] * 6
 def _sphere_obj(path, uv_of) -> None:
     import trimesh
 
-    sphere = trimesh.creation.icosphere(subdivisions=5)
-    lines = [f"v {x:.7f} {y:.7f} {z:.7f}" for x, y, z in sphere.vertices]
-    lines += [f"vt {u:.6f} {v:.6f}" for u, v in (uv_of(p) for p in sphere.vertices)]
-    lines += [f"f {a}/{a} {b}/{b} {c}/{c}" for a, b, c in sphere.faces + 1]
+    ball = trimesh.creation.icosphere(subdivisions=5)
+    lines = [f"v {x:.7f} {y:.7f} {z:.7f}" for x, y, z in ball.vertices]
+    lines += [f"vt {u:.6f} {v:.6f}" for u, v in (uv_of(p) for p in ball.vertices)]
+    lines += [f"f {a}/{a} {b}/{b} {c}/{c}" for a, b, c in ball.faces + 1]
     path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.fixture(scope="module")
+def ball(tmp_path_factory):
+    """The unit sphere (its uvs play no part)."""
+    path = tmp_path_factory.mktemp("ball") / "ball.obj"
+    _sphere_obj(path, lambda p: (0.5, 0.5))
+    return load_mesh(path)
 
 
 @pytest.fixture(scope="module")
@@ -54,15 +57,15 @@ def _lit_from(vector):
     return settings
 
 
-def test_half_lambert_lifts_the_unlit_half(renderer, sphere):
+def test_half_lambert_lifts_the_unlit_half(renderer, ball):
     """Lit from +X: with the article's clamp the whole x < 0 half takes the first texel;
     half-Lambert indexes it by N.L * 0.5 + 0.5, so the unlit half has bands of its own,
     each where the formula puts it."""
     settings = _lit_from((1.0, 0.0, 0.0))
     settings.ramp.texels = list(ARTICLE)
-    clamp = draw(renderer, sphere, settings)[..., 0].astype(int)
+    clamp = draw(renderer, ball, settings)[..., 0].astype(int)
     settings.shading.ramp_domain = "half-lambert"
-    half = draw(renderer, sphere, settings)[..., 0].astype(int)
+    half = draw(renderer, ball, settings)[..., 0].astype(int)
     points, inside = surface_under_pixels(settings)
     n_dot_l = points[..., 0]
     unlit = inside & (n_dot_l < -0.05)
@@ -118,14 +121,14 @@ def test_a_shade_texture_replaces_the_lit_colour_as_what_the_shade_multiplies(re
     assert np.abs(image[dark] - np.array([128, 64, 0])).max() <= 2
 
 
-def test_second_shade_colour_takes_the_ramp_below_its_position(renderer, sphere):
+def test_second_shade_colour_takes_the_ramp_below_its_position(renderer, ball):
     settings = _lit_from((1.0, 0.0, 0.0))
     settings.shading.ramp_domain = "half-lambert"
     settings.ramp.texels = [(0.0, 0.0, 0.0)] * 12 + [(1.0, 1.0, 1.0)] * 4
     settings.shading.shade_color = (0.0, 0.0, 1.0, 1.0)
     settings.shading.second_shade_color = (1.0, 0.0, 0.0, 1.0)
     settings.shading.second_shade_position = 0.25
-    image = draw(renderer, sphere, settings)[..., :3].astype(int)
+    image = draw(renderer, ball, settings)[..., :3].astype(int)
     points, inside = surface_under_pixels(settings)
     along = points[..., 0] * 0.5 + 0.5
     assert (image[inside & (along < 0.23)] == (255, 0, 0)).all()
@@ -155,7 +158,7 @@ def test_shading_shift_texture_moves_the_band_edge_by_its_red_times_the_scale(re
     assert (image[inside & (n_dot_l > 0.05) & (n_dot_l < 0.35)] == 0).all()
 
 
-def test_fresnel_rim_is_added_in_linear_light_by_the_formula(renderer, sphere):
+def test_fresnel_rim_is_added_in_linear_light_by_the_formula(renderer, ball):
     """rim = colour x saturate(1 - N.V + lift) ^ power, added to the lit colour in linear
     light: at N.V = 0.5 with power 2 and lift 0, a quarter of the rim colour."""
     settings = _lit_from((0.0, 0.0, 1.0))
@@ -163,7 +166,7 @@ def test_fresnel_rim_is_added_in_linear_light_by_the_formula(renderer, sphere):
     settings.rim.style = "fresnel"
     settings.rim.color = (1.0, 0.5, 0.0, 1.0)
     settings.rim.fresnel_power = 2.0
-    image = draw(renderer, sphere, settings)[..., :3].astype(float)
+    image = draw(renderer, ball, settings)[..., :3].astype(float)
     points, inside = surface_under_pixels(settings)
     n_dot_v = points[..., 2]
     base = srgb_to_linear([0.5])[0]
@@ -171,21 +174,21 @@ def test_fresnel_rim_is_added_in_linear_light_by_the_formula(renderer, sphere):
     expected = linear_to_srgb(base + rim) * 255
     assert np.abs(image[inside] - expected).max() <= 3
     settings.rim.lift = 0.3
-    lifted = draw(renderer, sphere, settings)[..., :3].astype(float)
+    lifted = draw(renderer, ball, settings)[..., :3].astype(float)
     centre = inside & (n_dot_v > 0.95)
     assert (lifted[centre][:, 0] > image[centre][:, 0] + 10).all()
 
 
-def test_emission_and_ambient_add_light(renderer, sphere):
+def test_emission_and_ambient_add_light(renderer, ball):
     settings = _lit_from((1.0, 0.0, 0.0))
     settings.ramp.texels = list(TWO_TONES)
     points, inside = surface_under_pixels(settings)
     dark = inside & (points[..., 0] < -0.1)
     settings.shading.emissive_color = (0.5, 0.0, 0.0, 1.0)
-    glowing = draw(renderer, sphere, settings)[..., :3].astype(int)
+    glowing = draw(renderer, ball, settings)[..., :3].astype(int)
     assert (np.abs(glowing[dark] - (128, 0, 0)) <= 1).all()
     settings.shading.emissive_color = None
     settings.shading.ambient = 0.25
-    ambient = draw(renderer, sphere, settings)[..., :3].astype(float)
+    ambient = draw(renderer, ball, settings)[..., :3].astype(float)
     expected = linear_to_srgb(np.array([0.25])) * 255  # a quarter of the white lit colour
     assert np.abs(ambient[dark] - expected).max() <= 2
