@@ -36,7 +36,7 @@ def build_viewer_parser() -> argparse.ArgumentParser:
                     "see 'celviewer render --help' for its options.",
         epilog=ramp_presets_text(),
     )
-    parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
+    parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF, VRM)")
     parser.add_argument("--version", action="version", version=f"celviewer {__version__}")
     parser.add_argument("--restore", action="store_true",
                         help="start where the window was last closed (its saved session)")

@@ -20,7 +20,12 @@ from celviewer.cli_flags import (
     checked,
     ramp_presets_text,
 )
-from celviewer.cli_settings import add_settings_flags, apply_option, resolve_settings
+from celviewer.cli_settings import (
+    add_settings_flags,
+    apply_option,
+    given_options,
+    resolve_settings,
+)
 from celviewer.core.errors import CelviewerError, clean_message
 from celviewer.options import CliOption, Settings, cli_options
 
@@ -35,7 +40,7 @@ def build_render_parser() -> argparse.ArgumentParser:
                                  "turntables and comparison sheets, without a display.",
                      epilog=ramp_presets_text())
     parser.add_argument("mesh", nargs="*",
-                        help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF); quoted patterns "
+                        help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF, VRM); quoted patterns "
                              "such as 'models/*.obj' are expanded")
     parser.add_argument("-o", "--output", required=True, metavar="OUT",
                         help="file to write: .png, or for a turntable .gif, .png, .webp, "
@@ -168,7 +173,8 @@ def _jobs(args: argparse.Namespace) -> list[Job]:
         if settings.mesh.path is None:
             raise CelviewerError("no mesh given: name a mesh file or a --session that has one.")
         jobs.append(Job(settings.mesh.path, _sheet_variants(args, settings), args.output,
-                        kind, args.turntable, settings.export.fps, args.force))
+                        kind, args.turntable, settings.export.fps, args.force,
+                        given_options(args)))
     return jobs
 
 

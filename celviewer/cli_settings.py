@@ -28,6 +28,7 @@ from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.options import (
     LINE_TYPES,
+    SPECS,
     CliOption,
     Light,
     Settings,
@@ -183,6 +184,21 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
     return settings
+
+
+def given_options(args: argparse.Namespace) -> tuple[str, ...] | None:
+    """The options the command line sets explicitly, which win over the look a file opens
+    in (``core.io.opening``): each flag given, every look option where ``--look`` is given;
+    None where a session is given (it wins whole)."""
+    if getattr(args, "session", None):
+        return None
+    given = [option.spec.name for option in cli_options()
+             if getattr(args, "opt_" + "_".join(option.path), None) is not None]
+    if getattr(args, "look", None):
+        given += [name for name in SPECS if "look" in (SPECS[name].roles or ())]
+    if getattr(args, "lines", None) is not None:
+        given += [f"lines.{kind}" for kind in LINE_TYPES]
+    return tuple(dict.fromkeys(given))
 
 
 #: The flag that writes each checked field, for error sentences.

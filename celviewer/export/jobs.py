@@ -44,6 +44,9 @@ class Job:
     turntable: int | None = None
     fps: float = 24.0
     force: bool = False
+    #: The options the user gave, which win over the look the file opens in
+    #: (``core.io.opening``); None: a session was given, which wins whole.
+    opening: tuple[str, ...] | None = ()
 
     @property
     def settings(self) -> Settings:
@@ -108,6 +111,11 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
 
     result = JobResult(job.mesh)
     mesh = load_for_render(job)
+    if job.opening is not None:
+        from celviewer.core.io.opening import opening_look
+
+        for variant in job.variants:
+            variant.settings = opening_look(variant.settings, mesh.source, job.opening)
     prepare(mesh, job.settings)  # line edges and smoothed normals, before the first frame
     result.warnings = [*mesh.source.warnings, *_unmatched_overrides(job.settings, mesh)]
     if job.settings.shading.mode == "textured" and mesh.texture is None:
@@ -129,15 +137,19 @@ def run_job(job: Job, ctx: moderngl.Context | None = None,
     return result
 
 
-def render_view(job: Job, renderer: Renderer, degrees: float | None) -> np.ndarray:
+def render_view(job: Job, renderer: Renderer, degrees: float | None,
+                seconds: float = 0.0) -> np.ndarray:
     """One picture of the job: its single variant, or the sheet of all of them, turned by
-    ``degrees`` round the turntable (None: as given)."""
+    ``degrees`` round the turntable (None: as given) and ``seconds`` later."""
     from celviewer.core.render.offscreen import render_image
 
     cells = []
     for variant in job.variants:
         settings = variant.settings if degrees is None else \
             turned_settings(variant.settings, degrees)
+        if seconds:
+            settings = settings.copy()
+            settings.export.time += seconds
         cells.append(render_image(settings, None, job.size, renderer=renderer))
     if not job.is_sheet:
         return cells[0]
@@ -158,7 +170,7 @@ def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None) -
     frames: list[np.ndarray] = []
     written: list[Path] = []
     for k, degrees in enumerate(angles):
-        image = render_view(job, renderer, degrees)
+        image = render_view(job, renderer, degrees, k / job.fps)  # a turntable moves on in time
         if job.kind.kind == "frames":  # streamed: a long sequence is never all in memory
             write_png(outputs[k], image, overwrite=overwrite, keep_alpha=keep_alpha)
             written.append(outputs[k])

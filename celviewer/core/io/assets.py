@@ -60,7 +60,7 @@ def companion_bytes(path: Path, suffix: str, head: bytes) -> int:
             if path.stat().st_size > 64 << 20:
                 return 0  # too large to parse twice; the file's own size is counted
             return _gltf(path, json.loads(path.read_bytes().decode("utf-8-sig")), None)
-        if suffix == ".glb":
+        if suffix in (".glb", ".vrm"):
             return _glb(path)
     except (OSError, ValueError, TypeError, AttributeError, KeyError, IndexError,
             RecursionError):

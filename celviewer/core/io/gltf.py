@@ -16,7 +16,8 @@ from celviewer.core.io.gltf_document import (
     read_glb_parts,
     select_uv_sets,
 )
-from celviewer.core.io.materials import gltf_material_fields
+from celviewer.core.io.gltf_maps import attach_materials
+from celviewer.core.io.materials import gltf_document, gltf_material_fields
 from celviewer.core.io.preflight import check_text_body, size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh, resolver_for
 
@@ -24,14 +25,44 @@ GLB_LABEL = "a GLB file"
 GLTF_LABEL = "a glTF file"
 
 
+def _rewritten(text: bytes | None) -> bool:
+    """Whether a document may need rewriting before trimesh reads it: a sparse accessor, a
+    second uv set, tangents (parsed again only then: trimesh parses it anyway)."""
+    return bool(text) and any(key in text  # type: ignore[operator]
+                              for key in (b'"sparse"', b'"texCoord"', b'"TANGENT"'))
+
+
+def with_tangents(document: Any, selected: dict[str, Any] | None) -> dict[str, Any] | None:
+    """``selected`` (or a copy of ``document``) in which every primitive's TANGENT is also its
+    ``_TANGENT``, an attribute trimesh keeps as it is (it drops TANGENT); None where no
+    primitive has tangents and nothing else was changed."""
+    meshes = document.get("meshes") if isinstance(document, dict) else None
+    if not isinstance(meshes, list) or not any(
+            isinstance(p, dict) and isinstance(p.get("attributes"), dict)
+            and "TANGENT" in p["attributes"]
+            for m in meshes if isinstance(m, dict)
+            for p in (m.get("primitives") if isinstance(m.get("primitives"), list) else [])):
+        return selected
+    if selected is None:
+        try:
+            selected = json.loads(json.dumps(document))
+        except (RecursionError, ValueError):
+            return None
+    assert selected is not None
+    for mesh in selected["meshes"]:
+        for primitive in mesh.get("primitives", []) if isinstance(mesh, dict) else []:
+            attributes = primitive.get("attributes") if isinstance(primitive, dict) else None
+            if isinstance(attributes, dict) and "TANGENT" in attributes:
+                attributes["_TANGENT"] = attributes["TANGENT"]
+    return selected
+
+
 def _read_glb(path: Path) -> Loaded:
     with path.open("rb") as handle:
         text, _, _ = read_glb_parts(handle, path.stat().st_size)
-        # parsed again only when it may hold a sparse accessor or a second uv set (trimesh
-        # parses it anyway)
-        document = _parse(text) if text and (b'"sparse"' in text or b'"texCoord"' in text) \
-            else None
+        document = _parse(text) if _rewritten(text) else None
         selected, missing = select_uv_sets(document)
+        selected = with_tangents(document, selected)
         if has_sparse(document):
             handle.seek(20 + len(text or b""))
             header = handle.read(8)
@@ -47,9 +78,10 @@ def _read_glb(path: Path) -> Loaded:
 
 def _read_gltf(path: Path) -> Loaded:
     data = path.read_bytes()
-    document = _parse(data) if b'"sparse"' in data or b'"texCoord"' in data else None
+    document = _parse(data) if _rewritten(data) else None
     del data
     selected, missing = select_uv_sets(document)
+    selected = with_tangents(document, selected)
     if has_sparse(document):
         return _with_samplers(path, _read_densified(path, GLTF_LABEL, selected or document,
                                                     None), missing)
@@ -78,6 +110,7 @@ def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -
                                f"coordinates {number} (TEXCOORD_{number}), which its mesh does "
                                f"not have; the first set (TEXCOORD_0) is used, so it may sit "
                                f"wrong.")
+    attach_materials(path, loaded, gltf_document(path), resolver_for(path).get)
     return loaded
 
 
@@ -157,6 +190,15 @@ def gltf_json_problem(path: Path) -> str:
     return "it is not a glTF 2.0 document"
 
 
+VRM_LABEL = "a VRM file"
+
+
+def check_vrm(name: str, path: Path, head: bytes, size: int) -> str:
+    """A .vrm is a GLB (a VRM 0.x or 1.0 avatar, whose extensions the glTF reader reads)."""
+    return check_glb(name, path, head, size)
+
+
 # measured: 14.1 and 18.3 (GLB)
 GLB = Format(".glb", GLB_LABEL, _read_glb, check_glb, {"": 21.0})
+VRM = Format(".vrm", VRM_LABEL, _read_glb, check_vrm, {"": 21.0})
 GLTF = Format(".gltf", GLTF_LABEL, _read_gltf, check_gltf, {"": 21.0})

@@ -117,7 +117,9 @@ def _pair(words: list[str] | None, default: tuple[float, float]) -> tuple[float,
     return (values[0], values[1])
 
 
-def _gltf_document(path: Path) -> dict[str, Any]:
+def gltf_document(path: Path) -> dict[str, Any]:
+    """The JSON document of a .gltf or a GLB (empty when it cannot be read: trimesh has said
+    why)."""
     try:
         with path.open("rb") as handle:
             head = handle.read(20)
@@ -132,7 +134,7 @@ def _gltf_document(path: Path) -> dict[str, Any]:
 
 def gltf_texture_materials(path: Path) -> dict[str, list[str]]:
     """Image URI -> the names of the materials whose base colour it is."""
-    document = _gltf_document(path)
+    document = gltf_document(path)
     found: dict[str, list[str]] = {}
     try:
         images, textures = document.get("images", []), document.get("textures", [])
@@ -153,7 +155,7 @@ def gltf_material_fields(path: Path) -> dict[str, dict[str, Any]]:
     trimesh keeps in 8 bits), and the base-colour texture's ``wrap`` and ``filter`` (its
     ``texCoord``: ``gltf_document.select_uv_sets``); empty when the document cannot be read
     (trimesh has said why)."""
-    document = _gltf_document(path)
+    document = gltf_document(path)
     found: dict[str, dict[str, Any]] = {}
     try:
         textures = document.get("textures", [])

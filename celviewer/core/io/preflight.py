@@ -95,7 +95,8 @@ def check_content(name: str, suffix: str, head: bytes, size: int,
         raise MeshLoadError(name, "is UTF-16 text; celviewer reads mesh files written in UTF-8 "
                             "(or Latin-1), so save it in one of those")
     kind = sniff(head, size)
-    if kind is None or kind == suffix or (suffix == ".gltf" and kind == "a JSON file"):
+    if kind is None or kind == suffix or (suffix == ".gltf" and kind == "a JSON file") or \
+            (suffix == ".vrm" and kind == ".glb"):  # a VRM is a GLB
         return  # (JSON that is not glTF: the glTF reader says what is wrong with it)
     expected = labels[suffix]
     if kind.startswith("."):

@@ -71,6 +71,10 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
     normal_parts = [p.normals for p in parts if p.normals is not None]
     if len(normal_parts) == len(parts):
         normals = np.concatenate(normal_parts)
+    tangents = None
+    tangent_parts = [p.tangents for p in parts if p.tangents is not None]
+    if tangent_parts and len(tangent_parts) == len(parts):
+        tangents = np.concatenate(tangent_parts)
 
     # the most used texture: the one ``SourceMesh.texture`` names (the window's summary)
     texture_faces: dict[str, int] = {}
@@ -115,7 +119,8 @@ def _combine(name: str, loaded: Loaded) -> tuple[dict[str, Any], list[str]]:
         colors = np.concatenate([fill(p) for p in parts])
     return ({"vertices": vertices, "faces": faces, "normals": normals, "uvs": uvs,
              "colors": colors, "image": image, "image_name": image_name,
-             "materials": materials, "spans": spans, "vertex_colors": vertex_colors}, warnings)
+             "materials": materials, "spans": spans, "vertex_colors": vertex_colors,
+             "tangents": tangents}, warnings)
 
 
 def _material_key(part: Part) -> tuple[Hashable, ...]:
@@ -300,6 +305,7 @@ def _read_checked(source_path: Path, name: str,
         return np.ascontiguousarray(array if keep is None else array[keep], dtype=np.float32)
 
     normals = pick(arrays["normals"])
+    tangents = pick(arrays["tangents"])
     uvs = pick(arrays["uvs"])
     colors = pick(arrays["colors"])
 
@@ -343,6 +349,8 @@ def _read_checked(source_path: Path, name: str,
         materials=materials,
         material_spans=arrays["spans"],
         vertex_colors=arrays["vertex_colors"],
+        tangents=tangents,
+        kind=loaded.kind,
     )
 
 

@@ -48,6 +48,8 @@ class Part:
     image_key: str | None = None
     #: the part's material (its texture not decoded yet: that is ``image``)
     material: Material | None = None
+    #: (n, 4) float32 glTF TANGENT, where the file gives them
+    tangents: np.ndarray | None = None
 
 
 @dataclass
@@ -57,6 +59,8 @@ class Loaded:
     parts: list[Part] = field(default_factory=list)
     non_surfaces: list[str] = field(default_factory=list)  # "a point cloud", "a line set"
     warnings: list[str] = field(default_factory=list)
+    #: "vrm0" or "vrm1" for a VRM avatar (``SourceMesh.kind``)
+    kind: str = ""
 
 
 def resolver_for(path: Path) -> Any:
@@ -404,8 +408,15 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
         image_key = str(file_path) if file_path else f"embedded {id(image)}"
     if material is not None and image is None:
         material.texture_name = None
+    tangents = None
+    found = getattr(mesh, "vertex_attributes", {}).get("_TANGENT")  # see gltf.with_tangents
+    if found is not None and np.shape(found) == (len(vertices), 4):
+        tangents = np.asarray(found, dtype=np.float32)
+        if not np.allclose(transform, np.eye(4)):
+            tangents = tangents.copy()
+            tangents[:, :3] = tangents[:, :3] @ transform[:3, :3].T
     return Part(vertices, faces, normals, uvs, colors, image, image_name, material_color,
-                image_key, material)
+                image_key, material, tangents)
 
 
 def _colors_to_float(colors: Any) -> np.ndarray | None:

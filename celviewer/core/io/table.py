@@ -14,7 +14,8 @@ from celviewer.core.io.format import Format
 from celviewer.core.io.preflight import check_content, check_memory
 
 FORMATS: dict[str, Format] = {
-    fmt.suffix: fmt for fmt in (obj.FORMAT, stl.FORMAT, ply.FORMAT, off.FORMAT, gltf.GLB, gltf.GLTF)
+    fmt.suffix: fmt for fmt in (obj.FORMAT, stl.FORMAT, ply.FORMAT, off.FORMAT, gltf.GLB, gltf.GLTF,
+                                 gltf.VRM)
 }
 
 #: File extensions ``read_mesh`` understands (lower case, with the dot), for file dialogs.

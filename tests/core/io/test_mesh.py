@@ -248,7 +248,7 @@ def test_unreferenced_vertices_are_dropped(tmp_path: Path) -> None:
 
 
 def test_supported_extensions() -> None:
-    assert set(SUPPORTED_EXTENSIONS) == {".obj", ".stl", ".ply", ".off", ".glb", ".gltf"}
+    assert set(SUPPORTED_EXTENSIONS) == {".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".vrm"}
 
 
 def test_load_mesh_is_read_then_build(meshes_dir: Path) -> None:
