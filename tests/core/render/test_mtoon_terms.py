@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_render_spec import draw, sphere_settings, surface_under_pixels
+from test_render_spec import SIZE, draw, sphere_settings, surface_under_pixels
 
 from celviewer.core.io import load_mesh
 from celviewer.core.shading.colour import linear_to_srgb, srgb_to_linear
@@ -192,3 +192,27 @@ def test_emission_and_ambient_add_light(renderer, ball):
     ambient = draw(renderer, ball, settings)[..., :3].astype(float)
     expected = linear_to_srgb(np.array([0.25])) * 255  # a quarter of the white lit colour
     assert np.abs(ambient[dark] - expected).max() <= 2
+
+
+@pytest.mark.parametrize(("mode", "factor", "expected"), [
+    # a share of the picture's height: 0.02 x 200 px
+    ("screen", 0.02, 4.0),
+    # metres of the model (the unit sphere is its own normalisation: scale 1): 0.05 units at
+    # the orthographic camera's 100 px per 1.2392 units
+    ("world", 0.05, 0.05 * 100 / (3.6 * np.tan(np.radians(19.0)))),
+])
+def test_mtoon_outline_width_is_its_factor_in_screen_or_world_terms(renderer, ball, mode,
+                                                                    factor, expected):
+    """MToon's outline: a hull pushed out by the width factor, a share of the picture's
+    height or metres of the model, in its colour."""
+    settings = _lit_from((0.0, 0.0, 1.0))
+    settings.outline.enabled = True
+    settings.outline.width_mode = mode
+    settings.outline.width_factor = factor
+    settings.outline.color = (1.0, 0.0, 0.0, 1.0)
+    settings.ramp.texels = [(1.0, 1.0, 1.0)] * 16
+    image = draw(renderer, ball, settings)[..., :3].astype(int)
+    row = image[SIZE[1] // 2]
+    red = (row[:, 0] > 200) & (row[:, 1] < 60)
+    left = np.flatnonzero(red[: SIZE[0] // 2])
+    assert abs(len(left) - expected) <= 1.0, (len(left), expected)

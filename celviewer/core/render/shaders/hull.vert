@@ -19,9 +19,8 @@ out vec2 v_uv;
 #ifdef MTOON_OUTLINE
 // MToon's outline (VRMC_materials_mtoon-1.0, "Outline"): the hull pushed out by
 // outlineWidthFactor, in metres of the model (world: u_model_scale unit-sphere units a metre)
-// or as a share of the picture's height (screen: an offset that grows with the distance, as
-// three-vrm's, so its projection is the factor times half the height), times the width
-// texture's green channel.
+// or as a share of the picture's height (screen: an offset that grows with the distance, so
+// its projection is the factor times the height), times the width texture's green channel.
 uniform bool u_world_factor;
 uniform float u_width_factor;
 uniform float u_model_scale;
@@ -43,7 +42,9 @@ void main() {
     if (u_world_factor) {
         offset *= u_model_scale;
     } else {
-        offset *= (u_view_projection * vec4(in_position, 1.0)).w / u_projection_y;
+        // w / P[1][1] is half the view's height at the vertex's depth: the factor is a
+        // share of the whole height (three-vrm draws 1.0's factor as a share of half)
+        offset *= 2.0 * (u_view_projection * vec4(in_position, 1.0)).w / u_projection_y;
     }
     gl_Position = u_view_projection * vec4(in_position + offset, 1.0);
     return;
