@@ -8,9 +8,9 @@ by drawing them white over black), each pixel compared with the nearest match am
 reference's pixels within one pixel of it (texture filtering and rasterisation move edges
 by a pixel), at most 6 % may differ by more than 24/255 in a channel (the most, 5.0 %, at
 the edges of the UV animation test's black shapes on white, which three.js filters
-otherwise), and the mean difference is at most 6/255; and the model covers the same pixels away from the other
-materials (the pixels one picture covers and the other does not are at most 3 % of those
-either covers).
+otherwise), and the mean difference is at most 6/255; and the model covers the same
+pixels away from the other materials (the pixels one picture covers and the other does
+not are at most 3 % of those either covers).
 What differs within that: the mix of the shade and lit colours (celviewer mixes sRGB-encoded
 colours, three.js linear ones: the gradient of toony 0 is a few levels apart in its middle),
 rasterisation at edges, and the outline's lighting mix, taken from the lit colour alone.
