@@ -30,10 +30,11 @@ from celviewer.core.userfiles import file_name, os_problem
 def build_viewer_parser() -> argparse.ArgumentParser:
     parser = Parser(
         prog="celviewer",
-        usage="celviewer [-h] {render} ... | celviewer [options] [MESH]",
+        usage="celviewer [-h] {render,export} ... | celviewer [options] [MESH]",
         description="Cel-shading viewer. Opens a window on MESH (or the default scene). "
                     "'celviewer render MESH -o out.png' exports a PNG without a window: "
-                    "see 'celviewer render --help' for its options.",
+                    "see 'celviewer render --help' for its options; 'celviewer export --to "
+                    "vrm|gltf MESH -o OUT' writes the look onto a VRM or glTF.",
         epilog=ramp_presets_text(),
     )
     parser.add_argument("mesh", nargs="?", help="mesh file (OBJ, PLY, STL, OFF, GLB, glTF, VRM)")
@@ -103,7 +104,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         # instead of the signal killing the process mid-write
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
-        if argv and argv[0] == "render":
+        if argv and argv[0] == "export":
+            from celviewer.cli_export import run_export
+
+            code = run_interruptible(lambda: run_export(argv[1:]))
+        elif argv and argv[0] == "render":
             # what the render prints is written once it is done, where a closed or full
             # stdout can still be reported as a sentence
             # (--help too: argparse prints it, then exits)

@@ -11,6 +11,7 @@ the ramp) is said once.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -68,24 +69,42 @@ class ShadingFit:
     error: float
 
 
-def tones_along(texels: Sequence[Sequence[float]], domain: str, x: np.ndarray) -> np.ndarray:
+def tones_along(texels: Sequence[Sequence[float]], domain: str, x: np.ndarray,
+                stops: Sequence[RampStop] = (), interpolation: str = "constant") -> np.ndarray:
     """The ramp's tones (RGB) at half-Lambert positions ``x`` (a clamped ramp is indexed by
-    max(N.L, 0), so the unlit half takes its first texel)."""
-    table = np.asarray(texels, dtype=np.float64).reshape(-1, 3)
+    max(N.L, 0), so the unlit half takes its first texel); from its stops where it has them
+    (at full precision), else from its texels."""
     along = x if domain == "half-lambert" else np.clip(2.0 * x - 1.0, 0.0, 1.0)
+    if stops:
+        from celviewer.core.shading.stops import sample_stops
+
+        return sample_stops(stops, interpolation, along)
+    table = np.asarray(texels, dtype=np.float64).reshape(-1, 3)
     index = np.clip(np.floor(along * len(table)).astype(int), 0, len(table) - 1)
     return np.asarray(table[index])
 
 
-def fit_shading(texels: Sequence[Sequence[float]], domain: str = "half-lambert") -> ShadingFit:
+def fit_shading(texels: Sequence[Sequence[float]], domain: str = "half-lambert",
+                stops: Sequence[RampStop] = (), interpolation: str = "constant") -> ShadingFit:
     """The shift and toony whose shading is closest (least squares over N.L) to the ramp's
-    tones, each tone put on 0..1 between the ramp's darkest and lightest."""
+    tones (its stops' where it has them), each tone put on 0..1 between the ramp's darkest
+    and lightest."""
+    return _fit(tuple(tuple(float(c) for c in t) for t in texels), domain,
+                tuple((float(p), tuple(float(c) for c in colour)) for p, colour in stops),
+                interpolation)
+
+
+@functools.lru_cache(maxsize=64)
+def _fit(texels: tuple[tuple[float, ...], ...], domain: str,
+         stops: tuple[RampStop, ...], interpolation: str) -> ShadingFit:
     x = (np.arange(1024) + 0.5) / 1024
-    tones = tones_along(texels, domain, x)
+    tones = tones_along(texels, domain, x, stops, interpolation)
     grey = tones.mean(axis=1)
     dark_index, light_index = int(np.argmin(grey)), int(np.argmax(grey))
     low, high = float(grey[dark_index]), float(grey[light_index])
-    bands = len({tuple(np.round(t, 4)) for t in np.asarray(texels, dtype=np.float64)})
+    bands = len({tuple(np.round(t, 4)) for t in (
+        np.asarray([colour for _, colour in stops], dtype=np.float64) if stops
+        else np.asarray(texels, dtype=np.float64))})
     target = (grey - low) / (high - low) if high > low else np.ones_like(grey)
     best = (np.inf, 0.0, 0.9)
     # x0 <= x1 over a grid, then finer around the best

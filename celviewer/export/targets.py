@@ -1,0 +1,70 @@
+"""The targets of ``celviewer export --to TARGET``: one registry, each target a row.
+
+A target takes an ``ExportRequest`` (the input mesh file, the output path, the settings the
+look is in and the look the file opens in) and writes the output, returning its warnings.
+``vrm`` and ``gltf`` write the look onto the file's own materials (``gltf_write``); later
+targets (a Blender script, a three.js page) add their rows here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from celviewer.core.meshdata import SourceMesh
+from celviewer.options import Settings
+
+
+@dataclass(frozen=True)
+class ExportRequest:
+    input: Path
+    output: Path
+    settings: Settings
+    #: The look the input opens in (``core.io.opening``): what the user did not change.
+    opened: Settings
+    mesh: SourceMesh
+    force: bool = False
+
+
+@dataclass(frozen=True)
+class ExportTarget:
+    name: str
+    help: str
+    #: The output file names it writes (lower case, with the dot).
+    suffixes: tuple[str, ...]
+    #: Why an input cannot be written by it (None: it can).
+    refuses: Callable[[ExportRequest], str | None]
+    write: Callable[[ExportRequest], list[str]]
+
+
+def _vrm_refuses(request: ExportRequest) -> str | None:
+    if request.mesh.kind not in ("vrm0", "vrm1"):
+        return "is not a VRM avatar; write its MToon look with --to gltf"
+    return None
+
+
+def _glb_refuses(request: ExportRequest) -> str | None:
+    if request.input.suffix.lower() not in (".glb", ".vrm"):
+        return "is not a GLB file (.glb or .vrm); --to gltf writes onto a binary glTF"
+    return None
+
+
+def _write(target: str) -> Callable[[ExportRequest], list[str]]:
+    def write(request: ExportRequest) -> list[str]:
+        from celviewer.export.gltf_write import write_look
+
+        return write_look(request.input, request.output, request.settings, request.opened,
+                          request.mesh, target, request.force)
+
+    return write
+
+
+TARGETS: dict[str, ExportTarget] = {
+    "vrm": ExportTarget("vrm", "the VRM avatar with its materials' edited MToon values (the "
+                        "same VRM version; the binary chunk as it is)", (".vrm",),
+                        _vrm_refuses, _write("vrm")),
+    "gltf": ExportTarget("gltf", "the GLB with each edited material's look as "
+                         "VRMC_materials_mtoon", (".glb", ".vrm"), _glb_refuses,
+                         _write("gltf")),
+}

@@ -1,0 +1,144 @@
+"""``celviewer export --to vrm|gltf``: a look written onto the file's own materials. The
+binary chunk comes out byte for byte (or only appended to, for a new texture), the JSON
+equal to the input's but for the edited values, and the written file reads back with them."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import struct
+from pathlib import Path
+from typing import Any
+
+import pytest
+from PIL import Image
+
+from celviewer.cli import main
+from celviewer.core.io import read_mesh
+
+VRM = Path(__file__).resolve().parents[1] / "data" / "vrm"
+GODETTE = VRM / "godot_vrm_godette" / "Godette_vrm_v4.vrm"
+DEFAULT = VRM / "vrmmetalkit_mtoon_conformance" / "mtoon_default.vrm"
+
+
+def _parts(path: Path) -> tuple[dict[str, Any], bytes]:
+    data = path.read_bytes()
+    length = struct.unpack("<I", data[12:16])[0]
+    return json.loads(data[20:20 + length]), data[20 + length:]
+
+
+def _differences(before: Any, after: Any, path: str = "") -> list[str]:
+    """Where two JSON values differ, as paths."""
+    if isinstance(before, dict) and isinstance(after, dict):
+        return [p for key in sorted(set(before) | set(after))
+                for p in (_differences(before.get(key), after.get(key), f"{path}/{key}")
+                          if key in before and key in after else [f"{path}/{key}"])]
+    if isinstance(before, list) and isinstance(after, list) and len(before) == len(after):
+        return [p for k, (x, y) in enumerate(zip(before, after, strict=True))
+                for p in _differences(x, y, f"{path}[{k}]")]
+    return [] if before == after else [path]
+
+
+def _export(capsys, *args: str) -> tuple[int, str]:
+    code = main(["export", *args])
+    return code, capsys.readouterr().err
+
+
+def test_a_vrm0_edit_changes_that_value_alone(tmp_path, capsys) -> None:
+    out = tmp_path / "edited.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(GODETTE), "-o", str(out),
+                        "--material", "Body:shade-color=#ff0000")
+    assert code == 0, err
+    (before, rest), (after, written_rest) = _parts(GODETTE), _parts(out)
+    assert written_rest == rest  # the binary chunk byte for byte
+    assert _differences(before, after) == [
+        f"/extensions/VRM/materialProperties[1]/vectorProperties/_ShadeColor[{k}]"
+        for k in (0, 1, 2)]
+    assert after["extensions"]["VRM"]["materialProperties"][1]["vectorProperties"][
+        "_ShadeColor"][:3] == [1.0, 0.0, 0.0]
+    body = next(m for m in read_mesh(out).materials if m.name == "Body")
+    assert body.file_look["shading.shade_color"][:3] == pytest.approx((1.0, 0.0, 0.0))
+
+
+def test_a_vrm1_edit_reads_back_and_leaves_the_rest(tmp_path, capsys) -> None:
+    out = tmp_path / "edited.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out), "--material",
+                        "mtoon_default:rim-style=fresnel,rim-color=#00ff00,rim-fresnel-power=3")
+    assert code == 0, err
+    (before, rest), (after, written_rest) = _parts(DEFAULT), _parts(out)
+    assert written_rest == rest
+    prefix = "/materials[0]/extensions/VRMC_materials_mtoon"
+    assert _differences(before, after) == [f"{prefix}/parametricRimColorFactor[1]",
+                                           f"{prefix}/parametricRimFresnelPowerFactor"]
+    look = read_mesh(out).materials[0].file_look
+    assert look["rim.color"][:3] == pytest.approx((0.0, 1.0, 0.0))
+    assert look["rim.fresnel_power"] == 3.0
+
+
+def test_nothing_edited_writes_the_same_json(tmp_path, capsys) -> None:
+    for source in (GODETTE, DEFAULT):
+        out = tmp_path / source.name
+        assert _export(capsys, "--to", "vrm", str(source), "-o", str(out))[0] == 0
+        assert _parts(out) == _parts(source)
+
+
+def test_a_ramp_with_more_bands_than_mtoon_holds_is_fitted_and_said_once(tmp_path,
+                                                                          capsys) -> None:
+    out = tmp_path / "banded.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out), "--material",
+                        "mtoon_default", "--material-set",
+                        "ramp-stops=0:#000000,0.3:#808080,0.7:#ffffff")
+    assert code == 0
+    assert err.count("more than MToon holds") == 1
+    extension = _parts(out)[0]["materials"][0]["extensions"]["VRMC_materials_mtoon"]
+    assert 0.2 < extension["shadingToonyFactor"] < 0.5  # one wide gradient across the bands
+    # a two-stop ramp MToon holds exactly: no warning, and its shift and toony come back
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out), "--force",
+                        "--material", "mtoon_default", "--material-set",
+                        "ramp-stops=0.6:#000000,0.6:#ffffff")
+    assert code == 0 and "MToon holds" not in err
+    extension = _parts(out)[0]["materials"][0]["extensions"]["VRMC_materials_mtoon"]
+    assert extension["shadingToonyFactor"] == pytest.approx(1.0, abs=0.01)
+    assert extension["shadingShiftFactor"] == pytest.approx(-0.2, abs=0.01)
+
+
+def test_a_new_texture_is_only_appended_to_the_binary_chunk(tmp_path, capsys) -> None:
+    image = tmp_path / "shade.png"
+    Image.new("RGB", (4, 4), (255, 0, 0)).save(image)
+    out = tmp_path / "textured.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out), "--material",
+                        "mtoon_default", "--material-set", f"shade-texture={image}")
+    assert code == 0, err
+    (_before, rest), (after, written_rest) = _parts(DEFAULT), _parts(out)
+    length = struct.unpack("<I", rest[:4])[0]
+    assert written_rest[8:8 + length] == rest[8:8 + length]  # the old bytes, then the image
+    assert image.read_bytes() in written_rest[8 + length:]
+    extension = after["materials"][0]["extensions"]["VRMC_materials_mtoon"]
+    assert "shadeMultiplyTexture" in extension
+    assert "shade" in read_mesh(out).materials[0].maps
+
+
+def test_gltf_target_writes_a_look_onto_a_glb_without_mtoon(tmp_path, capsys) -> None:
+    source = tmp_path / "plain.glb"
+    shutil.copy(Path(__file__).resolve().parents[2] / "assets" / "robot.glb", source)
+    out = tmp_path / "toon.glb"
+    code, err = _export(capsys, "--to", "gltf", str(source), "-o", str(out), "--shade-color",
+                        "#6040a0", "--ramp-domain", "half-lambert")
+    assert code == 0, err
+    after, written_rest = _parts(out)
+    assert written_rest == _parts(source)[1]
+    assert "VRMC_materials_mtoon" in after["extensionsUsed"]
+    looks = [m.file_look for m in read_mesh(out).materials]
+    assert looks and all(look is not None for look in looks)
+
+
+def test_refusals_are_one_sentence(tmp_path, capsys) -> None:
+    robot = Path(__file__).resolve().parents[2] / "assets" / "robot.glb"
+    code, err = _export(capsys, "--to", "vrm", str(robot), "-o", str(tmp_path / "x.vrm"))
+    assert code == 2 and "is not a VRM avatar" in err and err.count("\n") == 1
+    out = tmp_path / "here.vrm"
+    out.write_bytes(b"mine")
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out))
+    assert code == 2 and "already exists" in err and out.read_bytes() == b"mine"
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(tmp_path / "a.png"))
+    assert code == 2 and "writes .vrm files" in err
