@@ -150,7 +150,7 @@ def test_the_uv_animation_moves_only_inside_its_mask(tmp_path) -> None:
             "shading.mode": "flat", "lines.boundary": False, "outline.enabled": False,
             "shading.base_color": (1.0, 1.0, 1.0, 1.0) if white else (0.0, 0.0, 0.0, 1.0)})
     quad = render_image(settings, source, (256, 256))[..., :3].min(axis=2) > 250
-    ys, xs = np.nonzero(quad)
+    _ys, xs = np.nonzero(quad)
     middle = (xs.min() + xs.max()) / 2
     assert changed[quad & (np.arange(256)[None, :] > middle + 2)].sum() > 50  # right: moves
     columns = np.arange(256)[None, :]
