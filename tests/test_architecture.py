@@ -29,7 +29,8 @@ LAYERS: Layers = (
     ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export")),
     ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_render",
                          "celviewer.cli_settings", "celviewer.cli_flags", "celviewer.cli_materials",
-                         "celviewer.cli_values", "celviewer.cli_exit", "celviewer.bench",
+                         "celviewer.cli_values", "celviewer.cli_exit", "celviewer.cli_export",
+                         "celviewer.bench",
                          "celviewer.__main__")),
 )
 

@@ -20,7 +20,7 @@ from typing import Any
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes
-from celviewer.core.io.mtoon import MTOON
+from celviewer.core.io.mtoon import MTOON, as_dict, as_list
 from celviewer.core.meshdata import SourceMesh
 from celviewer.core.userfiles import read_user_file
 from celviewer.export.mtoon_write import (
@@ -110,11 +110,12 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
     parts = read_glb(source)
     document = parts.document
     warnings: list[str] = []
-    materials = document.get("materials") if isinstance(document.get("materials"), list) else []
+    materials = as_list(document.get("materials"))
     kind = mesh.kind
-    v0_properties = []
+    v0_properties: list[Any] = []
     if kind == "vrm0" and target == "vrm":
-        v0_properties = document["extensions"]["VRM"].get("materialProperties") or []
+        vrm = as_dict(as_dict(document.get("extensions")).get("VRM"))
+        v0_properties = as_list(vrm.get("materialProperties"))
     height = int(settings.export.size[1])
     for material in mesh.materials:
         index = material.index
@@ -161,7 +162,7 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
                   MTOON in (entry.get("extensions") or {}))
         extension = entry["extensions"][MTOON]
         for prop, path in images.items():
-            info = {"index": _append_image(parts, path)}
+            info: dict[str, Any] = {"index": _append_image(parts, path)}
             if prop == "shadingShiftTexture":
                 info["scale"] = float(look.shading.shift_scale)
             extension[prop] = info

@@ -17,6 +17,7 @@ from celviewer.core.io.gltf_document import (
     select_uv_sets,
 )
 from celviewer.core.io.gltf_maps import attach_materials
+from celviewer.core.io.mtoon import as_list
 from celviewer.core.io.materials import gltf_document, gltf_material_fields
 from celviewer.core.io.preflight import check_text_body, size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh, resolver_for
@@ -41,7 +42,7 @@ def with_tangents(document: Any, selected: dict[str, Any] | None) -> dict[str, A
             isinstance(p, dict) and isinstance(p.get("attributes"), dict)
             and "TANGENT" in p["attributes"]
             for m in meshes if isinstance(m, dict)
-            for p in (m.get("primitives") if isinstance(m.get("primitives"), list) else [])):
+            for p in as_list(m.get("primitives"))):
         return selected
     if selected is None:
         try:

@@ -20,7 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from celviewer.core.io.mtoon import MTOON, TEXTURES, file_look, migrate_v0, mtoon_values
+from celviewer.core.io.mtoon import (
+    MTOON,
+    TEXTURES,
+    as_dict,
+    file_look,
+    migrate_v0,
+    mtoon_values,
+)
 from celviewer.core.io.scene import Loaded
 from celviewer.core.io.textures import image_to_array, texture_size_problem
 
@@ -36,8 +43,7 @@ def _items(document: dict[str, Any], key: str) -> list[Any]:
 def vrm_kind(document: dict[str, Any]) -> str:
     """"vrm1" for a VRM 1.0 avatar (``VRMC_vrm``), "vrm0" for a VRM 0.x one (``VRM``), else
     ""."""
-    extensions = document.get("extensions") if isinstance(document.get("extensions"),
-                                                          dict) else {}
+    extensions = as_dict(document.get("extensions"))
     if isinstance(extensions.get("VRMC_vrm"), dict):
         return "vrm1"
     if isinstance(extensions.get("VRM"), dict):
@@ -132,9 +138,8 @@ def effective_materials(document: dict[str, Any], kind: str) -> list[dict[str, A
     materials = [m if isinstance(m, dict) else {} for m in _items(document, "materials")]
     if kind != "vrm0":
         return materials
-    vrm = document["extensions"]["VRM"]
-    properties = vrm.get("materialProperties") if isinstance(vrm.get("materialProperties"),
-                                                             list) else []
+    vrm = as_dict(as_dict(document.get("extensions")).get("VRM"))
+    properties = _items(vrm, "materialProperties")
     migrated = list(materials)
     for index, entry in enumerate(properties[:len(materials)]):
         if isinstance(entry, dict) and entry.get("shader") == "VRM/MToon":
@@ -151,8 +156,8 @@ def attach_materials(path: Path, loaded: Loaded, document: dict[str, Any],
     kind = loaded.kind = vrm_kind(document)
     materials = effective_materials(document, kind)
     by_name: dict[str, int] = {}
-    for index, material in enumerate(materials):
-        by_name.setdefault(str(material.get("name") or f"material{index}"), index)
+    for index, definition in enumerate(materials):
+        by_name.setdefault(str(definition.get("name") or f"material{index}"), index)
     images = DocumentImages(path.name, document, glb_binary_chunk(path), read_uri,
                             loaded.warnings)
     done: set[int] = set()
@@ -168,7 +173,7 @@ def attach_materials(path: Path, loaded: Loaded, document: dict[str, Any],
         done.add(id(material))
         _attach(material, materials[index], images, part.uvs is not None, clipped,
                 part.image is not None)
-        if kind == "vrm0" and MTOON in (materials[index].get("extensions") or {}):
+        if kind == "vrm0" and MTOON in as_dict(materials[index].get("extensions")):
             _migrated_base(part, materials[index], images)
     if clipped:
         loaded.warnings.append(f"{path.name}: MToon values beyond what celviewer draws were "
@@ -186,17 +191,17 @@ def attach_materials(path: Path, loaded: Loaded, document: dict[str, Any],
 def _attach(material: Any, definition: dict[str, Any], images: DocumentImages, has_uvs: bool,
             clipped: list[str], textured: bool) -> None:
     label = f"material {material.name}'s"
-    normal = definition.get("normalTexture")
-    if _texture(normal) is not None:
-        array = images.by_texture(_texture(normal), f"{label} normal map")  # type: ignore[arg-type]
+    normal = as_dict(definition.get("normalTexture"))
+    normal_index = _texture(normal)
+    if normal_index is not None:
+        array = images.by_texture(normal_index, f"{label} normal map")
         if array is not None:
             material.maps["normal"] = array
             material.normal_scale = _number(normal.get("scale"), 1.0)
     factor = definition.get("emissiveFactor")
     emissive = [_number(c, 0.0) for c in factor[:3]] if isinstance(factor, list) and \
         len(factor) >= 3 else [0.0, 0.0, 0.0]
-    extensions = definition.get("extensions") if isinstance(definition.get("extensions"),
-                                                            dict) else {}
+    extensions = as_dict(definition.get("extensions"))
     strength = extensions.get(EMISSIVE_STRENGTH)
     if isinstance(strength, dict):
         emissive = [c * _number(strength.get("emissiveStrength"), 1.0) for c in emissive]
@@ -232,7 +237,7 @@ def _attach(material: Any, definition: dict[str, Any], images: DocumentImages, h
 def _migrated_base(part: Any, definition: dict[str, Any], images: DocumentImages) -> None:
     """A VRM 0.x material's main texture, where it is not the glTF material's base colour
     texture trimesh read."""
-    wanted = _texture((definition.get("pbrMetallicRoughness") or {}).get("baseColorTexture"))
+    wanted = _texture(as_dict(definition.get("pbrMetallicRoughness")).get("baseColorTexture"))
     if wanted is None:
         return
     array = images.by_texture(wanted, f"material {part.material.name}'s main texture")

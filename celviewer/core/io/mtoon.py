@@ -70,6 +70,16 @@ COLOUR_PROPERTIES = ("shadeColorFactor", "parametricRimColorFactor", "matcapFact
 WIDTH_MODES = {"none": "pixels", "worldCoordinates": "world", "screenCoordinates": "screen"}
 
 
+def as_dict(value: Any) -> dict[str, Any]:
+    """``value`` where it is a JSON object, else an empty one."""
+    return value if isinstance(value, dict) else {}
+
+
+def as_list(value: Any) -> list[Any]:
+    """``value`` where it is a JSON array, else an empty one."""
+    return value if isinstance(value, list) else []
+
+
 def _number(value: Any, default: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
             not math.isfinite(value):
@@ -121,8 +131,7 @@ def mtoon_textures(extension: dict[str, Any]) -> dict[str, int]:
 
 
 def shift_texture_scale(extension: dict[str, Any]) -> float:
-    info = extension.get("shadingShiftTexture")
-    return _number(info.get("scale"), 1.0) if isinstance(info, dict) else 1.0
+    return _number(as_dict(extension.get("shadingShiftTexture")).get("scale"), 1.0)
 
 
 # --- VRM 0.x ---------------------------------------------------------------------------------
@@ -138,12 +147,9 @@ def migrate_v0(properties: dict[str, Any], material: dict[str, Any]) -> dict[str
     """A VRM 0.x ``VRM/MToon`` material (its ``materialProperties`` entry and its glTF
     material) as a 1.0 material: the glTF material with 1.0's extension, as UniVRM migrates
     it (the values in linear light)."""
-    floats = properties.get("floatProperties") if isinstance(properties.get("floatProperties"),
-                                                             dict) else {}
-    vectors = properties.get("vectorProperties") if isinstance(
-        properties.get("vectorProperties"), dict) else {}
-    textures = properties.get("textureProperties") if isinstance(
-        properties.get("textureProperties"), dict) else {}
+    floats = as_dict(properties.get("floatProperties"))
+    vectors = as_dict(properties.get("vectorProperties"))
+    textures = as_dict(properties.get("textureProperties"))
 
     def number(key: str, default: float) -> float:
         return _number(floats.get(key), default)
@@ -158,18 +164,17 @@ def migrate_v0(properties: dict[str, Any], material: dict[str, Any]) -> dict[str
     migrated["alphaMode"] = {1: "MASK", 2: "BLEND", 3: "BLEND"}.get(blend, "OPAQUE")
     migrated["alphaCutoff"] = number("_Cutoff", 0.5) if blend == 1 else 0.5
     migrated["doubleSided"] = int(number("_CullMode", 2)) != 2
+    given = as_list(vectors.get("_Color"))
+    alpha = _number(given[3], 1.0) if len(given) > 3 else 1.0
     pbr: dict[str, Any] = {"baseColorFactor": [*_v0_colour(vectors, "_Color", [1, 1, 1], True),
-                                               _number((vectors.get("_Color") or [1] * 4)[3]
-                                                       if isinstance(vectors.get("_Color"), list)
-                                                       and len(vectors["_Color"]) > 3 else 1.0,
-                                                       1.0)]}
+                                               alpha]}
     main, shade = texture("_MainTex"), texture("_ShadeTexture")
     if main is not None:
         pbr["baseColorTexture"] = main
     migrated["pbrMetallicRoughness"] = pbr
-    if texture("_BumpMap") is not None:
-        migrated["normalTexture"] = {**texture("_BumpMap"),  # type: ignore[dict-item]
-                                     "scale": number("_BumpScale", 1.0)}
+    bump = texture("_BumpMap")
+    if bump is not None:
+        migrated["normalTexture"] = {**bump, "scale": number("_BumpScale", 1.0)}
     migrated["emissiveFactor"] = _v0_colour(vectors, "_EmissionColor", [0, 0, 0], False)
     if texture("_EmissionMap") is not None:
         migrated["emissiveTexture"] = texture("_EmissionMap")
@@ -243,10 +248,9 @@ def file_look(material: dict[str, Any], textured: bool,
     colour texture arrived. Values beyond what an option accepts are clipped to it, and
     named in ``clipped``."""
     clipped = clipped if clipped is not None else []
-    extension = material["extensions"][MTOON]
+    extension = as_dict(as_dict(material.get("extensions")).get(MTOON))
     values = mtoon_values(extension)
-    pbr = material.get("pbrMetallicRoughness") if isinstance(
-        material.get("pbrMetallicRoughness"), dict) else {}
+    pbr = as_dict(material.get("pbrMetallicRoughness"))
     factor = pbr.get("baseColorFactor") if isinstance(pbr.get("baseColorFactor"), list) else None
     base = _colour(factor, [1.0, 1.0, 1.0])
     alpha = _number(factor[3], 1.0) if factor is not None and len(factor) > 3 else 1.0

@@ -29,8 +29,9 @@ def opening_look(settings: Settings, source: SourceMesh,
         look = MaterialLook({name: value for name, value in material.file_look.items()
                              if name not in given})
         own = opened.materials.get(material.name)
-        for name in own or ():
-            look.set(name, own.get(name))  # --material values win
+        if own is not None:
+            for name in own:
+                look.set(name, own.get(name))  # --material values win
         if len(look):
             opened.materials[material.name] = look
     return opened

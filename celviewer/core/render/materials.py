@@ -135,11 +135,11 @@ def upload_passes(ctx: moderngl.Context, mesh: RenderMesh, created: list[moderng
         id(p.material.texture): p.texture for p in shared
         if p.texture is not None and p.material.texture is not None}
     for p in shared:
-        for slot, texture in p.maps.items():
-            uploaded[id(p.material.maps[slot])] = texture
+        for slot, map_texture in p.maps.items():
+            uploaded[id(p.material.maps[slot])] = map_texture
     passes = []
     for material, first, count in mesh.source.spans():
-        texture = None
+        texture: moderngl.Texture | None = None
         image = material.texture if mesh.uvs is not None else None
         if image is not None:
             key = id(image)
