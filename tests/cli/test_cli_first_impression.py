@@ -102,7 +102,7 @@ def test_textured_without_a_texture_warns_once_and_draws_cel(capsys, tmp_path, d
 
 def test_help_points_where_it_should(capsys):
     code, stdout, _ = run(capsys, "--help")
-    assert code == 0 and "{render}" in stdout.splitlines()[0]
+    assert code == 0 and "{render,export}" in stdout.splitlines()[0]
     assert "celviewer render --help" in " ".join(stdout.split())
     code, _, err = run(capsys, "render", "--no-such-flag")
     assert code == 2 and "(see celviewer render --help)" in err

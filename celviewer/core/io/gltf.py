@@ -17,8 +17,8 @@ from celviewer.core.io.gltf_document import (
     select_uv_sets,
 )
 from celviewer.core.io.gltf_maps import attach_materials
-from celviewer.core.io.mtoon import as_list
 from celviewer.core.io.materials import gltf_document, gltf_material_fields
+from celviewer.core.io.mtoon import as_list
 from celviewer.core.io.preflight import check_text_body, size_text
 from celviewer.core.io.scene import Loaded, read_with_trimesh, resolver_for
 
