@@ -14,7 +14,7 @@ from PIL import Image
 
 from celviewer.core.io import load_mesh
 from celviewer.core.render.offscreen import render_image
-from celviewer.options import LINE_TYPES, material_settings, to_dict
+from celviewer.options import LINE_TYPES, material_settings, spec, to_dict
 
 from paths import DATA
 
@@ -23,6 +23,10 @@ sys.path.insert(0, str(LEGACY))
 import make_fixtures  # noqa: E402
 
 CASES = list(make_fixtures.CASES)
+
+#: Options the releases did not have, where the value their files read as is not the
+#: option's default (every other newer option reads as its default, which draws the same).
+NEWER_OPTIONS: dict[tuple[str, str], object] = {}
 
 
 def _expected(name: str) -> dict:
@@ -35,6 +39,14 @@ def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     expected = _expected(name)
     loaded.pop("materials")
     expected.pop("materials")
+    for section, values in list(loaded.items()):
+        for key in [key for key in values if key not in expected.get(section, {})] \
+                if isinstance(values, dict) else ():
+            # an option the release did not have: at the value that draws what it drew
+            value = NEWER_OPTIONS.get((section, key), to_dict(spec(f"{section}.{key}").default))
+            assert values.pop(key) == value, (section, key)
+        if values == {} and section not in expected:
+            del loaded[section]
     assert loaded == expected
 
 
