@@ -21,7 +21,7 @@ from celviewer import __version__
 from celviewer.cli_exit import exit_interrupted, run_interruptible, say, write_stdout
 from celviewer.cli_flags import EXIT_BAD_INPUT, Parser, ramp_presets_text
 from celviewer.cli_render import run_render
-from celviewer.cli_settings import add_settings_flags, resolve_settings
+from celviewer.cli_settings import add_settings_flags, given_options, resolve_settings
 from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import write_problem
 from celviewer.core.userfiles import file_name, os_problem
@@ -78,7 +78,7 @@ def run_viewer(argv: Sequence[str]) -> int:
                                  f"{NO_DISPLAY_HINT}.") from None
         raise
     extra = {"watch": True} if args.watch else {}  # the window's own default otherwise
-    return open_window(settings, session_path=args.session, **extra)
+    return open_window(settings, session_path=args.session, given=given_options(args), **extra)
 
 
 #: Flags whose values may start with a minus sign.

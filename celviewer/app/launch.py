@@ -7,6 +7,7 @@ Environment variable: ``CELVIEWER_WINDOW_SIZE=WxH``, the initial window size (de
 from __future__ import annotations
 
 import os
+from collections.abc import Collection
 
 import moderngl_window
 
@@ -28,10 +29,12 @@ def _window_size() -> tuple[int, int]:
 
 
 def run_viewer(settings: Settings, *, session_path: str | None = None,
-               watch: bool = False) -> int:
+               watch: bool = False, given: Collection[str] | None = ()) -> int:
     """Open the viewer on ``settings`` (``settings.mesh.path`` is loaded, None opens an
     empty scene) and run until the window closes; ``watch`` reloads the mesh when its files
-    change. Returns the exit code."""
+    change; ``given``: the options the command line set, which win over the look a file
+    opens in (None: the settings are a session's, which wins whole). Returns the exit
+    code."""
     size = _window_size()
     window_class = moderngl_window.get_local_window_cls("pyglet")
     try:
@@ -43,7 +46,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None,
         raise RenderError(f"cannot open a window ({reason}); 'celviewer render' exports "
                           "images without a display.") from None
     moderngl_window.activate_context(window=window)
-    app = ViewerApp(settings, session_path, watch, ctx=window.ctx, wnd=window)
+    app = ViewerApp(settings, session_path, watch, given, ctx=window.ctx, wnd=window)
     try:
         app.run_loop()
     finally:

@@ -26,6 +26,7 @@ picture without input calls :meth:`ViewerApp.request_redraw`.
 from __future__ import annotations
 
 import time
+from collections.abc import Collection
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -81,7 +82,8 @@ class ViewerApp(moderngl_window.WindowConfig):
     clear_color = None  # type: ignore[assignment]  # and None: no clear before each frame
 
     def __init__(self, settings: Settings, session_path: str | None = None,
-                 watch: bool = False, **kwargs: Any) -> None:
+                 watch: bool = False, given: Collection[str] | None = (),
+                 **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
         self.dialogs = FileDialogs()
@@ -109,8 +111,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.thumbnails = self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
+        # ``given``: the options the command line set (None: a session, which wins whole)
         self.loading = LoadingController(self.state, self.renderer, MeshUploads(self.ctx),
-                                         self.viewport.first_view)
+                                         self.viewport.first_view, given)
         self.scene = SceneView(self.ctx, self.renderer, self.state, self.viewport,
                                self.loading.derived)
         self.editing = EditingController(self.state, self.viewport.view)
@@ -134,7 +137,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             # A mesh named on the command line is worth remembering; the bundled scene is not.
             bundled = Path(settings.mesh.path).resolve().is_relative_to(ASSETS_DIR)
             self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
-                           keep_view=True)
+                           keep_view=True, file_look=given is not None)
         self._update_title()
 
     # --- the loop ----------------------------------------------------------------------------

@@ -39,14 +39,15 @@ class FakeRenderer:
 class Loading:
     """A controller over a real loader (small files load on a thread), counting first views."""
 
-    def __init__(self, tmp_path: Path) -> None:
-        self.state: UiState = make_state(tmp_path)
+    def __init__(self, tmp_path: Path, given: tuple[str, ...] | None = (),
+                 state: UiState | None = None) -> None:
+        self.state: UiState = state if state is not None else make_state(tmp_path)
         self.renderer = FakeRenderer()
         self.first_views = 0
         renderer: Any = self.renderer
         no_context: Any = None  # small meshes go straight through the uploads
         self.controller = LoadingController(self.state, renderer, MeshUploads(no_context),
-                                            self._first_view)
+                                            self._first_view, given)
 
     def _first_view(self) -> None:
         self.first_views += 1

@@ -151,7 +151,7 @@ def load_session_file(state: UiState, commands: Commands, path: str) -> None:
     current.up = wanted.up  # turned by the window, or with the session's mesh
     if wanted.path and (wanted.path, wanted.texture) != (current.path, current.texture):
         state.settings.mesh.crease_angle = wanted.crease_angle
-        commands.open_mesh(wanted.path, wanted.texture, keep_view=True)
+        commands.open_mesh(wanted.path, wanted.texture, keep_view=True, file_look=False)
     elif wanted.crease_angle != current.crease_angle:
         commands.set_crease_angle(wanted.crease_angle)
     state.messages.info(f"Loaded session {Path(path).name}")

@@ -68,6 +68,10 @@ class UndoHistory:
         self.current = snapshot
         return True
 
+    def rebase(self, snapshot: Snapshot) -> None:
+        """The state is now ``snapshot`` without an undo step (a file opened in its look)."""
+        self.current = snapshot
+
     def undo(self, now: Snapshot) -> Snapshot | None:
         """The state to go back to, or None. ``now`` is the live state, recorded first
         so an edit that has not settled yet is not lost."""

@@ -1,8 +1,14 @@
 """What happens when a mesh loads: opened (named on the command line, in a session, dropped,
 typed or picked in a dialog), rebuilt at another crease angle, turned for another up axis, or
 reloaded because its files changed; then, when the loader's result arrives, in this order:
-a huge mesh's first picture, the upload, the settings' mesh, the first view and key light,
-the watched files, the recent-files list and the messages.
+a huge mesh's first picture, the upload, the settings' mesh, the look the file opens in,
+the first view and key light, the watched files, the recent-files list and the messages.
+
+The look a file opens in is the loading path's one rule (``core.io.opening``), as on the
+command line: a newly opened file's MToon materials open in their MToon look, over what an
+earlier file or edit left under the same material name; the options the command line gave
+(``given``) and its ``--material`` values still win, and a session's mesh, a reload, a
+rebuild and an attached texture keep the look they have. Opening a file is not an undo step.
 
 The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 :meth:`LoadingController.update` at the start of every frame, which takes in what arrived.
@@ -11,34 +17,42 @@ The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from celviewer.app.editing.undo import take_snapshot
 from celviewer.app.loading import watch
 from celviewer.app.loading.derived import DerivedWork
 from celviewer.app.loading.loader import LoadJob, LoadResult, opened_summary
 from celviewer.app.redraw import SPINNER_SECONDS
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
-from celviewer.options import MeshSettings, UpAxis
+from celviewer.core.io.opening import opening_look
+from celviewer.options import MaterialLook, MeshSettings, Settings, UpAxis
 
 if TYPE_CHECKING:
     from celviewer.app.loading.uploads import MeshUploads
     from celviewer.app.redraw import RedrawScheduler
     from celviewer.app.state import UiState
-    from celviewer.core.meshdata import RenderMesh
+    from celviewer.core.meshdata import RenderMesh, SourceMesh
     from celviewer.core.render.renderer import Renderer
-    from celviewer.options import Settings
 
 
 class LoadingController:
     """``first_view`` puts a newly opened mesh in the first view and key light (the
-    viewport's camera); a reload, a rebuild or a session's mesh keeps the view."""
+    viewport's camera); a reload, a rebuild or a session's mesh keeps the view. ``given``:
+    the options (dotted names) the command line set explicitly, which win over a file's
+    look; the state's material looks at the start are then the command line's
+    ``--material`` values, which win too. None: the state is a session's, whose material
+    looks a file opened later replaces."""
 
     def __init__(self, state: UiState, renderer: Renderer, uploads: MeshUploads,
-                 first_view: Callable[[], None]) -> None:
+                 first_view: Callable[[], None], given: Collection[str] | None = ()) -> None:
         self.state = state
+        self.given = tuple(given or ())
+        self._flag_materials = {} if given is None else {
+            name: MaterialLook(look.values) for name, look in state.settings.materials.items()}
         self.renderer = renderer
         self.uploads = uploads
         self.first_view = first_view
@@ -52,6 +66,8 @@ class LoadingController:
         self._remembered_jobs: set[int] = set()
         #: Jobs whose mesh gets the first view and key light when it arrives.
         self._fresh_view_jobs: set[int] = set()
+        #: Jobs whose mesh opens in the look its file gives (``core.io.opening``).
+        self._file_look_jobs: set[int] = set()
         #: The up axis the current mesh is turned for, and the one last asked of the loader.
         self._mesh_up: UpAxis = state.settings.mesh.up
         self._requested_up: UpAxis = self._mesh_up
@@ -63,9 +79,10 @@ class LoadingController:
     # --- what asks for a mesh -------------------------------------------------------------------
 
     def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
-                  keep_view: bool = False) -> None:
+                  keep_view: bool = False, file_look: bool = True) -> None:
         """Load ``path`` off this thread (the current mesh stays until it is ready, or for
-        good if it fails); unless ``keep_view``, it arrives in the first view and key light."""
+        good if it fails); unless ``keep_view``, it arrives in the first view and key light;
+        with ``file_look``, in the look its file gives."""
         up = self._requested_up = self.settings.mesh.up
         job = self.state.loader.open(str(Path(path).expanduser()), texture,
                                      self.settings.mesh.crease_angle, up)
@@ -73,13 +90,15 @@ class LoadingController:
             self._remembered_jobs.add(job.number)
         if not keep_view:
             self._fresh_view_jobs.add(job.number)
+        if file_look:
+            self._file_look_jobs.add(job.number)
 
     def attach_texture(self, texture: str) -> None:
         if self.state.mesh is None or not self.settings.mesh.path:
             self.state.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
         self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False,
-                       keep_view=True)
+                       keep_view=True, file_look=False)
 
     def set_crease_angle(self, angle: float) -> None:
         if self.state.mesh is None:
@@ -129,7 +148,8 @@ class LoadingController:
         if self.state.watch.poll():
             self.state.messages.info(f"{Path(path).name} changed on disk: reloading",
                                      topic="mesh")
-            self.open_mesh(path, self.settings.mesh.texture, remember=False, keep_view=True)
+            self.open_mesh(path, self.settings.mesh.texture, remember=False, keep_view=True,
+                           file_look=False)
 
     # --- a result arrives -----------------------------------------------------------------------
 
@@ -142,6 +162,7 @@ class LoadingController:
             if result.mesh is None:
                 self._drop_preview()
         if result.mesh is None:
+            self._file_look_jobs.discard(result.job.number)
             self._failed(result)
         elif self._upload(result.mesh):
             self._arrived(result.job, result.mesh)
@@ -194,6 +215,10 @@ class LoadingController:
         if job.kind == "up":
             messages.info(f"Turned the model: its {job.up} axis is up", topic="mesh")
             return
+        file_look = None
+        if job.number in self._file_look_jobs:
+            self._file_look_jobs.discard(job.number)
+            file_look = self._open_in_file_look(mesh.source)
         if job.number in self._fresh_view_jobs:
             self._fresh_view_jobs.discard(job.number)
             self.first_view()
@@ -208,6 +233,29 @@ class LoadingController:
             messages.info(warning)
         self.renderer.warnings.clear()
         messages.info(opened_summary(mesh, settings.shading.mode), topic="mesh")
+        if file_look:
+            messages.info(file_look, topic="file look")
+
+    def _open_in_file_look(self, source: SourceMesh) -> str | None:
+        """Each material with a look of its file's own takes it (the command line's options
+        and ``--material`` values over it), in place of what an earlier file or edit left
+        under its name; not an undo step (an edit not yet recorded stays one of its own).
+        The sentence that says so (None: no material has a look of its own)."""
+        named = [material.name for material in source.materials if material.file_look]
+        if not named:
+            return None
+        history = self.state.history
+        history.observe(take_snapshot(self.settings))
+        flags = Settings()
+        flags.materials = {name: MaterialLook(look.values)
+                           for name, look in self._flag_materials.items()}
+        opened = opening_look(flags, source, self.given)
+        for name in named:
+            if name in opened.materials:
+                self.settings.materials[name] = opened.materials[name]
+        history.rebase(take_snapshot(self.settings))
+        return (f"{len(named)} of its {len(source.materials)} materials open in their MToon "
+                f"look (the Materials panel shows it)")
 
     def _remember(self, path: str) -> None:
         """First in File > Open recent; a list that cannot be saved is said, not fatal."""
