@@ -160,7 +160,7 @@ def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
     save_session(last, tmp_path / "celviewer" / "last-session.json")
     opened = {}
 
-    def fake_viewer(settings, session_path=None):
+    def fake_viewer(settings, session_path=None, **_):
         opened["s"] = settings
         return 0
 
