@@ -132,6 +132,17 @@ def _presets() -> dict[str, Look]:
     }
 
 
+def before_shade_modes(data: dict[str, Any]) -> dict[str, Any]:
+    """A session's or look's data as celviewer reads it: where its shading section has no
+    ``shade_mode``, it was written before shade modes existed, when a shade colour replaced
+    the lit colour (and its texture): it keeps ``replace``, so it draws what it drew (the
+    default is now ``multiply``). Material looks inherit it."""
+    shading = data.get("shading")
+    if isinstance(shading, dict) and "shade_mode" not in shading:
+        data = {**data, "shading": {**shading, "shade_mode": "replace"}}
+    return data
+
+
 def look_of(settings: Settings) -> Look:
     """The look of ``settings``: what ``save_look`` writes."""
     return role_data(settings, "look")
@@ -228,7 +239,8 @@ def load_look(path: str | os.PathLike[str]) -> Look:
     document, _version = read_versioned_json(path, LookError, format_key=LOOK_FORMAT,
                                              kind="look", current=LOOK_VERSION,
                                              max_bytes=MAX_LOOK_BYTES)
-    look = {key: value for key, value in document.items() if key not in ("format", "version")}
+    look = before_shade_modes({key: value for key, value in document.items()
+                               if key not in ("format", "version")})
     apply_look(Settings(), look, file_name(path))  # refuse a broken file when it is read
     return look
 

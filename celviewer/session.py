@@ -21,6 +21,7 @@ from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import preset_stops
 from celviewer.core.userfiles import read_versioned_json
+from celviewer.look import before_shade_modes
 from celviewer.options import (
     CASTS_LINES,
     MATERIAL_ALIASES,
@@ -89,7 +90,7 @@ def _read_session_json(source: Path) -> dict[str, Any]:
         current=SESSION_VERSION, max_bytes=MAX_SESSION_BYTES)
     data = {key: value for key, value in document.items() if key not in ("format", "version")}
     try:
-        return migrate(data, version)
+        return before_shade_modes(migrate(data, version))
     except OptionError as error:
         raise SessionError(source.name, str(error)) from None
 

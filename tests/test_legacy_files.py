@@ -26,7 +26,7 @@ CASES = list(make_fixtures.CASES)
 
 #: Options the releases did not have, where the value their files read as is not the
 #: option's default (every other newer option reads as its default, which draws the same).
-NEWER_OPTIONS: dict[tuple[str, str], object] = {}
+NEWER_OPTIONS: dict[tuple[str, str], object] = {("shading", "shade_mode"): "replace"}
 
 
 def _expected(name: str) -> dict:

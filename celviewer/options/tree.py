@@ -109,7 +109,9 @@ class ShadingSettings:
         check=lambda value, valid: None if value is None else colour_problem(value, valid),
         help="MToon's shade colour, mixed in by the ramp value (none: ramp x colour, "
              "also over a session's or a look's)")
-    shade_mode: ShadeMode = opt("replace", cli="--shade-mode",
+    # multiply is Unity Toon Shader's "base map as 1st shade map"; a file written before shade
+    # modes existed draws replace (look.before_shade_modes)
+    shade_mode: ShadeMode = opt("multiply", cli="--shade-mode",
                                 help="multiply: the shade colour times the lit colour, texture "
                                      "included, so the dark side keeps the texture's detail; "
                                      "replace: the flat shade colour")

@@ -52,9 +52,10 @@ def _share(image: np.ndarray, colour, tolerance: int = 3) -> float:
 
 
 def _mix(tone: float) -> np.ndarray:
-    """MToon's mix: the shade colour below the lit colour by the ramp's tone."""
+    """MToon's mix: the shade colour below the lit colour by the ramp's tone, the shade
+    colour times the lit colour (``--shade-mode multiply``, the default)."""
     base = np.asarray(Settings().shading.base_color[:3])
-    return tone * base + (1 - tone) * np.asarray(SHADE)
+    return tone * base + (1 - tone) * np.asarray(SHADE) * base
 
 
 def test_the_other_material_is_drawn_as_without_the_look(halves) -> None:

@@ -86,7 +86,9 @@ def test_the_issues_example_one_material_with_rim_highlight_shade_and_ramp(rende
     plain = draw(renderer, spheres, settings)
     own = look(settings, rim={"width": 0.6, "color": RIM},
                highlight={"size": 0.06, "color": HIGHLIGHT},
-               shading={"shade_color": SHADE}, ramp={"texels": TWO_TONES})
+               # the flat shade colour, to find it (multiply: test_mtoon_terms)
+               shading={"shade_color": SHADE, "shade_mode": "replace"},
+               ramp={"texels": TWO_TONES})
     image = draw(renderer, spheres, settings, m1=own)
     assert np.array_equal(halves(image)[0], halves(plain)[0])  # m0: the scene's look
     right = halves(image)[1]
@@ -103,7 +105,8 @@ def test_the_issues_example_one_material_with_rim_highlight_shade_and_ramp(rende
 @pytest.mark.parametrize(("term", "sections", "colour"), [
     ("rim", {"rim": {"width": 0.6, "color": RIM}}, RIM),
     ("highlight", {"highlight": {"size": 0.06, "color": HIGHLIGHT}}, HIGHLIGHT),
-    ("shade colour", {"shading": {"shade_color": SHADE}, "ramp": {"texels": TWO_TONES}}, SHADE),
+    ("shade colour", {"shading": {"shade_color": SHADE, "shade_mode": "replace"},
+                      "ramp": {"texels": TWO_TONES}}, SHADE),
     ("base colour", {"shading": {"base_color": (0.2, 0.8, 0.3, 1.0), "mode": "flat"}},
      (0.2, 0.8, 0.3, 1.0)),
 ])
