@@ -1,8 +1,8 @@
 """Every ``celviewer render`` line of the README runs as copied from the repository's root.
 
-Each runs in a temporary folder that holds only a link to ``assets/`` (what a fresh clone has
-at its root besides the code), so the outputs land there and a line naming a file the clone
-does not have fails.
+Each runs in a temporary folder that holds only links to ``assets/`` and ``tests/`` (what a
+fresh clone has at its root besides the code: the VRM examples name the tests' VRM files), so
+the outputs land there and a line naming a file the clone does not have fails.
 """
 
 from __future__ import annotations
@@ -37,7 +37,8 @@ def test_the_readme_has_render_examples():
 @pytest.mark.gl
 @pytest.mark.parametrize("line", render_lines())
 def test_readme_render_line_runs_from_the_repository_root(line, tmp_path, monkeypatch, capsys):
-    (tmp_path / "assets").symlink_to(REPO / "assets")
+    for folder in ("assets", "tests"):
+        (tmp_path / folder).symlink_to(REPO / folder)
     monkeypatch.chdir(tmp_path)
     words = shlex.split(line)
     assert words[0].endswith("celviewer") and words[1] == "render"
