@@ -33,7 +33,9 @@ def test_a_look_file_applies_and_a_broken_one_names_itself(start_viewer):  # noq
     viewer.key("g")
     before = viewer.viewport(viewer.grab())
     look = viewer.folder / "anime.json"
-    look.write_text(look_to_json(LOOK_PRESETS["anime"]))
+    anime = LOOK_PRESETS["anime"]  # with the flat shade colour, to find it in the picture
+    look.write_text(look_to_json({**anime, "shading": {**anime["shading"],
+                                                       "shade_mode": "replace"}}))
     _open_typed(viewer, look.name)
     state = viewer.wait(lambda s: s["settings"]["highlight"]["size"] > 0)
     assert state["settings"]["rim"]["width"] == LOOK_PRESETS["anime"]["rim"]["width"]
