@@ -40,6 +40,7 @@ from celviewer.export.jobs import (
     Job,
     JobResult,
     Sink,
+    open_variants,
     png_bytes,
     prepared_renderer,
     render_frame,
@@ -209,6 +210,10 @@ class _Drawing:
                 self._kept = (key, renderer, result)
             except (CelviewerError, OSError, ValueError, RuntimeError) as error:
                 self._kept = (key, None, error)
+        else:
+            reused = self._kept[1]
+            if reused is not None and reused.mesh is not None:
+                open_variants(job, reused.mesh)  # this task's copy of the job
         _, kept, loaded = self._kept
         if isinstance(loaded, BaseException):
             raise loaded

@@ -139,6 +139,18 @@ def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
             for name in settings.materials if name not in names]
 
 
+def open_variants(job: Job, mesh: RenderMesh) -> None:
+    """Each variant of ``job`` in the look ``mesh``'s file opens in (``core.io.opening``), the
+    options the user gave winning. A Dask frame task's copy of a job that meets the renderer
+    kept from an earlier frame of it is opened here too."""
+    if job.opening is None:
+        return
+    from celviewer.core.io.opening import opening_look
+
+    for variant in job.variants:
+        variant.settings = opening_look(variant.settings, mesh.source, job.opening)
+
+
 def prepared_renderer(job: Job, ctx: moderngl.Context) -> tuple[Renderer, JobResult]:
     """A renderer holding ``job``'s mesh, and the result its frames will fill in (warnings,
     triangles). Errors propagate (CelviewerError, OSError)."""
@@ -147,11 +159,7 @@ def prepared_renderer(job: Job, ctx: moderngl.Context) -> tuple[Renderer, JobRes
 
     result = JobResult(job.mesh)
     mesh = load_for_render(job)
-    if job.opening is not None:
-        from celviewer.core.io.opening import opening_look
-
-        for variant in job.variants:
-            variant.settings = opening_look(variant.settings, mesh.source, job.opening)
+    open_variants(job, mesh)
     prepare(mesh, job.settings)  # line edges and smoothed normals, before the first frame
     result.warnings = [*mesh.source.warnings, *_unmatched_overrides(job.settings, mesh)]
     if job.settings.shading.mode == "textured" and mesh.texture is None:

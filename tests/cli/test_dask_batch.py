@@ -216,6 +216,24 @@ def test_one_meshs_turntable_is_a_task_per_frame(capsys, tmp_path, meshes, clust
     assert len(keys) == 6 and all("-frame" in key for key in keys), keys
 
 
+def test_a_vrms_turntable_keeps_its_mtoon_look_on_every_frame(capsys, tmp_path, meshes,
+                                                             cluster):
+    """Each frame task opens its own copy of the job in the file's MToon look, also where the
+    worker keeps the renderer of an earlier frame: the frames are those of --jobs 1."""
+    cluster.ready(meshes)
+    vrm = REPO / "tests" / "data" / "vrm" / "vrmmetalkit_mtoon_conformance" \
+        / "mtoon_shadingShift_1.vrm"
+    local, remote = tmp_path / "local", tmp_path / "remote"
+    local.mkdir()
+    remote.mkdir()
+    assert main(["render", str(vrm), "--turntable", "6", "-o", str(local / "spin-{frame}.png"),
+                 *SMALL]) == 0
+    code, _, err = run(capsys, str(vrm), "--turntable", "6", "-o",
+                       str(remote / "spin-{frame}.png"), "--dask", cluster.address, *SMALL)
+    assert code == 0, err
+    same_bytes(remote, local, [f"spin-{k:04d}.png" for k in range(6)])
+
+
 def test_a_broken_mesh_in_the_middle_is_named_and_the_others_written(capsys, tmp_path, meshes,
                                                                    cluster, reference):
     cluster.ready(meshes)
