@@ -29,6 +29,7 @@ SECTIONS = {
     "materials": "## Materials",
     "export": "## Turntable frames",
     "look": "## Look terms",
+    "shadows": "## Cast shadows",
 }
 
 

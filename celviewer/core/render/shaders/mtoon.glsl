@@ -160,6 +160,23 @@ vec3 received_light(vec3 position) {
 #endif
     }
 #endif
+#if CAST_LIGHTS > 0
+    // the casting lights (lighting.glsl's u_cast: their colour x intensity, white without
+    // LIGHT_COLORS), by whether they reach; their shadows leave the rim's mix alone
+    for (int i = 0; i < CAST_LIGHTS; ++i) {
+        bool reaches = u_cast[i].w < 0.5 || length(u_cast[i].xyz - position) <= u_cast_radius[i];
+#ifdef LIGHT_COLORS
+        vec3 light = reaches ? u_cast_color[i] : vec3(0.0);
+#else
+        vec3 light = vec3(reaches ? 1.0 : 0.0);
+#endif
+#ifdef COMBINE_SUM
+        total += light;
+#else
+        total = max(total, light);
+#endif
+    }
+#endif
 #ifdef AMBIENT
     total += vec3(u_ambient);
 #endif
