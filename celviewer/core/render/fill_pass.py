@@ -267,7 +267,8 @@ def sync_vertex_lighting(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     ``policies.vertex_lighting`` fills (``in_shade``, ``in_shade_rgb``, ``in_light_values``),
     recomputed when the lights, the policy or the casting lights change."""
     casting = frame.shadows.lights if frame.shadows is not None and variant.cast_lights else ()
-    key = ("policy", frame.lights_key, policy, casting, mesh.normal_steps)
+    domain = frame.settings.shading.ramp_domain  # one buffer: the scene's domain
+    key = ("policy", frame.lights_key, policy, casting, mesh.normal_steps, domain)
     if mesh.look is None:
         mesh.look = VertexLookBuffers(ctx, len(mesh.mesh.positions))
     look = mesh.look
@@ -281,7 +282,7 @@ def sync_vertex_lighting(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     if frame.lights.positional_count and mesh.vertex_terms is None:
         mesh.vertex_terms = vertex_terms(mesh.mesh.positions, normals)
     lighting = vertex_lighting(mesh.mesh.positions, normals, frame.lights, policy, casting,
-                               mesh.vertex_terms)
+                               mesh.vertex_terms, domain)
     if lighting.shade is not None:
         mesh.shade_buffer.write(np.ascontiguousarray(lighting.shade, dtype="f4").tobytes())
     if lighting.rgb is not None:
@@ -311,10 +312,11 @@ def sync_vertex_look(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     if terms.light_colors and shade_rgb:
         target = look.buffer("shade_rgb")
         mesh.attributes["in_shade_rgb"] = (target, "3f")
-        shade_key = (frame.lights_key, settings.shading.combine)
+        domain = settings.shading.ramp_domain
+        shade_key = (frame.lights_key, settings.shading.combine, domain)
         if shade_key != look.shade_key:
             shade = vertex_shade_rgb(positions, normals, packed, settings.shading.combine,
-                                     mesh.vertex_terms)
+                                     mesh.vertex_terms, domain)
             target.write(shade.tobytes())
             look.shade_key = shade_key
     if terms.view_terms:

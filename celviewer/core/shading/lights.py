@@ -144,24 +144,30 @@ def positional_shade(positions: np.ndarray, normals: np.ndarray, terms: VertexTe
     return shade
 
 
+def half_lambert_light(positions: np.ndarray, normals: np.ndarray, vector: np.ndarray,
+                       radius: float) -> np.ndarray:
+    """One light's N.L * 0.5 + 0.5 at every vertex, clamped to [0, 1], 0 where a positional
+    light does not reach (``lighting.glsl``'s ramp_domain under HALF_LAMBERT)."""
+    if vector[3] == 1.0:
+        to_light = vector[:3].astype(np.float32) - positions
+        distance = np.linalg.norm(to_light, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            n_dot_l = np.einsum("ij,ij->i", normals, to_light) / distance
+        n_dot_l = np.where(distance > 0.0, n_dot_l, 1.0)
+        shade = np.where(distance <= radius, n_dot_l * 0.5 + 0.5, 0.0)
+    else:
+        shade = normals @ vector[:3].astype(normals.dtype) * 0.5 + 0.5
+    return np.clip(shade, 0.0, 1.0).astype(np.float32)
+
+
 def half_lambert_shade(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
                        combine: CombineMode = "max") -> np.ndarray:
     """The shade coordinate at every vertex in the half-Lambert domain: each light's
-    N.L * 0.5 + 0.5 (0 where a positional light does not reach), combined as
-    :func:`vertex_shade` combines them (``lighting.glsl``'s light_shading)."""
+    :func:`half_lambert_light`, combined as :func:`vertex_shade` combines them."""
     total = np.zeros(len(positions), dtype=np.float32)
     order = np.argsort(packed.vectors[:, 3], kind="stable")
     for vector, params in zip(packed.vectors[order], packed.params[order], strict=True):
-        if vector[3] == 1.0:
-            to_light = vector[:3].astype(np.float32) - positions
-            distance = np.linalg.norm(to_light, axis=1)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                n_dot_l = np.einsum("ij,ij->i", normals, to_light) / distance
-            n_dot_l = np.where(distance > 0.0, n_dot_l, 1.0)
-            shade = np.where(distance <= float(params[0]), n_dot_l * 0.5 + 0.5, 0.0)
-        else:
-            shade = normals @ vector[:3].astype(normals.dtype) * 0.5 + 0.5
-        shade = np.clip(shade, 0.0, 1.0).astype(np.float32)
+        shade = half_lambert_light(positions, normals, vector, float(params[0]))
         if combine == "sum":
             total += shade
         else:
@@ -205,13 +211,17 @@ def vertex_shade(positions: np.ndarray, normals: np.ndarray, lights: PackedLight
 
 
 def light_shades(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
-                  terms: VertexTerms | None) -> Iterator[tuple[int, np.ndarray]]:
-    """Each light's ``max(dot(N, L), 0)`` at every vertex, with the light's index, directional
-    lights first (the order every path combines them in)."""
+                 terms: VertexTerms | None, domain: str = "clamp") \
+        -> Iterator[tuple[int, np.ndarray]]:
+    """Each light's ``max(dot(N, L), 0)`` at every vertex (``domain`` "half-lambert": its
+    :func:`half_lambert_light`), with the light's index, directional lights first (the order
+    every path combines them in)."""
     order = np.argsort(packed.vectors[:, 3], kind="stable")
     for index in order:
         vector, params = packed.vectors[index], packed.params[index]
-        if vector[3] == 1.0:
+        if domain == "half-lambert":
+            shade = half_lambert_light(positions, normals, vector, float(params[0]))
+        elif vector[3] == 1.0:
             if terms is None:
                 terms = vertex_terms(positions, normals)
             shade = positional_shade(positions, normals, terms, vector[:3], float(params[0]))
@@ -221,14 +231,14 @@ def light_shades(positions: np.ndarray, normals: np.ndarray, packed: PackedLight
 
 
 def vertex_shade_rgb(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
-                     combine: CombineMode = "max", terms: VertexTerms | None = None) \
-        -> np.ndarray:
+                     combine: CombineMode = "max", terms: VertexTerms | None = None,
+                     domain: str = "clamp") -> np.ndarray:
     """The shade coordinate per colour channel, (N, 3) float32: each light's N.L times its
     colour and intensity (``packed.colors``), combined per channel by the brightest or by the
     clamped sum. White lights of intensity 1 give :func:`vertex_shade` in every channel."""
     normals = np.asarray(normals, dtype=np.float32)
     total = np.zeros((len(positions), 3), dtype=np.float32)
-    for index, shade in light_shades(positions, normals, packed, terms):
+    for index, shade in light_shades(positions, normals, packed, terms, domain):
         contribution = shade[:, None] * packed.colors[index][None, :]
         if combine == "sum":
             total += contribution

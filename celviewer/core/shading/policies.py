@@ -7,9 +7,9 @@ for ``merged`` what every light gives before its shadow) and ``cast`` (each cast
 own value, or for ``merged`` its share of the weight), so the shadows, which are per pixel,
 can still multiply each casting light's value before the combination.
 
-The policies (``options.CombineMode``), with each light's value ``v = max(N.L, 0)`` (0 where
-a positional light does not reach) and its colour x intensity ``c`` (brightness ``b``: its
-largest channel):
+The policies (``options.CombineMode``), with each light's value ``v = max(N.L, 0)`` (the ramp
+domain's mapping; half-Lambert's is ``N.L * 0.5 + 0.5``; 0 where a positional light does not
+reach) and its colour x intensity ``c`` (brightness ``b``: its largest channel):
 
 - ``max``: the largest ``v`` (per channel: ``v c``);
 - ``sum``: the sum of ``v`` (``v c``), clamped;
@@ -59,9 +59,10 @@ def brightness(colors: np.ndarray) -> np.ndarray:
 
 def vertex_lighting(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
                     combine: CombineMode, casting: Sequence[int] = (),
-                    terms: VertexTerms | None = None) -> VertexLighting:
+                    terms: VertexTerms | None = None, domain: str = "clamp") -> VertexLighting:
     """The per-vertex path's buffers for ``packed`` combined by ``combine``, the lights
-    ``casting`` names (at most four) kept apart for their per-pixel shadows."""
+    ``casting`` names (at most four) kept apart for their per-pixel shadows; each light's
+    value in the ramp ``domain`` ("clamp" or "half-lambert")."""
     positions = np.asarray(positions, dtype=np.float32)
     normals = np.asarray(normals, dtype=np.float32)
     if terms is None and packed.positional_count:
@@ -71,30 +72,31 @@ def vertex_lighting(positions: np.ndarray, normals: np.ndarray, packed: PackedLi
         combine = "max"
     cast = np.zeros((len(positions), 4), dtype=np.float32) if casting else None
     if combine == "merged":
-        return _merged(positions, normals, packed, casting, terms, cast)
+        return _merged(positions, normals, packed, casting, terms, cast, domain)
     rest = packed.subset([k for k in range(packed.count) if k not in set(casting)])
     if cast is not None:
         chosen = packed.subset(casting)
         for column, (_index, value) in enumerate(light_shades(positions, normals, chosen,
-                                                              terms)):
+                                                              terms, domain)):
             cast[:, column] = value
     if combine == "key":
         shade = np.zeros(len(positions), dtype=np.float32)
         rgb = np.zeros((len(positions), 3), dtype=np.float32)
         strength = brightness(rest.colors)
-        for index, value in light_shades(positions, normals, rest, terms):
+        for index, value in light_shades(positions, normals, rest, terms, domain):
             np.maximum(shade, value * strength[index], out=shade)
             rgb += value[:, None] * rest.colors[index][None, :]
         return VertexLighting(shade, rgb, cast)
     if tinted:
-        return VertexLighting(None, vertex_shade_rgb(positions, normals, rest, combine, terms),
-                              cast)
-    return VertexLighting(vertex_shade(positions, normals, rest, combine, terms), None, cast)
+        return VertexLighting(None, vertex_shade_rgb(positions, normals, rest, combine, terms,
+                                                    domain), cast)
+    return VertexLighting(vertex_shade(positions, normals, rest, combine, terms, domain), None,
+                          cast)
 
 
 def _merged(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
             casting: Sequence[int], terms: VertexTerms | None,
-            cast: np.ndarray | None) -> VertexLighting:
+            cast: np.ndarray | None, domain: str = "clamp") -> VertexLighting:
     count = len(positions)
     direction = np.zeros((count, 3), dtype=np.float32)
     color = np.zeros((count, 3), dtype=np.float32)
@@ -127,7 +129,9 @@ def _merged(positions: np.ndarray, normals: np.ndarray, packed: PackedLights,
     mean = color / safe_weight[:, None]
     bright = np.maximum(mean.max(axis=1), 1e-6)
     n_dot_d = np.einsum("ij,ij->i", normals, direction) / safe_length
-    shade[lit] = (np.maximum(n_dot_d, 0.0) * mean.max(axis=1))[lit]
+    mapped = np.clip(n_dot_d * 0.5 + 0.5, 0.0, 1.0) if domain == "half-lambert" else \
+        np.maximum(n_dot_d, 0.0)
+    shade[lit] = (mapped * mean.max(axis=1))[lit]
     tint[lit] = (mean / bright[:, None])[lit]
     if cast is not None:
         for index, share in weights.items():

@@ -16,6 +16,7 @@ from hypothesis import settings as hyp_settings
 from hypothesis import strategies as st
 
 from celviewer.core.io import load_mesh
+from celviewer.core.render.look_terms import LookTerms
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.render.programs import MeshVariant, light_uniforms, mesh_shader_sources
 from celviewer.core.render.uniforms import set_uniforms
@@ -276,10 +277,12 @@ def probe(gl_context):
     probe.release()
 
 
-def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine) -> np.ndarray:
+def gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine,
+                           domain: str = "clamp") -> np.ndarray:
     packed = pack_lights(lights)
     variant = MeshVariant.of("cel", per_vertex=False, vertex_color=False, band_softness=False,
-                             packed=packed, combine=combine)
+                             packed=packed, combine=combine,
+                             look=LookTerms(half_lambert=domain == "half-lambert"))
     program = probe.program(variant)
     count = len(positions)
     rows = math.ceil(count / PROBE_COLUMNS)
@@ -327,9 +330,10 @@ lights_strategy = st.lists(
 @hyp_settings(max_examples=30, deadline=None,
               suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2**32 - 1), lights=lights_strategy,
-       combine=st.sampled_from(["max", "sum", "merged", "key"]))
+       combine=st.sampled_from(["max", "sum", "merged", "key"]),
+       domain=st.sampled_from(["clamp", "half-lambert"]))
 def test_per_pixel_and_per_vertex_lighting_agree_at_the_vertices(ctx, probe, seed, lights,
-                                                                   combine):
+                                                                   combine, domain):
     rng = np.random.default_rng(seed)
     count = 500
     positions = rng.uniform(-1, 1, (count, 3)).astype("f4")
@@ -337,11 +341,11 @@ def test_per_pixel_and_per_vertex_lighting_agree_at_the_vertices(ctx, probe, see
     normals = (normals / np.linalg.norm(normals, axis=1, keepdims=True)).astype("f4")
     if combine in ("merged", "key"):  # the per-vertex path's policies (white lights)
         cpu_shade = np.clip(vertex_lighting(positions, normals, pack_lights(lights),
-                                            combine).shade, 0.0, 1.0)
+                                            combine, domain=domain).shade, 0.0, 1.0)
     else:
-        cpu_shade = vertex_shade(positions, normals, lights, combine)
+        cpu_shade = vertex_shade(positions, normals, lights, combine, domain=domain)
     cpu = ramp_index(cpu_shade, 256)
-    gpu = gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine)
+    gpu = gpu_vertex_shade_index(ctx, probe, positions, normals, lights, combine, domain)
     # float32 on both sides; only a value within rounding of a texel edge or of a
     # light's radius may fall on the other side.
     ambiguous = np.abs(cpu_shade * 256 - np.round(cpu_shade * 256)) < 1e-3

@@ -334,3 +334,25 @@ def test_a_material_takes_its_receive_share_of_the_shadow(renderer, sphere_floor
     taken = np.where(expected == 0, band_of(np.full(expected.shape, lit * (1.0 - receive))),
                      expected)
     check_floor(draw(renderer, sphere_floor, settings), taken, floor)
+
+
+@pytest.mark.parametrize("lighting", ["pixel", "vertex"])
+def test_under_half_lambert_the_shadow_multiplies_the_mapped_value(renderer, sphere_floor,
+                                                                   lighting) -> None:
+    """MToon's domain (N.L * 0.5 + 0.5): the shadow multiplies each light's value after the
+    mapping (three-vrm's shading *= shadow), so the shadowed floor is in the darkest band,
+    not at half-Lambert's 0.5 of an unlit N.L, and the lit floor in the mapped one."""
+    light = Light(vector=(-1.0, 0.5, 0.3))  # the floor: N.L 0.43, band 1; mapped 0.72, band 2
+    settings = scene_settings([light])
+    settings.shading.lighting = lighting
+    settings.shading.ramp_domain = "half-lambert"
+    points, floor = floor_points(sphere_floor, settings, SIZE)
+    origins, directions = pixel_rays(settings, SIZE)
+    caster = sphere_caster(sphere_floor)
+    floor &= ~caster(origins, directions)
+    unshadowed = floor_value(points, light, caster, casts=False)
+    shadowed = floor_value(points, light, caster) == 0.0
+    value = np.where(shadowed, 0.0, unshadowed * 0.5 + 0.5)
+    expected = band_of(value)
+    assert (judged(expected, floor) & (expected == 0)).sum() > 300  # a shadow in view
+    check_floor(draw(renderer, sphere_floor, settings), expected, floor)
