@@ -20,7 +20,7 @@ from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.core.files import atomic_write_text
 from celviewer.core.shading.ramp import PRESETS, Ramp
 from celviewer.core.shading.stops import preset_stops
-from celviewer.core.userfiles import read_versioned_json
+from celviewer.core.userfiles import read_versioned_json, resolved
 from celviewer.look import before_shade_modes
 from celviewer.options import (
     CASTS_LINES,
@@ -62,7 +62,7 @@ def session_to_json(settings: Settings, base_dir: Path | None = None) -> str:
         for section, key in _file_options():
             value = data[section][key]
             if value:
-                full = Path(value).resolve()
+                full = resolved(value)
                 data[section][key] = _relative_to(full, base_dir)
                 absolute.setdefault(section, {})[key] = str(full)
     extra = {ABSOLUTE_PATHS: absolute} if absolute else {}
@@ -72,7 +72,7 @@ def session_to_json(settings: Settings, base_dir: Path | None = None) -> str:
 
 def _relative_to(path: Path, base_dir: Path) -> str:
     try:
-        return os.path.relpath(path, base_dir.resolve())
+        return os.path.relpath(path, resolved(base_dir))
     except ValueError:  # another drive (Windows)
         return str(path)
 
@@ -233,7 +233,7 @@ def _existing_path(folder: Path, stored: str, absolute: Any) -> str:
     """The path a session names: ``stored`` (relative to the session's ``folder``) where
     that file exists, else the ``absolute`` copy where that one does, else ``stored``'s (so
     the loader names the file it looked for)."""
-    candidate = Path(stored) if Path(stored).is_absolute() else (folder / stored).resolve()
+    candidate = Path(stored) if Path(stored).is_absolute() else resolved(folder / stored)
     if not _exists(candidate) and isinstance(absolute, str) and Path(absolute).is_absolute() \
             and _exists(Path(absolute)):
         return absolute

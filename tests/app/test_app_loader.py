@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 import time
 
 from celviewer.app.loading.loader import LoadResult, MeshLoader, describe_failure
@@ -16,6 +17,20 @@ def wait_for(loader: MeshLoader, timeout: float = 60.0) -> LoadResult:
             return result
         time.sleep(0.01)
     raise AssertionError("the load did not finish")
+
+
+def loading_threads() -> list[threading.Thread]:
+    """The loader's threads still running (each request runs on one of its own)."""
+    return [thread for thread in threading.enumerate()
+            if thread.name.startswith("mesh-load-") and thread.is_alive()]
+
+
+def wait_loads_finished(timeout: float = 300.0) -> None:
+    """Wait until no loading thread runs: what a finished load hands over has arrived."""
+    deadline = time.monotonic() + timeout
+    while loading_threads():
+        assert time.monotonic() < deadline, "a loading thread is stuck"
+        time.sleep(0.01)
 
 
 def test_a_mesh_loads_in_the_background(data_dir):
@@ -44,7 +59,7 @@ def test_only_the_newest_request_counts(data_dir, tmp_path):
     newest = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     result = wait_for(loader)
     assert result.job == newest and result.mesh is not None
-    time.sleep(0.2)
+    wait_loads_finished()  # the older request's result has come (and gone)
     assert loader.poll() is None
 
 

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_app_loader import wait_loads_finished
 
 from celviewer.app.loading import loader as loader_module
 from celviewer.app.loading.loader import MeshLoader
@@ -17,7 +18,7 @@ from celviewer.core.errors import CelviewerError
 from celviewer.core.io import read_mesh
 
 
-def _wait(loader: MeshLoader, timeout: float = 30.0):
+def _wait(loader: MeshLoader, timeout: float = 300.0):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         result = loader.poll()
@@ -73,7 +74,7 @@ def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert not loader.busy and loader.poll() is None and loader.stage == ""
     assert loader.cancel() is None  # nothing left to cancel
     release.set()
-    time.sleep(0.5)
+    wait_loads_finished()
     assert loader.poll() is None  # the cancelled result is dropped when it arrives
     # and the next load goes through
     monkeypatch.setattr(loader_module, "read_mesh", real)

@@ -50,6 +50,7 @@ from celviewer.app.viewport.input import (
     light_handles,
 )
 from celviewer.core.errors import shown_name
+from celviewer.core.userfiles import resolved
 from celviewer.options import spec
 
 # Pixels at 100 % display scale.
@@ -316,7 +317,7 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
         export.folder = folder.path
     elif clicked_action == "browse":
         actions.commands.browse("screenshot_folder")
-    imgui.text_disabled(f"saving into {Path(export.folder).expanduser().resolve()}")
+    imgui.text_disabled(f"saving into {resolved(Path(export.folder).expanduser())}")
     if imgui.radio_button("window size", state.screenshot_at_window_size):
         state.screenshot_at_window_size = True
     imgui.same_line()
