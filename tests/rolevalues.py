@@ -31,6 +31,8 @@ def other_value(declared: Spec) -> Any:
         value: Any = _LISTS[declared.name]
     elif declared.name == "ramp.source":
         value = "warm-cool"  # a preset: the command line loads it
+    elif declared.name.endswith("width_by"):
+        value = "distance:5,1.5"  # a width curve
     elif declared.file or hint is str:
         value = "changed.png" if declared.file else "changed"
     elif declared.choices is not None:

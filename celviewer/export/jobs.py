@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from celviewer.core.errors import CelviewerError
 from celviewer.core.image import encode_png
 from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
@@ -113,6 +114,9 @@ def file_sink(job: Job) -> Sink:
 
 def check_job(job: Job) -> None:
     """Problems found before any rendering: a video that cannot be written here."""
+    if job.kind.kind == "svg" and job.is_sheet:
+        raise CelviewerError(job.outputs()[0].name, "an .svg holds one view: write a sheet "
+                                                   "as .png")
     if job.kind.kind == "video":
         size = sheet_size(job.size, len(job.variants)) if job.is_sheet else job.size
         problem = video_problem(job.outputs()[0].name, size)
@@ -244,6 +248,15 @@ def encode_turntable(job: Job, frames: list[np.ndarray]) -> bytes:
 def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None,
                       sink: Sink) -> list[Path]:
     outputs = job.outputs()
+    if job.kind.kind == "svg":
+        from celviewer.export.svg import render_svg
+
+        settings = job.settings
+        text = render_svg(renderer, settings, job.size, fills=settings.export.svg_fills)
+        sink(outputs[0], text.encode("utf-8"))
+        if progress:
+            progress(1, 1)
+        return outputs
     if job.turntable is None:
         sink(outputs[0], png_bytes(job, render_frame(job, renderer, None)))
         if progress:

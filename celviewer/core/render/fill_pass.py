@@ -94,7 +94,8 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
         band_softness=float(look.shading.band_softness) > 0.0, packed=frame.lights,
         combine=scene.shading.combine, look=terms,
         alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture,
-        casting=casting, shadow_soft=float(scene.shadows.softness) > 0.0)
+        casting=casting, shadow_soft=float(scene.shadows.softness) > 0.0,
+        edge_buffers="scene" in frame.buffers)
 
 
 #: The texture unit of the shadow atlas: past the ramp (0), the material's texture (1) and
@@ -105,7 +106,8 @@ SHADOW_UNIT = max(MAP_UNITS.values()) + 1
 class FillPass:
     name = "fill"
     reads: tuple[str, ...] = ("mesh", "looks", "lights", "camera", "shadow_maps")
-    writes: tuple[str, ...] = ("scene.color", "scene.depth")
+    #: ... and the normal and material buffers, where the scene target holds them
+    writes: tuple[str, ...] = ("scene.color", "scene.depth", "scene.normal", "scene.material")
 
     def __init__(self, ctx: moderngl.Context, programs: Programs,
                  materials: MaterialResources) -> None:
@@ -141,10 +143,15 @@ class FillPass:
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         view_projection = gl_bytes(frame.camera.view_projection)
+        with_buffers = frame.buffers.get("scene")
+        if with_buffers is not None:  # the normal and material buffers too
+            with_buffers.use()
         by_part = {id(draw.part): draw for draw in frame.looks}
         for part in pass_order([draw.part for draw in frame.looks], frame.camera.eye):
             self._draw(frame, mesh, by_part[id(part)], view_projection)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+        if with_buffers is not None:
+            frame.target("scene").use()
 
     def _draw(self, frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
               view_projection: bytes) -> None:
@@ -166,6 +173,9 @@ class FillPass:
                                         part.material.normal_scale, frame.time))
         if variant.look.view_terms:
             values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
+        if variant.edge_buffers:
+            values["u_view"] = gl_bytes(frame.camera.view)
+            values["u_material_id"] = float(frame.looks.index(draw) + 1)
         if variant.cast_lights and frame.shadows is not None:
             shadows = frame.settings.shadows
             values.update({"u_shadow_atlas": SHADOW_UNIT, "u_shadow_bias": float(shadows.bias),

@@ -26,8 +26,8 @@ from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_arr
 from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.fill_pass import own_color
 from celviewer.core.render.frame import Frame
-from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
-from celviewer.core.render.material_looks import outline_drawn
+from celviewer.core.render.lines import frame_bases, silhouette_draws_boundary, width_scale
+from celviewer.core.render.material_looks import draws_strokes, line_color, outline_drawn
 from celviewer.core.render.materials import (
     MaterialPass,
     MaterialResources,
@@ -39,7 +39,7 @@ from celviewer.core.render.programs import Programs
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.core.shading.outline import all_in_front, faces_near_the_eye, outline_candidates
-from celviewer.options import Settings
+from celviewer.options import Color4, Settings
 
 #: Depth pull of the outline toward the camera, in NDC units.
 OUTLINE_DEPTH_BIAS = 2e-5
@@ -56,11 +56,12 @@ class OutlineLook:
     open_edges: bool
 
     @classmethod
-    def of(cls, look: Settings) -> OutlineLook | None:
-        """None where the look draws no outline."""
+    def of(cls, look: Settings, base: Color4 | None = None) -> OutlineLook | None:
+        """None where the look draws no outline; its colour may come from the material's
+        ``base`` colour (``outline.color_from_base``)."""
         if not outline_drawn(look):
             return None
-        return cls(tuple(look.outline.color), float(look.outline.width),
+        return cls(line_color(look, "outline", base), float(look.outline.width),
                    silhouette_draws_boundary(look))
 
 
@@ -86,8 +87,8 @@ def outline_runs(frame: Frame) -> list[OutlineRun] | None:
     """Each drawing material's faces and outline look, or None when one draw of the whole
     mesh does: every material's outline alike and no material masks holes. Materials that
     draw MToon's outline draw none here (``MToonOutline``)."""
-    looks = [None if mtoon_outlined(draw.look) else OutlineLook.of(draw.look)
-             for draw in frame.looks]
+    looks = [None if mtoon_outlined(draw.look) else OutlineLook.of(draw.look, base)
+             for draw, base in zip(frame.looks, frame_bases(frame), strict=True)]
     masked = [draw.part if draw.part.alpha_texture and draw.part.material.alpha_mode == "MASK"
               else None for draw in frame.looks]
     if looks[0] is not None and len(set(looks)) == 1 and not any(masked):
@@ -165,10 +166,21 @@ class OutlinePass:
         mesh = frame.mesh
         if mesh is None or not frame.looks:
             return
-        runs = outline_runs(frame)
-        if runs == [] and not any(mtoon_outlined(draw.look) for draw in frame.looks):
+        mtoon = any(mtoon_outlined(draw.look) for draw in frame.looks)
+        if frame.settings.outline.method == "screen" or \
+                any(draws_strokes(draw.look, "outline") for draw in frame.looks):
+            # the screen-space edge pass (screen_edges.py) or, tapered or with a width curve,
+            # the stroke pass (strokes.py) draws the outline; MToon's hulls are still drawn here
+            if mtoon:
+                self.ctx.enable(moderngl.DEPTH_TEST)
+                self._mtoon(frame, mesh)
+                self.ctx.disable(moderngl.DEPTH_TEST)
             return
-        common = OutlineLook.of(frame.looks[0].look) if runs is None else None
+        runs = outline_runs(frame)
+        if runs == [] and not mtoon:
+            return
+        common = OutlineLook.of(frame.looks[0].look, frame_bases(frame)[0]) \
+            if runs is None else None
         ctx, outline = self.ctx, frame.settings.outline
         view_projection = frame.camera.view_projection
         scale = width_scale(frame.settings, frame.height)
@@ -207,7 +219,7 @@ class OutlinePass:
                 used_vao.render(mode, vertices=per_face * count, first=per_face * first)
 
         ctx.enable(moderngl.DEPTH_TEST)
-        if any(mtoon_outlined(draw.look) for draw in frame.looks):
+        if mtoon:
             self._mtoon(frame, mesh)
         if runs == []:
             ctx.disable(moderngl.DEPTH_TEST)
@@ -225,7 +237,9 @@ class OutlinePass:
         ctx.depth_func = "<="
         target = frame.target("scene")
         target.depth_mask = False
-        count = outline_faces(ctx, mesh, outline.method, view_projection)
+        method = outline.method
+        assert method != "screen"
+        count = outline_faces(ctx, mesh, method, view_projection)
         vao = None
         if count:
             vao = mesh.outline_vaos.get(outline.method)

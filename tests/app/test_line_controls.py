@@ -1,0 +1,126 @@
+"""The Outline and Lines sections' stroke controls (taper, width curve, colour from the base
+colour, the screen method's thresholds, the split angle), driven by real mouse events in
+headless ImGui frames: each setting issue 26 declared has a widget, and the widget edits it.
+The strokes sit in one folded row of the Lines section, so the Shading tab still fits."""
+
+from __future__ import annotations
+
+import pytest
+from imgui_bundle import imgui
+from test_app_actions import FakeCommands, make_state
+
+from celviewer.app.actions import Actions
+from celviewer.app.panels.lines import draw_lines_section, draw_outline_section
+from celviewer.options import LINE_TYPES, to_dict
+
+STROKE_KEYS = ("taper", "width_by", "color_from_base")
+
+
+def _draw(state, section):
+    actions = Actions(state, FakeCommands())
+
+    def draw() -> None:
+        imgui.set_next_window_pos(imgui.ImVec2(0, 0))
+        imgui.set_next_window_size(imgui.ImVec2(420, 780))
+        imgui.begin("panel")
+        section(state, actions)
+        imgui.end()
+    return draw
+
+
+def _click(run, draw, rect, fraction: float = 0.5) -> None:
+    """A real press and release at ``fraction`` of the way across ``rect``."""
+    x, y, width, height = rect
+    io = imgui.get_io()
+    io.add_mouse_pos_event(x + width * fraction, y + height / 2)
+    run(draw)
+    io.add_mouse_button_event(0, True)
+    run(draw)
+    io.add_mouse_button_event(0, False)
+    run(draw)
+    run(draw)
+
+
+def _open_strokes(run, draw, state) -> None:
+    """Open the Lines section's folded strokes row."""
+    assert "lines.split_angle" not in state.line_rects  # folded away until opened
+    _click(run, draw, state.line_rects["strokes"], 0.1)
+    for _ in range(2):
+        run(draw)
+
+
+def test_the_outline_section_shows_the_screen_methods_thresholds(window_frames, tmp_path):
+    state = make_state(tmp_path)
+    before = to_dict(state.settings)
+    draw = _draw(state, draw_outline_section)
+    for _ in range(3):
+        window_frames(draw)
+    assert state.line_rects == {}
+    state.settings.outline.method = before["outline"]["method"] = "screen"
+    for _ in range(2):
+        window_frames(draw)
+    assert set(state.line_rects) == {"outline.screen_depth", "outline.screen_normal",
+                                     "outline.screen_materials"}
+    _click(window_frames, draw, state.line_rects["outline.screen_normal"], 0.25)
+    assert 5.0 < state.settings.outline.screen_normal < 90.0
+    assert state.settings.outline.screen_normal != 50.0
+    _click(window_frames, draw, state.line_rects["outline.screen_materials"], 0.05)
+    assert state.settings.outline.screen_materials is False
+    assert state.messages.last_error is None
+
+
+@pytest.mark.parametrize("method, outline", [
+    ("silhouette", {"outline.taper", "outline.width_by", "outline.color_from_base"}),
+    ("screen", {"outline.color_from_base"}),
+    ("hull", {"outline.color_from_base"}),
+])
+def test_the_strokes_row_shows_what_the_method_and_the_line_types_use(window_frames, tmp_path,
+                                                                      method, outline):
+    state = make_state(tmp_path)
+    state.settings.outline.method = method
+    state.settings.lines.crease = True  # boundary is on by default
+    before = to_dict(state.settings)
+    draw = _draw(state, draw_lines_section)
+    for _ in range(3):
+        window_frames(draw)
+    _open_strokes(window_frames, draw, state)
+    shown = {name for name in state.line_rects if "/" not in name and name != "strokes"}
+    assert shown == outline | {"lines.split_angle"} | {
+        f"lines.{kind}_{key}" for kind in ("crease", "boundary") for key in STROKE_KEYS}
+    assert to_dict(state.settings) == before and state.messages.last_error is None
+
+
+def test_the_mouse_sets_the_outlines_taper_and_colour_from_base(window_frames, tmp_path):
+    state = make_state(tmp_path)
+    outline = state.settings.outline
+    draw = _draw(state, draw_lines_section)
+    for _ in range(3):
+        window_frames(draw)
+    _open_strokes(window_frames, draw, state)
+    _click(window_frames, draw, state.line_rects["outline.taper"], 0.3)
+    assert 10.0 < outline.taper < 120.0  # 0..200 px across the slider (and its label)
+    _click(window_frames, draw, state.line_rects["outline.color_from_base"], 0.05)
+    assert outline.color_from_base == 0.5  # its declared start
+    _click(window_frames, draw, state.line_rects["lines.split_angle"], 0.2)
+    assert state.settings.lines.split_angle < 180.0
+    assert state.messages.last_error is None
+
+
+def test_a_line_types_strokes_follow_the_outline_until_set(window_frames, tmp_path):
+    state = make_state(tmp_path)
+    lines = state.settings.lines
+    for kind in LINE_TYPES:
+        setattr(lines, kind, True)
+    state.settings.outline.taper = 12.0
+    draw = _draw(state, draw_lines_section)
+    for _ in range(3):
+        window_frames(draw)
+    _open_strokes(window_frames, draw, state)
+    assert {f"lines.{kind}_{key}" for kind in LINE_TYPES for key in STROKE_KEYS} <= \
+        set(state.line_rects)
+    _click(window_frames, draw, state.line_rects["lines.crease_taper"], 0.5)
+    assert 20.0 < lines.crease_taper < 150.0 and state.settings.outline.taper == 12.0
+    assert lines.boundary_taper is None  # the others still follow the outline's
+    _click(window_frames, draw, state.line_rects["lines.crease/as outline"])
+    assert lines.crease_taper is None
+    assert state.messages.last_error is None
