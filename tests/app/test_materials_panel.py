@@ -89,24 +89,32 @@ def test_mouse_edits_a_materials_look_and_inherit_gives_it_back(window_frames,
                                                                 two_materials) -> None:
     state = _state(two_materials)
     state.settings.rim.width = 0.1
+    scroll = [0.0]  # the panel is taller than the window: the rim rows are scrolled to
 
     def draw() -> None:
         imgui.set_next_window_pos(imgui.ImVec2(0, 0))
         imgui.set_next_window_size(imgui.ImVec2(600, 780))
         imgui.begin("materials")
+        imgui.set_scroll_y(scroll[0])
         materials_panel.draw_material_look(state, "skin")
         imgui.end()
 
-    for _ in range(3):
-        window_frames(draw)
-    _click(window_frames, draw, state.material_rects["skin/outline.enabled"], 0.05)
+    def scrolled(to: float) -> dict:
+        scroll[0] = to
+        for _ in range(3):
+            window_frames(draw)
+        return state.material_rects
+
+    _click(window_frames, draw, scrolled(0.0)["skin/outline.enabled"], 0.05)
     assert state.settings.materials["skin"].values == {"outline.enabled": False}
-    _click(window_frames, draw, state.material_rects["skin/rim.width"], 0.3)
+    rim = scrolled(400.0)["skin/rim.width"]
+    assert rim[1] + rim[3] < 780  # in view
+    _click(window_frames, draw, rim, 0.3)
     skin = state.settings.materials["skin"]
     assert 0.05 < skin.get("rim.width") < 0.3 and state.settings.rim.width == 0.1
-    _click(window_frames, draw, state.material_rects["skin/shading.shade_color"], 0.05)
+    _click(window_frames, draw, scrolled(0.0)["skin/shading.shade_color"], 0.05)
     assert skin.get("shading.shade_color") == (0.97, 0.81, 0.86, 1.0)  # its declared start
-    _click(window_frames, draw, state.material_rects["skin/rim.width/inherit"])
+    _click(window_frames, draw, scrolled(400.0)["skin/rim.width/inherit"])
     assert "rim.width" not in state.settings.materials["skin"]
     assert state.messages.errors == []
 
