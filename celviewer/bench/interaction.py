@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 import moderngl
 import numpy as np
 
+from celviewer.bench import helmet
 from celviewer.bench.f3d_compare import _current_context_finish, _f3d_engine
 from celviewer.bench.report import table
 from celviewer.bench.timing import frame_seconds, median
@@ -128,9 +129,10 @@ def frame_costs(ctx: moderngl.Context, mesh: RenderMesh, path: Path, size: tuple
     default = Settings()
     no_aa = replace(default, view=replace(default.view, msaa=0))
     msaa2 = replace(default, view=replace(default.view, msaa=2))
+    msaa4 = replace(default, view=replace(default.view, msaa=4))
     fb = target.framebuffer
     variants: dict[str, Callable[[], None]] = {
-        "full, MSAA 4": lambda: renderer.render(fb, default, size),
+        "full, MSAA 4": lambda: renderer.render(fb, msaa4, size),
         "full, MSAA 2": lambda: renderer.render(fb, msaa2, size),
         "full, FXAA": lambda: renderer.render(fb, no_aa, size, fxaa=True),
         "full, analytic": lambda: renderer.render(fb, no_aa, size, analytic=True),
@@ -262,5 +264,6 @@ def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
     first = cache.file("bumpy", meshes.parse_count("4m"), "ply")
     say("interaction: the real window")
     window = window_rows(path, first, say)
-    return report_lines(quality, costs, f"bumpy-{meshes.format_count(triangles)}", size, window,
-                        first.name)
+    return [*report_lines(quality, costs, f"bumpy-{meshes.format_count(triangles)}", size,
+                          window, first.name),
+            *helmet.run_rows(ctx, max(config.frames // 2, 5), say)]

@@ -11,11 +11,10 @@ from pathlib import Path
 import pytest
 from test_app_loader import wait_loads_finished
 
-from celviewer.app.loading import loader as loader_module
 from celviewer.app.loading.loader import MeshLoader
 from celviewer.app.messages import Messages
 from celviewer.core.errors import CelviewerError
-from celviewer.core.io import read_mesh
+from celviewer.core.io import read_mesh, reading
 
 
 def _wait(loader: MeshLoader, timeout: float = 300.0):
@@ -60,13 +59,13 @@ def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, ki
 def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                  data_dir: Path) -> None:
     release = threading.Event()
-    real = loader_module.read_mesh
+    real = reading.read_mesh
 
     def slow(path: str, texture: str | None = None):
         release.wait(30)
         return real(path, texture)
 
-    monkeypatch.setattr(loader_module, "read_mesh", slow)
+    monkeypatch.setattr(reading, "read_mesh", slow)  # where the loader's read_source reads
     loader = MeshLoader()
     job = loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     assert loader.busy
@@ -77,7 +76,7 @@ def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     wait_loads_finished()
     assert loader.poll() is None  # the cancelled result is dropped when it arrives
     # and the next load goes through
-    monkeypatch.setattr(loader_module, "read_mesh", real)
+    monkeypatch.setattr(reading, "read_mesh", real)
     loader.open(str(data_dir / "meshes" / "suzanne.obj"), None, 60.0)
     assert _wait(loader).mesh is not None
 

@@ -58,6 +58,8 @@ class MeshVariant:
     #: alpha takes part (shaders/material.glsl).
     alpha: str = "OPAQUE"
     alpha_texture: bool = False
+    #: Each face lit by its own plane (a mesh without normals: ``RenderMesh.face_normals``).
+    face_normals: bool = False
     #: Also writes the view-space normal, view depth and material into the target's buffers
     #: (screen-space edges: core/render/screen_edges.py).
     edge_buffers: bool = False
@@ -66,20 +68,24 @@ class MeshVariant:
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
            packed: PackedLights, combine: CombineMode = "max", look: LookTerms | None = None,
            alpha: str = "OPAQUE", alpha_texture: bool = False, casting: tuple[int, ...] = (),
-           shadow_soft: bool = False, edge_buffers: bool = False) -> MeshVariant:
+           shadow_soft: bool = False, face_normals: bool = False,
+           edge_buffers: bool = False) -> MeshVariant:
         """The variant for these settings (``casting``: the packed lights that cast a
         shadow), with every choice that cannot matter left at its default so that equal
-        pictures share one program."""
+        pictures share one program. ``face_normals`` lights per pixel whatever
+        ``per_vertex`` says (the vertices have no normals)."""
         return replace(cls._of(mode, per_vertex, vertex_color, band_softness, packed,
-                               combine, look, alpha, alpha_texture, casting, shadow_soft),
+                               combine, look, alpha, alpha_texture, casting, shadow_soft,
+                               face_normals),
                        edge_buffers=edge_buffers)
 
     @classmethod
     def _of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
             packed: PackedLights, combine: CombineMode, look: LookTerms | None,
             alpha: str, alpha_texture: bool, casting: tuple[int, ...],
-            shadow_soft: bool) -> MeshVariant:
+            shadow_soft: bool, face_normals: bool) -> MeshVariant:
         alpha_texture = alpha_texture and alpha != "OPAQUE"
+        per_vertex = per_vertex and not face_normals
         if mode == "flat":  # unlit: only the light the surface gives off is added
             glow = LookTerms(emissive=look.emissive, emissive_map=look.emissive_map,
                              uv_animation=look.emissive_map and look.uv_animation,
@@ -106,7 +112,8 @@ class MeshVariant:
         return cls(textured=textured, vertex_color=vertex_color, band_softness=band_softness,
                    directional_lights=packed.count - len(casting) - positional,
                    positional_lights=positional, combine=combine, look=look, alpha=alpha,
-                   alpha_texture=alpha_texture, cast_lights=len(casting), shadow_soft=soft)
+                   alpha_texture=alpha_texture, cast_lights=len(casting), shadow_soft=soft,
+                   face_normals=face_normals)
 
     @property
     def one_band(self) -> bool:
@@ -116,7 +123,8 @@ class MeshVariant:
     @property
     def position_varying(self) -> bool:
         return self.lit and (self.cast_lights > 0 or (not self.per_vertex and (
-            self.positional_lights > 0 or self.look.eye_position or self.look.needs_position)))
+            self.positional_lights > 0 or self.look.eye_position or self.look.needs_position
+            or self.face_normals)))
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
@@ -128,7 +136,9 @@ class MeshVariant:
                  "USES_UV": (self.textured and self.lit) or self.alpha_texture
                             or self.look.uses_uv,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
-                 "ALPHA_BLEND": self.alpha == "BLEND", "EDGE_BUFFERS": self.edge_buffers}
+                 "ALPHA_BLEND": self.alpha == "BLEND",
+                 "FACE_NORMALS": self.face_normals and self.lit,
+                 "EDGE_BUFFERS": self.edge_buffers}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")

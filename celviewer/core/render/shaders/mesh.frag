@@ -7,6 +7,7 @@
 //                   with its 1D texture (the casting lights' shadows are looked up per pixel)
 //   VERTEX_COLOR    the mesh's own colours are the albedo
 //   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
+//   FACE_NORMALS    no vertex normals: each face is lit by its own plane (a first picture)
 //   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, CAST_LIGHTS, COMBINE_SUM, COMBINE_MERGED,
 //   COMBINE_KEY, ONE_BAND, HALF_LAMBERT: see lighting.glsl; SHADOW_SOFT: see shadow.glsl
 //   PER_VERTEX_SHIFT: the ramp coordinate's change per unit of N.L (the shading shift
@@ -30,7 +31,7 @@ uniform float u_band_softness;
 #ifdef POSITION_VARYING
 in vec3 v_position;
 #endif
-#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0) && !defined(FACE_NORMALS)
 in vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
@@ -98,6 +99,10 @@ void main() {
 #ifdef LIT
 #if defined(PER_VERTEX) && CAST_LIGHTS == 0
     vec3 normal = vec3(0.0);
+#elif defined(FACE_NORMALS)
+    // The plane of the face under the pixel, turned toward the camera (as the inside of an
+    // open mesh is lit as seen).
+    vec3 normal = normalize(cross(dFdx(v_position), dFdy(v_position)));
 #else
     // The inside of an open mesh faces away: light it as seen.
     vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
