@@ -7,6 +7,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 from imgui_bundle import imgui
+from imgui_events import click_square
 
 from celviewer.app.panels import lights as lights_panel
 from celviewer.options import Light, Settings
@@ -18,19 +19,6 @@ class Messages:
 
     def error(self, text: str) -> None:
         self.errors.append(text)
-
-
-def _click(run, draw, rect) -> None:
-    """A real press and release on the middle of a checkbox's square (its left end)."""
-    x, y, _width, height = rect
-    io = imgui.get_io()
-    io.add_mouse_pos_event(x + height / 2, y + height / 2)
-    run(draw)
-    io.add_mouse_button_event(0, True)
-    run(draw)
-    io.add_mouse_button_event(0, False)
-    run(draw)
-    run(draw)
 
 
 def _texts(draw_calls: list[str]):
@@ -67,16 +55,16 @@ def test_the_shadows_box_and_a_lights_casts_box_edit_the_settings(window_frames,
     for _ in range(3):
         window_frames(draw)
     assert "casts/0" not in state.light_rects  # a light's details show once it is selected
-    _click(window_frames, draw, state.light_rects["shadows"])
+    click_square(window_frames, draw, state.light_rects["shadows"])
     assert settings.shadows.enabled is True
     state.selected = 1
     window_frames(draw)
-    _click(window_frames, draw, state.light_rects["casts/1"])
+    click_square(window_frames, draw, state.light_rects["casts/1"])
     assert [light.shadow for light in settings.lights] == [True, False]
     labels.clear()
     window_frames(draw)
     assert labels[:2] == ["1  directional", "2  point  (no shadow)"]
-    _click(window_frames, draw, state.light_rects["casts/1"])
-    _click(window_frames, draw, state.light_rects["shadows"])
+    click_square(window_frames, draw, state.light_rects["casts/1"])
+    click_square(window_frames, draw, state.light_rects["shadows"])
     assert settings.shadows.enabled is False and settings.lights[1].shadow is True
     assert state.messages.errors == []

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import pytest
 from imgui_bundle import imgui
+from imgui_events import click
 from test_app_actions import FakeCommands, make_state
 
 from celviewer.app.actions import Actions
@@ -28,23 +29,10 @@ def _draw(state, section):
     return draw
 
 
-def _click(run, draw, rect, fraction: float = 0.5) -> None:
-    """A real press and release at ``fraction`` of the way across ``rect``."""
-    x, y, width, height = rect
-    io = imgui.get_io()
-    io.add_mouse_pos_event(x + width * fraction, y + height / 2)
-    run(draw)
-    io.add_mouse_button_event(0, True)
-    run(draw)
-    io.add_mouse_button_event(0, False)
-    run(draw)
-    run(draw)
-
-
 def _open_strokes(run, draw, state) -> None:
     """Open the Lines section's folded strokes row."""
     assert "lines.split_angle" not in state.line_rects  # folded away until opened
-    _click(run, draw, state.line_rects["strokes"], 0.1)
+    click(run, draw, state.line_rects["strokes"], 0.1)
     for _ in range(2):
         run(draw)
 
@@ -61,10 +49,10 @@ def test_the_outline_section_shows_the_screen_methods_thresholds(window_frames, 
         window_frames(draw)
     assert set(state.line_rects) == {"outline.screen_depth", "outline.screen_normal",
                                      "outline.screen_materials"}
-    _click(window_frames, draw, state.line_rects["outline.screen_normal"], 0.25)
+    click(window_frames, draw, state.line_rects["outline.screen_normal"], 0.25)
     assert 5.0 < state.settings.outline.screen_normal < 90.0
     assert state.settings.outline.screen_normal != 50.0
-    _click(window_frames, draw, state.line_rects["outline.screen_materials"], 0.05)
+    click(window_frames, draw, state.line_rects["outline.screen_materials"], 0.05)
     assert state.settings.outline.screen_materials is False
     assert state.messages.last_error is None
 
@@ -97,11 +85,11 @@ def test_the_mouse_sets_the_outlines_taper_and_colour_from_base(window_frames, t
     for _ in range(3):
         window_frames(draw)
     _open_strokes(window_frames, draw, state)
-    _click(window_frames, draw, state.line_rects["outline.taper"], 0.3)
+    click(window_frames, draw, state.line_rects["outline.taper"], 0.3)
     assert 10.0 < outline.taper < 120.0  # 0..200 px across the slider (and its label)
-    _click(window_frames, draw, state.line_rects["outline.color_from_base"], 0.05)
+    click(window_frames, draw, state.line_rects["outline.color_from_base"], 0.05)
     assert outline.color_from_base == 0.5  # its declared start
-    _click(window_frames, draw, state.line_rects["lines.split_angle"], 0.2)
+    click(window_frames, draw, state.line_rects["lines.split_angle"], 0.2)
     assert state.settings.lines.split_angle < 180.0
     assert state.messages.last_error is None
 
@@ -118,9 +106,9 @@ def test_a_line_types_strokes_follow_the_outline_until_set(window_frames, tmp_pa
     _open_strokes(window_frames, draw, state)
     assert {f"lines.{kind}_{key}" for kind in LINE_TYPES for key in STROKE_KEYS} <= \
         set(state.line_rects)
-    _click(window_frames, draw, state.line_rects["lines.crease_taper"], 0.5)
+    click(window_frames, draw, state.line_rects["lines.crease_taper"], 0.5)
     assert 20.0 < lines.crease_taper < 150.0 and state.settings.outline.taper == 12.0
     assert lines.boundary_taper is None  # the others still follow the outline's
-    _click(window_frames, draw, state.line_rects["lines.crease/as outline"])
+    click(window_frames, draw, state.line_rects["lines.crease/as outline"])
     assert lines.crease_taper is None
     assert state.messages.last_error is None

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import pytest
 from imgui_bundle import imgui
+from imgui_events import click
 from materialfixtures import Quad, checker, solid, write_glb
 
 from celviewer.app.panels import materials as materials_panel
@@ -72,19 +73,6 @@ def test_edits_go_through_the_declarations(frame, two_materials) -> None:
     materials_panel.draw_materials_section(state, None)
 
 
-def _click(run, draw, rect, fraction: float = 0.5) -> None:
-    """A real press and release at ``fraction`` of the way across ``rect``."""
-    x, y, width, height = rect
-    io = imgui.get_io()
-    io.add_mouse_pos_event(x + width * fraction, y + height / 2)
-    run(draw)
-    io.add_mouse_button_event(0, True)
-    run(draw)
-    io.add_mouse_button_event(0, False)
-    run(draw)
-    run(draw)
-
-
 def test_mouse_edits_a_materials_look_and_inherit_gives_it_back(window_frames,
                                                                 two_materials) -> None:
     state = _state(two_materials)
@@ -105,16 +93,16 @@ def test_mouse_edits_a_materials_look_and_inherit_gives_it_back(window_frames,
             window_frames(draw)
         return state.material_rects
 
-    _click(window_frames, draw, scrolled(0.0)["skin/outline.enabled"], 0.05)
+    click(window_frames, draw, scrolled(0.0)["skin/outline.enabled"], 0.05)
     assert state.settings.materials["skin"].values == {"outline.enabled": False}
     rim = scrolled(400.0)["skin/rim.width"]
     assert rim[1] + rim[3] < 780  # in view
-    _click(window_frames, draw, rim, 0.3)
+    click(window_frames, draw, rim, 0.3)
     skin = state.settings.materials["skin"]
     assert 0.05 < skin.get("rim.width") < 0.3 and state.settings.rim.width == 0.1
-    _click(window_frames, draw, scrolled(0.0)["skin/shading.shade_color"], 0.05)
+    click(window_frames, draw, scrolled(0.0)["skin/shading.shade_color"], 0.05)
     assert skin.get("shading.shade_color") == (0.97, 0.81, 0.86, 1.0)  # its declared start
-    _click(window_frames, draw, scrolled(400.0)["skin/rim.width/inherit"])
+    click(window_frames, draw, scrolled(400.0)["skin/rim.width/inherit"])
     assert "rim.width" not in state.settings.materials["skin"]
     assert state.messages.errors == []
 

@@ -4,38 +4,25 @@ or when the field loses focus, never refused while half typed."""
 from __future__ import annotations
 
 from imgui_bundle import imgui
+from imgui_events import click, press
 
 from celviewer.app.gui.widgets import last_rect
 from celviewer.app.panels.option_widgets import MaterialEdit, declared_option
 from celviewer.options import Settings
 
 
-def _press(run, draw, key) -> None:
-    io = imgui.get_io()
-    io.add_key_event(key, True)
-    run(draw)
-    io.add_key_event(key, False)
-    run(draw)
-
-
 def _type(run, draw, rect, text: str, enter: bool = True) -> None:
     """Click into the field, select all of it, type ``text`` (then Enter)."""
-    x, y, width, height = rect
+    click(run, draw, rect)
     io = imgui.get_io()
-    io.add_mouse_pos_event(x + width / 2, y + height / 2)
-    run(draw)
-    io.add_mouse_button_event(0, True)
-    run(draw)
-    io.add_mouse_button_event(0, False)
-    run(draw)
     io.add_key_event(imgui.Key.mod_ctrl, True)
-    _press(run, draw, imgui.Key.a)
+    press(run, draw, imgui.Key.a)
     io.add_key_event(imgui.Key.mod_ctrl, False)
     for character in text:
         io.add_input_character(ord(character))
         run(draw)
     if enter:
-        _press(run, draw, imgui.Key.enter)
+        press(run, draw, imgui.Key.enter)
 
 
 def _panel(target, name: str, rects: dict, problems: list):
@@ -60,7 +47,7 @@ def test_a_width_curve_is_typed_and_applied_on_enter(window_frames) -> None:
         window_frames(draw)
     _type(window_frames, draw, rects["outline.width_by"], "distance:6,1", enter=False)
     assert settings.outline.width_by == "constant" and problems == []  # still typing
-    _press(window_frames, draw, imgui.Key.enter)
+    press(window_frames, draw, imgui.Key.enter)
     assert settings.outline.width_by == "distance:6,1" and problems == []
     _type(window_frames, draw, rects["outline.width_by"], "distance:")
     assert settings.outline.width_by == "distance:6,1"
