@@ -165,6 +165,13 @@ class Viewer:
     def move(self, x: float, y: float) -> None:
         self.xdotool("mousemove", round(self.origin[0] + x), round(self.origin[1] + y))
 
+    def move_drawn(self, x: float, y: float) -> dict[str, Any]:
+        """Move the pointer and wait for a frame drawn since, however long a busy machine
+        takes to draw it: the pacing of a drag's steps, without a fixed sleep."""
+        before = self.state()["frame"]
+        self.move(x, y)
+        return self.wait(lambda s: s["frame"] > before, timeout=60)
+
     def key(self, *keys: str) -> None:
         """Keys go to the window under the pointer: keep it over the viewport."""
         for key in keys:

@@ -67,9 +67,7 @@ def test_a_drag_draws_the_reduced_mesh_and_the_release_the_full_one(bunny_viewer
     viewer.xdotool("mousedown", 1)
     seen = []
     for step in range(1, 8):
-        viewer.move(250 + 15 * step, 300)
-        time.sleep(0.1)
-        seen.append(viewer.state())
+        seen.append(viewer.move_drawn(250 + 15 * step, 300))
     moving = viewer.wait(lambda s: s["dragging"] == "orbit" and s["reduced_frame"])
     assert moving["drawn_triangles"] < 25_000, moving["drawn_triangles"]
     assert "anti-aliasing" in moving["reduced_frame"] and "triangles" in moving["reduced_frame"]
@@ -90,11 +88,11 @@ def test_a_moving_frame_drawn_into_the_window_shows_the_scene_and_the_panel(bunn
     viewer.wait(lambda s: s["drawn_triangles"] is not None)
     viewer.move(250, 300)
     viewer.settle()
-    time.sleep(2.0)  # the simplified copy is made after the full mesh arrives
+    # the simplified copy is made after the full mesh arrives
+    viewer.wait(lambda s: s["reduced_triangles"] is not None, timeout=60)
     viewer.xdotool("mousedown", 1)
     for step in range(1, 6):
-        viewer.move(250 + 15 * step, 300)
-        time.sleep(0.1)
+        viewer.move_drawn(250 + 15 * step, 300)
     viewer.wait(lambda s: s["dragging"] == "orbit" and s["reduced_frame"]
                 and s["drawn_triangles"] < 25_000)
     viewer.settle()
@@ -127,8 +125,7 @@ def test_the_view_option_turns_reduction_off(display, tmp_path,  # noqa: F811
         viewer.wait(lambda s: s["reduced_triangles"] is not None, timeout=60)
         viewer.xdotool("mousedown", 1)
         for step in range(1, 5):
-            viewer.move(250 + 15 * step, 300)
-            time.sleep(0.1)
+            viewer.move_drawn(250 + 15 * step, 300)
         moving = viewer.wait(lambda s: s["dragging"] == "orbit")
         assert moving["reduced_frame"] is None and moving["drawn_triangles"] == full
         viewer.xdotool("mouseup", 1)
