@@ -125,6 +125,15 @@ uniform float u_ambient;
 #if defined(FRESNEL_RIM) || defined(MATCAP)
 uniform float u_fresnel_light_mix;
 
+// One more light into the rim's mix, combined as the shade's lights are.
+vec3 with_light(vec3 total, vec3 light) {
+#ifdef COMBINE_SUM
+    return total + light;
+#else
+    return max(total, light);
+#endif
+}
+
 // The light a point receives, for the rim's lighting mix: every light that reaches it (a
 // positional light within its radius; a directional light everywhere), by its colour where
 // lights are coloured, combined as the shade is, plus the ambient light (three-vrm and
@@ -138,11 +147,7 @@ vec3 received_light(vec3 position) {
 #else
         vec3 light = vec3(1.0);
 #endif
-#ifdef COMBINE_SUM
-        total += light;
-#else
-        total = max(total, light);
-#endif
+        total = with_light(total, light);
     }
 #endif
 #if POSITIONAL_LIGHTS > 0
@@ -153,11 +158,7 @@ vec3 received_light(vec3 position) {
 #else
         vec3 light = vec3(reach);
 #endif
-#ifdef COMBINE_SUM
-        total += light;
-#else
-        total = max(total, light);
-#endif
+        total = with_light(total, light);
     }
 #endif
 #if CAST_LIGHTS > 0
@@ -170,11 +171,7 @@ vec3 received_light(vec3 position) {
 #else
         vec3 light = vec3(reaches ? 1.0 : 0.0);
 #endif
-#ifdef COMBINE_SUM
-        total += light;
-#else
-        total = max(total, light);
-#endif
+        total = with_light(total, light);
     }
 #endif
 #ifdef AMBIENT
