@@ -35,7 +35,7 @@ def build_render_parser() -> argparse.ArgumentParser:
                                  "turntables and comparison sheets, without a display.",
                      epilog=ramp_presets_text())
     parser.add_argument("mesh", nargs="*",
-                        help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF); quoted patterns "
+                        help="mesh files (OBJ, PLY, STL, OFF, GLB, glTF, VRM); quoted patterns "
                              "such as 'models/*.obj' are expanded")
     parser.add_argument("-o", "--output", required=True, metavar="OUT",
                         help="file to write: .png, or for a turntable .gif, .png, .webp, "

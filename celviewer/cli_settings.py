@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from celviewer import ASSETS_DIR
 from celviewer.cli_flags import (
@@ -27,9 +27,9 @@ from celviewer.core.errors import CelviewerError
 from celviewer.core.render import camera as camera_math
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION
 from celviewer.core.userfiles import resolved
-from celviewer.opening import KEEP, Opening
 from celviewer.options import (
     LINE_TYPES,
+    SPECS,
     CliOption,
     Light,
     Settings,
@@ -41,6 +41,9 @@ from celviewer.options import (
     split_name,
 )
 from celviewer.session import load_session
+
+if TYPE_CHECKING:
+    from celviewer.core.io.opening import Opening
 
 DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
 
@@ -195,16 +198,33 @@ def _session_of(args: argparse.Namespace) -> str | None:
     return args.session or (None if mesh else str(DEFAULT_SCENE))
 
 
+def given_options(args: argparse.Namespace) -> tuple[str, ...] | None:
+    """The options the command line sets explicitly, which win over the look a file opens
+    in (``core.io.opening``): each flag given, every look option where ``--look`` is given;
+    None where a session is given (it wins whole)."""
+    if getattr(args, "session", None):
+        return None
+    given = [option.spec.name for option in cli_options()
+             if getattr(args, "opt_" + "_".join(option.path), None) is not None]
+    if getattr(args, "look", None):
+        given += [name for name in SPECS if "look" in (SPECS[name].roles or ())]
+    if getattr(args, "lines", None) is not None:
+        given += [f"lines.{kind}" for kind in LINE_TYPES]
+    return tuple(dict.fromkeys(given))
+
+
 def opening_of(args: argparse.Namespace) -> Opening:
-    """What is left to the file when the mesh arrives (``celviewer.opening``): without a
-    session, its opening look (its mode unless ``--mode`` was given), its framing (times
-    ``--zoom``) and the key light (unless ``--light`` was given); with a session, only the
-    framing ``--zoom`` asks for."""
+    """What is left to the file when the mesh arrives (``core.io.opening``): without a
+    session, its opening look (the options given, ``given_options``, winning), its framing
+    (times ``--zoom``) and the key light (unless ``--light`` was given); with a session (the
+    default scene's too), only the framing ``--zoom`` asks for."""
+    from celviewer.core.io.opening import KEEP, Opening  # the readers: not on every start
+
     zoom = args.zoom
-    if _session_of(args) is not None:
+    given = given_options(args)
+    if given is None or _session_of(args) is not None:
         return dataclasses.replace(KEEP, zoom=zoom)
-    return Opening(look=True, mode=args.opt_shading_mode is None,
-                   zoom=1.0 if zoom is None else zoom, key_light=not args.light)
+    return Opening(given=given, zoom=1.0 if zoom is None else zoom, key_light=not args.light)
 
 
 #: The flag that writes each checked field, for error sentences.

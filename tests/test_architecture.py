@@ -26,12 +26,12 @@ Layers = tuple[tuple[str, tuple[str, ...]], ...]
 LAYERS: Layers = (
     ("options", ("celviewer", "celviewer.options")),
     ("core", ("celviewer.core",)),
-    ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export",
-                               "celviewer.opening")),
+    ("look, session, export", ("celviewer.look", "celviewer.session", "celviewer.export")),
     ("app, CLI, bench", ("celviewer.app", "celviewer.cli", "celviewer.cli_render",
                          "celviewer.cli_settings", "celviewer.cli_flags", "celviewer.cli_materials",
                          "celviewer.cli_values", "celviewer.cli_exit", "celviewer.cli_batch",
-                         "celviewer.bench", "celviewer.__main__", "celviewer.console")),
+                         "celviewer.cli_export", "celviewer.bench", "celviewer.__main__",
+                         "celviewer.console")),
 )
 
 #: The app's layers (names under ``celviewer.app``), lowest first. ImGui's glue; the parts'

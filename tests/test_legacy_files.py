@@ -24,9 +24,12 @@ import make_fixtures  # noqa: E402
 
 CASES = list(make_fixtures.CASES)
 
-#: Options the releases did not have, at the values their files read as: a ramp drawn from its
-#: stops at full precision came later, so an older file's ramps keep the texel grid.
-NEWER_OPTIONS = {("ramp", "quantize"): True}
+#: Options the releases did not have, where the value their files read as is not the
+#: option's default (every other newer option reads as its default, which draws the same):
+#: shade modes came later (a shade colour replaced the lit colour), and so did ramps drawn
+#: from their stops at full precision (an older file's ramps keep the texel grid).
+NEWER_OPTIONS: dict[tuple[str, str], object] = {("shading", "shade_mode"): "replace",
+                                                ("ramp", "quantize"): True}
 
 
 def _expected(name: str) -> dict:
@@ -49,11 +52,10 @@ def _with_new_defaults(release: dict, today: dict) -> dict:
 def test_loads_to_the_settings_the_release_loaded(name: str) -> None:
     loaded = make_fixtures.relative_paths(to_dict(make_fixtures.load_case(name)))
     release = _expected(name)
-    for section, key in NEWER_OPTIONS:
-        assert key not in release[section]
     expected = _with_new_defaults(release, to_dict(Settings()))
     for (section, key), value in NEWER_OPTIONS.items():
-        expected[section][key] = value  # what the release drew, not today's default
+        if key not in release.get(section, {}):
+            expected[section][key] = value  # the value that draws what the release drew
     light = to_dict(Light())
     expected["lights"] = [_with_new_defaults(each, light) for each in expected["lights"]]
     loaded.pop("materials")

@@ -1,6 +1,7 @@
-"""The look a file opens in (``celviewer.opening.opening_look``, the one rule): a textured
-material opens in textured cel mode, every other in the default look; a session or --mode
-wins. Flight Helmet and Fox opened in cel mode, every material the default orange."""
+"""The look a file opens in (``core.io.opening.open_look``, the one rule; its MToon case is
+test_vrm_files' and test_app_file_look's): a textured material opens in textured cel mode,
+every other in the default look; a session or --mode wins. Flight Helmet and Fox opened in
+cel mode, every material the default orange."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ from PIL import Image
 
 from celviewer.cli import main
 from celviewer.core.io import load_mesh
+from celviewer.core.io.opening import KEEP, Opening, apply_opening, open_look, opening_look
 from celviewer.core.meshdata import Material
-from celviewer.opening import Opening, apply_opening, opening_look
 from celviewer.options import MaterialLook, Settings
 from celviewer.session import save_session
 
@@ -69,27 +70,28 @@ def _two_materials(textured: tuple[bool, bool]):
 
 def test_beside_a_textured_material_an_untextured_one_keeps_the_default_mode():
     settings = Settings()
-    opening_look(settings, _two_materials((True, False)).source)
-    assert settings.shading.mode == "textured"
-    assert settings.materials == {"plain": MaterialLook({"shading.mode": "cel"})}
+    opened = opening_look(settings, _two_materials((True, False)).source)
+    assert opened.shading.mode == "textured"
+    assert opened.materials == {"plain": MaterialLook({"shading.mode": "cel"})}
+    assert settings == Settings()  # a copy: what it was given stays
 
 
 def test_mode_given_and_a_material_look_given_win():
     settings = Settings()
     settings.shading.mode = "flat"
-    opening_look(settings, _two_materials((True, True)).source, mode=False)
+    open_look(settings, _two_materials((True, True)).source, ("shading.mode",))
     assert settings.shading.mode == "flat" and settings.materials == {}
     settings = Settings()
     settings.materials = {"plain": MaterialLook({"shading.mode": "flat"})}
-    opening_look(settings, _two_materials((True, False)).source)
+    open_look(settings, _two_materials((True, False)).source)
     assert settings.materials["plain"].get("shading.mode") == "flat"
 
 
 def test_a_mesh_without_textures_opens_in_the_default_mode_after_a_textured_one():
     settings = Settings()
-    opening_look(settings, _two_materials((True, True)).source)
+    open_look(settings, _two_materials((True, True)).source)
     assert settings.shading.mode == "textured"
-    opening_look(settings, load_mesh(DATA / "meshes" / "suzanne.obj").source)
+    open_look(settings, load_mesh(DATA / "meshes" / "suzanne.obj").source)
     assert settings.shading.mode == "cel"
 
 
@@ -97,9 +99,24 @@ def test_apply_opening_leaves_what_the_opening_keeps():
     mesh = load_mesh(FOX)
     settings = Settings()
     before = settings.copy()
-    apply_opening(settings, mesh, 4 / 3, Opening(look=False, mode=False, zoom=None,
-                                                 key_light=False))
+    apply_opening(settings, mesh, 4 / 3, KEEP)
     assert settings == before
     apply_opening(settings, mesh, 4 / 3, Opening())
     assert settings.shading.mode == "textured"
     assert settings.camera != before.camera and settings.lights != before.lights
+
+
+def test_an_attached_texture_switches_the_mode_and_keeps_the_files_own_looks():
+    mesh = _two_materials((True, True))
+    mesh.source.materials[0].file_look = {"rim.width": 0.4}
+    settings = Settings()
+    settings.materials = {"painted": MaterialLook({"rim.width": 0.1})}  # an edit
+    before = settings.copy()
+    named = apply_opening(settings, mesh, 4 / 3, Opening(file_looks=False, zoom=None,
+                                                         key_light=False))
+    assert named == [] and settings.shading.mode == "textured"
+    assert settings.materials == before.materials and settings.camera == before.camera
+    assert apply_opening(settings, mesh, 4 / 3, Opening()) == ["painted"]
+    assert settings.materials["painted"] == MaterialLook({"rim.width": 0.1})  # --material's
+    apply_opening(settings, mesh, 4 / 3, Opening(), own={})  # a file opened in the window
+    assert settings.materials["painted"] == MaterialLook({"rim.width": 0.4})

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
-    from celviewer.opening import Opening
+    from celviewer.core.io.opening import Opening
 
 
 class Commands(Protocol):
@@ -20,7 +20,8 @@ class Commands(Protocol):
     def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
                   keep_view: bool = False, opening: Opening | None = None) -> None:
         """Load a mesh; unless ``keep_view``, it arrives in the first view, framed, lit by
-        the key light and in its opening look (``opening``: that one, from the camera)."""
+        the key light and in the look its file gives (``core.io.opening``; ``opening``:
+        that one, from the camera)."""
         ...
     def attach_texture(self, texture: str) -> None: ...
     def set_crease_angle(self, angle: float) -> None: ...

@@ -12,7 +12,7 @@ import moderngl_window
 
 from celviewer.app.window import ViewerApp
 from celviewer.core.errors import CelviewerError, RenderError, first_line
-from celviewer.opening import KEEP, Opening
+from celviewer.core.io.opening import KEEP, Opening
 from celviewer.options import Settings, parse_size
 
 DEFAULT_WINDOW_SIZE = (1280, 800)
@@ -32,8 +32,9 @@ def run_viewer(settings: Settings, *, session_path: str | None = None,
                watch: bool = False, opening: Opening = KEEP) -> int:
     """Open the viewer on ``settings`` (``settings.mesh.path`` is loaded, None opens an
     empty scene) and run until the window closes; ``watch`` reloads the mesh when its files
-    change; ``opening`` is what the mesh gets when it is read (``celviewer.opening``).
-    Returns the exit code."""
+    change; ``opening`` is what the mesh gets when it is read (``core.io.opening``: its
+    ``given`` options win over the look a file opens in, here and in every file opened
+    later; KEEP: the settings are a session's, which wins whole). Returns the exit code."""
     size = _window_size()
     window_class = moderngl_window.get_local_window_cls("pyglet")
     try:

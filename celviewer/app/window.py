@@ -56,9 +56,9 @@ from celviewer.app.viewport.compare import draw_compare_labels
 from celviewer.app.viewport.controller import ViewportController, pixel_ratio
 from celviewer.app.viewport.input import ViewportInput
 from celviewer.app.viewport.scene import SceneView
+from celviewer.core.io.opening import KEEP, Opening
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.userfiles import resolved
-from celviewer.opening import KEEP, Opening
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
@@ -112,8 +112,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.thumbnails = self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
+        # the options the command line set win over a file's look (None: a session's scene)
         self.loading = LoadingController(self.state, self.renderer, MeshUploads(self.ctx),
-                                         self.viewport.first_view)
+                                         self.viewport.first_view, opening.given)
         self.scene = SceneView(self.ctx, self.renderer, self.state, self.viewport,
                                self.loading.derived)
         self.editing = EditingController(self.state, self.viewport.view)

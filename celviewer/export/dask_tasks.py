@@ -24,7 +24,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from queue import SimpleQueue
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -40,6 +40,7 @@ from celviewer.export.jobs import (
     Job,
     JobResult,
     Sink,
+    open_variants,
     png_bytes,
     prepared_renderer,
     render_frame,
@@ -51,7 +52,6 @@ if TYPE_CHECKING:
     import moderngl
 
     from celviewer.core.render.renderer import Renderer
-    from celviewer.options import Settings
 
 T = TypeVar("T")
 
@@ -189,7 +189,6 @@ class _Drawing:
     def __init__(self) -> None:
         self._context: moderngl.Context | None = None
         self._kept: tuple[str, Renderer | None, JobResult | BaseException] | None = None
-        self._opened: list[Settings] = []
 
     def context(self) -> moderngl.Context:
         if self._context is None:
@@ -209,15 +208,12 @@ class _Drawing:
             try:
                 renderer, result = prepared_renderer(job, self.context())
                 self._kept = (key, renderer, result)
-                # what the file's opening gave the settings (framing, key light, look):
-                # each frame task brings its own unpickled copy of the job's settings
-                self._opened = [variant.settings for variant in job.variants]
             except (CelviewerError, OSError, ValueError, RuntimeError) as error:
                 self._kept = (key, None, error)
         else:
-            job.variants = [replace(variant, settings=settings)
-                            for variant, settings in zip(job.variants, self._opened,
-                                                         strict=True)]
+            reused = self._kept[1]
+            if reused is not None and reused.mesh is not None:
+                open_variants(job, reused.mesh)  # this task's copy of the job
         _, kept, loaded = self._kept
         if isinstance(loaded, BaseException):
             raise loaded

@@ -19,6 +19,7 @@ import numpy as np
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.image import encode_png
+from celviewer.core.io.opening import KEEP, Opening, apply_opening
 from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
@@ -28,7 +29,6 @@ from celviewer.export.writers import (
     video_problem,
     write_bytes,
 )
-from celviewer.opening import KEEP, Opening, apply_opening
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
@@ -55,7 +55,8 @@ class Job:
     turntable: int | None = None
     fps: float = 24.0
     force: bool = False
-    #: What is left to the file when it is read (its look, framing and key light).
+    #: What is left to the file when it is read (``core.io.opening``: its look, the options
+    #: the user gave winning, its framing and key light); KEEP: a session was given.
     opening: Opening = KEEP
     #: ``--skip-existing``: frames of a sequence that exist are kept, not drawn again.
     skip_existing: bool = False
@@ -146,6 +147,18 @@ def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
             for name in settings.materials if name not in names]
 
 
+def open_variants(job: Job, mesh: RenderMesh) -> None:
+    """Give each variant of ``job`` what its opening leaves to ``mesh``'s file
+    (``core.io.opening``): the look it opens in, the options the user gave winning, its
+    framing (once for the whole turn of a turntable) and the key light from the camera. A
+    Dask frame task's copy of a job that meets the renderer kept from an earlier frame of it
+    is opened here too."""
+    width, height = job.size
+    turn = turntable_angles(job.turntable) if job.turntable is not None else None
+    for variant in job.variants:
+        apply_opening(variant.settings, mesh, width / height, job.opening, turn)
+
+
 def prepared_renderer(job: Job, ctx: moderngl.Context) -> tuple[Renderer, JobResult]:
     """A renderer holding ``job``'s mesh, and the result its frames will fill in (warnings,
     triangles). Errors propagate (CelviewerError, OSError)."""
@@ -154,10 +167,7 @@ def prepared_renderer(job: Job, ctx: moderngl.Context) -> tuple[Renderer, JobRes
 
     result = JobResult(job.mesh)
     mesh = load_for_render(job)
-    width, height = job.size
-    turn = turntable_angles(job.turntable) if job.turntable is not None else None
-    for variant in job.variants:
-        apply_opening(variant.settings, mesh, width / height, job.opening, turn)
+    open_variants(job, mesh)
     prepare(mesh, job.settings)  # line edges and smoothed normals, before the first frame
     result.warnings = [*mesh.source.warnings, *_unmatched_overrides(job.settings, mesh)]
     if job.settings.shading.mode == "textured" and mesh.texture is None:
@@ -187,6 +197,7 @@ def run_job(job: Job, ctx: moderngl.Context | None = None, progress: Progress | 
         renderer, result = prepared_renderer(job, ctx)
         try:
             result.written = _render_and_write(job, renderer, progress, sink or file_sink(job))
+            result.warnings.extend(dict.fromkeys(renderer.warnings))  # images a look names
         finally:
             renderer.release()
     finally:
@@ -201,15 +212,19 @@ def run_job(job: Job, ctx: moderngl.Context | None = None, progress: Progress | 
     return result
 
 
-def render_view(job: Job, renderer: Renderer, degrees: float | None) -> np.ndarray:
+def render_view(job: Job, renderer: Renderer, degrees: float | None,
+                seconds: float = 0.0) -> np.ndarray:
     """One picture of the job: its single variant, or the sheet of all of them, turned by
-    ``degrees`` round the turntable (None: as given)."""
+    ``degrees`` round the turntable (None: as given) and ``seconds`` later."""
     from celviewer.core.render.offscreen import render_image
 
     cells = []
     for variant in job.variants:
         settings = variant.settings if degrees is None else \
             turned_settings(variant.settings, degrees)
+        if seconds:
+            settings = settings.copy()
+            settings.export.time += seconds
         cells.append(render_image(settings, None, job.size, renderer=renderer))
     if not job.is_sheet:
         return cells[0]
@@ -221,7 +236,8 @@ def render_frame(job: Job, renderer: Renderer, frame: int | None) -> np.ndarray:
     if frame is None:
         return render_view(job, renderer, None)
     assert job.turntable is not None
-    return render_view(job, renderer, turntable_angles(job.turntable)[frame])
+    # a turntable moves on in time too, a frame a frame (MToon's UV animation)
+    return render_view(job, renderer, turntable_angles(job.turntable)[frame], frame / job.fps)
 
 
 def png_bytes(job: Job, image: np.ndarray) -> bytes:

@@ -21,8 +21,8 @@ from celviewer.app.state import UiState
 from celviewer.app.viewport.controller import ViewportController
 from celviewer.app.viewport.input import ViewportView
 from celviewer.core.io import load_mesh
+from celviewer.core.io.opening import Opening, apply_opening
 from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION, orbit_direction
-from celviewer.opening import Opening
 from celviewer.options import MAX_LIGHTS, Light
 from celviewer.session import load_session
 
@@ -42,21 +42,24 @@ class FakeRenderer:
 
 
 class Loading:
-    """A controller over a real loader (small files load on a thread), counting first views."""
+    """A controller over a real loader (small files load on a thread), counting first views,
+    which give a mesh what its opening leaves to it as the viewport's do."""
 
-    def __init__(self, tmp_path: Path) -> None:
-        self.state: UiState = make_state(tmp_path)
+    def __init__(self, tmp_path: Path, given: tuple[str, ...] | None = (),
+                 state: UiState | None = None) -> None:
+        self.state: UiState = state if state is not None else make_state(tmp_path)
         self.renderer = FakeRenderer()
         self.first_views = 0
         self.openings: list[tuple[Any, bool]] = []
         renderer: Any = self.renderer
         no_context: Any = None  # small meshes go straight through the uploads
         self.controller = LoadingController(self.state, renderer, MeshUploads(no_context),
-                                            self._first_view)
+                                            self._first_view, given)
 
-    def _first_view(self, mesh: Any, opening: Any, from_first: bool) -> None:
+    def _first_view(self, mesh: Any, opening: Any, from_first: bool, own: Any) -> list[str]:
         self.first_views += 1
         self.openings.append((opening, from_first))
+        return apply_opening(self.state.settings, mesh, 4 / 3, opening, own=own)
 
     def settle(self, timeout: float = 60.0) -> None:
         deadline = time.monotonic() + timeout
@@ -117,18 +120,19 @@ def test_a_crease_rebuild_keeps_the_mesh_file_and_the_view(tmp_path, data_dir):
 def test_what_an_opened_mesh_gets_depends_on_how_it_was_opened(tmp_path, data_dir):
     """A file opened in the window: the first view and everything a fresh file gets; a mesh
     named on the command line: the opening the command line left it, from its camera; a
-    texture attached: its opening look, the view kept."""
-    loading = Loading(tmp_path)
+    texture attached: its mode, the view kept; the command line's options win throughout."""
+    loading = Loading(tmp_path, given=("rim.width",))
     spot, texture = data_dir / "meshes" / "spot.obj", data_dir / "meshes" / "spot_texture.png"
     loading.controller.open_mesh(str(spot))
     loading.settle()
-    given = Opening(mode=False, zoom=2.0)
+    given = Opening(given=("shading.mode",), zoom=2.0)
     loading.controller.open_mesh(str(spot), keep_view=True, opening=given)
     loading.settle()
     loading.controller.attach_texture(str(texture))
     loading.settle()
-    assert loading.openings == [(Opening(), True), (given, False),
-                                (Opening(zoom=None, key_light=False), False)]
+    assert loading.openings == [
+        (Opening(given=("rim.width",)), True), (given, False),
+        (Opening(given=("rim.width",), file_looks=False, zoom=None, key_light=False), False)]
 
 
 def test_the_first_view_frames_the_mesh_and_lights_it_from_the_camera(tmp_path, data_dir):

@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from celviewer.cli import main
-from celviewer.opening import KEEP
+from celviewer.core.io.opening import KEEP
 from celviewer.options import Settings
 from celviewer.session import save_session
 
@@ -161,8 +161,8 @@ def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
     save_session(last, tmp_path / "celviewer" / "last-session.json")
     opened = {}
 
-    def fake_viewer(settings, session_path=None, opening=None):
-        opened["s"], opened["opening"] = settings, opening
+    def fake_viewer(settings, session_path=None, **options):
+        opened["s"], opened["opening"] = settings, options.get("opening")
         return 0
 
     # Stands in for the window module, which would connect to an X server on import.

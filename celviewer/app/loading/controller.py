@@ -2,8 +2,15 @@
 typed or picked in a dialog), rebuilt at another crease angle, turned for another up axis, or
 reloaded because its files changed; then, when the loader's result arrives, in this order:
 a huge mesh's first picture, the upload, the settings' mesh, what a freshly opened file gets
-(its opening look, the first view framed, the key light: ``celviewer.opening``), the watched
+(the look it opens in, the first view framed, the key light from the camera), the watched
 files, the recent-files list and the messages.
+
+What a file opens in is the loading path's one rule (``core.io.opening``), as on the command
+line: a newly opened file's MToon materials open in their MToon look, over what an earlier
+file or edit left under the same material name, and its textured materials in textured cel
+mode; the options the command line gave (``given``) and its ``--material`` values still win.
+A session's mesh, a reload and a rebuild keep the look and view they have; an attached
+texture keeps the view and switches the mode only. Opening a file is not an undo step.
 
 The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 :meth:`LoadingController.update` at the start of every frame, which takes in what arrived.
@@ -12,18 +19,19 @@ The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from celviewer.app.editing.undo import take_snapshot
 from celviewer.app.loading import watch
 from celviewer.app.loading.derived import DerivedWork
 from celviewer.app.loading.loader import LoadJob, LoadResult, opened_summary
 from celviewer.app.redraw import SPINNER_SECONDS
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
-from celviewer.opening import Opening
-from celviewer.options import MeshSettings, UpAxis
+from celviewer.core.io.opening import Opening
+from celviewer.options import MaterialLook, MeshSettings, UpAxis
 
 if TYPE_CHECKING:
     from celviewer.app.loading.uploads import MeshUploads
@@ -34,18 +42,25 @@ if TYPE_CHECKING:
     from celviewer.options import Settings
 
 
-#: A newly opened mesh's arrival: (mesh, what is left to it, seen from the first view).
-FirstView = Callable[["RenderMesh", Opening, bool], None]
+#: A newly opened mesh's arrival: (mesh, what is left to it, seen from the first view, the
+#: command line's material looks); returns the materials that took their file's own look.
+FirstView = Callable[["RenderMesh", Opening, bool, Mapping[str, MaterialLook]], list[str]]
 
 
 class LoadingController:
     """``first_view`` gives a newly opened mesh what its opening leaves to it (its look, the
-    first view framed, the key light: ``celviewer.opening``); a reload, a rebuild or a
-    session's mesh keeps the view."""
+    first view framed, the key light: ``core.io.opening``); a reload, a rebuild or a
+    session's mesh keeps the view. ``given``: the options (dotted names) the command line
+    set explicitly, which win over a file's look; the state's material looks at the start
+    are then the command line's ``--material`` values, which win too. None: the state is a
+    session's, whose material looks a file opened later replaces."""
 
     def __init__(self, state: UiState, renderer: Renderer, uploads: MeshUploads,
-                 first_view: FirstView) -> None:
+                 first_view: FirstView, given: Collection[str] | None = ()) -> None:
         self.state = state
+        self.given = tuple(given or ())
+        self._flag_materials = {} if given is None else {
+            name: MaterialLook(look.values) for name, look in state.settings.materials.items()}
         self.renderer = renderer
         self.uploads = uploads
         self.first_view = first_view
@@ -89,7 +104,7 @@ class LoadingController:
         if opening is not None:
             self._openings[job.number] = (opening, False)
         elif not keep_view:
-            self._openings[job.number] = (Opening(), True)
+            self._openings[job.number] = (Opening(given=self.given), True)
 
     def attach_texture(self, texture: str) -> None:
         """The mesh again with ``texture``: the view stays; the look follows the opening
@@ -98,7 +113,8 @@ class LoadingController:
             self.state.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
         self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False,
-                       opening=Opening(zoom=None, key_light=False))
+                       opening=Opening(given=self.given, file_looks=False, zoom=None,
+                                       key_light=False))
 
     def set_crease_angle(self, angle: float) -> None:
         if self.state.mesh is None:
@@ -161,6 +177,7 @@ class LoadingController:
             if result.mesh is None:
                 self._drop_preview()
         if result.mesh is None:
+            self._openings.pop(result.job.number, None)
             self._failed(result)
         elif self._upload(result.mesh):
             self._arrived(result.job, result.mesh)
@@ -213,9 +230,8 @@ class LoadingController:
         if job.kind == "up":
             messages.info(f"Turned the model: its {job.up} axis is up", topic="mesh")
             return
-        opening = self._openings.pop(job.number, None)
-        if opening is not None:
-            self.first_view(mesh, *opening)
+        opened = self._openings.pop(job.number, None)
+        file_look = self._open(mesh, *opened) if opened is not None else None
         settings.mesh.path = str(Path(job.path).resolve())
         settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
         self.state.watch.track(watch.mesh_files(settings.mesh.path, settings.mesh.texture,
@@ -227,6 +243,23 @@ class LoadingController:
             messages.info(warning)
         self.renderer.warnings.clear()
         messages.info(opened_summary(mesh, settings.shading.mode), topic="mesh")
+        if file_look:
+            messages.info(file_look, topic="file look")
+
+    def _open(self, mesh: RenderMesh, opening: Opening, from_first: bool) -> str | None:
+        """What ``opening`` leaves to ``mesh`` (``first_view``): each material with a look of
+        its file's own takes it (the command line's options and ``--material`` values over
+        it), in place of what an earlier file or edit left under its name; not an undo step
+        (an edit not yet recorded stays one of its own). The sentence that names the
+        materials in their file's look (None: none is)."""
+        history = self.state.history
+        history.observe(take_snapshot(self.settings))
+        named = self.first_view(mesh, opening, from_first, self._flag_materials)
+        history.rebase(take_snapshot(self.settings))
+        if not named:
+            return None
+        return (f"{len(named)} of its {len(mesh.source.materials)} materials open in their "
+                f"MToon look (the Materials panel shows it)")
 
     def _remember(self, path: str) -> None:
         """First in File > Open recent; a list that cannot be saved is said, not fatal."""

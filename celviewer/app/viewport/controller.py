@@ -10,6 +10,7 @@ Alt+click finds the material under the pointer and shows it in the Materials pan
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import imgui
@@ -17,13 +18,14 @@ from imgui_bundle import imgui
 from celviewer.app.viewport.input import BUTTON_NAMES, Viewport, ViewportView
 from celviewer.app.viewport.motion import MotionQuality
 from celviewer.core.geometry.picking import face_material, first_face
+from celviewer.core.io.opening import Opening, apply_opening
 from celviewer.core.render import camera as camera_math
-from celviewer.opening import Opening, apply_opening
 
 if TYPE_CHECKING:
     from celviewer.app.gui.imgui_platform import ImGuiPlatform
     from celviewer.app.state import UiState
     from celviewer.core.meshdata import RenderMesh
+    from celviewer.options import MaterialLook
 
 
 #: How long the Materials panel highlights a material found by Alt+click.
@@ -66,17 +68,20 @@ class ViewportController:
     def aspect(self) -> float:
         return self.rect.width / max(self.rect.height, 1.0)
 
-    def first_view(self, mesh: RenderMesh, opening: Opening, from_first: bool) -> None:
-        """What ``opening`` leaves to a newly opened ``mesh`` (its look, its framing, the key
-        light from the camera: ``celviewer.opening``), seen from the first view where
+    def first_view(self, mesh: RenderMesh, opening: Opening, from_first: bool,
+                   own: Mapping[str, MaterialLook] | None = None) -> list[str]:
+        """What ``opening`` leaves to a newly opened ``mesh`` (its look, ``own``'s material
+        looks over a file's own, its framing, the key light from the camera:
+        ``core.io.opening``), seen from the first view where
         ``from_first`` (a file opened in the window) or from the camera as it is (the view
         the command line asked for)."""
         settings = self.state.settings
         if from_first:
             camera_math.reset(settings.camera, self.aspect())
-        apply_opening(settings, mesh, self.aspect(), opening)
+        named = apply_opening(settings, mesh, self.aspect(), opening, own=own)
         if opening.key_light:
             self.state.selected = None
+        return named
 
     # --- the pointer ---------------------------------------------------------------------------
 

@@ -18,6 +18,10 @@ from typing import Any
 SUPPORTED: dict[str, str] = {
     "KHR_texture_transform": "the base-colour texture's offset, rotation, scale and texCoord",
     "EXT_texture_webp": "WebP base-colour textures",
+    "KHR_materials_emissive_strength": "the emissive colour's strength (gltf_maps.py)",
+    "VRMC_materials_mtoon": "MToon materials (mtoon.py)",
+    "VRMC_vrm": "a VRM 1.0 avatar: which way it faces, its meshes in their bind pose",
+    "VRM": "a VRM 0.x avatar: its VRM/MToon materials, which way it faces",
 }
 
 #: What well-known extensions do, for the sentence refusing a file that requires one.

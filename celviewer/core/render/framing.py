@@ -37,6 +37,10 @@ _CHUNK = 1 << 15
 #: The hull of a mesh of more vertices is taken over every n-th of them: the hull of 10M
 #: vertices takes seconds, and a scan that dense misses its hull by a hair.
 HULL_VERTICES = 2_000_000
+#: Framing looks at the vertices themselves below this many: their support sums cost less
+#: than importing scipy for a hull (0.85 s on the shared machine), which a still of a plain
+#: mesh otherwise never imports.
+HULL_FROM = 50_000
 
 
 def _basis(azimuth: float, elevation: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -74,7 +78,10 @@ def hull_points(points: np.ndarray) -> np.ndarray:
 
 def framing_points(mesh: RenderMesh) -> np.ndarray:
     """The vertices framing looks at: ``mesh``'s convex hull (a few hundred to a few
-    thousand points, found once and kept with the mesh)."""
+    thousand points, found once and kept with the mesh), or its vertices where they are
+    fewer than ``HULL_FROM`` (the same bounds)."""
+    if len(mesh.positions) < HULL_FROM:
+        return np.asarray(mesh.positions)
     kept = mesh.derived.get(_HULL_KEY)
     if kept is None:
         positions = mesh.positions

@@ -82,11 +82,12 @@ class Renderer:
         self.warnings: list[str] = []
         #: Per-material ramps and the white stand-in texture.
         self.materials = MaterialResources(ctx)
+        self.materials.warnings = self.warnings  # an image a look names that cannot be read
         self.targets = TargetPool(ctx)
         #: The casting lights' shadow maps, drawn when they change (shadow_pass.py).
         self.shadows = ShadowPass(ctx)
         self.fill = FillPass(ctx, self.programs, self.materials)
-        self.outline = OutlinePass(ctx, self.programs)
+        self.outline = OutlinePass(ctx, self.programs, self.materials)
         #: Crease, boundary, material and intersection lines (core/render/lines.py).
         self.lines = LinePass(ctx)
         #: Lines with tapered ends or width curves (core/render/strokes.py).

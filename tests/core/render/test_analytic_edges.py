@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from celviewer.core.io import load_mesh
+from celviewer.core.io.opening import Opening, apply_opening
 from celviewer.core.render.camera import camera_matrices, project, reset
 from celviewer.core.render.offscreen import render_image
-from celviewer.opening import Opening, apply_opening
 from celviewer.options import Settings
 
 from paths import DATA

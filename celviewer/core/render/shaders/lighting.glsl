@@ -1,5 +1,5 @@
 // Sharp lighting (2.2 - 2.3, 6): each light's shading value from d = N.L (the ramp domain's
-// mapping: max(d, 0), the article's), multiplied by its shadow term where it casts one,
+// mapping: max(d, 0), the article's, or half-Lambert), multiplied by its shadow term where it casts one,
 // combined over the lights, then turned into a ramp texel index.
 //
 // The light counts are compile-time constants (DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS: the
@@ -15,6 +15,10 @@
 //           colour, weighted by its value, only tints it (ONE_BAND: one ramp lookup and a tint)
 // LIGHT_COLORS: each light's colour x intensity scales its value (max and sum: per channel,
 // each channel its own ramp lookup); without it every light is white of intensity 1.
+//
+// HALF_LAMBERT: the ramp domain is N.L * 0.5 + 0.5 (MToon's and lilToon's) instead of the
+// article's max(N.L, 0); g_shading_shift (MToon's shading shift texture x scale, in units of
+// N.L) is added to N.L first. Either way a shadow term multiplies the mapped value.
 
 #if DIRECTIONAL_LIGHTS + POSITIONAL_LIGHTS + CAST_LIGHTS > MAX_LIGHTS
 #error more lights than shading/lights.py packs
@@ -45,9 +49,16 @@ uniform vec3 u_cast_color[CAST_LIGHTS];
 uniform ivec2 u_cast_tiles[CAST_LIGHTS];
 #endif
 
+// Added to every light's N.L before the domain mapping (0 without a shading shift texture).
+float g_shading_shift = 0.0;
+
 // The ramp domain's mapping of N.L to a light's shading value.
 float ramp_domain(float n_dot_l) {
-    return max(n_dot_l, 0.0);
+#ifdef HALF_LAMBERT
+    return clamp((n_dot_l + g_shading_shift) * 0.5 + 0.5, 0.0, 1.0);
+#else
+    return max(n_dot_l + g_shading_shift, 0.0);
+#endif
 }
 
 // The one place a light's shadow term reaches its shading value: after the ramp domain's

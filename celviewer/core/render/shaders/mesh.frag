@@ -9,8 +9,11 @@
 //   BAND_SOFTNESS   neighbouring ramp texels blend at band edges
 //   FACE_NORMALS    no vertex normals: each face is lit by its own plane (a first picture)
 //   DIRECTIONAL_LIGHTS, POSITIONAL_LIGHTS, CAST_LIGHTS, COMBINE_SUM, COMBINE_MERGED,
-//   COMBINE_KEY, ONE_BAND: see lighting.glsl; SHADOW_SOFT: see shadow.glsl
+//   COMBINE_KEY, ONE_BAND, HALF_LAMBERT: see lighting.glsl; SHADOW_SOFT: see shadow.glsl
+//   PER_VERTEX_SHIFT: the ramp coordinate's change per unit of N.L (the shading shift
+//                   texture's share on the per-vertex path)
 //   LIGHT_COLORS, SHADE_COLOR, HIGHLIGHT, RIM, VIEW_TERMS: see look.glsl
+//   UV_ANIMATION, UV_MASK: see material.glsl; the MToon terms: see mtoon.glsl
 
 #include "look.glsl"
 #include "lighting.glsl"
@@ -21,6 +24,7 @@ uniform int u_ramp_size;
 uniform sampler2D u_texture;
 
 #include "material.glsl"
+#include "mtoon.glsl"
 // Width in pixels over which neighbouring ramp texels blend at a band edge.
 uniform float u_band_softness;
 
@@ -86,6 +90,9 @@ vec3 ramp_tone(float shade) {
 }
 
 void main() {
+#ifdef USES_UV
+    begin_surface_uv();
+#endif
 #ifdef VERTEX_COLOR
     vec3 albedo = material_vertex_color(v_color.rgb);
     float alpha = material_alpha(u_texture, v_color.a);
@@ -109,6 +116,10 @@ void main() {
 #else
     vec3 position = vec3(0.0);
 #endif
+#if defined(NORMAL_MAP) && !defined(PER_VERTEX)
+    normal = mapped_normal(normal, position, gl_FrontFacing);
+#endif
+    g_shading_shift = shading_shift();
 #ifdef SHADOW_SOFT
     shadow_pixel = length(fwidth(position));
 #endif
@@ -116,18 +127,22 @@ void main() {
     float shade;
     vec3 rgb;
 #ifdef PER_VERTEX
+    // the CPU's values are in the ramp's domain already: the shift moves them along it
+    float vertex_shift = g_shading_shift * PER_VERTEX_SHIFT;
 #ifdef LIGHT_COLORS
-    vec3 vertex_rgb = v_shade_rgb;
+    vec3 vertex_rgb = clamp(v_shade_rgb + vec3(vertex_shift), 0.0, 1.0);
 #else
     vec3 vertex_rgb = vec3(0.0);
 #endif
 #if !defined(LIGHT_COLORS) || defined(ONE_BAND)
-    float vertex_shade = v_shade;
+    float vertex_shade = clamp(v_shade + vertex_shift, 0.0, 1.0);
 #else
     float vertex_shade = 0.0;
 #endif
-#if CAST_LIGHTS > 0
-    vec4 cast_values = v_light_values;
+#if CAST_LIGHTS > 0 && defined(COMBINE_MERGED)
+    vec4 cast_values = v_light_values;  // the lights' shares of the weight, not values
+#elif CAST_LIGHTS > 0
+    vec4 cast_values = clamp(v_light_values + vec4(vertex_shift), 0.0, 1.0);
 #else
     vec4 cast_values = vec4(0.0);
 #endif
@@ -160,8 +175,9 @@ void main() {
     albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb;
 #endif
 #endif
+    vec3 lit = albedo;
 #ifdef SHADE_COLOR
-    albedo = mix(u_shade_color.rgb, albedo, tone);
+    albedo = mix(shade_colour(lit, reach), lit, tone);
 #else
     albedo *= tone;
 #endif
@@ -184,6 +200,22 @@ void main() {
 #endif
     albedo = mix(albedo, u_rim_color.rgb, rim_amount(n_dot_v, reach) * u_rim_color.a);
 #endif
+#ifdef ADDITIVE
+    // light added to the picture's colour, in linear light
+    vec3 added = vec3(0.0);
+#ifdef AMBIENT
+    added += u_ambient * srgb_to_linear(lit);
+#endif
+#if (defined(FRESNEL_RIM) || defined(MATCAP)) && !defined(PER_VERTEX)
+    added += mtoon_rim(normal, view_vector(position), position);
+#endif
+#ifdef EMISSIVE
+    added += emission();
+#endif
+    albedo = linear_to_srgb(srgb_to_linear(albedo) + added);
+#endif
+#elif defined(EMISSIVE)
+    albedo = linear_to_srgb(srgb_to_linear(albedo) + emission());
 #endif
     f_color = vec4(albedo, alpha);
 #ifdef EDGE_BUFFERS
