@@ -21,6 +21,7 @@ import numpy as np
 
 from celviewer.core.shading.colour import srgb_to_linear
 from celviewer.core.shading.mtoon_ramp import fit_shading
+from celviewer.core.shading.stops import from_stops
 from celviewer.options import Settings
 
 #: Where each written property lives: the MToon extension, or the glTF material.
@@ -39,8 +40,10 @@ def mtoon_properties(look: Settings, picture_height: int = 600) -> dict[str, Any
     glTF material) that ``look`` (a material's resolved settings) stands for, and under
     ``"_fit"`` the ramp's fit."""
     shading, rim, outline, uv = look.shading, look.rim, look.outline, look.uv_animation
-    fit = fit_shading(look.ramp.texels, shading.ramp_domain, look.ramp.stops,
-                      look.ramp.interpolation)
+    # the ramp as it is drawn: from its stops at full precision, or its texels (quantised,
+    # or edited away from the stops)
+    fit = fit_shading(look.ramp.texels, shading.ramp_domain,
+                      look.ramp.stops if from_stops(look.ramp) else (), look.ramp.interpolation)
     base = tuple(shading.base_color)
     shade = shading.shade_color
     if shade is None:  # the ramp times the colour: the shade is the darkest tone's

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import colorsys
 
+import numpy as np
+import pytest
+from PIL import Image
+
 from celviewer.app.editing.undo import UndoHistory, restore_snapshot, take_snapshot
 from celviewer.app.panels.ramp_editor import (
     BarLayout,
@@ -174,6 +178,29 @@ def test_a_dropped_ggr_is_a_ramp_and_loads_with_its_stops(tmp_path) -> None:
     load_ramp_file(state, str(tmp_path / "bad.ggr"))
     assert state.messages.last_error.startswith("bad.ggr: ")
     assert len(state.settings.ramp.stops) == 2  # the ramp in use stays
+
+
+def test_save_ramp_writes_what_the_ramp_draws(tmp_path) -> None:
+    """A stop at 0.53 is saved at 0.53 (the .ggr and the 256-pixel map); quantised, the ramp
+    draws its 16 texels and is saved as their bands."""
+    from celviewer.app.documents.files import load_ramp_file, save_ramp_file
+    from celviewer.core.shading.stops import bake
+
+    state = _State()
+    ramp = state.settings.ramp
+    ramp.stops = [(0.0, (0.1, 0.1, 0.1)), (0.53, (0.9, 0.9, 0.9))]
+    ramp.interpolation = "constant"
+    ramp.texels = bake(ramp.stops, "constant", 16).to_settings()
+    for quantize, edge in ((False, 0.53), (True, 0.5)):
+        ramp.quantize = quantize
+        save_ramp_file(state, str(tmp_path / f"{quantize}.ggr"))
+        assert state.messages.last_error is None
+        wide = np.asarray(Image.open(tmp_path / f"{quantize}-256.png"))[0] / 255.0
+        assert np.argmax(wide[:, 0] > 0.5) / 256 == pytest.approx(edge, abs=1 / 256)
+        load_ramp_file(state, str(tmp_path / f"{quantize}.ggr"))
+        lit = [p for p, colour in state.settings.ramp.stops if colour[0] > 0.5]
+        assert lit == [pytest.approx(edge)]
+        ramp = state.settings.ramp
 
 
 def test_a_gradient_of_more_stops_than_a_ramp_holds_loads_as_texels(tmp_path) -> None:

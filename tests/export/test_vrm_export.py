@@ -142,3 +142,25 @@ def test_refusals_are_one_sentence(tmp_path, capsys) -> None:
     assert code == 2 and "already exists" in err and out.read_bytes() == b"mine"
     code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(tmp_path / "a.png"))
     assert code == 2 and "writes .vrm files" in err
+
+
+@pytest.mark.parametrize(("quantize", "edge"), [((), 0.53), (("--ramp-quantize",), 0.5)])
+def test_a_stop_off_the_texel_grid_is_written_where_it_is_drawn(tmp_path, capsys, quantize,
+                                                                 edge) -> None:
+    """A two-tone ramp's stop at 0.53 (half-Lambert) is MToon's edge at 0.53, to 1/256 read
+    back; quantised, the ramp is drawn with its edge on the 16 texels' grid, and so written."""
+    source = tmp_path / "plain.glb"
+    shutil.copy(Path(__file__).resolve().parents[2] / "assets" / "robot.glb", source)
+    out = tmp_path / "toon.glb"
+    code, err = _export(capsys, "--to", "gltf", str(source), "-o", str(out), "--ramp-domain",
+                        "half-lambert", "--ramp-stops", "0:#303030,0.53:#ffffff", *quantize)
+    assert code == 0, err
+    for material in _parts(out)[0]["materials"]:
+        extension = material["extensions"]["VRMC_materials_mtoon"]
+        assert extension["shadingToonyFactor"] == pytest.approx(1.0, abs=1 / 256)
+        assert extension["shadingShiftFactor"] == pytest.approx(1.0 - 2.0 * edge, abs=1 / 256)
+    for material in read_mesh(out).materials:
+        assert material.file_look is not None
+        stops = material.file_look["ramp.stops"]
+        lit = [position for position, colour in stops if min(colour) > 0.5]
+        assert min(lit) == pytest.approx(edge, abs=1 / 256)

@@ -23,7 +23,7 @@ from celviewer.core.io import SUPPORTED_EXTENSIONS
 from celviewer.core.io.textures import IMAGE_SUFFIXES
 from celviewer.core.shading.ggr import load_ggr, save_ramp_files
 from celviewer.core.shading.ramp import Ramp, load_ramp
-from celviewer.core.shading.stops import LoadedRamp, apply_loaded
+from celviewer.core.shading.stops import LoadedRamp, apply_loaded, from_stops
 from celviewer.core.userfiles import open_user_file
 from celviewer.look import LOOK_PRESETS, apply_look, load_look, save_look
 from celviewer.options import Settings
@@ -126,8 +126,9 @@ def load_ramp_file(state: UiState, path: str) -> None:
 def save_ramp_file(state: UiState, path: str) -> None:
     ramp = state.settings.ramp
     try:
-        written = save_ramp_files(path, Ramp.from_settings(ramp.texels), ramp.stops,
-                                  ramp.interpolation)
+        # the stops where the ramp is drawn from them (not quantised, texels not edited)
+        written = save_ramp_files(path, Ramp.from_settings(ramp.texels),
+                                  ramp.stops if from_stops(ramp) else [], ramp.interpolation)
     except CelviewerError as error:
         state.messages.error(str(error))
         return

@@ -263,10 +263,14 @@ def encode_ggr(ramp: Ramp, stops: Sequence[RampStop], interpolation: str,
     return ("\n".join(lines) + "\n").encode("utf-8")
 
 
-def wide_map(ramp: Ramp, width: int = WIDE_MAP_WIDTH) -> bytes:
-    """A ``width`` x 1 PNG of the ramp sampled nearest at each pixel's centre: the same
-    bands as the N-texel map, for an engine's gradient-map slot."""
-    texels = ramp.texels[ramp_index(texel_centres(width), ramp.count)]
+def wide_map(ramp: Ramp, width: int = WIDE_MAP_WIDTH, stops: Sequence[RampStop] = (),
+             interpolation: str = "constant") -> bytes:
+    """A ``width`` x 1 PNG of the ramp as it is drawn, for an engine's gradient-map slot:
+    its ``stops`` sampled at each pixel's centre (a stop off the texel grid keeps its place,
+    to a pixel), else its texels sampled nearest (the N-texel map's bands)."""
+    centres = texel_centres(width)
+    texels = (np.clip(sample_stops(stops, interpolation, centres), 0.0, 1.0) if stops
+              else ramp.texels[ramp_index(centres, ramp.count)])
     pixels = np.round(texels.astype(np.float64) * 255.0).astype(np.uint8)
     buffer = io.BytesIO()
     Image.fromarray(pixels[None, :, :], mode="RGB").save(buffer, format="PNG")
@@ -277,7 +281,9 @@ def save_ramp_files(path: str | os.PathLike[str], ramp: Ramp, stops: Sequence[Ra
                     interpolation: str) -> list[Path]:
     """Save the ramp by extension (.ggr as well as .png, .txt, .json); beside a .ggr also
     the N-texel PNG, and beside a .ggr or a .png the ``WIDE_MAP_WIDTH`` x 1 gradient map
-    ``NAME-256.png``. Returns the files written."""
+    ``NAME-256.png``. ``stops``: those the ramp is drawn from (none where its texels are
+    drawn), which the .ggr and the gradient map carry at full precision. Returns the files
+    written."""
     target = Path(path).expanduser()
     written = [target]
     if target.suffix.lower() == ".ggr":
@@ -288,7 +294,7 @@ def save_ramp_files(path: str | os.PathLike[str], ramp: Ramp, stops: Sequence[Ra
         save_ramp(ramp, target)
     if target.suffix.lower() in (".ggr", ".png"):
         written.append(target.with_name(f"{target.stem}-{WIDE_MAP_WIDTH}.png"))
-        _write(written[-1], wide_map(ramp))
+        _write(written[-1], wide_map(ramp, WIDE_MAP_WIDTH, stops, interpolation))
     return written
 
 

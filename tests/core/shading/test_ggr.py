@@ -20,7 +20,7 @@ from celviewer.core.shading.ggr import (
     save_ramp_files,
 )
 from celviewer.core.shading.ramp import Ramp, load_ramp
-from celviewer.core.shading.stops import bake
+from celviewer.core.shading.stops import bake, sample_stops, stops_ramp
 
 
 def _one_segment(blend: int, middle: float = 0.3) -> bytes:
@@ -64,18 +64,36 @@ def test_curved_gradients_are_sampled_at_texel_centres(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("interpolation", ["constant", "linear"])
 def test_stops_survive_a_ggr_round_trip(tmp_path: Path, interpolation: str) -> None:
-    stops = [(0.1, (0.2, 0.3, 0.4)), (0.5, (0.9, 0.5, 0.1)), (0.8, (1.0, 1.0, 1.0))]
+    """Stops off the texel grid come back from the .ggr where they were, drawn at full
+    precision as before, and the 256-pixel gradient map carries them to a pixel."""
+    stops = [(0.1, (0.2, 0.3, 0.4)), (0.53, (0.9, 0.5, 0.1)), (0.8, (1.0, 1.0, 1.0))]
     ramp = bake(stops, interpolation, 16)
     written = save_ramp_files(tmp_path / "look.ggr", ramp, stops, interpolation)
     assert [p.name for p in written] == ["look.ggr", "look.png", "look-256.png"]
     loaded = load_ramp_spec(str(tmp_path / "look.ggr"), 16)
     assert loaded.interpolation == interpolation and loaded.ramp == ramp
+    assert np.array_equal(stops_ramp(loaded.stops, interpolation, 16).texels,
+                          stops_ramp(stops, interpolation, 16).texels)
     eight_bit = np.round(ramp.texels.astype(np.float64) * 255).astype(np.uint8)
     assert np.array_equal(np.round(load_ramp(tmp_path / "look.png").texels * 255), eight_bit)
     wide = np.asarray(Image.open(tmp_path / "look-256.png"))
     assert wide.shape == (1, 256, 3)
-    assert np.array_equal(wide[0, ::16], eight_bit)
-    assert Ramp(wide[0] / 255.0).distinct_bands()[1][0] == ramp.distinct_bands()[1][0]
+    drawn = sample_stops(stops, interpolation, (np.arange(256) + 0.5) / 256)
+    assert np.abs(wide[0] / 255.0 - drawn).max() <= 0.5 / 255 + 1e-9
+    if interpolation == "constant":
+        starts = [a for a, _b, _c in Ramp(wide[0] / 255.0).distinct_bands()]
+        assert starts == pytest.approx([0.0, 0.53, 0.8], abs=1 / 256)  # before 0.1: its colour
+
+
+def test_a_ramp_drawn_from_its_texels_is_saved_as_its_bands(tmp_path: Path) -> None:
+    """No stops (quantised, or texels edited by hand): the .ggr and the gradient map hold the
+    N texels' bands."""
+    ramp = bake([(0.0, (0.1, 0.1, 0.1)), (0.53, (0.9, 0.9, 0.9))], "constant", 16)
+    save_ramp_files(tmp_path / "q.ggr", ramp, [], "constant")
+    assert load_ramp_spec(str(tmp_path / "q.ggr"), 16).ramp == ramp
+    starts = [a for a, _b, _c in Ramp(np.asarray(Image.open(tmp_path / "q-256.png"))[0]
+                                      / 255.0).distinct_bands()]
+    assert starts == [0.0, 0.5]
 
 
 def test_ease_is_written_as_gimps_sine_blend() -> None:
