@@ -14,6 +14,14 @@ Then ``file_look`` turns 1.0's values into celviewer's options (``MTOON_OPTIONS`
 one's property): colours linear in the file are sRGB-encoded in the look, shading shift and
 toony become a ramp (``core/shading/mtoon_ramp.py``), the outline an MToon outline. The
 pre-1.0 name ``giIntensityFactor`` is read as ``giEqualizationFactor``.
+
+MToon 1.0 dropped 0.x's ``_ReceiveShadowRate`` (UniVRM's migration and three-vrm's
+v0compat plugin leave it out, and MToon 1.0 shadows whole), but a 0.x avatar's author set
+it, so the migrated extension keeps it under its 0.x name (``RECEIVE_SHADOW_V0``: no 1.0
+property starts with ``_``) and the look reads it as ``shadows.receive``, the share of a
+cast shadow the material takes (0.x's ``lerp(1, attenuation, rate)``, on the light's value
+after the ramp domain as celviewer shadows every material). Its ``_ReceiveShadowTexture``,
+a per-texel rate, is not read.
 """
 
 from __future__ import annotations
@@ -67,6 +75,8 @@ MTOON_OPTIONS: dict[str, str] = {
 }
 COLOUR_PROPERTIES = ("shadeColorFactor", "parametricRimColorFactor", "matcapFactor",
                      "outlineColorFactor")
+#: VRM 0.x's receive-shadow rate, kept in the migrated extension (no 1.0 property).
+RECEIVE_SHADOW_V0 = "_ReceiveShadowRate"
 WIDTH_MODES = {"none": "pixels", "worldCoordinates": "world", "screenCoordinates": "screen"}
 
 
@@ -214,6 +224,9 @@ def migrate_v0(properties: dict[str, Any], material: dict[str, Any]) -> dict[str
             extension[name] = texture(key)
     if main is not None and shade is None:  # UniVRM: the main texture shades too
         extension["shadeMultiplyTexture"] = dict(main)
+    receive = number(RECEIVE_SHADOW_V0, math.nan)  # only where the file gives one
+    if math.isfinite(receive):
+        extension[RECEIVE_SHADOW_V0] = receive
     migrated["extensions"] = {MTOON: extension}
     return migrated
 
@@ -288,4 +301,7 @@ def file_look(material: dict[str, Any], textured: bool,
         # MToon draws no line types
         "lines.boundary": False,
     }
+    if RECEIVE_SHADOW_V0 in extension:  # a VRM 0.x material's (see the module's docstring)
+        look["shadows.receive"] = _within("shadows.receive",
+                                          _number(extension[RECEIVE_SHADOW_V0], 1.0), clipped)
     return look

@@ -1,8 +1,8 @@
 """The shared VRM and MToon files read and drawn: every one renders from the command line, the
 conformance sweep moves the band as the specification says, the rim's lighting mix scales
 it by the light received, the UV animation moves only inside its mask, a VRM 0.x avatar
-faces the front view as a 1.0 one does, and world outline widths follow the model's
-normalisation."""
+faces the front view as a 1.0 one does and takes its _ReceiveShadowRate share of cast
+shadows, and world outline widths follow the model's normalisation."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from PIL import Image
 from test_threevrm_match import CASES, DATA, _settings
 
 from celviewer.core.io import load_mesh, read_mesh
-from celviewer.core.io.mtoon import mtoon_values
+from celviewer.core.io.mtoon import RECEIVE_SHADOW_V0, file_look, migrate_v0, mtoon_values
 from celviewer.core.io.opening import opening_look
 from celviewer.core.render.offscreen import render_image
 from celviewer.core.shading.colour import srgb_to_linear
@@ -170,6 +170,58 @@ def test_a_vrm0_avatar_faces_the_front_view_as_a_vrm1_one_does() -> None:
     face = source.positions[source.faces[first:first + count].ravel()]
     assert face[:, 2].mean() > source.positions[:, 2].mean()
     assert read_mesh(DATA / CASES["conformance-default"]["file"]).kind == "vrm1"
+
+
+def test_a_vrm0_receive_shadow_rate_is_the_materials_shadow_receive() -> None:
+    """Godette's MToon materials give _ReceiveShadowRate 0.5 (MToon 1.0 has none); her plain
+    glTF materials have no MToon look. A rate is read only where the file gives a number,
+    and one beyond 0..1 is brought within it and named."""
+    source = read_mesh(DATA / "godot_vrm_godette" / "Godette_vrm_v4.vrm")
+    looks = {m.name: m.file_look or {} for m in source.materials}
+    assert looks["Face"]["shadows.receive"] == looks["Body"]["shadows.receive"] == 0.5
+    assert "shadows.receive" not in looks["GodotLogo"]
+
+    def receive(floats: dict, clipped: list[str]) -> object:
+        migrated = migrate_v0({"shader": "VRM/MToon", "floatProperties": floats}, {})
+        return file_look(migrated, False, clipped).get("shadows.receive")
+
+    clipped: list[str] = []
+    assert receive({}, clipped) is None
+    assert receive({RECEIVE_SHADOW_V0: "half"}, clipped) is None
+    assert receive({RECEIVE_SHADOW_V0: 0}, clipped) == 0.0
+    assert receive({RECEIVE_SHADOW_V0: 1.5}, clipped) == 1.0
+    assert clipped == ["receive 1.5"]
+
+
+def test_a_vrm0_avatar_takes_its_receive_rate_of_the_cast_shadows() -> None:
+    """Godette under a casting light from above: her hair and head shadow her face and body.
+    As the file opens (rate 0.5) every pixel lies between the same picture at receive 1
+    and at 0, and differs from both (planted: the rate not read, the file's picture is the
+    receive-1 one)."""
+    spec = CASES["godette"]
+    mesh = load_mesh(DATA / spec["file"])
+    pictures = {}
+    for name, rate in (("file", None), ("whole", 1.0), ("none", 0.0)):
+        settings = _settings(spec)
+        settings.shadows.enabled = True
+        settings.lights = [Light(vector=(0.3, 1.0, 0.25))]
+        settings = opening_look(settings, mesh.source)
+        if rate is not None:
+            for material in ("Face", "Body"):
+                settings.materials[material].set("shadows.receive", rate)
+        pictures[name] = render_image(settings, mesh, tuple(spec["size"]))[..., :3] \
+            .astype(float)
+
+    def differ(a: str, b: str) -> np.ndarray:
+        return np.abs(pictures[a] - pictures[b]).max(axis=2) > 3
+
+    shadowed = differ("whole", "none")
+    assert shadowed.sum() > 1000
+    assert differ("file", "whole").sum() > 300
+    assert differ("file", "none").sum() > 1000
+    between = (pictures["file"] >= pictures["whole"] - 2) & \
+        (pictures["file"] <= pictures["none"] + 2)
+    assert between.all(axis=2)[shadowed].mean() > 0.99
 
 
 def test_the_pre_1_0_name_gi_intensity_factor_is_read() -> None:
