@@ -123,6 +123,7 @@ class TestProbe:
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
             "light_rects": {name: list(rect) for name, rect in state.light_rects.items()},
             "shown_tab": state.shown_tab,
+            "show_gizmos": state.show_gizmos,
             "path_fields": {name: {"text": field.text,
                                    "rects": {part: list(rect)
                                              for part, rect in field.rects.items()}}

@@ -172,6 +172,15 @@ class Viewer:
         self.move(x, y)
         return self.wait(lambda s: s["frame"] > before, timeout=60)
 
+    def show_gizmos(self, shown: bool) -> dict[str, Any]:
+        """Show or hide the light gizmos (key G) and wait until a frame drew them so: a
+        settle after the key alone can end before a busy window has read it, and a grab
+        then still shows the gizmos."""
+        if self.state()["show_gizmos"] != shown:
+            self.xdotool("key", "g")
+            self.wait(lambda s: s["show_gizmos"] == shown)
+        return self.settle(2)
+
     def key(self, *keys: str) -> None:
         """Keys go to the window under the pointer: keep it over the viewport."""
         for key in keys:

@@ -57,10 +57,10 @@ def open_typed(viewer: Viewer, name: str) -> dict[str, Any]:
 def lit_share(viewer: Viewer) -> float:
     """The share of the mesh's pixels in the ramp's brightest band."""
     viewer.move(60, 300)
-    viewer.key("g")  # gizmos off: only the mesh and the background
+    viewer.show_gizmos(False)  # gizmos off: only the mesh and the background
     viewer.wait(lambda s: not s["messages"])
     image = viewer.viewport(viewer.grab()).astype(int)
-    viewer.key("g")
+    viewer.show_gizmos(True)
     mesh = np.abs(image - GREY).max(axis=2) > 6
     lit = np.abs(image - np.array(LIT)).max(axis=2) <= 8
     assert mesh.mean() > 0.1, "the mesh should fill a good part of the viewport"
@@ -113,10 +113,10 @@ def test_the_up_axis_turns_the_model_and_keeps_the_camera(viewer, tmp_path):
 
     def extent() -> tuple[int, int]:
         viewer.move(60, 300)
-        viewer.key("g")
+        viewer.show_gizmos(False)
         viewer.wait(lambda s: not s["messages"])
         image = viewer.viewport(viewer.grab()).astype(int)
-        viewer.key("g")
+        viewer.show_gizmos(True)
         rows, columns = np.nonzero(np.abs(image - GREY).max(axis=2) > 6)
         return int(rows.max() - rows.min()), int(columns.max() - columns.min())
 

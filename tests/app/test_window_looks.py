@@ -30,7 +30,7 @@ def _open_typed(viewer, name: str) -> None:
 def test_a_look_file_applies_and_a_broken_one_names_itself(start_viewer):  # noqa: F811
     viewer = start_viewer(lights=[{"kind": "directional", "vector": [0.3, 0.4, -0.8]}])
     viewer.move(60, 300)
-    viewer.key("g")
+    viewer.show_gizmos(False)
     before = viewer.viewport(viewer.grab())
     look = viewer.folder / "anime.json"
     anime = LOOK_PRESETS["anime"]  # with the flat shade colour, to find it in the picture

@@ -19,7 +19,7 @@ def test_dragging_a_stop_moves_the_band_edge_in_the_picture(start_viewer):  # no
     state = viewer.state()
     assert [stop[0] for stop in state["settings"]["ramp"]["stops"]] == [0.0, 0.25, 0.625]
     viewer.move(60, 300)
-    viewer.key("g")
+    viewer.show_gizmos(False)
     before = grey_mask(viewer.viewport(viewer.grab()), 250, 255).sum()
 
     x0, y0, x1, y1 = state["ramp_stops"]

@@ -99,7 +99,7 @@ def _hostile_files(folder: Path) -> list[tuple[Path, str]]:
 def test_hostile_files_one_after_another_keep_the_mesh(start_viewer):  # noqa: F811
     viewer = start_viewer(lights=[{"kind": "directional", "vector": [0.3, 0.4, -0.8]}])
     viewer.move(60, 300)
-    viewer.key("g")
+    viewer.show_gizmos(False)
     before_pixels = viewer.viewport(viewer.grab())
     before = viewer.state()
     for path, fragment in _hostile_files(viewer.folder):

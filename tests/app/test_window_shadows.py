@@ -19,9 +19,9 @@ from test_window_bugs import centre, click
 def _dark(viewer) -> np.ndarray:
     """The darkest band's pixels (TWO_BANDS: a grey of 0.1), gizmos hidden."""
     viewer.move(60, 300)
-    viewer.key("g")
+    viewer.show_gizmos(False)
     image = viewer.viewport(viewer.grab())
-    viewer.key("g")
+    viewer.show_gizmos(True)
     return grey_mask(image, 15, 40)
 
 

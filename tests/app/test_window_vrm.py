@@ -47,7 +47,7 @@ def test_a_vrm_opened_in_the_window_shows_its_mtoon_look(viewer):
     assert any("materials open in their MToon look" in text for text in state["messages"])
 
     viewer.move(60, 300)
-    viewer.key("g")  # gizmos are not part of the picture
+    viewer.show_gizmos(False)  # gizmos are not part of the picture
     viewer.wait(lambda s: not s["messages"], timeout=20)
     state = viewer.settle(3)
     on_screen = viewer.viewport(viewer.grab())
