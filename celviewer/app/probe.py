@@ -133,6 +133,7 @@ class TestProbe:
             "light_rects": {name: list(rect) for name, rect in state.light_rects.items()},
             "shown_tab": state.shown_tab,
             "picked_material": state.picked_material,
+            "show_gizmos": state.show_gizmos,
             "path_fields": {name: {"text": field.text,
                                    "rects": {part: list(rect)
                                              for part, rect in field.rects.items()}}
