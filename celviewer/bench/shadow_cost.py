@@ -4,8 +4,11 @@ and what a light drag costs with shadows on (issue 24's rows).
 The UV sphere of the target size and one of 100k triangles at the first resolution (1280x720
 by default), one directional light, no outline, no MSAA. Per mesh: the frame without shadows
 and with them, per pixel and per vertex, and the frame of a light drag (the light moves every
-frame, so its shadow map is redrawn every frame: the map's update plus the frame), all
-interleaved round by round. As in the look section, the process's CPU time per frame (llvmpipe
+frame, so its shadow map is redrawn every frame: the map's update plus the frame), drawn as
+the window draws it (a moving frame: a draft map looked up at the vertices) and as a still
+frame (the whole map, looked up per pixel: what a drag cost before drafts), all interleaved
+round by round. The drag frames have a renderer of their own each, so the maps they redraw
+are not the still frames' maps. As in the look section, the process's CPU time per frame (llvmpipe
 works in this process's threads) is the steady measure on a shared machine; wall time too.
 """
 
@@ -30,17 +33,18 @@ if TYPE_CHECKING:
 
 #: The mesh the drag row of the issue is stated for.
 DRAG_TRIANGLES = 100_000
-#: Variant -> (lighting path, shadows on, the light moves every frame).
-VARIANTS: dict[str, tuple[LightingPath, bool, bool]] = {
-    "no shadows": ("pixel", False, False),
-    "directional shadow": ("pixel", True, False),
-    "light drag, shadow": ("pixel", True, True),
-    "no shadows, per vertex": ("vertex", False, False),
-    "directional shadow, per vertex": ("vertex", True, False),
+#: Variant -> (lighting path, shadows on, the light moves every frame, a moving frame).
+VARIANTS: dict[str, tuple[LightingPath, bool, bool, bool]] = {
+    "no shadows": ("pixel", False, False, False),
+    "directional shadow": ("pixel", True, False, False),
+    "light drag, shadow": ("pixel", True, True, True),
+    "light drag, whole map (before)": ("pixel", True, True, False),
+    "no shadows, per vertex": ("vertex", False, False, False),
+    "directional shadow, per vertex": ("vertex", True, False, False),
 }
 #: Where each variant's ratio is taken against.
 AGAINST = {"no shadows": "no shadows", "directional shadow": "no shadows",
-           "light drag, shadow": "no shadows",
+           "light drag, shadow": "no shadows", "light drag, whole map (before)": "no shadows",
            "no shadows, per vertex": "no shadows, per vertex",
            "directional shadow, per vertex": "no shadows, per vertex"}
 #: Two places of the dragged light, a step of a drag apart.
@@ -57,25 +61,30 @@ def shadow_settings(path: LightingPath, shadows: bool) -> Settings:
     return settings
 
 
-def measure(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarget, rounds: int,
-            size: tuple[int, int]) -> dict[str, tuple[float, float]]:
-    """Median (CPU, wall) seconds per frame of each variant, interleaved, order rotating."""
+def measure(ctx: moderngl.Context, renderers: dict[str, Renderer], target: OffscreenTarget,
+            rounds: int, size: tuple[int, int]) -> dict[str, tuple[float, float]]:
+    """Median (CPU, wall) seconds per frame of each variant, interleaved, order rotating;
+    ``renderers``: each variant's."""
     names = list(VARIANTS)
     settings = {name: shadow_settings(*VARIANTS[name][:2]) for name in names}
     for name in names:  # compile every program and draw every map before the clock
-        renderer.render(target.framebuffer, settings[name], size)
+        renderers[name].render(target.framebuffer, settings[name], size,
+                               moving=VARIANTS[name][3])
+        if VARIANTS[name][2]:  # and a drag's draft
+            settings[name].lights = [replace(DRAG_LIGHTS[1])]
+            renderers[name].render(target.framebuffer, settings[name], size,
+                                   moving=VARIANTS[name][3])
     ctx.finish()
     cpu: dict[str, list[float]] = {name: [] for name in names}
     wall: dict[str, list[float]] = {name: [] for name in names}
-    step = 0
     for index in range(rounds):
         for name in names[index % len(names):] + names[:index % len(names)]:
             if VARIANTS[name][2]:  # the light has moved since its last frame
-                step += 1
-                settings[name].lights = [replace(DRAG_LIGHTS[step % 2])]
+                settings[name].lights = [replace(DRAG_LIGHTS[index % 2])]
             ctx.finish()
             cpu_start, wall_start = time.process_time(), time.perf_counter()
-            renderer.render(target.framebuffer, settings[name], size)
+            renderers[name].render(target.framebuffer, settings[name], size,
+                                   moving=VARIANTS[name][3])
             ctx.finish()
             cpu[name].append(time.process_time() - cpu_start)
             wall[name].append(time.perf_counter() - wall_start)
@@ -89,8 +98,10 @@ def report_lines(results: dict[str, dict[str, tuple[float, float]]], size: tuple
              "", f"UV spheres at {size[0]}x{size[1]}, one directional light, no outline, no "
              f"MSAA; medians of {rounds} interleaved rounds; CPU = this process's CPU time "
              "per frame. Light drag: the light moves every frame, so its map is redrawn "
-             "every frame (target: a drag at 100k triangles under 1.5x the frame without "
-             "shadows; a shadowed frame at 1.3M under 1.5x).", ""]
+             "every frame, as a draft in the window's moving frames; 'whole map (before)' "
+             "draws the drag as a still frame, as every drag did before drafts (target: a "
+             "drag at 100k triangles under 1.5x the frame without shadows; a shadowed frame "
+             "at 1.3M under 1.5x).", ""]
     rows = []
     for mesh, measured in results.items():
         for name, (cpu, wall) in measured.items():
@@ -114,14 +125,19 @@ def run_section(ctx: moderngl.Context, cache: MeshCache, config: BenchConfig,
     with ctx:  # current again: an earlier section's f3d window may have taken it
         for triangles in counts:
             mesh = cache.generated("sphere", triangles)[1]
-            renderer = Renderer(ctx)
+            # the still frames share one renderer; each drag has its own (its maps move)
+            shared = Renderer(ctx)
+            renderers = {name: Renderer(ctx) if VARIANTS[name][2] else shared
+                         for name in VARIANTS}
             target = OffscreenTarget(ctx, size)
             try:
-                renderer.set_mesh(mesh)
+                for renderer in {id(r): r for r in renderers.values()}.values():
+                    renderer.set_mesh(mesh)
                 say(f"shadows: {meshes.format_count(triangles)}")
                 results[f"sphere-{meshes.format_count(triangles)}"] = measure(
-                    ctx, renderer, target, rounds, size)
+                    ctx, renderers, target, rounds, size)
             finally:
                 target.release()
-                renderer.release()
+                for renderer in {id(r): r for r in renderers.values()}.values():
+                    renderer.release()
     return report_lines(results, size, rounds)

@@ -100,7 +100,7 @@ class SceneView:
         compare = saved_look_seen_now(saved, settings) if saved is not None else None
         key = (size, repr(settings), renderer.mesh_generation, self.derived.generation,
                state.show_gizmos, state.selected, ui_scale(),
-               quality.reduced_mesh, quality.fxaa, quality.analytic,
+               quality.reduced_mesh, quality.fxaa, quality.analytic, quality.moving,
                repr(compare), state.compare_mode, state.compare_split)
         if key == self._key:
             return
@@ -110,7 +110,8 @@ class SceneView:
             if compare is None:
                 started = time.perf_counter()
                 self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
-                                     fxaa=quality.fxaa, analytic=quality.analytic)
+                                     fxaa=quality.fxaa, analytic=quality.analytic,
+                                     moving=quality.moving)
                 if quality.moving:  # its time picks the copy the next moving frames draw
                     self.ctx.finish()
                     self.viewport.motion.drawn(renderer, quality.reduced_mesh,

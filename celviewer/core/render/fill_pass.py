@@ -38,6 +38,7 @@ from celviewer.core.render.programs import (
     drawn_policy,
     light_uniforms,
 )
+from celviewer.core.render.shadow_pass import vertex_shadows
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.lights import (
     PackedLights,
@@ -103,13 +104,15 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
     if not source.vertex_colors and (mode == "textured" or own_color(look, scene) is not None):
         vertex_color = False  # material colours spread on vertices: the factor has them
     casting = frame.shadows.lights if frame.shadows is not None else ()
+    draft = frame.shadows is not None and frame.shadows.draft and vertex_shadows(mesh, draw.part)
     return MeshVariant.of(
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
         band_softness=band_softness(frame, look) > 0.0, packed=frame.lights,
         combine=scene.shading.combine, look=terms,
         alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture,
         casting=casting, shadow_soft=float(scene.shadows.softness) > 0.0,
-        face_normals=mesh.mesh.face_normals, edge_buffers="scene" in frame.buffers)
+        shadow_at_vertices=draft, face_normals=mesh.mesh.face_normals,
+        edge_buffers="scene" in frame.buffers)
 
 
 #: The texture unit of the shadow atlas: past the ramp (0), the material's texture (1) and
@@ -251,7 +254,7 @@ class FillPass:
                 sync_vertex_shade(mesh, frame.settings, frame.lights, frame.lights_key)
             sync_vertex_look(self.ctx, mesh, frame, variant.look,
                              shade_rgb=not (policy in ("merged", "key") or variant.cast_lights))
-        written = (frame.lights_key, maps.key if maps is not None else None)
+        written = (frame.lights_key, (maps.key, maps.draft) if maps is not None else None)
         if variant.lit and (not variant.per_vertex or variant.cast_lights) and \
                 self.programs.lights_written.get(variant) != written:
             casting = maps.lights if maps is not None and variant.cast_lights else ()

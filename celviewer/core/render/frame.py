@@ -89,6 +89,9 @@ class Frame:
     #: Blend band edges over a pixel (at least: a look's own band softness may be wider),
     #: the fill's part of anti-aliasing without multisampling.
     band_aa: bool = False
+    #: A frame of a drag (the camera or a light moving): a shadow map the moving light
+    #: changed is drawn as a draft (``shadow_pass.py``); the still frame after it is whole.
+    moving: bool = False
     targets: dict[str, moderngl.Framebuffer] = field(default_factory=dict)
     textures: dict[str, moderngl.Texture] = field(default_factory=dict)
     #: Targets with buffers (``TargetSpec.buffers``): their framebuffer of colour and every

@@ -67,6 +67,15 @@ class MeshGpu:
     #: The shadow maps drawn of this mesh (core/render/shadow_pass.py), kept while the
     #: casting lights stay.
     shadows: ShadowMaps | None = None
+    #: The drafts a moving frame drew where a light moved (kept apart, so an orbit after
+    #: the drag still finds the whole maps of the lights where they were).
+    draft_shadows: ShadowMaps | None = None
+    #: No face has an edge without a neighbour of its winding (shadow drafts cull), found
+    #: on first use.
+    closed: bool | None = None
+    #: By material pass (its first face): whether its faces are small enough for a shadow
+    #: draft to be looked up at its vertices (``shadow_pass.vertex_shadows``).
+    fine_parts: dict[int, bool] = field(default_factory=dict)
 
     @property
     def texture(self) -> moderngl.Texture | None:
@@ -127,9 +136,10 @@ class MeshGpu:
         for vao in self.program_vaos.values():
             vao.release()
         self.program_vaos.clear()
-        if self.shadows is not None:
-            self.shadows.release()
-            self.shadows = None
+        for maps in (self.shadows, self.draft_shadows):
+            if maps is not None:
+                maps.release()
+        self.shadows = self.draft_shadows = None
         self.release_outline_index()
         if self.look is not None:
             self.look.release()

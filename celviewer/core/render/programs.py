@@ -52,6 +52,12 @@ class MeshVariant:
     combine: CombineMode = "max"
     #: The shadow edges are filtered (``shadows.softness`` > 0).
     shadow_soft: bool = False
+    #: The shadow map is a moving frame's draft, looked up at the vertices
+    #: (``shaders/cast_lights.glsl``; its edges are the faces' interpolation, never filtered).
+    shadow_at_vertices: bool = False
+    #: With ``shadow_at_vertices``: a casting light is positional, so the pixels need their
+    #: position for its direction (a directional one's shadow then needs none).
+    cast_positional: bool = False
     #: The terms beyond the article (look_terms.py); all off draws today's program.
     look: LookTerms = field(default_factory=LookTerms)
     #: The material's alpha mode ("OPAQUE", "MASK", "BLEND"), and whether its texture's
@@ -68,16 +74,19 @@ class MeshVariant:
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
            packed: PackedLights, combine: CombineMode = "max", look: LookTerms | None = None,
            alpha: str = "OPAQUE", alpha_texture: bool = False, casting: tuple[int, ...] = (),
-           shadow_soft: bool = False, face_normals: bool = False,
-           edge_buffers: bool = False) -> MeshVariant:
+           shadow_soft: bool = False, shadow_at_vertices: bool = False,
+           face_normals: bool = False, edge_buffers: bool = False) -> MeshVariant:
         """The variant for these settings (``casting``: the packed lights that cast a
         shadow), with every choice that cannot matter left at its default so that equal
         pictures share one program. ``face_normals`` lights per pixel whatever
         ``per_vertex`` says (the vertices have no normals)."""
-        return replace(cls._of(mode, per_vertex, vertex_color, band_softness, packed,
-                               combine, look, alpha, alpha_texture, casting, shadow_soft,
-                               face_normals),
-                       edge_buffers=edge_buffers)
+        variant = cls._of(mode, per_vertex, vertex_color, band_softness, packed, combine,
+                          look, alpha, alpha_texture, casting, shadow_soft, face_normals)
+        if shadow_at_vertices and variant.cast_lights:
+            positional = bool((packed.vectors[list(casting), 3] == 1.0).any())
+            variant = replace(variant, shadow_at_vertices=True, shadow_soft=False,
+                              cast_positional=positional)
+        return replace(variant, edge_buffers=edge_buffers)
 
     @classmethod
     def _of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
@@ -122,7 +131,8 @@ class MeshVariant:
 
     @property
     def position_varying(self) -> bool:
-        return self.lit and (self.cast_lights > 0 or (not self.per_vertex and (
+        casts = self.cast_lights > 0 and (self.cast_positional or not self.shadow_at_vertices)
+        return self.lit and (casts or (not self.per_vertex and (
             self.positional_lights > 0 or self.look.eye_position or self.look.needs_position
             or self.face_normals)))
 
@@ -133,6 +143,7 @@ class MeshVariant:
                  "COMBINE_MERGED": self.combine == "merged",
                  "COMBINE_KEY": self.combine == "key", "ONE_BAND": self.one_band,
                  "SHADOW_SOFT": self.shadow_soft, "POSITION_VARYING": self.position_varying,
+                 "SHADOW_AT_VERTICES": self.shadow_at_vertices,
                  "USES_UV": (self.textured and self.lit) or self.alpha_texture
                             or self.look.uses_uv,
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",

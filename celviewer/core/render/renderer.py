@@ -260,7 +260,7 @@ class Renderer:
                 for part in mesh.passes]
 
     def frame(self, settings: Settings, size: tuple[int, int], *, reduced: int = 0,
-              analytic: bool = False, band_aa: bool = False,
+              analytic: bool = False, band_aa: bool = False, moving: bool = False,
               material_looks: Mapping[str, Settings] | None = None) -> Frame:
         """What a frame of these settings draws from (its targets are bound by ``render``)."""
         width, height = max(int(size[0]), 1), max(int(size[1]), 1)
@@ -270,29 +270,30 @@ class Renderer:
                      camera_matrices(settings.camera, width / height), mesh,
                      self.frame_looks(settings, mesh, material_looks), packed,
                      self._lights_key, analytic=analytic and applies(settings),
-                     band_aa=band_aa)
+                     band_aa=band_aa, moving=moving)
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
                size: tuple[int, int], *, reduced: int = 0, fxaa: bool = False,
-               analytic: bool = False,
+               analytic: bool = False, moving: bool = False,
                material_looks: Mapping[str, Settings] | None = None) -> None:
         """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it.
 
         ``reduced`` draws the simplified copy of that level where there is one (moving
         frames; True is the first copy, 2 a coarser one); ``fxaa`` adds the post-process
         anti-aliasing pass (``postaa``); ``analytic`` anti-aliases the outline and lines from
-        their own geometry (``edge_aa``). ``settings.view.msaa`` None (the default) does that
-        and blends band edges over a pixel, multisampling only where the lines' coverage
-        cannot be drawn (a transparent background). ``material_looks``: resolved settings by
-        material name, which those materials draw with (the others: ``settings`` with their
-        ``settings.materials`` entry applied)."""
+        their own geometry (``edge_aa``); ``moving``: a frame of a drag, whose shadow maps a
+        moved light changed are drawn as drafts (``shadow_pass``). ``settings.view.msaa``
+        None (the default) does that and blends band edges over a pixel, multisampling only
+        where the lines' coverage cannot be drawn (a transparent background).
+        ``material_looks``: resolved settings by material name, which those materials draw
+        with (the others: ``settings`` with their ``settings.materials`` entry applied)."""
         msaa = settings.view.msaa
         band_aa = msaa is None and applies(settings)
         if msaa is None:
             analytic = True
             msaa = 0 if band_aa else AUTO_SAMPLES
         frame = self.frame(settings, size, reduced=reduced, analytic=analytic,
-                           band_aa=band_aa, material_looks=material_looks)
+                           band_aa=band_aa, moving=moving, material_looks=material_looks)
         samples = min(int(msaa), self.max_samples)
         plan = self.plan(samples if samples >= 2 else 0, fxaa,
                          settings.outline.method == "screen")

@@ -255,6 +255,8 @@ class ShadowMaps:
     uniforms: dict[str, UniformValue]
     #: What the maps were drawn for (``shadow_key``).
     key: object = None
+    #: A moving frame's draft (``shadow_pass.DRAFT_MAP_SIZE``), looked up at the vertices.
+    draft: bool = False
 
     def release(self) -> None:
         self.framebuffer.release()

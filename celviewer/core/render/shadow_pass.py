@@ -7,6 +7,14 @@ frame may draw (the full mesh, a simplified copy) keeps its own maps, so the sur
 moving frame draws are the ones that cast on it (no acne from a caster finer than the
 receiver) and going back to the full mesh redraws nothing.
 
+A moving frame (``Frame.moving``: a drag) whose light moved draws a draft instead: a map of
+:data:`DRAFT_MAP_SIZE` texels, kept beside the whole maps, that the fill looks up at the
+vertices (``shaders/cast_lights.glsl``). A light drag redraws its map every frame, and on
+llvmpipe a 2048-texel map and a lookup per pixel cost more than the frame without shadows
+(docs/benchmarks.md); the still frame after the drag draws the whole map again, so the
+picture a drag ends on is the one a render of those settings gives. A moving frame whose
+lights did not move (an orbit) uses the whole maps, as a still one does.
+
 Which lights cast: with ``shadows.enabled``, each light whose ``shadow`` is on, the first
 :data:`~celviewer.options.MAX_SHADOW_LIGHTS` of them; a positional light that reaches no part
 of the mesh casts nothing (it lights nothing it could shadow). Where each map looks from and
@@ -40,6 +48,12 @@ from celviewer.options import MAX_SHADOW_LIGHTS, Settings
 SHADOW_SHADERS = ("shadow_depth.vert", "shadow_depth.frag")
 #: Tiles the shaders' arrays hold (``MAX_SHADOW_TILES`` in GLSL).
 MAX_TILES = MAX_SHADOW_LIGHTS * CUBE_FACES
+#: A draft map's side (a cube's faces: half of it), or the whole map's where that is smaller.
+DRAFT_MAP_SIZE = 256
+#: A draft is looked up at the vertices of a material whose faces' longest edges are at most
+#: this share of the mesh's bounding radius; a material with larger faces (a floor of a few
+#: triangles) looks it up per pixel, or a shadow falling inside a face would be lost.
+FINE_EDGE = 1.0 / 16.0
 
 
 def requested_casters(settings: Settings, packed: PackedLights) -> list[int]:
@@ -84,22 +98,25 @@ class ShadowPass:
                 .shadows.enabled and not self.warnings:
             self.warnings.append(f"only the first {MAX_SHADOW_LIGHTS} lights cast shadows")
         key = shadow_key(frame.settings, frame.lights, casters)
+        size = int(frame.settings.shadows.map_size)
         maps = mesh.shadows
+        draft = frame.moving and not (maps is not None and maps.key == key)
+        if draft:
+            maps, size = mesh.draft_shadows, min(size, DRAFT_MAP_SIZE)
         if maps is None or maps.key != key:
             if mesh.bounds is None:
                 mesh.bounds = mesh_bounds(mesh.mesh.positions)
-            size = int(frame.settings.shadows.map_size)
             shadows = light_shadows(frame.lights.vectors, frame.lights.params, casters,
                                     mesh.bounds, size)
             if not shadows:  # no casting light reaches the mesh: nothing to draw
                 return
-            maps = self._draw(mesh, shadows)
+            maps = self._draw(mesh, shadows, draft)
             maps.key = key
         frame.shadows = maps
 
-    def _draw(self, mesh: MeshGpu, shadows: list[LightShadow]) -> ShadowMaps:
+    def _draw(self, mesh: MeshGpu, shadows: list[LightShadow], draft: bool) -> ShadowMaps:
         layout = atlas_layout(shadows, self.largest)
-        maps = mesh.shadows
+        maps = mesh.draft_shadows if draft else mesh.shadows
         if maps is None or maps.atlas.size != layout.size:
             if maps is not None:
                 maps.release()
@@ -107,8 +124,12 @@ class ShadowPass:
             atlas.repeat_x = atlas.repeat_y = False
             atlas.filter = (moderngl.LINEAR, moderngl.LINEAR)
             atlas.compare_func = "<="
-            maps = ShadowMaps(atlas, self.ctx.framebuffer(depth_attachment=atlas), (), (), {})
-            mesh.shadows = maps
+            maps = ShadowMaps(atlas, self.ctx.framebuffer(depth_attachment=atlas), (), (), {},
+                              draft=draft)
+            if draft:
+                mesh.draft_shadows = maps
+            else:
+                mesh.shadows = maps
         maps.lights = tuple(shadow.light for shadow in shadows)
         maps.tiles, maps.uniforms = _tile_uniforms(shadows, layout)
         self._render(mesh, maps, shadows, layout)
@@ -122,7 +143,13 @@ class ShadowPass:
         maps.framebuffer.use()
         maps.framebuffer.clear(depth=1.0)
         ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE)  # open meshes and thin sheets cast from both sides
+        # open meshes and thin sheets cast from both sides; a closed mesh's surface nearest a
+        # light faces it, so a draft draws only the faces toward the light (every view is a
+        # look_at, never mirrored: counter-clockwise faces face the light)
+        if maps.draft and _closed(mesh):
+            ctx.enable(moderngl.CULL_FACE)
+        else:
+            ctx.disable(moderngl.CULL_FACE)
         ctx.depth_func = "<"
         masked = [part for part in mesh.passes if part.material.alpha_mode == "MASK"
                   and part.texture is not None and "in_uv" in mesh.attributes]
@@ -132,6 +159,7 @@ class ShadowPass:
                 matrix = np.ascontiguousarray(view.view_projection.T, dtype="f4").tobytes()
                 self._draw_casters(mesh, matrix, masked)
         ctx.disable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE)
         if previous is not None:  # the window's framebuffer stays bound as it was
             previous.use()
 
@@ -172,6 +200,27 @@ class ShadowPass:
         for program in self._programs.values():
             program.release()
         self._programs.clear()
+
+
+def vertex_shadows(mesh: MeshGpu, part: MaterialPass) -> bool:
+    """Whether a draft may be looked up at ``part``'s vertices (see :data:`FINE_EDGE`)."""
+    fine = mesh.fine_parts.get(part.first)
+    if fine is None:
+        if mesh.bounds is None:
+            mesh.bounds = mesh_bounds(mesh.mesh.positions)
+        corners = mesh.mesh.positions[mesh.mesh.faces[part.first:part.first + part.count]]
+        longest = max(float(np.einsum("ij,ij->i", edge, edge).max(initial=0.0))
+                      for edge in (corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 1],
+                                   corners[:, 0] - corners[:, 2]))
+        fine = mesh.fine_parts[part.first] = longest <= (FINE_EDGE * mesh.bounds.radius) ** 2
+    return fine
+
+
+def _closed(mesh: MeshGpu) -> bool:
+    """Every face of the mesh has a neighbour of the same winding on each edge."""
+    if mesh.closed is None:
+        mesh.closed = not bool((mesh.mesh.neighbours < 0).any())
+    return mesh.closed
 
 
 def _tile_uniforms(shadows: list[LightShadow], layout: AtlasLayout) \

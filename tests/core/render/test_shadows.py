@@ -19,8 +19,6 @@ from shadowscenes import (
     SPHERE_CENTER,
     SPHERE_RADIUS,
     Scene,
-    cube_part,
-    floor_part,
     floor_points,
     load_scene,
     march_torus,
@@ -44,20 +42,6 @@ CAMERA = CameraSettings(projection="orthographic", azimuth=20.0, elevation=55.0,
                         fov=38.0)
 #: Pixels this close to an edge of the expected picture are not judged.
 MARGIN = 2
-
-
-@pytest.fixture(scope="module")
-def sphere_floor(tmp_path_factory) -> Scene:
-    folder = tmp_path_factory.mktemp("sphere-floor")
-    return load_scene(write_scene(folder / "scene.obj", [("ball", sphere_part()),
-                                                           ("floor", floor_part())]))
-
-
-@pytest.fixture(scope="module")
-def cube_floor(tmp_path_factory) -> Scene:
-    folder = tmp_path_factory.mktemp("cube-floor")
-    return load_scene(write_scene(folder / "scene.obj", [("cube", cube_part()),
-                                                           ("floor", floor_part())]))
 
 
 def scene_settings(lights: list[Light], **shadows) -> Settings:

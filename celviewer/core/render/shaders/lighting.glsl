@@ -24,7 +24,6 @@
 #error more lights than shading/lights.py packs
 #endif
 
-#include "shadow.glsl"
 
 #if DIRECTIONAL_LIGHTS > 0
 // Unit directions toward the lights.
@@ -40,13 +39,22 @@ uniform vec4 u_positional[POSITIONAL_LIGHTS];
 uniform vec3 u_positional_color[POSITIONAL_LIGHTS];
 #endif
 #endif
+#include "cast_lights.glsl"
 #if CAST_LIGHTS > 0
-// xyz: direction toward the light (w = 0) or position (w = 1)
-uniform vec4 u_cast[CAST_LIGHTS];
-uniform float u_cast_radius[CAST_LIGHTS];
-uniform vec3 u_cast_color[CAST_LIGHTS];
-// the light's first tile in the shadow atlas and how many (1, or 6 for a cube)
-uniform ivec2 u_cast_tiles[CAST_LIGHTS];
+#ifdef SHADOW_AT_VERTICES
+// each cast light's shadow term at the vertices (mesh.vert), interpolated
+in float v_cast_shadow[CAST_LIGHTS];
+#endif
+
+// Cast light ``i``'s shadow term at this pixel: looked up here, or a draft map's from the
+// vertices (cast_lights.glsl).
+float cast_term(int i, vec3 position, vec3 normal, vec3 to_light, float distance) {
+#ifdef SHADOW_AT_VERTICES
+    return v_cast_shadow[i];
+#else
+    return cast_shadow(i, position, normal, to_light, distance);
+#endif
+}
 #endif
 
 // Added to every light's N.L before the domain mapping (0 without a shading shift texture).
@@ -185,8 +193,7 @@ LightSum gather_lights(vec3 position, vec3 normal, vec3 view) {
                                   n_dot_l, distance);
         }
         if (reaches) {
-            float shadow = light_shadow(u_cast_tiles[i], position, normal, to_light,
-                                        -to_light, distance);
+            float shadow = cast_term(i, position, normal, to_light, distance);
             add_value(sum, to_light, ramp_domain(n_dot_l), shadow, u_cast_color[i]);
 #ifdef HIGHLIGHT
             add_highlight(sum, to_light, n_dot_l, shadow, normal, view);
@@ -203,15 +210,10 @@ LightSum gather_lights(vec3 position, vec3 normal, vec3 view) {
 // up here. ``sum`` holds what the other lights gave at the vertices (shade_terms).
 void gather_cast_values(inout LightSum sum, vec4 values, vec3 position, vec3 normal) {
     for (int i = 0; i < CAST_LIGHTS; ++i) {
-        vec3 to_light = u_cast[i].xyz;
-        float distance = 1.0;
-        if (u_cast[i].w > 0.5) {
-            vec3 offset = u_cast[i].xyz - position;
-            distance = length(offset);
-            to_light = distance > 0.0 ? offset / distance : normal;
-        }
-        float shadow = values[i] > 0.0 ? light_shadow(u_cast_tiles[i], position, normal,
-                                                      to_light, -to_light, distance) : 1.0;
+        float distance;
+        vec3 to_light = cast_direction(i, position, normal, distance);
+        float shadow = values[i] > 0.0 ? cast_term(i, position, normal, to_light, distance)
+                                       : 1.0;
 #ifdef COMBINE_MERGED
         sum.shadow -= values[i] * (1.0 - shadow);
 #else

@@ -49,7 +49,25 @@ in vec4 in_color;
 out vec4 v_color;
 #endif
 
+#if CAST_LIGHTS > 0 && defined(SHADOW_AT_VERTICES)
+// A draft shadow map is looked up here, once a vertex (cast_lights.glsl).
+#include "cast_lights.glsl"
+out float v_cast_shadow[CAST_LIGHTS];
+#endif
+
 void main() {
+#if CAST_LIGHTS > 0 && defined(SHADOW_AT_VERTICES)
+#ifdef FACE_NORMALS
+    vec3 normal = vec3(0.0);  // the bias then moves the point toward the light alone
+#else
+    vec3 normal = normalize(in_normal);
+#endif
+    for (int i = 0; i < CAST_LIGHTS; ++i) {
+        float distance;
+        vec3 to_light = cast_direction(i, in_position, normal, distance);
+        v_cast_shadow[i] = cast_shadow(i, in_position, normal, to_light, distance);
+    }
+#endif
 #if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0) && !defined(FACE_NORMALS)
     v_normal = in_normal;
 #ifdef TANGENTS
