@@ -23,7 +23,8 @@ def build_export_parser() -> argparse.ArgumentParser:
                                 + "; ".join(f"{t.name}: {t.help}" for t in TARGETS.values()))
     parser.add_argument("--to", required=True, choices=list(TARGETS), metavar="TARGET",
                         help=f"what to write: {', '.join(TARGETS)}")
-    parser.add_argument("mesh", help="the mesh file whose look is written (a .vrm or .glb)")
+    parser.add_argument("mesh", help="the mesh file whose look is written (vrm, gltf: a .vrm "
+                        "or .glb; blender: any mesh celviewer opens)")
     parser.add_argument("-o", "--output", required=True, metavar="OUT", help="file to write")
     parser.add_argument("--force", action="store_true", help="overwrite OUT if it exists")
     add_settings_flags(parser)
@@ -43,7 +44,9 @@ def run_export(argv: Sequence[str]) -> int:
         raise CelviewerError(output.name or str(output), f"cannot be written by --to {args.to}"
                              f"; it writes {' or '.join(target.suffixes)} files")
     warnings: list[str] = []
-    settings = resolve_settings(args, warnings=warnings)
+    size = args.opt_export_size  # frame the camera as ``celviewer render`` does
+    settings = resolve_settings(args, aspect=(size[0] / size[1]) if size else 4 / 3,
+                                warnings=warnings)
     mesh = read_mesh(args.mesh)
     given = given_options(args)
     opened = opening_look(Settings(), mesh)

@@ -60,6 +60,12 @@ def _write(target: str) -> Callable[[ExportRequest], list[str]]:
     return write
 
 
+def _write_blender(request: ExportRequest) -> list[str]:
+    from celviewer.export.blender import write_blender
+
+    return write_blender(request)
+
+
 TARGETS: dict[str, ExportTarget] = {
     "vrm": ExportTarget("vrm", "the VRM avatar with its materials' edited MToon values (the "
                         "same VRM version; the binary chunk as it is)", (".vrm",),
@@ -67,4 +73,7 @@ TARGETS: dict[str, ExportTarget] = {
     "gltf": ExportTarget("gltf", "the GLB with each edited material's look as "
                          "VRMC_materials_mtoon", (".glb", ".vrm"), _glb_refuses,
                          _write("gltf")),
+    "blender": ExportTarget("blender", "a Python script that builds the look in Blender "
+                            "(blender --background --python OUT.py)", (".py",),
+                            lambda request: None, _write_blender),
 }

@@ -1,0 +1,128 @@
+"""What the Blender export tests compare: pictures of a sphere, read as tones and band edges.
+
+The camera looks at the unit sphere from +Z (``--view 0,0``), so each pixel's ray and the
+sphere's normal under it follow from the field of view alone; a band edge is measured as the
+angle between that normal and the light.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ci import in_ci
+
+from celviewer.core.render.camera import framing_distance
+
+from paths import REPO
+
+#: Where .ci/run's tools/bpy_env.sh puts the venv with Blender's bpy module (Python 3.13).
+BPY_VENV_PYTHON = REPO / ".bpy-venv" / "bin" / "python"
+
+#: Runs in the bpy venv: each exported script as Blender would run it, one still each.
+DRIVER = """
+import runpy, sys
+for script, picture in zip(sys.argv[1::2], sys.argv[2::2]):
+    sys.argv = [script, "--", "--samples", "1", "--render", picture]
+    runpy.run_path(script, run_name="__main__")
+"""
+
+
+def bpy_python() -> Path:
+    """The Python that has ``bpy``: fails in CI, skips elsewhere, when there is none."""
+    given = os.environ.get("CELVIEWER_BPY_PYTHON")
+    python = Path(given) if given else BPY_VENV_PYTHON
+    if not python.is_file():
+        message = (f"no Python with Blender's bpy module at {python}; run tools/bpy_env.sh "
+                   "(.ci/run does)")
+        if in_ci():
+            pytest.fail(message)
+        pytest.skip(message)
+    return python
+
+
+def render_in_blender(pairs: list[tuple[Path, Path]], timeout: float = 900.0) -> str:
+    """Render each (script, picture) pair in one bpy process; its output."""
+    argv = [str(bpy_python()), "-c", DRIVER]
+    for script, picture in pairs:
+        argv += [str(script), str(picture)]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONUNBUFFERED": "1"}, stdin=subprocess.DEVNULL)
+    output = done.stdout + done.stderr
+    missing = [str(p) for _, p in pairs if not p.is_file()]
+    if done.returncode != 0 or missing:
+        print(output, file=sys.stderr)
+        pytest.fail(f"Blender failed (exit {done.returncode}; missing {missing}): "
+                    f"{output[-2000:]}")
+    return output
+
+
+def sphere_normals(size: tuple[int, int], fov: float) -> np.ndarray:
+    """(H, W, 3) the unit sphere's normal under each pixel centre (NaN off the sphere), for a
+    perspective camera framing it from +Z."""
+    width, height = size
+    distance = framing_distance(fov, width / height)
+    half = np.tan(np.radians(fov) / 2.0)
+    x = ((np.arange(width) + 0.5) / width * 2.0 - 1.0) * half * width / height
+    y = (1.0 - (np.arange(height) + 0.5) / height * 2.0) * half
+    rays = np.stack(np.broadcast_arrays(x[None, :], y[:, None], -np.ones((height, width))), -1)
+    rays /= np.linalg.norm(rays, axis=-1, keepdims=True)
+    eye = np.array([0.0, 0.0, distance])
+    b = rays @ eye
+    disc = b * b - (eye @ eye - 1.0)
+    t = -b - np.sqrt(np.where(disc >= 0, disc, np.nan))
+    return eye + t[..., None] * rays
+
+
+def tones(image: np.ndarray, mask: np.ndarray, share: float = 0.004) -> list[tuple[int, ...]]:
+    """The colours that cover at least ``share`` of the masked pixels, most used first."""
+    colours, counts = np.unique(image[mask].reshape(-1, 3), axis=0, return_counts=True)
+    keep = counts >= share * mask.sum()
+    order = np.argsort(-counts[keep])
+    return [tuple(int(c) for c in colours[keep][i]) for i in order]
+
+
+def match_tones(ours: list[tuple[int, ...]], theirs: list[tuple[int, ...]]) -> int:
+    """The largest channel difference between each of our tones and its nearest of theirs."""
+    worst = 0
+    for tone in ours:
+        worst = max(worst, min(int(np.max(np.abs(np.subtract(tone, t)))) for t in theirs))
+    return worst
+
+
+def label(image: np.ndarray, palette: list[tuple[int, ...]], within: int = 3) -> np.ndarray:
+    """Each pixel's index in ``palette`` (-1: none within ``within`` per channel)."""
+    labels = np.full(image.shape[:2], -1, dtype=int)
+    for index, tone in enumerate(palette):
+        near = np.max(np.abs(image[..., :3].astype(int) - np.array(tone)), axis=-1) <= within
+        labels[near & (labels < 0)] = index
+    return labels
+
+
+def band_edges(labels: np.ndarray, angle: np.ndarray, valid: np.ndarray) -> dict[tuple[int, int],
+                                                                               float]:
+    """The angle of each edge between two tones: the median over the pairs of neighbouring
+    pixels with those tones of their mean angle (keys: the tones' indices, sorted)."""
+    found: dict[tuple[int, int], list[float]] = {}
+    for a, b, va, vb, aa, ab in (
+            (labels[:, :-1], labels[:, 1:], valid[:, :-1], valid[:, 1:], angle[:, :-1],
+             angle[:, 1:]),
+            (labels[:-1], labels[1:], valid[:-1], valid[1:], angle[:-1], angle[1:])):
+        edge = (a != b) & (a >= 0) & (b >= 0) & va & vb
+        for i, j, x, y in zip(a[edge], b[edge], aa[edge], ab[edge], strict=True):
+            found.setdefault((min(i, j), max(i, j)), []).append((x + y) / 2.0)
+    return {key: float(np.median(values)) for key, values in found.items() if len(values) >= 8}
+
+
+def line_agreement(ours: np.ndarray, theirs: np.ndarray) -> float:
+    """The share of ``theirs``' line pixels within 1.5 pixels of one of ``ours``."""
+    from scipy.ndimage import distance_transform_edt
+
+    if not theirs.any():
+        return 0.0
+    distance = distance_transform_edt(~ours)
+    return float(np.mean(distance[theirs] <= 1.5))

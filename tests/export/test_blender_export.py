@@ -1,0 +1,163 @@
+"""``celviewer export --to blender``: the script rendered by Blender itself (the bpy wheel in
+its own Python 3.13 venv, tools/bpy_env.sh) against celviewer's picture of the same camera.
+
+One Blender process renders every scene, one sample each (EEVEE's first frame compiles its
+shaders for about a minute here). On the sphere: the same tones within 3/255, band edges at
+the same angles from the light within 2 degrees, outline pixels where celviewer's are.
+"""
+
+from __future__ import annotations
+
+import re
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from blender_scenes import (
+    band_edges,
+    label,
+    line_agreement,
+    match_tones,
+    render_in_blender,
+    sphere_normals,
+    tones,
+)
+from PIL import Image
+
+from celviewer.cli import main
+from celviewer.core.render.camera import framing_distance
+
+SIZE = (160, 160)
+FOV = 38.0  # the camera's default
+LIGHT = np.array([0.45, 0.55, 0.7])
+#: Four tones with edges on texel edges of the 16-texel ramp: N.L = 0.25, 0.5, 0.75.
+STOPS = "0:#2a3050,0.25:#5070a0,0.5:#a0c0e0,0.75:#ffffff"
+SPHERE_LOOK = ["--view", "0,0", "--light", "dir:{},{},{}".format(*LIGHT),
+               "--size", f"{SIZE[0]}x{SIZE[1]}", "--ramp-stops", STOPS,
+               "--base-color", "#f0b080", "--shade-color", "#7060a0",
+               "--highlight", "0.02", "--highlight-color", "#fff8e0",
+               "--rim", "0.2", "--rim-color", "#ffd090",
+               "--outline-method", "hull", "--outline", "3"]
+
+
+def _export(mesh: Path, out: Path, look: list[str]) -> None:
+    assert main(["export", "--to", "blender", str(mesh), "-o", str(out), *look]) == 0
+
+
+def _celviewer(mesh: Path, out: Path, look: list[str]) -> np.ndarray:
+    assert main(["render", str(mesh), "-o", str(out), "--msaa", "0", *look]) == 0
+    return np.asarray(Image.open(out).convert("RGB"))
+
+
+@pytest.fixture(scope="module")
+def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.ndarray,
+                                                                          np.ndarray]]:
+    """Each scene's (celviewer, Blender) pictures, Blender's all from one process."""
+    folder = tmp_path_factory.mktemp("blender")
+    sphere = folder / "sphere.obj"
+    trimesh.creation.icosphere(subdivisions=5).export(sphere)
+    scenes = {"sphere": (sphere, SPHERE_LOOK)}
+    pairs, ours = [], {}
+    for name, (mesh, look) in scenes.items():
+        _export(mesh, folder / f"{name}.py", look)
+        ours[name] = _celviewer(mesh, folder / f"{name}-celviewer.png", look)
+        pairs.append((folder / f"{name}.py", folder / f"{name}-blender.png"))
+    render_in_blender(pairs)
+    return {name: (ours[name], np.asarray(Image.open(folder / f"{name}-blender.png")
+                                          .convert("RGB"))) for name in scenes}
+
+
+def _sphere_geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per pixel: on the sphere, the angle from the light (degrees), and whether the pixel
+    is clear of the rim, the highlight and the silhouette (where only the ramp decides)."""
+    normals = sphere_normals(SIZE, FOV)
+    hit = np.isfinite(normals[..., 0])
+    light = LIGHT / np.linalg.norm(LIGHT)
+    angle = np.degrees(np.arccos(np.clip(np.nan_to_num(normals @ light), -1.0, 1.0)))
+    eye = np.array([0.0, 0.0, framing_distance(FOV, SIZE[0] / SIZE[1])])
+    view = eye - np.nan_to_num(normals)
+    view /= np.linalg.norm(view, axis=-1, keepdims=True)
+    half = light + view
+    half /= np.linalg.norm(half, axis=-1, keepdims=True)
+    n_dot_v = np.sum(np.nan_to_num(normals) * view, axis=-1)
+    n_dot_h = np.sum(np.nan_to_num(normals) * half, axis=-1)
+    clear = hit & (n_dot_v > 0.3) & (n_dot_h < 0.97)
+    return hit, angle, clear
+
+
+def test_the_sphere_has_celviewers_tones(pictures: dict) -> None:
+    ours, theirs = pictures["sphere"]
+    hit, _, _ = _sphere_geometry()
+    our_tones, their_tones = tones(ours, hit), tones(theirs, hit)
+    # four ramp tones, the highlight, the rim and the outline's edge pixels
+    assert len(our_tones) >= 6, our_tones
+    assert len(their_tones) == len(our_tones), (our_tones, their_tones)
+    assert match_tones(our_tones, their_tones) <= 3, (our_tones, their_tones)
+    assert match_tones(their_tones, our_tones) <= 3, (our_tones, their_tones)
+
+
+def test_the_sphere_has_celviewers_band_edges(pictures: dict) -> None:
+    ours, theirs = pictures["sphere"]
+    hit, angle, clear = _sphere_geometry()
+    palette = tones(ours, hit)
+    our_edges = band_edges(label(ours, palette), angle, clear)
+    their_edges = band_edges(label(theirs, palette), angle, clear)
+    expected = sorted(np.degrees(np.arccos([0.25, 0.5, 0.75])))
+    assert sorted(our_edges.values()) == pytest.approx(expected, abs=1.5), our_edges
+    assert set(their_edges) == set(our_edges), (our_edges, their_edges)
+    for key, value in our_edges.items():
+        assert abs(their_edges[key] - value) <= 2.0, (key, our_edges, their_edges)
+
+
+def test_the_outline_is_where_celviewer_draws_it(pictures: dict) -> None:
+    ours, theirs = pictures["sphere"]
+    our_lines = ours.max(axis=-1) < 40
+    their_lines = theirs.max(axis=-1) < 40
+    assert our_lines.sum() > 300
+    assert 0.7 < their_lines.sum() / our_lines.sum() < 1.4, (our_lines.sum(), their_lines.sum())
+    assert line_agreement(our_lines, their_lines) >= 0.95
+    assert line_agreement(their_lines, our_lines) >= 0.95
+
+
+def test_the_header_lists_what_is_not_carried_over(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    sphere = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=2).export(sphere)
+    out = tmp_path / "ball.py"
+    _export(sphere, out, ["--band-softness", "2", "--shadows", "--lines", "crease"])
+    header = out.read_text().split('"""')[1]
+    for what in ("band softness", "cast shadows", "crease lines"):
+        assert what in header
+    err = capsys.readouterr().err
+    assert "not carried over to Blender: cast shadows" in err
+    compile(out.read_text(), str(out), "exec")  # a script Python reads
+
+
+def test_an_existing_script_is_not_overwritten(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    sphere = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=1).export(sphere)
+    out = tmp_path / "ball.py"
+    out.write_text("mine")
+    assert main(["export", "--to", "blender", str(sphere), "-o", str(out)]) != 0
+    assert out.read_text() == "mine"
+    assert "already exists" in capsys.readouterr().err
+    assert main(["export", "--to", "blender", str(sphere), "-o", str(out), "--force"]) == 0
+    assert out.read_text().startswith('"""celviewer look for Blender')
+
+
+def test_the_readme_blender_export_runs_as_copied(tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    from paths import REPO
+
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    line = next(match for match in re.findall(r"^\.venv/bin/celviewer export --to blender .*$",
+                                              readme, flags=re.MULTILINE))
+    (tmp_path / "assets").symlink_to(REPO / "assets")
+    monkeypatch.chdir(tmp_path)
+    argv = shlex.split(line)[1:]
+    assert main(argv) == 0
+    script = tmp_path / argv[argv.index("-o") + 1]
+    compile(script.read_text(), str(script), "exec")
