@@ -36,6 +36,11 @@ def _make(tmp_path: Path, kind: str) -> Path:
         with path.open("wb") as handle:
             handle.write(b"OFF\n3 1 0\n")
             handle.truncate(10**12)
+    elif kind == "endless ply header":
+        path = tmp_path / "vast.ply"
+        with path.open("wb") as handle:
+            handle.write(b"ply\nformat ascii 1.0\ncomment scanned\n")
+            handle.truncate(10**12)
     elif kind == "device":
         path = tmp_path / "zero.ply"
         path.symlink_to("/dev/zero")
@@ -45,7 +50,7 @@ def _make(tmp_path: Path, kind: str) -> Path:
     return path
 
 
-@pytest.mark.parametrize("kind", ["fifo", "sparse", "device", "index 0"])
+@pytest.mark.parametrize("kind", ["fifo", "sparse", "device", "index 0", "endless ply header"])
 def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, kind: str) -> None:
     path = _make(tmp_path, kind)
     with pytest.raises(CelviewerError) as caught:
@@ -54,6 +59,8 @@ def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, ki
     loader.open(str(path), None, 60.0)
     result = _wait(loader)
     assert result.mesh is None and result.error == str(caught.value)
+    if kind == "endless ply header":  # read only up to the limit, in both
+        assert "its PLY header never ends" in result.error, result.error
 
 
 def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

@@ -72,6 +72,7 @@ def _refuse_if_short(path: Path) -> None:
     with what trimesh made of the numbers it found."""
     with path.open("rb") as handle:
         head = handle.read(HEAD_BYTES)
+    head = header_head(path.name, path, head)
     parsed = _ply_header(head)
     if parsed is None or parsed[0] != "ascii":
         return
@@ -164,6 +165,41 @@ def strips_to_triangles(indices: np.ndarray) -> np.ndarray:
     return kept
 
 
+#: How far into a PLY file the end of its header is looked for. Exporters write a few hundred
+#: bytes of header (a scanner's comments a few kB more); a header not ended by then is taken
+#: for one that never ends, rather than read on through a file of any size.
+HEADER_LIMIT = 16 << 20
+_HEADER_END = re.compile(rb"end_header[ \t]*\r?\n")
+#: Bytes kept from the previous block when the next is searched: an end_header line cut in two.
+_END_OVERLAP = 64
+
+
+def header_head(name: str, path: Path, head: bytes) -> bytes:
+    """The file's first bytes, up to past the end of its PLY header: ``head`` when it holds
+    the header's end, else read on in blocks up to ``HEADER_LIMIT``. A file that starts as a
+    PLY header and never ends it (no ``end_header`` line: cut short, or an endless header) is
+    refused saying so; trimesh would read it to its end and report faces out of range."""
+    if not head.startswith(b"ply") or _HEADER_END.search(head):
+        return head
+    data = bytearray(head)
+    with path.open("rb") as handle:
+        handle.seek(len(head))
+        while len(data) < HEADER_LIMIT:
+            block = handle.read(min(1 << 20, HEADER_LIMIT - len(data)))
+            if not block:
+                if data.rstrip().endswith(b"end_header"):  # the last line, without its newline
+                    return bytes(data) + b"\n"
+                raise MeshLoadError(name, "is truncated or corrupt; its PLY header never ends "
+                                    f"(there is no end_header line in its {size_text(len(data))})")
+            start = max(len(data) - _END_OVERLAP, 0)
+            data += block
+            if _HEADER_END.search(data, start):
+                return bytes(data)
+    raise MeshLoadError(name, "is corrupt; its PLY header never ends (there is no end_header "
+                        f"line in its first {size_text(HEADER_LIMIT)}, where a header takes a "
+                        "few kB)")
+
+
 def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int, int]], int] | None:
     """(format, [(element, count, fixed bytes per row, least bytes of its lists, least numbers
     per text row)], header length) of a PLY header, or None when the head holds no complete
@@ -215,8 +251,9 @@ def _announced(elements: list[tuple[str, int, int, int, int]]) -> str:
 
 
 def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
-    """The PLY's variant ("ascii" or "binary"); refuses a header the file cannot hold."""
-    parsed = _ply_header(head)
+    """The PLY's variant ("ascii" or "binary"); refuses a header that never ends, or one
+    the file cannot hold."""
+    parsed = _ply_header(header_head(name, path, head))
     if parsed is None:
         return "binary"
     fmt, elements, header_end = parsed

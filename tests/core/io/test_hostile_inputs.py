@@ -383,6 +383,17 @@ CORPUS: list[Case] = [
          given("short.ply", ply_ascii(TRIANGLE * 2, [[0, 1, 2], [3, 4, 5]]).replace(
              "element vertex 6", "element vertex 8") + "\n\n\n"),
          "is truncated; its header announces 8 vertices and 2 faces, but its text ends"),
+    Case("text ply whose header never ends", "mesh",
+         given("open.ply", ply_ascii(TRIANGLE, [[0, 1, 2]]).replace("end_header\n", "")),
+         "is truncated or corrupt; its PLY header never ends (there is no end_header line in "
+         "its 187 bytes)"),
+    Case("binary ply cut inside its header", "mesh",
+         given("cut.ply", ply_binary(TRIANGLE, [[0, 1, 2]])[:70]),
+         "its PLY header never ends (there is no end_header line in its 70 bytes)"),
+    Case("sparse terabyte ply whose header never ends", "mesh",
+         given("vast.ply", Sparse(10**12, b"ply\nformat ascii 1.0\ncomment scanned\n")),
+         "is corrupt; its PLY header never ends (there is no end_header line in its first "
+         "16.8 MB"),
     # look files: each refused with one sentence naming the file
     Case("look that is a session", "look", given("l.json", session()),
          "l.json: is not a celviewer look"),
@@ -519,6 +530,21 @@ def test_every_case_stays_within_3_gb_and_30_s(tmp_path: Path) -> None:
         assert lines[0].startswith(f"celviewer: {path.name}: "), (case.id, outcome)
         assert outcome.code == (2 if case.outcome == "error" else 0), (case.id, outcome)
         assert out.exists() == (case.outcome == "warning"), case.id
+
+
+def test_a_ply_header_longer_than_the_first_block_is_read_and_checked(tmp_path: Path) -> None:
+    """A header past the 64 kB every check reads first (a scanner's thousands of comment
+    lines) is a header like any other: the mesh loads, and its counts are checked."""
+    comments = "".join(f"comment scanner note {k}\n" for k in range(5000))
+    text = ply_ascii(TRIANGLE, [[0, 1, 2]]).replace("format ascii 1.0\n",
+                                                    "format ascii 1.0\n" + comments)
+    assert len(text) > preflight.HEAD_BYTES
+    path = tmp_path / "noted.ply"
+    path.write_text(text)
+    assert len(read_mesh(path).faces) == 1
+    path.write_text(text.replace("element vertex 3", "element vertex 300"))
+    with pytest.raises(MeshLoadError, match="its header announces 300 vertices and 1 face"):
+        read_mesh(path)
 
 
 # --- large input: refused from the header or the file size, before it is read -----------------
