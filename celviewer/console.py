@@ -1,12 +1,12 @@
 """The ``celviewer`` command (and ``python -m celviewer``): Ctrl-C at any moment prints one
-line and exits 130, even while Python is still importing the program or once its work is
-done and the process is on its way out.
+line and exits 130, and SIGTERM one line and 143, even while Python is still importing the
+program or once its work is done and the process is on its way out.
 
 Without this, Ctrl-C during the imports (about a second on a busy machine: numpy, Pillow,
 the options) or while the interpreter shuts down ends in a bare ``KeyboardInterrupt``
-traceback, or in death by the signal with no word. This module imports nothing of its own
-before its handler is in place; ``cli.main`` answers Ctrl-C from then on
-(``cli_exit.exit_interrupted``).
+traceback, and SIGTERM then in death by the signal with no word. This module imports nothing
+of its own before its handlers are in place; ``cli.main`` answers both from then on
+(``cli_exit.handle_termination``, ``cli_exit.exit_interrupted``).
 """
 
 from __future__ import annotations
@@ -15,26 +15,32 @@ import contextlib
 import os
 import signal
 
-INTERRUPTED = b"celviewer: interrupted.\n"
-EXIT_INTERRUPTED = 130  # 128 + SIGINT
+#: What each signal says, and the exit status, before ``cli.main`` answers it (the same
+#: lines and codes as ``cli_exit.exit_interrupted``).
+_WHILE_STARTING = {signal.SIGINT: (b"celviewer: interrupted.\n", 128 + signal.SIGINT),
+                   signal.SIGTERM: (b"celviewer: terminated.\n", 128 + signal.SIGTERM)}
 
 
-def _interrupted_while_starting(_signum: int, _frame: object) -> None:
-    """Ctrl-C before ``cli.main`` runs: nothing is written yet and no worker started."""
+def _stopped_while_starting(signum: int, _frame: object) -> None:
+    """Ctrl-C or SIGTERM before ``cli.main`` answers it: nothing is written yet and no worker
+    started, so the process only says so and ends."""
+    line, code = _WHILE_STARTING[signal.Signals(signum)]
     with contextlib.suppress(OSError):
-        os.write(2, INTERRUPTED)
-    os._exit(EXIT_INTERRUPTED)
+        os.write(2, line)
+    os._exit(code)
 
 
 def main() -> int:
-    signal.signal(signal.SIGINT, _interrupted_while_starting)
+    for number in _WHILE_STARTING:
+        signal.signal(number, _stopped_while_starting)
     try:
         # the slow part: every import of the program (a KeyboardInterrupt raised in it, not
         # by the signal, is answered below too)
         from celviewer.cli import main as run
 
         # from here on Ctrl-C raises KeyboardInterrupt, which ``run`` answers (stopping
-        # writes and workers); one coming before its own handler is reached is answered below
+        # writes and workers); one coming before its own handler is reached is answered below.
+        # SIGTERM keeps the handler above until ``run`` puts in its own, first thing.
         signal.signal(signal.SIGINT, signal.default_int_handler)
         code = run()
     except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (cli_exit.Terminated)

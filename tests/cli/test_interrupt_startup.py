@@ -9,6 +9,10 @@ process's own CPU time is its progress, busy machine or not (tests/cpuclock.py).
 once numpy's library is mapped into the process, which happens inside celviewer's own
 imports: before that, Python is still starting itself up (its ``site`` module), where no
 program's code can answer a signal yet.
+
+Then SIGTERM (``celviewer: terminated.``, exit 143) and Ctrl-C at fixed moments of the
+start-up, each the import of one module, where a test hook holds the command
+(``test_a_signal_at_each_moment_of_the_start_up_is_one_line``).
 """
 
 from __future__ import annotations
@@ -94,3 +98,66 @@ def test_ctrl_c_at_any_moment_is_one_line_and_130(tmp_path: Path) -> None:
             f"Ctrl-C at moment {k} left a temporary file behind"
         outcomes.append("interrupted")
     assert outcomes.count("interrupted") >= MOMENTS // 2, outcomes
+
+
+#: A ``sitecustomize`` module (Python imports it as it starts, before any of celviewer's code)
+#: that holds the import of the module ``HOLD_MODULE`` names: it writes that module's name to
+#: the file ``HOLD_MARKER`` names, then waits there for good. The test knows the command is
+#: exactly at that moment of its start-up, however busy the machine, and signals it.
+_HOLD_IMPORT = '''
+import os, sys, time
+
+class _Hold:
+    def find_spec(self, name, path=None, target=None):
+        if name == os.environ.get("HOLD_MODULE"):
+            with open(os.environ["HOLD_MARKER"], "w") as marker:
+                marker.write(name)
+            while True:
+                time.sleep(1)
+        return None
+
+sys.meta_path.insert(0, _Hold())
+'''
+
+#: Moments of the start-up, each the import of one module: the first celviewer imports after
+#: the entry point's own handlers are in place, one deep in the program's imports, the last of
+#: them, and one the render imports once ``cli.main`` has put in its handlers.
+HELD_MODULES = ["celviewer.cli", "numpy", "celviewer.cli_render", "moderngl"]
+
+
+@pytest.mark.parametrize("module", HELD_MODULES)
+@pytest.mark.parametrize("signal_number", [signal.SIGTERM, signal.SIGINT], ids=["term", "int"])
+def test_a_signal_at_each_moment_of_the_start_up_is_one_line(
+        tmp_path: Path, module: str, signal_number: int) -> None:
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(_HOLD_IMPORT)
+    marker = tmp_path / "held"
+    mesh = tmp_path / "cube.obj"
+    mesh.write_text(CUBE)
+    out = tmp_path / "cube.png"
+    env = {**os.environ, "HOLD_MODULE": module, "HOLD_MARKER": str(marker),
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(hook),
+                                                       os.environ.get("PYTHONPATH")]))}
+    process = subprocess.Popen(_command(mesh, out), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, cwd=REPO, env=env)
+    try:
+        deadline = time.monotonic() + 120
+        while not marker.exists():
+            assert process.poll() is None, f"ended before importing {module}: " \
+                f"{process.communicate()}"
+            assert time.monotonic() < deadline, f"never reached the import of {module}"
+            time.sleep(0.01)
+        process.send_signal(signal_number)
+        _, err = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    expected = (143, "celviewer: terminated.") if signal_number == signal.SIGTERM \
+        else (130, "celviewer: interrupted.")
+    assert (process.returncode, err.strip().splitlines()) == (expected[0], [expected[1]]), \
+        f"{signal.Signals(signal_number).name} while importing {module}: " \
+        f"exit {process.returncode}, stderr:\n{err}"
+    assert not out.exists()
+    assert not any(name.endswith(TEMP_SUFFIX) for name in os.listdir(tmp_path))
