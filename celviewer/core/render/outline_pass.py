@@ -50,8 +50,10 @@ from celviewer.options import Color4, Settings
 OUTLINE_DEPTH_BIAS = 2e-5
 #: With the analytic anti-aliasing, the pixels a silhouette edge crosses are pulled toward
 #: the camera by the depth a surface at 45 degrees to the screen gains over this many pixels
-#: (``outline_edge.glsl``'s ``u_straddle_pull``).
-STRADDLE_PIXELS = 1.0
+#: (``outline_edge.glsl``'s ``u_straddle_pull``). Half a pixel keeps Flight Helmet's recessed
+#: nameplate outline as whole as MSAA's; a whole pixel drew lines through near surfaces, and
+#: the exports' default (analytic) was then farther from a 16-sample picture than MSAA 4.
+STRADDLE_PIXELS = 0.5
 _ORIGIN = np.zeros(3)
 
 
