@@ -104,8 +104,6 @@ def _not_carried(look: Settings, name: str, material: Material) -> list[str]:
         (any(material.wrap[0] != w for w in material.wrap[1:]),
          "different texture wraps along u and v"),
     ]
-    for kind in ("crease", "material", "intersection"):
-        checks.append((bool(getattr(look.lines, kind)), f"{kind} lines"))
     problems += [f"{name}: {what}" for wrong, what in checks if wrong]
     return problems
 
@@ -203,28 +201,83 @@ def _lights(settings: Settings, problems: list[str]) -> tuple[list[dict[str, Any
     return lights, packed.tinted
 
 
+def _world_per_pixel(settings: Settings) -> float:
+    """World units a pixel at the camera's target, counting the lines' reference height."""
+    camera, height = settings.camera, settings.export.size[1]
+    reference = float(settings.lines.reference_height)
+    scale = height / reference if reference > 0 else 1.0
+    # the orthographic view's height is the perspective one's at the target
+    span = 2.0 * camera.distance * math.tan(math.radians(camera.fov) / 2.0)
+    return scale * span / height
+
+
 def _hull(settings: Settings, materials: list[dict[str, Any]],
           problems: list[str]) -> dict[str, Any] | None:
-    """The Solidify modifier's thickness: the outline's pixels at the camera's target
-    distance (celviewer's hull keeps its width in pixels everywhere), or world units."""
+    """The Solidify modifier's thickness for the hull method: the outline's pixels at the
+    camera's target distance (celviewer's hull keeps its width in pixels everywhere), or
+    world units."""
     widths = [m["outline_width"] for m in materials if m["outline"] is not None]
-    if not widths:
-        return None
     outline = settings.outline
-    if outline.method != "hull":
-        problems.append(f"the {outline.method} outline: drawn as an inverted hull (Solidify)")
+    if not widths or outline.method != "hull":
+        return None
     if len(set(widths)) > 1:
         problems.append("outline widths that differ by material: the widest is used")
     if outline.hull_units == "world":
         return {"thickness": float(outline.hull_world_width)}
-    camera = settings.camera
-    height = settings.export.size[1]
-    reference = float(settings.lines.reference_height)
-    pixels = max(widths) * (height / reference if reference > 0 else 1.0)
     problems.append("the outline's width in pixels: the hull is that wide at the camera's "
                     "target, wider nearer the camera and narrower farther away")
-    world_per_pixel = 2.0 * camera.distance * math.tan(math.radians(camera.fov) / 2.0) / height
-    return {"thickness": float(pixels * world_per_pixel)}
+    return {"thickness": float(max(widths) * _world_per_pixel(settings))}
+
+
+def has_open_edges(faces: np.ndarray) -> bool:
+    """Whether an edge of these (welded) triangles belongs to one of them only."""
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
+                    axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return bool(np.any(counts == 1))
+
+
+def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
+           problems: list[str]) -> list[dict[str, Any]]:
+    """The Line Art modifiers: the silhouette (the outline, unless it is a hull) and each
+    line type a material draws, with the first such material's colour and width."""
+    source = render.source
+    looks = [(material, material_look(settings, material.name))
+             for material, _, _ in source.spans()]
+    found: dict[str, list[tuple[tuple[float, ...], float, float]]] = {}
+    for material, look in looks:
+        base = base_color(look, settings, material, source.vertex_colors)
+        if outline_drawn(look) and settings.outline.method != "hull":
+            found.setdefault("silhouette", []).append(
+                (tuple(line_color(look, "outline", base)[:3]), float(look.outline.width), 0.0))
+        for kind in ("crease", "material", "intersection"):
+            if getattr(look.lines, kind):
+                width = getattr(look.lines, f"{kind}_width")
+                found.setdefault(kind, []).append(
+                    (tuple(line_color(look, kind, base)[:3]),
+                     float(look.outline.width if width is None else width),
+                     float(look.lines.crease_angle)))
+        if look.lines.boundary and open_edges:
+            problems.append(f"{material.name}: boundary lines (Line Art draws open edges "
+                            "only as part of the silhouette)")
+    if "silhouette" in found and settings.outline.method != "silhouette":
+        problems.append(f"the {settings.outline.method} outline: drawn as Line Art's "
+                        "silhouette (contour) lines")
+    lines = []
+    for kind, styles in found.items():
+        if len(set(styles)) > 1:
+            problems.append(f"{kind} lines that differ by material: all are drawn as the "
+                            "first material's")
+        colour, width, angle = styles[0]
+        lines.append({"kind": kind, "color": [float(c) for c in colour],
+                      "width": width * _world_per_pixel(settings), "crease_angle": angle})
+    if lines:
+        problems.append("line widths in pixels: Line Art's strokes are that wide at the "
+                        "camera's target")
+    if "silhouette" in found:
+        problems.append("the silhouette's place: Line Art centres its strokes on it, "
+                        "celviewer draws them just outside it")
+    return lines
 
 
 def scene_description(settings: Settings, render: RenderMesh,
@@ -248,19 +301,30 @@ def scene_description(settings: Settings, render: RenderMesh,
         image_list[index] = {"name": f"celviewer texture {index + 1}",
                              "size": [int(pixels.shape[1]), int(pixels.shape[0])],
                              "pixels": _packed(pixels, "u1")}
+    # Blender's vertices are welded by position, each corner keeping its normal, uv and
+    # colour: an edge then joins its faces across uv seams and split normals, so Line Art
+    # sees no open edge there and the Solidify hull no crack
+    welded, weld = np.unique(np.asarray(render.positions, dtype=np.float32), axis=0,
+                             return_inverse=True)
+    welded_faces = weld.ravel()[np.asarray(render.faces, dtype=np.int64)]
+    # a face whose corners weld into one another is no face to Blender (it crashes on one)
+    kept = ((welded_faces[:, 0] != welded_faces[:, 1]) & (welded_faces[:, 1] != welded_faces[:, 2])
+            & (welded_faces[:, 2] != welded_faces[:, 0]))
+    welded_faces, material_index = welded_faces[kept], material_index[kept]
+    corners = np.asarray(render.faces, dtype=np.int64)[kept].ravel()
     mesh: dict[str, Any] = {
         "name": Path(source.name).stem or "mesh",
-        "positions": _packed(to_blender(render.positions), "<f4"),
-        "normals": _packed(to_blender(render.normals), "<f4"),
-        "faces": _packed(render.faces, "<i4"),
+        "positions": _packed(to_blender(welded), "<f4"),
+        "faces": _packed(welded_faces, "<i4"),
+        "corner_normals": _packed(to_blender(render.normals[corners]), "<f4"),
         "material_index": _packed(material_index, "<i4"),
-        "uvs": None if render.uvs is None else _packed(render.uvs, "<f4"),
-        "colors": None}
+        "corner_uvs": None if render.uvs is None else _packed(render.uvs[corners], "<f4"),
+        "corner_colors": None}
     if render.colors is not None:
         colours = np.asarray(render.colors, dtype=np.float32)
         if colours.shape[1] == 3:
             colours = np.concatenate([colours, np.ones((len(colours), 1), np.float32)], axis=1)
-        mesh["colors"] = _packed(colours, "<f4")
+        mesh["corner_colors"] = _packed(colours[corners], "<f4")
     if settings.smoothing.normals > 0:
         problems.append("normal smoothing")
     if settings.shading.lighting == "vertex":
@@ -275,7 +339,8 @@ def scene_description(settings: Settings, render: RenderMesh,
             "combine": "sum" if combine == "sum" else "max",
             "camera": _camera(settings), "size": list(settings.export.size),
             "background": [float(c) for c in view.background[:3]],
-            "transparent": bool(view.transparent), "hull": _hull(settings, materials, problems)}
+            "transparent": bool(view.transparent), "hull": _hull(settings, materials, problems),
+            "lines": _lines(settings, render, has_open_edges(welded_faces), problems)}
 
 
 def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> str:

@@ -322,6 +322,47 @@ def build_hull_material(material: Any, colour: tuple[float, ...] | None) -> None
     nodes.link(mix.outputs[0], output, "Surface")
 
 
+#: celviewer's line types as Line Art's edge types.
+_LINE_ART_TYPES = {"silhouette": "use_contour", "crease": "use_crease",
+                   "material": "use_material", "intersection": "use_intersection"}
+
+
+def build_line_art(scene: dict[str, Any], target: Any, source: Any) -> None:
+    """Each line type as a Line Art modifier of one Grease Pencil object: its edges of
+    ``source``, its colour (a Grease Pencil material, unlit) and its width."""
+    import bpy
+
+    pencil = bpy.data.grease_pencils.new("celviewer lines")
+    obj = bpy.data.objects.new("celviewer lines", pencil)
+    target.collection.objects.link(obj)
+    for line in scene["lines"]:
+        layer = pencil.layers.new(line["kind"])
+        layer.use_lights = False  # celviewer's lines are flat colour
+        layer.frames.new(target.frame_current)
+        ink = bpy.data.materials.new(f"celviewer {line['kind']} lines")
+        bpy.data.materials.create_gpencil_data(ink)
+        ink.grease_pencil.color = (*(srgb_to_linear(c) for c in line["color"]), 1.0)
+        pencil.materials.append(ink)
+        modifier = obj.modifiers.new(f"celviewer {line['kind']}", "LINEART")
+        modifier.source_type = "OBJECT"
+        modifier.source_object = source
+        modifier.target_layer = layer.name
+        modifier.target_material = ink
+        for kind, switch in _LINE_ART_TYPES.items():
+            setattr(modifier, switch, kind == line["kind"])
+        modifier.use_loose = modifier.use_edge_mark = modifier.use_light_contour = False
+        modifier.use_shadow = False
+        if line["kind"] == "crease":
+            # Line Art's threshold is the angle between the faces (180: flat); celviewer's
+            # crease angle is how far their normals turn
+            modifier.crease_threshold = math.pi - math.radians(line["crease_angle"])
+            modifier.use_crease_on_smooth = True
+            modifier.use_crease_on_sharp = True
+        # a stroke's radius in world units; measured, a radius r draws r / (world units a
+        # pixel) pixels wide at that depth
+        modifier.radius = line["width"]
+
+
 def build_images(scene: dict[str, Any]) -> list[Any]:
     import bpy
     import numpy as np
@@ -347,7 +388,7 @@ def build_mesh(scene: dict[str, Any]) -> Any:
     data = scene["mesh"]
     positions = _array(data["positions"], "<f4", 3)
     faces = _array(data["faces"], "<i4", 3)
-    normals = _array(data["normals"], "<f4", 3)
+    normals = _array(data["corner_normals"], "<f4", 3)
     material_index = _array(data["material_index"], "<i4", 1).ravel()
     mesh = bpy.data.meshes.new(data["name"])
     mesh.vertices.add(len(positions))
@@ -359,15 +400,14 @@ def build_mesh(scene: dict[str, Any]) -> Any:
     mesh.polygons.foreach_set("material_index", material_index)
     mesh.polygons.foreach_set("use_smooth", np.ones(len(faces), dtype=bool))
     mesh.update()
-    mesh.normals_split_custom_set_from_vertices(normals.tolist())
-    if data.get("uvs") is not None:
-        uvs = _array(data["uvs"], "<f4", 2)
+    # celviewer's normals, corner by corner (split where it splits them)
+    mesh.normals_split_custom_set(normals.tolist())
+    if data.get("corner_uvs") is not None:
         layer = mesh.uv_layers.new(name="UVMap")
-        layer.data.foreach_set("uv", uvs[faces.ravel()].ravel())
-    if data.get("colors") is not None:
-        colors = _array(data["colors"], "<f4", 4)
-        attribute = mesh.color_attributes.new("celviewer colors", "FLOAT_COLOR", "POINT")
-        attribute.data.foreach_set("color", colors.ravel())
+        layer.data.foreach_set("uv", _array(data["corner_uvs"], "<f4", 2).ravel())
+    if data.get("corner_colors") is not None:
+        attribute = mesh.color_attributes.new("celviewer colors", "FLOAT_COLOR", "CORNER")
+        attribute.data.foreach_set("color", _array(data["corner_colors"], "<f4", 4).ravel())
     return mesh
 
 
@@ -436,6 +476,9 @@ def build_render_settings(scene: dict[str, Any], target: Any) -> None:
     render.resolution_percentage = 100
     render.film_transparent = scene["transparent"]
     render.dither_intensity = 0.0  # noise on every pixel otherwise
+    # Grease Pencil's own anti-aliasing blurs the lines beyond EEVEE's samples' (celviewer's
+    # lines are hard edged)
+    target.grease_pencil_settings.antialias_threshold = 0.0
     target.view_settings.view_transform = "Standard"
     target.view_settings.look = "None"
     target.view_settings.exposure = 0.0
@@ -488,6 +531,8 @@ def build(scene: dict[str, Any]) -> Any:
     camera = build_camera(scene)
     target.collection.objects.link(camera)
     target.camera = camera
+    if scene["lines"]:
+        build_line_art(scene, target, obj)
     build_lights(scene, target.collection)
     build_render_settings(scene, target)
     return target

@@ -26,7 +26,9 @@ BPY_VENV_PYTHON = REPO / ".bpy-venv" / "bin" / "python"
 #: Runs in the bpy venv: each exported script as Blender would run it, one still each.
 DRIVER = """
 import runpy, sys
+import bpy
 for script, picture in zip(sys.argv[1::2], sys.argv[2::2]):
+    bpy.ops.wm.read_factory_settings(use_empty=True)  # each script in a file of its own
     sys.argv = [script, "--", "--samples", "1", "--render", picture]
     runpy.run_path(script, run_name="__main__")
 """
@@ -118,11 +120,11 @@ def band_edges(labels: np.ndarray, angle: np.ndarray, valid: np.ndarray) -> dict
     return {key: float(np.median(values)) for key, values in found.items() if len(values) >= 8}
 
 
-def line_agreement(ours: np.ndarray, theirs: np.ndarray) -> float:
-    """The share of ``theirs``' line pixels within 1.5 pixels of one of ``ours``."""
+def line_agreement(ours: np.ndarray, theirs: np.ndarray, within: float = 1.5) -> float:
+    """The share of ``theirs``' line pixels within ``within`` pixels of one of ``ours``."""
     from scipy.ndimage import distance_transform_edt
 
     if not theirs.any():
         return 0.0
     distance = distance_transform_edt(~ours)
-    return float(np.mean(distance[theirs] <= 1.5))
+    return float(np.mean(distance[theirs] <= within))

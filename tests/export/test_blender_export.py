@@ -24,6 +24,7 @@ from blender_scenes import (
     sphere_normals,
     tones,
 )
+from materialfixtures import checker, png_bytes, write_sphere_halves
 from PIL import Image
 
 from celviewer.cli import main
@@ -42,6 +43,25 @@ SPHERE_LOOK = ["--view", "0,0", "--light", "dir:{},{},{}".format(*LIGHT),
                "--outline-method", "hull", "--outline", "3"]
 
 
+#: The textured two-material asset: a UV sphere, its x < 0 half textured with a checker
+#: (material "cells"), its x > 0 half a flat colour with a ramp of its own ("paint"), under two
+#: lights combined by max, with the silhouette outline (Line Art in Blender). Every tone is
+#: lighter than the lines' test (max channel < 100) but the outline's black.
+HALVES_LIGHTS = ((-0.8, 0.5, 0.35), (0.7, -0.4, 0.6))
+HALVES_LOOK = ["--view", "0,0", *(f"--light=dir:{x},{y},{z}" for x, y, z in HALVES_LIGHTS),
+               "--size", f"{SIZE[0]}x{SIZE[1]}", "--mode", "textured", "--outline", "3",
+               "--ramp-stops", "0:#8c8c8c,0.5:#ffffff",
+               "--material", "paint", "--material-set", "ramp-stops=0:#b0b0b0,0.6:#ffffff"]
+
+
+def _halves(folder: Path) -> Path:
+    (folder / "cells.png").write_bytes(png_bytes(checker(
+        64, 4, on=(240, 200, 80, 255), off=(120, 200, 170, 255))))
+    (folder / "halves.mtl").write_text("newmtl cells\nKd 1 1 1\nmap_Kd cells.png\n"
+                                       "newmtl paint\nKd 0.3 0.6 0.9\n")
+    return write_sphere_halves(folder / "halves.obj", ("cells", "paint"), 48, 96, uvs=True)
+
+
 def _export(mesh: Path, out: Path, look: list[str]) -> None:
     assert main(["export", "--to", "blender", str(mesh), "-o", str(out), *look]) == 0
 
@@ -58,7 +78,7 @@ def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.nda
     folder = tmp_path_factory.mktemp("blender")
     sphere = folder / "sphere.obj"
     trimesh.creation.icosphere(subdivisions=5).export(sphere)
-    scenes = {"sphere": (sphere, SPHERE_LOOK)}
+    scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK)}
     pairs, ours = [], {}
     for name, (mesh, look) in scenes.items():
         _export(mesh, folder / f"{name}.py", look)
@@ -67,6 +87,15 @@ def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.nda
     render_in_blender(pairs)
     return {name: (ours[name], np.asarray(Image.open(folder / f"{name}-blender.png")
                                           .convert("RGB"))) for name in scenes}
+
+
+def _facing() -> np.ndarray:
+    """Per pixel the sphere's N.V (toward the eye; 0 off the sphere)."""
+    normals = np.nan_to_num(sphere_normals(SIZE, FOV))
+    eye = np.array([0.0, 0.0, framing_distance(FOV, SIZE[0] / SIZE[1])])
+    view = eye - normals
+    view /= np.linalg.norm(view, axis=-1, keepdims=True)
+    return np.sum(normals * view, axis=-1) * np.isfinite(sphere_normals(SIZE, FOV)[..., 0])
 
 
 def _sphere_geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -87,15 +116,20 @@ def _sphere_geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return hit, angle, clear
 
 
-def test_the_sphere_has_celviewers_tones(pictures: dict) -> None:
-    ours, theirs = pictures["sphere"]
-    hit, _, _ = _sphere_geometry()
-    our_tones, their_tones = tones(ours, hit), tones(theirs, hit)
-    # four ramp tones, the highlight, the rim and the outline's edge pixels
-    assert len(our_tones) >= 6, our_tones
+def _same_tones(ours: np.ndarray, theirs: np.ndarray, where: np.ndarray, at_least: int) -> None:
+    """As many tones in both pictures (at least ``at_least``), each within 3/255 of one of
+    the other's."""
+    our_tones, their_tones = tones(ours, where), tones(theirs, where)
+    assert len(our_tones) >= at_least, our_tones
     assert len(their_tones) == len(our_tones), (our_tones, their_tones)
     assert match_tones(our_tones, their_tones) <= 3, (our_tones, their_tones)
     assert match_tones(their_tones, our_tones) <= 3, (our_tones, their_tones)
+
+
+def test_the_sphere_has_celviewers_tones(pictures: dict) -> None:
+    hit, _, _ = _sphere_geometry()
+    # four ramp tones, the highlight, the rim (the outline's are off the 0.4 % share)
+    _same_tones(*pictures["sphere"], hit, at_least=6)
 
 
 def test_the_sphere_has_celviewers_band_edges(pictures: dict) -> None:
@@ -111,14 +145,21 @@ def test_the_sphere_has_celviewers_band_edges(pictures: dict) -> None:
         assert abs(their_edges[key] - value) <= 2.0, (key, our_edges, their_edges)
 
 
-def test_the_outline_is_where_celviewer_draws_it(pictures: dict) -> None:
-    ours, theirs = pictures["sphere"]
-    our_lines = ours.max(axis=-1) < 40
-    their_lines = theirs.max(axis=-1) < 40
+def _same_lines(ours: np.ndarray, theirs: np.ndarray, darker: int, within: float,
+                ratio: float) -> None:
+    """The pixels darker than ``darker`` (the lines) of each picture within ``within`` pixels
+    of the other's, their counts within ``ratio`` of each other."""
+    our_lines = ours.max(axis=-1) < darker
+    their_lines = theirs.max(axis=-1) < darker
     assert our_lines.sum() > 300
-    assert 0.7 < their_lines.sum() / our_lines.sum() < 1.4, (our_lines.sum(), their_lines.sum())
-    assert line_agreement(our_lines, their_lines) >= 0.95
-    assert line_agreement(their_lines, our_lines) >= 0.95
+    assert 1 / ratio < their_lines.sum() / our_lines.sum() < ratio, (our_lines.sum(),
+                                                                    their_lines.sum())
+    assert line_agreement(our_lines, their_lines, within) >= 0.95
+    assert line_agreement(their_lines, our_lines, within) >= 0.95
+
+
+def test_the_outline_is_where_celviewer_draws_it(pictures: dict) -> None:
+    _same_lines(*pictures["sphere"], darker=40, within=1.5, ratio=1.4)
 
 
 def test_the_header_lists_what_is_not_carried_over(tmp_path: Path,
@@ -126,9 +167,9 @@ def test_the_header_lists_what_is_not_carried_over(tmp_path: Path,
     sphere = tmp_path / "ball.obj"
     trimesh.creation.icosphere(subdivisions=2).export(sphere)
     out = tmp_path / "ball.py"
-    _export(sphere, out, ["--band-softness", "2", "--shadows", "--lines", "crease"])
+    _export(sphere, out, ["--band-softness", "2", "--shadows", "--normal-smoothing", "2"])
     header = out.read_text().split('"""')[1]
-    for what in ("band softness", "cast shadows", "crease lines"):
+    for what in ("band softness", "cast shadows", "normal smoothing"):
         assert what in header
     err = capsys.readouterr().err
     assert "not carried over to Blender: cast shadows" in err
@@ -161,3 +202,34 @@ def test_the_readme_blender_export_runs_as_copied(tmp_path: Path,
     assert main(argv) == 0
     script = tmp_path / argv[argv.index("-o") + 1]
     compile(script.read_text(), str(script), "exec")
+
+
+def test_the_textured_two_material_asset_has_celviewers_tones(pictures: dict) -> None:
+    # off the lines: the checker's two colours in two bands, the paint's two tones
+    _same_tones(*pictures["halves"], _facing() > 0.3, at_least=6)
+
+
+def test_the_textured_two_material_asset_has_celviewers_band_edges(pictures: dict) -> None:
+    ours, theirs = pictures["halves"]
+    normals = np.nan_to_num(sphere_normals(SIZE, FOV))
+    inside = _facing() > 0.3
+    # the lights combine by max: a band edge is where the largest N.L crosses a stop, at
+    # one angle from the light that reaches the point most squarely
+    lights = [np.array(v) / np.linalg.norm(v) for v in HALVES_LIGHTS]
+    brightest = np.max([normals @ light for light in lights], axis=0)
+    angle = np.degrees(np.arccos(np.clip(brightest, -1.0, 1.0)))
+    palette = tones(ours, inside)
+    our_edges = band_edges(label(ours, palette), angle, inside)
+    their_edges = band_edges(label(theirs, palette), angle, inside)
+    shared = set(our_edges) & set(their_edges)
+    assert len(our_edges) >= 3, our_edges
+    assert len(shared) >= 0.8 * len(our_edges), (our_edges, their_edges)
+    for key in shared:
+        assert abs(their_edges[key] - our_edges[key]) <= 2.0, (key, our_edges, their_edges)
+
+
+def test_the_silhouette_is_where_celviewer_draws_it(pictures: dict) -> None:
+    # Line Art's strokes have soft edges: darker than any tone is a line; celviewer draws the
+    # silhouette's strokes just outside it, Line Art centres them on it, half the 3-pixel
+    # width apart
+    _same_lines(*pictures["halves"], darker=100, within=2.0, ratio=1.6)
