@@ -44,7 +44,7 @@ APP_LAYERS: Layers = (
                "editing", "panels.ramp_editor", "panels.ramp_stops", "panels.option_widgets")),
     ("state", ("state",)),
     ("panels and actions", ("panels", "actions", "documents.files", "viewport.compare",
-                            "output.turntable")),
+                            "output.turntable", "output.look_export")),
     ("controllers", ("viewport.scene", "documents.autosave")),
     ("window", ("window", "probe", "launch")),
 )

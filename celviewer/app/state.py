@@ -71,6 +71,9 @@ class UiState:
     show_panel: bool = True
     screenshot_at_window_size: bool = True
     last_screenshot: str | None = None
+    #: The Output tab's Export: the program chosen (``export.targets``), the last file written.
+    export_target: str = "blender"
+    last_export: str | None = None
     #: The window's Turntable... (celviewer.app.output.turntable): the run under way or last run,
     #: and its options.
     turntable: Any = None

@@ -327,6 +327,23 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
     draw_turntable(state, actions)
 
 
+def _draw_export_section(state: UiState, actions: Actions) -> None:
+    """The look written for another program, as ``celviewer export --to`` writes it."""
+    from celviewer.export.targets import TARGETS
+
+    names = list(TARGETS)
+    current = names.index(state.export_target) if state.export_target in names else 0
+    changed, picked = imgui.combo("program", current, names)
+    if changed:
+        state.export_target = names[picked]
+    tooltip(TARGETS[names[picked if changed else current]].help)
+    imgui.text_disabled(f"into {resolved(Path(state.settings.export.folder).expanduser())}")
+    if imgui.button("Export look"):
+        actions.run("export_look")
+    if state.last_export:
+        imgui.text_wrapped(f"last: {state.last_export}")
+
+
 def _draw_session_section(state: UiState, actions: Actions) -> None:
     commands = actions.commands
     field = state.fields.session
@@ -368,6 +385,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Screenshot", _draw_screenshot_section, False),
     ("Compare", draw_compare_section, False),
     ("Session", _draw_session_section, False),
+    ("Export", _draw_export_section, False),
 )
 
 #: The side panel's tabs, left to right, and the sections each shows, top to bottom, grouped
@@ -383,7 +401,7 @@ _TABS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Shading", ("Look", "Shading", "Highlight and rim", "Outline", "Lines")),
     ("Lights", ("Lights",)),
     ("Scene", ("File", "View", "Materials")),
-    ("Output", ("Screenshot", "Compare", "Session")),
+    ("Output", ("Screenshot", "Compare", "Session", "Export")),
 )
 
 
