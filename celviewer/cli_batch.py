@@ -40,6 +40,20 @@ def parse_timeout(text: str) -> float:
     return value
 
 
+def parse_meshes_per_task(text: str) -> int | None:
+    """``--dask-meshes-per-task``: a whole number from 1, or ``auto`` (None)."""
+    if text.strip() == "auto":
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ValueError(f"--dask-meshes-per-task takes a whole number from 1, or auto; got "
+                         f"{text!r}")
+    return value
+
+
 def parse_shard(text: str) -> tuple[int, int]:
     """``K/N``: the K-th of N shards, from 0 (SLURM: ``$SLURM_ARRAY_TASK_ID/N`` with
     ``--array=0-(N-1)``)."""
@@ -59,8 +73,9 @@ def add_batch_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dask", type=checked(parse_dask), metavar="ADDRESS|local:N",
                         help="render on a Dask cluster: a scheduler's address (tcp://host:8786) "
                              "or scheduler file, or local:N for N local worker processes; a "
-                             "task per mesh (per frame for one mesh's turntable); needs pip "
-                             "install 'celviewer[dask]' (default: none)")
+                             "task per few meshes (see --dask-meshes-per-task; per frame for "
+                             "one mesh's turntable); needs pip install 'celviewer[dask]' "
+                             "(default: none)")
     parser.add_argument("--dask-return-bytes", action="store_true",
                         help="with --dask: workers send the finished files back to be written "
                              "here, for a cluster that does not share -o's folder (default: "
@@ -68,6 +83,11 @@ def add_batch_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task-timeout", type=checked(parse_timeout), metavar="S",
                         help="with --dask: abandon a mesh (or frame) still drawing after S "
                              "seconds; its worker process is restarted (default: none)")
+    parser.add_argument("--dask-meshes-per-task", type=checked(parse_meshes_per_task),
+                        metavar="N|auto",
+                        help="with --dask: how many meshes one task draws, one after another "
+                             "(results are still per mesh); auto: up to 16, so that each worker "
+                             "thread gets about 8 tasks (default: auto)")
     parser.add_argument("--manifest", metavar="FILE.jsonl",
                         help="write a JSON line per mesh (input, outputs, status, seconds, "
                              "error, worker) as each ends; {shard} in the name is the shard's "
@@ -85,7 +105,8 @@ def _refuse_combinations(args: argparse.Namespace) -> None:
     if args.dask is not None and args.jobs is not None:
         raise CelviewerError("--jobs and --dask both say where the meshes render; give one.")
     for flag, given in (("--dask-return-bytes", args.dask_return_bytes),
-                        ("--task-timeout", args.task_timeout is not None)):
+                        ("--task-timeout", args.task_timeout is not None),
+                        ("--dask-meshes-per-task", args.dask_meshes_per_task is not None)):
         if given and args.dask is None:
             raise CelviewerError(f"{flag} needs --dask.")
     if args.force and args.skip_existing:
@@ -144,7 +165,8 @@ def _run(args: argparse.Namespace, jobs: Sequence[Job],
     if args.dask is not None:
         from celviewer.export.dask_batch import DaskOptions, count_tasks, run_on_dask
 
-        options = DaskOptions(args.dask, args.dask_return_bytes, args.task_timeout)
+        options = DaskOptions(args.dask, args.dask_return_bytes, args.task_timeout,
+                              args.dask_meshes_per_task)
         tasks = count_tasks(jobs)
         with ProgressBar(tasks, "meshes" if tasks == len(jobs) else "frames",
                          "mesh" if tasks == len(jobs) else "frame") as bar:

@@ -39,6 +39,7 @@ def test_main_export_flags_are_documented():
                  "--lighting", "--msaa", "--background"):
         assert flag in documented, flag
     for flag in ("--light", "--view", "--session", "--force", "--band-softness", "--jobs",
-                 "--dask", "--dask-return-bytes", "--task-timeout", "--manifest",
+                 "--dask", "--dask-return-bytes", "--task-timeout", "--dask-meshes-per-task",
+                 "--manifest",
                  "--skip-existing", "--shard"):
         assert f"`{flag}" in README, flag

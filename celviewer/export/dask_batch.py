@@ -1,26 +1,33 @@
-"""A batch on a Dask cluster: ``--dask ADDRESS`` (a running scheduler, or its scheduler file)
-or ``--dask local:N`` (a ``LocalCluster`` of N single-thread worker processes, started for the
+"""A batch on a Dask cluster: ``--dask ADDRESS`` (a running scheduler, or its scheduler file) or
+``--dask local:N`` (a ``LocalCluster`` of N single-thread worker processes, started for the
 command and closed after it).
 
-One task per mesh, or per frame when one mesh's turntable is the whole batch; the workers run
-``export.dask_tasks.render_task``. Workers write the outputs where the cluster shares the
-filesystem (paths are sent absolute), or with ``--dask-return-bytes`` send the encoded files
-back for this process to write; an animated turntable split into frames is always encoded
-here. Either way the bytes are those ``--jobs 1`` writes.
+A task draws several meshes one after another (``meshes_per_task``: enough tasks to keep every
+worker busy to the end, few enough that Dask's cost per task is paid once for several small
+meshes), with a result per mesh; or one frame, when one mesh's turntable is the whole batch. The
+workers run ``export.dask_tasks.render_chunk`` and ``render_task``. Workers write the outputs
+where the cluster shares the filesystem (paths are sent absolute), or with
+``--dask-return-bytes`` send the encoded files back for this process to write; an animated
+turntable split into frames is always encoded here. Either way the bytes are those
+``--jobs 1`` writes.
 
-Failures are results, as in ``export.batch``: a mesh that fails has its sentence, a task past
-``--task-timeout`` its own (its worker was replaced), a mesh whose task ended its worker
-process twice (``allowed-failures`` 1 on a local cluster; a remote scheduler's own setting)
-is named as such, and the others go on. Ctrl-C or SIGTERM (``batch.stop_workers``) cancels the
-tasks; a local cluster's workers are killed like a ``--jobs`` batch's, while a remote worker
-finishes the mesh it is drawing, which then is a complete file.
-"""
+Failures are results, as in ``export.batch``: a mesh that fails has its sentence, a mesh past
+``--task-timeout`` its own (its worker was replaced; the meshes its task drew before it are
+kept, those after it go in a new task), a mesh whose task ended its worker process twice
+(``allowed-failures`` 1 on a local cluster; a remote scheduler's own setting) is named as such,
+and the others go on. A task of several meshes that ended its worker twice is split into a task
+per mesh, so that only the mesh that kills its worker is left out. Ctrl-C or SIGTERM
+(``batch.stop_workers``) cancels the tasks; a local cluster's workers are killed like a
+``--jobs`` batch's, while a remote worker finishes the mesh it is drawing, which then is a
+complete file."""
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
 import logging
+import math
+import multiprocessing
 import os
 import threading
 import uuid
@@ -41,6 +48,7 @@ from celviewer.export.dask_tasks import (
     TaskOptions,
     TaskOutput,
     TaskTimedOut,
+    render_chunk,
     render_task,
     worker_version,
 )
@@ -102,6 +110,27 @@ class DaskOptions:
     target: DaskTarget
     return_bytes: bool = False
     task_timeout: float | None = None
+    #: ``--dask-meshes-per-task``; None: ``meshes_per_task`` chooses.
+    meshes_per_task: int | None = None
+
+
+#: Tasks per worker thread a batch is cut into: the last tasks to end then leave the other
+#: workers idle for a small part of the batch only.
+TASKS_PER_THREAD = 8
+#: The most meshes in one task: a task's results (the manifest's lines, the progress bar)
+#: arrive when it ends, and a task lost with its worker is drawn again whole.
+MOST_MESHES_PER_TASK = 16
+
+
+def meshes_per_task(meshes: int, threads: int) -> int:
+    """How many meshes one task draws when the cluster's workers have ``threads`` threads
+    between them (0: none yet)."""
+    return max(1, min(MOST_MESHES_PER_TASK,
+                      math.ceil(meshes / (TASKS_PER_THREAD * max(threads, 1)))))
+
+
+_START_METHOD = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
+    else "spawn"
 
 
 def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
@@ -112,10 +141,16 @@ def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
     from distributed import LocalCluster
 
     threads = max(1, (os.cpu_count() or 1) // workers)
-    # Read whenever a worker goes: a local cluster forgets a worker for good once it has been
-    # away this long, though its nanny is still starting its replacement (seconds on a busy
-    # machine, past Dask's 15 s default under load), and the cluster would shrink.
-    dask.config.set({"distributed.deploy.lost-worker-timeout": "10 minutes"})
+    # Both are read long after the start, so they are set for good. The first whenever a
+    # worker goes: a local cluster forgets a worker for good once it has been away this long,
+    # though its nanny is still starting its replacement (seconds on a busy machine, past
+    # Dask's 15 s default under load), and the cluster would shrink. The second whenever a
+    # nanny starts a worker, a replacement too: forked from a server that has imported
+    # distributed and numpy once, rather than spawned to import them itself, the workers
+    # start (and the cluster closes) a second or so sooner on two cores (docs/benchmarks.md).
+    dask.config.set({"distributed.deploy.lost-worker-timeout": "10 minutes",
+                     "distributed.worker.multiprocessing-method": _START_METHOD})
+    _preload_fork_server()
     with dask.config.set(LOCAL_CLUSTER_CONFIG):
         return LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -123,6 +158,23 @@ def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
             silence_logs=logging.CRITICAL, preload=["celviewer.export.dask_tasks"],
             env={"LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", str(threads)),
                  **(env or {})})
+
+
+#: What every worker imports before its first mesh drawn, imported once by the fork server
+#: the workers are forked from rather than by each of them (a few tenths of a second of CPU
+#: each).
+_WORKER_MODULES = ["distributed", "celviewer.export.dask_tasks", "celviewer.core.io.reading",
+                   "celviewer.core.render.renderer", "moderngl"]
+
+
+def _preload_fork_server() -> None:
+    """The fork server's imports, in place of Dask's (distributed and what it needs, numpy),
+    before the server starts; once it runs, its imports stay what they are."""
+    from distributed.utils import get_mp_context
+
+    context = get_mp_context()  # Dask sets its own list the first time only
+    if context.get_start_method() == "forkserver":
+        context.set_forkserver_preload(_WORKER_MODULES)
 
 
 def _require_distributed() -> None:
@@ -343,15 +395,12 @@ class _Assembly:
         self.frames.clear()
 
 
-def _failure(job: Job, future: Any) -> JobResult:
-    """The result of a task that did not return: past its time, its worker killed twice, an
-    error outside the mesh's own (a worker that cannot unpickle the task), or lost."""
+def _failure(job: Job, error: BaseException | None) -> JobResult:
+    """The result of a task that did not return, by the ``error`` it ended with: past its
+    time, its worker killed twice, an error outside the mesh's own (a worker that cannot
+    unpickle the task), or lost (None, or cancelled)."""
     from distributed import KilledWorker
 
-    try:
-        error = future.exception()
-    except Exception as lost:  # cancelled: the scheduler forgot it (restarted, or closed)
-        error = lost
     if isinstance(error, TaskTimedOut):
         return JobResult(job.mesh, error=str(error), outcome="timeout", seconds=error.seconds,
                          worker=error.worker)
@@ -364,6 +413,23 @@ def _failure(job: Job, future: Any) -> JobResult:
         return JobResult(job.mesh, error=f"{os.path.basename(job.mesh)}: the Dask scheduler "
                                          "dropped its task (it restarted or was closed).")
     return JobResult(job.mesh, error=error_sentence(job, error))
+
+
+def _task_error(future: Any) -> BaseException | None:
+    try:
+        error: BaseException | None = future.exception()
+    except Exception as lost:  # cancelled: the scheduler forgot it (restarted, or closed)
+        error = lost
+    return error
+
+
+@dataclass(frozen=True)
+class _Task:
+    """What one task draws: the meshes ``jobs`` (indices into the batch), or ``frame`` of
+    the batch's one mesh."""
+
+    jobs: tuple[int, ...]
+    frame: int | None = None
 
 
 def run_on_dask(jobs: Sequence[Job], options: DaskOptions, on_done: OnDone | None = None,
@@ -386,7 +452,7 @@ def run_on_dask(jobs: Sequence[Job], options: DaskOptions, on_done: OnDone | Non
 
 def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
          on_done: OnDone | None, on_step: Callable[[], None] | None) -> list[JobResult]:
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
 
     client = running.client
     token = uuid.uuid4().hex[:12]
@@ -394,33 +460,82 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
     cluster_jobs = [_absolute(job) for job in jobs]
     assemblies = [_Assembly(job, cluster_job, frames)
                   for job, cluster_job in zip(jobs, cluster_jobs, strict=True)]
-    tasks: dict[Any, tuple[int, int | None]] = {}
-    for k, cluster_job in enumerate(cluster_jobs):
-        task_options = TaskOptions(options.return_bytes, options.task_timeout, __version__,
-                                   job_key=f"{token}-{k}")
-        for frame in (frames if frames is not None else [None]):
-            name = f"celviewer-{Path(cluster_job.mesh).stem}-{token}-{k}"
-            key = name if frame is None else f"{name}-frame{frame}"
-            future = client.submit(render_task, cluster_job, frame, task_options, key=key,
-                                   pure=False)
-            tasks[future] = (k, frame)
-    running.futures = list(tasks)
+    task_options = TaskOptions(options.return_bytes, options.task_timeout, __version__,
+                               job_key=f"{token}-0")
+    tasks: dict[Any, _Task] = {}
+    submitted = iter(range(1 << 62))
+
+    def submit(task: _Task) -> Any:
+        first = Path(cluster_jobs[task.jobs[0]].mesh).stem
+        name = f"celviewer-{first}-{token}-{next(submitted)}"
+        if task.frame is not None:
+            future = client.submit(render_task, cluster_jobs[task.jobs[0]], task.frame,
+                                   task_options, key=f"{name}-frame{task.frame}", pure=False)
+        else:
+            future = client.submit(render_chunk, [cluster_jobs[k] for k in task.jobs],
+                                   task_options, key=name, pure=False)
+        tasks[future] = task
+        running.futures.append(future)
+        return future
+
+    if frames is not None:
+        planned = [_Task((0,), frame) for frame in frames]
+    else:
+        size = options.meshes_per_task or meshes_per_task(len(jobs), _threads(client))
+        planned = [_Task(tuple(range(start, min(start + size, len(jobs)))))
+                   for start in range(0, len(jobs), size)]
     results: list[JobResult | None] = [None] * len(jobs)
-    for future in as_completed(list(tasks), loop=client.loop):
-        if writes_stopped():
-            raise WritesStopped()
-        k, frame = tasks[future]
-        output = future.result() if future.status == "finished" else \
-            TaskOutput(_failure(jobs[k], future))
-        future.release()
+    ended = as_completed([submit(task) for task in planned], loop=client.loop)
+
+    def take(k: int, frame: int | None, output: TaskOutput) -> None:
         assembly = assemblies[k]
         if assembly.add(frame, output):
             results[k] = assembly.result
             if on_done:
                 on_done(k, assembly.result)
         elif assembly.result.error is not None:  # the other frames of a failed mesh
-            client.cancel([f for f, (j, _) in tasks.items() if j == k and not f.done()])
+            client.cancel([f for f, task in tasks.items() if task.jobs == (k,)
+                           and not f.done()])
         if on_step:
             on_step()
+
+    for future in ended:
+        if writes_stopped():
+            raise WritesStopped()
+        task = tasks.pop(future)
+        if future.status == "finished":
+            outputs = future.result()
+            outputs = [outputs] if task.frame is not None else outputs
+            error = None
+        else:
+            error = _task_error(future)
+            # a mesh past its time ends its task: the meshes drawn before it are done, those
+            # after it go in a task of their own
+            outputs = list(error.finished) if isinstance(error, TaskTimedOut) else []
+        future.release()
+        for k, output in zip(task.jobs, outputs, strict=False):
+            take(k, task.frame, output)
+        rest = task.jobs[len(outputs):]
+        if not rest:
+            continue
+        if isinstance(error, TaskTimedOut):
+            take(rest[0], task.frame, TaskOutput(_failure(jobs[rest[0]], error)))
+            if rest[1:]:
+                ended.add(submit(_Task(rest[1:])))
+        elif isinstance(error, KilledWorker) and len(rest) > 1:
+            # one of them ends the worker process drawing it: each on its own, to find which
+            for k in rest:
+                ended.add(submit(_Task((k,))))
+        else:
+            for k in rest:
+                take(k, task.frame, TaskOutput(_failure(jobs[k], error)))
     return [result if result is not None else assembly.result
             for result, assembly in zip(results, assemblies, strict=True)]
+
+
+def _threads(client: Any) -> int:
+    """The threads of the cluster's workers now (0 when it has none yet)."""
+    try:
+        return sum(int(count) for count in client.nthreads().values())
+    except Exception:  # no answer: the chunks are sized as for one thread
+        return 0

@@ -1,4 +1,5 @@
-"""What a Dask worker runs for a batch: one task per mesh, or per frame of one mesh's turntable.
+"""What a Dask worker runs for a batch: a task of several meshes (``render_chunk``, one result
+per mesh), or one frame of one mesh's turntable (``render_task``).
 
 Imported on the workers (celviewer must be installed there, at the client's version: each task
 checks). An OpenGL context belongs to the thread that made it, so each thread that draws keeps
@@ -8,7 +9,8 @@ same few threads for the worker's life, so a task draws on its own thread.
 
 Dask cannot stop a running task. With ``--task-timeout`` the task thread therefore hands the
 render to a thread that owns the drawing (``_GLThread``) and waits for it with the timeout;
-past it, the task fails with ``TaskTimedOut`` and the worker process leaves
+past it (each mesh of a task has its own), the task fails with ``TaskTimedOut``, which
+carries the results of the task's meshes drawn before, and the worker process leaves
 (``_leave_after_reporting``): it first pauses, so the scheduler sends it nothing more, then
 waits for its report of the failure to be sent, then exits, and its nanny starts a fresh
 worker. A failed task's exception is kept by the scheduler, not by the worker, so it survives
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import functools
 import os
 import signal
 import threading
@@ -60,11 +63,14 @@ EXIT_TIMED_OUT = 75
 
 
 class TaskTimedOut(Exception):
-    """A task ran past ``--task-timeout``; its worker process was replaced."""
+    """A mesh (or frame) ran past ``--task-timeout``; its worker process was replaced.
+    ``finished`` holds the outputs of the meshes its task drew before it."""
 
-    def __init__(self, mesh: str, seconds: float, worker: str = "") -> None:
-        super().__init__(mesh, seconds, worker)
+    def __init__(self, mesh: str, seconds: float, worker: str = "",
+                 finished: list[TaskOutput] | None = None) -> None:
+        super().__init__(mesh, seconds, worker, finished)
         self.mesh, self.seconds, self.worker = mesh, seconds, worker
+        self.finished = finished or []
 
     def __str__(self) -> str:
         return (f"{os.path.basename(self.mesh)}: took longer than --task-timeout "
@@ -104,28 +110,44 @@ def worker_version() -> str:
 
 
 def render_task(job: Job, frame: int | None, options: TaskOptions) -> TaskOutput:
-    """The Dask task: ``job`` (paths absolute, as the workers see them), or one ``frame`` of
-    its turntable."""
+    """The Dask task of one mesh: ``job`` (paths absolute, as the workers see them), or one
+    ``frame`` of its turntable."""
+    return _render_each([(job, frame)], options)[0]
+
+
+def render_chunk(jobs: list[Job], options: TaskOptions) -> list[TaskOutput]:
+    """The Dask task of several meshes, drawn one after another: an output per job, in
+    order. Dask's cost per task (tens of ms of CPU between the scheduler, the client and the
+    worker) is then paid once for the lot, where a small mesh's render takes about as long."""
+    return _render_each([(job, None) for job in jobs], options)
+
+
+def _render_each(work: list[tuple[Job, int | None]], options: TaskOptions) -> list[TaskOutput]:
     worker = _dask_worker()
     address = getattr(worker, "address", "")
     if options.version != __version__:
-        return TaskOutput(JobResult(job.mesh, worker=address, error=(
+        return [TaskOutput(JobResult(job.mesh, worker=address, error=(
             f"the Dask worker {address} runs celviewer {__version__}, this command "
             f"{options.version}; install the same version on every worker.")))
-    if options.timeout is None:  # drawn here: no hand-off to another thread and back
-        output = _render(_drawing(), job, frame, options)
-    else:
-        gl = _gl_thread()
-        try:
-            output = gl.run(lambda: _render(gl.drawing, job, frame, options), options.timeout)
-        except _Overdue:
-            if worker is not None:
-                from distributed.worker import thread_state
+            for job, _ in work]
+    outputs: list[TaskOutput] = []
+    for job, frame in work:
+        if options.timeout is None:  # drawn here: no hand-off to another thread and back
+            output = _render(_drawing(), job, frame, options)
+        else:
+            gl = _gl_thread()
+            try:
+                output = gl.run(functools.partial(_render, gl.drawing, job, frame, options),
+                                options.timeout)
+            except _Overdue:
+                if worker is not None:
+                    from distributed.worker import thread_state
 
-                _leave_after_reporting(worker, getattr(thread_state, "key", None))
-            raise TaskTimedOut(job.mesh, options.timeout, address) from None
-    output.result.worker = address
-    return output
+                    _leave_after_reporting(worker, getattr(thread_state, "key", None))
+                raise TaskTimedOut(job.mesh, options.timeout, address, outputs) from None
+        output.result.worker = address
+        outputs.append(output)
+    return outputs
 
 
 def _render(gl: _Drawing, job: Job, frame: int | None, options: TaskOptions) -> TaskOutput:

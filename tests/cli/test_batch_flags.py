@@ -152,6 +152,9 @@ def test_shards_split_a_batch_without_overlap(capsys, tmp_path, copies, jobs):
     (["--dask", "local:0"], "--dask local:N needs at least 1 worker"),
     (["--dask", "local:many"], "needs a whole number of workers"),
     (["--dask", "local:1", "--task-timeout", "0"], "--task-timeout must be more than 0"),
+    (["--dask-meshes-per-task", "4"], "--dask-meshes-per-task needs --dask"),
+    (["--dask", "local:1", "--dask-meshes-per-task", "0"],
+     "--dask-meshes-per-task takes a whole number from 1, or auto; got '0'"),
     (["--manifest", "{tmp}/run-{shard}.jsonl"], "{shard} in --manifest needs --shard"),
     (["--shard", "0/2", "--manifest", "{tmp}/run.jsonl"], "needs {shard} in its name"),
 ])

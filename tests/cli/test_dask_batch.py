@@ -377,6 +377,87 @@ def test_skip_existing_resumes_an_interrupted_run(capsys, tmp_path, meshes, clus
          "m3": "ok"}
 
 
+# --- several meshes per task ------------------------------------------------------------------
+
+
+def test_the_default_task_size_keeps_every_worker_thread_busy():
+    assert dask_batch.meshes_per_task(6, 2) == 1  # a small batch: a task per mesh
+    assert dask_batch.meshes_per_task(200, 2) == 13  # 16 tasks, 8 per thread
+    assert dask_batch.meshes_per_task(100_000, 64) == dask_batch.MOST_MESHES_PER_TASK
+    assert dask_batch.meshes_per_task(50, 0) == 7  # no workers yet: sized as for one thread
+
+
+def test_tasks_of_several_meshes_give_the_bytes_of_jobs_1_and_a_result_per_mesh(
+        capsys, tmp_path, meshes, cluster, reference):
+    """Six meshes and a broken one in tasks of three: every picture is --jobs 1's, the broken
+    mesh is named alone, and the manifest has a line per mesh from the worker that drew it."""
+    pids = cluster.ready(meshes)
+    cluster.seen.keys.clear()
+    broken = tmp_path / "broken.obj"
+    broken.write_text("v 0 0 0\nthis is not a mesh\n")
+    named = [*meshes[:2], broken, *meshes[2:]]
+    code, out, err = run(capsys, *map(str, named), "-o", str(tmp_path / "out/{stem}.png"),
+                         "--dask", cluster.address, "--dask-meshes-per-task", "3", *SMALL,
+                         "--manifest", str(tmp_path / "run.jsonl"))
+    assert code == 2
+    names = [f"m{k}.png" for k in range(MESHES)]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == names
+    same_bytes(tmp_path / "out", reference, names)
+    assert out.count("wrote") == MESHES
+    problems = [line for line in err.strip().splitlines() if "dashboard" not in line]
+    assert len(problems) == 1 and "broken.obj" in problems[0], err
+    assert len(cluster.seen.keys) == 3, cluster.seen.keys  # 7 meshes in tasks of 3
+    lines = manifest(tmp_path / "run.jsonl")
+    assert lines["broken"]["status"] == "failed" and lines["broken"]["outputs"] == []
+    assert [lines[f"m{k}"]["status"] for k in range(MESHES)] == ["ok"] * MESHES
+    assert {line["worker"] for line in lines.values()} <= set(pids)
+    assert all(line["seconds"] > 0 for line in lines.values())
+
+
+def test_a_hanging_mesh_in_a_task_of_several_is_cut_and_the_rest_drawn(
+        capsys, tmp_path, meshes, cluster, reference):
+    """--task-timeout is a mesh's: the meshes its task drew before it are kept, those after
+    it drawn by a new task, and the hanging mesh is not tried again."""
+    pids = cluster.ready(meshes)
+    cluster.plant({"m1": "hang"})
+    cluster.seen.keys.clear()
+    code, _, err = run(capsys, *map(str, meshes[:4]), "-o", str(tmp_path / "out/{stem}.png"),
+                       "--dask", cluster.address, "--dask-meshes-per-task", "4",
+                       "--task-timeout", "3", *SMALL, "--manifest", str(tmp_path / "run.jsonl"))
+    assert code == 2
+    problems = [line for line in err.strip().splitlines() if "dashboard" not in line]
+    assert len(problems) == 1 and "m1.obj" in problems[0], err
+    assert "--task-timeout 3 s" in problems[0]
+    same_bytes(tmp_path / "out", reference, ["m0.png", "m2.png", "m3.png"])
+    lines = manifest(tmp_path / "run.jsonl")
+    assert lines["m1"]["status"] == "timeout" and lines["m1"]["worker"] in pids
+    assert [lines[stem]["status"] for stem in ("m0", "m2", "m3")] == ["ok"] * 3
+    assert len(cluster.seen.keys) == 2, cluster.seen.keys  # the task, then m2 and m3's
+    (hung,) = cluster.starts("m1")
+    wait_for(lambda: hung not in cluster.pids().values() and len(cluster.pids()) == 2,
+             "the stuck worker to be replaced")
+
+
+def test_a_mesh_that_kills_its_worker_in_a_task_of_several_is_the_only_one_left_out(
+        capsys, tmp_path, meshes, cluster, reference):
+    """The task is tried twice (Dask's allowed-failures), then each of its meshes alone: the
+    one that ends its worker is named after its own retry, the others are written."""
+    cluster.ready(meshes)
+    cluster.plant({"m1": "crash"})
+    code, _, err = run(capsys, *map(str, meshes[:3]), "-o", str(tmp_path / "out/{stem}.png"),
+                       "--dask", cluster.address, "--dask-meshes-per-task", "3", *SMALL,
+                       "--manifest", str(tmp_path / "run.jsonl"))
+    assert code == 2
+    assert len(cluster.starts("m1")) == 4  # twice in its task, then twice alone
+    problems = [line for line in err.strip().splitlines() if "dashboard" not in line]
+    assert len(problems) == 1 and "m1.obj" in problems[0] and "each time" in problems[0], err
+    same_bytes(tmp_path / "out", reference, ["m0.png", "m2.png"])
+    assert not (tmp_path / "out/m1.png").exists()
+    lines = manifest(tmp_path / "run.jsonl")
+    assert lines["m1"]["status"] == "failed"
+    assert lines["m0"]["status"] == lines["m2"]["status"] == "ok"
+
+
 def test_the_version_of_the_workers_is_checked(capsys, tmp_path, meshes, cluster, monkeypatch):
     cluster.ready(meshes)
     monkeypatch.setattr(dask_batch, "__version__", "0.0.1")

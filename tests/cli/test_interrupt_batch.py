@@ -71,10 +71,8 @@ def _listing(folder: Path) -> dict[str, float]:
     return found
 
 
-def _workers_in_group(group: int) -> list[int]:
-    """The worker processes (multiprocessing's spawned children) still in process group
-    ``group``; its resource tracker, which ends on its own once the render has gone, is not
-    one."""
+def _group_processes(group: int) -> list[tuple[int, int, bytes]]:
+    """(pid, parent pid, command line) of the live processes in process group ``group``."""
     found = []
     for entry in os.scandir("/proc"):
         if not entry.name.isdigit():
@@ -85,9 +83,25 @@ def _workers_in_group(group: int) -> list[int]:
         except OSError:  # ended meanwhile
             continue
         fields = stat[stat.rindex(")") + 2:].split()
-        if int(fields[2]) == group and fields[0] != "Z" and b"spawn_main" in command:
-            found.append(int(entry.name))
+        if int(fields[2]) == group and fields[0] != "Z":
+            found.append((int(entry.name), int(fields[1]), command))
     return found
+
+
+def _workers_in_group(group: int, ignore: tuple[int, ...] = ()) -> list[int]:
+    """The worker processes still in process group ``group``: multiprocessing's spawned
+    children, or the children a local Dask cluster's workers are forked by (multiprocessing's
+    fork server) and that server, but for ``ignore``; its resource tracker, which ends on its
+    own once the render has gone, is not one."""
+    return [pid for pid, _, command in _group_processes(group) if pid not in ignore
+            and (b"spawn_main" in command or b"forkserver" in command)]
+
+
+def _fork_servers(render: int) -> tuple[int, ...]:
+    """The fork server the render started, if any: not a worker, it draws and writes
+    nothing, and it ends on its own once the render has gone (as the resource tracker)."""
+    return tuple(pid for pid, parent, command in _group_processes(render)
+                 if parent == render and b"forkserver" in command)
 
 
 PICTURES = ["-o", "{stem}.png", "--size", "800x600"]
@@ -165,6 +179,7 @@ def _interrupt_and_check(process: subprocess.Popen[str], out: Path, err_path: Pa
                          whole_group: bool, number: int, outputs: int) -> None:
     _wait_for_first_output(process, out, err_path)
     before = _listing(out)
+    servers = _fork_servers(process.pid)
     sent_wall, sent = time.time(), time.monotonic()
     if whole_group:
         os.killpg(process.pid, number)
@@ -173,7 +188,7 @@ def _interrupt_and_check(process: subprocess.Popen[str], out: Path, err_path: Pa
     process.wait(timeout=30)
     took = time.monotonic() - sent
     at_exit = _listing(out)
-    workers_left = _workers_in_group(process.pid)
+    workers_left = _workers_in_group(process.pid, ignore=servers)
     err = err_path.read_text()
     code, line = OUTCOMES[number]
     assert process.returncode == code, err
