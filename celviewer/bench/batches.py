@@ -3,8 +3,9 @@
 Two measurements, each interleaved round by round:
 
 - the whole command, as a user runs it, on ``MESHES`` small generated meshes to small PNGs:
-  ``celviewer render ... --jobs 2`` against ``--dask local:2`` (process start, worker start,
-  every mesh, the workers' end), in meshes per second;
+  ``celviewer render ... --jobs 2`` against ``--dask local:2``, with a task per mesh and with
+  its default of several meshes per task (process start, worker start, every mesh, the
+  workers' end), in meshes per second;
 - the engine alone, in this process: the start of a ``ProcessPoolExecutor`` of two spawned
   workers and of the ``LocalCluster`` ``--dask local:N`` starts, each until both workers have
   answered, then the time per task of a task that does nothing, with both workers kept busy
@@ -35,7 +36,10 @@ SIZE = "160x120"
 ROUNDS = 3
 EMPTY_TASKS = 400
 ROUND_TRIPS = 50
-ENGINES = {"--jobs 2": ["--jobs", "2"], "--dask local:2": ["--dask", "local:2"]}
+ENGINES = {"--jobs 2": ["--jobs", "2"],
+           "--dask local:2 --dask-meshes-per-task 1": ["--dask", "local:2",
+                                                      "--dask-meshes-per-task", "1"],
+           "--dask local:2": ["--dask", "local:2"]}
 
 
 def nothing(value: int) -> int:

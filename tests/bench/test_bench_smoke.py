@@ -4,7 +4,7 @@ at a tiny size, so a change that breaks the bench fails here. The numbers are ne
 
 The sections left out need what the suite does not install: f3d (the f3d, aa and interaction
 sections, the bench extra) or minutes of windows (window-loads, 4M and 10M triangles) or of
-whole batches (batches: six renders of 200 meshes and a Dask cluster started three times).
+whole batches (batches: nine renders of 200 meshes and a Dask cluster started three times).
 """
 
 from __future__ import annotations
