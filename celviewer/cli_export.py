@@ -6,12 +6,18 @@ over the look the file opens in."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from celviewer.cli_flags import Parser
-from celviewer.cli_settings import add_settings_flags, given_options, resolve_settings
+from celviewer.cli_settings import (
+    add_settings_flags,
+    given_options,
+    opening_of,
+    resolve_settings,
+)
 from celviewer.core.errors import CelviewerError, clean_message
 
 
@@ -52,7 +58,10 @@ def run_export(argv: Sequence[str]) -> int:
     opened = opening_look(Settings(), mesh)
     if given is not None:
         settings = opening_look(settings, mesh, given)
-    request = ExportRequest(Path(args.mesh), output, settings, opened, mesh, args.force)
+    # the look is opened above: the first view adds only the framing and the key light
+    framing = dataclasses.replace(opening_of(args), given=None)
+    request = ExportRequest(Path(args.mesh), output, settings, opened, mesh, args.force,
+                            framing)
     problem = target.refuses(request)
     if problem:
         raise CelviewerError(Path(args.mesh).name, problem)

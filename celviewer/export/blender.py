@@ -25,6 +25,7 @@ from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes
 from celviewer.core.geometry import build_render_mesh
 from celviewer.core.geometry.orient import orient
+from celviewer.core.io.opening import apply_opening
 from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.fill_pass import own_color
@@ -372,6 +373,10 @@ def write_blender(request: Any) -> list[str]:
     settings = request.settings
     render = build_render_mesh(orient(request.mesh, settings.mesh.up),
                                settings.mesh.crease_angle)
+    if request.framing is not None:  # the camera and key light ``celviewer render`` frames
+        settings = settings.copy()
+        width, height = settings.export.size
+        apply_opening(settings, render, width / height, request.framing)
     problems: list[str] = []
     text = script_text(settings, render, problems)
     try:

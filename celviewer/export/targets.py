@@ -11,9 +11,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from celviewer.core.meshdata import SourceMesh
 from celviewer.options import Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.io.opening import Opening
 
 
 @dataclass(frozen=True)
@@ -25,6 +29,10 @@ class ExportRequest:
     opened: Settings
     mesh: SourceMesh
     force: bool = False
+    #: The first view ``celviewer render`` would give the mesh (its framing and key light:
+    #: ``core.io.opening.apply_opening``) for targets that carry a camera; None where the
+    #: settings' camera is already the one to carry (the window's).
+    framing: Opening | None = None
 
 
 @dataclass(frozen=True)
