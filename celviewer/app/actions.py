@@ -25,6 +25,12 @@ import numpy as np
 
 from celviewer.app.commands import Commands
 from celviewer.app.documents import files
+from celviewer.app.output.look_export import (
+    SAVE_TARGETS,
+    can_save,
+    cannot_save,
+    default_save_path,
+)
 from celviewer.app.state import UiState
 from celviewer.app.viewport.input import MAX_OUTLINE_WIDTH
 from celviewer.core.render import camera as camera_math
@@ -236,6 +242,23 @@ def _save_session(state: UiState, commands: Commands) -> None:
         state.focus_field("session", "Session")
 
 
+def _save_model(target: str) -> Command:
+    """Save as VRM / GLB: the system's save dialog where there is one; else the Export
+    section's typed path, offering a free name in the screenshot folder."""
+    def command(state: UiState, commands: Commands) -> None:
+        problem = cannot_save(state, target)
+        if problem:
+            state.messages.error(problem)
+        elif state.native_dialogs:
+            commands.browse(f"{target}_save")
+        else:
+            field = state.fields.model
+            if not field.path.lower().endswith(SAVE_TARGETS[target][1]):
+                field.text = default_save_path(state, target)
+            state.focus_field("model", "Export")
+    return command
+
+
 def _history_label(verb: str, label: Callable[[UiState], str | None]) -> Callable[[UiState], str]:
     return lambda state: f"{verb} {label(state) or ''}".strip()
 
@@ -345,6 +368,12 @@ ACTIONS: tuple[Action, ...] = (
     Action("export_look", "Export the look for another program (Output tab, Export section)",
            command=lambda s, c: c.export_look(s.export_target),
            menu=MenuEntry("File", "Export look")),
+    Action("save_vrm", "Save the VRM with its edited materials (Output tab, Export section)",
+           command=_save_model("vrm"),
+           menu=MenuEntry("File", "Save as VRM...", enabled=lambda s: can_save(s, "vrm"))),
+    Action("save_glb", "Save the GLB with its edited materials as MToon (Output tab, "
+           "Export section)", command=_save_model("gltf"),
+           menu=MenuEntry("File", "Save as GLB...", enabled=lambda s: can_save(s, "gltf"))),
     Action("quit", "Quit (the session is kept)", (Key("Q", ctrl=True),),
            command=lambda s, c: c.quit(),
            menu=MenuEntry("File", "Quit", separator_before=True)),

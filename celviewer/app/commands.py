@@ -43,4 +43,9 @@ class Commands(Protocol):
         """Write the look for another program (a row of ``export.targets.TARGETS``)."""
         ...
 
+    def save_model(self, target: str, path: str) -> None:
+        """Save as VRM (``target`` "vrm") or GLB ("gltf"): the shown file with its edited
+        materials, at ``path``, never over a file that is there."""
+        ...
+
     def quit(self) -> None: ...

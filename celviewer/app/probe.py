@@ -131,6 +131,9 @@ class TestProbe:
             "cancel_load": list(state.cancel_load_rect) if state.loader.busy else None,
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
             "light_rects": {name: list(rect) for name, rect in state.light_rects.items()},
+            "material_rects": {name: list(rect)
+                               for name, rect in state.material_rects.items()},
+            "last_export": state.last_export,
             "shown_tab": state.shown_tab,
             "picked_material": state.picked_material,
             "show_gizmos": state.show_gizmos,

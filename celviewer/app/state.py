@@ -45,6 +45,8 @@ class PathFields:
     look: PathField = field(default_factory=lambda: PathField("look", "look.json"))
     screenshot_folder: PathField = field(default_factory=lambda: PathField(
         "screenshot_folder", "folder"))
+    #: Where Save as VRM / GLB writes the shown file with its edited materials.
+    model: PathField = field(default_factory=lambda: PathField("model", "edited.vrm"))
     #: A ramp file for the material whose look is open (app/panels/materials.py).
     material_ramp: PathField = field(default_factory=lambda: PathField(
         "material_ramp", "ramp file for this material (.png .txt .json .ggr)"))

@@ -134,6 +134,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.start_turntable = self.output.start_turntable
         self.cancel_turntable = self.output.cancel_turntable
         self.export_look = self.output.export_look
+        self.save_model = self.output.save_model
 
         if settings.mesh.path:
             # A mesh named on the command line is worth remembering; the bundled scene is not.

@@ -101,6 +101,8 @@ def answer_dialog(state: UiState, commands: Commands, purpose: str, path: str) -
         "look_load": partial(load_look_file, state),
         "look_save": partial(save_look_file, state),
         "screenshot_folder": state.set_screenshot_folder,
+        "vrm_save": partial(commands.save_model, "vrm"),
+        "gltf_save": partial(commands.save_model, "gltf"),
     }
     handlers[purpose](path)
 

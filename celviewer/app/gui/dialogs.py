@@ -48,6 +48,8 @@ _DIALOGS: dict[str, tuple[DialogKind, str, list[str] | None]] = {
     "look_load": ("open", "Load a look", ["Looks", "*.json"]),
     "look_save": ("save", "Save the look", ["Looks", "*.json"]),
     "screenshot_folder": ("folder", "Screenshot folder", None),
+    "vrm_save": ("save", "Save as VRM", ["VRM avatars", "*.vrm"]),
+    "gltf_save": ("save", "Save as GLB", ["Binary glTF", "*.glb"]),
 }
 
 

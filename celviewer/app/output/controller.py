@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 
 from celviewer.app.documents.files import write_failure
-from celviewer.app.output.look_export import export_look
+from celviewer.app.output.look_export import export_look, save_model
 from celviewer.app.output.screenshots import save_screenshot, screenshot_pixels
 from celviewer.app.output.turntable import start_turntable, step_turntable
 from celviewer.core.errors import CelviewerError
@@ -61,6 +61,10 @@ class OutputController:
     def export_look(self, target: str) -> None:
         """The Output tab's Export: the look for another program (``export.targets``)."""
         export_look(self.state, target)
+
+    def save_model(self, target: str, path: str) -> None:
+        """Save as VRM / GLB (``look_export.save_model``)."""
+        save_model(self.state, target, path)
 
     def end_frame(self, previewing: bool) -> None:
         """After the GUI is drawn: the screenshot asked for (always of the full mesh, so not

@@ -23,6 +23,7 @@ from celviewer.app.gui.widgets import (
     tooltip,
     ui_scale,
 )
+from celviewer.app.output.look_export import SAVE_TARGETS, can_save
 from celviewer.app.output.turntable import draw_turntable
 from celviewer.app.panels.lights import draw_lights_section
 from celviewer.app.panels.lines import draw_lines_section, draw_outline_section
@@ -345,8 +346,25 @@ def _draw_export_section(state: UiState, actions: Actions) -> None:
     imgui.text_disabled(f"into {resolved(Path(state.settings.export.folder).expanduser())}")
     if imgui.button("Export look"):
         actions.run("export_look")
+    _draw_save_model(state, actions)
     if state.last_export:
         imgui.text_wrapped(f"last: {state.last_export}")
+
+
+def _draw_save_model(state: UiState, actions: Actions) -> None:
+    """Save as VRM / GLB: the shown file with its edited materials, at a typed path."""
+    targets = [name for name in SAVE_TARGETS if can_save(state, name)]
+    if not targets:
+        return
+    imgui.separator_text("save the edited file")
+    labels = {f"Save as {SAVE_TARGETS[name][0]}": name for name in targets}
+    clicked = state.fields.model.draw(tuple(labels), True)
+    if clicked == "browse":
+        actions.run("save_vrm" if targets[0] == "vrm" else "save_glb")
+    elif clicked is not None:
+        actions.commands.save_model(labels[clicked], state.fields.model.path)
+    tooltip("The file with only its materials' edited values changed; a file already there "
+            "is not overwritten")
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:
