@@ -145,6 +145,8 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
+            "animating": window.scene.animation.playing,
+            "animation_seconds": round(window.scene.animation.elapsed, 3),
             "previewing": window.loading.previewing,
             "shown_up": window.loading.shown_up,
             "reduced_triangles": _triangles(window.renderer.reduced_mesh),

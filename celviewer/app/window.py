@@ -119,7 +119,8 @@ class ViewerApp(moderngl_window.WindowConfig):
                                self.loading.derived)
         self.editing = EditingController(self.state, self.viewport.view)
         self.output = OutputController(self.ctx, self.wnd, self.renderer, self.state,
-                                       self.viewport.pixels, self.request_redraw)
+                                       self.viewport.pixels, self.request_redraw,
+                                       lambda: self.scene.animation.elapsed)
         self.autosave = Autosave(self.state)
         # What the actions and panels ask of the window (``commands.Commands``), by controller.
         self.aspect = self.viewport.aspect
@@ -169,13 +170,14 @@ class ViewerApp(moderngl_window.WindowConfig):
 
     def _schedule_animations(self) -> None:
         """Frames that something on screen needs without input: the spinner, a message
-        expiring, a native dialog's answer, a text cursor, a wheel zoom's full frame, a
-        turntable (the autosave's frame is asked for with each input, in ``_touch``)."""
+        expiring, a native dialog's answer, a text cursor, a wheel zoom's full frame, a UV
+        animation playing, a turntable (the autosave's frame is asked for with each input,
+        in ``_touch``)."""
         self.loading.request_frames(self.redraw)
         if self.dialogs.busy:
             self.redraw.request(DIALOG_POLL_SECONDS)
         for delay in (self.messages.next_change(), self.viewport.motion.restore_in(),
-                      self.viewport.highlight_in()):
+                      self.viewport.highlight_in(), self.scene.animation.next_frame_in()):
             if delay is not None:
                 self.redraw.request(delay)
         if self.platform.wants_text:

@@ -93,3 +93,20 @@ def test_a_request_made_while_a_frame_is_drawn_stays_due():
     redraw.request()
     redraw.frame_drawn(started)
     assert redraw.due == clock.now
+
+
+def test_a_playing_uv_animation_asks_for_frames_and_a_still_look_for_none() -> None:
+    from celviewer.app.viewport.animation import FRAME_SECONDS, AnimationClock
+
+    redraw, clock, _ = scheduler()
+    animation = AnimationClock(clock)
+    redraw.frame_drawn()
+    clock.now += 2.5
+    assert animation.frame(True) == 2.5  # the window's clock, since it opened
+    delay = animation.next_frame_in()
+    assert delay == FRAME_SECONDS
+    redraw.request(delay)
+    assert redraw.due == clock.now + FRAME_SECONDS
+    redraw.frame_drawn(clock.now + FRAME_SECONDS)
+    assert animation.frame(False) == 0.0 and animation.next_frame_in() is None
+    assert redraw.due is None  # nothing moves: the window waits for input

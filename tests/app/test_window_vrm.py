@@ -65,3 +65,29 @@ def test_a_vrm_opened_in_the_window_shows_its_mtoon_look(viewer):
     assert mesh_mask(rendered).mean() > 0.05
     different = np.abs(on_screen.astype(int) - rendered.astype(int)).max(axis=2) > 8
     assert different.mean() < 0.005, f"{different.mean():.2%} of pixels differ"
+
+
+UV_TEST = DATA / "vrm" / "vrmspec_mtoon_uv_animation_test" / \
+    "VRMC_materials_mtoon_UV_Animation_Test.vrm"
+
+
+def test_the_window_plays_a_uv_animation_and_draws_a_still_look_on_demand(viewer):
+    """The window's clock drives MToon's UV animation: with no input, frames keep coming and
+    the picture moves; the default scene before it plays nothing."""
+    state = viewer.settle(3)
+    assert not state["animating"] and state["animation_seconds"] == 0.0
+    shutil.copy(UV_TEST, viewer.folder / UV_TEST.name)
+    open_typed(viewer, UV_TEST.name)
+    viewer.move(60, 300)
+    viewer.show_gizmos(False)
+    state = viewer.wait(lambda s: s["animating"] and not s["messages"], timeout=30)
+    first = viewer.viewport(viewer.grab())
+    # no input from here on: the frames and the clock move by themselves
+    start = state
+    # (more than a fading message's last frames: ~5)
+    state = viewer.wait(lambda s: s["frame"] >= start["frame"] + 20 and
+                        s["animation_seconds"] >= start["animation_seconds"] + 1.0)
+    assert state["settings"]["export"]["time"] == 0.0  # the clock is not an edit
+    moved = viewer.viewport(viewer.grab())
+    changed = np.abs(first.astype(int) - moved.astype(int)).max(axis=2) > 8
+    assert changed.sum() > 200, f"{changed.sum()} pixels moved"

@@ -29,13 +29,16 @@ class OutputController:
 
     def __init__(self, ctx: moderngl.Context, wnd: Any, renderer: Renderer, state: UiState,
                  viewport_pixels: Callable[[], tuple[int, int]],
-                 wake: Callable[[], None]) -> None:
+                 wake: Callable[[], None],
+                 elapsed: Callable[[], float] = lambda: 0.0) -> None:
         self.ctx = ctx
         self.wnd = wnd
         self.renderer = renderer
         self.state = state
         self.viewport_pixels = viewport_pixels
         self.wake = wake
+        #: The seconds the window's UV animation has played (a screenshot shows that moment).
+        self.elapsed = elapsed
         #: A screenshot is taken at the end of this frame (a full one: no moving frame).
         self.screenshot_requested = False
 
@@ -89,7 +92,7 @@ class OutputController:
         try:
             rgba, transparent = screenshot_pixels(
                 self.ctx, self.wnd, self.renderer, state.settings, mesh,
-                state.screenshot_at_window_size, self.viewport_pixels())
+                state.screenshot_at_window_size, self.viewport_pixels(), self.elapsed())
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
         except (CelviewerError, moderngl.Error) as error:

@@ -59,9 +59,10 @@ def read_window(ctx: moderngl.Context, window: Any) -> np.ndarray:
 
 def screenshot_pixels(ctx: moderngl.Context, wnd: Any, renderer: Renderer, settings: Settings,
                       mesh: RenderMesh | None, at_window_size: bool,
-                      viewport: tuple[int, int]) -> tuple[np.ndarray, bool]:
+                      viewport: tuple[int, int], elapsed: float = 0.0) -> tuple[np.ndarray, bool]:
     """The screenshot's RGBA pixels and whether they keep their alpha: the window as shown
-    (with its interface), or the scene rendered offscreen at the window's or a chosen size."""
+    (with its interface), or the scene rendered offscreen at the window's or a chosen size,
+    at the moment the window shows (``elapsed``: its UV animation's clock)."""
     if at_window_size and settings.export.include_gui:
         return read_window(ctx, wnd), False
     size = viewport if at_window_size else settings.export.size
@@ -69,4 +70,5 @@ def screenshot_pixels(ctx: moderngl.Context, wnd: Any, renderer: Renderer, setti
         # lines as thick, for the picture's height, as in the window
         settings = settings.copy()
         settings.lines.reference_height = float(viewport[1])
-    return render_image(settings, mesh, size, renderer=renderer), settings.view.transparent
+    return render_image(settings, mesh, size, renderer=renderer, elapsed=elapsed), \
+        settings.view.transparent

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import moderngl
 
 from celviewer.app.gui.widgets import ui_scale
+from celviewer.app.viewport.animation import AnimationClock
 from celviewer.app.viewport.compare import CompareView, comparing, saved_look_seen_now
 from celviewer.app.viewport.gizmos import GizmoRenderer, build_gizmos
 from celviewer.core.errors import CelviewerError
@@ -34,12 +35,15 @@ class SceneView:
     """Owns the scene's framebuffer and the GL objects drawn only in the viewport."""
 
     def __init__(self, ctx: moderngl.Context, renderer: Renderer, state: UiState,
-                 viewport: ViewportController, derived: DerivedWork) -> None:
+                 viewport: ViewportController, derived: DerivedWork,
+                 animation: AnimationClock | None = None) -> None:
         self.ctx = ctx
         self.renderer = renderer
         self.state = state
         self.viewport = viewport
         self.derived = derived
+        #: The clock a UV animation plays by (not in the Compare view: two still looks).
+        self.animation = animation if animation is not None else AnimationClock()
         self.gizmos = GizmoRenderer(ctx)
         self.compare = CompareView(ctx)
         #: Triangles the last scene render drew (the simplified copy's while moving).
@@ -98,7 +102,8 @@ class SceneView:
         settings = quality.settings
         saved = state.compare_saved if comparing(state) else None
         compare = saved_look_seen_now(saved, settings) if saved is not None else None
-        key = (size, repr(settings), renderer.mesh_generation, self.derived.generation,
+        elapsed = self.animation.frame(compare is None and renderer.animated(settings))
+        key = (elapsed, size, repr(settings), renderer.mesh_generation, self.derived.generation,
                state.show_gizmos, state.selected, ui_scale(),
                quality.reduced_mesh, quality.fxaa, quality.analytic, quality.moving,
                repr(compare), state.compare_mode, state.compare_split)
@@ -111,7 +116,7 @@ class SceneView:
                 started = time.perf_counter()
                 self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
                                      fxaa=quality.fxaa, analytic=quality.analytic,
-                                     moving=quality.moving)
+                                     moving=quality.moving, elapsed=elapsed)
                 if quality.moving:  # its time picks the copy the next moving frames draw
                     self.ctx.finish()
                     self.viewport.motion.drawn(renderer, quality.reduced_mesh,

@@ -100,6 +100,9 @@ class Frame:
     #: The casting lights' shadow maps, set by the shadow pass (``shadow_maps``; None: no
     #: light casts a shadow in this frame).
     shadows: ShadowMaps | None = None
+    #: Seconds a running clock adds to ``settings.export.time`` (the window's, while a UV
+    #: animation plays; 0 for a still).
+    elapsed: float = 0.0
 
     @property
     def width(self) -> int:
@@ -112,7 +115,7 @@ class Frame:
     @property
     def time(self) -> float:
         """The moment drawn, in seconds (what moves with time: MToon's UV animation)."""
-        return float(self.settings.export.time)
+        return float(self.settings.export.time) + self.elapsed
 
     def target(self, name: str) -> moderngl.Framebuffer:
         return self.targets[name]

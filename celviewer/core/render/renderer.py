@@ -263,7 +263,8 @@ class Renderer:
 
     def frame(self, settings: Settings, size: tuple[int, int], *, reduced: int = 0,
               analytic: bool = False, band_aa: bool = False, moving: bool = False,
-              material_looks: Mapping[str, Settings] | None = None) -> Frame:
+              material_looks: Mapping[str, Settings] | None = None,
+              elapsed: float = 0.0) -> Frame:
         """What a frame of these settings draws from (its targets are bound by ``render``)."""
         width, height = max(int(size[0]), 1), max(int(size[1]), 1)
         mesh = self.drawn(reduced)
@@ -272,12 +273,20 @@ class Renderer:
                      camera_matrices(settings.camera, width / height), mesh,
                      self.frame_looks(settings, mesh, material_looks), packed,
                      self._lights_key, analytic=analytic and applies(settings),
-                     band_aa=band_aa, moving=moving)
+                     band_aa=band_aa, moving=moving, elapsed=elapsed)
+
+    def animated(self, settings: Settings) -> bool:
+        """Whether the shown mesh changes with time in these settings (a material's UV
+        animation): a window showing it draws frames while its clock runs."""
+        return any(any((uv.scroll_x, uv.scroll_y, uv.rotation))
+                   for uv in (draw.look.uv_animation
+                              for draw in self.frame_looks(settings, self.drawn(0))))
 
     def render(self, target: moderngl.Framebuffer, settings: Settings,
                size: tuple[int, int], *, reduced: int = 0, fxaa: bool = False,
                analytic: bool = False, moving: bool = False,
-               material_looks: Mapping[str, Settings] | None = None) -> None:
+               material_looks: Mapping[str, Settings] | None = None,
+               elapsed: float = 0.0) -> None:
         """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it.
 
         ``reduced`` draws the simplified copy of that level where there is one (moving
@@ -288,14 +297,16 @@ class Renderer:
         None (the default) does that and blends band edges over a pixel, multisampling only
         where the lines' coverage cannot be drawn (a transparent background).
         ``material_looks``: resolved settings by material name, which those materials draw
-        with (the others: ``settings`` with their ``settings.materials`` entry applied)."""
+        with (the others: ``settings`` with their ``settings.materials`` entry applied).
+        ``elapsed``: seconds a running clock adds to ``settings.export.time``."""
         msaa = settings.view.msaa
         band_aa = msaa is None and applies(settings)
         if msaa is None:
             analytic = True
             msaa = 0 if band_aa else AUTO_SAMPLES
         frame = self.frame(settings, size, reduced=reduced, analytic=analytic,
-                           band_aa=band_aa, moving=moving, material_looks=material_looks)
+                           band_aa=band_aa, moving=moving, material_looks=material_looks,
+                           elapsed=elapsed)
         samples = min(int(msaa), self.max_samples)
         plan = self.plan(samples if samples >= 2 else 0, fxaa,
                          settings.outline.method == "screen")
