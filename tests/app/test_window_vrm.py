@@ -91,3 +91,40 @@ def test_the_window_plays_a_uv_animation_and_draws_a_still_look_on_demand(viewer
     moved = viewer.viewport(viewer.grab())
     changed = np.abs(first.astype(int) - moved.astype(int)).max(axis=2) > 8
     assert changed.sum() > 200, f"{changed.sum()} pixels moved"
+
+
+def _open_next(viewer: Viewer, source: Path) -> dict:
+    """Type ``source``'s name (copied beside the window) into the emptied open field."""
+    shutil.copy(source, viewer.folder / source.name)
+    viewer.move(60, 300)
+    viewer.key("ctrl+o")
+    viewer.wait(lambda s: s["typing"])
+    typed = len(viewer.state()["open_field"])
+    if typed:
+        viewer.xdotool("key", "--repeat", typed, "BackSpace")
+        viewer.wait(lambda s: s["open_field"] == "")
+    viewer.type_into_open_field(source.name)
+    viewer.key("Return")
+    state = viewer.wait(lambda s: (s["mesh"] == source.name and not s["loading"])
+                        or s["last_error"] is not None, timeout=60)
+    viewer.xdotool("key", "Escape")
+    return state
+
+
+@pytest.mark.parametrize("files", [[
+    DATA / "vrm" / "univrm_emission_migration" / "EmissionMigration_v0.107.0.vrm",
+    DATA / "vrm" / "three_vrm_mtoon_cube_gltf" / "cube_mtoon_packed.glb",
+    DATA / "vrm" / "three_vrm_mtoon_cube_gltf" / "khr_emissive_strength_mtoon_packed.glb",
+    DATA / "vrm" / "vrmmetalkit_mtoon_conformance" / "mtoon_shadingToony_0.vrm",
+]])
+def test_the_window_opens_the_other_vrm_and_mtoon_files(viewer, files):
+    """Beside Godette and the UV test above: a VRM 0.x file with MToon beside Standard and
+    Unlit materials, glTF with MToon (every texture slot; emissive strength), a VRM 1.0
+    sweep file; each drawn, in its MToon look, with no error."""
+    for source in files:
+        state = _open_next(viewer, source)
+        assert state["last_error"] is None, state["last_error"]
+        mtoon = [m.name for m in load_mesh(source).source.materials if m.file_look]
+        assert mtoon and set(mtoon) <= set(state["settings"]["materials"]), source.name
+        assert state["drawn_triangles"] and state["gl_errors"] == 0, source.name
+        assert any("open in their MToon look" in text for text in state["messages"])
