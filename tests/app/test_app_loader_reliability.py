@@ -41,6 +41,10 @@ def _make(tmp_path: Path, kind: str) -> Path:
         with path.open("wb") as handle:
             handle.write(b"ply\nformat ascii 1.0\ncomment scanned\n")
             handle.truncate(10**12)
+    elif kind == "invalid ply header":
+        path = tmp_path / "typo.ply"
+        path.write_bytes(b"ply\nformat ascii 1.0\n\nelement vertex 3\nproperty float x\n"
+                         b"propety float y\nend_header\n0 0\n1 0\n0 1\n")
     elif kind == "device":
         path = tmp_path / "zero.ply"
         path.symlink_to("/dev/zero")
@@ -50,7 +54,8 @@ def _make(tmp_path: Path, kind: str) -> Path:
     return path
 
 
-@pytest.mark.parametrize("kind", ["fifo", "sparse", "device", "index 0", "endless ply header"])
+@pytest.mark.parametrize("kind", ["fifo", "sparse", "device", "index 0", "endless ply header",
+                                  "invalid ply header"])
 def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, kind: str) -> None:
     path = _make(tmp_path, kind)
     with pytest.raises(CelviewerError) as caught:
@@ -61,6 +66,21 @@ def test_the_loader_gives_the_cli_sentence_and_is_never_stuck(tmp_path: Path, ki
     assert result.mesh is None and result.error == str(caught.value)
     if kind == "endless ply header":  # read only up to the limit, in both
         assert "its PLY header never ends" in result.error, result.error
+    if kind == "invalid ply header":
+        assert "line 6 of its header starts with 'propety'" in result.error, result.error
+
+
+def test_the_loader_reads_a_ply_header_with_blank_lines_as_the_cli(tmp_path: Path) -> None:
+    path = tmp_path / "spaced.ply"
+    path.write_bytes(b"ply\n\ncomment edited by hand\nformat ascii 1.0\n \t\nelement vertex 3\n"
+                     b"property float x\nproperty float y\nproperty float z\n\nelement face 1\n"
+                     b"property list uchar int vertex_indices\n\nend_header\n"
+                     b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    loader = MeshLoader()
+    loader.open(str(path), None, 60.0)
+    result = _wait(loader)
+    assert result.error is None and result.mesh is not None
+    assert len(result.mesh.source.faces) == len(read_mesh(path).faces) == 1
 
 
 def test_a_load_can_be_cancelled(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

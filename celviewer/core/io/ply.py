@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-import re
+import io
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +11,13 @@ import numpy as np
 
 from celviewer.core.errors import MeshLoadError, describe_error
 from celviewer.core.io.format import Format
+from celviewer.core.io.ply_header import (
+    HEADER_END,
+    PlyElement,
+    PlyHeader,
+    header_head,
+    parse_header,
+)
 from celviewer.core.io.preflight import (
     HEAD_BYTES,
     check_text_body,
@@ -29,10 +37,6 @@ from celviewer.core.io.scene import (
 
 LABEL = "a PLY file"
 
-_PLY_TYPES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2,
-              "int16": 2, "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4,
-              "float": 4, "float32": 4, "double": 8, "float64": 8}
-
 
 def read_ply(path: Path) -> Loaded:
     """PLY, plus faces stored as a ``tristrips`` element (trimesh reads those as a point cloud).
@@ -43,7 +47,8 @@ def read_ply(path: Path) -> Loaded:
         return plain
     resolver = resolver_for(path)
     try:
-        scene = load_scene(path.name, str(path), "ply", resolver, path, label=LABEL)
+        scene = load_scene(path.name, _trimesh_source(path), "ply", resolver, path,
+                           label=LABEL)
     except MeshLoadError:
         _refuse_if_short(path)
         raise
@@ -61,6 +66,22 @@ def read_ply(path: Path) -> Loaded:
     return loaded
 
 
+def _trimesh_source(path: Path) -> str | io.BytesIO:
+    """What trimesh reads: the file, or, when its header is not in canonical form (blank
+    lines, odd spacing, comments before ``format``: see ``ply_header``), the canonical
+    header followed by the file's body."""
+    with path.open("rb") as handle:
+        header = parse_header(path.name, header_head(path.name, path, handle.read(HEAD_BYTES)))
+        if header is None or not header.rewritten:
+            return str(path)
+        source = io.BytesIO()
+        source.write(header.canonical)
+        handle.seek(header.end)
+        shutil.copyfileobj(handle, source)
+    source.seek(0)
+    return source
+
+
 #: A text PLY body up to this size is walked row by row to see whether it ends early; a
 #: larger one is only checked against the least its header needs (a failure path only).
 _WALKED_BYTES = 64 << 20
@@ -72,49 +93,35 @@ def _refuse_if_short(path: Path) -> None:
     with what trimesh made of the numbers it found."""
     with path.open("rb") as handle:
         head = handle.read(HEAD_BYTES)
-    head = header_head(path.name, path, head)
-    parsed = _ply_header(head)
-    if parsed is None or parsed[0] != "ascii":
+    header = parse_header(path.name, header_head(path.name, path, head))
+    if header is None or header.format != "ascii":
         return
-    _, elements, header_end = parsed
-    needed = sum(count * least for _, count, _, _, least in elements)
-    found = count_tokens(path, header_end, enough=needed)
+    elements = header.elements
+    needed = sum(e.count * e.least_numbers for e in elements)
+    found = count_tokens(path, header.end, enough=needed)
     short = found < needed
-    if not short and path.stat().st_size - header_end <= _WALKED_BYTES:
-        short = _rows_run_out(path.read_bytes()[header_end:].split(),
-                              _property_kinds(head[:header_end]), elements)
+    if not short and path.stat().st_size - header.end <= _WALKED_BYTES:
+        short = _rows_run_out(path.read_bytes()[header.end:].split(), elements)
     if short:
         raise MeshLoadError(path.name, f"is truncated; its header announces "
                             f"{_announced(elements)}, but its text ends before the last of "
                             "them")
 
 
-def _property_kinds(header: bytes) -> list[str]:
-    """Per element of a (checked) header, its properties in order: "s" a number, "l" a list."""
-    kinds: list[str] = []
-    for line in header.decode("ascii", "replace").splitlines():
-        words = line.split()
-        if words[:1] == ["element"]:
-            kinds.append("")
-        elif words[:1] == ["property"] and kinds:
-            kinds[-1] += "l" if len(words) == 5 and words[1] == "list" else "s"
-    return kinds
-
-
-def _rows_run_out(tokens: list[bytes], kinds: list[str],
-                  elements: list[tuple[str, int, int, int, int]]) -> bool:
+def _rows_run_out(tokens: list[bytes], elements: tuple[PlyElement, ...]) -> bool:
     """Whether the announced rows read past the last of ``tokens``."""
     position = 0
-    for (_, count, *_), properties in zip(elements, kinds, strict=False):
-        if "l" not in properties:
-            position += count * len(properties)
+    for element in elements:
+        lists = [p.count_type is not None for p in element.properties]
+        if not any(lists):
+            position += element.count * len(lists)
             continue
-        for _ in range(count):
-            for kind in properties:
+        for _ in range(element.count):
+            for is_list in lists:
                 if position >= len(tokens):
                     return True
                 try:
-                    position += 1 + (int(float(tokens[position])) if kind == "l" else 0)
+                    position += 1 + (int(float(tokens[position])) if is_list else 0)
                 except (ValueError, OverflowError):  # not a count (a word, inf, nan): not
                     return False  # a truncation, so trimesh's sentence stands
         if position > len(tokens):
@@ -165,85 +172,10 @@ def strips_to_triangles(indices: np.ndarray) -> np.ndarray:
     return kept
 
 
-#: How far into a PLY file the end of its header is looked for. Exporters write a few hundred
-#: bytes of header (a scanner's comments a few kB more); a header not ended by then is taken
-#: for one that never ends, rather than read on through a file of any size.
-HEADER_LIMIT = 16 << 20
-_HEADER_END = re.compile(rb"end_header[ \t]*\r?\n")
-#: Bytes kept from the previous block when the next is searched: an end_header line cut in two.
-_END_OVERLAP = 64
-
-
-def header_head(name: str, path: Path, head: bytes) -> bytes:
-    """The file's first bytes, up to past the end of its PLY header: ``head`` when it holds
-    the header's end, else read on in blocks up to ``HEADER_LIMIT``. A file that starts as a
-    PLY header and never ends it (no ``end_header`` line: cut short, or an endless header) is
-    refused saying so; trimesh would read it to its end and report faces out of range."""
-    if not head.startswith(b"ply") or _HEADER_END.search(head):
-        return head
-    data = bytearray(head)
-    with path.open("rb") as handle:
-        handle.seek(len(head))
-        while len(data) < HEADER_LIMIT:
-            block = handle.read(min(1 << 20, HEADER_LIMIT - len(data)))
-            if not block:
-                if data.rstrip().endswith(b"end_header"):  # the last line, without its newline
-                    return bytes(data) + b"\n"
-                raise MeshLoadError(name, "is truncated or corrupt; its PLY header never ends "
-                                    f"(there is no end_header line in its {size_text(len(data))})")
-            start = max(len(data) - _END_OVERLAP, 0)
-            data += block
-            if _HEADER_END.search(data, start):
-                return bytes(data)
-    raise MeshLoadError(name, "is corrupt; its PLY header never ends (there is no end_header "
-                        f"line in its first {size_text(HEADER_LIMIT)}, where a header takes a "
-                        "few kB)")
-
-
-def _ply_header(head: bytes) -> tuple[str, list[tuple[str, int, int, int, int]], int] | None:
-    """(format, [(element, count, fixed bytes per row, least bytes of its lists, least numbers
-    per text row)], header length) of a PLY header, or None when the head holds no complete
-    header (trimesh then reports)."""
-    end = re.search(rb"end_header[ \t]*\r?\n", head)
-    if end is None:
-        return None
-    try:
-        lines = head[: end.start()].decode("ascii").splitlines()
-    except UnicodeDecodeError:
-        return None
-    fmt = ""
-    elements: list[tuple[str, int, int, int, int]] = []
-    for line in lines[1:]:
-        words = line.split()
-        if not words:
-            continue
-        if words[0] == "format" and len(words) >= 2:
-            fmt = words[1]
-        elif words[0] == "element" and len(words) == 3:
-            try:
-                count = int(words[2])
-            except ValueError:
-                return None
-            elements.append((words[1], count, 0, 0, 0))
-        elif words[0] == "property" and elements:
-            element, count, fixed, lists, numbers = elements[-1]
-            if len(words) == 5 and words[1] == "list":
-                count_size = _PLY_TYPES.get(words[2], 1)
-                item_size = _PLY_TYPES.get(words[3], 1)
-                # a face has at least 3 corners; any other list may be empty
-                least = 3 if element == "face" else 0
-                elements[-1] = (element, count, fixed, lists + count_size + least * item_size,
-                                numbers + 1 + least)
-            elif len(words) == 3:
-                elements[-1] = (element, count, fixed + _PLY_TYPES.get(words[1], 1), lists,
-                                numbers + 1)
-    return fmt, elements, end.end()
-
-
-def _announced(elements: list[tuple[str, int, int, int, int]]) -> str:
+def _announced(elements: tuple[PlyElement, ...]) -> str:
     named = {"vertex": ("vertex", "vertices"), "face": ("face", "faces")}
     parts = []
-    for element, count, *_ in elements:
+    for element, count in ((e.name, e.count) for e in elements):
         if count:
             one, many = named.get(element, (f"{element} row", f"{element} rows"))
             parts.append(f"{count_text(count)} {one if count == 1 else many}")
@@ -251,23 +183,21 @@ def _announced(elements: list[tuple[str, int, int, int, int]]) -> str:
 
 
 def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
-    """The PLY's variant ("ascii" or "binary"); refuses a header that never ends, or one
-    the file cannot hold."""
-    parsed = _ply_header(header_head(name, path, head))
-    if parsed is None:
+    """The PLY's variant ("ascii" or "binary"); refuses a header that never ends, is not a
+    valid PLY header, or announces more than the file can hold."""
+    header: PlyHeader | None = parse_header(name, header_head(name, path, head))
+    if header is None:
         return "binary"
-    fmt, elements, header_end = parsed
-    if any(count < 0 for _, count, *_ in elements):
-        raise MeshLoadError(name, "its PLY header announces a negative number of elements")
+    elements, header_end = header.elements, header.end
     body = size - header_end
-    if fmt.startswith("binary"):
-        least = sum(count * (fixed + lists) for _, count, fixed, lists, _ in elements)
+    if header.format.startswith("binary"):
+        least = sum(e.count * (e.fixed_bytes + e.least_list_bytes) for e in elements)
         if least > body:
             raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
                                 f"{_announced(elements)} (at least {size_text(least)}), but "
                                 f"the file holds {size_text(body)} after the header")
         return "binary"
-    rows = sum(count for _, count, *_ in elements)
+    rows = sum(e.count for e in elements)
     # one element per line, at least two characters each ("0\n"): a cheap bound first
     if 2 * rows > body:
         raise MeshLoadError(name, f"is truncated or corrupt; its header announces "
@@ -345,7 +275,7 @@ def read_plain_binary(path: Path) -> Loaded | None:
     try:
         with open(path, "rb") as handle:
             head = handle.read(_PLAIN_HEAD_BYTES)
-            end = re.search(rb"end_header[ \t]*\r?\n", head)
+            end = HEADER_END.search(head)
             if end is None:
                 return None
             layout = _plain_layout(head[: end.start()].decode("ascii").splitlines())
