@@ -20,7 +20,7 @@ from typing import Any
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes
-from celviewer.core.io.mtoon import MTOON, as_dict, as_list
+from celviewer.core.io.mtoon import MTOON, RECEIVE_SHADOW_V0, as_dict, as_list
 from celviewer.core.meshdata import SourceMesh
 from celviewer.core.userfiles import read_user_file
 from celviewer.export.mtoon_write import (
@@ -124,7 +124,9 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         look = material_settings(settings, material.name)
         file_look = material_settings(opened, material.name)
         written = mtoon_properties(look, height)
-        changes = changed_properties(written, mtoon_properties(file_look, height))
+        opened_values = mtoon_properties(file_look, height)
+        changes = changed_properties(written, opened_values)
+        receive = written[RECEIVE_SHADOW_V0] != opened_values[RECEIVE_SHADOW_V0]
         images = {prop: getattr(getattr(look, section), key)
                   for (section, key), prop in _IMAGES.items()
                   if getattr(getattr(look, section), key)
@@ -135,7 +137,7 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         if left_out:
             warnings.append(f"material {material.name}: MToon has no {', '.join(left_out)}, "
                             f"so the file is written without it.")
-        if not changes and not images:
+        if not changes and not images and not receive:
             continue
         if "shadingShiftFactor" in changes or "shadingToonyFactor" in changes:
             changes["shadingShiftFactor"] = written["shadingShiftFactor"]
@@ -150,6 +152,9 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         if v0_properties and index < len(v0_properties) and \
                 v0_properties[index].get("shader") == "VRM/MToon":
             _write_v0(v0_properties[index], changes)
+            if receive:
+                v0_properties[index].setdefault("floatProperties", {})[RECEIVE_SHADOW_V0] = \
+                    written[RECEIVE_SHADOW_V0]
             if images:
                 warnings.append(f"material {material.name}: a VRM 0.x file takes no new "
                                 f"texture here, so its {', '.join(images)} is left as it is.")
@@ -157,6 +162,12 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         if v0_properties:
             warnings.append(f"material {material.name} is not an MToon material of this VRM "
                             f"0.x file, so its look is not written.")
+            continue
+        if receive:
+            warnings.append(f"material {material.name}: MToon 1.0 has no shadow receive rate "
+                            f"(VRM 0.x's _ReceiveShadowRate), so the file is written without "
+                            f"it.")
+        if not changes and not images:
             continue
         _write_v1(entry, written, changes, material.file_look is not None or
                   MTOON in (entry.get("extensions") or {}))

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from celviewer.core.io.mtoon import RECEIVE_SHADOW_V0
 from celviewer.core.shading.colour import srgb_to_linear
 from celviewer.core.shading.mtoon_ramp import fit_shading
 from celviewer.core.shading.stops import from_stops
@@ -88,6 +89,8 @@ def mtoon_properties(look: Settings, picture_height: int = 600) -> dict[str, Any
         values["outlineWidthFactor"] = round(float(outline.width) / picture_height, 6)
     if shading.emissive_color is not None:
         values["emissiveFactor"] = _linear(shading.emissive_color)
+    # 0.x's rate alone (no 1.0 property; its "_" keeps it out of a 1.0 extension)
+    values[RECEIVE_SHADOW_V0] = round(float(look.shadows.receive), 6)
     return values
 
 

@@ -164,3 +164,41 @@ def test_a_stop_off_the_texel_grid_is_written_where_it_is_drawn(tmp_path, capsys
         stops = material.file_look["ramp.stops"]
         lit = [position for position, colour in stops if min(colour) > 0.5]
         assert min(lit) == pytest.approx(edge, abs=1 / 256)
+
+
+def test_a_vrm0_shadow_receive_edit_is_written_as_its_receive_shadow_rate(tmp_path,
+                                                                          capsys) -> None:
+    out = tmp_path / "edited.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(GODETTE), "-o", str(out),
+                        "--material", "Face:shadow-receive=0.25")
+    assert code == 0, err
+    (before, rest), (after, written_rest) = _parts(GODETTE), _parts(out)
+    assert written_rest == rest
+    assert _differences(before, after) == [
+        "/extensions/VRM/materialProperties[0]/floatProperties/_ReceiveShadowRate"]
+    face = next(m for m in read_mesh(out).materials if m.name == "Face")
+    assert face.file_look["shadows.receive"] == 0.25
+    # MToon 1.0 has no such property: said, and the file left as it was
+    out1 = tmp_path / "edited1.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out1),
+                        "--material", "mtoon_default:shadow-receive=0.25")
+    assert code == 0, err
+    assert _differences(_parts(DEFAULT)[0], _parts(out1)[0]) == []
+    assert err.count("no shadow receive rate") == 1
+
+
+def test_vrm0_textures_not_drawn_are_named_in_one_warning_line(tmp_path) -> None:
+    document, rest = _parts(GODETTE)
+    properties = document["extensions"]["VRM"]["materialProperties"]
+    properties[0]["textureProperties"]["_ReceiveShadowTexture"] = 0
+    properties[1]["textureProperties"]["_ReceiveShadowTexture"] = 0
+    properties[1]["textureProperties"]["_ShadingGradeTexture"] = 0
+    text = json.dumps(document).encode()
+    text += b" " * (-len(text) % 4)
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text + rest
+    changed = tmp_path / "godette.vrm"
+    changed.write_bytes(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)
+    named = [w for w in read_mesh(changed).warnings if "not drawn" in w]
+    assert named == ["godette.vrm: MToon 0.x's _ReceiveShadowTexture (materials Face, Body) "
+                     "and _ShadingGradeTexture (material Body) are not drawn."]
+    assert not [w for w in read_mesh(GODETTE).warnings if "not drawn" in w]

@@ -27,6 +27,7 @@ from celviewer.core.io.mtoon import (
     file_look,
     migrate_v0,
     mtoon_values,
+    unread_v0_textures,
 )
 from celviewer.core.io.scene import Loaded
 from celviewer.core.io.textures import image_to_array, texture_size_problem
@@ -179,6 +180,9 @@ def attach_materials(path: Path, loaded: Loaded, document: dict[str, Any],
         loaded.warnings.append(f"{path.name}: MToon values beyond what celviewer draws were "
                                f"brought within range ({', '.join(dict.fromkeys(clipped))}).")
     if kind == "vrm0":
+        unread = _unread_v0(document)
+        if unread:
+            loaded.warnings.append(f"{path.name}: {unread} not drawn.")
         for part in loaded.parts:  # half a turn round +Y: 0.x avatars face -Z
             part.vertices = part.vertices * np.array([-1.0, 1.0, -1.0])
             if part.normals is not None:
@@ -186,6 +190,22 @@ def attach_materials(path: Path, loaded: Loaded, document: dict[str, Any],
             if part.tangents is not None:
                 part.tangents = part.tangents * np.array([-1.0, 1.0, -1.0, 1.0],
                                                          dtype=part.tangents.dtype)
+
+
+def _unread_v0(document: dict[str, Any]) -> str | None:
+    """What a VRM 0.x avatar's MToon materials give that is not drawn, in words ("MToon
+    0.x's _ReceiveShadowTexture (materials Face, Body) is"), or None."""
+    vrm = as_dict(as_dict(document.get("extensions")).get("VRM"))
+    found: dict[str, list[str]] = {}
+    for index, entry in enumerate(_items(vrm, "materialProperties")):
+        if isinstance(entry, dict) and entry.get("shader") == "VRM/MToon":
+            for key in unread_v0_textures(entry):
+                found.setdefault(key, []).append(str(entry.get("name") or f"material{index}"))
+    if not found:
+        return None
+    parts = [f"{key} (material{'s' if len(names) > 1 else ''} {', '.join(names)})"
+             for key, names in found.items()]
+    return f"MToon 0.x's {' and '.join(parts)} {'are' if len(parts) > 1 else 'is'}"
 
 
 def _attach(material: Any, definition: dict[str, Any], images: DocumentImages, has_uvs: bool,

@@ -20,8 +20,9 @@ v0compat plugin leave it out, and MToon 1.0 shadows whole), but a 0.x avatar's a
 it, so the migrated extension keeps it under its 0.x name (``RECEIVE_SHADOW_V0``: no 1.0
 property starts with ``_``) and the look reads it as ``shadows.receive``, the share of a
 cast shadow the material takes (0.x's ``lerp(1, attenuation, rate)``, on the light's value
-after the ramp domain as celviewer shadows every material). Its ``_ReceiveShadowTexture``,
-a per-texel rate, is not read.
+after the ramp domain as celviewer shadows every material). Its ``_ReceiveShadowTexture``
+(a per-texel rate) and ``_ShadingGradeTexture`` are not read: ``unread_v0_textures`` names
+them, for the file's one warning line.
 """
 
 from __future__ import annotations
@@ -229,6 +230,17 @@ def migrate_v0(properties: dict[str, Any], material: dict[str, Any]) -> dict[str
         extension[RECEIVE_SHADOW_V0] = receive
     migrated["extensions"] = {MTOON: extension}
     return migrated
+
+
+#: VRM 0.x MToon textures the migration does not carry into the look.
+UNREAD_V0_TEXTURES = ("_ReceiveShadowTexture", "_ShadingGradeTexture")
+
+
+def unread_v0_textures(properties: dict[str, Any]) -> list[str]:
+    """The textures a VRM 0.x ``VRM/MToon`` material gives that celviewer does not draw."""
+    textures = as_dict(properties.get("textureProperties"))
+    return [key for key in UNREAD_V0_TEXTURES
+            if isinstance(textures.get(key), int) and textures[key] >= 0]
 
 
 # --- the look a material opens in -------------------------------------------------------------
