@@ -40,8 +40,12 @@ from celviewer.core.render.programs import (
 )
 from celviewer.core.render.shadow_pass import vertex_shadows
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
+from celviewer.core.render.vertex_domains import (
+    in_domains,
+    lighting_in_domains,
+    vertex_domains,
+)
 from celviewer.core.shading.lights import (
-    PackedLights,
     vertex_shade,
     vertex_shade_rgb,
     vertex_terms,
@@ -251,7 +255,7 @@ class FillPass:
             if policy in ("merged", "key") or variant.cast_lights:
                 sync_vertex_lighting(self.ctx, mesh, frame, variant, policy)
             elif not variant.look.light_colors:
-                sync_vertex_shade(mesh, frame.settings, frame.lights, frame.lights_key)
+                sync_vertex_shade(mesh, frame)
             sync_vertex_look(self.ctx, mesh, frame, variant.look,
                              shade_rgb=not (policy in ("merged", "key") or variant.cast_lights))
         written = (frame.lights_key, (maps.key, maps.draft) if maps is not None else None)
@@ -272,18 +276,19 @@ class FillPass:
             self.ramp = None
 
 
-def sync_vertex_shade(mesh: MeshGpu, settings: Settings, packed: PackedLights,
-                      lights_key: object) -> None:
+def sync_vertex_shade(mesh: MeshGpu, frame: Frame) -> None:
     """Per-vertex path: one float per vertex, recomputed only when the lights change."""
-    domain = settings.shading.ramp_domain  # one buffer: the scene's domain
-    key = (lights_key, settings.shading.combine, mesh.normal_steps, domain)
+    settings, packed = frame.settings, frame.lights
+    domain_key, domains = vertex_domains(mesh, frame)  # each vertex its material's
+    key = (frame.lights_key, settings.shading.combine, mesh.normal_steps, domain_key)
     if key == mesh.shade_key:
         return
     normals = mesh.mesh.normals if mesh.normals is None else mesh.normals
     if packed.positional_count and mesh.vertex_terms is None:
         mesh.vertex_terms = vertex_terms(mesh.mesh.positions, normals)
-    shade = vertex_shade(mesh.mesh.positions, normals, packed, settings.shading.combine,
-                         mesh.vertex_terms, domain)
+    shade = in_domains(lambda domain: vertex_shade(
+        mesh.mesh.positions, normals, packed, settings.shading.combine, mesh.vertex_terms,
+        domain), domains)
     mesh.shade_buffer.write(shade.tobytes())
     mesh.shade_key = key
 
@@ -294,8 +299,8 @@ def sync_vertex_lighting(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     ``policies.vertex_lighting`` fills (``in_shade``, ``in_shade_rgb``, ``in_light_values``),
     recomputed when the lights, the policy or the casting lights change."""
     casting = frame.shadows.lights if frame.shadows is not None and variant.cast_lights else ()
-    domain = frame.settings.shading.ramp_domain  # one buffer: the scene's domain
-    key = ("policy", frame.lights_key, policy, casting, mesh.normal_steps, domain)
+    domain_key, domains = vertex_domains(mesh, frame)  # each vertex its material's
+    key = ("policy", frame.lights_key, policy, casting, mesh.normal_steps, domain_key)
     if mesh.look is None:
         mesh.look = VertexLookBuffers(ctx, len(mesh.mesh.positions))
     look = mesh.look
@@ -308,8 +313,9 @@ def sync_vertex_lighting(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     normals = mesh.mesh.normals if mesh.normals is None else mesh.normals
     if frame.lights.positional_count and mesh.vertex_terms is None:
         mesh.vertex_terms = vertex_terms(mesh.mesh.positions, normals)
-    lighting = vertex_lighting(mesh.mesh.positions, normals, frame.lights, policy, casting,
-                               mesh.vertex_terms, domain)
+    lighting = lighting_in_domains(lambda domain: vertex_lighting(
+        mesh.mesh.positions, normals, frame.lights, policy, casting, mesh.vertex_terms,
+        domain), domains)
     if lighting.shade is not None:
         mesh.shade_buffer.write(np.ascontiguousarray(lighting.shade, dtype="f4").tobytes())
     if lighting.rgb is not None:
@@ -339,11 +345,12 @@ def sync_vertex_look(ctx: moderngl.Context, mesh: MeshGpu, frame: Frame,
     if terms.light_colors and shade_rgb:
         target = look.buffer("shade_rgb")
         mesh.attributes["in_shade_rgb"] = (target, "3f")
-        domain = settings.shading.ramp_domain
-        shade_key = (frame.lights_key, settings.shading.combine, domain)
+        domain_key, domains = vertex_domains(mesh, frame)
+        shade_key = (frame.lights_key, settings.shading.combine, domain_key)
         if shade_key != look.shade_key:
-            shade = vertex_shade_rgb(positions, normals, packed, settings.shading.combine,
-                                     mesh.vertex_terms, domain)
+            shade = in_domains(lambda domain: vertex_shade_rgb(
+                positions, normals, packed, settings.shading.combine, mesh.vertex_terms,
+                domain), domains)
             target.write(shade.tobytes())
             look.shade_key = shade_key
     if terms.view_terms:
