@@ -14,6 +14,7 @@ _LISTS = {
     "ramp.texels": [(0.1, 0.2, 0.3), (0.9, 0.8, 0.7)],
     # components k/255, so the command line's #rrggbb writes them exactly
     "ramp.stops": [(0.0, (0.2, 0.2, 0.2)), (0.6, (0.4, 0.6, 1.0))],
+    "export.passes": ["color", "depth"],
 }
 
 

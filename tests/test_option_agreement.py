@@ -27,6 +27,7 @@ from celviewer.core.errors import CelviewerError, SessionError
 from celviewer.options import (
     MAX_TEXELS,
     MIN_TEXELS,
+    RENDER_PASSES,
     SPECS,
     Light,
     Settings,
@@ -116,6 +117,9 @@ def boundary_values(declared: Spec) -> list[Any]:
         return [*values, "constant", "distance:4,1", "distance:0,64,0.5,2", "vertex-color:a",
                 "texture:width.png", "distance:4", "distance:65,1", "distance:1,1,2,1",
                 "vertex-color:Q", "texture:", "spline:1", "texture:a\0b"]
+    if declared.name == "export.passes":
+        return [[], ["color"], list(RENDER_PASSES), ["depth", "color"], ["colour"],
+                ["color", "color"]]
     if declared.hint in (str, str | None):
         return ["model.obj", "a\0b"]
     raise AssertionError(f"no boundary values for {declared.name}: declare them here")
@@ -202,6 +206,8 @@ def cli_arguments(name: str, value: Any) -> list[str] | None:
                                       for p, c in value)]
     if isinstance(value, bool):
         return [flag if value else "--no-" + flag.removeprefix("--")]
+    if name == "export.passes":
+        return [f"{flag}={','.join(value)}"] if value else None  # no passes: no flag
     if isinstance(value, tuple) and name == "export.size":
         return [f"{flag}={value[0]}x{value[1]}"]
     if isinstance(value, tuple):

@@ -30,6 +30,26 @@ def encode_png(rgba: np.ndarray, *, keep_alpha: bool = True) -> bytes:
     return buffer.getvalue()
 
 
+def encode_png_with_text(pixels: np.ndarray, text: dict[str, str], *,
+                         keep_alpha: bool = True) -> bytes:
+    """``pixels`` as a PNG with ``text`` in its text chunks: (H, W, 4) uint8 as RGBA (RGB
+    without ``keep_alpha``), (H, W) uint16 as 16-bit grey (a render pass's depth)."""
+    from PIL.PngImagePlugin import PngInfo
+
+    info = PngInfo()
+    for key, value in text.items():
+        info.add_itxt(key, value)
+    if pixels.dtype == np.uint16:
+        image = Image.fromarray(np.ascontiguousarray(pixels, dtype="<u2"))  # 16-bit grey
+    else:
+        image = Image.fromarray(np.ascontiguousarray(pixels), "RGBA")
+        if not keep_alpha:
+            image = image.convert("RGB")
+    buffer = io.BytesIO()
+    image.save(buffer, format="PNG", pnginfo=info)
+    return buffer.getvalue()
+
+
 def save_png(path: str | os.PathLike[str], rgba: np.ndarray, *, overwrite: bool = False,
              keep_alpha: bool = True) -> Path:
     """Write ``rgba`` (H, W, 4 uint8, rows top-first) as a PNG, atomically.

@@ -19,7 +19,7 @@ import numpy as np
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.image import encode_png
-from celviewer.export.plan import OutputKind, job_outputs, mesh_stem
+from celviewer.export.plan import OutputKind, check_passes, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
 from celviewer.export.writers import (
@@ -69,8 +69,14 @@ class Job:
     def is_sheet(self) -> bool:
         return len(self.variants) > 1
 
+    @property
+    def passes(self) -> list[str]:
+        """The render passes each picture is written as (none: the picture alone)."""
+        return list(self.settings.export.passes)
+
     def outputs(self) -> list[Path]:
-        return job_outputs(self.template, mesh_stem(self.mesh), self.kind, self.turntable)
+        return job_outputs(self.template, mesh_stem(self.mesh), self.kind, self.turntable,
+                           self.passes)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -113,7 +119,12 @@ def file_sink(job: Job) -> Sink:
 
 
 def check_job(job: Job) -> None:
-    """Problems found before any rendering: a video that cannot be written here."""
+    """Problems found before any rendering: a video that cannot be written here, render
+    passes where they cannot be written."""
+    check_passes(job.template, job.kind, job.passes)
+    if job.passes and job.is_sheet:
+        raise CelviewerError(job.outputs()[0].name, "render passes are written of one view, "
+                                                   "not of a sheet")
     if job.kind.kind == "svg" and job.is_sheet:
         raise CelviewerError(job.outputs()[0].name, "an .svg holds one view: write a sheet "
                                                    "as .png")
@@ -239,6 +250,22 @@ def render_frame(job: Job, renderer: Renderer, frame: int | None) -> np.ndarray:
     return render_view(job, renderer, turntable_angles(job.turntable)[frame], frame / job.fps)
 
 
+def pass_files(job: Job, renderer: Renderer, frame: int | None) -> list[bytes]:
+    """The job's render passes of frame ``frame`` (None: the one picture), as PNGs in the
+    order of ``job.passes``."""
+    from celviewer.core.image import encode_png_with_text
+    from celviewer.core.render.render_passes import render_passes
+
+    settings = job.settings
+    if frame is not None:
+        assert job.turntable is not None
+        settings = turned_settings(settings, turntable_angles(job.turntable)[frame])
+        settings.export.time += frame / job.fps
+    images = render_passes(renderer, settings, job.size, job.passes)
+    return [encode_png_with_text(image.pixels, image.text, keep_alpha=image.alpha)
+            for image in images.values()]
+
+
 def png_bytes(job: Job, image: np.ndarray) -> bytes:
     return encode_png(image, keep_alpha=job.settings.view.transparent)
 
@@ -262,6 +289,17 @@ def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None,
         sink(outputs[0], text.encode("utf-8"))
         if progress:
             progress(1, 1)
+        return outputs
+    if job.passes:
+        pictures: list[int | None] = [None] if job.turntable is None else \
+            list(range(job.turntable))
+        count = len(job.passes)
+        for k, picture in enumerate(pictures):
+            for path, data in zip(outputs[k * count:(k + 1) * count],
+                                  pass_files(job, renderer, picture), strict=True):
+                sink(path, data)
+            if progress:
+                progress(k + 1, len(pictures))
         return outputs
     if job.turntable is None:
         sink(outputs[0], png_bytes(job, render_frame(job, renderer, None)))

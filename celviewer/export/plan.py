@@ -16,6 +16,8 @@ from celviewer.core.userfiles import link_loop
 
 STEM = "{stem}"
 FRAME = "{frame}"
+#: A render pass's name (``--passes``).
+PASS = "{pass}"
 #: Animated pictures through Pillow; videos through imageio (the ``video`` extra).
 ANIMATED = (".gif", ".png", ".webp")
 VIDEO = (".mp4", ".webm")
@@ -72,22 +74,42 @@ def frame_digits(count: int) -> int:
     return max(4, len(str(count - 1)))
 
 
-def expand(template: str, stem: str, frame: int | None = None, digits: int = 4) -> Path:
-    """``template`` with ``{stem}`` and ``{frame}`` filled in (nothing else is a field, so
-    other braces in a path stay as they are)."""
+def expand(template: str, stem: str, frame: int | None = None, digits: int = 4,
+           render_pass: str | None = None) -> Path:
+    """``template`` with ``{stem}``, ``{frame}`` and ``{pass}`` filled in (nothing else is a
+    field, so other braces in a path stay as they are)."""
     text = template.replace(STEM, stem)
     if frame is not None:
         text = text.replace(FRAME, f"{frame:0{digits}d}")
+    if render_pass is not None:
+        text = text.replace(PASS, render_pass)
     return Path(text)
 
 
-def job_outputs(template: str, stem: str, kind: OutputKind, frames: int | None) -> list[Path]:
-    """Every file one mesh's job writes."""
+def job_outputs(template: str, stem: str, kind: OutputKind, frames: int | None,
+                passes: Sequence[str] = ()) -> list[Path]:
+    """Every file one mesh's job writes: with ``passes``, each picture's passes in turn."""
+    names: Sequence[str | None] = passes or (None,)
     if kind.kind == "frames":
         assert frames is not None
         digits = frame_digits(frames)
-        return [expand(template, stem, k, digits) for k in range(frames)]
-    return [expand(template, stem)]
+        return [expand(template, stem, k, digits, name) for k in range(frames)
+                for name in names]
+    return [expand(template, stem, render_pass=name) for name in names]
+
+
+def check_passes(template: str, kind: OutputKind, passes: Sequence[str]) -> None:
+    """Refuse ``--passes`` where they cannot be written: outside PNG pictures, or several
+    passes into one name."""
+    name = Path(template).name
+    if not passes:
+        return
+    if kind.kind not in ("png", "frames"):
+        raise CelviewerError(name, "render passes are written as .png pictures (or "
+                                   "NAME{frame}.png frames), one file each")
+    if len(passes) > 1 and PASS not in name:
+        raise CelviewerError(name, f"several render passes need {PASS} in the output, e.g. "
+                                   f"-o shot-{PASS}.png")
 
 
 def check_outputs(outputs: Sequence[tuple[str, Path]], force: bool,

@@ -212,6 +212,27 @@ def range_problem(value: float, low: float, high: float, unit: str) -> str | Non
     return f"must be between {low:g} and {high:g}{' ' + unit if unit else ''}, got {value!r:.60}"
 
 
+#: The render passes ``--passes`` writes for compositing (core/render/render_passes.py), in the
+#: order they are written: the picture, its lines alone on transparent, its fills without
+#: lines, a flat colour per material, the view depth (16-bit) and the view-space normal.
+RENDER_PASSES = ("color", "lines", "fills", "material-id", "depth", "normal")
+
+
+def parse_passes(text: str) -> list[str]:
+    """``"color,depth"`` -> ``["color", "depth"]`` (checked by ``passes_problem``)."""
+    return [part.strip() for part in text.split(",") if part.strip()]
+
+
+def passes_problem(value: list[str], valid: Bounds | None = None) -> str | None:
+    unknown = [name for name in value if name not in RENDER_PASSES]
+    if unknown:
+        return (f"must name passes among {', '.join(RENDER_PASSES)}, got "
+                f"{unknown[0]!r:.60}")
+    if len(set(value)) != len(value):
+        return f"names a pass twice: {', '.join(value):.60}"
+    return None
+
+
 #: The width curves a line may follow (``--outline-width-by``).
 WIDTH_CURVES = ("constant", "distance", "vertex-color", "texture")
 #: The vertex colour channels a ``vertex-color`` width curve reads.

@@ -11,6 +11,7 @@ from celviewer.options.declare import (
     COORDINATE_RANGE,
     MAX_COORDINATE,
     MAX_IMAGE_SIDE,
+    RENDER_PASSES,
     SHADOW_MAP_SIZES,
     UNIT_RANGE,
     Color3,
@@ -38,8 +39,10 @@ from celviewer.options.declare import (
     colour_problem,
     opt,
     parse_color,
+    parse_passes,
     parse_size,
     parse_stops,
+    passes_problem,
     range_problem,
     section,
     size_problem,
@@ -312,6 +315,9 @@ class ExportSettings:
                           help="an .svg output also holds the shading bands as flat-colour "
                                "regions under the strokes")
     include_gui: bool = opt(False)
+    passes: list[str] = opt(factory=list, cli="--passes", parse=parse_passes, metavar="PASS,...",
+                            check=passes_problem, help="render passes for compositing, one "
+                            "file each, named by {pass} in -o: " + ", ".join(RENDER_PASSES))
     fps: float = opt(24.0, cli="--fps", metavar="N", valid=(1.0, 120.0), gui=(1.0, 60.0),
                      unit="frames per second",
                      help="frame rate of a --turntable animation or video")

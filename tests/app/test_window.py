@@ -375,6 +375,25 @@ def test_f12_saves_numbered_pngs_into_the_screenshot_folder(start_viewer):
     assert np.array_equal(np.asarray(Image.open(first).convert("RGB")), image)
 
 
+def test_f12_with_render_passes_saves_one_numbered_png_per_pass(start_viewer):
+    viewer = start_viewer(lights=[{"kind": "directional", "vector": [0.3, 0.4, -0.8]}],
+                          export={"passes": ["color", "lines", "depth"]})
+    viewer.move(60, 300)
+    viewer.key("F12")
+    state = viewer.wait(lambda s: s["last_screenshot"] is not None)
+    names = sorted(path.name for path in viewer.screenshots.iterdir())
+    assert names == ["spot-0001-color.png", "spot-0001-depth.png", "spot-0001-lines.png"]
+    assert any("Saved 3 render passes" in m for m in state["messages"])
+    width, height = (int(v) for v in state["viewport"][2:])
+    depth = Image.open(viewer.screenshots / "spot-0001-depth.png")
+    assert depth.size == (width, height) and "celviewer:depth" in depth.info
+    assert np.asarray(depth).dtype.itemsize == 2 or depth.mode.startswith("I")
+    lines = np.asarray(Image.open(viewer.screenshots / "spot-0001-lines.png"))
+    assert lines.shape[2] == 4 and 0 < (lines[..., 3] > 0).mean() < 0.2  # outline alone
+    viewer.key("F12")
+    viewer.wait(lambda s: s["last_screenshot"].endswith("spot-0002-color.png"))
+
+
 def test_a_broken_file_shows_its_error_and_keeps_the_mesh(start_viewer):
     viewer = start_viewer(lights=[{"kind": "directional", "vector": [0.3, 0.4, -0.8]}])
     broken = viewer.folder / "broken.obj"

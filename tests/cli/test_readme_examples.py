@@ -46,8 +46,9 @@ def test_readme_render_line_runs_from_the_repository_root(line, tmp_path, monkey
     captured = capsys.readouterr()
     assert code == 0, captured.err
     output = words[words.index("-o") + 1]
-    # a {frame} or {stem} pattern writes several files
-    written = list(tmp_path.glob(output.replace("{frame}", "*").replace("{stem}", "*")))
+    # a {frame}, {stem} or {pass} pattern writes several files
+    written = list(tmp_path.glob(output.replace("{frame}", "*").replace("{stem}", "*")
+                                 .replace("{pass}", "*")))
     assert written and all(path.is_file() for path in written)
     # the examples need no warning (a Dask batch names its dashboard's address)
     said = [line for line in captured.err.splitlines()

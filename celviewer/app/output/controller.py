@@ -12,7 +12,12 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 
 from celviewer.app.documents.files import write_failure
-from celviewer.app.output.screenshots import save_screenshot, screenshot_pixels
+from celviewer.app.output.screenshots import (
+    pass_screenshot_files,
+    save_pass_screenshots,
+    save_screenshot,
+    screenshot_pixels,
+)
 from celviewer.app.output.turntable import start_turntable, step_turntable
 from celviewer.core.errors import CelviewerError
 
@@ -77,6 +82,9 @@ class OutputController:
     def _take_screenshot(self) -> None:
         state = self.state
         mesh, export = state.mesh, state.settings.export
+        if export.passes and mesh is not None:
+            self._take_pass_screenshots()
+            return
         try:
             rgba, transparent = screenshot_pixels(
                 self.ctx, self.wnd, self.renderer, state.settings, mesh,
@@ -93,3 +101,24 @@ class OutputController:
         state.last_screenshot = str(path)
         height, width = rgba.shape[:2]
         state.messages.info(f"Saved screenshot {path} ({width}x{height})")
+
+    def _take_pass_screenshots(self) -> None:
+        """The render passes the Screenshot section asks for, one file each."""
+        state = self.state
+        mesh, export = state.mesh, state.settings.export
+        assert mesh is not None
+        try:
+            files = pass_screenshot_files(self.renderer, state.settings,
+                                          state.screenshot_at_window_size,
+                                          self.viewport_pixels())
+            paths = save_pass_screenshots(files, export.folder, Path(mesh.name).stem)
+        except (CelviewerError, moderngl.Error) as error:
+            state.messages.error(f"The screenshot failed: {error}")
+            return
+        except OSError as error:
+            state.messages.error("The screenshot was not saved: "
+                                 f"{write_failure(export.folder, error)}")
+            return
+        state.last_screenshot = str(paths[0])
+        state.messages.info(f"Saved {len(paths)} render passes {paths[0].name} .. "
+                            f"{paths[-1].name} in {paths[0].parent}")

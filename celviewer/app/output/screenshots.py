@@ -38,6 +38,52 @@ def save_screenshot(rgba: np.ndarray, folder: str, stem: str, *, keep_alpha: boo
     raise FileExistsError(f"{target_folder}: no free screenshot name after {_ATTEMPTS} tries")
 
 
+def save_pass_screenshots(files: dict[str, bytes], folder: str, stem: str) -> list[Path]:
+    """Write each render pass's PNG as ``folder/stem-NNNN-PASS.png``, with the first number
+    free for all of them. Raises ``OSError`` if one cannot be written."""
+    from celviewer.core.files import atomic_write_bytes
+
+    target_folder = make_folder(Path(folder).expanduser())
+    for _ in range(_ATTEMPTS):
+        first = next_free_path(target_folder, stem, f"-{next(iter(files))}.png")
+        number = first.name[len(stem) + 1:len(stem) + 5]
+        paths = {name: target_folder / f"{stem}-{number}-{name}.png" for name in files}
+        if any(path.exists() for path in paths.values()):
+            continue
+        written: list[Path] = []
+        try:
+            for name, data in files.items():
+                atomic_write_bytes(paths[name], data, overwrite=False)
+                written.append(paths[name].resolve())
+        except FileExistsError:
+            continue
+        return written
+    raise FileExistsError(f"{target_folder}: no free screenshot name after {_ATTEMPTS} tries")
+
+
+def screenshot_settings(settings: Settings, at_window_size: bool,
+                        viewport: tuple[int, int]) -> tuple[Settings, tuple[int, int]]:
+    """The settings and size an offscreen screenshot renders with: lines as thick, for the
+    picture's height, as in the window."""
+    size = viewport if at_window_size else settings.export.size
+    if not at_window_size and not settings.lines.reference_height:
+        settings = settings.copy()
+        settings.lines.reference_height = float(viewport[1])
+    return settings, size
+
+
+def pass_screenshot_files(renderer: Renderer, settings: Settings, at_window_size: bool,
+                          viewport: tuple[int, int]) -> dict[str, bytes]:
+    """The screenshot's render passes (``export.passes``) as PNG files, by pass."""
+    from celviewer.core.image import encode_png_with_text
+    from celviewer.core.render.render_passes import render_passes
+
+    drawn, size = screenshot_settings(settings, at_window_size, viewport)
+    images = render_passes(renderer, drawn, size, list(settings.export.passes))
+    return {name: encode_png_with_text(image.pixels, image.text, keep_alpha=image.alpha)
+            for name, image in images.items()}
+
+
 def read_window(ctx: moderngl.Context, window: Any) -> np.ndarray:
     """The window's pixels (RGBA, top row first), GUI included. Blitted into a framebuffer
     of our own first: moderngl reads through colour attachment 0, which the window's
@@ -64,9 +110,5 @@ def screenshot_pixels(ctx: moderngl.Context, wnd: Any, renderer: Renderer, setti
     (with its interface), or the scene rendered offscreen at the window's or a chosen size."""
     if at_window_size and settings.export.include_gui:
         return read_window(ctx, wnd), False
-    size = viewport if at_window_size else settings.export.size
-    if not at_window_size and not settings.lines.reference_height:
-        # lines as thick, for the picture's height, as in the window
-        settings = settings.copy()
-        settings.lines.reference_height = float(viewport[1])
+    settings, size = screenshot_settings(settings, at_window_size, viewport)
     return render_image(settings, mesh, size, renderer=renderer), settings.view.transparent

@@ -51,7 +51,7 @@ from celviewer.app.viewport.input import (
 )
 from celviewer.core.errors import shown_name
 from celviewer.core.userfiles import resolved
-from celviewer.options import spec
+from celviewer.options import RENDER_PASSES, spec
 
 # Pixels at 100 % display scale.
 PANEL_MIN_WIDTH = 300.0
@@ -320,11 +320,26 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
     _refused(state, checkbox_option(state.settings, "view.transparent",
                                     "transparent background"))
     imgui.end_disabled()
+    _draw_pass_choice(state)
     if imgui.button("Take screenshot (F12)"):
         actions.run("screenshot")
     if state.last_screenshot:
         imgui.text_wrapped(f"last: {state.last_screenshot}")
     draw_turntable(state, actions)
+
+
+def _draw_pass_choice(state: UiState) -> None:
+    """``export.passes``: the render passes F12 writes, one file each (none: the picture)."""
+    export = state.settings.export
+    imgui.text("render passes")
+    tooltip(spec("export.passes").help)
+    for k, name in enumerate(RENDER_PASSES):
+        if k % 3:
+            imgui.same_line()
+        changed, _ = imgui.checkbox(f"{name}##pass", name in export.passes)
+        if changed:
+            chosen = set(export.passes) ^ {name}
+            export.passes = [item for item in RENDER_PASSES if item in chosen]
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:

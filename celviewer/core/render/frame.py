@@ -55,6 +55,25 @@ BUFFER_FORMATS: dict[str, tuple[int, str]] = {"normal": (4, "f2"), "material": (
 
 
 @dataclass(frozen=True)
+class FrameLayer:
+    """What of a frame is drawn: everything (the picture), or a render pass's share of it.
+    ``lines`` False leaves the outline and line passes out (the fills pass);
+    ``fills_under`` set replaces the fills' colour by that RGBA after they are drawn,
+    keeping their depth, so the lines that follow are hidden where the mesh is in front of
+    them and lie over that colour alone (the lines pass: one frame over black, one over
+    white give each pixel's colour and coverage); ``buffers`` makes the scene target hold
+    the normal and material buffers (:data:`BUFFER_FORMATS`)."""
+
+    lines: bool = True
+    fills_under: tuple[float, float, float, float] | None = None
+    buffers: bool = False
+
+
+#: The whole picture.
+ALL_LAYERS = FrameLayer()
+
+
+@dataclass(frozen=True)
 class TargetSpec:
     """A framebuffer the frame needs, at the frame's size: colour and depth attachments.
 

@@ -28,8 +28,10 @@ from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.fill_pass import FillPass, fill_variant
 from celviewer.core.render.frame import (
+    ALL_LAYERS,
     BUFFER_FORMATS,
     Frame,
+    FrameLayer,
     FramePlan,
     MaterialDraw,
     RenderPass,
@@ -47,7 +49,7 @@ from celviewer.core.render.screen_edges import ScreenEdgePass
 from celviewer.core.render.shadow_pass import ShadowPass
 from celviewer.core.render.staging import StagedBuffers
 from celviewer.core.render.strokes import StrokePass
-from celviewer.core.render.targets import ClearPass, ResolvePass, TargetPool
+from celviewer.core.render.targets import ClearPass, ErasePass, ResolvePass, TargetPool
 from celviewer.core.shading.lights import PackedLights, pack_lights
 from celviewer.core.shading.outline import OutlineMethod as CandidateMethod
 from celviewer.options import Settings
@@ -94,7 +96,7 @@ class Renderer:
         self._fxaa: FxaaPass | None = None  # made for the first frame that asks for it
         #: The screen-space outline (core/render/screen_edges.py), made when first used.
         self._screen: ScreenEdgePass | None = None
-        self._plans: dict[tuple[int, bool, bool], FramePlan] = {}
+        self._plans: dict[tuple[int, bool, bool, FrameLayer], FramePlan] = {}
 
     # --- resources --------------------------------------------------------------------------
 
@@ -216,27 +218,34 @@ class Renderer:
 
     # --- the frame --------------------------------------------------------------------------
 
-    def plan(self, samples: int, fxaa: bool, screen_edges: bool = False) -> FramePlan:
+    def plan(self, samples: int, fxaa: bool, screen_edges: bool = False,
+             layer: FrameLayer = ALL_LAYERS) -> FramePlan:
         """The passes of a frame drawn with ``samples`` (0: no MSAA), ``fxaa`` and the
         screen-space outline, in order, and the targets they draw into (checked once:
         ``frame.check_plan``). The screen outline's scene target holds the normal and
-        material buffers the fill writes, so it is a target of its own even without MSAA."""
-        key = (samples, fxaa, screen_edges)
+        material buffers the fill writes, so it is a target of its own even without MSAA;
+        so does a ``layer`` that asks for them. ``layer`` leaves out the lines, or the fills'
+        colour (``frame.FrameLayer``: the render passes for compositing)."""
+        key = (samples, fxaa, screen_edges, layer)
         plan = self._plans.get(key)
         if plan is not None:
             return plan
         targets: dict[str, TargetSpec | str] = {}
         passes: list[RenderPass] = [self.shadows, ClearPass("scene"), self.fill]
-        if screen_edges:
+        if layer.fills_under is not None:
+            passes.append(ErasePass("scene", layer.fills_under))
+        if screen_edges and layer.lines:
             if self._screen is None:
                 self._screen = ScreenEdgePass(self.ctx)
             passes.append(self._screen)
             targets["edges"] = TargetSpec(sampled=True)
-        passes += [self.outline, self.lines, self.strokes]
+        if layer.lines:
+            passes += [self.outline, self.lines, self.strokes]
         after = "post" if fxaa else "output"
-        if samples or screen_edges:
+        with_buffers = screen_edges or layer.buffers
+        if samples or with_buffers:
             targets["scene"] = TargetSpec(samples=samples, buffers=tuple(BUFFER_FORMATS)
-                                          if screen_edges else ())
+                                          if with_buffers else ())
             passes.append(ResolvePass("scene", after))
         else:
             targets["scene"] = after
@@ -276,6 +285,15 @@ class Renderer:
                size: tuple[int, int], *, reduced: int = 0, fxaa: bool = False,
                analytic: bool = False,
                material_looks: Mapping[str, Settings] | None = None) -> None:
+        """Draw the scene into ``target``: :meth:`draw` of the whole picture."""
+        self.draw(target, settings, size, reduced=reduced, fxaa=fxaa, analytic=analytic,
+                  material_looks=material_looks)
+
+    def draw(self, target: moderngl.Framebuffer, settings: Settings,
+             size: tuple[int, int], *, reduced: int = 0, fxaa: bool = False,
+             analytic: bool = False,
+             material_looks: Mapping[str, Settings] | None = None,
+             layer: FrameLayer = ALL_LAYERS) -> Frame:
         """Draw the scene into ``target`` (``size`` pixels) as ``settings`` describe it.
 
         ``reduced`` draws the simplified copy of that level where there is one (moving
@@ -285,7 +303,9 @@ class Renderer:
         and blends band edges over a pixel, multisampling only where the lines' coverage
         cannot be drawn (a transparent background). ``material_looks``: resolved settings by
         material name, which those materials draw with (the others: ``settings`` with their
-        ``settings.materials`` entry applied)."""
+        ``settings.materials`` entry applied). ``layer``: what of the frame is drawn (the
+        render passes for compositing). Returns the frame drawn, whose targets and buffers
+        stay readable until the next call."""
         msaa = settings.view.msaa
         band_aa = msaa is None and applies(settings)
         if msaa is None:
@@ -295,7 +315,7 @@ class Renderer:
                            band_aa=band_aa, material_looks=material_looks)
         samples = min(int(msaa), self.max_samples)
         plan = self.plan(samples if samples >= 2 else 0, fxaa,
-                         settings.outline.method == "screen")
+                         settings.outline.method == "screen", layer)
         frame.targets["output"] = target
         for name in plan.targets:
             made = plan.resolve(name)
@@ -315,6 +335,7 @@ class Renderer:
                     frame.textures[alias] = found
         for render_pass in plan.passes:
             render_pass.run(frame)
+        return frame
 
     def _sync_lights(self, settings: Settings) -> PackedLights:
         key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled,

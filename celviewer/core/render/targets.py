@@ -150,6 +150,26 @@ class ClearPass:
             target.use()
 
 
+class ErasePass:
+    """The target's colour replaced by one RGBA, its depth kept (``frame.FrameLayer``)."""
+
+    name = "erase"
+
+    def __init__(self, target: str, colour: tuple[float, float, float, float]) -> None:
+        self.target, self.colour = target, colour
+        self.reads = (f"{target}.color", f"{target}.depth")
+        self.writes = (f"{target}.color",)
+
+    def run(self, frame: Frame) -> None:
+        target = frame.target(self.target)
+        target.depth_mask = False  # moderngl's clear clears depth too, unless masked
+        try:
+            target.clear(*self.colour)
+        finally:
+            target.depth_mask = True
+        target.use()
+
+
 class ResolvePass:
     """A multisampled target resolved into a single-sample one (the MSAA picture)."""
 
