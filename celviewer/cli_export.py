@@ -23,7 +23,8 @@ def build_export_parser() -> argparse.ArgumentParser:
                                 + "; ".join(f"{t.name}: {t.help}" for t in TARGETS.values()))
     parser.add_argument("--to", required=True, choices=list(TARGETS), metavar="TARGET",
                         help=f"what to write: {', '.join(TARGETS)}")
-    parser.add_argument("mesh", help="the mesh file whose look is written (a .vrm or .glb)")
+    parser.add_argument("mesh", help="the mesh file whose look is written (vrm, gltf: a .vrm "
+                                     "or .glb; threejs: any mesh file)")
     parser.add_argument("-o", "--output", required=True, metavar="OUT", help="file to write")
     parser.add_argument("--force", action="store_true", help="overwrite OUT if it exists")
     add_settings_flags(parser)

@@ -45,6 +45,9 @@ class PathFields:
     look: PathField = field(default_factory=lambda: PathField("look", "look.json"))
     screenshot_folder: PathField = field(default_factory=lambda: PathField(
         "screenshot_folder", "folder"))
+    #: Where the Output tab's Export writes (app/panels/export_look.py); empty: the folder.
+    export_output: PathField = field(default_factory=lambda: PathField(
+        "export_output", "output file (empty: the screenshot folder)"))
     #: A ramp file for the material whose look is open (app/panels/materials.py).
     material_ramp: PathField = field(default_factory=lambda: PathField(
         "material_ramp", "ramp file for this material (.png .txt .json .ggr)"))
@@ -71,6 +74,8 @@ class UiState:
     show_panel: bool = True
     screenshot_at_window_size: bool = True
     last_screenshot: str | None = None
+    #: The Output tab's Export target (``export.targets.TARGETS``).
+    export_target: str = "threejs"
     #: The window's Turntable... (celviewer.app.output.turntable): the run under way or last run,
     #: and its options.
     turntable: Any = None

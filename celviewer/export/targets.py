@@ -2,8 +2,9 @@
 
 A target takes an ``ExportRequest`` (the input mesh file, the output path, the settings the
 look is in and the look the file opens in) and writes the output, returning its warnings.
-``vrm`` and ``gltf`` write the look onto the file's own materials (``gltf_write``); later
-targets (a Blender script, a three.js page) add their rows here.
+``vrm`` and ``gltf`` write the look onto the file's own materials (``gltf_write``);
+``threejs`` a page, its ES module and its description (``threejs``); later targets add their
+rows here.
 """
 
 from __future__ import annotations
@@ -60,6 +61,12 @@ def _write(target: str) -> Callable[[ExportRequest], list[str]]:
     return write
 
 
+def _write_threejs(request: ExportRequest) -> list[str]:
+    from celviewer.export.threejs import write_threejs
+
+    return write_threejs(request.input, request.output, request.settings, request.force)
+
+
 TARGETS: dict[str, ExportTarget] = {
     "vrm": ExportTarget("vrm", "the VRM avatar with its materials' edited MToon values (the "
                         "same VRM version; the binary chunk as it is)", (".vrm",),
@@ -67,4 +74,7 @@ TARGETS: dict[str, ExportTarget] = {
     "gltf": ExportTarget("gltf", "the GLB with each edited material's look as "
                          "VRMC_materials_mtoon", (".glb", ".vrm"), _glb_refuses,
                          _write("gltf")),
+    "threejs": ExportTarget("threejs", "a three.js page (OUT.html) with its ES module, its JSON "
+                            "description and three.js beside it", (".html",),
+                            lambda request: None, _write_threejs),
 }

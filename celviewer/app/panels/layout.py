@@ -24,6 +24,7 @@ from celviewer.app.gui.widgets import (
     ui_scale,
 )
 from celviewer.app.output.turntable import draw_turntable
+from celviewer.app.panels.export_look import draw_export_section
 from celviewer.app.panels.lights import draw_lights_section
 from celviewer.app.panels.lines import draw_lines_section, draw_outline_section
 from celviewer.app.panels.look import (
@@ -381,6 +382,7 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Materials", draw_materials_section, False),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
+    ("Export", draw_export_section, False),
     ("Compare", draw_compare_section, False),
     ("Session", _draw_session_section, False),
 )
@@ -398,7 +400,7 @@ _TABS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Shading", ("Look", "Shading", "Highlight and rim", "Outline", "Lines")),
     ("Lights", ("Lights",)),
     ("Scene", ("File", "View", "Materials")),
-    ("Output", ("Screenshot", "Compare", "Session")),
+    ("Output", ("Screenshot", "Export", "Compare", "Session")),
 )
 
 

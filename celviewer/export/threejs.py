@@ -1,0 +1,204 @@
+"""``celviewer export --to threejs MESH -o OUT.html``: the look as a three.js scene.
+
+Writes, beside ``OUT.html`` (a small page that draws the scene once and on resize):
+``OUT.json`` (the description: the camera, the lights, the mesh's arrays, one look per
+material, every value at full precision), ``OUT.js`` (an ES module, ``celscene.js``, that
+builds the scene from the description: one ``ShaderMaterial`` per material reproducing
+celviewer's fill shader, and the outline as celviewer's silhouette geometry shader draws
+it), the materials' textures as PNGs, and three.js itself (``three/``), copied from the npm
+package ``three`` so the page needs no network: serve the folder (ES modules need http) and
+open the page. ``THREE_SEARCH`` says where the package is looked for.
+
+Colours: celviewer computes in the values its files hold (sRGB-encoded, never linearised
+except for the additive terms), so the page turns three.js's colour management off, reads
+textures without decoding (``NoColorSpace``) and writes without encoding
+(``LinearSRGBColorSpace`` output): a ramp texel of 32/255 is drawn as 32/255.
+
+What the page does not reproduce is listed in the description's ``notCarried`` and in the
+page's header: shadows, MToon's maps and terms, the line types beside the outline, other
+outline methods than the article's silhouette, per-vertex lighting, the merged and key light
+policies.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import shutil
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from celviewer.core.errors import CelviewerError
+from celviewer.core.files import atomic_write_bytes, write_problem
+from celviewer.core.image import encode_png
+from celviewer.options import Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.meshdata import RenderMesh
+
+#: The npm package's files the page imports (three.module.js imports three.core.js).
+THREE_FILES = ("build/three.module.js", "build/three.core.js", "LICENSE", "package.json")
+#: The folder beside the page that holds them.
+THREE_FOLDER = "three"
+_HERE = Path(__file__).parent
+#: The ES module and the page, written with the description's name.
+MODULE = _HERE / "web" / "celscene.js"
+PAGE = _HERE / "web" / "page.html"
+
+
+def three_search(output: Path) -> list[Path]:
+    """Where the npm package ``three`` is looked for: ``$CELVIEWER_THREE`` (the package's
+    folder), then ``node_modules/three`` in the output's folder, the working folder and
+    celviewer's own folder, and each of their parents (as Node resolves a package)."""
+    places: list[Path] = []
+    given = os.environ.get("CELVIEWER_THREE")
+    if given:
+        places.append(Path(given).expanduser())
+    for start in (output.resolve().parent, Path.cwd(), _HERE):
+        for folder in (start, *start.parents):
+            places.append(folder / "node_modules" / "three")
+    return list(dict.fromkeys(places))
+
+
+def find_three(output: Path) -> Path:
+    for place in three_search(output):
+        if all((place / name).is_file() for name in THREE_FILES):
+            return place
+    raise CelviewerError(f"three.js is not installed: run `npm install three` in "
+                         f"{output.resolve().parent} (or a folder above it), or set "
+                         "CELVIEWER_THREE to the folder of the npm package three.")
+
+
+def _array(values: np.ndarray, dtype: str) -> dict[str, Any]:
+    data = np.ascontiguousarray(values, dtype=dtype)
+    return {"dtype": dtype, "shape": list(data.shape),
+            "base64": base64.b64encode(data.astype(data.dtype.newbyteorder("<"))
+                                       .tobytes()).decode("ascii")}
+
+
+def describe(settings: Settings, mesh: RenderMesh, size: tuple[int, int],
+             texture_names: dict[int, str]) -> dict[str, Any]:
+    """The JSON description of ``mesh`` drawn as ``settings`` say (``texture_names``: the
+    file each material's texture is written to, by the image's id)."""
+    from celviewer.export.threejs_look import camera_description, lights_description, looks
+
+    materials, uses_colors, not_carried = looks(settings, mesh, texture_names)
+    geometry: dict[str, Any] = {
+        "positions": _array(mesh.positions, "<f4"), "normals": _array(mesh.normals, "<f4"),
+        "faces": _array(mesh.faces, "<u4"),
+        # the article's silhouette rule needs each face's neighbours (triangles_adjacency)
+        "adjacency": _array(mesh.adjacency, "<u4")}
+    if mesh.uvs is not None:
+        geometry["uvs"] = _array(mesh.uvs, "<f4")
+    if uses_colors and mesh.colors is not None:
+        geometry["colors"] = _array(np.asarray(mesh.colors)[:, :3], "<f4")
+    view = settings.view
+    return {
+        "format": "celviewer-threejs", "version": 1, "name": mesh.name,
+        "size": list(size),
+        "background": [float(c) for c in view.background],
+        "transparent": bool(view.transparent),
+        "camera": camera_description(settings, size),
+        "lights": lights_description(settings),
+        "materials": materials,
+        "geometry": geometry,
+        "notCarried": not_carried,
+    }
+
+
+def _outputs(output: Path) -> tuple[Path, Path, Path]:
+    return output, output.with_suffix(".json"), output.with_suffix(".js")
+
+
+def _refuse_existing(paths: Iterable[Path], force: bool) -> None:
+    if force:
+        return
+    for path in paths:
+        if path.exists():
+            raise CelviewerError(path.name, "already exists; use --force to overwrite it")
+
+
+def _write(path: Path, data: bytes, force: bool) -> None:
+    try:
+        atomic_write_bytes(path, data, overwrite=force)
+    except FileExistsError:
+        raise CelviewerError(path.name, "already exists; use --force to overwrite it") \
+            from None
+    except OSError as error:
+        raise CelviewerError(path.name or str(path), write_problem(error)) from None
+
+
+def _vendor_three(package: Path, folder: Path, force: bool) -> None:
+    """three.js's files into ``folder/three``: the same bytes already there are kept, other
+    bytes are only replaced with ``force``."""
+    target = folder / THREE_FOLDER
+    target.mkdir(exist_ok=True)
+    for name in THREE_FILES:
+        source, copy = package / name, target / Path(name).name
+        if copy.exists() and copy.read_bytes() == source.read_bytes():
+            continue
+        if copy.exists() and not force:
+            raise CelviewerError(str(copy), "already exists and is another three.js; use "
+                                 "--force to overwrite it")
+        temporary = copy.with_name(copy.name + ".part")
+        shutil.copyfile(source, temporary)
+        os.replace(temporary, copy)
+
+
+def page_text(description: dict[str, Any], module: str, data: str) -> str:
+    """The page: an import map to the vendored three.js, the module drawing the scene."""
+    template = PAGE.read_text(encoding="utf-8")
+    missing = description["notCarried"] or ["nothing"]
+    width, height = description["size"]
+    return (template.replace("{{NAME}}", _html(description["name"]))
+            .replace("{{NOT_CARRIED}}", _html("; ".join(missing)))
+            .replace("{{MODULE}}", module).replace("{{DATA}}", data)
+            .replace("{{WIDTH}}", str(int(width))).replace("{{HEIGHT}}", str(int(height))))
+
+
+def _html(text: str) -> str:
+    return (text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace("--", "- -"))
+
+
+def write_threejs(source: Path, output: Path, settings: Settings, force: bool) -> list[str]:
+    """Write the page of mesh file ``source`` in ``settings``' look, its module, its
+    description, the textures and three.js; returns the warnings (what could not be carried
+    over)."""
+    from celviewer.core.geometry.lines import prepare
+    from celviewer.core.io import load_mesh
+
+    package = find_three(output)
+    page, data, module = _outputs(output)
+    mesh = load_mesh(source, texture=settings.mesh.texture,
+                     crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
+    prepare(mesh, settings)
+    images: dict[int, tuple[str, np.ndarray]] = {}
+    for material, _, _ in mesh.source.spans():
+        image = material.texture if mesh.source.materials else mesh.texture
+        if image is not None and mesh.uvs is not None and id(image) not in images:
+            images[id(image)] = (f"{output.stem}-texture{len(images)}.png", image)
+    if not mesh.source.materials and mesh.texture is not None and mesh.uvs is not None:
+        images.setdefault(id(mesh.texture), (f"{output.stem}-texture0.png", mesh.texture))
+    textures = {key: name for key, (name, _) in images.items()}
+    width, height = settings.export.size
+    description = describe(settings, mesh, (int(width), int(height)), textures)
+    folder = output.parent
+    _refuse_existing([page, data, module, *(folder / n for n, _ in images.values())],
+                     force)
+    if not folder.is_dir():
+        raise CelviewerError(str(folder), "is not a folder that exists")
+    _vendor_three(package, folder, force)
+    for name, image in images.values():
+        _write(folder / name, encode_png(image), force)
+    _write(module, MODULE.read_bytes(), force)
+    _write(data, json.dumps(description, separators=(",", ":")).encode("utf-8"),
+           force)
+    _write(page, page_text(description, module.name, data.name).encode("utf-8"),
+           force)
+    return [f"{source.name}: the three.js page does not carry over {item}"
+            for item in description["notCarried"]]

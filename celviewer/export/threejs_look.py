@@ -1,0 +1,169 @@
+"""The three.js description's look: each material's resolved look (``material_look``, the
+renderer's one way of reading it) turned into the values ``web/celscene.js`` gives its
+``ShaderMaterial``, the camera as celviewer's, the lights as the fill shader takes them, and
+the list of what the page does not reproduce."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from celviewer.core.render.camera import camera_matrices
+from celviewer.core.render.edge_aa import applies
+from celviewer.core.render.fill_pass import BAND_AA_PIXELS, own_color
+from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
+from celviewer.core.render.material_looks import line_color, material_look, outline_drawn
+from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS
+from celviewer.core.shading.lights import pack_lights
+from celviewer.options import LINE_TYPES, Settings
+
+if TYPE_CHECKING:
+    from celviewer.core.meshdata import Material, RenderMesh
+
+
+def _floats(values: Any) -> list[float]:
+    return [float(v) for v in values]
+
+
+def camera_description(settings: Settings, size: tuple[int, int]) -> dict[str, Any]:
+    """Eye, target, field of view and the near and far planes celviewer draws with, and its
+    matrices (column-major, as three.js's ``fromArray`` takes them) to check them by."""
+    camera = settings.camera
+    matrices = camera_matrices(camera, size[0] / size[1])
+    projection = matrices.projection
+    if camera.projection == "orthographic":
+        near = (projection[2, 3] + 1.0) / projection[2, 2]
+        far = (projection[2, 3] - 1.0) / projection[2, 2]
+    else:
+        near = projection[2, 3] / (projection[2, 2] - 1.0)
+        far = projection[2, 3] / (projection[2, 2] + 1.0)
+    return {"projection": camera.projection, "fov": float(camera.fov),
+            "eye": _floats(matrices.eye), "target": _floats(camera.target),
+            "up": [0.0, 1.0, 0.0], "near": float(near), "far": float(far),
+            "distance": float(camera.distance),
+            "view": _floats(np.asarray(matrices.view).T.ravel()),
+            "projectionMatrix": _floats(np.asarray(projection).T.ravel())}
+
+
+def lights_description(settings: Settings) -> list[dict[str, Any]]:
+    """The enabled lights as the fill shader packs them: unit directions toward directional
+    lights, positions and radii of positional ones, colour x intensity."""
+    packed = pack_lights(settings.lights)
+    lights = []
+    for vector, params, colour in zip(packed.vectors, packed.params, packed.colors,
+                                      strict=True):
+        if vector[3] > 0.5:
+            lights.append({"kind": "point", "position": _floats(vector[:3]),
+                           "radius": float(params[0]), "color": _floats(colour)})
+        else:
+            lights.append({"kind": "directional", "direction": _floats(vector[:3]),
+                           "color": _floats(colour)})
+    return lights
+
+
+def _optional_colour(colour: Any) -> list[float] | None:
+    return None if colour is None else _floats(colour)
+
+
+def _material(settings: Settings, look: Settings, material: Material, mesh: RenderMesh,
+              first: int, count: int, texture: str | None, index: int) -> dict[str, Any]:
+    shading = look.shading
+    mode = shading.mode
+    if mode == "textured" and texture is None:
+        mode = "cel"  # as the renderer: nothing to modulate
+    colour = own_color(look, settings)
+    source = mesh.source
+    vertex_color = mesh.colors is not None
+    if not source.vertex_colors and (mode == "textured" or colour is not None):
+        vertex_color = False
+    factor = (*(colour[:3] if colour is not None else material.color[:3]),
+              material.color[3])
+    softness = max(float(shading.band_softness), 0.0)
+    if settings.view.msaa is None and applies(settings):
+        softness = max(softness, BAND_AA_PIXELS)  # the export's band-edge anti-aliasing
+    highlight, rim = look.highlight, look.rim
+    scale = width_scale(settings, int(settings.export.size[1]))
+    return {
+        "name": material.name, "index": index, "firstFace": int(first), "faceCount": int(count),
+        "mode": mode, "baseColor": _floats(shading.base_color),
+        "materialColor": _floats(factor),
+        # the mesh's colours: the file's own (times the factor) or the materials' spread
+        "vertexColors": vertex_color,
+        "vertexFactor": _floats(factor) if source.vertex_colors else [1.0, 1.0, 1.0, 1.0],
+        "texture": texture if mode == "textured" else None,
+        "sampler": {"filter": material.filter, "wrap": list(material.wrap)},
+        "uvTransform": [*_floats(material.uv_scale), *_floats(material.uv_offset)],
+        "ramp": [_floats(texel) for texel in look.ramp.texels],
+        "rampDomain": shading.ramp_domain, "combine": settings.shading.combine,
+        "bandSoftness": softness,
+        "shadeColor": _optional_colour(shading.shade_color),
+        "shadeMultiply": shading.shade_mode == "multiply",
+        "secondShadeColor": _optional_colour(shading.second_shade_color)
+        if shading.shade_color is not None else None,
+        "secondShadePosition": float(shading.second_shade_position),
+        "highlight": {"size": float(highlight.size), "color": _floats(highlight.color),
+                      "softness": float(highlight.softness)}
+        if float(highlight.size) > 0.0 else None,
+        "rim": {"width": float(rim.width), "color": _floats(rim.color),
+                "softness": float(rim.softness), "lightMix": float(rim.light_mix)}
+        if float(rim.width) > 0.0 and rim.style == "band" else None,
+        "alphaMode": material.alpha_mode, "alphaCutoff": float(material.alpha_cutoff),
+        "doubleSided": bool(material.double_sided),
+        "outline": {"color": _floats(line_color(look, "outline", None)),
+                    "width": float(look.outline.width) * scale,
+                    "openEdges": silhouette_draws_boundary(look),
+                    "depthBias": OUTLINE_DEPTH_BIAS}
+        if outline_drawn(look) else None,
+    }
+
+
+def _not_carried(settings: Settings, look: Settings, material: Material) -> list[str]:
+    """What of one material's look (and the scene's) the page does not draw."""
+    shading, missing = look.shading, []
+    if settings.shadows.enabled and any(light.shadow for light in settings.lights):
+        missing.append("cast shadows")
+    if shading.lighting == "vertex":
+        missing.append("per-vertex lighting (the page lights per pixel)")
+    if shading.combine in ("merged", "key"):
+        missing.append(f"the {shading.combine} light policy (the page takes the brightest)")
+    if outline_drawn(look) and (look.outline.method != "silhouette"
+                                or look.outline.width_mode != "pixels"):
+        missing.append(f"the {look.outline.method} outline (the page draws the silhouette)")
+    for kind in LINE_TYPES:
+        if getattr(look.lines, kind) and not (kind == "boundary"
+                                              and silhouette_draws_boundary(look)):
+            missing.append(f"{kind} lines")
+    if shading.shade_texture or shading.shift_texture:
+        missing.append("MToon's shade and shading shift textures")
+    if getattr(shading, "emissive_color", None) is not None or any(material.emissive) \
+            or float(getattr(shading, "ambient", 0.0)) > 0.0:
+        missing.append("emission and ambient light")
+    if float(look.rim.width) > 0.0 and look.rim.style != "band":
+        missing.append("the fresnel rim")
+    if look.rim.matcap:
+        missing.append("the matcap")
+    if material.maps:
+        missing.append("the material's maps beside its base colour texture")
+    if int(settings.smoothing.normals) > 0:
+        missing.append("normal smoothing")
+    uv = look.uv_animation
+    if any((uv.scroll_x, uv.scroll_y, uv.rotation)):
+        missing.append("UV animation")
+    return missing
+
+
+def looks(settings: Settings, mesh: RenderMesh,
+          texture_names: dict[int, str]) -> tuple[list[dict[str, Any]], bool, list[str]]:
+    """Each material's description in the mesh's order, whether any reads the mesh's
+    colours, and what the page does not reproduce (each said once)."""
+    materials, missing = [], []
+    for index, (material, first, count) in enumerate(mesh.source.spans()):
+        look = material_look(settings, material.name)
+        image = material.texture if mesh.source.materials else mesh.texture
+        texture = texture_names.get(id(image)) if image is not None else None
+        materials.append(_material(settings, look, material, mesh, first, count, texture,
+                                   index))
+        missing += _not_carried(settings, look, material)
+    uses_colors = any(item["vertexColors"] for item in materials)
+    return materials, uses_colors, list(dict.fromkeys(missing))

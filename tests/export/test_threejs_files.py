@@ -1,0 +1,82 @@
+"""``celviewer export --to threejs`` writes its page, module, description and three.js, says
+what it cannot carry over, never overwrites silently, and says in one sentence when three.js
+is missing; the window's Export section writes the same (no browser here: test_threejs.py
+draws the page in Chromium)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+from test_threejs import three_package
+
+from celviewer.cli import main
+
+
+@pytest.fixture
+def suzanne(data_dir) -> Path:
+    return data_dir / "meshes" / "suzanne.obj"
+
+
+def test_the_export_writes_a_page_its_module_description_and_three(tmp_path, suzanne,
+                                                                    monkeypatch, capsys):
+    monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
+    page = tmp_path / "monkey.html"
+    assert main(["export", "--to", "threejs", str(suzanne), "-o", str(page),
+                 "--shadows", "--size", "320x200"]) == 0
+    err = capsys.readouterr().err
+    assert "does not carry over cast shadows" in err
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["monkey.html", "monkey.js", "monkey.json", "three"]
+    assert sorted(p.name for p in (tmp_path / "three").iterdir()) == [
+        "LICENSE", "package.json", "three.core.js", "three.module.js"]
+    text = page.read_text()
+    assert '"three": "./three/three.module.js"' in text and "./monkey.js" in text
+    assert "cast shadows" in text  # the header lists what is not carried over
+    description = json.loads((tmp_path / "monkey.json").read_text())
+    assert description["format"] == "celviewer-threejs" and description["size"] == [320, 200]
+    assert description["notCarried"] == ["cast shadows"]
+    (look,) = description["materials"]
+    assert len(look["ramp"]) == 16 and look["outline"]["width"] == 3.0
+    # again: refused, nothing changed; with --force, written
+    before = page.read_bytes()
+    assert main(["export", "--to", "threejs", str(suzanne), "-o", str(page)]) == 2
+    assert "already exists" in capsys.readouterr().err and page.read_bytes() == before
+    assert main(["export", "--to", "threejs", str(suzanne), "-o", str(page), "--force"]) == 0
+
+
+def test_without_three_the_export_says_so_and_writes_nothing(tmp_path, suzanne, monkeypatch,
+                                                             capsys):
+    import celviewer.export.threejs as threejs
+
+    monkeypatch.setattr(threejs, "three_search", lambda output: [tmp_path / "none"])
+    out = tmp_path / "out"
+    out.mkdir()
+    assert main(["export", "--to", "threejs", str(suzanne), "-o", str(out / "a.html")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("celviewer: three.js is not installed: run `npm install three`")
+    assert len(err.strip().splitlines()) == 1 and list(out.iterdir()) == []
+
+
+def test_the_window_export_section_writes_the_page(tmp_path, suzanne, monkeypatch):
+    from celviewer.app.panels.export_look import export_look, export_path
+    from celviewer.core.io import load_mesh
+    from celviewer.options import Settings
+
+    monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
+    settings = Settings()
+    settings.mesh.path = str(suzanne)
+    settings.export.folder = str(tmp_path)
+    shown: list[str] = []
+    messages = SimpleNamespace(info=shown.append, error=shown.append)
+    state = SimpleNamespace(settings=settings, mesh=load_mesh(suzanne), messages=messages,
+                            fields=SimpleNamespace(export_output=SimpleNamespace(text="")),
+                            export_target="threejs")
+    path = export_path(state, "threejs")
+    assert path == tmp_path / "suzanne.html"
+    assert export_look(state, "threejs", path) == [path]
+    assert path.is_file() and shown[-1] == f"Exported {path}"
+    assert export_look(state, "threejs", path) is None  # never overwritten from the window
+    assert "already exists" in shown[-1]
