@@ -61,6 +61,12 @@ def _write(target: str) -> Callable[[ExportRequest], list[str]]:
     return write
 
 
+def _write_blender(request: ExportRequest) -> list[str]:
+    from celviewer.export.blender import write_blender
+
+    return write_blender(request)
+
+
 def _write_threejs(request: ExportRequest) -> list[str]:
     from celviewer.export.threejs import write_threejs
 
@@ -74,6 +80,9 @@ TARGETS: dict[str, ExportTarget] = {
     "gltf": ExportTarget("gltf", "the GLB with each edited material's look as "
                          "VRMC_materials_mtoon", (".glb", ".vrm"), _glb_refuses,
                          _write("gltf")),
+    "blender": ExportTarget("blender", "a Python script that builds the look in Blender "
+                            "(blender --background --python OUT.py)", (".py",),
+                            lambda request: None, _write_blender),
     "threejs": ExportTarget("threejs", "a three.js page (OUT.html) with its ES module, its JSON "
                             "description and three.js beside it", (".html",),
                             lambda request: None, _write_threejs),
