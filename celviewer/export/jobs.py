@@ -294,13 +294,19 @@ def _render_and_write(job: Job, renderer: Renderer, progress: Progress | None,
         pictures: list[int | None] = [None] if job.turntable is None else \
             list(range(job.turntable))
         count = len(job.passes)
+        done: list[Path] = []
         for k, picture in enumerate(pictures):
-            for path, data in zip(outputs[k * count:(k + 1) * count],
-                                  pass_files(job, renderer, picture), strict=True):
-                sink(path, data)
+            paths = outputs[k * count:(k + 1) * count]
+            missing = [not (job.skip_existing and path.exists()) for path in paths]
+            if any(missing):
+                files = pass_files(job, renderer, picture)
+                for path, data, write in zip(paths, files, missing, strict=True):
+                    if write:
+                        sink(path, data)
+                        done.append(path)
             if progress:
                 progress(k + 1, len(pictures))
-        return outputs
+        return done
     if job.turntable is None:
         sink(outputs[0], png_bytes(job, render_frame(job, renderer, None)))
         if progress:

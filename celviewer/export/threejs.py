@@ -23,6 +23,7 @@ policies.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -132,11 +133,13 @@ def _write(path: Path, data: bytes, force: bool) -> None:
         raise CelviewerError(path.name or str(path), write_problem(error)) from None
 
 
-def _vendor_three(package: Path, folder: Path, force: bool) -> None:
+def _vendor_three(package: Path, folder: Path, force: bool, written: list[Path]) -> None:
     """three.js's files into ``folder/three``: the same bytes already there are kept, other
-    bytes are only replaced with ``force``."""
+    bytes are only replaced with ``force``; each file written is added to ``written``."""
     target = folder / THREE_FOLDER
-    target.mkdir(exist_ok=True)
+    if not target.is_dir():
+        target.mkdir()
+        written.append(target)
     for name in THREE_FILES:
         source, copy = package / name, target / Path(name).name
         if copy.exists() and copy.read_bytes() == source.read_bytes():
@@ -145,8 +148,23 @@ def _vendor_three(package: Path, folder: Path, force: bool) -> None:
             raise CelviewerError(str(copy), "already exists and is another three.js; use "
                                  "--force to overwrite it")
         temporary = copy.with_name(copy.name + ".part")
-        shutil.copyfile(source, temporary)
-        os.replace(temporary, copy)
+        try:
+            shutil.copyfile(source, temporary)
+            os.replace(temporary, copy)
+        except OSError as error:
+            temporary.unlink(missing_ok=True)
+            raise CelviewerError(str(copy), write_problem(error)) from None
+        written.append(copy)
+
+
+def _remove(paths: list[Path]) -> None:
+    """Undo a write that failed part way: what it made, newest first."""
+    for path in reversed(paths):
+        with contextlib.suppress(OSError):  # a folder someone else filled meanwhile stays
+            if path.is_dir():
+                path.rmdir()
+            else:
+                path.unlink(missing_ok=True)
 
 
 def page_text(description: dict[str, Any], module: str, data: str) -> str:
@@ -192,13 +210,20 @@ def write_threejs(source: Path, output: Path, settings: Settings, force: bool) -
                      force)
     if not folder.is_dir():
         raise CelviewerError(str(folder), "is not a folder that exists")
-    _vendor_three(package, folder, force)
-    for name, image in images.values():
-        _write(folder / name, encode_png(image), force)
-    _write(module, MODULE.read_bytes(), force)
-    _write(data, json.dumps(description, separators=(",", ":")).encode("utf-8"),
-           force)
-    _write(page, page_text(description, module.name, data.name).encode("utf-8"),
-           force)
+    written: list[Path] = []
+    try:
+        _vendor_three(package, folder, force, written)
+        files = [*((folder / name, encode_png(image)) for name, image in images.values()),
+                 (module, MODULE.read_bytes()),
+                 (data, json.dumps(description, separators=(",", ":")).encode("utf-8")),
+                 (page, page_text(description, module.name, data.name).encode("utf-8"))]
+        for path, content in files:
+            existed = path.exists()
+            _write(path, content, force)
+            if not existed:
+                written.append(path)
+    except BaseException:  # an error, Ctrl-C: nothing half-written stays
+        _remove(written)
+        raise
     return [f"{source.name}: the three.js page does not carry over {item}"
             for item in description["notCarried"]]

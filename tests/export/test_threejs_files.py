@@ -80,3 +80,26 @@ def test_the_window_export_section_writes_the_page(tmp_path, suzanne, monkeypatc
     assert path.is_file() and shown[-1] == f"Exported {path}"
     assert export_look(state, "threejs", path) is None  # never overwritten from the window
     assert "already exists" in shown[-1]
+
+
+def test_a_write_that_fails_part_way_leaves_nothing(tmp_path, suzanne, monkeypatch, capsys):
+    import celviewer.export.threejs as threejs
+
+    monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
+    written = threejs._write
+
+    def full_disk(path, data, force):
+        if path.suffix == ".html":
+            raise threejs.CelviewerError(path.name, "could not be written (no space left)")
+        written(path, data, force)
+
+    monkeypatch.setattr(threejs, "_write", full_disk)
+    out = tmp_path / "out"
+    out.mkdir()
+    assert main(["export", "--to", "threejs", str(suzanne), "-o", str(out / "a.html")]) == 2
+    assert "a.html: could not be written" in capsys.readouterr().err
+    assert list(out.iterdir()) == []
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    assert main(["export", "--to", "threejs", str(suzanne), "-o", str(blocked / "a.html")]) == 2
+    assert "is not a folder that exists" in capsys.readouterr().err
