@@ -60,8 +60,8 @@ def test_without_three_the_export_says_so_and_writes_nothing(tmp_path, suzanne, 
     assert len(err.strip().splitlines()) == 1 and list(out.iterdir()) == []
 
 
-def test_the_window_export_section_writes_the_page(tmp_path, suzanne, monkeypatch):
-    from celviewer.app.panels.export_look import export_look, export_path
+def test_the_window_export_writes_the_page(tmp_path, suzanne, monkeypatch):
+    from celviewer.app.output.look_export import export_look
     from celviewer.core.io import load_mesh
     from celviewer.options import Settings
 
@@ -72,14 +72,11 @@ def test_the_window_export_section_writes_the_page(tmp_path, suzanne, monkeypatc
     shown: list[str] = []
     messages = SimpleNamespace(info=shown.append, error=shown.append)
     state = SimpleNamespace(settings=settings, mesh=load_mesh(suzanne), messages=messages,
-                            fields=SimpleNamespace(export_output=SimpleNamespace(text="")),
-                            export_target="threejs")
-    path = export_path(state, "threejs")
-    assert path == tmp_path / "suzanne.html"
-    assert export_look(state, "threejs", path) == [path]
-    assert path.is_file() and shown[-1] == f"Exported {path}"
-    assert export_look(state, "threejs", path) is None  # never overwritten from the window
-    assert "already exists" in shown[-1]
+                            last_export=None)
+    path = export_look(state, "threejs")
+    assert path is not None and path.suffix == ".html" and path.parent == tmp_path
+    assert path.with_suffix(".json").is_file() and (tmp_path / "three").is_dir()
+    assert shown[-1].startswith("Exported the look for threejs")
 
 
 def test_a_write_that_fails_part_way_leaves_nothing(tmp_path, suzanne, monkeypatch, capsys):

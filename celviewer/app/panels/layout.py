@@ -24,7 +24,6 @@ from celviewer.app.gui.widgets import (
     ui_scale,
 )
 from celviewer.app.output.turntable import draw_turntable
-from celviewer.app.panels.export_look import draw_export_section
 from celviewer.app.panels.lights import draw_lights_section
 from celviewer.app.panels.lines import draw_lines_section, draw_outline_section
 from celviewer.app.panels.look import (
@@ -343,6 +342,23 @@ def _draw_pass_choice(state: UiState) -> None:
             export.passes = [item for item in RENDER_PASSES if item in chosen]
 
 
+def _draw_export_section(state: UiState, actions: Actions) -> None:
+    """The look written for another program, as ``celviewer export --to`` writes it."""
+    from celviewer.export.targets import TARGETS
+
+    names = list(TARGETS)
+    current = names.index(state.export_target) if state.export_target in names else 0
+    changed, picked = imgui.combo("program", current, names)
+    if changed:
+        state.export_target = names[picked]
+    tooltip(TARGETS[names[picked if changed else current]].help)
+    imgui.text_disabled(f"into {resolved(Path(state.settings.export.folder).expanduser())}")
+    if imgui.button("Export look"):
+        actions.run("export_look")
+    if state.last_export:
+        imgui.text_wrapped(f"last: {state.last_export}")
+
+
 def _draw_session_section(state: UiState, actions: Actions) -> None:
     commands = actions.commands
     field = state.fields.session
@@ -382,9 +398,9 @@ _SECTIONS: tuple[tuple[str, Section, bool], ...] = (
     ("Materials", draw_materials_section, False),
     ("View", _draw_view_section, False),
     ("Screenshot", _draw_screenshot_section, False),
-    ("Export", draw_export_section, False),
     ("Compare", draw_compare_section, False),
     ("Session", _draw_session_section, False),
+    ("Export", _draw_export_section, False),
 )
 
 #: The side panel's tabs, left to right, and the sections each shows, top to bottom, grouped
@@ -400,7 +416,7 @@ _TABS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Shading", ("Look", "Shading", "Highlight and rim", "Outline", "Lines")),
     ("Lights", ("Lights",)),
     ("Scene", ("File", "View", "Materials")),
-    ("Output", ("Screenshot", "Export", "Compare", "Session")),
+    ("Output", ("Screenshot", "Compare", "Session", "Export")),
 )
 
 
