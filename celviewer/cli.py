@@ -27,7 +27,7 @@ from celviewer.cli_exit import (
 )
 from celviewer.cli_flags import EXIT_BAD_INPUT, Parser, ramp_presets_text
 from celviewer.cli_render import run_render
-from celviewer.cli_settings import add_settings_flags, given_options, resolve_settings
+from celviewer.cli_settings import add_settings_flags, opening_of, resolve_settings
 from celviewer.core.errors import CelviewerError, format_error
 from celviewer.core.files import write_problem
 from celviewer.core.userfiles import file_name, os_problem
@@ -84,7 +84,7 @@ def run_viewer(argv: Sequence[str]) -> int:
                                  f"{NO_DISPLAY_HINT}.") from None
         raise
     extra = {"watch": True} if args.watch else {}  # the window's own default otherwise
-    return open_window(settings, session_path=args.session, given=given_options(args), **extra)
+    return open_window(settings, session_path=args.session, opening=opening_of(args), **extra)
 
 
 #: Flags whose values may start with a minus sign.

@@ -6,8 +6,9 @@ they ask for. Precedence: defaults < session file < look < flags < per-material 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from celviewer import ASSETS_DIR
 from celviewer.cli_flags import (
@@ -40,6 +41,9 @@ from celviewer.options import (
     split_name,
 )
 from celviewer.session import load_session
+
+if TYPE_CHECKING:
+    from celviewer.core.io.opening import Opening
 
 DEFAULT_SCENE = ASSETS_DIR / "default-scene.json"
 
@@ -136,17 +140,17 @@ def apply_option(settings: Settings, option: CliOption, value: Any) -> None:
 def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
                      warnings: list[str] | None = None) -> Settings:
     """Defaults < session file < look < flags < per-material settings. No mesh and no
-    session means the default scene. A mesh without a session is framed from the first view
-    (three-quarter front, above) with the key light from the camera's upper side; ``aspect``
-    is the picture's. What is left out (a look file's scene options given per material) is
-    said in ``warnings``."""
+    session means the default scene. A mesh without a session is seen from the first view
+    (three-quarter front, above) or ``--view``, with the key light from that camera's upper
+    side; it is framed by the unit sphere here (``aspect`` is the picture's) and by its
+    projected bounds once it is read (``opening_of``). What is left out (a look file's scene
+    options given per material) is said in ``warnings``."""
     # ``celviewer render`` takes several meshes: these are the first one's settings
     mesh = (args.mesh[0] if args.mesh else None) if isinstance(args.mesh, list) else args.mesh
-    session = args.session or (None if mesh else str(DEFAULT_SCENE))
+    session = _session_of(args)
     settings = load_session(session) if session else Settings()
     if session is None:
         camera_math.reset(settings.camera, aspect)
-        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if mesh:
         if settings.mesh.path is None or resolved(settings.mesh.path) != resolved(mesh):
             settings.mesh.texture = None  # the session's texture belonged to its own mesh
@@ -166,10 +170,12 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
             set_path(settings, option.path, None)
         elif value is not None:
             apply_option(settings, option, value)
-    if args.light:
-        settings.lights = list(args.light)
     if args.view:
         settings.camera.azimuth, settings.camera.elevation = args.view
+    if args.light:
+        settings.lights = list(args.light)
+    elif session is None:  # the default key light, from the camera the user asked for
+        settings.lights = [Light(vector=camera_math.key_light_vector(settings.camera))]
     if args.zoom is not None:
         camera_math.frame(settings.camera, aspect)
         settings.camera.distance /= args.zoom
@@ -185,6 +191,13 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
     return settings
 
 
+def _session_of(args: argparse.Namespace) -> str | None:
+    """The session the settings start from: the one given, the default scene where no mesh
+    is, else none."""
+    mesh = args.mesh[0] if isinstance(args.mesh, list) and args.mesh else args.mesh
+    return args.session or (None if mesh else str(DEFAULT_SCENE))
+
+
 def given_options(args: argparse.Namespace) -> tuple[str, ...] | None:
     """The options the command line sets explicitly, which win over the look a file opens
     in (``core.io.opening``): each flag given, every look option where ``--look`` is given;
@@ -198,6 +211,20 @@ def given_options(args: argparse.Namespace) -> tuple[str, ...] | None:
     if getattr(args, "lines", None) is not None:
         given += [f"lines.{kind}" for kind in LINE_TYPES]
     return tuple(dict.fromkeys(given))
+
+
+def opening_of(args: argparse.Namespace) -> Opening:
+    """What is left to the file when the mesh arrives (``core.io.opening``): without a
+    session, its opening look (the options given, ``given_options``, winning), its framing
+    (times ``--zoom``) and the key light (unless ``--light`` was given); with a session (the
+    default scene's too), only the framing ``--zoom`` asks for."""
+    from celviewer.core.io.opening import KEEP, Opening  # the readers: not on every start
+
+    zoom = args.zoom
+    given = given_options(args)
+    if given is None or _session_of(args) is not None:
+        return dataclasses.replace(KEEP, zoom=zoom)
+    return Opening(given=given, zoom=1.0 if zoom is None else zoom, key_light=not args.light)
 
 
 #: The flag that writes each checked field, for error sentences.

@@ -25,8 +25,11 @@ import make_fixtures  # noqa: E402
 CASES = list(make_fixtures.CASES)
 
 #: Options the releases did not have, where the value their files read as is not the
-#: option's default (every other newer option reads as its default, which draws the same).
-NEWER_OPTIONS: dict[tuple[str, str], object] = {("shading", "shade_mode"): "replace"}
+#: option's default (every other newer option reads as its default, which draws the same):
+#: shade modes came later (a shade colour replaced the lit colour), and so did ramps drawn
+#: from their stops at full precision (an older file's ramps keep the texel grid).
+NEWER_OPTIONS: dict[tuple[str, str], object] = {("shading", "shade_mode"): "replace",
+                                                ("ramp", "quantize"): True}
 
 
 def _expected(name: str) -> dict:

@@ -6,7 +6,10 @@ operations without importing the window (the window implements it).
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from celviewer.core.io.opening import Opening
 
 
 class Commands(Protocol):
@@ -14,11 +17,11 @@ class Commands(Protocol):
         """The viewport's width over its height."""
         ...
 
-    def open_mesh(self, path: str, texture: str | None = None, *,
-                  remember: bool = True, keep_view: bool = False,
-                  file_look: bool = True) -> None:
-        """Load a mesh; unless ``keep_view``, it arrives in the first view and key light; with
-        ``file_look``, in the look its file gives (``core.io.opening``)."""
+    def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
+                  keep_view: bool = False, opening: Opening | None = None) -> None:
+        """Load a mesh; unless ``keep_view``, it arrives in the first view, framed, lit by
+        the key light and in the look its file gives (``core.io.opening``; ``opening``:
+        that one, from the camera)."""
         ...
     def attach_texture(self, texture: str) -> None: ...
     def set_crease_angle(self, angle: float) -> None: ...

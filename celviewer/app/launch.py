@@ -7,12 +7,12 @@ Environment variable: ``CELVIEWER_WINDOW_SIZE=WxH``, the initial window size (de
 from __future__ import annotations
 
 import os
-from collections.abc import Collection
 
 import moderngl_window
 
 from celviewer.app.window import ViewerApp
 from celviewer.core.errors import CelviewerError, RenderError, first_line
+from celviewer.core.io.opening import KEEP, Opening
 from celviewer.options import Settings, parse_size
 
 DEFAULT_WINDOW_SIZE = (1280, 800)
@@ -29,12 +29,12 @@ def _window_size() -> tuple[int, int]:
 
 
 def run_viewer(settings: Settings, *, session_path: str | None = None,
-               watch: bool = False, given: Collection[str] | None = ()) -> int:
+               watch: bool = False, opening: Opening = KEEP) -> int:
     """Open the viewer on ``settings`` (``settings.mesh.path`` is loaded, None opens an
     empty scene) and run until the window closes; ``watch`` reloads the mesh when its files
-    change; ``given``: the options the command line set, which win over the look a file
-    opens in (None: the settings are a session's, which wins whole). Returns the exit
-    code."""
+    change; ``opening`` is what the mesh gets when it is read (``core.io.opening``: its
+    ``given`` options win over the look a file opens in, here and in every file opened
+    later; KEEP: the settings are a session's, which wins whole). Returns the exit code."""
     size = _window_size()
     window_class = moderngl_window.get_local_window_cls("pyglet")
     try:
@@ -46,7 +46,7 @@ def run_viewer(settings: Settings, *, session_path: str | None = None,
         raise RenderError(f"cannot open a window ({reason}); 'celviewer render' exports "
                           "images without a display.") from None
     moderngl_window.activate_context(window=window)
-    app = ViewerApp(settings, session_path, watch, given, ctx=window.ctx, wnd=window)
+    app = ViewerApp(settings, session_path, watch, opening, ctx=window.ctx, wnd=window)
     try:
         app.run_loop()
     finally:

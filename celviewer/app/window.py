@@ -26,7 +26,6 @@ picture without input calls :meth:`ViewerApp.request_redraw`.
 from __future__ import annotations
 
 import time
-from collections.abc import Collection
 from typing import TYPE_CHECKING, Any
 
 import moderngl_window
@@ -57,6 +56,7 @@ from celviewer.app.viewport.compare import draw_compare_labels
 from celviewer.app.viewport.controller import ViewportController, pixel_ratio
 from celviewer.app.viewport.input import ViewportInput
 from celviewer.app.viewport.scene import SceneView
+from celviewer.core.io.opening import KEEP, Opening
 from celviewer.core.render.renderer import Renderer
 from celviewer.core.userfiles import resolved
 from celviewer.options import Settings
@@ -68,6 +68,8 @@ if TYPE_CHECKING:
 DIALOG_POLL_SECONDS = 0.1
 #: A typed field's cursor blinks: frames at this interval while one has the keyboard.
 TEXT_CURSOR_SECONDS = 0.5
+#: At most this many GUI-only frames before a full frame (a backlog is a few events long).
+MAX_GUI_FRAMES = 64
 
 
 class ViewerApp(moderngl_window.WindowConfig):
@@ -82,8 +84,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     clear_color = None  # type: ignore[assignment]  # and None: no clear before each frame
 
     def __init__(self, settings: Settings, session_path: str | None = None,
-                 watch: bool = False, given: Collection[str] | None = (),
-                 **kwargs: Any) -> None:
+                 watch: bool = False, opening: Opening = KEEP, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc deselects; Ctrl+Q quits
         self.dialogs = FileDialogs()
@@ -111,9 +112,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.imgui_renderer = ImGuiRenderer(self.ctx)
         self.thumbnails = self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
-        # ``given``: the options the command line set (None: a session, which wins whole)
+        # the options the command line set win over a file's look (None: a session's scene)
         self.loading = LoadingController(self.state, self.renderer, MeshUploads(self.ctx),
-                                         self.viewport.first_view, given)
+                                         self.viewport.first_view, opening.given)
         self.scene = SceneView(self.ctx, self.renderer, self.state, self.viewport,
                                self.loading.derived)
         self.editing = EditingController(self.state, self.viewport.view)
@@ -138,7 +139,7 @@ class ViewerApp(moderngl_window.WindowConfig):
             # A mesh named on the command line is worth remembering; the bundled scene is not.
             bundled = resolved(settings.mesh.path).is_relative_to(ASSETS_DIR)
             self.open_mesh(settings.mesh.path, settings.mesh.texture, remember=not bundled,
-                           keep_view=True, file_look=given is not None)
+                           keep_view=True, opening=opening)
         self._update_title()
 
     # --- the loop ----------------------------------------------------------------------------
@@ -172,7 +173,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.loading.request_frames(self.redraw)
         if self.dialogs.busy:
             self.redraw.request(DIALOG_POLL_SECONDS)
-        for delay in (self.messages.next_change(), self.viewport.motion.restore_in()):
+        for delay in (self.messages.next_change(), self.viewport.motion.restore_in(),
+                      self.viewport.highlight_in()):
             if delay is not None:
                 self.redraw.request(delay)
         if self.platform.wants_text:
@@ -183,15 +185,13 @@ class ViewerApp(moderngl_window.WindowConfig):
         """No widget and no viewport drag holds an edit (undo steps, autosaves, full frames)."""
         return not imgui.is_any_item_active() and not self.viewport.dragging
 
-    def render_frame(self, delta_time: float) -> None:
+    def render_frame(self, delta_time: float = 0.0) -> None:
+        """One frame; ``delta_time`` is unused: ImGui's clock follows its input's arrival
+        (``gui.input_queue``)."""
         self.loading.update()
         self._update_title()
-        self.platform.new_frame(delta_time)
-        imgui.new_frame()
-        self.viewport.rect = draw_panels(self.state, self.actions)
-        answer = self.dialogs.poll()  # inside the frame: the in-window browser draws here
-        if answer is not None:
-            files.answer_dialog(self.state, self, *answer)
+        self._drain_input()
+        self._begin_gui()
         screen = self.wnd.fbo
         screen.use()
         screen.viewport = (0, 0, *self.wnd.buffer_size)
@@ -199,8 +199,9 @@ class ViewerApp(moderngl_window.WindowConfig):
         # A screenshot's frame is always a full one (it may include this frame's pixels).
         self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
                         outlines=not self.loading.previewing, screen=screen)
-        draw_overlays(self.state, self.viewport.rect)
-        draw_compare_labels(self.state, self.viewport.rect)
+        if self.probe is not None:
+            self.probe.slow_down()
+        self._end_gui()
         imgui.render()
         screen.use()
         screen.viewport = (0, 0, *self.wnd.buffer_size)
@@ -212,6 +213,33 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.autosave.update(settled)
         if self.probe is not None:
             self.probe.frame_drawn(self)
+
+    def _begin_gui(self) -> None:
+        """The panels and the in-window browser, on the next batch of input."""
+        self.platform.new_frame(self.state.frame_ms / 1000.0)
+        imgui.new_frame()
+        self.viewport.rect = draw_panels(self.state, self.actions)
+        answer = self.dialogs.poll()  # inside the frame: the in-window browser draws here
+        if answer is not None:
+            files.answer_dialog(self.state, self, *answer)
+
+    def _end_gui(self) -> None:
+        """What ImGui draws over the scene."""
+        draw_overlays(self.state, self.viewport.rect)
+        draw_compare_labels(self.state, self.viewport.rect)
+
+    def _drain_input(self) -> None:
+        """GUI-only frames (no scene: a few ms) until one frame's worth of input is left,
+        so input queued during a slow frame is all seen, in order, by the frame drawn."""
+        for _ in range(MAX_GUI_FRAMES):
+            if not self.platform.backlog:
+                return
+            self._begin_gui()
+            self._end_gui()
+            imgui.end_frame()
+            settled = self._settled()
+            self.editing.record(settled)
+            self.autosave.update(settled)
 
     def _update_title(self) -> None:
         name = self.state.mesh.name if self.state.mesh is not None else "no mesh"

@@ -19,6 +19,7 @@ import numpy as np
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.image import encode_png
+from celviewer.core.io.opening import KEEP, Opening, apply_opening
 from celviewer.export.plan import OutputKind, check_passes, job_outputs, mesh_stem
 from celviewer.export.sheet import Variant, compose_sheet, sheet_size
 from celviewer.export.turntable import turned_settings, turntable_angles
@@ -54,9 +55,9 @@ class Job:
     turntable: int | None = None
     fps: float = 24.0
     force: bool = False
-    #: The options the user gave, which win over the look the file opens in
-    #: (``core.io.opening``); None: a session was given, which wins whole.
-    opening: tuple[str, ...] | None = ()
+    #: What is left to the file when it is read (``core.io.opening``: its look, the options
+    #: the user gave winning, its framing and key light); KEEP: a session was given.
+    opening: Opening = KEEP
     #: ``--skip-existing``: frames of a sequence that exist are kept, not drawn again.
     skip_existing: bool = False
 
@@ -158,15 +159,15 @@ def _unmatched_overrides(settings: Settings, mesh: RenderMesh) -> list[str]:
 
 
 def open_variants(job: Job, mesh: RenderMesh) -> None:
-    """Each variant of ``job`` in the look ``mesh``'s file opens in (``core.io.opening``), the
-    options the user gave winning. A Dask frame task's copy of a job that meets the renderer
-    kept from an earlier frame of it is opened here too."""
-    if job.opening is None:
-        return
-    from celviewer.core.io.opening import opening_look
-
+    """Give each variant of ``job`` what its opening leaves to ``mesh``'s file
+    (``core.io.opening``): the look it opens in, the options the user gave winning, its
+    framing (once for the whole turn of a turntable) and the key light from the camera. A
+    Dask frame task's copy of a job that meets the renderer kept from an earlier frame of it
+    is opened here too."""
+    width, height = job.size
+    turn = turntable_angles(job.turntable) if job.turntable is not None else None
     for variant in job.variants:
-        variant.settings = opening_look(variant.settings, mesh.source, job.opening)
+        apply_opening(variant.settings, mesh, width / height, job.opening, turn)
 
 
 def prepared_renderer(job: Job, ctx: moderngl.Context) -> tuple[Renderer, JobResult]:

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from test_app_actions import FakeCommands, make_state
 
@@ -17,7 +18,11 @@ from celviewer.app.editing.controller import EditingController
 from celviewer.app.loading.controller import LoadingController
 from celviewer.app.loading.uploads import MeshUploads
 from celviewer.app.state import UiState
+from celviewer.app.viewport.controller import ViewportController
 from celviewer.app.viewport.input import ViewportView
+from celviewer.core.io import load_mesh
+from celviewer.core.io.opening import Opening, apply_opening
+from celviewer.core.render.camera import FIRST_AZIMUTH, FIRST_ELEVATION, orbit_direction
 from celviewer.options import MAX_LIGHTS, Light
 from celviewer.session import load_session
 
@@ -37,20 +42,24 @@ class FakeRenderer:
 
 
 class Loading:
-    """A controller over a real loader (small files load on a thread), counting first views."""
+    """A controller over a real loader (small files load on a thread), counting first views,
+    which give a mesh what its opening leaves to it as the viewport's do."""
 
     def __init__(self, tmp_path: Path, given: tuple[str, ...] | None = (),
                  state: UiState | None = None) -> None:
         self.state: UiState = state if state is not None else make_state(tmp_path)
         self.renderer = FakeRenderer()
         self.first_views = 0
+        self.openings: list[tuple[Any, bool]] = []
         renderer: Any = self.renderer
         no_context: Any = None  # small meshes go straight through the uploads
         self.controller = LoadingController(self.state, renderer, MeshUploads(no_context),
                                             self._first_view, given)
 
-    def _first_view(self) -> None:
+    def _first_view(self, mesh: Any, opening: Any, from_first: bool, own: Any) -> list[str]:
         self.first_views += 1
+        self.openings.append((opening, from_first))
+        return apply_opening(self.state.settings, mesh, 4 / 3, opening, own=own)
 
     def settle(self, timeout: float = 60.0) -> None:
         deadline = time.monotonic() + timeout
@@ -106,6 +115,43 @@ def test_a_crease_rebuild_keeps_the_mesh_file_and_the_view(tmp_path, data_dir):
     state = loading.state
     assert state.settings.mesh.crease_angle == 10.0 and loading.first_views == 1
     assert state.messages.visible()[0].text == "Normals rebuilt at a 10 degree crease angle"
+
+
+def test_what_an_opened_mesh_gets_depends_on_how_it_was_opened(tmp_path, data_dir):
+    """A file opened in the window: the first view and everything a fresh file gets; a mesh
+    named on the command line: the opening the command line left it, from its camera; a
+    texture attached: its mode, the view kept; the command line's options win throughout."""
+    loading = Loading(tmp_path, given=("rim.width",))
+    spot, texture = data_dir / "meshes" / "spot.obj", data_dir / "meshes" / "spot_texture.png"
+    loading.controller.open_mesh(str(spot))
+    loading.settle()
+    given = Opening(given=("shading.mode",), zoom=2.0)
+    loading.controller.open_mesh(str(spot), keep_view=True, opening=given)
+    loading.settle()
+    loading.controller.attach_texture(str(texture))
+    loading.settle()
+    assert loading.openings == [
+        (Opening(given=("rim.width",)), True), (given, False),
+        (Opening(given=("rim.width",), file_looks=False, zoom=None, key_light=False), False)]
+
+
+def test_the_first_view_frames_the_mesh_and_lights_it_from_the_camera(tmp_path, data_dir):
+    state = make_state(tmp_path)
+    window: Any = type("Window", (), {"size": (900, 600), "buffer_size": (900, 600)})()
+    viewport = ViewportController(state, window, None)  # type: ignore[arg-type]
+    fox = load_mesh(data_dir / "gltf" / "fox" / "Fox.glb")
+    state.settings.camera.azimuth = 150.0
+    viewport.first_view(fox, Opening(), from_first=True)
+    camera = state.settings.camera
+    assert (camera.azimuth, camera.elevation) == (FIRST_AZIMUTH, FIRST_ELEVATION)
+    assert camera.distance < 3.0  # the fox's bounds, not the unit sphere (3.3 here)
+    assert state.settings.shading.mode == "textured"
+    (light,) = state.settings.lights
+    assert np.dot(light.vector, orbit_direction(camera.azimuth, camera.elevation)) > 0.7
+    state.settings.camera.azimuth = 150.0  # the command line's --view 150,10
+    viewport.first_view(fox, Opening(), from_first=False)
+    (light,) = state.settings.lights
+    assert np.dot(light.vector, orbit_direction(150.0, camera.elevation)) > 0.7
 
 
 class Clock:
@@ -188,3 +234,32 @@ def test_a_screenshot_folder_picked_in_a_dialog_is_shown_in_its_field(tmp_path):
     files.answer_dialog(state, FakeCommands(), "screenshot_folder", str(tmp_path / "shots"))
     assert state.settings.export.folder == str(tmp_path / "shots")
     assert state.fields.screenshot_folder.text == str(tmp_path / "shots")
+
+
+def test_alt_click_finds_the_material_under_the_pointer(tmp_path):
+    """The material drawn where the pointer is (each quad's centre as the camera sees it),
+    shown in the Materials section; nothing there: one sentence, nothing picked."""
+    from materialfixtures import Quad, solid, write_glb
+
+    state = make_state(tmp_path)
+    window: Any = type("Window", (), {"size": (900, 600), "buffer_size": (900, 600),
+                                      "modifiers": type("Mods", (), {"alt": True})()})()
+    platform: Any = type("Platform", (), {"wants_mouse": False})()
+    viewport = ViewportController(state, window, platform)
+    state.mesh = load_mesh(write_glb(tmp_path / "two.glb", [
+        Quad((-0.6, 0, 0), texture=solid((255, 0, 0, 255)), name="skin"),
+        Quad((0.6, 0, 0), texture=solid((0, 0, 255, 255)), name="lace")]))
+    state.settings.camera.azimuth, state.settings.camera.elevation = 20.0, 10.0
+    positions, faces = state.mesh.positions, state.mesh.faces
+    for material, first, count in state.mesh.source.spans():
+        centre = positions[faces[first:first + count].ravel()].mean(axis=0)
+        (pixel,), _ = viewport.view().project(centre[None, :])
+        viewport.press(float(pixel[0]), float(pixel[1]), 1)  # Alt+left click
+        assert state.picked_material == material.name
+        assert state.open_section == "Materials" and not state.picked_shown
+        assert viewport.highlight_in() is not None
+        assert not viewport.dragging  # no orbit began
+    state.picked_material = None
+    assert viewport.pick_material(5.0, 5.0) is None  # the corner: background
+    assert state.picked_material is None
+    assert state.messages.visible()[-1].text == "No material there: Alt+click on the model"

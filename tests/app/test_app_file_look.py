@@ -72,7 +72,7 @@ def test_a_session_reload_or_texture_keeps_the_look_it_has(tmp_path):
     loading = Loading(tmp_path, given=None)  # the window was opened on a session
     settings = loading.state.settings
     settings.materials[name] = MaterialLook({"rim.width": 0.25})
-    loading.controller.open_mesh(str(SHIFT), keep_view=True, file_look=False)
+    loading.controller.open_mesh(str(SHIFT), keep_view=True)
     loading.settle()
     assert settings.materials[name] == MaterialLook({"rim.width": 0.25})
     loading.controller.open_mesh(str(SHIFT))  # opened in the window later: its file's look

@@ -1,14 +1,16 @@
 """What happens when a mesh loads: opened (named on the command line, in a session, dropped,
 typed or picked in a dialog), rebuilt at another crease angle, turned for another up axis, or
 reloaded because its files changed; then, when the loader's result arrives, in this order:
-a huge mesh's first picture, the upload, the settings' mesh, the look the file opens in,
-the first view and key light, the watched files, the recent-files list and the messages.
+a huge mesh's first picture, the upload, the settings' mesh, what a freshly opened file gets
+(the look it opens in, the first view framed, the key light from the camera), the watched
+files, the recent-files list and the messages.
 
-The look a file opens in is the loading path's one rule (``core.io.opening``), as on the
-command line: a newly opened file's MToon materials open in their MToon look, over what an
-earlier file or edit left under the same material name; the options the command line gave
-(``given``) and its ``--material`` values still win, and a session's mesh, a reload, a
-rebuild and an attached texture keep the look they have. Opening a file is not an undo step.
+What a file opens in is the loading path's one rule (``core.io.opening``), as on the command
+line: a newly opened file's MToon materials open in their MToon look, over what an earlier
+file or edit left under the same material name, and its textured materials in textured cel
+mode; the options the command line gave (``given``) and its ``--material`` values still win.
+A session's mesh, a reload and a rebuild keep the look and view they have; an attached
+texture keeps the view and switches the mode only. Opening a file is not an undo step.
 
 The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 :meth:`LoadingController.update` at the start of every frame, which takes in what arrived.
@@ -17,7 +19,7 @@ The loader (:mod:`.loader`) runs the steps off the GL thread; the window calls
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Collection
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -28,27 +30,33 @@ from celviewer.app.loading.loader import LoadJob, LoadResult, opened_summary
 from celviewer.app.redraw import SPINNER_SECONDS
 from celviewer.core.errors import CelviewerError
 from celviewer.core.geometry.simplify import has_outline_data
-from celviewer.core.io.opening import opening_look
-from celviewer.options import MaterialLook, MeshSettings, Settings, UpAxis
+from celviewer.core.io.opening import Opening
+from celviewer.options import MaterialLook, MeshSettings, UpAxis
 
 if TYPE_CHECKING:
     from celviewer.app.loading.uploads import MeshUploads
     from celviewer.app.redraw import RedrawScheduler
     from celviewer.app.state import UiState
-    from celviewer.core.meshdata import RenderMesh, SourceMesh
+    from celviewer.core.meshdata import RenderMesh
     from celviewer.core.render.renderer import Renderer
+    from celviewer.options import Settings
+
+
+#: A newly opened mesh's arrival: (mesh, what is left to it, seen from the first view, the
+#: command line's material looks); returns the materials that took their file's own look.
+FirstView = Callable[["RenderMesh", Opening, bool, Mapping[str, MaterialLook]], list[str]]
 
 
 class LoadingController:
-    """``first_view`` puts a newly opened mesh in the first view and key light (the
-    viewport's camera); a reload, a rebuild or a session's mesh keeps the view. ``given``:
-    the options (dotted names) the command line set explicitly, which win over a file's
-    look; the state's material looks at the start are then the command line's
-    ``--material`` values, which win too. None: the state is a session's, whose material
-    looks a file opened later replaces."""
+    """``first_view`` gives a newly opened mesh what its opening leaves to it (its look, the
+    first view framed, the key light: ``core.io.opening``); a reload, a rebuild or a
+    session's mesh keeps the view. ``given``: the options (dotted names) the command line
+    set explicitly, which win over a file's look; the state's material looks at the start
+    are then the command line's ``--material`` values, which win too. None: the state is a
+    session's, whose material looks a file opened later replaces."""
 
     def __init__(self, state: UiState, renderer: Renderer, uploads: MeshUploads,
-                 first_view: Callable[[], None], given: Collection[str] | None = ()) -> None:
+                 first_view: FirstView, given: Collection[str] | None = ()) -> None:
         self.state = state
         self.given = tuple(given or ())
         self._flag_materials = {} if given is None else {
@@ -64,10 +72,8 @@ class LoadingController:
         self.loaded_at = 0.0
         self._shown_job: int | None = None
         self._remembered_jobs: set[int] = set()
-        #: Jobs whose mesh gets the first view and key light when it arrives.
-        self._fresh_view_jobs: set[int] = set()
-        #: Jobs whose mesh opens in the look its file gives (``core.io.opening``).
-        self._file_look_jobs: set[int] = set()
+        #: Jobs whose mesh gets an opening when it arrives, and whether from the first view.
+        self._openings: dict[int, tuple[Opening, bool]] = {}
         #: The up axis the current mesh is turned for, and the one last asked of the loader.
         self._mesh_up: UpAxis = state.settings.mesh.up
         self._requested_up: UpAxis = self._mesh_up
@@ -85,26 +91,30 @@ class LoadingController:
     # --- what asks for a mesh -------------------------------------------------------------------
 
     def open_mesh(self, path: str, texture: str | None = None, *, remember: bool = True,
-                  keep_view: bool = False, file_look: bool = True) -> None:
+                  keep_view: bool = False, opening: Opening | None = None) -> None:
         """Load ``path`` off this thread (the current mesh stays until it is ready, or for
-        good if it fails); unless ``keep_view``, it arrives in the first view and key light;
-        with ``file_look``, in the look its file gives."""
+        good if it fails); unless ``keep_view``, it arrives in the first view with the
+        opening a fresh file gets; with ``opening``, it gets that one from the camera as it
+        is (a mesh named on the command line)."""
         up = self._requested_up = self.settings.mesh.up
         job = self.state.loader.open(str(Path(path).expanduser()), texture,
                                      self.settings.mesh.crease_angle, up)
         if remember:
             self._remembered_jobs.add(job.number)
-        if not keep_view:
-            self._fresh_view_jobs.add(job.number)
-        if file_look:
-            self._file_look_jobs.add(job.number)
+        if opening is not None:
+            self._openings[job.number] = (opening, False)
+        elif not keep_view:
+            self._openings[job.number] = (Opening(given=self.given), True)
 
     def attach_texture(self, texture: str) -> None:
+        """The mesh again with ``texture``: the view stays; the look follows the opening
+        rule (a textured material opens in textured cel mode)."""
         if self.state.mesh is None or not self.settings.mesh.path:
             self.state.messages.error("Open a mesh with UVs first, then attach a texture to it.")
             return
         self.open_mesh(self.settings.mesh.path, str(Path(texture).expanduser()), remember=False,
-                       keep_view=True, file_look=False)
+                       opening=Opening(given=self.given, file_looks=False, zoom=None,
+                                       key_light=False))
 
     def set_crease_angle(self, angle: float) -> None:
         if self.state.mesh is None:
@@ -154,8 +164,7 @@ class LoadingController:
         if self.state.watch.poll():
             self.state.messages.info(f"{Path(path).name} changed on disk: reloading",
                                      topic="mesh")
-            self.open_mesh(path, self.settings.mesh.texture, remember=False, keep_view=True,
-                           file_look=False)
+            self.open_mesh(path, self.settings.mesh.texture, remember=False, keep_view=True)
 
     # --- a result arrives -----------------------------------------------------------------------
 
@@ -168,7 +177,7 @@ class LoadingController:
             if result.mesh is None:
                 self._drop_preview()
         if result.mesh is None:
-            self._file_look_jobs.discard(result.job.number)
+            self._openings.pop(result.job.number, None)
             self._failed(result)
         elif self._upload(result.mesh):
             self._arrived(result.job, result.mesh)
@@ -221,13 +230,8 @@ class LoadingController:
         if job.kind == "up":
             messages.info(f"Turned the model: its {job.up} axis is up", topic="mesh")
             return
-        file_look = None
-        if job.number in self._file_look_jobs:
-            self._file_look_jobs.discard(job.number)
-            file_look = self._open_in_file_look(mesh.source)
-        if job.number in self._fresh_view_jobs:
-            self._fresh_view_jobs.discard(job.number)
-            self.first_view()
+        opened = self._openings.pop(job.number, None)
+        file_look = self._open(mesh, *opened) if opened is not None else None
         settings.mesh.path = str(Path(job.path).resolve())
         settings.mesh.texture = str(Path(job.texture).resolve()) if job.texture else None
         self.state.watch.track(watch.mesh_files(settings.mesh.path, settings.mesh.texture,
@@ -242,26 +246,20 @@ class LoadingController:
         if file_look:
             messages.info(file_look, topic="file look")
 
-    def _open_in_file_look(self, source: SourceMesh) -> str | None:
-        """Each material with a look of its file's own takes it (the command line's options
-        and ``--material`` values over it), in place of what an earlier file or edit left
-        under its name; not an undo step (an edit not yet recorded stays one of its own).
-        The sentence that says so (None: no material has a look of its own)."""
-        named = [material.name for material in source.materials if material.file_look]
-        if not named:
-            return None
+    def _open(self, mesh: RenderMesh, opening: Opening, from_first: bool) -> str | None:
+        """What ``opening`` leaves to ``mesh`` (``first_view``): each material with a look of
+        its file's own takes it (the command line's options and ``--material`` values over
+        it), in place of what an earlier file or edit left under its name; not an undo step
+        (an edit not yet recorded stays one of its own). The sentence that names the
+        materials in their file's look (None: none is)."""
         history = self.state.history
         history.observe(take_snapshot(self.settings))
-        flags = Settings()
-        flags.materials = {name: MaterialLook(look.values)
-                           for name, look in self._flag_materials.items()}
-        opened = opening_look(flags, source, self.given)
-        for name in named:
-            if name in opened.materials:
-                self.settings.materials[name] = opened.materials[name]
+        named = self.first_view(mesh, opening, from_first, self._flag_materials)
         history.rebase(take_snapshot(self.settings))
-        return (f"{len(named)} of its {len(source.materials)} materials open in their MToon "
-                f"look (the Materials panel shows it)")
+        if not named:
+            return None
+        return (f"{len(named)} of its {len(mesh.source.materials)} materials open in their "
+                f"MToon look (the Materials panel shows it)")
 
     def _remember(self, path: str) -> None:
         """First in File > Open recent; a list that cannot be saved is said, not fatal."""

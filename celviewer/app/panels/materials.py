@@ -11,12 +11,14 @@ value is checked by the option's own declaration.
 
 from __future__ import annotations
 
+import time
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from imgui_bundle import imgui
 
-from celviewer.app.gui.widgets import last_rect, tooltip
+from celviewer.app.gui.widgets import elided, last_rect, tooltip
 from celviewer.app.panels.option_widgets import MaterialEdit, declared_option
 from celviewer.core.meshdata import Material
 from celviewer.options import material_options, section_label, split_name
@@ -26,6 +28,7 @@ if TYPE_CHECKING:
 
     from celviewer.app.actions import Actions
     from celviewer.app.state import UiState
+    from celviewer.core.meshdata import RenderMesh
 
 THUMBNAIL = 40.0  # pixels at 100 % scale
 _GLOBAL = "(global ramp)"
@@ -88,6 +91,17 @@ def draw_materials_section(state: UiState, actions: Actions) -> None:
 
 
 def _material_row(state: UiState, mesh: object, material: Material) -> None:
+    picked = getattr(state, "picked_material", None) == material.name
+    if picked and time.monotonic() < state.picked_until:
+        low = imgui.get_cursor_screen_pos()
+        width = imgui.get_content_region_avail().x
+        imgui.get_window_draw_list().add_rect_filled(
+            low, (low.x + width, low.y + THUMBNAIL),
+            imgui.get_color_u32(imgui.ImVec4(1.0, 0.75, 0.1, 0.35)), 3.0)
+    found = picked and not state.picked_shown  # Alt+click found it: scroll, open its look
+    if found:
+        imgui.set_scroll_here_y(0.2)
+        state.picked_shown = True
     size = imgui.ImVec2(THUMBNAIL, THUMBNAIL)
     imgui.color_button("##swatch", imgui.ImVec4(*material.color), 0, size)
     tooltip(f"Base colour {tuple(round(c, 3) for c in material.color)}")
@@ -109,6 +123,8 @@ def _material_row(state: UiState, mesh: object, material: Material) -> None:
         details.append(f"{own} setting{'s' if own > 1 else ''} of its own")
     imgui.text_disabled(", ".join(details))
     imgui.end_group()
+    if found:
+        imgui.set_next_item_open(True)
     if imgui.tree_node("Look"):
         draw_material_look(state, material.name)
         imgui.tree_pop()
@@ -200,3 +216,30 @@ def _ramp_row(state: UiState, edit: MaterialEdit) -> None:
     if own and edit.value("ramp.stops"):
         _refused(state, declared_option(edit, "ramp.interpolation", "interpolation##ramp"))
 
+
+def mesh_textures(state: UiState, mesh: RenderMesh) -> list[tuple[str, str]]:
+    """(material, texture file) of each textured material, in the file's order; an attached
+    texture is every material's."""
+    attached = state.settings.mesh.texture
+    if attached:
+        return [("", Path(attached).name)]
+    named = [(material.name, Path(material.texture_name).name)
+             for material in mesh.source.materials if material.texture_name]
+    if not named and mesh.source.texture_name:
+        return [("", Path(mesh.source.texture_name).name)]
+    return named
+
+
+def draw_texture_list(state: UiState, mesh: RenderMesh) -> None:
+    """The Scene tab's line of the mesh's texture, or a line for each textured material
+    where they differ."""
+    textures = mesh_textures(state, mesh)
+    if len({texture for _, texture in textures}) <= 1:
+        imgui.text_disabled(f"texture: {textures[0][1] if textures else 'none'}")
+        return
+    imgui.text_disabled(f"textures ({len(textures)} materials):")
+    indent = imgui.get_style().indent_spacing
+    for material, texture in textures:
+        imgui.bullet_text(elided(f"{material}: {texture}",
+                                 imgui.get_content_region_avail().x - indent))
+        tooltip(f"{texture}: material {material}'s base colour texture")

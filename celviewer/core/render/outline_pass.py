@@ -26,7 +26,12 @@ from celviewer.core.render.chunked import ChunkedVertexArray, chunked_vertex_arr
 from celviewer.core.render.edge_aa import coverage_passes
 from celviewer.core.render.fill_pass import own_color
 from celviewer.core.render.frame import Frame
-from celviewer.core.render.lines import frame_bases, silhouette_draws_boundary, width_scale
+from celviewer.core.render.lines import (
+    depth_per_pixel,
+    frame_bases,
+    silhouette_draws_boundary,
+    width_scale,
+)
 from celviewer.core.render.material_looks import draws_strokes, line_color, outline_drawn
 from celviewer.core.render.materials import (
     MaterialPass,
@@ -43,6 +48,12 @@ from celviewer.options import Color4, Settings
 
 #: Depth pull of the outline toward the camera, in NDC units.
 OUTLINE_DEPTH_BIAS = 2e-5
+#: With the analytic anti-aliasing, the pixels a silhouette edge crosses are pulled toward
+#: the camera by the depth a surface at 45 degrees to the screen gains over this many pixels
+#: (``outline_edge.glsl``'s ``u_straddle_pull``). Half a pixel keeps Flight Helmet's recessed
+#: nameplate outline as whole as MSAA's; a whole pixel drew lines through near surfaces, and
+#: the exports' default (analytic) was then farther from a 16-sample picture than MSAA 4.
+STRADDLE_PIXELS = 0.5
 _ORIGIN = np.zeros(3)
 
 
@@ -186,7 +197,9 @@ class OutlinePass:
         scale = width_scale(frame.settings, frame.height)
         shared: dict[str, UniformValue] = {"u_view_projection": gl_bytes(view_projection),
                   "u_viewport": (float(frame.width), float(frame.height)),
-                  "u_depth_bias": OUTLINE_DEPTH_BIAS,
+                  "u_depth_bias": OUTLINE_DEPTH_BIAS, "u_fill_edge": True,
+                  "u_straddle_pull": STRADDLE_PIXELS * depth_per_pixel(
+                      frame.settings, view_projection, frame.height) if frame.analytic else 0.0,
                   "u_screen_units": outline.hull_units == "screen",
                   "u_world_width": float(outline.hull_world_width)}
 

@@ -1,6 +1,6 @@
 """Remake this folder from Khronos's Flight Helmet (glTF-Sample-Assets, Models/FlightHelmet/
-glTF): the model with its base-colour textures only, the ones celviewer draws, so the copy
-is 4.5 MB instead of 7.6 and loads without a warning per map it does not use.
+glTF): the model with its base-colour textures only, the ones its tests draw, so the copy
+is 4.5 MB instead of 7.6.
 
     python tests/data/gltf/flighthelmet/reduce.py ../shared/gltf/flighthelmet
 """
