@@ -78,7 +78,8 @@ def _write_blender(request: ExportRequest) -> list[str]:
 def _write_threejs(request: ExportRequest) -> list[str]:
     from celviewer.export.threejs import write_threejs
 
-    return write_threejs(request.input, request.output, request.settings, request.force)
+    return write_threejs(request.input, request.output, request.settings, request.force,
+                         request.framing)
 
 
 TARGETS: dict[str, ExportTarget] = {

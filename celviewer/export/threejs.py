@@ -39,6 +39,7 @@ from celviewer.core.image import encode_png
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
+    from celviewer.core.io.opening import Opening
     from celviewer.core.meshdata import RenderMesh
 
 #: The npm package's files the page imports (three.module.js imports three.core.js).
@@ -183,18 +184,24 @@ def _html(text: str) -> str:
             .replace("--", "- -"))
 
 
-def write_threejs(source: Path, output: Path, settings: Settings, force: bool) -> list[str]:
+def write_threejs(source: Path, output: Path, settings: Settings, force: bool,
+                  framing: Opening | None = None) -> list[str]:
     """Write the page of mesh file ``source`` in ``settings``' look, its module, its
     description, the textures and three.js; returns the warnings (what could not be carried
     over)."""
     from celviewer.core.geometry.lines import prepare
     from celviewer.core.io import load_mesh
+    from celviewer.core.io.opening import apply_opening
 
     package = find_three(output)
     page, data, module = _outputs(output)
     mesh = load_mesh(source, texture=settings.mesh.texture,
                      crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
     prepare(mesh, settings)
+    width, height = settings.export.size
+    if framing is not None:  # the camera and key light ``celviewer render`` frames
+        settings = settings.copy()
+        apply_opening(settings, mesh, width / height, framing)
     images: dict[int, tuple[str, np.ndarray]] = {}
     for material, _, _ in mesh.source.spans():
         image = material.texture if mesh.source.materials else mesh.texture
@@ -203,7 +210,6 @@ def write_threejs(source: Path, output: Path, settings: Settings, force: bool) -
     if not mesh.source.materials and mesh.texture is not None and mesh.uvs is not None:
         images.setdefault(id(mesh.texture), (f"{output.stem}-texture0.png", mesh.texture))
     textures = {key: name for key, (name, _) in images.items()}
-    width, height = settings.export.size
     description = describe(settings, mesh, (int(width), int(height)), textures)
     folder = output.parent
     _refuse_existing([page, data, module, *(folder / n for n, _ in images.values())],

@@ -494,3 +494,8 @@ def parse_stops(text: str) -> list[RampStop]:
     if problem:
         raise ValueError(f"stops {problem}")
     return stops
+
+
+def when_set(check: Callable[[Any, Any], str | None]) -> Callable[[Any, Any], str | None]:
+    """``check`` for an optional value: None (the outline's) always passes."""
+    return lambda value, bounds: None if value is None else check(value, bounds)

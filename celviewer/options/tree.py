@@ -50,6 +50,7 @@ from celviewer.options.declare import (
     texels_problem,
     text_problem,
     vector_problem,
+    when_set,
     width_curve_problem,
 )
 
@@ -336,22 +337,17 @@ class ExportSettings:
 LINE_TYPES = ("crease", "boundary", "material", "intersection")
 
 
-def _when_set(check: Callable[[Any, Any], str | None]) -> Callable[[Any, Any], str | None]:
-    """``check`` for an optional value: None (the outline's) always passes."""
-    return lambda value, bounds: None if value is None else check(value, bounds)
-
-
 def _line_color(kind: str) -> dict[str, Any]:
     """The declaration of a line type's colour."""
     return dict(cli=f"--{kind}-line-color", parse=parse_color, metavar="COLOR",
-                valid=UNIT_RANGE, check=_when_set(colour_problem), follows="outline.color",
+                valid=UNIT_RANGE, check=when_set(colour_problem), follows="outline.color",
                 help=f"colour of {kind} lines (default: outline's)")
 
 
 def _line_taper(kind: str) -> dict[str, Any]:
     return dict(cli=f"--{kind}-line-taper", metavar="PX", valid=(0.0, 4096.0), gui=(0.0, 200.0),
                 unit="pixels", follows="outline.taper",
-                check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "pixels")),
+                check=when_set(lambda v, b: range_problem(v, b[0], b[1], "pixels")),
                 help=f"taper of {kind} strokes' ends (default: outline's)")
 
 
@@ -364,7 +360,7 @@ def _line_width_by(kind: str) -> dict[str, Any]:
 def _line_color_from_base(kind: str) -> dict[str, Any]:
     return dict(cli=f"--{kind}-line-color-from-base", metavar="FACTOR", valid=UNIT_RANGE,
                 start=_FROM_BASE_START,
-                check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "")),
+                check=when_set(lambda v, b: range_problem(v, b[0], b[1], "")),
                 follows="outline.color_from_base",
                 help=f"colour {kind} lines with the material's base colour times FACTOR "
                      "(default: outline's; a colour of their own wins)")
@@ -374,7 +370,7 @@ def _line_width(kind: str) -> dict[str, Any]:
     """The declaration of a line type's width."""
     return dict(cli=f"--{kind}-line-width", metavar="PX", valid=(0.0, 64.0), gui=(0.0, 32.0),
                 unit="pixels", follows="outline.width",
-                check=_when_set(lambda v, b: range_problem(v, b[0], b[1], "pixels")),
+                check=when_set(lambda v, b: range_problem(v, b[0], b[1], "pixels")),
                 help=f"width of {kind} lines (default: outline's)")
 
 
@@ -436,9 +432,8 @@ class SmoothingSettings:
 @section("shadows", LOOK)
 @dataclass
 class ShadowSettings:
-    """Cast shadows (issue 24): each casting light's shading value is multiplied by its
-    shadow term before the lights are combined, so a shadow falls into the ramp's darkest
-    band (three-vrm's ``shading *= shadow``). Off by default: the article has none."""
+    """Cast shadows: each casting light's shading value times its shadow term before the
+    lights combine (three-vrm's ``shading *= shadow``). Off by default: the article has none."""
 
     enabled: bool = opt(False, cli="--shadows",
                         help="lights cast shadows (shadow maps): a point in a light's shadow "
