@@ -16,6 +16,7 @@ from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
 from celviewer.core.render.material_looks import line_color, material_look, outline_drawn
 from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS
 from celviewer.core.shading.lights import pack_lights
+from celviewer.core.shading.stops import drawn_ramp
 from celviewer.options import LINE_TYPES, Settings
 
 if TYPE_CHECKING:
@@ -94,7 +95,8 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
         "texture": texture if mode == "textured" else None,
         "sampler": {"filter": material.filter, "wrap": list(material.wrap)},
         "uvTransform": [*_floats(material.uv_scale), *_floats(material.uv_offset)],
-        "ramp": [_floats(texel) for texel in look.ramp.texels],
+        # the ramp as the renderer draws it: stops at full precision, or the texels
+        "ramp": [_floats(texel) for texel in drawn_ramp(look.ramp).texels],
         "rampDomain": shading.ramp_domain, "combine": settings.shading.combine,
         "bandSoftness": softness,
         "shadeColor": _optional_colour(shading.shade_color),
