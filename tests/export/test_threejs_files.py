@@ -9,10 +9,13 @@ import json
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from test_threejs import three_package
 
 from celviewer.cli import main
+from celviewer.core.shading.stops import drawn_ramp
+from celviewer.options import RampSettings
 
 
 @pytest.fixture
@@ -39,7 +42,11 @@ def test_the_export_writes_a_page_its_module_description_and_three(tmp_path, suz
     assert description["format"] == "celviewer-threejs" and description["size"] == [320, 200]
     assert description["notCarried"] == ["cast shadows"]
     (look,) = description["materials"]
-    assert len(look["ramp"]) == 16 and look["outline"]["width"] == 3.0
+    # the ramp as the renderer draws it: the default stops baked at full precision
+    drawn = drawn_ramp(RampSettings()).texels
+    assert len(drawn) > 16
+    assert np.allclose(np.asarray(look["ramp"]), np.asarray(drawn), atol=1e-6)
+    assert look["outline"]["width"] == 3.0
     # again: refused, nothing changed; with --force, written
     before = page.read_bytes()
     assert main(["export", "--to", "threejs", str(suzanne), "-o", str(page)]) == 2
