@@ -1,7 +1,8 @@
 """``celviewer export --to blender``: a Python script that builds the look in Blender.
 
 The script is self-contained: a header that says how to run it and what could not be
-carried over, the program of ``export/blender_side.py`` (its source, copied), and ``SCENE``,
+carried over, the program of ``export/blender_side.py`` and ``blender_scene.py`` (their
+sources, copied), and ``SCENE``,
 the scene as celviewer draws it: the prepared mesh (normalised into the unit sphere, its
 split normals, uvs and colours), the textures' pixels, each material's resolved look, the
 lights, the camera and the outline. Blender is Z up where celviewer is Y up: every position
@@ -36,7 +37,7 @@ from celviewer.core.render.material_looks import (
     outline_drawn,
 )
 from celviewer.core.shading.lights import pack_lights
-from celviewer.export import blender_side
+from celviewer.export import blender_scene, blender_side
 from celviewer.options import Settings
 
 #: A ColorRamp holds at most this many elements (Blender's MAXCOLORBAND).
@@ -348,8 +349,7 @@ def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> 
     """The whole script: header, Blender-side program, scene."""
     scene = scene_description(settings, render, problems)
     carried = "\n".join(f"  - {p}" for p in dict.fromkeys(problems)) or "  (nothing)"
-    side = inspect.getsource(blender_side)
-    program = side[side.index("from __future__"):]
+    program = blender_program()
     header = (
         f'"""celviewer look for Blender: {render.source.name}, {len(scene["materials"])} '
         f"material(s), written by celviewer export --to blender.\n\n"
@@ -357,15 +357,30 @@ def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> 
         "  blender --background --python THIS.py -- --render shot.png\n"
         "  blender --python THIS.py                      (builds the scene to look at)\n"
         "  python THIS.py -- --save scene.blend          (with pip's bpy)\n\n"
-        "Each material computes celviewer's cel shading in its nodes (the lights' values are\n"
-        "in the nodes: moving the Blender lights does not change the shading). The view\n"
-        "transform is Standard so the tones come out as celviewer draws them.\n\n"
+        "Each material computes celviewer's cel shading in its nodes, from the exported lights:\n"
+        "moving or turning a light, or changing a point light's Custom Distance (its radius),\n"
+        "moves the bands (drivers of simple expressions, which run with Python auto-run off).\n"
+        "The lights' colours, and lights added in Blender, are not read. The view transform\n"
+        "is Standard so the tones come out as celviewer draws them.\n\n"
         f"Not carried over:\n{carried}\n"
         '"""\n\n')
     footer = (f"\n\nSCENE: dict[str, Any] = json.loads({json.dumps(json.dumps(scene))})\n\n"
               'if __name__ == "__main__":\n    main(SCENE)\n')
-    return header + program.replace("import base64\n", "import base64\nimport json\n", 1) \
-        + footer
+    future = "from __future__ import annotations\n"
+    return header + program.replace(future, future + "import json\n", 1) + footer
+
+
+def blender_program() -> str:
+    """The Blender side's two modules as one program: their sources after their future
+    imports, without their imports of celviewer (the script holds what they import)."""
+    parts = []
+    for module in (blender_side, blender_scene):
+        source = inspect.getsource(module)
+        parts.append("\n".join(line for line in source[source.index("from __future__"):]
+                               .splitlines() if not line.startswith("from celviewer.")))
+    first, *rest = parts
+    future = "from __future__ import annotations\n"
+    return future + "\n\n".join(part.replace(future, "", 1) for part in [first, *rest])
 
 
 def write_blender(request: Any) -> list[str]:

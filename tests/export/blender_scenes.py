@@ -7,6 +7,7 @@ angle between that normal and the light.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -23,14 +24,38 @@ from paths import REPO
 #: Where .ci/run's tools/bpy_env.sh puts the venv with Blender's bpy module (Python 3.13).
 BPY_VENV_PYTHON = REPO / ".bpy-venv" / "bin" / "python"
 
-#: Runs in the bpy venv: each exported script as Blender would run it, one still each.
+#: Runs in the bpy venv: each exported script as Blender would run it (its still, if it has a
+#: picture), then its moves: a light turned (``toward``: the new vector toward a sun), moved
+#: (``location``) or given a new radius (a point light's Custom Distance), and a still again;
+#: and, per script, whether each driver is a simple expression Blender runs without Python.
 DRIVER = """
-import runpy, sys
+import json, runpy, sys
 import bpy
-for script, picture in zip(sys.argv[1::2], sys.argv[2::2]):
+from mathutils import Vector
+bpy.context.preferences.filepaths.use_scripts_auto_execute = False
+for job in json.loads(sys.argv[1]):
     bpy.ops.wm.read_factory_settings(use_empty=True)  # each script in a file of its own
-    sys.argv = [script, "--", "--samples", "1", "--render", picture]
-    runpy.run_path(script, run_name="__main__")
+    render = ["--render", job["picture"]] if job.get("picture") else []
+    sys.argv = [job["script"], "--", "--samples", "1", *render]
+    runpy.run_path(job["script"], run_name="__main__")
+    scene = next(s for s in bpy.data.scenes if s.name.startswith("celviewer"))
+    drivers = [[fcurve.data_path, fcurve.driver.is_simple_expression, fcurve.driver.is_valid]
+               for material in bpy.data.materials
+               if material.node_tree is not None and material.node_tree.animation_data
+               for fcurve in material.node_tree.animation_data.drivers]
+    for move in job.get("moves", []):
+        for name, change in move["lights"].items():
+            light = bpy.data.objects[name]
+            if "toward" in change:
+                light.rotation_quaternion = Vector(change["toward"]).to_track_quat("Z", "Y")
+            if "location" in change:
+                light.location = change["location"]
+            if "radius" in change:
+                light.data.cutoff_distance = change["radius"]
+        scene.render.filepath = move["picture"]
+        bpy.ops.render.render(write_still=True, scene=scene.name)
+    with open(job["script"] + ".drivers.json", "w") as report:
+        json.dump(drivers, report)
 """
 
 
@@ -47,15 +72,16 @@ def bpy_python() -> Path:
     return python
 
 
-def render_in_blender(pairs: list[tuple[Path, Path]], timeout: float = 900.0) -> str:
-    """Render each (script, picture) pair in one bpy process; its output."""
-    argv = [str(bpy_python()), "-c", DRIVER]
-    for script, picture in pairs:
-        argv += [str(script), str(picture)]
+def render_in_blender(jobs: list[dict], timeout: float = 900.0) -> str:
+    """Run each job (``script``, its ``picture`` or None, its ``moves``) in one bpy process
+    (``DRIVER``); its output."""
+    argv = [str(bpy_python()), "-c", DRIVER, json.dumps(jobs)]
     done = subprocess.run(argv, capture_output=True, text=True, timeout=timeout,
                           env={**os.environ, "PYTHONUNBUFFERED": "1"}, stdin=subprocess.DEVNULL)
     output = done.stdout + done.stderr
-    missing = [str(p) for _, p in pairs if not p.is_file()]
+    pictures = [job["picture"] for job in jobs if job.get("picture")]
+    pictures += [move["picture"] for job in jobs for move in job.get("moves", [])]
+    missing = [p for p in pictures if not Path(p).is_file()]
     if done.returncode != 0 or missing:
         print(output, file=sys.stderr)
         pytest.fail(f"Blender failed (exit {done.returncode}; missing {missing}): "

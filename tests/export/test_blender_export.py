@@ -8,6 +8,7 @@ the same angles from the light within 2 degrees, outline pixels where celviewer'
 
 from __future__ import annotations
 
+import json
 import re
 import shlex
 from pathlib import Path
@@ -29,6 +30,7 @@ from PIL import Image
 
 from celviewer.cli import main
 from celviewer.core.render.camera import framing_distance
+from celviewer.export.blender import to_blender
 
 SIZE = (160, 160)
 FOV = 38.0  # the camera's default
@@ -54,6 +56,31 @@ HALVES_LOOK = ["--view", "0,0", *(f"--light=dir:{x},{y},{z}" for x, y, z in HALV
                "--material", "paint", "--material-set", "ramp-stops=0:#b0b0b0,0.6:#ffffff"]
 
 
+#: The live lights' scene: the sphere under a sun and a point light whose radius cuts
+#: through it, drawn after Blender has turned the sun, moved the point light and shrunk its
+#: radius (``LIVE_MOVED``), against celviewer's picture of the moved lights.
+LIVE_LIGHTS = (("dir", (0.45, 0.55, 0.7), None), ("point", (-2.0, 0.4, 1.2), 2.4))
+LIVE_MOVED = (("dir", (-0.5, 0.3, 0.8), None), ("point", (1.9, -0.6, 1.1), 2.2))
+
+
+def _live_look(lights: tuple) -> list[str]:
+    flags = [f"--light={kind}:" + ",".join(str(v) for v in (*xyz, *(() if radius is None
+                                                                    else (radius,))))
+             for kind, xyz, radius in lights]
+    return ["--view", "0,0", *flags, "--size", f"{SIZE[0]}x{SIZE[1]}", "--ramp-stops", STOPS,
+            "--base-color", "#f0b080", "--outline", "0"]
+
+
+def _blender_moves(lights: tuple, picture: Path) -> dict:
+    """The DRIVER's move to ``lights`` (celviewer's Y up turned to Blender's Z up)."""
+    changes = {}
+    for number, (kind, xyz, radius) in enumerate(lights):
+        vector = [float(v) for v in to_blender(np.asarray(xyz, dtype=float))]
+        changes[f"celviewer light {number + 1}"] = (
+            {"toward": vector} if kind == "dir" else {"location": vector, "radius": radius})
+    return {"lights": changes, "picture": str(picture)}
+
+
 def _halves(folder: Path) -> Path:
     (folder / "cells.png").write_bytes(png_bytes(checker(
         64, 4, on=(240, 200, 80, 255), off=(120, 200, 170, 255))))
@@ -74,19 +101,32 @@ def _celviewer(mesh: Path, out: Path, look: list[str]) -> np.ndarray:
 @pytest.fixture(scope="module")
 def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.ndarray,
                                                                           np.ndarray]]:
-    """Each scene's (celviewer, Blender) pictures, Blender's all from one process."""
+    """Each scene's (celviewer, Blender) pictures, Blender's all from one process; "live"
+    is the live lights' scene after the move, "live-before" celviewer's picture before it
+    (Blender's there is the drivers' report: (path, simple expression, valid) each)."""
     folder = tmp_path_factory.mktemp("blender")
     sphere = folder / "sphere.obj"
     trimesh.creation.icosphere(subdivisions=5).export(sphere)
-    scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK)}
-    pairs, ours = [], {}
+    scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK),
+              "live": (sphere, _live_look(LIVE_LIGHTS))}
+    jobs, ours = [], {}
     for name, (mesh, look) in scenes.items():
         _export(mesh, folder / f"{name}.py", look)
+        job = {"script": str(folder / f"{name}.py"),
+               "picture": str(folder / f"{name}-blender.png")}
+        if name == "live":  # only the picture after the move
+            job = {"script": job["script"], "picture": None,
+                   "moves": [_blender_moves(LIVE_MOVED, folder / "live-blender.png")]}
+            ours["live-before"] = _celviewer(mesh, folder / "live-before.png", look)
+            look = _live_look(LIVE_MOVED)
         ours[name] = _celviewer(mesh, folder / f"{name}-celviewer.png", look)
-        pairs.append((folder / f"{name}.py", folder / f"{name}-blender.png"))
-    render_in_blender(pairs)
-    return {name: (ours[name], np.asarray(Image.open(folder / f"{name}-blender.png")
-                                          .convert("RGB"))) for name in scenes}
+        jobs.append(job)
+    render_in_blender(jobs)
+    found = {name: (ours[name], np.asarray(Image.open(folder / f"{name}-blender.png")
+                                           .convert("RGB"))) for name in scenes}
+    found["live-before"] = (ours["live-before"],
+                            json.loads((folder / "live.py.drivers.json").read_text()))
+    return found
 
 
 def _facing() -> np.ndarray:
@@ -233,3 +273,40 @@ def test_the_silhouette_is_where_celviewer_draws_it(pictures: dict) -> None:
     # silhouette's strokes just outside it, Line Art centres them on it, half the 3-pixel
     # width apart
     _same_lines(*pictures["halves"], darker=100, within=2.0, ratio=1.6)
+
+
+def _live_angle(lights: tuple) -> np.ndarray:
+    """Per pixel the angle whose cosine is the lights' combined N.L on the sphere (the
+    brightest; nothing beyond a point light's radius)."""
+    normals = np.nan_to_num(sphere_normals(SIZE, FOV))
+    shade = np.zeros(normals.shape[:2])
+    for kind, xyz, radius in lights:
+        vector = np.asarray(xyz, dtype=float)
+        if kind == "dir":
+            value = normals @ (vector / np.linalg.norm(vector))
+        else:
+            offset = vector - normals
+            distance = np.linalg.norm(offset, axis=-1)
+            value = np.where(distance <= radius, np.sum(normals * offset, axis=-1)
+                             / np.maximum(distance, 1e-9), 0.0)
+        shade = np.maximum(shade, value)
+    return np.degrees(np.arccos(np.clip(shade, 0.0, 1.0)))
+
+
+def test_lights_moved_in_blender_move_the_bands_as_in_celviewer(pictures: dict) -> None:
+    ours, theirs = pictures["live"]
+    before, drivers = pictures["live-before"]
+    # the materials read the lights through drivers Blender runs without Python
+    assert len(drivers) >= 4 and all(simple and valid for _, simple, valid in drivers), drivers
+    inside = _facing() > 0.3
+    palette = tones(ours, inside)
+    # the move changes celviewer's picture: the bands moved
+    assert np.mean(label(before, palette)[inside] != label(ours, palette)[inside]) > 0.2
+    _same_tones(ours, theirs, inside, at_least=4)
+    angle = _live_angle(LIVE_MOVED)
+    our_edges = band_edges(label(ours, palette), angle, inside)
+    their_edges = band_edges(label(theirs, palette), angle, inside)
+    assert len(our_edges) >= 3, our_edges
+    assert set(their_edges) == set(our_edges), (our_edges, their_edges)
+    for key, value in our_edges.items():
+        assert abs(their_edges[key] - value) <= 2.0, (key, our_edges, their_edges)
