@@ -15,9 +15,9 @@ textures without decoding (``NoColorSpace``) and writes without encoding
 (``LinearSRGBColorSpace`` output): a ramp texel of 32/255 is drawn as 32/255.
 
 What the page does not reproduce is listed in the description's ``notCarried`` and in the
-page's header: shadows, MToon's maps and terms, the line types beside the outline, other
-outline methods than the article's silhouette, per-vertex lighting, the merged and key light
-policies.
+page's header: shadows, MToon's maps and terms (three-vrm's MToon material is not used), the
+line types beside the outline, other outline methods than the article's silhouette, per-
+vertex lighting, the merged and key light policies.
 """
 
 from __future__ import annotations

@@ -123,6 +123,9 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
 def _not_carried(settings: Settings, look: Settings, material: Material) -> list[str]:
     """What of one material's look (and the scene's) the page does not draw."""
     shading, missing = look.shading, []
+    if material.file_look is not None:
+        missing.append("three-vrm's MToon material: MToon looks are drawn by celviewer's "
+                       "shader, with the MToon terms named here left out")
     if settings.shadows.enabled and any(light.shadow for light in settings.lights):
         missing.append("cast shadows")
     if shading.lighting == "vertex":

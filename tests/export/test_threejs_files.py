@@ -107,3 +107,18 @@ def test_a_write_that_fails_part_way_leaves_nothing(tmp_path, suzanne, monkeypat
     blocked.write_text("not a folder")
     assert main(["export", "--to", "threejs", str(suzanne), "-o", str(blocked / "a.html")]) == 2
     assert "is not a folder that exists" in capsys.readouterr().err
+
+
+def test_an_mtoon_look_names_three_vrms_material_as_not_carried(tmp_path, data_dir,
+                                                                 monkeypatch, capsys):
+    # three-vrm's MToonMaterial is not vendored: the page draws MToon looks with celviewer's
+    # shader and says so, once, in the warnings, the page's header and the description
+    monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
+    vrm = data_dir / "vrm" / "vrmmetalkit_mtoon_conformance" / "mtoon_default.vrm"
+    page = tmp_path / "avatar.html"
+    assert main(["export", "--to", "threejs", str(vrm), "-o", str(page)]) == 0
+    said = [line for line in capsys.readouterr().err.splitlines() if "three-vrm" in line]
+    assert len(said) == 1 and "MToon looks are drawn by celviewer's shader" in said[0]
+    assert "three-vrm's MToon material" in page.read_text()
+    description = json.loads(page.with_suffix(".json").read_text())
+    assert sum("three-vrm" in item for item in description["notCarried"]) == 1
