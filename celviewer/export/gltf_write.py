@@ -21,7 +21,8 @@ from typing import Any
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes
 from celviewer.core.io.mtoon import MTOON, as_dict, as_list
-from celviewer.core.meshdata import SourceMesh
+from celviewer.core.meshdata import Material, SourceMesh
+from celviewer.core.render.fill_pass import own_color
 from celviewer.core.userfiles import read_user_file
 from celviewer.export.mtoon_write import (
     MATERIAL_PROPERTIES,
@@ -102,6 +103,17 @@ _IMAGES = {("shading", "shade_texture"): "shadeMultiplyTexture",
            ("rim", "matcap"): "matcapTexture"}
 
 
+def drawn_base(look: Settings, scene: Settings, material: Material) -> Settings:
+    """``look`` (a material's resolved settings, a copy) with the base colour celviewer draws
+    the material in: its look's own, else the file's colour (the scene's base colour colours
+    only meshes without colours of their own). MToon's baseColorFactor is that colour, so
+    the written file opens as the look was drawn."""
+    own = own_color(look, scene)
+    colour = material.color if own is None else (*own[:3], material.color[3])
+    look.shading.base_color = tuple(float(c) for c in colour)
+    return look
+
+
 def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
                mesh: SourceMesh, target: str, force: bool = False) -> list[str]:
     """Write ``source`` with its materials' looks in ``settings`` to ``output``; ``opened``
@@ -121,8 +133,8 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         index = material.index
         if index is None or index >= len(materials):
             continue
-        look = material_settings(settings, material.name)
-        file_look = material_settings(opened, material.name)
+        look = drawn_base(material_settings(settings, material.name), settings, material)
+        file_look = drawn_base(material_settings(opened, material.name), opened, material)
         written = mtoon_properties(look, height)
         changes = changed_properties(written, mtoon_properties(file_look, height))
         images = {prop: getattr(getattr(look, section), key)
@@ -161,6 +173,11 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         _write_v1(entry, written, changes, material.file_look is not None or
                   MTOON in (entry.get("extensions") or {}))
         extension = entry["extensions"][MTOON]
+        base_texture = as_dict(entry.get("pbrMetallicRoughness")).get("baseColorTexture")
+        if written["_shade_texture"] and "shadeMultiplyTexture" not in extension and \
+                isinstance(base_texture, dict) and "shadeMultiplyTexture" not in images:
+            # the dark band is the texture times the shade colour, as celviewer draws it
+            extension["shadeMultiplyTexture"] = dict(base_texture)
         for prop, path in images.items():
             info: dict[str, Any] = {"index": _append_image(parts, path)}
             if prop == "shadingShiftTexture":

@@ -46,10 +46,22 @@ def mtoon_properties(look: Settings, picture_height: int = 600) -> dict[str, Any
                       look.ramp.stops if from_stops(look.ramp) else (), look.ramp.interpolation)
     base = tuple(shading.base_color)
     shade = shading.shade_color
-    if shade is None:  # the ramp times the colour: the shade is the darkest tone's
+    # celviewer's dark band: the lit colour times the darkest tone d (no shade colour), times
+    # mix(shade, 1, d) (multiply), or mix(shade, lit, d) (replace). MToon's is its shade
+    # colour times its shade texture: the lit colour's factor times that, with the base
+    # colour texture as the shade texture where the look is textured (``"_shade_texture"``,
+    # ``gltf_write``); a replaced shade over a texture is exact only where d is 0.
+    multiplies = shade is None or shading.shade_mode == "multiply"
+    if shade is None:
         shade_rgb = tuple(b * d for b, d in zip(base[:3], fit.dark, strict=True))
-    else:
+    elif multiplies:
+        shade_rgb = tuple(b * (s + d * (1.0 - s))
+                          for b, s, d in zip(base[:3], shade[:3], fit.dark, strict=True))
+    elif shading.mode == "textured":
         shade_rgb = tuple(shade[:3])
+    else:
+        shade_rgb = tuple(s + d * (b - s)
+                          for b, s, d in zip(base[:3], shade[:3], fit.dark, strict=True))
     values: dict[str, Any] = {
         "baseColorFactor": [*_linear(base), round(float(base[3]), 6)],
         "shadeColorFactor": _linear(shade_rgb),
@@ -63,6 +75,7 @@ def mtoon_properties(look: Settings, picture_height: int = 600) -> dict[str, Any
         "uvAnimationScrollYSpeedFactor": float(uv.scroll_y),
         "uvAnimationRotationSpeedFactor": float(uv.rotation),
         "_fit": fit,
+        "_shade_texture": multiplies and shading.mode == "textured",
     }
     if rim.style == "fresnel":
         strength = float(rim.color[3])

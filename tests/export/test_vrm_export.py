@@ -10,6 +10,7 @@ import struct
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from PIL import Image
 
@@ -164,3 +165,59 @@ def test_a_stop_off_the_texel_grid_is_written_where_it_is_drawn(tmp_path, capsys
         stops = material.file_look["ramp.stops"]
         lit = [position for position, colour in stops if min(colour) > 0.5]
         assert min(lit) == pytest.approx(edge, abs=1 / 256)
+
+
+#: The textured two-material asset as a GLB without MToon: a UV sphere, its x < 0 half
+#: textured with a checker ("cells"), its x > 0 half a flat colour ("paint"), each with a ramp
+#: of its own, the paint's with a shade colour, under two lights combined by max.
+HALVES_LOOK = ["--mode", "textured", "--outline", "3", "--ramp-stops", "0:#8c8c8c,0.5:#ffffff",
+               "--material", "paint", "--material-set", "ramp-stops=0:#b0b0b0,0.6:#ffffff",
+               "--material-set", "shade-color=#304080"]
+HALVES_VIEW = ["--view", "0,0", "--light=dir:-0.8,0.5,0.35", "--light=dir:0.7,-0.4,0.6",
+               "--size", "160x160", "--msaa", "0"]
+
+
+def _halves_glb(folder: Path) -> Path:
+    import trimesh
+    from materialfixtures import checker, png_bytes, write_sphere_halves
+
+    (folder / "cells.png").write_bytes(png_bytes(checker(
+        64, 4, on=(240, 200, 80, 255), off=(120, 200, 170, 255))))
+    (folder / "halves.mtl").write_text("newmtl cells\nKd 1 1 1\nmap_Kd cells.png\n"
+                                       "newmtl paint\nKd 0.3 0.6 0.9\n")
+    obj = write_sphere_halves(folder / "halves.obj", ("cells", "paint"), 48, 96, uvs=True)
+    glb = folder / "halves.glb"
+    trimesh.load(obj, process=False).export(glb)
+    document, rest = _parts(glb)
+    for material in document["materials"]:  # trimesh names them all "material"
+        textured = "baseColorTexture" in material.get("pbrMetallicRoughness", {})
+        material["name"] = "cells" if textured else "paint"
+    text = json.dumps(document).encode()
+    text += b" " * (-len(text) % 4)
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text + rest
+    glb.write_bytes(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)
+    return glb
+
+
+def test_a_textured_two_material_glb_written_opens_as_its_look_was_drawn(tmp_path,
+                                                                          capsys) -> None:
+    """The gltf writer's proof: the written file, opened in its MToon look with no flag, is
+    celviewer's picture of the look (each material's colour, texture, bands and shade)."""
+    source = _halves_glb(tmp_path)
+    out = tmp_path / "toon.glb"
+    code, err = _export(capsys, "--to", "gltf", str(source), "-o", str(out), *HALVES_LOOK,
+                        *HALVES_VIEW)
+    assert code == 0, err
+    pictures = []
+    for mesh, look in ((source, HALVES_LOOK), (out, [])):
+        picture = tmp_path / f"{mesh.stem}.png"
+        assert main(["render", str(mesh), "-o", str(picture), *look, *HALVES_VIEW]) == 0
+        pictures.append(np.asarray(Image.open(picture).convert("RGB")).astype(int))
+    ours, theirs = pictures
+    error = np.abs(ours - theirs).max(axis=-1)
+    lines = (ours.max(axis=-1) < 40) | (theirs.max(axis=-1) < 40)
+    # the outline is MToon's (a hull as wide on screen) where celviewer's is the silhouette's
+    assert np.mean(error[~lines] <= 3) > 0.995, np.percentile(error[~lines], 99.5)
+    _, counts = np.unique(ours[~lines], axis=0, return_counts=True)
+    assert np.sum(counts > 40) >= 7  # background, the checker's two colours in two bands, ...
+    assert np.mean(error <= 3) > 0.98
