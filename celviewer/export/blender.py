@@ -239,47 +239,76 @@ def has_open_edges(faces: np.ndarray) -> bool:
     return bool(np.any(counts == 1))
 
 
+LineStyle = tuple[tuple[float, ...], float, float]
+
+
+def _line_styles(settings: Settings, look: Settings, material: Material,
+                 vertex_colors: bool) -> dict[str, LineStyle]:
+    """The lines one material draws, by kind: (colour, width in pixels, crease angle)."""
+    base = base_color(look, settings, material, vertex_colors)
+    styles: dict[str, LineStyle] = {}
+    if outline_drawn(look) and settings.outline.method != "hull":
+        styles["silhouette"] = (tuple(line_color(look, "outline", base)[:3]),
+                                float(look.outline.width), 0.0)
+    for kind in ("crease", "material", "intersection"):
+        if getattr(look.lines, kind):
+            width = getattr(look.lines, f"{kind}_width")
+            styles[kind] = (tuple(line_color(look, kind, base)[:3]),
+                            float(look.outline.width if width is None else width),
+                            float(look.lines.crease_angle))
+    return styles
+
+
 def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
-           problems: list[str]) -> list[dict[str, Any]]:
-    """The Line Art modifiers: the silhouette (the outline, unless it is a hull) and each
-    line type a material draws, with the first such material's colour and width."""
+           problems: list[str]) -> tuple[list[dict[str, Any]], set[int]]:
+    """The Line Art modifiers (the silhouette, unless the outline is a hull, and each line
+    type a material draws) and the materials (by number) whose faces are marked. Materials
+    in two line styles are told apart by face marks (Line Art filters its lines by them):
+    the second style's materials are marked, each kind drawn by a modifier for the marked
+    faces' edges and one for the rest's; more styles than two are drawn as the first's."""
     source = render.source
-    looks = [(material, material_look(settings, material.name))
-             for material, _, _ in source.spans()]
-    found: dict[str, list[tuple[tuple[float, ...], float, float]]] = {}
-    for material, look in looks:
-        base = base_color(look, settings, material, source.vertex_colors)
-        if outline_drawn(look) and settings.outline.method != "hull":
-            found.setdefault("silhouette", []).append(
-                (tuple(line_color(look, "outline", base)[:3]), float(look.outline.width), 0.0))
-        for kind in ("crease", "material", "intersection"):
-            if getattr(look.lines, kind):
-                width = getattr(look.lines, f"{kind}_width")
-                found.setdefault(kind, []).append(
-                    (tuple(line_color(look, kind, base)[:3]),
-                     float(look.outline.width if width is None else width),
-                     float(look.lines.crease_angle)))
-        if look.lines.boundary and open_edges:
+    per_material = [_line_styles(settings, material_look(settings, material.name), material,
+                                 source.vertex_colors) for material, _, _ in source.spans()]
+    for material, _, _ in source.spans():
+        if material_look(settings, material.name).lines.boundary and open_edges:
             problems.append(f"{material.name}: boundary lines (Line Art draws open edges "
                             "only as part of the silhouette)")
-    if "silhouette" in found and settings.outline.method != "silhouette":
-        problems.append(f"the {settings.outline.method} outline: drawn as Line Art's "
-                        "silhouette (contour) lines")
+    kinds = list(dict.fromkeys(kind for styles in per_material for kind in styles))
+    signatures = list(dict.fromkeys(tuple(styles.get(kind) for kind in kinds)
+                                    for styles in per_material))
+    marked: set[int] = set()
+    groups: list[tuple[str, list[dict[str, LineStyle]]]] = [("all", per_material)]
+    if len(signatures) == 2:
+        marked = {number for number, styles in enumerate(per_material)
+                  if tuple(styles.get(kind) for kind in kinds) == signatures[1]}
+        groups = [("unmarked", [per_material[n] for n in range(len(per_material))
+                                if n not in marked]),
+                  ("marked", [per_material[n] for n in sorted(marked)])]
+    elif len(signatures) > 2:
+        problems.append("lines in more than two styles by material: each kind is drawn in "
+                        "the first material's that draws it")
     lines = []
-    for kind, styles in found.items():
-        if len(set(styles)) > 1:
-            problems.append(f"{kind} lines that differ by material: all are drawn as the "
-                            "first material's")
-        colour, width, angle = styles[0]
-        lines.append({"kind": kind, "color": [float(c) for c in colour],
-                      "width": width * _world_per_pixel(settings), "crease_angle": angle})
+    for kind in kinds:
+        drawn = [(faces, next((s[kind] for s in styles if kind in s), None))
+                 for faces, styles in groups]
+        if len(drawn) == 2 and drawn[0][1] == drawn[1][1]:
+            drawn = [("all", drawn[0][1])]  # one style: one modifier
+        for faces, style in drawn:
+            if style is None:
+                continue
+            colour, width, angle = style
+            lines.append({"kind": kind, "faces": faces, "color": [float(c) for c in colour],
+                          "width": width * _world_per_pixel(settings), "crease_angle": angle})
     if lines:
         problems.append("line widths in pixels: Line Art's strokes are that wide at the "
                         "camera's target")
-    if "silhouette" in found:
+    if "silhouette" in kinds:
+        if settings.outline.method != "silhouette":
+            problems.append(f"the {settings.outline.method} outline: drawn as Line Art's "
+                            "silhouette (contour) lines")
         problems.append("the silhouette's place: Line Art centres its strokes on it, "
                         "celviewer draws them just outside it")
-    return lines
+    return lines, marked
 
 
 def scene_description(settings: Settings, render: RenderMesh,
@@ -335,6 +364,9 @@ def scene_description(settings: Settings, render: RenderMesh,
     if combine in ("merged", "key"):
         problems.append(f"the {combine} light combination: the lights combine by max")
     lights, tinted = _lights(settings, problems)
+    lines, marked = _lines(settings, render, has_open_edges(welded_faces), problems)
+    mesh["face_marks"] = _packed(np.isin(material_index, sorted(marked)), "u1") \
+        if marked else None
     view = settings.view
     return {"name": f"celviewer {source.name}", "mesh": mesh, "images": image_list,
             "materials": materials, "lights": lights, "tinted": tinted,
@@ -342,7 +374,7 @@ def scene_description(settings: Settings, render: RenderMesh,
             "camera": _camera(settings), "size": list(settings.export.size),
             "background": [float(c) for c in view.background[:3]],
             "transparent": bool(view.transparent), "hull": _hull(settings, materials, problems),
-            "lines": _lines(settings, render, has_open_edges(welded_faces), problems)}
+            "lines": lines}
 
 
 def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> str:

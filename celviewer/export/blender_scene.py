@@ -36,7 +36,7 @@ def build_line_art(scene: dict[str, Any], target: Any, source: Any) -> None:
     obj = bpy.data.objects.new("celviewer lines", pencil)
     target.collection.objects.link(obj)
     for line in scene["lines"]:
-        layer = pencil.layers.new(line["kind"])
+        layer = pencil.layers.new(f"{line['kind']} ({line['faces']} faces)")
         layer.use_lights = False  # celviewer's lines are flat colour
         layer.frames.new(target.frame_current)
         ink = bpy.data.materials.new(f"celviewer {line['kind']} lines")
@@ -52,6 +52,14 @@ def build_line_art(scene: dict[str, Any], target: Any, source: Any) -> None:
             setattr(modifier, switch, kind == line["kind"])
         modifier.use_loose = modifier.use_edge_mark = modifier.use_light_contour = False
         modifier.use_shadow = False
+        if line["faces"] != "all":
+            # Line Art's face mark filter: with "boundaries" it keeps the edges with a marked
+            # face on either side, inverted without it those with none (the two other
+            # combinations keep nothing or everything)
+            modifier.use_face_mark = True
+            modifier.use_face_mark_boundaries = line["faces"] == "marked"
+            modifier.use_face_mark_invert = line["faces"] == "unmarked"
+            modifier.use_face_mark_keep_contour = False
         if line["kind"] == "crease":
             # Line Art's threshold is the angle between the faces (180: flat); celviewer's
             # crease angle is how far their normals turn
@@ -105,6 +113,9 @@ def build_mesh(scene: dict[str, Any]) -> Any:
     if data.get("corner_uvs") is not None:
         layer = mesh.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", _array(data["corner_uvs"], "<f4", 2).ravel())
+    if data.get("face_marks") is not None:  # the faces of the second line style (Line Art)
+        marks = mesh.attributes.new("freestyle_face", "BOOLEAN", "FACE")
+        marks.data.foreach_set("value", _array(data["face_marks"], "u1", 1).ravel().astype(bool))
     if data.get("corner_colors") is not None:
         attribute = mesh.color_attributes.new("celviewer colors", "FLOAT_COLOR", "CORNER")
         attribute.data.foreach_set("color", _array(data["corner_colors"], "<f4", 4).ravel())

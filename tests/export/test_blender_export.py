@@ -56,6 +56,11 @@ HALVES_LOOK = ["--view", "0,0", *(f"--light=dir:{x},{y},{z}" for x, y, z in HALV
                "--material", "paint", "--material-set", "ramp-stops=0:#b0b0b0,0.6:#ffffff"]
 
 
+#: Lines in a style per material: the halves with the paint's outline red and 5 pixels wide,
+#: the cells' black and 3 (Line Art's face marks tell them apart).
+LINES_LOOK = [*HALVES_LOOK, "--material", "paint", "--material-set", "outline=5",
+              "--material-set", "outline-color=#e02020"]
+
 #: The live lights' scene: the sphere under a sun and a point light whose radius cuts
 #: through it, drawn after Blender has turned the sun, moved the point light and shrunk its
 #: radius (``LIVE_MOVED``), against celviewer's picture of the moved lights.
@@ -108,7 +113,8 @@ def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.nda
     sphere = folder / "sphere.obj"
     trimesh.creation.icosphere(subdivisions=5).export(sphere)
     scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK),
-              "live": (sphere, _live_look(LIVE_LIGHTS))}
+              "live": (sphere, _live_look(LIVE_LIGHTS)), "lines": (folder / "halves.obj",
+                                                                 LINES_LOOK)}
     jobs, ours = [], {}
     for name, (mesh, look) in scenes.items():
         _export(mesh, folder / f"{name}.py", look)
@@ -310,3 +316,27 @@ def test_lights_moved_in_blender_move_the_bands_as_in_celviewer(pictures: dict) 
     assert set(their_edges) == set(our_edges), (our_edges, their_edges)
     for key, value in our_edges.items():
         assert abs(their_edges[key] - value) <= 2.0, (key, our_edges, their_edges)
+
+
+def test_each_material_keeps_its_line_colour_and_width(pictures: dict) -> None:
+    ours, theirs = pictures["lines"]
+    left = np.arange(SIZE[0])[None, :] < SIZE[0] / 2
+    masks = []
+    for picture in (ours, theirs):
+        rgb = picture.astype(int)
+        red = (rgb[..., 0] > 150) & (rgb[..., 1] < 90) & (rgb[..., 2] < 90)
+        black = rgb.max(axis=-1) < 60
+        left_all = np.broadcast_to(left, red.shape)
+        # the paint's (x > 0) silhouette red, the cells' black
+        assert red.sum() > 150 and black.sum() > 150, (red.sum(), black.sum())
+        assert np.mean(left_all[red]) < 0.1 and np.mean(left_all[black]) > 0.9
+        masks.append((red, black))
+    (our_red, our_black), (their_red, their_black) = masks
+    # Line Art centres its strokes on the silhouette, celviewer draws them outside it: half
+    # the 5-pixel width apart
+    for a, b in ((our_red, their_red), (our_black, their_black)):
+        assert line_agreement(a, b, 3.0) >= 0.9 and line_agreement(b, a, 3.0) >= 0.9
+    # 5 pixels against 3: the red line is the wider in both (Line Art's soft-edged strokes
+    # lose more of the thinner line to the masks: 1.7 and 2.3 times the black's pixels here)
+    ratios = (our_red.sum() / our_black.sum(), their_red.sum() / their_black.sum())
+    assert min(ratios) > 1.3, ratios
