@@ -54,7 +54,7 @@ def run_export(argv: Sequence[str]) -> int:
     size = args.opt_export_size  # frame the camera as ``celviewer render`` does
     settings = resolve_settings(args, aspect=(size[0] / size[1]) if size else 4 / 3,
                                 warnings=warnings)
-    mesh = read_mesh(args.mesh)
+    mesh = read_mesh(args.mesh, settings.mesh.texture)  # a --texture as render takes it
     given = given_options(args)
     opened = opening_look(Settings(), mesh)
     if given is not None:

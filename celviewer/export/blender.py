@@ -24,9 +24,6 @@ import numpy as np
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes
-from celviewer.core.geometry import build_render_mesh
-from celviewer.core.geometry.orient import orient
-from celviewer.core.io.opening import apply_opening
 from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.fill_pass import own_color
@@ -37,7 +34,9 @@ from celviewer.core.render.material_looks import (
     outline_drawn,
 )
 from celviewer.core.shading.lights import pack_lights
+from celviewer.core.shading.stops import drawn_ramp
 from celviewer.export import blender_scene, blender_side
+from celviewer.export.scene import export_scene
 from celviewer.options import Settings
 
 #: A ColorRamp holds at most this many elements (Blender's MAXCOLORBAND).
@@ -61,11 +60,12 @@ def _packed(array: np.ndarray, dtype: str) -> str:
 
 def ramp_stops(look: Settings, problems: list[str], name: str) -> dict[str, Any]:
     """The ColorRamp that draws the bands celviewer draws: one Constant stop at each band's
-    first texel edge (celviewer samples its baked texels nearest, so its bands are those of
-    the texels, whatever the stops' interpolation). A ramp of more bands than a ColorRamp
-    holds takes the user's stops with their interpolation (Blender's Constant, Linear and
-    Ease are celviewer's rules), continuous where celviewer steps by texels."""
-    texels = np.asarray(look.ramp.texels, dtype=np.float64).reshape(-1, 3)
+    first texel edge of the ramp the renderer draws (``drawn_ramp``: stops at full precision,
+    or the texels; sampled nearest, so its bands are those texels', whatever the stops'
+    interpolation). A ramp of more bands than a ColorRamp holds takes the user's stops with
+    their interpolation (Blender's Constant, Linear and Ease are celviewer's rules),
+    continuous where celviewer steps by texels."""
+    texels = np.asarray(drawn_ramp(look.ramp).texels, dtype=np.float64).reshape(-1, 3)
     n = len(texels)
     starts = [0, *(k for k in range(1, n) if not np.array_equal(texels[k], texels[k - 1]))]
     if len(starts) <= MAX_RAMP_ELEMENTS:
@@ -417,13 +417,7 @@ def blender_program() -> str:
 
 def write_blender(request: Any) -> list[str]:
     """The ``blender`` target's writer: the script, atomically; its warnings."""
-    settings = request.settings
-    render = build_render_mesh(orient(request.mesh, settings.mesh.up),
-                               settings.mesh.crease_angle)
-    if request.framing is not None:  # the camera and key light ``celviewer render`` frames
-        settings = settings.copy()
-        width, height = settings.export.size
-        apply_opening(settings, render, width / height, request.framing)
+    settings, render = export_scene(request)
     problems: list[str] = []
     text = script_text(settings, render, problems)
     try:

@@ -110,7 +110,8 @@ def drawn_base(look: Settings, scene: Settings, material: Material) -> Settings:
     the written file opens as the look was drawn."""
     own = own_color(look, scene)
     colour = material.color if own is None else (*own[:3], material.color[3])
-    look.shading.base_color = tuple(float(c) for c in colour)
+    look.shading.base_color = (float(colour[0]), float(colour[1]), float(colour[2]),
+                               float(colour[3]))
     return look
 
 

@@ -78,8 +78,7 @@ def _write_blender(request: ExportRequest) -> list[str]:
 def _write_threejs(request: ExportRequest) -> list[str]:
     from celviewer.export.threejs import write_threejs
 
-    return write_threejs(request.input, request.output, request.settings, request.force,
-                         request.framing)
+    return write_threejs(request)
 
 
 TARGETS: dict[str, ExportTarget] = {

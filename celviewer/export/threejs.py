@@ -39,8 +39,8 @@ from celviewer.core.image import encode_png
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
-    from celviewer.core.io.opening import Opening
     from celviewer.core.meshdata import RenderMesh
+    from celviewer.export.targets import ExportRequest
 
 #: The npm package's files the page imports (three.module.js imports three.core.js).
 THREE_FILES = ("build/three.module.js", "build/three.core.js", "LICENSE", "package.json")
@@ -184,24 +184,16 @@ def _html(text: str) -> str:
             .replace("--", "- -"))
 
 
-def write_threejs(source: Path, output: Path, settings: Settings, force: bool,
-                  framing: Opening | None = None) -> list[str]:
-    """Write the page of mesh file ``source`` in ``settings``' look, its module, its
-    description, the textures and three.js; returns the warnings (what could not be carried
-    over)."""
-    from celviewer.core.geometry.lines import prepare
-    from celviewer.core.io import load_mesh
-    from celviewer.core.io.opening import apply_opening
+def write_threejs(request: ExportRequest) -> list[str]:
+    """Write the page of the request's mesh in its look, its module, its description, the
+    textures and three.js; returns the warnings (what could not be carried over)."""
+    from celviewer.export.scene import export_scene
 
+    output, force, source = request.output, request.force, request.input
     package = find_three(output)
     page, data, module = _outputs(output)
-    mesh = load_mesh(source, texture=settings.mesh.texture,
-                     crease_angle=settings.mesh.crease_angle, up=settings.mesh.up)
-    prepare(mesh, settings)
+    settings, mesh = export_scene(request)
     width, height = settings.export.size
-    if framing is not None:  # the camera and key light ``celviewer render`` frames
-        settings = settings.copy()
-        apply_opening(settings, mesh, width / height, framing)
     images: dict[int, tuple[str, np.ndarray]] = {}
     for material, _, _ in mesh.source.spans():
         image = material.texture if mesh.source.materials else mesh.texture

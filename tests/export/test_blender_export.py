@@ -340,3 +340,21 @@ def test_each_material_keeps_its_line_colour_and_width(pictures: dict) -> None:
     # lose more of the thinner line to the masks: 1.7 and 2.3 times the black's pixels here)
     ratios = (our_red.sum() / our_black.sum(), their_red.sum() / their_black.sum())
     assert min(ratios) > 1.3, ratios
+
+
+def _scene_of(script: Path) -> dict:
+    """The SCENE an exported script holds."""
+    line = next(line for line in script.read_text().splitlines() if line.startswith("SCENE"))
+    return json.loads(json.loads(line.split("json.loads(", 1)[1][:-1]))
+
+
+def test_the_colorramp_has_the_stops_the_renderer_draws(tmp_path: Path) -> None:
+    # a stop off the 16 texels' grid is drawn at full precision (drawn_ramp): the ColorRamp's
+    # band edge is at 0.3, not at the texel edge 0.3125
+    sphere = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=1).export(sphere)
+    out = tmp_path / "ball.py"
+    _export(sphere, out, ["--ramp-stops", "0:#303030,0.3:#ffffff"])
+    (look,) = _scene_of(out)["materials"]
+    positions = [position for position, _ in look["ramp"]["stops"]]
+    assert len(positions) == 2 and positions[1] == pytest.approx(0.3, abs=1e-3), positions
