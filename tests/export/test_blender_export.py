@@ -358,3 +358,13 @@ def test_the_colorramp_has_the_stops_the_renderer_draws(tmp_path: Path) -> None:
     (look,) = _scene_of(out)["materials"]
     positions = [position for position, _ in look["ramp"]["stops"]]
     assert len(positions) == 2 and positions[1] == pytest.approx(0.3, abs=1e-3), positions
+
+
+def test_the_texture_flag_reaches_the_script(tmp_path: Path) -> None:
+    from paths import REPO
+
+    out = tmp_path / "spot.py"
+    _export(REPO / "assets" / "spot.obj", out,
+            ["--texture", str(REPO / "assets" / "spot_texture.png"), "--mode", "textured"])
+    scene = _scene_of(out)
+    assert len(scene["images"]) == 1 and scene["materials"][0]["mode"] == "textured"
