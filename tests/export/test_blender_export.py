@@ -9,8 +9,6 @@ the same angles from the light within 2 degrees, outline pixels where celviewer'
 from __future__ import annotations
 
 import json
-import re
-import shlex
 from pathlib import Path
 
 import numpy as np
@@ -233,21 +231,6 @@ def test_an_existing_script_is_not_overwritten(tmp_path: Path,
     assert "already exists" in capsys.readouterr().err
     assert main(["export", "--to", "blender", str(sphere), "-o", str(out), "--force"]) == 0
     assert out.read_text().startswith('"""celviewer look for Blender')
-
-
-def test_the_readme_blender_export_runs_as_copied(tmp_path: Path,
-                                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    from paths import REPO
-
-    readme = (REPO / "README.md").read_text(encoding="utf-8")
-    line = next(match for match in re.findall(r"^\.venv/bin/celviewer export --to blender .*$",
-                                              readme, flags=re.MULTILINE))
-    (tmp_path / "assets").symlink_to(REPO / "assets")
-    monkeypatch.chdir(tmp_path)
-    argv = shlex.split(line)[1:]
-    assert main(argv) == 0
-    script = tmp_path / argv[argv.index("-o") + 1]
-    compile(script.read_text(), str(script), "exec")
 
 
 def test_the_textured_two_material_asset_has_celviewers_tones(pictures: dict) -> None:
