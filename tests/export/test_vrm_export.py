@@ -221,3 +221,23 @@ def test_a_textured_two_material_glb_written_opens_as_its_look_was_drawn(tmp_pat
     _, counts = np.unique(ours[~lines], axis=0, return_counts=True)
     assert np.sum(counts > 40) >= 7  # background, the checker's two colours in two bands, ...
     assert np.mean(error <= 3) > 0.98
+
+
+def test_a_textured_vrm_written_opens_as_its_edited_look_was_drawn(tmp_path, capsys) -> None:
+    """The vrm writer's proof on a textured many-material avatar (a VRM 0.x file: its
+    material properties): the written file opened with no flag is celviewer's picture of
+    the edit, pixel for pixel, and the edit shows."""
+    edit = ["--material", "Face", "--material-set", "shade-color=#c08080",
+            "--material", "Body", "--material-set", "shade-color=#405080"]
+    view = ["--size", "200x200", "--msaa", "0"]
+    out = tmp_path / "edited.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(GODETTE), "-o", str(out), *edit)
+    assert code == 0, err
+    pictures = []
+    for mesh, look in ((GODETTE, edit), (out, []), (GODETTE, [])):
+        picture = tmp_path / f"{len(pictures)}.png"
+        assert main(["render", str(mesh), "-o", str(picture), *look, *view]) == 0
+        pictures.append(np.asarray(Image.open(picture).convert("RGB")).astype(int))
+    ours, theirs, before = pictures
+    assert np.mean(np.abs(ours - theirs).max(axis=-1) <= 3) > 0.999
+    assert np.mean(np.abs(ours - before).max(axis=-1) > 3) > 0.005
