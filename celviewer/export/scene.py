@@ -14,7 +14,7 @@ from celviewer.core.meshdata import RenderMesh
 from celviewer.options import Settings
 
 if TYPE_CHECKING:
-    from celviewer.export.targets import ExportRequest
+    from celviewer.export.request import ExportRequest
 
 
 def export_scene(request: ExportRequest) -> tuple[Settings, RenderMesh]:

@@ -40,7 +40,7 @@ from celviewer.options import Settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import RenderMesh
-    from celviewer.export.targets import ExportRequest
+    from celviewer.export.request import ExportRequest
 
 #: The npm package's files the page imports (three.module.js imports three.core.js).
 THREE_FILES = ("build/three.module.js", "build/three.core.js", "LICENSE", "package.json")
