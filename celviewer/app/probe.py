@@ -131,6 +131,9 @@ class TestProbe:
             "cancel_load": list(state.cancel_load_rect) if state.loader.busy else None,
             "tabs": {name: list(rect) for name, rect in state.tab_rects.items()},
             "light_rects": {name: list(rect) for name, rect in state.light_rects.items()},
+            "material_rects": {name: list(rect)
+                               for name, rect in state.material_rects.items()},
+            "last_export": state.last_export,
             "shown_tab": state.shown_tab,
             "picked_material": state.picked_material,
             "show_gizmos": state.show_gizmos,
@@ -142,6 +145,8 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
+            "animating": window.scene.animation.playing,
+            "animation_seconds": round(window.scene.animation.elapsed, 3),
             "previewing": window.loading.previewing,
             "shown_up": window.loading.shown_up,
             "reduced_triangles": _triangles(window.renderer.reduced_mesh),

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 
 from celviewer.app.documents.files import write_failure
-from celviewer.app.output.look_export import export_look
+from celviewer.app.output.look_export import export_look, save_model
 from celviewer.app.output.screenshots import (
     pass_screenshot_files,
     save_pass_screenshots,
@@ -34,13 +34,16 @@ class OutputController:
 
     def __init__(self, ctx: moderngl.Context, wnd: Any, renderer: Renderer, state: UiState,
                  viewport_pixels: Callable[[], tuple[int, int]],
-                 wake: Callable[[], None]) -> None:
+                 wake: Callable[[], None],
+                 elapsed: Callable[[], float] = lambda: 0.0) -> None:
         self.ctx = ctx
         self.wnd = wnd
         self.renderer = renderer
         self.state = state
         self.viewport_pixels = viewport_pixels
         self.wake = wake
+        #: The seconds the window's UV animation has played (a screenshot shows that moment).
+        self.elapsed = elapsed
         #: A screenshot is taken at the end of this frame (a full one: no moving frame).
         self.screenshot_requested = False
 
@@ -66,6 +69,10 @@ class OutputController:
     def export_look(self, target: str) -> None:
         """The Output tab's Export: the look for another program (``export.targets``)."""
         export_look(self.state, target)
+
+    def save_model(self, target: str, path: str) -> None:
+        """Save as VRM / GLB (``look_export.save_model``)."""
+        save_model(self.state, target, path)
 
     def end_frame(self, previewing: bool) -> None:
         """After the GUI is drawn: the screenshot asked for (always of the full mesh, so not
@@ -93,7 +100,7 @@ class OutputController:
         try:
             rgba, transparent = screenshot_pixels(
                 self.ctx, self.wnd, self.renderer, state.settings, mesh,
-                state.screenshot_at_window_size, self.viewport_pixels())
+                state.screenshot_at_window_size, self.viewport_pixels(), self.elapsed())
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
         except (CelviewerError, moderngl.Error) as error:
