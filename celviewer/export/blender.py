@@ -1,7 +1,8 @@
 """``celviewer export --to blender``: a Python script that builds the look in Blender.
 
 The script is self-contained: a header that says how to run it and what could not be
-carried over, the program of ``export/blender_side.py`` (its source, copied), and ``SCENE``,
+carried over, the program of ``export/blender_side.py`` and ``blender_scene.py`` (their
+sources, copied), and ``SCENE``,
 the scene as celviewer draws it: the prepared mesh (normalised into the unit sphere, its
 split normals, uvs and colours), the textures' pixels, each material's resolved look, the
 lights, the camera and the outline. Blender is Z up where celviewer is Y up: every position
@@ -23,9 +24,6 @@ import numpy as np
 
 from celviewer.core.errors import CelviewerError
 from celviewer.core.files import atomic_write_bytes
-from celviewer.core.geometry import build_render_mesh
-from celviewer.core.geometry.orient import orient
-from celviewer.core.io.opening import apply_opening
 from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.camera import camera_matrices
 from celviewer.core.render.fill_pass import own_color
@@ -36,7 +34,9 @@ from celviewer.core.render.material_looks import (
     outline_drawn,
 )
 from celviewer.core.shading.lights import pack_lights
-from celviewer.export import blender_side
+from celviewer.core.shading.stops import drawn_ramp
+from celviewer.export import blender_scene, blender_side
+from celviewer.export.scene import export_scene
 from celviewer.options import Settings
 
 #: A ColorRamp holds at most this many elements (Blender's MAXCOLORBAND).
@@ -60,11 +60,12 @@ def _packed(array: np.ndarray, dtype: str) -> str:
 
 def ramp_stops(look: Settings, problems: list[str], name: str) -> dict[str, Any]:
     """The ColorRamp that draws the bands celviewer draws: one Constant stop at each band's
-    first texel edge (celviewer samples its baked texels nearest, so its bands are those of
-    the texels, whatever the stops' interpolation). A ramp of more bands than a ColorRamp
-    holds takes the user's stops with their interpolation (Blender's Constant, Linear and
-    Ease are celviewer's rules), continuous where celviewer steps by texels."""
-    texels = np.asarray(look.ramp.texels, dtype=np.float64).reshape(-1, 3)
+    first texel edge of the ramp the renderer draws (``drawn_ramp``: stops at full precision,
+    or the texels; sampled nearest, so its bands are those texels', whatever the stops'
+    interpolation). A ramp of more bands than a ColorRamp holds takes the user's stops with
+    their interpolation (Blender's Constant, Linear and Ease are celviewer's rules),
+    continuous where celviewer steps by texels."""
+    texels = np.asarray(drawn_ramp(look.ramp).texels, dtype=np.float64).reshape(-1, 3)
     n = len(texels)
     starts = [0, *(k for k in range(1, n) if not np.array_equal(texels[k], texels[k - 1]))]
     if len(starts) <= MAX_RAMP_ELEMENTS:
@@ -238,47 +239,76 @@ def has_open_edges(faces: np.ndarray) -> bool:
     return bool(np.any(counts == 1))
 
 
+LineStyle = tuple[tuple[float, ...], float, float]
+
+
+def _line_styles(settings: Settings, look: Settings, material: Material,
+                 vertex_colors: bool) -> dict[str, LineStyle]:
+    """The lines one material draws, by kind: (colour, width in pixels, crease angle)."""
+    base = base_color(look, settings, material, vertex_colors)
+    styles: dict[str, LineStyle] = {}
+    if outline_drawn(look) and settings.outline.method != "hull":
+        styles["silhouette"] = (tuple(line_color(look, "outline", base)[:3]),
+                                float(look.outline.width), 0.0)
+    for kind in ("crease", "material", "intersection"):
+        if getattr(look.lines, kind):
+            width = getattr(look.lines, f"{kind}_width")
+            styles[kind] = (tuple(line_color(look, kind, base)[:3]),
+                            float(look.outline.width if width is None else width),
+                            float(look.lines.crease_angle))
+    return styles
+
+
 def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
-           problems: list[str]) -> list[dict[str, Any]]:
-    """The Line Art modifiers: the silhouette (the outline, unless it is a hull) and each
-    line type a material draws, with the first such material's colour and width."""
+           problems: list[str]) -> tuple[list[dict[str, Any]], set[int]]:
+    """The Line Art modifiers (the silhouette, unless the outline is a hull, and each line
+    type a material draws) and the materials (by number) whose faces are marked. Materials
+    in two line styles are told apart by face marks (Line Art filters its lines by them):
+    the second style's materials are marked, each kind drawn by a modifier for the marked
+    faces' edges and one for the rest's; more styles than two are drawn as the first's."""
     source = render.source
-    looks = [(material, material_look(settings, material.name))
-             for material, _, _ in source.spans()]
-    found: dict[str, list[tuple[tuple[float, ...], float, float]]] = {}
-    for material, look in looks:
-        base = base_color(look, settings, material, source.vertex_colors)
-        if outline_drawn(look) and settings.outline.method != "hull":
-            found.setdefault("silhouette", []).append(
-                (tuple(line_color(look, "outline", base)[:3]), float(look.outline.width), 0.0))
-        for kind in ("crease", "material", "intersection"):
-            if getattr(look.lines, kind):
-                width = getattr(look.lines, f"{kind}_width")
-                found.setdefault(kind, []).append(
-                    (tuple(line_color(look, kind, base)[:3]),
-                     float(look.outline.width if width is None else width),
-                     float(look.lines.crease_angle)))
-        if look.lines.boundary and open_edges:
+    per_material = [_line_styles(settings, material_look(settings, material.name), material,
+                                 source.vertex_colors) for material, _, _ in source.spans()]
+    for material, _, _ in source.spans():
+        if material_look(settings, material.name).lines.boundary and open_edges:
             problems.append(f"{material.name}: boundary lines (Line Art draws open edges "
                             "only as part of the silhouette)")
-    if "silhouette" in found and settings.outline.method != "silhouette":
-        problems.append(f"the {settings.outline.method} outline: drawn as Line Art's "
-                        "silhouette (contour) lines")
+    kinds = list(dict.fromkeys(kind for styles in per_material for kind in styles))
+    signatures = list(dict.fromkeys(tuple(styles.get(kind) for kind in kinds)
+                                    for styles in per_material))
+    marked: set[int] = set()
+    groups: list[tuple[str, list[dict[str, LineStyle]]]] = [("all", per_material)]
+    if len(signatures) == 2:
+        marked = {number for number, styles in enumerate(per_material)
+                  if tuple(styles.get(kind) for kind in kinds) == signatures[1]}
+        groups = [("unmarked", [per_material[n] for n in range(len(per_material))
+                                if n not in marked]),
+                  ("marked", [per_material[n] for n in sorted(marked)])]
+    elif len(signatures) > 2:
+        problems.append("lines in more than two styles by material: each kind is drawn in "
+                        "the first material's that draws it")
     lines = []
-    for kind, styles in found.items():
-        if len(set(styles)) > 1:
-            problems.append(f"{kind} lines that differ by material: all are drawn as the "
-                            "first material's")
-        colour, width, angle = styles[0]
-        lines.append({"kind": kind, "color": [float(c) for c in colour],
-                      "width": width * _world_per_pixel(settings), "crease_angle": angle})
+    for kind in kinds:
+        drawn = [(faces, next((s[kind] for s in styles if kind in s), None))
+                 for faces, styles in groups]
+        if len(drawn) == 2 and drawn[0][1] == drawn[1][1]:
+            drawn = [("all", drawn[0][1])]  # one style: one modifier
+        for faces, style in drawn:
+            if style is None:
+                continue
+            colour, width, angle = style
+            lines.append({"kind": kind, "faces": faces, "color": [float(c) for c in colour],
+                          "width": width * _world_per_pixel(settings), "crease_angle": angle})
     if lines:
         problems.append("line widths in pixels: Line Art's strokes are that wide at the "
                         "camera's target")
-    if "silhouette" in found:
+    if "silhouette" in kinds:
+        if settings.outline.method != "silhouette":
+            problems.append(f"the {settings.outline.method} outline: drawn as Line Art's "
+                            "silhouette (contour) lines")
         problems.append("the silhouette's place: Line Art centres its strokes on it, "
                         "celviewer draws them just outside it")
-    return lines
+    return lines, marked
 
 
 def scene_description(settings: Settings, render: RenderMesh,
@@ -334,6 +364,9 @@ def scene_description(settings: Settings, render: RenderMesh,
     if combine in ("merged", "key"):
         problems.append(f"the {combine} light combination: the lights combine by max")
     lights, tinted = _lights(settings, problems)
+    lines, marked = _lines(settings, render, has_open_edges(welded_faces), problems)
+    mesh["face_marks"] = _packed(np.isin(material_index, sorted(marked)), "u1") \
+        if marked else None
     view = settings.view
     return {"name": f"celviewer {source.name}", "mesh": mesh, "images": image_list,
             "materials": materials, "lights": lights, "tinted": tinted,
@@ -341,15 +374,14 @@ def scene_description(settings: Settings, render: RenderMesh,
             "camera": _camera(settings), "size": list(settings.export.size),
             "background": [float(c) for c in view.background[:3]],
             "transparent": bool(view.transparent), "hull": _hull(settings, materials, problems),
-            "lines": _lines(settings, render, has_open_edges(welded_faces), problems)}
+            "lines": lines}
 
 
 def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> str:
     """The whole script: header, Blender-side program, scene."""
     scene = scene_description(settings, render, problems)
     carried = "\n".join(f"  - {p}" for p in dict.fromkeys(problems)) or "  (nothing)"
-    side = inspect.getsource(blender_side)
-    program = side[side.index("from __future__"):]
+    program = blender_program()
     header = (
         f'"""celviewer look for Blender: {render.source.name}, {len(scene["materials"])} '
         f"material(s), written by celviewer export --to blender.\n\n"
@@ -357,26 +389,35 @@ def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> 
         "  blender --background --python THIS.py -- --render shot.png\n"
         "  blender --python THIS.py                      (builds the scene to look at)\n"
         "  python THIS.py -- --save scene.blend          (with pip's bpy)\n\n"
-        "Each material computes celviewer's cel shading in its nodes (the lights' values are\n"
-        "in the nodes: moving the Blender lights does not change the shading). The view\n"
-        "transform is Standard so the tones come out as celviewer draws them.\n\n"
+        "Each material computes celviewer's cel shading in its nodes, from the exported lights:\n"
+        "moving or turning a light, or changing a point light's Custom Distance (its radius),\n"
+        "moves the bands (drivers of simple expressions, which run with Python auto-run off).\n"
+        "The lights' colours, and lights added in Blender, are not read. The view transform\n"
+        "is Standard so the tones come out as celviewer draws them.\n\n"
         f"Not carried over:\n{carried}\n"
         '"""\n\n')
     footer = (f"\n\nSCENE: dict[str, Any] = json.loads({json.dumps(json.dumps(scene))})\n\n"
               'if __name__ == "__main__":\n    main(SCENE)\n')
-    return header + program.replace("import base64\n", "import base64\nimport json\n", 1) \
-        + footer
+    future = "from __future__ import annotations\n"
+    return header + program.replace(future, future + "import json\n", 1) + footer
+
+
+def blender_program() -> str:
+    """The Blender side's two modules as one program: their sources after their future
+    imports, without their imports of celviewer (the script holds what they import)."""
+    parts = []
+    for module in (blender_side, blender_scene):
+        source = inspect.getsource(module)
+        parts.append("\n".join(line for line in source[source.index("from __future__"):]
+                               .splitlines() if not line.startswith("from celviewer.")))
+    first, *rest = parts
+    future = "from __future__ import annotations\n"
+    return future + "\n\n".join(part.replace(future, "", 1) for part in [first, *rest])
 
 
 def write_blender(request: Any) -> list[str]:
     """The ``blender`` target's writer: the script, atomically; its warnings."""
-    settings = request.settings
-    render = build_render_mesh(orient(request.mesh, settings.mesh.up),
-                               settings.mesh.crease_angle)
-    if request.framing is not None:  # the camera and key light ``celviewer render`` frames
-        settings = settings.copy()
-        width, height = settings.export.size
-        apply_opening(settings, render, width / height, request.framing)
+    settings, render = export_scene(request)
     problems: list[str] = []
     text = script_text(settings, render, problems)
     try:

@@ -17,7 +17,7 @@ from celviewer.core.files import make_folder, next_free_path
 
 if TYPE_CHECKING:
     from celviewer.app.state import UiState
-    from celviewer.export.targets import ExportRequest
+    from celviewer.export.request import ExportRequest
 
 #: What Save as writes, by target: the menu's word for it and the file's suffix.
 SAVE_TARGETS: dict[str, tuple[str, str]] = {"vrm": ("VRM", ".vrm"), "gltf": ("GLB", ".glb")}
@@ -27,7 +27,7 @@ def _request(state: UiState, output: Path) -> ExportRequest | None:
     """The request a target writes for the shown mesh; None (with a message) without one."""
     from celviewer.core.geometry.orient import reorient
     from celviewer.core.io.opening import opening_look
-    from celviewer.export.targets import ExportRequest
+    from celviewer.export.request import ExportRequest
     from celviewer.options import Settings
 
     mesh, settings = state.mesh, state.settings
