@@ -114,6 +114,17 @@ def _refuse_combinations(args: argparse.Namespace) -> None:
                              "give one.")
 
 
+def start_engine(args: argparse.Namespace) -> None:
+    """Once the flags are read, before the meshes are listed and planned: refuse flags that
+    disagree, and start what a local Dask cluster's workers are forked from, so that it
+    imports their modules on another core while this process plans the jobs."""
+    _refuse_combinations(args)
+    if args.dask is not None and args.dask.address is None:
+        from celviewer.export.dask_local import start_fork_server
+
+        start_fork_server()
+
+
 def run_jobs(args: argparse.Namespace, jobs: Sequence[Job], report: Report) -> int:
     """Check, then run ``jobs`` as ``args`` say; ``report`` prints each result in the order
     of the meshes. Returns the exit code."""

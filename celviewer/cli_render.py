@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from celviewer.cli_batch import add_batch_flags, run_jobs
+from celviewer.cli_batch import add_batch_flags, run_jobs, start_engine
 from celviewer.cli_flags import (
     SHEET_FLAGS,
     Parser,
@@ -199,4 +199,5 @@ def run_render(argv: Sequence[str]) -> int:
     first is written; then one mesh renders here, several in worker processes or on a Dask
     cluster (``cli_batch``)."""
     args = build_render_parser().parse_args(argv)
+    start_engine(args)
     return run_jobs(args, _jobs(args), _report)

@@ -114,7 +114,7 @@ def _pool_costs() -> tuple[float, float, float]:
 def _dask_costs() -> tuple[float, float, float]:
     from distributed import Client, as_completed
 
-    from celviewer.export.dask_batch import start_local_cluster
+    from celviewer.export.dask_local import start_local_cluster
 
     started = time.perf_counter()
     cluster = start_local_cluster(2)

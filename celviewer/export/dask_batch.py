@@ -27,12 +27,13 @@ import contextlib
 import dataclasses
 import logging
 import math
-import multiprocessing
 import os
 import threading
 import uuid
 import warnings
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Future
+from concurrent.futures import TimeoutError as NotYet
 from dataclasses import dataclass, field
 from importlib.util import find_spec
 from pathlib import Path
@@ -44,6 +45,7 @@ from celviewer import __version__
 from celviewer.core.errors import CelviewerError, first_line
 from celviewer.core.files import WritesStopped, writes_stopped
 from celviewer.export.batch import OnDone, error_sentence, release_semaphores, running_batch
+from celviewer.export.dask_local import add_dashboard, start_local_cluster
 from celviewer.export.dask_tasks import (
     TaskOptions,
     TaskOutput,
@@ -60,19 +62,8 @@ DASK_HINT = "install the dask extra: pip install 'celviewer[dask]'"
 LOCAL = "local"
 #: How long a scheduler may take to answer before the command gives up on it.
 CONNECT_SECONDS = 15
-#: Dask's settings for a local cluster: a mesh whose task ends its worker process is tried
-#: once more, then reported; a worker holds one task at a time, so a worker that must leave
-#: (a task past its time, a crash) takes no other mesh down with it; and no statistical
-#: profiler sampling each worker's threads every 10 ms, nor event-loop health checks every
-#: 20 ms in every process, which a batch of small meshes on a busy machine pays for in CPU
-#: (docs/benchmarks.md).
-LOCAL_CLUSTER_CONFIG = {
-    "distributed.scheduler.allowed-failures": 1,
-    "distributed.scheduler.worker-saturation": 1.0,
-    "distributed.worker.profile.enabled": False,
-    "distributed.admin.tick.interval": "500ms",
-    "distributed.admin.system-monitor.interval": "2s",
-}
+#: How long a local batch that ended before its dashboard served waits to say its address.
+DASHBOARD_SECONDS = 30
 
 
 @dataclass(frozen=True)
@@ -129,54 +120,6 @@ def meshes_per_task(meshes: int, threads: int) -> int:
                       math.ceil(meshes / (TASKS_PER_THREAD * max(threads, 1)))))
 
 
-_START_METHOD = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
-    else "spawn"
-
-
-def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes of one thread each, with the settings of
-    ``LOCAL_CLUSTER_CONFIG``, each worker's share of llvmpipe's threads and ``env`` in the
-    environment of every worker process (a restarted one too)."""
-    import dask
-    from distributed import LocalCluster
-
-    threads = max(1, (os.cpu_count() or 1) // workers)
-    # Both are read long after the start, so they are set for good. The first whenever a
-    # worker goes: a local cluster forgets a worker for good once it has been away this long,
-    # though its nanny is still starting its replacement (seconds on a busy machine, past
-    # Dask's 15 s default under load), and the cluster would shrink. The second whenever a
-    # nanny starts a worker, a replacement too: forked from a server that has imported
-    # distributed and numpy once, rather than spawned to import them itself, the workers
-    # start (and the cluster closes) a second or so sooner on two cores (docs/benchmarks.md).
-    dask.config.set({"distributed.deploy.lost-worker-timeout": "10 minutes",
-                     "distributed.worker.multiprocessing-method": _START_METHOD})
-    _preload_fork_server()
-    with dask.config.set(LOCAL_CLUSTER_CONFIG):
-        return LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=":0" if find_spec("bokeh") else None,
-            silence_logs=logging.CRITICAL, preload=["celviewer.export.dask_tasks"],
-            env={"LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", str(threads)),
-                 **(env or {})})
-
-
-#: What every worker imports before its first mesh drawn, imported once by the fork server
-#: the workers are forked from rather than by each of them (a few tenths of a second of CPU
-#: each).
-_WORKER_MODULES = ["distributed", "celviewer.export.dask_tasks", "celviewer.core.io.reading",
-                   "celviewer.core.render.renderer", "moderngl"]
-
-
-def _preload_fork_server() -> None:
-    """The fork server's imports, in place of Dask's (distributed and what it needs, numpy),
-    before the server starts; once it runs, its imports stay what they are."""
-    from distributed.utils import get_mp_context
-
-    context = get_mp_context()  # Dask sets its own list the first time only
-    if context.get_start_method() == "forkserver":
-        context.set_forkserver_preload(_WORKER_MODULES)
-
-
 def _require_distributed() -> None:
     if find_spec("distributed") is None or find_spec("dask") is None:
         raise CelviewerError(f"--dask needs the dask and distributed packages; {DASK_HINT}.")
@@ -184,11 +127,28 @@ def _require_distributed() -> None:
 
 @dataclass
 class _Running:
-    """What the stop hook needs of a batch under way."""
+    """What the stop hook needs of a batch under way, and its local cluster's dashboard
+    until its address is said."""
 
     client: Any = None
     cluster: Any = None
     futures: list[Any] = field(default_factory=list)
+    dashboard: Future[bool] | None = None
+
+    def tell_dashboard(self, tell: Callable[[str], None], wait: float = 0.0) -> None:
+        """Say the local cluster's dashboard address once it serves (waiting up to ``wait``
+        seconds for it); once only."""
+        if self.dashboard is None:
+            return
+        try:
+            ready = self.dashboard.result(timeout=wait)
+        except NotYet:
+            if not wait:
+                return
+            ready = False
+        self.dashboard = None
+        if ready:
+            tell(f"celviewer: the Dask dashboard is at {self.client.dashboard_link}")
 
 
 def _stop(running: _Running) -> None:
@@ -283,7 +243,8 @@ def version_problem(versions: dict[str, Any], mine: str) -> str | None:
     return None
 
 
-def _check_workers(client: Any, target: DaskTarget, tell: Callable[[str], None]) -> None:
+def _check_workers(client: Any, target: DaskTarget, tell: Callable[[str], None],
+                   dashboard: bool) -> None:
     try:
         versions = client.run(worker_version, on_error="return")
     except Exception as error:
@@ -296,7 +257,7 @@ def _check_workers(client: Any, target: DaskTarget, tell: Callable[[str], None])
         tell(f"celviewer: the Dask cluster at {target} has no workers yet; the meshes wait "
              "for them.")
     with contextlib.suppress(Exception):
-        if "dashboard" in client.scheduler_info().get("services", {}):
+        if dashboard and "dashboard" in client.scheduler_info().get("services", {}):
             tell(f"celviewer: the Dask dashboard is at {client.dashboard_link}")
 
 
@@ -307,10 +268,12 @@ def _absolute(job: Job) -> Job:
 
     variants = []
     for variant in job.variants:
-        settings = variant.settings.copy()
-        settings.mesh.path = absolute(settings.mesh.path)
-        settings.mesh.texture = absolute(settings.mesh.texture)
-        variants.append(Variant(variant.label, settings))
+        # only the mesh section changes: a deep copy of the settings of every mesh took 1.5 ms
+        # a mesh on the command's way to its first task (docs/benchmarks.md)
+        mesh = variant.settings.mesh
+        mesh = dataclasses.replace(mesh, path=absolute(mesh.path),
+                                   texture=absolute(mesh.texture))
+        variants.append(Variant(variant.label, dataclasses.replace(variant.settings, mesh=mesh)))
     return dataclasses.replace(job, mesh=os.path.abspath(job.mesh), variants=variants,
                                template=os.path.abspath(job.template))
 
@@ -443,15 +406,17 @@ def run_on_dask(jobs: Sequence[Job], options: DaskOptions, on_done: OnDone | Non
     with _quiet_dask(), running_batch(jobs, lambda: _stop(running)):
         _connect(options.target, running)
         try:
-            _check_workers(running.client, options.target, tell)
-            return _run(jobs, options, running, on_done, on_step)
+            # a local cluster's dashboard is said once it serves (add_dashboard)
+            _check_workers(running.client, options.target, tell, running.cluster is None)
+            return _run(jobs, options, running, on_done, on_step, tell)
         finally:
             if not writes_stopped():
                 _close(running)
 
 
 def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
-         on_done: OnDone | None, on_step: Callable[[], None] | None) -> list[JobResult]:
+         on_done: OnDone | None, on_step: Callable[[], None] | None,
+         tell: Callable[[str], None]) -> list[JobResult]:
     from distributed import KilledWorker, as_completed
 
     client = running.client
@@ -486,6 +451,8 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
                    for start in range(0, len(jobs), size)]
     results: list[JobResult | None] = [None] * len(jobs)
     ended = as_completed([submit(task) for task in planned], loop=client.loop)
+    if running.cluster is not None:  # now that the workers have their first tasks
+        running.dashboard = add_dashboard(running.cluster)
 
     def take(k: int, frame: int | None, output: TaskOutput) -> None:
         assembly = assemblies[k]
@@ -502,6 +469,7 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
     for future in ended:
         if writes_stopped():
             raise WritesStopped()
+        running.tell_dashboard(tell)
         task = tasks.pop(future)
         if future.status == "finished":
             outputs = future.result()
@@ -529,6 +497,7 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
         else:
             for k in rest:
                 take(k, task.frame, TaskOutput(_failure(jobs[k], error)))
+    running.tell_dashboard(tell, wait=DASHBOARD_SECONDS)  # a batch shorter than its start
     return [result if result is not None else assembly.result
             for result, assembly in zip(results, assemblies, strict=True)]
 

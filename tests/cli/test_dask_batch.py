@@ -28,7 +28,8 @@ from celviewer.cli import main
 from celviewer.core.files import TEMP_SUFFIX
 from celviewer.core.image import ExistsError
 from celviewer.export import dask_batch, testhooks
-from celviewer.export.dask_batch import start_local_cluster, version_problem
+from celviewer.export.dask_batch import version_problem
+from celviewer.export.dask_local import add_dashboard, start_local_cluster
 from celviewer.export.dask_tasks import TaskOptions, _shared_sink, render_task
 from celviewer.export.jobs import Job
 from celviewer.export.plan import output_kind
@@ -136,6 +137,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
     faults = tmp_path_factory.mktemp("faults") / "faults.json"
     faults.write_text("{}")
     local = start_local_cluster(2, env={testhooks.ENVIRONMENT: str(faults)})
+    add_dashboard(local)  # the link its batches print serves the dashboard
     running = Cluster(local, faults)
     try:
         yield running
