@@ -15,7 +15,9 @@ import subprocess
 import sys
 import threading
 import time
+import urllib.request
 from collections.abc import Iterator
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +90,7 @@ class Cluster:
         self.warm: set[str] = set()
         self.seen = KeysSeen()
         local.scheduler.add_plugin(self.seen)
+        self.dashboard: Future[bool] | None = None
 
     @property
     def address(self) -> str:
@@ -137,8 +140,8 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
     faults = tmp_path_factory.mktemp("faults") / "faults.json"
     faults.write_text("{}")
     local = start_local_cluster(2, env={testhooks.ENVIRONMENT: str(faults)})
-    add_dashboard(local)  # the link its batches print serves the dashboard
     running = Cluster(local, faults)
+    running.dashboard = add_dashboard(local)  # the link its batches print serves its pages
     try:
         yield running
     finally:
@@ -469,6 +472,26 @@ def test_the_version_of_the_workers_is_checked(capsys, tmp_path, meshes, cluster
     assert f"celviewer {dask_batch.__version__}" not in err  # the patched one is in the text
     assert "0.0.1" in err and "run celviewer 0.1.0" in err and "same version" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_local_clusters_dashboard_serves_once_added(cluster):
+    """The scheduler of a local cluster starts without the Bokeh dashboard (its import is
+    most of the start); add_dashboard adds its pages to the listening server."""
+    assert cluster.dashboard is not None and cluster.dashboard.result(timeout=DEADLINE)
+    with urllib.request.urlopen(cluster.client.dashboard_link, timeout=DEADLINE) as page:
+        assert page.status == 200 and b"bokeh" in page.read().lower()
+
+
+def test_a_local_batch_says_its_dashboard_once(capsys, tmp_path, meshes):
+    """Said once it serves, while the meshes draw; a batch that ends first (this one) waits
+    for it."""
+    code, out, err = run(capsys, str(meshes[0]), str(meshes[1]), "-o",
+                         str(tmp_path / "{stem}.png"), "--dask", "local:1", *SMALL)
+    assert code == 0, err
+    assert out.count("wrote") == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(
+        "celviewer: the Dask dashboard is at http://127.0.0.1:"), err
 
 
 def test_version_problems_in_words():
