@@ -12,6 +12,7 @@ of its own before its handlers are in place; ``cli.main`` answers both from then
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 
@@ -54,4 +55,8 @@ def main() -> int:
     # for the few milliseconds that takes.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    # What is left dies with the process: taking every object out of the collector's reach
+    # spares the interpreter's shutdown its passes over them, 0.6-0.9 s of CPU after a Dask
+    # batch, whose modules leave a large heap (docs/benchmarks.md).
+    gc.freeze()
     return code
