@@ -32,8 +32,6 @@ import threading
 import uuid
 import warnings
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future
-from concurrent.futures import TimeoutError as NotYet
 from dataclasses import dataclass, field
 from importlib.util import find_spec
 from pathlib import Path
@@ -45,7 +43,7 @@ from celviewer import __version__
 from celviewer.core.errors import CelviewerError, first_line
 from celviewer.core.files import WritesStopped, writes_stopped
 from celviewer.export.batch import OnDone, error_sentence, release_semaphores, running_batch
-from celviewer.export.dask_local import add_dashboard, start_local_cluster
+from celviewer.export.dask_local import start_local_cluster
 from celviewer.export.dask_tasks import (
     TaskOptions,
     TaskOutput,
@@ -62,8 +60,6 @@ DASK_HINT = "install the dask extra: pip install 'celviewer[dask]'"
 LOCAL = "local"
 #: How long a scheduler may take to answer before the command gives up on it.
 CONNECT_SECONDS = 15
-#: How long a local batch that ended before its dashboard served waits to say its address.
-DASHBOARD_SECONDS = 30
 
 
 @dataclass(frozen=True)
@@ -127,28 +123,11 @@ def _require_distributed() -> None:
 
 @dataclass
 class _Running:
-    """What the stop hook needs of a batch under way, and its local cluster's dashboard
-    until its address is said."""
+    """What the stop hook needs of a batch under way."""
 
     client: Any = None
     cluster: Any = None
     futures: list[Any] = field(default_factory=list)
-    dashboard: Future[bool] | None = None
-
-    def tell_dashboard(self, tell: Callable[[str], None], wait: float = 0.0) -> None:
-        """Say the local cluster's dashboard address once it serves (waiting up to ``wait``
-        seconds for it); once only."""
-        if self.dashboard is None:
-            return
-        try:
-            ready = self.dashboard.result(timeout=wait)
-        except NotYet:
-            if not wait:
-                return
-            ready = False
-        self.dashboard = None
-        if ready:
-            tell(f"celviewer: the Dask dashboard is at {self.client.dashboard_link}")
 
 
 def _stop(running: _Running) -> None:
@@ -243,8 +222,7 @@ def version_problem(versions: dict[str, Any], mine: str) -> str | None:
     return None
 
 
-def _check_workers(client: Any, target: DaskTarget, tell: Callable[[str], None],
-                   dashboard: bool) -> None:
+def _check_workers(client: Any, target: DaskTarget, tell: Callable[[str], None]) -> None:
     try:
         versions = client.run(worker_version, on_error="return")
     except Exception as error:
@@ -257,7 +235,7 @@ def _check_workers(client: Any, target: DaskTarget, tell: Callable[[str], None],
         tell(f"celviewer: the Dask cluster at {target} has no workers yet; the meshes wait "
              "for them.")
     with contextlib.suppress(Exception):
-        if dashboard and "dashboard" in client.scheduler_info().get("services", {}):
+        if "dashboard" in client.scheduler_info().get("services", {}):
             tell(f"celviewer: the Dask dashboard is at {client.dashboard_link}")
 
 
@@ -406,17 +384,15 @@ def run_on_dask(jobs: Sequence[Job], options: DaskOptions, on_done: OnDone | Non
     with _quiet_dask(), running_batch(jobs, lambda: _stop(running)):
         _connect(options.target, running)
         try:
-            # a local cluster's dashboard is said once it serves (add_dashboard)
-            _check_workers(running.client, options.target, tell, running.cluster is None)
-            return _run(jobs, options, running, on_done, on_step, tell)
+            _check_workers(running.client, options.target, tell)
+            return _run(jobs, options, running, on_done, on_step)
         finally:
             if not writes_stopped():
                 _close(running)
 
 
 def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
-         on_done: OnDone | None, on_step: Callable[[], None] | None,
-         tell: Callable[[str], None]) -> list[JobResult]:
+         on_done: OnDone | None, on_step: Callable[[], None] | None) -> list[JobResult]:
     from distributed import KilledWorker, as_completed
 
     client = running.client
@@ -451,8 +427,6 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
                    for start in range(0, len(jobs), size)]
     results: list[JobResult | None] = [None] * len(jobs)
     ended = as_completed([submit(task) for task in planned], loop=client.loop)
-    if running.cluster is not None:  # now that the workers have their first tasks
-        running.dashboard = add_dashboard(running.cluster)
 
     def take(k: int, frame: int | None, output: TaskOutput) -> None:
         assembly = assemblies[k]
@@ -469,7 +443,6 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
     for future in ended:
         if writes_stopped():
             raise WritesStopped()
-        running.tell_dashboard(tell)
         task = tasks.pop(future)
         if future.status == "finished":
             outputs = future.result()
@@ -497,7 +470,6 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
         else:
             for k in rest:
                 take(k, task.frame, TaskOutput(_failure(jobs[k], error)))
-    running.tell_dashboard(tell, wait=DASHBOARD_SECONDS)  # a batch shorter than its start
     return [result if result is not None else assembly.result
             for result, assembly in zip(results, assemblies, strict=True)]
 

@@ -6,8 +6,8 @@ and the nannies: the fork server is started as soon as the flags are read
 (``start_fork_server``), so that it imports the workers' modules on another core while this
 process plans the jobs and imports distributed; and the scheduler starts with its HTTP server
 but without its Bokeh dashboard, whose import (0.5-1.5 s of this process's CPU, most of the
-scheduler's start) is done once the tasks are submitted and the workers draw
-(``add_dashboard``). docs/benchmarks.md has the measurements.
+scheduler's start) is done when the dashboard's address is first visited, if it is.
+docs/benchmarks.md has the measurements.
 """
 
 from __future__ import annotations
@@ -15,8 +15,6 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
-import threading
-from concurrent.futures import Future
 from importlib.util import find_spec
 from typing import Any
 
@@ -73,9 +71,9 @@ def _preload_fork_server() -> None:
 def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
     """A ``LocalCluster`` of ``workers`` processes of one thread each, with the settings of
     ``LOCAL_CLUSTER_CONFIG``, each worker's share of llvmpipe's threads and ``env`` in the
-    environment of every worker process (a restarted one too). Its scheduler's HTTP server
-    listens (the dashboard's address is known) but serves the dashboard's pages only after
-    ``add_dashboard``; its workers have no dashboards of their own (Dask's default)."""
+    environment of every worker process (a restarted one too). Its scheduler's dashboard is
+    made when its address is first visited; its workers have none of their own (Dask's
+    default)."""
     import dask
     from distributed import LocalCluster
 
@@ -91,43 +89,46 @@ def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
                      "distributed.worker.multiprocessing-method": _START_METHOD})
     _preload_fork_server()
     with dask.config.set(LOCAL_CLUSTER_CONFIG):
-        return LocalCluster(
+        cluster = LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
             dashboard_address=":0" if find_spec("bokeh") else None,
-            scheduler_kwargs={"dashboard": False},  # see add_dashboard
+            scheduler_kwargs={"dashboard": False},  # see _dashboard_on_first_visit
             silence_logs=logging.CRITICAL, preload=["celviewer.export.dask_tasks"],
             env={"LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", str(threads)),
                  **(env or {})})
+    if "dashboard" in cluster.scheduler.services:
+        _dashboard_on_first_visit(cluster.scheduler)
+    return cluster
 
 
-def add_dashboard(cluster: Any) -> Future[bool]:
-    """Add the Bokeh dashboard to the scheduler of ``cluster`` (from ``start_local_cluster``):
-    bokeh is imported on a thread of its own, then the dashboard's pages are added to the
-    listening HTTP server on the cluster's event loop, as the scheduler's own start does. The
-    future's result: True once the pages are served; False without bokeh or a dashboard
-    address, or if the cluster closed first (then it may never be done)."""
-    done: Future[bool] = Future()
-    scheduler = cluster.scheduler
-    if find_spec("bokeh") is None or "dashboard" not in scheduler.services:
-        done.set_result(False)
-        return done
+def _dashboard_on_first_visit(scheduler: Any) -> None:
+    """Make the scheduler's Bokeh dashboard when its address is first visited: until then a
+    handler of our own answers every page the HTTP server does not have; the first visit
+    imports bokeh (on a thread: the event loop goes on meanwhile), adds the dashboard's
+    pages as the scheduler's own start does, takes the handler away and sends the browser
+    back to the page it asked for. Called before the dashboard's address is given."""
+    import asyncio
+    import importlib
 
-    def serve() -> None:  # on the event loop: bokeh's server starts on the current loop
-        try:
-            from distributed.dashboard.scheduler import connect
+    from tornado import web
 
-            connect(scheduler.http_application, scheduler.http_server, scheduler, prefix="/")
-            done.set_result(True)
-        except Exception:  # the cluster closing: no dashboard, nothing for the batch to say
-            done.set_result(False)
+    application = scheduler.http_application
+    first_visit = web.Application()
+    made: asyncio.Future[None] | None = None
 
-    def load() -> None:
-        try:
-            import distributed.dashboard.scheduler  # noqa: F401  (the slow part)
+    async def make() -> None:
+        module = await asyncio.get_running_loop().run_in_executor(
+            None, importlib.import_module, "distributed.dashboard.scheduler")
+        application.applications.remove(first_visit)
+        module.connect(application, scheduler.http_server, scheduler, prefix="/")
 
-            cluster.loop.add_callback(serve)
-        except Exception:
-            done.set_result(False)
+    class FirstVisit(web.RequestHandler):
+        async def get(self, *_path: str) -> None:
+            nonlocal made
+            if made is None:  # several pages asked for at once make it once
+                made = asyncio.ensure_future(make())
+            await asyncio.shield(made)
+            self.redirect(self.request.uri or "/")
 
-    threading.Thread(target=load, name="celviewer-dask-dashboard", daemon=True).start()
-    return done
+    first_visit.add_handlers(".*$", [(r"/(.*)", FirstVisit)])
+    application.add_application(first_visit)

@@ -17,7 +17,6 @@ import threading
 import time
 import urllib.request
 from collections.abc import Iterator
-from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +30,7 @@ from celviewer.core.files import TEMP_SUFFIX
 from celviewer.core.image import ExistsError
 from celviewer.export import dask_batch, testhooks
 from celviewer.export.dask_batch import version_problem
-from celviewer.export.dask_local import add_dashboard, start_local_cluster
+from celviewer.export.dask_local import start_local_cluster
 from celviewer.export.dask_tasks import TaskOptions, _shared_sink, render_task
 from celviewer.export.jobs import Job
 from celviewer.export.plan import output_kind
@@ -90,7 +89,6 @@ class Cluster:
         self.warm: set[str] = set()
         self.seen = KeysSeen()
         local.scheduler.add_plugin(self.seen)
-        self.dashboard: Future[bool] | None = None
 
     @property
     def address(self) -> str:
@@ -141,7 +139,6 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
     faults.write_text("{}")
     local = start_local_cluster(2, env={testhooks.ENVIRONMENT: str(faults)})
     running = Cluster(local, faults)
-    running.dashboard = add_dashboard(local)  # the link its batches print serves its pages
     try:
         yield running
     finally:
@@ -474,17 +471,29 @@ def test_the_version_of_the_workers_is_checked(capsys, tmp_path, meshes, cluster
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_local_clusters_dashboard_serves_once_added(cluster):
+def test_a_local_clusters_dashboard_is_made_on_its_first_visit(cluster):
     """The scheduler of a local cluster starts without the Bokeh dashboard (its import is
-    most of the start); add_dashboard adds its pages to the listening server."""
-    assert cluster.dashboard is not None and cluster.dashboard.result(timeout=DEADLINE)
-    with urllib.request.urlopen(cluster.client.dashboard_link, timeout=DEADLINE) as page:
-        assert page.status == 200 and b"bokeh" in page.read().lower()
+    most of the start): the first visit of its address makes it, the pages asked for at
+    once too, and the visits after find it."""
+    def visit(path: str) -> bytes:
+        with urllib.request.urlopen(cluster.client.dashboard_link.replace("/status", path),
+                                    timeout=DEADLINE) as page:
+            assert page.status == 200
+            return bytes(page.read())
+
+    pages: dict[str, bytes] = {}
+    at_once = [threading.Thread(target=lambda path=path: pages.update({path: visit(path)}))
+               for path in ("/status", "/workers", "/")]
+    for thread in at_once:
+        thread.start()
+    for thread in at_once:
+        thread.join(DEADLINE)
+    assert sorted(pages) == ["/", "/status", "/workers"]
+    for path in ("/status", "/workers"):
+        assert b"bokeh" in pages[path].lower() and b"bokeh" in visit(path).lower()
 
 
 def test_a_local_batch_says_its_dashboard_once(capsys, tmp_path, meshes):
-    """Said once it serves, while the meshes draw; a batch that ends first (this one) waits
-    for it."""
     code, out, err = run(capsys, str(meshes[0]), str(meshes[1]), "-o",
                          str(tmp_path / "{stem}.png"), "--dask", "local:1", *SMALL)
     assert code == 0, err
