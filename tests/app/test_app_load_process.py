@@ -198,8 +198,12 @@ def test_a_held_result_waits_for_prepare_and_cancel_drops_it() -> None:
         time.sleep(0.01)
     assert preview is not None and preview.preview  # previews are never held
     assert loader.busy and loader.poll(prepare) is None  # second call: still preparing
-    time.sleep(1.0)
-    assert loader.poll_reduced() is None  # the copy waits for its full mesh
+    # the copy is made while the full mesh is held (waited for: no fixed sleep that a busy
+    # machine outlasts), and waits for it
+    while time.monotonic() < deadline and loader._reduced.empty():
+        time.sleep(0.01)
+    assert not loader._reduced.empty(), "no simplified copy was made"
+    assert loader.poll_reduced() is None
     result = loader.poll(prepare)
     assert result is not None and result.mesh is not None and not loader.busy
     assert calls == [result, result, result]
