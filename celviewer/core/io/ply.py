@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 import shutil
 from pathlib import Path
 from typing import Any
@@ -68,18 +69,61 @@ def read_ply(path: Path) -> Loaded:
 
 def _trimesh_source(path: Path) -> str | io.BytesIO:
     """What trimesh reads: the file, or, when its header is not in canonical form (blank
-    lines, odd spacing, comments before ``format``: see ``ply_header``), the canonical
-    header followed by the file's body."""
+    lines, odd spacing, comments before ``format``: see ``ply_header``) or its text is not one
+    row per line, the canonical header followed by the file's body (its rows put one per line).
+    """
     with path.open("rb") as handle:
         header = parse_header(path.name, header_head(path.name, path, handle.read(HEAD_BYTES)))
-        if header is None or not header.rewritten:
+        if header is None:
+            return str(path)
+        handle.seek(header.end)
+        if header.format == "ascii":
+            text = handle.read()
+            rows = _rows_one_per_line(text, header.elements)
+            if rows is None and not header.rewritten:
+                return str(path)
+            return io.BytesIO(header.canonical + (text if rows is None else rows))
+        if not header.rewritten:
             return str(path)
         source = io.BytesIO()
         source.write(header.canonical)
-        handle.seek(header.end)
         shutil.copyfileobj(handle, source)
     source.seek(0)
     return source
+
+
+#: A blank line (or one of spaces) after the first line of a text body (a pattern that starts
+#: with a newline: searched at the speed of a byte search, about 0.3 s for 70 MB).
+_BLANK_LINE = re.compile(rb"\n[ \t\r\f\v]*\n")
+_LEADING_BLANK = re.compile(rb"[ \t\r\f\v]*\n")
+
+
+def _rows_one_per_line(text: bytes, elements: tuple[PlyElement, ...]) -> bytes | None:
+    """A text body whose rows are not one per line (blank lines between them, a row broken
+    over lines, rows joined on one: rply and MeshLab read such files, as the numbers say
+    where each row ends; trimesh reads a line per row) with its rows put one per line; None
+    for a body already written so (most files: checked at the speed of a byte search), or
+    one whose numbers do not make the rows (the reader then says what is wrong)."""
+    body = text.rstrip()
+    rows = sum(e.count for e in elements)
+    blank = _LEADING_BLANK.match(body) or _BLANK_LINE.search(body)
+    if (body.count(b"\n") + 1 if body else 0) == rows and not blank:
+        return None
+    tokens = body.split()
+    position, lines = 0, []
+    for element in elements:
+        lists = [p.count_type is not None for p in element.properties]
+        for _ in range(element.count):
+            start = position
+            for is_list in lists:
+                try:
+                    position += 1 + (int(tokens[position]) if is_list else 0)
+                except (IndexError, ValueError):
+                    return None
+            if position > len(tokens):
+                return None
+            lines.append(b" ".join(tokens[start:position]))
+    return b"\n".join(lines) + b"\n"
 
 
 #: A text PLY body up to this size is walked row by row to see whether it ends early; a
@@ -206,7 +250,9 @@ def check_ply(name: str, path: Path, head: bytes, size: int) -> str:
     check_text_body(name, path, size, "a text PLY file")
     if rows:
         lines = count_lines(path, header_end, enough=rows)
-        if lines < rows:
+        # rows joined on a line are not missing: the numbers tell (``_rows_one_per_line``)
+        needed = sum(e.count * e.least_numbers for e in elements)
+        if lines < rows and count_tokens(path, header_end, enough=needed) < needed:
             raise MeshLoadError(name, f"is truncated; its header announces "
                                 f"{_announced(elements)} ({rows} lines), but only {lines} "
                                 "lines follow it")

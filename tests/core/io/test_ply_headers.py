@@ -2,7 +2,9 @@
 blanks, CRLF line ends and comments before ``format`` read as the canonical header reads (as
 plyfile reads them: the header's meaning does not depend on its spacing), in text and both
 binary byte orders, through the fast binary reader and through trimesh; a header that is really
-invalid gets one sentence naming the file and its line, in the CLI as in ``read_mesh``.
+invalid gets one sentence naming the file and its line, in the CLI as in ``read_mesh``. A text
+body whose rows are not one per line (blank lines, a row broken, rows joined) reads as rply and
+MeshLab read it, its numbers saying where each row ends.
 
 The variants are generated per line of the header, so the tests cover the class, not a file.
 """
@@ -172,3 +174,43 @@ def test_an_invalid_header_gets_one_sentence_naming_its_line(
     err = capsys.readouterr().err
     assert code == 2 and not out.exists()
     assert err.strip().splitlines() == [f"celviewer: {message}"], err
+
+
+def _rows(uvs: bool) -> list[str]:
+    return body("ascii", uvs).decode().splitlines()
+
+
+#: (id, edit of the text body's lines); each keeps every number in its place
+BODY_EDITS: list[tuple[str, Callable[[list[str]], list[str]]]] = [
+    *[(f"empty line before row {i + 1}", lambda rows, i=i: [*rows[:i], "", *rows[i:]])
+      for i in range(6)],
+    ("lines of spaces between rows", lambda rows: [x for row in rows for x in (row, " \t ")]),
+    ("a vertex broken over two lines", lambda rows: [*rows[:1], *rows[1].split(" ", 1),
+                                                     *rows[2:]]),
+    ("a face broken over two lines", lambda rows: [*rows[:4], *rows[4].split(" ", 1),
+                                                   *rows[5:]]),
+    ("two vertices on a line", lambda rows: [rows[0] + " " + rows[1], *rows[2:]]),
+    ("every row on one line", lambda rows: [" ".join(rows)]),
+    ("crlf and blank lines", lambda rows: [f"{row}\r\n\r" for row in rows]),
+]
+
+
+@pytest.mark.parametrize("reader", list(READERS))
+@pytest.mark.parametrize("edit", [e for _, e in BODY_EDITS], ids=[i for i, _ in BODY_EDITS])
+def test_a_text_body_not_one_row_per_line_reads_as_the_canonical_file(
+        tmp_path: Path, reader: str, edit: Callable[[list[str]], list[str]]) -> None:
+    uvs = READERS[reader]
+    lines = header_lines("ascii", uvs)
+    (tmp_path / "canonical.ply").write_bytes(ply(lines, "ascii", uvs))
+    path = tmp_path / "flowed.ply"
+    path.write_bytes(("\n".join(lines) + "\n" + "\n".join(edit(_rows(uvs))) + "\n").encode())
+    _check_read(path)
+
+
+def test_a_text_body_short_of_numbers_is_still_truncated(tmp_path: Path) -> None:
+    """Joined rows are read; a body whose numbers run out before its rows do is cut short."""
+    path = tmp_path / "cut.ply"
+    rows = " ".join(_rows(uvs=False)).rsplit(" ", 1)[0]  # the last face's last corner gone
+    path.write_bytes(("\n".join(header_lines("ascii", False)) + "\n\n" + rows + "\n").encode())
+    with pytest.raises(MeshLoadError, match=r"^cut\.ply: is truncated"):
+        read_mesh(path)
