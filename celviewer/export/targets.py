@@ -2,37 +2,17 @@
 
 A target takes an ``ExportRequest`` (the input mesh file, the output path, the settings the
 look is in and the look the file opens in) and writes the output, returning its warnings.
-``vrm`` and ``gltf`` write the look onto the file's own materials (``gltf_write``); later
-targets (a Blender script, a three.js page) add their rows here.
+``vrm`` and ``gltf`` write the look onto the file's own materials (``gltf_write``);
+``threejs`` a page, its ES module and its description (``threejs``); later targets add their
+rows here.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING
 
-from celviewer.core.meshdata import SourceMesh
-from celviewer.options import Settings
-
-if TYPE_CHECKING:
-    from celviewer.core.io.opening import Opening
-
-
-@dataclass(frozen=True)
-class ExportRequest:
-    input: Path
-    output: Path
-    settings: Settings
-    #: The look the input opens in (``core.io.opening``): what the user did not change.
-    opened: Settings
-    mesh: SourceMesh
-    force: bool = False
-    #: The first view ``celviewer render`` would give the mesh (its framing and key light:
-    #: ``core.io.opening.apply_opening``) for targets that carry a camera; None where the
-    #: settings' camera is already the one to carry (the window's).
-    framing: Opening | None = None
+from celviewer.export.request import ExportRequest
 
 
 @dataclass(frozen=True)
@@ -74,6 +54,12 @@ def _write_blender(request: ExportRequest) -> list[str]:
     return write_blender(request)
 
 
+def _write_threejs(request: ExportRequest) -> list[str]:
+    from celviewer.export.threejs import write_threejs
+
+    return write_threejs(request)
+
+
 TARGETS: dict[str, ExportTarget] = {
     "vrm": ExportTarget("vrm", "the VRM avatar with its materials' edited MToon values (the "
                         "same VRM version; the binary chunk as it is)", (".vrm",),
@@ -84,4 +70,7 @@ TARGETS: dict[str, ExportTarget] = {
     "blender": ExportTarget("blender", "a Python script that builds the look in Blender "
                             "(blender --background --python OUT.py)", (".py",),
                             lambda request: None, _write_blender),
+    "threejs": ExportTarget("threejs", "a three.js page (OUT.html) with its ES module, its JSON "
+                            "description and three.js beside it", (".html",),
+                            lambda request: None, _write_threejs),
 }

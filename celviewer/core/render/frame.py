@@ -55,6 +55,25 @@ BUFFER_FORMATS: dict[str, tuple[int, str]] = {"normal": (4, "f2"), "material": (
 
 
 @dataclass(frozen=True)
+class FrameLayer:
+    """What of a frame is drawn: everything (the picture), or a render pass's share of it.
+    ``lines`` False leaves the outline and line passes out (the fills pass);
+    ``fills_under`` set replaces the fills' colour by that RGBA after they are drawn,
+    keeping their depth, so the lines that follow are hidden where the mesh is in front of
+    them and lie over that colour alone (the lines pass: one frame over black, one over
+    white give each pixel's colour and coverage); ``buffers`` makes the scene target hold
+    the normal and material buffers (:data:`BUFFER_FORMATS`)."""
+
+    lines: bool = True
+    fills_under: tuple[float, float, float, float] | None = None
+    buffers: bool = False
+
+
+#: The whole picture.
+ALL_LAYERS = FrameLayer()
+
+
+@dataclass(frozen=True)
 class TargetSpec:
     """A framebuffer the frame needs, at the frame's size: colour and depth attachments.
 
@@ -100,6 +119,9 @@ class Frame:
     #: The casting lights' shadow maps, set by the shadow pass (``shadow_maps``; None: no
     #: light casts a shadow in this frame).
     shadows: ShadowMaps | None = None
+    #: Seconds a running clock adds to ``settings.export.time`` (the window's, while a UV
+    #: animation plays; 0 for a still).
+    elapsed: float = 0.0
 
     @property
     def width(self) -> int:
@@ -112,7 +134,7 @@ class Frame:
     @property
     def time(self) -> float:
         """The moment drawn, in seconds (what moves with time: MToon's UV animation)."""
-        return float(self.settings.export.time)
+        return float(self.settings.export.time) + self.elapsed
 
     def target(self, name: str) -> moderngl.Framebuffer:
         return self.targets[name]
