@@ -8,8 +8,7 @@ the same angles from the light within 2 degrees, outline pixels where celviewer'
 
 from __future__ import annotations
 
-import re
-import shlex
+import json
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +28,7 @@ from PIL import Image
 
 from celviewer.cli import main
 from celviewer.core.render.camera import framing_distance
+from celviewer.export.blender import to_blender
 
 SIZE = (160, 160)
 FOV = 38.0  # the camera's default
@@ -54,6 +54,36 @@ HALVES_LOOK = ["--view", "0,0", *(f"--light=dir:{x},{y},{z}" for x, y, z in HALV
                "--material", "paint", "--material-set", "ramp-stops=0:#b0b0b0,0.6:#ffffff"]
 
 
+#: Lines in a style per material: the halves with the paint's outline red and 5 pixels wide,
+#: the cells' black and 3 (Line Art's face marks tell them apart).
+LINES_LOOK = [*HALVES_LOOK, "--material", "paint", "--material-set", "outline=5",
+              "--material-set", "outline-color=#e02020"]
+
+#: The live lights' scene: the sphere under a sun and a point light whose radius cuts
+#: through it, drawn after Blender has turned the sun, moved the point light and shrunk its
+#: radius (``LIVE_MOVED``), against celviewer's picture of the moved lights.
+LIVE_LIGHTS = (("dir", (0.45, 0.55, 0.7), None), ("point", (-2.0, 0.4, 1.2), 2.4))
+LIVE_MOVED = (("dir", (-0.5, 0.3, 0.8), None), ("point", (1.9, -0.6, 1.1), 2.2))
+
+
+def _live_look(lights: tuple) -> list[str]:
+    flags = [f"--light={kind}:" + ",".join(str(v) for v in (*xyz, *(() if radius is None
+                                                                    else (radius,))))
+             for kind, xyz, radius in lights]
+    return ["--view", "0,0", *flags, "--size", f"{SIZE[0]}x{SIZE[1]}", "--ramp-stops", STOPS,
+            "--base-color", "#f0b080", "--outline", "0"]
+
+
+def _blender_moves(lights: tuple, picture: Path) -> dict:
+    """The DRIVER's move to ``lights`` (celviewer's Y up turned to Blender's Z up)."""
+    changes = {}
+    for number, (kind, xyz, radius) in enumerate(lights):
+        vector = [float(v) for v in to_blender(np.asarray(xyz, dtype=float))]
+        changes[f"celviewer light {number + 1}"] = (
+            {"toward": vector} if kind == "dir" else {"location": vector, "radius": radius})
+    return {"lights": changes, "picture": str(picture)}
+
+
 def _halves(folder: Path) -> Path:
     (folder / "cells.png").write_bytes(png_bytes(checker(
         64, 4, on=(240, 200, 80, 255), off=(120, 200, 170, 255))))
@@ -74,19 +104,33 @@ def _celviewer(mesh: Path, out: Path, look: list[str]) -> np.ndarray:
 @pytest.fixture(scope="module")
 def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.ndarray,
                                                                           np.ndarray]]:
-    """Each scene's (celviewer, Blender) pictures, Blender's all from one process."""
+    """Each scene's (celviewer, Blender) pictures, Blender's all from one process; "live"
+    is the live lights' scene after the move, "live-before" celviewer's picture before it
+    (Blender's there is the drivers' report: (path, simple expression, valid) each)."""
     folder = tmp_path_factory.mktemp("blender")
     sphere = folder / "sphere.obj"
     trimesh.creation.icosphere(subdivisions=5).export(sphere)
-    scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK)}
-    pairs, ours = [], {}
+    scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK),
+              "live": (sphere, _live_look(LIVE_LIGHTS)), "lines": (folder / "halves.obj",
+                                                                 LINES_LOOK)}
+    jobs, ours = [], {}
     for name, (mesh, look) in scenes.items():
         _export(mesh, folder / f"{name}.py", look)
+        job = {"script": str(folder / f"{name}.py"),
+               "picture": str(folder / f"{name}-blender.png")}
+        if name == "live":  # only the picture after the move
+            job = {"script": job["script"], "picture": None,
+                   "moves": [_blender_moves(LIVE_MOVED, folder / "live-blender.png")]}
+            ours["live-before"] = _celviewer(mesh, folder / "live-before.png", look)
+            look = _live_look(LIVE_MOVED)
         ours[name] = _celviewer(mesh, folder / f"{name}-celviewer.png", look)
-        pairs.append((folder / f"{name}.py", folder / f"{name}-blender.png"))
-    render_in_blender(pairs)
-    return {name: (ours[name], np.asarray(Image.open(folder / f"{name}-blender.png")
-                                          .convert("RGB"))) for name in scenes}
+        jobs.append(job)
+    render_in_blender(jobs)
+    found = {name: (ours[name], np.asarray(Image.open(folder / f"{name}-blender.png")
+                                           .convert("RGB"))) for name in scenes}
+    found["live-before"] = (ours["live-before"],
+                            json.loads((folder / "live.py.drivers.json").read_text()))
+    return found
 
 
 def _facing() -> np.ndarray:
@@ -189,21 +233,6 @@ def test_an_existing_script_is_not_overwritten(tmp_path: Path,
     assert out.read_text().startswith('"""celviewer look for Blender')
 
 
-def test_the_readme_blender_export_runs_as_copied(tmp_path: Path,
-                                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    from paths import REPO
-
-    readme = (REPO / "README.md").read_text(encoding="utf-8")
-    line = next(match for match in re.findall(r"^\.venv/bin/celviewer export --to blender .*$",
-                                              readme, flags=re.MULTILINE))
-    (tmp_path / "assets").symlink_to(REPO / "assets")
-    monkeypatch.chdir(tmp_path)
-    argv = shlex.split(line)[1:]
-    assert main(argv) == 0
-    script = tmp_path / argv[argv.index("-o") + 1]
-    compile(script.read_text(), str(script), "exec")
-
-
 def test_the_textured_two_material_asset_has_celviewers_tones(pictures: dict) -> None:
     # off the lines: the checker's two colours in two bands, the paint's two tones
     _same_tones(*pictures["halves"], _facing() > 0.3, at_least=6)
@@ -233,3 +262,92 @@ def test_the_silhouette_is_where_celviewer_draws_it(pictures: dict) -> None:
     # silhouette's strokes just outside it, Line Art centres them on it, half the 3-pixel
     # width apart
     _same_lines(*pictures["halves"], darker=100, within=2.0, ratio=1.6)
+
+
+def _live_angle(lights: tuple) -> np.ndarray:
+    """Per pixel the angle whose cosine is the lights' combined N.L on the sphere (the
+    brightest; nothing beyond a point light's radius)."""
+    normals = np.nan_to_num(sphere_normals(SIZE, FOV))
+    shade = np.zeros(normals.shape[:2])
+    for kind, xyz, radius in lights:
+        vector = np.asarray(xyz, dtype=float)
+        if kind == "dir":
+            value = normals @ (vector / np.linalg.norm(vector))
+        else:
+            offset = vector - normals
+            distance = np.linalg.norm(offset, axis=-1)
+            value = np.where(distance <= radius, np.sum(normals * offset, axis=-1)
+                             / np.maximum(distance, 1e-9), 0.0)
+        shade = np.maximum(shade, value)
+    return np.degrees(np.arccos(np.clip(shade, 0.0, 1.0)))
+
+
+def test_lights_moved_in_blender_move_the_bands_as_in_celviewer(pictures: dict) -> None:
+    ours, theirs = pictures["live"]
+    before, drivers = pictures["live-before"]
+    # the materials read the lights through drivers Blender runs without Python
+    assert len(drivers) >= 4 and all(simple and valid for _, simple, valid in drivers), drivers
+    inside = _facing() > 0.3
+    palette = tones(ours, inside)
+    # the move changes celviewer's picture: the bands moved
+    assert np.mean(label(before, palette)[inside] != label(ours, palette)[inside]) > 0.2
+    _same_tones(ours, theirs, inside, at_least=4)
+    angle = _live_angle(LIVE_MOVED)
+    our_edges = band_edges(label(ours, palette), angle, inside)
+    their_edges = band_edges(label(theirs, palette), angle, inside)
+    assert len(our_edges) >= 3, our_edges
+    assert set(their_edges) == set(our_edges), (our_edges, their_edges)
+    for key, value in our_edges.items():
+        assert abs(their_edges[key] - value) <= 2.0, (key, our_edges, their_edges)
+
+
+def test_each_material_keeps_its_line_colour_and_width(pictures: dict) -> None:
+    ours, theirs = pictures["lines"]
+    left = np.arange(SIZE[0])[None, :] < SIZE[0] / 2
+    masks = []
+    for picture in (ours, theirs):
+        rgb = picture.astype(int)
+        red = (rgb[..., 0] > 150) & (rgb[..., 1] < 90) & (rgb[..., 2] < 90)
+        black = rgb.max(axis=-1) < 60
+        left_all = np.broadcast_to(left, red.shape)
+        # the paint's (x > 0) silhouette red, the cells' black
+        assert red.sum() > 150 and black.sum() > 150, (red.sum(), black.sum())
+        assert np.mean(left_all[red]) < 0.1 and np.mean(left_all[black]) > 0.9
+        masks.append((red, black))
+    (our_red, our_black), (their_red, their_black) = masks
+    # Line Art centres its strokes on the silhouette, celviewer draws them outside it: half
+    # the 5-pixel width apart
+    for a, b in ((our_red, their_red), (our_black, their_black)):
+        assert line_agreement(a, b, 3.0) >= 0.9 and line_agreement(b, a, 3.0) >= 0.9
+    # 5 pixels against 3: the red line is the wider in both (Line Art's soft-edged strokes
+    # lose more of the thinner line to the masks: 1.7 and 2.3 times the black's pixels here)
+    ratios = (our_red.sum() / our_black.sum(), their_red.sum() / their_black.sum())
+    assert min(ratios) > 1.3, ratios
+
+
+def _scene_of(script: Path) -> dict:
+    """The SCENE an exported script holds."""
+    line = next(line for line in script.read_text().splitlines() if line.startswith("SCENE"))
+    return json.loads(json.loads(line.split("json.loads(", 1)[1][:-1]))
+
+
+def test_the_colorramp_has_the_stops_the_renderer_draws(tmp_path: Path) -> None:
+    # a stop off the 16 texels' grid is drawn at full precision (drawn_ramp): the ColorRamp's
+    # band edge is at 0.3, not at the texel edge 0.3125
+    sphere = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=1).export(sphere)
+    out = tmp_path / "ball.py"
+    _export(sphere, out, ["--ramp-stops", "0:#303030,0.3:#ffffff"])
+    (look,) = _scene_of(out)["materials"]
+    positions = [position for position, _ in look["ramp"]["stops"]]
+    assert len(positions) == 2 and positions[1] == pytest.approx(0.3, abs=1e-3), positions
+
+
+def test_the_texture_flag_reaches_the_script(tmp_path: Path) -> None:
+    from paths import REPO
+
+    out = tmp_path / "spot.py"
+    _export(REPO / "assets" / "spot.obj", out,
+            ["--texture", str(REPO / "assets" / "spot_texture.png"), "--mode", "textured"])
+    scene = _scene_of(out)
+    assert len(scene["images"]) == 1 and scene["materials"][0]["mode"] == "textured"

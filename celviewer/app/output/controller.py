@@ -12,8 +12,13 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 
 from celviewer.app.documents.files import write_failure
-from celviewer.app.output.look_export import export_look
-from celviewer.app.output.screenshots import save_screenshot, screenshot_pixels
+from celviewer.app.output.look_export import export_look, save_model
+from celviewer.app.output.screenshots import (
+    pass_screenshot_files,
+    save_pass_screenshots,
+    save_screenshot,
+    screenshot_pixels,
+)
 from celviewer.app.output.turntable import start_turntable, step_turntable
 from celviewer.core.errors import CelviewerError
 
@@ -29,13 +34,16 @@ class OutputController:
 
     def __init__(self, ctx: moderngl.Context, wnd: Any, renderer: Renderer, state: UiState,
                  viewport_pixels: Callable[[], tuple[int, int]],
-                 wake: Callable[[], None]) -> None:
+                 wake: Callable[[], None],
+                 elapsed: Callable[[], float] = lambda: 0.0) -> None:
         self.ctx = ctx
         self.wnd = wnd
         self.renderer = renderer
         self.state = state
         self.viewport_pixels = viewport_pixels
         self.wake = wake
+        #: The seconds the window's UV animation has played (a screenshot shows that moment).
+        self.elapsed = elapsed
         #: A screenshot is taken at the end of this frame (a full one: no moving frame).
         self.screenshot_requested = False
 
@@ -62,6 +70,10 @@ class OutputController:
         """The Output tab's Export: the look for another program (``export.targets``)."""
         export_look(self.state, target)
 
+    def save_model(self, target: str, path: str) -> None:
+        """Save as VRM / GLB (``look_export.save_model``)."""
+        save_model(self.state, target, path)
+
     def end_frame(self, previewing: bool) -> None:
         """After the GUI is drawn: the screenshot asked for (always of the full mesh, so not
         while a first picture stands in for it), and the turntable's next frame."""
@@ -82,10 +94,13 @@ class OutputController:
     def _take_screenshot(self) -> None:
         state = self.state
         mesh, export = state.mesh, state.settings.export
+        if export.passes and mesh is not None:
+            self._take_pass_screenshots()
+            return
         try:
             rgba, transparent = screenshot_pixels(
                 self.ctx, self.wnd, self.renderer, state.settings, mesh,
-                state.screenshot_at_window_size, self.viewport_pixels())
+                state.screenshot_at_window_size, self.viewport_pixels(), self.elapsed())
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
         except (CelviewerError, moderngl.Error) as error:
@@ -98,3 +113,24 @@ class OutputController:
         state.last_screenshot = str(path)
         height, width = rgba.shape[:2]
         state.messages.info(f"Saved screenshot {path} ({width}x{height})")
+
+    def _take_pass_screenshots(self) -> None:
+        """The render passes the Screenshot section asks for, one file each."""
+        state = self.state
+        mesh, export = state.mesh, state.settings.export
+        assert mesh is not None
+        try:
+            files = pass_screenshot_files(self.renderer, state.settings,
+                                          state.screenshot_at_window_size,
+                                          self.viewport_pixels())
+            paths = save_pass_screenshots(files, export.folder, Path(mesh.name).stem)
+        except (CelviewerError, moderngl.Error) as error:
+            state.messages.error(f"The screenshot failed: {error}")
+            return
+        except OSError as error:
+            state.messages.error("The screenshot was not saved: "
+                                 f"{write_failure(export.folder, error)}")
+            return
+        state.last_screenshot = str(paths[0])
+        state.messages.info(f"Saved {len(paths)} render passes {paths[0].name} .. "
+                            f"{paths[-1].name} in {paths[0].parent}")

@@ -23,6 +23,7 @@ from celviewer.app.gui.widgets import (
     tooltip,
     ui_scale,
 )
+from celviewer.app.output.look_export import SAVE_TARGETS, can_save
 from celviewer.app.output.turntable import draw_turntable
 from celviewer.app.panels.lights import draw_lights_section
 from celviewer.app.panels.lines import draw_lines_section, draw_outline_section
@@ -51,7 +52,7 @@ from celviewer.app.viewport.input import (
 )
 from celviewer.core.errors import shown_name
 from celviewer.core.userfiles import resolved
-from celviewer.options import spec
+from celviewer.options import RENDER_PASSES, spec
 
 # Pixels at 100 % display scale.
 PANEL_MIN_WIDTH = 300.0
@@ -325,11 +326,26 @@ def _draw_screenshot_section(state: UiState, actions: Actions) -> None:
     _refused(state, checkbox_option(state.settings, "view.transparent",
                                     "transparent background"))
     imgui.end_disabled()
+    _draw_pass_choice(state)
     if imgui.button("Take screenshot (F12)"):
         actions.run("screenshot")
     if state.last_screenshot:
         imgui.text_wrapped(f"last: {state.last_screenshot}")
     draw_turntable(state, actions)
+
+
+def _draw_pass_choice(state: UiState) -> None:
+    """``export.passes``: the render passes F12 writes, one file each (none: the picture)."""
+    export = state.settings.export
+    imgui.text("render passes")
+    tooltip(spec("export.passes").help)
+    for k, name in enumerate(RENDER_PASSES):
+        if k % 3:
+            imgui.same_line()
+        changed, _ = imgui.checkbox(f"{name}##pass", name in export.passes)
+        if changed:
+            chosen = set(export.passes) ^ {name}
+            export.passes = [item for item in RENDER_PASSES if item in chosen]
 
 
 def _draw_export_section(state: UiState, actions: Actions) -> None:
@@ -345,8 +361,25 @@ def _draw_export_section(state: UiState, actions: Actions) -> None:
     imgui.text_disabled(f"into {resolved(Path(state.settings.export.folder).expanduser())}")
     if imgui.button("Export look"):
         actions.run("export_look")
+    _draw_save_model(state, actions)
     if state.last_export:
         imgui.text_wrapped(f"last: {state.last_export}")
+
+
+def _draw_save_model(state: UiState, actions: Actions) -> None:
+    """Save as VRM / GLB: the shown file with its edited materials, at a typed path."""
+    targets = [name for name in SAVE_TARGETS if can_save(state, name)]
+    if not targets:
+        return
+    imgui.separator_text("save the edited file")
+    labels = {f"Save as {SAVE_TARGETS[name][0]}": name for name in targets}
+    clicked = state.fields.model.draw(tuple(labels), True)
+    if clicked == "browse":
+        actions.run("save_vrm" if targets[0] == "vrm" else "save_glb")
+    elif clicked is not None:
+        actions.commands.save_model(labels[clicked], state.fields.model.path)
+    tooltip("The file with only its materials' edited values changed; a file already there "
+            "is not overwritten")
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:
