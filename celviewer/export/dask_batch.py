@@ -27,7 +27,6 @@ import contextlib
 import dataclasses
 import logging
 import math
-import multiprocessing
 import os
 import threading
 import uuid
@@ -44,6 +43,7 @@ from celviewer import __version__
 from celviewer.core.errors import CelviewerError, first_line
 from celviewer.core.files import WritesStopped, writes_stopped
 from celviewer.export.batch import OnDone, error_sentence, release_semaphores, running_batch
+from celviewer.export.dask_local import start_local_cluster
 from celviewer.export.dask_tasks import (
     TaskOptions,
     TaskOutput,
@@ -60,19 +60,6 @@ DASK_HINT = "install the dask extra: pip install 'celviewer[dask]'"
 LOCAL = "local"
 #: How long a scheduler may take to answer before the command gives up on it.
 CONNECT_SECONDS = 15
-#: Dask's settings for a local cluster: a mesh whose task ends its worker process is tried
-#: once more, then reported; a worker holds one task at a time, so a worker that must leave
-#: (a task past its time, a crash) takes no other mesh down with it; and no statistical
-#: profiler sampling each worker's threads every 10 ms, nor event-loop health checks every
-#: 20 ms in every process, which a batch of small meshes on a busy machine pays for in CPU
-#: (docs/benchmarks.md).
-LOCAL_CLUSTER_CONFIG = {
-    "distributed.scheduler.allowed-failures": 1,
-    "distributed.scheduler.worker-saturation": 1.0,
-    "distributed.worker.profile.enabled": False,
-    "distributed.admin.tick.interval": "500ms",
-    "distributed.admin.system-monitor.interval": "2s",
-}
 
 
 @dataclass(frozen=True)
@@ -127,54 +114,6 @@ def meshes_per_task(meshes: int, threads: int) -> int:
     between them (0: none yet)."""
     return max(1, min(MOST_MESHES_PER_TASK,
                       math.ceil(meshes / (TASKS_PER_THREAD * max(threads, 1)))))
-
-
-_START_METHOD = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
-    else "spawn"
-
-
-def start_local_cluster(workers: int, env: dict[str, str] | None = None) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes of one thread each, with the settings of
-    ``LOCAL_CLUSTER_CONFIG``, each worker's share of llvmpipe's threads and ``env`` in the
-    environment of every worker process (a restarted one too)."""
-    import dask
-    from distributed import LocalCluster
-
-    threads = max(1, (os.cpu_count() or 1) // workers)
-    # Both are read long after the start, so they are set for good. The first whenever a
-    # worker goes: a local cluster forgets a worker for good once it has been away this long,
-    # though its nanny is still starting its replacement (seconds on a busy machine, past
-    # Dask's 15 s default under load), and the cluster would shrink. The second whenever a
-    # nanny starts a worker, a replacement too: forked from a server that has imported
-    # distributed and numpy once, rather than spawned to import them itself, the workers
-    # start (and the cluster closes) a second or so sooner on two cores (docs/benchmarks.md).
-    dask.config.set({"distributed.deploy.lost-worker-timeout": "10 minutes",
-                     "distributed.worker.multiprocessing-method": _START_METHOD})
-    _preload_fork_server()
-    with dask.config.set(LOCAL_CLUSTER_CONFIG):
-        return LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=":0" if find_spec("bokeh") else None,
-            silence_logs=logging.CRITICAL, preload=["celviewer.export.dask_tasks"],
-            env={"LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", str(threads)),
-                 **(env or {})})
-
-
-#: What every worker imports before its first mesh drawn, imported once by the fork server
-#: the workers are forked from rather than by each of them (a few tenths of a second of CPU
-#: each).
-_WORKER_MODULES = ["distributed", "celviewer.export.dask_tasks", "celviewer.core.io.reading",
-                   "celviewer.core.render.renderer", "moderngl"]
-
-
-def _preload_fork_server() -> None:
-    """The fork server's imports, in place of Dask's (distributed and what it needs, numpy),
-    before the server starts; once it runs, its imports stay what they are."""
-    from distributed.utils import get_mp_context
-
-    context = get_mp_context()  # Dask sets its own list the first time only
-    if context.get_start_method() == "forkserver":
-        context.set_forkserver_preload(_WORKER_MODULES)
 
 
 def _require_distributed() -> None:
@@ -307,10 +246,12 @@ def _absolute(job: Job) -> Job:
 
     variants = []
     for variant in job.variants:
-        settings = variant.settings.copy()
-        settings.mesh.path = absolute(settings.mesh.path)
-        settings.mesh.texture = absolute(settings.mesh.texture)
-        variants.append(Variant(variant.label, settings))
+        # only the mesh section changes: a deep copy of the settings of every mesh took 1.5 ms
+        # a mesh on the command's way to its first task (docs/benchmarks.md)
+        mesh = variant.settings.mesh
+        mesh = dataclasses.replace(mesh, path=absolute(mesh.path),
+                                   texture=absolute(mesh.texture))
+        variants.append(Variant(variant.label, dataclasses.replace(variant.settings, mesh=mesh)))
     return dataclasses.replace(job, mesh=os.path.abspath(job.mesh), variants=variants,
                                template=os.path.abspath(job.template))
 

@@ -15,6 +15,7 @@ import subprocess
 import sys
 import threading
 import time
+import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -28,7 +29,8 @@ from celviewer.cli import main
 from celviewer.core.files import TEMP_SUFFIX
 from celviewer.core.image import ExistsError
 from celviewer.export import dask_batch, testhooks
-from celviewer.export.dask_batch import start_local_cluster, version_problem
+from celviewer.export.dask_batch import version_problem
+from celviewer.export.dask_local import start_local_cluster
 from celviewer.export.dask_tasks import TaskOptions, _shared_sink, render_task
 from celviewer.export.jobs import Job
 from celviewer.export.plan import output_kind
@@ -467,6 +469,38 @@ def test_the_version_of_the_workers_is_checked(capsys, tmp_path, meshes, cluster
     assert f"celviewer {dask_batch.__version__}" not in err  # the patched one is in the text
     assert "0.0.1" in err and "run celviewer 0.1.0" in err and "same version" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_local_clusters_dashboard_is_made_on_its_first_visit(cluster):
+    """The scheduler of a local cluster starts without the Bokeh dashboard (its import is
+    most of the start): the first visit of its address makes it, the pages asked for at
+    once too, and the visits after find it."""
+    def visit(path: str) -> bytes:
+        with urllib.request.urlopen(cluster.client.dashboard_link.replace("/status", path),
+                                    timeout=DEADLINE) as page:
+            assert page.status == 200
+            return bytes(page.read())
+
+    pages: dict[str, bytes] = {}
+    at_once = [threading.Thread(target=lambda path=path: pages.update({path: visit(path)}))
+               for path in ("/status", "/workers", "/")]
+    for thread in at_once:
+        thread.start()
+    for thread in at_once:
+        thread.join(DEADLINE)
+    assert sorted(pages) == ["/", "/status", "/workers"]
+    for path in ("/status", "/workers"):
+        assert b"bokeh" in pages[path].lower() and b"bokeh" in visit(path).lower()
+
+
+def test_a_local_batch_says_its_dashboard_once(capsys, tmp_path, meshes):
+    code, out, err = run(capsys, str(meshes[0]), str(meshes[1]), "-o",
+                         str(tmp_path / "{stem}.png"), "--dask", "local:1", *SMALL)
+    assert code == 0, err
+    assert out.count("wrote") == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(
+        "celviewer: the Dask dashboard is at http://127.0.0.1:"), err
 
 
 def test_version_problems_in_words():
