@@ -71,3 +71,35 @@ def test_a_turntable_into_a_file_says_why_it_cannot_start(tmp_path: Path,
     assert state.messages.last_error == (
         f"The turntable cannot start: {blocker}: cannot be written, because exports is a "
         "file, not a folder.")
+
+
+def test_the_window_says_why_a_screenshot_was_not_saved(tmp_path: Path, monkeypatch) -> None:
+    """The Screenshot button's path: the OS's refusal as write_failure says it, and a render
+    that failed as its own sentence (both kinds of pass, plain and render passes)."""
+    from celviewer.app.output import controller as output
+    from celviewer.core.errors import CelviewerError
+
+    blocker = tmp_path / "shots"
+    blocker.write_text("not a folder")
+    settings = Settings()
+    settings.export.folder = str(blocker / "today")
+    state = _state(tmp_path, settings)
+    state.mesh = load_mesh(Path(__file__).parents[1] / "data" / "meshes" / "suzanne.obj")
+    monkeypatch.setattr(output, "screenshot_pixels",
+                        lambda *_args: (np.zeros((2, 2, 4), np.uint8), False))
+    shots = output.OutputController(None, None, None, state, lambda: (2, 2), lambda: None)
+    shots.request_screenshot()
+    shots.end_frame(previewing=False)
+    assert state.messages.last_error == (
+        f"The screenshot was not saved: {blocker / 'today'}: cannot be written, because shots "
+        "is a file, not a folder.")
+
+    def broken(*_args):
+        raise CelviewerError("the framebuffer is incomplete")
+
+    monkeypatch.setattr(output, "pass_screenshot_files", broken)
+    settings.export.passes = ["color", "lines"]
+    shots.request_screenshot()
+    shots.end_frame(previewing=False)
+    assert state.messages.last_error == "The screenshot failed: the framebuffer is incomplete"
+    assert blocker.read_text() == "not a folder"

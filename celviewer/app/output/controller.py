@@ -103,12 +103,8 @@ class OutputController:
                 state.screenshot_at_window_size, self.viewport_pixels(), self.elapsed())
             stem = Path(mesh.name).stem if mesh is not None else "celviewer"
             path = save_screenshot(rgba, export.folder, stem, keep_alpha=transparent)
-        except (CelviewerError, moderngl.Error) as error:
-            state.messages.error(f"The screenshot failed: {error}")
-            return
-        except OSError as error:
-            state.messages.error("The screenshot was not saved: "
-                                 f"{write_failure(export.folder, error)}")
+        except (CelviewerError, moderngl.Error, OSError) as error:
+            self._screenshot_failed(error)
             return
         state.last_screenshot = str(path)
         height, width = rgba.shape[:2]
@@ -124,13 +120,19 @@ class OutputController:
                                           state.screenshot_at_window_size,
                                           self.viewport_pixels())
             paths = save_pass_screenshots(files, export.folder, Path(mesh.name).stem)
-        except (CelviewerError, moderngl.Error) as error:
-            state.messages.error(f"The screenshot failed: {error}")
-            return
-        except OSError as error:
-            state.messages.error("The screenshot was not saved: "
-                                 f"{write_failure(export.folder, error)}")
+        except (CelviewerError, moderngl.Error, OSError) as error:
+            self._screenshot_failed(error)
             return
         state.last_screenshot = str(paths[0])
         state.messages.info(f"Saved {len(paths)} render passes {paths[0].name} .. "
                             f"{paths[-1].name} in {paths[0].parent}")
+
+    def _screenshot_failed(self, error: Exception) -> None:
+        """One sentence for a screenshot that failed: the render's error, or why the OS
+        refused the file."""
+        messages = self.state.messages
+        if isinstance(error, OSError):
+            folder = self.state.settings.export.folder
+            messages.error(f"The screenshot was not saved: {write_failure(folder, error)}")
+        else:
+            messages.error(f"The screenshot failed: {error}")
