@@ -105,15 +105,15 @@ def test_ctrl_c_at_any_moment_is_one_line_and_130(tmp_path: Path) -> None:
 #: the file ``HOLD_MARKER`` names, then waits there for good. The test knows the command is
 #: exactly at that moment of its start-up, however busy the machine, and signals it.
 _HOLD_IMPORT = '''
-import os, sys, time
+import os, signal, sys
 
 class _Hold:
     def find_spec(self, name, path=None, target=None):
         if name == os.environ.get("HOLD_MODULE"):
             with open(os.environ["HOLD_MARKER"], "w") as marker:
                 marker.write(name)
-            while True:
-                time.sleep(1)
+            while True:  # until the test's signal ends the process
+                signal.pause()
         return None
 
 sys.meta_path.insert(0, _Hold())

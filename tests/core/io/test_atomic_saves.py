@@ -30,7 +30,7 @@ from paths import REPO
 #: The child: os.fdopen hands out files whose write() stops half-way (the temporary file is
 #: then on disk, half written) until the parent kills it.
 CHILD = textwrap.dedent("""
-    import os, sys, time
+    import os, signal, sys
     real_fdopen = os.fdopen
 
     class Slow:
@@ -40,7 +40,7 @@ CHILD = textwrap.dedent("""
             self.handle.write(data[: len(data) // 2])
             self.handle.flush()
             print("half written", flush=True)
-            time.sleep(120)
+            signal.pause()  # held half-written until the test kills the process
             return self.handle.write(data[len(data) // 2:])
         def __getattr__(self, name):
             return getattr(self.handle, name)
@@ -164,7 +164,7 @@ def test_screenshot_killed_midway_leaves_no_numbered_file(tmp_path: Path) -> Non
 
 def test_a_running_save_is_never_cleaned_up(tmp_path: Path) -> None:
     """Only temporaries of processes that are gone are removed: ours and a live one stay."""
-    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    live = subprocess.Popen([sys.executable, "-c", "import signal; signal.pause()"])
     try:
         ours = tmp_path / f".a.json.abc.{os.getpid()}{TEMP_SUFFIX}"
         theirs = tmp_path / f".b.json.def.{live.pid}{TEMP_SUFFIX}"
