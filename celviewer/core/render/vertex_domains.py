@@ -11,6 +11,7 @@ half-Lambert one; the per-pixel path has no such case).
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import cached_property
 
 import numpy as np
 
@@ -18,23 +19,38 @@ from celviewer.core.render.frame import Frame
 from celviewer.core.render.mesh_gpu import MeshGpu
 from celviewer.core.shading.policies import VertexLighting
 
-Domains = str | np.ndarray
+
+class MixedDomains:
+    """Materials in both domains: which vertices are half-Lambert, worked out only when a
+    buffer is recomputed (``vertex_domains`` runs every frame; its key alone decides)."""
+
+    def __init__(self, mesh: MeshGpu, looks: tuple[tuple[int, int, str], ...]) -> None:
+        self.mesh, self.looks = mesh, looks
+
+    @cached_property
+    def half_lambert(self) -> np.ndarray:
+        """A bool per vertex, True where its material's domain is half-Lambert."""
+        half = np.zeros(len(self.mesh.mesh.positions), dtype=bool)
+        faces = self.mesh.mesh.faces
+        for first, count, domain in self.looks:
+            if domain == "half-lambert":
+                half[faces[first:first + count].ravel()] = True
+        return half
+
+
+Domains = str | MixedDomains
 
 
 def vertex_domains(mesh: MeshGpu, frame: Frame) -> tuple[object, Domains]:
-    """A cache key and the domains: one domain's name where the materials agree, else a
-    bool per vertex, True where its material's domain is half-Lambert."""
-    looks = [(draw.part, draw.look.shading.ramp_domain) for draw in frame.looks]
-    named = {domain for _, domain in looks}
+    """A cache key and the domains: one domain's name where the materials agree, else
+    ``MixedDomains``."""
+    looks = tuple((draw.part.first, draw.part.count, draw.look.shading.ramp_domain)
+                  for draw in frame.looks)
+    named = {domain for *_, domain in looks}
     if len(named) <= 1:
         domain = named.pop() if named else frame.settings.shading.ramp_domain
         return domain, domain
-    half = np.zeros(len(mesh.mesh.positions), dtype=bool)
-    faces = mesh.mesh.faces
-    for part, domain in looks:
-        if domain == "half-lambert":
-            half[faces[part.first:part.first + part.count].ravel()] = True
-    return tuple((part.first, domain) for part, domain in looks), half
+    return looks, MixedDomains(mesh, looks)
 
 
 def in_domains(compute: Callable[[str], np.ndarray], domains: Domains) -> np.ndarray:
@@ -55,7 +71,7 @@ def lighting_in_domains(compute: Callable[[str], VertexLighting],
                                          (half.cast, clamp.cast))))
 
 
-def _pick(half: np.ndarray, a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray:
+def _pick(domains: MixedDomains, a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray:
     assert a is not None and b is not None
-    mask = half.reshape(-1, *([1] * (a.ndim - 1)))
+    mask = domains.half_lambert.reshape(-1, *([1] * (a.ndim - 1)))
     return np.where(mask, a, b).astype(a.dtype, copy=False)
