@@ -182,7 +182,8 @@ def _report(result: JobResult, job: Job) -> None:
         print(clean_message(f"celviewer: {result.error}"), file=sys.stderr)
         return
     width, height = job.size
-    what = f"{width}x{height}, {result.triangles} triangles"
+    noun = "triangle" if result.triangles == 1 else "triangles"
+    what = f"{width}x{height}, {result.triangles} {noun}"
     if job.is_sheet:
         what = f"a sheet of {len(job.variants)} cells of {what}"
     if job.turntable is not None:

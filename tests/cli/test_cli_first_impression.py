@@ -149,3 +149,11 @@ def test_view_moves_the_key_light_in_the_settings_too():
     (light,) = settings.lights
     eye = orbit_direction(150.0, 10.0)
     assert np.dot(light.vector, eye) > 0.7  # from the camera's side, as in the default view
+
+
+def test_the_written_line_counts_one_triangle_in_the_singular(capsys, tmp_path):
+    mesh = tmp_path / "one.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    shot = tmp_path / "one.png"
+    assert main(["render", str(mesh), "-o", str(shot), "--size", "64x48"]) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {shot} (64x48, 1 triangle)"
