@@ -20,6 +20,7 @@ from celviewer.bench import (
     interaction,
     look_cost,
     meshes,
+    mtoon_cost,
     preparation,
     shadow_cost,
     window_loads,
@@ -95,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "light drag),aa "
                         "(window anti-aliasing: frame cost against f3d, pictures against "
                         "MSAA 4 and 16 samples),look (the look terms' frame cost, CPU time),"
+                        "mtoon (each MToon term's frame cost, CPU time),"
                         "shadows (a cast shadow's frame cost and a light drag's, CPU time),"
                         "window-loads (the window loading 4M and 10M triangles),memory (10M "
                         "triangles' peak memory in celviewer render; also with --huge),batches "
@@ -136,7 +138,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     sections = set(args.only or SECTIONS)
     huge = args.huge or "huge" in sections
-    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "shadows",
+    unknown = sections - {*SECTIONS, "huge", "interaction", "aa", "look", "mtoon", "shadows",
                           "window-loads", "memory", "helmet", "batches"}
     if unknown:
         print(f"celviewer.bench: unknown section {sorted(unknown)[0]!r}", file=sys.stderr)
@@ -175,6 +177,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             antialias.run_section(ctx, cache, config, say))),
         ("look", lambda: results.interaction.extend(
             look_cost.run_section(ctx, cache, config, say))),
+        ("mtoon", lambda: results.interaction.extend(
+            mtoon_cost.run_section(ctx, cache, config, say))),
         ("shadows", lambda: results.interaction.extend(
             shadow_cost.run_section(ctx, cache, config, say))),
         ("window-loads", lambda: results.interaction.extend(

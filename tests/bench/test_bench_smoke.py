@@ -29,6 +29,7 @@ SECTIONS = {
     "materials": "## Materials",
     "export": "## Turntable frames",
     "look": "## Look terms",
+    "mtoon": "## MToon terms",
     "shadows": "## Cast shadows",
 }
 
