@@ -43,9 +43,10 @@ class Commands(Protocol):
         """Write the look for another program (a row of ``export.targets.TARGETS``)."""
         ...
 
-    def save_model(self, target: str, path: str) -> None:
+    def save_model(self, target: str, path: str, replace: bool = False) -> None:
         """Save as VRM (``target`` "vrm") or GLB ("gltf"): the shown file with its edited
-        materials, at ``path``, never over a file that is there."""
+        materials, at ``path``; over a file that is there only with ``replace`` (the save
+        dialog asked the user)."""
         ...
 
     def quit(self) -> None: ...

@@ -224,7 +224,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         self.viewport.rect = draw_panels(self.state, self.actions)
         answer = self.dialogs.poll()  # inside the frame: the in-window browser draws here
         if answer is not None:
-            files.answer_dialog(self.state, self, *answer)
+            files.answer_dialog(self.state, self, *answer,
+                                confirmed=self.dialogs.asks_before_replacing)
 
     def _end_gui(self) -> None:
         """What ImGui draws over the scene."""

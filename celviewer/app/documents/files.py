@@ -90,8 +90,11 @@ def _is_strip(path: str) -> bool:
         return False
 
 
-def answer_dialog(state: UiState, commands: Commands, purpose: str, path: str) -> None:
-    """A file dialog's answer, for the ``purpose`` it was opened for (``gui.dialogs``)."""
+def answer_dialog(state: UiState, commands: Commands, purpose: str, path: str,
+                  confirmed: bool = False) -> None:
+    """A file dialog's answer, for the ``purpose`` it was opened for (``gui.dialogs``);
+    ``confirmed``: the dialog itself asked before a file there is replaced
+    (``FileDialogs.asks_before_replacing``), so Save as may replace it."""
     handlers: dict[str, Callable[[str], None]] = {
         "mesh": commands.open_mesh, "texture": commands.attach_texture,
         "ramp_load": partial(load_ramp_file, state),
@@ -101,8 +104,8 @@ def answer_dialog(state: UiState, commands: Commands, purpose: str, path: str) -
         "look_load": partial(load_look_file, state),
         "look_save": partial(save_look_file, state),
         "screenshot_folder": state.set_screenshot_folder,
-        "vrm_save": partial(commands.save_model, "vrm"),
-        "gltf_save": partial(commands.save_model, "gltf"),
+        "vrm_save": partial(commands.save_model, "vrm", replace=confirmed),
+        "gltf_save": partial(commands.save_model, "gltf", replace=confirmed),
     }
     handlers[purpose](path)
 

@@ -116,6 +116,15 @@ class FileDialogs:
     def busy(self) -> bool:
         return self._pending is not None
 
+    @property
+    def asks_before_replacing(self) -> bool:
+        """Whether a save dialog's answer naming a file that is there was confirmed by the
+        user: the system's dialogs ask "replace?" themselves (portable_file_dialogs passes
+        zenity --confirm-overwrite, and Windows', macOS' and KDE's dialogs ask, unless told
+        ``force_overwrite``, which this window never passes); ImFileDialog's browser does
+        not ask."""
+        return self.native
+
     def open(self, purpose: str, kind: DialogKind, title: str,
              filters: list[str] | None = None, default_path: str = "") -> None:
         """Show a dialog; ``filters`` alternate labels and patterns, as pfd wants

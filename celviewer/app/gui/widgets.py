@@ -51,6 +51,7 @@ class PathField:
             imgui.same_line()
             if imgui.button(f"...##{self.id}"):
                 chosen = "browse"
+            self.rects["browse"] = last_rect()
             tooltip("Browse for the file (the system's dialog, or a browser in the window)")
         for action in actions:
             imgui.same_line()

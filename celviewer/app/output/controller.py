@@ -70,9 +70,9 @@ class OutputController:
         """The Output tab's Export: the look for another program (``export.targets``)."""
         export_look(self.state, target)
 
-    def save_model(self, target: str, path: str) -> None:
+    def save_model(self, target: str, path: str, replace: bool = False) -> None:
         """Save as VRM / GLB (``look_export.save_model``)."""
-        save_model(self.state, target, path)
+        save_model(self.state, target, path, replace)
 
     def end_frame(self, previewing: bool) -> None:
         """After the GUI is drawn: the screenshot asked for (always of the full mesh, so not

@@ -3,7 +3,8 @@
 folder as ``STEM-TARGET-NNNN.SUFFIX`` with the first free number, so nothing is overwritten;
 and Save as VRM / Save as GLB: the shown file with its materials' edited values (the
 ``vrm`` and ``gltf`` targets' writer, ``export.gltf_write``) at a path the user names,
-written whole or not at all, never over a file that is there.
+written whole or not at all, over a file that is there only where the system's save dialog
+asked "replace?" and the user said yes.
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ if TYPE_CHECKING:
 SAVE_TARGETS: dict[str, tuple[str, str]] = {"vrm": ("VRM", ".vrm"), "gltf": ("GLB", ".glb")}
 
 
-def _request(state: UiState, output: Path) -> ExportRequest | None:
-    """The request a target writes for the shown mesh; None (with a message) without one."""
+def _request(state: UiState, output: Path, replace: bool = False) -> ExportRequest | None:
+    """The request a target writes for the shown mesh (``replace``: over a file that is
+    there, still atomically); None (with a message) without one."""
     from celviewer.core.geometry.orient import reorient
     from celviewer.core.io.opening import opening_look
     from celviewer.export.request import ExportRequest
@@ -37,7 +39,7 @@ def _request(state: UiState, output: Path) -> ExportRequest | None:
     # the shown mesh is turned to its up axis already; a target turns it itself
     source = reorient(mesh.source, settings.mesh.up, "+y")
     return ExportRequest(Path(settings.mesh.path), output, settings.copy(),
-                         opening_look(Settings(), source), source)
+                         opening_look(Settings(), source), source, force=replace)
 
 
 def _write(state: UiState, target_name: str, request: ExportRequest) -> list[str] | None:
@@ -112,9 +114,12 @@ def default_save_path(state: UiState, target_name: str) -> str:
     return str(next_free_path(folder, f"{stem}-edited", suffix))
 
 
-def save_model(state: UiState, target_name: str, path: str) -> Path | None:
+def save_model(state: UiState, target_name: str, path: str,
+               replace: bool = False) -> Path | None:
     """Save the shown file with its materials' edited values at ``path`` (the target's
-    suffix added where it has none of its own); a file already there is left as it is."""
+    suffix added where it has none of its own). A file already there is replaced (whole, at
+    once) only with ``replace``: the system's save dialog asked the user and they said yes;
+    a name typed in the Export section is never written over."""
     from celviewer.export.targets import TARGETS
 
     problem = cannot_save(state, target_name)
@@ -124,11 +129,11 @@ def save_model(state: UiState, target_name: str, path: str) -> Path | None:
     output = Path(path.strip().strip('"')).expanduser().absolute()
     if output.suffix.lower() not in TARGETS[target_name].suffixes:
         output = output.with_name(output.name + SAVE_TARGETS[target_name][1])
-    if output.exists() or output.is_symlink():
+    if not replace and (output.exists() or output.is_symlink()):
         state.messages.error(f"{output.name} already exists, so it was not overwritten: "
                              f"choose another name.")
         return None
-    request = _request(state, output)
+    request = _request(state, output, replace)
     warnings = _write(state, target_name, request) if request is not None else None
     if warnings is None:
         return None

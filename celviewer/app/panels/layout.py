@@ -378,8 +378,8 @@ def _draw_save_model(state: UiState, actions: Actions) -> None:
         actions.run("save_vrm" if targets[0] == "vrm" else "save_glb")
     elif clicked is not None:
         actions.commands.save_model(labels[clicked], state.fields.model.path)
-    tooltip("The file with only its materials' edited values changed; a file already there "
-            "is not overwritten")
+    tooltip("The file with only its materials' edited values changed; a typed name of a file "
+            "already there is refused (the system's dialog, \"...\", asks before replacing one)")
 
 
 def _draw_session_section(state: UiState, actions: Actions) -> None:
