@@ -85,12 +85,15 @@ class CompareView:
         return target
 
     def render(self, renderer: Renderer, target: moderngl.Framebuffer, current: Settings,
-               saved: Settings, size: tuple[int, int], mode: str, split: float) -> None:
+               saved: Settings, size: tuple[int, int], mode: str, split: float,
+               elapsed: float = 0.0) -> None:
+        """Both looks ``elapsed`` seconds into the window's clock (a UV animation plays on
+        both sides at the same moment)."""
         pictures = []
         for key, settings, side in zip(("current", "saved"), (current, saved),
                                        side_sizes(size, mode), strict=True):
             offscreen = self._target(key, side)
-            renderer.render(offscreen.framebuffer, settings, side)
+            renderer.render(offscreen.framebuffer, settings, side, elapsed=elapsed)
             pictures.append(offscreen.read())
         picture = compose(pictures[0], pictures[1], mode, split)
         if self._texture is None or self._texture.size != size:

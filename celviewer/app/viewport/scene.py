@@ -42,7 +42,7 @@ class SceneView:
         self.state = state
         self.viewport = viewport
         self.derived = derived
-        #: The clock a UV animation plays by (not in the Compare view: two still looks).
+        #: The clock a UV animation plays by (in the Compare view both looks play by it).
         self.animation = animation if animation is not None else AnimationClock()
         self.gizmos = GizmoRenderer(ctx)
         self.compare = CompareView(ctx)
@@ -102,7 +102,9 @@ class SceneView:
         settings = quality.settings
         saved = state.compare_saved if comparing(state) else None
         compare = saved_look_seen_now(saved, settings) if saved is not None else None
-        elapsed = self.animation.frame(compare is None and renderer.animated(settings))
+        # one clock for both sides of the Compare view: their moments are the same
+        elapsed = self.animation.frame(renderer.animated(settings) or (
+            compare is not None and renderer.animated(compare)))
         key = (elapsed, size, repr(settings), renderer.mesh_generation, self.derived.generation,
                state.show_gizmos, state.selected, ui_scale(),
                quality.reduced_mesh, quality.fxaa, quality.analytic, quality.moving,
@@ -123,7 +125,7 @@ class SceneView:
                                                time.perf_counter() - started)
             else:  # the two looks side by side: the full mesh, without reductions
                 self.compare.render(renderer, target, settings, compare, size,
-                                    state.compare_mode, state.compare_split)
+                                    state.compare_mode, state.compare_split, elapsed)
             drawn = renderer.copy_mesh(quality.reduced_mesh) \
                 if quality.reduced_mesh and compare is None else renderer.mesh
             self.drawn_triangles = drawn.triangle_count if drawn is not None else None
