@@ -3,12 +3,22 @@ encoded on a thread, Cancel leaving nothing behind (the run without the window).
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
+import numpy as np
 import pytest
 from PIL import Image
 
+from celviewer.app.messages import Messages
+from celviewer.app.output.controller import OutputController
 from celviewer.app.output.turntable import TurntableRun
 from celviewer.core.io import load_mesh
+from celviewer.core.io.opening import opening_look
+from celviewer.core.render.offscreen import render_image
+from celviewer.export.turntable import turned_settings
 from celviewer.options import Settings
+
+from paths import DATA
 
 pytestmark = pytest.mark.gl
 
@@ -74,3 +84,45 @@ def test_the_end_of_the_encoding_wakes_the_window_once_its_status_is_final(
     run.step(renderer)
     run.wait(60)
     assert statuses == ["failed" if folder_lost else "done"]
+
+
+UV_TEST = DATA / "vrm" / "vrmspec_mtoon_uv_animation_test" / \
+    "VRMC_materials_mtoon_UV_Animation_Test.vrm"
+
+
+def test_a_turntable_from_the_window_starts_at_the_moment_on_screen(tmp_path, renderer):
+    """The window's animation clock has played 0.5 s past export.time 0.2: Shift+F12's run
+    starts at 0.7 (its first frame is the still at 0.7, not at 0.2) and moves on a frame a
+    frame, as ``celviewer render --turntable`` does."""
+    mesh = load_mesh(UV_TEST)
+    renderer.set_mesh(mesh)
+    settings = opening_look(Settings(), mesh.source)
+    settings.export.folder = str(tmp_path)
+    settings.export.time = 0.2
+    settings.export.fps = 4.0
+    settings.view.msaa = 0
+    state = SimpleNamespace(mesh=mesh, settings=settings, screenshot_at_window_size=False,
+                            turntable=None, turntable_frames=16, turntable_format=".png",
+                            messages=Messages())
+    output = OutputController(None, None, renderer, state,  # type: ignore[arg-type]
+                              lambda: (64, 48), lambda: None, elapsed=lambda: 0.5)
+    state.settings.export.size = (64, 48)
+    output.start_turntable()
+    run = state.turntable
+    assert run is not None, state.messages.last_error
+    run.step(renderer)
+    run.step(renderer)
+    first, second = (frame.astype(int) for frame in run.frames)
+    run.cancel()
+
+    def still(seconds: float, degrees: float) -> np.ndarray:
+        at = turned_settings(settings, degrees)
+        at.export.size = (64, 48)
+        at.export.time = seconds
+        return render_image(at, None, (64, 48), renderer=renderer).astype(int)
+
+    assert np.array_equal(first, still(0.7, 0.0)), "the first frame is not the moment on screen"
+    assert (np.abs(first - still(0.2, 0.0)).max(axis=2) > 8).sum() > 20  # the test can tell
+    assert np.array_equal(second, still(0.7 + 1 / 4.0, 22.5)), "the second is not a frame later"
+    assert (np.abs(second - still(0.7, 22.5)).max(axis=2) > 8).sum() > 20
+    assert settings.export.time == 0.2  # the clock is not written into the look

@@ -42,7 +42,8 @@ class OutputController:
         self.state = state
         self.viewport_pixels = viewport_pixels
         self.wake = wake
-        #: The seconds the window's UV animation has played (a screenshot shows that moment).
+        #: The seconds the window's UV animation has played (a screenshot shows that moment,
+        #: a turntable starts at it).
         self.elapsed = elapsed
         #: A screenshot is taken at the end of this frame (a full one: no moving frame).
         self.screenshot_requested = False
@@ -59,7 +60,8 @@ class OutputController:
         if self.state.mesh is not None and not self.turntable_busy:
             size = self.viewport_pixels() if self.state.screenshot_at_window_size else \
                 self.state.settings.export.size
-            start_turntable(self.state, size, self.wake)
+            # from the moment on screen: the window's animation clock, not export.time
+            start_turntable(self.state, size, self.wake, self.elapsed())
 
     def cancel_turntable(self) -> None:
         if self.turntable_busy:

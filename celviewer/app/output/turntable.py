@@ -24,7 +24,7 @@ from celviewer.core.files import make_folder, next_free_path
 from celviewer.export.jobs import Job
 from celviewer.export.plan import output_kind
 from celviewer.export.sheet import Variant
-from celviewer.export.turntable import MAX_FRAMES, turntable_angles
+from celviewer.export.turntable import MAX_FRAMES
 from celviewer.export.writers import encode_animated, encode_video, video_problem, write_bytes
 from celviewer.options import Settings
 
@@ -58,10 +58,15 @@ class TurntableRun:
 
     @classmethod
     def start(cls, settings: Settings, mesh: RenderMesh, size: tuple[int, int], count: int,
-              suffix: str, on_end: Callable[[], None] | None = None) -> TurntableRun:
-        """Raises CelviewerError (or OSError for the folder) when it cannot start."""
+              suffix: str, on_end: Callable[[], None] | None = None,
+              elapsed: float = 0.0) -> TurntableRun:
+        """Raises CelviewerError (or OSError for the folder) when it cannot start.
+        ``elapsed``: the seconds the window's clock has added to ``export.time`` (its UV
+        animation's moment on screen), where the first frame starts; each frame after it is
+        a frame later (``export.jobs.render_frame``)."""
         snapshot = settings.copy()
         snapshot.export.size = size
+        snapshot.export.time = float(snapshot.export.time) + float(elapsed)
         folder = make_folder(Path(snapshot.export.folder).expanduser())
         path = next_free_path(folder, f"{Path(mesh.name).stem}-turntable", suffix)
         kind = output_kind(str(path), count)
@@ -88,12 +93,12 @@ class TurntableRun:
 
     def step(self, renderer: Renderer) -> None:
         """Render the next frame (the renderer holds ``mesh``), or start the encoding."""
-        from celviewer.export.jobs import render_view
+        from celviewer.export.jobs import render_frame
 
         if self.status != "rendering":
             return
-        angles = turntable_angles(self.count)
-        self.frames.append(render_view(self.job, renderer, angles[len(self.frames)]))
+        # turned and a frame later each, as ``celviewer render --turntable`` draws them
+        self.frames.append(render_frame(self.job, renderer, len(self.frames)))
         if len(self.frames) == self.count:
             self.status = "encoding"
             self._thread = threading.Thread(target=self._encode, name="turntable",
@@ -133,14 +138,15 @@ class TurntableRun:
 
 
 def start_turntable(state: UiState, size: tuple[int, int],
-                    on_end: Callable[[], None] | None = None) -> None:
+                    on_end: Callable[[], None] | None = None, elapsed: float = 0.0) -> None:
     """Start a run of the current look on the current mesh; a refusal is a message.
-    ``on_end``: called from the encoding thread when the run has ended."""
+    ``on_end``: called from the encoding thread when the run has ended; ``elapsed``: the
+    seconds the window's animation clock shows (the run starts at that moment)."""
     assert state.mesh is not None
     try:
         state.turntable = TurntableRun.start(state.settings, state.mesh, size,
                                              state.turntable_frames, state.turntable_format,
-                                             on_end)
+                                             on_end, elapsed)
     except CelviewerError as error:
         state.messages.error(f"The turntable cannot start: {error}")
     except OSError as error:
