@@ -259,20 +259,37 @@ def _line_styles(settings: Settings, look: Settings, material: Material,
     return styles
 
 
+def _restyles(kind_index: int, first: LineStyle,
+              signatures: list[tuple[LineStyle | None, ...]]) -> list[dict[str, Any]]:
+    """Where a kind's strokes take another style than ``first`` (more than two styles): per
+    style (its vertex group, by number), its colour and its width as a factor of the
+    first's (0: the style draws none of the kind)."""
+    restyles = []
+    for number, signature in enumerate(signatures):
+        style = signature[kind_index]
+        if style == first:
+            continue
+        colour = [float(c) for c in (style or first)[0]]
+        factor = 0.0 if style is None else style[1] / max(first[1], 1e-6)
+        restyles.append({"group": f"celviewer style {number}", "color": colour,
+                         "factor": float(factor)})
+    return restyles
+
+
 def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
-           problems: list[str]) -> tuple[list[dict[str, Any]], set[int]]:
+           problems: list[str]) -> tuple[list[dict[str, Any]], set[int], list[int] | None]:
     """The Line Art modifiers (the silhouette, unless the outline is a hull, and each line
-    type a material draws) and the materials (by number) whose faces are marked. Materials
-    in two line styles are told apart by face marks (Line Art filters its lines by them):
-    the second style's materials are marked, each kind drawn by a modifier for the marked
-    faces' edges and one for the rest's; more styles than two are drawn as the first's."""
+    type a material draws), the materials (by number) whose faces are marked and, for more
+    than two styles, each material's style (by number). Materials in two line styles are
+    told apart by face marks (Line Art filters its lines by them): the second style's
+    materials are marked, each kind drawn by a modifier for the marked faces' edges and one
+    for the rest's. Line Art has no filter for a third: with more styles each kind is drawn
+    by one modifier in the first style that has it, and each other style's faces' vertices
+    are a vertex group that Line Art carries onto the strokes, which a Tint and a Thickness
+    modifier give that style's colour and width."""
     source = render.source
     per_material = [_line_styles(settings, material_look(settings, material.name), material,
                                  source.vertex_colors) for material, _, _ in source.spans()]
-    for material, _, _ in source.spans():
-        if material_look(settings, material.name).lines.boundary and open_edges:
-            problems.append(f"{material.name}: boundary lines (Line Art draws open edges "
-                            "only as part of the silhouette)")
     kinds = list(dict.fromkeys(kind for styles in per_material for kind in styles))
     signatures = list(dict.fromkeys(tuple(styles.get(kind) for kind in kinds)
                                     for styles in per_material))
@@ -284,11 +301,15 @@ def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
         groups = [("unmarked", [per_material[n] for n in range(len(per_material))
                                 if n not in marked]),
                   ("marked", [per_material[n] for n in sorted(marked)])]
-    elif len(signatures) > 2:
-        problems.append("lines in more than two styles by material: each kind is drawn in "
-                        "the first material's that draws it")
+    styles_by_material = None
+    if len(signatures) > 2:
+        styles_by_material = [signatures.index(tuple(styles.get(kind) for kind in kinds))
+                              for styles in per_material]
+        problems.append("lines in more than two styles by material: where two materials' "
+                        "styles meet, the strokes change style at the vertices they share, "
+                        "and each kind keeps the first style's crease angle")
     lines = []
-    for kind in kinds:
+    for index, kind in enumerate(kinds):
         drawn = [(faces, next((s[kind] for s in styles if kind in s), None))
                  for faces, styles in groups]
         if len(drawn) == 2 and drawn[0][1] == drawn[1][1]:
@@ -297,8 +318,11 @@ def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
             if style is None:
                 continue
             colour, width, angle = style
-            lines.append({"kind": kind, "faces": faces, "color": [float(c) for c in colour],
-                          "width": width * _world_per_pixel(settings), "crease_angle": angle})
+            line = {"kind": kind, "faces": faces, "color": [float(c) for c in colour],
+                    "width": width * _world_per_pixel(settings), "crease_angle": angle}
+            if styles_by_material is not None:
+                line["restyles"] = _restyles(index, style, signatures)
+            lines.append(line)
     if lines:
         problems.append("line widths in pixels: Line Art's strokes are that wide at the "
                         "camera's target")
@@ -308,7 +332,30 @@ def _lines(settings: Settings, render: RenderMesh, open_edges: bool,
                             "silhouette (contour) lines")
         problems.append("the silhouette's place: Line Art centres its strokes on it, "
                         "celviewer draws them just outside it")
-    return lines, marked
+    return lines, marked, styles_by_material
+
+
+def _boundary(settings: Settings, render: RenderMesh,
+              open_edges: bool) -> dict[str, Any] | None:
+    """The boundary lines (open edges), each material's colour and width in pixels (None:
+    it draws none), or None where no material draws one. Line Art has no edge type for
+    open edges (it draws them as contour), so Freestyle draws these: its border edges, the
+    colour and width read from the material of the edge's face."""
+    if not open_edges:
+        return None
+    source = render.source
+    styles: list[dict[str, Any] | None] = []
+    for material, _, _ in source.spans():
+        look = material_look(settings, material.name)
+        width = look.lines.boundary_width
+        width = float(look.outline.width if width is None else width)
+        if not look.lines.boundary or width <= 0.0:
+            styles.append(None)
+            continue
+        base = base_color(look, settings, material, source.vertex_colors)
+        styles.append({"color": [float(c) for c in line_color(look, "boundary", base)[:3]],
+                       "width": width})
+    return {"materials": styles} if any(styles) else None
 
 
 def scene_description(settings: Settings, render: RenderMesh,
@@ -364,9 +411,20 @@ def scene_description(settings: Settings, render: RenderMesh,
     if combine in ("merged", "key"):
         problems.append(f"the {combine} light combination: the lights combine by max")
     lights, tinted = _lights(settings, problems)
-    lines, marked = _lines(settings, render, has_open_edges(welded_faces), problems)
+    open_edges = has_open_edges(welded_faces)
+    lines, marked, styles_by_material = _lines(settings, render, open_edges, problems)
     mesh["face_marks"] = _packed(np.isin(material_index, sorted(marked)), "u1") \
         if marked else None
+    boundary = _boundary(settings, render, open_edges)
+    if boundary is not None and any(line["kind"] == "silhouette" for line in lines):
+        problems.append("open edges: Line Art draws them as silhouette (contour) lines too, "
+                        "under the boundary lines Freestyle draws there")
+    mesh["style_groups"] = None
+    if styles_by_material is not None:  # each style's faces' (welded) vertices
+        face_style = np.asarray(styles_by_material, dtype=np.int64)[material_index]
+        mesh["style_groups"] = [
+            _packed(np.unique(welded_faces[face_style == number]).astype(np.int32), "<i4")
+            for number in range(max(styles_by_material) + 1)]
     view = settings.view
     return {"name": f"celviewer {source.name}", "mesh": mesh, "images": image_list,
             "materials": materials, "lights": lights, "tinted": tinted,
@@ -374,7 +432,7 @@ def scene_description(settings: Settings, render: RenderMesh,
             "camera": _camera(settings), "size": list(settings.export.size),
             "background": [float(c) for c in view.background[:3]],
             "transparent": bool(view.transparent), "hull": _hull(settings, materials, problems),
-            "lines": lines}
+            "lines": lines, "boundary": boundary}
 
 
 def script_text(settings: Settings, render: RenderMesh, problems: list[str]) -> str:

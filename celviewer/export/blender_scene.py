@@ -50,6 +50,8 @@ def build_line_art(scene: dict[str, Any], target: Any, source: Any) -> None:
         modifier.target_material = ink
         for kind, switch in _LINE_ART_TYPES.items():
             setattr(modifier, switch, kind == line["kind"])
+        if line.get("restyles"):
+            _restyle(obj, modifier, ink, line["restyles"])
         modifier.use_loose = modifier.use_edge_mark = modifier.use_light_contour = False
         modifier.use_shadow = False
         if line["faces"] != "all":
@@ -69,6 +71,79 @@ def build_line_art(scene: dict[str, Any], target: Any, source: Any) -> None:
         # a stroke's radius in world units; measured, a radius r draws r / (world units a
         # pixel) pixels wide at that depth
         modifier.radius = line["width"]
+
+
+#: Freestyle's edge types, all off but the border (open edges) for the boundary lines.
+_FREESTYLE_TYPES = ("silhouette", "border", "crease", "ridge_valley", "suggestive_contour",
+                    "material_boundary", "contour", "external_contour", "edge_mark")
+
+
+def build_boundary(boundary: dict[str, Any], target: Any, materials: list[Any]) -> None:
+    """The boundary lines as one Freestyle line set of the visible border edges, in pixels:
+    its colour and width come from the material of each edge's face (Freestyle's Material
+    modifiers read its line colour, and the width as the colour's alpha times the widest),
+    so every material keeps its own. The other materials (``materials`` past the styles:
+    the hull's) get alpha 0: no width, no line."""
+    import bpy
+
+    styles = boundary["materials"]
+    widest = max(style["width"] for style in styles if style is not None)
+    target.render.use_freestyle = True
+    target.render.line_thickness_mode = "ABSOLUTE"  # pixels, as celviewer's widths
+    layer = target.view_layers[0]
+    layer.use_freestyle = True
+    settings = layer.freestyle_settings
+    settings.mode = "EDITOR"
+    for old in list(settings.linesets):
+        settings.linesets.remove(old)
+    lineset = settings.linesets.new("celviewer boundary")
+    lineset.select_by_visibility = True
+    lineset.visibility = "VISIBLE"
+    lineset.select_by_edge_types = True
+    lineset.select_by_face_marks = False
+    lineset.select_by_collection = False
+    for kind in _FREESTYLE_TYPES:
+        setattr(lineset, f"select_{kind}", kind == "border")
+    style = lineset.linestyle or bpy.data.linestyles.new("celviewer boundary")
+    lineset.linestyle = style
+    style.thickness = widest
+    style.thickness_position = "CENTER"
+    style.color = (0.0, 0.0, 0.0)
+    colour = style.color_modifiers.new("celviewer material colour", "MATERIAL")
+    colour.material_attribute = "LINE"
+    colour.blend, colour.influence = "MIX", 1.0
+    width = style.thickness_modifiers.new("celviewer material width", "MATERIAL")
+    width.material_attribute = "LINE_A"
+    width.blend, width.influence = "MULTIPLY", 1.0
+    width.mapping = "LINEAR"
+    width.value_min, width.value_max = 0.0, 1.0
+    for number, material in enumerate(materials):
+        entry = styles[number] if number < len(styles) else None
+        material.line_color = (0.0, 0.0, 0.0, 0.0) if entry is None else (
+            *(srgb_to_linear(c) for c in entry["color"]), entry["width"] / widest)
+
+
+def _restyle(obj: Any, modifier: Any, ink: Any, restyles: list[dict[str, Any]]) -> None:
+    """More line styles than face marks tell apart: Line Art carries the source's vertex
+    groups ("celviewer style N") onto its strokes' points, and per other style a Tint and a
+    Thickness modifier, for this modifier's strokes (its ink) in that group, give them that
+    style's colour and width (a factor of this modifier's; 0: none)."""
+    modifier.source_vertex_group = "celviewer style"
+    modifier.use_output_vertex_group_match_by_name = True
+    for restyle in restyles:
+        group = restyle["group"]
+        if group not in obj.vertex_groups:
+            obj.vertex_groups.new(name=group)
+        tint = obj.modifiers.new(f"{modifier.name} {group} colour", "GREASE_PENCIL_TINT")
+        tint.material_filter = ink
+        tint.vertex_group_name = group
+        tint.color_mode, tint.tint_mode = "STROKE", "UNIFORM"
+        tint.color = tuple(srgb_to_linear(c) for c in restyle["color"])
+        tint.factor, tint.use_weight_as_factor = 1.0, True
+        width = obj.modifiers.new(f"{modifier.name} {group} width", "GREASE_PENCIL_THICKNESS")
+        width.material_filter = ink
+        width.vertex_group_name = group
+        width.thickness_factor, width.use_weight_factor = restyle["factor"], False
 
 
 def build_images(scene: dict[str, Any]) -> list[Any]:
@@ -225,6 +300,9 @@ def build(scene: dict[str, Any]) -> Any:
     mesh = build_mesh(scene)
     obj = bpy.data.objects.new(scene["mesh"]["name"], mesh)
     target.collection.objects.link(obj)
+    for number, packed in enumerate(scene["mesh"].get("style_groups") or []):
+        group = obj.vertex_groups.new(name=f"celviewer style {number}")
+        group.add(_array(packed, "<i4", 1).ravel().tolist(), 1.0, "REPLACE")
     lights = build_lights(scene, target.collection)
     for look in scene["materials"]:
         material = bpy.data.materials.new(look["name"])
@@ -249,6 +327,8 @@ def build(scene: dict[str, Any]) -> Any:
     target.camera = camera
     if scene["lines"]:
         build_line_art(scene, target, obj)
+    if scene.get("boundary"):
+        build_boundary(scene["boundary"], target, list(mesh.materials))
     build_render_settings(scene, target)
     return target
 

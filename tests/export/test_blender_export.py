@@ -59,6 +59,22 @@ HALVES_LOOK = ["--view", "0,0", *(f"--light=dir:{x},{y},{z}" for x, y, z in HALV
 LINES_LOOK = [*HALVES_LOOK, "--material", "paint", "--material-set", "outline=5",
               "--material-set", "outline-color=#e02020"]
 
+#: Lines in three styles (more than face marks tell apart): the sphere in thirds by x, the
+#: left third's outline black and 3 pixels, the middle's red and 5, the right's green and 2.
+THIRDS_LOOK = [*SPHERE_LOOK[:2], "--size", f"{SIZE[0]}x{SIZE[1]}", "--mode", "flat",
+               "--outline", "3",
+               "--material", "middle", "--material-set", "outline=5",
+               "--material-set", "outline-color=#e02020", "--material", "right",
+               "--material-set", "outline=2", "--material-set", "outline-color=#20b020"]
+
+#: Boundary lines in a style per material: a sphere cut open above y = 0.55 (its rim the
+#: open edges), seen from above, the left half's boundary red and 4 pixels wide, the right
+#: half's green and 2 (Freestyle's border edges in Blender, its Material modifiers).
+CUP_LOOK = ["--view", "0,35", "--size", f"{SIZE[0]}x{SIZE[1]}", "--outline", "2",
+            "--boundary-line-color", "#ff0000", "--boundary-line-width", "4",
+            "--material", "right", "--material-set", "boundary-line-color=#00c000",
+            "--material-set", "boundary-line-width=2"]
+
 #: The live lights' scene: the sphere under a sun and a point light whose radius cuts
 #: through it, drawn after Blender has turned the sun, moved the point light and shrunk its
 #: radius (``LIVE_MOVED``), against celviewer's picture of the moved lights.
@@ -92,6 +108,36 @@ def _halves(folder: Path) -> Path:
     return write_sphere_halves(folder / "halves.obj", ("cells", "paint"), 48, 96, uvs=True)
 
 
+def _thirds(folder: Path) -> Path:
+    """The sphere in three materials by x: "left" below -1/3, "middle", "right" above 1/3."""
+    sphere = trimesh.creation.icosphere(subdivisions=5)
+    x = sphere.triangles_center[:, 0]
+    lines = ["mtllib thirds.mtl", *(f"v {a:.6f} {b:.6f} {c:.6f}" for a, b, c in sphere.vertices)]
+    for name, side in (("left", x < -1 / 3), ("middle", abs(x) <= 1 / 3), ("right", x > 1 / 3)):
+        lines += [f"usemtl {name}",
+                  *(f"f {a + 1} {b + 1} {c + 1}" for a, b, c in sphere.faces[side])]
+    (folder / "thirds.mtl").write_text("".join(f"newmtl {name}\nKd 0.9 0.9 0.9\n"
+                                               for name in ("left", "middle", "right")))
+    (folder / "thirds.obj").write_text("\n".join(lines) + "\n")
+    return folder / "thirds.obj"
+
+
+def _cup(folder: Path) -> Path:
+    """The sphere cut open above y = 0.55, its faces at x < 0 "left", the others "right"."""
+    sphere = trimesh.creation.icosphere(subdivisions=4)
+    faces = sphere.faces[sphere.triangles_center[:, 1] < 0.55]
+    used, faces = np.unique(faces, return_inverse=True)
+    faces = faces.reshape(-1, 3)
+    vertices = sphere.vertices[used]
+    left = vertices[faces].mean(axis=1)[:, 0] < 0
+    lines = ["mtllib cup.mtl", *(f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in vertices)]
+    for name, side in (("left", left), ("right", ~left)):
+        lines += [f"usemtl {name}", *(f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces[side])]
+    (folder / "cup.mtl").write_text("newmtl left\nKd 0.9 0.8 0.6\nnewmtl right\nKd 0.6 0.8 0.9\n")
+    (folder / "cup.obj").write_text("\n".join(lines) + "\n")
+    return folder / "cup.obj"
+
+
 def _export(mesh: Path, out: Path, look: list[str]) -> None:
     assert main(["export", "--to", "blender", str(mesh), "-o", str(out), *look]) == 0
 
@@ -112,7 +158,8 @@ def pictures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[np.nda
     trimesh.creation.icosphere(subdivisions=5).export(sphere)
     scenes = {"sphere": (sphere, SPHERE_LOOK), "halves": (_halves(folder), HALVES_LOOK),
               "live": (sphere, _live_look(LIVE_LIGHTS)), "lines": (folder / "halves.obj",
-                                                                 LINES_LOOK)}
+                                                                 LINES_LOOK),
+              "cup": (_cup(folder), CUP_LOOK), "thirds": (_thirds(folder), THIRDS_LOOK)}
     jobs, ours = [], {}
     for name, (mesh, look) in scenes.items():
         _export(mesh, folder / f"{name}.py", look)
@@ -301,28 +348,84 @@ def test_lights_moved_in_blender_move_the_bands_as_in_celviewer(pictures: dict) 
         assert abs(their_edges[key] - value) <= 2.0, (key, our_edges, their_edges)
 
 
+def _line_colours(picture: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pixels of the black, red and green lines the line tests draw."""
+    rgb = picture.astype(int)
+    black = rgb.max(axis=-1) < 60
+    red = (rgb[..., 0] > 150) & (rgb[..., 1] < 90) & (rgb[..., 2] < 90)
+    green = (rgb[..., 1] > 110) & (rgb[..., 0] < 90) & (rgb[..., 2] < 90)
+    return black, red, green
+
+
 def test_each_material_keeps_its_line_colour_and_width(pictures: dict) -> None:
     ours, theirs = pictures["lines"]
     left = np.arange(SIZE[0])[None, :] < SIZE[0] / 2
     masks = []
     for picture in (ours, theirs):
-        rgb = picture.astype(int)
-        red = (rgb[..., 0] > 150) & (rgb[..., 1] < 90) & (rgb[..., 2] < 90)
-        black = rgb.max(axis=-1) < 60
+        black, red, _ = _line_colours(picture)
         left_all = np.broadcast_to(left, red.shape)
         # the paint's (x > 0) silhouette red, the cells' black
         assert red.sum() > 150 and black.sum() > 150, (red.sum(), black.sum())
         assert np.mean(left_all[red]) < 0.1 and np.mean(left_all[black]) > 0.9
         masks.append((red, black))
-    (our_red, our_black), (their_red, their_black) = masks
     # Line Art centres its strokes on the silhouette, celviewer draws them outside it: half
-    # the 5-pixel width apart
-    for a, b in ((our_red, their_red), (our_black, their_black)):
-        assert line_agreement(a, b, 3.0) >= 0.9 and line_agreement(b, a, 3.0) >= 0.9
-    # 5 pixels against 3: the red line is the wider in both (Line Art's soft-edged strokes
-    # lose more of the thinner line to the masks: 1.7 and 2.3 times the black's pixels here)
-    ratios = (our_red.sum() / our_black.sum(), their_red.sum() / their_black.sum())
+    # the 5-pixel width apart. 5 pixels against 3: the red line is the wider in both (Line
+    # Art's soft-edged strokes lose more of the thinner line to the masks: 1.7 and 2.3 times
+    # the black's pixels here)
+    _agree_and_wider(masks, 3.0, (0.9, 0.9))
+
+
+def _agree_and_wider(masks: list[tuple[np.ndarray, np.ndarray]], within: float,
+                     shares: tuple[float, float]) -> None:
+    """Ours and Blender's (wide, thin) line pixels: each of Blender's within ``within``
+    pixels of ours and back (at least ``shares``), the wide one more than 1.3 times the thin
+    one's pixels in both pictures."""
+    (our_wide, our_thin), (their_wide, their_thin) = masks
+    for a, b in ((our_wide, their_wide), (our_thin, their_thin)):
+        assert line_agreement(a, b, within) >= shares[0]
+        assert line_agreement(b, a, within) >= shares[1]
+    ratios = (our_wide.sum() / our_thin.sum(), their_wide.sum() / their_thin.sum())
     assert min(ratios) > 1.3, ratios
+
+
+def test_three_line_styles_each_keep_their_colour_and_width(pictures: dict) -> None:
+    """More styles than Line Art's face marks tell apart: each third's silhouette in its own
+    colour, in both pictures, where the other picture has it, the red the widest."""
+    ours, theirs = pictures["thirds"]
+    column = np.broadcast_to(np.arange(SIZE[0])[None, :], ours.shape[:2])
+    # where each third's silhouette is: the left arc, the top and bottom, the right arc
+    thirds = (column < SIZE[0] * 0.4, abs(column - SIZE[0] / 2) < SIZE[0] * 0.25,
+              column > SIZE[0] * 0.6)
+    masks = []
+    for picture in (ours, theirs):
+        black, red, green = _line_colours(picture)
+        for mask, third in zip((black, red, green), thirds, strict=True):
+            assert mask.sum() > 60, [m.sum() for m in (black, red, green)]
+            assert np.mean(third[mask]) > 0.9, [np.mean(t[m]) for t, m in
+                                                zip(thirds, (black, red, green), strict=True)]
+        masks.append((black, red, green))
+    for a, b in zip(*masks, strict=True):
+        assert line_agreement(a, b, 3.0) >= 0.8 and line_agreement(b, a, 3.0) >= 0.8
+    middle = SIZE[0] // 2
+    for black, red, green in masks:  # across each line where it is straight: 5 > 3 > 2 wide
+        widths = (black[middle - 3:middle + 4, :middle].sum(axis=1).mean(),
+                  red[:middle, middle - 3:middle + 4].sum(axis=0).mean(),
+                  green[middle - 3:middle + 4, middle:].sum(axis=1).mean())
+        assert widths[1] > widths[0] > widths[2], widths
+
+
+def test_each_material_keeps_its_boundary_line_colour_and_width(pictures: dict) -> None:
+    """Blender draws the open edges' boundary lines as celviewer does: each half's rim in
+    its material's colour, the red (4 pixels) wider than the green (2)."""
+    ours, theirs = pictures["cup"]
+    left = np.broadcast_to(np.arange(SIZE[0])[None, :] < SIZE[0] / 2, ours.shape[:2])
+    masks = []
+    for picture in (ours, theirs):
+        _, red, green = _line_colours(picture)
+        assert red.sum() > 150 and green.sum() > 80, (red.sum(), green.sum())
+        assert np.mean(left[red]) > 0.9 and np.mean(left[green]) < 0.1
+        masks.append((red, green))
+    _agree_and_wider(masks, 2.0, (0.9, 0.8))
 
 
 def _scene_of(script: Path) -> dict:
