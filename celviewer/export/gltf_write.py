@@ -165,6 +165,9 @@ def write_look(source: Path, output: Path, settings: Settings, opened: Settings,
         if v0_properties and index < len(v0_properties) and \
                 v0_properties[index].get("shader") == "VRM/MToon":
             _write_v0(v0_properties[index], changes)
+            # the glTF material is the file's look for programs without MToon (Blender's
+            # importer): its base and emissive colours follow the edit, in linear light
+            _write_v1_material(entry, changes)
             if receive:
                 v0_properties[index].setdefault("floatProperties", {})[RECEIVE_SHADOW_V0] = \
                     written[RECEIVE_SHADOW_V0]
@@ -220,16 +223,22 @@ def _write_v1(entry: dict[str, Any], written: dict[str, Any], changes: dict[str,
         extensions[MTOON] = {"specVersion": "1.0"}
         changes = {key: value for key, value in written.items() if not key.startswith("_")}
     extension = extensions[MTOON]
+    _write_v1_material(entry, changes)
+    for key, value in changes.items():
+        if key not in MATERIAL_PROPERTIES:
+            extension[key] = value
+
+
+def _write_v1_material(entry: dict[str, Any], changes: dict[str, Any]) -> None:
+    """Set the changed values that glTF's material itself holds (base and emissive colour)."""
     for key, value in changes.items():
         if key == "baseColorFactor":
             entry.setdefault("pbrMetallicRoughness", {})["baseColorFactor"] = value
         elif key == "emissiveFactor":
             entry["emissiveFactor"] = value
-            strength = extensions.get("KHR_materials_emissive_strength")
+            strength = as_dict(entry.get("extensions")).get("KHR_materials_emissive_strength")
             if isinstance(strength, dict):
                 strength["emissiveStrength"] = 1.0
-        elif key not in MATERIAL_PROPERTIES:
-            extension[key] = value
 
 
 def _write_v0(properties: dict[str, Any], changes: dict[str, Any]) -> None:
