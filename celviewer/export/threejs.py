@@ -14,10 +14,18 @@ except for the additive terms), so the page turns three.js's colour management o
 textures without decoding (``NoColorSpace``) and writes without encoding
 (``LinearSRGBColorSpace`` output): a ramp texel of 32/255 is drawn as 32/255.
 
+A material with an MToon look (a VRM's or a glTF's VRMC_materials_mtoon) is drawn by
+three-vrm's own ``MToonMaterial`` (the npm package ``@pixiv/three-vrm-materials-mtoon``, MIT,
+copied beside the page as three.js is, with its licence: ``MTOON_SEARCH``), given the
+VRMC_materials_mtoon-1.0 values the ``gltf`` target writes for that look
+(``mtoon_write.mtoon_properties``: colours in linear light) and lit by three.js lights; the
+page encodes its output to sRGB, which only three.js's own materials do (the ShaderMaterials
+write their values as they are). Without the package, MToon looks are drawn by celviewer's
+shader and the page says so.
+
 What the page does not reproduce is listed in the description's ``notCarried`` and in the
-page's header: shadows, MToon's maps and terms (three-vrm's MToon material is not used), the
-line types beside the outline, other outline methods than the article's silhouette, per-
-vertex lighting, the merged and key light policies.
+page's header: shadows, MToon's maps, the line types beside the outline, other outline methods
+than the article's silhouette, per-vertex lighting, the merged and key light policies.
 """
 
 from __future__ import annotations
@@ -46,24 +54,46 @@ if TYPE_CHECKING:
 THREE_FILES = ("build/three.module.js", "build/three.core.js", "LICENSE", "package.json")
 #: The folder beside the page that holds them.
 THREE_FOLDER = "three"
+#: three-vrm's MToon material: the npm package, the files the page imports and their folder.
+MTOON_PACKAGE = "@pixiv/three-vrm-materials-mtoon"
+MTOON_FILES = ("lib/three-vrm-materials-mtoon.module.js", "LICENSE", "package.json")
+MTOON_FOLDER = "three-vrm-materials-mtoon"
 _HERE = Path(__file__).parent
 #: The ES module and the page, written with the description's name.
 MODULE = _HERE / "web" / "celscene.js"
 PAGE = _HERE / "web" / "page.html"
 
 
-def three_search(output: Path) -> list[Path]:
-    """Where the npm package ``three`` is looked for: ``$CELVIEWER_THREE`` (the package's
-    folder), then ``node_modules/three`` in the output's folder, the working folder and
-    celviewer's own folder, and each of their parents (as Node resolves a package)."""
+def three_search(output: Path, package: str = "three",
+                 variable: str = "CELVIEWER_THREE") -> list[Path]:
+    """Where the npm package ``three`` (or ``package``) is looked for: ``$CELVIEWER_THREE``
+    (or ``$variable``: the package's folder), then ``node_modules/three`` in the output's
+    folder, the working folder and celviewer's own folder, and each of their parents (as Node
+    resolves a package)."""
     places: list[Path] = []
-    given = os.environ.get("CELVIEWER_THREE")
+    given = os.environ.get(variable)
     if given:
         places.append(Path(given).expanduser())
     for start in (output.resolve().parent, Path.cwd(), _HERE):
         for folder in (start, *start.parents):
-            places.append(folder / "node_modules" / "three")
+            places.append(folder / "node_modules" / package)
     return list(dict.fromkeys(places))
+
+
+def mtoon_search(output: Path, three: Path) -> list[Path]:
+    """Where three-vrm's MToon package is looked for: ``$CELVIEWER_THREE_VRM_MTOON``, beside
+    the three.js found (the same ``node_modules``), then as ``three_search``."""
+    places = three_search(output, MTOON_PACKAGE, "CELVIEWER_THREE_VRM_MTOON")
+    given = 1 if os.environ.get("CELVIEWER_THREE_VRM_MTOON") else 0
+    places.insert(given, three.parent / MTOON_PACKAGE)
+    return list(dict.fromkeys(places))
+
+
+def find_mtoon(output: Path, three: Path) -> Path | None:
+    for place in mtoon_search(output, three):
+        if all((place / name).is_file() for name in MTOON_FILES):
+            return place
+    return None
 
 
 def find_three(output: Path) -> Path:
@@ -83,12 +113,13 @@ def _array(values: np.ndarray, dtype: str) -> dict[str, Any]:
 
 
 def describe(settings: Settings, mesh: RenderMesh, size: tuple[int, int],
-             texture_names: dict[int, str]) -> dict[str, Any]:
+             texture_names: dict[int, str], mtoon: bool = False) -> dict[str, Any]:
     """The JSON description of ``mesh`` drawn as ``settings`` say (``texture_names``: the
-    file each material's texture is written to, by the image's id)."""
+    file each material's texture is written to, by the image's id; ``mtoon``: MToon looks
+    are drawn by three-vrm's material)."""
     from celviewer.export.threejs_look import camera_description, lights_description, looks
 
-    materials, uses_colors, not_carried = looks(settings, mesh, texture_names)
+    materials, uses_colors, not_carried = looks(settings, mesh, texture_names, mtoon)
     geometry: dict[str, Any] = {
         "positions": _array(mesh.positions, "<f4"), "normals": _array(mesh.normals, "<f4"),
         "faces": _array(mesh.faces, "<u4"),
@@ -134,19 +165,20 @@ def _write(path: Path, data: bytes, force: bool) -> None:
         raise CelviewerError(path.name or str(path), write_problem(error)) from None
 
 
-def _vendor_three(package: Path, folder: Path, force: bool, written: list[Path]) -> None:
-    """three.js's files into ``folder/three``: the same bytes already there are kept, other
-    bytes are only replaced with ``force``; each file written is added to ``written``."""
-    target = folder / THREE_FOLDER
+def _vendor(package: Path, files: tuple[str, ...], target: Path, label: str, force: bool,
+            written: list[Path]) -> None:
+    """An npm package's ``files`` into ``target`` (three.js into ``folder/three``): the same
+    bytes already there are kept, other bytes are only replaced with ``force``; each file
+    written is added to ``written``."""
     if not target.is_dir():
         target.mkdir()
         written.append(target)
-    for name in THREE_FILES:
+    for name in files:
         source, copy = package / name, target / Path(name).name
         if copy.exists() and copy.read_bytes() == source.read_bytes():
             continue
         if copy.exists() and not force:
-            raise CelviewerError(str(copy), "already exists and is another three.js; use "
+            raise CelviewerError(str(copy), f"already exists and is another {label}; use "
                                  "--force to overwrite it")
         temporary = copy.with_name(copy.name + ".part")
         try:
@@ -193,6 +225,9 @@ def write_threejs(request: ExportRequest) -> list[str]:
     package = find_three(output)
     page, data, module = _outputs(output)
     settings, mesh = export_scene(request)
+    mtoon = None
+    if any(material.file_look is not None for material in mesh.source.materials):
+        mtoon = find_mtoon(output, package)
     width, height = settings.export.size
     images: dict[int, tuple[str, np.ndarray]] = {}
     for material, _, _ in mesh.source.spans():
@@ -201,8 +236,13 @@ def write_threejs(request: ExportRequest) -> list[str]:
             images[id(image)] = (f"{output.stem}-texture{len(images)}.png", image)
     if not mesh.source.materials and mesh.texture is not None and mesh.uvs is not None:
         images.setdefault(id(mesh.texture), (f"{output.stem}-texture0.png", mesh.texture))
+    for material in mesh.source.materials if mtoon is not None else ():
+        shade = material.maps.get("shade")  # MToon's shade multiply texture
+        if material.file_look is not None and shade is not None and id(shade) not in images:
+            images[id(shade)] = (f"{output.stem}-texture{len(images)}.png", shade)
     textures = {key: name for key, (name, _) in images.items()}
-    description = describe(settings, mesh, (int(width), int(height)), textures)
+    description = describe(settings, mesh, (int(width), int(height)), textures,
+                           mtoon is not None)
     folder = output.parent
     _refuse_existing([page, data, module, *(folder / n for n, _ in images.values())],
                      force)
@@ -210,7 +250,10 @@ def write_threejs(request: ExportRequest) -> list[str]:
         raise CelviewerError(str(folder), "is not a folder that exists")
     written: list[Path] = []
     try:
-        _vendor_three(package, folder, force, written)
+        _vendor(package, THREE_FILES, folder / THREE_FOLDER, "three.js", force, written)
+        if mtoon is not None:
+            _vendor(mtoon, MTOON_FILES, folder / MTOON_FOLDER, "three-vrm MToon material",
+                    force, written)
         files = [*((folder / name, encode_png(image)) for name, image in images.values()),
                  (module, MODULE.read_bytes()),
                  (data, json.dumps(description, separators=(",", ":")).encode("utf-8")),

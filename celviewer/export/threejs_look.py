@@ -14,10 +14,10 @@ from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.fill_pass import BAND_AA_PIXELS, own_color
 from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
 from celviewer.core.render.material_looks import line_color, material_look, outline_drawn
-from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS
+from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS, mtoon_outlined
 from celviewer.core.shading.lights import pack_lights
 from celviewer.core.shading.stops import drawn_ramp
-from celviewer.options import LINE_TYPES, Settings
+from celviewer.options import LINE_TYPES, Settings, material_settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import Material, RenderMesh
@@ -65,6 +65,22 @@ def lights_description(settings: Settings) -> list[dict[str, Any]]:
 
 def _optional_colour(colour: Any) -> list[float] | None:
     return None if colour is None else _floats(colour)
+
+
+def mtoon_values(settings: Settings, material: Material) -> dict[str, Any]:
+    """The VRMC_materials_mtoon-1.0 values three-vrm's MToonMaterial is given for a
+    material's look: those the ``gltf`` target writes for it (colours in linear light, the
+    ramp fitted to shading shift and toony), and whether the base colour texture is also the
+    shade texture (celviewer's dark band is the texture times the shade colour)."""
+    from celviewer.export.gltf_write import drawn_base
+    from celviewer.export.mtoon_write import mtoon_properties
+
+    look = drawn_base(material_settings(settings, material.name), settings, material)
+    values = mtoon_properties(look, int(settings.export.size[1]))
+    found = {key: value for key, value in values.items() if not key.startswith("_")}
+    found["shadeTexture"] = bool(values["_shade_texture"])
+    found["fitBands"], found["fitError"] = int(values["_fit"].bands), float(values["_fit"].error)
+    return found
 
 
 def _material(settings: Settings, look: Settings, material: Material, mesh: RenderMesh,
@@ -120,12 +136,45 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
     }
 
 
-def _not_carried(settings: Settings, look: Settings, material: Material) -> list[str]:
-    """What of one material's look (and the scene's) the page does not draw."""
+def _mtoon_not_carried(settings: Settings, look: Settings, values: dict[str, Any]) -> list[str]:
+    """What three-vrm's MToonMaterial does not draw of an MToon material's look."""
+    from celviewer.export.mtoon_write import NOT_IN_MTOON
+
+    missing = [f"{what} on MToon materials (MToon has none)"
+               for name, what in NOT_IN_MTOON.items()
+               if _option(look, name) != _option(settings, name)
+               or (name == "highlight.size" and float(look.highlight.size) > 0.0)]
+    if values["fitError"] > 0.1:
+        missing.append(f"a ramp of {values['fitBands']} tones on MToon materials (MToon holds "
+                       "a lit and a shade colour and one gradient)")
+    lights = [light for light in settings.lights if light.enabled]
+    if len(lights) > 1:
+        missing.append("the brightest light's rule on MToon materials (three-vrm's MToon adds "
+                       "the lights)")
+    if any(light.kind == "point" for light in lights):
+        missing.append("a point light's hard radius on MToon materials (three.js fades it "
+                       "toward its distance)")
+    if float(getattr(look.shading, "ambient", 0.0)) > 0.0:
+        missing.append("ambient light on MToon materials")
+    return missing
+
+
+def _option(look: Settings, name: str) -> Any:
+    section, key = name.split(".")
+    return getattr(getattr(look, section), key)
+
+
+def _not_carried(settings: Settings, look: Settings, material: Material,
+                 mtoon: dict[str, Any] | None = None) -> list[str]:
+    """What of one material's look (and the scene's) the page does not draw (``mtoon``: its
+    values, where three-vrm's MToonMaterial draws it)."""
     shading, missing = look.shading, []
-    if material.file_look is not None:
-        missing.append("three-vrm's MToon material: MToon looks are drawn by celviewer's "
-                       "shader, with the MToon terms named here left out")
+    if mtoon is not None:
+        missing += _mtoon_not_carried(settings, look, mtoon)
+    elif material.file_look is not None:
+        missing.append("three-vrm's MToon material (npm install "
+                       "@pixiv/three-vrm-materials-mtoon beside three): MToon looks are drawn "
+                       "by celviewer's shader, with the MToon terms named here left out")
     if settings.shadows.enabled and any(light.shadow for light in settings.lights):
         missing.append("cast shadows")
     if shading.lighting == "vertex":
@@ -133,7 +182,8 @@ def _not_carried(settings: Settings, look: Settings, material: Material) -> list
     if shading.combine in ("merged", "key"):
         missing.append(f"the {shading.combine} light policy (the page takes the brightest)")
     if outline_drawn(look) and (look.outline.method != "silhouette"
-                                or look.outline.width_mode != "pixels"):
+                                or look.outline.width_mode != "pixels") \
+            and not (mtoon is not None and mtoon_outlined(look)):
         missing.append(f"the {look.outline.method} outline (the page draws the silhouette)")
     for kind in LINE_TYPES:
         if getattr(look.lines, kind) and not (kind == "boundary"
@@ -141,15 +191,17 @@ def _not_carried(settings: Settings, look: Settings, material: Material) -> list
             missing.append(f"{kind} lines")
     if shading.shade_texture or shading.shift_texture:
         missing.append("MToon's shade and shading shift textures")
-    if getattr(shading, "emissive_color", None) is not None or any(material.emissive) \
-            or float(getattr(shading, "ambient", 0.0)) > 0.0:
+    if mtoon is None and (getattr(shading, "emissive_color", None) is not None
+                          or any(material.emissive)
+                          or float(getattr(shading, "ambient", 0.0)) > 0.0):
         missing.append("emission and ambient light")
-    if float(look.rim.width) > 0.0 and look.rim.style != "band":
+    if mtoon is None and float(look.rim.width) > 0.0 and look.rim.style != "band":
         missing.append("the fresnel rim")
     if look.rim.matcap:
         missing.append("the matcap")
-    if material.maps:
-        missing.append("the material's maps beside its base colour texture")
+    if set(material.maps) - ({"shade"} if mtoon is not None else set()):
+        missing.append("the material's maps beside its base colour texture"
+                       + (" and MToon's shade texture" if mtoon is not None else ""))
     if int(settings.smoothing.normals) > 0:
         missing.append("normal smoothing")
     uv = look.uv_animation
@@ -158,17 +210,26 @@ def _not_carried(settings: Settings, look: Settings, material: Material) -> list
     return missing
 
 
-def looks(settings: Settings, mesh: RenderMesh,
-          texture_names: dict[int, str]) -> tuple[list[dict[str, Any]], bool, list[str]]:
+def looks(settings: Settings, mesh: RenderMesh, texture_names: dict[int, str],
+          mtoon: bool = False) -> tuple[list[dict[str, Any]], bool, list[str]]:
     """Each material's description in the mesh's order, whether any reads the mesh's
-    colours, and what the page does not reproduce (each said once)."""
+    colours, and what the page does not reproduce (each said once). With ``mtoon``, a
+    material with an MToon look carries its MToon values (three-vrm's material draws it)."""
     materials, missing = [], []
     for index, (material, first, count) in enumerate(mesh.source.spans()):
         look = material_look(settings, material.name)
         image = material.texture if mesh.source.materials else mesh.texture
         texture = texture_names.get(id(image)) if image is not None else None
-        materials.append(_material(settings, look, material, mesh, first, count, texture,
-                                   index))
-        missing += _not_carried(settings, look, material)
+        entry = _material(settings, look, material, mesh, first, count, texture, index)
+        entry["mtoon"] = mtoon_values(settings, material) \
+            if mtoon and material.file_look is not None else None
+        if entry["mtoon"] is not None:
+            if mtoon_outlined(look):  # three-vrm's MToon outline draws it, as celviewer's
+                entry["outline"] = None
+            shade = material.maps.get("shade")
+            entry["mtoon"]["shadeMap"] = texture_names.get(id(shade)) \
+                if shade is not None else None
+        materials.append(entry)
+        missing += _not_carried(settings, look, material, entry["mtoon"])
     uses_colors = any(item["vertexColors"] for item in materials)
     return materials, uses_colors, list(dict.fromkeys(missing))

@@ -15,6 +15,7 @@ from test_threejs import three_package
 
 from celviewer.cli import main
 from celviewer.core.shading.stops import drawn_ramp
+from celviewer.export import threejs
 from celviewer.options import RampSettings
 
 
@@ -109,16 +110,27 @@ def test_a_write_that_fails_part_way_leaves_nothing(tmp_path, suzanne, monkeypat
     assert "is not a folder that exists" in capsys.readouterr().err
 
 
-def test_an_mtoon_look_names_three_vrms_material_as_not_carried(tmp_path, data_dir,
-                                                                 monkeypatch, capsys):
-    # three-vrm's MToonMaterial is not vendored: the page draws MToon looks with celviewer's
-    # shader and says so, once, in the warnings, the page's header and the description
+def test_an_mtoon_look_is_three_vrms_mtoon_material_or_says_it_is_not(tmp_path, data_dir,
+                                                                      monkeypatch, capsys):
+    # with @pixiv/three-vrm-materials-mtoon beside three (.ci/run installs it), the page gets
+    # it and its licence, and each MToon material its values; without it, the page draws MToon
+    # looks with celviewer's shader and says so, once, in the warnings, its header and the
+    # description
     monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
     vrm = data_dir / "vrm" / "vrmmetalkit_mtoon_conformance" / "mtoon_default.vrm"
     page = tmp_path / "avatar.html"
-    assert main(["export", "--to", "threejs", str(vrm), "-o", str(page)]) == 0
+    if threejs.find_mtoon(page, three_package()) is not None:
+        assert main(["export", "--to", "threejs", str(vrm), "-o", str(page)]) == 0
+        assert "three-vrm" not in capsys.readouterr().err
+        assert (tmp_path / "three-vrm-materials-mtoon" / "LICENSE").is_file()
+        description = json.loads(page.with_suffix(".json").read_text())
+        assert description["materials"][0]["mtoon"]["shadingToonyFactor"] > 0.0
+        page.unlink()
+    monkeypatch.setattr(threejs, "find_mtoon", lambda output, three: None)
+    assert main(["export", "--to", "threejs", str(vrm), "-o", str(page), "--force"]) == 0
     said = [line for line in capsys.readouterr().err.splitlines() if "three-vrm" in line]
     assert len(said) == 1 and "MToon looks are drawn by celviewer's shader" in said[0]
     assert "three-vrm's MToon material" in page.read_text()
     description = json.loads(page.with_suffix(".json").read_text())
     assert sum("three-vrm" in item for item in description["notCarried"]) == 1
+    assert description["materials"][0]["mtoon"] is None

@@ -2,7 +2,7 @@
 (``@pixiv/three-vrm``, the npm package ``.ci/run`` installs beside three.js) in Debian's
 headless Chromium, not by celviewer reading them back.
 
-One Chromium process loads each export with three.js's GLTFLoader and three-vrm's
+One Chromium process (chromium_page.py) loads each export with three.js's GLTFLoader and three-vrm's
 ``VRMLoaderPlugin``, lists every mesh material (its class and its MToon values, as three-vrm
 holds them: colours in linear light) and draws each avatar in a small frame of its own, read
 back as a PNG. Each MToon material of the file is a three-vrm ``MToonMaterial`` with the
@@ -15,19 +15,15 @@ source's where the edits (a red shade colour) change them.
 from __future__ import annotations
 
 import base64
-import functools
-import http.server
 import io
 import json
 import os
-import queue
-import subprocess
-import threading
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from chromium_page import page_report
 from ci import in_ci, require_tool
 from PIL import Image
 from test_threejs import three_package
@@ -121,58 +117,15 @@ def three_vrm_package() -> Path:
     pytest.skip(message)
 
 
-class _Reports(http.server.SimpleHTTPRequestHandler):
-    """Serves the folder; a POST to /report is the page's answer."""
-
-    answers: queue.Queue[str]
-
-    def do_POST(self) -> None:
-        length = int(self.headers.get("Content-Length", 0))
-        self.answers.put(self.rfile.read(length).decode())
-        self.send_response(204)
-        self.end_headers()
-
-    def log_message(self, *args) -> None:
-        pass
-
-
 def load_in_three_vrm(folder: Path, files: list[str]) -> dict[str, Any]:
-    """Each of ``files`` (in ``folder``) loaded and drawn by three-vrm in one Chromium; the
-    page posts what it found, and Chromium is ended then (or at the deadline)."""
+    """Each of ``files`` (in ``folder``) loaded and drawn by three-vrm in one Chromium."""
     (folder / "three").symlink_to(three_package())
     (folder / "three-vrm").symlink_to(three_vrm_package())
     page = (PAGE.replace("__FILES__", json.dumps(files)).replace("__SIZE__", str(FRAME))
             .replace("__COLOURS__", json.dumps(COLOURS))
             .replace("__NUMBERS__", json.dumps(NUMBERS)))
     (folder / "three-vrm.html").write_text(page)
-    answers: queue.Queue[str] = queue.Queue()
-    handler = type("Handler", (_Reports,), {"answers": answers})
-    server = http.server.ThreadingHTTPServer(
-        ("127.0.0.1", 0), functools.partial(handler, directory=str(folder)))
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    browser = subprocess.Popen(
-        ["chromium", "--headless=new", "--no-sandbox", "--use-angle=swiftshader",
-         "--enable-unsafe-swiftshader", f"--window-size={FRAME},{FRAME}",
-         f"--user-data-dir={folder / 'profile'}",
-         f"http://127.0.0.1:{server.server_port}/three-vrm.html"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        text = answers.get(timeout=240)
-    except queue.Empty:
-        text = "no answer from the page in 240 s"
-    finally:
-        browser.terminate()
-        try:
-            errors = browser.communicate(timeout=30)[1]
-        except subprocess.TimeoutExpired:
-            browser.kill()
-            errors = browser.communicate()[1]
-        server.shutdown()
-        server.server_close()
-    if not text.startswith("{"):
-        pytest.fail(f"three-vrm did not load the files: {text[:1500]} {errors[-1500:]}")
-    report: dict[str, Any] = json.loads(text)
-    return report
+    return page_report(folder, "three-vrm.html", (FRAME, FRAME))
 
 
 def gamma_eotf(values: list[float]) -> list[float]:

@@ -14,6 +14,8 @@
 //
 // Colours are drawn as celviewer computes them, in the values its files hold: colour
 // management is off, textures are read without decoding and the output is not encoded.
+// A material with an MToon look is three-vrm's MToonMaterial instead (mtoonMaterial), which
+// computes in linear light: its texture is decoded from sRGB and its output encoded to it.
 
 import * as THREE from 'three';
 
@@ -259,6 +261,16 @@ const WRAPS = {
   clamp: THREE.ClampToEdgeWrapping,
 };
 
+/** A material's sampler on ``texture``: its wrap per axis and, nearest, its filter. */
+function applySampler(texture, sampler) {
+  texture.wrapS = WRAPS[sampler.wrap[0]] ?? THREE.RepeatWrapping;
+  texture.wrapT = WRAPS[sampler.wrap[1]] ?? THREE.RepeatWrapping;
+  if (sampler.filter === 'nearest') {
+    texture.magFilter = THREE.NearestFilter;
+    texture.minFilter = THREE.NearestMipmapNearestFilter;
+  }
+}
+
 function vec4(values) {
   const [x, y, z, w] = values;
   return new THREE.Vector4(x, y, z, w === undefined ? 1.0 : w);
@@ -312,12 +324,7 @@ export function celMaterial(look, lights, camera, textures) {
   if (look.highlight) defines.HIGHLIGHT = '';
   if (look.rim) defines.RIM = '';
   if (texture) {
-    texture.wrapS = WRAPS[look.sampler.wrap[0]] ?? THREE.RepeatWrapping;
-    texture.wrapT = WRAPS[look.sampler.wrap[1]] ?? THREE.RepeatWrapping;
-    if (look.sampler.filter === 'nearest') {
-      texture.magFilter = THREE.NearestFilter;
-      texture.minFilter = THREE.NearestMipmapNearestFilter;
-    }
+    applySampler(texture, look.sampler);
     texture.needsUpdate = true;
   }
   const uniforms = {
@@ -359,6 +366,85 @@ export function celMaterial(look, lights, camera, textures) {
   });
   material.depthFunc = THREE.LessDepth;  // as celviewer's fill
   return material;
+}
+
+/** An MToon look's material: three-vrm's MToonMaterial given the VRMC_materials_mtoon-1.0
+ * values celviewer's gltf export writes for the look (``look.mtoon``, colours in linear light),
+ * its base colour texture decoded from sRGB, lit by ``mtoonLights``. */
+export function mtoonMaterial(MToonMaterial, look, textures) {
+  const m = look.mtoon;
+  const colour = (values) => new THREE.Color(values[0], values[1], values[2]);
+  const parameters = {
+    color: colour(m.baseColorFactor), opacity: m.baseColorFactor[3],
+    shadeColorFactor: colour(m.shadeColorFactor),
+    shadingShiftFactor: m.shadingShiftFactor, shadingToonyFactor: m.shadingToonyFactor,
+    parametricRimColorFactor: colour(m.parametricRimColorFactor),
+    rimLightingMixFactor: m.rimLightingMixFactor,
+    matcapFactor: colour(m.matcapFactor),
+    emissive: colour(m.emissiveFactor || [0, 0, 0]),
+    side: look.doubleSided ? THREE.DoubleSide : THREE.FrontSide,
+    transparent: look.alphaMode === 'BLEND',
+  };
+  if (m.parametricRimFresnelPowerFactor !== undefined) {
+    parameters.parametricRimFresnelPowerFactor = m.parametricRimFresnelPowerFactor;
+    parameters.parametricRimLiftFactor = m.parametricRimLiftFactor;
+  }
+  if (look.alphaMode === 'MASK') parameters.alphaTest = look.alphaCutoff;
+  const source = look.texture ? textures[look.texture] : null;
+  if (source && look.mode === 'textured') {
+    const texture = source.clone();  // the same image, decoded as MToon's colour texture is
+    texture.colorSpace = THREE.SRGBColorSpace;
+    applySampler(texture, look.sampler);
+    const [sx, sy, ox, oy] = look.uvTransform;
+    texture.repeat.set(sx, sy);
+    texture.offset.set(ox, oy);
+    texture.needsUpdate = true;
+    parameters.map = texture;
+    if (m.shadeTexture) parameters.shadeMultiplyTexture = texture;
+  }
+  if (m.shadeMap && textures[m.shadeMap]) {  // the file's shade multiply texture
+    const shade = textures[m.shadeMap].clone();
+    shade.colorSpace = THREE.SRGBColorSpace;
+    shade.wrapS = parameters.map ? parameters.map.wrapS : THREE.RepeatWrapping;
+    shade.wrapT = parameters.map ? parameters.map.wrapT : THREE.RepeatWrapping;
+    shade.repeat.set(look.uvTransform[0], look.uvTransform[1]);
+    shade.offset.set(look.uvTransform[2], look.uvTransform[3]);
+    shade.needsUpdate = true;
+    parameters.shadeMultiplyTexture = shade;
+  }
+  const material = new MToonMaterial(parameters);
+  material.name = look.name;
+  material.depthFunc = THREE.LessDepth;  // as celviewer's fill
+  if (m.outlineWidthMode && m.outlineWidthMode !== 'none') {
+    // MToon's outline, as three-vrm's loader makes it: a clone drawn as the outline
+    material.outlineWidthMode = m.outlineWidthMode;
+    material.outlineWidthFactor = m.outlineWidthFactor;
+    material.outlineColorFactor = colour(m.outlineColorFactor);
+    material.outlineLightingMixFactor = m.outlineLightingMixFactor;
+    const outline = material.clone();
+    outline.isOutline = true;
+    outline.side = THREE.BackSide;
+    outline.name = `${look.name} (outline)`;
+    material.userData.outline = outline;
+  }
+  return material;
+}
+
+/** celviewer's lights as three.js lights for MToon materials: a light of intensity 1 lights
+ * a surface with its full colour (three.js's Lambert divides by pi); a positional light ends
+ * at its radius (three.js fades it toward that distance, not at it). */
+export function mtoonLights(lights) {
+  return lights.map((light) => {
+    const colour = new THREE.Color(...light.color);
+    if (light.kind === 'point') {
+      const point = new THREE.PointLight(colour, Math.PI, light.radius, 0);
+      point.position.set(...light.position);
+      return point;
+    }
+    const sun = new THREE.DirectionalLight(colour, Math.PI);
+    sun.position.set(...light.direction);  // toward the light, from its target at the origin
+    return sun;
+  });
 }
 
 /** The article's outline: celviewer's silhouette geometry shader, on the CPU. */
@@ -490,18 +576,30 @@ export async function buildCelScene(description, base) {
   geometry.setIndex(new THREE.BufferAttribute(decodeArray(geometryData.faces), 1));
   const loader = new THREE.TextureLoader();
   const textures = {};
-  for (const look of description.materials) {
-    if (look.texture && !(look.texture in textures)) {
-      const texture = await loader.loadAsync(new URL(look.texture, base).href);
+  for (const name of description.materials.flatMap((look) => [look.texture,
+                                                               look.mtoon?.shadeMap])) {
+    if (name && !(name in textures)) {
+      const texture = await loader.loadAsync(new URL(name, base).href);
       texture.colorSpace = THREE.NoColorSpace;  // the file's values, as celviewer reads them
-      textures[look.texture] = texture;
+      textures[name] = texture;
     }
   }
+  // three-vrm's MToon material, where a look is MToon's (the page's import map names it)
+  const mtoon = description.materials.some((look) => look.mtoon);
+  const { MToonMaterial } = mtoon ? await import('@pixiv/three-vrm-materials-mtoon') : {};
   const materials = description.materials.map((look) => {
     geometry.addGroup(3 * look.firstFace, 3 * look.faceCount, look.index);
+    if (look.mtoon) return mtoonMaterial(MToonMaterial, look, textures);
     return celMaterial(look, description.lights, description.camera, textures);
   });
+  description.materials.forEach((look) => {  // MToon outlines: the faces drawn again
+    const outline = materials[look.index].userData.outline;
+    if (!outline) return;
+    geometry.addGroup(3 * look.firstFace, 3 * look.faceCount, materials.length);
+    materials.push(outline);
+  });
   const scene = new THREE.Scene();
+  if (mtoon) scene.add(...mtoonLights(description.lights));
   const mesh = new THREE.Mesh(geometry, materials);
   mesh.name = description.name;
   scene.add(mesh);
@@ -526,7 +624,10 @@ export function celRenderer(description, canvas) {
   const renderer = new THREE.WebGLRenderer({
     canvas, antialias: false, alpha: description.transparent, preserveDrawingBuffer: true,
   });
-  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
+  // The ShaderMaterials write their values as they are whatever this says (they include no
+  // colour space step); three-vrm's MToon material computes in linear light and encodes to it.
+  const mtoon = description.materials.some((look) => look.mtoon);
+  renderer.outputColorSpace = mtoon ? THREE.SRGBColorSpace : THREE.LinearSRGBColorSpace;
   renderer.setPixelRatio(1);
   const [r, g, b, a] = description.background;
   renderer.setClearColor(new THREE.Color(r, g, b), description.transparent ? 0.0 : a);
