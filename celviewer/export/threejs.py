@@ -2,12 +2,14 @@
 
 Writes, beside ``OUT.html`` (a small page that draws the scene once and on resize):
 ``OUT.json`` (the description: the camera, the lights, the mesh's arrays, one look per
-material, every value at full precision), ``OUT.js`` (an ES module, ``celscene.js``, that
-builds the scene from the description: one ``ShaderMaterial`` per material reproducing
-celviewer's fill shader, and the outline as celviewer's silhouette geometry shader draws
-it), the materials' textures as PNGs, and three.js itself (``three/``), copied from the npm
-package ``three`` so the page needs no network: serve the folder (ES modules need http) and
-open the page. ``THREE_SEARCH`` says where the package is looked for.
+material, every value at full precision, and the mesh programs: celviewer's own GLSL, the
+variant the renderer compiles for each look, written for WebGL 2: ``threejs_shader``),
+``OUT.js`` (an ES module, ``celscene.js``, that builds the scene from the description: one
+``RawShaderMaterial`` per material running its program with the fill pass's uniforms, and
+the outline as celviewer's silhouette geometry shader draws it), the materials' textures as
+PNGs, and three.js itself (``three/``), copied from the npm package ``three`` so the page
+needs no network: serve the folder (ES modules need http) and open the page.
+``three_search`` says where the package is looked for.
 
 Colours: celviewer computes in the values its files hold (sRGB-encoded, never linearised
 except for the additive terms), so the page turns three.js's colour management off, reads
@@ -25,7 +27,7 @@ shader and the page says so.
 
 What the page does not reproduce is listed in the description's ``notCarried`` and in the
 page's header: shadows, MToon's maps, the line types beside the outline, other outline methods
-than the article's silhouette, per-vertex lighting, the merged and key light policies.
+than the article's silhouette, per-vertex lighting, the look maps.
 """
 
 from __future__ import annotations
@@ -117,7 +119,12 @@ def describe(settings: Settings, mesh: RenderMesh, size: tuple[int, int],
     """The JSON description of ``mesh`` drawn as ``settings`` say (``texture_names``: the
     file each material's texture is written to, by the image's id; ``mtoon``: MToon looks
     are drawn by three-vrm's material)."""
-    from celviewer.export.threejs_look import camera_description, lights_description, looks
+    from celviewer.export.threejs_look import (
+        camera_description,
+        lights_description,
+        looks,
+        programs,
+    )
 
     materials, uses_colors, not_carried = looks(settings, mesh, texture_names, mtoon)
     geometry: dict[str, Any] = {
@@ -128,15 +135,19 @@ def describe(settings: Settings, mesh: RenderMesh, size: tuple[int, int],
     if mesh.uvs is not None:
         geometry["uvs"] = _array(mesh.uvs, "<f4")
     if uses_colors and mesh.colors is not None:
-        geometry["colors"] = _array(np.asarray(mesh.colors)[:, :3], "<f4")
+        colors = np.asarray(mesh.colors, dtype=np.float32)
+        if colors.shape[1] == 3:  # the shader's in_color has an alpha
+            colors = np.column_stack([colors, np.ones(len(colors), dtype=np.float32)])
+        geometry["colors"] = _array(colors[:, :4], "<f4")
     view = settings.view
     return {
-        "format": "celviewer-threejs", "version": 1, "name": mesh.name,
+        "format": "celviewer-threejs", "version": 2, "name": mesh.name,
         "size": list(size),
         "background": [float(c) for c in view.background],
         "transparent": bool(view.transparent),
         "camera": camera_description(settings, size),
         "lights": lights_description(settings),
+        "programs": programs(materials),
         "materials": materials,
         "geometry": geometry,
         "notCarried": not_carried,

@@ -1,7 +1,8 @@
 """The three.js description's look: each material's resolved look (``material_look``, the
-renderer's one way of reading it) turned into the values ``web/celscene.js`` gives its
-``ShaderMaterial``, the camera as celviewer's, the lights as the fill shader takes them, and
-the list of what the page does not reproduce."""
+renderer's one way of reading it) turned into the mesh program ``web/celscene.js`` runs for
+it (celviewer's own GLSL: ``threejs_shader``) and its uniforms, the camera as celviewer's,
+the lights as the fill shader takes them, and the list of what the page does not
+reproduce."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from celviewer.core.render.material_looks import line_color, material_look, outl
 from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS, mtoon_outlined
 from celviewer.core.shading.lights import pack_lights
 from celviewer.core.shading.stops import drawn_ramp
+from celviewer.export.threejs_shader import page_program, page_uniforms, page_variant
 from celviewer.options import LINE_TYPES, Settings, material_settings
 
 if TYPE_CHECKING:
@@ -101,7 +103,15 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
         softness = max(softness, BAND_AA_PIXELS)  # the export's band-edge anti-aliasing
     highlight, rim = look.highlight, look.rim
     scale = width_scale(settings, int(settings.export.size[1]))
+    ramp = drawn_ramp(look.ramp)
+    variant = page_variant(settings, look, material, mesh, mode, vertex_color, softness,
+                           texture is not None)
+    uniforms = page_uniforms(settings, look, material, mesh, variant, softness,
+                             camera_matrices(settings.camera, _aspect(settings)).eye,
+                             ramp.count)
     return {
+        "variant": variant, "uniforms": uniforms,
+        "rampEdges": [_floats(edge) for edge in ramp.edges],
         "name": material.name, "index": index, "firstFace": int(first), "faceCount": int(count),
         "mode": mode, "baseColor": _floats(shading.base_color),
         "materialColor": _floats(factor),
@@ -112,7 +122,7 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
         "sampler": {"filter": material.filter, "wrap": list(material.wrap)},
         "uvTransform": [*_floats(material.uv_scale), *_floats(material.uv_offset)],
         # the ramp as the renderer draws it: stops at full precision, or the texels
-        "ramp": [_floats(texel) for texel in drawn_ramp(look.ramp).texels],
+        "ramp": [_floats(texel) for texel in ramp.texels],
         "rampDomain": shading.ramp_domain, "combine": settings.shading.combine,
         "bandSoftness": softness,
         "shadeColor": _optional_colour(shading.shade_color),
@@ -179,8 +189,6 @@ def _not_carried(settings: Settings, look: Settings, material: Material,
         missing.append("cast shadows")
     if shading.lighting == "vertex":
         missing.append("per-vertex lighting (the page lights per pixel)")
-    if shading.combine in ("merged", "key"):
-        missing.append(f"the {shading.combine} light policy (the page takes the brightest)")
     if outline_drawn(look) and (look.outline.method != "silhouette"
                                 or look.outline.width_mode != "pixels") \
             and not (mtoon is not None and mtoon_outlined(look)):
@@ -191,12 +199,6 @@ def _not_carried(settings: Settings, look: Settings, material: Material,
             missing.append(f"{kind} lines")
     if shading.shade_texture or shading.shift_texture:
         missing.append("MToon's shade and shading shift textures")
-    if mtoon is None and (getattr(shading, "emissive_color", None) is not None
-                          or any(material.emissive)
-                          or float(getattr(shading, "ambient", 0.0)) > 0.0):
-        missing.append("emission and ambient light")
-    if mtoon is None and float(look.rim.width) > 0.0 and look.rim.style != "band":
-        missing.append("the fresnel rim")
     if look.rim.matcap:
         missing.append("the matcap")
     if set(material.maps) - ({"shade"} if mtoon is not None else set()):
@@ -233,3 +235,20 @@ def looks(settings: Settings, mesh: RenderMesh, texture_names: dict[int, str],
         missing += _not_carried(settings, look, material, entry["mtoon"])
     uses_colors = any(item["vertexColors"] for item in materials)
     return materials, uses_colors, list(dict.fromkeys(missing))
+
+
+def programs(materials: list[dict[str, Any]]) -> list[dict[str, str]]:
+    """Each distinct mesh program of the materials once (their ``variant`` becomes the
+    ``program``'s index): the page's shader text, made from celviewer's GLSL."""
+    variants: list[Any] = []
+    for item in materials:
+        variant = item.pop("variant")
+        if variant not in variants:
+            variants.append(variant)
+        item["program"] = variants.index(variant)
+    return [page_program(variant) for variant in variants]
+
+
+def _aspect(settings: Settings) -> float:
+    width, height = settings.export.size
+    return float(width) / float(height)

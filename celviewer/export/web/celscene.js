@@ -2,12 +2,10 @@
 //
 // loadCelScene(url) reads the JSON description beside this module and returns the scene, the
 // camera celviewer drew with and the outline; draw(renderer) renders them. Each material is a
-// ShaderMaterial that computes what celviewer's fill shader does (core/render/shaders:
-// mesh.frag, lighting.glsl, look.glsl): every light's N.L (directional lights by their
-// direction, positional ones by their position, nothing outside their radius), mapped by the
-// ramp domain, combined by the brightest (or summed), looked up in the ramp's texels with
-// nearest sampling at texel centres (index = min(floor(d * N), N - 1)), times the base colour,
-// the mesh's colours or the texture, with the shade colour, highlight and rim bands.
+// RawShaderMaterial running celviewer's own mesh program for its look: the shader text of
+// core/render/shaders (mesh.vert, mesh.frag, lighting.glsl, look.glsl, mtoon.glsl ...) with
+// the variant's #defines, written into the description at export time (threejs_shader.py),
+// with the uniforms the renderer's fill pass sets. No shading is written here.
 // The outline is the article's: a quad along every edge between a front- and a back-facing
 // triangle, `width` pixels outward (celviewer's outline_silhouette.geom), built on the CPU
 // from the triangles' neighbours whenever the camera or the canvas changes.
@@ -29,233 +27,6 @@ export function decodeArray(array) {
   return new TYPES[array.dtype](bytes.buffer);
 }
 
-const VERTEX = /* glsl */ `
-varying vec3 v_position;
-varying vec3 v_normal;
-varying vec2 v_uv;
-#ifdef VERTEX_COLORS
-attribute vec3 celColor;
-varying vec3 v_color;
-#endif
-void main() {
-  vec4 world = modelMatrix * vec4(position, 1.0);
-  v_position = world.xyz;
-  v_normal = mat3(modelMatrix) * normal;
-  v_uv = uv;
-#ifdef VERTEX_COLORS
-  v_color = celColor;
-#endif
-  gl_Position = projectionMatrix * viewMatrix * world;
-}
-`;
-
-const FRAGMENT = /* glsl */ `
-uniform vec4 u_base_color;
-uniform vec4 u_material_color;
-uniform vec4 u_vertex_factor;
-uniform vec4 u_uv_transform;
-uniform sampler2D u_texture;
-uniform sampler2D u_ramp;
-uniform int u_ramp_size;
-uniform float u_band_softness;
-uniform vec4 u_eye;
-uniform float u_alpha_cutoff;
-#if DIRECTIONAL_LIGHTS > 0
-uniform vec3 u_directional[DIRECTIONAL_LIGHTS];
-uniform vec3 u_directional_color[DIRECTIONAL_LIGHTS];
-#endif
-#if POSITIONAL_LIGHTS > 0
-uniform vec4 u_positional[POSITIONAL_LIGHTS];
-uniform vec3 u_positional_color[POSITIONAL_LIGHTS];
-#endif
-#ifdef SHADE_COLOR
-uniform vec4 u_shade_color;
-uniform vec4 u_second_shade_color;
-uniform float u_second_shade_position;
-#endif
-#ifdef HIGHLIGHT
-uniform vec4 u_highlight_color;
-uniform float u_highlight_size;
-uniform float u_highlight_softness;
-#endif
-#ifdef RIM
-uniform vec4 u_rim_color;
-uniform float u_rim_width;
-uniform float u_rim_softness;
-uniform float u_rim_light_mix;
-#endif
-varying vec3 v_position;
-varying vec3 v_normal;
-varying vec2 v_uv;
-#ifdef VERTEX_COLORS
-varying vec3 v_color;
-#endif
-
-// celviewer.core.shading.ramp.ramp_index: i = min(floor(d * N), N - 1)
-int ramp_index(float shade, int count) {
-  return clamp(int(floor(clamp(shade, 0.0, 1.0) * float(count))), 0, count - 1);
-}
-
-vec3 ramp_texel(int index) {
-  return texelFetch(u_ramp, ivec2(index, 0), 0).rgb;
-}
-
-vec3 ramp_tone(float shade) {
-  vec3 tone = ramp_texel(ramp_index(shade, u_ramp_size));
-  if (u_band_softness > 0.0) {
-    float along = clamp(shade, 0.0, 1.0) * float(u_ramp_size);
-    float blend_width = fwidth(along) * u_band_softness;
-    float edge = floor(along + 0.5);
-    if (edge >= 1.0 && edge <= float(u_ramp_size - 1)) {
-      float t = smoothstep(-0.5, 0.5, (along - edge) / max(blend_width, 1e-6));
-      tone = mix(ramp_texel(int(edge) - 1), ramp_texel(int(edge)), t);
-    }
-  }
-  return tone;
-}
-
-float ramp_domain(float n_dot_l) {
-#ifdef HALF_LAMBERT
-  return clamp(n_dot_l * 0.5 + 0.5, 0.0, 1.0);
-#else
-  return max(n_dot_l, 0.0);
-#endif
-}
-
-float combine(float total, float value) {
-#ifdef COMBINE_SUM
-  return total + value;
-#else
-  return max(total, value);
-#endif
-}
-
-vec3 combine3(vec3 total, vec3 value) {
-#ifdef COMBINE_SUM
-  return total + value;
-#else
-  return max(total, value);
-#endif
-}
-
-float band_from(float value, float edge, float softness) {
-  if (softness > 0.0) {
-    float width = max(fwidth(value) * softness, 1e-6);
-    return smoothstep(edge - 0.5 * width, edge + 0.5 * width, value);
-  }
-  return value >= edge ? 1.0 : 0.0;
-}
-
-vec3 view_vector(vec3 position) {
-  return u_eye.w > 0.5 ? normalize(u_eye.xyz - position) : u_eye.xyz;
-}
-
-#ifdef HIGHLIGHT
-float highlight_band(vec3 to_light, float lit, vec3 normal, vec3 view) {
-  if (lit <= 0.0) {
-    return 0.0;
-  }
-  return band_from(dot(normal, normalize(to_light + view)), 1.0 - u_highlight_size,
-                   u_highlight_softness);
-}
-#endif
-
-void main() {
-  vec2 uv = v_uv * u_uv_transform.xy + u_uv_transform.zw;
-#ifdef VERTEX_COLORS
-  vec3 albedo = v_color * u_vertex_factor.rgb;
-#else
-  vec3 albedo = u_base_color.rgb;
-#endif
-  float alpha = u_material_color.a;
-#ifdef TEXTURED
-  vec4 texel = texture2D(u_texture, uv);
-  alpha *= texel.a;
-#endif
-#ifdef ALPHA_MASK
-  if (alpha < u_alpha_cutoff) {
-    discard;
-  }
-#endif
-#ifdef LIT
-  vec3 normal = normalize(gl_FrontFacing ? v_normal : -v_normal);
-  vec3 position = v_position;
-  vec3 view = view_vector(position);
-  float shade = 0.0;
-  vec3 rgb = vec3(0.0);
-  float highlight = 0.0;
-#if DIRECTIONAL_LIGHTS > 0
-  for (int i = 0; i < DIRECTIONAL_LIGHTS; ++i) {
-    float n_dot_l = dot(normal, u_directional[i]);
-    float value = ramp_domain(n_dot_l);
-    shade = combine(shade, value);
-    rgb = combine3(rgb, value * u_directional_color[i]);
-#ifdef HIGHLIGHT
-    highlight = combine(highlight, highlight_band(u_directional[i], n_dot_l, normal, view));
-#endif
-  }
-#endif
-#if POSITIONAL_LIGHTS > 0
-  for (int i = 0; i < POSITIONAL_LIGHTS; ++i) {
-    vec3 offset = u_positional[i].xyz - position;
-    float distance = length(offset);
-    vec3 to_light = distance > 0.0 ? offset / distance : normal;
-    float n_dot_l = distance > 0.0 ? dot(normal, to_light) : 1.0;
-    if (distance <= u_positional[i].w) {  // the article's radius: nothing beyond it
-      float value = ramp_domain(n_dot_l);
-      shade = combine(shade, value);
-      rgb = combine3(rgb, value * u_positional_color[i]);
-#ifdef HIGHLIGHT
-      highlight = combine(highlight, highlight_band(to_light, max(n_dot_l, 0.0), normal,
-                                                    view));
-#endif
-    }
-  }
-#endif
-  shade = clamp(shade, 0.0, 1.0);
-  rgb = clamp(rgb, 0.0, 1.0);
-#ifdef LIGHT_COLORS
-  vec3 tone = vec3(ramp_tone(rgb.r).r, ramp_tone(rgb.g).g, ramp_tone(rgb.b).b);
-  float reach = max(max(rgb.r, rgb.g), rgb.b);
-#else
-  vec3 tone = ramp_tone(shade);
-  float reach = shade;
-#endif
-#ifdef TEXTURED
-#ifdef VERTEX_COLORS
-  albedo = texel.rgb * u_material_color.rgb * v_color;
-#else
-  albedo = texel.rgb * u_material_color.rgb;
-#endif
-#endif
-  vec3 lit = albedo;
-#ifdef SHADE_COLOR
-  vec3 shade_colour = u_shade_color.rgb;
-#ifdef SECOND_SHADE
-  if (reach < u_second_shade_position) {
-    shade_colour = u_second_shade_color.rgb;
-  }
-#endif
-#ifdef SHADE_MULTIPLY
-  shade_colour *= lit;
-#endif
-  albedo = mix(shade_colour, lit, tone);
-#else
-  albedo *= tone;
-#endif
-#ifdef HIGHLIGHT
-  albedo = mix(albedo, u_highlight_color.rgb, clamp(highlight, 0.0, 1.0) * u_highlight_color.a);
-#endif
-#ifdef RIM
-  float rim = 1.0 - band_from(dot(normal, view), u_rim_width, u_rim_softness);
-  rim *= mix(1.0, reach > 0.0 ? 1.0 : 0.0, u_rim_light_mix);
-  albedo = mix(albedo, u_rim_color.rgb, rim * u_rim_color.a);
-#endif
-#endif
-  gl_FragColor = vec4(albedo, alpha);
-}
-`;
-
 const WRAPS = {
   repeat: THREE.RepeatWrapping, mirror: THREE.MirroredRepeatWrapping,
   clamp: THREE.ClampToEdgeWrapping,
@@ -276,12 +47,14 @@ function vec4(values) {
   return new THREE.Vector4(x, y, z, w === undefined ? 1.0 : w);
 }
 
-/** The ramp's texels as an N x 1 float texture, sampled texel by texel (never filtered). */
-export function rampTexture(texels) {
-  const data = new Float32Array(texels.length * 4);
+/** The ramp as celviewer's fill pass uploads it: an N x 2 float texture, the texels and
+ * each texel's band edges (stops.DrawnRamp.rows), read texel by texel (never filtered). */
+export function rampTexture(texels, edges) {
+  const count = texels.length;
+  const data = new Float32Array(count * 8);
   texels.forEach((texel, k) => data.set([texel[0], texel[1], texel[2], 1.0], 4 * k));
-  const texture = new THREE.DataTexture(data, texels.length, 1, THREE.RGBAFormat,
-                                        THREE.FloatType);
+  edges.forEach((edge, k) => data.set([edge[0], edge[1], edge[2], 1.0], 4 * (count + k)));
+  const texture = new THREE.DataTexture(data, count, 2, THREE.RGBAFormat, THREE.FloatType);
   texture.magFilter = texture.minFilter = THREE.NearestFilter;
   texture.wrapS = texture.wrapT = THREE.ClampToEdgeWrapping;
   texture.colorSpace = THREE.NoColorSpace;
@@ -289,78 +62,34 @@ export function rampTexture(texels) {
   return texture;
 }
 
-/** The eye as the fill shader takes it: its position, or toward an orthographic camera. */
-function eyeUniform(camera) {
-  const eye = new THREE.Vector3(...camera.eye);
-  if (camera.projection === 'orthographic') {
-    const toward = eye.sub(new THREE.Vector3(...camera.target)).normalize();
-    return new THREE.Vector4(toward.x, toward.y, toward.z, 0.0);
-  }
-  return new THREE.Vector4(eye.x, eye.y, eye.z, 1.0);
+/** A white 1 x 1 texture: what the fill pass binds where a material has none. */
+function whiteTexture() {
+  const texture = new THREE.DataTexture(new Uint8Array([255, 255, 255, 255]), 1, 1);
+  texture.colorSpace = THREE.NoColorSpace;
+  texture.needsUpdate = true;
+  return texture;
 }
 
-/** One material's ShaderMaterial: celviewer's fill shader for its look. */
-export function celMaterial(look, lights, camera, textures) {
-  const directional = lights.filter((light) => light.kind === 'directional');
-  const positional = lights.filter((light) => light.kind === 'point');
-  const tinted = lights.some((light) => light.color.some((c) => c !== 1.0));
-  const defines = {
-    DIRECTIONAL_LIGHTS: directional.length, POSITIONAL_LIGHTS: positional.length,
-  };
-  const lit = look.mode !== 'flat';
-  if (lit) defines.LIT = '';
-  if (tinted) defines.LIGHT_COLORS = '';
-  if (look.combine === 'sum') defines.COMBINE_SUM = '';
-  if (look.rampDomain === 'half-lambert') defines.HALF_LAMBERT = '';
-  if (look.vertexColors) defines.VERTEX_COLORS = '';
-  if (look.alphaMode === 'MASK') defines.ALPHA_MASK = '';
-  const texture = look.texture ? textures[look.texture] : null;
-  if (texture && lit) defines.TEXTURED = '';
-  if (look.shadeColor) {
-    defines.SHADE_COLOR = '';
-    if (look.shadeMultiply) defines.SHADE_MULTIPLY = '';
-    if (look.secondShadeColor) defines.SECOND_SHADE = '';
+/** One material's RawShaderMaterial: celviewer's own mesh program for its look (the variant
+ * the renderer compiles, its GLSL written for WebGL 2 at export time: threejs_shader.py) with
+ * the fill pass's uniforms; the camera's is set where the scene is drawn. */
+export function celMaterial(look, programs, textures) {
+  const program = programs[look.program];
+  const uniforms = {};
+  for (const [name, value] of Object.entries(look.uniforms)) {
+    uniforms[name] = { value: Array.isArray(value) ? new Float32Array(value) : value };
   }
-  if (look.highlight) defines.HIGHLIGHT = '';
-  if (look.rim) defines.RIM = '';
+  const texture = look.texture ? textures[look.texture] : null;
   if (texture) {
     applySampler(texture, look.sampler);
     texture.needsUpdate = true;
   }
-  const uniforms = {
-    u_base_color: { value: vec4(look.baseColor) },
-    u_material_color: { value: vec4(look.materialColor) },
-    u_vertex_factor: { value: vec4(look.vertexFactor) },
-    u_uv_transform: { value: vec4(look.uvTransform) },
-    u_texture: { value: texture },
-    u_ramp: { value: rampTexture(look.ramp) },
-    u_ramp_size: { value: look.ramp.length },
-    u_band_softness: { value: look.bandSoftness },
-    u_eye: { value: eyeUniform(camera) },
-    u_alpha_cutoff: { value: look.alphaCutoff },
-    u_directional: { value: directional.map((l) => new THREE.Vector3(...l.direction)) },
-    u_directional_color: { value: directional.map((l) => new THREE.Vector3(...l.color)) },
-    u_positional: {
-      value: positional.map((l) => new THREE.Vector4(...l.position, l.radius)),
-    },
-    u_positional_color: { value: positional.map((l) => new THREE.Vector3(...l.color)) },
-    u_shade_color: { value: vec4(look.shadeColor || [0, 0, 0, 1]) },
-    u_second_shade_color: { value: vec4(look.secondShadeColor || [0, 0, 0, 1]) },
-    u_second_shade_position: { value: look.secondShadePosition },
-  };
-  if (look.highlight) {
-    uniforms.u_highlight_color = { value: vec4(look.highlight.color) };
-    uniforms.u_highlight_size = { value: look.highlight.size };
-    uniforms.u_highlight_softness = { value: look.highlight.softness };
-  }
-  if (look.rim) {
-    uniforms.u_rim_color = { value: vec4(look.rim.color) };
-    uniforms.u_rim_width = { value: look.rim.width };
-    uniforms.u_rim_softness = { value: look.rim.softness };
-    uniforms.u_rim_light_mix = { value: look.rim.lightMix };
-  }
-  const material = new THREE.ShaderMaterial({
-    name: look.name, vertexShader: VERTEX, fragmentShader: FRAGMENT, defines, uniforms,
+  uniforms.u_texture = { value: texture || whiteTexture() };
+  uniforms.u_ramp = { value: rampTexture(look.ramp, look.rampEdges) };
+  uniforms.u_view_projection = { value: new THREE.Matrix4() };
+  const material = new THREE.RawShaderMaterial({
+    name: look.name, glslVersion: THREE.GLSL3, vertexShader: program.vertex,
+    fragmentShader: program.fragment, uniforms,
     side: look.doubleSided ? THREE.DoubleSide : THREE.FrontSide,
     transparent: look.alphaMode === 'BLEND',
   });
@@ -561,18 +290,16 @@ export async function buildCelScene(description, base) {
   const geometryData = description.geometry;
   const positions = decodeArray(geometryData.positions);
   const geometry = new THREE.BufferGeometry();
-  geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
-  geometry.setAttribute('normal', new THREE.BufferAttribute(decodeArray(geometryData.normals), 3));
-  if (geometryData.uvs) {
-    geometry.setAttribute('uv', new THREE.BufferAttribute(decodeArray(geometryData.uvs), 2));
-  } else {
-    geometry.setAttribute('uv', new THREE.BufferAttribute(
-      new Float32Array(positions.length / 3 * 2), 2));
-  }
-  if (geometryData.colors) {
-    geometry.setAttribute('celColor',
-                          new THREE.BufferAttribute(decodeArray(geometryData.colors), 3));
-  }
+  // each attribute under three.js's name (its own materials, bounds) and celviewer's shader's
+  const attribute = (names, array, size) => {
+    const shared = new THREE.BufferAttribute(array, size);
+    for (const name of names) geometry.setAttribute(name, shared);
+  };
+  attribute(['position', 'in_position'], positions, 3);
+  attribute(['normal', 'in_normal'], decodeArray(geometryData.normals), 3);
+  attribute(['uv', 'in_uv'], geometryData.uvs ? decodeArray(geometryData.uvs)
+    : new Float32Array(positions.length / 3 * 2), 2);
+  if (geometryData.colors) attribute(['in_color'], decodeArray(geometryData.colors), 4);
   geometry.setIndex(new THREE.BufferAttribute(decodeArray(geometryData.faces), 1));
   const loader = new THREE.TextureLoader();
   const textures = {};
@@ -590,7 +317,7 @@ export async function buildCelScene(description, base) {
   const materials = description.materials.map((look) => {
     geometry.addGroup(3 * look.firstFace, 3 * look.faceCount, look.index);
     if (look.mtoon) return mtoonMaterial(MToonMaterial, look, textures);
-    return celMaterial(look, description.lights, description.camera, textures);
+    return celMaterial(look, description.programs, textures);
   });
   description.materials.forEach((look) => {  // MToon outlines: the faces drawn again
     const outline = materials[look.index].userData.outline;
@@ -638,6 +365,10 @@ export function celRenderer(description, canvas) {
 export function drawCelScene(renderer, celScene) {
   const size = renderer.getSize(new THREE.Vector2());
   const camera = celCamera(celScene.description, size.x, size.y);
+  for (const material of [celScene.mesh.material].flat()) {
+    const uniform = material.uniforms && material.uniforms.u_view_projection;
+    if (uniform) uniform.value.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
+  }
   celScene.outline.update(camera, size.x, size.y);
   renderer.render(celScene.scene, camera);
   return camera;
