@@ -53,6 +53,28 @@ def test_shape_batch_builds_two_triangles_per_shape():
     assert vertices[:6, 1].max() == 2.0 and vertices[:6, 1].min() == -2.0
 
 
+def test_a_polyline_is_the_segments_between_consecutive_visible_points_drawn_one_by_one():
+    """The batched polyline (one array operation for a whole circle) makes the same vertices,
+    to the bit, in the same order, as drawing each kept segment with ``line``; a segment
+    with a hidden end and an empty one are left out, the closing one kept when closed."""
+    angles = np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False)
+    points = np.c_[100 + 40.3 * np.cos(angles), 80 - 25.7 * np.sin(angles)]
+    points[5] = points[4]  # an empty segment
+    visible = np.ones(12, bool)
+    visible[[2, 8]] = False
+    for closed in (True, False):
+        batched = ShapeBatch(1.25)
+        batched.polyline(points, visible, 1.5, (1.0, 0.5, 0.25, 0.6), closed=closed)
+        one_by_one = ShapeBatch(1.25)
+        for index in range(12 if closed else 11):
+            following = (index + 1) % 12
+            if visible[index] and visible[following]:
+                one_by_one.line(points[index], points[following], 1.5, (1.0, 0.5, 0.25, 0.6))
+        expected = one_by_one.vertices()
+        assert len(expected) == 6 * (7 if closed else 6)
+        assert np.array_equal(batched.vertices(), expected)
+
+
 def test_the_selected_point_light_shows_its_radius_handle():
     view = ViewportView.of(CameraSettings(), (400, 300))
     lights = [Light(kind="point", vector=(0.0, 0.0, 0.0), radius=0.5), Light()]

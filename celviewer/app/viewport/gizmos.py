@@ -39,6 +39,8 @@ CIRCLE_SEGMENTS = 96
 
 # position (2), shape (4), colour (4)
 _FLOATS_PER_VERTEX = 10
+#: A quad's corners as two triangles.
+_QUAD_ORDER = [0, 1, 2, 0, 2, 3]
 
 
 class ShapeBatch:
@@ -50,35 +52,50 @@ class ShapeBatch:
         self._rows: list[np.ndarray] = []
 
     def _quad(self, corners: np.ndarray, shapes: np.ndarray, colour: tuple[float, ...]) -> None:
-        order = [0, 1, 2, 0, 2, 3]
-        rows = np.zeros((6, _FLOATS_PER_VERTEX), dtype="f4")
-        rows[:, 0:2] = corners[order]
-        rows[:, 2:6] = shapes[order]
-        rows[:, 6:10] = colour
-        self._rows.append(rows)
+        self._quads(corners[None], shapes[None], colour)
+
+    def _quads(self, corners: np.ndarray, shapes: np.ndarray, colour: tuple[float, ...]) -> None:
+        """Quads (N, 4, 2) with their shape rows (N, 4, 4), two triangles each."""
+        rows = np.zeros((len(corners), 6, _FLOATS_PER_VERTEX), dtype="f4")
+        rows[:, :, 0:2] = corners[:, _QUAD_ORDER]
+        rows[:, :, 2:6] = shapes[:, _QUAD_ORDER]
+        rows[:, :, 6:10] = colour
+        self._rows.append(rows.reshape(-1, _FLOATS_PER_VERTEX))
 
     def line(self, start: np.ndarray, end: np.ndarray, width: float,
              colour: tuple[float, ...]) -> None:
-        direction = np.asarray(end, dtype=float) - np.asarray(start, dtype=float)
-        length = float(np.hypot(*direction))
-        if length < 1e-6:
+        self.lines(np.asarray(start, dtype=float)[None], np.asarray(end, dtype=float)[None],
+                   width, colour)
+
+    def lines(self, starts: np.ndarray, ends: np.ndarray, width: float,
+              colour: tuple[float, ...]) -> None:
+        """Segments from ``starts`` (N, 2) to ``ends`` (N, 2) in one batch (a gizmo's circle
+        is hundreds: one array operation each, not one per segment); empty ones are left out."""
+        starts, ends = np.asarray(starts, dtype=float), np.asarray(ends, dtype=float)
+        direction = ends - starts
+        length = np.hypot(direction[:, 0], direction[:, 1])
+        kept = length >= 1e-6
+        if not kept.any():
             return
+        starts, ends, direction, length = starts[kept], ends[kept], direction[kept], length[kept]
         half = width * self.scale / 2.0
-        normal = np.array([-direction[1], direction[0]]) / length * (half + 1.0)
-        corners = np.array([start + normal, start - normal, end - normal, end + normal])
+        normal = np.c_[-direction[:, 1], direction[:, 0]] / length[:, None] * (half + 1.0)
+        corners = np.stack([starts + normal, starts - normal, ends - normal, ends + normal], 1)
         edge = half + 1.0
-        shapes = np.array([[0, edge, half, 0], [0, -edge, half, 0],
-                           [0, -edge, half, 0], [0, edge, half, 0]], dtype=float)
-        self._quad(corners, shapes, colour)
+        shape = np.array([[0, edge, half, 0], [0, -edge, half, 0],
+                          [0, -edge, half, 0], [0, edge, half, 0]], dtype=float)
+        self._quads(corners, np.broadcast_to(shape, (len(corners), 4, 4)), colour)
 
     def polyline(self, points: np.ndarray, visible: np.ndarray, width: float,
                  colour: tuple[float, ...], closed: bool = True) -> None:
         """Segments between consecutive visible points."""
+        points = np.asarray(points, dtype=float)
+        visible = np.asarray(visible, dtype=bool)
         count = len(points)
-        for index in range(count if closed else count - 1):
-            following = (index + 1) % count
-            if visible[index] and visible[following]:
-                self.line(points[index], points[following], width, colour)
+        starts = np.arange(count if closed else count - 1)
+        following = (starts + 1) % max(count, 1)
+        both = visible[starts] & visible[following]
+        self.lines(points[starts[both]], points[following[both]], width, colour)
 
     def disc(self, centre: np.ndarray, radius: float, colour: tuple[float, ...],
              ring_width: float = 0.0) -> None:
