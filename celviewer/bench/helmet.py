@@ -52,8 +52,9 @@ def _drag_light(window: ViewerWindow, seconds: float) -> float:
     window.xdotool("mousedown", 1)
     started = time.perf_counter()
     chain: list[object] = []
-    for move in range(int(seconds * 100)):
-        chain += ["mousemove", x - 150 + (move * 5) % 300, y + (move * 3) % 60, "sleep", 0.01]
+    for move in range(int(seconds * 100)):  # never off the screen: xdotool refuses x < 0
+        chain += ["mousemove", max(x - 150 + (move * 5) % 300, 0), y + (move * 3) % 60,
+                  "sleep", 0.01]
     window.xdotool(*chain)
     frames = window.state()["frame"] - start_frame
     elapsed = time.perf_counter() - started

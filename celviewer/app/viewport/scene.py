@@ -21,6 +21,7 @@ from celviewer.app.gui.widgets import ui_scale
 from celviewer.app.viewport.animation import AnimationClock
 from celviewer.app.viewport.compare import CompareView, comparing, saved_look_seen_now
 from celviewer.app.viewport.gizmos import GizmoRenderer, build_gizmos
+from celviewer.app.viewport.kept_lines import KeptLines
 from celviewer.core.errors import CelviewerError
 
 if TYPE_CHECKING:
@@ -46,6 +47,8 @@ class SceneView:
         self.animation = animation if animation is not None else AnimationClock()
         self.gizmos = GizmoRenderer(ctx)
         self.compare = CompareView(ctx)
+        #: A light drag's outline and lines, drawn once for its view (kept_lines.py).
+        self.kept_lines = KeptLines(ctx)
         #: Triangles the last scene render drew (the simplified copy's while moving).
         self.drawn_triangles: int | None = None
         #: The last ``draw`` drew into the window's framebuffer, not the kept one.
@@ -112,15 +115,19 @@ class SceneView:
         if target is self._framebuffer:
             self._key = key
         try:
-            if compare is None:
+            if compare is None and quality.moving:
                 started = time.perf_counter()
+                self.kept_lines.render(renderer, target, size, quality,
+                                       (renderer.mesh_generation, self.derived.generation),
+                                       elapsed)
+                self.ctx.finish()  # its time picks the copy the next moving frames draw
+                self.viewport.motion.drawn(renderer, quality.reduced_mesh,
+                                           time.perf_counter() - started)
+            elif compare is None:
+                self.kept_lines.forget()
                 self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
                                      fxaa=quality.fxaa, analytic=quality.analytic,
-                                     moving=quality.moving, elapsed=elapsed)
-                if quality.moving:  # its time picks the copy the next moving frames draw
-                    self.ctx.finish()
-                    self.viewport.motion.drawn(renderer, quality.reduced_mesh,
-                                               time.perf_counter() - started)
+                                     elapsed=elapsed)
             else:  # the two looks side by side: the full mesh, without reductions
                 self.compare.render(renderer, target, settings, compare, size,
                                     state.compare_mode, state.compare_split)
@@ -148,3 +155,4 @@ class SceneView:
         self._release_target()
         self.gizmos.release()
         self.compare.release()
+        self.kept_lines.release()

@@ -1,0 +1,130 @@
+"""A light drag draws the outline and the lines once, not every frame.
+
+The outline and the line types depend on the view, the mesh and the look, never on the
+lights; a light drag changes only the lights. So while the lights alone change from one
+moving frame to the next, the lines are drawn once into a layer of their own (over the fills'
+depth, their colour erased to transparent black: ``FrameLayer.fills_under``), and each
+following frame draws the fills alone and lays that layer over them with alpha blending.
+On Flight Helmet's coarse copy that saves the outline's geometry shader, about a third of a
+moving frame on llvmpipe. Only moving frames take this path: the frame after the release
+is drawn whole, so a still picture is the renderer's own. Lines drawn with their own
+anti-aliasing or blended lines come out the same to within their coverage; opaque lines
+exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import moderngl
+
+from celviewer.core.render.frame import ALL_LAYERS, FrameLayer
+from celviewer.core.render.glsl import compile_program, shader_source
+from celviewer.core.render.uniforms import set_uniforms
+
+if TYPE_CHECKING:
+    from celviewer.app.viewport.motion import FrameQuality
+    from celviewer.core.render.renderer import Renderer
+
+FRAGMENT = Path(__file__).resolve().parent / "shaders" / "kept_lines.frag"
+#: The lines pass of the layer: the fills keep their depth, their colour is erased.
+LINES_ALONE = FrameLayer(fills_under=(0.0, 0.0, 0.0, 0.0))
+#: The fills without the lines.
+FILLS_ALONE = FrameLayer(lines=False)
+
+
+class KeptLines:
+    """The lines layer of the last view a moving frame drew, and what it was drawn for."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._program = compile_program(ctx, "kept lines", {
+            "vertex_shader": ("fullscreen.vert", shader_source("fullscreen.vert")),
+            "geometry_shader": None,
+            "fragment_shader": (FRAGMENT.name, FRAGMENT.read_text(encoding="utf-8"))})
+        self._vao = ctx.vertex_array(self._program, [])
+        self._texture: moderngl.Texture | None = None
+        self._depth: moderngl.Renderbuffer | None = None
+        self._framebuffer: moderngl.Framebuffer | None = None
+        #: The view of the last moving frame (everything but the lights), and of the layer.
+        self._last: tuple | None = None
+        self._layer: tuple | None = None
+        #: How many frames drew the layer and laid it (tests: a light drag draws it once).
+        self.layers_drawn = 0
+        self.layers_laid = 0
+
+    @staticmethod
+    def view_key(quality: FrameQuality, size: tuple[int, int], generation: tuple,
+                 elapsed: float) -> tuple:
+        """Everything the lines are drawn from: the frame's settings but its lights."""
+        settings = replace(quality.settings, lights=[])
+        return (repr(settings), size, generation, elapsed, quality.reduced_mesh,
+                quality.fxaa, quality.analytic)
+
+    def render(self, renderer: Renderer, target: moderngl.Framebuffer,
+               size: tuple[int, int], quality: FrameQuality, generation: tuple,
+               elapsed: float) -> None:
+        """Draw a moving frame into ``target``: whole, or, when its view is the last moving
+        frame's (a light drag), the fills and the kept lines over them."""
+        settings = quality.settings
+        key = self.view_key(quality, size, generation, elapsed)
+        same_view, self._last = key == self._last, key
+
+        def draw(into: moderngl.Framebuffer, layer: FrameLayer = ALL_LAYERS) -> None:
+            renderer.draw(into, settings, size, reduced=quality.reduced_mesh, fxaa=quality.fxaa,
+                          analytic=quality.analytic, moving=True, elapsed=elapsed, layer=layer)
+
+        if not same_view or settings.outline.method == "screen":
+            self._layer = None  # an orbit's frame: nothing to keep
+            draw(target)
+            return
+        if key != self._layer:
+            layer = self._target(size)
+            layer.clear(0.0, 0.0, 0.0, 0.0)
+            draw(layer, LINES_ALONE)
+            self._layer = key
+            self.layers_drawn += 1
+        draw(target, FILLS_ALONE)
+        self._lay(target, size)
+
+    def _lay(self, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        assert self._texture is not None
+        ctx = self.ctx
+        target.use()
+        ctx.viewport = (0, 0, *size)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
+        # the layer's colour is premultiplied: lines blended over transparent black
+        ctx.blend_func = (moderngl.ONE,  # type: ignore[assignment]  # (stubs: 2 factors)
+                          moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
+                          moderngl.ONE_MINUS_SRC_ALPHA)
+        self._texture.use(0)
+        set_uniforms(self._program, {"u_layer": 0})
+        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.disable(moderngl.BLEND)
+        self.layers_laid += 1
+
+    def forget(self) -> None:
+        """A still frame was drawn: the next moving frame starts again."""
+        self._last = self._layer = None
+
+    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
+        if self._framebuffer is None or self._framebuffer.size != size:
+            self._release_target()
+            self._texture = self.ctx.texture(size, 4)
+            self._depth = self.ctx.depth_renderbuffer(size)
+            self._framebuffer = self.ctx.framebuffer([self._texture], self._depth)
+        return self._framebuffer
+
+    def _release_target(self) -> None:
+        for resource in (self._framebuffer, self._texture, self._depth):
+            if resource is not None:
+                resource.release()
+        self._texture = self._depth = self._framebuffer = None
+
+    def release(self) -> None:
+        self._release_target()
+        self._vao.release()
+        self._program.release()
