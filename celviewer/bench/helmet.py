@@ -34,8 +34,12 @@ ORBIT_LIMIT_MS = 66.0
 LIGHT_DRAG_LIMIT_MS = 30.0
 #: The window's viewport at 1280x800 (the side panel takes the rest).
 VIEWPORT = (920, 780)
+#: The point light's handle in the viewport with room for the drag on either side (one at
+#: (0.9, 0.7, 1.4) stood on the panel's edge, so the "light drag" resized the panel).
 SESSION = {"shading": {"mode": "textured"},
-           "lights": [{"kind": "point", "vector": [0.9, 0.7, 1.4], "radius": 4.0}]}
+           "lights": [{"kind": "point", "vector": [0.4, 0.35, 0.7], "radius": 4.0}]}
+#: How far the drag takes the pointer from the handle: +-150 pixels across, 60 down.
+DRAG_REACH = (150, 60)
 
 
 def helmet_path() -> Path | None:
@@ -44,21 +48,32 @@ def helmet_path() -> Path | None:
 
 def _drag_light(window: ViewerWindow, seconds: float) -> float:
     """Seconds per frame while the light's handle is dragged (input queued)."""
-    handle = next(h for h in window.state()["light_handles"] if h[1] == "move")
+    window.wait(lambda s: s.get("dragging") is None, 60)
+    time.sleep(0.5)  # the orbit's queued frames drawn: the handle is where the state says
+    state = window.state()
+    handle = next(h for h in state["light_handles"] if h[1] == "move")
     x, y = int(handle[2]), int(handle[3])
+    left, top, width, height = state["viewport"]
+    reach_x, reach_y = DRAG_REACH
+    if not (left + reach_x < x < left + width - reach_x and top < y < top + height - reach_y):
+        raise RuntimeError(f"the light's handle at ({x}, {y}) leaves the drag no room in the "
+                           f"viewport {state['viewport']}")
     window.xdotool("mousemove", x, y)
     time.sleep(0.5)
     start_frame = window.state()["frame"]
     window.xdotool("mousedown", 1)
     started = time.perf_counter()
     chain: list[object] = []
-    for move in range(int(seconds * 100)):  # never off the screen: xdotool refuses x < 0
-        chain += ["mousemove", max(x - 150 + (move * 5) % 300, 0), y + (move * 3) % 60,
-                  "sleep", 0.01]
+    for move in range(int(seconds * 100)):
+        chain += ["mousemove", x - reach_x + (move * 5) % (2 * reach_x),
+                  y + (move * 3) % reach_y, "sleep", 0.01]
     window.xdotool(*chain)
-    frames = window.state()["frame"] - start_frame
+    state = window.state()
+    frames = state["frame"] - start_frame
     elapsed = time.perf_counter() - started
     window.xdotool("mouseup", 1)
+    if state.get("dragging") != "move light":
+        raise RuntimeError(f"the drag was not a light drag ({state.get('dragging')})")
     return elapsed / max(frames, 1)
 
 

@@ -4,9 +4,10 @@ The outline and the line types depend on the view, the mesh and the look, never 
 lights; a light drag changes only the lights. So while the lights alone change from one
 moving frame to the next, the lines are drawn once into a layer of their own (over the fills'
 depth, their colour erased to transparent black: ``FrameLayer.fills_under``), and each
-following frame draws the fills alone and lays that layer over them with alpha blending.
-On Flight Helmet's coarse copy that saves the outline's geometry shader, about a third of a
-moving frame on llvmpipe. Only moving frames take this path: the frame after the release
+following frame draws the fills alone and lays that layer over them with alpha blending,
+over the box its lines cover (read back once). On Flight Helmet's coarse copy that saves the
+outline's geometry shader, about 10 ms of a 35-45 ms moving frame on llvmpipe, for about
+2 ms of laying. Only moving frames take this path: the frame after the release
 is drawn whole, so a still picture is the renderer's own. Lines drawn with their own
 anti-aliasing or blended lines come out the same to within their coverage; opaque lines
 exactly.
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import moderngl
+import numpy as np
 
 from celviewer.core.render.frame import ALL_LAYERS, FrameLayer
 from celviewer.core.render.glsl import compile_program, shader_source
@@ -51,6 +53,9 @@ class KeptLines:
         #: The view of the last moving frame (everything but the lights), and of the layer.
         self._last: tuple | None = None
         self._layer: tuple | None = None
+        #: The pixels the layer's lines cover, (x, y, width, height), None where none: the
+        #: layer is laid over that box alone (a whole viewport's pass cost about 7 ms).
+        self._box: tuple[int, int, int, int] | None = None
         #: How many frames drew the layer and laid it (tests: a light drag draws it once).
         self.layers_drawn = 0
         self.layers_laid = 0
@@ -84,14 +89,29 @@ class KeptLines:
             layer = self._target(size)
             layer.clear(0.0, 0.0, 0.0, 0.0)
             draw(layer, LINES_ALONE)
-            self._layer = key
+            self._layer, self._box = key, self._covered(size)
             self.layers_drawn += 1
         draw(target, FILLS_ALONE)
-        self._lay(target, size)
+        if self._box is not None:
+            self._lay(target, size, self._box)
 
-    def _lay(self, target: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+    def _covered(self, size: tuple[int, int]) -> tuple[int, int, int, int] | None:
+        """The box of the layer's pixels with any coverage (read back once a drag)."""
+        assert self._texture is not None
+        alpha = np.frombuffer(self._texture.read(), dtype=np.uint8).reshape(
+            size[1], size[0], 4)[..., 3]
+        rows, columns = np.flatnonzero(alpha.any(axis=1)), np.flatnonzero(alpha.any(axis=0))
+        if not len(rows):
+            return None
+        return (int(columns[0]), int(rows[0]), int(columns[-1] - columns[0] + 1),
+                int(rows[-1] - rows[0] + 1))
+
+    def _lay(self, target: moderngl.Framebuffer, size: tuple[int, int],
+             box: tuple[int, int, int, int]) -> None:
         assert self._texture is not None
         ctx = self.ctx
+        kept_scissor = target.scissor
+        target.scissor = box
         target.use()
         ctx.viewport = (0, 0, *size)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
@@ -104,6 +124,8 @@ class KeptLines:
         set_uniforms(self._program, {"u_layer": 0})
         self._vao.render(moderngl.TRIANGLES, vertices=3)
         ctx.disable(moderngl.BLEND)
+        target.scissor = kept_scissor
+        target.use()
         self.layers_laid += 1
 
     def forget(self) -> None:
