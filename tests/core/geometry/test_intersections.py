@@ -3,6 +3,8 @@ exactly the crossings the exact test finds over all pairs that share no vertex p
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
@@ -32,6 +34,35 @@ def found(positions: np.ndarray, faces: np.ndarray) -> set[tuple[int, int]]:
     result = {(int(a), int(b)) for a, b in pairs}
     assert len(result) == len(pairs), "a pair found twice"
     return result
+
+
+#: The answer of the search before its rewrite for speed (tools/intersections_reference.py).
+REFERENCE = Path(__file__).resolve().parents[2] / "data/meshes/intersections_reference.npz"
+
+
+def canonical(segments: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Segments sorted by their pair, each with its ends in lexicographic order (which
+    triangle of a pair the search takes first may swap a segment's ends)."""
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    segments, pairs = segments[order], pairs[order]
+    ends = np.array([sorted(map(tuple, segment)) for segment in segments.tolist()],
+                    dtype=segments.dtype)
+    return ends.reshape(-1, 2, 3), pairs
+
+
+@pytest.mark.parametrize("case", ["spheres", "soup"])
+def test_the_segments_are_the_recorded_ones(case):
+    # bit for bit the segments the search gave before it was rewritten for speed (and, for a
+    # planted bug in the exact test or a prefilter that drops a pair, not these)
+    recorded = np.load(REFERENCE)
+    segments, pairs = crossing_faces(recorded[f"{case}_positions"], recorded[f"{case}_faces"])
+    got_segments, got_pairs = canonical(segments, pairs)
+    want_segments, want_pairs = canonical(recorded[f"{case}_segments"],
+                                          recorded[f"{case}_pairs"].astype(np.int64))
+    assert len(want_pairs) > 400
+    assert np.array_equal(got_pairs, want_pairs)
+    assert got_segments.dtype == np.float32
+    assert np.array_equal(got_segments, want_segments)
 
 
 def soup(rng: np.random.Generator, count: int, spread: float, sizes: np.ndarray) -> tuple:
