@@ -3,7 +3,8 @@
 Found on the CPU once per mesh (see docs/lines.md for why not on the GPU), in vectorised
 numpy whose cost grows with the triangle count, not its square:
 
-1. A uniform grid over the triangles' boxes, cells as large as the median triangle; a
+1. A uniform grid over the triangles' boxes, cells 1.25 times the median triangle (fewer
+   entries per triangle for a few more pairs per cell: the least work, measured); a
    triangle larger than twice that goes to a coarser level (cells twice as large per level)
    where every smaller triangle is a guest, so one big face neither floods the fine grid nor
    is tested against everything. Each triangle is an entry in every cell its box touches.
@@ -11,10 +12,11 @@ numpy whose cost grows with the triangle count, not its square:
    only (the cell of the low corner of their boxes' overlap). Sorting a cell's entries by
    which axes it is their box's first cell on (``MASK_ORDER``) makes every entry's partners
    one run of the entries after it, so the pairs are made directly, never filtered for
-   duplicates.
-3. Tests in blocks (bounded memory), cheapest first: boxes overlap; no shared vertex
-   position (neighbours meet along their edges, which is not a crossing); corners on both
-   sides of each other's plane (float32 with an error margin); then the exact
+   duplicates. A large level is searched in two halves that share no cell, one per thread.
+3. Tests in blocks (bounded memory, a few MB: cache-sized), cheapest first: boxes overlap
+   (one 64-bit addition per pair, ``boxes_meet``); no shared vertex position (neighbours
+   meet along their edges, which is not a crossing); corners on both sides of each other's
+   plane, both ways (float32 with an error margin, from one row per triangle); then the exact
    triangle-triangle test in float64 (each triangle cut by the other's plane, the cuts
    overlapped along the planes' common line, after Moeller 1997).
 """
@@ -30,11 +32,11 @@ from celviewer.core.geometry.sorting import bits_for, sort_packed
 from celviewer.core.geometry.weld import weld_positions
 
 #: Candidate pairs made and tested per block: bounds the memory of the tests.
-_PAIR_BLOCK = 1 << 20
-#: Threads testing blocks at once.
+_PAIR_BLOCK = 1 << 18
+#: Threads searching parts of the grid at once.
 _WORKERS = min(4, os.cpu_count() or 1)
 #: Cell side over the median triangle extent.
-_CELL_SCALE = 1.0
+_CELL_SCALE = 1.25
 
 #: The eight masks of an entry (bit k: its cell is its box's first cell on axis k) in the order
 #: that makes each entry's partners after it in its cell one run of masks: a pair is counted
@@ -86,13 +88,34 @@ _HIGH_RAISED = np.array([sum(_STEPS << 8 * k for k in range(3) if not code >> k 
                          for code in range(_TYPES * 8)], dtype=np.uint32)
 
 
-def boxes_meet(low_a: np.ndarray, high_a: np.ndarray, low_b: np.ndarray,
-               high_b: np.ndarray) -> np.ndarray:
-    """Whether packed boxes of one cell (``_Level``) overlap on all three axes: per byte,
-    (high | 128) - low keeps its top bit exactly when high >= low (7-bit values never
-    borrow from the next byte)."""
-    both = ((high_b | _TOP_BITS) - low_a) & ((high_a | _TOP_BITS) - low_b)
-    result: np.ndarray = (both & _TOP_BITS) == _TOP_BITS
+#: ``_TOP_BITS`` in both halves of a uint64.
+_TOP_BITS2 = np.uint64(0x808080_00808080)
+
+
+def box_first(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """A packed box as the first of a pair: (high | 128) << 32 - low, as uint64."""
+    result: np.ndarray = (high | _TOP_BITS).astype(np.uint64) << np.uint64(32)
+    result -= low.astype(np.uint64)
+    return result
+
+
+def box_second(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """A packed box as the second of a pair: (high | 128) - low << 32, as uint64."""
+    result: np.ndarray = (high | _TOP_BITS).astype(np.uint64)
+    result -= low.astype(np.uint64) << np.uint64(32)
+    return result
+
+
+def boxes_meet(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """Whether packed boxes of one cell (``_Level``), as ``box_first`` and ``box_second``,
+    overlap on all three axes: per byte, (high | 128) - low keeps its top bit exactly when
+    high >= low (7-bit values never borrow from the next byte), and the two packings' sum
+    (modulo 2^64) is ((high_a | 128) - low_b) << 32 | ((high_b | 128) - low_a) exactly, both
+    halves being differences in [0, 2^32), so one addition makes both halves of the test.
+    ``first`` is overwritten."""
+    first += second
+    first &= _TOP_BITS2
+    result: np.ndarray = first == _TOP_BITS2
     return result
 
 
@@ -169,29 +192,17 @@ class _Level:
     boxes decide the box test."""
 
     def __init__(self, owners: np.ndarray, keys: np.ndarray, low_steps: np.ndarray,
-                 high_steps: np.ndarray, faces: int) -> None:
+                 high_steps: np.ndarray) -> None:
+        """``owners`` and ``keys`` sorted by key (``sort_entries``); ``keys`` is changed."""
         n = len(owners)
-        owner_bits = bits_for(faces)
-        top = int(keys.max()) if n else 0
-        if bits_for(top + 1) + owner_bits <= 64:
-            # owner and key in one uint64: one plain sort, nothing gathered after it
-            packed = keys.view(np.uint64)
-            packed <<= np.uint64(owner_bits)
-            packed |= owners.view(np.uint64)
-            del owners
-            packed.sort()
-            self.owners = (packed & np.uint64((1 << owner_bits) - 1)).astype(np.int32)
-            packed >>= np.uint64(owner_bits)
-            keys = packed.view(np.int64)
-        else:
-            order = np.argsort(keys, kind="stable")
-            self.owners, keys = owners.take(order).astype(np.int32), keys.take(order)
-            del order
+        self.owners = owners
         code = (keys & 127).astype(np.int16)
-        self.low = low_steps.take(self.owners)
-        self.low &= _LOW_KEPT.take(code)
-        self.high = high_steps.take(self.owners)
-        self.high |= _HIGH_RAISED.take(code)
+        low = low_steps.take(self.owners)
+        low &= _LOW_KEPT.take(code)
+        high = high_steps.take(self.owners)
+        high |= _HIGH_RAISED.take(code)
+        self.first, self.second = box_first(low, high), box_second(low, high)
+        del low, high
         kinds = (code >> 3).astype(np.int8)
         del code
         keys >>= 7
@@ -254,11 +265,28 @@ class _Level:
         total = int(counts.sum(dtype=np.int64))
         second = np.repeat(starts - (np.cumsum(counts, dtype=np.int32) - counts), counts)
         second += np.arange(total, dtype=np.int32)
-        meet = boxes_meet(np.repeat(self.low.take(entries), counts),
-                          np.repeat(self.high.take(entries), counts),
-                          self.low.take(second), self.high.take(second))
-        first = np.repeat(entries, counts).compress(meet)
-        return self.owners.take(first), self.owners.take(second.compress(meet))
+        first = np.repeat(entries, counts)
+        meet = boxes_meet(self.first.take(first), self.second.take(second))
+        return self.owners.take(first.compress(meet)), self.owners.take(second.compress(meet))
+
+
+def sort_entries(owners: np.ndarray, keys: np.ndarray,
+                 faces: int) -> tuple[np.ndarray, np.ndarray]:
+    """Entries sorted by key (cell, type): int32 owners, int64 keys."""
+    owner_bits = bits_for(faces)
+    top = int(keys.max()) if len(keys) else 0
+    if bits_for(top + 1) + owner_bits <= 64:
+        # owner and key in one uint64: one plain sort, nothing gathered after it
+        packed = keys.view(np.uint64)
+        packed <<= np.uint64(owner_bits)
+        packed |= owners.view(np.uint64)
+        del owners
+        packed.sort()
+        sorted_owners = (packed & np.uint64((1 << owner_bits) - 1)).astype(np.int32)
+        packed >>= np.uint64(owner_bits)
+        return sorted_owners, packed.view(np.int64)
+    order = np.argsort(keys, kind="stable")
+    return owners.take(order).astype(np.int32), keys.take(order)
 
 
 def _column_min(values: np.ndarray) -> np.ndarray:
@@ -310,16 +338,23 @@ class _Sizes:
         return sort_packed(keys)[0]
 
 
-def _levels(low: np.ndarray, high: np.ndarray, sizes: _Sizes) -> list[_Level]:
+#: A level with more entries than this is searched in two halves (by cell), one per thread.
+_SPLIT_ENTRIES = 1 << 20
+
+
+def _levels(low: np.ndarray, high: np.ndarray,
+            sizes: _Sizes) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """The grid's levels that hold triangles of their own (natives), each with the smaller
-    triangles as guests in the natives' cells (paired with natives only)."""
-    levels = []
-    low_steps = np.zeros(len(low), dtype=np.uint32)
-    high_steps = np.zeros(len(low), dtype=np.uint32)
+    triangles as guests in the natives' cells (paired with natives only), as the entries
+    ``_Level`` takes: (owners, keys, low steps, high steps), a large level in two parts that
+    share no cell (so each makes its own pairs, on a thread of its own)."""
+    parts = []
     for level in range(int(sizes.level.max()) + 1 if len(sizes.level) else 0):
         natives = np.flatnonzero(sizes.level == level)
         if not len(natives):
             continue
+        low_steps = np.zeros(len(low), dtype=np.uint32)
+        high_steps = np.zeros(len(low), dtype=np.uint32)
         cell, dims = sizes.cell(level), sizes.dims(level)
         cells = _Cells(low, high, sizes.origin, cell, dims, natives)
         owners, keys = cells.entries(dims, guest=False)
@@ -331,59 +366,95 @@ def _levels(low: np.ndarray, high: np.ndarray, sizes: _Sizes) -> list[_Level]:
                                                    only=np.unique(keys >> 7))
             owners, keys = np.concatenate([owners, more_owners]), np.concatenate([keys, more_keys])
             low_steps[guests], high_steps[guests] = cells.low_steps, cells.high_steps
-        levels.append(_Level(owners, keys, low_steps, high_steps, len(low)))
-    return levels
+        owners, keys = sort_entries(owners, keys, len(low))
+        # a large level in two halves that share no cell, split where a cell starts
+        middle = len(keys) // 2 if len(keys) > _SPLIT_ENTRIES and _WORKERS > 1 else 0
+        if middle:
+            middle = int(np.searchsorted(keys, keys[middle] >> 7 << 7))
+        for begin, end in ((0, middle), (middle, len(keys))):
+            if end > begin:
+                parts.append((owners[begin:end], keys[begin:end], low_steps, high_steps))
+    return parts
 
 
 class _Faces:
-    """What the tests read per triangle, in the grid's order."""
+    """What the tests read per triangle, in the grid's order: its welded corners (F, 3), and
+    one float32 row per triangle holding all the plane test reads (``_RECORD``), so a pair's
+    side of it is one gather."""
 
     def __init__(self, triangles: np.ndarray, welded: np.ndarray, low: np.ndarray,
                  high: np.ndarray) -> None:
-        self.triangles = triangles  # (F, 3, 3) float32
         self.welded = welded  # (F, 3) int32
-        self.corner = np.ascontiguousarray(triangles[:, 0])
-        edge1, edge2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
-        self.normals = np.cross(edge1, edge2)
+        record = np.empty((len(triangles), _RECORD), dtype=np.float32)
+        record[:, :9] = triangles.reshape(-1, 9)
+        e1 = [record[:, 3 + k] - record[:, k] for k in range(3)]
+        e2 = [record[:, 6 + k] - record[:, k] for k in range(3)]
+        for k in range(3):  # the cross product, as np.cross does it, a column at a time
+            i, j = (k + 1) % 3, (k + 2) % 3
+            np.subtract(e1[i] * e2[j], e1[j] * e2[i], out=record[:, 9 + k])
         # float32 distances to a plane are off by a few roundings of |e1| |e2| |v - p0| (the
         # cross product's terms times the corner's offset from the plane's first corner, at
         # most the two boxes' extents when they overlap): a corner nearer its plane than this
         # goes to the exact float64 test, whatever side float32 put it on
-        self.normal_error = (np.float32(16.0 * np.finfo(np.float32).eps) *
-                             np.sqrt(np.einsum("ij,ij->i", edge1, edge1) *
-                                     np.einsum("ij,ij->i", edge2, edge2)))
-        self.extent = _column_max(high - low)
+        np.sqrt((e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]) *
+                (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]), out=record[:, 12])
+        record[:, 12] *= np.float32(16.0 * np.finfo(np.float32).eps)
+        record[:, 13] = _column_max(high - low)
+        self.record = record
 
     def unshared(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether pairs share no corner position: nine comparisons, in place."""
         corners_a, corners_b = self.welded.take(a, axis=0), self.welded.take(b, axis=0)
         shared = np.zeros(len(a), dtype=bool)
+        same = np.empty(len(a), dtype=bool)
         for i in range(3):
             for j in range(3):
-                shared |= corners_a[:, i] == corners_b[:, j]
+                np.equal(corners_a[:, i], corners_b[:, j], out=same)
+                shared |= same
         return ~shared
 
-    def straddles(self, points: np.ndarray, plane: np.ndarray) -> np.ndarray:
-        """Whether ``points``' corners may lie on both sides of ``plane``'s plane (as the
-        exact test decides it: a corner on the plane counts as above)."""
-        offsets = self.triangles.take(points, axis=0) - self.corner.take(plane, axis=0)[:, None]
-        side = np.einsum("pkj,pj->pk", offsets, self.normals.take(plane, axis=0))
-        margin = self.normal_error.take(plane) * (self.extent.take(plane) +
-                                                  self.extent.take(points))
-        below = side < margin[:, None]
-        above = side >= -margin[:, None]
-        result: np.ndarray = (below[:, 0] | below[:, 1] | below[:, 2]) & \
-            (above[:, 0] | above[:, 1] | above[:, 2])
-        return result
+    def straddle(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The pairs whose corners may lie on both sides of the other's plane, both ways (as
+        the exact test decides it: a corner on the plane counts as above), and their rows."""
+        first, second = self.record.take(a, axis=0), self.record.take(b, axis=0)
+        keep = _straddles(second, first)
+        keep &= _straddles(first, second)
+        return keep, first, second
 
 
-def _candidates(faces: _Faces, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The pairs of a block whose boxes overlap that pass the other cheap tests."""
+#: A triangle's row in ``_Faces.record``: its corners (9), its plane's normal (3), the
+#: normal's error bound per unit of distance (1) and its box's extent (1).
+_RECORD = 14
+
+
+def _straddles(points: np.ndarray, plane: np.ndarray) -> np.ndarray:
+    """Whether the corners of rows ``points`` may lie on both sides of rows ``plane``'s
+    planes (float32, with the error margin of ``_Faces``)."""
+    margin = plane[:, 13] + points[:, 13]
+    margin *= plane[:, 12]
+    below = np.zeros(len(points), dtype=bool)
+    above = np.zeros(len(points), dtype=bool)
+    for k in range(3):
+        side = (points[:, 3 * k] - plane[:, 0]) * plane[:, 9]
+        side += (points[:, 3 * k + 1] - plane[:, 1]) * plane[:, 10]
+        side += (points[:, 3 * k + 2] - plane[:, 2]) * plane[:, 11]
+        below |= side < margin
+        side += margin
+        above |= side >= 0
+    result: np.ndarray = below & above
+    return result
+
+
+def _candidates(faces: _Faces, a: np.ndarray, b: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The pairs of a block whose boxes overlap that pass the other cheap tests, and their
+    triangles (P, 3, 3) in float64 for the exact test."""
     keep = faces.unshared(a, b)
     a, b = a.compress(keep), b.compress(keep)
-    keep = faces.straddles(b, a)
-    a, b = a.compress(keep), b.compress(keep)
-    keep = faces.straddles(a, b)
-    return a.compress(keep), b.compress(keep)
+    keep, first, second = faces.straddle(a, b)
+    triangles = [rows.compress(keep, axis=0)[:, :9].astype(np.float64).reshape(-1, 3, 3)
+                 for rows in (first, second)]
+    return a.compress(keep), b.compress(keep), triangles[0], triangles[1]
 
 
 def _cut(distance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
@@ -496,19 +567,25 @@ def crossing_faces(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray
     low, high = low.take(order, axis=0), high.take(order, axis=0)
     grid = _Faces(triangles.take(order, axis=0), welded.take(order, axis=0), low, high)
 
-    def block(level: _Level, runs: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
-        a, b = _candidates(grid, *level.pairs(*runs))
-        segments, ok = _crossings(grid.triangles.take(a, axis=0).astype(np.float64),
-                                  grid.triangles.take(b, axis=0).astype(np.float64))
-        return segments.astype(np.float32), np.stack([a.compress(ok), b.compress(ok)], axis=1)
+    def search(owners: np.ndarray, keys: np.ndarray, low_steps: np.ndarray,
+               high_steps: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        level = _Level(owners, keys, low_steps, high_steps)
+        del owners, keys
+        found = []
+        for runs in level.blocks():
+            a, b, first, second = _candidates(grid, *level.pairs(*runs))
+            segments, ok = _crossings(first, second)
+            found.append((segments.astype(np.float32),
+                          np.stack([a.compress(ok), b.compress(ok)], axis=1)))
+        return found
 
-    # numpy lets go of the GIL in its loops: blocks on every core (the answer's order is the
-    # blocks', whatever thread ends first)
+    # numpy lets go of the GIL in its loops: parts on every core (the answer's order is the
+    # parts', whatever thread ends first)
+    parts = _levels(low, high, sizes)
     with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
-        futures = []
-        for level in _levels(low, high, sizes):
-            futures += [pool.submit(block, level, runs) for runs in level.blocks()]
-        results = [future.result() for future in futures]
+        futures = [pool.submit(search, *part) for part in parts]
+        del parts
+        results = [found for future in futures for found in future.result()]
     if not results:
         return none
     pairs = order.take(np.concatenate([found for _, found in results]))

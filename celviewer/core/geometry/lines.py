@@ -149,24 +149,25 @@ def line_edges(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.nd
     return result
 
 
-#: Bumped when the intersection search's results change, so cached ones are not reused.
-INTERSECTIONS_VERSION = 1
+#: Bumped when the intersection search's results change, so cached ones are not reused (the
+#: mesh's key already changes with any change of core/geometry's source).
+INTERSECTIONS_VERSION = 2
 
 
 def cached_crossings(mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
     """The mesh's intersection segments and their faces (``intersections.crossing_faces``),
-    from the derived cache when an equal mesh was searched before (derived_cache.py)."""
-    from celviewer.core.geometry.derived_cache import derived_cache, derived_key
+    from the prepared-mesh cache (``core/cache.py``: on disk, across runs and processes) when
+    this mesh was searched before; a mesh not read from a file is searched every time."""
+    from celviewer.core.cache import cached_arrays
     from celviewer.core.geometry.intersections import crossing_faces
 
-    cache = derived_cache()
-    key = derived_key("intersections", (mesh.positions, mesh.faces), INTERSECTIONS_VERSION)
-    found = cache.get(key)
-    if found is not None and len(found) == 2:
-        return found[0], found[1]
-    segments, faces = crossing_faces(mesh.positions, mesh.faces)
-    cache.put(key, (segments, faces))
-    return segments, faces
+    def search() -> dict[str, np.ndarray]:
+        segments, faces = crossing_faces(mesh.positions, mesh.faces)
+        return {"segments": segments, "faces": faces}
+
+    found = cached_arrays(mesh.cache_key, "intersections", {"version": INTERSECTIONS_VERSION},
+                          search)
+    return found["segments"], found["faces"]
 
 
 def line_faces(mesh: RenderMesh, kind: str, crease_angle: float = 60.0) -> np.ndarray | None:

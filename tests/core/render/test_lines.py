@@ -12,6 +12,7 @@ import trimesh
 from scipy import ndimage
 
 from celviewer.core.geometry import build_render_mesh
+from celviewer.core.geometry import intersections as intersections_module
 from celviewer.core.geometry.intersections import intersection_segments
 from celviewer.core.geometry.lines import line_edges, prepare
 from celviewer.core.meshdata import Material, SourceMesh
@@ -148,6 +149,33 @@ def test_two_overlapping_spheres_have_an_intersection_line_only_with_the_flag(re
     settings.lines.intersection = False
     assert red(draw(renderer, mesh, settings)).sum() == 0
     compare_to_baseline("lines_intersection_spheres", image)
+
+
+def test_intersections_are_kept_in_the_prepared_mesh_cache(tmp_path, monkeypatch):
+    # one cache (core/cache.py): the search runs once per mesh content, then a new process
+    # (here: a fresh mesh of the same key) reads the segments back from disk
+    monkeypatch.setenv("CELVIEWER_CACHE", "on")
+    monkeypatch.setenv("CELVIEWER_CACHE_DIR", str(tmp_path))
+    searches = []
+    search = intersections_module.crossing_faces
+
+    def counted(positions, faces):
+        searches.append(len(faces))
+        return search(positions, faces)
+
+    monkeypatch.setattr(intersections_module, "crossing_faces", counted)
+    mesh = two_spheres()
+    mesh.cache_key = "two spheres"
+    first = line_edges(mesh, "intersection")
+    assert len(searches) == 1 and len(first) > 50
+    assert list(tmp_path.glob("*.cvc"))
+    again = two_spheres()
+    again.cache_key = "two spheres"
+    assert np.array_equal(line_edges(again, "intersection"), first)
+    assert len(searches) == 1
+    other = two_spheres()  # a mesh not read from a file has no key: searched, not kept
+    assert np.array_equal(line_edges(other, "intersection"), first)
+    assert len(searches) == 2
 
 
 def test_one_sphere_does_not_cross_itself():
