@@ -178,3 +178,109 @@ def test_chains_follow_edges_in_any_order():
                          strict=True)])
     ring[-1, 1] = ring[0, 0]
     assert chain(ring, ring[:, :, :2] * 40).closed.all()
+
+
+# --- every line type tapers ----------------------------------------------------------------
+
+
+def quads(*corners) -> trimesh.Trimesh:
+    """Flat quads (four corners each, two triangles), not welded to anything."""
+    positions = np.array(corners, dtype=np.float64).reshape(-1, 3)
+    faces = [[4 * q + a for a in triangle] for q in range(len(positions) // 4)
+             for triangle in ((0, 1, 2), (0, 2, 3))]
+    return trimesh.Trimesh(positions, faces, process=False)
+
+
+def grid(columns: int, rows: int) -> trimesh.Trimesh:
+    """A flat plate in y = 0 of welded quads, x in [-1.5, 1.5], z in [-0.6, 0.6], its faces
+    row by row from -z (so those in front of z = 0 come first)."""
+    xs, zs = np.linspace(-1.5, 1.5, columns + 1), np.linspace(-0.6, 0.6, rows + 1)
+    positions = np.array([(x, 0.0, z) for z in zs for x in xs])
+    faces = []
+    for j in range(rows):
+        for i in range(columns):
+            a, b = j * (columns + 1) + i, (j + 1) * (columns + 1) + i
+            faces += [(a, b, b + 1), (a, b + 1, a + 1)]
+    return trimesh.Trimesh(positions, faces, process=False)
+
+
+def _open_stroke_scene(kind: str):
+    """A mesh with open strokes of ``kind`` from the test's camera, and what the look needs
+    beside the line itself to draw them."""
+    if kind == "outline":
+        return bowl(), {}
+    if kind == "crease":  # a cube's edges: three meet at each corner, so each is a stroke
+        return _mesh(trimesh.creation.box((1.0, 1.0, 1.0)), "box"), {}
+    if kind == "boundary":  # a flat plate's border, cut at its corners by the split angle
+        plate = quads((-1.5, 0, -0.4), (1.5, 0, -0.4), (1.5, 0, 0.4), (-1.5, 0, 0.4))
+        return _mesh(plate.subdivide().subdivide(), "plate"), {"split_angle": 60.0}
+    if kind == "material":  # a plate of two materials: their border ends at its sides
+        return _two_materials(_mesh(grid(12, 4), "plate")), {}
+    if kind == "intersection":  # a plate through a ball, its edge inside: an open arc
+        ball = trimesh.creation.icosphere(3)
+        plate = quads((0.0, 0.2, -1.2), (0.0, 0.2, 1.2), (1.2, 0.2, 1.2), (1.2, 0.2, -1.2))
+        return _mesh(trimesh.util.concatenate([ball, plate.subdivide().subdivide()]),
+                     "ball and plate"), {}
+    raise AssertionError(f"no scene with an open {kind} stroke")
+
+
+def _two_materials(mesh):
+    """``mesh`` with its faces in front of z = 0 in one material and the rest in another."""
+    from dataclasses import replace
+
+    from celviewer.core.meshdata import Material
+
+    centres = mesh.positions.take(mesh.faces.astype(np.intp), axis=0).mean(axis=1)
+    front = centres[:, 2] < 0
+    left = int(np.count_nonzero(front))
+    assert front[:left].all()  # the plate's front faces come first
+    source = replace(mesh.source, materials=[Material("front"), Material("back")],
+                     material_spans=[(0, 0, left), (1, left, len(centres) - left)])
+    return build_render_mesh(source)
+
+
+def _line_look(kind: str, taper: float, extra: dict) -> Settings:
+    settings = _settings(width=6.0)
+    settings.camera.elevation, settings.camera.azimuth = 35.0, 20.0
+    settings.lines.boundary = kind == "boundary"
+    if kind != "outline":
+        settings.outline.enabled = False
+        setattr(settings.lines, kind, True)
+        setattr(settings.lines, f"{kind}_color", RED)
+        setattr(settings.lines, f"{kind}_width", 6.0)
+        setattr(settings.lines, f"{kind}_taper", taper)
+    else:
+        settings.outline.taper = taper
+    for name, value in extra.items():
+        setattr(settings.lines, name, value)
+    return settings
+
+
+def test_every_taper_the_options_declare_is_a_stroke_kind():
+    from celviewer.core.render.strokes import STROKE_KINDS
+    from celviewer.options import SPECS
+
+    declared = {name for name in SPECS if name.endswith("taper")}
+    assert declared == {"outline.taper"} | {f"lines.{kind}_taper" for kind in STROKE_KINDS[1:]}
+
+
+@pytest.mark.parametrize("kind", ["outline", "crease", "boundary", "material", "intersection"])
+def test_every_line_type_tapers_to_nothing_at_its_open_ends(renderer, kind):
+    from celviewer.core.geometry.lines import prepare
+
+    mesh, extra = _open_stroke_scene(kind)
+    plain, tapered = _line_look(kind, 0.0, extra), _line_look(kind, 20.0, extra)
+    prepare(mesh, tapered)
+    renderer.set_mesh(mesh)
+    strokes = frame_strokes(renderer.frame(tapered, SIZE), kind, StrokeInputs())
+    assert strokes is not None, f"{kind}: a taper draws no strokes"
+    ends = strokes.chains.end_distances(np.linalg.norm(
+        strokes.screen[:, 1] - strokes.screen[:, 0], axis=1))
+    at_end = (ends <= 1e-6) & ~strokes.chains.closed[:, None]
+    assert at_end.any(), f"{kind}: no open stroke"
+    assert strokes.widths[at_end].max() < 1.0  # under a pixel at the very ends
+    assert strokes.widths.max() == pytest.approx(6.0)  # full width away from them
+    before = _red(render_image(plain, None, SIZE, renderer=renderer)).sum()
+    after = _red(render_image(tapered, None, SIZE, renderer=renderer)).sum()
+    assert before > 100, (kind, before)
+    assert after < 0.9 * before, (kind, before, after)
