@@ -284,3 +284,32 @@ def test_every_line_type_tapers_to_nothing_at_its_open_ends(renderer, kind):
     after = _red(render_image(tapered, None, SIZE, renderer=renderer)).sum()
     assert before > 100, (kind, before)
     assert after < 0.9 * before, (kind, before, after)
+
+
+def test_a_material_without_the_line_cuts_its_strokes_and_the_cut_ends_taper(renderer):
+    # Line Art's material mask: a material whose look turns a line type off draws none of it,
+    # and a stroke running into that material ends at the border, tapering there as at any end
+    from celviewer.core.geometry.lines import prepare
+    from celviewer.options import MaterialLook
+
+    mesh = _two_materials(_mesh(grid(12, 4), "plate"))
+    settings = _line_look("boundary", 20.0, {"split_angle": 60.0})
+    renderer.set_mesh(mesh)
+    whole = frame_strokes(renderer.frame(settings, SIZE), "boundary", StrokeInputs())
+    settings.materials["back"] = MaterialLook({"lines.boundary": False})
+    prepare(mesh, settings)
+    renderer.set_mesh(mesh)
+    cut = frame_strokes(renderer.frame(settings, SIZE), "boundary", StrokeInputs())
+    assert whole is not None and cut is not None
+    front = mesh.positions.take(mesh.faces.astype(np.intp), axis=0).mean(axis=1)[:, 2] < 0
+    assert front.take(cut.edges.faces).all()  # none on the back material
+    assert len(cut.edges) < len(whole.edges)
+    # the plate's two short sides now end at the border (z = 0), tapered to under a pixel
+    ends = cut.chains.end_distances(np.linalg.norm(cut.screen[:, 1] - cut.screen[:, 0], axis=1))
+    at_border = np.abs(cut.edges.points[:, :, 2]) < 1e-6
+    assert (at_border & (ends <= 1e-6)).sum() == 2
+    assert cut.widths[at_border & (ends <= 1e-6)].max() < 1.0
+    plain = settings.copy()
+    plain.lines.boundary_taper = 0.0
+    pixels = _red(render_image(plain, None, SIZE, renderer=renderer)).sum()
+    assert _red(render_image(settings, None, SIZE, renderer=renderer)).sum() < pixels
