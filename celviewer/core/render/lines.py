@@ -33,9 +33,9 @@ from celviewer.core.render.frame import Frame
 from celviewer.core.render.glsl import compile_program, shader_source, with_defines
 from celviewer.core.render.material_looks import (
     base_color,
-    draws_strokes,
     line_color,
     outline_drawn,
+    stroke_pass_draws,
 )
 from celviewer.core.render.shader_constants import line_kind
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
@@ -302,7 +302,7 @@ class LinePass:
         started = False
         bases = frame_bases(frame)
         for kind in LINE_TYPES:
-            if any(draws_strokes(draw.look, kind) for draw in frame.looks):
+            if stroke_pass_draws(frame.looks, kind):
                 continue  # tapered or with a width curve: the stroke pass draws them
             looks = [LineLook.of(draw.look, kind, base)
                      for draw, base in zip(frame.looks, bases, strict=True)]

@@ -8,13 +8,15 @@ settings directly.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
+from celviewer.core.geometry.alpha_cut import cuts_holes
 from celviewer.options import Color4, Settings, material_settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import Material
+    from celviewer.core.render.frame import MaterialDraw
 
 
 def material_look(settings: Settings, name: str,
@@ -54,6 +56,15 @@ def draws_strokes(look: Settings, kind: str) -> bool:
     taper = float(line_setting(look, kind, "taper"))  # type: ignore[arg-type]
     curve = str(line_setting(look, kind, "width_by")).strip().lower()
     return taper > 0.0 or curve != "constant"
+
+
+def stroke_pass_draws(draws: Sequence[MaterialDraw], kind: str) -> bool:
+    """Whether the stroke pass (core/render/strokes.py) draws ``kind`` this frame rather than
+    the line or outline pass: a material's look tapers it or gives it a width curve, or, for a
+    line type, a MASK material cuts it at its holes (core/geometry/alpha_cut.py: the outline
+    pass stops the outline there itself)."""
+    return any(draws_strokes(draw.look, kind) or
+               (kind != "outline" and cuts_holes(draw.part.material)) for draw in draws)
 
 
 def base_color(look: Settings, scene: Settings, material: Material,

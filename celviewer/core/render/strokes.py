@@ -21,6 +21,7 @@ import moderngl
 import numpy as np
 
 from celviewer.core.errors import CelviewerError
+from celviewer.core.geometry.alpha_cut import cut_at_holes
 from celviewer.core.geometry.lines import line_edges, line_faces, ready_edges
 from celviewer.core.geometry.strokes import (
     Chains,
@@ -52,10 +53,10 @@ from celviewer.core.render.lines import (
     width_scale,
 )
 from celviewer.core.render.material_looks import (
-    draws_strokes,
     line_color,
     line_setting,
     outline_drawn,
+    stroke_pass_draws,
 )
 from celviewer.core.render.uniforms import UniformValue, set_uniforms
 from celviewer.core.shading.outline import outline_candidates
@@ -186,6 +187,29 @@ def _line_type_edges(frame: Frame, kind: str, face_look: np.ndarray,
                    np.concatenate([p.faces for p in parts]), inside), np.concatenate(labels)
 
 
+def _without_holes(frame: Frame, face_look: np.ndarray, edges: EdgeSet, labels: np.ndarray,
+                   screen: np.ndarray) -> tuple[EdgeSet, np.ndarray, np.ndarray]:
+    """The edges cut where they cross a MASK material's holes (``core/geometry/alpha_cut.py``),
+    so strokes end, and taper, at a hole's rim as every outline method's lines stop there."""
+    assert frame.mesh is not None
+    materials = [draw.part.material for draw in frame.looks]
+    lengths = np.linalg.norm(screen[:, 1] - screen[:, 0], axis=1)
+    cut = cut_at_holes(frame.mesh.mesh, edges.points, edges.faces, lengths, face_look - 1,
+                       materials)
+    if cut is None:
+        return edges, labels, screen
+    owner, fractions = cut
+    ends = edges.points.take(owner, axis=0)
+    # the ends kept whole bit for bit, so chaining still finds them equal to their neighbours'
+    points = ends[:, :1] + (ends[:, 1:] - ends[:, :1]) * fractions[:, :, None]
+    points = np.where((fractions == 0.0)[:, :, None], ends[:, :1], points)
+    points = np.where((fractions == 1.0)[:, :, None], ends[:, 1:], points)
+    kept = EdgeSet(points, edges.faces.take(owner),
+                   None if edges.inside is None else edges.inside.take(owner, axis=0))
+    return kept, labels.take(owner), to_screen(
+        clip_points(points, frame.camera.view_projection), frame.size)
+
+
 def frame_strokes(frame: Frame, kind: str, inputs: StrokeInputs) -> FrameStrokes | None:
     """The strokes of ``kind`` ("outline" or a line type) that ``frame`` draws, with each
     point's width (None: no material draws them, or intersections are not found yet)."""
@@ -206,6 +230,7 @@ def frame_strokes(frame: Frame, kind: str, inputs: StrokeInputs) -> FrameStrokes
     edges, labels = found
     view_projection = frame.camera.view_projection
     screen = to_screen(clip_points(edges.points, view_projection), frame.size)
+    edges, labels, screen = _without_holes(frame, face_look, edges, labels, screen)
     scale = width_scale(settings, frame.height)
     look_taper = np.array([0.0 if look is None else look.taper * scale for look in looks])
     chains = chain(edges.points, screen, labels, float(settings.lines.split_angle))
@@ -277,7 +302,7 @@ class StrokePass:
         if frame.mesh is None or not frame.looks:
             return
         drawn = [found for kind in STROKE_KINDS
-                 if any(draws_strokes(draw.look, kind) for draw in frame.looks)
+                 if stroke_pass_draws(frame.looks, kind)
                  for found in [frame_strokes(frame, kind, self.inputs)]
                  if found is not None and len(found.edges)]
         if not drawn:

@@ -313,3 +313,57 @@ def test_a_material_without_the_line_cuts_its_strokes_and_the_cut_ends_taper(ren
     plain.lines.boundary_taper = 0.0
     pixels = _red(render_image(plain, None, SIZE, renderer=renderer)).sum()
     assert _red(render_image(settings, None, SIZE, renderer=renderer)).sum() < pixels
+
+
+def _lace_plate(alpha_mode: str):
+    """The plate of ``grid`` in one material whose texture is cut out (alpha 0) in its lower
+    half (v < 0.5) for u in [0.375, 0.625): the plate's long side at v = 0 (z < 0, the far one
+    from the test's camera) runs through the hole, the other one does not."""
+    from celviewer.core.meshdata import Material
+
+    shape = grid(12, 4)
+    positions = np.asarray(shape.vertices, dtype=np.float64)
+    uvs = np.stack([(positions[:, 0] + 1.5) / 3.0, (positions[:, 2] + 0.6) / 1.2], axis=1)
+    texture = np.full((16, 16, 4), 255, dtype=np.uint8)
+    texture[8:, 6:10, 3] = 0  # rows top-first: the image's lower half
+    lace = Material("lace", texture=texture, alpha_mode=alpha_mode, filter="nearest")
+    scale = 1.0 / np.linalg.norm(positions, axis=1).max()
+    faces = np.asarray(shape.faces, dtype=np.uint32)
+    return build_render_mesh(SourceMesh(
+        name="lace", path="lace", positions=(positions * scale).astype(np.float32),
+        faces=faces, normals=None, uvs=uvs.astype(np.float32), colors=None, texture=texture,
+        texture_name="lace.png", center=np.zeros(3), scale=float(scale), materials=[lace],
+        material_spans=[(0, 0, len(faces))]))
+
+
+def test_strokes_stop_at_a_mask_materials_holes_and_taper_there(renderer):
+    settings = _line_look("boundary", 12.0, {"split_angle": 60.0})
+    settings.camera.azimuth, settings.camera.elevation = 0.0, 50.0
+    found = {}
+    for mode in ("OPAQUE", "MASK"):
+        mesh = _lace_plate(mode)
+        renderer.set_mesh(mesh)
+        strokes = frame_strokes(renderer.frame(settings, SIZE), "boundary", StrokeInputs())
+        assert strokes is not None
+        image = render_image(settings, None, SIZE, renderer=renderer)
+        found[mode] = strokes, _red(image), mesh
+    (whole, whole_pixels, _), (cut, cut_pixels, mesh) = found["OPAQUE"], found["MASK"]
+    u = (cut.edges.points[:, :, 0] / mesh.source.scale + 1.5) / 3.0  # (S, 2) along the plate
+    middle, far = u.mean(axis=1), cut.edges.points[:, :, 2].mean(axis=1) < 0
+    over = (middle > 0.375 + 1e-3) & (middle < 0.625 - 1e-3)
+    assert not (over & far).any() and (over & ~far).any()  # the hole's side only
+    # the far side is two strokes now, ending at the hole's rims, tapered to under a pixel
+    ends = cut.chains.end_distances(np.linalg.norm(cut.screen[:, 1] - cut.screen[:, 0], axis=1))
+    rim = ((np.abs(u - 0.375) < 0.02) | (np.abs(u - 0.625) < 0.02)) & (ends <= 1e-6)
+    assert rim.sum() == 2
+    assert cut.widths[rim].max() < 1.0
+    assert len(set(cut.chains.stroke.tolist())) == len(set(whole.chains.stroke.tolist())) + 1
+    assert cut_pixels.sum() < whole_pixels.sum()
+    # no line pixel in the columns of the hole, away from its rims, on its side (the upper
+    # half of the picture: the camera looks down on the plate from +z)
+    rows = np.flatnonzero(whole_pixels.any(axis=1))
+    columns = np.flatnonzero(whole_pixels.any(axis=0))
+    span = columns.max() - columns.min()
+    hole = (slice(None, int((rows.min() + rows.max()) / 2)),
+            slice(int(columns.min() + 0.42 * span), int(columns.min() + 0.58 * span)))
+    assert whole_pixels[hole].sum() > 10 and cut_pixels[hole].sum() == 0
