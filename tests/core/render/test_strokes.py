@@ -367,3 +367,9 @@ def test_strokes_stop_at_a_mask_materials_holes_and_taper_there(renderer):
     hole = (slice(None, int((rows.min() + rows.max()) / 2)),
             slice(int(columns.min() + 0.42 * span), int(columns.min() + 0.58 * span)))
     assert whole_pixels[hole].sum() > 10 and cut_pixels[hole].sum() == 0
+    # and without a taper too (the line type is then drawn as strokes all the same): only the
+    # full-width ends' caps reach over the rims
+    plain = settings.copy()
+    plain.lines.boundary_taper = 0.0
+    untapered = _red(render_image(plain, None, SIZE, renderer=renderer))[hole].sum()
+    assert untapered < 0.1 * whole_pixels[hole].sum(), (untapered, whole_pixels[hole].sum())
