@@ -1,7 +1,8 @@
 """The three.js description's look: each material's resolved look (``material_look``, the
-renderer's one way of reading it) turned into the values ``web/celscene.js`` gives its
-``ShaderMaterial``, the camera as celviewer's, the lights as the fill shader takes them, and
-the list of what the page does not reproduce."""
+renderer's one way of reading it) turned into the mesh program ``web/celscene.js`` runs for
+it (celviewer's own GLSL: ``threejs_shader``) and its uniforms, the camera as celviewer's,
+the lights as the fill shader takes them, and the list of what the page does not
+reproduce."""
 
 from __future__ import annotations
 
@@ -14,10 +15,11 @@ from celviewer.core.render.edge_aa import applies
 from celviewer.core.render.fill_pass import BAND_AA_PIXELS, own_color
 from celviewer.core.render.lines import silhouette_draws_boundary, width_scale
 from celviewer.core.render.material_looks import line_color, material_look, outline_drawn
-from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS
+from celviewer.core.render.outline_pass import OUTLINE_DEPTH_BIAS, mtoon_outlined
 from celviewer.core.shading.lights import pack_lights
 from celviewer.core.shading.stops import drawn_ramp
-from celviewer.options import LINE_TYPES, Settings
+from celviewer.export.threejs_shader import page_program, page_uniforms, page_variant
+from celviewer.options import LINE_TYPES, Settings, material_settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import Material, RenderMesh
@@ -67,6 +69,22 @@ def _optional_colour(colour: Any) -> list[float] | None:
     return None if colour is None else _floats(colour)
 
 
+def mtoon_values(settings: Settings, material: Material) -> dict[str, Any]:
+    """The VRMC_materials_mtoon-1.0 values three-vrm's MToonMaterial is given for a
+    material's look: those the ``gltf`` target writes for it (colours in linear light, the
+    ramp fitted to shading shift and toony), and whether the base colour texture is also the
+    shade texture (celviewer's dark band is the texture times the shade colour)."""
+    from celviewer.export.gltf_write import drawn_base
+    from celviewer.export.mtoon_write import mtoon_properties
+
+    look = drawn_base(material_settings(settings, material.name), settings, material)
+    values = mtoon_properties(look, int(settings.export.size[1]))
+    found = {key: value for key, value in values.items() if not key.startswith("_")}
+    found["shadeTexture"] = bool(values["_shade_texture"])
+    found["fitBands"], found["fitError"] = int(values["_fit"].bands), float(values["_fit"].error)
+    return found
+
+
 def _material(settings: Settings, look: Settings, material: Material, mesh: RenderMesh,
               first: int, count: int, texture: str | None, index: int) -> dict[str, Any]:
     shading = look.shading
@@ -85,7 +103,15 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
         softness = max(softness, BAND_AA_PIXELS)  # the export's band-edge anti-aliasing
     highlight, rim = look.highlight, look.rim
     scale = width_scale(settings, int(settings.export.size[1]))
+    ramp = drawn_ramp(look.ramp)
+    variant = page_variant(settings, look, material, mesh, mode, vertex_color, softness,
+                           texture is not None)
+    uniforms = page_uniforms(settings, look, material, mesh, variant, softness,
+                             camera_matrices(settings.camera, _aspect(settings)).eye,
+                             ramp.count)
     return {
+        "variant": variant, "uniforms": uniforms,
+        "rampEdges": [_floats(edge) for edge in ramp.edges],
         "name": material.name, "index": index, "firstFace": int(first), "faceCount": int(count),
         "mode": mode, "baseColor": _floats(shading.base_color),
         "materialColor": _floats(factor),
@@ -96,7 +122,7 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
         "sampler": {"filter": material.filter, "wrap": list(material.wrap)},
         "uvTransform": [*_floats(material.uv_scale), *_floats(material.uv_offset)],
         # the ramp as the renderer draws it: stops at full precision, or the texels
-        "ramp": [_floats(texel) for texel in drawn_ramp(look.ramp).texels],
+        "ramp": [_floats(texel) for texel in ramp.texels],
         "rampDomain": shading.ramp_domain, "combine": settings.shading.combine,
         "bandSoftness": softness,
         "shadeColor": _optional_colour(shading.shade_color),
@@ -120,20 +146,52 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
     }
 
 
-def _not_carried(settings: Settings, look: Settings, material: Material) -> list[str]:
-    """What of one material's look (and the scene's) the page does not draw."""
+def _mtoon_not_carried(settings: Settings, look: Settings, values: dict[str, Any]) -> list[str]:
+    """What three-vrm's MToonMaterial does not draw of an MToon material's look."""
+    from celviewer.export.mtoon_write import NOT_IN_MTOON
+
+    missing = [f"{what} on MToon materials (MToon has none)"
+               for name, what in NOT_IN_MTOON.items()
+               if _option(look, name) != _option(settings, name)
+               or (name == "highlight.size" and float(look.highlight.size) > 0.0)]
+    if values["fitError"] > 0.1:
+        missing.append(f"a ramp of {values['fitBands']} tones on MToon materials (MToon holds "
+                       "a lit and a shade colour and one gradient)")
+    lights = [light for light in settings.lights if light.enabled]
+    if len(lights) > 1:
+        missing.append("the brightest light's rule on MToon materials (three-vrm's MToon adds "
+                       "the lights)")
+    if any(light.kind == "point" for light in lights):
+        missing.append("a point light's hard radius on MToon materials (three.js fades it "
+                       "toward its distance)")
+    if float(getattr(look.shading, "ambient", 0.0)) > 0.0:
+        missing.append("ambient light on MToon materials")
+    return missing
+
+
+def _option(look: Settings, name: str) -> Any:
+    section, key = name.split(".")
+    return getattr(getattr(look, section), key)
+
+
+def _not_carried(settings: Settings, look: Settings, material: Material,
+                 mtoon: dict[str, Any] | None = None) -> list[str]:
+    """What of one material's look (and the scene's) the page does not draw (``mtoon``: its
+    values, where three-vrm's MToonMaterial draws it)."""
     shading, missing = look.shading, []
-    if material.file_look is not None:
-        missing.append("three-vrm's MToon material: MToon looks are drawn by celviewer's "
-                       "shader, with the MToon terms named here left out")
+    if mtoon is not None:
+        missing += _mtoon_not_carried(settings, look, mtoon)
+    elif material.file_look is not None:
+        missing.append("three-vrm's MToon material (npm install "
+                       "@pixiv/three-vrm-materials-mtoon beside three): MToon looks are drawn "
+                       "by celviewer's shader, with the MToon terms named here left out")
     if settings.shadows.enabled and any(light.shadow for light in settings.lights):
         missing.append("cast shadows")
     if shading.lighting == "vertex":
         missing.append("per-vertex lighting (the page lights per pixel)")
-    if shading.combine in ("merged", "key"):
-        missing.append(f"the {shading.combine} light policy (the page takes the brightest)")
     if outline_drawn(look) and (look.outline.method != "silhouette"
-                                or look.outline.width_mode != "pixels"):
+                                or look.outline.width_mode != "pixels") \
+            and not (mtoon is not None and mtoon_outlined(look)):
         missing.append(f"the {look.outline.method} outline (the page draws the silhouette)")
     for kind in LINE_TYPES:
         if getattr(look.lines, kind) and not (kind == "boundary"
@@ -141,15 +199,11 @@ def _not_carried(settings: Settings, look: Settings, material: Material) -> list
             missing.append(f"{kind} lines")
     if shading.shade_texture or shading.shift_texture:
         missing.append("MToon's shade and shading shift textures")
-    if getattr(shading, "emissive_color", None) is not None or any(material.emissive) \
-            or float(getattr(shading, "ambient", 0.0)) > 0.0:
-        missing.append("emission and ambient light")
-    if float(look.rim.width) > 0.0 and look.rim.style != "band":
-        missing.append("the fresnel rim")
     if look.rim.matcap:
         missing.append("the matcap")
-    if material.maps:
-        missing.append("the material's maps beside its base colour texture")
+    if set(material.maps) - ({"shade"} if mtoon is not None else set()):
+        missing.append("the material's maps beside its base colour texture"
+                       + (" and MToon's shade texture" if mtoon is not None else ""))
     if int(settings.smoothing.normals) > 0:
         missing.append("normal smoothing")
     uv = look.uv_animation
@@ -158,17 +212,43 @@ def _not_carried(settings: Settings, look: Settings, material: Material) -> list
     return missing
 
 
-def looks(settings: Settings, mesh: RenderMesh,
-          texture_names: dict[int, str]) -> tuple[list[dict[str, Any]], bool, list[str]]:
+def looks(settings: Settings, mesh: RenderMesh, texture_names: dict[int, str],
+          mtoon: bool = False) -> tuple[list[dict[str, Any]], bool, list[str]]:
     """Each material's description in the mesh's order, whether any reads the mesh's
-    colours, and what the page does not reproduce (each said once)."""
+    colours, and what the page does not reproduce (each said once). With ``mtoon``, a
+    material with an MToon look carries its MToon values (three-vrm's material draws it)."""
     materials, missing = [], []
     for index, (material, first, count) in enumerate(mesh.source.spans()):
         look = material_look(settings, material.name)
         image = material.texture if mesh.source.materials else mesh.texture
         texture = texture_names.get(id(image)) if image is not None else None
-        materials.append(_material(settings, look, material, mesh, first, count, texture,
-                                   index))
-        missing += _not_carried(settings, look, material)
+        entry = _material(settings, look, material, mesh, first, count, texture, index)
+        entry["mtoon"] = mtoon_values(settings, material) \
+            if mtoon and material.file_look is not None else None
+        if entry["mtoon"] is not None:
+            if mtoon_outlined(look):  # three-vrm's MToon outline draws it, as celviewer's
+                entry["outline"] = None
+            shade = material.maps.get("shade")
+            entry["mtoon"]["shadeMap"] = texture_names.get(id(shade)) \
+                if shade is not None else None
+        materials.append(entry)
+        missing += _not_carried(settings, look, material, entry["mtoon"])
     uses_colors = any(item["vertexColors"] for item in materials)
     return materials, uses_colors, list(dict.fromkeys(missing))
+
+
+def programs(materials: list[dict[str, Any]]) -> list[dict[str, str]]:
+    """Each distinct mesh program of the materials once (their ``variant`` becomes the
+    ``program``'s index): the page's shader text, made from celviewer's GLSL."""
+    variants: list[Any] = []
+    for item in materials:
+        variant = item.pop("variant")
+        if variant not in variants:
+            variants.append(variant)
+        item["program"] = variants.index(variant)
+    return [page_program(variant) for variant in variants]
+
+
+def _aspect(settings: Settings) -> float:
+    width, height = settings.export.size
+    return float(width) / float(height)
