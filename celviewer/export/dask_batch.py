@@ -444,6 +444,12 @@ def _run(jobs: Sequence[Job], options: DaskOptions, running: _Running,
         if writes_stopped():
             raise WritesStopped()
         task = tasks.pop(future)
+        if future.status in ("lost", "pending"):
+            # it ended, but its result was on a worker that went away before it was read
+            # (another mesh crashed that process): the scheduler draws it again
+            tasks[future] = task
+            ended.add(future)
+            continue
         if future.status == "finished":
             outputs = future.result()
             outputs = [outputs] if task.frame is not None else outputs

@@ -460,6 +460,38 @@ def test_a_mesh_that_kills_its_worker_in_a_task_of_several_is_the_only_one_left_
     assert lines["m0"]["status"] == lines["m2"]["status"] == "ok"
 
 
+def test_a_result_lost_with_its_worker_before_it_is_read_is_drawn_again(
+        capsys, tmp_path, meshes, cluster, reference, monkeypatch):
+    """A task that ended on a worker which then went away (another mesh crashed that
+    process) before its result was read: the scheduler draws it again and the batch waits
+    for it, instead of calling it dropped. The worker is ended here between the task's
+    end and the batch reading it."""
+    import distributed
+
+    cluster.ready(meshes)
+    ended_once: list[Any] = []
+
+    class WorkerEndsAfterTheFirst(distributed.as_completed):  # type: ignore[misc]
+        def __next__(self) -> Any:
+            future = super().__next__()
+            if not ended_once and future.status == "finished":
+                ended_once.append(future)
+                holders = cluster.client.who_has([future])[future.key]
+                pids = cluster.pids()
+                for address in holders:
+                    os.kill(pids[address], signal.SIGKILL)
+                wait_for(lambda: future.status == "lost", "the result to be lost")
+            return future
+
+    monkeypatch.setattr(distributed, "as_completed", WorkerEndsAfterTheFirst)
+    code, out, err = run(capsys, str(meshes[0]), "-o", str(tmp_path / "out/{stem}.png"),
+                         "--dask", cluster.address, *SMALL)
+    assert ended_once, "no task result was lost"
+    assert code == 0, err
+    assert out.count("wrote") == 1, (out, err)
+    same_bytes(tmp_path / "out", reference, ["m0.png"])
+
+
 def test_the_version_of_the_workers_is_checked(capsys, tmp_path, meshes, cluster, monkeypatch):
     cluster.ready(meshes)
     monkeypatch.setattr(dask_batch, "__version__", "0.0.1")
