@@ -17,22 +17,10 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from celviewer.bench.meshes import triangle_soup
 from celviewer.core.geometry.intersections import crossing_faces
 
 OUT = Path(__file__).resolve().parent.parent / "tests/data/meshes/intersections_reference.npz"
-
-
-def soup(rng: np.random.Generator, count: int, spread: float,
-         sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Random triangles in a box, a third sharing a corner with the face before."""
-    centres = rng.uniform(0.0, spread, size=(count, 1, 3))
-    corners = centres + rng.normal(size=(count, 3, 3)) * sizes[:, None, None]
-    positions = corners.reshape(-1, 3).astype(np.float32)
-    faces = np.arange(3 * count).reshape(-1, 3)
-    share = rng.random(count) < 0.33
-    share[0] = False
-    faces[share, 0] = faces[np.flatnonzero(share) - 1, 1]
-    return positions, faces
 
 
 def cases() -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -45,7 +33,7 @@ def cases() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     sizes = rng.uniform(0.05, 0.4, size=400)
     sizes[rng.choice(400, 6, replace=False)] *= 30
     return {"spheres": (spheres.vertices.astype(np.float32), np.asarray(spheres.faces)),
-            "soup": soup(rng, 400, 4.0, sizes)}
+            "soup": triangle_soup(rng, 400, 4.0, sizes)}
 
 
 def main() -> None:

@@ -11,14 +11,13 @@ the CPU ratios say what a term costs.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import moderngl
-import numpy as np
 
 from celviewer.bench.report import table
+from celviewer.bench.timing import interleaved_medians
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Settings
@@ -63,18 +62,9 @@ def measure(ctx: moderngl.Context, renderer: Renderer, target: OffscreenTarget, 
     for name in names:  # compile every program before the clock
         renderer.render(target.framebuffer, settings[name], size)
     ctx.finish()
-    cpu: dict[str, list[float]] = {name: [] for name in names}
-    wall: dict[str, list[float]] = {name: [] for name in names}
-    for index in range(rounds):
-        for name in names[index % len(names):] + names[:index % len(names)]:
-            ctx.finish()
-            cpu_start, wall_start = time.process_time(), time.perf_counter()
-            renderer.render(target.framebuffer, settings[name], size)
-            ctx.finish()
-            cpu[name].append(time.process_time() - cpu_start)
-            wall[name].append(time.perf_counter() - wall_start)
-    return {name: (float(np.median(cpu[name])), float(np.median(wall[name])))
-            for name in names}
+    return interleaved_medians(
+        ctx, names, lambda name: renderer.render(target.framebuffer, settings[name], size),
+        rounds)
 
 
 def report_lines(results: dict[int, dict[str, tuple[float, float]]], mesh: str,

@@ -139,6 +139,21 @@ def displaced_sphere(triangles: int, seed: int = 7, name: str | None = None) -> 
                          sphere.uvs, sphere.faces, sphere.weld)
 
 
+def triangle_soup(rng: np.random.Generator, count: int, spread: float,
+                  sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` random triangles of the given sizes in a box ``spread`` wide (positions,
+    faces); a third reuse a corner of the face before, the neighbours an intersection
+    search must skip."""
+    centres = rng.uniform(0.0, spread, size=(count, 1, 3))
+    corners = centres + rng.normal(size=(count, 3, 3)) * sizes[:, None, None]
+    positions = corners.reshape(-1, 3).astype(np.float32)
+    faces = np.arange(3 * count).reshape(-1, 3)
+    share = rng.random(count) < 0.33
+    share[0] = False
+    faces[share, 0] = faces[np.flatnonzero(share) - 1, 1]
+    return positions, faces
+
+
 def checker_texture(size: int = 1024, squares: int = 16) -> np.ndarray:
     """An RGBA checkerboard, as big as the real models' textures (spot: 1024x1024)."""
     index = (np.arange(size) * squares // size) % 2

@@ -17,7 +17,6 @@ screen derivatives, as for most VRM files).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,6 +26,7 @@ import numpy as np
 from PIL import Image
 
 from celviewer.bench.report import table
+from celviewer.bench.timing import interleaved_medians
 from celviewer.core.geometry import build_render_mesh
 from celviewer.core.meshdata import Material, RenderMesh
 from celviewer.core.render.offscreen import OffscreenTarget
@@ -148,18 +148,7 @@ def measure(ctx: moderngl.Context, renderers: dict[str, Renderer], target: Offsc
     for name in names:  # compile every program and read every image before the clock
         draw(name)
     ctx.finish()
-    cpu: dict[str, list[float]] = {name: [] for name in names}
-    wall: dict[str, list[float]] = {name: [] for name in names}
-    for index in range(rounds):
-        for name in names[index % len(names):] + names[:index % len(names)]:
-            ctx.finish()
-            cpu_start, wall_start = time.process_time(), time.perf_counter()
-            draw(name)
-            ctx.finish()
-            cpu[name].append(time.process_time() - cpu_start)
-            wall[name].append(time.perf_counter() - wall_start)
-    return {name: (float(np.median(cpu[name])), float(np.median(wall[name])))
-            for name in names}
+    return interleaved_medians(ctx, names, draw, rounds)
 
 
 def report_lines(measured: dict[str, tuple[float, float]], mesh: str,

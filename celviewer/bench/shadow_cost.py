@@ -14,15 +14,14 @@ works in this process's threads) is the steady measure on a shared machine; wall
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import moderngl
-import numpy as np
 
 from celviewer.bench.report import table
+from celviewer.bench.timing import interleaved_medians
 from celviewer.core.render.offscreen import OffscreenTarget
 from celviewer.core.render.renderer import Renderer
 from celviewer.options import Light, LightingPath, Settings
@@ -75,21 +74,14 @@ def measure(ctx: moderngl.Context, renderers: dict[str, Renderer], target: Offsc
             renderers[name].render(target.framebuffer, settings[name], size,
                                    moving=VARIANTS[name][3])
     ctx.finish()
-    cpu: dict[str, list[float]] = {name: [] for name in names}
-    wall: dict[str, list[float]] = {name: [] for name in names}
-    for index in range(rounds):
-        for name in names[index % len(names):] + names[:index % len(names)]:
-            if VARIANTS[name][2]:  # the light has moved since its last frame
-                settings[name].lights = [replace(DRAG_LIGHTS[index % 2])]
-            ctx.finish()
-            cpu_start, wall_start = time.process_time(), time.perf_counter()
-            renderers[name].render(target.framebuffer, settings[name], size,
-                                   moving=VARIANTS[name][3])
-            ctx.finish()
-            cpu[name].append(time.process_time() - cpu_start)
-            wall[name].append(time.perf_counter() - wall_start)
-    return {name: (float(np.median(cpu[name])), float(np.median(wall[name])))
-            for name in names}
+    def move_the_light(name: str, index: int) -> None:
+        if VARIANTS[name][2]:  # the light has moved since its last frame
+            settings[name].lights = [replace(DRAG_LIGHTS[index % 2])]
+
+    return interleaved_medians(
+        ctx, names, lambda name: renderers[name].render(target.framebuffer, settings[name],
+                                                        size, moving=VARIANTS[name][3]),
+        rounds, before=move_the_light)
 
 
 def report_lines(results: dict[str, dict[str, tuple[float, float]]], size: tuple[int, int],

@@ -32,6 +32,28 @@ def median(values: list[float]) -> float:
     return statistics.median(values) if values else float("nan")
 
 
+def interleaved_medians(ctx: moderngl.Context, names: list[str],
+                        draw: Callable[[str], None], rounds: int,
+                        before: Callable[[str, int], None] = lambda _name, _round: None,
+                        ) -> dict[str, tuple[float, float]]:
+    """Median (CPU, wall) seconds per frame of each variant in ``names``, drawn by ``draw``
+    in ``rounds`` rounds whose order rotates, so that a slow spell of the shared machine
+    falls on every variant alike; ``before(name, round)`` runs off the clock before each
+    frame. The caller draws each variant once first (programs compiled, images read)."""
+    cpu: dict[str, list[float]] = {name: [] for name in names}
+    wall: dict[str, list[float]] = {name: [] for name in names}
+    for index in range(rounds):
+        for name in names[index % len(names):] + names[:index % len(names)]:
+            before(name, index)
+            ctx.finish()
+            cpu_start, wall_start = time.process_time(), time.perf_counter()
+            draw(name)
+            ctx.finish()
+            cpu[name].append(time.process_time() - cpu_start)
+            wall[name].append(time.perf_counter() - wall_start)
+    return {name: (median(cpu[name]), median(wall[name])) for name in names}
+
+
 @dataclass
 class Series:
     """The frame times of one closure."""

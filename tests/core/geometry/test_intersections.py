@@ -11,6 +11,7 @@ import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from celviewer.bench.meshes import triangle_soup
 from celviewer.core.geometry import intersections
 from celviewer.core.geometry.intersections import crossing_faces, triangle_segments
 from celviewer.core.geometry.weld import weld_positions
@@ -65,19 +66,6 @@ def test_the_segments_are_the_recorded_ones(case):
     assert np.array_equal(got_segments, want_segments)
 
 
-def soup(rng: np.random.Generator, count: int, spread: float, sizes: np.ndarray) -> tuple:
-    """Random triangles in a box, of the given sizes, some sharing corners with others."""
-    centres = rng.uniform(0.0, spread, size=(count, 1, 3))
-    corners = centres + rng.normal(size=(count, 3, 3)) * sizes[:, None, None]
-    positions = corners.reshape(-1, 3).astype(np.float32)
-    faces = np.arange(3 * count).reshape(-1, 3)
-    # a third of the faces reuse a corner of the face before: neighbours the search skips
-    share = rng.random(count) < 0.33
-    share[0] = False
-    faces[share, 0] = faces[np.flatnonzero(share) - 1, 1]
-    return positions, faces
-
-
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(2, 160),
        big=st.integers(0, 6), spread=st.floats(0.5, 6.0))
@@ -86,7 +74,7 @@ def test_the_grid_finds_what_every_pair_finds(seed, count, big, spread):
     sizes = rng.uniform(0.05, 0.4, size=count)
     # a few triangles many cells wide go to coarser levels, where the small ones are guests
     sizes[rng.choice(count, size=min(big, count), replace=False)] *= rng.uniform(4, 60)
-    positions, faces = soup(rng, count, spread, sizes)
+    positions, faces = triangle_soup(rng, count, spread, sizes)
     assert found(positions, faces) == every_pair(positions, faces)
 
 
@@ -113,7 +101,7 @@ def test_segments_lie_on_both_triangles():
 @pytest.mark.parametrize("scale", [0.5, 2.0])
 def test_the_answer_does_not_depend_on_the_cell_size(monkeypatch, scale):
     rng = np.random.default_rng(5)
-    positions, faces = soup(rng, 300, 3.0, rng.uniform(0.05, 0.3, size=300))
+    positions, faces = triangle_soup(rng, 300, 3.0, rng.uniform(0.05, 0.3, size=300))
     expected = found(positions, faces)
     monkeypatch.setattr(intersections, "_CELL_SCALE", scale)
     monkeypatch.setattr(intersections, "_PAIR_BLOCK", 97)  # many blocks
