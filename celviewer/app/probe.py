@@ -62,6 +62,7 @@ class TestProbe:
     def __init__(self, path: str) -> None:
         self.path = path
         self._written = ""
+        self._last: dict[str, Any] | None = None
         #: OpenGL's error flag is read after every frame, only while a probe exists.
         self.gl_errors = 0
         self.last_gl_error: str | None = None
@@ -91,7 +92,19 @@ class TestProbe:
         if error != "GL_NO_ERROR":
             self.gl_errors += 1
             self.last_gl_error = error
-        text = json.dumps(self.snapshot(window))
+        self._last = {**self.snapshot(window), "idle": False}
+        self._write(self._last)
+
+    def waiting(self, idle: bool) -> None:
+        """The loop goes to wait for the next frame; ``idle``: none is due, only an event
+        will bring one. Said in the state (the last frame's, marked idle), so that a test
+        waits for the window to have gone idle instead of sleeping."""
+        if idle and self._last is not None and not self._last["idle"]:
+            self._last = {**self._last, "idle": True}
+            self._write(self._last)
+
+    def _write(self, snapshot: dict[str, Any]) -> None:
+        text = json.dumps(snapshot)
         if text != self._written:
             # whole for the reader, never fsynced: an fsync a frame cost the window 13-25 ms
             # of each frame the tests and the bench measure, on a busy disk

@@ -161,6 +161,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             self.frames += 1
             self.redraw.frame_drawn(started)
             self._schedule_animations()
+            if self.probe is not None:
+                self.probe.waiting(idle=self.redraw.due is None)
             self.redraw.wait(started, window._window.dispatch_events, lambda: window.is_closing)
 
     def request_redraw(self, delay: float = 0.0) -> None:

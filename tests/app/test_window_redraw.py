@@ -48,8 +48,9 @@ def test_an_idle_window_stops_drawing_and_input_wakes_it(bunny_viewer):
     viewer.wait(lambda s: not s["messages"])
     viewer.wait(lambda s: os.stat(viewer.state_path).st_mtime >= moved + AUTOSAVE_SECONDS,
                 timeout=AUTOSAVE_SECONDS + 60)
-    idle = viewer.settle()["frame"]
-    time.sleep(2.0)  # nothing may happen in these two seconds
+    # The loop says when it waits with no frame due (only an event brings one): waited for,
+    # with a deadline; a window that keeps asking itself for frames never says so.
+    idle = viewer.wait(lambda s: s["idle"])["frame"]
     assert viewer.state()["frame"] == idle, "the window kept drawing while nothing happened"
     viewer.move(220, 310)
     state = viewer.wait(lambda s: s["frame"] > idle)
