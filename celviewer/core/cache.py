@@ -8,17 +8,28 @@ key's text is stored in the entry and compared on reading, so a file name is onl
 
 Entries live in ``$XDG_CACHE_HOME/celviewer/prepared/`` (``core/userdirs.py``), one file each:
 
-    b"CVCACHE1\\n", header length (u64 LE), header CRC-32 (u32 LE), header (JSON: the key, the
-    meta, each array's name, dtype, shape, offset and size, the payload's size and CRC-32),
-    zero padding to 64 bytes, payload (each array's bytes at a 64-byte aligned offset)
+    b"CVCACHE2\\n", header length (u64 LE), head checksum (u64 LE: the xxh3-64 of the magic,
+    the length, the header and its padding), header (JSON: the key, the meta, each array's
+    name, dtype, shape, offset and size, the payload's size and xxh3-128), zero padding to 64
+    bytes, payload (each array's bytes at a 64-byte aligned offset, the gaps zero)
 
-An entry is trusted only whole: a wrong magic, header, key, size, dtype or checksum is a miss
-(the entry is removed and made again), never an error. Writes are atomic (a temporary file
-renamed into place, ``core/files.py``), so processes reading and writing at once (``--jobs``)
-see an old entry or a new one, never part of one; two writers of one key both write a whole
-entry and the last rename wins. Nothing is fsynced: a crash of the machine may damage an entry,
-which the checksum then refuses. The folder is kept under a size limit (``CELVIEWER_CACHE_MB``,
-default 2048): the least recently used entries go first (a hit renews an entry's time).
+Every byte of an entry is under one of its two checksums. An entry is trusted only whole: a
+wrong magic (an entry of an earlier format among them), header, key, size, dtype or checksum
+is a miss (the entry is removed and made again), never an error. The checksums are xxHash's
+XXH3 (the ``xxhash`` package): like the CRC-32 before it, it guards against damage, not
+against someone who can write the user's cache folder, at 16 GB/s against CRC-32's 3.7 here
+(a 1.3M-triangle entry is 99 MB). The payload is mapped, not read (copy on write: the arrays
+are writable, the file never changes): reading it into fresh memory cost more than the rest
+of a reopen (docs/benchmarks.md, issue 29). A mapped file cut short under its reader would end
+the process (SIGBUS); no writer of ours changes an entry in place (they rename whole files
+over it), and an entry removed while mapped stays readable until its arrays are gone.
+
+Writes are atomic (a temporary file renamed into place, ``core/files.py``), so processes
+reading and writing at once (``--jobs``) see an old entry or a new one, never part of one; two
+writers of one key both write a whole entry and the last rename wins. Nothing is fsynced: a
+crash of the machine may damage an entry, which the checksum then refuses. The folder is kept
+under a size limit (``CELVIEWER_CACHE_MB``, default 2048): the least recently used entries go
+first (a hit renews an entry's time).
 
 ``CELVIEWER_CACHE=off`` turns the cache off; ``CELVIEWER_CACHE_DIR`` puts it elsewhere.
 """
@@ -29,22 +40,24 @@ import contextlib
 import functools
 import hashlib
 import json
+import mmap
 import os
 import struct
 import threading
-import zlib
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import xxhash
 
 from celviewer.core.files import TEMP_SUFFIX, WritesStopped, atomic_write_chunks
 from celviewer.core.userdirs import cache_dir
 
-MAGIC = b"CVCACHE1\n"
-_LENGTHS = struct.Struct("<QI")  # header length, header CRC-32
+MAGIC = b"CVCACHE2\n"
+_LENGTH = struct.Struct("<Q")  # the header's length
+_CHECKSUM = struct.Struct("<Q")  # the head's xxh3-64
 _ALIGN = 64
 #: A header larger than this is not one of ours (a few hundred bytes per array).
 MAX_HEADER_BYTES = 16 << 20
@@ -182,7 +195,7 @@ def _entry_chunks(key: str, arrays: Mapping[str, np.ndarray],
     described = []
     payload: list[bytes | memoryview] = []
     offset = 0
-    crc = 0
+    checksum = xxhash.xxh3_128()
     for name, array in arrays.items():
         data = np.asarray(array)
         if not data.flags.c_contiguous:  # (ascontiguousarray would make a 0-d array 1-d)
@@ -193,45 +206,53 @@ def _entry_chunks(key: str, arrays: Mapping[str, np.ndarray],
         pad = -offset % _ALIGN
         if pad:
             payload.append(bytes(pad))
-            crc = zlib.crc32(bytes(pad), crc)
+            checksum.update(bytes(pad))
             offset += pad
         described.append({"name": name, "dtype": data.dtype.str, "shape": list(data.shape),
                           "offset": offset, "nbytes": data.nbytes})
         payload.append(view)
-        crc = zlib.crc32(view, crc)
+        checksum.update(view)
         offset += data.nbytes
     header = json.dumps({"key": key, "meta": meta, "arrays": described, "payload": offset,
-                         "crc": crc}, separators=(",", ":")).encode("utf-8", "surrogateescape")
-    head = MAGIC + _LENGTHS.pack(len(header), zlib.crc32(header)) + header
-    head += bytes(-len(head) % _ALIGN)
+                         "checksum": checksum.hexdigest()},
+                        separators=(",", ":")).encode("utf-8", "surrogateescape")
+    length = _LENGTH.pack(len(header))
+    padding = bytes(-(len(MAGIC) + _LENGTH.size + _CHECKSUM.size + len(header)) % _ALIGN)
+    head = MAGIC + length + _CHECKSUM.pack(_head_checksum(length, header + padding)) \
+        + header + padding
     return [head, *payload], len(head) + offset
 
 
+def _head_checksum(length: bytes, header_and_padding: bytes) -> int:
+    return xxhash.xxh3_64_intdigest(MAGIC + length + header_and_padding)
+
+
 def _read_entry(handle: Any, key: str) -> CacheEntry:
-    if handle.read(len(MAGIC)) != MAGIC:
+    fixed = handle.read(len(MAGIC) + _LENGTH.size + _CHECKSUM.size)
+    if fixed[:len(MAGIC)] != MAGIC:
         raise _Damaged("magic")
-    lengths = handle.read(_LENGTHS.size)
-    if len(lengths) != _LENGTHS.size:
+    if len(fixed) != len(MAGIC) + _LENGTH.size + _CHECKSUM.size:
         raise _Damaged("short")
-    length, header_crc = _LENGTHS.unpack(lengths)
+    length_bytes = fixed[len(MAGIC):len(MAGIC) + _LENGTH.size]
+    (length,) = _LENGTH.unpack(length_bytes)
+    (head_checksum,) = _CHECKSUM.unpack_from(fixed, len(MAGIC) + _LENGTH.size)
     if length > MAX_HEADER_BYTES:
         raise _Damaged("header size")
-    header_bytes = handle.read(length)
-    if len(header_bytes) != length or zlib.crc32(header_bytes) != header_crc:
+    start = len(fixed) + length
+    start += -start % _ALIGN
+    rest = handle.read(start - len(fixed))
+    if len(rest) != start - len(fixed) or _head_checksum(length_bytes, rest) != head_checksum:
         raise _Damaged("header")
-    header = json.loads(header_bytes.decode("utf-8", "surrogateescape"))
+    header = json.loads(rest[:length].decode("utf-8", "surrogateescape"))
     if not isinstance(header, dict) or header.get("key") != key:
         raise _Damaged("another key")
-    start = len(MAGIC) + _LENGTHS.size + length
-    start += -start % _ALIGN
     total = header["payload"]
     if not isinstance(total, int) or os.fstat(handle.fileno()).st_size != start + total:
         raise _Damaged("size")
-    handle.seek(start)
-    payload = np.empty(total, dtype=np.uint8)
-    if handle.readinto(payload.data) != total:
-        raise _Damaged("short payload")
-    if zlib.crc32(payload.data) != header["crc"]:
+    # copy on write: writable arrays, and the file is never written
+    mapping = mmap.mmap(handle.fileno(), 0, access=mmap.ACCESS_COPY)
+    payload = np.frombuffer(mapping, dtype=np.uint8, count=total, offset=start)
+    if xxhash.xxh3_128_hexdigest(payload.data) != header["checksum"]:
         raise _Damaged("checksum")
     arrays: Arrays = {}
     for item in header["arrays"]:

@@ -7,8 +7,11 @@ while writing, and the interface other derived arrays plug into (``cached_arrays
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
+import struct
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -107,6 +110,86 @@ def test_a_damaged_entry_is_refused_removed_and_made_again(tmp_path: Path, how: 
     # the entry made again is whole
     assert same(cached_arrays("mesh", "kind", {"angle": 30.0}, make, cache), arrays)
     assert len(made) == 2
+
+
+def test_a_flipped_byte_anywhere_in_an_entry_is_refused(tmp_path: Path) -> None:
+    """Every byte is under a checksum: the magic, the header's length, the head's checksum,
+    the header, its padding, each array and the gaps between them."""
+    cache = ArrayCache(tmp_path)
+    arrays = sample_arrays()
+    cache.store("k", arrays, {"note": "meta"})
+    path = cache.path_for("k")
+    whole = path.read_bytes()
+    (length,) = struct.unpack_from("<Q", whole, len(cache_module.MAGIC))
+    header_end = len(cache_module.MAGIC) + 16 + length
+    payload = json.loads(whole[header_end - length:header_end])["payload"]
+    # the header has padding after it, and the arrays gaps between them
+    assert len(whole) - payload > header_end and payload > sum(a.nbytes for a in arrays.values())
+    accepted = []
+    for offset in range(len(whole)):
+        damaged = bytearray(whole)
+        damaged[offset] ^= 0x20
+        path.write_bytes(bytes(damaged))
+        if cache.load("k") is not None:
+            accepted.append(offset)
+        assert not path.exists()  # refused entries are removed
+    assert accepted == []
+    assert cache.stats.refused == len(whole)
+    path.write_bytes(whole)
+    assert same(cache.load("k").arrays, arrays)
+
+
+def _previous_version_entry(key: str, arrays: dict[str, np.ndarray]) -> bytes:
+    """An entry as the previous version wrote it (b"CVCACHE1\\n", CRC-32 checksums), whole and
+    valid in its own format."""
+    payload, described = b"", []
+    for name, array in arrays.items():
+        payload += bytes(-len(payload) % 64)
+        described.append({"name": name, "dtype": array.dtype.str, "shape": list(array.shape),
+                          "offset": len(payload), "nbytes": array.nbytes})
+        payload += array.tobytes()
+    header = json.dumps({"key": key, "meta": {}, "arrays": described, "payload": len(payload),
+                         "crc": zlib.crc32(payload)}, separators=(",", ":")).encode()
+    head = b"CVCACHE1\n" + struct.pack("<QI", len(header), zlib.crc32(header)) + header
+    return head + bytes(-len(head) % 64) + payload
+
+
+def test_an_entry_of_the_previous_format_is_made_again_not_misread(tmp_path: Path) -> None:
+    cache = ArrayCache(tmp_path)
+    arrays = sample_arrays()
+    del arrays["strided"]
+    cache.path_for("k").write_bytes(_previous_version_entry("k", arrays))
+    assert cache.load("k") is None and cache.stats.refused == 1
+    assert not cache.path_for("k").exists()
+    # through the interface derived arrays use: made again, stored in the new format
+    made = []
+
+    def make() -> dict[str, np.ndarray]:
+        made.append(1)
+        return arrays
+
+    derived_key = cache_module.entry_key("derived", "mesh", "kind", {})
+    cache.path_for(derived_key).write_bytes(_previous_version_entry(derived_key, arrays))
+    assert same(cached_arrays("mesh", "kind", {}, make, cache), arrays) and made == [1]
+    assert cache.path_for(derived_key).read_bytes().startswith(cache_module.MAGIC)
+    assert same(cached_arrays("mesh", "kind", {}, make, cache), arrays) and made == [1]
+
+
+def test_arrays_read_stay_whole_when_their_entry_is_replaced_or_removed(tmp_path: Path) -> None:
+    """The payload is mapped: an entry renamed over (another process storing the key) or
+    removed (the size limit) leaves the arrays already read as they were, and writing to
+    them changes no file."""
+    cache = ArrayCache(tmp_path)
+    arrays = sample_arrays()
+    cache.store("k", arrays)
+    entry = cache.load("k")
+    assert entry is not None
+    entry.arrays["faces"][:] = 0
+    cache.store("k", {"positions": np.ones((57, 3), dtype=np.float32)})
+    assert same(cache.load("k").arrays, {"positions": np.ones((57, 3), dtype=np.float32)})
+    cache.clear()
+    assert not entry.arrays["faces"].any()
+    assert np.array_equal(entry.arrays["positions"], arrays["positions"])
 
 
 def test_cached_arrays_key_is_the_mesh_kind_and_every_setting(tmp_path: Path) -> None:

@@ -11,25 +11,34 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
-import hashlib
 import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
+import xxhash
+
+_CHUNK = 1 << 20
+
 
 def content_hash(data: bytes | memoryview) -> str:
-    return hashlib.sha256(data).hexdigest()
+    """The hash that names a file's content in the cache's keys: xxHash's XXH3-128, ten times
+    SHA-256's speed here (a 53 MB OBJ in 3 ms against 34), for a key that only has to tell
+    the user's own files apart, not to withstand files made to collide."""
+    return xxhash.xxh3_128_hexdigest(data)
 
 
 def file_hash(path: str | os.PathLike[str]) -> str | None:
-    """The SHA-256 of a regular file's bytes, or None when it cannot be read as one."""
-    digest = hashlib.sha256()
+    """``content_hash`` of a regular file's bytes, or None when it cannot be read as one.
+    Read, not mapped: a file another program shortens while it is hashed must not fault."""
+    digest = xxhash.xxh3_128()
+    chunk = bytearray(_CHUNK)
+    view = memoryview(chunk)
     try:
-        with open(path, "rb") as handle:
+        with open(path, "rb", buffering=0) as handle:
             if not os.path.isfile(path):
                 return None
-            while chunk := handle.read(1 << 20):
-                digest.update(chunk)
+            while count := handle.readinto(chunk):
+                digest.update(view[:count])
     except (OSError, ValueError):
         return None
     return digest.hexdigest()
@@ -37,7 +46,7 @@ def file_hash(path: str | os.PathLike[str]) -> str | None:
 
 @dataclass
 class ReadInputs:
-    """Files read (absolute path -> SHA-256) and files looked for and missing."""
+    """Files read (absolute path -> ``content_hash``) and files looked for and missing."""
 
     read: dict[str, str] = field(default_factory=dict)
     missing: set[str] = field(default_factory=set)

@@ -1,12 +1,12 @@
 """Prepared meshes: a file read, turned and built once, read back from the cache after that.
 
 ``load_prepared`` is ``load_mesh`` through the cache of derived arrays (``core/cache.py``). The
-key of a prepared mesh is everything its arrays are made from: the SHA-256 of the mesh file's
-bytes and its name (the warnings name it), the user's texture's hash, the crease angle and up
-axis, and the version of the code that reads and builds (a hash of its source) and of the
-libraries it reads with. The entry also lists every other file the read took (an MTL, a
-texture, a glTF buffer, each with its hash) and every one it looked for and missed
-(``core/io/inputs.py``): it is used only while those still hold. On a hit nothing is parsed or
+key of a prepared mesh is everything its arrays are made from: the content hash (XXH3-128,
+``core/io/inputs.py``) of the mesh file's bytes and its name (the warnings name it), the user's
+texture's hash, the crease angle and up axis, and the version of the code that reads and
+builds (a hash of its source) and of the libraries it reads with. The entry also lists every
+other file the read took (an MTL, a texture, a glTF buffer, each with its hash) and every one
+it looked for and missed: it is used only while those still hold. On a hit nothing is parsed or
 built and trimesh is not even imported: the arrays come back as they were stored.
 
 Meshes are stored field by field from their dataclasses (``pack``), so a field added to
@@ -33,8 +33,8 @@ from celviewer.core.errors import MeshLoadError
 from celviewer.core.io.inputs import file_hash, inputs_hold, recording_inputs
 from celviewer.core.meshdata import Material, RenderMesh, SourceMesh
 
-#: Bump when the way meshes are packed changes.
-FORMAT = 1
+#: Bump when the way meshes are packed or their files hashed changes (2: XXH3, not SHA-256).
+FORMAT = 2
 #: The code whose output an entry holds; any change to its source makes new keys.
 PREPARATION_CODE = ("celviewer.core.io", "celviewer.core.geometry", "celviewer.core.meshdata",
                     "celviewer.core.shading.outline", "celviewer.core.cache",
