@@ -36,6 +36,7 @@ from celviewer.options import (
     assignments,
     cli_options,
     dotted,
+    inapplicable,
     set_path,
     settings_problem,
     split_name,
@@ -144,7 +145,7 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
     (three-quarter front, above) or ``--view``, with the key light from that camera's upper
     side; it is framed by the unit sphere here (``aspect`` is the picture's) and by its
     projected bounds once it is read (``opening_of``). What is left out (a look file's scene
-    options given per material) is said in ``warnings``."""
+    options given per material, a flag whose option has no effect) is said in ``warnings``."""
     # ``celviewer render`` takes several meshes: these are the first one's settings
     mesh = (args.mesh[0] if args.mesh else None) if isinstance(args.mesh, list) else args.mesh
     session = _session_of(args)
@@ -188,7 +189,22 @@ def resolve_settings(args: argparse.Namespace, aspect: float = 4 / 3,
     if problem:
         path, text = problem
         raise CelviewerError(f"{_FLAGS.get(path) or dotted(path)} {text}.")
+    if warnings is not None:
+        warnings += ignored_flags(args, settings)
     return settings
+
+
+def ignored_flags(args: argparse.Namespace, settings: Settings) -> list[str]:
+    """A sentence for each flag given whose option has no effect with the settings asked for
+    (``--outline-taper`` with a hull outline: ``options.inapplicable``)."""
+    said = []
+    for option in cli_options():
+        if getattr(args, "opt_" + "_".join(option.path)) is None:
+            continue
+        reason = inapplicable(settings, option.spec.name)
+        if reason is not None:
+            said.append(f"{option.flag} has no effect: {reason}.")
+    return said
 
 
 def _session_of(args: argparse.Namespace) -> str | None:

@@ -18,7 +18,8 @@ per-material keys and the Materials panel derive what they carry from them (``ro
 
 The package: ``declare`` (how a field is declared), ``tree`` (the dataclasses), ``table``
 (the declaration table, plain-data conversion and the validator), ``roles`` (what each role
-carries) and ``materials`` (per-material looks and ``material_settings``). Its modules
+carries), ``material_look`` (a material's own values) and ``materials`` (per-material looks
+and ``material_settings``). Its modules
 import nothing from celviewer outside this package."""
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from celviewer.options.declare import (
     UNIT_RANGE,
     WIDTH_CURVE_TEXT,
     WIDTH_CURVES,
+    Applies,
     Bounds,
     Color3,
     Color4,
@@ -80,6 +82,7 @@ from celviewer.options.declare import (
     vector_problem,
     width_curve_problem,
 )
+from celviewer.options.material_look import MaterialLook
 from celviewer.options.materials import (
     ALIASES as MATERIAL_ALIASES,
 )
@@ -108,6 +111,7 @@ from celviewer.options.table import (
     dotted,
     from_dict,
     get_path,
+    inapplicable,
     keyed,
     light_problem,
     material_value,
@@ -127,7 +131,6 @@ from celviewer.options.tree import (
     HighlightSettings,
     Light,
     LinesSettings,
-    MaterialLook,
     MeshSettings,
     OutlineSettings,
     RampSettings,
@@ -160,6 +163,7 @@ __all__ = [
     "UNIT_RANGE",
     "WIDTH_CURVES",
     "WIDTH_CURVE_TEXT",
+    "Applies",
     "Bounds",
     "CameraSettings",
     "CliOption",
@@ -212,6 +216,7 @@ __all__ = [
     "floats_from_text",
     "from_dict",
     "get_path",
+    "inapplicable",
     "keyed",
     "light_problem",
     "material_options",

@@ -313,6 +313,32 @@ def width_curve_problem(value: str | None, valid: Bounds | None = None) -> str |
 
 
 @dataclass(frozen=True)
+class Applies:
+    """Where an option has an effect: while the scene's option ``option`` is one of
+    ``values``. ``why`` says why it has none otherwise (``{value}``: that option's value);
+    the CLI warns with it and the window greys the option's widget with it as its tooltip
+    (``options.table.inapplicable``)."""
+
+    option: str
+    values: tuple[Any, ...]
+    why: str
+
+
+#: Only the silhouette method's outline is drawn from edges, so only it has strokes to taper
+#: or to widen along them (``core.render.material_looks.draws_strokes``).
+STROKES_ONLY = (Applies("outline.method", ("silhouette",),
+                        "the {value} outline has no strokes (only the silhouette outline is "
+                        "drawn as strokes)"),)
+HULL_ONLY = (Applies("outline.method", ("hull",),
+                     "the {value} outline has no hull (only the hull outline is one)"),)
+HULL_WORLD_ONLY = (*HULL_ONLY, Applies("outline.hull_units", ("world",),
+                                       "the hull's width is in {value} pixels, the outline "
+                                       "width (this one is for world units)"))
+SCREEN_ONLY = (Applies("outline.method", ("screen",),
+                       "the {value} outline is not the screen pass, whose threshold this is"),)
+
+
+@dataclass(frozen=True)
 class Spec:
     """One declared field. ``name`` is its dotted path ("outline.width", "lights.radius"
     for every light)."""
@@ -349,6 +375,8 @@ class Spec:
     follows: str | None = None
     #: For an option whose None means "off": the value a widget switching it on starts from.
     start: Any = None
+    #: Where it has an effect (all must hold); everywhere when empty.
+    applies: tuple[Applies, ...] = ()
 
     @property
     def valid_range(self) -> tuple[float, float]:

@@ -18,9 +18,9 @@ from celviewer.options.declare import (
     Section,
     Spec,
 )
+from celviewer.options.material_look import MaterialLook
 from celviewer.options.tree import (
     Light,
-    MaterialLook,
     Settings,
 )
 
@@ -250,6 +250,17 @@ def assignments(name: str, value: Any) -> list[tuple[str, Any]]:
     if value == 0:
         return [(switch, False)]
     return [(name, value), (switch, True)]
+
+
+def inapplicable(settings: Settings, name: str) -> str | None:
+    """Why option ``name`` has no effect with ``settings``: the first of its declaration's
+    ``applies`` conditions that does not hold, in its words ("the hull outline has no
+    strokes ..."), or None where the option has an effect."""
+    for condition in spec(name).applies:
+        value = get_path(settings, split_name(condition.option))
+        if value not in condition.values:
+            return condition.why.format(value=value)
+    return None
 
 
 def settings_problem(settings: Settings) -> tuple[tuple[str, ...], str] | None:

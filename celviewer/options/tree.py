@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any
 
 from celviewer.options.declare import (
     COORDINATE_RANGE,
+    HULL_ONLY,
+    HULL_WORLD_ONLY,
     MAX_COORDINATE,
     MAX_IMAGE_SIDE,
     RENDER_PASSES,
+    SCREEN_ONLY,
     SHADOW_MAP_SIZES,
+    STROKES_ONLY,
     UNIT_RANGE,
     Color3,
     Color4,
@@ -53,6 +56,7 @@ from celviewer.options.declare import (
     when_set,
     width_curve_problem,
 )
+from celviewer.options.material_look import MaterialLook
 
 #: Roles of the look's options: in look files and Compare's Swap, undoable, in sessions.
 LOOK: tuple[Role, ...] = ("look", "undo", "session")
@@ -212,10 +216,10 @@ class OutlineSettings:
                                      "trick); hull: an inverted, enlarged copy of the mesh; "
                                      "screen: a post pass over the depth, normal and material "
                                      "buffers (its cost does not grow with the triangles)")
-    hull_units: HullUnits = opt("screen", cli="--hull-units", roles=LOOK,
+    hull_units: HullUnits = opt("screen", cli="--hull-units", roles=LOOK, applies=HULL_ONLY,
                                 help="inverted hull width in screen pixels or world units")
     hull_world_width: float = opt(0.01, cli="--hull-world-width", metavar="UNITS", roles=LOOK,
-                                  valid=(0.0, 10.0), gui=(0.0, 0.1),
+                                  valid=(0.0, 10.0), gui=(0.0, 0.1), applies=HULL_WORLD_ONLY,
                                   help="inverted hull width in unit-sphere units")
     width_mode: OutlineWidthMode = opt("pixels", cli="--outline-width-mode",
                                        help="pixels: --outline pixels wide, drawn by the "
@@ -231,11 +235,11 @@ class OutlineSettings:
                               help="0: the outline colour as it is; 1: times the surface's lit "
                                    "colour (MToon's outlineLightingMixFactor)")
     taper: float = opt(0.0, cli="--outline-taper", metavar="PX", valid=(0.0, 4096.0),
-                       gui=(0.0, 200.0), unit="pixels",
+                       gui=(0.0, 200.0), unit="pixels", applies=STROKES_ONLY,
                        help="narrow the silhouette's open strokes to nothing over PX pixels at "
                             "both ends (0: off)")
     width_by: str = opt("constant", cli="--outline-width-by", metavar="CURVE",
-                        check=width_curve_problem,
+                        check=width_curve_problem, applies=STROKES_ONLY,
                         help="the silhouette's width along it: constant, "
                              "distance:NEAR_PX,FAR_PX[,NEAR,FAR] (camera distance; NEAR and FAR "
                              "default to the mesh's nearest and farthest points), "
@@ -249,14 +253,15 @@ class OutlineSettings:
     #: The screen method's thresholds: an edge where the view depth jumps by more than this
     #: share of itself, or the normal turns by more than the angle, or the material changes.
     screen_depth: float = opt(0.02, cli="--screen-depth-threshold", metavar="SHARE", roles=LOOK,
-                              valid=(0.0, 10.0), gui=(0.001, 0.2),
+                              valid=(0.0, 10.0), gui=(0.001, 0.2), applies=SCREEN_ONLY,
                               help="screen outline: an edge where the depth jumps by more than "
                                    "this share of the nearer depth")
     screen_normal: float = opt(50.0, cli="--screen-normal-threshold", metavar="DEG", roles=LOOK,
-                               valid=(0.0, 180.0), unit="degrees",
+                               valid=(0.0, 180.0), unit="degrees", applies=SCREEN_ONLY,
                                help="screen outline: an edge where the normal turns by more "
                                     "than this angle (180: none)")
     screen_materials: bool = opt(True, cli="--screen-material-edges", roles=LOOK,
+                                 applies=SCREEN_ONLY,
                                  help="screen outline: an edge where the material changes")
 
 
@@ -512,67 +517,6 @@ class UvAnimationSettings:
     rotation: float = opt(0.0, cli="--uv-rotation", metavar="RAD_S", valid=(-100.0, 100.0),
                           gui=(-6.3, 6.3), help="UV rotation about the texture's centre, in "
                                                 "radians a second")
-
-
-class MaterialLook:
-    """One material's look: the values of the options it sets, by dotted name ("rim.width",
-    "ramp.stops"); every other option inherits the scene's. Only options with the
-    ``material`` role may be set: ``set`` refuses another with ``OptionError`` ("lights
-    cannot be set per material: they belong to the scene") and a value its declaration
-    refuses with the declaration's sentence. ``options.material_settings`` resolves a
-    material's whole look.
-
-    The checks are the declarations' (``options.table.material_value``), installed here by
-    the table, which is built from this tree."""
-
-    __slots__ = ("values",)
-    check: ClassVar[Callable[[str, Any], Any]]
-
-    def __init__(self, values: Mapping[str, Any] | None = None) -> None:
-        self.values: dict[str, Any] = {}
-        for name, value in (values or {}).items():
-            self.set(name, value)
-
-    def set(self, name: str, value: Any) -> None:
-        """Set option ``name`` for this material, converted and checked as a session's value
-        is (``OptionError`` with the sentence; the look is then unchanged)."""
-        self.values[name] = MaterialLook.check(name, value)
-
-    def unset(self, name: str) -> None:
-        """Inherit the scene's ``name`` again."""
-        self.values.pop(name, None)
-
-    def get(self, name: str, default: Any = None) -> Any:
-        return self.values.get(name, default)
-
-    def sections(self) -> dict[str, dict[str, Any]]:
-        """The values by settings section: ``{"rim": {"width": 0.2}}``."""
-        grouped: dict[str, dict[str, Any]] = {}
-        for name, value in self.values.items():
-            section_name, key = name.split(".")
-            grouped.setdefault(section_name, {})[key] = value
-        return grouped
-
-    def __contains__(self, name: object) -> bool:
-        return name in self.values
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self.values)
-
-    def __len__(self) -> int:
-        return len(self.values)
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, MaterialLook) and other.values == self.values
-
-    def __repr__(self) -> str:
-        return f"MaterialLook({self.values!r})"
-
-    def __getstate__(self) -> dict[str, Any]:
-        return self.values
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.values = state
 
 
 @dataclass

@@ -134,17 +134,17 @@ def _strokes_node(state: UiState) -> None:
             "line type that is on (a type's follow the outline's until set)")
     if not opened:
         return
-    # taper and width curves need the outline's edges, which only the silhouette method has
-    keys = _STROKE_KEYS if settings.outline.method == "silhouette" else ("color_from_base",)
-    groups = [("outline", [(f"outline.{key}", key) for key in keys])]
+    # the outline's taper and width curve are greyed where the method has no strokes (their
+    # declarations' ``applies``: declared_option)
+    groups = [("outline", [(f"outline.{key}", key) for key in _STROKE_KEYS])]
     groups += [(kind, [(f"lines.{kind}_{key}", key) for key in _STROKE_KEYS])
                for kind in LINE_TYPES if getattr(settings.lines, kind)]
     for group, names in groups:
         imgui.separator_text(group)
         for name, key in names:
             _placed(state, name, declared_option(settings, name,
-                                                 f"{_STROKE_LABELS[key]}##{group}"),
-                    _STROKE_TIPS[key])
+                                                 f"{_STROKE_LABELS[key]}##{group}",
+                                                 _STROKE_TIPS[key]))
     imgui.separator()
     _placed(state, "lines.split_angle",
             slider_option(settings, "lines.split_angle", "split angle", "%.0f deg"),

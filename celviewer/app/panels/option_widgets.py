@@ -9,8 +9,9 @@ declared choices in the window's order.
 Each ``*_option`` function draws one widget for the field ``name`` ("outline.width";
 "lights.radius" with ``index`` for a light) and returns None, or the sentence that
 refused a typed value, for the caller to show. ``declared_option`` picks the widget from
-the declaration itself. The widgets edit the scene's settings, or one material's look
-through a ``MaterialEdit``.
+the declaration itself, greyed out, with the reason as its tooltip, while the option has no
+effect (its declaration's ``applies``: a taper with the hull outline). The widgets edit the
+scene's settings, or one material's look through a ``MaterialEdit``.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Any, Union
 
 from imgui_bundle import imgui
 
-from celviewer.app.gui.widgets import tidy
+from celviewer.app.gui.widgets import tidy, tooltip
 from celviewer.core.errors import CelviewerError
 from celviewer.options import (
     UNIT_RANGE,
@@ -30,6 +31,7 @@ from celviewer.options import (
     Settings,
     Spec,
     get_path,
+    inapplicable,
     material_settings,
     set_checked,
     spec,
@@ -220,12 +222,28 @@ def _optional(hint: Any) -> tuple[Any, bool]:
     return hint, False
 
 
-def declared_option(settings: Target, name: str, label: str) -> str | None:
+def declared_option(settings: Target, name: str, label: str,
+                    tip: str | None = None) -> str | None:
     """The widget an option's declaration calls for: a checkbox for a switch, a combo for a
     choice, a colour picker for a colour, a slider for a number, a text field for text. An
     option whose None stands for another (``follows``) shows that one's value until set; one
     whose None means off (``start``) gets a checkbox that switches it on at its ``start``
-    value."""
+    value. ``tip``: its tooltip, which an option without effect in the scene
+    (``options.inapplicable``) replaces with the reason, greyed out."""
+    scene = settings.settings if isinstance(settings, MaterialEdit) else settings
+    reason = inapplicable(scene, name)
+    imgui.begin_disabled(reason is not None)
+    try:
+        problem = _declared_widget(settings, name, label)
+    finally:
+        imgui.end_disabled()
+    shown = tip if reason is None else f"no effect: {reason}"
+    if shown:
+        tooltip(shown)  # (ImGui's tooltips show over disabled items too)
+    return problem
+
+
+def _declared_widget(settings: Target, name: str, label: str) -> str | None:
     declared = spec(name)
     hint, optional = _optional(declared.hint)
     value = option_value(settings, name)
