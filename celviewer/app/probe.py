@@ -43,6 +43,8 @@ class Observed(Protocol):
     frames: int
     dialogs: Any
     renderer: Any
+    #: ``cache``: the kept GUI beside the viewport (``regions_drawn``), None when off.
+    imgui_renderer: Any
     #: The viewport's rectangle (``rect``) and the camera seen through it (``view()``).
     viewport: ViewportController
     #: ``drawn_triangles``: what the last scene render drew (the simplified copy's while
@@ -158,6 +160,8 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
+            "gui_regions_drawn": (dict(window.imgui_renderer.cache.regions_drawn)
+                                  if window.imgui_renderer.cache is not None else None),
             "animating": window.scene.animation.playing,
             "animation_seconds": round(window.scene.animation.elapsed, 3),
             "previewing": window.loading.previewing,

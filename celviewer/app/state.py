@@ -66,6 +66,9 @@ class UiState:
     session_path: str | None = None
     mesh: RenderMesh | None = None
     frame_ms: float = 0.0
+    #: The frame time the menu bar shows, renewed every ``STATUS_SECONDS``: a number
+    #: renewed every frame cannot be read, and redrew the menu bar in every frame.
+    frame_ms_shown: float = 0.0
     #: What a moving frame left out ("no MSAA", "300k of 4M triangles"); None: a full frame.
     reduced_frame: str | None = None
     show_help: bool = False

@@ -16,6 +16,8 @@ Environment variables:
 
 - ``CELVIEWER_TEST_STATE=FILE``: the window tests' probe (``celviewer.app.probe``)
   writes a JSON of the window's state there after each frame.
+- ``CELVIEWER_GUI_CACHE=0``: the GUI beside the viewport is drawn every frame instead of
+  kept while it does not change (``gui.gui_cache``; tests compare the two).
 - ``CELVIEWER_TRIANGLE_BUDGET=N``: meshes above N triangles get a simplified copy for
   moving frames (default ``core.geometry.simplify.TRIANGLE_BUDGET``; tests lower it).
 
@@ -25,6 +27,7 @@ picture without input calls :meth:`ViewerApp.request_redraw`.
 
 from __future__ import annotations
 
+import os
 import time
 from typing import TYPE_CHECKING, Any
 
@@ -68,6 +71,10 @@ if TYPE_CHECKING:
 DIALOG_POLL_SECONDS = 0.1
 #: A typed field's cursor blinks: frames at this interval while one has the keyboard.
 TEXT_CURSOR_SECONDS = 0.5
+#: The window's colour where neither the scene nor the GUI draws (under the side panel too).
+WINDOW_BACKGROUND = (0.12, 0.12, 0.14, 1.0)
+#: The menu bar's frame time is renewed this often (``UiState.frame_ms_shown``).
+STATUS_SECONDS = 0.5
 #: At most this many GUI-only frames before a full frame (a backlog is a few events long).
 MAX_GUI_FRAMES = 64
 
@@ -109,7 +116,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         create_imgui(max(getattr(self.wnd._window, "scale", 1.0) / pixel_ratio(self.wnd), 1.0))
         self.platform = ImGuiPlatform(self.wnd)
         self.viewport = ViewportController(self.state, self.wnd, self.platform)
-        self.imgui_renderer = ImGuiRenderer(self.ctx)
+        self.imgui_renderer = ImGuiRenderer(
+            self.ctx, cache=os.environ.get("CELVIEWER_GUI_CACHE", "1") != "0")
         self.thumbnails = self.state.thumbnails = Thumbnails(self.ctx, self.imgui_renderer.images)
         self.renderer = Renderer(self.ctx)
         # the options the command line set win over a file's look (None: a session's scene)
@@ -149,7 +157,7 @@ class ViewerApp(moderngl_window.WindowConfig):
     def run_loop(self) -> None:
         """Draw a frame whenever one is due (``redraw``), and block on events between."""
         window, state = self.wnd, self.state
-        previous = time.monotonic()
+        previous = shown_at = time.monotonic()
         while not window.is_closing:
             started = time.monotonic()
             self.render_frame(started - previous)
@@ -158,6 +166,8 @@ class ViewerApp(moderngl_window.WindowConfig):
             previous = started
             spent = (time.monotonic() - started) * 1000.0
             state.frame_ms = spent if self.frames < 2 else 0.9 * state.frame_ms + 0.1 * spent
+            if self.frames < 2 or started - shown_at >= STATUS_SECONDS:
+                state.frame_ms_shown, shown_at = state.frame_ms, started
             self.frames += 1
             self.redraw.frame_drawn(started)
             self._schedule_animations()
@@ -200,7 +210,7 @@ class ViewerApp(moderngl_window.WindowConfig):
         screen = self.wnd.fbo
         screen.use()
         screen.viewport = (0, 0, *self.wnd.buffer_size)
-        screen.clear(0.12, 0.12, 0.14, 1.0)
+        screen.clear(*WINDOW_BACKGROUND)
         # A screenshot's frame is always a full one (it may include this frame's pixels).
         self.scene.draw(moving=not self._settled() and not self.output.screenshot_requested,
                         outlines=not self.loading.previewing, screen=screen)
@@ -211,7 +221,8 @@ class ViewerApp(moderngl_window.WindowConfig):
         screen.use()
         screen.viewport = (0, 0, *self.wnd.buffer_size)
         self.scene.copy_to(screen)
-        self.imgui_renderer.render(imgui.get_draw_data(), screen)
+        self.imgui_renderer.render(imgui.get_draw_data(), screen, self.viewport.pixels(),
+                                   WINDOW_BACKGROUND)
         self.output.end_frame(previewing=self.loading.previewing)
         settled = self._settled()
         self.editing.record(settled)

@@ -12,12 +12,18 @@ it; once a moderngl-window release with PR #224 is out it can be dropped.
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Sequence
 
 import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
+from celviewer.app.gui.gui_cache import Box, GuiCache, ListDraw
 from celviewer.core.render.uniforms import set_uniforms
+
+#: One draw command: its clip box in framebuffer pixels (top-left origin), texture (GL name),
+#: index count and first index in the shared buffer.
+Command = tuple[tuple[float, float, float, float], int, int, int]
 
 VERTEX_SHADER = """
 #version 330
@@ -52,9 +58,13 @@ class ImGuiRenderer:
     Texture ids handed to ImGui are GL texture names.
     """
 
-    def __init__(self, ctx: moderngl.Context) -> None:
+    def __init__(self, ctx: moderngl.Context, cache: bool = True) -> None:
         self.ctx = ctx
         self._textures: dict[int, moderngl.Texture] = {}
+        #: Bumped whenever one of ImGui's textures changes (the kept GUI is drawn again).
+        self.texture_generation = 0
+        #: The GUI beside the viewport kept between frames (None: drawn every frame).
+        self.cache = GuiCache(ctx) if cache else None
         #: Textures the panels show with ``imgui.image`` (by GL name); their owners free them.
         self.images: dict[int, moderngl.Texture] = {}
         self._program = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=FRAGMENT_SHADER)
@@ -87,6 +97,7 @@ class ImGuiRenderer:
                 self._destroy_texture(texture_data)
 
     def _create_texture(self, data: imgui.ImTextureData) -> None:
+        self.texture_generation += 1
         components = data.bytes_per_pixel
         texture = self.ctx.texture((data.width, data.height), components,
                                    data.get_pixels_array().tobytes())
@@ -100,6 +111,7 @@ class ImGuiRenderer:
         data.set_status(imgui.ImTextureStatus.ok)
 
     def _write_updates(self, data: imgui.ImTextureData) -> None:
+        self.texture_generation += 1
         texture = self._textures[int(data.tex_id)]
         pixels = data.get_pixels_array().reshape(data.height, data.width, data.bytes_per_pixel)
         for rect in data.updates:
@@ -108,6 +120,7 @@ class ImGuiRenderer:
         data.set_status(imgui.ImTextureStatus.ok)
 
     def _destroy_texture(self, data: imgui.ImTextureData) -> None:
+        self.texture_generation += 1
         texture = self._textures.pop(int(data.tex_id), None)
         if texture is not None:
             texture.release()
@@ -116,8 +129,13 @@ class ImGuiRenderer:
 
     # --- drawing -------------------------------------------------------------------------------
 
-    def render(self, draw_data: imgui.ImDrawData, target: moderngl.Framebuffer) -> None:
-        """Draw one frame of ImGui output over whatever ``target`` holds."""
+    def render(self, draw_data: imgui.ImDrawData, target: moderngl.Framebuffer,
+               scene: tuple[int, int] | None = None,
+               background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)) -> None:
+        """Draw one frame of ImGui output over whatever ``target`` holds. ``scene``: the
+        size of the viewport, ``target``'s bottom-left corner; the GUI beside it lies over
+        ``background`` alone, and is kept between frames where it did not change
+        (``gui_cache``) while ``cache`` is set."""
         self._update_textures()
         scale_x, scale_y = draw_data.framebuffer_scale.x, draw_data.framebuffer_scale.y
         origin_x, origin_y = draw_data.display_pos.x, draw_data.display_pos.y
@@ -125,9 +143,6 @@ class ImGuiRenderer:
         fb_width, fb_height = int(width * scale_x), int(height * scale_y)
         if fb_width <= 0 or fb_height <= 0:
             return
-        ctx = self.ctx
-        target.use()
-        target.viewport = (0, 0, fb_width, fb_height)
         left, right, top, bottom = origin_x, origin_x + width, origin_y, origin_y + height
         set_uniforms(self._program, {"u_projection": np.array([
             [2.0 / (right - left), 0.0, 0.0, 0.0],
@@ -135,6 +150,28 @@ class ImGuiRenderer:
             [0.0, 0.0, -1.0, 0.0],
             [(right + left) / (left - right), (top + bottom) / (bottom - top), 0.0, 1.0],
         ], dtype="f4").tobytes()})
+        lists, commands = self._upload(draw_data)
+
+        def draw_lists(into: moderngl.Framebuffer, indices: Sequence[int],
+                       limit: Box | None = None) -> None:
+            self._draw(into, [commands[index] for index in indices],
+                       limit or (0, 0, fb_width, fb_height), (fb_width, fb_height))
+
+        if scene is None or self.cache is None:
+            draw_lists(target, range(len(lists)))
+            return
+        textures = (self.texture_generation,
+                    tuple((name, id(texture)) for name, texture in self.images.items()))
+        self.cache.draw(target, (fb_width, fb_height), lists, scene, background, textures,
+                        draw_lists)
+
+    def _draw(self, target: moderngl.Framebuffer, commands: Sequence[Sequence[Command]],
+              limit: Box, size: tuple[int, int]) -> None:
+        """Draw the commands of some lists into ``target`` (``size`` pixels), within
+        ``limit`` (top-left origin)."""
+        ctx, fb_height = self.ctx, size[1]
+        target.use()
+        target.viewport = (0, 0, *size)
         ctx.enable_only(moderngl.BLEND)
         ctx.blend_equation = (moderngl.FUNC_ADD, moderngl.FUNC_ADD)
         # Separate alpha factors keep the framebuffer's alpha meaningful for screenshots
@@ -142,50 +179,60 @@ class ImGuiRenderer:
         ctx.blend_func = (moderngl.SRC_ALPHA,  # type: ignore[assignment]
                           moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                           moderngl.ONE_MINUS_SRC_ALPHA)
-        first_index = self._upload(draw_data)
-        for draw_list, first in zip(draw_data.cmd_lists, first_index, strict=True):
-            for command in draw_list.cmd_buffer:
-                if command.elem_count == 0:
-                    continue
-                x1 = (command.clip_rect.x - origin_x) * scale_x
-                y1 = (command.clip_rect.y - origin_y) * scale_y
-                x2 = (command.clip_rect.z - origin_x) * scale_x
-                y2 = (command.clip_rect.w - origin_y) * scale_y
-                x1, y1 = max(x1, 0.0), max(y1, 0.0)
-                x2, y2 = min(x2, fb_width), min(y2, fb_height)
+        for list_commands in commands:
+            for (x1, y1, x2, y2), texture_id, count, first in list_commands:
+                x1, y1 = max(x1, limit[0]), max(y1, limit[1])
+                x2, y2 = min(x2, limit[2]), min(y2, limit[3])
                 if x2 <= x1 or y2 <= y1:
                     continue
-                target.scissor = (int(x1), int(fb_height - y2), int(x2 - x1), int(y2 - y1))
-                texture_id = int(command.tex_ref.get_tex_id())
                 texture = self._textures.get(texture_id) or self.images.get(texture_id)
                 if texture is None:
                     continue
+                target.scissor = (int(x1), int(fb_height - y2), int(x2 - x1), int(y2 - y1))
                 texture.use(0)
-                self._vao.render(moderngl.TRIANGLES, vertices=command.elem_count,
-                                 first=first + command.idx_offset)
+                self._vao.render(moderngl.TRIANGLES, vertices=count, first=first)
         target.scissor = None  # type: ignore[assignment]  # None: no scissor (stubs: a box)
         ctx.disable(moderngl.BLEND)
 
-    def _upload(self, draw_data: imgui.ImDrawData) -> list[int]:
-        """Upload every draw list in one write each for vertices and indices, and
-        return where each list's indices start.
+    def _upload(self, draw_data: imgui.ImDrawData) -> tuple[list[ListDraw],
+                                                            list[list[Command]]]:
+        """Upload every draw list in one write each for vertices and indices; return each
+        list's hash and box (``gui_cache``) and its commands, ready to draw.
 
         One write per frame, not one per list: rewriting a buffer the GPU is still
         reading from makes the driver wait (llvmpipe: a full flush). Indices are
         rebased onto the shared vertex buffer, since moderngl cannot pass a base vertex.
         """
-        vertex_parts, index_parts, first_index = [], [], []
+        vertex_parts, index_parts = [], []
+        lists: list[ListDraw] = []
+        commands: list[list[Command]] = []
         vertex_count = index_count = 0
         index_type = np.uint16 if imgui.INDEX_SIZE == 2 else np.uint32
+        scale_x, scale_y = draw_data.framebuffer_scale.x, draw_data.framebuffer_scale.y
+        origin_x, origin_y = draw_data.display_pos.x, draw_data.display_pos.y
         for draw_list in draw_data.cmd_lists:
             vertices = draw_list.vtx_buffer.size()
             indices = draw_list.idx_buffer.size()
-            vertex_parts.append(ctypes.string_at(draw_list.vtx_buffer.data_address(),
-                                                 vertices * imgui.VERTEX_SIZE))
+            vertex_bytes = ctypes.string_at(draw_list.vtx_buffer.data_address(),
+                                            vertices * imgui.VERTEX_SIZE)
             raw = ctypes.string_at(draw_list.idx_buffer.data_address(), indices * imgui.INDEX_SIZE)
+            vertex_parts.append(vertex_bytes)
             index_parts.append(np.frombuffer(raw, dtype=index_type).astype(np.uint32)
                                + vertex_count)
-            first_index.append(index_count)
+            own: list[Command] = []
+            for command in draw_list.cmd_buffer:
+                if command.elem_count == 0:
+                    continue
+                clip = command.clip_rect
+                own.append((((clip.x - origin_x) * scale_x, (clip.y - origin_y) * scale_y,
+                             (clip.z - origin_x) * scale_x, (clip.w - origin_y) * scale_y),
+                            int(command.tex_ref.get_tex_id()), int(command.elem_count),
+                            index_count + int(command.idx_offset)))
+            commands.append(own)
+            lists.append(ListDraw(hash((vertex_bytes, raw, tuple(
+                (box, texture, count, first - index_count)
+                for box, texture, count, first in own))),
+                _drawn_box(vertex_bytes, own, scale_x, scale_y, origin_x, origin_y)))
             vertex_count += vertices
             index_count += indices
         vertex_bytes = b"".join(vertex_parts)
@@ -193,7 +240,7 @@ class ImGuiRenderer:
         for buffer, data in ((self._vertices, vertex_bytes), (self._indices, index_bytes)):
             buffer.orphan(buffer.size if len(data) <= buffer.size else len(data) * 2)
             buffer.write(data)
-        return first_index
+        return lists, commands
 
     def release(self) -> None:
         """Free every GL object, including ImGui's textures (call before the context goes)."""
@@ -201,8 +248,28 @@ class ImGuiRenderer:
             if texture_data.status != imgui.ImTextureStatus.destroyed:
                 self._destroy_texture(texture_data)
         self._textures.clear()
+        if self.cache is not None:
+            self.cache.release()
         self._vao.release()
         self._vertices.release()
         self._indices.release()
         self._program.release()
         imgui.get_io().backend_flags &= ~imgui.BackendFlags_.renderer_has_textures
+
+
+def _drawn_box(vertex_bytes: bytes, commands: Sequence[Command], scale_x: float,
+               scale_y: float, origin_x: float, origin_y: float) -> tuple[float, float,
+                                                                         float, float]:
+    """The box a draw list can cover, in framebuffer pixels: its vertices' box within its
+    commands' clip boxes (a pixel is covered when its centre is inside a triangle, so a
+    list ending on a region's edge does not reach into it)."""
+    if not vertex_bytes or not commands:
+        return (0.0, 0.0, 0.0, 0.0)
+    positions = np.frombuffer(vertex_bytes, dtype=np.float32).reshape(
+        -1, imgui.VERTEX_SIZE // 4)[:, :2]
+    low, high = positions.min(axis=0), positions.max(axis=0)
+    clips = np.array([clip for clip, _, _, _ in commands])
+    return (max((float(low[0]) - origin_x) * scale_x, float(clips[:, 0].min())),
+            max((float(low[1]) - origin_y) * scale_y, float(clips[:, 1].min())),
+            min((float(high[0]) - origin_x) * scale_x, float(clips[:, 2].max())),
+            min((float(high[1]) - origin_y) * scale_y, float(clips[:, 3].max())))

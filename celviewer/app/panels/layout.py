@@ -110,7 +110,7 @@ def _draw_menu_bar(state: UiState, actions: Actions) -> float:
             if action.name == "browse_mesh":
                 _draw_recent_menu(state, actions)
         imgui.end_menu()
-    status = f"{state.frame_ms:5.1f} ms/frame"
+    status = f"{state.frame_ms_shown:5.1f} ms/frame"
     if state.reduced_frame:
         status = f"reduced while moving ({state.reduced_frame})   {status}"
     if state.mesh is not None:
