@@ -69,19 +69,17 @@ class GuiCache:
     def draw(self, target: moderngl.Framebuffer, size: tuple[int, int],
              lists: Sequence[ListDraw], scene: tuple[int, int],
              background: tuple[float, float, float, float], textures: object,
-             draw_lists: Callable[[moderngl.Framebuffer, Sequence[int], Box | None], None]
-             ) -> None:
+             draw_lists: Callable[[moderngl.Framebuffer, Sequence[int], Box], None]) -> None:
         """Draw the lists over the ``scene`` corner into ``target`` (``size`` pixels), then
         bring the regions outside it from the cache, redrawing those whose content changed
         first. ``textures``: equal while the GUI's textures hold the same pixels;
         ``draw_lists(into, indices, limit)`` draws those lists as the window would, within
-        ``limit`` where one is given. The lists over the scene are drawn first: those
-        reaching into a region (a menu, the help) paint it too, and the region's kept
-        pixels, which include them, then cover that."""
+        ``limit`` (the panel's own list reaches a pixel into the viewport: unlimited, it
+        would be drawn whole every frame)."""
         over_scene = (0, size[1] - min(scene[1], size[1]), min(scene[0], size[0]), size[1])
         above = [index for index, item in enumerate(lists) if overlaps(item.box, over_scene)]
         if above:
-            draw_lists(target, above, None)
+            draw_lists(target, above, over_scene)
         cache = self._target(size)
         regions = regions_outside(scene, size)
         for name, box in regions.items():
