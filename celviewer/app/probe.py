@@ -160,6 +160,7 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
+            "reduced_resolution_frames": window.scene.reduced.frames,
             "gui_regions_drawn": (dict(window.imgui_renderer.cache.regions_drawn)
                                   if window.imgui_renderer.cache is not None else None),
             "animating": window.scene.animation.playing,

@@ -13,6 +13,7 @@ frame (a sixth of a textured orbit's frame); the frame after it draws the kept p
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import moderngl
@@ -22,6 +23,12 @@ from celviewer.app.viewport.animation import AnimationClock
 from celviewer.app.viewport.compare import CompareView, comparing, saved_look_seen_now
 from celviewer.app.viewport.gizmos import GizmoRenderer, build_gizmos
 from celviewer.app.viewport.kept_lines import KeptLines
+from celviewer.app.viewport.reduced_resolution import (
+    COARSEST,
+    ReducedResolution,
+    reduced_settings,
+    reduced_size,
+)
 from celviewer.core.errors import CelviewerError
 
 if TYPE_CHECKING:
@@ -49,6 +56,11 @@ class SceneView:
         self.compare = CompareView(ctx)
         #: A light drag's outline and lines, drawn once for its view (kept_lines.py).
         self.kept_lines = KeptLines(ctx)
+        #: An orbit's frames of the coarsest copy, at half resolution (reduced_resolution.py).
+        self.reduced = ReducedResolution(ctx)
+        #: The camera of the last frame, and whether this motion has moved it.
+        self._camera: tuple | None = None
+        self._orbiting = False
         #: Triangles the last scene render drew (the simplified copy's while moving).
         self.drawn_triangles: int | None = None
         #: The last ``draw`` drew into the window's framebuffer, not the kept one.
@@ -85,21 +97,43 @@ class SceneView:
         quality = self.viewport.motion.frame(state.settings, renderer, moving=moving,
                                              outlines=outlines)
         direct = screen is not None and quality.moving and not comparing(state)
+        # a motion that moved the camera is drawn reduced to its end, not in the frames alone
+        # whose view changed: a drag's frames would alternate between the two
+        camera, self._camera = self._camera, (repr(state.settings.camera), size)
+        self._orbiting = quality.moving and (self._orbiting or camera != self._camera)
         self.drew_on_screen = False
         if direct:
             assert screen is not None
             self._key = None  # the kept picture is not this frame's: the next draws it
             screen.scissor = (0, 0, *size)
             try:
-                self._render(screen, size, quality)
+                if quality.reduced_mesh == COARSEST and self._orbiting:
+                    self._render_reduced(screen, size, quality)
+                else:
+                    self._render(screen, size, quality)
             finally:
                 screen.scissor = None  # type: ignore[assignment]  # None: no scissor (stubs)
             self.drew_on_screen = True
             return
         self._render(self._target(size), size, quality)
 
+    def _render_reduced(self, screen: moderngl.Framebuffer, size: tuple[int, int],
+                        quality: FrameQuality) -> None:
+        """An orbit's frame at half resolution, filtered up, the gizmos over it."""
+        small = reduced_size(size)
+        label = f"{quality.label}, half resolution" if quality.label else "half resolution"
+        quality = replace(quality, settings=reduced_settings(quality.settings, size[1]),
+                          label=label)
+        self._render(self.reduced.target(small), small, quality, gizmos=False, timed=False)
+        self.reduced.upscale(screen, size)
+        self._draw_gizmos(screen)
+
     def _render(self, target: moderngl.Framebuffer, size: tuple[int, int],
-                quality: FrameQuality) -> None:
+                quality: FrameQuality, gizmos: bool = True,
+                timed: bool = True) -> None:
+        """Draw the scene into ``target``, and the gizmos over it where ``gizmos``.
+        ``timed``: the frame's time tells the motion which copy to draw (a reduced frame's
+        does not: it would call the finer copy fast enough)."""
         state, renderer = self.state, self.renderer
         state.reduced_frame = quality.label
         settings = quality.settings
@@ -122,9 +156,10 @@ class SceneView:
                 self.kept_lines.render(renderer, target, size, quality,
                                        (renderer.mesh_generation, self.derived.generation),
                                        elapsed)
-                self.ctx.finish()  # its time picks the copy the next moving frames draw
-                self.viewport.motion.drawn(renderer, quality.reduced_mesh,
-                                           time.perf_counter() - started)
+                if timed:
+                    self.ctx.finish()  # its time picks the copy the next moving frames draw
+                    self.viewport.motion.drawn(renderer, quality.reduced_mesh,
+                                               time.perf_counter() - started)
             elif compare is None:
                 self.kept_lines.forget()
                 self.renderer.render(target, settings, size, reduced=quality.reduced_mesh,
@@ -139,7 +174,12 @@ class SceneView:
         except CelviewerError as error:
             state.messages.error(str(error))
         # side by side, the gizmos would stand over the wrong half
-        if state.show_gizmos and not (compare and state.compare_mode == "side by side"):
+        if gizmos and not (compare and state.compare_mode == "side by side"):
+            self._draw_gizmos(target)
+
+    def _draw_gizmos(self, target: moderngl.Framebuffer) -> None:
+        state = self.state
+        if state.show_gizmos:
             view = self.viewport.view()
             batch = build_gizmos(state.settings.lights, view, state.selected, ui_scale())
             self.gizmos.draw(target, batch, view.size)
@@ -158,3 +198,4 @@ class SceneView:
         self.gizmos.release()
         self.compare.release()
         self.kept_lines.release()
+        self.reduced.release()

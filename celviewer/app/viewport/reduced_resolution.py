@@ -1,0 +1,96 @@
+"""An orbit's frames of the coarsest copy drawn at half the viewport's resolution.
+
+Flight Helmet's coarse copy in the 1280x800 window: its fills cost about 27 ms of CPU a
+frame at 920x780 on llvmpipe, 15 ms at 460x390 (the outline's geometry shader, about 11 ms,
+does not depend on the pixels). A frame in which the camera moves and the coarsest copy
+stands in for the mesh (its finer level missed the moving-frame goal) is drawn at half the
+resolution, its line widths halved with it, and filtered up to the viewport (one textured
+pass); the gizmos are drawn over it at full resolution. A light drag is not: its view stands
+still, and its frames keep the lines drawn once (``kept_lines.py``). The frame after the
+motion is the full one, as every still frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import moderngl
+
+from celviewer.core.render.glsl import compile_program, shader_source
+from celviewer.core.render.uniforms import set_uniforms
+from celviewer.options import Settings
+
+FRAGMENT = Path(__file__).resolve().parent / "shaders" / "upscale.frag"
+#: The share of the viewport's width and height such a frame is drawn at.
+SCALE = 0.5
+#: The copy level that is drawn so (``MotionQuality``: the coarsest).
+COARSEST = 2
+
+
+def reduced_size(size: tuple[int, int]) -> tuple[int, int]:
+    return max(round(size[0] * SCALE), 1), max(round(size[1] * SCALE), 1)
+
+
+def reduced_settings(settings: Settings, height: int) -> Settings:
+    """The settings of a frame drawn at ``SCALE`` of a viewport ``height`` pixels tall: its
+    lines as wide on screen as at full resolution (``lines.reference_height``)."""
+    if settings.lines.reference_height > 0:
+        return settings  # widths already follow the image's height
+    return replace(settings, lines=replace(settings.lines, reference_height=float(height)))
+
+
+class ReducedResolution:
+    """The small frame's framebuffer and the pass that filters it up."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._program = compile_program(ctx, "upscale", {
+            "vertex_shader": ("fullscreen.vert", shader_source("fullscreen.vert")),
+            "geometry_shader": None,
+            "fragment_shader": (FRAGMENT.name, FRAGMENT.read_text(encoding="utf-8"))})
+        self._vao = ctx.vertex_array(self._program, [])
+        self._texture: moderngl.Texture | None = None
+        self._depth: moderngl.Renderbuffer | None = None
+        self._framebuffer: moderngl.Framebuffer | None = None
+        #: Frames drawn so (tests: an orbit draws them, the still frame after it does not).
+        self.frames = 0
+
+    def target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
+        if self._framebuffer is None or self._framebuffer.size != size:
+            self._release_target()
+            self._texture = self.ctx.texture(size, 4)
+            self._texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self._texture.repeat_x = self._texture.repeat_y = False
+            self._depth = self.ctx.depth_renderbuffer(size)
+            self._framebuffer = self.ctx.framebuffer([self._texture], self._depth)
+        return self._framebuffer
+
+    def upscale(self, screen: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        """Filter the small frame up over ``screen``'s bottom-left ``size`` pixels."""
+        assert self._texture is not None
+        ctx = self.ctx
+        kept_scissor = screen.scissor
+        screen.scissor = (0, 0, *size)
+        screen.use()
+        kept_viewport = ctx.viewport
+        ctx.viewport = (0, 0, *size)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+        self._texture.use(0)
+        set_uniforms(self._program, {"u_frame": 0, "u_size": (float(size[0]), float(size[1]))})
+        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.viewport = kept_viewport
+        screen.scissor = kept_scissor
+        screen.use()
+        self.frames += 1
+
+    def _release_target(self) -> None:
+        for resource in (self._framebuffer, self._texture, self._depth):
+            if resource is not None:
+                resource.release()
+        self._texture = self._depth = self._framebuffer = None
+
+    def release(self) -> None:
+        self._release_target()
+        self._vao.release()
+        self._program.release()
