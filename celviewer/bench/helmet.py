@@ -14,7 +14,8 @@ import shutil
 import statistics
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -84,6 +85,8 @@ def window_rows(path: Path, say: Callable[[str], None], seconds: float = 4.0,
     from celviewer.core.geometry.simplify import TRIANGLE_BUDGET
 
     orbits, drags, drawn = [], [], []
+    orbit_cpu: list[float] = []
+    drag_cpu: list[float] = []
     with virtual_display() as display, tempfile.TemporaryDirectory() as folder:
         window = ViewerWindow(display, Path(folder), path, TRIANGLE_BUDGET, SESSION)
         try:
@@ -91,14 +94,27 @@ def window_rows(path: Path, say: Callable[[str], None], seconds: float = 4.0,
             window.wait(lambda s: s.get("coarse_triangles") is not None, 300)
             say("interaction: Flight Helmet loaded; orbit and light drag")
             for _ in range(rounds):
-                frame, triangles = orbit(window, seconds, queued=True)
+                with _cpu_per_frame(window, orbit_cpu):
+                    frame, triangles = orbit(window, seconds, queued=True)
                 orbits.append(frame)
                 drawn.append(triangles)
-                drags.append(_drag_light(window, seconds))
+                with _cpu_per_frame(window, drag_cpu):
+                    drags.append(_drag_light(window, seconds))
         finally:
             window.close()
     return {"orbit": statistics.median(orbits), "light drag": statistics.median(drags),
-            "orbit triangles": min(drawn)}
+            "orbit triangles": min(drawn), "orbit CPU": statistics.median(orbit_cpu),
+            "light drag CPU": statistics.median(drag_cpu)}
+
+
+@contextmanager
+def _cpu_per_frame(window: ViewerWindow, into: list[float]) -> Iterator[None]:
+    """The viewer process's CPU seconds (every thread: llvmpipe rasterises on several) per
+    frame it drew meanwhile: what the load of a shared machine does not inflate as it does
+    the wall time."""
+    frame, cpu = window.state()["frame"], window.cpu_seconds()
+    yield
+    into.append((window.cpu_seconds() - cpu) / max(window.state()["frame"] - frame, 1))
 
 
 def frame_rows(ctx: moderngl.Context, path: Path, frames: int) -> dict[str, tuple[float, float]]:
@@ -155,13 +171,16 @@ def report_lines(frames: dict[str, tuple[float, float]] | None,
                          for label, (wall, cpu) in frames.items()]), ""]
     if window:
         orbit_ms, drag_ms = 1000 * window["orbit"], 1000 * window["light drag"]
-        lines += [f"Real window (1280x800, Xvfb, xdotool, input queued), {name} textured:", "",
-                  table(["target", "measured", "limit", "verdict"], [
+        lines += [f"Real window (1280x800, Xvfb, xdotool, input queued), {name} textured "
+                  "(CPU: the viewer process's, all threads, per frame drawn):", "",
+                  table(["target", "measured", "CPU per frame", "limit", "verdict"], [
                       ["orbit frame (GUI included)",
                        f"{orbit_ms:.1f} ms ({window['orbit triangles']:,.0f} triangles)",
-                       f"<= {ORBIT_LIMIT_MS:.0f} ms",
+                       f"{1000 * window['orbit CPU']:.1f} ms", f"<= {ORBIT_LIMIT_MS:.0f} ms",
                        "holds" if orbit_ms <= ORBIT_LIMIT_MS else "misses"],
-                      ["light drag frame", f"{drag_ms:.1f} ms", f"<= {LIGHT_DRAG_LIMIT_MS:.0f} ms",
+                      ["light drag frame", f"{drag_ms:.1f} ms",
+                       f"{1000 * window['light drag CPU']:.1f} ms",
+                       f"<= {LIGHT_DRAG_LIMIT_MS:.0f} ms",
                        "holds" if drag_ms <= LIGHT_DRAG_LIMIT_MS else "misses"]])]
     return lines
 
