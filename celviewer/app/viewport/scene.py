@@ -17,6 +17,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import moderngl
+import numpy as np
 
 from celviewer.app.gui.widgets import ui_scale
 from celviewer.app.viewport.animation import AnimationClock
@@ -26,6 +27,8 @@ from celviewer.app.viewport.kept_lines import KeptLines
 from celviewer.app.viewport.reduced_resolution import (
     COARSEST,
     ReducedResolution,
+    covered_box,
+    line_margin,
     reduced_settings,
     reduced_size,
 )
@@ -36,6 +39,7 @@ if TYPE_CHECKING:
     from celviewer.app.state import UiState
     from celviewer.app.viewport.controller import ViewportController
     from celviewer.app.viewport.motion import FrameQuality
+    from celviewer.core.meshdata import RenderMesh
     from celviewer.core.render.renderer import Renderer
 
 
@@ -61,6 +65,7 @@ class SceneView:
         #: The camera of the last frame, and whether this motion has moved it.
         self._camera: tuple | None = None
         self._orbiting = False
+        self._mesh_bounds: tuple[RenderMesh, np.ndarray, np.ndarray] | None = None
         #: Triangles the last scene render drew (the simplified copy's while moving).
         self.drawn_triangles: int | None = None
         #: The last ``draw`` drew into the window's framebuffer, not the kept one.
@@ -125,8 +130,25 @@ class SceneView:
         quality = replace(quality, settings=reduced_settings(quality.settings, size[1]),
                           label=label)
         self._render(self.reduced.target(small), small, quality, gizmos=False, timed=False)
-        self.reduced.upscale(screen, size)
+        settings = quality.settings
+        box = None
+        mesh = self.renderer.copy_mesh(quality.reduced_mesh)
+        if mesh is not None:
+            low, high = self._bounds(mesh)
+            outline = settings.outline
+            reach = outline.hull_world_width if outline.hull_units == "world" else 0.0
+            box = covered_box(low, high, self.viewport.view().view_projection, size,
+                              line_margin(settings, size[1]), reach)
+        view = settings.view
+        self.reduced.upscale(screen, size, box, (*view.background[:3], 0.0 if view.transparent
+                                                 else view.background[3]))
         self._draw_gizmos(screen)
+
+    def _bounds(self, mesh: RenderMesh) -> tuple[np.ndarray, np.ndarray]:
+        """The box of a mesh's vertices (kept for the mesh last asked about)."""
+        if self._mesh_bounds is None or self._mesh_bounds[0] is not mesh:
+            self._mesh_bounds = (mesh, mesh.positions.min(axis=0), mesh.positions.max(axis=0))
+        return self._mesh_bounds[1], self._mesh_bounds[2]
 
     def _render(self, target: moderngl.Framebuffer, size: tuple[int, int],
                 quality: FrameQuality, gizmos: bool = True,
