@@ -160,9 +160,6 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
-            "reduced_resolution_frames": window.scene.reduced.frames,
-            "gui_regions_drawn": (dict(window.imgui_renderer.cache.regions_drawn)
-                                  if window.imgui_renderer.cache is not None else None),
             "animating": window.scene.animation.playing,
             "animation_seconds": round(window.scene.animation.elapsed, 3),
             "previewing": window.loading.previewing,
@@ -175,6 +172,9 @@ class TestProbe:
                                     if self.load_gaps.full_frame is not None else None),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
+            "reduced_resolution_frames": window.scene.reduced.frames,
+            "gui_regions_drawn": (dict(window.imgui_renderer.cache.regions_drawn)
+                                  if window.imgui_renderer.cache is not None else None),
             "settings": to_dict(settings),
         }
 
