@@ -158,6 +158,10 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
+            # a light drag's frames: laid kept lines, relit kept surfaces (kept_lines.py)
+            "kept_layers": window.scene.kept_lines.layers_drawn,
+            "relit_frames": window.scene.kept_lines.frames_relit,
+            "not_relit": window.scene.kept_lines.not_relit,
             "animating": window.scene.animation.playing,
             "animation_seconds": round(window.scene.animation.elapsed, 3),
             "previewing": window.loading.previewing,

@@ -1,5 +1,6 @@
-"""A light drag's frames lay the outline and lines drawn once over the fills (kept_lines.py):
-each such frame must be the picture a whole moving frame of the same settings makes."""
+"""A light drag's frames lay the outline and lines drawn once over the fills relit from kept
+surfaces (kept_lines.py): each such frame must be the picture a whole moving frame of the
+same settings makes."""
 
 from __future__ import annotations
 
@@ -41,8 +42,9 @@ def test_a_light_drag_draws_the_lines_once_and_every_frame_is_the_whole_moving_f
             settings.lights[0].vector = [0.9 - 0.4 * step, 0.7, 1.4 - 0.2 * step]
             laid, expected = frame()
             assert np.array_equal(laid, expected), f"light drag frame {step}"
-        # the first frame is whole; the second draws the layer; all but the first lay it
-        assert (kept.layers_drawn, kept.layers_laid) == (1, 3)
+        # the first frame is whole; the second draws the layer; all but the first lay it,
+        # over fills relit from the surfaces the second kept (exactly: no band edge blends)
+        assert (kept.layers_drawn, kept.layers_laid, kept.frames_relit) == (1, 3, 3)
         # the outline is there at all: the layer is not empty
         no_outline = replace(settings, outline=replace(settings.outline, enabled=False))
         renderer.render(whole.framebuffer, no_outline, SIZE, moving=True)

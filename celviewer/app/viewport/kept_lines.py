@@ -1,4 +1,4 @@
-"""A light drag draws the outline and the lines once, not every frame.
+"""A light drag draws the outline, the lines and the surfaces once, not every frame.
 
 The outline and the line types depend on the view, the mesh and the look, never on the
 lights; a light drag changes only the lights. So while the lights alone change from one
@@ -7,10 +7,15 @@ depth, their colour erased to transparent black: ``FrameLayer.fills_under``), an
 following frame draws the fills alone and lays that layer over them with alpha blending,
 over the box its lines cover (read back once). On Flight Helmet's coarse copy that saves the
 outline's geometry shader, about 10 ms of a 35-45 ms moving frame on llvmpipe, for about
-2 ms of laying. Only moving frames take this path: the frame after the release
+2 ms of laying. The fills themselves are relit: the frame that draws the layer also keeps
+the surfaces seen (``Renderer.keep_surfaces``, core/render/relight.py), and each following
+frame lights them again in one pass per material over its pixels (``Renderer.relight``)
+instead of drawing the mesh; where the look is one the relight does not reproduce (casting
+lights, per-vertex lighting, maps sampled at the uvs, FXAA, multisampling) the fills are
+drawn forward as before. Only moving frames take this path: the frame after the release
 is drawn whole, so a still picture is the renderer's own. Lines drawn with their own
 anti-aliasing or blended lines come out the same to within their coverage; opaque lines
-exactly.
+exactly; relit fills exactly but for band and soft edges at a surface's border (relight.py).
 """
 
 from __future__ import annotations
@@ -59,6 +64,10 @@ class KeptLines:
         #: How many frames drew the layer and laid it (tests: a light drag draws it once).
         self.layers_drawn = 0
         self.layers_laid = 0
+        #: Frames whose fills were relit from kept surfaces, and why the last drag's were not.
+        self.frames_relit = 0
+        self.not_relit: str | None = None
+        self._renderer: Renderer | None = None
 
     @staticmethod
     def view_key(quality: FrameQuality, size: tuple[int, int], generation: tuple,
@@ -91,7 +100,17 @@ class KeptLines:
             draw(layer, LINES_ALONE)
             self._layer, self._box = key, self._covered(size)
             self.layers_drawn += 1
-        draw(target, FILLS_ALONE)
+            self._renderer = renderer
+            self.not_relit = "FXAA" if quality.fxaa else renderer.keep_surfaces(
+                settings, size, key, reduced=quality.reduced_mesh, analytic=quality.analytic,
+                elapsed=elapsed)
+        self.not_relit = self.not_relit or renderer.relight(
+            target, settings, size, key, reduced=quality.reduced_mesh,
+            analytic=quality.analytic, elapsed=elapsed)
+        if self.not_relit is None:
+            self.frames_relit += 1
+        else:
+            draw(target, FILLS_ALONE)
         if self._box is not None:
             self._lay(target, size, self._box)
 
@@ -131,6 +150,9 @@ class KeptLines:
     def forget(self) -> None:
         """A still frame was drawn: the next moving frame starts again."""
         self._last = self._layer = None
+        if self._renderer is not None:
+            self._renderer.relighter.forget()
+            self._renderer = None
 
     def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
         if self._framebuffer is None or self._framebuffer.size != size:

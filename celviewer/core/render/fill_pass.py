@@ -10,6 +10,7 @@ its uniforms and binds its ramp and texture. The per-vertex path's shade (the ar
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 
 import moderngl
 import numpy as np
@@ -110,14 +111,15 @@ def fill_variant(frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
         vertex_color = False  # material colours spread on vertices: the factor has them
     casting = frame.shadows.lights if frame.shadows is not None else ()
     draft = frame.shadows is not None and frame.shadows.draft and vertex_shadows(mesh, draw.part)
-    return MeshVariant.of(
+    variant = MeshVariant.of(
         mode, per_vertex=scene.shading.lighting == "vertex", vertex_color=vertex_color,
         band_softness=band_softness(frame, look) > 0.0, packed=frame.lights,
         combine=scene.shading.combine, look=terms,
         alpha=draw.part.material.alpha_mode, alpha_texture=draw.part.alpha_texture,
         casting=casting, shadow_soft=float(scene.shadows.softness) > 0.0,
         shadow_at_vertices=draft, face_normals=mesh.mesh.face_normals,
-        edge_buffers="scene" in frame.buffers)
+        edge_buffers="scene" in frame.buffers and not frame.surfaces)
+    return replace(variant, surfaces="write") if frame.surfaces == "write" else variant
 
 
 #: The texture unit of the shadow atlas: past the ramp (0), the material's texture (1) and
@@ -170,6 +172,11 @@ class FillPass:
             with_buffers.use()
         by_part = {id(draw.part): draw for draw in frame.looks}
         for part in pass_order([draw.part for draw in frame.looks], frame.camera.eye):
+            # keeping surfaces draws what a relight relights; a relit frame draws the rest
+            blended = part.material.alpha_mode == "BLEND"
+            if (frame.surfaces == "write" and blended) or (frame.surfaces == "read"
+                                                             and not blended):
+                continue
             self._draw(frame, mesh, by_part[id(part)], view_projection)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
         if with_buffers is not None:
@@ -177,44 +184,10 @@ class FillPass:
 
     def _draw(self, frame: Frame, mesh: MeshGpu, draw: MaterialDraw,
               view_projection: bytes) -> None:
-        ctx, look, part = self.ctx, draw.look, draw.part
+        ctx, part = self.ctx, draw.part
         maps = look_maps(draw, self.materials, self.texture_limit)
         variant = fill_variant(frame, mesh, draw, maps)
-        program = self.programs.mesh(variant)
-        self._sync_lights(frame, mesh, variant, program)
-        ramp = self._ramp_of(look, frame.settings)
-        color = own_color(look, frame.settings)
-        values: dict[str, UniformValue] = {"u_view_projection": view_projection,
-                        "u_base_color": tuple(look.shading.base_color),
-                        "u_band_softness": band_softness(frame, look),
-                        "u_ramp_size": int(ramp.width), "u_ramp": 0, "u_texture": 1,
-                        **material_uniforms(part.material, mesh.mesh.source.vertex_colors,
-                                            color)}
-        if variant.lit or variant.look.emissive:
-            values.update(look_uniforms(look, part.material.emissive,
-                                        part.material.normal_scale, frame.time))
-        if variant.look.view_terms:
-            values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
-        if variant.edge_buffers:
-            values["u_view"] = gl_bytes(frame.camera.view)
-            values["u_material_id"] = float(frame.looks.index(draw) + 1)
-        if variant.cast_lights and frame.shadows is not None:
-            shadows = frame.settings.shadows
-            values.update({"u_shadow_atlas": SHADOW_UNIT, "u_shadow_bias": float(shadows.bias),
-                           "u_shadow_softness": float(shadows.softness),
-                           "u_shadow_receive": float(look.shadows.receive)})
-            frame.shadows.atlas.use(SHADOW_UNIT)
-        set_uniforms(program, values)
-        ramp.use(0)
-        if variant.textured or variant.alpha_texture:
-            if part.texture is not None:
-                apply_sampler(part.texture, part.material)
-            (part.texture or self.materials.white()).use(1)
-        for slot in variant.look.maps():
-            texture = maps[slot]
-            if slot != "matcap":  # the matcap is sampled by the normal, inside its disc
-                apply_sampler(texture, part.material)
-            texture.use(MAP_UNITS[slot])
+        program = self.bind(frame, mesh, draw, variant, maps, view_projection)
         vao = mesh.vertex_array(ctx, variant, program)
         if part.material.double_sided:
             ctx.disable(moderngl.CULL_FACE)
@@ -237,6 +210,50 @@ class FillPass:
         if blend:
             ctx.disable(moderngl.BLEND)
             target.depth_mask = True
+
+    def bind(self, frame: Frame, mesh: MeshGpu, draw: MaterialDraw, variant: MeshVariant,
+             maps: Mapping[str, moderngl.Texture], view_projection: bytes) -> moderngl.Program:
+        """The program of ``variant`` with one material's uniforms written and its ramp,
+        texture and maps bound: what a draw of that material reads (the fill's, and a
+        relight's of its kept surfaces: ``relight.py``)."""
+        look, part = draw.look, draw.part
+        program = self.programs.mesh(variant)
+        self._sync_lights(frame, mesh, variant, program)
+        ramp = self._ramp_of(look, frame.settings)
+        color = own_color(look, frame.settings)
+        values: dict[str, UniformValue] = {"u_view_projection": view_projection,
+                        "u_base_color": tuple(look.shading.base_color),
+                        "u_band_softness": band_softness(frame, look),
+                        "u_ramp_size": int(ramp.width), "u_ramp": 0, "u_texture": 1,
+                        **material_uniforms(part.material, mesh.mesh.source.vertex_colors,
+                                            color)}
+        if variant.lit or variant.look.emissive:
+            values.update(look_uniforms(look, part.material.emissive,
+                                        part.material.normal_scale, frame.time))
+        if variant.look.view_terms:
+            values["u_eye"] = eye_uniform(frame.settings, frame.camera.eye)
+        if variant.edge_buffers:
+            values["u_view"] = gl_bytes(frame.camera.view)
+        if variant.edge_buffers or variant.surfaces:
+            values["u_material_id"] = float(frame.looks.index(draw) + 1)
+        if variant.cast_lights and frame.shadows is not None:
+            shadows = frame.settings.shadows
+            values.update({"u_shadow_atlas": SHADOW_UNIT, "u_shadow_bias": float(shadows.bias),
+                           "u_shadow_softness": float(shadows.softness),
+                           "u_shadow_receive": float(look.shadows.receive)})
+            frame.shadows.atlas.use(SHADOW_UNIT)
+        set_uniforms(program, values)
+        ramp.use(0)
+        if variant.textured or variant.alpha_texture:
+            if part.texture is not None:
+                apply_sampler(part.texture, part.material)
+            (part.texture or self.materials.white()).use(1)
+        for slot in variant.look.maps():
+            texture = maps[slot]
+            if slot != "matcap":  # the matcap is sampled by the normal, inside its disc
+                apply_sampler(texture, part.material)
+            texture.use(MAP_UNITS[slot])
+        return program
 
     def _ramp_of(self, look: Settings, scene: Settings) -> moderngl.Texture:
         """The scene's ramp texture, or the material's own where its look has another ramp."""

@@ -122,6 +122,10 @@ class Frame:
     #: Seconds a running clock adds to ``settings.export.time`` (the window's, while a UV
     #: animation plays; 0 for a still).
     elapsed: float = 0.0
+    #: A light drag's kept surfaces (``relight.py``): "write", the fill keeps the surfaces
+    #: of the materials a relight relights (the blended are left out); "read", the relight
+    #: pass lit them and the fill draws the blended materials alone over them.
+    surfaces: str = ""
 
     @property
     def width(self) -> int:

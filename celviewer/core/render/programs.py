@@ -69,6 +69,9 @@ class MeshVariant:
     #: Also writes the view-space normal, view depth and material into the target's buffers
     #: (screen-space edges: core/render/screen_edges.py).
     edge_buffers: bool = False
+    #: The light drag's kept surfaces (core/render/relight.py): "write" also keeps the surface
+    #: under each pixel in the target's buffers, "read" relights them in a full-screen pass.
+    surfaces: str = ""
 
     @classmethod
     def of(cls, mode: str, per_vertex: bool, vertex_color: bool, band_softness: bool,
@@ -124,6 +127,15 @@ class MeshVariant:
                    alpha_texture=alpha_texture, cast_lights=len(casting), shadow_soft=soft,
                    face_normals=face_normals)
 
+    def relit(self) -> MeshVariant:
+        """This variant's relight of kept surfaces: the same lighting, the surface read from
+        the buffers (the texture, vertex colour, normal map and alpha test were applied when
+        they were kept)."""
+        return replace(self, surfaces="read", textured=False, vertex_color=False,
+                       alpha="OPAQUE", alpha_texture=False, face_normals=False,
+                       edge_buffers=False, look=replace(self.look, normal_map=False,
+                                                        tangents=False))
+
     @property
     def one_band(self) -> bool:
         """One ramp lookup for every channel, the lights' colours a tint (lighting.glsl)."""
@@ -132,9 +144,9 @@ class MeshVariant:
     @property
     def position_varying(self) -> bool:
         casts = self.cast_lights > 0 and (self.cast_positional or not self.shadow_at_vertices)
-        return self.lit and (casts or (not self.per_vertex and (
-            self.positional_lights > 0 or self.look.eye_position or self.look.needs_position
-            or self.face_normals)))
+        return self.lit and self.surfaces != "read" and (casts or self.surfaces == "write" or (
+            not self.per_vertex and (self.positional_lights > 0 or self.look.eye_position
+                                     or self.look.needs_position or self.face_normals)))
 
     def defines(self) -> list[str]:
         flags = {"LIT": self.lit, "TEXTURED": self.textured, "PER_VERTEX": self.per_vertex,
@@ -149,7 +161,9 @@ class MeshVariant:
                  "ALPHA_TEXTURE": self.alpha_texture, "ALPHA_MASK": self.alpha == "MASK",
                  "ALPHA_BLEND": self.alpha == "BLEND",
                  "FACE_NORMALS": self.face_normals and self.lit,
-                 "EDGE_BUFFERS": self.edge_buffers}
+                 "EDGE_BUFFERS": self.edge_buffers,
+                 "SURFACES_WRITE": self.surfaces == "write",
+                 "SURFACES_READ": self.surfaces == "read"}
         lines = [f"#define {name}" for name, on in flags.items() if on]
         lines.append(f"#define DIRECTIONAL_LIGHTS {self.directional_lights}")
         lines.append(f"#define POSITIONAL_LIGHTS {self.positional_lights}")
@@ -204,6 +218,10 @@ def mesh_shader_sources(variant: MeshVariant) -> tuple[str, str]:
 
 def build_mesh_program(ctx: moderngl.Context, variant: MeshVariant) -> moderngl.Program:
     vertex, fragment = mesh_shader_sources(variant)
+    if variant.surfaces == "read":  # a pass over the kept surfaces' tiles
+        return compile_program(ctx, "relight", {
+            "vertex_shader": ("relight.vert", shader_source("relight.vert")),
+            "geometry_shader": None, "fragment_shader": (MESH_SHADERS[1], fragment)})
     return compile_program(ctx, "mesh", {"vertex_shader": (MESH_SHADERS[0], vertex),
                                          "geometry_shader": None,
                                          "fragment_shader": (MESH_SHADERS[1], fragment)})

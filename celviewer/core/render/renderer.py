@@ -45,6 +45,7 @@ from celviewer.core.render.mesh_gpu import MeshGpu, Releasable, release_all, upl
 from celviewer.core.render.outline_pass import OutlinePass, outline_faces
 from celviewer.core.render.postaa import FxaaPass
 from celviewer.core.render.programs import MeshVariant, Programs
+from celviewer.core.render.relight import Relighter
 from celviewer.core.render.screen_edges import ScreenEdgePass
 from celviewer.core.render.shadow_pass import ShadowPass
 from celviewer.core.render.staging import StagedBuffers
@@ -98,6 +99,8 @@ class Renderer:
         #: The screen-space outline (core/render/screen_edges.py), made when first used.
         self._screen: ScreenEdgePass | None = None
         self._plans: dict[tuple[int, bool, bool, FrameLayer], FramePlan] = {}
+        #: A light drag's kept surfaces and their relight (core/render/relight.py).
+        self.relighter = Relighter(ctx, self.fill, self.shadows)
 
     # --- resources --------------------------------------------------------------------------
 
@@ -131,6 +134,7 @@ class Renderer:
         if self._mesh is not None:
             self._mesh.release()
         self.lines.forget_mesh()
+        self.relighter.forget()
         self.mesh_generation += 1
         self._mesh = uploaded
 
@@ -211,6 +215,7 @@ class Renderer:
             self._screen.release()
             self._screen = None
         self._plans.clear()
+        self.relighter.release()
         self.lines.release()
         self.strokes.release()
         self.shadows.release()
@@ -319,15 +324,8 @@ class Renderer:
         ``layer``: what of the frame is drawn (the render passes for compositing).
         ``elapsed``: seconds a running clock adds to ``settings.export.time``. Returns the
         frame drawn, whose targets and buffers stay readable until the next call."""
-        msaa = settings.view.msaa
-        band_aa = msaa is None and applies(settings)
-        if msaa is None:
-            analytic = True
-            msaa = 0 if band_aa else AUTO_SAMPLES
-        frame = self.frame(settings, size, reduced=reduced, analytic=analytic,
-                           band_aa=band_aa, moving=moving, material_looks=material_looks,
-                           elapsed=elapsed)
-        samples = min(int(msaa), self.max_samples)
+        frame, samples = self._drawn_frame(settings, size, reduced, analytic, moving,
+                                           material_looks, elapsed)
         plan = self.plan(samples if samples >= 2 else 0, fxaa,
                          settings.outline.method == "screen", layer)
         frame.targets["output"] = target
@@ -350,6 +348,57 @@ class Renderer:
         for render_pass in plan.passes:
             render_pass.run(frame)
         return frame
+
+    def _drawn_frame(self, settings: Settings, size: tuple[int, int], reduced: int,
+                     analytic: bool, moving: bool, material_looks: Mapping[str, Settings] | None,
+                     elapsed: float) -> tuple[Frame, int]:
+        """The frame ``draw`` draws, and its samples a pixel (below 2: none)."""
+        msaa = settings.view.msaa
+        band_aa = msaa is None and applies(settings)
+        if msaa is None:
+            analytic = True
+            msaa = 0 if band_aa else AUTO_SAMPLES
+        frame = self.frame(settings, size, reduced=reduced, analytic=analytic,
+                           band_aa=band_aa, moving=moving, material_looks=material_looks,
+                           elapsed=elapsed)
+        return frame, min(int(msaa), self.max_samples)
+
+    # --- a light drag: kept surfaces, relit -------------------------------------------------
+
+    def keep_surfaces(self, settings: Settings, size: tuple[int, int], key: object, *,
+                      reduced: int = 0, analytic: bool = False,
+                      material_looks: Mapping[str, Settings] | None = None,
+                      elapsed: float = 0.0) -> str | None:
+        """Keep the surfaces of the moving frame ``draw`` would draw (a light drag's start,
+        ``key``: what the caller's view is, everything but the lights), so that
+        :meth:`relight` draws the frames after it; None, or why the frame cannot be relit
+        (``relight.refusal``: those frames are drawn forward)."""
+        frame, samples = self._drawn_frame(settings, size, reduced, analytic, True,
+                                           material_looks, elapsed)
+        if samples >= 2:
+            self.relighter.forget()
+            return "multisampled"
+        found = self.relighter.keep(frame, key, reduced)
+        if isinstance(found, str):
+            self.relighter.forget()
+            return found
+        return None
+
+    def relight(self, target: moderngl.Framebuffer, settings: Settings,
+                size: tuple[int, int], key: object, *, reduced: int = 0,
+                analytic: bool = False, material_looks: Mapping[str, Settings] | None = None,
+                elapsed: float = 0.0) -> str | None:
+        """Draw the fills of the moving frame of ``settings`` into ``target`` from the
+        surfaces :meth:`keep_surfaces` kept for ``key`` (only the lights may differ); None,
+        or why not (then nothing is drawn: the caller draws the frame forward)."""
+        kept = self.relighter.kept
+        if kept is None or kept.key != key or kept.reduced != reduced:
+            return "no surfaces kept for this view"
+        frame, samples = self._drawn_frame(settings, size, reduced, analytic, True,
+                                           material_looks, elapsed)
+        if samples >= 2:
+            return "multisampled"
+        return self.relighter.draw(target, frame)
 
     def _sync_lights(self, settings: Settings) -> PackedLights:
         key = tuple((light.kind, tuple(light.vector), light.radius, light.enabled,

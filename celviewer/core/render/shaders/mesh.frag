@@ -14,6 +14,11 @@
 //                   texture's share on the per-vertex path)
 //   LIGHT_COLORS, SHADE_COLOR, HIGHLIGHT, RIM, VIEW_TERMS: see look.glsl
 //   UV_ANIMATION, UV_MASK: see material.glsl; the MToon terms: see mtoon.glsl
+//   SURFACES_WRITE  also keeps the surface under each pixel (the lit normal, the position and
+//                   window depth, the base colour before lighting and the material) in the
+//                   target's kept-surface buffers (core/render/relight.py)
+//   SURFACES_READ   a light drag's relight: one full-screen pass that reads those buffers in
+//                   place of the varyings and runs the same lighting code below
 
 #include "look.glsl"
 #include "lighting.glsl"
@@ -28,10 +33,11 @@ uniform sampler2D u_texture;
 // Width in pixels over which neighbouring ramp texels blend at a band edge.
 uniform float u_band_softness;
 
-#ifdef POSITION_VARYING
+#if defined(POSITION_VARYING) && !defined(SURFACES_READ)
 in vec3 v_position;
 #endif
-#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0) && !defined(FACE_NORMALS)
+#if defined(LIT) && (!defined(PER_VERTEX) || CAST_LIGHTS > 0) && !defined(FACE_NORMALS) \
+    && !defined(SURFACES_READ)
 in vec3 v_normal;
 #endif
 #ifdef PER_VERTEX
@@ -55,12 +61,24 @@ in vec4 v_color;
 #endif
 
 layout(location = 0) out vec4 f_color;
+#if defined(EDGE_BUFFERS) || defined(SURFACES_WRITE) || defined(SURFACES_READ)
+uniform float u_material_id;
+#endif
+#ifdef SURFACES_WRITE
+layout(location = 1) out vec4 f_kept_position;  // xyz; w: the window depth
+layout(location = 2) out vec4 f_kept_normal;    // xyz: the normal lit; w: the material's id
+layout(location = 3) out vec4 f_kept_albedo;    // the base colour before lighting, alpha
+#endif
+#ifdef SURFACES_READ
+uniform sampler2D u_kept_position;
+uniform sampler2D u_kept_normal;
+uniform sampler2D u_kept_albedo;
+#endif
 #ifdef EDGE_BUFFERS
 // The buffers screen-space edges read (core/render/screen_edges.py): the face's view-space
 // normal (from the derivatives of the position, so every variant has one) with the view
 // depth in w, and the material's index + 1.
 in vec3 v_view_position;
-uniform float u_material_id;
 layout(location = 1) out vec4 f_normal;
 layout(location = 2) out vec4 f_material;
 #endif
@@ -90,6 +108,19 @@ vec3 ramp_tone(float shade) {
 }
 
 void main() {
+#ifdef SURFACES_READ
+    // The surface the fill kept at this pixel; another material's pixels are its own pass's.
+    ivec2 texel = ivec2(gl_FragCoord.xy);
+    vec4 kept_normal = texelFetch(u_kept_normal, texel, 0);
+    if (kept_normal.w != u_material_id) {
+        discard;
+    }
+    vec4 kept_position = texelFetch(u_kept_position, texel, 0);
+    vec4 kept_albedo = texelFetch(u_kept_albedo, texel, 0);
+    gl_FragDepth = kept_position.w;  // what the blended materials drawn after it test
+    vec3 albedo = kept_albedo.rgb;
+    float alpha = kept_albedo.a;
+#else
 #ifdef USES_UV
     begin_surface_uv();
 #endif
@@ -100,7 +131,20 @@ void main() {
     vec3 albedo = u_base_color.rgb;
     float alpha = material_alpha(u_texture, 1.0);
 #endif
+#ifdef TEXTURED
+    // glTF: base colour = factor x texture x vertex colour
+#ifdef VERTEX_COLOR
+    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb * v_color.rgb;
+#else
+    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb;
+#endif
+#endif
+#endif
 #ifdef LIT
+#ifdef SURFACES_READ
+    vec3 normal = kept_normal.xyz;
+    vec3 position = kept_position.xyz;
+#else
 #if defined(PER_VERTEX) && CAST_LIGHTS == 0
     vec3 normal = vec3(0.0);
 #elif defined(FACE_NORMALS)
@@ -118,6 +162,12 @@ void main() {
 #endif
 #if defined(NORMAL_MAP) && !defined(PER_VERTEX)
     normal = mapped_normal(normal, position, gl_FrontFacing);
+#endif
+#endif
+#ifdef SURFACES_WRITE
+    f_kept_position = vec4(position, gl_FragCoord.z);
+    f_kept_normal = vec4(normal, u_material_id);
+    f_kept_albedo = vec4(albedo, alpha);
 #endif
     g_shading_shift = shading_shift();
 #ifdef SHADOW_SOFT
@@ -166,14 +216,6 @@ void main() {
     tone = mix(ramp_texel(0), tone, rgb);
 #endif
     float reach = shade;
-#endif
-#ifdef TEXTURED
-    // glTF: base colour = factor x texture x vertex colour
-#ifdef VERTEX_COLOR
-    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb * v_color.rgb;
-#else
-    albedo = texture(u_texture, material_uv()).rgb * u_material_color.rgb;
-#endif
 #endif
     vec3 lit = albedo;
 #ifdef SHADE_COLOR
