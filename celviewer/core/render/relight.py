@@ -146,7 +146,11 @@ class RelightPass:
         #: (program, material) -> its tiles' vertex array, for the kept surfaces' tiles.
         self._vaos: dict[tuple[int, int], moderngl.VertexArray] = {}
         self._vaos_for: object = None
-        #: Full-screen passes drawn (tests: a light drag relights instead of filling).
+        #: Each material's relit variant and maps, for ``variants_for`` (the kept surfaces'
+        #: view and the lights): a drag's frame computes them once.
+        self._variants: dict[int, tuple[MeshVariant, dict[str, moderngl.Texture]]] = {}
+        self.variants_for: object = None
+        #: Material passes drawn (tests: a light drag relights instead of filling).
         self.passes_drawn = 0
 
     def run(self, frame: Frame) -> None:
@@ -169,8 +173,12 @@ class RelightPass:
             tiles = kept.tiles.get(index + 1)
             if tiles is None or draw.part.material.alpha_mode == "BLEND":
                 continue
-            maps = look_maps(draw, self.fill.materials, self.fill.texture_limit)
-            variant = fill_variant(frame, mesh, draw, maps).relit()
+            found = self._variants.get(index)
+            if found is None:
+                maps = look_maps(draw, self.fill.materials, self.fill.texture_limit)
+                found = self._variants[index] = (fill_variant(frame, mesh, draw, maps).relit(),
+                                                 maps)
+            variant, maps = found
             program = self.fill.bind(frame, mesh, draw, variant, maps, view_projection)
             set_uniforms(program, {**KEPT_UNITS, "u_tile": float(TILE),
                                    "u_frame_size": (float(frame.width), float(frame.height))})
@@ -181,6 +189,10 @@ class RelightPass:
             vao.render(moderngl.TRIANGLES, vertices=6, instances=kept.counts[index + 1])
             self.passes_drawn += 1
         ctx.disable(moderngl.DEPTH_TEST)
+
+    def forget_variants(self, lights: object = None) -> None:
+        """The variants are computed again (for ``lights``: new kept surfaces or lights)."""
+        self._variants, self.variants_for = {}, lights
 
     def release(self) -> None:
         for vao in self._vaos.values():
@@ -218,6 +230,7 @@ class Relighter:
         self.relight = RelightPass(ctx, fill)
         self.kept: KeptSurfaces | None = None
         self._kept_only: moderngl.Framebuffer | None = None
+        self._refusal: str | None = None
         self._keep_plan = FramePlan([shadows, KeepPass(), fill], {"scene": "output"})
         self._relight_plan = FramePlan([shadows, ClearPass("scene"), self.relight, fill],
                                        {"scene": "output"})
@@ -230,6 +243,7 @@ class Relighter:
         reason = refusal(frame, self.fill)
         if reason is not None:
             return reason
+        self.relight.forget_variants()
         kept = self._buffers(frame.size, key, reduced)
         assert self._kept_only is not None
         frame.surfaces = "write"
@@ -247,9 +261,13 @@ class Relighter:
         kept = self.kept
         if kept is None or kept.size != frame.size:
             return "no surfaces kept at this size"
-        reason = refusal(frame, self.fill)
-        if reason is not None:
-            return reason
+        # only the lights change between frames of one kept view
+        for_lights = (kept.key, kept.reduced, frame.lights_key)
+        if self.relight.variants_for != for_lights:
+            self._refusal = refusal(frame, self.fill)
+            self.relight.forget_variants(for_lights)
+        if self._refusal is not None:
+            return self._refusal
         frame.surfaces = "read"
         frame.targets.update({"output": target, "scene": target})
         self.relight.kept = kept
@@ -290,6 +308,7 @@ class Relighter:
         if self._kept_only is not None:
             self._kept_only.release()
             self._kept_only = None
+        self.relight.forget_variants()
 
     def release(self) -> None:
         self.forget()

@@ -9,6 +9,10 @@ reads the :class:`~frame.Frame` it is given, made once per call: the scene's set
 material's look (:func:`~material_looks.material_look`), the mesh drawn, the camera and the
 targets by name.
 
+A light drag's frames can skip the fill: :meth:`Renderer.keep_surfaces` keeps the surfaces a
+frame sees and :meth:`Renderer.relight` lights them again with the moved lights, one pass
+per material over its pixels, the same shader code (``relight.py``).
+
 It reads everything from the settings on each call and uploads only what changed since the
 last frame: a ramp edit writes N texels, a light move writes uniforms (per-pixel path) or
 one float per vertex (per-vertex path). Mesh buffers are uploaded once, in
