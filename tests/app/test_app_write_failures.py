@@ -20,6 +20,7 @@ from celviewer.app.output.turntable import start_turntable
 from celviewer.app.panels.ramp_editor import RampEditor
 from celviewer.app.state import UiState
 from celviewer.app.viewport.input import ViewportInput
+from celviewer.core.errors import shown_name
 from celviewer.core.io import load_mesh
 from celviewer.options import Settings
 
@@ -37,14 +38,16 @@ def test_the_recent_files_list_in_a_folders_place(tmp_path: Path) -> None:
     with pytest.raises(OSError) as caught:
         recent.save()
     text = recent.save_problem(caught.value)
-    assert text == (f"The recent-files list was not saved: {store}: is a folder; name a file "
-                    "to write.")
+    # the name as messages show it: a temporary folder's path can pass their 80 characters
+    assert text == (f"The recent-files list was not saved: {shown_name(str(store))}: is a "
+                    "folder; name a file to write.")
 
 
 def test_a_full_disk_is_quoted_as_the_os_says_it(tmp_path: Path) -> None:
     error = OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "last-session.json"))
     assert write_failure(tmp_path / "last-session.json", error) == (
-        f"{tmp_path / 'last-session.json'}: cannot be written (No space left on device).")
+        f"{shown_name(str(tmp_path / 'last-session.json'))}: cannot be written (No space left "
+        "on device).")
 
 
 def test_a_screenshot_folder_that_is_a_file(tmp_path: Path) -> None:
