@@ -51,12 +51,20 @@ def orthographic(half_height: float, aspect: float, near: float, far: float) -> 
     return m
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, the same products and differences: numpy's general
+    cross cost 24 us a call here, and the window makes the camera's matrices several times a
+    frame."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     forward = target - eye
     forward = forward / np.linalg.norm(forward)
-    right = np.cross(forward, up)
+    right = _cross(forward, up)
     right = right / np.linalg.norm(right)
-    true_up = np.cross(right, forward)
+    true_up = _cross(right, forward)
     m = np.identity(4)
     m[0, :3], m[1, :3], m[2, :3] = right, true_up, -forward
     m[:3, 3] = -m[:3, :3] @ eye
