@@ -43,6 +43,8 @@ class Observed(Protocol):
     frames: int
     dialogs: Any
     renderer: Any
+    #: ``cache``: the kept GUI beside the viewport (``regions_drawn``), None when off.
+    imgui_renderer: Any
     #: The viewport's rectangle (``rect``) and the camera seen through it (``view()``).
     viewport: ViewportController
     #: ``drawn_triangles``: what the last scene render drew (the simplified copy's while
@@ -158,6 +160,10 @@ class TestProbe:
             "frame_ms": round(state.frame_ms, 2),
             "reduced_frame": state.reduced_frame,
             "drawn_triangles": window.scene.drawn_triangles,
+            # a light drag's frames: laid kept lines, relit kept surfaces (kept_lines.py)
+            "kept_layers": window.scene.kept_lines.layers_drawn,
+            "relit_frames": window.scene.kept_lines.frames_relit,
+            "not_relit": window.scene.kept_lines.not_relit,
             "animating": window.scene.animation.playing,
             "animation_seconds": round(window.scene.animation.elapsed, 3),
             "previewing": window.loading.previewing,
@@ -170,6 +176,9 @@ class TestProbe:
                                     if self.load_gaps.full_frame is not None else None),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
+            "reduced_resolution_frames": window.scene.reduced.frames,
+            "gui_regions_drawn": (dict(window.imgui_renderer.cache.regions_drawn)
+                                  if window.imgui_renderer.cache is not None else None),
             "settings": to_dict(settings),
         }
 
