@@ -41,6 +41,9 @@ HULL_VERTICES = 2_000_000
 #: than importing scipy for a hull (0.85 s on the shared machine), which a still of a plain
 #: mesh otherwise never imports.
 HULL_FROM = 50_000
+#: Qhull takes at most this many points at once (about 600 bytes each while it works):
+#: the hull of more is that of their blocks' hulls' vertices.
+HULL_BLOCK = 50_000
 
 
 def _basis(azimuth: float, elevation: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -66,14 +69,29 @@ def support(points: np.ndarray, directions: np.ndarray) -> np.ndarray:
 
 def hull_points(points: np.ndarray) -> np.ndarray:
     """The convex hull's vertices (the same bounds from every side), or the points
-    themselves where they have no hull (all in a plane or on a line)."""
+    themselves where they have no hull (all in a plane or on a line) or are mostly on it.
+    Qhull holds about 600 bytes a point while it works (the hull of the 1.7M points of a
+    10M-triangle sphere, all on its hull, took 1 GB and 24 s), so it takes ``HULL_BLOCK``
+    points at a time, and then the blocks' hulls' vertices; where the first block is mostly
+    on its hull (a sphere's vertices) the points are framed as they are (the same bounds)."""
     from scipy.spatial import ConvexHull, QhullError
 
-    points = np.asarray(points, dtype=np.float64)
+    candidates = points
     try:
-        return points[ConvexHull(points).vertices]
+        while len(candidates) > HULL_BLOCK:
+            kept = []
+            blocks = -(-len(candidates) // HULL_BLOCK)
+            for first in range(blocks):
+                # every n-th point: each block has the whole shape's hull, not a patch's
+                block = np.asarray(candidates[first::blocks], dtype=np.float64)
+                kept.append(block[ConvexHull(block).vertices])
+                if len(kept[-1]) > len(block) // 2:
+                    return candidates
+            candidates = np.concatenate(kept)
+        candidates = np.asarray(candidates, dtype=np.float64)
+        return candidates[ConvexHull(candidates).vertices]
     except (QhullError, ValueError):
-        return points
+        return np.asarray(points)
 
 
 def framing_points(mesh: RenderMesh) -> np.ndarray:
