@@ -92,6 +92,8 @@ def _not_carried(look: Settings, name: str, material: Material) -> list[str]:
         (shading.shade_texture is not None or "shade" in material.maps, "the shade texture"),
         (shading.shift_texture is not None or "shift" in material.maps,
          "the shading shift texture"),
+        (shading.shade_color is not None and shading.shade_mix == "linear",
+         "the shade colour's mix in linear light (mixed as display values)"),
         (look.rim.width > 0 and look.rim.style != "band", "the fresnel rim"),
         (look.rim.matcap is not None or "matcap" in material.maps, "the matcap"),
         (look.highlight.size > 0 and look.highlight.softness > 0, "the highlight's softness"),

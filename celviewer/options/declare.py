@@ -50,6 +50,13 @@ LightKind = Literal["directional", "point"]
 ShadeMode = Literal["multiply", "replace"]
 
 
+#: Where the ramp's value mixes the shade and lit colours: ``srgb``, in the picture's
+#: (sRGB-encoded) values, as every other term of celviewer's look; ``linear``, in linear light,
+#: as VRMC_materials_mtoon-1.0's ``lerp(shadeColorTerm, baseColorTerm, shading)`` does (its
+#: colours are linear), so an MToon gradient is lighter in its middle.
+ShadeMix = Literal["srgb", "linear"]
+
+
 #: What the ramp is indexed by: ``clamp`` is the article's max(N.L, 0); ``half-lambert`` is
 #: N.L * 0.5 + 0.5, MToon's and lilToon's domain, which gives the unlit half a ramp of its own.
 RampDomain = Literal["clamp", "half-lambert"]

@@ -29,6 +29,7 @@ from celviewer.options.declare import (
     RimStyle,
     Role,
     Section,
+    ShadeMix,
     ShadeMode,
     ShadingMode,
     UpAxis,
@@ -125,6 +126,8 @@ class ShadingSettings:
                                 help="multiply: the shade colour times the lit colour, texture "
                                      "included, so the dark side keeps the texture's detail; "
                                      "replace: the flat shade colour")
+    shade_mix: ShadeMix = opt("srgb", cli="--shade-mix", help="where the ramp mixes the shade "
+                              "and lit colours: srgb, the picture's values; linear light, MToon's")
     shade_texture: str | None = opt(None, cli="--shade-texture", metavar="FILE", file=True,
                                     check=text_problem,
                                     help="image the shade colour is multiplied by (MToon's "
@@ -286,11 +289,8 @@ class ViewSettings:
     moving_frame_ms: float = opt(50.0, unit="ms", valid=(5.0, 1000.0), gui=(10.0, 200.0))
     #: The window only, where anti-aliasing is on: the exports' (``msaa``), 2 samples, the
     #: FXAA pass, or "analytic" (the outline's and lines' coverage from their own quads and
-    #: one-pixel band edges, no MSAA: core/render/edge_aa.py). On llvmpipe MSAA 2 draws the
-    #: same pixels as 4 at the same cost; FXAA costs 0.4x MSAA 4 but leaves more pixels off an
-    #: MSAA 4 picture than no AA does; analytic costs a third of MSAA 4 at 1.3M triangles and
-    #: is nearer a 16-sample picture (docs/benchmarks.md): the default. Exports and
-    #: screenshots keep ``msaa``.
+    #: one-pixel band edges, no MSAA: core/render/edge_aa.py), the default; what each costs
+    #: and draws on llvmpipe is in docs/benchmarks.md. Exports and screenshots keep ``msaa``.
     window_aa: WindowAntialias = opt("analytic")
 
 

@@ -30,12 +30,14 @@ GODETTE = DATA / "vrm" / "godette" / "Godette_vrm_v4.vrm"
 DEFAULT = DATA / "vrm" / "vrmmetalkit_mtoon_conformance" / "mtoon_default.vrm"
 LOOK = ["--size", f"{SIZE[0]}x{SIZE[1]}", "--light", "dir:0.6,0.5,0.7", "--msaa", "0",
         "--background", "#0000ff"]
-#: Per channel, of 255: at least 85 % of the mesh's pixels within TOLERANCE and 95 % within
-#: GRADIENT. The rest is MToon's gradient between the shade and lit colours, which three-vrm
-#: mixes in linear light and celviewer in the values its files hold (up to 35/255 apart at its
-#: middle), and the outline's edge. Measured: the sphere 90 % and 99.99 %, Godette 88 % and
-#: 96.7 %.
+#: Per channel, of 255: at least a share of the mesh's pixels within TOLERANCE and a share
+#: within GRADIENT (``SHARES``). Both mix MToon's shade and lit colours in linear light; what
+#: is left on Godette is its textures (the shade texture times the shade colour, multiplied
+#: as the picture's values in celviewer) and the outline's edge. Measured: the sphere 99.97 %
+#: and 99.99 % (90 % within 3/255 when celviewer mixed the picture's values), Godette 88.8 %
+#: and 96.7 %.
 TOLERANCE, GRADIENT = 3, 40
+SHARES = {"default": (0.995, 0.999), "godette": (0.85, 0.95)}
 
 PAGE = """<!doctype html><html><body style="margin:0">
 <script type="importmap">{"imports": {"three": "./three/three.module.js",
@@ -116,5 +118,5 @@ def test_mtoon_looks_are_three_vrms_mtoon_material_drawing_celviewers_picture(
         mesh = np.abs(ours - (0, 0, 255)).max(axis=2) > 8
         error = np.abs(ours - theirs).max(axis=2)
         near, close = (error[mesh] <= TOLERANCE).mean(), (error[mesh] <= GRADIENT).mean()
-        assert near > 0.85 and close > 0.95, (name, near, close,
+        assert near > SHARES[name][0] and close > SHARES[name][1], (name, near, close,
                                               np.percentile(error[mesh], [50, 90, 99]))

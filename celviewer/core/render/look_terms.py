@@ -52,6 +52,8 @@ class LookTerms:
     #: The MToon terms (shaders/mtoon.glsl), and the half-Lambert ramp domain.
     half_lambert: bool = False
     shade_multiply: bool = False
+    #: The shade and lit colours mixed in linear light (MToon's), not the picture's values.
+    linear_mix: bool = False
     shade_map: bool = False
     second_shade: bool = False
     shift_map: bool = False
@@ -92,6 +94,7 @@ class LookTerms:
                    and look.camera.projection == "perspective",
                    half_lambert=look.shading.ramp_domain == "half-lambert",
                    shade_multiply=shade and look.shading.shade_mode == "multiply",
+                   linear_mix=shade and look.shading.shade_mix == "linear",
                    shade_map=shade and "shade" in maps,
                    second_shade=shade and look.shading.second_shade_color is not None,
                    shift_map="shift" in maps and float(look.shading.shift_scale) != 0.0,
@@ -134,7 +137,8 @@ class LookTerms:
         flags = {"LIGHT_COLORS": self.light_colors, "SHADE_COLOR": self.shade_color,
                  "HIGHLIGHT": self.highlight, "RIM": self.rim, "VIEW_TERMS": self.view_terms,
                  "SOFT_EDGES": self.soft_edges, "HALF_LAMBERT": self.half_lambert,
-                 "SHADE_MULTIPLY": self.shade_multiply, "SHADE_MAP": self.shade_map,
+                 "SHADE_MULTIPLY": self.shade_multiply, "LINEAR_MIX": self.linear_mix,
+                 "SHADE_MAP": self.shade_map,
                  "SECOND_SHADE": self.second_shade, "SHIFT_MAP": self.shift_map,
                  "NORMAL_MAP": self.normal_map, "TANGENTS": self.tangents,
                  "FRESNEL_RIM": self.fresnel_rim, "MATCAP": self.matcap,

@@ -176,7 +176,10 @@ void main() {
 #endif
 #endif
     vec3 lit = albedo;
-#ifdef SHADE_COLOR
+#if defined(SHADE_COLOR) && defined(LINEAR_MIX)
+    albedo = linear_to_srgb(mix(srgb_to_linear(shade_colour(lit, reach)), srgb_to_linear(lit),
+                                tone));
+#elif defined(SHADE_COLOR)
     albedo = mix(shade_colour(lit, reach), lit, tone);
 #else
     albedo *= tone;

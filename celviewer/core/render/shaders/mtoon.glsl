@@ -2,6 +2,8 @@
 // uses it (core/render/look_terms.py):
 //   SHADE_MULTIPLY  the shade colour times the lit colour (Unity Toon Shader's "base map as
 //                   1st shade map"); without it the shade colour stands alone (MToon)
+//   LINEAR_MIX      the ramp mixes the shade and lit colours in linear light, as MToon's
+//                   lerp(shadeColorTerm, baseColorTerm, shading) (mesh.frag)
 //   SHADE_MAP       the shade colour times a texture (MToon's shadeMultiplyTexture)
 //   SECOND_SHADE    a second shade colour below a position along the ramp (Unity Toon
 //                   Shader's 2nd shade)
