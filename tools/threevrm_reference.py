@@ -54,6 +54,10 @@ CASES: dict[str, tuple[str, float]] = {
        for name in ("default", "shadingShift_1", "shadingShift_neg1", "shadingToony_0",
                     "shadingToony_1", "rimLightingMix_0", "rimLightingMix_0p5",
                     "rimLightingMix_1")},
+    # the conformance sphere turned to face out (tools/mtoon_outward.py): the front's shading
+    # and the rim's shape, which the inside-out sweep cannot show
+    **{f"outward-{name}": (f"mtoon_outward/mtoon_outward_{name}.vrm", 0.0)
+       for name in ("shading", "rim")},
     "uv-animation-0": ("vrmspec_mtoon_uv_animation_test/"
                        "VRMC_materials_mtoon_UV_Animation_Test.vrm", 0.0),
     "uv-animation-0.7": ("vrmspec_mtoon_uv_animation_test/"

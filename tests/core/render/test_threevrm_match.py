@@ -10,15 +10,28 @@ by a pixel), at most 6 % may differ by more than 24/255 in a channel (the most, 
 the edges of the UV animation test's black shapes on white, which three.js filters
 otherwise), and the mean difference is at most 6/255; and the model covers the same
 pixels away from the other materials (the pixels one picture covers and the other does
-not are at most 3 % of those either covers).
-What differs within that: the mix of the shade and lit colours (celviewer mixes sRGB-encoded
-colours, three.js linear ones: the gradient of toony 0 is a few levels apart in its middle),
-rasterisation at edges, and the outline's lighting mix, taken from the lit colour alone.
+not are at most 3 % of those either covers). The spheres (one untextured material: the
+conformance sweep and the outward cases) are held closer: at most 0.1 % of their pixels
+more than 6/255 apart (measured: none more than 3/255).
+What differs within that: rasterisation and texture filtering at edges, and the outline's
+lighting mix, taken from the lit colour alone. The shade and lit colours mix in linear
+light, as three-vrm and the specification do (``shading.shade_mix``, which MToon materials
+open in); mixed in the picture's values, the outward shading case's gradient is up to
+30/255 darker in its middle.
+The conformance sweep's sphere is wound inside out (its triangles clockwise seen from
+outside, its normals out, single-sided): both renderers draw the inside of its far half,
+where every normal faces away from the camera, so its rim is whole whatever its power and
+lift, and its lit side is a crescent away from the light. The outward cases
+(``tools/mtoon_outward.py``: the same sphere turned to face out) show the front's shading
+and the rim's shape.
 Materials without MToon (glTF's PBR and unlit ones) keep celviewer's default look and are
 not compared. Planted bugs each fail a case: a shading shift of the wrong sign (the sweep's
 shift cases), the toony range halved, the shade colour left linear (the conformance cases
 and Godette), the outline width off by two (Godette), the UV rotation the other way (the UV
-animation at 0.7 s), the 0.x avatar not turned round (Godette).
+animation at 0.7 s), the 0.x avatar not turned round (Godette); the rim's view vector
+reversed (the rim cases), its power ignored or read as the default 5, its lift subtracted or
+not read (the outward rim), the colours mixed in the picture's values (the outward shading and
+the three.js page's sphere, test_threejs_mtoon.py).
 """
 
 from __future__ import annotations
@@ -41,6 +54,9 @@ CASES = json.loads((REFERENCE / "cases.json").read_text())
 #: At most this share of the MToon pixels may differ by more than ``LOUD`` in a channel.
 LOUD, LOUD_SHARE, MEAN = 24, 0.06, 6.0
 COVERAGE = 0.03
+#: The spheres: at most this share of their pixels more than ``SPHERE_LOUD`` apart.
+SPHERE_LOUD, SPHERE_SHARE = 6, 0.001
+SPHERES = ("conformance-", "outward-")
 #: Cases three-vrm draws otherwise, and why.
 KNOWN = {
     "emission-migration": "UniVRM's migration reads a VRM 0.x MToon's _EmissionColor as linear "
@@ -136,3 +152,7 @@ def test_celviewer_draws_the_shared_vrms_as_three_vrm_does(name: str) -> None:
     assert mismatch <= COVERAGE, f"{name}: {mismatch:.1%} of the model's pixels differ in coverage"
     assert loud <= LOUD_SHARE and mean <= MEAN, \
         f"{name}: {loud:.1%} of MToon's pixels differ by more than {LOUD}/255, mean {mean:.1f}"
+    if name.startswith(SPHERES):
+        off = float((difference > SPHERE_LOUD).mean())
+        assert off <= SPHERE_SHARE, \
+            f"{name}: {off:.2%} of the sphere's pixels differ by more than {SPHERE_LOUD}/255"
