@@ -30,8 +30,13 @@ def _state(tmp_path: Path, settings: Settings) -> UiState:
                    RampEditor(lambda _path: None, lambda _path: None, None), False)
 
 
-def test_the_recent_files_list_in_a_folders_place(tmp_path: Path) -> None:
-    store = tmp_path / "recent-files.json"
+# The files are named relative to tmp_path: a message cuts a name past MAX_NAME_CHARS, and
+# pytest's tmp_path grows longer with its run counter (pytest-999 -> pytest-1000).
+
+
+def test_the_recent_files_list_in_a_folders_place(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    store = Path("recent-files.json")
     store.mkdir()
     recent = RecentFiles(store, ["/a.obj"])
     with pytest.raises(OSError) as caught:
@@ -41,10 +46,11 @@ def test_the_recent_files_list_in_a_folders_place(tmp_path: Path) -> None:
                     "to write.")
 
 
-def test_a_full_disk_is_quoted_as_the_os_says_it(tmp_path: Path) -> None:
-    error = OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "last-session.json"))
-    assert write_failure(tmp_path / "last-session.json", error) == (
-        f"{tmp_path / 'last-session.json'}: cannot be written (No space left on device).")
+def test_a_full_disk_is_quoted_as_the_os_says_it(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    error = OSError(errno.ENOSPC, "No space left on device", "last-session.json")
+    assert write_failure(Path("last-session.json"), error) == (
+        "last-session.json: cannot be written (No space left on device).")
 
 
 def test_a_screenshot_folder_that_is_a_file(tmp_path: Path) -> None:
