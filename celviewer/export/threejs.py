@@ -26,8 +26,9 @@ write their values as they are). Without the package, MToon looks are drawn by c
 shader and the page says so.
 
 What the page does not reproduce is listed in the description's ``notCarried`` and in the
-page's header: shadows, MToon's maps, the line types beside the outline, other outline methods
-than the article's silhouette, per-vertex lighting, the look maps.
+page's header: shadows, the look and MToon maps but the matcap (on celviewer's shader) and
+MToon's shade texture, the line types beside the outline, other outline methods than the
+article's silhouette, per-vertex lighting.
 """
 
 from __future__ import annotations
@@ -115,10 +116,11 @@ def _array(values: np.ndarray, dtype: str) -> dict[str, Any]:
 
 
 def describe(settings: Settings, mesh: RenderMesh, size: tuple[int, int],
-             texture_names: dict[int, str], mtoon: bool = False) -> dict[str, Any]:
+             texture_names: dict[int, str], mtoon: bool = False,
+             maps: list[dict[str, np.ndarray]] | None = None) -> dict[str, Any]:
     """The JSON description of ``mesh`` drawn as ``settings`` say (``texture_names``: the
-    file each material's texture is written to, by the image's id; ``mtoon``: MToon looks
-    are drawn by three-vrm's material)."""
+    file each material's texture and map is written to, by the image's id; ``mtoon``: MToon
+    looks are drawn by three-vrm's material; ``maps``: each material's ``page_maps``)."""
     from celviewer.export.threejs_look import (
         camera_description,
         lights_description,
@@ -126,7 +128,7 @@ def describe(settings: Settings, mesh: RenderMesh, size: tuple[int, int],
         programs,
     )
 
-    materials, uses_colors, not_carried = looks(settings, mesh, texture_names, mtoon)
+    materials, uses_colors, not_carried = looks(settings, mesh, texture_names, mtoon, maps)
     geometry: dict[str, Any] = {
         "positions": _array(mesh.positions, "<f4"), "normals": _array(mesh.normals, "<f4"),
         "faces": _array(mesh.faces, "<u4"),
@@ -247,13 +249,19 @@ def write_threejs(request: ExportRequest) -> list[str]:
             images[id(image)] = (f"{output.stem}-texture{len(images)}.png", image)
     if not mesh.source.materials and mesh.texture is not None and mesh.uvs is not None:
         images.setdefault(id(mesh.texture), (f"{output.stem}-texture0.png", mesh.texture))
+    from celviewer.export.threejs_look import page_maps
+
+    maps = [page_maps(settings, material) for material, _, _ in mesh.source.spans()]
+    for image in (array for found in maps for array in found.values()):
+        if id(image) not in images:
+            images[id(image)] = (f"{output.stem}-texture{len(images)}.png", image)
     for material in mesh.source.materials if mtoon is not None else ():
         shade = material.maps.get("shade")  # MToon's shade multiply texture
         if material.file_look is not None and shade is not None and id(shade) not in images:
             images[id(shade)] = (f"{output.stem}-texture{len(images)}.png", shade)
     textures = {key: name for key, (name, _) in images.items()}
     description = describe(settings, mesh, (int(width), int(height)), textures,
-                           mtoon is not None)
+                           mtoon is not None, maps)
     folder = output.parent
     _refuse_existing([page, data, module, *(folder / n for n, _ in images.values())],
                      force)

@@ -6,6 +6,7 @@ reproduce."""
 
 from __future__ import annotations
 
+import contextlib
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -23,6 +24,32 @@ from celviewer.options import LINE_TYPES, Settings, material_settings
 
 if TYPE_CHECKING:
     from celviewer.core.meshdata import Material, RenderMesh
+
+
+#: The look maps the page binds to celviewer's shader (which samples them as the renderer
+#: does): the matcap. The others, and any on three-vrm's MToon material but its shade texture,
+#: are named as not carried.
+PAGE_MAPS = ("matcap",)
+
+
+def page_maps(settings: Settings, material: Material) -> dict[str, np.ndarray]:
+    """The images of the maps the page carries for one material, by slot: the image its look
+    names (``look_terms.LOOK_MAPS``) where it can be read, else its file's (the renderer's
+    choice: ``fill_pass.look_maps``; an image that cannot be read is left out there too)."""
+    from celviewer.core.errors import CelviewerError
+    from celviewer.core.io.textures import read_texture
+    from celviewer.core.render.look_terms import LOOK_MAPS
+
+    look = material_look(settings, material.name)
+    found = {slot: material.maps[slot] for slot in PAGE_MAPS if slot in material.maps}
+    for slot in PAGE_MAPS:
+        section, key = LOOK_MAPS[slot].split(".")
+        path = getattr(getattr(look, section), key)
+        if path:
+            # unread, the renderer keeps the file's (and says so), as the page then does
+            with contextlib.suppress(CelviewerError):
+                found[slot] = read_texture(path)[0]
+    return found
 
 
 def _floats(values: Any) -> list[float]:
@@ -86,7 +113,8 @@ def mtoon_values(settings: Settings, material: Material) -> dict[str, Any]:
 
 
 def _material(settings: Settings, look: Settings, material: Material, mesh: RenderMesh,
-              first: int, count: int, texture: str | None, index: int) -> dict[str, Any]:
+              first: int, count: int, texture: str | None, index: int,
+              maps: dict[str, str]) -> dict[str, Any]:
     shading = look.shading
     mode = shading.mode
     if mode == "textured" and texture is None:
@@ -105,7 +133,7 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
     scale = width_scale(settings, int(settings.export.size[1]))
     ramp = drawn_ramp(look.ramp)
     variant = page_variant(settings, look, material, mesh, mode, vertex_color, softness,
-                           texture is not None)
+                           texture is not None, tuple(maps))
     uniforms = page_uniforms(settings, look, material, mesh, variant, softness,
                              camera_matrices(settings.camera, _aspect(settings)).eye,
                              ramp.count)
@@ -119,6 +147,8 @@ def _material(settings: Settings, look: Settings, material: Material, mesh: Rend
         "vertexColors": vertex_color,
         "vertexFactor": _floats(factor) if source.vertex_colors else [1.0, 1.0, 1.0, 1.0],
         "texture": texture if mode == "textured" else None,
+        # the look maps the page binds: slot -> the file of its image
+        "maps": dict(maps),
         "sampler": {"filter": material.filter, "wrap": list(material.wrap)},
         "uvTransform": [*_floats(material.uv_scale), *_floats(material.uv_offset)],
         # the ramp as the renderer draws it: stops at full precision, or the texels
@@ -175,9 +205,9 @@ def _option(look: Settings, name: str) -> Any:
 
 
 def _not_carried(settings: Settings, look: Settings, material: Material,
-                 mtoon: dict[str, Any] | None = None) -> list[str]:
+                 mtoon: dict[str, Any] | None = None, maps: Any = ()) -> list[str]:
     """What of one material's look (and the scene's) the page does not draw (``mtoon``: its
-    values, where three-vrm's MToonMaterial draws it)."""
+    values, where three-vrm's MToonMaterial draws it; ``maps``: the map slots it binds)."""
     shading, missing = look.shading, []
     if mtoon is not None:
         missing += _mtoon_not_carried(settings, look, mtoon)
@@ -199,11 +229,11 @@ def _not_carried(settings: Settings, look: Settings, material: Material,
             missing.append(f"{kind} lines")
     if shading.shade_texture or shading.shift_texture:
         missing.append("MToon's shade and shading shift textures")
-    if look.rim.matcap:
+    if look.rim.matcap and "matcap" not in maps:
         missing.append("the matcap")
-    if set(material.maps) - ({"shade"} if mtoon is not None else set()):
-        missing.append("the material's maps beside its base colour texture"
-                       + (" and MToon's shade texture" if mtoon is not None else ""))
+    left = set(material.maps) - set(maps) - ({"shade"} if mtoon is not None else set())
+    if left:
+        missing.append(f"the material's {', '.join(sorted(left))} maps")
     if int(settings.smoothing.normals) > 0:
         missing.append("normal smoothing")
     uv = look.uv_animation
@@ -213,18 +243,25 @@ def _not_carried(settings: Settings, look: Settings, material: Material,
 
 
 def looks(settings: Settings, mesh: RenderMesh, texture_names: dict[int, str],
-          mtoon: bool = False) -> tuple[list[dict[str, Any]], bool, list[str]]:
+          mtoon: bool = False, maps: list[dict[str, np.ndarray]] | None = None
+          ) -> tuple[list[dict[str, Any]], bool, list[str]]:
     """Each material's description in the mesh's order, whether any reads the mesh's
     colours, and what the page does not reproduce (each said once). With ``mtoon``, a
-    material with an MToon look carries its MToon values (three-vrm's material draws it)."""
+    material with an MToon look carries its MToon values (three-vrm's material draws it);
+    ``maps``: each material's ``page_maps`` (their images named in ``texture_names``)."""
     materials, missing = [], []
     for index, (material, first, count) in enumerate(mesh.source.spans()):
         look = material_look(settings, material.name)
         image = material.texture if mesh.source.materials else mesh.texture
         texture = texture_names.get(id(image)) if image is not None else None
-        entry = _material(settings, look, material, mesh, first, count, texture, index)
-        entry["mtoon"] = mtoon_values(settings, material) \
-            if mtoon and material.file_look is not None else None
+        by_three_vrm = mtoon and material.file_look is not None
+        # three-vrm's MToon material is given no look map but the shade texture: its matcap
+        # is not celviewer's where the camera is a perspective one (docs/testing.md)
+        carried = {} if by_three_vrm else {
+            slot: texture_names[id(array)] for slot, array in (maps[index] if maps else {}).items()}
+        entry = _material(settings, look, material, mesh, first, count, texture, index,
+                          carried)
+        entry["mtoon"] = mtoon_values(settings, material) if by_three_vrm else None
         if entry["mtoon"] is not None:
             if mtoon_outlined(look):  # three-vrm's MToon outline draws it, as celviewer's
                 entry["outline"] = None
@@ -232,7 +269,7 @@ def looks(settings: Settings, mesh: RenderMesh, texture_names: dict[int, str],
             entry["mtoon"]["shadeMap"] = texture_names.get(id(shade)) \
                 if shade is not None else None
         materials.append(entry)
-        missing += _not_carried(settings, look, material, entry["mtoon"])
+        missing += _not_carried(settings, look, material, entry["mtoon"], carried)
     uses_colors = any(item["vertexColors"] for item in materials)
     return materials, uses_colors, list(dict.fromkeys(missing))
 

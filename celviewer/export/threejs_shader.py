@@ -5,8 +5,8 @@ WebGL 2 (GLSL ES 3.00: ``#version`` and precision lines), with the uniforms the 
 gives it. So a change to the GLSL (lighting.glsl, look.glsl, mtoon.glsl, mesh.frag ...)
 changes the page: there is no second copy of the shading to keep in step.
 
-What the page cannot give the program is compiled out as the renderer would without it: no
-look maps (the page has only the base colour texture), no cast shadows, per-pixel lighting.
+What the page cannot give the program is compiled out as the renderer would without it: the
+look maps but those it binds (``threejs_look.PAGE_MAPS``), cast shadows, per-vertex lighting.
 """
 
 from __future__ import annotations
@@ -40,12 +40,12 @@ def es_source(source: str) -> str:
 
 
 def page_variant(settings: Settings, look: Settings, material: Material, mesh: RenderMesh,
-                 mode: str, vertex_color: bool, softness: float, textured: bool
-                 ) -> MeshVariant:
-    """The mesh program the renderer draws this material with, as the page can run it (no
-    look maps, no shadows, lit per pixel)."""
+                 mode: str, vertex_color: bool, softness: float, textured: bool,
+                 maps: tuple[str, ...] = ()) -> MeshVariant:
+    """The mesh program the renderer draws this material with, as the page can run it (the
+    look maps of ``maps``' slots alone, no shadows, lit per pixel)."""
     packed = pack_lights(settings.lights)
-    terms = LookTerms.of(look, packed, (), emissive=any(material.emissive), tangents=False)
+    terms = LookTerms.of(look, packed, maps, emissive=any(material.emissive), tangents=False)
     return MeshVariant.of(mode, per_vertex=False, vertex_color=vertex_color,
                           band_softness=softness > 0.0, packed=packed,
                           combine=settings.shading.combine, look=terms,
@@ -73,7 +73,7 @@ def page_uniforms(settings: Settings, look: Settings, material: Material, mesh: 
     found: dict[str, Any] = {}
     for name, value in values.items():
         if name.endswith("_map"):
-            continue  # a sampler's unit: the page binds textures, and has no look maps
+            continue  # a sampler's unit: the page binds its textures by name
         array = np.asarray(value, dtype=np.float64)
         found[name] = float(array) if array.ndim == 0 else [float(v) for v in array.ravel()]
     return found

@@ -85,6 +85,10 @@ export function celMaterial(look, programs, textures) {
     texture.needsUpdate = true;
   }
   uniforms.u_texture = { value: texture || whiteTexture() };
+  // the look maps the page carries (the matcap), read undecoded as celviewer reads them
+  for (const [slot, name] of Object.entries(look.maps || {})) {
+    uniforms[`u_${slot}_map`] = { value: textures[name] };
+  }
   uniforms.u_ramp = { value: rampTexture(look.ramp, look.rampEdges) };
   uniforms.u_view_projection = { value: new THREE.Matrix4() };
   const material = new THREE.RawShaderMaterial({
@@ -303,8 +307,8 @@ export async function buildCelScene(description, base) {
   geometry.setIndex(new THREE.BufferAttribute(decodeArray(geometryData.faces), 1));
   const loader = new THREE.TextureLoader();
   const textures = {};
-  for (const name of description.materials.flatMap((look) => [look.texture,
-                                                               look.mtoon?.shadeMap])) {
+  for (const name of description.materials.flatMap((look) => [
+    look.texture, look.mtoon?.shadeMap, ...Object.values(look.maps || {})])) {
     if (name && !(name in textures)) {
       const texture = await loader.loadAsync(new URL(name, base).href);
       texture.colorSpace = THREE.NoColorSpace;  // the file's values, as celviewer reads them
