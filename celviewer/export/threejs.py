@@ -26,9 +26,9 @@ write their values as they are). Without the package, MToon looks are drawn by c
 shader and the page says so.
 
 What the page does not reproduce is listed in the description's ``notCarried`` and in the
-page's header: shadows, the look and MToon maps but the matcap (on celviewer's shader) and
-MToon's shade texture, the line types beside the outline, other outline methods than the
-article's silhouette, per-vertex lighting.
+page's header: shadows, the look and MToon maps but the matcap and MToon's shade texture, the
+line types beside the outline, other outline methods than the article's silhouette, per-vertex
+lighting.
 """
 
 from __future__ import annotations

@@ -27,8 +27,7 @@ if TYPE_CHECKING:
 
 
 #: The look maps the page binds to celviewer's shader (which samples them as the renderer
-#: does): the matcap. The others, and any on three-vrm's MToon material but its shade texture,
-#: are named as not carried.
+#: does) and gives three-vrm's MToon material: the matcap. The others are named as not carried.
 PAGE_MAPS = ("matcap",)
 
 
@@ -229,6 +228,10 @@ def _not_carried(settings: Settings, look: Settings, material: Material,
             missing.append(f"{kind} lines")
     if shading.shade_texture or shading.shift_texture:
         missing.append("MToon's shade and shading shift textures")
+    if "matcap" in maps and mtoon is not None and abs(float(settings.camera.elevation)) > 1e-6:
+        missing.append("the matcap's frame on MToon materials (three-vrm keeps it level with "
+                       "the view, the specification and celviewer with the world's horizon: "
+                       "they part where the camera looks up or down)")
     if look.rim.matcap and "matcap" not in maps:
         missing.append("the matcap")
     left = set(material.maps) - set(maps) - ({"shade"} if mtoon is not None else set())
@@ -254,20 +257,19 @@ def looks(settings: Settings, mesh: RenderMesh, texture_names: dict[int, str],
         look = material_look(settings, material.name)
         image = material.texture if mesh.source.materials else mesh.texture
         texture = texture_names.get(id(image)) if image is not None else None
-        by_three_vrm = mtoon and material.file_look is not None
-        # three-vrm's MToon material is given no look map but the shade texture: its matcap
-        # is not celviewer's where the camera is a perspective one (docs/testing.md)
-        carried = {} if by_three_vrm else {
-            slot: texture_names[id(array)] for slot, array in (maps[index] if maps else {}).items()}
+        carried = {slot: texture_names[id(array)]
+                   for slot, array in (maps[index] if maps else {}).items()}
         entry = _material(settings, look, material, mesh, first, count, texture, index,
                           carried)
-        entry["mtoon"] = mtoon_values(settings, material) if by_three_vrm else None
+        entry["mtoon"] = mtoon_values(settings, material) \
+            if mtoon and material.file_look is not None else None
         if entry["mtoon"] is not None:
             if mtoon_outlined(look):  # three-vrm's MToon outline draws it, as celviewer's
                 entry["outline"] = None
             shade = material.maps.get("shade")
             entry["mtoon"]["shadeMap"] = texture_names.get(id(shade)) \
                 if shade is not None else None
+            entry["mtoon"]["matcapMap"] = carried.get("matcap")
         materials.append(entry)
         missing += _not_carried(settings, look, material, entry["mtoon"], carried)
     uses_colors = any(item["vertexColors"] for item in materials)

@@ -4,10 +4,9 @@ tolerance, on a look that shows the map and little else (a dark sphere lit flat,
 light is most of the picture).
 
 The matcap: a look's ``--matcap`` on a plain sphere, drawn by celviewer's own shader in the
-page (bound as ``u_matcap_map``). It is four colours in quadrants with a brighter middle, so a
-matcap turned, mirrored or missing moves many pixels far. On an MToon material (three-vrm's
-MToonMaterial draws it) the page names it as not carried: three-vrm's matcap boundary runs
-straight across a sphere in perspective where celviewer's bends (not resolved yet).
+page (bound as ``u_matcap_map``), and on the outward MToon sphere, drawn by three-vrm's
+MToonMaterial given it as its ``matcapTexture``. It is four colours in quadrants with a brighter
+middle, so a matcap turned, mirrored or missing moves many pixels far.
 """
 
 from __future__ import annotations
@@ -72,14 +71,37 @@ def test_the_matcap_is_carried_by_celviewers_shader_in_the_page(tmp_path, monkey
     assert near > 0.97 and far > 0.995, (near, far)
 
 
-def test_an_mtoon_materials_matcap_is_named_as_not_carried(tmp_path, monkeypatch) -> None:
+def test_an_mtoon_materials_matcap_is_three_vrms_matcap_texture(tmp_path, monkeypatch) -> None:
+    """Level (``--view 0,0``), three-vrm's matcap is celviewer's; looking down, the page says
+    their frames part (three-vrm's is level with the view, the specification's and UniVRM's
+    with the world: ``worldViewX``)."""
+    require_tool("chromium", "chromium")
     monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
+    folder = tmp_path / "pages"
+    folder.mkdir()
     matcap = _matcap(tmp_path / "matcap.png")
-    out = tmp_path / "mtoon.html"
-    assert main(["export", "--to", "threejs", str(OUTWARD), "-o", str(out), *LOOK,
-                 "--material", f"mtoon_outward_rim:matcap={matcap}"]) == 0
-    description = json.loads(out.with_suffix(".json").read_text())
-    if description["materials"][0]["mtoon"] is None:
+    look = [*LOOK, "--material", f"mtoon_outward_rim:matcap={matcap}"]
+    assert main(["export", "--to", "threejs", str(OUTWARD), "-o", str(folder / "tilted.html"),
+                 *look]) == 0
+    tilted = json.loads((folder / "tilted.json").read_text())
+    if tilted["materials"][0]["mtoon"] is None:
         pytest.skip("three-vrm's MToon material is not installed beside three")
-    assert "the matcap" in description["notCarried"]
-    assert description["materials"][0]["maps"] == {}
+    assert any("the matcap's frame" in item for item in tilted["notCarried"])
+    assert main(["export", "--to", "threejs", str(OUTWARD), "-o", str(folder / "level.html"),
+                 *look, "--view", "0,0"]) == 0
+    assert main(["render", str(OUTWARD), "-o", str(tmp_path / "level.png"), *look,
+                 "--view", "0,0"]) == 0
+    assert not any("matcap" in item
+                   for item in json.loads((folder / "level.json").read_text())["notCarried"])
+    ours = np.asarray(Image.open(tmp_path / "level.png").convert("RGB")).astype(int)
+    (folder / "maps-test.html").write_text(
+        PAGE.replace("__MODULE__", "level.js").replace("__NAMES__", json.dumps(["level"])))
+    report = page_report(folder, "maps-test.html", SIZE)["level"]
+    assert report["materials"][0]["mtoon"]
+    theirs = _frame(report)
+    mesh = np.abs(ours - (0, 0, 255)).max(axis=2) > 8
+    error = np.abs(ours - theirs).max(axis=2)[mesh]
+    near, far = (error <= NEAR).mean(), (error <= FAR).mean()
+    # measured 94.9 % and 99.7 % (three-vrm scales the matcap's uvs by 0.5, the specification
+    # by 0.495; the parametric rim at the limb); the matcap upside down (flipY): none
+    assert near > 0.9 and far > 0.99, (near, far)

@@ -145,6 +145,13 @@ export function mtoonMaterial(MToonMaterial, look, textures) {
     shade.needsUpdate = true;
     parameters.shadeMultiplyTexture = shade;
   }
+  if (m.matcapMap && textures[m.matcapMap]) {  // the matcap, decoded as MToon's textures are
+    const matcap = textures[m.matcapMap].clone();
+    matcap.colorSpace = THREE.SRGBColorSpace;
+    matcap.flipY = false;  // three-vrm samples it at 0.5 - N.up / 2: glTF's rows, top first
+    matcap.needsUpdate = true;
+    parameters.matcapTexture = matcap;
+  }
   const material = new MToonMaterial(parameters);
   material.name = look.name;
   material.depthFunc = THREE.LessDepth;  // as celviewer's fill
