@@ -43,6 +43,8 @@ class Observed(Protocol):
     frames: int
     dialogs: Any
     renderer: Any
+    #: ``cache``: the kept GUI beside the viewport (``regions_drawn``), None when off.
+    imgui_renderer: Any
     #: The viewport's rectangle (``rect``) and the camera seen through it (``view()``).
     viewport: ViewportController
     #: ``drawn_triangles``: what the last scene render drew (the simplified copy's while
@@ -174,6 +176,9 @@ class TestProbe:
                                     if self.load_gaps.full_frame is not None else None),
             "gl_errors": self.gl_errors,
             "last_gl_error": self.last_gl_error,
+            "reduced_resolution_frames": window.scene.reduced.frames,
+            "gui_regions_drawn": (dict(window.imgui_renderer.cache.regions_drawn)
+                                  if window.imgui_renderer.cache is not None else None),
             "settings": to_dict(settings),
         }
 
