@@ -85,6 +85,10 @@ export function celMaterial(look, programs, textures) {
     texture.needsUpdate = true;
   }
   uniforms.u_texture = { value: texture || whiteTexture() };
+  // the look maps the page carries (the matcap), read undecoded as celviewer reads them
+  for (const [slot, name] of Object.entries(look.maps || {})) {
+    uniforms[`u_${slot}_map`] = { value: textures[name] };
+  }
   uniforms.u_ramp = { value: rampTexture(look.ramp, look.rampEdges) };
   uniforms.u_view_projection = { value: new THREE.Matrix4() };
   const material = new THREE.RawShaderMaterial({
@@ -140,6 +144,13 @@ export function mtoonMaterial(MToonMaterial, look, textures) {
     shade.offset.set(look.uvTransform[2], look.uvTransform[3]);
     shade.needsUpdate = true;
     parameters.shadeMultiplyTexture = shade;
+  }
+  if (m.matcapMap && textures[m.matcapMap]) {  // the matcap, decoded as MToon's textures are
+    const matcap = textures[m.matcapMap].clone();
+    matcap.colorSpace = THREE.SRGBColorSpace;
+    matcap.flipY = false;  // three-vrm samples it at 0.5 - N.up / 2: glTF's rows, top first
+    matcap.needsUpdate = true;
+    parameters.matcapTexture = matcap;
   }
   const material = new MToonMaterial(parameters);
   material.name = look.name;
@@ -303,8 +314,8 @@ export async function buildCelScene(description, base) {
   geometry.setIndex(new THREE.BufferAttribute(decodeArray(geometryData.faces), 1));
   const loader = new THREE.TextureLoader();
   const textures = {};
-  for (const name of description.materials.flatMap((look) => [look.texture,
-                                                               look.mtoon?.shadeMap])) {
+  for (const name of description.materials.flatMap((look) => [
+    look.texture, look.mtoon?.shadeMap, ...Object.values(look.maps || {})])) {
     if (name && !(name in textures)) {
       const texture = await loader.loadAsync(new URL(name, base).href);
       texture.colorSpace = THREE.NoColorSpace;  // the file's values, as celviewer reads them
