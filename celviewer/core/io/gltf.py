@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ from celviewer.core.io.gltf_document import (
     select_uv_sets,
 )
 from celviewer.core.io.gltf_maps import attach_materials
+from celviewer.core.io.gltf_native import read_native
 from celviewer.core.io.gltf_textures import texture_problems
 from celviewer.core.io.materials import gltf_document, gltf_material_fields
 from celviewer.core.io.mtoon import as_list
@@ -62,6 +64,9 @@ def with_tangents(document: Any, selected: dict[str, Any] | None) -> dict[str, A
 
 
 def _read_glb(path: Path) -> Loaded:
+    native = read_native(path, glb=True)
+    if native is not None:
+        return _with_samplers(path, native, [])
     with path.open("rb") as handle:
         text, _, _ = read_glb_parts(handle, path.stat().st_size)
         document = _parse(text) if _rewritten(text) else None
@@ -81,6 +86,9 @@ def _read_glb(path: Path) -> Loaded:
 
 
 def _read_gltf(path: Path) -> Loaded:
+    native = read_native(path, glb=False)
+    if native is not None:
+        return _with_samplers(path, native, [])
     data = path.read_bytes()
     document = _parse(data) if _rewritten(data) else None
     del data
@@ -123,8 +131,9 @@ def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -
         material.filter = found.get("filter", material.filter)
         if "uv_transform" in found and part.uvs is not None:
             part.uvs = transformed_uvs(part.uvs, found["uv_transform"])
+    read_uri = _reader(path)
     if without:
-        problems = texture_problems(path, gltf_document(path), without, resolver_for(path).get)
+        problems = texture_problems(path, gltf_document(path), without, read_uri)
         for name, (texture, problem) in problems.items():
             loaded.warnings.append(f"{path.name}: the texture {texture} of material {name} "
                                    f"{problem}, so the material is drawn with its colour.")
@@ -133,8 +142,22 @@ def _with_samplers(path: Path, loaded: Loaded, missing: list[tuple[Any, int]]) -
                                f"coordinates {number} (TEXCOORD_{number}), which its mesh does "
                                f"not have; the first set (TEXCOORD_0) is used, so it may sit "
                                f"wrong.")
-    attach_materials(path, loaded, gltf_document(path), resolver_for(path).get)
+    attach_materials(path, loaded, gltf_document(path), read_uri)
     return loaded
+
+
+def _reader(path: Path) -> Callable[[str], bytes]:
+    """The folder-bound resolver's ``get``, made on first use: it imports trimesh, which a
+    document read by ``read_native`` (which has no files to read here) need not."""
+    resolver = None
+
+    def read(uri: str) -> bytes:
+        nonlocal resolver
+        resolver = resolver or resolver_for(path)
+        data: bytes = resolver.get(uri)
+        return data
+
+    return read
 
 
 def transformed_uvs(uvs: np.ndarray, matrix: tuple[float, ...]) -> np.ndarray:

@@ -198,6 +198,32 @@ def has_sparse(document: Any) -> TypeGuard[dict[str, Any]]:
         for a in _list(document, "accessors"))
 
 
+def accessor_values(accessor: dict[str, Any], views: list[Any],
+                    view_bytes: Callable[[int], bytes | memoryview]) -> np.ndarray:
+    """The (count, components) values of an accessor as stored (its ``componentType``, not
+    normalized; sparse values left out), read through its buffer view's ``byteStride``;
+    zeros without a buffer view. ``view_bytes`` gives a buffer view's bytes. Raises
+    ``ValueError`` (or ``KeyError``) for an accessor reaching past its view."""
+    dtype = np.dtype(_COMPONENT_TYPES[accessor["componentType"]])
+    width = _COMPONENTS[accessor["type"]]
+    count = _count(accessor["count"])
+    if count is None:
+        raise ValueError("an accessor's count is not a count")
+    if "bufferView" not in accessor or count == 0:
+        return np.zeros((count, width), dtype)
+    view = views[accessor["bufferView"]]
+    element = dtype.itemsize * width
+    stride = view.get("byteStride") or element
+    begin = accessor.get("byteOffset", 0)
+    raw = np.frombuffer(view_bytes(accessor["bufferView"]), np.uint8)
+    if _count(stride) is None or stride < element or _count(begin) is None or \
+            begin + stride * (count - 1) + element > len(raw):
+        raise ValueError("an accessor reaches past its buffer view")
+    rows = np.lib.stride_tricks.as_strided(raw[begin:], shape=(count, element),
+                                           strides=(stride, 1))
+    return np.ascontiguousarray(rows).view(dtype).reshape(count, width)
+
+
 def densify(document: dict[str, Any], bin_chunk: bytes | None,
             read_uri: Callable[[str], bytes]) -> bytes:
     """A GLB of ``document`` in which every sparse accessor is an ordinary one holding its
@@ -235,16 +261,7 @@ def densify(document: dict[str, Any], bin_chunk: bytes | None,
         dtype = np.dtype(_COMPONENT_TYPES[accessor["componentType"]])
         width = _COMPONENTS[accessor["type"]]
         count = accessor["count"]
-        if "bufferView" in accessor:
-            view = views[accessor["bufferView"]]
-            stride = view.get("byteStride") or dtype.itemsize * width
-            raw = np.frombuffer(view_bytes(accessor["bufferView"]), np.uint8)
-            begin = accessor.get("byteOffset", 0)
-            rows = np.lib.stride_tricks.as_strided(
-                raw[begin:], shape=(count, dtype.itemsize * width), strides=(stride, 1))
-            values = np.ascontiguousarray(rows).view(dtype).reshape(count, width).copy()
-        else:
-            values = np.zeros((count, width), dtype)
+        values = accessor_values(accessor, views, view_bytes).copy()
         indices_info, values_info = sparse["indices"], sparse["values"]
         index_type = np.dtype(_COMPONENT_TYPES[indices_info["componentType"]])
         changed = sparse["count"]

@@ -420,18 +420,7 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
             normals = None
 
     transform = np.asarray(transform, dtype=np.float64)
-    if not np.isfinite(transform).all():
-        raise MeshLoadError(name, "has a scene node whose transform is not finite numbers")
-    if not np.allclose(transform, np.eye(4)):
-        rotation, offset = transform[:3, :3], transform[:3, 3]
-        vertices = vertices @ rotation.T + offset
-        if normals is not None:
-            try:  # normals move with the inverse transpose
-                normals = normals @ np.linalg.inv(rotation)
-            except np.linalg.LinAlgError:
-                normals = None
-        if np.linalg.det(rotation) < 0:  # a mirror turns the faces inside out
-            faces = faces[:, ::-1]
+    vertices, faces, normals = moved(name, transform, vertices, faces, normals)
 
     uvs = colors = image = image_name = material_color = material = None
     visual = mesh.visual
@@ -443,7 +432,7 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
                 uvs = np.asarray(uv, dtype=np.float32)[:, :2]
             if uvs.shape[1] != 2:
                 uvs = None
-        image, image_name, material_color = _material_info(name, visual.material)
+        image, image_name, material_color = material_info(name, visual.material)
         raw = getattr(visual.material, "baseColorTexture", None) or getattr(
             visual.material, "image", None)
         # trimesh's stand-in material for bare UVs (grey, 2x2 image) is no colour either
@@ -455,9 +444,9 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
         if vertex_color is None:  # where trimesh keeps glTF COLOR_0 beside a material
             vertex_color = getattr(visual, "vertex_attributes", {}).get("color")
         if vertex_color is not None and len(vertex_color) == len(vertices):
-            colors = _colors_to_float(vertex_color)
+            colors = colors_to_float(vertex_color)
     elif kind == "vertex":
-        colors = _colors_to_float(visual.vertex_colors)
+        colors = colors_to_float(visual.vertex_colors)
     elif kind == "face":
         warnings.append(f"{name}: has per-face colours, which celviewer does not show.")
     if image is not None and uvs is None:
@@ -479,7 +468,25 @@ def _part_from_trimesh(name: str, mesh: Any, transform: np.ndarray,
                 image_key, material, tangents)
 
 
-def _colors_to_float(colors: Any) -> np.ndarray | None:
+def moved(name: str, transform: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
+          normals: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """A part's vertices, faces and normals moved by its node's (4, 4) world transform."""
+    if not np.isfinite(transform).all():
+        raise MeshLoadError(name, "has a scene node whose transform is not finite numbers")
+    if not np.allclose(transform, np.eye(4)):
+        rotation, offset = transform[:3, :3], transform[:3, 3]
+        vertices = vertices @ rotation.T + offset
+        if normals is not None:
+            try:  # normals move with the inverse transpose
+                normals = normals @ np.linalg.inv(rotation)
+            except np.linalg.LinAlgError:
+                normals = None
+        if np.linalg.det(rotation) < 0:  # a mirror turns the faces inside out
+            faces = faces[:, ::-1]
+    return vertices, faces, normals
+
+
+def colors_to_float(colors: Any) -> np.ndarray | None:
     array = np.asarray(colors)
     if array.ndim != 2 or array.shape[1] not in (3, 4):
         return None
@@ -490,7 +497,7 @@ def _colors_to_float(colors: Any) -> np.ndarray | None:
     return np.clip(np.nan_to_num(out, nan=1.0), 0.0, 1.0)
 
 
-def _material_info(name: str, material: Any) -> tuple[Any | None, str | None,
+def material_info(name: str, material: Any) -> tuple[Any | None, str | None,
                                                      tuple[float, float, float, float] | None]:
     """(base-colour image, its name, flat base colour) of a trimesh material."""
     if material is None:
