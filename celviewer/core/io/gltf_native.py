@@ -15,6 +15,7 @@ glTF says (trimesh keeps their raw integers).
 from __future__ import annotations
 
 import base64
+from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -221,16 +222,31 @@ def _rotation(x: float, y: float, z: float, w: float) -> np.ndarray:
     return matrix
 
 
+@dataclass
+class _Primitive:
+    """A primitive's arrays as read, before any node moves them."""
+
+    positions: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray | None
+    uvs: np.ndarray | None
+    colors: np.ndarray | None
+    material: int | None
+
+
 class _Flattener:
-    """Walks the default scene as trimesh's glTF loader does and makes each primitive of each
-    node a ``Part``, decoding every accessor once."""
+    """Reads what trimesh's glTF loader reads, in its order: every buffer view, accessor and
+    mesh first (so a broken one that no node shows still goes to trimesh, which names it),
+    then the default scene's nodes, making each primitive of each node a ``Part``."""
 
     def __init__(self, name: str, document: dict[str, Any], buffers: list[bytes]) -> None:
         self.name, self.document, self.buffers = name, document, buffers
         self.views = document.get("bufferViews", [])
         self.accessors = document.get("accessors", [])
-        self._values: dict[int, np.ndarray] = {}
         self.result = Loaded()
+        view_bytes = [self._view(index) for index in range(len(self.views))]
+        self._values = [self._decoded(accessor, view_bytes) for accessor in self.accessors]
+        self._meshes = [self._mesh(mesh) for mesh in document.get("meshes", [])]
 
     def _view(self, index: int) -> memoryview:
         view = self.views[index]
@@ -240,16 +256,22 @@ class _Flattener:
             raise _Outside
         return data
 
+    def _decoded(self, accessor: dict[str, Any], view_bytes: list[memoryview]) -> np.ndarray:
+        if "sparse" in accessor:
+            raise _Outside
+        stride = self.views[accessor["bufferView"]].get("byteStride", 1) \
+            if "bufferView" in accessor else 1
+        if not isinstance(stride, int) or isinstance(stride, bool) or stride <= 0:
+            raise _Outside  # trimesh refuses it its own way
+        return accessor_values(accessor, self.views, view_bytes.__getitem__)
+
     def _accessor(self, index: Any, types: tuple[str, ...],
                   components: tuple[int, ...]) -> tuple[np.ndarray, dict[str, Any]]:
         if not isinstance(index, int) or isinstance(index, bool):
             raise _Outside
         accessor = self.accessors[index]
-        if accessor.get("type") not in types or \
-                accessor.get("componentType") not in components or "sparse" in accessor:
+        if accessor.get("type") not in types or accessor.get("componentType") not in components:
             raise _Outside
-        if index not in self._values:
-            self._values[index] = accessor_values(accessor, self.views, self._view)
         return self._values[index], accessor
 
     def _scaled(self, index: Any, types: tuple[str, ...]) -> np.ndarray:
@@ -274,20 +296,17 @@ class _Flattener:
             stack.extend((index, child) for child in node.get("children", []))
             world[index] = world[parent] @ _node_matrix(node)
             if "mesh" in node:
-                self._add_mesh(node["mesh"], world[index])
+                for primitive in self._meshes[node["mesh"]]:
+                    self._place(primitive, world[index])
         return self.result
 
-    def _add_mesh(self, index: Any, transform: np.ndarray) -> None:
-        mesh = self.document["meshes"][index]
-        if not isinstance(index, int) or set(mesh) - {"name", "primitives", "weights",
+    def _mesh(self, mesh: Any) -> list[_Primitive]:
+        if not isinstance(mesh, dict) or set(mesh) - {"name", "primitives", "weights",
                                                       "extras"}:
             raise _Outside
-        for primitive in mesh["primitives"]:
-            part = self._part(primitive, transform)
-            if part is not None:
-                self.result.parts.append(part)
+        return [self._primitive(primitive) for primitive in mesh["primitives"]]
 
-    def _part(self, primitive: dict[str, Any], transform: np.ndarray) -> Part | None:
+    def _primitive(self, primitive: dict[str, Any]) -> _Primitive:
         attributes = primitive["attributes"]
         if primitive.get("mode", 4) != 4 or set(primitive) - {"attributes", "indices",
                                                               "material", "mode", "extras"} \
@@ -305,32 +324,42 @@ class _Flattener:
             if count % 3:
                 raise _Outside
             faces = np.arange(count, dtype=np.int64).reshape(-1, 3)
-        if len(faces) == 0:
-            if count:
-                self.result.non_surfaces.append("a point cloud")
-            return None
-        normals = None
+        normals = colors = uvs = None
         if "NORMAL" in attributes:
-            found, _ = self._accessor(attributes["NORMAL"], ("VEC3",), (_FLOAT,))
-            normals = self._per_vertex(found, count).astype(np.float64)
-        colors = None
+            normals, _ = self._accessor(attributes["NORMAL"], ("VEC3",), (_FLOAT,))
+            self._per_vertex(normals, count)
         if "COLOR_0" in attributes:
             colors = colors_to_float(self._per_vertex(
                 self._scaled(attributes["COLOR_0"], ("VEC3", "VEC4")), count))
-        uvs = material = material_color = None
-        if "material" in primitive:
-            number = primitive["material"]
-            if not isinstance(number, int) or isinstance(number, bool):
-                raise _Outside
-            if "TEXCOORD_0" in attributes:
-                uv = self._per_vertex(self._scaled(attributes["TEXCOORD_0"], ("VEC2",)), count)
-                uvs = uv.astype(np.float32)  # trimesh's origin, lower left: v up
-                uvs[:, 1] = 1.0 - uvs[:, 1]
-            material, material_color = self._material(number)
-        vertices, faces, normals = moved(self.name, transform, positions.astype(np.float64),
-                                         faces, normals)
-        return Part(vertices, faces, normals, uvs, colors, None, None, material_color, None,
-                    material)
+        material = primitive.get("material")
+        if material is not None and (not isinstance(material, int) or
+                                     isinstance(material, bool)):
+            raise _Outside
+        if material is not None and "TEXCOORD_0" in attributes:
+            # without a material trimesh keeps no uvs
+            uv = self._per_vertex(self._scaled(attributes["TEXCOORD_0"], ("VEC2",)), count)
+            uvs = uv.astype(np.float32)  # trimesh's origin, lower left: v up
+            uvs[:, 1] = 1.0 - uvs[:, 1]
+        return _Primitive(positions, faces, normals, uvs, colors, material)
+
+    def _place(self, primitive: _Primitive, transform: np.ndarray) -> None:
+        """The part one node makes of a primitive (fresh arrays and material per part)."""
+        if len(primitive.faces) == 0:
+            if len(primitive.positions):
+                self.result.non_surfaces.append("a point cloud")
+            return
+        material = color = None
+        if primitive.material is not None:
+            material, color = self._material(primitive.material)
+        normals = None if primitive.normals is None else \
+            primitive.normals.astype(np.float64)
+        vertices, faces, normals = moved(self.name, transform,
+                                         primitive.positions.astype(np.float64),
+                                         primitive.faces.copy(), normals)
+        self.result.parts.append(Part(
+            vertices, faces, normals, None if primitive.uvs is None else primitive.uvs.copy(),
+            None if primitive.colors is None else primitive.colors.copy(), None, None, color,
+            None, material))
 
     @staticmethod
     def _per_vertex(values: np.ndarray, count: int) -> np.ndarray:

@@ -431,8 +431,11 @@ def _set(path: str, value: Any) -> Any:
     _set("scenes/0/nodes", [0, 0]),  # a node twice: trimesh's graph keeps it once
     _set("accessors/0/componentType", 5123),  # integer positions (quantization)
     _set("asset/version", "1.0"),
+    _set("bufferViews/0/byteStride", 0),
+    lambda d: d.add("meshes", {"primitives": [{"attributes": {}}]}),  # no node shows it
 ], ids=["lines", "strip", "tangents", "joints", "morph", "draco", "skin", "camera", "sparse",
-        "extension", "vrm", "images", "node-twice", "integer-positions", "version"])
+        "extension", "vrm", "images", "node-twice", "integer-positions", "version",
+        "stride-zero", "unused-broken-mesh"])
 def test_documents_outside_the_scope_go_to_trimesh(tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch,
                                                    edit: Any) -> None:
