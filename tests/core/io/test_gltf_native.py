@@ -492,3 +492,18 @@ def test_a_cold_glb_still_imports_neither_trimesh_nor_scipy(tmp_path: Path) -> N
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "still.png").stat().st_size > 0
     assert "MODULES []" in done.stdout, done.stdout
+
+
+def test_a_buffer_file_is_recorded_as_the_trimesh_path_records_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The prepared-mesh cache trusts an entry only while the files read for it hold what
+    they held: the .bin beside a .gltf must be among them on the native path too."""
+    from celviewer.core.io.inputs import recording_inputs
+
+    path = _small(lambda d: None).write(tmp_path / "beside", "bin")
+    with recording_inputs() as native:
+        read_natively(path, monkeypatch)
+    with recording_inputs() as reference:
+        read_by_trimesh(path, monkeypatch)
+    assert str(tmp_path / "beside.bin") in native.read
+    assert native.as_list() == reference.as_list()
