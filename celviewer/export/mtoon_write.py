@@ -29,7 +29,9 @@ from celviewer.options import Settings
 MATERIAL_PROPERTIES = ("baseColorFactor", "emissiveFactor")
 #: The look options MToon has no property for, named when a look sets them.
 NOT_IN_MTOON = {"highlight.size": "a highlight", "shading.second_shade_color":
-                "a second shade colour", "shading.band_softness": "soft band edges"}
+                "a second shade colour", "shading.band_softness": "soft band edges",
+                # MToon mixes its lit and shade colours in linear light, always
+                "shading.shade_mix": "shade mix in display values (sRGB)"}
 
 
 def _linear(colour: tuple[float, ...]) -> list[float]:

@@ -181,8 +181,12 @@ def _mtoon_not_carried(settings: Settings, look: Settings, values: dict[str, Any
 
     missing = [f"{what} on MToon materials (MToon has none)"
                for name, what in NOT_IN_MTOON.items()
-               if _option(look, name) != _option(settings, name)
-               or (name == "highlight.size" and float(look.highlight.size) > 0.0)]
+               if name != "shading.shade_mix" and (
+                   _option(look, name) != _option(settings, name)
+                   or (name == "highlight.size" and float(look.highlight.size) > 0.0))]
+    if look.shading.shade_mix != "linear":  # the scene's sRGB default is no MToon look's
+        missing.append(f"{NOT_IN_MTOON['shading.shade_mix']} on MToon materials (MToon mixes "
+                       "in linear light)")
     if values["fitError"] > 0.1:
         missing.append(f"a ramp of {values['fitBands']} tones on MToon materials (MToon holds "
                        "a lit and a shade colour and one gradient)")

@@ -134,3 +134,23 @@ def test_an_mtoon_look_is_three_vrms_mtoon_material_or_says_it_is_not(tmp_path, 
     description = json.loads(page.with_suffix(".json").read_text())
     assert sum("three-vrm" in item for item in description["notCarried"]) == 1
     assert description["materials"][0]["mtoon"] is None
+
+
+def test_an_mtoon_look_mixed_in_display_values_is_named_as_not_carried(tmp_path, data_dir,
+                                                                       monkeypatch):
+    monkeypatch.setenv("CELVIEWER_THREE", str(three_package()))
+    vrm = data_dir / "vrm" / "vrmmetalkit_mtoon_conformance" / "mtoon_default.vrm"
+    page = tmp_path / "avatar.html"
+    assert threejs.find_mtoon(page, three_package()) is not None, "three-vrm is installed"
+
+    def not_carried(*extra: str) -> list[str]:
+        assert main(["export", "--to", "threejs", str(vrm), "-o", str(page), "--force",
+                     *extra]) == 0
+        return json.loads(page.with_suffix(".json").read_text())["notCarried"]
+
+    # the file's own mix is MToon's linear one, though the scene's default is sRGB
+    assert not any("shade mix" in item for item in not_carried())
+    said = [item for item in not_carried("--material", "mtoon_default:shade-mix=srgb")
+            if "shade mix" in item]
+    assert said == ["shade mix in display values (sRGB) on MToon materials (MToon mixes in "
+                    "linear light)"]

@@ -279,3 +279,16 @@ def test_vrm0_textures_not_drawn_are_named_in_one_warning_line(tmp_path) -> None
     assert named == ["godette.vrm: MToon 0.x's _ReceiveShadowTexture (materials Face, Body) "
                      "and _ShadingGradeTexture (material Body) are not drawn."]
     assert not [w for w in read_mesh(GODETTE).warnings if "not drawn" in w]
+
+
+def test_a_shade_mix_in_display_values_is_named_as_not_written(tmp_path, capsys) -> None:
+    out = tmp_path / "srgb.vrm"
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out), "--material",
+                        "mtoon_default:shade-mix=srgb")
+    assert code == 0, err
+    assert "MToon has no shade mix in display values (sRGB)" in err
+    assert "mtoon_default" in err
+    # the file's own linear mix is MToon's: nothing to say
+    code, err = _export(capsys, "--to", "vrm", str(DEFAULT), "-o", str(out), "--force",
+                        "--material", "mtoon_default:shade-mix=linear")
+    assert code == 0 and "MToon has no" not in err
