@@ -85,8 +85,8 @@ def test_both_sides_of_the_compare_view_play_by_the_window_clock(ctx, renderer, 
     try:
         def frame() -> np.ndarray:
             scene.draw(moving=False, outlines=True)
-            assert scene._framebuffer is not None
-            return np.frombuffer(scene._framebuffer.read(components=4), np.uint8) \
+            assert scene._picture.current is not None
+            return np.frombuffer(scene._picture.current.read(components=4), np.uint8) \
                 .reshape(SIZE[1], SIZE[0], 4).astype(int)
 
         first = frame()

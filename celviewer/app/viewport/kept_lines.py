@@ -27,9 +27,8 @@ from typing import TYPE_CHECKING
 import moderngl
 import numpy as np
 
+from celviewer.app.viewport.screen_target import ScreenTarget
 from celviewer.core.render.frame import ALL_LAYERS, FrameLayer
-from celviewer.core.render.glsl import compile_program, shader_source
-from celviewer.core.render.uniforms import set_uniforms
 
 if TYPE_CHECKING:
     from celviewer.app.viewport.motion import FrameQuality
@@ -47,14 +46,7 @@ class KeptLines:
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
-        self._program = compile_program(ctx, "kept lines", {
-            "vertex_shader": ("fullscreen.vert", shader_source("fullscreen.vert")),
-            "geometry_shader": None,
-            "fragment_shader": (FRAGMENT.name, FRAGMENT.read_text(encoding="utf-8"))})
-        self._vao = ctx.vertex_array(self._program, [])
-        self._texture: moderngl.Texture | None = None
-        self._depth: moderngl.Renderbuffer | None = None
-        self._framebuffer: moderngl.Framebuffer | None = None
+        self._layer_target = ScreenTarget(ctx, "kept lines", FRAGMENT, sampler="u_layer")
         #: The view of the last moving frame (everything but the lights), and of the layer.
         self._last: tuple | None = None
         self._layer: tuple | None = None
@@ -95,7 +87,7 @@ class KeptLines:
             draw(target)
             return
         if key != self._layer:
-            layer = self._target(size)
+            layer = self._layer_target.framebuffer(size)
             layer.clear(0.0, 0.0, 0.0, 0.0)
             draw(layer, LINES_ALONE)
             self._layer, self._box = key, self._covered(size)
@@ -116,8 +108,7 @@ class KeptLines:
 
     def _covered(self, size: tuple[int, int]) -> tuple[int, int, int, int] | None:
         """The box of the layer's pixels with any coverage (read back once a drag)."""
-        assert self._texture is not None
-        alpha = np.frombuffer(self._texture.read(), dtype=np.uint8).reshape(
+        alpha = np.frombuffer(self._layer_target.texture.read(), dtype=np.uint8).reshape(
             size[1], size[0], 4)[..., 3]
         rows, columns = np.flatnonzero(alpha.any(axis=1)), np.flatnonzero(alpha.any(axis=0))
         if not len(rows):
@@ -127,7 +118,6 @@ class KeptLines:
 
     def _lay(self, target: moderngl.Framebuffer, size: tuple[int, int],
              box: tuple[int, int, int, int]) -> None:
-        assert self._texture is not None
         ctx = self.ctx
         kept_scissor = target.scissor
         target.scissor = box
@@ -139,9 +129,7 @@ class KeptLines:
         ctx.blend_func = (moderngl.ONE,  # type: ignore[assignment]  # (stubs: 2 factors)
                           moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                           moderngl.ONE_MINUS_SRC_ALPHA)
-        self._texture.use(0)
-        set_uniforms(self._program, {"u_layer": 0})
-        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        self._layer_target.draw_back()
         ctx.disable(moderngl.BLEND)
         target.scissor = kept_scissor
         target.use()
@@ -154,21 +142,5 @@ class KeptLines:
             self._renderer.relighter.forget()
             self._renderer = None
 
-    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
-        if self._framebuffer is None or self._framebuffer.size != size:
-            self._release_target()
-            self._texture = self.ctx.texture(size, 4)
-            self._depth = self.ctx.depth_renderbuffer(size)
-            self._framebuffer = self.ctx.framebuffer([self._texture], self._depth)
-        return self._framebuffer
-
-    def _release_target(self) -> None:
-        for resource in (self._framebuffer, self._texture, self._depth):
-            if resource is not None:
-                resource.release()
-        self._texture = self._depth = self._framebuffer = None
-
     def release(self) -> None:
-        self._release_target()
-        self._vao.release()
-        self._program.release()
+        self._layer_target.release()

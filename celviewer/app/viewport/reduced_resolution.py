@@ -21,8 +21,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from celviewer.core.render.glsl import compile_program, shader_source
-from celviewer.core.render.uniforms import set_uniforms
+from celviewer.app.viewport.screen_target import ScreenTarget
 from celviewer.options import Settings
 
 FRAGMENT = Path(__file__).resolve().parent / "shaders" / "upscale.frag"
@@ -80,33 +79,18 @@ class ReducedResolution:
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
-        self._program = compile_program(ctx, "upscale", {
-            "vertex_shader": ("fullscreen.vert", shader_source("fullscreen.vert")),
-            "geometry_shader": None,
-            "fragment_shader": (FRAGMENT.name, FRAGMENT.read_text(encoding="utf-8"))})
-        self._vao = ctx.vertex_array(self._program, [])
-        self._texture: moderngl.Texture | None = None
-        self._depth: moderngl.Renderbuffer | None = None
-        self._framebuffer: moderngl.Framebuffer | None = None
+        self._small = ScreenTarget(ctx, "upscale", FRAGMENT, sampler="u_frame")
         #: Frames drawn so (tests: an orbit draws them, the still frame after it does not).
         self.frames = 0
 
     def target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
-        if self._framebuffer is None or self._framebuffer.size != size:
-            self._release_target()
-            self._texture = self.ctx.texture(size, 4)
-            self._texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            self._texture.repeat_x = self._texture.repeat_y = False
-            self._depth = self.ctx.depth_renderbuffer(size)
-            self._framebuffer = self.ctx.framebuffer([self._texture], self._depth)
-        return self._framebuffer
+        return self._small.framebuffer(size)
 
     def upscale(self, screen: moderngl.Framebuffer, size: tuple[int, int],
                 box: tuple[int, int, int, int] | None,
                 background: tuple[float, float, float, float]) -> None:
         """Filter the small frame up over ``screen``'s bottom-left ``size`` pixels: within
         ``box`` (None: all of them), the rest of them cleared to ``background``."""
-        assert self._texture is not None
         ctx = self.ctx
         kept_scissor = screen.scissor
         if box is not None:
@@ -116,21 +100,11 @@ class ReducedResolution:
         kept_viewport = ctx.viewport
         ctx.viewport = (0, 0, *size)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-        self._texture.use(0)
-        set_uniforms(self._program, {"u_frame": 0, "u_size": (float(size[0]), float(size[1]))})
-        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        self._small.draw_back({"u_size": (float(size[0]), float(size[1]))})
         ctx.viewport = kept_viewport
         screen.scissor = kept_scissor
         screen.use()
         self.frames += 1
 
-    def _release_target(self) -> None:
-        for resource in (self._framebuffer, self._texture, self._depth):
-            if resource is not None:
-                resource.release()
-        self._texture = self._depth = self._framebuffer = None
-
     def release(self) -> None:
-        self._release_target()
-        self._vao.release()
-        self._program.release()
+        self._small.release()

@@ -32,6 +32,7 @@ from celviewer.app.viewport.reduced_resolution import (
     reduced_settings,
     reduced_size,
 )
+from celviewer.app.viewport.screen_target import SizedFramebuffer
 from celviewer.core.errors import CelviewerError
 
 if TYPE_CHECKING:
@@ -70,24 +71,9 @@ class SceneView:
         self.drawn_triangles: int | None = None
         #: The last ``draw`` drew into the window's framebuffer, not the kept one.
         self.drew_on_screen = False
+        #: The picture kept between frames, and what it was drawn of (``_render``'s key).
+        self._picture = SizedFramebuffer(ctx, sampled=False)
         self._key: tuple | None = None
-        self._colour: moderngl.Renderbuffer | None = None
-        self._depth: moderngl.Renderbuffer | None = None
-        self._framebuffer: moderngl.Framebuffer | None = None
-
-    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
-        if self._framebuffer is None or self._framebuffer.size != size:
-            self._release_target()
-            self._colour = self.ctx.renderbuffer(size, 4)
-            self._depth = self.ctx.depth_renderbuffer(size)
-            self._framebuffer = self.ctx.framebuffer([self._colour], self._depth)
-        return self._framebuffer
-
-    def _release_target(self) -> None:
-        for resource in (self._framebuffer, self._colour, self._depth):
-            if resource is not None:
-                resource.release()
-        self._colour = self._depth = self._framebuffer = None
 
     def draw(self, *, moving: bool, outlines: bool,
              screen: moderngl.Framebuffer | None = None) -> None:
@@ -120,7 +106,7 @@ class SceneView:
                 screen.scissor = None  # type: ignore[assignment]  # None: no scissor (stubs)
             self.drew_on_screen = True
             return
-        self._render(self._target(size), size, quality)
+        self._render(self._picture.framebuffer(size), size, quality)
 
     def _render_reduced(self, screen: moderngl.Framebuffer, size: tuple[int, int],
                         quality: FrameQuality) -> None:
@@ -170,7 +156,7 @@ class SceneView:
                repr(compare), state.compare_mode, state.compare_split)
         if key == self._key:
             return
-        if target is self._framebuffer:
+        if target is self._picture.current:
             self._key = key
         try:
             if compare is None and quality.moving:
@@ -212,11 +198,11 @@ class SceneView:
         when this frame's scene was drawn there already."""
         if self.drew_on_screen:
             return
-        assert self._framebuffer is not None
-        self.ctx.copy_framebuffer(screen, self._framebuffer)
+        assert self._picture.current is not None
+        self.ctx.copy_framebuffer(screen, self._picture.current)
 
     def release(self) -> None:
-        self._release_target()
+        self._picture.release()
         self.gizmos.release()
         self.compare.release()
         self.kept_lines.release()
