@@ -460,6 +460,25 @@ def section(label: str, roles: Iterable[Role]) -> Callable[[SectionType], Sectio
     return declare
 
 
+class ChangeCounted:
+    """A section that counts the changes of its options' values (``generation``), so that a
+    reader can tell whether it changed since it last looked from one integer instead of
+    comparing its values (the viewport asks every frame whether the camera moved). The count
+    is kept by the assignment itself, so every writer is seen (a drag, a menu, a widget, the
+    CLI, a bench) without any of them saying so; a section replaced as a whole (a session
+    opened) is another object, which the reader tells by its identity."""
+
+    #: Changes since the section was made: not a field, so not saved, shown or compared.
+    generation: int = 0
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        values = self.__dict__
+        # an assignment of the value it has is no change (zooming at the limit)
+        if name in values and values[name] != value:
+            values["generation"] = self.generation + 1
+        object.__setattr__(self, name, value)
+
+
 def floats_from_text(text: str, count: int, what: str) -> tuple[float, ...]:
     parts = [p for p in text.replace(" ", "").split(",") if p]
     try:

@@ -17,6 +17,7 @@ from celviewer.options.declare import (
     SHADOW_MAP_SIZES,
     STROKES_ONLY,
     UNIT_RANGE,
+    ChangeCounted,
     Color3,
     Color4,
     CombineMode,
@@ -301,7 +302,7 @@ class ViewSettings:
 
 @section("camera", STORED)
 @dataclass
-class CameraSettings:
+class CameraSettings(ChangeCounted):
     """An orbit camera around ``target``; azimuth 0, elevation 0 looks from +Z."""
 
     azimuth: float = opt(0.0, unit="degrees", gui=(-180.0, 180.0))

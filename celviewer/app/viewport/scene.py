@@ -42,6 +42,29 @@ if TYPE_CHECKING:
     from celviewer.app.viewport.motion import FrameQuality
     from celviewer.core.meshdata import RenderMesh
     from celviewer.core.render.renderer import Renderer
+    from celviewer.options import CameraSettings
+
+
+class CameraWatch:
+    """Tells a frame whether the camera or the viewport's size changed since the last frame
+    (asked once a frame, every frame: each answer compares with the frame before). The
+    camera counts its own changes (``CameraSettings.generation``, bumped by every assignment
+    that changes a value: an orbit, a menu, a widget, the CLI), so a frame compares one
+    integer, not the camera's repr."""
+
+    def __init__(self) -> None:
+        self._last: tuple[CameraSettings, int, tuple[int, int]] | None = None
+
+    def moved(self, camera: CameraSettings, size: tuple[int, int]) -> bool:
+        last, self._last = self._last, (camera, camera.generation, size)
+        if last is None or last[2] != size:
+            return True
+        seen, generation, _ = last
+        if seen is camera:
+            return camera.generation != generation
+        # another camera in its place (a session opened; a look applied copies the tree):
+        # the last frame's values are the old camera's, unless it changed since
+        return seen.generation != generation or seen != camera
 
 
 class SceneView:
@@ -63,8 +86,8 @@ class SceneView:
         self.kept_lines = KeptLines(ctx)
         #: An orbit's frames of the coarsest copy, at half resolution (reduced_resolution.py).
         self.reduced = ReducedResolution(ctx)
-        #: The camera of the last frame, and whether this motion has moved it.
-        self._camera: tuple | None = None
+        #: Whether the camera moved since the last frame, and whether this motion has.
+        self._camera = CameraWatch()
         self._orbiting = False
         self._mesh_bounds: tuple[RenderMesh, np.ndarray, np.ndarray] | None = None
         #: Triangles the last scene render drew (the simplified copy's while moving).
@@ -90,8 +113,8 @@ class SceneView:
         direct = screen is not None and quality.moving and not comparing(state)
         # a motion that moved the camera is drawn reduced to its end, not in the frames alone
         # whose view changed: a drag's frames would alternate between the two
-        camera, self._camera = self._camera, (repr(state.settings.camera), size)
-        self._orbiting = quality.moving and (self._orbiting or camera != self._camera)
+        moved = self._camera.moved(state.settings.camera, size)  # asked in still frames too
+        self._orbiting = quality.moving and (self._orbiting or moved)
         self.drew_on_screen = False
         if direct:
             assert screen is not None
