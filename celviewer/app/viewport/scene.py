@@ -32,6 +32,7 @@ from celviewer.app.viewport.reduced_resolution import (
     reduced_settings,
     reduced_size,
 )
+from celviewer.app.viewport.screen_target import SizedFramebuffer
 from celviewer.core.errors import CelviewerError
 
 if TYPE_CHECKING:
@@ -41,6 +42,29 @@ if TYPE_CHECKING:
     from celviewer.app.viewport.motion import FrameQuality
     from celviewer.core.meshdata import RenderMesh
     from celviewer.core.render.renderer import Renderer
+    from celviewer.options import CameraSettings
+
+
+class CameraWatch:
+    """Tells a frame whether the camera or the viewport's size changed since the last frame
+    (asked once a frame, every frame: each answer compares with the frame before). The
+    camera counts its own changes (``CameraSettings.generation``, bumped by every assignment
+    that changes a value: an orbit, a menu, a widget, the CLI), so a frame compares one
+    integer, not the camera's repr."""
+
+    def __init__(self) -> None:
+        self._last: tuple[CameraSettings, int, tuple[int, int]] | None = None
+
+    def moved(self, camera: CameraSettings, size: tuple[int, int]) -> bool:
+        last, self._last = self._last, (camera, camera.generation, size)
+        if last is None or last[2] != size:
+            return True
+        seen, generation, _ = last
+        if seen is camera:
+            return camera.generation != generation
+        # another camera in its place (a session opened; a look applied copies the tree):
+        # the last frame's values are the old camera's, unless it changed since
+        return seen.generation != generation or seen != camera
 
 
 class SceneView:
@@ -62,32 +86,17 @@ class SceneView:
         self.kept_lines = KeptLines(ctx)
         #: An orbit's frames of the coarsest copy, at half resolution (reduced_resolution.py).
         self.reduced = ReducedResolution(ctx)
-        #: The camera of the last frame, and whether this motion has moved it.
-        self._camera: tuple | None = None
+        #: Whether the camera moved since the last frame, and whether this motion has.
+        self._camera = CameraWatch()
         self._orbiting = False
         self._mesh_bounds: tuple[RenderMesh, np.ndarray, np.ndarray] | None = None
         #: Triangles the last scene render drew (the simplified copy's while moving).
         self.drawn_triangles: int | None = None
         #: The last ``draw`` drew into the window's framebuffer, not the kept one.
         self.drew_on_screen = False
+        #: The picture kept between frames, and what it was drawn of (``_render``'s key).
+        self._picture = SizedFramebuffer(ctx, sampled=False)
         self._key: tuple | None = None
-        self._colour: moderngl.Renderbuffer | None = None
-        self._depth: moderngl.Renderbuffer | None = None
-        self._framebuffer: moderngl.Framebuffer | None = None
-
-    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
-        if self._framebuffer is None or self._framebuffer.size != size:
-            self._release_target()
-            self._colour = self.ctx.renderbuffer(size, 4)
-            self._depth = self.ctx.depth_renderbuffer(size)
-            self._framebuffer = self.ctx.framebuffer([self._colour], self._depth)
-        return self._framebuffer
-
-    def _release_target(self) -> None:
-        for resource in (self._framebuffer, self._colour, self._depth):
-            if resource is not None:
-                resource.release()
-        self._colour = self._depth = self._framebuffer = None
 
     def draw(self, *, moving: bool, outlines: bool,
              screen: moderngl.Framebuffer | None = None) -> None:
@@ -104,8 +113,8 @@ class SceneView:
         direct = screen is not None and quality.moving and not comparing(state)
         # a motion that moved the camera is drawn reduced to its end, not in the frames alone
         # whose view changed: a drag's frames would alternate between the two
-        camera, self._camera = self._camera, (repr(state.settings.camera), size)
-        self._orbiting = quality.moving and (self._orbiting or camera != self._camera)
+        moved = self._camera.moved(state.settings.camera, size)  # asked in still frames too
+        self._orbiting = quality.moving and (self._orbiting or moved)
         self.drew_on_screen = False
         if direct:
             assert screen is not None
@@ -120,7 +129,7 @@ class SceneView:
                 screen.scissor = None  # type: ignore[assignment]  # None: no scissor (stubs)
             self.drew_on_screen = True
             return
-        self._render(self._target(size), size, quality)
+        self._render(self._picture.framebuffer(size), size, quality)
 
     def _render_reduced(self, screen: moderngl.Framebuffer, size: tuple[int, int],
                         quality: FrameQuality) -> None:
@@ -170,7 +179,7 @@ class SceneView:
                repr(compare), state.compare_mode, state.compare_split)
         if key == self._key:
             return
-        if target is self._framebuffer:
+        if target is self._picture.current:
             self._key = key
         try:
             if compare is None and quality.moving:
@@ -212,11 +221,11 @@ class SceneView:
         when this frame's scene was drawn there already."""
         if self.drew_on_screen:
             return
-        assert self._framebuffer is not None
-        self.ctx.copy_framebuffer(screen, self._framebuffer)
+        assert self._picture.current is not None
+        self.ctx.copy_framebuffer(screen, self._picture.current)
 
     def release(self) -> None:
-        self._release_target()
+        self._picture.release()
         self.gizmos.release()
         self.compare.release()
         self.kept_lines.release()
