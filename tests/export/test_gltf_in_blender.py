@@ -125,7 +125,8 @@ def file_images(path: Path) -> dict[str, Any]:
         view = parts.document["bufferViews"][image["bufferView"]]
         start = view.get("byteOffset", 0)
         picture = Image.open(io.BytesIO(binary[start:start + view["byteLength"]]))
-        levels = np.asarray(picture.convert("RGB"))
+        # by RGBA: PIL warns on a palette with transparency turned straight to RGB
+        levels = np.asarray(picture.convert("RGBA"))[..., :3]
         found[image.get("name") or f"Image_{index}"] = {
             "size": list(picture.size), "mean": levels.reshape(-1, 3).mean(axis=0).tolist()}
     return found
