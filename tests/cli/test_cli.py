@@ -172,3 +172,24 @@ def test_restore_opens_the_last_window_session(tmp_path, monkeypatch, data_dir):
     assert opened["s"].outline.width == 7.0
     assert opened["s"].mesh.path == last.mesh.path
     assert opened["opening"] == KEEP  # a session's scene: its mesh arrives as it was kept
+
+
+def test_a_mesh_wound_against_its_normals_is_said_once_by_name(capsys, tmp_path, meshes_dir):
+    """Suzanne with every triangle's winding reversed (its normals kept): one sentence that
+    names the file (the picture: tests/core/render/test_winding_picture.py)."""
+    lines = []
+    for line in (meshes_dir / "suzanne.obj").read_text().splitlines():
+        if not line.startswith("f "):
+            lines.append(line)
+            continue
+        corners = line.split()[1:]
+        lines += [f"f {corners[k + 1]} {corners[k]} {corners[0]}"
+                  for k in range(1, len(corners) - 1)]
+    flipped = tmp_path / "suzflip.obj"
+    flipped.write_text("\n".join(lines) + "\n")
+    assert main(["render", str(flipped), "-o", str(tmp_path / "x.png"), "--size", "64x48"]) == 0
+    err = capsys.readouterr().err
+    said = [line for line in err.splitlines() if "wound against" in line]
+    # two faces joined to the rest against its winding, one agreeing and one not, stay as wound
+    assert said == ["celviewer: suzflip.obj: 966 of its 968 faces are wound against their "
+                    "normals; they are drawn turned to face the way the normals say."], err

@@ -16,6 +16,13 @@ from celviewer.core.geometry.creases import split_at_creases
 from celviewer.core.geometry.folds import look_across_folds
 from celviewer.core.geometry.vectors import Z_AXIS, corner_sums, face_cross, unit_rows
 from celviewer.core.geometry.weld import weld_positions
+from celviewer.core.geometry.winding import (
+    disagreeing_faces,
+    pieces_to_turn,
+    single_sided_faces,
+    turned_faces,
+    turned_warning,
+)
 from celviewer.core.meshdata import RenderMesh, SourceMesh
 from celviewer.core.shading.outline import face_planes
 
@@ -25,10 +32,13 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
 
     Normals: a file's own normals are kept as they are (only normalised; no crease splitting),
     because the author chose them, e.g. to make a low-poly model look round or to mark hard
-    edges already. Otherwise the corners around each welded position are grouped across edges
-    whose dihedral angle is at most ``crease_angle`` degrees, each group gets the area-weighted
-    normal of its faces, and there is one render vertex per (file vertex, group) pair, which keeps
-    the file vertex's uv and colour. ``crease_angle <= 0`` means no splitting (fully smooth).
+    edges already; pieces of double-sided materials wound against them are turned round to
+    face the way they say (``core/geometry/winding.py``, said once among the source's
+    warnings). Otherwise the
+    corners around each welded position are grouped across edges whose dihedral angle is at
+    most ``crease_angle`` degrees, each group gets the area-weighted normal of its faces, and
+    there is one render vertex per (file vertex, group) pair, which keeps the file vertex's uv
+    and colour. ``crease_angle <= 0`` means no splitting (fully smooth).
     Zero-area faces never join groups and take the smooth normal, so they cannot make NaNs.
     A mesh with nothing per vertex but positions (an STL triangle soup) is drawn from its welded
     vertices instead of the file's, since copies at one position are interchangeable.
@@ -54,6 +64,24 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     index = np.int32 if max(nv, nf + 1) < 2**31 else np.intp
     corners: np.ndarray = faces.T.astype(index)
     cross = face_cross(positions, corners)
+    edges = None
+    if source.normals is not None:
+        kept = single_sided_faces(source)
+        found = disagreeing_faces(cross, corners, source.normals, kept)
+        if found is not None:
+            edges = half_edges(fw, nw)
+            turned = pieces_to_turn(edges, *found)
+            if kept is not None:
+                turned &= ~kept
+            del found, kept
+            if turned.any():
+                faces = turned_faces(faces, turned)
+                fw = faces if welded_is_vertex else turned_faces(fw, turned)
+                corners = faces.T.astype(index)
+                np.negative(cross, out=cross, where=turned[:, None])
+                edges = None
+                _say(source, turned_warning(source.name, int(turned.sum()), nf))
+            del turned
     welded_corners = corners if welded_is_vertex else weld.astype(index).take(corners)
     del corners
     smooth_welded = unit_rows(corner_sums(welded_corners, cross, nw), Z_AXIS)
@@ -71,7 +99,8 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         corner_vertex, welded_of, chosen = fw.ravel(), np.arange(nw), welded_vertex
         smooth_per_vertex = smooth_welded
 
-    edges = half_edges(fw, nw)
+    if edges is None:
+        edges = half_edges(fw, nw)
     start, end, here, there = edges.start, edges.end, edges.here, edges.there
     # the outline shaders test a neighbour as if it had this face's winding: one of the other
     # winding counts as none
@@ -110,7 +139,7 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     if from_vertex is None:  # the file's vertices as they are: share the arrays
         render_positions, uvs, colors = positions, source.uvs, source.colors
         tangents = source.tangents
-        render_faces = np.ascontiguousarray(source.faces, dtype=np.uint32)
+        render_faces = faces
     else:
         render_faces = corner_vertex.reshape(nf, 3).astype(np.uint32)
         render_positions = np.take(positions, from_vertex, axis=0)
@@ -153,3 +182,9 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
         fold_patches=patches,
     )
     return mesh
+
+
+def _say(source: SourceMesh, warning: str) -> None:
+    """``warning`` among ``source``'s, once however often the source is rebuilt."""
+    if warning not in source.warnings:
+        source.warnings.append(warning)
