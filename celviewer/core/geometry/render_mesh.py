@@ -19,6 +19,7 @@ from celviewer.core.geometry.weld import weld_positions
 from celviewer.core.geometry.winding import (
     disagreeing_faces,
     pieces_to_turn,
+    same_winding_neighbours,
     single_sided_faces,
     turned_faces,
     turned_warning,
@@ -64,22 +65,20 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     index = np.int32 if max(nv, nf + 1) < 2**31 else np.intp
     corners: np.ndarray = faces.T.astype(index)
     cross = face_cross(positions, corners)
-    edges = None
+    edges = face_neighbours = None
     if source.normals is not None:
-        kept = single_sided_faces(source)
-        found = disagreeing_faces(cross, corners, source.normals, kept)
+        found = disagreeing_faces(cross, corners, source.normals, single_sided_faces(source))
         if found is not None:
             edges = half_edges(fw, nw)
-            turned = pieces_to_turn(edges, *found)
-            if kept is not None:
-                turned &= ~kept
-            del found, kept
+            face_neighbours = same_winding_neighbours(edges, nf)
+            turned = pieces_to_turn(face_neighbours, *found)
+            del found
             if turned.any():
                 faces = turned_faces(faces, turned)
                 fw = faces if welded_is_vertex else turned_faces(fw, turned)
                 corners = faces.T.astype(index)
                 np.negative(cross, out=cross, where=turned[:, None])
-                edges = None
+                edges = face_neighbours = None
                 _say(source, turned_warning(source.name, int(turned.sum()), nf))
             del turned
     welded_corners = corners if welded_is_vertex else weld.astype(index).take(corners)
@@ -102,16 +101,8 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     if edges is None:
         edges = half_edges(fw, nw)
     start, end, here, there = edges.start, edges.end, edges.here, edges.there
-    # the outline shaders test a neighbour as if it had this face's winding: one of the other
-    # winding counts as none
-    neighbours = np.full(3 * nf, -1, dtype=np.int32)
-    neighbours[here] = there // 3
-    neighbours[there] = here // 3
-    flipped = np.flatnonzero(start.take(here) != end.take(there))
-    if len(flipped):
-        neighbours[here.take(flipped)] = -1
-        neighbours[there.take(flipped)] = -1
-    del flipped
+    if face_neighbours is None:
+        face_neighbours = same_winding_neighbours(edges, nf)
 
     split = None
     if source.normals is not None:
@@ -161,7 +152,6 @@ def build_render_mesh(source: SourceMesh, crease_angle: float = 60.0) -> RenderM
     slots[here] = slots.take(there)
     slots[there] = opposite_here
     del here, there, opposite_here
-    face_neighbours = neighbours.reshape(nf, 3)
     patches = look_across_folds(render_positions, render_faces, adjacency, planes,
                                 face_neighbours, fw)
 

@@ -53,30 +53,94 @@ def disagreeing_faces(cross: np.ndarray, corners: np.ndarray, normals: np.ndarra
     summed += np.take(normals, corners[1], axis=0)
     summed += np.take(normals, corners[2], axis=0)
     dot = np.einsum("ij,ij->i", cross, summed)
-    # the dot must stand clear of the rounding of a face without area or normals that cancel
-    size = np.einsum("ij,ij->i", cross, cross) * np.einsum("ij,ij->i", summed, summed)
-    del summed
-    counted = dot * dot > 1e-12 * size
-    counted &= size > TINY
     if kept is not None:
-        counted &= ~kept
-    against = dot < 0
-    against &= counted
-    if not against.any():
+        dot[kept] = 0.0
+    against = np.flatnonzero(dot < 0)
+    if not len(against):
         return None
-    return against, counted & ~against
+    # only the faces that seem to disagree are checked for a dot lost in the rounding of a
+    # face without area or of normals that cancel: most meshes have none or a few folds
+    doubtful = np.concatenate([against, np.flatnonzero(dot == 0)])
+    size = np.einsum("ij,ij->i", cross[doubtful], cross[doubtful]) * \
+        np.einsum("ij,ij->i", summed[doubtful], summed[doubtful])
+    del summed
+    uncounted = doubtful[(dot[doubtful] ** 2 <= 1e-12 * size) | (size <= TINY)]
+    dot[uncounted] = 0.0
+    disagree = dot < 0
+    if not disagree.any():
+        return None
+    return disagree, dot > 0
 
 
-def pieces_to_turn(edges: HalfEdges, against: np.ndarray, agree: np.ndarray) -> np.ndarray:
-    """The faces of the pieces (faces joined across edges of one winding) where more faces
-    disagree with their normals than agree: a boolean per face."""
+def same_winding_neighbours(edges: HalfEdges, face_count: int) -> np.ndarray:
+    """(F, 3) int32: the face across each edge of each face, -1 where there is none or it is
+    wound the other way (which the outline shaders count as none)."""
     here, there = edges.here, edges.there
-    same_winding = edges.start.take(here) == edges.end.take(there)
-    count, piece = connected_components(len(against), here.compress(same_winding) // 3,
-                                        there.compress(same_winding) // 3)
-    votes = np.bincount(piece, weights=against, minlength=count)
-    votes -= np.bincount(piece, weights=agree, minlength=count)
-    turned: np.ndarray = (votes > 0).take(piece)
+    neighbours = np.full(3 * face_count, -1, dtype=np.int32)
+    neighbours[here] = there // 3
+    neighbours[there] = here // 3
+    flipped = np.flatnonzero(edges.start.take(here) != edges.end.take(there))
+    if len(flipped):
+        neighbours[here.take(flipped)] = -1
+        neighbours[there.take(flipped)] = -1
+    return neighbours.reshape(face_count, 3)
+
+
+#: Rings of faces grown around the disagreeing ones before their pieces are voted on.
+GROWTH_ROUNDS = 2
+
+
+def pieces_to_turn(neighbours: np.ndarray, against: np.ndarray,
+                   agree: np.ndarray) -> np.ndarray:
+    """The faces of the pieces (faces joined across edges of one winding, ``neighbours``)
+    where more faces disagree with their normals than agree: a boolean per face.
+
+    Only the faces around the disagreeing ones are looked at: their pieces are grown ring by
+    ring from them, so a few folds in a million-face scan cost a few small steps. A piece
+    whose growth stopped early is whole and is voted on exactly; one still growing after
+    ``GROWTH_ROUNDS`` that already has at least as many agreeing faces as disagreeing ones
+    cannot turn (the rest of its piece adds only agreeing faces and other such parts). Only
+    a still-growing part that mostly disagrees needs the components of the whole mesh."""
+    face_count = len(against)
+    reached = against.copy()
+    frontier = np.flatnonzero(against)
+    first = np.empty(face_count, dtype=np.intp)  # deduplicates a ring without a sort
+    for _ in range(GROWTH_ROUNDS):
+        ahead = neighbours.take(frontier, axis=0).ravel()
+        ahead = ahead.compress(ahead >= 0)
+        ahead = ahead.compress(~reached.take(ahead))
+        order = np.arange(len(ahead))
+        first[ahead[::-1]] = order[::-1]
+        frontier = ahead.compress(first.take(ahead) == order)
+        if not len(frontier):
+            break
+        reached[frontier] = True
+    members = np.flatnonzero(reached)
+    across = neighbours.take(members, axis=0)
+    has_face = across >= 0
+    inside = has_face.copy()
+    inside[has_face] = reached.take(across[has_face])
+    local = np.full(face_count, -1, dtype=np.intp)
+    local[members] = np.arange(len(members))
+    count, piece = connected_components(
+        len(members), np.repeat(np.arange(len(members)), 3).compress(inside.ravel()),
+        local.take(across[inside]))
+    growing = np.bincount(piece, weights=(has_face & ~inside).any(axis=1), minlength=count) > 0
+    votes = np.bincount(piece, weights=against.take(members), minlength=count)
+    votes -= np.bincount(piece, weights=agree.take(members), minlength=count)
+    turning = votes > 0
+    if (turning & growing).any():
+        rows = np.repeat(np.arange(face_count), 3)
+        across_all = neighbours.ravel()
+        real = across_all >= 0
+        count, piece = connected_components(face_count, rows.compress(real),
+                                            across_all.compress(real))
+        votes = np.bincount(piece, weights=against, minlength=count)
+        votes -= np.bincount(piece, weights=agree, minlength=count)
+        all_turned: np.ndarray = (votes > 0).take(piece)
+        return all_turned
+    turned = np.zeros(face_count, dtype=bool)
+    turned[members] = turning.take(piece)
     return turned
 
 

@@ -32,14 +32,21 @@ def agreeing(mesh) -> np.ndarray:
     return np.einsum("ij,ij->i", cross, summed) > 0
 
 
+def drag_past_a_neighbour(positions: np.ndarray, faces: np.ndarray) -> None:
+    """Vertex 0 dragged past a neighbour: two faces around it fold over, wound as the rest."""
+    ring = np.setdiff1d(faces[(faces == 0).any(axis=1)], [0])
+    positions[0] += 2.0 * (positions[ring[0]] - positions[0])
+
+
 def test_a_half_reversed_mesh_is_turned_only_where_it_is_wrong():
     left, faces, normals = sphere_arrays(-0.5)
     right, _, _ = sphere_arrays(0.5)
+    drag_past_a_neighbour(left, faces)  # the left piece has a fold: it stays
     nf, nv = len(faces), len(left)
     both = source(np.vstack([left, right]), np.vstack([faces, faces[:, ::-1] + nv]),
                   np.vstack([normals, normals]))
     mesh = build_render_mesh(both)
-    assert agreeing(mesh).all()
+    assert agreeing(mesh)[nf:].all() and (~agreeing(mesh)[:nf]).sum() == 2
     # the right piece is turned, the left one drawn exactly as the file winds it
     assert np.array_equal(mesh.faces[:nf], faces)
     assert not np.array_equal(mesh.faces[nf:], both.faces[nf:])
@@ -52,9 +59,7 @@ def test_a_half_reversed_mesh_is_turned_only_where_it_is_wrong():
 
 def test_a_fold_inside_an_agreeing_piece_stays():
     positions, faces, normals = sphere_arrays()
-    # one vertex dragged past a neighbour: two faces around it fold over, wound as the rest
-    ring = np.setdiff1d(faces[(faces == 0).any(axis=1)], [0])
-    positions[0] += 2.0 * (positions[ring[0]] - positions[0])
+    drag_past_a_neighbour(positions, faces)
     mesh = build_render_mesh(source(positions, faces, normals, "fold.obj"))
     assert (~agreeing(mesh)).sum() == 2
     assert np.array_equal(mesh.faces, faces)
@@ -90,3 +95,14 @@ def test_a_single_sided_material_keeps_the_files_winding():
     assert np.array_equal(mesh.faces[:nf], both.faces[:nf])
     assert agreeing(mesh)[nf:].all()
     assert len(both.warnings) == 1 and f" {nf} of its {2 * nf} faces" in both.warnings[0]
+
+
+def test_a_piece_that_mostly_disagrees_turns_whole():
+    """Normals turned inward over most of one sphere: the piece (the whole sphere) mostly
+    disagrees, so all of it turns, the agreeing cap with it (a piece is never split)."""
+    positions, faces, normals = sphere_arrays()
+    inward = positions[:, 0] > -0.25
+    normals[inward] *= -1
+    mesh = build_render_mesh(source(positions, faces, normals, "cap.obj"))
+    assert np.array_equal(mesh.faces, faces[:, [0, 2, 1]])
+    assert mesh.source.warnings[0].startswith(f"cap.obj: {len(faces):,} of its {len(faces):,}")
